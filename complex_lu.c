@@ -1,0 +1,237 @@
+/*
+** complex_lu.c -- dense complex linear algebra for shwave, with no dependencies.
+**
+** This file is not compiled on its own: shwave.c #includes it, so that the
+** whole program is one translation unit.  Everything here is static.
+**
+** It provides
+**   - a small complex type `cx` and its arithmetic (C99's <complex.h> is
+**     avoided on purpose: the struct is portable to every C compiler and makes
+**     each operation visible to a reader);
+**   - clu_factor(): LU factorisation with partial pivoting, A = P L U, of a
+**     general complex matrix, returning det(A) as mantissa and power of two so
+**     that it can neither overflow nor underflow (the LAPACK ZGETF2 scheme:
+**     pivot search by |Re| + |Im|, status +k when U(k,k) is exactly zero);
+**   - chf_inertia(): the Bunch-Kaufman symmetric-indefinite factorisation
+**     P A P^T = L D L^H of a complex Hermitian matrix, which yields by
+**     Sylvester's law of inertia the number of negative eigenvalues of A, and
+**     det(A) (real) as mantissa and exponent.
+**
+** Storage: row-major, element (i,j) of an n x n matrix at a[i*n + j].
+*/
+
+/* ====================================================================== */
+/* Complex arithmetic                                                     */
+/* ====================================================================== */
+
+typedef struct { double re, im; } cx;
+
+static cx cx_make(double re, double im) { cx z; z.re = re; z.im = im; return z; }
+static cx cx_add(cx a, cx b) { return cx_make(a.re + b.re, a.im + b.im); }
+static cx cx_sub(cx a, cx b) { return cx_make(a.re - b.re, a.im - b.im); }
+static cx cx_mul(cx a, cx b)
+{
+  return cx_make(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re);
+}
+static cx cx_conj(cx a) { return cx_make(a.re, -a.im); }
+static cx cx_scale(cx a, double s) { return cx_make(a.re * s, a.im * s); }
+/* |Re| + |Im|: the cheap modulus LAPACK uses for pivot search. */
+static double cx_abs1(cx a) { return fabs(a.re) + fabs(a.im); }
+/* a / b by Smith's algorithm (no overflow for large |b|). b != 0. */
+static cx cx_div(cx a, cx b)
+{
+  double r, den;
+  if (fabs(b.re) >= fabs(b.im)) {
+    r = b.im / b.re;
+    den = b.re + b.im * r;
+    return cx_make((a.re + a.im * r) / den, (a.im - a.re * r) / den);
+  }
+  r = b.re / b.im;
+  den = b.re * r + b.im;
+  return cx_make((a.re * r + a.im) / den, (a.im * r - a.re) / den);
+}
+
+/* ====================================================================== */
+/* Determinants that never overflow: value = mant * 2^exp2                */
+/* ====================================================================== */
+
+typedef struct { cx mant; int exp2; } clu_det;   /* complex: mant*2^exp2  */
+typedef struct { double mant; int exp2; } chf_det; /* real:  mant*2^exp2 */
+
+/* Multiplies the complex determinant *d by z and renormalises so that
+** 0.5 <= |mant|_1 < 2 (or mant == 0). */
+static void clu_det_mul(clu_det *d, cx z)
+{
+  int e;
+  double m;
+  d->mant = cx_mul(d->mant, z);
+  m = cx_abs1(d->mant);
+  if (m == 0.0) { d->exp2 = 0; return; }
+  (void)frexp(m, &e);
+  d->mant = cx_scale(d->mant, ldexp(1.0, -e));
+  d->exp2 += e;
+}
+
+/* Multiplies the real determinant *d by x and renormalises it. */
+static void chf_det_mul(chf_det *d, double x)
+{
+  int e;
+  d->mant *= x;
+  if (d->mant == 0.0) { d->exp2 = 0; return; }
+  d->mant = frexp(d->mant, &e);
+  d->exp2 += e;
+}
+
+/* ====================================================================== */
+/* LU factorisation with partial pivoting                                 */
+/* ====================================================================== */
+
+/*
+** clu_factor: factor the n x n matrix a (row-major, overwritten) as
+** P A = L U, L unit lower triangular (below the diagonal of a), U upper
+** triangular (on and above it).  piv[k] (out, length n) is the row that was
+** swapped with row k at step k.  *det (out, may be NULL) receives det(A).
+** Returns 0 on success, -1 if n < 1 or a pointer is NULL, or k+1 > 0 if
+** U(k,k) is exactly zero (the factorisation is completed all the same and
+** *det is then zero).
+*/
+static int clu_factor(int n, cx *a, int *piv, clu_det *det)
+{
+  int i, j, k, p, info = 0;
+  clu_det dd;
+  dd.mant = cx_make(1.0, 0.0);
+  dd.exp2 = 0;
+  if (n < 1 || a == NULL || piv == NULL) return -1;
+  for (k = 0; k < n; k++) {
+    double best = -1.0;
+    cx pivot;
+    p = k;
+    for (i = k; i < n; i++) {
+      double v = cx_abs1(a[i * n + k]);
+      if (v > best) { best = v; p = i; }
+    }
+    piv[k] = p;
+    if (p != k) {
+      for (j = 0; j < n; j++) {
+        cx t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t;
+      }
+      dd.mant = cx_scale(dd.mant, -1.0);  /* a row swap flips the sign */
+    }
+    pivot = a[k * n + k];
+    clu_det_mul(&dd, pivot);
+    if (pivot.re == 0.0 && pivot.im == 0.0) {
+      if (info == 0) info = k + 1;
+      continue;
+    }
+    for (i = k + 1; i < n; i++) {
+      cx lik = cx_div(a[i * n + k], pivot);
+      a[i * n + k] = lik;
+      if (lik.re == 0.0 && lik.im == 0.0) continue;
+      for (j = k + 1; j < n; j++)
+        a[i * n + j] = cx_sub(a[i * n + j], cx_mul(lik, a[k * n + j]));
+    }
+  }
+  if (det) *det = dd;
+  return info;
+}
+
+/* ====================================================================== */
+/* Hermitian inertia by Bunch-Kaufman diagonal pivoting                   */
+/* ====================================================================== */
+
+/* Swaps row and column p with row and column q of the full n x n matrix a. */
+static void chf_swap(int n, cx *a, int p, int q)
+{
+  int j;
+  if (p == q) return;
+  for (j = 0; j < n; j++) { cx t = a[p * n + j]; a[p * n + j] = a[q * n + j]; a[q * n + j] = t; }
+  for (j = 0; j < n; j++) { cx t = a[j * n + p]; a[j * n + p] = a[j * n + q]; a[j * n + q] = t; }
+}
+
+/*
+** chf_inertia: for the n x n complex Hermitian matrix a (full storage, both
+** triangles, overwritten), compute by Bunch-Kaufman pivoting P A P^T = L D L^H
+** with D made of 1x1 and 2x2 blocks.  *nneg (out) is the number of negative
+** eigenvalues of A and *nzero (out, may be NULL) the number of exactly zero
+** pivots; *det (out, may be NULL) is det(A), which is real.
+** Returns 0, or -1 if n < 1 or a pointer is NULL.
+*/
+static int chf_inertia(int n, cx *a, int *nneg, int *nzero, chf_det *det)
+{
+  const double alpha = 0.6403882032022076; /* (1 + sqrt(17)) / 8 */
+  int i, j, k = 0, neg = 0, zer = 0;
+  chf_det dd;
+  dd.mant = 1.0;
+  dd.exp2 = 0;
+  if (n < 1 || a == NULL || nneg == NULL) return -1;
+  while (k < n) {
+    double absakk = fabs(a[k * n + k].re), colmax = 0.0, rowmax;
+    int imax = k, kstep = 1, kp = k;
+    for (i = k + 1; i < n; i++) {
+      double v = cx_abs1(a[i * n + k]);
+      if (v > colmax) { colmax = v; imax = i; }
+    }
+    if (absakk == 0.0 && colmax == 0.0) {  /* zero column: a zero eigenvalue */
+      zer++;
+      chf_det_mul(&dd, 0.0);
+      k++;
+      continue;
+    }
+    if (absakk < alpha * colmax) {
+      rowmax = 0.0;
+      for (j = k; j < n; j++) {
+        if (j == imax) continue;
+        if (cx_abs1(a[imax * n + j]) > rowmax) rowmax = cx_abs1(a[imax * n + j]);
+      }
+      if (absakk * rowmax >= alpha * colmax * colmax) {
+        kp = k;
+      } else if (fabs(a[imax * n + imax].re) >= alpha * rowmax) {
+        kp = imax;
+      } else {
+        kp = imax;
+        kstep = 2;
+      }
+    }
+    if (kstep == 1) {
+      double d;
+      chf_swap(n, a, k, kp);
+      d = a[k * n + k].re;
+      if (d < 0.0) neg++;
+      chf_det_mul(&dd, d);
+      for (i = k + 1; i < n; i++) {
+        cx lik = cx_scale(a[i * n + k], 1.0 / d);
+        if (lik.re == 0.0 && lik.im == 0.0) continue;
+        for (j = k + 1; j < n; j++)
+          a[i * n + j] = cx_sub(a[i * n + j], cx_mul(lik, a[k * n + j]));
+      }
+    } else {
+      /* 2x2 pivot block E = [e11 e12; conj(e12) e22] on rows/cols k, k+1 */
+      double e11, e22, dete;
+      cx e12;
+      chf_swap(n, a, k + 1, kp);
+      e11 = a[k * n + k].re;
+      e22 = a[(k + 1) * n + k + 1].re;
+      e12 = a[k * n + k + 1];
+      dete = e11 * e22 - (e12.re * e12.re + e12.im * e12.im);
+      if (dete < 0.0) neg++;
+      else if (e11 + e22 < 0.0) neg += 2;
+      chf_det_mul(&dd, dete);
+      /* A22 -= C E^{-1} C^H, E^{-1} = [e22 -e12; -conj(e12) e11] / dete */
+      for (i = k + 2; i < n; i++) {
+        cx ci1 = a[i * n + k], ci2 = a[i * n + k + 1];
+        /* row vector r = [ci1 ci2] E^{-1} */
+        cx r1 = cx_scale(cx_sub(cx_scale(ci1, e22), cx_mul(ci2, cx_conj(e12))), 1.0 / dete);
+        cx r2 = cx_scale(cx_sub(cx_scale(ci2, e11), cx_mul(ci1, e12)), 1.0 / dete);
+        for (j = k + 2; j < n; j++) {
+          cx t = cx_add(cx_mul(r1, a[k * n + j]), cx_mul(r2, a[(k + 1) * n + j]));
+          a[i * n + j] = cx_sub(a[i * n + j], t);
+        }
+      }
+    }
+    k += kstep;
+  }
+  *nneg = neg;
+  if (nzero) *nzero = zer;
+  if (det) *det = dd;
+  return 0;
+}

@@ -1,0 +1,1321 @@
+/*
+** shwave.c -- shear-horizontal waves in a plate with periodic stubs.
+**
+** A reference implementation of the high-order waveguide modal method of
+** "Shear horizontal wave propagation in a periodic stubbed plate and its
+** application in rainbow trapping" (the paper), in portable C99 with no
+** dependency beyond the C library and libm.
+**
+** Build:   cc -std=c99 -O2 -o shwave shwave.c -lm       (or: make)
+** Library: cc -std=c99 -O2 -DSHW_NO_MAIN -c shwave.c    (API in shwave.h)
+**
+** The file reads top to bottom like the paper.  Each part is headed by a
+** banner naming the equations it implements:
+**
+**   Part 1  The cell, the material and the options         (Section 3)
+**   Part 2  The fields in the plate and in the stubs       (Eqs. 2-7)
+**   Part 3  The overlap integrals                          (Eq. 13)
+**   Part 4  The matched system and its determinant         (Eqs. 8-12, 14)
+**   Part 5  The reduced Hermitian system and its count     (Eqs. 16-17)
+**   Part 6  Root finding: count-and-bisect, scan-and-bisect
+**   Part 7  The flat plate                                 (Eq. 18)
+**   Part 8  The public entry points
+**   Part 9  Output files
+**   Part 10 The command line
+**
+** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
+** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
+** k1^2 = (omega/c)^2 - k2^2; stub modes n = 0..Ns with alpha_n = n pi / w and
+** q_n^2 = (omega/c)^2 - alpha_n^2.  Where the paper's printed equations are
+** wrong, the code follows the derivation and the README's errata say why.
+*/
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "shwave.h"
+#include "complex_lu.c"
+
+#define PI 3.14159265358979323846
+
+/* The largest truncation accepted: the whole problem is then a dense
+** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
+#define SHW_NMAX 1000
+
+/* Writes a formatted one-line message into err (SHW_ERRLEN bytes) if err is
+** not NULL, and returns code. */
+#include <stdarg.h>
+static int fail(char *err, int code, const char *fmt, ...)
+{
+  va_list ap;
+  if (err) {
+    va_start(ap, fmt);
+    vsnprintf(err, SHW_ERRLEN, fmt, ap);
+    va_end(ap);
+  }
+  return code;
+}
+
+/* ====================================================================== */
+/* Part 1. The cell, the material and the options (the paper's Section 3) */
+/* ====================================================================== */
+
+const char *shw_version(void) { return SHW_VERSION; }
+
+void shw_cell_default(shw_cell *c)
+{
+  c->l = 0.01;
+  c->h = 0.25 * c->l;            /* 2h = 0.5 l */
+  c->d_up = c->d_down = 0.2 * c->l;
+  c->w_up = c->w_down = 0.2 * c->l;
+  c->mu = 26.32e9;               /* aluminium */
+  c->rho = 2700.0;
+}
+
+void shw_opts_default(shw_opts *o)
+{
+  o->N = 3;
+  o->Ns = -1;
+  o->fmax = 500e3;
+  o->method = SHW_METHOD_COUNT;
+  o->df = 0.0;
+}
+
+static int finite_pos(double x) { return x > 0.0 && x <= DBL_MAX; }
+static int finite_nonneg(double x) { return x >= 0.0 && x <= DBL_MAX; }
+
+int shw_cell_check(const shw_cell *c, char *err)
+{
+  if (!finite_pos(c->l)) return fail(err, SHW_EINPUT, "l must be a finite number > 0 [m]");
+  if (!finite_pos(c->h)) return fail(err, SHW_EINPUT, "h must be a finite number > 0 [m]");
+  if (!finite_nonneg(c->d_up)) return fail(err, SHW_EINPUT, "d_up must be a finite number >= 0 [m]");
+  if (!finite_nonneg(c->d_down)) return fail(err, SHW_EINPUT, "d_down must be a finite number >= 0 [m]");
+  if (!(c->w_up >= 0.0 && c->w_up <= c->l))
+    return fail(err, SHW_EINPUT, "w_up must be in [0, l] = [0, %g] m", c->l);
+  if (!(c->w_down >= 0.0 && c->w_down <= c->l))
+    return fail(err, SHW_EINPUT, "w_down must be in [0, l] = [0, %g] m", c->l);
+  if (!finite_pos(c->mu)) return fail(err, SHW_EINPUT, "mu must be a finite number > 0 [Pa]");
+  if (!finite_pos(c->rho)) return fail(err, SHW_EINPUT, "rho must be a finite number > 0 [kg/m^3]");
+  return SHW_OK;
+}
+
+static int opts_check(const shw_opts *o, char *err)
+{
+  if (o->N < 0 || o->N > SHW_NMAX)
+    return fail(err, SHW_EINPUT, "N must be an integer in [0, %d]", SHW_NMAX);
+  if (o->Ns > SHW_NMAX)
+    return fail(err, SHW_EINPUT, "Ns must be an integer in [0, %d]", SHW_NMAX);
+  if (!finite_pos(o->fmax)) return fail(err, SHW_EINPUT, "fmax must be a finite number > 0 [Hz]");
+  if (o->method != SHW_METHOD_COUNT && o->method != SHW_METHOD_SCAN)
+    return fail(err, SHW_EINPUT, "method must be count or scan");
+  if (!(o->df <= DBL_MAX)) return fail(err, SHW_EINPUT, "df must be a finite number [Hz]");
+  return SHW_OK;
+}
+
+/* A stub is present when it has both a height and a width. */
+static int stub_present(double d, double w) { return d > 0.0 && w > 0.0; }
+
+/* The cell is mirror-symmetric about the mid-plane x1 = 0. */
+static int cell_symmetric(const shw_cell *c)
+{
+  int up = stub_present(c->d_up, c->w_up), dn = stub_present(c->d_down, c->w_down);
+  if (!up && !dn) return 1;
+  return up && dn && c->d_up == c->d_down && c->w_up == c->w_down;
+}
+
+/* ====================================================================== */
+/* Part 2. The fields in the plate and the stubs (Eqs. 2-7)               */
+/* ====================================================================== */
+/*
+** Plate, Eq. (2): u = sum_g [A_g cos(k1 x1) + B_g sin(k1 x1)] exp(i k2 x2).
+** The paper's basis fails twice: sin(k1 x1) vanishes identically at the
+** cut-off k1 = 0 (a spurious singular system), and for evanescent orders
+** (k1 = i kappa) cos and sin grow like cosh(kappa h) and overflow at large
+** N.  We use instead, for each order, the pair of entire functions of
+** z = k1^2
+**     C(x1) = cos(k1 x1),   S(x1) = sin(k1 x1) / k1   (S = x1 at z = 0),
+** which are real for real z, so u = a C + b S with a = A, b = k1 B.  For
+** evanescent orders both columns are scaled by exp(-kappa h), a positive,
+** continuous factor that leaves the roots alone and keeps every entry O(1).
+**
+** On the faces x1 = +-h:  u(+-h) = a C(h) +- b S(h),
+**                          u'(+-h) = -+ a z S(h) + b C(h).
+**
+** Stubs, Eqs. (4)-(5): the paper's e^{iq(.)} + e^{-iq(.)} is 2 cos q(.):
+**     u_up = sum_n C_n cos(q_n (h + d_up - x1)) cos(alpha_n (x2 + w_up/2)),
+** traction-free on the top and the side walls.  At the base x1 = h the mode
+** has value cos(q d) and slope q sin(q d) (evanescent modes, q = i kappa,
+** are scaled by 1/cosh(kappa d): value 1, slope -kappa tanh(kappa d)).
+** The lower stub is the mirror image: value cos(q d), slope -q sin(q d) at
+** x1 = -h.
+*/
+
+/* Face values of one plate order, scaled.  z = k1^2 [1/m^2]; returns
+** C(h), S(h) [m] and z S(h) [1/m] times exp(-kappa h) when z < 0. */
+static void plate_face(double z, double h, double *C, double *S, double *zS)
+{
+  if (z > 0.0) {
+    double k = sqrt(z), x = k * h;
+    *C = cos(x);
+    *S = sin(x) / k;
+    *zS = k * sin(x);
+  } else if (z == 0.0) {
+    *C = 1.0;
+    *S = h;
+    *zS = 0.0;
+  } else {
+    double kap = sqrt(-z), em = expm1(-2.0 * kap * h); /* e^{-2 kappa h} - 1 */
+    *C = 1.0 + 0.5 * em;                  /* (1 + e^{-2 kappa h}) / 2 */
+    *S = -em / (2.0 * kap);               /* (1 - e^{-2 kappa h}) / (2 kappa) */
+    *zS = z * (*S);
+  }
+}
+
+/* Base value and slope of one stub mode, scaled.  q2 = q^2 [1/m^2], d the
+** stub height; value cos(q d), slope q sin(q d) (1 and -kappa tanh(kappa d)
+** for evanescent modes). */
+static void stub_base(double q2, double d, double *val, double *slope)
+{
+  if (q2 > 0.0) {
+    double q = sqrt(q2);
+    *val = cos(q * d);
+    *slope = q * sin(q * d);
+  } else if (q2 == 0.0) {
+    *val = 1.0;
+    *slope = 0.0;
+  } else {
+    double kap = sqrt(-q2);
+    *val = 1.0;
+    *slope = -kap * tanh(kap * d);
+  }
+}
+
+/* ====================================================================== */
+/* Part 3. The overlap integrals (Eq. 13)                                 */
+/* ====================================================================== */
+/*
+** M_n(k2) = int_{-w/2}^{w/2} exp(i k2 x2) cos(alpha_n (x2 + w/2)) dx2.
+** The paper's closed form 2 k2 sin(k2 w/2) / (k2^2 - alpha_n^2) (n even) and
+** 2 i k2 cos(k2 w/2) / (k2^2 - alpha_n^2) (n odd) is 0/0 at k2 = +-alpha_n
+** (and at k2 = 0 for n = 0), which occurs at k = 0.  Splitting the cosine
+** into exponentials gives the same integral without any removable
+** singularity:
+**     M_n = (w/2) [ i^n sinc(x+) + (-i)^n sinc(x-) ],  x+- = (k2 +- alpha_n) w/2,
+** so M_n is real for even n and imaginary for odd n.  sin(x+-) is taken
+** from sin and cos of k2 w/2 (exact where the paper's numerator vanishes),
+** except near x+- = 0, where sin(x)/x is evaluated directly.
+*/
+static double sinc_shift(double a, double x, int n, int plus)
+{
+  double s;
+  if (fabs(x) < 0.5) return x == 0.0 ? 1.0 : sin(x) / x;
+  /* sin(a +- n pi/2) without rounding n pi/2 */
+  switch (n & 3) {
+  case 0: s = sin(a); break;
+  case 1: s = plus ? cos(a) : -cos(a); break;
+  case 2: s = -sin(a); break;
+  default: s = plus ? -cos(a) : cos(a); break;
+  }
+  return s / x;
+}
+
+static cx overlap_M(double k2, double w, int n)
+{
+  double a = 0.5 * k2 * w, hn = 0.5 * n * PI;
+  double sp = sinc_shift(a, a + hn, n, 1), sm = sinc_shift(a, a - hn, n, 0);
+  double sgn = ((n / 2) & 1) ? -1.0 : 1.0;
+  if ((n & 1) == 0) return cx_make(0.5 * w * sgn * (sp + sm), 0.0);
+  return cx_make(0.0, 0.5 * w * sgn * (sp - sm));
+}
+
+/* The norm of a stub mode: int cos^2(alpha_n (x2 + w/2)) dx2 = (1 + delta_0n) w/2. */
+static double stub_norm(int n, double w) { return n == 0 ? w : 0.5 * w; }
+
+/* ====================================================================== */
+/* The solver object: one cell at one Bloch wavenumber                    */
+/* ====================================================================== */
+
+enum { BLOCK_FULL = 0, BLOCK_S = 1, BLOCK_A = 2 };
+
+typedef struct solver {
+  shw_cell c;
+  int N, ng, ns;     /* ng = 2N+1 Bloch orders, ns = Ns+1 stub modes */
+  double k;          /* Bloch wavenumber [1/m] */
+  double cs;         /* shear wave speed sqrt(mu/rho) [m/s] */
+  int up, dn, sym;   /* upper / lower stub present; mirror-symmetric cell */
+  double *k2;        /* [ng] k + 2 pi gamma / l */
+  cx *Mu, *Md;       /* [ns*ng] Eq. (13), row n, column gamma */
+  cx *A;             /* work matrix for the largest system */
+  int *piv;
+  long nevals;       /* determinant and count evaluations */
+} solver;
+
+static void solver_free(solver *s)
+{
+  free(s->k2); free(s->Mu); free(s->Md); free(s->A); free(s->piv);
+  memset(s, 0, sizeof *s);
+}
+
+/* Size of the unreduced system (Part 4) of a block. */
+static int unreduced_dim(const solver *s, int block)
+{
+  if (block == BLOCK_FULL) return 2 * s->ng + (s->up ? s->ns : 0) + (s->dn ? s->ns : 0);
+  return s->ng + (s->up ? s->ns : 0);
+}
+
+/* solver_init: precompute everything that depends on the cell and k but not
+** on the frequency.  Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM. */
+static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o, char *err)
+{
+  int g, n, rc, nmax;
+  memset(s, 0, sizeof *s);
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  if (!(fabs(K) <= 1.0)) return fail(err, SHW_EINPUT, "K = k l / pi must be in [-1, 1]");
+  s->c = *c;
+  s->N = o->N;
+  s->ng = 2 * o->N + 1;
+  s->ns = (o->Ns < 0 ? o->N : o->Ns) + 1;
+  s->k = K * PI / c->l;
+  s->cs = sqrt(c->mu / c->rho);
+  s->up = stub_present(c->d_up, c->w_up);
+  s->dn = stub_present(c->d_down, c->w_down);
+  s->sym = cell_symmetric(c);
+  nmax = unreduced_dim(s, BLOCK_FULL);
+  s->k2 = malloc(sizeof(double) * s->ng);
+  s->Mu = malloc(sizeof(cx) * s->ns * s->ng);
+  s->Md = malloc(sizeof(cx) * s->ns * s->ng);
+  s->A = malloc(sizeof(cx) * (size_t)nmax * nmax);
+  s->piv = malloc(sizeof(int) * nmax);
+  if (!s->k2 || !s->Mu || !s->Md || !s->A || !s->piv) {
+    solver_free(s);
+    return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
+  }
+  for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l;
+  for (n = 0; n < s->ns; n++)
+    for (g = 0; g < s->ng; g++) {
+      s->Mu[n * s->ng + g] = s->up ? overlap_M(s->k2[g], c->w_up, n) : cx_make(0, 0);
+      s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0);
+    }
+  return SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 4. The matched system and its determinant (Eqs. 8-12, 14)         */
+/* ====================================================================== */
+/*
+** Matching at x1 = h (Eq. 8) and projecting -- traction on exp(-i k2 x2)
+** over one period [-l/2, l/2] (the paper writes -l to l), displacement on
+** the stub modes over the stub width -- gives, per Bloch order gamma and
+** stub mode n (Eqs. 12a, 12b with the factor 2 of Eq. 4 absorbed in C_n):
+**
+**   l u'_g(h)        - sum_n conj(M_ng) q_n sin(q_n d) C_n = 0     (12b)
+**   N_n cos(q_n d) C_n - sum_g M_ng u_g(h)                  = 0     (12a)
+**
+** with N_n = (1 + delta_0n) w/2, and at x1 = -h (Eqs. 9, 14)
+**
+**   l u'_g(-h)       + sum_m conj(M_mg) p_m sin(p_m d) D_m = 0     (14b)
+**   N_m cos(p_m d) D_m - sum_g M_mg u_g(-h)                 = 0     (14a)
+**
+** Keeping C_n and D_m as unknowns, instead of eliminating them as the paper
+** does in Eq. (16), leaves no tan(q d) and so no poles: the determinant of
+** this system is an entire function of the frequency that vanishes exactly
+** at the eigenfrequencies.  Its columns are a_g, b_g (Part 2), C_n, D_m; the
+** traction rows are divided by l (1/h + kappa_g) and the displacement rows
+** by N_n, positive factors that only balance the entries.
+**
+** For a mirror-symmetric cell the symmetric half-problem (u even in x1:
+** b = 0, D = C) keeps only the columns a_g, C_n and the rows at x1 = h; the
+** antisymmetric one (a = 0, D = -C) the columns b_g, C_n.
+**
+** For real k and omega the determinant is real: it equals a positive factor
+** times prod_n N_n cos(q_n d) times the determinant of the Hermitian matrix
+** of Part 5 times det [C S; C -S] (a Schur complement), all real.
+*/
+
+/* Assembles the unreduced matrix of `block` at angular frequency om into
+** s->A (row-major, dimension returned). */
+static int unreduced_assemble(solver *s, double om, int block)
+{
+  const shw_cell *c = &s->c;
+  int ng = s->ng, ns = s->ns, n = unreduced_dim(s, block);
+  int g, m, nplate = (block == BLOCK_FULL) ? 2 * ng : ng;
+  int colC = nplate, colD = nplate + (s->up ? ns : 0);
+  int rowDn = ng, rowCu = (block == BLOCK_FULL) ? 2 * ng : ng;
+  int rowCd = rowCu + (s->up ? ns : 0);
+  double w2 = (om / s->cs) * (om / s->cs);
+  cx *A = s->A;
+  memset(A, 0, sizeof(cx) * (size_t)n * n);
+  for (g = 0; g < ng; g++) {
+    double z = w2 - s->k2[g] * s->k2[g], C, S, zS, kap = z < 0 ? sqrt(-z) : 0.0;
+    double rs = 1.0 / (c->l * (1.0 / c->h + kap));
+    int ca = (block == BLOCK_A) ? -1 : g;                        /* column of a_g */
+    int cb = (block == BLOCK_FULL) ? ng + g : (block == BLOCK_A ? g : -1); /* of b_g */
+    plate_face(z, c->h, &C, &S, &zS);
+    /* traction rows: l u'(h) (upper), l u'(-h) (lower) */
+    if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);
+    if (cb >= 0) A[g * n + cb] = cx_make(c->l * C * rs, 0.0);
+    if (block == BLOCK_FULL) {
+      A[(rowDn + g) * n + ca] = cx_make(c->l * zS * rs, 0.0);
+      A[(rowDn + g) * n + cb] = cx_make(c->l * C * rs, 0.0);
+    }
+    /* displacement rows: - M_ng u_g(+-h) */
+    for (m = 0; m < ns; m++) {
+      if (s->up) {
+        cx M = cx_scale(s->Mu[m * ng + g], -1.0 / stub_norm(m, c->w_up));
+        if (ca >= 0) A[(rowCu + m) * n + ca] = cx_scale(M, C);
+        if (cb >= 0) A[(rowCu + m) * n + cb] = cx_scale(M, S);
+      }
+      if (s->dn && block == BLOCK_FULL) {
+        cx M = cx_scale(s->Md[m * ng + g], -1.0 / stub_norm(m, c->w_down));
+        A[(rowCd + m) * n + ca] = cx_scale(M, C);
+        A[(rowCd + m) * n + cb] = cx_scale(M, -S);
+      }
+    }
+    /* stub columns in the traction rows */
+    for (m = 0; m < ns; m++) {
+      if (s->up) {
+        double al = m * PI / c->w_up, val, slope;
+        stub_base(w2 - al * al, c->d_up, &val, &slope);
+        A[g * n + colC + m] = cx_scale(cx_conj(s->Mu[m * ng + g]), -slope * rs);
+      }
+      if (s->dn && block == BLOCK_FULL) {
+        double al = m * PI / c->w_down, val, slope;
+        stub_base(w2 - al * al, c->d_down, &val, &slope);
+        A[(rowDn + g) * n + colD + m] = cx_scale(cx_conj(s->Md[m * ng + g]), slope * rs);
+      }
+    }
+  }
+  for (m = 0; m < ns; m++) {  /* N_n cos(q d) C_n / N_n */
+    if (s->up) {
+      double al = m * PI / c->w_up, val, slope;
+      stub_base(w2 - al * al, c->d_up, &val, &slope);
+      A[(rowCu + m) * n + colC + m] = cx_make(val, 0.0);
+    }
+    if (s->dn && block == BLOCK_FULL) {
+      double al = m * PI / c->w_down, val, slope;
+      stub_base(w2 - al * al, c->d_down, &val, &slope);
+      A[(rowCd + m) * n + colD + m] = cx_make(val, 0.0);
+    }
+  }
+  return n;
+}
+
+/* The determinant of the unreduced system at om, by complex LU. */
+static clu_det unreduced_det(solver *s, double om, int block)
+{
+  clu_det d;
+  int n = unreduced_assemble(s, om, block);
+  s->nevals++;
+  (void)clu_factor(n, s->A, s->piv, &d);
+  return d;
+}
+
+/* ====================================================================== */
+/* Part 5. The reduced Hermitian system and its eigenvalue count          */
+/*         (Eqs. 16-17)                                                   */
+/* ====================================================================== */
+/*
+** Eliminating C_n and D_m from Part 4 gives the paper's Eq. (16), with
+**   X_up_{g g'} = sum_n q_n tan(q_n d_up) conj(M_ng) M_ng' / N_n       (17)
+** and X_down built the same way from the lower stub (the paper's Eq. (17)
+** prints conj(M_mg') conj(M_mg) for X_down: an erratum).  In the face
+** displacements U+ = u(h), U- = u(-h) Eq. (16) is
+**     l K_g [U+; U-] - diag(X_up, X_down) [U+; U-] = 0,
+** with K_g the 2x2 dynamic stiffness of the plate strip of order g.  In the
+** symmetric / antisymmetric face combinations Us = (U+ + U-)/2,
+** Ua = (U+ - U-)/2 the strip decouples and, after dividing by 2,
+**
+**   H = [ l pS - (Xu + Xd)/2     -(Xu - Xd)/2     ]
+**       [ -(Xu - Xd)/2           l pA - (Xu + Xd)/2 ],
+**
+**   pS = -k1 tan(k1 h) = -z S(h)/C(h),   pA = k1 cot(k1 h) = C(h)/S(h),
+**
+** a Hermitian matrix (X is Hermitian, pS, pA real) that is the dynamic
+** stiffness of the cell: U^H H U is its Lagrangian (strain minus kinetic
+** energy) per period, and H decreases monotonically with omega between its
+** poles.  For a symmetric cell Xu = Xd and H splits into H_S = l pS - X and
+** H_A = l pA - X.
+**
+** Wittrick-Williams: the number of eigenfrequencies below omega is
+**     J(omega) = J0(omega) + s{H(omega)},
+** s{H} the number of negative eigenvalues of H (Sylvester inertia of its
+** L D L^H factors) and J0 the number of eigenfrequencies below omega of the
+** pieces with their faces clamped (U = 0): the strips (pS has poles at
+** k1 h = (j + 1/2) pi, pA at k1 h = j pi, j >= 1) and the stub modes with a
+** clamped base (q d = (j + 1/2) pi), all known in closed form.
+**
+** det(H) has poles at those clamped frequencies, where it changes sign
+** without a root: the roots are therefore polished on the pole-free
+** determinant of Part 4, never on det(H).
+*/
+
+/* #{j >= 0 : (j + 1/2) pi < x}: clamped frequencies of a quarter-wave piece. */
+static int count_quarter(double x)
+{
+  double y = x / PI - 0.5;
+  return y > 0.0 ? (int)ceil(y) : 0;
+}
+/* #{j >= 1 : j pi < x}: clamped frequencies of a half-wave piece. */
+static int count_half(double x)
+{
+  double y = x / PI;
+  return y > 1.0 ? (int)ceil(y) - 1 : 0;
+}
+
+/* Plate strip of one order: the face stiffnesses pS, pA [1/m] and the
+** clamped counts nS, nA below omega. */
+static void strip_terms(double z, double h, double *pS, double *pA, int *nS, int *nA)
+{
+  *nS = *nA = 0;
+  if (z > 0.0) {
+    double k = sqrt(z), x = k * h, t = tan(x);
+    *pS = -k * t;
+    *pA = k / t;
+    *nS = count_quarter(x);
+    *nA = count_half(x);
+  } else if (z == 0.0) {
+    *pS = 0.0;
+    *pA = 1.0 / h;
+  } else {
+    double kap = sqrt(-z), t = tanh(kap * h);
+    *pS = kap * t;
+    *pA = kap / t;
+  }
+}
+
+/* Stub mode: t = q tan(q d) [1/m] of Eq. (17) and the number of
+** clamped-base frequencies below omega. */
+static void stub_terms(double q2, double d, double *t, int *nc)
+{
+  *nc = 0;
+  if (q2 > 0.0) {
+    double q = sqrt(q2);
+    *t = q * tan(q * d);
+    *nc = count_quarter(q * d);
+  } else if (q2 == 0.0) {
+    *t = 0.0;
+  } else {
+    double kap = sqrt(-q2);
+    *t = -kap * tanh(kap * d);
+  }
+}
+
+/* Adds -coef * sum_n t_n conj(M_ng) M_ng' / N_n to the ng x ng block of H
+** (dimension n) at (r0, c0), for one stub (M, width w, height d). */
+static void add_stub_X(const solver *s, cx *H, int n, int r0, int c0, const cx *M,
+                       double w, double d, double w2, double coef, int *J0)
+{
+  int m, g, gp, ng = s->ng;
+  for (m = 0; m < s->ns; m++) {
+    double al = m * PI / w, t;
+    int nc;
+    stub_terms(w2 - al * al, d, &t, &nc);
+    if (J0) *J0 += nc;
+    t *= -coef / stub_norm(m, w);
+    if (t == 0.0) continue;
+    for (g = 0; g < ng; g++) {
+      cx a = cx_scale(cx_conj(M[m * ng + g]), t);
+      if (a.re == 0.0 && a.im == 0.0) continue;
+      for (gp = 0; gp < ng; gp++)
+        H[(r0 + g) * n + c0 + gp] = cx_add(H[(r0 + g) * n + c0 + gp], cx_mul(a, M[m * ng + gp]));
+    }
+  }
+}
+
+/* Assembles H of `block` at om into s->A; returns its dimension.  *J0 (out)
+** is the clamped count. */
+static int hermitian_assemble(solver *s, double om, int block, int *J0)
+{
+  const shw_cell *c = &s->c;
+  int ng = s->ng, n = (block == BLOCK_FULL) ? 2 * ng : ng, g;
+  double w2 = (om / s->cs) * (om / s->cs);
+  cx *H = s->A;
+  memset(H, 0, sizeof(cx) * (size_t)n * n);
+  *J0 = 0;
+  for (g = 0; g < ng; g++) {
+    double pS, pA;
+    int nS, nA;
+    strip_terms(w2 - s->k2[g] * s->k2[g], c->h, &pS, &pA, &nS, &nA);
+    if (block == BLOCK_FULL) {
+      H[g * n + g] = cx_make(c->l * pS, 0.0);
+      H[(ng + g) * n + ng + g] = cx_make(c->l * pA, 0.0);
+      *J0 += nS + nA;
+    } else if (block == BLOCK_S) {
+      H[g * n + g] = cx_make(c->l * pS, 0.0);
+      *J0 += nS;
+    } else {
+      H[g * n + g] = cx_make(c->l * pA, 0.0);
+      *J0 += nA;
+    }
+  }
+  if (block == BLOCK_FULL) {
+    /* the four blocks of -(Xu + Xd)/2 and -(Xu - Xd)/2 */
+    if (s->up) {
+      int r, q;
+      for (r = 0; r < 2; r++)
+        for (q = 0; q < 2; q++)
+          add_stub_X(s, H, n, r * ng, q * ng, s->Mu, c->w_up, c->d_up, w2, 0.5,
+                     (r == 0 && q == 0) ? J0 : NULL);
+    }
+    if (s->dn) {
+      int r, q;
+      for (r = 0; r < 2; r++)
+        for (q = 0; q < 2; q++)
+          add_stub_X(s, H, n, r * ng, q * ng, s->Md, c->w_down, c->d_down, w2,
+                     (r == q) ? 0.5 : -0.5, (r == 0 && q == 0) ? J0 : NULL);
+    }
+  } else if (s->up) {
+    add_stub_X(s, H, n, 0, 0, s->Mu, c->w_up, c->d_up, w2, 1.0, J0);
+  }
+  return n;
+}
+
+/* One Wittrick-Williams evaluation: *count (out) = number of
+** eigenfrequencies of `block` in (0, om), plus those at zero frequency;
+** *nzero (out, may be NULL) = the exactly zero pivots (eigenfrequencies at
+** om itself). */
+static void ww_count(solver *s, double om, int block, int *count, int *nzero)
+{
+  int J0, neg = 0, zer = 0, n;
+  n = hermitian_assemble(s, om, block, &J0);
+  s->nevals++;
+  (void)chf_inertia(n, s->A, &neg, &zer, NULL);
+  *count = J0 + neg;
+  if (nzero) *nzero = zer;
+}
+
+/* ====================================================================== */
+/* Part 6. Root finding                                                   */
+/* ====================================================================== */
+/*
+** Two methods, both per block (the symmetric and antisymmetric half-problems
+** of a mirror-symmetric cell are solved separately, which also separates
+** crossing bands of different parity):
+**
+** count (default): J(omega) of Part 5 counts the roots below omega exactly,
+**   so none can be missed or counted twice.  The interval [0, omega_max) is
+**   bisected on the count until each piece holds one root; the root is then
+**   polished by Brent's method on the pole-free determinant of Part 4,
+**   which changes sign exactly once there.  Roots that stay together down to the last bit
+**   are degenerate and reported once for each unit of multiplicity.
+**
+** scan (the paper's): the unreduced determinant of Part 4 is sampled on a
+**   grid of step df; each sign change is bisected to full precision.  Two
+**   roots within one step, or a double root, are lost: kept for comparison
+**   and teaching.
+**
+** Roots at exactly zero frequency (the rigid translation at k = 0) are
+** detected by an exactly singular matrix at omega = 0.
+*/
+
+typedef struct rootlist { int n, cap; shw_root *r; } rootlist;
+
+static int rootlist_push(rootlist *L, double f, char parity)
+{
+  if (L->n == L->cap) {
+    int cap = L->cap ? 2 * L->cap : 16;
+    shw_root *r = realloc(L->r, sizeof(shw_root) * cap);
+    if (!r) return SHW_ENOMEM;
+    L->r = r;
+    L->cap = cap;
+  }
+  L->r[L->n].f = f;
+  L->r[L->n].parity = parity;
+  L->n++;
+  return SHW_OK;
+}
+
+/* The determinant as a double, scaled by 2^-e0 and clamped to +-DBL_MAX. */
+static double det_value(double mant, int exp2, int e0)
+{
+  int e = exp2 - e0;
+  if (mant == 0.0) return 0.0;
+  if (e > 1000) return mant > 0 ? DBL_MAX : -DBL_MAX;
+  if (e < -1000) return mant > 0 ? DBL_MIN : -DBL_MIN;
+  return ldexp(mant, e);
+}
+
+/* Brent's zero finder on the pole-free determinant of Part 4 for `block`
+** over [a, b], where its values fa, fb (scaled by 2^-e0) have opposite
+** signs.  Stops when the bracket is below 4 eps |x| + tol_abs. */
+static double brent_det(solver *s, int block, double a, double b, double fa, double fb,
+                        int e0, double tol_abs)
+{
+  double c = a, fc = fa, d = b - a, e = d;
+  int it;
+  for (it = 0; it < 200; it++) {
+    double tol, m, p, q, r, ss;
+    clu_det dt;
+    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) { c = a; fc = fa; d = e = b - a; }
+    if (fabs(fc) < fabs(fb)) { a = b; b = c; c = a; fa = fb; fb = fc; fc = fa; }
+    tol = 2.0 * DBL_EPSILON * fabs(b) + 0.5 * tol_abs;
+    m = 0.5 * (c - b);
+    if (fabs(m) <= tol || fb == 0.0) return b;
+    if (fabs(e) >= tol && fabs(fa) > fabs(fb)) {
+      ss = fb / fa;
+      if (a == c) { p = 2.0 * m * ss; q = 1.0 - ss; }
+      else {
+        q = fa / fc; r = fb / fc;
+        p = ss * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0));
+        q = (q - 1.0) * (r - 1.0) * (ss - 1.0);
+      }
+      if (p > 0) q = -q; else p = -p;
+      if (2.0 * p < 3.0 * m * q - fabs(tol * q) && p < fabs(0.5 * e * q)) { e = d; d = p / q; }
+      else { d = m; e = m; }
+    } else { d = m; e = m; }
+    a = b; fa = fb;
+    b += (fabs(d) > tol) ? d : (m > 0 ? tol : -tol);
+    dt = unreduced_det(s, b, block);
+    fb = det_value(dt.mant.re, dt.exp2, e0);
+  }
+  return b;
+}
+
+/* The stopping width for an interval near om. */
+static double width_tol(double om, double tol_abs) { return 4.0 * DBL_EPSILON * om + tol_abs; }
+
+typedef struct { double a, b; int na, nb; } ivl;
+
+/* Count method for one block: appends the roots in [0, om_max) to L (as
+** angular frequencies).  Returns SHW_OK, SHW_ENUMERIC or SHW_ENOMEM. */
+static int roots_count_block(solver *s, int block, double om_max, char parity, rootlist *L,
+                             char *err)
+{
+  double tol_abs = 1e-15 * om_max;
+  int ntop, z0, i, rc, sp = 0, cap = 64;
+  ivl *stack;
+  ww_count(s, 0.0, block, &i, &z0);
+  for (i = 0; i < z0; i++)
+    if ((rc = rootlist_push(L, 0.0, parity)) != SHW_OK) return fail(err, rc, "out of memory");
+  ww_count(s, om_max, block, &ntop, NULL);
+  if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
+  stack = malloc(sizeof(ivl) * cap);
+  if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
+  stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; sp++;
+  while (sp > 0) {
+    ivl v = stack[--sp];
+    int m = v.nb - v.na;
+    if (m <= 0) continue;
+    if (v.b - v.a <= width_tol(v.b, tol_abs)) {      /* degenerate: m equal roots */
+      for (i = 0; i < m; i++)
+        if ((rc = rootlist_push(L, 0.5 * (v.a + v.b), parity)) != SHW_OK) goto oom;
+      continue;
+    }
+    if (m == 1) {
+      clu_det da = unreduced_det(s, v.a, block), db = unreduced_det(s, v.b, block);
+      double fa = det_value(da.mant.re, da.exp2, db.exp2), fb = det_value(db.mant.re, db.exp2, db.exp2), r;
+      if ((fa < 0 && fb > 0) || (fa > 0 && fb < 0)) {
+        r = brent_det(s, block, v.a, v.b, fa, fb, db.exp2, tol_abs);
+        if ((rc = rootlist_push(L, r, parity)) != SHW_OK) goto oom;
+        continue;
+      }
+      if (fa == 0.0 && v.a > 0.0) {
+        if ((rc = rootlist_push(L, v.a, parity)) != SHW_OK) goto oom;
+        continue;
+      }
+      if (fb == 0.0) {
+        if ((rc = rootlist_push(L, v.b, parity)) != SHW_OK) goto oom;
+        continue;
+      }
+      /* no sign change seen: fall through to bisection on the count */
+    }
+    {
+      double mid = 0.5 * (v.a + v.b);
+      int nm;
+      ww_count(s, mid, block, &nm, NULL);
+      if (nm < v.na || nm > v.nb) {
+        free(stack);
+        return fail(err, SHW_ENUMERIC,
+                    "eigenvalue count not monotone near f = %.6g Hz (N too large for double precision?)",
+                    mid / (2 * PI));
+      }
+      if (sp + 2 > cap) {
+        ivl *ns = realloc(stack, sizeof(ivl) * cap * 2);
+        if (!ns) goto oom;
+        stack = ns;
+        cap *= 2;
+      }
+      /* push the right half first so that the left one is done first */
+      stack[sp].a = mid; stack[sp].b = v.b; stack[sp].na = nm; stack[sp].nb = v.nb; sp++;
+      stack[sp].a = v.a; stack[sp].b = mid; stack[sp].na = v.na; stack[sp].nb = nm; sp++;
+    }
+  }
+  free(stack);
+  return SHW_OK;
+oom:
+  free(stack);
+  return fail(err, SHW_ENOMEM, "out of memory");
+}
+
+/* The sign of the real part of the unreduced determinant (0 when zero). */
+static int det_sign(solver *s, double om, int block)
+{
+  clu_det d = unreduced_det(s, om, block);
+  return (d.mant.re > 0) - (d.mant.re < 0);
+}
+
+/* Scan method for one block: the paper's scan-and-bisect on the unreduced
+** determinant with step dom. */
+static int roots_scan_block(solver *s, int block, double om_max, double dom, char parity,
+                            rootlist *L, char *err)
+{
+  double tol_abs = 1e-15 * om_max, a = 0.0;
+  int sa = det_sign(s, 0.0, block), rc;
+  long i, nstep = (long)ceil(om_max / dom);
+  if (sa == 0 && (rc = rootlist_push(L, 0.0, parity)) != SHW_OK)
+    return fail(err, rc, "out of memory");
+  for (i = 1; i <= nstep; i++) {
+    double b = (i == nstep) ? om_max : i * dom;
+    int sb = det_sign(s, b, block);
+    if (sb == 0 && b < om_max) {
+      if ((rc = rootlist_push(L, b, parity)) != SHW_OK) return fail(err, rc, "out of memory");
+    } else if (sa != 0 && sb != 0 && sa != sb) {
+      double lo = a, hi = b;
+      int slo = sa;
+      while (hi - lo > width_tol(hi, tol_abs)) {
+        double mid = 0.5 * (lo + hi);
+        int sm = det_sign(s, mid, block);
+        if (sm == 0) { lo = hi = mid; break; }
+        if (sm == slo) lo = mid; else hi = mid;
+      }
+      if ((rc = rootlist_push(L, 0.5 * (lo + hi), parity)) != SHW_OK)
+        return fail(err, rc, "out of memory");
+    }
+    a = b;
+    sa = sb;
+  }
+  return SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 7. The flat plate (Eq. 18)                                        */
+/* ====================================================================== */
+/*
+** Without stubs X = 0 and each order decouples: k1 sin(2 k1 h) = 0, so
+** k1 = m pi / (2h), m = 0, 1, 2, ..., i.e. (omega/c)^2 = k2^2 + (m pi/2h)^2,
+** the paper's Eq. (18) written for the frequency.
+*/
+
+static int cmp_root(const void *pa, const void *pb)
+{
+  const shw_root *a = pa, *b = pb;
+  if (a->f < b->f) return -1;
+  if (a->f > b->f) return 1;
+  return (a->parity > b->parity) - (a->parity < b->parity);
+}
+
+int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots,
+                   int *nroots, char *err)
+{
+  rootlist L = {0, 0, NULL};
+  int g, m, rc;
+  double cs, k;
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  cs = sqrt(c->mu / c->rho);
+  k = K * PI / c->l;
+  for (g = -o->N; g <= o->N; g++) {
+    double k2 = k + 2.0 * PI * g / c->l;
+    for (m = 0;; m++) {
+      double km = m * PI / (2.0 * c->h), f = cs * sqrt(k2 * k2 + km * km) / (2.0 * PI);
+      if (f >= o->fmax) break;
+      if (rootlist_push(&L, f, (m & 1) ? 'A' : 'S') != SHW_OK) {
+        free(L.r);
+        return fail(err, SHW_ENOMEM, "out of memory");
+      }
+    }
+  }
+  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+  *roots = L.r;
+  *nroots = L.n;
+  return SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 8. The public entry points                                        */
+/* ====================================================================== */
+
+int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
+              shw_info *info, char *err)
+{
+  solver s;
+  rootlist L = {0, 0, NULL};
+  int rc, i;
+  double om_max, dom = 0.0;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  om_max = 2.0 * PI * o->fmax;
+  if (o->method == SHW_METHOD_SCAN) {
+    double df = o->df > 0.0 ? o->df : o->fmax / 2000.0;
+    dom = 2.0 * PI * df;
+    if (o->fmax / df > 1e8) {
+      solver_free(&s);
+      return fail(err, SHW_EINPUT, "df must be at least fmax/1e8 = %g Hz", o->fmax / 1e8);
+    }
+  }
+  if (s.sym) {
+    int blocks[2] = {BLOCK_S, BLOCK_A};
+    char par[2] = {'S', 'A'};
+    for (i = 0; i < 2 && rc == SHW_OK; i++)
+      rc = (o->method == SHW_METHOD_SCAN)
+               ? roots_scan_block(&s, blocks[i], om_max, dom, par[i], &L, err)
+               : roots_count_block(&s, blocks[i], om_max, par[i], &L, err);
+  } else {
+    rc = (o->method == SHW_METHOD_SCAN)
+             ? roots_scan_block(&s, BLOCK_FULL, om_max, dom, '-', &L, err)
+             : roots_count_block(&s, BLOCK_FULL, om_max, '-', &L, err);
+  }
+  if (rc != SHW_OK) {
+    free(L.r);
+    solver_free(&s);
+    return rc;
+  }
+  for (i = 0; i < L.n; i++) {
+    L.r[i].f /= 2.0 * PI;
+    if (L.r[i].f >= o->fmax) L.r[i].f = o->fmax; /* cannot happen; guards rounding */
+  }
+  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+  if (info) {
+    info->nevals = (int)s.nevals;
+    info->df = dom / (2.0 * PI);
+  }
+  solver_free(&s);
+  *roots = L.r;
+  *nroots = L.n;
+  return SHW_OK;
+}
+
+int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *count, char *err)
+{
+  solver s;
+  int rc, n, z;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if (!(f >= 0.0 && f <= DBL_MAX)) {
+    solver_free(&s);
+    return fail(err, SHW_EINPUT, "f must be a finite number >= 0 [Hz]");
+  }
+  if (f == 0.0) {
+    *count = 0;
+  } else if (s.sym) {
+    ww_count(&s, 2 * PI * f, BLOCK_S, &n, NULL);
+    ww_count(&s, 2 * PI * f, BLOCK_A, &z, NULL);
+    *count = n + z;
+  } else {
+    ww_count(&s, 2 * PI * f, BLOCK_FULL, &n, NULL);
+    *count = n;
+  }
+  solver_free(&s);
+  return SHW_OK;
+}
+
+int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
+            double *mant, double *mant_im, int *exp2, char *err)
+{
+  solver s;
+  clu_det d;
+  int rc;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if (block < 0 || block > 2 || (block != BLOCK_FULL && !s.sym)) {
+    solver_free(&s);
+    return fail(err, SHW_EINPUT, "block must be 0, or 1 or 2 for a mirror-symmetric cell");
+  }
+  d = unreduced_det(&s, 2.0 * PI * f, block);
+  *mant = d.mant.re;
+  if (mant_im) *mant_im = d.mant.im;
+  *exp2 = d.exp2;
+  solver_free(&s);
+  return SHW_OK;
+}
+
+#ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
+
+/* ====================================================================== */
+/* Part 9. Output files                                                   */
+/* ====================================================================== */
+/*
+** Every output file is written under a temporary name and renamed into
+** place only when it is complete, so that a failed run leaves no partial
+** file.  "-" (or no name) means standard output, which is written only
+** after all the computing is done.
+*/
+
+typedef struct outfile { FILE *f; char *path, *tmp; } outfile;
+
+/* Opens path (NULL or "-": stdout) for writing.  Returns SHW_OK or
+** SHW_EINPUT with a message naming `flag`. */
+static int out_open(outfile *o, const char *path, const char *flag, char *err)
+{
+  size_t n;
+  memset(o, 0, sizeof *o);
+  if (path == NULL || strcmp(path, "-") == 0) { o->f = stdout; return SHW_OK; }
+  n = strlen(path);
+  o->path = malloc(n + 1);
+  o->tmp = malloc(n + 8);
+  if (!o->path || !o->tmp) {
+    free(o->path); free(o->tmp);
+    return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  memcpy(o->path, path, n + 1);
+  memcpy(o->tmp, path, n);
+  memcpy(o->tmp + n, ".tmp~", 6);
+  o->f = fopen(o->tmp, "wb");
+  if (!o->f) {
+    free(o->path); free(o->tmp);
+    memset(o, 0, sizeof *o);
+    return fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path);
+  }
+  return SHW_OK;
+}
+
+/* Closes the file and moves it into place. */
+static int out_close(outfile *o, const char *flag, char *err)
+{
+  int bad;
+  if (!o->f) return SHW_OK;
+  if (o->f == stdout) {
+    bad = fflush(stdout) != 0 || ferror(stdout);
+    memset(o, 0, sizeof *o);
+    return bad ? fail(err, SHW_EINPUT, "%s: write error on standard output", flag) : SHW_OK;
+  }
+  bad = ferror(o->f) != 0;
+  bad |= fclose(o->f) != 0;
+  o->f = NULL;
+  if (!bad) {
+    remove(o->path); /* rename() may refuse to replace an existing file */
+    bad = rename(o->tmp, o->path) != 0;
+  }
+  if (bad) {
+    remove(o->tmp);
+    fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, o->path);
+  }
+  free(o->path); free(o->tmp);
+  memset(o, 0, sizeof *o);
+  return bad ? SHW_EINPUT : SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 10. The command line                                              */
+/* ====================================================================== */
+
+/* Every flag, with its unit, default and allowed range: the single source
+** of --help, of the README's table and of the checks. */
+enum {
+  F_L, F_H, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MU, F_RHO,
+  F_N, F_NS, F_FMAX, F_METHOD, F_DF,
+  F_K, F_NMAX, F_NHIGH, F_OUT, F_QUIET,
+  NFLAGS
+};
+
+typedef struct flagdef {
+  const char *name;  /* without the leading -- */
+  char kind;         /* 'd' real, 'i' integer, 's' string, 'b' switch */
+  double lo, hi;     /* allowed range */
+  int lo_open;       /* 1: lo itself is not allowed */
+  const char *unit, *dflt, *help;
+  const char *cmds;  /* the commands that take it, space separated */
+} flagdef;
+
+#define GEO "roots table"
+static const flagdef FLAGS[NFLAGS] = {
+  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
+  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO},
+  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
+  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
+  {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
+  {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
+  {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
+  {"w-down", 'd', 0, 1e6, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
+  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO},
+  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots"},
+  {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
+  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO},
+  {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", GEO},
+  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", GEO},
+  {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", GEO},
+  {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax", "table"},
+  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N", "table"},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", GEO},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO},
+};
+
+typedef struct cli {
+  const char *cmd;
+  int set[NFLAGS];
+  double v[NFLAGS];
+  const char *s[NFLAGS];
+} cli;
+
+static int cmd_takes(const flagdef *fd, const char *cmd)
+{
+  size_t n = strlen(cmd);
+  const char *p = fd->cmds;
+  while ((p = strstr(p, cmd)) != NULL) {
+    if ((p == fd->cmds || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) return 1;
+    p += n;
+  }
+  return 0;
+}
+
+static void range_text(const flagdef *fd, char *buf, size_t len)
+{
+  if (fd->kind == 'i') snprintf(buf, len, "an integer in [%g, %g]", fd->lo, fd->hi);
+  else if (fd->lo_open) snprintf(buf, len, "a number in (%g, %g]", fd->lo, fd->hi);
+  else snprintf(buf, len, "a number in [%g, %g]", fd->lo, fd->hi);
+}
+
+/* Converts and range-checks one flag value. */
+static int parse_value(cli *a, int id, const char *txt, char *err)
+{
+  const flagdef *fd = &FLAGS[id];
+  char *end, rng[96];
+  double x;
+  a->set[id] = 1;
+  a->s[id] = txt;
+  if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
+  range_text(fd, rng, sizeof rng);
+  x = strtod(txt, &end);
+  if (end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
+    return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
+  if (fd->kind == 'i' && x != floor(x))
+    return fail(err, SHW_EINPUT, "--%s: '%s' is not %s", fd->name, txt, rng);
+  if (x < fd->lo || x > fd->hi || (fd->lo_open && x == fd->lo))
+    return fail(err, SHW_EINPUT, "--%s: %s is out of range: must be %s [%s]", fd->name, txt, rng,
+                fd->unit);
+  a->v[id] = x;
+  return SHW_OK;
+}
+
+static int parse_args(cli *a, int argc, char **argv, char *err)
+{
+  int i, id;
+  for (i = 2; i < argc; i++) {
+    const char *arg = argv[i], *val = NULL, *eq;
+    size_t len;
+    if (strncmp(arg, "--", 2) != 0)
+      return fail(err, SHW_EINPUT, "unexpected argument '%s' (flags start with --; see shwave %s --help)",
+                  arg, a->cmd);
+    arg += 2;
+    eq = strchr(arg, '=');
+    len = eq ? (size_t)(eq - arg) : strlen(arg);
+    for (id = 0; id < NFLAGS; id++)
+      if (strlen(FLAGS[id].name) == len && strncmp(FLAGS[id].name, arg, len) == 0) break;
+    if (id == NFLAGS || !cmd_takes(&FLAGS[id], a->cmd))
+      return fail(err, SHW_EINPUT, "unknown flag '--%.*s' for '%s' (see shwave %s --help)", (int)len,
+                  arg, a->cmd, a->cmd);
+    if (FLAGS[id].kind == 'b') {
+      if (eq) return fail(err, SHW_EINPUT, "--%s takes no value", FLAGS[id].name);
+      a->set[id] = 1;
+      continue;
+    }
+    if (eq) val = eq + 1;
+    else if (i + 1 < argc) val = argv[++i];
+    else return fail(err, SHW_EINPUT, "--%s needs a value", FLAGS[id].name);
+    if (a->set[id]) return fail(err, SHW_EINPUT, "--%s given twice", FLAGS[id].name);
+    if (parse_value(a, id, val, err) != SHW_OK) return SHW_EINPUT;
+  }
+  return SHW_OK;
+}
+
+/* The cell and options from the flags, with the cross-flag checks. */
+static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
+{
+  shw_cell_default(c);
+  shw_opts_default(o);
+  if (a->set[F_L]) {  /* a new period rescales the default geometry */
+    double s = a->v[F_L] / c->l;
+    c->l = a->v[F_L]; c->h *= s; c->d_up *= s; c->d_down *= s; c->w_up *= s; c->w_down *= s;
+  }
+  if (a->set[F_H]) c->h = a->v[F_H];
+  if (a->set[F_D]) c->d_up = c->d_down = a->v[F_D];
+  if (a->set[F_W]) c->w_up = c->w_down = a->v[F_W];
+  if (a->set[F_DUP]) c->d_up = a->v[F_DUP];
+  if (a->set[F_WUP]) c->w_up = a->v[F_WUP];
+  if (a->set[F_DDN]) c->d_down = a->v[F_DDN];
+  if (a->set[F_WDN]) c->w_down = a->v[F_WDN];
+  if (a->set[F_MU]) c->mu = a->v[F_MU];
+  if (a->set[F_RHO]) c->rho = a->v[F_RHO];
+  if (a->set[F_N]) o->N = (int)a->v[F_N];
+  if (a->set[F_NS]) o->Ns = (int)a->v[F_NS];
+  if (a->set[F_FMAX]) o->fmax = a->v[F_FMAX];
+  if (a->set[F_DF]) o->df = a->v[F_DF];
+  if (a->set[F_METHOD]) {
+    if (strcmp(a->s[F_METHOD], "count") == 0) o->method = SHW_METHOD_COUNT;
+    else if (strcmp(a->s[F_METHOD], "scan") == 0) o->method = SHW_METHOD_SCAN;
+    else return fail(err, SHW_EINPUT, "--method: '%s' is not one of: count, scan", a->s[F_METHOD]);
+  }
+  if (c->w_up > c->l)
+    return fail(err, SHW_EINPUT, "--w-up: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_up, c->l);
+  if (c->w_down > c->l)
+    return fail(err, SHW_EINPUT, "--w-down: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_down,
+                c->l);
+  return SHW_OK;
+}
+
+static double cli_K(const cli *a) { return a->set[F_K] ? a->v[F_K] : 1.0; }
+
+static void print_help(const char *cmd)
+{
+  int i;
+  char rng[96];
+  printf("shwave %s -- SH waves in a plate with periodic stubs\n\n", SHW_VERSION);
+  printf("usage: shwave COMMAND [--flag value ...]\n\n"
+         "commands:\n"
+         "  roots   eigenfrequencies at one Bloch wavenumber: CSV band,f_Hz,parity\n"
+         "  table   the paper's Tables 1 and 2 layout: CSV mode,N0,N1,... in kHz\n\n");
+  printf("flags (SI units; a new --l rescales the default geometry):\n");
+  for (i = 0; i < NFLAGS; i++) {
+    const flagdef *fd = &FLAGS[i];
+    if (cmd && !cmd_takes(fd, cmd)) continue;
+    if (fd->kind == 'd' || fd->kind == 'i') range_text(fd, rng, sizeof rng);
+    else if (fd->kind == 'b') snprintf(rng, sizeof rng, "switch");
+    else snprintf(rng, sizeof rng, "text");
+    printf("  --%-8s %-7s default %-9s %s; %s\n", fd->name, fd->unit, fd->dflt, fd->help, rng);
+  }
+  printf("\nexit status: 0 success, 2 bad input, 3 numerical failure, 4 out of memory\n");
+}
+
+/* roots: CSV band,f_Hz,parity at one k. */
+static int cmd_roots(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  shw_root *r;
+  shw_info info;
+  outfile of;
+  int n, i, rc;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err)) != SHW_OK) return rc;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(r); return rc; }
+  fprintf(of.f, "band,f_Hz,parity\n");
+  for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c\n", i + 1, r[i].f, r[i].parity);
+  free(r);
+  if (!a->set[F_QUIET] && o.method == SHW_METHOD_SCAN)
+    fprintf(stderr, "shwave: scan step df = %.6g Hz, %d determinant evaluations\n", info.df, info.nevals);
+  return out_close(&of, "--out", err);
+}
+
+/* Relative mismatch of two frequencies, for aligning table columns. */
+static double rel_gap(double x, double y)
+{
+  double s = fabs(x) + fabs(y);
+  return s > 0 ? fabs(x - y) / s : 0.0;
+}
+
+/* Assigns the n roots r (ascending) to distinct rows of the reference
+** column ref (m >= n roots, ascending), keeping the order and minimising the
+** summed relative mismatch, with parities forced to agree.  row[i] (out) is
+** the row of root i.  Returns SHW_OK or SHW_ENOMEM. */
+static int align_column(const shw_root *r, int n, const shw_root *ref, int m, int *row)
+{
+  double *D = malloc(sizeof(double) * (n + 1) * (m + 1));
+  int i, p;
+  if (!D) return SHW_ENOMEM;
+  for (p = 0; p <= m; p++) D[p] = 0.0;
+  for (i = 1; i <= n; i++) {
+    D[i * (m + 1)] = DBL_MAX;
+    for (p = 1; p <= m; p++) {
+      double skip = D[i * (m + 1) + p - 1], take = D[(i - 1) * (m + 1) + p - 1];
+      if (take < DBL_MAX)
+        take += rel_gap(r[i - 1].f, ref[p - 1].f) + (r[i - 1].parity != ref[p - 1].parity ? 1e3 : 0.0);
+      D[i * (m + 1) + p] = skip < take ? skip : take;
+    }
+  }
+  for (i = n, p = m; i > 0; p--) { /* trace back */
+    if (D[i * (m + 1) + p] == D[i * (m + 1) + p - 1] && p > i) continue;
+    row[i - 1] = p - 1;
+    i--;
+  }
+  free(D);
+  return SHW_OK;
+}
+
+/* table: the paper's Table 1/2 layout, CSV mode,N0,...,Nnmax[,Nhigh] (kHz),
+** rows aligned on the column with the most roots. */
+static int cmd_table(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  int nmax = a->set[F_NMAX] ? (int)a->v[F_NMAX] : 6, ncol, j, i, rc = SHW_OK, ref = 0, nrow;
+  int Ncol[64], nr[64], *rows[64];
+  shw_root *r[64];
+  outfile of;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  ncol = nmax + 1;
+  for (j = 0; j <= nmax; j++) Ncol[j] = j;
+  if (a->set[F_NHIGH]) Ncol[ncol++] = (int)a->v[F_NHIGH];
+  for (j = 0; j < ncol; j++) { r[j] = NULL; rows[j] = NULL; nr[j] = 0; }
+  for (j = 0; j < ncol && rc == SHW_OK; j++) {
+    shw_opts oj = o;
+    oj.N = Ncol[j];
+    if (a->set[F_NS]) oj.Ns = o.Ns;
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: N = %d\n", Ncol[j]);
+    rc = shw_roots(&c, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
+  }
+  for (j = 0; j < ncol && rc == SHW_OK; j++)
+    if (nr[j] > nr[ref] || (nr[j] == nr[ref] && Ncol[j] > Ncol[ref])) ref = j;
+  nrow = (rc == SHW_OK) ? nr[ref] : 0;
+  for (j = 0; j < ncol && rc == SHW_OK; j++) {
+    rows[j] = malloc(sizeof(int) * (nr[j] + 1));
+    if (!rows[j] || align_column(r[j], nr[j], r[ref], nrow, rows[j]) != SHW_OK)
+      rc = fail(err, SHW_ENOMEM, "out of memory");
+  }
+  if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
+    fprintf(of.f, "mode");
+    for (j = 0; j < ncol; j++) fprintf(of.f, ",N%d", Ncol[j]);
+    fprintf(of.f, "\n");
+    for (i = 0; i < nrow; i++) {
+      fprintf(of.f, "%d", i + 1);
+      for (j = 0; j < ncol; j++) {
+        int q;
+        fputc(',', of.f);
+        for (q = 0; q < nr[j]; q++)
+          if (rows[j][q] == i) { fprintf(of.f, "%.12g", r[j][q].f / 1e3); break; }
+      }
+      fprintf(of.f, "\n");
+    }
+    rc = out_close(&of, "--out", err);
+  }
+  for (j = 0; j < ncol; j++) { free(r[j]); free(rows[j]); }
+  return rc;
+}
+
+int main(int argc, char **argv)
+{
+  cli a;
+  char err[SHW_ERRLEN];
+  int rc;
+  memset(&a, 0, sizeof a);
+  err[0] = '\0';
+  if (argc < 2) {
+    fprintf(stderr, "shwave: missing command (try: shwave --help)\n");
+    return SHW_EINPUT;
+  }
+  a.cmd = argv[1];
+  if (strcmp(a.cmd, "--help") == 0 || strcmp(a.cmd, "-h") == 0 || strcmp(a.cmd, "help") == 0) {
+    print_help(NULL);
+    return 0;
+  }
+  if (strcmp(a.cmd, "--version") == 0) {
+    printf("shwave %s\n", SHW_VERSION);
+    return 0;
+  }
+  if (strcmp(a.cmd, "roots") != 0 && strcmp(a.cmd, "table") != 0) {
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table; try shwave --help)\n", a.cmd);
+    return SHW_EINPUT;
+  }
+  if (argc >= 3 && (strcmp(argv[2], "--help") == 0 || strcmp(argv[2], "-h") == 0)) {
+    print_help(a.cmd);
+    return 0;
+  }
+  rc = parse_args(&a, argc, argv, err);
+  if (rc == SHW_OK) rc = strcmp(a.cmd, "roots") == 0 ? cmd_roots(&a, err) : cmd_table(&a, err);
+  if (rc != SHW_OK) {
+    fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
+    return rc;
+  }
+  return 0;
+}
+#endif /* SHW_NO_MAIN */

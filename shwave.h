@@ -1,0 +1,134 @@
+/*
+** shwave.h -- public interface of shwave, shear-horizontal (SH) waves in a
+** plate with periodic rectangular stubs, solved by the high-order waveguide
+** modal method (Bloch-Fourier series in the plate, cosine modes in the stubs).
+**
+** Using shwave as a library
+** -------------------------
+** shwave is one translation unit.  Compile shwave.c with SHW_NO_MAIN defined
+** and link it with your program (or `make lib` and link libshwave.a):
+**
+**     #include "shwave.h"
+**     shw_cell c;  shw_opts o;  shw_root *r;  int n, i;  char err[SHW_ERRLEN];
+**     shw_cell_default(&c);            // the paper's aluminium plate
+**     shw_opts_default(&o);            // N = 3, f_max = 500 kHz
+**     if (shw_roots(&c, 1.0, &o, &r, &n, err) != SHW_OK) { puts(err); return 1; }
+**     for (i = 0; i < n; i++) printf("%.12g %c\n", r[i].f, r[i].parity);
+**     free(r);
+**
+** Conventions: SI units throughout (m, Pa, kg/m^3, Hz).  The Bloch wavenumber
+** is passed as K = k l / pi (K = 1 is the edge of the Brillouin zone).
+** Every function returns a status code (SHW_OK or one of SHW_E*); on failure
+** it writes a one-line message into err (at least SHW_ERRLEN bytes, may be
+** NULL) and leaves its outputs unset.  No function prints or exits.
+*/
+#ifndef SHWAVE_H
+#define SHWAVE_H
+
+#include <stddef.h>
+
+#define SHW_VERSION "0.1.0"
+#define SHW_ERRLEN 256
+
+/* Status codes.  The command-line program uses them as exit statuses. */
+enum {
+  SHW_OK = 0,
+  SHW_EINPUT = 2,   /* invalid argument or input (a size out of range, ...) */
+  SHW_ENUMERIC = 3, /* numerical failure: singular system, no convergence */
+  SHW_ENOMEM = 4    /* out of memory */
+};
+
+/* Root-finding methods. */
+enum {
+  SHW_METHOD_COUNT = 0, /* default: Wittrick-Williams eigenvalue count, then
+                           bisection on the count and Brent polishing */
+  SHW_METHOD_SCAN = 1   /* the paper's: frequency scan of the determinant for
+                           sign changes, then bisection */
+};
+
+/* One unit cell of the periodic stubbed plate (the paper's Fig. 1).  The
+** plate occupies -h <= x1 <= h; the upper stub h <= x1 <= h + d_up,
+** |x2| <= w_up/2; the lower stub -h - d_down <= x1 <= -h, |x2| <= w_down/2.
+** A stub with zero height or width is absent. */
+typedef struct shw_cell {
+  double l;      /* period along x2 [m], > 0 */
+  double h;      /* half thickness of the plate [m], > 0 */
+  double d_up;   /* height of the upper stub [m], >= 0 */
+  double w_up;   /* width of the upper stub [m], 0 <= w_up <= l */
+  double d_down; /* height of the lower stub [m], >= 0 */
+  double w_down; /* width of the lower stub [m], 0 <= w_down <= l */
+  double mu;     /* shear modulus [Pa], > 0 */
+  double rho;    /* mass density [kg/m^3], > 0 */
+} shw_cell;
+
+/* Numerical options. */
+typedef struct shw_opts {
+  int N;         /* truncation: Bloch orders -N..N in the plate, >= 0 */
+  int Ns;        /* stub modes 0..Ns; a negative value means Ns = N */
+  double fmax;   /* roots are sought in [0, fmax) [Hz], > 0 */
+  int method;    /* SHW_METHOD_COUNT or SHW_METHOD_SCAN */
+  double df;     /* scan step [Hz] for SHW_METHOD_SCAN; <= 0: fmax/2000 */
+} shw_opts;
+
+/* One eigenfrequency. */
+typedef struct shw_root {
+  double f;      /* frequency [Hz] */
+  char parity;   /* 'S' symmetric or 'A' antisymmetric in x1 (mirror-
+                    symmetric cells only), '-' otherwise */
+} shw_root;
+
+/* Statistics of one call of shw_roots (all optional to read). */
+typedef struct shw_info {
+  int nevals;    /* determinant or count evaluations */
+  double df;     /* scan step used [Hz] (SHW_METHOD_SCAN), else 0 */
+} shw_info;
+
+/* Version string, e.g. "0.1.0". */
+const char *shw_version(void);
+
+/* Fills *c with the paper's cell: aluminium (mu = 26.32 GPa, rho = 2700
+** kg/m^3), l = 0.01 m, 2h = 0.5 l, d = w = 0.2 l on both faces. */
+void shw_cell_default(shw_cell *c);
+
+/* Fills *o with the defaults: N = 3, Ns = N, fmax = 500 kHz, count method. */
+void shw_opts_default(shw_opts *o);
+
+/* Checks a cell: returns SHW_OK, or SHW_EINPUT with a message naming the
+** offending field and its allowed range. */
+int shw_cell_check(const shw_cell *c, char *err);
+
+/* shw_roots: every eigenfrequency below o->fmax of the cell at the Bloch
+** wavenumber K = k l / pi (|K| <= 1), for truncation o->N.  On success
+** *roots (out) is a malloc'ed array of *nroots entries in ascending order
+** (free it with free(); NULL when *nroots == 0); a degenerate root appears
+** as many times as its multiplicity.  info (out, may be NULL) receives
+** statistics.  Returns SHW_OK, SHW_EINPUT (bad cell or options),
+** SHW_ENUMERIC (inconsistent eigenvalue count or a failed bracket) or
+** SHW_ENOMEM. */
+int shw_roots(const shw_cell *c, double K, const shw_opts *o,
+              shw_root **roots, int *nroots, shw_info *info, char *err);
+
+/* shw_count: the number of eigenfrequencies in [0, f) of the cell at K
+** (Wittrick-Williams count; the zero-frequency rigid mode at K = 0 counts
+** for every f > 0).  Returns a status code; *count is the result. */
+int shw_count(const shw_cell *c, double K, const shw_opts *o, double f,
+              int *count, char *err);
+
+/* shw_det: the pole-free, scaled determinant of the paper's linear system,
+** Eqs. (12) and (14) with the stub amplitudes C_n, D_m kept as unknowns, at
+** frequency f, as mant * 2^exp2.  It is real for real K and f (its imaginary
+** part is returned in *mant_im for checking and is zero up to rounding) and
+** vanishes exactly at the eigenfrequencies; its sign is meaningful.
+** block: 0 the whole problem, 1 the symmetric half-problem, 2 the
+** antisymmetric half-problem (1 and 2 need a mirror-symmetric cell). */
+int shw_det(const shw_cell *c, double K, const shw_opts *o, double f,
+            int block, double *mant, double *mant_im, int *exp2, char *err);
+
+/* The flat plate's exact eigenfrequencies, the paper's Eq. (18):
+** f = c sqrt((k + 2 pi g / l)^2 + (m pi / 2h)^2) / (2 pi), |g| <= N, m >= 0,
+** below fmax, ascending, with parity S for even m and A for odd m.  Same
+** ownership rules as shw_roots. */
+int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
+                   shw_root **roots, int *nroots, char *err);
+
+#endif /* SHWAVE_H */

@@ -1,0 +1,728 @@
+/*
+** test_shwave.c -- the test suite of shwave.
+**
+** It #includes shwave.c (with SHW_NO_MAIN), so it can test the internal
+** pieces as well as the public API, and it runs the built ./shwave program
+** for the command-line checks.  Every check prints one line, `ok` or
+** `FAIL`, and the run ends with the line "N passed, M failed".
+**
+** Run from the top of the tree:  make test
+*/
+#define SHW_NO_MAIN
+#include "../shwave.c"
+
+#include <time.h>
+
+static double cx_abs(cx a) { return hypot(a.re, a.im); }
+
+static int n_pass = 0, n_fail = 0;
+static const char *g_exe = "./shwave";
+
+static void check(int ok, const char *name, const char *fmt, ...)
+{
+  va_list ap;
+  printf("%s - %s", ok ? "ok" : "FAIL", name);
+  if (fmt && *fmt) {
+    printf(": ");
+    va_start(ap, fmt);
+    vprintf(fmt, ap);
+    va_end(ap);
+  }
+  printf("\n");
+  fflush(stdout);
+  if (ok) n_pass++; else n_fail++;
+}
+
+static double relerr(double a, double b)
+{
+  double s = fabs(b) > 0 ? fabs(b) : 1.0;
+  return fabs(a - b) / s;
+}
+
+static shw_cell cell_sym(double d, double w)
+{
+  shw_cell c;
+  shw_cell_default(&c);
+  c.d_up = c.d_down = d * c.l;
+  c.w_up = c.w_down = w * c.l;
+  return c;
+}
+
+static shw_cell cell_unequal(void)
+{
+  shw_cell c;
+  shw_cell_default(&c);
+  c.d_up = 0.3 * c.l; c.w_up = 0.4 * c.l;
+  c.d_down = 0.1 * c.l; c.w_down = 0.7 * c.l;
+  return c;
+}
+
+static shw_opts opts(int N, double fmax, int method)
+{
+  shw_opts o;
+  shw_opts_default(&o);
+  o.N = N;
+  o.fmax = fmax;
+  o.method = method;
+  return o;
+}
+
+/* Roots as a plain malloc'ed list; aborts the suite on an API error. */
+static shw_root *roots_or_die(const shw_cell *c, double K, const shw_opts *o, int *n)
+{
+  shw_root *r = NULL;
+  char err[SHW_ERRLEN];
+  int rc = shw_roots(c, K, o, &r, n, NULL, err);
+  if (rc != SHW_OK) {
+    printf("FAIL - shw_roots returned %d: %s\n", rc, err);
+    n_fail++;
+    *n = 0;
+    return NULL;
+  }
+  return r;
+}
+
+/* Largest relative difference between two root lists of equal length and
+** parity; returns -1 when the lengths or parities differ. */
+static double list_diff(const shw_root *a, int na, const shw_root *b, int nb)
+{
+  int i;
+  double m = 0.0;
+  if (na != nb) return -1.0;
+  for (i = 0; i < na; i++) {
+    double e;
+    if (a[i].parity != b[i].parity) return -1.0;
+    e = (a[i].f == 0.0 && b[i].f == 0.0) ? 0.0 : relerr(a[i].f, b[i].f);
+    if (e > m) m = e;
+  }
+  return m;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Linear algebra                                                         */
+/* ---------------------------------------------------------------------- */
+
+/* A = Q diag(lam) Q^H with Q = I - 2 v v^H / (v^H v), a Householder
+** reflector: a Hermitian matrix with known eigenvalues. */
+static void hermitian_with_eigs(int n, const double *lam, const cx *v, cx *A)
+{
+  int i, j, p;
+  double vv = 0.0;
+  cx *Q = malloc(sizeof(cx) * n * n);
+  for (i = 0; i < n; i++) vv += v[i].re * v[i].re + v[i].im * v[i].im;
+  for (i = 0; i < n; i++)
+    for (j = 0; j < n; j++) {
+      cx q = cx_scale(cx_mul(v[i], cx_conj(v[j])), -2.0 / vv);
+      if (i == j) q.re += 1.0;
+      Q[i * n + j] = q;
+    }
+  for (i = 0; i < n; i++)
+    for (j = 0; j < n; j++) {
+      cx s = cx_make(0, 0);
+      for (p = 0; p < n; p++) s = cx_add(s, cx_scale(cx_mul(Q[i * n + p], cx_conj(Q[j * n + p])), lam[p]));
+      A[i * n + j] = s;
+    }
+  free(Q);
+}
+
+static void test_linear_algebra(void)
+{
+  int n = 9, i, neg, zer, info, piv[9], want_neg = 0;
+  double lam[9] = {3.0, -0.1, 2.5, -7.0, 0.01, -2.0, 0.5, -40.0, 11.0}, prod = 1.0, lg;
+  cx v[9], A[81], B[81];
+  chf_det hd;
+  clu_det ld;
+  for (i = 0; i < n; i++) {
+    v[i] = cx_make(cos(1.3 * i + 0.2), sin(0.7 * i * i + 1.0));
+    if (lam[i] < 0) want_neg++;
+    prod *= lam[i];
+  }
+  hermitian_with_eigs(n, lam, v, A);
+  memcpy(B, A, sizeof A);
+  chf_inertia(n, B, &neg, &zer, &hd);
+  check(neg == want_neg && zer == 0, "Bunch-Kaufman inertia of a Hermitian matrix with known eigenvalues",
+        "%d negative (want %d)", neg, want_neg);
+  lg = ldexp(hd.mant, hd.exp2);
+  check(relerr(lg, prod) < 1e-9, "Bunch-Kaufman determinant equals the product of the eigenvalues",
+        "%.15g vs %.15g", lg, prod);
+  memcpy(B, A, sizeof A);
+  info = clu_factor(n, B, piv, &ld);
+  check(info == 0 && relerr(ldexp(ld.mant.re, ld.exp2), prod) < 1e-9 &&
+            fabs(ldexp(ld.mant.im, ld.exp2)) < 1e-9 * fabs(prod),
+        "LU determinant of the same matrix (real, equal to the product)", "%.15g%+.3gi",
+        ldexp(ld.mant.re, ld.exp2), ldexp(ld.mant.im, ld.exp2));
+  /* determinant of a 300 x 300 diagonal matrix of 1e5: 1e1500, no overflow */
+  {
+    int m = 300, p;
+    cx *D = calloc((size_t)m * m, sizeof(cx));
+    int *pv = malloc(sizeof(int) * m);
+    for (p = 0; p < m; p++) D[p * m + p] = cx_make(p % 2 ? 1e5 : -1e5, 0);
+    clu_factor(m, D, pv, &ld);
+    lg = log10(cx_abs(ld.mant)) + ld.exp2 * log10(2.0);
+    check(fabs(lg - 1500.0) < 1e-9 && ld.mant.re > 0, "LU determinant 1e1500 kept as mantissa and exponent",
+          "log10|det| = %.12g", lg);
+    free(D); free(pv);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Eq. (13) without removable singularities                               */
+/* ---------------------------------------------------------------------- */
+
+/* M_n(k2) by composite Simpson quadrature of its definition. */
+static cx overlap_quad(double k2, double w, int n)
+{
+  int i, m = 4000;
+  double hstep = w / m, al = n * PI / w;
+  cx s = cx_make(0, 0);
+  for (i = 0; i <= m; i++) {
+    double x = -0.5 * w + i * hstep, wt = (i == 0 || i == m) ? 1 : (i % 2 ? 4 : 2);
+    double c = cos(al * (x + 0.5 * w));
+    s = cx_add(s, cx_make(wt * c * cos(k2 * x), wt * c * sin(k2 * x)));
+  }
+  return cx_scale(s, hstep / 3.0);
+}
+
+static void test_overlap(void)
+{
+  double w = 0.002, worst = 0.0, worst_sing = 0.0;
+  int n, j;
+  for (n = 0; n <= 7; n++) {
+    double al = n * PI / w;
+    double k2s[6];
+    k2s[0] = 0.0; k2s[1] = al; k2s[2] = -al; k2s[3] = al * (1 + 1e-9); k2s[4] = 1234.5; k2s[5] = -3 * al - 77.0;
+    for (j = 0; j < 6; j++) {
+      cx a = overlap_M(k2s[j], w, n), b = overlap_quad(k2s[j], w, n);
+      double e = cx_abs(cx_sub(a, b)) / w;
+      if (!(e == e)) e = 1e300;
+      if (j <= 3) worst_sing = fmax(worst_sing, e); else worst = fmax(worst, e);
+    }
+  }
+  check(worst_sing < 1e-9, "Eq. (13) at its removable singularities k2 = 0, +-alpha_n matches quadrature",
+        "max |error|/w = %.2g", worst_sing);
+  check(worst < 1e-9, "Eq. (13) away from the singularities matches quadrature", "max |error|/w = %.2g", worst);
+}
+
+/* ---------------------------------------------------------------------- */
+/* Flat plate: Eq. (18)                                                   */
+/* ---------------------------------------------------------------------- */
+
+static void test_flat_plate(void)
+{
+  double Ks[4] = {0.3, 0.77, 1.0, 0.0};
+  int variant, j;
+  for (variant = 0; variant < 3; variant++) {
+    shw_cell c = cell_sym(0.2, 0.2);
+    const char *what = variant == 0 ? "d = 0" : variant == 1 ? "w = 0" : "upper d = 0, lower w = 0";
+    if (variant == 0) c.d_up = c.d_down = 0;
+    if (variant == 1) c.w_up = c.w_down = 0;
+    if (variant == 2) { c.d_up = 0; c.w_down = 0; }
+    for (j = 0; j < 4; j++) {
+      int N = j == 3 ? 4 : 3, n1, n2, method;
+      for (method = 0; method < 2; method++) {
+        shw_opts o = opts(N, 900e3, method);
+        shw_root *a, *b;
+        char name[160];
+        double e;
+        char err[SHW_ERRLEN];
+        if (method == SHW_METHOD_SCAN && j >= 2) continue; /* degenerate roots: scan cannot */
+        a = roots_or_die(&c, Ks[j], &o, &n1);
+        shw_flat_roots(&c, Ks[j], &o, &b, &n2, err);
+        e = list_diff(a, n1, b, n2);
+        snprintf(name, sizeof name, "flat plate (%s), kl/pi = %g, N = %d, %s: roots equal Eq. (18)", what,
+                 Ks[j], N, method ? "scan" : "count");
+        check(e >= 0 && e < 1e-10, name, "%d roots (Eq. 18: %d), max rel. error %.2g", n1, n2, e);
+        free(a); free(b);
+      }
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+/* The paper's Tables 1 and 2, N = 0 column                               */
+/* ---------------------------------------------------------------------- */
+
+static void test_tables_N0(void)
+{
+  /* the paper's printed N = 0 values (kHz), in ascending order; its N/A
+  ** rows are modes that N = 0 does not have */
+  static const double t1[] = {143.69005, 274.18965, 380.83717, 461.07257};
+  static const double t2[] = {75.322933, 87.854641, 171.920735, 251.210169, 300.977971, 372.465527, 468.192291};
+  int t;
+  for (t = 0; t < 2; t++) {
+    shw_cell c = t == 0 ? cell_sym(0.2, 0.2) : cell_sym(0.8, 0.5);
+    const double *p = t == 0 ? t1 : t2;
+    int np = t == 0 ? 4 : 7, n, i;
+    double e = 0;
+    shw_opts o = opts(0, 470e3, SHW_METHOD_COUNT);
+    shw_root *r = roots_or_die(&c, 1.0, &o, &n);
+    for (i = 0; i < n && i < np; i++) e = fmax(e, relerr(r[i].f / 1e3, p[i]));
+    check(n == np && e < 2e-4, t == 0 ? "Table 1, N = 0: the paper's values, N/A entries absent"
+                                      : "Table 2, N = 0: the paper's values, N/A entries absent",
+          "%d roots below 470 kHz (paper: %d), max rel. difference %.2g", n, np, e);
+    free(r);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Convergence in N                                                       */
+/* ---------------------------------------------------------------------- */
+
+static void test_convergence(void)
+{
+  int t;
+  for (t = 0; t < 2; t++) {
+    shw_cell c = t == 0 ? cell_sym(0.2, 0.2) : cell_sym(0.8, 0.5);
+    int Ns[3] = {10, 20, 40}, n[3], i, j, ok = 1;
+    shw_root *r[3];
+    double rate_min = 1e9, rate_max = -1e9;
+    for (j = 0; j < 3; j++) {
+      shw_opts o = opts(Ns[j], 500e3, SHW_METHOD_COUNT);
+      r[j] = roots_or_die(&c, 1.0, &o, &n[j]);
+      if (n[j] < 6) ok = 0;
+    }
+    for (i = 0; ok && i < 6; i++) {
+      double d1 = fabs(r[1][i].f - r[0][i].f), d2 = fabs(r[2][i].f - r[1][i].f), p;
+      if (r[0][i].parity != r[2][i].parity || !(d2 < 0.7 * d1) || d2 > 1e-3 * r[2][i].f) ok = 0;
+      p = log(d1 / d2) / log(2.0);
+      rate_min = fmin(rate_min, p);
+      rate_max = fmax(rate_max, p);
+    }
+    check(ok && rate_min > 0.9, t == 0 ? "convergence in N, Table 1 cell (first six roots settle, N = 10, 20, 40)"
+                                       : "convergence in N, Table 2 cell (first six roots settle, N = 10, 20, 40)",
+          "observed order |f_2N - f_N| ~ N^-p, p in [%.2f, %.2f]", rate_min, rate_max);
+    for (j = 0; j < 3; j++) free(r[j]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Stubs over the whole period (w = l)                                    */
+/* ---------------------------------------------------------------------- */
+/*
+** With w = l the stub side walls of neighbouring cells touch: the cell is a
+** plate of thickness H = 2h + d_up + d_down cut through its stub layers by
+** traction-free slits at x2 = +-l/2.  A mode of the uniform thick plate
+** whose x2-dependence is cos(2 j pi x2/l) (k = 0) or sin((2 j + 1) pi x2/l)
+** (k = pi/l) has zero traction on the slits, so it is an exact mode of the
+** slit plate, and it lies in the truncated basis (stub mode n = 2j or
+** 2j+1 <= Ns): the solver must reproduce it to rounding.
+*/
+static void test_full_width(void)
+{
+  shw_cell c = cell_sym(0.2, 1.0);
+  double H = 2 * c.h + c.d_up + c.d_down, cs = sqrt(c.mu / c.rho);
+  int K, N = 4;
+  c.d_down = 0.1 * c.l; /* an asymmetric slit plate */
+  H = 2 * c.h + c.d_up + c.d_down;
+  for (K = 0; K <= 1; K++) {
+    shw_opts o = opts(N, 700e3, SHW_METHOD_COUNT);
+    int n, i, j, m, found = 0, want = 0;
+    double worst = 0;
+    shw_root *r = roots_or_die(&c, (double)K, &o, &n);
+    for (j = 0; 2 * j + K <= N; j++) {
+      double k2 = (2 * j + K) * PI / c.l;
+      for (m = 0;; m++) {
+        double f = cs * sqrt(k2 * k2 + (m * PI / H) * (m * PI / H)) / (2 * PI), best = 1;
+        if (f >= o.fmax) break;
+        want++;
+        for (i = 0; i < n; i++) best = fmin(best, f > 0 ? relerr(r[i].f, f) : fabs(r[i].f));
+        if (best < 1e-10) found++;
+        worst = fmax(worst, best);
+      }
+    }
+    check(found == want && want > 3,
+          K == 0 ? "w = l, kl/pi = 0: slit-compatible modes of the plate of thickness 2h + d_up + d_down are exact"
+                 : "w = l, kl/pi = 1: slit-compatible modes of the plate of thickness 2h + d_up + d_down are exact",
+          "%d of %d found, worst rel. error %.2g", found, want, worst);
+    free(r);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Poles are not roots                                                    */
+/* ---------------------------------------------------------------------- */
+
+static void test_poles(void)
+{
+  /* Table 1 cell, stub mode n = 0 has a clamped-base pole at q d = pi/2,
+  ** f = c / (4 d); the strip has poles at k1 h = pi/2 (S) */
+  shw_cell c = cell_sym(0.2, 0.2);
+  double cs = sqrt(c.mu / c.rho), fpole = cs / (4 * c.d_up), K = 0.3;
+  double fs[2], eps = 1e-7;
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+  solver s;
+  int i, n, nearest_ok = 1, sign_raw[2], sign_det[2];
+  shw_root *r;
+  char err[SHW_ERRLEN];
+  fs[0] = fpole * (1 - eps);
+  fs[1] = fpole * (1 + eps);
+  solver_init(&s, &c, K, &o, err);
+  for (i = 0; i < 2; i++) {
+    int J0, neg, zer;
+    chf_det d;
+    clu_det u;
+    /* raw det(H), with the poles */
+    int dim = hermitian_assemble(&s, 2 * PI * fs[i], BLOCK_S, &J0);
+    chf_inertia(dim, s.A, &neg, &zer, &d);
+    sign_raw[i] = d.mant > 0 ? 1 : -1;
+    u = unreduced_det(&s, 2 * PI * fs[i], BLOCK_S);
+    sign_det[i] = u.mant.re > 0 ? 1 : -1;
+  }
+  check(sign_raw[0] != sign_raw[1], "the reduced determinant det(H) of Eq. (16) changes sign at a pole",
+        "f_pole = c/(4d) = %.6g Hz", fpole);
+  check(sign_det[0] == sign_det[1], "the unreduced determinant (C, D unknowns) does not change sign there", "");
+  solver_free(&s);
+  r = roots_or_die(&c, K, &o, &n);
+  for (i = 0; i < n; i++)
+    if (relerr(r[i].f, fpole) < 1e-6) nearest_ok = 0;
+  check(nearest_ok && n > 0, "no root reported at the pole", "%d roots", n);
+  free(r);
+  /* scan method with a grid point exactly at the pole, and a pole-free det */
+  o.method = SHW_METHOD_SCAN;
+  o.df = fpole / 700.0;
+  {
+    shw_root *q;
+    int nq;
+    shw_opts oc = opts(3, 500e3, SHW_METHOD_COUNT);
+    q = roots_or_die(&c, K, &o, &nq);
+    r = roots_or_die(&c, K, &oc, &n);
+    check(list_diff(q, nq, r, n) >= 0 && list_diff(q, nq, r, n) < 1e-11,
+          "scan with a grid point on the pole finds the count method's roots", "%d vs %d roots", nq, n);
+    free(q); free(r);
+  }
+  (void)err;
+}
+
+/* ---------------------------------------------------------------------- */
+/* The determinant is real                                                */
+/* ---------------------------------------------------------------------- */
+
+static void test_det_real(void)
+{
+  shw_cell cs = cell_sym(0.6, 0.5), cu = cell_unequal();
+  shw_opts o = opts(6, 500e3, SHW_METHOD_COUNT);
+  double worst = 0.0;
+  int i, b;
+  char err[SHW_ERRLEN];
+  for (i = 1; i < 200; i++) {
+    double f = i * 2500.0 + 17.0, mr, mi;
+    int e;
+    for (b = 0; b < 3; b++) {
+      shw_det(b == 0 ? &cu : &cs, 0.37, &o, f, b, &mr, &mi, &e, err);
+      worst = fmax(worst, fabs(mi) / (fabs(mr) + fabs(mi)));
+    }
+  }
+  check(worst < 1e-10, "the scaled determinant of Eqs. (12), (14) is real (Hermitian structure)",
+        "max |Im|/|det| = %.2g over 597 evaluations", worst);
+}
+
+/* ---------------------------------------------------------------------- */
+/* Independent formulations and symmetries                                */
+/* ---------------------------------------------------------------------- */
+
+static void test_count_vs_scan(void)
+{
+  struct { shw_cell c; double K; const char *name; } cases[4];
+  int i;
+  cases[0].c = cell_sym(0.2, 0.2); cases[0].K = 0.5; cases[0].name = "Fig. 2(a) cell, kl/pi = 0.5";
+  cases[1].c = cell_sym(0.6, 0.5); cases[1].K = 0.25; cases[1].name = "Fig. 2(c) cell, kl/pi = 0.25";
+  cases[2].c = cell_unequal(); cases[2].K = 0.5; cases[2].name = "unequal stubs, kl/pi = 0.5";
+  cases[3].c = cell_unequal(); cases[3].c.d_down = 0; cases[3].K = 0.8; cases[3].name = "upper stub only, kl/pi = 0.8";
+  for (i = 0; i < 4; i++) {
+    shw_opts oc = opts(5, 500e3, SHW_METHOD_COUNT), os = opts(5, 500e3, SHW_METHOD_SCAN), oh;
+    shw_root *a, *b, *h;
+    int na, nb, nh;
+    char name[160];
+    double e1, e2;
+    os.df = 500.0;
+    oh = os;
+    oh.df = 250.0;
+    a = roots_or_die(&cases[i].c, cases[i].K, &oc, &na);
+    b = roots_or_die(&cases[i].c, cases[i].K, &os, &nb);
+    h = roots_or_die(&cases[i].c, cases[i].K, &oh, &nh);
+    e1 = list_diff(a, na, b, nb);
+    e2 = list_diff(b, nb, h, nh);
+    snprintf(name, sizeof name, "%s: Hermitian count (Eq. 16) and LU scan (Eqs. 12, 14) agree", cases[i].name);
+    check(e1 >= 0 && e1 < 1e-11, name, "%d roots, max rel. difference %.2g", na, e1);
+    snprintf(name, sizeof name, "%s: halving the scan step changes no root", cases[i].name);
+    check(e2 >= 0 && e2 < 1e-11, name, "%d vs %d roots", nb, nh);
+    free(a); free(b); free(h);
+  }
+}
+
+static void test_swap_and_parity(void)
+{
+  shw_cell c = cell_unequal(), sw = c, sy = cell_sym(0.6, 0.5);
+  shw_opts o = opts(6, 500e3, SHW_METHOD_COUNT);
+  shw_root *a, *b;
+  int na, nb, i, okc = 1;
+  double e;
+  sw.d_up = c.d_down; sw.w_up = c.w_down; sw.d_down = c.d_up; sw.w_down = c.w_up;
+  a = roots_or_die(&c, 0.6, &o, &na);
+  b = roots_or_die(&sw, 0.6, &o, &nb);
+  e = list_diff(a, na, b, nb);
+  check(e >= 0 && e < 1e-11, "swapping the upper and lower stubs leaves the roots unchanged",
+        "%d roots, max rel. difference %.2g", na, e);
+  free(a); free(b);
+  /* W-W: for a symmetric cell the whole problem's count is S + A */
+  {
+    solver s;
+    char err[SHW_ERRLEN];
+    solver_init(&s, &sy, 0.3, &o, err);
+    for (i = 1; i <= 40; i++) {
+      double om = 2 * PI * (12345.0 * i);
+      int nf, ns, na2;
+      ww_count(&s, om, BLOCK_FULL, &nf, NULL);
+      ww_count(&s, om, BLOCK_S, &ns, NULL);
+      ww_count(&s, om, BLOCK_A, &na2, NULL);
+      if (nf != ns + na2) okc = 0;
+    }
+    solver_free(&s);
+    check(okc, "symmetric cell: whole-problem count = symmetric + antisymmetric counts (40 frequencies)", "");
+  }
+}
+
+static void test_k0_and_large_N(void)
+{
+  shw_cell c = cell_sym(0.2, 0.2);
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT), os = opts(3, 500e3, SHW_METHOD_SCAN);
+  shw_root *a, *b;
+  int na, nb, i, finite = 1;
+  double e;
+  a = roots_or_die(&c, 0.0, &o, &na);
+  b = roots_or_die(&c, 0.0, &os, &nb);
+  e = list_diff(a, na, b, nb);
+  check(na > 2 && a[0].f == 0.0 && a[0].parity == 'S' && e >= 0 && e < 1e-11,
+        "k = 0: the rigid mode at f = 0, and count and scan agree", "%d roots", na);
+  free(a); free(b);
+  /* N = 200: finite, and within the N = 40 -> infinity trend */
+  {
+    shw_opts o40 = opts(40, 200e3, SHW_METHOD_COUNT), o200 = opts(200, 200e3, SHW_METHOD_COUNT);
+    shw_cell cu = cell_unequal();
+    a = roots_or_die(&c, 1.0, &o40, &na);
+    b = roots_or_die(&c, 1.0, &o200, &nb);
+    for (i = 0; i < nb; i++) if (!(b[i].f == b[i].f) || b[i].f <= 0) finite = 0;
+    e = list_diff(a, na, b, nb);
+    check(finite && nb == 2 && e >= 0 && e < 1e-3 && b[0].f < a[0].f,
+          "N = 200 (symmetric cell): finite roots, converging below the N = 40 values", "%d roots, |f200/f40 - 1| <= %.2g",
+          nb, e);
+    free(a); free(b);
+    o200.N = 120;
+    o200.fmax = 150e3;
+    a = roots_or_die(&cu, 0.5, &o200, &na);
+    for (i = 0; i < na; i++) if (!(a[i].f == a[i].f) || a[i].f <= 0) finite = 0;
+    check(finite && na >= 1, "N = 120 (unequal stubs, 482 x 482 Hermitian system): finite roots", "%d roots", na);
+    free(a);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Command line                                                           */
+/* ---------------------------------------------------------------------- */
+
+static int run(const char *args, const char *out, const char *errf)
+{
+  char cmd[1024];
+  int rc;
+  snprintf(cmd, sizeof cmd, "%s %s >%s 2>%s", g_exe, args, out, errf);
+  rc = system(cmd);
+  if (rc == -1) return -1;
+  if (rc > 255) rc >>= 8; /* POSIX wait status */
+  return rc;
+}
+
+static long file_size(const char *path)
+{
+  FILE *f = fopen(path, "rb");
+  long n;
+  if (!f) return -1;
+  fseek(f, 0, SEEK_END);
+  n = ftell(f);
+  fclose(f);
+  return n;
+}
+
+static int file_lines(const char *path)
+{
+  FILE *f = fopen(path, "rb");
+  int c, n = 0;
+  if (!f) return -1;
+  while ((c = fgetc(f)) != EOF) if (c == '\n') n++;
+  fclose(f);
+  return n;
+}
+
+static int file_contains(const char *path, const char *s)
+{
+  char buf[4096];
+  size_t n;
+  FILE *f = fopen(path, "rb");
+  if (!f) return 0;
+  n = fread(buf, 1, sizeof buf - 1, f);
+  fclose(f);
+  buf[n] = '\0';
+  return strstr(buf, s) != NULL;
+}
+
+static void test_cli_bad_input(void)
+{
+  static const struct { const char *args, *needle; } bad[] = {
+    {"roots --d abc", "--d"},
+    {"roots --d ''", "--d"},
+    {"roots --d nan", "--d"},
+    {"roots --d inf", "--d"},
+    {"roots --d -0.001", "--d"},
+    {"roots --h 0", "--h"},
+    {"roots --l -1", "--l"},
+    {"roots --w 0.02", "--w-up"},
+    {"roots --w-down 0.011", "--w-down"},
+    {"roots --N -1", "--N"},
+    {"roots --N 2.5", "--N"},
+    {"roots --N 100000", "--N"},
+    {"roots --k 1.5", "--k"},
+    {"roots --mu 0", "--mu"},
+    {"roots --rho -3", "--rho"},
+    {"roots --fmax 0", "--fmax"},
+    {"roots --method newton", "--method"},
+    {"roots --bogus 1", "--bogus"},
+    {"roots --N", "--N"},
+    {"roots --N 3 --N 4", "--N"},
+    {"frobnicate", "frobnicate"},
+    {"table --nmax 100", "--nmax"},
+  };
+  int i, all = 1;
+  char failed[256] = "";
+  for (i = 0; i < (int)(sizeof bad / sizeof bad[0]); i++) {
+    char args[512];
+    int rc;
+    remove("test_out.csv");
+    snprintf(args, sizeof args, "%s --out test_out.csv", bad[i].args);
+    if (strncmp(bad[i].args, "frobnicate", 10) == 0) snprintf(args, sizeof args, "%s", bad[i].args);
+    rc = run(args, "test_stdout.txt", "test_stderr.txt");
+    if (rc != 2 || file_size("test_stdout.txt") != 0 || file_lines("test_stderr.txt") != 1 ||
+        !file_contains("test_stderr.txt", bad[i].needle) || file_size("test_out.csv") >= 0 ||
+        file_size("test_out.csv.tmp~") >= 0) {
+      all = 0;
+      snprintf(failed, sizeof failed, "'%s' (exit %d)", bad[i].args, rc);
+    }
+  }
+  check(all, "bad input: exit 2, one line on stderr naming the flag, nothing on stdout, no file",
+        "%d cases%s%s", (int)(sizeof bad / sizeof bad[0]), failed[0] ? "; first failure " : "", failed);
+  {
+    int rc = run("roots --out /nonexistent-dir/x.csv", "test_stdout.txt", "test_stderr.txt");
+    check(rc == 2 && file_contains("test_stderr.txt", "--out") && file_size("test_stdout.txt") == 0,
+          "unwritable output path: exit 2 naming --out", "exit %d", rc);
+  }
+  {
+    int rc = run("roots --k 1 --out test_out.csv", "test_stdout.txt", "test_stderr.txt");
+    check(rc == 0 && file_lines("test_out.csv") == 9 && file_contains("test_out.csv", "band,f_Hz,parity\n1,132742.00"),
+          "roots --out writes the CSV (header band,f_Hz,parity)", "exit %d, %d lines", rc, file_lines("test_out.csv"));
+    rc = run("--help", "test_stdout.txt", "test_stderr.txt");
+    check(rc == 0 && file_contains("test_stdout.txt", "--d-down") && file_contains("test_stdout.txt", "--fmax"),
+          "--help lists the flags", "exit %d", rc);
+  }
+  remove("test_out.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
+/* Compares two CSV files numerically cell by cell (relative tolerance tol),
+** skipping '#' comment lines; returns the largest relative difference or
+** -1 on a structural mismatch. */
+static double csv_compare(const char *pa, const char *pb, double tol, char *why, size_t wl)
+{
+  FILE *fa = fopen(pa, "rb"), *fb = fopen(pb, "rb");
+  char la[8192], lb[8192];
+  double worst = 0.0;
+  int line = 0;
+  if (!fa || !fb) {
+    snprintf(why, wl, "cannot open %s", !fa ? pa : pb);
+    if (fa) fclose(fa);
+    if (fb) fclose(fb);
+    return -1;
+  }
+  for (;;) {
+    char *ra, *rb, *pa2, *pb2;
+    do ra = fgets(la, sizeof la, fa); while (ra && la[0] == '#');
+    do rb = fgets(lb, sizeof lb, fb); while (rb && lb[0] == '#');
+    line++;
+    if (!ra || !rb) {
+      if (ra || rb) { snprintf(why, wl, "line count differs at line %d", line); worst = -1; }
+      break;
+    }
+    pa2 = la; pb2 = lb;
+    for (;;) {
+      char *ea, *eb;
+      double x = strtod(pa2, &ea), y = strtod(pb2, &eb);
+      if (ea == pa2 || eb == pb2) {  /* text cells must match exactly */
+        size_t na = strcspn(pa2, ",\r\n"), nb = strcspn(pb2, ",\r\n");
+        if (na != nb || strncmp(pa2, pb2, na) != 0) {
+          snprintf(why, wl, "line %d: '%.*s' vs '%.*s'", line, (int)na, pa2, (int)nb, pb2);
+          worst = -1;
+          goto done;
+        }
+        ea = pa2 + na; eb = pb2 + nb;
+      } else {
+        double e = relerr(x, y);
+        if (x == 0 && y == 0) e = 0;
+        if (e > worst) worst = e;
+        if (e > tol) { snprintf(why, wl, "line %d: %.12g vs %.12g", line, x, y); }
+      }
+      if (*ea != ',' || *eb != ',') {
+        if ((*ea == ',') != (*eb == ',')) { snprintf(why, wl, "line %d: cell count", line); worst = -1; goto done; }
+        break;
+      }
+      pa2 = ea + 1; pb2 = eb + 1;
+    }
+  }
+done:
+  fclose(fa);
+  fclose(fb);
+  return worst;
+}
+
+/* Each golden file in data/ records in its first line the command that made
+** it ("# command: shwave ..."); rerun it and compare. */
+static void test_golden(void)
+{
+  static const char *files[] = {"data/table1.csv", "data/table2.csv"};
+  int i;
+  for (i = 0; i < (int)(sizeof files / sizeof files[0]); i++) {
+    char line[1024], args[1024], name[256], why[256] = "";
+    FILE *f = fopen(files[i], "rb");
+    double e = -1;
+    int rc = -1;
+    if (f && fgets(line, sizeof line, f) && strncmp(line, "# command: shwave ", 18) == 0) {
+      line[strcspn(line, "\r\n")] = '\0';
+      snprintf(args, sizeof args, "%.900s --quiet --out test_golden.csv", line + 18);
+      rc = run(args, "test_stdout.txt", "test_stderr.txt");
+      if (rc == 0) e = csv_compare("test_golden.csv", files[i], 1e-9, why, sizeof why);
+    } else {
+      snprintf(why, sizeof why, "missing or without a '# command:' line");
+    }
+    if (f) fclose(f);
+    snprintf(name, sizeof name, "golden file %s is reproduced (rel. 1e-9)", files[i]);
+    check(rc == 0 && e >= 0 && e <= 1e-9, name, "exit %d, max rel. difference %.2g %s", rc, e, why);
+  }
+  remove("test_golden.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
+int main(int argc, char **argv)
+{
+  clock_t t0 = clock();
+  if (argc > 1) g_exe = argv[1];
+  test_linear_algebra();
+  test_overlap();
+  test_flat_plate();
+  test_tables_N0();
+  test_convergence();
+  test_full_width();
+  test_poles();
+  test_det_real();
+  test_count_vs_scan();
+  test_swap_and_parity();
+  test_k0_and_large_N();
+  test_cli_bad_input();
+  test_golden();
+  fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
+  printf("%d passed, %d failed\n", n_pass, n_fail);
+  return n_fail ? 1 : 0;
+}
