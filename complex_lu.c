@@ -12,6 +12,7 @@
 **     general complex matrix, returning det(A) as mantissa and power of two so
 **     that it can neither overflow nor underflow (the LAPACK ZGETF2 scheme:
 **     pivot search by |Re| + |Im|, status +k when U(k,k) is exactly zero);
+**   - clu_solve(): forward and back substitution with those factors;
 **   - chf_inertia(): the Bunch-Kaufman symmetric-indefinite factorisation
 **     P A P^T = L D L^H of a complex Hermitian matrix, which yields by
 **     Sylvester's law of inertia the number of negative eigenvalues of A, and
@@ -133,6 +134,25 @@ static int clu_factor(int n, cx *a, int *piv, clu_det *det)
   }
   if (det) *det = dd;
   return info;
+}
+
+/*
+** clu_solve: solve A x = b in place (b overwritten by x, length n) with the
+** factors and pivots from clu_factor.  U must have no exact zero on its
+** diagonal (clu_factor returned 0).
+*/
+static void clu_solve(int n, const cx *a, const int *piv, cx *b)
+{
+  int i, j;
+  for (i = 0; i < n; i++) {          /* apply P: the swaps in order */
+    if (piv[i] != i) { cx t = b[i]; b[i] = b[piv[i]]; b[piv[i]] = t; }
+  }
+  for (i = 0; i < n; i++)            /* L y = P b */
+    for (j = 0; j < i; j++) b[i] = cx_sub(b[i], cx_mul(a[i * n + j], b[j]));
+  for (i = n - 1; i >= 0; i--) {     /* U x = y */
+    for (j = i + 1; j < n; j++) b[i] = cx_sub(b[i], cx_mul(a[i * n + j], b[j]));
+    b[i] = cx_div(b[i], a[i * n + i]);
+  }
 }
 
 /* ====================================================================== */

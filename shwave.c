@@ -20,6 +20,7 @@
 **   Part 6  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7  The flat plate                                 (Eq. 18)
 **   Part 8  The public entry points
+**   Part 8b Band structure: bands, gaps, mode shapes      (Figs. 2-4)
 **   Part 9  Output files
 **   Part 10 The command line
 **
@@ -929,6 +930,410 @@ int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
   return SHW_OK;
 }
 
+/* ====================================================================== */
+/* Part 8b. Band structure: one band at a time, band gaps, mode shapes    */
+/*          (the paper's Figs. 2-4)                                       */
+/* ====================================================================== */
+
+/* The blocks of a cell: S and A for a mirror-symmetric cell, else FULL. */
+static int cell_blocks(const solver *s, int *blocks, char *par)
+{
+  if (s->sym) {
+    blocks[0] = BLOCK_S; par[0] = 'S';
+    blocks[1] = BLOCK_A; par[1] = 'A';
+    return 2;
+  }
+  blocks[0] = BLOCK_FULL; par[0] = '-';
+  return 1;
+}
+
+/* Counts over all blocks at om; cnt[b] (out) per block, returns the sum. */
+static int total_count(solver *s, double om, const int *blocks, int nb, int *cnt, int *zer)
+{
+  int b, t = 0;
+  for (b = 0; b < nb; b++) {
+    ww_count(s, om, blocks[b], &cnt[b], zer ? &zer[b] : NULL);
+    t += cnt[b];
+  }
+  return t;
+}
+
+/* solver_nth_root: the band-th eigenfrequency (1-based, ascending over all
+** blocks) below om_hi, as an angular frequency in *om, with its parity.
+** Isolated by bisection on the eigenvalue count, polished by Brent on the
+** matched determinant of its block.  Returns SHW_OK, SHW_EINPUT when fewer
+** than `band` roots lie below om_hi, or SHW_ENUMERIC. */
+static int solver_nth_root(solver *s, int band, double om_hi, double *om, char *parity, char *err)
+{
+  int blocks[2], cl[2], ch[2], cm[2], z0[2], nb, b, tl, th;
+  char par[2];
+  double lo = 0.0, hi = om_hi, tol_abs = 1e-15 * om_hi;
+  nb = cell_blocks(s, blocks, par);
+  (void)total_count(s, 0.0, blocks, nb, cl, z0);
+  tl = 0;
+  for (b = 0; b < nb; b++) { cl[b] = z0[b]; tl += z0[b]; } /* roots at f = 0 */
+  if (band <= tl) {           /* a root at exactly zero frequency */
+    for (b = 0; b < nb && band > z0[b]; b++) band -= z0[b];
+    *om = 0.0;
+    *parity = par[b < nb ? b : 0];
+    return SHW_OK;
+  }
+  th = total_count(s, hi, blocks, nb, ch, NULL);
+  if (th < band)
+    return fail(err, SHW_EINPUT, "band %d: only %d roots below fmax = %g Hz", band, th, om_hi / (2 * PI));
+  while (th - tl > 1 && hi - lo > width_tol(hi, tol_abs)) {
+    double mid = 0.5 * (lo + hi);
+    int tm = total_count(s, mid, blocks, nb, cm, NULL);
+    if (tm < tl || tm > th)
+      return fail(err, SHW_ENUMERIC, "eigenvalue count not monotone near f = %.6g Hz", mid / (2 * PI));
+    if (tm >= band) { hi = mid; th = tm; memcpy(ch, cm, sizeof cm); }
+    else { lo = mid; tl = tm; memcpy(cl, cm, sizeof cm); }
+  }
+  if (th - tl > 1) {          /* degenerate: assign parities in block order */
+    int j = band - tl;
+    for (b = 0; b < nb && j > ch[b] - cl[b]; b++) j -= ch[b] - cl[b];
+    *om = 0.5 * (lo + hi);
+    *parity = par[b < nb ? b : nb - 1];
+    return SHW_OK;
+  }
+  for (b = 0; b < nb && ch[b] == cl[b]; b++) ;
+  if (b == nb) return fail(err, SHW_ENUMERIC, "lost the bracket of band %d", band);
+  {
+    clu_det da = unreduced_det(s, lo, blocks[b]), db = unreduced_det(s, hi, blocks[b]);
+    double fa = det_value(da.mant.re, da.exp2, db.exp2), fb = det_value(db.mant.re, db.exp2, db.exp2);
+    *parity = par[b];
+    if (fa == 0.0) { *om = lo; return SHW_OK; }
+    if (fb == 0.0) { *om = hi; return SHW_OK; }
+    if ((fa < 0) == (fb < 0)) {  /* no sign change seen: bisect the count */
+      int c0 = cl[b];
+      while (hi - lo > width_tol(hi, tol_abs)) {
+        double mid = 0.5 * (lo + hi);
+        int cmid;
+        ww_count(s, mid, blocks[b], &cmid, NULL);
+        if (cmid > c0) hi = mid; else lo = mid;
+      }
+      *om = 0.5 * (lo + hi);
+      return SHW_OK;
+    }
+    *om = brent_det(s, blocks[b], lo, hi, fa, fb, db.exp2, tol_abs);
+  }
+  return SHW_OK;
+}
+
+int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
+                  char *err)
+{
+  solver s;
+  int rc;
+  double om;
+  char p;
+  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, &om, &p, err);
+  solver_free(&s);
+  if (rc != SHW_OK) return rc;
+  *f = om / (2.0 * PI);
+  if (parity) *parity = p;
+  return SHW_OK;
+}
+
+/* Band i's frequency at K, or a status code. */
+static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
+{
+  return shw_band_freq(c, K, o, band, f, NULL, err);
+}
+
+/* Golden-section search for the extremum of band i over K in [ka, kb]
+** (sgn = +1 maximum, -1 minimum), starting from the grid's best value
+** fbest at kbest; returns the refined extreme frequency in *fext. */
+static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
+                         double fbest, double *fext, char *err)
+{
+  const double gr = 0.6180339887498949;
+  double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
+  int it, rc;
+  if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+  if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+  for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
+    if (sgn * f1 > sgn * f2) {
+      kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
+      if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+    } else {
+      ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
+      if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+    }
+    if (sgn * f1 > sgn * best) best = f1;
+    if (sgn * f2 > sgn * best) best = f2;
+  }
+  *fext = best;
+  return SHW_OK;
+}
+
+/* The relative width below which two band edges are taken to touch. */
+#define SHW_GAP_MIN 1e-7
+
+int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
+             int *ngaps, char *err)
+{
+  shw_opts oe = *o;
+  shw_root **r = NULL;
+  int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
+  shw_gap *G = NULL;
+  if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
+  if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
+  oe.fmax = 1.5 * o->fmax;  /* so that the band above the last gap is whole */
+  r = calloc(kpts, sizeof *r);
+  n = calloc(kpts, sizeof *n);
+  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {
+    rc = shw_roots(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, &r[j], &n[j], NULL, err);
+    if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
+  }
+  for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
+    double fmaxi = -1.0, fmini = DBL_MAX;
+    int jmax = 0, jmin = 0;
+    for (j = 0; j < kpts; j++) {
+      if (r[j][i - 1].f > fmaxi) { fmaxi = r[j][i - 1].f; jmax = j; }
+      if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
+    }
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    {  /* refine both edges between the neighbouring grid points */
+      double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
+      rc = band_extremum(c, &oe, i, fmax(kmin, kmin + (jmax - 1) * dk), fmin(kmax, kmin + (jmax + 1) * dk), +1,
+                         fmaxi, &lo, err);
+      if (rc == SHW_OK)
+        rc = band_extremum(c, &oe, i + 1, fmax(kmin, kmin + (jmin - 1) * dk), fmin(kmax, kmin + (jmin + 1) * dk),
+                           -1, fmini, &hi, err);
+      if (rc != SHW_OK) break;
+      if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+      if (ng == cap) {
+        shw_gap *t = realloc(G, sizeof(shw_gap) * (cap ? 2 * cap : 8));
+        if (!t) { rc = fail(err, SHW_ENOMEM, "out of memory"); break; }
+        G = t;
+        cap = cap ? 2 * cap : 8;
+      }
+      G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i;
+      ng++;
+    }
+  }
+  for (j = 0; j < kpts; j++) free(r[j]);
+  free(r); free(n);
+  if (rc != SHW_OK) { free(G); return rc; }
+  *gaps = G;
+  *ngaps = ng;
+  return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Mode shapes: the null vector of the matched system                     */
+/* ---------------------------------------------------------------------- */
+
+struct shw_mode {
+  shw_cell c;
+  double k, om, cs;
+  int N, ng, ns, up, dn, block;
+  char parity;
+  double f;
+  double *k2;
+  cx *a, *b, *C, *D;  /* a_g, b_g (scaled basis of Part 2), C_n, D_m */
+  cx phase;           /* normalisation factor applied to every value */
+};
+
+void shw_mode_free(shw_mode *m)
+{
+  if (!m) return;
+  free(m->k2); free(m->a); free(m->b); free(m->C); free(m->D);
+  free(m);
+}
+
+/* Plate basis functions of one order at x1, with the scaling of Part 2:
+** C(x1), S(x1) and their x1-derivatives. */
+static void plate_basis(double z, double h, double x1, double *C, double *S, double *dC, double *dS)
+{
+  if (z > 0.0) {
+    double k = sqrt(z);
+    *C = cos(k * x1); *S = sin(k * x1) / k;
+    *dC = -k * sin(k * x1); *dS = cos(k * x1);
+  } else if (z == 0.0) {
+    *C = 1.0; *S = x1; *dC = 0.0; *dS = 1.0;
+  } else {  /* cosh, sinh/kappa times exp(-kappa h), without overflow */
+    double kap = sqrt(-z), ep = exp(kap * (x1 - h)), em = exp(-kap * (x1 + h));
+    *C = 0.5 * (ep + em); *S = 0.5 * (ep - em) / kap;
+    *dC = 0.5 * kap * (ep - em); *dS = 0.5 * (ep + em);
+  }
+}
+
+/* Stub mode profile along x1 at distance s = (top - x1) from the free top,
+** scaled as in Part 2 (divided by cosh(kappa d) when evanescent), and its
+** derivative with respect to s. */
+static void stub_profile(double q2, double d, double s, double *v, double *dv)
+{
+  if (q2 > 0.0) {
+    double q = sqrt(q2);
+    *v = cos(q * s); *dv = -q * sin(q * s);
+  } else if (q2 == 0.0) {
+    *v = 1.0; *dv = 0.0;
+  } else {
+    double kap = sqrt(-q2), e = exp(-kap * (d - s)), den = 1.0 + exp(-2.0 * kap * d);
+    double e2 = exp(-2.0 * kap * s);
+    *v = e * (1.0 + e2) / den; *dv = kap * e * (1.0 - e2) / den;
+  }
+}
+
+/* The plate field and its x1-derivative at (x1, x2), unnormalised. */
+static void mode_plate(const shw_mode *m, double x1, double x2, cx *u, cx *du1)
+{
+  int g;
+  double w2 = (m->om / m->cs) * (m->om / m->cs);
+  *u = cx_make(0, 0);
+  *du1 = cx_make(0, 0);
+  for (g = 0; g < m->ng; g++) {
+    double C, S, dC, dS;
+    cx e = cx_make(cos(m->k2[g] * x2), sin(m->k2[g] * x2)), v, dv;
+    plate_basis(w2 - m->k2[g] * m->k2[g], m->c.h, x1, &C, &S, &dC, &dS);
+    v = cx_add(cx_scale(m->a[g], C), cx_scale(m->b[g], S));
+    dv = cx_add(cx_scale(m->a[g], dC), cx_scale(m->b[g], dS));
+    *u = cx_add(*u, cx_mul(v, e));
+    *du1 = cx_add(*du1, cx_mul(dv, e));
+  }
+}
+
+/* The stub field (upper if up, else lower) and its x1-derivative at
+** (x1, x2), unnormalised; zero when that stub is absent. */
+static void mode_stub(const shw_mode *m, int up, double x1, double x2, cx *u, cx *du1)
+{
+  int n;
+  double w = up ? m->c.w_up : m->c.w_down, d = up ? m->c.d_up : m->c.d_down;
+  double w2 = (m->om / m->cs) * (m->om / m->cs), s = up ? m->c.h + d - x1 : m->c.h + d + x1;
+  const cx *A = up ? m->C : m->D;
+  *u = cx_make(0, 0);
+  *du1 = cx_make(0, 0);
+  if (!(up ? m->up : m->dn)) return;
+  for (n = 0; n < m->ns; n++) {
+    double al = n * PI / w, v, dv, cw = cos(al * (x2 + 0.5 * w));
+    stub_profile(w2 - al * al, d, s, &v, &dv);
+    *u = cx_add(*u, cx_scale(A[n], v * cw));
+    *du1 = cx_add(*du1, cx_scale(A[n], (up ? -dv : dv) * cw));  /* ds/dx1 = -1 (up), +1 (down) */
+  }
+}
+
+/* Which region holds (x1, x2): 0 plate, 1 upper stub, 2 lower stub, -1 none
+** (x2 is taken in the cell, -l/2 <= x2 <= l/2). */
+static int mode_region(const shw_mode *m, double x1, double x2)
+{
+  const shw_cell *c = &m->c;
+  if (fabs(x1) <= c->h) return 0;
+  if (m->up && x1 > c->h && x1 <= c->h + c->d_up && fabs(x2) <= 0.5 * c->w_up) return 1;
+  if (m->dn && x1 < -c->h && x1 >= -c->h - c->d_down && fabs(x2) <= 0.5 * c->w_down) return 2;
+  return -1;
+}
+
+int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
+{
+  cx u, du;
+  int reg = mode_region(m, x1, x2);
+  if (reg < 0) { *re = *im = 0.0; return 0; }
+  if (reg == 0) mode_plate(m, x1, x2, &u, &du);
+  else mode_stub(m, reg == 1, x1, x2, &u, &du);
+  u = cx_mul(u, m->phase);
+  *re = u.re;
+  *im = u.im;
+  return 1;
+}
+
+double shw_mode_freq(const shw_mode *m) { return m->f; }
+char shw_mode_parity(const shw_mode *m) { return m->parity; }
+
+/* mode_new: shw_mode_new with the block of the null vector forced to
+** `force` (BLOCK_FULL for a symmetric cell, to check parity in the tests),
+** or chosen by the root's parity when force < 0. */
+static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, int force, shw_mode **out, char *err)
+{
+  solver s;
+  shw_mode *m;
+  int rc, n, i, it, g, blocks[2], nb;
+  char par[2], p;
+  double om, best = 0.0;
+  cx *x = NULL, ubest = cx_make(1, 0);
+  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, &om, &p, err)) != SHW_OK) {
+    solver_free(&s);
+    return rc;
+  }
+  nb = cell_blocks(&s, blocks, par);
+  m = calloc(1, sizeof *m);
+  if (!m) { solver_free(&s); return fail(err, SHW_ENOMEM, "out of memory"); }
+  m->c = *c; m->k = s.k; m->om = om; m->cs = s.cs; m->N = s.N; m->ng = s.ng; m->ns = s.ns;
+  m->up = s.up; m->dn = s.dn; m->parity = p; m->f = om / (2 * PI);
+  m->block = blocks[0];
+  for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
+  if (force >= 0) m->block = force;
+  m->k2 = malloc(sizeof(double) * s.ng);
+  m->a = calloc(s.ng, sizeof(cx)); m->b = calloc(s.ng, sizeof(cx));
+  m->C = calloc(s.ns, sizeof(cx)); m->D = calloc(s.ns, sizeof(cx));
+  n = unreduced_dim(&s, m->block);
+  x = malloc(sizeof(cx) * n);
+  if (!m->k2 || !m->a || !m->b || !m->C || !m->D || !x) {
+    free(x); shw_mode_free(m); solver_free(&s);
+    return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  memcpy(m->k2, s.k2, sizeof(double) * s.ng);
+  /* inverse iteration on the (singular) matched system: two solves */
+  n = unreduced_assemble(&s, om, m->block);
+  clu_factor(n, s.A, s.piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &s.A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {
+    double nrm = 0.0;
+    clu_solve(n, s.A, s.piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
+      free(x); shw_mode_free(m); solver_free(&s);
+      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
+    }
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  /* unpack: columns [a | b | C | D] as in unreduced_assemble */
+  {
+    int ng = s.ng, col = 0;
+    if (m->block != BLOCK_A) for (g = 0; g < ng; g++) m->a[g] = x[col++];
+    if (m->block != BLOCK_S) for (g = 0; g < ng; g++) m->b[g] = x[col++];
+    if (s.up) for (i = 0; i < s.ns; i++) m->C[i] = x[col++];
+    if (m->block == BLOCK_FULL && s.dn) for (i = 0; i < s.ns; i++) m->D[i] = x[col++];
+    if (m->block == BLOCK_S && s.dn) for (i = 0; i < s.ns; i++) m->D[i] = m->C[i];
+    if (m->block == BLOCK_A && s.dn) for (i = 0; i < s.ns; i++) m->D[i] = cx_scale(m->C[i], -1.0);
+  }
+  free(x);
+  solver_free(&s);
+  /* normalise: max |u| = 1 on a fixed sampling grid, real and positive there */
+  m->phase = cx_make(1, 0);
+  {
+    int i1, i2, n1 = 81, n2 = 81;
+    double top = c->h + (m->up ? c->d_up : 0), bot = -c->h - (m->dn ? c->d_down : 0);
+    for (i1 = 0; i1 < n1; i1++)
+      for (i2 = 0; i2 < n2; i2++) {
+        double x1 = bot + (top - bot) * i1 / (n1 - 1.0), x2 = -0.5 * c->l + c->l * i2 / (n2 - 1.0), re, im;
+        if (shw_mode_eval(m, x1, x2, &re, &im) && hypot(re, im) > best) {
+          best = hypot(re, im);
+          ubest = cx_make(re, im);
+        }
+      }
+  }
+  if (!(best > 0.0)) { shw_mode_free(m); return fail(err, SHW_ENUMERIC, "mode shape vanishes"); }
+  m->phase = cx_scale(cx_conj(ubest), 1.0 / (best * best));
+  *out = m;
+  return SHW_OK;
+}
+
+int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band, shw_mode **out, char *err)
+{
+  return mode_new(c, K, o, band, -1, out, err);
+}
+
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
 
 /* ====================================================================== */
@@ -950,6 +1355,10 @@ static int out_open(outfile *o, const char *path, const char *flag, char *err)
   size_t n;
   memset(o, 0, sizeof *o);
   if (path == NULL || strcmp(path, "-") == 0) { o->f = stdout; return SHW_OK; }
+  if (strncmp(path, "/dev/", 5) == 0) {  /* a device (/dev/null): written in place, never renamed over */
+    o->f = fopen(path, "wb");
+    return o->f ? SHW_OK : fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path);
+  }
   n = strlen(path);
   o->path = malloc(n + 1);
   o->tmp = malloc(n + 8);
@@ -974,6 +1383,11 @@ static int out_close(outfile *o, const char *flag, char *err)
 {
   int bad;
   if (!o->f) return SHW_OK;
+  if (o->f != stdout && o->tmp == NULL) {  /* a device */
+    bad = fclose(o->f) != 0;
+    memset(o, 0, sizeof *o);
+    return bad ? fail(err, SHW_EINPUT, "%s: write error", flag) : SHW_OK;
+  }
   if (o->f == stdout) {
     bad = fflush(stdout) != 0 || ferror(stdout);
     memset(o, 0, sizeof *o);
@@ -995,6 +1409,184 @@ static int out_close(outfile *o, const char *flag, char *err)
   return bad ? SHW_EINPUT : SHW_OK;
 }
 
+/* ---------------------------------------------------------------------- */
+/* SVG pictures: a small plotter with axes, lines, markers and shading    */
+/* ---------------------------------------------------------------------- */
+
+typedef struct svg {
+  FILE *f;
+  double W, H;           /* canvas [px] */
+  double L, R, T, B;     /* plot area [px] */
+  double x0, x1, y0, y1; /* data ranges */
+} svg;
+
+static double svg_px(const svg *g, double x) { return g->L + (x - g->x0) / (g->x1 - g->x0) * (g->R - g->L); }
+static double svg_py(const svg *g, double y) { return g->B - (y - g->y0) / (g->y1 - g->y0) * (g->B - g->T); }
+
+/* Writes text with &, <, > escaped. */
+static void svg_puts(FILE *f, const char *s)
+{
+  for (; *s; s++) {
+    if (*s == '&') fputs("&amp;", f);
+    else if (*s == '<') fputs("&lt;", f);
+    else if (*s == '>') fputs("&gt;", f);
+    else fputc(*s, f);
+  }
+}
+
+static void svg_text(const svg *g, double px, double py, const char *anchor, double size, const char *s)
+{
+  fprintf(g->f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"%s\" font-size=\"%.0f\">", px, py, anchor, size);
+  svg_puts(g->f, s);
+  fputs("</text>\n", g->f);
+}
+
+/* A tick step of 1, 2 or 5 times a power of ten giving about n ticks. */
+static double nice_step(double range, int n)
+{
+  double raw = range / n, p = pow(10.0, floor(log10(raw))), m = raw / p;
+  return (m < 1.5 ? 1.0 : m < 3.5 ? 2.0 : m < 7.5 ? 5.0 : 10.0) * p;
+}
+
+/* Starts a W x H picture whose plot area shows [x0, x1] x [y0, y1], with
+** frame, ticks, labels and title; data drawn afterwards is clipped. */
+static void svg_begin(svg *g, FILE *f, double W, double H, double x0, double x1, double y0, double y1,
+                      const char *title, const char *sub, const char *xlabel, const char *ylabel)
+{
+  double t, st;
+  char buf[64];
+  g->f = f; g->W = W; g->H = H;
+  g->L = 72; g->R = W - 24; g->T = 58; g->B = H - 56;
+  g->x0 = x0; g->x1 = x1; g->y0 = y0; g->y1 = y1;
+  fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
+             "font-family=\"Helvetica, Arial, sans-serif\">\n",
+          W, H, W, H);
+  fprintf(f, "<rect width=\"%.0f\" height=\"%.0f\" fill=\"white\"/>\n", W, H);
+  fprintf(f, "<defs><clipPath id=\"plot\"><rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\"/></clipPath></defs>\n",
+          g->L, g->T, g->R - g->L, g->B - g->T);
+  svg_text(g, 0.5 * (g->L + g->R), 22, "middle", 16, title);
+  if (sub) svg_text(g, 0.5 * (g->L + g->R), 42, "middle", 12, sub);
+  st = nice_step(x1 - x0, 6);
+  for (t = ceil(x0 / st - 1e-9) * st; t <= x1 + 1e-9 * st; t += st) {
+    double px = svg_px(g, t);
+    fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", px, g->T, px, g->B);
+    snprintf(buf, sizeof buf, "%g", fabs(t) < 1e-12 * st ? 0.0 : t);
+    svg_text(g, px, g->B + 16, "middle", 12, buf);
+  }
+  st = nice_step(y1 - y0, 8);
+  for (t = ceil(y0 / st - 1e-9) * st; t <= y1 + 1e-9 * st; t += st) {
+    double py = svg_py(g, t);
+    fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", g->L, py, g->R, py);
+    snprintf(buf, sizeof buf, "%g", fabs(t) < 1e-12 * st ? 0.0 : t);
+    svg_text(g, g->L - 6, py + 4, "end", 12, buf);
+  }
+  svg_text(g, 0.5 * (g->L + g->R), H - 14, "middle", 13, xlabel);
+  fprintf(f, "<text x=\"18\" y=\"%.1f\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 18 %.1f)\">",
+          0.5 * (g->T + g->B), 0.5 * (g->T + g->B));
+  svg_puts(f, ylabel);
+  fputs("</text>\n<g clip-path=\"url(#plot)\">\n", f);
+}
+
+/* Closes the clipped data group, draws the frame and ends the picture. */
+static void svg_end(svg *g)
+{
+  fprintf(g->f, "</g>\n<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"black\"/>\n",
+          g->L, g->T, g->R - g->L, g->B - g->T);
+  fputs("</svg>\n", g->f);
+}
+
+/* A filled rectangle in data coordinates. */
+static void svg_rect(const svg *g, double xa, double xb, double ya, double yb, const char *fill, double opacity)
+{
+  double pa = svg_px(g, xa), pb = svg_px(g, xb), qa = svg_py(g, ya), qb = svg_py(g, yb);
+  fprintf(g->f, "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"%s\" fill-opacity=\"%.2f\"/>\n",
+          fmin(pa, pb), fmin(qa, qb), fabs(pb - pa), fabs(qb - qa), fill, opacity);
+}
+
+/* A polyline through (x[i], y[i]) for the i with ok[i] (NULL: all),
+** broken where ok is 0. */
+static void svg_line(const svg *g, int n, const double *x, const double *y, const int *ok, const char *color,
+                     double width)
+{
+  int i, open = 0;
+  for (i = 0; i < n; i++) {
+    if (ok && !ok[i]) {
+      if (open) fprintf(g->f, "\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\"/>\n", color, width);
+      open = 0;
+      continue;
+    }
+    fprintf(g->f, open ? " %.2f,%.2f" : "<polyline points=\"%.2f,%.2f", svg_px(g, x[i]), svg_py(g, y[i]));
+    open = 1;
+  }
+  if (open) fprintf(g->f, "\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\"/>\n", color, width);
+}
+
+/* A marker: 'S' open circle, 'A' open triangle, else a small dot. */
+static void svg_marker(const svg *g, double x, double y, char shape, const char *color)
+{
+  double px = svg_px(g, x), py = svg_py(g, y);
+  if (shape == 'S')
+    fprintf(g->f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"3\" fill=\"none\" stroke=\"%s\"/>\n", px, py, color);
+  else if (shape == 'A')
+    fprintf(g->f, "<polygon points=\"%.2f,%.2f %.2f,%.2f %.2f,%.2f\" fill=\"none\" stroke=\"%s\"/>\n", px, py - 3.5,
+            px - 3.2, py + 2.5, px + 3.2, py + 2.5, color);
+  else
+    fprintf(g->f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"1.8\" fill=\"%s\"/>\n", px, py, color);
+}
+
+/* A legend entry at row `row` in the top-right corner of the plot. */
+static void svg_legend(const svg *g, int row, char shape, const char *color, const char *label)
+{
+  double px = g->R - 150, py = g->T + 16 + 17 * row;
+  fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"144\" height=\"17\" fill=\"white\" fill-opacity=\"0.85\"/>\n",
+          px - 8, py - 11);
+  if (shape == 'G') {
+    fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"9\" fill=\"%s\" fill-opacity=\"0.6\"/>\n", px - 4,
+            py - 8, color);
+  } else {
+    fprintf(g->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"1.5\"/>\n", px - 6,
+            py - 4, px + 10, py - 4, color);
+    if (shape == 'S')
+      fprintf(g->f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"white\" stroke=\"%s\"/>\n", px + 2, py - 4, color);
+    if (shape == 'A')
+      fprintf(g->f, "<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"white\" stroke=\"%s\"/>\n", px + 2,
+              py - 7.5, px - 1.2, py - 1.5, px + 5.2, py - 1.5, color);
+  }
+  svg_text(g, px + 16, py, "start", 12, label);
+}
+
+/* A diverging colour for v in [-1, 1]: blue (-1), white (0), red (+1). */
+static void diverging(double v, char *buf, size_t n)
+{
+  double t = v < -1 ? -1 : v > 1 ? 1 : v;
+  int fade = (int)(255.0 - 215.0 * fabs(t) + 0.5);
+  if (t < 0) snprintf(buf, n, "#%02x%02x%02x", fade, fade, 255);
+  else snprintf(buf, n, "#%02x%02x%02x", 255, fade, fade);
+}
+
+/* A short description of a cell for titles and legends; the dimension
+** named `swept` (a --param name, or NULL) is shown as "swept". */
+static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, size_t n)
+{
+  char v[6][32];
+  const char *names[6] = {"d", "w", "d-up", "w-up", "d-down", "w-down"};
+  double vals[6];
+  int i, sym = c->d_up == c->d_down && c->w_up == c->w_down && (!swept || strchr(swept, '-') == NULL);
+  vals[0] = vals[2] = c->d_up; vals[1] = vals[3] = c->w_up; vals[4] = c->d_down; vals[5] = c->w_down;
+  for (i = 0; i < 6; i++) {
+    int hit = swept && (strcmp(swept, names[i]) == 0 || (i >= 2 && strcmp(swept, names[(i & 1)]) == 0));
+    if (hit) snprintf(v[i], sizeof v[i], "swept");
+    else snprintf(v[i], sizeof v[i], "%.3g l", vals[i] / c->l);
+  }
+  if (sym)
+    snprintf(buf, n, "d = %s, w = %s, 2h = %s%.3g l, l = %g m, N = %d", v[0], v[1],
+             swept && strcmp(swept, "h") == 0 ? "swept, was " : "", 2 * c->h / c->l, c->l, N);
+  else
+    snprintf(buf, n, "d_up = %s, w_up = %s, d_down = %s, w_down = %s, 2h = %.3g l, l = %g m, N = %d", v[2], v[3], v[4],
+             v[5], 2 * c->h / c->l, c->l, N);
+}
+
 /* ====================================================================== */
 /* Part 10. The command line                                              */
 /* ====================================================================== */
@@ -1004,7 +1596,9 @@ static int out_close(outfile *o, const char *flag, char *err)
 enum {
   F_L, F_H, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MU, F_RHO,
   F_N, F_NS, F_FMAX, F_METHOD, F_DF,
-  F_K, F_NMAX, F_NHIGH, F_OUT, F_QUIET,
+  F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
+  F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
+  F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
 };
 
@@ -1017,7 +1611,7 @@ typedef struct flagdef {
   const char *cmds;  /* the commands that take it, space separated */
 } flagdef;
 
-#define GEO "roots table"
+#define GEO "roots table bands gaps sweep mode"
 static const flagdef FLAGS[NFLAGS] = {
   {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
   {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO},
@@ -1029,15 +1623,29 @@ static const flagdef FLAGS[NFLAGS] = {
   {"w-down", 'd', 0, 1e6, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
   {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO},
   {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO},
-  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots"},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO},
-  {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", GEO},
-  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", GEO},
-  {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", GEO},
+  {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
+  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", "roots table bands"},
+  {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N", "table"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", GEO},
+  {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
+  {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
+  {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
+  {"human", 'b', 0, 0, 0, "-", "off", "gaps: lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
+  {"param", 's', 0, 0, 0, "-", "-", "sweep: d, w, d-up, w-up, d-down, w-down or h", "sweep"},
+  {"from", 'd', 0, 1e6, 0, "m", "-", "sweep: first value of --param", "sweep"},
+  {"to", 'd', 0, 1e6, 0, "m", "-", "sweep: last value of --param", "sweep"},
+  {"steps", 'i', 1, 100000, 0, "-", "-", "sweep: number of values from --from to --to", "sweep"},
+  {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
+  {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest", "mode"},
+  {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep"},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode"},
+  {"vtk", 's', 0, 0, 0, "-", "none", "mode: VTK legacy file of the field (ParaView)", "mode"},
+  {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u", "mode"},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO},
 };
 
@@ -1164,7 +1772,12 @@ static void print_help(const char *cmd)
   printf("usage: shwave COMMAND [--flag value ...]\n\n"
          "commands:\n"
          "  roots   eigenfrequencies at one Bloch wavenumber: CSV band,f_Hz,parity\n"
-         "  table   the paper's Tables 1 and 2 layout: CSV mode,N0,N1,... in kHz\n\n");
+         "  table   the paper's Tables 1 and 2 layout: CSV mode,N0,N1,... in kHz\n"
+         "  bands   band structure over k (Fig. 2): CSV k,band,f_Hz,parity [--svg]\n"
+         "  gaps    absolute band gaps: CSV lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio [--human]\n"
+         "  sweep   gap edges against one dimension (Figs. 3, 4): CSV param_m,gap,lower_Hz,upper_Hz\n"
+         "          (gap = i lies between bands i and i+1) [--svg] [--shard i/n]\n"
+         "  mode    mode shape of one band at one k: --vtk, --csv x1_m,x2_m,re_u,im_u,abs_u, --svg\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -1239,7 +1852,7 @@ static int cmd_table(const cli *a, char *err)
   shw_cell c;
   shw_opts o;
   int nmax = a->set[F_NMAX] ? (int)a->v[F_NMAX] : 6, ncol, j, i, rc = SHW_OK, ref = 0, nrow;
-  int Ncol[64], nr[64], *rows[64];
+  int Ncol[64], nr[64] = {0}, *rows[64];
   shw_root *r[64];
   outfile of;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
@@ -1282,11 +1895,344 @@ static int cmd_table(const cli *a, char *err)
   return rc;
 }
 
+/* Progress on stderr every tenth of the work (not with --quiet). */
+static void progress(const cli *a, const char *what, int done, int total)
+{
+  if (a->set[F_QUIET] || total < 10) return;
+  if (done == total || (done * 10) / total != ((done - 1) * 10) / total)
+    fprintf(stderr, "shwave %s: %d/%d\n", what, done, total);
+}
+
+static int cli_kgrid(const cli *a, int *kpts, double *kmin, double *kmax, char *err)
+{
+  *kpts = a->set[F_KPTS] ? (int)a->v[F_KPTS] : 51;
+  *kmin = a->set[F_KMIN] ? a->v[F_KMIN] : 0.0;
+  *kmax = a->set[F_KMAX] ? a->v[F_KMAX] : 1.0;
+  if (!(*kmin < *kmax)) return fail(err, SHW_EINPUT, "--kmin must be below --kmax (got %g, %g)", *kmin, *kmax);
+  return SHW_OK;
+}
+
+static const char *parity_color(char p) { return p == 'S' ? "#1f5fbf" : p == 'A' ? "#c0392b" : "#222222"; }
+
+/* The band diagram (the paper's Fig. 2): lines joining the j-th root of
+** each parity across k, S circles and A triangles, gaps shaded. */
+static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpts, double kmin, double kmax,
+                     shw_root **r, const int *n, char *err)
+{
+  outfile of;
+  svg g;
+  shw_gap *G = NULL;
+  int ng = 0, rc, j, i, p, np = cell_symmetric(c) ? 2 : 1;
+  char sub[256], buf[96];
+  const char pars[2] = {'S', 'A'};
+  double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
+  int *ok = malloc(sizeof(int) * kpts);
+  if (!x || !y || !ok) { free(x); free(y); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
+  rc = shw_gaps(c, o, kmin, kmax, kpts, &G, &ng, err);
+  if (rc == SHW_OK) rc = out_open(&of, a->s[F_SVG], "--svg", err);
+  if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); return rc; }
+  cell_text(c, o->N, NULL, sub, sizeof sub);
+  svg_begin(&g, of.f, 640, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
+            sub, "k l / pi", "frequency f [kHz]");
+  for (i = 0; i < ng; i++) svg_rect(&g, kmin, kmax, G[i].lo / 1e3, fmin(G[i].hi, o->fmax) / 1e3, "#ffd966", 0.6);
+  for (p = 0; p < np; p++) {
+    char par = np == 2 ? pars[p] : '-';
+    for (i = 0;; i++) {  /* the i-th root of parity par at each k */
+      int any = 0;
+      for (j = 0; j < kpts; j++) {
+        int q, cnt = 0;
+        ok[j] = 0;
+        x[j] = kmin + (kmax - kmin) * j / (kpts - 1.0);
+        for (q = 0; q < n[j]; q++)
+          if (r[j][q].parity == par && cnt++ == i) { y[j] = r[j][q].f / 1e3; ok[j] = 1; any = 1; break; }
+      }
+      if (!any) break;
+      svg_line(&g, kpts, x, y, ok, parity_color(par), 1.4);
+      for (j = 0; j < kpts; j++) if (ok[j]) svg_marker(&g, x[j], y[j], par, parity_color(par));
+    }
+  }
+  if (np == 2) {
+    svg_legend(&g, 0, 'S', parity_color('S'), "symmetric (S)");
+    svg_legend(&g, 1, 'A', parity_color('A'), "antisymmetric (A)");
+  } else {
+    svg_legend(&g, 0, '-', parity_color('-'), "bands");
+  }
+  if (ng > 0) {
+    snprintf(buf, sizeof buf, "band gap (%d)", ng);
+    svg_legend(&g, np, 'G', "#ffd966", buf);
+  }
+  svg_end(&g);
+  free(x); free(y); free(ok); free(G);
+  return out_close(&of, "--svg", err);
+}
+
+/* bands: CSV k,band,f_Hz,parity over kpts values of k l / pi. */
+static int cmd_bands(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  shw_root **r;
+  int *n, kpts, j, i, rc;
+  double kmin, kmax;
+  outfile of;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
+  r = calloc(kpts, sizeof *r);
+  n = calloc(kpts, sizeof *n);
+  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {
+    rc = shw_roots(&c, kmin + (kmax - kmin) * j / (kpts - 1.0), &o, &r[j], &n[j], NULL, err);
+    progress(a, "bands", j + 1, kpts);
+  }
+  if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
+    fprintf(of.f, "k,band,f_Hz,parity\n");
+    for (j = 0; j < kpts; j++)
+      for (i = 0; i < n[j]; i++)
+        fprintf(of.f, "%.12g,%d,%.12g,%c\n", kmin + (kmax - kmin) * j / (kpts - 1.0), i + 1, r[j][i].f, r[j][i].parity);
+    rc = out_close(&of, "--out", err);
+  }
+  if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &c, &o, kpts, kmin, kmax, r, n, err);
+  for (j = 0; j < kpts; j++) free(r[j]);
+  free(r); free(n);
+  return rc;
+}
+
+/* gaps: CSV lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio, or --human lines. */
+static int cmd_gaps(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  shw_gap *G;
+  int ng, kpts, i, rc;
+  double kmin, kmax;
+  outfile of;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
+  if ((rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err)) != SHW_OK) return rc;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
+  if (!a->set[F_HUMAN]) fprintf(of.f, "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
+  for (i = 0; i < ng; i++) {
+    double w = G[i].hi - G[i].lo, mid = 0.5 * (G[i].hi + G[i].lo);
+    if (a->set[F_HUMAN])
+      fprintf(of.f, "gap %d: %.1f-%.1f kHz (%.1f%%), between bands %d and %d\n", i + 1, G[i].lo / 1e3, G[i].hi / 1e3,
+              100 * w / mid, G[i].band, G[i].band + 1);
+    else
+      fprintf(of.f, "%.12g,%.12g,%.12g,%.12g\n", G[i].lo, G[i].hi, w, w / mid);
+  }
+  if (a->set[F_HUMAN] && ng == 0) fprintf(of.f, "no band gap below %g kHz\n", o.fmax / 1e3);
+  free(G);
+  return out_close(&of, "--out", err);
+}
+
+/* Sets the swept dimension of a cell. */
+static void set_param(shw_cell *c, const char *p, double v)
+{
+  if (strcmp(p, "d") == 0) c->d_up = c->d_down = v;
+  else if (strcmp(p, "w") == 0) c->w_up = c->w_down = v;
+  else if (strcmp(p, "d-up") == 0) c->d_up = v;
+  else if (strcmp(p, "w-up") == 0) c->w_up = v;
+  else if (strcmp(p, "d-down") == 0) c->d_down = v;
+  else if (strcmp(p, "w-down") == 0) c->w_down = v;
+  else c->h = v;
+}
+
+/* sweep: CSV param_m,gap,lower_Hz,upper_Hz, the gap edges against one
+** dimension (the paper's Figs. 3 and 4).  gap = i: between bands i, i+1. */
+static int cmd_sweep(const cli *a, char *err)
+{
+  static const char *params[] = {"d", "w", "d-up", "w-up", "d-down", "w-down", "h"};
+  shw_cell c, ct;
+  shw_opts o;
+  int kpts, S, si = 1, sn = 1, j, j0, j1, rc, i, np = 0, cap = 0, npi;
+  double kmin, kmax, A, B, *pv = NULL;
+  shw_gap **G = NULL;
+  int *ng = NULL;
+  const char *p;
+  outfile of;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
+  if (!a->set[F_PARAM] || !a->set[F_FROM] || !a->set[F_TO] || !a->set[F_STEPS])
+    return fail(err, SHW_EINPUT, "--param, --from, --to and --steps are required");
+  p = a->s[F_PARAM];
+  for (i = 0; i < 7 && strcmp(p, params[i]) != 0; i++) ;
+  if (i == 7) return fail(err, SHW_EINPUT, "--param: '%s' is not one of: d, w, d-up, w-up, d-down, w-down, h", p);
+  A = a->v[F_FROM]; B = a->v[F_TO]; S = (int)a->v[F_STEPS];
+  if (a->set[F_SHARD]) {
+    char extra;
+    if (sscanf(a->s[F_SHARD], "%d/%d%c", &si, &sn, &extra) != 2 || sn < 1 || si < 1 || si > sn || sn > S)
+      return fail(err, SHW_EINPUT, "--shard: '%s' must be i/n with 1 <= i <= n <= --steps", a->s[F_SHARD]);
+  }
+  for (i = 0; i < 2; i++) {  /* both ends must give valid cells */
+    ct = c;
+    set_param(&ct, p, i ? B : A);
+    if (strcmp(p, "h") == 0 && ct.h <= 0) return fail(err, SHW_EINPUT, "--%s: h must be > 0", i ? "to" : "from");
+    if (shw_cell_check(&ct, err) != SHW_OK) {
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      return fail(err, SHW_EINPUT, "--%s: %s", i ? "to" : "from", tmp);
+    }
+  }
+  j0 = (int)(((long)(si - 1) * S) / sn);
+  j1 = (int)(((long)si * S) / sn);
+  npi = j1 - j0;
+  G = calloc(npi, sizeof *G);
+  ng = calloc(npi, sizeof *ng);
+  pv = calloc(npi, sizeof *pv);
+  if (!G || !ng || !pv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  (void)cap;
+  for (j = j0; j < j1 && rc == SHW_OK; j++) {
+    ct = c;
+    pv[j - j0] = S > 1 ? A + (B - A) * j / (S - 1.0) : A;
+    set_param(&ct, p, pv[j - j0]);
+    rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - j0], &ng[j - j0], err);
+    np++;
+    progress(a, "sweep", j - j0 + 1, npi);
+  }
+  if (rc != SHW_OK) goto done;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "param_m,gap,lower_Hz,upper_Hz\n");
+  for (j = 0; j < npi; j++)
+    for (i = 0; i < ng[j]; i++) fprintf(of.f, "%.12g,%d,%.12g,%.12g\n", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG]) {
+    static const char *pal[] = {"#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#b07aa1", "#76b7b2", "#edc948", "#9c755f"};
+    svg g;
+    char title[128], xl[64], sub[256];
+    double dx = (npi > 1 ? (pv[npi - 1] - pv[0]) / (npi - 1) : (B - A) / fmax(1.0, S - 1.0)) / c.l, x0, x1;
+    if (dx == 0) dx = 0.01;
+    x0 = pv[0] / c.l - 0.5 * dx;
+    x1 = pv[npi - 1] / c.l + 0.5 * dx;
+    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
+    snprintf(title, sizeof title, "Absolute band gaps against %s", p);
+    snprintf(xl, sizeof xl, "%s / l", p);
+    cell_text(&c, o.N, p, sub, sizeof sub);
+    svg_begin(&g, of.f, 640, 520, x0, x1, 0.0, o.fmax / 1e3, title, sub, xl, "frequency f [kHz]");
+    fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
+    for (j = 0; j < npi; j++)
+      for (i = 0; i < ng[j]; i++)
+        svg_rect(&g, pv[j] / c.l - 0.5 * dx, pv[j] / c.l + 0.5 * dx, G[j][i].lo / 1e3, fmin(G[j][i].hi, o.fmax) / 1e3,
+                 pal[(G[j][i].band - 1) % 8], 0.85);
+    fputs("</g>\n", g.f);
+    svg_end(&g);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  for (j = 0; G && j < npi; j++) free(G[j]);
+  free(G); free(ng); free(pv);
+  return rc;
+}
+
+/* mode: the mode shape of one band at one k, as VTK, CSV and SVG. */
+static int cmd_mode(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  shw_mode *m;
+  int rc, n1, n2, i1, i2, band;
+  double K = cli_K(a), top, bot, dx, dy;
+  outfile of;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
+  band = (int)a->v[F_BAND];
+  if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) return rc;
+  n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
+  top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
+  bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
+  dx = c.l / (n2 - 1);
+  n1 = (int)((top - bot) / dx + 0.5) + 1;
+  if (n1 < 3) n1 = 3;
+  dy = (top - bot) / (n1 - 1);
+  printf("band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
+  if (a->set[F_CSV]) {
+    if ((rc = out_open(&of, a->s[F_CSV], "--csv", err)) != SHW_OK) goto done;
+    fprintf(of.f, "x1_m,x2_m,re_u,im_u,abs_u\n");
+    for (i1 = 0; i1 < n1; i1++)
+      for (i2 = 0; i2 < n2; i2++) {
+        double x1 = bot + dy * i1, x2 = -0.5 * c.l + dx * i2, re, im;
+        if (shw_mode_eval(m, x1, x2, &re, &im))
+          fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", x1, x2, re, im, hypot(re, im));
+      }
+    if ((rc = out_close(&of, "--csv", err)) != SHW_OK) goto done;
+  }
+  if (a->set[F_VTK]) {
+    int nc = 0, pass;
+    if ((rc = out_open(&of, a->s[F_VTK], "--vtk", err)) != SHW_OK) goto done;
+    fprintf(of.f, "# vtk DataFile Version 3.0\nshwave %s mode: band %d, kl/pi = %.6g, f = %.9g Hz, parity %c\nASCII\n"
+                  "DATASET UNSTRUCTURED_GRID\nPOINTS %d double\n",
+            SHW_VERSION, band, K, shw_mode_freq(m), shw_mode_parity(m), n1 * n2);
+    for (i1 = 0; i1 < n1; i1++)  /* VTK x = x2 (along the plate), y = x1 */
+      for (i2 = 0; i2 < n2; i2++) fprintf(of.f, "%.9g %.9g 0\n", -0.5 * c.l + dx * i2, bot + dy * i1);
+    for (pass = 0; pass < 3; pass++) {  /* count cells, list cells, cell types */
+      if (pass == 1) fprintf(of.f, "CELLS %d %d\n", nc, 5 * nc);
+      if (pass == 2) fprintf(of.f, "CELL_TYPES %d\n", nc);
+      for (i1 = 0; i1 + 1 < n1; i1++)
+        for (i2 = 0; i2 + 1 < n2; i2++) {
+          double re, im;
+          if (!shw_mode_eval(m, bot + dy * (i1 + 0.5), -0.5 * c.l + dx * (i2 + 0.5), &re, &im)) continue;
+          if (pass == 0) nc++;
+          else if (pass == 1)
+            fprintf(of.f, "4 %d %d %d %d\n", i1 * n2 + i2, i1 * n2 + i2 + 1, (i1 + 1) * n2 + i2 + 1, (i1 + 1) * n2 + i2);
+          else fprintf(of.f, "9\n");
+        }
+    }
+    fprintf(of.f, "POINT_DATA %d\n", n1 * n2);
+    for (pass = 0; pass < 3; pass++) {
+      fprintf(of.f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", pass == 0 ? "re_u" : pass == 1 ? "im_u" : "abs_u");
+      for (i1 = 0; i1 < n1; i1++)
+        for (i2 = 0; i2 < n2; i2++) {
+          double re, im, x1 = bot + dy * i1, x2 = -0.5 * c.l + dx * i2;
+          cx u, du;
+          /* points on the border of a material cell get the analytic continuation of the nearest expansion */
+          if (!shw_mode_eval(m, x1, x2, &re, &im)) {
+            if (fabs(x1) <= c.h || (x1 > c.h && !m->up) || (x1 < -c.h && !m->dn)) mode_plate(m, x1, x2, &u, &du);
+            else mode_stub(m, x1 > c.h, x1, x2, &u, &du);
+            u = cx_mul(u, m->phase);
+            re = u.re; im = u.im;
+          }
+          fprintf(of.f, "%.9g\n", pass == 0 ? re : pass == 1 ? im : hypot(re, im));
+        }
+    }
+    if ((rc = out_close(&of, "--vtk", err)) != SHW_OK) goto done;
+  }
+  if (a->set[F_SVG]) {
+    svg g;
+    char title[160], sub[256], col[16];
+    double W = 640, sc;
+    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
+    snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K,
+             shw_mode_freq(m) / 1e3, shw_mode_parity(m));
+    cell_text(&c, o.N, NULL, sub, sizeof sub);
+    sc = (W - 96) / c.l;
+    svg_begin(&g, of.f, W, (top - bot) * sc + 114, -0.5 * c.l / c.l, 0.5 * c.l / c.l, bot / c.l, top / c.l, title, sub,
+              "x2 / l", "x1 / l");
+    fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
+    for (i1 = 0; i1 + 1 < n1; i1++)
+      for (i2 = 0; i2 + 1 < n2; i2++) {
+        double re, im, x1 = bot + dy * (i1 + 0.5), x2 = -0.5 * c.l + dx * (i2 + 0.5);
+        if (!shw_mode_eval(m, x1, x2, &re, &im)) continue;
+        diverging(re, col, sizeof col);
+        svg_rect(&g, (x2 - 0.5 * dx) / c.l, (x2 + 0.5 * dx) / c.l, (x1 - 0.5 * dy) / c.l, (x1 + 0.5 * dy) / c.l, col, 1.0);
+      }
+    fputs("</g>\n", g.f);
+    svg_end(&g);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  shw_mode_free(m);
+  return rc;
+}
+
+static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
+  {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
+  {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
+};
+#define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
+
 int main(int argc, char **argv)
 {
   cli a;
   char err[SHW_ERRLEN];
-  int rc;
+  int rc, ic;
   memset(&a, 0, sizeof a);
   err[0] = '\0';
   if (argc < 2) {
@@ -1302,8 +2248,10 @@ int main(int argc, char **argv)
     printf("shwave %s\n", SHW_VERSION);
     return 0;
   }
-  if (strcmp(a.cmd, "roots") != 0 && strcmp(a.cmd, "table") != 0) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table; try shwave --help)\n", a.cmd);
+  for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
+  if (ic == NCMDS) {
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode; try shwave --help)\n",
+            a.cmd);
     return SHW_EINPUT;
   }
   if (argc >= 3 && (strcmp(argv[2], "--help") == 0 || strcmp(argv[2], "-h") == 0)) {
@@ -1311,7 +2259,7 @@ int main(int argc, char **argv)
     return 0;
   }
   rc = parse_args(&a, argc, argv, err);
-  if (rc == SHW_OK) rc = strcmp(a.cmd, "roots") == 0 ? cmd_roots(&a, err) : cmd_table(&a, err);
+  if (rc == SHW_OK) rc = CMDS[ic].run(&a, err);
   if (rc != SHW_OK) {
     fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
     return rc;

@@ -131,4 +131,47 @@ int shw_det(const shw_cell *c, double K, const shw_opts *o, double f,
 int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
                    shw_root **roots, int *nroots, char *err);
 
+/* ---- Band structure (the paper's Figs. 2-4) ---------------------------- */
+
+/* shw_band_freq: the band-th eigenfrequency (1-based, ascending, all
+** parities together) at K, found alone by bisection on the eigenvalue
+** count; *parity (out, may be NULL) as in shw_root.  Returns SHW_OK,
+** SHW_EINPUT (fewer than `band` roots below o->fmax) or SHW_ENUMERIC. */
+int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band,
+                  double *f, char *parity, char *err);
+
+/* An absolute band gap: no eigenfrequency at any k in (lo, hi). */
+typedef struct shw_gap {
+  double lo, hi; /* edges [Hz]: max over k of band `band`, min of band+1 */
+  int band;      /* the gap lies between bands `band` and `band` + 1 */
+} shw_gap;
+
+/* shw_gaps: the absolute gaps whose lower edge is below o->fmax, from each
+** band's maximum and minimum over kpts (>= 2) equally spaced K in
+** [kmin, kmax]; each extremum is refined between its neighbouring grid
+** points by golden-section search, so extrema inside the zone are found.
+** Edges closer than 1e-7 relative are taken to touch.  *gaps (out) is
+** malloc'ed (free()), ascending.  Returns a status code. */
+int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
+             int kpts, shw_gap **gaps, int *ngaps, char *err);
+
+/* A mode shape: the field of one eigenmode over the cell (opaque). */
+typedef struct shw_mode shw_mode;
+
+/* shw_mode_new: the mode of band `band` at K, from the null vector of the
+** matched system (A, B and the stub amplitudes C, D), normalised so that
+** max |u| = 1 on an 81 x 81 sampling grid of the cell with u real and
+** positive there.  Free it with shw_mode_free.  Returns a status code. */
+int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band,
+                 shw_mode **m, char *err);
+
+/* u(x1, x2) of the mode for -l/2 <= x2 <= l/2 (Bloch: u(x2 + l) =
+** exp(i k l) u(x2)).  Returns 1 inside the material (plate or stub), 0
+** outside (and sets u = 0). */
+int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im);
+
+double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
+char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
+void shw_mode_free(shw_mode *m);
+
 #endif /* SHWAVE_H */

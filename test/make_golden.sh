@@ -11,3 +11,6 @@ gold() {
 }
 gold data/table1.csv table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40
 gold data/table2.csv table --k 1 --d 0.008 --w 0.005 --nmax 6 --nhigh 40
+gold data/fig2a_bands.csv bands --kpts 51 --d 0.002 --w 0.002
+gold data/fig2b_bands.csv bands --kpts 51 --d 0.002 --w 0.005
+gold data/fig2c_bands.csv bands --kpts 51 --d 0.006 --w 0.005

@@ -683,7 +683,8 @@ done:
 ** it ("# command: shwave ..."); rerun it and compare. */
 static void test_golden(void)
 {
-  static const char *files[] = {"data/table1.csv", "data/table2.csv"};
+  static const char *files[] = {"data/table1.csv", "data/table2.csv", "data/fig2a_bands.csv", "data/fig2b_bands.csv",
+                                "data/fig2c_bands.csv"};
   int i;
   for (i = 0; i < (int)(sizeof files / sizeof files[0]); i++) {
     char line[1024], args[1024], name[256], why[256] = "";
@@ -705,6 +706,240 @@ static void test_golden(void)
   remove("test_golden.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
 }
 
+
+/* ---------------------------------------------------------------------- */
+/* Band structure: parity, mode shapes, gaps, sweeps (issue 3)            */
+/* ---------------------------------------------------------------------- */
+
+static void test_parity(void)
+{
+  shw_cell c = cell_sym(0.6, 0.5);
+  shw_opts o = opts(4, 500e3, SHW_METHOD_COUNT);
+  solver s;
+  rootlist L = {0, 0, NULL};
+  shw_root *r;
+  int n, i, ok = 1, nS = 0, nA = 0;
+  double e;
+  char err[SHW_ERRLEN];
+  r = roots_or_die(&c, 0.37, &o, &n);
+  solver_init(&s, &c, 0.37, &o, err);
+  roots_count_block(&s, BLOCK_FULL, 2 * PI * o.fmax, '-', &L, err);
+  solver_free(&s);
+  for (i = 0; i < L.n; i++) L.r[i].f /= 2 * PI;
+  if (L.n != n) ok = 0;
+  e = 0;
+  for (i = 0; ok && i < n; i++) e = fmax(e, relerr(r[i].f, L.r[i].f));
+  check(ok && e < 1e-11, "parity: the S and A half-problems together give the whole problem's roots",
+        "%d roots, max rel. difference %.2g", n, e);
+  /* each S (A) root's mode, computed from the whole problem, is even (odd) in x1 */
+  ok = 1;
+  for (i = 0; i < n; i++) {
+    shw_mode *m;
+    int j;
+    double worst = 0, scale = 0;
+    if (mode_new(&c, 0.37, &o, i + 1, BLOCK_FULL, &m, err) != SHW_OK) { ok = 0; break; }
+    for (j = 0; j < 40; j++) {
+      double x1 = c.h * (j % 8) / 8.0 + 0.3 * c.h / 8.0, x2 = -0.5 * c.l + c.l * j / 40.0, ra, ia, rb, ib;
+      shw_mode_eval(m, x1, x2, &ra, &ia);
+      shw_mode_eval(m, -x1, x2, &rb, &ib);
+      if (r[i].parity == 'S') worst = fmax(worst, hypot(ra - rb, ia - ib));
+      else worst = fmax(worst, hypot(ra + rb, ia + ib));
+      scale = fmax(scale, hypot(ra, ia));
+    }
+    if (worst > 1e-6 * scale) ok = 0;
+    if (r[i].parity == 'S') nS++; else nA++;
+    shw_mode_free(m);
+  }
+  check(ok && nS > 2 && nA > 2, "parity: modes of S roots are even in x1, of A roots odd (from the whole problem)",
+        "%d S and %d A roots", nS, nA);
+  free(r); free(L.r);
+}
+
+/* L2 mismatch of displacement (over the stub base) and of traction (over
+** the period) at the face x1 = +-h, relative to the field there. */
+static void interface_residual(const shw_mode *m, int up, double *rd, double *rt)
+{
+  int j, np = 2000;
+  double su = 0, sdu = 0, nu = 0, ndu = 0, x1 = up ? m->c.h : -m->c.h, w = up ? m->c.w_up : m->c.w_down;
+  for (j = 0; j < np; j++) {
+    double x2 = -0.5 * m->c.l + m->c.l * (j + 0.5) / np;
+    cx u, du, us, dus;
+    mode_plate(m, x1, x2, &u, &du);
+    if (fabs(x2) < 0.5 * w) {
+      mode_stub(m, up, x1, x2, &us, &dus);
+      su += pow(cx_abs(cx_sub(u, us)), 2);
+      nu += pow(cx_abs(us), 2);
+    } else {
+      dus = cx_make(0, 0);
+    }
+    sdu += pow(cx_abs(cx_sub(du, dus)), 2);
+    ndu += pow(cx_abs(du), 2);
+  }
+  *rd = sqrt(su / nu);
+  *rt = sqrt(sdu / ndu);
+}
+
+static void test_mode_continuity(void)
+{
+  int t;
+  for (t = 0; t < 2; t++) {
+    shw_cell c = t == 0 ? cell_sym(0.2, 0.2) : cell_unequal();
+    int Ns[2] = {4, 24}, j, face, ok = 1;
+    double rd[2][2], rt[2][2], bloch = 0;
+    char err[SHW_ERRLEN], name[200];
+    for (j = 0; j < 2; j++) {
+      shw_opts o = opts(Ns[j], 500e3, SHW_METHOD_COUNT);
+      shw_mode *m;
+      int i;
+      if (shw_mode_new(&c, 0.5, &o, 2, &m, err) != SHW_OK) { ok = 0; break; }
+      for (face = 0; face < 2; face++) interface_residual(m, face == 0, &rd[j][face], &rt[j][face]);
+      for (i = 0; i <= 10; i++) {  /* Bloch: u(x1, l/2) = exp(i k l) u(x1, -l/2) */
+        cx a, b, da, db, e = cx_make(cos(m->k * c.l), sin(m->k * c.l));
+        double x1 = -c.h + 2 * c.h * i / 10.0;
+        mode_plate(m, x1, -0.5 * c.l, &a, &da);
+        mode_plate(m, x1, 0.5 * c.l, &b, &db);
+        bloch = fmax(bloch, cx_abs(cx_sub(b, cx_mul(e, a))) / cx_abs(b));
+      }
+      shw_mode_free(m);
+    }
+    for (face = 0; ok && face < 2; face++)
+      if (!(rd[1][face] < 0.5 * rd[0][face] && rt[1][face] < 0.8 * rt[0][face] && rd[1][face] < 0.05)) ok = 0;
+    snprintf(name, sizeof name, "mode shape (%s, band 2, kl/pi = 0.5): continuity residuals at x1 = +-h fall with N",
+             t == 0 ? "Fig. 2(a) cell" : "unequal stubs");
+    check(ok, name, "L2 mismatch N = 4 -> 24: displacement %.2g -> %.2g and %.2g -> %.2g, traction %.2g -> %.2g and %.2g -> %.2g (upper, lower face)",
+          rd[0][0], rd[1][0], rd[0][1], rd[1][1], rt[0][0], rt[1][0], rt[0][1], rt[1][1]);
+    snprintf(name, sizeof name, "mode shape (%s): Bloch-periodic, u(x2 + l) = exp(ikl) u(x2)",
+             t == 0 ? "Fig. 2(a) cell" : "unequal stubs");
+    check(bloch < 1e-11, name, "max rel. error %.2g", bloch);
+  }
+}
+
+static void test_gaps(void)
+{
+  shw_cell c = cell_sym(0.2, 0.2), flat = cell_sym(0.0, 0.2);
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+  shw_gap *G;
+  int ng, j, b, n;
+  double dense[2] = {-1, DBL_MAX};
+  char err[SHW_ERRLEN];
+  shw_gaps(&flat, &o, 0, 1, 21, &G, &ng, err);
+  check(ng == 0, "gaps: the flat plate has none (its bands touch at k = 0 and pi/l)", "%d gaps", ng);
+  free(G);
+  flat = cell_sym(0.2, 0.0);
+  shw_gaps(&flat, &o, 0, 1, 21, &G, &ng, err);
+  check(ng == 0, "gaps: w = 0 (no stubs) has none", "%d gaps", ng);
+  free(G);
+  shw_gaps(&c, &o, 0, 1, 11, &G, &ng, err);
+  /* brute force: bands 1 and 2 on 401 k points */
+  for (j = 0; j <= 400; j++) {
+    shw_root *r;
+    r = roots_or_die(&c, j / 400.0, &o, &n);
+    for (b = 0; b < 2 && n >= 2; b++) {
+      if (b == 0) dense[0] = fmax(dense[0], r[0].f);
+      else dense[1] = fmin(dense[1], r[1].f);
+    }
+    free(r);
+  }
+  check(ng == 5, "gaps: five absolute gaps below 500 kHz for the Fig. 2(a) cell, as the paper says", "%d gaps", ng);
+  if (ng > 0) {
+    /* the refined edges must be at least as extreme as any sample, and close to the samples */
+    check(G[0].lo >= dense[0] && G[0].hi <= dense[1] && relerr(G[0].lo, dense[0]) < 1e-6 &&
+              relerr(G[0].hi, dense[1]) < 1e-6 && G[0].band == 1,
+          "gaps: the first gap's edges (11 k points, refined) contain and match a 401-point brute force",
+          "%.9g-%.9g vs %.9g-%.9g Hz", G[0].lo, G[0].hi, dense[0], dense[1]);
+    check(relerr(G[0].lo, 132.6e3) < 3e-3 && relerr(G[0].hi, 160.2e3) < 3e-3 &&
+              fabs(0.5 * (G[0].lo + G[0].hi) * c.l / sqrt(c.mu / c.rho) - 0.47) < 0.005,
+          "gaps: the first gap matches the paper's 132.6-160.2 kHz, centre f l/c = 0.47", "%.1f-%.1f kHz, f l/c = %.3f",
+          G[0].lo / 1e3, G[0].hi / 1e3, 0.5 * (G[0].lo + G[0].hi) * c.l / sqrt(c.mu / c.rho));
+  }
+  free(G);
+}
+
+static int files_equal(const char *a, const char *b)
+{
+  FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+  int ca, cb, eq = fa && fb;
+  while (eq) {
+    ca = fgetc(fa); cb = fgetc(fb);
+    if (ca != cb) eq = 0;
+    if (ca == EOF || cb == EOF) break;
+  }
+  if (fa) fclose(fa);
+  if (fb) fclose(fb);
+  return eq;
+}
+
+/* Appends file src to dst, skipping its first line when skip_header. */
+static void append_file(FILE *dst, const char *src, int skip_header)
+{
+  FILE *f = fopen(src, "rb");
+  int c, first = 1;
+  if (!f) return;
+  while ((c = fgetc(f)) != EOF) {
+    if (!(skip_header && first)) fputc(c, dst);
+    if (c == '\n') first = 0;
+  }
+  fclose(f);
+}
+
+static void test_sweep_shards(void)
+{
+  const char *base = "sweep --param w --from 0.001 --to 0.009 --steps 7 --d 0.005 --kpts 11 --quiet";
+  char args[512];
+  int i, rc = 0;
+  FILE *cat;
+  snprintf(args, sizeof args, "%s --out test_sweep_all.csv", base);
+  rc |= run(args, "test_stdout.txt", "test_stderr.txt");
+  cat = fopen("test_sweep_cat.csv", "wb");
+  for (i = 1; i <= 3; i++) {
+    char part[64];
+    snprintf(part, sizeof part, "test_sweep_%d.csv", i);
+    snprintf(args, sizeof args, "%s --shard %d/3 --out %s", base, i, part);
+    rc |= run(args, "test_stdout.txt", "test_stderr.txt");
+    append_file(cat, part, i > 1);
+    remove(part);
+  }
+  fclose(cat);
+  check(rc == 0 && file_lines("test_sweep_all.csv") > 7 && files_equal("test_sweep_all.csv", "test_sweep_cat.csv"),
+        "sweep: shards 1/3, 2/3, 3/3 concatenated (header once) are byte-identical to one run", "%d lines",
+        file_lines("test_sweep_all.csv"));
+  remove("test_sweep_all.csv"); remove("test_sweep_cat.csv");
+}
+
+/* The VTK legacy file of a mode: header, counts and values consistent. */
+static void test_mode_files(void)
+{
+  int rc = run("mode --k 1 --band 2 --res 41 --vtk test_mode.vtk --csv test_mode.csv --svg test_mode.svg",
+               "test_stdout.txt", "test_stderr.txt");
+  FILE *f = fopen("test_mode.vtk", "rb");
+  char line[512];
+  int np = -1, nc = -1, nsz = -1, nct = -1, npd = -1, nsc = 0, ok = f != NULL, nvals = 0, bad = 0;
+  double vmax = 0;
+  while (f && fgets(line, sizeof line, f)) {
+    double v;
+    if (sscanf(line, "POINTS %d", &np) == 1) continue;
+    if (sscanf(line, "CELLS %d %d", &nc, &nsz) == 2) continue;
+    if (sscanf(line, "CELL_TYPES %d", &nct) == 1) continue;
+    if (sscanf(line, "POINT_DATA %d", &npd) == 1) continue;
+    if (strncmp(line, "SCALARS", 7) == 0) { nsc++; continue; }
+    if (nsc > 0 && strncmp(line, "LOOKUP", 6) != 0 && sscanf(line, "%lf", &v) == 1) {
+      nvals++;
+      if (!(v == v) || fabs(v) > 1.0 + 1e-9) bad++;
+      vmax = fmax(vmax, fabs(v));
+    }
+  }
+  if (f) fclose(f);
+  ok = ok && rc == 0 && np > 100 && nc > 50 && nsz == 5 * nc && nct == nc && npd == np && nsc == 3 &&
+       nvals == 3 * np && bad == 0 && fabs(vmax - 1.0) < 1e-9;
+  check(ok, "mode --vtk: a consistent VTK legacy unstructured grid, max |u| = 1, no NaN",
+        "%d points, %d cells, %d values, max %.12g", np, nc, nvals, vmax);
+  check(rc == 0 && file_contains("test_mode.csv", "x1_m,x2_m,re_u,im_u,abs_u\n") &&
+            file_contains("test_mode.svg", "<svg") && file_contains("test_stdout.txt", "band,k,f_Hz,parity\n2,1,160451."),
+        "mode --csv and --svg written; stdout names the band and frequency", "");
+  remove("test_mode.vtk"); remove("test_mode.csv"); remove("test_mode.svg");
+  remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
 int main(int argc, char **argv)
 {
   clock_t t0 = clock();
@@ -720,7 +955,12 @@ int main(int argc, char **argv)
   test_count_vs_scan();
   test_swap_and_parity();
   test_k0_and_large_N();
+  test_parity();
+  test_mode_continuity();
+  test_gaps();
   test_cli_bad_input();
+  test_sweep_shards();
+  test_mode_files();
   test_golden();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
   printf("%d passed, %d failed\n", n_pass, n_fail);
