@@ -21,6 +21,7 @@
 **   Part 7  The flat plate                                 (Eq. 18)
 **   Part 8  The public entry points
 **   Part 8b Band structure: bands, gaps, mode shapes      (Figs. 2-4)
+**   Part 8c Converged values: extrapolation in N
 **   Part 9  Output files
 **   Part 10 The command line
 **
@@ -624,6 +625,7 @@ static int rootlist_push(rootlist *L, double f, char parity)
     L->cap = cap;
   }
   L->r[L->n].f = f;
+  L->r[L->n].err = 0.0;
   L->r[L->n].parity = parity;
   L->n++;
   return SHW_OK;
@@ -881,6 +883,7 @@ int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, 
   if (info) {
     info->nevals = (int)s.nevals;
     info->df = dom / (2.0 * PI);
+    info->N = o->N;
   }
   solver_free(&s);
   *roots = L.r;
@@ -1334,6 +1337,189 @@ int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band, shw_m
   return mode_new(c, K, o, band, -1, out, err);
 }
 
+/* ====================================================================== */
+/* Part 8c. Converged values: extrapolation in N                          */
+/* ====================================================================== */
+/*
+** The truncated roots converge algebraically, limited by the field's
+** singularity r^(2/3) at the stubs' re-entrant corners (270 degrees for
+** anti-plane shear): f(N) = f_inf + a1 N^(-4/3) + a2 N^(-2) + a3 N^(-8/3)
+** + a4 N^(-10/3) + ...  (measured: the local order -d log|df| / d log N
+** tends to 4/3).  The error also carries a part that oscillates with the
+** phase pi N w / l of the plate's highest Bloch order at the stub edges;
+** it vanishes when N w / (2 l) is an integer for every stub, so the levels
+** N are taken as multiples of the smallest such step s (s = 10 for
+** w = 0.2 l, 4 for w = 0.5 l).
+**
+** At each new level the last six levels are fitted by least squares with
+** the four powers above; the error estimate of a root is the change of
+** its extrapolated value when the newest level is added.  Levels are added
+** (about 25% apart) until every estimate is below tol times its frequency.
+*/
+
+/* Householder least squares: minimise |A x - b| for the m x n (m >= n)
+** row-major A; overwrites A and b, x (out) has n entries. */
+static void small_lstsq(int m, int n, double *A, double *b, double *x)
+{
+  int i, j, k;
+  for (k = 0; k < n; k++) {
+    double nrm = 0, alpha, vtv = 0;
+    for (i = k; i < m; i++) nrm += A[i * n + k] * A[i * n + k];
+    nrm = sqrt(nrm);
+    alpha = A[k * n + k] > 0 ? -nrm : nrm;
+    A[k * n + k] -= alpha;                /* v = column k below the diagonal, minus alpha e_k */
+    for (i = k; i < m; i++) vtv += A[i * n + k] * A[i * n + k];
+    if (vtv > 0) {
+      for (j = k + 1; j < n; j++) {
+        double s = 0;
+        for (i = k; i < m; i++) s += A[i * n + k] * A[i * n + j];
+        s *= 2.0 / vtv;
+        for (i = k; i < m; i++) A[i * n + j] -= s * A[i * n + k];
+      }
+      {
+        double s = 0;
+        for (i = k; i < m; i++) s += A[i * n + k] * b[i];
+        s *= 2.0 / vtv;
+        for (i = k; i < m; i++) b[i] -= s * A[i * n + k];
+      }
+    }
+    A[k * n + k] = alpha;                 /* R(k,k) */
+  }
+  for (k = n - 1; k >= 0; k--) {
+    double s = b[k];
+    for (j = k + 1; j < n; j++) s -= A[k * n + j] * x[j];
+    x[k] = s / A[k * n + k];
+  }
+}
+
+#define CONV_NFIT 6                       /* levels in one fit */
+#define CONV_NEXP 4                       /* powers fitted besides f_inf */
+static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
+
+/* f_inf from the values f[0..CONV_NFIT-1] at truncations N[...]. */
+static double conv_extrapolate(const int *N, const double *f)
+{
+  double A[CONV_NFIT * (CONV_NEXP + 1)], b[CONV_NFIT], x[CONV_NEXP + 1], Nl = N[CONV_NFIT - 1];
+  int i, j;
+  for (i = 0; i < CONV_NFIT; i++) {
+    A[i * (CONV_NEXP + 1)] = 1.0;
+    for (j = 0; j < CONV_NEXP; j++) A[i * (CONV_NEXP + 1) + j + 1] = pow(N[i] / Nl, -conv_exps[j]);
+    b[i] = f[i];
+  }
+  small_lstsq(CONV_NFIT, CONV_NEXP + 1, A, b, x);
+  return x[0];
+}
+
+/* The step s of the levels: the smallest s <= 40 with s w / (2 l) an
+** integer for every present stub, else 8. */
+static int conv_step(const shw_cell *c)
+{
+  int s, i;
+  for (s = 1; s <= 40; s++) {
+    int ok = 1;
+    for (i = 0; i < 2; i++) {
+      double d = i ? c->d_down : c->d_up, w = i ? c->w_down : c->w_up, x = s * w / (2.0 * c->l);
+      if (stub_present(d, w) && fabs(x - floor(x + 0.5)) > 1e-9 * s) ok = 0;
+    }
+    if (ok) return s;
+  }
+  return 8;
+}
+
+/* The f of the rank-th root of the given parity at one level, or -1. */
+static double level_root(const shw_root *r, int n, char parity, int rank)
+{
+  int q, cnt = 0;
+  for (q = 0; q < n; q++)
+    if (r[q].parity == parity && cnt++ == rank) return r[q].f;
+  return -1.0;
+}
+
+/* Extrapolates the rank-th root of `parity` from the CONV_NFIT levels that
+** end at level `last`; -1 when a level lacks it. */
+static double conv_root(shw_root **R, const int *nr, const int *Nl, int last, char parity, int rank)
+{
+  double f[CONV_NFIT];
+  int j;
+  for (j = 0; j < CONV_NFIT; j++) {
+    f[j] = level_root(R[last - CONV_NFIT + 1 + j], nr[last - CONV_NFIT + 1 + j], parity, rank);
+    if (f[j] < 0) return -1.0;
+  }
+  return f[CONV_NFIT - 1] == 0.0 ? 0.0 : conv_extrapolate(&Nl[last - CONV_NFIT + 1], f);
+}
+
+int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
+                        int *nroots, shw_info *info, char *err)
+{
+  enum { MAXLEV = 64 };
+  int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0;
+  shw_root *R[MAXLEV];
+  double target = 20.0, worst = 0;
+  shw_opts oe = *o;
+  rootlist L = {0, 0, NULL};
+  if (!(tol > 0 && tol < 1)) return fail(err, SHW_EINPUT, "tol must be in (0, 1)");
+  if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  s = conv_step(c);
+  oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
+  oe.Ns = -1;
+  oe.method = SHW_METHOD_COUNT;
+  while (!done) {
+    int N = s * (int)ceil(target / s - 1e-9);
+    shw_info in;
+    target *= 1.25;
+    if (lev > 0 && N <= Nl[lev - 1]) continue;
+    if (N > nmax || lev == MAXLEV) break;
+    oe.N = N;
+    if ((rc = shw_roots(c, K, &oe, &R[lev], &nr[lev], &in, err)) != SHW_OK) goto out;
+    evals += in.nevals;
+    Nl[lev++] = N;
+    if (lev <= CONV_NFIT) continue;
+    /* every root of the newest level below fmax: extrapolated with and without it */
+    L.n = 0;
+    done = 1;
+    worst = 0;
+    for (i = 0; i < nr[lev - 1]; i++) {
+      char p = R[lev - 1][i].parity;
+      int k, rank = 0;
+      double now, before, e;
+      for (k = 0; k < i; k++) if (R[lev - 1][k].parity == p) rank++;
+      now = conv_root(R, nr, Nl, lev - 1, p, rank);
+      before = conv_root(R, nr, Nl, lev - 2, p, rank);
+      if (now < 0 || before < 0) {  /* a root entering below 1.05 fmax */
+        if (R[lev - 1][i].f < o->fmax) done = 0;
+        continue;
+      }
+      if (!(now < o->fmax)) continue;
+      e = fabs(now - before);
+      if (e > tol * now) done = 0;
+      if (now > 0 && e / now > worst) worst = e / now;
+      if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+      L.r[L.n - 1].err = e;
+    }
+  }
+  if (!done && lev <= CONV_NFIT) {
+    rc = fail(err, SHW_ENUMERIC, "not converged: the N limit %d (--nlimit) allows %d truncation levels, the extrapolation needs %d",
+              nmax, lev, CONV_NFIT + 1);
+    goto out;
+  }
+  if (!done) {
+    rc = fail(err, SHW_ENUMERIC, "not converged to tol = %g by N = %d (worst estimated relative error %.2g): "
+                                 "raise the N limit (--nlimit) or tol (--tol)", tol, Nl[lev - 1], worst);
+    goto out;
+  }
+  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+  *roots = L.r;
+  *nroots = L.n;
+  L.r = NULL;
+  if (info) { info->nevals = evals; info->df = 0; info->N = Nl[lev - 1]; }
+out:
+  free(L.r);
+  for (j = 0; j < lev; j++) free(R[j]);
+  return rc;
+}
+
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
 
 /* ====================================================================== */
@@ -1598,6 +1784,7 @@ enum {
   F_N, F_NS, F_FMAX, F_METHOD, F_DF,
   F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
+  F_CONVERGE, F_TOL, F_NLIMIT,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
 };
@@ -1642,6 +1829,9 @@ static const flagdef FLAGS[NFLAGS] = {
   {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
   {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest", "mode"},
   {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
+  {"converge", 'b', 0, 0, 0, "-", "off", "roots extrapolated to N -> infinity, with err_Hz", "roots"},
+  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots"},
+  {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
   {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep"},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode"},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode: VTK legacy file of the field (ParaView)", "mode"},
@@ -1800,10 +1990,25 @@ static int cmd_roots(const cli *a, char *err)
   outfile of;
   int n, i, rc;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
-  if ((rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err)) != SHW_OK) return rc;
+  if (a->set[F_CONVERGE]) {
+    if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD])
+      return fail(err, SHW_EINPUT, "--converge chooses N itself: drop --N, --Ns and --method");
+    rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
+                             a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
+  } else {
+    if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
+    rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
+  }
+  if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(r); return rc; }
-  fprintf(of.f, "band,f_Hz,parity\n");
-  for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c\n", i + 1, r[i].f, r[i].parity);
+  if (a->set[F_CONVERGE]) {
+    fprintf(of.f, "band,f_Hz,parity,err_Hz\n");
+    for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c,%.3g\n", i + 1, r[i].f, r[i].parity, r[i].err);
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave roots: extrapolated from N = 20 .. %d\n", info.N);
+  } else {
+    fprintf(of.f, "band,f_Hz,parity\n");
+    for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c\n", i + 1, r[i].f, r[i].parity);
+  }
   free(r);
   if (!a->set[F_QUIET] && o.method == SHW_METHOD_SCAN)
     fprintf(stderr, "shwave: scan step df = %.6g Hz, %d determinant evaluations\n", info.df, info.nevals);

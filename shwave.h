@@ -73,6 +73,9 @@ typedef struct shw_opts {
 /* One eigenfrequency. */
 typedef struct shw_root {
   double f;      /* frequency [Hz] */
+  double err;    /* error estimate [Hz]: 0 for a root of the truncated model
+                    (exact to rounding); from shw_roots_converged, the
+                    estimated distance to the N -> infinity limit */
   char parity;   /* 'S' symmetric or 'A' antisymmetric in x1 (mirror-
                     symmetric cells only), '-' otherwise */
 } shw_root;
@@ -81,6 +84,7 @@ typedef struct shw_root {
 typedef struct shw_info {
   int nevals;    /* determinant or count evaluations */
   double df;     /* scan step used [Hz] (SHW_METHOD_SCAN), else 0 */
+  int N;         /* the (largest) truncation used */
 } shw_info;
 
 /* Version string, e.g. "0.1.0". */
@@ -130,6 +134,18 @@ int shw_det(const shw_cell *c, double K, const shw_opts *o, double f,
 ** ownership rules as shw_roots. */
 int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
                    shw_root **roots, int *nroots, char *err);
+
+/* shw_roots_converged: the roots below o->fmax extrapolated to N -> infinity,
+** each with an error estimate in .err [Hz].  Truncations N = 20 .. nmax
+** (multiples of a step that suits the stub widths, about 25% apart) are
+** solved and fitted by f_inf + sum a_j N^(-p_j), p = 4/3, 2, 8/3, 10/3, on
+** the last six levels; .err is the change of f_inf when the last level was
+** added.  It stops when every .err <= tol * f.  o->N and o->Ns are
+** ignored.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
+** tol is not reached by nmax (20 <= nmax <= 1000). */
+int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o,
+                        double tol, int nmax, shw_root **roots, int *nroots,
+                        shw_info *info, char *err);
 
 /* ---- Band structure (the paper's Figs. 2-4) ---------------------------- */
 

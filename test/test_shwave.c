@@ -940,6 +940,66 @@ static void test_mode_files(void)
   remove("test_stdout.txt"); remove("test_stderr.txt");
 }
 
+
+/* ---------------------------------------------------------------------- */
+/* Converged values (issue 6)                                             */
+/* ---------------------------------------------------------------------- */
+
+static void test_converged(void)
+{
+  char err[SHW_ERRLEN];
+  shw_root *r = NULL, *q = NULL;
+  int n = 0, nq = 0, i, rc, ok;
+  shw_info info;
+  /* flat plate: every truncation is exact, so is the limit, with err 0 */
+  {
+    shw_cell c = cell_sym(0.0, 0.2);
+    shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT), of = opts(200, 500e3, SHW_METHOD_COUNT);
+    double e;
+    rc = shw_roots_converged(&c, 0.3, &o, 1e-9, 400, &r, &n, &info, err);
+    shw_flat_roots(&c, 0.3, &of, &q, &nq, err);
+    e = rc == SHW_OK ? list_diff(r, n, q, nq) : -1;
+    for (i = 0, ok = rc == SHW_OK; ok && i < n; i++) if (r[i].err > 1e-9 * r[i].f) ok = 0;
+    check(ok && e >= 0 && e < 1e-10, "--converge on the flat plate: Eq. (18), error estimates ~0",
+          "%d roots, max rel. error %.2g", n, e);
+    free(r); free(q);
+  }
+  /* the Table 1 cell: against an independent extrapolation from N = 40, 80, 160 */
+  {
+    shw_cell c = cell_sym(0.2, 0.2);
+    shw_opts o = opts(3, 440e3, SHW_METHOD_COUNT);
+    shw_root *L[3];
+    int nl[3], Ns[3] = {40, 80, 160}, j;
+    double worst = 0, worst_err = 0;
+    rc = shw_roots_converged(&c, 1.0, &o, 1e-7, 400, &r, &n, &info, err);
+    for (j = 0; j < 3; j++) {
+      shw_opts oj = opts(Ns[j], 460e3, SHW_METHOD_COUNT);
+      L[j] = roots_or_die(&c, 1.0, &oj, &nl[j]);
+    }
+    ok = rc == SHW_OK && n == 6 && nl[0] >= 6 && nl[1] >= 6 && nl[2] >= 6;
+    for (i = 0; ok && i < n; i++) {
+      /* f = f_inf + a N^-4/3 + b N^-2 through the three points */
+      double A[9], b[3], x[3];
+      for (j = 0; j < 3; j++) {
+        A[3 * j] = 1; A[3 * j + 1] = pow(Ns[j], -4.0 / 3.0); A[3 * j + 2] = pow(Ns[j], -2.0);
+        b[j] = L[j][i].f;
+      }
+      small_lstsq(3, 3, A, b, x);
+      worst = fmax(worst, relerr(r[i].f, x[0]));
+      worst_err = fmax(worst_err, r[i].err / r[i].f);
+    }
+    check(ok && worst < 1e-6 && worst_err < 1e-7,
+          "--converge (tol 1e-7), Table 1 cell: agrees with a separate extrapolation from N = 40, 80, 160",
+          "%d roots up to N = %d, max rel. difference %.2g, max estimated rel. error %.2g", n, info.N, worst, worst_err);
+    for (j = 0; j < 3; j++) free(L[j]);
+    free(r);
+  }
+  rc = shw_roots_converged(&(shw_cell){0.01, 0.0025, 0.002, 0.002, 0.002, 0.002, 26.32e9, 2700}, 1.0,
+                           &(shw_opts){3, -1, 500e3, 0, 0}, 1e-12, 40, &r, &n, NULL, err);
+  check(rc == SHW_ENUMERIC && strstr(err, "not converged") != NULL,
+        "--converge that cannot reach tol by nmax fails with SHW_ENUMERIC and says so", "%s", err);
+}
+
 int main(int argc, char **argv)
 {
   clock_t t0 = clock();
@@ -958,6 +1018,7 @@ int main(int argc, char **argv)
   test_parity();
   test_mode_continuity();
   test_gaps();
+  test_converged();
   test_cli_bad_input();
   test_sweep_shards();
   test_mode_files();
