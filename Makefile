@@ -3,6 +3,7 @@
 #   make          build ./shwave
 #   make run      reproduce the paper's results into out/
 #   make test     build and run the test suite (ends with "N passed, M failed")
+#   make bench    timings (medians of repeated runs) and method ratios
 #   make clean
 
 CC      ?= cc
@@ -41,8 +42,12 @@ run: shwave
 golden: shwave
 	./test/make_golden.sh
 
+# Timings: medians of repeated runs, and ratios between methods (test/bench.sh).
+bench: shwave
+	./test/bench.sh
+
 clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run golden clean
+.PHONY: all test run golden bench clean

@@ -1351,10 +1351,11 @@ int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band, shw_m
 ** N are taken as multiples of the smallest such step s (s = 10 for
 ** w = 0.2 l, 4 for w = 0.5 l).
 **
-** At each new level the last six levels are fitted by least squares with
-** the four powers above; the error estimate of a root is the change of
-** its extrapolated value when the newest level is added.  Levels are added
-** (about 25% apart) until every estimate is below tol times its frequency.
+** At each new level the last n = min(6, levels - 1) levels are fitted by
+** least squares with the first n - 2 powers above; the error estimate of a
+** root is the larger of the changes of its extrapolated value when each of
+** the two newest levels was added (the same fit on the n levels before).  Levels are added (about
+** 25% apart) until every estimate is below tol times its frequency.
 */
 
 /* Householder least squares: minimise |A x - b| for the m x n (m >= n)
@@ -1396,17 +1397,18 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 #define CONV_NEXP 4                       /* powers fitted besides f_inf */
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
 
-/* f_inf from the values f[0..CONV_NFIT-1] at truncations N[...]. */
-static double conv_extrapolate(const int *N, const double *f)
+/* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
+** the first nfit - 2 powers of conv_exps (least squares, one spare). */
+static double conv_extrapolate(int nfit, const int *N, const double *f)
 {
-  double A[CONV_NFIT * (CONV_NEXP + 1)], b[CONV_NFIT], x[CONV_NEXP + 1], Nl = N[CONV_NFIT - 1];
-  int i, j;
-  for (i = 0; i < CONV_NFIT; i++) {
-    A[i * (CONV_NEXP + 1)] = 1.0;
-    for (j = 0; j < CONV_NEXP; j++) A[i * (CONV_NEXP + 1) + j + 1] = pow(N[i] / Nl, -conv_exps[j]);
+  double A[CONV_NFIT * (CONV_NEXP + 1)], b[CONV_NFIT], x[CONV_NEXP + 1], Nl = N[nfit - 1];
+  int i, j, ne = nfit - 2;
+  for (i = 0; i < nfit; i++) {
+    A[i * (ne + 1)] = 1.0;
+    for (j = 0; j < ne; j++) A[i * (ne + 1) + j + 1] = pow(N[i] / Nl, -conv_exps[j]);
     b[i] = f[i];
   }
-  small_lstsq(CONV_NFIT, CONV_NEXP + 1, A, b, x);
+  small_lstsq(nfit, ne + 1, A, b, x);
   return x[0];
 }
 
@@ -1435,24 +1437,24 @@ static double level_root(const shw_root *r, int n, char parity, int rank)
   return -1.0;
 }
 
-/* Extrapolates the rank-th root of `parity` from the CONV_NFIT levels that
-** end at level `last`; -1 when a level lacks it. */
-static double conv_root(shw_root **R, const int *nr, const int *Nl, int last, char parity, int rank)
+/* Extrapolates the rank-th root of `parity` from the nfit levels that end
+** at level `last`; -1 when a level lacks it. */
+static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, int last, char parity, int rank)
 {
   double f[CONV_NFIT];
   int j;
-  for (j = 0; j < CONV_NFIT; j++) {
-    f[j] = level_root(R[last - CONV_NFIT + 1 + j], nr[last - CONV_NFIT + 1 + j], parity, rank);
+  for (j = 0; j < nfit; j++) {
+    f[j] = level_root(R[last - nfit + 1 + j], nr[last - nfit + 1 + j], parity, rank);
     if (f[j] < 0) return -1.0;
   }
-  return f[CONV_NFIT - 1] == 0.0 ? 0.0 : conv_extrapolate(&Nl[last - CONV_NFIT + 1], f);
+  return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f);
 }
 
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
                         int *nroots, shw_info *info, char *err)
 {
   enum { MAXLEV = 64 };
-  int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0;
+  int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0, nfit = 0;
   shw_root *R[MAXLEV];
   double target = 20.0, worst = 0;
   shw_opts oe = *o;
@@ -1475,7 +1477,8 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
     if ((rc = shw_roots(c, K, &oe, &R[lev], &nr[lev], &in, err)) != SHW_OK) goto out;
     evals += in.nevals;
     Nl[lev++] = N;
-    if (lev <= CONV_NFIT) continue;
+    if (lev < 4) continue;
+    nfit = lev - 1 < CONV_NFIT ? lev - 1 : CONV_NFIT;
     /* every root of the newest level below fmax: extrapolated with and without it */
     L.n = 0;
     done = 1;
@@ -1483,25 +1486,27 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
     for (i = 0; i < nr[lev - 1]; i++) {
       char p = R[lev - 1][i].parity;
       int k, rank = 0;
-      double now, before, e;
+      double now, before, before2 = -1.0, e;
       for (k = 0; k < i; k++) if (R[lev - 1][k].parity == p) rank++;
-      now = conv_root(R, nr, Nl, lev - 1, p, rank);
-      before = conv_root(R, nr, Nl, lev - 2, p, rank);
+      now = conv_root(R, nr, Nl, nfit, lev - 1, p, rank);
+      before = conv_root(R, nr, Nl, nfit, lev - 2, p, rank);
+      if (lev - 2 >= nfit) before2 = conv_root(R, nr, Nl, nfit, lev - 3, p, rank);
       if (now < 0 || before < 0) {  /* a root entering below 1.05 fmax */
         if (R[lev - 1][i].f < o->fmax) done = 0;
         continue;
       }
       if (!(now < o->fmax)) continue;
       e = fabs(now - before);
+      if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
       L.r[L.n - 1].err = e;
     }
   }
-  if (!done && lev <= CONV_NFIT) {
-    rc = fail(err, SHW_ENUMERIC, "not converged: the N limit %d (--nlimit) allows %d truncation levels, the extrapolation needs %d",
-              nmax, lev, CONV_NFIT + 1);
+  if (!done && lev < 4) {
+    rc = fail(err, SHW_ENUMERIC, "not converged: the N limit %d (--nlimit) allows %d truncation levels, the extrapolation needs 4",
+              nmax, lev);
     goto out;
   }
   if (!done) {

@@ -139,8 +139,8 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
 ** each with an error estimate in .err [Hz].  Truncations N = 20 .. nmax
 ** (multiples of a step that suits the stub widths, about 25% apart) are
 ** solved and fitted by f_inf + sum a_j N^(-p_j), p = 4/3, 2, 8/3, 10/3, on
-** the last six levels; .err is the change of f_inf when the last level was
-** added.  It stops when every .err <= tol * f.  o->N and o->Ns are
+** the last (up to) six levels; .err is the larger change of f_inf when
+** each of the last two levels was added.  It stops when every .err <= tol * f.  o->N and o->Ns are
 ** ignored.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
 ** tol is not reached by nmax (20 <= nmax <= 1000). */
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o,

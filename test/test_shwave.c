@@ -1000,6 +1000,99 @@ static void test_converged(void)
         "--converge that cannot reach tol by nmax fails with SHW_ENUMERIC and says so", "%s", err);
 }
 
+
+/* Complete root finding: close and degenerate roots (issue 6). */
+static void test_close_roots(void)
+{
+  shw_cell c = cell_sym(0.8, 0.5);
+  shw_opts oc = opts(3, 200e3, SHW_METHOD_COUNT), os = opts(3, 200e3, SHW_METHOD_SCAN);
+  shw_root *a, *b;
+  int na, nb, i, pair = 0;
+  a = roots_or_die(&c, 1.0, &oc, &na);
+  for (i = 0; i + 1 < na; i++)
+    if (a[i].f > 170e3 && a[i + 1].f < 180e3 && a[i].parity == a[i + 1].parity) pair = 1;
+  os.df = 5e3;  /* coarser than the pair's 2.5 kHz spacing */
+  b = roots_or_die(&c, 1.0, &os, &nb);
+  check(pair && nb == na - 2, "Table 2's close S pair (176.4 / 178.7 kHz): the count finds both, a 5 kHz scan loses both",
+        "count %d roots, scan %d", na, nb);
+  free(a); free(b);
+  /* exactly degenerate: the flat plate at k = 0 has double roots (gamma = +-1, +-2), each reported twice */
+  {
+    shw_cell f = cell_sym(0.0, 0.2);
+    shw_opts o = opts(3, 700e3, SHW_METHOD_COUNT);
+    int n, doubles = 0;
+    a = roots_or_die(&f, 0.0, &o, &n);
+    for (i = 0; i + 1 < n; i++) if (a[i].f > 0 && relerr(a[i + 1].f, a[i].f) < 1e-13) doubles++;
+    check(doubles >= 3, "flat plate, k = 0: each double root (gamma and -gamma) is reported twice", "%d doubles in %d roots",
+          doubles, n);
+    free(a);
+  }
+}
+
+
+/* Reads a converged-roots CSV (band,f_Hz,parity,err_Hz, '#' comments);
+** returns the number of rows (at most max). */
+static int read_converged(const char *path, double *f, double *e, char *par, int max)
+{
+  FILE *fp = fopen(path, "rb");
+  char line[256];
+  int n = 0, b;
+  if (!fp) return -1;
+  while (n < max && fgets(line, sizeof line, fp))
+    if (line[0] != '#' && sscanf(line, "%d,%lf,%c,%lf", &b, &f[n], &par[n], &e[n]) == 4) n++;
+  fclose(fp);
+  return n;
+}
+
+/* The converged golden files are reproduced within their error bars. */
+static void test_golden_converged(void)
+{
+  static const char *cells[] = {"fig2a", "fig2b", "fig2c"}, *ks[] = {"0", "0.5", "1"};
+  int i, j, all = 1, files = 0, rows = 0;
+  double worst = 0;
+  char why[256] = "";
+  for (i = 0; i < 10; i++) {
+    char path[128], line[512], args[640];
+    double fg[64], eg[64], fn[64], en[64];
+    char pg[64], pn[64];
+    int ng, nn, rc;
+    FILE *fp;
+    if (i < 9) snprintf(path, sizeof path, "data/converged_%s_k%s.csv", cells[i % 3], ks[i / 3]);
+    else snprintf(path, sizeof path, "data/converged_table2_k1.csv");
+    fp = fopen(path, "rb");
+    if (!fp || !fgets(line, sizeof line, fp) || strncmp(line, "# command: shwave ", 18) != 0) {
+      all = 0;
+      snprintf(why, sizeof why, "%s: missing or no command line", path);
+      if (fp) fclose(fp);
+      continue;
+    }
+    fclose(fp);
+    line[strcspn(line, "\r\n")] = '\0';
+    snprintf(args, sizeof args, "%s --quiet --out test_conv.csv", line + 18);
+    rc = run(args, "test_stdout.txt", "test_stderr.txt");
+    ng = read_converged(path, fg, eg, pg, 64);
+    nn = read_converged("test_conv.csv", fn, en, pn, 64);
+    files++;
+    if (rc != 0 || ng != nn || ng < 5) {
+      all = 0;
+      snprintf(why, sizeof why, "%s: exit %d, %d vs %d rows", path, rc, nn, ng);
+      continue;
+    }
+    for (j = 0; j < ng; j++) {
+      double d = fabs(fn[j] - fg[j]), bar = eg[j] + en[j] + 1e-12 * fg[j];
+      rows++;
+      if (pn[j] != pg[j] || d > bar || eg[j] > 1e-7 * fg[j]) {
+        all = 0;
+        snprintf(why, sizeof why, "%s row %d: %.12g vs %.12g (+- %.3g)", path, j + 1, fn[j], fg[j], eg[j]);
+      }
+      if (bar > 0 && d / bar > worst) worst = d / bar;
+    }
+  }
+  remove("test_conv.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
+  check(all && files == 10, "golden converged values (Fig. 2 cells at kl/pi = 0, 0.5, 1; Table 2 cell) reproduced within their error bars",
+        "%d files, %d roots, all err_Hz <= 1e-7 f, worst |difference| / error bar = %.2g %s", files, rows, worst, why);
+}
+
 int main(int argc, char **argv)
 {
   clock_t t0 = clock();
@@ -1018,11 +1111,13 @@ int main(int argc, char **argv)
   test_parity();
   test_mode_continuity();
   test_gaps();
+  test_close_roots();
   test_converged();
   test_cli_bad_input();
   test_sweep_shards();
   test_mode_files();
   test_golden();
+  test_golden_converged();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
   printf("%d passed, %d failed\n", n_pass, n_fail);
   return n_fail ? 1 : 0;
