@@ -13,10 +13,11 @@
 **     that it can neither overflow nor underflow (the LAPACK ZGETF2 scheme:
 **     pivot search by |Re| + |Im|, status +k when U(k,k) is exactly zero);
 **   - clu_solve(): forward and back substitution with those factors;
-**   - chf_inertia(): the Bunch-Kaufman symmetric-indefinite factorisation
-**     P A P^T = L D L^H of a complex Hermitian matrix, which yields by
+**   - rsy_inertia(): the Bunch-Kaufman symmetric-indefinite factorisation
+**     P A P^T = L D L^T of a real symmetric matrix, which yields by
 **     Sylvester's law of inertia the number of negative eigenvalues of A, and
-**     det(A) (real) as mantissa and exponent.
+**     det(A) as mantissa and exponent.  (The band problem's Hermitian matrix
+**     is real symmetric: shwave.c, Part 5.)
 **
 ** Storage: row-major, element (i,j) of an n x n matrix at a[i*n + j].
 */
@@ -57,7 +58,7 @@ static cx cx_div(cx a, cx b)
 /* ====================================================================== */
 
 typedef struct { cx mant; int exp2; } clu_det;   /* complex: mant*2^exp2  */
-typedef struct { double mant; int exp2; } chf_det; /* real:  mant*2^exp2 */
+typedef struct { double mant; int exp2; } rsy_det; /* real:  mant*2^exp2 */
 
 /* Multiplies the complex determinant *d by z and renormalises so that
 ** 0.5 <= |mant|_1 < 2 (or mant == 0). */
@@ -74,7 +75,7 @@ static void clu_det_mul(clu_det *d, cx z)
 }
 
 /* Multiplies the real determinant *d by x and renormalises it. */
-static void chf_det_mul(chf_det *d, double x)
+static void rsy_det_mul(rsy_det *d, double x)
 {
   int e;
   d->mant *= x;
@@ -156,56 +157,54 @@ static void clu_solve(int n, const cx *a, const int *piv, cx *b)
 }
 
 /* ====================================================================== */
-/* Hermitian inertia by Bunch-Kaufman diagonal pivoting                   */
+/* Symmetric inertia by Bunch-Kaufman diagonal pivoting                   */
 /* ====================================================================== */
 
 /* Swaps row and column p with row and column q of the full n x n matrix a. */
-static void chf_swap(int n, cx *a, int p, int q)
+static void rsy_swap(int n, double *a, int p, int q)
 {
   int j;
   if (p == q) return;
-  for (j = 0; j < n; j++) { cx t = a[p * n + j]; a[p * n + j] = a[q * n + j]; a[q * n + j] = t; }
-  for (j = 0; j < n; j++) { cx t = a[j * n + p]; a[j * n + p] = a[j * n + q]; a[j * n + q] = t; }
+  for (j = 0; j < n; j++) { double t = a[p * n + j]; a[p * n + j] = a[q * n + j]; a[q * n + j] = t; }
+  for (j = 0; j < n; j++) { double t = a[j * n + p]; a[j * n + p] = a[j * n + q]; a[j * n + q] = t; }
 }
 
 /*
-** chf_inertia: for the n x n complex Hermitian matrix a (full storage, both
-** triangles, overwritten), compute by Bunch-Kaufman pivoting P A P^T = L D L^H
+** rsy_inertia: for the n x n real symmetric matrix a (full storage, both
+** triangles, overwritten), compute by Bunch-Kaufman pivoting P A P^T = L D L^T
 ** with D made of 1x1 and 2x2 blocks.  *nneg (out) is the number of negative
 ** eigenvalues of A and *nzero (out, may be NULL) the number of exactly zero
-** pivots; *det (out, may be NULL) is det(A), which is real.
+** pivots; *det (out, may be NULL) is det(A).
 ** Returns 0, or -1 if n < 1 or a pointer is NULL.
 */
-static int chf_inertia(int n, cx *a, int *nneg, int *nzero, chf_det *det)
+static int rsy_inertia(int n, double *a, int *nneg, int *nzero, rsy_det *det)
 {
   const double alpha = 0.6403882032022076; /* (1 + sqrt(17)) / 8 */
   int i, j, k = 0, neg = 0, zer = 0;
-  chf_det dd;
+  rsy_det dd;
   dd.mant = 1.0;
   dd.exp2 = 0;
   if (n < 1 || a == NULL || nneg == NULL) return -1;
   while (k < n) {
-    double absakk = fabs(a[k * n + k].re), colmax = 0.0, rowmax;
+    double absakk = fabs(a[k * n + k]), colmax = 0.0, rowmax;
     int imax = k, kstep = 1, kp = k;
     for (i = k + 1; i < n; i++) {
-      double v = cx_abs1(a[i * n + k]);
+      double v = fabs(a[i * n + k]);
       if (v > colmax) { colmax = v; imax = i; }
     }
     if (absakk == 0.0 && colmax == 0.0) {  /* zero column: a zero eigenvalue */
       zer++;
-      chf_det_mul(&dd, 0.0);
+      rsy_det_mul(&dd, 0.0);
       k++;
       continue;
     }
     if (absakk < alpha * colmax) {
       rowmax = 0.0;
-      for (j = k; j < n; j++) {
-        if (j == imax) continue;
-        if (cx_abs1(a[imax * n + j]) > rowmax) rowmax = cx_abs1(a[imax * n + j]);
-      }
+      for (j = k; j < n; j++)
+        if (j != imax && fabs(a[imax * n + j]) > rowmax) rowmax = fabs(a[imax * n + j]);
       if (absakk * rowmax >= alpha * colmax * colmax) {
         kp = k;
-      } else if (fabs(a[imax * n + imax].re) >= alpha * rowmax) {
+      } else if (fabs(a[imax * n + imax]) >= alpha * rowmax) {
         kp = imax;
       } else {
         kp = imax;
@@ -214,38 +213,31 @@ static int chf_inertia(int n, cx *a, int *nneg, int *nzero, chf_det *det)
     }
     if (kstep == 1) {
       double d;
-      chf_swap(n, a, k, kp);
-      d = a[k * n + k].re;
+      rsy_swap(n, a, k, kp);
+      d = a[k * n + k];
       if (d < 0.0) neg++;
-      chf_det_mul(&dd, d);
+      rsy_det_mul(&dd, d);
       for (i = k + 1; i < n; i++) {
-        cx lik = cx_scale(a[i * n + k], 1.0 / d);
-        if (lik.re == 0.0 && lik.im == 0.0) continue;
-        for (j = k + 1; j < n; j++)
-          a[i * n + j] = cx_sub(a[i * n + j], cx_mul(lik, a[k * n + j]));
+        double lik = a[i * n + k] / d;
+        if (lik == 0.0) continue;
+        for (j = k + 1; j < n; j++) a[i * n + j] -= lik * a[k * n + j];
       }
     } else {
-      /* 2x2 pivot block E = [e11 e12; conj(e12) e22] on rows/cols k, k+1 */
-      double e11, e22, dete;
-      cx e12;
-      chf_swap(n, a, k + 1, kp);
-      e11 = a[k * n + k].re;
-      e22 = a[(k + 1) * n + k + 1].re;
+      /* 2x2 pivot block E = [e11 e12; e12 e22] on rows/cols k, k+1 */
+      double e11, e22, e12, dete;
+      rsy_swap(n, a, k + 1, kp);
+      e11 = a[k * n + k];
+      e22 = a[(k + 1) * n + k + 1];
       e12 = a[k * n + k + 1];
-      dete = e11 * e22 - (e12.re * e12.re + e12.im * e12.im);
+      dete = e11 * e22 - e12 * e12;
       if (dete < 0.0) neg++;
       else if (e11 + e22 < 0.0) neg += 2;
-      chf_det_mul(&dd, dete);
-      /* A22 -= C E^{-1} C^H, E^{-1} = [e22 -e12; -conj(e12) e11] / dete */
+      rsy_det_mul(&dd, dete);
+      /* A22 -= C E^{-1} C^T, E^{-1} = [e22 -e12; -e12 e11] / dete */
       for (i = k + 2; i < n; i++) {
-        cx ci1 = a[i * n + k], ci2 = a[i * n + k + 1];
-        /* row vector r = [ci1 ci2] E^{-1} */
-        cx r1 = cx_scale(cx_sub(cx_scale(ci1, e22), cx_mul(ci2, cx_conj(e12))), 1.0 / dete);
-        cx r2 = cx_scale(cx_sub(cx_scale(ci2, e11), cx_mul(ci1, e12)), 1.0 / dete);
-        for (j = k + 2; j < n; j++) {
-          cx t = cx_add(cx_mul(r1, a[k * n + j]), cx_mul(r2, a[(k + 1) * n + j]));
-          a[i * n + j] = cx_sub(a[i * n + j], t);
-        }
+        double ci1 = a[i * n + k], ci2 = a[i * n + k + 1];
+        double r1 = (ci1 * e22 - ci2 * e12) / dete, r2 = (ci2 * e11 - ci1 * e12) / dete;
+        for (j = k + 2; j < n; j++) a[i * n + j] -= r1 * a[k * n + j] + r2 * a[(k + 1) * n + j];
       }
     }
     k += kstep;

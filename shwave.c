@@ -249,6 +249,9 @@ typedef struct solver {
   int up, dn, sym;   /* upper / lower stub present; mirror-symmetric cell */
   double *k2;        /* [ng] k + 2 pi gamma / l */
   cx *Mu, *Md;       /* [ns*ng] Eq. (13), row n, column gamma */
+  double *mu_r, *md_r; /* [ns*ng] the same as real numbers: M = i^(n mod 2) m */
+  double *X;         /* [ng*ng] work: X_up or X_down of Eq. (17) */
+  double *H;         /* [(2ng)^2] work: the real symmetric H of Part 5 */
   cx *A;             /* work matrix for the largest system */
   int *piv;
   long nevals;       /* determinant and count evaluations */
@@ -256,7 +259,8 @@ typedef struct solver {
 
 static void solver_free(solver *s)
 {
-  free(s->k2); free(s->Mu); free(s->Md); free(s->A); free(s->piv);
+  free(s->k2); free(s->Mu); free(s->Md); free(s->mu_r); free(s->md_r); free(s->X); free(s->H);
+  free(s->A); free(s->piv);
   memset(s, 0, sizeof *s);
 }
 
@@ -289,9 +293,13 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
   s->k2 = malloc(sizeof(double) * s->ng);
   s->Mu = malloc(sizeof(cx) * s->ns * s->ng);
   s->Md = malloc(sizeof(cx) * s->ns * s->ng);
+  s->mu_r = malloc(sizeof(double) * s->ns * s->ng);
+  s->md_r = malloc(sizeof(double) * s->ns * s->ng);
+  s->X = malloc(sizeof(double) * (size_t)s->ng * s->ng);
+  s->H = malloc(sizeof(double) * (size_t)4 * s->ng * s->ng);
   s->A = malloc(sizeof(cx) * (size_t)nmax * nmax);
   s->piv = malloc(sizeof(int) * nmax);
-  if (!s->k2 || !s->Mu || !s->Md || !s->A || !s->piv) {
+  if (!s->k2 || !s->Mu || !s->Md || !s->mu_r || !s->md_r || !s->X || !s->H || !s->A || !s->piv) {
     solver_free(s);
     return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
   }
@@ -300,6 +308,8 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
     for (g = 0; g < s->ng; g++) {
       s->Mu[n * s->ng + g] = s->up ? overlap_M(s->k2[g], c->w_up, n) : cx_make(0, 0);
       s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0);
+      s->mu_r[n * s->ng + g] = (n & 1) ? s->Mu[n * s->ng + g].im : s->Mu[n * s->ng + g].re;
+      s->md_r[n * s->ng + g] = (n & 1) ? s->Md[n * s->ng + g].im : s->Md[n * s->ng + g].re;
     }
   return SHW_OK;
 }
@@ -435,7 +445,8 @@ static clu_det unreduced_det(solver *s, double om, int block)
 **
 **   pS = -k1 tan(k1 h) = -z S(h)/C(h),   pA = k1 cot(k1 h) = C(h)/S(h),
 **
-** a Hermitian matrix (X is Hermitian, pS, pA real) that is the dynamic
+** a Hermitian matrix -- in fact real symmetric, since M_ng = i^(n mod 2)
+** m_ng with m real makes conj(M_ng) M_ng' = m_ng m_ng' -- that is the dynamic
 ** stiffness of the cell: U^H H U is its Lagrangian (strain minus kinetic
 ** energy) per period, and H decreases monotonically with omega between its
 ** poles.  For a symmetric cell Xu = Xd and H splits into H_S = l pS - X and
@@ -444,7 +455,7 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** Wittrick-Williams: the number of eigenfrequencies below omega is
 **     J(omega) = J0(omega) + s{H(omega)},
 ** s{H} the number of negative eigenvalues of H (Sylvester inertia of its
-** L D L^H factors) and J0 the number of eigenfrequencies below omega of the
+** L D L^T factors) and J0 the number of eigenfrequencies below omega of the
 ** pieces with their faces clamped (U = 0): the strips (pS has poles at
 ** k1 h = (j + 1/2) pi, pA at k1 h = j pi, j >= 1) and the stub modes with a
 ** clamped base (q d = (j + 1/2) pi), all known in closed form.
@@ -505,72 +516,83 @@ static void stub_terms(double q2, double d, double *t, int *nc)
   }
 }
 
-/* Adds -coef * sum_n t_n conj(M_ng) M_ng' / N_n to the ng x ng block of H
-** (dimension n) at (r0, c0), for one stub (M, width w, height d). */
-static void add_stub_X(const solver *s, cx *H, int n, int r0, int c0, const cx *M,
-                       double w, double d, double w2, double coef, int *J0)
+/* X of Eq. (17) for one stub into s->X (ng x ng, real symmetric):
+** X_gg' = sum_n t_n conj(M_ng) M_ng' / N_n = sum_n t_n m_ng m_ng' / N_n,
+** since M_ng = i^(n mod 2) m_ng with m real (Part 3).  Adds the clamped
+** counts of the stub modes to *J0. */
+static void stub_X(solver *s, const double *m, double w, double d, double w2, int *J0)
 {
-  int m, g, gp, ng = s->ng;
-  for (m = 0; m < s->ns; m++) {
-    double al = m * PI / w, t;
+  int n, g, gp, ng = s->ng;
+  double *X = s->X;
+  memset(X, 0, sizeof(double) * (size_t)ng * ng);
+  for (n = 0; n < s->ns; n++) {
+    double al = n * PI / w, t;
     int nc;
+    const double *mn = m + (size_t)n * ng;
     stub_terms(w2 - al * al, d, &t, &nc);
-    if (J0) *J0 += nc;
-    t *= -coef / stub_norm(m, w);
+    *J0 += nc;
+    t /= stub_norm(n, w);
     if (t == 0.0) continue;
     for (g = 0; g < ng; g++) {
-      cx a = cx_scale(cx_conj(M[m * ng + g]), t);
-      if (a.re == 0.0 && a.im == 0.0) continue;
-      for (gp = 0; gp < ng; gp++)
-        H[(r0 + g) * n + c0 + gp] = cx_add(H[(r0 + g) * n + c0 + gp], cx_mul(a, M[m * ng + gp]));
+      double a = t * mn[g];
+      if (a == 0.0) continue;
+      for (gp = g; gp < ng; gp++) X[g * ng + gp] += a * mn[gp];
     }
   }
+  for (g = 0; g < ng; g++)
+    for (gp = 0; gp < g; gp++) X[g * ng + gp] = X[gp * ng + g];
 }
 
-/* Assembles H of `block` at om into s->A; returns its dimension.  *J0 (out)
+/* Adds coef * X (s->X) to the ng x ng block of H (dimension n) at (r0, c0). */
+static void add_X(const solver *s, double *H, int n, int r0, int c0, double coef)
+{
+  int g, gp, ng = s->ng;
+  for (g = 0; g < ng; g++)
+    for (gp = 0; gp < ng; gp++) H[(r0 + g) * n + c0 + gp] += coef * s->X[g * ng + gp];
+}
+
+/* Assembles H of `block` at om into s->H; returns its dimension.  *J0 (out)
 ** is the clamped count. */
 static int hermitian_assemble(solver *s, double om, int block, int *J0)
 {
   const shw_cell *c = &s->c;
   int ng = s->ng, n = (block == BLOCK_FULL) ? 2 * ng : ng, g;
   double w2 = (om / s->cs) * (om / s->cs);
-  cx *H = s->A;
-  memset(H, 0, sizeof(cx) * (size_t)n * n);
+  double *H = s->H;
+  memset(H, 0, sizeof(double) * (size_t)n * n);
   *J0 = 0;
   for (g = 0; g < ng; g++) {
     double pS, pA;
     int nS, nA;
     strip_terms(w2 - s->k2[g] * s->k2[g], c->h, &pS, &pA, &nS, &nA);
     if (block == BLOCK_FULL) {
-      H[g * n + g] = cx_make(c->l * pS, 0.0);
-      H[(ng + g) * n + ng + g] = cx_make(c->l * pA, 0.0);
+      H[g * n + g] = c->l * pS;
+      H[(ng + g) * n + ng + g] = c->l * pA;
       *J0 += nS + nA;
     } else if (block == BLOCK_S) {
-      H[g * n + g] = cx_make(c->l * pS, 0.0);
+      H[g * n + g] = c->l * pS;
       *J0 += nS;
     } else {
-      H[g * n + g] = cx_make(c->l * pA, 0.0);
+      H[g * n + g] = c->l * pA;
       *J0 += nA;
     }
   }
   if (block == BLOCK_FULL) {
     /* the four blocks of -(Xu + Xd)/2 and -(Xu - Xd)/2 */
+    int r, q;
     if (s->up) {
-      int r, q;
+      stub_X(s, s->mu_r, c->w_up, c->d_up, w2, J0);
       for (r = 0; r < 2; r++)
-        for (q = 0; q < 2; q++)
-          add_stub_X(s, H, n, r * ng, q * ng, s->Mu, c->w_up, c->d_up, w2, 0.5,
-                     (r == 0 && q == 0) ? J0 : NULL);
+        for (q = 0; q < 2; q++) add_X(s, H, n, r * ng, q * ng, -0.5);
     }
     if (s->dn) {
-      int r, q;
+      stub_X(s, s->md_r, c->w_down, c->d_down, w2, J0);
       for (r = 0; r < 2; r++)
-        for (q = 0; q < 2; q++)
-          add_stub_X(s, H, n, r * ng, q * ng, s->Md, c->w_down, c->d_down, w2,
-                     (r == q) ? 0.5 : -0.5, (r == 0 && q == 0) ? J0 : NULL);
+        for (q = 0; q < 2; q++) add_X(s, H, n, r * ng, q * ng, r == q ? -0.5 : 0.5);
     }
   } else if (s->up) {
-    add_stub_X(s, H, n, 0, 0, s->Mu, c->w_up, c->d_up, w2, 1.0, J0);
+    stub_X(s, s->mu_r, c->w_up, c->d_up, w2, J0);
+    add_X(s, H, n, 0, 0, -1.0);
   }
   return n;
 }
@@ -584,9 +606,19 @@ static void ww_count(solver *s, double om, int block, int *count, int *nzero)
   int J0, neg = 0, zer = 0, n;
   n = hermitian_assemble(s, om, block, &J0);
   s->nevals++;
-  (void)chf_inertia(n, s->A, &neg, &zer, NULL);
+  (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
   *count = J0 + neg;
   if (nzero) *nzero = zer;
+}
+
+/* det(H) at om (with its poles) and the clamped count J0 there. */
+static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
+{
+  int neg, zer, n = hermitian_assemble(s, om, block, J0);
+  rsy_det d;
+  s->nevals++;
+  (void)rsy_inertia(n, s->H, &neg, &zer, &d);
+  return d;
 }
 
 /* ====================================================================== */
@@ -641,10 +673,11 @@ static double det_value(double mant, int exp2, int e0)
   return ldexp(mant, e);
 }
 
-/* Brent's zero finder on the pole-free determinant of Part 4 for `block`
-** over [a, b], where its values fa, fb (scaled by 2^-e0) have opposite
-** signs.  Stops when the bracket is below 4 eps |x| + tol_abs. */
-static double brent_det(solver *s, int block, double a, double b, double fa, double fb,
+/* Brent's zero finder over [a, b] on the determinant of `block` -- det(H)
+** of Part 5 when useH (only where no pole lies in [a, b]), else the
+** pole-free determinant of Part 4 -- whose values fa, fb (scaled by 2^-e0)
+** have opposite signs.  Stops when the bracket is below 4 eps |x| + tol_abs. */
+static double brent_det(solver *s, int block, int useH, double a, double b, double fa, double fb,
                         int e0, double tol_abs)
 {
   double c = a, fc = fa, d = b - a, e = d;
@@ -671,16 +704,60 @@ static double brent_det(solver *s, int block, double a, double b, double fa, dou
     } else { d = m; e = m; }
     a = b; fa = fb;
     b += (fabs(d) > tol) ? d : (m > 0 ? tol : -tol);
-    dt = unreduced_det(s, b, block);
-    fb = det_value(dt.mant.re, dt.exp2, e0);
+    if (useH) {
+      int J0;
+      rsy_det h = hermitian_det(s, b, block, &J0);
+      fb = det_value(h.mant, h.exp2, e0);
+    } else {
+      dt = unreduced_det(s, b, block);
+      fb = det_value(dt.mant.re, dt.exp2, e0);
+    }
   }
   return b;
+}
+
+/* polish_root: the single root of `block` in [a, b] (the eigenvalue count
+** rises by exactly one across it) to full precision in *root.  det(H) is
+** used when the clamped count J0 is the same at both ends (no pole in
+** between: det(H) then changes sign only at the root), the pole-free
+** determinant of Part 4 otherwise -- but only when use_unreduced, since
+** det(H) is cheaper and a few more bisections on the count usually push
+** the poles out of the bracket.  Returns 1 with *root set, 0 if no
+** determinant changes sign (the caller then bisects on the count), -1 if a
+** pole is inside and !use_unreduced. */
+static int polish_root(solver *s, int block, double a, double b, double tol_abs, int use_unreduced, double *root)
+{
+  int Ja, Jb;
+  rsy_det ha = hermitian_det(s, a, block, &Ja), hb = hermitian_det(s, b, block, &Jb);
+  clu_det da, db;
+  double fa, fb;
+  if (Ja == Jb && ha.mant != 0.0 && hb.mant != 0.0 && (ha.mant < 0) != (hb.mant < 0)) {
+    fa = det_value(ha.mant, ha.exp2, hb.exp2);
+    fb = det_value(hb.mant, hb.exp2, hb.exp2);
+    *root = brent_det(s, block, 1, a, b, fa, fb, hb.exp2, tol_abs);
+    return 1;
+  }
+  if (Ja != Jb && !use_unreduced) return -1;
+  da = unreduced_det(s, a, block);
+  db = unreduced_det(s, b, block);
+  fa = det_value(da.mant.re, da.exp2, db.exp2);
+  fb = det_value(db.mant.re, db.exp2, db.exp2);
+  if ((fa < 0 && fb > 0) || (fa > 0 && fb < 0)) {
+    *root = brent_det(s, block, 0, a, b, fa, fb, db.exp2, tol_abs);
+    return 1;
+  }
+  if (fa == 0.0 && a > 0.0) { *root = a; return 1; }
+  if (fb == 0.0) { *root = b; return 1; }
+  return 0;
 }
 
 /* The stopping width for an interval near om. */
 static double width_tol(double om, double tol_abs) { return 4.0 * DBL_EPSILON * om + tol_abs; }
 
-typedef struct { double a, b; int na, nb; } ivl;
+typedef struct { double a, b; int na, nb, extra; } ivl;
+
+/* Bisections past isolation allowed to move poles out of a root's bracket. */
+#define SHW_POLE_SPLITS 10
 
 /* Count method for one block: appends the roots in [0, om_max) to L (as
 ** angular frequencies).  Returns SHW_OK, SHW_ENUMERIC or SHW_ENOMEM. */
@@ -697,7 +774,7 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
   if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
   stack = malloc(sizeof(ivl) * cap);
   if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
-  stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; sp++;
+  stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; stack[sp].extra = 0; sp++;
   while (sp > 0) {
     ivl v = stack[--sp];
     int m = v.nb - v.na;
@@ -708,22 +785,12 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
       continue;
     }
     if (m == 1) {
-      clu_det da = unreduced_det(s, v.a, block), db = unreduced_det(s, v.b, block);
-      double fa = det_value(da.mant.re, da.exp2, db.exp2), fb = det_value(db.mant.re, db.exp2, db.exp2), r;
-      if ((fa < 0 && fb > 0) || (fa > 0 && fb < 0)) {
-        r = brent_det(s, block, v.a, v.b, fa, fb, db.exp2, tol_abs);
+      double r;
+      if (polish_root(s, block, v.a, v.b, tol_abs, v.extra >= SHW_POLE_SPLITS, &r) == 1) {
         if ((rc = rootlist_push(L, r, parity)) != SHW_OK) goto oom;
         continue;
       }
-      if (fa == 0.0 && v.a > 0.0) {
-        if ((rc = rootlist_push(L, v.a, parity)) != SHW_OK) goto oom;
-        continue;
-      }
-      if (fb == 0.0) {
-        if ((rc = rootlist_push(L, v.b, parity)) != SHW_OK) goto oom;
-        continue;
-      }
-      /* no sign change seen: fall through to bisection on the count */
+      v.extra++; /* a pole inside, or no sign change seen: bisect on the count */
     }
     {
       double mid = 0.5 * (v.a + v.b);
@@ -742,8 +809,8 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
         cap *= 2;
       }
       /* push the right half first so that the left one is done first */
-      stack[sp].a = mid; stack[sp].b = v.b; stack[sp].na = nm; stack[sp].nb = v.nb; sp++;
-      stack[sp].a = v.a; stack[sp].b = mid; stack[sp].na = v.na; stack[sp].nb = nm; sp++;
+      stack[sp].a = mid; stack[sp].b = v.b; stack[sp].na = nm; stack[sp].nb = v.nb; stack[sp].extra = v.extra; sp++;
+      stack[sp].a = v.a; stack[sp].b = mid; stack[sp].na = v.na; stack[sp].nb = nm; stack[sp].extra = v.extra; sp++;
     }
   }
   free(stack);
@@ -1001,24 +1068,18 @@ static int solver_nth_root(solver *s, int band, double om_hi, double *om, char *
   }
   for (b = 0; b < nb && ch[b] == cl[b]; b++) ;
   if (b == nb) return fail(err, SHW_ENUMERIC, "lost the bracket of band %d", band);
-  {
-    clu_det da = unreduced_det(s, lo, blocks[b]), db = unreduced_det(s, hi, blocks[b]);
-    double fa = det_value(da.mant.re, da.exp2, db.exp2), fb = det_value(db.mant.re, db.exp2, db.exp2);
-    *parity = par[b];
-    if (fa == 0.0) { *om = lo; return SHW_OK; }
-    if (fb == 0.0) { *om = hi; return SHW_OK; }
-    if ((fa < 0) == (fb < 0)) {  /* no sign change seen: bisect the count */
-      int c0 = cl[b];
-      while (hi - lo > width_tol(hi, tol_abs)) {
-        double mid = 0.5 * (lo + hi);
-        int cmid;
-        ww_count(s, mid, blocks[b], &cmid, NULL);
-        if (cmid > c0) hi = mid; else lo = mid;
-      }
-      *om = 0.5 * (lo + hi);
-      return SHW_OK;
+  *parity = par[b];
+  {  /* polish; bisect on the count to move poles out of the bracket, or when no sign change is seen */
+    int c0 = cl[b], extra = 0, r;
+    while ((r = polish_root(s, blocks[b], lo, hi, tol_abs, extra >= SHW_POLE_SPLITS, om)) != 1 &&
+           hi - lo > width_tol(hi, tol_abs)) {
+      double mid = 0.5 * (lo + hi);
+      int cmid;
+      ww_count(s, mid, blocks[b], &cmid, NULL);
+      if (cmid > c0) hi = mid; else lo = mid;
+      extra++;
     }
-    *om = brent_det(s, blocks[b], lo, hi, fa, fb, db.exp2, tol_abs);
+    if (r != 1) *om = 0.5 * (lo + hi);
   }
   return SHW_OK;
 }

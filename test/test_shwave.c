@@ -130,21 +130,33 @@ static void test_linear_algebra(void)
   int n = 9, i, neg, zer, info, piv[9], want_neg = 0;
   double lam[9] = {3.0, -0.1, 2.5, -7.0, 0.01, -2.0, 0.5, -40.0, 11.0}, prod = 1.0, lg;
   cx v[9], A[81], B[81];
-  chf_det hd;
+  rsy_det hd;
   clu_det ld;
   for (i = 0; i < n; i++) {
     v[i] = cx_make(cos(1.3 * i + 0.2), sin(0.7 * i * i + 1.0));
     if (lam[i] < 0) want_neg++;
     prod *= lam[i];
   }
+  {  /* real symmetric: the same construction with a real reflector */
+    cx vr[9], Ar[81];
+    double S[81];
+    for (i = 0; i < n; i++) vr[i] = cx_make(v[i].re + 0.3 * v[i].im, 0.0);
+    hermitian_with_eigs(n, lam, vr, Ar);
+    for (i = 0; i < n * n; i++) S[i] = Ar[i].re;
+    rsy_inertia(n, S, &neg, &zer, &hd);
+    lg = ldexp(hd.mant, hd.exp2);
+    check(neg == want_neg && zer == 0 && relerr(lg, prod) < 1e-9,
+          "Bunch-Kaufman: inertia and determinant of a symmetric matrix with known eigenvalues",
+          "%d negative (want %d), det %.15g vs %.15g", neg, want_neg, lg, prod);
+  }
+  {  /* a zero diagonal forces a 2x2 pivot: [0 1; 1 0] (+) [-3]: eigenvalues 1, -1, -3 */
+    double S[9] = {0, 1, 0, 1, 0, 0, 0, 0, -3};
+    rsy_inertia(3, S, &neg, &zer, &hd);
+    lg = ldexp(hd.mant, hd.exp2);
+    check(neg == 2 && zer == 0 && relerr(lg, 3.0) < 1e-15, "Bunch-Kaufman 2x2 pivot on a zero diagonal",
+          "%d negative (want 2), det %.15g (want 3)", neg, lg);
+  }
   hermitian_with_eigs(n, lam, v, A);
-  memcpy(B, A, sizeof A);
-  chf_inertia(n, B, &neg, &zer, &hd);
-  check(neg == want_neg && zer == 0, "Bunch-Kaufman inertia of a Hermitian matrix with known eigenvalues",
-        "%d negative (want %d)", neg, want_neg);
-  lg = ldexp(hd.mant, hd.exp2);
-  check(relerr(lg, prod) < 1e-9, "Bunch-Kaufman determinant equals the product of the eigenvalues",
-        "%.15g vs %.15g", lg, prod);
   memcpy(B, A, sizeof A);
   info = clu_factor(n, B, piv, &ld);
   check(info == 0 && relerr(ldexp(ld.mant.re, ld.exp2), prod) < 1e-9 &&
@@ -359,11 +371,11 @@ static void test_poles(void)
   solver_init(&s, &c, K, &o, err);
   for (i = 0; i < 2; i++) {
     int J0, neg, zer;
-    chf_det d;
+    rsy_det d;
     clu_det u;
     /* raw det(H), with the poles */
     int dim = hermitian_assemble(&s, 2 * PI * fs[i], BLOCK_S, &J0);
-    chf_inertia(dim, s.A, &neg, &zer, &d);
+    rsy_inertia(dim, s.H, &neg, &zer, &d);
     sign_raw[i] = d.mant > 0 ? 1 : -1;
     u = unreduced_det(&s, 2 * PI * fs[i], BLOCK_S);
     sign_det[i] = u.mant.re > 0 ? 1 : -1;
