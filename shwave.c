@@ -647,6 +647,10 @@ static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 
 typedef struct rootlist { int n, cap; shw_root *r; } rootlist;
 
+/* The most roots one call may return: a guard against an fmax so high that
+** the run would not end. */
+#define SHW_MAXROOTS 100000
+
 static int rootlist_push(rootlist *L, double f, char parity)
 {
   if (L->n == L->cap) {
@@ -772,6 +776,9 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
     if ((rc = rootlist_push(L, 0.0, parity)) != SHW_OK) return fail(err, rc, "out of memory");
   ww_count(s, om_max, block, &ntop, NULL);
   if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
+  if (ntop > SHW_MAXROOTS)
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower --fmax)",
+                om_max / (2 * PI), ntop, SHW_MAXROOTS);
   stack = malloc(sizeof(ivl) * cap);
   if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
   stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; stack[sp].extra = 0; sp++;
@@ -944,7 +951,12 @@ int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, 
   }
   for (i = 0; i < L.n; i++) {
     L.r[i].f /= 2.0 * PI;
-    if (L.r[i].f >= o->fmax) L.r[i].f = o->fmax; /* cannot happen; guards rounding */
+    if (!(L.r[i].f >= 0.0 && L.r[i].f < o->fmax)) {  /* never print a NaN */
+      double bad = L.r[i].f;
+      free(L.r);
+      solver_free(&s);
+      return fail(err, SHW_ENUMERIC, "root finder produced f = %g Hz outside [0, fmax)", bad);
+    }
   }
   if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
   if (info) {
@@ -2405,7 +2417,14 @@ static int cmd_mode(const cli *a, char *err)
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
   band = (int)a->v[F_BAND];
-  if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) return rc;
+  if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
+    if (rc == SHW_EINPUT) {  /* name the flag */
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      fail(err, rc, "--band: %.200s", tmp);
+    }
+    return rc;
+  }
   n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
   top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
   bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);

@@ -601,6 +601,17 @@ static void test_cli_bad_input(void)
     {"roots --N 3 --N 4", "--N"},
     {"frobnicate", "frobnicate"},
     {"table --nmax 100", "--nmax"},
+    {"roots --fmax 1e12", "--fmax"},
+    {"roots --converge --N 5", "--converge"},
+    {"roots --tol 1e-5", "--tol"},
+    {"bands --kpts 1", "--kpts"},
+    {"bands --kmin 0.5 --kmax 0.2", "--kmin"},
+    {"sweep --param q --from 0 --to 1 --steps 3", "--param"},
+    {"sweep --param w --from 0 --to 0.02 --steps 3", "--to"},
+    {"sweep --param w --from 0 --to 0.005 --steps 3 --shard 4/3", "--shard"},
+    {"sweep --param w --from 0 --to 0.005", "--steps"},
+    {"mode --k 0.5", "--band"},
+    {"mode --k 0.5 --band 99", "--band"},
   };
   int i, all = 1;
   char failed[256] = "";
@@ -608,7 +619,7 @@ static void test_cli_bad_input(void)
     char args[512];
     int rc;
     remove("test_out.csv");
-    snprintf(args, sizeof args, "%s --out test_out.csv", bad[i].args);
+    snprintf(args, sizeof args, "%s --%s test_out.csv", bad[i].args, strncmp(bad[i].args, "mode", 4) == 0 ? "csv" : "out");
     if (strncmp(bad[i].args, "frobnicate", 10) == 0) snprintf(args, sizeof args, "%s", bad[i].args);
     rc = run(args, "test_stdout.txt", "test_stderr.txt");
     if (rc != 2 || file_size("test_stdout.txt") != 0 || file_lines("test_stderr.txt") != 1 ||
@@ -1105,6 +1116,111 @@ static void test_golden_converged(void)
         "%d files, %d roots, all err_Hz <= 1e-7 f, worst |difference| / error bar = %.2g %s", files, rows, worst, why);
 }
 
+
+/* ---------------------------------------------------------------------- */
+/* Robustness: numerical edge cases and determinism (issue 7)             */
+/* ---------------------------------------------------------------------- */
+
+static int finite(double x) { return x == x && x <= DBL_MAX && x >= -DBL_MAX; }
+
+static void test_numerical_faults(void)
+{
+  /* cells: tiny stubs, stubs over the whole period, the paper's, one tiny and one wide */
+  double dw[4][4] = {{1e-9, 1e-9, 1e-9, 1e-9}, {0.2, 1.0, 0.3, 1.0}, {0.2, 0.2, 0.2, 0.2}, {1e-9, 0.3, 0.5, 1.0}};
+  double Ks[3] = {0.0, 1.0, 0.5};
+  int Nn[2] = {0, 3}, ci, ki, ni, cases = 0, bad = 0, dets = 0;
+  char err[SHW_ERRLEN], where[200] = "";
+  for (ci = 0; ci < 4; ci++)
+    for (ki = 0; ki < 3; ki++)
+      for (ni = 0; ni < 2; ni++) {
+        shw_cell c;
+        shw_opts o = opts(Nn[ni], 500e3, SHW_METHOD_COUNT);
+        shw_root *r;
+        int n, i, g, m, cnt, rc;
+        double cs, k, fs[64];
+        int nf = 0;
+        shw_cell_default(&c);
+        c.d_up = dw[ci][0] * c.l; c.w_up = dw[ci][1] * c.l; c.d_down = dw[ci][2] * c.l; c.w_down = dw[ci][3] * c.l;
+        cs = sqrt(c.mu / c.rho);
+        k = Ks[ki] * PI / c.l;
+        rc = shw_roots(&c, Ks[ki], &o, &r, &n, NULL, err);
+        cases++;
+        if (rc != SHW_OK) { bad++; snprintf(where, sizeof where, "roots: %.150s", err); continue; }
+        for (i = 0; i < n; i++) if (!finite(r[i].f)) { bad++; snprintf(where, sizeof where, "root %d not finite", i); }
+        free(r);
+        /* frequencies exactly at the cut-offs k1 = 0, q = 0 and at cos(q d) = 0 */
+        for (g = -Nn[ni]; g <= Nn[ni] && nf < 60; g++) fs[nf++] = cs * fabs(k + 2 * PI * g / c.l) / (2 * PI);
+        for (m = 0; m <= Nn[ni] && nf < 60; m++) {
+          double al = m * PI / c.w_up;
+          fs[nf++] = cs * al / (2 * PI);
+          fs[nf++] = cs * sqrt(al * al + pow(PI / (2 * c.d_up), 2)) / (2 * PI);
+        }
+        for (i = 0; i < nf; i++) {
+          double mr, mi;
+          int e, b;
+          if (!(fs[i] > 0 && fs[i] < 1e7)) continue;
+          for (b = 0; b < (cell_symmetric(&c) ? 3 : 1); b++) {
+            dets++;
+            if (shw_det(&c, Ks[ki], &o, fs[i], b, &mr, &mi, &e, err) != SHW_OK || !finite(mr) || !finite(mi)) {
+              bad++;
+              snprintf(where, sizeof where, "det at %.6g Hz", fs[i]);
+            }
+          }
+          if (shw_count(&c, Ks[ki], &o, fs[i], &cnt, err) != SHW_OK || cnt < 0) { bad++; snprintf(where, sizeof where, "count"); }
+        }
+      }
+  check(bad == 0, "numerical edge cases: tiny (1e-9 l) and full-width stubs, k = 0 and pi/l, N = 0 and 3, f at cut-offs and poles: no NaN, no Inf",
+        "%d cells x k x N, %d determinants at cut-offs%s%s", cases, dets, where[0] ? "; " : "", where);
+}
+
+static void test_determinism(void)
+{
+  static const char *cmds[] = {
+    "roots --k 0.3 --out test_det_A.csv",
+    "table --k 1 --nmax 2 --quiet --out test_det_A.csv",
+    "bands --kpts 5 --quiet --out test_det_A.csv --svg test_det_A.svg",
+    "gaps --kpts 5 --out test_det_A.csv",
+    "sweep --param d --from 0 --to 0.004 --steps 3 --kpts 5 --quiet --out test_det_A.csv --svg test_det_A.svg",
+    "mode --k 0.5 --band 2 --res 21 --vtk test_det_A.vtk --csv test_det_A.csv --svg test_det_A.svg",
+    "roots --k 0.5 --converge --tol 1e-5 --quiet --out test_det_A.csv",
+  };
+  int i, j, all = 1;
+  char failed[640] = "";
+  for (i = 0; i < (int)(sizeof cmds / sizeof cmds[0]); i++) {
+    static const char *ext[] = {"csv", "svg", "vtk"};
+    char args[512], *p;
+    int rc1, rc2, same = 1;
+    rc1 = run(cmds[i], "test_stdout.txt", "test_stderr.txt");
+    for (j = 0; j < 3; j++) {
+      char a[64], b[64];
+      snprintf(a, sizeof a, "test_det_A.%s", ext[j]);
+      snprintf(b, sizeof b, "test_det_B.%s", ext[j]);
+      rename(a, b);
+    }
+    rename("test_stdout.txt", "test_stdout_B.txt");
+    rc2 = run(cmds[i], "test_stdout.txt", "test_stderr.txt");
+    for (j = 0; j < 3; j++) {
+      char a[64], b[64];
+      snprintf(a, sizeof a, "test_det_A.%s", ext[j]);
+      snprintf(b, sizeof b, "test_det_B.%s", ext[j]);
+      if (file_size(b) >= 0 && !files_equal(a, b)) same = 0;
+      remove(a);
+      remove(b);
+    }
+    if (!files_equal("test_stdout.txt", "test_stdout_B.txt")) same = 0;
+    if (rc1 != 0 || rc2 != 0 || !same) {
+      all = 0;
+      snprintf(args, sizeof args, "%s", cmds[i]);
+      p = strchr(args, ' ');
+      if (p) *p = '\0';
+      snprintf(failed, sizeof failed, "%s (exit %d, %d, %s)", args, rc1, rc2, same ? "same" : "different");
+    }
+  }
+  remove("test_stdout.txt"); remove("test_stdout_B.txt"); remove("test_stderr.txt");
+  check(all, "determinism: every subcommand run twice gives byte-identical files and stdout", "%d commands%s%s",
+        (int)(sizeof cmds / sizeof cmds[0]), failed[0] ? "; failed: " : "", failed);
+}
+
 int main(int argc, char **argv)
 {
   clock_t t0 = clock();
@@ -1128,6 +1244,8 @@ int main(int argc, char **argv)
   test_cli_bad_input();
   test_sweep_shards();
   test_mode_files();
+  test_numerical_faults();
+  test_determinism();
   test_golden();
   test_golden_converged();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
