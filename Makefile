@@ -4,6 +4,7 @@
 #   make run      reproduce the paper's results into out/
 #   make test     build and run the test suite (ends with "N passed, M failed")
 #   make bench    timings (medians of repeated runs) and method ratios
+#   make validate FreeFEM against shwave on the Fig. 2 cells (needs freefem++)
 #   make clean
 
 CC      ?= cc
@@ -42,6 +43,10 @@ run: shwave
 golden: shwave
 	./test/make_golden.sh
 
+# The paper's Fig. 2 check with an independent FEM (needs freefem++; skips without it).
+validate: shwave
+	./test/fem/validate.sh
+
 # Timings: medians of repeated runs, and ratios between methods (test/bench.sh).
 bench: shwave
 	./test/bench.sh
@@ -50,4 +55,96 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run golden bench clean
+.PHONY: all test run golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
+
+# ---- packaging, sanitizers, fuzzing (begin) ----
+#   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Parts 1-8c)
+#   make install            PREFIX=/usr/local, DESTDIR: bin/shwave, include/shwave.h,
+#                           lib/libshwave.a, share/man/man1/shwave.1, lib/pkgconfig/shwave.pc
+#   make uninstall          removes those five files
+#   make install-test       test/install_test.sh: installs into a temporary prefix and
+#                           builds and runs test/example.c against it
+#   make check-sanitize     the suite built with ASan + UBSan (clang, else gcc)
+#   make check-compilers    the suite built by gcc -O0, gcc -O2, clang -O0, clang -O2
+#   make check-valgrind     memcheck on the runner's fast tests and on short command lines
+#   make fuzz               libFuzzer targets test/fuzz/fuzz_*.c, FUZZ_SECONDS (60) each
+#   make fuzz-smoke         the same for 10 s each (CI)
+#   make check-ci           check-sanitize, check-compilers (-O2 only), check-valgrind,
+#                           fuzz-smoke, install-test: the CI set (about 5 min on 2 cores)
+#   make distclean          clean, and the build/ directory and libshwave.a
+# The checks build into build/ (their own ./shwave and runner, never the tree's) and
+# run the suite in a private directory there, so they don't collide with `make test`.
+PREFIX       ?= /usr/local
+DESTDIR      ?=
+BINDIR       ?= $(PREFIX)/bin
+INCLUDEDIR   ?= $(PREFIX)/include
+LIBDIR       ?= $(PREFIX)/lib
+MANDIR       ?= $(PREFIX)/share/man
+PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
+INSTALL      ?= install
+LIB_CFLAGS   ?= -fPIC
+FUZZ_SECONDS ?= 60
+SHW_VERSION_STRING = $(shell sed -n 's/^\#define SHW_VERSION "\(.*\)"/\1/p' shwave.h)
+
+build/.gitignore:
+	@mkdir -p build
+	@echo '*' > $@
+
+lib: libshwave.a
+
+libshwave.a: shwave.c shwave.h complex_lu.c | build/.gitignore
+	$(CC) $(CFLAGS) $(LIB_CFLAGS) -DSHW_NO_MAIN -c -o build/libshwave.o shwave.c
+	rm -f $@
+	$(AR) rcs $@ build/libshwave.o
+
+build/shwave.pc: shwave.pc.in shwave.h FORCE | build/.gitignore
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' \
+	    -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' -e 's|@VERSION@|$(SHW_VERSION_STRING)|g' shwave.pc.in > $@
+
+install: shwave libshwave.a shwave.1 build/shwave.pc
+	$(INSTALL) -d '$(DESTDIR)$(BINDIR)' '$(DESTDIR)$(INCLUDEDIR)' '$(DESTDIR)$(LIBDIR)' \
+	    '$(DESTDIR)$(MANDIR)/man1' '$(DESTDIR)$(PKGCONFIGDIR)'
+	$(INSTALL) -m 755 shwave '$(DESTDIR)$(BINDIR)/shwave'
+	$(INSTALL) -m 644 shwave.h '$(DESTDIR)$(INCLUDEDIR)/shwave.h'
+	$(INSTALL) -m 644 libshwave.a '$(DESTDIR)$(LIBDIR)/libshwave.a'
+	$(INSTALL) -m 644 shwave.1 '$(DESTDIR)$(MANDIR)/man1/shwave.1'
+	$(INSTALL) -m 644 build/shwave.pc '$(DESTDIR)$(PKGCONFIGDIR)/shwave.pc'
+
+uninstall:
+	rm -f '$(DESTDIR)$(BINDIR)/shwave' '$(DESTDIR)$(INCLUDEDIR)/shwave.h' \
+	    '$(DESTDIR)$(LIBDIR)/libshwave.a' '$(DESTDIR)$(MANDIR)/man1/shwave.1' \
+	    '$(DESTDIR)$(PKGCONFIGDIR)/shwave.pc'
+
+install-test:
+	./test/install_test.sh
+
+check-sanitize:
+	./test/check_sanitize.sh
+
+check-compilers:
+	./test/check_compilers.sh
+
+check-valgrind:
+	./test/check_valgrind.sh
+
+fuzz:
+	./test/fuzz/run_fuzz.sh $(FUZZ_SECONDS)
+
+fuzz-smoke:
+	./test/fuzz/run_fuzz.sh 10
+
+# The CI set: every step runs (and reports) even if an earlier one failed.
+check-ci:
+	@s=0; \
+	./test/check_sanitize.sh || s=1; \
+	CHECK_CONFIGS="gcc:-O2 clang:-O2" ./test/check_compilers.sh || s=1; \
+	./test/check_valgrind.sh || s=1; \
+	./test/fuzz/run_fuzz.sh 10 || s=1; \
+	./test/install_test.sh || s=1; \
+	exit $$s
+
+distclean: clean
+	rm -rf build libshwave.a
+
+FORCE:
+# ---- packaging, sanitizers, fuzzing (end) ----

@@ -1041,16 +1041,22 @@ static int total_count(solver *s, double om, const int *blocks, int nb, int *cnt
 }
 
 /* solver_nth_root: the band-th eigenfrequency (1-based, ascending over all
-** blocks) below om_hi, as an angular frequency in *om, with its parity.
+** blocks, or over block number `only` of cell_blocks() alone when
+** only >= 0) below om_hi, as an angular frequency in *om, with its parity.
 ** Isolated by bisection on the eigenvalue count, polished by Brent on the
 ** matched determinant of its block.  Returns SHW_OK, SHW_EINPUT when fewer
 ** than `band` roots lie below om_hi, or SHW_ENUMERIC. */
-static int solver_nth_root(solver *s, int band, double om_hi, double *om, char *parity, char *err)
+static int solver_nth_root(solver *s, int band, double om_hi, int only, double *om, char *parity, char *err)
 {
   int blocks[2], cl[2], ch[2], cm[2], z0[2], nb, b, tl, th;
   char par[2];
   double lo = 0.0, hi = om_hi, tol_abs = 1e-15 * om_hi;
   nb = cell_blocks(s, blocks, par);
+  if (only >= 0 && only < nb) {  /* one block alone */
+    blocks[0] = blocks[only];
+    par[0] = par[only];
+    nb = 1;
+  }
   (void)total_count(s, 0.0, blocks, nb, cl, z0);
   tl = 0;
   for (b = 0; b < nb; b++) { cl[b] = z0[b]; tl += z0[b]; } /* roots at f = 0 */
@@ -1105,7 +1111,7 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, doub
   char p;
   if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
   if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, &om, &p, err);
+  rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err);
   solver_free(&s);
   if (rc != SHW_OK) return rc;
   *f = om / (2.0 * PI);
@@ -1333,7 +1339,7 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
   cx *x = NULL, ubest = cx_make(1, 0);
   if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
   if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  if ((rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, &om, &p, err)) != SHW_OK) {
+  if ((rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err)) != SHW_OK) {
     solver_free(&s);
     return rc;
   }
@@ -1408,6 +1414,94 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
 int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band, shw_mode **out, char *err)
 {
   return mode_new(c, K, o, band, -1, out, err);
+}
+
+/* ---------------------------------------------------------------------- */
+/* The local Bloch wave at one frequency: k and the group velocity        */
+/* ---------------------------------------------------------------------- */
+
+/* The j-th band of block `only` (-1: all bands) at K, in Hz; DBL_MAX when
+** band j lies above o->fmax there. */
+static int sband_at(const shw_cell *c, const shw_opts *o, int only, int j, double K, double *f, char *err)
+{
+  solver s;
+  int rc;
+  double om;
+  char p;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  rc = solver_nth_root(&s, j, 2.0 * PI * o->fmax, only, &om, &p, err);
+  solver_free(&s);
+  *f = om / (2.0 * PI);
+  if (rc == SHW_EINPUT) { *f = DBL_MAX; rc = SHW_OK; }
+  return rc;
+}
+
+int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
+                 char *err)
+{
+  enum { NK = 17 };
+  double fk[NK], h = 1e-4;
+  int j, i, rc, only, sym = cell_symmetric(c);
+  shw_opts oe = *o;
+  if (parity == 'S' || parity == 'A') {
+    if (!sym) return fail(err, SHW_EINPUT, "parity S or A needs a mirror-symmetric cell");
+    only = parity == 'S' ? 0 : 1;
+  } else if (parity == 0 || parity == '-') {
+    only = sym ? 0 : -1;
+  } else {
+    return fail(err, SHW_EINPUT, "parity must be 'S', 'A', '-' or 0");
+  }
+  *K = -1.0;
+  *cg = 0.0;
+  if (band) *band = 0;
+  if (!(f > 0 && f < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  oe.fmax = 1.25 * o->fmax;  /* bands that reach f may leave [0, fmax) elsewhere in the zone */
+  o = &oe;
+  for (j = 1; j <= 1000; j++) {
+    double lo = DBL_MAX, a, b, fa, fb, fmid = 0;
+    int it;
+    for (i = 0; i < NK; i++) {
+      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) return rc;
+      if (fk[i] < lo) lo = fk[i];
+    }
+    if (lo > f) return SHW_OK;  /* this band and all above start above f: a gap */
+    for (i = 0; i + 1 < NK; i++)
+      if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
+    if (i + 1 == NK) continue;  /* band j lies below f everywhere on the grid */
+    /* bisection in K on f_j(K) - f: the band is smooth between grid points */
+    a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
+    for (it = 0; it < 200 && b - a > 1e-13; it++) {
+      double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
+      if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
+      if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
+      fmid -= f;
+      if (fmid == 0) { a = b = m; break; }
+      if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+    }
+    *K = 0.5 * (a + b);
+    {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
+      double d1, d2, fp, fm, fp2, fm2;
+      if (*K + h <= 1.0 && *K - h >= 0.0) {
+        if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
+            (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
+          return rc;
+        d1 = (fp - fm) / (2 * h);
+        d2 = (fp2 - fm2) / h;
+      } else {  /* at a zone end: one-sided second-order differences */
+        double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
+        if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
+            (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
+          return rc;
+        d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
+        d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
+      }
+      /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
+      *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
+    }
+    if (band) *band = j;
+    return SHW_OK;
+  }
+  return SHW_OK;
 }
 
 /* ====================================================================== */
@@ -1604,73 +1698,85 @@ out:
 /* Part 9. Output files                                                   */
 /* ====================================================================== */
 /*
-** Every output file is written under a temporary name and renamed into
-** place only when it is complete, so that a failed run leaves no partial
-** file.  "-" (or no name) means standard output, which is written only
-** after all the computing is done.
+** Every output file is written under a temporary name (path + ".tmp~") and
+** renamed into place only when the whole command has succeeded: a command
+** with several outputs (--out, --svg, --vtk, ...) leaves either all of them
+** or none.  The pending files are kept in one list; main() commits or
+** discards them.  "-" (or no name) means standard output; a path under
+** /dev/ (e.g. /dev/null) is written in place.
 */
 
-typedef struct outfile { FILE *f; char *path, *tmp; } outfile;
+typedef struct outfile { FILE *f; } outfile;
+
+#define MAXPENDING 16
+static struct { FILE *f; char *path, *tmp; } pending[MAXPENDING];
+static int npending = 0;
 
 /* Opens path (NULL or "-": stdout) for writing.  Returns SHW_OK or
 ** SHW_EINPUT with a message naming `flag`. */
 static int out_open(outfile *o, const char *path, const char *flag, char *err)
 {
   size_t n;
-  memset(o, 0, sizeof *o);
+  char *p, *t;
+  o->f = NULL;
   if (path == NULL || strcmp(path, "-") == 0) { o->f = stdout; return SHW_OK; }
-  if (strncmp(path, "/dev/", 5) == 0) {  /* a device (/dev/null): written in place, never renamed over */
+  if (strncmp(path, "/dev/", 5) == 0) {
     o->f = fopen(path, "wb");
     return o->f ? SHW_OK : fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path);
   }
+  if (npending == MAXPENDING) return fail(err, SHW_EINPUT, "%s: too many output files", flag);
   n = strlen(path);
-  o->path = malloc(n + 1);
-  o->tmp = malloc(n + 8);
-  if (!o->path || !o->tmp) {
-    free(o->path); free(o->tmp);
-    return fail(err, SHW_ENOMEM, "out of memory");
-  }
-  memcpy(o->path, path, n + 1);
-  memcpy(o->tmp, path, n);
-  memcpy(o->tmp + n, ".tmp~", 6);
-  o->f = fopen(o->tmp, "wb");
-  if (!o->f) {
-    free(o->path); free(o->tmp);
-    memset(o, 0, sizeof *o);
-    return fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path);
-  }
+  p = malloc(n + 1);
+  t = malloc(n + 6);
+  if (!p || !t) { free(p); free(t); return fail(err, SHW_ENOMEM, "out of memory"); }
+  memcpy(p, path, n + 1);
+  memcpy(t, path, n);
+  memcpy(t + n, ".tmp~", 6);
+  o->f = fopen(t, "wb");
+  if (!o->f) { free(p); free(t); return fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path); }
+  pending[npending].f = o->f;
+  pending[npending].path = p;
+  pending[npending].tmp = t;
+  npending++;
   return SHW_OK;
 }
 
-/* Closes the file and moves it into place. */
+/* Finishes writing one output (the rename waits for outputs_commit). */
 static int out_close(outfile *o, const char *flag, char *err)
 {
-  int bad;
+  int i, bad;
   if (!o->f) return SHW_OK;
-  if (o->f != stdout && o->tmp == NULL) {  /* a device */
-    bad = fclose(o->f) != 0;
-    memset(o, 0, sizeof *o);
-    return bad ? fail(err, SHW_EINPUT, "%s: write error", flag) : SHW_OK;
-  }
   if (o->f == stdout) {
     bad = fflush(stdout) != 0 || ferror(stdout);
-    memset(o, 0, sizeof *o);
+    o->f = NULL;
     return bad ? fail(err, SHW_EINPUT, "%s: write error on standard output", flag) : SHW_OK;
   }
   bad = ferror(o->f) != 0;
   bad |= fclose(o->f) != 0;
+  for (i = 0; i < npending; i++)
+    if (pending[i].f == o->f) pending[i].f = NULL;
   o->f = NULL;
-  if (!bad) {
-    remove(o->path); /* rename() may refuse to replace an existing file */
-    bad = rename(o->tmp, o->path) != 0;
+  return bad ? fail(err, SHW_EINPUT, "%s: write error", flag) : SHW_OK;
+}
+
+/* Moves every pending output into place (ok) or removes them all. */
+static int outputs_commit(int ok, char *err)
+{
+  int i, rc = SHW_OK;
+  for (i = 0; i < npending; i++) {
+    if (pending[i].f) { fclose(pending[i].f); pending[i].f = NULL; ok = 0; } /* never finished */
   }
-  if (bad) {
-    remove(o->tmp);
-    fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, o->path);
+  for (i = 0; i < npending; i++) {
+    if (ok && rc == SHW_OK) {
+      remove(pending[i].path); /* rename() may refuse to replace an existing file */
+      if (rename(pending[i].tmp, pending[i].path) != 0) rc = fail(err, SHW_EINPUT, "cannot write '%s'", pending[i].path);
+    }
+    if (!ok || rc != SHW_OK) remove(pending[i].tmp);
+    free(pending[i].path);
+    free(pending[i].tmp);
   }
-  free(o->path); free(o->tmp);
-  memset(o, 0, sizeof *o);
-  return bad ? SHW_EINPUT : SHW_OK;
+  npending = 0;
+  return rc;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1805,7 +1911,10 @@ static void svg_legend(const svg *g, int row, char shape, const char *color, con
   double px = g->R - 150, py = g->T + 16 + 17 * row;
   fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"144\" height=\"17\" fill=\"white\" fill-opacity=\"0.85\"/>\n",
           px - 8, py - 11);
-  if (shape == 'G') {
+  if (shape == '+') {
+    fprintf(g->f, "<path d=\"M%.1f %.1fh9M%.1f %.1fv9\" stroke=\"%s\" stroke-width=\"1.3\"/>\n", px - 2.5, py - 4,
+            px + 2, py - 8.5, color);
+  } else if (shape == 'G') {
     fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"9\" fill=\"%s\" fill-opacity=\"0.6\"/>\n", px - 4,
             py - 8, color);
   } else {
@@ -1862,7 +1971,7 @@ enum {
   F_N, F_NS, F_FMAX, F_METHOD, F_DF,
   F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
-  F_CONVERGE, F_TOL, F_NLIMIT,
+  F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
 };
@@ -1910,6 +2019,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"converge", 'b', 0, 0, 0, "-", "off", "roots extrapolated to N -> infinity, with err_Hz", "roots"},
   {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
+  {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line)", "bands"},
   {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep"},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode"},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode: VTK legacy file of the field (ParaView)", "mode"},
@@ -2197,8 +2307,47 @@ static int cli_kgrid(const cli *a, int *kpts, double *kmin, double *kmax, char *
 
 static const char *parity_color(char p) { return p == 'S' ? "#1f5fbf" : p == 'A' ? "#c0392b" : "#222222"; }
 
+/* Reads the points of --overlay: a header line, then k,f_Hz (more columns
+** are ignored).  *pk, *pf (out) are malloc'ed.  Returns a status code with
+** a message naming the flag and the line. */
+static int read_overlay(const char *path, double **pk, double **pf, int *np, char *err)
+{
+  FILE *f = fopen(path, "rb");
+  char line[1024];
+  int n = 0, cap = 0, ln = 0;
+  double *k = NULL, *fr = NULL;
+  if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
+  while (fgets(line, sizeof line, f)) {
+    char *e1, *e2;
+    double x, y;
+    ln++;
+    if (ln == 1 || line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
+    x = strtod(line, &e1);
+    if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
+    y = strtod(e1 + 1, &e2);
+    if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
+      fclose(f); free(k); free(fr);
+      return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln);
+    }
+    if (n == cap) {
+      double *nk = realloc(k, sizeof(double) * (cap ? 2 * cap : 64)), *nf;
+      if (!nk) { fclose(f); free(k); free(fr); return fail(err, SHW_ENOMEM, "out of memory"); }
+      k = nk;
+      nf = realloc(fr, sizeof(double) * (cap ? 2 * cap : 64));
+      if (!nf) { fclose(f); free(k); free(fr); return fail(err, SHW_ENOMEM, "out of memory"); }
+      fr = nf;
+      cap = cap ? 2 * cap : 64;
+    }
+    k[n] = x; fr[n] = y; n++;
+  }
+  fclose(f);
+  *pk = k; *pf = fr; *np = n;
+  return SHW_OK;
+}
+
 /* The band diagram (the paper's Fig. 2): lines joining the j-th root of
-** each parity across k, S circles and A triangles, gaps shaded. */
+** each parity across k, S circles and A triangles, gaps shaded; the
+** --overlay points (e.g. a finite-element solution) as black crosses. */
 static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpts, double kmin, double kmax,
                      shw_root **r, const int *n, char *err)
 {
@@ -2211,9 +2360,15 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
   if (!x || !y || !ok) { free(x); free(y); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
+  double *ok_k = NULL, *ok_f = NULL;
+  int nov = 0;
+  if (a->set[F_OVERLAY] && (rc = read_overlay(a->s[F_OVERLAY], &ok_k, &ok_f, &nov, err)) != SHW_OK) {
+    free(x); free(y); free(ok);
+    return rc;
+  }
   rc = shw_gaps(c, o, kmin, kmax, kpts, &G, &ng, err);
   if (rc == SHW_OK) rc = out_open(&of, a->s[F_SVG], "--svg", err);
-  if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); return rc; }
+  if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f); return rc; }
   cell_text(c, o->N, NULL, sub, sizeof sub);
   svg_begin(&g, of.f, 640, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
             sub, "k l / pi", "frequency f [kHz]");
@@ -2234,6 +2389,11 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
       for (j = 0; j < kpts; j++) if (ok[j]) svg_marker(&g, x[j], y[j], par, parity_color(par));
     }
   }
+  for (i = 0; i < nov; i++) {
+    double px = svg_px(&g, ok_k[i]), py = svg_py(&g, ok_f[i] / 1e3);
+    fprintf(g.f, "<path d=\"M%.2f %.2fh9M%.2f %.2fv9\" stroke=\"black\" stroke-width=\"1.3\"/>\n", px - 4.5, py,
+            px, py - 4.5);
+  }
   if (np == 2) {
     svg_legend(&g, 0, 'S', parity_color('S'), "symmetric (S)");
     svg_legend(&g, 1, 'A', parity_color('A'), "antisymmetric (A)");
@@ -2244,8 +2404,9 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
     snprintf(buf, sizeof buf, "band gap (%d)", ng);
     svg_legend(&g, np, 'G', "#ffd966", buf);
   }
+  if (nov > 0) svg_legend(&g, np + (ng > 0), '+', "black", "overlay points");
   svg_end(&g);
-  free(x); free(y); free(ok); free(G);
+  free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f);
   return out_close(&of, "--svg", err);
 }
 
@@ -2432,7 +2593,6 @@ static int cmd_mode(const cli *a, char *err)
   n1 = (int)((top - bot) / dx + 0.5) + 1;
   if (n1 < 3) n1 = 3;
   dy = (top - bot) / (n1 - 1);
-  printf("band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
   if (a->set[F_CSV]) {
     if ((rc = out_open(&of, a->s[F_CSV], "--csv", err)) != SHW_OK) goto done;
     fprintf(of.f, "x1_m,x2_m,re_u,im_u,abs_u\n");
@@ -2505,8 +2665,9 @@ static int cmd_mode(const cli *a, char *err)
       }
     fputs("</g>\n", g.f);
     svg_end(&g);
-    rc = out_close(&of, "--svg", err);
+    if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
   }
+  printf("band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
 done:
   shw_mode_free(m);
   return rc;
@@ -2550,6 +2711,8 @@ int main(int argc, char **argv)
   }
   rc = parse_args(&a, argc, argv, err);
   if (rc == SHW_OK) rc = CMDS[ic].run(&a, err);
+  if (rc == SHW_OK) rc = outputs_commit(1, err);
+  else (void)outputs_commit(0, NULL);
   if (rc != SHW_OK) {
     fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
     return rc;

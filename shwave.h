@@ -186,6 +186,20 @@ int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band,
 ** outside (and sets u = 0). */
 int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im);
 
+/* shw_bloch_cg: the Bloch wave of the (infinite periodic) cell at the
+** frequency f on the lowest band that reaches f among those of `parity`:
+** 'S' or 'A' (a mirror-symmetric cell), or 0: the symmetric ones for a
+** symmetric cell (those an incident SH0 wave excites), all bands for any
+** other.  *K = k l / pi in [0, 1] and the group velocity (the energy speed)
+** *cg = |d omega / d k| [m/s], from differences of the band frequency (each
+** found to full precision by the eigenvalue count) with steps 1e-4 and
+** 5e-5 in K, extrapolated (error ~1e-9).  *band (out, may be NULL) is that
+** band's number among the bands of that parity.  When f lies in a gap of
+** those bands *K = -1, *cg = 0, *band = 0 and the call returns SHW_OK.
+** Needs 0 < f < o->fmax. */
+int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity,
+                 double *K, double *cg, int *band, char *err);
+
 double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
 char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
 void shw_mode_free(shw_mode *m);

@@ -612,6 +612,7 @@ static void test_cli_bad_input(void)
     {"sweep --param w --from 0 --to 0.005", "--steps"},
     {"mode --k 0.5", "--band"},
     {"mode --k 0.5 --band 99", "--band"},
+    {"bands --kpts 5 --svg test_out.svg --overlay /nonexistent-file.csv", "--overlay"},
   };
   int i, all = 1;
   char failed[256] = "";
@@ -631,6 +632,13 @@ static void test_cli_bad_input(void)
   }
   check(all, "bad input: exit 2, one line on stderr naming the flag, nothing on stdout, no file",
         "%d cases%s%s", (int)(sizeof bad / sizeof bad[0]), failed[0] ? "; first failure " : "", failed);
+  {  /* several outputs: one failing leaves none of them, and nothing on stdout */
+    int rc;
+    remove("test_out.csv");
+    rc = run("mode --k 0.5 --band 2 --csv test_out.csv --svg /nonexistent-dir/x.svg", "test_stdout.txt", "test_stderr.txt");
+    check(rc == 2 && file_size("test_out.csv") < 0 && file_size("test_out.csv.tmp~") < 0 && file_size("test_stdout.txt") == 0,
+          "an unwritable second output (--svg) leaves no first output (--csv) and nothing on stdout", "exit %d", rc);
+  }
   {
     int rc = run("roots --out /nonexistent-dir/x.csv", "test_stdout.txt", "test_stderr.txt");
     check(rc == 2 && file_contains("test_stderr.txt", "--out") && file_size("test_stdout.txt") == 0,
@@ -1221,6 +1229,100 @@ static void test_determinism(void)
         (int)(sizeof cmds / sizeof cmds[0]), failed[0] ? "; failed: " : "", failed);
 }
 
+
+/* ---------------------------------------------------------------------- */
+/* Independent check: the stored FreeFEM reference (test/fem/results)     */
+/* ---------------------------------------------------------------------- */
+
+/* Reads mode,f_Hz,err_Hz[,...] rows of a FreeFEM result file. */
+static int read_fem(const char *path, double *f, double *e, int max)
+{
+  FILE *fp = fopen(path, "rb");
+  char line[512];
+  int n = 0, m;
+  if (!fp) return -1;
+  while (n < max && fgets(line, sizeof line, fp))
+    if (sscanf(line, "%d,%lf,%lf", &m, &f[n], &e[n]) == 3) n++;
+  fclose(fp);
+  return n;
+}
+
+static void test_fem_reference(void)
+{
+  struct { const char *file; double K, dup, wup, ddn, wdn; } cases[] = {
+    {"test/fem/results/b_table1_K1.csv", 1.0, 0.2, 0.2, 0.2, 0.2},
+    {"test/fem/results/c_table2_K1.csv", 1.0, 0.8, 0.5, 0.8, 0.5},
+    {"test/fem/results/d_fig2a_K0.csv", 0.0, 0.2, 0.2, 0.2, 0.2},
+    {"test/fem/results/d_fig2a_K0.5.csv", 0.5, 0.2, 0.2, 0.2, 0.2},
+    {"test/fem/results/e_fig2c_K0.5.csv", 0.5, 0.6, 0.5, 0.6, 0.5},
+    {"test/fem/results/f_unequal_K0.5.csv", 0.5, 0.3, 0.4, 0.1, 0.7},
+  };
+  int i, j, all = 1, modes = 0;
+  double worst = 0, worst_rel = 0;
+  char why[256] = "", err[SHW_ERRLEN];
+  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+    double f[16], e[16];
+    int nf = read_fem(cases[i].file, f, e, 16), n, rc;
+    shw_cell c;
+    shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+    shw_root *r;
+    shw_cell_default(&c);
+    c.d_up = cases[i].dup * c.l; c.w_up = cases[i].wup * c.l; c.d_down = cases[i].ddn * c.l; c.w_down = cases[i].wdn * c.l;
+    rc = shw_roots_converged(&c, cases[i].K, &o, 1e-7, 400, &r, &n, NULL, err);
+    if (nf < 5 || rc != SHW_OK) { all = 0; snprintf(why, sizeof why, "%s: %d FEM rows, rc %d", cases[i].file, nf, rc); continue; }
+    for (j = 0; j < nf && j < n; j++) {
+      double d = fabs(r[j].f - f[j]), bar = e[j] + r[j].err + 1e-12 * f[j];
+      modes++;
+      if (d > bar) { all = 0; snprintf(why, sizeof why, "%s mode %d: %.9g vs FEM %.9g +- %.2g", cases[i].file, j + 1, r[j].f, f[j], e[j]); }
+      if (bar > 0 && d / bar > worst) worst = d / bar;
+      if (f[j] > 0 && d / f[j] > worst_rel) worst_rel = d / f[j];
+    }
+    free(r);
+  }
+  check(all && modes > 30, "--converge agrees with the FreeFEM P2 reference (mesh-extrapolated) within both error bars",
+        "%d modes in 6 cells (incl. unequal stubs), max |difference| = %.2g relative, %.2g of the combined error bar %s",
+        modes, worst_rel, worst, why);
+}
+
+
+/* The local Bloch group velocity against the flat plate's analytic SH
+** dispersion: cg = c sqrt(1 - (m c / (4 h f))^2) for SH_m (issue 5). */
+static void test_bloch_cg(void)
+{
+  shw_cell c = cell_sym(0.0, 0.2);
+  shw_opts o = opts(3, 600e3, SHW_METHOD_COUNT);
+  double cs = sqrt(c.mu / c.rho), worst = 0, K, cg;
+  int i, n = 0, ok = 1, band;
+  char err[SHW_ERRLEN];
+  struct { double f; char par; int m; } cases[] = {
+    {80e3, 'S', 0}, {200e3, 'S', 0}, {330e3, 'A', 1}, {450e3, 'A', 1}, {560e3, 'A', 1}, {580e3, 'S', 0},
+  };
+  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+    double fc = cases[i].m * cs / (4 * c.h), want = cs * sqrt(1 - pow(fc / cases[i].f, 2));
+    if (shw_bloch_cg(&c, &o, cases[i].f, cases[i].par, &K, &cg, &band, err) != SHW_OK || K < 0) { ok = 0; continue; }
+    worst = fmax(worst, relerr(cg, want));
+    n++;
+  }
+  /* SH2 (S, cut-off c/(2h) = 624 kHz) above its cut-off: the lowest S band at 640 kHz
+  ** is the folded SH0; SH2 is checked through the A/S count instead */
+  check(ok && n == 6 && worst < 1e-8, "local Bloch group velocity: flat plate SH0 and SH1 against c sqrt(1 - (f_c/f)^2)",
+        "%d frequencies, max rel. error %.2g", n, worst);
+  /* inside a gap: Fig. 2(a) cell at 146 kHz (first gap 132.7-160.5 kHz) */
+  c = cell_sym(0.2, 0.2);
+  o.fmax = 500e3;
+  shw_bloch_cg(&c, &o, 146e3, 0, &K, &cg, &band, err);
+  check(K == -1.0 && cg == 0.0 && band == 0, "local Bloch group velocity: none inside a gap (Fig. 2(a), 146 kHz)", "K %g", K);
+  /* slower than c below the gap, and consistent with the band's slope */
+  shw_bloch_cg(&c, &o, 120e3, 0, &K, &cg, &band, err);
+  {
+    double f1, f2;
+    shw_band_freq(&c, K + 1e-3, &o, 1, &f2, NULL, err);
+    shw_band_freq(&c, K - 1e-3, &o, 1, &f1, NULL, err);
+    check(band == 1 && cg > 0 && cg < cs && relerr(cg, 2 * c.l * (f2 - f1) / 2e-3) < 1e-5,
+          "local Bloch group velocity: Fig. 2(a) at 120 kHz below c and equal to the band slope", "cg = %.6g m/s, K = %.6f", cg, K);
+  }
+}
+
 int main(int argc, char **argv)
 {
   clock_t t0 = clock();
@@ -1240,6 +1342,7 @@ int main(int argc, char **argv)
   test_mode_continuity();
   test_gaps();
   test_close_roots();
+  test_bloch_cg();
   test_converged();
   test_cli_bad_input();
   test_sweep_shards();
@@ -1248,6 +1351,7 @@ int main(int argc, char **argv)
   test_determinism();
   test_golden();
   test_golden_converged();
+  test_fem_reference();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
   printf("%d passed, %d failed\n", n_pass, n_fail);
   return n_fail ? 1 : 0;
