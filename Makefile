@@ -98,8 +98,9 @@ libshwave.a: shwave.c shwave.h complex_lu.c | build/.gitignore
 	$(AR) rcs $@ build/libshwave.o
 
 build/shwave.pc: shwave.pc.in shwave.h FORCE | build/.gitignore
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' \
-	    -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' -e 's|@VERSION@|$(SHW_VERSION_STRING)|g' shwave.pc.in > $@
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(patsubst $(PREFIX)/%,$${prefix}/%,$(LIBDIR))|g' \
+	    -e 's|@INCLUDEDIR@|$(patsubst $(PREFIX)/%,$${prefix}/%,$(INCLUDEDIR))|g' \
+	    -e 's|@VERSION@|$(SHW_VERSION_STRING)|g' shwave.pc.in > $@
 
 install: shwave libshwave.a shwave.1 build/shwave.pc
 	$(INSTALL) -d '$(DESTDIR)$(BINDIR)' '$(DESTDIR)$(INCLUDEDIR)' '$(DESTDIR)$(LIBDIR)' \

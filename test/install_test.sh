@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# install_test.sh -- checks `make install` (make install-test).
+#
+#  1. make install PREFIX=$tmp: the five files are there (bin/shwave,
+#     include/shwave.h, lib/libshwave.a, share/man/man1/shwave.1,
+#     lib/pkgconfig/shwave.pc), and the installed shwave runs;
+#  2. test/example.c, compiled against $tmp only (pkg-config with
+#     PKG_CONFIG_PATH if pkg-config exists, else -I/-L), with
+#     -std=c99 -pedantic -Wall -Wextra -Werror, runs and finds the first root;
+#  3. the man page renders without warnings (groff -man -Tutf8 -ww, else
+#     man --warnings -l, else not rendered) and documents every command and
+#     flag that the installed `shwave --help` lists;
+#  4. DESTDIR staging puts the files under DESTDIR$PREFIX with the plain
+#     PREFIX in shwave.pc, and make uninstall removes them.
+#
+# Prints exactly one line on stdout, "ok - install: ..." or
+# "FAIL - install: ...", with details of a failure on stderr; exit 0 or 1.
+# Run from anywhere; uses $MAKE (make) and $CC (cc).
+set -u
+cd "$(dirname "$0")/.."
+make=${MAKE:-make}
+cc=${CC:-cc}
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/shwave-install.XXXXXX") || { echo "FAIL - install: mktemp failed"; exit 1; }
+trap 'rm -rf "$tmp"' EXIT
+p=$tmp/prefix
+
+fail() {
+  echo "FAIL - install: $1"
+  if [ $# -ge 2 ] && [ -s "$2" ]; then sed -n '1,30s/^/    /p' "$2" >&2; fi
+  exit 1
+}
+
+# 1. install
+"$make" -s install PREFIX="$p" > "$tmp/make.log" 2>&1 || fail "make install PREFIX=$p failed" "$tmp/make.log"
+for f in bin/shwave include/shwave.h lib/libshwave.a share/man/man1/shwave.1 lib/pkgconfig/shwave.pc; do
+  [ -f "$p/$f" ] || fail "make install did not install $f"
+done
+[ -x "$p/bin/shwave" ] || fail "bin/shwave is not executable"
+version=$(sed -n 's/^#define SHW_VERSION "\(.*\)"/\1/p' "$p/include/shwave.h")
+got=$("$p/bin/shwave" --version 2>&1) || fail "installed shwave --version failed: $got"
+[ "$got" = "shwave $version" ] || fail "installed shwave --version says '$got', the header $version"
+
+# 2. the example, against the installed files only (copied out of the tree,
+# so that nothing of the source tree can be found by the compiler)
+cp test/example.c "$tmp/example.c"
+if command -v pkg-config > /dev/null 2>&1; then
+  how=pkg-config
+  export PKG_CONFIG_PATH="$p/lib/pkgconfig"
+  flags=$(pkg-config --cflags --libs shwave 2> "$tmp/pc.log") || fail "pkg-config --cflags --libs shwave failed" "$tmp/pc.log"
+  pcv=$(pkg-config --modversion shwave)
+  [ "$pcv" = "$version" ] || fail "pkg-config --modversion shwave is '$pcv', the header $version"
+else
+  how="-I/-L (no pkg-config)"
+  flags="-I$p/include -L$p/lib -lshwave -lm"
+fi
+# shellcheck disable=SC2086
+(cd "$tmp" && $cc -std=c99 -pedantic -Wall -Wextra -Werror -o example example.c $flags) > "$tmp/cc.log" 2>&1 ||
+  fail "cannot build test/example.c against the installed library ($cc ... $flags)" "$tmp/cc.log"
+"$tmp/example" > "$tmp/example.out" 2>&1 || fail "test/example.c failed" "$tmp/example.out"
+root1=$(sed -n 's/^first root \([0-9.e+]*\) Hz.*/\1/p' "$tmp/example.out")
+
+# 3. the man page
+man1=$p/share/man/man1/shwave.1
+if command -v groff > /dev/null 2>&1; then
+  render=groff
+  groff -man -Tutf8 -ww -z "$man1" > "$tmp/man.log" 2>&1 || fail "groff -man failed on shwave.1" "$tmp/man.log"
+elif command -v man > /dev/null 2>&1; then
+  render="man -l"
+  man --warnings -l "$man1" > /dev/null 2> "$tmp/man.log" || fail "man -l failed on shwave.1" "$tmp/man.log"
+else
+  render="not rendered (no groff, no man)"
+  : > "$tmp/man.log"
+fi
+[ -s "$tmp/man.log" ] && fail "the man page renders with warnings ($render)" "$tmp/man.log"
+missing=""
+for flag in $("$p/bin/shwave" --help | sed -n 's/^  --\([A-Za-z0-9-]*\) .*/\1/p'); do
+  grep -qF -- "\\-\\-${flag//-/\\-}" "$man1" || missing="$missing --$flag"
+done
+for cmd in $("$p/bin/shwave" --help | sed -n '/^commands:/,/^$/s/^  \([a-z][a-z-]*\) .*/\1/p'); do
+  grep -q "^\.B ${cmd}\$" "$man1" || missing="$missing $cmd"
+done
+[ -z "$missing" ] || fail "shwave.1 does not document:$missing (see shwave --help)"
+
+# 4. DESTDIR staging and uninstall
+"$make" -s install DESTDIR="$tmp/stage" PREFIX=/opt/shwave > "$tmp/make2.log" 2>&1 ||
+  fail "make install DESTDIR=... PREFIX=/opt/shwave failed" "$tmp/make2.log"
+[ -f "$tmp/stage/opt/shwave/lib/libshwave.a" ] && [ -f "$tmp/stage/opt/shwave/share/man/man1/shwave.1" ] ||
+  fail "DESTDIR staging did not install under DESTDIR/opt/shwave"
+grep -qx 'prefix=/opt/shwave' "$tmp/stage/opt/shwave/lib/pkgconfig/shwave.pc" ||
+  fail "shwave.pc under DESTDIR does not say prefix=/opt/shwave" "$tmp/stage/opt/shwave/lib/pkgconfig/shwave.pc"
+"$make" -s uninstall PREFIX="$p" > "$tmp/make3.log" 2>&1 || fail "make uninstall failed" "$tmp/make3.log"
+left=$(find "$p" -type f | wc -l)
+[ "$left" -eq 0 ] || fail "make uninstall left $left file(s) in $p"
+
+echo "ok - install: make install PREFIX=tmp (5 files, shwave $version), example.c built with $how and run (first root ${root1:-?} Hz), shwave.1 clean ($render) and covers every command and flag of --help, DESTDIR staging, uninstall"
+exit 0
