@@ -12,7 +12,8 @@
 **     general complex matrix, returning det(A) as mantissa and power of two so
 **     that it can neither overflow nor underflow (the LAPACK ZGETF2 scheme:
 **     pivot search by |Re| + |Im|, status +k when U(k,k) is exactly zero);
-**   - clu_solve(): forward and back substitution with those factors;
+**   - clu_solve(): forward and back substitution with those factors, for
+**     one or many right-hand sides;
 **   - rsy_inertia(): the Bunch-Kaufman symmetric-indefinite factorisation
 **     P A P^T = L D L^T of a real symmetric matrix, which yields by
 **     Sylvester's law of inertia the number of negative eigenvalues of A, and
@@ -30,7 +31,6 @@ typedef struct { double re, im; } cx;
 
 static cx cx_make(double re, double im) { cx z; z.re = re; z.im = im; return z; }
 static cx cx_add(cx a, cx b) { return cx_make(a.re + b.re, a.im + b.im); }
-static cx cx_sub(cx a, cx b) { return cx_make(a.re - b.re, a.im - b.im); }
 static cx cx_mul(cx a, cx b)
 {
   return cx_make(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re);
@@ -95,7 +95,7 @@ static void rsy_det_mul(rsy_det *d, double x)
 ** swapped with row k at step k.  *det (out, may be NULL) receives det(A).
 ** Returns 0 on success, -1 if n < 1 or a pointer is NULL, or k+1 > 0 if
 ** U(k,k) is exactly zero (the factorisation is completed all the same and
-** *det is then zero).
+** *det is then zero).  Each column is scaled by one reciprocal of its pivot.
 */
 static int clu_factor(int n, cx *a, int *piv, clu_det *det)
 {
@@ -105,32 +105,39 @@ static int clu_factor(int n, cx *a, int *piv, clu_det *det)
   dd.exp2 = 0;
   if (n < 1 || a == NULL || piv == NULL) return -1;
   for (k = 0; k < n; k++) {
-    double best = -1.0;
-    cx pivot;
+    double best = -1.0, pr, pi;
+    cx pivot, inv;
+    const cx *rk = a + (size_t)k * n;
     p = k;
     for (i = k; i < n; i++) {
-      double v = cx_abs1(a[i * n + k]);
+      double v = cx_abs1(a[(size_t)i * n + k]);
       if (v > best) { best = v; p = i; }
     }
     piv[k] = p;
     if (p != k) {
       for (j = 0; j < n; j++) {
-        cx t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t;
+        cx t = a[(size_t)k * n + j]; a[(size_t)k * n + j] = a[(size_t)p * n + j]; a[(size_t)p * n + j] = t;
       }
       dd.mant = cx_scale(dd.mant, -1.0);  /* a row swap flips the sign */
     }
-    pivot = a[k * n + k];
+    pivot = a[(size_t)k * n + k];
     clu_det_mul(&dd, pivot);
     if (pivot.re == 0.0 && pivot.im == 0.0) {
       if (info == 0) info = k + 1;
       continue;
     }
+    inv = cx_div(cx_make(1.0, 0.0), pivot);
+    pr = inv.re;
+    pi = inv.im;
     for (i = k + 1; i < n; i++) {
-      cx lik = cx_div(a[i * n + k], pivot);
-      a[i * n + k] = lik;
-      if (lik.re == 0.0 && lik.im == 0.0) continue;
-      for (j = k + 1; j < n; j++)
-        a[i * n + j] = cx_sub(a[i * n + j], cx_mul(lik, a[k * n + j]));
+      cx *ri = a + (size_t)i * n;
+      double lr = ri[k].re * pr - ri[k].im * pi, li = ri[k].re * pi + ri[k].im * pr;
+      ri[k] = cx_make(lr, li);
+      if (lr == 0.0 && li == 0.0) continue;
+      for (j = k + 1; j < n; j++) {
+        ri[j].re -= lr * rk[j].re - li * rk[j].im;
+        ri[j].im -= lr * rk[j].im + li * rk[j].re;
+      }
     }
   }
   if (det) *det = dd;
@@ -138,21 +145,44 @@ static int clu_factor(int n, cx *a, int *piv, clu_det *det)
 }
 
 /*
-** clu_solve: solve A x = b in place (b overwritten by x, length n) with the
-** factors and pivots from clu_factor.  U must have no exact zero on its
-** diagonal (clu_factor returned 0).
+** clu_solve: solve A X = B in place for nrhs right-hand sides (B is n x nrhs,
+** row-major, overwritten by X) with the factors and pivots from clu_factor.
+** U must have no exact zero on its diagonal (clu_factor returned 0).
 */
-static void clu_solve(int n, const cx *a, const int *piv, cx *b)
+static void clu_solve(int n, int nrhs, const cx *a, const int *piv, cx *b)
 {
-  int i, j;
+  int i, j, c;
   for (i = 0; i < n; i++) {          /* apply P: the swaps in order */
-    if (piv[i] != i) { cx t = b[i]; b[i] = b[piv[i]]; b[piv[i]] = t; }
+    if (piv[i] != i) {
+      cx *r1 = b + (size_t)i * nrhs, *r2 = b + (size_t)piv[i] * nrhs;
+      for (c = 0; c < nrhs; c++) { cx t = r1[c]; r1[c] = r2[c]; r2[c] = t; }
+    }
   }
-  for (i = 0; i < n; i++)            /* L y = P b */
-    for (j = 0; j < i; j++) b[i] = cx_sub(b[i], cx_mul(a[i * n + j], b[j]));
-  for (i = n - 1; i >= 0; i--) {     /* U x = y */
-    for (j = i + 1; j < n; j++) b[i] = cx_sub(b[i], cx_mul(a[i * n + j], b[j]));
-    b[i] = cx_div(b[i], a[i * n + i]);
+  for (i = 0; i < n; i++) {          /* L Y = P B */
+    cx *bi = b + (size_t)i * nrhs;
+    for (j = 0; j < i; j++) {
+      double lr = a[(size_t)i * n + j].re, li = a[(size_t)i * n + j].im;
+      const cx *bj = b + (size_t)j * nrhs;
+      if (lr == 0.0 && li == 0.0) continue;
+      for (c = 0; c < nrhs; c++) {
+        bi[c].re -= lr * bj[c].re - li * bj[c].im;
+        bi[c].im -= lr * bj[c].im + li * bj[c].re;
+      }
+    }
+  }
+  for (i = n - 1; i >= 0; i--) {     /* U X = Y */
+    cx *bi = b + (size_t)i * nrhs, d;
+    for (j = i + 1; j < n; j++) {
+      double ur = a[(size_t)i * n + j].re, ui = a[(size_t)i * n + j].im;
+      const cx *bj = b + (size_t)j * nrhs;
+      if (ur == 0.0 && ui == 0.0) continue;
+      for (c = 0; c < nrhs; c++) {
+        bi[c].re -= ur * bj[c].re - ui * bj[c].im;
+        bi[c].im -= ur * bj[c].im + ui * bj[c].re;
+      }
+    }
+    d = cx_div(cx_make(1.0, 0.0), a[(size_t)i * n + i]);
+    for (c = 0; c < nrhs; c++) bi[c] = cx_mul(bi[c], d);
   }
 }
 

@@ -22,6 +22,7 @@
 **   Part 8  The public entry points
 **   Part 8b Band structure: bands, gaps, mode shapes      (Figs. 2-4)
 **   Part 8c Converged values: extrapolation in N
+**   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
 **   Part 9  Output files
 **   Part 10 The command line
 **
@@ -1371,7 +1372,7 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
   for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
   for (it = 0; it < 2; it++) {
     double nrm = 0.0;
-    clu_solve(n, s.A, s.piv, x);
+    clu_solve(n, 1, s.A, s.piv, x);
     for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
     if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
       free(x); shw_mode_free(m); solver_free(&s);
@@ -1689,6 +1690,1183 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
 out:
   free(L.r);
   for (j = 0; j < lev; j++) free(R[j]);
+  return rc;
+}
+
+/* ====================================================================== */
+/* Part 11. The finite graded plate: scattering by the waveguide modal    */
+/*          method (Section 4.1, Figs. 5-8)                               */
+/* ====================================================================== */
+/*
+** The paper computes the graded plates of Section 4 with a commercial FEM
+** code and PMLs.  Here the same problem is solved by the modal method,
+** exact up to the truncation of each cross-section's cosine series, with
+** outgoing waves at both ends by construction (no PML).
+**
+** Geometry.  Along x2 the plate with its stubs is a sequence of uniform
+** segments s = 0..S-1; segment s has the cross-section a_s <= x1 <= b_s
+** (H_s = b_s - a_s), with a = -h - D_lo, b = h + D_hi, D_lo and D_hi the
+** heights of the lower and upper stub parts over it (0 where there is
+** none).  Segments 0 and S-1 are the semi-infinite flat ends.
+**
+** Modes (time factor exp(+i omega t), k = omega / c).  In segment s
+**   u = sum_m [F_m e^{-i beta_m (x2 - xl)} + G_m e^{+i beta_m (x2 - xr)}] phi_m(x1),
+**   phi_m = cos(m pi (x1 - a) / H),  m = 0..M_s-1,
+**   beta_m = sqrt(k^2 - (m pi/H)^2) >= 0 (propagating) or
+**           -i sqrt((m pi/H)^2 - k^2) (evanescent),
+** so F travels (or decays) towards +x2 and G towards -x2, and neither term
+** grows inside the segment [xl, xr].  Every phi_m is traction-free on
+** x1 = a and x1 = b.  The ends use xl = xr = the end's only interface.
+** The incident wave is exp(-i k x2): F_0 = exp(-i k xr) in segment 0.
+** M_s = ceil(M0 H_s / 2h): the same x1 resolution everywhere.
+**
+** One step (interface X between two segments).  Both cross-sections
+** contain the plate; one of them, S (small), lies inside the other, B
+** (big): the exposed part of B's wall, B \ S, is traction-free.  With a_m,
+** b_m the amplitudes of the waves meeting at X that travel towards +x2 and
+** -x2 (each referred to X), u = sum (a + b) phi and u,2 = sum -i beta (a - b) phi.
+**   displacement, on S, projected on the modes phi^S_n of S:
+**     N^S_n (a^S_n + b^S_n) = sum_m C_nm (a^B_m + b^B_m)
+**   traction, on B (zero on B \ S), projected on the modes phi^B_m of B:
+**     N^B_m beta^B_m (a^B_m - b^B_m) = sum_n C_nm beta^S_n (a^S_n - b^S_n)
+** with N_m = int phi_m^2 = H (m = 0) or H/2, and the overlap
+**     C_nm = int_S phi^S_n phi^B_m dx1      (closed form in grd_overlap),
+** the same projections as the paper's Eqs. (12) and (14).  These are
+** M_S + M_B equations.  Writing them with the waves that arrive at the
+** step (in) and leave it (out) on each side, and Q = (N^S)^-1 C,
+** P = (N^B beta^B)^-1 C^T beta^S, both orientations give the same
+**     s_in + s_out = Q (b_in + b_out),   b_out - b_in = P (s_in - s_out),
+** solved by W = (I + Q P)^-1 (size M_S):
+**     s_out = r_SS s_in + t_SB b_in,     b_out = t_BS s_in + r_BB b_in,
+**     r_SS = I - 2 W,  t_SB = 2 W Q,  t_BS = 2 P W,  r_BB = I - t_BS Q.
+** r_BB is never formed as a matrix where I - t_BS Q is cheaper.  The
+** truncated step conserves power exactly: int_B conj(u) u,2 =
+** int_S conj(u) u,2 follows from the two projections, so R + T = 1 at every
+** truncation (a check on the algebra, not on the convergence).
+**
+** The cascade (stable with evanescent modes, unlike transfer matrices:
+** only the bounded factors E = diag(exp(-i beta L)) appear).  Backward
+** sweep, from the right end: R_s is the reflection matrix seen by F_s at
+** the left end of segment s (R_{S-1} = 0).  At interface i, with
+** (R11, T12; T21, R22) the step's S-matrix in left/right order,
+**     F_{i+1} = X_i a,   X_i = (I - R22 R_{i+1})^-1 T21,
+**     G_i = Rint_i a,    Rint_i = R11 + T12 R_{i+1} X_i,
+**     R_i = E_i Rint_i E_i,
+** a = E_i F_i the forward wave arriving at the interface: the Redheffer
+** star product of the step with everything to its right.  Forward sweep:
+** from the incident F_0, a, then G_i and F_{i+1} in turn.  Only the K_s
+** modes of a segment that survive its length (exp(-kappa L) >= GRD_EPS)
+** couple its two ends, so R_s is K_s x K_s and X_i, Rint_i have K_i
+** columns (see grd_solve_freq); K does not grow with M0.
+**
+** Symmetry.  When every cross-section is symmetric about x1 = 0 (stubs
+** equal on both faces, as in the paper) the odd modes are not excited by
+** SH0 and decouple exactly; only m = 0, 2, 4, ... are kept (stride 2).
+**
+** Power.  The time-averaged flux of mode m along x2 is
+** (omega mu / 2) Re(beta_m) N_m |amplitude|^2; R and T are the sums over
+** the propagating modes of the two ends divided by the incident flux.
+*/
+
+#define GRD_NSTUBMAX 10000000 /* stubs accepted in one plate */
+#define GRD_TOL 1e-12         /* relative tolerance for coincident edges */
+#define GRD_LINEMAX 1024      /* longest line of a stub file */
+
+/* One stub part on one face, [lo, hi] along x2, height d, stub index. */
+typedef struct grd_part { double lo, hi, d; int idx; } grd_part;
+
+/* One uniform segment. */
+typedef struct grd_seg {
+  double lo, hi;  /* extent along x2 [m]; -HUGE_VAL / HUGE_VAL at the ends */
+  double xl, xr;  /* reference points of F and G [m] */
+  double a, b;    /* cross-section a <= x1 <= b [m] */
+  int M;          /* number of modes */
+  int off;        /* offset of its modes in the mode arrays */
+} grd_seg;
+
+/* One distinct step between a small and a big cross-section.  Only the
+** columns of its S-matrix for the incoming modes that reach it are formed:
+** Ks from the small side, Kb from the big side. */
+typedef struct grd_step {
+  int ss, sb;     /* a segment with the small / big cross-section */
+  int ms, mb;     /* their numbers of modes */
+  double *Q;      /* [ms*mb] C_nm / N^S_n */
+  double *Ct;     /* [mb*ms] C_nm / N^B_m (row m, column n) */
+  int Ks, Kb;     /* per frequency: columns formed */
+  size_t cap;     /* entries allocated in each of the four below */
+  cx *rSS, *tBS;  /* [ms*Ks], [mb*Ks]: response to waves arriving in S */
+  cx *tSB, *rBB;  /* [ms*Kb], [mb*Kb]: response to waves arriving in B */
+} grd_step;
+
+/* The prepared geometry at one truncation: everything that does not depend
+** on frequency, and the workspace of one frequency. */
+typedef struct grd_model {
+  double h, cs;   /* half thickness, shear speed */
+  int M0, nseg, nstep, mtot, mmax;
+  int stride;     /* 1: modes m = 0, 1, 2, ...; 2: m = 0, 2, 4, ... only */
+  int kall;       /* 1: keep every mode in the cascade (K_s = M_s; for testing) */
+  grd_seg *seg;   /* [nseg] */
+  int *istep;     /* [nseg-1] the step of interface i */
+  int *lsmall;    /* [nseg-1] 1 if the left segment is the small one */
+  grd_step *step; /* [nstep] */
+  int *K;         /* [nseg] per frequency: modes that reach the next interface */
+  size_t *xoff, *roff; /* [nseg-1] offsets of X_i and Rint_i in X, Rint */
+  size_t capx, capr; /* entries allocated in X, Rint */
+  cx *X, *Rint;   /* the cascade matrices of every interface (per frequency) */
+  cx *w1, *w2, *w3, *w4; /* [2*mmax*mmax] work */
+  cx *ev;         /* [mmax] work */
+  int *piv;       /* [mmax] */
+} grd_model;
+
+/* The amplitudes at one truncation. */
+typedef struct grd_lev {
+  int M0, stride, mtot;
+  grd_seg *seg;   /* [nseg] */
+  cx *beta, *F, *G; /* [mtot] */
+  double R, T;
+} grd_lev;
+
+struct shw_graded {
+  double f, k, h;
+  double R, T;    /* the power fractions (of the extrapolated amplitudes if nlev = 2) */
+  int nseg;
+  int nlev;       /* 1: one truncation; 2: extrapolated from M0 and 2 M0 */
+  grd_lev lev[2];
+};
+
+/* ---------------------------------------------------------------------- */
+/* Small helpers                                                          */
+/* ---------------------------------------------------------------------- */
+
+static double grd_sinc(double x) { return x == 0.0 ? 1.0 : sin(x) / x; }
+
+/* exp(-i beta d) for complex beta. */
+static cx grd_expm(cx beta, double d)
+{
+  double r = exp(beta.im * d);
+  return cx_make(r * cos(beta.re * d), -r * sin(beta.re * d));
+}
+
+/* beta_m of a cross-section of height H at wavenumber k: sqrt(k^2 - kc^2),
+** real >= 0 or -i times a positive number.  Exactly at a cut-off the modal
+** amplitudes are undefined (forward and backward waves coincide); beta is
+** then moved to k * 1e-8, which changes u by O(1e-8). */
+static cx grd_beta(double k, int m, double H)
+{
+  double kc = m * PI / H, z = (k - kc) * (k + kc), zmin = 1e-16 * k * k;
+  if (fabs(z) < zmin) z = zmin;
+  return z > 0.0 ? cx_make(sqrt(z), 0.0) : cx_make(0.0, -sqrt(-z));
+}
+
+/* The mode norm int_a^b cos^2(m pi (x1 - a) / H) dx1. */
+static double grd_norm(int m, double H) { return m == 0 ? H : 0.5 * H; }
+
+/* grd_overlap: C_nm = int_{as}^{as+Hs} cos(n pi (x - as)/Hs) cos(m pi (x - ab)/Hb) dx
+** for [as, as + Hs] inside [ab, ab + Hb].  The product of cosines is split
+** into cos(p x + q) with p = kn -+ km and integrated about the midpoint xc:
+**   int cos(p x + q) = Hs cos(p xc + q) sinc(p Hs / 2),
+** which has no 0/0 where kn = km (equal wavenumbers) or n = m = 0. */
+static double grd_overlap(double as, double Hs, int n, double ab, double Hb, int m)
+{
+  double kn = n * PI / Hs, km = m * PI / Hb, xc = as + 0.5 * Hs;
+  double half_n = 0.5 * n * PI, phase_m = km * (xc - ab);
+  return 0.5 * Hs * (cos(half_n - phase_m) * grd_sinc(0.5 * (kn - km) * Hs) +
+                     cos(half_n + phase_m) * grd_sinc(0.5 * (kn + km) * Hs));
+}
+
+/* C = alpha A B, or C += alpha A B if acc: A is m x k, B k x n, C m x n,
+** complex, row-major with row strides lda, ldb, ldc; C must not overlap A
+** or B.  Four rows of B are combined per pass over a row of C, which
+** quarters the loads and stores of C (this loop is most of the run time). */
+static void grd_gemm(int m, int k, int n, double alpha, const cx *A, int lda, const cx *B, int ldb,
+                     cx *C, int ldc, int acc)
+{
+  int i, p, j;
+  for (i = 0; i < m; i++) {
+    cx *restrict c = C + (size_t)i * ldc;
+    const cx *a = A + (size_t)i * lda;
+    if (!acc) memset(c, 0, sizeof(cx) * (size_t)n);
+    for (p = 0; p + 3 < k; p += 4) {
+      double r0 = alpha * a[p].re, i0 = alpha * a[p].im, r1 = alpha * a[p + 1].re, i1 = alpha * a[p + 1].im;
+      double r2 = alpha * a[p + 2].re, i2 = alpha * a[p + 2].im, r3 = alpha * a[p + 3].re, i3 = alpha * a[p + 3].im;
+      const cx *restrict b0 = B + (size_t)p * ldb, *restrict b1 = b0 + ldb;
+      const cx *restrict b2 = b1 + ldb, *restrict b3 = b2 + ldb;
+      for (j = 0; j < n; j++) {
+        c[j].re += r0 * b0[j].re - i0 * b0[j].im + r1 * b1[j].re - i1 * b1[j].im
+                 + r2 * b2[j].re - i2 * b2[j].im + r3 * b3[j].re - i3 * b3[j].im;
+        c[j].im += r0 * b0[j].im + i0 * b0[j].re + r1 * b1[j].im + i1 * b1[j].re
+                 + r2 * b2[j].im + i2 * b2[j].re + r3 * b3[j].im + i3 * b3[j].re;
+      }
+    }
+    for (; p < k; p++) {
+      double ar = alpha * a[p].re, ai = alpha * a[p].im;
+      const cx *restrict b = B + (size_t)p * ldb;
+      for (j = 0; j < n; j++) {
+        c[j].re += ar * b[j].re - ai * b[j].im;
+        c[j].im += ar * b[j].im + ai * b[j].re;
+      }
+    }
+  }
+}
+
+/* The same with A real. */
+static void grd_gemm_r(int m, int k, int n, double alpha, const double *A, int lda, const cx *B,
+                       int ldb, cx *C, int ldc, int acc)
+{
+  int i, p, j;
+  for (i = 0; i < m; i++) {
+    cx *c = C + (size_t)i * ldc;
+    if (!acc) memset(c, 0, sizeof(cx) * (size_t)n);
+    for (p = 0; p < k; p++) {
+      double ar = alpha * A[(size_t)i * lda + p];
+      const cx *b = B + (size_t)p * ldb;
+      if (ar == 0.0) continue;
+      for (j = 0; j < n; j++) {
+        c[j].re += ar * b[j].re;
+        c[j].im += ar * b[j].im;
+      }
+    }
+  }
+}
+
+/* C = A B with B real: A is m x k (complex), B k x n (real), C m x n. */
+static void grd_gemm_cr(int m, int k, int n, const cx *A, int lda, const double *B, int ldb, cx *C,
+                        int ldc)
+{
+  int i, p, j;
+  for (i = 0; i < m; i++) {
+    cx *restrict c = C + (size_t)i * ldc;
+    memset(c, 0, sizeof(cx) * (size_t)n);
+    for (p = 0; p < k; p++) {
+      double ar = A[(size_t)i * lda + p].re, ai = A[(size_t)i * lda + p].im;
+      const double *restrict b = B + (size_t)p * ldb;
+      for (j = 0; j < n; j++) {
+        c[j].re += ar * b[j];
+        c[j].im += ai * b[j];
+      }
+    }
+  }
+}
+
+/* y = A x: A is m x n with row stride lda. */
+static void grd_gemv(int m, int n, const cx *A, int lda, const cx *x, cx *y)
+{
+  int i, j;
+  for (i = 0; i < m; i++) {
+    double re = 0.0, im = 0.0;
+    const cx *a = A + (size_t)i * lda;
+    for (j = 0; j < n; j++) {
+      re += a[j].re * x[j].re - a[j].im * x[j].im;
+      im += a[j].re * x[j].im + a[j].im * x[j].re;
+    }
+    y[i] = cx_make(re, im);
+  }
+}
+
+/* Copies the m x n block A (stride lda) to C (stride ldc), times alpha. */
+static void grd_copy(int m, int n, double alpha, const cx *A, int lda, cx *C, int ldc)
+{
+  int i, j;
+  for (i = 0; i < m; i++)
+    for (j = 0; j < n; j++) C[(size_t)i * ldc + j] = cx_scale(A[(size_t)i * lda + j], alpha);
+}
+
+/* ---------------------------------------------------------------------- */
+/* The plate and its stubs: presets, checks, the stub file                */
+/* ---------------------------------------------------------------------- */
+
+int shw_plate_preset(int which, shw_plate *p, shw_stub *stubs, char *err)
+{
+  const double l = 0.01;
+  int j;
+  if (which != 1 && which != 2) return fail(err, SHW_EINPUT, "preset must be 1 or 2, not %d", which);
+  p->h = 0.25 * l;               /* 2h = 0.5 l */
+  p->mu = 26.32e9;               /* aluminium */
+  p->rho = 2700.0;
+  p->nstubs = SHW_PRESET_NSTUBS;
+  p->stubs = stubs;
+  for (j = 1; j <= SHW_PRESET_NSTUBS; j++) {
+    shw_stub *s = &stubs[j - 1];
+    s->x = (j - 0.5) * l;
+    if (which == 1) { s->w_up = 0.5 * l; s->d_up = 0.8 * l * j / SHW_PRESET_NSTUBS; }
+    else { s->d_up = 0.5 * l; s->w_up = 0.6 * l * j / SHW_PRESET_NSTUBS; }
+    s->d_down = s->d_up;
+    s->w_down = s->w_up;
+  }
+  return SHW_OK;
+}
+
+static int grd_part_cmp(const void *pa, const void *pb)
+{
+  const grd_part *a = pa, *b = pb;
+  if (a->lo != b->lo) return a->lo < b->lo ? -1 : 1;
+  return (a->idx > b->idx) - (a->idx < b->idx);
+}
+
+static int grd_dbl_cmp(const void *pa, const void *pb)
+{
+  double a = *(const double *)pa, b = *(const double *)pb;
+  return (a > b) - (a < b);
+}
+
+/* Collects the present parts of one face (up = 1: upper) sorted along x2;
+** returns their number.  parts has room for n entries. */
+static int grd_parts(const shw_stub *st, int n, int up, grd_part *parts)
+{
+  int i, np = 0;
+  for (i = 0; i < n; i++) {
+    double d = up ? st[i].d_up : st[i].d_down, w = up ? st[i].w_up : st[i].w_down;
+    if (d > 0.0 && w > 0.0) {
+      parts[np].lo = st[i].x - 0.5 * w;
+      parts[np].hi = st[i].x + 0.5 * w;
+      parts[np].d = d;
+      parts[np].idx = i;
+      np++;
+    }
+  }
+  qsort(parts, np, sizeof(grd_part), grd_part_cmp);
+  return np;
+}
+
+/* Two parts overlap when one starts before the other ends, beyond rounding
+** (touching parts, e.g. w = l, are allowed). */
+static int grd_overlaps(const grd_part *a, const grd_part *b)
+{
+  double tol = GRD_TOL * (fabs(a->hi) + fabs(b->lo) + (a->hi - a->lo) + (b->hi - b->lo));
+  return a->hi > b->lo + tol;
+}
+
+/* Finds two overlapping parts on one face: returns 1 and their stub
+** indices (*i < *j in sorted order) and the face, or 0 if there are none,
+** or -1 if out of memory.  The stubs' sizes must be valid. */
+static int grd_find_overlap(const shw_stub *st, int n, int *i, int *j, const char **face)
+{
+  grd_part *parts;
+  int up, k, np;
+  if (n < 2) return 0;
+  parts = malloc(sizeof(grd_part) * (size_t)n);
+  if (!parts) return -1;
+  for (up = 1; up >= 0; up--) {
+    np = grd_parts(st, n, up, parts);
+    for (k = 1; k < np; k++) {
+      if (grd_overlaps(&parts[k - 1], &parts[k])) {
+        *i = parts[k - 1].idx;
+        *j = parts[k].idx;
+        *face = up ? "upper" : "lower";
+        free(parts);
+        return 1;
+      }
+    }
+  }
+  free(parts);
+  return 0;
+}
+
+/* Checks the sizes of one stub: SHW_OK or SHW_EINPUT naming the field;
+** `who` names the stub in the message ("stubs[3]", "line 5"). */
+static int grd_stub_check(const shw_stub *s, const char *who, char *err)
+{
+  const char *name[5] = {"x", "d_up", "w_up", "d_down", "w_down"};
+  double v[5];
+  int k;
+  v[0] = s->x; v[1] = s->d_up; v[2] = s->w_up; v[3] = s->d_down; v[4] = s->w_down;
+  if (!(fabs(v[0]) <= DBL_MAX))
+    return fail(err, SHW_EINPUT, "%s: x = %g must be a finite number [m]", who, v[0]);
+  for (k = 1; k < 5; k++)
+    if (!finite_nonneg(v[k]))
+      return fail(err, SHW_EINPUT, "%s: %s = %g must be a finite number >= 0 [m]", who, name[k], v[k]);
+  return SHW_OK;
+}
+
+int shw_plate_check(const shw_plate *p, char *err)
+{
+  int i, j, rc;
+  const char *face;
+  char who[32];
+  if (!p) return fail(err, SHW_EINPUT, "no plate");
+  if (!finite_pos(p->h)) return fail(err, SHW_EINPUT, "h must be a finite number > 0 [m]");
+  if (!finite_pos(p->mu)) return fail(err, SHW_EINPUT, "mu must be a finite number > 0 [Pa]");
+  if (!finite_pos(p->rho)) return fail(err, SHW_EINPUT, "rho must be a finite number > 0 [kg/m^3]");
+  if (p->nstubs < 0 || p->nstubs > GRD_NSTUBMAX)
+    return fail(err, SHW_EINPUT, "nstubs must be in [0, %d]", GRD_NSTUBMAX);
+  if (p->nstubs > 0 && !p->stubs) return fail(err, SHW_EINPUT, "nstubs > 0 but no stubs");
+  for (i = 0; i < p->nstubs; i++) {
+    sprintf(who, "stubs[%d]", i);
+    if ((rc = grd_stub_check(&p->stubs[i], who, err)) != SHW_OK) return rc;
+  }
+  rc = grd_find_overlap(p->stubs, p->nstubs, &i, &j, &face);
+  if (rc < 0) return fail(err, SHW_ENOMEM, "out of memory");
+  if (rc > 0) {
+    const shw_stub *a = &p->stubs[i], *b = &p->stubs[j];
+    double wa = face[0] == 'u' ? a->w_up : a->w_down, wb = face[0] == 'u' ? b->w_up : b->w_down;
+    return fail(err, SHW_EINPUT,
+                "stubs[%d] (x = %g m, w = %g m) and stubs[%d] (x = %g m, w = %g m) overlap on the %s face",
+                i, a->x, wa, j, b->x, wb, face);
+  }
+  return SHW_OK;
+}
+
+/* Parses one data line of a stub file into *s; returns SHW_OK or
+** SHW_EINPUT with a message naming the line. */
+static int grd_parse_line(char *line, int lineno, shw_stub *s, char *err)
+{
+  static const char *name[5] = {"x_center_m", "d_up_m", "w_up_m", "d_down_m", "w_down_m"};
+  double v[5];
+  char *p = line, *end, who[32];
+  int k;
+  for (k = 0; k < 5; k++) {
+    while (*p == ' ' || *p == '\t') p++;
+    if (*p == '\0') {
+      if (k == 0) return fail(err, SHW_EINPUT, "line %d: empty", lineno);
+      return fail(err, SHW_EINPUT, "line %d: truncated: %d of 5 fields (missing %s)", lineno, k, name[k]);
+    }
+    v[k] = strtod(p, &end);
+    if (end == p)
+      return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
+    p = end;
+    while (*p == ' ' || *p == '\t') p++;
+    if (k < 4) {
+      if (*p == '\0')
+        return fail(err, SHW_EINPUT, "line %d: truncated: %d of 5 fields (missing %s)", lineno, k + 1,
+                    name[k + 1]);
+      if (*p != ',')
+        return fail(err, SHW_EINPUT, "line %d: field %d (%s) is malformed", lineno, k + 1, name[k]);
+      p++;
+    } else if (*p == ',') {
+      return fail(err, SHW_EINPUT, "line %d: more than 5 fields", lineno);
+    } else if (*p != '\0') {
+      return fail(err, SHW_EINPUT, "line %d: field 5 (w_down_m) is malformed", lineno);
+    }
+  }
+  s->x = v[0]; s->d_up = v[1]; s->w_up = v[2]; s->d_down = v[3]; s->w_down = v[4];
+  sprintf(who, "line %d", lineno);
+  return grd_stub_check(s, who, err);
+}
+
+/* Removes trailing CR, LF, blanks. */
+static void grd_chomp(char *s)
+{
+  size_t n = strlen(s);
+  while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r' || s[n - 1] == ' ' || s[n - 1] == '\t'))
+    s[--n] = '\0';
+}
+
+int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
+{
+  static const char *header = "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m";
+  char line[GRD_LINEMAX + 2];
+  shw_stub *st = NULL;
+  int *lines = NULL, n = 0, cap = 0, lineno = 0, rc = SHW_OK, i, j;
+  const char *face;
+  FILE *fp = fopen(path, "r");
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s", path);
+  while (fgets(line, sizeof line, fp)) {
+    size_t len = strlen(line);
+    lineno++;
+    if (len == GRD_LINEMAX + 1 && line[len - 1] != '\n') {
+      rc = fail(err, SHW_EINPUT, "line %d: longer than %d characters", lineno, GRD_LINEMAX);
+      goto done;
+    }
+    grd_chomp(line);
+    if (lineno == 1) {
+      char *h = line;
+      if ((unsigned char)h[0] == 0xEF && (unsigned char)h[1] == 0xBB && (unsigned char)h[2] == 0xBF)
+        h += 3;                                   /* UTF-8 byte-order mark */
+      if (strcmp(h, header) != 0) {
+        rc = fail(err, SHW_EINPUT, "line 1: the header must be %s", header);
+        goto done;
+      }
+      continue;
+    }
+    if (line[strspn(line, " \t")] == '\0') continue;  /* blank line */
+    if (n == cap) {
+      int nc = cap ? 2 * cap : 128;
+      shw_stub *ns;
+      int *nl;
+      if (nc > GRD_NSTUBMAX) { rc = fail(err, SHW_EINPUT, "more than %d stubs", GRD_NSTUBMAX); goto done; }
+      ns = realloc(st, sizeof(shw_stub) * (size_t)nc);
+      if (!ns) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      st = ns;
+      nl = realloc(lines, sizeof(int) * (size_t)nc);
+      if (!nl) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      lines = nl;
+      cap = nc;
+    }
+    if ((rc = grd_parse_line(line, lineno, &st[n], err)) != SHW_OK) goto done;
+    lines[n++] = lineno;
+  }
+  if (ferror(fp)) { rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno); goto done; }
+  if (lineno == 0) { rc = fail(err, SHW_EINPUT, "line 1: empty file, expected the header %s", header); goto done; }
+  rc = grd_find_overlap(st, n, &i, &j, &face);
+  if (rc < 0) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if (rc > 0) {
+    int la = lines[i] > lines[j] ? lines[i] : lines[j], lb = lines[i] > lines[j] ? lines[j] : lines[i];
+    rc = fail(err, SHW_EINPUT, "line %d: the stub overlaps the stub of line %d on the %s face", la, lb,
+              face);
+    goto done;
+  }
+done:
+  fclose(fp);
+  free(lines);
+  if (rc != SHW_OK) { free(st); return rc; }
+  if (n == 0) { free(st); st = NULL; }
+  *stubs = st;
+  *nstubs = n;
+  return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* The segments and the steps (frequency independent)                     */
+/* ---------------------------------------------------------------------- */
+
+/* Makes *p hold at least n entries (*cap of them are allocated). */
+static int grd_grow(cx **p, size_t *cap, size_t n)
+{
+  cx *q;
+  if (n <= *cap) return SHW_OK;
+  q = realloc(*p, sizeof(cx) * (n + n / 4 + 16));
+  if (!q) return SHW_ENOMEM;
+  *p = q;
+  *cap = n + n / 4 + 16;
+  return SHW_OK;
+}
+
+/* Makes each of the four S-matrix blocks of st hold at least n entries. */
+static int grd_step_reserve(grd_step *st, size_t n)
+{
+  size_t c = n + n / 4 + 16;
+  cx **blk[4];
+  int b;
+  if (n <= st->cap) return SHW_OK;
+  blk[0] = &st->rSS; blk[1] = &st->tBS; blk[2] = &st->tSB; blk[3] = &st->rBB;
+  for (b = 0; b < 4; b++) {
+    cx *q = realloc(*blk[b], sizeof(cx) * c);
+    if (!q) return SHW_ENOMEM;
+    *blk[b] = q;
+  }
+  st->cap = c;
+  return SHW_OK;
+}
+
+static void grd_model_free(grd_model *m)
+{
+  int i;
+  if (m->step)
+    for (i = 0; i < m->nstep; i++) {
+      free(m->step[i].Q); free(m->step[i].Ct);
+      free(m->step[i].rSS); free(m->step[i].tBS); free(m->step[i].tSB); free(m->step[i].rBB);
+    }
+  free(m->seg); free(m->istep); free(m->lsmall); free(m->step); free(m->K);
+  free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
+  free(m->w1); free(m->w2); free(m->w3); free(m->w4); free(m->ev); free(m->piv);
+  memset(m, 0, sizeof *m);
+}
+
+/* Cross-section a inside b. */
+static int grd_inside(const grd_seg *a, const grd_seg *b) { return a->a >= b->a && a->b <= b->b; }
+
+/* Sort key of an interface: the small and the big cross-sections. */
+typedef struct grd_key { double k[4]; int i; } grd_key;
+
+static int grd_key_cmp(const void *pa, const void *pb)
+{
+  const grd_key *a = pa, *b = pb;
+  int t;
+  for (t = 0; t < 4; t++)
+    if (a->k[t] != b->k[t]) return a->k[t] < b->k[t] ? -1 : 1;
+  return (a->i > b->i) - (a->i < b->i);
+}
+
+static int grd_key_eq(const grd_key *a, const grd_key *b)
+{
+  return a->k[0] == b->k[0] && a->k[1] == b->k[1] && a->k[2] == b->k[2] && a->k[3] == b->k[3];
+}
+
+/* Builds the list of uniform segments of the plate: between consecutive
+** edges of stub parts the cross-section is constant; equal neighbours are
+** merged; where neither of two neighbours contains the other (an upper
+** part ending where a lower one starts) a segment of zero length with their
+** intersection is put between them.  A plate without stubs gets one
+** trivial interface at x2 = 0.  *segp (out) is malloc'ed. */
+static int grd_segments(const shw_plate *p, grd_seg **segp, int *nsegp, char *err)
+{
+  int n = p->nstubs, nup, ndn, nb = 0, i, ns, iu = 0, id = 0, nout;
+  grd_part *up = NULL, *dn = NULL;
+  double *bp = NULL, *Dup = NULL, *Ddn = NULL, *lo = NULL;
+  grd_seg *seg = NULL;
+  int rc = SHW_ENOMEM;
+  up = malloc(sizeof(grd_part) * (size_t)(n + 1));
+  dn = malloc(sizeof(grd_part) * (size_t)(n + 1));
+  bp = malloc(sizeof(double) * (size_t)(4 * n + 1));
+  if (!up || !dn || !bp) goto out;
+  nup = grd_parts(p->stubs, n, 1, up);
+  ndn = grd_parts(p->stubs, n, 0, dn);
+  for (i = 0; i < nup; i++) { bp[nb++] = up[i].lo; bp[nb++] = up[i].hi; }
+  for (i = 0; i < ndn; i++) { bp[nb++] = dn[i].lo; bp[nb++] = dn[i].hi; }
+  qsort(bp, nb, sizeof(double), grd_dbl_cmp);
+  {                                  /* merge edges that coincide to rounding */
+    int k = 0;
+    for (i = 0; i < nb; i++)
+      if (k == 0 || bp[i] - bp[k - 1] > GRD_TOL * (fabs(bp[i]) + p->h)) bp[k++] = bp[i];
+    nb = k;
+  }
+  /* nb + 1 intervals: (-inf, bp0), (bp0, bp1), ..., (bp_{nb-1}, inf) */
+  Dup = malloc(sizeof(double) * (size_t)(nb + 1));
+  Ddn = malloc(sizeof(double) * (size_t)(nb + 1));
+  lo = malloc(sizeof(double) * (size_t)(nb + 1));
+  if (!Dup || !Ddn || !lo) goto out;
+  for (i = 0; i <= nb; i++) {
+    lo[i] = i == 0 ? -HUGE_VAL : bp[i - 1];
+    Dup[i] = Ddn[i] = 0.0;
+    if (i > 0 && i < nb) {
+      double mid = 0.5 * (bp[i - 1] + bp[i]);
+      while (iu < nup && up[iu].hi < mid) iu++;
+      if (iu < nup && up[iu].lo <= mid) Dup[i] = up[iu].d;
+      while (id < ndn && dn[id].hi < mid) id++;
+      if (id < ndn && dn[id].lo <= mid) Ddn[i] = dn[id].d;
+    }
+  }
+  /* merge equal neighbours: ns intervals remain */
+  ns = 0;
+  for (i = 0; i <= nb; i++) {
+    if (ns > 0 && Dup[i] == Dup[ns - 1] && Ddn[i] == Ddn[ns - 1]) continue;
+    Dup[ns] = Dup[i]; Ddn[ns] = Ddn[i]; lo[ns] = lo[i];
+    ns++;
+  }
+  /* at most 2 ns segments after inserting intersections, and 2 if flat */
+  seg = malloc(sizeof(grd_seg) * (size_t)(2 * ns + 2));
+  if (!seg) goto out;
+  nout = 0;
+  for (i = 0; i < ns; i++) {
+    grd_seg s;
+    s.lo = lo[i];
+    s.hi = i + 1 < ns ? lo[i + 1] : HUGE_VAL;
+    s.a = -p->h - Ddn[i];
+    s.b = p->h + Dup[i];
+    if (nout > 0 && !grd_inside(&seg[nout - 1], &s) && !grd_inside(&s, &seg[nout - 1])) {
+      grd_seg c = s;                  /* zero-length intersection */
+      c.lo = c.hi = s.lo;
+      c.a = seg[nout - 1].a > s.a ? seg[nout - 1].a : s.a;
+      c.b = seg[nout - 1].b < s.b ? seg[nout - 1].b : s.b;
+      seg[nout++] = c;
+    }
+    seg[nout++] = s;
+  }
+  if (nout == 1) {                    /* no stubs: a trivial interface at 0 */
+    seg[0].hi = 0.0;
+    seg[1] = seg[0];
+    seg[1].lo = 0.0;
+    seg[1].hi = HUGE_VAL;
+    nout = 2;
+  }
+  *segp = seg;
+  *nsegp = nout;
+  seg = NULL;
+  rc = SHW_OK;
+out:
+  free(up); free(dn); free(bp); free(Dup); free(Ddn); free(lo); free(seg);
+  return rc == SHW_OK ? SHW_OK : fail(err, rc, "out of memory for %d stubs", n);
+}
+
+/* grd_model_build: prepares the segments, their modes, the distinct steps
+** with their overlap integrals, and the workspace, for M0 modes in the
+** bare plate.  allow_even: keep only the even modes m = 0, 2, 4, ... when
+** every cross-section is symmetric about x1 = 0 (the odd ones are then not
+** excited by SH0 and decouple exactly).  Returns SHW_OK, SHW_EINPUT or
+** SHW_ENOMEM (with m freed). */
+static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_even, char *err)
+{
+  int rc, i, s, nif;
+  grd_key *keys = NULL;
+  memset(m, 0, sizeof *m);
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX)
+    return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
+  m->h = p->h;
+  m->cs = sqrt(p->mu / p->rho);
+  m->M0 = M0;
+  if ((rc = grd_segments(p, &m->seg, &m->nseg, err)) != SHW_OK) return rc;
+  m->stride = allow_even ? 2 : 1;
+  for (s = 0; s < m->nseg; s++)
+    if (m->seg[s].a != -m->seg[s].b) m->stride = 1;
+  for (s = 0; s < m->nseg; s++) {
+    grd_seg *g = &m->seg[s];
+    double H = g->b - g->a, q = M0 * H / (2.0 * p->h);
+    if (!(q <= 1e5)) {
+      grd_model_free(m);
+      return fail(err, SHW_EINPUT, "a stub is too tall: %g m is more than 1e5 / M0 plate thicknesses", H);
+    }
+    g->M = (int)ceil(q - 1e-9);                /* modes m = 0 .. M-1 of the full basis */
+    if (g->M < 1) g->M = 1;
+    if (m->stride == 2) g->M = (g->M + 1) / 2; /* the even ones of them */
+    g->off = m->mtot;
+    m->mtot += g->M;
+    if (g->M > m->mmax) m->mmax = g->M;
+    g->xl = (s == 0) ? g->hi : g->lo;
+    g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
+  }
+  nif = m->nseg - 1;
+  m->istep = malloc(sizeof(int) * (size_t)nif);
+  m->lsmall = malloc(sizeof(int) * (size_t)nif);
+  m->xoff = malloc(sizeof(size_t) * (size_t)nif);
+  m->roff = malloc(sizeof(size_t) * (size_t)nif);
+  m->K = malloc(sizeof(int) * (size_t)m->nseg);
+  keys = malloc(sizeof(grd_key) * (size_t)nif);
+  if (!m->istep || !m->lsmall || !m->xoff || !m->roff || !m->K || !keys) goto oom;
+  for (i = 0; i < nif; i++) {
+    const grd_seg *L = &m->seg[i], *Rs = &m->seg[i + 1], *S, *B;
+    m->lsmall[i] = grd_inside(L, Rs);
+    S = m->lsmall[i] ? L : Rs;
+    B = m->lsmall[i] ? Rs : L;
+    keys[i].k[0] = S->a; keys[i].k[1] = S->b; keys[i].k[2] = B->a; keys[i].k[3] = B->b;
+    keys[i].i = i;
+  }
+  qsort(keys, nif, sizeof(grd_key), grd_key_cmp);
+  for (i = 0; i < nif; i++) {
+    if (i == 0 || !grd_key_eq(&keys[i], &keys[i - 1])) m->nstep++;
+    m->istep[keys[i].i] = m->nstep - 1;
+  }
+  free(keys);
+  keys = NULL;
+  m->step = calloc((size_t)m->nstep, sizeof(grd_step));
+  if (!m->step) goto oom;
+  for (i = 0; i < nif; i++) {
+    grd_step *st = &m->step[m->istep[i]];
+    const grd_seg *S, *B;
+    double Hs, Hb;
+    int n, k;
+    if (st->Q) continue;
+    st->ss = m->lsmall[i] ? i : i + 1;
+    st->sb = m->lsmall[i] ? i + 1 : i;
+    st->ms = m->seg[st->ss].M;
+    st->mb = m->seg[st->sb].M;
+    st->Q = malloc(sizeof(double) * (size_t)st->ms * st->mb);
+    st->Ct = malloc(sizeof(double) * (size_t)st->ms * st->mb);
+    if (!st->Q || !st->Ct) goto oom;
+    S = &m->seg[st->ss];
+    B = &m->seg[st->sb];
+    Hs = S->b - S->a;
+    Hb = B->b - B->a;
+    for (n = 0; n < st->ms; n++)
+      for (k = 0; k < st->mb; k++) {
+        int mn = m->stride * n, mk = m->stride * k;
+        double c = grd_overlap(S->a, Hs, mn, B->a, Hb, mk);
+        st->Q[n * st->mb + k] = c / grd_norm(mn, Hs);
+        st->Ct[k * st->ms + n] = c / grd_norm(mk, Hb);
+      }
+  }
+  {
+    size_t mm = 2 * (size_t)m->mmax * m->mmax;
+    m->w1 = malloc(sizeof(cx) * mm);
+    m->w2 = malloc(sizeof(cx) * mm);
+    m->w3 = malloc(sizeof(cx) * mm);
+    m->w4 = malloc(sizeof(cx) * mm);
+    m->ev = malloc(sizeof(cx) * (size_t)m->mmax);
+    m->piv = malloc(sizeof(int) * (size_t)m->mmax);
+    if (!m->w1 || !m->w2 || !m->w3 || !m->w4 || !m->ev || !m->piv) goto oom;
+  }
+  return SHW_OK;
+oom:
+  free(keys);
+  grd_model_free(m);
+  return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
+}
+
+/* ---------------------------------------------------------------------- */
+/* One frequency: the steps, the backward and the forward sweeps           */
+/* ---------------------------------------------------------------------- */
+/*
+** Only the modes that reach the next interface matter to the cascade:
+** across a segment of length L mode m is multiplied by |exp(-i beta L)| =
+** exp(-kappa_m L), and the K_s modes with exp(-kappa L) >= GRD_EPS are kept
+** in R_s (all of them in a segment of zero length).  The others are below
+** rounding when they arrive, so R_s is K_s x K_s, X_i and Rint_i have K_i
+** columns, and each step needs only the K columns of its S-matrix for the
+** waves that arrive at it; its outgoing amplitudes are still all formed, so
+** the field near each step keeps every mode.  K_s does not grow with M0
+** (about 11 H / L modes of the full basis), so the cost per step is O(M_S^2 M_B):
+** forming Q P and the LU of I + Q P.
+*/
+
+#define GRD_EPS 1e-15
+
+/* The step matrices at this frequency, columns Ks (waves arriving in S)
+** and Kb (arriving in B): P = (N^B beta^B)^-1 C^T beta^S, W = (I + Q P)^-1,
+**   r_SS = I - 2 W,  t_BS = 2 P W,  t_SB = 2 W Q,  r_BB = I - 2 P W Q. */
+static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
+{
+  int ms = st->ms, mb = st->mb, Ks = st->Ks, Kb = st->Kb, nr = Ks + Kb, i, j;
+  const cx *bs = beta + m->seg[st->ss].off, *bb = beta + m->seg[st->sb].off;
+  cx *QB = m->w1, *A = m->w2, *V = m->w3, *PV = m->w4, *ib = m->ev;
+  /* P = diag(1/beta_B) Ct diag(beta_S) with Ct real: Q P = (Q diag(1/beta_B)) Ct diag(beta_S) */
+  for (i = 0; i < mb; i++)                     /* beta is real or imaginary */
+    ib[i] = bb[i].im == 0.0 ? cx_make(1.0 / bb[i].re, 0.0) : cx_make(0.0, -1.0 / bb[i].im);
+  for (i = 0; i < ms; i++)
+    for (j = 0; j < mb; j++) QB[i * mb + j] = cx_scale(ib[j], st->Q[i * mb + j]);
+  grd_gemm_cr(ms, mb, ms, QB, mb, st->Ct, ms, A, ms);
+  for (i = 0; i < ms; i++) {
+    for (j = 0; j < ms; j++) A[i * ms + j] = cx_mul(A[i * ms + j], bs[j]);
+    A[i * ms + i].re += 1.0;                   /* A = I + Q P */
+  }
+  if (clu_factor(ms, A, m->piv, NULL) != 0)
+    return fail(err, SHW_ENUMERIC, "singular step matrix (I + Q P) at x2 = %g m", m->seg[st->sb].lo);
+  for (i = 0; i < ms; i++) {                   /* V = [I(:, 1:Ks)  Q(:, 1:Kb)] */
+    for (j = 0; j < Ks; j++) V[i * nr + j] = cx_make(i == j ? 1.0 : 0.0, 0.0);
+    for (j = 0; j < Kb; j++) V[i * nr + Ks + j] = cx_make(st->Q[i * mb + j], 0.0);
+  }
+  clu_solve(ms, nr, A, m->piv, V);          /* V = W [I Q] */
+  for (i = 0; i < ms; i++) {
+    for (j = 0; j < Ks; j++) st->rSS[i * Ks + j] = cx_make((i == j) - 2.0 * V[i * nr + j].re, -2.0 * V[i * nr + j].im);
+    for (j = 0; j < Kb; j++) st->tSB[i * Kb + j] = cx_scale(V[i * nr + Ks + j], 2.0);
+    for (j = 0; j < nr; j++) V[i * nr + j] = cx_mul(V[i * nr + j], bs[i]);  /* diag(beta_S) V */
+  }
+  grd_gemm_r(mb, ms, nr, 1.0, st->Ct, ms, V, nr, PV, nr, 0);  /* Ct diag(beta_S) W [I Q] */
+  for (i = 0; i < mb; i++) {
+    cx s2 = cx_scale(ib[i], 2.0);                /* 2 P W [I Q] = 2 diag(1/beta_B) (...) */
+    for (j = 0; j < Ks; j++) st->tBS[i * Ks + j] = cx_mul(s2, PV[i * nr + j]);
+    for (j = 0; j < Kb; j++) {
+      cx t = cx_mul(s2, PV[i * nr + Ks + j]);
+      st->rBB[i * Kb + j] = cx_make((i == j) - t.re, -t.im);
+    }
+  }
+  return SHW_OK;
+}
+
+/* grd_solve_freq: the amplitudes at frequency f into lev (allocated for m).
+** Returns SHW_OK, SHW_EINPUT or SHW_ENUMERIC. */
+static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
+{
+  int s, i, j, rc, nif = m->nseg - 1;
+  double k, pin, pr = 0.0, pt = 0.0, lneps = log(GRD_EPS);
+  cx *Rc = m->w4;   /* R_{i+1}: K_{i+1} x K_{i+1}, row stride K_{i+1} */
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  k = 2.0 * PI * f / m->cs;
+  for (s = 0; s < m->nseg; s++) {
+    const grd_seg *sg = &m->seg[s];
+    double L = sg->hi - sg->lo;
+    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    if (s == 0) m->K[s] = 1;                   /* only the incident wave arrives */
+    else if (s == nif) m->K[s] = 0;            /* nothing comes back from +infinity */
+    else if (L == 0.0 || m->kall) m->K[s] = sg->M;
+    else {
+      for (j = 0; j < sg->M && lev->beta[sg->off + j].im * L >= lneps; j++) {}
+      m->K[s] = j;
+    }
+  }
+  for (i = 0; i < m->nstep; i++) m->step[i].Ks = m->step[i].Kb = 0;
+  for (i = 0; i < nif; i++) {
+    grd_step *st = &m->step[m->istep[i]];
+    int ks = m->lsmall[i] ? m->K[i] : m->K[i + 1], kb = m->lsmall[i] ? m->K[i + 1] : m->K[i];
+    if (ks > st->Ks) st->Ks = ks;
+    if (kb > st->Kb) st->Kb = kb;
+  }
+  {                                  /* storage for this frequency's K */
+    size_t nx = 0, nr = 0;
+    for (i = 0; i < m->nstep; i++) {
+      grd_step *st = &m->step[i];
+      size_t n = (size_t)(st->ms > st->mb ? st->ms : st->mb) * (st->Ks > st->Kb ? st->Ks : st->Kb);
+      if (grd_step_reserve(st, n) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+    }
+    for (i = 0; i < nif; i++) {
+      m->xoff[i] = nx;
+      m->roff[i] = nr;
+      nx += (size_t)m->seg[i + 1].M * m->K[i];
+      nr += (size_t)m->seg[i].M * m->K[i];
+    }
+    if (grd_grow(&m->X, &m->capx, nx) || grd_grow(&m->Rint, &m->capr, nr))
+      return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  for (i = 0; i < m->nstep; i++)
+    if ((rc = grd_step_freq(m, &m->step[i], lev->beta, err)) != SHW_OK) return rc;
+  /* backward sweep */
+  for (i = nif - 1; i >= 0; i--) {
+    const grd_step *st = &m->step[m->istep[i]];
+    int Ml = m->seg[i].M, Mr = m->seg[i + 1].M, Kl = m->K[i], Kr = m->K[i + 1];
+    const cx *R11, *T21, *R22, *T12;
+    int l11, l22;
+    cx *X = m->X + m->xoff[i], *Ri = m->Rint + m->roff[i];
+    if (m->lsmall[i]) { R11 = st->rSS; T21 = st->tBS; l11 = st->Ks; R22 = st->rBB; T12 = st->tSB; l22 = st->Kb; }
+    else { R11 = st->rBB; T21 = st->tSB; l11 = st->Kb; R22 = st->rSS; T12 = st->tBS; l22 = st->Ks; }
+    grd_copy(Mr, Kl, 1.0, T21, l11, X, Kl);
+    grd_copy(Ml, Kl, 1.0, R11, l11, Ri, Kl);
+    if (Kr > 0) {
+      cx *A = m->w2, *RY = m->w3;
+      grd_gemm(Kr, Kr, Kr, -1.0, R22, l22, Rc, Kr, A, Kr, 0);       /* A = I - R22(top) R */
+      for (j = 0; j < Kr; j++) A[j * Kr + j].re += 1.0;
+      if (clu_factor(Kr, A, m->piv, NULL) != 0)
+        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[i].hi);
+      clu_solve(Kr, Kl, A, m->piv, X);                           /* X(top) = A^-1 T21(top) */
+      grd_gemm(Kr, Kr, Kl, 1.0, Rc, Kr, X, Kl, RY, Kl, 0);          /* RY = R X(top) */
+      grd_gemm(Mr - Kr, Kr, Kl, 1.0, R22 + (size_t)Kr * l22, l22, RY, Kl, X + (size_t)Kr * Kl, Kl, 1);
+      grd_gemm(Ml, Kr, Kl, 1.0, T12, l22, RY, Kl, Ri, Kl, 1);       /* Rint = R11 + T12 R X */
+    }
+    if (i >= 1) {                      /* R_i = E Rint E at the left end of segment i */
+      const grd_seg *sg = &m->seg[i];
+      double L = sg->hi - sg->lo;
+      int p, q;
+      for (p = 0; p < Kl; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
+      for (p = 0; p < Kl; p++)
+        for (q = 0; q < Kl; q++) Rc[p * Kl + q] = cx_mul(cx_mul(m->ev[p], Ri[p * Kl + q]), m->ev[q]);
+    }
+  }
+  /* forward sweep */
+  memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
+  memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
+  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);   /* exp(-i k X_0) */
+  for (i = 0; i < nif; i++) {
+    const grd_seg *sg = &m->seg[i];
+    int Kl = m->K[i], p;
+    double L = (i == 0) ? 0.0 : sg->hi - sg->lo;
+    for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
+    grd_gemv(sg->M, Kl, m->Rint + m->roff[i], Kl, m->ev, lev->G + sg->off);
+    grd_gemv(m->seg[i + 1].M, Kl, m->X + m->xoff[i], Kl, m->ev, lev->F + m->seg[i + 1].off);
+  }
+  /* power fractions: flux of mode m ~ Re(beta_m) N_m |amplitude|^2 */
+  pin = k * 2.0 * m->h;
+  {
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[nif];
+    for (j = 0; j < s0->M; j++) {
+      cx b = lev->beta[s0->off + j], G = lev->G[s0->off + j];
+      if (b.re > 0.0) pr += b.re * grd_norm(m->stride * j, s0->b - s0->a) * (G.re * G.re + G.im * G.im);
+    }
+    for (j = 0; j < s1->M; j++) {
+      cx b = lev->beta[s1->off + j], F = lev->F[s1->off + j];
+      if (b.re > 0.0) pt += b.re * grd_norm(m->stride * j, s1->b - s1->a) * (F.re * F.re + F.im * F.im);
+    }
+  }
+  lev->R = pr / pin;
+  lev->T = pt / pin;
+  return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Solutions and the public entry points                                  */
+/* ---------------------------------------------------------------------- */
+/*
+** Truncation and extrapolation.  Because of the re-entrant corners at each
+** step (u ~ r^(2/3)), the amplitudes converge algebraically, as M0^-2.  A
+** negative M0 asks for Richardson extrapolation from |M0| and 2|M0|: the
+** field is u = (4 u(2|M0|) - u(|M0|)) / 3, and R and T are the powers of
+** the end amplitudes extrapolated alike, normalised to R + T = 1 (so that
+** they stay in [0, 1] even where a sharp resonance defeats the
+** extrapolation).  M0 = 0 is the default, -SHW_GRADED_M0.
+*/
+
+static void grd_lev_free(grd_lev *l)
+{
+  free(l->seg); free(l->beta); free(l->F); free(l->G);
+  memset(l, 0, sizeof *l);
+}
+
+static int grd_lev_alloc(grd_lev *l, const grd_model *m)
+{
+  memset(l, 0, sizeof *l);
+  l->M0 = m->M0;
+  l->stride = m->stride;
+  l->mtot = m->mtot;
+  l->seg = malloc(sizeof(grd_seg) * (size_t)m->nseg);
+  l->beta = malloc(sizeof(cx) * (size_t)m->mtot);
+  l->F = malloc(sizeof(cx) * (size_t)m->mtot);
+  l->G = malloc(sizeof(cx) * (size_t)m->mtot);
+  if (!l->seg || !l->beta || !l->F || !l->G) { grd_lev_free(l); return SHW_ENOMEM; }
+  memcpy(l->seg, m->seg, sizeof(grd_seg) * (size_t)m->nseg);
+  return SHW_OK;
+}
+
+void shw_graded_free(shw_graded *g)
+{
+  if (!g) return;
+  grd_lev_free(&g->lev[0]);
+  grd_lev_free(&g->lev[1]);
+  free(g);
+}
+
+/* The truncations asked for by M0: *nlev levels, M[0] (and M[1] = 2 M[0]). */
+static int grd_levels(int M0, int *M, int *nlev, char *err)
+{
+  if (M0 == 0) M0 = -SHW_GRADED_M0;
+  if (M0 > SHW_GRADED_M0MAX || -2 * M0 > SHW_GRADED_M0MAX)
+    return fail(err, SHW_EINPUT, "M0 must be in [%d, %d] (0: the default, < 0: extrapolated)",
+                -SHW_GRADED_M0MAX / 2, SHW_GRADED_M0MAX);
+  M[0] = M0 > 0 ? M0 : -M0;
+  M[1] = 2 * M[0];
+  *nlev = M0 > 0 ? 1 : 2;
+  return SHW_OK;
+}
+
+/* A solution object with its models (one per level) built for p. */
+static int grd_prepare(const shw_plate *p, int M0, grd_model *mod, shw_graded **out, char *err)
+{
+  int M[2], nlev = 1, l, rc;
+  shw_graded *g;
+  if ((rc = grd_levels(M0, M, &nlev, err)) != SHW_OK) return rc;
+  g = calloc(1, sizeof *g);
+  if (!g) return fail(err, SHW_ENOMEM, "out of memory");
+  g->nlev = nlev;
+  g->h = p ? p->h : 0.0;
+  for (l = 0; l < nlev; l++) {
+    if ((rc = grd_model_build(&mod[l], p, M[l], 1, err)) != SHW_OK) break;
+    if ((rc = grd_lev_alloc(&g->lev[l], &mod[l])) != SHW_OK) {
+      grd_model_free(&mod[l]);
+      rc = fail(err, rc, "out of memory");
+      break;
+    }
+    g->nseg = mod[l].nseg;
+  }
+  if (rc != SHW_OK) {
+    while (--l >= 0) grd_model_free(&mod[l]);
+    shw_graded_free(g);
+    return rc;
+  }
+  *out = g;
+  return SHW_OK;
+}
+
+/* Solves every level of g at f. */
+static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
+{
+  int l, rc;
+  for (l = 0; l < g->nlev; l++)
+    if ((rc = grd_solve_freq(&mod[l], f, &g->lev[l], err)) != SHW_OK) return rc;
+  g->f = f;
+  g->k = 2.0 * PI * f / mod[0].cs;
+  g->R = g->lev[0].R;
+  g->T = g->lev[0].T;
+  if (g->nlev == 2) {                  /* powers of the extrapolated end amplitudes */
+    const grd_lev *a = &g->lev[0], *b = &g->lev[1];
+    const grd_seg *s0 = &a->seg[0], *s1 = &a->seg[g->nseg - 1];
+    const grd_seg *t0 = &b->seg[0], *t1 = &b->seg[g->nseg - 1];
+    double pr = 0.0, pt = 0.0, H = s0->b - s0->a;
+    int j;
+    for (j = 0; j < s0->M; j++) {
+      cx be = a->beta[s0->off + j], A = a->G[s0->off + j], B = b->G[t0->off + j];
+      cx e = cx_make((4.0 * B.re - A.re) / 3.0, (4.0 * B.im - A.im) / 3.0);
+      if (be.re > 0.0) pr += be.re * grd_norm(a->stride * j, H) * (e.re * e.re + e.im * e.im);
+    }
+    for (j = 0; j < s1->M; j++) {
+      cx be = a->beta[s1->off + j], A = a->F[s1->off + j], B = b->F[t1->off + j];
+      cx e = cx_make((4.0 * B.re - A.re) / 3.0, (4.0 * B.im - A.im) / 3.0);
+      if (be.re > 0.0) pt += be.re * grd_norm(a->stride * j, H) * (e.re * e.re + e.im * e.im);
+    }
+    /* the extrapolated amplitudes conserve power only to the truncation
+    ** error squared; R + T = 1 is restored by normalising */
+    if (pr + pt > 0.0) { g->R = pr / (pr + pt); g->T = pt / (pr + pt); }
+  }
+  return SHW_OK;
+}
+
+int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err)
+{
+  grd_model mod[2];
+  shw_graded *g;
+  int rc, l;
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
+  rc = grd_solve_all(mod, g, f, err);
+  for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
+  if (rc != SHW_OK) { shw_graded_free(g); return rc; }
+  *out = g;
+  return SHW_OK;
+}
+
+/* The segment of lev holding (x1, x2), or -1 when the point is outside the
+** solid.  At an interface the segment whose cross-section holds x1 is
+** chosen. */
+static int grd_find(const grd_lev *lev, int nseg, double x1, double x2)
+{
+  int lo = 0, hi = nseg - 1, s;
+  double tx = GRD_TOL * (fabs(x2) + lev->seg[0].b - lev->seg[0].a);  /* rounding of the edges */
+  if (!(fabs(x1) <= DBL_MAX) || !(fabs(x2) <= DBL_MAX)) return -1;
+  while (lo < hi) {                    /* the last s with seg[s].lo <= x2 (+ tx) */
+    int mid = (lo + hi + 1) / 2;
+    if (lev->seg[mid].lo <= x2 + tx) lo = mid; else hi = mid - 1;
+  }
+  for (s = lo; s >= 0; s--) {
+    const grd_seg *sg = &lev->seg[s];
+    double tol = GRD_TOL * (sg->b - sg->a);
+    if (sg->hi < x2 - tx) break;
+    if (x1 >= sg->a - tol && x1 <= sg->b + tol) return s;
+  }
+  return -1;
+}
+
+/* u at (x1, x2) in segment s of lev. */
+static cx grd_field_lev(const grd_lev *lev, int s, double x1, double x2)
+{
+  const grd_seg *sg = &lev->seg[s];
+  double H = sg->b - sg->a, ur = 0.0, ui = 0.0;
+  int m;
+  for (m = 0; m < sg->M; m++) {
+    cx F = lev->F[sg->off + m], G = lev->G[sg->off + m], b = lev->beta[sg->off + m], t;
+    double c = cos(lev->stride * m * PI * (x1 - sg->a) / H);
+    t = cx_make(0.0, 0.0);
+    if (F.re != 0.0 || F.im != 0.0) t = cx_mul(F, grd_expm(b, x2 - sg->xl));
+    if (G.re != 0.0 || G.im != 0.0) t = cx_add(t, cx_mul(G, grd_expm(b, sg->xr - x2)));
+    ur += c * t.re;
+    ui += c * t.im;
+  }
+  return cx_make(ur, ui);
+}
+
+int shw_graded_field(const shw_graded *g, double x1, double x2, double *re, double *im, char *err)
+{
+  int s = grd_find(&g->lev[0], g->nseg, x1, x2);
+  cx u;
+  if (s < 0) return fail(err, SHW_EINPUT, "the point (x1, x2) = (%g, %g) m is outside the solid", x1, x2);
+  u = grd_field_lev(&g->lev[0], s, x1, x2);
+  if (g->nlev == 2) {
+    cx u2 = grd_field_lev(&g->lev[1], s, x1, x2);
+    u = cx_make((4.0 * u2.re - u.re) / 3.0, (4.0 * u2.im - u.im) / 3.0);
+  }
+  *re = u.re;
+  *im = u.im;
+  return SHW_OK;
+}
+
+void shw_graded_RT(const shw_graded *g, double *R, double *T)
+{
+  *R = g->R;
+  *T = g->T;
+}
+
+int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, double *absu, double *R, double *T,
+                     char *err)
+{
+  grd_model mod[2];
+  shw_graded *g;
+  int rc = SHW_OK, i, r, l;
+  if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
+    return fail(err, SHW_EINPUT, "bad frequency or receiver list");
+  if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
+  for (r = 0; r < nrx; r++)
+    if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
+      rc = fail(err, SHW_EINPUT, "receiver %d at (x1, x2) = (%g, %g) m is outside the solid", r,
+                x1[r], x2[r]);
+      goto out;
+    }
+  for (i = 0; i < nf; i++) {
+    if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) {
+      rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]);
+      goto out;
+    }
+    if ((rc = grd_solve_all(mod, g, f[i], err)) != SHW_OK) goto out;
+    if (R || T) {
+      double RR, TT;
+      shw_graded_RT(g, &RR, &TT);
+      if (R) R[i] = RR;
+      if (T) T[i] = TT;
+    }
+    if (absu)
+      for (r = 0; r < nrx; r++) {
+        double re, im;
+        (void)shw_graded_field(g, x1[r], x2[r], &re, &im, NULL);
+        absu[(size_t)i * nrx + r] = hypot(re, im);
+      }
+  }
+out:
+  for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
+  shw_graded_free(g);
   return rc;
 }
 

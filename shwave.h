@@ -204,4 +204,102 @@ double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
 char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
 void shw_mode_free(shw_mode *m);
 
+/* ---- The finite graded plate (the paper's Section 4.1, Figs. 5-8) ------- */
+/* Conventions: SI units; time factor exp(+i omega t); the incident wave is
+** the SH0 mode u = exp(-i k x2), k = omega / c, of unit amplitude, coming
+** from x2 = -infinity; the computed u is the total field (incident +
+** scattered) relative to it, so |u| is the paper's |u| / |u_inc|. */
+
+/* One stub pair, centred at x2 = x.  The upper part occupies
+** h <= x1 <= h + d_up, |x2 - x| <= w_up / 2; the lower part
+** -h - d_down <= x1 <= -h, |x2 - x| <= w_down / 2.  A part with zero height
+** or zero width is absent. */
+typedef struct shw_stub {
+  double x;      /* centre along x2 [m], finite */
+  double d_up;   /* height of the upper part [m], >= 0 */
+  double w_up;   /* width of the upper part [m], >= 0 */
+  double d_down; /* height of the lower part [m], >= 0 */
+  double w_down; /* width of the lower part [m], >= 0 */
+} shw_stub;
+
+/* A plate -h <= x1 <= h, infinite along x2, carrying a finite list of stubs
+** (any order; parts on the same face must not overlap, they may touch). */
+typedef struct shw_plate {
+  double h;               /* half thickness [m], > 0 */
+  double mu;              /* shear modulus [Pa], > 0 */
+  double rho;             /* mass density [kg/m^3], > 0 */
+  int nstubs;             /* number of stubs, >= 0 */
+  const shw_stub *stubs;  /* [nstubs], not owned */
+} shw_plate;
+
+/* The solution at one frequency (opaque): the mode amplitudes in every
+** uniform segment of the plate. */
+typedef struct shw_graded shw_graded;
+
+#define SHW_PRESET_NSTUBS 100 /* stubs in each of the paper's presets */
+#define SHW_GRADED_M0 16      /* default truncation: extrapolated from 16 and 32 */
+#define SHW_GRADED_M0MAX 400  /* largest number of modes in the bare plate */
+
+/* shw_plate_preset: the paper's graded plates (Section 4, Fig. 5):
+** aluminium, l = 0.01 m, 2h = 0.5 l, 100 stub pairs centred at
+** x2 = (j - 1/2) l, j = 1..100, equal on both faces;
+**   which = 1: w = 0.5 l, d_j = 0.8 l j / 100  (graded height),
+**   which = 2: d = 0.5 l, w_j = 0.6 l j / 100  (graded width).
+** stubs (out) must have room for SHW_PRESET_NSTUBS entries; p->stubs
+** points to it.  Returns SHW_OK or SHW_EINPUT (which not 1 or 2). */
+int shw_plate_preset(int which, shw_plate *p, shw_stub *stubs, char *err);
+
+/* shw_plate_check: SHW_OK, or SHW_EINPUT with a message naming the field,
+** or the stub by its index (stubs[i]), and the offending value: a
+** non-finite or negative size, two parts overlapping on the same face. */
+int shw_plate_check(const shw_plate *p, char *err);
+
+/* shw_stubs_read: reads a stub file, CSV with the header line
+**     x_center_m,d_up_m,w_up_m,d_down_m,w_down_m
+** and one stub per line (5 numbers; blank lines are skipped; CRLF is
+** accepted).  *stubs (out) is a malloc'ed array of *nstubs entries in file
+** order (free it with free(); NULL when *nstubs == 0).  A malformed,
+** truncated or overlong line, a non-finite or negative size, or two
+** overlapping stubs give SHW_EINPUT with a message naming the line number;
+** SHW_ENOMEM if out of memory. */
+int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err);
+
+/* shw_graded_solve: the scattered field of the incident SH0 wave at
+** frequency f [Hz] > 0, exact up to the truncation of the modal series.
+** M0 is the number of modes in the bare plate; a segment of height H
+** carries the modes m < ceil(M0 H / 2h) (only the even ones when the plate
+** is symmetric about x1 = 0).  The truncation error falls as M0^-2:
+**   M0 > 0   one truncation, M0 modes;
+**   M0 < 0   Richardson extrapolation from |M0| and 2|M0| modes,
+**            u = (4 u(2|M0|) - u(|M0|)) / 3; R and T from the end
+**            amplitudes extrapolated alike (normalised to R + T = 1);
+**   M0 = 0   the default, -SHW_GRADED_M0.
+** 2|M0| and M0 must not exceed SHW_GRADED_M0MAX.  On success *out is a new
+** solution (free it with shw_graded_free).  Returns SHW_OK, SHW_EINPUT,
+** SHW_ENUMERIC (an exactly singular matching system) or SHW_ENOMEM. */
+int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err);
+
+/* shw_graded_field: the total displacement u = re + i im at (x1, x2), for
+** any point of the solid (plate, stubs, semi-infinite ends).  Returns
+** SHW_OK, or SHW_EINPUT for a point outside the solid. */
+int shw_graded_field(const shw_graded *g, double x1, double x2, double *re, double *im,
+                     char *err);
+
+/* shw_graded_RT: the reflected and transmitted power fractions, summed over
+** the propagating modes of the two flat ends (R + T = 1 to rounding: the
+** truncated model conserves energy exactly). */
+void shw_graded_RT(const shw_graded *g, double *R, double *T);
+
+/* Frees a solution (NULL is allowed). */
+void shw_graded_free(shw_graded *g);
+
+/* shw_graded_sweep: solves at the nf frequencies f[] (Hz) and writes
+** |u| at the nrx receivers (x1[r], x2[r]) into absu[i * nrx + r], and the
+** power fractions into R[i], T[i] (each output may be NULL).  The geometry
+** and the overlap integrals are prepared once.  Same returns as
+** shw_graded_solve; a receiver outside the solid is SHW_EINPUT. */
+int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, double *absu, double *R, double *T,
+                     char *err);
+
 #endif /* SHWAVE_H */

@@ -4,7 +4,7 @@
 # Builds the program and the test runner with one compiler and one set of
 # flags into build/NAME/ (never touching ./shwave or test/test_shwave), then
 # runs the whole suite, `build/NAME/test_shwave build/NAME/shwave`, in the
-# private directory build/NAME/run (data/ is linked there), so that checks
+# private directory build/NAME/run (the tree is linked there), so that checks
 # can run in parallel and never collide with a `make test` in the tree (the
 # runner writes its scratch files into its working directory).  WRAPPER, if
 # given, is prepended to the runner's command line (e.g. valgrind ...).
@@ -16,9 +16,10 @@
 #
 # Prints one line, "ok - NAME: ..." or "FAIL - NAME: ...", followed by the
 # details of a failure; exit status 0 or 1.  Compiler warnings count as a
-# failure (the code must be warning-free).
+# failure (the code must be warning-free) unless CHECK_WARNINGS_FATAL=0, when
+# they are only counted and shown.
 set -u
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 2
 root=$(pwd)
 if [ $# -lt 3 ]; then
   echo "usage: $0 NAME CC 'CFLAGS' [WRAPPER ...]" >&2
@@ -30,7 +31,12 @@ dir=$root/build/$name
 rm -rf "$dir"
 mkdir -p "$dir/run" "$dir/san" "$dir/vg"
 [ -f "$root/build/.gitignore" ] || echo '*' > "$root/build/.gitignore"
-ln -s "$root/data" "$dir/run/data"
+# the tree, seen from the run directory (data/, test/fem/results/, ...), without
+# the runner's scratch files test_* and without build/
+for e in "$root"/*; do
+  case ${e##*/} in build | test_*) continue ;; esac
+  ln -s "$e" "$dir/run/${e##*/}"
+done
 
 now() { date +%s.%N; }
 secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.1f", b - a }'; }
@@ -67,7 +73,10 @@ nfailed=$(printf '%s\n' "$summary" | sed -n 's/^[0-9]* passed, \([0-9]*\) failed
 reports=$(find "$dir/san" "$dir/vg" -type f -size +0 2> /dev/null | sort)
 
 why=""
-[ "$nwarn" -eq 0 ] || why="$why; $nwarn compiler warning(s)"
+note=""
+if [ "$nwarn" -ne 0 ]; then
+  if [ "${CHECK_WARNINGS_FATAL:-1}" = 0 ]; then note=", $nwarn compiler warning(s)"; else why="$why; $nwarn compiler warning(s)"; fi
+fi
 [ -n "$summary" ] || why="$why; no 'N passed, M failed' line (crashed?)"
 [ -z "$nfailed" ] || [ "$nfailed" -eq 0 ] || why="$why; $nfailed test(s) failed"
 [ "$rc" -eq 0 ] || why="$why; runner exit status $rc"
@@ -75,7 +84,8 @@ why=""
 
 timing="build $(secs "$t0" "$t1") s, run $(secs "$t1" "$t2") s"
 if [ -z "$why" ]; then
-  echo "ok - $name: $summary ($cc $cflags${*:+; under $1}; $timing)"
+  echo "ok - $name: $summary$note ($cc $cflags${*:+; under $1}; $timing)"
+  [ "$nwarn" -eq 0 ] || grep 'warning:' "$dir/build.log" | sed -n '1,10s/^/    /p'
   exit 0
 fi
 echo "FAIL - $name: ${summary:-no summary}${why} ($cc $cflags${*:+; under $1}; $timing)"

@@ -5,7 +5,7 @@
 # (CHECK_JOBS at a time, default: the number of CPUs).  One line per
 # configuration; exit 1 if any failed.  A missing compiler is skipped.
 set -u
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 2
 mkdir -p build
 [ -f build/.gitignore ] || echo '*' > build/.gitignore
 std="-std=c99 -pedantic -Wall -Wextra"

@@ -5,7 +5,7 @@
 # runner are instrumented; reports of every process go to build/asan/san/.
 # Fails if a test fails or a sanitizer reports anything.
 set -u
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 2
 mkdir -p build
 [ -f build/.gitignore ] || echo '*' > build/.gitignore
 flags="-std=c99 -pedantic -Wall -Wextra -fsanitize=address,undefined -fno-omit-frame-pointer -g -O1"
@@ -27,6 +27,8 @@ if [ -z "$cc" ]; then
   echo "skip - check-sanitize: neither clang nor gcc can link -fsanitize=address,undefined (install libclang-rt-14-dev, or libasan/libubsan)"
   exit 0
 fi
+# compiler warnings are check-compilers' business: here they are only shown
+CHECK_WARNINGS_FATAL=${CHECK_WARNINGS_FATAL:-0} \
 ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1} \
   exec ./test/check_build.sh asan "$cc" "$flags"

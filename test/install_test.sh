@@ -17,7 +17,7 @@
 # "FAIL - install: ...", with details of a failure on stderr; exit 0 or 1.
 # Run from anywhere; uses $MAKE (make) and $CC (cc).
 set -u
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 2
 make=${MAKE:-make}
 cc=${CC:-cc}
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/shwave-install.XXXXXX") || { echo "FAIL - install: mktemp failed"; exit 1; }
@@ -84,8 +84,9 @@ done
 # 4. DESTDIR staging and uninstall
 "$make" -s install DESTDIR="$tmp/stage" PREFIX=/opt/shwave > "$tmp/make2.log" 2>&1 ||
   fail "make install DESTDIR=... PREFIX=/opt/shwave failed" "$tmp/make2.log"
-[ -f "$tmp/stage/opt/shwave/lib/libshwave.a" ] && [ -f "$tmp/stage/opt/shwave/share/man/man1/shwave.1" ] ||
-  fail "DESTDIR staging did not install under DESTDIR/opt/shwave"
+for f in bin/shwave include/shwave.h lib/libshwave.a share/man/man1/shwave.1 lib/pkgconfig/shwave.pc; do
+  [ -f "$tmp/stage/opt/shwave/$f" ] || fail "DESTDIR staging did not install DESTDIR/opt/shwave/$f"
+done
 grep -qx 'prefix=/opt/shwave' "$tmp/stage/opt/shwave/lib/pkgconfig/shwave.pc" ||
   fail "shwave.pc under DESTDIR does not say prefix=/opt/shwave" "$tmp/stage/opt/shwave/lib/pkgconfig/shwave.pc"
 "$make" -s uninstall PREFIX="$p" > "$tmp/make3.log" 2>&1 || fail "make uninstall failed" "$tmp/make3.log"

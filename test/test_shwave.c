@@ -13,6 +13,7 @@
 
 #include <time.h>
 
+static cx cx_sub(cx a, cx b) { return cx_make(a.re - b.re, a.im - b.im); }
 static double cx_abs(cx a) { return hypot(a.re, a.im); }
 
 static int n_pass = 0, n_fail = 0;
@@ -1323,6 +1324,8 @@ static void test_bloch_cg(void)
   }
 }
 
+#include "test_graded.c"
+
 int main(int argc, char **argv)
 {
   clock_t t0 = clock();
@@ -1347,6 +1350,7 @@ int main(int argc, char **argv)
   test_cli_bad_input();
   test_sweep_shards();
   test_mode_files();
+  run_graded_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();

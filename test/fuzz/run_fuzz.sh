@@ -17,7 +17,7 @@
 # -jobs=2 or -seed=1), FUZZ_TIMEOUT (seconds per input before it is a hang, 10),
 # FUZZ_CPPFLAGS (e.g. -DFUZZ_RAW_COMMAND for fuzz_cli).
 set -u
-cd "$(dirname "$0")/../.."
+cd "$(dirname "$0")/../.." || exit 2
 secs=${1:-60}
 shift || true
 cc=${FUZZ_CC:-clang}
@@ -48,12 +48,16 @@ status=0
 for t in "$@"; do
   src=test/fuzz/fuzz_$t.c bin=$out/fuzz_$t log=$out/fuzz_$t.log
   # shellcheck disable=SC2086
-  if ! $cc $cflags ${FUZZ_CPPFLAGS:-} -o "$bin" "$src" -lm > "$out/fuzz_$t.build.log" 2>&1 || grep -q 'warning:' "$out/fuzz_$t.build.log"; then
-    echo "FAIL - fuzz $t: build of $src failed or warned:"
+  if ! $cc $cflags ${FUZZ_CPPFLAGS:-} -o "$bin" "$src" -lm > "$out/fuzz_$t.build.log" 2>&1; then
+    echo "FAIL - fuzz $t: build of $src failed:"
     sed -n '1,20s/^/    /p' "$out/fuzz_$t.build.log"
     status=1
     continue
   fi
+  # compiler warnings are check-compilers' business: here they are only shown
+  nwarn=$(grep -c 'warning:' "$out/fuzz_$t.build.log")
+  warned=""
+  [ "$nwarn" -eq 0 ] || warned=" ($nwarn compiler warning(s))"
   mkdir -p "$out/corpus_$t"
   seeds=()
   [ -d "test/fuzz/corpus_$t" ] && seeds=("test/fuzz/corpus_$t")
@@ -70,7 +74,8 @@ for t in "$@"; do
   ncorp=$(find "$out/corpus_$t" -type f | wc -l)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1)
   if [ "$rc" -eq 0 ]; then
-    echo "ok - fuzz $t: ${secs} s, ${runs:-?} runs (${rate:-?}/s), ${cov:-cov: ?}, corpus $ncorp inputs, no crash, hang or leak"
+    echo "ok - fuzz $t: ${secs} s, ${runs:-?} runs (${rate:-?}/s), ${cov:-cov: ?}, corpus $ncorp inputs, no crash, hang or leak$warned"
+    [ -z "$warned" ] || grep 'warning:' "$out/fuzz_$t.build.log" | sed -n '1,10s/^/    /p'
     continue
   fi
   status=1
