@@ -37,7 +37,15 @@ run: shwave
 	./shwave sweep --param w --from 0 --to 0.01 --steps 101 --d 0.005 --quiet --out out/fig4_gaps_vs_w.csv --svg out/fig4_gaps_vs_w.svg
 	./shwave mode --k 1 --band 1 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_lower.vtk --csv out/fig2a_mode_gap1_lower.csv --svg out/fig2a_mode_gap1_lower.svg > out/fig2a_mode_gap1_lower.txt
 	./shwave mode --k 1 --band 2 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_upper.vtk --csv out/fig2a_mode_gap1_upper.csv --svg out/fig2a_mode_gap1_upper.svg > out/fig2a_mode_gap1_upper.txt
-	@echo "wrote the paper's Tables 1-2 and Figs. 2-4 into out/ (see README, 'What make run makes')"
+	./shwave graded --case 1 --quiet --out out/fig6_case1_response.csv --svg out/fig6_case1_response.svg
+	./shwave graded --case 2 --quiet --out out/fig6_case2_response.csv --svg out/fig6_case2_response.svg
+	./shwave graded --case 1 --field 80e3 --csv out/fig7_case1_80kHz.csv --svg out/fig7_case1_80kHz.svg --vtk out/fig7_case1_80kHz.vtk
+	./shwave graded --case 1 --field 120e3 --csv out/fig7_case1_120kHz.csv --svg out/fig7_case1_120kHz.svg
+	./shwave graded --case 2 --field 80e3 --csv out/fig7_case2_80kHz.csv --svg out/fig7_case2_80kHz.svg
+	./shwave graded --case 2 --field 120e3 --csv out/fig7_case2_120kHz.csv --svg out/fig7_case2_120kHz.svg
+	./shwave graded --case 1 --quiet --stop out/fig8_case1_stop.csv --svg out/fig8_case1_stop.svg
+	./shwave graded --case 2 --quiet --stop out/fig8_case2_stop.csv --svg out/fig8_case2_stop.svg
+	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-8 into out/ (see README)"
 
 # Regenerates the golden files of data/ (review the diff before committing).
 golden: shwave

@@ -2966,6 +2966,7 @@ typedef struct svg {
   double W, H;           /* canvas [px] */
   double L, R, T, B;     /* plot area [px] */
   double x0, x1, y0, y1; /* data ranges */
+  int panel;             /* 0: a whole picture; i > 0: panel i nested in one */
 } svg;
 
 static double svg_px(const svg *g, double x) { return g->L + (x - g->x0) / (g->x1 - g->x0) * (g->R - g->L); }
@@ -2996,25 +2997,31 @@ static double nice_step(double range, int n)
   return (m < 1.5 ? 1.0 : m < 3.5 ? 2.0 : m < 7.5 ? 5.0 : 10.0) * p;
 }
 
-/* Starts a W x H picture whose plot area shows [x0, x1] x [y0, y1], with
-** frame, ticks, labels and title; data drawn afterwards is clipped. */
-static void svg_begin(svg *g, FILE *f, double W, double H, double x0, double x1, double y0, double y1,
-                      const char *title, const char *sub, const char *xlabel, const char *ylabel)
+/* Starts the plot area [x0, x1] x [y0, y1] with frame, ticks, labels and
+** title; data drawn afterwards is clipped.  panel = 0: a whole W x H
+** picture; panel = i > 0: the i-th W x H panel, nested at height yoff in a
+** picture opened by svg_doc_begin (smaller margins, a title of one line). */
+static void svg_begin_panel(svg *g, FILE *f, int panel, double yoff, double W, double H, double x0, double x1,
+                            double y0, double y1, const char *title, const char *sub, const char *xlabel,
+                            const char *ylabel)
 {
   double t, st;
   char buf[64];
-  g->f = f; g->W = W; g->H = H;
-  g->L = 72; g->R = W - 24; g->T = 58; g->B = H - 56;
+  g->f = f; g->W = W; g->H = H; g->panel = panel;
+  g->L = 72; g->R = W - 24; g->T = panel ? 26 : 58; g->B = H - (panel ? 38 : 56);
   g->x0 = x0; g->x1 = x1; g->y0 = y0; g->y1 = y1;
-  fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
-             "font-family=\"Helvetica, Arial, sans-serif\">\n",
-          W, H, W, H);
+  if (panel)
+    fprintf(f, "<svg x=\"0\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\">\n", yoff, W, H, W, H);
+  else
+    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+               "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
+               "font-family=\"Helvetica, Arial, sans-serif\">\n",
+            W, H, W, H);
   fprintf(f, "<rect width=\"%.0f\" height=\"%.0f\" fill=\"white\"/>\n", W, H);
-  fprintf(f, "<defs><clipPath id=\"plot\"><rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\"/></clipPath></defs>\n",
-          g->L, g->T, g->R - g->L, g->B - g->T);
-  svg_text(g, 0.5 * (g->L + g->R), 22, "middle", 16, title);
-  if (sub) svg_text(g, 0.5 * (g->L + g->R), 42, "middle", 12, sub);
+  fprintf(f, "<defs><clipPath id=\"plot%d\"><rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\"/></clipPath></defs>\n",
+          panel, g->L, g->T, g->R - g->L, g->B - g->T);
+  svg_text(g, 0.5 * (g->L + g->R), panel ? 18 : 22, "middle", panel ? 13 : 16, title);
+  if (sub && !panel) svg_text(g, 0.5 * (g->L + g->R), 42, "middle", 12, sub);
   st = nice_step(x1 - x0, 6);
   for (t = ceil(x0 / st - 1e-9) * st; t <= x1 + 1e-9 * st; t += st) {
     double px = svg_px(g, t);
@@ -3022,18 +3029,38 @@ static void svg_begin(svg *g, FILE *f, double W, double H, double x0, double x1,
     snprintf(buf, sizeof buf, "%g", fabs(t) < 1e-12 * st ? 0.0 : t);
     svg_text(g, px, g->B + 16, "middle", 12, buf);
   }
-  st = nice_step(y1 - y0, 8);
+  st = nice_step(y1 - y0, panel ? 3 : 8);
   for (t = ceil(y0 / st - 1e-9) * st; t <= y1 + 1e-9 * st; t += st) {
     double py = svg_py(g, t);
     fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", g->L, py, g->R, py);
     snprintf(buf, sizeof buf, "%g", fabs(t) < 1e-12 * st ? 0.0 : t);
     svg_text(g, g->L - 6, py + 4, "end", 12, buf);
   }
-  svg_text(g, 0.5 * (g->L + g->R), H - 14, "middle", 13, xlabel);
+  svg_text(g, 0.5 * (g->L + g->R), H - (panel ? 6 : 14), "middle", 13, xlabel);
   fprintf(f, "<text x=\"18\" y=\"%.1f\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 18 %.1f)\">",
           0.5 * (g->T + g->B), 0.5 * (g->T + g->B));
   svg_puts(f, ylabel);
-  fputs("</text>\n<g clip-path=\"url(#plot)\">\n", f);
+  fprintf(f, "</text>\n<g clip-path=\"url(#plot%d)\">\n", panel);
+}
+
+static void svg_begin(svg *g, FILE *f, double W, double H, double x0, double x1, double y0, double y1,
+                      const char *title, const char *sub, const char *xlabel, const char *ylabel)
+{
+  svg_begin_panel(g, f, 0, 0, W, H, x0, x1, y0, y1, title, sub, xlabel, ylabel);
+}
+
+/* Opens a W x H picture made of panels, with a title and a subtitle. */
+static void svg_doc_begin(FILE *f, double W, double H, const char *title, const char *sub)
+{
+  fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
+             "font-family=\"Helvetica, Arial, sans-serif\">\n<rect width=\"%.0f\" height=\"%.0f\" fill=\"white\"/>\n",
+          W, H, W, H, W, H);
+  fprintf(f, "<text x=\"%.1f\" y=\"22\" text-anchor=\"middle\" font-size=\"16\">", 0.5 * W);
+  svg_puts(f, title);
+  fprintf(f, "</text>\n<text x=\"%.1f\" y=\"42\" text-anchor=\"middle\" font-size=\"12\">", 0.5 * W);
+  svg_puts(f, sub);
+  fputs("</text>\n", f);
 }
 
 /* Closes the clipped data group, draws the frame and ends the picture. */
@@ -3041,7 +3068,7 @@ static void svg_end(svg *g)
 {
   fprintf(g->f, "</g>\n<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"black\"/>\n",
           g->L, g->T, g->R - g->L, g->B - g->T);
-  fputs("</svg>\n", g->f);
+  fputs("</svg>\n", g->f);  /* closes the picture, or the panel's nested svg */
 }
 
 /* A filled rectangle in data coordinates. */
@@ -3150,6 +3177,7 @@ enum {
   F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
+  F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
 };
@@ -3164,22 +3192,23 @@ typedef struct flagdef {
 } flagdef;
 
 #define GEO "roots table bands gaps sweep mode"
+#define GRADED "graded"
 static const flagdef FLAGS[NFLAGS] = {
   {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
-  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO},
+  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " GRADED},
   {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
   {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
   {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
   {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
   {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
   {"w-down", 'd', 0, 1e6, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
-  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO},
-  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO},
+  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO " " GRADED},
+  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO " " GRADED},
   {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
-  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO},
+  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded: last frequency (200e3)", GEO " " GRADED},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
-  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", "roots table bands"},
+  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded: frequency step (1e3)", "roots table bands " GRADED},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N", "table"},
@@ -3198,11 +3227,19 @@ static const flagdef FLAGS[NFLAGS] = {
   {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
   {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line)", "bands"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep"},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode"},
-  {"vtk", 's', 0, 0, 0, "-", "none", "mode: VTK legacy file of the field (ParaView)", "mode"},
-  {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u", "mode"},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO},
+  {"case", 'i', 1, 2, 0, "-", "-", "graded: the paper's plate 1 (graded height) or 2 (graded width)", GRADED},
+  {"stubs", 's', 0, 0, 0, "-", "-", "graded: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", GRADED},
+  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded: first frequency", GRADED},
+  {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded: receiver positions x2 on the mid-plane, comma separated", GRADED},
+  {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
+  {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m of where each frequency stops", GRADED},
+  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded: the amplitude ratio that counts as stopped", GRADED},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded: modes in the bare plate (extrapolated from M0, 2 M0)", GRADED},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " GRADED},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " GRADED},
+  {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
+  {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " GRADED},
 };
 
 typedef struct cli {
@@ -3333,7 +3370,11 @@ static void print_help(const char *cmd)
          "  gaps    absolute band gaps: CSV lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio [--human]\n"
          "  sweep   gap edges against one dimension (Figs. 3, 4): CSV param_m,gap,lower_Hz,upper_Hz\n"
          "          (gap = i lies between bands i and i+1) [--svg] [--shard i/n]\n"
-         "  mode    mode shape of one band at one k: --vtk, --csv x1_m,x2_m,re_u,im_u,abs_u, --svg\n\n");
+         "  mode    mode shape of one band at one k: --vtk, --csv x1_m,x2_m,re_u,im_u,abs_u, --svg\n"
+         "  graded  the finite graded plate (Figs. 6-8), --case 1|2 or --stubs FILE:\n"
+         "          response CSV f_Hz,A,B,C,D,E,R,T (|u|/|u_inc| on the mid-plane at the receivers, power\n"
+         "          fractions); --field F: the field at F (--vtk, --csv x_m,abs_u,re_u,im_u, --svg);\n"
+         "          --stop FILE: CSV f_Hz,x_stop_m\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -3851,9 +3892,325 @@ done:
   return rc;
 }
 
+/* ---------------------------------------------------------------------- */
+/* graded: the finite graded plate (Figs. 6-8)                            */
+/* ---------------------------------------------------------------------- */
+
+#define MAXRX 64
+
+/* The plate of --case or --stubs, with --h, --mu, --rho.  *owned (out) is
+** the stub array to free (NULL for a preset). */
+static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **owned, char *err)
+{
+  int rc;
+  char tmp[SHW_ERRLEN];
+  *owned = NULL;
+  if (a->set[F_CASE] == a->set[F_STUBS])
+    return fail(err, SHW_EINPUT, "graded needs exactly one of --case 1|2 and --stubs FILE");
+  if (a->set[F_CASE]) {
+    if ((rc = shw_plate_preset((int)a->v[F_CASE], p, preset, err)) != SHW_OK) return rc;
+  } else {
+    shw_stub *st;
+    int n;
+    if ((rc = shw_stubs_read(a->s[F_STUBS], &st, &n, err)) != SHW_OK) {
+      memcpy(tmp, err, SHW_ERRLEN);
+      return fail(err, rc, "--stubs: %.200s", tmp);
+    }
+    shw_plate_preset(1, p, preset, NULL);  /* the paper's plate and material */
+    p->nstubs = n;
+    p->stubs = st;
+    *owned = st;
+  }
+  if (a->set[F_H]) p->h = a->v[F_H];
+  if (a->set[F_MU]) p->mu = a->v[F_MU];
+  if (a->set[F_RHO]) p->rho = a->v[F_RHO];
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) {
+    memcpy(tmp, err, SHW_ERRLEN);
+    free(*owned);
+    *owned = NULL;
+    return fail(err, rc, "%s: %.200s", a->set[F_CASE] ? "--case" : "--stubs", tmp);
+  }
+  return SHW_OK;
+}
+
+/* The receivers: --receivers x,x,... on the mid-plane, or the paper's A-E. */
+static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char *err)
+{
+  static const double paper[5] = {0.2, 0.4, 0.6, 0.8, 1.1};
+  int i;
+  if (!a->set[F_RECEIVERS]) {
+    for (i = 0; i < 5; i++) { x[i] = paper[i]; names[i][0] = (char)('A' + i); names[i][1] = '\0'; }
+    *n = 5;
+    return SHW_OK;
+  }
+  {
+    const char *p = a->s[F_RECEIVERS];
+    *n = 0;
+    for (;;) {
+      char *end;
+      double v = strtod(p, &end);
+      if (end == p || !(v == v) || fabs(v) > 1e6 || (*end != ',' && *end != '\0'))
+        return fail(err, SHW_EINPUT, "--receivers: '%s' is not a comma-separated list of positions x2 [m]", a->s[F_RECEIVERS]);
+      if (*n == MAXRX) return fail(err, SHW_EINPUT, "--receivers: at most %d positions", MAXRX);
+      x[*n] = v;
+      snprintf(names[*n], 32, "u_at_%gm", v);
+      (*n)++;
+      if (*end == '\0') break;
+      p = end + 1;
+    }
+  }
+  return SHW_OK;
+}
+
+/* The frequencies fmin, fmin + df, ..., <= fmax (--fmin, --df, --fmax). */
+static int cli_freqs(const cli *a, double **f, int *nf, char *err)
+{
+  double f0 = a->set[F_FMIN] ? a->v[F_FMIN] : 20e3, f1 = a->set[F_FMAX] ? a->v[F_FMAX] : 200e3;
+  double df = a->set[F_DF] ? a->v[F_DF] : 1e3, n;
+  int i;
+  if (f1 < f0) return fail(err, SHW_EINPUT, "--fmax (%g Hz) must not be below --fmin (%g Hz)", f1, f0);
+  n = floor((f1 - f0) / df * (1 + 1e-12)) + 1;
+  if (n > 1e6) return fail(err, SHW_EINPUT, "--df: %g Hz gives %.0f frequencies, more than 1e6", df, n);
+  *nf = (int)n;
+  *f = malloc(sizeof(double) * *nf);
+  if (!*f) return fail(err, SHW_ENOMEM, "out of memory");
+  for (i = 0; i < *nf; i++) (*f)[i] = f0 + df * i;
+  return SHW_OK;
+}
+
+/* The span of the stubs along x2, [x_first_edge, x_last_edge]. */
+static void stub_span(const shw_plate *p, double *x0, double *x1)
+{
+  int i;
+  *x0 = 0.0;
+  *x1 = 0.0;
+  for (i = 0; i < p->nstubs; i++) {
+    double w = fmax(p->stubs[i].w_up, p->stubs[i].w_down);
+    if (i == 0 || p->stubs[i].x - 0.5 * w < *x0) *x0 = p->stubs[i].x - 0.5 * w;
+    if (i == 0 || p->stubs[i].x + 0.5 * w > *x1) *x1 = p->stubs[i].x + 0.5 * w;
+  }
+}
+
+/* Draws the stubs' outline along the top of a picture (heights scaled to
+** the top tenth of the y range). */
+static void svg_stub_profile(const svg *g, const shw_plate *p)
+{
+  int i;
+  double dmax = 0;
+  for (i = 0; i < p->nstubs; i++) dmax = fmax(dmax, fmax(p->stubs[i].d_up, p->stubs[i].d_down));
+  if (dmax <= 0) return;
+  for (i = 0; i < p->nstubs; i++) {
+    const shw_stub *s = &p->stubs[i];
+    double w = fmax(s->w_up, s->w_down), d = fmax(s->d_up, s->d_down), ytop = g->y1, span = 0.1 * (g->y1 - g->y0);
+    svg_rect(g, s->x - 0.5 * w, s->x + 0.5 * w, ytop - span * d / dmax, ytop, "#999999", 0.7);
+  }
+}
+
+static int cmd_graded(const cli *a, char *err)
+{
+  static const char *pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
+  shw_plate p;
+  double xr[MAXRX], x1r[MAXRX], *f = NULL, *absu = NULL, *R = NULL, *T = NULL, dc;
+  char names[MAXRX][32], title[160];
+  int rc, nrx = 0, nf = 0, i, j, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  outfile of;
+  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
+  if (a->set[F_FIELD] && a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--field and --stop do not go together"); goto done; }
+  if (a->set[F_DELTAC] && !a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--delta-c needs --stop"); goto done; }
+  dc = a->set[F_DELTAC] ? a->v[F_DELTAC] : 0.01;
+  snprintf(title, sizeof title, "%s", a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1: graded stub height" : "Case 2: graded stub width")
+                                                     : "graded plate");
+  if (a->set[F_FIELD]) {  /* ---- the field at one frequency (Fig. 7) ---- */
+    shw_graded *g;
+    double xa, xb, lo, hi, top = p.h, bot = -p.h, dx;
+    int nx, nz, iz;
+    if (a->set[F_OUT]) { rc = fail(err, SHW_EINPUT, "--out is not used with --field: give --vtk, --csv or --svg"); goto done; }
+    if ((rc = shw_graded_solve(&p, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
+    stub_span(&p, &lo, &hi);
+    xa = lo - 0.1 * (hi - lo + 0.1);
+    xb = hi + 0.1 * (hi - lo + 0.1);
+    for (i = 0; i < p.nstubs; i++) {
+      top = fmax(top, p.h + (p.stubs[i].w_up > 0 ? p.stubs[i].d_up : 0));
+      bot = fmin(bot, -p.h - (p.stubs[i].w_down > 0 ? p.stubs[i].d_down : 0));
+    }
+    dx = 2 * p.h / 10;  /* 10 points across the plate */
+    nx = (int)((xb - xa) / dx) + 1;
+    nz = (int)((top - bot) / dx + 0.5) + 1;
+    if (a->set[F_CSV] && rc == SHW_OK && (rc = out_open(&of, a->s[F_CSV], "--csv", err)) == SHW_OK) {
+      fprintf(of.f, "x_m,abs_u,re_u,im_u\n");
+      for (i = 0; i < nx; i++) {
+        double re, im, x = xa + dx * i;
+        shw_graded_field(g, 0.0, x, &re, &im, NULL);
+        fprintf(of.f, "%.9g,%.9g,%.9g,%.9g\n", x, hypot(re, im), re, im);
+      }
+      rc = out_close(&of, "--csv", err);
+    }
+    if (a->set[F_VTK] && rc == SHW_OK && (rc = out_open(&of, a->s[F_VTK], "--vtk", err)) == SHW_OK) {
+      int nc = 0, pass;
+      double re, im;
+      fprintf(of.f, "# vtk DataFile Version 3.0\nshwave %s graded plate field at f = %.9g Hz (|u| / |u_inc|)\nASCII\n"
+                    "DATASET UNSTRUCTURED_GRID\nPOINTS %d double\n", SHW_VERSION, a->v[F_FIELD], nx * nz);
+      for (iz = 0; iz < nz; iz++)
+        for (i = 0; i < nx; i++) fprintf(of.f, "%.9g %.9g 0\n", xa + dx * i, bot + (top - bot) * iz / (nz - 1.0));
+      for (pass = 0; pass < 3; pass++) {
+        if (pass == 1) fprintf(of.f, "CELLS %d %d\n", nc, 5 * nc);
+        if (pass == 2) fprintf(of.f, "CELL_TYPES %d\n", nc);
+        for (iz = 0; iz + 1 < nz; iz++)
+          for (i = 0; i + 1 < nx; i++) {
+            double zc = bot + (top - bot) * (iz + 0.5) / (nz - 1.0);
+            if (shw_graded_field(g, zc, xa + dx * (i + 0.5), &re, &im, NULL) != SHW_OK) continue;
+            if (pass == 0) nc++;
+            else if (pass == 1) fprintf(of.f, "4 %d %d %d %d\n", iz * nx + i, iz * nx + i + 1, (iz + 1) * nx + i + 1, (iz + 1) * nx + i);
+            else fprintf(of.f, "9\n");
+          }
+      }
+      fprintf(of.f, "POINT_DATA %d\n", nx * nz);
+      for (pass = 0; pass < 3; pass++) {
+        fprintf(of.f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", pass == 0 ? "re_u" : pass == 1 ? "im_u" : "abs_u");
+        for (iz = 0; iz < nz; iz++)
+          for (i = 0; i < nx; i++) {
+            double z = bot + (top - bot) * iz / (nz - 1.0), x = xa + dx * i;
+            /* corner points of material cells that fall just outside it take the value at the nearest plate point */
+            if (shw_graded_field(g, z, x, &re, &im, NULL) != SHW_OK &&
+                shw_graded_field(g, fmax(-p.h, fmin(p.h, z)), x, &re, &im, NULL) != SHW_OK)
+              re = im = 0.0;
+            fprintf(of.f, "%.9g\n", pass == 0 ? re : pass == 1 ? im : hypot(re, im));
+          }
+      }
+      rc = out_close(&of, "--vtk", err);
+    }
+    if (a->set[F_SVG] && rc == SHW_OK && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+      svg gsv;
+      double *xs = malloc(sizeof(double) * nx), *ys = malloc(sizeof(double) * nx), *rs = malloc(sizeof(double) * nx), umax = 0;
+      char sub[160];
+      if (!xs || !ys || !rs) { free(xs); free(ys); free(rs); shw_graded_free(g); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      for (i = 0; i < nx; i++) {
+        double re, im;
+        xs[i] = xa + dx * i;
+        shw_graded_field(g, 0.0, xs[i], &re, &im, NULL);
+        ys[i] = hypot(re, im);
+        rs[i] = re;
+        umax = fmax(umax, ys[i]);
+      }
+      snprintf(sub, sizeof sub, "f = %.4g kHz: |u| / |u_inc| (line) and Re u (thin) on the mid-plane x1 = 0; stubs in grey",
+               a->v[F_FIELD] / 1e3);
+      svg_begin(&gsv, of.f, 760, 420, xa, xb, -1.1 * umax, 1.25 * umax, title, sub, "x2 [m]", "u / u_inc");
+      svg_stub_profile(&gsv, &p);
+      svg_line(&gsv, nx, xs, rs, NULL, "#9ecae1", 0.8);
+      svg_line(&gsv, nx, xs, ys, NULL, "#08519c", 1.6);
+      svg_end(&gsv);
+      free(xs); free(ys); free(rs);
+      rc = out_close(&of, "--svg", err);
+    }
+    shw_graded_free(g);
+    goto done;
+  }
+  if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
+  if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
+    double lo, hi, step, *xs, *d, *xstop;
+    int nx;
+    stub_span(&p, &lo, &hi);
+    step = 2 * p.h / 10;
+    nx = (int)((hi + 20 * p.h) / step) + 1;  /* from x2 = 0 to past the last stub, where only propagating waves remain */
+    xs = malloc(sizeof(double) * nx);
+    d = malloc(sizeof(double) * (size_t)nx * nf);
+    xstop = malloc(sizeof(double) * nf);
+    if (!xs || !d || !xstop) { free(xs); free(d); free(xstop); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    for (i = 0; i < nx; i++) { xs[i] = step * i; }
+    {
+      double *z = calloc(nx, sizeof(double));
+      if (!z) { free(xs); free(d); free(xstop); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
+      rc = shw_graded_sweep(&p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
+      free(z);
+    }
+    for (j = 0; rc == SHW_OK && j < nf; j++) {
+      const double *dj = d + (size_t)j * nx;
+      int last = -1;
+      for (i = nx - 1; i >= 0; i--) if (dj[i] >= dc) { last = i; break; }
+      if (last == nx - 1) xstop[j] = -1.0;  /* never falls below delta_c */
+      else if (last < 0) xstop[j] = 0.0;
+      else xstop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - dc) / (dj[last] - dj[last + 1]);
+    }
+    if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
+      fprintf(of.f, "f_Hz,x_stop_m\n");
+      for (j = 0; j < nf; j++) {
+        if (xstop[j] < 0) fprintf(of.f, "%.9g,\n", f[j]);
+        else fprintf(of.f, "%.9g,%.6g\n", f[j], xstop[j]);
+      }
+      rc = out_close(&of, "--stop", err);
+    }
+    if (rc == SHW_OK && a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+      svg gsv;
+      char sub[128];
+      snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g everywhere", dc);
+      svg_begin(&gsv, of.f, 640, 480, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, hi * 1.05, title, sub, "frequency f [kHz]",
+                "stop location x_stop [m]");
+      for (j = 0; j < nf; j++)
+        if (xstop[j] >= 0) svg_marker(&gsv, f[j] / 1e3, xstop[j], 'S', "#1f5fbf");
+      svg_end(&gsv);
+      rc = out_close(&of, "--svg", err);
+    }
+    free(xs); free(d); free(xstop);
+    if (rc != SHW_OK || !a->set[F_OUT]) goto done;
+  }
+  /* ---- the response at the receivers (Fig. 6) ---- */
+  if ((rc = cli_receivers(a, xr, names, &nrx, err)) != SHW_OK) goto done;
+  for (i = 0; i < nrx; i++) x1r[i] = 0.0;
+  absu = malloc(sizeof(double) * (size_t)nf * nrx);
+  R = malloc(sizeof(double) * nf);
+  T = malloc(sizeof(double) * nf);
+  if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
+  if ((rc = shw_graded_sweep(&p, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+    if (rc == SHW_EINPUT && strstr(err, "receiver")) {
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      fail(err, rc, "--receivers: %.200s", tmp);
+    }
+    goto done;
+  }
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "f_Hz");
+  for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
+  fprintf(of.f, ",R,T\n");
+  for (j = 0; j < nf; j++) {
+    fprintf(of.f, "%.9g", f[j]);
+    for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", absu[(size_t)j * nrx + i]);
+    fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
+  }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && !a->set[F_STOP] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    /* one panel per receiver, stacked, like the paper's Fig. 6 */
+    double *ys = malloc(sizeof(double) * nf), *xs = malloc(sizeof(double) * nf), PH = 150;
+    int np = nrx < 12 ? nrx : 12;
+    if (!ys || !xs) { free(ys); free(xs); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    svg_doc_begin(of.f, 700, 56 + PH * np, title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
+    for (i = 0; i < np; i++) {
+      svg gsv;
+      char lab[64];
+      double umax = 0;
+      for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = absu[(size_t)j * nrx + i]; umax = fmax(umax, ys[j]); }
+      snprintf(lab, sizeof lab, "%s: x2 = %g m (max %.3g)", names[i], xr[i], umax);
+      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * i, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
+                      umax > 0 ? 1.05 * umax : 1, lab, NULL, i + 1 == np ? "frequency f [kHz]" : "", "|u|");
+      svg_line(&gsv, nf, xs, ys, NULL, pal[i % 8], 1.3);
+      svg_end(&gsv);
+    }
+    fputs("</svg>\n", of.f);
+    free(ys); free(xs);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  free(owned); free(f); free(absu); free(R); free(T);
+  return rc;
+}
+
 static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
   {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
+  {"graded", cmd_graded},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -3879,7 +4236,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

@@ -2,8 +2,9 @@
 # make check-valgrind: memcheck with --leak-check=full --error-exitcode=1 on
 #
 #  1. the test runner's fast tests: test/test_shwave.c is compiled with its
-#     main() renamed and a generated main() that calls every test_*() of the
-#     original main() except those matching the globs of VALGRIND_SKIP (the
+#     main() renamed and a generated main() that calls every test group of
+#     the original main() (test_*(), run_graded_tests(), ...: each statement
+#     "name();" of its body) except those matching the globs of VALGRIND_SKIP (the
 #     slow ones, default 'test_*converged* test_golden* test_fem*
 #     test_k0_and_large_N': N up to 200-400, converged values, golden tables
 #     through the command line; together 10-20 s natively, far beyond 10 min
@@ -45,7 +46,8 @@ secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.0f", b - a }'; }
 t0=$(now)
 
 # the subset runner
-all=$(sed -n '/^int main(/,/^}/p' test/test_shwave.c | sed -n 's/^[[:space:]]*\(test_[A-Za-z0-9_]*\)();.*$/\1/p')
+# every test group main() calls: the statements "name();" of its body
+all=$(sed -n '/^int main(/,/^}/p' test/test_shwave.c | sed -n 's/^[[:space:]]*\([A-Za-z_][A-Za-z0-9_]*\)();[[:space:]]*$/\1/p')
 chosen="" skipped=""
 for t in $all; do
   hit=0

@@ -8,8 +8,8 @@
 #     PKG_CONFIG_PATH if pkg-config exists, else -I/-L), with
 #     -std=c99 -pedantic -Wall -Wextra -Werror, runs and finds the first root;
 #  3. the man page renders without warnings (groff -man -Tutf8 -ww, else
-#     man --warnings -l, else not rendered) and documents every command and
-#     flag that the installed `shwave --help` lists;
+#     man --warnings -l, else not rendered), carries the header's version and
+#     documents every command and flag that the installed `shwave --help` lists;
 #  4. DESTDIR staging puts the files under DESTDIR$PREFIX with the plain
 #     PREFIX in shwave.pc, and make uninstall removes them.
 #
@@ -72,6 +72,7 @@ else
   : > "$tmp/man.log"
 fi
 [ -s "$tmp/man.log" ] && fail "the man page renders with warnings ($render)" "$tmp/man.log"
+grep -q "^\.TH SHWAVE 1 .*\"shwave $version\"" "$man1" || fail "the .TH line of shwave.1 does not say \"shwave $version\" (the header's version)"
 missing=""
 for flag in $("$p/bin/shwave" --help | sed -n 's/^  --\([A-Za-z0-9-]*\) .*/\1/p'); do
   grep -qF -- "\\-\\-${flag//-/\\-}" "$man1" || missing="$missing --$flag"

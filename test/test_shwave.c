@@ -614,6 +614,14 @@ static void test_cli_bad_input(void)
     {"mode --k 0.5", "--band"},
     {"mode --k 0.5 --band 99", "--band"},
     {"bands --kpts 5 --svg test_out.svg --overlay /nonexistent-file.csv", "--overlay"},
+    {"graded --case 3", "--case"},
+    {"graded --fmin 1e3", "--case"},
+    {"graded --case 1 --stubs x.csv", "--stubs"},
+    {"graded --stubs /nonexistent-stubs.csv", "--stubs"},
+    {"graded --case 1 --receivers 0.2,abc", "--receivers"},
+    {"graded --case 1 --fmin 2e5 --fmax 1e5", "--fmax"},
+    {"graded --case 1 --delta-c 0.5", "--delta-c"},
+    {"graded --case 1 --M0 0", "--M0"},
   };
   int i, all = 1;
   char failed[256] = "";
@@ -1192,6 +1200,7 @@ static void test_determinism(void)
     "sweep --param d --from 0 --to 0.004 --steps 3 --kpts 5 --quiet --out test_det_A.csv --svg test_det_A.svg",
     "mode --k 0.5 --band 2 --res 21 --vtk test_det_A.vtk --csv test_det_A.csv --svg test_det_A.svg",
     "roots --k 0.5 --converge --tol 1e-5 --quiet --out test_det_A.csv",
+    "graded --case 1 --fmin 100e3 --fmax 110e3 --df 5e3 --quiet --out test_det_A.csv --svg test_det_A.svg",
   };
   int i, j, all = 1;
   char failed[640] = "";
@@ -1326,6 +1335,47 @@ static void test_bloch_cg(void)
 
 #include "test_graded.c"
 
+/* The graded command line: outputs, columns, errors (issue 4). */
+static void test_graded_cli(void)
+{
+  int rc;
+  FILE *f;
+  rc = run("graded --case 2 --fmin 50e3 --fmax 60e3 --df 5e3 --quiet --out test_g.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 0 && file_lines("test_g.csv") == 4 && file_contains("test_g.csv", "f_Hz,A,B,C,D,E,R,T\n50000,"),
+        "graded --case 2: CSV f_Hz,A,B,C,D,E,R,T, one row per frequency", "exit %d, %d lines", rc, file_lines("test_g.csv"));
+  rc = run("graded --case 1 --fmin 80e3 --fmax 80e3 --receivers 0.1,0.45 --quiet --out test_g.csv", "test_stdout.txt",
+           "test_stderr.txt");
+  check(rc == 0 && file_contains("test_g.csv", "f_Hz,u_at_0.1m,u_at_0.45m,R,T\n80000,"),
+        "graded --receivers: columns named u_at_<x>m", "exit %d", rc);
+  rc = run("graded --case 1 --fmin 80e3 --fmax 90e3 --df 10e3 --stop test_g.csv --quiet", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 0 && file_contains("test_g.csv", "f_Hz,x_stop_m\n80000,0."), "graded --stop: CSV f_Hz,x_stop_m", "exit %d", rc);
+  rc = run("graded --case 1 --field 120e3 --csv test_g.csv --vtk test_g.vtk --svg test_g.svg", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 0 && file_contains("test_g.csv", "x_m,abs_u,re_u,im_u\n") && file_contains("test_g.vtk", "UNSTRUCTURED_GRID") &&
+            file_contains("test_g.svg", "<svg"),
+        "graded --field: mid-plane CSV, VTK and SVG", "exit %d", rc);
+  /* a stub file: two stubs, the second overlapping the first */
+  f = fopen("test_stubs.csv", "wb");
+  fprintf(f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.013,0.002,0.005,0,0\n");
+  fclose(f);
+  rc = run("graded --stubs test_stubs.csv --quiet --out test_g2.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_contains("test_stderr.txt", "--stubs") && file_size("test_g2.csv") < 0,
+        "graded --stubs with overlapping stubs: exit 2 naming --stubs, no output", "exit %d", rc);
+  f = fopen("test_stubs.csv", "wb");
+  fprintf(f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.03,0.002,oops,0,0\n");
+  fclose(f);
+  rc = run("graded --stubs test_stubs.csv --quiet --out test_g2.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_contains("test_stderr.txt", "line 3") && file_size("test_g2.csv") < 0,
+        "graded --stubs with a malformed line: exit 2 naming the line", "exit %d", rc);
+  f = fopen("test_stubs.csv", "wb");
+  fprintf(f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.03,0.001,0.004,0,0\n");
+  fclose(f);
+  rc = run("graded --stubs test_stubs.csv --fmin 100e3 --fmax 100e3 --quiet --out test_g2.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 0 && file_lines("test_g2.csv") == 2, "graded --stubs: a valid two-stub file", "exit %d", rc);
+  remove("test_g.csv"); remove("test_g2.csv"); remove("test_g.vtk"); remove("test_g.svg"); remove("test_stubs.csv");
+  remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
+
 int main(int argc, char **argv)
 {
   clock_t t0 = clock();
@@ -1351,6 +1401,7 @@ int main(int argc, char **argv)
   test_sweep_shards();
   test_mode_files();
   run_graded_tests();
+  test_graded_cli();
   test_numerical_faults();
   test_determinism();
   test_golden();
