@@ -23,6 +23,7 @@
 **   Part 8b Band structure: bands, gaps, mode shapes      (Figs. 2-4)
 **   Part 8c Converged values: extrapolation in N
 **   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
+**   Part 12 Pulses in time, local Bloch waves of a graded plate (Figs. 8-11)
 **   Part 9  Output files
 **   Part 10 The command line
 **
@@ -1805,6 +1806,7 @@ typedef struct grd_model {
   int M0, nseg, nstep, mtot, mmax;
   int stride;     /* 1: modes m = 0, 1, 2, ...; 2: m = 0, 2, 4, ... only */
   int kall;       /* 1: keep every mode in the cascade (K_s = M_s; for testing) */
+  double eps;     /* modes with exp(-kappa L) >= eps couple a segment's ends (GRD_EPS) */
   grd_seg *seg;   /* [nseg] */
   int *istep;     /* [nseg-1] the step of interface i */
   int *lsmall;    /* [nseg-1] 1 if the left segment is the small one */
@@ -2385,6 +2387,7 @@ static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_e
   m->h = p->h;
   m->cs = sqrt(p->mu / p->rho);
   m->M0 = M0;
+  m->eps = 0.0;    /* GRD_EPS, set in grd_solve_freq */
   if ((rc = grd_segments(p, &m->seg, &m->nseg, err)) != SHW_OK) return rc;
   m->stride = allow_even ? 2 : 1;
   for (s = 0; s < m->nseg; s++)
@@ -2537,7 +2540,7 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
 static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
 {
   int s, i, j, rc, nif = m->nseg - 1;
-  double k, pin, pr = 0.0, pt = 0.0, lneps = log(GRD_EPS);
+  double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
   cx *Rc = m->w4;   /* R_{i+1}: K_{i+1} x K_{i+1}, row stride K_{i+1} */
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   k = 2.0 * PI * f / m->cs;
@@ -2829,9 +2832,18 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
   *T = g->T;
 }
 
-int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nrx,
-                     const double *x1, const double *x2, double *absu, double *R, double *T,
-                     char *err)
+/* What a sweep does with the solution at frequency i (0..nf-1): a visitor
+** returning a status code (anything but SHW_OK stops the sweep). */
+typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
+
+/* grd_sweep: solves p at the nf frequencies f[] with the geometry prepared
+** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
+** calls visit(ctx, i, g, err) after each solve.  eps > 0 replaces GRD_EPS
+** (the weakest evanescent coupling kept across a segment): a relative
+** error of about eps in exchange for smaller cascade matrices.  Same
+** returns as shw_graded_sweep. */
+static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const double *f, int nrx, const double *x1,
+                     const double *x2, grd_visit visit, void *ctx, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
@@ -2839,6 +2851,8 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
+  if (eps > 0.0)
+    for (l = 0; l < g->nlev; l++) mod[l].eps = eps;
   for (r = 0; r < nrx; r++)
     if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
       rc = fail(err, SHW_EINPUT, "receiver %d at (x1, x2) = (%g, %g) m is outside the solid", r,
@@ -2851,23 +2865,341 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
       goto out;
     }
     if ((rc = grd_solve_all(mod, g, f[i], err)) != SHW_OK) goto out;
-    if (R || T) {
-      double RR, TT;
-      shw_graded_RT(g, &RR, &TT);
-      if (R) R[i] = RR;
-      if (T) T[i] = TT;
-    }
-    if (absu)
-      for (r = 0; r < nrx; r++) {
-        double re, im;
-        (void)shw_graded_field(g, x1[r], x2[r], &re, &im, NULL);
-        absu[(size_t)i * nrx + r] = hypot(re, im);
-      }
+    if ((rc = visit(ctx, i, g, err)) != SHW_OK) goto out;
   }
 out:
   for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
   shw_graded_free(g);
   return rc;
+}
+
+/* The outputs of shw_graded_sweep. */
+typedef struct grd_sweep_out {
+  int nrx;
+  const double *x1, *x2;
+  double *absu, *R, *T;
+} grd_sweep_out;
+
+static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
+{
+  grd_sweep_out *o = ctx;
+  int r;
+  (void)err;
+  if (o->R) o->R[i] = g->R;
+  if (o->T) o->T[i] = g->T;
+  if (o->absu)
+    for (r = 0; r < o->nrx; r++) {
+      double re, im;
+      (void)shw_graded_field(g, o->x1[r], o->x2[r], &re, &im, NULL);
+      o->absu[(size_t)i * o->nrx + r] = hypot(re, im);
+    }
+  return SHW_OK;
+}
+
+int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, double *absu, double *R, double *T,
+                     char *err)
+{
+  grd_sweep_out o;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+/* ====================================================================== */
+/* Part 12. Pulses in time, and the local Bloch waves of a graded plate   */
+/*          (Sections 4.2-4.3, Figs. 8-11)                                */
+/* ====================================================================== */
+/*
+** The incident signal: a Gaussian-modulated tone burst at the source x_s,
+**   s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)),
+**   sigma = cycles / (4 f0)      (the burst's +-2 sigma hold `cycles` periods),
+**   t0 = Z sigma,  Z = sqrt(2 ln 1e6) = 5.2565  (the envelope is 1e-6 at t = 0).
+** Its spectrum S(omega) = int s(t) exp(-i omega t) dt is
+**   S = exp(-i omega t0) sigma sqrt(2 pi) / (2i) [g(omega - omega0) - g(omega + omega0)],
+**   g(nu) = exp(-sigma^2 nu^2 / 2),
+** which is below 1e-6 of its peak outside |f - f0| <= a = Z / (2 pi sigma)
+** = 3.35 f0 / cycles: that band is solved, the rest neglected.  cycles >= 4
+** keeps f0 - a >= 0.16 f0 > 0.
+**
+** Synthesis.  The incident SH0 wave is s(t - (x2 - x_s) / c).  At each omega
+** it is S(omega) exp(+i k x_s) times Part 11's unit wave exp(-i k x2) (time
+** factor exp(+i omega t)), so the total field is
+**   u(x, t) = (1/pi) Re int_0^inf S exp(i k x_s) U(x, omega) exp(i omega t) d omega,
+** U the solution of Part 11.  On the grid f_j = j / T (j = j0..j1 covering the
+** band) the sum
+**   u_T(t) = (2/T) Re sum_j A_j exp(i omega_j t),   A_j = S exp(i k x_s) U,
+** is the T-periodic repetition of u: u_T(t) = sum_m u(t + m T).  On
+** [0, tmax] its error is the response after T (u(t + T), ...) and the 1e-6
+** tail of the burst before t = 0 (u(t - T)).  No energy is lost and every
+** wave leaves through the open ends, so the response decays; with
+** T = PLS_TFACTOR tmax what wraps onto [0, tmax] is the response at times
+** >= (PLS_TFACTOR) tmax, long after the pulse has gone (a sharp resonance of
+** the stubs rings longer: that is what the measurement below is for).  It is
+** measured: `late` is the rms of u_T over the last quarter of the period,
+** [3T/4, T), relative to its peak; it bounds what wraps onto [0, tmax].
+** Samples t_n = n T / nt (nt a power of two, >= 8 per period of the highest
+** frequency) come from one inverse FFT per receiver, A_j in bin j mod nt;
+** the analytic signal z = (2/T) sum_j A_j exp(i omega_j t) gives u = Re z,
+** the envelope |z|, and u_t = Re of the same sum with i omega_j A_j.
+*/
+
+#define PLS_Z 5.25652177290612      /* sqrt(2 ln 1e6): the 1e-6 tails in time and frequency */
+#define PLS_TFACTOR 4.0             /* synthesis period T = PLS_TFACTOR tmax */
+#define PLS_NFMAX 1000000           /* frequencies in one synthesis */
+#define PLS_NTMAX (1 << 24)         /* samples in one period */
+#define PLS_EPS 1e-10               /* evanescent coupling kept (Part 11's GRD_EPS is 1e-15): a
+                                       relative error ~1e-10, far below the 1e-6 tails, 2.5x faster */
+
+double shw_burst(double f0, double cycles, double t)
+{
+  double sg = cycles / (4.0 * f0), tau = t - PLS_Z * sg;
+  return exp(-tau * tau / (2.0 * sg * sg)) * sin(2.0 * PI * f0 * tau);
+}
+
+/* S(2 pi f) of the burst (see above). */
+static cx pls_spectrum(double f0, double cycles, double f)
+{
+  double sg = cycles / (4.0 * f0), w = 2.0 * PI * f, w0 = 2.0 * PI * f0, t0 = PLS_Z * sg;
+  double g = sg * sqrt(2.0 * PI) * 0.5 * (exp(-0.5 * sg * sg * (w - w0) * (w - w0)) - exp(-0.5 * sg * sg * (w + w0) * (w + w0)));
+  /* g / i * exp(-i w t0) = -i g (cos - i sin) */
+  return cx_make(-g * sin(w * t0), -g * cos(w * t0));
+}
+
+int shw_pulse_grid(shw_pulse *P, double f0, double cycles, double x_source, double tmax, char *err)
+{
+  double sg, a, T, n;
+  int nt = 16;
+  if (!(f0 > 0.0 && f0 <= 1e15)) return fail(err, SHW_EINPUT, "f0 must be a number in (0, 1e15] [Hz]");
+  if (!(cycles >= 4.0 && cycles <= 100.0)) return fail(err, SHW_EINPUT, "cycles must be a number in [4, 100]");
+  if (!(tmax > 0.0 && tmax <= 1e6)) return fail(err, SHW_EINPUT, "tmax must be a number in (0, 1e6] [s]");
+  if (!(fabs(x_source) <= 1e6)) return fail(err, SHW_EINPUT, "x_source must be a number in [-1e6, 1e6] [m]");
+  sg = cycles / (4.0 * f0);
+  a = PLS_Z / (2.0 * PI * sg);
+  T = PLS_TFACTOR * tmax;
+  P->f0 = f0; P->cycles = cycles; P->x_source = x_source; P->tmax = tmax; P->T = T;
+  n = floor((f0 + a) * T) - ceil((f0 - a) * T) + 1;
+  if (n > PLS_NFMAX) return fail(err, SHW_EINPUT, "tmax = %g s gives %.0f frequencies, more than %d", tmax, n, PLS_NFMAX);
+  P->j0 = (int)ceil((f0 - a) * T);
+  if (P->j0 < 1) P->j0 = 1;
+  P->nf = (int)floor((f0 + a) * T) - P->j0 + 1;
+  if (P->nf < 1) return fail(err, SHW_EINPUT, "tmax = %g s is too short for the burst's band", tmax);
+  while (nt < PLS_NTMAX && nt < 8.0 * (f0 + a) * T) nt *= 2;
+  if (nt < 8.0 * (f0 + a) * T) return fail(err, SHW_EINPUT, "tmax * f0 is too large (more than %d samples)", PLS_NTMAX);
+  P->nt = nt;
+  P->dt = T / nt;
+  return SHW_OK;
+}
+
+/* In-place complex FFT of length n (a power of two):
+** a_k <- sum_j a_j exp(sign 2 pi i j k / n), sign = +1 or -1, unscaled. */
+static void pls_fft(int n, cx *a, int sign)
+{
+  int i, j, len;
+  for (i = 1, j = 0; i < n; i++) {             /* bit-reversal permutation */
+    int bit = n >> 1;
+    for (; j & bit; bit >>= 1) j ^= bit;
+    j ^= bit;
+    if (i < j) { cx t = a[i]; a[i] = a[j]; a[j] = t; }
+  }
+  for (len = 2; len <= n; len <<= 1) {         /* butterflies; each twiddle computed directly */
+    int h = len / 2, k;
+    for (k = 0; k < h; k++) {
+      double ang = sign * 2.0 * PI * k / len;
+      cx w = cx_make(cos(ang), sin(ang));
+      for (i = k; i < n; i += len) {
+        cx u = a[i], v = cx_mul(a[i + h], w);
+        a[i] = cx_add(u, v);
+        a[i + h] = cx_make(u.re - v.re, u.im - v.im);
+      }
+    }
+  }
+}
+
+/* The spectra A_j = S exp(i k x_s) U(x_r) of a sweep, or the snapshots
+** accumulated from them. */
+typedef struct pls_ctx {
+  const shw_pulse *P;
+  double cs;
+  int nrx;
+  const double *x1, *x2;
+  cx *A;              /* [nrx * nf] A[r * nf + i], or NULL */
+  int ntimes;         /* snapshots: u[k * nrx + r] += (2/T) Re(A exp(i omega t_k)) */
+  const double *t;
+  double *u;
+} pls_ctx;
+
+static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
+{
+  pls_ctx *c = vctx;
+  const shw_pulse *P = c->P;
+  double f = (P->j0 + i) / P->T, k = 2.0 * PI * f / c->cs;
+  cx fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
+  int r, q;
+  (void)err;
+  for (r = 0; r < c->nrx; r++) {
+    double re, im;
+    cx A;
+    (void)shw_graded_field(g, c->x1[r], c->x2[r], &re, &im, NULL);
+    A = cx_mul(fac, cx_make(re, im));
+    if (c->A) c->A[(size_t)r * P->nf + i] = A;
+    for (q = 0; q < c->ntimes; q++) {
+      double ph = 2.0 * PI * f * c->t[q];
+      c->u[(size_t)q * c->nrx + r] += 2.0 / P->T * (A.re * cos(ph) - A.im * sin(ph));
+    }
+  }
+  return SHW_OK;
+}
+
+int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const double *x1, const double *x2,
+                  double *u, double *ut, double *env, double *late, char *err)
+{
+  pls_ctx c;
+  double *f;
+  cx *buf;
+  int i, r, rc, nt = P->nt;
+  if (nrx < 0 || (nrx > 0 && (!x1 || !x2))) return fail(err, SHW_EINPUT, "bad receiver list");
+  memset(&c, 0, sizeof c);
+  c.P = P; c.nrx = nrx; c.x1 = x1; c.x2 = x2;
+  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
+  f = malloc(sizeof(double) * (size_t)P->nf);
+  c.A = malloc(sizeof(cx) * (size_t)P->nf * (nrx > 0 ? nrx : 1));
+  buf = malloc(sizeof(cx) * (size_t)nt);
+  if (!f || !c.A || !buf) { free(f); free(c.A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
+  rc = grd_sweep(p, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
+  if (late) *late = 0.0;
+  for (r = 0; rc == SHW_OK && r < nrx; r++) {
+    int pass;
+    for (pass = 0; pass < 2; pass++) {          /* 0: u and its envelope, 1: u_t */
+      double s = 2.0 / P->T, peak = 0.0, tail = 0.0;
+      if (pass == 1 && !ut) break;
+      memset(buf, 0, sizeof(cx) * (size_t)nt);
+      for (i = 0; i < P->nf; i++) {
+        cx A = c.A[(size_t)r * P->nf + i];
+        int b = (P->j0 + i) % nt;
+        if (pass == 1) A = cx_scale(cx_make(-A.im, A.re), 2.0 * PI * f[i]);  /* i omega A */
+        buf[b] = cx_add(buf[b], A);
+      }
+      pls_fft(nt, buf, +1);
+      for (i = 0; i < nt; i++) {
+        double v = s * buf[i].re;
+        if (pass == 0) {
+          if (u) u[(size_t)r * nt + i] = v;
+          if (env) env[(size_t)r * nt + i] = s * hypot(buf[i].re, buf[i].im);
+          peak = fmax(peak, fabs(v));
+          if (i >= nt - nt / 4) tail += v * v;
+        } else {
+          ut[(size_t)r * nt + i] = v;
+        }
+      }
+      if (pass == 0 && late && peak > 0.0) {
+        double lr = sqrt(tail / (nt / 4)) / peak;
+        if (lr > *late) *late = lr;
+      }
+    }
+  }
+  free(f); free(c.A); free(buf);
+  return rc;
+}
+
+int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
+                        const double *x2, int ntimes, const double *t, double *u, char *err)
+{
+  pls_ctx c;
+  double *f;
+  int i, rc;
+  if (npts < 0 || ntimes < 0 || (npts > 0 && (!x1 || !x2)) || (ntimes > 0 && (!t || !u)))
+    return fail(err, SHW_EINPUT, "bad point or time list");
+  memset(&c, 0, sizeof c);
+  c.P = P; c.nrx = npts; c.x1 = x1; c.x2 = x2; c.ntimes = ntimes; c.t = t; c.u = u;
+  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
+  f = malloc(sizeof(double) * (size_t)(P->nf > 0 ? P->nf : 1));
+  if (!f) return fail(err, SHW_ENOMEM, "out of memory");
+  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
+  for (i = 0; i < npts * ntimes; i++) u[i] = 0.0;
+  rc = grd_sweep(p, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
+  free(f);
+  return rc;
+}
+
+/* ---------------------------------------------------------------------- */
+/* The local periodic cell of a stub, and its evanescent Bloch wave       */
+/* ---------------------------------------------------------------------- */
+/*
+** Each stub of a graded plate is taken as one cell of its own periodic
+** plate: its sizes, period l = the distance to the nearest other stub.
+** Inside a gap of that plate the Bloch wave is evanescent, u(x2 + l) =
+** lambda u(x2) with |lambda| = exp(-Im k l).  Im k comes from the stub's
+** scattering of SH0 alone (Part 11, one stub centred at x2 = 0 in the
+** infinite plate): u = e^{-ikx} + r e^{ikx} upstream, t e^{-ikx} downstream
+** (r is the same from both sides: a stub is mirror-symmetric in x2).  The
+** one-mode transfer matrix of the cell [-l/2, l/2] then gives
+**   cos(K l) = [e^{-i k l} (t^2 - r^2) + e^{i k l}] / (2 t)     (real),
+** and in a gap, |cos K l| > 1, Im k = acosh |cos K l| / l.  It is exact but
+** for the evanescent (m >= 1) modes that reach a neighbouring stub: their
+** coupling across the flat gap between stubs, exp(-kappa_2 gap), is 2e-3 for
+** the presets' 5 mm gaps at 100 kHz.
+*/
+
+int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err)
+{
+  int j;
+  double l = HUGE_VAL;
+  const shw_stub *s;
+  if (!p || i < 0 || i >= p->nstubs) return fail(err, SHW_EINPUT, "stub index out of range");
+  if (p->nstubs < 2) return fail(err, SHW_EINPUT, "a local cell needs at least two stubs (its period is their spacing)");
+  s = &p->stubs[i];
+  for (j = 0; j < p->nstubs; j++)
+    if (j != i && fabs(p->stubs[j].x - s->x) < l) l = fabs(p->stubs[j].x - s->x);
+  if (!(l > 0.0)) return fail(err, SHW_EINPUT, "stubs[%d] has a neighbour at the same x (no period)", i);
+  shw_cell_default(c);
+  c->l = l;
+  c->h = p->h; c->mu = p->mu; c->rho = p->rho;
+  c->d_up = s->w_up > 0 ? s->d_up : 0.0;
+  c->w_up = s->d_up > 0 ? s->w_up : 0.0;
+  c->d_down = s->w_down > 0 ? s->d_down : 0.0;
+  c->w_down = s->d_down > 0 ? s->w_down : 0.0;
+  if (c->w_up > l || c->w_down > l) return fail(err, SHW_EINPUT, "stubs[%d] is wider than its spacing %g m", i, l);
+  return SHW_OK;
+}
+
+typedef struct dec_ctx { double xr, l, cs; const double *f; double *imk, *coskl; } dec_ctx;
+
+static int dec_visit(void *vctx, int i, const shw_graded *g, char *err)
+{
+  dec_ctx *c = vctx;
+  double k = 2.0 * PI * c->f[i] / c->cs, re, im, C;
+  cx e = cx_make(cos(k * c->xr), sin(k * c->xr)), ul, ur, r, t, ekl = cx_make(cos(k * c->l), sin(k * c->l)), num;
+  (void)err;
+  (void)shw_graded_field(g, 0.0, -c->xr, &re, &im, NULL);
+  ul = cx_make(re, im);
+  (void)shw_graded_field(g, 0.0, c->xr, &re, &im, NULL);
+  ur = cx_make(re, im);
+  r = cx_mul(cx_make(ul.re - e.re, ul.im - e.im), e);   /* (u(-X) - e^{ikX}) e^{ikX} */
+  t = cx_mul(ur, e);                                     /* u(X) e^{ikX} */
+  num = cx_mul(cx_conj(ekl), cx_make(cx_mul(t, t).re - cx_mul(r, r).re, cx_mul(t, t).im - cx_mul(r, r).im));
+  num = cx_add(num, ekl);
+  C = cx_div(num, cx_scale(t, 2.0)).re;
+  if (c->coskl) c->coskl[i] = C;
+  c->imk[i] = fabs(C) > 1.0 ? acosh(fabs(C)) / c->l : 0.0;
+  return SHW_OK;
+}
+
+int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err)
+{
+  shw_stub st;
+  shw_plate p;
+  dec_ctx d;
+  double x1[2] = {0.0, 0.0}, x2[2];
+  int rc;
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if (nf < 0 || (nf > 0 && (!f || !imk))) return fail(err, SHW_EINPUT, "bad frequency list");
+  st.x = 0.0; st.d_up = c->d_up; st.w_up = c->w_up; st.d_down = c->d_down; st.w_down = c->w_down;
+  p.h = c->h; p.mu = c->mu; p.rho = c->rho; p.nstubs = 1; p.stubs = &st;
+  d.xr = 0.5 * fmax(c->w_up, c->w_down) + 20.0 * c->h;  /* evanescent modes gone: exp(-10 pi) */
+  d.l = c->l; d.cs = sqrt(c->mu / c->rho); d.f = f; d.imk = imk; d.coskl = coskl;
+  x2[0] = -d.xr; x2[1] = d.xr;
+  return grd_sweep(&p, M0, 0.0, nf, f, 2, x1, x2, dec_visit, &d, err);
 }
 
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
@@ -3178,6 +3510,7 @@ enum {
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
   F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
+  F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
 };
@@ -3193,18 +3526,19 @@ typedef struct flagdef {
 
 #define GEO "roots table bands gaps sweep mode"
 #define GRADED "graded"
+#define PLATE "graded pulse cg"
 static const flagdef FLAGS[NFLAGS] = {
   {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
-  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " GRADED},
+  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
   {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
   {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
   {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
   {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
   {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
   {"w-down", 'd', 0, 1e6, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
-  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO " " GRADED},
-  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO " " GRADED},
-  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode"},
+  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO " " PLATE},
+  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO " " PLATE},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded: last frequency (200e3)", GEO " " GRADED},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
@@ -3227,19 +3561,26 @@ static const flagdef FLAGS[NFLAGS] = {
   {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
   {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line)", "bands"},
-  {"case", 'i', 1, 2, 0, "-", "-", "graded: the paper's plate 1 (graded height) or 2 (graded width)", GRADED},
-  {"stubs", 's', 0, 0, 0, "-", "-", "graded: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", GRADED},
+  {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width)", PLATE},
+  {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE},
   {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded: first frequency", GRADED},
-  {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded: receiver positions x2 on the mid-plane, comma separated", GRADED},
+  {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
-  {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m of where each frequency stops", GRADED},
+  {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded: the amplitude ratio that counts as stopped", GRADED},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded: modes in the bare plate (extrapolated from M0, 2 M0)", GRADED},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " GRADED},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " GRADED},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0)", PLATE},
+  {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
+  {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
+  {"x-source", 'd', -1e6, 1e6, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
+  {"tmax", 'd', 0, 1, 1, "s", "-", "pulse: signal length; cg: of the time-of-flight runs (1.5e-3)", "pulse cg"},
+  {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
+  {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
+  {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " PLATE},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " PLATE},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " GRADED},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE},
 };
 
 typedef struct cli {
@@ -3374,7 +3715,15 @@ static void print_help(const char *cmd)
          "  graded  the finite graded plate (Figs. 6-8), --case 1|2 or --stubs FILE:\n"
          "          response CSV f_Hz,A,B,C,D,E,R,T (|u|/|u_inc| on the mid-plane at the receivers, power\n"
          "          fractions); --field F: the field at F (--vtk, --csv x_m,abs_u,re_u,im_u, --svg);\n"
-         "          --stop FILE: CSV f_Hz,x_stop_m\n\n");
+         "          --stop FILE: CSV f_Hz,x_stop_m,x_stop_pred_m\n"
+         "  pulse   a Gaussian tone burst through the graded plate (Figs. 9-10), --case 1|2 or --stubs FILE:\n"
+         "          s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)), sigma = cycles / (4 f0),\n"
+         "          t0 = 5.2565 sigma, entering as SH0 at x2 = --x-source; CSV t_s,incident,u_at_<x>m,...\n"
+         "          (u on the mid-plane) by Fourier synthesis over [f0 - 3.35 f0/cycles, f0 + 3.35 f0/cycles]\n"
+         "          with period 4 tmax; --snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P\n"
+         "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
+         "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
+         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -3906,7 +4255,7 @@ static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **ow
   char tmp[SHW_ERRLEN];
   *owned = NULL;
   if (a->set[F_CASE] == a->set[F_STUBS])
-    return fail(err, SHW_EINPUT, "graded needs exactly one of --case 1|2 and --stubs FILE");
+    return fail(err, SHW_EINPUT, "%s needs exactly one of --case 1|2 and --stubs FILE", a->cmd);
   if (a->set[F_CASE]) {
     if ((rc = shw_plate_preset((int)a->v[F_CASE], p, preset, err)) != SHW_OK) return rc;
   } else {
@@ -4006,6 +4355,103 @@ static void svg_stub_profile(const svg *g, const shw_plate *p)
   }
 }
 
+/* A VTK grid over the plate and its stubs: points x = xa + dx i (i < nx),
+** x1 = bot + (top - bot) iz / (nz - 1) (iz < nz); quadrilateral cells whose
+** centre lies in the solid. */
+typedef struct vtk_grid { double xa, dx, bot, top; int nx, nz; } vtk_grid;
+
+static double vtk_x(const vtk_grid *v, int i) { return v->xa + v->dx * i; }
+static double vtk_z(const vtk_grid *v, int iz) { return v->bot + (v->top - v->bot) * iz / (v->nz - 1.0); }
+
+/* Where the field of grid point (z, x) is taken: 1 and *ze = z inside the
+** solid; a corner point of a material cell that falls just outside it takes
+** the value at the nearest plate point (1, *ze clamped); 0 (none) when
+** even that is outside. */
+static int vtk_source(const shw_graded *g, const shw_plate *p, double z, double x, double *ze)
+{
+  double re, im;
+  *ze = z;
+  if (shw_graded_field(g, z, x, &re, &im, NULL) == SHW_OK) return 1;
+  *ze = fmax(-p->h, fmin(p->h, z));
+  return shw_graded_field(g, *ze, x, &re, &im, NULL) == SHW_OK;
+}
+
+/* Writes a VTK legacy unstructured grid of the material cells of v (the
+** solid of g) with nsc point scalars names[s], values vals[s * nx * nz +
+** iz * nx + i]. */
+static void vtk_write(FILE *f, const char *title, const vtk_grid *v, const shw_graded *g, int nsc,
+                      const char *const *names, const double *vals)
+{
+  int nx = v->nx, nz = v->nz, nc = 0, pass, i, iz, sc;
+  double re, im;
+  fprintf(f, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS %d double\n", title, nx * nz);
+  for (iz = 0; iz < nz; iz++)
+    for (i = 0; i < nx; i++) fprintf(f, "%.9g %.9g 0\n", vtk_x(v, i), vtk_z(v, iz));
+  for (pass = 0; pass < 3; pass++) {
+    if (pass == 1) fprintf(f, "CELLS %d %d\n", nc, 5 * nc);
+    if (pass == 2) fprintf(f, "CELL_TYPES %d\n", nc);
+    for (iz = 0; iz + 1 < nz; iz++)
+      for (i = 0; i + 1 < nx; i++) {
+        double zc = v->bot + (v->top - v->bot) * (iz + 0.5) / (nz - 1.0);
+        if (shw_graded_field(g, zc, v->xa + v->dx * (i + 0.5), &re, &im, NULL) != SHW_OK) continue;
+        if (pass == 0) nc++;
+        else if (pass == 1) fprintf(f, "4 %d %d %d %d\n", iz * nx + i, iz * nx + i + 1, (iz + 1) * nx + i + 1, (iz + 1) * nx + i);
+        else fprintf(f, "9\n");
+      }
+  }
+  fprintf(f, "POINT_DATA %d\n", nx * nz);
+  for (sc = 0; sc < nsc; sc++) {
+    fprintf(f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", names[sc]);
+    for (i = 0; i < nx * nz; i++) fprintf(f, "%.9g\n", vals[(size_t)sc * nx * nz + i]);
+  }
+}
+
+/* The order of the stubs along x2: idx[0..n-1]. */
+static void stub_order(const shw_plate *p, int *idx)
+{
+  int i, j;
+  for (i = 0; i < p->nstubs; i++) idx[i] = i;
+  for (i = 1; i < p->nstubs; i++)  /* insertion sort: the files are nearly always sorted */
+    for (j = i; j > 0 && p->stubs[idx[j - 1]].x > p->stubs[idx[j]].x; j--) { int t = idx[j]; idx[j] = idx[j - 1]; idx[j - 1] = t; }
+}
+
+/* The predicted stop locations (issue 4): each stub's own periodic cell
+** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
+** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
+** left end) over the cells, which split the plate at the midpoints between
+** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
+** xpred[j] (-1: never; all -1 with fewer than two stubs). */
+static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
+{
+  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
+  double *imk, *ca, *cb;
+  for (j = 0; j < nf; j++) xpred[j] = -1.0;
+  if (n < 2) return SHW_OK;
+  idx = malloc(sizeof(int) * n);
+  imk = malloc(sizeof(double) * (size_t)n * nf);
+  ca = malloc(sizeof(double) * n);
+  cb = malloc(sizeof(double) * n);
+  if (!idx || !imk || !ca || !cb) { free(idx); free(imk); free(ca); free(cb); return fail(err, SHW_ENOMEM, "out of memory"); }
+  stub_order(p, idx);
+  for (i = 0; i < n && rc == SHW_OK; i++) {
+    shw_cell c;
+    if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
+    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
+    ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
+    cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
+  }
+  for (j = 0; rc == SHW_OK && j < nf; j++) {
+    double target = log(1.0 / dc), acc = 0.0;
+    for (i = 0; i < n; i++) {
+      double kk = imk[(size_t)i * nf + j], len = cb[i] - ca[i];
+      if (kk > 0 && acc + kk * len >= target) { xpred[j] = ca[i] + (target - acc) / kk; break; }
+      acc += kk * len;
+    }
+  }
+  free(idx); free(imk); free(ca); free(cb);
+  return rc;
+}
+
 static int cmd_graded(const cli *a, char *err)
 {
   static const char *pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
@@ -4047,37 +4493,22 @@ static int cmd_graded(const cli *a, char *err)
       rc = out_close(&of, "--csv", err);
     }
     if (a->set[F_VTK] && rc == SHW_OK && (rc = out_open(&of, a->s[F_VTK], "--vtk", err)) == SHW_OK) {
-      int nc = 0, pass;
-      double re, im;
-      fprintf(of.f, "# vtk DataFile Version 3.0\nshwave %s graded plate field at f = %.9g Hz (|u| / |u_inc|)\nASCII\n"
-                    "DATASET UNSTRUCTURED_GRID\nPOINTS %d double\n", SHW_VERSION, a->v[F_FIELD], nx * nz);
+      vtk_grid vg;
+      double *vals = malloc(sizeof(double) * 3 * (size_t)nx * nz);
+      static const char *const vn[3] = {"re_u", "im_u", "abs_u"};
+      char head[160];
+      if (!vals) { shw_graded_free(g); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      vg.xa = xa; vg.dx = dx; vg.nx = nx; vg.bot = bot; vg.top = top; vg.nz = nz;
       for (iz = 0; iz < nz; iz++)
-        for (i = 0; i < nx; i++) fprintf(of.f, "%.9g %.9g 0\n", xa + dx * i, bot + (top - bot) * iz / (nz - 1.0));
-      for (pass = 0; pass < 3; pass++) {
-        if (pass == 1) fprintf(of.f, "CELLS %d %d\n", nc, 5 * nc);
-        if (pass == 2) fprintf(of.f, "CELL_TYPES %d\n", nc);
-        for (iz = 0; iz + 1 < nz; iz++)
-          for (i = 0; i + 1 < nx; i++) {
-            double zc = bot + (top - bot) * (iz + 0.5) / (nz - 1.0);
-            if (shw_graded_field(g, zc, xa + dx * (i + 0.5), &re, &im, NULL) != SHW_OK) continue;
-            if (pass == 0) nc++;
-            else if (pass == 1) fprintf(of.f, "4 %d %d %d %d\n", iz * nx + i, iz * nx + i + 1, (iz + 1) * nx + i + 1, (iz + 1) * nx + i);
-            else fprintf(of.f, "9\n");
-          }
-      }
-      fprintf(of.f, "POINT_DATA %d\n", nx * nz);
-      for (pass = 0; pass < 3; pass++) {
-        fprintf(of.f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", pass == 0 ? "re_u" : pass == 1 ? "im_u" : "abs_u");
-        for (iz = 0; iz < nz; iz++)
-          for (i = 0; i < nx; i++) {
-            double z = bot + (top - bot) * iz / (nz - 1.0), x = xa + dx * i;
-            /* corner points of material cells that fall just outside it take the value at the nearest plate point */
-            if (shw_graded_field(g, z, x, &re, &im, NULL) != SHW_OK &&
-                shw_graded_field(g, fmax(-p.h, fmin(p.h, z)), x, &re, &im, NULL) != SHW_OK)
-              re = im = 0.0;
-            fprintf(of.f, "%.9g\n", pass == 0 ? re : pass == 1 ? im : hypot(re, im));
-          }
-      }
+        for (i = 0; i < nx; i++) {
+          double re = 0.0, im = 0.0, ze;
+          size_t q = (size_t)iz * nx + i;
+          if (vtk_source(g, &p, vtk_z(&vg, iz), vtk_x(&vg, i), &ze)) shw_graded_field(g, ze, vtk_x(&vg, i), &re, &im, NULL);
+          vals[q] = re; vals[(size_t)nx * nz + q] = im; vals[2 * (size_t)nx * nz + q] = hypot(re, im);
+        }
+      snprintf(head, sizeof head, "shwave %s graded plate field at f = %.9g Hz (|u| / |u_inc|)", SHW_VERSION, a->v[F_FIELD]);
+      vtk_write(of.f, head, &vg, g, 3, vn, vals);
+      free(vals);
       rc = out_close(&of, "--vtk", err);
     }
     if (a->set[F_SVG] && rc == SHW_OK && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
@@ -4108,7 +4539,7 @@ static int cmd_graded(const cli *a, char *err)
   }
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
   if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
-    double lo, hi, step, *xs, *d, *xstop;
+    double lo, hi, step, *xs, *d, *xstop, *xpred;
     int nx;
     stub_span(&p, &lo, &hi);
     step = 2 * p.h / 10;
@@ -4116,11 +4547,12 @@ static int cmd_graded(const cli *a, char *err)
     xs = malloc(sizeof(double) * nx);
     d = malloc(sizeof(double) * (size_t)nx * nf);
     xstop = malloc(sizeof(double) * nf);
-    if (!xs || !d || !xstop) { free(xs); free(d); free(xstop); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    xpred = malloc(sizeof(double) * nf);
+    if (!xs || !d || !xstop || !xpred) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
     for (i = 0; i < nx; i++) { xs[i] = step * i; }
     {
       double *z = calloc(nx, sizeof(double));
-      if (!z) { free(xs); free(d); free(xstop); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      if (!z) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
       if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
       rc = shw_graded_sweep(&p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
       free(z);
@@ -4133,26 +4565,38 @@ static int cmd_graded(const cli *a, char *err)
       else if (last < 0) xstop[j] = 0.0;
       else xstop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - dc) / (dj[last] - dj[last + 1]);
     }
+    if (rc == SHW_OK) rc = stop_predict(&p, M0, nf, f, dc, xpred, err);
     if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
-      fprintf(of.f, "f_Hz,x_stop_m\n");
+      fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
       for (j = 0; j < nf; j++) {
-        if (xstop[j] < 0) fprintf(of.f, "%.9g,\n", f[j]);
-        else fprintf(of.f, "%.9g,%.6g\n", f[j], xstop[j]);
+        fprintf(of.f, "%.9g,", f[j]);
+        if (xstop[j] >= 0) fprintf(of.f, "%.6g", xstop[j]);
+        fprintf(of.f, ",");
+        if (xpred[j] >= 0) fprintf(of.f, "%.6g", xpred[j]);
+        fprintf(of.f, "\n");
       }
       rc = out_close(&of, "--stop", err);
     }
     if (rc == SHW_OK && a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
       svg gsv;
       char sub[128];
-      snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g everywhere", dc);
+      double *fk = malloc(sizeof(double) * nf);
+      int *ok = malloc(sizeof(int) * nf);
+      if (!fk || !ok) { free(fk); free(ok); free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g (circles); line: predicted from the local gaps", dc);
       svg_begin(&gsv, of.f, 640, 480, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, hi * 1.05, title, sub, "frequency f [kHz]",
                 "stop location x_stop [m]");
       for (j = 0; j < nf; j++)
         if (xstop[j] >= 0) svg_marker(&gsv, f[j] / 1e3, xstop[j], 'S', "#1f5fbf");
+      for (j = 0; j < nf; j++) { fk[j] = f[j] / 1e3; ok[j] = xpred[j] >= 0; }
+      svg_line(&gsv, nf, fk, xpred, ok, "#c0392b", 1.5);
+      svg_legend(&gsv, 0, 'S', "#1f5fbf", "simulated");
+      svg_legend(&gsv, 1, '-', "#c0392b", "predicted (local Im k)");
       svg_end(&gsv);
+      free(fk); free(ok);
       rc = out_close(&of, "--svg", err);
     }
-    free(xs); free(d); free(xstop);
+    free(xs); free(d); free(xstop); free(xpred);
     if (rc != SHW_OK || !a->set[F_OUT]) goto done;
   }
   /* ---- the response at the receivers (Fig. 6) ---- */
@@ -4207,10 +4651,317 @@ done:
   return rc;
 }
 
+/* ---------------------------------------------------------------------- */
+/* pulse and cg: pulses in time (Figs. 9-11)                              */
+/* ---------------------------------------------------------------------- */
+
+#define MAXSNAP 12   /* --snapshots times (each may have a --vtk-series file) */
+#define MAXFREQS 64  /* --freqs values */
+
+/* A comma-separated list of numbers of flag id into x[<= max], each in [lo, hi]. */
+static int cli_list(const cli *a, int id, double *x, int max, double lo, double hi, int *n, char *err)
+{
+  const char *p = a->s[id];
+  *n = 0;
+  for (;;) {
+    char *end;
+    double v = strtod(p, &end);
+    if (end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
+      return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
+                  a->s[id], lo, hi, FLAGS[id].unit);
+    if (*n == max) return fail(err, SHW_EINPUT, "--%s: at most %d values", FLAGS[id].name, max);
+    x[(*n)++] = v;
+    if (*end == '\0') break;
+    p = end + 1;
+  }
+  return SHW_OK;
+}
+
+static int cmd_pulse(const cli *a, char *err)
+{
+  static const char *pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
+  shw_plate p;
+  shw_pulse P;
+  double xr[MAXRX], x1r[MAXRX], ts[MAXSNAP], *u = NULL, *xs = NULL, *zs = NULL, late = 0.0, lo, hi;
+  double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -1.0, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 5.0;
+  char names[MAXRX][32], title[200];
+  int rc, nrx = 0, nts = 0, i, j, n, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  outfile of;
+  if (!a->set[F_F0]) return fail(err, SHW_EINPUT, "--f0 is required: the centre frequency of the burst [Hz]");
+  if (!a->set[F_TMAX]) return fail(err, SHW_EINPUT, "--tmax is required: the length of the signal [s]");
+  if (a->set[F_VTKSERIES] && !a->set[F_SNAPSHOTS]) return fail(err, SHW_EINPUT, "--vtk-series needs --snapshots (its times)");
+  if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
+  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
+  if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) goto done;
+  stub_span(&p, &lo, &hi);
+  snprintf(title, sizeof title, "%s: %g-cycle Gaussian burst at %g kHz from x2 = %g m",
+           a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
+  if (a->set[F_SNAPSHOTS] && (rc = cli_list(a, F_SNAPSHOTS, ts, MAXSNAP, 0.0, P.tmax, &nts, err)) != SHW_OK) goto done;
+  if (!a->set[F_QUIET])
+    fprintf(stderr, "shwave pulse: %d frequencies %.6g-%.6g kHz (df = %g Hz, period %g s), %d samples\n", P.nf,
+            P.j0 / P.T / 1e3, (P.j0 + P.nf - 1) / P.T / 1e3, 1.0 / P.T, P.T, P.nt);
+  if (a->set[F_SNAPSHOTS]) {  /* ---- u along the mid-plane at a few times (Fig. 10) ---- */
+    double xa, xb, dx = 2 * p.h / 5, umax = 0;
+    xa = fmin(xsrc, lo) - 0.05;
+    xb = hi + 0.1;
+    n = (int)((xb - xa) / dx) + 1;
+    xs = malloc(sizeof(double) * n);
+    zs = calloc(n, sizeof(double));
+    u = malloc(sizeof(double) * (size_t)n * nts);
+    if (!xs || !zs || !u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    for (i = 0; i < n; i++) xs[i] = xa + dx * i;
+    if ((rc = shw_pulse_snapshots(&p, M0, &P, n, zs, xs, nts, ts, u, err)) != SHW_OK) goto done;
+    if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+    fprintf(of.f, "x_m");
+    for (j = 0; j < nts; j++) fprintf(of.f, ",u_at_%gs", ts[j]);
+    fprintf(of.f, "\n");
+    for (i = 0; i < n; i++) {
+      fprintf(of.f, "%.9g", xs[i]);
+      for (j = 0; j < nts; j++) fprintf(of.f, ",%.9g", u[(size_t)j * n + i]);
+      fprintf(of.f, "\n");
+    }
+    if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+    for (i = 0; i < n * nts; i++) umax = fmax(umax, fabs(u[i]));
+    if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+      double PH = 150;
+      svg_doc_begin(of.f, 760, 56 + PH * nts, title, "u on the mid-plane x1 = 0 along the plate, one panel per time; stubs in grey");
+      for (j = 0; j < nts; j++) {
+        svg gsv;
+        char lab[64];
+        snprintf(lab, sizeof lab, "t = %g ms", ts[j] * 1e3);
+        svg_begin_panel(&gsv, of.f, j + 1, 50 + PH * j, 760, PH, xa, xb, -1.1 * umax, 1.3 * umax, lab, NULL,
+                        j + 1 == nts ? "x2 [m]" : "", "u / u_inc");
+        svg_stub_profile(&gsv, &p);
+        svg_line(&gsv, n, xs, u + (size_t)j * n, NULL, "#08519c", 1.0);
+        svg_end(&gsv);
+      }
+      fputs("</svg>\n", of.f);
+      rc = out_close(&of, "--svg", err);
+    }
+    if (rc == SHW_OK && a->set[F_VTKSERIES]) {  /* the 2-D field at the same times, one VTK file each */
+      shw_graded *g = NULL;
+      vtk_grid vg;
+      double top = p.h, bot = -p.h, *ze = NULL, *xe = NULL, *ue = NULL, *vals = NULL;
+      int np = 0, nq, iz, *src = NULL;
+      static const char *const vn[1] = {"u"};
+      for (i = 0; i < p.nstubs; i++) {
+        top = fmax(top, p.h + (p.stubs[i].w_up > 0 ? p.stubs[i].d_up : 0));
+        bot = fmin(bot, -p.h - (p.stubs[i].w_down > 0 ? p.stubs[i].d_down : 0));
+      }
+      vg.dx = 2 * p.h / 4;  /* 4 cells across the plate: the field at nf frequencies is costly */
+      vg.xa = lo - 0.1 * (hi - lo + 0.1);
+      vg.nx = (int)((hi + 0.1 * (hi - lo + 0.1) - vg.xa) / vg.dx) + 1;
+      vg.bot = bot; vg.top = top;
+      vg.nz = (int)((top - bot) / vg.dx + 0.5) + 1;
+      nq = vg.nx * vg.nz;
+      if ((rc = shw_graded_solve(&p, P.f0, 4, &g, err)) != SHW_OK) goto done;  /* for the geometry only */
+      ze = malloc(sizeof(double) * nq); xe = malloc(sizeof(double) * nq); src = malloc(sizeof(int) * nq);
+      vals = malloc(sizeof(double) * nq);
+      if (!ze || !xe || !src || !vals) rc = fail(err, SHW_ENOMEM, "out of memory");
+      for (iz = 0; rc == SHW_OK && iz < vg.nz; iz++)
+        for (i = 0; i < vg.nx; i++) {
+          double z;
+          src[iz * vg.nx + i] = -1;
+          if (vtk_source(g, &p, vtk_z(&vg, iz), vtk_x(&vg, i), &z)) { ze[np] = z; xe[np] = vtk_x(&vg, i); src[iz * vg.nx + i] = np++; }
+        }
+      if (rc == SHW_OK && !(ue = malloc(sizeof(double) * (size_t)(np > 0 ? np : 1) * nts))) rc = fail(err, SHW_ENOMEM, "out of memory");
+      if (rc == SHW_OK && !a->set[F_QUIET]) fprintf(stderr, "shwave pulse: --vtk-series: %d points, %d times\n", np, nts);
+      if (rc == SHW_OK) rc = shw_pulse_snapshots(&p, M0, &P, np, ze, xe, nts, ts, ue, err);
+      for (j = 0; rc == SHW_OK && j < nts; j++) {
+        char path[1100], head[160];
+        snprintf(path, sizeof path, "%.1000s_%03d.vtk", a->s[F_VTKSERIES], j);
+        for (i = 0; i < nq; i++) vals[i] = src[i] < 0 ? 0.0 : ue[(size_t)j * np + src[i]];
+        if ((rc = out_open(&of, path, "--vtk-series", err)) != SHW_OK) break;
+        snprintf(head, sizeof head, "shwave %s pulse at t = %.9g s: u / u_inc (f0 = %.9g Hz, %g cycles)", SHW_VERSION, ts[j], P.f0, cyc);
+        vtk_write(of.f, head, &vg, g, 1, vn, vals);
+        rc = out_close(&of, "--vtk-series", err);
+      }
+      shw_graded_free(g);
+      free(ze); free(xe); free(src); free(vals); free(ue);
+    }
+    goto done;
+  }
+  /* ---- signals at the receivers (Fig. 9) ---- */
+  if ((rc = cli_receivers(a, xr, names, &nrx, err)) != SHW_OK) goto done;
+  for (i = 0; i < nrx; i++) { x1r[i] = 0.0; snprintf(names[i], 32, "u_at_%gm", xr[i]); }
+  u = malloc(sizeof(double) * (size_t)nrx * P.nt);
+  if (!u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if ((rc = shw_pulse_run(&p, M0, &P, nrx, x1r, xr, u, NULL, NULL, &late, err)) != SHW_OK) {
+    if (rc == SHW_EINPUT && strstr(err, "receiver")) {
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      fail(err, rc, "--receivers: %.200s", tmp);
+    }
+    goto done;
+  }
+  if (!a->set[F_QUIET] && late <= 1e-4)
+    fprintf(stderr, "shwave pulse: rms over the last quarter of the period %.1e of the peak (bounds the wrap-around)\n", late);
+  if (late > 1e-4)
+    fprintf(stderr, "shwave pulse: warning: the response has not decayed within the synthesis period %g s "
+                    "(rms over its last quarter %.2g of the peak): the signal may carry wrap-around of that size; "
+                    "a longer --tmax helps\n", P.T, late);
+  n = (int)floor(P.tmax / P.dt * (1 + 1e-12)) + 1;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "t_s,incident");
+  for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
+  fprintf(of.f, "\n");
+  for (j = 0; j < n; j++) {
+    double t = j * P.dt;
+    fprintf(of.f, "%.9g,%.9g", t, shw_burst(P.f0, cyc, t));
+    for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", u[(size_t)i * P.nt + j]);
+    fprintf(of.f, "\n");
+  }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    double PH = 140, *tt = malloc(sizeof(double) * n), *yy = malloc(sizeof(double) * n);
+    int np = nrx < 11 ? nrx + 1 : 12, m = 0, step = n / 4000 + 1;
+    if (!tt || !yy) { free(tt); free(yy); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    svg_doc_begin(of.f, 760, 56 + PH * np, title, "incident signal at the source, then u on the mid-plane x1 = 0 at each receiver");
+    for (i = 0; i < np; i++) {
+      svg gsv;
+      char lab[64];
+      double ymax = 0;
+      for (j = 0, m = 0; j < n; j += step, m++) {
+        tt[m] = j * P.dt * 1e3;
+        yy[m] = i == 0 ? shw_burst(P.f0, cyc, j * P.dt) : u[(size_t)(i - 1) * P.nt + j];
+        ymax = fmax(ymax, fabs(yy[m]));
+      }
+      if (i == 0) snprintf(lab, sizeof lab, "incident at x2 = %g m", xsrc);
+      else snprintf(lab, sizeof lab, "x2 = %g m (max |u| %.3g)", xr[i - 1], ymax);
+      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * i, 760, PH, 0, P.tmax * 1e3, ymax > 0 ? -1.1 * ymax : -1, ymax > 0 ? 1.1 * ymax : 1,
+                      lab, NULL, i + 1 == np ? "time t [ms]" : "", "u");
+      svg_line(&gsv, m, tt, yy, NULL, pal[i % 8], 0.8);
+      svg_end(&gsv);
+    }
+    fputs("</svg>\n", of.f);
+    free(tt); free(yy);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  free(owned); free(u); free(xs); free(zs);
+  return rc;
+}
+
+/* The time of the first envelope peak above half the largest at one point
+** (parabola through the logs of three samples), or -1 when the envelope
+** never exceeds `floor` (the wave does not get there) within [0, n dt). */
+static double env_peak(const double *e, int n, double dt, double floor_)
+{
+  double emax = 0;
+  int i;
+  for (i = 0; i < n; i++) emax = fmax(emax, e[i]);
+  if (emax < floor_) return -1.0;
+  for (i = 1; i + 1 < n; i++)
+    if (e[i] >= 0.5 * emax && e[i] >= e[i - 1] && e[i] > e[i + 1]) {
+      double a = log(e[i - 1]), b = log(e[i]), c = log(e[i + 1]), den = a - 2 * b + c;
+      return (i + (den < 0 ? 0.5 * (a - c) / den : 0.0)) * dt;
+    }
+  return -1.0;
+}
+
+static int cmd_cg(const cli *a, char *err)
+{
+  static const char *pal[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
+  shw_plate p;
+  shw_pulse P;
+  double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *tp = NULL, *xr = NULL, *zr = NULL, *env = NULL, fhi = 0, ymax = 0;
+  double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
+  double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
+  int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  shw_opts o;
+  outfile of;
+  char title[160];
+  if (!a->set[F_FREQS]) return fail(err, SHW_EINPUT, "--freqs is required: the frequencies f1,f2,... [Hz]");
+  if ((rc = cli_list(a, F_FREQS, fq, MAXFREQS, 1e-300, 1e15, &nfq, err)) != SHW_OK) return rc;
+  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
+  ns = p.nstubs;
+  if (ns < 2) { rc = fail(err, SHW_EINPUT, "cg needs at least two stubs (a local cell's period is their spacing)"); goto done; }
+  shw_opts_default(&o);
+  o.N = a->set[F_N] ? (int)a->v[F_N] : 8;
+  for (j = 0; j < nfq; j++) fhi = fmax(fhi, fq[j]);
+  o.fmax = 1.5 * fhi;
+  idx = malloc(sizeof(int) * ns);
+  cgl = malloc(sizeof(double) * (size_t)ns * nfq);
+  cgt = malloc(sizeof(double) * (size_t)ns * nfq);
+  tp = malloc(sizeof(double) * ns);
+  xr = malloc(sizeof(double) * ns);
+  zr = calloc(ns, sizeof(double));
+  if (!idx || !cgl || !cgt || !tp || !xr || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  stub_order(&p, idx);
+  for (i = 0; i < ns; i++) xr[i] = p.stubs[idx[i]].x;
+  /* (a) the local Bloch group velocity of each stub's own cell */
+  for (i = 0; i < ns; i++) {
+    shw_cell c;
+    if ((rc = shw_stub_cell(&p, idx[i], &c, err)) != SHW_OK) goto done;
+    for (j = 0; j < nfq; j++) {
+      double K, cg;
+      if ((rc = shw_bloch_cg(&c, &o, fq[j], 0, &K, &cg, NULL, err)) != SHW_OK) goto done;
+      cgl[(size_t)j * ns + i] = K < 0 ? -1.0 : cg;
+    }
+    if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
+  }
+  /* (b) time of flight of the envelope peak of a narrow-band burst */
+  for (j = 0; j < nfq; j++) {
+    int nkeep;
+    if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) goto done;
+    free(env);
+    if (!(env = malloc(sizeof(double) * (size_t)ns * P.nt))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", fq[j], cyc, P.nf);
+    if ((rc = shw_pulse_run(&p, M0, &P, ns, zr, xr, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
+    nkeep = (int)floor(P.tmax / P.dt) + 1;
+    for (i = 0; i < ns; i++) tp[i] = env_peak(env + (size_t)i * P.nt, nkeep, P.dt, 0.5);
+    for (i = 0; i < ns; i++) {  /* centred differences, one-sided at the ends */
+      int l = i > 0 ? i - 1 : i, r = i + 1 < ns ? i + 1 : i;
+      double dt = tp[r] - tp[l];
+      cgt[(size_t)j * ns + i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (xr[r] - xr[l]) / dt : -1.0;
+    }
+  }
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "x_m,f_Hz,cg_local_mps,cg_tof_mps\n");
+  for (j = 0; j < nfq; j++)
+    for (i = 0; i < ns; i++) {
+      double l = cgl[(size_t)j * ns + i], t = cgt[(size_t)j * ns + i];
+      fprintf(of.f, "%.9g,%.9g,", xr[i], fq[j]);
+      if (l >= 0) fprintf(of.f, "%.9g", l);
+      fprintf(of.f, ",");
+      if (t >= 0) fprintf(of.f, "%.6g", t);
+      fprintf(of.f, "\n");
+      ymax = fmax(ymax, fmax(l, t));
+    }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg gsv;
+    int *ok = malloc(sizeof(int) * ns);
+    if (!ok) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    snprintf(title, sizeof title, "%s: group velocity along the plate",
+             a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
+    svg_begin(&gsv, of.f, 700, 460, xr[0] - 0.02, xr[ns - 1] + 0.02, 0, 1.1 * ymax, title,
+              "lines: local Bloch group velocity of each stub's cell; dots: time of flight of the envelope peak",
+              "x2 [m]", "group velocity c_g [m/s]");
+    for (j = 0; j < nfq; j++) {
+      char lab[64];
+      for (i = 0; i < ns; i++) ok[i] = cgl[(size_t)j * ns + i] >= 0;
+      svg_line(&gsv, ns, xr, cgl + (size_t)j * ns, ok, pal[j % 8], 1.5);
+      for (i = 0; i < ns; i++)
+        if (cgt[(size_t)j * ns + i] >= 0) svg_marker(&gsv, xr[i], cgt[(size_t)j * ns + i], '.', pal[j % 8]);
+      snprintf(lab, sizeof lab, "%g kHz", fq[j] / 1e3);
+      if (j < 12) svg_legend(&gsv, j, '-', pal[j % 8], lab);
+    }
+    svg_end(&gsv);
+    free(ok);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  free(owned); free(idx); free(cgl); free(cgt); free(tp); free(xr); free(zr); free(env);
+  return rc;
+}
+
 static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
   {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
-  {"graded", cmd_graded},
+  {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -4236,7 +4987,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

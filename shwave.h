@@ -302,4 +302,56 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      const double *x1, const double *x2, double *absu, double *R, double *T,
                      char *err);
 
+/* ---- Pulses in time and local Bloch waves (Sections 4.2-4.3, Figs. 8-11) */
+/* The incident signal is a Gaussian-modulated tone burst at the source x_s,
+**   s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)),
+**   sigma = cycles / (4 f0),  t0 = sqrt(2 ln 1e6) sigma = 5.2565 sigma,
+** (envelope 1e-6 at t = 0), entering as the SH0 wave s(t - (x2 - x_s) / c).
+** Its spectrum is below 1e-6 of its peak outside |f - f0| <= 3.35 f0 / cycles. */
+
+/* shw_burst: s(t) [-] of the burst of centre frequency f0 [Hz]. */
+double shw_burst(double f0, double cycles, double t);
+
+/* The frequency and time grids of one Fourier synthesis. */
+typedef struct shw_pulse {
+  double f0, cycles, x_source, tmax; /* the burst, its source [m], the time wanted [s] */
+  double T;      /* synthesis period [s] = 4 tmax: the response repeats with period T */
+  int j0, nf;    /* frequencies solved: f = (j0 + i) / T, i = 0..nf-1 (the 1e-6 band) */
+  int nt;        /* samples t_n = n dt, n = 0..nt-1, in [0, T) (a power of two) */
+  double dt;     /* T / nt [s] */
+} shw_pulse;
+
+/* shw_pulse_grid: fills *P for the burst (f0 > 0, 4 <= cycles <= 100) from
+** x_source, seen over [0, tmax] (tmax > 0).  Returns SHW_OK or SHW_EINPUT. */
+int shw_pulse_grid(shw_pulse *P, double f0, double cycles, double x_source, double tmax, char *err);
+
+/* shw_pulse_run: the total displacement of the plate p (truncation M0 as in
+** shw_graded_solve) under the burst P, by Fourier synthesis of Part 11's
+** exact solution, at the nrx points (x1[r], x2[r]): u [nrx * nt] (sample n
+** of point r at r * nt + n), its time derivative ut and its envelope env
+** (|analytic signal|), each over [0, T) and each may be NULL.  *late (may
+** be NULL): the largest, over the points, rms of u over [3T/4, T) relative
+** to its peak -- a bound on the wrap-around error on [0, tmax].  Same
+** returns as shw_graded_sweep. */
+int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const double *x1, const double *x2,
+                  double *u, double *ut, double *env, double *late, char *err);
+
+/* shw_pulse_snapshots: u at the npts points (x1[r], x2[r]) at the ntimes
+** times t[q] (in [0, T)), into u[q * npts + r].  Same returns. */
+int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
+                        const double *x2, int ntimes, const double *t, double *u, char *err);
+
+/* shw_stub_cell: the local periodic cell of stub i of p: the stub's sizes,
+** the plate's h, mu, rho, and the period l = the distance to the nearest
+** other stub centre.  SHW_EINPUT with fewer than two stubs. */
+int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err);
+
+/* shw_cell_decay: the decay rate Im k [1/m] of the least attenuated
+** evanescent Bloch wave of the periodic cell c (its stubs centred) at the
+** nf frequencies f[], 0 in a pass band, from the SH0 scattering of one
+** stub (Part 11, truncation M0) and the one-mode transfer matrix of the
+** cell: cos(K l) into coskl[i] (may be NULL), |cos K l| > 1 in a gap.
+** Returns a status code. */
+int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err);
+
 #endif /* SHWAVE_H */

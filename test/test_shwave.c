@@ -1334,6 +1334,7 @@ static void test_bloch_cg(void)
 }
 
 #include "test_graded.c"
+#include "test_pulse.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1348,7 +1349,7 @@ static void test_graded_cli(void)
   check(rc == 0 && file_contains("test_g.csv", "f_Hz,u_at_0.1m,u_at_0.45m,R,T\n80000,"),
         "graded --receivers: columns named u_at_<x>m", "exit %d", rc);
   rc = run("graded --case 1 --fmin 80e3 --fmax 90e3 --df 10e3 --stop test_g.csv --quiet", "test_stdout.txt", "test_stderr.txt");
-  check(rc == 0 && file_contains("test_g.csv", "f_Hz,x_stop_m\n80000,0."), "graded --stop: CSV f_Hz,x_stop_m", "exit %d", rc);
+  check(rc == 0 && file_contains("test_g.csv", "f_Hz,x_stop_m,x_stop_pred_m\n80000,0."), "graded --stop: CSV f_Hz,x_stop_m", "exit %d", rc);
   rc = run("graded --case 1 --field 120e3 --csv test_g.csv --vtk test_g.vtk --svg test_g.svg", "test_stdout.txt", "test_stderr.txt");
   check(rc == 0 && file_contains("test_g.csv", "x_m,abs_u,re_u,im_u\n") && file_contains("test_g.vtk", "UNSTRUCTURED_GRID") &&
             file_contains("test_g.svg", "<svg"),
@@ -1400,6 +1401,7 @@ int main(int argc, char **argv)
   test_cli_bad_input();
   test_sweep_shards();
   test_mode_files();
+  run_pulse_tests();
   run_graded_tests();
   test_graded_cli();
   test_numerical_faults();
