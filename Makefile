@@ -22,9 +22,15 @@ test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c shwave
 test: shwave test/test_shwave
 	./test/test_shwave ./shwave
 
-# The paper's results.  Each output is written whole or not at all.
+# The paper's results into out/.  The parts are independent and run two at a
+# time (every output is written whole or not at all, and is the same bytes
+# whatever the order).
 run: shwave
 	@mkdir -p out
+	@$(MAKE) --no-print-directory -j2 run-pulses run-cg run-graded run-bands
+	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11 into out/ (see README)"
+
+run-bands: shwave
 	./shwave table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40 --quiet --out out/table1.csv
 	./shwave table --k 1 --d 0.008 --w 0.005 --nmax 6 --nhigh 40 --quiet --out out/table2.csv
 	./shwave bands --kpts 51 --d 0.002 --w 0.002 --quiet --out out/fig2a_bands.csv --svg out/fig2a_bands.svg
@@ -37,6 +43,8 @@ run: shwave
 	./shwave sweep --param w --from 0 --to 0.01 --steps 101 --d 0.005 --quiet --out out/fig4_gaps_vs_w.csv --svg out/fig4_gaps_vs_w.svg
 	./shwave mode --k 1 --band 1 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_lower.vtk --csv out/fig2a_mode_gap1_lower.csv --svg out/fig2a_mode_gap1_lower.svg > out/fig2a_mode_gap1_lower.txt
 	./shwave mode --k 1 --band 2 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_upper.vtk --csv out/fig2a_mode_gap1_upper.csv --svg out/fig2a_mode_gap1_upper.svg > out/fig2a_mode_gap1_upper.txt
+
+run-graded: shwave
 	./shwave graded --case 1 --quiet --out out/fig6_case1_response.csv --svg out/fig6_case1_response.svg
 	./shwave graded --case 2 --quiet --out out/fig6_case2_response.csv --svg out/fig6_case2_response.svg
 	./shwave graded --case 1 --field 80e3 --csv out/fig7_case1_80kHz.csv --svg out/fig7_case1_80kHz.svg --vtk out/fig7_case1_80kHz.vtk
@@ -45,7 +53,16 @@ run: shwave
 	./shwave graded --case 2 --field 120e3 --csv out/fig7_case2_120kHz.csv --svg out/fig7_case2_120kHz.svg
 	./shwave graded --case 1 --quiet --stop out/fig8_case1_stop.csv --svg out/fig8_case1_stop.svg
 	./shwave graded --case 2 --quiet --stop out/fig8_case2_stop.csv --svg out/fig8_case2_stop.svg
-	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-8 into out/ (see README)"
+
+run-pulses: shwave
+	./shwave pulse --case 1 --f0 80e3 --receivers 0.4 --tmax 2e-3 --quiet --out out/fig9_case1_pulse.csv --svg out/fig9_case1_pulse.svg
+	./shwave pulse --case 2 --f0 100e3 --receivers 0.1 --tmax 2e-3 --quiet --out out/fig9_case2_pulse.csv --svg out/fig9_case2_pulse.svg
+	./shwave pulse --case 1 --f0 80e3 --snapshots 1.0e-3,1.45e-3 --tmax 1.5e-3 --quiet --out out/fig10_case1_snapshots.csv --svg out/fig10_case1_snapshots.svg
+	./shwave pulse --case 2 --f0 100e3 --snapshots 1.0e-3,1.45e-3 --tmax 1.5e-3 --quiet --out out/fig10_case2_snapshots.csv --svg out/fig10_case2_snapshots.svg
+
+run-cg: shwave
+	./shwave cg --case 1 --freqs 60e3,80e3,100e3 --quiet --out out/fig11_case1_cg.csv --svg out/fig11_case1_cg.svg
+	./shwave cg --case 2 --freqs 60e3,80e3,100e3 --quiet --out out/fig11_case2_cg.csv --svg out/fig11_case2_cg.svg
 
 # Regenerates the golden files of data/ (review the diff before committing).
 golden: shwave
@@ -63,7 +80,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
+.PHONY: all test run run-bands run-graded run-pulses run-cg golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Parts 1-8c)
