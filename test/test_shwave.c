@@ -660,6 +660,25 @@ static void test_cli_bad_input(void)
     rc = run("--help", "test_stdout.txt", "test_stderr.txt");
     check(rc == 0 && file_contains("test_stdout.txt", "--d-down") && file_contains("test_stdout.txt", "--fmax"),
           "--help lists the flags", "exit %d", rc);
+    {  /* the README's flag table has every flag of --help */
+      FILE *h = fopen("test_stdout.txt", "rb"), *r = fopen("README.md", "rb");
+      static char readme[1 << 20];
+      char line[512], missing[128] = "";
+      size_t nr = r ? fread(readme, 1, sizeof readme - 1, r) : 0;
+      int nflags = 0, nmiss = 0;
+      readme[nr] = '\0';
+      while (h && fgets(line, sizeof line, h)) {
+        char name[64], want[80];
+        if (sscanf(line, "  --%63s", name) != 1) continue;
+        nflags++;
+        snprintf(want, sizeof want, "| `--%s` |", name);
+        if (!strstr(readme, want)) { nmiss++; snprintf(missing, sizeof missing, "--%s", name); }
+      }
+      if (h) fclose(h);
+      if (r) fclose(r);
+      check(nr > 0 && nflags > 40 && nmiss == 0, "README's flag table lists every flag of --help", "%d flags, %d missing %s",
+            nflags, nmiss, missing);
+    }
   }
   remove("test_out.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
 }
