@@ -3475,6 +3475,61 @@ static void diverging(double v, char *buf, size_t n)
   else snprintf(buf, n, "#%02x%02x%02x", 255, fade, fade);
 }
 
+/* ---------------------------------------------------------------------- */
+/* VTK legacy files (ParaView): the material cells of a rectangular grid  */
+/* ---------------------------------------------------------------------- */
+
+/* A VTK grid over a solid: points x = xa + dx i (i < nx) along x2 (VTK's x)
+** and x1 = bot + (top - bot) iz / (nz - 1) (iz < nz, VTK's y);
+** quadrilateral cells whose centre lies in the solid. */
+typedef struct vtk_grid { double xa, dx, bot, top; int nx, nz; } vtk_grid;
+
+static double vtk_x(const vtk_grid *v, int i) { return v->xa + v->dx * i; }
+static double vtk_z(const vtk_grid *v, int iz) { return v->bot + (v->top - v->bot) * iz / (v->nz - 1.0); }
+
+/* Writes a VTK legacy unstructured grid of the cells of v whose centre
+** (x1, x2) satisfies inside(ctx, x1, x2), with nsc point scalars names[s]
+** and values vals[s * nx * nz + iz * nx + i]. */
+static void vtk_write(FILE *f, const char *title, const vtk_grid *v, int (*inside)(const void *, double, double),
+                      const void *ctx, int nsc, const char *const *names, const double *vals)
+{
+  int nx = v->nx, nz = v->nz, nc = 0, pass, i, iz, sc;
+  fprintf(f, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS %d double\n", title, nx * nz);
+  for (iz = 0; iz < nz; iz++)
+    for (i = 0; i < nx; i++) fprintf(f, "%.9g %.9g 0\n", vtk_x(v, i), vtk_z(v, iz));
+  for (pass = 0; pass < 3; pass++) {
+    if (pass == 1) fprintf(f, "CELLS %d %d\n", nc, 5 * nc);
+    if (pass == 2) fprintf(f, "CELL_TYPES %d\n", nc);
+    for (iz = 0; iz + 1 < nz; iz++)
+      for (i = 0; i + 1 < nx; i++) {
+        double zc = v->bot + (v->top - v->bot) * (iz + 0.5) / (nz - 1.0);
+        if (!inside(ctx, zc, v->xa + v->dx * (i + 0.5))) continue;
+        if (pass == 0) nc++;
+        else if (pass == 1) fprintf(f, "4 %d %d %d %d\n", iz * nx + i, iz * nx + i + 1, (iz + 1) * nx + i + 1, (iz + 1) * nx + i);
+        else fprintf(f, "9\n");
+      }
+  }
+  fprintf(f, "POINT_DATA %d\n", nx * nz);
+  for (sc = 0; sc < nsc; sc++) {
+    fprintf(f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", names[sc]);
+    for (i = 0; i < nx * nz; i++) fprintf(f, "%.9g\n", vals[(size_t)sc * nx * nz + i]);
+  }
+}
+
+/* inside() for vtk_write: the solid of a graded-plate solution. */
+static int graded_inside(const void *g, double x1, double x2)
+{
+  double re, im;
+  return shw_graded_field((const shw_graded *)g, x1, x2, &re, &im, NULL) == SHW_OK;
+}
+
+/* inside() for vtk_write: the cell of a mode shape. */
+static int mode_inside(const void *m, double x1, double x2)
+{
+  double re, im;
+  return shw_mode_eval((const shw_mode *)m, x1, x2, &re, &im);
+}
+
 /* A short description of a cell for titles and legends; the dimension
 ** named `swept` (a --param name, or NULL) is shown as "swept". */
 static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, size_t n)
@@ -4173,44 +4228,36 @@ static int cmd_mode(const cli *a, char *err)
     if ((rc = out_close(&of, "--csv", err)) != SHW_OK) goto done;
   }
   if (a->set[F_VTK]) {
-    int nc = 0, pass;
-    if ((rc = out_open(&of, a->s[F_VTK], "--vtk", err)) != SHW_OK) goto done;
-    fprintf(of.f, "# vtk DataFile Version 3.0\nshwave %s mode: band %d, kl/pi = %.6g, f = %.9g Hz, parity %c\nASCII\n"
-                  "DATASET UNSTRUCTURED_GRID\nPOINTS %d double\n",
-            SHW_VERSION, band, K, shw_mode_freq(m), shw_mode_parity(m), n1 * n2);
-    for (i1 = 0; i1 < n1; i1++)  /* VTK x = x2 (along the plate), y = x1 */
-      for (i2 = 0; i2 < n2; i2++) fprintf(of.f, "%.9g %.9g 0\n", -0.5 * c.l + dx * i2, bot + dy * i1);
-    for (pass = 0; pass < 3; pass++) {  /* count cells, list cells, cell types */
-      if (pass == 1) fprintf(of.f, "CELLS %d %d\n", nc, 5 * nc);
-      if (pass == 2) fprintf(of.f, "CELL_TYPES %d\n", nc);
-      for (i1 = 0; i1 + 1 < n1; i1++)
-        for (i2 = 0; i2 + 1 < n2; i2++) {
-          double re, im;
-          if (!shw_mode_eval(m, bot + dy * (i1 + 0.5), -0.5 * c.l + dx * (i2 + 0.5), &re, &im)) continue;
-          if (pass == 0) nc++;
-          else if (pass == 1)
-            fprintf(of.f, "4 %d %d %d %d\n", i1 * n2 + i2, i1 * n2 + i2 + 1, (i1 + 1) * n2 + i2 + 1, (i1 + 1) * n2 + i2);
-          else fprintf(of.f, "9\n");
+    static const char *const vn[3] = {"re_u", "im_u", "abs_u"};
+    vtk_grid vg;
+    char head[200];
+    double *vals = malloc(sizeof(double) * 3 * (size_t)n1 * n2);
+    if (!vals) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    vg.xa = -0.5 * c.l; vg.dx = dx; vg.bot = bot; vg.top = top; vg.nx = n2; vg.nz = n1;
+    for (i1 = 0; i1 < n1; i1++)
+      for (i2 = 0; i2 < n2; i2++) {
+        double re, im, x1 = vtk_z(&vg, i1), x2 = vtk_x(&vg, i2);
+        size_t q = (size_t)i1 * n2 + i2;
+        cx u, du;
+        /* points on the border of a material cell get the analytic continuation of the nearest expansion */
+        if (!shw_mode_eval(m, x1, x2, &re, &im)) {
+          if (fabs(x1) <= c.h || (x1 > c.h && !m->up) || (x1 < -c.h && !m->dn)) mode_plate(m, x1, x2, &u, &du);
+          else mode_stub(m, x1 > c.h, x1, x2, &u, &du);
+          u = cx_mul(u, m->phase);
+          re = u.re; im = u.im;
         }
+        vals[q] = re;
+        vals[(size_t)n1 * n2 + q] = im;
+        vals[2 * (size_t)n1 * n2 + q] = hypot(re, im);
+      }
+    snprintf(head, sizeof head, "shwave %s mode: band %d, kl/pi = %.6g, f = %.9g Hz, parity %c", SHW_VERSION, band, K,
+             shw_mode_freq(m), shw_mode_parity(m));
+    if ((rc = out_open(&of, a->s[F_VTK], "--vtk", err)) == SHW_OK) {
+      vtk_write(of.f, head, &vg, mode_inside, m, 3, vn, vals);
+      rc = out_close(&of, "--vtk", err);
     }
-    fprintf(of.f, "POINT_DATA %d\n", n1 * n2);
-    for (pass = 0; pass < 3; pass++) {
-      fprintf(of.f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", pass == 0 ? "re_u" : pass == 1 ? "im_u" : "abs_u");
-      for (i1 = 0; i1 < n1; i1++)
-        for (i2 = 0; i2 < n2; i2++) {
-          double re, im, x1 = bot + dy * i1, x2 = -0.5 * c.l + dx * i2;
-          cx u, du;
-          /* points on the border of a material cell get the analytic continuation of the nearest expansion */
-          if (!shw_mode_eval(m, x1, x2, &re, &im)) {
-            if (fabs(x1) <= c.h || (x1 > c.h && !m->up) || (x1 < -c.h && !m->dn)) mode_plate(m, x1, x2, &u, &du);
-            else mode_stub(m, x1 > c.h, x1, x2, &u, &du);
-            u = cx_mul(u, m->phase);
-            re = u.re; im = u.im;
-          }
-          fprintf(of.f, "%.9g\n", pass == 0 ? re : pass == 1 ? im : hypot(re, im));
-        }
-    }
-    if ((rc = out_close(&of, "--vtk", err)) != SHW_OK) goto done;
+    free(vals);
+    if (rc != SHW_OK) goto done;
   }
   if (a->set[F_SVG]) {
     svg g;
@@ -4355,14 +4402,6 @@ static void svg_stub_profile(const svg *g, const shw_plate *p)
   }
 }
 
-/* A VTK grid over the plate and its stubs: points x = xa + dx i (i < nx),
-** x1 = bot + (top - bot) iz / (nz - 1) (iz < nz); quadrilateral cells whose
-** centre lies in the solid. */
-typedef struct vtk_grid { double xa, dx, bot, top; int nx, nz; } vtk_grid;
-
-static double vtk_x(const vtk_grid *v, int i) { return v->xa + v->dx * i; }
-static double vtk_z(const vtk_grid *v, int iz) { return v->bot + (v->top - v->bot) * iz / (v->nz - 1.0); }
-
 /* Where the field of grid point (z, x) is taken: 1 and *ze = z inside the
 ** solid; a corner point of a material cell that falls just outside it takes
 ** the value at the nearest plate point (1, *ze clamped); 0 (none) when
@@ -4374,36 +4413,6 @@ static int vtk_source(const shw_graded *g, const shw_plate *p, double z, double 
   if (shw_graded_field(g, z, x, &re, &im, NULL) == SHW_OK) return 1;
   *ze = fmax(-p->h, fmin(p->h, z));
   return shw_graded_field(g, *ze, x, &re, &im, NULL) == SHW_OK;
-}
-
-/* Writes a VTK legacy unstructured grid of the material cells of v (the
-** solid of g) with nsc point scalars names[s], values vals[s * nx * nz +
-** iz * nx + i]. */
-static void vtk_write(FILE *f, const char *title, const vtk_grid *v, const shw_graded *g, int nsc,
-                      const char *const *names, const double *vals)
-{
-  int nx = v->nx, nz = v->nz, nc = 0, pass, i, iz, sc;
-  double re, im;
-  fprintf(f, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS %d double\n", title, nx * nz);
-  for (iz = 0; iz < nz; iz++)
-    for (i = 0; i < nx; i++) fprintf(f, "%.9g %.9g 0\n", vtk_x(v, i), vtk_z(v, iz));
-  for (pass = 0; pass < 3; pass++) {
-    if (pass == 1) fprintf(f, "CELLS %d %d\n", nc, 5 * nc);
-    if (pass == 2) fprintf(f, "CELL_TYPES %d\n", nc);
-    for (iz = 0; iz + 1 < nz; iz++)
-      for (i = 0; i + 1 < nx; i++) {
-        double zc = v->bot + (v->top - v->bot) * (iz + 0.5) / (nz - 1.0);
-        if (shw_graded_field(g, zc, v->xa + v->dx * (i + 0.5), &re, &im, NULL) != SHW_OK) continue;
-        if (pass == 0) nc++;
-        else if (pass == 1) fprintf(f, "4 %d %d %d %d\n", iz * nx + i, iz * nx + i + 1, (iz + 1) * nx + i + 1, (iz + 1) * nx + i);
-        else fprintf(f, "9\n");
-      }
-  }
-  fprintf(f, "POINT_DATA %d\n", nx * nz);
-  for (sc = 0; sc < nsc; sc++) {
-    fprintf(f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", names[sc]);
-    for (i = 0; i < nx * nz; i++) fprintf(f, "%.9g\n", vals[(size_t)sc * nx * nz + i]);
-  }
 }
 
 /* The order of the stubs along x2: idx[0..n-1]. */
@@ -4507,7 +4516,7 @@ static int cmd_graded(const cli *a, char *err)
           vals[q] = re; vals[(size_t)nx * nz + q] = im; vals[2 * (size_t)nx * nz + q] = hypot(re, im);
         }
       snprintf(head, sizeof head, "shwave %s graded plate field at f = %.9g Hz (|u| / |u_inc|)", SHW_VERSION, a->v[F_FIELD]);
-      vtk_write(of.f, head, &vg, g, 3, vn, vals);
+      vtk_write(of.f, head, &vg, graded_inside, g, 3, vn, vals);
       free(vals);
       rc = out_close(&of, "--vtk", err);
     }
@@ -4774,7 +4783,7 @@ static int cmd_pulse(const cli *a, char *err)
         for (i = 0; i < nq; i++) vals[i] = src[i] < 0 ? 0.0 : ue[(size_t)j * np + src[i]];
         if ((rc = out_open(&of, path, "--vtk-series", err)) != SHW_OK) break;
         snprintf(head, sizeof head, "shwave %s pulse at t = %.9g s: u / u_inc (f0 = %.9g Hz, %g cycles)", SHW_VERSION, ts[j], P.f0, cyc);
-        vtk_write(of.f, head, &vg, g, 1, vn, vals);
+        vtk_write(of.f, head, &vg, graded_inside, g, 1, vn, vals);
         rc = out_close(&of, "--vtk-series", err);
       }
       shw_graded_free(g);
