@@ -47,6 +47,4 @@ fi
 R=3
 t=$(median make -s run)
 line "the whole make run (median of 3)" "$t"
-if command -v FreeFem++ > /dev/null 2>&1 && [ -x test/fem/bench_fem.sh ]; then
-  test/fem/bench_fem.sh
-fi
+test/fem/bench_fem.sh

@@ -1332,9 +1332,15 @@ static void test_bloch_cg(void)
     worst = fmax(worst, relerr(cg, want));
     n++;
   }
-  /* SH2 (S, cut-off c/(2h) = 624 kHz) above its cut-off: the lowest S band at 640 kHz
-  ** is the folded SH0; SH2 is checked through the A/S count instead */
-  check(ok && n == 6 && worst < 1e-8, "local Bloch group velocity: flat plate SH0 and SH1 against c sqrt(1 - (f_c/f)^2)",
+  /* SH2 (S, cut-off c/(2h) = 624.4 kHz): with N = 0 the folded SH0 branches are absent and SH0 of
+  ** order 0 ends at c/(2l) = 156 kHz, so at 630 kHz the lowest S band is SH2 */
+  {
+    shw_opts o0 = opts(0, 700e3, SHW_METHOD_COUNT);
+    double fc = 2 * cs / (4 * c.h), want = cs * sqrt(1 - pow(fc / 630e3, 2));
+    if (shw_bloch_cg(&c, &o0, 630e3, 'S', &K, &cg, &band, err) != SHW_OK || K < 0) ok = 0;
+    else { worst = fmax(worst, relerr(cg, want)); n++; }
+  }
+  check(ok && n == 7 && worst < 1e-8, "local Bloch group velocity: flat plate SH0, SH1 and SH2 against c sqrt(1 - (f_c/f)^2)",
         "%d frequencies, max rel. error %.2g", n, worst);
   /* inside a gap: Fig. 2(a) cell at 146 kHz (first gap 132.7-160.5 kHz) */
   c = cell_sym(0.2, 0.2);
