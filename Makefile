@@ -94,8 +94,8 @@ clean:
 #   make check-valgrind     memcheck on the runner's fast tests and on short command lines
 #   make fuzz               libFuzzer targets test/fuzz/fuzz_*.c, FUZZ_SECONDS (60) each
 #   make fuzz-smoke         the same for 10 s each (CI)
-#   make check-ci           check-sanitize, check-compilers (-O2 only), check-valgrind,
-#                           fuzz-smoke, install-test: the CI set (about 5 min on 2 cores)
+#   make check-ci           check-sanitize, check-valgrind, check-compilers (-O2 only),
+#                           fuzz-smoke, install-test: the CI set (about 4 min on 2 cores)
 #   make distclean          clean, and the build/ directory and libshwave.a
 # The checks build into build/ (their own ./shwave and runner, never the tree's) and
 # run the suite in a private directory there, so they don't collide with `make test`.
@@ -159,15 +159,8 @@ fuzz:
 fuzz-smoke:
 	./test/fuzz/run_fuzz.sh 10
 
-# The CI set: every step runs (and reports) even if an earlier one failed.
 check-ci:
-	@s=0; \
-	./test/check_sanitize.sh || s=1; \
-	CHECK_CONFIGS="gcc:-O2 clang:-O2" ./test/check_compilers.sh || s=1; \
-	./test/check_valgrind.sh || s=1; \
-	./test/fuzz/run_fuzz.sh 10 || s=1; \
-	./test/install_test.sh || s=1; \
-	exit $$s
+	./test/check_ci.sh
 
 distclean: clean
 	rm -rf build libshwave.a

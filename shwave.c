@@ -3212,14 +3212,16 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
 ** renamed into place only when the whole command has succeeded: a command
 ** with several outputs (--out, --svg, --vtk, ...) leaves either all of them
 ** or none.  The pending files are kept in one list; main() commits or
-** discards them.  "-" (or no name) means standard output; a path under
-** /dev/ (e.g. /dev/null) is written in place.
+** discards them.  "-" (or no name) means standard output: it goes to an
+** anonymous tmpfile() first and is copied to stdout at the commit, so a
+** failing command prints nothing.  A path under /dev/ (e.g. /dev/null) is
+** written in place.
 */
 
 typedef struct outfile { FILE *f; } outfile;
 
 #define MAXPENDING 16
-static struct { FILE *f; char *path, *tmp; } pending[MAXPENDING];
+static struct { FILE *f; char *path, *tmp; int done; } pending[MAXPENDING]; /* path NULL: stdout */
 static int npending = 0;
 
 /* Opens path (NULL or "-": stdout) for writing.  Returns SHW_OK or
@@ -3229,7 +3231,16 @@ static int out_open(outfile *o, const char *path, const char *flag, char *err)
   size_t n;
   char *p, *t;
   o->f = NULL;
-  if (path == NULL || strcmp(path, "-") == 0) { o->f = stdout; return SHW_OK; }
+  if (path == NULL || strcmp(path, "-") == 0) {
+    if (npending == MAXPENDING) return fail(err, SHW_EINPUT, "%s: too many output files", flag);
+    o->f = tmpfile();
+    if (!o->f) { o->f = stdout; return SHW_OK; }  /* no temporary file: write directly */
+    pending[npending].f = o->f;
+    pending[npending].path = pending[npending].tmp = NULL;
+    pending[npending].done = 0;
+    npending++;
+    return SHW_OK;
+  }
   if (strncmp(path, "/dev/", 5) == 0) {
     o->f = fopen(path, "wb");
     return o->f ? SHW_OK : fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path);
@@ -3247,6 +3258,7 @@ static int out_open(outfile *o, const char *path, const char *flag, char *err)
   pending[npending].f = o->f;
   pending[npending].path = p;
   pending[npending].tmp = t;
+  pending[npending].done = 0;
   npending++;
   return SHW_OK;
 }
@@ -3262,9 +3274,11 @@ static int out_close(outfile *o, const char *flag, char *err)
     return bad ? fail(err, SHW_EINPUT, "%s: write error on standard output", flag) : SHW_OK;
   }
   bad = ferror(o->f) != 0;
-  bad |= fclose(o->f) != 0;
   for (i = 0; i < npending; i++)
-    if (pending[i].f == o->f) pending[i].f = NULL;
+    if (pending[i].f == o->f) {
+      pending[i].done = 1;
+      if (pending[i].path) { bad |= fclose(o->f) != 0; pending[i].f = NULL; } /* stdout's waits for the commit */
+    }
   o->f = NULL;
   return bad ? fail(err, SHW_EINPUT, "%s: write error", flag) : SHW_OK;
 }
@@ -3273,10 +3287,22 @@ static int out_close(outfile *o, const char *flag, char *err)
 static int outputs_commit(int ok, char *err)
 {
   int i, rc = SHW_OK;
+  for (i = 0; i < npending; i++)
+    if (!pending[i].done) ok = 0; /* never finished */
   for (i = 0; i < npending; i++) {
-    if (pending[i].f) { fclose(pending[i].f); pending[i].f = NULL; ok = 0; } /* never finished */
-  }
-  for (i = 0; i < npending; i++) {
+    if (!pending[i].path) {  /* standard output, from its tmpfile */
+      if (ok && rc == SHW_OK) {
+        char buf[8192];
+        size_t n;
+        rewind(pending[i].f);
+        while ((n = fread(buf, 1, sizeof buf, pending[i].f)) > 0)
+          if (fwrite(buf, 1, n, stdout) != n) { rc = fail(err, SHW_EINPUT, "write error on standard output"); break; }
+        if (fflush(stdout) != 0) rc = fail(err, SHW_EINPUT, "write error on standard output");
+      }
+      fclose(pending[i].f);
+      continue;
+    }
+    if (pending[i].f) { fclose(pending[i].f); pending[i].f = NULL; }
     if (ok && rc == SHW_OK) {
       remove(pending[i].path); /* rename() may refuse to replace an existing file */
       if (rename(pending[i].tmp, pending[i].path) != 0) rc = fail(err, SHW_EINPUT, "cannot write '%s'", pending[i].path);
@@ -3649,6 +3675,7 @@ static int cmd_takes(const flagdef *fd, const char *cmd)
 {
   size_t n = strlen(cmd);
   const char *p = fd->cmds;
+  if (n == 0) return 0;  /* strstr would find "" everywhere and never advance */
   while ((p = strstr(p, cmd)) != NULL) {
     if ((p == fd->cmds || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) return 1;
     p += n;
@@ -4642,7 +4669,7 @@ static int cmd_graded(const cli *a, char *err)
     svg_doc_begin(of.f, 700, 56 + PH * np, title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
     for (i = 0; i < np; i++) {
       svg gsv;
-      char lab[64];
+      char lab[160];
       double umax = 0;
       for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = absu[(size_t)j * nrx + i]; umax = fmax(umax, ys[j]); }
       snprintf(lab, sizeof lab, "%s: x2 = %g m (max %.3g)", names[i], xr[i], umax);
@@ -4737,7 +4764,7 @@ static int cmd_pulse(const cli *a, char *err)
       svg_doc_begin(of.f, 760, 56 + PH * nts, title, "u on the mid-plane x1 = 0 along the plate, one panel per time; stubs in grey");
       for (j = 0; j < nts; j++) {
         svg gsv;
-        char lab[64];
+        char lab[160];
         snprintf(lab, sizeof lab, "t = %g ms", ts[j] * 1e3);
         svg_begin_panel(&gsv, of.f, j + 1, 50 + PH * j, 760, PH, xa, xb, -1.1 * umax, 1.3 * umax, lab, NULL,
                         j + 1 == nts ? "x2 [m]" : "", "u / u_inc");
@@ -4829,7 +4856,7 @@ static int cmd_pulse(const cli *a, char *err)
     svg_doc_begin(of.f, 760, 56 + PH * np, title, "incident signal at the source, then u on the mid-plane x1 = 0 at each receiver");
     for (i = 0; i < np; i++) {
       svg gsv;
-      char lab[64];
+      char lab[160];
       double ymax = 0;
       for (j = 0, m = 0; j < n; j += step, m++) {
         tt[m] = j * P.dt * 1e3;
@@ -4950,7 +4977,7 @@ static int cmd_cg(const cli *a, char *err)
               "lines: local Bloch group velocity of each stub's cell; dots: time of flight of the envelope peak",
               "x2 [m]", "group velocity c_g [m/s]");
     for (j = 0; j < nfq; j++) {
-      char lab[64];
+      char lab[160];
       for (i = 0; i < ns; i++) ok[i] = cgl[(size_t)j * ns + i] >= 0;
       svg_line(&gsv, ns, xr, cgl + (size_t)j * ns, ok, pal[j % 8], 1.5);
       for (i = 0; i < ns; i++)

@@ -622,6 +622,8 @@ static void test_cli_bad_input(void)
     {"graded --case 1 --fmin 2e5 --fmax 1e5", "--fmax"},
     {"graded --case 1 --delta-c 0.5", "--delta-c"},
     {"graded --case 1 --M0 0", "--M0"},
+    {"bands --kpts 3 --svg /nonexistent-dir/x.svg", "--svg"},
+    {"sweep --param w --from 0.001 --to 0.002 --steps 2 --kpts 2 --svg /nonexistent-dir/x.svg", "--svg"},
   };
   int i, all = 1;
   char failed[256] = "";
@@ -647,6 +649,9 @@ static void test_cli_bad_input(void)
     rc = run("mode --k 0.5 --band 2 --csv test_out.csv --svg /nonexistent-dir/x.svg", "test_stdout.txt", "test_stderr.txt");
     check(rc == 2 && file_size("test_out.csv") < 0 && file_size("test_out.csv.tmp~") < 0 && file_size("test_stdout.txt") == 0,
           "an unwritable second output (--svg) leaves no first output (--csv) and nothing on stdout", "exit %d", rc);
+    rc = run("bands --kpts 3 --quiet --svg /nonexistent-dir/x.svg", "test_stdout.txt", "test_stderr.txt");
+    check(rc == 2 && file_size("test_stdout.txt") == 0, "a failing --svg leaves nothing on stdout either (CSV to stdout)",
+          "exit %d, %ld bytes on stdout", rc, file_size("test_stdout.txt"));
   }
   {
     int rc = run("roots --out /nonexistent-dir/x.csv", "test_stdout.txt", "test_stderr.txt");
@@ -1298,7 +1303,12 @@ static void test_fem_reference(void)
     shw_cell_default(&c);
     c.d_up = cases[i].dup * c.l; c.w_up = cases[i].wup * c.l; c.d_down = cases[i].ddn * c.l; c.w_down = cases[i].wdn * c.l;
     rc = shw_roots_converged(&c, cases[i].K, &o, 1e-7, 400, &r, &n, NULL, err);
-    if (nf < 5 || rc != SHW_OK) { all = 0; snprintf(why, sizeof why, "%s: %d FEM rows, rc %d", cases[i].file, nf, rc); continue; }
+    if (nf < 5 || rc != SHW_OK) {
+      all = 0;
+      snprintf(why, sizeof why, "%s: %d FEM rows, rc %d", cases[i].file, nf, rc);
+      if (rc == SHW_OK) free(r);
+      continue;
+    }
     for (j = 0; j < nf && j < n; j++) {
       double d = fabs(r[j].f - f[j]), bar = e[j] + r[j].err + 1e-12 * f[j];
       modes++;

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# make check-ci: the checks cheap enough for CI, about 4 min on 2 cores:
+#   check-sanitize and check-valgrind side by side (about 2.5 min each),
+#   then check-compilers with gcc -O2 and clang -O2 (the -O0 builds take
+#   1-2 min more each: run them with make check-compilers), fuzz-smoke
+#   (10 s per target) and install-test.
+# Every step runs and reports even if an earlier one failed; one result line
+# per step (details of failures below it); exit 1 if any failed.
+set -u
+cd "$(dirname "$0")/.." || exit 2
+mkdir -p build
+[ -f build/.gitignore ] || echo '*' > build/.gitignore
+t0=$(date +%s)
+status=0
+./test/check_sanitize.sh > build/ci-sanitize.txt 2>&1 &
+p1=$!
+./test/check_valgrind.sh > build/ci-valgrind.txt 2>&1 &
+p2=$!
+wait $p1 || status=1
+cat build/ci-sanitize.txt
+wait $p2 || status=1
+cat build/ci-valgrind.txt
+CHECK_CONFIGS="gcc:-O2 clang:-O2" ./test/check_compilers.sh || status=1
+./test/fuzz/run_fuzz.sh 10 || status=1
+./test/install_test.sh || status=1
+rm -f build/ci-sanitize.txt build/ci-valgrind.txt
+echo "check-ci: $([ $status = 0 ] && echo ok || echo FAILED) in $(($(date +%s) - t0)) s"
+exit $status
