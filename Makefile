@@ -23,14 +23,16 @@ test: shwave test/test_shwave
 	./test/test_shwave ./shwave
 
 # The paper's results into out/.  The parts are independent and run two at a
-# time (every output is written whole or not at all, and is the same bytes
-# whatever the order).
+# time, longest first (every output is written whole or not at all, and is the
+# same bytes whatever the order).
+RUN_PARTS = run-fig910-case2 run-fig910-case1 run-fig11-case2 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2
+
 run: shwave
 	@mkdir -p out
-	@$(MAKE) --no-print-directory -j2 run-pulses run-cg run-graded run-bands
+	@$(MAKE) --no-print-directory -j2 $(RUN_PARTS)
 	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11 into out/ (see README)"
 
-run-bands: shwave
+run-tables-fig2: shwave
 	./shwave table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40 --quiet --out out/table1.csv
 	./shwave table --k 1 --d 0.008 --w 0.005 --nmax 6 --nhigh 40 --quiet --out out/table2.csv
 	./shwave bands --kpts 51 --d 0.002 --w 0.002 --quiet --out out/fig2a_bands.csv --svg out/fig2a_bands.svg
@@ -39,29 +41,39 @@ run-bands: shwave
 	./shwave gaps --kpts 51 --d 0.002 --w 0.002 --human --out out/fig2a_gaps.txt
 	./shwave gaps --kpts 51 --d 0.002 --w 0.005 --human --out out/fig2b_gaps.txt
 	./shwave gaps --kpts 51 --d 0.006 --w 0.005 --human --out out/fig2c_gaps.txt
-	./shwave sweep --param d --from 0 --to 0.008 --steps 81 --w 0.005 --quiet --out out/fig3_gaps_vs_d.csv --svg out/fig3_gaps_vs_d.svg
-	./shwave sweep --param w --from 0 --to 0.01 --steps 101 --d 0.005 --quiet --out out/fig4_gaps_vs_w.csv --svg out/fig4_gaps_vs_w.svg
 	./shwave mode --k 1 --band 1 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_lower.vtk --csv out/fig2a_mode_gap1_lower.csv --svg out/fig2a_mode_gap1_lower.svg > out/fig2a_mode_gap1_lower.txt
 	./shwave mode --k 1 --band 2 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_upper.vtk --csv out/fig2a_mode_gap1_upper.csv --svg out/fig2a_mode_gap1_upper.svg > out/fig2a_mode_gap1_upper.txt
 
-run-graded: shwave
+run-fig3: shwave
+	./shwave sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet --out out/fig3_gaps_vs_d.csv --svg out/fig3_gaps_vs_d.svg
+
+run-fig4: shwave
+	./shwave sweep --param w --from 0 --to 0.01 --steps 101 --kpts 41 --d 0.005 --quiet --out out/fig4_gaps_vs_w.csv --svg out/fig4_gaps_vs_w.svg
+
+run-fig678-case1: shwave
 	./shwave graded --case 1 --quiet --out out/fig6_case1_response.csv --svg out/fig6_case1_response.svg
-	./shwave graded --case 2 --quiet --out out/fig6_case2_response.csv --svg out/fig6_case2_response.svg
 	./shwave graded --case 1 --field 80e3 --csv out/fig7_case1_80kHz.csv --svg out/fig7_case1_80kHz.svg --vtk out/fig7_case1_80kHz.vtk
 	./shwave graded --case 1 --field 120e3 --csv out/fig7_case1_120kHz.csv --svg out/fig7_case1_120kHz.svg
+	./shwave graded --case 1 --quiet --stop out/fig8_case1_stop.csv --svg out/fig8_case1_stop.svg
+
+run-fig678-case2: shwave
+	./shwave graded --case 2 --quiet --out out/fig6_case2_response.csv --svg out/fig6_case2_response.svg
 	./shwave graded --case 2 --field 80e3 --csv out/fig7_case2_80kHz.csv --svg out/fig7_case2_80kHz.svg
 	./shwave graded --case 2 --field 120e3 --csv out/fig7_case2_120kHz.csv --svg out/fig7_case2_120kHz.svg
-	./shwave graded --case 1 --quiet --stop out/fig8_case1_stop.csv --svg out/fig8_case1_stop.svg
 	./shwave graded --case 2 --quiet --stop out/fig8_case2_stop.csv --svg out/fig8_case2_stop.svg
 
-run-pulses: shwave
+run-fig910-case1: shwave
 	./shwave pulse --case 1 --f0 80e3 --receivers 0.4 --tmax 2e-3 --quiet --out out/fig9_case1_pulse.csv --svg out/fig9_case1_pulse.svg
-	./shwave pulse --case 2 --f0 100e3 --receivers 0.1 --tmax 2e-3 --quiet --out out/fig9_case2_pulse.csv --svg out/fig9_case2_pulse.svg
 	./shwave pulse --case 1 --f0 80e3 --snapshots 1.0e-3,1.45e-3 --tmax 1.5e-3 --quiet --out out/fig10_case1_snapshots.csv --svg out/fig10_case1_snapshots.svg
+
+run-fig910-case2: shwave
+	./shwave pulse --case 2 --f0 100e3 --receivers 0.1 --tmax 2e-3 --quiet --out out/fig9_case2_pulse.csv --svg out/fig9_case2_pulse.svg
 	./shwave pulse --case 2 --f0 100e3 --snapshots 1.0e-3,1.45e-3 --tmax 1.5e-3 --quiet --out out/fig10_case2_snapshots.csv --svg out/fig10_case2_snapshots.svg
 
-run-cg: shwave
+run-fig11-case1: shwave
 	./shwave cg --case 1 --freqs 60e3,80e3,100e3 --quiet --out out/fig11_case1_cg.csv --svg out/fig11_case1_cg.svg
+
+run-fig11-case2: shwave
 	./shwave cg --case 2 --freqs 60e3,80e3,100e3 --quiet --out out/fig11_case2_cg.csv --svg out/fig11_case2_cg.svg
 
 # Regenerates the golden files of data/ (review the diff before committing).
@@ -80,7 +92,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run run-bands run-graded run-pulses run-cg golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Parts 1-8c)
