@@ -25,7 +25,7 @@ test: shwave test/test_shwave
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig910-case2 run-fig910-case1 run-fig11-case2 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2
+RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2
 
 run: shwave
 	@mkdir -p out
@@ -62,12 +62,16 @@ run-fig678-case2: shwave
 	./shwave graded --case 2 --field 120e3 --csv out/fig7_case2_120kHz.csv --svg out/fig7_case2_120kHz.svg
 	./shwave graded --case 2 --quiet --stop out/fig8_case2_stop.csv --svg out/fig8_case2_stop.svg
 
-run-fig910-case1: shwave
+run-fig9-case1: shwave
 	./shwave pulse --case 1 --f0 80e3 --receivers 0.4 --tmax 2e-3 --quiet --out out/fig9_case1_pulse.csv --svg out/fig9_case1_pulse.svg
+
+run-fig10-case1: shwave
 	./shwave pulse --case 1 --f0 80e3 --snapshots 1.0e-3,1.45e-3 --tmax 1.5e-3 --quiet --out out/fig10_case1_snapshots.csv --svg out/fig10_case1_snapshots.svg
 
-run-fig910-case2: shwave
+run-fig9-case2: shwave
 	./shwave pulse --case 2 --f0 100e3 --receivers 0.1 --tmax 2e-3 --quiet --out out/fig9_case2_pulse.csv --svg out/fig9_case2_pulse.svg
+
+run-fig10-case2: shwave
 	./shwave pulse --case 2 --f0 100e3 --snapshots 1.0e-3,1.45e-3 --tmax 1.5e-3 --quiet --out out/fig10_case2_snapshots.csv --svg out/fig10_case2_snapshots.svg
 
 run-fig11-case1: shwave
