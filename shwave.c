@@ -4137,7 +4137,7 @@ static int cmd_sweep(const cli *a, char *err)
   static const char *params[] = {"d", "w", "d-up", "w-up", "d-down", "w-down", "h"};
   shw_cell c, ct;
   shw_opts o;
-  int kpts, S, si = 1, sn = 1, j, j0, j1, rc, i, np = 0, cap = 0, npi;
+  int kpts, S, si = 1, sn = 1, j, j0, j1, rc, i, npi;
   double kmin, kmax, A, B, *pv = NULL;
   shw_gap **G = NULL;
   int *ng = NULL;
@@ -4173,13 +4173,11 @@ static int cmd_sweep(const cli *a, char *err)
   ng = calloc(npi, sizeof *ng);
   pv = calloc(npi, sizeof *pv);
   if (!G || !ng || !pv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  (void)cap;
   for (j = j0; j < j1 && rc == SHW_OK; j++) {
     ct = c;
     pv[j - j0] = S > 1 ? A + (B - A) * j / (S - 1.0) : A;
     set_param(&ct, p, pv[j - j0]);
     rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - j0], &ng[j - j0], err);
-    np++;
     progress(a, "sweep", j - j0 + 1, npi);
   }
   if (rc != SHW_OK) goto done;

@@ -1375,7 +1375,6 @@ static void test_bloch_cg(void)
 static void test_graded_cli(void)
 {
   int rc;
-  FILE *f;
   rc = run("graded --case 2 --fmin 50e3 --fmax 60e3 --df 5e3 --quiet --out test_g.csv", "test_stdout.txt", "test_stderr.txt");
   check(rc == 0 && file_lines("test_g.csv") == 4 && file_contains("test_g.csv", "f_Hz,A,B,C,D,E,R,T\n50000,"),
         "graded --case 2: CSV f_Hz,A,B,C,D,E,R,T, one row per frequency", "exit %d, %d lines", rc, file_lines("test_g.csv"));
@@ -1390,21 +1389,15 @@ static void test_graded_cli(void)
             file_contains("test_g.svg", "<svg"),
         "graded --field: mid-plane CSV, VTK and SVG", "exit %d", rc);
   /* a stub file: two stubs, the second overlapping the first */
-  f = fopen("test_stubs.csv", "wb");
-  fprintf(f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.013,0.002,0.005,0,0\n");
-  fclose(f);
+  write_file("test_stubs.csv", "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.013,0.002,0.005,0,0\n");
   rc = run("graded --stubs test_stubs.csv --quiet --out test_g2.csv", "test_stdout.txt", "test_stderr.txt");
   check(rc == 2 && file_contains("test_stderr.txt", "--stubs") && file_size("test_g2.csv") < 0,
         "graded --stubs with overlapping stubs: exit 2 naming --stubs, no output", "exit %d", rc);
-  f = fopen("test_stubs.csv", "wb");
-  fprintf(f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.03,0.002,oops,0,0\n");
-  fclose(f);
+  write_file("test_stubs.csv", "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.03,0.002,oops,0,0\n");
   rc = run("graded --stubs test_stubs.csv --quiet --out test_g2.csv", "test_stdout.txt", "test_stderr.txt");
   check(rc == 2 && file_contains("test_stderr.txt", "line 3") && file_size("test_g2.csv") < 0,
         "graded --stubs with a malformed line: exit 2 naming the line", "exit %d", rc);
-  f = fopen("test_stubs.csv", "wb");
-  fprintf(f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.03,0.001,0.004,0,0\n");
-  fclose(f);
+  write_file("test_stubs.csv", "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0.01,0.002,0.005,0.002,0.005\n0.03,0.001,0.004,0,0\n");
   rc = run("graded --stubs test_stubs.csv --fmin 100e3 --fmax 100e3 --quiet --out test_g2.csv", "test_stdout.txt", "test_stderr.txt");
   check(rc == 0 && file_lines("test_g2.csv") == 2, "graded --stubs: a valid two-stub file", "exit %d", rc);
   remove("test_g.csv"); remove("test_g2.csv"); remove("test_g.vtk"); remove("test_g.svg"); remove("test_stubs.csv");
