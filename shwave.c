@@ -33,6 +33,9 @@
 ** q_n^2 = (omega/c)^2 - alpha_n^2.  Where the paper's printed equations are
 ** wrong, the code follows the derivation and the README's errata say why.
 */
+#if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* Part 9: stat, open, fdopen, getpid (the library itself is C99 only) */
+#endif
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -467,17 +470,25 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** determinant of Part 4, never on det(H).
 */
 
-/* #{j >= 0 : (j + 1/2) pi < x}: clamped frequencies of a quarter-wave piece. */
+/* A count of one piece saturates here (issue 14): above SHW_MAXROOTS, so a
+** saturated count is always refused as too many roots, and small enough that
+** the sum over every piece of a cell (at most 2(2 SHW_NMAX + 1) strips and
+** 2(SHW_NMAX + 1) stub modes, 6006 terms) stays far below INT_MAX. */
+#define SHW_COUNT_CAP 200000
+
+/* #{j >= 0 : (j + 1/2) pi < x}: clamped frequencies of a quarter-wave piece
+** (SHW_COUNT_CAP at most). */
 static int count_quarter(double x)
 {
   double y = x / PI - 0.5;
-  return y > 0.0 ? (int)ceil(y) : 0;
+  return y > SHW_COUNT_CAP ? SHW_COUNT_CAP : y > 0.0 ? (int)ceil(y) : 0;
 }
-/* #{j >= 1 : j pi < x}: clamped frequencies of a half-wave piece. */
+/* #{j >= 1 : j pi < x}: clamped frequencies of a half-wave piece
+** (SHW_COUNT_CAP at most). */
 static int count_half(double x)
 {
   double y = x / PI;
-  return y > 1.0 ? (int)ceil(y) - 1 : 0;
+  return y > SHW_COUNT_CAP ? SHW_COUNT_CAP : y > 1.0 ? (int)ceil(y) - 1 : 0;
 }
 
 /* Plate strip of one order: the face stiffnesses pS, pA [1/m] and the
@@ -3208,106 +3219,247 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
 /* Part 9. Output files                                                   */
 /* ====================================================================== */
 /*
-** Every output file is written under a temporary name (path + ".tmp~") and
-** renamed into place only when the whole command has succeeded: a command
-** with several outputs (--out, --svg, --vtk, ...) leaves either all of them
-** or none.  The pending files are kept in one list; main() commits or
-** discards them.  "-" (or no name) means standard output: it goes to an
-** anonymous tmpfile() first and is copied to stdout at the commit, so a
-** failing command prints nothing.  A path under /dev/ (e.g. /dev/null) is
-** written in place.
+** The commit mechanism (issue 14).  Every output of a command is staged and
+** committed together, only when the whole command has succeeded:
+**   - a regular file (existing or not) is written under a temporary name in
+**     its own directory (path.<pid>-<i>.tmp~, created exclusively, one per
+**     output) and renamed over path at the commit;
+**   - "-" (or no --out) is standard output: it goes to an anonymous
+**     tmpfile() and is copied to stdout at the commit, so a failing command
+**     prints nothing;
+**   - an existing path that (symbolic links followed) is not a regular file
+**     nor a directory -- a character or block device such as /dev/null or
+**     /dev/full, a terminal, a FIFO, a socket -- is written in place (never
+**     replaced: renaming over /dev/null as root would replace the device);
+**     whatever its name: /dev/../home/x.csv is a regular file and staged;
+**   - a directory, an empty name, or a name whose directory is missing or
+**     unwritable is refused before any work (the temporary file of every
+**     named output is created by outputs_reserve() before the command runs);
+**     two flags naming the same file (same directory and name, or the same
+**     existing file), or an output naming an input file, are refused too;
+**   - every write, flush and close is checked (stdout's at the commit); a
+**     failure makes the command fail with the flag named, and no staged
+**     file is renamed.  A failure of rename() itself after an earlier one
+**     succeeded (a file system full between two renames) cannot be undone:
+**     the message names the flag whose file was not replaced.
+** No directory is ever removed.
 */
+#include <errno.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 typedef struct outfile { FILE *f; } outfile;
 
-#define MAXPENDING 16
-static struct { FILE *f; char *path, *tmp; int done; } pending[MAXPENDING]; /* path NULL: stdout */
+#define MAXPENDING 32    /* outputs of one command: --out, --svg, ... and up to 12 --vtk-series files */
+#define OUT_PATHMAX 4000 /* longest output path accepted (PATH_MAX is 4096 on Linux) */
+static struct {
+  FILE *f;
+  char *path, *tmp;     /* path NULL: stdout; tmp NULL: written in place */
+  const char *flag;
+  int done, reserved, handed;
+  int have_dir, have_file; /* identity: the directory's and the existing file's (device, inode) */
+  dev_t ddev, fdev;
+  ino_t dino, fino;
+  const char *base;     /* the last component of path (inside path) */
+} pending[MAXPENDING];
 static int npending = 0;
+static int stdout_closed = 0; /* standard output was closed when shwave started */
 
-/* Opens path (NULL or "-": stdout) for writing.  Returns SHW_OK or
-** SHW_EINPUT with a message naming `flag`. */
-static int out_open(outfile *o, const char *path, const char *flag, char *err)
+/* The identity of path: its directory's (device, inode) and, if it exists,
+** its own.  *base (out) points into path.  Returns 0, or -1 if the
+** directory cannot be examined. */
+static int out_identity(const char *path, int i, char *err)
 {
+  const char *slash = strrchr(path, '/');
+  char *dir;
   size_t n;
-  char *p, *t;
-  o->f = NULL;
-  if (path == NULL || strcmp(path, "-") == 0) {
-    if (npending == MAXPENDING) return fail(err, SHW_EINPUT, "%s: too many output files", flag);
-    o->f = tmpfile();
-    if (!o->f) { o->f = stdout; return SHW_OK; }  /* no temporary file: write directly */
-    pending[npending].f = o->f;
-    pending[npending].path = pending[npending].tmp = NULL;
-    pending[npending].done = 0;
-    npending++;
-    return SHW_OK;
-  }
-  if (strncmp(path, "/dev/", 5) == 0) {
-    o->f = fopen(path, "wb");
-    return o->f ? SHW_OK : fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path);
-  }
-  if (npending == MAXPENDING) return fail(err, SHW_EINPUT, "%s: too many output files", flag);
-  n = strlen(path);
-  p = malloc(n + 1);
-  t = malloc(n + 6);
-  if (!p || !t) { free(p); free(t); return fail(err, SHW_ENOMEM, "out of memory"); }
-  memcpy(p, path, n + 1);
-  memcpy(t, path, n);
-  memcpy(t + n, ".tmp~", 6);
-  o->f = fopen(t, "wb");
-  if (!o->f) { free(p); free(t); return fail(err, SHW_EINPUT, "%s: cannot write '%s'", flag, path); }
-  pending[npending].f = o->f;
-  pending[npending].path = p;
-  pending[npending].tmp = t;
-  pending[npending].done = 0;
-  npending++;
+  struct stat st;
+  n = slash ? (size_t)(slash - path) : 1;
+  if (slash == path) n = 1;
+  dir = malloc(n + 1);
+  if (!dir) return fail(err, SHW_ENOMEM, "out of memory");
+  if (slash) memcpy(dir, path, n); else dir[0] = '.';
+  dir[n] = '\0';
+  pending[i].base = slash ? slash + 1 : path;
+  pending[i].have_dir = stat(dir, &st) == 0 && S_ISDIR(st.st_mode);
+  free(dir);
+  if (!pending[i].have_dir)
+    return fail(err, SHW_EINPUT, "%s: cannot write '%s': its directory does not exist", pending[i].flag, path);
+  pending[i].ddev = st.st_dev;
+  pending[i].dino = st.st_ino;
+  pending[i].have_file = stat(path, &st) == 0;
+  if (pending[i].have_file) { pending[i].fdev = st.st_dev; pending[i].fino = st.st_ino; }
   return SHW_OK;
 }
 
-/* Finishes writing one output (the rename waits for outputs_commit). */
-static int out_close(outfile *o, const char *flag, char *err)
+/* 1 if pending i and j (both files) are the same file. */
+static int out_same(int i, int j)
 {
-  int i, bad;
-  if (!o->f) return SHW_OK;
-  if (o->f == stdout) {
-    bad = fflush(stdout) != 0 || ferror(stdout);
-    o->f = NULL;
-    return bad ? fail(err, SHW_EINPUT, "%s: write error on standard output", flag) : SHW_OK;
-  }
-  bad = ferror(o->f) != 0;
-  for (i = 0; i < npending; i++)
-    if (pending[i].f == o->f) {
-      pending[i].done = 1;
-      if (pending[i].path) { bad |= fclose(o->f) != 0; pending[i].f = NULL; } /* stdout's waits for the commit */
-    }
-  o->f = NULL;
-  return bad ? fail(err, SHW_EINPUT, "%s: write error", flag) : SHW_OK;
+  if (pending[i].have_file && pending[j].have_file && pending[i].fdev == pending[j].fdev &&
+      pending[i].fino == pending[j].fino)
+    return 1;
+  return pending[i].ddev == pending[j].ddev && pending[i].dino == pending[j].dino &&
+         strcmp(pending[i].base, pending[j].base) == 0;
 }
 
-/* Moves every pending output into place (ok) or removes them all. */
+/* Stages one output: path (NULL or "-": stdout) for `flag`, as described
+** above.  reserved: created by outputs_reserve() ahead of the command.
+** Returns the index in pending[] (>= 0) or a negative status with err set. */
+static int out_stage(const char *path, const char *flag, int reserved, char *err)
+{
+  int i = npending, j, fd;
+  size_t n;
+  struct stat st;
+  if (npending == MAXPENDING) return -fail(err, SHW_EINPUT, "%s: too many output files", flag);
+  memset(&pending[i], 0, sizeof pending[i]);
+  pending[i].flag = flag;
+  pending[i].reserved = reserved;
+  if (path == NULL || strcmp(path, "-") == 0) {
+    if (stdout_closed) return -fail(err, SHW_EINPUT, "%s: standard output is closed", flag);
+    pending[i].f = tmpfile();
+    if (!pending[i].f) return -fail(err, SHW_EINPUT, "%s: cannot create a temporary file for standard output", flag);
+    npending++;
+    return i;
+  }
+  n = strlen(path);
+  if (n == 0) return -fail(err, SHW_EINPUT, "%s: empty file name", flag);
+  if (n > OUT_PATHMAX) return -fail(err, SHW_EINPUT, "%s: a file name longer than %d characters", flag, OUT_PATHMAX);
+  if (path[n - 1] == '/') return -fail(err, SHW_EINPUT, "%s: '%.200s' names a directory, not a file", flag, path);
+  if (stat(path, &st) == 0) {
+    if (S_ISDIR(st.st_mode)) return -fail(err, SHW_EINPUT, "%s: '%.200s' is a directory", flag, path);
+    if (!S_ISREG(st.st_mode)) {  /* a device, FIFO or socket: written in place */
+      pending[i].path = malloc(n + 1);
+      if (!pending[i].path) return -fail(err, SHW_ENOMEM, "out of memory");
+      memcpy(pending[i].path, path, n + 1);
+      pending[i].f = fopen(path, "wb");
+      if (!pending[i].f) {
+        free(pending[i].path);
+        return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
+      }
+      npending++;
+      return i;
+    }
+  } else if (errno != ENOENT) {
+    return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
+  }
+  pending[i].path = malloc(n + 1);
+  pending[i].tmp = malloc(n + 48);
+  if (!pending[i].path || !pending[i].tmp) {
+    free(pending[i].path); free(pending[i].tmp);
+    return -fail(err, SHW_ENOMEM, "out of memory");
+  }
+  memcpy(pending[i].path, path, n + 1);
+  if ((j = out_identity(pending[i].path, i, err)) != SHW_OK) {
+    free(pending[i].path); free(pending[i].tmp);
+    return -j;
+  }
+  for (j = 0; j < npending; j++)
+    if (pending[j].tmp && out_same(i, j)) {
+      int same = strcmp(pending[j].flag, flag) == 0;
+      free(pending[i].path); free(pending[i].tmp);
+      if (same) return -fail(err, SHW_EINPUT, "%s: '%.200s' is written twice", flag, path);
+      return -fail(err, SHW_EINPUT, "%s and %s name the same file '%.200s' (give each output its own file)",
+                   pending[j].flag, flag, path);
+    }
+  sprintf(pending[i].tmp, "%s.%ld-%d.tmp~", path, (long)getpid(), i);
+  fd = open(pending[i].tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
+  if (fd < 0 || !(pending[i].f = fdopen(fd, "wb"))) {
+    int e = errno;
+    if (fd >= 0) { close(fd); remove(pending[i].tmp); }
+    free(pending[i].path); free(pending[i].tmp);
+    return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(e));
+  }
+  npending++;
+  return i;
+}
+
+/* 1 if the existing file at path (an input) is the staged output i. */
+static int out_is_input(int i, const char *path)
+{
+  struct stat st;
+  return pending[i].tmp && pending[i].have_file && stat(path, &st) == 0 && st.st_dev == pending[i].fdev &&
+         st.st_ino == pending[i].fino;
+}
+
+/* Opens path (NULL or "-": stdout) for writing as the output of `flag`: the
+** file outputs_reserve() staged for it, else a newly staged one.  Returns
+** SHW_OK or a status with a message naming `flag`. */
+static int out_open(outfile *o, const char *path, const char *flag, char *err)
+{
+  int i;
+  o->f = NULL;
+  for (i = 0; i < npending; i++)
+    if (pending[i].reserved && !pending[i].handed && strcmp(pending[i].flag, flag) == 0 && pending[i].path &&
+        path && strcmp(pending[i].path, path) == 0) {
+      pending[i].handed = 1;
+      o->f = pending[i].f;
+      return SHW_OK;
+    }
+  i = out_stage(path, flag, 0, err);
+  if (i < 0) return -i;
+  pending[i].handed = 1;
+  o->f = pending[i].f;
+  return SHW_OK;
+}
+
+/* Finishes writing one output: checks its writes, flushes and closes it
+** (stdout's temporary file stays open for the commit; the rename waits for
+** outputs_commit). */
+static int out_close(outfile *o, const char *flag, char *err)
+{
+  int i, bad = 0, e = 0;
+  if (!o->f) return SHW_OK;
+  for (i = 0; i < npending; i++)
+    if (pending[i].f == o->f) break;
+  if (i == npending) { o->f = NULL; return fail(err, SHW_EINPUT, "%s: write error", flag); }
+  if (fflush(o->f) != 0 || ferror(o->f)) { bad = 1; e = errno; }
+  if (pending[i].path) {
+    if (fclose(o->f) != 0 && !bad) { bad = 1; e = errno; }
+    pending[i].f = NULL;
+  }
+  pending[i].done = 1;
+  o->f = NULL;
+  if (!bad) return SHW_OK;
+  if (!pending[i].path) return fail(err, SHW_EINPUT, "%s: write error on standard output's temporary file", flag);
+  return fail(err, SHW_EINPUT, "%s: write error on '%.200s': %s", flag, pending[i].path, e ? strerror(e) : "error");
+}
+
+/* Moves every pending output into place (ok: the command succeeded) or
+** removes every temporary file.  Standard output is copied first (it is the
+** one most likely to fail: a full disk, a closed pipe); nothing is renamed
+** unless every output was finished and stdout was written whole.  Returns
+** SHW_OK or a status with a message naming the flag. */
 static int outputs_commit(int ok, char *err)
 {
   int i, rc = SHW_OK;
-  for (i = 0; i < npending; i++)
-    if (!pending[i].done) ok = 0; /* never finished */
+  for (i = 0; i < npending && ok; i++)
+    if (!pending[i].done && pending[i].path) {  /* a named output the command never wrote */
+      rc = fail(err, SHW_EINPUT, "%s: this command writes nothing into '%.200s' with these flags", pending[i].flag,
+                pending[i].path);
+      ok = 0;
+    }
+  for (i = 0; i < npending && ok; i++) {
+    char buf[8192];
+    size_t n;
+    if (pending[i].path || !pending[i].done) continue;
+    rewind(pending[i].f);
+    while ((n = fread(buf, 1, sizeof buf, pending[i].f)) > 0)
+      if (fwrite(buf, 1, n, stdout) != n) break;
+    if (ferror(pending[i].f) || fflush(stdout) != 0 || ferror(stdout)) {
+      rc = fail(err, SHW_EINPUT, "%s: write error on standard output: %s", pending[i].flag, strerror(errno));
+      ok = 0;
+    }
+  }
   for (i = 0; i < npending; i++) {
-    if (!pending[i].path) {  /* standard output, from its tmpfile */
-      if (ok && rc == SHW_OK) {
-        char buf[8192];
-        size_t n;
-        rewind(pending[i].f);
-        while ((n = fread(buf, 1, sizeof buf, pending[i].f)) > 0)
-          if (fwrite(buf, 1, n, stdout) != n) { rc = fail(err, SHW_EINPUT, "write error on standard output"); break; }
-        if (fflush(stdout) != 0) rc = fail(err, SHW_EINPUT, "write error on standard output");
-      }
-      fclose(pending[i].f);
-      continue;
-    }
     if (pending[i].f) { fclose(pending[i].f); pending[i].f = NULL; }
-    if (ok && rc == SHW_OK) {
-      remove(pending[i].path); /* rename() may refuse to replace an existing file */
-      if (rename(pending[i].tmp, pending[i].path) != 0) rc = fail(err, SHW_EINPUT, "cannot write '%s'", pending[i].path);
+    if (pending[i].tmp) {
+      if (ok && rename(pending[i].tmp, pending[i].path) != 0) {
+        rc = fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", pending[i].flag, pending[i].path, strerror(errno));
+        ok = 0;
+      }
+      if (!ok) remove(pending[i].tmp);  /* the temporary file only: never path, never a directory */
     }
-    if (!ok || rc != SHW_OK) remove(pending[i].tmp);
     free(pending[i].path);
     free(pending[i].tmp);
   }
@@ -4307,7 +4459,9 @@ static int cmd_mode(const cli *a, char *err)
     svg_end(&g);
     if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
   }
-  printf("band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
+  if ((rc = out_open(&of, NULL, "stdout", err)) != SHW_OK) goto done;
+  fprintf(of.f, "band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
+  rc = out_close(&of, "stdout", err);
 done:
   shw_mode_free(m);
   return rc;
@@ -4992,6 +5146,72 @@ done:
   return rc;
 }
 
+/* ---------------------------------------------------------------------- */
+/* Issue 14: every named output staged before the command runs            */
+/* ---------------------------------------------------------------------- */
+
+#define VTKSERIES_PREFIXMAX 1000 /* --vtk-series: longest PREFIX (PREFIX_000.vtk must fit OUT_PATHMAX) */
+
+/* Stages the file of every output flag that is set (out_stage: an
+** unwritable, duplicate or directory output is refused here, before any
+** work), and refuses an output that names an input file (--stubs,
+** --overlay).  Returns SHW_OK or a status with a message naming the flag. */
+static int outputs_reserve(const cli *a, char *err)
+{
+  static const struct { int id; const char *flag; } outs[] = {
+    {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"},
+  };
+  static const int ins[] = {F_STUBS, F_OVERLAY};
+  int k, i;
+  for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++) {
+    const char *p = a->s[outs[k].id];
+    if (!a->set[outs[k].id] || strcmp(p, "-") == 0) continue;
+    if ((i = out_stage(p, outs[k].flag, 1, err)) < 0) return -i;
+  }
+  if (a->set[F_VTKSERIES]) {
+    char path[VTKSERIES_PREFIXMAX + 16];
+    size_t n = strlen(a->s[F_VTKSERIES]);
+    if (n == 0) return fail(err, SHW_EINPUT, "--vtk-series: empty PREFIX (the files are PREFIX_000.vtk, ...)");
+    if (n > VTKSERIES_PREFIXMAX)
+      return fail(err, SHW_EINPUT, "--vtk-series: PREFIX is longer than %d characters", VTKSERIES_PREFIXMAX);
+    if (strcmp(a->s[F_VTKSERIES], "-") == 0) return fail(err, SHW_EINPUT, "--vtk-series: PREFIX '-' is not a file name");
+    sprintf(path, "%s_%03d.vtk", a->s[F_VTKSERIES], 0);
+    if ((i = out_stage(path, "--vtk-series", 1, err)) < 0) return -i;
+  }
+  for (k = 0; k < 2; k++)
+    for (i = 0; a->set[ins[k]] && i < npending; i++)
+      if (out_is_input(i, a->s[ins[k]]))
+        return fail(err, SHW_EINPUT, "%s and --%s name the same file '%.200s' (an output would replace its input)",
+                    pending[i].flag, FLAGS[ins[k]].name, a->s[ins[k]]);
+  return SHW_OK;
+}
+
+/* A closed standard descriptor (0, 1, 2) would be reused by the next file
+** opened -- a temporary file would become "stdout", or error messages would
+** land in an output.  Each is held open on /dev/null; stdout_closed records
+** that stdout was closed, so that writing to it fails with a message. */
+static void hold_std_descriptors(void)
+{
+  int fd;
+  for (fd = 0; fd < 3; fd++)
+    if (fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
+      int nfd = open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+      if (fd == 1) stdout_closed = 1;
+      if (nfd >= 0 && nfd != fd) { dup2(nfd, fd); close(nfd); }
+    }
+}
+
+/* After --help or --version: a write error on stdout (a full disk, a closed
+** descriptor) is exit status 2 with a message. */
+static int stdout_finish(void)
+{
+  if (stdout_closed || fflush(stdout) != 0 || ferror(stdout)) {
+    fprintf(stderr, "shwave: write error on standard output%s\n", stdout_closed ? " (it is closed)" : "");
+    return SHW_EINPUT;
+  }
+  return 0;
+}
+
 static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
   {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
@@ -5006,6 +5226,7 @@ int main(int argc, char **argv)
   int rc, ic;
   memset(&a, 0, sizeof a);
   err[0] = '\0';
+  hold_std_descriptors();
   if (argc < 2) {
     fprintf(stderr, "shwave: missing command (try: shwave --help)\n");
     return SHW_EINPUT;
@@ -5013,11 +5234,11 @@ int main(int argc, char **argv)
   a.cmd = argv[1];
   if (strcmp(a.cmd, "--help") == 0 || strcmp(a.cmd, "-h") == 0 || strcmp(a.cmd, "help") == 0) {
     print_help(NULL);
-    return 0;
+    return stdout_finish();
   }
   if (strcmp(a.cmd, "--version") == 0) {
     printf("shwave %s\n", SHW_VERSION);
-    return 0;
+    return stdout_finish();
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
@@ -5027,9 +5248,10 @@ int main(int argc, char **argv)
   }
   if (argc >= 3 && (strcmp(argv[2], "--help") == 0 || strcmp(argv[2], "-h") == 0)) {
     print_help(a.cmd);
-    return 0;
+    return stdout_finish();
   }
   rc = parse_args(&a, argc, argv, err);
+  if (rc == SHW_OK) rc = outputs_reserve(&a, err);
   if (rc == SHW_OK) rc = CMDS[ic].run(&a, err);
   if (rc == SHW_OK) rc = outputs_commit(1, err);
   else (void)outputs_commit(0, NULL);
