@@ -1080,6 +1080,8 @@ static int solver_nth_root(solver *s, int band, double om_hi, int only, double *
     return SHW_OK;
   }
   th = total_count(s, hi, blocks, nb, ch, NULL);
+  if (th > SHW_MAXROOTS)  /* issue 14: counts saturate (SHW_COUNT_CAP) far above this */
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: more than %d roots below it (lower --fmax)", om_hi / (2 * PI), SHW_MAXROOTS);
   if (th < band)
     return fail(err, SHW_EINPUT, "band %d: only %d roots below fmax = %g Hz", band, th, om_hi / (2 * PI));
   while (th - tl > 1 && hi - lo > width_tol(hi, tol_abs)) {
@@ -1783,6 +1785,11 @@ out:
 #define GRD_NSTUBMAX 10000000 /* stubs accepted in one plate */
 #define GRD_TOL 1e-12         /* relative tolerance for coincident edges */
 #define GRD_LINEMAX 1024      /* longest line of a stub file */
+#define GRD_LMAX 1e3          /* issue 14: |x|, d, w and h at most 1 km: edges then carry absolute errors
+                                 below 1e-12 m and coincide within GRD_TOL (4e-9 m) */
+#define GRD_WMIN 1e-6         /* a stub width that is not 0 is at least 1 um, far above that tolerance */
+#define GRD_KHMIN 1e-6        /* 2 pi f h / c_s below this: the long-wave limit, lost to rounding */
+#define GRD_KHMAX 1e4         /* and above this: 10^4 plate modes propagate; no finite result is kept */
 
 /* One stub part on one face, [lo, hi] along x2, height d, stub index. */
 typedef struct grd_part { double lo, hi, d; int idx; } grd_part;
@@ -2083,11 +2090,14 @@ static int grd_stub_check(const shw_stub *s, const char *who, char *err)
   double v[5];
   int k;
   v[0] = s->x; v[1] = s->d_up; v[2] = s->w_up; v[3] = s->d_down; v[4] = s->w_down;
-  if (!(fabs(v[0]) <= DBL_MAX))
-    return fail(err, SHW_EINPUT, "%s: x = %g must be a finite number [m]", who, v[0]);
+  if (!(fabs(v[0]) <= GRD_LMAX))
+    return fail(err, SHW_EINPUT, "%s: x = %g must be a finite number in [-%g, %g] [m]", who, v[0], GRD_LMAX, GRD_LMAX);
   for (k = 1; k < 5; k++)
-    if (!finite_nonneg(v[k]))
-      return fail(err, SHW_EINPUT, "%s: %s = %g must be a finite number >= 0 [m]", who, name[k], v[k]);
+    if (!(v[k] >= 0.0 && v[k] <= GRD_LMAX))
+      return fail(err, SHW_EINPUT, "%s: %s = %g must be a finite number in [0, %g] [m]", who, name[k], v[k], GRD_LMAX);
+  for (k = 2; k < 5; k += 2)
+    if (v[k] > 0.0 && v[k] < GRD_WMIN)
+      return fail(err, SHW_EINPUT, "%s: %s = %g must be 0 (no stub) or at least %g [m]", who, name[k], v[k], GRD_WMIN);
   return SHW_OK;
 }
 
@@ -2097,7 +2107,7 @@ int shw_plate_check(const shw_plate *p, char *err)
   const char *face;
   char who[32];
   if (!p) return fail(err, SHW_EINPUT, "no plate");
-  if (!finite_pos(p->h)) return fail(err, SHW_EINPUT, "h must be a finite number > 0 [m]");
+  if (!(finite_pos(p->h) && p->h <= GRD_LMAX)) return fail(err, SHW_EINPUT, "h must be a number in (0, %g] [m]", GRD_LMAX);
   if (!finite_pos(p->mu)) return fail(err, SHW_EINPUT, "mu must be a finite number > 0 [Pa]");
   if (!finite_pos(p->rho)) return fail(err, SHW_EINPUT, "rho must be a finite number > 0 [kg/m^3]");
   if (p->nstubs < 0 || p->nstubs > GRD_NSTUBMAX)
@@ -2164,6 +2174,23 @@ static void grd_chomp(char *s)
     s[--n] = '\0';
 }
 
+/* Reads one line, with its '\n', into buf (size bytes, NUL-terminated);
+** *nul (out) = 1 if the line holds a NUL byte.  Returns the number of
+** bytes read (size - 1 without a '\n': the line is longer), 0 at the end. */
+static size_t grd_getline(FILE *fp, char *buf, size_t size, int *nul)
+{
+  size_t n = 0;
+  int c;
+  *nul = 0;
+  while (n + 1 < size && (c = getc(fp)) != EOF) {
+    if (c == '\0') *nul = 1;
+    buf[n++] = (char)c;
+    if (c == '\n') break;
+  }
+  buf[n] = '\0';
+  return n;
+}
+
 int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
 {
   static const char *header = "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m";
@@ -2171,11 +2198,16 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
   shw_stub *st = NULL;
   int *lines = NULL, n = 0, cap = 0, lineno = 0, rc = SHW_OK, i, j;
   const char *face;
+  size_t len;
+  int nul;
   FILE *fp = fopen(path, "r");
   if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s", path);
-  while (fgets(line, sizeof line, fp)) {
-    size_t len = strlen(line);
+  while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
     lineno++;
+    if (nul) {  /* strtod would stop at it and hide the rest of the line */
+      rc = fail(err, SHW_EINPUT, "line %d: a NUL byte (not a text file?)", lineno);
+      goto done;
+    }
     if (len == GRD_LINEMAX + 1 && line[len - 1] != '\n') {
       rc = fail(err, SHW_EINPUT, "line %d: longer than %d characters", lineno, GRD_LINEMAX);
       goto done;
@@ -2555,6 +2587,8 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   cx *Rc = m->w4;   /* R_{i+1}: K_{i+1} x K_{i+1}, row stride K_{i+1} */
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   k = 2.0 * PI * f / m->cs;
+  if (!(k * m->h >= GRD_KHMIN && k * m->h <= GRD_KHMAX))
+    return fail(err, SHW_EINPUT, "f = %g Hz: 2 pi f h / c_s = %g is outside [%g, %g]", f, k * m->h, GRD_KHMIN, GRD_KHMAX);
   for (s = 0; s < m->nseg; s++) {
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
@@ -3761,16 +3795,16 @@ typedef struct flagdef {
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 static const flagdef FLAGS[NFLAGS] = {
-  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
-  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
-  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
-  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
-  {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
-  {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
-  {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
-  {"w-down", 'd', 0, 1e6, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
-  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO " " PLATE},
-  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO " " PLATE},
+  {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO},
+  {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
+  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
+  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
+  {"d-up", 'd', 0, 1e3, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
+  {"w-up", 'd', 0, 1e3, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
+  {"d-down", 'd', 0, 1e3, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
+  {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
+  {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE},
+  {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE},
   {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded: last frequency (200e3)", GEO " " GRADED},
@@ -3784,8 +3818,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
   {"human", 'b', 0, 0, 0, "-", "off", "gaps: lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
   {"param", 's', 0, 0, 0, "-", "-", "sweep: d, w, d-up, w-up, d-down, w-down or h", "sweep"},
-  {"from", 'd', 0, 1e6, 0, "m", "-", "sweep: first value of --param", "sweep"},
-  {"to", 'd', 0, 1e6, 0, "m", "-", "sweep: last value of --param", "sweep"},
+  {"from", 'd', 0, 1e3, 0, "m", "-", "sweep: first value of --param", "sweep"},
+  {"to", 'd', 0, 1e3, 0, "m", "-", "sweep: last value of --param", "sweep"},
   {"steps", 'i', 1, 100000, 0, "-", "-", "sweep: number of values from --from to --to", "sweep"},
   {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
   {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest", "mode"},
@@ -3804,7 +3838,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0)", PLATE},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
-  {"x-source", 'd', -1e6, 1e6, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
+  {"x-source", 'd', -1e3, 1e3, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
   {"tmax", 'd', 0, 1, 1, "s", "-", "pulse: signal length; cg: of the time-of-flight runs (1.5e-3)", "pulse cg"},
   {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
   {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
@@ -3927,6 +3961,37 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
   if (c->w_down > c->l)
     return fail(err, SHW_EINPUT, "--w-down: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_down,
                 c->l);
+  return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Issue 14: physical ranges and grid sizes checked before the work       */
+/* ---------------------------------------------------------------------- */
+
+#define CLI_GRIDMAX 10000000.0 /* points of one output grid or table: a VTK file of 1e7 points is ~1 GB of text */
+
+/* SHW_OK if f [Hz] gives 2 pi f h / c_s in [GRD_KHMIN, GRD_KHMAX] for plate
+** p (a finite, meaningful result), else SHW_EINPUT naming flag and the
+** allowed frequencies. */
+static int plate_freq_ok(const shw_plate *p, double f, const char *flag, char *err)
+{
+  double cs = sqrt(p->mu / p->rho), kh = 2 * PI * f * p->h / cs;
+  if (kh >= GRD_KHMIN && kh <= GRD_KHMAX) return SHW_OK;
+  return fail(err, SHW_EINPUT, "%s: %g Hz gives 2 pi f h / c_s = %.3g for this plate (allowed [%g, %g]: f in [%.3g, %.3g] Hz)",
+              flag, f, kh, GRD_KHMIN, GRD_KHMAX, GRD_KHMIN * cs / (2 * PI * p->h), GRD_KHMAX * cs / (2 * PI * p->h));
+}
+
+/* *n = floor(span / step + bias) + 1 points of a grid (the commands' own
+** formula), refused naming flag unless 1 <= *n and *n * per <= CLI_GRIDMAX
+** (per: values kept per point, e.g. the grid's other dimension). */
+static int grid_size(double span, double step, double bias, double per, const char *flag, const char *what, int *n,
+                     char *err)
+{
+  double x = floor(span / step + bias) + 1;
+  if (!(x >= 1)) return fail(err, SHW_EINPUT, "%s: %s has no points", flag, what);
+  if (!(x * per <= CLI_GRIDMAX))
+    return fail(err, SHW_EINPUT, "%s: %s would have %.3g points, more than %.0f", flag, what, x * per, CLI_GRIDMAX);
+  *n = (int)x;
   return SHW_OK;
 }
 
@@ -4116,13 +4181,18 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
 {
   FILE *f = fopen(path, "rb");
   char line[1024];
-  int n = 0, cap = 0, ln = 0;
+  int n = 0, cap = 0, ln = 0, nul;
+  size_t len;
   double *k = NULL, *fr = NULL;
   if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
-  while (fgets(line, sizeof line, f)) {
+  while ((len = grd_getline(f, line, sizeof line, &nul)) > 0) {
     char *e1, *e2;
     double x, y;
     ln++;
+    if (nul || (len == sizeof line - 1 && line[len - 1] != '\n')) {
+      fclose(f); free(k); free(fr);
+      return fail(err, SHW_EINPUT, "--overlay: %s line %d: %s", path, ln, nul ? "a NUL byte (not a text file?)" : "longer than 1022 characters");
+    }
     if (ln == 1 || line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
     x = strtod(line, &e1);
     if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
@@ -4141,6 +4211,10 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
       cap = cap ? 2 * cap : 64;
     }
     k[n] = x; fr[n] = y; n++;
+  }
+  if (ferror(f)) {  /* e.g. a directory: fopen succeeds, reading fails */
+    fclose(f); free(k); free(fr);
+    return fail(err, SHW_EINPUT, "--overlay: cannot read '%s': %s", path, strerror(errno));
   }
   fclose(f);
   *pk = k; *pf = fr; *np = n;
@@ -4161,9 +4235,9 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   const char pars[2] = {'S', 'A'};
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
-  if (!x || !y || !ok) { free(x); free(y); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
   double *ok_k = NULL, *ok_f = NULL;
   int nov = 0;
+  if (!x || !y || !ok) { free(x); free(y); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
   if (a->set[F_OVERLAY] && (rc = read_overlay(a->s[F_OVERLAY], &ok_k, &ok_f, &nov, err)) != SHW_OK) {
     free(x); free(y); free(ok);
     return rc;
@@ -4223,6 +4297,13 @@ static int cmd_bands(const cli *a, char *err)
   outfile of;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
+  if (a->set[F_OVERLAY] && !a->set[F_SVG]) return fail(err, SHW_EINPUT, "--overlay needs --svg (it adds points to the picture)");
+  if (a->set[F_OVERLAY]) {  /* read it once before the work, so that a bad file costs nothing */
+    double *k0 = NULL, *f0 = NULL;
+    int n0;
+    if ((rc = read_overlay(a->s[F_OVERLAY], &k0, &f0, &n0, err)) != SHW_OK) return rc;
+    free(k0); free(f0);
+  }
   r = calloc(kpts, sizeof *r);
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
@@ -4270,6 +4351,24 @@ static int cmd_gaps(const cli *a, char *err)
   return out_close(&of, "--out", err);
 }
 
+/* Reads the decimal digits at *p (no sign, no blanks, at most 9 digits)
+** into *v and advances *p; 0 if there are none or too many. */
+static int parse_small_count(const char **p, long *v)
+{
+  const char *s = *p;
+  long x = 0;
+  int nd = 0;
+  while (*s >= '0' && *s <= '9') {
+    if (++nd > 9) return 0;
+    x = 10 * x + (*s - '0');
+    s++;
+  }
+  if (nd == 0) return 0;
+  *v = x;
+  *p = s;
+  return 1;
+}
+
 /* Sets the swept dimension of a cell. */
 static void set_param(shw_cell *c, const char *p, double v)
 {
@@ -4304,9 +4403,13 @@ static int cmd_sweep(const cli *a, char *err)
   if (i == 7) return fail(err, SHW_EINPUT, "--param: '%s' is not one of: d, w, d-up, w-up, d-down, w-down, h", p);
   A = a->v[F_FROM]; B = a->v[F_TO]; S = (int)a->v[F_STEPS];
   if (a->set[F_SHARD]) {
-    char extra;
-    if (sscanf(a->s[F_SHARD], "%d/%d%c", &si, &sn, &extra) != 2 || sn < 1 || si < 1 || si > sn || sn > S)
-      return fail(err, SHW_EINPUT, "--shard: '%s' must be i/n with 1 <= i <= n <= --steps", a->s[F_SHARD]);
+    const char *q = a->s[F_SHARD];
+    long li, ln;
+    if (!parse_small_count(&q, &li) || *q++ != '/' || !parse_small_count(&q, &ln) || *q != '\0' || ln < 1 || li < 1 ||
+        li > ln || ln > S)
+      return fail(err, SHW_EINPUT, "--shard: '%.100s' must be i/n with 1 <= i <= n <= --steps (%d)", a->s[F_SHARD], S);
+    si = (int)li;
+    sn = (int)ln;
   }
   for (i = 0; i < 2; i++) {  /* both ends must give valid cells */
     ct = c;
@@ -4390,7 +4493,9 @@ static int cmd_mode(const cli *a, char *err)
   top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
   bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
   dx = c.l / (n2 - 1);
-  n1 = (int)((top - bot) / dx + 0.5) + 1;
+  if ((rc = grid_size(top - bot, dx, 0.5, n2, "--res", "the mode's grid (the cell's height at the step l / (res - 1))", &n1,
+                      err)) != SHW_OK)
+    goto done;
   if (n1 < 3) n1 = 3;
   dy = (top - bot) / (n1 - 1);
   if (a->set[F_CSV]) {
@@ -4524,8 +4629,9 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     for (;;) {
       char *end;
       double v = strtod(p, &end);
-      if (end == p || !(v == v) || fabs(v) > 1e6 || (*end != ',' && *end != '\0'))
-        return fail(err, SHW_EINPUT, "--receivers: '%s' is not a comma-separated list of positions x2 [m]", a->s[F_RECEIVERS]);
+      if (end == p || !(v == v) || fabs(v) > 1e3 || (*end != ',' && *end != '\0'))
+        return fail(err, SHW_EINPUT, "--receivers: '%.200s' is not a comma-separated list of positions x2 in [-1000, 1000] [m]",
+                    a->s[F_RECEIVERS]);
       if (*n == MAXRX) return fail(err, SHW_EINPUT, "--receivers: at most %d positions", MAXRX);
       x[*n] = v;
       snprintf(names[*n], 32, "u_at_%gm", v);
@@ -4652,6 +4758,15 @@ static int cmd_graded(const cli *a, char *err)
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if (a->set[F_FIELD] && a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--field and --stop do not go together"); goto done; }
   if (a->set[F_DELTAC] && !a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--delta-c needs --stop"); goto done; }
+  if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_VTK])) {
+    rc = fail(err, SHW_EINPUT, "--%s needs --field (the field at one frequency)", a->set[F_CSV] ? "csv" : "vtk");
+    goto done;
+  }
+  if (a->set[F_FIELD] && (a->set[F_FMIN] || a->set[F_FMAX] || a->set[F_DF] || a->set[F_RECEIVERS])) {
+    rc = fail(err, SHW_EINPUT, "--%s is not used with --field (one frequency, the whole field)",
+              a->set[F_FMIN] ? "fmin" : a->set[F_FMAX] ? "fmax" : a->set[F_DF] ? "df" : "receivers");
+    goto done;
+  }
   dc = a->set[F_DELTAC] ? a->v[F_DELTAC] : 0.01;
   snprintf(title, sizeof title, "%s", a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1: graded stub height" : "Case 2: graded stub width")
                                                      : "graded plate");
@@ -4660,7 +4775,7 @@ static int cmd_graded(const cli *a, char *err)
     double xa, xb, lo, hi, top = p.h, bot = -p.h, dx;
     int nx, nz, iz;
     if (a->set[F_OUT]) { rc = fail(err, SHW_EINPUT, "--out is not used with --field: give --vtk, --csv or --svg"); goto done; }
-    if ((rc = shw_graded_solve(&p, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
+    if ((rc = plate_freq_ok(&p, a->v[F_FIELD], "--field", err)) != SHW_OK) goto done;
     stub_span(&p, &lo, &hi);
     xa = lo - 0.1 * (hi - lo + 0.1);
     xb = hi + 0.1 * (hi - lo + 0.1);
@@ -4669,8 +4784,11 @@ static int cmd_graded(const cli *a, char *err)
       bot = fmin(bot, -p.h - (p.stubs[i].w_down > 0 ? p.stubs[i].d_down : 0));
     }
     dx = 2 * p.h / 10;  /* 10 points across the plate */
-    nx = (int)((xb - xa) / dx) + 1;
-    nz = (int)((top - bot) / dx + 0.5) + 1;
+    if ((rc = grid_size(xb - xa, dx, 0.0, 1, "--field", "the mid-plane line (10 points per plate thickness)", &nx, err)) != SHW_OK ||
+        (rc = grid_size(top - bot, dx, 0.5, a->set[F_VTK] ? nx : 1, "--field", "the VTK grid (10 points per plate thickness)", &nz,
+                        err)) != SHW_OK)
+      goto done;
+    if ((rc = shw_graded_solve(&p, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
     if (a->set[F_CSV] && rc == SHW_OK && (rc = out_open(&of, a->s[F_CSV], "--csv", err)) == SHW_OK) {
       fprintf(of.f, "x_m,abs_u,re_u,im_u\n");
       for (i = 0; i < nx; i++) {
@@ -4726,12 +4844,18 @@ static int cmd_graded(const cli *a, char *err)
     goto done;
   }
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
+  if ((rc = plate_freq_ok(&p, f[0], a->set[F_FMIN] ? "--fmin" : "--fmax", err)) != SHW_OK ||
+      (rc = plate_freq_ok(&p, f[nf - 1], a->set[F_FMAX] ? "--fmax" : "--fmin", err)) != SHW_OK)
+    goto done;
   if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
     double lo, hi, step, *xs, *d, *xstop, *xpred;
     int nx;
     stub_span(&p, &lo, &hi);
     step = 2 * p.h / 10;
-    nx = (int)((hi + 20 * p.h) / step) + 1;  /* from x2 = 0 to past the last stub, where only propagating waves remain */
+    /* from x2 = 0 to past the last stub, where only propagating waves remain */
+    if ((rc = grid_size(hi + 20 * p.h, step, 0.0, nf, "--stop", "the scan from x2 = 0 past the last stub, times the frequencies",
+                        &nx, err)) != SHW_OK)
+      goto done;
     xs = malloc(sizeof(double) * nx);
     d = malloc(sizeof(double) * (size_t)nx * nf);
     xstop = malloc(sizeof(double) * nf);
@@ -4882,6 +5006,9 @@ static int cmd_pulse(const cli *a, char *err)
   if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) goto done;
+  if ((rc = plate_freq_ok(&p, P.j0 / P.T, "--f0 (the lowest frequency of its band)", err)) != SHW_OK ||
+      (rc = plate_freq_ok(&p, (P.j0 + P.nf - 1) / P.T, "--f0 (the highest frequency of its band)", err)) != SHW_OK)
+    goto done;
   stub_span(&p, &lo, &hi);
   snprintf(title, sizeof title, "%s: %g-cycle Gaussian burst at %g kHz from x2 = %g m",
            a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
@@ -4893,7 +5020,9 @@ static int cmd_pulse(const cli *a, char *err)
     double xa, xb, dx = 2 * p.h / 5, umax = 0;
     xa = fmin(xsrc, lo) - 0.05;
     xb = hi + 0.1;
-    n = (int)((xb - xa) / dx) + 1;
+    if ((rc = grid_size(xb - xa, dx, 0.0, nts, "--snapshots", "the mid-plane line (5 points per plate thickness) times the times",
+                        &n, err)) != SHW_OK)
+      goto done;
     xs = malloc(sizeof(double) * n);
     zs = calloc(n, sizeof(double));
     u = malloc(sizeof(double) * (size_t)n * nts);
@@ -4939,9 +5068,12 @@ static int cmd_pulse(const cli *a, char *err)
       }
       vg.dx = 2 * p.h / 4;  /* 4 cells across the plate: the field at nf frequencies is costly */
       vg.xa = lo - 0.1 * (hi - lo + 0.1);
-      vg.nx = (int)((hi + 0.1 * (hi - lo + 0.1) - vg.xa) / vg.dx) + 1;
+      if ((rc = grid_size(hi + 0.1 * (hi - lo + 0.1) - vg.xa, vg.dx, 0.0, 1, "--vtk-series", "the VTK grid's length", &vg.nx,
+                          err)) != SHW_OK ||
+          (rc = grid_size(top - bot, vg.dx, 0.5, vg.nx, "--vtk-series", "the VTK grid (4 points per plate thickness)", &vg.nz,
+                          err)) != SHW_OK)
+        goto done;
       vg.bot = bot; vg.top = top;
-      vg.nz = (int)((top - bot) / vg.dx + 0.5) + 1;
       nq = vg.nx * vg.nz;
       if ((rc = shw_graded_solve(&p, P.f0, 4, &g, err)) != SHW_OK) goto done;  /* for the geometry only */
       ze = malloc(sizeof(double) * nq); xe = malloc(sizeof(double) * nq); src = malloc(sizeof(int) * nq);
@@ -5068,7 +5200,16 @@ static int cmd_cg(const cli *a, char *err)
   if (ns < 2) { rc = fail(err, SHW_EINPUT, "cg needs at least two stubs (a local cell's period is their spacing)"); goto done; }
   shw_opts_default(&o);
   o.N = a->set[F_N] ? (int)a->v[F_N] : 8;
-  for (j = 0; j < nfq; j++) fhi = fmax(fhi, fq[j]);
+  for (j = 0; j < nfq; j++) {
+    fhi = fmax(fhi, fq[j]);
+    if ((rc = plate_freq_ok(&p, fq[j], "--freqs", err)) != SHW_OK) goto done;
+    if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) {  /* name the frequency, not only tmax */
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      rc = fail(err, rc, "--freqs: %g Hz (a %g-cycle burst in --tmax = %g s): %.150s", fq[j], cyc, tmax, tmp);
+      goto done;
+    }
+  }
   o.fmax = 1.5 * fhi;
   idx = malloc(sizeof(int) * ns);
   cgl = malloc(sizeof(double) * (size_t)ns * nfq);
