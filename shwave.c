@@ -3876,6 +3876,17 @@ static void range_text(const flagdef *fd, char *buf, size_t len)
   else snprintf(buf, len, "a number in [%g, %g]", fd->lo, fd->hi);
 }
 
+/* 1 if every character of s is one of `allowed` (issue 14: strtod alone
+** also takes blanks, hexadecimal, "inf" and "nan"; a flag value is a plain
+** decimal number, a list a comma-separated sequence of them). */
+static int only_chars(const char *s, const char *allowed)
+{
+  for (; *s; s++)
+    if (!strchr(allowed, *s)) return 0;
+  return 1;
+}
+#define DECIMAL_CHARS "0123456789+-.eE"
+
 /* Converts and range-checks one flag value. */
 static int parse_value(cli *a, int id, const char *txt, char *err)
 {
@@ -3887,7 +3898,7 @@ static int parse_value(cli *a, int id, const char *txt, char *err)
   if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
   range_text(fd, rng, sizeof rng);
   x = strtod(txt, &end);
-  if (end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
+  if (!only_chars(txt, DECIMAL_CHARS) || end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
   if (fd->kind == 'i' && x != floor(x))
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s", fd->name, txt, rng);
@@ -4481,6 +4492,12 @@ static int cmd_mode(const cli *a, char *err)
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
   band = (int)a->v[F_BAND];
+  n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
+  top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
+  bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
+  if ((rc = grid_size(top - bot, c.l / (n2 - 1), 0.5, n2, "--res", "the mode's grid (the cell's height at the step l / (res - 1))",
+                      &n1, err)) != SHW_OK)
+    return rc;
   if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
     if (rc == SHW_EINPUT) {  /* name the flag */
       char tmp[SHW_ERRLEN];
@@ -4489,13 +4506,7 @@ static int cmd_mode(const cli *a, char *err)
     }
     return rc;
   }
-  n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
-  top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
-  bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
   dx = c.l / (n2 - 1);
-  if ((rc = grid_size(top - bot, dx, 0.5, n2, "--res", "the mode's grid (the cell's height at the step l / (res - 1))", &n1,
-                      err)) != SHW_OK)
-    goto done;
   if (n1 < 3) n1 = 3;
   dy = (top - bot) / (n1 - 1);
   if (a->set[F_CSV]) {
@@ -4629,7 +4640,8 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     for (;;) {
       char *end;
       double v = strtod(p, &end);
-      if (end == p || !(v == v) || fabs(v) > 1e3 || (*end != ',' && *end != '\0'))
+      if (!only_chars(a->s[F_RECEIVERS], DECIMAL_CHARS ",") || end == p || !(v == v) || fabs(v) > 1e3 ||
+          (*end != ',' && *end != '\0'))
         return fail(err, SHW_EINPUT, "--receivers: '%.200s' is not a comma-separated list of positions x2 in [-1000, 1000] [m]",
                     a->s[F_RECEIVERS]);
       if (*n == MAXRX) return fail(err, SHW_EINPUT, "--receivers: at most %d positions", MAXRX);
@@ -4978,7 +4990,7 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   for (;;) {
     char *end;
     double v = strtod(p, &end);
-    if (end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
+    if (!only_chars(a->s[id], DECIMAL_CHARS ",") || end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
       return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
                   a->s[id], lo, hi, FLAGS[id].unit);
     if (*n == max) return fail(err, SHW_EINPUT, "--%s: at most %d values", FLAGS[id].name, max);
@@ -5005,7 +5017,12 @@ static int cmd_pulse(const cli *a, char *err)
   if (a->set[F_VTKSERIES] && !a->set[F_SNAPSHOTS]) return fail(err, SHW_EINPUT, "--vtk-series needs --snapshots (its times)");
   if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
-  if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) goto done;
+  if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) {
+    char tmp[SHW_ERRLEN];
+    memcpy(tmp, err, SHW_ERRLEN);
+    fail(err, rc, "--tmax (with --f0 %g Hz, --cycles %g): %.200s", a->v[F_F0], cyc, tmp);
+    goto done;
+  }
   if ((rc = plate_freq_ok(&p, P.j0 / P.T, "--f0 (the lowest frequency of its band)", err)) != SHW_OK ||
       (rc = plate_freq_ok(&p, (P.j0 + P.nf - 1) / P.T, "--f0 (the highest frequency of its band)", err)) != SHW_OK)
     goto done;

@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# hostile.sh SHWAVE [CASES]      (run by the test runner: make test, make check-sanitize)
+#
+# The hostile-input set of issue 14: every line of CASES (default
+# test/hostile_cases.txt) is one command line and the promise it must keep:
+#
+#   EXIT NEEDLE | ARGS
+#
+# ARGS is evaluated by bash after SHWAVE (so quotes, '' and redirections such
+# as >&- or >/dev/full work) in a fixture directory (stub and overlay files
+# good and bad, an existing output, directories, a symbolic link: see
+# make_fixtures below), made afresh whenever a case changed it.  The promise checked:
+#   - the exit status is EXIT;
+#   - EXIT != 0: stderr is exactly one line and contains NEEDLE (a flag,
+#     usually), stdout is empty, and no file of the fixture directory was
+#     created, removed or changed (names, types, sizes and modification
+#     times compared);
+#   - EXIT = 0: stdout and every file created or changed hold no NaN or Inf
+#     (NEEDLE, if not '-', must then appear in stdout or in a new file);
+#   - always: no sanitizer report on stderr.
+# Prints one line per broken case ("BROKEN: line N: ...: why") and the summary
+# "hostile: N cases, M broken"; exit status 1 if any broke.
+# HOSTILE_FILTER=REGEX runs only the cases whose ARGS match it.
+set -u
+if [ $# -lt 1 ]; then
+  echo "usage: $0 SHWAVE [CASES]" >&2
+  exit 2
+fi
+here=$(cd "$(dirname "$0")" && pwd)
+case $1 in
+  /*) S=$1 ;;
+  *) S=$(cd "$(dirname "$1")" && pwd)/$(basename "$1") ;;
+esac
+cases=${2:-$here/hostile_cases.txt}
+case $cases in /*) ;; *) cases=$(pwd)/$cases ;; esac
+[ -x "$S" ] || { echo "hostile: $S is not executable" >&2; exit 2; }
+[ -r "$cases" ] || { echo "hostile: cannot read $cases" >&2; exit 2; }
+base=$(mktemp -d "${TMPDIR:-/tmp}/shwave-hostile.XXXXXX") || exit 2
+trap 'rm -rf "$base"' EXIT
+
+hdr="x_center_m,d_up_m,w_up_m,d_down_m,w_down_m"
+make_fixtures() {  # the files every case sees, in directory $1
+  local d=$1
+  mkdir -p "$d/DIR/sub" "$d/EMPTY"
+  echo keep > "$d/DIR/sub/file"
+  printf 'precious\n' > "$d/exist.csv"
+  printf 'precious svg\n' > "$d/exist.svg"
+  ln -s exist.csv "$d/link.csv"
+  printf '%s\n0.01,0.002,0.005,0.002,0.005\n0.03,0.001,0.004,0,0\n' "$hdr" > "$d/good.csv"
+  printf '%s\n0.01,0.002,0.005,0.002,0.005\n' "$hdr" > "$d/one.csv"
+  printf '%s\n' "$hdr" > "$d/nostubs.csv"
+  : > "$d/empty.csv"
+  printf 'x,y\n0.01,0.002,0.005,0.002,0.005\n' > "$d/badheader.csv"
+  printf '%s\n0.01,0.002,0.005,0.002,0.005\n0.03,0.001\0,junk,0,0\n' "$hdr" > "$d/nul.csv"
+  printf '%s\n0.01,nan,0.005,0.002,0.005\n' "$hdr" > "$d/nan.csv"
+  printf '%s\n0.01,0.002,inf,0.002,0.005\n' "$hdr" > "$d/inf.csv"
+  printf '%s\n0.01,0.002,1e308,0.002,0.005\n' "$hdr" > "$d/wide308.csv"
+  printf '%s\n0.01,0.002,1e6,0.002,0.005\n' "$hdr" > "$d/wide1e6.csv"
+  printf '%s\n1e300,0.002,0.005,0.002,0.005\n' "$hdr" > "$d/far300.csv"
+  printf '%s\n1e16,0.002,0.005,0.002,0.005\n1e16,0.002,0.005,0.002,0.005\n' "$hdr" > "$d/far16.csv"
+  printf '%s\n0.01,0.002,0.005,0.002,0.005\n0.013,0.002,0.005,0,0\n' "$hdr" > "$d/overlap.csv"
+  printf '%s\n0.01,0.002,0.005,0.002\n' "$hdr" > "$d/short.csv"
+  printf '%s\n0.01,0.002,0.005,0.002,0.005,7\n' "$hdr" > "$d/long.csv"
+  printf '%s\n0.01,-0.002,0.005,0.002,0.005\n' "$hdr" > "$d/negative.csv"
+  printf '%s\n0.01,0.002,1e-9,0.002,0.005\n' "$hdr" > "$d/thin.csv"
+  printf '%s\n0.01,0.002,0.005,0.002,0.005 x\n' "$hdr" > "$d/trailing.csv"
+  printf '%s\n0.01,1,0.005,0,0\n' "$hdr" > "$d/tall.csv"
+  { printf '%s\n0.01,' "$hdr"; head -c 2000 /dev/zero | tr '\0' '1'; printf ',0.005,0,0\n'; } > "$d/longline.csv"
+  printf '\x7fELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0' > "$d/binary.csv"
+  printf 'k,f_Hz\n0.5,150000\n1,200000\n' > "$d/overlay.csv"
+  printf 'k,f_Hz\n0.5,nan\n' > "$d/overlay_nan.csv"
+  printf 'k,f_Hz\n0.5;150000\n' > "$d/overlay_semi.csv"
+  printf 'k,f_Hz\n0.5,15\0000\n' > "$d/overlay_nul.csv"
+  { printf 'k,f_Hz\n0.5,'; head -c 1500 /dev/zero | tr '\0' '1'; printf '\n'; } > "$d/overlay_long.csv"
+  printf 'k,f_Hz\n1e300,1\n' > "$d/overlay_far.csv"
+}
+snapshot() {  # one line per entry under $1: name, type, size and modification time (not of directories)
+  find "$1" -mindepth 1 \( -type d -printf '%P d\n' \) -o \( -type l -printf '%P l %l\n' \) -o -printf '%P %y %s %T@\n'
+}
+has_nonfinite() {  # a NaN or Inf in any of the files given
+  grep -Eiqs '(^|[^a-z_])[-+]?(nan|inf(inity)?)([^a-z_]|$)' "$@"
+}
+
+w=$base/w
+make_fixtures "$w"
+before=$(snapshot "$w")
+n=0 broken=0 ln=0
+while IFS= read -r line || [ -n "$line" ]; do
+  ln=$((ln + 1))
+  case $line in '' | '#'*) continue ;; esac
+  spec=${line%% | *}
+  args=${line#* | }
+  if [ "$spec" = "$line" ]; then echo "BROKEN: line $ln: no ' | ' separator: $line"; broken=$((broken + 1)); continue; fi
+  want=${spec%% *}
+  needle=${spec#* }
+  [ "$needle" = "$spec" ] && needle=-
+  if [ -n "${HOSTILE_FILTER:-}" ] && ! printf '%s\n' "$args" | grep -Eq -- "$HOSTILE_FILTER"; then continue; fi
+  n=$((n + 1))
+  cd "$w" || exit 2
+  eval "\"\$S\" $args" > "$base/out" 2> "$base/err" < /dev/null
+  rc=$?
+  cd "$base" || exit 2
+  after=$(snapshot "$w")
+  err=$(< "$base/err")
+  why=""
+  [ "$rc" = "$want" ] || why="$why; exit $rc, want $want"
+  case $err in *Sanitizer* | *"runtime error"*) why="$why; sanitizer report" ;; esac
+  if [ "$want" != 0 ]; then
+    nls=${err//[!$'\n']/}
+    nl=$(( ${#err} ? ${#nls} + 1 : 0 ))
+    [ "$nl" -eq 1 ] || why="$why; $nl lines on stderr"
+    case $needle in -) ;; *) case $err in *"$needle"*) ;; *) why="$why; stderr does not name '$needle'" ;; esac ;; esac
+    [ ! -s "$base/out" ] || why="$why; stdout not empty"
+    [ "$after" = "$before" ] ||
+      why="$why; files changed: $(diff <(printf '%s\n' "$before") <(printf '%s\n' "$after") | grep '^[<>]' | head -n 3 | tr '\n' ' ')"
+  else
+    new=()  # the files created or changed
+    while IFS= read -r f; do
+      f=${f% *}; f=${f% *}; f=${f% *}
+      [ -f "$w/$f" ] && new+=("$w/$f")
+    done < <(comm -13 <(printf '%s\n' "$before" | sort) <(printf '%s\n' "$after" | sort) | grep -v ' [dl]\( \|$\)')
+    if has_nonfinite "$base/out" "${new[@]}"; then why="$why; NaN or Inf in the output"; fi
+    if [ "$needle" != - ] && ! grep -qsF -- "$needle" "$base/out" "${new[@]}"; then why="$why; '$needle' not in the output"; fi
+  fi
+  if [ "$after" != "$before" ]; then  # back to the fixtures for the next case
+    rm -rf "$w"
+    make_fixtures "$w"
+    before=$(snapshot "$w")
+  fi
+  if [ -n "$why" ]; then
+    broken=$((broken + 1))
+    echo "BROKEN: line $ln: $args: ${why#; } (stderr: $(printf '%s' "${err:0:300}" | tr '\n' '|'))"
+  fi
+done < "$cases"
+echo "hostile: $n cases, $broken broken"
+[ "$broken" -eq 0 ]
