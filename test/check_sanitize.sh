@@ -28,6 +28,7 @@ if [ -z "$cc" ]; then
   exit 0
 fi
 # compiler warnings are check-compilers' business: here they are only shown
+SHW_HOSTILE_ALL=1 \
 CHECK_WARNINGS_FATAL=${CHECK_WARNINGS_FATAL:-0} \
 ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1} \

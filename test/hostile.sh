@@ -20,7 +20,9 @@
 #   - always: no sanitizer report on stderr.
 # Prints one line per broken case ("BROKEN: line N: ...: why") and the summary
 # "hostile: N cases, M broken"; exit status 1 if any broke.
-# HOSTILE_FILTER=REGEX runs only the cases whose ARGS match it.
+# HOSTILE_FILTER=REGEX runs only the cases whose ARGS match it; HOSTILE_EVERY=K
+# (make test: a fast subset) runs every K-th case, and every case of the
+# sections whose header line ("# ---- ...") says "(always)".
 set -u
 if [ $# -lt 1 ]; then
   echo "usage: $0 SHWAVE [CASES]" >&2
@@ -84,10 +86,16 @@ has_nonfinite() {  # a NaN or Inf in any of the files given
 w=$base/w
 make_fixtures "$w"
 before=$(snapshot "$w")
-n=0 broken=0 ln=0
+n=0 broken=0 ln=0 k=0 always=0
 while IFS= read -r line || [ -n "$line" ]; do
   ln=$((ln + 1))
-  case $line in '' | '#'*) continue ;; esac
+  case $line in
+    '# ----'*'(always)'*) always=1; continue ;;
+    '# ----'*) always=0; continue ;;
+    '' | '#'*) continue ;;
+  esac
+  k=$((k + 1))
+  if [ "${HOSTILE_EVERY:-1}" -gt 1 ] && [ "$always" = 0 ] && [ $((k % HOSTILE_EVERY)) -ne 0 ]; then continue; fi
   spec=${line%% | *}
   args=${line#* | }
   if [ "$spec" = "$line" ]; then echo "BROKEN: line $ln: no ' | ' separator: $line"; broken=$((broken + 1)); continue; fi
