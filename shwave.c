@@ -3778,7 +3778,7 @@ enum {
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
   F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
-  F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
+  F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET, F_MAXMEM, F_MAXTIME,
   NFLAGS
 };
 
@@ -3848,6 +3848,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE},
+  {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE},
+  {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE},
 };
 
 typedef struct cli {
@@ -4006,6 +4008,80 @@ static int grid_size(double span, double step, double bias, double per, const ch
   return SHW_OK;
 }
 
+/* ---------------------------------------------------------------------- */
+/* Issue 14: cost bounds -- an estimate before the work, refused beyond   */
+/* --max-memory / --max-time, announced on stderr when long               */
+/* ---------------------------------------------------------------------- */
+
+#define COST_MEM_DEFAULT 2048.0  /* MB: --max-memory */
+#define COST_TIME_DEFAULT 600.0  /* s: --max-time */
+#define COST_ANNOUNCE 10.0       /* s: estimates above this are printed on stderr (not with --quiet) */
+/* Nominal rates of one core (2026 x86-64, -O2), calibrated on the issue's
+** measurements: roots --N 1000 (480 s) and one 1 m tall stub per frequency
+** (45 s); the estimates are meant to be right within a factor of ~3. */
+#define COST_CELL_RATE 1.7e10    /* units n^3 / 3 of Bunch-Kaufman per second, n the order of H */
+#define COST_GRADED_RATE 1.2e10  /* units (M_a + M_b)^3 per step and frequency per second */
+#define COST_EVALS_PER_ROOT 64.0 /* eigenvalue counts per root: bisection, then the polish */
+#define COST_PULSE_FACTOR 0.25   /* a pulse's frequencies cost less (PLS_EPS keeps fewer couplings): pulse --tmax 1, 43 min */
+
+/* Refuses (SHW_EINPUT, naming `driver`, the estimate and the limit flag)
+** a run estimated to take `secs` seconds or `bytes` bytes beyond the
+** limits; announces a long one on stderr.  what: a few words for the
+** message. */
+static int cost_gate(const cli *a, double secs, double bytes, const char *driver, const char *what, char *err)
+{
+  double mmax = a->set[F_MAXMEM] ? a->v[F_MAXMEM] : COST_MEM_DEFAULT;
+  double tmax = a->set[F_MAXTIME] ? a->v[F_MAXTIME] : COST_TIME_DEFAULT;
+  if (!(bytes <= mmax * 1e6))
+    return fail(err, SHW_EINPUT, "%s: estimated %.3g MB of memory for %s, more than --max-memory %g MB (raise it to run anyway)",
+                driver, bytes / 1e6, what, mmax);
+  if (!(secs <= tmax))
+    return fail(err, SHW_EINPUT, "%s: estimated %.3g s (one core) for %s, more than --max-time %g s (raise it to run anyway)",
+                driver, secs, what, tmax);
+  if (!a->set[F_QUIET] && secs > COST_ANNOUNCE)
+    fprintf(stderr, "shwave %s: %s: estimated %.0f s and %.0f MB\n", a->cmd, what, secs, bytes / 1e6);
+  return SHW_OK;
+}
+
+/* Estimated roots of a cell below fmax at one k: Weyl's law for the cell's
+** cross-section A (plate and stubs), A omega^2 / (4 pi c^2), plus one. */
+static double cost_cell_roots(const shw_cell *c, double fmax)
+{
+  double A = c->l * 2 * c->h + c->w_up * c->d_up + c->w_down * c->d_down, w = 2 * PI * fmax;
+  return A * w * w / (4 * PI * (c->mu / c->rho)) + 1.0;
+}
+
+/* Seconds and bytes of `nsolve` root searches of cell c at truncation
+** N (Ns) finding `roots` roots each (< 0: Weyl's estimate below fmax). */
+static void cost_cell(const shw_cell *c, int N, int Ns, double fmax, double roots, double nsolve, double *secs, double *bytes)
+{
+  double n = 2.0 * (2 * N + 1), m = n + 2.0 * ((Ns < 0 ? N : Ns) + 1);
+  if (roots < 0) roots = cost_cell_roots(c, fmax);
+  if (roots > SHW_MAXROOTS) roots = 0;  /* the library refuses such an fmax after one count: that is the cost */
+  *secs = nsolve * COST_EVALS_PER_ROOT * (roots + 1) * n * n * n / 3 / COST_CELL_RATE;
+  *bytes = 16.0 * m * m + 8.0 * n * n + 1e6;  /* the complex matched system, H, and a margin */
+}
+
+/* Seconds and bytes of nf frequencies of plate p with --M0 (0: 16), both
+** levels M0 and 2 M0: every stub makes two steps coupling M = M0 H / (2h)
+** modes of its cross-section (height H) with the bare plate's M0. */
+static void cost_plate(const shw_plate *p, int M0, double nf, double *secs, double *bytes)
+{
+  double m0 = M0 != 0 ? fabs((double)M0) : SHW_GRADED_M0, units = 0.0, mmax = 0.0, msum = 0.0;
+  int i, lev;
+  for (lev = 1; lev <= 2; lev++) {
+    double mb = m0 * lev;
+    for (i = 0; i < p->nstubs; i++) {
+      const shw_stub *s = &p->stubs[i];
+      double H = 2 * p->h + (s->w_up > 0 ? s->d_up : 0) + (s->w_down > 0 ? s->d_down : 0), M = mb * H / (2 * p->h);
+      units += 2 * (M + mb) * (M + mb) * (M + mb);
+      if (lev == 2) { mmax = fmax(mmax, M + mb); msum += M * M; }
+    }
+  }
+  *secs = nf * units / COST_GRADED_RATE;
+  *bytes = 16.0 * (2 * mmax * mmax + msum) + 1e6;
+}
+
 static double cli_K(const cli *a) { return a->set[F_K] ? a->v[F_K] : 1.0; }
 
 static void print_help(const char *cmd)
@@ -4059,10 +4135,20 @@ static int cmd_roots(const cli *a, char *err)
   if (a->set[F_CONVERGE]) {
     if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD])
       return fail(err, SHW_EINPUT, "--converge chooses N itself: drop --N, --Ns and --method");
+    if (a->set[F_NLIMIT]) {  /* the default (400) is cheap; a larger one is bounded by its last level */
+      double secs, bytes;
+      cost_cell(&c, (int)a->v[F_NLIMIT], -1, o.fmax, -1, 1, &secs, &bytes);
+      if ((rc = cost_gate(a, secs, bytes, "--nlimit", "the last level of --converge (at most)", err)) != SHW_OK) return rc;
+    }
     rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
                              a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
   } else {
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
+    {
+      double secs, bytes;
+      cost_cell(&c, o.N, o.Ns, o.fmax, -1, 1, &secs, &bytes);
+      if ((rc = cost_gate(a, secs, bytes, "--N", "the root search", err)) != SHW_OK) return rc;
+    }
     rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
   }
   if (rc != SHW_OK) return rc;
@@ -4131,6 +4217,15 @@ static int cmd_table(const cli *a, char *err)
   for (j = 0; j <= nmax; j++) Ncol[j] = j;
   if (a->set[F_NHIGH]) Ncol[ncol++] = (int)a->v[F_NHIGH];
   for (j = 0; j < ncol; j++) { r[j] = NULL; rows[j] = NULL; nr[j] = 0; }
+  {
+    double secs = 0, bytes = 0, s1, b1;
+    for (j = 0; j < ncol; j++) {
+      cost_cell(&c, Ncol[j], a->set[F_NS] ? o.Ns : -1, o.fmax, -1, 1, &s1, &b1);
+      secs += s1;
+      bytes = fmax(bytes, b1);
+    }
+    if ((rc = cost_gate(a, secs, bytes, a->set[F_NHIGH] ? "--nhigh" : "--nmax", "the table's columns", err)) != SHW_OK) return rc;
+  }
   for (j = 0; j < ncol && rc == SHW_OK; j++) {
     shw_opts oj = o;
     oj.N = Ncol[j];
@@ -4309,6 +4404,11 @@ static int cmd_bands(const cli *a, char *err)
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if (a->set[F_OVERLAY] && !a->set[F_SVG]) return fail(err, SHW_EINPUT, "--overlay needs --svg (it adds points to the picture)");
+  {
+    double secs, bytes;
+    cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts * (a->set[F_SVG] ? 2.0 : 1.0), &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band structure", err)) != SHW_OK) return rc;
+  }
   if (a->set[F_OVERLAY]) {  /* read it once before the work, so that a bad file costs nothing */
     double *k0 = NULL, *f0 = NULL;
     int n0;
@@ -4346,6 +4446,11 @@ static int cmd_gaps(const cli *a, char *err)
   outfile of;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
+  {
+    double secs, bytes;
+    cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts, &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
+  }
   if ((rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err)) != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
   if (!a->set[F_HUMAN]) fprintf(of.f, "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
@@ -4435,6 +4540,17 @@ static int cmd_sweep(const cli *a, char *err)
   j0 = (int)(((long)(si - 1) * S) / sn);
   j1 = (int)(((long)si * S) / sn);
   npi = j1 - j0;
+  {
+    double secs = 0, bytes = 0, s1, b1;
+    for (i = 0; i < 2; i++) {  /* the larger cell of the two ends */
+      ct = c;
+      set_param(&ct, p, i ? B : A);
+      cost_cell(&ct, o.N, o.Ns, o.fmax, -1, (double)npi * kpts, &s1, &b1);
+      secs = fmax(secs, s1);
+      bytes = fmax(bytes, b1);
+    }
+    if ((rc = cost_gate(a, secs, bytes, "--steps", "the sweep", err)) != SHW_OK) return rc;
+  }
   G = calloc(npi, sizeof *G);
   ng = calloc(npi, sizeof *ng);
   pv = calloc(npi, sizeof *pv);
@@ -4498,6 +4614,11 @@ static int cmd_mode(const cli *a, char *err)
   if ((rc = grid_size(top - bot, c.l / (n2 - 1), 0.5, n2, "--res", "the mode's grid (the cell's height at the step l / (res - 1))",
                       &n1, err)) != SHW_OK)
     return rc;
+  {
+    double secs, bytes;
+    cost_cell(&c, o.N, o.Ns, o.fmax, band, 1, &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes, "--band", "the search for the band", err)) != SHW_OK) return rc;
+  }
   if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
     if (rc == SHW_EINPUT) {  /* name the flag */
       char tmp[SHW_ERRLEN];
@@ -4800,6 +4921,11 @@ static int cmd_graded(const cli *a, char *err)
         (rc = grid_size(top - bot, dx, 0.5, a->set[F_VTK] ? nx : 1, "--field", "the VTK grid (10 points per plate thickness)", &nz,
                         err)) != SHW_OK)
       goto done;
+    {
+      double secs, bytes;
+      cost_plate(&p, M0, 1, &secs, &bytes);
+      if ((rc = cost_gate(a, secs, bytes, a->set[F_CASE] ? "--M0" : "--stubs", "the field at one frequency", err)) != SHW_OK) goto done;
+    }
     if ((rc = shw_graded_solve(&p, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
     if (a->set[F_CSV] && rc == SHW_OK && (rc = out_open(&of, a->s[F_CSV], "--csv", err)) == SHW_OK) {
       fprintf(of.f, "x_m,abs_u,re_u,im_u\n");
@@ -4859,6 +4985,13 @@ static int cmd_graded(const cli *a, char *err)
   if ((rc = plate_freq_ok(&p, f[0], a->set[F_FMIN] ? "--fmin" : "--fmax", err)) != SHW_OK ||
       (rc = plate_freq_ok(&p, f[nf - 1], a->set[F_FMAX] ? "--fmax" : "--fmin", err)) != SHW_OK)
     goto done;
+  {
+    double secs, bytes;
+    cost_plate(&p, M0, nf * (a->set[F_STOP] && a->set[F_OUT] ? 2.0 : 1.0), &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes, a->set[F_DF] ? "--df" : a->set[F_M0] ? "--M0" : a->set[F_CASE] ? "--case" : "--stubs",
+                        "the frequency sweep", err)) != SHW_OK)
+      goto done;
+  }
   if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
     double lo, hi, step, *xs, *d, *xstop, *xpred;
     int nx;
@@ -5026,6 +5159,11 @@ static int cmd_pulse(const cli *a, char *err)
   if ((rc = plate_freq_ok(&p, P.j0 / P.T, "--f0 (the lowest frequency of its band)", err)) != SHW_OK ||
       (rc = plate_freq_ok(&p, (P.j0 + P.nf - 1) / P.T, "--f0 (the highest frequency of its band)", err)) != SHW_OK)
     goto done;
+  {
+    double secs, bytes;
+    cost_plate(&p, M0, (double)P.nf * (a->set[F_VTKSERIES] ? 2.0 : 1.0) * COST_PULSE_FACTOR, &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes, "--tmax", "the Fourier synthesis", err)) != SHW_OK) goto done;
+  }
   stub_span(&p, &lo, &hi);
   snprintf(title, sizeof title, "%s: %g-cycle Gaussian burst at %g kHz from x2 = %g m",
            a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
@@ -5228,6 +5366,22 @@ static int cmd_cg(const cli *a, char *err)
     }
   }
   o.fmax = 1.5 * fhi;
+  {
+    double secs = 0, bytes, s1, nft = 0;
+    for (j = 0; j < nfq; j++) {
+      (void)shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, NULL);  /* checked above */
+      nft += P.nf;
+    }
+    cost_plate(&p, M0, nft * COST_PULSE_FACTOR, &secs, &bytes);
+    for (i = 0; i < ns; i++) {  /* the local cells */
+      shw_cell c;
+      double b1;
+      if (shw_stub_cell(&p, i, &c, NULL) != SHW_OK) continue;
+      cost_cell(&c, o.N, -1, o.fmax, -1, 2.0 * nfq, &s1, &b1);
+      secs += s1;
+    }
+    if ((rc = cost_gate(a, secs, bytes, "--freqs", "the group velocities", err)) != SHW_OK) goto done;
+  }
   idx = malloc(sizeof(int) * ns);
   cgl = malloc(sizeof(double) * (size_t)ns * nfq);
   cgt = malloc(sizeof(double) * (size_t)ns * nfq);
