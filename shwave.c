@@ -4062,6 +4062,19 @@ static void cost_cell(const shw_cell *c, int N, int Ns, double fmax, double root
   *bytes = 16.0 * m * m + 8.0 * n * n + 1e6;  /* the complex matched system, H, and a margin */
 }
 
+/* Seconds of the determinant samples of --method scan in nsolve root
+** searches (fmax / df complex LU factorisations of the matched system of
+** order m, 8/3 m^3 real operations each, plus ~60 per root found); 0 for
+** the count method. */
+static double cost_scan(const shw_cell *c, const shw_opts *o, double nsolve)
+{
+  double m = 2.0 * (2 * o->N + 1) + 2.0 * ((o->Ns < 0 ? o->N : o->Ns) + 1), df = o->df > 0 ? o->df : o->fmax / 2000;
+  double roots = cost_cell_roots(c, o->fmax);
+  if (o->method != SHW_METHOD_SCAN) return 0.0;
+  if (roots > SHW_MAXROOTS) roots = SHW_MAXROOTS;
+  return nsolve * (o->fmax / df + 60 * roots) * 8.0 / 3.0 * m * m * m / COST_CELL_RATE;
+}
+
 /* Seconds and bytes of nf frequencies of plate p with --M0 (0: 16), both
 ** levels M0 and 2 M0: every stub makes two steps coupling M = M0 H / (2h)
 ** modes of its cross-section (height H) with the bare plate's M0. */
@@ -4147,7 +4160,9 @@ static int cmd_roots(const cli *a, char *err)
     {
       double secs, bytes;
       cost_cell(&c, o.N, o.Ns, o.fmax, -1, 1, &secs, &bytes);
-      if ((rc = cost_gate(a, secs, bytes, "--N", "the root search", err)) != SHW_OK) return rc;
+      secs += cost_scan(&c, &o, 1);
+      if ((rc = cost_gate(a, secs, bytes, o.method == SHW_METHOD_SCAN ? "--df" : "--N", "the root search", err)) != SHW_OK)
+        return rc;
     }
     rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
   }
@@ -4220,8 +4235,10 @@ static int cmd_table(const cli *a, char *err)
   {
     double secs = 0, bytes = 0, s1, b1;
     for (j = 0; j < ncol; j++) {
+      shw_opts oj = o;
+      oj.N = Ncol[j];
       cost_cell(&c, Ncol[j], a->set[F_NS] ? o.Ns : -1, o.fmax, -1, 1, &s1, &b1);
-      secs += s1;
+      secs += s1 + cost_scan(&c, &oj, 1);
       bytes = fmax(bytes, b1);
     }
     if ((rc = cost_gate(a, secs, bytes, a->set[F_NHIGH] ? "--nhigh" : "--nmax", "the table's columns", err)) != SHW_OK) return rc;
@@ -4407,6 +4424,7 @@ static int cmd_bands(const cli *a, char *err)
   {
     double secs, bytes;
     cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts * (a->set[F_SVG] ? 2.0 : 1.0), &secs, &bytes);
+    secs += cost_scan(&c, &o, kpts);
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band structure", err)) != SHW_OK) return rc;
   }
   if (a->set[F_OVERLAY]) {  /* read it once before the work, so that a bad file costs nothing */
