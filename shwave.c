@@ -15,6 +15,7 @@
 **   Part 1  The cell, the material and the options         (Section 3)
 **   Part 2  The fields in the plate and in the stubs       (Eqs. 2-7)
 **   Part 3  The overlap integrals                          (Eq. 13)
+**   Part 3b Overlaps of the corner-exact mouth functions   (Bessel J_{n+1/6})
 **   Part 4  The matched system and its determinant         (Eqs. 8-12, 14)
 **   Part 5  The reduced Hermitian system and its count     (Eqs. 16-17)
 **   Part 6  Root finding: count-and-bisect, scan-and-bisect
@@ -236,6 +237,158 @@ static cx overlap_M(double k2, double w, int n)
 
 /* The norm of a stub mode: int cos^2(alpha_n (x2 + w/2)) dx2 = (1 + delta_0n) w/2. */
 static double stub_norm(int n, double w) { return n == 0 ? w : 0.5 * w; }
+
+/* ====================================================================== */
+/* Part 3b. Overlaps of the corner-exact mouth functions (Gegenbauer's    */
+/*          integral; fractional-order Bessel functions)                  */
+/* ====================================================================== */
+/*
+** The corner-exact formulation (Part 5b) expands the traction on a stub's
+** mouth, t = 2 x2 / w in [-1, 1], in
+**     psi_n(t) = (1 - t^2)^(nu - 1/2) C_n^nu(t),   nu = 1/6 or 5/6,
+** (C_n^nu the Gegenbauer polynomials).  nu = 1/6 gives the weight
+** (1 - t^2)^(-1/3): the traction r^(-1/3) at a 270-degree corner of
+** anti-plane shear (u ~ r^(2/3) sin(2 theta / 3)); nu = 5/6 gives
+** (1 - t^2)^(+1/3), the next term r^(1/3) of the corner expansion.  Their
+** overlaps with every plane wave follow from Gegenbauer's integral
+** (DLMF 18.17.17; Watson, Bessel functions, 3.32):
+**
+**   F_n(z) = int_{-1}^{1} psi_n(t) e^{-i z t} dt
+**          = c_n (-i)^n u_n(z),   u_n(z) = J_{n+nu}(z) / z^nu,
+**   c_n    = pi 2^(1-nu) Gamma(n + 2 nu) / (n! Gamma(nu)),
+**
+** for z >= 0, and F_n(-z) = conj F_n(z) (psi_n is real).  u_n is entire in
+** z (u_n(0) = 2^-nu / Gamma(1 + nu) for n = 0, 0 otherwise) and decays as
+** z^(-1/2 - nu): the overlaps fall algebraically, which is what Part 5b's
+** tail sums exploit.
+**
+** J_mu(z), mu = n + nu, is computed three ways, each where it is accurate
+** to a few units of the last place:
+**   z <= 2: the power series (terms fall at once, no cancellation);
+**   z >= zA(mu) = max(25, mu^2/2 + 10): Hankel's asymptotic expansion,
+**     J_mu = sqrt(2/(pi z)) Re(e^{i chi} sum_k i^k a_k(mu) z^-k),
+**     chi = z - (mu/2 + 1/4) pi, a_k = prod_{j<=k} (4 mu^2 - (2j-1)^2) / (k! 8^k)
+**     (DLMF 10.17.3), summed until a term is below 1e-17;
+**   otherwise: Miller's backward recurrence J_{mu-1} = (2 mu / z) J_mu -
+**     J_{mu+1} from an order far above z, normalised by
+**     (z/2)^nu = sum_k (nu + 2k) Gamma(nu + k) / k! J_{nu+2k}(z) (DLMF 10.23.15).
+*/
+
+#define EDGE_HANKEL_TERMS 60   /* most terms of Hankel's expansion (it stops far earlier) */
+#define EDGE_NMAX 64           /* highest degree n of a mouth function */
+/* Miller's starting order stays below this: z < hankel_from(EDGE_NMAX + 1) = 2122 there. */
+#define EDGE_MILLER_MAX 4096
+
+/* zA(mu): where Hankel's expansion reaches double precision for order mu. */
+static double hankel_from(double mu) { return fmax(25.0, 0.5 * mu * mu + 10.0); }
+
+/* a_k(mu) of Hankel's expansion for k = 0..kmax-1 into a[]; returns the
+** number of terms needed at z (the first below 1e-17 ends the series). */
+static int hankel_coef(double mu, double z, double *a, int kmax)
+{
+  double m4 = 4.0 * mu * mu;
+  int k;
+  a[0] = 1.0;
+  for (k = 1; k < kmax; k++) {
+    a[k] = a[k - 1] * (m4 - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
+    if (fabs(a[k]) * pow(z, -k) < 1e-17) return k + 1;
+  }
+  return kmax;
+}
+
+/* J_mu(z) for z >= hankel_from(mu), by Hankel's expansion. */
+static double bessel_hankel(double mu, double z)
+{
+  double a[EDGE_HANKEL_TERMS], P = 0.0, Q = 0.0, zk = 1.0, chi;
+  int k, n = hankel_coef(mu, z, a, EDGE_HANKEL_TERMS);
+  for (k = 0; k < n; k++, zk /= z) {  /* P + i Q = sum i^k a_k z^-k */
+    double t = a[k] * zk;
+    switch (k & 3) {
+    case 0: P += t; break;
+    case 1: Q += t; break;
+    case 2: P -= t; break;
+    default: Q -= t; break;
+    }
+  }
+  chi = z - (0.5 * mu + 0.25) * PI;
+  return sqrt(2.0 / (PI * z)) * (P * cos(chi) - Q * sin(chi));
+}
+
+/* edge_u: u[n] = J_{n+nu}(z) / z^nu for n = 0..nmax (<= EDGE_NMAX), 0 < nu < 1, z >= 0. */
+static void edge_u(double nu, int nmax, double z, double *u)
+{
+  int n;
+  if (z <= 2.0) {  /* power series: u_n = (z/2)^n 2^-nu sum_k (-z^2/4)^k / (k! Gamma(n+nu+k+1)) */
+    double q = -0.25 * z * z, zn = pow(2.0, -nu);
+    for (n = 0; n <= nmax; n++, zn *= 0.5 * z) {
+      double t = 1.0 / tgamma(n + nu + 1.0), s = t;
+      int k;
+      for (k = 1; k < 60 && fabs(t) > 1e-18 * fabs(s); k++) {
+        t *= q / (k * (n + nu + k));
+        s += t;
+      }
+      u[n] = zn * s;
+    }
+    return;
+  }
+  {
+    double zpow = pow(z, -nu);
+    int nmiller = -1;
+    for (n = nmax; n >= 0; n--)  /* orders high enough for Hankel, the rest by recurrence */
+      if (z >= hankel_from(n + nu)) u[n] = bessel_hankel(n + nu, z) * zpow;
+      else { nmiller = n; break; }
+    if (nmiller >= 0) {
+      int M = (int)ceil(fmax((double)nmiller, z) + 11.0 * cbrt(z) + 20.0), m;
+      double jp1 = 0.0, j = 1e-300, sum = 0.0, r;
+      /* r_k = Gamma(nu + k) / k! for the normalisation, k = M/2 down to 0: go up once */
+      double rk[EDGE_MILLER_MAX / 2 + 2], keep[EDGE_NMAX + 1];
+      rk[0] = tgamma(nu);
+      for (m = 1; m <= M / 2 + 1; m++) rk[m] = rk[m - 1] * (nu + m - 1.0) / m;
+      for (m = M; m >= 0; m--) {  /* j = J_{nu+m} (unnormalised) */
+        if (m <= nmiller) keep[m] = j;
+        if ((m & 1) == 0) sum += (nu + m) * rk[m / 2] * j;
+        if (m > 0) {
+          double jm1 = 2.0 * (nu + m) / z * j - jp1;
+          jp1 = j;
+          j = jm1;
+          if (fabs(j) > 1e250) {  /* rescale everything kept so far */
+            int i;
+            j *= 1e-250; jp1 *= 1e-250; sum *= 1e-250;
+            for (i = m; i <= nmiller; i++) keep[i] *= 1e-250;
+          }
+        }
+      }
+      r = pow(0.5 * z, nu) / sum * zpow;
+      for (n = 0; n <= nmiller; n++) u[n] = keep[n] * r;
+    }
+  }
+}
+
+/* The constant c_n of Gegenbauer's integral. */
+static double edge_c(double nu, int n)
+{
+  return PI * pow(2.0, 1.0 - nu) * exp(lgamma(n + 2.0 * nu) - lgamma(n + 1.0) - lgamma(nu));
+}
+
+/* edge_F: F[n] = int_{-1}^{1} (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt for
+** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX). */
+static void edge_F(double nu, int nmax, double z, cx *F)
+{
+  double u[EDGE_NMAX + 1];
+  int n;
+  edge_u(nu, nmax, fabs(z), u);
+  for (n = 0; n <= nmax; n++) {
+    double v = edge_c(nu, n) * u[n];
+    cx p;
+    switch (n & 3) {  /* (-i)^n */
+    case 0: p = cx_make(v, 0.0); break;
+    case 1: p = cx_make(0.0, -v); break;
+    case 2: p = cx_make(-v, 0.0); break;
+    default: p = cx_make(0.0, v); break;
+    }
+    F[n] = z < 0.0 ? cx_conj(p) : p;
+  }
+}
 
 /* ====================================================================== */
 /* The solver object: one cell at one Bloch wavenumber                    */

@@ -1370,6 +1370,7 @@ static void test_bloch_cg(void)
 
 #include "test_graded.c"
 #include "test_pulse.c"
+#include "test_edge.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1411,6 +1412,7 @@ int main(int argc, char **argv)
   if (argc > 1) g_exe = argv[1];
   test_linear_algebra();
   test_overlap();
+  run_edge_tests();
   test_flat_plate();
   test_tables_N0();
   test_convergence();
