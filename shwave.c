@@ -18,6 +18,7 @@
 **   Part 3b Overlaps of the corner-exact mouth functions   (Bessel J_{n+1/6})
 **   Part 4  The matched system and its determinant         (Eqs. 8-12, 14)
 **   Part 5  The reduced Hermitian system and its count     (Eqs. 16-17)
+**   Part 5b The corner-exact formulation and its count     (issue 15)
 **   Part 6  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7  The flat plate                                 (Eq. 18)
 **   Part 8  The public entry points
@@ -48,6 +49,10 @@
 /* The largest truncation accepted: the whole problem is then a dense
 ** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
 #define SHW_NMAX 1000
+
+/* Part 5b's default: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
+** (the unequal-stub cell of the tests to ~1e-9, the paper's to ~1e-10). */
+#define EDGE_NA_DEFAULT 8
 
 /* Writes a formatted one-line message into err (SHW_ERRLEN bytes) if err is
 ** not NULL, and returns code. */
@@ -86,6 +91,8 @@ void shw_opts_default(shw_opts *o)
   o->fmax = 500e3;
   o->method = SHW_METHOD_COUNT;
   o->df = 0.0;
+  o->basis = SHW_BASIS_PAPER;
+  o->nedge = 0;
 }
 
 static int finite_pos(double x) { return x > 0.0 && x <= DBL_MAX; }
@@ -116,6 +123,11 @@ static int opts_check(const shw_opts *o, char *err)
   if (o->method != SHW_METHOD_COUNT && o->method != SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "method must be count or scan");
   if (!(o->df <= DBL_MAX)) return fail(err, SHW_EINPUT, "df must be a finite number [Hz]");
+  if (o->basis != SHW_BASIS_PAPER && o->basis != SHW_BASIS_EDGE)
+    return fail(err, SHW_EINPUT, "basis must be paper or edge");
+  if (o->nedge > 32) return fail(err, SHW_EINPUT, "nedge must be an integer in [1, 32] (or <= 0: the default 8)");
+  if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
+    return fail(err, SHW_EINPUT, "method scan goes with the paper's basis only");
   return SHW_OK;
 }
 
@@ -286,12 +298,13 @@ static double hankel_from(double mu) { return fmax(25.0, 0.5 * mu * mu + 10.0); 
 ** number of terms needed at z (the first below 1e-17 ends the series). */
 static int hankel_coef(double mu, double z, double *a, int kmax)
 {
-  double m4 = 4.0 * mu * mu;
+  double m4 = 4.0 * mu * mu, zk = 1.0;
   int k;
   a[0] = 1.0;
   for (k = 1; k < kmax; k++) {
     a[k] = a[k - 1] * (m4 - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
-    if (fabs(a[k]) * pow(z, -k) < 1e-17) return k + 1;
+    zk /= z;
+    if (fabs(a[k]) * zk < 1e-17) return k + 1;
   }
   return kmax;
 }
@@ -410,12 +423,22 @@ typedef struct solver {
   cx *A;             /* work matrix for the largest system */
   int *piv;
   long nevals;       /* determinant and count evaluations */
+  struct esolver *edge; /* the corner-exact formulation (Part 5b) instead, or NULL */
 } solver;
+
+/* Part 5b's solver, used in place of Parts 4-5 when the options ask for it. */
+struct esolver;
+static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, struct esolver **out,
+                       char *err);
+static void esolver_free(struct esolver *e);
+static void edge_count(struct esolver *e, double om, int block, int *count, int *nzero);
+static rsy_det edge_det(struct esolver *e, double om, int block, int *Jfree);
 
 static void solver_free(solver *s)
 {
   free(s->k2); free(s->Mu); free(s->Md); free(s->mu_r); free(s->md_r); free(s->X); free(s->H);
   free(s->A); free(s->piv);
+  esolver_free(s->edge);
   memset(s, 0, sizeof *s);
 }
 
@@ -457,6 +480,13 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
   if (!s->k2 || !s->Mu || !s->Md || !s->mu_r || !s->md_r || !s->X || !s->H || !s->A || !s->piv) {
     solver_free(s);
     return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
+  }
+  if (o->basis == SHW_BASIS_EDGE) {  /* Part 5b: the mouth functions replace Parts 3-5 */
+    int na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT, nb = na / 2;
+    if ((rc = esolver_new(c, s->k, na, nb, 2.0 * PI * o->fmax, &s->edge, err)) != SHW_OK) {
+      solver_free(s);
+      return rc;
+    }
   }
   for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l;
   for (n = 0; n < s->ns; n++)
@@ -759,6 +789,11 @@ static int hermitian_assemble(solver *s, double om, int block, int *J0)
 static void ww_count(solver *s, double om, int block, int *count, int *nzero)
 {
   int J0, neg = 0, zer = 0, n;
+  if (s->edge) {
+    edge_count(s->edge, om, block, count, nzero);
+    s->nevals++;
+    return;
+  }
   n = hermitian_assemble(s, om, block, &J0);
   s->nevals++;
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
@@ -769,10 +804,717 @@ static void ww_count(solver *s, double om, int block, int *count, int *nzero)
 /* det(H) at om (with its poles) and the clamped count J0 there. */
 static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 {
-  int neg, zer, n = hermitian_assemble(s, om, block, J0);
+  int neg, zer, n;
   rsy_det d;
   s->nevals++;
+  if (s->edge) return edge_det(s->edge, om, block, J0);
+  n = hermitian_assemble(s, om, block, J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, &d);
+  return d;
+}
+
+/* ====================================================================== */
+/* Part 5b. The corner-exact formulation: mouth tractions, compliances    */
+/*          and their eigenvalue count                                    */
+/* ====================================================================== */
+/*
+** Why another formulation.  The paper's unknowns (Bloch orders in the
+** plate, cosine modes in the stubs) are smooth, but the field is not: at
+** each of the stubs' re-entrant corners (270 degrees) u ~ r^(2/3), and
+** the traction across the mouth ~ r^(-1/3).  Truncated smooth series then
+** converge only as N^(-4/3) (Part 8c).  Here the unknown is that traction
+** itself, expanded in functions that carry the corner behaviour (Part 3b);
+** a handful of them gives the roots to 1e-9.
+**
+** Unknowns.  On the upper mouth (x1 = h, |x2| < w_up/2) g_up = du/dx1, on
+** the lower mouth g_dn = -du/dx1 at x1 = -h (the plate's outward normal
+** derivatives; zero on the rest of the faces), each
+**     g = sum_i c_i i^(n_i) psi_i(2 x2 / w),   i = 1..nf (Part 3b),
+** family nu = 1/6 (n = 0..na-1) then nu = 5/6 (n = 0..nb-1).  The factor
+** i^n makes every matrix below real (as M = i^n m does in Part 3).
+**
+** Plate (Eqs. 2, 3 with Neumann data; order gamma, k_g = k + 2 pi gamma / l,
+** k1^2 = (omega/c)^2 - k_g^2).  With G_g = (1/l) int g e^{-i k_g x2} dx2,
+**     u(+h) = sum_g e^{i k_g x2} [ (P+Q)/2 G_up + (P-Q)/2 G_dn ],
+**     u(-h) = sum_g e^{i k_g x2} [ (P-Q)/2 G_up + (P+Q)/2 G_dn ],
+**     P = -cot(k1 h)/k1,  Q = tan(k1 h)/k1   (coth(kappa h)/kappa and
+**     tanh(kappa h)/kappa for evanescent orders, k1 = i kappa):
+** P is the compliance of the strip's symmetric motion cos(k1 x1), Q of
+** the antisymmetric sin(k1 x1).
+**
+** Stub (Eqs. 4-5; modes phi_j = cos(alpha_j (x2 + w/2)), alpha_j = j pi / w,
+** q_j^2 = (omega/c)^2 - alpha_j^2, N_j = int phi_j^2): traction
+** continuity at the mouth fixes C_j q_j sin(q_j d) N_j = int g phi_j, so
+**     u_stub(mouth) = sum_j phi_j T_j / N_j int g phi_j,  T_j = cot(q_j d)/q_j.
+**
+** Galerkin.  u_plate = u_stub on each mouth, tested with the same
+** functions, gives D(omega) c = 0 with the real symmetric
+**     D = (1/l) sum_g f_g f_g^T [P, Q blocks] + sum_j (-T_j / N_j) s_j s_j^T,
+**     f_i(g) = int psi_i e^{-i k_g x2} i^(n_i) = (w/2) c_n sgn(k_g)^n u_n(|k_g| w/2),
+**     s_i(j) = int psi_i phi_j i^(n_i) = (w/2) c_n u_n(j pi/2) [j = n mod 2]
+** (Part 3b's Gegenbauer integral; the i^n and the cosine's phase combine
+** to +1).  D is the sum of the compliances of the plate and of the stubs
+** seen from the mouths: a dynamic flexibility.  Its size is nf per mouth.
+** Blocks: a mirror-symmetric cell splits into g_dn = +g_up (P alone) and
+** g_dn = -g_up (Q alone), each of size nf; otherwise both mouths with
+** (P+Q)/2 on the diagonal blocks and (P-Q)/2 between them.
+**
+** Count (the dual of Part 5's Wittrick-Williams).  Each term of D is a
+** positive multiple of a fixed rank-one matrix times a function (P, Q,
+** -T_j) that increases with omega between its poles, so every eigenvalue of
+** D increases between poles: it crosses zero upwards at an eigenfrequency,
+** and at a pole (a free mode of a piece: the plate strip with traction-free
+** faces, Eq. 18, or a stub with a traction-free base) one eigenvalue goes
+** to +infinity and returns from -infinity.  Hence
+**     J(omega) = Jfree(omega) - s{D(omega)},
+** s{D} the number of negative (or zero) eigenvalues, Jfree the number of
+** free frequencies below omega, all in closed form: P has poles at
+** k1 h = j pi (j >= 0; j = 0 is the order's cut-off), Q at (j + 1/2) pi,
+** -T_j at q_j d = j' pi (j' >= 0).  At omega -> 0+ the only poles are the
+** zero-frequency ones (each stub's uniform motion; at k = 0 also the
+** plate's), whose rank-one terms coincide in direction at k = 0: there the
+** formula counts the rigid translation for every omega > 0, as Part 5 does
+** (tested against Part 5 on many cells).  Jfree counts only the poles of
+** the orders and modes summed exactly (below); the far ones have none.
+**
+** The series.  Orders |gamma| <= G1 and modes j <= J1 are summed exactly at
+** each frequency; G1, J1 are the first with kappa h, kappa d >= EDGE_DEEP
+** (coth = tanh = 1 to rounding) and omega/c <= EDGE_RHO |k_g|.  Beyond them
+**     1/kappa = sum_p C_p (omega/c)^(2p) |k|^(-2p-1),  C_p = (2p)! / (4^p p!^2),
+** so the far part is sum_p C_p (omega/c)^(2p) T_p with frequency-free
+** matrices T_p, computed once per k: directly up to G2 (J2), where
+** Hankel's expansion holds for every function, and beyond by the product of
+** two Hankel expansions (Part 3b),
+**     J_a J_b (z) = (1/(pi z)) [ Re(e^{i(b-a)pi/2} A_a conj A_b)
+**                               + Re(e^{i(2z - (a+b+1)pi/2)} A_a A_b) ],
+** expanded in powers z^-q: the non-oscillating part sums to Hurwitz zeta
+** functions and the oscillating part (e^{i 2z} = e^{i k w} E^gamma,
+** E = e^{2 pi i w / l}) to Lerch sums (edge_lerch), both in closed form; for
+** the stubs e^{i 2z} = (-1)^j is constant on each parity.  This is Kummer's
+** method: what is summed numerically falls fast, what falls slowly is summed
+** analytically.
+*/
+
+#define EDGE_NF_MAX 48     /* functions per mouth */
+#define EDGE_P 12          /* powers of (omega/c)^2 kept: EDGE_RHO^(2 EDGE_P) < 1e-16 */
+#define EDGE_RHO 0.2       /* far orders have omega/c <= EDGE_RHO |k_g| */
+#define EDGE_DEEP 18.5     /* and kappa h >= EDGE_DEEP: e^(-2 kappa h) < 1e-16 */
+#define EDGE_QMAX 48       /* terms of a product of two Hankel series */
+#define EDGE_GMAX 400000   /* most Bloch orders (and stub modes) summed directly */
+#define EDGE_HUGE 1e250    /* a compliance at its pole (never evaluated in practice) */
+
+/* One mouth (stub) of the cell. */
+typedef struct edge_mouth {
+  int on;            /* the stub is present */
+  double w, d;       /* its width and height [m] */
+  int J1;            /* stub modes j <= J1 summed exactly at each frequency */
+  int nr;            /* independent combinations of the functions kept (edge_reduce) */
+  double *fp;        /* [(2 G1 + 1) nr] f_i(gamma), row gamma + G1 */
+  double *sp;        /* [(J1 + 1) nr] s_i(j), row j */
+  double *Tu, *Ts;   /* [EDGE_P nr nr] the far plate and stub sums T_p */
+} edge_mouth;
+
+typedef struct esolver {
+  shw_cell c;
+  double k, cs;      /* Bloch wavenumber [1/m], shear speed [m/s] */
+  int na, nb, nf;    /* functions per mouth: nu = 1/6, nu = 5/6, in all */
+  double nu[EDGE_NF_MAX], cn[EDGE_NF_MAX];  /* each function's nu and c_n */
+  int deg[EDGE_NF_MAX];                     /* and its degree n */
+  int G1;            /* orders |gamma| <= G1 summed exactly at each frequency */
+  double *kg;        /* [2 G1 + 1] k_g */
+  edge_mouth m[2];   /* 0: upper stub, 1: lower stub */
+  double *D;         /* work: [(2 nf)^2] */
+} esolver;
+
+static void esolver_free(esolver *e)
+{
+  int i;
+  if (!e) return;
+  for (i = 0; i < 2; i++) { free(e->m[i].fp); free(e->m[i].sp); free(e->m[i].Tu); free(e->m[i].Ts); }
+  free(e->kg); free(e->D);
+  free(e);
+}
+
+/* The functions' values u at |z| for one mouth: ua (family 1/6), ub (5/6). */
+static void edge_values(const esolver *e, double z, double *val)
+{
+  double ua[EDGE_NMAX + 1], ub[EDGE_NMAX + 1];
+  int i;
+  edge_u(1.0 / 6.0, e->na - 1, fabs(z), ua);
+  if (e->nb > 0) edge_u(5.0 / 6.0, e->nb - 1, fabs(z), ub);
+  for (i = 0; i < e->nf; i++) val[i] = e->cn[i] * (i < e->na ? ua[i] : ub[i - e->na]);
+}
+
+/* f_i(gamma) of Part 5b at k_g for a mouth of width w into f[nf]: the
+** Gegenbauer integral F_n(k_g w / 2) of Part 3b times i^n (real) and w/2. */
+static void edge_plate_row(const esolver *e, double kg, double w, double *f)
+{
+  cx Fa[EDGE_NMAX + 1], Fb[EDGE_NMAX + 1];
+  int i;
+  edge_F(1.0 / 6.0, e->na - 1, 0.5 * kg * w, Fa);
+  if (e->nb > 0) edge_F(5.0 / 6.0, e->nb - 1, 0.5 * kg * w, Fb);
+  for (i = 0; i < e->nf; i++) {
+    cx F = i < e->na ? Fa[i] : Fb[i - e->na];
+    int n = e->deg[i];
+    double v = (n & 3) == 0 ? F.re : (n & 3) == 1 ? -F.im : (n & 3) == 2 ? -F.re : F.im;  /* Re(i^n F) */
+    f[i] = 0.5 * w * v;
+  }
+}
+
+/* s_i(j) of Part 5b for a mouth of width w into s[nf]. */
+static void edge_stub_row(const esolver *e, int j, double w, double *s)
+{
+  int i;
+  edge_values(e, 0.5 * j * PI, s);
+  for (i = 0; i < e->nf; i++) s[i] *= ((j - e->deg[i]) & 1) ? 0.0 : 0.5 * w;
+}
+
+/* C_p = (2p)! / (4^p p!^2), the coefficients of 1/sqrt(1 - x) = sum C_p x^p. */
+static double edge_Cp(int p)
+{
+  double c = 1.0;
+  int i;
+  for (i = 1; i <= p; i++) c *= (2.0 * i - 1.0) / (2.0 * i);
+  return c;
+}
+
+/* The Hurwitz zeta function zeta(s, a) = sum_{m >= 0} (m + a)^-s for s > 1,
+** a >= 10, by Euler-Maclaurin after ten terms (error below 1e-17 relative). */
+static double edge_hurwitz(double s, double a)
+{
+  static const double B2j[8] = {1.0 / 6, -1.0 / 30, 1.0 / 42, -1.0 / 30, 5.0 / 66, -691.0 / 2730, 7.0 / 6,
+                                -3617.0 / 510};
+  double sum = 0.0, x = a + 10.0, fact = 1.0, rise = s, xp;
+  int m, j;
+  for (m = 0; m < 10; m++) sum += pow(a + m, -s);
+  sum += pow(x, 1.0 - s) / (s - 1.0) + 0.5 * pow(x, -s);
+  xp = pow(x, -s - 1.0);                                  /* x^(-s-2j+1) for j = 1 */
+  for (j = 1; j <= 8; j++) {
+    fact *= (2.0 * j - 1.0) * (2.0 * j);                  /* (2j)! */
+    sum += B2j[j - 1] / fact * rise * xp;
+    rise *= (s + 2.0 * j - 1.0) * (s + 2.0 * j);          /* s (s+1) ... (s+2j) */
+    xp /= x * x;
+  }
+  return sum;
+}
+
+/* The Lerch sum sum_{m >= 0} E^m (m + x)^-s for |E| = 1, E != 1, from
+** 1/Gamma(s) int t^(s-1) e^{-x t} / (1 - E e^{-t}) dt and the expansion
+** 1/(1 - E e^{-t}) = sum_r b_r t^r: sum_r b_r (s)_r x^(-s-r).  b[] (nb
+** terms) from edge_lerch_coef.  The terms fall like (s + r) / (x |arg E|):
+** the callers keep x |arg E| >= EDGE_LERCH_X. */
+#define EDGE_LERCH_R 64
+#define EDGE_LERCH_X 300.0
+static cx edge_lerch(const cx *b, double s, double x)
+{
+  cx sum = cx_make(0.0, 0.0);
+  double coef = pow(x, -s);  /* (s)_r x^(-s-r) */
+  int r;
+  for (r = 0; r < EDGE_LERCH_R; r++) {
+    cx t;
+    if (r > 0) coef *= (s + r - 1.0) / x;
+    t = cx_scale(b[r], coef);
+    sum = cx_add(sum, t);
+    if (cx_abs1(t) < 1e-18 * cx_abs1(sum)) break;
+  }
+  return sum;
+}
+
+/* b_0 = 1/(1 - E), b_r = E/(1 - E) sum_{k=1}^r (-1)^k b_{r-k} / k!:
+** (1 - E e^{-t}) sum_r b_r t^r = 1 order by order. */
+static void edge_lerch_coef(cx E, cx *b)
+{
+  cx one_m = cx_make(1.0 - E.re, -E.im), q = cx_div(E, one_m);
+  int r, k;
+  b[0] = cx_div(cx_make(1.0, 0.0), one_m);
+  for (r = 1; r < EDGE_LERCH_R; r++) {
+    cx acc = cx_make(0.0, 0.0);
+    double f = 1.0;
+    for (k = 1; k <= r; k++) {
+      f /= k;
+      acc = cx_add(acc, cx_scale(b[r - k], (k & 1) ? -f : f));
+    }
+    b[r] = cx_mul(q, acc);
+  }
+}
+
+/* The coefficients of the product of two Hankel series (orders a, b) in
+** powers z^-q, q = 0..nq-1: non[q] (real) and osc[q] (complex) with
+** J_a J_b (z) = (1/(pi z)) sum_q z^-q [ non[q] + Re(e^{i 2z} osc[q]) ]:
+** non[q] = Re(e^{i (b-a) pi/2} sum_{k+m=q} i^(k-m) a_k b_m),
+** osc[q] = e^{-i (a+b+1) pi/2} i^q sum_{k+m=q} a_k b_m. */
+static void edge_hankel_product(double a, double b, int nq, double *non, cx *osc)
+{
+  double ca[EDGE_QMAX], cb[EDGE_QMAX];
+  int q, k;
+  ca[0] = cb[0] = 1.0;
+  for (k = 1; k < nq; k++) {
+    ca[k] = ca[k - 1] * (4.0 * a * a - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
+    cb[k] = cb[k - 1] * (4.0 * b * b - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
+  }
+  for (q = 0; q < nq; q++) {
+    double br = 0.0, bi = 0.0, dsum = 0.0, ph = 0.5 * PI * (b - a), th;
+    for (k = 0; k <= q; k++) {
+      int e = ((2 * k - q) % 4 + 4) % 4;  /* i^(k - (q - k)) */
+      double t = ca[k] * cb[q - k];
+      if (e == 0) br += t; else if (e == 1) bi += t; else if (e == 2) br -= t; else bi -= t;
+      dsum += t;
+    }
+    non[q] = cos(ph) * br - sin(ph) * bi;
+    th = -0.5 * PI * (a + b + 1.0) + 0.5 * PI * q;
+    osc[q] = cx_make(dsum * cos(th), dsum * sin(th));
+  }
+}
+
+/* The class of a pair of functions: nu_i + nu_j = 1/3, 1 or 5/3 -> 0, 1, 2. */
+static int edge_pair_class(const esolver *e, int i, int j)
+{
+  return (e->nu[i] > 0.5) + (e->nu[j] > 0.5);
+}
+
+/* The far plate sums of one mouth beyond order G2, added into Tu:
+** Tu_p[i][j] += (1/l) sum_{|gamma| > G2} f_i f_j |k_g|^(-2p-1), from the
+** product of the Hankel expansions (powers z^-t, z = |k_g| w / 2): the
+** non-oscillating parts are Hurwitz zeta sums over gamma > G2 of
+** (gamma +- a)^-s, a = k l / (2 pi), the oscillating ones Lerch sums with
+** E = e^{2 pi i w / l}.  Every (s, class) is computed once. */
+static void edge_plate_far(esolver *e, edge_mouth *mo, int G2, int nq)
+{
+  enum { NM = EDGE_QMAX + 2 * EDGE_P };
+  const double l = e->c.l, w = mo->w, a = e->k * l / (2.0 * PI), th = 2.0 * PI * w / l;
+  double dist = fabs(th - 2.0 * PI * floor(th / (2.0 * PI) + 0.5)), nE = fmod((G2 + 1.0) * (w / l), 1.0);
+  int periodic = dist < 1e-9;   /* w = l: e^{i 2z} = e^{i k w} for every order */
+  int nf = e->nf, i, j, p, q, cls, m;
+  cx E = cx_make(cos(th), sin(th)), Ekw = cx_make(cos(e->k * w), sin(e->k * w));
+  cx En0 = cx_make(cos(2.0 * PI * nE), sin(2.0 * PI * nE)), b[EDGE_LERCH_R];
+  static const double nusum[3] = {1.0 / 3.0, 1.0, 5.0 / 3.0};
+  double Zp[3][NM], Zm[3][NM], ps[3][NM], pt[3][EDGE_QMAX];
+  cx Lp[3][NM], Lm[3][NM];
+  if (!periodic) edge_lerch_coef(E, b);
+  for (cls = 0; cls < 3; cls++)
+    for (q = 0; q < nq; q++) pt[cls][q] = pow(0.5 * w, -(1.0 + q + nusum[cls]));  /* (w/2)^-t */
+  for (cls = 0; cls < 3; cls++)
+    for (m = 0; m < nq + 2 * EDGE_P; m++) {  /* s = 2 + nu_i + nu_j + q + 2p, m = q + 2p */
+      double s = 2.0 + nusum[cls] + m;
+      ps[cls][m] = pow(l / (2.0 * PI), s);
+      Zp[cls][m] = edge_hurwitz(s, G2 + 1.0 + a);
+      Zm[cls][m] = edge_hurwitz(s, G2 + 1.0 - a);
+      if (periodic) {
+        Lp[cls][m] = cx_scale(Ekw, Zp[cls][m]);
+        Lm[cls][m] = cx_scale(cx_conj(Ekw), Zm[cls][m]);
+      } else {
+        Lp[cls][m] = cx_mul(cx_mul(Ekw, En0), edge_lerch(b, s, G2 + 1.0 + a));
+        Lm[cls][m] = cx_mul(cx_mul(cx_conj(Ekw), En0), edge_lerch(b, s, G2 + 1.0 - a));
+      }
+    }
+  for (i = 0; i < nf; i++)
+    for (j = i; j < nf; j++) {
+      double mu1 = e->deg[i] + e->nu[i], mu2 = e->deg[j] + e->nu[j], non[EDGE_QMAX];
+      double sg = ((e->deg[i] + e->deg[j]) & 1) ? -1.0 : 1.0;
+      double pre = 0.25 * w * w * e->cn[i] * e->cn[j] / (PI * l);
+      cx osc[EDGE_QMAX];
+      cls = edge_pair_class(e, i, j);
+      edge_hankel_product(mu1, mu2, nq, non, osc);
+      for (p = 0; p < EDGE_P; p++) {
+        double tot = 0.0;
+        for (q = 0; q < nq; q++) {  /* z^-t |k|^(-2p-1) with t = 1 + q + nu_i + nu_j, s = t + 2p + 1 */
+          double scale = pre * pt[cls][q] * ps[cls][q + 2 * p];
+          cx o = cx_mul(osc[q], cx_add(Lp[cls][q + 2 * p], cx_scale(Lm[cls][q + 2 * p], sg)));
+          tot += scale * (non[q] * (Zp[cls][q + 2 * p] + sg * Zm[cls][q + 2 * p]) + o.re);
+        }
+        mo->Tu[(p * nf + i) * nf + j] += tot;
+      }
+    }
+}
+
+/* The far stub sums of one mouth beyond mode J2, added into Ts:
+** Ts_p[i][j] += sum_{j' > J2} s_i s_j / N_j' alpha_j'^(-2p-1); on each parity
+** of j' the Hankel product has e^{i 2z} = (-1)^j' fixed, so every power is a
+** Hurwitz zeta sum over j' = j0 + 2r. */
+static void edge_stub_far(esolver *e, edge_mouth *mo, int J2, int nq)
+{
+  enum { NM = EDGE_QMAX + 2 * EDGE_P };
+  static const double nusum[3] = {1.0 / 3.0, 1.0, 5.0 / 3.0};
+  const double w = mo->w;
+  int nf = e->nf, i, j, p, q, cls, par, m;
+  double Z[2][3][NM], pt[3][EDGE_QMAX], pa[EDGE_P];  /* zeta * 2^-s; (pi/2)^-t; (pi/w)^(-2p-1) */
+  for (par = 0; par < 2; par++)
+    for (cls = 0; cls < 3; cls++)
+      for (m = 0; m < nq + 2 * EDGE_P; m++) {
+        double s = 2.0 + nusum[cls] + m;
+        int r0 = (J2 + 1 - par + 1) / 2;                  /* first r with par + 2r > J2 */
+        Z[par][cls][m] = pow(2.0, -s) * edge_hurwitz(s, r0 + 0.5 * par);
+      }
+  for (cls = 0; cls < 3; cls++)
+    for (q = 0; q < nq; q++) pt[cls][q] = pow(0.5 * PI, -(1.0 + q + nusum[cls]));
+  for (p = 0; p < EDGE_P; p++) pa[p] = pow(PI / w, -2.0 * p - 1.0);
+  for (i = 0; i < nf; i++)
+    for (j = i; j < nf; j++) {
+      double mu1 = e->deg[i] + e->nu[i], mu2 = e->deg[j] + e->nu[j], non[EDGE_QMAX];
+      int j0 = e->deg[i] & 1;
+      cx osc[EDGE_QMAX];
+      if (((e->deg[i] - e->deg[j]) & 1) != 0) continue;   /* no mode overlaps both */
+      cls = edge_pair_class(e, i, j);
+      edge_hankel_product(mu1, mu2, nq, non, osc);
+      for (p = 0; p < EDGE_P; p++) {
+        double tot = 0.0;
+        for (q = 0; q < nq; q++) {  /* j'^-(t + 2p + 1), t = 1 + q + nu_i + nu_j */
+          double v = non[q] + (j0 ? -osc[q].re : osc[q].re);
+          tot += v * pt[cls][q] * Z[j0][cls][q + 2 * p];
+        }
+        mo->Ts[(p * nf + i) * nf + j] += 0.5 * w * e->cn[i] * e->cn[j] / PI * pa[p] * tot;
+      }
+    }
+}
+
+/* Cyclic Jacobi: the eigenvalues lam[n] and eigenvectors (columns of V,
+** n x n row-major) of the real symmetric n x n matrix A (overwritten). */
+static void edge_jacobi(int n, double *A, double *lam, double *V)
+{
+  int i, j, p, q, sweep;
+  for (i = 0; i < n; i++)
+    for (j = 0; j < n; j++) V[i * n + j] = i == j;
+  for (sweep = 0; sweep < 60; sweep++) {
+    double off = 0.0, tot = 0.0;
+    for (p = 0; p < n; p++)
+      for (q = 0; q < n; q++) { tot += A[p * n + q] * A[p * n + q]; if (p != q) off += A[p * n + q] * A[p * n + q]; }
+    if (off <= 1e-32 * tot) break;
+    for (p = 0; p < n - 1; p++)
+      for (q = p + 1; q < n; q++) {
+        double apq = A[p * n + q], th, t, cs, sn;
+        if (apq == 0.0) continue;
+        th = (A[q * n + q] - A[p * n + p]) / (2.0 * apq);
+        t = (th >= 0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
+        cs = 1.0 / sqrt(t * t + 1.0);
+        sn = t * cs;
+        for (i = 0; i < n; i++) {   /* A <- A J (columns p, q) */
+          double aip = A[i * n + p], aiq = A[i * n + q];
+          A[i * n + p] = cs * aip - sn * aiq;
+          A[i * n + q] = sn * aip + cs * aiq;
+        }
+        for (i = 0; i < n; i++) {   /* A <- J^T A (rows p, q) */
+          double api = A[p * n + i], aqi = A[q * n + i];
+          A[p * n + i] = cs * api - sn * aqi;
+          A[q * n + i] = sn * api + cs * aqi;
+        }
+        for (i = 0; i < n; i++) {   /* V <- V J */
+          double vip = V[i * n + p], viq = V[i * n + q];
+          V[i * n + p] = cs * vip - sn * viq;
+          V[i * n + q] = sn * vip + cs * viq;
+        }
+      }
+  }
+  for (i = 0; i < n; i++) lam[i] = A[i * n + i];
+}
+
+/* edge_reduce: replaces the nf functions of a mouth by the nr combinations
+** that are independent to working precision: the eigenvectors of the
+** diagonally scaled Gram matrix (1/l) sum_g f f^T / sqrt(k_g^2 + (pi/l)^2)
+** (an H^(-1/2) norm of the traction: T_0 and the near orders) whose
+** eigenvalues exceed EDGE_DEP times the largest, each scaled to unit norm.  A congruence with a
+** frequency-free matrix: it changes neither the roots nor the count, but
+** the two weight families become nearly dependent as they grow, and
+** without it rounding would decide the inertia.  Rewrites fp, sp, Tu, Ts
+** with stride nr.  Returns SHW_OK or SHW_ENOMEM. */
+#define EDGE_DEP 1e-14  /* relative eigenvalue below which a combination counts as dependent */
+static int edge_reduce(esolver *e, edge_mouth *mo, char *err)
+{
+  int nf = e->nf, nr = 0, i, j, r, t, p, nrow;
+  double *M = malloc(sizeof(double) * nf * nf), *V = malloc(sizeof(double) * nf * nf);
+  double *B = malloc(sizeof(double) * nf * nf), lam[EDGE_NF_MAX], sc[EDGE_NF_MAX], lmax = 0.0;
+  double *fp = NULL, *sp = NULL, *Tu = NULL, *Ts = NULL;
+  if (!M || !V || !B) goto oom;
+  for (i = 0; i < nf * nf; i++) M[i] = mo->Tu[i];
+  for (t = 0; t <= 2 * e->G1; t++) {  /* the near orders with 1/|k| softened at k = 0 */
+    const double *f = mo->fp + t * nf;
+    double wt = 1.0 / (e->c.l * hypot(e->kg[t], PI / e->c.l));
+    for (i = 0; i < nf; i++)
+      for (j = 0; j < nf; j++) M[i * nf + j] += wt * f[i] * f[j];
+  }
+  for (i = 0; i < nf; i++) sc[i] = 1.0 / sqrt(M[i * nf + i]);
+  for (i = 0; i < nf; i++)
+    for (j = 0; j < nf; j++) M[i * nf + j] *= sc[i] * sc[j];
+  edge_jacobi(nf, M, lam, V);
+  for (i = 0; i < nf; i++) lmax = fmax(lmax, lam[i]);
+  for (r = 0; r < nf; r++)           /* B (nf x nr): the kept columns */
+    if (lam[r] > EDGE_DEP * lmax) {
+      for (i = 0; i < nf; i++) B[i * nf + nr] = sc[i] * V[i * nf + r] / sqrt(lam[r]);
+      nr++;
+    }
+  fp = calloc((size_t)(2 * e->G1 + 1) * nr, sizeof(double));
+  sp = calloc((size_t)(mo->J1 + 1) * nr, sizeof(double));
+  Tu = calloc((size_t)EDGE_P * nr * nr, sizeof(double));
+  Ts = calloc((size_t)EDGE_P * nr * nr, sizeof(double));
+  if (!fp || !sp || !Tu || !Ts) goto oom;
+  for (t = 0; t < 2; t++) {          /* rows: f' = B^T f */
+    const double *src = t ? mo->sp : mo->fp;
+    double *dst = t ? sp : fp;
+    nrow = t ? mo->J1 + 1 : 2 * e->G1 + 1;
+    for (j = 0; j < nrow; j++)
+      for (r = 0; r < nr; r++) {
+        double acc = 0.0;
+        for (i = 0; i < nf; i++) acc += B[i * nf + r] * src[j * nf + i];
+        dst[j * nr + r] = acc;
+      }
+  }
+  for (t = 0; t < 2; t++)            /* T' = B^T T B */
+    for (p = 0; p < EDGE_P; p++) {
+      const double *T = (t ? mo->Ts : mo->Tu) + (size_t)p * nf * nf;
+      double *dst = (t ? Ts : Tu) + (size_t)p * nr * nr;
+      for (i = 0; i < nf; i++)       /* M = T B (nf x nr) */
+        for (r = 0; r < nr; r++) {
+          double acc = 0.0;
+          for (j = 0; j < nf; j++) acc += T[i * nf + j] * B[j * nf + r];
+          M[i * nf + r] = acc;
+        }
+      for (r = 0; r < nr; r++)
+        for (j = 0; j < nr; j++) {
+          double acc = 0.0;
+          for (i = 0; i < nf; i++) acc += B[i * nf + r] * M[i * nf + j];
+          dst[r * nr + j] = acc;
+        }
+    }
+  free(mo->fp); free(mo->sp); free(mo->Tu); free(mo->Ts);
+  mo->fp = fp; mo->sp = sp; mo->Tu = Tu; mo->Ts = Ts; mo->nr = nr;
+  free(M); free(V); free(B);
+  return SHW_OK;
+oom:
+  free(M); free(V); free(B); free(fp); free(sp); free(Tu); free(Ts);
+  return fail(err, SHW_ENOMEM, "out of memory");
+}
+
+/* The first integer n >= 0 with n * step >= need (a size of a series). */
+static int edge_first(double need, double step)
+{
+  double n = ceil(need / step);
+  return n < 0 ? 0 : (n > EDGE_GMAX ? EDGE_GMAX : (int)n);
+}
+
+/* esolver_new: everything of the corner-exact formulation that does not
+** depend on the frequency, for the cell c at k [1/m], na functions nu = 1/6
+** and nb functions nu = 5/6 per mouth (1 <= na, 0 <= nb, na + nb <=
+** EDGE_NF_MAX), and frequencies up to om_max [rad/s].  *out (out) is new.
+** Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM.  esolver_build is the same with
+** the directly summed far ranges (G2, J2) stretched by far_scale. */
+static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_max, int far_scale, esolver **out,
+                         char *err)
+{
+  esolver *e;
+  double W = om_max / sqrt(c->mu / c->rho), zneed;
+  int i, g, mi, nf = na + nb, nq = EDGE_QMAX;
+  if (na < 1 || nb < 0 || nf > EDGE_NF_MAX || na > EDGE_NMAX + 1 || nb > EDGE_NMAX + 1)
+    return fail(err, SHW_EINPUT, "mouth functions: need 1 <= na, 0 <= nb, na + nb <= %d", EDGE_NF_MAX);
+  e = calloc(1, sizeof *e);
+  if (!e) return fail(err, SHW_ENOMEM, "out of memory");
+  e->c = *c;
+  e->k = k;
+  e->cs = sqrt(c->mu / c->rho);
+  e->na = na; e->nb = nb; e->nf = nf;
+  for (i = 0; i < nf; i++) {
+    e->nu[i] = i < na ? 1.0 / 6.0 : 5.0 / 6.0;
+    e->deg[i] = i < na ? i : i - na;
+    e->cn[i] = edge_c(e->nu[i], e->deg[i]);
+  }
+  zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
+  /* orders summed exactly: kappa h >= EDGE_DEEP and omega/c <= EDGE_RHO |k_g| */
+  e->G1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / c->h, 2))) + fabs(k), 2.0 * PI / c->l);
+  e->kg = malloc(sizeof(double) * (2 * e->G1 + 1));
+  e->D = malloc(sizeof(double) * 4 * nf * nf);
+  if (!e->kg || !e->D) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
+  for (mi = 0; mi < 2; mi++) {
+    edge_mouth *mo = &e->m[mi];
+    double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up, th, dist, row[EDGE_NF_MAX];
+    int G2, J2, j, p, q, r;
+    mo->on = stub_present(d, w);
+    if (!mo->on) continue;
+    mo->w = w; mo->d = d;
+    mo->J1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / d, 2))), PI / w);
+    th = 2.0 * PI * w / c->l;
+    dist = fabs(th - 2.0 * PI * floor(th / (2.0 * PI) + 0.5));
+    G2 = edge_first(2.0 * zneed / w + fabs(k), 2.0 * PI / c->l);
+    if (dist >= 1e-9) G2 = G2 > edge_first(EDGE_LERCH_X / dist, 1.0) ? G2 : edge_first(EDGE_LERCH_X / dist, 1.0);
+    if (G2 < e->G1 + 10) G2 = e->G1 + 10;
+    J2 = edge_first(zneed, 0.5 * PI);
+    if (J2 < mo->J1 + 20) J2 = mo->J1 + 20;
+    G2 *= far_scale;                 /* > 1 only in the tests: the far sums must not move */
+    J2 *= far_scale;
+    mo->fp = malloc(sizeof(double) * (2 * e->G1 + 1) * nf);
+    mo->sp = malloc(sizeof(double) * (mo->J1 + 1) * nf);
+    mo->Tu = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
+    mo->Ts = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
+    if (!mo->fp || !mo->sp || !mo->Tu || !mo->Ts) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+    for (g = -e->G1; g <= e->G1; g++) edge_plate_row(e, e->kg[g + e->G1], w, mo->fp + (g + e->G1) * nf);
+    for (j = 0; j <= mo->J1; j++) edge_stub_row(e, j, w, mo->sp + j * nf);
+    /* the middle ranges, directly: G1 < |gamma| <= G2 and J1 < j <= J2 */
+    for (g = e->G1 + 1; g <= G2; g++)
+      for (r = -1; r <= 1; r += 2) {
+        double kk = k + 2.0 * PI * r * g / c->l, ak = fabs(kk), ip = 1.0 / (c->l * ak), ik2 = 1.0 / (ak * ak);
+        edge_plate_row(e, kk, w, row);
+        for (p = 0; p < EDGE_P; p++, ip *= ik2)
+          for (i = 0; i < nf; i++)
+            for (q = i; q < nf; q++) mo->Tu[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+      }
+    for (j = mo->J1 + 1; j <= J2; j++) {
+      double al = j * PI / w, ip = 1.0 / (stub_norm(j, w) * al), ia2 = 1.0 / (al * al);
+      edge_stub_row(e, j, w, row);
+      for (p = 0; p < EDGE_P; p++, ip *= ia2)
+        for (i = 0; i < nf; i++)
+          for (q = i; q < nf; q++) mo->Ts[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+    }
+    edge_plate_far(e, mo, G2, nq);
+    edge_stub_far(e, mo, J2, nq);
+    for (p = 0; p < EDGE_P; p++)  /* symmetric: fill the lower triangles */
+      for (i = 0; i < nf; i++)
+        for (q = 0; q < i; q++) {
+          mo->Tu[(p * nf + i) * nf + q] = mo->Tu[(p * nf + q) * nf + i];
+          mo->Ts[(p * nf + i) * nf + q] = mo->Ts[(p * nf + q) * nf + i];
+        }
+    if (edge_reduce(e, mo, err) != SHW_OK) { esolver_free(e); return SHW_ENOMEM; }
+  }
+  *out = e;
+  return SHW_OK;
+}
+
+static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, esolver **out, char *err)
+{
+  return esolver_build(c, k, na, nb, om_max, 1, out, err);
+}
+
+/* The plate strip's compliances of one order at z = k1^2: (P+Q)/2 into *pp,
+** (P-Q)/2 into *pm, P and Q, and the free counts nP, nQ below omega. */
+static void edge_strip(double z, double h, double *P, double *Q, double *pp, double *pm, int *nP, int *nQ)
+{
+  *nP = *nQ = 0;
+  if (z > 0.0) {
+    double k1 = sqrt(z), x = k1 * h, s2 = sin(2.0 * x);
+    *P = -cos(x) / (k1 * sin(x));
+    *Q = sin(x) / (k1 * cos(x));
+    *pp = -cos(2.0 * x) / (k1 * s2);   /* (tan x - cot x) / 2 = -cot 2x */
+    *pm = -1.0 / (k1 * s2);            /* -(tan x + cot x) / 2 = -1 / sin 2x */
+    *nP = count_half(x) + 1;           /* k1 h = j pi, j >= 0 (j = 0: the cut-off) */
+    *nQ = count_quarter(x);            /* k1 h = (j + 1/2) pi */
+  } else if (z == 0.0) {               /* at the cut-off itself: P's pole, from below */
+    *P = *pp = *pm = EDGE_HUGE;
+    *Q = h;
+  } else {
+    double kap = sqrt(-z), x = kap * h, t = tanh(x);
+    *P = 1.0 / (kap * t);
+    *Q = t / kap;
+    *pp = 1.0 / (kap * tanh(2.0 * x)); /* (coth x + tanh x) / 2 = coth 2x */
+    *pm = 1.0 / (kap * sinh(2.0 * x)); /* (coth x - tanh x) / 2 = 1 / sinh 2x */
+  }
+}
+
+/* The stub's compliance -T_j = -cot(q d)/q at q2 = q^2 and its free count. */
+static double edge_stub_comp(double q2, double d, int *nc)
+{
+  *nc = 0;
+  if (q2 > 0.0) {
+    double q = sqrt(q2), x = q * d;
+    *nc = count_half(x) + 1;           /* q d = j' pi, j' >= 0 */
+    return -cos(x) / (q * sin(x));
+  }
+  if (q2 == 0.0) return EDGE_HUGE;
+  {
+    double kap = sqrt(-q2);
+    return 1.0 / (kap * tanh(kap * d));
+  }
+}
+
+/* Adds coef * a b^T (a: na entries, b: nb) to the block of D at (r0, c0),
+** leading dimension ld. */
+static void edge_rank1(double *D, int ld, int r0, int c0, int na, int nb, double coef, const double *a,
+                       const double *b)
+{
+  int i, j;
+  for (i = 0; i < na; i++) {
+    double ai = coef * a[i];
+    if (ai == 0.0) continue;
+    for (j = 0; j < nb; j++) D[(r0 + i) * ld + c0 + j] += ai * b[j];
+  }
+}
+
+/* Adds sum_p C_p W2^p T_p (each nf x nf) to the block of D at (r0, r0). */
+static void edge_far_add(double *D, int ld, int r0, int nf, const double *T, double W2)
+{
+  double f = 1.0;
+  int p, i, j;
+  for (p = 0; p < EDGE_P; p++, f *= W2) {
+    double cp = edge_Cp(p) * f;
+    const double *Tp = T + (size_t)p * nf * nf;
+    for (i = 0; i < nf; i++)
+      for (j = 0; j < nf; j++) D[(r0 + i) * ld + r0 + j] += cp * Tp[i * nf + j];
+  }
+}
+
+/* edge_assemble: D(omega) of `block` into e->D (returns its dimension) and
+** the free count Jfree (out).  block: BLOCK_S / BLOCK_A use the upper mouth
+** (mirror-symmetric cell), BLOCK_FULL every present mouth. */
+static int edge_assemble(esolver *e, double om, int block, int *Jfree)
+{
+  const shw_cell *c = &e->c;
+  int mouths[2], nmo = 0, mi, n = 0, g, j, off[2], nr[2];
+  double W2 = (om / e->cs) * (om / e->cs), *D = e->D;
+  *Jfree = 0;
+  if (block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
+  else if (e->m[0].on) mouths[nmo++] = 0;
+  for (mi = 0; mi < nmo; mi++) { off[mi] = n; nr[mi] = e->m[mouths[mi]].nr; n += nr[mi]; }
+  memset(D, 0, sizeof(double) * (size_t)n * n);
+  for (g = 0; g <= 2 * e->G1; g++) {           /* the orders summed exactly */
+    double P, Q, pp, pm;
+    int nP, nQ, a, b;
+    edge_strip(W2 - e->kg[g] * e->kg[g], c->h, &P, &Q, &pp, &pm, &nP, &nQ);
+    if (block == BLOCK_S) { *Jfree += nP; pp = P; }
+    else if (block == BLOCK_A) { *Jfree += nQ; pp = Q; }
+    else *Jfree += nP + nQ;
+    for (a = 0; a < nmo; a++)
+      for (b = 0; b < nmo; b++) {
+        const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
+        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb);
+      }
+  }
+  for (mi = 0; mi < nmo; mi++) {
+    const edge_mouth *mo = &e->m[mouths[mi]];
+    edge_far_add(D, n, off[mi], nr[mi], mo->Tu, W2);   /* far orders: 1/kappa */
+    for (j = 0; j <= mo->J1; j++) {                /* the stub modes summed exactly */
+      double al = j * PI / mo->w, t;
+      int nc;
+      t = edge_stub_comp(W2 - al * al, mo->d, &nc);
+      *Jfree += nc;
+      edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
+                 mo->sp + j * nr[mi]);
+    }
+    edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2);   /* far modes */
+  }
+  return n;
+}
+
+/* The count J(omega) = Jfree - s{D} of `block` (roots in (0, omega)) and
+** *nzero (may be NULL) the exactly zero pivots.  At omega = 0: the roots at
+** zero frequency (the rigid translation at k = 0, symmetric in x1). */
+static void edge_count(esolver *e, double om, int block, int *count, int *nzero)
+{
+  int Jf, neg = 0, zer = 0, n;
+  if (om == 0.0) {
+    *count = (e->k == 0.0 && block != BLOCK_A) ? 1 : 0;
+    if (nzero) *nzero = *count;
+    return;
+  }
+  n = edge_assemble(e, om, block, &Jf);
+  if (n > 0) (void)rsy_inertia(n, e->D, &neg, &zer, NULL);
+  *count = Jf - neg - zer;
+  if (nzero) *nzero = zer;
+}
+
+/* det D(omega) of `block` (with its poles) and the free count there. */
+static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
+{
+  int neg, zer, n = edge_assemble(e, om, block, Jfree);
+  rsy_det d;
+  d.mant = 1.0;
+  d.exp2 = 0;
+  if (n > 0) (void)rsy_inertia(n, e->D, &neg, &zer, &d);
   return d;
 }
 
@@ -897,6 +1639,7 @@ static int polish_root(solver *s, int block, double a, double b, double tol_abs,
     return 1;
   }
   if (Ja != Jb && !use_unreduced) return -1;
+  if (s->edge) return 0;  /* Part 5b has no pole-free determinant: bisect on the count */
   da = unreduced_det(s, a, block);
   db = unreduced_det(s, b, block);
   fa = det_value(da.mant.re, da.exp2, db.exp2);
@@ -1772,6 +2515,73 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
   return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f);
 }
 
+/* The levels of Part 5b's mouth functions (nu = 1/6; half as many of 5/6). */
+static const int edge_levels[] = {4, 6, 8, 12, 16, 24, 32};
+#define EDGE_NLEV ((int)(sizeof edge_levels / sizeof edge_levels[0]))
+
+/* converged_edge: shw_roots_converged with the corner-exact formulation.
+** Its roots converge faster than any power of the number of functions on
+** the paper's cells and about as nf^-8 on unequal stubs (README), so no
+** extrapolation is needed: the functions are raised level by level
+** (edge_levels) and each root's error estimate is its change from the
+** level before, an upper bound of the error of the newer level while the
+** convergence is this fast.  Stops when every estimate is <= tol f. */
+static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double tol, shw_root **roots,
+                          int *nroots, shw_info *info, char *err)
+{
+  shw_root *prev = NULL, *cur = NULL;
+  int nprev = 0, ncur = 0, lev, i, rc = SHW_OK, evals = 0, done = 0;
+  double worst = 0.0;
+  shw_opts oe = *o;
+  rootlist L = {0, 0, NULL};
+  oe.fmax = 1.05 * o->fmax;  /* roots move with the level: keep those near fmax */
+  oe.method = SHW_METHOD_COUNT;
+  for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
+    shw_info in;
+    oe.nedge = edge_levels[lev];
+    if ((rc = shw_roots(c, K, &oe, &cur, &ncur, &in, err)) != SHW_OK) goto out;
+    evals += in.nevals;
+    if (lev > 0) {
+      L.n = 0;
+      done = 1;
+      worst = 0.0;
+      for (i = 0; i < ncur; i++) {
+        char p = cur[i].parity;
+        int k, rank = 0;
+        double before, e;
+        for (k = 0; k < i; k++) if (cur[k].parity == p) rank++;
+        before = level_root(prev, nprev, p, rank);
+        if (before < 0) {  /* a root entering below 1.05 fmax */
+          if (cur[i].f < o->fmax) done = 0;
+          continue;
+        }
+        if (!(cur[i].f < o->fmax)) continue;
+        e = fabs(cur[i].f - before);
+        if (e > tol * cur[i].f) done = 0;
+        if (cur[i].f > 0 && e / cur[i].f > worst) worst = e / cur[i].f;
+        if (rootlist_push(&L, cur[i].f, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+        L.r[L.n - 1].err = e;
+      }
+    }
+    free(prev);
+    prev = cur; nprev = ncur;
+    cur = NULL;
+  }
+  if (!done) {
+    rc = fail(err, SHW_ENUMERIC, "not converged to tol = %g with %d mouth functions (worst estimated relative "
+                                 "error %.2g): raise tol", tol, edge_levels[EDGE_NLEV - 1], worst);
+    goto out;
+  }
+  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+  *roots = L.r;
+  *nroots = L.n;
+  L.r = NULL;
+  if (info) { info->nevals = evals; info->df = 0; info->N = oe.nedge; }
+out:
+  free(L.r); free(prev); free(cur);
+  return rc;
+}
+
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
                         int *nroots, shw_info *info, char *err)
 {
@@ -1785,6 +2595,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
   if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3739,7 +4550,7 @@ static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, si
 ** of --help, of the README's table and of the checks. */
 enum {
   F_L, F_H, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MU, F_RHO,
-  F_N, F_NS, F_FMAX, F_METHOD, F_DF,
+  F_N, F_NS, F_FMAX, F_METHOD, F_DF, F_BASIS, F_NEDGE,
   F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
@@ -3777,6 +4588,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded: last frequency (200e3)", GEO " " GRADED},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
   {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded: frequency step (1e3)", "roots table bands " GRADED},
+  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge", GEO},
+  {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N", "table"},
@@ -3791,10 +4604,10 @@ static const flagdef FLAGS[NFLAGS] = {
   {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
   {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest", "mode"},
   {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
-  {"converge", 'b', 0, 0, 0, "-", "off", "roots extrapolated to N -> infinity, with err_Hz", "roots"},
-  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots"},
+  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz", "roots bands"},
+  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
-  {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line)", "bands"},
+  {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
   {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width)", PLATE},
   {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE},
   {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded: first frequency", GRADED},
@@ -3918,11 +4731,27 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
   if (a->set[F_NS]) o->Ns = (int)a->v[F_NS];
   if (a->set[F_FMAX]) o->fmax = a->v[F_FMAX];
   if (a->set[F_DF]) o->df = a->v[F_DF];
+  if (a->set[F_CONVERGE] && (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE]))
+    return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
+  if (a->set[F_BASIS] || a->set[F_CONVERGE]) {  /* --converge: the corner-exact basis unless told */
+    const char *b = a->set[F_BASIS] ? a->s[F_BASIS] : "edge";
+    if (strcmp(b, "paper") == 0) o->basis = SHW_BASIS_PAPER;
+    else if (strcmp(b, "edge") == 0) o->basis = SHW_BASIS_EDGE;
+    else return fail(err, SHW_EINPUT, "--basis: '%s' is not one of: paper, edge", b);
+  }
+  if (a->set[F_NEDGE]) {
+    if (o->basis != SHW_BASIS_EDGE) return fail(err, SHW_EINPUT, "--nedge goes with --basis edge");
+    o->nedge = (int)a->v[F_NEDGE];
+  }
+  if (o->basis == SHW_BASIS_EDGE && (a->set[F_N] || a->set[F_NS]))
+    return fail(err, SHW_EINPUT, "--N and --Ns are the paper basis' truncation: with --basis edge use --nedge");
   if (a->set[F_METHOD]) {
     if (strcmp(a->s[F_METHOD], "count") == 0) o->method = SHW_METHOD_COUNT;
     else if (strcmp(a->s[F_METHOD], "scan") == 0) o->method = SHW_METHOD_SCAN;
     else return fail(err, SHW_EINPUT, "--method: '%s' is not one of: count, scan", a->s[F_METHOD]);
   }
+  if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
+    return fail(err, SHW_EINPUT, "--method scan is the paper's determinant scan: it goes with --basis paper");
   if (c->w_up > c->l)
     return fail(err, SHW_EINPUT, "--w-up: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_up, c->l);
   if (c->w_down > c->l)
@@ -3982,8 +4811,10 @@ static int cmd_roots(const cli *a, char *err)
   int n, i, rc;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if (a->set[F_CONVERGE]) {
-    if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD])
-      return fail(err, SHW_EINPUT, "--converge chooses N itself: drop --N, --Ns and --method");
+    if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE])
+      return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
+    if (a->set[F_NLIMIT] && o.basis == SHW_BASIS_EDGE)
+      return fail(err, SHW_EINPUT, "--nlimit is the paper basis' N limit: it goes with --basis paper");
     rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
                              a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
   } else {
@@ -3995,7 +4826,10 @@ static int cmd_roots(const cli *a, char *err)
   if (a->set[F_CONVERGE]) {
     fprintf(of.f, "band,f_Hz,parity,err_Hz\n");
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c,%.3g\n", i + 1, r[i].f, r[i].parity, r[i].err);
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave roots: extrapolated from N = 20 .. %d\n", info.N);
+    if (a->set[F_QUIET]) ;
+    else if (o.basis == SHW_BASIS_EDGE)
+      fprintf(stderr, "shwave roots: converged with %d + %d mouth functions per stub\n", info.N, info.N / 2);
+    else fprintf(stderr, "shwave roots: extrapolated from N = 20 .. %d\n", info.N);
   } else {
     fprintf(of.f, "band,f_Hz,parity\n");
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c\n", i + 1, r[i].f, r[i].parity);
@@ -4117,15 +4951,24 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
 {
   FILE *f = fopen(path, "rb");
   char line[1024];
-  int n = 0, cap = 0, ln = 0;
+  int n = 0, cap = 0, ln = 0, bands_csv = 0, header = 1;
   double *k = NULL, *fr = NULL;
   if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
   while (fgets(line, sizeof line, f)) {
     char *e1, *e2;
     double x, y;
     ln++;
-    if (ln == 1 || line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
+    if (line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
+    if (header) {  /* the first other line; "k,band,f_Hz...": the output of bands itself */
+      bands_csv = strncmp(line, "k,band,f_Hz", 11) == 0;
+      header = 0;
+      continue;
+    }
     x = strtod(line, &e1);
+    if (bands_csv && *e1 == ',') {  /* skip the band column */
+      (void)strtol(e1 + 1, &e2, 10);
+      e1 = e2;
+    }
     if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
     y = strtod(e1 + 1, &e2);
     if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
@@ -4227,15 +5070,26 @@ static int cmd_bands(const cli *a, char *err)
   r = calloc(kpts, sizeof *r);
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (a->set[F_CONVERGE] && (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE])) {
+    free(r); free(n);
+    return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
+  }
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) { free(r); free(n); return fail(err, SHW_EINPUT, "--tol needs --converge"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = shw_roots(&c, kmin + (kmax - kmin) * j / (kpts - 1.0), &o, &r[j], &n[j], NULL, err);
+    double K = kmin + (kmax - kmin) * j / (kpts - 1.0);
+    if (a->set[F_CONVERGE])  /* every root to tol, with its error estimate */
+      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, 400, &r[j], &n[j], NULL, err);
+    else rc = shw_roots(&c, K, &o, &r[j], &n[j], NULL, err);
     progress(a, "bands", j + 1, kpts);
   }
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
-    fprintf(of.f, "k,band,f_Hz,parity\n");
+    fprintf(of.f, a->set[F_CONVERGE] ? "k,band,f_Hz,parity,err_Hz\n" : "k,band,f_Hz,parity\n");
     for (j = 0; j < kpts; j++)
-      for (i = 0; i < n[j]; i++)
-        fprintf(of.f, "%.12g,%d,%.12g,%c\n", kmin + (kmax - kmin) * j / (kpts - 1.0), i + 1, r[j][i].f, r[j][i].parity);
+      for (i = 0; i < n[j]; i++) {
+        fprintf(of.f, "%.12g,%d,%.12g,%c", kmin + (kmax - kmin) * j / (kpts - 1.0), i + 1, r[j][i].f, r[j][i].parity);
+        if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g", r[j][i].err);
+        fputc('\n', of.f);
+      }
     rc = out_close(&of, "--out", err);
   }
   if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &c, &o, kpts, kmin, kmax, r, n, err);

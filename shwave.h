@@ -38,6 +38,15 @@ enum {
   SHW_ENOMEM = 4    /* out of memory */
 };
 
+/* Formulations (the unknowns matched at the stub mouths). */
+enum {
+  SHW_BASIS_PAPER = 0, /* the paper's: Bloch orders -N..N in the plate, cosine
+                          modes 0..Ns in the stubs; converges as N^(-4/3) */
+  SHW_BASIS_EDGE = 1   /* corner-exact: the mouth tractions in weighted
+                          Gegenbauer functions with the r^(-1/3) corner
+                          behaviour, every series summed to convergence */
+};
+
 /* Root-finding methods. */
 enum {
   SHW_METHOD_COUNT = 0, /* default: Wittrick-Williams eigenvalue count, then
@@ -68,6 +77,10 @@ typedef struct shw_opts {
   double fmax;   /* roots are sought in [0, fmax) [Hz], > 0 */
   int method;    /* SHW_METHOD_COUNT or SHW_METHOD_SCAN */
   double df;     /* scan step [Hz] for SHW_METHOD_SCAN; <= 0: fmax/2000 */
+  int basis;     /* SHW_BASIS_PAPER (N, Ns above) or SHW_BASIS_EDGE (nedge below) */
+  int nedge;     /* SHW_BASIS_EDGE: mouth functions (1 - t^2)^(-1/3) C_n^(1/6)(t)
+                    per stub mouth, n < nedge, plus nedge/2 of (1 - t^2)^(1/3)
+                    C_n^(5/6)(t); <= 0: the default 8 (1 <= nedge <= 32) */
 } shw_opts;
 
 /* One eigenfrequency. */

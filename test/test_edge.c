@@ -62,7 +62,237 @@ static void test_edge_overlaps(void)
         "max error %.1e", wq);
 }
 
+/* Options for the corner-exact basis. */
+static shw_opts te_opts(int nedge, double fmax)
+{
+  shw_opts o;
+  shw_opts_default(&o);
+  o.basis = SHW_BASIS_EDGE;
+  o.nedge = nedge;
+  o.fmax = fmax;
+  return o;
+}
+
+/* The cell with stubs (d_up, w_up, d_down, w_down) in units of l. */
+static shw_cell te_cell(double du, double wu, double dd, double wd)
+{
+  shw_cell c;
+  shw_cell_default(&c);
+  c.d_up = du * c.l; c.w_up = wu * c.l; c.d_down = dd * c.l; c.w_down = wd * c.l;
+  return c;
+}
+
+/* Part 5b without stubs: D is empty and the count alone gives the flat
+** plate's Eq. (18) with every Bloch order below fmax, multiplicities
+** (gamma and -gamma at k = 0) included. */
+static void test_edge_flat(void)
+{
+  double Ks[3] = {0.0, 0.3, 1.0}, worst = 0.0;
+  int i, j, ok = 1, total = 0;
+  char err[SHW_ERRLEN];
+  for (i = 0; i < 3; i++) {
+    shw_cell c = te_cell(0, 0, 0, 0);
+    shw_opts o = te_opts(8, 800e3), of;
+    shw_root *r = NULL, *rf = NULL;
+    int n, nf;
+    of = o;
+    of.basis = SHW_BASIS_PAPER;
+    of.N = 40;  /* far more orders than lie below fmax */
+    if (shw_roots(&c, Ks[i], &o, &r, &n, NULL, err) != SHW_OK || shw_flat_roots(&c, Ks[i], &of, &rf, &nf, err) != SHW_OK ||
+        n != nf) { ok = 0; free(r); free(rf); continue; }
+    for (j = 0; j < n; j++) {
+      if (r[j].parity != rf[j].parity) ok = 0;
+      worst = fmax(worst, fabs(r[j].f - rf[j].f) / fmax(rf[j].f, 1.0));
+    }
+    total += n;
+    free(r); free(rf);
+  }
+  check(ok && worst < 1e-13 && total > 30, "Part 5b: no stubs: the count alone gives Eq. (18), all orders, double roots at k = 0",
+        "%d roots at kl/pi = 0, 0.3, 1, max rel error %.1e", total, worst);
+}
+
+/* The corner-exact roots against the FreeFEM P2 reference (corner-graded,
+** mesh-extrapolated; test/fem/results) on the six cells, with converged_edge
+** at tol 1e-9: within the FEM's error bar for every mode. */
+static void test_edge_fem(void)
+{
+  struct { const char *file; double K, dup, wup, ddn, wdn; } cases[] = {
+    {"test/fem/results/b_table1_K1.csv", 1.0, 0.2, 0.2, 0.2, 0.2},
+    {"test/fem/results/c_table2_K1.csv", 1.0, 0.8, 0.5, 0.8, 0.5},
+    {"test/fem/results/d_fig2a_K0.csv", 0.0, 0.2, 0.2, 0.2, 0.2},
+    {"test/fem/results/d_fig2a_K0.5.csv", 0.5, 0.2, 0.2, 0.2, 0.2},
+    {"test/fem/results/e_fig2c_K0.5.csv", 0.5, 0.6, 0.5, 0.6, 0.5},
+    {"test/fem/results/f_unequal_K0.5.csv", 0.5, 0.3, 0.4, 0.1, 0.7},
+  };
+  int i, j, all = 1, modes = 0;
+  double worst = 0.0, esti = 0.0;
+  char why[256] = "", err[SHW_ERRLEN];
+  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+    double f[16], e[16];
+    int nf = read_fem(cases[i].file, f, e, 16), n;
+    shw_cell c = te_cell(cases[i].dup, cases[i].wup, cases[i].ddn, cases[i].wdn);
+    shw_opts o = te_opts(0, 500e3);
+    shw_root *r;
+    if (nf < 5 || shw_roots_converged(&c, cases[i].K, &o, 1e-9, 400, &r, &n, NULL, err) != SHW_OK) {
+      all = 0;
+      snprintf(why, sizeof why, "%s: %d FEM rows: %s", cases[i].file, nf, err);
+      continue;
+    }
+    for (j = 0; j < nf && j < n; j++) {
+      double d = fabs(r[j].f - f[j]);
+      modes++;
+      if (d > e[j] || r[j].err > 1e-9 * f[j]) {
+        all = 0;
+        snprintf(why, sizeof why, "%s mode %d: %.10g vs FEM %.10g +- %.2g", cases[i].file, j + 1, r[j].f, f[j], e[j]);
+      }
+      if (e[j] > 0 && d / e[j] > worst) worst = d / e[j];
+      if (f[j] > 0) esti = fmax(esti, r[j].err / f[j]);
+    }
+    free(r);
+  }
+  check(all && modes > 30, "Part 5b: --converge (corner-exact, tol 1e-9) agrees with FreeFEM within the FEM error bar",
+        "%d modes in 6 cells, max |difference| = %.2f FEM error bars, max err estimate %.1e relative %s", modes, worst,
+        esti, why);
+}
+
+/* Internal consistency of Part 5b on a symmetric and an unequal cell:
+** (a) the FULL block of a mirror-symmetric cell (both mouths, (P+Q)/2 and
+** (P-Q)/2) has the roots of its S and A blocks together; (b) swapping the
+** stubs changes nothing; (c) the far sums summed directly four times
+** further change no root by more than 1e-12; (d) the count just above 0 is
+** 0 (k != 0) or 1 (the rigid translation at k = 0). */
+static void test_edge_consistency(void)
+{
+  shw_cell cs = te_cell(0.6, 0.5, 0.6, 0.5), cu = te_cell(0.5, 0.25, 0.15, 0.8), cw = te_cell(0.15, 0.8, 0.5, 0.25);
+  shw_opts o = te_opts(8, 500e3);
+  char err[SHW_ERRLEN];
+  double worst_a = 0.0, worst_b = 0.0, worst_c = 0.0;
+  int ok = 1, i, n1, n2, cnt0, cnt1;
+  {  /* (a) */
+    solver s;
+    rootlist L = {0, 0, NULL};
+    shw_root *r;
+    if (solver_init(&s, &cs, 0.5, &o, err) != SHW_OK) ok = 0;
+    else {
+      if (roots_count_block(&s, BLOCK_FULL, 2 * PI * o.fmax, '-', &L, err) != SHW_OK) ok = 0;
+      solver_free(&s);
+      if (ok && shw_roots(&cs, 0.5, &o, &r, &n1, NULL, err) == SHW_OK) {
+        if (L.n != n1) ok = 0;
+        if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+        for (i = 0; ok && i < n1; i++) worst_a = fmax(worst_a, fabs(L.r[i].f / (2 * PI) - r[i].f) / r[i].f);
+        free(r);
+      } else ok = 0;
+      free(L.r);
+    }
+  }
+  {  /* (b) */
+    shw_root *r1, *r2;
+    if (shw_roots(&cu, 0.2, &o, &r1, &n1, NULL, err) == SHW_OK && shw_roots(&cw, 0.2, &o, &r2, &n2, NULL, err) == SHW_OK) {
+      if (n1 != n2 || n1 < 4) ok = 0;
+      for (i = 0; i < n1 && i < n2; i++) worst_b = fmax(worst_b, fabs(r1[i].f - r2[i].f) / r1[i].f);
+      free(r1); free(r2);
+    } else ok = 0;
+  }
+  {  /* (c): the unequal cell at one frequency per root: det signs and counts from both */
+    solver s1, s4;
+    shw_root *r;
+    if (shw_roots(&cu, 0.2, &o, &r, &n1, NULL, err) == SHW_OK && solver_init(&s1, &cu, 0.2, &o, err) == SHW_OK) {
+      esolver *e4;
+      s4 = s1;
+      if (esolver_build(&cu, s1.k, 8, 4, 2 * PI * o.fmax, 4, &e4, err) != SHW_OK) ok = 0;
+      else {
+        s4.edge = e4;
+        for (i = 0; i < n1; i++) {  /* the root of s4 in a 1e-9 bracket around each root of s1 */
+          double a = 2 * PI * r[i].f * (1 - 1e-9), b = 2 * PI * r[i].f * (1 + 1e-9), rt;
+          int ca, cb;
+          ww_count(&s4, a, BLOCK_FULL, &ca, NULL);
+          ww_count(&s4, b, BLOCK_FULL, &cb, NULL);
+          if (cb != ca + 1 || polish_root(&s4, BLOCK_FULL, a, b, 0.0, 1, &rt) != 1) { ok = 0; continue; }
+          worst_c = fmax(worst_c, fabs(rt / (2 * PI) - r[i].f) / r[i].f);
+        }
+        esolver_free(e4);
+      }
+      solver_free(&s1);
+      free(r);
+    } else ok = 0;
+  }
+  if (shw_count(&cu, 0.2, &o, 1.0, &cnt0, err) != SHW_OK || shw_count(&cs, 0.0, &o, 1.0, &cnt1, err) != SHW_OK) ok = 0;
+  check(ok && worst_a < 1e-12 && worst_b < 1e-12 && worst_c < 1e-12 && cnt0 == 0 && cnt1 == 1,
+        "Part 5b: FULL = S + A, stubs swapped, far sums 4x further, count at 1 Hz (k = 0: the rigid mode)",
+        "%.1e, %.1e, %.1e; counts %d, %d", worst_a, worst_b, worst_c, cnt0, cnt1);
+}
+
+/* Convergence in the number of mouth functions on the unequal cell of the
+** feasibility note: (8, 4) per mouth agrees with (16, 8) to 1e-9 and
+** (12, 6) to 1e-11; a single family (nu = 1/6) is algebraically slower. */
+static void test_edge_convergence(void)
+{
+  shw_cell c = te_cell(0.5, 0.25, 0.15, 0.8);
+  int lv[3] = {8, 12, 16}, i, j, n[3], ok = 1;
+  shw_root *r[3] = {NULL, NULL, NULL};
+  double d8 = 0.0, d12 = 0.0;
+  char err[SHW_ERRLEN];
+  for (i = 0; i < 3; i++) {
+    shw_opts o = te_opts(lv[i], 300e3);
+    if (shw_roots(&c, 0.2, &o, &r[i], &n[i], NULL, err) != SHW_OK) ok = 0;
+  }
+  if (ok && n[0] == n[2] && n[1] == n[2] && n[0] >= 4)
+    for (j = 0; j < n[0]; j++) {
+      d8 = fmax(d8, fabs(r[0][j].f - r[2][j].f) / r[2][j].f);
+      d12 = fmax(d12, fabs(r[1][j].f - r[2][j].f) / r[2][j].f);
+    }
+  else ok = 0;
+  check(ok && d8 < 1e-9 && d12 < 1e-11, "Part 5b: convergence in the mouth functions (unequal stubs, kl/pi = 0.2)",
+        "|f(8,4) - f(16,8)| <= %.1e f, |f(12,6) - f(16,8)| <= %.1e f", d8, d12);
+  for (i = 0; i < 3; i++) free(r[i]);
+}
+
+/* The corner-exact goldens (data/converged_*.csv, made by roots --converge
+** --tol 1e-9) against the paper-basis extrapolation (data/paper_converged_*,
+** roots --converge --basis paper --tol 1e-7): the same roots and parities,
+** every difference within the paper run's tolerance 1e-7 f.  The paper
+** basis' own error bars (from an N^(-4/3) fit) turn out optimistic: the
+** largest difference is reported in units of the two bars together (the
+** FreeFEM check above decides which side is right). */
+static void test_edge_vs_paper_goldens(void)
+{
+  static const char *names[10] = {"fig2a_k0", "fig2a_k0.5", "fig2a_k1", "fig2b_k0", "fig2b_k0.5", "fig2b_k1",
+                                  "fig2c_k0", "fig2c_k0.5", "fig2c_k1", "table2_k1"};
+  int i, j, ok = 1, rows = 0, over = 0;
+  double worst = 0.0, worst_rel = 0.0;
+  char why[200] = "";
+  for (i = 0; i < 10; i++) {
+    char pe[96], pp[96], ce[64], cp[64];
+    double fe[64], ee[64], fp[64], ep[64];
+    int ne, np;
+    snprintf(pe, sizeof pe, "data/converged_%s.csv", names[i]);
+    snprintf(pp, sizeof pp, "data/paper_converged_%s.csv", names[i]);
+    ne = read_converged(pe, fe, ee, ce, 64);
+    np = read_converged(pp, fp, ep, cp, 64);
+    if (ne < 5 || ne != np) { ok = 0; snprintf(why, sizeof why, "%s: %d vs %d rows", names[i], ne, np); continue; }
+    for (j = 0; j < ne; j++) {
+      double bar = ee[j] + ep[j] + 1e-6, d = fabs(fe[j] - fp[j]);  /* 1e-6 Hz: the printed digits */
+      rows++;
+      if (ce[j] != cp[j] || d > 1e-7 * fe[j] || ee[j] > 1e-9 * fe[j]) {
+        ok = 0;
+        snprintf(why, sizeof why, "%s row %d: %.12g vs %.12g", names[i], j + 1, fe[j], fp[j]);
+      }
+      if (d > bar) over++;
+      worst = fmax(worst, d / bar);
+      if (fe[j] > 0) worst_rel = fmax(worst_rel, d / fe[j]);
+    }
+  }
+  check(ok && rows > 90, "Part 5b: the corner-exact goldens (err <= 1e-9 f) agree with the paper-basis extrapolation to its tol 1e-7",
+        "%d roots in 10 files, max |difference| %.1e relative; %d of them outside the two stated error bars "
+        "(at most %.0f times: the paper basis' estimates are optimistic) %s", rows, worst_rel, over, worst, why);
+}
+
 static void run_edge_tests(void)
 {
   test_edge_overlaps();
+  test_edge_flat();
+  test_edge_consistency();
+  test_edge_convergence();
+  test_edge_fem();
+  test_edge_vs_paper_goldens();
 }
