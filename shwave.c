@@ -912,6 +912,7 @@ typedef struct edge_mouth {
   double *fp;        /* [(2 G1 + 1) nr] f_i(gamma), row gamma + G1 */
   double *sp;        /* [(J1 + 1) nr] s_i(j), row j */
   double *Tu, *Ts;   /* [EDGE_P nr nr] the far plate and stub sums T_p */
+  double *B;         /* [nf nr] the kept combinations (columns), for mode shapes */
 } edge_mouth;
 
 typedef struct esolver {
@@ -930,7 +931,7 @@ static void esolver_free(esolver *e)
 {
   int i;
   if (!e) return;
-  for (i = 0; i < 2; i++) { free(e->m[i].fp); free(e->m[i].sp); free(e->m[i].Tu); free(e->m[i].Ts); }
+  for (i = 0; i < 2; i++) { free(e->m[i].fp); free(e->m[i].sp); free(e->m[i].Tu); free(e->m[i].Ts); free(e->m[i].B); }
   free(e->kg); free(e->D);
   free(e);
 }
@@ -967,6 +968,17 @@ static void edge_stub_row(const esolver *e, int j, double w, double *s)
   int i;
   edge_values(e, 0.5 * j * PI, s);
   for (i = 0; i < e->nf; i++) s[i] *= ((j - e->deg[i]) & 1) ? 0.0 : 0.5 * w;
+}
+
+/* A row of nf overlaps projected on a mouth's kept combinations: out = B^T in. */
+static void edge_project(const esolver *e, const edge_mouth *mo, const double *in, double *out)
+{
+  int i, r;
+  for (r = 0; r < mo->nr; r++) {
+    double acc = 0.0;
+    for (i = 0; i < e->nf; i++) acc += mo->B[i * mo->nr + r] * in[i];
+    out[r] = acc;
+  }
 }
 
 /* C_p = (2p)! / (4^p p!^2), the coefficients of 1/sqrt(1 - x) = sum C_p x^p. */
@@ -1276,7 +1288,10 @@ static int edge_reduce(esolver *e, edge_mouth *mo, char *err)
     }
   free(mo->fp); free(mo->sp); free(mo->Tu); free(mo->Ts);
   mo->fp = fp; mo->sp = sp; mo->Tu = Tu; mo->Ts = Ts; mo->nr = nr;
-  free(M); free(V); free(B);
+  for (i = 0; i < nf; i++)           /* B compacted to stride nr */
+    for (r = 0; r < nr; r++) B[i * nr + r] = B[i * nf + r];
+  mo->B = B;
+  free(M); free(V);
   return SHW_OK;
 oom:
   free(M); free(V); free(B); free(fp); free(sp); free(Tu); free(Ts);
@@ -2227,6 +2242,108 @@ char shw_mode_parity(const shw_mode *m) { return m->parity; }
 /* mode_new: shw_mode_new with the block of the null vector forced to
 ** `force` (BLOCK_FULL for a symmetric cell, to check parity in the tests),
 ** or chosen by the root's parity when force < 0. */
+/* The orders and stub modes a corner-exact mode shape carries. */
+#define EDGE_MODE_ORDERS 200
+#define EDGE_MODE_STUB 120
+
+/* edge_mode: the field of Part 5b's eigenvector at its root om, written in
+** Part 2's representation so that mode_plate and mode_stub evaluate it:
+** the null vector c of D(om) (two steps of inverse iteration) gives the
+** mouth tractions; their Bloch coefficients G_g = (1/l) sum_r c_r f_r(g)
+** fix each plate order by its Neumann data (a = G_s / C'(h),
+** b = G_a / S'(h), G_s, G_a the half sum and difference of the two faces),
+** and their stub projections int g phi_j fix each stub mode (its base
+** slope).  |gamma| <= EDGE_MODE_ORDERS and j < EDGE_MODE_STUB are kept: the
+** frequency is Part 5b's, the field near the corners a truncated series. */
+static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
+{
+  const shw_cell *c = &e->c;
+  int mouths[2], nmo = 0, n, i, it, g, j, mi, J0;
+  int N = EDGE_MODE_ORDERS, ng = 2 * N + 1, ns = EDGE_MODE_STUB;
+  double W2 = (om / e->cs) * (om / e->cs), row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  cx *A = NULL, *x = NULL;
+  int *piv = NULL;
+  if (m->block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
+  else if (e->m[0].on) mouths[nmo++] = 0;
+  n = edge_assemble(e, om, m->block, &J0);
+  m->N = N; m->ng = ng; m->ns = ns;
+  m->k2 = malloc(sizeof(double) * ng);
+  m->a = calloc(ng, sizeof(cx)); m->b = calloc(ng, sizeof(cx));
+  m->C = calloc(ns, sizeof(cx)); m->D = calloc(ns, sizeof(cx));
+  A = malloc(sizeof(cx) * (n > 0 ? n * n : 1));
+  x = malloc(sizeof(cx) * (n > 0 ? n : 1));
+  piv = malloc(sizeof(int) * (n > 0 ? n : 1));
+  if (!m->k2 || !m->a || !m->b || !m->C || !m->D || !A || !x || !piv) {
+    free(A); free(x); free(piv);
+    return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  for (g = 0; g < ng; g++) m->k2[g] = e->k + 2.0 * PI * (g - N) / c->l;
+  if (n == 0) {  /* no stubs: the flat plate's mode is not a mouth problem */
+    free(A); free(x); free(piv);
+    return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs: use --basis paper");
+  }
+  for (i = 0; i < n * n; i++) A[i] = cx_make(e->D[i], 0.0);
+  clu_factor(n, A, piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {
+    double nrm = 0.0;
+    clu_solve(n, 1, A, piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
+      free(A); free(x); free(piv);
+      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
+    }
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  for (g = 0; g < ng; g++) {  /* plate orders from the Neumann data of both faces */
+    double G[2] = {0.0, 0.0}, C, S, dC, dS, Gs, Ga;
+    int off = 0;
+    for (mi = 0; mi < nmo; mi++) {
+      const edge_mouth *mo = &e->m[mouths[mi]];
+      double acc = 0.0;
+      edge_plate_row(e, m->k2[g], mo->w, row);
+      edge_project(e, mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+      G[mouths[mi]] = acc / c->l;
+      off += mo->nr;
+    }
+    if (m->block == BLOCK_S) G[1] = G[0];
+    if (m->block == BLOCK_A) G[1] = -G[0];
+    Gs = 0.5 * (G[0] + G[1]);
+    Ga = 0.5 * (G[0] - G[1]);
+    plate_basis(W2 - m->k2[g] * m->k2[g], c->h, c->h, &C, &S, &dC, &dS);
+    m->a[g] = cx_make(dC != 0.0 ? Gs / dC : 0.0, 0.0);  /* a C'(h) = G_s */
+    m->b[g] = cx_make(dS != 0.0 ? Ga / dS : 0.0, 0.0);  /* b S'(h) = G_a */
+  }
+  {  /* stub modes from int g phi_j = phase_j sum_r c_r s_r(j) (Part 5b) */
+    int off = 0;
+    for (mi = 0; mi < nmo; mi++) {
+      const edge_mouth *mo = &e->m[mouths[mi]];
+      cx *amp = mouths[mi] == 0 ? m->C : m->D;
+      for (j = 0; j < ns; j++) {
+        double acc = 0.0, al = j * PI / mo->w, v, dv;
+        cx gj;
+        edge_stub_row(e, j, mo->w, row);
+        edge_project(e, mo, row, proj);
+        for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+        if (j & 1) gj = cx_make(0.0, ((j - 1) / 2 & 1) ? acc : -acc);  /* -i (-1)^((j-1)/2) */
+        else gj = cx_make((j / 2 & 1) ? -acc : acc, 0.0);                 /* (-1)^(j/2) */
+        stub_profile(W2 - al * al, mo->d, mo->d, &v, &dv);
+        amp[j] = dv != 0.0 ? cx_scale(gj, -1.0 / (stub_norm(j, mo->w) * dv)) : cx_make(0.0, 0.0);
+      }
+      off += mo->nr;
+    }
+    if (m->block == BLOCK_S && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = m->C[j];
+    if (m->block == BLOCK_A && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = cx_scale(m->C[j], -1.0);
+  }
+  free(A); free(x); free(piv);
+  return SHW_OK;
+}
+
 static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, int force, shw_mode **out, char *err)
 {
   solver s;
@@ -2249,6 +2366,12 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
   m->block = blocks[0];
   for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
   if (force >= 0) m->block = force;
+  if (s.edge) {  /* Part 5b: the mouth tractions, then the paper's fields from them */
+    rc = edge_mode(s.edge, m, om, err);
+    solver_free(&s);
+    if (rc != SHW_OK) { shw_mode_free(m); return rc; }
+    goto normalise;
+  }
   m->k2 = malloc(sizeof(double) * s.ng);
   m->a = calloc(s.ng, sizeof(cx)); m->b = calloc(s.ng, sizeof(cx));
   m->C = calloc(s.ns, sizeof(cx)); m->D = calloc(s.ns, sizeof(cx));
@@ -2289,7 +2412,7 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
   }
   free(x);
   solver_free(&s);
-  /* normalise: max |u| = 1 on a fixed sampling grid, real and positive there */
+normalise:  /* max |u| = 1 on a fixed sampling grid, real and positive there */
   m->phase = cx_make(1, 0);
   {
     int i1, i2, n1 = 81, n2 = 81;
@@ -4591,8 +4714,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge", GEO},
   {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode"},
-  {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax", "table"},
-  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N", "table"},
+  {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
+  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N (--basis edge: nedge)", "table"},
   {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
   {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
@@ -4885,16 +5008,22 @@ static int cmd_table(const cli *a, char *err)
   int Ncol[64], nr[64] = {0}, *rows[64];
   shw_root *r[64];
   outfile of;
+  int edge;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
-  ncol = nmax + 1;
-  for (j = 0; j <= nmax; j++) Ncol[j] = j;
+  edge = o.basis == SHW_BASIS_EDGE;  /* columns: nedge = 1..nmax (and --nhigh) instead of N */
+  if (edge && a->set[F_NEDGE]) return fail(err, SHW_EINPUT, "table --basis edge: the columns are nedge = 1..--nmax; drop --nedge");
+  if (edge && (nmax > 32 || (a->set[F_NHIGH] && (a->v[F_NHIGH] < 1 || a->v[F_NHIGH] > 32))))
+    return fail(err, SHW_EINPUT, "table --basis edge: --nmax and --nhigh count mouth functions, in [1, 32]");
+  ncol = edge ? (nmax > 0 ? nmax : 1) : nmax + 1;
+  for (j = 0; j < ncol; j++) Ncol[j] = edge ? j + 1 : j;
   if (a->set[F_NHIGH]) Ncol[ncol++] = (int)a->v[F_NHIGH];
   for (j = 0; j < ncol; j++) { r[j] = NULL; rows[j] = NULL; nr[j] = 0; }
   for (j = 0; j < ncol && rc == SHW_OK; j++) {
     shw_opts oj = o;
-    oj.N = Ncol[j];
+    if (edge) oj.nedge = Ncol[j];
+    else oj.N = Ncol[j];
     if (a->set[F_NS]) oj.Ns = o.Ns;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: N = %d\n", Ncol[j]);
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: %s = %d\n", edge ? "nedge" : "N", Ncol[j]);
     rc = shw_roots(&c, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
   }
   for (j = 0; j < ncol && rc == SHW_OK; j++)
@@ -4907,7 +5036,7 @@ static int cmd_table(const cli *a, char *err)
   }
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
     fprintf(of.f, "mode");
-    for (j = 0; j < ncol; j++) fprintf(of.f, ",N%d", Ncol[j]);
+    for (j = 0; j < ncol; j++) fprintf(of.f, edge ? ",E%d" : ",N%d", Ncol[j]);
     fprintf(of.f, "\n");
     for (i = 0; i < nrow; i++) {
       fprintf(of.f, "%d", i + 1);

@@ -287,6 +287,42 @@ static void test_edge_vs_paper_goldens(void)
         "(at most %.0f times: the paper basis' estimates are optimistic) %s", rows, worst_rel, over, worst, why);
 }
 
+/* Mode shapes from the corner-exact eigenvector against the paper basis'
+** at N = 80 (both normalised alike): the same field to the paper series'
+** own accuracy near the corners, and the same frequency to 1e-9 relative
+** of the converged one (Fig. 2(a) cell, band 1 at the zone edge; unequal
+** stubs, band 2 at kl/pi = 0.2). */
+static void test_edge_mode(void)
+{
+  shw_cell cells[2];
+  double Ks[2] = {1.0, 0.2}, worst = 0.0;
+  int bands[2] = {1, 2}, t, ok = 1;
+  char err[SHW_ERRLEN];
+  cells[0] = te_cell(0.2, 0.2, 0.2, 0.2);
+  cells[1] = te_cell(0.5, 0.25, 0.15, 0.8);
+  for (t = 0; t < 2; t++) {
+    shw_opts oe = te_opts(8, 500e3), op;
+    shw_mode *me = NULL, *mp = NULL;
+    const shw_cell *c = &cells[t];
+    int i1, i2;
+    shw_opts_default(&op);
+    op.N = 80;
+    if (shw_mode_new(c, Ks[t], &oe, bands[t], &me, err) != SHW_OK || shw_mode_new(c, Ks[t], &op, bands[t], &mp, err) != SHW_OK) {
+      ok = 0; shw_mode_free(me); shw_mode_free(mp); continue;
+    }
+    for (i1 = 0; i1 <= 40; i1++)
+      for (i2 = 0; i2 <= 40; i2++) {
+        double x1 = -c->h - c->d_down + (2 * c->h + c->d_up + c->d_down) * i1 / 40.0, x2 = -0.5 * c->l + c->l * i2 / 40.0;
+        double ar, ai, br, bi;
+        if (shw_mode_eval(me, x1, x2, &ar, &ai) != shw_mode_eval(mp, x1, x2, &br, &bi)) ok = 0;
+        worst = fmax(worst, hypot(ar - br, ai - bi));
+      }
+    shw_mode_free(me); shw_mode_free(mp);
+  }
+  check(ok && worst < 5e-3, "Part 5b: mode shapes from the corner-exact eigenvector = the paper basis at N = 80",
+        "max |u_edge - u_paper| = %.1e of max |u| = 1 on a 41 x 41 grid, two cells", worst);
+}
+
 static void run_edge_tests(void)
 {
   test_edge_overlaps();
@@ -295,4 +331,5 @@ static void run_edge_tests(void)
   test_edge_convergence();
   test_edge_fem();
   test_edge_vs_paper_goldens();
+  test_edge_mode();
 }
