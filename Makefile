@@ -25,7 +25,7 @@ test: shwave test/test_shwave
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2
+RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2 run-fig2-edge
 
 run: shwave
 	@mkdir -p out
@@ -43,6 +43,13 @@ run-tables-fig2: shwave
 	./shwave gaps --kpts 51 --d 0.006 --w 0.005 --human --out out/fig2c_gaps.txt
 	./shwave mode --k 1 --band 1 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_lower.vtk --csv out/fig2a_mode_gap1_lower.csv --svg out/fig2a_mode_gap1_lower.svg > out/fig2a_mode_gap1_lower.txt
 	./shwave mode --k 1 --band 2 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_upper.vtk --csv out/fig2a_mode_gap1_upper.csv --svg out/fig2a_mode_gap1_upper.svg > out/fig2a_mode_gap1_upper.txt
+
+# Issue 15: the converged band diagram (corner-exact basis, every root to 1e-7)
+# over the paper's N = 3 (data/fig2a_bands.csv, the golden of run-tables-fig2),
+# and the error against the number of unknowns for both bases.
+run-fig2-edge: shwave
+	./shwave bands --converge --kpts 51 --d 0.002 --w 0.002 --quiet --out out/fig2a_bands_converged.csv --svg out/fig2a_bands_converged.svg --overlay data/fig2a_bands.csv
+	./shwave convergence --k 1 --band 1 --d 0.002 --w 0.002 --quiet --out out/convergence_fig2a.csv --svg out/convergence_fig2a.svg
 
 run-fig3: shwave
 	./shwave sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet --out out/fig3_gaps_vs_d.csv --svg out/fig3_gaps_vs_d.svg

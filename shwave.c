@@ -4645,9 +4645,11 @@ static int mode_inside(const void *m, double x1, double x2)
 
 /* A short description of a cell for titles and legends; the dimension
 ** named `swept` (a --param name, or NULL) is shown as "swept". */
-static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, size_t n)
+/* The cell and truncation as a subtitle: "N = 3" (paper basis), "nedge = 8"
+** (corner-exact), "converged" (o->nedge < 0 with the corner-exact basis). */
+static void cell_text(const shw_cell *c, const shw_opts *o, const char *swept, char *buf, size_t n)
 {
-  char v[6][32];
+  char v[6][32], tr[48];
   const char *names[6] = {"d", "w", "d-up", "w-up", "d-down", "w-down"};
   double vals[6];
   int i, sym = c->d_up == c->d_down && c->w_up == c->w_down && (!swept || strchr(swept, '-') == NULL);
@@ -4657,12 +4659,15 @@ static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, si
     if (hit) snprintf(v[i], sizeof v[i], "swept");
     else snprintf(v[i], sizeof v[i], "%.3g l", vals[i] / c->l);
   }
+  if (o->basis != SHW_BASIS_EDGE) snprintf(tr, sizeof tr, "N = %d", o->N);
+  else if (o->nedge < 0) snprintf(tr, sizeof tr, "converged (corner-exact basis)");
+  else snprintf(tr, sizeof tr, "corner-exact basis, nedge = %d", o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT);
   if (sym)
-    snprintf(buf, n, "d = %s, w = %s, 2h = %s%.3g l, l = %g m, N = %d", v[0], v[1],
-             swept && strcmp(swept, "h") == 0 ? "swept, was " : "", 2 * c->h / c->l, c->l, N);
+    snprintf(buf, n, "d = %s, w = %s, 2h = %s%.3g l, l = %g m, %s", v[0], v[1],
+             swept && strcmp(swept, "h") == 0 ? "swept, was " : "", 2 * c->h / c->l, c->l, tr);
   else
-    snprintf(buf, n, "d_up = %s, w_up = %s, d_down = %s, w_down = %s, 2h = %.3g l, l = %g m, N = %d", v[2], v[3], v[4],
-             v[5], 2 * c->h / c->l, c->l, N);
+    snprintf(buf, n, "d_up = %s, w_up = %s, d_down = %s, w_down = %s, 2h = %.3g l, l = %g m, %s", v[2], v[3], v[4],
+             v[5], 2 * c->h / c->l, c->l, tr);
 }
 
 /* ====================================================================== */
@@ -4692,7 +4697,7 @@ typedef struct flagdef {
   const char *cmds;  /* the commands that take it, space separated */
 } flagdef;
 
-#define GEO "roots table bands gaps sweep mode"
+#define GEO "roots table bands gaps sweep mode convergence"
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 static const flagdef FLAGS[NFLAGS] = {
@@ -4713,7 +4718,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded: frequency step (1e3)", "roots table bands " GRADED},
   {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge", GEO},
   {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
-  {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode"},
+  {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N (--basis edge: nedge)", "table"},
   {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
@@ -4725,7 +4730,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"to", 'd', 0, 1e6, 0, "m", "-", "sweep: last value of --param", "sweep"},
   {"steps", 'i', 1, 100000, 0, "-", "-", "sweep: number of values from --from to --to", "sweep"},
   {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
-  {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest", "mode"},
+  {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest (convergence: 1)", "mode convergence"},
   {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
   {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz", "roots bands"},
   {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
@@ -4746,8 +4751,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
   {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
   {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " PLATE},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " PLATE},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE},
@@ -4899,6 +4904,8 @@ static void print_help(const char *cmd)
          "  sweep   gap edges against one dimension (Figs. 3, 4): CSV param_m,gap,lower_Hz,upper_Hz\n"
          "          (gap = i lies between bands i and i+1) [--svg] [--shard i/n]\n"
          "  mode    mode shape of one band at one k: --vtk, --csv x1_m,x2_m,re_u,im_u,abs_u, --svg\n"
+         "  convergence  one band's error against the number of unknowns, both bases (--band, --k):\n"
+         "          CSV basis,truncation,unknowns,f_Hz,rel_error (reference: --basis edge, nedge = 24) [--svg]\n"
          "  graded  the finite graded plate (Figs. 6-8), --case 1|2 or --stubs FILE:\n"
          "          response CSV f_Hz,A,B,C,D,E,R,T (|u|/|u_inc| on the mid-plane at the receivers, power\n"
          "          fractions); --field F: the field at F (--vtk, --csv x_m,abs_u,re_u,im_u, --svg);\n"
@@ -5144,7 +5151,11 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   rc = shw_gaps(c, o, kmin, kmax, kpts, &G, &ng, err);
   if (rc == SHW_OK) rc = out_open(&of, a->s[F_SVG], "--svg", err);
   if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f); return rc; }
-  cell_text(c, o->N, NULL, sub, sizeof sub);
+  {
+    shw_opts ot = *o;
+    if (a->set[F_CONVERGE]) ot.nedge = -1;
+    cell_text(c, &ot, NULL, sub, sizeof sub);
+  }
   svg_begin(&g, of.f, 640, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
             sub, "k l / pi", "frequency f [kHz]");
   for (i = 0; i < ng; i++) svg_rect(&g, kmin, kmax, G[i].lo / 1e3, fmin(G[i].hi, o->fmax) / 1e3, "#ffd966", 0.6);
@@ -5333,7 +5344,7 @@ static int cmd_sweep(const cli *a, char *err)
     if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
     snprintf(title, sizeof title, "Absolute band gaps against %s", p);
     snprintf(xl, sizeof xl, "%s / l", p);
-    cell_text(&c, o.N, p, sub, sizeof sub);
+    cell_text(&c, &o, p, sub, sizeof sub);
     svg_begin(&g, of.f, 640, 520, x0, x1, 0.0, o.fmax / 1e3, title, sub, xl, "frequency f [kHz]");
     fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
     for (j = 0; j < npi; j++)
@@ -5427,7 +5438,7 @@ static int cmd_mode(const cli *a, char *err)
     if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
     snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K,
              shw_mode_freq(m) / 1e3, shw_mode_parity(m));
-    cell_text(&c, o.N, NULL, sub, sizeof sub);
+    cell_text(&c, &o, NULL, sub, sizeof sub);
     sc = (W - 96) / c.l;
     svg_begin(&g, of.f, W, (top - bot) * sc + 114, -0.5 * c.l / c.l, 0.5 * c.l / c.l, bot / c.l, top / c.l, title, sub,
               "x2 / l", "x1 / l");
@@ -6128,9 +6139,67 @@ done:
   return rc;
 }
 
+/* convergence: the error of one band at one k against the number of
+** unknowns, for the paper's basis (N = 1..128: H has 2(2N+1) rows) and the
+** corner-exact one (nedge = 1..16: 2 (nedge + nedge/2) functions for the two
+** mouths), each against the corner-exact value at nedge = 24.  CSV
+** basis,truncation,unknowns,f_Hz,rel_error, and a log-log SVG. */
+static int cmd_convergence(const cli *a, char *err)
+{
+  static const int Np[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
+  enum { NP = sizeof Np / sizeof Np[0], NE = 16, NT = NP + NE };
+  shw_cell c;
+  shw_opts o;
+  double f[NT], x[NT], y[NT], fref, K = cli_K(a);
+  int band = a->set[F_BAND] ? (int)a->v[F_BAND] : 1, i, rc, unk[NT], tr[NT];
+  outfile of;
+  if (a->set[F_N] || a->set[F_NS] || a->set[F_BASIS] || a->set[F_NEDGE] || a->set[F_METHOD])
+    return fail(err, SHW_EINPUT, "convergence runs both bases itself: drop --N, --Ns, --basis, --nedge and --method");
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (!a->set[F_FMAX]) o.fmax = 2e6;
+  o.basis = SHW_BASIS_EDGE;
+  o.nedge = 24;
+  if ((rc = shw_band_freq(&c, K, &o, band, &fref, NULL, err)) != SHW_OK) return rc;
+  for (i = 0; i < NT && rc == SHW_OK; i++) {
+    shw_opts oi = o;
+    if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; tr[i] = Np[i]; unk[i] = 2 * (2 * Np[i] + 1); }
+    else { oi.nedge = i - NP + 1; tr[i] = oi.nedge; unk[i] = 2 * (oi.nedge + oi.nedge / 2); }
+    rc = shw_band_freq(&c, K, &oi, band, &f[i], NULL, err);
+    progress(a, "convergence", i + 1, NT);
+  }
+  if (rc != SHW_OK) return rc;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) return rc;
+  fprintf(of.f, "basis,truncation,unknowns,f_Hz,rel_error\n");
+  for (i = 0; i < NT; i++)
+    fprintf(of.f, "%s,%d,%d,%.12g,%.3g\n", i < NP ? "paper" : "edge", tr[i], unk[i], f[i], fabs(f[i] - fref) / fref);
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) return rc;
+  if (!a->set[F_SVG]) return SHW_OK;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg g;
+    char sub[200];
+    for (i = 0; i < NT; i++) {
+      x[i] = log10((double)unk[i]);
+      y[i] = log10(fmax(fabs(f[i] - fref) / fref, 1e-16));  /* 1e-16: the rounding floor */
+    }
+    snprintf(sub, sizeof sub, "band %d at kl/pi = %g, d = %g l, w = %g l (upper), d = %g l, w = %g l (lower); ref. %.10g Hz",
+             band, K, c.d_up / c.l, c.w_up / c.l, c.d_down / c.l, c.w_down / c.l, fref);
+    svg_begin(&g, of.f, 760, 480, 0.0, 2.8, -16.5, 0.0, "Convergence: the paper's basis and the corner-exact basis", sub,
+              "log10(unknowns)", "log10(relative error of the frequency)");
+    svg_line(&g, NP, x, y, NULL, "#c0392b", 1.5);
+    for (i = 0; i < NP; i++) svg_marker(&g, x[i], y[i], 'A', "#c0392b");
+    svg_line(&g, NE, x + NP, y + NP, NULL, "#1f5fbf", 1.5);
+    for (i = NP; i < NT; i++) svg_marker(&g, x[i], y[i], 'S', "#1f5fbf");
+    svg_legend(&g, 0, 'A', "#c0392b", "paper: N = 1..128");
+    svg_legend(&g, 1, 'S', "#1f5fbf", "edge: nedge = 1..16");
+    svg_end(&g);
+    rc = out_close(&of, "--svg", err);
+  }
+  return rc;
+}
+
 static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
-  {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
+  {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode}, {"convergence", cmd_convergence},
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))

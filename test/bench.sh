@@ -34,8 +34,28 @@ for cell in "0.002 0.002 a" "0.002 0.005 b" "0.006 0.005 c"; do
   t=$(median $exe roots --k 1 --converge --tol 1e-7 --d $1 --w $2 --quiet)
   line "Fig. 2($3) converged roots, kl/pi = 1, --tol 1e-7" "$t"
 done
-t=$(median $exe roots --k 1 --converge --tol 1e-5 --d 0.002 --w 0.002 --quiet)
-line "Fig. 2(a) converged roots, kl/pi = 1, --tol 1e-5" "$t"
+t=$(median $exe roots --k 1 --converge --basis paper --tol 1e-5 --d 0.002 --w 0.002 --quiet)
+line "Fig. 2(a) converged roots, kl/pi = 1, --tol 1e-5, paper basis" "$t"
+# Issue 15: the corner-exact basis, every root below 500 kHz to 1e-9, one k
+# point each, for the cells of the tests and three the tests never saw (a
+# one-sided stub, unequal stubs without a common width step, tall stubs);
+# the paper basis' extrapolation beside it (to 1e-8: slower cells once only).
+echo "converged roots below 500 kHz, one k point (issue 15 targets: edge < 50 ms per k)"
+printf '%-44s %12s %12s %9s\n' "  cell, kl/pi" "edge 1e-9" "paper 1e-8" "ratio"
+while read -r name K geo; do
+  te=$(median $exe roots --k $K --converge --tol 1e-9 $geo --quiet)
+  tp=$(R=1 median $exe roots --k $K --converge --basis paper --tol 1e-8 $geo --quiet)
+  printf '%-44s %10.4f s %10.3f s %8.0fx\n' "  $name, $K" "$te" "$tp" "$(echo "$tp / $te" | bc -l)"
+done <<'CELLS'
+fig2a 1 --d 0.002 --w 0.002
+fig2b 0.5 --d 0.002 --w 0.005
+fig2c 0 --d 0.006 --w 0.005
+table2 1 --d 0.008 --w 0.005
+unequal(tests) 0.5 --d-up 0.003 --w-up 0.004 --d-down 0.001 --w-down 0.007
+one-sided 0.2 --d-up 0.003 --w-up 0.004 --d-down 0 --w-down 0
+unequal(0.25,0.8) 0.2 --d-up 0.005 --w-up 0.0025 --d-down 0.0015 --w-down 0.008
+tall(d=1.2l,w=0.9l) 0.5 --d 0.012 --w 0.009
+CELLS
 if $exe graded --help > /dev/null 2>&1; then
   t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --quiet --out $tmp/g.csv)
   line "Case 1 graded plate, 20-200 kHz, 181 frequencies" "$t"

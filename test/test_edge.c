@@ -323,6 +323,49 @@ static void test_edge_mode(void)
         "max |u_edge - u_paper| = %.1e of max |u| = 1 on a 41 x 41 grid, two cells", worst);
 }
 
+/* The convergence command (make run's picture): the paper basis' error
+** falls as N^(-4/3) (the local slope between N = 64 and 128 in
+** log(error) / log(unknowns)), the corner-exact one below 1e-12 with at
+** most 24 unknowns; and bands --converge reports err_Hz <= tol f. */
+static void test_edge_cli(void)
+{
+  FILE *fp;
+  char line[256];
+  double e64 = 0, e128 = 0, best_edge = 1, slope = 0, worst = 0;
+  int rc, u64 = 0, u128 = 0, rows = 0, ok;
+  rc = run("convergence --quiet --out test_conv_edge.csv", "test_stdout.txt", "test_stderr.txt");
+  fp = fopen("test_conv_edge.csv", "rb");
+  while (fp && fgets(line, sizeof line, fp)) {
+    char b[16];
+    int tr, un;
+    double f, e;
+    if (sscanf(line, "%15[a-z],%d,%d,%lf,%lf", b, &tr, &un, &f, &e) != 5) continue;
+    if (strcmp(b, "paper") == 0 && tr == 64) { e64 = e; u64 = un; }
+    if (strcmp(b, "paper") == 0 && tr == 128) { e128 = e; u128 = un; }
+    if (strcmp(b, "edge") == 0 && un <= 24 && e < best_edge) best_edge = e;
+  }
+  if (fp) fclose(fp);
+  if (e64 > 0 && e128 > 0) slope = log(e128 / e64) / log((double)u128 / u64);
+  ok = rc == 0 && fabs(slope + 4.0 / 3.0) < 0.25 && best_edge < 1e-12;
+  rc = run("bands --converge --tol 1e-9 --kpts 3 --d 0.002 --w 0.005 --quiet --out test_conv_edge.csv", "test_stdout.txt",
+           "test_stderr.txt");
+  fp = fopen("test_conv_edge.csv", "rb");
+  if (!fp || !fgets(line, sizeof line, fp) || strcmp(line, "k,band,f_Hz,parity,err_Hz\n") != 0) ok = 0;
+  while (fp && fgets(line, sizeof line, fp)) {
+    double k, f, e;
+    int band;
+    char par;
+    if (sscanf(line, "%lf,%d,%lf,%c,%lf", &k, &band, &f, &par, &e) != 5) { ok = 0; break; }
+    rows++;
+    if (f > 0) worst = fmax(worst, e / f);
+  }
+  if (fp) fclose(fp);
+  remove("test_conv_edge.csv");
+  check(ok && rc == 0 && rows > 15 && worst <= 1e-9, "convergence and bands --converge (corner-exact) on the command line",
+        "paper basis slope %.3f (N^-4/3: -1.333), edge error %.1e with <= 24 unknowns; %d band rows, max err %.1e f",
+        slope, best_edge, rows, worst);
+}
+
 static void run_edge_tests(void)
 {
   test_edge_overlaps();
@@ -332,4 +375,5 @@ static void run_edge_tests(void)
   test_edge_fem();
   test_edge_vs_paper_goldens();
   test_edge_mode();
+  test_edge_cli();
 }
