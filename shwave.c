@@ -387,11 +387,11 @@ static double edge_c(double nu, int n)
 ** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX). */
 static void edge_F(double nu, int nmax, double z, cx *F)
 {
-  double u[EDGE_NMAX + 1];
+  double u[EDGE_NMAX + 1], cn = edge_c(nu, 0);
   int n;
   edge_u(nu, nmax, fabs(z), u);
-  for (n = 0; n <= nmax; n++) {
-    double v = edge_c(nu, n) * u[n];
+  for (n = 0; n <= nmax; n++, cn *= (n - 1 + 2.0 * nu) / n) {  /* c_{n+1} = c_n (n + 2 nu) / (n + 1) */
+    double v = cn * u[n];
     cx p;
     switch (n & 3) {  /* (-i)^n */
     case 0: p = cx_make(v, 0.0); break;
@@ -1438,28 +1438,30 @@ static double edge_stub_comp(double q2, double d, int *nc)
 }
 
 /* Adds coef * a b^T (a: na entries, b: nb) to the block of D at (r0, c0),
-** leading dimension ld. */
+** leading dimension ld; only its upper triangle (j >= i) when upper. */
 static void edge_rank1(double *D, int ld, int r0, int c0, int na, int nb, double coef, const double *a,
-                       const double *b)
+                       const double *b, int upper)
 {
   int i, j;
   for (i = 0; i < na; i++) {
     double ai = coef * a[i];
     if (ai == 0.0) continue;
-    for (j = 0; j < nb; j++) D[(r0 + i) * ld + c0 + j] += ai * b[j];
+    for (j = upper ? i : 0; j < nb; j++) D[(r0 + i) * ld + c0 + j] += ai * b[j];
   }
 }
 
-/* Adds sum_p C_p W2^p T_p (each nf x nf) to the block of D at (r0, r0). */
-static void edge_far_add(double *D, int ld, int r0, int nf, const double *T, double W2)
+/* Adds sum_p C_p W2^p T_p (each nf x nf) to the block of D at (r0, r0);
+** T_p is of the order of K1^(-2p) T_0, K1 the first far wavenumber, so the
+** powers stop once (W2 / K1^2)^p is below 1e-17. */
+static void edge_far_add(double *D, int ld, int r0, int nf, const double *T, double W2, double K1)
 {
-  double f = 1.0;
+  double f = 1.0, x = W2 / (K1 * K1), xp = 1.0;
   int p, i, j;
-  for (p = 0; p < EDGE_P; p++, f *= W2) {
+  for (p = 0; p < EDGE_P && (p == 0 || xp > 1e-17); p++, f *= W2, xp *= x) {
     double cp = edge_Cp(p) * f;
     const double *Tp = T + (size_t)p * nf * nf;
     for (i = 0; i < nf; i++)
-      for (j = 0; j < nf; j++) D[(r0 + i) * ld + r0 + j] += cp * Tp[i * nf + j];
+      for (j = i; j < nf; j++) D[(r0 + i) * ld + r0 + j] += cp * Tp[i * nf + j];  /* upper triangle */
   }
 }
 
@@ -1484,24 +1486,26 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
     else if (block == BLOCK_A) { *Jfree += nQ; pp = Q; }
     else *Jfree += nP + nQ;
     for (a = 0; a < nmo; a++)
-      for (b = 0; b < nmo; b++) {
+      for (b = a; b < nmo; b++) {  /* the upper triangle; mirrored below */
         const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
-        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb);
+        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb, a == b);
       }
   }
   for (mi = 0; mi < nmo; mi++) {
     const edge_mouth *mo = &e->m[mouths[mi]];
-    edge_far_add(D, n, off[mi], nr[mi], mo->Tu, W2);   /* far orders: 1/kappa */
+    edge_far_add(D, n, off[mi], nr[mi], mo->Tu, W2, 2.0 * PI * (e->G1 + 1) / c->l - fabs(e->k));  /* 1/kappa */
     for (j = 0; j <= mo->J1; j++) {                /* the stub modes summed exactly */
       double al = j * PI / mo->w, t;
       int nc;
       t = edge_stub_comp(W2 - al * al, mo->d, &nc);
       *Jfree += nc;
       edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
-                 mo->sp + j * nr[mi]);
+                 mo->sp + j * nr[mi], 1);
     }
-    edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2);   /* far modes */
+    edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2, (mo->J1 + 1) * PI / mo->w);   /* far modes */
   }
+  for (g = 0; g < n; g++)  /* D is symmetric: the lower triangle from the upper */
+    for (j = 0; j < g; j++) D[g * n + j] = D[j * n + g];
   return n;
 }
 
@@ -1828,8 +1832,72 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **ro
 /* Part 8. The public entry points                                        */
 /* ====================================================================== */
 
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err);
+
+/* The count method for one block, through the guesses of its parity first. */
+static int roots_block_guided(solver *s, int block, double om_max, char parity, const shw_root *guess, int nguess,
+                              double rel, rootlist *L, char *err)
+{
+  if (guess && nguess > 0) {
+    double *g = malloc(sizeof(double) * nguess);
+    int i, n = 0, r;
+    if (!g) return fail(err, SHW_ENOMEM, "out of memory");
+    for (i = 0; i < nguess; i++)
+      if (guess[i].parity == parity && 2.0 * PI * guess[i].f < om_max) g[n++] = 2.0 * PI * guess[i].f;
+    r = roots_warm(s, block, om_max, parity, g, n, rel, L, err);
+    free(g);
+    if (r != 0) return r > 0 ? SHW_OK : SHW_ENOMEM;
+  }
+  return roots_count_block(s, block, om_max, parity, L, err);
+}
+
+/* roots_warm: the roots of `block` in [0, om_max) when they lie one each in
+** brackets [g (1 - rel), g (1 + rel)] around the guesses g[0..ng-1]
+** (ascending, angular frequencies; e.g. the roots of a coarser truncation):
+** accepted only if the count is exactly i at the bottom and i + 1 at the top
+** of bracket i and ng at om_max -- then no root is missed or doubled, as
+** between brackets the count does not change.  Returns 1 with the roots
+** appended to L, 0 when the guesses do not fit (L unchanged: the caller
+** falls back on roots_count_block), or -1 with err set. */
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err)
+{
+  int i, c0, z0, ctop, n0 = L->n;
+  ww_count(s, 0.0, block, &c0, &z0);
+  ww_count(s, om_max, block, &ctop, NULL);
+  if (ctop != ng) return 0;
+  for (i = 0; i < ng; i++) {
+    double a = g[i] * (1.0 - rel), b = g[i] * (1.0 + rel), r;
+    int ca, cb, ok;
+    if (g[i] == 0.0) {  /* a root at zero frequency: the count's own */
+      if (i >= z0) { L->n = n0; return 0; }
+      if (rootlist_push(L, 0.0, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+      continue;
+    }
+    if (b >= om_max || (i + 1 < ng && b >= g[i + 1] * (1.0 - rel))) { L->n = n0; return 0; }
+    ww_count(s, a, block, &ca, NULL);
+    ww_count(s, b, block, &cb, NULL);
+    ok = ca == i && cb == i + 1 && polish_root(s, block, a, b, 1e-15 * om_max, 1, &r) == 1;
+    if (!ok) { L->n = n0; return 0; }
+    if (rootlist_push(L, r, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+  }
+  return 1;
+}
+
+/* roots_guided: shw_roots, with guesses (previous roots in Hz with their
+** parities, may be NULL) tried first for each block through roots_warm. */
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
+
 int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
               shw_info *info, char *err)
+{
+  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, err);
+}
+
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
 {
   solver s;
   rootlist L = {0, 0, NULL};
@@ -1851,11 +1919,11 @@ int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, 
     for (i = 0; i < 2 && rc == SHW_OK; i++)
       rc = (o->method == SHW_METHOD_SCAN)
                ? roots_scan_block(&s, blocks[i], om_max, dom, par[i], &L, err)
-               : roots_count_block(&s, blocks[i], om_max, par[i], &L, err);
+               : roots_block_guided(&s, blocks[i], om_max, par[i], guess, nguess, rel, &L, err);
   } else {
     rc = (o->method == SHW_METHOD_SCAN)
              ? roots_scan_block(&s, BLOCK_FULL, om_max, dom, '-', &L, err)
-             : roots_count_block(&s, BLOCK_FULL, om_max, '-', &L, err);
+             : roots_block_guided(&s, BLOCK_FULL, om_max, '-', guess, nguess, rel, &L, err);
   }
   if (rc != SHW_OK) {
     free(L.r);
@@ -2639,7 +2707,8 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
 }
 
 /* The levels of Part 5b's mouth functions (nu = 1/6; half as many of 5/6). */
-static const int edge_levels[] = {4, 6, 8, 12, 16, 24, 32};
+static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
+#define EDGE_WARM 1e-6  /* relative half-width of the warm brackets (levels differ by less from 6 on) */
 #define EDGE_NLEV ((int)(sizeof edge_levels / sizeof edge_levels[0]))
 
 /* converged_edge: shw_roots_converged with the corner-exact formulation.
@@ -2661,8 +2730,8 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
   oe.method = SHW_METHOD_COUNT;
   for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
     shw_info in;
-    oe.nedge = edge_levels[lev];
-    if ((rc = shw_roots(c, K, &oe, &cur, &ncur, &in, err)) != SHW_OK) goto out;
+    oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
+    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, err)) != SHW_OK) goto out;
     evals += in.nevals;
     if (lev > 0) {
       L.n = 0;

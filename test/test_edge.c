@@ -135,7 +135,7 @@ static void test_edge_fem(void)
     shw_root *r;
     if (nf < 5 || shw_roots_converged(&c, cases[i].K, &o, 1e-9, 400, &r, &n, NULL, err) != SHW_OK) {
       all = 0;
-      snprintf(why, sizeof why, "%s: %d FEM rows: %s", cases[i].file, nf, err);
+      snprintf(why, sizeof why, "%s: %d FEM rows: %.120s", cases[i].file, nf, err);
       continue;
     }
     for (j = 0; j < nf && j < n; j++) {
@@ -167,7 +167,7 @@ static void test_edge_consistency(void)
   shw_opts o = te_opts(8, 500e3);
   char err[SHW_ERRLEN];
   double worst_a = 0.0, worst_b = 0.0, worst_c = 0.0;
-  int ok = 1, i, n1, n2, cnt0, cnt1;
+  int ok = 1, i, n1, n2, cnt0 = -1, cnt1 = -1;
   {  /* (a) */
     solver s;
     rootlist L = {0, 0, NULL};

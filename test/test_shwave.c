@@ -1069,7 +1069,7 @@ static void test_converged(void)
     free(r);
   }
   rc = shw_roots_converged(&(shw_cell){0.01, 0.0025, 0.002, 0.002, 0.002, 0.002, 26.32e9, 2700}, 1.0,
-                           &(shw_opts){3, -1, 500e3, 0, 0}, 1e-12, 40, &r, &n, NULL, err);
+                           &(shw_opts){3, -1, 500e3, 0, 0, SHW_BASIS_PAPER, 0}, 1e-12, 40, &r, &n, NULL, err);
   check(rc == SHW_ENUMERIC && strstr(err, "not converged") != NULL,
         "--converge that cannot reach tol by nmax fails with SHW_ENUMERIC and says so", "%s", err);
 }
