@@ -3202,6 +3202,113 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
   return grd_sweep(&p, M0, 0.0, nf, f, 2, x1, x2, dec_visit, &d, err);
 }
 
+/* ---------------------------------------------------------------------- */
+/* Stop locations (the paper's Fig. 8): simulated and predicted           */
+/* ---------------------------------------------------------------------- */
+
+#define STOP_STEP_PER_2H 10    /* mid-plane samples per plate thickness 2h */
+#define STOP_TAIL_H 20.0       /* samples run 20 h past the last stub: evanescent modes down by exp(-10 pi) */
+
+/* The order of the stubs along x2: idx[0..n-1]. */
+static void stub_order(const shw_plate *p, int *idx)
+{
+  int i, j;
+  for (i = 0; i < p->nstubs; i++) idx[i] = i;
+  for (i = 1; i < p->nstubs; i++)  /* insertion sort: the files are nearly always sorted */
+    for (j = i; j > 0 && p->stubs[idx[j - 1]].x > p->stubs[idx[j]].x; j--) { int t = idx[j]; idx[j] = idx[j - 1]; idx[j - 1] = t; }
+}
+
+/* stop_predict: the predicted stop locations (issue 4), the one model
+** behind shw_graded_stop's x_stop_pred (swap it here to change the model): each stub's own periodic cell
+** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
+** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
+** left end) over the cells, which split the plate at the midpoints between
+** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
+** xpred[j] (-1: never; all -1 with fewer than two stubs). */
+static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
+{
+  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
+  double *imk, *ca, *cb;
+  for (j = 0; j < nf; j++) xpred[j] = -1.0;
+  if (n < 2) return SHW_OK;
+  idx = malloc(sizeof(int) * n);
+  imk = malloc(sizeof(double) * (size_t)n * nf);
+  ca = malloc(sizeof(double) * n);
+  cb = malloc(sizeof(double) * n);
+  if (!idx || !imk || !ca || !cb) { free(idx); free(imk); free(ca); free(cb); return fail(err, SHW_ENOMEM, "out of memory"); }
+  stub_order(p, idx);
+  for (i = 0; i < n && rc == SHW_OK; i++) {
+    shw_cell c;
+    if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
+    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
+    ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
+    cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
+  }
+  for (j = 0; rc == SHW_OK && j < nf; j++) {
+    double target = log(1.0 / dc), acc = 0.0;
+    for (i = 0; i < n; i++) {
+      double kk = imk[(size_t)i * nf + j], len = cb[i] - ca[i];
+      if (kk > 0 && acc + kk * len >= target) { xpred[j] = ca[i] + (target - acc) / kk; break; }
+      acc += kk * len;
+    }
+  }
+  free(idx); free(imk); free(ca); free(cb);
+  return rc;
+}
+
+/* The span of the stubs along x2, [x_first_edge, x_last_edge]. */
+static void stub_span(const shw_plate *p, double *x0, double *x1)
+{
+  int i;
+  *x0 = 0.0;
+  *x1 = 0.0;
+  for (i = 0; i < p->nstubs; i++) {
+    double w = fmax(p->stubs[i].w_up, p->stubs[i].w_down);
+    if (i == 0 || p->stubs[i].x - 0.5 * w < *x0) *x0 = p->stubs[i].x - 0.5 * w;
+    if (i == 0 || p->stubs[i].x + 0.5 * w > *x1) *x1 = p->stubs[i].x + 0.5 * w;
+  }
+}
+
+/* The mid-plane sampling of shw_graded_stop: nx points xa + step i. */
+static void stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
+{
+  double lo, hi;
+  stub_span(p, &lo, &hi);
+  *step = 2 * p->h / STOP_STEP_PER_2H;
+  *xa = lo < 0.0 ? *step * floor(lo / *step) : 0.0;
+  *nx = (int)((hi + STOP_TAIL_H * p->h - *xa) / *step) + 1;
+}
+
+int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c, double *x_stop,
+                    double *x_stop_pred, char *err)
+{
+  double xa, step, *xs, *z, *d;
+  int nx, i, j, rc;
+  if (!p) return fail(err, SHW_EINPUT, "no plate");
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (!(delta_c > 0.0 && delta_c < 1.0)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", delta_c);
+  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
+  stop_grid(p, &xa, &step, &nx);
+  if (nx > 10000000) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the stop sampling (%d points)", nx);
+  xs = malloc(sizeof(double) * nx);
+  z = calloc(nx, sizeof(double));
+  d = malloc(sizeof(double) * (size_t)nx * (nf > 0 ? nf : 1));
+  if (!xs || !z || !d) { free(xs); free(z); free(d); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nx; i++) xs[i] = xa + step * i;
+  rc = shw_graded_sweep(p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
+  for (j = 0; rc == SHW_OK && x_stop && j < nf; j++) {
+    const double *dj = d + (size_t)j * nx;
+    int last = -1;
+    for (i = nx - 1; i >= 0; i--) if (dj[i] >= delta_c) { last = i; break; }
+    if (last == nx - 1) x_stop[j] = -1.0;  /* never falls below delta_c */
+    else if (last < 0) x_stop[j] = xa;
+    else x_stop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - delta_c) / (dj[last] - dj[last + 1]);
+  }
+  free(xs); free(z); free(d);
+  if (rc == SHW_OK && x_stop_pred) rc = stop_predict(p, M0, nf, f, delta_c, x_stop_pred, err);
+  return rc;
+}
+
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
 
 /* ====================================================================== */
@@ -4399,19 +4506,6 @@ static int cli_freqs(const cli *a, double **f, int *nf, char *err)
   return SHW_OK;
 }
 
-/* The span of the stubs along x2, [x_first_edge, x_last_edge]. */
-static void stub_span(const shw_plate *p, double *x0, double *x1)
-{
-  int i;
-  *x0 = 0.0;
-  *x1 = 0.0;
-  for (i = 0; i < p->nstubs; i++) {
-    double w = fmax(p->stubs[i].w_up, p->stubs[i].w_down);
-    if (i == 0 || p->stubs[i].x - 0.5 * w < *x0) *x0 = p->stubs[i].x - 0.5 * w;
-    if (i == 0 || p->stubs[i].x + 0.5 * w > *x1) *x1 = p->stubs[i].x + 0.5 * w;
-  }
-}
-
 /* Draws the stubs' outline along the top of a picture (heights scaled to
 ** the top tenth of the y range). */
 static void svg_stub_profile(const svg *g, const shw_plate *p)
@@ -4438,52 +4532,6 @@ static int vtk_source(const shw_graded *g, const shw_plate *p, double z, double 
   if (shw_graded_field(g, z, x, &re, &im, NULL) == SHW_OK) return 1;
   *ze = fmax(-p->h, fmin(p->h, z));
   return shw_graded_field(g, *ze, x, &re, &im, NULL) == SHW_OK;
-}
-
-/* The order of the stubs along x2: idx[0..n-1]. */
-static void stub_order(const shw_plate *p, int *idx)
-{
-  int i, j;
-  for (i = 0; i < p->nstubs; i++) idx[i] = i;
-  for (i = 1; i < p->nstubs; i++)  /* insertion sort: the files are nearly always sorted */
-    for (j = i; j > 0 && p->stubs[idx[j - 1]].x > p->stubs[idx[j]].x; j--) { int t = idx[j]; idx[j] = idx[j - 1]; idx[j - 1] = t; }
-}
-
-/* The predicted stop locations (issue 4): each stub's own periodic cell
-** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
-** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
-** left end) over the cells, which split the plate at the midpoints between
-** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
-** xpred[j] (-1: never; all -1 with fewer than two stubs). */
-static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
-{
-  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
-  double *imk, *ca, *cb;
-  for (j = 0; j < nf; j++) xpred[j] = -1.0;
-  if (n < 2) return SHW_OK;
-  idx = malloc(sizeof(int) * n);
-  imk = malloc(sizeof(double) * (size_t)n * nf);
-  ca = malloc(sizeof(double) * n);
-  cb = malloc(sizeof(double) * n);
-  if (!idx || !imk || !ca || !cb) { free(idx); free(imk); free(ca); free(cb); return fail(err, SHW_ENOMEM, "out of memory"); }
-  stub_order(p, idx);
-  for (i = 0; i < n && rc == SHW_OK; i++) {
-    shw_cell c;
-    if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
-    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
-    ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
-    cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
-  }
-  for (j = 0; rc == SHW_OK && j < nf; j++) {
-    double target = log(1.0 / dc), acc = 0.0;
-    for (i = 0; i < n; i++) {
-      double kk = imk[(size_t)i * nf + j], len = cb[i] - ca[i];
-      if (kk > 0 && acc + kk * len >= target) { xpred[j] = ca[i] + (target - acc) / kk; break; }
-      acc += kk * len;
-    }
-  }
-  free(idx); free(imk); free(ca); free(cb);
-  return rc;
 }
 
 static int cmd_graded(const cli *a, char *err)
@@ -4573,33 +4621,18 @@ static int cmd_graded(const cli *a, char *err)
   }
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
   if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
-    double lo, hi, step, *xs, *d, *xstop, *xpred;
-    int nx;
+    double lo, hi, *xstop, *xpred;
     stub_span(&p, &lo, &hi);
-    step = 2 * p.h / 10;
-    nx = (int)((hi + 20 * p.h) / step) + 1;  /* from x2 = 0 to past the last stub, where only propagating waves remain */
-    xs = malloc(sizeof(double) * nx);
-    d = malloc(sizeof(double) * (size_t)nx * nf);
     xstop = malloc(sizeof(double) * nf);
     xpred = malloc(sizeof(double) * nf);
-    if (!xs || !d || !xstop || !xpred) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    for (i = 0; i < nx; i++) { xs[i] = step * i; }
-    {
-      double *z = calloc(nx, sizeof(double));
-      if (!z) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-      if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
-      rc = shw_graded_sweep(&p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
-      free(z);
+    if (!xstop || !xpred) { free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    if (!a->set[F_QUIET]) {
+      double xa, step;
+      int nx;
+      stop_grid(&p, &xa, &step, &nx);
+      fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
     }
-    for (j = 0; rc == SHW_OK && j < nf; j++) {
-      const double *dj = d + (size_t)j * nx;
-      int last = -1;
-      for (i = nx - 1; i >= 0; i--) if (dj[i] >= dc) { last = i; break; }
-      if (last == nx - 1) xstop[j] = -1.0;  /* never falls below delta_c */
-      else if (last < 0) xstop[j] = 0.0;
-      else xstop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - dc) / (dj[last] - dj[last + 1]);
-    }
-    if (rc == SHW_OK) rc = stop_predict(&p, M0, nf, f, dc, xpred, err);
+    rc = shw_graded_stop(&p, M0, nf, f, dc, xstop, xpred, err);
     if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
       fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
       for (j = 0; j < nf; j++) {
@@ -4616,7 +4649,7 @@ static int cmd_graded(const cli *a, char *err)
       char sub[128];
       double *fk = malloc(sizeof(double) * nf);
       int *ok = malloc(sizeof(int) * nf);
-      if (!fk || !ok) { free(fk); free(ok); free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      if (!fk || !ok) { free(fk); free(ok); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
       snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g (circles); line: predicted from the local gaps", dc);
       svg_begin(&gsv, of.f, 640, 480, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, hi * 1.05, title, sub, "frequency f [kHz]",
                 "stop location x_stop [m]");
@@ -4630,7 +4663,7 @@ static int cmd_graded(const cli *a, char *err)
       free(fk); free(ok);
       rc = out_close(&of, "--svg", err);
     }
-    free(xs); free(d); free(xstop); free(xpred);
+    free(xstop); free(xpred);
     if (rc != SHW_OK || !a->set[F_OUT]) goto done;
   }
   /* ---- the response at the receivers (Fig. 6) ---- */

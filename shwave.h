@@ -302,6 +302,29 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      const double *x1, const double *x2, double *absu, double *R, double *T,
                      char *err);
 
+/* shw_graded_stop: where each of the nf frequencies f[] [Hz] stops in the
+** plate p (the paper's Fig. 8), simulated and predicted.  M0 is the
+** truncation of shw_graded_solve.  0 < delta_c < 1 is the amplitude ratio
+** that counts as stopped (the paper's 0.01).
+**   x_stop[j] (out, may be NULL), simulated: |u(x2, 0)| / |u_inc| on the
+**     mid-plane is sampled at x2 = xa + i step, step = 2h / 10, from
+**     xa = 0 (or the multiple of step at or below the first stub edge when
+**     that is negative) to 20 h past the last stub edge; x_stop is where it
+**     falls below delta_c for good: the last crossing of delta_c, linearly
+**     interpolated between samples (every later sample is below delta_c).
+**     -1 when the last sample is still >= delta_c (the wave never stops);
+**     xa when every sample is below delta_c.
+**   x_stop_pred[j] (out, may be NULL), predicted: each stub's local cell
+**     (shw_stub_cell) gives the decay rate Im k of its evanescent Bloch wave
+**     (shw_cell_decay, 0 in a pass band); exp(-int Im k dx2), integrated
+**     from the entrance of the first cell over the cells (split at the
+**     midpoints between neighbouring stubs), falls to delta_c at
+**     x_stop_pred; -1 when it never does or p has fewer than two stubs.
+** Returns SHW_OK, SHW_EINPUT (bad plate, delta_c or frequency), SHW_ENUMERIC
+** or SHW_ENOMEM, as shw_graded_sweep. */
+int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c,
+                    double *x_stop, double *x_stop_pred, char *err);
+
 /* ---- Pulses in time and local Bloch waves (Sections 4.2-4.3, Figs. 8-11) */
 /* The incident signal is a Gaussian-modulated tone burst at the source x_s,
 **   s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)),
