@@ -24,6 +24,7 @@
 **   Part 8c Converged values: extrapolation in N
 **   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
 **   Part 12 Pulses in time, local Bloch waves of a graded plate (Figs. 8-11)
+**   Part 12b Rainbow design: a stub file from a wanted stop map (issue 11)
 **   Part 9  Output files
 **   Part 10 The command line
 **
@@ -3306,6 +3307,347 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
   }
   free(xs); free(z); free(d);
   if (rc == SHW_OK && x_stop_pred) rc = stop_predict(p, M0, nf, f, delta_c, x_stop_pred, err);
+  return rc;
+}
+
+/* ====================================================================== */
+/* Part 12b. Rainbow design: from a wanted stop map to a stub file        */
+/*           (issue 11; the paper's Section 4.1, last paragraph)          */
+/* ====================================================================== */
+/*
+** A frequency f entering a slowly graded plate travels in the first
+** symmetric pass band until the local cell's lower gap edge f_lo(g) -- the
+** top of symmetric band 1, at the zone edge k = pi / l -- falls to f; the
+** Bloch wave then turns evanescent and |u| decays to delta_c a decay length
+** L(f) further on (that is x_stop, shw_graded_stop).  f_lo falls
+** monotonically with the graded size g (the stub height d; the width w only
+** up to about 0.65 l, where f_lo(w) turns), so a stop map that falls with f
+** asks for a profile g(x2) that rises along the plate.  The design:
+**   1. g_i = f_lo^-1(f_i) for each target point (f_i, x_i): bisection on
+**      the band solver's f_lo (N = 8 by default), in a table of f_lo over
+**      [0, gmax] cut where it stops falling;
+**   2. anchors a_i = x_i (the band-edge rule: the stop is where the edge
+**      meets f); the profile is the piecewise-linear g(x2) through the
+**      anchors (a_i, g_i), continued past the end anchors with the mean
+**      slope, clamped into [0, gmax], taken at the stub centres (j - 1/2) l;
+**   3. the exact simulation gives x_stop_i; each anchor moves by the miss,
+**      a_i -= x_stop_i - x_i (x_stop ~ a_i + L(f_i), L varying slowly), the
+**      a_i are made monotone (pool-adjacent-violators: the least-squares
+**      monotone fit), and step 3 repeats.
+** The best design seen (least max |x_stop - x_target|) is the result.
+*/
+
+#define DSG_NTAB 41          /* band-edge table over [0, gmax]: 41 sizes (0.2 mm steps for gmax = 0.8 l) */
+#define DSG_BISECT 40        /* bisection steps of f_lo^-1: the size to 1e-12 of a table step */
+#define DSG_BAND_FMAX 4.0    /* band solver's fmax in units of c / (2 l): symmetric band 1 lies below c / (2 l) */
+#define DSG_NOSTUB 1e-4      /* a graded size below 1e-4 l is no stub (a size the plate cannot resolve) */
+#define DSG_FINE 0.2         /* iterations stop once the residual is within 0.2 tol */
+#define DSG_STALL 3          /* ... or after 3 iterations without a better design */
+#define DSG_SMOOTH 5.0       /* misses are averaged over +-5 l of x_target (triangular weights): about a
+                                decay length, over which x_stop feels the profile; stubs quantise x_stop */
+
+void shw_design_opts_default(shw_design_opts *o)
+{
+  memset(o, 0, sizeof *o);
+  o->grade = 'd';
+  o->nstubs = SHW_PRESET_NSTUBS;
+  o->l = 0.01;
+  o->fixed = 0.005;
+  o->gmax = 0.0;
+  o->h = 0.0025;
+  o->mu = 26.32e9;
+  o->rho = 2700.0;
+  o->delta_c = 0.01;
+  o->M0 = 0;
+  o->N = 8;
+  o->maxit = 8;
+  o->tol = 0.0;
+}
+
+/* The design being made. */
+typedef struct dsg {
+  const shw_design_opts *o;
+  shw_opts bo;                       /* band solver options */
+  double gmax, tol;                  /* the bounds in use */
+  double gtab[DSG_NTAB], ftab[DSG_NTAB];
+  int ntab;                          /* table entries where f_lo still falls */
+} dsg;
+
+/* The local periodic cell of graded size g. */
+static void dsg_cell(const dsg *D, double g, shw_cell *c)
+{
+  const shw_design_opts *o = D->o;
+  double d = o->grade == 'd' ? g : o->fixed, w = o->grade == 'd' ? o->fixed : g;
+  if (g < DSG_NOSTUB * o->l) d = w = 0.0;
+  shw_cell_default(c);
+  c->l = o->l; c->h = o->h; c->mu = o->mu; c->rho = o->rho;
+  c->d_up = c->d_down = d;
+  c->w_up = c->w_down = w;
+}
+
+/* f_lo(g): the lower edge of the first symmetric gap of the cell of size g,
+** the top of symmetric band 1, taken at k = pi / l (its maximum sits 1e-7
+** inside the zone at N = 3, see NOTES: far below the design's tolerance). */
+static int dsg_edge(const dsg *D, double g, double *f, char *err)
+{
+  shw_cell c;
+  int rc;
+  dsg_cell(D, g, &c);
+  if ((rc = sband_at(&c, &D->bo, 0, 1, 1.0, f, err)) != SHW_OK) return rc;
+  if (*f == DBL_MAX) return fail(err, SHW_ENUMERIC, "symmetric band 1 not found below %g Hz", D->bo.fmax);
+  return SHW_OK;
+}
+
+/* g = f_lo^-1(f) inside the table's monotone part (ftab[ntab-1] < f < ftab[0]). */
+static int dsg_invert(const dsg *D, double f, double *g, char *err)
+{
+  int k = 0, it, rc;
+  double a, b, fm;
+  while (k + 2 < D->ntab && D->ftab[k + 1] > f) k++;
+  a = D->gtab[k]; b = D->gtab[k + 1];
+  for (it = 0; it < DSG_BISECT; it++) {
+    double m = 0.5 * (a + b);
+    if ((rc = dsg_edge(D, m, &fm, err)) != SHW_OK) return rc;
+    if (fm > f) a = m; else b = m;
+  }
+  *g = 0.5 * (a + b);
+  return SHW_OK;
+}
+
+/* The profile through the anchors (A[k], G[k]), k = 0..n-1 with A and G
+** ascending, at x: linear interpolation, the mean slope outside, clamped
+** into [0, gmax]. */
+static double dsg_profile(const double *A, const double *G, int n, double gmax, double l, double x)
+{
+  double g, s;
+  int k;
+  if (n == 0) return 0.0;
+  s = (n > 1 && A[n - 1] > A[0]) ? (G[n - 1] - G[0]) / (A[n - 1] - A[0]) : G[0] / fmax(A[0], l);
+  if (x <= A[0]) g = G[0] + s * (x - A[0]);
+  else if (x >= A[n - 1]) g = G[n - 1] + s * (x - A[n - 1]);
+  else {
+    for (k = 0; k + 1 < n && A[k + 1] < x; k++) ;
+    g = A[k + 1] > A[k] ? G[k] + (G[k + 1] - G[k]) * (x - A[k]) / (A[k + 1] - A[k]) : G[k + 1];
+  }
+  return fmin(gmax, fmax(0.0, g));
+}
+
+/* Pool-adjacent-violators: v[0..n-1] replaced by its least-squares
+** non-decreasing fit (blocks of equal values).  w: n doubles of work, c: n ints. */
+static void dsg_isotonic(double *v, int n, double *w, int *c)
+{
+  int nb = 0, i, j, k = 0;
+  for (i = 0; i < n; i++) {
+    w[nb] = v[i]; c[nb] = 1; nb++;
+    while (nb > 1 && w[nb - 2] > w[nb - 1]) {
+      w[nb - 2] = (w[nb - 2] * c[nb - 2] + w[nb - 1] * c[nb - 1]) / (c[nb - 2] + c[nb - 1]);
+      c[nb - 2] += c[nb - 1];
+      nb--;
+    }
+  }
+  for (i = 0; i < nb; i++)
+    for (j = 0; j < c[i]; j++) v[k++] = w[i];
+}
+
+/* The stubs of the profile through the anchors. */
+static void dsg_stubs(const dsg *D, const double *A, const double *G, int n, shw_stub *st)
+{
+  const shw_design_opts *o = D->o;
+  int j;
+  for (j = 0; j < o->nstubs; j++) {
+    double x = (j + 0.5) * o->l, g = dsg_profile(A, G, n, D->gmax, o->l, x);
+    if (g < DSG_NOSTUB * o->l) g = 0.0;
+    st[j].x = x;
+    st[j].d_up = st[j].d_down = o->grade == 'd' ? g : (g > 0 ? o->fixed : 0.0);
+    st[j].w_up = st[j].w_down = o->grade == 'd' ? (g > 0 ? o->fixed : 0.0) : g;
+  }
+}
+
+static int dsg_check(const shw_design_opts *o, int nf, const double *f, const double *x, char *err)
+{
+  int i;
+  if (!o) return fail(err, SHW_EINPUT, "no options");
+  if (o->grade != 'd' && o->grade != 'w') return fail(err, SHW_EINPUT, "grade must be 'd' or 'w'");
+  if (o->nstubs < 2 || o->nstubs > 100000) return fail(err, SHW_EINPUT, "nstubs = %d must be in [2, 100000]", o->nstubs);
+  if (!(o->l > 0 && o->l < 1e6)) return fail(err, SHW_EINPUT, "l = %g must be in (0, 1e6) [m]", o->l);
+  if (!(o->h > 0 && o->h < 1e6)) return fail(err, SHW_EINPUT, "h = %g must be in (0, 1e6) [m]", o->h);
+  if (!(o->mu > 0 && o->rho > 0 && o->mu < 1e30 && o->rho < 1e30)) return fail(err, SHW_EINPUT, "mu and rho must be > 0");
+  if (!(o->fixed > 0 && o->fixed < 1e6)) return fail(err, SHW_EINPUT, "the fixed size %g must be in (0, 1e6) [m]", o->fixed);
+  if (o->grade == 'd' && o->fixed > o->l) return fail(err, SHW_EINPUT, "the fixed width %g m exceeds the period l = %g m", o->fixed, o->l);
+  if (!(o->gmax >= 0 && o->gmax < 1e6)) return fail(err, SHW_EINPUT, "gmax = %g must be in [0, 1e6) [m]", o->gmax);
+  if (o->grade == 'w' && o->gmax > o->l) return fail(err, SHW_EINPUT, "gmax = %g m: a width must not exceed the period l = %g m", o->gmax, o->l);
+  if (!(o->delta_c > 0 && o->delta_c < 1)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", o->delta_c);
+  if (o->N < 0 || o->N > SHW_NMAX) return fail(err, SHW_EINPUT, "N = %d must be in [0, %d]", o->N, SHW_NMAX);
+  if (o->maxit < 0 || o->maxit > 100) return fail(err, SHW_EINPUT, "maxit = %d must be in [0, 100]", o->maxit);
+  if (!(o->tol >= 0 && o->tol < 1e6)) return fail(err, SHW_EINPUT, "tol = %g must be in [0, 1e6) [m]", o->tol);
+  if (nf < 1 || nf > 100000 || !f || !x) return fail(err, SHW_EINPUT, "the target needs 1 to 100000 points");
+  for (i = 0; i < nf; i++) {
+    int j;
+    if (!(f[i] > 0 && f[i] < 1e15)) return fail(err, SHW_EINPUT, "target point %d: f = %g Hz must be in (0, 1e15)", i + 1, f[i]);
+    if (!(x[i] > -1e6 && x[i] < 1e6)) return fail(err, SHW_EINPUT, "target point %d: x_stop = %g m must be finite", i + 1, x[i]);
+    for (j = 0; j < i; j++)
+      if (f[j] == f[i]) return fail(err, SHW_EINPUT, "target points %d and %d have the same f = %g Hz", j + 1, i + 1, f[i]);
+  }
+  return SHW_OK;
+}
+
+void shw_design_free(shw_design *d)
+{
+  if (!d) return;
+  free(d->stubs); free(d->f); free(d->x_target); free(d->x_stop); free(d->x_stop_pred);
+  free(d);
+}
+
+/* The worst miss of xs against xt over n points; *at its index.  A point
+** that never stops (-1) misses by its distance to x_end. */
+static double dsg_residual(const double *xs, const double *xt, int n, double x_end, int *at)
+{
+  double r = -1.0;
+  int i;
+  *at = 0;
+  for (i = 0; i < n; i++) {
+    double m = fabs((xs[i] < 0 ? x_end : xs[i]) - xt[i]);
+    if (m > r) { r = m; *at = i; }
+  }
+  return r;
+}
+
+int shw_design_run(const shw_design_opts *o, int nf, const double *f, const double *x_target, shw_design **out,
+                   char *err)
+{
+  dsg D;
+  shw_design *R = NULL;
+  shw_stub *st = NULL, *best = NULL;
+  shw_plate p;
+  double *g = NULL, *a = NULL, *A = NULL, *G = NULL, *work = NULL, *xs = NULL, *miss = NULL, *xt = NULL, cs, xa, step, x_end, bestr = HUGE_VAL;
+  int *ord = NULL, *use = NULL, *iw = NULL, rc, i, k, nuse = 0, it, stall = 0, at, n_above = 0, n_below = 0, rise = -1;
+  char why[SHW_ERRLEN];
+  *out = NULL;
+  if ((rc = dsg_check(o, nf, f, x_target, err)) != SHW_OK) return rc;
+  memset(&D, 0, sizeof D);
+  D.o = o;
+  cs = sqrt(o->mu / o->rho);
+  shw_opts_default(&D.bo);
+  D.bo.N = o->N;
+  D.bo.Ns = -1;
+  D.bo.fmax = DSG_BAND_FMAX * cs / (2.0 * o->l);
+  D.gmax = o->gmax > 0 ? o->gmax : (o->grade == 'd' ? 0.8 * o->l : o->l);
+  D.tol = o->tol > 0 ? o->tol : 0.5 * o->l;
+  R = calloc(1, sizeof *R);
+  st = malloc(sizeof(shw_stub) * o->nstubs);
+  best = malloc(sizeof(shw_stub) * o->nstubs);
+  g = malloc(sizeof(double) * nf); a = malloc(sizeof(double) * nf); A = malloc(sizeof(double) * nf);
+  G = malloc(sizeof(double) * nf); work = malloc(sizeof(double) * nf); xs = malloc(sizeof(double) * nf);
+  miss = malloc(sizeof(double) * nf); xt = malloc(sizeof(double) * nf);
+  ord = malloc(sizeof(int) * nf); use = malloc(sizeof(int) * nf); iw = malloc(sizeof(int) * nf);
+  if (R) {
+    R->f = malloc(sizeof(double) * nf); R->x_target = malloc(sizeof(double) * nf);
+    R->x_stop = malloc(sizeof(double) * nf); R->x_stop_pred = malloc(sizeof(double) * nf);
+  }
+  if (!R || !st || !best || !g || !a || !A || !G || !work || !xs || !miss || !xt || !ord || !use || !iw || !R->f || !R->x_target ||
+      !R->x_stop || !R->x_stop_pred) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  /* the target in ascending f */
+  for (i = 0; i < nf; i++) ord[i] = i;
+  for (i = 1; i < nf; i++)
+    for (k = i; k > 0 && f[ord[k - 1]] > f[ord[k]]; k--) { int t = ord[k]; ord[k] = ord[k - 1]; ord[k - 1] = t; }
+  R->nf = nf;
+  for (i = 0; i < nf; i++) { R->f[i] = f[ord[i]]; R->x_target[i] = x_target[ord[i]]; }
+  for (i = 0; i + 1 < nf && rise < 0; i++)
+    if (R->x_target[i + 1] > R->x_target[i]) rise = i;
+  /* 1. the band-edge table and the inverse edge map */
+  for (k = 0; k < DSG_NTAB; k++) {
+    D.gtab[k] = D.gmax * k / (DSG_NTAB - 1.0);
+    if ((rc = dsg_edge(&D, D.gtab[k], &D.ftab[k], err)) != SHW_OK) goto done;
+    if (k > 0 && !(D.ftab[k] < D.ftab[k - 1])) break;
+  }
+  D.ntab = k;
+  if (D.ntab < 2) { rc = fail(err, SHW_EINPUT, "the gap edge does not fall as the graded size grows from 0: nothing to grade"); goto done; }
+  R->gmax = D.gtab[D.ntab - 1];
+  R->f_edge_max = D.ftab[0];
+  R->f_edge_min = D.ftab[D.ntab - 1];
+  for (i = 0; i < nf; i++) {
+    use[i] = 0;
+    if (R->f[i] >= D.ftab[0]) n_above++;
+    else if (R->f[i] <= D.ftab[D.ntab - 1]) n_below++;
+    else {
+      if ((rc = dsg_invert(&D, R->f[i], &g[nuse], err)) != SHW_OK) goto done;
+      a[nuse] = R->x_target[i];
+      use[i] = 1;
+      nuse++;
+    }
+  }
+  /* 2.-3. the band-edge rule, then corrections by the exact simulation */
+  p.h = o->h; p.mu = o->mu; p.rho = o->rho; p.nstubs = o->nstubs; p.stubs = st;
+  for (it = 0; it <= o->maxit; it++) {
+    double r;
+    int nx;
+    if (nuse > 0) {
+      for (k = 0; k < nuse; k++) work[k] = -a[k];  /* a_i non-increasing in f: -a non-decreasing */
+      dsg_isotonic(work, nuse, A, iw);
+      for (k = 0; k < nuse; k++) a[k] = fmin(2.0 * o->nstubs * o->l, fmax(-(double)o->nstubs * o->l, -work[k]));
+      for (k = 0; k < nuse; k++) { A[k] = a[nuse - 1 - k]; G[k] = g[nuse - 1 - k]; }
+      dsg_stubs(&D, A, G, nuse, st);
+    } else {  /* nothing to anchor: the widest rainbow the bounds allow */
+      double A2[2], G2[2];
+      A2[0] = 0.0; A2[1] = o->nstubs * o->l; G2[0] = 0.0; G2[1] = R->gmax;
+      dsg_stubs(&D, A2, G2, 2, st);
+    }
+    stop_grid(&p, &xa, &step, &nx);
+    x_end = xa + step * (nx - 1);  /* the last point shw_graded_stop samples */
+    if ((rc = shw_graded_stop(&p, o->M0, nf, R->f, o->delta_c, xs, NULL, err)) != SHW_OK) goto done;
+    r = dsg_residual(xs, R->x_target, nf, x_end, &at);
+    if (it == 0) R->residual_rule = r;
+    if (o->progress) o->progress(o->ctx, it, r, R->f[at]);
+    if (r < bestr) {
+      bestr = r;
+      memcpy(best, st, sizeof(shw_stub) * o->nstubs);
+      memcpy(R->x_stop, xs, sizeof(double) * nf);
+      R->iterations = it;
+      R->f_worst = R->f[at];
+      stall = 0;
+    } else stall++;
+    if (bestr <= DSG_FINE * D.tol || stall >= DSG_STALL || nuse == 0) break;
+    for (i = 0, k = 0; i < nf; i++)
+      if (use[i]) { miss[k] = xs[i] < 0 ? fmax(x_end - R->x_target[i], o->l) : xs[i] - R->x_target[i]; xt[k] = R->x_target[i]; k++; }
+    for (k = 0; k < nuse; k++) {  /* the smoothed miss moves each anchor */
+      double s = 0.0, ws = 0.0;
+      int q;
+      for (q = 0; q < nuse; q++) {
+        double wq = 1.0 - fabs(xt[q] - xt[k]) / (DSG_SMOOTH * o->l);
+        if (wq > 0) { s += wq * miss[q]; ws += wq; }
+      }
+      a[k] -= s / ws;
+    }
+  }
+  R->stubs = best;
+  best = NULL;
+  R->nstubs = o->nstubs;
+  p.stubs = R->stubs;
+  if ((rc = stop_predict(&p, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
+  R->residual = bestr;
+  R->tol = D.tol;
+  why[0] = '\0';
+  if (n_above > 0) {
+    for (i = 0; i < nf && R->f[i] < D.ftab[0]; i++) ;
+    snprintf(why, sizeof why, "%d target frequencies from %.6g kHz up lie above every local gap edge (the first symmetric gap starts at most at %.6g kHz, with no stubs)",
+             n_above, R->f[i] / 1e3, D.ftab[0] / 1e3);
+  } else if (n_below > 0) {
+    snprintf(why, sizeof why, "%d target frequencies from %.6g kHz down lie below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
+             n_below, R->f[n_below - 1] / 1e3, o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
+  } else if (rise >= 0) {
+    snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
+             R->x_target[rise], R->f[rise] / 1e3, R->x_target[rise + 1], R->f[rise + 1] / 1e3);
+  } else if (R->residual > D.tol) {
+    snprintf(why, sizeof why, "max |x_stop - x_target| = %.3g mm at %.6g kHz exceeds the tolerance %.3g mm",
+             1e3 * R->residual, R->f_worst / 1e3, 1e3 * D.tol);
+  }
+  R->met = why[0] == '\0';
+  memcpy(R->why, why, sizeof why);
+  *out = R;
+  R = NULL;
+done:
+  shw_design_free(R);
+  free(st); free(best); free(g); free(a); free(A); free(G); free(work); free(xs); free(miss); free(xt); free(ord); free(use); free(iw);
   return rc;
 }
 

@@ -377,4 +377,66 @@ int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err);
 ** Returns a status code. */
 int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err);
 
+/* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
+/* The designed plate: nstubs equal-on-both-faces stub pairs centred at
+** x2 = (j - 1/2) l, j = 1..nstubs, of which one size is graded (the height
+** d for grade 'd', the width w for grade 'w') and the other fixed. */
+typedef struct shw_design_opts {
+  char grade;     /* 'd': heights graded, widths fixed; 'w': widths graded, heights fixed */
+  int nstubs;     /* number of stub pairs, in [2, 100000] (default 100) */
+  double l;       /* stub pitch and local period [m] (0.01) */
+  double fixed;   /* the fixed size [m], > 0: the width (grade 'd', <= l) or the height (0.005) */
+  double gmax;    /* upper bound of the graded size [m]; 0: 0.8 l for d, l for w (0) */
+  double h, mu, rho;  /* plate half thickness [m], shear modulus [Pa], density [kg/m^3] (aluminium, 2h = 0.5 l) */
+  double delta_c; /* the amplitude ratio that counts as stopped, in (0, 1) (0.01) */
+  int M0;         /* truncation of the exact simulations, as in shw_graded_solve (0) */
+  int N;          /* truncation of the band solver for the local cells (8) */
+  int maxit;      /* correction iterations after the band-edge rule, in [0, 100] (8) */
+  double tol;     /* the target counts as met when max |x_stop - x_target| <= tol [m]; 0: l / 2 (0) */
+  void (*progress)(void *ctx, int iteration, double residual, double f_worst); /* may be NULL: called after
+                     each simulation (iteration 0 is the band-edge rule) with its max miss [m] and where [Hz] */
+  void *ctx;      /* passed to progress */
+} shw_design_opts;
+
+/* A design (free it with shw_design_free). */
+typedef struct shw_design {
+  int nstubs;
+  shw_stub *stubs;      /* [nstubs] the designed stubs (a stub file, shw_stubs_read's format) */
+  int nf;               /* target points, in ascending f: */
+  double *f;            /* [nf] frequency [Hz] */
+  double *x_target;     /* [nf] the wanted stop location [m] */
+  double *x_stop;       /* [nf] the simulated stop (shw_graded_stop) of the design, -1: never stops */
+  double *x_stop_pred;  /* [nf] the predicted stop (shw_graded_stop's x_stop_pred), -1: none */
+  double residual;      /* max |x_stop - x_target| [m] (a point that never stops misses by its distance
+                           to the end of the sampled plate) */
+  double f_worst;       /* where the residual is [Hz] */
+  double residual_rule; /* the same for the band-edge rule alone (iteration 0) [m] */
+  int iterations;       /* the correction iteration that gave the design (0: the band-edge rule) */
+  double tol;           /* the tolerance used [m] */
+  double gmax;          /* the largest graded size used: gmax, or less where f_lo stops falling [m] */
+  double f_edge_max, f_edge_min; /* f_lo at size 0 and at gmax [Hz]: the frequencies a design can stop */
+  int met;              /* 1: the target is met; 0: why says why not */
+  char why[SHW_ERRLEN]; /* "" or one line: a frequency outside [f_edge_min, f_edge_max], a target
+                           that rises with f (it needs a non-monotone profile), a residual > tol */
+} shw_design;
+
+/* Fills *o with the defaults shown in shw_design_opts. */
+void shw_design_opts_default(shw_design_opts *o);
+
+/* shw_design_run: a monotone stub profile within [0, gmax] whose simulated
+** stop map x_stop(f) (shw_graded_stop, delta_c) meets the target: nf >= 1
+** points (f[i] [Hz], distinct, x_target[i] [m]) in any order.  Method: the
+** band-edge rule (the local first symmetric gap's lower edge f_lo(g) of the
+** band solver equals f at x_target), then up to maxit corrections, each
+** moving the profile's anchor for f by the simulated miss (see shwave.c,
+** Part 12b).  A target that cannot be met is not an error: the best design
+** is returned with met = 0 and the reason in why.  On success *out is a new
+** design.  Returns SHW_OK, SHW_EINPUT (bad options or target), SHW_ENUMERIC,
+** SHW_ENOMEM. */
+int shw_design_run(const shw_design_opts *o, int nf, const double *f, const double *x_target,
+                   shw_design **out, char *err);
+
+/* Frees a design (NULL is allowed). */
+void shw_design_free(shw_design *d);
+
 #endif /* SHWAVE_H */
