@@ -25,7 +25,7 @@ test: shwave test/test_shwave
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2
+RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2
 
 run: shwave
 	@mkdir -p out
@@ -61,6 +61,10 @@ run-fig678-case2: shwave
 	./shwave graded --case 2 --field 80e3 --csv out/fig7_case2_80kHz.csv --svg out/fig7_case2_80kHz.svg
 	./shwave graded --case 2 --field 120e3 --csv out/fig7_case2_120kHz.csv --svg out/fig7_case2_120kHz.svg
 	./shwave graded --case 2 --quiet --stop out/fig8_case2_stop.csv --svg out/fig8_case2_stop.svg
+
+# Issue 11: one worked rainbow design (the residual line goes to a file).
+run-design: shwave
+	./shwave design --linear 80e3:0.70,120e3:0.30 --grade d --w 0.005 --quiet --out out/design_linear.csv --stubs-out out/design_linear_stubs.csv --svg out/design_linear.svg 2> out/design_linear_residual.txt
 
 run-fig9-case1: shwave
 	./shwave pulse --case 1 --f0 80e3 --receivers 0.4 --tmax 2e-3 --quiet --out out/fig9_case1_pulse.csv --svg out/fig9_case1_pulse.svg

@@ -3331,9 +3331,13 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 **      anchors (a_i, g_i), continued past the end anchors with the mean
 **      slope, clamped into [0, gmax], taken at the stub centres (j - 1/2) l;
 **   3. the exact simulation gives x_stop_i; each anchor moves by the miss,
-**      a_i -= x_stop_i - x_i (x_stop ~ a_i + L(f_i), L varying slowly), the
-**      a_i are made monotone (pool-adjacent-violators: the least-squares
-**      monotone fit), and step 3 repeats.
+**      a_i -= x_stop_i - x_i (x_stop ~ a_i + L(f_i), L varying slowly),
+**      the misses averaged over +-5 l of x_i (x_stop feels the profile over
+**      a decay length, and the stubs quantise it: |u| falls below delta_c
+**      at preferred places in each cell), the a_i are made monotone
+**      (pool-adjacent-violators: the least-squares monotone fit), and step 3
+**      repeats.  A worse design sends the next step back from the best one
+**      with half the length; three in a row end the search.
 ** The best design seen (least max |x_stop - x_target|) is the result.
 */
 
@@ -3519,7 +3523,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   shw_design *R = NULL;
   shw_stub *st = NULL, *best = NULL;
   shw_plate p;
-  double *g = NULL, *a = NULL, *A = NULL, *G = NULL, *work = NULL, *xs = NULL, *miss = NULL, *xt = NULL, cs, xa, step, x_end, bestr = HUGE_VAL;
+  double *g = NULL, *a = NULL, *A = NULL, *G = NULL, *work = NULL, *xs = NULL, *miss = NULL, *xt = NULL, *abest = NULL, om = 1.0, cs, xa, step, x_end, bestr = HUGE_VAL;
   int *ord = NULL, *use = NULL, *iw = NULL, rc, i, k, nuse = 0, it, stall = 0, at, n_above = 0, n_below = 0, rise = -1;
   char why[SHW_ERRLEN];
   *out = NULL;
@@ -3539,12 +3543,13 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   g = malloc(sizeof(double) * nf); a = malloc(sizeof(double) * nf); A = malloc(sizeof(double) * nf);
   G = malloc(sizeof(double) * nf); work = malloc(sizeof(double) * nf); xs = malloc(sizeof(double) * nf);
   miss = malloc(sizeof(double) * nf); xt = malloc(sizeof(double) * nf);
+  abest = malloc(sizeof(double) * nf);
   ord = malloc(sizeof(int) * nf); use = malloc(sizeof(int) * nf); iw = malloc(sizeof(int) * nf);
   if (R) {
     R->f = malloc(sizeof(double) * nf); R->x_target = malloc(sizeof(double) * nf);
     R->x_stop = malloc(sizeof(double) * nf); R->x_stop_pred = malloc(sizeof(double) * nf);
   }
-  if (!R || !st || !best || !g || !a || !A || !G || !work || !xs || !miss || !xt || !ord || !use || !iw || !R->f || !R->x_target ||
+  if (!R || !st || !best || !g || !a || !A || !G || !work || !xs || !miss || !xt || !abest || !ord || !use || !iw || !R->f || !R->x_target ||
       !R->x_stop || !R->x_stop_pred) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   /* the target in ascending f */
   for (i = 0; i < nf; i++) ord[i] = i;
@@ -3598,25 +3603,30 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     r = dsg_residual(xs, R->x_target, nf, x_end, &at);
     if (it == 0) R->residual_rule = r;
     if (o->progress) o->progress(o->ctx, it, r, R->f[at]);
-    if (r < bestr) {
+    if (r < bestr) {  /* a better design: its misses give the next step */
       bestr = r;
       memcpy(best, st, sizeof(shw_stub) * o->nstubs);
       memcpy(R->x_stop, xs, sizeof(double) * nf);
       R->iterations = it;
       R->f_worst = R->f[at];
       stall = 0;
-    } else stall++;
+      om = 1.0;
+      for (i = 0, k = 0; i < nf; i++)
+        if (use[i]) { miss[k] = xs[i] < 0 ? fmax(x_end - R->x_target[i], o->l) : xs[i] - R->x_target[i]; xt[k] = R->x_target[i]; k++; }
+      memcpy(abest, a, sizeof(double) * nuse);
+    } else {  /* worse: back to the best, half the step */
+      stall++;
+      om *= 0.5;
+    }
     if (bestr <= DSG_FINE * D.tol || stall >= DSG_STALL || nuse == 0) break;
-    for (i = 0, k = 0; i < nf; i++)
-      if (use[i]) { miss[k] = xs[i] < 0 ? fmax(x_end - R->x_target[i], o->l) : xs[i] - R->x_target[i]; xt[k] = R->x_target[i]; k++; }
-    for (k = 0; k < nuse; k++) {  /* the smoothed miss moves each anchor */
-      double s = 0.0, ws = 0.0;
+    for (k = 0; k < nuse; k++) {  /* the miss, smoothed over +-DSG_SMOOTH l of x_target */
+      double s = 0.0, ws = 0.0, sw = DSG_SMOOTH * o->l;
       int q;
       for (q = 0; q < nuse; q++) {
-        double wq = 1.0 - fabs(xt[q] - xt[k]) / (DSG_SMOOTH * o->l);
+        double wq = 1.0 - fabs(xt[q] - xt[k]) / sw;
         if (wq > 0) { s += wq * miss[q]; ws += wq; }
       }
-      a[k] -= s / ws;
+      a[k] = abest[k] - om * s / ws;
     }
   }
   R->stubs = best;
@@ -3647,7 +3657,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   R = NULL;
 done:
   shw_design_free(R);
-  free(st); free(best); free(g); free(a); free(A); free(G); free(work); free(xs); free(miss); free(xt); free(ord); free(use); free(iw);
+  free(st); free(best); free(g); free(a); free(A); free(G); free(work); free(xs); free(miss); free(xt); free(abest); free(ord); free(use); free(iw);
   return rc;
 }
 
@@ -4041,6 +4051,7 @@ enum {
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
   F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
+  F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
 };
@@ -4058,10 +4069,10 @@ typedef struct flagdef {
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 static const flagdef FLAGS[NFLAGS] = {
-  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
+  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO " design"},
   {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
-  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
-  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
+  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down); design --grade w: the fixed height (0.005)", GEO " design"},
+  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down); design --grade d: the fixed width (0.005)", GEO " design"},
   {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
   {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
   {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
@@ -4097,7 +4108,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
-  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded: the amplitude ratio that counts as stopped", GRADED},
+  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded, design: the amplitude ratio that counts as stopped", GRADED " design"},
   {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0)", PLATE},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
@@ -4106,11 +4117,17 @@ static const flagdef FLAGS[NFLAGS] = {
   {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
   {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
   {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " PLATE},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " PLATE},
+  {"target", 's', 0, 0, 0, "-", "-", "design: the wanted stop map, CSV f_Hz,x_stop_m", "design"},
+  {"linear", 's', 0, 0, 0, "Hz:m", "-", "design: F1:X1,F2:X2, the straight map from (F1, X1) to (F2, X2), a point per 2 l", "design"},
+  {"grade", 's', 0, 0, 0, "-", "d", "design: the graded size, d (height; width --w fixed) or w (width; height --d fixed)", "design"},
+  {"stubs-out", 's', 0, 0, 0, "-", "none", "design: the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
+  {"n-stubs", 'i', 2, 100000, 0, "-", "100", "design: stub pairs, centred at (j - 1/2) l", "design"},
+  {"dmax", 'd', 0, 1e6, 1, "m", "0.008", "design: largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " PLATE " design"},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " PLATE " design"},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design"},
 };
 
 typedef struct cli {
@@ -4254,7 +4271,10 @@ static void print_help(const char *cmd)
          "          with period 4 tmax; --snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P\n"
          "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
          "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
-         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n\n");
+         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n"
+         "  design  a rainbow: the stub profile whose frequencies stop where --target or --linear wants (the\n"
+         "          local gap-edge rule, then corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,\n"
+         "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -5367,10 +5387,199 @@ done:
   return rc;
 }
 
+/* ---------------------------------------------------------------------- */
+/* design: a stub file from a wanted stop map (issue 11)                  */
+/* ---------------------------------------------------------------------- */
+
+#define DESIGN_MAXPTS 10000  /* target points (--target lines) */
+#define DESIGN_LINEAR_DX 2.0 /* --linear: one target point per 2 l of x_stop */
+
+/* --target FILE: CSV f_Hz,x_stop_m into malloc'ed f[], x[] (n points). */
+static int read_target(const char *path, double **f, double **x, int *n, char *err)
+{
+  FILE *fp = fopen(path, "rb");
+  char line[512];
+  int lineno = 0;
+  *f = *x = NULL;
+  *n = 0;
+  if (!fp) return fail(err, SHW_EINPUT, "--target: cannot read '%s'", path);
+  *f = malloc(sizeof(double) * DESIGN_MAXPTS);
+  *x = malloc(sizeof(double) * DESIGN_MAXPTS);
+  if (!*f || !*x) { fclose(fp); free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  while (fgets(line, sizeof line, fp)) {
+    char *p = line, *e;
+    double a, b;
+    lineno++;
+    if (!strchr(line, '\n') && !feof(fp)) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d is too long", lineno); }
+    grd_chomp(line);
+    if (lineno == 1) {
+      if (strcmp(line, "f_Hz,x_stop_m") != 0) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line 1 must be the header f_Hz,x_stop_m"); }
+      continue;
+    }
+    if (line[0] == '\0') continue;
+    a = strtod(p, &e);
+    if (e == p || *e != ',') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    p = e + 1;
+    b = strtod(p, &e);
+    if (e == p || *e != '\0') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    if (!(a > 0 && a < 1e15) || !(b > -1e6 && b < 1e6)) {
+      fclose(fp);
+      return fail(err, SHW_EINPUT, "--target: line %d: f must be in (0, 1e15) Hz and x_stop in (-1e6, 1e6) m", lineno);
+    }
+    if (*n == DESIGN_MAXPTS) { fclose(fp); return fail(err, SHW_EINPUT, "--target: more than %d points", DESIGN_MAXPTS); }
+    (*f)[*n] = a; (*x)[*n] = b; (*n)++;
+  }
+  fclose(fp);
+  if (*n == 0) return fail(err, SHW_EINPUT, "--target: '%s' has no target points", path);
+  return SHW_OK;
+}
+
+/* --linear F1:X1,F2:X2: points every DESIGN_LINEAR_DX l of x_stop (at least 2). */
+static int linear_target(const char *s, double l, double **f, double **x, int *n, char *err)
+{
+  double f1, x1, f2, x2, m;
+  char tail;
+  int i;
+  *f = *x = NULL;
+  if (sscanf(s, "%lf:%lf,%lf:%lf%c", &f1, &x1, &f2, &x2, &tail) != 4 || !(f1 > 0 && f1 < 1e15) || !(f2 > 0 && f2 < 1e15) ||
+      !(fabs(x1) < 1e6 && fabs(x2) < 1e6) || f1 == f2)
+    return fail(err, SHW_EINPUT, "--linear: '%s' is not F1:X1,F2:X2 (two distinct frequencies in (0, 1e15) Hz, positions in m)", s);
+  m = ceil(fabs(x2 - x1) / (DESIGN_LINEAR_DX * l) - 1e-9) + 1;
+  *n = m < 2 ? 2 : m > 1000 ? 1000 : (int)m;
+  *f = malloc(sizeof(double) * *n);
+  *x = malloc(sizeof(double) * *n);
+  if (!*f || !*x) { free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < *n; i++) {
+    double t = i / (*n - 1.0);
+    (*f)[i] = f1 + (f2 - f1) * t;
+    (*x)[i] = x1 + (x2 - x1) * t;
+  }
+  return SHW_OK;
+}
+
+static void design_progress(void *ctx, int it, double r, double fw)
+{
+  (void)ctx;
+  if (it == 0) fprintf(stderr, "shwave design: band-edge rule: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", 1e3 * r, fw / 1e3);
+  else fprintf(stderr, "shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", it, 1e3 * r, fw / 1e3);
+}
+
+/* The stop maps (target, achieved, predicted) over the profile. */
+static void design_svg(FILE *fp, const shw_design *d, char grade)
+{
+  svg g;
+  double f0 = d->f[0] / 1e3, f1 = d->f[d->nf - 1] / 1e3, xmax = 0.0, gmax = 0.0, span = (d->nstubs + 0.5) * (d->stubs[1].x - d->stubs[0].x);
+  double *fk = malloc(sizeof(double) * d->nf), *xs = malloc(sizeof(double) * d->nstubs), *gs = malloc(sizeof(double) * d->nstubs);
+  int *ok = malloc(sizeof(int) * d->nf), j;
+  char sub[200];
+  if (!fk || !xs || !gs || !ok) { free(fk); free(xs); free(gs); free(ok); return; }
+  if (f1 <= f0) { f0 -= 1; f1 += 1; }
+  for (j = 0; j < d->nf; j++) {
+    fk[j] = d->f[j] / 1e3;
+    xmax = fmax(xmax, fmax(d->x_target[j], fmax(d->x_stop[j], d->x_stop_pred[j])));
+  }
+  for (j = 0; j < d->nstubs; j++) {
+    xs[j] = d->stubs[j].x;
+    gs[j] = 1e3 * (grade == 'd' ? d->stubs[j].d_up : d->stubs[j].w_up);
+    gmax = fmax(gmax, gs[j]);
+  }
+  snprintf(sub, sizeof sub, "max |x_stop - x_target| = %.2f mm at %.6g kHz (band-edge rule alone: %.1f mm)%s", 1e3 * d->residual,
+           d->f_worst / 1e3, 1e3 * d->residual_rule, d->met ? "" : ": the target is not met");
+  svg_doc_begin(fp, 700, 56 + 420 + 250, "Rainbow design: stop map and stub profile", sub);
+  svg_begin_panel(&g, fp, 1, 50, 700, 420, f0, f1, 0.0, 1.08 * fmax(xmax, 1e-3), "stop map: where each frequency stops", NULL,
+                  "frequency f [kHz]", "x_stop [m]");
+  svg_line(&g, d->nf, fk, d->x_target, NULL, "#999999", 3.0);
+  for (j = 0; j < d->nf; j++) ok[j] = d->x_stop_pred[j] >= 0;
+  svg_line(&g, d->nf, fk, d->x_stop_pred, ok, "#c0392b", 1.3);
+  for (j = 0; j < d->nf; j++)
+    if (d->x_stop[j] >= 0) svg_marker(&g, fk[j], d->x_stop[j], 'S', "#1f5fbf");
+  svg_legend(&g, 0, '-', "#999999", "target");
+  svg_legend(&g, 1, 'S', "#1f5fbf", "achieved (simulated)");
+  svg_legend(&g, 2, '-', "#c0392b", "predicted (local Im k)");
+  svg_end(&g);
+  svg_begin_panel(&g, fp, 2, 50 + 420, 700, 250, 0.0, span, 0.0, 1.1 * fmax(gmax, 1e-3),
+                  grade == 'd' ? "the profile: stub height d (width fixed)" : "the profile: stub width w (height fixed)", NULL,
+                  "stub centre x2 [m]", grade == 'd' ? "d [mm]" : "w [mm]");
+  svg_line(&g, d->nstubs, xs, gs, NULL, "#2ca02c", 1.5);
+  for (j = 0; j < d->nstubs; j++) svg_marker(&g, xs[j], gs[j], '.', "#2ca02c");
+  svg_end(&g);
+  fputs("</svg>\n", fp);
+  free(fk); free(xs); free(gs); free(ok);
+}
+
+static int cmd_design(const cli *a, char *err)
+{
+  shw_design_opts o;
+  shw_design *d = NULL;
+  double *f = NULL, *x = NULL, s;
+  int n = 0, rc, j;
+  outfile of;
+  shw_design_opts_default(&o);
+  if (a->set[F_TARGET] == a->set[F_LINEAR]) return fail(err, SHW_EINPUT, "give one of --target FILE or --linear F1:X1,F2:X2");
+  if (!a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out FILE is needed (CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m)");
+  if (a->set[F_GRADE]) {
+    if (strcmp(a->s[F_GRADE], "d") == 0) o.grade = 'd';
+    else if (strcmp(a->s[F_GRADE], "w") == 0) o.grade = 'w';
+    else return fail(err, SHW_EINPUT, "--grade: '%s' is not one of: d, w", a->s[F_GRADE]);
+  }
+  s = a->set[F_L] ? a->v[F_L] / o.l : 1.0;  /* a new --l rescales the default geometry */
+  o.l *= s; o.h *= s; o.fixed *= s;
+  if (o.grade == 'd' && a->set[F_D]) return fail(err, SHW_EINPUT, "--d: --grade d designs the heights; give the fixed width with --w");
+  if (o.grade == 'w' && a->set[F_W]) return fail(err, SHW_EINPUT, "--w: --grade w designs the widths; give the fixed height with --d");
+  if (o.grade == 'd' && a->set[F_W]) o.fixed = a->v[F_W];
+  if (o.grade == 'w' && a->set[F_D]) o.fixed = a->v[F_D];
+  if (!(o.fixed > 0)) return fail(err, SHW_EINPUT, "--%s: the fixed %s must be > 0 m", o.grade == 'd' ? "w" : "d", o.grade == 'd' ? "width" : "height");
+  if (o.grade == 'd' && o.fixed > o.l) return fail(err, SHW_EINPUT, "--w: %g m exceeds the period --l = %g m (allowed: (0, l])", o.fixed, o.l);
+  if (a->set[F_DMAX]) o.gmax = a->v[F_DMAX];
+  if (o.grade == 'w' && o.gmax > o.l) return fail(err, SHW_EINPUT, "--dmax: with --grade w it bounds the width: %g m exceeds --l = %g m", o.gmax, o.l);
+  if (a->set[F_NSTUBS]) o.nstubs = (int)a->v[F_NSTUBS];
+  if (a->set[F_DELTAC]) o.delta_c = a->v[F_DELTAC];
+  if (!(o.delta_c < 1.0)) return fail(err, SHW_EINPUT, "--delta-c: 1 is not allowed for design (must be in (0, 1))");
+  if (!a->set[F_QUIET]) o.progress = design_progress;
+  rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
+  if (rc != SHW_OK) goto done;
+  if (!a->set[F_QUIET])
+    fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
+  if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "f_Hz,x_target_m,x_stop_m,x_stop_pred_m\n");
+  for (j = 0; j < d->nf; j++) {
+    fprintf(of.f, "%.9g,%.6g,", d->f[j], d->x_target[j]);
+    if (d->x_stop[j] >= 0) fprintf(of.f, "%.6g", d->x_stop[j]);
+    fprintf(of.f, ",");
+    if (d->x_stop_pred[j] >= 0) fprintf(of.f, "%.6g", d->x_stop_pred[j]);
+    fprintf(of.f, "\n");
+  }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_STUBSOUT]) {
+    if ((rc = out_open(&of, a->s[F_STUBSOUT], "--stubs-out", err)) != SHW_OK) goto done;
+    fprintf(of.f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
+    for (j = 0; j < d->nstubs; j++)
+      fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", d->stubs[j].x, d->stubs[j].d_up, d->stubs[j].w_up, d->stubs[j].d_down,
+              d->stubs[j].w_down);
+    if ((rc = out_close(&of, "--stubs-out", err)) != SHW_OK) goto done;
+  }
+  if (a->set[F_SVG]) {
+    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
+    design_svg(of.f, d, o.grade);
+    if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
+  }
+  /* the result, also with --quiet */
+  fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequencies "
+                  "(band-edge rule alone: %.2f mm; design of correction %d)\n",
+          1e3 * d->residual, d->f_worst / 1e3, d->nf, 1e3 * d->residual_rule, d->iterations);
+  if (!d->met) fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+done:
+  shw_design_free(d);
+  free(f); free(x);
+  return rc;
+}
+
 static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
   {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
+  {"design", cmd_design},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -5396,7 +5605,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg, design; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

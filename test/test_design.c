@@ -73,7 +73,190 @@ static void design_test_stop(void)
         "shw_graded_stop: delta_c = 1 is refused", "%s", err);
 }
 
+/* ---------------------------------------------------------------------- */
+/* shw_design_run (issue 11)                                              */
+/* ---------------------------------------------------------------------- */
+
+static void design_test_pieces(void)
+{
+  double v[6] = {1, 3, 2, 4, 0.5, 5}, w[6], fe = 0.0, f2 = 0.0, g = 0.0;
+  int c[6], rc, ng = 0;
+  shw_design_opts o;
+  dsg D;
+  shw_gap *gp = NULL;
+  shw_cell cell;
+  char err[SHW_ERRLEN];
+  /* the least-squares monotone fit of 1 3 2 4 0.5 5 pools (3, 2, 4, 0.5) into their mean 2.375 */
+  dsg_isotonic(v, 6, w, c);
+  check(v[0] == 1 && v[1] == 2.375 && v[4] == 2.375 && v[5] == 5,
+        "design: pool-adjacent-violators gives the least-squares monotone fit", "%g %g %g %g %g %g", v[0], v[1], v[2], v[3], v[4], v[5]);
+  /* the gap edge of the band-edge rule against shw_gaps' lower edge (the maximum of band 1 over k, a
+  ** different path): below c / (4h) = 312 kHz every band is symmetric, so gap 1 is the symmetric one */
+  shw_design_opts_default(&o);
+  memset(&D, 0, sizeof D);
+  D.o = &o;
+  shw_opts_default(&D.bo);
+  D.bo.N = o.N; D.bo.Ns = -1; D.bo.fmax = 400e3;
+  rc = dsg_edge(&D, 0.004, &fe, err);
+  dsg_cell(&D, 0.004, &cell);
+  if (rc == SHW_OK) rc = shw_gaps(&cell, &D.bo, 0.0, 1.0, 11, &gp, &ng, err);
+  check(rc == SHW_OK && ng >= 1 && gp[0].band == 1 && relerr(fe, gp[0].lo) < 1e-7,
+        "design: f_lo(d = 4 mm) at k = pi/l is shw_gaps' lower edge of gap 1 (N = 8)", "%.3f Hz vs %.3f Hz", fe,
+        ng ? gp[0].lo : 0.0);
+  free(gp);
+  /* the inverse edge map: f_lo(f_lo^-1(100 kHz)) = 100 kHz */
+  for (D.ntab = 0; D.ntab < DSG_NTAB; D.ntab++) {
+    D.gtab[D.ntab] = 0.008 * D.ntab / (DSG_NTAB - 1.0);
+    dsg_edge(&D, D.gtab[D.ntab], &D.ftab[D.ntab], err);
+  }
+  rc = dsg_invert(&D, 100e3, &g, err);
+  if (rc == SHW_OK) rc = dsg_edge(&D, g, &f2, err);
+  check(rc == SHW_OK && fabs(f2 - 100e3) < 1e-6 && g > 0.003 && g < 0.0035, "design: f_lo^-1 inverts the gap edge",
+        "g = %.9f m, f_lo(g) = %.6f Hz", g, f2);
+}
+
+/* Case 1 back from its own stop map (the issue's check), on the reduced
+** target 70, 75, ..., 145 kHz and truncation TD_M0 (the full 1 kHz map and
+** the default truncation: see README; 16 points keep the test under 1 s). */
+static void design_test_case1(void)
+{
+  enum { NT = 16 };
+  shw_stub pre[SHW_PRESET_NSTUBS];
+  shw_plate p;
+  shw_design_opts o;
+  shw_design *d = NULL;
+  double f[NT], x[NT], xlo = 1e9, xhi = -1e9, worst = 0.0, wx = 0.0;
+  char err[SHW_ERRLEN];
+  int i, rc, ok = 1;
+  shw_plate_preset(1, &p, pre, err);
+  for (i = 0; i < NT; i++) f[i] = 70e3 + 5e3 * i;
+  rc = shw_graded_stop(&p, TD_M0, NT, f, 0.01, x, NULL, err);
+  for (i = 0; i < NT; i++) { ok = ok && x[i] > 0; xlo = fmin(xlo, x[i]); xhi = fmax(xhi, x[i]); }
+  check(rc == SHW_OK && ok && xhi > 0.9 && xlo < 0.25, "design: the target is Case 1's simulated stop map, 70-145 kHz",
+        "x_stop from %.4f to %.4f m", xhi, xlo);
+  shw_design_opts_default(&o);
+  o.M0 = TD_M0;
+  if (rc == SHW_OK) rc = shw_design_run(&o, NT, f, x, &d, err);
+  ok = rc == SHW_OK && d->nstubs == SHW_PRESET_NSTUBS;
+  for (i = 0; ok && i < d->nstubs; i++) {
+    const shw_stub *s = &d->stubs[i];
+    ok = s->x == pre[i].x && s->w_up == 0.005 && s->w_down == 0.005 && s->d_up == s->d_down;
+    if (s->x >= xlo && s->x <= xhi && fabs(s->d_up - pre[i].d_up) > worst) { worst = fabs(s->d_up - pre[i].d_up); wx = s->x; }
+  }
+  check(ok && worst < 0.02 * 0.008, "design: Case 1's map gives back d_j = 0.8 l j / 100 to 2% of 0.8 l where the stops are",
+        "max |d - d_j| = %.4f mm (%.2f%% of 0.8 l) at x2 = %.3f m", 1e3 * worst, 100 * worst / 0.008, wx);
+  check(ok && d->met && d->residual < 0.005 && d->residual_rule > 0.05,
+        "design: Case 1's map met to 5 mm after corrections (the band-edge rule alone misses by the decay length)",
+        "residual %.2f mm (band-edge rule %.1f mm), correction %d", ok ? 1e3 * d->residual : -1.0, ok ? 1e3 * d->residual_rule : -1.0,
+        ok ? d->iterations : -1);
+  shw_design_free(d);
+}
+
+/* The linear target 80 kHz at 0.70 m to 120 kHz at 0.30 m (the issue's
+** check), designed on the 21 points of --linear and checked at every 1 kHz
+** between by a simulation of its own (truncation TD_M0). */
+static void design_test_linear(void)
+{
+  enum { NT = 21, NC = 41 };
+  shw_design_opts o;
+  shw_design *d = NULL;
+  shw_plate p;
+  double f[NT], x[NT], fc[NC], xc[NC], worst = 0.0, fw = 0.0;
+  char err[SHW_ERRLEN];
+  int i, rc, mono = 1;
+  for (i = 0; i < NT; i++) { f[i] = 80e3 + 2e3 * i; x[i] = 0.70 - 0.02 * i; }
+  shw_design_opts_default(&o);
+  o.M0 = TD_M0;
+  rc = shw_design_run(&o, NT, f, x, &d, err);
+  if (rc == SHW_OK) {
+    plate_init(&p, d->stubs, d->nstubs);
+    for (i = 0; i < NC; i++) fc[i] = 80e3 + 1e3 * i;
+    rc = shw_graded_stop(&p, TD_M0, NC, fc, 0.01, xc, NULL, err);
+    for (i = 0; rc == SHW_OK && i < NC; i++) {
+      double m = xc[i] < 0 ? 1.0 : fabs(xc[i] - (0.70 - 0.01 * i));
+      if (m > worst) { worst = m; fw = fc[i]; }
+    }
+    for (i = 1; i < d->nstubs; i++) mono = mono && d->stubs[i].d_up >= d->stubs[i - 1].d_up && d->stubs[i].d_up <= 0.008;
+  }
+  check(rc == SHW_OK && d->met && mono && worst < 0.005,
+        "design: the linear map 80 kHz at 0.70 m to 120 kHz at 0.30 m is met to 5 mm at every kHz between, monotone heights <= 0.8 l",
+        "max miss %.2f mm at %.0f Hz (design residual %.2f mm)", 1e3 * worst, fw, rc == SHW_OK ? 1e3 * d->residual : -1.0);
+  shw_design_free(d);
+}
+
+/* Targets that cannot be met are reported (met = 0, why), not silently missed. */
+static void design_test_impossible(void)
+{
+  shw_design_opts o;
+  shw_design *d = NULL;
+  double fa[2] = {165e3, 170e3}, xa[2] = {0.3, 0.2}, fb[2] = {50e3, 55e3}, xb[2] = {0.6, 0.5};
+  double fr[3] = {90e3, 100e3, 110e3}, xr[3] = {0.4, 0.6, 0.3};
+  char err[SHW_ERRLEN];
+  int rc;
+  shw_design_opts_default(&o);
+  o.M0 = TD_M0;
+  o.maxit = 2;
+  rc = shw_design_run(&o, 2, fa, xa, &d, err);
+  check(rc == SHW_OK && !d->met && strstr(d->why, "above every local gap edge") && fabs(d->f_edge_max - 156.11e3) < 20,
+        "design: frequencies above c / (2l) = 156.1 kHz are reported as above every local gap", "%s", rc == SHW_OK ? d->why : err);
+  shw_design_free(d);
+  rc = shw_design_run(&o, 2, fb, xb, &d, err);
+  check(rc == SHW_OK && !d->met && strstr(d->why, "below the gap edge of the largest stub"),
+        "design: frequencies below f_lo(dmax) are reported", "%s", rc == SHW_OK ? d->why : err);
+  shw_design_free(d);
+  rc = shw_design_run(&o, 3, fr, xr, &d, err);
+  check(rc == SHW_OK && !d->met && strstr(d->why, "non-monotone") && strstr(d->why, "100 kHz"),
+        "design: a map whose x_stop rises with f is reported as needing non-monotone stubs", "%s", rc == SHW_OK ? d->why : err);
+  shw_design_free(d);
+  fr[1] = 90e3;
+  check(shw_design_run(&o, 3, fr, xr, &d, err) == SHW_EINPUT && strstr(err, "same f"),
+        "design: two target points at one frequency are refused", "%s", err);
+}
+
+/* The design command: files, columns, the residual line, errors. */
+static void design_test_cli(void)
+{
+  shw_stub *st = NULL;
+  int rc, ns = 0;
+  char err[SHW_ERRLEN];
+  write_file("test_dt.csv", "f_Hz,x_stop_m\n170e3,0.2\n165e3,0.3\n");
+  rc = run("design --target test_dt.csv --quiet --out test_do.csv --stubs-out test_ds.csv --svg test_dv.svg", "test_stdout.txt",
+           "test_stderr.txt");
+  check(rc == 0 && file_contains("test_do.csv", "f_Hz,x_target_m,x_stop_m,x_stop_pred_m\n165000,0.3,") && file_lines("test_do.csv") == 3 &&
+            file_contains("test_stderr.txt", "residual max |x_stop - x_target|") &&
+            file_contains("test_stderr.txt", "the target cannot be met: 2 target frequencies from 165 kHz up") &&
+            file_contains("test_dv.svg", "</svg>") && file_contains("test_dv.svg", "predicted") && file_size("test_stdout.txt") == 0,
+        "design --target: CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m in ascending f, SVG, residual and 'cannot be met' on stderr, exit 0",
+        "exit %d", rc);
+  rc = shw_stubs_read("test_ds.csv", &st, &ns, err);
+  check(rc == SHW_OK && ns == 100 && st[0].x == 0.005 && st[99].x == 0.995 && st[99].w_up == 0.005 &&
+            file_contains("test_ds.csv", "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n"),
+        "design --stubs-out: a stub file that graded --stubs reads, 100 stubs at (j - 1/2) l", "rc %d, %d stubs", rc, ns);
+  free(st);
+  remove("test_do.csv");
+  rc = run("design --linear 80e3:0.7,120e3:0.3 --grade w --w 0.004 --out test_do.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_contains("test_stderr.txt", "--w") && file_size("test_do.csv") < 0 && file_size("test_stdout.txt") == 0,
+        "design --grade w --w: exit 2 naming --w, nothing written", "exit %d", rc);
+  rc = run("design --linear 80e3:0.7 --out test_do.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_contains("test_stderr.txt", "--linear") && file_size("test_do.csv") < 0,
+        "design --linear with one point: exit 2 naming --linear", "exit %d", rc);
+  write_file("test_dt.csv", "f_Hz,x_stop_m\n80e3,0.7\n90e3,zero\n");
+  rc = run("design --target test_dt.csv --out test_do.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_contains("test_stderr.txt", "--target: line 3") && file_size("test_do.csv") < 0,
+        "design --target with a malformed line: exit 2 naming the line", "exit %d", rc);
+  rc = run("design --target test_dt.csv --linear 80e3:0.7,120e3:0.3 --out test_do.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_contains("test_stderr.txt", "one of --target") && file_size("test_do.csv") < 0,
+        "design with both --target and --linear: exit 2", "exit %d", rc);
+  remove("test_dt.csv"); remove("test_do.csv"); remove("test_ds.csv"); remove("test_dv.svg");
+  remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
 static void run_design_tests(void)
 {
   design_test_stop();
+  design_test_pieces();
+  design_test_case1();
+  design_test_linear();
+  design_test_impossible();
+  design_test_cli();
 }
