@@ -4466,15 +4466,18 @@ void shw_design_free(shw_design *d)
   free(d);
 }
 
-/* The worst miss of xs against xt over n points; *at its index.  A point
-** that never stops (-1) misses by its distance to x_end. */
-static double dsg_residual(const double *xs, const double *xt, int n, double x_end, int *at)
+/* The worst miss of xs against xt over the n points (those with mask[i]
+** set, when mask is not NULL and sets any); *at its index.  A point that
+** never stops (-1) misses by its distance to x_end. */
+static double dsg_residual(const double *xs, const double *xt, int n, const int *mask, double x_end, int *at)
 {
   double r = -1.0;
-  int i;
+  int i, any = 0;
   *at = 0;
+  for (i = 0; mask && i < n; i++) any |= mask[i];
   for (i = 0; i < n; i++) {
     double m = fabs((xs[i] < 0 ? x_end : xs[i]) - xt[i]);
+    if (any && !mask[i]) continue;
     if (m > r) { r = m; *at = i; }
   }
   return r;
@@ -4564,14 +4567,15 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     stop_grid(&p, &xa, &step, &nx);
     x_end = xa + step * (nx - 1);  /* the last point shw_graded_stop samples */
     if ((rc = shw_graded_stop(&p, o->M0, nf, R->f, o->delta_c, xs, NULL, err)) != SHW_OK) goto done;
-    r = dsg_residual(xs, R->x_target, nf, x_end, &at);
-    if (it == 0) R->residual_rule = r;
+    r = dsg_residual(xs, R->x_target, nf, use, x_end, &at);  /* the points the design can reach decide */
+    if (it == 0) R->residual_rule = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
     if (o->progress) o->progress(o->ctx, it, r, R->f[at]);
     if (r < bestr) {  /* a better design: its misses give the next step */
       bestr = r;
       memcpy(best, st, sizeof(shw_stub) * o->nstubs);
       memcpy(R->x_stop, xs, sizeof(double) * nf);
       R->iterations = it;
+      R->residual = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
       R->f_worst = R->f[at];
       stall = 0;
       om = 1.0;
@@ -4598,16 +4602,15 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   R->nstubs = o->nstubs;
   p.stubs = R->stubs;
   if ((rc = stop_predict(&p, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
-  R->residual = bestr;
   R->tol = D.tol;
   why[0] = '\0';
   if (n_above > 0) {
     for (i = 0; i < nf && R->f[i] < D.ftab[0]; i++) ;
-    snprintf(why, sizeof why, "%d target frequencies from %.6g kHz up lie above every local gap edge (the first symmetric gap starts at most at %.6g kHz, with no stubs)",
-             n_above, R->f[i] / 1e3, D.ftab[0] / 1e3);
+    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz up lie%s above every local gap edge (the first symmetric gap starts at most at %.6g kHz, with no stubs)",
+             n_above, n_above == 1 ? "y" : "ies", R->f[i] / 1e3, n_above == 1 ? "s" : "", D.ftab[0] / 1e3);
   } else if (n_below > 0) {
-    snprintf(why, sizeof why, "%d target frequencies from %.6g kHz down lie below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
-             n_below, R->f[n_below - 1] / 1e3, o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
+    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
+             n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
   } else if (rise >= 0) {
     snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
              R->x_target[rise], R->f[rise] / 1e3, R->x_target[rise + 1], R->f[rise + 1] / 1e3);

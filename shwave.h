@@ -407,7 +407,8 @@ typedef struct shw_design_opts {
   int maxit;      /* correction iterations after the band-edge rule, in [0, 100] (8) */
   double tol;     /* the target counts as met when max |x_stop - x_target| <= tol [m]; 0: l / 2 (0) */
   void (*progress)(void *ctx, int iteration, double residual, double f_worst); /* may be NULL: called after
-                     each simulation (iteration 0 is the band-edge rule) with its max miss [m] and where [Hz] */
+                     each simulation (iteration 0 is the band-edge rule) with its max miss [m] and where [Hz],
+                     over the points inside [f_edge_min, f_edge_max] (those decide which design is best) */
   void *ctx;      /* passed to progress */
 } shw_design_opts;
 

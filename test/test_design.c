@@ -208,6 +208,17 @@ static void design_test_impossible(void)
   check(rc == SHW_OK && !d->met && strstr(d->why, "non-monotone") && strstr(d->why, "100 kHz"),
         "design: a map whose x_stop rises with f is reported as needing non-monotone stubs", "%s", rc == SHW_OK ? d->why : err);
   shw_design_free(d);
+  {  /* one unreachable point does not spoil the others: the reachable ones decide the best design */
+    double fm[3] = {100e3, 110e3, 170e3}, xm[3] = {0.5, 0.42, 0.2};
+    o.maxit = 8;
+    rc = shw_design_run(&o, 3, fm, xm, &d, err);
+    check(rc == SHW_OK && !d->met && strstr(d->why, "1 target frequency from 170 kHz up lies above") &&
+              fabs(d->x_stop[0] - 0.5) < 0.005 && fabs(d->x_stop[1] - 0.42) < 0.005,
+          "design: with one point above every gap the others are still met to 5 mm, and that point reported",
+          "x_stop %.4f %.4f m; %s", rc == SHW_OK ? d->x_stop[0] : -1.0, rc == SHW_OK ? d->x_stop[1] : -1.0, rc == SHW_OK ? d->why : err);
+    shw_design_free(d);
+    o.maxit = 2;
+  }
   fr[1] = 90e3;
   check(shw_design_run(&o, 3, fr, xr, &d, err) == SHW_EINPUT && strstr(err, "same f"),
         "design: two target points at one frequency are refused", "%s", err);
