@@ -4491,7 +4491,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   shw_stub *st = NULL, *best = NULL;
   shw_plate p;
   double *g = NULL, *a = NULL, *A = NULL, *G = NULL, *work = NULL, *xs = NULL, *miss = NULL, *xt = NULL, *abest = NULL, om = 1.0, cs, xa, step, x_end, bestr = HUGE_VAL;
-  int *ord = NULL, *use = NULL, *iw = NULL, rc, i, k, nuse = 0, it, stall = 0, at, n_above = 0, n_below = 0, rise = -1;
+  int *ord = NULL, *use = NULL, *iw = NULL, rc, i, k, nuse = 0, it, stall = 0, outside = -1, at, n_above = 0, n_below = 0, rise = -1;
   char why[SHW_ERRLEN];
   *out = NULL;
   if ((rc = dsg_check(o, nf, f, x_target, err)) != SHW_OK) return rc;
@@ -4541,6 +4541,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     use[i] = 0;
     if (R->f[i] >= D.ftab[0]) n_above++;
     else if (R->f[i] <= D.ftab[D.ntab - 1]) n_below++;
+    else if (!(R->x_target[i] >= 0.0 && R->x_target[i] <= o->nstubs * o->l)) { if (outside < 0) outside = i; }
     else {
       if ((rc = dsg_invert(&D, R->f[i], &g[nuse], err)) != SHW_OK) goto done;
       a[nuse] = R->x_target[i];
@@ -4611,6 +4612,9 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   } else if (n_below > 0) {
     snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
              n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
+  } else if (outside >= 0) {
+    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (--n-stubs) or another target",
+             R->x_target[outside], R->f[outside] / 1e3, o->nstubs * o->l);
   } else if (rise >= 0) {
     snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
              R->x_target[rise], R->f[rise] / 1e3, R->x_target[rise + 1], R->f[rise + 1] / 1e3);
@@ -6575,9 +6579,9 @@ static int cmd_design(const cli *a, char *err)
     if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
   }
   /* the result, also with --quiet */
-  fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequencies "
+  fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
                   "(band-edge rule alone: %.2f mm; design of correction %d)\n",
-          1e3 * d->residual, d->f_worst / 1e3, d->nf, 1e3 * d->residual_rule, d->iterations);
+          1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations);
   if (!d->met) fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
 done:
   shw_design_free(d);

@@ -408,7 +408,7 @@ typedef struct shw_design_opts {
   double tol;     /* the target counts as met when max |x_stop - x_target| <= tol [m]; 0: l / 2 (0) */
   void (*progress)(void *ctx, int iteration, double residual, double f_worst); /* may be NULL: called after
                      each simulation (iteration 0 is the band-edge rule) with its max miss [m] and where [Hz],
-                     over the points inside [f_edge_min, f_edge_max] (those decide which design is best) */
+                     over the points inside [f_edge_min, f_edge_max] and the stubs (they decide the best) */
   void *ctx;      /* passed to progress */
 } shw_design_opts;
 
@@ -430,8 +430,9 @@ typedef struct shw_design {
   double gmax;          /* the largest graded size used: gmax, or less where f_lo stops falling [m] */
   double f_edge_max, f_edge_min; /* f_lo at size 0 and at gmax [Hz]: the frequencies a design can stop */
   int met;              /* 1: the target is met; 0: why says why not */
-  char why[SHW_ERRLEN]; /* "" or one line: a frequency outside [f_edge_min, f_edge_max], a target
-                           that rises with f (it needs a non-monotone profile), a residual > tol */
+  char why[SHW_ERRLEN]; /* "" or one line: a frequency outside [f_edge_min, f_edge_max], an
+                           x_target outside the stubs [0, nstubs l], a target that rises with f (it
+                           needs a non-monotone profile), a residual > tol */
 } shw_design;
 
 /* Fills *o with the defaults shown in shw_design_opts. */

@@ -219,6 +219,11 @@ static void design_test_impossible(void)
     shw_design_free(d);
     o.maxit = 2;
   }
+  xb[0] = 1.6; xb[1] = 1.5; fb[0] = 90e3; fb[1] = 100e3;
+  rc = shw_design_run(&o, 2, fb, xb, &d, err);
+  check(rc == SHW_OK && !d->met && strstr(d->why, "outside the stubs (0 to 1 m)"),
+        "design: a stop wanted past the last stub (1.5 m of a 1 m array) is reported", "%s", rc == SHW_OK ? d->why : err);
+  shw_design_free(d);
   fr[1] = 90e3;
   check(shw_design_run(&o, 3, fr, xr, &d, err) == SHW_EINPUT && strstr(err, "same f"),
         "design: two target points at one frequency are refused", "%s", err);
