@@ -30,7 +30,7 @@ RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-f
 run: shwave
 	@mkdir -p out
 	@$(MAKE) --no-print-directory -j2 $(RUN_PARTS)
-	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11 into out/ (see README)"
+	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11, and one rainbow design, into out/ (see README)"
 
 run-tables-fig2: shwave
 	./shwave table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40 --quiet --out out/table1.csv
