@@ -6618,15 +6618,15 @@ static void design_progress(void *ctx, int it, double r, double fw)
   else fprintf(stderr, "shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", it, 1e3 * r, fw / 1e3);
 }
 
-/* The stop maps (target, achieved, predicted) over the profile. */
-static void design_svg(FILE *fp, const shw_design *d, char grade)
+/* The stop maps (target, achieved, predicted) over the profile; SHW_OK or SHW_ENOMEM. */
+static int design_svg(FILE *fp, const shw_design *d, char grade, char *err)
 {
   svg g;
   double f0 = d->f[0] / 1e3, f1 = d->f[d->nf - 1] / 1e3, xmax = 0.0, gmax = 0.0, span = (d->nstubs + 0.5) * (d->stubs[1].x - d->stubs[0].x);
   double *fk = malloc(sizeof(double) * d->nf), *xs = malloc(sizeof(double) * d->nstubs), *gs = malloc(sizeof(double) * d->nstubs);
   int *ok = malloc(sizeof(int) * d->nf), j;
   char sub[200];
-  if (!fk || !xs || !gs || !ok) { free(fk); free(xs); free(gs); free(ok); return; }
+  if (!fk || !xs || !gs || !ok) { free(fk); free(xs); free(gs); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
   if (f1 <= f0) { f0 -= 1; f1 += 1; }
   for (j = 0; j < d->nf; j++) {
     fk[j] = d->f[j] / 1e3;
@@ -6659,6 +6659,7 @@ static void design_svg(FILE *fp, const shw_design *d, char grade)
   svg_end(&g);
   fputs("</svg>\n", fp);
   free(fk); free(xs); free(gs); free(ok);
+  return SHW_OK;
 }
 
 static int cmd_design(const cli *a, char *err)
@@ -6715,7 +6716,7 @@ static int cmd_design(const cli *a, char *err)
   }
   if (a->set[F_SVG]) {
     if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
-    design_svg(of.f, d, o.grade);
+    if ((rc = design_svg(of.f, d, o.grade, err)) != SHW_OK) goto done;
     if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
   }
   /* the result, also with --quiet */
