@@ -16,7 +16,7 @@ all: shwave
 shwave: shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ shwave.c $(LDLIBS)
 
-test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c test/test_edge.c shwave.c shwave.h complex_lu.c
+test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c test/test_edge.c test/test_design.c shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ test/test_shwave.c $(LDLIBS)
 
 test: shwave test/test_shwave
@@ -25,12 +25,12 @@ test: shwave test/test_shwave
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2 run-fig2-edge
+RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge
 
 run: shwave
 	@mkdir -p out
 	@$(MAKE) --no-print-directory -j2 $(RUN_PARTS)
-	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11 into out/ (see README)"
+	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11, and one rainbow design, into out/ (see README)"
 
 run-tables-fig2: shwave
 	./shwave table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40 --quiet --out out/table1.csv
@@ -68,6 +68,10 @@ run-fig678-case2: shwave
 	./shwave graded --case 2 --field 80e3 --csv out/fig7_case2_80kHz.csv --svg out/fig7_case2_80kHz.svg
 	./shwave graded --case 2 --field 120e3 --csv out/fig7_case2_120kHz.csv --svg out/fig7_case2_120kHz.svg
 	./shwave graded --case 2 --quiet --stop out/fig8_case2_stop.csv --svg out/fig8_case2_stop.svg
+
+# Issue 11: one worked rainbow design (the residual line goes to a file).
+run-design: shwave
+	./shwave design --linear 80e3:0.70,120e3:0.30 --grade d --w 0.005 --quiet --out out/design_linear.csv --stubs-out out/design_linear_stubs.csv --svg out/design_linear.svg 2> out/design_linear_residual.txt
 
 run-fig9-case1: shwave
 	./shwave pulse --case 1 --f0 80e3 --receivers 0.4 --tmax 2e-3 --quiet --out out/fig9_case1_pulse.csv --svg out/fig9_case1_pulse.svg
