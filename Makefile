@@ -16,7 +16,7 @@ all: shwave
 shwave: shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ shwave.c $(LDLIBS)
 
-test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c test/test_hostile.c shwave.c shwave.h complex_lu.c
+test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c test/test_edge.c test/test_design.c test/test_hostile.c shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ test/test_shwave.c $(LDLIBS)
 
 test: shwave test/test_shwave
@@ -25,12 +25,12 @@ test: shwave test/test_shwave
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2
+RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge
 
 run: shwave
 	@mkdir -p out
 	@$(MAKE) --no-print-directory -j2 $(RUN_PARTS)
-	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11 into out/ (see README)"
+	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11, and one rainbow design, into out/ (see README)"
 
 run-tables-fig2: shwave
 	./shwave table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40 --quiet --out out/table1.csv
@@ -43,6 +43,13 @@ run-tables-fig2: shwave
 	./shwave gaps --kpts 51 --d 0.006 --w 0.005 --human --out out/fig2c_gaps.txt
 	./shwave mode --k 1 --band 1 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_lower.vtk --csv out/fig2a_mode_gap1_lower.csv --svg out/fig2a_mode_gap1_lower.svg > out/fig2a_mode_gap1_lower.txt
 	./shwave mode --k 1 --band 2 --d 0.002 --w 0.002 --vtk out/fig2a_mode_gap1_upper.vtk --csv out/fig2a_mode_gap1_upper.csv --svg out/fig2a_mode_gap1_upper.svg > out/fig2a_mode_gap1_upper.txt
+
+# Issue 15: the converged band diagram (corner-exact basis, every root to 1e-7)
+# over the paper's N = 3 (data/fig2a_bands.csv, the golden of run-tables-fig2),
+# and the error against the number of unknowns for both bases.
+run-fig2-edge: shwave
+	./shwave bands --converge --kpts 51 --d 0.002 --w 0.002 --quiet --out out/fig2a_bands_converged.csv --svg out/fig2a_bands_converged.svg --overlay data/fig2a_bands.csv
+	./shwave convergence --k 1 --band 1 --d 0.002 --w 0.002 --quiet --out out/convergence_fig2a.csv --svg out/convergence_fig2a.svg
 
 run-fig3: shwave
 	./shwave sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet --out out/fig3_gaps_vs_d.csv --svg out/fig3_gaps_vs_d.svg
@@ -61,6 +68,10 @@ run-fig678-case2: shwave
 	./shwave graded --case 2 --field 80e3 --csv out/fig7_case2_80kHz.csv --svg out/fig7_case2_80kHz.svg
 	./shwave graded --case 2 --field 120e3 --csv out/fig7_case2_120kHz.csv --svg out/fig7_case2_120kHz.svg
 	./shwave graded --case 2 --quiet --stop out/fig8_case2_stop.csv --svg out/fig8_case2_stop.svg
+
+# Issue 11: one worked rainbow design (the residual line goes to a file).
+run-design: shwave
+	./shwave design --linear 80e3:0.70,120e3:0.30 --grade d --w 0.005 --quiet --out out/design_linear.csv --stubs-out out/design_linear_stubs.csv --svg out/design_linear.svg 2> out/design_linear_residual.txt
 
 run-fig9-case1: shwave
 	./shwave pulse --case 1 --f0 80e3 --receivers 0.4 --tmax 2e-3 --quiet --out out/fig9_case1_pulse.csv --svg out/fig9_case1_pulse.svg

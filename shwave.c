@@ -15,8 +15,10 @@
 **   Part 1  The cell, the material and the options         (Section 3)
 **   Part 2  The fields in the plate and in the stubs       (Eqs. 2-7)
 **   Part 3  The overlap integrals                          (Eq. 13)
+**   Part 3b Overlaps of the corner-exact mouth functions   (Bessel J_{n+1/6})
 **   Part 4  The matched system and its determinant         (Eqs. 8-12, 14)
 **   Part 5  The reduced Hermitian system and its count     (Eqs. 16-17)
+**   Part 5b The corner-exact formulation and its count     (issue 15)
 **   Part 6  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7  The flat plate                                 (Eq. 18)
 **   Part 8  The public entry points
@@ -24,6 +26,7 @@
 **   Part 8c Converged values: extrapolation in N
 **   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
 **   Part 12 Pulses in time, local Bloch waves of a graded plate (Figs. 8-11)
+**   Part 12b Rainbow design: a stub file from a wanted stop map (issue 11)
 **   Part 9  Output files
 **   Part 10 The command line
 **
@@ -50,6 +53,10 @@
 /* The largest truncation accepted: the whole problem is then a dense
 ** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
 #define SHW_NMAX 1000
+
+/* Part 5b's default: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
+** (the unequal-stub cell of the tests to ~1e-9, the paper's to ~1e-10). */
+#define EDGE_NA_DEFAULT 8
 
 /* Writes a formatted one-line message into err (SHW_ERRLEN bytes) if err is
 ** not NULL, and returns code. */
@@ -88,6 +95,8 @@ void shw_opts_default(shw_opts *o)
   o->fmax = 500e3;
   o->method = SHW_METHOD_COUNT;
   o->df = 0.0;
+  o->basis = SHW_BASIS_PAPER;
+  o->nedge = 0;
 }
 
 static int finite_pos(double x) { return x > 0.0 && x <= DBL_MAX; }
@@ -118,6 +127,11 @@ static int opts_check(const shw_opts *o, char *err)
   if (o->method != SHW_METHOD_COUNT && o->method != SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "method must be count or scan");
   if (!(o->df <= DBL_MAX)) return fail(err, SHW_EINPUT, "df must be a finite number [Hz]");
+  if (o->basis != SHW_BASIS_PAPER && o->basis != SHW_BASIS_EDGE)
+    return fail(err, SHW_EINPUT, "basis must be paper or edge");
+  if (o->nedge > 32) return fail(err, SHW_EINPUT, "nedge must be an integer in [1, 32] (or <= 0: the default 8)");
+  if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
+    return fail(err, SHW_EINPUT, "method scan goes with the paper's basis only");
   return SHW_OK;
 }
 
@@ -241,6 +255,159 @@ static cx overlap_M(double k2, double w, int n)
 static double stub_norm(int n, double w) { return n == 0 ? w : 0.5 * w; }
 
 /* ====================================================================== */
+/* Part 3b. Overlaps of the corner-exact mouth functions (Gegenbauer's    */
+/*          integral; fractional-order Bessel functions)                  */
+/* ====================================================================== */
+/*
+** The corner-exact formulation (Part 5b) expands the traction on a stub's
+** mouth, t = 2 x2 / w in [-1, 1], in
+**     psi_n(t) = (1 - t^2)^(nu - 1/2) C_n^nu(t),   nu = 1/6 or 5/6,
+** (C_n^nu the Gegenbauer polynomials).  nu = 1/6 gives the weight
+** (1 - t^2)^(-1/3): the traction r^(-1/3) at a 270-degree corner of
+** anti-plane shear (u ~ r^(2/3) sin(2 theta / 3)); nu = 5/6 gives
+** (1 - t^2)^(+1/3), the next term r^(1/3) of the corner expansion.  Their
+** overlaps with every plane wave follow from Gegenbauer's integral
+** (DLMF 18.17.17; Watson, Bessel functions, 3.32):
+**
+**   F_n(z) = int_{-1}^{1} psi_n(t) e^{-i z t} dt
+**          = c_n (-i)^n u_n(z),   u_n(z) = J_{n+nu}(z) / z^nu,
+**   c_n    = pi 2^(1-nu) Gamma(n + 2 nu) / (n! Gamma(nu)),
+**
+** for z >= 0, and F_n(-z) = conj F_n(z) (psi_n is real).  u_n is entire in
+** z (u_n(0) = 2^-nu / Gamma(1 + nu) for n = 0, 0 otherwise) and decays as
+** z^(-1/2 - nu): the overlaps fall algebraically, which is what Part 5b's
+** tail sums exploit.
+**
+** J_mu(z), mu = n + nu, is computed three ways, each where it is accurate
+** to a few units of the last place:
+**   z <= 2: the power series (terms fall at once, no cancellation);
+**   z >= zA(mu) = max(25, mu^2/2 + 10): Hankel's asymptotic expansion,
+**     J_mu = sqrt(2/(pi z)) Re(e^{i chi} sum_k i^k a_k(mu) z^-k),
+**     chi = z - (mu/2 + 1/4) pi, a_k = prod_{j<=k} (4 mu^2 - (2j-1)^2) / (k! 8^k)
+**     (DLMF 10.17.3), summed until a term is below 1e-17;
+**   otherwise: Miller's backward recurrence J_{mu-1} = (2 mu / z) J_mu -
+**     J_{mu+1} from an order far above z, normalised by
+**     (z/2)^nu = sum_k (nu + 2k) Gamma(nu + k) / k! J_{nu+2k}(z) (DLMF 10.23.15).
+*/
+
+#define EDGE_HANKEL_TERMS 60   /* most terms of Hankel's expansion (it stops far earlier) */
+#define EDGE_NMAX 64           /* highest degree n of a mouth function */
+/* Miller's starting order stays below this: z < hankel_from(EDGE_NMAX + 1) = 2122 there. */
+#define EDGE_MILLER_MAX 4096
+
+/* zA(mu): where Hankel's expansion reaches double precision for order mu. */
+static double hankel_from(double mu) { return fmax(25.0, 0.5 * mu * mu + 10.0); }
+
+/* a_k(mu) of Hankel's expansion for k = 0..kmax-1 into a[]; returns the
+** number of terms needed at z (the first below 1e-17 ends the series). */
+static int hankel_coef(double mu, double z, double *a, int kmax)
+{
+  double m4 = 4.0 * mu * mu, zk = 1.0;
+  int k;
+  a[0] = 1.0;
+  for (k = 1; k < kmax; k++) {
+    a[k] = a[k - 1] * (m4 - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
+    zk /= z;
+    if (fabs(a[k]) * zk < 1e-17) return k + 1;
+  }
+  return kmax;
+}
+
+/* J_mu(z) for z >= hankel_from(mu), by Hankel's expansion. */
+static double bessel_hankel(double mu, double z)
+{
+  double a[EDGE_HANKEL_TERMS], P = 0.0, Q = 0.0, zk = 1.0, chi;
+  int k, n = hankel_coef(mu, z, a, EDGE_HANKEL_TERMS);
+  for (k = 0; k < n; k++, zk /= z) {  /* P + i Q = sum i^k a_k z^-k */
+    double t = a[k] * zk;
+    switch (k & 3) {
+    case 0: P += t; break;
+    case 1: Q += t; break;
+    case 2: P -= t; break;
+    default: Q -= t; break;
+    }
+  }
+  chi = z - (0.5 * mu + 0.25) * PI;
+  return sqrt(2.0 / (PI * z)) * (P * cos(chi) - Q * sin(chi));
+}
+
+/* edge_u: u[n] = J_{n+nu}(z) / z^nu for n = 0..nmax (<= EDGE_NMAX), 0 < nu < 1, z >= 0. */
+static void edge_u(double nu, int nmax, double z, double *u)
+{
+  int n;
+  if (z <= 2.0) {  /* power series: u_n = (z/2)^n 2^-nu sum_k (-z^2/4)^k / (k! Gamma(n+nu+k+1)) */
+    double q = -0.25 * z * z, zn = pow(2.0, -nu);
+    for (n = 0; n <= nmax; n++, zn *= 0.5 * z) {
+      double t = 1.0 / tgamma(n + nu + 1.0), s = t;
+      int k;
+      for (k = 1; k < 60 && fabs(t) > 1e-18 * fabs(s); k++) {
+        t *= q / (k * (n + nu + k));
+        s += t;
+      }
+      u[n] = zn * s;
+    }
+    return;
+  }
+  {
+    double zpow = pow(z, -nu);
+    int nmiller = -1;
+    for (n = nmax; n >= 0; n--)  /* orders high enough for Hankel, the rest by recurrence */
+      if (z >= hankel_from(n + nu)) u[n] = bessel_hankel(n + nu, z) * zpow;
+      else { nmiller = n; break; }
+    if (nmiller >= 0) {
+      int M = (int)ceil(fmax((double)nmiller, z) + 11.0 * cbrt(z) + 20.0), m;
+      double jp1 = 0.0, j = 1e-300, sum = 0.0, r;
+      /* r_k = Gamma(nu + k) / k! for the normalisation, k = M/2 down to 0: go up once */
+      double rk[EDGE_MILLER_MAX / 2 + 2], keep[EDGE_NMAX + 1];
+      rk[0] = tgamma(nu);
+      for (m = 1; m <= M / 2 + 1; m++) rk[m] = rk[m - 1] * (nu + m - 1.0) / m;
+      for (m = M; m >= 0; m--) {  /* j = J_{nu+m} (unnormalised) */
+        if (m <= nmiller) keep[m] = j;
+        if ((m & 1) == 0) sum += (nu + m) * rk[m / 2] * j;
+        if (m > 0) {
+          double jm1 = 2.0 * (nu + m) / z * j - jp1;
+          jp1 = j;
+          j = jm1;
+          if (fabs(j) > 1e250) {  /* rescale everything kept so far */
+            int i;
+            j *= 1e-250; jp1 *= 1e-250; sum *= 1e-250;
+            for (i = m; i <= nmiller; i++) keep[i] *= 1e-250;
+          }
+        }
+      }
+      r = pow(0.5 * z, nu) / sum * zpow;
+      for (n = 0; n <= nmiller; n++) u[n] = keep[n] * r;
+    }
+  }
+}
+
+/* The constant c_n of Gegenbauer's integral. */
+static double edge_c(double nu, int n)
+{
+  return PI * pow(2.0, 1.0 - nu) * exp(lgamma(n + 2.0 * nu) - lgamma(n + 1.0) - lgamma(nu));
+}
+
+/* edge_F: F[n] = int_{-1}^{1} (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt for
+** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX). */
+static void edge_F(double nu, int nmax, double z, cx *F)
+{
+  double u[EDGE_NMAX + 1], cn = edge_c(nu, 0);
+  int n;
+  edge_u(nu, nmax, fabs(z), u);
+  for (n = 0; n <= nmax; n++, cn *= (n - 1 + 2.0 * nu) / n) {  /* c_{n+1} = c_n (n + 2 nu) / (n + 1) */
+    double v = cn * u[n];
+    cx p;
+    switch (n & 3) {  /* (-i)^n */
+    case 0: p = cx_make(v, 0.0); break;
+    case 1: p = cx_make(0.0, -v); break;
+    case 2: p = cx_make(-v, 0.0); break;
+    default: p = cx_make(0.0, v); break;
+    }
+    F[n] = z < 0.0 ? cx_conj(p) : p;
+  }
+}
+
+/* ====================================================================== */
 /* The solver object: one cell at one Bloch wavenumber                    */
 /* ====================================================================== */
 
@@ -260,12 +427,22 @@ typedef struct solver {
   cx *A;             /* work matrix for the largest system */
   int *piv;
   long nevals;       /* determinant and count evaluations */
+  struct esolver *edge; /* the corner-exact formulation (Part 5b) instead, or NULL */
 } solver;
+
+/* Part 5b's solver, used in place of Parts 4-5 when the options ask for it. */
+struct esolver;
+static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, struct esolver **out,
+                       char *err);
+static void esolver_free(struct esolver *e);
+static void edge_count(struct esolver *e, double om, int block, int *count, int *nzero);
+static rsy_det edge_det(struct esolver *e, double om, int block, int *Jfree);
 
 static void solver_free(solver *s)
 {
   free(s->k2); free(s->Mu); free(s->Md); free(s->mu_r); free(s->md_r); free(s->X); free(s->H);
   free(s->A); free(s->piv);
+  esolver_free(s->edge);
   memset(s, 0, sizeof *s);
 }
 
@@ -307,6 +484,13 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
   if (!s->k2 || !s->Mu || !s->Md || !s->mu_r || !s->md_r || !s->X || !s->H || !s->A || !s->piv) {
     solver_free(s);
     return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
+  }
+  if (o->basis == SHW_BASIS_EDGE) {  /* Part 5b: the mouth functions replace Parts 3-5 */
+    int na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT, nb = na / 2;
+    if ((rc = esolver_new(c, s->k, na, nb, 2.0 * PI * o->fmax, &s->edge, err)) != SHW_OK) {
+      solver_free(s);
+      return rc;
+    }
   }
   for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l;
   for (n = 0; n < s->ns; n++)
@@ -617,6 +801,11 @@ static int hermitian_assemble(solver *s, double om, int block, int *J0)
 static void ww_count(solver *s, double om, int block, int *count, int *nzero)
 {
   int J0, neg = 0, zer = 0, n;
+  if (s->edge) {
+    edge_count(s->edge, om, block, count, nzero);
+    s->nevals++;
+    return;
+  }
   n = hermitian_assemble(s, om, block, &J0);
   s->nevals++;
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
@@ -627,10 +816,736 @@ static void ww_count(solver *s, double om, int block, int *count, int *nzero)
 /* det(H) at om (with its poles) and the clamped count J0 there. */
 static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 {
-  int neg, zer, n = hermitian_assemble(s, om, block, J0);
+  int neg, zer, n;
   rsy_det d;
   s->nevals++;
+  if (s->edge) return edge_det(s->edge, om, block, J0);
+  n = hermitian_assemble(s, om, block, J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, &d);
+  return d;
+}
+
+/* ====================================================================== */
+/* Part 5b. The corner-exact formulation: mouth tractions, compliances    */
+/*          and their eigenvalue count                                    */
+/* ====================================================================== */
+/*
+** Why another formulation.  The paper's unknowns (Bloch orders in the
+** plate, cosine modes in the stubs) are smooth, but the field is not: at
+** each of the stubs' re-entrant corners (270 degrees) u ~ r^(2/3), and
+** the traction across the mouth ~ r^(-1/3).  Truncated smooth series then
+** converge only as N^(-4/3) (Part 8c).  Here the unknown is that traction
+** itself, expanded in functions that carry the corner behaviour (Part 3b);
+** a handful of them gives the roots to 1e-9.
+**
+** Unknowns.  On the upper mouth (x1 = h, |x2| < w_up/2) g_up = du/dx1, on
+** the lower mouth g_dn = -du/dx1 at x1 = -h (the plate's outward normal
+** derivatives; zero on the rest of the faces), each
+**     g = sum_i c_i i^(n_i) psi_i(2 x2 / w),   i = 1..nf (Part 3b),
+** family nu = 1/6 (n = 0..na-1) then nu = 5/6 (n = 0..nb-1).  The factor
+** i^n makes every matrix below real (as M = i^n m does in Part 3).
+**
+** Plate (Eqs. 2, 3 with Neumann data; order gamma, k_g = k + 2 pi gamma / l,
+** k1^2 = (omega/c)^2 - k_g^2).  With G_g = (1/l) int g e^{-i k_g x2} dx2,
+**     u(+h) = sum_g e^{i k_g x2} [ (P+Q)/2 G_up + (P-Q)/2 G_dn ],
+**     u(-h) = sum_g e^{i k_g x2} [ (P-Q)/2 G_up + (P+Q)/2 G_dn ],
+**     P = -cot(k1 h)/k1,  Q = tan(k1 h)/k1   (coth(kappa h)/kappa and
+**     tanh(kappa h)/kappa for evanescent orders, k1 = i kappa):
+** P is the compliance of the strip's symmetric motion cos(k1 x1), Q of
+** the antisymmetric sin(k1 x1).
+**
+** Stub (Eqs. 4-5; modes phi_j = cos(alpha_j (x2 + w/2)), alpha_j = j pi / w,
+** q_j^2 = (omega/c)^2 - alpha_j^2, N_j = int phi_j^2): traction
+** continuity at the mouth fixes C_j q_j sin(q_j d) N_j = int g phi_j, so
+**     u_stub(mouth) = sum_j phi_j T_j / N_j int g phi_j,  T_j = cot(q_j d)/q_j.
+**
+** Galerkin.  u_plate = u_stub on each mouth, tested with the same
+** functions, gives D(omega) c = 0 with the real symmetric
+**     D = (1/l) sum_g f_g f_g^T [P, Q blocks] + sum_j (-T_j / N_j) s_j s_j^T,
+**     f_i(g) = int psi_i e^{-i k_g x2} i^(n_i) = (w/2) c_n sgn(k_g)^n u_n(|k_g| w/2),
+**     s_i(j) = int psi_i phi_j i^(n_i) = (w/2) c_n u_n(j pi/2) [j = n mod 2]
+** (Part 3b's Gegenbauer integral; the i^n and the cosine's phase combine
+** to +1).  D is the sum of the compliances of the plate and of the stubs
+** seen from the mouths: a dynamic flexibility.  Its size is nf per mouth.
+** Blocks: a mirror-symmetric cell splits into g_dn = +g_up (P alone) and
+** g_dn = -g_up (Q alone), each of size nf; otherwise both mouths with
+** (P+Q)/2 on the diagonal blocks and (P-Q)/2 between them.
+**
+** Count (the dual of Part 5's Wittrick-Williams).  Each term of D is a
+** positive multiple of a fixed rank-one matrix times a function (P, Q,
+** -T_j) that increases with omega between its poles, so every eigenvalue of
+** D increases between poles: it crosses zero upwards at an eigenfrequency,
+** and at a pole (a free mode of a piece: the plate strip with traction-free
+** faces, Eq. 18, or a stub with a traction-free base) one eigenvalue goes
+** to +infinity and returns from -infinity.  Hence
+**     J(omega) = Jfree(omega) - s{D(omega)},
+** s{D} the number of negative (or zero) eigenvalues, Jfree the number of
+** free frequencies below omega, all in closed form: P has poles at
+** k1 h = j pi (j >= 0; j = 0 is the order's cut-off), Q at (j + 1/2) pi,
+** -T_j at q_j d = j' pi (j' >= 0).  At omega -> 0+ the only poles are the
+** zero-frequency ones (each stub's uniform motion; at k = 0 also the
+** plate's), whose rank-one terms coincide in direction at k = 0: there the
+** formula counts the rigid translation for every omega > 0, as Part 5 does
+** (tested against Part 5 on many cells).  Jfree counts only the poles of
+** the orders and modes summed exactly (below); the far ones have none.
+**
+** The series.  Orders |gamma| <= G1 and modes j <= J1 are summed exactly at
+** each frequency; G1, J1 are the first with kappa h, kappa d >= EDGE_DEEP
+** (coth = tanh = 1 to rounding) and omega/c <= EDGE_RHO |k_g|.  Beyond them
+**     1/kappa = sum_p C_p (omega/c)^(2p) |k|^(-2p-1),  C_p = (2p)! / (4^p p!^2),
+** so the far part is sum_p C_p (omega/c)^(2p) T_p with frequency-free
+** matrices T_p, computed once per k: directly up to G2 (J2), where
+** Hankel's expansion holds for every function, and beyond by the product of
+** two Hankel expansions (Part 3b),
+**     J_a J_b (z) = (1/(pi z)) [ Re(e^{i(b-a)pi/2} A_a conj A_b)
+**                               + Re(e^{i(2z - (a+b+1)pi/2)} A_a A_b) ],
+** expanded in powers z^-q: the non-oscillating part sums to Hurwitz zeta
+** functions and the oscillating part (e^{i 2z} = e^{i k w} E^gamma,
+** E = e^{2 pi i w / l}) to Lerch sums (edge_lerch), both in closed form; for
+** the stubs e^{i 2z} = (-1)^j is constant on each parity.  This is Kummer's
+** method: what is summed numerically falls fast, what falls slowly is summed
+** analytically.
+*/
+
+#define EDGE_NF_MAX 48     /* functions per mouth */
+#define EDGE_P 12          /* powers of (omega/c)^2 kept: EDGE_RHO^(2 EDGE_P) < 1e-16 */
+#define EDGE_RHO 0.2       /* far orders have omega/c <= EDGE_RHO |k_g| */
+#define EDGE_DEEP 18.5     /* and kappa h >= EDGE_DEEP: e^(-2 kappa h) < 1e-16 */
+#define EDGE_QMAX 48       /* terms of a product of two Hankel series */
+#define EDGE_GMAX 400000   /* most Bloch orders (and stub modes) summed directly */
+#define EDGE_HUGE 1e250    /* a compliance at its pole (never evaluated in practice) */
+
+/* One mouth (stub) of the cell. */
+typedef struct edge_mouth {
+  int on;            /* the stub is present */
+  double w, d;       /* its width and height [m] */
+  int J1;            /* stub modes j <= J1 summed exactly at each frequency */
+  int nr;            /* independent combinations of the functions kept (edge_reduce) */
+  double *fp;        /* [(2 G1 + 1) nr] f_i(gamma), row gamma + G1 */
+  double *sp;        /* [(J1 + 1) nr] s_i(j), row j */
+  double *Tu, *Ts;   /* [EDGE_P nr nr] the far plate and stub sums T_p */
+  double *B;         /* [nf nr] the kept combinations (columns), for mode shapes */
+} edge_mouth;
+
+typedef struct esolver {
+  shw_cell c;
+  double k, cs;      /* Bloch wavenumber [1/m], shear speed [m/s] */
+  int na, nb, nf;    /* functions per mouth: nu = 1/6, nu = 5/6, in all */
+  double nu[EDGE_NF_MAX], cn[EDGE_NF_MAX];  /* each function's nu and c_n */
+  int deg[EDGE_NF_MAX];                     /* and its degree n */
+  int G1;            /* orders |gamma| <= G1 summed exactly at each frequency */
+  double *kg;        /* [2 G1 + 1] k_g */
+  edge_mouth m[2];   /* 0: upper stub, 1: lower stub */
+  double *D;         /* work: [(2 nf)^2] */
+} esolver;
+
+static void esolver_free(esolver *e)
+{
+  int i;
+  if (!e) return;
+  for (i = 0; i < 2; i++) { free(e->m[i].fp); free(e->m[i].sp); free(e->m[i].Tu); free(e->m[i].Ts); free(e->m[i].B); }
+  free(e->kg); free(e->D);
+  free(e);
+}
+
+/* The functions' values u at |z| for one mouth: ua (family 1/6), ub (5/6). */
+static void edge_values(const esolver *e, double z, double *val)
+{
+  double ua[EDGE_NMAX + 1], ub[EDGE_NMAX + 1];
+  int i;
+  edge_u(1.0 / 6.0, e->na - 1, fabs(z), ua);
+  if (e->nb > 0) edge_u(5.0 / 6.0, e->nb - 1, fabs(z), ub);
+  for (i = 0; i < e->nf; i++) val[i] = e->cn[i] * (i < e->na ? ua[i] : ub[i - e->na]);
+}
+
+/* f_i(gamma) of Part 5b at k_g for a mouth of width w into f[nf]: the
+** Gegenbauer integral F_n(k_g w / 2) of Part 3b times i^n (real) and w/2. */
+static void edge_plate_row(const esolver *e, double kg, double w, double *f)
+{
+  cx Fa[EDGE_NMAX + 1], Fb[EDGE_NMAX + 1];
+  int i;
+  edge_F(1.0 / 6.0, e->na - 1, 0.5 * kg * w, Fa);
+  if (e->nb > 0) edge_F(5.0 / 6.0, e->nb - 1, 0.5 * kg * w, Fb);
+  for (i = 0; i < e->nf; i++) {
+    cx F = i < e->na ? Fa[i] : Fb[i - e->na];
+    int n = e->deg[i];
+    double v = (n & 3) == 0 ? F.re : (n & 3) == 1 ? -F.im : (n & 3) == 2 ? -F.re : F.im;  /* Re(i^n F) */
+    f[i] = 0.5 * w * v;
+  }
+}
+
+/* s_i(j) of Part 5b for a mouth of width w into s[nf]. */
+static void edge_stub_row(const esolver *e, int j, double w, double *s)
+{
+  int i;
+  edge_values(e, 0.5 * j * PI, s);
+  for (i = 0; i < e->nf; i++) s[i] *= ((j - e->deg[i]) & 1) ? 0.0 : 0.5 * w;
+}
+
+/* A row of nf overlaps projected on a mouth's kept combinations: out = B^T in. */
+static void edge_project(const esolver *e, const edge_mouth *mo, const double *in, double *out)
+{
+  int i, r;
+  for (r = 0; r < mo->nr; r++) {
+    double acc = 0.0;
+    for (i = 0; i < e->nf; i++) acc += mo->B[i * mo->nr + r] * in[i];
+    out[r] = acc;
+  }
+}
+
+/* C_p = (2p)! / (4^p p!^2), the coefficients of 1/sqrt(1 - x) = sum C_p x^p. */
+static double edge_Cp(int p)
+{
+  double c = 1.0;
+  int i;
+  for (i = 1; i <= p; i++) c *= (2.0 * i - 1.0) / (2.0 * i);
+  return c;
+}
+
+/* The Hurwitz zeta function zeta(s, a) = sum_{m >= 0} (m + a)^-s for s > 1,
+** a >= 10, by Euler-Maclaurin after ten terms (error below 1e-17 relative). */
+static double edge_hurwitz(double s, double a)
+{
+  static const double B2j[8] = {1.0 / 6, -1.0 / 30, 1.0 / 42, -1.0 / 30, 5.0 / 66, -691.0 / 2730, 7.0 / 6,
+                                -3617.0 / 510};
+  double sum = 0.0, x = a + 10.0, fact = 1.0, rise = s, xp;
+  int m, j;
+  for (m = 0; m < 10; m++) sum += pow(a + m, -s);
+  sum += pow(x, 1.0 - s) / (s - 1.0) + 0.5 * pow(x, -s);
+  xp = pow(x, -s - 1.0);                                  /* x^(-s-2j+1) for j = 1 */
+  for (j = 1; j <= 8; j++) {
+    fact *= (2.0 * j - 1.0) * (2.0 * j);                  /* (2j)! */
+    sum += B2j[j - 1] / fact * rise * xp;
+    rise *= (s + 2.0 * j - 1.0) * (s + 2.0 * j);          /* s (s+1) ... (s+2j) */
+    xp /= x * x;
+  }
+  return sum;
+}
+
+/* The Lerch sum sum_{m >= 0} E^m (m + x)^-s for |E| = 1, E != 1, from
+** 1/Gamma(s) int t^(s-1) e^{-x t} / (1 - E e^{-t}) dt and the expansion
+** 1/(1 - E e^{-t}) = sum_r b_r t^r: sum_r b_r (s)_r x^(-s-r).  b[] (nb
+** terms) from edge_lerch_coef.  The terms fall like (s + r) / (x |arg E|):
+** the callers keep x |arg E| >= EDGE_LERCH_X. */
+#define EDGE_LERCH_R 64
+#define EDGE_LERCH_X 300.0
+static cx edge_lerch(const cx *b, double s, double x)
+{
+  cx sum = cx_make(0.0, 0.0);
+  double coef = pow(x, -s);  /* (s)_r x^(-s-r) */
+  int r;
+  for (r = 0; r < EDGE_LERCH_R; r++) {
+    cx t;
+    if (r > 0) coef *= (s + r - 1.0) / x;
+    t = cx_scale(b[r], coef);
+    sum = cx_add(sum, t);
+    if (cx_abs1(t) < 1e-18 * cx_abs1(sum)) break;
+  }
+  return sum;
+}
+
+/* b_0 = 1/(1 - E), b_r = E/(1 - E) sum_{k=1}^r (-1)^k b_{r-k} / k!:
+** (1 - E e^{-t}) sum_r b_r t^r = 1 order by order. */
+static void edge_lerch_coef(cx E, cx *b)
+{
+  cx one_m = cx_make(1.0 - E.re, -E.im), q = cx_div(E, one_m);
+  int r, k;
+  b[0] = cx_div(cx_make(1.0, 0.0), one_m);
+  for (r = 1; r < EDGE_LERCH_R; r++) {
+    cx acc = cx_make(0.0, 0.0);
+    double f = 1.0;
+    for (k = 1; k <= r; k++) {
+      f /= k;
+      acc = cx_add(acc, cx_scale(b[r - k], (k & 1) ? -f : f));
+    }
+    b[r] = cx_mul(q, acc);
+  }
+}
+
+/* The coefficients of the product of two Hankel series (orders a, b) in
+** powers z^-q, q = 0..nq-1: non[q] (real) and osc[q] (complex) with
+** J_a J_b (z) = (1/(pi z)) sum_q z^-q [ non[q] + Re(e^{i 2z} osc[q]) ]:
+** non[q] = Re(e^{i (b-a) pi/2} sum_{k+m=q} i^(k-m) a_k b_m),
+** osc[q] = e^{-i (a+b+1) pi/2} i^q sum_{k+m=q} a_k b_m. */
+static void edge_hankel_product(double a, double b, int nq, double *non, cx *osc)
+{
+  double ca[EDGE_QMAX], cb[EDGE_QMAX];
+  int q, k;
+  ca[0] = cb[0] = 1.0;
+  for (k = 1; k < nq; k++) {
+    ca[k] = ca[k - 1] * (4.0 * a * a - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
+    cb[k] = cb[k - 1] * (4.0 * b * b - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
+  }
+  for (q = 0; q < nq; q++) {
+    double br = 0.0, bi = 0.0, dsum = 0.0, ph = 0.5 * PI * (b - a), th;
+    for (k = 0; k <= q; k++) {
+      int e = ((2 * k - q) % 4 + 4) % 4;  /* i^(k - (q - k)) */
+      double t = ca[k] * cb[q - k];
+      if (e == 0) br += t; else if (e == 1) bi += t; else if (e == 2) br -= t; else bi -= t;
+      dsum += t;
+    }
+    non[q] = cos(ph) * br - sin(ph) * bi;
+    th = -0.5 * PI * (a + b + 1.0) + 0.5 * PI * q;
+    osc[q] = cx_make(dsum * cos(th), dsum * sin(th));
+  }
+}
+
+/* The class of a pair of functions: nu_i + nu_j = 1/3, 1 or 5/3 -> 0, 1, 2. */
+static int edge_pair_class(const esolver *e, int i, int j)
+{
+  return (e->nu[i] > 0.5) + (e->nu[j] > 0.5);
+}
+
+/* The far plate sums of one mouth beyond order G2, added into Tu:
+** Tu_p[i][j] += (1/l) sum_{|gamma| > G2} f_i f_j |k_g|^(-2p-1), from the
+** product of the Hankel expansions (powers z^-t, z = |k_g| w / 2): the
+** non-oscillating parts are Hurwitz zeta sums over gamma > G2 of
+** (gamma +- a)^-s, a = k l / (2 pi), the oscillating ones Lerch sums with
+** E = e^{2 pi i w / l}.  Every (s, class) is computed once. */
+static void edge_plate_far(esolver *e, edge_mouth *mo, int G2, int nq)
+{
+  enum { NM = EDGE_QMAX + 2 * EDGE_P };
+  const double l = e->c.l, w = mo->w, a = e->k * l / (2.0 * PI), th = 2.0 * PI * w / l;
+  double dist = fabs(th - 2.0 * PI * floor(th / (2.0 * PI) + 0.5)), nE = fmod((G2 + 1.0) * (w / l), 1.0);
+  int periodic = dist < 1e-9;   /* w = l: e^{i 2z} = e^{i k w} for every order */
+  int nf = e->nf, i, j, p, q, cls, m;
+  cx E = cx_make(cos(th), sin(th)), Ekw = cx_make(cos(e->k * w), sin(e->k * w));
+  cx En0 = cx_make(cos(2.0 * PI * nE), sin(2.0 * PI * nE)), b[EDGE_LERCH_R];
+  static const double nusum[3] = {1.0 / 3.0, 1.0, 5.0 / 3.0};
+  double Zp[3][NM], Zm[3][NM], ps[3][NM], pt[3][EDGE_QMAX];
+  cx Lp[3][NM], Lm[3][NM];
+  if (!periodic) edge_lerch_coef(E, b);
+  for (cls = 0; cls < 3; cls++)
+    for (q = 0; q < nq; q++) pt[cls][q] = pow(0.5 * w, -(1.0 + q + nusum[cls]));  /* (w/2)^-t */
+  for (cls = 0; cls < 3; cls++)
+    for (m = 0; m < nq + 2 * EDGE_P; m++) {  /* s = 2 + nu_i + nu_j + q + 2p, m = q + 2p */
+      double s = 2.0 + nusum[cls] + m;
+      ps[cls][m] = pow(l / (2.0 * PI), s);
+      Zp[cls][m] = edge_hurwitz(s, G2 + 1.0 + a);
+      Zm[cls][m] = edge_hurwitz(s, G2 + 1.0 - a);
+      if (periodic) {
+        Lp[cls][m] = cx_scale(Ekw, Zp[cls][m]);
+        Lm[cls][m] = cx_scale(cx_conj(Ekw), Zm[cls][m]);
+      } else {
+        Lp[cls][m] = cx_mul(cx_mul(Ekw, En0), edge_lerch(b, s, G2 + 1.0 + a));
+        Lm[cls][m] = cx_mul(cx_mul(cx_conj(Ekw), En0), edge_lerch(b, s, G2 + 1.0 - a));
+      }
+    }
+  for (i = 0; i < nf; i++)
+    for (j = i; j < nf; j++) {
+      double mu1 = e->deg[i] + e->nu[i], mu2 = e->deg[j] + e->nu[j], non[EDGE_QMAX];
+      double sg = ((e->deg[i] + e->deg[j]) & 1) ? -1.0 : 1.0;
+      double pre = 0.25 * w * w * e->cn[i] * e->cn[j] / (PI * l);
+      cx osc[EDGE_QMAX];
+      cls = edge_pair_class(e, i, j);
+      edge_hankel_product(mu1, mu2, nq, non, osc);
+      for (p = 0; p < EDGE_P; p++) {
+        double tot = 0.0;
+        for (q = 0; q < nq; q++) {  /* z^-t |k|^(-2p-1) with t = 1 + q + nu_i + nu_j, s = t + 2p + 1 */
+          double scale = pre * pt[cls][q] * ps[cls][q + 2 * p];
+          cx o = cx_mul(osc[q], cx_add(Lp[cls][q + 2 * p], cx_scale(Lm[cls][q + 2 * p], sg)));
+          tot += scale * (non[q] * (Zp[cls][q + 2 * p] + sg * Zm[cls][q + 2 * p]) + o.re);
+        }
+        mo->Tu[(p * nf + i) * nf + j] += tot;
+      }
+    }
+}
+
+/* The far stub sums of one mouth beyond mode J2, added into Ts:
+** Ts_p[i][j] += sum_{j' > J2} s_i s_j / N_j' alpha_j'^(-2p-1); on each parity
+** of j' the Hankel product has e^{i 2z} = (-1)^j' fixed, so every power is a
+** Hurwitz zeta sum over j' = j0 + 2r. */
+static void edge_stub_far(esolver *e, edge_mouth *mo, int J2, int nq)
+{
+  enum { NM = EDGE_QMAX + 2 * EDGE_P };
+  static const double nusum[3] = {1.0 / 3.0, 1.0, 5.0 / 3.0};
+  const double w = mo->w;
+  int nf = e->nf, i, j, p, q, cls, par, m;
+  double Z[2][3][NM], pt[3][EDGE_QMAX], pa[EDGE_P];  /* zeta * 2^-s; (pi/2)^-t; (pi/w)^(-2p-1) */
+  for (par = 0; par < 2; par++)
+    for (cls = 0; cls < 3; cls++)
+      for (m = 0; m < nq + 2 * EDGE_P; m++) {
+        double s = 2.0 + nusum[cls] + m;
+        int r0 = (J2 + 1 - par + 1) / 2;                  /* first r with par + 2r > J2 */
+        Z[par][cls][m] = pow(2.0, -s) * edge_hurwitz(s, r0 + 0.5 * par);
+      }
+  for (cls = 0; cls < 3; cls++)
+    for (q = 0; q < nq; q++) pt[cls][q] = pow(0.5 * PI, -(1.0 + q + nusum[cls]));
+  for (p = 0; p < EDGE_P; p++) pa[p] = pow(PI / w, -2.0 * p - 1.0);
+  for (i = 0; i < nf; i++)
+    for (j = i; j < nf; j++) {
+      double mu1 = e->deg[i] + e->nu[i], mu2 = e->deg[j] + e->nu[j], non[EDGE_QMAX];
+      int j0 = e->deg[i] & 1;
+      cx osc[EDGE_QMAX];
+      if (((e->deg[i] - e->deg[j]) & 1) != 0) continue;   /* no mode overlaps both */
+      cls = edge_pair_class(e, i, j);
+      edge_hankel_product(mu1, mu2, nq, non, osc);
+      for (p = 0; p < EDGE_P; p++) {
+        double tot = 0.0;
+        for (q = 0; q < nq; q++) {  /* j'^-(t + 2p + 1), t = 1 + q + nu_i + nu_j */
+          double v = non[q] + (j0 ? -osc[q].re : osc[q].re);
+          tot += v * pt[cls][q] * Z[j0][cls][q + 2 * p];
+        }
+        mo->Ts[(p * nf + i) * nf + j] += 0.5 * w * e->cn[i] * e->cn[j] / PI * pa[p] * tot;
+      }
+    }
+}
+
+/* Cyclic Jacobi: the eigenvalues lam[n] and eigenvectors (columns of V,
+** n x n row-major) of the real symmetric n x n matrix A (overwritten). */
+static void edge_jacobi(int n, double *A, double *lam, double *V)
+{
+  int i, j, p, q, sweep;
+  for (i = 0; i < n; i++)
+    for (j = 0; j < n; j++) V[i * n + j] = i == j;
+  for (sweep = 0; sweep < 60; sweep++) {
+    double off = 0.0, tot = 0.0;
+    for (p = 0; p < n; p++)
+      for (q = 0; q < n; q++) { tot += A[p * n + q] * A[p * n + q]; if (p != q) off += A[p * n + q] * A[p * n + q]; }
+    if (off <= 1e-32 * tot) break;
+    for (p = 0; p < n - 1; p++)
+      for (q = p + 1; q < n; q++) {
+        double apq = A[p * n + q], th, t, cs, sn;
+        if (apq == 0.0) continue;
+        th = (A[q * n + q] - A[p * n + p]) / (2.0 * apq);
+        t = (th >= 0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
+        cs = 1.0 / sqrt(t * t + 1.0);
+        sn = t * cs;
+        for (i = 0; i < n; i++) {   /* A <- A J (columns p, q) */
+          double aip = A[i * n + p], aiq = A[i * n + q];
+          A[i * n + p] = cs * aip - sn * aiq;
+          A[i * n + q] = sn * aip + cs * aiq;
+        }
+        for (i = 0; i < n; i++) {   /* A <- J^T A (rows p, q) */
+          double api = A[p * n + i], aqi = A[q * n + i];
+          A[p * n + i] = cs * api - sn * aqi;
+          A[q * n + i] = sn * api + cs * aqi;
+        }
+        for (i = 0; i < n; i++) {   /* V <- V J */
+          double vip = V[i * n + p], viq = V[i * n + q];
+          V[i * n + p] = cs * vip - sn * viq;
+          V[i * n + q] = sn * vip + cs * viq;
+        }
+      }
+  }
+  for (i = 0; i < n; i++) lam[i] = A[i * n + i];
+}
+
+/* edge_reduce: replaces the nf functions of a mouth by the nr combinations
+** that are independent to working precision: the eigenvectors of the
+** diagonally scaled Gram matrix (1/l) sum_g f f^T / sqrt(k_g^2 + (pi/l)^2)
+** (an H^(-1/2) norm of the traction: T_0 and the near orders) whose
+** eigenvalues exceed EDGE_DEP times the largest, each scaled to unit norm.  A congruence with a
+** frequency-free matrix: it changes neither the roots nor the count, but
+** the two weight families become nearly dependent as they grow, and
+** without it rounding would decide the inertia.  Rewrites fp, sp, Tu, Ts
+** with stride nr.  Returns SHW_OK or SHW_ENOMEM. */
+#define EDGE_DEP 1e-14  /* relative eigenvalue below which a combination counts as dependent */
+static int edge_reduce(esolver *e, edge_mouth *mo, char *err)
+{
+  int nf = e->nf, nr = 0, i, j, r, t, p, nrow;
+  double *M = malloc(sizeof(double) * nf * nf), *V = malloc(sizeof(double) * nf * nf);
+  double *B = malloc(sizeof(double) * nf * nf), lam[EDGE_NF_MAX], sc[EDGE_NF_MAX], lmax = 0.0;
+  double *fp = NULL, *sp = NULL, *Tu = NULL, *Ts = NULL;
+  if (!M || !V || !B) goto oom;
+  for (i = 0; i < nf * nf; i++) M[i] = mo->Tu[i];
+  for (t = 0; t <= 2 * e->G1; t++) {  /* the near orders with 1/|k| softened at k = 0 */
+    const double *f = mo->fp + t * nf;
+    double wt = 1.0 / (e->c.l * hypot(e->kg[t], PI / e->c.l));
+    for (i = 0; i < nf; i++)
+      for (j = 0; j < nf; j++) M[i * nf + j] += wt * f[i] * f[j];
+  }
+  for (i = 0; i < nf; i++) sc[i] = 1.0 / sqrt(M[i * nf + i]);
+  for (i = 0; i < nf; i++)
+    for (j = 0; j < nf; j++) M[i * nf + j] *= sc[i] * sc[j];
+  edge_jacobi(nf, M, lam, V);
+  for (i = 0; i < nf; i++) lmax = fmax(lmax, lam[i]);
+  for (r = 0; r < nf; r++)           /* B (nf x nr): the kept columns */
+    if (lam[r] > EDGE_DEP * lmax) {
+      for (i = 0; i < nf; i++) B[i * nf + nr] = sc[i] * V[i * nf + r] / sqrt(lam[r]);
+      nr++;
+    }
+  fp = calloc((size_t)(2 * e->G1 + 1) * nr, sizeof(double));
+  sp = calloc((size_t)(mo->J1 + 1) * nr, sizeof(double));
+  Tu = calloc((size_t)EDGE_P * nr * nr, sizeof(double));
+  Ts = calloc((size_t)EDGE_P * nr * nr, sizeof(double));
+  if (!fp || !sp || !Tu || !Ts) goto oom;
+  for (t = 0; t < 2; t++) {          /* rows: f' = B^T f */
+    const double *src = t ? mo->sp : mo->fp;
+    double *dst = t ? sp : fp;
+    nrow = t ? mo->J1 + 1 : 2 * e->G1 + 1;
+    for (j = 0; j < nrow; j++)
+      for (r = 0; r < nr; r++) {
+        double acc = 0.0;
+        for (i = 0; i < nf; i++) acc += B[i * nf + r] * src[j * nf + i];
+        dst[j * nr + r] = acc;
+      }
+  }
+  for (t = 0; t < 2; t++)            /* T' = B^T T B */
+    for (p = 0; p < EDGE_P; p++) {
+      const double *T = (t ? mo->Ts : mo->Tu) + (size_t)p * nf * nf;
+      double *dst = (t ? Ts : Tu) + (size_t)p * nr * nr;
+      for (i = 0; i < nf; i++)       /* M = T B (nf x nr) */
+        for (r = 0; r < nr; r++) {
+          double acc = 0.0;
+          for (j = 0; j < nf; j++) acc += T[i * nf + j] * B[j * nf + r];
+          M[i * nf + r] = acc;
+        }
+      for (r = 0; r < nr; r++)
+        for (j = 0; j < nr; j++) {
+          double acc = 0.0;
+          for (i = 0; i < nf; i++) acc += B[i * nf + r] * M[i * nf + j];
+          dst[r * nr + j] = acc;
+        }
+    }
+  free(mo->fp); free(mo->sp); free(mo->Tu); free(mo->Ts);
+  mo->fp = fp; mo->sp = sp; mo->Tu = Tu; mo->Ts = Ts; mo->nr = nr;
+  for (i = 0; i < nf; i++)           /* B compacted to stride nr */
+    for (r = 0; r < nr; r++) B[i * nr + r] = B[i * nf + r];
+  mo->B = B;
+  free(M); free(V);
+  return SHW_OK;
+oom:
+  free(M); free(V); free(B); free(fp); free(sp); free(Tu); free(Ts);
+  return fail(err, SHW_ENOMEM, "out of memory");
+}
+
+/* The first integer n >= 0 with n * step >= need (a size of a series). */
+static int edge_first(double need, double step)
+{
+  double n = ceil(need / step);
+  return n < 0 ? 0 : (n > EDGE_GMAX ? EDGE_GMAX : (int)n);
+}
+
+/* esolver_new: everything of the corner-exact formulation that does not
+** depend on the frequency, for the cell c at k [1/m], na functions nu = 1/6
+** and nb functions nu = 5/6 per mouth (1 <= na, 0 <= nb, na + nb <=
+** EDGE_NF_MAX), and frequencies up to om_max [rad/s].  *out (out) is new.
+** Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM.  esolver_build is the same with
+** the directly summed far ranges (G2, J2) stretched by far_scale. */
+static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_max, int far_scale, esolver **out,
+                         char *err)
+{
+  esolver *e;
+  double W = om_max / sqrt(c->mu / c->rho), zneed;
+  int i, g, mi, nf = na + nb, nq = EDGE_QMAX;
+  if (na < 1 || nb < 0 || nf > EDGE_NF_MAX || na > EDGE_NMAX + 1 || nb > EDGE_NMAX + 1)
+    return fail(err, SHW_EINPUT, "mouth functions: need 1 <= na, 0 <= nb, na + nb <= %d", EDGE_NF_MAX);
+  e = calloc(1, sizeof *e);
+  if (!e) return fail(err, SHW_ENOMEM, "out of memory");
+  e->c = *c;
+  e->k = k;
+  e->cs = sqrt(c->mu / c->rho);
+  e->na = na; e->nb = nb; e->nf = nf;
+  for (i = 0; i < nf; i++) {
+    e->nu[i] = i < na ? 1.0 / 6.0 : 5.0 / 6.0;
+    e->deg[i] = i < na ? i : i - na;
+    e->cn[i] = edge_c(e->nu[i], e->deg[i]);
+  }
+  zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
+  /* orders summed exactly: kappa h >= EDGE_DEEP and omega/c <= EDGE_RHO |k_g| */
+  e->G1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / c->h, 2))) + fabs(k), 2.0 * PI / c->l);
+  e->kg = malloc(sizeof(double) * (2 * e->G1 + 1));
+  e->D = malloc(sizeof(double) * 4 * nf * nf);
+  if (!e->kg || !e->D) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
+  for (mi = 0; mi < 2; mi++) {
+    edge_mouth *mo = &e->m[mi];
+    double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up, th, dist, row[EDGE_NF_MAX];
+    int G2, J2, j, p, q, r;
+    mo->on = stub_present(d, w);
+    if (!mo->on) continue;
+    mo->w = w; mo->d = d;
+    mo->J1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / d, 2))), PI / w);
+    th = 2.0 * PI * w / c->l;
+    dist = fabs(th - 2.0 * PI * floor(th / (2.0 * PI) + 0.5));
+    G2 = edge_first(2.0 * zneed / w + fabs(k), 2.0 * PI / c->l);
+    if (dist >= 1e-9) G2 = G2 > edge_first(EDGE_LERCH_X / dist, 1.0) ? G2 : edge_first(EDGE_LERCH_X / dist, 1.0);
+    if (G2 < e->G1 + 10) G2 = e->G1 + 10;
+    J2 = edge_first(zneed, 0.5 * PI);
+    if (J2 < mo->J1 + 20) J2 = mo->J1 + 20;
+    G2 *= far_scale;                 /* > 1 only in the tests: the far sums must not move */
+    J2 *= far_scale;
+    mo->fp = malloc(sizeof(double) * (2 * e->G1 + 1) * nf);
+    mo->sp = malloc(sizeof(double) * (mo->J1 + 1) * nf);
+    mo->Tu = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
+    mo->Ts = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
+    if (!mo->fp || !mo->sp || !mo->Tu || !mo->Ts) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+    for (g = -e->G1; g <= e->G1; g++) edge_plate_row(e, e->kg[g + e->G1], w, mo->fp + (g + e->G1) * nf);
+    for (j = 0; j <= mo->J1; j++) edge_stub_row(e, j, w, mo->sp + j * nf);
+    /* the middle ranges, directly: G1 < |gamma| <= G2 and J1 < j <= J2 */
+    for (g = e->G1 + 1; g <= G2; g++)
+      for (r = -1; r <= 1; r += 2) {
+        double kk = k + 2.0 * PI * r * g / c->l, ak = fabs(kk), ip = 1.0 / (c->l * ak), ik2 = 1.0 / (ak * ak);
+        edge_plate_row(e, kk, w, row);
+        for (p = 0; p < EDGE_P; p++, ip *= ik2)
+          for (i = 0; i < nf; i++)
+            for (q = i; q < nf; q++) mo->Tu[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+      }
+    for (j = mo->J1 + 1; j <= J2; j++) {
+      double al = j * PI / w, ip = 1.0 / (stub_norm(j, w) * al), ia2 = 1.0 / (al * al);
+      edge_stub_row(e, j, w, row);
+      for (p = 0; p < EDGE_P; p++, ip *= ia2)
+        for (i = 0; i < nf; i++)
+          for (q = i; q < nf; q++) mo->Ts[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+    }
+    edge_plate_far(e, mo, G2, nq);
+    edge_stub_far(e, mo, J2, nq);
+    for (p = 0; p < EDGE_P; p++)  /* symmetric: fill the lower triangles */
+      for (i = 0; i < nf; i++)
+        for (q = 0; q < i; q++) {
+          mo->Tu[(p * nf + i) * nf + q] = mo->Tu[(p * nf + q) * nf + i];
+          mo->Ts[(p * nf + i) * nf + q] = mo->Ts[(p * nf + q) * nf + i];
+        }
+    if (edge_reduce(e, mo, err) != SHW_OK) { esolver_free(e); return SHW_ENOMEM; }
+  }
+  *out = e;
+  return SHW_OK;
+}
+
+static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, esolver **out, char *err)
+{
+  return esolver_build(c, k, na, nb, om_max, 1, out, err);
+}
+
+/* The plate strip's compliances of one order at z = k1^2: (P+Q)/2 into *pp,
+** (P-Q)/2 into *pm, P and Q, and the free counts nP, nQ below omega. */
+static void edge_strip(double z, double h, double *P, double *Q, double *pp, double *pm, int *nP, int *nQ)
+{
+  *nP = *nQ = 0;
+  if (z > 0.0) {
+    double k1 = sqrt(z), x = k1 * h, s2 = sin(2.0 * x);
+    *P = -cos(x) / (k1 * sin(x));
+    *Q = sin(x) / (k1 * cos(x));
+    *pp = -cos(2.0 * x) / (k1 * s2);   /* (tan x - cot x) / 2 = -cot 2x */
+    *pm = -1.0 / (k1 * s2);            /* -(tan x + cot x) / 2 = -1 / sin 2x */
+    *nP = count_half(x) + 1;           /* k1 h = j pi, j >= 0 (j = 0: the cut-off) */
+    *nQ = count_quarter(x);            /* k1 h = (j + 1/2) pi */
+  } else if (z == 0.0) {               /* at the cut-off itself: P's pole, from below */
+    *P = *pp = *pm = EDGE_HUGE;
+    *Q = h;
+  } else {
+    double kap = sqrt(-z), x = kap * h, t = tanh(x);
+    *P = 1.0 / (kap * t);
+    *Q = t / kap;
+    *pp = 1.0 / (kap * tanh(2.0 * x)); /* (coth x + tanh x) / 2 = coth 2x */
+    *pm = 1.0 / (kap * sinh(2.0 * x)); /* (coth x - tanh x) / 2 = 1 / sinh 2x */
+  }
+}
+
+/* The stub's compliance -T_j = -cot(q d)/q at q2 = q^2 and its free count. */
+static double edge_stub_comp(double q2, double d, int *nc)
+{
+  *nc = 0;
+  if (q2 > 0.0) {
+    double q = sqrt(q2), x = q * d;
+    *nc = count_half(x) + 1;           /* q d = j' pi, j' >= 0 */
+    return -cos(x) / (q * sin(x));
+  }
+  if (q2 == 0.0) return EDGE_HUGE;
+  {
+    double kap = sqrt(-q2);
+    return 1.0 / (kap * tanh(kap * d));
+  }
+}
+
+/* Adds coef * a b^T (a: na entries, b: nb) to the block of D at (r0, c0),
+** leading dimension ld; only its upper triangle (j >= i) when upper. */
+static void edge_rank1(double *D, int ld, int r0, int c0, int na, int nb, double coef, const double *a,
+                       const double *b, int upper)
+{
+  int i, j;
+  for (i = 0; i < na; i++) {
+    double ai = coef * a[i];
+    if (ai == 0.0) continue;
+    for (j = upper ? i : 0; j < nb; j++) D[(r0 + i) * ld + c0 + j] += ai * b[j];
+  }
+}
+
+/* Adds sum_p C_p W2^p T_p (each nf x nf) to the block of D at (r0, r0);
+** T_p is of the order of K1^(-2p) T_0, K1 the first far wavenumber, so the
+** powers stop once (W2 / K1^2)^p is below 1e-17. */
+static void edge_far_add(double *D, int ld, int r0, int nf, const double *T, double W2, double K1)
+{
+  double f = 1.0, x = W2 / (K1 * K1), xp = 1.0;
+  int p, i, j;
+  for (p = 0; p < EDGE_P && (p == 0 || xp > 1e-17); p++, f *= W2, xp *= x) {
+    double cp = edge_Cp(p) * f;
+    const double *Tp = T + (size_t)p * nf * nf;
+    for (i = 0; i < nf; i++)
+      for (j = i; j < nf; j++) D[(r0 + i) * ld + r0 + j] += cp * Tp[i * nf + j];  /* upper triangle */
+  }
+}
+
+/* edge_assemble: D(omega) of `block` into e->D (returns its dimension) and
+** the free count Jfree (out).  block: BLOCK_S / BLOCK_A use the upper mouth
+** (mirror-symmetric cell), BLOCK_FULL every present mouth. */
+static int edge_assemble(esolver *e, double om, int block, int *Jfree)
+{
+  const shw_cell *c = &e->c;
+  int mouths[2], nmo = 0, mi, n = 0, g, j, off[2], nr[2];
+  double W2 = (om / e->cs) * (om / e->cs), *D = e->D;
+  *Jfree = 0;
+  if (block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
+  else if (e->m[0].on) mouths[nmo++] = 0;
+  for (mi = 0; mi < nmo; mi++) { off[mi] = n; nr[mi] = e->m[mouths[mi]].nr; n += nr[mi]; }
+  memset(D, 0, sizeof(double) * (size_t)n * n);
+  for (g = 0; g <= 2 * e->G1; g++) {           /* the orders summed exactly */
+    double P, Q, pp, pm;
+    int nP, nQ, a, b;
+    edge_strip(W2 - e->kg[g] * e->kg[g], c->h, &P, &Q, &pp, &pm, &nP, &nQ);
+    if (block == BLOCK_S) { *Jfree += nP; pp = P; }
+    else if (block == BLOCK_A) { *Jfree += nQ; pp = Q; }
+    else *Jfree += nP + nQ;
+    for (a = 0; a < nmo; a++)
+      for (b = a; b < nmo; b++) {  /* the upper triangle; mirrored below */
+        const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
+        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb, a == b);
+      }
+  }
+  for (mi = 0; mi < nmo; mi++) {
+    const edge_mouth *mo = &e->m[mouths[mi]];
+    edge_far_add(D, n, off[mi], nr[mi], mo->Tu, W2, 2.0 * PI * (e->G1 + 1) / c->l - fabs(e->k));  /* 1/kappa */
+    for (j = 0; j <= mo->J1; j++) {                /* the stub modes summed exactly */
+      double al = j * PI / mo->w, t;
+      int nc;
+      t = edge_stub_comp(W2 - al * al, mo->d, &nc);
+      *Jfree += nc;
+      edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
+                 mo->sp + j * nr[mi], 1);
+    }
+    edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2, (mo->J1 + 1) * PI / mo->w);   /* far modes */
+  }
+  for (g = 0; g < n; g++)  /* D is symmetric: the lower triangle from the upper */
+    for (j = 0; j < g; j++) D[g * n + j] = D[j * n + g];
+  return n;
+}
+
+/* The count J(omega) = Jfree - s{D} of `block` (roots in (0, omega)) and
+** *nzero (may be NULL) the exactly zero pivots.  At omega = 0: the roots at
+** zero frequency (the rigid translation at k = 0, symmetric in x1). */
+static void edge_count(esolver *e, double om, int block, int *count, int *nzero)
+{
+  int Jf, neg = 0, zer = 0, n;
+  if (om == 0.0) {
+    *count = (e->k == 0.0 && block != BLOCK_A) ? 1 : 0;
+    if (nzero) *nzero = *count;
+    return;
+  }
+  n = edge_assemble(e, om, block, &Jf);
+  if (n > 0) (void)rsy_inertia(n, e->D, &neg, &zer, NULL);
+  *count = Jf - neg - zer;
+  if (nzero) *nzero = zer;
+}
+
+/* det D(omega) of `block` (with its poles) and the free count there. */
+static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
+{
+  int neg, zer, n = edge_assemble(e, om, block, Jfree);
+  rsy_det d;
+  d.mant = 1.0;
+  d.exp2 = 0;
+  if (n > 0) (void)rsy_inertia(n, e->D, &neg, &zer, &d);
   return d;
 }
 
@@ -755,6 +1670,7 @@ static int polish_root(solver *s, int block, double a, double b, double tol_abs,
     return 1;
   }
   if (Ja != Jb && !use_unreduced) return -1;
+  if (s->edge) return 0;  /* Part 5b has no pole-free determinant: bisect on the count */
   da = unreduced_det(s, a, block);
   db = unreduced_det(s, b, block);
   fa = det_value(da.mant.re, da.exp2, db.exp2);
@@ -928,8 +1844,72 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **ro
 /* Part 8. The public entry points                                        */
 /* ====================================================================== */
 
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err);
+
+/* The count method for one block, through the guesses of its parity first. */
+static int roots_block_guided(solver *s, int block, double om_max, char parity, const shw_root *guess, int nguess,
+                              double rel, rootlist *L, char *err)
+{
+  if (guess && nguess > 0) {
+    double *g = malloc(sizeof(double) * nguess);
+    int i, n = 0, r;
+    if (!g) return fail(err, SHW_ENOMEM, "out of memory");
+    for (i = 0; i < nguess; i++)
+      if (guess[i].parity == parity && 2.0 * PI * guess[i].f < om_max) g[n++] = 2.0 * PI * guess[i].f;
+    r = roots_warm(s, block, om_max, parity, g, n, rel, L, err);
+    free(g);
+    if (r != 0) return r > 0 ? SHW_OK : SHW_ENOMEM;
+  }
+  return roots_count_block(s, block, om_max, parity, L, err);
+}
+
+/* roots_warm: the roots of `block` in [0, om_max) when they lie one each in
+** brackets [g (1 - rel), g (1 + rel)] around the guesses g[0..ng-1]
+** (ascending, angular frequencies; e.g. the roots of a coarser truncation):
+** accepted only if the count is exactly i at the bottom and i + 1 at the top
+** of bracket i and ng at om_max -- then no root is missed or doubled, as
+** between brackets the count does not change.  Returns 1 with the roots
+** appended to L, 0 when the guesses do not fit (L unchanged: the caller
+** falls back on roots_count_block), or -1 with err set. */
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err)
+{
+  int i, c0, z0, ctop, n0 = L->n;
+  ww_count(s, 0.0, block, &c0, &z0);
+  ww_count(s, om_max, block, &ctop, NULL);
+  if (ctop != ng) return 0;
+  for (i = 0; i < ng; i++) {
+    double a = g[i] * (1.0 - rel), b = g[i] * (1.0 + rel), r;
+    int ca, cb, ok;
+    if (g[i] == 0.0) {  /* a root at zero frequency: the count's own */
+      if (i >= z0) { L->n = n0; return 0; }
+      if (rootlist_push(L, 0.0, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+      continue;
+    }
+    if (b >= om_max || (i + 1 < ng && b >= g[i + 1] * (1.0 - rel))) { L->n = n0; return 0; }
+    ww_count(s, a, block, &ca, NULL);
+    ww_count(s, b, block, &cb, NULL);
+    ok = ca == i && cb == i + 1 && polish_root(s, block, a, b, 1e-15 * om_max, 1, &r) == 1;
+    if (!ok) { L->n = n0; return 0; }
+    if (rootlist_push(L, r, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+  }
+  return 1;
+}
+
+/* roots_guided: shw_roots, with guesses (previous roots in Hz with their
+** parities, may be NULL) tried first for each block through roots_warm. */
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
+
 int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
               shw_info *info, char *err)
+{
+  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, err);
+}
+
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
 {
   solver s;
   rootlist L = {0, 0, NULL};
@@ -951,11 +1931,11 @@ int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, 
     for (i = 0; i < 2 && rc == SHW_OK; i++)
       rc = (o->method == SHW_METHOD_SCAN)
                ? roots_scan_block(&s, blocks[i], om_max, dom, par[i], &L, err)
-               : roots_count_block(&s, blocks[i], om_max, par[i], &L, err);
+               : roots_block_guided(&s, blocks[i], om_max, par[i], guess, nguess, rel, &L, err);
   } else {
     rc = (o->method == SHW_METHOD_SCAN)
              ? roots_scan_block(&s, BLOCK_FULL, om_max, dom, '-', &L, err)
-             : roots_count_block(&s, BLOCK_FULL, om_max, '-', &L, err);
+             : roots_block_guided(&s, BLOCK_FULL, om_max, '-', guess, nguess, rel, &L, err);
   }
   if (rc != SHW_OK) {
     free(L.r);
@@ -1344,6 +2324,108 @@ char shw_mode_parity(const shw_mode *m) { return m->parity; }
 /* mode_new: shw_mode_new with the block of the null vector forced to
 ** `force` (BLOCK_FULL for a symmetric cell, to check parity in the tests),
 ** or chosen by the root's parity when force < 0. */
+/* The orders and stub modes a corner-exact mode shape carries. */
+#define EDGE_MODE_ORDERS 200
+#define EDGE_MODE_STUB 120
+
+/* edge_mode: the field of Part 5b's eigenvector at its root om, written in
+** Part 2's representation so that mode_plate and mode_stub evaluate it:
+** the null vector c of D(om) (two steps of inverse iteration) gives the
+** mouth tractions; their Bloch coefficients G_g = (1/l) sum_r c_r f_r(g)
+** fix each plate order by its Neumann data (a = G_s / C'(h),
+** b = G_a / S'(h), G_s, G_a the half sum and difference of the two faces),
+** and their stub projections int g phi_j fix each stub mode (its base
+** slope).  |gamma| <= EDGE_MODE_ORDERS and j < EDGE_MODE_STUB are kept: the
+** frequency is Part 5b's, the field near the corners a truncated series. */
+static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
+{
+  const shw_cell *c = &e->c;
+  int mouths[2], nmo = 0, n, i, it, g, j, mi, J0;
+  int N = EDGE_MODE_ORDERS, ng = 2 * N + 1, ns = EDGE_MODE_STUB;
+  double W2 = (om / e->cs) * (om / e->cs), row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  cx *A = NULL, *x = NULL;
+  int *piv = NULL;
+  if (m->block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
+  else if (e->m[0].on) mouths[nmo++] = 0;
+  n = edge_assemble(e, om, m->block, &J0);
+  m->N = N; m->ng = ng; m->ns = ns;
+  m->k2 = malloc(sizeof(double) * ng);
+  m->a = calloc(ng, sizeof(cx)); m->b = calloc(ng, sizeof(cx));
+  m->C = calloc(ns, sizeof(cx)); m->D = calloc(ns, sizeof(cx));
+  A = malloc(sizeof(cx) * (n > 0 ? n * n : 1));
+  x = malloc(sizeof(cx) * (n > 0 ? n : 1));
+  piv = malloc(sizeof(int) * (n > 0 ? n : 1));
+  if (!m->k2 || !m->a || !m->b || !m->C || !m->D || !A || !x || !piv) {
+    free(A); free(x); free(piv);
+    return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  for (g = 0; g < ng; g++) m->k2[g] = e->k + 2.0 * PI * (g - N) / c->l;
+  if (n == 0) {  /* no stubs: the flat plate's mode is not a mouth problem */
+    free(A); free(x); free(piv);
+    return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs: use --basis paper");
+  }
+  for (i = 0; i < n * n; i++) A[i] = cx_make(e->D[i], 0.0);
+  clu_factor(n, A, piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {
+    double nrm = 0.0;
+    clu_solve(n, 1, A, piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
+      free(A); free(x); free(piv);
+      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
+    }
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  for (g = 0; g < ng; g++) {  /* plate orders from the Neumann data of both faces */
+    double G[2] = {0.0, 0.0}, C, S, dC, dS, Gs, Ga;
+    int off = 0;
+    for (mi = 0; mi < nmo; mi++) {
+      const edge_mouth *mo = &e->m[mouths[mi]];
+      double acc = 0.0;
+      edge_plate_row(e, m->k2[g], mo->w, row);
+      edge_project(e, mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+      G[mouths[mi]] = acc / c->l;
+      off += mo->nr;
+    }
+    if (m->block == BLOCK_S) G[1] = G[0];
+    if (m->block == BLOCK_A) G[1] = -G[0];
+    Gs = 0.5 * (G[0] + G[1]);
+    Ga = 0.5 * (G[0] - G[1]);
+    plate_basis(W2 - m->k2[g] * m->k2[g], c->h, c->h, &C, &S, &dC, &dS);
+    m->a[g] = cx_make(dC != 0.0 ? Gs / dC : 0.0, 0.0);  /* a C'(h) = G_s */
+    m->b[g] = cx_make(dS != 0.0 ? Ga / dS : 0.0, 0.0);  /* b S'(h) = G_a */
+  }
+  {  /* stub modes from int g phi_j = phase_j sum_r c_r s_r(j) (Part 5b) */
+    int off = 0;
+    for (mi = 0; mi < nmo; mi++) {
+      const edge_mouth *mo = &e->m[mouths[mi]];
+      cx *amp = mouths[mi] == 0 ? m->C : m->D;
+      for (j = 0; j < ns; j++) {
+        double acc = 0.0, al = j * PI / mo->w, v, dv;
+        cx gj;
+        edge_stub_row(e, j, mo->w, row);
+        edge_project(e, mo, row, proj);
+        for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+        if (j & 1) gj = cx_make(0.0, ((j - 1) / 2 & 1) ? acc : -acc);  /* -i (-1)^((j-1)/2) */
+        else gj = cx_make((j / 2 & 1) ? -acc : acc, 0.0);                 /* (-1)^(j/2) */
+        stub_profile(W2 - al * al, mo->d, mo->d, &v, &dv);
+        amp[j] = dv != 0.0 ? cx_scale(gj, -1.0 / (stub_norm(j, mo->w) * dv)) : cx_make(0.0, 0.0);
+      }
+      off += mo->nr;
+    }
+    if (m->block == BLOCK_S && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = m->C[j];
+    if (m->block == BLOCK_A && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = cx_scale(m->C[j], -1.0);
+  }
+  free(A); free(x); free(piv);
+  return SHW_OK;
+}
+
 static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, int force, shw_mode **out, char *err)
 {
   solver s;
@@ -1366,6 +2448,12 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
   m->block = blocks[0];
   for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
   if (force >= 0) m->block = force;
+  if (s.edge) {  /* Part 5b: the mouth tractions, then the paper's fields from them */
+    rc = edge_mode(s.edge, m, om, err);
+    solver_free(&s);
+    if (rc != SHW_OK) { shw_mode_free(m); return rc; }
+    goto normalise;
+  }
   m->k2 = malloc(sizeof(double) * s.ng);
   m->a = calloc(s.ng, sizeof(cx)); m->b = calloc(s.ng, sizeof(cx));
   m->C = calloc(s.ns, sizeof(cx)); m->D = calloc(s.ns, sizeof(cx));
@@ -1406,7 +2494,7 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
   }
   free(x);
   solver_free(&s);
-  /* normalise: max |u| = 1 on a fixed sampling grid, real and positive there */
+normalise:  /* max |u| = 1 on a fixed sampling grid, real and positive there */
   m->phase = cx_make(1, 0);
   {
     int i1, i2, n1 = 81, n2 = 81;
@@ -1632,6 +2720,74 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
   return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f);
 }
 
+/* The levels of Part 5b's mouth functions (nu = 1/6; half as many of 5/6). */
+static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
+#define EDGE_WARM 1e-6  /* relative half-width of the warm brackets (levels differ by less from 6 on) */
+#define EDGE_NLEV ((int)(sizeof edge_levels / sizeof edge_levels[0]))
+
+/* converged_edge: shw_roots_converged with the corner-exact formulation.
+** Its roots converge faster than any power of the number of functions on
+** the paper's cells and about as nf^-8 on unequal stubs (README), so no
+** extrapolation is needed: the functions are raised level by level
+** (edge_levels) and each root's error estimate is its change from the
+** level before, an upper bound of the error of the newer level while the
+** convergence is this fast.  Stops when every estimate is <= tol f. */
+static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double tol, shw_root **roots,
+                          int *nroots, shw_info *info, char *err)
+{
+  shw_root *prev = NULL, *cur = NULL;
+  int nprev = 0, ncur = 0, lev, i, rc = SHW_OK, evals = 0, done = 0;
+  double worst = 0.0;
+  shw_opts oe = *o;
+  rootlist L = {0, 0, NULL};
+  oe.fmax = 1.05 * o->fmax;  /* roots move with the level: keep those near fmax */
+  oe.method = SHW_METHOD_COUNT;
+  for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
+    shw_info in;
+    oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
+    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, err)) != SHW_OK) goto out;
+    evals += in.nevals;
+    if (lev > 0) {
+      L.n = 0;
+      done = 1;
+      worst = 0.0;
+      for (i = 0; i < ncur; i++) {
+        char p = cur[i].parity;
+        int k, rank = 0;
+        double before, e;
+        for (k = 0; k < i; k++) if (cur[k].parity == p) rank++;
+        before = level_root(prev, nprev, p, rank);
+        if (before < 0) {  /* a root entering below 1.05 fmax */
+          if (cur[i].f < o->fmax) done = 0;
+          continue;
+        }
+        if (!(cur[i].f < o->fmax)) continue;
+        e = fabs(cur[i].f - before);
+        if (e > tol * cur[i].f) done = 0;
+        if (cur[i].f > 0 && e / cur[i].f > worst) worst = e / cur[i].f;
+        if (rootlist_push(&L, cur[i].f, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+        L.r[L.n - 1].err = e;
+      }
+    }
+    free(prev);
+    prev = cur; nprev = ncur;
+    cur = NULL;
+  }
+  if (!done) {
+    rc = fail(err, SHW_ENUMERIC, "not converged to tol = %g with %d mouth functions (worst estimated relative "
+                                 "error %.2g): raise tol", tol, edge_levels[EDGE_NLEV - 1], worst);
+    goto out;
+  }
+  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+  *roots = L.r;
+  *nroots = L.n;
+  L.r = NULL;
+  if (info) { info->nevals = evals; info->df = 0; info->N = oe.nedge; }
+out:
+  free(L.r); free(prev); free(cur);
+  return rc;
+}
+
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
                         int *nroots, shw_info *info, char *err)
 {
@@ -1645,6 +2801,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
   if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3247,6 +4404,474 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
   return grd_sweep(&p, M0, 0.0, nf, f, 2, x1, x2, dec_visit, &d, err);
 }
 
+/* ---------------------------------------------------------------------- */
+/* Stop locations (the paper's Fig. 8): simulated and predicted           */
+/* ---------------------------------------------------------------------- */
+
+#define STOP_STEP_PER_2H 10    /* mid-plane samples per plate thickness 2h */
+#define STOP_TAIL_H 20.0       /* samples run 20 h past the last stub: evanescent modes down by exp(-10 pi) */
+
+/* The order of the stubs along x2: idx[0..n-1]. */
+static void stub_order(const shw_plate *p, int *idx)
+{
+  int i, j;
+  for (i = 0; i < p->nstubs; i++) idx[i] = i;
+  for (i = 1; i < p->nstubs; i++)  /* insertion sort: the files are nearly always sorted */
+    for (j = i; j > 0 && p->stubs[idx[j - 1]].x > p->stubs[idx[j]].x; j--) { int t = idx[j]; idx[j] = idx[j - 1]; idx[j - 1] = t; }
+}
+
+/* stop_predict: the predicted stop locations (issue 4), the one model
+** behind shw_graded_stop's x_stop_pred (swap it here to change the model): each stub's own periodic cell
+** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
+** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
+** left end) over the cells, which split the plate at the midpoints between
+** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
+** xpred[j] (-1: never; all -1 with fewer than two stubs). */
+static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
+{
+  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
+  double *imk, *ca, *cb;
+  for (j = 0; j < nf; j++) xpred[j] = -1.0;
+  if (n < 2) return SHW_OK;
+  idx = malloc(sizeof(int) * n);
+  imk = malloc(sizeof(double) * (size_t)n * nf);
+  ca = malloc(sizeof(double) * n);
+  cb = malloc(sizeof(double) * n);
+  if (!idx || !imk || !ca || !cb) { free(idx); free(imk); free(ca); free(cb); return fail(err, SHW_ENOMEM, "out of memory"); }
+  stub_order(p, idx);
+  for (i = 0; i < n && rc == SHW_OK; i++) {
+    shw_cell c;
+    if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
+    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
+    ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
+    cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
+  }
+  for (j = 0; rc == SHW_OK && j < nf; j++) {
+    double target = log(1.0 / dc), acc = 0.0;
+    for (i = 0; i < n; i++) {
+      double kk = imk[(size_t)i * nf + j], len = cb[i] - ca[i];
+      if (kk > 0 && acc + kk * len >= target) { xpred[j] = ca[i] + (target - acc) / kk; break; }
+      acc += kk * len;
+    }
+  }
+  free(idx); free(imk); free(ca); free(cb);
+  return rc;
+}
+
+/* The span of the stubs along x2, [x_first_edge, x_last_edge]. */
+static void stub_span(const shw_plate *p, double *x0, double *x1)
+{
+  int i;
+  *x0 = 0.0;
+  *x1 = 0.0;
+  for (i = 0; i < p->nstubs; i++) {
+    double w = fmax(p->stubs[i].w_up, p->stubs[i].w_down);
+    if (i == 0 || p->stubs[i].x - 0.5 * w < *x0) *x0 = p->stubs[i].x - 0.5 * w;
+    if (i == 0 || p->stubs[i].x + 0.5 * w > *x1) *x1 = p->stubs[i].x + 0.5 * w;
+  }
+}
+
+/* The mid-plane sampling of shw_graded_stop: nx points xa + step i. */
+static void stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
+{
+  double lo, hi;
+  stub_span(p, &lo, &hi);
+  *step = 2 * p->h / STOP_STEP_PER_2H;
+  *xa = lo < 0.0 ? *step * floor(lo / *step) : 0.0;
+  {
+    double n = floor((hi + STOP_TAIL_H * p->h - *xa) / *step) + 1;  /* issue 14: no int overflow (refused by the callers) */
+    *nx = n < 2e9 ? (int)n : 2000000000;
+  }
+}
+
+int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c, double *x_stop,
+                    double *x_stop_pred, char *err)
+{
+  double xa, step, *xs, *z, *d;
+  int nx, i, j, rc;
+  if (!p) return fail(err, SHW_EINPUT, "no plate");
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (!(delta_c > 0.0 && delta_c < 1.0)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", delta_c);
+  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
+  stop_grid(p, &xa, &step, &nx);
+  if (nx > 10000000) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the stop sampling (%d points)", nx);
+  xs = malloc(sizeof(double) * nx);
+  z = calloc(nx, sizeof(double));
+  d = malloc(sizeof(double) * (size_t)nx * (nf > 0 ? nf : 1));
+  if (!xs || !z || !d) { free(xs); free(z); free(d); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nx; i++) xs[i] = xa + step * i;
+  rc = shw_graded_sweep(p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
+  for (j = 0; rc == SHW_OK && x_stop && j < nf; j++) {
+    const double *dj = d + (size_t)j * nx;
+    int last = -1;
+    for (i = nx - 1; i >= 0; i--) if (dj[i] >= delta_c) { last = i; break; }
+    if (last == nx - 1) x_stop[j] = -1.0;  /* never falls below delta_c */
+    else if (last < 0) x_stop[j] = xa;
+    else x_stop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - delta_c) / (dj[last] - dj[last + 1]);
+  }
+  free(xs); free(z); free(d);
+  if (rc == SHW_OK && x_stop_pred) rc = stop_predict(p, M0, nf, f, delta_c, x_stop_pred, err);
+  return rc;
+}
+
+/* ====================================================================== */
+/* Part 12b. Rainbow design: from a wanted stop map to a stub file        */
+/*           (issue 11; the paper's Section 4.1, last paragraph)          */
+/* ====================================================================== */
+/*
+** A frequency f entering a slowly graded plate travels in the first
+** symmetric pass band until the local cell's lower gap edge f_lo(g) -- the
+** top of symmetric band 1, at the zone edge k = pi / l -- falls to f; the
+** Bloch wave then turns evanescent and |u| decays to delta_c a decay length
+** L(f) further on (that is x_stop, shw_graded_stop).  f_lo falls
+** monotonically with the graded size g (the stub height d; the width w only
+** up to about 0.65 l, where f_lo(w) turns), so a stop map that falls with f
+** asks for a profile g(x2) that rises along the plate.  The design:
+**   1. g_i = f_lo^-1(f_i) for each target point (f_i, x_i): bisection on
+**      the band solver's f_lo (N = 8 by default), in a table of f_lo over
+**      [0, gmax] cut where it stops falling;
+**   2. anchors a_i = x_i (the band-edge rule: the stop is where the edge
+**      meets f); the profile is the piecewise-linear g(x2) through the
+**      anchors (a_i, g_i), continued past the end anchors with the mean
+**      slope, clamped into [0, gmax], taken at the stub centres (j - 1/2) l;
+**   3. the exact simulation gives x_stop_i; each anchor moves by the miss,
+**      a_i -= x_stop_i - x_i (x_stop ~ a_i + L(f_i), L varying slowly),
+**      the misses averaged over +-5 l of x_i (x_stop feels the profile over
+**      a decay length, and the stubs quantise it: |u| falls below delta_c
+**      at preferred places in each cell), the a_i are made monotone
+**      (pool-adjacent-violators: the least-squares monotone fit), and step 3
+**      repeats.  A worse design sends the next step back from the best one
+**      with half the length; three in a row end the search.
+** The best design seen (least max |x_stop - x_target|) is the result.
+*/
+
+#define DSG_NTAB 41          /* band-edge table over [0, gmax]: 41 sizes (0.2 mm steps for gmax = 0.8 l) */
+#define DSG_BISECT 40        /* bisection steps of f_lo^-1: the size to 1e-12 of a table step */
+#define DSG_BAND_FMAX 4.0    /* band solver's fmax in units of c / (2 l): symmetric band 1 lies below c / (2 l) */
+#define DSG_NOSTUB 1e-4      /* a graded size below 1e-4 l is no stub (a size the plate cannot resolve) */
+#define DSG_FINE 0.2         /* iterations stop once the residual is within 0.2 tol */
+#define DSG_STALL 3          /* ... or after 3 iterations without a better design */
+#define DSG_SMOOTH 5.0       /* misses are averaged over +-5 l of x_target (triangular weights): about a
+                                decay length, over which x_stop feels the profile; stubs quantise x_stop */
+
+void shw_design_opts_default(shw_design_opts *o)
+{
+  memset(o, 0, sizeof *o);
+  o->grade = 'd';
+  o->nstubs = SHW_PRESET_NSTUBS;
+  o->l = 0.01;
+  o->fixed = 0.005;
+  o->gmax = 0.0;
+  o->h = 0.0025;
+  o->mu = 26.32e9;
+  o->rho = 2700.0;
+  o->delta_c = 0.01;
+  o->M0 = 0;
+  o->N = 8;
+  o->maxit = 8;
+  o->tol = 0.0;
+}
+
+/* The design being made. */
+typedef struct dsg {
+  const shw_design_opts *o;
+  shw_opts bo;                       /* band solver options */
+  double gmax, tol;                  /* the bounds in use */
+  double gtab[DSG_NTAB], ftab[DSG_NTAB];
+  int ntab;                          /* table entries where f_lo still falls */
+} dsg;
+
+/* The local periodic cell of graded size g. */
+static void dsg_cell(const dsg *D, double g, shw_cell *c)
+{
+  const shw_design_opts *o = D->o;
+  double d = o->grade == 'd' ? g : o->fixed, w = o->grade == 'd' ? o->fixed : g;
+  if (g < DSG_NOSTUB * o->l) d = w = 0.0;
+  shw_cell_default(c);
+  c->l = o->l; c->h = o->h; c->mu = o->mu; c->rho = o->rho;
+  c->d_up = c->d_down = d;
+  c->w_up = c->w_down = w;
+}
+
+/* f_lo(g): the lower edge of the first symmetric gap of the cell of size g,
+** the top of symmetric band 1, taken at k = pi / l (its maximum sits 1e-7
+** inside the zone at N = 3, see NOTES: far below the design's tolerance). */
+static int dsg_edge(const dsg *D, double g, double *f, char *err)
+{
+  shw_cell c;
+  int rc;
+  dsg_cell(D, g, &c);
+  if ((rc = sband_at(&c, &D->bo, 0, 1, 1.0, f, err)) != SHW_OK) return rc;
+  if (*f == DBL_MAX) return fail(err, SHW_ENUMERIC, "symmetric band 1 not found below %g Hz", D->bo.fmax);
+  return SHW_OK;
+}
+
+/* g = f_lo^-1(f) inside the table's monotone part (ftab[ntab-1] < f < ftab[0]). */
+static int dsg_invert(const dsg *D, double f, double *g, char *err)
+{
+  int k = 0, it, rc;
+  double a, b, fm;
+  while (k + 2 < D->ntab && D->ftab[k + 1] > f) k++;
+  a = D->gtab[k]; b = D->gtab[k + 1];
+  for (it = 0; it < DSG_BISECT; it++) {
+    double m = 0.5 * (a + b);
+    if ((rc = dsg_edge(D, m, &fm, err)) != SHW_OK) return rc;
+    if (fm > f) a = m; else b = m;
+  }
+  *g = 0.5 * (a + b);
+  return SHW_OK;
+}
+
+/* The profile through the anchors (A[k], G[k]), k = 0..n-1 with A and G
+** ascending, at x: linear interpolation, the mean slope outside, clamped
+** into [0, gmax]. */
+static double dsg_profile(const double *A, const double *G, int n, double gmax, double l, double x)
+{
+  double g, s;
+  int k;
+  if (n == 0) return 0.0;
+  s = (n > 1 && A[n - 1] > A[0]) ? (G[n - 1] - G[0]) / (A[n - 1] - A[0]) : G[0] / fmax(A[0], l);
+  if (x <= A[0]) g = G[0] + s * (x - A[0]);
+  else if (x >= A[n - 1]) g = G[n - 1] + s * (x - A[n - 1]);
+  else {
+    for (k = 0; k + 1 < n && A[k + 1] < x; k++) ;
+    g = A[k + 1] > A[k] ? G[k] + (G[k + 1] - G[k]) * (x - A[k]) / (A[k + 1] - A[k]) : G[k + 1];
+  }
+  return fmin(gmax, fmax(0.0, g));
+}
+
+/* Pool-adjacent-violators: v[0..n-1] replaced by its least-squares
+** non-decreasing fit (blocks of equal values).  w: n doubles of work, c: n ints. */
+static void dsg_isotonic(double *v, int n, double *w, int *c)
+{
+  int nb = 0, i, j, k = 0;
+  for (i = 0; i < n; i++) {
+    w[nb] = v[i]; c[nb] = 1; nb++;
+    while (nb > 1 && w[nb - 2] > w[nb - 1]) {
+      w[nb - 2] = (w[nb - 2] * c[nb - 2] + w[nb - 1] * c[nb - 1]) / (c[nb - 2] + c[nb - 1]);
+      c[nb - 2] += c[nb - 1];
+      nb--;
+    }
+  }
+  for (i = 0; i < nb; i++)
+    for (j = 0; j < c[i]; j++) v[k++] = w[i];
+}
+
+/* The stubs of the profile through the anchors. */
+static void dsg_stubs(const dsg *D, const double *A, const double *G, int n, shw_stub *st)
+{
+  const shw_design_opts *o = D->o;
+  int j;
+  for (j = 0; j < o->nstubs; j++) {
+    double x = (j + 0.5) * o->l, g = dsg_profile(A, G, n, D->gmax, o->l, x);
+    if (g < DSG_NOSTUB * o->l) g = 0.0;
+    st[j].x = x;
+    st[j].d_up = st[j].d_down = o->grade == 'd' ? g : (g > 0 ? o->fixed : 0.0);
+    st[j].w_up = st[j].w_down = o->grade == 'd' ? (g > 0 ? o->fixed : 0.0) : g;
+  }
+}
+
+static int dsg_check(const shw_design_opts *o, int nf, const double *f, const double *x, char *err)
+{
+  int i;
+  if (!o) return fail(err, SHW_EINPUT, "no options");
+  if (o->grade != 'd' && o->grade != 'w') return fail(err, SHW_EINPUT, "grade must be 'd' or 'w'");
+  if (o->nstubs < 2 || o->nstubs > 100000) return fail(err, SHW_EINPUT, "nstubs = %d must be in [2, 100000]", o->nstubs);
+  if (!(o->l > 0 && o->l < 1e6)) return fail(err, SHW_EINPUT, "l = %g must be in (0, 1e6) [m]", o->l);
+  if (!(o->h > 0 && o->h < 1e6)) return fail(err, SHW_EINPUT, "h = %g must be in (0, 1e6) [m]", o->h);
+  if (!(o->mu > 0 && o->rho > 0 && o->mu < 1e30 && o->rho < 1e30)) return fail(err, SHW_EINPUT, "mu and rho must be > 0");
+  if (!(o->fixed > 0 && o->fixed < 1e6)) return fail(err, SHW_EINPUT, "the fixed size %g must be in (0, 1e6) [m]", o->fixed);
+  if (o->grade == 'd' && o->fixed > o->l) return fail(err, SHW_EINPUT, "the fixed width %g m exceeds the period l = %g m", o->fixed, o->l);
+  if (!(o->gmax >= 0 && o->gmax < 1e6)) return fail(err, SHW_EINPUT, "gmax = %g must be in [0, 1e6) [m]", o->gmax);
+  if (o->grade == 'w' && o->gmax > o->l) return fail(err, SHW_EINPUT, "gmax = %g m: a width must not exceed the period l = %g m", o->gmax, o->l);
+  if (!(o->delta_c > 0 && o->delta_c < 1)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", o->delta_c);
+  if (o->N < 0 || o->N > SHW_NMAX) return fail(err, SHW_EINPUT, "N = %d must be in [0, %d]", o->N, SHW_NMAX);
+  if (o->maxit < 0 || o->maxit > 100) return fail(err, SHW_EINPUT, "maxit = %d must be in [0, 100]", o->maxit);
+  if (!(o->tol >= 0 && o->tol < 1e6)) return fail(err, SHW_EINPUT, "tol = %g must be in [0, 1e6) [m]", o->tol);
+  if (nf < 1 || nf > 100000 || !f || !x) return fail(err, SHW_EINPUT, "the target needs 1 to 100000 points");
+  for (i = 0; i < nf; i++) {
+    int j;
+    if (!(f[i] > 0 && f[i] < 1e15)) return fail(err, SHW_EINPUT, "target point %d: f = %g Hz must be in (0, 1e15)", i + 1, f[i]);
+    if (!(x[i] > -1e6 && x[i] < 1e6)) return fail(err, SHW_EINPUT, "target point %d: x_stop = %g m must be finite", i + 1, x[i]);
+    for (j = 0; j < i; j++)
+      if (f[j] == f[i]) return fail(err, SHW_EINPUT, "target points %d and %d have the same f = %g Hz", j + 1, i + 1, f[i]);
+  }
+  return SHW_OK;
+}
+
+void shw_design_free(shw_design *d)
+{
+  if (!d) return;
+  free(d->stubs); free(d->f); free(d->x_target); free(d->x_stop); free(d->x_stop_pred);
+  free(d);
+}
+
+/* The worst miss of xs against xt over the n points (those with mask[i]
+** set, when mask is not NULL and sets any); *at its index.  A point that
+** never stops (-1) misses by its distance to x_end. */
+static double dsg_residual(const double *xs, const double *xt, int n, const int *mask, double x_end, int *at)
+{
+  double r = -1.0;
+  int i, any = 0;
+  *at = 0;
+  for (i = 0; mask && i < n; i++) any |= mask[i];
+  for (i = 0; i < n; i++) {
+    double m = fabs((xs[i] < 0 ? x_end : xs[i]) - xt[i]);
+    if (any && !mask[i]) continue;
+    if (m > r) { r = m; *at = i; }
+  }
+  return r;
+}
+
+int shw_design_run(const shw_design_opts *o, int nf, const double *f, const double *x_target, shw_design **out,
+                   char *err)
+{
+  dsg D;
+  shw_design *R = NULL;
+  shw_stub *st = NULL, *best = NULL;
+  shw_plate p;
+  double *g = NULL, *a = NULL, *A = NULL, *G = NULL, *work = NULL, *xs = NULL, *miss = NULL, *xt = NULL, *abest = NULL, om = 1.0, cs, xa, step, x_end, bestr = HUGE_VAL;
+  int *ord = NULL, *use = NULL, *iw = NULL, rc, i, k, nuse = 0, it, stall = 0, outside = -1, at, n_above = 0, n_below = 0, rise = -1;
+  char why[SHW_ERRLEN];
+  *out = NULL;
+  if ((rc = dsg_check(o, nf, f, x_target, err)) != SHW_OK) return rc;
+  memset(&D, 0, sizeof D);
+  D.o = o;
+  cs = sqrt(o->mu / o->rho);
+  shw_opts_default(&D.bo);
+  D.bo.N = o->N;
+  D.bo.Ns = -1;
+  D.bo.fmax = DSG_BAND_FMAX * cs / (2.0 * o->l);
+  D.gmax = o->gmax > 0 ? o->gmax : (o->grade == 'd' ? 0.8 * o->l : o->l);
+  D.tol = o->tol > 0 ? o->tol : 0.5 * o->l;
+  R = calloc(1, sizeof *R);
+  st = malloc(sizeof(shw_stub) * o->nstubs);
+  best = malloc(sizeof(shw_stub) * o->nstubs);
+  g = malloc(sizeof(double) * nf); a = malloc(sizeof(double) * nf); A = malloc(sizeof(double) * nf);
+  G = malloc(sizeof(double) * nf); work = malloc(sizeof(double) * nf); xs = malloc(sizeof(double) * nf);
+  miss = malloc(sizeof(double) * nf); xt = malloc(sizeof(double) * nf);
+  abest = malloc(sizeof(double) * nf);
+  ord = malloc(sizeof(int) * nf); use = malloc(sizeof(int) * nf); iw = malloc(sizeof(int) * nf);
+  if (R) {
+    R->f = malloc(sizeof(double) * nf); R->x_target = malloc(sizeof(double) * nf);
+    R->x_stop = malloc(sizeof(double) * nf); R->x_stop_pred = malloc(sizeof(double) * nf);
+  }
+  if (!R || !st || !best || !g || !a || !A || !G || !work || !xs || !miss || !xt || !abest || !ord || !use || !iw || !R->f || !R->x_target ||
+      !R->x_stop || !R->x_stop_pred) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  /* the target in ascending f */
+  for (i = 0; i < nf; i++) ord[i] = i;
+  for (i = 1; i < nf; i++)
+    for (k = i; k > 0 && f[ord[k - 1]] > f[ord[k]]; k--) { int t = ord[k]; ord[k] = ord[k - 1]; ord[k - 1] = t; }
+  R->nf = nf;
+  for (i = 0; i < nf; i++) { R->f[i] = f[ord[i]]; R->x_target[i] = x_target[ord[i]]; }
+  for (i = 0; i + 1 < nf && rise < 0; i++)
+    if (R->x_target[i + 1] > R->x_target[i]) rise = i;
+  /* 1. the band-edge table and the inverse edge map */
+  for (k = 0; k < DSG_NTAB; k++) {
+    D.gtab[k] = D.gmax * k / (DSG_NTAB - 1.0);
+    if ((rc = dsg_edge(&D, D.gtab[k], &D.ftab[k], err)) != SHW_OK) goto done;
+    if (k > 0 && !(D.ftab[k] < D.ftab[k - 1])) break;
+  }
+  D.ntab = k;
+  if (D.ntab < 2) { rc = fail(err, SHW_EINPUT, "the gap edge does not fall as the graded size grows from 0: nothing to grade"); goto done; }
+  R->gmax = D.gtab[D.ntab - 1];
+  R->f_edge_max = D.ftab[0];
+  R->f_edge_min = D.ftab[D.ntab - 1];
+  for (i = 0; i < nf; i++) {
+    use[i] = 0;
+    if (R->f[i] >= D.ftab[0]) n_above++;
+    else if (R->f[i] <= D.ftab[D.ntab - 1]) n_below++;
+    else if (!(R->x_target[i] >= 0.0 && R->x_target[i] <= o->nstubs * o->l)) { if (outside < 0) outside = i; }
+    else {
+      if ((rc = dsg_invert(&D, R->f[i], &g[nuse], err)) != SHW_OK) goto done;
+      a[nuse] = R->x_target[i];
+      use[i] = 1;
+      nuse++;
+    }
+  }
+  /* 2.-3. the band-edge rule, then corrections by the exact simulation */
+  p.h = o->h; p.mu = o->mu; p.rho = o->rho; p.nstubs = o->nstubs; p.stubs = st;
+  for (it = 0; it <= o->maxit; it++) {
+    double r;
+    int nx;
+    if (nuse > 0) {
+      for (k = 0; k < nuse; k++) work[k] = -a[k];  /* a_i non-increasing in f: -a non-decreasing */
+      dsg_isotonic(work, nuse, A, iw);
+      for (k = 0; k < nuse; k++) a[k] = fmin(2.0 * o->nstubs * o->l, fmax(-(double)o->nstubs * o->l, -work[k]));
+      for (k = 0; k < nuse; k++) { A[k] = a[nuse - 1 - k]; G[k] = g[nuse - 1 - k]; }
+      dsg_stubs(&D, A, G, nuse, st);
+    } else {  /* nothing to anchor: the widest rainbow the bounds allow */
+      double A2[2], G2[2];
+      A2[0] = 0.0; A2[1] = o->nstubs * o->l; G2[0] = 0.0; G2[1] = R->gmax;
+      dsg_stubs(&D, A2, G2, 2, st);
+    }
+    stop_grid(&p, &xa, &step, &nx);
+    x_end = xa + step * (nx - 1);  /* the last point shw_graded_stop samples */
+    if ((rc = shw_graded_stop(&p, o->M0, nf, R->f, o->delta_c, xs, NULL, err)) != SHW_OK) goto done;
+    r = dsg_residual(xs, R->x_target, nf, use, x_end, &at);  /* the points the design can reach decide */
+    if (it == 0) R->residual_rule = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
+    if (o->progress) o->progress(o->ctx, it, r, R->f[at]);
+    if (r < bestr) {  /* a better design: its misses give the next step */
+      bestr = r;
+      memcpy(best, st, sizeof(shw_stub) * o->nstubs);
+      memcpy(R->x_stop, xs, sizeof(double) * nf);
+      R->iterations = it;
+      R->residual = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
+      R->f_worst = R->f[at];
+      stall = 0;
+      om = 1.0;
+      for (i = 0, k = 0; i < nf; i++)
+        if (use[i]) { miss[k] = xs[i] < 0 ? fmax(x_end - R->x_target[i], o->l) : xs[i] - R->x_target[i]; xt[k] = R->x_target[i]; k++; }
+      memcpy(abest, a, sizeof(double) * nuse);
+    } else {  /* worse: back to the best, half the step */
+      stall++;
+      om *= 0.5;
+    }
+    if (bestr <= DSG_FINE * D.tol || stall >= DSG_STALL || nuse == 0) break;
+    for (k = 0; k < nuse; k++) {  /* the miss, smoothed over +-DSG_SMOOTH l of x_target */
+      double s = 0.0, ws = 0.0, sw = DSG_SMOOTH * o->l;
+      int q;
+      for (q = 0; q < nuse; q++) {
+        double wq = 1.0 - fabs(xt[q] - xt[k]) / sw;
+        if (wq > 0) { s += wq * miss[q]; ws += wq; }
+      }
+      a[k] = abest[k] - om * s / ws;
+    }
+  }
+  R->stubs = best;
+  best = NULL;
+  R->nstubs = o->nstubs;
+  p.stubs = R->stubs;
+  if ((rc = stop_predict(&p, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
+  R->tol = D.tol;
+  why[0] = '\0';
+  if (n_above > 0) {
+    for (i = 0; i < nf && R->f[i] < D.ftab[0]; i++) ;
+    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz up lie%s above every local gap edge (the first symmetric gap starts at most at %.6g kHz, with no stubs)",
+             n_above, n_above == 1 ? "y" : "ies", R->f[i] / 1e3, n_above == 1 ? "s" : "", D.ftab[0] / 1e3);
+  } else if (n_below > 0) {
+    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
+             n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
+  } else if (outside >= 0) {
+    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (--n-stubs) or another target",
+             R->x_target[outside], R->f[outside] / 1e3, o->nstubs * o->l);
+  } else if (rise >= 0) {
+    snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
+             R->x_target[rise], R->f[rise] / 1e3, R->x_target[rise + 1], R->f[rise + 1] / 1e3);
+  } else if (R->residual > D.tol) {
+    snprintf(why, sizeof why, "max |x_stop - x_target| = %.3g mm at %.6g kHz exceeds the tolerance %.3g mm",
+             1e3 * R->residual, R->f_worst / 1e3, 1e3 * D.tol);
+  }
+  R->met = why[0] == '\0';
+  memcpy(R->why, why, sizeof why);
+  *out = R;
+  R = NULL;
+done:
+  shw_design_free(R);
+  free(st); free(best); free(g); free(a); free(A); free(G); free(work); free(xs); free(miss); free(xt); free(abest); free(ord); free(use); free(iw);
+  return rc;
+}
+
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
 
 /* ====================================================================== */
@@ -3744,9 +5369,11 @@ static int mode_inside(const void *m, double x1, double x2)
 
 /* A short description of a cell for titles and legends; the dimension
 ** named `swept` (a --param name, or NULL) is shown as "swept". */
-static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, size_t n)
+/* The cell and truncation as a subtitle: "N = 3" (paper basis), "nedge = 8"
+** (corner-exact), "converged" (o->nedge < 0 with the corner-exact basis). */
+static void cell_text(const shw_cell *c, const shw_opts *o, const char *swept, char *buf, size_t n)
 {
-  char v[6][32];
+  char v[6][32], tr[48];
   const char *names[6] = {"d", "w", "d-up", "w-up", "d-down", "w-down"};
   double vals[6];
   int i, sym = c->d_up == c->d_down && c->w_up == c->w_down && (!swept || strchr(swept, '-') == NULL);
@@ -3756,12 +5383,15 @@ static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, si
     if (hit) snprintf(v[i], sizeof v[i], "swept");
     else snprintf(v[i], sizeof v[i], "%.3g l", vals[i] / c->l);
   }
+  if (o->basis != SHW_BASIS_EDGE) snprintf(tr, sizeof tr, "N = %d", o->N);
+  else if (o->nedge < 0) snprintf(tr, sizeof tr, "converged (corner-exact basis)");
+  else snprintf(tr, sizeof tr, "corner-exact basis, nedge = %d", o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT);
   if (sym)
-    snprintf(buf, n, "d = %s, w = %s, 2h = %s%.3g l, l = %g m, N = %d", v[0], v[1],
-             swept && strcmp(swept, "h") == 0 ? "swept, was " : "", 2 * c->h / c->l, c->l, N);
+    snprintf(buf, n, "d = %s, w = %s, 2h = %s%.3g l, l = %g m, %s", v[0], v[1],
+             swept && strcmp(swept, "h") == 0 ? "swept, was " : "", 2 * c->h / c->l, c->l, tr);
   else
-    snprintf(buf, n, "d_up = %s, w_up = %s, d_down = %s, w_down = %s, 2h = %.3g l, l = %g m, N = %d", v[2], v[3], v[4],
-             v[5], 2 * c->h / c->l, c->l, N);
+    snprintf(buf, n, "d_up = %s, w_up = %s, d_down = %s, w_down = %s, 2h = %.3g l, l = %g m, %s", v[2], v[3], v[4],
+             v[5], 2 * c->h / c->l, c->l, tr);
 }
 
 /* ====================================================================== */
@@ -3772,12 +5402,13 @@ static void cell_text(const shw_cell *c, int N, const char *swept, char *buf, si
 ** of --help, of the README's table and of the checks. */
 enum {
   F_L, F_H, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MU, F_RHO,
-  F_N, F_NS, F_FMAX, F_METHOD, F_DF,
+  F_N, F_NS, F_FMAX, F_METHOD, F_DF, F_BASIS, F_NEDGE,
   F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
   F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
+  F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET, F_MAXMEM, F_MAXTIME,
   NFLAGS
 };
@@ -3791,14 +5422,14 @@ typedef struct flagdef {
   const char *cmds;  /* the commands that take it, space separated */
 } flagdef;
 
-#define GEO "roots table bands gaps sweep mode"
+#define GEO "roots table bands gaps sweep mode convergence"
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 static const flagdef FLAGS[NFLAGS] = {
-  {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO},
+  {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO " design"},
   {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
-  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
-  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
+  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down); design --grade w: the fixed height (0.005)", GEO " design"},
+  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down); design --grade d: the fixed width (0.005)", GEO " design"},
   {"d-up", 'd', 0, 1e3, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
   {"w-up", 'd', 0, 1e3, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
   {"d-down", 'd', 0, 1e3, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
@@ -3810,9 +5441,11 @@ static const flagdef FLAGS[NFLAGS] = {
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded: last frequency (200e3)", GEO " " GRADED},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
   {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded: frequency step (1e3)", "roots table bands " GRADED},
-  {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode"},
-  {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax", "table"},
-  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N", "table"},
+  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge", GEO},
+  {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
+  {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
+  {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
+  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N (--basis edge: nedge)", "table"},
   {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
   {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
@@ -3822,19 +5455,19 @@ static const flagdef FLAGS[NFLAGS] = {
   {"to", 'd', 0, 1e3, 0, "m", "-", "sweep: last value of --param", "sweep"},
   {"steps", 'i', 1, 100000, 0, "-", "-", "sweep: number of values from --from to --to", "sweep"},
   {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
-  {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest", "mode"},
+  {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest (convergence: 1)", "mode convergence"},
   {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
-  {"converge", 'b', 0, 0, 0, "-", "off", "roots extrapolated to N -> infinity, with err_Hz", "roots"},
-  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots"},
+  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz", "roots bands"},
+  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
-  {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line)", "bands"},
+  {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
   {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width)", PLATE},
   {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE},
   {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded: first frequency", GRADED},
   {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
-  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded: the amplitude ratio that counts as stopped", GRADED},
+  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded, design: the amplitude ratio that counts as stopped", GRADED " design"},
   {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0)", PLATE},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
@@ -3843,13 +5476,19 @@ static const flagdef FLAGS[NFLAGS] = {
   {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
   {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
   {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " PLATE},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " PLATE},
+  {"target", 's', 0, 0, 0, "-", "-", "design: the wanted stop map, CSV f_Hz,x_stop_m", "design"},
+  {"linear", 's', 0, 0, 0, "Hz:m", "-", "design: F1:X1,F2:X2, the straight map from (F1, X1) to (F2, X2), a point per 2 l", "design"},
+  {"grade", 's', 0, 0, 0, "-", "d", "design: the graded size, d (height; width --w fixed) or w (width; height --d fixed)", "design"},
+  {"stubs-out", 's', 0, 0, 0, "-", "none", "design: the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
+  {"n-stubs", 'i', 2, 100000, 0, "-", "100", "design: stub pairs, centred at (j - 1/2) l", "design"},
+  {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "design: largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design"},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design"},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE},
-  {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE},
-  {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design"},
+  {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design"},
+  {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design"},
 };
 
 typedef struct cli {
@@ -3964,11 +5603,27 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
   if (a->set[F_NS]) o->Ns = (int)a->v[F_NS];
   if (a->set[F_FMAX]) o->fmax = a->v[F_FMAX];
   if (a->set[F_DF]) o->df = a->v[F_DF];
+  if (a->set[F_CONVERGE] && (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE]))
+    return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
+  if (a->set[F_BASIS] || a->set[F_CONVERGE]) {  /* --converge: the corner-exact basis unless told */
+    const char *b = a->set[F_BASIS] ? a->s[F_BASIS] : "edge";
+    if (strcmp(b, "paper") == 0) o->basis = SHW_BASIS_PAPER;
+    else if (strcmp(b, "edge") == 0) o->basis = SHW_BASIS_EDGE;
+    else return fail(err, SHW_EINPUT, "--basis: '%s' is not one of: paper, edge", b);
+  }
+  if (a->set[F_NEDGE]) {
+    if (o->basis != SHW_BASIS_EDGE) return fail(err, SHW_EINPUT, "--nedge goes with --basis edge");
+    o->nedge = (int)a->v[F_NEDGE];
+  }
+  if (o->basis == SHW_BASIS_EDGE && (a->set[F_N] || a->set[F_NS]))
+    return fail(err, SHW_EINPUT, "--N and --Ns are the paper basis' truncation: with --basis edge use --nedge");
   if (a->set[F_METHOD]) {
     if (strcmp(a->s[F_METHOD], "count") == 0) o->method = SHW_METHOD_COUNT;
     else if (strcmp(a->s[F_METHOD], "scan") == 0) o->method = SHW_METHOD_SCAN;
     else return fail(err, SHW_EINPUT, "--method: '%s' is not one of: count, scan", a->s[F_METHOD]);
   }
+  if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
+    return fail(err, SHW_EINPUT, "--method scan is the paper's determinant scan: it goes with --basis paper");
   if (c->w_up > c->l)
     return fail(err, SHW_EINPUT, "--w-up: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_up, c->l);
   if (c->w_down > c->l)
@@ -4111,6 +5766,8 @@ static void print_help(const char *cmd)
          "  sweep   gap edges against one dimension (Figs. 3, 4): CSV param_m,gap,lower_Hz,upper_Hz\n"
          "          (gap = i lies between bands i and i+1) [--svg] [--shard i/n]\n"
          "  mode    mode shape of one band at one k: --vtk, --csv x1_m,x2_m,re_u,im_u,abs_u, --svg\n"
+         "  convergence  one band's error against the number of unknowns, both bases (--band, --k):\n"
+         "          CSV basis,truncation,unknowns,f_Hz,rel_error (reference: --basis edge, nedge = 24) [--svg]\n"
          "  graded  the finite graded plate (Figs. 6-8), --case 1|2 or --stubs FILE:\n"
          "          response CSV f_Hz,A,B,C,D,E,R,T (|u|/|u_inc| on the mid-plane at the receivers, power\n"
          "          fractions); --field F: the field at F (--vtk, --csv x_m,abs_u,re_u,im_u, --svg);\n"
@@ -4122,7 +5779,10 @@ static void print_help(const char *cmd)
          "          with period 4 tmax; --snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P\n"
          "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
          "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
-         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n\n");
+         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n"
+         "  design  a rainbow: the stub profile whose frequencies stop where --target or --linear wants (the\n"
+         "          local gap-edge rule, then corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,\n"
+         "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -4146,8 +5806,10 @@ static int cmd_roots(const cli *a, char *err)
   int n, i, rc;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if (a->set[F_CONVERGE]) {
-    if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD])
-      return fail(err, SHW_EINPUT, "--converge chooses N itself: drop --N, --Ns and --method");
+    if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE])
+      return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
+    if (a->set[F_NLIMIT] && o.basis == SHW_BASIS_EDGE)
+      return fail(err, SHW_EINPUT, "--nlimit is the paper basis' N limit: it goes with --basis paper");
     if (a->set[F_NLIMIT]) {  /* the default (400) is cheap; a larger one is bounded by its last level */
       double secs, bytes;
       cost_cell(&c, (int)a->v[F_NLIMIT], -1, o.fmax, -1, 1, &secs, &bytes);
@@ -4171,7 +5833,10 @@ static int cmd_roots(const cli *a, char *err)
   if (a->set[F_CONVERGE]) {
     fprintf(of.f, "band,f_Hz,parity,err_Hz\n");
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c,%.3g\n", i + 1, r[i].f, r[i].parity, r[i].err);
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave roots: extrapolated from N = 20 .. %d\n", info.N);
+    if (a->set[F_QUIET]) ;
+    else if (o.basis == SHW_BASIS_EDGE)
+      fprintf(stderr, "shwave roots: converged with %d + %d mouth functions per stub\n", info.N, info.N / 2);
+    else fprintf(stderr, "shwave roots: extrapolated from N = 20 .. %d\n", info.N);
   } else {
     fprintf(of.f, "band,f_Hz,parity\n");
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c\n", i + 1, r[i].f, r[i].parity);
@@ -4227,9 +5892,14 @@ static int cmd_table(const cli *a, char *err)
   int Ncol[64], nr[64] = {0}, *rows[64];
   shw_root *r[64];
   outfile of;
+  int edge;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
-  ncol = nmax + 1;
-  for (j = 0; j <= nmax; j++) Ncol[j] = j;
+  edge = o.basis == SHW_BASIS_EDGE;  /* columns: nedge = 1..nmax (and --nhigh) instead of N */
+  if (edge && a->set[F_NEDGE]) return fail(err, SHW_EINPUT, "table --basis edge: the columns are nedge = 1..--nmax; drop --nedge");
+  if (edge && (nmax > 32 || (a->set[F_NHIGH] && (a->v[F_NHIGH] < 1 || a->v[F_NHIGH] > 32))))
+    return fail(err, SHW_EINPUT, "table --basis edge: --nmax and --nhigh count mouth functions, in [1, 32]");
+  ncol = edge ? (nmax > 0 ? nmax : 1) : nmax + 1;
+  for (j = 0; j < ncol; j++) Ncol[j] = edge ? j + 1 : j;
   if (a->set[F_NHIGH]) Ncol[ncol++] = (int)a->v[F_NHIGH];
   for (j = 0; j < ncol; j++) { r[j] = NULL; rows[j] = NULL; nr[j] = 0; }
   {
@@ -4245,9 +5915,10 @@ static int cmd_table(const cli *a, char *err)
   }
   for (j = 0; j < ncol && rc == SHW_OK; j++) {
     shw_opts oj = o;
-    oj.N = Ncol[j];
+    if (edge) oj.nedge = Ncol[j];
+    else oj.N = Ncol[j];
     if (a->set[F_NS]) oj.Ns = o.Ns;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: N = %d\n", Ncol[j]);
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: %s = %d\n", edge ? "nedge" : "N", Ncol[j]);
     rc = shw_roots(&c, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
   }
   for (j = 0; j < ncol && rc == SHW_OK; j++)
@@ -4260,7 +5931,7 @@ static int cmd_table(const cli *a, char *err)
   }
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
     fprintf(of.f, "mode");
-    for (j = 0; j < ncol; j++) fprintf(of.f, ",N%d", Ncol[j]);
+    for (j = 0; j < ncol; j++) fprintf(of.f, edge ? ",E%d" : ",N%d", Ncol[j]);
     fprintf(of.f, "\n");
     for (i = 0; i < nrow; i++) {
       fprintf(of.f, "%d", i + 1);
@@ -4304,7 +5975,7 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
 {
   FILE *f = fopen(path, "rb");
   char line[1024];
-  int n = 0, cap = 0, ln = 0, nul;
+  int n = 0, cap = 0, ln = 0, nul, bands_csv = 0, header = 1;
   size_t len;
   double *k = NULL, *fr = NULL;
   if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
@@ -4316,8 +5987,17 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
       fclose(f); free(k); free(fr);
       return fail(err, SHW_EINPUT, "--overlay: %s line %d: %s", path, ln, nul ? "a NUL byte (not a text file?)" : "longer than 1022 characters");
     }
-    if (ln == 1 || line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
+    if (line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
+    if (header) {  /* the first other line; "k,band,f_Hz...": the output of bands itself */
+      bands_csv = strncmp(line, "k,band,f_Hz", 11) == 0;
+      header = 0;
+      continue;
+    }
     x = strtod(line, &e1);
+    if (bands_csv && *e1 == ',') {  /* skip the band column */
+      (void)strtol(e1 + 1, &e2, 10);
+      e1 = e2;
+    }
     if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
     y = strtod(e1 + 1, &e2);
     if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
@@ -4368,7 +6048,11 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   rc = shw_gaps(c, o, kmin, kmax, kpts, &G, &ng, err);
   if (rc == SHW_OK) rc = out_open(&of, a->s[F_SVG], "--svg", err);
   if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f); return rc; }
-  cell_text(c, o->N, NULL, sub, sizeof sub);
+  {
+    shw_opts ot = *o;
+    if (a->set[F_CONVERGE]) ot.nedge = -1;
+    cell_text(c, &ot, NULL, sub, sizeof sub);
+  }
   svg_begin(&g, of.f, 640, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
             sub, "k l / pi", "frequency f [kHz]");
   for (i = 0; i < ng; i++) svg_rect(&g, kmin, kmax, G[i].lo / 1e3, fmin(G[i].hi, o->fmax) / 1e3, "#ffd966", 0.6);
@@ -4436,15 +6120,26 @@ static int cmd_bands(const cli *a, char *err)
   r = calloc(kpts, sizeof *r);
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (a->set[F_CONVERGE] && (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE])) {
+    free(r); free(n);
+    return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
+  }
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) { free(r); free(n); return fail(err, SHW_EINPUT, "--tol needs --converge"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = shw_roots(&c, kmin + (kmax - kmin) * j / (kpts - 1.0), &o, &r[j], &n[j], NULL, err);
+    double K = kmin + (kmax - kmin) * j / (kpts - 1.0);
+    if (a->set[F_CONVERGE])  /* every root to tol, with its error estimate */
+      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, 400, &r[j], &n[j], NULL, err);
+    else rc = shw_roots(&c, K, &o, &r[j], &n[j], NULL, err);
     progress(a, "bands", j + 1, kpts);
   }
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
-    fprintf(of.f, "k,band,f_Hz,parity\n");
+    fprintf(of.f, a->set[F_CONVERGE] ? "k,band,f_Hz,parity,err_Hz\n" : "k,band,f_Hz,parity\n");
     for (j = 0; j < kpts; j++)
-      for (i = 0; i < n[j]; i++)
-        fprintf(of.f, "%.12g,%d,%.12g,%c\n", kmin + (kmax - kmin) * j / (kpts - 1.0), i + 1, r[j][i].f, r[j][i].parity);
+      for (i = 0; i < n[j]; i++) {
+        fprintf(of.f, "%.12g,%d,%.12g,%c", kmin + (kmax - kmin) * j / (kpts - 1.0), i + 1, r[j][i].f, r[j][i].parity);
+        if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g", r[j][i].err);
+        fputc('\n', of.f);
+      }
     rc = out_close(&of, "--out", err);
   }
   if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &c, &o, kpts, kmin, kmax, r, n, err);
@@ -4597,7 +6292,7 @@ static int cmd_sweep(const cli *a, char *err)
     if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
     snprintf(title, sizeof title, "Absolute band gaps against %s", p);
     snprintf(xl, sizeof xl, "%s / l", p);
-    cell_text(&c, o.N, p, sub, sizeof sub);
+    cell_text(&c, &o, p, sub, sizeof sub);
     svg_begin(&g, of.f, 640, 520, x0, x1, 0.0, o.fmax / 1e3, title, sub, xl, "frequency f [kHz]");
     fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
     for (j = 0; j < npi; j++)
@@ -4698,7 +6393,7 @@ static int cmd_mode(const cli *a, char *err)
     if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
     snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K,
              shw_mode_freq(m) / 1e3, shw_mode_parity(m));
-    cell_text(&c, o.N, NULL, sub, sizeof sub);
+    cell_text(&c, &o, NULL, sub, sizeof sub);
     sc = (W - 96) / c.l;
     svg_begin(&g, of.f, W, (top - bot) * sc + 114, -0.5 * c.l / c.l, 0.5 * c.l / c.l, bot / c.l, top / c.l, title, sub,
               "x2 / l", "x1 / l");
@@ -4810,19 +6505,6 @@ static int cli_freqs(const cli *a, double **f, int *nf, char *err)
   return SHW_OK;
 }
 
-/* The span of the stubs along x2, [x_first_edge, x_last_edge]. */
-static void stub_span(const shw_plate *p, double *x0, double *x1)
-{
-  int i;
-  *x0 = 0.0;
-  *x1 = 0.0;
-  for (i = 0; i < p->nstubs; i++) {
-    double w = fmax(p->stubs[i].w_up, p->stubs[i].w_down);
-    if (i == 0 || p->stubs[i].x - 0.5 * w < *x0) *x0 = p->stubs[i].x - 0.5 * w;
-    if (i == 0 || p->stubs[i].x + 0.5 * w > *x1) *x1 = p->stubs[i].x + 0.5 * w;
-  }
-}
-
 /* Draws the stubs' outline along the top of a picture (heights scaled to
 ** the top tenth of the y range). */
 static void svg_stub_profile(const svg *g, const shw_plate *p)
@@ -4849,52 +6531,6 @@ static int vtk_source(const shw_graded *g, const shw_plate *p, double z, double 
   if (shw_graded_field(g, z, x, &re, &im, NULL) == SHW_OK) return 1;
   *ze = fmax(-p->h, fmin(p->h, z));
   return shw_graded_field(g, *ze, x, &re, &im, NULL) == SHW_OK;
-}
-
-/* The order of the stubs along x2: idx[0..n-1]. */
-static void stub_order(const shw_plate *p, int *idx)
-{
-  int i, j;
-  for (i = 0; i < p->nstubs; i++) idx[i] = i;
-  for (i = 1; i < p->nstubs; i++)  /* insertion sort: the files are nearly always sorted */
-    for (j = i; j > 0 && p->stubs[idx[j - 1]].x > p->stubs[idx[j]].x; j--) { int t = idx[j]; idx[j] = idx[j - 1]; idx[j - 1] = t; }
-}
-
-/* The predicted stop locations (issue 4): each stub's own periodic cell
-** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
-** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
-** left end) over the cells, which split the plate at the midpoints between
-** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
-** xpred[j] (-1: never; all -1 with fewer than two stubs). */
-static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
-{
-  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
-  double *imk, *ca, *cb;
-  for (j = 0; j < nf; j++) xpred[j] = -1.0;
-  if (n < 2) return SHW_OK;
-  idx = malloc(sizeof(int) * n);
-  imk = malloc(sizeof(double) * (size_t)n * nf);
-  ca = malloc(sizeof(double) * n);
-  cb = malloc(sizeof(double) * n);
-  if (!idx || !imk || !ca || !cb) { free(idx); free(imk); free(ca); free(cb); return fail(err, SHW_ENOMEM, "out of memory"); }
-  stub_order(p, idx);
-  for (i = 0; i < n && rc == SHW_OK; i++) {
-    shw_cell c;
-    if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
-    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
-    ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
-    cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
-  }
-  for (j = 0; rc == SHW_OK && j < nf; j++) {
-    double target = log(1.0 / dc), acc = 0.0;
-    for (i = 0; i < n; i++) {
-      double kk = imk[(size_t)i * nf + j], len = cb[i] - ca[i];
-      if (kk > 0 && acc + kk * len >= target) { xpred[j] = ca[i] + (target - acc) / kk; break; }
-      acc += kk * len;
-    }
-  }
-  free(idx); free(imk); free(ca); free(cb);
-  return rc;
 }
 
 static int cmd_graded(const cli *a, char *err)
@@ -5011,36 +6647,28 @@ static int cmd_graded(const cli *a, char *err)
       goto done;
   }
   if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
-    double lo, hi, step, *xs, *d, *xstop, *xpred;
-    int nx;
+    double lo, hi, *xstop, *xpred;
     stub_span(&p, &lo, &hi);
-    step = 2 * p.h / 10;
-    /* from x2 = 0 to past the last stub, where only propagating waves remain */
-    if ((rc = grid_size(hi + 20 * p.h, step, 0.0, nf, "--stop", "the scan from x2 = 0 past the last stub, times the frequencies",
-                        &nx, err)) != SHW_OK)
-      goto done;
-    xs = malloc(sizeof(double) * nx);
-    d = malloc(sizeof(double) * (size_t)nx * nf);
+    {  /* issue 14: the sampling of shw_graded_stop, times the frequencies, checked before the work */
+      double xa0, step0;
+      int nx0;
+      stop_grid(&p, &xa0, &step0, &nx0);
+      if ((double)nx0 * nf > CLI_GRIDMAX) {
+        rc = fail(err, SHW_EINPUT, "--stop: the scan along the plate (%d points) times %d frequencies is more than %.0f values", nx0, nf,
+                  CLI_GRIDMAX);
+        goto done;
+      }
+    }
     xstop = malloc(sizeof(double) * nf);
     xpred = malloc(sizeof(double) * nf);
-    if (!xs || !d || !xstop || !xpred) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    for (i = 0; i < nx; i++) { xs[i] = step * i; }
-    {
-      double *z = calloc(nx, sizeof(double));
-      if (!z) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-      if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
-      rc = shw_graded_sweep(&p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
-      free(z);
+    if (!xstop || !xpred) { free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    if (!a->set[F_QUIET]) {
+      double xa, step;
+      int nx;
+      stop_grid(&p, &xa, &step, &nx);
+      fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
     }
-    for (j = 0; rc == SHW_OK && j < nf; j++) {
-      const double *dj = d + (size_t)j * nx;
-      int last = -1;
-      for (i = nx - 1; i >= 0; i--) if (dj[i] >= dc) { last = i; break; }
-      if (last == nx - 1) xstop[j] = -1.0;  /* never falls below delta_c */
-      else if (last < 0) xstop[j] = 0.0;
-      else xstop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - dc) / (dj[last] - dj[last + 1]);
-    }
-    if (rc == SHW_OK) rc = stop_predict(&p, M0, nf, f, dc, xpred, err);
+    rc = shw_graded_stop(&p, M0, nf, f, dc, xstop, xpred, err);
     if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
       fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
       for (j = 0; j < nf; j++) {
@@ -5057,7 +6685,7 @@ static int cmd_graded(const cli *a, char *err)
       char sub[128];
       double *fk = malloc(sizeof(double) * nf);
       int *ok = malloc(sizeof(int) * nf);
-      if (!fk || !ok) { free(fk); free(ok); free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      if (!fk || !ok) { free(fk); free(ok); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
       snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g (circles); line: predicted from the local gaps", dc);
       svg_begin(&gsv, of.f, 640, 480, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, hi * 1.05, title, sub, "frequency f [kHz]",
                 "stop location x_stop [m]");
@@ -5071,7 +6699,7 @@ static int cmd_graded(const cli *a, char *err)
       free(fk); free(ok);
       rc = out_close(&of, "--svg", err);
     }
-    free(xs); free(d); free(xstop); free(xpred);
+    free(xstop); free(xpred);
     if (rc != SHW_OK || !a->set[F_OUT]) goto done;
   }
   /* ---- the response at the receivers (Fig. 6) ---- */
@@ -5477,6 +7105,253 @@ done:
 }
 
 /* ---------------------------------------------------------------------- */
+/* design: a stub file from a wanted stop map (issue 11)                  */
+/* ---------------------------------------------------------------------- */
+
+#define DESIGN_MAXPTS 10000  /* target points (--target lines) */
+#define DESIGN_LINEAR_DX 2.0 /* --linear: one target point per 2 l of x_stop */
+
+/* --target FILE: CSV f_Hz,x_stop_m into malloc'ed f[], x[] (n points). */
+static int read_target(const char *path, double **f, double **x, int *n, char *err)
+{
+  FILE *fp = fopen(path, "rb");
+  char line[512];
+  int lineno = 0;
+  *f = *x = NULL;
+  *n = 0;
+  if (!fp) return fail(err, SHW_EINPUT, "--target: cannot read '%s'", path);
+  *f = malloc(sizeof(double) * DESIGN_MAXPTS);
+  *x = malloc(sizeof(double) * DESIGN_MAXPTS);
+  if (!*f || !*x) { fclose(fp); free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  while (fgets(line, sizeof line, fp)) {
+    char *p = line, *e;
+    double a, b;
+    lineno++;
+    if (!strchr(line, '\n') && !feof(fp)) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d is too long", lineno); }
+    grd_chomp(line);
+    if (lineno == 1) {
+      if (strcmp(line, "f_Hz,x_stop_m") != 0) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line 1 must be the header f_Hz,x_stop_m"); }
+      continue;
+    }
+    if (line[0] == '\0') continue;
+    a = strtod(p, &e);
+    if (e == p || *e != ',') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    p = e + 1;
+    b = strtod(p, &e);
+    if (e == p || *e != '\0') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    if (!(a > 0 && a < 1e15) || !(b > -1e6 && b < 1e6)) {
+      fclose(fp);
+      return fail(err, SHW_EINPUT, "--target: line %d: f must be in (0, 1e15) Hz and x_stop in (-1e6, 1e6) m", lineno);
+    }
+    if (*n == DESIGN_MAXPTS) { fclose(fp); return fail(err, SHW_EINPUT, "--target: more than %d points", DESIGN_MAXPTS); }
+    (*f)[*n] = a; (*x)[*n] = b; (*n)++;
+  }
+  fclose(fp);
+  if (*n == 0) return fail(err, SHW_EINPUT, "--target: '%s' has no target points", path);
+  return SHW_OK;
+}
+
+/* --linear F1:X1,F2:X2: points every DESIGN_LINEAR_DX l of x_stop (at least 2). */
+static int linear_target(const char *s, double l, double **f, double **x, int *n, char *err)
+{
+  double f1, x1, f2, x2, m;
+  char tail;
+  int i;
+  *f = *x = NULL;
+  if (sscanf(s, "%lf:%lf,%lf:%lf%c", &f1, &x1, &f2, &x2, &tail) != 4 || !(f1 > 0 && f1 < 1e15) || !(f2 > 0 && f2 < 1e15) ||
+      !(fabs(x1) < 1e6 && fabs(x2) < 1e6) || f1 == f2)
+    return fail(err, SHW_EINPUT, "--linear: '%s' is not F1:X1,F2:X2 (two distinct frequencies in (0, 1e15) Hz, positions in m)", s);
+  m = ceil(fabs(x2 - x1) / (DESIGN_LINEAR_DX * l) - 1e-9) + 1;
+  *n = m < 2 ? 2 : m > 1000 ? 1000 : (int)m;
+  *f = malloc(sizeof(double) * *n);
+  *x = malloc(sizeof(double) * *n);
+  if (!*f || !*x) { free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < *n; i++) {
+    double t = i / (*n - 1.0);
+    (*f)[i] = f1 + (f2 - f1) * t;
+    (*x)[i] = x1 + (x2 - x1) * t;
+  }
+  return SHW_OK;
+}
+
+static void design_progress(void *ctx, int it, double r, double fw)
+{
+  (void)ctx;
+  if (it == 0) fprintf(stderr, "shwave design: band-edge rule: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", 1e3 * r, fw / 1e3);
+  else fprintf(stderr, "shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", it, 1e3 * r, fw / 1e3);
+}
+
+/* The stop maps (target, achieved, predicted) over the profile; SHW_OK or SHW_ENOMEM. */
+static int design_svg(FILE *fp, const shw_design *d, char grade, char *err)
+{
+  svg g;
+  double f0 = d->f[0] / 1e3, f1 = d->f[d->nf - 1] / 1e3, xmax = 0.0, gmax = 0.0, span = (d->nstubs + 0.5) * (d->stubs[1].x - d->stubs[0].x);
+  double *fk = malloc(sizeof(double) * d->nf), *xs = malloc(sizeof(double) * d->nstubs), *gs = malloc(sizeof(double) * d->nstubs);
+  int *ok = malloc(sizeof(int) * d->nf), j;
+  char sub[200];
+  if (!fk || !xs || !gs || !ok) { free(fk); free(xs); free(gs); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (f1 <= f0) { f0 -= 1; f1 += 1; }
+  for (j = 0; j < d->nf; j++) {
+    fk[j] = d->f[j] / 1e3;
+    xmax = fmax(xmax, fmax(d->x_target[j], fmax(d->x_stop[j], d->x_stop_pred[j])));
+  }
+  for (j = 0; j < d->nstubs; j++) {
+    xs[j] = d->stubs[j].x;
+    gs[j] = 1e3 * (grade == 'd' ? d->stubs[j].d_up : d->stubs[j].w_up);
+    gmax = fmax(gmax, gs[j]);
+  }
+  snprintf(sub, sizeof sub, "max |x_stop - x_target| = %.2f mm at %.6g kHz (band-edge rule alone: %.1f mm)%s", 1e3 * d->residual,
+           d->f_worst / 1e3, 1e3 * d->residual_rule, d->met ? "" : ": the target is not met");
+  svg_doc_begin(fp, 700, 56 + 420 + 250, "Rainbow design: stop map and stub profile", sub);
+  svg_begin_panel(&g, fp, 1, 50, 700, 420, f0, f1, 0.0, 1.08 * fmax(xmax, 1e-3), "stop map: where each frequency stops", NULL,
+                  "frequency f [kHz]", "x_stop [m]");
+  svg_line(&g, d->nf, fk, d->x_target, NULL, "#999999", 3.0);
+  for (j = 0; j < d->nf; j++) ok[j] = d->x_stop_pred[j] >= 0;
+  svg_line(&g, d->nf, fk, d->x_stop_pred, ok, "#c0392b", 1.3);
+  for (j = 0; j < d->nf; j++)
+    if (d->x_stop[j] >= 0) svg_marker(&g, fk[j], d->x_stop[j], 'S', "#1f5fbf");
+  svg_legend(&g, 0, '-', "#999999", "target");
+  svg_legend(&g, 1, 'S', "#1f5fbf", "achieved (simulated)");
+  svg_legend(&g, 2, '-', "#c0392b", "predicted (local Im k)");
+  svg_end(&g);
+  svg_begin_panel(&g, fp, 2, 50 + 420, 700, 250, 0.0, span, 0.0, 1.1 * fmax(gmax, 1e-3),
+                  grade == 'd' ? "the profile: stub height d (width fixed)" : "the profile: stub width w (height fixed)", NULL,
+                  "stub centre x2 [m]", grade == 'd' ? "d [mm]" : "w [mm]");
+  svg_line(&g, d->nstubs, xs, gs, NULL, "#2ca02c", 1.5);
+  for (j = 0; j < d->nstubs; j++) svg_marker(&g, xs[j], gs[j], '.', "#2ca02c");
+  svg_end(&g);
+  fputs("</svg>\n", fp);
+  free(fk); free(xs); free(gs); free(ok);
+  return SHW_OK;
+}
+
+static int cmd_design(const cli *a, char *err)
+{
+  shw_design_opts o;
+  shw_design *d = NULL;
+  double *f = NULL, *x = NULL, s;
+  int n = 0, rc, j;
+  outfile of;
+  shw_design_opts_default(&o);
+  if (a->set[F_TARGET] == a->set[F_LINEAR]) return fail(err, SHW_EINPUT, "give one of --target FILE or --linear F1:X1,F2:X2");
+  if (!a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out FILE is needed (CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m)");
+  if (a->set[F_GRADE]) {
+    if (strcmp(a->s[F_GRADE], "d") == 0) o.grade = 'd';
+    else if (strcmp(a->s[F_GRADE], "w") == 0) o.grade = 'w';
+    else return fail(err, SHW_EINPUT, "--grade: '%s' is not one of: d, w", a->s[F_GRADE]);
+  }
+  s = a->set[F_L] ? a->v[F_L] / o.l : 1.0;  /* a new --l rescales the default geometry */
+  o.l *= s; o.h *= s; o.fixed *= s;
+  if (o.grade == 'd' && a->set[F_D]) return fail(err, SHW_EINPUT, "--d: --grade d designs the heights; give the fixed width with --w");
+  if (o.grade == 'w' && a->set[F_W]) return fail(err, SHW_EINPUT, "--w: --grade w designs the widths; give the fixed height with --d");
+  if (o.grade == 'd' && a->set[F_W]) o.fixed = a->v[F_W];
+  if (o.grade == 'w' && a->set[F_D]) o.fixed = a->v[F_D];
+  if (!(o.fixed > 0)) return fail(err, SHW_EINPUT, "--%s: the fixed %s must be > 0 m", o.grade == 'd' ? "w" : "d", o.grade == 'd' ? "width" : "height");
+  if (o.grade == 'd' && o.fixed > o.l) return fail(err, SHW_EINPUT, "--w: %g m exceeds the period --l = %g m (allowed: (0, l])", o.fixed, o.l);
+  if (a->set[F_DMAX]) o.gmax = a->v[F_DMAX];
+  if (o.grade == 'w' && o.gmax > o.l) return fail(err, SHW_EINPUT, "--dmax: with --grade w it bounds the width: %g m exceeds --l = %g m", o.gmax, o.l);
+  if (a->set[F_NSTUBS]) o.nstubs = (int)a->v[F_NSTUBS];
+  if (a->set[F_DELTAC]) o.delta_c = a->v[F_DELTAC];
+  if (!(o.delta_c < 1.0)) return fail(err, SHW_EINPUT, "--delta-c: 1 is not allowed for design (must be in (0, 1))");
+  if (!a->set[F_QUIET]) o.progress = design_progress;
+  rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
+  if (rc != SHW_OK) goto done;
+  if (!a->set[F_QUIET])
+    fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
+  if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "f_Hz,x_target_m,x_stop_m,x_stop_pred_m\n");
+  for (j = 0; j < d->nf; j++) {
+    fprintf(of.f, "%.9g,%.6g,", d->f[j], d->x_target[j]);
+    if (d->x_stop[j] >= 0) fprintf(of.f, "%.6g", d->x_stop[j]);
+    fprintf(of.f, ",");
+    if (d->x_stop_pred[j] >= 0) fprintf(of.f, "%.6g", d->x_stop_pred[j]);
+    fprintf(of.f, "\n");
+  }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_STUBSOUT]) {
+    if ((rc = out_open(&of, a->s[F_STUBSOUT], "--stubs-out", err)) != SHW_OK) goto done;
+    fprintf(of.f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
+    for (j = 0; j < d->nstubs; j++)
+      fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", d->stubs[j].x, d->stubs[j].d_up, d->stubs[j].w_up, d->stubs[j].d_down,
+              d->stubs[j].w_down);
+    if ((rc = out_close(&of, "--stubs-out", err)) != SHW_OK) goto done;
+  }
+  if (a->set[F_SVG]) {
+    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
+    if ((rc = design_svg(of.f, d, o.grade, err)) != SHW_OK) goto done;
+    if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
+  }
+  /* the result, also with --quiet */
+  fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
+                  "(band-edge rule alone: %.2f mm; design of correction %d)\n",
+          1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations);
+  if (!d->met) fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+done:
+  shw_design_free(d);
+  free(f); free(x);
+  return rc;
+}
+
+/* convergence: the error of one band at one k against the number of
+** unknowns, for the paper's basis (N = 1..128: H has 2(2N+1) rows) and the
+** corner-exact one (nedge = 1..16: 2 (nedge + nedge/2) functions for the two
+** mouths), each against the corner-exact value at nedge = 24.  CSV
+** basis,truncation,unknowns,f_Hz,rel_error, and a log-log SVG. */
+static int cmd_convergence(const cli *a, char *err)
+{
+  static const int Np[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
+  enum { NP = sizeof Np / sizeof Np[0], NE = 16, NT = NP + NE };
+  shw_cell c;
+  shw_opts o;
+  double f[NT], x[NT], y[NT], fref, K = cli_K(a);
+  int band = a->set[F_BAND] ? (int)a->v[F_BAND] : 1, i, rc, unk[NT], tr[NT];
+  outfile of;
+  if (a->set[F_N] || a->set[F_NS] || a->set[F_BASIS] || a->set[F_NEDGE] || a->set[F_METHOD])
+    return fail(err, SHW_EINPUT, "convergence runs both bases itself: drop --N, --Ns, --basis, --nedge and --method");
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (!a->set[F_FMAX]) o.fmax = 2e6;
+  o.basis = SHW_BASIS_EDGE;
+  o.nedge = 24;
+  if ((rc = shw_band_freq(&c, K, &o, band, &fref, NULL, err)) != SHW_OK) return rc;
+  for (i = 0; i < NT && rc == SHW_OK; i++) {
+    shw_opts oi = o;
+    if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; tr[i] = Np[i]; unk[i] = 2 * (2 * Np[i] + 1); }
+    else { oi.nedge = i - NP + 1; tr[i] = oi.nedge; unk[i] = 2 * (oi.nedge + oi.nedge / 2); }
+    rc = shw_band_freq(&c, K, &oi, band, &f[i], NULL, err);
+    progress(a, "convergence", i + 1, NT);
+  }
+  if (rc != SHW_OK) return rc;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) return rc;
+  fprintf(of.f, "basis,truncation,unknowns,f_Hz,rel_error\n");
+  for (i = 0; i < NT; i++)
+    fprintf(of.f, "%s,%d,%d,%.12g,%.3g\n", i < NP ? "paper" : "edge", tr[i], unk[i], f[i], fabs(f[i] - fref) / fref);
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) return rc;
+  if (!a->set[F_SVG]) return SHW_OK;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg g;
+    char sub[200];
+    for (i = 0; i < NT; i++) {
+      x[i] = log10((double)unk[i]);
+      y[i] = log10(fmax(fabs(f[i] - fref) / fref, 1e-16));  /* 1e-16: the rounding floor */
+    }
+    snprintf(sub, sizeof sub, "band %d at kl/pi = %g, d = %g l, w = %g l (upper), d = %g l, w = %g l (lower); ref. %.10g Hz",
+             band, K, c.d_up / c.l, c.w_up / c.l, c.d_down / c.l, c.w_down / c.l, fref);
+    svg_begin(&g, of.f, 760, 480, 0.0, 2.8, -16.5, 0.0, "Convergence: the paper's basis and the corner-exact basis", sub,
+              "log10(unknowns)", "log10(relative error of the frequency)");
+    svg_line(&g, NP, x, y, NULL, "#c0392b", 1.5);
+    for (i = 0; i < NP; i++) svg_marker(&g, x[i], y[i], 'A', "#c0392b");
+    svg_line(&g, NE, x + NP, y + NP, NULL, "#1f5fbf", 1.5);
+    for (i = NP; i < NT; i++) svg_marker(&g, x[i], y[i], 'S', "#1f5fbf");
+    svg_legend(&g, 0, 'A', "#c0392b", "paper: N = 1..128");
+    svg_legend(&g, 1, 'S', "#1f5fbf", "edge: nedge = 1..16");
+    svg_end(&g);
+    rc = out_close(&of, "--svg", err);
+  }
+  return rc;
+}
+
+/* ---------------------------------------------------------------------- */
 /* Issue 14: every named output staged before the command runs            */
 /* ---------------------------------------------------------------------- */
 
@@ -5485,13 +7360,13 @@ done:
 /* Stages the file of every output flag that is set (out_stage: an
 ** unwritable, duplicate or directory output is refused here, before any
 ** work), and refuses an output that names an input file (--stubs,
-** --overlay).  Returns SHW_OK or a status with a message naming the flag. */
+** --overlay, --target).  Returns SHW_OK or a status with a message naming the flag. */
 static int outputs_reserve(const cli *a, char *err)
 {
   static const struct { int id; const char *flag; } outs[] = {
-    {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"},
+    {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"}, {F_STUBSOUT, "--stubs-out"},
   };
-  static const int ins[] = {F_STUBS, F_OVERLAY};
+  static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET};
   int k, i;
   for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++) {
     const char *p = a->s[outs[k].id];
@@ -5508,7 +7383,7 @@ static int outputs_reserve(const cli *a, char *err)
     sprintf(path, "%s_%03d.vtk", a->s[F_VTKSERIES], 0);
     if ((i = out_stage(path, "--vtk-series", 1, err)) < 0) return -i;
   }
-  for (k = 0; k < 2; k++)
+  for (k = 0; k < (int)(sizeof ins / sizeof ins[0]); k++)
     for (i = 0; a->set[ins[k]] && i < npending; i++)
       if (out_is_input(i, a->s[ins[k]]))
         return fail(err, SHW_EINPUT, "%s and --%s name the same file '%.200s' (an output would replace its input)",
@@ -5544,8 +7419,9 @@ static int stdout_finish(void)
 
 static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
-  {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
+  {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode}, {"convergence", cmd_convergence},
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
+  {"design", cmd_design},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -5572,7 +7448,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg, design; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

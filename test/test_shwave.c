@@ -605,6 +605,16 @@ static void test_cli_bad_input(void)
     {"roots --fmax 1e12", "--fmax"},
     {"roots --converge --N 5", "--converge"},
     {"roots --tol 1e-5", "--tol"},
+    {"roots --nedge 4", "--nedge"},
+    {"roots --basis edge --N 5", "--N"},
+    {"roots --basis fourier", "--basis"},
+    {"roots --basis edge --method scan", "--method"},
+    {"roots --basis edge --nedge 33", "--nedge"},
+    {"roots --converge --nlimit 100", "--nlimit"},
+    {"table --basis edge --nmax 40", "--nmax"},
+    {"bands --tol 1e-5", "--tol"},
+    {"convergence --N 3", "--N"},
+    {"convergence --band 999", "band"},
     {"bands --kpts 1", "--kpts"},
     {"bands --kmin 0.5 --kmax 0.2", "--kmin"},
     {"sweep --param q --from 0 --to 1 --steps 3", "--param"},
@@ -1059,7 +1069,7 @@ static void test_converged(void)
     free(r);
   }
   rc = shw_roots_converged(&(shw_cell){0.01, 0.0025, 0.002, 0.002, 0.002, 0.002, 26.32e9, 2700}, 1.0,
-                           &(shw_opts){3, -1, 500e3, 0, 0}, 1e-12, 40, &r, &n, NULL, err);
+                           &(shw_opts){3, -1, 500e3, 0, 0, SHW_BASIS_PAPER, 0}, 1e-12, 40, &r, &n, NULL, err);
   check(rc == SHW_ENUMERIC && strstr(err, "not converged") != NULL,
         "--converge that cannot reach tol by nmax fails with SHW_ENUMERIC and says so", "%s", err);
 }
@@ -1371,6 +1381,8 @@ static void test_bloch_cg(void)
 #include "test_graded.c"
 #include "test_pulse.c"
 #include "test_hostile.c"
+#include "test_edge.c"
+#include "test_design.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1412,6 +1424,7 @@ int main(int argc, char **argv)
   if (argc > 1) g_exe = argv[1];
   test_linear_algebra();
   test_overlap();
+  run_edge_tests();
   test_flat_plate();
   test_tables_N0();
   test_convergence();
@@ -1434,6 +1447,7 @@ int main(int argc, char **argv)
   run_graded_tests();
   test_graded_cli();
   test_hostile();
+  run_design_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
