@@ -17,7 +17,7 @@
 #     times compared);
 #   - EXIT = 0: stdout and every file created or changed hold no NaN or Inf
 #     (NEEDLE, if not '-', must then appear in stdout or in a new file);
-#   - always: no sanitizer report on stderr.
+#   - always: no sanitizer report on stderr, and done within HOSTILE_TIMEOUT s.
 # Prints one line per broken case ("BROKEN: line N: ...: why") and the summary
 # "hostile: N cases, M broken"; exit status 1 if any broke.
 # HOSTILE_FILTER=REGEX runs only the cases whose ARGS match it; HOSTILE_EVERY=K
@@ -84,6 +84,8 @@ has_nonfinite() {  # a NaN or Inf in any of the files given
   grep -Eiqs '(^|[^a-z_])[-+]?(nan|inf(inity)?)([^a-z_]|$)' "$@"
 }
 
+tmo=""  # a case running longer than HOSTILE_TIMEOUT seconds (60) is broken (exit 124)
+command -v timeout > /dev/null 2>&1 && tmo="timeout -k 5 ${HOSTILE_TIMEOUT:-60}"
 w=$base/w
 make_fixtures "$w"
 before=$(snapshot "$w")
@@ -106,7 +108,7 @@ while IFS= read -r line || [ -n "$line" ]; do
   if [ -n "${HOSTILE_FILTER:-}" ] && ! printf '%s\n' "$args" | grep -Eq -- "$HOSTILE_FILTER"; then continue; fi
   n=$((n + 1))
   cd "$w" || exit 2
-  eval "\"\$S\" $args" > "$base/out" 2> "$base/err" < /dev/null
+  eval "$tmo \"\$S\" $args" > "$base/out" 2> "$base/err" < /dev/null
   rc=$?
   cd "$base" || exit 2
   after=$(snapshot "$w")
