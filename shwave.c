@@ -7256,6 +7256,21 @@ static int cmd_design(const cli *a, char *err)
   if (!a->set[F_QUIET]) o.progress = design_progress;
   rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
   if (rc != SHW_OK) goto done;
+  {  /* issue 14: the cost of the 1 + maxit simulations, bounded by a plate of stubs of the largest graded size */
+    shw_plate pe;
+    shw_stub *se = malloc(sizeof(shw_stub) * (size_t)o.nstubs);
+    double secs, bytes, g = o.gmax > 0 ? o.gmax : (o.grade == 'd' ? 0.8 * o.l : o.l);
+    if (!se) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    for (j = 0; j < o.nstubs; j++) {
+      se[j].x = (j + 0.5) * o.l;
+      se[j].d_up = se[j].d_down = o.grade == 'd' ? g : o.fixed;
+      se[j].w_up = se[j].w_down = o.grade == 'd' ? o.fixed : g;
+    }
+    pe.h = o.h; pe.mu = o.mu; pe.rho = o.rho; pe.nstubs = o.nstubs; pe.stubs = se;
+    cost_plate(&pe, o.M0, (double)n * (1 + o.maxit), &secs, &bytes);
+    free(se);
+    if ((rc = cost_gate(a, secs, bytes, "--n-stubs", "the design's simulations (at most)", err)) != SHW_OK) goto done;
+  }
   if (!a->set[F_QUIET])
     fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
   if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
