@@ -68,6 +68,7 @@ make_fixtures() {  # the files every case sees, in directory $1
   printf '%s\n0.01,0.002,0.005,0.002,0.005 x\n' "$hdr" > "$d/trailing.csv"
   printf '%s\n0.01,1,0.005,0,0\n' "$hdr" > "$d/tall.csv"
   printf '%s\n0.01,0.002,0.005,0.002,0.005\n999,0.002,0.005,0.002,0.005\n' "$hdr" > "$d/farstub.csv"
+  awk -v h="$hdr" 'BEGIN { print h; for (i = 0; i < 100000; i++) printf "%.6f,0.002,0.005,0.002,0.005\n", 0.01 * (i + 0.5) }' > "$d/s100k.csv"
   { printf '%s\n0.01,' "$hdr"; head -c 2000 /dev/zero | tr '\0' '1'; printf ',0.005,0,0\n'; } > "$d/longline.csv"
   printf '\x7fELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0' > "$d/binary.csv"
   printf 'k,f_Hz\n0.5,150000\n1,200000\n' > "$d/overlay.csv"
