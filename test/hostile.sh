@@ -106,7 +106,7 @@ while IFS= read -r line || [ -n "$line" ]; do
   want=${spec%% *}
   needle=${spec#* }
   [ "$needle" = "$spec" ] && needle=-
-  if [ -n "${HOSTILE_FILTER:-}" ] && ! printf '%s\n' "$args" | grep -Eq -- "$HOSTILE_FILTER"; then continue; fi
+  if [ -n "${HOSTILE_FILTER:-}" ] && ! [[ $args =~ $HOSTILE_FILTER ]]; then continue; fi
   n=$((n + 1))
   cd "$w" || exit 2
   eval "$tmo \"\$S\" $args" > "$base/out" 2> "$base/err" < /dev/null
