@@ -2758,11 +2758,16 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
   return SHW_OK;
 }
 
+/* The edge basis (Part 11b) behind the same entry points. */
+static int edg_wanted(int M0, int *n);
+static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
+
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc, l;
+  if (edg_wanted(M0, &l)) return edg_solve(p, f, l, out, err);
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   rc = grd_solve_all(mod, g, f, err);
@@ -2836,6 +2841,9 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
 ** returning a status code (anything but SHW_OK stops the sweep). */
 typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
 
+static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
+                     const double *x2, grd_visit visit, void *ctx, char *err);
+
 /* grd_sweep: solves p at the nf frequencies f[] with the geometry prepared
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
 ** calls visit(ctx, i, g, err) after each solve.  eps > 0 replaces GRD_EPS
@@ -2848,6 +2856,7 @@ static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const doubl
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
+  if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
@@ -2903,6 +2912,648 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
   grd_sweep_out o;
   o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
   return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+/* ====================================================================== */
+/* Part 11b. Corner-exact steps: the aperture-traction (edge) basis       */
+/*           (issue 15, part 2)                                           */
+/* ====================================================================== */
+/*
+** Why.  At a step the displacement is r^(2/3) near each re-entrant corner,
+** so the cosine modes of Part 11 converge as M0^-2.  Here the unknown of
+** each interface is the traction g(x1) = u,2 on its aperture S (the
+** cross-section common to both sides; u,2 = 0 on the rest of either side's
+** wall), expanded in functions that carry the corner behaviour.
+**
+** Geometry of an interface X between a left cross-section [aL, bL] and a
+** right one [aR, bR] (nested or not; no zero-length segment is needed):
+** S = [sa, sb] = [max(aL, aR), min(bL, bR)].  An end of S where the two
+** walls differ is a 270-degree corner, g ~ r^(-1/3); an end where they
+** coincide is a straight Neumann wall, across which the problem is
+** reflected evenly.  With t the aperture coordinate,
+**   both ends corners:  t = (x1 - c) / hw, c = (sa + sb)/2, hw = (sb - sa)/2;
+**   one corner:         c = the wall, hw = sb - sa (the aperture and its
+**                       mirror image), only even functions, overlaps halved;
+** the functions are the two families (Gegenbauer weights)
+**   psi_n  = (1 - t^2)^(-1/3) C_n^(1/6)(t)   (the r^(-1/3) term),
+**   psi'_n = (1 - t^2)^(+1/3) C_n^(5/6)(t)   (the r^(+1/3) term),
+** only even n when the problem is even in t (stride 2, or one corner).
+**
+** Each side's response.  With the waves a_m arriving at X and b_m leaving
+** it (referred to X) in the modes phi_m = cos(m pi (x1 - a)/H) of a side,
+** the traction projected on phi_m gives, on the left side,
+**   -i beta_m N_m (a_m - b_m) = G_m,   G_m = int_S phi_m g   =>  b_m = a_m + D_m G_m,
+** and on the right side b_m = a_m - D_m G_m, D_m = 1 / (i beta_m N_m).
+** Displacement continuity on S tested with every aperture function q:
+**   Z c = 2 (P^R a^R - P^L a^L),   Z = sum over both sides and ALL m of
+**   P_qm P_q'm D_m,   P_qm = int_S psi_q phi_m dx1,   g = sum c_q psi_q.
+** Z is complex symmetric; for real wavenumbers the evanescent terms are
+** real, so the computed interface conserves power exactly (R + T = 1 to
+** rounding at any truncation).  The S-matrix in the cascade modes follows:
+**   R11 = I + D^L P^L^T Y_L,  T21 = -D^R P^R^T Y_L,
+**   T12 = D^L P^L^T Y_R,      R22 = I - D^R P^R^T Y_R,
+**   Y = Z^-1 [-2 P^L(:, K_L)  2 P^R(:, K_R)],
+** with every outgoing mode m < M formed (for the field) although only the
+** K modes that reach the next interface enter the cascade of Part 11.
+**
+** The overlaps (Gegenbauer's integral, edge_F of Part 3b): with
+** kappa = m pi / H and z = kappa hw,
+**   P_qm = fac hw Re[ e^{i kappa (c - a)} (-1)^n F_n^nu(z) ],
+**   F_n^nu(z) = int (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt,
+** fac = 1, or 1/2 for a reflected aperture.  They fall as m^-(nu + 1/2).
+**
+** The series over m (Kummer).  For m >= 1, D_m = 1/(kappa_m N_m) when
+** evanescent, = A_m + k^2 B_m + O(m^-5) with A_m = 2/(m pi), B_m =
+** H^2/(m pi)^3.  Z is summed exactly for m < jz (every propagating mode
+** and a margin), and beyond it as k^2-independent tails T0 = sum P P A,
+** T2 = sum P P B formed once per geometry.  T0's terms fall as
+** m^-(2 + nu + nu'): it is summed to EDG_J1, 2 EDG_J1 and 4 EDG_J1 terms and
+** extrapolated with the tail's two leading powers x^-(1 + nu + nu') and
+** x^-(2 + nu + nu') (x = the last m + stride/2, the midpoint rule), which
+** leaves the oscillating part of the tail, O(m^-(2 + nu + nu')).  T2's terms
+** fall as m^-(4 + nu + nu'); its plain sum to 4 EDG_J1 terms is exact to
+** rounding.  The truncation knob M0 sets the field's modes (as Part 11)
+** and the number of aperture functions (edg_counts).
+*/
+
+#define EDG_NUA (1.0 / 6.0)  /* weight exponent -1/3 = nu - 1/2: the r^(-1/3) traction */
+#define EDG_NUB (5.0 / 6.0)  /* weight exponent +1/3: the next term of the corner expansion */
+#define EDG_NFMAX 48         /* aperture functions of one interface */
+#define EDG_J1 1024          /* terms of the first partial sum of the tail T0 (then x2, x4) */
+#define EDG_JMARGIN 8        /* exact terms of Z beyond 4 k H / pi (every propagating mode) */
+
+/* The aperture of one interface and its functions. */
+typedef struct edg_ap {
+  double c, hw, fac;      /* centre and half width of t, 1 or 1/2 (reflected) */
+  int nf;                 /* functions q = 0..nf-1 */
+  double nu[EDG_NFMAX];   /* family of function q: EDG_NUA or EDG_NUB */
+  int n[EDG_NFMAX];       /* its Gegenbauer degree */
+} edg_ap;
+
+/* One side of an interface: a cross-section with the overlaps of its modes
+** with the aperture functions and the tails of its impedance. */
+typedef struct edg_side {
+  double a, H;            /* cross-section a <= x1 <= a + H */
+  edg_ap ap;
+  int stride, jn, jz;     /* modes m = stride j; P stored for j < jn; Z exact for j < jz */
+  double *P;              /* [nf * jn] P[q * jn + j] */
+  double *T0, *T2;        /* [nf * nf] the tails j >= jz */
+} edg_side;
+
+/* One distinct interface (left and right cross-sections), its S-matrix. */
+typedef struct edg_type {
+  int ident;              /* 1: equal cross-sections, S = identity */
+  int sl, sr;             /* its sides (indices in edg_model.side) */
+  int segl, segr;         /* a pair of segments with these cross-sections */
+  int Kl, Kr;             /* per frequency: columns formed */
+  size_t cap;             /* entries allocated in each block */
+  cx *R11, *T21, *T12, *R22; /* [Ml*Kl], [Mr*Kl], [Ml*Kr], [Mr*Kr] */
+} edg_type;
+
+typedef struct edg_model {
+  double h, cs, eps;
+  int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax;
+  grd_seg *seg;           /* [nseg], no segment of zero length */
+  int *itype;             /* [nseg-1] the type of interface i */
+  edg_side *side;
+  edg_type *type;
+  int *K;                 /* [nseg] per frequency */
+  size_t *xoff, *roff, capx, capr;
+  cx *X, *Rint;
+  cx *w1, *w2, *w3, *ev, *DL, *DR; /* work */
+  int *piv;
+} edg_model;
+
+/* The aperture functions at truncation M0: na of the first family and nb
+** of the second (counting only the parities kept). */
+static void edg_counts(int M0, int *na, int *nb)
+{
+  *na = 2 + M0 / 8;
+  *nb = M0 / 8;
+  if (*na + *nb > EDG_NFMAX) { *na = EDG_NFMAX / 2; *nb = EDG_NFMAX - *na; }
+}
+
+/* Sets up the aperture between cross-sections L and R; returns 0 when they
+** are equal (no aperture: the identity). even: the problem is even about
+** the centre of a two-corner aperture. */
+static int edg_ap_setup(const grd_seg *L, const grd_seg *R, int M0, int even, edg_ap *ap)
+{
+  double sa = fmax(L->a, R->a), sb = fmin(L->b, R->b), tol = GRD_TOL * (sb - sa);
+  int lowc = fabs(L->a - R->a) > tol, upc = fabs(L->b - R->b) > tol, na, nb, fam, n, q = 0;
+  if (!lowc && !upc) return 0;
+  if (lowc && upc) { ap->c = 0.5 * (sa + sb); ap->hw = 0.5 * (sb - sa); ap->fac = 1.0; }
+  else { ap->c = lowc ? sb : sa; ap->hw = sb - sa; ap->fac = 0.5; even = 1; }
+  edg_counts(M0, &na, &nb);
+  for (fam = 0; fam < 2; fam++)
+    for (n = 0; n < (fam ? nb : na) * (even ? 2 : 1); n += even ? 2 : 1) {
+      ap->nu[q] = fam ? EDG_NUB : EDG_NUA;
+      ap->n[q++] = n;
+    }
+  ap->nf = q;
+  return 1;
+}
+
+/* out[q] = P_qm for mode m of the cross-section [a, a + H]; F is work for
+** 4 EDG_NFMAX entries (degrees n < 2 EDG_NFMAX of each family). */
+static void edg_overlaps(const edg_ap *ap, double a, double H, int m, double *out, cx *F)
+{
+  double kap = m * PI / H, z = kap * ap->hw, ph = kap * (ap->c - a);
+  cx e = cx_make(cos(ph), sin(ph));
+  int q, fam, nmax[2] = {-1, -1};
+  for (q = 0; q < ap->nf; q++) {
+    fam = ap->nu[q] != EDG_NUA;
+    if (ap->n[q] > nmax[fam]) nmax[fam] = ap->n[q];
+  }
+  if (nmax[0] >= 0) edge_F(EDG_NUA, nmax[0], z, F);
+  if (nmax[1] >= 0) edge_F(EDG_NUB, nmax[1], z, F + 2 * EDG_NFMAX);
+  for (q = 0; q < ap->nf; q++) {
+    cx Fn = F[(ap->nu[q] != EDG_NUA) * 2 * EDG_NFMAX + ap->n[q]];
+    double s = (ap->n[q] % 2) ? -1.0 : 1.0;
+    out[q] = ap->fac * ap->hw * s * (e.re * Fn.re - e.im * Fn.im);
+  }
+}
+
+/* Builds the overlaps and the tails of side sd (a, H, ap, stride, jn, jz
+** set).  Returns SHW_OK or SHW_ENOMEM. */
+static int edg_side_build(edg_side *sd)
+{
+  int nf = sd->ap.nf, jt = sd->jz + 4 * EDG_J1, j, q, r, c;
+  double *o = malloc(sizeof(double) * EDG_NFMAX), *S = malloc(sizeof(double) * 3 * (size_t)nf * nf);
+  cx *F = malloc(sizeof(cx) * 4 * EDG_NFMAX);
+  double x[3];
+  sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
+  sd->T0 = calloc((size_t)nf * nf, sizeof(double));
+  sd->T2 = calloc((size_t)nf * nf, sizeof(double));
+  if (!o || !S || !F || !sd->P || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
+  memset(S, 0, sizeof(double) * 3 * (size_t)nf * nf);
+  c = 0;
+  for (j = 0; j < jt; j++) {
+    int m = sd->stride * j;
+    edg_overlaps(&sd->ap, sd->a, sd->H, m, o, F);
+    if (j < sd->jn)
+      for (q = 0; q < nf; q++) sd->P[(size_t)q * sd->jn + j] = o[q];
+    if (j >= sd->jz) {
+      double A = 2.0 / (m * PI), B = sd->H * sd->H / ((m * PI) * (m * PI) * (m * PI));
+      double *Sc = S + (size_t)(c < 3 ? c : 2) * nf * nf;  /* the partial sum being formed */
+      for (q = 0; q < nf; q++)
+        for (r = 0; r < nf; r++) {
+          double pp = o[q] * o[r];
+          Sc[q * nf + r] += pp * A;
+          sd->T2[q * nf + r] += pp * B;
+        }
+    }
+    if (j + 1 == sd->jz + EDG_J1 || j + 1 == sd->jz + 2 * EDG_J1 || j + 1 == jt) {
+      x[c] = m + 0.5 * sd->stride;
+      if (c < 2) memcpy(S + (size_t)(c + 1) * nf * nf, S + (size_t)c * nf * nf, sizeof(double) * (size_t)nf * nf);
+      c++;
+    }
+  }
+  for (q = 0; q < nf; q++)           /* S(x) = S_inf - c1 x^-p1 - c2 x^-p2 */
+    for (r = 0; r < nf; r++) {
+      double p1 = 1.0 + sd->ap.nu[q] + sd->ap.nu[r], p2 = p1 + 1.0, u[3], v[3], s[3], c1, c2, det;
+      int i;
+      for (i = 0; i < 3; i++) { u[i] = pow(x[i], -p1); v[i] = pow(x[i], -p2); s[i] = S[(size_t)i * nf * nf + q * nf + r]; }
+      /* s_i - s_2 = -c1 (u_i - u_2) - c2 (v_i - v_2), i = 0, 1 */
+      det = (u[0] - u[2]) * (v[1] - v[2]) - (u[1] - u[2]) * (v[0] - v[2]);
+      c1 = -((s[0] - s[2]) * (v[1] - v[2]) - (s[1] - s[2]) * (v[0] - v[2])) / det;
+      c2 = -((u[0] - u[2]) * (s[1] - s[2]) - (u[1] - u[2]) * (s[0] - s[2])) / det;
+      sd->T0[q * nf + r] = s[2] + c1 * u[2] + c2 * v[2];
+    }
+  free(o); free(S); free(F);
+  return SHW_OK;
+}
+
+static void edg_model_free(edg_model *m)
+{
+  int i;
+  if (m->side)
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); }
+  if (m->type)
+    for (i = 0; i < m->ntype; i++) { free(m->type[i].R11); free(m->type[i].T21); free(m->type[i].T12); free(m->type[i].R22); }
+  free(m->seg); free(m->itype); free(m->side); free(m->type); free(m->K);
+  free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
+  free(m->w1); free(m->w2); free(m->w3); free(m->ev); free(m->DL); free(m->DR); free(m->piv);
+  memset(m, 0, sizeof *m);
+}
+
+/* The side (cross-section sg, aperture ap) in m's list: found or added.
+** Returns its index, or -1 if out of memory. */
+static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, double kmax)
+{
+  double H = sg->b - sg->a;
+  int i, jz;
+  edg_side *sd;
+  for (i = 0; i < m->nside; i++) {
+    const edg_side *o = &m->side[i];
+    if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf)
+      return i;
+  }
+  sd = &m->side[m->nside];
+  memset(sd, 0, sizeof *sd);
+  sd->a = sg->a;
+  sd->H = H;
+  sd->ap = *ap;
+  sd->stride = m->stride;
+  jz = (int)ceil(4.0 * kmax * H / PI / m->stride) + EDG_JMARGIN;  /* q = k H / (m pi) <= 1/4 beyond */
+  sd->jz = jz > sg->M ? jz : sg->M;
+  sd->jn = sd->jz;
+  if (edg_side_build(sd) != SHW_OK) return -1;
+  return m->nside++;
+}
+
+/* edg_model_build: the segments (zero-length ones removed), the distinct
+** interfaces with their apertures and sides, for truncation M0 and
+** frequencies up to fmax.  Same returns as grd_model_build. */
+static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, char *err)
+{
+  int rc, i, s, nif, ns;
+  grd_key *keys = NULL;
+  double kmax;
+  memset(m, 0, sizeof *m);
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
+  m->h = p->h;
+  m->cs = sqrt(p->mu / p->rho);
+  m->M0 = M0;
+  kmax = 2.0 * PI * fmax / m->cs;
+  if ((rc = grd_segments(p, &m->seg, &ns, err)) != SHW_OK) return rc;
+  m->nseg = 0;
+  for (s = 0; s < ns; s++)                     /* drop the zero-length intersections */
+    if (s == 0 || s == ns - 1 || m->seg[s].hi > m->seg[s].lo) m->seg[m->nseg++] = m->seg[s];
+  m->stride = 2;
+  for (s = 0; s < m->nseg; s++)
+    if (m->seg[s].a != -m->seg[s].b) m->stride = 1;
+  for (s = 0; s < m->nseg; s++) {
+    grd_seg *g = &m->seg[s];
+    double H = g->b - g->a, q = M0 * H / (2.0 * p->h);
+    if (!(q <= 1e5) || !(kmax * H <= 1e5)) {
+      edg_model_free(m);
+      return fail(err, SHW_EINPUT, "a stub is too tall: %g m is more than 1e5 / M0 plate thicknesses (or wavelengths)", H);
+    }
+    g->M = (int)ceil(q - 1e-9);
+    if (g->M < 1) g->M = 1;
+    if (m->stride == 2) g->M = (g->M + 1) / 2;
+    g->off = m->mtot;
+    m->mtot += g->M;
+    if (g->M > m->mmax) m->mmax = g->M;
+    g->xl = (s == 0) ? g->hi : g->lo;
+    g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
+  }
+  nif = m->nseg - 1;
+  m->itype = malloc(sizeof(int) * (size_t)nif);
+  m->xoff = malloc(sizeof(size_t) * (size_t)nif);
+  m->roff = malloc(sizeof(size_t) * (size_t)nif);
+  m->K = malloc(sizeof(int) * (size_t)m->nseg);
+  keys = malloc(sizeof(grd_key) * (size_t)nif);
+  if (!m->itype || !m->xoff || !m->roff || !m->K || !keys) goto oom;
+  for (i = 0; i < nif; i++) {
+    keys[i].k[0] = m->seg[i].a; keys[i].k[1] = m->seg[i].b;
+    keys[i].k[2] = m->seg[i + 1].a; keys[i].k[3] = m->seg[i + 1].b;
+    keys[i].i = i;
+  }
+  qsort(keys, nif, sizeof(grd_key), grd_key_cmp);
+  for (i = 0; i < nif; i++) {
+    if (i == 0 || !grd_key_eq(&keys[i], &keys[i - 1])) m->ntype++;
+    m->itype[keys[i].i] = m->ntype - 1;
+  }
+  free(keys);
+  keys = NULL;
+  m->type = calloc((size_t)m->ntype, sizeof(edg_type));
+  m->side = calloc(2 * (size_t)m->ntype, sizeof(edg_side));
+  if (!m->type || !m->side) goto oom;
+  for (i = 0; i < m->ntype; i++) m->type[i].segl = -1;
+  for (i = 0; i < nif; i++) {
+    edg_type *t = &m->type[m->itype[i]];
+    edg_ap ap;
+    if (t->segl >= 0) continue;
+    t->segl = i;
+    t->segr = i + 1;
+    memset(&ap, 0, sizeof ap);
+    t->ident = !edg_ap_setup(&m->seg[i], &m->seg[i + 1], M0, m->stride == 2, &ap);
+    if (t->ident) continue;
+    if (ap.nf > m->nfmax) m->nfmax = ap.nf;
+    if ((t->sl = edg_side_get(m, &m->seg[i], &ap, kmax)) < 0) goto oom;
+    if ((t->sr = edg_side_get(m, &m->seg[i + 1], &ap, kmax)) < 0) goto oom;
+  }
+  for (i = 0; i < m->nside; i++)
+    if (m->side[i].jn > m->jmax) m->jmax = m->side[i].jn;
+  {
+    size_t nw = (size_t)(m->nfmax + 1) * (2 * m->mmax + 2), nk = (size_t)m->mmax * m->mmax + 1;
+    m->w1 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->w2 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->w3 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->ev = malloc(sizeof(cx) * (size_t)(2 * m->mmax + 2));
+    m->DL = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
+    m->DR = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
+    m->piv = malloc(sizeof(int) * (size_t)(m->mmax + m->nfmax + 1));
+    if (!m->w1 || !m->w2 || !m->w3 || !m->ev || !m->DL || !m->DR || !m->piv) goto oom;
+  }
+  return SHW_OK;
+oom:
+  free(keys);
+  edg_model_free(m);
+  return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
+}
+
+/* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
+** height H at wavenumber k (beta as in Part 11). */
+static void edg_D(double k, int stride, double H, int n, cx *D)
+{
+  int j;
+  for (j = 0; j < n; j++) {
+    cx b = grd_beta(k, stride * j, H), ib = cx_make(-b.im, b.re);   /* i beta */
+    D[j] = cx_div(cx_make(1.0 / grd_norm(stride * j, H), 0.0), ib);
+  }
+}
+
+/* Adds one side's impedance to Z (nf x nf) at wavenumber k; D[j], j < jn,
+** are its 1/(i beta N). */
+static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z)
+{
+  int nf = sd->ap.nf, q, r, j;
+  for (q = 0; q < nf; q++) {
+    const double *pq = sd->P + (size_t)q * sd->jn;
+    for (r = q; r < nf; r++) {
+      const double *pr = sd->P + (size_t)r * sd->jn;
+      double re = sd->T0[q * nf + r] + k * k * sd->T2[q * nf + r], im = 0.0;
+      for (j = 0; j < sd->jz; j++) {
+        double pp = pq[j] * pr[j];
+        re += pp * D[j].re;
+        im += pp * D[j].im;
+      }
+      Z[q * nf + r].re += re; Z[q * nf + r].im += im;
+      if (r != q) { Z[r * nf + q].re += re; Z[r * nf + q].im += im; }
+    }
+  }
+}
+
+/* Makes the four blocks of t hold at least n entries each. */
+static int edg_type_reserve(edg_type *t, size_t n)
+{
+  size_t c = n + n / 4 + 16;
+  cx **blk[4];
+  int b;
+  if (n <= t->cap) return SHW_OK;
+  blk[0] = &t->R11; blk[1] = &t->T21; blk[2] = &t->T12; blk[3] = &t->R22;
+  for (b = 0; b < 4; b++) {
+    cx *q = realloc(*blk[b], sizeof(cx) * c);
+    if (!q) return SHW_ENOMEM;
+    *blk[b] = q;
+  }
+  t->cap = c;
+  return SHW_OK;
+}
+
+/* The S-matrix of interface type t at wavenumber k, columns t->Kl (waves
+** arriving from the left) and t->Kr (from the right), every outgoing mode
+** m < M of both sides (see the block comment). */
+static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
+{
+  const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
+  int Ml = L->M, Mr = R->M, Kl = t->Kl, Kr = t->Kr, nr = Kl + Kr, i, j, q;
+  cx *Z = m->w1, *Y = m->w2;
+  if (t->ident) {
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < Kl; j++) { t->R11[i * Kl + j] = cx_make(0.0, 0.0); t->T21[i * Kl + j] = cx_make(i == j, 0.0); }
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < Kr; j++) { t->R22[i * Kr + j] = cx_make(0.0, 0.0); t->T12[i * Kr + j] = cx_make(i == j, 0.0); }
+    return SHW_OK;
+  }
+  {
+    const edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr];
+    int nf = sl->ap.nf;
+    edg_D(k, m->stride, sl->H, sl->jn, m->DL);
+    edg_D(k, m->stride, sr->H, sr->jn, m->DR);
+    memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
+    edg_addZ(sl, k, m->DL, Z);
+    edg_addZ(sr, k, m->DR, Z);
+    if (clu_factor(nf, Z, m->piv, NULL) != 0)
+      return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
+    for (q = 0; q < nf; q++) {
+      for (j = 0; j < Kl; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
+      for (j = 0; j < Kr; j++) Y[q * nr + Kl + j] = cx_make(2.0 * sr->P[(size_t)q * sr->jn + j], 0.0);
+    }
+    clu_solve(nf, nr, Z, m->piv, Y);
+    for (i = 0; i < Ml; i++) {                 /* left side: b = a + D G */
+      cx *u = m->ev;
+      for (j = 0; j < nr; j++) u[j] = cx_make(0.0, 0.0);
+      for (q = 0; q < nf; q++) {
+        double pq = sl->P[(size_t)q * sl->jn + i];
+        for (j = 0; j < nr; j++) { u[j].re += pq * Y[q * nr + j].re; u[j].im += pq * Y[q * nr + j].im; }
+      }
+      for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * Kl + j] = cx_make((i == j) + v.re, v.im); }
+      for (j = 0; j < Kr; j++) t->T12[i * Kr + j] = cx_mul(m->DL[i], u[Kl + j]);
+    }
+    for (i = 0; i < Mr; i++) {                 /* right side: b = a - D G */
+      cx *u = m->ev;
+      for (j = 0; j < nr; j++) u[j] = cx_make(0.0, 0.0);
+      for (q = 0; q < nf; q++) {
+        double pq = sr->P[(size_t)q * sr->jn + i];
+        for (j = 0; j < nr; j++) { u[j].re += pq * Y[q * nr + j].re; u[j].im += pq * Y[q * nr + j].im; }
+      }
+      for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DR[i], u[j]); t->T21[i * Kl + j] = cx_make(-v.re, -v.im); }
+      for (j = 0; j < Kr; j++) { cx v = cx_mul(m->DR[i], u[Kl + j]); t->R22[i * Kr + j] = cx_make((i == j) - v.re, -v.im); }
+    }
+  }
+  return SHW_OK;
+}
+
+/* edg_solve_freq: the amplitudes at frequency f into lev (allocated for
+** m's segments): the interfaces of this basis in Part 11's cascade.
+** Returns SHW_OK, SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
+static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
+{
+  int s, i, j, rc, nif = m->nseg - 1;
+  double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
+  cx *Rc = m->w3;
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  k = 2.0 * PI * f / m->cs;
+  for (s = 0; s < m->nseg; s++) {
+    const grd_seg *sg = &m->seg[s];
+    double L = sg->hi - sg->lo;
+    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    if (s == 0) m->K[s] = 1;
+    else if (s == nif) m->K[s] = 0;
+    else {
+      for (j = 0; j < sg->M && lev->beta[sg->off + j].im * L >= lneps; j++) {}
+      m->K[s] = j;
+    }
+  }
+  for (i = 0; i < m->ntype; i++) m->type[i].Kl = m->type[i].Kr = 0;
+  for (i = 0; i < nif; i++) {
+    edg_type *t = &m->type[m->itype[i]];
+    if (m->K[i] > t->Kl) t->Kl = m->K[i];
+    if (m->K[i + 1] > t->Kr) t->Kr = m->K[i + 1];
+  }
+  {
+    size_t nx = 0, nr = 0;
+    for (i = 0; i < m->ntype; i++) {
+      edg_type *t = &m->type[i];
+      int Mx = m->seg[t->segl].M > m->seg[t->segr].M ? m->seg[t->segl].M : m->seg[t->segr].M;
+      if (edg_type_reserve(t, (size_t)Mx * (t->Kl > t->Kr ? t->Kl : t->Kr) + 1) != SHW_OK)
+        return fail(err, SHW_ENOMEM, "out of memory");
+    }
+    for (i = 0; i < nif; i++) {
+      m->xoff[i] = nx;
+      m->roff[i] = nr;
+      nx += (size_t)m->seg[i + 1].M * m->K[i];
+      nr += (size_t)m->seg[i].M * m->K[i];
+    }
+    if (grd_grow(&m->X, &m->capx, nx) || grd_grow(&m->Rint, &m->capr, nr))
+      return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  for (i = 0; i < m->ntype; i++)
+    if ((rc = edg_type_freq(m, &m->type[i], k, err)) != SHW_OK) return rc;
+  /* backward sweep: as in grd_solve_freq */
+  for (i = nif - 1; i >= 0; i--) {
+    const edg_type *t = &m->type[m->itype[i]];
+    int Ml = m->seg[i].M, Mr = m->seg[i + 1].M, Kl = m->K[i], Kr = m->K[i + 1], l11 = t->Kl, l22 = t->Kr;
+    cx *X = m->X + m->xoff[i], *Ri = m->Rint + m->roff[i];
+    grd_copy(Mr, Kl, 1.0, t->T21, l11, X, Kl);
+    grd_copy(Ml, Kl, 1.0, t->R11, l11, Ri, Kl);
+    if (Kr > 0) {
+      cx *A = m->w1, *RY = m->w2;
+      grd_gemm(Kr, Kr, Kr, -1.0, t->R22, l22, Rc, Kr, A, Kr, 0);
+      for (j = 0; j < Kr; j++) A[j * Kr + j].re += 1.0;
+      if (clu_factor(Kr, A, m->piv, NULL) != 0)
+        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[i].hi);
+      clu_solve(Kr, Kl, A, m->piv, X);
+      grd_gemm(Kr, Kr, Kl, 1.0, Rc, Kr, X, Kl, RY, Kl, 0);
+      grd_gemm(Mr - Kr, Kr, Kl, 1.0, t->R22 + (size_t)Kr * l22, l22, RY, Kl, X + (size_t)Kr * Kl, Kl, 1);
+      grd_gemm(Ml, Kr, Kl, 1.0, t->T12, l22, RY, Kl, Ri, Kl, 1);
+    }
+    if (i >= 1) {
+      const grd_seg *sg = &m->seg[i];
+      double L = sg->hi - sg->lo;
+      int p, q;
+      for (p = 0; p < Kl; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
+      for (p = 0; p < Kl; p++)
+        for (q = 0; q < Kl; q++) Rc[p * Kl + q] = cx_mul(cx_mul(m->ev[p], Ri[p * Kl + q]), m->ev[q]);
+    }
+  }
+  /* forward sweep */
+  memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
+  memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
+  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
+  for (i = 0; i < nif; i++) {
+    const grd_seg *sg = &m->seg[i];
+    int Kl = m->K[i], p;
+    double L = (i == 0) ? 0.0 : sg->hi - sg->lo;
+    for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
+    grd_gemv(sg->M, Kl, m->Rint + m->roff[i], Kl, m->ev, lev->G + sg->off);
+    grd_gemv(m->seg[i + 1].M, Kl, m->X + m->xoff[i], Kl, m->ev, lev->F + m->seg[i + 1].off);
+  }
+  pin = k * 2.0 * m->h;
+  {
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[nif];
+    for (j = 0; j < s0->M; j++) {
+      cx b = lev->beta[s0->off + j], G = lev->G[s0->off + j];
+      if (b.re > 0.0) pr += b.re * grd_norm(m->stride * j, s0->b - s0->a) * (G.re * G.re + G.im * G.im);
+    }
+    for (j = 0; j < s1->M; j++) {
+      cx b = lev->beta[s1->off + j], F = lev->F[s1->off + j];
+      if (b.re > 0.0) pt += b.re * grd_norm(m->stride * j, s1->b - s1->a) * (F.re * F.re + F.im * F.im);
+    }
+  }
+  lev->R = pr / pin;
+  lev->T = pt / pin;
+  return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* The edge basis behind the public entry points of Part 11               */
+/* ---------------------------------------------------------------------- */
+
+/* The basis asked for by M0 (see shw_graded_solve): 1 and the truncation
+** *n for the edge basis (M0 = 0 or SHW_GRADED_EDGE + n), 0 for the paper's. */
+static int edg_wanted(int M0, int *n)
+{
+  if (M0 == 0) { *n = SHW_GRADED_M0; return 1; }
+  if (M0 > SHW_GRADED_EDGE / 2) { *n = M0 - SHW_GRADED_EDGE; return 1; }
+  return 0;
+}
+
+/* A solution object with one level for the model m. */
+static int edg_graded_new(const edg_model *m, shw_graded **out)
+{
+  shw_graded *g = calloc(1, sizeof *g);
+  grd_lev *l;
+  if (!g) return SHW_ENOMEM;
+  g->nlev = 1;
+  g->h = m->h;
+  g->nseg = m->nseg;
+  l = &g->lev[0];
+  l->M0 = m->M0;
+  l->stride = m->stride;
+  l->mtot = m->mtot;
+  l->seg = malloc(sizeof(grd_seg) * (size_t)m->nseg);
+  l->beta = malloc(sizeof(cx) * (size_t)m->mtot);
+  l->F = malloc(sizeof(cx) * (size_t)m->mtot);
+  l->G = malloc(sizeof(cx) * (size_t)m->mtot);
+  if (!l->seg || !l->beta || !l->F || !l->G) { shw_graded_free(g); return SHW_ENOMEM; }
+  memcpy(l->seg, m->seg, sizeof(grd_seg) * (size_t)m->nseg);
+  *out = g;
+  return SHW_OK;
+}
+
+/* edg_sweep: grd_sweep with the edge basis at truncation n. */
+static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
+                     const double *x2, grd_visit visit, void *ctx, char *err)
+{
+  edg_model m;
+  shw_graded *g = NULL;
+  double fmax = 0.0;
+  int rc, i, r;
+  if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
+    return fail(err, SHW_EINPUT, "bad frequency or receiver list");
+  if (n < 1 || n > SHW_GRADED_M0MAX)
+    return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
+  for (i = 0; i < nf; i++) {
+    if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) return fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]);
+    if (f[i] > fmax) fmax = f[i];
+  }
+  if ((rc = edg_model_build(&m, p, n, fmax, err)) != SHW_OK) return rc;
+  m.eps = eps;
+  if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (r = 0; r < nrx; r++)
+    if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
+      rc = fail(err, SHW_EINPUT, "receiver %d at (x1, x2) = (%g, %g) m is outside the solid", r, x1[r], x2[r]);
+      goto out;
+    }
+  for (i = 0; i < nf; i++) {
+    if ((rc = edg_solve_freq(&m, f[i], &g->lev[0], err)) != SHW_OK) goto out;
+    g->f = f[i];
+    g->k = 2.0 * PI * f[i] / m.cs;
+    g->R = g->lev[0].R;
+    g->T = g->lev[0].T;
+    if (visit && (rc = visit(ctx, i, g, err)) != SHW_OK) goto out;
+  }
+out:
+  edg_model_free(&m);
+  shw_graded_free(g);
+  return rc;
+}
+
+/* edg_solve: shw_graded_solve with the edge basis at truncation n. */
+static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err)
+{
+  edg_model m;
+  shw_graded *g = NULL;
+  int rc;
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  if (n < 1 || n > SHW_GRADED_M0MAX)
+    return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
+  if ((rc = edg_model_build(&m, p, n, f, err)) != SHW_OK) return rc;
+  if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  rc = edg_solve_freq(&m, f, &g->lev[0], err);
+  g->k = 2.0 * PI * f / m.cs;
+  edg_model_free(&m);
+  if (rc != SHW_OK) { shw_graded_free(g); return rc; }
+  g->f = f;
+  g->R = g->lev[0].R;
+  g->T = g->lev[0].T;
+  *out = g;
+  return SHW_OK;
 }
 
 /* ====================================================================== */

@@ -239,6 +239,7 @@ typedef struct shw_graded shw_graded;
 #define SHW_PRESET_NSTUBS 100 /* stubs in each of the paper's presets */
 #define SHW_GRADED_M0 16      /* default truncation: extrapolated from 16 and 32 */
 #define SHW_GRADED_M0MAX 400  /* largest number of modes in the bare plate */
+#define SHW_GRADED_EDGE 1000000 /* M0 = SHW_GRADED_EDGE + n: the corner-exact basis at truncation n */
 
 /* shw_plate_preset: the paper's graded plates (Section 4, Fig. 5):
 ** aluminium, l = 0.01 m, 2h = 0.5 l, 100 stub pairs centred at
