@@ -3132,8 +3132,12 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 #define EDG_NUA (1.0 / 6.0)  /* weight exponent -1/3 = nu - 1/2: the r^(-1/3) traction */
 #define EDG_NUB (5.0 / 6.0)  /* weight exponent +1/3: the next term of the corner expansion */
 #define EDG_NFMAX 48         /* aperture functions of one interface */
-#define EDG_J1 1024          /* terms of the first partial sum of the tail T0 (then x2, x4) */
-#define EDG_JMARGIN 8        /* exact terms of Z beyond 4 k H / pi (every propagating mode) */
+#define EDG_J1 32            /* the tail T0 is fitted from windows of J1 terms each, J1 at least this */
+#define EDG_NW 4             /* windows (the fit has EDG_NW - 1 powers) */
+#define EDG_ZFAC 2.0         /* ... with J1 at least where z = EDG_ZFAC (nmax + 1)^2 */
+#define EDG_ZDIST 60.0       /* ... and where kappa = m pi / H resolves the corners' distances to the walls */
+#define EDG_JMARGIN 8        /* exact terms of Z beyond m = 8 k H / pi (every propagating mode) */
+#define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
 
 /* The aperture of one interface and its functions. */
 typedef struct edg_ap {
@@ -3150,7 +3154,8 @@ typedef struct edg_side {
   edg_ap ap;
   int stride, jn, jz;     /* modes m = stride j; P stored for j < jn; Z exact for j < jz */
   double *P;              /* [nf * jn] P[q * jn + j] */
-  double *T0, *T2;        /* [nf * nf] the tails j >= jz */
+  double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
+  double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
 } edg_side;
 
 /* One distinct interface (left and right cross-sections), its S-matrix. */
@@ -3181,8 +3186,8 @@ typedef struct edg_model {
 ** of the second (counting only the parities kept). */
 static void edg_counts(int M0, int *na, int *nb)
 {
-  *na = 2 + M0 / 8;
-  *nb = M0 / 8;
+  *na = 3 + M0 / 16;
+  *nb = 1 + M0 / 16;
   if (*na + *nb > EDG_NFMAX) { *na = EDG_NFMAX / 2; *nb = EDG_NFMAX - *na; }
 }
 
@@ -3226,51 +3231,112 @@ static void edg_overlaps(const edg_ap *ap, double a, double H, int m, double *ou
   }
 }
 
+/* Solves the n x n system A x = b (row-major, n <= EDG_NW) in place by
+** Gaussian elimination with partial pivoting; b becomes x. */
+static void edg_small_solve(int n, double *A, double *b)
+{
+  int i, j, k;
+  for (k = 0; k < n; k++) {
+    int p = k;
+    for (i = k + 1; i < n; i++) if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
+    if (p != k) {
+      double t;
+      for (j = 0; j < n; j++) { t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
+      t = b[k]; b[k] = b[p]; b[p] = t;
+    }
+    for (i = k + 1; i < n; i++) {
+      double f = A[i * n + k] / A[k * n + k];
+      for (j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
+      b[i] -= f * b[k];
+    }
+  }
+  for (k = n - 1; k >= 0; k--) {
+    for (j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
+    b[k] /= A[k * n + k];
+  }
+}
+
 /* Builds the overlaps and the tails of side sd (a, H, ap, stride, jn, jz
-** set).  Returns SHW_OK or SHW_ENOMEM. */
+** set).  T0: the partial sums S(t) of its first t terms are averaged with
+** Hann weights over EDG_NW windows of terms [J1 (1 + c), J1 (2 + c)], which
+** suppresses their oscillating part (the corners' phases), and the averages
+** are fitted with S_inf - sum_i c_i x^-(p1 + i), i < EDG_NW - 1, averaged
+** alike (x = m + stride/2, p1 = 1 + nu + nu').  J1 is where the overlaps are
+** asymptotic: z = m pi hw / H is EDG_ZFAC (nmax + 1)^2 (Hankel's regime for
+** degree nmax), and m pi dist / H is EDG_ZDIST for the distance dist of an
+** end of t's interval to a wall of this side (a corner near a wall).
+** Returns SHW_OK or SHW_ENOMEM. */
 static int edg_side_build(edg_side *sd)
 {
-  int nf = sd->ap.nf, jt = sd->jz + 4 * EDG_J1, j, q, r, c;
-  double *o = malloc(sizeof(double) * EDG_NFMAX), *S = malloc(sizeof(double) * 3 * (size_t)nf * nf);
+  int nf = sd->ap.nf, J1, jt, j, q, r, c, e, i, nmax = 0;
+  size_t n2 = (size_t)nf * nf;
+  double *o = malloc(sizeof(double) * EDG_NFMAX), *S = malloc(sizeof(double) * (EDG_NW + 1) * n2);
   cx *F = malloc(sizeof(cx) * 4 * EDG_NFMAX);
-  double x[3];
+  double W[EDG_NW], X[EDG_NW][3][EDG_NW - 1];   /* [window][exponent class][power] */
+  for (q = 0; q < nf; q++) if (sd->ap.n[q] > nmax) nmax = sd->ap.n[q];
+  {
+    double jz1 = EDG_ZFAC * (nmax + 1.0) * (nmax + 1.0) * sd->H / (PI * sd->ap.hw * sd->stride), dmin = HUGE_VAL;
+    double ends[2], walls[2];
+    int i1, i2;
+    ends[0] = sd->ap.c - sd->ap.hw; ends[1] = sd->ap.c + sd->ap.hw;
+    walls[0] = sd->a; walls[1] = sd->a + sd->H;
+    for (i1 = 0; i1 < 2; i1++)
+      for (i2 = 0; i2 < 2; i2++) {
+        double dd = fabs(ends[i1] - walls[i2]);
+        if (dd > GRD_TOL * sd->H && dd < dmin) dmin = dd;
+      }
+    if (dmin < HUGE_VAL) jz1 = fmax(jz1, EDG_ZDIST * sd->H / (PI * dmin * sd->stride));
+    J1 = jz1 > EDG_J1 ? (int)ceil(jz1) : EDG_J1;
+  }
+  jt = sd->jz + (EDG_NW + 1) * J1;
   sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
-  sd->T0 = calloc((size_t)nf * nf, sizeof(double));
-  sd->T2 = calloc((size_t)nf * nf, sizeof(double));
+  sd->T0 = calloc(n2, sizeof(double));
+  sd->T2 = calloc((EDG_NK - 1) * n2, sizeof(double));
   if (!o || !S || !F || !sd->P || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
-  memset(S, 0, sizeof(double) * 3 * (size_t)nf * nf);
-  c = 0;
+  memset(S, 0, sizeof(double) * (EDG_NW + 1) * n2);  /* the running sum, then the window averages */
+  memset(X, 0, sizeof X);
+  memset(W, 0, sizeof W);
   for (j = 0; j < jt; j++) {
-    int m = sd->stride * j;
+    int m = sd->stride * j, t = j - sd->jz + 1;
     edg_overlaps(&sd->ap, sd->a, sd->H, m, o, F);
     if (j < sd->jn)
       for (q = 0; q < nf; q++) sd->P[(size_t)q * sd->jn + j] = o[q];
-    if (j >= sd->jz) {
-      double A = 2.0 / (m * PI), B = sd->H * sd->H / ((m * PI) * (m * PI) * (m * PI));
-      double *Sc = S + (size_t)(c < 3 ? c : 2) * nf * nf;  /* the partial sum being formed */
+    if (t < 1) continue;
+    {
+      /* D = (2 / (m pi)) (1 - q^2)^-1/2, q = k H / (m pi): A = 2 / (m pi), then the
+      ** coefficients of k^2, k^4, ...: A binom(2i, i) / 4^i (H / (m pi))^(2i) */
+      double A = 2.0 / (m * PI), B[EDG_NK], g = sd->H / (m * PI);
+      int ik;
+      B[0] = A;
+      for (ik = 1; ik < EDG_NK; ik++) B[ik] = B[ik - 1] * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
       for (q = 0; q < nf; q++)
         for (r = 0; r < nf; r++) {
           double pp = o[q] * o[r];
-          Sc[q * nf + r] += pp * A;
-          sd->T2[q * nf + r] += pp * B;
+          S[q * nf + r] += pp * A;
+          for (ik = 1; ik < EDG_NK; ik++) sd->T2[(size_t)(ik - 1) * n2 + q * nf + r] += pp * B[ik];
         }
     }
-    if (j + 1 == sd->jz + EDG_J1 || j + 1 == sd->jz + 2 * EDG_J1 || j + 1 == jt) {
-      x[c] = m + 0.5 * sd->stride;
-      if (c < 2) memcpy(S + (size_t)(c + 1) * nf * nf, S + (size_t)c * nf * nf, sizeof(double) * (size_t)nf * nf);
-      c++;
+    c = t / J1 - 1;                            /* window c: t in [J1 (1 + c), J1 (2 + c)] */
+    if (c >= 0 && c < EDG_NW && t > J1 * (1 + c)) {
+      double w = sin(PI * (t - J1 * (1 + c)) / J1), x = m + 0.5 * sd->stride;
+      w *= w;
+      W[c] += w;
+      for (q = 0; q < (int)n2; q++) S[(size_t)(c + 1) * n2 + q] += w * S[q];
+      for (e = 0; e < 3; e++)
+        for (i = 0; i < EDG_NW - 1; i++) X[c][e][i] += w * pow(x, -(1.0 + 2.0 * EDG_NUA + e * (EDG_NUB - EDG_NUA) + i));
     }
   }
-  for (q = 0; q < nf; q++)           /* S(x) = S_inf - c1 x^-p1 - c2 x^-p2 */
-    for (r = 0; r < nf; r++) {
-      double p1 = 1.0 + sd->ap.nu[q] + sd->ap.nu[r], p2 = p1 + 1.0, u[3], v[3], s[3], c1, c2, det;
-      int i;
-      for (i = 0; i < 3; i++) { u[i] = pow(x[i], -p1); v[i] = pow(x[i], -p2); s[i] = S[(size_t)i * nf * nf + q * nf + r]; }
-      /* s_i - s_2 = -c1 (u_i - u_2) - c2 (v_i - v_2), i = 0, 1 */
-      det = (u[0] - u[2]) * (v[1] - v[2]) - (u[1] - u[2]) * (v[0] - v[2]);
-      c1 = -((s[0] - s[2]) * (v[1] - v[2]) - (s[1] - s[2]) * (v[0] - v[2])) / det;
-      c2 = -((u[0] - u[2]) * (s[1] - s[2]) - (u[1] - u[2]) * (s[0] - s[2])) / det;
-      sd->T0[q * nf + r] = s[2] + c1 * u[2] + c2 * v[2];
+  for (q = 0; q < nf; q++)           /* the fit, one entry at a time */
+    for (r = q; r < nf; r++) {
+      double A[EDG_NW * EDG_NW], b[EDG_NW];
+      e = (sd->ap.nu[q] != EDG_NUA) + (sd->ap.nu[r] != EDG_NUA);
+      for (c = 0; c < EDG_NW; c++) {
+        A[c * EDG_NW] = 1.0;
+        for (i = 0; i < EDG_NW - 1; i++) A[c * EDG_NW + 1 + i] = -X[c][e][i] / W[c];
+        b[c] = S[(size_t)(c + 1) * n2 + q * nf + r] / W[c];
+      }
+      edg_small_solve(EDG_NW, A, b);
+      sd->T0[q * nf + r] = sd->T0[r * nf + q] = b[0];
     }
   free(o); free(S); free(F);
   return SHW_OK;
@@ -3307,7 +3373,7 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
   sd->H = H;
   sd->ap = *ap;
   sd->stride = m->stride;
-  jz = (int)ceil(4.0 * kmax * H / PI / m->stride) + EDG_JMARGIN;  /* q = k H / (m pi) <= 1/4 beyond */
+  jz = (int)ceil(8.0 * kmax * H / PI / m->stride) + EDG_JMARGIN;  /* q = k H / (m pi) <= 1/8 beyond */
   sd->jz = jz > sg->M ? jz : sg->M;
   sd->jn = sd->jz;
   if (edg_side_build(sd) != SHW_OK) return -1;
@@ -3428,7 +3494,12 @@ static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z)
     const double *pq = sd->P + (size_t)q * sd->jn;
     for (r = q; r < nf; r++) {
       const double *pr = sd->P + (size_t)r * sd->jn;
-      double re = sd->T0[q * nf + r] + k * k * sd->T2[q * nf + r], im = 0.0;
+      double re = sd->T0[q * nf + r], im = 0.0, k2i = 1.0;
+      int ik;
+      for (ik = 1; ik < EDG_NK; ik++) {
+        k2i *= k * k;
+        re += k2i * sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
+      }
       for (j = 0; j < sd->jz; j++) {
         double pp = pq[j] * pr[j];
         re += pp * D[j].re;
@@ -4394,7 +4465,7 @@ enum {
   F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
-  F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
+  F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0, F_BASIS,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
@@ -4453,7 +4524,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded: the amplitude ratio that counts as stopped", GRADED},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0)", PLATE},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: truncation, modes in the bare plate (larger is more accurate)", PLATE},
+  {"basis", 's', 0, 0, 0, "-", "edge", "graded, pulse, cg: edge (corner-exact steps) or paper (cosine modes, extrapolated from M0, 2 M0)", PLATE},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
   {"x-source", 'd', -1e6, 1e6, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
@@ -5125,6 +5197,17 @@ done:
 
 /* The plate of --case or --stubs, with --h, --mu, --rho.  *owned (out) is
 ** the stub array to free (NULL for a preset). */
+/* The M0 argument of Parts 11-12 for --basis and --M0: the edge basis
+** (default) at truncation M0, or the paper's extrapolated from M0, 2 M0. */
+static int cli_M0(const cli *a, int *M0, char *err)
+{
+  int n = a->set[F_M0] ? (int)a->v[F_M0] : SHW_GRADED_M0;
+  if (!a->set[F_BASIS] || strcmp(a->s[F_BASIS], "edge") == 0) *M0 = SHW_GRADED_EDGE + n;
+  else if (strcmp(a->s[F_BASIS], "paper") == 0) *M0 = -n;
+  else return fail(err, SHW_EINPUT, "--basis: '%s' is not one of: edge, paper", a->s[F_BASIS]);
+  return SHW_OK;
+}
+
 static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **owned, char *err)
 {
   int rc;
@@ -5297,8 +5380,9 @@ static int cmd_graded(const cli *a, char *err)
   shw_plate p;
   double xr[MAXRX], x1r[MAXRX], *f = NULL, *absu = NULL, *R = NULL, *T = NULL, dc;
   char names[MAXRX][32], title[160];
-  int rc, nrx = 0, nf = 0, i, j, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  int rc, nrx = 0, nf = 0, i, j, M0 = 0;
   outfile of;
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if (a->set[F_FIELD] && a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--field and --stop do not go together"); goto done; }
   if (a->set[F_DELTAC] && !a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--delta-c needs --stop"); goto done; }
@@ -5524,12 +5608,13 @@ static int cmd_pulse(const cli *a, char *err)
   double xr[MAXRX], x1r[MAXRX], ts[MAXSNAP], *u = NULL, *xs = NULL, *zs = NULL, late = 0.0, lo, hi;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -1.0, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 5.0;
   char names[MAXRX][32], title[200];
-  int rc, nrx = 0, nts = 0, i, j, n, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  int rc, nrx = 0, nts = 0, i, j, n, M0 = 0;
   outfile of;
   if (!a->set[F_F0]) return fail(err, SHW_EINPUT, "--f0 is required: the centre frequency of the burst [Hz]");
   if (!a->set[F_TMAX]) return fail(err, SHW_EINPUT, "--tmax is required: the length of the signal [s]");
   if (a->set[F_VTKSERIES] && !a->set[F_SNAPSHOTS]) return fail(err, SHW_EINPUT, "--vtk-series needs --snapshots (its times)");
   if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) goto done;
   stub_span(&p, &lo, &hi);
@@ -5707,12 +5792,13 @@ static int cmd_cg(const cli *a, char *err)
   double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *tp = NULL, *xr = NULL, *zr = NULL, *env = NULL, fhi = 0, ymax = 0;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
   double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
-  int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = 0;
   shw_opts o;
   outfile of;
   char title[160];
   if (!a->set[F_FREQS]) return fail(err, SHW_EINPUT, "--freqs is required: the frequencies f1,f2,... [Hz]");
   if ((rc = cli_list(a, F_FREQS, fq, MAXFREQS, 1e-300, 1e15, &nfq, err)) != SHW_OK) return rc;
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   ns = p.nstubs;
   if (ns < 2) { rc = fail(err, SHW_EINPUT, "cg needs at least two stubs (a local cell's period is their spacing)"); goto done; }
