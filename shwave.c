@@ -3137,6 +3137,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 #define EDG_ZFAC 2.0         /* ... with J1 at least where z = EDG_ZFAC (nmax + 1)^2 */
 #define EDG_ZDIST 60.0       /* ... and where kappa = m pi / H resolves the corners' distances to the walls */
 #define EDG_JMARGIN 8        /* exact terms of Z beyond m = 8 k H / pi (every propagating mode) */
+#define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
 
 /* The aperture of one interface and its functions. */
@@ -3158,27 +3159,33 @@ typedef struct edg_side {
   double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
 } edg_side;
 
-/* One distinct interface (left and right cross-sections), its S-matrix. */
+/* One distinct interface of the cascade, its S-matrix: a step between
+** two segments, or (comp) a thin segment with the steps at its two ends. */
 typedef struct edg_type {
   int ident;              /* 1: equal cross-sections, S = identity */
-  int sl, sr;             /* its sides (indices in edg_model.side) */
-  int segl, segr;         /* a pair of segments with these cross-sections */
+  int comp;               /* 1: left | thin middle segment | right */
+  int sl, sr, sm1, sm2;   /* sides: left, right; comp: the middle's at its left and right ends */
+  int segl, segr, segm;   /* segments with these cross-sections (segm: comp only) */
+  double L;               /* comp: length of the middle segment */
+  int jth;                /* comp: middle modes j < jth couple its two ends */
   int Kl, Kr;             /* per frequency: columns formed */
-  size_t cap;             /* entries allocated in each block */
+  size_t cap, capm;       /* entries allocated in each block, in FB and GB */
   cx *R11, *T21, *T12, *R22; /* [Ml*Kl], [Mr*Kl], [Ml*Kr], [Mr*Kr] */
+  cx *FB, *GB;            /* comp: [Mm*(Kl+Kr)] the middle's amplitudes F, G from [a_l; a_r] */
 } edg_type;
 
 typedef struct edg_model {
   double h, cs, eps;
-  int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax;
+  int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax, ncs;
   grd_seg *seg;           /* [nseg], no segment of zero length */
-  int *itype;             /* [nseg-1] the type of interface i */
+  int *cseg;              /* [ncs] the segments of the cascade (all but the thin ones) */
+  int *ctype;             /* [ncs-1] the type of the cascade's interface ci */
   edg_side *side;
   edg_type *type;
   int *K;                 /* [nseg] per frequency */
   size_t *xoff, *roff, capx, capr;
   cx *X, *Rint;
-  cx *w1, *w2, *w3, *ev, *DL, *DR; /* work */
+  cx *w1, *w2, *w3, *ev, *DL, *DR, *DM, *wj; /* work */
   int *piv;
 } edg_model;
 
@@ -3194,7 +3201,7 @@ static void edg_counts(int M0, int *na, int *nb)
 /* Sets up the aperture between cross-sections L and R; returns 0 when they
 ** are equal (no aperture: the identity). even: the problem is even about
 ** the centre of a two-corner aperture. */
-static int edg_ap_setup(const grd_seg *L, const grd_seg *R, int M0, int even, edg_ap *ap)
+static int edg_ap_setup(const grd_seg *L, const grd_seg *R, int M0, int even, int extra, edg_ap *ap)
 {
   double sa = fmax(L->a, R->a), sb = fmin(L->b, R->b), tol = GRD_TOL * (sb - sa);
   int lowc = fabs(L->a - R->a) > tol, upc = fabs(L->b - R->b) > tol, na, nb, fam, n, q = 0;
@@ -3202,6 +3209,8 @@ static int edg_ap_setup(const grd_seg *L, const grd_seg *R, int M0, int even, ed
   if (lowc && upc) { ap->c = 0.5 * (sa + sb); ap->hw = 0.5 * (sb - sa); ap->fac = 1.0; }
   else { ap->c = lowc ? sb : sa; ap->hw = sb - sa; ap->fac = 0.5; even = 1; }
   edg_counts(M0, &na, &nb);
+  na += extra;
+  if (na > EDG_NAMAX) na = EDG_NAMAX;
   for (fam = 0; fam < 2; fam++)
     for (n = 0; n < (fam ? nb : na) * (even ? 2 : 1); n += even ? 2 : 1) {
       ap->nu[q] = fam ? EDG_NUB : EDG_NUA;
@@ -3348,26 +3357,34 @@ static void edg_model_free(edg_model *m)
   if (m->side)
     for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); }
   if (m->type)
-    for (i = 0; i < m->ntype; i++) { free(m->type[i].R11); free(m->type[i].T21); free(m->type[i].T12); free(m->type[i].R22); }
-  free(m->seg); free(m->itype); free(m->side); free(m->type); free(m->K);
+    for (i = 0; i < m->ntype; i++) {
+      edg_type *t = &m->type[i];
+      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB);
+    }
+  free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->K);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
-  free(m->w1); free(m->w2); free(m->w3); free(m->ev); free(m->DL); free(m->DR); free(m->piv);
+  free(m->w1); free(m->w2); free(m->w3); free(m->ev); free(m->DL); free(m->DR); free(m->DM); free(m->wj); free(m->piv);
   memset(m, 0, sizeof *m);
 }
 
-/* The side (cross-section sg, aperture ap) in m's list: found or added.
-** Returns its index, or -1 if out of memory. */
-static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, double kmax)
+/* The side (cross-section sg, aperture ap) with overlaps stored for at
+** least jneed modes, in m's list: found (rebuilt if it stores fewer) or
+** added.  Returns its index, or -1 if out of memory. */
+static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, double kmax, int jneed)
 {
   double H = sg->b - sg->a;
   int i, jz;
-  edg_side *sd;
+  edg_side *sd = NULL;
   for (i = 0; i < m->nside; i++) {
-    const edg_side *o = &m->side[i];
-    if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf)
-      return i;
+    edg_side *o = &m->side[i];
+    if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
+      if (o->jn >= jneed) return i;
+      sd = o;                                  /* too few overlaps stored: build again */
+      free(sd->P); free(sd->T0); free(sd->T2);
+      break;
+    }
   }
-  sd = &m->side[m->nside];
+  if (!sd) sd = &m->side[i = m->nside++];
   memset(sd, 0, sizeof *sd);
   sd->a = sg->a;
   sd->H = H;
@@ -3375,25 +3392,46 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
   sd->stride = m->stride;
   jz = (int)ceil(8.0 * kmax * H / PI / m->stride) + EDG_JMARGIN;  /* q = k H / (m pi) <= 1/8 beyond */
   sd->jz = jz > sg->M ? jz : sg->M;
-  sd->jn = sd->jz;
+  sd->jn = sd->jz > jneed ? sd->jz : jneed;
   if (edg_side_build(sd) != SHW_OK) return -1;
-  return m->nside++;
+  return i;
 }
 
-/* edg_model_build: the segments (zero-length ones removed), the distinct
-** interfaces with their apertures and sides, for truncation M0 and
-** frequencies up to fmax.  Same returns as grd_model_build. */
-static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, char *err)
+/* The key of a cascade interface: cross-sections left, middle (or 0 0),
+** right, and the middle's length (or -1). */
+typedef struct edg_key { double k[7]; int i; } edg_key;
+
+static int edg_key_cmp(const void *pa, const void *pb)
 {
-  int rc, i, s, nif, ns;
-  grd_key *keys = NULL;
-  double kmax;
+  const edg_key *a = pa, *b = pb;
+  int t;
+  for (t = 0; t < 7; t++)
+    if (a->k[t] != b->k[t]) return a->k[t] < b->k[t] ? -1 : 1;
+  return (a->i > b->i) - (a->i < b->i);
+}
+
+/* edg_model_build: the segments (zero-length ones removed), the thin ones
+** (segments whose modes beyond the truncation still couple their two ends,
+** exp(-kappa_M L) >= eps: they are solved with the steps at both of their
+** ends as one interface), the distinct interfaces with their apertures and
+** sides, for truncation M0 and frequencies up to fmax.  Same returns as
+** grd_model_build. */
+static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, char *err)
+{
+  int rc, i, s, ns, ci, *thin = NULL;
+  edg_key *keys = NULL;
+  double kmax, lneps;
   memset(m, 0, sizeof *m);
   if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
   if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
   m->h = p->h;
   m->cs = sqrt(p->mu / p->rho);
   m->M0 = M0;
+  /* the weakest evanescent coupling kept in the cascade: 10^-M0, at least GRD_EPS (and eps) */
+  m->eps = pow(10.0, -M0);
+  if (m->eps < GRD_EPS) m->eps = GRD_EPS;
+  if (m->eps < eps) m->eps = eps;
+  lneps = log(m->eps);
   kmax = 2.0 * PI * fmax / m->cs;
   if ((rc = grd_segments(p, &m->seg, &ns, err)) != SHW_OK) return rc;
   m->nseg = 0;
@@ -3418,58 +3456,98 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     g->xl = (s == 0) ? g->hi : g->lo;
     g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
   }
-  nif = m->nseg - 1;
-  m->itype = malloc(sizeof(int) * (size_t)nif);
-  m->xoff = malloc(sizeof(size_t) * (size_t)nif);
-  m->roff = malloc(sizeof(size_t) * (size_t)nif);
-  m->K = malloc(sizeof(int) * (size_t)m->nseg);
-  keys = malloc(sizeof(grd_key) * (size_t)nif);
-  if (!m->itype || !m->xoff || !m->roff || !m->K || !keys) goto oom;
-  for (i = 0; i < nif; i++) {
-    keys[i].k[0] = m->seg[i].a; keys[i].k[1] = m->seg[i].b;
-    keys[i].k[2] = m->seg[i + 1].a; keys[i].k[3] = m->seg[i + 1].b;
-    keys[i].i = i;
+  thin = calloc((size_t)m->nseg, sizeof(int));
+  m->cseg = malloc(sizeof(int) * (size_t)m->nseg);
+  if (!thin || !m->cseg) goto oom;
+  for (s = 1; s + 1 < m->nseg; s++) {          /* thin: mode M still reaches the other end */
+    const grd_seg *g = &m->seg[s];
+    double H = g->b - g->a, kc = m->stride * g->M * PI / H, kap2 = kc * kc - kmax * kmax;
+    if (!thin[s - 1] && (kap2 <= 0.0 || -sqrt(kap2) * (g->hi - g->lo) >= lneps)) thin[s] = 1;
   }
-  qsort(keys, nif, sizeof(grd_key), grd_key_cmp);
-  for (i = 0; i < nif; i++) {
-    if (i == 0 || !grd_key_eq(&keys[i], &keys[i - 1])) m->ntype++;
-    m->itype[keys[i].i] = m->ntype - 1;
+  for (s = 0; s < m->nseg; s++)
+    if (!thin[s]) m->cseg[m->ncs++] = s;
+  m->ctype = malloc(sizeof(int) * (size_t)(m->ncs - 1));
+  m->xoff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
+  m->roff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
+  m->K = malloc(sizeof(int) * (size_t)m->nseg);
+  keys = malloc(sizeof(edg_key) * (size_t)(m->ncs - 1));
+  if (!m->ctype || !m->xoff || !m->roff || !m->K || !keys) goto oom;
+  for (ci = 0; ci + 1 < m->ncs; ci++) {
+    const grd_seg *L = &m->seg[m->cseg[ci]], *R = &m->seg[m->cseg[ci + 1]];
+    int comp = m->cseg[ci + 1] == m->cseg[ci] + 2;
+    const grd_seg *B = comp ? &m->seg[m->cseg[ci] + 1] : NULL;
+    keys[ci].k[0] = L->a; keys[ci].k[1] = L->b;
+    keys[ci].k[2] = comp ? B->a : 0.0; keys[ci].k[3] = comp ? B->b : 0.0;
+    keys[ci].k[4] = R->a; keys[ci].k[5] = R->b;
+    keys[ci].k[6] = comp ? B->hi - B->lo : -1.0;
+    keys[ci].i = ci;
+  }
+  qsort(keys, m->ncs - 1, sizeof(edg_key), edg_key_cmp);
+  for (ci = 0; ci + 1 < m->ncs; ci++) {      /* equal keys (all but the index) share a type */
+    int same = ci > 0;
+    for (s = 0; same && s < 7; s++) same = keys[ci - 1].k[s] == keys[ci].k[s];
+    if (!same) m->ntype++;
+    m->ctype[keys[ci].i] = m->ntype - 1;
   }
   free(keys);
   keys = NULL;
   m->type = calloc((size_t)m->ntype, sizeof(edg_type));
-  m->side = calloc(2 * (size_t)m->ntype, sizeof(edg_side));
+  m->side = calloc(4 * (size_t)m->ntype, sizeof(edg_side));
   if (!m->type || !m->side) goto oom;
   for (i = 0; i < m->ntype; i++) m->type[i].segl = -1;
-  for (i = 0; i < nif; i++) {
-    edg_type *t = &m->type[m->itype[i]];
-    edg_ap ap;
+  for (ci = 0; ci + 1 < m->ncs; ci++) {
+    edg_type *t = &m->type[m->ctype[ci]];
+    edg_ap ap, ap2;
+    int il = m->cseg[ci], ir = m->cseg[ci + 1];
     if (t->segl >= 0) continue;
-    t->segl = i;
-    t->segr = i + 1;
+    t->segl = il;
+    t->segr = ir;
     memset(&ap, 0, sizeof ap);
-    t->ident = !edg_ap_setup(&m->seg[i], &m->seg[i + 1], M0, m->stride == 2, &ap);
+    memset(&ap2, 0, sizeof ap2);
+    if (ir == il + 2) {                        /* left | thin | right */
+      const grd_seg *B = &m->seg[il + 1];
+      double H = B->b - B->a;
+      t->comp = 1;
+      t->segm = il + 1;
+      t->L = B->hi - B->lo;
+      /* modes with exp(-m pi L / H) >= 1e-17 couple the two ends (all below rounding beyond) */
+      t->jth = (int)ceil(39.2 * H / (PI * t->L * m->stride)) + 2;
+      if (t->jth < B->M) t->jth = B->M;
+      edg_ap_setup(&m->seg[il], B, M0, m->stride == 2, M0 / 2, &ap);
+      edg_ap_setup(B, &m->seg[ir], M0, m->stride == 2, M0 / 2, &ap2);
+      if (ap.nf + ap2.nf > m->nfmax) m->nfmax = ap.nf + ap2.nf;
+      if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
+      if ((t->sm1 = edg_side_get(m, B, &ap, kmax, t->jth)) < 0) goto oom;
+      if ((t->sm2 = edg_side_get(m, B, &ap2, kmax, t->jth)) < 0) goto oom;
+      if ((t->sr = edg_side_get(m, &m->seg[ir], &ap2, kmax, 0)) < 0) goto oom;
+      continue;
+    }
+    t->ident = !edg_ap_setup(&m->seg[il], &m->seg[ir], M0, m->stride == 2, 0, &ap);
     if (t->ident) continue;
     if (ap.nf > m->nfmax) m->nfmax = ap.nf;
-    if ((t->sl = edg_side_get(m, &m->seg[i], &ap, kmax)) < 0) goto oom;
-    if ((t->sr = edg_side_get(m, &m->seg[i + 1], &ap, kmax)) < 0) goto oom;
+    if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
+    if ((t->sr = edg_side_get(m, &m->seg[ir], &ap, kmax, 0)) < 0) goto oom;
   }
   for (i = 0; i < m->nside; i++)
     if (m->side[i].jn > m->jmax) m->jmax = m->side[i].jn;
   {
-    size_t nw = (size_t)(m->nfmax + 1) * (2 * m->mmax + 2), nk = (size_t)m->mmax * m->mmax + 1;
+    size_t nw = (size_t)(m->nfmax + 1) * (2 * m->mmax + 2 + m->nfmax), nk = (size_t)m->mmax * m->mmax + 1;
     m->w1 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
     m->w2 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
     m->w3 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
-    m->ev = malloc(sizeof(cx) * (size_t)(2 * m->mmax + 2));
+    m->ev = malloc(sizeof(cx) * (size_t)(4 * m->mmax + 4));
+    m->wj = malloc(sizeof(cx) * (size_t)(2 * m->jmax + 2));
     m->DL = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
     m->DR = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
+    m->DM = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
     m->piv = malloc(sizeof(int) * (size_t)(m->mmax + m->nfmax + 1));
-    if (!m->w1 || !m->w2 || !m->w3 || !m->ev || !m->DL || !m->DR || !m->piv) goto oom;
+    if (!m->w1 || !m->w2 || !m->w3 || !m->ev || !m->wj || !m->DL || !m->DR || !m->DM || !m->piv) goto oom;
   }
+  free(thin);
   return SHW_OK;
 oom:
   free(keys);
+  free(thin);
   edg_model_free(m);
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
@@ -3480,14 +3558,15 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
 {
   int j;
   for (j = 0; j < n; j++) {
-    cx b = grd_beta(k, stride * j, H), ib = cx_make(-b.im, b.re);   /* i beta */
-    D[j] = cx_div(cx_make(1.0 / grd_norm(stride * j, H), 0.0), ib);
+    cx b = grd_beta(k, stride * j, H);          /* 1 / (i beta) = (-Im beta - i Re beta) / |beta|^2 */
+    double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
+    D[j] = cx_make(-b.im * s, -b.re * s);
   }
 }
 
-/* Adds one side's impedance to Z (nf x nf) at wavenumber k; D[j], j < jn,
-** are its 1/(i beta N). */
-static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z)
+/* Adds one side's impedance to Z (nf x nf, row stride ld) at wavenumber k;
+** D[j], j < jz, are its 1/(i beta N). */
+static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld)
 {
   int nf = sd->ap.nf, q, r, j;
   for (q = 0; q < nf; q++) {
@@ -3505,18 +3584,45 @@ static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z)
         re += pp * D[j].re;
         im += pp * D[j].im;
       }
-      Z[q * nf + r].re += re; Z[q * nf + r].im += im;
-      if (r != q) { Z[r * nf + q].re += re; Z[r * nf + q].im += im; }
+      Z[q * ld + r].re += re; Z[q * ld + r].im += im;
+      if (r != q) { Z[r * ld + q].re += re; Z[r * ld + q].im += im; }
     }
   }
 }
 
-/* Makes the four blocks of t hold at least n entries each. */
-static int edg_type_reserve(edg_type *t, size_t n)
+/* Adds sum_{j < n} P1_qj P2_rj w_j to Z (nf1 x nf2, row stride ld). */
+static void edg_addX(const edg_side *s1, const edg_side *s2, int n, const cx *w, cx *Z, int ld)
+{
+  int q, r, j;
+  for (q = 0; q < s1->ap.nf; q++)
+    for (r = 0; r < s2->ap.nf; r++) {
+      const double *p1 = s1->P + (size_t)q * s1->jn, *p2 = s2->P + (size_t)r * s2->jn;
+      double re = 0.0, im = 0.0;
+      for (j = 0; j < n; j++) {
+        double pp = p1[j] * p2[j];
+        re += pp * w[j].re;
+        im += pp * w[j].im;
+      }
+      Z[q * ld + r].re += re;
+      Z[q * ld + r].im += im;
+    }
+}
+
+/* Makes the blocks of t hold at least n entries each, FB and GB nm. */
+static int edg_type_reserve(edg_type *t, size_t n, size_t nm)
 {
   size_t c = n + n / 4 + 16;
   cx **blk[4];
   int b;
+  if (nm > t->capm) {
+    cx *q = realloc(t->FB, sizeof(cx) * nm), *r;
+    if (!q) return SHW_ENOMEM;
+    t->FB = q;
+    r = realloc(t->GB, sizeof(cx) * nm);
+    if (!r) return SHW_ENOMEM;
+    t->GB = r;
+    t->capm = nm;
+  }
   if (n <= t->cap) return SHW_OK;
   blk[0] = &t->R11; blk[1] = &t->T21; blk[2] = &t->T12; blk[3] = &t->R22;
   for (b = 0; b < 4; b++) {
@@ -3528,14 +3634,29 @@ static int edg_type_reserve(edg_type *t, size_t n)
   return SHW_OK;
 }
 
+/* u[j] = sum_q P_q,i Y[(q0 + q) * nr + j], j < nr: the projection G_i of
+** the traction on mode i of side sd for each right-hand side. */
+static void edg_project(const edg_side *sd, int i, const cx *Y, int q0, int nr, cx *u)
+{
+  int q, j;
+  for (j = 0; j < nr; j++) u[j] = cx_make(0.0, 0.0);
+  for (q = 0; q < sd->ap.nf; q++) {
+    double pq = sd->P[(size_t)q * sd->jn + i];
+    const cx *y = Y + (size_t)(q0 + q) * nr;
+    for (j = 0; j < nr; j++) { u[j].re += pq * y[j].re; u[j].im += pq * y[j].im; }
+  }
+}
+
 /* The S-matrix of interface type t at wavenumber k, columns t->Kl (waves
 ** arriving from the left) and t->Kr (from the right), every outgoing mode
-** m < M of both sides (see the block comment). */
+** m < M of both sides (see the block comment); for a thin middle segment
+** also its amplitudes FB, GB. */
 static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
 {
   const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
-  int Ml = L->M, Mr = R->M, Kl = t->Kl, Kr = t->Kr, nr = Kl + Kr, i, j, q;
-  cx *Z = m->w1, *Y = m->w2;
+  int Ml = L->M, Mr = R->M, Kl = t->Kl, Kr = t->Kr, nr = Kl + Kr, i, j, q, nf, nf1;
+  cx *Z = m->w1, *Y = m->w2, *u = m->ev;
+  const edg_side *sl, *sr;
   if (t->ident) {
     for (i = 0; i < Ml; i++)
       for (j = 0; j < Kl; j++) { t->R11[i * Kl + j] = cx_make(0.0, 0.0); t->T21[i * Kl + j] = cx_make(i == j, 0.0); }
@@ -3543,51 +3664,80 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       for (j = 0; j < Kr; j++) { t->R22[i * Kr + j] = cx_make(0.0, 0.0); t->T12[i * Kr + j] = cx_make(i == j, 0.0); }
     return SHW_OK;
   }
-  {
-    const edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr];
-    int nf = sl->ap.nf;
-    edg_D(k, m->stride, sl->H, sl->jn, m->DL);
-    edg_D(k, m->stride, sr->H, sr->jn, m->DR);
-    memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
-    edg_addZ(sl, k, m->DL, Z);
-    edg_addZ(sr, k, m->DR, Z);
-    if (clu_factor(nf, Z, m->piv, NULL) != 0)
-      return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
-    for (q = 0; q < nf; q++) {
-      for (j = 0; j < Kl; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
-      for (j = 0; j < Kr; j++) Y[q * nr + Kl + j] = cx_make(2.0 * sr->P[(size_t)q * sr->jn + j], 0.0);
+  sl = &m->side[t->sl];
+  sr = &m->side[t->sr];
+  nf1 = sl->ap.nf;
+  nf = t->comp ? nf1 + sr->ap.nf : nf1;
+  edg_D(k, m->stride, sl->H, sl->jn, m->DL);
+  edg_D(k, m->stride, sr->H, sr->jn, m->DR);
+  memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
+  edg_addZ(sl, k, m->DL, Z, nf);
+  edg_addZ(sr, k, m->DR, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf);
+  if (t->comp) {
+    /* the middle segment of length L: with e = exp(-i beta L), its
+    ** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
+    ** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi */
+    const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    cx *wc = m->wj, *wx = m->wj + t->jth;
+    edg_D(k, m->stride, s1->H, s1->jn > s2->jn ? s1->jn : s2->jn, m->DM);
+    edg_addZ(s1, k, m->DM, Z, nf);
+    edg_addZ(s2, k, m->DM, Z + (size_t)nf1 * nf + nf1, nf);
+    for (j = 0; j < t->jth; j++) {
+      cx e = grd_expm(grd_beta(k, m->stride * j, s1->H), t->L), e2 = cx_mul(e, e);
+      cx den = cx_make(1.0 - e2.re, -e2.im);
+      wc[j] = cx_div(cx_scale(cx_mul(m->DM[j], e2), 2.0), den);  /* coth - 1 */
+      wx[j] = cx_div(cx_scale(cx_mul(m->DM[j], e), -2.0), den);
     }
-    clu_solve(nf, nr, Z, m->piv, Y);
-    for (i = 0; i < Ml; i++) {                 /* left side: b = a + D G */
-      cx *u = m->ev;
-      for (j = 0; j < nr; j++) u[j] = cx_make(0.0, 0.0);
-      for (q = 0; q < nf; q++) {
-        double pq = sl->P[(size_t)q * sl->jn + i];
-        for (j = 0; j < nr; j++) { u[j].re += pq * Y[q * nr + j].re; u[j].im += pq * Y[q * nr + j].im; }
+    edg_addX(s1, s1, t->jth, wc, Z, nf);
+    edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, nf);
+    edg_addX(s1, s2, t->jth, wx, Z + nf1, nf);
+    edg_addX(s2, s1, t->jth, wx, Z + (size_t)nf1 * nf, nf);
+  }
+  if (clu_factor(nf, Z, m->piv, NULL) != 0)
+    return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
+  for (q = 0; q < nf; q++) {
+    for (j = 0; j < nr; j++) Y[q * nr + j] = cx_make(0.0, 0.0);
+    if (q < nf1) for (j = 0; j < Kl; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
+    if (q >= nf - sr->ap.nf)
+      for (j = 0; j < Kr; j++) Y[q * nr + Kl + j] = cx_make(2.0 * sr->P[(size_t)(q - (nf - sr->ap.nf)) * sr->jn + j], 0.0);
+  }
+  clu_solve(nf, nr, Z, m->piv, Y);
+  for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G */
+    edg_project(sl, i, Y, 0, nr, u);
+    for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * Kl + j] = cx_make((i == j) + v.re, v.im); }
+    for (j = 0; j < Kr; j++) t->T12[i * Kr + j] = cx_mul(m->DL[i], u[Kl + j]);
+  }
+  for (i = 0; i < Mr; i++) {                   /* right side: b = a - D G */
+    edg_project(sr, i, Y, nf - sr->ap.nf, nr, u);
+    for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DR[i], u[j]); t->T21[i * Kl + j] = cx_make(-v.re, -v.im); }
+    for (j = 0; j < Kr; j++) { cx v = cx_mul(m->DR[i], u[Kl + j]); t->R22[i * Kr + j] = cx_make((i == j) - v.re, -v.im); }
+  }
+  if (t->comp) {                               /* the middle: F = D (e G2 - G1)/(1 - e^2), G = D (G2 - e G1)/(1 - e^2) */
+    const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    int Mm = m->seg[t->segm].M;
+    cx *u2 = u + nr;
+    for (i = 0; i < Mm; i++) {
+      cx e = grd_expm(grd_beta(k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
+      cx f = cx_div(m->DM[i], cx_make(1.0 - e2.re, -e2.im));
+      edg_project(s1, i, Y, 0, nr, u);
+      edg_project(s2, i, Y, nf1, nr, u2);
+      for (j = 0; j < nr; j++) {
+        cx eg2 = cx_mul(e, u2[j]), eg1 = cx_mul(e, u[j]);
+        t->FB[i * nr + j] = cx_mul(f, cx_make(eg2.re - u[j].re, eg2.im - u[j].im));
+        t->GB[i * nr + j] = cx_mul(f, cx_make(u2[j].re - eg1.re, u2[j].im - eg1.im));
       }
-      for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * Kl + j] = cx_make((i == j) + v.re, v.im); }
-      for (j = 0; j < Kr; j++) t->T12[i * Kr + j] = cx_mul(m->DL[i], u[Kl + j]);
-    }
-    for (i = 0; i < Mr; i++) {                 /* right side: b = a - D G */
-      cx *u = m->ev;
-      for (j = 0; j < nr; j++) u[j] = cx_make(0.0, 0.0);
-      for (q = 0; q < nf; q++) {
-        double pq = sr->P[(size_t)q * sr->jn + i];
-        for (j = 0; j < nr; j++) { u[j].re += pq * Y[q * nr + j].re; u[j].im += pq * Y[q * nr + j].im; }
-      }
-      for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DR[i], u[j]); t->T21[i * Kl + j] = cx_make(-v.re, -v.im); }
-      for (j = 0; j < Kr; j++) { cx v = cx_mul(m->DR[i], u[Kl + j]); t->R22[i * Kr + j] = cx_make((i == j) - v.re, -v.im); }
     }
   }
   return SHW_OK;
 }
 
 /* edg_solve_freq: the amplitudes at frequency f into lev (allocated for
-** m's segments): the interfaces of this basis in Part 11's cascade.
-** Returns SHW_OK, SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
+** m's segments): the interfaces of this basis in Part 11's cascade over the
+** segments m->cseg, then the thin segments' amplitudes.  Returns SHW_OK,
+** SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
 static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
 {
-  int s, i, j, rc, nif = m->nseg - 1;
+  int s, i, j, rc, ci, ncs = m->ncs, last = m->nseg - 1;
   double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
   cx *Rc = m->w3;
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
@@ -3597,42 +3747,44 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     double L = sg->hi - sg->lo;
     for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
     if (s == 0) m->K[s] = 1;
-    else if (s == nif) m->K[s] = 0;
+    else if (s == last) m->K[s] = 0;
     else {
       for (j = 0; j < sg->M && lev->beta[sg->off + j].im * L >= lneps; j++) {}
       m->K[s] = j;
     }
   }
   for (i = 0; i < m->ntype; i++) m->type[i].Kl = m->type[i].Kr = 0;
-  for (i = 0; i < nif; i++) {
-    edg_type *t = &m->type[m->itype[i]];
-    if (m->K[i] > t->Kl) t->Kl = m->K[i];
-    if (m->K[i + 1] > t->Kr) t->Kr = m->K[i + 1];
+  for (ci = 0; ci + 1 < ncs; ci++) {
+    edg_type *t = &m->type[m->ctype[ci]];
+    if (m->K[m->cseg[ci]] > t->Kl) t->Kl = m->K[m->cseg[ci]];
+    if (m->K[m->cseg[ci + 1]] > t->Kr) t->Kr = m->K[m->cseg[ci + 1]];
   }
   {
     size_t nx = 0, nr = 0;
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
       int Mx = m->seg[t->segl].M > m->seg[t->segr].M ? m->seg[t->segl].M : m->seg[t->segr].M;
-      if (edg_type_reserve(t, (size_t)Mx * (t->Kl > t->Kr ? t->Kl : t->Kr) + 1) != SHW_OK)
+      size_t nm = t->comp ? (size_t)m->seg[t->segm].M * (t->Kl + t->Kr) + 1 : 0;
+      if (edg_type_reserve(t, (size_t)Mx * (t->Kl > t->Kr ? t->Kl : t->Kr) + 1, nm) != SHW_OK)
         return fail(err, SHW_ENOMEM, "out of memory");
     }
-    for (i = 0; i < nif; i++) {
-      m->xoff[i] = nx;
-      m->roff[i] = nr;
-      nx += (size_t)m->seg[i + 1].M * m->K[i];
-      nr += (size_t)m->seg[i].M * m->K[i];
+    for (ci = 0; ci + 1 < ncs; ci++) {
+      m->xoff[ci] = nx;
+      m->roff[ci] = nr;
+      nx += (size_t)m->seg[m->cseg[ci + 1]].M * m->K[m->cseg[ci]];
+      nr += (size_t)m->seg[m->cseg[ci]].M * m->K[m->cseg[ci]];
     }
     if (grd_grow(&m->X, &m->capx, nx) || grd_grow(&m->Rint, &m->capr, nr))
       return fail(err, SHW_ENOMEM, "out of memory");
   }
   for (i = 0; i < m->ntype; i++)
     if ((rc = edg_type_freq(m, &m->type[i], k, err)) != SHW_OK) return rc;
-  /* backward sweep: as in grd_solve_freq */
-  for (i = nif - 1; i >= 0; i--) {
-    const edg_type *t = &m->type[m->itype[i]];
-    int Ml = m->seg[i].M, Mr = m->seg[i + 1].M, Kl = m->K[i], Kr = m->K[i + 1], l11 = t->Kl, l22 = t->Kr;
-    cx *X = m->X + m->xoff[i], *Ri = m->Rint + m->roff[i];
+  /* backward sweep: as in grd_solve_freq, over the cascade's segments */
+  for (ci = ncs - 2; ci >= 0; ci--) {
+    const edg_type *t = &m->type[m->ctype[ci]];
+    int il = m->cseg[ci], ir = m->cseg[ci + 1];
+    int Ml = m->seg[il].M, Mr = m->seg[ir].M, Kl = m->K[il], Kr = m->K[ir], l11 = t->Kl, l22 = t->Kr;
+    cx *X = m->X + m->xoff[ci], *Ri = m->Rint + m->roff[ci];
     grd_copy(Mr, Kl, 1.0, t->T21, l11, X, Kl);
     grd_copy(Ml, Kl, 1.0, t->R11, l11, Ri, Kl);
     if (Kr > 0) {
@@ -3640,14 +3792,14 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
       grd_gemm(Kr, Kr, Kr, -1.0, t->R22, l22, Rc, Kr, A, Kr, 0);
       for (j = 0; j < Kr; j++) A[j * Kr + j].re += 1.0;
       if (clu_factor(Kr, A, m->piv, NULL) != 0)
-        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[i].hi);
+        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[il].hi);
       clu_solve(Kr, Kl, A, m->piv, X);
       grd_gemm(Kr, Kr, Kl, 1.0, Rc, Kr, X, Kl, RY, Kl, 0);
       grd_gemm(Mr - Kr, Kr, Kl, 1.0, t->R22 + (size_t)Kr * l22, l22, RY, Kl, X + (size_t)Kr * Kl, Kl, 1);
       grd_gemm(Ml, Kr, Kl, 1.0, t->T12, l22, RY, Kl, Ri, Kl, 1);
     }
-    if (i >= 1) {
-      const grd_seg *sg = &m->seg[i];
+    if (ci >= 1) {
+      const grd_seg *sg = &m->seg[il];
       double L = sg->hi - sg->lo;
       int p, q;
       for (p = 0; p < Kl; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
@@ -3659,17 +3811,33 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
   memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
   lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
-  for (i = 0; i < nif; i++) {
-    const grd_seg *sg = &m->seg[i];
-    int Kl = m->K[i], p;
-    double L = (i == 0) ? 0.0 : sg->hi - sg->lo;
+  for (ci = 0; ci + 1 < ncs; ci++) {
+    const grd_seg *sg = &m->seg[m->cseg[ci]];
+    int Kl = m->K[m->cseg[ci]], p;
+    double L = (ci == 0) ? 0.0 : sg->hi - sg->lo;
     for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
-    grd_gemv(sg->M, Kl, m->Rint + m->roff[i], Kl, m->ev, lev->G + sg->off);
-    grd_gemv(m->seg[i + 1].M, Kl, m->X + m->xoff[i], Kl, m->ev, lev->F + m->seg[i + 1].off);
+    grd_gemv(sg->M, Kl, m->Rint + m->roff[ci], Kl, m->ev, lev->G + sg->off);
+    grd_gemv(m->seg[m->cseg[ci + 1]].M, Kl, m->X + m->xoff[ci], Kl, m->ev, lev->F + m->seg[m->cseg[ci + 1]].off);
+  }
+  /* the thin segments, from the waves arriving at their two ends */
+  for (ci = 0; ci + 1 < ncs; ci++) {
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]], *sm;
+    int nr = t->Kl + t->Kr, p;
+    cx *v = m->ev;
+    if (!t->comp) continue;
+    sm = &m->seg[m->cseg[ci] + 1];
+    for (p = 0; p < nr; p++) v[p] = cx_make(0.0, 0.0);
+    for (p = 0; p < m->K[m->cseg[ci]]; p++)
+      v[p] = cx_mul(grd_expm(lev->beta[sl->off + p], ci == 0 ? 0.0 : sl->hi - sl->lo), lev->F[sl->off + p]);
+    for (p = 0; p < m->K[m->cseg[ci + 1]]; p++)
+      v[t->Kl + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
+    grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
+    grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
   pin = k * 2.0 * m->h;
   {
-    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[nif];
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[last];
     for (j = 0; j < s0->M; j++) {
       cx b = lev->beta[s0->off + j], G = lev->G[s0->off + j];
       if (b.re > 0.0) pr += b.re * grd_norm(m->stride * j, s0->b - s0->a) * (G.re * G.re + G.im * G.im);
@@ -3736,8 +3904,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) return fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]);
     if (f[i] > fmax) fmax = f[i];
   }
-  if ((rc = edg_model_build(&m, p, n, fmax, err)) != SHW_OK) return rc;
-  m.eps = eps;
+  if ((rc = edg_model_build(&m, p, n, fmax, eps, err)) != SHW_OK) return rc;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (r = 0; r < nrx; r++)
     if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
@@ -3767,7 +3934,7 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if (n < 1 || n > SHW_GRADED_M0MAX)
     return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
-  if ((rc = edg_model_build(&m, p, n, f, err)) != SHW_OK) return rc;
+  if ((rc = edg_model_build(&m, p, n, f, 0.0, err)) != SHW_OK) return rc;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   rc = edg_solve_freq(&m, f, &g->lev[0], err);
   g->k = 2.0 * PI * f / m.cs;
