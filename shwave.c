@@ -3137,6 +3137,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 #define EDG_ZFAC 2.0         /* ... with J1 at least where z = EDG_ZFAC (nmax + 1)^2 */
 #define EDG_ZDIST 60.0       /* ... and where kappa = m pi / H resolves the corners' distances to the walls */
 #define EDG_JMARGIN 8        /* exact terms of Z beyond m = 8 k H / pi (every propagating mode) */
+#define EDG_JCORR 1024       /* most terms corrected at one frequency (q <= 1/8 for k H up to about 400) */
 #define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
 
@@ -3298,6 +3299,7 @@ static int edg_side_build(edg_side *sd)
     J1 = jz1 > EDG_J1 ? (int)ceil(jz1) : EDG_J1;
   }
   jt = sd->jz + (EDG_NW + 1) * J1;
+  if (jt < sd->jn) jt = sd->jn;
   sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
   sd->T0 = calloc(n2, sizeof(double));
   sd->T2 = calloc((EDG_NK - 1) * n2, sizeof(double));
@@ -3351,6 +3353,14 @@ static int edg_side_build(edg_side *sd)
   return SHW_OK;
 }
 
+/* jk(k): the terms of side sd's impedance summed exactly at wavenumber k,
+** beyond which q = k H / (m pi) <= 1/8 (the k^2 series of the tails holds). */
+static int edg_jk(const edg_side *sd, double k)
+{
+  int j = (int)ceil(8.0 * k * sd->H / PI / sd->stride) + EDG_JMARGIN;
+  return j > sd->jz ? j : sd->jz;
+}
+
 static void edg_model_free(edg_model *m)
 {
   int i;
@@ -3390,9 +3400,12 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
   sd->H = H;
   sd->ap = *ap;
   sd->stride = m->stride;
-  jz = (int)ceil(8.0 * kmax * H / PI / m->stride) + EDG_JMARGIN;  /* q = k H / (m pi) <= 1/8 beyond */
-  sd->jz = jz > sg->M ? jz : sg->M;
-  sd->jn = sd->jz > jneed ? sd->jz : jneed;
+  /* the tails start at jz (independent of frequency, so that a sweep and a
+  ** single solve agree to the last bit); up to jk(k) >= jz the terms are
+  ** corrected at each frequency (edg_addZ), and overlaps are stored to jk(kmax) */
+  sd->jz = sg->M > EDG_JMARGIN ? sg->M : EDG_JMARGIN;
+  jz = edg_jk(sd, kmax);
+  sd->jn = jz > jneed ? jz : jneed;
   if (edg_side_build(sd) != SHW_OK) return -1;
   return i;
 }
@@ -3461,9 +3474,12 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
   if (!thin || !m->cseg) goto oom;
   for (s = 1; s + 1 < m->nseg; s++) {          /* thin: mode M still reaches the other end */
     const grd_seg *g = &m->seg[s];
-    double H = g->b - g->a, kc = m->stride * g->M * PI / H, kap2 = kc * kc - kmax * kmax;
-    if (!thin[s - 1] && (kap2 <= 0.0 || -sqrt(kap2) * (g->hi - g->lo) >= lneps)) thin[s] = 1;
+    double H = g->b - g->a, kc = m->stride * g->M * PI / H;
+    thin[s] = -kc * (g->hi - g->lo) >= lneps;
   }
+  for (s = 1; s + 1 < m->nseg; s++)            /* only isolated ones (a rule symmetric in x2) */
+    if (thin[s] && (thin[s - 1] || thin[s + 1])) thin[s] = 2;
+  for (s = 1; s + 1 < m->nseg; s++) thin[s] = thin[s] == 1;
   for (s = 0; s < m->nseg; s++)
     if (!thin[s]) m->cseg[m->ncs++] = s;
   m->ctype = malloc(sizeof(int) * (size_t)(m->ncs - 1));
@@ -3565,10 +3581,23 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
 }
 
 /* Adds one side's impedance to Z (nf x nf, row stride ld) at wavenumber k;
-** D[j], j < jz, are its 1/(i beta N). */
-static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld)
+** D[j], j < jk(k), are its 1/(i beta N); times w.  The terms jz <= j < jk are in the
+** tails as their series in k^2; their exact value replaces it there. */
+static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld, double w)
 {
-  int nf = sd->ap.nf, q, r, j;
+  int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
+  cx *Dc = NULL, dc[EDG_JCORR];
+  if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
+  for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
+    double m = sd->stride * j, A = 2.0 / (m * PI), g = sd->H / (m * PI), t = A, sum = A;
+    int ik;
+    for (ik = 1; ik < EDG_NK; ik++) {
+      t *= k * k * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
+      sum += t;
+    }
+    dc[j - sd->jz] = cx_make(D[j].re - sum, D[j].im);
+  }
+  Dc = dc - sd->jz;
   for (q = 0; q < nf; q++) {
     const double *pq = sd->P + (size_t)q * sd->jn;
     for (r = q; r < nf; r++) {
@@ -3584,6 +3613,13 @@ static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld)
         re += pp * D[j].re;
         im += pp * D[j].im;
       }
+      for (j = sd->jz; j < jk; j++) {
+        double pp = pq[j] * pr[j];
+        re += pp * Dc[j].re;
+        im += pp * Dc[j].im;
+      }
+      re *= w;
+      im *= w;
       Z[q * ld + r].re += re; Z[q * ld + r].im += im;
       if (r != q) { Z[r * ld + q].re += re; Z[r * ld + q].im += im; }
     }
@@ -3654,7 +3690,7 @@ static void edg_project(const edg_side *sd, int i, const cx *Y, int q0, int nr, 
 static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
 {
   const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
-  int Ml = L->M, Mr = R->M, Kl = t->Kl, Kr = t->Kr, nr = Kl + Kr, i, j, q, nf, nf1;
+  int Ml = L->M, Mr = R->M, Kl = t->Kl, Kr = t->Kr, nr = Kl + Kr, i, j, q, nf, nf1, sym;
   cx *Z = m->w1, *Y = m->w2, *u = m->ev;
   const edg_side *sl, *sr;
   if (t->ident) {
@@ -3671,20 +3707,59 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
   edg_D(k, m->stride, sl->H, sl->jn, m->DL);
   edg_D(k, m->stride, sr->H, sr->jn, m->DR);
   memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
-  edg_addZ(sl, k, m->DL, Z, nf);
-  edg_addZ(sr, k, m->DR, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf);
-  if (t->comp) {
+  sym = t->comp && t->sm1 == t->sm2;
+  if (sym) {
+    /* the same aperture at both ends of the middle: with c1 = p + q, c2 = p - q
+    ** the middle's blocks become 2 D tanh(i beta L / 2) (p) and 2 D coth(i beta L / 2)
+    ** (q), uncoupled: no cancellation between large terms when L is small */
+    const edg_side *s1 = &m->side[t->sm1];
+    cx *wp = m->wj, *wq = m->wj + t->jth, *Zpq = Z + nf1, *Zqp = Z + (size_t)nf1 * nf, *Zqq = Zqp + nf1;
+    edg_D(k, m->stride, s1->H, s1->jn, m->DM);
+    edg_addZ(sl, k, m->DL, Z, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Z, nf, 1.0);
+    edg_addZ(s1, k, m->DM, Z, nf, 2.0);
+    edg_addZ(sl, k, m->DL, Zqq, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Zqq, nf, 1.0);
+    edg_addZ(s1, k, m->DM, Zqq, nf, 2.0);
+    edg_addZ(sl, k, m->DL, Zpq, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Zpq, nf, -1.0);
+    edg_addZ(sl, k, m->DL, Zqp, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Zqp, nf, -1.0);
+    for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
+      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(m->DM[j], e), 4.0);
+      if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
+        double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
+        wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * m->DM[j].re, -2.0 * m->DM[j].im);
+        wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * m->DM[j].re, -2.0 * m->DM[j].im);
+        continue;
+      }
+      wp[j] = cx_div(cx_make(-de.re, -de.im), cx_make(1.0 + e.re, e.im));
+      wq[j] = cx_div(de, cx_make(1.0 - e.re, -e.im));
+    }
+    edg_addX(s1, s1, t->jth, wp, Z, nf);
+    edg_addX(s1, s1, t->jth, wq, Zqq, nf);
+  } else {
+  edg_addZ(sl, k, m->DL, Z, nf, 1.0);
+  edg_addZ(sr, k, m->DR, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf, 1.0);
+  }
+  if (t->comp && !sym) {
     /* the middle segment of length L: with e = exp(-i beta L), its
     ** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
     ** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi */
     const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
     cx *wc = m->wj, *wx = m->wj + t->jth;
     edg_D(k, m->stride, s1->H, s1->jn > s2->jn ? s1->jn : s2->jn, m->DM);
-    edg_addZ(s1, k, m->DM, Z, nf);
-    edg_addZ(s2, k, m->DM, Z + (size_t)nf1 * nf + nf1, nf);
+    edg_addZ(s1, k, m->DM, Z, nf, 1.0);
+    edg_addZ(s2, k, m->DM, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
     for (j = 0; j < t->jth; j++) {
-      cx e = grd_expm(grd_beta(k, m->stride * j, s1->H), t->L), e2 = cx_mul(e, e);
+      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
       cx den = cx_make(1.0 - e2.re, -e2.im);
+      if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
+        double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
+        wc[j] = cx_make(-1.0 / (tan(x) * bn) - m->DM[j].re, -m->DM[j].im);
+        wx[j] = cx_make(1.0 / (sin(x) * bn), 0.0);
+        continue;
+      }
       wc[j] = cx_div(cx_scale(cx_mul(m->DM[j], e2), 2.0), den);  /* coth - 1 */
       wx[j] = cx_div(cx_scale(cx_mul(m->DM[j], e), -2.0), den);
     }
@@ -3701,7 +3776,21 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     if (q >= nf - sr->ap.nf)
       for (j = 0; j < Kr; j++) Y[q * nr + Kl + j] = cx_make(2.0 * sr->P[(size_t)(q - (nf - sr->ap.nf)) * sr->jn + j], 0.0);
   }
+  if (sym)                                     /* T^T b: rows p = b1 + b2, q = b1 - b2 */
+    for (q = 0; q < nf1; q++)
+      for (j = 0; j < nr; j++) {
+        cx b1 = Y[q * nr + j], b2 = Y[(q + nf1) * nr + j];
+        Y[q * nr + j] = cx_add(b1, b2);
+        Y[(q + nf1) * nr + j] = cx_make(b1.re - b2.re, b1.im - b2.im);
+      }
   clu_solve(nf, nr, Z, m->piv, Y);
+  if (sym)                                     /* c1 = p + q, c2 = p - q */
+    for (q = 0; q < nf1; q++)
+      for (j = 0; j < nr; j++) {
+        cx pp = Y[q * nr + j], qq = Y[(q + nf1) * nr + j];
+        Y[q * nr + j] = cx_add(pp, qq);
+        Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
+      }
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G */
     edg_project(sl, i, Y, 0, nr, u);
     for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * Kl + j] = cx_make((i == j) + v.re, v.im); }

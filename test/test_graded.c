@@ -183,7 +183,9 @@ static void test_energy(void)
     }
     check(worst < 1e-10, c == 1 ? "energy: R + T = 1 for case 1 (M0 = 16 and 32)" : "energy: R + T = 1 for case 2 (M0 = 16 and 32)",
           "max |R + T - 1| = %.1e at 7 frequencies in 20-200 kHz", worst);
-    check(wdef < 1e-12 && bounds, c == 1 ? "case 1, default (extrapolated): 0 <= R, T and R + T = 1" : "case 2, default (extrapolated): 0 <= R, T and R + T = 1",
+    /* the default is the edge basis (Part 11b): exact conservation, to rounding times the
+    ** condition of its aperture systems (about 1e-11 at the thin stubs of case 2) */
+    check(wdef < 1e-10 && bounds, c == 1 ? "case 1, default (edge basis): 0 <= R, T and R + T = 1" : "case 2, default (edge basis): 0 <= R, T and R + T = 1",
           "max |R + T - 1| = %.1e", wdef);
   }
   /* one asymmetric stub, up to 3 propagating modes in the plate (above 312 and 624 kHz) */

@@ -1369,6 +1369,7 @@ static void test_bloch_cg(void)
 }
 
 #include "test_graded.c"
+#include "test_edge_graded.c"
 #include "test_pulse.c"
 #include "test_edge.c"
 
@@ -1433,6 +1434,7 @@ int main(int argc, char **argv)
   test_mode_files();
   run_pulse_tests();
   run_graded_tests();
+  test_edge_graded();
   test_graded_cli();
   test_numerical_faults();
   test_determinism();
