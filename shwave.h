@@ -237,7 +237,7 @@ typedef struct shw_plate {
 typedef struct shw_graded shw_graded;
 
 #define SHW_PRESET_NSTUBS 100 /* stubs in each of the paper's presets */
-#define SHW_GRADED_M0 16      /* default truncation: extrapolated from 16 and 32 */
+#define SHW_GRADED_M0 16      /* default truncation (of the edge basis; the paper's: from 16 and 32) */
 #define SHW_GRADED_M0MAX 400  /* largest number of modes in the bare plate */
 #define SHW_GRADED_EDGE 1000000 /* M0 = SHW_GRADED_EDGE + n: the corner-exact basis at truncation n */
 
@@ -269,13 +269,19 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err);
 ** frequency f [Hz] > 0, exact up to the truncation of the modal series.
 ** M0 is the number of modes in the bare plate; a segment of height H
 ** carries the modes m < ceil(M0 H / 2h) (only the even ones when the plate
-** is symmetric about x1 = 0).  The truncation error falls as M0^-2:
-**   M0 > 0   one truncation, M0 modes;
+** is symmetric about x1 = 0).  M0 also selects the formulation of the steps:
+**   M0 = SHW_GRADED_EDGE + n, 1 <= n <= SHW_GRADED_M0MAX: the corner-exact
+**            (edge) basis at truncation n: the traction on each step's
+**            aperture in Gegenbauer functions with the r^(-1/3) corner
+**            behaviour; converges fast (1e-6 at n = 16 for the presets);
+**            R + T = 1 to rounding, no normalisation;
+**   M0 = 0   the default, SHW_GRADED_EDGE + SHW_GRADED_M0;
+** or the paper's matching of cosine modes, whose error falls as M0^-2:
+**   M0 > 0   one truncation, M0 modes (M0 <= SHW_GRADED_M0MAX);
 **   M0 < 0   Richardson extrapolation from |M0| and 2|M0| modes,
 **            u = (4 u(2|M0|) - u(|M0|)) / 3; R and T from the end
 **            amplitudes extrapolated alike (normalised to R + T = 1);
-**   M0 = 0   the default, -SHW_GRADED_M0.
-** 2|M0| and M0 must not exceed SHW_GRADED_M0MAX.  On success *out is a new
+**            2|M0| must not exceed SHW_GRADED_M0MAX.  On success *out is a new
 ** solution (free it with shw_graded_free).  Returns SHW_OK, SHW_EINPUT,
 ** SHW_ENUMERIC (an exactly singular matching system) or SHW_ENOMEM. */
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err);

@@ -39,6 +39,15 @@ line "Fig. 2(a) converged roots, kl/pi = 1, --tol 1e-5" "$t"
 if $exe graded --help > /dev/null 2>&1; then
   t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --quiet --out $tmp/g.csv)
   line "Case 1 graded plate, 20-200 kHz, 181 frequencies" "$t"
+  # issue 15 part 2: the edge basis at --M0 8 is within 1e-5 in |u| of --M0 64 (target: under 0.5 s)
+  t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --M0 8 --quiet --out $tmp/g8.csv)
+  $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --M0 64 --quiet --out $tmp/g64.csv
+  conv=$(paste -d, $tmp/g8.csv $tmp/g64.csv | awk -F, 'NR > 1 { for (j = 2; j <= 6; j++) { d = $j - $(j + 8); if (d < 0) d = -d; if (d > m) m = d } }
+    END { printf "max |u(M0 8) - u(M0 64)| %.1e", m }')
+  line "Case 1 graded plate, 181 frequencies, --M0 8 (edge basis)" "$t"
+  printf '%-58s %s\n' "  converged:" "$conv"
+  t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --basis paper --quiet --out $tmp/gp.csv)
+  line "Case 1 graded plate, 181 frequencies, --basis paper" "$t"
 fi
 if $exe pulse --help > /dev/null 2>&1; then
   t=$(median $exe pulse --case 1 --f0 80e3 --receivers 0.4,0.8 --tmax 2e-3 --quiet --out $tmp/p.csv)
