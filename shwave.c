@@ -4049,18 +4049,28 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 **   F_n^nu(z) = int (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt,
 ** fac = 1, or 1/2 for a reflected aperture.  They fall as m^-(nu + 1/2).
 **
-** The series over m (Kummer).  For m >= 1, D_m = 1/(kappa_m N_m) when
-** evanescent, = A_m + k^2 B_m + O(m^-5) with A_m = 2/(m pi), B_m =
-** H^2/(m pi)^3.  Z is summed exactly for m < jz (every propagating mode
-** and a margin), and beyond it as k^2-independent tails T0 = sum P P A,
-** T2 = sum P P B formed once per geometry.  T0's terms fall as
-** m^-(2 + nu + nu'): it is summed to EDG_J1, 2 EDG_J1 and 4 EDG_J1 terms and
-** extrapolated with the tail's two leading powers x^-(1 + nu + nu') and
-** x^-(2 + nu + nu') (x = the last m + stride/2, the midpoint rule), which
-** leaves the oscillating part of the tail, O(m^-(2 + nu + nu')).  T2's terms
-** fall as m^-(4 + nu + nu'); its plain sum to 4 EDG_J1 terms is exact to
-** rounding.  The truncation knob M0 sets the field's modes (as Part 11)
-** and the number of aperture functions (edg_counts).
+** The series over m (Kummer).  For evanescent m >= 1, D_m = 1/(kappa_m N_m)
+** = (2/(m pi)) (1 - q^2)^-1/2, q = k H / (m pi): its k^0, k^2, k^4, k^6
+** coefficients are summed over the tail j >= jz once per geometry (T0, T2),
+** and the terms jz <= j < jk(k) (q > 1/8) are corrected to their exact
+** value at each frequency, so Z is exact to q^8 of the tail.  T0's terms
+** fall as m^-(2 + nu + nu'): its partial sums are averaged with Hann weights
+** over EDG_NW windows (which removes their part oscillating with the
+** corners' phases) placed where the overlaps are asymptotic, and fitted with
+** S_inf - sum_i c_i x^-(1 + nu + nu' + i) (edg_side_build).
+**
+** Thin segments.  A segment whose modes beyond the truncation still reach
+** its other end (exp(-kappa_M L) >= eps) is solved with the steps at both of
+** its ends as one interface of the cascade: with e = exp(-i beta L) its
+** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
+** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi, for every
+** mode (e falls below rounding after about 12 H / (pi L) modes); the two
+** apertures' coefficients are solved together.
+**
+** The projections are those of the paper's Eqs. (12) and (14) (displacement
+** on the aperture, traction on each side's whole wall), with the traction
+** as the unknown.  M0 sets the field's modes (as in Part 11), the numbers of
+** aperture functions (edg_counts) and the weakest coupling kept, 10^-M0.
 */
 
 #define EDG_NUA (1.0 / 6.0)  /* weight exponent -1/3 = nu - 1/2: the r^(-1/3) traction */
@@ -4073,6 +4083,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 #define EDG_JMARGIN 8        /* exact terms of Z beyond m = 8 k H / pi (every propagating mode) */
 #define EDG_JCORR 1024       /* most terms corrected at one frequency (q <= 1/8 for k H up to about 400) */
 #define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
+#define EDG_NBMAX 3          /* most of the second: with 5, R + T - 1 reaches 6e-9 (case 1, 176 kHz) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
 
 /* The aperture of one interface and its functions. */
@@ -4130,6 +4141,7 @@ static void edg_counts(int M0, int *na, int *nb)
 {
   *na = 3 + M0 / 16;
   *nb = 1 + M0 / 16;
+  if (*nb > EDG_NBMAX) *nb = EDG_NBMAX;
   if (*na + *nb > EDG_NFMAX) { *na = EDG_NFMAX / 2; *nb = EDG_NFMAX - *na; }
 }
 
