@@ -26,6 +26,7 @@
 **   Part 8c Converged values: extrapolation in N
 **   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
 **   Part 12 Pulses in time, local Bloch waves of a graded plate (Figs. 8-11)
+**   Part 12b Rainbow design: a stub file from a wanted stop map (issue 11)
 **   Part 9  Output files
 **   Part 10 The command line
 **
@@ -387,11 +388,11 @@ static double edge_c(double nu, int n)
 ** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX). */
 static void edge_F(double nu, int nmax, double z, cx *F)
 {
-  double u[EDGE_NMAX + 1];
+  double u[EDGE_NMAX + 1], cn = edge_c(nu, 0);
   int n;
   edge_u(nu, nmax, fabs(z), u);
-  for (n = 0; n <= nmax; n++) {
-    double v = edge_c(nu, n) * u[n];
+  for (n = 0; n <= nmax; n++, cn *= (n - 1 + 2.0 * nu) / n) {  /* c_{n+1} = c_n (n + 2 nu) / (n + 1) */
+    double v = cn * u[n];
     cx p;
     switch (n & 3) {  /* (-i)^n */
     case 0: p = cx_make(v, 0.0); break;
@@ -1438,28 +1439,30 @@ static double edge_stub_comp(double q2, double d, int *nc)
 }
 
 /* Adds coef * a b^T (a: na entries, b: nb) to the block of D at (r0, c0),
-** leading dimension ld. */
+** leading dimension ld; only its upper triangle (j >= i) when upper. */
 static void edge_rank1(double *D, int ld, int r0, int c0, int na, int nb, double coef, const double *a,
-                       const double *b)
+                       const double *b, int upper)
 {
   int i, j;
   for (i = 0; i < na; i++) {
     double ai = coef * a[i];
     if (ai == 0.0) continue;
-    for (j = 0; j < nb; j++) D[(r0 + i) * ld + c0 + j] += ai * b[j];
+    for (j = upper ? i : 0; j < nb; j++) D[(r0 + i) * ld + c0 + j] += ai * b[j];
   }
 }
 
-/* Adds sum_p C_p W2^p T_p (each nf x nf) to the block of D at (r0, r0). */
-static void edge_far_add(double *D, int ld, int r0, int nf, const double *T, double W2)
+/* Adds sum_p C_p W2^p T_p (each nf x nf) to the block of D at (r0, r0);
+** T_p is of the order of K1^(-2p) T_0, K1 the first far wavenumber, so the
+** powers stop once (W2 / K1^2)^p is below 1e-17. */
+static void edge_far_add(double *D, int ld, int r0, int nf, const double *T, double W2, double K1)
 {
-  double f = 1.0;
+  double f = 1.0, x = W2 / (K1 * K1), xp = 1.0;
   int p, i, j;
-  for (p = 0; p < EDGE_P; p++, f *= W2) {
+  for (p = 0; p < EDGE_P && (p == 0 || xp > 1e-17); p++, f *= W2, xp *= x) {
     double cp = edge_Cp(p) * f;
     const double *Tp = T + (size_t)p * nf * nf;
     for (i = 0; i < nf; i++)
-      for (j = 0; j < nf; j++) D[(r0 + i) * ld + r0 + j] += cp * Tp[i * nf + j];
+      for (j = i; j < nf; j++) D[(r0 + i) * ld + r0 + j] += cp * Tp[i * nf + j];  /* upper triangle */
   }
 }
 
@@ -1484,24 +1487,26 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
     else if (block == BLOCK_A) { *Jfree += nQ; pp = Q; }
     else *Jfree += nP + nQ;
     for (a = 0; a < nmo; a++)
-      for (b = 0; b < nmo; b++) {
+      for (b = a; b < nmo; b++) {  /* the upper triangle; mirrored below */
         const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
-        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb);
+        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb, a == b);
       }
   }
   for (mi = 0; mi < nmo; mi++) {
     const edge_mouth *mo = &e->m[mouths[mi]];
-    edge_far_add(D, n, off[mi], nr[mi], mo->Tu, W2);   /* far orders: 1/kappa */
+    edge_far_add(D, n, off[mi], nr[mi], mo->Tu, W2, 2.0 * PI * (e->G1 + 1) / c->l - fabs(e->k));  /* 1/kappa */
     for (j = 0; j <= mo->J1; j++) {                /* the stub modes summed exactly */
       double al = j * PI / mo->w, t;
       int nc;
       t = edge_stub_comp(W2 - al * al, mo->d, &nc);
       *Jfree += nc;
       edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
-                 mo->sp + j * nr[mi]);
+                 mo->sp + j * nr[mi], 1);
     }
-    edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2);   /* far modes */
+    edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2, (mo->J1 + 1) * PI / mo->w);   /* far modes */
   }
+  for (g = 0; g < n; g++)  /* D is symmetric: the lower triangle from the upper */
+    for (j = 0; j < g; j++) D[g * n + j] = D[j * n + g];
   return n;
 }
 
@@ -1828,8 +1833,72 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **ro
 /* Part 8. The public entry points                                        */
 /* ====================================================================== */
 
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err);
+
+/* The count method for one block, through the guesses of its parity first. */
+static int roots_block_guided(solver *s, int block, double om_max, char parity, const shw_root *guess, int nguess,
+                              double rel, rootlist *L, char *err)
+{
+  if (guess && nguess > 0) {
+    double *g = malloc(sizeof(double) * nguess);
+    int i, n = 0, r;
+    if (!g) return fail(err, SHW_ENOMEM, "out of memory");
+    for (i = 0; i < nguess; i++)
+      if (guess[i].parity == parity && 2.0 * PI * guess[i].f < om_max) g[n++] = 2.0 * PI * guess[i].f;
+    r = roots_warm(s, block, om_max, parity, g, n, rel, L, err);
+    free(g);
+    if (r != 0) return r > 0 ? SHW_OK : SHW_ENOMEM;
+  }
+  return roots_count_block(s, block, om_max, parity, L, err);
+}
+
+/* roots_warm: the roots of `block` in [0, om_max) when they lie one each in
+** brackets [g (1 - rel), g (1 + rel)] around the guesses g[0..ng-1]
+** (ascending, angular frequencies; e.g. the roots of a coarser truncation):
+** accepted only if the count is exactly i at the bottom and i + 1 at the top
+** of bracket i and ng at om_max -- then no root is missed or doubled, as
+** between brackets the count does not change.  Returns 1 with the roots
+** appended to L, 0 when the guesses do not fit (L unchanged: the caller
+** falls back on roots_count_block), or -1 with err set. */
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err)
+{
+  int i, c0, z0, ctop, n0 = L->n;
+  ww_count(s, 0.0, block, &c0, &z0);
+  ww_count(s, om_max, block, &ctop, NULL);
+  if (ctop != ng) return 0;
+  for (i = 0; i < ng; i++) {
+    double a = g[i] * (1.0 - rel), b = g[i] * (1.0 + rel), r;
+    int ca, cb, ok;
+    if (g[i] == 0.0) {  /* a root at zero frequency: the count's own */
+      if (i >= z0) { L->n = n0; return 0; }
+      if (rootlist_push(L, 0.0, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+      continue;
+    }
+    if (b >= om_max || (i + 1 < ng && b >= g[i + 1] * (1.0 - rel))) { L->n = n0; return 0; }
+    ww_count(s, a, block, &ca, NULL);
+    ww_count(s, b, block, &cb, NULL);
+    ok = ca == i && cb == i + 1 && polish_root(s, block, a, b, 1e-15 * om_max, 1, &r) == 1;
+    if (!ok) { L->n = n0; return 0; }
+    if (rootlist_push(L, r, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+  }
+  return 1;
+}
+
+/* roots_guided: shw_roots, with guesses (previous roots in Hz with their
+** parities, may be NULL) tried first for each block through roots_warm. */
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
+
 int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
               shw_info *info, char *err)
+{
+  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, err);
+}
+
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
 {
   solver s;
   rootlist L = {0, 0, NULL};
@@ -1851,11 +1920,11 @@ int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, 
     for (i = 0; i < 2 && rc == SHW_OK; i++)
       rc = (o->method == SHW_METHOD_SCAN)
                ? roots_scan_block(&s, blocks[i], om_max, dom, par[i], &L, err)
-               : roots_count_block(&s, blocks[i], om_max, par[i], &L, err);
+               : roots_block_guided(&s, blocks[i], om_max, par[i], guess, nguess, rel, &L, err);
   } else {
     rc = (o->method == SHW_METHOD_SCAN)
              ? roots_scan_block(&s, BLOCK_FULL, om_max, dom, '-', &L, err)
-             : roots_count_block(&s, BLOCK_FULL, om_max, '-', &L, err);
+             : roots_block_guided(&s, BLOCK_FULL, om_max, '-', guess, nguess, rel, &L, err);
   }
   if (rc != SHW_OK) {
     free(L.r);
@@ -2639,7 +2708,8 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
 }
 
 /* The levels of Part 5b's mouth functions (nu = 1/6; half as many of 5/6). */
-static const int edge_levels[] = {4, 6, 8, 12, 16, 24, 32};
+static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
+#define EDGE_WARM 1e-6  /* relative half-width of the warm brackets (levels differ by less from 6 on) */
 #define EDGE_NLEV ((int)(sizeof edge_levels / sizeof edge_levels[0]))
 
 /* converged_edge: shw_roots_converged with the corner-exact formulation.
@@ -2661,8 +2731,8 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
   oe.method = SHW_METHOD_COUNT;
   for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
     shw_info in;
-    oe.nedge = edge_levels[lev];
-    if ((rc = shw_roots(c, K, &oe, &cur, &ncur, &in, err)) != SHW_OK) goto out;
+    oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
+    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, err)) != SHW_OK) goto out;
     evals += in.nevals;
     if (lev > 0) {
       L.n = 0;
@@ -5279,6 +5349,471 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
   return grd_sweep(&p, M0, 0.0, nf, f, 2, x1, x2, dec_visit, &d, err);
 }
 
+/* ---------------------------------------------------------------------- */
+/* Stop locations (the paper's Fig. 8): simulated and predicted           */
+/* ---------------------------------------------------------------------- */
+
+#define STOP_STEP_PER_2H 10    /* mid-plane samples per plate thickness 2h */
+#define STOP_TAIL_H 20.0       /* samples run 20 h past the last stub: evanescent modes down by exp(-10 pi) */
+
+/* The order of the stubs along x2: idx[0..n-1]. */
+static void stub_order(const shw_plate *p, int *idx)
+{
+  int i, j;
+  for (i = 0; i < p->nstubs; i++) idx[i] = i;
+  for (i = 1; i < p->nstubs; i++)  /* insertion sort: the files are nearly always sorted */
+    for (j = i; j > 0 && p->stubs[idx[j - 1]].x > p->stubs[idx[j]].x; j--) { int t = idx[j]; idx[j] = idx[j - 1]; idx[j - 1] = t; }
+}
+
+/* stop_predict: the predicted stop locations (issue 4), the one model
+** behind shw_graded_stop's x_stop_pred (swap it here to change the model): each stub's own periodic cell
+** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
+** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
+** left end) over the cells, which split the plate at the midpoints between
+** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
+** xpred[j] (-1: never; all -1 with fewer than two stubs). */
+static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
+{
+  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
+  double *imk, *ca, *cb;
+  for (j = 0; j < nf; j++) xpred[j] = -1.0;
+  if (n < 2) return SHW_OK;
+  idx = malloc(sizeof(int) * n);
+  imk = malloc(sizeof(double) * (size_t)n * nf);
+  ca = malloc(sizeof(double) * n);
+  cb = malloc(sizeof(double) * n);
+  if (!idx || !imk || !ca || !cb) { free(idx); free(imk); free(ca); free(cb); return fail(err, SHW_ENOMEM, "out of memory"); }
+  stub_order(p, idx);
+  for (i = 0; i < n && rc == SHW_OK; i++) {
+    shw_cell c;
+    if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
+    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
+    ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
+    cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
+  }
+  for (j = 0; rc == SHW_OK && j < nf; j++) {
+    double target = log(1.0 / dc), acc = 0.0;
+    for (i = 0; i < n; i++) {
+      double kk = imk[(size_t)i * nf + j], len = cb[i] - ca[i];
+      if (kk > 0 && acc + kk * len >= target) { xpred[j] = ca[i] + (target - acc) / kk; break; }
+      acc += kk * len;
+    }
+  }
+  free(idx); free(imk); free(ca); free(cb);
+  return rc;
+}
+
+/* The span of the stubs along x2, [x_first_edge, x_last_edge]. */
+static void stub_span(const shw_plate *p, double *x0, double *x1)
+{
+  int i;
+  *x0 = 0.0;
+  *x1 = 0.0;
+  for (i = 0; i < p->nstubs; i++) {
+    double w = fmax(p->stubs[i].w_up, p->stubs[i].w_down);
+    if (i == 0 || p->stubs[i].x - 0.5 * w < *x0) *x0 = p->stubs[i].x - 0.5 * w;
+    if (i == 0 || p->stubs[i].x + 0.5 * w > *x1) *x1 = p->stubs[i].x + 0.5 * w;
+  }
+}
+
+/* The mid-plane sampling of shw_graded_stop: nx points xa + step i. */
+static void stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
+{
+  double lo, hi;
+  stub_span(p, &lo, &hi);
+  *step = 2 * p->h / STOP_STEP_PER_2H;
+  *xa = lo < 0.0 ? *step * floor(lo / *step) : 0.0;
+  *nx = (int)((hi + STOP_TAIL_H * p->h - *xa) / *step) + 1;
+}
+
+int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c, double *x_stop,
+                    double *x_stop_pred, char *err)
+{
+  double xa, step, *xs, *z, *d;
+  int nx, i, j, rc;
+  if (!p) return fail(err, SHW_EINPUT, "no plate");
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (!(delta_c > 0.0 && delta_c < 1.0)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", delta_c);
+  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
+  stop_grid(p, &xa, &step, &nx);
+  if (nx > 10000000) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the stop sampling (%d points)", nx);
+  xs = malloc(sizeof(double) * nx);
+  z = calloc(nx, sizeof(double));
+  d = malloc(sizeof(double) * (size_t)nx * (nf > 0 ? nf : 1));
+  if (!xs || !z || !d) { free(xs); free(z); free(d); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nx; i++) xs[i] = xa + step * i;
+  rc = shw_graded_sweep(p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
+  for (j = 0; rc == SHW_OK && x_stop && j < nf; j++) {
+    const double *dj = d + (size_t)j * nx;
+    int last = -1;
+    for (i = nx - 1; i >= 0; i--) if (dj[i] >= delta_c) { last = i; break; }
+    if (last == nx - 1) x_stop[j] = -1.0;  /* never falls below delta_c */
+    else if (last < 0) x_stop[j] = xa;
+    else x_stop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - delta_c) / (dj[last] - dj[last + 1]);
+  }
+  free(xs); free(z); free(d);
+  if (rc == SHW_OK && x_stop_pred) rc = stop_predict(p, M0, nf, f, delta_c, x_stop_pred, err);
+  return rc;
+}
+
+/* ====================================================================== */
+/* Part 12b. Rainbow design: from a wanted stop map to a stub file        */
+/*           (issue 11; the paper's Section 4.1, last paragraph)          */
+/* ====================================================================== */
+/*
+** A frequency f entering a slowly graded plate travels in the first
+** symmetric pass band until the local cell's lower gap edge f_lo(g) -- the
+** top of symmetric band 1, at the zone edge k = pi / l -- falls to f; the
+** Bloch wave then turns evanescent and |u| decays to delta_c a decay length
+** L(f) further on (that is x_stop, shw_graded_stop).  f_lo falls
+** monotonically with the graded size g (the stub height d; the width w only
+** up to about 0.65 l, where f_lo(w) turns), so a stop map that falls with f
+** asks for a profile g(x2) that rises along the plate.  The design:
+**   1. g_i = f_lo^-1(f_i) for each target point (f_i, x_i): bisection on
+**      the band solver's f_lo (N = 8 by default), in a table of f_lo over
+**      [0, gmax] cut where it stops falling;
+**   2. anchors a_i = x_i (the band-edge rule: the stop is where the edge
+**      meets f); the profile is the piecewise-linear g(x2) through the
+**      anchors (a_i, g_i), continued past the end anchors with the mean
+**      slope, clamped into [0, gmax], taken at the stub centres (j - 1/2) l;
+**   3. the exact simulation gives x_stop_i; each anchor moves by the miss,
+**      a_i -= x_stop_i - x_i (x_stop ~ a_i + L(f_i), L varying slowly),
+**      the misses averaged over +-5 l of x_i (x_stop feels the profile over
+**      a decay length, and the stubs quantise it: |u| falls below delta_c
+**      at preferred places in each cell), the a_i are made monotone
+**      (pool-adjacent-violators: the least-squares monotone fit), and step 3
+**      repeats.  A worse design sends the next step back from the best one
+**      with half the length; three in a row end the search.
+** The best design seen (least max |x_stop - x_target|) is the result.
+*/
+
+#define DSG_NTAB 41          /* band-edge table over [0, gmax]: 41 sizes (0.2 mm steps for gmax = 0.8 l) */
+#define DSG_BISECT 40        /* bisection steps of f_lo^-1: the size to 1e-12 of a table step */
+#define DSG_BAND_FMAX 4.0    /* band solver's fmax in units of c / (2 l): symmetric band 1 lies below c / (2 l) */
+#define DSG_NOSTUB 1e-4      /* a graded size below 1e-4 l is no stub (a size the plate cannot resolve) */
+#define DSG_FINE 0.2         /* iterations stop once the residual is within 0.2 tol */
+#define DSG_STALL 3          /* ... or after 3 iterations without a better design */
+#define DSG_SMOOTH 5.0       /* misses are averaged over +-5 l of x_target (triangular weights): about a
+                                decay length, over which x_stop feels the profile; stubs quantise x_stop */
+
+void shw_design_opts_default(shw_design_opts *o)
+{
+  memset(o, 0, sizeof *o);
+  o->grade = 'd';
+  o->nstubs = SHW_PRESET_NSTUBS;
+  o->l = 0.01;
+  o->fixed = 0.005;
+  o->gmax = 0.0;
+  o->h = 0.0025;
+  o->mu = 26.32e9;
+  o->rho = 2700.0;
+  o->delta_c = 0.01;
+  o->M0 = 0;
+  o->N = 8;
+  o->maxit = 8;
+  o->tol = 0.0;
+}
+
+/* The design being made. */
+typedef struct dsg {
+  const shw_design_opts *o;
+  shw_opts bo;                       /* band solver options */
+  double gmax, tol;                  /* the bounds in use */
+  double gtab[DSG_NTAB], ftab[DSG_NTAB];
+  int ntab;                          /* table entries where f_lo still falls */
+} dsg;
+
+/* The local periodic cell of graded size g. */
+static void dsg_cell(const dsg *D, double g, shw_cell *c)
+{
+  const shw_design_opts *o = D->o;
+  double d = o->grade == 'd' ? g : o->fixed, w = o->grade == 'd' ? o->fixed : g;
+  if (g < DSG_NOSTUB * o->l) d = w = 0.0;
+  shw_cell_default(c);
+  c->l = o->l; c->h = o->h; c->mu = o->mu; c->rho = o->rho;
+  c->d_up = c->d_down = d;
+  c->w_up = c->w_down = w;
+}
+
+/* f_lo(g): the lower edge of the first symmetric gap of the cell of size g,
+** the top of symmetric band 1, taken at k = pi / l (its maximum sits 1e-7
+** inside the zone at N = 3, see NOTES: far below the design's tolerance). */
+static int dsg_edge(const dsg *D, double g, double *f, char *err)
+{
+  shw_cell c;
+  int rc;
+  dsg_cell(D, g, &c);
+  if ((rc = sband_at(&c, &D->bo, 0, 1, 1.0, f, err)) != SHW_OK) return rc;
+  if (*f == DBL_MAX) return fail(err, SHW_ENUMERIC, "symmetric band 1 not found below %g Hz", D->bo.fmax);
+  return SHW_OK;
+}
+
+/* g = f_lo^-1(f) inside the table's monotone part (ftab[ntab-1] < f < ftab[0]). */
+static int dsg_invert(const dsg *D, double f, double *g, char *err)
+{
+  int k = 0, it, rc;
+  double a, b, fm;
+  while (k + 2 < D->ntab && D->ftab[k + 1] > f) k++;
+  a = D->gtab[k]; b = D->gtab[k + 1];
+  for (it = 0; it < DSG_BISECT; it++) {
+    double m = 0.5 * (a + b);
+    if ((rc = dsg_edge(D, m, &fm, err)) != SHW_OK) return rc;
+    if (fm > f) a = m; else b = m;
+  }
+  *g = 0.5 * (a + b);
+  return SHW_OK;
+}
+
+/* The profile through the anchors (A[k], G[k]), k = 0..n-1 with A and G
+** ascending, at x: linear interpolation, the mean slope outside, clamped
+** into [0, gmax]. */
+static double dsg_profile(const double *A, const double *G, int n, double gmax, double l, double x)
+{
+  double g, s;
+  int k;
+  if (n == 0) return 0.0;
+  s = (n > 1 && A[n - 1] > A[0]) ? (G[n - 1] - G[0]) / (A[n - 1] - A[0]) : G[0] / fmax(A[0], l);
+  if (x <= A[0]) g = G[0] + s * (x - A[0]);
+  else if (x >= A[n - 1]) g = G[n - 1] + s * (x - A[n - 1]);
+  else {
+    for (k = 0; k + 1 < n && A[k + 1] < x; k++) ;
+    g = A[k + 1] > A[k] ? G[k] + (G[k + 1] - G[k]) * (x - A[k]) / (A[k + 1] - A[k]) : G[k + 1];
+  }
+  return fmin(gmax, fmax(0.0, g));
+}
+
+/* Pool-adjacent-violators: v[0..n-1] replaced by its least-squares
+** non-decreasing fit (blocks of equal values).  w: n doubles of work, c: n ints. */
+static void dsg_isotonic(double *v, int n, double *w, int *c)
+{
+  int nb = 0, i, j, k = 0;
+  for (i = 0; i < n; i++) {
+    w[nb] = v[i]; c[nb] = 1; nb++;
+    while (nb > 1 && w[nb - 2] > w[nb - 1]) {
+      w[nb - 2] = (w[nb - 2] * c[nb - 2] + w[nb - 1] * c[nb - 1]) / (c[nb - 2] + c[nb - 1]);
+      c[nb - 2] += c[nb - 1];
+      nb--;
+    }
+  }
+  for (i = 0; i < nb; i++)
+    for (j = 0; j < c[i]; j++) v[k++] = w[i];
+}
+
+/* The stubs of the profile through the anchors. */
+static void dsg_stubs(const dsg *D, const double *A, const double *G, int n, shw_stub *st)
+{
+  const shw_design_opts *o = D->o;
+  int j;
+  for (j = 0; j < o->nstubs; j++) {
+    double x = (j + 0.5) * o->l, g = dsg_profile(A, G, n, D->gmax, o->l, x);
+    if (g < DSG_NOSTUB * o->l) g = 0.0;
+    st[j].x = x;
+    st[j].d_up = st[j].d_down = o->grade == 'd' ? g : (g > 0 ? o->fixed : 0.0);
+    st[j].w_up = st[j].w_down = o->grade == 'd' ? (g > 0 ? o->fixed : 0.0) : g;
+  }
+}
+
+static int dsg_check(const shw_design_opts *o, int nf, const double *f, const double *x, char *err)
+{
+  int i;
+  if (!o) return fail(err, SHW_EINPUT, "no options");
+  if (o->grade != 'd' && o->grade != 'w') return fail(err, SHW_EINPUT, "grade must be 'd' or 'w'");
+  if (o->nstubs < 2 || o->nstubs > 100000) return fail(err, SHW_EINPUT, "nstubs = %d must be in [2, 100000]", o->nstubs);
+  if (!(o->l > 0 && o->l < 1e6)) return fail(err, SHW_EINPUT, "l = %g must be in (0, 1e6) [m]", o->l);
+  if (!(o->h > 0 && o->h < 1e6)) return fail(err, SHW_EINPUT, "h = %g must be in (0, 1e6) [m]", o->h);
+  if (!(o->mu > 0 && o->rho > 0 && o->mu < 1e30 && o->rho < 1e30)) return fail(err, SHW_EINPUT, "mu and rho must be > 0");
+  if (!(o->fixed > 0 && o->fixed < 1e6)) return fail(err, SHW_EINPUT, "the fixed size %g must be in (0, 1e6) [m]", o->fixed);
+  if (o->grade == 'd' && o->fixed > o->l) return fail(err, SHW_EINPUT, "the fixed width %g m exceeds the period l = %g m", o->fixed, o->l);
+  if (!(o->gmax >= 0 && o->gmax < 1e6)) return fail(err, SHW_EINPUT, "gmax = %g must be in [0, 1e6) [m]", o->gmax);
+  if (o->grade == 'w' && o->gmax > o->l) return fail(err, SHW_EINPUT, "gmax = %g m: a width must not exceed the period l = %g m", o->gmax, o->l);
+  if (!(o->delta_c > 0 && o->delta_c < 1)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", o->delta_c);
+  if (o->N < 0 || o->N > SHW_NMAX) return fail(err, SHW_EINPUT, "N = %d must be in [0, %d]", o->N, SHW_NMAX);
+  if (o->maxit < 0 || o->maxit > 100) return fail(err, SHW_EINPUT, "maxit = %d must be in [0, 100]", o->maxit);
+  if (!(o->tol >= 0 && o->tol < 1e6)) return fail(err, SHW_EINPUT, "tol = %g must be in [0, 1e6) [m]", o->tol);
+  if (nf < 1 || nf > 100000 || !f || !x) return fail(err, SHW_EINPUT, "the target needs 1 to 100000 points");
+  for (i = 0; i < nf; i++) {
+    int j;
+    if (!(f[i] > 0 && f[i] < 1e15)) return fail(err, SHW_EINPUT, "target point %d: f = %g Hz must be in (0, 1e15)", i + 1, f[i]);
+    if (!(x[i] > -1e6 && x[i] < 1e6)) return fail(err, SHW_EINPUT, "target point %d: x_stop = %g m must be finite", i + 1, x[i]);
+    for (j = 0; j < i; j++)
+      if (f[j] == f[i]) return fail(err, SHW_EINPUT, "target points %d and %d have the same f = %g Hz", j + 1, i + 1, f[i]);
+  }
+  return SHW_OK;
+}
+
+void shw_design_free(shw_design *d)
+{
+  if (!d) return;
+  free(d->stubs); free(d->f); free(d->x_target); free(d->x_stop); free(d->x_stop_pred);
+  free(d);
+}
+
+/* The worst miss of xs against xt over the n points (those with mask[i]
+** set, when mask is not NULL and sets any); *at its index.  A point that
+** never stops (-1) misses by its distance to x_end. */
+static double dsg_residual(const double *xs, const double *xt, int n, const int *mask, double x_end, int *at)
+{
+  double r = -1.0;
+  int i, any = 0;
+  *at = 0;
+  for (i = 0; mask && i < n; i++) any |= mask[i];
+  for (i = 0; i < n; i++) {
+    double m = fabs((xs[i] < 0 ? x_end : xs[i]) - xt[i]);
+    if (any && !mask[i]) continue;
+    if (m > r) { r = m; *at = i; }
+  }
+  return r;
+}
+
+int shw_design_run(const shw_design_opts *o, int nf, const double *f, const double *x_target, shw_design **out,
+                   char *err)
+{
+  dsg D;
+  shw_design *R = NULL;
+  shw_stub *st = NULL, *best = NULL;
+  shw_plate p;
+  double *g = NULL, *a = NULL, *A = NULL, *G = NULL, *work = NULL, *xs = NULL, *miss = NULL, *xt = NULL, *abest = NULL, om = 1.0, cs, xa, step, x_end, bestr = HUGE_VAL;
+  int *ord = NULL, *use = NULL, *iw = NULL, rc, i, k, nuse = 0, it, stall = 0, outside = -1, at, n_above = 0, n_below = 0, rise = -1;
+  char why[SHW_ERRLEN];
+  *out = NULL;
+  if ((rc = dsg_check(o, nf, f, x_target, err)) != SHW_OK) return rc;
+  memset(&D, 0, sizeof D);
+  D.o = o;
+  cs = sqrt(o->mu / o->rho);
+  shw_opts_default(&D.bo);
+  D.bo.N = o->N;
+  D.bo.Ns = -1;
+  D.bo.fmax = DSG_BAND_FMAX * cs / (2.0 * o->l);
+  D.gmax = o->gmax > 0 ? o->gmax : (o->grade == 'd' ? 0.8 * o->l : o->l);
+  D.tol = o->tol > 0 ? o->tol : 0.5 * o->l;
+  R = calloc(1, sizeof *R);
+  st = malloc(sizeof(shw_stub) * o->nstubs);
+  best = malloc(sizeof(shw_stub) * o->nstubs);
+  g = malloc(sizeof(double) * nf); a = malloc(sizeof(double) * nf); A = malloc(sizeof(double) * nf);
+  G = malloc(sizeof(double) * nf); work = malloc(sizeof(double) * nf); xs = malloc(sizeof(double) * nf);
+  miss = malloc(sizeof(double) * nf); xt = malloc(sizeof(double) * nf);
+  abest = malloc(sizeof(double) * nf);
+  ord = malloc(sizeof(int) * nf); use = malloc(sizeof(int) * nf); iw = malloc(sizeof(int) * nf);
+  if (R) {
+    R->f = malloc(sizeof(double) * nf); R->x_target = malloc(sizeof(double) * nf);
+    R->x_stop = malloc(sizeof(double) * nf); R->x_stop_pred = malloc(sizeof(double) * nf);
+  }
+  if (!R || !st || !best || !g || !a || !A || !G || !work || !xs || !miss || !xt || !abest || !ord || !use || !iw || !R->f || !R->x_target ||
+      !R->x_stop || !R->x_stop_pred) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  /* the target in ascending f */
+  for (i = 0; i < nf; i++) ord[i] = i;
+  for (i = 1; i < nf; i++)
+    for (k = i; k > 0 && f[ord[k - 1]] > f[ord[k]]; k--) { int t = ord[k]; ord[k] = ord[k - 1]; ord[k - 1] = t; }
+  R->nf = nf;
+  for (i = 0; i < nf; i++) { R->f[i] = f[ord[i]]; R->x_target[i] = x_target[ord[i]]; }
+  for (i = 0; i + 1 < nf && rise < 0; i++)
+    if (R->x_target[i + 1] > R->x_target[i]) rise = i;
+  /* 1. the band-edge table and the inverse edge map */
+  for (k = 0; k < DSG_NTAB; k++) {
+    D.gtab[k] = D.gmax * k / (DSG_NTAB - 1.0);
+    if ((rc = dsg_edge(&D, D.gtab[k], &D.ftab[k], err)) != SHW_OK) goto done;
+    if (k > 0 && !(D.ftab[k] < D.ftab[k - 1])) break;
+  }
+  D.ntab = k;
+  if (D.ntab < 2) { rc = fail(err, SHW_EINPUT, "the gap edge does not fall as the graded size grows from 0: nothing to grade"); goto done; }
+  R->gmax = D.gtab[D.ntab - 1];
+  R->f_edge_max = D.ftab[0];
+  R->f_edge_min = D.ftab[D.ntab - 1];
+  for (i = 0; i < nf; i++) {
+    use[i] = 0;
+    if (R->f[i] >= D.ftab[0]) n_above++;
+    else if (R->f[i] <= D.ftab[D.ntab - 1]) n_below++;
+    else if (!(R->x_target[i] >= 0.0 && R->x_target[i] <= o->nstubs * o->l)) { if (outside < 0) outside = i; }
+    else {
+      if ((rc = dsg_invert(&D, R->f[i], &g[nuse], err)) != SHW_OK) goto done;
+      a[nuse] = R->x_target[i];
+      use[i] = 1;
+      nuse++;
+    }
+  }
+  /* 2.-3. the band-edge rule, then corrections by the exact simulation */
+  p.h = o->h; p.mu = o->mu; p.rho = o->rho; p.nstubs = o->nstubs; p.stubs = st;
+  for (it = 0; it <= o->maxit; it++) {
+    double r;
+    int nx;
+    if (nuse > 0) {
+      for (k = 0; k < nuse; k++) work[k] = -a[k];  /* a_i non-increasing in f: -a non-decreasing */
+      dsg_isotonic(work, nuse, A, iw);
+      for (k = 0; k < nuse; k++) a[k] = fmin(2.0 * o->nstubs * o->l, fmax(-(double)o->nstubs * o->l, -work[k]));
+      for (k = 0; k < nuse; k++) { A[k] = a[nuse - 1 - k]; G[k] = g[nuse - 1 - k]; }
+      dsg_stubs(&D, A, G, nuse, st);
+    } else {  /* nothing to anchor: the widest rainbow the bounds allow */
+      double A2[2], G2[2];
+      A2[0] = 0.0; A2[1] = o->nstubs * o->l; G2[0] = 0.0; G2[1] = R->gmax;
+      dsg_stubs(&D, A2, G2, 2, st);
+    }
+    stop_grid(&p, &xa, &step, &nx);
+    x_end = xa + step * (nx - 1);  /* the last point shw_graded_stop samples */
+    if ((rc = shw_graded_stop(&p, o->M0, nf, R->f, o->delta_c, xs, NULL, err)) != SHW_OK) goto done;
+    r = dsg_residual(xs, R->x_target, nf, use, x_end, &at);  /* the points the design can reach decide */
+    if (it == 0) R->residual_rule = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
+    if (o->progress) o->progress(o->ctx, it, r, R->f[at]);
+    if (r < bestr) {  /* a better design: its misses give the next step */
+      bestr = r;
+      memcpy(best, st, sizeof(shw_stub) * o->nstubs);
+      memcpy(R->x_stop, xs, sizeof(double) * nf);
+      R->iterations = it;
+      R->residual = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
+      R->f_worst = R->f[at];
+      stall = 0;
+      om = 1.0;
+      for (i = 0, k = 0; i < nf; i++)
+        if (use[i]) { miss[k] = xs[i] < 0 ? fmax(x_end - R->x_target[i], o->l) : xs[i] - R->x_target[i]; xt[k] = R->x_target[i]; k++; }
+      memcpy(abest, a, sizeof(double) * nuse);
+    } else {  /* worse: back to the best, half the step */
+      stall++;
+      om *= 0.5;
+    }
+    if (bestr <= DSG_FINE * D.tol || stall >= DSG_STALL || nuse == 0) break;
+    for (k = 0; k < nuse; k++) {  /* the miss, smoothed over +-DSG_SMOOTH l of x_target */
+      double s = 0.0, ws = 0.0, sw = DSG_SMOOTH * o->l;
+      int q;
+      for (q = 0; q < nuse; q++) {
+        double wq = 1.0 - fabs(xt[q] - xt[k]) / sw;
+        if (wq > 0) { s += wq * miss[q]; ws += wq; }
+      }
+      a[k] = abest[k] - om * s / ws;
+    }
+  }
+  R->stubs = best;
+  best = NULL;
+  R->nstubs = o->nstubs;
+  p.stubs = R->stubs;
+  if ((rc = stop_predict(&p, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
+  R->tol = D.tol;
+  why[0] = '\0';
+  if (n_above > 0) {
+    for (i = 0; i < nf && R->f[i] < D.ftab[0]; i++) ;
+    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz up lie%s above every local gap edge (the first symmetric gap starts at most at %.6g kHz, with no stubs)",
+             n_above, n_above == 1 ? "y" : "ies", R->f[i] / 1e3, n_above == 1 ? "s" : "", D.ftab[0] / 1e3);
+  } else if (n_below > 0) {
+    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
+             n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
+  } else if (outside >= 0) {
+    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (--n-stubs) or another target",
+             R->x_target[outside], R->f[outside] / 1e3, o->nstubs * o->l);
+  } else if (rise >= 0) {
+    snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
+             R->x_target[rise], R->f[rise] / 1e3, R->x_target[rise + 1], R->f[rise + 1] / 1e3);
+  } else if (R->residual > D.tol) {
+    snprintf(why, sizeof why, "max |x_stop - x_target| = %.3g mm at %.6g kHz exceeds the tolerance %.3g mm",
+             1e3 * R->residual, R->f_worst / 1e3, 1e3 * D.tol);
+  }
+  R->met = why[0] == '\0';
+  memcpy(R->why, why, sizeof why);
+  *out = R;
+  R = NULL;
+done:
+  shw_design_free(R);
+  free(st); free(best); free(g); free(a); free(A); free(G); free(work); free(xs); free(miss); free(xt); free(abest); free(ord); free(use); free(iw);
+  return rc;
+}
+
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
 
 /* ====================================================================== */
@@ -5674,6 +6209,7 @@ enum {
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
   F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
+  F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
   NFLAGS
 };
@@ -5691,10 +6227,10 @@ typedef struct flagdef {
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 static const flagdef FLAGS[NFLAGS] = {
-  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
+  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO " design"},
   {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
-  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
-  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
+  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down); design --grade w: the fixed height (0.005)", GEO " design"},
+  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down); design --grade d: the fixed width (0.005)", GEO " design"},
   {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
   {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
   {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
@@ -5732,7 +6268,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
-  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded: the amplitude ratio that counts as stopped", GRADED},
+  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded, design: the amplitude ratio that counts as stopped", GRADED " design"},
   {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: truncation, modes in the bare plate (larger is more accurate)", PLATE},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
@@ -5741,11 +6277,17 @@ static const flagdef FLAGS[NFLAGS] = {
   {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
   {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
   {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE},
+  {"target", 's', 0, 0, 0, "-", "-", "design: the wanted stop map, CSV f_Hz,x_stop_m", "design"},
+  {"linear", 's', 0, 0, 0, "Hz:m", "-", "design: F1:X1,F2:X2, the straight map from (F1, X1) to (F2, X2), a point per 2 l", "design"},
+  {"grade", 's', 0, 0, 0, "-", "d", "design: the graded size, d (height; width --w fixed) or w (width; height --d fixed)", "design"},
+  {"stubs-out", 's', 0, 0, 0, "-", "none", "design: the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
+  {"n-stubs", 'i', 2, 100000, 0, "-", "100", "design: stub pairs, centred at (j - 1/2) l", "design"},
+  {"dmax", 'd', 0, 1e6, 1, "m", "0.008", "design: largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design"},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design"},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design"},
 };
 
 typedef struct cli {
@@ -5907,7 +6449,10 @@ static void print_help(const char *cmd)
          "          with period 4 tmax; --snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P\n"
          "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
          "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
-         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n\n");
+         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n"
+         "  design  a rainbow: the stub profile whose frequencies stop where --target or --linear wants (the\n"
+         "          local gap-edge rule, then corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,\n"
+         "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -6547,19 +7092,6 @@ static int cli_freqs(const cli *a, double **f, int *nf, char *err)
   return SHW_OK;
 }
 
-/* The span of the stubs along x2, [x_first_edge, x_last_edge]. */
-static void stub_span(const shw_plate *p, double *x0, double *x1)
-{
-  int i;
-  *x0 = 0.0;
-  *x1 = 0.0;
-  for (i = 0; i < p->nstubs; i++) {
-    double w = fmax(p->stubs[i].w_up, p->stubs[i].w_down);
-    if (i == 0 || p->stubs[i].x - 0.5 * w < *x0) *x0 = p->stubs[i].x - 0.5 * w;
-    if (i == 0 || p->stubs[i].x + 0.5 * w > *x1) *x1 = p->stubs[i].x + 0.5 * w;
-  }
-}
-
 /* Draws the stubs' outline along the top of a picture (heights scaled to
 ** the top tenth of the y range). */
 static void svg_stub_profile(const svg *g, const shw_plate *p)
@@ -6586,52 +7118,6 @@ static int vtk_source(const shw_graded *g, const shw_plate *p, double z, double 
   if (shw_graded_field(g, z, x, &re, &im, NULL) == SHW_OK) return 1;
   *ze = fmax(-p->h, fmin(p->h, z));
   return shw_graded_field(g, *ze, x, &re, &im, NULL) == SHW_OK;
-}
-
-/* The order of the stubs along x2: idx[0..n-1]. */
-static void stub_order(const shw_plate *p, int *idx)
-{
-  int i, j;
-  for (i = 0; i < p->nstubs; i++) idx[i] = i;
-  for (i = 1; i < p->nstubs; i++)  /* insertion sort: the files are nearly always sorted */
-    for (j = i; j > 0 && p->stubs[idx[j - 1]].x > p->stubs[idx[j]].x; j--) { int t = idx[j]; idx[j] = idx[j - 1]; idx[j - 1] = t; }
-}
-
-/* The predicted stop locations (issue 4): each stub's own periodic cell
-** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
-** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
-** left end) over the cells, which split the plate at the midpoints between
-** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
-** xpred[j] (-1: never; all -1 with fewer than two stubs). */
-static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
-{
-  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
-  double *imk, *ca, *cb;
-  for (j = 0; j < nf; j++) xpred[j] = -1.0;
-  if (n < 2) return SHW_OK;
-  idx = malloc(sizeof(int) * n);
-  imk = malloc(sizeof(double) * (size_t)n * nf);
-  ca = malloc(sizeof(double) * n);
-  cb = malloc(sizeof(double) * n);
-  if (!idx || !imk || !ca || !cb) { free(idx); free(imk); free(ca); free(cb); return fail(err, SHW_ENOMEM, "out of memory"); }
-  stub_order(p, idx);
-  for (i = 0; i < n && rc == SHW_OK; i++) {
-    shw_cell c;
-    if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
-    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
-    ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
-    cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
-  }
-  for (j = 0; rc == SHW_OK && j < nf; j++) {
-    double target = log(1.0 / dc), acc = 0.0;
-    for (i = 0; i < n; i++) {
-      double kk = imk[(size_t)i * nf + j], len = cb[i] - ca[i];
-      if (kk > 0 && acc + kk * len >= target) { xpred[j] = ca[i] + (target - acc) / kk; break; }
-      acc += kk * len;
-    }
-  }
-  free(idx); free(imk); free(ca); free(cb);
-  return rc;
 }
 
 static int cmd_graded(const cli *a, char *err)
@@ -6722,33 +7208,18 @@ static int cmd_graded(const cli *a, char *err)
   }
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
   if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
-    double lo, hi, step, *xs, *d, *xstop, *xpred;
-    int nx;
+    double lo, hi, *xstop, *xpred;
     stub_span(&p, &lo, &hi);
-    step = 2 * p.h / 10;
-    nx = (int)((hi + 20 * p.h) / step) + 1;  /* from x2 = 0 to past the last stub, where only propagating waves remain */
-    xs = malloc(sizeof(double) * nx);
-    d = malloc(sizeof(double) * (size_t)nx * nf);
     xstop = malloc(sizeof(double) * nf);
     xpred = malloc(sizeof(double) * nf);
-    if (!xs || !d || !xstop || !xpred) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    for (i = 0; i < nx; i++) { xs[i] = step * i; }
-    {
-      double *z = calloc(nx, sizeof(double));
-      if (!z) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-      if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
-      rc = shw_graded_sweep(&p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
-      free(z);
+    if (!xstop || !xpred) { free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+    if (!a->set[F_QUIET]) {
+      double xa, step;
+      int nx;
+      stop_grid(&p, &xa, &step, &nx);
+      fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
     }
-    for (j = 0; rc == SHW_OK && j < nf; j++) {
-      const double *dj = d + (size_t)j * nx;
-      int last = -1;
-      for (i = nx - 1; i >= 0; i--) if (dj[i] >= dc) { last = i; break; }
-      if (last == nx - 1) xstop[j] = -1.0;  /* never falls below delta_c */
-      else if (last < 0) xstop[j] = 0.0;
-      else xstop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - dc) / (dj[last] - dj[last + 1]);
-    }
-    if (rc == SHW_OK) rc = stop_predict(&p, M0, nf, f, dc, xpred, err);
+    rc = shw_graded_stop(&p, M0, nf, f, dc, xstop, xpred, err);
     if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
       fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
       for (j = 0; j < nf; j++) {
@@ -6765,7 +7236,7 @@ static int cmd_graded(const cli *a, char *err)
       char sub[128];
       double *fk = malloc(sizeof(double) * nf);
       int *ok = malloc(sizeof(int) * nf);
-      if (!fk || !ok) { free(fk); free(ok); free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      if (!fk || !ok) { free(fk); free(ok); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
       snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g (circles); line: predicted from the local gaps", dc);
       svg_begin(&gsv, of.f, 640, 480, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, hi * 1.05, title, sub, "frequency f [kHz]",
                 "stop location x_stop [m]");
@@ -6779,7 +7250,7 @@ static int cmd_graded(const cli *a, char *err)
       free(fk); free(ok);
       rc = out_close(&of, "--svg", err);
     }
-    free(xs); free(d); free(xstop); free(xpred);
+    free(xstop); free(xpred);
     if (rc != SHW_OK || !a->set[F_OUT]) goto done;
   }
   /* ---- the response at the receivers (Fig. 6) ---- */
@@ -7143,6 +7614,195 @@ done:
   return rc;
 }
 
+/* ---------------------------------------------------------------------- */
+/* design: a stub file from a wanted stop map (issue 11)                  */
+/* ---------------------------------------------------------------------- */
+
+#define DESIGN_MAXPTS 10000  /* target points (--target lines) */
+#define DESIGN_LINEAR_DX 2.0 /* --linear: one target point per 2 l of x_stop */
+
+/* --target FILE: CSV f_Hz,x_stop_m into malloc'ed f[], x[] (n points). */
+static int read_target(const char *path, double **f, double **x, int *n, char *err)
+{
+  FILE *fp = fopen(path, "rb");
+  char line[512];
+  int lineno = 0;
+  *f = *x = NULL;
+  *n = 0;
+  if (!fp) return fail(err, SHW_EINPUT, "--target: cannot read '%s'", path);
+  *f = malloc(sizeof(double) * DESIGN_MAXPTS);
+  *x = malloc(sizeof(double) * DESIGN_MAXPTS);
+  if (!*f || !*x) { fclose(fp); free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  while (fgets(line, sizeof line, fp)) {
+    char *p = line, *e;
+    double a, b;
+    lineno++;
+    if (!strchr(line, '\n') && !feof(fp)) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d is too long", lineno); }
+    grd_chomp(line);
+    if (lineno == 1) {
+      if (strcmp(line, "f_Hz,x_stop_m") != 0) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line 1 must be the header f_Hz,x_stop_m"); }
+      continue;
+    }
+    if (line[0] == '\0') continue;
+    a = strtod(p, &e);
+    if (e == p || *e != ',') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    p = e + 1;
+    b = strtod(p, &e);
+    if (e == p || *e != '\0') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    if (!(a > 0 && a < 1e15) || !(b > -1e6 && b < 1e6)) {
+      fclose(fp);
+      return fail(err, SHW_EINPUT, "--target: line %d: f must be in (0, 1e15) Hz and x_stop in (-1e6, 1e6) m", lineno);
+    }
+    if (*n == DESIGN_MAXPTS) { fclose(fp); return fail(err, SHW_EINPUT, "--target: more than %d points", DESIGN_MAXPTS); }
+    (*f)[*n] = a; (*x)[*n] = b; (*n)++;
+  }
+  fclose(fp);
+  if (*n == 0) return fail(err, SHW_EINPUT, "--target: '%s' has no target points", path);
+  return SHW_OK;
+}
+
+/* --linear F1:X1,F2:X2: points every DESIGN_LINEAR_DX l of x_stop (at least 2). */
+static int linear_target(const char *s, double l, double **f, double **x, int *n, char *err)
+{
+  double f1, x1, f2, x2, m;
+  char tail;
+  int i;
+  *f = *x = NULL;
+  if (sscanf(s, "%lf:%lf,%lf:%lf%c", &f1, &x1, &f2, &x2, &tail) != 4 || !(f1 > 0 && f1 < 1e15) || !(f2 > 0 && f2 < 1e15) ||
+      !(fabs(x1) < 1e6 && fabs(x2) < 1e6) || f1 == f2)
+    return fail(err, SHW_EINPUT, "--linear: '%s' is not F1:X1,F2:X2 (two distinct frequencies in (0, 1e15) Hz, positions in m)", s);
+  m = ceil(fabs(x2 - x1) / (DESIGN_LINEAR_DX * l) - 1e-9) + 1;
+  *n = m < 2 ? 2 : m > 1000 ? 1000 : (int)m;
+  *f = malloc(sizeof(double) * *n);
+  *x = malloc(sizeof(double) * *n);
+  if (!*f || !*x) { free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < *n; i++) {
+    double t = i / (*n - 1.0);
+    (*f)[i] = f1 + (f2 - f1) * t;
+    (*x)[i] = x1 + (x2 - x1) * t;
+  }
+  return SHW_OK;
+}
+
+static void design_progress(void *ctx, int it, double r, double fw)
+{
+  (void)ctx;
+  if (it == 0) fprintf(stderr, "shwave design: band-edge rule: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", 1e3 * r, fw / 1e3);
+  else fprintf(stderr, "shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", it, 1e3 * r, fw / 1e3);
+}
+
+/* The stop maps (target, achieved, predicted) over the profile; SHW_OK or SHW_ENOMEM. */
+static int design_svg(FILE *fp, const shw_design *d, char grade, char *err)
+{
+  svg g;
+  double f0 = d->f[0] / 1e3, f1 = d->f[d->nf - 1] / 1e3, xmax = 0.0, gmax = 0.0, span = (d->nstubs + 0.5) * (d->stubs[1].x - d->stubs[0].x);
+  double *fk = malloc(sizeof(double) * d->nf), *xs = malloc(sizeof(double) * d->nstubs), *gs = malloc(sizeof(double) * d->nstubs);
+  int *ok = malloc(sizeof(int) * d->nf), j;
+  char sub[200];
+  if (!fk || !xs || !gs || !ok) { free(fk); free(xs); free(gs); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (f1 <= f0) { f0 -= 1; f1 += 1; }
+  for (j = 0; j < d->nf; j++) {
+    fk[j] = d->f[j] / 1e3;
+    xmax = fmax(xmax, fmax(d->x_target[j], fmax(d->x_stop[j], d->x_stop_pred[j])));
+  }
+  for (j = 0; j < d->nstubs; j++) {
+    xs[j] = d->stubs[j].x;
+    gs[j] = 1e3 * (grade == 'd' ? d->stubs[j].d_up : d->stubs[j].w_up);
+    gmax = fmax(gmax, gs[j]);
+  }
+  snprintf(sub, sizeof sub, "max |x_stop - x_target| = %.2f mm at %.6g kHz (band-edge rule alone: %.1f mm)%s", 1e3 * d->residual,
+           d->f_worst / 1e3, 1e3 * d->residual_rule, d->met ? "" : ": the target is not met");
+  svg_doc_begin(fp, 700, 56 + 420 + 250, "Rainbow design: stop map and stub profile", sub);
+  svg_begin_panel(&g, fp, 1, 50, 700, 420, f0, f1, 0.0, 1.08 * fmax(xmax, 1e-3), "stop map: where each frequency stops", NULL,
+                  "frequency f [kHz]", "x_stop [m]");
+  svg_line(&g, d->nf, fk, d->x_target, NULL, "#999999", 3.0);
+  for (j = 0; j < d->nf; j++) ok[j] = d->x_stop_pred[j] >= 0;
+  svg_line(&g, d->nf, fk, d->x_stop_pred, ok, "#c0392b", 1.3);
+  for (j = 0; j < d->nf; j++)
+    if (d->x_stop[j] >= 0) svg_marker(&g, fk[j], d->x_stop[j], 'S', "#1f5fbf");
+  svg_legend(&g, 0, '-', "#999999", "target");
+  svg_legend(&g, 1, 'S', "#1f5fbf", "achieved (simulated)");
+  svg_legend(&g, 2, '-', "#c0392b", "predicted (local Im k)");
+  svg_end(&g);
+  svg_begin_panel(&g, fp, 2, 50 + 420, 700, 250, 0.0, span, 0.0, 1.1 * fmax(gmax, 1e-3),
+                  grade == 'd' ? "the profile: stub height d (width fixed)" : "the profile: stub width w (height fixed)", NULL,
+                  "stub centre x2 [m]", grade == 'd' ? "d [mm]" : "w [mm]");
+  svg_line(&g, d->nstubs, xs, gs, NULL, "#2ca02c", 1.5);
+  for (j = 0; j < d->nstubs; j++) svg_marker(&g, xs[j], gs[j], '.', "#2ca02c");
+  svg_end(&g);
+  fputs("</svg>\n", fp);
+  free(fk); free(xs); free(gs); free(ok);
+  return SHW_OK;
+}
+
+static int cmd_design(const cli *a, char *err)
+{
+  shw_design_opts o;
+  shw_design *d = NULL;
+  double *f = NULL, *x = NULL, s;
+  int n = 0, rc, j;
+  outfile of;
+  shw_design_opts_default(&o);
+  if (a->set[F_TARGET] == a->set[F_LINEAR]) return fail(err, SHW_EINPUT, "give one of --target FILE or --linear F1:X1,F2:X2");
+  if (!a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out FILE is needed (CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m)");
+  if (a->set[F_GRADE]) {
+    if (strcmp(a->s[F_GRADE], "d") == 0) o.grade = 'd';
+    else if (strcmp(a->s[F_GRADE], "w") == 0) o.grade = 'w';
+    else return fail(err, SHW_EINPUT, "--grade: '%s' is not one of: d, w", a->s[F_GRADE]);
+  }
+  s = a->set[F_L] ? a->v[F_L] / o.l : 1.0;  /* a new --l rescales the default geometry */
+  o.l *= s; o.h *= s; o.fixed *= s;
+  if (o.grade == 'd' && a->set[F_D]) return fail(err, SHW_EINPUT, "--d: --grade d designs the heights; give the fixed width with --w");
+  if (o.grade == 'w' && a->set[F_W]) return fail(err, SHW_EINPUT, "--w: --grade w designs the widths; give the fixed height with --d");
+  if (o.grade == 'd' && a->set[F_W]) o.fixed = a->v[F_W];
+  if (o.grade == 'w' && a->set[F_D]) o.fixed = a->v[F_D];
+  if (!(o.fixed > 0)) return fail(err, SHW_EINPUT, "--%s: the fixed %s must be > 0 m", o.grade == 'd' ? "w" : "d", o.grade == 'd' ? "width" : "height");
+  if (o.grade == 'd' && o.fixed > o.l) return fail(err, SHW_EINPUT, "--w: %g m exceeds the period --l = %g m (allowed: (0, l])", o.fixed, o.l);
+  if (a->set[F_DMAX]) o.gmax = a->v[F_DMAX];
+  if (o.grade == 'w' && o.gmax > o.l) return fail(err, SHW_EINPUT, "--dmax: with --grade w it bounds the width: %g m exceeds --l = %g m", o.gmax, o.l);
+  if (a->set[F_NSTUBS]) o.nstubs = (int)a->v[F_NSTUBS];
+  if (a->set[F_DELTAC]) o.delta_c = a->v[F_DELTAC];
+  if (!(o.delta_c < 1.0)) return fail(err, SHW_EINPUT, "--delta-c: 1 is not allowed for design (must be in (0, 1))");
+  if (!a->set[F_QUIET]) o.progress = design_progress;
+  rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
+  if (rc != SHW_OK) goto done;
+  if (!a->set[F_QUIET])
+    fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
+  if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "f_Hz,x_target_m,x_stop_m,x_stop_pred_m\n");
+  for (j = 0; j < d->nf; j++) {
+    fprintf(of.f, "%.9g,%.6g,", d->f[j], d->x_target[j]);
+    if (d->x_stop[j] >= 0) fprintf(of.f, "%.6g", d->x_stop[j]);
+    fprintf(of.f, ",");
+    if (d->x_stop_pred[j] >= 0) fprintf(of.f, "%.6g", d->x_stop_pred[j]);
+    fprintf(of.f, "\n");
+  }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_STUBSOUT]) {
+    if ((rc = out_open(&of, a->s[F_STUBSOUT], "--stubs-out", err)) != SHW_OK) goto done;
+    fprintf(of.f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
+    for (j = 0; j < d->nstubs; j++)
+      fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", d->stubs[j].x, d->stubs[j].d_up, d->stubs[j].w_up, d->stubs[j].d_down,
+              d->stubs[j].w_down);
+    if ((rc = out_close(&of, "--stubs-out", err)) != SHW_OK) goto done;
+  }
+  if (a->set[F_SVG]) {
+    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
+    if ((rc = design_svg(of.f, d, o.grade, err)) != SHW_OK) goto done;
+    if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
+  }
+  /* the result, also with --quiet */
+  fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
+                  "(band-edge rule alone: %.2f mm; design of correction %d)\n",
+          1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations);
+  if (!d->met) fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+done:
+  shw_design_free(d);
+  free(f); free(x);
+  return rc;
+}
+
 /* convergence: the error of one band at one k against the number of
 ** unknowns, for the paper's basis (N = 1..128: H has 2(2N+1) rows) and the
 ** corner-exact one (nedge = 1..16: 2 (nedge + nedge/2) functions for the two
@@ -7205,6 +7865,7 @@ static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
   {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode}, {"convergence", cmd_convergence},
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
+  {"design", cmd_design},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -7230,7 +7891,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg, design; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

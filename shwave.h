@@ -322,6 +322,29 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      const double *x1, const double *x2, double *absu, double *R, double *T,
                      char *err);
 
+/* shw_graded_stop: where each of the nf frequencies f[] [Hz] stops in the
+** plate p (the paper's Fig. 8), simulated and predicted.  M0 is the
+** truncation of shw_graded_solve.  0 < delta_c < 1 is the amplitude ratio
+** that counts as stopped (the paper's 0.01).
+**   x_stop[j] (out, may be NULL), simulated: |u(x2, 0)| / |u_inc| on the
+**     mid-plane is sampled at x2 = xa + i step, step = 2h / 10, from
+**     xa = 0 (or the multiple of step at or below the first stub edge when
+**     that is negative) to 20 h past the last stub edge; x_stop is where it
+**     falls below delta_c for good: the last crossing of delta_c, linearly
+**     interpolated between samples (every later sample is below delta_c).
+**     -1 when the last sample is still >= delta_c (the wave never stops);
+**     xa when every sample is below delta_c.
+**   x_stop_pred[j] (out, may be NULL), predicted: each stub's local cell
+**     (shw_stub_cell) gives the decay rate Im k of its evanescent Bloch wave
+**     (shw_cell_decay, 0 in a pass band); exp(-int Im k dx2), integrated
+**     from the entrance of the first cell over the cells (split at the
+**     midpoints between neighbouring stubs), falls to delta_c at
+**     x_stop_pred; -1 when it never does or p has fewer than two stubs.
+** Returns SHW_OK, SHW_EINPUT (bad plate, delta_c or frequency), SHW_ENUMERIC
+** or SHW_ENOMEM, as shw_graded_sweep. */
+int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c,
+                    double *x_stop, double *x_stop_pred, char *err);
+
 /* ---- Pulses in time and local Bloch waves (Sections 4.2-4.3, Figs. 8-11) */
 /* The incident signal is a Gaussian-modulated tone burst at the source x_s,
 **   s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)),
@@ -373,5 +396,69 @@ int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err);
 ** cell: cos(K l) into coskl[i] (may be NULL), |cos K l| > 1 in a gap.
 ** Returns a status code. */
 int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err);
+
+/* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
+/* The designed plate: nstubs equal-on-both-faces stub pairs centred at
+** x2 = (j - 1/2) l, j = 1..nstubs, of which one size is graded (the height
+** d for grade 'd', the width w for grade 'w') and the other fixed. */
+typedef struct shw_design_opts {
+  char grade;     /* 'd': heights graded, widths fixed; 'w': widths graded, heights fixed */
+  int nstubs;     /* number of stub pairs, in [2, 100000] (default 100) */
+  double l;       /* stub pitch and local period [m] (0.01) */
+  double fixed;   /* the fixed size [m], > 0: the width (grade 'd', <= l) or the height (0.005) */
+  double gmax;    /* upper bound of the graded size [m]; 0: 0.8 l for d, l for w (0) */
+  double h, mu, rho;  /* plate half thickness [m], shear modulus [Pa], density [kg/m^3] (aluminium, 2h = 0.5 l) */
+  double delta_c; /* the amplitude ratio that counts as stopped, in (0, 1) (0.01) */
+  int M0;         /* truncation of the exact simulations, as in shw_graded_solve (0) */
+  int N;          /* truncation of the band solver for the local cells (8) */
+  int maxit;      /* correction iterations after the band-edge rule, in [0, 100] (8) */
+  double tol;     /* the target counts as met when max |x_stop - x_target| <= tol [m]; 0: l / 2 (0) */
+  void (*progress)(void *ctx, int iteration, double residual, double f_worst); /* may be NULL: called after
+                     each simulation (iteration 0 is the band-edge rule) with its max miss [m] and where [Hz],
+                     over the points inside [f_edge_min, f_edge_max] and the stubs (they decide the best) */
+  void *ctx;      /* passed to progress */
+} shw_design_opts;
+
+/* A design (free it with shw_design_free). */
+typedef struct shw_design {
+  int nstubs;
+  shw_stub *stubs;      /* [nstubs] the designed stubs (a stub file, shw_stubs_read's format) */
+  int nf;               /* target points, in ascending f: */
+  double *f;            /* [nf] frequency [Hz] */
+  double *x_target;     /* [nf] the wanted stop location [m] */
+  double *x_stop;       /* [nf] the simulated stop (shw_graded_stop) of the design, -1: never stops */
+  double *x_stop_pred;  /* [nf] the predicted stop (shw_graded_stop's x_stop_pred), -1: none */
+  double residual;      /* max |x_stop - x_target| [m] (a point that never stops misses by its distance
+                           to the end of the sampled plate) */
+  double f_worst;       /* where the residual is [Hz] */
+  double residual_rule; /* the same for the band-edge rule alone (iteration 0) [m] */
+  int iterations;       /* the correction iteration that gave the design (0: the band-edge rule) */
+  double tol;           /* the tolerance used [m] */
+  double gmax;          /* the largest graded size used: gmax, or less where f_lo stops falling [m] */
+  double f_edge_max, f_edge_min; /* f_lo at size 0 and at gmax [Hz]: the frequencies a design can stop */
+  int met;              /* 1: the target is met; 0: why says why not */
+  char why[SHW_ERRLEN]; /* "" or one line: a frequency outside [f_edge_min, f_edge_max], an
+                           x_target outside the stubs [0, nstubs l], a target that rises with f (it
+                           needs a non-monotone profile), a residual > tol */
+} shw_design;
+
+/* Fills *o with the defaults shown in shw_design_opts. */
+void shw_design_opts_default(shw_design_opts *o);
+
+/* shw_design_run: a monotone stub profile within [0, gmax] whose simulated
+** stop map x_stop(f) (shw_graded_stop, delta_c) meets the target: nf >= 1
+** points (f[i] [Hz], distinct, x_target[i] [m]) in any order.  Method: the
+** band-edge rule (the local first symmetric gap's lower edge f_lo(g) of the
+** band solver equals f at x_target), then up to maxit corrections, each
+** moving the profile's anchor for f by the simulated miss (see shwave.c,
+** Part 12b).  A target that cannot be met is not an error: the best design
+** is returned with met = 0 and the reason in why.  On success *out is a new
+** design.  Returns SHW_OK, SHW_EINPUT (bad options or target), SHW_ENUMERIC,
+** SHW_ENOMEM. */
+int shw_design_run(const shw_design_opts *o, int nf, const double *f, const double *x_target,
+                   shw_design **out, char *err);
+
+/* Frees a design (NULL is allowed). */
+void shw_design_free(shw_design *d);
 
 #endif /* SHWAVE_H */
