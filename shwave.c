@@ -4799,7 +4799,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
         Y[q * nr + j] = cx_add(b1, b2);
         Y[(q + nf1) * nr + j] = cx_make(b1.re - b2.re, b1.im - b2.im);
       }
-  clu_solve(nf, nr, Z, m->piv, Y);
+  clu_solve(nf, nr, Z, m->piv, Y);             /* Z c = 2 (P^R a^R - P^L a^L): displacement, cf. Eq. (12) */
   if (sym)                                     /* c1 = p + q, c2 = p - q */
     for (q = 0; q < nf1; q++)
       for (j = 0; j < nr; j++) {
@@ -4807,7 +4807,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
         Y[q * nr + j] = cx_add(pp, qq);
         Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
       }
-  for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G */
+  for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
     for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * Kl + j] = cx_make((i == j) + v.re, v.im); }
     for (j = 0; j < Kr; j++) t->T12[i * Kr + j] = cx_mul(m->DL[i], u[Kl + j]);
