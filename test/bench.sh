@@ -45,8 +45,13 @@ echo "converged roots below 500 kHz, one k point (issue 15 targets: edge < 50 ms
 printf '%-44s %12s %12s %9s\n' "  cell, kl/pi" "edge 1e-9" "paper 1e-7" "ratio"
 while read -r name K geo; do
   te=$(median $exe roots --k $K --converge --tol 1e-9 $geo --quiet)
-  tp=$(R=1 median $exe roots --k $K --converge --basis paper --tol 1e-7 $geo --quiet)
-  printf '%-44s %10.4f s %10.3f s %8.0fx\n' "  $name, $K" "$te" "$tp" "$(echo "$tp / $te" | bc -l)"
+  t0=$(date +%s.%N)
+  if timeout 120 $exe roots --k $K --converge --basis paper --tol 1e-7 $geo --quiet > /dev/null 2>&1; then
+    tp=$(echo "$(date +%s.%N) - $t0" | bc -l)
+    printf '%-44s %10.4f s %10.3f s %8.0fx\n' "  $name, $K" "$te" "$tp" "$(echo "$tp / $te" | bc -l)"
+  else
+    printf '%-44s %10.4f s %12s\n' "  $name, $K" "$te" "> 120 s"
+  fi
 done <<'CELLS'
 fig2a 1 --d 0.002 --w 0.002
 fig2b 0.5 --d 0.002 --w 0.005
