@@ -25,6 +25,7 @@
 **   Part 8b Band structure: bands, gaps, mode shapes      (Figs. 2-4)
 **   Part 8c Converged values: extrapolation in N
 **   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
+**   Part 11b Corner-exact steps of the graded plate (the default; issue 15)
 **   Part 12 Pulses in time, local Bloch waves of a graded plate (Figs. 8-11)
 **   Part 12b Rainbow design: a stub file from a wanted stop map (issue 11)
 **   Part 9  Output files
