@@ -4149,6 +4149,8 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 #define EDG_NFMAX 48         /* aperture functions of one interface */
 #define EDG_J1 32            /* the tail T0 is fitted from windows of J1 terms each, J1 at least this */
 #define EDG_NW 4             /* windows (the fit has EDG_NW - 1 powers) */
+#define EDG_J1MAX 8192       /* ... and at most this (a corner within 1e-4 H of a wall: the fit then sees a wall) */
+#define EDG_JTHMAX 65536     /* modes coupling the ends of a thin segment, at most (L > 2e-4 H) */
 #define EDG_ZFAC 2.0         /* ... with J1 at least where z = EDG_ZFAC (nmax + 1)^2 */
 #define EDG_ZDIST 60.0       /* ... and where kappa = m pi / H resolves the corners' distances to the walls */
 #define EDG_JMARGIN 8        /* exact terms of Z beyond m = 8 k H / pi (every propagating mode) */
@@ -4313,7 +4315,7 @@ static int edg_side_build(edg_side *sd)
         if (dd > GRD_TOL * sd->H && dd < dmin) dmin = dd;
       }
     if (dmin < HUGE_VAL) jz1 = fmax(jz1, EDG_ZDIST * sd->H / (PI * dmin * sd->stride));
-    J1 = jz1 > EDG_J1 ? (int)ceil(jz1) : EDG_J1;
+    J1 = jz1 > EDG_J1 ? (jz1 < EDG_J1MAX ? (int)ceil(jz1) : EDG_J1MAX) : EDG_J1;
   }
   jt = sd->jz + (EDG_NW + 1) * J1;
   if (jt < sd->jn) jt = sd->jn;
@@ -4544,7 +4546,7 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
       t->segm = il + 1;
       t->L = B->hi - B->lo;
       /* modes with exp(-m pi L / H) >= 1e-17 couple the two ends (all below rounding beyond) */
-      t->jth = (int)ceil(39.2 * H / (PI * t->L * m->stride)) + 2;
+      t->jth = 39.2 * H / (PI * t->L * m->stride) < EDG_JTHMAX ? (int)ceil(39.2 * H / (PI * t->L * m->stride)) + 2 : EDG_JTHMAX;
       if (t->jth < B->M) t->jth = B->M;
       edg_ap_setup(&m->seg[il], B, M0, m->stride == 2, M0 / 2, &ap);
       edg_ap_setup(B, &m->seg[ir], M0, m->stride == 2, M0 / 2, &ap2);
@@ -4955,6 +4957,8 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   }
   lev->R = pr / pin;
   lev->T = pt / pin;
+  if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
+    return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
 }
 

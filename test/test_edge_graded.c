@@ -42,6 +42,20 @@ static void eg_flat(void)
     worst = fmax(worst, c_abs(cx_sub(u, e)));
   }
   shw_graded_free(g);
+  {                                  /* a stub 1e-9 l tall barely scatters (no overflow, no NaN) */
+    shw_stub t[1];
+    double Rt, Tt, du;
+    memset(t, 0, sizeof t);
+    t[0].d_up = 1e-11; t[0].w_up = 0.01;
+    plate_init(&p, t, 1);
+    g = eg_solve(&p, 100e3, 16);
+    shw_graded_RT(g, &Rt, &Tt);
+    du = fabs(c_abs(field(g, 0.0, 0.02)) - 1.0);
+    shw_graded_free(g);
+    check(Rt >= 0.0 && Rt < 1e-12 && fabs(Rt + Tt - 1.0) < 1e-12 && du < 1e-6,
+          "edge basis: a stub 1e-9 l tall leaves the wave almost untouched", "R = %.1e, R + T - 1 = %.1e, ||u| - 1| = %.1e",
+          Rt, Rt + Tt - 1.0, du);
+  }
   check(worst < 1e-13 && R == 0.0 && fabs(T - 1.0) < 1e-14, "edge basis: a flat plate leaves u = exp(-i k x2)",
         "max |u - exp(-i k x2)| = %.1e, R = %.1e, T - 1 = %.1e", worst, R, T - 1.0);
 }
