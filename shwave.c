@@ -4467,11 +4467,14 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
   kmax = 2.0 * PI * fmax / m->cs;
   if ((rc = grd_segments(p, &m->seg, &ns, err)) != SHW_OK) return rc;
   m->nseg = 0;
-  for (s = 0; s < ns; s++)                     /* drop the zero-length intersections */
-    if (s == 0 || s == ns - 1 || m->seg[s].hi > m->seg[s].lo) m->seg[m->nseg++] = m->seg[s];
   m->stride = 2;
-  for (s = 0; s < m->nseg; s++)
+  for (s = 0; s < ns; s++)
     if (m->seg[s].a != -m->seg[s].b) m->stride = 1;
+  for (s = 0; s < ns; s++) {                   /* drop the zero-length intersections, and slivers */
+    const grd_seg *g = &m->seg[s];             /* (L < 2e-4 H: more than EDG_JTHMAX modes would couple their ends) */
+    if (s == 0 || s == ns - 1 || (g->hi - g->lo) * PI * EDG_JTHMAX * m->stride > 39.2 * (g->b - g->a))
+      m->seg[m->nseg++] = *g;
+  }
   for (s = 0; s < m->nseg; s++) {
     grd_seg *g = &m->seg[s];
     double H = g->b - g->a, q = M0 * H / (2.0 * p->h);
