@@ -191,8 +191,49 @@ static void eg_updown(void)
         "max |difference| in R, T, |u(0, x2)| = %.1e (60, 170, 280 kHz)", worst);
 }
 
+/* Random plates (a fixed generator): 1-5 stubs of random parts, some
+** touching, some 0.1-0.5 mm apart, random frequency in 20-620 kHz: every
+** solve succeeds and conserves power (thin runs fall back to the truncated
+** cascade: 4e-8 at worst here). */
+static void eg_random(void)
+{
+  unsigned s = 12345u;
+  double worst = 0.0;
+  int it, fails = 0;
+  for (it = 0; it < 24; it++) {
+    shw_stub st[5];
+    shw_plate p;
+    shw_graded *g;
+    double R, T, x = 0.0, f;
+    int i, n = 1 + it % 5;
+    for (i = 0; i < n; i++) {
+      double r[5];
+      int k;
+      for (k = 0; k < 5; k++) { s = s * 1103515245u + 12345u; r[k] = ((s >> 8) & 0xffff) / 65536.0; }
+      st[i].w_up = r[0] < 0.2 ? 0.0 : 0.0002 + 0.008 * r[1];
+      st[i].d_up = r[2] > 0.1 ? 0.01 * r[2] : 0.0;
+      st[i].w_down = r[3] < 0.3 ? 0.0 : 0.0001 + 0.009 * r[4];
+      st[i].d_down = 0.006 * r[1] * r[4];
+      x += 0.5 * fmax(st[i].w_up, st[i].w_down) + 0.0005 * (it % 3);
+      st[i].x = x;
+      x += 0.5 * fmax(st[i].w_up, st[i].w_down);
+    }
+    plate_init(&p, st, n);
+    s = s * 1103515245u + 12345u;
+    f = 20e3 + 600e3 * (((s >> 8) & 0xffff) / 65536.0);
+    if (shw_graded_solve(&p, f, 0, &g, NULL) != SHW_OK) { fails++; continue; }
+    shw_graded_RT(g, &R, &T);
+    worst = fmax(worst, fabs(R + T - 1.0));
+    if (!(fabs(R + T - 1.0) <= 1.0)) worst = HUGE_VAL;
+    shw_graded_free(g);
+  }
+  check(fails == 0 && worst < 1e-7, "edge basis: 24 random plates (touching parts, slivers, thin runs) solve and conserve power",
+        "%d failures, max |R + T - 1| = %.1e", fails, worst);
+}
+
 static void test_edge_graded(void)
 {
+  eg_random();
   eg_flat();
   eg_single();
   eg_converged();
