@@ -68,6 +68,21 @@ static int fail(char *err, int code, const char *fmt, ...)
 
 const char *shw_version(void) { return SHW_VERSION; }
 
+/* ---- Library housekeeping (issue 12): freeing, status texts ---------- */
+
+void shw_free(void *p) { free(p); }
+
+const char *shw_strerror(int status)
+{
+  switch (status) {
+  case SHW_OK: return "ok";
+  case SHW_EINPUT: return "invalid input";
+  case SHW_ENUMERIC: return "numerical failure";
+  case SHW_ENOMEM: return "out of memory";
+  default: return "unknown status";
+  }
+}
+
 void shw_cell_default(shw_cell *c)
 {
   c->l = 0.01;
@@ -779,7 +794,7 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
   ww_count(s, om_max, block, &ntop, NULL);
   if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
   if (ntop > SHW_MAXROOTS)
-    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower --fmax)",
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower fmax)",
                 om_max / (2 * PI), ntop, SHW_MAXROOTS);
   stack = malloc(sizeof(ivl) * cap);
   if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
@@ -1674,13 +1689,13 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
     }
   }
   if (!done && lev < 4) {
-    rc = fail(err, SHW_ENUMERIC, "not converged: the N limit %d (--nlimit) allows %d truncation levels, the extrapolation needs 4",
+    rc = fail(err, SHW_ENUMERIC, "not converged: the N limit nmax = %d allows %d truncation levels, the extrapolation needs 4",
               nmax, lev);
     goto out;
   }
   if (!done) {
     rc = fail(err, SHW_ENUMERIC, "not converged to tol = %g by N = %d (worst estimated relative error %.2g): "
-                                 "raise the N limit (--nlimit) or tol (--tol)", tol, Nl[lev - 1], worst);
+                                 "raise the N limit nmax or tol", tol, Nl[lev - 1], worst);
     goto out;
   }
   if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
@@ -3818,6 +3833,32 @@ static void print_help(const char *cmd)
   printf("\nexit status: 0 success, 2 bad input, 3 numerical failure, 4 out of memory\n");
 }
 
+
+/* ---- Library messages in the command line's words (issue 12) ---------- */
+#include <ctype.h>
+/* The library names its parameters (fmax, nmax, tol); the command line
+** names its flags.  Replaces each whole-word `param` in err by `flag`
+** (e.g. "nmax" by "--nlimit"), as far as SHW_ERRLEN allows. */
+static void cli_param_to_flag(char *err, const char *param, const char *flag)
+{
+  char out[SHW_ERRLEN];
+  size_t n = strlen(param), o = 0;
+  const char *p = err;
+  if (!err) return;
+  while (*p && o + 1 < sizeof out) {
+    int word = strncmp(p, param, n) == 0 && (p == err || !(isalnum((unsigned char)p[-1]) || p[-1] == '_' || p[-1] == '-')) &&
+               !(isalnum((unsigned char)p[n]) || p[n] == '_');
+    if (word && o + strlen(flag) + 1 < sizeof out) {
+      memcpy(out + o, flag, strlen(flag));
+      o += strlen(flag);
+      p += n;
+    } else
+      out[o++] = *p++;
+  }
+  out[o] = '\0';
+  memcpy(err, out, o + 1);
+}
+
 /* roots: CSV band,f_Hz,parity at one k. */
 static int cmd_roots(const cli *a, char *err)
 {
@@ -3833,6 +3874,7 @@ static int cmd_roots(const cli *a, char *err)
       return fail(err, SHW_EINPUT, "--converge chooses N itself: drop --N, --Ns and --method");
     rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
                              a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
+    if (rc != SHW_OK) { cli_param_to_flag(err, "nmax", "--nlimit"); cli_param_to_flag(err, "tol", "--tol"); }
   } else {
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
     rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
@@ -5034,6 +5076,7 @@ int main(int argc, char **argv)
   if (rc == SHW_OK) rc = outputs_commit(1, err);
   else (void)outputs_commit(0, NULL);
   if (rc != SHW_OK) {
+    if (a.set[F_FMAX]) cli_param_to_flag(err, "fmax", "--fmax");  /* the library's fmax is the flag's value */
     fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
     return rc;
   }

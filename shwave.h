@@ -5,29 +5,73 @@
 **
 ** Using shwave as a library
 ** -------------------------
-** shwave is one translation unit.  Compile shwave.c with SHW_NO_MAIN defined
-** and link it with your program (or `make lib` and link libshwave.a):
+** shwave is one translation unit.  Link the shared library (`make shared`:
+** libshwave.so, soname libshwave.so.0) or the static one (`make lib`:
+** libshwave.a), or compile shwave.c with SHW_NO_MAIN defined into your
+** program.  With an installed copy: cc prog.c $(pkg-config --cflags --libs shwave).
+** The example below is compiled and run by `make test` (test/examples.sh
+** takes it from between the two marker lines):
 **
+** example begin
+**     #include <stdio.h>
 **     #include "shwave.h"
-**     shw_cell c;  shw_opts o;  shw_root *r;  int n, i;  char err[SHW_ERRLEN];
-**     shw_cell_default(&c);            // the paper's aluminium plate
-**     shw_opts_default(&o);            // N = 3, f_max = 500 kHz
-**     if (shw_roots(&c, 1.0, &o, &r, &n, err) != SHW_OK) { puts(err); return 1; }
-**     for (i = 0; i < n; i++) printf("%.12g %c\n", r[i].f, r[i].parity);
-**     free(r);
+**     int main(void)
+**     {
+**       shw_cell c;  shw_opts o;  shw_root *r;  int n, i;  char err[SHW_ERRLEN];
+**       shw_cell_default(&c);            // the paper's aluminium plate
+**       shw_opts_default(&o);            // N = 3, f_max = 500 kHz
+**       if (shw_roots(&c, 1.0, &o, &r, &n, NULL, err) != SHW_OK) { puts(err); return 1; }
+**       for (i = 0; i < n; i++) printf("%.12g %c\n", r[i].f, r[i].parity);
+**       shw_free(r);
+**       return 0;
+**     }
+** example end
 **
 ** Conventions: SI units throughout (m, Pa, kg/m^3, Hz).  The Bloch wavenumber
 ** is passed as K = k l / pi (K = 1 is the edge of the Brillouin zone).
 ** Every function returns a status code (SHW_OK or one of SHW_E*); on failure
 ** it writes a one-line message into err (at least SHW_ERRLEN bytes, may be
 ** NULL) and leaves its outputs unset.  No function prints or exits.
+** Arrays that a function returns are released with shw_free (the library's
+** own free, so that a program with another C runtime, or Python's ctypes,
+** frees them correctly); opaque objects have their own *_free.
+**
+** Threads and reentrancy.  The library has no global or static mutable
+** state: every function works only on its arguments and on memory it
+** allocates itself (no locale change, no environment, no random numbers,
+** no file other than the one shw_stubs_read is asked to read).  Calls on
+** distinct objects may therefore run concurrently in any number of threads;
+** objects passed as `const` (cells, plates, modes, solutions) may be shared
+** by concurrent calls; an object being written by one call must not be used
+** by another at the same time.  Numbers in stub files are parsed the same in
+** every locale (the decimal separator is always '.'); the parser consults
+** localeconv(), so it must not run while another thread calls setlocale
+** (which C99 leaves unsafe anyway).  The one part that is not reentrant is
+** the command-line program's own code (shwave.c, Parts 9-10, outside the
+** library): its table of pending output files is static.
 */
 #ifndef SHWAVE_H
 #define SHWAVE_H
 
 #include <stddef.h>
 
-#define SHW_VERSION "0.1.0"
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The version of this header, as a string and as numbers (semantic
+** versioning: the major number changes with an incompatible change of the
+** interface, and is the soname's, libshwave.so.MAJOR).  shw_version() gives
+** the version of the library actually linked; a program can compare the two. */
+#define SHW_VERSION "0.2.0"
+#define SHW_VERSION_MAJOR 0
+#define SHW_VERSION_MINOR 2
+#define SHW_VERSION_PATCH 0
+/* The generation of the numerical results: raised (and recorded in CHANGES)
+** whenever a change of the code changes any number that the golden files of
+** data/ hold, which are then regenerated (`make golden`).  It is written into
+** each golden file together with SHW_VERSION. */
+#define SHW_RESULTS_GENERATION 2
 #define SHW_ERRLEN 256
 
 /* Status codes.  The command-line program uses them as exit statuses. */
@@ -87,8 +131,19 @@ typedef struct shw_info {
   int N;         /* the (largest) truncation used */
 } shw_info;
 
-/* Version string, e.g. "0.1.0". */
+/* Version string of the library, e.g. "0.2.0" (SHW_VERSION of the header it
+** was built with). */
 const char *shw_version(void);
+
+/* shw_free: releases an array returned by any shw_ function (roots, gaps,
+** stubs from shw_stubs_read); NULL is allowed.  Same as the C library's free
+** of the library's own runtime. */
+void shw_free(void *p);
+
+/* shw_strerror: a static, constant one-line description of a status code
+** ("ok", "invalid input", "numerical failure", "out of memory", or "unknown
+** status" for any other value).  The message in err says more. */
+const char *shw_strerror(int status);
 
 /* Fills *c with the paper's cell: aluminium (mu = 26.32 GPa, rho = 2700
 ** kg/m^3), l = 0.01 m, 2h = 0.5 l, d = w = 0.2 l on both faces. */
@@ -104,7 +159,7 @@ int shw_cell_check(const shw_cell *c, char *err);
 /* shw_roots: every eigenfrequency below o->fmax of the cell at the Bloch
 ** wavenumber K = k l / pi (|K| <= 1), for truncation o->N.  On success
 ** *roots (out) is a malloc'ed array of *nroots entries in ascending order
-** (free it with free(); NULL when *nroots == 0); a degenerate root appears
+** (free it with shw_free(); NULL when *nroots == 0); a degenerate root appears
 ** as many times as its multiplicity.  info (out, may be NULL) receives
 ** statistics.  Returns SHW_OK, SHW_EINPUT (bad cell or options),
 ** SHW_ENUMERIC (inconsistent eigenvalue count or a failed bracket) or
@@ -167,7 +222,7 @@ typedef struct shw_gap {
 ** [kmin, kmax]; each extremum is refined between its neighbouring grid
 ** points by golden-section search, so extrema inside the zone are found.
 ** Edges closer than 1e-7 relative are taken to touch.  *gaps (out) is
-** malloc'ed (free()), ascending.  Returns a status code. */
+** malloc'ed (shw_free()), ascending.  Returns a status code. */
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
              int kpts, shw_gap **gaps, int *ngaps, char *err);
 
@@ -258,7 +313,7 @@ int shw_plate_check(const shw_plate *p, char *err);
 **     x_center_m,d_up_m,w_up_m,d_down_m,w_down_m
 ** and one stub per line (5 numbers; blank lines are skipped; CRLF is
 ** accepted).  *stubs (out) is a malloc'ed array of *nstubs entries in file
-** order (free it with free(); NULL when *nstubs == 0).  A malformed,
+** order (free it with shw_free(); NULL when *nstubs == 0).  A malformed,
 ** truncated or overlong line, a non-finite or negative size, or two
 ** overlapping stubs give SHW_EINPUT with a message naming the line number;
 ** SHW_ENOMEM if out of memory. */
@@ -353,5 +408,9 @@ int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err);
 ** cell: cos(K l) into coskl[i] (may be NULL), |cos K l| > 1 in a gap.
 ** Returns a status code. */
 int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SHWAVE_H */
