@@ -82,7 +82,7 @@ run-fig11-case2: shwave
 
 # Regenerates the golden files of data/ (review the diff before committing).
 golden: shwave
-	./test/make_golden.sh
+	CC='$(CC)' CFLAGS='$(CFLAGS)' ./test/make_golden.sh
 
 # The paper's Fig. 2 check with an independent FEM (needs freefem++; skips without it).
 validate: shwave
@@ -90,7 +90,7 @@ validate: shwave
 
 # Timings: medians of repeated runs, and ratios between methods (test/bench.sh).
 bench: shwave
-	./test/bench.sh
+	CC='$(CC)' CFLAGS='$(CFLAGS)' ./test/bench.sh
 
 clean:
 	rm -f shwave test/test_shwave
@@ -143,18 +143,22 @@ build/shwave.pc: shwave.pc.in shwave.h FORCE | build/.gitignore
 	    -e 's|@INCLUDEDIR@|$(patsubst $(PREFIX)/%,$${prefix}/%,$(INCLUDEDIR))|g' \
 	    -e 's|@VERSION@|$(SHW_VERSION_STRING)|g' shwave.pc.in > $@
 
-install: shwave libshwave.a shwave.1 build/shwave.pc
+install: shwave libshwave.a $(SHW_SO_REAL) shwave.1 build/shwave.pc
 	$(INSTALL) -d '$(DESTDIR)$(BINDIR)' '$(DESTDIR)$(INCLUDEDIR)' '$(DESTDIR)$(LIBDIR)' \
 	    '$(DESTDIR)$(MANDIR)/man1' '$(DESTDIR)$(PKGCONFIGDIR)'
 	$(INSTALL) -m 755 shwave '$(DESTDIR)$(BINDIR)/shwave'
 	$(INSTALL) -m 644 shwave.h '$(DESTDIR)$(INCLUDEDIR)/shwave.h'
 	$(INSTALL) -m 644 libshwave.a '$(DESTDIR)$(LIBDIR)/libshwave.a'
+	$(INSTALL) -m 755 $(SHW_SO_REAL) '$(DESTDIR)$(LIBDIR)/$(SHW_SO_REAL)'
+	ln -sf $(SHW_SO_REAL) '$(DESTDIR)$(LIBDIR)/$(SHW_SONAME)'
+	ln -sf $(SHW_SONAME) '$(DESTDIR)$(LIBDIR)/libshwave.so'
 	$(INSTALL) -m 644 shwave.1 '$(DESTDIR)$(MANDIR)/man1/shwave.1'
 	$(INSTALL) -m 644 build/shwave.pc '$(DESTDIR)$(PKGCONFIGDIR)/shwave.pc'
 
 uninstall:
 	rm -f '$(DESTDIR)$(BINDIR)/shwave' '$(DESTDIR)$(INCLUDEDIR)/shwave.h' \
 	    '$(DESTDIR)$(LIBDIR)/libshwave.a' '$(DESTDIR)$(MANDIR)/man1/shwave.1' \
+	    '$(DESTDIR)$(LIBDIR)/$(SHW_SO_REAL)' '$(DESTDIR)$(LIBDIR)/$(SHW_SONAME)' '$(DESTDIR)$(LIBDIR)/libshwave.so' \
 	    '$(DESTDIR)$(PKGCONFIGDIR)/shwave.pc'
 
 install-test:
@@ -179,7 +183,38 @@ check-ci:
 	./test/check_ci.sh
 
 distclean: clean
-	rm -rf build libshwave.a
+	rm -rf build libshwave.a libshwave.so libshwave.so.*
 
 FORCE:
 # ---- packaging, sanitizers, fuzzing (end) ----
+
+# ---- shared library, examples, golden files (issue 12, begin) ----
+#   make shared        libshwave.so.MAJOR.MINOR.PATCH (soname libshwave.so.MAJOR)
+#                      and the links libshwave.so.MAJOR, libshwave.so; exports
+#                      only the shw_ functions (version script shwave.map)
+#   make examples      test/examples.sh: the header's example, the README's C,
+#                      C++ and Python (ctypes) programs, built and run against
+#                      the tree's shared library (make test runs it)
+#   make golden-check  test/make_golden.sh --check: regenerates every file of
+#                      data/ into a temporary directory, fails on any byte change
+#                      (make test runs it; `make golden` regenerates for real)
+SHW_VERSION_MAJOR = $(shell sed -n 's/^\#define SHW_VERSION_MAJOR \([0-9]*\).*/\1/p' shwave.h)
+SHW_SONAME   = libshwave.so.$(SHW_VERSION_MAJOR)
+SHW_SO_REAL  = libshwave.so.$(SHW_VERSION_STRING)
+SO_LDFLAGS  ?= -shared -Wl,-soname,$(SHW_SONAME) -Wl,--version-script=shwave.map
+
+shared: $(SHW_SO_REAL)
+
+$(SHW_SO_REAL): shwave.c shwave.h complex_lu.c shwave.map
+	$(CC) $(CFLAGS) $(LIB_CFLAGS) -DSHW_NO_MAIN $(SO_LDFLAGS) -o $@ shwave.c $(LDLIBS)
+	ln -sf $@ $(SHW_SONAME)
+	ln -sf $(SHW_SONAME) libshwave.so
+
+examples: $(SHW_SO_REAL)
+	./test/examples.sh
+
+golden-check: shwave
+	./test/make_golden.sh --check
+
+.PHONY: shared examples golden-check
+# ---- shared library, examples, golden files (issue 12, end) ----

@@ -83,6 +83,49 @@ const char *shw_strerror(int status)
   }
 }
 
+/* ---- Numbers in every locale (issue 12) ------------------------------ */
+/* strtod reads the decimal separator of the current LC_NUMERIC locale: a
+** program that called setlocale(LC_NUMERIC, "de_DE.UTF-8") would read
+** "0.25" as 0.  C99 has no per-thread or per-call locale, so strtod_c
+** converts a copy of the number in which the one '.' is replaced by the
+** locale's separator, and maps the end pointer back. */
+#include <locale.h>
+#define STRTOD_C_MAX 500 /* characters of one number copied; longer ones end there */
+
+/* strtod_c: strtod as in the "C" locale, whatever the current locale: the
+** decimal separator is '.', and the locale's own separator (',' in many)
+** is not part of a number.  Same contract as strtod otherwise (leading
+** white space, hex, inf, nan, *end after the last character used, errno
+** ERANGE).  A number longer than STRTOD_C_MAX characters ends there. */
+static double strtod_c(const char *s, char **end)
+{
+  const char *dp = localeconv()->decimal_point;
+  char buf[STRTOD_C_MAX + 16], *e;
+  size_t ld = dp ? strlen(dp) : 0, n = 0, i = 0, dot = (size_t)-1, used;
+  double x;
+  if (ld == 0 || ld > 8 || (ld == 1 && dp[0] == '.')) return strtod(s, end);  /* the "C" separator */
+  while (n < STRTOD_C_MAX && (s[i] == ' ' || (s[i] >= '\t' && s[i] <= '\r'))) buf[n++] = s[i++];
+  for (; s[i] && n < STRTOD_C_MAX; i++) {
+    char ch = s[i];
+    int ok = (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || ch == '+' ||
+             ch == '-' || ch == '_' || ch == '(' || ch == ')';
+    if (ch == '.' && dot == (size_t)-1) {
+      dot = n;
+      memcpy(buf + n, dp, ld);
+      n += ld;
+      continue;
+    }
+    if (!ok) break;
+    buf[n++] = ch;
+  }
+  buf[n] = '\0';
+  x = strtod(buf, &e);
+  used = (size_t)(e - buf);
+  if (dot != (size_t)-1 && used > dot) used = used < dot + ld ? dot : used - (ld - 1);  /* back to the '.' */
+  if (end) *end = (char *)(s + used);
+  return x;
+}
+
 void shw_cell_default(shw_cell *c)
 {
   c->l = 0.01;
@@ -1579,6 +1622,12 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 
 #define CONV_NFIT 6                       /* levels in one fit */
 #define CONV_NEXP 4                       /* powers fitted besides f_inf */
+/* The smallest error reported, relative to f: the fit amplifies the rounding
+** of each level's roots (~1e-15) to ~1e-14, so a smaller change between fits
+** says only that the root does not move with N (e.g. a flat-plate mode the
+** stubs do not see); its estimate would be rounding noise that changes with
+** any reordering of the arithmetic.  1e-12 f is a defined bound instead. */
+#define CONV_ERR_FLOOR 1e-12
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
@@ -1685,7 +1734,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
-      L.r[L.n - 1].err = e;
+      L.r[L.n - 1].err = e > CONV_ERR_FLOOR * now ? e : CONV_ERR_FLOOR * now;
     }
   }
   if (!done && lev < 4) {
@@ -2137,7 +2186,7 @@ static int grd_parse_line(char *line, int lineno, shw_stub *s, char *err)
       if (k == 0) return fail(err, SHW_EINPUT, "line %d: empty", lineno);
       return fail(err, SHW_EINPUT, "line %d: truncated: %d of 5 fields (missing %s)", lineno, k, name[k]);
     }
-    v[k] = strtod(p, &end);
+    v[k] = strtod_c(p, &end);
     if (end == p)
       return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
     p = end;
@@ -3715,7 +3764,7 @@ static int parse_value(cli *a, int id, const char *txt, char *err)
   a->s[id] = txt;
   if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
   range_text(fd, rng, sizeof rng);
-  x = strtod(txt, &end);
+  x = strtod_c(txt, &end);
   if (end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
   if (fd->kind == 'i' && x != floor(x))
@@ -4014,9 +4063,9 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
     double x, y;
     ln++;
     if (ln == 1 || line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
-    x = strtod(line, &e1);
+    x = strtod_c(line, &e1);
     if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
-    y = strtod(e1 + 1, &e2);
+    y = strtod_c(e1 + 1, &e2);
     if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
       fclose(f); free(k); free(fr);
       return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln);
@@ -4411,7 +4460,7 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     *n = 0;
     for (;;) {
       char *end;
-      double v = strtod(p, &end);
+      double v = strtod_c(p, &end);
       if (end == p || !(v == v) || fabs(v) > 1e6 || (*end != ',' && *end != '\0'))
         return fail(err, SHW_EINPUT, "--receivers: '%s' is not a comma-separated list of positions x2 [m]", a->s[F_RECEIVERS]);
       if (*n == MAXRX) return fail(err, SHW_EINPUT, "--receivers: at most %d positions", MAXRX);
@@ -4741,7 +4790,7 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   *n = 0;
   for (;;) {
     char *end;
-    double v = strtod(p, &end);
+    double v = strtod_c(p, &end);
     if (end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
       return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
                   a->s[id], lo, hi, FLAGS[id].unit);

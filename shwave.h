@@ -119,7 +119,8 @@ typedef struct shw_root {
   double f;      /* frequency [Hz] */
   double err;    /* error estimate [Hz]: 0 for a root of the truncated model
                     (exact to rounding); from shw_roots_converged, the
-                    estimated distance to the N -> infinity limit */
+                    estimated distance to the N -> infinity limit, at
+                    least 1e-12 f */
   char parity;   /* 'S' symmetric or 'A' antisymmetric in x1 (mirror-
                     symmetric cells only), '-' otherwise */
 } shw_root;
@@ -195,7 +196,10 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
 ** (multiples of a step that suits the stub widths, about 25% apart) are
 ** solved and fitted by f_inf + sum a_j N^(-p_j), p = 4/3, 2, 8/3, 10/3, on
 ** the last (up to) six levels; .err is the larger change of f_inf when
-** each of the last two levels was added.  It stops when every .err <= tol * f.  o->N and o->Ns are
+** each of the last two levels was added, and never below 1e-12 f (the
+** rounding level of the fit: a root that does not move with N, exact for
+** every truncation, reports err = 1e-12 f).  It stops when every change is
+** <= tol * f.  o->N and o->Ns are
 ** ignored.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
 ** tol is not reached by nmax (20 <= nmax <= 1000). */
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o,
