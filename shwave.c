@@ -3266,6 +3266,57 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
   return grd_sweep(&p, M0, 0.0, nf, f, 2, x1, x2, dec_visit, &d, err);
 }
 
+/* ---- Time of flight along a graded plate (issue 12; Fig. 11) --------- */
+
+/* The time of the first envelope peak above half the largest at one point
+** (parabola through the logs of three samples), or -1 when the envelope
+** never exceeds `floor` (the wave does not get there) within [0, n dt). */
+static double env_peak(const double *e, int n, double dt, double floor_)
+{
+  double emax = 0;
+  int i;
+  for (i = 0; i < n; i++) emax = fmax(emax, e[i]);
+  if (emax < floor_) return -1.0;
+  for (i = 1; i + 1 < n; i++)
+    if (e[i] >= 0.5 * emax && e[i] >= e[i - 1] && e[i] > e[i + 1]) {
+      double a = log(e[i - 1]), b = log(e[i]), c = log(e[i + 1]), den = a - 2 * b + c;
+      return (i + (den < 0 ? 0.5 * (a - c) / den : 0.0)) * dt;
+    }
+  return -1.0;
+}
+
+#define TOF_FLOOR 0.5 /* envelope a point must reach: half the incident's unit amplitude */
+
+int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+               double *tpeak, char *err)
+{
+  double *env = NULL, *tp = NULL, *zr = NULL;
+  int i, nkeep, rc;
+  if (!p || !P || !x2 || !cg) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
+  if (nx < 2) return fail(err, SHW_EINPUT, "nx = %d: the time of flight needs at least two points", nx);
+  for (i = 0; i < nx; i++)
+    if (!(x2[i] >= -DBL_MAX && x2[i] <= DBL_MAX) || (i > 0 && !(x2[i] > x2[i - 1])))
+      return fail(err, SHW_EINPUT, "x2[%d] = %g: the points must be finite and strictly increasing", i, x2[i]);
+  if (!(P->nt > 0 && P->dt > 0 && P->tmax > 0)) return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
+  env = malloc(sizeof(double) * (size_t)nx * P->nt);
+  tp = malloc(sizeof(double) * nx);
+  zr = calloc(nx, sizeof(double));
+  if (!env || !tp || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if ((rc = shw_pulse_run(p, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
+  nkeep = (int)floor(P->tmax / P->dt) + 1;
+  if (nkeep > P->nt) nkeep = P->nt;
+  for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P->nt, nkeep, P->dt, TOF_FLOOR);
+  for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
+    int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
+    double dt = tp[r] - tp[l];
+    cg[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+  }
+  if (tpeak) memcpy(tpeak, tp, sizeof(double) * nx);
+done:
+  free(env); free(tp); free(zr);
+  return rc;
+}
+
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
 
 /* ====================================================================== */
@@ -4968,30 +5019,13 @@ done:
   return rc;
 }
 
-/* The time of the first envelope peak above half the largest at one point
-** (parabola through the logs of three samples), or -1 when the envelope
-** never exceeds `floor` (the wave does not get there) within [0, n dt). */
-static double env_peak(const double *e, int n, double dt, double floor_)
-{
-  double emax = 0;
-  int i;
-  for (i = 0; i < n; i++) emax = fmax(emax, e[i]);
-  if (emax < floor_) return -1.0;
-  for (i = 1; i + 1 < n; i++)
-    if (e[i] >= 0.5 * emax && e[i] >= e[i - 1] && e[i] > e[i + 1]) {
-      double a = log(e[i - 1]), b = log(e[i]), c = log(e[i + 1]), den = a - 2 * b + c;
-      return (i + (den < 0 ? 0.5 * (a - c) / den : 0.0)) * dt;
-    }
-  return -1.0;
-}
-
 static int cmd_cg(const cli *a, char *err)
 {
   static const char *pal[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
   shw_plate p;
   shw_pulse P;
-  double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *tp = NULL, *xr = NULL, *zr = NULL, *env = NULL, fhi = 0, ymax = 0;
+  double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *xr = NULL, fhi = 0, ymax = 0;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
   double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
   int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
@@ -5010,10 +5044,8 @@ static int cmd_cg(const cli *a, char *err)
   idx = malloc(sizeof(int) * ns);
   cgl = malloc(sizeof(double) * (size_t)ns * nfq);
   cgt = malloc(sizeof(double) * (size_t)ns * nfq);
-  tp = malloc(sizeof(double) * ns);
   xr = malloc(sizeof(double) * ns);
-  zr = calloc(ns, sizeof(double));
-  if (!idx || !cgl || !cgt || !tp || !xr || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if (!idx || !cgl || !cgt || !xr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   stub_order(&p, idx);
   for (i = 0; i < ns; i++) xr[i] = p.stubs[idx[i]].x;
   /* (a) the local Bloch group velocity of each stub's own cell */
@@ -5027,21 +5059,11 @@ static int cmd_cg(const cli *a, char *err)
     }
     if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
   }
-  /* (b) time of flight of the envelope peak of a narrow-band burst */
+  /* (b) time of flight of the envelope peak of a narrow-band burst (the library's shw_cg_tof) */
   for (j = 0; j < nfq; j++) {
-    int nkeep;
     if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) goto done;
-    free(env);
-    if (!(env = malloc(sizeof(double) * (size_t)ns * P.nt))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
     if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", fq[j], cyc, P.nf);
-    if ((rc = shw_pulse_run(&p, M0, &P, ns, zr, xr, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
-    nkeep = (int)floor(P.tmax / P.dt) + 1;
-    for (i = 0; i < ns; i++) tp[i] = env_peak(env + (size_t)i * P.nt, nkeep, P.dt, 0.5);
-    for (i = 0; i < ns; i++) {  /* centred differences, one-sided at the ends */
-      int l = i > 0 ? i - 1 : i, r = i + 1 < ns ? i + 1 : i;
-      double dt = tp[r] - tp[l];
-      cgt[(size_t)j * ns + i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (xr[r] - xr[l]) / dt : -1.0;
-    }
+    if ((rc = shw_cg_tof(&p, M0, &P, ns, xr, cgt + (size_t)j * ns, NULL, err)) != SHW_OK) goto done;
   }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "x_m,f_Hz,cg_local_mps,cg_tof_mps\n");
@@ -5079,7 +5101,7 @@ static int cmd_cg(const cli *a, char *err)
     rc = out_close(&of, "--svg", err);
   }
 done:
-  free(owned); free(idx); free(cgl); free(cgt); free(tp); free(xr); free(zr); free(env);
+  free(owned); free(idx); free(cgl); free(cgt); free(xr);
   return rc;
 }
 

@@ -413,6 +413,22 @@ int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err);
 ** Returns a status code. */
 int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err);
 
+/* shw_cg_tof: the group velocity along the plate p by time of flight (the
+** paper's Fig. 11, its second estimate): the burst P (from shw_pulse_grid)
+** travels along p (truncation M0 as in shw_graded_solve); at each of the
+** nx >= 2 points (0, x2[i]) of the mid-plane, x2 strictly increasing, the
+** time of the first peak of the envelope of u above half its largest value
+** on [0, P->tmax] is found (a parabola through the logarithms of three
+** samples), and cg[i] = (x2[r] - x2[l]) / (t[r] - t[l]) [m/s], with
+** l = i - 1 and r = i + 1 (one-sided at the two ends).  Where the envelope
+** stays below 0.5 (half the incident's amplitude: the wave does not get
+** there by tmax) that point has no time; cg[i] = -1 where a time it needs
+** is missing or t[r] <= t[l].  tpeak[i] (may be NULL) receives the times
+** [s], -1 where missing.  Returns SHW_OK, SHW_EINPUT (nx < 2, points not
+** finite and increasing, or outside the solid), or those of shw_pulse_run. */
+int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+               double *tpeak, char *err);
+
 #ifdef __cplusplus
 }
 #endif

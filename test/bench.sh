@@ -19,6 +19,7 @@ median() {
 }
 line() { printf '%-58s %10.4f s\n' "$1" "$2"; }
 
+./test/provenance.sh "make bench: wall-clock medians"  # compiler, flags, machine, commit (issue 12)
 echo "shwave $($exe --version | cut -d' ' -f2) benchmark, median of $R runs, $(uname -m), $(nproc) cores, $(date -u +%Y-%m-%d)"
 fig2a="bands --kpts 51 --N 3 --d 0.002 --w 0.002 --quiet"
 t_count=$(median $exe $fig2a --out $tmp/count.csv)
