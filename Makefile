@@ -16,10 +16,10 @@ all: shwave
 shwave: shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ shwave.c $(LDLIBS)
 
-test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c shwave.c shwave.h complex_lu.c
+test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c test/test_library.c shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ test/test_shwave.c $(LDLIBS)
 
-test: shwave test/test_shwave
+test: shwave test/test_shwave $(SHW_SO_REAL)
 	./test/test_shwave ./shwave
 
 # The paper's results into out/.  The parts are independent and run two at a

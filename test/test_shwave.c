@@ -1370,6 +1370,7 @@ static void test_bloch_cg(void)
 
 #include "test_graded.c"
 #include "test_pulse.c"
+#include "test_library.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1437,6 +1438,7 @@ int main(int argc, char **argv)
   test_golden();
   test_golden_converged();
   test_fem_reference();
+  run_library_tests();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
   printf("%d passed, %d failed\n", n_pass, n_fail);
   return n_fail ? 1 : 0;
