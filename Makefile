@@ -19,7 +19,7 @@ shwave: shwave.c shwave.h complex_lu.c
 test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c test/test_library.c shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ test/test_shwave.c $(LDLIBS)
 
-test: shwave test/test_shwave $(SHW_SO_REAL)
+test: shwave test/test_shwave shared
 	./test/test_shwave ./shwave
 
 # The paper's results into out/.  The parts are independent and run two at a
@@ -143,7 +143,7 @@ build/shwave.pc: shwave.pc.in shwave.h FORCE | build/.gitignore
 	    -e 's|@INCLUDEDIR@|$(patsubst $(PREFIX)/%,$${prefix}/%,$(INCLUDEDIR))|g' \
 	    -e 's|@VERSION@|$(SHW_VERSION_STRING)|g' shwave.pc.in > $@
 
-install: shwave libshwave.a $(SHW_SO_REAL) shwave.1 build/shwave.pc
+install: shwave libshwave.a shared shwave.1 build/shwave.pc
 	$(INSTALL) -d '$(DESTDIR)$(BINDIR)' '$(DESTDIR)$(INCLUDEDIR)' '$(DESTDIR)$(LIBDIR)' \
 	    '$(DESTDIR)$(MANDIR)/man1' '$(DESTDIR)$(PKGCONFIGDIR)'
 	$(INSTALL) -m 755 shwave '$(DESTDIR)$(BINDIR)/shwave'

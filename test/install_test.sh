@@ -12,6 +12,12 @@
 #     documents every command and flag that the installed `shwave --help` lists;
 #  4. DESTDIR staging puts the files under DESTDIR$PREFIX with the plain
 #     PREFIX in shwave.pc, and make uninstall removes them.
+#  5. (issue 12) the shared library is installed too (lib/libshwave.so.X.Y.Z
+#     and the links libshwave.so.X, libshwave.so); example.c linked by
+#     pkg-config uses it (NEEDED libshwave.so.X), and links statically
+#     against lib/libshwave.a as well; test/examples.sh --prefix builds and
+#     runs the header's example and the README's C, C++ and Python programs
+#     against the installed files only.
 #
 # Prints exactly one line on stdout, "ok - install: ..." or
 # "FAIL - install: ...", with details of a failure on stderr; exit 0 or 1.
@@ -32,10 +38,15 @@ fail() {
 
 # 1. install
 "$make" -s install PREFIX="$p" > "$tmp/make.log" 2>&1 || fail "make install PREFIX=$p failed" "$tmp/make.log"
-for f in bin/shwave include/shwave.h lib/libshwave.a share/man/man1/shwave.1 lib/pkgconfig/shwave.pc; do
+version=$(sed -n 's/^#define SHW_VERSION "\(.*\)"/\1/p' shwave.h)
+major=${version%%.*}
+files="bin/shwave include/shwave.h lib/libshwave.a share/man/man1/shwave.1 lib/pkgconfig/shwave.pc lib/libshwave.so.$version lib/libshwave.so.$major lib/libshwave.so"
+nfiles=$(echo $files | wc -w)
+for f in $files; do
   [ -f "$p/$f" ] || fail "make install did not install $f"
 done
 [ -x "$p/bin/shwave" ] || fail "bin/shwave is not executable"
+[ -L "$p/lib/libshwave.so.$major" ] && [ -L "$p/lib/libshwave.so" ] || fail "lib/libshwave.so.$major and lib/libshwave.so are not links"
 version=$(sed -n 's/^#define SHW_VERSION "\(.*\)"/\1/p' "$p/include/shwave.h")
 got=$("$p/bin/shwave" --version 2>&1) || fail "installed shwave --version failed: $got"
 [ "$got" = "shwave $version" ] || fail "installed shwave --version says '$got', the header $version"
@@ -56,8 +67,21 @@ fi
 # shellcheck disable=SC2086
 (cd "$tmp" && $cc -std=c99 -pedantic -Wall -Wextra -Werror -o example example.c $flags) > "$tmp/cc.log" 2>&1 ||
   fail "cannot build test/example.c against the installed library ($cc ... $flags)" "$tmp/cc.log"
-"$tmp/example" > "$tmp/example.out" 2>&1 || fail "test/example.c failed" "$tmp/example.out"
+LD_LIBRARY_PATH="$p/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" "$tmp/example" > "$tmp/example.out" 2>&1 || fail "test/example.c failed" "$tmp/example.out"
 root1=$(sed -n 's/^first root \([0-9.e+]*\) Hz.*/\1/p' "$tmp/example.out")
+
+# 5. the shared library: used by the pkg-config link, the static one on request,
+# and the examples of the header and the README against the installed files only
+if command -v readelf > /dev/null 2>&1; then
+  readelf -d "$tmp/example" | grep -q "NEEDED.*\[libshwave.so.$major\]" || fail "example linked by $how does not use libshwave.so.$major"
+fi
+(cd "$tmp" && $cc -std=c99 -pedantic -Wall -Wextra -Werror -I"$p/include" -o example_static example.c "$p/lib/libshwave.a" -lm) > "$tmp/cc2.log" 2>&1 ||
+  fail "cannot link test/example.c statically against lib/libshwave.a" "$tmp/cc2.log"
+"$tmp/example_static" > "$tmp/example_static.out" 2>&1 && cmp -s "$tmp/example.out" "$tmp/example_static.out" ||
+  fail "example.c linked statically prints otherwise than linked with the shared library" "$tmp/example_static.out"
+./test/examples.sh --prefix "$p" > "$tmp/examples.out" 2> "$tmp/examples.err" || fail "test/examples.sh --prefix (the header's and README's examples against the installed files)" "$tmp/examples.out"
+nex=$(grep -c '^ok - ' "$tmp/examples.out")
+nskip=$(grep -c '^skip - ' "$tmp/examples.out")
 
 # 3. the man page
 man1=$p/share/man/man1/shwave.1
@@ -85,14 +109,14 @@ done
 # 4. DESTDIR staging and uninstall
 "$make" -s install DESTDIR="$tmp/stage" PREFIX=/opt/shwave > "$tmp/make2.log" 2>&1 ||
   fail "make install DESTDIR=... PREFIX=/opt/shwave failed" "$tmp/make2.log"
-for f in bin/shwave include/shwave.h lib/libshwave.a share/man/man1/shwave.1 lib/pkgconfig/shwave.pc; do
+for f in $files; do
   [ -f "$tmp/stage/opt/shwave/$f" ] || fail "DESTDIR staging did not install DESTDIR/opt/shwave/$f"
 done
 grep -qx 'prefix=/opt/shwave' "$tmp/stage/opt/shwave/lib/pkgconfig/shwave.pc" ||
   fail "shwave.pc under DESTDIR does not say prefix=/opt/shwave" "$tmp/stage/opt/shwave/lib/pkgconfig/shwave.pc"
 "$make" -s uninstall PREFIX="$p" > "$tmp/make3.log" 2>&1 || fail "make uninstall failed" "$tmp/make3.log"
-left=$(find "$p" -type f | wc -l)
+left=$(find "$p" -type f -o -type l | wc -l)
 [ "$left" -eq 0 ] || fail "make uninstall left $left file(s) in $p"
 
-echo "ok - install: make install PREFIX=tmp (5 files, shwave $version), example.c built with $how and run (first root ${root1:-?} Hz), shwave.1 clean ($render) and covers every command and flag of --help, DESTDIR staging, uninstall"
+echo "ok - install: make install PREFIX=tmp ($nfiles files, shwave $version), example.c built with $how (shared) and statically, run (first root ${root1:-?} Hz), $nex examples of shwave.h and README against the installed files ($nskip skipped), shwave.1 clean ($render) and covers every command and flag of --help, DESTDIR staging, uninstall"
 exit 0
