@@ -3,8 +3,8 @@
 # (make examples; make test runs it), and checks what they print against the
 # command line and the golden files.
 #
-#   test/examples.sh                 against the tree: ./shwave, ./shwave.h and
-#                                    ./libshwave.so.0 (make shared first)
+#   test/examples.sh                 against the tree: ./shwave (or $SHWAVE),
+#                                    ./shwave.h and ./libshwave.so.0 (make shared)
 #   test/examples.sh --prefix DIR    against an installed copy only: DIR/bin,
 #                                    DIR/include, DIR/lib (install_test.sh)
 #
@@ -46,7 +46,7 @@ bad() {
 if [ -n "$prefix" ]; then
   inc=$prefix/include; libdir=$prefix/lib; exe=$prefix/bin/shwave; what="installed in $prefix"
 else
-  inc=$top; libdir=$top; exe=$top/shwave; what="the tree"
+  inc=$top; libdir=$top; exe=${SHWAVE:-$top/shwave}; what="the tree"
 fi
 major=$(sed -n 's/^#define SHW_VERSION_MAJOR \([0-9]*\).*/\1/p' "$inc/shwave.h")
 so=$libdir/libshwave.so.$major

@@ -29,7 +29,7 @@ set -e
 cd "$(dirname "$0")/.."
 mode=write
 [ "${1:-}" = "--check" ] && mode=check
-exe=./shwave
+exe=${SHWAVE:-./shwave}  # another build can be checked: SHWAVE=path/to/shwave
 version=$(sed -n 's/^#define SHW_VERSION "\(.*\)"/\1/p' shwave.h)
 generation=$(sed -n 's/^#define SHW_RESULTS_GENERATION \([0-9]*\).*/\1/p' shwave.h)
 [ "$($exe --version)" = "shwave $version" ] || { echo "FAIL - golden: $exe --version is not shwave $version (rebuild)"; exit 1; }

@@ -10,14 +10,15 @@
 #include <locale.h>
 
 /* Runs a shell script that prints "ok - ...", "skip - ..." or "FAIL - ..."
-** lines; each ok or FAIL line becomes one check, skips are shown as notes.
+** lines, with SHWAVE set to the program under test; each ok or FAIL line
+** becomes one check, skips are shown as notes.
 ** A script that prints nothing countable is one failure. */
 static void lib_script_checks(const char *cmd, const char *what)
 {
   char line[1024], full[512];
   int counted = 0, rc;
   FILE *fp;
-  snprintf(full, sizeof full, "%s > test_lib_script.txt 2> test_lib_script_err.txt", cmd);
+  snprintf(full, sizeof full, "SHWAVE='%s' %s > test_lib_script.txt 2> test_lib_script_err.txt", g_exe, cmd);
   rc = system(full);
   fp = fopen("test_lib_script.txt", "r");
   while (fp && fgets(line, sizeof line, fp)) {
