@@ -15,7 +15,7 @@
 ** A script that prints nothing countable is one failure. */
 static void lib_script_checks(const char *cmd, const char *what)
 {
-  char line[1024], full[512];
+  char line[1024], full[1024];
   int counted = 0, rc;
   FILE *fp;
   snprintf(full, sizeof full, "SHWAVE='%s' %s > test_lib_script.txt 2> test_lib_script_err.txt", g_exe, cmd);
@@ -152,11 +152,17 @@ static void test_lib_cg_tof(void)
   }
 }
 
-static void run_library_tests(void)
+/* The in-process tests (fast; also run under valgrind by check-valgrind). */
+static void test_library_api(void)
 {
   test_lib_version();
   test_lib_locale();
   test_lib_cg_tof();
+}
+
+/* The script checks: the examples and the golden files (about 6 s). */
+static void test_library_scripts(void)
+{
   lib_script_checks("./test/examples.sh", "test/examples.sh (the code examples of shwave.h and README.md)");
   lib_script_checks("./test/make_golden.sh --check", "test/make_golden.sh --check (every file of data/, byte for byte)");
 }

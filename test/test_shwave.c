@@ -1440,7 +1440,8 @@ int main(int argc, char **argv)
   test_golden();
   test_golden_converged();
   test_fem_reference();
-  run_library_tests();
+  test_library_api();
+  test_library_scripts();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
   printf("%d passed, %d failed\n", n_pass, n_fail);
   return n_fail ? 1 : 0;
