@@ -198,6 +198,8 @@ FORCE:
 #   make golden-check  test/make_golden.sh --check: regenerates every file of
 #                      data/ into a temporary directory, fails on any byte change
 #                      (make test runs it; `make golden` regenerates for real)
+#   make check-threads test/check_threads.sh: the library from four threads at once
+#                      = one after the other, under ThreadSanitizer (check-ci runs it)
 SHW_VERSION_MAJOR = $(shell sed -n 's/^\#define SHW_VERSION_MAJOR \([0-9]*\).*/\1/p' shwave.h)
 SHW_SONAME   = libshwave.so.$(SHW_VERSION_MAJOR)
 SHW_SO_REAL  = libshwave.so.$(SHW_VERSION_STRING)
@@ -216,5 +218,8 @@ examples: $(SHW_SO_REAL)
 golden-check: shwave
 	./test/make_golden.sh --check
 
-.PHONY: shared examples golden-check
+check-threads:
+	./test/check_threads.sh
+
+.PHONY: shared examples golden-check check-threads
 # ---- shared library, examples, golden files (issue 12, end) ----

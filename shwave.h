@@ -47,9 +47,10 @@
 ** every locale (the decimal separator is always '.'); the parser consults
 ** localeconv(), so it must not run while another thread calls setlocale
 ** (which C99 leaves unsafe anyway).  Numbers inside messages (err) are
-** formatted by snprintf and so follow LC_NUMERIC.  The one part that is not reentrant is
-** the command-line program's own code (shwave.c, Parts 9-10, outside the
-** library): its table of pending output files is static.
+** formatted by snprintf and so follow LC_NUMERIC.  No function casts away
+** the const of an argument or keeps a cache in it.  The one part that is
+** not reentrant is the command-line program's own code (shwave.c, Parts
+** 9-10, outside the library): its table of pending output files is static.
 */
 #ifndef SHWAVE_H
 #define SHWAVE_H

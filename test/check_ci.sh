@@ -3,7 +3,7 @@
 #   check-sanitize and check-valgrind side by side (about 2.5 min each),
 #   then check-compilers with gcc -O2 and clang -O2 (the -O0 builds take
 #   1-2 min more each: run them with make check-compilers), fuzz-smoke
-#   (10 s per target) and install-test.
+#   (10 s per target), install-test and check-threads (about 5 s).
 # Every step runs and reports even if an earlier one failed; one result line
 # per step (details of failures below it); exit 1 if any failed.
 set -u
@@ -23,6 +23,7 @@ cat build/ci-valgrind.txt
 CHECK_CONFIGS="gcc:-O2 clang:-O2" ./test/check_compilers.sh || status=1
 ./test/fuzz/run_fuzz.sh 10 || status=1
 ./test/install_test.sh || status=1
+./test/check_threads.sh || status=1
 rm -f build/ci-sanitize.txt build/ci-valgrind.txt
 echo "check-ci: $([ $status = 0 ] && echo ok || echo FAILED) in $(($(date +%s) - t0)) s"
 exit $status
