@@ -101,10 +101,11 @@ clean:
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Parts 1-8c)
 #   make install            PREFIX=/usr/local, DESTDIR: bin/shwave, include/shwave.h,
-#                           lib/libshwave.a, share/man/man1/shwave.1, lib/pkgconfig/shwave.pc
-#   make uninstall          removes those five files
+#                           lib/libshwave.a, lib/libshwave.so.X.Y.Z with its links .so.X
+#                           and .so, share/man/man1/shwave.1, lib/pkgconfig/shwave.pc
+#   make uninstall          removes those eight files
 #   make install-test       test/install_test.sh: installs into a temporary prefix and
-#                           builds and runs test/example.c against it
+#                           builds and runs test/example.c and the examples against it
 #   make check-sanitize     the suite built with ASan + UBSan (clang, else gcc)
 #   make check-compilers    the suite built by gcc -O0, gcc -O2, clang -O0, clang -O2
 #   make check-valgrind     memcheck on the runner's fast tests and on short command lines
