@@ -24,7 +24,7 @@
 # commit: see test/provenance.sh).  It describes how the files were last
 # made; it is not compared (the results do not depend on it on one platform).
 # The environment variables CC and CFLAGS name the build (make passes them).
-# Takes about 4.5 s (the ten converged files are 90% of it).
+# Takes about 4 s of CPU (25 files; the twenty converged ones are most of it).
 set -e
 cd "$(dirname "$0")/.."
 mode=write
