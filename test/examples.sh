@@ -23,8 +23,10 @@
 #      `shwave graded --case 1` at 60, 80, 100 kHz;
 #   4. prog.cpp, built by the README's second compile line, prints exactly
 #      `shwave roots --k 0.5 --N 10` (skip without c++);
-#   5. shwave_demo.py (python3, ctypes and csv only) finds the golden roots and
-#      prints the R and T of `shwave graded` at 80 kHz (skip without python3).
+#   5. shwave_demo.py (python3, ctypes and csv only): its Structure classes have
+#      the offsets and sizes of the header's structs (as the C compiler lays them
+#      out), it finds the golden roots and prints the R and T of
+#      `shwave graded` at 80 kHz (skip without python3).
 # Exit status 1 if any check failed, else 0.
 set -u
 cd "$(dirname "$0")/.." || exit 2
@@ -159,6 +161,36 @@ if ! extract shwave_demo.py "$tmp/shwave_demo.py"; then
 elif ! command -v python3 > /dev/null 2>&1; then
   skip "README shwave_demo.py not run: no python3"
 else
+  # its ctypes Structures against the header: "struct field offset" lines and
+  # "struct sizeof size", once from ctypes and once from a C program that the
+  # same script writes (a field the header lacks does not compile)
+  cat > "$tmp/layout.py" << 'PYEOF'
+import ctypes, re, sys
+src = open(sys.argv[1]).read()
+names = dict(re.findall(r"^class (\w+)\(ctypes\.Structure\):\s*# (shw_\w+)", src, re.M))
+code = src.split("\nlib.")[0].split("lib = ctypes.CDLL(sys.argv[1])", 1)[1]
+env = {"ctypes": ctypes}
+exec(code, env)
+out, c = [], ['#include <stddef.h>', '#include <stdio.h>', '#include "shwave.h"', 'int main(void)', '{']
+for py, cn in sorted(names.items()):
+    cls = env[py]
+    for f in cls._fields_:
+        out.append("%s %s %d" % (cn, f[0], getattr(cls, f[0]).offset))
+        c.append('  printf("%s %s %%d\\n", (int)offsetof(%s, %s));' % (cn, f[0], cn, f[0]))
+    out.append("%s sizeof %d" % (cn, ctypes.sizeof(cls)))
+    c.append('  printf("%s sizeof %%d\\n", (int)sizeof(%s));' % (cn, cn))
+c += ['  return 0;', '}']
+open(sys.argv[2], "w").write("\n".join(c) + "\n")
+print("\n".join(out))
+PYEOF
+  if ! python3 "$tmp/layout.py" "$tmp/shwave_demo.py" "$tmp/layout.c" > "$tmp/layout.py.out" 2>&1 ||
+     ! (cd "$tmp" && $cc -std=c99 -I"$inc" -o layout layout.c) > "$tmp/layout.log" 2>&1 ||
+     ! "$tmp/layout" > "$tmp/layout.c.out" || ! cmp -s "$tmp/layout.py.out" "$tmp/layout.c.out"; then
+    { diff "$tmp/layout.py.out" "$tmp/layout.c.out"; cat "$tmp/layout.log"; } > "$tmp/layout.err" 2>&1
+    bad "README shwave_demo.py: its ctypes Structures do not match shwave.h's structs" "$tmp/layout.err"
+  else
+    ok "README shwave_demo.py: its $(grep -c sizeof "$tmp/layout.c.out") ctypes Structures match shwave.h field by field ($(grep -vc sizeof "$tmp/layout.c.out") offsets and the sizes)"
+  fi
   cp data/fig2a_bands.csv "$tmp/fig2a_bands.csv"
   if ! (cd "$tmp" && python3 shwave_demo.py "$so" fig2a_bands.csv) > "$tmp/py.out" 2>&1; then
     bad "README shwave_demo.py fails" "$tmp/py.out"
