@@ -435,10 +435,13 @@ static void edge_u(double nu, int nmax, double z, double *u)
   }
 }
 
-/* The constant c_n of Gegenbauer's integral. */
+/* The constant c_n of Gegenbauer's integral.  tgamma, not lgamma: lgamma
+** writes the global signgam, a data race when threads call the library
+** (found by make check-threads); n <= EDGE_NMAX keeps tgamma far from
+** overflow (Gamma(66 + 2) ~ 1e94). */
 static double edge_c(double nu, int n)
 {
-  return PI * pow(2.0, 1.0 - nu) * exp(lgamma(n + 2.0 * nu) - lgamma(n + 1.0) - lgamma(nu));
+  return PI * pow(2.0, 1.0 - nu) * tgamma(n + 2.0 * nu) / (tgamma(n + 1.0) * tgamma(nu));
 }
 
 /* edge_F: F[n] = int_{-1}^{1} (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt for

@@ -1,7 +1,8 @@
 /*
 ** threads.c -- the library called from several threads at once (make
 ** check-threads, test/check_threads.sh; POSIX threads, so not part of the
-** C99 suite).  Each of NJOB jobs computes roots (shw_roots), a band gap
+** C99 suite).  Each of NJOB jobs computes roots (shw_roots, in the paper's
+** basis or the corner-exact one), a band gap
 ** list (shw_gaps), a mode value (shw_mode_new/eval) and the graded plate's R, T
 ** (shw_graded_solve), first one after the other, then all jobs at once
 ** in NJOB threads sharing one const cell; the two runs must agree bit for
@@ -37,10 +38,12 @@ static void *work(void *arg)
   int i;
   shw_opts_default(&o);
   o.N = 4 + j->id;
+  if (j->id % 2) o.basis = SHW_BASIS_EDGE;  /* both formulations, Part 5 and Part 5b */
   if ((j->rc = shw_roots(&g_cell, 0.25 * j->id, &o, &r, &j->n, NULL, j->err)) != SHW_OK) return NULL;
   for (i = 0; i < j->n && i < MAXR; i++) j->f[i] = r[i].f;
   shw_free(r);
   o.fmax = 300e3;
+  o.basis = SHW_BASIS_PAPER;
   if ((j->rc = shw_gaps(&g_cell, &o, 0, 1, 11, &gp, &j->ngap, j->err)) != SHW_OK) return NULL;
   for (i = 0; i < j->ngap && i < 4; i++) { j->gap[2 * i] = gp[i].lo; j->gap[2 * i + 1] = gp[i].hi; }
   shw_free(gp);
