@@ -2341,7 +2341,7 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
   for (g = 0; g < ng; g++) m->k2[g] = e->k + 2.0 * PI * (g - N) / c->l;
   if (n == 0) {  /* no stubs: the flat plate's mode is not a mouth problem */
     free(A); free(x); free(piv);
-    return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs: use --basis paper");
+    return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs need the paper basis (SHW_BASIS_PAPER)");
   }
   for (i = 0; i < n * n; i++) A[i] = cx_make(e->D[i], 0.0);
   clu_factor(n, A, piv, NULL);
@@ -6357,6 +6357,7 @@ int main(int argc, char **argv)
   else (void)outputs_commit(0, NULL);
   if (rc != SHW_OK) {
     if (a.set[F_FMAX]) cli_param_to_flag(err, "fmax", "--fmax");  /* the library's fmax is the flag's value */
+    if (a.set[F_BASIS]) cli_param_to_flag(err, "SHW_BASIS_PAPER", "--basis paper");
     fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
     return rc;
   }
