@@ -4924,7 +4924,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
              n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
   } else if (outside >= 0) {
-    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (--n-stubs) or another target",
+    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (nstubs) or another target",
              R->x_target[outside], R->f[outside] / 1e3, o->nstubs * o->l);
   } else if (rise >= 0) {
     snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
@@ -6909,7 +6909,10 @@ static int cmd_design(const cli *a, char *err)
   fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
                   "(band-edge rule alone: %.2f mm; design of correction %d)\n",
           1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations);
-  if (!d->met) fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+  if (!d->met) {
+    cli_param_to_flag(d->why, "nstubs", "--n-stubs");  /* the library names its parameter */
+    fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+  }
 done:
   shw_design_free(d);
   free(f); free(x);
