@@ -118,7 +118,7 @@ cli 0 roots --k 1
 cli 0 roots --k 0.5 --d-up 0.003 --w-up 0.004 --d-down 0 --out one_stub.csv
 cli 0 roots --k 0.3 --method scan --fmax 300e3 --quiet
 cli 0 roots --k 0 --d 0 --N 2
-cli 0 roots --converge --fmax 140e3 --tol 1e-3 --nlimit 60 --quiet
+cli 0 roots --converge --basis paper --fmax 140e3 --tol 1e-3 --nlimit 60 --quiet
 cli 0 table --k 1 --nmax 2 --nhigh 5 --quiet --out table.csv
 cli 0 bands --kpts 3 --quiet --out bands.csv --svg bands.svg
 cli 0 bands --kpts 2 --method scan --d-up 0.003 --w-up 0.004 --d-down 0 --fmax 200e3 --quiet --out -
@@ -156,7 +156,7 @@ cli 2 roots --w 0.02
 cli 2 roots --bogus 1
 cli 2 roots --converge --N 3
 cli 2 roots --tol 1e-3
-cli 3 roots --converge --fmax 140e3 --nlimit 20 --quiet
+cli 3 roots --converge --basis paper --fmax 140e3 --nlimit 20 --quiet
 cli 2 roots --k 1 --out /nonexistent-dir/x.csv
 cli 2 bands --kmin 1 --kmax 0
 cli 2 bands --kpts 3 --quiet --out bands2.csv --svg /nonexistent-dir/x.svg
