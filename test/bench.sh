@@ -19,6 +19,7 @@ median() {
 }
 line() { printf '%-58s %10.4f s\n' "$1" "$2"; }
 
+./test/provenance.sh "make bench: wall-clock medians"  # compiler, flags, machine, commit (issue 12)
 echo "shwave $($exe --version | cut -d' ' -f2) benchmark, median of $R runs, $(uname -m), $(nproc) cores, $(date -u +%Y-%m-%d)"
 fig2a="bands --kpts 51 --N 3 --d 0.002 --w 0.002 --quiet"
 t_count=$(median $exe $fig2a --out $tmp/count.csv)
@@ -45,8 +46,13 @@ echo "converged roots below 500 kHz, one k point (issue 15 targets: edge < 50 ms
 printf '%-44s %12s %12s %9s\n' "  cell, kl/pi" "edge 1e-9" "paper 1e-7" "ratio"
 while read -r name K geo; do
   te=$(median $exe roots --k $K --converge --tol 1e-9 $geo --quiet)
-  tp=$(R=1 median $exe roots --k $K --converge --basis paper --tol 1e-7 $geo --quiet)
-  printf '%-44s %10.4f s %10.3f s %8.0fx\n' "  $name, $K" "$te" "$tp" "$(echo "$tp / $te" | bc -l)"
+  t0=$(date +%s.%N)
+  if timeout 120 $exe roots --k $K --converge --basis paper --tol 1e-7 $geo --quiet > /dev/null 2>&1; then
+    tp=$(echo "$(date +%s.%N) - $t0" | bc -l)
+    printf '%-44s %10.4f s %10.3f s %8.0fx\n' "  $name, $K" "$te" "$tp" "$(echo "$tp / $te" | bc -l)"
+  else
+    printf '%-44s %10.4f s %12s\n' "  $name, $K" "$te" "> 120 s"
+  fi
 done <<'CELLS'
 fig2a 1 --d 0.002 --w 0.002
 fig2b 0.5 --d 0.002 --w 0.005
@@ -60,6 +66,15 @@ CELLS
 if $exe graded --help > /dev/null 2>&1; then
   t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --quiet --out $tmp/g.csv)
   line "Case 1 graded plate, 20-200 kHz, 181 frequencies" "$t"
+  # issue 15 part 2: the edge basis at --M0 8 is within 1e-5 in |u| of --M0 64 (target: under 0.5 s)
+  t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --M0 8 --quiet --out $tmp/g8.csv)
+  $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --M0 64 --quiet --out $tmp/g64.csv
+  conv=$(paste -d, $tmp/g8.csv $tmp/g64.csv | awk -F, 'NR > 1 { for (j = 2; j <= 6; j++) { d = $j - $(j + 8); if (d < 0) d = -d; if (d > m) m = d } }
+    END { printf "max |u(M0 8) - u(M0 64)| %.1e", m }')
+  line "Case 1 graded plate, 181 frequencies, --M0 8 (edge basis)" "$t"
+  printf '%-58s %s\n' "  converged:" "$conv"
+  t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --basis paper --quiet --out $tmp/gp.csv)
+  line "Case 1 graded plate, 181 frequencies, --basis paper" "$t"
 fi
 if $exe pulse --help > /dev/null 2>&1; then
   t=$(median $exe pulse --case 1 --f0 80e3 --receivers 0.4,0.8 --tmax 2e-3 --quiet --out $tmp/p.csv)

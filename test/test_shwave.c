@@ -1379,10 +1379,12 @@ static void test_bloch_cg(void)
 }
 
 #include "test_graded.c"
+#include "test_edge_graded.c"
 #include "test_pulse.c"
 #include "test_hostile.c"
 #include "test_edge.c"
 #include "test_design.c"
+#include "test_library.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1445,6 +1447,7 @@ int main(int argc, char **argv)
   test_mode_files();
   run_pulse_tests();
   run_graded_tests();
+  test_edge_graded();
   test_graded_cli();
   test_hostile();
   run_design_tests();
@@ -1453,6 +1456,8 @@ int main(int argc, char **argv)
   test_golden();
   test_golden_converged();
   test_fem_reference();
+  test_library_api();
+  test_library_scripts();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
   printf("%d passed, %d failed\n", n_pass, n_fail);
   return n_fail ? 1 : 0;
