@@ -55,6 +55,11 @@
 ** (the unequal-stub cell of the tests to ~1e-9, the paper's to ~1e-10). */
 #define EDGE_NA_DEFAULT 8
 
+/* The paper's aluminium (Section 3): shear modulus [Pa] and density
+** [kg/m^3].  One definition for every default cell of the library. */
+#define SHW_AL_MU 26.32e9
+#define SHW_AL_RHO 2700.0
+
 /* Writes a formatted one-line message into err (SHW_ERRLEN bytes) if err is
 ** not NULL, and returns code. */
 #include <stdarg.h>
@@ -81,8 +86,8 @@ void shw_cell_default(shw_cell *c)
   c->h = 0.25 * c->l;            /* 2h = 0.5 l */
   c->d_up = c->d_down = 0.2 * c->l;
   c->w_up = c->w_down = 0.2 * c->l;
-  c->mu = 26.32e9;               /* aluminium */
-  c->rho = 2700.0;
+  c->mu = SHW_AL_MU;             /* aluminium, Section 3 */
+  c->rho = SHW_AL_RHO;
 }
 
 void shw_opts_default(shw_opts *o)
@@ -147,7 +152,9 @@ static int cell_symmetric(const shw_cell *c)
 /* Part 2. The fields in the plate and the stubs (Eqs. 2-7)               */
 /* ====================================================================== */
 /*
-** Plate, Eq. (2): u = sum_g [A_g cos(k1 x1) + B_g sin(k1 x1)] exp(i k2 x2).
+** Plate, Eq. (2): u = sum_g [A_g cos(k1 x1) + B_g sin(k1 x1)] exp(i k2 x2),
+** with k1^2 = (omega/c)^2 - k2^2 from the wave equation, Eq. (1), and the
+** traction T31 = mu du/dx1 of Eq. (3).
 ** The paper's basis fails twice: sin(k1 x1) vanishes identically at the
 ** cut-off k1 = 0 (a spurious singular system), and for evanescent orders
 ** (k1 = i kappa) cos and sin grow like cosh(kappa h) and overflow at large
@@ -176,9 +183,9 @@ static void plate_face(double z, double h, double *C, double *S, double *zS)
 {
   if (z > 0.0) {
     double k = sqrt(z), x = k * h;
-    *C = cos(x);
-    *S = sin(x) / k;
-    *zS = k * sin(x);
+    *C = cos(x);          /* Eq. (2) at x1 = h: cos(k1 h) */
+    *S = sin(x) / k;      /* Eq. (2), sin(k1 h) / k1: erratum 8 */
+    *zS = k * sin(x);     /* Eq. (3): -d/dx1 cos(k1 x1) at x1 = h */
   } else if (z == 0.0) {
     *C = 1.0;
     *S = h;
@@ -198,8 +205,8 @@ static void stub_base(double q2, double d, double *val, double *slope)
 {
   if (q2 > 0.0) {
     double q = sqrt(q2);
-    *val = cos(q * d);
-    *slope = q * sin(q * d);
+    *val = cos(q * d);        /* Eq. (4) at x1 = h (and Eq. (5) at x1 = -h), over 2 C_n */
+    *slope = q * sin(q * d);  /* Eq. (6): the stub's T31 / (mu 2 C_n) at its base */
   } else if (q2 == 0.0) {
     *val = 1.0;
     *slope = 0.0;
@@ -239,6 +246,9 @@ static double sinc_shift(double a, double x, int n, int plus)
   return s / x;
 }
 
+/* Eq. (13) (and its twin for the lower stub after Eq. (14b), which the
+** text leaves unnumbered: Eq. (15) by position) for one order k2, width w
+** and stub mode n, in the sinc form of the banner (erratum 7). */
 static cx overlap_M(double k2, double w, int n)
 {
   double a = 0.5 * k2 * w, hn = 0.5 * n * PI;
@@ -464,7 +474,7 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
   s->ng = 2 * o->N + 1;
   s->ns = (o->Ns < 0 ? o->N : o->Ns) + 1;
   s->k = K * PI / c->l;
-  s->cs = sqrt(c->mu / c->rho);
+  s->cs = sqrt(c->mu / c->rho);  /* c_SH0 of Eq. (1) */
   s->up = stub_present(c->d_up, c->w_up);
   s->dn = stub_present(c->d_down, c->w_down);
   s->sym = cell_symmetric(c);
@@ -489,11 +499,11 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
       return rc;
     }
   }
-  for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l;
+  for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi g / l, erratum 3 */
   for (n = 0; n < s->ns; n++)
     for (g = 0; g < s->ng; g++) {
-      s->Mu[n * s->ng + g] = s->up ? overlap_M(s->k2[g], c->w_up, n) : cx_make(0, 0);
-      s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0);
+      s->Mu[n * s->ng + g] = s->up ? overlap_M(s->k2[g], c->w_up, n) : cx_make(0, 0);   /* Eq. (13) */
+      s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0); /* Eq. (15) */
       s->mu_r[n * s->ng + g] = (n & 1) ? s->Mu[n * s->ng + g].im : s->Mu[n * s->ng + g].re;
       s->md_r[n * s->ng + g] = (n & 1) ? s->Md[n * s->ng + g].im : s->Md[n * s->ng + g].re;
     }
@@ -534,7 +544,23 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
 */
 
 /* Assembles the unreduced matrix of `block` at angular frequency om into
-** s->A (row-major, dimension returned). */
+** s->A (row-major, dimension returned).  BLOCK_FULL, before the row scales
+** (traction rows times rs_g = 1 / (l (1/h + kappa_g)), displacement rows
+** divided by N_n), with C_g, S_g, zS_g = plate_face(k1_g^2) and val_n,
+** slope_n = stub_base(q_n^2) (p_m, val_m, slope_m for the lower stub):
+**
+**            columns:  a_g (ng)       b_g (ng)      C_n (ns)               D_m (ns)
+**   rows g  (12b):    -l zS_g d_gg'   l C_g d_gg'   -conj(M_ng) slope_n    0
+**   rows g  (14b):    +l zS_g d_gg'   l C_g d_gg'   0                      +conj(M_mg) slope_m
+**   rows n  (12a):    -M_ng C_g       -M_ng S_g     N_n val_n d_nn'        0
+**   rows m  (14a):    -M_mg C_g       +M_mg S_g     0                      N_m val_m d_mm'
+**
+** (12b): l u'_g(h) = sum_n conj(M_ng) q_n sin(q_n d) C_n, the traction
+** continuity Eq. (8a) projected, i.e. Eq. (10a) on exp(-i k2 x2); (12a):
+** the displacement continuity Eq. (8b) projected, i.e. Eq. (10b) on the
+** stub modes; (14b), (14a) the same at x1 = -h from Eqs. (9a), (9b),
+** (11a), (11b).  BLOCK_S keeps columns a, C and rows (12b), (12a);
+** BLOCK_A columns b, C and the same rows. */
 static int unreduced_assemble(solver *s, double om, int block)
 {
   const shw_cell *c = &s->c;
@@ -543,59 +569,59 @@ static int unreduced_assemble(solver *s, double om, int block)
   int colC = nplate, colD = nplate + (s->up ? ns : 0);
   int rowDn = ng, rowCu = (block == BLOCK_FULL) ? 2 * ng : ng;
   int rowCd = rowCu + (s->up ? ns : 0);
-  double w2 = (om / s->cs) * (om / s->cs);
+  double k0sq = (om / s->cs) * (om / s->cs);  /* (omega/c)^2 [1/m^2] */
   cx *A = s->A;
   memset(A, 0, sizeof(cx) * (size_t)n * n);
   for (g = 0; g < ng; g++) {
-    double z = w2 - s->k2[g] * s->k2[g], C, S, zS, kap = z < 0 ? sqrt(-z) : 0.0;
+    double z = k0sq - s->k2[g] * s->k2[g], C, S, zS, kap = z < 0 ? sqrt(-z) : 0.0;
     double rs = 1.0 / (c->l * (1.0 / c->h + kap));
     int ca = (block == BLOCK_A) ? -1 : g;                        /* column of a_g */
     int cb = (block == BLOCK_FULL) ? ng + g : (block == BLOCK_A ? g : -1); /* of b_g */
     plate_face(z, c->h, &C, &S, &zS);
     /* traction rows: l u'(h) (upper), l u'(-h) (lower) */
-    if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);
-    if (cb >= 0) A[g * n + cb] = cx_make(c->l * C * rs, 0.0);
+    if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* Eq. (12b) */
+    if (cb >= 0) A[g * n + cb] = cx_make(c->l * C * rs, 0.0);    /* Eq. (12b) */
     if (block == BLOCK_FULL) {
-      A[(rowDn + g) * n + ca] = cx_make(c->l * zS * rs, 0.0);
-      A[(rowDn + g) * n + cb] = cx_make(c->l * C * rs, 0.0);
+      A[(rowDn + g) * n + ca] = cx_make(c->l * zS * rs, 0.0);    /* Eq. (14b), misprinted: erratum 5 */
+      A[(rowDn + g) * n + cb] = cx_make(c->l * C * rs, 0.0);     /* Eq. (14b) */
     }
     /* displacement rows: - M_ng u_g(+-h) */
     for (m = 0; m < ns; m++) {
       if (s->up) {
         cx M = cx_scale(s->Mu[m * ng + g], -1.0 / stub_norm(m, c->w_up));
-        if (ca >= 0) A[(rowCu + m) * n + ca] = cx_scale(M, C);
-        if (cb >= 0) A[(rowCu + m) * n + cb] = cx_scale(M, S);
+        if (ca >= 0) A[(rowCu + m) * n + ca] = cx_scale(M, C);  /* Eq. (12a) */
+        if (cb >= 0) A[(rowCu + m) * n + cb] = cx_scale(M, S);  /* Eq. (12a) */
       }
       if (s->dn && block == BLOCK_FULL) {
         cx M = cx_scale(s->Md[m * ng + g], -1.0 / stub_norm(m, c->w_down));
-        A[(rowCd + m) * n + ca] = cx_scale(M, C);
-        A[(rowCd + m) * n + cb] = cx_scale(M, -S);
+        A[(rowCd + m) * n + ca] = cx_scale(M, C);   /* Eq. (14a) */
+        A[(rowCd + m) * n + cb] = cx_scale(M, -S);  /* Eq. (14a): u(-h) = a C - b S */
       }
     }
     /* stub columns in the traction rows */
     for (m = 0; m < ns; m++) {
       if (s->up) {
         double al = m * PI / c->w_up, val, slope;
-        stub_base(w2 - al * al, c->d_up, &val, &slope);
-        A[g * n + colC + m] = cx_scale(cx_conj(s->Mu[m * ng + g]), -slope * rs);
+        stub_base(k0sq - al * al, c->d_up, &val, &slope);
+        A[g * n + colC + m] = cx_scale(cx_conj(s->Mu[m * ng + g]), -slope * rs);  /* Eq. (12b), Eq. (6) */
       }
       if (s->dn && block == BLOCK_FULL) {
         double al = m * PI / c->w_down, val, slope;
-        stub_base(w2 - al * al, c->d_down, &val, &slope);
-        A[(rowDn + g) * n + colD + m] = cx_scale(cx_conj(s->Md[m * ng + g]), slope * rs);
+        stub_base(k0sq - al * al, c->d_down, &val, &slope);
+        A[(rowDn + g) * n + colD + m] = cx_scale(cx_conj(s->Md[m * ng + g]), slope * rs);  /* Eq. (14b), Eq. (7) */
       }
     }
   }
   for (m = 0; m < ns; m++) {  /* N_n cos(q d) C_n / N_n */
     if (s->up) {
       double al = m * PI / c->w_up, val, slope;
-      stub_base(w2 - al * al, c->d_up, &val, &slope);
-      A[(rowCu + m) * n + colC + m] = cx_make(val, 0.0);
+      stub_base(k0sq - al * al, c->d_up, &val, &slope);
+      A[(rowCu + m) * n + colC + m] = cx_make(val, 0.0);  /* Eq. (12a), Eq. (4) */
     }
     if (s->dn && block == BLOCK_FULL) {
       double al = m * PI / c->w_down, val, slope;
-      stub_base(w2 - al * al, c->d_down, &val, &slope);
-      A[(rowCd + m) * n + colD + m] = cx_make(val, 0.0);
+      stub_base(k0sq - al * al, c->d_down, &val, &slope);
+      A[(rowCd + m) * n + colD + m] = cx_make(val, 0.0);  /* Eq. (14a), Eq. (5) */
     }
   }
   return n;
@@ -616,6 +642,20 @@ static clu_det unreduced_det(solver *s, double om, int block)
 /*         (Eqs. 16-17)                                                   */
 /* ====================================================================== */
 /*
+** The bridge from Part 4 to the paper's Eq. (16).  Eq. (12a) gives
+** C_n = sum_g' M_ng' U+_g' / (N_n cos(q_n d)), U+_g = u_g(h) = a C(h) + b S(h);
+** put into Eq. (12b): l u'_g(h) = sum_g' X_up_gg' U+_g'.  At x1 = -h the
+** plate's outward normal is -x1, and Eqs. (14a), (14b) give likewise
+** l (-u'_g(-h)) = sum_g' X_down_gg' U-_g', U-_g = a C(h) - b S(h).  The
+** faces fix the strip: a = Us / C(h), b = Ua / S(h) with Us = (U+ + U-)/2,
+** Ua = (U+ - U-)/2, so [u'(h); -u'(-h)] = K_g [U+; U-] with
+**     K_g = (1/2) [pS + pA, pS - pA; pS - pA, pS + pA]
+** (the strip's dynamic stiffness: outward face slope per face value).  In
+** the paper's A = a, B = b / k1, Eq. (16a) reads X_up U+ - l u'(h) = 0 and
+** Eq. (16b) l (-u'(-h)) - X_down U- = 0: the rows of l K_g U - X U = 0 with
+** the first negated.  With U+ = Us + Ua, U- = Us - Ua, the sum and the
+** difference of the two rows are twice the rows of H below: the factor 1/2.
+**
 ** Eliminating C_n and D_m from Part 4 gives the paper's Eq. (16), with
 **   X_up_{g g'} = sum_n q_n tan(q_n d_up) conj(M_ng) M_ng' / N_n       (17)
 ** and X_down built the same way from the lower stub (the paper's Eq. (17)
@@ -647,8 +687,9 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** clamped base (q d = (j + 1/2) pi), all known in closed form.
 **
 ** det(H) has poles at those clamped frequencies, where it changes sign
-** without a root: the roots are therefore polished on the pole-free
-** determinant of Part 4, never on det(H).
+** without a root: a root is polished on det(H) only where the clamped
+** count J0 is the same at both ends of its bracket (no pole inside; see
+** polish_root), otherwise on the pole-free determinant of Part 4.
 */
 
 /* #{j >= 0 : (j + 1/2) pi < x}: clamped frequencies of a quarter-wave piece. */
@@ -671,8 +712,8 @@ static void strip_terms(double z, double h, double *pS, double *pA, int *nS, int
   *nS = *nA = 0;
   if (z > 0.0) {
     double k = sqrt(z), x = k * h, t = tan(x);
-    *pS = -k * t;
-    *pA = k / t;
+    *pS = -k * t;   /* Eqs. (2)-(3): u' / u at x1 = h of cos(k1 x1) */
+    *pA = k / t;    /* Eqs. (2)-(3): u' / u at x1 = h of sin(k1 x1) */
     *nS = count_quarter(x);
     *nA = count_half(x);
   } else if (z == 0.0) {
@@ -692,7 +733,7 @@ static void stub_terms(double q2, double d, double *t, int *nc)
   *nc = 0;
   if (q2 > 0.0) {
     double q = sqrt(q2);
-    *t = q * tan(q * d);
+    *t = q * tan(q * d);   /* Eq. (17): q_n tan(q_n d), from Eqs. (4), (6) */
     *nc = count_quarter(q * d);
   } else if (q2 == 0.0) {
     *t = 0.0;
@@ -702,11 +743,12 @@ static void stub_terms(double q2, double d, double *t, int *nc)
   }
 }
 
-/* X of Eq. (17) for one stub into s->X (ng x ng, real symmetric):
+/* X of Eq. (17) for one stub into s->X (ng x ng, real symmetric) at
+** k0sq = (omega/c)^2:
 ** X_gg' = sum_n t_n conj(M_ng) M_ng' / N_n = sum_n t_n m_ng m_ng' / N_n,
 ** since M_ng = i^(n mod 2) m_ng with m real (Part 3).  Adds the clamped
 ** counts of the stub modes to *J0. */
-static void stub_X(solver *s, const double *m, double w, double d, double w2, int *J0)
+static void stub_X(solver *s, const double *m, double w, double d, double k0sq, int *J0)
 {
   int n, g, gp, ng = s->ng;
   double *X = s->X;
@@ -715,14 +757,14 @@ static void stub_X(solver *s, const double *m, double w, double d, double w2, in
     double al = n * PI / w, t;
     int nc;
     const double *mn = m + (size_t)n * ng;
-    stub_terms(w2 - al * al, d, &t, &nc);
+    stub_terms(k0sq - al * al, d, &t, &nc);
     *J0 += nc;
     t /= stub_norm(n, w);
     if (t == 0.0) continue;
     for (g = 0; g < ng; g++) {
       double a = t * mn[g];
       if (a == 0.0) continue;
-      for (gp = g; gp < ng; gp++) X[g * ng + gp] += a * mn[gp];
+      for (gp = g; gp < ng; gp++) X[g * ng + gp] += a * mn[gp];  /* Eq. (17), X_down corrected: erratum 1 */
     }
   }
   for (g = 0; g < ng; g++)
@@ -743,17 +785,17 @@ static int hermitian_assemble(solver *s, double om, int block, int *J0)
 {
   const shw_cell *c = &s->c;
   int ng = s->ng, n = (block == BLOCK_FULL) ? 2 * ng : ng, g;
-  double w2 = (om / s->cs) * (om / s->cs);
+  double k0sq = (om / s->cs) * (om / s->cs);  /* (omega/c)^2 [1/m^2] */
   double *H = s->H;
   memset(H, 0, sizeof(double) * (size_t)n * n);
   *J0 = 0;
   for (g = 0; g < ng; g++) {
     double pS, pA;
     int nS, nA;
-    strip_terms(w2 - s->k2[g] * s->k2[g], c->h, &pS, &pA, &nS, &nA);
+    strip_terms(k0sq - s->k2[g] * s->k2[g], c->h, &pS, &pA, &nS, &nA);
     if (block == BLOCK_FULL) {
-      H[g * n + g] = c->l * pS;
-      H[(ng + g) * n + ng + g] = c->l * pA;
+      H[g * n + g] = c->l * pS;                /* Eq. (16): (16b) - (16a), halved */
+      H[(ng + g) * n + ng + g] = c->l * pA;    /* Eq. (16): -(16a) - (16b), halved */
       *J0 += nS + nA;
     } else if (block == BLOCK_S) {
       H[g * n + g] = c->l * pS;
@@ -767,17 +809,17 @@ static int hermitian_assemble(solver *s, double om, int block, int *J0)
     /* the four blocks of -(Xu + Xd)/2 and -(Xu - Xd)/2 */
     int r, q;
     if (s->up) {
-      stub_X(s, s->mu_r, c->w_up, c->d_up, w2, J0);
+      stub_X(s, s->mu_r, c->w_up, c->d_up, k0sq, J0);
       for (r = 0; r < 2; r++)
-        for (q = 0; q < 2; q++) add_X(s, H, n, r * ng, q * ng, -0.5);
+        for (q = 0; q < 2; q++) add_X(s, H, n, r * ng, q * ng, -0.5);  /* X_up of Eq. (16a) */
     }
     if (s->dn) {
-      stub_X(s, s->md_r, c->w_down, c->d_down, w2, J0);
+      stub_X(s, s->md_r, c->w_down, c->d_down, k0sq, J0);
       for (r = 0; r < 2; r++)
-        for (q = 0; q < 2; q++) add_X(s, H, n, r * ng, q * ng, r == q ? -0.5 : 0.5);
+        for (q = 0; q < 2; q++) add_X(s, H, n, r * ng, q * ng, r == q ? -0.5 : 0.5);  /* X_down of Eq. (16b) */
     }
   } else if (s->up) {
-    stub_X(s, s->mu_r, c->w_up, c->d_up, w2, J0);
+    stub_X(s, s->mu_r, c->w_up, c->d_up, k0sq, J0);
     add_X(s, H, n, 0, 0, -1.0);
   }
   return n;
@@ -834,7 +876,7 @@ static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 ** family nu = 1/6 (n = 0..na-1) then nu = 5/6 (n = 0..nb-1).  The factor
 ** i^n makes every matrix below real (as M = i^n m does in Part 3).
 **
-** Plate (Eqs. 2, 3 with Neumann data; order gamma, k_g = k + 2 pi gamma / l,
+** Plate (Eq. (2), Eq. (3) with Neumann data; order gamma, k_g = k + 2 pi gamma / l,
 ** k1^2 = (omega/c)^2 - k_g^2).  With G_g = (1/l) int g e^{-i k_g x2} dx2,
 **     u(+h) = sum_g e^{i k_g x2} [ (P+Q)/2 G_up + (P-Q)/2 G_dn ],
 **     u(-h) = sum_g e^{i k_g x2} [ (P-Q)/2 G_up + (P+Q)/2 G_dn ],
@@ -843,12 +885,13 @@ static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 ** P is the compliance of the strip's symmetric motion cos(k1 x1), Q of
 ** the antisymmetric sin(k1 x1).
 **
-** Stub (Eqs. 4-5; modes phi_j = cos(alpha_j (x2 + w/2)), alpha_j = j pi / w,
+** Stub (Eq. (4), Eq. (5); modes phi_j = cos(alpha_j (x2 + w/2)), alpha_j = j pi / w,
 ** q_j^2 = (omega/c)^2 - alpha_j^2, N_j = int phi_j^2): traction
 ** continuity at the mouth fixes C_j q_j sin(q_j d) N_j = int g phi_j, so
 **     u_stub(mouth) = sum_j phi_j T_j / N_j int g phi_j,  T_j = cot(q_j d)/q_j.
 **
-** Galerkin.  u_plate = u_stub on each mouth, tested with the same
+** Galerkin.  u_plate = u_stub on each mouth (Eq. (8b), Eq. (9b); the
+** traction conditions Eq. (8a), Eq. (9a) hold by construction), tested with the same
 ** functions, gives D(omega) c = 0 with the real symmetric
 **     D = (1/l) sum_g f_g f_g^T [P, Q blocks] + sum_j (-T_j / N_j) s_j s_j^T,
 **     f_i(g) = int psi_i e^{-i k_g x2} i^(n_i) = (w/2) c_n sgn(k_g)^n u_n(|k_g| w/2),
@@ -948,7 +991,8 @@ static void edge_values(const esolver *e, double z, double *val)
 }
 
 /* f_i(gamma) of Part 5b at k_g for a mouth of width w into f[nf]: the
-** Gegenbauer integral F_n(k_g w / 2) of Part 3b times i^n (real) and w/2. */
+** Gegenbauer integral F_n(k_g w / 2) of Part 3b times i^n (real) and w/2
+** (Eq. (13) with psi_i in place of the stub's cosine). */
 static void edge_plate_row(const esolver *e, double kg, double w, double *f)
 {
   cx Fa[EDGE_NMAX + 1], Fb[EDGE_NMAX + 1];
@@ -1404,8 +1448,8 @@ static void edge_strip(double z, double h, double *P, double *Q, double *pp, dou
   *nP = *nQ = 0;
   if (z > 0.0) {
     double k1 = sqrt(z), x = k1 * h, s2 = sin(2.0 * x);
-    *P = -cos(x) / (k1 * sin(x));
-    *Q = sin(x) / (k1 * cos(x));
+    *P = -cos(x) / (k1 * sin(x));      /* Eqs. (2)-(3): u / u' at x1 = h of cos(k1 x1) */
+    *Q = sin(x) / (k1 * cos(x));       /* Eqs. (2)-(3): u / u' at x1 = h of sin(k1 x1) */
     *pp = -cos(2.0 * x) / (k1 * s2);   /* (tan x - cot x) / 2 = -cot 2x */
     *pm = -1.0 / (k1 * s2);            /* -(tan x + cot x) / 2 = -1 / sin 2x */
     *nP = count_half(x) + 1;           /* k1 h = j pi, j >= 0 (j = 0: the cut-off) */
@@ -1429,7 +1473,7 @@ static double edge_stub_comp(double q2, double d, int *nc)
   if (q2 > 0.0) {
     double q = sqrt(q2), x = q * d;
     *nc = count_half(x) + 1;           /* q d = j' pi, j' >= 0 */
-    return -cos(x) / (q * sin(x));
+    return -cos(x) / (q * sin(x));     /* Eqs. (4), (6): -u / u' at the base, reciprocal of Eq. (17)'s q tan(q d) */
   }
   if (q2 == 0.0) return EDGE_HUGE;
   {
@@ -1489,7 +1533,7 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
     for (a = 0; a < nmo; a++)
       for (b = a; b < nmo; b++) {  /* the upper triangle; mirrored below */
         const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
-        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb, a == b);
+        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb, a == b); /* Eq. (8b), Eq. (9b): plate side */
       }
   }
   for (mi = 0; mi < nmo; mi++) {
@@ -1501,7 +1545,7 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
       t = edge_stub_comp(W2 - al * al, mo->d, &nc);
       *Jfree += nc;
       edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
-                 mo->sp + j * nr[mi], 1);
+                 mo->sp + j * nr[mi], 1);  /* Eq. (8b), Eq. (9b): stub side */
     }
     edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2, (mo->J1 + 1) * PI / mo->w);   /* far modes */
   }
@@ -1549,8 +1593,9 @@ static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
 ** count (default): J(omega) of Part 5 counts the roots below omega exactly,
 **   so none can be missed or counted twice.  The interval [0, omega_max) is
 **   bisected on the count until each piece holds one root; the root is then
-**   polished by Brent's method on the pole-free determinant of Part 4,
-**   which changes sign exactly once there.  Roots that stay together down to the last bit
+**   polished by Brent's method (polish_root) on det(H) of Part 5 when the
+**   clamped count J0 shows no pole in the piece, else on the pole-free
+**   determinant of Part 4; either changes sign exactly once there.  Roots that stay together down to the last bit
 **   are degenerate and reported once for each unit of multiplicity.
 **
 ** scan (the paper's): the unreduced determinant of Part 4 is sampled on a
@@ -1815,7 +1860,7 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **ro
   for (g = -o->N; g <= o->N; g++) {
     double k2 = k + 2.0 * PI * g / c->l;
     for (m = 0;; m++) {
-      double km = m * PI / (2.0 * c->h), f = cs * sqrt(k2 * k2 + km * km) / (2.0 * PI);
+      double km = m * PI / (2.0 * c->h), f = cs * sqrt(k2 * k2 + km * km) / (2.0 * PI); /* Eq. (18) */
       if (f >= o->fmax) break;
       if (rootlist_push(&L, f, (m & 1) ? 'A' : 'S') != SHW_OK) {
         free(L.r);
@@ -2025,8 +2070,9 @@ static int total_count(solver *s, double om, const int *blocks, int nb, int *cnt
 /* solver_nth_root: the band-th eigenfrequency (1-based, ascending over all
 ** blocks, or over block number `only` of cell_blocks() alone when
 ** only >= 0) below om_hi, as an angular frequency in *om, with its parity.
-** Isolated by bisection on the eigenvalue count, polished by Brent on the
-** matched determinant of its block.  Returns SHW_OK, SHW_EINPUT when fewer
+** Isolated by bisection on the eigenvalue count, polished by Brent
+** (polish_root: on det(H) when no pole is in the bracket, else on the
+** matched determinant of its block).  Returns SHW_OK, SHW_EINPUT when fewer
 ** than `band` roots lie below om_hi, or SHW_ENUMERIC. */
 static int solver_nth_root(solver *s, int band, double om_hi, int only, double *om, char *parity, char *err)
 {
@@ -2136,6 +2182,12 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
 /* The relative width below which two band edges are taken to touch. */
 #define SHW_GAP_MIN 1e-7
 
+/* shw_gaps looks for roots up to this multiple of fmax: a band that dips
+** below fmax may rise above it elsewhere in the zone, and the gap above it
+** is only known once the whole band is.  The margin is a choice, not a
+** bound: a band wider than 0.5 fmax would be cut. */
+#define GAPS_FMAX_MARGIN 1.5
+
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
              int *ngaps, char *err)
 {
@@ -2145,7 +2197,7 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
   shw_gap *G = NULL;
   if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
   if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
-  oe.fmax = 1.5 * o->fmax;  /* so that the band above the last gap is whole */
+  oe.fmax = GAPS_FMAX_MARGIN * o->fmax;  /* so that the band above the last gap is whole */
   r = calloc(kpts, sizeof *r);
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
@@ -2216,8 +2268,8 @@ static void plate_basis(double z, double h, double x1, double *C, double *S, dou
 {
   if (z > 0.0) {
     double k = sqrt(z);
-    *C = cos(k * x1); *S = sin(k * x1) / k;
-    *dC = -k * sin(k * x1); *dS = cos(k * x1);
+    *C = cos(k * x1); *S = sin(k * x1) / k;      /* Eq. (2) */
+    *dC = -k * sin(k * x1); *dS = cos(k * x1);   /* Eq. (3) over mu */
   } else if (z == 0.0) {
     *C = 1.0; *S = x1; *dC = 0.0; *dS = 1.0;
   } else {  /* cosh, sinh/kappa times exp(-kappa h), without overflow */
@@ -2234,7 +2286,7 @@ static void stub_profile(double q2, double d, double s, double *v, double *dv)
 {
   if (q2 > 0.0) {
     double q = sqrt(q2);
-    *v = cos(q * s); *dv = -q * sin(q * s);
+    *v = cos(q * s); *dv = -q * sin(q * s);  /* Eq. (4), Eq. (5); Eq. (6), Eq. (7) over mu */
   } else if (q2 == 0.0) {
     *v = 1.0; *dv = 0.0;
   } else {
@@ -2248,13 +2300,13 @@ static void stub_profile(double q2, double d, double s, double *v, double *dv)
 static void mode_plate(const shw_mode *m, double x1, double x2, cx *u, cx *du1)
 {
   int g;
-  double w2 = (m->om / m->cs) * (m->om / m->cs);
+  double k0sq = (m->om / m->cs) * (m->om / m->cs);
   *u = cx_make(0, 0);
   *du1 = cx_make(0, 0);
   for (g = 0; g < m->ng; g++) {
     double C, S, dC, dS;
     cx e = cx_make(cos(m->k2[g] * x2), sin(m->k2[g] * x2)), v, dv;
-    plate_basis(w2 - m->k2[g] * m->k2[g], m->c.h, x1, &C, &S, &dC, &dS);
+    plate_basis(k0sq - m->k2[g] * m->k2[g], m->c.h, x1, &C, &S, &dC, &dS);
     v = cx_add(cx_scale(m->a[g], C), cx_scale(m->b[g], S));
     dv = cx_add(cx_scale(m->a[g], dC), cx_scale(m->b[g], dS));
     *u = cx_add(*u, cx_mul(v, e));
@@ -2268,16 +2320,16 @@ static void mode_stub(const shw_mode *m, int up, double x1, double x2, cx *u, cx
 {
   int n;
   double w = up ? m->c.w_up : m->c.w_down, d = up ? m->c.d_up : m->c.d_down;
-  double w2 = (m->om / m->cs) * (m->om / m->cs), s = up ? m->c.h + d - x1 : m->c.h + d + x1;
+  double k0sq = (m->om / m->cs) * (m->om / m->cs), s = up ? m->c.h + d - x1 : m->c.h + d + x1;
   const cx *A = up ? m->C : m->D;
   *u = cx_make(0, 0);
   *du1 = cx_make(0, 0);
   if (!(up ? m->up : m->dn)) return;
   for (n = 0; n < m->ns; n++) {
     double al = n * PI / w, v, dv, cw = cos(al * (x2 + 0.5 * w));
-    stub_profile(w2 - al * al, d, s, &v, &dv);
+    stub_profile(k0sq - al * al, d, s, &v, &dv);
     *u = cx_add(*u, cx_scale(A[n], v * cw));
-    *du1 = cx_add(*du1, cx_scale(A[n], (up ? -dv : dv) * cw));  /* ds/dx1 = -1 (up), +1 (down) */
+    *du1 = cx_add(*du1, cx_scale(A[n], (up ? -dv : dv) * cw));  /* ds/dx1 = -1 (up, Eq. (6)), +1 (down, Eq. (7)) */
   }
 }
 
@@ -2526,11 +2578,20 @@ static int sband_at(const shw_cell *c, const shw_opts *o, int only, int j, doubl
   return rc;
 }
 
+/* shw_bloch_cg samples each band at CG_NK points in K = 0..1 (16 steps of
+** 1/16: the first sign change of f_j(K) - f on this grid brackets the
+** crossing; two crossings within one step would be seen as none), and
+** differentiates with steps CG_DK and CG_DK / 2 in K, extrapolated: a
+** truncation error O(CG_DK^4) against a rounding error ~ (root precision)
+** / CG_DK, together below the 1e-8 that test_bloch_cg asks of c_g. */
+#define CG_NK 17
+#define CG_DK 1e-4
+
 int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
                  char *err)
 {
-  enum { NK = 17 };
-  double fk[NK], h = 1e-4;
+  enum { NK = CG_NK };
+  double fk[NK], h = CG_DK;
   int j, i, rc, only, sym = cell_symmetric(c);
   shw_opts oe = *o;
   if (parity == 'S' || parity == 'A') {
@@ -2775,13 +2836,21 @@ out:
   return rc;
 }
 
+/* The levels of shw_roots_converged (README, "The paper basis'
+** extrapolation"): N from CONV_N_START, where the fitted powers N^(-4/3),
+** N^(-2), ... already describe the error, each level's target
+** CONV_N_GROWTH times the last (levels ~25% apart, rounded up to the
+** step of conv_step). */
+#define CONV_N_START 20.0
+#define CONV_N_GROWTH 1.25
+
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
                         int *nroots, shw_info *info, char *err)
 {
   enum { MAXLEV = 64 };
   int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0, nfit = 0;
   shw_root *R[MAXLEV];
-  double target = 20.0, worst = 0;
+  double target = CONV_N_START, worst = 0;
   shw_opts oe = *o;
   rootlist L = {0, 0, NULL};
   if (!(tol > 0 && tol < 1)) return fail(err, SHW_EINPUT, "tol must be in (0, 1)");
@@ -2796,7 +2865,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
   while (!done) {
     int N = s * (int)ceil(target / s - 1e-9);
     shw_info in;
-    target *= 1.25;
+    target *= CONV_N_GROWTH;
     if (lev > 0 && N <= Nl[lev - 1]) continue;
     if (N > nmax || lev == MAXLEV) break;
     oe.N = N;
