@@ -559,7 +559,7 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
 ** continuity Eq. (8a) projected, i.e. Eq. (10a) on exp(-i k2 x2); (12a):
 ** the displacement continuity Eq. (8b) projected, i.e. Eq. (10b) on the
 ** stub modes; (14b), (14a) the same at x1 = -h from Eqs. (9a), (9b),
-** (11a), (11b).  BLOCK_S keeps columns a, C and rows (12b), (12a);
+** Eq. (11a), Eq. (11b).  BLOCK_S keeps columns a, C and rows (12b), (12a);
 ** BLOCK_A columns b, C and the same rows. */
 static int unreduced_assemble(solver *s, double om, int block)
 {

@@ -1382,6 +1382,7 @@ static void test_bloch_cg(void)
 #include "test_pulse.c"
 #include "test_edge.c"
 #include "test_design.c"
+#include "test_book.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1446,6 +1447,7 @@ int main(int argc, char **argv)
   run_graded_tests();
   test_graded_cli();
   run_design_tests();
+  run_book_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
