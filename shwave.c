@@ -582,7 +582,7 @@ static int unreduced_assemble(solver *s, double om, int block)
     if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* Eq. (12b) */
     if (cb >= 0) A[g * n + cb] = cx_make(c->l * C * rs, 0.0);    /* Eq. (12b) */
     if (block == BLOCK_FULL) {
-      A[(rowDn + g) * n + ca] = cx_make(c->l * zS * rs, 0.0);    /* Eq. (14b), misprinted: erratum 5 */
+      A[(rowDn + g) * n + ca] = cx_make(c->l * zS * rs, 0.0);    /* Eq. (14b), garbled in our copy: erratum 5 */
       A[(rowDn + g) * n + cb] = cx_make(c->l * C * rs, 0.0);     /* Eq. (14b) */
     }
     /* displacement rows: - M_ng u_g(+-h) */
