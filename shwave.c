@@ -182,10 +182,10 @@ static int cell_symmetric(const shw_cell *c)
 static void plate_face(double z, double h, double *C, double *S, double *zS)
 {
   if (z > 0.0) {
-    double k = sqrt(z), x = k * h;
+    double k1 = sqrt(z), x = k1 * h;
     *C = cos(x);          /* Eq. (2) at x1 = h: cos(k1 h) */
-    *S = sin(x) / k;      /* Eq. (2), sin(k1 h) / k1: erratum 8 */
-    *zS = k * sin(x);     /* Eq. (3): -d/dx1 cos(k1 x1) at x1 = h */
+    *S = sin(x) / k1;      /* Eq. (2), sin(k1 h) / k1: erratum 8 */
+    *zS = k1 * sin(x);     /* Eq. (3): -d/dx1 cos(k1 x1) at x1 = h */
   } else if (z == 0.0) {
     *C = 1.0;
     *S = h;
@@ -711,9 +711,9 @@ static void strip_terms(double z, double h, double *pS, double *pA, int *nS, int
 {
   *nS = *nA = 0;
   if (z > 0.0) {
-    double k = sqrt(z), x = k * h, t = tan(x);
-    *pS = -k * t;   /* Eqs. (2)-(3): u' / u at x1 = h of cos(k1 x1) */
-    *pA = k / t;    /* Eqs. (2)-(3): u' / u at x1 = h of sin(k1 x1) */
+    double k1 = sqrt(z), x = k1 * h, t = tan(x);
+    *pS = -k1 * t;   /* Eq. (2), Eq. (3): u' / u at x1 = h of cos(k1 x1) */
+    *pA = k1 / t;    /* Eq. (2), Eq. (3): u' / u at x1 = h of sin(k1 x1) */
     *nS = count_quarter(x);
     *nA = count_half(x);
   } else if (z == 0.0) {
@@ -733,7 +733,7 @@ static void stub_terms(double q2, double d, double *t, int *nc)
   *nc = 0;
   if (q2 > 0.0) {
     double q = sqrt(q2);
-    *t = q * tan(q * d);   /* Eq. (17): q_n tan(q_n d), from Eqs. (4), (6) */
+    *t = q * tan(q * d);   /* Eq. (17): q_n tan(q_n d), from Eq. (4), Eq. (6) */
     *nc = count_quarter(q * d);
   } else if (q2 == 0.0) {
     *t = 0.0;
@@ -1448,8 +1448,8 @@ static void edge_strip(double z, double h, double *P, double *Q, double *pp, dou
   *nP = *nQ = 0;
   if (z > 0.0) {
     double k1 = sqrt(z), x = k1 * h, s2 = sin(2.0 * x);
-    *P = -cos(x) / (k1 * sin(x));      /* Eqs. (2)-(3): u / u' at x1 = h of cos(k1 x1) */
-    *Q = sin(x) / (k1 * cos(x));       /* Eqs. (2)-(3): u / u' at x1 = h of sin(k1 x1) */
+    *P = -cos(x) / (k1 * sin(x));      /* Eq. (2), Eq. (3): u / u' at x1 = h of cos(k1 x1) */
+    *Q = sin(x) / (k1 * cos(x));       /* Eq. (2), Eq. (3): u / u' at x1 = h of sin(k1 x1) */
     *pp = -cos(2.0 * x) / (k1 * s2);   /* (tan x - cot x) / 2 = -cot 2x */
     *pm = -1.0 / (k1 * s2);            /* -(tan x + cot x) / 2 = -1 / sin 2x */
     *nP = count_half(x) + 1;           /* k1 h = j pi, j >= 0 (j = 0: the cut-off) */
@@ -1473,7 +1473,7 @@ static double edge_stub_comp(double q2, double d, int *nc)
   if (q2 > 0.0) {
     double q = sqrt(q2), x = q * d;
     *nc = count_half(x) + 1;           /* q d = j' pi, j' >= 0 */
-    return -cos(x) / (q * sin(x));     /* Eqs. (4), (6): -u / u' at the base, reciprocal of Eq. (17)'s q tan(q d) */
+    return -cos(x) / (q * sin(x));     /* Eq. (4), Eq. (6): -u / u' at the base, reciprocal of Eq. (17)'s q tan(q d) */
   }
   if (q2 == 0.0) return EDGE_HUGE;
   {
@@ -2267,9 +2267,9 @@ void shw_mode_free(shw_mode *m)
 static void plate_basis(double z, double h, double x1, double *C, double *S, double *dC, double *dS)
 {
   if (z > 0.0) {
-    double k = sqrt(z);
-    *C = cos(k * x1); *S = sin(k * x1) / k;      /* Eq. (2) */
-    *dC = -k * sin(k * x1); *dS = cos(k * x1);   /* Eq. (3) over mu */
+    double k1 = sqrt(z);
+    *C = cos(k1 * x1); *S = sin(k1 * x1) / k1;      /* Eq. (2) */
+    *dC = -k1 * sin(k1 * x1); *dS = cos(k1 * x1);   /* Eq. (3) over mu */
   } else if (z == 0.0) {
     *C = 1.0; *S = x1; *dC = 0.0; *dS = 1.0;
   } else {  /* cosh, sinh/kappa times exp(-kappa h), without overflow */
