@@ -80,6 +80,64 @@ static int fail(char *err, int code, const char *fmt, ...)
 
 const char *shw_version(void) { return SHW_VERSION; }
 
+/* ---- Library housekeeping (issue 12): freeing, status texts ---------- */
+
+void shw_free(void *p) { free(p); }
+
+const char *shw_strerror(int status)
+{
+  switch (status) {
+  case SHW_OK: return "ok";
+  case SHW_EINPUT: return "invalid input";
+  case SHW_ENUMERIC: return "numerical failure";
+  case SHW_ENOMEM: return "out of memory";
+  default: return "unknown status";
+  }
+}
+
+/* ---- Numbers in every locale (issue 12) ------------------------------ */
+/* strtod reads the decimal separator of the current LC_NUMERIC locale: a
+** program that called setlocale(LC_NUMERIC, "de_DE.UTF-8") would read
+** "0.25" as 0.  C99 has no per-thread or per-call locale, so strtod_c
+** converts a copy of the number in which the one '.' is replaced by the
+** locale's separator, and maps the end pointer back. */
+#include <locale.h>
+#define STRTOD_C_MAX 500 /* characters of one number copied; longer ones end there */
+
+/* strtod_c: strtod as in the "C" locale, whatever the current locale: the
+** decimal separator is '.', and the locale's own separator (',' in many)
+** is not part of a number.  Same contract as strtod otherwise (leading
+** white space, hex, inf, nan, *end after the last character used, errno
+** ERANGE).  A number longer than STRTOD_C_MAX characters ends there. */
+static double strtod_c(const char *s, char **end)
+{
+  const char *dp = localeconv()->decimal_point;
+  char buf[STRTOD_C_MAX + 16], *e;
+  size_t ld = dp ? strlen(dp) : 0, n = 0, i = 0, dot = (size_t)-1, used;
+  double x;
+  if (ld == 0 || ld > 8 || (ld == 1 && dp[0] == '.')) return strtod(s, end);  /* the "C" separator */
+  while (n < STRTOD_C_MAX && (s[i] == ' ' || (s[i] >= '\t' && s[i] <= '\r'))) buf[n++] = s[i++];
+  for (; s[i] && n < STRTOD_C_MAX; i++) {
+    char ch = s[i];
+    int ok = (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || ch == '+' ||
+             ch == '-' || ch == '_' || ch == '(' || ch == ')';
+    if (ch == '.' && dot == (size_t)-1) {
+      dot = n;
+      memcpy(buf + n, dp, ld);
+      n += ld;
+      continue;
+    }
+    if (!ok) break;
+    buf[n++] = ch;
+  }
+  buf[n] = '\0';
+  x = strtod(buf, &e);
+  used = (size_t)(e - buf);
+  if (dot != (size_t)-1 && used > dot) used = used < dot + ld ? dot : used - (ld - 1);  /* back to the '.' */
+  if (end) *end = (char *)(s + used);
+  return x;
+}
+
 void shw_cell_default(shw_cell *c)
 {
   c->l = 0.01;
@@ -388,10 +446,13 @@ static void edge_u(double nu, int nmax, double z, double *u)
   }
 }
 
-/* The constant c_n of Gegenbauer's integral. */
+/* The constant c_n of Gegenbauer's integral.  tgamma, not lgamma: lgamma
+** writes the global signgam, a data race when threads call the library
+** (found by make check-threads); n <= EDGE_NMAX keeps tgamma far from
+** overflow (Gamma(66 + 2) ~ 1e94). */
 static double edge_c(double nu, int n)
 {
-  return PI * pow(2.0, 1.0 - nu) * exp(lgamma(n + 2.0 * nu) - lgamma(n + 1.0) - lgamma(nu));
+  return PI * pow(2.0, 1.0 - nu) * tgamma(n + 2.0 * nu) / (tgamma(n + 1.0) * tgamma(nu));
 }
 
 /* edge_F: F[n] = int_{-1}^{1} (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt for
@@ -1740,7 +1801,7 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
   ww_count(s, om_max, block, &ntop, NULL);
   if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
   if (ntop > SHW_MAXROOTS)
-    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower --fmax)",
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower fmax)",
                 om_max / (2 * PI), ntop, SHW_MAXROOTS);
   stack = malloc(sizeof(ivl) * cap);
   if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
@@ -2401,7 +2462,7 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
   for (g = 0; g < ng; g++) m->k2[g] = e->k + 2.0 * PI * (g - N) / c->l;
   if (n == 0) {  /* no stubs: the flat plate's mode is not a mouth problem */
     free(A); free(x); free(piv);
-    return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs: use --basis paper");
+    return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs need the paper basis (SHW_BASIS_PAPER)");
   }
   for (i = 0; i < n * n; i++) A[i] = cx_make(e->D[i], 0.0);
   clu_factor(n, A, piv, NULL);
@@ -2713,6 +2774,13 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 
 #define CONV_NFIT 6                       /* levels in one fit */
 #define CONV_NEXP 4                       /* powers fitted besides f_inf */
+/* The smallest error reported, relative to f: the fit amplifies the rounding
+** of each level's roots (~1e-15) to ~1e-14, so a smaller change between fits
+** (or, for converged_edge, between levels) says only that the root no longer
+** moves (a flat-plate mode the stubs do not see, or a root converged to
+** rounding); its estimate would be rounding noise that changes with any
+** reordering of the arithmetic.  1e-12 f is a defined bound instead. */
+#define CONV_ERR_FLOOR 1e-12
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
@@ -2814,7 +2882,7 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
         if (e > tol * cur[i].f) done = 0;
         if (cur[i].f > 0 && e / cur[i].f > worst) worst = e / cur[i].f;
         if (rootlist_push(&L, cur[i].f, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
-        L.r[L.n - 1].err = e;
+        L.r[L.n - 1].err = e > CONV_ERR_FLOOR * cur[i].f ? e : CONV_ERR_FLOOR * cur[i].f;  /* a defined bound, as in Part 8c */
       }
     }
     free(prev);
@@ -2896,17 +2964,17 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
-      L.r[L.n - 1].err = e;
+      L.r[L.n - 1].err = e > CONV_ERR_FLOOR * now ? e : CONV_ERR_FLOOR * now;
     }
   }
   if (!done && lev < 4) {
-    rc = fail(err, SHW_ENUMERIC, "not converged: the N limit %d (--nlimit) allows %d truncation levels, the extrapolation needs 4",
+    rc = fail(err, SHW_ENUMERIC, "not converged: the N limit nmax = %d allows %d truncation levels, the extrapolation needs 4",
               nmax, lev);
     goto out;
   }
   if (!done) {
     rc = fail(err, SHW_ENUMERIC, "not converged to tol = %g by N = %d (worst estimated relative error %.2g): "
-                                 "raise the N limit (--nlimit) or tol (--tol)", tol, Nl[lev - 1], worst);
+                                 "raise the N limit nmax or tol", tol, Nl[lev - 1], worst);
     goto out;
   }
   if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
@@ -3348,7 +3416,7 @@ static int grd_parse_line(char *line, int lineno, shw_stub *s, char *err)
       if (k == 0) return fail(err, SHW_EINPUT, "line %d: empty", lineno);
       return fail(err, SHW_EINPUT, "line %d: truncated: %d of 5 fields (missing %s)", lineno, k, name[k]);
     }
-    v[k] = strtod(p, &end);
+    v[k] = strtod_c(p, &end);
     if (end == p)
       return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
     p = end;
@@ -4428,6 +4496,57 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
   return grd_sweep(&p, M0, 0.0, nf, f, 2, x1, x2, dec_visit, &d, err);
 }
 
+/* ---- Time of flight along a graded plate (issue 12; Fig. 11) --------- */
+
+/* The time of the first envelope peak above half the largest at one point
+** (parabola through the logs of three samples), or -1 when the envelope
+** never exceeds `floor` (the wave does not get there) within [0, n dt). */
+static double env_peak(const double *e, int n, double dt, double floor_)
+{
+  double emax = 0;
+  int i;
+  for (i = 0; i < n; i++) emax = fmax(emax, e[i]);
+  if (emax < floor_) return -1.0;
+  for (i = 1; i + 1 < n; i++)
+    if (e[i] >= 0.5 * emax && e[i] >= e[i - 1] && e[i] > e[i + 1]) {
+      double a = log(e[i - 1]), b = log(e[i]), c = log(e[i + 1]), den = a - 2 * b + c;
+      return (i + (den < 0 ? 0.5 * (a - c) / den : 0.0)) * dt;
+    }
+  return -1.0;
+}
+
+#define TOF_FLOOR 0.5 /* envelope a point must reach: half the incident's unit amplitude */
+
+int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+               double *tpeak, char *err)
+{
+  double *env = NULL, *tp = NULL, *zr = NULL;
+  int i, nkeep, rc;
+  if (!p || !P || !x2 || !cg) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
+  if (nx < 2) return fail(err, SHW_EINPUT, "nx = %d: the time of flight needs at least two points", nx);
+  for (i = 0; i < nx; i++)
+    if (!(x2[i] >= -DBL_MAX && x2[i] <= DBL_MAX) || (i > 0 && !(x2[i] > x2[i - 1])))
+      return fail(err, SHW_EINPUT, "x2[%d] = %g: the points must be finite and strictly increasing", i, x2[i]);
+  if (!(P->nt > 0 && P->dt > 0 && P->tmax > 0)) return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
+  env = malloc(sizeof(double) * (size_t)nx * P->nt);
+  tp = malloc(sizeof(double) * nx);
+  zr = calloc(nx, sizeof(double));
+  if (!env || !tp || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if ((rc = shw_pulse_run(p, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
+  nkeep = (int)floor(P->tmax / P->dt) + 1;
+  if (nkeep > P->nt) nkeep = P->nt;
+  for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P->nt, nkeep, P->dt, TOF_FLOOR);
+  for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
+    int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
+    double dt = tp[r] - tp[l];
+    cg[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+  }
+  if (tpeak) memcpy(tpeak, tp, sizeof(double) * nx);
+done:
+  free(env); free(tp); free(zr);
+  return rc;
+}
+
 /* ---------------------------------------------------------------------- */
 /* Stop locations (the paper's Fig. 8): simulated and predicted           */
 /* ---------------------------------------------------------------------- */
@@ -4874,7 +4993,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
              n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
   } else if (outside >= 0) {
-    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (--n-stubs) or another target",
+    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (nstubs) or another target",
              R->x_target[outside], R->f[outside] / 1e3, o->nstubs * o->l);
   } else if (rise >= 0) {
     snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
@@ -5405,7 +5524,7 @@ static int parse_value(cli *a, int id, const char *txt, char *err)
   a->s[id] = txt;
   if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
   range_text(fd, rng, sizeof rng);
-  x = strtod(txt, &end);
+  x = strtod_c(txt, &end);
   if (end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
   if (fd->kind == 'i' && x != floor(x))
@@ -5544,6 +5663,32 @@ static void print_help(const char *cmd)
   printf("\nexit status: 0 success, 2 bad input, 3 numerical failure, 4 out of memory\n");
 }
 
+
+/* ---- Library messages in the command line's words (issue 12) ---------- */
+#include <ctype.h>
+/* The library names its parameters (fmax, nmax, tol); the command line
+** names its flags.  Replaces each whole-word `param` in err by `flag`
+** (e.g. "nmax" by "--nlimit"), as far as SHW_ERRLEN allows. */
+static void cli_param_to_flag(char *err, const char *param, const char *flag)
+{
+  char out[SHW_ERRLEN];
+  size_t n = strlen(param), o = 0;
+  const char *p = err;
+  if (!err) return;
+  while (*p && o + 1 < sizeof out) {
+    int word = strncmp(p, param, n) == 0 && (p == err || !(isalnum((unsigned char)p[-1]) || p[-1] == '_' || p[-1] == '-')) &&
+               !(isalnum((unsigned char)p[n]) || p[n] == '_');
+    if (word && o + strlen(flag) + 1 < sizeof out) {
+      memcpy(out + o, flag, strlen(flag));
+      o += strlen(flag);
+      p += n;
+    } else
+      out[o++] = *p++;
+  }
+  out[o] = '\0';
+  memcpy(err, out, o + 1);
+}
+
 /* roots: CSV band,f_Hz,parity at one k. */
 static int cmd_roots(const cli *a, char *err)
 {
@@ -5561,6 +5706,7 @@ static int cmd_roots(const cli *a, char *err)
       return fail(err, SHW_EINPUT, "--nlimit is the paper basis' N limit: it goes with --basis paper");
     rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
                              a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
+    if (rc != SHW_OK) { cli_param_to_flag(err, "nmax", "--nlimit"); cli_param_to_flag(err, "tol", "--tol"); }
   } else {
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
     rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
@@ -5714,13 +5860,13 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
       header = 0;
       continue;
     }
-    x = strtod(line, &e1);
+    x = strtod_c(line, &e1);
     if (bands_csv && *e1 == ',') {  /* skip the band column */
       (void)strtol(e1 + 1, &e2, 10);
       e1 = e2;
     }
     if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
-    y = strtod(e1 + 1, &e2);
+    y = strtod_c(e1 + 1, &e2);
     if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
       fclose(f); free(k); free(fr);
       return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln);
@@ -6130,7 +6276,7 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     *n = 0;
     for (;;) {
       char *end;
-      double v = strtod(p, &end);
+      double v = strtod_c(p, &end);
       if (end == p || !(v == v) || fabs(v) > 1e6 || (*end != ',' && *end != '\0'))
         return fail(err, SHW_EINPUT, "--receivers: '%s' is not a comma-separated list of positions x2 [m]", a->s[F_RECEIVERS]);
       if (*n == MAXRX) return fail(err, SHW_EINPUT, "--receivers: at most %d positions", MAXRX);
@@ -6386,7 +6532,7 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   *n = 0;
   for (;;) {
     char *end;
-    double v = strtod(p, &end);
+    double v = strtod_c(p, &end);
     if (end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
       return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
                   a->s[id], lo, hi, FLAGS[id].unit);
@@ -6564,30 +6710,13 @@ done:
   return rc;
 }
 
-/* The time of the first envelope peak above half the largest at one point
-** (parabola through the logs of three samples), or -1 when the envelope
-** never exceeds `floor` (the wave does not get there) within [0, n dt). */
-static double env_peak(const double *e, int n, double dt, double floor_)
-{
-  double emax = 0;
-  int i;
-  for (i = 0; i < n; i++) emax = fmax(emax, e[i]);
-  if (emax < floor_) return -1.0;
-  for (i = 1; i + 1 < n; i++)
-    if (e[i] >= 0.5 * emax && e[i] >= e[i - 1] && e[i] > e[i + 1]) {
-      double a = log(e[i - 1]), b = log(e[i]), c = log(e[i + 1]), den = a - 2 * b + c;
-      return (i + (den < 0 ? 0.5 * (a - c) / den : 0.0)) * dt;
-    }
-  return -1.0;
-}
-
 static int cmd_cg(const cli *a, char *err)
 {
   static const char *pal[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
   shw_plate p;
   shw_pulse P;
-  double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *tp = NULL, *xr = NULL, *zr = NULL, *env = NULL, fhi = 0, ymax = 0;
+  double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *xr = NULL, fhi = 0, ymax = 0;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
   double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
   int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
@@ -6606,10 +6735,8 @@ static int cmd_cg(const cli *a, char *err)
   idx = malloc(sizeof(int) * ns);
   cgl = malloc(sizeof(double) * (size_t)ns * nfq);
   cgt = malloc(sizeof(double) * (size_t)ns * nfq);
-  tp = malloc(sizeof(double) * ns);
   xr = malloc(sizeof(double) * ns);
-  zr = calloc(ns, sizeof(double));
-  if (!idx || !cgl || !cgt || !tp || !xr || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if (!idx || !cgl || !cgt || !xr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   stub_order(&p, idx);
   for (i = 0; i < ns; i++) xr[i] = p.stubs[idx[i]].x;
   /* (a) the local Bloch group velocity of each stub's own cell */
@@ -6623,21 +6750,11 @@ static int cmd_cg(const cli *a, char *err)
     }
     if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
   }
-  /* (b) time of flight of the envelope peak of a narrow-band burst */
+  /* (b) time of flight of the envelope peak of a narrow-band burst (the library's shw_cg_tof) */
   for (j = 0; j < nfq; j++) {
-    int nkeep;
     if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) goto done;
-    free(env);
-    if (!(env = malloc(sizeof(double) * (size_t)ns * P.nt))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
     if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", fq[j], cyc, P.nf);
-    if ((rc = shw_pulse_run(&p, M0, &P, ns, zr, xr, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
-    nkeep = (int)floor(P.tmax / P.dt) + 1;
-    for (i = 0; i < ns; i++) tp[i] = env_peak(env + (size_t)i * P.nt, nkeep, P.dt, 0.5);
-    for (i = 0; i < ns; i++) {  /* centred differences, one-sided at the ends */
-      int l = i > 0 ? i - 1 : i, r = i + 1 < ns ? i + 1 : i;
-      double dt = tp[r] - tp[l];
-      cgt[(size_t)j * ns + i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (xr[r] - xr[l]) / dt : -1.0;
-    }
+    if ((rc = shw_cg_tof(&p, M0, &P, ns, xr, cgt + (size_t)j * ns, NULL, err)) != SHW_OK) goto done;
   }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "x_m,f_Hz,cg_local_mps,cg_tof_mps\n");
@@ -6675,7 +6792,7 @@ static int cmd_cg(const cli *a, char *err)
     rc = out_close(&of, "--svg", err);
   }
 done:
-  free(owned); free(idx); free(cgl); free(cgt); free(tp); free(xr); free(zr); free(env);
+  free(owned); free(idx); free(cgl); free(cgt); free(xr);
   return rc;
 }
 
@@ -6861,7 +6978,10 @@ static int cmd_design(const cli *a, char *err)
   fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
                   "(band-edge rule alone: %.2f mm; design of correction %d)\n",
           1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations);
-  if (!d->met) fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+  if (!d->met) {
+    cli_param_to_flag(d->why, "nstubs", "--n-stubs");  /* the library names its parameter */
+    fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+  }
 done:
   shw_design_free(d);
   free(f); free(x);
@@ -6969,6 +7089,8 @@ int main(int argc, char **argv)
   if (rc == SHW_OK) rc = outputs_commit(1, err);
   else (void)outputs_commit(0, NULL);
   if (rc != SHW_OK) {
+    if (a.set[F_FMAX]) cli_param_to_flag(err, "fmax", "--fmax");  /* the library's fmax is the flag's value */
+    if (a.set[F_BASIS]) cli_param_to_flag(err, "SHW_BASIS_PAPER", "--basis paper");
     fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
     return rc;
   }
