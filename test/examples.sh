@@ -132,7 +132,11 @@ else
     "$tmp/prog" > "$tmp/prog.out" 2>&1
     "$exe" graded --case 1 --fmin 60e3 --fmax 100e3 --df 20e3 --quiet |
       awk -F, 'NR > 1 {printf "%g Hz: R = %.6f, T = %.6f\n", $1, $(NF - 1), $NF}' > "$tmp/prog.ref"
-    if cmp -s "$tmp/prog.out" "$tmp/prog.ref"; then
+    # the same numbers to 1e-9 (absolute: R and T are fractions of 1); the
+    # sanitizer builds round differently in the last digits
+    if [ "$(wc -l < "$tmp/prog.out")" = "$(wc -l < "$tmp/prog.ref")" ] && [ -s "$tmp/prog.ref" ] &&
+       paste -d' ' "$tmp/prog.out" "$tmp/prog.ref" | awk '{ sub(/,/, "", $5); sub(/,/, "", $13);
+         if ($1 != $9 || ($5 - $13) ^ 2 > 1e-18 || ($8 - $16) ^ 2 > 1e-18) bad = 1 } END { exit bad }'; then
       ok "README prog.c, built by '$cline', prints the R and T of shwave graded --case 1 at 60-100 kHz"
     else
       bad "README prog.c prints other R, T than shwave graded --case 1" "$tmp/prog.out"
@@ -196,7 +200,9 @@ PYEOF
     bad "README shwave_demo.py fails" "$tmp/py.out"
   else
     ref=$("$exe" graded --case 1 --fmin 80e3 --fmax 80e3 --quiet | awk -F, 'NR == 2 {printf "Case 1 at 80 kHz: R = %s, T = %s\n", $(NF - 1), $NF}')
-    if sed -n 2p "$tmp/py.out" | grep -qxF "$ref"; then
+    if printf '%s\n%s\n' "$(sed -n 2p "$tmp/py.out")" "$ref" | awk -F'[=,]' '
+         NR == 1 { r = $2; t = $4; head = $1 } NR == 2 { if ($1 != head || (r - $2) ^ 2 > 1e-18 || (t - $4) ^ 2 > 1e-18) bad = 1 }
+         END { exit (NR != 2 || bad) }'; then
       ok "README shwave_demo.py (python3 $(python3 -c 'import platform; print(platform.python_version())'), ctypes + csv): $(sed -n 1p "$tmp/py.out" | sed 's/^shwave [^:]*: //'), and shwave graded's R, T at 80 kHz"
     else
       bad "README shwave_demo.py prints '$(sed -n 2p "$tmp/py.out")', shwave graded '$ref'" "$tmp/py.out"
