@@ -1385,6 +1385,7 @@ static void test_bloch_cg(void)
 #include "test_edge.c"
 #include "test_design.c"
 #include "test_library.c"
+#include "test_book.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1451,6 +1452,7 @@ int main(int argc, char **argv)
   test_graded_cli();
   test_hostile();
   run_design_tests();
+  run_book_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
