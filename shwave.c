@@ -4790,7 +4790,7 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
 static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld, double w)
 {
   int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
-  cx *Dc = NULL, dc[EDG_JCORR];
+  cx dc[EDG_JCORR];
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
   for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
     double m = sd->stride * j, A = 2.0 / (m * PI), g = sd->H / (m * PI), t = A, sum = A;
@@ -4801,7 +4801,6 @@ static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld, d
     }
     dc[j - sd->jz] = cx_make(D[j].re - sum, D[j].im);
   }
-  Dc = dc - sd->jz;
   for (q = 0; q < nf; q++) {
     const double *pq = sd->P + (size_t)q * sd->jn;
     for (r = q; r < nf; r++) {
@@ -4819,8 +4818,8 @@ static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld, d
       }
       for (j = sd->jz; j < jk; j++) {
         double pp = pq[j] * pr[j];
-        re += pp * Dc[j].re;
-        im += pp * Dc[j].im;
+        re += pp * dc[j - sd->jz].re;  /* issue 14: dc - jz would point outside dc (UBSan) */
+        im += pp * dc[j - sd->jz].im;
       }
       re *= w;
       im *= w;
