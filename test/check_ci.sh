@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # make check-ci: the checks cheap enough for CI, about 4 min on 2 cores:
-#   check-sanitize and check-valgrind side by side (about 2.5 min each),
+#   check-sanitize and check-valgrind side by side (about 2.5 min each; check-sanitize
+#   also runs the hostile set of issue 14 under ASan + UBSan, 2-6 min by load),
 #   then check-compilers with gcc -O2 and clang -O2 (the -O0 builds take
 #   1-2 min more each: run them with make check-compilers), fuzz-smoke
 #   (10 s per target), install-test and check-threads (about 5 s).
