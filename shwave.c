@@ -1818,6 +1818,7 @@ typedef struct grd_model {
   cx *w1, *w2, *w3, *w4; /* [2*mmax*mmax] work */
   cx *ev;         /* [mmax] work */
   int *piv;       /* [mmax] */
+  double eta;     /* shear loss factor (issue 10): mu -> mu (1 + i eta); 0: lossless */
 } grd_model;
 
 /* The amplitudes at one truncation. */
@@ -1858,6 +1859,40 @@ static cx grd_beta(double k, int m, double H)
   double kc = m * PI / H, z = (k - kc) * (k + kc), zmin = 1e-16 * k * k;
   if (fabs(z) < zmin) z = zmin;
   return z > 0.0 ? cx_make(sqrt(z), 0.0) : cx_make(0.0, -sqrt(-z));
+}
+
+/* ---- Loss (issue 10): mu -> mu (1 + i eta) -------------------------- */
+/* With the loss factor eta > 0 the shear speed is c sqrt(1 + i eta), so
+** k = omega / (c sqrt(1 + i eta)) has Re k > 0 and Im k < 0: the incident
+** exp(-i k x2) decays towards +x2.  Then
+**   beta_m = sqrt(k^2 - (m pi / H)^2),  the principal root:
+** Im(k^2) < 0 gives Re beta_m > 0 and Im beta_m < 0 for every m, so F (G)
+** decays in its own direction of travel, +x2 (-x2), and eta -> 0 gives
+** back grd_beta's branches (real >= 0, or -i kappa).  eta = 0 never takes
+** these paths: the lossless results are those of grd_beta, bit for bit. */
+
+/* The principal square root (Re >= 0; its Im has the sign of Im z). */
+static cx grd_csqrt(cx z)
+{
+  double r = hypot(z.re, z.im), t;
+  if (r == 0.0) return cx_make(0.0, 0.0);
+  if (z.re >= 0.0) {
+    t = sqrt(0.5 * (r + z.re));
+    return cx_make(t, 0.5 * z.im / t);
+  }
+  t = sqrt(0.5 * (r - z.re));
+  return cx_make(0.5 * fabs(z.im) / t, z.im < 0.0 ? -t : t);
+}
+
+/* k = k0 / sqrt(1 + i eta) (k0 = omega / c of the lossless plate). */
+static cx grd_kloss(double k0, double eta) { return cx_div(cx_make(k0, 0.0), grd_csqrt(cx_make(1.0, eta))); }
+
+/* beta_m of a lossy cross-section of height H at the complex k. */
+static cx grd_beta_loss(cx k, int m, double H)
+{
+  double kc = m * PI / H;
+  cx k2 = cx_mul(k, k);
+  return grd_csqrt(cx_make(k2.re - kc * kc, k2.im));
 }
 
 /* The mode norm int_a^b cos^2(m pi (x1 - a) / H) dx1. */
@@ -2502,8 +2537,9 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
   const cx *bs = beta + m->seg[st->ss].off, *bb = beta + m->seg[st->sb].off;
   cx *QB = m->w1, *A = m->w2, *V = m->w3, *PV = m->w4, *ib = m->ev;
   /* P = diag(1/beta_B) Ct diag(beta_S) with Ct real: Q P = (Q diag(1/beta_B)) Ct diag(beta_S) */
-  for (i = 0; i < mb; i++)                     /* beta is real or imaginary */
-    ib[i] = bb[i].im == 0.0 ? cx_make(1.0 / bb[i].re, 0.0) : cx_make(0.0, -1.0 / bb[i].im);
+  for (i = 0; i < mb; i++)                     /* beta is real or imaginary (complex with loss) */
+    ib[i] = bb[i].im == 0.0 ? cx_make(1.0 / bb[i].re, 0.0)
+          : bb[i].re == 0.0 ? cx_make(0.0, -1.0 / bb[i].im) : cx_div(cx_make(1.0, 0.0), bb[i]);
   for (i = 0; i < ms; i++)
     for (j = 0; j < mb; j++) QB[i * mb + j] = cx_scale(ib[j], st->Q[i * mb + j]);
   grd_gemm_cr(ms, mb, ms, QB, mb, st->Ct, ms, A, ms);
@@ -2535,6 +2571,44 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
   return SHW_OK;
 }
 
+/* grd_RT_loss: R and T of a lossy plate (issue 10) from the amplitudes of
+** lev (or, with b, of (4 b - lev) / 3, the extrapolated ones), referred to
+** the first and the last interface X_0, X_last.  The flux through a cross-
+** section is (omega mu / 2) Re(i int conj(u) u,2 dx1) with mu = mu0 (1 + i eta);
+** in modal form, with z_m = (1 + i eta) beta_m and amplitudes referred to x2,
+**   P = (omega mu0 / 2) sum_m N_m Re(z_m conj(F_m + G_m) (F_m - G_m)).
+** Different m do not mix (orthogonal cosines), but with loss F_0 and G_0
+** do: Re(z conj(F + G)(F - G)) = Re z (|F|^2 - |G|^2) - 2 Im z Im(conj(G) F).
+** So, P_inc = Re(z_0) N_0 |F_0|^2 at X_0,
+**   T = sum_m Re(z_m) N_m |F_m|^2 / P_inc (last segment, at X_last),
+**   R = [sum_m Re(z_m) N_m |G_m|^2 + 2 N_0 Im(z_0) Im(conj(G_0) F_0)] / P_inc
+** (segment 0, at X_0): R is the part of the incident power that does not
+** pass X_0, and 1 - R - T is exactly the power absorbed between X_0 and
+** X_last (the step matching conserves the flux exactly, Part 11).  Every
+** mode counts: with loss an evanescent wave carries power too. */
+static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double eta, double *R, double *T)
+{
+  const grd_seg *s0 = &lev->seg[0], *s1 = &lev->seg[nseg - 1];
+  double H = s0->b - s0->a, pin, pr = 0.0, pt = 0.0;
+  cx z0 = cx_mul(cx_make(1.0, eta), lev->beta[s0->off]), F0 = lev->F[s0->off], G0 = lev->G[s0->off];
+  int j;
+  if (b) G0 = cx_make((4.0 * b->G[b->seg[0].off].re - G0.re) / 3.0, (4.0 * b->G[b->seg[0].off].im - G0.im) / 3.0);
+  pin = z0.re * grd_norm(0, H) * (F0.re * F0.re + F0.im * F0.im);
+  for (j = 0; j < s0->M; j++) {
+    cx z = cx_mul(cx_make(1.0, eta), lev->beta[s0->off + j]), G = lev->G[s0->off + j];
+    if (b) G = cx_make((4.0 * b->G[b->seg[0].off + j].re - G.re) / 3.0, (4.0 * b->G[b->seg[0].off + j].im - G.im) / 3.0);
+    pr += z.re * grd_norm(lev->stride * j, H) * (G.re * G.re + G.im * G.im);
+  }
+  pr += 2.0 * grd_norm(0, H) * z0.im * (G0.re * F0.im - G0.im * F0.re);   /* Im(conj(G0) F0) */
+  for (j = 0; j < s1->M; j++) {
+    cx z = cx_mul(cx_make(1.0, eta), lev->beta[s1->off + j]), F = lev->F[s1->off + j];
+    if (b) F = cx_make((4.0 * b->F[b->seg[nseg - 1].off + j].re - F.re) / 3.0, (4.0 * b->F[b->seg[nseg - 1].off + j].im - F.im) / 3.0);
+    pt += z.re * grd_norm(lev->stride * j, H) * (F.re * F.re + F.im * F.im);
+  }
+  *R = pr / pin;
+  *T = pt / pin;
+}
+
 /* grd_solve_freq: the amplitudes at frequency f into lev (allocated for m).
 ** Returns SHW_OK, SHW_EINPUT or SHW_ENUMERIC. */
 static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
@@ -2542,12 +2616,16 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   int s, i, j, rc, nif = m->nseg - 1;
   double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
   cx *Rc = m->w4;   /* R_{i+1}: K_{i+1} x K_{i+1}, row stride K_{i+1} */
+  cx kc;            /* k, complex with loss */
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   k = 2.0 * PI * f / m->cs;
+  kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
   for (s = 0; s < m->nseg; s++) {
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
-    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    for (j = 0; j < sg->M; j++)
+      lev->beta[sg->off + j] = m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, sg->b - sg->a)
+                                            : grd_beta(k, m->stride * j, sg->b - sg->a);
     if (s == 0) m->K[s] = 1;                   /* only the incident wave arrives */
     else if (s == nif) m->K[s] = 0;            /* nothing comes back from +infinity */
     else if (L == 0.0 || m->kall) m->K[s] = sg->M;
@@ -2615,7 +2693,7 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   /* forward sweep */
   memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
   memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);   /* exp(-i k X_0) */
+  lev->F[0] = grd_expm(kc, m->seg[0].xr);   /* exp(-i k X_0) */
   for (i = 0; i < nif; i++) {
     const grd_seg *sg = &m->seg[i];
     int Kl = m->K[i], p;
@@ -2623,6 +2701,10 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
     for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
     grd_gemv(sg->M, Kl, m->Rint + m->roff[i], Kl, m->ev, lev->G + sg->off);
     grd_gemv(m->seg[i + 1].M, Kl, m->X + m->xoff[i], Kl, m->ev, lev->F + m->seg[i + 1].off);
+  }
+  if (m->eta > 0.0) {                /* with loss: R, T referred to X_0 and X_last */
+    grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
+    return SHW_OK;
   }
   /* power fractions: flux of mode m ~ Re(beta_m) N_m |amplitude|^2 */
   pin = k * 2.0 * m->h;
@@ -2735,7 +2817,14 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
   g->k = 2.0 * PI * f / mod[0].cs;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
-  if (g->nlev == 2) {                  /* powers of the extrapolated end amplitudes */
+  if (g->nlev == 2 && mod[0].eta > 0.0) {  /* with loss (issue 10) */
+    /* R, T of the extrapolated amplitudes, scaled to R + T = 1 - A with
+    ** A extrapolated alike from the two levels' exact absorbed fractions */
+    double a0 = 1.0 - g->lev[0].R - g->lev[0].T, a1 = 1.0 - g->lev[1].R - g->lev[1].T, A = (4.0 * a1 - a0) / 3.0, R, T;
+    if (A < 0.0) A = 0.0;
+    grd_RT_loss(&g->lev[0], &g->lev[1], g->nseg, mod[0].eta, &R, &T);
+    if (R + T > 0.0) { g->R = R * (1.0 - A) / (R + T); g->T = T * (1.0 - A) / (R + T); }
+  } else if (g->nlev == 2) {           /* powers of the extrapolated end amplitudes */
     const grd_lev *a = &g->lev[0], *b = &g->lev[1];
     const grd_seg *s0 = &a->seg[0], *s1 = &a->seg[g->nseg - 1];
     const grd_seg *t0 = &b->seg[0], *t1 = &b->seg[g->nseg - 1];
@@ -2840,17 +2929,20 @@ typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
 ** calls visit(ctx, i, g, err) after each solve.  eps > 0 replaces GRD_EPS
 ** (the weakest evanescent coupling kept across a segment): a relative
-** error of about eps in exchange for smaller cascade matrices.  Same
-** returns as shw_graded_sweep. */
-static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err)
+** error of about eps in exchange for smaller cascade matrices.  eta: the
+** shear loss factor (issue 10), 0 lossless.  Same returns as
+** shw_graded_sweep. */
+static int grd_sweep_eta(const shw_plate *p, double eta, int M0, double eps, int nf, const double *f, int nrx,
+                         const double *x1, const double *x2, grd_visit visit, void *ctx, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
+  for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   if (eps > 0.0)
     for (l = 0; l < g->nlev; l++) mod[l].eps = eps;
   for (r = 0; r < nrx; r++)
@@ -2871,6 +2963,13 @@ out:
   for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
   shw_graded_free(g);
   return rc;
+}
+
+/* grd_sweep: grd_sweep_eta of the lossless plate. */
+static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const double *f, int nrx, const double *x1,
+                     const double *x2, grd_visit visit, void *ctx, char *err)
+{
+  return grd_sweep_eta(p, 0.0, M0, eps, nf, f, nrx, x1, x2, visit, ctx, err);
 }
 
 /* The outputs of shw_graded_sweep. */
@@ -2903,6 +3002,30 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
   grd_sweep_out o;
   o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
   return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                         const double *x1, const double *x2, double *absu, double *R, double *T, char *err)
+{
+  grd_sweep_out o;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err)
+{
+  grd_model mod[2];
+  shw_graded *g;
+  int rc, l;
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
+  for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
+  rc = grd_solve_all(mod, g, f, err);
+  for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
+  if (rc != SHW_OK) { shw_graded_free(g); return rc; }
+  *out = g;
+  return SHW_OK;
 }
 
 /* ====================================================================== */
@@ -2977,6 +3100,7 @@ int shw_pulse_grid(shw_pulse *P, double f0, double cycles, double x_source, doub
   a = PLS_Z / (2.0 * PI * sg);
   T = PLS_TFACTOR * tmax;
   P->f0 = f0; P->cycles = cycles; P->x_source = x_source; P->tmax = tmax; P->T = T;
+  P->eta = 0.0;
   n = floor((f0 + a) * T) - ceil((f0 - a) * T) + 1;
   if (n > PLS_NFMAX) return fail(err, SHW_EINPUT, "tmax = %g s gives %.0f frequencies, more than %d", tmax, n, PLS_NFMAX);
   P->j0 = (int)ceil((f0 - a) * T);
@@ -3034,6 +3158,8 @@ static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
   const shw_pulse *P = c->P;
   double f = (P->j0 + i) / P->T, k = 2.0 * PI * f / c->cs;
   cx fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
+  if (P->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
+    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, P->eta), -P->x_source));
   int r, q;
   (void)err;
   for (r = 0; r < c->nrx; r++) {
@@ -3066,7 +3192,7 @@ int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const
   buf = malloc(sizeof(cx) * (size_t)nt);
   if (!f || !c.A || !buf) { free(f); free(c.A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
-  rc = grd_sweep(p, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
+  rc = grd_sweep_eta(p, P->eta, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
   if (late) *late = 0.0;
   for (r = 0; rc == SHW_OK && r < nrx; r++) {
     int pass;
@@ -3117,7 +3243,7 @@ int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts
   if (!f) return fail(err, SHW_ENOMEM, "out of memory");
   for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
   for (i = 0; i < npts * ntimes; i++) u[i] = 0.0;
-  rc = grd_sweep(p, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
+  rc = grd_sweep_eta(p, P->eta, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
   free(f);
   return rc;
 }
@@ -3200,6 +3326,444 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
   d.l = c->l; d.cs = sqrt(c->mu / c->rho); d.f = f; d.imk = imk; d.coskl = coskl;
   x2[0] = -d.xr; x2[1] = d.xr;
   return grd_sweep(&p, M0, 0.0, nf, f, 2, x1, x2, dec_visit, &d, err);
+}
+
+/* ---------------------------------------------------------------------- */
+/* Complex band structure of one cell, with loss (issue 10)               */
+/* ---------------------------------------------------------------------- */
+/*
+** Every Bloch wave of the periodic cell at a real frequency, evanescent ones
+** included, from Part 11's multimodal scattering of one cell.
+**
+** The cell's S-matrix.  The cell [-l/2, l/2] (its stubs centred at 0) is
+** Part 11's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
+** In the plate's M modes, with a (b) the amplitudes of the waves towards
+** +x2 (-x2) at the left boundary x2 = -l/2 and a', b' at the right one,
+**   b = S11 a + S12 b',   a' = S21 a + S22 b'.
+** It is built by Redheffer star products from the left: the full S-matrix of
+** every step (grd_step_freq with all columns), the bounded propagators
+** E = diag(exp(-i beta L)) of the segments between them, and of the flat
+** parts X_0 + l/2, l/2 - X_last at the ends.  For a left part A and a step
+** B meeting with amplitudes (towards +x2) alpha, (towards -x2) gamma:
+**   alpha = D (A21 a + A22 B12 b'),  D = (I - A22 B11)^-1,
+**   S21 = B21 Y1,  S22 = B22 + B21 Y2,  S11 = A11 + A12 B11 Y1,
+**   S12 = A12 (B12 + B11 Y2),  [Y1 Y2] = D [A21  A22 B12];
+** only I - A22 B11 is inverted, which is well conditioned (A22, B11 are
+** reflections, bounded by 1 in a passive guide; the weak transmissions of
+** the evanescent modes, ~ exp(-kappa L), are never inverted).
+**
+** The Bloch waves.  A Bloch wave has a' = lambda a, b' = lambda b, lambda =
+** exp(-i k l) (time factor exp(+i omega t)); the two equations above give
+** the generalized eigenproblem of the S-matrix blocks (CAMFR's GEV form)
+**   [S21  0; S11 -I] x = lambda [I -S22; 0 -S12] x,    x = (a; b),     (G)
+** whose matrices are bounded.  It is solved as a standard eigenproblem by
+** the shift-and-invert transform, exact for any sigma that is not an
+** eigenvalue:
+**   C = (A - sigma B)^-1 B,   C x = nu x,   lambda = sigma + 1 / nu,
+** with |sigma| ~ 1 off the real axis and off the unit circle (gaps put
+** lambda on the real axis, pass bands on the circle): the waves of
+** interest (|lambda| ~ 1) have |nu| ~ 1, the strongly evanescent ones
+** cluster at nu ~ 0 (lambda -> infinity) and nu ~ -1/sigma (lambda -> 0),
+** harmlessly.  A - sigma B is LU-factorised with pivoting; a pivot ratio
+** below CB_RCOND (sigma next to an eigenvalue) moves to the next sigma.
+** C is reduced to Hessenberg form and then to its Schur form T = Z^H C Z by
+** single-shift QR (Wilkinson shifts, Givens rotations); eigenvectors are
+** Z times those of T (back substitution).
+**
+** Forward and backward.  The eigenvalues come in pairs, lambda and about
+** 1 / lambda.  A wave is forward (towards +x2) when
+**   p + d > 0,   d = -ln |lambda|  (its decay towards +x2 over one cell),
+**   p = sum_m N_m Re(z_m conj(a_m + b_m)(a_m - b_m)) / sum_m N_m |z_m| (|a_m|^2 + |b_m|^2),
+** z_m = (1 + i eta) beta_m: p in [-1, 1] is its power along +x2 (Part 11's
+** flux, per unit of its modal power scale).  In a lossless plate a wave
+** with |lambda| != 1 carries no power (P(x + l) = |lambda|^2 P(x) = P(x)),
+** so exactly one of p and d is nonzero and the other is rounding; with
+** loss they have the same sign (a wave is absorbed where it goes).  No
+** tolerance on |lambda| = 1 is used.  A forward wave is reported as
+** |Re k| l / pi in [0, 1] (the `bands` k), Im k = d / l >= 0 its decay
+** rate [1/m] (exactly 0 for a lossless wave with |p| > |d|: a travelling
+** one), p, and its parity in x1 (a cell with equal stubs on both faces:
+** the even (S) or odd (A) plate modes carry it; '-' otherwise).
+*/
+
+#define CB_RCOND 1e-11        /* smallest pivot ratio of A - sigma B accepted before moving sigma */
+#define CB_ITMAX 60           /* QR iterations per eigenvalue before giving up */
+#define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
+#define CB_DEFL 1e-6          /* a subdiagonal below eps CB_DEFL ||C|| is dropped: the strongly evanescent
+                                 waves cluster at nu ~ 0, where a purely relative test never deflates */
+
+/* Rotation c (real), s (complex) with [c s; -conj(s) c] (f; g) = (r; 0). */
+static void cb_givens(cx f, cx g, double *c, cx *s)
+{
+  double af = hypot(f.re, f.im), ag = hypot(g.re, g.im), nrm;
+  if (ag == 0.0) { *c = 1.0; *s = cx_make(0.0, 0.0); return; }
+  if (af == 0.0) { *c = 0.0; *s = cx_make(1.0, 0.0); return; }
+  nrm = hypot(af, ag);
+  *c = af / nrm;
+  *s = cx_scale(cx_mul(cx_make(f.re / af, f.im / af), cx_conj(g)), 1.0 / nrm);
+}
+
+/* Rows p, p+1 of the n x n H, columns j0..n-1, times the rotation. */
+static void cb_rot_rows(int n, cx *H, int p, int j0, double c, cx s)
+{
+  int j;
+  for (j = j0; j < n; j++) {
+    cx x = H[p * n + j], y = H[(p + 1) * n + j];
+    H[p * n + j] = cx_add(cx_scale(x, c), cx_mul(s, y));
+    H[(p + 1) * n + j] = cx_add(cx_scale(cx_mul(cx_conj(s), x), -1.0), cx_scale(y, c));
+  }
+}
+
+/* Columns p, p+1 of the n x n H, rows 0..i1, times the rotation's adjoint. */
+static void cb_rot_cols(int n, cx *H, int p, int i1, double c, cx s)
+{
+  int i;
+  for (i = 0; i <= i1; i++) {
+    cx x = H[i * n + p], y = H[i * n + p + 1];
+    H[i * n + p] = cx_add(cx_scale(x, c), cx_mul(cx_conj(s), y));
+    H[i * n + p + 1] = cx_add(cx_scale(cx_mul(s, x), -1.0), cx_scale(y, c));
+  }
+}
+
+/* cb_eig: eigenvalues w[n] and eigenvectors V (column j of the row-major
+** n x n V, unit 2-norm) of the complex n x n H (overwritten by its Schur
+** form).  SHW_OK or SHW_ENUMERIC (no convergence). */
+static int cb_eig(int n, cx *H, cx *w, cx *V, cx *Z, cx *v, char *err)
+{
+  int i, j, k, l, ihi, iter = 0;
+  double nrm = 0.0, c, smin;
+  cx s;
+  for (i = 0; i < n * n; i++) { Z[i] = cx_make(0.0, 0.0); nrm = fmax(nrm, cx_abs1(H[i])); }
+  for (i = 0; i < n; i++) Z[i * n + i] = cx_make(1.0, 0.0);
+  if (nrm == 0.0) nrm = 1.0;
+  for (k = 0; k + 2 < n; k++)                  /* Hessenberg form by rotations */
+    for (i = n - 1; i >= k + 2; i--) {
+      if (H[i * n + k].re == 0.0 && H[i * n + k].im == 0.0) continue;
+      cb_givens(H[(i - 1) * n + k], H[i * n + k], &c, &s);
+      cb_rot_rows(n, H, i - 1, k, c, s);
+      H[i * n + k] = cx_make(0.0, 0.0);
+      cb_rot_cols(n, H, i - 1, n - 1, c, s);
+      cb_rot_cols(n, Z, i - 1, n - 1, c, s);
+    }
+  ihi = n - 1;
+  while (ihi >= 1) {                           /* shifted QR on the active block l..ihi */
+    cx mu, f, g;
+    for (l = ihi; l > 0; l--) {
+      double sc = cx_abs1(H[(l - 1) * n + l - 1]) + cx_abs1(H[l * n + l]);
+      sc = fmax(sc, CB_DEFL * nrm);            /* relative, or negligible against ||C|| */
+      if (cx_abs1(H[l * n + l - 1]) <= DBL_EPSILON * sc) { H[l * n + l - 1] = cx_make(0.0, 0.0); break; }
+    }
+    if (l == ihi) { ihi--; iter = 0; continue; }
+    if (++iter > CB_ITMAX) return fail(err, SHW_ENUMERIC, "the Bloch eigenvalues did not converge (QR)");
+    if (iter % 10 == 0) {                      /* exceptional shift */
+      mu = cx_add(H[ihi * n + ihi], cx_make(0.75 * cx_abs1(H[ihi * n + ihi - 1]), 0.0));
+    } else {                                   /* Wilkinson: the eigenvalue of the trailing 2 x 2 nearer to its end */
+      cx a = H[(ihi - 1) * n + ihi - 1], b = H[(ihi - 1) * n + ihi], cc = H[ihi * n + ihi - 1], d = H[ihi * n + ihi];
+      cx hd = cx_scale(cx_make(a.re - d.re, a.im - d.im), 0.5), disc = grd_csqrt(cx_add(cx_mul(hd, hd), cx_mul(b, cc)));
+      cx m1 = cx_add(cx_scale(cx_add(a, d), 0.5), disc), m2 = cx_make(0.5 * (a.re + d.re) - disc.re, 0.5 * (a.im + d.im) - disc.im);
+      mu = cx_abs1(cx_make(m1.re - d.re, m1.im - d.im)) < cx_abs1(cx_make(m2.re - d.re, m2.im - d.im)) ? m1 : m2;
+    }
+    f = cx_make(H[l * n + l].re - mu.re, H[l * n + l].im - mu.im);
+    g = H[(l + 1) * n + l];
+    for (k = l; k < ihi; k++) {                /* chase the bulge */
+      if (k > l) { f = H[k * n + k - 1]; g = H[(k + 1) * n + k - 1]; }
+      cb_givens(f, g, &c, &s);
+      cb_rot_rows(n, H, k, k > l ? k - 1 : k, c, s);
+      if (k > l) H[(k + 1) * n + k - 1] = cx_make(0.0, 0.0);
+      cb_rot_cols(n, H, k, k + 2 < ihi ? k + 2 : ihi, c, s);
+      cb_rot_cols(n, Z, k, n - 1, c, s);
+    }
+  }
+  for (i = 0; i < n; i++) w[i] = H[i * n + i];
+  smin = DBL_EPSILON * nrm;
+  for (k = 0; k < n; k++) {                    /* eigenvectors of T, then Z v */
+    double big = 1.0, s2 = 0.0;
+    for (i = 0; i < n; i++) v[i] = cx_make(i == k ? 1.0 : 0.0, 0.0);
+    for (i = k - 1; i >= 0; i--) {
+      cx sum = cx_make(0.0, 0.0), den = cx_make(H[i * n + i].re - w[k].re, H[i * n + i].im - w[k].im);
+      for (j = i + 1; j <= k; j++) sum = cx_add(sum, cx_mul(H[i * n + j], v[j]));
+      if (cx_abs1(den) < smin) den = cx_make(smin, 0.0);
+      v[i] = cx_scale(cx_div(sum, den), -1.0);
+      big = fmax(big, cx_abs1(v[i]));
+      if (big > 1e100) {                       /* keep it finite: rescale what is done */
+        for (j = i; j <= k; j++) v[j] = cx_scale(v[j], 1e-100);
+        big *= 1e-100;
+      }
+    }
+    for (i = 0; i < n; i++) {
+      cx t = cx_make(0.0, 0.0);
+      for (j = 0; j <= k; j++) t = cx_add(t, cx_mul(Z[i * n + j], v[j]));
+      V[i * n + k] = t;
+      s2 += t.re * t.re + t.im * t.im;
+    }
+    s2 = s2 > 0.0 ? 1.0 / sqrt(s2) : 1.0;
+    for (i = 0; i < n; i++) V[i * n + k] = cx_scale(V[i * n + k], s2);
+  }
+  return SHW_OK;
+}
+
+/* A two-port S-matrix: nl modes at the left port, nr at the right. */
+typedef struct cb_smat { int nl, nr; cx *R11, *T12, *T21, *R22; } cb_smat;
+
+/* S <- S star B, B the step (nr modes left, nn right) with blocks b11
+** [nr x nr], b12 [nr x nn], b21 [nn x nr], b22 [nn x nn] (row strides
+** l11 .. l22).  The blocks of S are reallocated for the new right port. */
+static int cb_star(cb_smat *S, int nn, const cx *b11, int l11, const cx *b12, int l12, const cx *b21, int l21,
+                   const cx *b22, int l22, char *err)
+{
+  int nl = S->nl, nr = S->nr, nc = nl + nn, i, rc = SHW_OK;
+  size_t mx = (size_t)(nr > nn ? nr : nn) * (size_t)(nr > nl ? (nr > nn ? nr : nn) : (nl > nn ? nl : nn));
+  cx *D = malloc(sizeof(cx) * (size_t)nr * nr), *Y = malloc(sizeof(cx) * (size_t)nr * nc), *W = malloc(sizeof(cx) * mx);
+  cx *T21 = malloc(sizeof(cx) * (size_t)nn * nl), *R22 = malloc(sizeof(cx) * (size_t)nn * nn);
+  cx *T12 = malloc(sizeof(cx) * (size_t)nl * nn);
+  int *piv = malloc(sizeof(int) * (size_t)nr);
+  if (!D || !Y || !W || !T21 || !R22 || !T12 || !piv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  grd_gemm(nr, nr, nr, -1.0, S->R22, nr, b11, l11, D, nr, 0);          /* D = I - A22 B11 */
+  for (i = 0; i < nr; i++) D[i * nr + i].re += 1.0;
+  if (clu_factor(nr, D, piv, NULL) != 0) { rc = fail(err, SHW_ENUMERIC, "singular cascade matrix in the cell"); goto out; }
+  grd_copy(nr, nl, 1.0, S->T21, nl, Y, nc);                           /* Y = [A21  A22 B12] */
+  grd_gemm(nr, nr, nn, 1.0, S->R22, nr, b12, l12, Y + nl, nc, 0);
+  clu_solve(nr, nc, D, piv, Y);
+  grd_gemm(nn, nr, nl, 1.0, b21, l21, Y, nc, T21, nl, 0);              /* S21 = B21 Y1 */
+  grd_copy(nn, nn, 1.0, b22, l22, R22, nn);                             /* S22 = B22 + B21 Y2 */
+  grd_gemm(nn, nr, nn, 1.0, b21, l21, Y + nl, nc, R22, nn, 1);
+  grd_gemm(nr, nr, nl, 1.0, b11, l11, Y, nc, W, nl, 0);                /* S11 = A11 + A12 B11 Y1 */
+  grd_gemm(nl, nr, nl, 1.0, S->T12, nr, W, nl, S->R11, nl, 1);
+  grd_copy(nr, nn, 1.0, b12, l12, W, nn);                               /* S12 = A12 (B12 + B11 Y2) */
+  grd_gemm(nr, nr, nn, 1.0, b11, l11, Y + nl, nc, W, nn, 1);
+  grd_gemm(nl, nr, nn, 1.0, S->T12, nr, W, nn, T12, nn, 0);
+  free(S->T21); free(S->R22); free(S->T12);
+  S->T21 = T21; S->R22 = R22; S->T12 = T12; S->nr = nn;
+  T21 = R22 = T12 = NULL;
+out:
+  free(D); free(Y); free(W); free(T21); free(R22); free(T12); free(piv);
+  return rc;
+}
+
+/* The right port of S moved by L along a segment whose modes have beta. */
+static void cb_propagate(cb_smat *S, const cx *beta, double L)
+{
+  int p, q, nl = S->nl, nr = S->nr;
+  for (p = 0; p < nr; p++) {
+    cx e = grd_expm(beta[p], L);
+    for (q = 0; q < nr; q++) {
+      S->R22[p * nr + q] = cx_mul(S->R22[p * nr + q], e);
+      S->R22[q * nr + p] = cx_mul(S->R22[q * nr + p], e);
+    }
+    for (q = 0; q < nl; q++) {
+      S->T21[p * nl + q] = cx_mul(S->T21[p * nl + q], e);
+      S->T12[q * nr + p] = cx_mul(S->T12[q * nr + p], e);
+    }
+  }
+}
+
+/* The lossless or lossy beta of mode j of segment s. */
+static cx cb_beta(const grd_model *m, int s, int j, double k, cx kc)
+{
+  double H = m->seg[s].b - m->seg[s].a;
+  return m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, H) : grd_beta(k, m->stride * j, H);
+}
+
+/* The S-matrix of the cell of period l (m: its one-stub plate) at f, with
+** the ports at x2 = -l/2 and l/2; beta [m->mtot] (out). */
+static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, char *err)
+{
+  int i, j, s, rc, nif = m->nseg - 1, n0 = m->seg[0].M;
+  double k = 2.0 * PI * f / m->cs;
+  cx kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
+  for (s = 0; s < m->nseg; s++)
+    for (j = 0; j < m->seg[s].M; j++) beta[m->seg[s].off + j] = cb_beta(m, s, j, k, kc);
+  for (i = 0; i < m->nstep; i++) {
+    grd_step *st = &m->step[i];
+    size_t mx = (size_t)(st->ms > st->mb ? st->ms : st->mb);
+    st->Ks = st->ms;
+    st->Kb = st->mb;
+    if (grd_step_reserve(st, mx * mx) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+    if ((rc = grd_step_freq(m, st, beta, err)) != SHW_OK) return rc;
+  }
+  S->nl = S->nr = n0;                          /* start: nothing (the identity) */
+  S->R11 = calloc((size_t)n0 * n0, sizeof(cx)); S->R22 = calloc((size_t)n0 * n0, sizeof(cx));
+  S->T12 = calloc((size_t)n0 * n0, sizeof(cx)); S->T21 = calloc((size_t)n0 * n0, sizeof(cx));
+  if (!S->R11 || !S->R22 || !S->T12 || !S->T21) return fail(err, SHW_ENOMEM, "out of memory");
+  for (i = 0; i < n0; i++) S->T12[i * n0 + i] = S->T21[i * n0 + i] = cx_make(1.0, 0.0);
+  for (i = 0; i < nif; i++) {
+    const grd_step *st = &m->step[m->istep[i]];
+    if (i >= 1) cb_propagate(S, beta + m->seg[i].off, m->seg[i].hi - m->seg[i].lo);
+    if (m->lsmall[i]) rc = cb_star(S, st->mb, st->rSS, st->Ks, st->tSB, st->Kb, st->tBS, st->Ks, st->rBB, st->Kb, err);
+    else rc = cb_star(S, st->ms, st->rBB, st->Kb, st->tBS, st->Ks, st->tSB, st->Kb, st->rSS, st->Ks, err);
+    if (rc != SHW_OK) return rc;
+  }
+  {                                            /* the flat parts out to +-l/2 */
+    double La = m->seg[0].hi + 0.5 * l, Lb = 0.5 * l - m->seg[nif].lo;
+    const cx *b0 = beta + m->seg[0].off, *b1 = beta + m->seg[nif].off;
+    int p, q, n1 = S->nr;
+    for (p = 0; p < n0; p++)
+      for (q = 0; q < n0; q++) S->R11[p * n0 + q] = cx_mul(S->R11[p * n0 + q], cx_mul(grd_expm(b0[p], La), grd_expm(b0[q], La)));
+    for (p = 0; p < n1; p++)
+      for (q = 0; q < n1; q++) S->R22[p * n1 + q] = cx_mul(S->R22[p * n1 + q], cx_mul(grd_expm(b1[p], Lb), grd_expm(b1[q], Lb)));
+    for (p = 0; p < n1; p++)
+      for (q = 0; q < n0; q++) {
+        S->T21[p * n0 + q] = cx_mul(S->T21[p * n0 + q], cx_mul(grd_expm(b1[p], Lb), grd_expm(b0[q], La)));
+        S->T12[q * n1 + p] = cx_mul(S->T12[q * n1 + p], cx_mul(grd_expm(b0[q], La), grd_expm(b1[p], Lb)));
+      }
+  }
+  return SHW_OK;
+}
+
+static void cb_smat_free(cb_smat *S) { free(S->R11); free(S->T12); free(S->T21); free(S->R22); memset(S, 0, sizeof *S); }
+
+/* One forward wave before sorting. */
+typedef struct cb_wave { double re, im, flux; char parity; } cb_wave;
+
+static int cb_wave_cmp(const void *pa, const void *pb)
+{
+  const cb_wave *a = pa, *b = pb;
+  if (a->im != b->im) return a->im < b->im ? -1 : 1;
+  if (a->re != b->re) return a->re < b->re ? -1 : 1;
+  return (a->parity > b->parity) - (a->parity < b->parity);
+}
+
+/* The forward Bloch waves of the cell (model m, period l) at f, sorted by
+** decay (then Re k): *nw (out) of them into w [n0 = m->seg[0].M].  sym: the
+** cell has equal stubs on both faces (parity defined). */
+static int cb_waves(grd_model *m, double l, int sym, double f, cb_wave *w, int *nw, char *err)
+{
+  static const double sig_r[3] = {0.7, 0.6, 1.4}, sig_a[3] = {2.0, -1.1, 0.5};  /* |sigma|, arg sigma */
+  int n0 = m->seg[0].M, n = 2 * n0, i, j, t, rc, *piv = NULL;
+  cb_smat S;
+  cx *beta = malloc(sizeof(cx) * (size_t)m->mtot), *A = malloc(sizeof(cx) * (size_t)n * n), *B = malloc(sizeof(cx) * (size_t)n * n);
+  cx *C = malloc(sizeof(cx) * (size_t)n * n), *V = malloc(sizeof(cx) * (size_t)n * n), *Z = malloc(sizeof(cx) * (size_t)n * n);
+  cx *ev = malloc(sizeof(cx) * (size_t)n), *v = malloc(sizeof(cx) * (size_t)n), sigma = cx_make(0.0, 0.0);
+  memset(&S, 0, sizeof S);
+  piv = malloc(sizeof(int) * (size_t)n);
+  *nw = 0;
+  if (!beta || !A || !B || !C || !V || !Z || !ev || !v || !piv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  if ((rc = cb_cell_smat(m, l, f, &S, beta, err)) != SHW_OK) goto out;
+  for (i = 0; i < n * n; i++) B[i] = cx_make(0.0, 0.0);      /* B = [I -S22; 0 -S12] */
+  for (i = 0; i < n0; i++) {
+    B[i * n + i] = cx_make(1.0, 0.0);
+    for (j = 0; j < n0; j++) {
+      B[i * n + n0 + j] = cx_scale(S.R22[i * n0 + j], -1.0);
+      B[(n0 + i) * n + n0 + j] = cx_scale(S.T12[i * n0 + j], -1.0);
+    }
+  }
+  for (t = 0; t < 3; t++) {                    /* C = (A - sigma B)^-1 B, A = [S21 0; S11 -I] */
+    double pmin = HUGE_VAL, pmax = 0.0;
+    sigma = cx_make(sig_r[t] * cos(sig_a[t]), sig_r[t] * sin(sig_a[t]));
+    for (i = 0; i < n0; i++)
+      for (j = 0; j < n0; j++) {
+        A[i * n + j] = S.T21[i * n0 + j];
+        A[i * n + n0 + j] = cx_make(0.0, 0.0);
+        A[(n0 + i) * n + j] = S.R11[i * n0 + j];
+        A[(n0 + i) * n + n0 + j] = cx_make(i == j ? -1.0 : 0.0, 0.0);
+      }
+    for (i = 0; i < n * n; i++) A[i] = cx_make(A[i].re - (sigma.re * B[i].re - sigma.im * B[i].im), A[i].im - (sigma.re * B[i].im + sigma.im * B[i].re));
+    if (clu_factor(n, A, piv, NULL) != 0) continue;
+    for (i = 0; i < n; i++) { double a = hypot(A[i * n + i].re, A[i * n + i].im); pmin = fmin(pmin, a); pmax = fmax(pmax, a); }
+    if (pmin >= CB_RCOND * pmax) break;
+  }
+  if (t == 3) { rc = fail(err, SHW_ENUMERIC, "singular Bloch pencil at f = %g Hz", f); goto out; }
+  memcpy(C, B, sizeof(cx) * (size_t)n * n);
+  clu_solve(n, n, A, piv, C);
+  if ((rc = cb_eig(n, C, ev, V, Z, v, err)) != SHW_OK) goto out;
+  for (j = 0; j < n; j++) {
+    double d, p = 0.0, sc = 0.0, we = 0.0, wo = 0.0, H = m->seg[0].b - m->seg[0].a;
+    cx lam;
+    if (ev[j].re == 0.0 && ev[j].im == 0.0) continue;       /* lambda = infinity: backward */
+    lam = cx_add(sigma, cx_div(cx_make(1.0, 0.0), ev[j]));
+    d = -log(hypot(lam.re, lam.im));
+    for (i = 0; i < n0; i++) {
+      cx a = V[i * n + j], b = V[(n0 + i) * n + j], z = cx_mul(cx_make(1.0, m->eta), beta[m->seg[0].off + i]);
+      cx u = cx_add(a, b), du = cx_make(a.re - b.re, a.im - b.im);
+      double N = grd_norm(m->stride * i, H), e2 = a.re * a.re + a.im * a.im + b.re * b.re + b.im * b.im;
+      p += N * cx_mul(z, cx_mul(cx_conj(u), du)).re;
+      sc += N * hypot(z.re, z.im) * e2;
+      if ((m->stride * i) % 2 == 0) we += e2; else wo += e2;
+    }
+    p = sc > 0.0 ? p / sc : 0.0;
+    if (!(p + d > 0.0)) continue;                             /* backward (or NaN) */
+    w[*nw].re = fabs(atan2(lam.im, lam.re)) / PI;
+    w[*nw].im = (m->eta == 0.0 && fabs(p) > fabs(d)) ? 0.0 : d / l;
+    w[*nw].flux = p;
+    w[*nw].parity = m->stride == 2 ? 'S' : !sym ? '-' : we >= wo ? 'S' : 'A';
+    if (++*nw == n0) break;
+  }
+  qsort(w, *nw, sizeof(cb_wave), cb_wave_cmp);
+out:
+  cb_smat_free(&S);
+  free(beta); free(A); free(B); free(C); free(V); free(Z); free(ev); free(v); free(piv);
+  return rc;
+}
+
+/* The one-stub plate of cell c, modelled with M0 plate modes. */
+static int cb_model(const shw_cell *c, int M0, double eta, int even, grd_model *m, char *err)
+{
+  shw_stub st;
+  shw_plate p;
+  int rc;
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  st.x = 0.0; st.d_up = c->d_up; st.w_up = c->w_up; st.d_down = c->d_down; st.w_down = c->w_down;
+  p.h = c->h; p.mu = c->mu; p.rho = c->rho; p.nstubs = 1; p.stubs = &st;
+  if ((rc = grd_model_build(m, &p, M0, even, err)) != SHW_OK) return rc;
+  m->eta = eta;
+  return SHW_OK;
+}
+
+static int cb_symmetric(const shw_cell *c)
+{
+  int up = stub_present(c->d_up, c->w_up), dn = stub_present(c->d_down, c->w_down);
+  return up == dn && (!up || (c->d_up == c->d_down && c->w_up == c->w_down));
+}
+
+int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err)
+{
+  grd_model m;
+  cb_wave *buf;
+  int i, j, n, rc = SHW_OK, sym;
+  if (M0 == 0) M0 = CB_M0;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX, CB_M0);
+  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
+  if (nw < 1 || nw > M0) return fail(err, SHW_EINPUT, "the number of waves must be in [1, M0 = %d]", M0);
+  if ((rc = cb_model(c, M0, eta, 0, &m, err)) != SHW_OK) return rc;
+  sym = cb_symmetric(c);
+  buf = malloc(sizeof(cb_wave) * (size_t)m.seg[0].M);
+  if (!buf) { grd_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nf && rc == SHW_OK; i++) {
+    if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) { rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]); break; }
+    if ((rc = cb_waves(&m, c->l, sym, f[i], buf, &n, err)) != SHW_OK) break;
+    if (n < nw) { rc = fail(err, SHW_ENUMERIC, "only %d forward Bloch waves found at f = %g Hz (asked for %d)", n, f[i], nw); break; }
+    for (j = 0; j < nw; j++) {
+      shw_bloch *b = &w[(size_t)i * nw + j];
+      b->re_kl_over_pi = buf[j].re; b->im_k = buf[j].im; b->flux = buf[j].flux; b->parity = buf[j].parity;
+    }
+  }
+  free(buf);
+  grd_model_free(&m);
+  return rc;
+}
+
+int shw_cell_imk(const shw_cell *c, int M0, double eta, int nf, const double *f, double *imk, char *err)
+{
+  grd_model m;
+  cb_wave *buf;
+  int i, n, rc = SHW_OK, sym;
+  if (M0 == 0) M0 = CB_M0;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX, CB_M0);
+  if (nf < 0 || (nf > 0 && (!f || !imk))) return fail(err, SHW_EINPUT, "bad frequency list");
+  sym = cb_symmetric(c);
+  if ((rc = cb_model(c, M0, eta, sym, &m, err)) != SHW_OK) return rc;   /* symmetric: the even modes only */
+  buf = malloc(sizeof(cb_wave) * (size_t)m.seg[0].M);
+  if (!buf) { grd_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nf && rc == SHW_OK; i++) {
+    if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) { rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]); break; }
+    if ((rc = cb_waves(&m, c->l, sym, f[i], buf, &n, err)) != SHW_OK) break;
+    if (n < 1) { rc = fail(err, SHW_ENUMERIC, "no forward Bloch wave found at f = %g Hz", f[i]); break; }
+    imk[i] = buf[0].im;
+  }
+  free(buf);
+  grd_model_free(&m);
+  return rc;
 }
 
 #ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */

@@ -302,6 +302,21 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      const double *x1, const double *x2, double *absu, double *R, double *T,
                      char *err);
 
+/* ---- Loss (issue 10) ------------------------------------------------------ */
+/* shw_graded_solve_eta, shw_graded_sweep_eta: the same as shw_graded_solve
+** and shw_graded_sweep for a plate whose shear modulus is mu (1 + i eta)
+** (loss factor eta in [0, 1]; eta = 0 gives the lossless results bit for
+** bit).  k = omega / c is then complex (Im k < 0: the incident exp(-i k x2),
+** of unit amplitude at x2 = 0, decays towards +x2) and R, T are referred to
+** the first and the last stub edge X_0, X_last: T the power crossing X_last
+** over the incident power at X_0, R the part of the incident power that
+** does not cross X_0 (the reflected power less its interference with the
+** incident wave, nonzero only with loss), so that A = 1 - R - T >= 0 is
+** exactly the fraction absorbed between X_0 and X_last. */
+int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err);
+int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                         const double *x1, const double *x2, double *absu, double *R, double *T, char *err);
+
 /* ---- Pulses in time and local Bloch waves (Sections 4.2-4.3, Figs. 8-11) */
 /* The incident signal is a Gaussian-modulated tone burst at the source x_s,
 **   s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)),
@@ -319,6 +334,8 @@ typedef struct shw_pulse {
   int j0, nf;    /* frequencies solved: f = (j0 + i) / T, i = 0..nf-1 (the 1e-6 band) */
   int nt;        /* samples t_n = n dt, n = 0..nt-1, in [0, T) (a power of two) */
   double dt;     /* T / nt [s] */
+  double eta;    /* shear loss factor of the plate, mu -> mu (1 + i eta), in [0, 1]; shw_pulse_grid
+                    sets 0 (lossless): set it after that call for a lossy plate (issue 10) */
 } shw_pulse;
 
 /* shw_pulse_grid: fills *P for the burst (f0 > 0, 4 <= cycles <= 100) from
@@ -353,5 +370,34 @@ int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err);
 ** cell: cos(K l) into coskl[i] (may be NULL), |cos K l| > 1 in a gap.
 ** Returns a status code. */
 int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err);
+
+/* ---- Complex band structure and loss (issue 10) ----------------------- */
+/* One Bloch wave of a periodic cell at a real frequency: u(x2 + l) =
+** exp(-i k l) u(x2) (time factor exp(+i omega t)), a forward wave (it
+** carries power, or decays, towards +x2). */
+typedef struct shw_bloch {
+  double re_kl_over_pi; /* |Re k| l / pi in [0, 1] (the k of shw_roots / bands) */
+  double im_k;          /* its decay rate [1/m] >= 0: |u| falls as exp(-im_k x2); 0 travelling */
+  double flux;          /* its power along +x2 over its modal power scale, in [0, 1] (0: an
+                           evanescent wave of a lossless plate) */
+  char parity;          /* 'S' even or 'A' odd in x1 (equal stubs on both faces), else '-' */
+} shw_bloch;
+
+/* shw_cell_cbands: the nw least evanescent forward Bloch waves of the cell
+** c (its stubs centred, any heights/widths) at each of the nf frequencies
+** f[] > 0, into w[i * nw + j] sorted by im_k, then re_kl_over_pi: the
+** eigenvalues of the cell's multimodal transfer in M0 plate cosine modes
+** (0: 32; the stubs get as many per unit height), from the generalized
+** eigenproblem on the blocks of the cell's S-matrix (Part 11's step
+** matching, no ill-conditioned inverse).  eta: shear loss factor, mu ->
+** mu (1 + i eta), in [0, 1].  1 <= nw <= M0.  Returns a status code. */
+int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err);
+
+/* shw_cell_imk: the decay rate im_k [1/m] of the least evanescent forward
+** Bloch wave that an incident SH0 wave excites (the symmetric ones when
+** the cell has equal stubs on both faces; all otherwise) at each f[i], from
+** the same eigenproblem (0 in a lossless pass band).  It replaces
+** shw_cell_decay's one-mode model for x_stop_pred. */
+int shw_cell_imk(const shw_cell *c, int M0, double eta, int nf, const double *f, double *imk, char *err);
 
 #endif /* SHWAVE_H */
