@@ -16,7 +16,7 @@ all: shwave
 shwave: shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ shwave.c $(LDLIBS)
 
-test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c shwave.c shwave.h complex_lu.c
+test/test_shwave: test/test_shwave.c test/test_graded.c test/test_pulse.c test/test_cbands.c shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ test/test_shwave.c $(LDLIBS)
 
 test: shwave test/test_shwave

@@ -3425,13 +3425,13 @@ static void cb_rot_cols(int n, cx *H, int p, int i1, double c, cx s)
   }
 }
 
-/* cb_eig: eigenvalues w[n] and eigenvectors V (column j of the row-major
-** n x n V, unit 2-norm) of the complex n x n H (overwritten by its Schur
-** form).  SHW_OK or SHW_ENUMERIC (no convergence). */
-static int cb_eig(int n, cx *H, cx *w, cx *V, cx *Z, cx *v, char *err)
+/* cb_eig: the eigenvalues w[n] of the complex n x n H, overwritten by its
+** Schur form T = Z^H H Z (Z [n x n] out, unitary).  SHW_OK or SHW_ENUMERIC
+** (no convergence). */
+static int cb_eig(int n, cx *H, cx *w, cx *Z, char *err)
 {
-  int i, j, k, l, ihi, iter = 0;
-  double nrm = 0.0, c, smin;
+  int i, k, l, ihi, iter = 0;
+  double nrm = 0.0, c;
   cx s;
   for (i = 0; i < n * n; i++) { Z[i] = cx_make(0.0, 0.0); nrm = fmax(nrm, cx_abs1(H[i])); }
   for (i = 0; i < n; i++) Z[i * n + i] = cx_make(1.0, 0.0);
@@ -3475,31 +3475,39 @@ static int cb_eig(int n, cx *H, cx *w, cx *V, cx *Z, cx *v, char *err)
     }
   }
   for (i = 0; i < n; i++) w[i] = H[i * n + i];
-  smin = DBL_EPSILON * nrm;
-  for (k = 0; k < n; k++) {                    /* eigenvectors of T, then Z v */
-    double big = 1.0, s2 = 0.0;
-    for (i = 0; i < n; i++) v[i] = cx_make(i == k ? 1.0 : 0.0, 0.0);
-    for (i = k - 1; i >= 0; i--) {
-      cx sum = cx_make(0.0, 0.0), den = cx_make(H[i * n + i].re - w[k].re, H[i * n + i].im - w[k].im);
-      for (j = i + 1; j <= k; j++) sum = cx_add(sum, cx_mul(H[i * n + j], v[j]));
-      if (cx_abs1(den) < smin) den = cx_make(smin, 0.0);
-      v[i] = cx_scale(cx_div(sum, den), -1.0);
-      big = fmax(big, cx_abs1(v[i]));
-      if (big > 1e100) {                       /* keep it finite: rescale what is done */
-        for (j = i; j <= k; j++) v[j] = cx_scale(v[j], 1e-100);
-        big *= 1e-100;
-      }
-    }
-    for (i = 0; i < n; i++) {
-      cx t = cx_make(0.0, 0.0);
-      for (j = 0; j <= k; j++) t = cx_add(t, cx_mul(Z[i * n + j], v[j]));
-      V[i * n + k] = t;
-      s2 += t.re * t.re + t.im * t.im;
-    }
-    s2 = s2 > 0.0 ? 1.0 / sqrt(s2) : 1.0;
-    for (i = 0; i < n; i++) V[i * n + k] = cx_scale(V[i * n + k], s2);
-  }
   return SHW_OK;
+}
+
+/* cb_eigvec: the eigenvector x [n] (unit 2-norm) of eigenvalue k of the
+** Schur form T, Z of cb_eig: back substitution in T, then Z v (v [n] work).
+** Near-equal diagonal entries get the divisor eps ||T|| (as LAPACK's ztrevc),
+** and the vector is rescaled before it could overflow. */
+static void cb_eigvec(int n, const cx *T, const cx *Z, int k, cx *v, cx *x)
+{
+  int i, j;
+  double nrm = 0.0, big = 1.0, s2 = 0.0, smin;
+  for (i = 0; i < n * n; i++) nrm = fmax(nrm, cx_abs1(T[i]));
+  smin = DBL_EPSILON * (nrm > 0.0 ? nrm : 1.0);
+  for (i = 0; i < n; i++) v[i] = cx_make(i == k ? 1.0 : 0.0, 0.0);
+  for (i = k - 1; i >= 0; i--) {
+    cx sum = cx_make(0.0, 0.0), den = cx_make(T[i * n + i].re - T[k * n + k].re, T[i * n + i].im - T[k * n + k].im);
+    for (j = i + 1; j <= k; j++) sum = cx_add(sum, cx_mul(T[i * n + j], v[j]));
+    if (cx_abs1(den) < smin) den = cx_make(smin, 0.0);
+    v[i] = cx_scale(cx_div(sum, den), -1.0);
+    big = fmax(big, cx_abs1(v[i]));
+    if (big > 1e100) {
+      for (j = i; j <= k; j++) v[j] = cx_scale(v[j], 1e-100);
+      big *= 1e-100;
+    }
+  }
+  for (i = 0; i < n; i++) {
+    cx t = cx_make(0.0, 0.0);
+    for (j = 0; j <= k; j++) t = cx_add(t, cx_mul(Z[i * n + j], v[j]));
+    x[i] = t;
+    s2 += t.re * t.re + t.im * t.im;
+  }
+  s2 = s2 > 0.0 ? 1.0 / sqrt(s2) : 1.0;
+  for (i = 0; i < n; i++) x[i] = cx_scale(x[i], s2);
 }
 
 /* A two-port S-matrix: nl modes at the left port, nr at the right. */
@@ -3623,21 +3631,35 @@ static int cb_wave_cmp(const void *pa, const void *pb)
   return (a->parity > b->parity) - (a->parity < b->parity);
 }
 
-/* The forward Bloch waves of the cell (model m, period l) at f, sorted by
-** decay (then Re k): *nw (out) of them into w [n0 = m->seg[0].M].  sym: the
-** cell has equal stubs on both faces (parity defined). */
-static int cb_waves(grd_model *m, double l, int sym, double f, cb_wave *w, int *nw, char *err)
+/* Candidates in the order of |d| = |ln |lambda||, then index. */
+typedef struct cb_cand { double ad; int j; } cb_cand;
+
+static int cb_cand_cmp(const void *pa, const void *pb)
+{
+  const cb_cand *a = pa, *b = pb;
+  if (a->ad != b->ad) return a->ad < b->ad ? -1 : 1;
+  return (a->j > b->j) - (a->j < b->j);
+}
+
+/* The want least evanescent forward Bloch waves of the cell (model m,
+** period l) at f, sorted by decay (then Re k): *nw (out, <= want) of them
+** into w [want].  The eigenvalues are visited by increasing |ln |lambda||
+** and only their eigenvectors formed, until want forward ones are found.
+** sym: the cell has equal stubs on both faces (parity defined). */
+static int cb_waves(grd_model *m, double l, int sym, double f, int want, cb_wave *w, int *nw, char *err)
 {
   static const double sig_r[3] = {0.7, 0.6, 1.4}, sig_a[3] = {2.0, -1.1, 0.5};  /* |sigma|, arg sigma */
   int n0 = m->seg[0].M, n = 2 * n0, i, j, t, rc, *piv = NULL;
   cb_smat S;
   cx *beta = malloc(sizeof(cx) * (size_t)m->mtot), *A = malloc(sizeof(cx) * (size_t)n * n), *B = malloc(sizeof(cx) * (size_t)n * n);
-  cx *C = malloc(sizeof(cx) * (size_t)n * n), *V = malloc(sizeof(cx) * (size_t)n * n), *Z = malloc(sizeof(cx) * (size_t)n * n);
+  cx *C = malloc(sizeof(cx) * (size_t)n * n), *V = malloc(sizeof(cx) * (size_t)n), *Z = malloc(sizeof(cx) * (size_t)n * n);
   cx *ev = malloc(sizeof(cx) * (size_t)n), *v = malloc(sizeof(cx) * (size_t)n), sigma = cx_make(0.0, 0.0);
+  cb_cand *cand = malloc(sizeof(cb_cand) * (size_t)n);
+  int nc = 0, q;
   memset(&S, 0, sizeof S);
   piv = malloc(sizeof(int) * (size_t)n);
   *nw = 0;
-  if (!beta || !A || !B || !C || !V || !Z || !ev || !v || !piv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  if (!beta || !A || !B || !C || !V || !Z || !ev || !v || !piv || !cand) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
   if ((rc = cb_cell_smat(m, l, f, &S, beta, err)) != SHW_OK) goto out;
   for (i = 0; i < n * n; i++) B[i] = cx_make(0.0, 0.0);      /* B = [I -S22; 0 -S12] */
   for (i = 0; i < n0; i++) {
@@ -3665,15 +3687,24 @@ static int cb_waves(grd_model *m, double l, int sym, double f, cb_wave *w, int *
   if (t == 3) { rc = fail(err, SHW_ENUMERIC, "singular Bloch pencil at f = %g Hz", f); goto out; }
   memcpy(C, B, sizeof(cx) * (size_t)n * n);
   clu_solve(n, n, A, piv, C);
-  if ((rc = cb_eig(n, C, ev, V, Z, v, err)) != SHW_OK) goto out;
+  if ((rc = cb_eig(n, C, ev, Z, err)) != SHW_OK) goto out;
   for (j = 0; j < n; j++) {
-    double d, p = 0.0, sc = 0.0, we = 0.0, wo = 0.0, H = m->seg[0].b - m->seg[0].a;
     cx lam;
     if (ev[j].re == 0.0 && ev[j].im == 0.0) continue;       /* lambda = infinity: backward */
     lam = cx_add(sigma, cx_div(cx_make(1.0, 0.0), ev[j]));
+    cand[nc].ad = fabs(log(hypot(lam.re, lam.im)));
+    cand[nc++].j = j;
+  }
+  qsort(cand, nc, sizeof(cb_cand), cb_cand_cmp);
+  for (q = 0; q < nc && *nw < want; q++) {
+    double d, p = 0.0, sc = 0.0, we = 0.0, wo = 0.0, H = m->seg[0].b - m->seg[0].a;
+    cx lam;
+    j = cand[q].j;
+    lam = cx_add(sigma, cx_div(cx_make(1.0, 0.0), ev[j]));
     d = -log(hypot(lam.re, lam.im));
+    cb_eigvec(n, C, Z, j, v, V);
     for (i = 0; i < n0; i++) {
-      cx a = V[i * n + j], b = V[(n0 + i) * n + j], z = cx_mul(cx_make(1.0, m->eta), beta[m->seg[0].off + i]);
+      cx a = V[i], b = V[n0 + i], z = cx_mul(cx_make(1.0, m->eta), beta[m->seg[0].off + i]);
       cx u = cx_add(a, b), du = cx_make(a.re - b.re, a.im - b.im);
       double N = grd_norm(m->stride * i, H), e2 = a.re * a.re + a.im * a.im + b.re * b.re + b.im * b.im;
       p += N * cx_mul(z, cx_mul(cx_conj(u), du)).re;
@@ -3686,12 +3717,12 @@ static int cb_waves(grd_model *m, double l, int sym, double f, cb_wave *w, int *
     w[*nw].im = (m->eta == 0.0 && fabs(p) > fabs(d)) ? 0.0 : d / l;
     w[*nw].flux = p;
     w[*nw].parity = m->stride == 2 ? 'S' : !sym ? '-' : we >= wo ? 'S' : 'A';
-    if (++*nw == n0) break;
+    ++*nw;
   }
   qsort(w, *nw, sizeof(cb_wave), cb_wave_cmp);
 out:
   cb_smat_free(&S);
-  free(beta); free(A); free(B); free(C); free(V); free(Z); free(ev); free(v); free(piv);
+  free(beta); free(A); free(B); free(C); free(V); free(Z); free(ev); free(v); free(piv); free(cand);
   return rc;
 }
 
@@ -3731,7 +3762,7 @@ int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double 
   if (!buf) { grd_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < nf && rc == SHW_OK; i++) {
     if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) { rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]); break; }
-    if ((rc = cb_waves(&m, c->l, sym, f[i], buf, &n, err)) != SHW_OK) break;
+    if ((rc = cb_waves(&m, c->l, sym, f[i], nw, buf, &n, err)) != SHW_OK) break;
     if (n < nw) { rc = fail(err, SHW_ENUMERIC, "only %d forward Bloch waves found at f = %g Hz (asked for %d)", n, f[i], nw); break; }
     for (j = 0; j < nw; j++) {
       shw_bloch *b = &w[(size_t)i * nw + j];
@@ -3757,7 +3788,7 @@ int shw_cell_imk(const shw_cell *c, int M0, double eta, int nf, const double *f,
   if (!buf) { grd_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < nf && rc == SHW_OK; i++) {
     if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) { rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]); break; }
-    if ((rc = cb_waves(&m, c->l, sym, f[i], buf, &n, err)) != SHW_OK) break;
+    if ((rc = cb_waves(&m, c->l, sym, f[i], 1, buf, &n, err)) != SHW_OK) break;
     if (n < 1) { rc = fail(err, SHW_ENUMERIC, "no forward Bloch wave found at f = %g Hz", f[i]); break; }
     imk[i] = buf[0].im;
   }
@@ -4157,6 +4188,7 @@ enum {
   F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
+  F_ETA, F_MODES,
   NFLAGS
 };
 
@@ -4172,22 +4204,23 @@ typedef struct flagdef {
 #define GEO "roots table bands gaps sweep mode"
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
+#define CBANDS "cbands"
 static const flagdef FLAGS[NFLAGS] = {
-  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO},
-  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
-  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO},
-  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO},
-  {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
-  {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
-  {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
-  {"w-down", 'd', 0, 1e6, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
-  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO " " PLATE},
-  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO " " PLATE},
+  {"l", 'd', 1e-12, 1e6, 0, "m", "0.01", "period of the stubs", GEO " " CBANDS},
+  {"h", 'd', 1e-12, 1e6, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE " " CBANDS},
+  {"d", 'd', 0, 1e6, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO " " CBANDS},
+  {"w", 'd', 0, 1e6, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO " " CBANDS},
+  {"d-up", 'd', 0, 1e6, 0, "m", "0.002", "height of the upper stub (0: none)", GEO " " CBANDS},
+  {"w-up", 'd', 0, 1e6, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO " " CBANDS},
+  {"d-down", 'd', 0, 1e6, 0, "m", "0.002", "height of the lower stub (0: none)", GEO " " CBANDS},
+  {"w-down", 'd', 0, 1e6, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO " " CBANDS},
+  {"mu", 'd', 0, 1e30, 1, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS},
+  {"rho", 'd', 0, 1e30, 1, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS},
   {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
-  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded: last frequency (200e3)", GEO " " GRADED},
+  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded, cbands: last frequency (200e3)", GEO " " GRADED " " CBANDS},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
-  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded: frequency step (1e3)", "roots table bands " GRADED},
+  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded, cbands: frequency step (1e3)", "roots table bands " GRADED " " CBANDS},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N", "table"},
@@ -4206,14 +4239,14 @@ static const flagdef FLAGS[NFLAGS] = {
   {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
   {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line)", "bands"},
-  {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width)", PLATE},
-  {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE},
-  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded: first frequency", GRADED},
+  {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width); cbands: its stubs' cells", PLATE " " CBANDS},
+  {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m; cbands: its stubs' cells", PLATE " " CBANDS},
+  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded, cbands: first frequency", GRADED " " CBANDS},
   {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded: the amplitude ratio that counts as stopped", GRADED},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0)", PLATE},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0); cbands: 2 M0 modes (32)", PLATE " " CBANDS},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
   {"x-source", 'd', -1e6, 1e6, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
@@ -4221,11 +4254,13 @@ static const flagdef FLAGS[NFLAGS] = {
   {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
   {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
   {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " PLATE},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " PLATE},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep " PLATE " " CBANDS},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode " PLATE " " CBANDS},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " " CBANDS},
+  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E); graded adds column A = 1 - R - T (absorbed)", PLATE " " CBANDS},
+  {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "cbands: the M least evanescent forward Bloch waves per frequency", CBANDS},
 };
 
 typedef struct cli {
@@ -4290,6 +4325,9 @@ static int parse_args(cli *a, int argc, char **argv, char *err)
     len = eq ? (size_t)(eq - arg) : strlen(arg);
     for (id = 0; id < NFLAGS; id++)
       if (strlen(FLAGS[id].name) == len && strncmp(FLAGS[id].name, arg, len) == 0) break;
+    if (id == F_ETA && !cmd_takes(&FLAGS[id], a->cmd) && cmd_takes(&FLAGS[F_L], a->cmd))
+      return fail(err, SHW_EINPUT, "--eta: '%s' finds real eigenfrequencies, which a lossy plate does not have; "
+                  "use 'shwave cbands --eta E' for its complex Bloch wavenumbers at real frequencies", a->cmd);
     if (id == NFLAGS || !cmd_takes(&FLAGS[id], a->cmd))
       return fail(err, SHW_EINPUT, "unknown flag '--%.*s' for '%s' (see shwave %s --help)", (int)len,
                   arg, a->cmd, a->cmd);
@@ -4369,7 +4407,11 @@ static void print_help(const char *cmd)
          "          with period 4 tmax; --snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P\n"
          "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
          "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
-         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n\n");
+         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n"
+         "  cbands  complex band structure of one cell at real frequencies (--fmin, --fmax, --df): CSV\n"
+         "          f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux of the --modes least evanescent forward\n"
+         "          Bloch waves (evanescent ones too; --eta: with loss) [--svg]; --case 1|2 or --stubs FILE:\n"
+         "          CSV x_m,f_Hz,im_k_per_m of every stub's own cell, --svg the heat map Im k(f, x2)\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -5034,7 +5076,7 @@ static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, dou
   for (i = 0; i < n && rc == SHW_OK; i++) {
     shw_cell c;
     if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
-    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
+    rc = shw_cell_imk(&c, M0 == 0 ? SHW_GRADED_M0 : abs(M0), 0.0, nf, f, imk + (size_t)i * nf, err);  /* issue 10 */
     ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
     cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
   }
@@ -5056,6 +5098,7 @@ static int cmd_graded(const cli *a, char *err)
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
   shw_plate p;
   double xr[MAXRX], x1r[MAXRX], *f = NULL, *absu = NULL, *R = NULL, *T = NULL, dc;
+  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss; 0 is the lossless run, byte for byte */
   char names[MAXRX][32], title[160];
   int rc, nrx = 0, nf = 0, i, j, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
   outfile of;
@@ -5070,7 +5113,7 @@ static int cmd_graded(const cli *a, char *err)
     double xa, xb, lo, hi, top = p.h, bot = -p.h, dx;
     int nx, nz, iz;
     if (a->set[F_OUT]) { rc = fail(err, SHW_EINPUT, "--out is not used with --field: give --vtk, --csv or --svg"); goto done; }
-    if ((rc = shw_graded_solve(&p, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
+    if ((rc = shw_graded_solve_eta(&p, eta, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
     stub_span(&p, &lo, &hi);
     xa = lo - 0.1 * (hi - lo + 0.1);
     xb = hi + 0.1 * (hi - lo + 0.1);
@@ -5152,7 +5195,7 @@ static int cmd_graded(const cli *a, char *err)
       double *z = calloc(nx, sizeof(double));
       if (!z) { free(xs); free(d); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
       if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
-      rc = shw_graded_sweep(&p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
+      rc = shw_graded_sweep_eta(&p, eta, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
       free(z);
     }
     for (j = 0; rc == SHW_OK && j < nf; j++) {
@@ -5205,7 +5248,7 @@ static int cmd_graded(const cli *a, char *err)
   T = malloc(sizeof(double) * nf);
   if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
-  if ((rc = shw_graded_sweep(&p, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+  if ((rc = shw_graded_sweep_eta(&p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -5216,11 +5259,12 @@ static int cmd_graded(const cli *a, char *err)
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz");
   for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
-  fprintf(of.f, ",R,T\n");
+  fprintf(of.f, eta > 0.0 ? ",R,T,A\n" : ",R,T\n");
   for (j = 0; j < nf; j++) {
     fprintf(of.f, "%.9g", f[j]);
     for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", absu[(size_t)j * nrx + i]);
-    fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
+    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], 1.0 - R[j] - T[j]);  /* A: absorbed */
+    else fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
   if (a->set[F_SVG] && !a->set[F_STOP] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
@@ -5228,14 +5272,29 @@ static int cmd_graded(const cli *a, char *err)
     double *ys = malloc(sizeof(double) * nf), *xs = malloc(sizeof(double) * nf), PH = 150;
     int np = nrx < 12 ? nrx : 12;
     if (!ys || !xs) { free(ys); free(xs); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    svg_doc_begin(of.f, 700, 56 + PH * np, title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
+    svg_doc_begin(of.f, 700, 56 + PH * (np + (eta > 0.0)), title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
+    if (eta > 0.0) {                   /* issue 10: R, T and the absorbed A = 1 - R - T on top */
+      svg gsv;
+      char lab[160];
+      static const char *const rta[3] = {"R (reflected)", "T (transmitted)", "A (absorbed)"};
+      static const char *const rtc[3] = {"#1f5fbf", "#2ca02c", "#c0392b"};
+      int q;
+      snprintf(lab, sizeof lab, "power fractions with loss E = %g", eta);
+      svg_begin_panel(&gsv, of.f, np + 1, 50, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, 1.05, lab, NULL, "", "fraction");
+      for (q = 0; q < 3; q++) {
+        for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = q == 0 ? R[j] : q == 1 ? T[j] : 1.0 - R[j] - T[j]; }
+        svg_line(&gsv, nf, xs, ys, NULL, rtc[q], 1.3);
+        svg_legend(&gsv, q, '-', rtc[q], rta[q]);
+      }
+      svg_end(&gsv);
+    }
     for (i = 0; i < np; i++) {
       svg gsv;
       char lab[160];
       double umax = 0;
       for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = absu[(size_t)j * nrx + i]; umax = fmax(umax, ys[j]); }
       snprintf(lab, sizeof lab, "%s: x2 = %g m (max %.3g)", names[i], xr[i], umax);
-      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * i, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
+      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * (i + (eta > 0.0)), 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
                       umax > 0 ? 1.05 * umax : 1, lab, NULL, i + 1 == np ? "frequency f [kHz]" : "", "|u|");
       svg_line(&gsv, nf, xs, ys, NULL, pal[i % 8], 1.3);
       svg_end(&gsv);
@@ -5292,6 +5351,7 @@ static int cmd_pulse(const cli *a, char *err)
   if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) goto done;
+  P.eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10 */
   stub_span(&p, &lo, &hi);
   snprintf(title, sizeof title, "%s: %g-cycle Gaussian burst at %g kHz from x2 = %g m",
            a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
@@ -5504,6 +5564,7 @@ static int cmd_cg(const cli *a, char *err)
   for (j = 0; j < nfq; j++) {
     int nkeep;
     if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) goto done;
+    P.eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
     free(env);
     if (!(env = malloc(sizeof(double) * (size_t)ns * P.nt))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
     if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", fq[j], cyc, P.nf);
@@ -5556,10 +5617,158 @@ done:
   return rc;
 }
 
+/* ---------------------------------------------------------------------- */
+/* cbands: complex band structure of one cell, or of a plate's local cells */
+/* ---------------------------------------------------------------------- */
+
+/* A sequential colour for t in [0, 1]: white, orange, red, dark red. */
+static void heat_colour(double t, char *buf, size_t n)
+{
+  static const double st[4][3] = {{255, 255, 255}, {253, 174, 97}, {215, 25, 28}, {90, 0, 10}};
+  double u = (t < 0 ? 0 : t > 1 ? 1 : t) * 3.0, r;
+  int i = u >= 3.0 ? 2 : (int)u, c[3], q;
+  r = u - i;
+  for (q = 0; q < 3; q++) c[q] = (int)(st[i][q] + r * (st[i + 1][q] - st[i][q]) + 0.5);
+  snprintf(buf, n, "#%02x%02x%02x", c[0], c[1], c[2]);
+}
+
+/* cbands --case / --stubs: Im k(f, x2) of the least evanescent symmetric
+** wave of every stub's own cell (CSV x_m,f_Hz,im_k_per_m; SVG heat map). */
+static int cbands_plate(const cli *a, int M0, double eta, char *err)
+{
+  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
+  shw_plate p;
+  double *f = NULL, *imk = NULL, *xs = NULL, kmax = 0.0;
+  int rc, nf = 0, ns, i, j, *idx = NULL;
+  outfile of;
+  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
+  if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
+  ns = p.nstubs;
+  if (ns < 2) { rc = fail(err, SHW_EINPUT, "cbands --case/--stubs needs at least two stubs (a cell's period is their spacing)"); goto done; }
+  idx = malloc(sizeof(int) * ns);
+  xs = malloc(sizeof(double) * ns);
+  imk = malloc(sizeof(double) * (size_t)ns * nf);
+  if (!idx || !xs || !imk) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  stub_order(&p, idx);
+  for (i = 0; i < ns; i++) {
+    shw_cell c;
+    xs[i] = p.stubs[idx[i]].x;
+    if ((rc = shw_stub_cell(&p, idx[i], &c, err)) != SHW_OK) goto done;
+    if ((rc = shw_cell_imk(&c, M0, eta, nf, f, imk + (size_t)i * nf, err)) != SHW_OK) goto done;
+    if (!a->set[F_QUIET] && (i + 1) % 25 == 0) fprintf(stderr, "shwave cbands: local cells %d/%d\n", i + 1, ns);
+  }
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "x_m,f_Hz,im_k_per_m\n");
+  for (i = 0; i < ns; i++)
+    for (j = 0; j < nf; j++) {
+      double v = imk[(size_t)i * nf + j];
+      fprintf(of.f, "%.9g,%.9g,%.6g\n", xs[i], f[j], v);
+      kmax = fmax(kmax, v);
+    }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg g;
+    char title[160], sub[200], col[16], lab[64];
+    double df = nf > 1 ? f[1] - f[0] : 1e3, top = kmax > 0 ? kmax : 1.0;
+    snprintf(title, sizeof title, "%s: where each frequency dies (complex band map of the local cells)",
+             a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
+    snprintf(sub, sizeof sub, "colour: Im k [1/m] of the least evanescent symmetric Bloch wave of each stub's cell (white: pass band%s)",
+             eta > 0 ? ", loss included" : "");
+    svg_begin(&g, of.f, 760, 520, xs[0] - 0.5 * (xs[1] - xs[0]), xs[ns - 1] + 0.5 * (xs[ns - 1] - xs[ns - 2]),
+              (f[0] - 0.5 * df) / 1e3, (f[nf - 1] + 0.5 * df) / 1e3, title, sub, "x2 [m] (stub centre)", "frequency f [kHz]");
+    for (i = 0; i < ns; i++) {
+      double xa = i == 0 ? xs[0] - 0.5 * (xs[1] - xs[0]) : 0.5 * (xs[i - 1] + xs[i]);
+      double xb = i + 1 == ns ? xs[i] + 0.5 * (xs[i] - xs[i - 1]) : 0.5 * (xs[i] + xs[i + 1]);
+      for (j = 0; j < nf; j++) {
+        double v = imk[(size_t)i * nf + j];
+        if (!(v > 0)) continue;
+        heat_colour(v / top, col, sizeof col);
+        svg_rect(&g, xa, xb, (f[j] - 0.5 * df) / 1e3, (f[j] + 0.5 * df) / 1e3, col, 1.0);
+      }
+    }
+    for (j = 0; j <= 4; j++) {                 /* colour key */
+      heat_colour(j / 4.0, col, sizeof col);
+      snprintf(lab, sizeof lab, "Im k = %.3g 1/m", top * j / 4.0);
+      svg_legend(&g, j, 'G', col, lab);
+    }
+    svg_end(&g);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  free(owned); free(f); free(imk); free(xs); free(idx);
+  return rc;
+}
+
+/* cbands: CSV f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux of the --modes
+** least evanescent forward Bloch waves of one cell; --svg: Re k and Im k
+** side by side.  With --case or --stubs: the plate's local cells. */
+static int cmd_cbands(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  shw_bloch *w = NULL;
+  double *f = NULL, eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0, kimax = 0.0;
+  int rc, nf = 0, nw = a->set[F_MODES] ? (int)a->v[F_MODES] : 4, i, j, M0 = a->set[F_M0] ? 2 * (int)a->v[F_M0] : 0;
+  outfile of;
+  if (a->set[F_CASE] || a->set[F_STUBS]) {
+    static const int geo[] = {F_L, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MODES};
+    for (i = 0; i < (int)(sizeof geo / sizeof geo[0]); i++)
+      if (a->set[geo[i]])
+        return fail(err, SHW_EINPUT, "--%s does not go with --case/--stubs (the plate's stubs give the cells)", FLAGS[geo[i]].name);
+    return cbands_plate(a, M0, eta, err);
+  }
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (nw > (M0 ? M0 : CB_M0)) return fail(err, SHW_EINPUT, "--modes: %d is more than the %d plate modes of the truncation (--M0 %d)", nw, M0 ? M0 : CB_M0, (M0 ? M0 : CB_M0) / 2);
+  if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) return rc;
+  w = malloc(sizeof(shw_bloch) * (size_t)nf * nw);
+  if (!w) { free(f); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (!a->set[F_QUIET]) fprintf(stderr, "shwave cbands: %d frequencies, %d waves each\n", nf, nw);
+  if ((rc = shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err)) != SHW_OK) goto done;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux\n");
+  for (i = 0; i < nf; i++)
+    for (j = 0; j < nw; j++) {
+      const shw_bloch *b = &w[(size_t)i * nw + j];
+      fprintf(of.f, "%.9g,%d,%.9f,%.9g,%c,%.6f\n", f[i], j + 1, b->re_kl_over_pi, b->im_k, b->parity, b->flux + 0.0);
+      kimax = fmax(kimax, b->im_k);
+    }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg g;
+    char sub[200];
+    double PW = 430, fa = f[0] / 1e3, fb = f[nf - 1] / 1e3 + (nf == 1);
+    int pnl;
+    snprintf(sub, sizeof sub, "the %d least evanescent forward Bloch waves: circles S, triangles A, dots no parity; filled: travelling%s",
+             nw, eta > 0 ? " (loss E included)" : "");
+    svg_doc_begin(of.f, 2 * PW, 520, "complex band structure of one cell", sub);
+    for (pnl = 0; pnl < 2; pnl++) {
+      fprintf(of.f, "<g transform=\"translate(%.0f,0)\">\n", pnl * PW);
+      svg_begin_panel(&g, of.f, pnl + 1, 50, PW, 470, 0.0, pnl == 0 ? 1.0 : (kimax > 0 ? 1.05 * kimax : 1.0), fa, fb,
+                      pnl == 0 ? "Re k: phase per cell" : "Im k: decay rate", NULL, pnl == 0 ? "Re k l / pi" : "Im k [1/m]",
+                      "frequency f [kHz]");
+      for (i = 0; i < nf; i++)
+        for (j = 0; j < nw; j++) {
+          const shw_bloch *b = &w[(size_t)i * nw + j];
+          char shape = b->parity == 'S' ? 'S' : b->parity == 'A' ? 'A' : '.';
+          if (pnl == 0 && b->im_k * c.l > PI) continue;  /* Re k of waves dying within a cell says little */
+          svg_marker(&g, pnl == 0 ? b->re_kl_over_pi : b->im_k, f[i] / 1e3, b->flux > 0.5 ? '.' : shape, parity_color(b->parity));
+        }
+      svg_end(&g);
+      fputs("</g>\n", of.f);
+    }
+    fputs("</svg>\n", of.f);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  free(f); free(w);
+  return rc;
+}
+
 static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[] = {
   {"roots", cmd_roots}, {"table", cmd_table}, {"bands", cmd_bands},
   {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode},
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
+  {"cbands", cmd_cbands},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -5585,7 +5794,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg, cbands; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

@@ -1370,6 +1370,7 @@ static void test_bloch_cg(void)
 
 #include "test_graded.c"
 #include "test_pulse.c"
+#include "test_cbands.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1432,6 +1433,7 @@ int main(int argc, char **argv)
   run_pulse_tests();
   run_graded_tests();
   test_graded_cli();
+  run_cbands_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
