@@ -25,7 +25,7 @@ test: shwave test/test_shwave
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2
+RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-fig4 run-fig3 run-tables-fig2 run-cbands-case2 run-cbands-case1
 
 run: shwave
 	@mkdir -p out
@@ -79,6 +79,20 @@ run-fig11-case1: shwave
 
 run-fig11-case2: shwave
 	./shwave cg --case 2 --freqs 60e3,80e3,100e3 --quiet --out out/fig11_case2_cg.csv --svg out/fig11_case2_cg.svg
+
+# Issue 10: the complex band map Im k(f, x2) of the local cells, and the absorbed
+# fraction A = 1 - R - T with loss E = 1e-3 and 1e-2 (M0 = 8, extrapolated from 8
+# and 16: |dA| < 1e-3 against the default; about 1.7 s of CPU per case).
+run-cbands-case1: shwave
+	./shwave cbands --case 1 --M0 8 --fmin 20e3 --fmax 200e3 --df 2e3 --quiet --out out/cbands_case1_map.csv --svg out/cbands_case1_map.svg
+	./shwave graded --case 1 --M0 8 --eta 1e-3 --fmin 20e3 --fmax 200e3 --df 2e3 --receivers 0.2,0.4 --quiet --out out/loss_case1_eta1e-3.csv --svg out/loss_case1_eta1e-3.svg
+	./shwave graded --case 1 --M0 8 --eta 1e-2 --fmin 20e3 --fmax 200e3 --df 2e3 --receivers 0.2,0.4 --quiet --out out/loss_case1_eta1e-2.csv --svg out/loss_case1_eta1e-2.svg
+	./shwave cbands --M0 8 --fmin 10e3 --fmax 300e3 --df 2e3 --modes 4 --quiet --out out/cbands_fig2a.csv --svg out/cbands_fig2a.svg
+
+run-cbands-case2: shwave
+	./shwave cbands --case 2 --M0 8 --fmin 20e3 --fmax 200e3 --df 2e3 --quiet --out out/cbands_case2_map.csv --svg out/cbands_case2_map.svg
+	./shwave graded --case 2 --M0 8 --eta 1e-3 --fmin 20e3 --fmax 200e3 --df 2e3 --receivers 0.2,0.4 --quiet --out out/loss_case2_eta1e-3.csv --svg out/loss_case2_eta1e-3.svg
+	./shwave graded --case 2 --M0 8 --eta 1e-2 --fmin 20e3 --fmax 200e3 --df 2e3 --receivers 0.2,0.4 --quiet --out out/loss_case2_eta1e-2.csv --svg out/loss_case2_eta1e-2.svg
 
 # Regenerates the golden files of data/ (review the diff before committing).
 golden: shwave

@@ -5057,7 +5057,7 @@ static void stub_order(const shw_plate *p, int *idx)
 
 /* The predicted stop locations (issue 4): each stub's own periodic cell
 ** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
-** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
+** (shw_cell_imk since issue 10; shw_cell_decay before); integrated along x2 from the entrance (the first cell's
 ** left end) over the cells, which split the plate at the midpoints between
 ** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
 ** xpred[j] (-1: never; all -1 with fewer than two stubs). */
