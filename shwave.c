@@ -5729,7 +5729,8 @@ static int cmd_cbands(const cli *a, char *err)
   for (i = 0; i < nf; i++)
     for (j = 0; j < nw; j++) {
       const shw_bloch *b = &w[(size_t)i * nw + j];
-      fprintf(of.f, "%.9g,%d,%.9f,%.9g,%c,%.6f\n", f[i], j + 1, b->re_kl_over_pi, b->im_k, b->parity, b->flux + 0.0);
+      double fl = fabs(b->flux) < 5e-7 ? 0.0 : b->flux;  /* no "-0.000000" for the rounding of a zero flux */
+      fprintf(of.f, "%.9g,%d,%.9f,%.9g,%c,%.6f\n", f[i], j + 1, b->re_kl_over_pi, b->im_k, b->parity, fl);
       kimax = fmax(kimax, b->im_k);
     }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
