@@ -4553,14 +4553,22 @@ static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, 
     if (grd_step_reserve(st, mx * mx) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
     if ((rc = grd_step_freq(m, st, beta, err)) != SHW_OK) return rc;
   }
-  S->nl = S->nr = n0;                          /* start: nothing (the identity) */
-  S->R11 = calloc((size_t)n0 * n0, sizeof(cx)); S->R22 = calloc((size_t)n0 * n0, sizeof(cx));
-  S->T12 = calloc((size_t)n0 * n0, sizeof(cx)); S->T21 = calloc((size_t)n0 * n0, sizeof(cx));
-  if (!S->R11 || !S->R22 || !S->T12 || !S->T21) return fail(err, SHW_ENOMEM, "out of memory");
-  for (i = 0; i < n0; i++) S->T12[i * n0 + i] = S->T21[i * n0 + i] = cx_make(1.0, 0.0);
-  for (i = 0; i < nif; i++) {
+  {                                            /* start: the first step itself */
+    const grd_step *st = &m->step[m->istep[0]];
+    int sm = m->lsmall[0], n1 = m->seg[1].M;
+    S->nl = n0;
+    S->nr = n1;
+    S->R11 = malloc(sizeof(cx) * (size_t)n0 * n0); S->R22 = malloc(sizeof(cx) * (size_t)n1 * n1);
+    S->T12 = malloc(sizeof(cx) * (size_t)n0 * n1); S->T21 = malloc(sizeof(cx) * (size_t)n1 * n0);
+    if (!S->R11 || !S->R22 || !S->T12 || !S->T21) return fail(err, SHW_ENOMEM, "out of memory");
+    grd_copy(n0, n0, 1.0, sm ? st->rSS : st->rBB, sm ? st->Ks : st->Kb, S->R11, n0);
+    grd_copy(n0, n1, 1.0, sm ? st->tSB : st->tBS, sm ? st->Kb : st->Ks, S->T12, n1);
+    grd_copy(n1, n0, 1.0, sm ? st->tBS : st->tSB, sm ? st->Ks : st->Kb, S->T21, n0);
+    grd_copy(n1, n1, 1.0, sm ? st->rBB : st->rSS, sm ? st->Kb : st->Ks, S->R22, n1);
+  }
+  for (i = 1; i < nif; i++) {
     const grd_step *st = &m->step[m->istep[i]];
-    if (i >= 1) cb_propagate(S, beta + m->seg[i].off, m->seg[i].hi - m->seg[i].lo);
+    cb_propagate(S, beta + m->seg[i].off, m->seg[i].hi - m->seg[i].lo);
     if (m->lsmall[i]) rc = cb_star(S, st->mb, st->rSS, st->Ks, st->tSB, st->Kb, st->tBS, st->Ks, st->rBB, st->Kb, err);
     else rc = cb_star(S, st->ms, st->rBB, st->Kb, st->tBS, st->Ks, st->tSB, st->Kb, st->rSS, st->Ks, err);
     if (rc != SHW_OK) return rc;
