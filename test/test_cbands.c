@@ -214,56 +214,65 @@ static void cb_test_graded_loss(void)
   if (rc != SHW_OK) check(0, "loss in the graded plate", "%s", err);
 }
 
-/* A pulse through a lossy stack: frequency by frequency, what reaches a
-** receiver past the stack is the power T = 1 - R - A of the graded solver
-** (the Fourier synthesis with the complex k of the lossy plate). */
+/* A pulse through a lossy stack loses, frequency by frequency, the power A
+** = 1 - R - T of the graded solver: from the spectra of the synthesized
+** signals at a receiver before the stack (incident + reflected; the
+** incident S e^{ik x_s} e^{-ik x} is known exactly) and one past it, R, T
+** and A are formed as Part 11 defines them (at X_0, X_last) and compared. */
 static void cb_test_pulse_loss(void)
 {
   shw_stub st[10];
   shw_plate p;
   shw_pulse P;
   char err[SHW_ERRLEN];
-  double eta = 1e-3, xr = 0.2, x1 = 0.0, *u = NULL, X0 = 0.0, XL = 0.1, worst = 0.0, Amax = 0.0, Ttot = 0.0, Tlossless = 0.0;
-  double f3[3], R[3], T[3], T0[3];
-  cx *buf = NULL;
-  int rc, i, jj[3];
-  periodic(st, 10, 0.002, 0.002, 0.01);        /* stubs from x2 = 0.004 to 0.096 */
+  double eta = 1e-3, xrx[2] = {-0.03, 0.2}, x1[2] = {0.0, 0.0}, *u = NULL, X0, XL, H = 0.005;
+  double worst_t = 0.0, worst_a = 0.0, Amin = 1.0, f3[3], R[3], T[3];
+  cx *buf = NULL, *spec = NULL;
+  int rc, i, r, jj[3];
+  periodic(st, 10, 0.002, 0.002, 0.01);        /* stubs from x2 = X_0 = 0.004 to X_last = 0.096 */
   X0 = 0.004; XL = 0.096;
   plate_init(&p, st, 10);
   rc = shw_pulse_grid(&P, 80e3, 8, -0.05, 4e-4, err);
   if (rc == SHW_OK) {
     P.eta = eta;
-    u = malloc(sizeof(double) * P.nt);
+    u = malloc(sizeof(double) * 2 * P.nt);
     buf = malloc(sizeof(cx) * P.nt);
-    if (!u || !buf) rc = SHW_ENOMEM;
+    spec = malloc(sizeof(cx) * 6);
+    if (!u || !buf || !spec) rc = SHW_ENOMEM;
   }
-  if (rc == SHW_OK) rc = shw_pulse_run(&p, 16, &P, 1, &x1, &xr, u, NULL, NULL, NULL, err);
+  if (rc == SHW_OK) rc = shw_pulse_run(&p, 16, &P, 2, x1, xrx, u, NULL, NULL, NULL, err);
   if (rc == SHW_OK) {
     for (i = 0; i < 3; i++) { jj[i] = P.j0 + P.nf / 2 + (i - 1) * (P.nf / 6); f3[i] = jj[i] / P.T; }
     rc = shw_graded_sweep_eta(&p, eta, 16, 3, f3, 0, NULL, NULL, NULL, R, T, err);
-    if (rc == SHW_OK) rc = shw_graded_sweep_eta(&p, 0.0, 16, 3, f3, 0, NULL, NULL, NULL, NULL, T0, err);
   }
-  if (rc == SHW_OK) {
-    for (i = 0; i < P.nt; i++) buf[i] = cx_make(u[i], 0.0);
-    pls_fft(P.nt, buf, -1);                    /* bin j: (nt / T) A_j, A_j = S e^{i k x_s} U(x_r) */
+  for (r = 0; r < 2 && rc == SHW_OK; r++) {    /* U(x_r) = A_j / (S e^{i k x_s}), A_j from bin j */
+    for (i = 0; i < P.nt; i++) buf[i] = cx_make(u[(size_t)r * P.nt + i], 0.0);
+    pls_fft(P.nt, buf, -1);                    /* bin j: (nt / T) A_j */
     for (i = 0; i < 3; i++) {
-      double f = f3[i], k0 = 2 * PI * f / sqrt(p.mu / p.rho);
-      cx k = grd_kloss(k0, eta), S = pls_spectrum(P.f0, P.cycles, f), Aj = cx_scale(buf[jj[i] % P.nt], P.T / P.nt);
-      double inc = hypot(S.re, S.im) * exp(-k.im * P.x_source);  /* |S e^{i k x_s}| */
-      double U = hypot(Aj.re, Aj.im) / inc;                       /* |U(x_r)| */
-      double Tp = U * U * exp(-2 * k.im * (xr - XL)) * exp(-2 * k.im * X0);
-      worst = fmax(worst, relerr(Tp, T[i]));
-      Amax = fmax(Amax, 1.0 - R[i] - T[i]);
-      Ttot += T[i];
-      Tlossless += T0[i];
+      cx k = grd_kloss(2 * PI * f3[i] / sqrt(p.mu / p.rho), eta);
+      cx fac = cx_mul(pls_spectrum(P.f0, P.cycles, f3[i]), grd_expm(k, -P.x_source));
+      spec[r * 3 + i] = cx_div(cx_scale(buf[jj[i] % P.nt], P.T / P.nt), fac);
     }
   }
-  /* T also counts the power of the evanescent near field at X_last, ~E of it, absorbed just past
-  ** X_last: the far receiver sees T to about 1e-5 */
-  check(rc == SHW_OK && worst < 2e-5 && Amax > 0 && Ttot < Tlossless, "loss: a pulse through a lossy stack delivers T = 1 - R - A, frequency by frequency",
-        "10 cells, E = 1e-3, 80 kHz burst: the transmitted spectrum gives T to %.1e at 3 frequencies (A up to %.3g)", worst, Amax);
+  for (i = 0; i < 3 && rc == SHW_OK; i++) {
+    cx k = grd_kloss(2 * PI * f3[i] / sqrt(p.mu / p.rho), eta), z = cx_mul(cx_make(1.0, eta), k);
+    cx F0 = grd_expm(k, X0), Ginc = cx_sub(spec[i], grd_expm(k, xrx[0]));  /* reflected at x_u */
+    cx G0 = cx_mul(Ginc, grd_expm(k, xrx[0] - X0));                       /* ... referred to X_0 */
+    cx FL = cx_mul(spec[3 + i], grd_expm(k, XL - xrx[1]));                /* transmitted at X_last */
+    double pin = z.re * H * (F0.re * F0.re + F0.im * F0.im);
+    double Rp = (z.re * H * (G0.re * G0.re + G0.im * G0.im) + 2.0 * H * z.im * (G0.re * F0.im - G0.im * F0.re)) / pin;
+    double Tp = z.re * H * (FL.re * FL.re + FL.im * FL.im) / pin, A = 1.0 - R[i] - T[i];
+    worst_t = fmax(worst_t, relerr(Tp, T[i]));
+    worst_a = fmax(worst_a, fabs((1.0 - Rp - Tp) - A));
+    Amin = fmin(Amin, A);
+  }
+  /* the far receivers miss only the power of the evanescent near fields at X_0 and X_last (~E of
+  ** it, absorbed just outside): A to ~1e-6 here */
+  check(rc == SHW_OK && worst_t < 2e-5 && worst_a < 1e-5 && Amin > 1e-3,
+        "loss: a pulse through a lossy stack loses, frequency by frequency, the A = 1 - R - T of graded",
+        "10 cells, E = 1e-3, 80 kHz burst, 3 frequencies: A >= %.3g, |A_pulse - A| <= %.1e, T to %.1e", Amin, worst_a, worst_t);
   if (rc != SHW_OK && rc != SHW_ENOMEM) printf("# %s\n", err);
-  free(u); free(buf);
+  free(u); free(buf); free(spec);
 }
 
 /* The commands: cbands (CSV columns, SVG, bad input), --eta. */
