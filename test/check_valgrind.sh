@@ -148,6 +148,13 @@ fi
 if "$dir/shwave" --help | grep -q '^  cg '; then
   cli 0 cg --stubs two_stubs.csv --M0 4 --N 3 --freqs 100e3 --quiet --out cg.csv
 fi
+if "$dir/shwave" --help | grep -q '^  cbands '; then
+  cli 0 cbands --M0 4 --fmin 100e3 --fmax 150e3 --df 50e3 --modes 2 --eta 1e-3 --quiet --out cb.csv --svg cb.svg
+  cli 0 cbands --stubs two_stubs.csv --M0 4 --fmin 100e3 --fmax 110e3 --df 10e3 --quiet --out cbm.csv --svg cbm.svg
+  cli 0 graded --stubs two_stubs.csv --fmin 50e3 --fmax 51e3 --M0 4 --eta 1e-2 --receivers 0.01 --quiet --out gl.csv --svg gl.svg
+  cli 2 bands --eta 1e-3 --quiet
+  cli 2 cbands --modes 9 --M0 4 --quiet
+fi
 cli 2
 cli 2 frobnicate
 cli 2 roots --N -1
