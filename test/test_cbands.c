@@ -58,22 +58,24 @@ static void cb_test_flat(void)
 ** paper's Bloch-Fourier matched system). */
 static void cb_test_vs_bands(void)
 {
-  static const double fs[5] = {40e3, 90e3, 125e3, 175e3, 250e3};
+  static const double fs[5] = {40e3, 90e3, 125e3, 175e3, 450e3};
   shw_cell c;
   shw_opts o;
   shw_bloch w[4];
   char err[SHW_ERRLEN];
   double worst = 0.0, worst80 = 0.0;
-  int i, j, q, nprop = 0, rc = SHW_OK, ok = 1, N;
+  int i, j, q, nprop = 0, rc = SHW_OK, ok = 1, N, nA = 0;
   shw_cell_default(&c);
   shw_opts_default(&o);
-  o.fmax = 400e3;
+  o.fmax = 600e3;
   for (i = 0; i < 5 && rc == SHW_OK; i++) {
+    o.fmax = 1.1 * fs[i];                       /* the roots near f only */
     if ((rc = shw_cell_cbands(&c, 0, 0.0, 1, &fs[i], 4, w, err)) != SHW_OK) break;
     for (j = 0; j < 4 && rc == SHW_OK; j++) {
       double rel[3], x, y, z;
       if (w[j].im_k != 0.0) continue;
       nprop++;
+      nA += w[j].parity == 'A';
       for (N = 20, q = 0; q < 3; N *= 2, q++) {  /* the band solver at N = 20, 40, 80 */
         shw_root *r;
         int nr, t;
@@ -93,9 +95,10 @@ static void cb_test_vs_bands(void)
       if (!(w[j].flux > 0.0)) ok = 0;
     }
   }
-  check(rc == SHW_OK && nprop >= 4 && ok && worst80 < 1e-4 && worst < 2e-5, "cbands: every travelling Bloch wave is a root of the band solver at its k",
-        "%d travelling waves at 40-250 kHz: |f_roots(k) - f| / f shrinks with N, %.1e at N = 80, %.1e extrapolated (M0 = 32); "
-        "all with flux > 0", nprop, worst80, worst);
+  check(rc == SHW_OK && nprop >= 6 && nA >= 1 && ok && worst80 < 1e-4 && worst < 3e-5,
+        "cbands: every travelling Bloch wave is a root of the band solver at its k",
+        "%d travelling waves (%d A) at 40-450 kHz: |f_roots(k) - f| / f shrinks with N, %.1e at N = 80, %.1e extrapolated (M0 = 32); "
+        "all with flux > 0", nprop, nA, worst80, worst);
   if (rc != SHW_OK) printf("# %s\n", err);
 }
 
