@@ -4607,7 +4607,7 @@ static int cb_star(cb_smat *S, int nn, const cx *b11, int l11, const cx *b12, in
                    const cx *b22, int l22, char *err)
 {
   int nl = S->nl, nr = S->nr, nc = nl + nn, i, rc = SHW_OK;
-  size_t mx = (size_t)(nr > nn ? nr : nn) * (size_t)(nr > nl ? (nr > nn ? nr : nn) : (nl > nn ? nl : nn));
+  size_t mx = (size_t)nr * (size_t)(nl > nn ? nl : nn);   /* W: B11 Y1 [nr x nl], then B12 + B11 Y2 [nr x nn] */
   cx *D = malloc(sizeof(cx) * (size_t)nr * nr), *Y = malloc(sizeof(cx) * (size_t)nr * nc), *W = malloc(sizeof(cx) * mx);
   cx *T21 = malloc(sizeof(cx) * (size_t)nn * nl), *R22 = malloc(sizeof(cx) * (size_t)nn * nn);
   cx *T12 = malloc(sizeof(cx) * (size_t)nl * nn);
