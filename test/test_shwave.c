@@ -1069,7 +1069,7 @@ static void test_converged(void)
     free(r);
   }
   rc = shw_roots_converged(&(shw_cell){0.01, 0.0025, 0.002, 0.002, 0.002, 0.002, 26.32e9, 2700}, 1.0,
-                           &(shw_opts){3, -1, 500e3, 0, 0}, 1e-12, 40, &r, &n, NULL, err);
+                           &(shw_opts){3, -1, 500e3, 0, 0, SHW_BASIS_PAPER, 0}, 1e-12, 40, &r, &n, NULL, err);
   check(rc == SHW_ENUMERIC && strstr(err, "not converged") != NULL,
         "--converge that cannot reach tol by nmax fails with SHW_ENUMERIC and says so", "%s", err);
 }
@@ -1381,6 +1381,7 @@ static void test_bloch_cg(void)
 #include "test_graded.c"
 #include "test_pulse.c"
 #include "test_edge.c"
+#include "test_design.c"
 #include "test_cbands.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
@@ -1445,6 +1446,7 @@ int main(int argc, char **argv)
   run_pulse_tests();
   run_graded_tests();
   test_graded_cli();
+  run_design_tests();
   run_cbands_tests();
   test_numerical_faults();
   test_determinism();
