@@ -1382,6 +1382,7 @@ static void test_bloch_cg(void)
 #include "test_pulse.c"
 #include "test_edge.c"
 #include "test_design.c"
+#include "test_library.c"
 #include "test_cbands.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
@@ -1453,6 +1454,8 @@ int main(int argc, char **argv)
   test_golden();
   test_golden_converged();
   test_fem_reference();
+  test_library_api();
+  test_library_scripts();
   fprintf(stderr, "(test CPU time %.1f s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
   printf("%d passed, %d failed\n", n_pass, n_fail);
   return n_fail ? 1 : 0;
