@@ -4325,7 +4325,6 @@ int shw_pulse_grid(shw_pulse *P, double f0, double cycles, double x_source, doub
   a = PLS_Z / (2.0 * PI * sg);
   T = PLS_TFACTOR * tmax;
   P->f0 = f0; P->cycles = cycles; P->x_source = x_source; P->tmax = tmax; P->T = T;
-  P->eta = 0.0;
   n = floor((f0 + a) * T) - ceil((f0 - a) * T) + 1;
   if (n > PLS_NFMAX) return fail(err, SHW_EINPUT, "tmax = %g s gives %.0f frequencies, more than %d", tmax, n, PLS_NFMAX);
   P->j0 = (int)ceil((f0 - a) * T);
@@ -4375,6 +4374,7 @@ typedef struct pls_ctx {
   int ntimes;         /* snapshots: u[k * nrx + r] += (2/T) Re(A exp(i omega t_k)) */
   const double *t;
   double *u;
+  double eta;         /* shear loss factor (issue 10) */
 } pls_ctx;
 
 static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
@@ -4383,8 +4383,8 @@ static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
   const shw_pulse *P = c->P;
   double f = (P->j0 + i) / P->T, k = 2.0 * PI * f / c->cs;
   cx fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
-  if (P->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
-    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, P->eta), -P->x_source));
+  if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
+    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
   int r, q;
   (void)err;
   for (r = 0; r < c->nrx; r++) {
@@ -4401,8 +4401,8 @@ static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
   return SHW_OK;
 }
 
-int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const double *x1, const double *x2,
-                  double *u, double *ut, double *env, double *late, char *err)
+int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
+                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
 {
   pls_ctx c;
   double *f;
@@ -4417,7 +4417,8 @@ int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const
   buf = malloc(sizeof(cx) * (size_t)nt);
   if (!f || !c.A || !buf) { free(f); free(c.A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
-  rc = grd_sweep_eta(p, P->eta, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
+  c.eta = eta;
+  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
   if (late) *late = 0.0;
   for (r = 0; rc == SHW_OK && r < nrx; r++) {
     int pass;
@@ -4453,8 +4454,14 @@ int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const
   return rc;
 }
 
-int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
-                        const double *x2, int ntimes, const double *t, double *u, char *err)
+int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const double *x1, const double *x2,
+                  double *u, double *ut, double *env, double *late, char *err)
+{
+  return shw_pulse_run_eta(p, 0.0, M0, P, nrx, x1, x2, u, ut, env, late, err);
+}
+
+int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int npts, const double *x1,
+                            const double *x2, int ntimes, const double *t, double *u, char *err)
 {
   pls_ctx c;
   double *f;
@@ -4468,9 +4475,16 @@ int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts
   if (!f) return fail(err, SHW_ENOMEM, "out of memory");
   for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
   for (i = 0; i < npts * ntimes; i++) u[i] = 0.0;
-  rc = grd_sweep_eta(p, P->eta, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
+  c.eta = eta;
+  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
   free(f);
   return rc;
+}
+
+int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
+                        const double *x2, int ntimes, const double *t, double *u, char *err)
+{
+  return shw_pulse_snapshots_eta(p, 0.0, M0, P, npts, x1, x2, ntimes, t, u, err);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -4574,8 +4588,8 @@ static double env_peak(const double *e, int n, double dt, double floor_)
 
 #define TOF_FLOOR 0.5 /* envelope a point must reach: half the incident's unit amplitude */
 
-int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
-               double *tpeak, char *err)
+int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+                   double *tpeak, char *err)
 {
   double *env = NULL, *tp = NULL, *zr = NULL;
   int i, nkeep, rc;
@@ -4589,7 +4603,7 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
   tp = malloc(sizeof(double) * nx);
   zr = calloc(nx, sizeof(double));
   if (!env || !tp || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run(p, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
+  if ((rc = shw_pulse_run_eta(p, eta, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
   nkeep = (int)floor(P->tmax / P->dt) + 1;
   if (nkeep > P->nt) nkeep = P->nt;
   for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P->nt, nkeep, P->dt, TOF_FLOOR);
@@ -4602,6 +4616,12 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 done:
   free(env); free(tp); free(zr);
   return rc;
+}
+
+int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+               double *tpeak, char *err)
+{
+  return shw_cg_tof_eta(p, 0.0, M0, P, nx, x2, cg, tpeak, err);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -7123,6 +7143,7 @@ static int cmd_pulse(const cli *a, char *err)
   shw_pulse P;
   double xr[MAXRX], x1r[MAXRX], ts[MAXSNAP], *u = NULL, *xs = NULL, *zs = NULL, late = 0.0, lo, hi;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -1.0, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 5.0;
+  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   char names[MAXRX][32], title[200];
   int rc, nrx = 0, nts = 0, i, j, n, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
   outfile of;
@@ -7132,7 +7153,6 @@ static int cmd_pulse(const cli *a, char *err)
   if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) goto done;
-  P.eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10 */
   stub_span(&p, &lo, &hi);
   snprintf(title, sizeof title, "%s: %g-cycle Gaussian burst at %g kHz from x2 = %g m",
            a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
@@ -7150,7 +7170,7 @@ static int cmd_pulse(const cli *a, char *err)
     u = malloc(sizeof(double) * (size_t)n * nts);
     if (!xs || !zs || !u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
     for (i = 0; i < n; i++) xs[i] = xa + dx * i;
-    if ((rc = shw_pulse_snapshots(&p, M0, &P, n, zs, xs, nts, ts, u, err)) != SHW_OK) goto done;
+    if ((rc = shw_pulse_snapshots_eta(&p, eta, M0, &P, n, zs, xs, nts, ts, u, err)) != SHW_OK) goto done;
     if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
     fprintf(of.f, "x_m");
     for (j = 0; j < nts; j++) fprintf(of.f, ",u_at_%gs", ts[j]);
@@ -7206,7 +7226,7 @@ static int cmd_pulse(const cli *a, char *err)
         }
       if (rc == SHW_OK && !(ue = malloc(sizeof(double) * (size_t)(np > 0 ? np : 1) * nts))) rc = fail(err, SHW_ENOMEM, "out of memory");
       if (rc == SHW_OK && !a->set[F_QUIET]) fprintf(stderr, "shwave pulse: --vtk-series: %d points, %d times\n", np, nts);
-      if (rc == SHW_OK) rc = shw_pulse_snapshots(&p, M0, &P, np, ze, xe, nts, ts, ue, err);
+      if (rc == SHW_OK) rc = shw_pulse_snapshots_eta(&p, eta, M0, &P, np, ze, xe, nts, ts, ue, err);
       for (j = 0; rc == SHW_OK && j < nts; j++) {
         char path[1100], head[160];
         snprintf(path, sizeof path, "%.1000s_%03d.vtk", a->s[F_VTKSERIES], j);
@@ -7226,7 +7246,7 @@ static int cmd_pulse(const cli *a, char *err)
   for (i = 0; i < nrx; i++) { x1r[i] = 0.0; snprintf(names[i], 32, "u_at_%gm", xr[i]); }
   u = malloc(sizeof(double) * (size_t)nrx * P.nt);
   if (!u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run(&p, M0, &P, nrx, x1r, xr, u, NULL, NULL, &late, err)) != SHW_OK) {
+  if ((rc = shw_pulse_run_eta(&p, eta, M0, &P, nrx, x1r, xr, u, NULL, NULL, &late, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -7291,6 +7311,7 @@ static int cmd_cg(const cli *a, char *err)
   double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *xr = NULL, fhi = 0, ymax = 0;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
   double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
+  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
   shw_opts o;
   outfile of;
@@ -7325,9 +7346,9 @@ static int cmd_cg(const cli *a, char *err)
   /* (b) time of flight of the envelope peak of a narrow-band burst (the library's shw_cg_tof) */
   for (j = 0; j < nfq; j++) {
     if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) goto done;
-    P.eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
     if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", fq[j], cyc, P.nf);
-    if ((rc = shw_cg_tof(&p, M0, &P, ns, xr, cgt + (size_t)j * ns, NULL, err)) != SHW_OK) goto done;
+    if ((rc = shw_cg_tof_eta(&p, eta, M0, &P, ns, xr, cgt + (size_t)j * ns, NULL, err)) != SHW_OK) goto done;  /* issue 10: the bursts feel
+                                                                                                           the loss; cg_local is the lossless band's */
   }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "x_m,f_Hz,cg_local_mps,cg_tof_mps\n");

@@ -436,8 +436,6 @@ typedef struct shw_pulse {
   int j0, nf;    /* frequencies solved: f = (j0 + i) / T, i = 0..nf-1 (the 1e-6 band) */
   int nt;        /* samples t_n = n dt, n = 0..nt-1, in [0, T) (a power of two) */
   double dt;     /* T / nt [s] */
-  double eta;    /* shear loss factor of the plate, mu -> mu (1 + i eta), in [0, 1]; shw_pulse_grid
-                    sets 0 (lossless): set it after that call for a lossy plate (issue 10) */
 } shw_pulse;
 
 /* shw_pulse_grid: fills *P for the burst (f0 > 0, 4 <= cycles <= 100) from
@@ -488,6 +486,16 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
 ** finite and increasing, or outside the solid), or those of shw_pulse_run. */
 int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
                double *tpeak, char *err);
+
+/* shw_pulse_run_eta, shw_pulse_snapshots_eta, shw_cg_tof_eta: the pulses
+** of the lossy plate (the incident burst is s(t) at x_source and decays on
+** its way, exp(i k x_s) with the complex k); eta = 0 is the lossless call. */
+int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
+                      const double *x2, double *u, double *ut, double *env, double *late, char *err);
+int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int npts, const double *x1,
+                            const double *x2, int ntimes, const double *t, double *u, char *err);
+int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+                   double *tpeak, char *err);
 
 /* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
 /* The designed plate: nstubs equal-on-both-faces stub pairs centred at

@@ -237,13 +237,12 @@ static void cb_test_pulse_loss(void)
   plate_init(&p, st, 10);
   rc = shw_pulse_grid(&P, 80e3, 8, -0.05, 4e-4, err);
   if (rc == SHW_OK) {
-    P.eta = eta;
     u = malloc(sizeof(double) * 2 * P.nt);
     buf = malloc(sizeof(cx) * P.nt);
     spec = malloc(sizeof(cx) * 6);
     if (!u || !buf || !spec) rc = SHW_ENOMEM;
   }
-  if (rc == SHW_OK) rc = shw_pulse_run(&p, 16, &P, 2, x1, xrx, u, NULL, NULL, NULL, err);
+  if (rc == SHW_OK) rc = shw_pulse_run_eta(&p, eta, 16, &P, 2, x1, xrx, u, NULL, NULL, NULL, err);
   if (rc == SHW_OK) {
     for (i = 0; i < 3; i++) { jj[i] = P.j0 + P.nf / 2 + (i - 1) * (P.nf / 6); f3[i] = jj[i] / P.T; }
     rc = shw_graded_sweep_eta(&p, eta, 16, 3, f3, 0, NULL, NULL, NULL, R, T, err);
