@@ -25,6 +25,7 @@
 **   Part 8b Band structure: bands, gaps, mode shapes      (Figs. 2-4)
 **   Part 8c Converged values: extrapolation in N
 **   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
+**   Part 11b Corner-exact steps of the graded plate (the default; issue 15)
 **   Part 12 Pulses in time, local Bloch waves of a graded plate (Figs. 8-11)
 **   Part 12b Rainbow design: a stub file from a wanted stop map (issue 11)
 **   Part 9  Output files
@@ -4072,11 +4073,16 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
   return SHW_OK;
 }
 
+/* The edge basis (Part 11b) behind the same entry points. */
+static int edg_wanted(int M0, int *n);
+static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
+
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc, l;
+  if (edg_wanted(M0, &l)) return edg_solve(p, f, l, out, err);
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   rc = grd_solve_all(mod, g, f, err);
@@ -4150,6 +4156,9 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
 ** returning a status code (anything but SHW_OK stops the sweep). */
 typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
 
+static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
+                     const double *x2, grd_visit visit, void *ctx, char *err);
+
 /* grd_sweep: solves p at the nf frequencies f[] with the geometry prepared
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
 ** calls visit(ctx, i, g, err) after each solve.  eps > 0 replaces GRD_EPS
@@ -4163,6 +4172,9 @@ static int grd_sweep_eta(const shw_plate *p, double eta, int M0, double eps, int
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
+  if (eta > 0.0 && edg_wanted(M0, &l)) M0 = -l;  /* issue 10: the corner-exact steps are lossless only; with
+                                                    loss the cosine-mode steps, extrapolated from l and 2 l */
+  else if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
   if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
@@ -4244,11 +4256,1001 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
   int rc, l;
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if (eta == 0.0) return shw_graded_solve(p, f, M0, out, err);
+  if (edg_wanted(M0, &l)) M0 = -l;             /* as in grd_sweep_eta: the cosine-mode steps with loss */
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   rc = grd_solve_all(mod, g, f, err);
   for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
   if (rc != SHW_OK) { shw_graded_free(g); return rc; }
+  *out = g;
+  return SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 11b. Corner-exact steps: the aperture-traction (edge) basis       */
+/*           (issue 15, part 2)                                           */
+/* ====================================================================== */
+/*
+** Why.  At a step the displacement is r^(2/3) near each re-entrant corner,
+** so the cosine modes of Part 11 converge as M0^-2.  Here the unknown of
+** each interface is the traction g(x1) = u,2 on its aperture S (the
+** cross-section common to both sides; u,2 = 0 on the rest of either side's
+** wall), expanded in functions that carry the corner behaviour.
+**
+** Geometry of an interface X between a left cross-section [aL, bL] and a
+** right one [aR, bR] (nested or not; no zero-length segment is needed):
+** S = [sa, sb] = [max(aL, aR), min(bL, bR)].  An end of S where the two
+** walls differ is a 270-degree corner, g ~ r^(-1/3); an end where they
+** coincide is a straight Neumann wall, across which the problem is
+** reflected evenly.  With t the aperture coordinate,
+**   both ends corners:  t = (x1 - c) / hw, c = (sa + sb)/2, hw = (sb - sa)/2;
+**   one corner:         c = the wall, hw = sb - sa (the aperture and its
+**                       mirror image), only even functions, overlaps halved;
+** the functions are the two families (Gegenbauer weights)
+**   psi_n  = (1 - t^2)^(-1/3) C_n^(1/6)(t)   (the r^(-1/3) term),
+**   psi'_n = (1 - t^2)^(+1/3) C_n^(5/6)(t)   (the r^(+1/3) term),
+** only even n when the problem is even in t (stride 2, or one corner).
+**
+** Each side's response.  With the waves a_m arriving at X and b_m leaving
+** it (referred to X) in the modes phi_m = cos(m pi (x1 - a)/H) of a side,
+** the traction projected on phi_m gives, on the left side,
+**   -i beta_m N_m (a_m - b_m) = G_m,   G_m = int_S phi_m g   =>  b_m = a_m + D_m G_m,
+** and on the right side b_m = a_m - D_m G_m, D_m = 1 / (i beta_m N_m).
+** Displacement continuity on S tested with every aperture function q:
+**   Z c = 2 (P^R a^R - P^L a^L),   Z = sum over both sides and ALL m of
+**   P_qm P_q'm D_m,   P_qm = int_S psi_q phi_m dx1,   g = sum c_q psi_q.
+** Z is complex symmetric; for real wavenumbers the evanescent terms are
+** real, so the computed interface conserves power exactly (R + T = 1 to
+** rounding at any truncation).  The S-matrix in the cascade modes follows:
+**   R11 = I + D^L P^L^T Y_L,  T21 = -D^R P^R^T Y_L,
+**   T12 = D^L P^L^T Y_R,      R22 = I - D^R P^R^T Y_R,
+**   Y = Z^-1 [-2 P^L(:, K_L)  2 P^R(:, K_R)],
+** with every outgoing mode m < M formed (for the field) although only the
+** K modes that reach the next interface enter the cascade of Part 11.
+**
+** The overlaps (Gegenbauer's integral, edge_F of Part 3b): with
+** kappa = m pi / H and z = kappa hw,
+**   P_qm = fac hw Re[ e^{i kappa (c - a)} (-1)^n F_n^nu(z) ],
+**   F_n^nu(z) = int (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt,
+** fac = 1, or 1/2 for a reflected aperture.  They fall as m^-(nu + 1/2).
+**
+** The series over m (Kummer).  For evanescent m >= 1, D_m = 1/(kappa_m N_m)
+** = (2/(m pi)) (1 - q^2)^-1/2, q = k H / (m pi): its k^0, k^2, k^4, k^6
+** coefficients are summed over the tail j >= jz once per geometry (T0, T2),
+** and the terms jz <= j < jk(k) (q > 1/8) are corrected to their exact
+** value at each frequency, so Z is exact to q^8 of the tail.  T0's terms
+** fall as m^-(2 + nu + nu'): its partial sums are averaged with Hann weights
+** over EDG_NW windows (which removes their part oscillating with the
+** corners' phases) placed where the overlaps are asymptotic, and fitted with
+** S_inf - sum_i c_i x^-(1 + nu + nu' + i) (edg_side_build).
+**
+** Thin segments.  A segment whose modes beyond the truncation still reach
+** its other end (exp(-kappa_M L) >= eps) is solved with the steps at both of
+** its ends as one interface of the cascade: with e = exp(-i beta L) its
+** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
+** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi, for every
+** mode (e falls below rounding after about 12 H / (pi L) modes); the two
+** apertures' coefficients are solved together.
+**
+** The projections are those of the paper's Eqs. (12) and (14) (displacement
+** on the aperture, traction on each side's whole wall), with the traction
+** as the unknown.  M0 sets the field's modes (as in Part 11), the numbers of
+** aperture functions (edg_counts) and the weakest coupling kept, 10^-M0.
+*/
+
+#define EDG_NUA (1.0 / 6.0)  /* weight exponent -1/3 = nu - 1/2: the r^(-1/3) traction */
+#define EDG_NUB (5.0 / 6.0)  /* weight exponent +1/3: the next term of the corner expansion */
+#define EDG_NFMAX 48         /* aperture functions of one interface */
+#define EDG_J1 32            /* the tail T0 is fitted from windows of J1 terms each, J1 at least this */
+#define EDG_NW 4             /* windows (the fit has EDG_NW - 1 powers) */
+#define EDG_J1MAX 8192       /* ... and at most this (a corner within 1e-4 H of a wall: the fit then sees a wall) */
+#define EDG_JTHMAX 65536     /* modes coupling the ends of a thin segment, at most (L > 2e-4 H) */
+#define EDG_ZFAC 2.0         /* ... with J1 at least where z = EDG_ZFAC (nmax + 1)^2 */
+#define EDG_ZDIST 60.0       /* ... and where kappa = m pi / H resolves the corners' distances to the walls */
+#define EDG_JMARGIN 8        /* exact terms of Z beyond m = 8 k H / pi (every propagating mode) */
+#define EDG_JCORR 1024       /* most terms corrected at one frequency (q <= 1/8 for k H up to about 400) */
+#define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
+#define EDG_NBMAX 3          /* most of the second: with 5, R + T - 1 reaches 6e-9 (case 1, 176 kHz) */
+#define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
+
+/* The aperture of one interface and its functions. */
+typedef struct edg_ap {
+  double c, hw, fac;      /* centre and half width of t, 1 or 1/2 (reflected) */
+  int nf;                 /* functions q = 0..nf-1 */
+  double nu[EDG_NFMAX];   /* family of function q: EDG_NUA or EDG_NUB */
+  int n[EDG_NFMAX];       /* its Gegenbauer degree */
+} edg_ap;
+
+/* One side of an interface: a cross-section with the overlaps of its modes
+** with the aperture functions and the tails of its impedance. */
+typedef struct edg_side {
+  double a, H;            /* cross-section a <= x1 <= a + H */
+  edg_ap ap;
+  int stride, jn, jz;     /* modes m = stride j; P stored for j < jn; Z exact for j < jz */
+  double *P;              /* [nf * jn] P[q * jn + j] */
+  double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
+  double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
+} edg_side;
+
+/* One distinct interface of the cascade, its S-matrix: a step between
+** two segments, or (comp) a thin segment with the steps at its two ends. */
+typedef struct edg_type {
+  int ident;              /* 1: equal cross-sections, S = identity */
+  int comp;               /* 1: left | thin middle segment | right */
+  int sl, sr, sm1, sm2;   /* sides: left, right; comp: the middle's at its left and right ends */
+  int segl, segr, segm;   /* segments with these cross-sections (segm: comp only) */
+  double L;               /* comp: length of the middle segment */
+  int jth;                /* comp: middle modes j < jth couple its two ends */
+  int Kl, Kr;             /* per frequency: columns formed */
+  size_t cap, capm;       /* entries allocated in each block, in FB and GB */
+  cx *R11, *T21, *T12, *R22; /* [Ml*Kl], [Mr*Kl], [Ml*Kr], [Mr*Kr] */
+  cx *FB, *GB;            /* comp: [Mm*(Kl+Kr)] the middle's amplitudes F, G from [a_l; a_r] */
+} edg_type;
+
+typedef struct edg_model {
+  double h, cs, eps;
+  int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax, ncs;
+  grd_seg *seg;           /* [nseg], no segment of zero length */
+  int *cseg;              /* [ncs] the segments of the cascade (all but the thin ones) */
+  int *ctype;             /* [ncs-1] the type of the cascade's interface ci */
+  edg_side *side;
+  edg_type *type;
+  int *K;                 /* [nseg] per frequency */
+  size_t *xoff, *roff, capx, capr;
+  cx *X, *Rint;
+  cx *w1, *w2, *w3, *ev, *DL, *DR, *DM, *wj; /* work */
+  int *piv;
+} edg_model;
+
+/* The aperture functions at truncation M0: na of the first family and nb
+** of the second (counting only the parities kept). */
+static void edg_counts(int M0, int *na, int *nb)
+{
+  *na = 3 + M0 / 16;
+  *nb = 1 + M0 / 16;
+  if (*nb > EDG_NBMAX) *nb = EDG_NBMAX;
+  if (*na + *nb > EDG_NFMAX) { *na = EDG_NFMAX / 2; *nb = EDG_NFMAX - *na; }
+}
+
+/* Sets up the aperture between cross-sections L and R; returns 0 when they
+** are equal (no aperture: the identity). even: the problem is even about
+** the centre of a two-corner aperture. */
+static int edg_ap_setup(const grd_seg *L, const grd_seg *R, int M0, int even, int extra, edg_ap *ap)
+{
+  double sa = fmax(L->a, R->a), sb = fmin(L->b, R->b), tol = GRD_TOL * (sb - sa);
+  int lowc = fabs(L->a - R->a) > tol, upc = fabs(L->b - R->b) > tol, na, nb, fam, n, q = 0;
+  if (!lowc && !upc) return 0;
+  if (lowc && upc) { ap->c = 0.5 * (sa + sb); ap->hw = 0.5 * (sb - sa); ap->fac = 1.0; }
+  else { ap->c = lowc ? sb : sa; ap->hw = sb - sa; ap->fac = 0.5; even = 1; }
+  edg_counts(M0, &na, &nb);
+  na += extra;
+  if (na > EDG_NAMAX) na = EDG_NAMAX;
+  for (fam = 0; fam < 2; fam++)
+    for (n = 0; n < (fam ? nb : na) * (even ? 2 : 1); n += even ? 2 : 1) {
+      ap->nu[q] = fam ? EDG_NUB : EDG_NUA;
+      ap->n[q++] = n;
+    }
+  ap->nf = q;
+  return 1;
+}
+
+/* out[q] = P_qm for mode m of the cross-section [a, a + H]; F is work for
+** 4 EDG_NFMAX entries (degrees n < 2 EDG_NFMAX of each family). */
+static void edg_overlaps(const edg_ap *ap, double a, double H, int m, double *out, cx *F)
+{
+  double kap = m * PI / H, z = kap * ap->hw, ph = kap * (ap->c - a);
+  cx e = cx_make(cos(ph), sin(ph));
+  int q, fam, nmax[2] = {-1, -1};
+  for (q = 0; q < ap->nf; q++) {
+    fam = ap->nu[q] != EDG_NUA;
+    if (ap->n[q] > nmax[fam]) nmax[fam] = ap->n[q];
+  }
+  if (nmax[0] >= 0) edge_F(EDG_NUA, nmax[0], z, F);
+  if (nmax[1] >= 0) edge_F(EDG_NUB, nmax[1], z, F + 2 * EDG_NFMAX);
+  for (q = 0; q < ap->nf; q++) {
+    cx Fn = F[(ap->nu[q] != EDG_NUA) * 2 * EDG_NFMAX + ap->n[q]];
+    double s = (ap->n[q] % 2) ? -1.0 : 1.0;
+    out[q] = ap->fac * ap->hw * s * (e.re * Fn.re - e.im * Fn.im);
+  }
+}
+
+/* Solves the n x n system A x = b (row-major, n <= EDG_NW) in place by
+** Gaussian elimination with partial pivoting; b becomes x. */
+static void edg_small_solve(int n, double *A, double *b)
+{
+  int i, j, k;
+  for (k = 0; k < n; k++) {
+    int p = k;
+    for (i = k + 1; i < n; i++) if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
+    if (p != k) {
+      double t;
+      for (j = 0; j < n; j++) { t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
+      t = b[k]; b[k] = b[p]; b[p] = t;
+    }
+    for (i = k + 1; i < n; i++) {
+      double f = A[i * n + k] / A[k * n + k];
+      for (j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
+      b[i] -= f * b[k];
+    }
+  }
+  for (k = n - 1; k >= 0; k--) {
+    for (j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
+    b[k] /= A[k * n + k];
+  }
+}
+
+/* Builds the overlaps and the tails of side sd (a, H, ap, stride, jn, jz
+** set).  T0: the partial sums S(t) of its first t terms are averaged with
+** Hann weights over EDG_NW windows of terms [J1 (1 + c), J1 (2 + c)], which
+** suppresses their oscillating part (the corners' phases), and the averages
+** are fitted with S_inf - sum_i c_i x^-(p1 + i), i < EDG_NW - 1, averaged
+** alike (x = m + stride/2, p1 = 1 + nu + nu').  J1 is where the overlaps are
+** asymptotic: z = m pi hw / H is EDG_ZFAC (nmax + 1)^2 (Hankel's regime for
+** degree nmax), and m pi dist / H is EDG_ZDIST for the distance dist of an
+** end of t's interval to a wall of this side (a corner near a wall).
+** Returns SHW_OK or SHW_ENOMEM. */
+static int edg_side_build(edg_side *sd)
+{
+  int nf = sd->ap.nf, J1, jt, j, q, r, c, e, i, nmax = 0;
+  size_t n2 = (size_t)nf * nf;
+  double *o = malloc(sizeof(double) * EDG_NFMAX), *S = malloc(sizeof(double) * (EDG_NW + 1) * n2);
+  cx *F = malloc(sizeof(cx) * 4 * EDG_NFMAX);
+  double W[EDG_NW], X[EDG_NW][3][EDG_NW - 1];   /* [window][exponent class][power] */
+  for (q = 0; q < nf; q++) if (sd->ap.n[q] > nmax) nmax = sd->ap.n[q];
+  {
+    double jz1 = EDG_ZFAC * (nmax + 1.0) * (nmax + 1.0) * sd->H / (PI * sd->ap.hw * sd->stride), dmin = HUGE_VAL;
+    double ends[2], walls[2];
+    int i1, i2;
+    ends[0] = sd->ap.c - sd->ap.hw; ends[1] = sd->ap.c + sd->ap.hw;
+    walls[0] = sd->a; walls[1] = sd->a + sd->H;
+    for (i1 = 0; i1 < 2; i1++)
+      for (i2 = 0; i2 < 2; i2++) {
+        double dd = fabs(ends[i1] - walls[i2]);
+        if (dd > GRD_TOL * sd->H && dd < dmin) dmin = dd;
+      }
+    if (dmin < HUGE_VAL) jz1 = fmax(jz1, EDG_ZDIST * sd->H / (PI * dmin * sd->stride));
+    J1 = jz1 > EDG_J1 ? (jz1 < EDG_J1MAX ? (int)ceil(jz1) : EDG_J1MAX) : EDG_J1;
+  }
+  jt = sd->jz + (EDG_NW + 1) * J1;
+  if (jt < sd->jn) jt = sd->jn;
+  sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
+  sd->T0 = calloc(n2, sizeof(double));
+  sd->T2 = calloc((EDG_NK - 1) * n2, sizeof(double));
+  if (!o || !S || !F || !sd->P || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
+  memset(S, 0, sizeof(double) * (EDG_NW + 1) * n2);  /* the running sum, then the window averages */
+  memset(X, 0, sizeof X);
+  memset(W, 0, sizeof W);
+  for (j = 0; j < jt; j++) {
+    int m = sd->stride * j, t = j - sd->jz + 1;
+    edg_overlaps(&sd->ap, sd->a, sd->H, m, o, F);
+    if (j < sd->jn)
+      for (q = 0; q < nf; q++) sd->P[(size_t)q * sd->jn + j] = o[q];
+    if (t < 1) continue;
+    {
+      /* D = (2 / (m pi)) (1 - q^2)^-1/2, q = k H / (m pi): A = 2 / (m pi), then the
+      ** coefficients of k^2, k^4, ...: A binom(2i, i) / 4^i (H / (m pi))^(2i) */
+      double A = 2.0 / (m * PI), B[EDG_NK], g = sd->H / (m * PI);
+      int ik;
+      B[0] = A;
+      for (ik = 1; ik < EDG_NK; ik++) B[ik] = B[ik - 1] * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
+      for (q = 0; q < nf; q++)
+        for (r = 0; r < nf; r++) {
+          double pp = o[q] * o[r];
+          S[q * nf + r] += pp * A;
+          for (ik = 1; ik < EDG_NK; ik++) sd->T2[(size_t)(ik - 1) * n2 + q * nf + r] += pp * B[ik];
+        }
+    }
+    c = t / J1 - 1;                            /* window c: t in [J1 (1 + c), J1 (2 + c)] */
+    if (c >= 0 && c < EDG_NW && t > J1 * (1 + c)) {
+      double w = sin(PI * (t - J1 * (1 + c)) / J1), x = m + 0.5 * sd->stride;
+      w *= w;
+      W[c] += w;
+      for (q = 0; q < (int)n2; q++) S[(size_t)(c + 1) * n2 + q] += w * S[q];
+      for (e = 0; e < 3; e++)
+        for (i = 0; i < EDG_NW - 1; i++) X[c][e][i] += w * pow(x, -(1.0 + 2.0 * EDG_NUA + e * (EDG_NUB - EDG_NUA) + i));
+    }
+  }
+  for (q = 0; q < nf; q++)           /* the fit, one entry at a time */
+    for (r = q; r < nf; r++) {
+      double A[EDG_NW * EDG_NW], b[EDG_NW];
+      e = (sd->ap.nu[q] != EDG_NUA) + (sd->ap.nu[r] != EDG_NUA);
+      for (c = 0; c < EDG_NW; c++) {
+        A[c * EDG_NW] = 1.0;
+        for (i = 0; i < EDG_NW - 1; i++) A[c * EDG_NW + 1 + i] = -X[c][e][i] / W[c];
+        b[c] = S[(size_t)(c + 1) * n2 + q * nf + r] / W[c];
+      }
+      edg_small_solve(EDG_NW, A, b);
+      sd->T0[q * nf + r] = sd->T0[r * nf + q] = b[0];
+    }
+  free(o); free(S); free(F);
+  return SHW_OK;
+}
+
+/* jk(k): the terms of side sd's impedance summed exactly at wavenumber k,
+** beyond which q = k H / (m pi) <= 1/8 (the k^2 series of the tails holds). */
+static int edg_jk(const edg_side *sd, double k)
+{
+  int j = (int)ceil(8.0 * k * sd->H / PI / sd->stride) + EDG_JMARGIN;
+  return j > sd->jz ? j : sd->jz;
+}
+
+static void edg_model_free(edg_model *m)
+{
+  int i;
+  if (m->side)
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); }
+  if (m->type)
+    for (i = 0; i < m->ntype; i++) {
+      edg_type *t = &m->type[i];
+      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB);
+    }
+  free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->K);
+  free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
+  free(m->w1); free(m->w2); free(m->w3); free(m->ev); free(m->DL); free(m->DR); free(m->DM); free(m->wj); free(m->piv);
+  memset(m, 0, sizeof *m);
+}
+
+/* The side (cross-section sg, aperture ap) with overlaps stored for at
+** least jneed modes, in m's list: found (rebuilt if it stores fewer) or
+** added.  Returns its index, or -1 if out of memory. */
+static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, double kmax, int jneed)
+{
+  double H = sg->b - sg->a;
+  int i, jz;
+  edg_side *sd = NULL;
+  for (i = 0; i < m->nside; i++) {
+    edg_side *o = &m->side[i];
+    if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
+      if (o->jn >= jneed) return i;
+      sd = o;                                  /* too few overlaps stored: build again */
+      free(sd->P); free(sd->T0); free(sd->T2);
+      break;
+    }
+  }
+  if (!sd) sd = &m->side[i = m->nside++];
+  memset(sd, 0, sizeof *sd);
+  sd->a = sg->a;
+  sd->H = H;
+  sd->ap = *ap;
+  sd->stride = m->stride;
+  /* the tails start at jz (independent of frequency, so that a sweep and a
+  ** single solve agree to the last bit); up to jk(k) >= jz the terms are
+  ** corrected at each frequency (edg_addZ), and overlaps are stored to jk(kmax) */
+  sd->jz = sg->M > EDG_JMARGIN ? sg->M : EDG_JMARGIN;
+  jz = edg_jk(sd, kmax);
+  sd->jn = jz > jneed ? jz : jneed;
+  if (edg_side_build(sd) != SHW_OK) return -1;
+  return i;
+}
+
+/* The key of a cascade interface: cross-sections left, middle (or 0 0),
+** right, and the middle's length (or -1). */
+typedef struct edg_key { double k[7]; int i; } edg_key;
+
+static int edg_key_cmp(const void *pa, const void *pb)
+{
+  const edg_key *a = pa, *b = pb;
+  int t;
+  for (t = 0; t < 7; t++)
+    if (a->k[t] != b->k[t]) return a->k[t] < b->k[t] ? -1 : 1;
+  return (a->i > b->i) - (a->i < b->i);
+}
+
+/* edg_model_build: the segments (zero-length ones removed), the thin ones
+** (segments whose modes beyond the truncation still couple their two ends,
+** exp(-kappa_M L) >= eps: they are solved with the steps at both of their
+** ends as one interface), the distinct interfaces with their apertures and
+** sides, for truncation M0 and frequencies up to fmax.  Same returns as
+** grd_model_build. */
+static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, char *err)
+{
+  int rc, i, s, ns, ci, *thin = NULL;
+  edg_key *keys = NULL;
+  double kmax, lneps;
+  memset(m, 0, sizeof *m);
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
+  m->h = p->h;
+  m->cs = sqrt(p->mu / p->rho);
+  m->M0 = M0;
+  /* the weakest evanescent coupling kept in the cascade: 10^-M0, at least GRD_EPS (and eps) */
+  m->eps = pow(10.0, -M0);
+  if (m->eps < GRD_EPS) m->eps = GRD_EPS;
+  if (m->eps < eps) m->eps = eps;
+  lneps = log(m->eps);
+  kmax = 2.0 * PI * fmax / m->cs;
+  if ((rc = grd_segments(p, &m->seg, &ns, err)) != SHW_OK) return rc;
+  m->nseg = 0;
+  m->stride = 2;
+  for (s = 0; s < ns; s++)
+    if (m->seg[s].a != -m->seg[s].b) m->stride = 1;
+  for (s = 0; s < ns; s++) {                   /* drop the zero-length intersections, and slivers */
+    const grd_seg *g = &m->seg[s];             /* (L < 2e-4 H: more than EDG_JTHMAX modes would couple their ends) */
+    if (s == 0 || s == ns - 1 || (g->hi - g->lo) * PI * EDG_JTHMAX * m->stride > 39.2 * (g->b - g->a))
+      m->seg[m->nseg++] = *g;
+  }
+  for (s = 0; s < m->nseg; s++) {
+    grd_seg *g = &m->seg[s];
+    double H = g->b - g->a, q = M0 * H / (2.0 * p->h);
+    if (!(q <= 1e5) || !(kmax * H <= 1e5)) {
+      edg_model_free(m);
+      return fail(err, SHW_EINPUT, "a stub is too tall: %g m is more than 1e5 / M0 plate thicknesses (or wavelengths)", H);
+    }
+    g->M = (int)ceil(q - 1e-9);
+    if (g->M < 1) g->M = 1;
+    if (m->stride == 2) g->M = (g->M + 1) / 2;
+    g->off = m->mtot;
+    m->mtot += g->M;
+    if (g->M > m->mmax) m->mmax = g->M;
+    g->xl = (s == 0) ? g->hi : g->lo;
+    g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
+  }
+  thin = calloc((size_t)m->nseg, sizeof(int));
+  m->cseg = malloc(sizeof(int) * (size_t)m->nseg);
+  if (!thin || !m->cseg) goto oom;
+  for (s = 1; s + 1 < m->nseg; s++) {          /* thin: mode M still reaches the other end */
+    const grd_seg *g = &m->seg[s];
+    double H = g->b - g->a, kc = m->stride * g->M * PI / H;
+    thin[s] = -kc * (g->hi - g->lo) >= lneps;
+  }
+  for (s = 1; s + 1 < m->nseg; s++)            /* only isolated ones (a rule symmetric in x2) */
+    if (thin[s] && (thin[s - 1] || thin[s + 1])) thin[s] = 2;
+  for (s = 1; s + 1 < m->nseg; s++) thin[s] = thin[s] == 1;
+  for (s = 0; s < m->nseg; s++)
+    if (!thin[s]) m->cseg[m->ncs++] = s;
+  m->ctype = malloc(sizeof(int) * (size_t)(m->ncs - 1));
+  m->xoff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
+  m->roff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
+  m->K = malloc(sizeof(int) * (size_t)m->nseg);
+  keys = malloc(sizeof(edg_key) * (size_t)(m->ncs - 1));
+  if (!m->ctype || !m->xoff || !m->roff || !m->K || !keys) goto oom;
+  for (ci = 0; ci + 1 < m->ncs; ci++) {
+    const grd_seg *L = &m->seg[m->cseg[ci]], *R = &m->seg[m->cseg[ci + 1]];
+    int comp = m->cseg[ci + 1] == m->cseg[ci] + 2;
+    const grd_seg *B = comp ? &m->seg[m->cseg[ci] + 1] : NULL;
+    keys[ci].k[0] = L->a; keys[ci].k[1] = L->b;
+    keys[ci].k[2] = comp ? B->a : 0.0; keys[ci].k[3] = comp ? B->b : 0.0;
+    keys[ci].k[4] = R->a; keys[ci].k[5] = R->b;
+    keys[ci].k[6] = comp ? B->hi - B->lo : -1.0;
+    keys[ci].i = ci;
+  }
+  qsort(keys, m->ncs - 1, sizeof(edg_key), edg_key_cmp);
+  for (ci = 0; ci + 1 < m->ncs; ci++) {      /* equal keys (all but the index) share a type */
+    int same = ci > 0;
+    for (s = 0; same && s < 7; s++) same = keys[ci - 1].k[s] == keys[ci].k[s];
+    if (!same) m->ntype++;
+    m->ctype[keys[ci].i] = m->ntype - 1;
+  }
+  free(keys);
+  keys = NULL;
+  m->type = calloc((size_t)m->ntype, sizeof(edg_type));
+  m->side = calloc(4 * (size_t)m->ntype, sizeof(edg_side));
+  if (!m->type || !m->side) goto oom;
+  for (i = 0; i < m->ntype; i++) m->type[i].segl = -1;
+  for (ci = 0; ci + 1 < m->ncs; ci++) {
+    edg_type *t = &m->type[m->ctype[ci]];
+    edg_ap ap, ap2;
+    int il = m->cseg[ci], ir = m->cseg[ci + 1];
+    if (t->segl >= 0) continue;
+    t->segl = il;
+    t->segr = ir;
+    memset(&ap, 0, sizeof ap);
+    memset(&ap2, 0, sizeof ap2);
+    if (ir == il + 2) {                        /* left | thin | right */
+      const grd_seg *B = &m->seg[il + 1];
+      double H = B->b - B->a;
+      t->comp = 1;
+      t->segm = il + 1;
+      t->L = B->hi - B->lo;
+      /* modes with exp(-m pi L / H) >= 1e-17 couple the two ends (all below rounding beyond) */
+      t->jth = 39.2 * H / (PI * t->L * m->stride) < EDG_JTHMAX ? (int)ceil(39.2 * H / (PI * t->L * m->stride)) + 2 : EDG_JTHMAX;
+      if (t->jth < B->M) t->jth = B->M;
+      edg_ap_setup(&m->seg[il], B, M0, m->stride == 2, M0 / 2, &ap);
+      edg_ap_setup(B, &m->seg[ir], M0, m->stride == 2, M0 / 2, &ap2);
+      if (ap.nf + ap2.nf > m->nfmax) m->nfmax = ap.nf + ap2.nf;
+      if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
+      if ((t->sm1 = edg_side_get(m, B, &ap, kmax, t->jth)) < 0) goto oom;
+      if ((t->sm2 = edg_side_get(m, B, &ap2, kmax, t->jth)) < 0) goto oom;
+      if ((t->sr = edg_side_get(m, &m->seg[ir], &ap2, kmax, 0)) < 0) goto oom;
+      continue;
+    }
+    t->ident = !edg_ap_setup(&m->seg[il], &m->seg[ir], M0, m->stride == 2, 0, &ap);
+    if (t->ident) continue;
+    if (ap.nf > m->nfmax) m->nfmax = ap.nf;
+    if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
+    if ((t->sr = edg_side_get(m, &m->seg[ir], &ap, kmax, 0)) < 0) goto oom;
+  }
+  for (i = 0; i < m->nside; i++)
+    if (m->side[i].jn > m->jmax) m->jmax = m->side[i].jn;
+  {
+    size_t nw = (size_t)(m->nfmax + 1) * (2 * m->mmax + 2 + m->nfmax), nk = (size_t)m->mmax * m->mmax + 1;
+    m->w1 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->w2 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->w3 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->ev = malloc(sizeof(cx) * (size_t)(4 * m->mmax + 4));
+    m->wj = malloc(sizeof(cx) * (size_t)(2 * m->jmax + 2));
+    m->DL = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
+    m->DR = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
+    m->DM = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
+    m->piv = malloc(sizeof(int) * (size_t)(m->mmax + m->nfmax + 1));
+    if (!m->w1 || !m->w2 || !m->w3 || !m->ev || !m->wj || !m->DL || !m->DR || !m->DM || !m->piv) goto oom;
+  }
+  free(thin);
+  return SHW_OK;
+oom:
+  free(keys);
+  free(thin);
+  edg_model_free(m);
+  return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
+}
+
+/* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
+** height H at wavenumber k (beta as in Part 11). */
+static void edg_D(double k, int stride, double H, int n, cx *D)
+{
+  int j;
+  for (j = 0; j < n; j++) {
+    cx b = grd_beta(k, stride * j, H);          /* 1 / (i beta) = (-Im beta - i Re beta) / |beta|^2 */
+    double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
+    D[j] = cx_make(-b.im * s, -b.re * s);
+  }
+}
+
+/* Adds one side's impedance to Z (nf x nf, row stride ld) at wavenumber k;
+** D[j], j < jk(k), are its 1/(i beta N); times w.  The terms jz <= j < jk are in the
+** tails as their series in k^2; their exact value replaces it there. */
+static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld, double w)
+{
+  int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
+  cx *Dc = NULL, dc[EDG_JCORR];
+  if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
+  for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
+    double m = sd->stride * j, A = 2.0 / (m * PI), g = sd->H / (m * PI), t = A, sum = A;
+    int ik;
+    for (ik = 1; ik < EDG_NK; ik++) {
+      t *= k * k * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
+      sum += t;
+    }
+    dc[j - sd->jz] = cx_make(D[j].re - sum, D[j].im);
+  }
+  Dc = dc - sd->jz;
+  for (q = 0; q < nf; q++) {
+    const double *pq = sd->P + (size_t)q * sd->jn;
+    for (r = q; r < nf; r++) {
+      const double *pr = sd->P + (size_t)r * sd->jn;
+      double re = sd->T0[q * nf + r], im = 0.0, k2i = 1.0;
+      int ik;
+      for (ik = 1; ik < EDG_NK; ik++) {
+        k2i *= k * k;
+        re += k2i * sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
+      }
+      for (j = 0; j < sd->jz; j++) {
+        double pp = pq[j] * pr[j];
+        re += pp * D[j].re;
+        im += pp * D[j].im;
+      }
+      for (j = sd->jz; j < jk; j++) {
+        double pp = pq[j] * pr[j];
+        re += pp * Dc[j].re;
+        im += pp * Dc[j].im;
+      }
+      re *= w;
+      im *= w;
+      Z[q * ld + r].re += re; Z[q * ld + r].im += im;
+      if (r != q) { Z[r * ld + q].re += re; Z[r * ld + q].im += im; }
+    }
+  }
+}
+
+/* Adds sum_{j < n} P1_qj P2_rj w_j to Z (nf1 x nf2, row stride ld). */
+static void edg_addX(const edg_side *s1, const edg_side *s2, int n, const cx *w, cx *Z, int ld)
+{
+  int q, r, j;
+  for (q = 0; q < s1->ap.nf; q++)
+    for (r = 0; r < s2->ap.nf; r++) {
+      const double *p1 = s1->P + (size_t)q * s1->jn, *p2 = s2->P + (size_t)r * s2->jn;
+      double re = 0.0, im = 0.0;
+      for (j = 0; j < n; j++) {
+        double pp = p1[j] * p2[j];
+        re += pp * w[j].re;
+        im += pp * w[j].im;
+      }
+      Z[q * ld + r].re += re;
+      Z[q * ld + r].im += im;
+    }
+}
+
+/* Makes the blocks of t hold at least n entries each, FB and GB nm. */
+static int edg_type_reserve(edg_type *t, size_t n, size_t nm)
+{
+  size_t c = n + n / 4 + 16;
+  cx **blk[4];
+  int b;
+  if (nm > t->capm) {
+    cx *q = realloc(t->FB, sizeof(cx) * nm), *r;
+    if (!q) return SHW_ENOMEM;
+    t->FB = q;
+    r = realloc(t->GB, sizeof(cx) * nm);
+    if (!r) return SHW_ENOMEM;
+    t->GB = r;
+    t->capm = nm;
+  }
+  if (n <= t->cap) return SHW_OK;
+  blk[0] = &t->R11; blk[1] = &t->T21; blk[2] = &t->T12; blk[3] = &t->R22;
+  for (b = 0; b < 4; b++) {
+    cx *q = realloc(*blk[b], sizeof(cx) * c);
+    if (!q) return SHW_ENOMEM;
+    *blk[b] = q;
+  }
+  t->cap = c;
+  return SHW_OK;
+}
+
+/* u[j] = sum_q P_q,i Y[(q0 + q) * nr + j], j < nr: the projection G_i of
+** the traction on mode i of side sd for each right-hand side. */
+static void edg_project(const edg_side *sd, int i, const cx *Y, int q0, int nr, cx *u)
+{
+  int q, j;
+  for (j = 0; j < nr; j++) u[j] = cx_make(0.0, 0.0);
+  for (q = 0; q < sd->ap.nf; q++) {
+    double pq = sd->P[(size_t)q * sd->jn + i];
+    const cx *y = Y + (size_t)(q0 + q) * nr;
+    for (j = 0; j < nr; j++) { u[j].re += pq * y[j].re; u[j].im += pq * y[j].im; }
+  }
+}
+
+/* The S-matrix of interface type t at wavenumber k, columns t->Kl (waves
+** arriving from the left) and t->Kr (from the right), every outgoing mode
+** m < M of both sides (see the block comment); for a thin middle segment
+** also its amplitudes FB, GB. */
+static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
+{
+  const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
+  int Ml = L->M, Mr = R->M, Kl = t->Kl, Kr = t->Kr, nr = Kl + Kr, i, j, q, nf, nf1, sym;
+  cx *Z = m->w1, *Y = m->w2, *u = m->ev;
+  const edg_side *sl, *sr;
+  if (t->ident) {
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < Kl; j++) { t->R11[i * Kl + j] = cx_make(0.0, 0.0); t->T21[i * Kl + j] = cx_make(i == j, 0.0); }
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < Kr; j++) { t->R22[i * Kr + j] = cx_make(0.0, 0.0); t->T12[i * Kr + j] = cx_make(i == j, 0.0); }
+    return SHW_OK;
+  }
+  sl = &m->side[t->sl];
+  sr = &m->side[t->sr];
+  nf1 = sl->ap.nf;
+  nf = t->comp ? nf1 + sr->ap.nf : nf1;
+  edg_D(k, m->stride, sl->H, sl->jn, m->DL);
+  edg_D(k, m->stride, sr->H, sr->jn, m->DR);
+  memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
+  sym = t->comp && t->sm1 == t->sm2;
+  if (sym) {
+    /* the same aperture at both ends of the middle: with c1 = p + q, c2 = p - q
+    ** the middle's blocks become 2 D tanh(i beta L / 2) (p) and 2 D coth(i beta L / 2)
+    ** (q), uncoupled: no cancellation between large terms when L is small */
+    const edg_side *s1 = &m->side[t->sm1];
+    cx *wp = m->wj, *wq = m->wj + t->jth, *Zpq = Z + nf1, *Zqp = Z + (size_t)nf1 * nf, *Zqq = Zqp + nf1;
+    edg_D(k, m->stride, s1->H, s1->jn, m->DM);
+    edg_addZ(sl, k, m->DL, Z, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Z, nf, 1.0);
+    edg_addZ(s1, k, m->DM, Z, nf, 2.0);
+    edg_addZ(sl, k, m->DL, Zqq, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Zqq, nf, 1.0);
+    edg_addZ(s1, k, m->DM, Zqq, nf, 2.0);
+    edg_addZ(sl, k, m->DL, Zpq, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Zpq, nf, -1.0);
+    edg_addZ(sl, k, m->DL, Zqp, nf, 1.0);
+    edg_addZ(sr, k, m->DR, Zqp, nf, -1.0);
+    for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
+      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(m->DM[j], e), 4.0);
+      if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
+        double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
+        wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * m->DM[j].re, -2.0 * m->DM[j].im);
+        wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * m->DM[j].re, -2.0 * m->DM[j].im);
+        continue;
+      }
+      wp[j] = cx_div(cx_make(-de.re, -de.im), cx_make(1.0 + e.re, e.im));
+      wq[j] = cx_div(de, cx_make(1.0 - e.re, -e.im));
+    }
+    edg_addX(s1, s1, t->jth, wp, Z, nf);
+    edg_addX(s1, s1, t->jth, wq, Zqq, nf);
+  } else {
+  edg_addZ(sl, k, m->DL, Z, nf, 1.0);
+  edg_addZ(sr, k, m->DR, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf, 1.0);
+  }
+  if (t->comp && !sym) {
+    /* the middle segment of length L: with e = exp(-i beta L), its
+    ** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
+    ** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi */
+    const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    cx *wc = m->wj, *wx = m->wj + t->jth;
+    edg_D(k, m->stride, s1->H, s1->jn > s2->jn ? s1->jn : s2->jn, m->DM);
+    edg_addZ(s1, k, m->DM, Z, nf, 1.0);
+    edg_addZ(s2, k, m->DM, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
+    for (j = 0; j < t->jth; j++) {
+      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
+      cx den = cx_make(1.0 - e2.re, -e2.im);
+      if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
+        double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
+        wc[j] = cx_make(-1.0 / (tan(x) * bn) - m->DM[j].re, -m->DM[j].im);
+        wx[j] = cx_make(1.0 / (sin(x) * bn), 0.0);
+        continue;
+      }
+      wc[j] = cx_div(cx_scale(cx_mul(m->DM[j], e2), 2.0), den);  /* coth - 1 */
+      wx[j] = cx_div(cx_scale(cx_mul(m->DM[j], e), -2.0), den);
+    }
+    edg_addX(s1, s1, t->jth, wc, Z, nf);
+    edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, nf);
+    edg_addX(s1, s2, t->jth, wx, Z + nf1, nf);
+    edg_addX(s2, s1, t->jth, wx, Z + (size_t)nf1 * nf, nf);
+  }
+  if (clu_factor(nf, Z, m->piv, NULL) != 0)
+    return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
+  for (q = 0; q < nf; q++) {
+    for (j = 0; j < nr; j++) Y[q * nr + j] = cx_make(0.0, 0.0);
+    if (q < nf1) for (j = 0; j < Kl; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
+    if (q >= nf - sr->ap.nf)
+      for (j = 0; j < Kr; j++) Y[q * nr + Kl + j] = cx_make(2.0 * sr->P[(size_t)(q - (nf - sr->ap.nf)) * sr->jn + j], 0.0);
+  }
+  if (sym)                                     /* T^T b: rows p = b1 + b2, q = b1 - b2 */
+    for (q = 0; q < nf1; q++)
+      for (j = 0; j < nr; j++) {
+        cx b1 = Y[q * nr + j], b2 = Y[(q + nf1) * nr + j];
+        Y[q * nr + j] = cx_add(b1, b2);
+        Y[(q + nf1) * nr + j] = cx_make(b1.re - b2.re, b1.im - b2.im);
+      }
+  clu_solve(nf, nr, Z, m->piv, Y);             /* Z c = 2 (P^R a^R - P^L a^L): displacement, cf. Eq. (12) */
+  if (sym)                                     /* c1 = p + q, c2 = p - q */
+    for (q = 0; q < nf1; q++)
+      for (j = 0; j < nr; j++) {
+        cx pp = Y[q * nr + j], qq = Y[(q + nf1) * nr + j];
+        Y[q * nr + j] = cx_add(pp, qq);
+        Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
+      }
+  for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
+    edg_project(sl, i, Y, 0, nr, u);
+    for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * Kl + j] = cx_make((i == j) + v.re, v.im); }
+    for (j = 0; j < Kr; j++) t->T12[i * Kr + j] = cx_mul(m->DL[i], u[Kl + j]);
+  }
+  for (i = 0; i < Mr; i++) {                   /* right side: b = a - D G */
+    edg_project(sr, i, Y, nf - sr->ap.nf, nr, u);
+    for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DR[i], u[j]); t->T21[i * Kl + j] = cx_make(-v.re, -v.im); }
+    for (j = 0; j < Kr; j++) { cx v = cx_mul(m->DR[i], u[Kl + j]); t->R22[i * Kr + j] = cx_make((i == j) - v.re, -v.im); }
+  }
+  if (t->comp) {                               /* the middle: F = D (e G2 - G1)/(1 - e^2), G = D (G2 - e G1)/(1 - e^2) */
+    const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    int Mm = m->seg[t->segm].M;
+    cx *u2 = u + nr;
+    for (i = 0; i < Mm; i++) {
+      cx e = grd_expm(grd_beta(k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
+      cx f = cx_div(m->DM[i], cx_make(1.0 - e2.re, -e2.im));
+      edg_project(s1, i, Y, 0, nr, u);
+      edg_project(s2, i, Y, nf1, nr, u2);
+      for (j = 0; j < nr; j++) {
+        cx eg2 = cx_mul(e, u2[j]), eg1 = cx_mul(e, u[j]);
+        t->FB[i * nr + j] = cx_mul(f, cx_make(eg2.re - u[j].re, eg2.im - u[j].im));
+        t->GB[i * nr + j] = cx_mul(f, cx_make(u2[j].re - eg1.re, u2[j].im - eg1.im));
+      }
+    }
+  }
+  return SHW_OK;
+}
+
+/* edg_solve_freq: the amplitudes at frequency f into lev (allocated for
+** m's segments): the interfaces of this basis in Part 11's cascade over the
+** segments m->cseg, then the thin segments' amplitudes.  Returns SHW_OK,
+** SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
+static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
+{
+  int s, i, j, rc, ci, ncs = m->ncs, last = m->nseg - 1;
+  double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
+  cx *Rc = m->w3;
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  k = 2.0 * PI * f / m->cs;
+  for (s = 0; s < m->nseg; s++) {
+    const grd_seg *sg = &m->seg[s];
+    double L = sg->hi - sg->lo;
+    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    if (s == 0) m->K[s] = 1;
+    else if (s == last) m->K[s] = 0;
+    else {
+      for (j = 0; j < sg->M && lev->beta[sg->off + j].im * L >= lneps; j++) {}
+      m->K[s] = j;
+    }
+  }
+  for (i = 0; i < m->ntype; i++) m->type[i].Kl = m->type[i].Kr = 0;
+  for (ci = 0; ci + 1 < ncs; ci++) {
+    edg_type *t = &m->type[m->ctype[ci]];
+    if (m->K[m->cseg[ci]] > t->Kl) t->Kl = m->K[m->cseg[ci]];
+    if (m->K[m->cseg[ci + 1]] > t->Kr) t->Kr = m->K[m->cseg[ci + 1]];
+  }
+  {
+    size_t nx = 0, nr = 0;
+    for (i = 0; i < m->ntype; i++) {
+      edg_type *t = &m->type[i];
+      int Mx = m->seg[t->segl].M > m->seg[t->segr].M ? m->seg[t->segl].M : m->seg[t->segr].M;
+      size_t nm = t->comp ? (size_t)m->seg[t->segm].M * (t->Kl + t->Kr) + 1 : 0;
+      if (edg_type_reserve(t, (size_t)Mx * (t->Kl > t->Kr ? t->Kl : t->Kr) + 1, nm) != SHW_OK)
+        return fail(err, SHW_ENOMEM, "out of memory");
+    }
+    for (ci = 0; ci + 1 < ncs; ci++) {
+      m->xoff[ci] = nx;
+      m->roff[ci] = nr;
+      nx += (size_t)m->seg[m->cseg[ci + 1]].M * m->K[m->cseg[ci]];
+      nr += (size_t)m->seg[m->cseg[ci]].M * m->K[m->cseg[ci]];
+    }
+    if (grd_grow(&m->X, &m->capx, nx) || grd_grow(&m->Rint, &m->capr, nr))
+      return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  for (i = 0; i < m->ntype; i++)
+    if ((rc = edg_type_freq(m, &m->type[i], k, err)) != SHW_OK) return rc;
+  /* backward sweep: as in grd_solve_freq, over the cascade's segments */
+  for (ci = ncs - 2; ci >= 0; ci--) {
+    const edg_type *t = &m->type[m->ctype[ci]];
+    int il = m->cseg[ci], ir = m->cseg[ci + 1];
+    int Ml = m->seg[il].M, Mr = m->seg[ir].M, Kl = m->K[il], Kr = m->K[ir], l11 = t->Kl, l22 = t->Kr;
+    cx *X = m->X + m->xoff[ci], *Ri = m->Rint + m->roff[ci];
+    grd_copy(Mr, Kl, 1.0, t->T21, l11, X, Kl);
+    grd_copy(Ml, Kl, 1.0, t->R11, l11, Ri, Kl);
+    if (Kr > 0) {
+      cx *A = m->w1, *RY = m->w2;
+      grd_gemm(Kr, Kr, Kr, -1.0, t->R22, l22, Rc, Kr, A, Kr, 0);
+      for (j = 0; j < Kr; j++) A[j * Kr + j].re += 1.0;
+      if (clu_factor(Kr, A, m->piv, NULL) != 0)
+        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[il].hi);
+      clu_solve(Kr, Kl, A, m->piv, X);
+      grd_gemm(Kr, Kr, Kl, 1.0, Rc, Kr, X, Kl, RY, Kl, 0);
+      grd_gemm(Mr - Kr, Kr, Kl, 1.0, t->R22 + (size_t)Kr * l22, l22, RY, Kl, X + (size_t)Kr * Kl, Kl, 1);
+      grd_gemm(Ml, Kr, Kl, 1.0, t->T12, l22, RY, Kl, Ri, Kl, 1);
+    }
+    if (ci >= 1) {
+      const grd_seg *sg = &m->seg[il];
+      double L = sg->hi - sg->lo;
+      int p, q;
+      for (p = 0; p < Kl; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
+      for (p = 0; p < Kl; p++)
+        for (q = 0; q < Kl; q++) Rc[p * Kl + q] = cx_mul(cx_mul(m->ev[p], Ri[p * Kl + q]), m->ev[q]);
+    }
+  }
+  /* forward sweep */
+  memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
+  memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
+  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
+  for (ci = 0; ci + 1 < ncs; ci++) {
+    const grd_seg *sg = &m->seg[m->cseg[ci]];
+    int Kl = m->K[m->cseg[ci]], p;
+    double L = (ci == 0) ? 0.0 : sg->hi - sg->lo;
+    for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
+    grd_gemv(sg->M, Kl, m->Rint + m->roff[ci], Kl, m->ev, lev->G + sg->off);
+    grd_gemv(m->seg[m->cseg[ci + 1]].M, Kl, m->X + m->xoff[ci], Kl, m->ev, lev->F + m->seg[m->cseg[ci + 1]].off);
+  }
+  /* the thin segments, from the waves arriving at their two ends */
+  for (ci = 0; ci + 1 < ncs; ci++) {
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]], *sm;
+    int nr = t->Kl + t->Kr, p;
+    cx *v = m->ev;
+    if (!t->comp) continue;
+    sm = &m->seg[m->cseg[ci] + 1];
+    for (p = 0; p < nr; p++) v[p] = cx_make(0.0, 0.0);
+    for (p = 0; p < m->K[m->cseg[ci]]; p++)
+      v[p] = cx_mul(grd_expm(lev->beta[sl->off + p], ci == 0 ? 0.0 : sl->hi - sl->lo), lev->F[sl->off + p]);
+    for (p = 0; p < m->K[m->cseg[ci + 1]]; p++)
+      v[t->Kl + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
+    grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
+    grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
+  }
+  pin = k * 2.0 * m->h;
+  {
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[last];
+    for (j = 0; j < s0->M; j++) {
+      cx b = lev->beta[s0->off + j], G = lev->G[s0->off + j];
+      if (b.re > 0.0) pr += b.re * grd_norm(m->stride * j, s0->b - s0->a) * (G.re * G.re + G.im * G.im);
+    }
+    for (j = 0; j < s1->M; j++) {
+      cx b = lev->beta[s1->off + j], F = lev->F[s1->off + j];
+      if (b.re > 0.0) pt += b.re * grd_norm(m->stride * j, s1->b - s1->a) * (F.re * F.re + F.im * F.im);
+    }
+  }
+  lev->R = pr / pin;
+  lev->T = pt / pin;
+  if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
+    return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
+  return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* The edge basis behind the public entry points of Part 11               */
+/* ---------------------------------------------------------------------- */
+
+/* The basis asked for by M0 (see shw_graded_solve): 1 and the truncation
+** *n for the edge basis (M0 = 0 or SHW_GRADED_EDGE + n), 0 for the paper's. */
+static int edg_wanted(int M0, int *n)
+{
+  if (M0 == 0) { *n = SHW_GRADED_M0; return 1; }
+  if (M0 > SHW_GRADED_EDGE / 2) { *n = M0 - SHW_GRADED_EDGE; return 1; }
+  return 0;
+}
+
+/* A solution object with one level for the model m. */
+static int edg_graded_new(const edg_model *m, shw_graded **out)
+{
+  shw_graded *g = calloc(1, sizeof *g);
+  grd_lev *l;
+  if (!g) return SHW_ENOMEM;
+  g->nlev = 1;
+  g->h = m->h;
+  g->nseg = m->nseg;
+  l = &g->lev[0];
+  l->M0 = m->M0;
+  l->stride = m->stride;
+  l->mtot = m->mtot;
+  l->seg = malloc(sizeof(grd_seg) * (size_t)m->nseg);
+  l->beta = malloc(sizeof(cx) * (size_t)m->mtot);
+  l->F = malloc(sizeof(cx) * (size_t)m->mtot);
+  l->G = malloc(sizeof(cx) * (size_t)m->mtot);
+  if (!l->seg || !l->beta || !l->F || !l->G) { shw_graded_free(g); return SHW_ENOMEM; }
+  memcpy(l->seg, m->seg, sizeof(grd_seg) * (size_t)m->nseg);
+  *out = g;
+  return SHW_OK;
+}
+
+/* edg_sweep: grd_sweep with the edge basis at truncation n. */
+static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
+                     const double *x2, grd_visit visit, void *ctx, char *err)
+{
+  edg_model m;
+  shw_graded *g = NULL;
+  double fmax = 0.0;
+  int rc, i, r;
+  if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
+    return fail(err, SHW_EINPUT, "bad frequency or receiver list");
+  if (n < 1 || n > SHW_GRADED_M0MAX)
+    return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
+  for (i = 0; i < nf; i++) {
+    if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) return fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]);
+    if (f[i] > fmax) fmax = f[i];
+  }
+  if ((rc = edg_model_build(&m, p, n, fmax, eps, err)) != SHW_OK) return rc;
+  if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (r = 0; r < nrx; r++)
+    if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
+      rc = fail(err, SHW_EINPUT, "receiver %d at (x1, x2) = (%g, %g) m is outside the solid", r, x1[r], x2[r]);
+      goto out;
+    }
+  for (i = 0; i < nf; i++) {
+    if ((rc = edg_solve_freq(&m, f[i], &g->lev[0], err)) != SHW_OK) goto out;
+    g->f = f[i];
+    g->k = 2.0 * PI * f[i] / m.cs;
+    g->R = g->lev[0].R;
+    g->T = g->lev[0].T;
+    if (visit && (rc = visit(ctx, i, g, err)) != SHW_OK) goto out;
+  }
+out:
+  edg_model_free(&m);
+  shw_graded_free(g);
+  return rc;
+}
+
+/* edg_solve: shw_graded_solve with the edge basis at truncation n. */
+static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err)
+{
+  edg_model m;
+  shw_graded *g = NULL;
+  int rc;
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  if (n < 1 || n > SHW_GRADED_M0MAX)
+    return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
+  if ((rc = edg_model_build(&m, p, n, f, 0.0, err)) != SHW_OK) return rc;
+  if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  rc = edg_solve_freq(&m, f, &g->lev[0], err);
+  g->k = 2.0 * PI * f / m.cs;
+  edg_model_free(&m);
+  if (rc != SHW_OK) { shw_graded_free(g); return rc; }
+  g->f = f;
+  g->R = g->lev[0].R;
+  g->T = g->lev[0].T;
   *out = g;
   return SHW_OK;
 }
@@ -5129,7 +6131,8 @@ static void stub_order(const shw_plate *p, int *idx)
 ** xpred[j] (-1: never; all -1 with fewer than two stubs). */
 static int stop_predict(const shw_plate *p, double eta, int M0, int nf, const double *f, double dc, double *xpred, char *err)
 {
-  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
+  int n = p->nstubs, i, j, rc = SHW_OK, *idx, ne;
+  if (!edg_wanted(M0, &ne)) ne = abs(M0);      /* the truncation of the cells: that of the plate */
   double *imk, *ca, *cb;
   for (j = 0; j < nf; j++) xpred[j] = -1.0;
   if (n < 2) return SHW_OK;
@@ -5142,7 +6145,7 @@ static int stop_predict(const shw_plate *p, double eta, int M0, int nf, const do
   for (i = 0; i < n && rc == SHW_OK; i++) {
     shw_cell c;
     if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
-    rc = shw_cell_imk(&c, M0 == 0 ? SHW_GRADED_M0 : abs(M0), eta, nf, f, imk + (size_t)i * nf, err);  /* issue 10 */
+    rc = shw_cell_imk(&c, ne, eta, nf, f, imk + (size_t)i * nf, err);  /* issue 10 */
     ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
     cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
   }
@@ -6005,7 +7008,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded, cbands: last frequency (200e3)", GEO " " GRADED " " CBANDS},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
   {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded, cbands: frequency step (1e3)", "roots table bands " GRADED " " CBANDS},
-  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge", GEO},
+  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge; graded, pulse, cg: edge (corner-exact steps; paper: cosine modes extrapolated from M0, 2 M0)", GEO " " PLATE},
   {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
@@ -6032,7 +7035,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded, design: the amplitude ratio that counts as stopped", GRADED " design"},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: modes in the bare plate (extrapolated from M0, 2 M0); cbands: 2 M0 modes (32)", PLATE " " CBANDS},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: truncation, modes in the bare plate (larger is more accurate); cbands: 2 M0 modes (32)", PLATE " " CBANDS},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
   {"x-source", 'd', -1e6, 1e6, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
@@ -6802,6 +7805,17 @@ done:
 
 /* The plate of --case or --stubs, with --h, --mu, --rho.  *owned (out) is
 ** the stub array to free (NULL for a preset). */
+/* The M0 argument of Parts 11-12 for --basis and --M0: the edge basis
+** (default) at truncation M0, or the paper's extrapolated from M0, 2 M0. */
+static int cli_M0(const cli *a, int *M0, char *err)
+{
+  int n = a->set[F_M0] ? (int)a->v[F_M0] : SHW_GRADED_M0;
+  if (!a->set[F_BASIS] || strcmp(a->s[F_BASIS], "edge") == 0) *M0 = SHW_GRADED_EDGE + n;
+  else if (strcmp(a->s[F_BASIS], "paper") == 0) *M0 = -n;
+  else return fail(err, SHW_EINPUT, "--basis: '%s' is not one of: edge, paper", a->s[F_BASIS]);
+  return SHW_OK;
+}
+
 static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **owned, char *err)
 {
   int rc;
@@ -6916,8 +7930,9 @@ static int cmd_graded(const cli *a, char *err)
   double xr[MAXRX], x1r[MAXRX], *f = NULL, *absu = NULL, *R = NULL, *T = NULL, dc;
   double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss; 0 is the lossless run, byte for byte */
   char names[MAXRX][32], title[160];
-  int rc, nrx = 0, nf = 0, i, j, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  int rc, nrx = 0, nf = 0, i, j, M0 = 0;
   outfile of;
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if (a->set[F_FIELD] && a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--field and --stop do not go together"); goto done; }
   if (a->set[F_DELTAC] && !a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--delta-c needs --stop"); goto done; }
@@ -7145,12 +8160,13 @@ static int cmd_pulse(const cli *a, char *err)
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -1.0, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 5.0;
   double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   char names[MAXRX][32], title[200];
-  int rc, nrx = 0, nts = 0, i, j, n, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  int rc, nrx = 0, nts = 0, i, j, n, M0 = 0;
   outfile of;
   if (!a->set[F_F0]) return fail(err, SHW_EINPUT, "--f0 is required: the centre frequency of the burst [Hz]");
   if (!a->set[F_TMAX]) return fail(err, SHW_EINPUT, "--tmax is required: the length of the signal [s]");
   if (a->set[F_VTKSERIES] && !a->set[F_SNAPSHOTS]) return fail(err, SHW_EINPUT, "--vtk-series needs --snapshots (its times)");
   if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) goto done;
   stub_span(&p, &lo, &hi);
@@ -7312,12 +8328,13 @@ static int cmd_cg(const cli *a, char *err)
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
   double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
   double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
-  int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = a->set[F_M0] ? -(int)a->v[F_M0] : 0;
+  int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = 0;
   shw_opts o;
   outfile of;
   char title[160];
   if (!a->set[F_FREQS]) return fail(err, SHW_EINPUT, "--freqs is required: the frequencies f1,f2,... [Hz]");
   if ((rc = cli_list(a, F_FREQS, fq, MAXFREQS, 1e-300, 1e15, &nfq, err)) != SHW_OK) return rc;
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   ns = p.nstubs;
   if (ns < 2) { rc = fail(err, SHW_EINPUT, "cg needs at least two stubs (a local cell's period is their spacing)"); goto done; }

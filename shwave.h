@@ -312,8 +312,9 @@ typedef struct shw_plate {
 typedef struct shw_graded shw_graded;
 
 #define SHW_PRESET_NSTUBS 100 /* stubs in each of the paper's presets */
-#define SHW_GRADED_M0 16      /* default truncation: extrapolated from 16 and 32 */
+#define SHW_GRADED_M0 16      /* default truncation (of the edge basis; the paper's: from 16 and 32) */
 #define SHW_GRADED_M0MAX 400  /* largest number of modes in the bare plate */
+#define SHW_GRADED_EDGE 1000000 /* M0 = SHW_GRADED_EDGE + n: the corner-exact basis at truncation n */
 
 /* shw_plate_preset: the paper's graded plates (Section 4, Fig. 5):
 ** aluminium, l = 0.01 m, 2h = 0.5 l, 100 stub pairs centred at
@@ -343,13 +344,19 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err);
 ** frequency f [Hz] > 0, exact up to the truncation of the modal series.
 ** M0 is the number of modes in the bare plate; a segment of height H
 ** carries the modes m < ceil(M0 H / 2h) (only the even ones when the plate
-** is symmetric about x1 = 0).  The truncation error falls as M0^-2:
-**   M0 > 0   one truncation, M0 modes;
+** is symmetric about x1 = 0).  M0 also selects the formulation of the steps:
+**   M0 = SHW_GRADED_EDGE + n, 1 <= n <= SHW_GRADED_M0MAX: the corner-exact
+**            (edge) basis at truncation n: the traction on each step's
+**            aperture in Gegenbauer functions with the r^(-1/3) corner
+**            behaviour; converges fast (1e-6 at n = 16 for the presets);
+**            R + T = 1 to rounding, no normalisation;
+**   M0 = 0   the default, SHW_GRADED_EDGE + SHW_GRADED_M0;
+** or the paper's matching of cosine modes, whose error falls as M0^-2:
+**   M0 > 0   one truncation, M0 modes (M0 <= SHW_GRADED_M0MAX);
 **   M0 < 0   Richardson extrapolation from |M0| and 2|M0| modes,
 **            u = (4 u(2|M0|) - u(|M0|)) / 3; R and T from the end
 **            amplitudes extrapolated alike (normalised to R + T = 1);
-**   M0 = 0   the default, -SHW_GRADED_M0.
-** 2|M0| and M0 must not exceed SHW_GRADED_M0MAX.  On success *out is a new
+**            2|M0| must not exceed SHW_GRADED_M0MAX.  On success *out is a new
 ** solution (free it with shw_graded_free).  Returns SHW_OK, SHW_EINPUT,
 ** SHW_ENUMERIC (an exactly singular matching system) or SHW_ENOMEM. */
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err);
@@ -410,7 +417,10 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 ** over the incident power at X_0, R the part of the incident power that
 ** does not cross X_0 (the reflected power less its interference with the
 ** incident wave, nonzero only with loss), so that A = 1 - R - T >= 0 is
-** exactly the fraction absorbed between X_0 and X_last. */
+** exactly the fraction absorbed between X_0 and X_last.  With eta > 0 an
+** M0 asking for the corner-exact basis (0, SHW_GRADED_EDGE + n) takes the
+** cosine-mode steps extrapolated from n and 2 n: the corner-exact steps are
+** lossless only. */
 int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err);
 int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err);

@@ -1379,6 +1379,7 @@ static void test_bloch_cg(void)
 }
 
 #include "test_graded.c"
+#include "test_edge_graded.c"
 #include "test_pulse.c"
 #include "test_edge.c"
 #include "test_design.c"
@@ -1446,6 +1447,7 @@ int main(int argc, char **argv)
   test_mode_files();
   run_pulse_tests();
   run_graded_tests();
+  test_edge_graded();
   test_graded_cli();
   run_design_tests();
   run_cbands_tests();
