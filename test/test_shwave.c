@@ -1384,6 +1384,7 @@ static void test_bloch_cg(void)
 #include "test_edge.c"
 #include "test_design.c"
 #include "test_library.c"
+#include "test_book.c"
 #include "test_cbands.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
@@ -1450,6 +1451,7 @@ int main(int argc, char **argv)
   test_edge_graded();
   test_graded_cli();
   run_design_tests();
+  run_book_tests();
   run_cbands_tests();
   test_numerical_faults();
   test_determinism();
