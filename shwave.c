@@ -3131,6 +3131,7 @@ typedef struct grd_model {
   cx *w1, *w2, *w3, *w4; /* [2*mmax*mmax] work */
   cx *ev;         /* [mmax] work */
   int *piv;       /* [mmax] */
+  double eta;     /* shear loss factor (issue 10): mu -> mu (1 + i eta); 0: lossless */
 } grd_model;
 
 /* The amplitudes at one truncation. */
@@ -3171,6 +3172,40 @@ static cx grd_beta(double k, int m, double H)
   double kc = m * PI / H, z = (k - kc) * (k + kc), zmin = 1e-16 * k * k;
   if (fabs(z) < zmin) z = zmin;
   return z > 0.0 ? cx_make(sqrt(z), 0.0) : cx_make(0.0, -sqrt(-z));
+}
+
+/* ---- Loss (issue 10): mu -> mu (1 + i eta) -------------------------- */
+/* With the loss factor eta > 0 the shear speed is c sqrt(1 + i eta), so
+** k = omega / (c sqrt(1 + i eta)) has Re k > 0 and Im k < 0: the incident
+** exp(-i k x2) decays towards +x2.  Then
+**   beta_m = sqrt(k^2 - (m pi / H)^2),  the principal root:
+** Im(k^2) < 0 gives Re beta_m > 0 and Im beta_m < 0 for every m, so F (G)
+** decays in its own direction of travel, +x2 (-x2), and eta -> 0 gives
+** back grd_beta's branches (real >= 0, or -i kappa).  eta = 0 never takes
+** these paths: the lossless results are those of grd_beta, bit for bit. */
+
+/* The principal square root (Re >= 0; its Im has the sign of Im z). */
+static cx grd_csqrt(cx z)
+{
+  double r = hypot(z.re, z.im), t;
+  if (r == 0.0) return cx_make(0.0, 0.0);
+  if (z.re >= 0.0) {
+    t = sqrt(0.5 * (r + z.re));
+    return cx_make(t, 0.5 * z.im / t);
+  }
+  t = sqrt(0.5 * (r - z.re));
+  return cx_make(0.5 * fabs(z.im) / t, z.im < 0.0 ? -t : t);
+}
+
+/* k = k0 / sqrt(1 + i eta) (k0 = omega / c of the lossless plate). */
+static cx grd_kloss(double k0, double eta) { return cx_div(cx_make(k0, 0.0), grd_csqrt(cx_make(1.0, eta))); }
+
+/* beta_m of a lossy cross-section of height H at the complex k. */
+static cx grd_beta_loss(cx k, int m, double H)
+{
+  double kc = m * PI / H;
+  cx k2 = cx_mul(k, k);
+  return grd_csqrt(cx_make(k2.re - kc * kc, k2.im));
 }
 
 /* The mode norm int_a^b cos^2(m pi (x1 - a) / H) dx1. */
@@ -3840,8 +3875,9 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
   const cx *bs = beta + m->seg[st->ss].off, *bb = beta + m->seg[st->sb].off;
   cx *QB = m->w1, *A = m->w2, *V = m->w3, *PV = m->w4, *ib = m->ev;
   /* P = diag(1/beta_B) Ct diag(beta_S) with Ct real: Q P = (Q diag(1/beta_B)) Ct diag(beta_S) */
-  for (i = 0; i < mb; i++)                     /* beta is real or imaginary */
-    ib[i] = bb[i].im == 0.0 ? cx_make(1.0 / bb[i].re, 0.0) : cx_make(0.0, -1.0 / bb[i].im);
+  for (i = 0; i < mb; i++)                     /* beta is real or imaginary (complex with loss) */
+    ib[i] = bb[i].im == 0.0 ? cx_make(1.0 / bb[i].re, 0.0)
+          : bb[i].re == 0.0 ? cx_make(0.0, -1.0 / bb[i].im) : cx_div(cx_make(1.0, 0.0), bb[i]);
   for (i = 0; i < ms; i++)
     for (j = 0; j < mb; j++) QB[i * mb + j] = cx_scale(ib[j], st->Q[i * mb + j]);
   grd_gemm_cr(ms, mb, ms, QB, mb, st->Ct, ms, A, ms);
@@ -3873,6 +3909,44 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
   return SHW_OK;
 }
 
+/* grd_RT_loss: R and T of a lossy plate (issue 10) from the amplitudes of
+** lev (or, with b, of (4 b - lev) / 3, the extrapolated ones), referred to
+** the first and the last interface X_0, X_last.  The flux through a cross-
+** section is (omega mu / 2) Re(i int conj(u) u,2 dx1) with mu = mu0 (1 + i eta);
+** in modal form, with z_m = (1 + i eta) beta_m and amplitudes referred to x2,
+**   P = (omega mu0 / 2) sum_m N_m Re(z_m conj(F_m + G_m) (F_m - G_m)).
+** Different m do not mix (orthogonal cosines), but with loss F_0 and G_0
+** do: Re(z conj(F + G)(F - G)) = Re z (|F|^2 - |G|^2) - 2 Im z Im(conj(G) F).
+** So, P_inc = Re(z_0) N_0 |F_0|^2 at X_0,
+**   T = sum_m Re(z_m) N_m |F_m|^2 / P_inc (last segment, at X_last),
+**   R = [sum_m Re(z_m) N_m |G_m|^2 + 2 N_0 Im(z_0) Im(conj(G_0) F_0)] / P_inc
+** (segment 0, at X_0): R is the part of the incident power that does not
+** pass X_0, and 1 - R - T is exactly the power absorbed between X_0 and
+** X_last (the step matching conserves the flux exactly, Part 11).  Every
+** mode counts: with loss an evanescent wave carries power too. */
+static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double eta, double *R, double *T)
+{
+  const grd_seg *s0 = &lev->seg[0], *s1 = &lev->seg[nseg - 1];
+  double H = s0->b - s0->a, pin, pr = 0.0, pt = 0.0;
+  cx z0 = cx_mul(cx_make(1.0, eta), lev->beta[s0->off]), F0 = lev->F[s0->off], G0 = lev->G[s0->off];
+  int j;
+  if (b) G0 = cx_make((4.0 * b->G[b->seg[0].off].re - G0.re) / 3.0, (4.0 * b->G[b->seg[0].off].im - G0.im) / 3.0);
+  pin = z0.re * grd_norm(0, H) * (F0.re * F0.re + F0.im * F0.im);
+  for (j = 0; j < s0->M; j++) {
+    cx z = cx_mul(cx_make(1.0, eta), lev->beta[s0->off + j]), G = lev->G[s0->off + j];
+    if (b) G = cx_make((4.0 * b->G[b->seg[0].off + j].re - G.re) / 3.0, (4.0 * b->G[b->seg[0].off + j].im - G.im) / 3.0);
+    pr += z.re * grd_norm(lev->stride * j, H) * (G.re * G.re + G.im * G.im);
+  }
+  pr += 2.0 * grd_norm(0, H) * z0.im * (G0.re * F0.im - G0.im * F0.re);   /* Im(conj(G0) F0) */
+  for (j = 0; j < s1->M; j++) {
+    cx z = cx_mul(cx_make(1.0, eta), lev->beta[s1->off + j]), F = lev->F[s1->off + j];
+    if (b) F = cx_make((4.0 * b->F[b->seg[nseg - 1].off + j].re - F.re) / 3.0, (4.0 * b->F[b->seg[nseg - 1].off + j].im - F.im) / 3.0);
+    pt += z.re * grd_norm(lev->stride * j, H) * (F.re * F.re + F.im * F.im);
+  }
+  *R = pr / pin;
+  *T = pt / pin;
+}
+
 /* grd_solve_freq: the amplitudes at frequency f into lev (allocated for m).
 ** Returns SHW_OK, SHW_EINPUT or SHW_ENUMERIC. */
 static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
@@ -3880,14 +3954,18 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   int s, i, j, rc, nif = m->nseg - 1;
   double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
   cx *Rc = m->w4;   /* R_{i+1}: K_{i+1} x K_{i+1}, row stride K_{i+1} */
+  cx kc;            /* k, complex with loss */
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   k = 2.0 * PI * f / m->cs;
   if (!(k * m->h >= GRD_KHMIN && k * m->h <= GRD_KHMAX))
     return fail(err, SHW_EINPUT, "f = %g Hz: 2 pi f h / c_s = %g is outside [%g, %g]", f, k * m->h, GRD_KHMIN, GRD_KHMAX);
+  kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
   for (s = 0; s < m->nseg; s++) {
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
-    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    for (j = 0; j < sg->M; j++)
+      lev->beta[sg->off + j] = m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, sg->b - sg->a)
+                                            : grd_beta(k, m->stride * j, sg->b - sg->a);
     if (s == 0) m->K[s] = 1;                   /* only the incident wave arrives */
     else if (s == nif) m->K[s] = 0;            /* nothing comes back from +infinity */
     else if (L == 0.0 || m->kall) m->K[s] = sg->M;
@@ -3955,7 +4033,7 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   /* forward sweep */
   memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
   memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);   /* exp(-i k X_0) */
+  lev->F[0] = grd_expm(kc, m->seg[0].xr);   /* exp(-i k X_0) */
   for (i = 0; i < nif; i++) {
     const grd_seg *sg = &m->seg[i];
     int Kl = m->K[i], p;
@@ -3963,6 +4041,10 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
     for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
     grd_gemv(sg->M, Kl, m->Rint + m->roff[i], Kl, m->ev, lev->G + sg->off);
     grd_gemv(m->seg[i + 1].M, Kl, m->X + m->xoff[i], Kl, m->ev, lev->F + m->seg[i + 1].off);
+  }
+  if (m->eta > 0.0) {                /* with loss: R, T referred to X_0 and X_last */
+    grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
+    return SHW_OK;
   }
   /* power fractions: flux of mode m ~ Re(beta_m) N_m |amplitude|^2 */
   pin = k * 2.0 * m->h;
@@ -4075,7 +4157,14 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
   g->k = 2.0 * PI * f / mod[0].cs;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
-  if (g->nlev == 2) {                  /* powers of the extrapolated end amplitudes */
+  if (g->nlev == 2 && mod[0].eta > 0.0) {  /* with loss (issue 10) */
+    /* R, T of the extrapolated amplitudes, scaled to R + T = 1 - A with
+    ** A extrapolated alike from the two levels' exact absorbed fractions */
+    double a0 = 1.0 - g->lev[0].R - g->lev[0].T, a1 = 1.0 - g->lev[1].R - g->lev[1].T, A = (4.0 * a1 - a0) / 3.0, R, T;
+    if (A < 0.0) A = 0.0;
+    grd_RT_loss(&g->lev[0], &g->lev[1], g->nseg, mod[0].eta, &R, &T);
+    if (R + T > 0.0) { g->R = R * (1.0 - A) / (R + T); g->T = T * (1.0 - A) / (R + T); }
+  } else if (g->nlev == 2) {           /* powers of the extrapolated end amplitudes */
     const grd_lev *a = &g->lev[0], *b = &g->lev[1];
     const grd_seg *s0 = &a->seg[0], *s1 = &a->seg[g->nseg - 1];
     const grd_seg *t0 = &b->seg[0], *t1 = &b->seg[g->nseg - 1];
@@ -4188,18 +4277,23 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
 ** calls visit(ctx, i, g, err) after each solve.  eps > 0 replaces GRD_EPS
 ** (the weakest evanescent coupling kept across a segment): a relative
-** error of about eps in exchange for smaller cascade matrices.  Same
-** returns as shw_graded_sweep. */
-static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err)
+** error of about eps in exchange for smaller cascade matrices.  eta: the
+** shear loss factor (issue 10), 0 lossless.  Same returns as
+** shw_graded_sweep. */
+static int grd_sweep_eta(const shw_plate *p, double eta, int M0, double eps, int nf, const double *f, int nrx,
+                         const double *x1, const double *x2, grd_visit visit, void *ctx, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
-  if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
+  if (eta > 0.0 && edg_wanted(M0, &l)) M0 = -l;  /* issue 10: the corner-exact steps are lossless only; with
+                                                    loss the cosine-mode steps, extrapolated from l and 2 l */
+  else if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
+  for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   if (eps > 0.0)
     for (l = 0; l < g->nlev; l++) mod[l].eps = eps;
   for (r = 0; r < nrx; r++)
@@ -4220,6 +4314,13 @@ out:
   for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
   shw_graded_free(g);
   return rc;
+}
+
+/* grd_sweep: grd_sweep_eta of the lossless plate. */
+static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const double *f, int nrx, const double *x1,
+                     const double *x2, grd_visit visit, void *ctx, char *err)
+{
+  return grd_sweep_eta(p, 0.0, M0, eps, nf, f, nrx, x1, x2, visit, ctx, err);
 }
 
 /* The outputs of shw_graded_sweep. */
@@ -4252,6 +4353,32 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
   grd_sweep_out o;
   o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
   return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                         const double *x1, const double *x2, double *absu, double *R, double *T, char *err)
+{
+  grd_sweep_out o;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err)
+{
+  grd_model mod[2];
+  shw_graded *g;
+  int rc, l;
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if (eta == 0.0) return shw_graded_solve(p, f, M0, out, err);
+  if (edg_wanted(M0, &l)) M0 = -l;             /* as in grd_sweep_eta: the cosine-mode steps with loss */
+  if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
+  for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
+  rc = grd_solve_all(mod, g, f, err);
+  for (l = 0; l < g->nlev; l++) grd_model_free(&mod[l]);
+  if (rc != SHW_OK) { shw_graded_free(g); return rc; }
+  *out = g;
+  return SHW_OK;
 }
 
 /* ====================================================================== */
@@ -5364,6 +5491,7 @@ typedef struct pls_ctx {
   int ntimes;         /* snapshots: u[k * nrx + r] += (2/T) Re(A exp(i omega t_k)) */
   const double *t;
   double *u;
+  double eta;         /* shear loss factor (issue 10) */
 } pls_ctx;
 
 static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
@@ -5372,6 +5500,8 @@ static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
   const shw_pulse *P = c->P;
   double f = (P->j0 + i) / P->T, k = 2.0 * PI * f / c->cs;
   cx fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
+  if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
+    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
   int r, q;
   (void)err;
   for (r = 0; r < c->nrx; r++) {
@@ -5388,8 +5518,8 @@ static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
   return SHW_OK;
 }
 
-int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const double *x1, const double *x2,
-                  double *u, double *ut, double *env, double *late, char *err)
+int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
+                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
 {
   pls_ctx c;
   double *f;
@@ -5404,7 +5534,8 @@ int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const
   buf = malloc(sizeof(cx) * (size_t)nt);
   if (!f || !c.A || !buf) { free(f); free(c.A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
-  rc = grd_sweep(p, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
+  c.eta = eta;
+  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
   if (late) *late = 0.0;
   for (r = 0; rc == SHW_OK && r < nrx; r++) {
     int pass;
@@ -5440,8 +5571,14 @@ int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const
   return rc;
 }
 
-int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
-                        const double *x2, int ntimes, const double *t, double *u, char *err)
+int shw_pulse_run(const shw_plate *p, int M0, const shw_pulse *P, int nrx, const double *x1, const double *x2,
+                  double *u, double *ut, double *env, double *late, char *err)
+{
+  return shw_pulse_run_eta(p, 0.0, M0, P, nrx, x1, x2, u, ut, env, late, err);
+}
+
+int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int npts, const double *x1,
+                            const double *x2, int ntimes, const double *t, double *u, char *err)
 {
   pls_ctx c;
   double *f;
@@ -5455,9 +5592,16 @@ int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts
   if (!f) return fail(err, SHW_ENOMEM, "out of memory");
   for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
   for (i = 0; i < npts * ntimes; i++) u[i] = 0.0;
-  rc = grd_sweep(p, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
+  c.eta = eta;
+  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
   free(f);
   return rc;
+}
+
+int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
+                        const double *x2, int ntimes, const double *t, double *u, char *err)
+{
+  return shw_pulse_snapshots_eta(p, 0.0, M0, P, npts, x1, x2, ntimes, t, u, err);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -5561,8 +5705,8 @@ static double env_peak(const double *e, int n, double dt, double floor_)
 
 #define TOF_FLOOR 0.5 /* envelope a point must reach: half the incident's unit amplitude */
 
-int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
-               double *tpeak, char *err)
+int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+                   double *tpeak, char *err)
 {
   double *env = NULL, *tp = NULL, *zr = NULL;
   int i, nkeep, rc;
@@ -5576,7 +5720,7 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
   tp = malloc(sizeof(double) * nx);
   zr = calloc(nx, sizeof(double));
   if (!env || !tp || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run(p, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
+  if ((rc = shw_pulse_run_eta(p, eta, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
   nkeep = (int)floor(P->tmax / P->dt) + 1;
   if (nkeep > P->nt) nkeep = P->nt;
   for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P->nt, nkeep, P->dt, TOF_FLOOR);
@@ -5588,6 +5732,489 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
   if (tpeak) memcpy(tpeak, tp, sizeof(double) * nx);
 done:
   free(env); free(tp); free(zr);
+  return rc;
+}
+
+int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+               double *tpeak, char *err)
+{
+  return shw_cg_tof_eta(p, 0.0, M0, P, nx, x2, cg, tpeak, err);
+}
+
+/* ---------------------------------------------------------------------- */
+/* Complex band structure of one cell, with loss (issue 10)               */
+/* ---------------------------------------------------------------------- */
+/*
+** Every Bloch wave of the periodic cell at a real frequency, evanescent ones
+** included, from Part 11's multimodal scattering of one cell.
+**
+** The cell's S-matrix.  The cell [-l/2, l/2] (its stubs centred at 0) is
+** Part 11's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
+** In the plate's M modes, with a (b) the amplitudes of the waves towards
+** +x2 (-x2) at the left boundary x2 = -l/2 and a', b' at the right one,
+**   b = S11 a + S12 b',   a' = S21 a + S22 b'.
+** It is built by Redheffer star products from the left: the full S-matrix of
+** every step (grd_step_freq with all columns), the bounded propagators
+** E = diag(exp(-i beta L)) of the segments between them, and of the flat
+** parts X_0 + l/2, l/2 - X_last at the ends.  For a left part A and a step
+** B meeting with amplitudes (towards +x2) alpha, (towards -x2) gamma:
+**   alpha = D (A21 a + A22 B12 b'),  D = (I - A22 B11)^-1,
+**   S21 = B21 Y1,  S22 = B22 + B21 Y2,  S11 = A11 + A12 B11 Y1,
+**   S12 = A12 (B12 + B11 Y2),  [Y1 Y2] = D [A21  A22 B12];
+** only I - A22 B11 is inverted, which is well conditioned (A22, B11 are
+** reflections, bounded by 1 in a passive guide; the weak transmissions of
+** the evanescent modes, ~ exp(-kappa L), are never inverted).
+**
+** The Bloch waves.  A Bloch wave has a' = lambda a, b' = lambda b, lambda =
+** exp(-i k l) (time factor exp(+i omega t)); the two equations above give
+** the generalized eigenproblem of the S-matrix blocks (CAMFR's GEV form)
+**   [S21  0; S11 -I] x = lambda [I -S22; 0 -S12] x,    x = (a; b),     (G)
+** whose matrices are bounded.  It is solved as a standard eigenproblem by
+** the shift-and-invert transform, exact for any sigma that is not an
+** eigenvalue:
+**   C = (A - sigma B)^-1 B,   C x = nu x,   lambda = sigma + 1 / nu,
+** with |sigma| ~ 1 off the real axis and off the unit circle (gaps put
+** lambda on the real axis, pass bands on the circle): the waves of
+** interest (|lambda| ~ 1) have |nu| ~ 1, the strongly evanescent ones
+** cluster at nu ~ 0 (lambda -> infinity) and nu ~ -1/sigma (lambda -> 0),
+** harmlessly.  A - sigma B is LU-factorised with pivoting; a pivot ratio
+** below CB_RCOND (sigma next to an eigenvalue) moves to the next sigma.
+** C is reduced to Hessenberg form and then to its Schur form T = Z^H C Z by
+** single-shift QR (Wilkinson shifts, Givens rotations); eigenvectors are
+** Z times those of T (back substitution).
+**
+** Forward and backward.  The eigenvalues come in pairs, lambda and about
+** 1 / lambda.  A wave is forward (towards +x2) when
+**   p + d > 0,   d = -ln |lambda|  (its decay towards +x2 over one cell),
+**   p = sum_m N_m Re(z_m conj(a_m + b_m)(a_m - b_m)) / sum_m N_m |z_m| (|a_m|^2 + |b_m|^2),
+** z_m = (1 + i eta) beta_m: p in [-1, 1] is its power along +x2 (Part 11's
+** flux, per unit of its modal power scale).  In a lossless plate a wave
+** with |lambda| != 1 carries no power (P(x + l) = |lambda|^2 P(x) = P(x)),
+** so exactly one of p and d is nonzero and the other is rounding; with
+** loss they have the same sign (a wave is absorbed where it goes).  No
+** tolerance on |lambda| = 1 is used.  A forward wave is reported as
+** |Re k| l / pi in [0, 1] (the `bands` k), Im k = d / l >= 0 its decay
+** rate [1/m] (exactly 0 for a lossless wave with |p| > |d|: a travelling
+** one), p, and its parity in x1 (a cell with equal stubs on both faces:
+** the even (S) or odd (A) plate modes carry it; '-' otherwise).
+*/
+
+#define CB_RCOND 1e-11        /* smallest pivot ratio of A - sigma B accepted before moving sigma */
+#define CB_ITMAX 60           /* QR iterations per eigenvalue before giving up */
+#define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
+#define CB_DEFL 1e-6          /* a subdiagonal below eps CB_DEFL ||C|| is dropped: the strongly evanescent
+                                 waves cluster at nu ~ 0, where a purely relative test never deflates */
+
+/* Rotation c (real), s (complex) with [c s; -conj(s) c] (f; g) = (r; 0). */
+static void cb_givens(cx f, cx g, double *c, cx *s)
+{
+  double af = hypot(f.re, f.im), ag = hypot(g.re, g.im), nrm;
+  if (ag == 0.0) { *c = 1.0; *s = cx_make(0.0, 0.0); return; }
+  if (af == 0.0) { *c = 0.0; *s = cx_make(1.0, 0.0); return; }
+  nrm = hypot(af, ag);
+  *c = af / nrm;
+  *s = cx_scale(cx_mul(cx_make(f.re / af, f.im / af), cx_conj(g)), 1.0 / nrm);
+}
+
+/* Rows p, p+1 of the n x n H, columns j0..n-1, times the rotation. */
+static void cb_rot_rows(int n, cx *H, int p, int j0, double c, cx s)
+{
+  int j;
+  for (j = j0; j < n; j++) {
+    cx x = H[p * n + j], y = H[(p + 1) * n + j];
+    H[p * n + j] = cx_add(cx_scale(x, c), cx_mul(s, y));
+    H[(p + 1) * n + j] = cx_add(cx_scale(cx_mul(cx_conj(s), x), -1.0), cx_scale(y, c));
+  }
+}
+
+/* Columns p, p+1 of the n x n H, rows 0..i1, times the rotation's adjoint. */
+static void cb_rot_cols(int n, cx *H, int p, int i1, double c, cx s)
+{
+  int i;
+  for (i = 0; i <= i1; i++) {
+    cx x = H[i * n + p], y = H[i * n + p + 1];
+    H[i * n + p] = cx_add(cx_scale(x, c), cx_mul(cx_conj(s), y));
+    H[i * n + p + 1] = cx_add(cx_scale(cx_mul(s, x), -1.0), cx_scale(y, c));
+  }
+}
+
+/* cb_eig: the eigenvalues w[n] of the complex n x n H, overwritten by its
+** Schur form T = Z^H H Z (Z [n x n] out, unitary).  SHW_OK or SHW_ENUMERIC
+** (no convergence). */
+static int cb_eig(int n, cx *H, cx *w, cx *Z, char *err)
+{
+  int i, k, l, ihi, iter = 0;
+  double nrm = 0.0, c;
+  cx s;
+  for (i = 0; i < n * n; i++) { Z[i] = cx_make(0.0, 0.0); nrm = fmax(nrm, cx_abs1(H[i])); }
+  for (i = 0; i < n; i++) Z[i * n + i] = cx_make(1.0, 0.0);
+  if (nrm == 0.0) nrm = 1.0;
+  for (k = 0; k + 2 < n; k++)                  /* Hessenberg form by rotations */
+    for (i = n - 1; i >= k + 2; i--) {
+      if (H[i * n + k].re == 0.0 && H[i * n + k].im == 0.0) continue;
+      cb_givens(H[(i - 1) * n + k], H[i * n + k], &c, &s);
+      cb_rot_rows(n, H, i - 1, k, c, s);
+      H[i * n + k] = cx_make(0.0, 0.0);
+      cb_rot_cols(n, H, i - 1, n - 1, c, s);
+      cb_rot_cols(n, Z, i - 1, n - 1, c, s);
+    }
+  ihi = n - 1;
+  while (ihi >= 1) {                           /* shifted QR on the active block l..ihi */
+    cx mu, f, g;
+    for (l = ihi; l > 0; l--) {
+      double sc = cx_abs1(H[(l - 1) * n + l - 1]) + cx_abs1(H[l * n + l]);
+      sc = fmax(sc, CB_DEFL * nrm);            /* relative, or negligible against ||C|| */
+      if (cx_abs1(H[l * n + l - 1]) <= DBL_EPSILON * sc) { H[l * n + l - 1] = cx_make(0.0, 0.0); break; }
+    }
+    if (l == ihi) { ihi--; iter = 0; continue; }
+    if (++iter > CB_ITMAX) return fail(err, SHW_ENUMERIC, "the Bloch eigenvalues did not converge (QR)");
+    if (iter % 10 == 0) {                      /* exceptional shift */
+      mu = cx_add(H[ihi * n + ihi], cx_make(0.75 * cx_abs1(H[ihi * n + ihi - 1]), 0.0));
+    } else {                                   /* Wilkinson: the eigenvalue of the trailing 2 x 2 nearer to its end */
+      cx a = H[(ihi - 1) * n + ihi - 1], b = H[(ihi - 1) * n + ihi], cc = H[ihi * n + ihi - 1], d = H[ihi * n + ihi];
+      cx hd = cx_scale(cx_make(a.re - d.re, a.im - d.im), 0.5), disc = grd_csqrt(cx_add(cx_mul(hd, hd), cx_mul(b, cc)));
+      cx m1 = cx_add(cx_scale(cx_add(a, d), 0.5), disc), m2 = cx_make(0.5 * (a.re + d.re) - disc.re, 0.5 * (a.im + d.im) - disc.im);
+      mu = cx_abs1(cx_make(m1.re - d.re, m1.im - d.im)) < cx_abs1(cx_make(m2.re - d.re, m2.im - d.im)) ? m1 : m2;
+    }
+    f = cx_make(H[l * n + l].re - mu.re, H[l * n + l].im - mu.im);
+    g = H[(l + 1) * n + l];
+    for (k = l; k < ihi; k++) {                /* chase the bulge */
+      if (k > l) { f = H[k * n + k - 1]; g = H[(k + 1) * n + k - 1]; }
+      cb_givens(f, g, &c, &s);
+      cb_rot_rows(n, H, k, k > l ? k - 1 : k, c, s);
+      if (k > l) H[(k + 1) * n + k - 1] = cx_make(0.0, 0.0);
+      cb_rot_cols(n, H, k, k + 2 < ihi ? k + 2 : ihi, c, s);
+      cb_rot_cols(n, Z, k, n - 1, c, s);
+    }
+  }
+  for (i = 0; i < n; i++) w[i] = H[i * n + i];
+  return SHW_OK;
+}
+
+/* cb_eigvec: the eigenvector x [n] (unit 2-norm) of eigenvalue k of the
+** Schur form T, Z of cb_eig: back substitution in T, then Z v (v [n] work).
+** Near-equal diagonal entries get the divisor eps ||T|| (as LAPACK's ztrevc),
+** and the vector is rescaled before it could overflow. */
+static void cb_eigvec(int n, const cx *T, const cx *Z, int k, cx *v, cx *x)
+{
+  int i, j;
+  double nrm = 0.0, big = 1.0, s2 = 0.0, smin;
+  for (i = 0; i < n * n; i++) nrm = fmax(nrm, cx_abs1(T[i]));
+  smin = DBL_EPSILON * (nrm > 0.0 ? nrm : 1.0);
+  for (i = 0; i < n; i++) v[i] = cx_make(i == k ? 1.0 : 0.0, 0.0);
+  for (i = k - 1; i >= 0; i--) {
+    cx sum = cx_make(0.0, 0.0), den = cx_make(T[i * n + i].re - T[k * n + k].re, T[i * n + i].im - T[k * n + k].im);
+    for (j = i + 1; j <= k; j++) sum = cx_add(sum, cx_mul(T[i * n + j], v[j]));
+    if (cx_abs1(den) < smin) den = cx_make(smin, 0.0);
+    v[i] = cx_scale(cx_div(sum, den), -1.0);
+    big = fmax(big, cx_abs1(v[i]));
+    if (big > 1e100) {
+      for (j = i; j <= k; j++) v[j] = cx_scale(v[j], 1e-100);
+      big *= 1e-100;
+    }
+  }
+  for (i = 0; i < n; i++) {
+    cx t = cx_make(0.0, 0.0);
+    for (j = 0; j <= k; j++) t = cx_add(t, cx_mul(Z[i * n + j], v[j]));
+    x[i] = t;
+    s2 += t.re * t.re + t.im * t.im;
+  }
+  s2 = s2 > 0.0 ? 1.0 / sqrt(s2) : 1.0;
+  for (i = 0; i < n; i++) x[i] = cx_scale(x[i], s2);
+}
+
+/* A two-port S-matrix: nl modes at the left port, nr at the right. */
+typedef struct cb_smat { int nl, nr; cx *R11, *T12, *T21, *R22; } cb_smat;
+
+/* S <- S star B, B the step (nr modes left, nn right) with blocks b11
+** [nr x nr], b12 [nr x nn], b21 [nn x nr], b22 [nn x nn] (row strides
+** l11 .. l22).  The blocks of S are reallocated for the new right port. */
+static int cb_star(cb_smat *S, int nn, const cx *b11, int l11, const cx *b12, int l12, const cx *b21, int l21,
+                   const cx *b22, int l22, char *err)
+{
+  int nl = S->nl, nr = S->nr, nc = nl + nn, i, rc = SHW_OK;
+  size_t mx = (size_t)nr * (size_t)(nl > nn ? nl : nn);   /* W: B11 Y1 [nr x nl], then B12 + B11 Y2 [nr x nn] */
+  cx *D = malloc(sizeof(cx) * (size_t)nr * nr), *Y = malloc(sizeof(cx) * (size_t)nr * nc), *W = malloc(sizeof(cx) * mx);
+  cx *T21 = malloc(sizeof(cx) * (size_t)nn * nl), *R22 = malloc(sizeof(cx) * (size_t)nn * nn);
+  cx *T12 = malloc(sizeof(cx) * (size_t)nl * nn);
+  int *piv = malloc(sizeof(int) * (size_t)nr);
+  if (!D || !Y || !W || !T21 || !R22 || !T12 || !piv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  grd_gemm(nr, nr, nr, -1.0, S->R22, nr, b11, l11, D, nr, 0);          /* D = I - A22 B11 */
+  for (i = 0; i < nr; i++) D[i * nr + i].re += 1.0;
+  if (clu_factor(nr, D, piv, NULL) != 0) { rc = fail(err, SHW_ENUMERIC, "singular cascade matrix in the cell"); goto out; }
+  grd_copy(nr, nl, 1.0, S->T21, nl, Y, nc);                           /* Y = [A21  A22 B12] */
+  grd_gemm(nr, nr, nn, 1.0, S->R22, nr, b12, l12, Y + nl, nc, 0);
+  clu_solve(nr, nc, D, piv, Y);
+  grd_gemm(nn, nr, nl, 1.0, b21, l21, Y, nc, T21, nl, 0);              /* S21 = B21 Y1 */
+  grd_copy(nn, nn, 1.0, b22, l22, R22, nn);                             /* S22 = B22 + B21 Y2 */
+  grd_gemm(nn, nr, nn, 1.0, b21, l21, Y + nl, nc, R22, nn, 1);
+  grd_gemm(nr, nr, nl, 1.0, b11, l11, Y, nc, W, nl, 0);                /* S11 = A11 + A12 B11 Y1 */
+  grd_gemm(nl, nr, nl, 1.0, S->T12, nr, W, nl, S->R11, nl, 1);
+  grd_copy(nr, nn, 1.0, b12, l12, W, nn);                               /* S12 = A12 (B12 + B11 Y2) */
+  grd_gemm(nr, nr, nn, 1.0, b11, l11, Y + nl, nc, W, nn, 1);
+  grd_gemm(nl, nr, nn, 1.0, S->T12, nr, W, nn, T12, nn, 0);
+  free(S->T21); free(S->R22); free(S->T12);
+  S->T21 = T21; S->R22 = R22; S->T12 = T12; S->nr = nn;
+  T21 = R22 = T12 = NULL;
+out:
+  free(D); free(Y); free(W); free(T21); free(R22); free(T12); free(piv);
+  return rc;
+}
+
+/* The right port of S moved by L along a segment whose modes have beta. */
+static void cb_propagate(cb_smat *S, const cx *beta, double L)
+{
+  int p, q, nl = S->nl, nr = S->nr;
+  for (p = 0; p < nr; p++) {
+    cx e = grd_expm(beta[p], L);
+    for (q = 0; q < nr; q++) {
+      S->R22[p * nr + q] = cx_mul(S->R22[p * nr + q], e);
+      S->R22[q * nr + p] = cx_mul(S->R22[q * nr + p], e);
+    }
+    for (q = 0; q < nl; q++) {
+      S->T21[p * nl + q] = cx_mul(S->T21[p * nl + q], e);
+      S->T12[q * nr + p] = cx_mul(S->T12[q * nr + p], e);
+    }
+  }
+}
+
+/* The lossless or lossy beta of mode j of segment s. */
+static cx cb_beta(const grd_model *m, int s, int j, double k, cx kc)
+{
+  double H = m->seg[s].b - m->seg[s].a;
+  return m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, H) : grd_beta(k, m->stride * j, H);
+}
+
+/* The S-matrix of the cell of period l (m: its one-stub plate) at f, with
+** the ports at x2 = -l/2 and l/2; beta [m->mtot] (out). */
+static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, char *err)
+{
+  int i, j, s, rc, nif = m->nseg - 1, n0 = m->seg[0].M;
+  double k = 2.0 * PI * f / m->cs;
+  cx kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
+  for (s = 0; s < m->nseg; s++)
+    for (j = 0; j < m->seg[s].M; j++) beta[m->seg[s].off + j] = cb_beta(m, s, j, k, kc);
+  for (i = 0; i < m->nstep; i++) {
+    grd_step *st = &m->step[i];
+    size_t mx = (size_t)(st->ms > st->mb ? st->ms : st->mb);
+    st->Ks = st->ms;
+    st->Kb = st->mb;
+    if (grd_step_reserve(st, mx * mx) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+    if ((rc = grd_step_freq(m, st, beta, err)) != SHW_OK) return rc;
+  }
+  {                                            /* start: the first step itself */
+    const grd_step *st = &m->step[m->istep[0]];
+    int sm = m->lsmall[0], n1 = m->seg[1].M;
+    S->nl = n0;
+    S->nr = n1;
+    S->R11 = malloc(sizeof(cx) * (size_t)n0 * n0); S->R22 = malloc(sizeof(cx) * (size_t)n1 * n1);
+    S->T12 = malloc(sizeof(cx) * (size_t)n0 * n1); S->T21 = malloc(sizeof(cx) * (size_t)n1 * n0);
+    if (!S->R11 || !S->R22 || !S->T12 || !S->T21) return fail(err, SHW_ENOMEM, "out of memory");
+    grd_copy(n0, n0, 1.0, sm ? st->rSS : st->rBB, sm ? st->Ks : st->Kb, S->R11, n0);
+    grd_copy(n0, n1, 1.0, sm ? st->tSB : st->tBS, sm ? st->Kb : st->Ks, S->T12, n1);
+    grd_copy(n1, n0, 1.0, sm ? st->tBS : st->tSB, sm ? st->Ks : st->Kb, S->T21, n0);
+    grd_copy(n1, n1, 1.0, sm ? st->rBB : st->rSS, sm ? st->Kb : st->Ks, S->R22, n1);
+  }
+  for (i = 1; i < nif; i++) {
+    const grd_step *st = &m->step[m->istep[i]];
+    cb_propagate(S, beta + m->seg[i].off, m->seg[i].hi - m->seg[i].lo);
+    if (m->lsmall[i]) rc = cb_star(S, st->mb, st->rSS, st->Ks, st->tSB, st->Kb, st->tBS, st->Ks, st->rBB, st->Kb, err);
+    else rc = cb_star(S, st->ms, st->rBB, st->Kb, st->tBS, st->Ks, st->tSB, st->Kb, st->rSS, st->Ks, err);
+    if (rc != SHW_OK) return rc;
+  }
+  {                                            /* the flat parts out to +-l/2 */
+    double La = m->seg[0].hi + 0.5 * l, Lb = 0.5 * l - m->seg[nif].lo;
+    const cx *b0 = beta + m->seg[0].off, *b1 = beta + m->seg[nif].off;
+    int p, q, n1 = S->nr;
+    for (p = 0; p < n0; p++)
+      for (q = 0; q < n0; q++) S->R11[p * n0 + q] = cx_mul(S->R11[p * n0 + q], cx_mul(grd_expm(b0[p], La), grd_expm(b0[q], La)));
+    for (p = 0; p < n1; p++)
+      for (q = 0; q < n1; q++) S->R22[p * n1 + q] = cx_mul(S->R22[p * n1 + q], cx_mul(grd_expm(b1[p], Lb), grd_expm(b1[q], Lb)));
+    for (p = 0; p < n1; p++)
+      for (q = 0; q < n0; q++) {
+        S->T21[p * n0 + q] = cx_mul(S->T21[p * n0 + q], cx_mul(grd_expm(b1[p], Lb), grd_expm(b0[q], La)));
+        S->T12[q * n1 + p] = cx_mul(S->T12[q * n1 + p], cx_mul(grd_expm(b0[q], La), grd_expm(b1[p], Lb)));
+      }
+  }
+  return SHW_OK;
+}
+
+static void cb_smat_free(cb_smat *S) { free(S->R11); free(S->T12); free(S->T21); free(S->R22); memset(S, 0, sizeof *S); }
+
+/* One forward wave before sorting. */
+typedef struct cb_wave { double re, im, flux; char parity; } cb_wave;
+
+static int cb_wave_cmp(const void *pa, const void *pb)
+{
+  const cb_wave *a = pa, *b = pb;
+  if (a->im != b->im) return a->im < b->im ? -1 : 1;
+  if (a->re != b->re) return a->re < b->re ? -1 : 1;
+  return (a->parity > b->parity) - (a->parity < b->parity);
+}
+
+/* Candidates in the order of |d| = |ln |lambda||, then index. */
+typedef struct cb_cand { double ad; int j; } cb_cand;
+
+static int cb_cand_cmp(const void *pa, const void *pb)
+{
+  const cb_cand *a = pa, *b = pb;
+  if (a->ad != b->ad) return a->ad < b->ad ? -1 : 1;
+  return (a->j > b->j) - (a->j < b->j);
+}
+
+/* The want least evanescent forward Bloch waves of the cell (model m,
+** period l) at f, sorted by decay (then Re k): *nw (out, <= want) of them
+** into w [want].  The eigenvalues are visited by increasing |ln |lambda||
+** and only their eigenvectors formed, until want forward ones are found.
+** sym: the cell has equal stubs on both faces (parity defined). */
+static int cb_waves(grd_model *m, double l, int sym, double f, int want, cb_wave *w, int *nw, char *err)
+{
+  static const double sig_r[3] = {0.7, 0.6, 1.4}, sig_a[3] = {2.0, -1.1, 0.5};  /* |sigma|, arg sigma */
+  int n0 = m->seg[0].M, n = 2 * n0, i, j, t, rc, *piv = NULL;
+  cb_smat S;
+  cx *beta = malloc(sizeof(cx) * (size_t)m->mtot), *A = malloc(sizeof(cx) * (size_t)n * n), *B = malloc(sizeof(cx) * (size_t)n * n);
+  cx *C = malloc(sizeof(cx) * (size_t)n * n), *V = malloc(sizeof(cx) * (size_t)n), *Z = malloc(sizeof(cx) * (size_t)n * n);
+  cx *ev = malloc(sizeof(cx) * (size_t)n), *v = malloc(sizeof(cx) * (size_t)n), sigma = cx_make(0.0, 0.0);
+  cb_cand *cand = malloc(sizeof(cb_cand) * (size_t)n);
+  int nc = 0, q;
+  memset(&S, 0, sizeof S);
+  piv = malloc(sizeof(int) * (size_t)n);
+  *nw = 0;
+  if (!beta || !A || !B || !C || !V || !Z || !ev || !v || !piv || !cand) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  if ((rc = cb_cell_smat(m, l, f, &S, beta, err)) != SHW_OK) goto out;
+  for (i = 0; i < n * n; i++) B[i] = cx_make(0.0, 0.0);      /* B = [I -S22; 0 -S12] */
+  for (i = 0; i < n0; i++) {
+    B[i * n + i] = cx_make(1.0, 0.0);
+    for (j = 0; j < n0; j++) {
+      B[i * n + n0 + j] = cx_scale(S.R22[i * n0 + j], -1.0);
+      B[(n0 + i) * n + n0 + j] = cx_scale(S.T12[i * n0 + j], -1.0);
+    }
+  }
+  for (t = 0; t < 3; t++) {                    /* C = (A - sigma B)^-1 B, A = [S21 0; S11 -I] */
+    double pmin = HUGE_VAL, pmax = 0.0;
+    sigma = cx_make(sig_r[t] * cos(sig_a[t]), sig_r[t] * sin(sig_a[t]));
+    for (i = 0; i < n0; i++)
+      for (j = 0; j < n0; j++) {
+        A[i * n + j] = S.T21[i * n0 + j];
+        A[i * n + n0 + j] = cx_make(0.0, 0.0);
+        A[(n0 + i) * n + j] = S.R11[i * n0 + j];
+        A[(n0 + i) * n + n0 + j] = cx_make(i == j ? -1.0 : 0.0, 0.0);
+      }
+    for (i = 0; i < n * n; i++) A[i] = cx_make(A[i].re - (sigma.re * B[i].re - sigma.im * B[i].im), A[i].im - (sigma.re * B[i].im + sigma.im * B[i].re));
+    if (clu_factor(n, A, piv, NULL) != 0) continue;
+    for (i = 0; i < n; i++) { double a = hypot(A[i * n + i].re, A[i * n + i].im); pmin = fmin(pmin, a); pmax = fmax(pmax, a); }
+    if (pmin >= CB_RCOND * pmax) break;
+  }
+  if (t == 3) { rc = fail(err, SHW_ENUMERIC, "singular Bloch pencil at f = %g Hz", f); goto out; }
+  memcpy(C, B, sizeof(cx) * (size_t)n * n);
+  clu_solve(n, n, A, piv, C);
+  if ((rc = cb_eig(n, C, ev, Z, err)) != SHW_OK) goto out;
+  for (j = 0; j < n; j++) {
+    cx lam;
+    if (ev[j].re == 0.0 && ev[j].im == 0.0) continue;       /* lambda = infinity: backward */
+    lam = cx_add(sigma, cx_div(cx_make(1.0, 0.0), ev[j]));
+    cand[nc].ad = fabs(log(hypot(lam.re, lam.im)));
+    cand[nc++].j = j;
+  }
+  qsort(cand, nc, sizeof(cb_cand), cb_cand_cmp);
+  for (q = 0; q < nc && *nw < want; q++) {
+    double d, p = 0.0, sc = 0.0, we = 0.0, wo = 0.0, H = m->seg[0].b - m->seg[0].a;
+    cx lam;
+    j = cand[q].j;
+    lam = cx_add(sigma, cx_div(cx_make(1.0, 0.0), ev[j]));
+    d = -log(hypot(lam.re, lam.im));
+    cb_eigvec(n, C, Z, j, v, V);
+    for (i = 0; i < n0; i++) {
+      cx a = V[i], b = V[n0 + i], z = cx_mul(cx_make(1.0, m->eta), beta[m->seg[0].off + i]);
+      cx u = cx_add(a, b), du = cx_make(a.re - b.re, a.im - b.im);
+      double N = grd_norm(m->stride * i, H), e2 = a.re * a.re + a.im * a.im + b.re * b.re + b.im * b.im;
+      p += N * cx_mul(z, cx_mul(cx_conj(u), du)).re;
+      sc += N * hypot(z.re, z.im) * e2;
+      if ((m->stride * i) % 2 == 0) we += e2; else wo += e2;
+    }
+    p = sc > 0.0 ? p / sc : 0.0;
+    if (!(p + d > 0.0)) continue;                             /* backward (or NaN) */
+    w[*nw].re = fabs(atan2(lam.im, lam.re)) / PI;
+    w[*nw].im = (m->eta == 0.0 && fabs(p) > fabs(d)) ? 0.0 : d / l;
+    w[*nw].flux = p;
+    w[*nw].parity = m->stride == 2 ? 'S' : !sym ? '-' : we >= wo ? 'S' : 'A';
+    ++*nw;
+  }
+  qsort(w, *nw, sizeof(cb_wave), cb_wave_cmp);
+out:
+  cb_smat_free(&S);
+  free(beta); free(A); free(B); free(C); free(V); free(Z); free(ev); free(v); free(piv); free(cand);
+  return rc;
+}
+
+/* The one-stub plate of cell c, modelled with M0 plate modes. */
+static int cb_model(const shw_cell *c, int M0, double eta, int even, grd_model *m, char *err)
+{
+  shw_stub st;
+  shw_plate p;
+  int rc;
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  st.x = 0.0; st.d_up = c->d_up; st.w_up = c->w_up; st.d_down = c->d_down; st.w_down = c->w_down;
+  p.h = c->h; p.mu = c->mu; p.rho = c->rho; p.nstubs = 1; p.stubs = &st;
+  if ((rc = grd_model_build(m, &p, M0, even, err)) != SHW_OK) return rc;
+  m->eta = eta;
+  return SHW_OK;
+}
+
+static int cb_symmetric(const shw_cell *c)
+{
+  int up = stub_present(c->d_up, c->w_up), dn = stub_present(c->d_down, c->w_down);
+  return up == dn && (!up || (c->d_up == c->d_down && c->w_up == c->w_down));
+}
+
+int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err)
+{
+  grd_model m;
+  cb_wave *buf;
+  int i, j, n, rc = SHW_OK, sym;
+  if (M0 == 0) M0 = CB_M0;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX, CB_M0);
+  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
+  if (nw < 1 || nw > M0) return fail(err, SHW_EINPUT, "the number of waves must be in [1, M0 = %d]", M0);
+  if ((rc = cb_model(c, M0, eta, 0, &m, err)) != SHW_OK) return rc;
+  sym = cb_symmetric(c);
+  buf = malloc(sizeof(cb_wave) * (size_t)m.seg[0].M);
+  if (!buf) { grd_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nf && rc == SHW_OK; i++) {
+    if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) { rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]); break; }
+    if ((rc = cb_waves(&m, c->l, sym, f[i], nw, buf, &n, err)) != SHW_OK) break;
+    if (n < nw) { rc = fail(err, SHW_ENUMERIC, "only %d forward Bloch waves found at f = %g Hz (asked for %d)", n, f[i], nw); break; }
+    for (j = 0; j < nw; j++) {
+      shw_bloch *b = &w[(size_t)i * nw + j];
+      b->re_kl_over_pi = buf[j].re; b->im_k = buf[j].im; b->flux = buf[j].flux; b->parity = buf[j].parity;
+    }
+  }
+  free(buf);
+  grd_model_free(&m);
+  return rc;
+}
+
+int shw_cell_imk(const shw_cell *c, int M0, double eta, int nf, const double *f, double *imk, char *err)
+{
+  grd_model m;
+  cb_wave *buf;
+  int i, n, rc = SHW_OK, sym;
+  if (M0 == 0) M0 = CB_M0;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX, CB_M0);
+  if (nf < 0 || (nf > 0 && (!f || !imk))) return fail(err, SHW_EINPUT, "bad frequency list");
+  sym = cb_symmetric(c);
+  if ((rc = cb_model(c, M0, eta, sym, &m, err)) != SHW_OK) return rc;   /* symmetric: the even modes only */
+  buf = malloc(sizeof(cb_wave) * (size_t)m.seg[0].M);
+  if (!buf) { grd_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nf && rc == SHW_OK; i++) {
+    if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) { rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]); break; }
+    if ((rc = cb_waves(&m, c->l, sym, f[i], 1, buf, &n, err)) != SHW_OK) break;
+    if (n < 1) { rc = fail(err, SHW_ENUMERIC, "no forward Bloch wave found at f = %g Hz", f[i]); break; }
+    imk[i] = buf[0].im;
+  }
+  free(buf);
+  grd_model_free(&m);
   return rc;
 }
 
@@ -5610,13 +6237,17 @@ static void stub_order(const shw_plate *p, int *idx)
 /* stop_predict: the predicted stop locations (issue 4), the one model
 ** behind shw_graded_stop's x_stop_pred (swap it here to change the model): each stub's own periodic cell
 ** has, inside its local gap, an evanescent Bloch wave of decay rate Im k
-** (shw_cell_decay); integrated along x2 from the entrance (the first cell's
+** (since issue 10 the least evanescent symmetric wave of the cell's
+** multimodal complex band structure, shw_cell_imk, truncation |M0| (16 by
+** default), with the plate's loss eta; before, shw_cell_decay's one-mode
+** model); integrated along x2 from the entrance (the first cell's
 ** left end) over the cells, which split the plate at the midpoints between
 ** neighbouring stubs, delta_pred(x) = exp(-int Im k dx) falls to dc at
 ** xpred[j] (-1: never; all -1 with fewer than two stubs). */
-static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, double dc, double *xpred, char *err)
+static int stop_predict(const shw_plate *p, double eta, int M0, int nf, const double *f, double dc, double *xpred, char *err)
 {
-  int n = p->nstubs, i, j, rc = SHW_OK, *idx;
+  int n = p->nstubs, i, j, rc = SHW_OK, *idx, ne;
+  if (!edg_wanted(M0, &ne)) ne = abs(M0);      /* the truncation of the cells: that of the plate */
   double *imk, *ca, *cb;
   for (j = 0; j < nf; j++) xpred[j] = -1.0;
   if (n < 2) return SHW_OK;
@@ -5629,7 +6260,7 @@ static int stop_predict(const shw_plate *p, int M0, int nf, const double *f, dou
   for (i = 0; i < n && rc == SHW_OK; i++) {
     shw_cell c;
     if ((rc = shw_stub_cell(p, idx[i], &c, err)) != SHW_OK) break;
-    rc = shw_cell_decay(&c, M0, nf, f, imk + (size_t)i * nf, NULL, err);
+    rc = shw_cell_imk(&c, ne, eta, nf, f, imk + (size_t)i * nf, err);  /* issue 10 */
     ca[i] = i == 0 ? p->stubs[idx[0]].x - 0.5 * c.l : 0.5 * (p->stubs[idx[i - 1]].x + p->stubs[idx[i]].x);
     cb[i] = i + 1 == n ? p->stubs[idx[i]].x + 0.5 * c.l : 0.5 * (p->stubs[idx[i]].x + p->stubs[idx[i + 1]].x);
   }
@@ -5671,8 +6302,8 @@ static void stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
   }
 }
 
-int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c, double *x_stop,
-                    double *x_stop_pred, char *err)
+int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, double delta_c, double *x_stop,
+                        double *x_stop_pred, char *err)
 {
   double xa, step, *xs, *z, *d;
   int nx, i, j, rc;
@@ -5687,7 +6318,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
   d = malloc(sizeof(double) * (size_t)nx * (nf > 0 ? nf : 1));
   if (!xs || !z || !d) { free(xs); free(z); free(d); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < nx; i++) xs[i] = xa + step * i;
-  rc = shw_graded_sweep(p, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
+  rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
   for (j = 0; rc == SHW_OK && x_stop && j < nf; j++) {
     const double *dj = d + (size_t)j * nx;
     int last = -1;
@@ -5697,8 +6328,14 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
     else x_stop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - delta_c) / (dj[last] - dj[last + 1]);
   }
   free(xs); free(z); free(d);
-  if (rc == SHW_OK && x_stop_pred) rc = stop_predict(p, M0, nf, f, delta_c, x_stop_pred, err);
+  if (rc == SHW_OK && x_stop_pred) rc = stop_predict(p, eta, M0, nf, f, delta_c, x_stop_pred, err);
   return rc;
+}
+
+int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c, double *x_stop,
+                    double *x_stop_pred, char *err)
+{
+  return shw_graded_stop_eta(p, 0.0, M0, nf, f, delta_c, x_stop, x_stop_pred, err);
 }
 
 /* ====================================================================== */
@@ -6029,7 +6666,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   best = NULL;
   R->nstubs = o->nstubs;
   p.stubs = R->stubs;
-  if ((rc = stop_predict(&p, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
+  if ((rc = stop_predict(&p, 0.0, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
   R->tol = D.tol;
   why[0] = '\0';
   if (n_above > 0) {
@@ -6596,7 +7233,8 @@ enum {
   F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
-  F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET, F_MAXMEM, F_MAXTIME,
+  F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
+  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME,
   NFLAGS
 };
 
@@ -6612,22 +7250,23 @@ typedef struct flagdef {
 #define GEO "roots table bands gaps sweep mode convergence"
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
+#define CBANDS "cbands"
 static const flagdef FLAGS[NFLAGS] = {
-  {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO " design"},
-  {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE},
-  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down); design --grade w: the fixed height (0.005)", GEO " design"},
-  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down); design --grade d: the fixed width (0.005)", GEO " design"},
-  {"d-up", 'd', 0, 1e3, 0, "m", "0.002", "height of the upper stub (0: none)", GEO},
-  {"w-up", 'd', 0, 1e3, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO},
-  {"d-down", 'd', 0, 1e3, 0, "m", "0.002", "height of the lower stub (0: none)", GEO},
-  {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO},
-  {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE},
-  {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE},
+  {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO " design" " " CBANDS},
+  {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE " " CBANDS},
+  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down); design --grade w: the fixed height (0.005)", GEO " design" " " CBANDS},
+  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down); design --grade d: the fixed width (0.005)", GEO " design" " " CBANDS},
+  {"d-up", 'd', 0, 1e3, 0, "m", "0.002", "height of the upper stub (0: none)", GEO " " CBANDS},
+  {"w-up", 'd', 0, 1e3, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO " " CBANDS},
+  {"d-down", 'd', 0, 1e3, 0, "m", "0.002", "height of the lower stub (0: none)", GEO " " CBANDS},
+  {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO " " CBANDS},
+  {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS},
+  {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS},
   {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
-  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded: last frequency (200e3)", GEO " " GRADED},
+  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded, cbands: last frequency (200e3)", GEO " " GRADED " " CBANDS},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
-  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded: frequency step (1e3)", "roots table bands " GRADED},
+  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded, cbands: frequency step (1e3)", "roots table bands " GRADED " " CBANDS},
   {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge; graded, pulse, cg: edge (corner-exact steps; paper: cosine modes extrapolated from M0, 2 M0)", GEO " " PLATE},
   {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
@@ -6648,14 +7287,14 @@ static const flagdef FLAGS[NFLAGS] = {
   {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
   {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
-  {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width)", PLATE},
-  {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE},
-  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded: first frequency", GRADED},
+  {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width); cbands: its stubs' cells", PLATE " " CBANDS},
+  {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m; cbands: its stubs' cells", PLATE " " CBANDS},
+  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded, cbands: first frequency", GRADED " " CBANDS},
   {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded, design: the amplitude ratio that counts as stopped", GRADED " design"},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: truncation, modes in the bare plate (larger is more accurate)", PLATE},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: truncation, modes in the bare plate (larger is more accurate); cbands: 2 M0 modes (32)", PLATE " " CBANDS},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
   {"x-source", 'd', -1e3, 1e3, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
@@ -6669,13 +7308,15 @@ static const flagdef FLAGS[NFLAGS] = {
   {"stubs-out", 's', 0, 0, 0, "-", "none", "design: the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
   {"n-stubs", 'i', 2, 100000, 0, "-", "100", "design: stub pairs, centred at (j - 1/2) l", "design"},
   {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "design: largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design"},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design"},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design" " " CBANDS},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design"},
-  {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design"},
-  {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design"},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS},
+  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E); graded adds column A = 1 - R - T (absorbed)", PLATE " " CBANDS},
+  {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "cbands: the M least evanescent forward Bloch waves per frequency", CBANDS},
+  {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
+  {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
 };
 
 typedef struct cli {
@@ -6751,6 +7392,9 @@ static int parse_args(cli *a, int argc, char **argv, char *err)
     len = eq ? (size_t)(eq - arg) : strlen(arg);
     for (id = 0; id < NFLAGS; id++)
       if (strlen(FLAGS[id].name) == len && strncmp(FLAGS[id].name, arg, len) == 0) break;
+    if (id == F_ETA && !cmd_takes(&FLAGS[id], a->cmd) && cmd_takes(&FLAGS[F_L], a->cmd))
+      return fail(err, SHW_EINPUT, "--eta: '%s' finds real eigenfrequencies, which a lossy plate does not have; "
+                  "use 'shwave cbands --eta E' for its complex Bloch wavenumbers at real frequencies", a->cmd);
     if (id == NFLAGS || !cmd_takes(&FLAGS[id], a->cmd))
       return fail(err, SHW_EINPUT, "unknown flag '--%.*s' for '%s' (see shwave %s --help)", (int)len,
                   arg, a->cmd, a->cmd);
@@ -6968,6 +7612,10 @@ static void print_help(const char *cmd)
          "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
          "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
          "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n"
+         "  cbands  complex band structure of one cell at real frequencies (--fmin, --fmax, --df): CSV\n"
+         "          f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux of the --modes least evanescent forward\n"
+         "          Bloch waves (evanescent ones too; --eta: with loss) [--svg]; --case 1|2 or --stubs FILE:\n"
+         "          CSV x_m,f_Hz,im_k_per_m of every stub's own cell, --svg the heat map Im k(f, x2)\n"
          "  design  a rainbow: the stub profile whose frequencies stop where --target or --linear wants (the\n"
          "          local gap-edge rule, then corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,\n"
          "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n\n");
@@ -7765,6 +8413,7 @@ static int cmd_graded(const cli *a, char *err)
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
   shw_plate p;
   double xr[MAXRX], x1r[MAXRX], *f = NULL, *absu = NULL, *R = NULL, *T = NULL, dc;
+  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss; 0 is the lossless run, byte for byte */
   char names[MAXRX][32], title[160];
   int rc, nrx = 0, nf = 0, i, j, M0 = 0;
   outfile of;
@@ -7807,7 +8456,7 @@ static int cmd_graded(const cli *a, char *err)
       cost_plate(&p, M0, 1, &secs, &bytes);
       if ((rc = cost_gate(a, secs, bytes, a->set[F_CASE] ? "--M0" : "--stubs", "the field at one frequency", err)) != SHW_OK) goto done;
     }
-    if ((rc = shw_graded_solve(&p, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
+    if ((rc = shw_graded_solve_eta(&p, eta, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
     if (a->set[F_CSV] && rc == SHW_OK && (rc = out_open(&of, a->s[F_CSV], "--csv", err)) == SHW_OK) {
       fprintf(of.f, "x_m,abs_u,re_u,im_u\n");
       for (i = 0; i < nx; i++) {
@@ -7895,7 +8544,7 @@ static int cmd_graded(const cli *a, char *err)
       stop_grid(&p, &xa, &step, &nx);
       fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
     }
-    rc = shw_graded_stop(&p, M0, nf, f, dc, xstop, xpred, err);
+    rc = shw_graded_stop_eta(&p, eta, M0, nf, f, dc, xstop, xpred, err);
     if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
       fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
       for (j = 0; j < nf; j++) {
@@ -7937,7 +8586,7 @@ static int cmd_graded(const cli *a, char *err)
   T = malloc(sizeof(double) * nf);
   if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
-  if ((rc = shw_graded_sweep(&p, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+  if ((rc = shw_graded_sweep_eta(&p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -7948,11 +8597,12 @@ static int cmd_graded(const cli *a, char *err)
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz");
   for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
-  fprintf(of.f, ",R,T\n");
+  fprintf(of.f, eta > 0.0 ? ",R,T,A\n" : ",R,T\n");
   for (j = 0; j < nf; j++) {
     fprintf(of.f, "%.9g", f[j]);
     for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", absu[(size_t)j * nrx + i]);
-    fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
+    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], 1.0 - R[j] - T[j]);  /* A: absorbed */
+    else fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
   if (a->set[F_SVG] && !a->set[F_STOP] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
@@ -7960,14 +8610,29 @@ static int cmd_graded(const cli *a, char *err)
     double *ys = malloc(sizeof(double) * nf), *xs = malloc(sizeof(double) * nf), PH = 150;
     int np = nrx < 12 ? nrx : 12;
     if (!ys || !xs) { free(ys); free(xs); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    svg_doc_begin(of.f, 700, 56 + PH * np, title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
+    svg_doc_begin(of.f, 700, 56 + PH * (np + (eta > 0.0)), title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
+    if (eta > 0.0) {                   /* issue 10: R, T and the absorbed A = 1 - R - T on top */
+      svg gsv;
+      char lab[160];
+      static const char *const rta[3] = {"R (reflected)", "T (transmitted)", "A (absorbed)"};
+      static const char *const rtc[3] = {"#1f5fbf", "#2ca02c", "#c0392b"};
+      int q;
+      snprintf(lab, sizeof lab, "power fractions with loss E = %g", eta);
+      svg_begin_panel(&gsv, of.f, np + 1, 50, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, 1.05, lab, NULL, "", "fraction");
+      for (q = 0; q < 3; q++) {
+        for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = q == 0 ? R[j] : q == 1 ? T[j] : 1.0 - R[j] - T[j]; }
+        svg_line(&gsv, nf, xs, ys, NULL, rtc[q], 1.3);
+        svg_legend(&gsv, q, '-', rtc[q], rta[q]);
+      }
+      svg_end(&gsv);
+    }
     for (i = 0; i < np; i++) {
       svg gsv;
       char lab[160];
       double umax = 0;
       for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = absu[(size_t)j * nrx + i]; umax = fmax(umax, ys[j]); }
       snprintf(lab, sizeof lab, "%s: x2 = %g m (max %.3g)", names[i], xr[i], umax);
-      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * i, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
+      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * (i + (eta > 0.0)), 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
                       umax > 0 ? 1.05 * umax : 1, lab, NULL, i + 1 == np ? "frequency f [kHz]" : "", "|u|");
       svg_line(&gsv, nf, xs, ys, NULL, pal[i % 8], 1.3);
       svg_end(&gsv);
@@ -8015,6 +8680,7 @@ static int cmd_pulse(const cli *a, char *err)
   shw_pulse P;
   double xr[MAXRX], x1r[MAXRX], ts[MAXSNAP], *u = NULL, *xs = NULL, *zs = NULL, late = 0.0, lo, hi;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -1.0, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 5.0;
+  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   char names[MAXRX][32], title[200];
   int rc, nrx = 0, nts = 0, i, j, n, M0 = 0;
   outfile of;
@@ -8057,7 +8723,7 @@ static int cmd_pulse(const cli *a, char *err)
     u = malloc(sizeof(double) * (size_t)n * nts);
     if (!xs || !zs || !u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
     for (i = 0; i < n; i++) xs[i] = xa + dx * i;
-    if ((rc = shw_pulse_snapshots(&p, M0, &P, n, zs, xs, nts, ts, u, err)) != SHW_OK) goto done;
+    if ((rc = shw_pulse_snapshots_eta(&p, eta, M0, &P, n, zs, xs, nts, ts, u, err)) != SHW_OK) goto done;
     if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
     fprintf(of.f, "x_m");
     for (j = 0; j < nts; j++) fprintf(of.f, ",u_at_%gs", ts[j]);
@@ -8116,7 +8782,7 @@ static int cmd_pulse(const cli *a, char *err)
         }
       if (rc == SHW_OK && !(ue = malloc(sizeof(double) * (size_t)(np > 0 ? np : 1) * nts))) rc = fail(err, SHW_ENOMEM, "out of memory");
       if (rc == SHW_OK && !a->set[F_QUIET]) fprintf(stderr, "shwave pulse: --vtk-series: %d points, %d times\n", np, nts);
-      if (rc == SHW_OK) rc = shw_pulse_snapshots(&p, M0, &P, np, ze, xe, nts, ts, ue, err);
+      if (rc == SHW_OK) rc = shw_pulse_snapshots_eta(&p, eta, M0, &P, np, ze, xe, nts, ts, ue, err);
       for (j = 0; rc == SHW_OK && j < nts; j++) {
         char path[1100], head[160];
         snprintf(path, sizeof path, "%.1000s_%03d.vtk", a->s[F_VTKSERIES], j);
@@ -8136,7 +8802,7 @@ static int cmd_pulse(const cli *a, char *err)
   for (i = 0; i < nrx; i++) { x1r[i] = 0.0; snprintf(names[i], 32, "u_at_%gm", xr[i]); }
   u = malloc(sizeof(double) * (size_t)nrx * P.nt);
   if (!u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run(&p, M0, &P, nrx, x1r, xr, u, NULL, NULL, &late, err)) != SHW_OK) {
+  if ((rc = shw_pulse_run_eta(&p, eta, M0, &P, nrx, x1r, xr, u, NULL, NULL, &late, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -8201,6 +8867,7 @@ static int cmd_cg(const cli *a, char *err)
   double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *xr = NULL, fhi = 0, ymax = 0;
   double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
   double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
+  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = 0;
   shw_opts o;
   outfile of;
@@ -8262,7 +8929,8 @@ static int cmd_cg(const cli *a, char *err)
   for (j = 0; j < nfq; j++) {
     if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) goto done;
     if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", fq[j], cyc, P.nf);
-    if ((rc = shw_cg_tof(&p, M0, &P, ns, xr, cgt + (size_t)j * ns, NULL, err)) != SHW_OK) goto done;
+    if ((rc = shw_cg_tof_eta(&p, eta, M0, &P, ns, xr, cgt + (size_t)j * ns, NULL, err)) != SHW_OK) goto done;  /* issue 10: the bursts feel
+                                                                                                           the loss; cg_local is the lossless band's */
   }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "x_m,f_Hz,cg_local_mps,cg_tof_mps\n");
@@ -8301,6 +8969,154 @@ static int cmd_cg(const cli *a, char *err)
   }
 done:
   free(owned); free(idx); free(cgl); free(cgt); free(xr);
+  return rc;
+}
+
+/* ---------------------------------------------------------------------- */
+/* cbands: complex band structure of one cell, or of a plate's local cells */
+/* ---------------------------------------------------------------------- */
+
+/* A sequential colour for t in [0, 1]: white, orange, red, dark red. */
+static void heat_colour(double t, char *buf, size_t n)
+{
+  static const double st[4][3] = {{255, 255, 255}, {253, 174, 97}, {215, 25, 28}, {90, 0, 10}};
+  double u = (t < 0 ? 0 : t > 1 ? 1 : t) * 3.0, r;
+  int i = u >= 3.0 ? 2 : (int)u, c[3], q;
+  r = u - i;
+  for (q = 0; q < 3; q++) c[q] = (int)(st[i][q] + r * (st[i + 1][q] - st[i][q]) + 0.5);
+  snprintf(buf, n, "#%02x%02x%02x", c[0], c[1], c[2]);
+}
+
+/* cbands --case / --stubs: Im k(f, x2) of the least evanescent symmetric
+** wave of every stub's own cell (CSV x_m,f_Hz,im_k_per_m; SVG heat map). */
+static int cbands_plate(const cli *a, int M0, double eta, char *err)
+{
+  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
+  shw_plate p;
+  double *f = NULL, *imk = NULL, *xs = NULL, kmax = 0.0;
+  int rc, nf = 0, ns, i, j, *idx = NULL;
+  outfile of;
+  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
+  if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
+  ns = p.nstubs;
+  if (ns < 2) { rc = fail(err, SHW_EINPUT, "cbands --case/--stubs needs at least two stubs (a cell's period is their spacing)"); goto done; }
+  idx = malloc(sizeof(int) * ns);
+  xs = malloc(sizeof(double) * ns);
+  imk = malloc(sizeof(double) * (size_t)ns * nf);
+  if (!idx || !xs || !imk) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  stub_order(&p, idx);
+  for (i = 0; i < ns; i++) {
+    shw_cell c;
+    xs[i] = p.stubs[idx[i]].x;
+    if ((rc = shw_stub_cell(&p, idx[i], &c, err)) != SHW_OK) goto done;
+    if ((rc = shw_cell_imk(&c, M0, eta, nf, f, imk + (size_t)i * nf, err)) != SHW_OK) goto done;
+    if (!a->set[F_QUIET] && (i + 1) % 25 == 0) fprintf(stderr, "shwave cbands: local cells %d/%d\n", i + 1, ns);
+  }
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "x_m,f_Hz,im_k_per_m\n");
+  for (i = 0; i < ns; i++)
+    for (j = 0; j < nf; j++) {
+      double v = imk[(size_t)i * nf + j];
+      fprintf(of.f, "%.9g,%.9g,%.6g\n", xs[i], f[j], v);
+      kmax = fmax(kmax, v);
+    }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg g;
+    char title[160], sub[200], col[16], lab[64];
+    double df = nf > 1 ? f[1] - f[0] : 1e3, top = kmax > 0 ? kmax : 1.0;
+    snprintf(title, sizeof title, "%s: where each frequency dies (complex band map of the local cells)",
+             a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
+    snprintf(sub, sizeof sub, "colour: Im k [1/m] of the least evanescent symmetric Bloch wave of each stub's cell (white: pass band%s)",
+             eta > 0 ? ", loss included" : "");
+    svg_begin(&g, of.f, 760, 520, xs[0] - 0.5 * (xs[1] - xs[0]), xs[ns - 1] + 0.5 * (xs[ns - 1] - xs[ns - 2]),
+              (f[0] - 0.5 * df) / 1e3, (f[nf - 1] + 0.5 * df) / 1e3, title, sub, "x2 [m] (stub centre)", "frequency f [kHz]");
+    for (i = 0; i < ns; i++) {
+      double xa = i == 0 ? xs[0] - 0.5 * (xs[1] - xs[0]) : 0.5 * (xs[i - 1] + xs[i]);
+      double xb = i + 1 == ns ? xs[i] + 0.5 * (xs[i] - xs[i - 1]) : 0.5 * (xs[i] + xs[i + 1]);
+      for (j = 0; j < nf; j++) {
+        double v = imk[(size_t)i * nf + j];
+        if (!(v > 0)) continue;
+        heat_colour(v / top, col, sizeof col);
+        svg_rect(&g, xa, xb, (f[j] - 0.5 * df) / 1e3, (f[j] + 0.5 * df) / 1e3, col, 1.0);
+      }
+    }
+    for (j = 0; j <= 4; j++) {                 /* colour key */
+      heat_colour(j / 4.0, col, sizeof col);
+      snprintf(lab, sizeof lab, "Im k = %.3g 1/m", top * j / 4.0);
+      svg_legend(&g, j, 'G', col, lab);
+    }
+    svg_end(&g);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  free(owned); free(f); free(imk); free(xs); free(idx);
+  return rc;
+}
+
+/* cbands: CSV f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux of the --modes
+** least evanescent forward Bloch waves of one cell; --svg: Re k and Im k
+** side by side.  With --case or --stubs: the plate's local cells. */
+static int cmd_cbands(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  shw_bloch *w = NULL;
+  double *f = NULL, eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0, kimax = 0.0;
+  int rc, nf = 0, nw = a->set[F_MODES] ? (int)a->v[F_MODES] : 4, i, j, M0 = a->set[F_M0] ? 2 * (int)a->v[F_M0] : 0;
+  outfile of;
+  if (a->set[F_CASE] || a->set[F_STUBS]) {
+    static const int geo[] = {F_L, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MODES};
+    for (i = 0; i < (int)(sizeof geo / sizeof geo[0]); i++)
+      if (a->set[geo[i]])
+        return fail(err, SHW_EINPUT, "--%s does not go with --case/--stubs (the plate's stubs give the cells)", FLAGS[geo[i]].name);
+    return cbands_plate(a, M0, eta, err);
+  }
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (nw > (M0 ? M0 : CB_M0)) return fail(err, SHW_EINPUT, "--modes: %d is more than the %d plate modes of the truncation (--M0 %d)", nw, M0 ? M0 : CB_M0, (M0 ? M0 : CB_M0) / 2);
+  if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) return rc;
+  w = malloc(sizeof(shw_bloch) * (size_t)nf * nw);
+  if (!w) { free(f); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (!a->set[F_QUIET]) fprintf(stderr, "shwave cbands: %d frequencies, %d waves each\n", nf, nw);
+  if ((rc = shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err)) != SHW_OK) goto done;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux\n");
+  for (i = 0; i < nf; i++)
+    for (j = 0; j < nw; j++) {
+      const shw_bloch *b = &w[(size_t)i * nw + j];
+      double fl = fabs(b->flux) < 5e-7 ? 0.0 : b->flux;  /* no "-0.000000" for the rounding of a zero flux */
+      fprintf(of.f, "%.9g,%d,%.9f,%.9g,%c,%.6f\n", f[i], j + 1, b->re_kl_over_pi, b->im_k, b->parity, fl);
+      kimax = fmax(kimax, b->im_k);
+    }
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg g;
+    char sub[200];
+    double PW = 430, fa = f[0] / 1e3, fb = f[nf - 1] / 1e3 + (nf == 1);
+    int pnl;
+    snprintf(sub, sizeof sub, "the %d least evanescent forward Bloch waves: circles S, triangles A, dots no parity; filled: travelling%s",
+             nw, eta > 0 ? " (loss E included)" : "");
+    svg_doc_begin(of.f, 2 * PW, 520, "complex band structure of one cell", sub);
+    for (pnl = 0; pnl < 2; pnl++) {
+      fprintf(of.f, "<g transform=\"translate(%.0f,0)\">\n", pnl * PW);
+      svg_begin_panel(&g, of.f, pnl + 1, 50, PW, 470, 0.0, pnl == 0 ? 1.0 : (kimax > 0 ? 1.05 * kimax : 1.0), fa, fb,
+                      pnl == 0 ? "Re k: phase per cell" : "Im k: decay rate", NULL, pnl == 0 ? "Re k l / pi" : "Im k [1/m]",
+                      "frequency f [kHz]");
+      for (i = 0; i < nf; i++)
+        for (j = 0; j < nw; j++) {
+          const shw_bloch *b = &w[(size_t)i * nw + j];
+          char shape = b->parity == 'S' ? 'S' : b->parity == 'A' ? 'A' : '.';
+          if (pnl == 0 && b->im_k * c.l > PI) continue;  /* Re k of waves dying within a cell says little */
+          svg_marker(&g, pnl == 0 ? b->re_kl_over_pi : b->im_k, f[i] / 1e3, b->flux > 0.5 ? '.' : shape, parity_color(b->parity));
+        }
+      svg_end(&g);
+      fputs("</g>\n", of.f);
+    }
+    fputs("</svg>\n", of.f);
+    rc = out_close(&of, "--svg", err);
+  }
+done:
+  free(f); free(w);
   return rc;
 }
 
@@ -8640,6 +9456,7 @@ static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[
   {"gaps", cmd_gaps},   {"sweep", cmd_sweep}, {"mode", cmd_mode}, {"convergence", cmd_convergence},
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
   {"design", cmd_design},
+  {"cbands", cmd_cbands},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -8666,7 +9483,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, graded, pulse, cg, design; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

@@ -398,7 +398,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 **     xa when every sample is below delta_c.
 **   x_stop_pred[j] (out, may be NULL), predicted: each stub's local cell
 **     (shw_stub_cell) gives the decay rate Im k of its evanescent Bloch wave
-**     (shw_cell_decay, 0 in a pass band); exp(-int Im k dx2), integrated
+**     (shw_cell_imk at truncation |M0|, 16 for M0 = 0; 0 in a pass band); exp(-int Im k dx2), integrated
 **     from the entrance of the first cell over the cells (split at the
 **     midpoints between neighbouring stubs), falls to delta_c at
 **     x_stop_pred; -1 when it never does or p has fewer than two stubs.
@@ -406,6 +406,28 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 ** or SHW_ENOMEM, as shw_graded_sweep. */
 int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c,
                     double *x_stop, double *x_stop_pred, char *err);
+
+/* ---- Loss (issue 10) ------------------------------------------------------ */
+/* shw_graded_solve_eta, shw_graded_sweep_eta: the same as shw_graded_solve
+** and shw_graded_sweep for a plate whose shear modulus is mu (1 + i eta)
+** (loss factor eta in [0, 1]; eta = 0 gives the lossless results bit for
+** bit).  k = omega / c is then complex (Im k < 0: the incident exp(-i k x2),
+** of unit amplitude at x2 = 0, decays towards +x2) and R, T are referred to
+** the first and the last stub edge X_0, X_last: T the power crossing X_last
+** over the incident power at X_0, R the part of the incident power that
+** does not cross X_0 (the reflected power less its interference with the
+** incident wave, nonzero only with loss), so that A = 1 - R - T >= 0 is
+** exactly the fraction absorbed between X_0 and X_last.  With eta > 0 an
+** M0 asking for the corner-exact basis (0, SHW_GRADED_EDGE + n) takes the
+** cosine-mode steps extrapolated from n and 2 n: the corner-exact steps are
+** lossless only. */
+int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err);
+int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                         const double *x1, const double *x2, double *absu, double *R, double *T, char *err);
+/* shw_graded_stop_eta: shw_graded_stop of the lossy plate: x_stop from the
+** lossy field, x_stop_pred from the lossy cells' Im k (shw_cell_imk, eta). */
+int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, double delta_c,
+                        double *x_stop, double *x_stop_pred, char *err);
 
 /* ---- Pulses in time and local Bloch waves (Sections 4.2-4.3, Figs. 8-11) */
 /* The incident signal is a Gaussian-modulated tone burst at the source x_s,
@@ -475,6 +497,16 @@ int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *i
 int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
                double *tpeak, char *err);
 
+/* shw_pulse_run_eta, shw_pulse_snapshots_eta, shw_cg_tof_eta: the pulses
+** of the lossy plate (the incident burst is s(t) at x_source and decays on
+** its way, exp(i k x_s) with the complex k); eta = 0 is the lossless call. */
+int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
+                      const double *x2, double *u, double *ut, double *env, double *late, char *err);
+int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int npts, const double *x1,
+                            const double *x2, int ntimes, const double *t, double *u, char *err);
+int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+                   double *tpeak, char *err);
+
 /* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
 /* The designed plate: nstubs equal-on-both-faces stub pairs centred at
 ** x2 = (j - 1/2) l, j = 1..nstubs, of which one size is graded (the height
@@ -538,6 +570,35 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
 
 /* Frees a design (NULL is allowed). */
 void shw_design_free(shw_design *d);
+
+/* ---- Complex band structure and loss (issue 10) ----------------------- */
+/* One Bloch wave of a periodic cell at a real frequency: u(x2 + l) =
+** exp(-i k l) u(x2) (time factor exp(+i omega t)), a forward wave (it
+** carries power, or decays, towards +x2). */
+typedef struct shw_bloch {
+  double re_kl_over_pi; /* |Re k| l / pi in [0, 1] (the k of shw_roots / bands) */
+  double im_k;          /* its decay rate [1/m] >= 0: |u| falls as exp(-im_k x2); 0 travelling */
+  double flux;          /* its power along +x2 over its modal power scale, in [0, 1] (0: an
+                           evanescent wave of a lossless plate) */
+  char parity;          /* 'S' even or 'A' odd in x1 (equal stubs on both faces), else '-' */
+} shw_bloch;
+
+/* shw_cell_cbands: the nw least evanescent forward Bloch waves of the cell
+** c (its stubs centred, any heights/widths) at each of the nf frequencies
+** f[] > 0, into w[i * nw + j] sorted by im_k, then re_kl_over_pi: the
+** eigenvalues of the cell's multimodal transfer in M0 plate cosine modes
+** (0: 32; the stubs get as many per unit height), from the generalized
+** eigenproblem on the blocks of the cell's S-matrix (Part 11's step
+** matching, no ill-conditioned inverse).  eta: shear loss factor, mu ->
+** mu (1 + i eta), in [0, 1].  1 <= nw <= M0.  Returns a status code. */
+int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err);
+
+/* shw_cell_imk: the decay rate im_k [1/m] of the least evanescent forward
+** Bloch wave that an incident SH0 wave excites (the symmetric ones when
+** the cell has equal stubs on both faces; all otherwise) at each f[i], from
+** the same eigenproblem (0 in a lossless pass band).  It replaces
+** shw_cell_decay's one-mode model for x_stop_pred. */
+int shw_cell_imk(const shw_cell *c, int M0, double eta, int nf, const double *f, double *imk, char *err);
 
 #ifdef __cplusplus
 }

@@ -53,7 +53,7 @@ static void design_test_stop(void)
   ** delta_c at x0 + ln(1/dc) / Im k; the entrance field (|1 + r| ~ 1) and
   ** the in-cell modulation shift it by at most about a cell */
   shw_stub_cell(&p, NS / 2, &c, err);
-  shw_cell_decay(&c, TD_M0, NF, f, imk, NULL, err);
+  shw_cell_imk(&c, TD_M0 == 0 ? SHW_GRADED_M0 : abs(TD_M0), 0.0, NF, f, imk, err);  /* the model of x_stop_pred (issue 10) */
   ok = rc == SHW_OK;
   for (j = 1; j < NF; j++) {
     double x_an = log(1.0 / dc) / imk[j];

@@ -1386,6 +1386,7 @@ static void test_bloch_cg(void)
 #include "test_design.c"
 #include "test_library.c"
 #include "test_book.c"
+#include "test_cbands.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1453,6 +1454,7 @@ int main(int argc, char **argv)
   test_hostile();
   run_design_tests();
   run_book_tests();
+  run_cbands_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
