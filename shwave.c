@@ -12,24 +12,26 @@
 ** The file reads top to bottom like the paper.  Each part is headed by a
 ** banner naming the equations it implements:
 **
-**   Part 1  The cell, the material and the options         (Section 3)
-**   Part 2  The fields in the plate and in the stubs       (Eqs. 2-7)
-**   Part 3  The overlap integrals                          (Eq. 13)
-**   Part 3b Overlaps of the corner-exact mouth functions   (Bessel J_{n+1/6})
-**   Part 4  The matched system and its determinant         (Eqs. 8-12, 14)
-**   Part 5  The reduced Hermitian system and its count     (Eqs. 16-17)
-**   Part 5b The corner-exact formulation and its count     (issue 15)
-**   Part 6  Root finding: count-and-bisect, scan-and-bisect
-**   Part 7  The flat plate                                 (Eq. 18)
-**   Part 8  The public entry points
-**   Part 8b Band structure: bands, gaps, mode shapes      (Figs. 2-4)
-**   Part 8c Converged values: extrapolation in N
-**   Part 11 The finite graded plate: multimodal scattering (Figs. 5-8)
-**   Part 11b Corner-exact steps of the graded plate (the default; issue 15)
-**   Part 12 Pulses in time, local Bloch waves of a graded plate (Figs. 8-11)
-**   Part 12b Rainbow design: a stub file from a wanted stop map (issue 11)
-**   Part 9  Output files
-**   Part 10 The command line
+**   The library (compiled alone with -DSHW_NO_MAIN; the API is shwave.h):
+**   Part 1   The cell, the material and the options         (Section 3)
+**   Part 2   The fields in the plate and in the stubs       (Eqs. 2-7)
+**   Part 3   The overlap integrals                          (Eq. 13)
+**   Part 3b  Overlaps of the corner-exact mouth functions   (Bessel J_{n+1/6})
+**   Part 4   The matched system and its determinant         (Eqs. 8-12, 14)
+**   Part 5   The reduced Hermitian system and its count     (Eqs. 16-17)
+**   Part 5b  The corner-exact formulation and its count     (issue 15)
+**   Part 6   Root finding: count-and-bisect, scan-and-bisect
+**   Part 7   The flat plate                                 (Eq. 18)
+**   Part 8   The public entry points
+**   Part 8b  Band structure: bands, gaps, mode shapes       (Figs. 2-4)
+**   Part 8c  Converged values
+**   Part 9   The finite graded plate: multimodal scattering (Figs. 5-8)
+**   Part 9b  Corner-exact steps of the graded plate (the default; issue 15)
+**   Part 10  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 10b Rainbow design: a stub file from a wanted stop map (issue 11)
+**   The program (omitted with -DSHW_NO_MAIN):
+**   Part 11  Output files: all-or-nothing commits, CSV, SVG, VTK
+**   Part 12  The command line: flags, commands, main
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -38,7 +40,7 @@
 ** wrong, the code follows the derivation and the README's errata say why.
 */
 #if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
-#define _POSIX_C_SOURCE 200809L /* Part 9: stat, open, fdopen, getpid (the library itself is C99 only) */
+#define _POSIX_C_SOURCE 200809L /* Part 11: stat, open, fdopen, getpid (the library itself is C99 only) */
 #endif
 #include <float.h>
 #include <math.h>
@@ -3003,7 +3005,7 @@ out:
 }
 
 /* ====================================================================== */
-/* Part 11. The finite graded plate: scattering by the waveguide modal    */
+/* Part 9. The finite graded plate: scattering by the waveguide modal    */
 /*          method (Section 4.1, Figs. 5-8)                               */
 /* ====================================================================== */
 /*
@@ -3922,7 +3924,7 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
 **   R = [sum_m Re(z_m) N_m |G_m|^2 + 2 N_0 Im(z_0) Im(conj(G_0) F_0)] / P_inc
 ** (segment 0, at X_0): R is the part of the incident power that does not
 ** pass X_0, and 1 - R - T is exactly the power absorbed between X_0 and
-** X_last (the step matching conserves the flux exactly, Part 11).  Every
+** X_last (the step matching conserves the flux exactly, Part 9).  Every
 ** mode counts: with loss an evanescent wave carries power too. */
 static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double eta, double *R, double *T)
 {
@@ -4187,7 +4189,7 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
   return SHW_OK;
 }
 
-/* The edge basis (Part 11b) behind the same entry points. */
+/* The edge basis (Part 9b) behind the same entry points. */
 static int edg_wanted(int M0, int *n);
 static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
 
@@ -4382,12 +4384,12 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 }
 
 /* ====================================================================== */
-/* Part 11b. Corner-exact steps: the aperture-traction (edge) basis       */
+/* Part 9b. Corner-exact steps: the aperture-traction (edge) basis       */
 /*           (issue 15, part 2)                                           */
 /* ====================================================================== */
 /*
 ** Why.  At a step the displacement is r^(2/3) near each re-entrant corner,
-** so the cosine modes of Part 11 converge as M0^-2.  Here the unknown of
+** so the cosine modes of Part 9 converge as M0^-2.  Here the unknown of
 ** each interface is the traction g(x1) = u,2 on its aperture S (the
 ** cross-section common to both sides; u,2 = 0 on the rest of either side's
 ** wall), expanded in functions that carry the corner behaviour.
@@ -4421,7 +4423,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 **   T12 = D^L P^L^T Y_R,      R22 = I - D^R P^R^T Y_R,
 **   Y = Z^-1 [-2 P^L(:, K_L)  2 P^R(:, K_R)],
 ** with every outgoing mode m < M formed (for the field) although only the
-** K modes that reach the next interface enter the cascade of Part 11.
+** K modes that reach the next interface enter the cascade of Part 9.
 **
 ** The overlaps (Gegenbauer's integral, edge_F of Part 3b): with
 ** kappa = m pi / H and z = kappa hw,
@@ -4449,7 +4451,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 **
 ** The projections are those of the paper's Eqs. (12) and (14) (displacement
 ** on the aperture, traction on each side's whole wall), with the traction
-** as the unknown.  M0 sets the field's modes (as in Part 11), the numbers of
+** as the unknown.  M0 sets the field's modes (as in Part 9), the numbers of
 ** aperture functions (edg_counts) and the weakest coupling kept, 10^-M0.
 */
 
@@ -4900,7 +4902,7 @@ oom:
 }
 
 /* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
-** height H at wavenumber k (beta as in Part 11). */
+** height H at wavenumber k (beta as in Part 9). */
 static void edg_D(double k, int stride, double H, int n, cx *D)
 {
   int j;
@@ -5151,7 +5153,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
 }
 
 /* edg_solve_freq: the amplitudes at frequency f into lev (allocated for
-** m's segments): the interfaces of this basis in Part 11's cascade over the
+** m's segments): the interfaces of this basis in Part 9's cascade over the
 ** segments m->cseg, then the thin segments' amplitudes.  Returns SHW_OK,
 ** SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
 static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
@@ -5276,7 +5278,7 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
 }
 
 /* ---------------------------------------------------------------------- */
-/* The edge basis behind the public entry points of Part 11               */
+/* The edge basis behind the public entry points of Part 9               */
 /* ---------------------------------------------------------------------- */
 
 /* The basis asked for by M0 (see shw_graded_solve): 1 and the truncation
@@ -5371,7 +5373,7 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
 }
 
 /* ====================================================================== */
-/* Part 12. Pulses in time, and the local Bloch waves of a graded plate   */
+/* Part 10. Pulses in time, and the local Bloch waves of a graded plate   */
 /*          (Sections 4.2-4.3, Figs. 8-11)                                */
 /* ====================================================================== */
 /*
@@ -5387,10 +5389,10 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
 ** keeps f0 - a >= 0.16 f0 > 0.
 **
 ** Synthesis.  The incident SH0 wave is s(t - (x2 - x_s) / c).  At each omega
-** it is S(omega) exp(+i k x_s) times Part 11's unit wave exp(-i k x2) (time
+** it is S(omega) exp(+i k x_s) times Part 9's unit wave exp(-i k x2) (time
 ** factor exp(+i omega t)), so the total field is
 **   u(x, t) = (1/pi) Re int_0^inf S exp(i k x_s) U(x, omega) exp(i omega t) d omega,
-** U the solution of Part 11.  On the grid f_j = j / T (j = j0..j1 covering the
+** U the solution of Part 9.  On the grid f_j = j / T (j = j0..j1 covering the
 ** band) the sum
 **   u_T(t) = (2/T) Re sum_j A_j exp(i omega_j t),   A_j = S exp(i k x_s) U,
 ** is the T-periodic repetition of u: u_T(t) = sum_m u(t + m T).  On
@@ -5412,7 +5414,7 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
 #define PLS_TFACTOR 4.0             /* synthesis period T = PLS_TFACTOR tmax */
 #define PLS_NFMAX 1000000           /* frequencies in one synthesis */
 #define PLS_NTMAX (1 << 24)         /* samples in one period */
-#define PLS_EPS 1e-10               /* evanescent coupling kept (Part 11's GRD_EPS is 1e-15): a
+#define PLS_EPS 1e-10               /* evanescent coupling kept (Part 9's GRD_EPS is 1e-15): a
                                        relative error ~1e-10, far below the 1e-6 tails, 2.5x faster */
 
 double shw_burst(double f0, double cycles, double t)
@@ -5612,7 +5614,7 @@ int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts
 ** plate: its sizes, period l = the distance to the nearest other stub.
 ** Inside a gap of that plate the Bloch wave is evanescent, u(x2 + l) =
 ** lambda u(x2) with |lambda| = exp(-Im k l).  Im k comes from the stub's
-** scattering of SH0 alone (Part 11, one stub centred at x2 = 0 in the
+** scattering of SH0 alone (Part 9, one stub centred at x2 = 0 in the
 ** infinite plate): u = e^{-ikx} + r e^{ikx} upstream, t e^{-ikx} downstream
 ** (r is the same from both sides: a stub is mirror-symmetric in x2).  The
 ** one-mode transfer matrix of the cell [-l/2, l/2] then gives
@@ -5746,10 +5748,10 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 /* ---------------------------------------------------------------------- */
 /*
 ** Every Bloch wave of the periodic cell at a real frequency, evanescent ones
-** included, from Part 11's multimodal scattering of one cell.
+** included, from Part 9's multimodal scattering of one cell.
 **
 ** The cell's S-matrix.  The cell [-l/2, l/2] (its stubs centred at 0) is
-** Part 11's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
+** Part 9's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
 ** In the plate's M modes, with a (b) the amplitudes of the waves towards
 ** +x2 (-x2) at the left boundary x2 = -l/2 and a', b' at the right one,
 **   b = S11 a + S12 b',   a' = S21 a + S22 b'.
@@ -5787,7 +5789,7 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 ** 1 / lambda.  A wave is forward (towards +x2) when
 **   p + d > 0,   d = -ln |lambda|  (its decay towards +x2 over one cell),
 **   p = sum_m N_m Re(z_m conj(a_m + b_m)(a_m - b_m)) / sum_m N_m |z_m| (|a_m|^2 + |b_m|^2),
-** z_m = (1 + i eta) beta_m: p in [-1, 1] is its power along +x2 (Part 11's
+** z_m = (1 + i eta) beta_m: p in [-1, 1] is its power along +x2 (Part 9's
 ** flux, per unit of its modal power scale).  In a lossless plate a wave
 ** with |lambda| != 1 carries no power (P(x + l) = |lambda|^2 P(x) = P(x)),
 ** so exactly one of p and d is nonzero and the other is rounding; with
@@ -6339,7 +6341,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 }
 
 /* ====================================================================== */
-/* Part 12b. Rainbow design: from a wanted stop map to a stub file        */
+/* Part 10b. Rainbow design: from a wanted stop map to a stub file        */
 /*           (issue 11; the paper's Section 4.1, last paragraph)          */
 /* ====================================================================== */
 /*
@@ -6696,10 +6698,10 @@ done:
   return rc;
 }
 
-#ifndef SHW_NO_MAIN /* Parts 9 and 10 make the program; the library ends here */
+#ifndef SHW_NO_MAIN /* Parts 11 and 12 make the program; the library ends here */
 
 /* ====================================================================== */
-/* Part 9. Output files                                                   */
+/* Part 11. Output files                                                   */
 /* ====================================================================== */
 /*
 ** The commit mechanism (issue 14).  Every output of a command is staged and
@@ -7219,7 +7221,7 @@ static void cell_text(const shw_cell *c, const shw_opts *o, const char *swept, c
 }
 
 /* ====================================================================== */
-/* Part 10. The command line                                              */
+/* Part 12. The command line                                              */
 /* ====================================================================== */
 
 /* Every flag, with its unit, default and allowed range: the single source
@@ -8288,7 +8290,7 @@ done:
 
 /* The plate of --case or --stubs, with --h, --mu, --rho.  *owned (out) is
 ** the stub array to free (NULL for a preset). */
-/* The M0 argument of Parts 11-12 for --basis and --M0: the edge basis
+/* The M0 argument of Parts 9-10 for --basis and --M0: the edge basis
 ** (default) at truncation M0, or the paper's extrapolated from M0, 2 M0. */
 static int cli_M0(const cli *a, int *M0, char *err)
 {
