@@ -17,14 +17,15 @@ status=0
 p1=$!
 ./test/check_valgrind.sh > build/ci-valgrind.txt 2>&1 &
 p2=$!
-wait $p1 || status=1
-cat build/ci-sanitize.txt
+# valgrind ends first (about 3 min against 5 for the sanitizers with the hostile
+# set): the compiler builds start then, beside the sanitizer run
 wait $p2 || status=1
-cat build/ci-valgrind.txt
-CHECK_CONFIGS="gcc:-O2 clang:-O2" ./test/check_compilers.sh || status=1
+CHECK_CONFIGS="gcc:-O2 clang:-O2" ./test/check_compilers.sh > build/ci-compilers.txt 2>&1 || status=1
+wait $p1 || status=1
+cat build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 ./test/fuzz/run_fuzz.sh 10 || status=1
 ./test/install_test.sh || status=1
 ./test/check_threads.sh || status=1
-rm -f build/ci-sanitize.txt build/ci-valgrind.txt
+rm -f build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 echo "check-ci: $([ $status = 0 ] && echo ok || echo FAILED) in $(($(date +%s) - t0)) s"
 exit $status

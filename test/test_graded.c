@@ -128,7 +128,7 @@ static void test_flat(void)
 {
   shw_plate p;
   shw_stub st[3];
-  shw_graded *g;
+  shw_graded *g = NULL;
   double R, T, worst = 0.0, f, k;
   int i, j, ok = 1;
   static const double x1s[4] = {-0.0025, 0.0, 0.001, 0.0025}, x2s[5] = {-1.0, -0.01, 0.0, 0.37, 5.0};
@@ -233,7 +233,7 @@ static void test_energy(void)
 /* Complex transmission coefficient t = u(0, X) exp(i k X) far to the right. */
 static cx trans_coef(const shw_plate *p, double f)
 {
-  shw_graded *g;
+  shw_graded *g = NULL;
   double R, T, X = 10.0, k = 2 * PI * f / sqrt(p->mu / p->rho);
   cx t;
   solve_RT(p, f, 0, &R, &T, &g);
@@ -460,7 +460,7 @@ static void test_periodic(void)
     printf("# Bloch wavenumber of the 40-cell solution (M0 = default) vs roots of the band solver at that k\n");
     printf("#   f [kHz]   kl/pi          rel. diff N=20   N=40      N=80      extrapolated\n");
     for (i = 0; i < 3; i++) {
-      shw_graded *g;
+      shw_graded *g = NULL;
       double c1, c2, im, K, x, y, z;
       solve_RT(&p, fs[i], 0, &R, &T, &g);
       bloch_cos(g, l, &c1, &c2, &im);
@@ -491,7 +491,7 @@ static void test_periodic(void)
           "|rel. diff| < 1e-4 at N = 40, shrinking with N, extrapolated < 1e-5");
   }
   {                                  /* in a gap the Bloch waves are evanescent: |cos kl| > 1 */
-    shw_graded *g;
+    shw_graded *g = NULL;
     double c1, c2, im;
     solve_RT(&p, 0.5 * (lo[0] + hi[0]), 0, &R, &T, &g);
     bloch_cos(g, l, &c1, &c2, &im);
@@ -516,7 +516,7 @@ static void graded_test_convergence(void)
   shw_plate_preset(1, &p, st, NULL);
   for (i = 0; i < 3; i++)
     for (k = 0; k < 4; k++) {
-      shw_graded *g;
+      shw_graded *g = NULL;
       double R, T;
       solve_RT(&p, fs[i], Ms[k], &R, &T, &g);
       for (j = 0; j < 2; j++) u[i][j][k] = c_abs(field(g, 0.0, xs[j]));
@@ -524,7 +524,7 @@ static void graded_test_convergence(void)
     }
   for (i = 0; i < 3; i++)
     for (k = 0; k < 3; k++) {
-      shw_graded *g;
+      shw_graded *g = NULL;
       double R, T;
       solve_RT(&p, fs[i], -Ms[k], &R, &T, &g);
       for (j = 0; j < 2; j++) ue[i][j][k] = c_abs(field(g, 0.0, xs[j]));
@@ -571,7 +571,7 @@ static void graded_test_sweep(void)
   check(rc == SHW_OK && worst < 1e-10, "sweep of case 1, 20-200 kHz in steps of 1 kHz, 5 receivers",
         "max |R + T - 1| = %.1e", worst);
   {                                  /* the sweep agrees with single solves */
-    shw_graded *g;
+    shw_graded *g = NULL;
     double RR, TT, d = 0.0;
     int r;
     solve_RT(&p, f[100], 0, &RR, &TT, &g);
@@ -602,7 +602,7 @@ static void test_input(void)
   const char *tmp = "test_graded_tmp.csv";
   shw_stub st[SHW_PRESET_NSTUBS], *rd = NULL, bad[2];
   shw_plate p;
-  shw_graded *g;
+  shw_graded *g = NULL;
   char err[SHW_ERRLEN];
   int rc, n = -1;
   double re, im;
