@@ -694,7 +694,7 @@ static void test_order_and_continuity(void)
 {
   shw_stub st[SHW_PRESET_NSTUBS], sh[SHW_PRESET_NSTUBS];
   shw_plate p, q;
-  shw_graded *g1, *g2;
+  shw_graded *g1 = NULL, *g2 = NULL;
   double R, T, d = 0.0, jump[2];
   int i, k, M0s[2] = {8, 32};
   shw_plate_preset(1, &p, st, NULL);
