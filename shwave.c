@@ -40,7 +40,7 @@
 ** wrong, the code follows the derivation and the README's errata say why.
 */
 #if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
-#define _POSIX_C_SOURCE 200809L /* Part 11: stat, open, fdopen, getpid (the library itself is C99 only) */
+#define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 11 (the library itself is C99 only) */
 #endif
 #include <float.h>
 #include <math.h>
@@ -57,7 +57,7 @@
 ** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
 #define SHW_NMAX 1000
 
-/* Part 5b's default: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
+/* The default of Part 5b: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
 ** (the unequal-stub cell of the tests to ~1e-9, the paper's to ~1e-10). */
 #define EDGE_NA_DEFAULT 8
 
@@ -504,7 +504,7 @@ typedef struct solver {
   struct esolver *edge; /* the corner-exact formulation (Part 5b) instead, or NULL */
 } solver;
 
-/* Part 5b's solver, used in place of Parts 4-5 when the options ask for it. */
+/* The solver of Part 5b, used in place of Parts 4-5 when the options ask for it. */
 struct esolver;
 static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, struct esolver **out,
                        char *err);
@@ -559,7 +559,7 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
     solver_free(s);
     return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
   }
-  if (o->basis == SHW_BASIS_EDGE) {  /* Part 5b: the mouth functions replace Parts 3-5 */
+  if (o->basis == SHW_BASIS_EDGE) {  /* the mouth functions of Part 5b replace Parts 3-5 */
     int na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT, nb = na / 2;
     if ((rc = esolver_new(c, s->k, na, nb, 2.0 * PI * o->fmax, &s->edge, err)) != SHW_OK) {
       solver_free(s);
@@ -1779,7 +1779,7 @@ static int polish_root(solver *s, int block, double a, double b, double tol_abs,
     return 1;
   }
   if (Ja != Jb && !use_unreduced) return -1;
-  if (s->edge) return 0;  /* Part 5b has no pole-free determinant: bisect on the count */
+  if (s->edge) return 0;  /* no pole-free determinant in Part 5b: bisect on the count */
   da = unreduced_det(s, a, block);
   db = unreduced_det(s, b, block);
   fa = det_value(da.mant.re, da.exp2, db.exp2);
@@ -2564,7 +2564,7 @@ static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, in
   m->block = blocks[0];
   for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
   if (force >= 0) m->block = force;
-  if (s.edge) {  /* Part 5b: the mouth tractions, then the paper's fields from them */
+  if (s.edge) {  /* the mouth tractions of Part 5b, then the paper's fields from them */
     rc = edge_mode(s.edge, m, om, err);
     solver_free(&s);
     if (rc != SHW_OK) { shw_mode_free(m); return rc; }

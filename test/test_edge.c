@@ -368,17 +368,19 @@ static void test_edge_cli(void)
 
 /* shw_gaps with the corner-exact basis: Fig. 2(a)'s first gap lies between
 ** band 1's maximum and band 2's minimum, both at the zone edge, so its edges
-** are the converged roots 1 and 2 at kl = pi (data/converged_fig2a_k1.csv:
-** 132570.518165, 159942.499687 Hz), to the golden-section search's 1e-9. */
+** are the converged roots 1 and 2 at kl = pi (read from
+** data/converged_fig2a_k1.csv), to the golden-section search's 1e-9. */
 static void test_edge_gaps(void)
 {
   shw_cell c = te_cell(0.2, 0.2, 0.2, 0.2);
   shw_opts o = te_opts(8, 200e3);
   shw_gap *g = NULL;
   int ng = 0, ok;
-  char err[SHW_ERRLEN];
-  ok = shw_gaps(&c, &o, 0.0, 1.0, 11, &g, &ng, err) == SHW_OK && ng >= 1;
-  check(ok && fabs(g[0].lo - 132570.518165) < 2e-4 && fabs(g[0].hi - 159942.499687) < 2e-4 && g[0].band == 1,
+  double fg[64], eg[64];
+  char err[SHW_ERRLEN], pg[64];
+  ok = read_converged("data/converged_fig2a_k1.csv", fg, eg, pg, 64) >= 2;
+  ok = ok && shw_gaps(&c, &o, 0.0, 1.0, 11, &g, &ng, err) == SHW_OK && ng >= 1;
+  check(ok && fabs(g[0].lo - fg[0]) < 2e-4 && fabs(g[0].hi - fg[1]) < 2e-4 && g[0].band == 1,
         "Part 5b: gaps --basis edge: Fig. 2(a)'s first gap edges = the converged roots at kl = pi",
         "%.6f - %.6f Hz", ok ? g[0].lo : 0.0, ok ? g[0].hi : 0.0);
   free(g);
