@@ -8409,186 +8409,300 @@ static int vtk_source(const shw_graded *g, const shw_plate *p, double z, double 
   return shw_graded_field(g, *ze, x, &re, &im, NULL) == SHW_OK;
 }
 
-static int cmd_graded(const cli *a, char *err)
+/* The solid's height range: *top is the plate's upper face h or the top of
+** its tallest upper stub, *bot the lower face -h or the bottom of its
+** deepest lower stub. */
+static void plate_extent(const shw_plate *p, double *top, double *bot)
+{
+  int i;
+  *top = p->h;
+  *bot = -p->h;
+  for (i = 0; i < p->nstubs; i++) {
+    *top = fmax(*top, p->h + (p->stubs[i].w_up > 0 ? p->stubs[i].d_up : 0));
+    *bot = fmin(*bot, -p->h - (p->stubs[i].w_down > 0 ? p->stubs[i].d_down : 0));
+  }
+}
+
+/* The grid of graded --field: x2 = xa + dx i (i < nx) from xa to xb on the
+** mid-plane, and nz rows from bot to top for the VTK grid. */
+typedef struct {
+  double xa, xb, dx, top, bot;
+  int nx, nz;
+} field_win;
+
+/* graded: the flag combinations (which flags go with --field, --stop, --out).
+** Returns SHW_OK or SHW_EINPUT naming the flag. */
+static int graded_flags_ok(const cli *a, char *err)
+{
+  if (a->set[F_FIELD] && a->set[F_STOP]) return fail(err, SHW_EINPUT, "--field and --stop do not go together");
+  if (a->set[F_DELTAC] && !a->set[F_STOP]) return fail(err, SHW_EINPUT, "--delta-c needs --stop");
+  if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_VTK]))
+    return fail(err, SHW_EINPUT, "--%s needs --field (the field at one frequency)", a->set[F_CSV] ? "csv" : "vtk");
+  if (a->set[F_FIELD] && (a->set[F_FMIN] || a->set[F_FMAX] || a->set[F_DF] || a->set[F_RECEIVERS]))
+    return fail(err, SHW_EINPUT, "--%s is not used with --field (one frequency, the whole field)",
+                a->set[F_FMIN] ? "fmin" : a->set[F_FMAX] ? "fmax" : a->set[F_DF] ? "df" : "receivers");
+  return SHW_OK;
+}
+
+/* graded --field --csv: CSV x_m,abs_u,re_u,im_u of the solved field g on the
+** mid-plane x1 = 0 at the nx points of w.  Returns a status. */
+static int graded_field_csv(const cli *a, const shw_graded *g, const field_win *w, char *err)
+{
+  outfile of;
+  int i, rc;
+  if ((rc = out_open(&of, a->s[F_CSV], "--csv", err)) != SHW_OK) return rc;
+  fprintf(of.f, "x_m,abs_u,re_u,im_u\n");
+  for (i = 0; i < w->nx; i++) {
+    double re, im, x = w->xa + w->dx * i;
+    shw_graded_field(g, 0.0, x, &re, &im, NULL);
+    fprintf(of.f, "%.9g,%.9g,%.9g,%.9g\n", x, hypot(re, im), re, im);
+  }
+  return out_close(&of, "--csv", err);
+}
+
+/* graded --field --vtk: re_u, im_u, abs_u of the solved field g on the nx by
+** nz grid of w (points just outside the solid take their nearest plate value,
+** vtk_source).  Returns a status. */
+static int graded_field_vtk(const cli *a, const shw_graded *g, const shw_plate *p, const field_win *w, char *err)
+{
+  static const char *const vn[3] = {"re_u", "im_u", "abs_u"};
+  outfile of;
+  vtk_grid vg;
+  double *vals;
+  char head[160];
+  int i, iz, rc, nx = w->nx, nz = w->nz;
+  if ((rc = out_open(&of, a->s[F_VTK], "--vtk", err)) != SHW_OK) return rc;
+  if (!(vals = malloc(sizeof(double) * 3 * (size_t)nx * nz))) return fail(err, SHW_ENOMEM, "out of memory");
+  vg.xa = w->xa; vg.dx = w->dx; vg.nx = nx; vg.bot = w->bot; vg.top = w->top; vg.nz = nz;
+  for (iz = 0; iz < nz; iz++)
+    for (i = 0; i < nx; i++) {
+      double re = 0.0, im = 0.0, ze;
+      size_t q = (size_t)iz * nx + i;
+      if (vtk_source(g, p, vtk_z(&vg, iz), vtk_x(&vg, i), &ze)) shw_graded_field(g, ze, vtk_x(&vg, i), &re, &im, NULL);
+      vals[q] = re; vals[(size_t)nx * nz + q] = im; vals[2 * (size_t)nx * nz + q] = hypot(re, im);
+    }
+  snprintf(head, sizeof head, "shwave %s graded plate field at f = %.9g Hz (|u| / |u_inc|)", SHW_VERSION, a->v[F_FIELD]);
+  vtk_write(of.f, head, &vg, graded_inside, g, 3, vn, vals);
+  free(vals);
+  return out_close(&of, "--vtk", err);
+}
+
+/* graded --field --svg: |u| and Re u of the solved field g along the
+** mid-plane x1 = 0 over w, with the stubs' outline.  Returns a status. */
+static int graded_field_svg(const cli *a, const shw_graded *g, const shw_plate *p, const field_win *w, const char *title,
+                            char *err)
+{
+  outfile of;
+  svg gsv;
+  double *xs, *ys, *rs, umax = 0;
+  char sub[160];
+  int i, rc, nx = w->nx;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  xs = malloc(sizeof(double) * nx); ys = malloc(sizeof(double) * nx); rs = malloc(sizeof(double) * nx);
+  if (!xs || !ys || !rs) { free(xs); free(ys); free(rs); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nx; i++) {
+    double re, im;
+    xs[i] = w->xa + w->dx * i;
+    shw_graded_field(g, 0.0, xs[i], &re, &im, NULL);
+    ys[i] = hypot(re, im);
+    rs[i] = re;
+    umax = fmax(umax, ys[i]);
+  }
+  snprintf(sub, sizeof sub, "f = %.4g kHz: |u| / |u_inc| (line) and Re u (thin) on the mid-plane x1 = 0; stubs in grey",
+           a->v[F_FIELD] / 1e3);
+  svg_begin(&gsv, of.f, 760, 420, w->xa, w->xb, -1.1 * umax, 1.25 * umax, title, sub, "x2 [m]", "u / u_inc");
+  svg_stub_profile(&gsv, p);
+  svg_line(&gsv, nx, xs, rs, NULL, "#9ecae1", 0.8);
+  svg_line(&gsv, nx, xs, ys, NULL, "#08519c", 1.6);
+  svg_end(&gsv);
+  free(xs); free(ys); free(rs);
+  return out_close(&of, "--svg", err);
+}
+
+/* graded --field: the field at one frequency (Fig. 7).  Checks the flags, the
+** grid and the cost, solves once (shw_graded_solve_eta) and writes --csv,
+** --vtk and --svg in that order, stopping at the first failure.  Returns a
+** status. */
+static int graded_field(const cli *a, const shw_plate *p, double eta, int M0, const char *title, char *err)
+{
+  shw_graded *g;
+  field_win w;
+  double lo, hi, secs, bytes;
+  int rc;
+  if (a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out is not used with --field: give --vtk, --csv or --svg");
+  if ((rc = plate_freq_ok(p, a->v[F_FIELD], "--field", err)) != SHW_OK) return rc;
+  stub_span(p, &lo, &hi);
+  w.xa = lo - 0.1 * (hi - lo + 0.1);
+  w.xb = hi + 0.1 * (hi - lo + 0.1);
+  plate_extent(p, &w.top, &w.bot);
+  w.dx = 2 * p->h / 10;  /* 10 points across the plate */
+  if ((rc = grid_size(w.xb - w.xa, w.dx, 0.0, 1, "--field", "the mid-plane line (10 points per plate thickness)", &w.nx, err)) != SHW_OK ||
+      (rc = grid_size(w.top - w.bot, w.dx, 0.5, a->set[F_VTK] ? w.nx : 1, "--field", "the VTK grid (10 points per plate thickness)",
+                      &w.nz, err)) != SHW_OK)
+    return rc;
+  cost_plate(p, M0, 1, &secs, &bytes);
+  if ((rc = cost_gate(a, secs, bytes, a->set[F_CASE] ? "--M0" : "--stubs", "the field at one frequency", err)) != SHW_OK) return rc;
+  if ((rc = shw_graded_solve_eta(p, eta, a->v[F_FIELD], M0, &g, err)) != SHW_OK) return rc;
+  if (a->set[F_CSV]) rc = graded_field_csv(a, g, &w, err);
+  if (a->set[F_VTK] && rc == SHW_OK) rc = graded_field_vtk(a, g, p, &w, err);
+  if (a->set[F_SVG] && rc == SHW_OK) rc = graded_field_svg(a, g, p, &w, title, err);
+  shw_graded_free(g);
+  return rc;
+}
+
+/* graded sweep (--out, --stop): the first and last of the nf frequencies f
+** inside the plate's range, and the cost of the sweep under the gate.
+** Returns a status naming the flag. */
+static int graded_sweep_ok(const cli *a, const shw_plate *p, int M0, const double *f, int nf, char *err)
+{
+  double secs, bytes;
+  int rc;
+  if ((rc = plate_freq_ok(p, f[0], a->set[F_FMIN] ? "--fmin" : "--fmax", err)) != SHW_OK ||
+      (rc = plate_freq_ok(p, f[nf - 1], a->set[F_FMAX] ? "--fmax" : "--fmin", err)) != SHW_OK)
+    return rc;
+  cost_plate(p, M0, nf * (a->set[F_STOP] && a->set[F_OUT] ? 2.0 : 1.0), &secs, &bytes);
+  return cost_gate(a, secs, bytes, a->set[F_DF] ? "--df" : a->set[F_M0] ? "--M0" : a->set[F_CASE] ? "--case" : "--stubs",
+                   "the frequency sweep", err);
+}
+
+/* graded --stop --svg: the simulated stop locations xstop (circles) and the
+** predicted xpred (line) against frequency; a negative entry is "none".
+** Returns a status. */
+static int graded_stop_svg(const cli *a, const shw_plate *p, int nf, const double *f, const double *xstop, const double *xpred,
+                           double dc, const char *title, char *err)
+{
+  outfile of;
+  svg gsv;
+  char sub[128];
+  double lo, hi, *fk;
+  int j, rc, *ok;
+  stub_span(p, &lo, &hi);
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  fk = malloc(sizeof(double) * nf);
+  ok = malloc(sizeof(int) * nf);
+  if (!fk || !ok) { free(fk); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
+  snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g (circles); line: predicted from the local gaps", dc);
+  svg_begin(&gsv, of.f, 640, 480, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, hi * 1.05, title, sub, "frequency f [kHz]",
+            "stop location x_stop [m]");
+  for (j = 0; j < nf; j++)
+    if (xstop[j] >= 0) svg_marker(&gsv, f[j] / 1e3, xstop[j], 'S', "#1f5fbf");
+  for (j = 0; j < nf; j++) { fk[j] = f[j] / 1e3; ok[j] = xpred[j] >= 0; }
+  svg_line(&gsv, nf, fk, xpred, ok, "#c0392b", 1.5);
+  svg_legend(&gsv, 0, 'S', "#1f5fbf", "simulated");
+  svg_legend(&gsv, 1, '-', "#c0392b", "predicted (local Im k)");
+  svg_end(&gsv);
+  free(fk); free(ok);
+  return out_close(&of, "--svg", err);
+}
+
+/* graded --stop: where each of the nf frequencies f stops (Fig. 8), by the
+** library's shw_graded_stop_eta; CSV f_Hz,x_stop_m,x_stop_pred_m (empty
+** where none) and the --svg picture.  Returns a status. */
+static int graded_stop(const cli *a, const shw_plate *p, double eta, int M0, const double *f, int nf, const char *title,
+                       char *err)
+{
+  outfile of;
+  double *xstop, *xpred, dc = a->set[F_DELTAC] ? a->v[F_DELTAC] : 0.01, xa, step;
+  int j, rc, nx;
+  stop_grid(p, &xa, &step, &nx);  /* issue 14: the sampling of shw_graded_stop, times the frequencies, checked before the work */
+  if ((double)nx * nf > CLI_GRIDMAX)
+    return fail(err, SHW_EINPUT, "--stop: the scan along the plate (%d points) times %d frequencies is more than %.0f values", nx, nf,
+                CLI_GRIDMAX);
+  xstop = malloc(sizeof(double) * nf);
+  xpred = malloc(sizeof(double) * nf);
+  if (!xstop || !xpred) { free(xstop); free(xpred); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
+  rc = shw_graded_stop_eta(p, eta, M0, nf, f, dc, xstop, xpred, err);
+  if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
+    fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
+    for (j = 0; j < nf; j++) {
+      fprintf(of.f, "%.9g,", f[j]);
+      if (xstop[j] >= 0) fprintf(of.f, "%.6g", xstop[j]);
+      fprintf(of.f, ",");
+      if (xpred[j] >= 0) fprintf(of.f, "%.6g", xpred[j]);
+      fprintf(of.f, "\n");
+    }
+    rc = out_close(&of, "--stop", err);
+  }
+  if (rc == SHW_OK && a->set[F_SVG]) rc = graded_stop_svg(a, p, nf, f, xstop, xpred, dc, title, err);
+  free(xstop); free(xpred);
+  return rc;
+}
+
+/* The response of a graded sweep at nrx receivers: |u| at receiver i and
+** frequency j in absu[j nrx + i], the power fractions R[j], T[j]; eta > 0
+** adds the absorbed A = 1 - R - T. */
+typedef struct {
+  const double *f, *absu, *R, *T, *xr;
+  const char (*names)[32];
+  int nf, nrx;
+  double eta;
+} graded_resp;
+
+/* graded --out --svg: one panel of |u| against frequency per receiver
+** (at most 12), like the paper's Fig. 6; with loss, R, T, A on top.
+** Returns a status. */
+static int graded_response_svg(const cli *a, const graded_resp *r, const char *title, char *err)
 {
   static const char *pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
-  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
-  shw_plate p;
-  double xr[MAXRX], x1r[MAXRX], *f = NULL, *absu = NULL, *R = NULL, *T = NULL, dc;
-  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss; 0 is the lossless run, byte for byte */
-  char names[MAXRX][32], title[160];
-  int rc, nrx = 0, nf = 0, i, j, M0 = 0;
+  static const char *const rta[3] = {"R (reflected)", "T (transmitted)", "A (absorbed)"};
+  static const char *const rtc[3] = {"#1f5fbf", "#2ca02c", "#c0392b"};
+  const double *f = r->f;
   outfile of;
-  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
-  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
-  if (a->set[F_FIELD] && a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--field and --stop do not go together"); goto done; }
-  if (a->set[F_DELTAC] && !a->set[F_STOP]) { rc = fail(err, SHW_EINPUT, "--delta-c needs --stop"); goto done; }
-  if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_VTK])) {
-    rc = fail(err, SHW_EINPUT, "--%s needs --field (the field at one frequency)", a->set[F_CSV] ? "csv" : "vtk");
-    goto done;
+  double *ys, *xs, PH = 150;
+  int i, j, q, rc, nf = r->nf, nrx = r->nrx, np = r->nrx < 12 ? r->nrx : 12, lossy = r->eta > 0.0;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  ys = malloc(sizeof(double) * nf);
+  xs = malloc(sizeof(double) * nf);
+  if (!ys || !xs) { free(ys); free(xs); return fail(err, SHW_ENOMEM, "out of memory"); }
+  svg_doc_begin(of.f, 700, 56 + PH * (np + lossy), title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
+  if (lossy) {  /* issue 10: R, T and the absorbed A = 1 - R - T on top */
+    svg gsv;
+    char lab[160];
+    snprintf(lab, sizeof lab, "power fractions with loss E = %g", r->eta);
+    svg_begin_panel(&gsv, of.f, np + 1, 50, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, 1.05, lab, NULL, "", "fraction");
+    for (q = 0; q < 3; q++) {
+      for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = q == 0 ? r->R[j] : q == 1 ? r->T[j] : 1.0 - r->R[j] - r->T[j]; }
+      svg_line(&gsv, nf, xs, ys, NULL, rtc[q], 1.3);
+      svg_legend(&gsv, q, '-', rtc[q], rta[q]);
+    }
+    svg_end(&gsv);
   }
-  if (a->set[F_FIELD] && (a->set[F_FMIN] || a->set[F_FMAX] || a->set[F_DF] || a->set[F_RECEIVERS])) {
-    rc = fail(err, SHW_EINPUT, "--%s is not used with --field (one frequency, the whole field)",
-              a->set[F_FMIN] ? "fmin" : a->set[F_FMAX] ? "fmax" : a->set[F_DF] ? "df" : "receivers");
-    goto done;
+  for (i = 0; i < np; i++) {
+    svg gsv;
+    char lab[160];
+    double umax = 0;
+    for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = r->absu[(size_t)j * nrx + i]; umax = fmax(umax, ys[j]); }
+    snprintf(lab, sizeof lab, "%s: x2 = %g m (max %.3g)", r->names[i], r->xr[i], umax);
+    svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * (i + lossy), 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
+                    umax > 0 ? 1.05 * umax : 1, lab, NULL, i + 1 == np ? "frequency f [kHz]" : "", "|u|");
+    svg_line(&gsv, nf, xs, ys, NULL, pal[i % 8], 1.3);
+    svg_end(&gsv);
   }
-  dc = a->set[F_DELTAC] ? a->v[F_DELTAC] : 0.01;
-  snprintf(title, sizeof title, "%s", a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1: graded stub height" : "Case 2: graded stub width")
-                                                     : "graded plate");
-  if (a->set[F_FIELD]) {  /* ---- the field at one frequency (Fig. 7) ---- */
-    shw_graded *g;
-    double xa, xb, lo, hi, top = p.h, bot = -p.h, dx;
-    int nx, nz, iz;
-    if (a->set[F_OUT]) { rc = fail(err, SHW_EINPUT, "--out is not used with --field: give --vtk, --csv or --svg"); goto done; }
-    if ((rc = plate_freq_ok(&p, a->v[F_FIELD], "--field", err)) != SHW_OK) goto done;
-    stub_span(&p, &lo, &hi);
-    xa = lo - 0.1 * (hi - lo + 0.1);
-    xb = hi + 0.1 * (hi - lo + 0.1);
-    for (i = 0; i < p.nstubs; i++) {
-      top = fmax(top, p.h + (p.stubs[i].w_up > 0 ? p.stubs[i].d_up : 0));
-      bot = fmin(bot, -p.h - (p.stubs[i].w_down > 0 ? p.stubs[i].d_down : 0));
-    }
-    dx = 2 * p.h / 10;  /* 10 points across the plate */
-    if ((rc = grid_size(xb - xa, dx, 0.0, 1, "--field", "the mid-plane line (10 points per plate thickness)", &nx, err)) != SHW_OK ||
-        (rc = grid_size(top - bot, dx, 0.5, a->set[F_VTK] ? nx : 1, "--field", "the VTK grid (10 points per plate thickness)", &nz,
-                        err)) != SHW_OK)
-      goto done;
-    {
-      double secs, bytes;
-      cost_plate(&p, M0, 1, &secs, &bytes);
-      if ((rc = cost_gate(a, secs, bytes, a->set[F_CASE] ? "--M0" : "--stubs", "the field at one frequency", err)) != SHW_OK) goto done;
-    }
-    if ((rc = shw_graded_solve_eta(&p, eta, a->v[F_FIELD], M0, &g, err)) != SHW_OK) goto done;
-    if (a->set[F_CSV] && rc == SHW_OK && (rc = out_open(&of, a->s[F_CSV], "--csv", err)) == SHW_OK) {
-      fprintf(of.f, "x_m,abs_u,re_u,im_u\n");
-      for (i = 0; i < nx; i++) {
-        double re, im, x = xa + dx * i;
-        shw_graded_field(g, 0.0, x, &re, &im, NULL);
-        fprintf(of.f, "%.9g,%.9g,%.9g,%.9g\n", x, hypot(re, im), re, im);
-      }
-      rc = out_close(&of, "--csv", err);
-    }
-    if (a->set[F_VTK] && rc == SHW_OK && (rc = out_open(&of, a->s[F_VTK], "--vtk", err)) == SHW_OK) {
-      vtk_grid vg;
-      double *vals = malloc(sizeof(double) * 3 * (size_t)nx * nz);
-      static const char *const vn[3] = {"re_u", "im_u", "abs_u"};
-      char head[160];
-      if (!vals) { shw_graded_free(g); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-      vg.xa = xa; vg.dx = dx; vg.nx = nx; vg.bot = bot; vg.top = top; vg.nz = nz;
-      for (iz = 0; iz < nz; iz++)
-        for (i = 0; i < nx; i++) {
-          double re = 0.0, im = 0.0, ze;
-          size_t q = (size_t)iz * nx + i;
-          if (vtk_source(g, &p, vtk_z(&vg, iz), vtk_x(&vg, i), &ze)) shw_graded_field(g, ze, vtk_x(&vg, i), &re, &im, NULL);
-          vals[q] = re; vals[(size_t)nx * nz + q] = im; vals[2 * (size_t)nx * nz + q] = hypot(re, im);
-        }
-      snprintf(head, sizeof head, "shwave %s graded plate field at f = %.9g Hz (|u| / |u_inc|)", SHW_VERSION, a->v[F_FIELD]);
-      vtk_write(of.f, head, &vg, graded_inside, g, 3, vn, vals);
-      free(vals);
-      rc = out_close(&of, "--vtk", err);
-    }
-    if (a->set[F_SVG] && rc == SHW_OK && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-      svg gsv;
-      double *xs = malloc(sizeof(double) * nx), *ys = malloc(sizeof(double) * nx), *rs = malloc(sizeof(double) * nx), umax = 0;
-      char sub[160];
-      if (!xs || !ys || !rs) { free(xs); free(ys); free(rs); shw_graded_free(g); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-      for (i = 0; i < nx; i++) {
-        double re, im;
-        xs[i] = xa + dx * i;
-        shw_graded_field(g, 0.0, xs[i], &re, &im, NULL);
-        ys[i] = hypot(re, im);
-        rs[i] = re;
-        umax = fmax(umax, ys[i]);
-      }
-      snprintf(sub, sizeof sub, "f = %.4g kHz: |u| / |u_inc| (line) and Re u (thin) on the mid-plane x1 = 0; stubs in grey",
-               a->v[F_FIELD] / 1e3);
-      svg_begin(&gsv, of.f, 760, 420, xa, xb, -1.1 * umax, 1.25 * umax, title, sub, "x2 [m]", "u / u_inc");
-      svg_stub_profile(&gsv, &p);
-      svg_line(&gsv, nx, xs, rs, NULL, "#9ecae1", 0.8);
-      svg_line(&gsv, nx, xs, ys, NULL, "#08519c", 1.6);
-      svg_end(&gsv);
-      free(xs); free(ys); free(rs);
-      rc = out_close(&of, "--svg", err);
-    }
-    shw_graded_free(g);
-    goto done;
-  }
-  if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) goto done;
-  if ((rc = plate_freq_ok(&p, f[0], a->set[F_FMIN] ? "--fmin" : "--fmax", err)) != SHW_OK ||
-      (rc = plate_freq_ok(&p, f[nf - 1], a->set[F_FMAX] ? "--fmax" : "--fmin", err)) != SHW_OK)
-    goto done;
-  {
-    double secs, bytes;
-    cost_plate(&p, M0, nf * (a->set[F_STOP] && a->set[F_OUT] ? 2.0 : 1.0), &secs, &bytes);
-    if ((rc = cost_gate(a, secs, bytes, a->set[F_DF] ? "--df" : a->set[F_M0] ? "--M0" : a->set[F_CASE] ? "--case" : "--stubs",
-                        "the frequency sweep", err)) != SHW_OK)
-      goto done;
-  }
-  if (a->set[F_STOP]) {  /* ---- where each frequency stops (Fig. 8) ---- */
-    double lo, hi, *xstop, *xpred;
-    stub_span(&p, &lo, &hi);
-    {  /* issue 14: the sampling of shw_graded_stop, times the frequencies, checked before the work */
-      double xa0, step0;
-      int nx0;
-      stop_grid(&p, &xa0, &step0, &nx0);
-      if ((double)nx0 * nf > CLI_GRIDMAX) {
-        rc = fail(err, SHW_EINPUT, "--stop: the scan along the plate (%d points) times %d frequencies is more than %.0f values", nx0, nf,
-                  CLI_GRIDMAX);
-        goto done;
-      }
-    }
-    xstop = malloc(sizeof(double) * nf);
-    xpred = malloc(sizeof(double) * nf);
-    if (!xstop || !xpred) { free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    if (!a->set[F_QUIET]) {
-      double xa, step;
-      int nx;
-      stop_grid(&p, &xa, &step, &nx);
-      fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
-    }
-    rc = shw_graded_stop_eta(&p, eta, M0, nf, f, dc, xstop, xpred, err);
-    if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
-      fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
-      for (j = 0; j < nf; j++) {
-        fprintf(of.f, "%.9g,", f[j]);
-        if (xstop[j] >= 0) fprintf(of.f, "%.6g", xstop[j]);
-        fprintf(of.f, ",");
-        if (xpred[j] >= 0) fprintf(of.f, "%.6g", xpred[j]);
-        fprintf(of.f, "\n");
-      }
-      rc = out_close(&of, "--stop", err);
-    }
-    if (rc == SHW_OK && a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-      svg gsv;
-      char sub[128];
-      double *fk = malloc(sizeof(double) * nf);
-      int *ok = malloc(sizeof(int) * nf);
-      if (!fk || !ok) { free(fk); free(ok); free(xstop); free(xpred); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-      snprintf(sub, sizeof sub, "x_stop: beyond it |u(x2, 0)| / |u_inc| < %g (circles); line: predicted from the local gaps", dc);
-      svg_begin(&gsv, of.f, 640, 480, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, hi * 1.05, title, sub, "frequency f [kHz]",
-                "stop location x_stop [m]");
-      for (j = 0; j < nf; j++)
-        if (xstop[j] >= 0) svg_marker(&gsv, f[j] / 1e3, xstop[j], 'S', "#1f5fbf");
-      for (j = 0; j < nf; j++) { fk[j] = f[j] / 1e3; ok[j] = xpred[j] >= 0; }
-      svg_line(&gsv, nf, fk, xpred, ok, "#c0392b", 1.5);
-      svg_legend(&gsv, 0, 'S', "#1f5fbf", "simulated");
-      svg_legend(&gsv, 1, '-', "#c0392b", "predicted (local Im k)");
-      svg_end(&gsv);
-      free(fk); free(ok);
-      rc = out_close(&of, "--svg", err);
-    }
-    free(xstop); free(xpred);
-    if (rc != SHW_OK || !a->set[F_OUT]) goto done;
-  }
-  /* ---- the response at the receivers (Fig. 6) ---- */
-  if ((rc = cli_receivers(a, xr, names, &nrx, err)) != SHW_OK) goto done;
+  fputs("</svg>\n", of.f);
+  free(ys); free(xs);
+  return out_close(&of, "--svg", err);
+}
+
+/* graded --out: the response at the receivers (Fig. 6) over the nf
+** frequencies f, by the library's shw_graded_sweep_eta; CSV f_Hz,<one
+** column per receiver>,R,T[,A] and (without --stop) the --svg panels.
+** Returns a status. */
+static int graded_response(const cli *a, const shw_plate *p, double eta, int M0, const double *f, int nf, const char *title,
+                           char *err)
+{
+  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T;
+  char names[MAXRX][32];
+  outfile of;
+  int rc, i, j, nrx = 0;
+  if ((rc = cli_receivers(a, xr, names, &nrx, err)) != SHW_OK) return rc;
   for (i = 0; i < nrx; i++) x1r[i] = 0.0;
   absu = malloc(sizeof(double) * (size_t)nf * nrx);
   R = malloc(sizeof(double) * nf);
   T = malloc(sizeof(double) * nf);
   if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
-  if ((rc = shw_graded_sweep_eta(&p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+  if ((rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -8607,44 +8721,40 @@ static int cmd_graded(const cli *a, char *err)
     else fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
-  if (a->set[F_SVG] && !a->set[F_STOP] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-    /* one panel per receiver, stacked, like the paper's Fig. 6 */
-    double *ys = malloc(sizeof(double) * nf), *xs = malloc(sizeof(double) * nf), PH = 150;
-    int np = nrx < 12 ? nrx : 12;
-    if (!ys || !xs) { free(ys); free(xs); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    svg_doc_begin(of.f, 700, 56 + PH * (np + (eta > 0.0)), title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
-    if (eta > 0.0) {                   /* issue 10: R, T and the absorbed A = 1 - R - T on top */
-      svg gsv;
-      char lab[160];
-      static const char *const rta[3] = {"R (reflected)", "T (transmitted)", "A (absorbed)"};
-      static const char *const rtc[3] = {"#1f5fbf", "#2ca02c", "#c0392b"};
-      int q;
-      snprintf(lab, sizeof lab, "power fractions with loss E = %g", eta);
-      svg_begin_panel(&gsv, of.f, np + 1, 50, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, 1.05, lab, NULL, "", "fraction");
-      for (q = 0; q < 3; q++) {
-        for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = q == 0 ? R[j] : q == 1 ? T[j] : 1.0 - R[j] - T[j]; }
-        svg_line(&gsv, nf, xs, ys, NULL, rtc[q], 1.3);
-        svg_legend(&gsv, q, '-', rtc[q], rta[q]);
-      }
-      svg_end(&gsv);
-    }
-    for (i = 0; i < np; i++) {
-      svg gsv;
-      char lab[160];
-      double umax = 0;
-      for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = absu[(size_t)j * nrx + i]; umax = fmax(umax, ys[j]); }
-      snprintf(lab, sizeof lab, "%s: x2 = %g m (max %.3g)", names[i], xr[i], umax);
-      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * (i + (eta > 0.0)), 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
-                      umax > 0 ? 1.05 * umax : 1, lab, NULL, i + 1 == np ? "frequency f [kHz]" : "", "|u|");
-      svg_line(&gsv, nf, xs, ys, NULL, pal[i % 8], 1.3);
-      svg_end(&gsv);
-    }
-    fputs("</svg>\n", of.f);
-    free(ys); free(xs);
-    rc = out_close(&of, "--svg", err);
+  if (a->set[F_SVG] && !a->set[F_STOP]) {
+    graded_resp r;
+    r.f = f; r.absu = absu; r.R = R; r.T = T; r.xr = xr; r.names = (const char (*)[32])names;
+    r.nf = nf; r.nrx = nrx; r.eta = eta;
+    rc = graded_response_svg(a, &r, title, err);
   }
 done:
-  free(owned); free(f); free(absu); free(R); free(T);
+  free(absu); free(R); free(T);
+  return rc;
+}
+
+/* graded: the finite graded plate (Figs. 6-8).  Parses the plate (--case or
+** --stubs), then one of: --field (graded_field), or a sweep over frequency
+** with --stop (graded_stop) and/or --out (graded_response).  Returns a
+** status; the output files are committed by main. */
+static int cmd_graded(const cli *a, char *err)
+{
+  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
+  shw_plate p;
+  double *f = NULL;
+  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss; 0 is the lossless run, byte for byte */
+  char title[160];
+  int rc, nf = 0, M0 = 0;
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
+  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
+  if ((rc = graded_flags_ok(a, err)) != SHW_OK) goto done;
+  snprintf(title, sizeof title, "%s", a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1: graded stub height" : "Case 2: graded stub width")
+                                                     : "graded plate");
+  if (a->set[F_FIELD]) { rc = graded_field(a, &p, eta, M0, title, err); goto done; }
+  if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK || (rc = graded_sweep_ok(a, &p, M0, f, nf, err)) != SHW_OK) goto done;
+  if (a->set[F_STOP] && ((rc = graded_stop(a, &p, eta, M0, f, nf, title, err)) != SHW_OK || !a->set[F_OUT])) goto done;
+  rc = graded_response(a, &p, eta, M0, f, nf, title, err);
+done:
+  free(owned); free(f);
   return rc;
 }
 
