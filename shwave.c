@@ -8764,6 +8764,7 @@ done:
 
 #define MAXSNAP 12   /* --snapshots times (each may have a --vtk-series file) */
 #define MAXFREQS 64  /* --freqs values */
+#define PULSE_LATE_WARN 1e-4  /* rms of the last quarter period over the peak above which the wrap-around is warned of */
 
 /* A comma-separated list of numbers of flag id into x[<= max], each in [lo, hi]. */
 static int cli_list(const cli *a, int id, double *x, int max, double lo, double hi, int *n, char *err)
@@ -8784,137 +8785,211 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   return SHW_OK;
 }
 
-static int cmd_pulse(const cli *a, char *err)
+/* pulse: the flags that must or must not come together.  Returns SHW_OK or
+** SHW_EINPUT naming the flag. */
+static int pulse_flags_ok(const cli *a, char *err)
 {
-  static const char *pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
-  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
-  shw_plate p;
-  shw_pulse P;
-  double xr[MAXRX], x1r[MAXRX], ts[MAXSNAP], *u = NULL, *xs = NULL, *zs = NULL, late = 0.0, lo, hi;
-  double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -1.0, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 5.0;
-  double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
-  char names[MAXRX][32], title[200];
-  int rc, nrx = 0, nts = 0, i, j, n, M0 = 0;
-  outfile of;
   if (!a->set[F_F0]) return fail(err, SHW_EINPUT, "--f0 is required: the centre frequency of the burst [Hz]");
   if (!a->set[F_TMAX]) return fail(err, SHW_EINPUT, "--tmax is required: the length of the signal [s]");
   if (a->set[F_VTKSERIES] && !a->set[F_SNAPSHOTS]) return fail(err, SHW_EINPUT, "--vtk-series needs --snapshots (its times)");
   if (a->set[F_SNAPSHOTS] && a->set[F_RECEIVERS]) return fail(err, SHW_EINPUT, "--snapshots and --receivers do not go together");
-  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
-  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
-  if ((rc = shw_pulse_grid(&P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) {
+  return SHW_OK;
+}
+
+/* pulse: the synthesis grid *P of a cyc-cycle burst at --f0 from xsrc
+** (shw_pulse_grid), its band inside the plate's frequency range, and its
+** cost under the gate.  Returns a status naming the flag. */
+static int pulse_grid_ok(const cli *a, const shw_plate *p, int M0, double cyc, double xsrc, shw_pulse *P, char *err)
+{
+  double secs, bytes;
+  int rc;
+  if ((rc = shw_pulse_grid(P, a->v[F_F0], cyc, xsrc, a->v[F_TMAX], err)) != SHW_OK) {
     char tmp[SHW_ERRLEN];
     memcpy(tmp, err, SHW_ERRLEN);
-    fail(err, rc, "--tmax (with --f0 %g Hz, --cycles %g): %.200s", a->v[F_F0], cyc, tmp);
-    goto done;
+    return fail(err, rc, "--tmax (with --f0 %g Hz, --cycles %g): %.200s", a->v[F_F0], cyc, tmp);
   }
-  if ((rc = plate_freq_ok(&p, P.j0 / P.T, "--f0 (the lowest frequency of its band)", err)) != SHW_OK ||
-      (rc = plate_freq_ok(&p, (P.j0 + P.nf - 1) / P.T, "--f0 (the highest frequency of its band)", err)) != SHW_OK)
-    goto done;
-  {
-    double secs, bytes;
-    cost_plate(&p, M0, (double)P.nf * (a->set[F_VTKSERIES] ? 2.0 : 1.0) * COST_PULSE_FACTOR, &secs, &bytes);
-    if ((rc = cost_gate(a, secs, bytes, "--tmax", "the Fourier synthesis", err)) != SHW_OK) goto done;
+  if ((rc = plate_freq_ok(p, P->j0 / P->T, "--f0 (the lowest frequency of its band)", err)) != SHW_OK ||
+      (rc = plate_freq_ok(p, (P->j0 + P->nf - 1) / P->T, "--f0 (the highest frequency of its band)", err)) != SHW_OK)
+    return rc;
+  cost_plate(p, M0, (double)P->nf * (a->set[F_VTKSERIES] ? 2.0 : 1.0) * COST_PULSE_FACTOR, &secs, &bytes);
+  return cost_gate(a, secs, bytes, "--tmax", "the Fourier synthesis", err);
+}
+
+/* The run of one pulse command: the plate, its loss eta, the plate's modes
+** M0, the synthesis grid P of a cyc-cycle burst from x2 = xsrc, the pictures'
+** title. */
+typedef struct {
+  const shw_plate *p;
+  const shw_pulse *P;
+  double eta, cyc, xsrc;
+  int M0;
+  const char *title;
+} pulse_run;
+
+/* pulse --snapshots --svg: one panel per time ts[j] of u[j n + i] on the
+** mid-plane at x2 = xs[i] (i < n), from xa to xb.  Returns a status. */
+static int pulse_snapshots_svg(const cli *a, const pulse_run *r, int n, const double *xs, double xa, double xb, int nts,
+                               const double *ts, const double *u, char *err)
+{
+  outfile of;
+  double PH = 150, umax = 0;
+  int i, j, rc;
+  for (i = 0; i < n * nts; i++) umax = fmax(umax, fabs(u[i]));
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  svg_doc_begin(of.f, 760, 56 + PH * nts, r->title, "u on the mid-plane x1 = 0 along the plate, one panel per time; stubs in grey");
+  for (j = 0; j < nts; j++) {
+    svg gsv;
+    char lab[160];
+    snprintf(lab, sizeof lab, "t = %g ms", ts[j] * 1e3);
+    svg_begin_panel(&gsv, of.f, j + 1, 50 + PH * j, 760, PH, xa, xb, -1.1 * umax, 1.3 * umax, lab, NULL,
+                    j + 1 == nts ? "x2 [m]" : "", "u / u_inc");
+    svg_stub_profile(&gsv, r->p);
+    svg_line(&gsv, n, xs, u + (size_t)j * n, NULL, "#08519c", 1.0);
+    svg_end(&gsv);
   }
-  stub_span(&p, &lo, &hi);
-  snprintf(title, sizeof title, "%s: %g-cycle Gaussian burst at %g kHz from x2 = %g m",
-           a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
-  if (a->set[F_SNAPSHOTS] && (rc = cli_list(a, F_SNAPSHOTS, ts, MAXSNAP, 0.0, P.tmax, &nts, err)) != SHW_OK) goto done;
-  if (!a->set[F_QUIET])
-    fprintf(stderr, "shwave pulse: %d frequencies %.6g-%.6g kHz (df = %g Hz, period %g s), %d samples\n", P.nf,
-            P.j0 / P.T / 1e3, (P.j0 + P.nf - 1) / P.T / 1e3, 1.0 / P.T, P.T, P.nt);
-  if (a->set[F_SNAPSHOTS]) {  /* ---- u along the mid-plane at a few times (Fig. 10) ---- */
-    double xa, xb, dx = 2 * p.h / 5, umax = 0;
-    xa = fmin(xsrc, lo) - 0.05;
-    xb = hi + 0.1;
-    if ((rc = grid_size(xb - xa, dx, 0.0, nts, "--snapshots", "the mid-plane line (5 points per plate thickness) times the times",
-                        &n, err)) != SHW_OK)
-      goto done;
-    xs = malloc(sizeof(double) * n);
-    zs = calloc(n, sizeof(double));
-    u = malloc(sizeof(double) * (size_t)n * nts);
-    if (!xs || !zs || !u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    for (i = 0; i < n; i++) xs[i] = xa + dx * i;
-    if ((rc = shw_pulse_snapshots_eta(&p, eta, M0, &P, n, zs, xs, nts, ts, u, err)) != SHW_OK) goto done;
-    if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
-    fprintf(of.f, "x_m");
-    for (j = 0; j < nts; j++) fprintf(of.f, ",u_at_%gs", ts[j]);
+  fputs("</svg>\n", of.f);
+  return out_close(&of, "--svg", err);
+}
+
+/* pulse --vtk-series P: the 2-D field u at each time ts[j] as the VTK file
+** P_<j>.vtk on a grid of 4 points per plate thickness (points just outside
+** the solid take their nearest plate value).  Returns a status. */
+static int pulse_vtk_series(const cli *a, const pulse_run *r, int nts, const double *ts, char *err)
+{
+  static const char *const vn[1] = {"u"};
+  const shw_plate *p = r->p;
+  shw_graded *g = NULL;
+  outfile of;
+  vtk_grid vg;
+  double lo, hi, top, bot, *ze = NULL, *xe = NULL, *ue = NULL, *vals = NULL;
+  int i, j, rc, np = 0, nq, iz, *src = NULL;
+  stub_span(p, &lo, &hi);
+  plate_extent(p, &top, &bot);
+  vg.dx = 2 * p->h / 4;  /* 4 cells across the plate: the field at nf frequencies is costly */
+  vg.xa = lo - 0.1 * (hi - lo + 0.1);
+  if ((rc = grid_size(hi + 0.1 * (hi - lo + 0.1) - vg.xa, vg.dx, 0.0, 1, "--vtk-series", "the VTK grid's length", &vg.nx, err)) !=
+          SHW_OK ||
+      (rc = grid_size(top - bot, vg.dx, 0.5, vg.nx, "--vtk-series", "the VTK grid (4 points per plate thickness)", &vg.nz, err)) !=
+          SHW_OK)
+    return rc;
+  vg.bot = bot; vg.top = top;
+  nq = vg.nx * vg.nz;
+  if ((rc = shw_graded_solve(p, r->P->f0, 4, &g, err)) != SHW_OK) return rc;  /* for the geometry only */
+  ze = malloc(sizeof(double) * nq); xe = malloc(sizeof(double) * nq); src = malloc(sizeof(int) * nq);
+  vals = malloc(sizeof(double) * nq);
+  if (!ze || !xe || !src || !vals) rc = fail(err, SHW_ENOMEM, "out of memory");
+  for (iz = 0; rc == SHW_OK && iz < vg.nz; iz++)
+    for (i = 0; i < vg.nx; i++) {
+      double z;
+      src[iz * vg.nx + i] = -1;
+      if (vtk_source(g, p, vtk_z(&vg, iz), vtk_x(&vg, i), &z)) { ze[np] = z; xe[np] = vtk_x(&vg, i); src[iz * vg.nx + i] = np++; }
+    }
+  if (rc == SHW_OK && !(ue = malloc(sizeof(double) * (size_t)(np > 0 ? np : 1) * nts))) rc = fail(err, SHW_ENOMEM, "out of memory");
+  if (rc == SHW_OK && !a->set[F_QUIET]) fprintf(stderr, "shwave pulse: --vtk-series: %d points, %d times\n", np, nts);
+  if (rc == SHW_OK) rc = shw_pulse_snapshots_eta(p, r->eta, r->M0, r->P, np, ze, xe, nts, ts, ue, err);
+  for (j = 0; rc == SHW_OK && j < nts; j++) {
+    char path[1100], head[160];
+    snprintf(path, sizeof path, "%.1000s_%03d.vtk", a->s[F_VTKSERIES], j);
+    for (i = 0; i < nq; i++) vals[i] = src[i] < 0 ? 0.0 : ue[(size_t)j * np + src[i]];
+    if ((rc = out_open(&of, path, "--vtk-series", err)) != SHW_OK) break;
+    snprintf(head, sizeof head, "shwave %s pulse at t = %.9g s: u / u_inc (f0 = %.9g Hz, %g cycles)", SHW_VERSION, ts[j], r->P->f0,
+             r->cyc);
+    vtk_write(of.f, head, &vg, graded_inside, g, 1, vn, vals);
+    rc = out_close(&of, "--vtk-series", err);
+  }
+  shw_graded_free(g);
+  free(ze); free(xe); free(src); free(vals); free(ue);
+  return rc;
+}
+
+/* pulse --snapshots: u along the mid-plane at the nts times ts (Fig. 10),
+** by the library's shw_pulse_snapshots_eta, 5 points per plate thickness;
+** CSV x_m,u_at_<t>s,..., then --svg and --vtk-series.  Returns a status. */
+static int pulse_snapshots(const cli *a, const pulse_run *r, int nts, const double *ts, char *err)
+{
+  outfile of;
+  double lo, hi, xa, xb, dx = 2 * r->p->h / 5, *xs = NULL, *zs = NULL, *u = NULL;
+  int i, j, n, rc;
+  stub_span(r->p, &lo, &hi);
+  xa = fmin(r->xsrc, lo) - 0.05;
+  xb = hi + 0.1;
+  if ((rc = grid_size(xb - xa, dx, 0.0, nts, "--snapshots", "the mid-plane line (5 points per plate thickness) times the times", &n,
+                      err)) != SHW_OK)
+    return rc;
+  xs = malloc(sizeof(double) * n);
+  zs = calloc(n, sizeof(double));
+  u = malloc(sizeof(double) * (size_t)n * nts);
+  if (!xs || !zs || !u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  for (i = 0; i < n; i++) xs[i] = xa + dx * i;
+  if ((rc = shw_pulse_snapshots_eta(r->p, r->eta, r->M0, r->P, n, zs, xs, nts, ts, u, err)) != SHW_OK) goto done;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  fprintf(of.f, "x_m");
+  for (j = 0; j < nts; j++) fprintf(of.f, ",u_at_%gs", ts[j]);
+  fprintf(of.f, "\n");
+  for (i = 0; i < n; i++) {
+    fprintf(of.f, "%.9g", xs[i]);
+    for (j = 0; j < nts; j++) fprintf(of.f, ",%.9g", u[(size_t)j * n + i]);
     fprintf(of.f, "\n");
-    for (i = 0; i < n; i++) {
-      fprintf(of.f, "%.9g", xs[i]);
-      for (j = 0; j < nts; j++) fprintf(of.f, ",%.9g", u[(size_t)j * n + i]);
-      fprintf(of.f, "\n");
-    }
-    if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
-    for (i = 0; i < n * nts; i++) umax = fmax(umax, fabs(u[i]));
-    if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-      double PH = 150;
-      svg_doc_begin(of.f, 760, 56 + PH * nts, title, "u on the mid-plane x1 = 0 along the plate, one panel per time; stubs in grey");
-      for (j = 0; j < nts; j++) {
-        svg gsv;
-        char lab[160];
-        snprintf(lab, sizeof lab, "t = %g ms", ts[j] * 1e3);
-        svg_begin_panel(&gsv, of.f, j + 1, 50 + PH * j, 760, PH, xa, xb, -1.1 * umax, 1.3 * umax, lab, NULL,
-                        j + 1 == nts ? "x2 [m]" : "", "u / u_inc");
-        svg_stub_profile(&gsv, &p);
-        svg_line(&gsv, n, xs, u + (size_t)j * n, NULL, "#08519c", 1.0);
-        svg_end(&gsv);
-      }
-      fputs("</svg>\n", of.f);
-      rc = out_close(&of, "--svg", err);
-    }
-    if (rc == SHW_OK && a->set[F_VTKSERIES]) {  /* the 2-D field at the same times, one VTK file each */
-      shw_graded *g = NULL;
-      vtk_grid vg;
-      double top = p.h, bot = -p.h, *ze = NULL, *xe = NULL, *ue = NULL, *vals = NULL;
-      int np = 0, nq, iz, *src = NULL;
-      static const char *const vn[1] = {"u"};
-      for (i = 0; i < p.nstubs; i++) {
-        top = fmax(top, p.h + (p.stubs[i].w_up > 0 ? p.stubs[i].d_up : 0));
-        bot = fmin(bot, -p.h - (p.stubs[i].w_down > 0 ? p.stubs[i].d_down : 0));
-      }
-      vg.dx = 2 * p.h / 4;  /* 4 cells across the plate: the field at nf frequencies is costly */
-      vg.xa = lo - 0.1 * (hi - lo + 0.1);
-      if ((rc = grid_size(hi + 0.1 * (hi - lo + 0.1) - vg.xa, vg.dx, 0.0, 1, "--vtk-series", "the VTK grid's length", &vg.nx,
-                          err)) != SHW_OK ||
-          (rc = grid_size(top - bot, vg.dx, 0.5, vg.nx, "--vtk-series", "the VTK grid (4 points per plate thickness)", &vg.nz,
-                          err)) != SHW_OK)
-        goto done;
-      vg.bot = bot; vg.top = top;
-      nq = vg.nx * vg.nz;
-      if ((rc = shw_graded_solve(&p, P.f0, 4, &g, err)) != SHW_OK) goto done;  /* for the geometry only */
-      ze = malloc(sizeof(double) * nq); xe = malloc(sizeof(double) * nq); src = malloc(sizeof(int) * nq);
-      vals = malloc(sizeof(double) * nq);
-      if (!ze || !xe || !src || !vals) rc = fail(err, SHW_ENOMEM, "out of memory");
-      for (iz = 0; rc == SHW_OK && iz < vg.nz; iz++)
-        for (i = 0; i < vg.nx; i++) {
-          double z;
-          src[iz * vg.nx + i] = -1;
-          if (vtk_source(g, &p, vtk_z(&vg, iz), vtk_x(&vg, i), &z)) { ze[np] = z; xe[np] = vtk_x(&vg, i); src[iz * vg.nx + i] = np++; }
-        }
-      if (rc == SHW_OK && !(ue = malloc(sizeof(double) * (size_t)(np > 0 ? np : 1) * nts))) rc = fail(err, SHW_ENOMEM, "out of memory");
-      if (rc == SHW_OK && !a->set[F_QUIET]) fprintf(stderr, "shwave pulse: --vtk-series: %d points, %d times\n", np, nts);
-      if (rc == SHW_OK) rc = shw_pulse_snapshots_eta(&p, eta, M0, &P, np, ze, xe, nts, ts, ue, err);
-      for (j = 0; rc == SHW_OK && j < nts; j++) {
-        char path[1100], head[160];
-        snprintf(path, sizeof path, "%.1000s_%03d.vtk", a->s[F_VTKSERIES], j);
-        for (i = 0; i < nq; i++) vals[i] = src[i] < 0 ? 0.0 : ue[(size_t)j * np + src[i]];
-        if ((rc = out_open(&of, path, "--vtk-series", err)) != SHW_OK) break;
-        snprintf(head, sizeof head, "shwave %s pulse at t = %.9g s: u / u_inc (f0 = %.9g Hz, %g cycles)", SHW_VERSION, ts[j], P.f0, cyc);
-        vtk_write(of.f, head, &vg, graded_inside, g, 1, vn, vals);
-        rc = out_close(&of, "--vtk-series", err);
-      }
-      shw_graded_free(g);
-      free(ze); free(xe); free(src); free(vals); free(ue);
-    }
-    goto done;
   }
-  /* ---- signals at the receivers (Fig. 9) ---- */
-  if ((rc = cli_receivers(a, xr, names, &nrx, err)) != SHW_OK) goto done;
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if (a->set[F_SVG]) rc = pulse_snapshots_svg(a, r, n, xs, xa, xb, nts, ts, u, err);
+  if (rc == SHW_OK && a->set[F_VTKSERIES]) rc = pulse_vtk_series(a, r, nts, ts, err);  /* the 2-D field at the same times */
+done:
+  free(u); free(xs); free(zs);
+  return rc;
+}
+
+/* pulse --svg (receivers): the incident burst, then one panel per receiver
+** xr[i] of u[i P.nt + j] at t = j dt (j < n; at most 4000 points a panel).
+** Returns a status. */
+static int pulse_receivers_svg(const cli *a, const pulse_run *r, int nrx, const double *xr, int n, const double *u, char *err)
+{
+  static const char *pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  const shw_pulse *P = r->P;
+  outfile of;
+  double PH = 140, *tt, *yy;
+  int i, j, rc, np = nrx < 11 ? nrx + 1 : 12, m = 0, step = n / 4000 + 1;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  tt = malloc(sizeof(double) * n);
+  yy = malloc(sizeof(double) * n);
+  if (!tt || !yy) { free(tt); free(yy); return fail(err, SHW_ENOMEM, "out of memory"); }
+  svg_doc_begin(of.f, 760, 56 + PH * np, r->title, "incident signal at the source, then u on the mid-plane x1 = 0 at each receiver");
+  for (i = 0; i < np; i++) {
+    svg gsv;
+    char lab[160];
+    double ymax = 0;
+    for (j = 0, m = 0; j < n; j += step, m++) {
+      tt[m] = j * P->dt * 1e3;
+      yy[m] = i == 0 ? shw_burst(P->f0, r->cyc, j * P->dt) : u[(size_t)(i - 1) * P->nt + j];
+      ymax = fmax(ymax, fabs(yy[m]));
+    }
+    if (i == 0) snprintf(lab, sizeof lab, "incident at x2 = %g m", r->xsrc);
+    else snprintf(lab, sizeof lab, "x2 = %g m (max |u| %.3g)", xr[i - 1], ymax);
+    svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * i, 760, PH, 0, P->tmax * 1e3, ymax > 0 ? -1.1 * ymax : -1, ymax > 0 ? 1.1 * ymax : 1,
+                    lab, NULL, i + 1 == np ? "time t [ms]" : "", "u");
+    svg_line(&gsv, m, tt, yy, NULL, pal[i % 8], 0.8);
+    svg_end(&gsv);
+  }
+  fputs("</svg>\n", of.f);
+  free(tt); free(yy);
+  return out_close(&of, "--svg", err);
+}
+
+/* pulse (receivers): the signals u(t) on the mid-plane at the receivers
+** (Fig. 9), by the library's shw_pulse_run_eta, with the wrap-around
+** measure on stderr; CSV t_s,incident,u_at_<x>m,... up to tmax, and --svg.
+** Returns a status. */
+static int pulse_receivers(const cli *a, const pulse_run *r, char *err)
+{
+  const shw_pulse *P = r->P;
+  double xr[MAXRX], x1r[MAXRX], *u, late = 0.0;
+  char names[MAXRX][32];
+  outfile of;
+  int i, j, n, rc, nrx = 0;
+  if ((rc = cli_receivers(a, xr, names, &nrx, err)) != SHW_OK) return rc;
   for (i = 0; i < nrx; i++) { x1r[i] = 0.0; snprintf(names[i], 32, "u_at_%gm", xr[i]); }
-  u = malloc(sizeof(double) * (size_t)nrx * P.nt);
-  if (!u) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run_eta(&p, eta, M0, &P, nrx, x1r, xr, u, NULL, NULL, &late, err)) != SHW_OK) {
+  if (!(u = malloc(sizeof(double) * (size_t)nrx * P->nt))) return fail(err, SHW_ENOMEM, "out of memory");
+  if ((rc = shw_pulse_run_eta(r->p, r->eta, r->M0, P, nrx, x1r, xr, u, NULL, NULL, &late, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -8922,103 +8997,201 @@ static int cmd_pulse(const cli *a, char *err)
     }
     goto done;
   }
-  if (!a->set[F_QUIET] && late <= 1e-4)
+  if (!a->set[F_QUIET] && late <= PULSE_LATE_WARN)
     fprintf(stderr, "shwave pulse: rms over the last quarter of the period %.1e of the peak (bounds the wrap-around)\n", late);
-  if (late > 1e-4)
+  if (late > PULSE_LATE_WARN)
     fprintf(stderr, "shwave pulse: warning: the response has not decayed within the synthesis period %g s "
                     "(rms over its last quarter %.2g of the peak): the signal may carry wrap-around of that size; "
-                    "a longer --tmax helps\n", P.T, late);
-  n = (int)floor(P.tmax / P.dt * (1 + 1e-12)) + 1;
+                    "a longer --tmax helps\n", P->T, late);
+  n = (int)floor(P->tmax / P->dt * (1 + 1e-12)) + 1;  /* the samples in [0, tmax], tmax itself included despite rounding */
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "t_s,incident");
   for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
   fprintf(of.f, "\n");
   for (j = 0; j < n; j++) {
-    double t = j * P.dt;
-    fprintf(of.f, "%.9g,%.9g", t, shw_burst(P.f0, cyc, t));
-    for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", u[(size_t)i * P.nt + j]);
+    double t = j * P->dt;
+    fprintf(of.f, "%.9g,%.9g", t, shw_burst(P->f0, r->cyc, t));
+    for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", u[(size_t)i * P->nt + j]);
     fprintf(of.f, "\n");
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
-  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-    double PH = 140, *tt = malloc(sizeof(double) * n), *yy = malloc(sizeof(double) * n);
-    int np = nrx < 11 ? nrx + 1 : 12, m = 0, step = n / 4000 + 1;
-    if (!tt || !yy) { free(tt); free(yy); rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    svg_doc_begin(of.f, 760, 56 + PH * np, title, "incident signal at the source, then u on the mid-plane x1 = 0 at each receiver");
-    for (i = 0; i < np; i++) {
-      svg gsv;
-      char lab[160];
-      double ymax = 0;
-      for (j = 0, m = 0; j < n; j += step, m++) {
-        tt[m] = j * P.dt * 1e3;
-        yy[m] = i == 0 ? shw_burst(P.f0, cyc, j * P.dt) : u[(size_t)(i - 1) * P.nt + j];
-        ymax = fmax(ymax, fabs(yy[m]));
-      }
-      if (i == 0) snprintf(lab, sizeof lab, "incident at x2 = %g m", xsrc);
-      else snprintf(lab, sizeof lab, "x2 = %g m (max |u| %.3g)", xr[i - 1], ymax);
-      svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * i, 760, PH, 0, P.tmax * 1e3, ymax > 0 ? -1.1 * ymax : -1, ymax > 0 ? 1.1 * ymax : 1,
-                      lab, NULL, i + 1 == np ? "time t [ms]" : "", "u");
-      svg_line(&gsv, m, tt, yy, NULL, pal[i % 8], 0.8);
-      svg_end(&gsv);
-    }
-    fputs("</svg>\n", of.f);
-    free(tt); free(yy);
-    rc = out_close(&of, "--svg", err);
-  }
+  if (a->set[F_SVG]) rc = pulse_receivers_svg(a, r, nrx, xr, n, u, err);
 done:
-  free(owned); free(u); free(xs); free(zs);
+  free(u);
   return rc;
 }
 
-static int cmd_cg(const cli *a, char *err)
+/* pulse: a Gaussian tone burst through the graded plate (Figs. 9-10).
+** Parses the flags and the plate, checks the synthesis grid, then writes
+** either --snapshots (pulse_snapshots) or the receivers' signals
+** (pulse_receivers).  Returns a status; main commits the files. */
+static int cmd_pulse(const cli *a, char *err)
 {
-  static const char *pal[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
   shw_plate p;
   shw_pulse P;
-  double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *xr = NULL, fhi = 0, ymax = 0;
-  double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
-  double tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
+  pulse_run r;
+  double ts[MAXSNAP];
+  double xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -1.0, cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 5.0;
   double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
+  char title[200];
+  int rc, nts = 0, M0 = 0;
+  if ((rc = pulse_flags_ok(a, err)) != SHW_OK) return rc;
+  if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
+  if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
+  if ((rc = pulse_grid_ok(a, &p, M0, cyc, xsrc, &P, err)) != SHW_OK) goto done;
+  snprintf(title, sizeof title, "%s: %g-cycle Gaussian burst at %g kHz from x2 = %g m",
+           a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
+  if (a->set[F_SNAPSHOTS] && (rc = cli_list(a, F_SNAPSHOTS, ts, MAXSNAP, 0.0, P.tmax, &nts, err)) != SHW_OK) goto done;
+  if (!a->set[F_QUIET])
+    fprintf(stderr, "shwave pulse: %d frequencies %.6g-%.6g kHz (df = %g Hz, period %g s), %d samples\n", P.nf,
+            P.j0 / P.T / 1e3, (P.j0 + P.nf - 1) / P.T / 1e3, 1.0 / P.T, P.T, P.nt);
+  r.p = &p; r.P = &P; r.eta = eta; r.cyc = cyc; r.xsrc = xsrc; r.M0 = M0; r.title = title;
+  rc = a->set[F_SNAPSHOTS] ? pulse_snapshots(a, &r, nts, ts, err) : pulse_receivers(a, &r, err);
+done:
+  free(owned);
+  return rc;
+}
+
+/* The run of one cg command: the plate p (ns stubs), its loss eta and modes
+** M0, the nfq frequencies fq, and the cyc-cycle bursts from x2 = xsrc over
+** tmax that measure the time of flight. */
+typedef struct {
+  const shw_plate *p;
+  const double *fq;
+  double cyc, xsrc, tmax, eta;
+  int nfq, ns, M0;
+} cg_run;
+
+/* cg: every frequency inside the plate's range and with a valid burst
+** (shw_pulse_grid), then the cost of the bursts and of the local cells'
+** band searches (options o) under the gate.  Returns a status naming
+** --freqs. */
+static int cg_check(const cli *a, const cg_run *r, const shw_opts *o, char *err)
+{
+  shw_pulse P;
+  double secs = 0, bytes, s1, nft = 0;
+  int i, j, rc;
+  for (j = 0; j < r->nfq; j++) {
+    if ((rc = plate_freq_ok(r->p, r->fq[j], "--freqs", err)) != SHW_OK) return rc;
+    if ((rc = shw_pulse_grid(&P, r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) {  /* name the frequency, not only tmax */
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      return fail(err, rc, "--freqs: %g Hz (a %g-cycle burst in --tmax = %g s): %.150s", r->fq[j], r->cyc, r->tmax, tmp);
+    }
+  }
+  for (j = 0; j < r->nfq; j++) {
+    (void)shw_pulse_grid(&P, r->fq[j], r->cyc, r->xsrc, r->tmax, NULL);  /* checked above */
+    nft += P.nf;
+  }
+  cost_plate(r->p, r->M0, nft * COST_PULSE_FACTOR, &secs, &bytes);
+  for (i = 0; i < r->ns; i++) {  /* the local cells */
+    shw_cell c;
+    double b1;
+    if (shw_stub_cell(r->p, i, &c, NULL) != SHW_OK) continue;
+    cost_cell(&c, o->N, -1, o->fmax, -1, 2.0 * r->nfq, &s1, &b1);
+    secs += s1;
+  }
+  return cost_gate(a, secs, bytes, "--freqs", "the group velocities", err);
+}
+
+/* cg (a): the Bloch group velocity of each stub's own cell (stubs in the
+** order idx) at each frequency, by the library's shw_stub_cell and
+** shw_bloch_cg (options o): cgl[j ns + i], -1 where no wave propagates.
+** Returns a status. */
+static int cg_local(const cli *a, const cg_run *r, const shw_opts *o, const int *idx, double *cgl, char *err)
+{
+  int i, j, rc, ns = r->ns;
+  for (i = 0; i < ns; i++) {
+    shw_cell c;
+    if ((rc = shw_stub_cell(r->p, idx[i], &c, err)) != SHW_OK) return rc;
+    for (j = 0; j < r->nfq; j++) {
+      double K, cg;
+      if ((rc = shw_bloch_cg(&c, o, r->fq[j], 0, &K, &cg, NULL, err)) != SHW_OK) return rc;
+      cgl[(size_t)j * ns + i] = K < 0 ? -1.0 : cg;
+    }
+    if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
+  }
+  return SHW_OK;
+}
+
+/* cg (b): the time of flight of the envelope peak of a narrow-band burst at
+** each frequency between the stubs at xr (the library's shw_cg_tof_eta):
+** cgt[j ns + i], -1 where stopped.  Returns a status. */
+static int cg_tof(const cli *a, const cg_run *r, const double *xr, double *cgt, char *err)
+{
+  shw_pulse P;
+  int j, rc;
+  for (j = 0; j < r->nfq; j++) {
+    if ((rc = shw_pulse_grid(&P, r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P.nf);
+    /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
+    if ((rc = shw_cg_tof_eta(r->p, r->eta, r->M0, &P, r->ns, xr, cgt + (size_t)j * r->ns, NULL, err)) != SHW_OK) return rc;
+  }
+  return SHW_OK;
+}
+
+/* cg --svg: per frequency, the local group velocities cgl (line) and the
+** time-of-flight ones cgt (dots) against the stub positions xr, up to
+** ymax.  Returns a status. */
+static int cg_svg(const cli *a, const cg_run *r, const double *xr, const double *cgl, const double *cgt, double ymax, char *err)
+{
+  static const char *pal[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  outfile of;
+  svg gsv;
+  char title[160];
+  int i, j, rc, ns = r->ns, *ok;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  if (!(ok = malloc(sizeof(int) * ns))) return fail(err, SHW_ENOMEM, "out of memory");
+  snprintf(title, sizeof title, "%s: group velocity along the plate",
+           a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
+  svg_begin(&gsv, of.f, 700, 460, xr[0] - 0.02, xr[ns - 1] + 0.02, 0, 1.1 * ymax, title,
+            "lines: local Bloch group velocity of each stub's cell; dots: time of flight of the envelope peak",
+            "x2 [m]", "group velocity c_g [m/s]");
+  for (j = 0; j < r->nfq; j++) {
+    char lab[160];
+    for (i = 0; i < ns; i++) ok[i] = cgl[(size_t)j * ns + i] >= 0;
+    svg_line(&gsv, ns, xr, cgl + (size_t)j * ns, ok, pal[j % 8], 1.5);
+    for (i = 0; i < ns; i++)
+      if (cgt[(size_t)j * ns + i] >= 0) svg_marker(&gsv, xr[i], cgt[(size_t)j * ns + i], '.', pal[j % 8]);
+    snprintf(lab, sizeof lab, "%g kHz", r->fq[j] / 1e3);
+    if (j < 12) svg_legend(&gsv, j, '-', pal[j % 8], lab);
+  }
+  svg_end(&gsv);
+  free(ok);
+  return out_close(&of, "--svg", err);
+}
+
+/* cg: group velocity along the plate (Fig. 11).  Parses the flags and the
+** plate, checks (cg_check), computes the local (cg_local) and the
+** time-of-flight (cg_tof) velocities, writes the CSV
+** x_m,f_Hz,cg_local_mps,cg_tof_mps (empty where none) and --svg.  Returns
+** a status; main commits the files. */
+static int cmd_cg(const cli *a, char *err)
+{
+  shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
+  shw_plate p;
+  cg_run r;
+  double fq[MAXFREQS], *cgl = NULL, *cgt = NULL, *xr = NULL, fhi = 0, ymax = 0;
   int rc, nfq = 0, ns, i, j, *idx = NULL, M0 = 0;
   shw_opts o;
   outfile of;
-  char title[160];
   if (!a->set[F_FREQS]) return fail(err, SHW_EINPUT, "--freqs is required: the frequencies f1,f2,... [Hz]");
   if ((rc = cli_list(a, F_FREQS, fq, MAXFREQS, 1e-300, 1e15, &nfq, err)) != SHW_OK) return rc;
   if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   ns = p.nstubs;
   if (ns < 2) { rc = fail(err, SHW_EINPUT, "cg needs at least two stubs (a local cell's period is their spacing)"); goto done; }
+  r.p = &p; r.fq = fq; r.nfq = nfq; r.ns = ns; r.M0 = M0;
+  r.xsrc = a->set[F_XSRC] ? a->v[F_XSRC] : -0.2;
+  r.cyc = a->set[F_CYCLES] ? a->v[F_CYCLES] : 10.0;
+  r.tmax = a->set[F_TMAX] ? a->v[F_TMAX] : 1.5e-3;
+  r.eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   shw_opts_default(&o);
   o.N = a->set[F_N] ? (int)a->v[F_N] : 8;
-  for (j = 0; j < nfq; j++) {
-    fhi = fmax(fhi, fq[j]);
-    if ((rc = plate_freq_ok(&p, fq[j], "--freqs", err)) != SHW_OK) goto done;
-    if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) {  /* name the frequency, not only tmax */
-      char tmp[SHW_ERRLEN];
-      memcpy(tmp, err, SHW_ERRLEN);
-      rc = fail(err, rc, "--freqs: %g Hz (a %g-cycle burst in --tmax = %g s): %.150s", fq[j], cyc, tmax, tmp);
-      goto done;
-    }
-  }
+  for (j = 0; j < nfq; j++) fhi = fmax(fhi, fq[j]);
   o.fmax = 1.5 * fhi;
-  {
-    double secs = 0, bytes, s1, nft = 0;
-    for (j = 0; j < nfq; j++) {
-      (void)shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, NULL);  /* checked above */
-      nft += P.nf;
-    }
-    cost_plate(&p, M0, nft * COST_PULSE_FACTOR, &secs, &bytes);
-    for (i = 0; i < ns; i++) {  /* the local cells */
-      shw_cell c;
-      double b1;
-      if (shw_stub_cell(&p, i, &c, NULL) != SHW_OK) continue;
-      cost_cell(&c, o.N, -1, o.fmax, -1, 2.0 * nfq, &s1, &b1);
-      secs += s1;
-    }
-    if ((rc = cost_gate(a, secs, bytes, "--freqs", "the group velocities", err)) != SHW_OK) goto done;
-  }
+  if ((rc = cg_check(a, &r, &o, err)) != SHW_OK) goto done;
   idx = malloc(sizeof(int) * ns);
   cgl = malloc(sizeof(double) * (size_t)ns * nfq);
   cgt = malloc(sizeof(double) * (size_t)ns * nfq);
@@ -9026,24 +9199,7 @@ static int cmd_cg(const cli *a, char *err)
   if (!idx || !cgl || !cgt || !xr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   stub_order(&p, idx);
   for (i = 0; i < ns; i++) xr[i] = p.stubs[idx[i]].x;
-  /* (a) the local Bloch group velocity of each stub's own cell */
-  for (i = 0; i < ns; i++) {
-    shw_cell c;
-    if ((rc = shw_stub_cell(&p, idx[i], &c, err)) != SHW_OK) goto done;
-    for (j = 0; j < nfq; j++) {
-      double K, cg;
-      if ((rc = shw_bloch_cg(&c, &o, fq[j], 0, &K, &cg, NULL, err)) != SHW_OK) goto done;
-      cgl[(size_t)j * ns + i] = K < 0 ? -1.0 : cg;
-    }
-    if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
-  }
-  /* (b) time of flight of the envelope peak of a narrow-band burst (the library's shw_cg_tof) */
-  for (j = 0; j < nfq; j++) {
-    if ((rc = shw_pulse_grid(&P, fq[j], cyc, xsrc, tmax, err)) != SHW_OK) goto done;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", fq[j], cyc, P.nf);
-    if ((rc = shw_cg_tof_eta(&p, eta, M0, &P, ns, xr, cgt + (size_t)j * ns, NULL, err)) != SHW_OK) goto done;  /* issue 10: the bursts feel
-                                                                                                           the loss; cg_local is the lossless band's */
-  }
+  if ((rc = cg_local(a, &r, &o, idx, cgl, err)) != SHW_OK || (rc = cg_tof(a, &r, xr, cgt, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "x_m,f_Hz,cg_local_mps,cg_tof_mps\n");
   for (j = 0; j < nfq; j++)
@@ -9057,28 +9213,7 @@ static int cmd_cg(const cli *a, char *err)
       ymax = fmax(ymax, fmax(l, t));
     }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
-  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-    svg gsv;
-    int *ok = malloc(sizeof(int) * ns);
-    if (!ok) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    snprintf(title, sizeof title, "%s: group velocity along the plate",
-             a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
-    svg_begin(&gsv, of.f, 700, 460, xr[0] - 0.02, xr[ns - 1] + 0.02, 0, 1.1 * ymax, title,
-              "lines: local Bloch group velocity of each stub's cell; dots: time of flight of the envelope peak",
-              "x2 [m]", "group velocity c_g [m/s]");
-    for (j = 0; j < nfq; j++) {
-      char lab[160];
-      for (i = 0; i < ns; i++) ok[i] = cgl[(size_t)j * ns + i] >= 0;
-      svg_line(&gsv, ns, xr, cgl + (size_t)j * ns, ok, pal[j % 8], 1.5);
-      for (i = 0; i < ns; i++)
-        if (cgt[(size_t)j * ns + i] >= 0) svg_marker(&gsv, xr[i], cgt[(size_t)j * ns + i], '.', pal[j % 8]);
-      snprintf(lab, sizeof lab, "%g kHz", fq[j] / 1e3);
-      if (j < 12) svg_legend(&gsv, j, '-', pal[j % 8], lab);
-    }
-    svg_end(&gsv);
-    free(ok);
-    rc = out_close(&of, "--svg", err);
-  }
+  if (a->set[F_SVG]) rc = cg_svg(a, &r, xr, cgl, cgt, ymax, err);
 done:
   free(owned); free(idx); free(cgl); free(cgt); free(xr);
   return rc;
