@@ -2421,16 +2421,25 @@ static int mode_region(const shw_mode *m, double x1, double x2)
   return -1;
 }
 
-int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
+/* The mode's displacement u(x1, x2) (the phase-normalised field) by the
+** expansion of region reg (0 the plate, 1 the upper stub, 2 the lower one,
+** as mode_region numbers them), wherever (x1, x2) lies: inside that region
+** the field, outside it the expansion's analytic continuation. */
+static void mode_eval_region(const shw_mode *m, int reg, double x1, double x2, double *re, double *im)
 {
   cx u, du;
-  int reg = mode_region(m, x1, x2);
-  if (reg < 0) { *re = *im = 0.0; return 0; }
   if (reg == 0) mode_plate(m, x1, x2, &u, &du);
   else mode_stub(m, reg == 1, x1, x2, &u, &du);
   u = cx_mul(u, m->phase);
   *re = u.re;
   *im = u.im;
+}
+
+int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
+{
+  int reg = mode_region(m, x1, x2);
+  if (reg < 0) { *re = *im = 0.0; return 0; }
+  mode_eval_region(m, reg, x1, x2, re, im);
   return 1;
 }
 
@@ -8075,128 +8084,251 @@ static void set_param(shw_cell *c, const char *p, double v)
   else c->h = v;
 }
 
-/* sweep: CSV param_m,gap,lower_Hz,upper_Hz, the gap edges against one
-** dimension (the paper's Figs. 3 and 4).  gap = i: between bands i, i+1. */
-static int cmd_sweep(const cli *a, char *err)
+/* The plan of one sweep: the dimension p swept over S values from A to B,
+** of which this shard computes the values j0 <= j < j1 (npi of them). */
+typedef struct {
+  const char *p;
+  double A, B;
+  int S, j0, j1, npi;
+} sweep_plan;
+
+/* sweep: --param, --from, --to, --steps and --shard into *s, both ends
+** giving valid cells (c with the swept dimension set).  Returns a status
+** naming the flag. */
+static int sweep_parse(const cli *a, const shw_cell *c, sweep_plan *s, char *err)
 {
   static const char *params[] = {"d", "w", "d-up", "w-up", "d-down", "w-down", "h"};
-  shw_cell c, ct;
-  shw_opts o;
-  int kpts, S, si = 1, sn = 1, j, j0, j1, rc, i, npi;
-  double kmin, kmax, A, B, *pv = NULL;
-  shw_gap **G = NULL;
-  int *ng = NULL;
-  const char *p;
-  outfile of;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
-  if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
+  shw_cell ct;
+  int i, si = 1, sn = 1;
   if (!a->set[F_PARAM] || !a->set[F_FROM] || !a->set[F_TO] || !a->set[F_STEPS])
     return fail(err, SHW_EINPUT, "--param, --from, --to and --steps are required");
-  p = a->s[F_PARAM];
-  for (i = 0; i < 7 && strcmp(p, params[i]) != 0; i++) ;
-  if (i == 7) return fail(err, SHW_EINPUT, "--param: '%s' is not one of: d, w, d-up, w-up, d-down, w-down, h", p);
-  A = a->v[F_FROM]; B = a->v[F_TO]; S = (int)a->v[F_STEPS];
+  s->p = a->s[F_PARAM];
+  for (i = 0; i < 7 && strcmp(s->p, params[i]) != 0; i++) ;
+  if (i == 7) return fail(err, SHW_EINPUT, "--param: '%s' is not one of: d, w, d-up, w-up, d-down, w-down, h", s->p);
+  s->A = a->v[F_FROM]; s->B = a->v[F_TO]; s->S = (int)a->v[F_STEPS];
   if (a->set[F_SHARD]) {
     const char *q = a->s[F_SHARD];
     long li, ln;
     if (!parse_small_count(&q, &li) || *q++ != '/' || !parse_small_count(&q, &ln) || *q != '\0' || ln < 1 || li < 1 ||
-        li > ln || ln > S)
-      return fail(err, SHW_EINPUT, "--shard: '%.100s' must be i/n with 1 <= i <= n <= --steps (%d)", a->s[F_SHARD], S);
+        li > ln || ln > s->S)
+      return fail(err, SHW_EINPUT, "--shard: '%.100s' must be i/n with 1 <= i <= n <= --steps (%d)", a->s[F_SHARD], s->S);
     si = (int)li;
     sn = (int)ln;
   }
   for (i = 0; i < 2; i++) {  /* both ends must give valid cells */
-    ct = c;
-    set_param(&ct, p, i ? B : A);
-    if (strcmp(p, "h") == 0 && ct.h <= 0) return fail(err, SHW_EINPUT, "--%s: h must be > 0", i ? "to" : "from");
+    ct = *c;
+    set_param(&ct, s->p, i ? s->B : s->A);
+    if (strcmp(s->p, "h") == 0 && ct.h <= 0) return fail(err, SHW_EINPUT, "--%s: h must be > 0", i ? "to" : "from");
     if (shw_cell_check(&ct, err) != SHW_OK) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
       return fail(err, SHW_EINPUT, "--%s: %s", i ? "to" : "from", tmp);
     }
   }
-  j0 = (int)(((long)(si - 1) * S) / sn);
-  j1 = (int)(((long)si * S) / sn);
-  npi = j1 - j0;
-  {
-    double secs = 0, bytes = 0, s1, b1;
-    for (i = 0; i < 2; i++) {  /* the larger cell of the two ends */
-      ct = c;
-      set_param(&ct, p, i ? B : A);
-      cost_cell(&ct, o.N, o.Ns, o.fmax, -1, (double)npi * kpts, &s1, &b1);
-      secs = fmax(secs, s1);
-      bytes = fmax(bytes, b1);
-    }
-    if ((rc = cost_gate(a, secs, bytes, "--steps", "the sweep", err)) != SHW_OK) return rc;
+  s->j0 = (int)(((long)(si - 1) * s->S) / sn);
+  s->j1 = (int)(((long)si * s->S) / sn);
+  s->npi = s->j1 - s->j0;
+  return SHW_OK;
+}
+
+/* sweep: the cost of the larger of the two end cells, npi kpts band
+** searches, under the gate.  Returns a status naming --steps. */
+static int sweep_cost_ok(const cli *a, const shw_cell *c, const shw_opts *o, const sweep_plan *s, int kpts, char *err)
+{
+  shw_cell ct;
+  double secs = 0, bytes = 0, s1, b1;
+  int i;
+  for (i = 0; i < 2; i++) {  /* the larger cell of the two ends */
+    ct = *c;
+    set_param(&ct, s->p, i ? s->B : s->A);
+    cost_cell(&ct, o->N, o->Ns, o->fmax, -1, (double)s->npi * kpts, &s1, &b1);
+    secs = fmax(secs, s1);
+    bytes = fmax(bytes, b1);
   }
-  G = calloc(npi, sizeof *G);
-  ng = calloc(npi, sizeof *ng);
-  pv = calloc(npi, sizeof *pv);
+  return cost_gate(a, secs, bytes, "--steps", "the sweep", err);
+}
+
+/* sweep --svg: the gaps G[j][0..ng[j]) at the swept values pv[j] as bars
+** against pv / l, coloured by the gap's number.  Returns a status. */
+static int sweep_svg(const cli *a, const shw_cell *c, const shw_opts *o, const sweep_plan *s, const double *pv, shw_gap *const *G,
+                     const int *ng, char *err)
+{
+  static const char *pal[] = {"#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#b07aa1", "#76b7b2", "#edc948", "#9c755f"};
+  outfile of;
+  svg g;
+  char title[128], xl[64], sub[256];
+  int i, j, rc, npi = s->npi;
+  double dx = (npi > 1 ? (pv[npi - 1] - pv[0]) / (npi - 1) : (s->B - s->A) / fmax(1.0, s->S - 1.0)) / c->l, x0, x1;
+  if (dx == 0) dx = 0.01;
+  x0 = pv[0] / c->l - 0.5 * dx;
+  x1 = pv[npi - 1] / c->l + 0.5 * dx;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  snprintf(title, sizeof title, "Absolute band gaps against %s", s->p);
+  snprintf(xl, sizeof xl, "%s / l", s->p);
+  cell_text(c, o, s->p, sub, sizeof sub);
+  svg_begin(&g, of.f, 640, 520, x0, x1, 0.0, o->fmax / 1e3, title, sub, xl, "frequency f [kHz]");
+  fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
+  for (j = 0; j < npi; j++)
+    for (i = 0; i < ng[j]; i++)
+      svg_rect(&g, pv[j] / c->l - 0.5 * dx, pv[j] / c->l + 0.5 * dx, G[j][i].lo / 1e3, fmin(G[j][i].hi, o->fmax) / 1e3,
+               pal[(G[j][i].band - 1) % 8], 0.85);
+  fputs("</g>\n", g.f);
+  svg_end(&g);
+  return out_close(&of, "--svg", err);
+}
+
+/* sweep: CSV param_m,gap,lower_Hz,upper_Hz, the gap edges against one
+** dimension (the paper's Figs. 3 and 4).  gap = i: between bands i, i+1.
+** Parses (sweep_parse), checks the cost, computes each value's gaps by the
+** library's shw_gaps, writes the CSV and --svg (sweep_svg). */
+static int cmd_sweep(const cli *a, char *err)
+{
+  shw_cell c, ct;
+  shw_opts o;
+  sweep_plan s;
+  int kpts, j, rc, i;
+  double kmin, kmax, *pv = NULL;
+  shw_gap **G = NULL;
+  int *ng = NULL;
+  outfile of;
+  memset(&s, 0, sizeof s);  /* set by sweep_parse (gcc cannot see it) */
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
+  if ((rc = sweep_parse(a, &c, &s, err)) != SHW_OK) return rc;
+  if ((rc = sweep_cost_ok(a, &c, &o, &s, kpts, err)) != SHW_OK) return rc;
+  G = calloc(s.npi, sizeof *G);
+  ng = calloc(s.npi, sizeof *ng);
+  pv = calloc(s.npi, sizeof *pv);
   if (!G || !ng || !pv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  for (j = j0; j < j1 && rc == SHW_OK; j++) {
+  for (j = s.j0; j < s.j1 && rc == SHW_OK; j++) {
     ct = c;
-    pv[j - j0] = S > 1 ? A + (B - A) * j / (S - 1.0) : A;
-    set_param(&ct, p, pv[j - j0]);
-    rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - j0], &ng[j - j0], err);
-    progress(a, "sweep", j - j0 + 1, npi);
+    pv[j - s.j0] = s.S > 1 ? s.A + (s.B - s.A) * j / (s.S - 1.0) : s.A;
+    set_param(&ct, s.p, pv[j - s.j0]);
+    rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
+    progress(a, "sweep", j - s.j0 + 1, s.npi);
   }
   if (rc != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "param_m,gap,lower_Hz,upper_Hz\n");
-  for (j = 0; j < npi; j++)
+  for (j = 0; j < s.npi; j++)
     for (i = 0; i < ng[j]; i++) fprintf(of.f, "%.12g,%d,%.12g,%.12g\n", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
-  if (a->set[F_SVG]) {
-    static const char *pal[] = {"#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#b07aa1", "#76b7b2", "#edc948", "#9c755f"};
-    svg g;
-    char title[128], xl[64], sub[256];
-    double dx = (npi > 1 ? (pv[npi - 1] - pv[0]) / (npi - 1) : (B - A) / fmax(1.0, S - 1.0)) / c.l, x0, x1;
-    if (dx == 0) dx = 0.01;
-    x0 = pv[0] / c.l - 0.5 * dx;
-    x1 = pv[npi - 1] / c.l + 0.5 * dx;
-    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
-    snprintf(title, sizeof title, "Absolute band gaps against %s", p);
-    snprintf(xl, sizeof xl, "%s / l", p);
-    cell_text(&c, &o, p, sub, sizeof sub);
-    svg_begin(&g, of.f, 640, 520, x0, x1, 0.0, o.fmax / 1e3, title, sub, xl, "frequency f [kHz]");
-    fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
-    for (j = 0; j < npi; j++)
-      for (i = 0; i < ng[j]; i++)
-        svg_rect(&g, pv[j] / c.l - 0.5 * dx, pv[j] / c.l + 0.5 * dx, G[j][i].lo / 1e3, fmin(G[j][i].hi, o.fmax) / 1e3,
-                 pal[(G[j][i].band - 1) % 8], 0.85);
-    fputs("</g>\n", g.f);
-    svg_end(&g);
-    rc = out_close(&of, "--svg", err);
-  }
+  if (a->set[F_SVG]) rc = sweep_svg(a, &c, &o, &s, pv, G, ng, err);
 done:
-  for (j = 0; G && j < npi; j++) free(G[j]);
+  for (j = 0; G && j < s.npi; j++) free(G[j]);
   free(G); free(ng); free(pv);
   return rc;
 }
 
-/* mode: the mode shape of one band at one k, as VTK, CSV and SVG. */
+/* The sampling grid of mode: n2 columns x2 = -l/2 + dx i2 across the cell,
+** n1 rows x1 = bot + dy i1 from the lowest to the highest point of the solid. */
+typedef struct {
+  double bot, top, dx, dy;
+  int n1, n2;
+} mode_grid;
+
+/* mode --csv: CSV x1_m,x2_m,re_u,im_u,abs_u of the mode m at the grid points
+** inside the solid.  Returns a status. */
+static int mode_csv(const cli *a, const shw_mode *m, const shw_cell *c, const mode_grid *gr, char *err)
+{
+  outfile of;
+  int i1, i2, rc;
+  if ((rc = out_open(&of, a->s[F_CSV], "--csv", err)) != SHW_OK) return rc;
+  fprintf(of.f, "x1_m,x2_m,re_u,im_u,abs_u\n");
+  for (i1 = 0; i1 < gr->n1; i1++)
+    for (i2 = 0; i2 < gr->n2; i2++) {
+      double x1 = gr->bot + gr->dy * i1, x2 = -0.5 * c->l + gr->dx * i2, re, im;
+      if (shw_mode_eval(m, x1, x2, &re, &im)) fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", x1, x2, re, im, hypot(re, im));
+    }
+  return out_close(&of, "--csv", err);
+}
+
+/* mode --vtk: re_u, im_u, abs_u of the mode m on the grid; a point on the
+** border of a material cell that shw_mode_eval leaves out takes the
+** continuation of the nearest region's expansion (mode_eval_region).  The
+** header names band and K.  Returns a status. */
+static int mode_vtk(const cli *a, const shw_mode *m, const shw_cell *c, const mode_grid *gr, int band, double K, char *err)
+{
+  static const char *const vn[3] = {"re_u", "im_u", "abs_u"};
+  outfile of;
+  vtk_grid vg;
+  char head[200];
+  int i1, i2, rc, n1 = gr->n1, n2 = gr->n2;
+  double *vals = malloc(sizeof(double) * 3 * (size_t)n1 * n2);
+  if (!vals) return fail(err, SHW_ENOMEM, "out of memory");
+  vg.xa = -0.5 * c->l; vg.dx = gr->dx; vg.bot = gr->bot; vg.top = gr->top; vg.nx = n2; vg.nz = n1;
+  for (i1 = 0; i1 < n1; i1++)
+    for (i2 = 0; i2 < n2; i2++) {
+      double re, im, x1 = vtk_z(&vg, i1), x2 = vtk_x(&vg, i2);
+      size_t q = (size_t)i1 * n2 + i2;
+      if (!shw_mode_eval(m, x1, x2, &re, &im))
+        mode_eval_region(m, x1 > c->h && m->up ? 1 : x1 < -c->h && m->dn ? 2 : 0, x1, x2, &re, &im);
+      vals[q] = re;
+      vals[(size_t)n1 * n2 + q] = im;
+      vals[2 * (size_t)n1 * n2 + q] = hypot(re, im);
+    }
+  snprintf(head, sizeof head, "shwave %s mode: band %d, kl/pi = %.6g, f = %.9g Hz, parity %c", SHW_VERSION, band, K,
+           shw_mode_freq(m), shw_mode_parity(m));
+  if ((rc = out_open(&of, a->s[F_VTK], "--vtk", err)) == SHW_OK) {
+    vtk_write(of.f, head, &vg, mode_inside, m, 3, vn, vals);
+    rc = out_close(&of, "--vtk", err);
+  }
+  free(vals);
+  return rc;
+}
+
+/* mode --svg: Re u of the mode m as a colour map over the cell (options o
+** in the subtitle).  Returns a status. */
+static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const shw_opts *o, const mode_grid *gr, int band, double K,
+                    char *err)
+{
+  outfile of;
+  svg g;
+  char title[160], sub[256], col[16];
+  double W = 640, sc, l = c->l, dx = gr->dx, dy = gr->dy;
+  int i1, i2, rc;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K, shw_mode_freq(m) / 1e3,
+           shw_mode_parity(m));
+  cell_text(c, o, NULL, sub, sizeof sub);
+  sc = (W - 96) / l;
+  svg_begin(&g, of.f, W, (gr->top - gr->bot) * sc + 114, -0.5 * l / l, 0.5 * l / l, gr->bot / l, gr->top / l, title, sub, "x2 / l",
+            "x1 / l");
+  fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
+  for (i1 = 0; i1 + 1 < gr->n1; i1++)
+    for (i2 = 0; i2 + 1 < gr->n2; i2++) {
+      double re, im, x1 = gr->bot + dy * (i1 + 0.5), x2 = -0.5 * l + dx * (i2 + 0.5);
+      if (!shw_mode_eval(m, x1, x2, &re, &im)) continue;
+      diverging(re, col, sizeof col);
+      svg_rect(&g, (x2 - 0.5 * dx) / l, (x2 + 0.5 * dx) / l, (x1 - 0.5 * dy) / l, (x1 + 0.5 * dy) / l, col, 1.0);
+    }
+  fputs("</g>\n", g.f);
+  svg_end(&g);
+  return out_close(&of, "--svg", err);
+}
+
+/* mode: the mode shape of one band at one k, as VTK, CSV and SVG; the line
+** band,k,f_Hz,parity on stdout.  Returns a status; main commits the files. */
 static int cmd_mode(const cli *a, char *err)
 {
   shw_cell c;
   shw_opts o;
   shw_mode *m;
-  int rc, n1, n2, i1, i2, band;
-  double K = cli_K(a), top, bot, dx, dy;
+  mode_grid gr;
+  int rc, band;
+  double K = cli_K(a), secs, bytes;
   outfile of;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
   band = (int)a->v[F_BAND];
-  n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
-  top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
-  bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
-  if ((rc = grid_size(top - bot, c.l / (n2 - 1), 0.5, n2, "--res", "the mode's grid (the cell's height at the step l / (res - 1))",
-                      &n1, err)) != SHW_OK)
+  gr.n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
+  gr.top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
+  gr.bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
+  if ((rc = grid_size(gr.top - gr.bot, c.l / (gr.n2 - 1), 0.5, gr.n2, "--res",
+                      "the mode's grid (the cell's height at the step l / (res - 1))", &gr.n1, err)) != SHW_OK)
     return rc;
-  {
-    double secs, bytes;
-    cost_cell(&c, o.N, o.Ns, o.fmax, band, 1, &secs, &bytes);
-    if ((rc = cost_gate(a, secs, bytes, "--band", "the search for the band", err)) != SHW_OK) return rc;
-  }
+  cost_cell(&c, o.N, o.Ns, o.fmax, band, 1, &secs, &bytes);
+  if ((rc = cost_gate(a, secs, bytes, "--band", "the search for the band", err)) != SHW_OK) return rc;
   if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
     if (rc == SHW_EINPUT) {  /* name the flag */
       char tmp[SHW_ERRLEN];
@@ -8205,75 +8337,12 @@ static int cmd_mode(const cli *a, char *err)
     }
     return rc;
   }
-  dx = c.l / (n2 - 1);
-  if (n1 < 3) n1 = 3;
-  dy = (top - bot) / (n1 - 1);
-  if (a->set[F_CSV]) {
-    if ((rc = out_open(&of, a->s[F_CSV], "--csv", err)) != SHW_OK) goto done;
-    fprintf(of.f, "x1_m,x2_m,re_u,im_u,abs_u\n");
-    for (i1 = 0; i1 < n1; i1++)
-      for (i2 = 0; i2 < n2; i2++) {
-        double x1 = bot + dy * i1, x2 = -0.5 * c.l + dx * i2, re, im;
-        if (shw_mode_eval(m, x1, x2, &re, &im))
-          fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", x1, x2, re, im, hypot(re, im));
-      }
-    if ((rc = out_close(&of, "--csv", err)) != SHW_OK) goto done;
-  }
-  if (a->set[F_VTK]) {
-    static const char *const vn[3] = {"re_u", "im_u", "abs_u"};
-    vtk_grid vg;
-    char head[200];
-    double *vals = malloc(sizeof(double) * 3 * (size_t)n1 * n2);
-    if (!vals) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    vg.xa = -0.5 * c.l; vg.dx = dx; vg.bot = bot; vg.top = top; vg.nx = n2; vg.nz = n1;
-    for (i1 = 0; i1 < n1; i1++)
-      for (i2 = 0; i2 < n2; i2++) {
-        double re, im, x1 = vtk_z(&vg, i1), x2 = vtk_x(&vg, i2);
-        size_t q = (size_t)i1 * n2 + i2;
-        cx u, du;
-        /* points on the border of a material cell get the analytic continuation of the nearest expansion */
-        if (!shw_mode_eval(m, x1, x2, &re, &im)) {
-          if (fabs(x1) <= c.h || (x1 > c.h && !m->up) || (x1 < -c.h && !m->dn)) mode_plate(m, x1, x2, &u, &du);
-          else mode_stub(m, x1 > c.h, x1, x2, &u, &du);
-          u = cx_mul(u, m->phase);
-          re = u.re; im = u.im;
-        }
-        vals[q] = re;
-        vals[(size_t)n1 * n2 + q] = im;
-        vals[2 * (size_t)n1 * n2 + q] = hypot(re, im);
-      }
-    snprintf(head, sizeof head, "shwave %s mode: band %d, kl/pi = %.6g, f = %.9g Hz, parity %c", SHW_VERSION, band, K,
-             shw_mode_freq(m), shw_mode_parity(m));
-    if ((rc = out_open(&of, a->s[F_VTK], "--vtk", err)) == SHW_OK) {
-      vtk_write(of.f, head, &vg, mode_inside, m, 3, vn, vals);
-      rc = out_close(&of, "--vtk", err);
-    }
-    free(vals);
-    if (rc != SHW_OK) goto done;
-  }
-  if (a->set[F_SVG]) {
-    svg g;
-    char title[160], sub[256], col[16];
-    double W = 640, sc;
-    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
-    snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K,
-             shw_mode_freq(m) / 1e3, shw_mode_parity(m));
-    cell_text(&c, &o, NULL, sub, sizeof sub);
-    sc = (W - 96) / c.l;
-    svg_begin(&g, of.f, W, (top - bot) * sc + 114, -0.5 * c.l / c.l, 0.5 * c.l / c.l, bot / c.l, top / c.l, title, sub,
-              "x2 / l", "x1 / l");
-    fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
-    for (i1 = 0; i1 + 1 < n1; i1++)
-      for (i2 = 0; i2 + 1 < n2; i2++) {
-        double re, im, x1 = bot + dy * (i1 + 0.5), x2 = -0.5 * c.l + dx * (i2 + 0.5);
-        if (!shw_mode_eval(m, x1, x2, &re, &im)) continue;
-        diverging(re, col, sizeof col);
-        svg_rect(&g, (x2 - 0.5 * dx) / c.l, (x2 + 0.5 * dx) / c.l, (x1 - 0.5 * dy) / c.l, (x1 + 0.5 * dy) / c.l, col, 1.0);
-      }
-    fputs("</g>\n", g.f);
-    svg_end(&g);
-    if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
-  }
+  gr.dx = c.l / (gr.n2 - 1);
+  if (gr.n1 < 3) gr.n1 = 3;
+  gr.dy = (gr.top - gr.bot) / (gr.n1 - 1);
+  if (a->set[F_CSV] && (rc = mode_csv(a, m, &c, &gr, err)) != SHW_OK) goto done;
+  if (a->set[F_VTK] && (rc = mode_vtk(a, m, &c, &gr, band, K, err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = mode_svg(a, m, &c, &o, &gr, band, K, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, NULL, "stdout", err)) != SHW_OK) goto done;
   fprintf(of.f, "band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
   rc = out_close(&of, "stdout", err);
