@@ -3024,12 +3024,14 @@ out:
 ** outgoing waves at both ends by construction (no PML).
 **
 ** Geometry.  Along x2 the plate with its stubs is a sequence of uniform
-** segments s = 0..S-1; segment s has the cross-section a_s <= x1 <= b_s
+** segments s = 0..nseg-1; segment s has the cross-section a_s <= x1 <= b_s
 ** (H_s = b_s - a_s), with a = -h - D_lo, b = h + D_hi, D_lo and D_hi the
 ** heights of the lower and upper stub parts over it (0 where there is
-** none).  Segments 0 and S-1 are the semi-infinite flat ends.
+** none).  Segments 0 and nseg-1 are the semi-infinite flat ends.
 **
-** Modes (time factor exp(+i omega t), k = omega / c).  In segment s
+** Modes (time factor exp(+i omega t), k = omega / c: in Parts 9 and 9b k is
+** the plate's SH0 wavenumber, not Parts 1-8's Bloch k; Part 10, which has
+** both, calls this one k0).  In segment s
 **   u = sum_m [F_m e^{-i beta_m (x2 - xl)} + G_m e^{+i beta_m (x2 - xr)}] phi_m(x1),
 **   phi_m = cos(m pi (x1 - a) / H),  m = 0..M_s-1,
 **   beta_m = sqrt(k^2 - (m pi/H)^2) >= 0 (propagating) or
@@ -3067,17 +3069,17 @@ out:
 ** The cascade (stable with evanescent modes, unlike transfer matrices:
 ** only the bounded factors E = diag(exp(-i beta L)) appear).  Backward
 ** sweep, from the right end: R_s is the reflection matrix seen by F_s at
-** the left end of segment s (R_{S-1} = 0).  At interface i, with
+** the left end of segment s (R_{nseg-1} = 0).  At interface i, with
 ** (R11, T12; T21, R22) the step's S-matrix in left/right order,
 **     F_{i+1} = X_i a,   X_i = (I - R22 R_{i+1})^-1 T21,
 **     G_i = Rint_i a,    Rint_i = R11 + T12 R_{i+1} X_i,
 **     R_i = E_i Rint_i E_i,
 ** a = E_i F_i the forward wave arriving at the interface: the Redheffer
 ** star product of the step with everything to its right.  Forward sweep:
-** from the incident F_0, a, then G_i and F_{i+1} in turn.  Only the K_s
+** from the incident F_0, a, then G_i and F_{i+1} in turn.  Only the kept_s
 ** modes of a segment that survive its length (exp(-kappa L) >= GRD_EPS)
-** couple its two ends, so R_s is K_s x K_s and X_i, Rint_i have K_i
-** columns (see grd_solve_freq); K does not grow with M0.
+** couple its two ends, so R_s is kept_s x kept_s and X_i, Rint_i have kept_i
+** columns (see grd_solve_freq); kept does not grow with M0.
 **
 ** Symmetry.  When every cross-section is symmetric about x1 = 0 (stubs
 ** equal on both faces, as in the paper) the odd modes are not excited by
@@ -3111,16 +3113,16 @@ typedef struct grd_seg {
 
 /* One distinct step between a small and a big cross-section.  Only the
 ** columns of its S-matrix for the incoming modes that reach it are formed:
-** Ks from the small side, Kb from the big side. */
+** kept_s from the small side, kept_b from the big side. */
 typedef struct grd_step {
   int ss, sb;     /* a segment with the small / big cross-section */
   int ms, mb;     /* their numbers of modes */
   double *Q;      /* [ms*mb] C_nm / N^S_n */
   double *Ct;     /* [mb*ms] C_nm / N^B_m (row m, column n) */
-  int Ks, Kb;     /* per frequency: columns formed */
+  int kept_s, kept_b; /* per frequency: columns formed (modes kept, see kept below) */
   size_t cap;     /* entries allocated in each of the four below */
-  cx *rSS, *tBS;  /* [ms*Ks], [mb*Ks]: response to waves arriving in S */
-  cx *tSB, *rBB;  /* [ms*Kb], [mb*Kb]: response to waves arriving in B */
+  cx *rSS, *tBS;  /* [ms*kept_s], [mb*kept_s]: response to waves arriving in S */
+  cx *tSB, *rBB;  /* [ms*kept_b], [mb*kept_b]: response to waves arriving in B */
 } grd_step;
 
 /* The prepared geometry at one truncation: everything that does not depend
@@ -3129,17 +3131,18 @@ typedef struct grd_model {
   double h, cs;   /* half thickness, shear speed */
   int M0, nseg, nstep, mtot, mmax;
   int stride;     /* 1: modes m = 0, 1, 2, ...; 2: m = 0, 2, 4, ... only */
-  int kall;       /* 1: keep every mode in the cascade (K_s = M_s; for testing) */
+  int kall;       /* 1: keep every mode in the cascade (kept_s = M_s; for testing) */
   double eps;     /* modes with exp(-kappa L) >= eps couple a segment's ends (GRD_EPS) */
   grd_seg *seg;   /* [nseg] */
   int *istep;     /* [nseg-1] the step of interface i */
   int *lsmall;    /* [nseg-1] 1 if the left segment is the small one */
   grd_step *step; /* [nstep] */
-  int *K;         /* [nseg] per frequency: modes that reach the next interface */
+  int *kept;      /* [nseg] per frequency: modes kept, those that reach the next interface
+                     (kept_l, kept_r, kept_s, kept_b: those of the left, right, small, big side) */
   size_t *xoff, *roff; /* [nseg-1] offsets of X_i and Rint_i in X, Rint */
   size_t capx, capr; /* entries allocated in X, Rint */
   cx *X, *Rint;   /* the cascade matrices of every interface (per frequency) */
-  cx *w1, *w2, *w3, *w4; /* [2*mmax*mmax] work */
+  cx *wk1, *wk2, *wk3, *wk4; /* [2*mmax*mmax] work (wk: not w, the stub width) */
   cx *ev;         /* [mmax] work */
   int *piv;       /* [mmax] */
   double eta;     /* shear loss factor (issue 10): mu -> mu (1 + i eta); 0: lossless */
@@ -3642,9 +3645,9 @@ static void grd_model_free(grd_model *m)
       free(m->step[i].Q); free(m->step[i].Ct);
       free(m->step[i].rSS); free(m->step[i].tBS); free(m->step[i].tSB); free(m->step[i].rBB);
     }
-  free(m->seg); free(m->istep); free(m->lsmall); free(m->step); free(m->K);
+  free(m->seg); free(m->istep); free(m->lsmall); free(m->step); free(m->kept);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
-  free(m->w1); free(m->w2); free(m->w3); free(m->w4); free(m->ev); free(m->piv);
+  free(m->wk1); free(m->wk2); free(m->wk3); free(m->wk4); free(m->ev); free(m->piv);
   memset(m, 0, sizeof *m);
 }
 
@@ -3797,9 +3800,9 @@ static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_e
   m->lsmall = malloc(sizeof(int) * (size_t)nif);
   m->xoff = malloc(sizeof(size_t) * (size_t)nif);
   m->roff = malloc(sizeof(size_t) * (size_t)nif);
-  m->K = malloc(sizeof(int) * (size_t)m->nseg);
+  m->kept = malloc(sizeof(int) * (size_t)m->nseg);
   keys = malloc(sizeof(grd_key) * (size_t)nif);
-  if (!m->istep || !m->lsmall || !m->xoff || !m->roff || !m->K || !keys) goto oom;
+  if (!m->istep || !m->lsmall || !m->xoff || !m->roff || !m->kept || !keys) goto oom;
   for (i = 0; i < nif; i++) {
     const grd_seg *L = &m->seg[i], *Rs = &m->seg[i + 1], *S, *B;
     m->lsmall[i] = grd_inside(L, Rs);
@@ -3844,13 +3847,13 @@ static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_e
   }
   {
     size_t mm = 2 * (size_t)m->mmax * m->mmax;
-    m->w1 = malloc(sizeof(cx) * mm);
-    m->w2 = malloc(sizeof(cx) * mm);
-    m->w3 = malloc(sizeof(cx) * mm);
-    m->w4 = malloc(sizeof(cx) * mm);
+    m->wk1 = malloc(sizeof(cx) * mm);
+    m->wk2 = malloc(sizeof(cx) * mm);
+    m->wk3 = malloc(sizeof(cx) * mm);
+    m->wk4 = malloc(sizeof(cx) * mm);
     m->ev = malloc(sizeof(cx) * (size_t)m->mmax);
     m->piv = malloc(sizeof(int) * (size_t)m->mmax);
-    if (!m->w1 || !m->w2 || !m->w3 || !m->w4 || !m->ev || !m->piv) goto oom;
+    if (!m->wk1 || !m->wk2 || !m->wk3 || !m->wk4 || !m->ev || !m->piv) goto oom;
   }
   return SHW_OK;
 oom:
@@ -3865,26 +3868,26 @@ oom:
 /*
 ** Only the modes that reach the next interface matter to the cascade:
 ** across a segment of length L mode m is multiplied by |exp(-i beta L)| =
-** exp(-kappa_m L), and the K_s modes with exp(-kappa L) >= GRD_EPS are kept
+** exp(-kappa_m L), and the kept_s modes with exp(-kappa L) >= GRD_EPS are kept
 ** in R_s (all of them in a segment of zero length).  The others are below
-** rounding when they arrive, so R_s is K_s x K_s, X_i and Rint_i have K_i
-** columns, and each step needs only the K columns of its S-matrix for the
+** rounding when they arrive, so R_s is kept_s x kept_s, X_i and Rint_i have kept_i
+** columns, and each step needs only the kept columns of its S-matrix for the
 ** waves that arrive at it; its outgoing amplitudes are still all formed, so
-** the field near each step keeps every mode.  K_s does not grow with M0
+** the field near each step keeps every mode.  kept_s does not grow with M0
 ** (about 11 H / L modes of the full basis), so the cost per step is O(M_S^2 M_B):
 ** forming Q P and the LU of I + Q P.
 */
 
 #define GRD_EPS 1e-15
 
-/* The step matrices at this frequency, columns Ks (waves arriving in S)
-** and Kb (arriving in B): P = (N^B beta^B)^-1 C^T beta^S, W = (I + Q P)^-1,
+/* The step matrices at this frequency, columns kept_s (waves arriving in S)
+** and kept_b (arriving in B): P = (N^B beta^B)^-1 C^T beta^S, W = (I + Q P)^-1,
 **   r_SS = I - 2 W,  t_BS = 2 P W,  t_SB = 2 W Q,  r_BB = I - 2 P W Q. */
 static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
 {
-  int ms = st->ms, mb = st->mb, Ks = st->Ks, Kb = st->Kb, nr = Ks + Kb, i, j;
+  int ms = st->ms, mb = st->mb, kept_s = st->kept_s, kept_b = st->kept_b, nr = kept_s + kept_b, i, j;
   const cx *bs = beta + m->seg[st->ss].off, *bb = beta + m->seg[st->sb].off;
-  cx *QB = m->w1, *A = m->w2, *V = m->w3, *PV = m->w4, *ib = m->ev;
+  cx *QB = m->wk1, *A = m->wk2, *V = m->wk3, *PV = m->wk4, *ib = m->ev;
   /* P = diag(1/beta_B) Ct diag(beta_S) with Ct real: Q P = (Q diag(1/beta_B)) Ct diag(beta_S) */
   for (i = 0; i < mb; i++)                     /* beta is real or imaginary (complex with loss) */
     ib[i] = bb[i].im == 0.0 ? cx_make(1.0 / bb[i].re, 0.0)
@@ -3898,23 +3901,23 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
   }
   if (clu_factor(ms, A, m->piv, NULL) != 0)
     return fail(err, SHW_ENUMERIC, "singular step matrix (I + Q P) at x2 = %g m", m->seg[st->sb].lo);
-  for (i = 0; i < ms; i++) {                   /* V = [I(:, 1:Ks)  Q(:, 1:Kb)] */
-    for (j = 0; j < Ks; j++) V[i * nr + j] = cx_make(i == j ? 1.0 : 0.0, 0.0);
-    for (j = 0; j < Kb; j++) V[i * nr + Ks + j] = cx_make(st->Q[i * mb + j], 0.0);
+  for (i = 0; i < ms; i++) {                   /* V = [I(:, 1:kept_s)  Q(:, 1:kept_b)] */
+    for (j = 0; j < kept_s; j++) V[i * nr + j] = cx_make(i == j ? 1.0 : 0.0, 0.0);
+    for (j = 0; j < kept_b; j++) V[i * nr + kept_s + j] = cx_make(st->Q[i * mb + j], 0.0);
   }
   clu_solve(ms, nr, A, m->piv, V);          /* V = W [I Q] */
   for (i = 0; i < ms; i++) {
-    for (j = 0; j < Ks; j++) st->rSS[i * Ks + j] = cx_make((i == j) - 2.0 * V[i * nr + j].re, -2.0 * V[i * nr + j].im);
-    for (j = 0; j < Kb; j++) st->tSB[i * Kb + j] = cx_scale(V[i * nr + Ks + j], 2.0);
+    for (j = 0; j < kept_s; j++) st->rSS[i * kept_s + j] = cx_make((i == j) - 2.0 * V[i * nr + j].re, -2.0 * V[i * nr + j].im);
+    for (j = 0; j < kept_b; j++) st->tSB[i * kept_b + j] = cx_scale(V[i * nr + kept_s + j], 2.0);
     for (j = 0; j < nr; j++) V[i * nr + j] = cx_mul(V[i * nr + j], bs[i]);  /* diag(beta_S) V */
   }
   grd_gemm_r(mb, ms, nr, 1.0, st->Ct, ms, V, nr, PV, nr, 0);  /* Ct diag(beta_S) W [I Q] */
   for (i = 0; i < mb; i++) {
     cx s2 = cx_scale(ib[i], 2.0);                /* 2 P W [I Q] = 2 diag(1/beta_B) (...) */
-    for (j = 0; j < Ks; j++) st->tBS[i * Ks + j] = cx_mul(s2, PV[i * nr + j]);
-    for (j = 0; j < Kb; j++) {
-      cx t = cx_mul(s2, PV[i * nr + Ks + j]);
-      st->rBB[i * Kb + j] = cx_make((i == j) - t.re, -t.im);
+    for (j = 0; j < kept_s; j++) st->tBS[i * kept_s + j] = cx_mul(s2, PV[i * nr + j]);
+    for (j = 0; j < kept_b; j++) {
+      cx t = cx_mul(s2, PV[i * nr + kept_s + j]);
+      st->rBB[i * kept_b + j] = cx_make((i == j) - t.re, -t.im);
     }
   }
   return SHW_OK;
@@ -3964,7 +3967,7 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
 {
   int s, i, j, rc, nif = m->nseg - 1;
   double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
-  cx *Rc = m->w4;   /* R_{i+1}: K_{i+1} x K_{i+1}, row stride K_{i+1} */
+  cx *Rc = m->wk4;   /* R_{i+1}: kept_{i+1} x kept_{i+1}, row stride kept_{i+1} */
   cx kc;            /* k, complex with loss */
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   k = 2.0 * PI * f / m->cs;
@@ -3977,33 +3980,33 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
     for (j = 0; j < sg->M; j++)
       lev->beta[sg->off + j] = m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, sg->b - sg->a)
                                             : grd_beta(k, m->stride * j, sg->b - sg->a);
-    if (s == 0) m->K[s] = 1;                   /* only the incident wave arrives */
-    else if (s == nif) m->K[s] = 0;            /* nothing comes back from +infinity */
-    else if (L == 0.0 || m->kall) m->K[s] = sg->M;
+    if (s == 0) m->kept[s] = 1;                   /* only the incident wave arrives */
+    else if (s == nif) m->kept[s] = 0;            /* nothing comes back from +infinity */
+    else if (L == 0.0 || m->kall) m->kept[s] = sg->M;
     else {
       for (j = 0; j < sg->M && lev->beta[sg->off + j].im * L >= lneps; j++) {}
-      m->K[s] = j;
+      m->kept[s] = j;
     }
   }
-  for (i = 0; i < m->nstep; i++) m->step[i].Ks = m->step[i].Kb = 0;
+  for (i = 0; i < m->nstep; i++) m->step[i].kept_s = m->step[i].kept_b = 0;
   for (i = 0; i < nif; i++) {
     grd_step *st = &m->step[m->istep[i]];
-    int ks = m->lsmall[i] ? m->K[i] : m->K[i + 1], kb = m->lsmall[i] ? m->K[i + 1] : m->K[i];
-    if (ks > st->Ks) st->Ks = ks;
-    if (kb > st->Kb) st->Kb = kb;
+    int ks = m->lsmall[i] ? m->kept[i] : m->kept[i + 1], kb = m->lsmall[i] ? m->kept[i + 1] : m->kept[i];
+    if (ks > st->kept_s) st->kept_s = ks;
+    if (kb > st->kept_b) st->kept_b = kb;
   }
-  {                                  /* storage for this frequency's K */
+  {                                  /* storage for this frequency's kept */
     size_t nx = 0, nr = 0;
     for (i = 0; i < m->nstep; i++) {
       grd_step *st = &m->step[i];
-      size_t n = (size_t)(st->ms > st->mb ? st->ms : st->mb) * (st->Ks > st->Kb ? st->Ks : st->Kb);
+      size_t n = (size_t)(st->ms > st->mb ? st->ms : st->mb) * (st->kept_s > st->kept_b ? st->kept_s : st->kept_b);
       if (grd_step_reserve(st, n) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
     }
     for (i = 0; i < nif; i++) {
       m->xoff[i] = nx;
       m->roff[i] = nr;
-      nx += (size_t)m->seg[i + 1].M * m->K[i];
-      nr += (size_t)m->seg[i].M * m->K[i];
+      nx += (size_t)m->seg[i + 1].M * m->kept[i];
+      nr += (size_t)m->seg[i].M * m->kept[i];
     }
     if (grd_grow(&m->X, &m->capx, nx) || grd_grow(&m->Rint, &m->capr, nr))
       return fail(err, SHW_ENOMEM, "out of memory");
@@ -4013,32 +4016,32 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   /* backward sweep */
   for (i = nif - 1; i >= 0; i--) {
     const grd_step *st = &m->step[m->istep[i]];
-    int Ml = m->seg[i].M, Mr = m->seg[i + 1].M, Kl = m->K[i], Kr = m->K[i + 1];
+    int Ml = m->seg[i].M, Mr = m->seg[i + 1].M, kept_l = m->kept[i], kept_r = m->kept[i + 1];
     const cx *R11, *T21, *R22, *T12;
     int l11, l22;
     cx *X = m->X + m->xoff[i], *Ri = m->Rint + m->roff[i];
-    if (m->lsmall[i]) { R11 = st->rSS; T21 = st->tBS; l11 = st->Ks; R22 = st->rBB; T12 = st->tSB; l22 = st->Kb; }
-    else { R11 = st->rBB; T21 = st->tSB; l11 = st->Kb; R22 = st->rSS; T12 = st->tBS; l22 = st->Ks; }
-    grd_copy(Mr, Kl, 1.0, T21, l11, X, Kl);
-    grd_copy(Ml, Kl, 1.0, R11, l11, Ri, Kl);
-    if (Kr > 0) {
-      cx *A = m->w2, *RY = m->w3;
-      grd_gemm(Kr, Kr, Kr, -1.0, R22, l22, Rc, Kr, A, Kr, 0);       /* A = I - R22(top) R */
-      for (j = 0; j < Kr; j++) A[j * Kr + j].re += 1.0;
-      if (clu_factor(Kr, A, m->piv, NULL) != 0)
+    if (m->lsmall[i]) { R11 = st->rSS; T21 = st->tBS; l11 = st->kept_s; R22 = st->rBB; T12 = st->tSB; l22 = st->kept_b; }
+    else { R11 = st->rBB; T21 = st->tSB; l11 = st->kept_b; R22 = st->rSS; T12 = st->tBS; l22 = st->kept_s; }
+    grd_copy(Mr, kept_l, 1.0, T21, l11, X, kept_l);
+    grd_copy(Ml, kept_l, 1.0, R11, l11, Ri, kept_l);
+    if (kept_r > 0) {
+      cx *A = m->wk2, *RY = m->wk3;
+      grd_gemm(kept_r, kept_r, kept_r, -1.0, R22, l22, Rc, kept_r, A, kept_r, 0);       /* A = I - R22(top) R */
+      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
+      if (clu_factor(kept_r, A, m->piv, NULL) != 0)
         return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[i].hi);
-      clu_solve(Kr, Kl, A, m->piv, X);                           /* X(top) = A^-1 T21(top) */
-      grd_gemm(Kr, Kr, Kl, 1.0, Rc, Kr, X, Kl, RY, Kl, 0);          /* RY = R X(top) */
-      grd_gemm(Mr - Kr, Kr, Kl, 1.0, R22 + (size_t)Kr * l22, l22, RY, Kl, X + (size_t)Kr * Kl, Kl, 1);
-      grd_gemm(Ml, Kr, Kl, 1.0, T12, l22, RY, Kl, Ri, Kl, 1);       /* Rint = R11 + T12 R X */
+      clu_solve(kept_r, kept_l, A, m->piv, X);                           /* X(top) = A^-1 T21(top) */
+      grd_gemm(kept_r, kept_r, kept_l, 1.0, Rc, kept_r, X, kept_l, RY, kept_l, 0);          /* RY = R X(top) */
+      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, R22 + (size_t)kept_r * l22, l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
+      grd_gemm(Ml, kept_r, kept_l, 1.0, T12, l22, RY, kept_l, Ri, kept_l, 1);       /* Rint = R11 + T12 R X */
     }
     if (i >= 1) {                      /* R_i = E Rint E at the left end of segment i */
       const grd_seg *sg = &m->seg[i];
       double L = sg->hi - sg->lo;
       int p, q;
-      for (p = 0; p < Kl; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
-      for (p = 0; p < Kl; p++)
-        for (q = 0; q < Kl; q++) Rc[p * Kl + q] = cx_mul(cx_mul(m->ev[p], Ri[p * Kl + q]), m->ev[q]);
+      for (p = 0; p < kept_l; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
+      for (p = 0; p < kept_l; p++)
+        for (q = 0; q < kept_l; q++) Rc[p * kept_l + q] = cx_mul(cx_mul(m->ev[p], Ri[p * kept_l + q]), m->ev[q]);
     }
   }
   /* forward sweep */
@@ -4047,11 +4050,11 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   lev->F[0] = grd_expm(kc, m->seg[0].xr);   /* exp(-i k X_0) */
   for (i = 0; i < nif; i++) {
     const grd_seg *sg = &m->seg[i];
-    int Kl = m->K[i], p;
+    int kept_l = m->kept[i], p;
     double L = (i == 0) ? 0.0 : sg->hi - sg->lo;
-    for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
-    grd_gemv(sg->M, Kl, m->Rint + m->roff[i], Kl, m->ev, lev->G + sg->off);
-    grd_gemv(m->seg[i + 1].M, Kl, m->X + m->xoff[i], Kl, m->ev, lev->F + m->seg[i + 1].off);
+    for (p = 0; p < kept_l; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
+    grd_gemv(sg->M, kept_l, m->Rint + m->roff[i], kept_l, m->ev, lev->G + sg->off);
+    grd_gemv(m->seg[i + 1].M, kept_l, m->X + m->xoff[i], kept_l, m->ev, lev->F + m->seg[i + 1].off);
   }
   if (m->eta > 0.0) {                /* with loss: R, T referred to X_0 and X_last */
     grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
@@ -4430,9 +4433,9 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 ** rounding at any truncation).  The S-matrix in the cascade modes follows:
 **   R11 = I + D^L P^L^T Y_L,  T21 = -D^R P^R^T Y_L,
 **   T12 = D^L P^L^T Y_R,      R22 = I - D^R P^R^T Y_R,
-**   Y = Z^-1 [-2 P^L(:, K_L)  2 P^R(:, K_R)],
+**   Y = Z^-1 [-2 P^L(:, kept_L)  2 P^R(:, kept_R)],
 ** with every outgoing mode m < M formed (for the field) although only the
-** K modes that reach the next interface enter the cascade of Part 9.
+** kept modes that reach the next interface enter the cascade of Part 9.
 **
 ** The overlaps (Gegenbauer's integral, edge_F of Part 3b): with
 ** kappa = m pi / H and z = kappa hw,
@@ -4507,10 +4510,10 @@ typedef struct edg_type {
   int segl, segr, segm;   /* segments with these cross-sections (segm: comp only) */
   double L;               /* comp: length of the middle segment */
   int jth;                /* comp: middle modes j < jth couple its two ends */
-  int Kl, Kr;             /* per frequency: columns formed */
+  int kept_l, kept_r;     /* per frequency: columns formed (modes kept on the left, right) */
   size_t cap, capm;       /* entries allocated in each block, in FB and GB */
-  cx *R11, *T21, *T12, *R22; /* [Ml*Kl], [Mr*Kl], [Ml*Kr], [Mr*Kr] */
-  cx *FB, *GB;            /* comp: [Mm*(Kl+Kr)] the middle's amplitudes F, G from [a_l; a_r] */
+  cx *R11, *T21, *T12, *R22; /* [Ml*kept_l], [Mr*kept_l], [Ml*kept_r], [Mr*kept_r] */
+  cx *FB, *GB;            /* comp: [Mm*(kept_l+kept_r)] the middle's amplitudes F, G from [a_l; a_r] */
 } edg_type;
 
 typedef struct edg_model {
@@ -4521,10 +4524,10 @@ typedef struct edg_model {
   int *ctype;             /* [ncs-1] the type of the cascade's interface ci */
   edg_side *side;
   edg_type *type;
-  int *K;                 /* [nseg] per frequency */
+  int *kept;              /* [nseg] per frequency: modes kept (as in grd_model) */
   size_t *xoff, *roff, capx, capr;
   cx *X, *Rint;
-  cx *w1, *w2, *w3, *ev, *DL, *DR, *DM, *wj; /* work */
+  cx *wk1, *wk2, *wk3, *ev, *DL, *DR, *DM, *wj; /* work */
   int *piv;
 } edg_model;
 
@@ -4710,9 +4713,9 @@ static void edg_model_free(edg_model *m)
       edg_type *t = &m->type[i];
       free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB);
     }
-  free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->K);
+  free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->kept);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
-  free(m->w1); free(m->w2); free(m->w3); free(m->ev); free(m->DL); free(m->DR); free(m->DM); free(m->wj); free(m->piv);
+  free(m->wk1); free(m->wk2); free(m->wk3); free(m->ev); free(m->DL); free(m->DR); free(m->DM); free(m->wj); free(m->piv);
   memset(m, 0, sizeof *m);
 }
 
@@ -4827,9 +4830,9 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
   m->ctype = malloc(sizeof(int) * (size_t)(m->ncs - 1));
   m->xoff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
   m->roff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
-  m->K = malloc(sizeof(int) * (size_t)m->nseg);
+  m->kept = malloc(sizeof(int) * (size_t)m->nseg);
   keys = malloc(sizeof(edg_key) * (size_t)(m->ncs - 1));
-  if (!m->ctype || !m->xoff || !m->roff || !m->K || !keys) goto oom;
+  if (!m->ctype || !m->xoff || !m->roff || !m->kept || !keys) goto oom;
   for (ci = 0; ci + 1 < m->ncs; ci++) {
     const grd_seg *L = &m->seg[m->cseg[ci]], *R = &m->seg[m->cseg[ci + 1]];
     int comp = m->cseg[ci + 1] == m->cseg[ci] + 2;
@@ -4890,16 +4893,16 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     if (m->side[i].jn > m->jmax) m->jmax = m->side[i].jn;
   {
     size_t nw = (size_t)(m->nfmax + 1) * (2 * m->mmax + 2 + m->nfmax), nk = (size_t)m->mmax * m->mmax + 1;
-    m->w1 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
-    m->w2 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
-    m->w3 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->wk1 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->wk2 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
+    m->wk3 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
     m->ev = malloc(sizeof(cx) * (size_t)(4 * m->mmax + 4));
     m->wj = malloc(sizeof(cx) * (size_t)(2 * m->jmax + 2));
     m->DL = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
     m->DR = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
     m->DM = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
     m->piv = malloc(sizeof(int) * (size_t)(m->mmax + m->nfmax + 1));
-    if (!m->w1 || !m->w2 || !m->w3 || !m->ev || !m->wj || !m->DL || !m->DR || !m->DM || !m->piv) goto oom;
+    if (!m->wk1 || !m->wk2 || !m->wk3 || !m->ev || !m->wj || !m->DL || !m->DR || !m->DM || !m->piv) goto oom;
   }
   free(thin);
   return SHW_OK;
@@ -5024,21 +5027,21 @@ static void edg_project(const edg_side *sd, int i, const cx *Y, int q0, int nr, 
   }
 }
 
-/* The S-matrix of interface type t at wavenumber k, columns t->Kl (waves
-** arriving from the left) and t->Kr (from the right), every outgoing mode
+/* The S-matrix of interface type t at wavenumber k, columns t->kept_l (waves
+** arriving from the left) and t->kept_r (from the right), every outgoing mode
 ** m < M of both sides (see the block comment); for a thin middle segment
 ** also its amplitudes FB, GB. */
 static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
 {
   const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
-  int Ml = L->M, Mr = R->M, Kl = t->Kl, Kr = t->Kr, nr = Kl + Kr, i, j, q, nf, nf1, sym;
-  cx *Z = m->w1, *Y = m->w2, *u = m->ev;
+  int Ml = L->M, Mr = R->M, kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, i, j, q, nf, nf1, sym;
+  cx *Z = m->wk1, *Y = m->wk2, *u = m->ev;
   const edg_side *sl, *sr;
   if (t->ident) {
     for (i = 0; i < Ml; i++)
-      for (j = 0; j < Kl; j++) { t->R11[i * Kl + j] = cx_make(0.0, 0.0); t->T21[i * Kl + j] = cx_make(i == j, 0.0); }
+      for (j = 0; j < kept_l; j++) { t->R11[i * kept_l + j] = cx_make(0.0, 0.0); t->T21[i * kept_l + j] = cx_make(i == j, 0.0); }
     for (i = 0; i < Ml; i++)
-      for (j = 0; j < Kr; j++) { t->R22[i * Kr + j] = cx_make(0.0, 0.0); t->T12[i * Kr + j] = cx_make(i == j, 0.0); }
+      for (j = 0; j < kept_r; j++) { t->R22[i * kept_r + j] = cx_make(0.0, 0.0); t->T12[i * kept_r + j] = cx_make(i == j, 0.0); }
     return SHW_OK;
   }
   sl = &m->side[t->sl];
@@ -5113,9 +5116,9 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
   for (q = 0; q < nf; q++) {
     for (j = 0; j < nr; j++) Y[q * nr + j] = cx_make(0.0, 0.0);
-    if (q < nf1) for (j = 0; j < Kl; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
+    if (q < nf1) for (j = 0; j < kept_l; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
     if (q >= nf - sr->ap.nf)
-      for (j = 0; j < Kr; j++) Y[q * nr + Kl + j] = cx_make(2.0 * sr->P[(size_t)(q - (nf - sr->ap.nf)) * sr->jn + j], 0.0);
+      for (j = 0; j < kept_r; j++) Y[q * nr + kept_l + j] = cx_make(2.0 * sr->P[(size_t)(q - (nf - sr->ap.nf)) * sr->jn + j], 0.0);
   }
   if (sym)                                     /* T^T b: rows p = b1 + b2, q = b1 - b2 */
     for (q = 0; q < nf1; q++)
@@ -5134,13 +5137,13 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       }
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
-    for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * Kl + j] = cx_make((i == j) + v.re, v.im); }
-    for (j = 0; j < Kr; j++) t->T12[i * Kr + j] = cx_mul(m->DL[i], u[Kl + j]);
+    for (j = 0; j < kept_l; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
+    for (j = 0; j < kept_r; j++) t->T12[i * kept_r + j] = cx_mul(m->DL[i], u[kept_l + j]);
   }
   for (i = 0; i < Mr; i++) {                   /* right side: b = a - D G */
     edg_project(sr, i, Y, nf - sr->ap.nf, nr, u);
-    for (j = 0; j < Kl; j++) { cx v = cx_mul(m->DR[i], u[j]); t->T21[i * Kl + j] = cx_make(-v.re, -v.im); }
-    for (j = 0; j < Kr; j++) { cx v = cx_mul(m->DR[i], u[Kl + j]); t->R22[i * Kr + j] = cx_make((i == j) - v.re, -v.im); }
+    for (j = 0; j < kept_l; j++) { cx v = cx_mul(m->DR[i], u[j]); t->T21[i * kept_l + j] = cx_make(-v.re, -v.im); }
+    for (j = 0; j < kept_r; j++) { cx v = cx_mul(m->DR[i], u[kept_l + j]); t->R22[i * kept_r + j] = cx_make((i == j) - v.re, -v.im); }
   }
   if (t->comp) {                               /* the middle: F = D (e G2 - G1)/(1 - e^2), G = D (G2 - e G1)/(1 - e^2) */
     const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
@@ -5169,7 +5172,7 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
 {
   int s, i, j, rc, ci, ncs = m->ncs, last = m->nseg - 1;
   double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
-  cx *Rc = m->w3;
+  cx *Rc = m->wk3;
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   k = 2.0 * PI * f / m->cs;
   if (!(k * m->h >= GRD_KHMIN && k * m->h <= GRD_KHMAX))  /* issue 14, as in grd_solve_freq */
@@ -5178,33 +5181,33 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
     for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
-    if (s == 0) m->K[s] = 1;
-    else if (s == last) m->K[s] = 0;
+    if (s == 0) m->kept[s] = 1;
+    else if (s == last) m->kept[s] = 0;
     else {
       for (j = 0; j < sg->M && lev->beta[sg->off + j].im * L >= lneps; j++) {}
-      m->K[s] = j;
+      m->kept[s] = j;
     }
   }
-  for (i = 0; i < m->ntype; i++) m->type[i].Kl = m->type[i].Kr = 0;
+  for (i = 0; i < m->ntype; i++) m->type[i].kept_l = m->type[i].kept_r = 0;
   for (ci = 0; ci + 1 < ncs; ci++) {
     edg_type *t = &m->type[m->ctype[ci]];
-    if (m->K[m->cseg[ci]] > t->Kl) t->Kl = m->K[m->cseg[ci]];
-    if (m->K[m->cseg[ci + 1]] > t->Kr) t->Kr = m->K[m->cseg[ci + 1]];
+    if (m->kept[m->cseg[ci]] > t->kept_l) t->kept_l = m->kept[m->cseg[ci]];
+    if (m->kept[m->cseg[ci + 1]] > t->kept_r) t->kept_r = m->kept[m->cseg[ci + 1]];
   }
   {
     size_t nx = 0, nr = 0;
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
       int Mx = m->seg[t->segl].M > m->seg[t->segr].M ? m->seg[t->segl].M : m->seg[t->segr].M;
-      size_t nm = t->comp ? (size_t)m->seg[t->segm].M * (t->Kl + t->Kr) + 1 : 0;
-      if (edg_type_reserve(t, (size_t)Mx * (t->Kl > t->Kr ? t->Kl : t->Kr) + 1, nm) != SHW_OK)
+      size_t nm = t->comp ? (size_t)m->seg[t->segm].M * (t->kept_l + t->kept_r) + 1 : 0;
+      if (edg_type_reserve(t, (size_t)Mx * (t->kept_l > t->kept_r ? t->kept_l : t->kept_r) + 1, nm) != SHW_OK)
         return fail(err, SHW_ENOMEM, "out of memory");
     }
     for (ci = 0; ci + 1 < ncs; ci++) {
       m->xoff[ci] = nx;
       m->roff[ci] = nr;
-      nx += (size_t)m->seg[m->cseg[ci + 1]].M * m->K[m->cseg[ci]];
-      nr += (size_t)m->seg[m->cseg[ci]].M * m->K[m->cseg[ci]];
+      nx += (size_t)m->seg[m->cseg[ci + 1]].M * m->kept[m->cseg[ci]];
+      nr += (size_t)m->seg[m->cseg[ci]].M * m->kept[m->cseg[ci]];
     }
     if (grd_grow(&m->X, &m->capx, nx) || grd_grow(&m->Rint, &m->capr, nr))
       return fail(err, SHW_ENOMEM, "out of memory");
@@ -5215,28 +5218,28 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   for (ci = ncs - 2; ci >= 0; ci--) {
     const edg_type *t = &m->type[m->ctype[ci]];
     int il = m->cseg[ci], ir = m->cseg[ci + 1];
-    int Ml = m->seg[il].M, Mr = m->seg[ir].M, Kl = m->K[il], Kr = m->K[ir], l11 = t->Kl, l22 = t->Kr;
+    int Ml = m->seg[il].M, Mr = m->seg[ir].M, kept_l = m->kept[il], kept_r = m->kept[ir], l11 = t->kept_l, l22 = t->kept_r;
     cx *X = m->X + m->xoff[ci], *Ri = m->Rint + m->roff[ci];
-    grd_copy(Mr, Kl, 1.0, t->T21, l11, X, Kl);
-    grd_copy(Ml, Kl, 1.0, t->R11, l11, Ri, Kl);
-    if (Kr > 0) {
-      cx *A = m->w1, *RY = m->w2;
-      grd_gemm(Kr, Kr, Kr, -1.0, t->R22, l22, Rc, Kr, A, Kr, 0);
-      for (j = 0; j < Kr; j++) A[j * Kr + j].re += 1.0;
-      if (clu_factor(Kr, A, m->piv, NULL) != 0)
+    grd_copy(Mr, kept_l, 1.0, t->T21, l11, X, kept_l);
+    grd_copy(Ml, kept_l, 1.0, t->R11, l11, Ri, kept_l);
+    if (kept_r > 0) {
+      cx *A = m->wk1, *RY = m->wk2;
+      grd_gemm(kept_r, kept_r, kept_r, -1.0, t->R22, l22, Rc, kept_r, A, kept_r, 0);
+      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
+      if (clu_factor(kept_r, A, m->piv, NULL) != 0)
         return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[il].hi);
-      clu_solve(Kr, Kl, A, m->piv, X);
-      grd_gemm(Kr, Kr, Kl, 1.0, Rc, Kr, X, Kl, RY, Kl, 0);
-      grd_gemm(Mr - Kr, Kr, Kl, 1.0, t->R22 + (size_t)Kr * l22, l22, RY, Kl, X + (size_t)Kr * Kl, Kl, 1);
-      grd_gemm(Ml, Kr, Kl, 1.0, t->T12, l22, RY, Kl, Ri, Kl, 1);
+      clu_solve(kept_r, kept_l, A, m->piv, X);
+      grd_gemm(kept_r, kept_r, kept_l, 1.0, Rc, kept_r, X, kept_l, RY, kept_l, 0);
+      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, t->R22 + (size_t)kept_r * l22, l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
+      grd_gemm(Ml, kept_r, kept_l, 1.0, t->T12, l22, RY, kept_l, Ri, kept_l, 1);
     }
     if (ci >= 1) {
       const grd_seg *sg = &m->seg[il];
       double L = sg->hi - sg->lo;
       int p, q;
-      for (p = 0; p < Kl; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
-      for (p = 0; p < Kl; p++)
-        for (q = 0; q < Kl; q++) Rc[p * Kl + q] = cx_mul(cx_mul(m->ev[p], Ri[p * Kl + q]), m->ev[q]);
+      for (p = 0; p < kept_l; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
+      for (p = 0; p < kept_l; p++)
+        for (q = 0; q < kept_l; q++) Rc[p * kept_l + q] = cx_mul(cx_mul(m->ev[p], Ri[p * kept_l + q]), m->ev[q]);
     }
   }
   /* forward sweep */
@@ -5245,25 +5248,25 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
   for (ci = 0; ci + 1 < ncs; ci++) {
     const grd_seg *sg = &m->seg[m->cseg[ci]];
-    int Kl = m->K[m->cseg[ci]], p;
+    int kept_l = m->kept[m->cseg[ci]], p;
     double L = (ci == 0) ? 0.0 : sg->hi - sg->lo;
-    for (p = 0; p < Kl; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
-    grd_gemv(sg->M, Kl, m->Rint + m->roff[ci], Kl, m->ev, lev->G + sg->off);
-    grd_gemv(m->seg[m->cseg[ci + 1]].M, Kl, m->X + m->xoff[ci], Kl, m->ev, lev->F + m->seg[m->cseg[ci + 1]].off);
+    for (p = 0; p < kept_l; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
+    grd_gemv(sg->M, kept_l, m->Rint + m->roff[ci], kept_l, m->ev, lev->G + sg->off);
+    grd_gemv(m->seg[m->cseg[ci + 1]].M, kept_l, m->X + m->xoff[ci], kept_l, m->ev, lev->F + m->seg[m->cseg[ci + 1]].off);
   }
   /* the thin segments, from the waves arriving at their two ends */
   for (ci = 0; ci + 1 < ncs; ci++) {
     const edg_type *t = &m->type[m->ctype[ci]];
     const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]], *sm;
-    int nr = t->Kl + t->Kr, p;
+    int nr = t->kept_l + t->kept_r, p;
     cx *v = m->ev;
     if (!t->comp) continue;
     sm = &m->seg[m->cseg[ci] + 1];
     for (p = 0; p < nr; p++) v[p] = cx_make(0.0, 0.0);
-    for (p = 0; p < m->K[m->cseg[ci]]; p++)
+    for (p = 0; p < m->kept[m->cseg[ci]]; p++)
       v[p] = cx_mul(grd_expm(lev->beta[sl->off + p], ci == 0 ? 0.0 : sl->hi - sl->lo), lev->F[sl->off + p]);
-    for (p = 0; p < m->K[m->cseg[ci + 1]]; p++)
-      v[t->Kl + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
+    for (p = 0; p < m->kept[m->cseg[ci + 1]]; p++)
+      v[t->kept_l + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
@@ -5622,13 +5625,14 @@ int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts
 ** Each stub of a graded plate is taken as one cell of its own periodic
 ** plate: its sizes, period l = the distance to the nearest other stub.
 ** Inside a gap of that plate the Bloch wave is evanescent, u(x2 + l) =
-** lambda u(x2) with |lambda| = exp(-Im k l).  Im k comes from the stub's
-** scattering of SH0 alone (Part 9, one stub centred at x2 = 0 in the
-** infinite plate): u = e^{-ikx} + r e^{ikx} upstream, t e^{-ikx} downstream
-** (r is the same from both sides: a stub is mirror-symmetric in x2).  The
-** one-mode transfer matrix of the cell [-l/2, l/2] then gives
-**   cos(K l) = [e^{-i k l} (t^2 - r^2) + e^{i k l}] / (2 t)     (real),
-** and in a gap, |cos K l| > 1, Im k = acosh |cos K l| / l.  It is exact but
+** lambda u(x2) with |lambda| = exp(-Im k l), k the Bloch wavenumber (as in
+** Parts 1-8).  Im k comes from the stub's scattering of SH0 alone (Part 9,
+** one stub centred at x2 = 0 in the infinite plate; k0 = omega / c is SH0's
+** wavenumber): u = e^{-i k0 x} + r e^{i k0 x} upstream, t e^{-i k0 x}
+** downstream (r is the same from both sides: a stub is mirror-symmetric in
+** x2).  The one-mode transfer matrix of the cell [-l/2, l/2] then gives
+**   cos(k l) = [e^{-i k0 l} (t^2 - r^2) + e^{i k0 l}] / (2 t)     (real),
+** and in a gap, |cos k l| > 1, Im k = acosh |cos k l| / l.  It is exact but
 ** for the evanescent (m >= 1) modes that reach a neighbouring stub: their
 ** coupling across the flat gap between stubs, exp(-kappa_2 gap), is 2e-3 for
 ** the presets' 5 mm gaps at 100 kHz.
@@ -5661,20 +5665,20 @@ typedef struct dec_ctx { double xr, l, cs; const double *f; double *imk, *coskl;
 static int dec_visit(void *vctx, int i, const shw_graded *g, char *err)
 {
   dec_ctx *c = vctx;
-  double k = 2.0 * PI * c->f[i] / c->cs, re, im, C;
-  cx e = cx_make(cos(k * c->xr), sin(k * c->xr)), ul, ur, r, t, ekl = cx_make(cos(k * c->l), sin(k * c->l)), num;
+  double k0 = 2.0 * PI * c->f[i] / c->cs, re, im, cos_kl;  /* k0: SH0's wavenumber; cos_kl: of the Bloch k */
+  cx e = cx_make(cos(k0 * c->xr), sin(k0 * c->xr)), ul, ur, r, t, ek0l = cx_make(cos(k0 * c->l), sin(k0 * c->l)), num;
   (void)err;
   (void)shw_graded_field(g, 0.0, -c->xr, &re, &im, NULL);
   ul = cx_make(re, im);
   (void)shw_graded_field(g, 0.0, c->xr, &re, &im, NULL);
   ur = cx_make(re, im);
-  r = cx_mul(cx_make(ul.re - e.re, ul.im - e.im), e);   /* (u(-X) - e^{ikX}) e^{ikX} */
-  t = cx_mul(ur, e);                                     /* u(X) e^{ikX} */
-  num = cx_mul(cx_conj(ekl), cx_make(cx_mul(t, t).re - cx_mul(r, r).re, cx_mul(t, t).im - cx_mul(r, r).im));
-  num = cx_add(num, ekl);
-  C = cx_div(num, cx_scale(t, 2.0)).re;
-  if (c->coskl) c->coskl[i] = C;
-  c->imk[i] = fabs(C) > 1.0 ? acosh(fabs(C)) / c->l : 0.0;
+  r = cx_mul(cx_make(ul.re - e.re, ul.im - e.im), e);   /* (u(-X) - e^{i k0 X}) e^{i k0 X} */
+  t = cx_mul(ur, e);                                     /* u(X) e^{i k0 X} */
+  num = cx_mul(cx_conj(ek0l), cx_make(cx_mul(t, t).re - cx_mul(r, r).re, cx_mul(t, t).im - cx_mul(r, r).im));
+  num = cx_add(num, ek0l);
+  cos_kl = cx_div(num, cx_scale(t, 2.0)).re;
+  if (c->coskl) c->coskl[i] = cos_kl;
+  c->imk[i] = fabs(cos_kl) > 1.0 ? acosh(fabs(cos_kl)) / c->l : 0.0;
   return SHW_OK;
 }
 
@@ -5989,11 +5993,13 @@ static void cb_propagate(cb_smat *S, const cx *beta, double L)
   }
 }
 
-/* The lossless or lossy beta of mode j of segment s. */
-static cx cb_beta(const grd_model *m, int s, int j, double k, cx kc)
+/* The lossless or lossy beta of mode j of segment s, at SH0's wavenumber
+** k0 = omega / c of the lossless plate or kc of the lossy one (not the
+** Bloch k that these functions seek). */
+static cx cb_beta(const grd_model *m, int s, int j, double k0, cx kc)
 {
   double H = m->seg[s].b - m->seg[s].a;
-  return m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, H) : grd_beta(k, m->stride * j, H);
+  return m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, H) : grd_beta(k0, m->stride * j, H);
 }
 
 /* The S-matrix of the cell of period l (m: its one-stub plate) at f, with
@@ -6001,15 +6007,15 @@ static cx cb_beta(const grd_model *m, int s, int j, double k, cx kc)
 static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, char *err)
 {
   int i, j, s, rc, nif = m->nseg - 1, n0 = m->seg[0].M;
-  double k = 2.0 * PI * f / m->cs;
-  cx kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
+  double k0 = 2.0 * PI * f / m->cs;  /* SH0's omega / c */
+  cx kc = m->eta > 0.0 ? grd_kloss(k0, m->eta) : cx_make(k0, 0.0);
   for (s = 0; s < m->nseg; s++)
-    for (j = 0; j < m->seg[s].M; j++) beta[m->seg[s].off + j] = cb_beta(m, s, j, k, kc);
+    for (j = 0; j < m->seg[s].M; j++) beta[m->seg[s].off + j] = cb_beta(m, s, j, k0, kc);
   for (i = 0; i < m->nstep; i++) {
     grd_step *st = &m->step[i];
     size_t mx = (size_t)(st->ms > st->mb ? st->ms : st->mb);
-    st->Ks = st->ms;
-    st->Kb = st->mb;
+    st->kept_s = st->ms;
+    st->kept_b = st->mb;
     if (grd_step_reserve(st, mx * mx) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
     if ((rc = grd_step_freq(m, st, beta, err)) != SHW_OK) return rc;
   }
@@ -6021,16 +6027,16 @@ static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, 
     S->R11 = malloc(sizeof(cx) * (size_t)n0 * n0); S->R22 = malloc(sizeof(cx) * (size_t)n1 * n1);
     S->T12 = malloc(sizeof(cx) * (size_t)n0 * n1); S->T21 = malloc(sizeof(cx) * (size_t)n1 * n0);
     if (!S->R11 || !S->R22 || !S->T12 || !S->T21) return fail(err, SHW_ENOMEM, "out of memory");
-    grd_copy(n0, n0, 1.0, sm ? st->rSS : st->rBB, sm ? st->Ks : st->Kb, S->R11, n0);
-    grd_copy(n0, n1, 1.0, sm ? st->tSB : st->tBS, sm ? st->Kb : st->Ks, S->T12, n1);
-    grd_copy(n1, n0, 1.0, sm ? st->tBS : st->tSB, sm ? st->Ks : st->Kb, S->T21, n0);
-    grd_copy(n1, n1, 1.0, sm ? st->rBB : st->rSS, sm ? st->Kb : st->Ks, S->R22, n1);
+    grd_copy(n0, n0, 1.0, sm ? st->rSS : st->rBB, sm ? st->kept_s : st->kept_b, S->R11, n0);
+    grd_copy(n0, n1, 1.0, sm ? st->tSB : st->tBS, sm ? st->kept_b : st->kept_s, S->T12, n1);
+    grd_copy(n1, n0, 1.0, sm ? st->tBS : st->tSB, sm ? st->kept_s : st->kept_b, S->T21, n0);
+    grd_copy(n1, n1, 1.0, sm ? st->rBB : st->rSS, sm ? st->kept_b : st->kept_s, S->R22, n1);
   }
   for (i = 1; i < nif; i++) {
     const grd_step *st = &m->step[m->istep[i]];
     cb_propagate(S, beta + m->seg[i].off, m->seg[i].hi - m->seg[i].lo);
-    if (m->lsmall[i]) rc = cb_star(S, st->mb, st->rSS, st->Ks, st->tSB, st->Kb, st->tBS, st->Ks, st->rBB, st->Kb, err);
-    else rc = cb_star(S, st->ms, st->rBB, st->Kb, st->tBS, st->Ks, st->tSB, st->Kb, st->rSS, st->Ks, err);
+    if (m->lsmall[i]) rc = cb_star(S, st->mb, st->rSS, st->kept_s, st->tSB, st->kept_b, st->tBS, st->kept_s, st->rBB, st->kept_b, err);
+    else rc = cb_star(S, st->ms, st->rBB, st->kept_b, st->tBS, st->kept_s, st->tSB, st->kept_b, st->rSS, st->kept_s, err);
     if (rc != SHW_OK) return rc;
   }
   {                                            /* the flat parts out to +-l/2 */

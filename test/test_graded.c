@@ -344,7 +344,7 @@ static void test_kcolumns(void)
     grd_lev_alloc(&la, &ma);
     grd_solve_freq(&mk, f, &lk, NULL);
     grd_solve_freq(&ma, f, &la, NULL);
-    for (s = 1; s + 1 < mk.nseg; s++) if (mk.K[s] > kmax) kmax = mk.K[s];
+    for (s = 1; s + 1 < mk.nseg; s++) if (mk.kept[s] > kmax) kmax = mk.kept[s];
     for (s = 0; s < mk.nseg; s++)
       for (j = 0; j < mk.seg[s].M; j++) {
         int o = mk.seg[s].off + j;
