@@ -3339,21 +3339,30 @@ static void grd_copy(int m, int n, double alpha, const cx *A, int lda, cx *C, in
 /* The plate and its stubs: presets, checks, the stub file                */
 /* ---------------------------------------------------------------------- */
 
+/* The paper's graded plates (Section 4, Fig. 5): stubs every l = 1 cm on a
+** plate 2h = 0.5 l thick (the Fig. 2 cells'), both faces alike; Case 1 grows
+** d linearly to 0.8 l at w = 0.5 l, Case 2 grows w to 0.6 l at d = 0.5 l. */
+#define PRESET_L 0.01      /* the period l [m] */
+#define PRESET_H_L 0.25    /* h / l */
+#define PRESET_FIXED_L 0.5 /* the size that does not grow (w in Case 1, d in Case 2) / l */
+#define PRESET_DMAX_L 0.8  /* Case 1: the last stub's d / l */
+#define PRESET_WMAX_L 0.6  /* Case 2: the last stub's w / l */
+
 int shw_plate_preset(int which, shw_plate *p, shw_stub *stubs, char *err)
 {
-  const double l = 0.01;
+  const double l = PRESET_L;
   int j;
   if (which != 1 && which != 2) return fail(err, SHW_EINPUT, "preset must be 1 or 2, not %d", which);
-  p->h = 0.25 * l;               /* 2h = 0.5 l */
-  p->mu = 26.32e9;               /* aluminium */
-  p->rho = 2700.0;
+  p->h = PRESET_H_L * l;         /* 2h = 0.5 l */
+  p->mu = SHW_AL_MU;             /* aluminium */
+  p->rho = SHW_AL_RHO;
   p->nstubs = SHW_PRESET_NSTUBS;
   p->stubs = stubs;
   for (j = 1; j <= SHW_PRESET_NSTUBS; j++) {
     shw_stub *s = &stubs[j - 1];
-    s->x = (j - 0.5) * l;
-    if (which == 1) { s->w_up = 0.5 * l; s->d_up = 0.8 * l * j / SHW_PRESET_NSTUBS; }
-    else { s->d_up = 0.5 * l; s->w_up = 0.6 * l * j / SHW_PRESET_NSTUBS; }
+    s->x = (j - 0.5) * l;        /* stub j centred in the j-th period */
+    if (which == 1) { s->w_up = PRESET_FIXED_L * l; s->d_up = PRESET_DMAX_L * l * j / SHW_PRESET_NSTUBS; }
+    else { s->d_up = PRESET_FIXED_L * l; s->w_up = PRESET_WMAX_L * l * j / SHW_PRESET_NSTUBS; }
     s->d_down = s->d_up;
     s->w_down = s->w_up;
   }
@@ -4481,6 +4490,8 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 #define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
 #define EDG_NBMAX 3          /* most of the second: with 5, R + T - 1 reaches 6e-9 (case 1, 176 kHz) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
+#define EDG_LN_COUPLE 39.2   /* ln(1e17), rounded up: a mode with exp(-m pi L / H) below 1e-17 no longer couples the
+                                two ends of a thin segment (below rounding) */
 
 /* The aperture of one interface and its functions. */
 typedef struct edg_ap {
@@ -4533,10 +4544,13 @@ typedef struct edg_model {
 
 /* The aperture functions at truncation M0: na of the first family and nb
 ** of the second (counting only the parities kept). */
+#define EDG_NA0 3      /* functions of the first family below M0 = EDG_M0STEP, */
+#define EDG_NB0 1      /* ... and of the second */
+#define EDG_M0STEP 16  /* one more of each per 16 plate modes: --M0 refines the apertures with the field */
 static void edg_counts(int M0, int *na, int *nb)
 {
-  *na = 3 + M0 / 16;
-  *nb = 1 + M0 / 16;
+  *na = EDG_NA0 + M0 / EDG_M0STEP;
+  *nb = EDG_NB0 + M0 / EDG_M0STEP;
   if (*nb > EDG_NBMAX) *nb = EDG_NBMAX;
   if (*na + *nb > EDG_NFMAX) { *na = EDG_NFMAX / 2; *nb = EDG_NFMAX - *na; }
 }
@@ -4795,7 +4809,7 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     if (m->seg[s].a != -m->seg[s].b) m->stride = 1;
   for (s = 0; s < ns; s++) {                   /* drop the zero-length intersections, and slivers */
     const grd_seg *g = &m->seg[s];             /* (L < 2e-4 H: more than EDG_JTHMAX modes would couple their ends) */
-    if (s == 0 || s == ns - 1 || (g->hi - g->lo) * PI * EDG_JTHMAX * m->stride > 39.2 * (g->b - g->a))
+    if (s == 0 || s == ns - 1 || (g->hi - g->lo) * PI * EDG_JTHMAX * m->stride > EDG_LN_COUPLE * (g->b - g->a))
       m->seg[m->nseg++] = *g;
   }
   for (s = 0; s < m->nseg; s++) {
@@ -4872,7 +4886,8 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
       t->segm = il + 1;
       t->L = B->hi - B->lo;
       /* modes with exp(-m pi L / H) >= 1e-17 couple the two ends (all below rounding beyond) */
-      t->jth = 39.2 * H / (PI * t->L * m->stride) < EDG_JTHMAX ? (int)ceil(39.2 * H / (PI * t->L * m->stride)) + 2 : EDG_JTHMAX;
+      t->jth = EDG_LN_COUPLE * H / (PI * t->L * m->stride) < EDG_JTHMAX ? (int)ceil(EDG_LN_COUPLE * H / (PI * t->L * m->stride)) + 2
+                                                                        : EDG_JTHMAX;
       if (t->jth < B->M) t->jth = B->M;
       edg_ap_setup(&m->seg[il], B, M0, m->stride == 2, M0 / 2, &ap);
       edg_ap_setup(B, &m->seg[ir], M0, m->stride == 2, M0 / 2, &ap2);
@@ -5426,6 +5441,8 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
 #define PLS_TFACTOR 4.0             /* synthesis period T = PLS_TFACTOR tmax */
 #define PLS_NFMAX 1000000           /* frequencies in one synthesis */
 #define PLS_NTMAX (1 << 24)         /* samples in one period */
+#define PLS_NT0 16                  /* ... at least (a power of 2, doubled as needed: the FFT's length) */
+#define PLS_SAMPLES 8.0             /* samples per period of the band's highest frequency, at least (4x Nyquist) */
 #define PLS_EPS 1e-10               /* evanescent coupling kept (Part 9's GRD_EPS is 1e-15): a
                                        relative error ~1e-10, far below the 1e-6 tails, 2.5x faster */
 
@@ -5447,7 +5464,7 @@ static cx pls_spectrum(double f0, double cycles, double f)
 int shw_pulse_grid(shw_pulse *P, double f0, double cycles, double x_source, double tmax, char *err)
 {
   double sg, a, T, n;
-  int nt = 16;
+  int nt = PLS_NT0;
   if (!(f0 > 0.0 && f0 <= 1e15)) return fail(err, SHW_EINPUT, "f0 must be a number in (0, 1e15] [Hz]");
   if (!(cycles >= 4.0 && cycles <= 100.0)) return fail(err, SHW_EINPUT, "cycles must be a number in [4, 100]");
   if (!(tmax > 0.0 && tmax <= 1e6)) return fail(err, SHW_EINPUT, "tmax must be a number in (0, 1e6] [s]");
@@ -5462,8 +5479,8 @@ int shw_pulse_grid(shw_pulse *P, double f0, double cycles, double x_source, doub
   if (P->j0 < 1) P->j0 = 1;
   P->nf = (int)floor((f0 + a) * T) - P->j0 + 1;
   if (P->nf < 1) return fail(err, SHW_EINPUT, "tmax = %g s is too short for the burst's band", tmax);
-  while (nt < PLS_NTMAX && nt < 8.0 * (f0 + a) * T) nt *= 2;
-  if (nt < 8.0 * (f0 + a) * T) return fail(err, SHW_EINPUT, "tmax * f0 is too large (more than %d samples)", PLS_NTMAX);
+  while (nt < PLS_NTMAX && nt < PLS_SAMPLES * (f0 + a) * T) nt *= 2;
+  if (nt < PLS_SAMPLES * (f0 + a) * T) return fail(err, SHW_EINPUT, "tmax * f0 is too large (more than %d samples)", PLS_NTMAX);
   P->nt = nt;
   P->dt = T / nt;
   return SHW_OK;
@@ -5816,6 +5833,10 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 
 #define CB_RCOND 1e-11        /* smallest pivot ratio of A - sigma B accepted before moving sigma */
 #define CB_ITMAX 60           /* QR iterations per eigenvalue before giving up */
+#define CB_EXC_EVERY 10       /* every 10th QR iteration uses an exceptional shift, */
+#define CB_EXC_SHIFT 0.75     /* ... 0.75 |subdiagonal| past the corner (LAPACK's zlahqr's): breaks a cycle */
+#define CB_VBIG 1e100         /* an eigenvector's back-substitution is rescaled before it overflows, */
+#define CB_VSMALL 1e-100      /* ... by this factor */
 #define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
 #define CB_DEFL 1e-6          /* a subdiagonal below eps CB_DEFL ||C|| is dropped: the strongly evanescent
                                  waves cluster at nu ~ 0, where a purely relative test never deflates */
@@ -5883,8 +5904,8 @@ static int cb_eig(int n, cx *H, cx *w, cx *Z, char *err)
     }
     if (l == ihi) { ihi--; iter = 0; continue; }
     if (++iter > CB_ITMAX) return fail(err, SHW_ENUMERIC, "the Bloch eigenvalues did not converge (QR)");
-    if (iter % 10 == 0) {                      /* exceptional shift */
-      mu = cx_add(H[ihi * n + ihi], cx_make(0.75 * cx_abs1(H[ihi * n + ihi - 1]), 0.0));
+    if (iter % CB_EXC_EVERY == 0) {            /* exceptional shift */
+      mu = cx_add(H[ihi * n + ihi], cx_make(CB_EXC_SHIFT * cx_abs1(H[ihi * n + ihi - 1]), 0.0));
     } else {                                   /* Wilkinson: the eigenvalue of the trailing 2 x 2 nearer to its end */
       cx a = H[(ihi - 1) * n + ihi - 1], b = H[(ihi - 1) * n + ihi], cc = H[ihi * n + ihi - 1], d = H[ihi * n + ihi];
       cx hd = cx_scale(cx_make(a.re - d.re, a.im - d.im), 0.5), disc = grd_csqrt(cx_add(cx_mul(hd, hd), cx_mul(b, cc)));
@@ -5923,9 +5944,9 @@ static void cb_eigvec(int n, const cx *T, const cx *Z, int k, cx *v, cx *x)
     if (cx_abs1(den) < smin) den = cx_make(smin, 0.0);
     v[i] = cx_scale(cx_div(sum, den), -1.0);
     big = fmax(big, cx_abs1(v[i]));
-    if (big > 1e100) {
-      for (j = i; j <= k; j++) v[j] = cx_scale(v[j], 1e-100);
-      big *= 1e-100;
+    if (big > CB_VBIG) {
+      for (j = i; j <= k; j++) v[j] = cx_scale(v[j], CB_VSMALL);
+      big *= CB_VSMALL;
     }
   }
   for (i = 0; i < n; i++) {
@@ -6241,6 +6262,7 @@ int shw_cell_imk(const shw_cell *c, int M0, double eta, int nf, const double *f,
 
 #define STOP_STEP_PER_2H 10    /* mid-plane samples per plate thickness 2h */
 #define STOP_TAIL_H 20.0       /* samples run 20 h past the last stub: evanescent modes down by exp(-10 pi) */
+#define STOP_NXMAX 10000000    /* samples along the plate, at most (three arrays of 80 MB) */
 
 /* The order of the stubs along x2: idx[0..n-1]. */
 static void stub_order(const shw_plate *p, int *idx)
@@ -6329,7 +6351,7 @@ int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const do
   if (!(delta_c > 0.0 && delta_c < 1.0)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", delta_c);
   if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
   stop_grid(p, &xa, &step, &nx);
-  if (nx > 10000000) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the stop sampling (%d points)", nx);
+  if (nx > STOP_NXMAX) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the stop sampling (%d points)", nx);
   xs = malloc(sizeof(double) * nx);
   z = calloc(nx, sizeof(double));
   d = malloc(sizeof(double) * (size_t)nx * (nf > 0 ? nf : 1));
