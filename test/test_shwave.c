@@ -1386,6 +1386,7 @@ static void test_bloch_cg(void)
 #include "test_design.c"
 #include "test_library.c"
 #include "test_book.c"
+#include "test_book_rest.c"
 #include "test_cbands.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
@@ -1454,6 +1455,7 @@ int main(int argc, char **argv)
   test_hostile();
   run_design_tests();
   run_book_tests();
+  run_book_rest_tests();
   run_cbands_tests();
   test_numerical_faults();
   test_determinism();
