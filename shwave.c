@@ -7784,16 +7784,55 @@ static int align_column(const shw_root *r, int n, const shw_root *ref, int m, in
   return SHW_OK;
 }
 
+/* table: the cost of the ncol columns (truncations Ncol) of cell c under
+** the gate.  Returns a status naming --nhigh or --nmax. */
+static int table_cost_ok(const cli *a, const shw_cell *c, const shw_opts *o, const int *Ncol, int ncol, char *err)
+{
+  double secs = 0, bytes = 0, s1, b1;
+  int j;
+  for (j = 0; j < ncol; j++) {
+    shw_opts oj = *o;
+    oj.N = Ncol[j];
+    cost_cell(c, Ncol[j], a->set[F_NS] ? o->Ns : -1, o->fmax, -1, 1, &s1, &b1);
+    secs += s1 + cost_scan(c, &oj, 1);
+    bytes = fmax(bytes, b1);
+  }
+  return cost_gate(a, secs, bytes, a->set[F_NHIGH] ? "--nhigh" : "--nmax", "the table's columns", err);
+}
+
+/* table --out: CSV mode,N<n>... (E<n>... for the edge basis) in kHz, nrow
+** rows; column j's root q goes to row rows[j][q] (none: an empty cell).
+** Returns a status. */
+static int table_write(const cli *a, int edge, int ncol, const int *Ncol, shw_root *const *r, const int *nr, int *const *rows,
+                       int nrow, char *err)
+{
+  outfile of;
+  int i, j, q, rc;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) return rc;
+  fprintf(of.f, "mode");
+  for (j = 0; j < ncol; j++) fprintf(of.f, edge ? ",E%d" : ",N%d", Ncol[j]);
+  fprintf(of.f, "\n");
+  for (i = 0; i < nrow; i++) {
+    fprintf(of.f, "%d", i + 1);
+    for (j = 0; j < ncol; j++) {
+      fputc(',', of.f);
+      for (q = 0; q < nr[j]; q++)
+        if (rows[j][q] == i) { fprintf(of.f, "%.12g", r[j][q].f / 1e3); break; }
+    }
+    fprintf(of.f, "\n");
+  }
+  return out_close(&of, "--out", err);
+}
+
 /* table: the paper's Table 1/2 layout, CSV mode,N0,...,Nnmax[,Nhigh] (kHz),
 ** rows aligned on the column with the most roots. */
 static int cmd_table(const cli *a, char *err)
 {
   shw_cell c;
   shw_opts o;
-  int nmax = a->set[F_NMAX] ? (int)a->v[F_NMAX] : 6, ncol, j, i, rc = SHW_OK, ref = 0, nrow;
+  int nmax = a->set[F_NMAX] ? (int)a->v[F_NMAX] : 6, ncol, j, rc = SHW_OK, ref = 0, nrow;
   int Ncol[64], nr[64] = {0}, *rows[64];
   shw_root *r[64];
-  outfile of;
   int edge;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   edge = o.basis == SHW_BASIS_EDGE;  /* columns: nedge = 1..nmax (and --nhigh) instead of N */
@@ -7804,17 +7843,7 @@ static int cmd_table(const cli *a, char *err)
   for (j = 0; j < ncol; j++) Ncol[j] = edge ? j + 1 : j;
   if (a->set[F_NHIGH]) Ncol[ncol++] = (int)a->v[F_NHIGH];
   for (j = 0; j < ncol; j++) { r[j] = NULL; rows[j] = NULL; nr[j] = 0; }
-  {
-    double secs = 0, bytes = 0, s1, b1;
-    for (j = 0; j < ncol; j++) {
-      shw_opts oj = o;
-      oj.N = Ncol[j];
-      cost_cell(&c, Ncol[j], a->set[F_NS] ? o.Ns : -1, o.fmax, -1, 1, &s1, &b1);
-      secs += s1 + cost_scan(&c, &oj, 1);
-      bytes = fmax(bytes, b1);
-    }
-    if ((rc = cost_gate(a, secs, bytes, a->set[F_NHIGH] ? "--nhigh" : "--nmax", "the table's columns", err)) != SHW_OK) return rc;
-  }
+  if ((rc = table_cost_ok(a, &c, &o, Ncol, ncol, err)) != SHW_OK) return rc;
   for (j = 0; j < ncol && rc == SHW_OK; j++) {
     shw_opts oj = o;
     if (edge) oj.nedge = Ncol[j];
@@ -7831,22 +7860,7 @@ static int cmd_table(const cli *a, char *err)
     if (!rows[j] || align_column(r[j], nr[j], r[ref], nrow, rows[j]) != SHW_OK)
       rc = fail(err, SHW_ENOMEM, "out of memory");
   }
-  if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
-    fprintf(of.f, "mode");
-    for (j = 0; j < ncol; j++) fprintf(of.f, edge ? ",E%d" : ",N%d", Ncol[j]);
-    fprintf(of.f, "\n");
-    for (i = 0; i < nrow; i++) {
-      fprintf(of.f, "%d", i + 1);
-      for (j = 0; j < ncol; j++) {
-        int q;
-        fputc(',', of.f);
-        for (q = 0; q < nr[j]; q++)
-          if (rows[j][q] == i) { fprintf(of.f, "%.12g", r[j][q].f / 1e3); break; }
-      }
-      fprintf(of.f, "\n");
-    }
-    rc = out_close(&of, "--out", err);
-  }
+  if (rc == SHW_OK) rc = table_write(a, edge, ncol, Ncol, r, nr, rows, nrow, err);
   for (j = 0; j < ncol; j++) { free(r[j]); free(rows[j]); }
   return rc;
 }
@@ -7926,6 +7940,33 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
   return SHW_OK;
 }
 
+/* The bands of a band diagram into g: for each parity (S and A when np = 2,
+** '-' otherwise) a line joining its i-th root r[j][.] across the kpts
+** values of k (n[j] roots at k_j), with a marker at each; x, y, ok are work
+** of kpts entries. */
+static void bands_svg_lines(svg *g, int np, int kpts, double kmin, double kmax, shw_root **r, const int *n, double *x, double *y,
+                            int *ok)
+{
+  static const char pars[2] = {'S', 'A'};
+  int p, i, j;
+  for (p = 0; p < np; p++) {
+    char par = np == 2 ? pars[p] : '-';
+    for (i = 0;; i++) {  /* the i-th root of parity par at each k */
+      int any = 0;
+      for (j = 0; j < kpts; j++) {
+        int q, cnt = 0;
+        ok[j] = 0;
+        x[j] = kmin + (kmax - kmin) * j / (kpts - 1.0);
+        for (q = 0; q < n[j]; q++)
+          if (r[j][q].parity == par && cnt++ == i) { y[j] = r[j][q].f / 1e3; ok[j] = 1; any = 1; break; }
+      }
+      if (!any) break;
+      svg_line(g, kpts, x, y, ok, parity_color(par), 1.4);
+      for (j = 0; j < kpts; j++) if (ok[j]) svg_marker(g, x[j], y[j], par, parity_color(par));
+    }
+  }
+}
+
 /* The band diagram (the paper's Fig. 2): lines joining the j-th root of
 ** each parity across k, S circles and A triangles, gaps shaded; the
 ** --overlay points (e.g. a finite-element solution) as black crosses. */
@@ -7935,9 +7976,8 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   outfile of;
   svg g;
   shw_gap *G = NULL;
-  int ng = 0, rc, j, i, p, np = cell_symmetric(c) ? 2 : 1;
+  int ng = 0, rc, i, np = cell_symmetric(c) ? 2 : 1;
   char sub[256], buf[96];
-  const char pars[2] = {'S', 'A'};
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
   double *ok_k = NULL, *ok_f = NULL;
@@ -7958,22 +7998,7 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   svg_begin(&g, of.f, 640, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
             sub, "k l / pi", "frequency f [kHz]");
   for (i = 0; i < ng; i++) svg_rect(&g, kmin, kmax, G[i].lo / 1e3, fmin(G[i].hi, o->fmax) / 1e3, "#ffd966", 0.6);
-  for (p = 0; p < np; p++) {
-    char par = np == 2 ? pars[p] : '-';
-    for (i = 0;; i++) {  /* the i-th root of parity par at each k */
-      int any = 0;
-      for (j = 0; j < kpts; j++) {
-        int q, cnt = 0;
-        ok[j] = 0;
-        x[j] = kmin + (kmax - kmin) * j / (kpts - 1.0);
-        for (q = 0; q < n[j]; q++)
-          if (r[j][q].parity == par && cnt++ == i) { y[j] = r[j][q].f / 1e3; ok[j] = 1; any = 1; break; }
-      }
-      if (!any) break;
-      svg_line(&g, kpts, x, y, ok, parity_color(par), 1.4);
-      for (j = 0; j < kpts; j++) if (ok[j]) svg_marker(&g, x[j], y[j], par, parity_color(par));
-    }
-  }
+  bands_svg_lines(&g, np, kpts, kmin, kmax, r, n, x, y, ok);
   for (i = 0; i < nov; i++) {
     double px = svg_px(&g, ok_k[i]), py = svg_py(&g, ok_f[i] / 1e3);
     fprintf(g.f, "<path d=\"M%.2f %.2fh9M%.2f %.2fv9\" stroke=\"black\" stroke-width=\"1.3\"/>\n", px - 4.5, py,
@@ -9331,6 +9356,43 @@ static void heat_colour(double t, char *buf, size_t n)
   snprintf(buf, n, "#%02x%02x%02x", c[0], c[1], c[2]);
 }
 
+/* cbands --case/--stubs --svg: the heat map of imk[i nf + j] (Im k of stub
+** i's cell, at x2 = xs[i], frequency f[j]) up to kmax, white in the pass
+** bands, with a colour key.  Returns a status. */
+static int cbands_plate_svg(const cli *a, double eta, int ns, const double *xs, int nf, const double *f, const double *imk,
+                            double kmax, char *err)
+{
+  outfile of;
+  svg g;
+  char title[160], sub[200], col[16], lab[64];
+  double df = nf > 1 ? f[1] - f[0] : 1e3, top = kmax > 0 ? kmax : 1.0;
+  int i, j, rc;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  snprintf(title, sizeof title, "%s: where each frequency dies (complex band map of the local cells)",
+           a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
+  snprintf(sub, sizeof sub, "colour: Im k [1/m] of the least evanescent symmetric Bloch wave of each stub's cell (white: pass band%s)",
+           eta > 0 ? ", loss included" : "");
+  svg_begin(&g, of.f, 760, 520, xs[0] - 0.5 * (xs[1] - xs[0]), xs[ns - 1] + 0.5 * (xs[ns - 1] - xs[ns - 2]),
+            (f[0] - 0.5 * df) / 1e3, (f[nf - 1] + 0.5 * df) / 1e3, title, sub, "x2 [m] (stub centre)", "frequency f [kHz]");
+  for (i = 0; i < ns; i++) {
+    double xa = i == 0 ? xs[0] - 0.5 * (xs[1] - xs[0]) : 0.5 * (xs[i - 1] + xs[i]);
+    double xb = i + 1 == ns ? xs[i] + 0.5 * (xs[i] - xs[i - 1]) : 0.5 * (xs[i] + xs[i + 1]);
+    for (j = 0; j < nf; j++) {
+      double v = imk[(size_t)i * nf + j];
+      if (!(v > 0)) continue;
+      heat_colour(v / top, col, sizeof col);
+      svg_rect(&g, xa, xb, (f[j] - 0.5 * df) / 1e3, (f[j] + 0.5 * df) / 1e3, col, 1.0);
+    }
+  }
+  for (j = 0; j <= 4; j++) {                 /* colour key */
+    heat_colour(j / 4.0, col, sizeof col);
+    snprintf(lab, sizeof lab, "Im k = %.3g 1/m", top * j / 4.0);
+    svg_legend(&g, j, 'G', col, lab);
+  }
+  svg_end(&g);
+  return out_close(&of, "--svg", err);
+}
+
 /* cbands --case / --stubs: Im k(f, x2) of the least evanescent symmetric
 ** wave of every stub's own cell (CSV x_m,f_Hz,im_k_per_m; SVG heat map). */
 static int cbands_plate(const cli *a, int M0, double eta, char *err)
@@ -9365,37 +9427,44 @@ static int cbands_plate(const cli *a, int M0, double eta, char *err)
       kmax = fmax(kmax, v);
     }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
-  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-    svg g;
-    char title[160], sub[200], col[16], lab[64];
-    double df = nf > 1 ? f[1] - f[0] : 1e3, top = kmax > 0 ? kmax : 1.0;
-    snprintf(title, sizeof title, "%s: where each frequency dies (complex band map of the local cells)",
-             a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
-    snprintf(sub, sizeof sub, "colour: Im k [1/m] of the least evanescent symmetric Bloch wave of each stub's cell (white: pass band%s)",
-             eta > 0 ? ", loss included" : "");
-    svg_begin(&g, of.f, 760, 520, xs[0] - 0.5 * (xs[1] - xs[0]), xs[ns - 1] + 0.5 * (xs[ns - 1] - xs[ns - 2]),
-              (f[0] - 0.5 * df) / 1e3, (f[nf - 1] + 0.5 * df) / 1e3, title, sub, "x2 [m] (stub centre)", "frequency f [kHz]");
-    for (i = 0; i < ns; i++) {
-      double xa = i == 0 ? xs[0] - 0.5 * (xs[1] - xs[0]) : 0.5 * (xs[i - 1] + xs[i]);
-      double xb = i + 1 == ns ? xs[i] + 0.5 * (xs[i] - xs[i - 1]) : 0.5 * (xs[i] + xs[i + 1]);
-      for (j = 0; j < nf; j++) {
-        double v = imk[(size_t)i * nf + j];
-        if (!(v > 0)) continue;
-        heat_colour(v / top, col, sizeof col);
-        svg_rect(&g, xa, xb, (f[j] - 0.5 * df) / 1e3, (f[j] + 0.5 * df) / 1e3, col, 1.0);
-      }
-    }
-    for (j = 0; j <= 4; j++) {                 /* colour key */
-      heat_colour(j / 4.0, col, sizeof col);
-      snprintf(lab, sizeof lab, "Im k = %.3g 1/m", top * j / 4.0);
-      svg_legend(&g, j, 'G', col, lab);
-    }
-    svg_end(&g);
-    rc = out_close(&of, "--svg", err);
-  }
+  if (a->set[F_SVG]) rc = cbands_plate_svg(a, eta, ns, xs, nf, f, imk, kmax, err);
 done:
   free(owned); free(f); free(imk); free(xs); free(idx);
   return rc;
+}
+
+/* cbands --svg (one cell c): Re k l / pi and Im k (up to kimax) of the nw
+** waves w[i nw + j] at each of the nf frequencies f, side by side; filled
+** markers: travelling (flux > 1/2).  Returns a status. */
+static int cbands_cell_svg(const cli *a, const shw_cell *c, double eta, int nf, const double *f, int nw, const shw_bloch *w,
+                           double kimax, char *err)
+{
+  outfile of;
+  svg g;
+  char sub[200];
+  double PW = 430, fa = f[0] / 1e3, fb = f[nf - 1] / 1e3 + (nf == 1);
+  int pnl, i, j, rc;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  snprintf(sub, sizeof sub, "the %d least evanescent forward Bloch waves: circles S, triangles A, dots no parity; filled: travelling%s",
+           nw, eta > 0 ? " (loss E included)" : "");
+  svg_doc_begin(of.f, 2 * PW, 520, "complex band structure of one cell", sub);
+  for (pnl = 0; pnl < 2; pnl++) {
+    fprintf(of.f, "<g transform=\"translate(%.0f,0)\">\n", pnl * PW);
+    svg_begin_panel(&g, of.f, pnl + 1, 50, PW, 470, 0.0, pnl == 0 ? 1.0 : (kimax > 0 ? 1.05 * kimax : 1.0), fa, fb,
+                    pnl == 0 ? "Re k: phase per cell" : "Im k: decay rate", NULL, pnl == 0 ? "Re k l / pi" : "Im k [1/m]",
+                    "frequency f [kHz]");
+    for (i = 0; i < nf; i++)
+      for (j = 0; j < nw; j++) {
+        const shw_bloch *b = &w[(size_t)i * nw + j];
+        char shape = b->parity == 'S' ? 'S' : b->parity == 'A' ? 'A' : '.';
+        if (pnl == 0 && b->im_k * c->l > PI) continue;  /* Re k of waves dying within a cell says little */
+        svg_marker(&g, pnl == 0 ? b->re_kl_over_pi : b->im_k, f[i] / 1e3, b->flux > 0.5 ? '.' : shape, parity_color(b->parity));
+      }
+    svg_end(&g);
+    fputs("</g>\n", of.f);
+  }
+  fputs("</svg>\n", of.f);
+  return out_close(&of, "--svg", err);
 }
 
 /* cbands: CSV f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux of the --modes
@@ -9433,32 +9502,7 @@ static int cmd_cbands(const cli *a, char *err)
       kimax = fmax(kimax, b->im_k);
     }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
-  if (a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
-    svg g;
-    char sub[200];
-    double PW = 430, fa = f[0] / 1e3, fb = f[nf - 1] / 1e3 + (nf == 1);
-    int pnl;
-    snprintf(sub, sizeof sub, "the %d least evanescent forward Bloch waves: circles S, triangles A, dots no parity; filled: travelling%s",
-             nw, eta > 0 ? " (loss E included)" : "");
-    svg_doc_begin(of.f, 2 * PW, 520, "complex band structure of one cell", sub);
-    for (pnl = 0; pnl < 2; pnl++) {
-      fprintf(of.f, "<g transform=\"translate(%.0f,0)\">\n", pnl * PW);
-      svg_begin_panel(&g, of.f, pnl + 1, 50, PW, 470, 0.0, pnl == 0 ? 1.0 : (kimax > 0 ? 1.05 * kimax : 1.0), fa, fb,
-                      pnl == 0 ? "Re k: phase per cell" : "Im k: decay rate", NULL, pnl == 0 ? "Re k l / pi" : "Im k [1/m]",
-                      "frequency f [kHz]");
-      for (i = 0; i < nf; i++)
-        for (j = 0; j < nw; j++) {
-          const shw_bloch *b = &w[(size_t)i * nw + j];
-          char shape = b->parity == 'S' ? 'S' : b->parity == 'A' ? 'A' : '.';
-          if (pnl == 0 && b->im_k * c.l > PI) continue;  /* Re k of waves dying within a cell says little */
-          svg_marker(&g, pnl == 0 ? b->re_kl_over_pi : b->im_k, f[i] / 1e3, b->flux > 0.5 ? '.' : shape, parity_color(b->parity));
-        }
-      svg_end(&g);
-      fputs("</g>\n", of.f);
-    }
-    fputs("</svg>\n", of.f);
-    rc = out_close(&of, "--svg", err);
-  }
+  if (a->set[F_SVG]) rc = cbands_cell_svg(a, &c, eta, nf, f, nw, w, kimax, err);
 done:
   free(f); free(w);
   return rc;
