@@ -27,6 +27,7 @@
 **   Part 8c  Converged values
 **   Part 9   The finite graded plate: multimodal scattering (Figs. 5-8)
 **   Part 9b  Corner-exact steps of the graded plate (the default; issue 15)
+**            (Parts 9 and 9b are derived step by step in doc/graded.md)
 **   Part 10  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 10b Rainbow design: a stub file from a wanted stop map (issue 11)
 **   The program (omitted with -DSHW_NO_MAIN):
@@ -3021,7 +3022,8 @@ out:
 ** The paper computes the graded plates of Section 4 with a commercial FEM
 ** code and PMLs.  Here the same problem is solved by the modal method,
 ** exact up to the truncation of each cross-section's cosine series, with
-** outgoing waves at both ends by construction (no PML).
+** outgoing waves at both ends by construction (no PML).  doc/graded.md
+** writes the derivation below out step by step, with the functions.
 **
 ** Geometry.  Along x2 the plate with its stubs is a sequence of uniform
 ** segments s = 0..nseg-1; segment s has the cross-section a_s <= x1 <= b_s
