@@ -6304,32 +6304,64 @@ static void stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
   }
 }
 
-int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, double delta_c, double *x_stop,
-                        double *x_stop_pred, char *err)
+/* The stop of one frequency from its samples dj[i] = |u(xs[i])| / |u_inc|,
+** i = 0..nx-1 (nx >= 2, xs ascending): the last place where |u| falls
+** through dc, linear between the samples; -1 when the last sample is still
+** >= dc (it never stops), xs[0] when none is. */
+static double stop_crossing(const double *xs, const double *dj, int nx, double dc)
+{
+  int i, last = -1;
+  for (i = nx - 1; i >= 0; i--) if (dj[i] >= dc) { last = i; break; }
+  if (last == nx - 1) return -1.0;
+  if (last < 0) return xs[0];
+  return xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - dc) / (dj[last] - dj[last + 1]);
+}
+
+#define STOP_MAXPTS 10000000  /* mid-plane samples at most: 80 MB per frequency (a plate 2.5e6 h long) */
+
+/* stop_sampled: the simulation behind shw_graded_stop_eta (the plate p
+** already checked, 0 < dc < 1): x_stop[j] for each of the nf frequencies
+** (x_stop may be NULL), and, when at is not NULL, u_at[j] = |u(at[j])| /
+** |u_inc| on the mid-plane for frequency j, linear between the samples
+** (at[j] clamped into the sampled span): the quantity whose last crossing
+** of dc is x_stop.  Returns SHW_OK, SHW_EINPUT (too long a plate),
+** SHW_ENUMERIC or SHW_ENOMEM. */
+static int stop_sampled(const shw_plate *p, double eta, int M0, int nf, const double *f, double dc, double *x_stop,
+                        const double *at, double *u_at, char *err)
 {
   double xa, step, *xs, *z, *d;
   int nx, i, j, rc;
-  if (!p) return fail(err, SHW_EINPUT, "no plate");
-  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
-  if (!(delta_c > 0.0 && delta_c < 1.0)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", delta_c);
-  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
   stop_grid(p, &xa, &step, &nx);
-  if (nx > 10000000) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the stop sampling (%d points)", nx);
+  if (nx > STOP_MAXPTS) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the stop sampling (%d points)", nx);
   xs = malloc(sizeof(double) * nx);
   z = calloc(nx, sizeof(double));
   d = malloc(sizeof(double) * (size_t)nx * (nf > 0 ? nf : 1));
   if (!xs || !z || !d) { free(xs); free(z); free(d); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < nx; i++) xs[i] = xa + step * i;
   rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nx, z, xs, d, NULL, NULL, err);
-  for (j = 0; rc == SHW_OK && x_stop && j < nf; j++) {
+  for (j = 0; rc == SHW_OK && j < nf; j++) {
     const double *dj = d + (size_t)j * nx;
-    int last = -1;
-    for (i = nx - 1; i >= 0; i--) if (dj[i] >= delta_c) { last = i; break; }
-    if (last == nx - 1) x_stop[j] = -1.0;  /* never falls below delta_c */
-    else if (last < 0) x_stop[j] = xa;
-    else x_stop[j] = xs[last] + (xs[last + 1] - xs[last]) * (dj[last] - delta_c) / (dj[last] - dj[last + 1]);
+    if (x_stop) x_stop[j] = stop_crossing(xs, dj, nx, dc);
+    if (at) {
+      double t = fmin(nx - 1.0, fmax(0.0, (at[j] - xa) / step));
+      int k = t >= nx - 1.0 ? nx - 2 : (int)t;
+      t -= k;
+      u_at[j] = (1.0 - t) * dj[k] + t * dj[k + 1];
+    }
   }
   free(xs); free(z); free(d);
+  return rc;
+}
+
+int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, double delta_c, double *x_stop,
+                        double *x_stop_pred, char *err)
+{
+  int rc;
+  if (!p) return fail(err, SHW_EINPUT, "no plate");
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (!(delta_c > 0.0 && delta_c < 1.0)) return fail(err, SHW_EINPUT, "delta_c = %g must be in (0, 1)", delta_c);
+  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
+  rc = stop_sampled(p, eta, M0, nf, f, delta_c, x_stop, NULL, NULL, err);
   if (rc == SHW_OK && x_stop_pred) rc = stop_predict(p, eta, M0, nf, f, delta_c, x_stop_pred, err);
   return rc;
 }
@@ -6368,6 +6400,18 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 **      (pool-adjacent-violators: the least-squares monotone fit), and step 3
 **      repeats.  A worse design sends the next step back from the best one
 **      with half the length; three in a row end the search.
+**   4. if the target is still missed by more than tol (the stubs quantise
+**      x_stop: a target point on a jump of the map is a knife edge that
+**      step 3, which moves anchors by misses, cannot settle), the profile
+**      becomes the piecewise-linear g(x2) through 12 knots over the
+**      reachable targets, fitted to the best design, and Gauss-Newton
+**      (Levenberg-Marquardt) steps on the knot values drive the smooth
+**      residuals
+**          r_i = ln(|u(x_target_i)| / delta_c)
+**      to zero: r_i = 0 is x_stop_i = x_target_i when x_target_i is the
+**      last crossing, and r is differentiable in the profile where x_stop
+**      jumps.  Fed Case 1's own 1 kHz map, one step brings the 100 heights
+**      back to 3 um (README, "Designing a rainbow").
 ** The best design seen (least max |x_stop - x_target|) is the result.
 */
 
@@ -6379,6 +6423,17 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 #define DSG_STALL 3          /* ... or after 3 iterations without a better design */
 #define DSG_SMOOTH 5.0       /* misses are averaged over +-5 l of x_target (triangular weights): about a
                                 decay length, over which x_stop feels the profile; stubs quantise x_stop */
+#define DSG_KNOTS 12         /* knots of the Gauss-Newton profile: one per 9 l of the 100 stubs (a grading
+                                smooth over a few decay lengths; Case 1's line is one of them) */
+#define DSG_FD 1e-5          /* Jacobian step: 1e-5 gmax (0.08 um for d), far above the simulation's rounding
+                                (1e-12) and below the 1e-3 gmax that moves a quantised stop */
+#define DSG_LM_LAMBDA 1e-3   /* initial Levenberg-Marquardt damping, relative to diag(J^T J) */
+#define DSG_LM_LAMBDA_MIN 1e-9 /* ... and its floor after successful steps (Gauss-Newton proper) */
+#define DSG_LM_TRIES 4       /* tenfold damping increases before a step is given up */
+#define DSG_LM_FLOOR 1e-12   /* + 1e-12 max diag(J^T J): a knot that no target feels stays put */
+#define DSG_LM_MAXSTEP 0.05 /* a step moves no knot by more than 5% of gmax (the trust region) */
+#define DSG_POLISH_STALL 2   /* ... as do 2 steps in a row that bring no better design (x_stop quantised) */
+#define DSG_LM_STALL 1e-3    /* a step that lowers sum r^2 by less than 0.1% ends the polish */
 
 void shw_design_opts_default(shw_design_opts *o)
 {
@@ -6405,6 +6460,15 @@ typedef struct dsg {
   double gmax, tol;                  /* the bounds in use */
   double gtab[DSG_NTAB], ftab[DSG_NTAB];
   int ntab;                          /* table entries where f_lo still falls */
+  /* the target, in ascending f, and the simulations of the candidates */
+  shw_design *R;                     /* the result being filled: f, x_target, nf; the best x_stop */
+  const int *use;                    /* [nf] 1: a point the design can reach (it decides the best) */
+  int nuse;
+  shw_plate p;                       /* the candidate plate (its stubs: the candidate's) */
+  double *u_at;                      /* [nf] |u(x_target)| / |u_inc| of the last simulation */
+  shw_stub *best;                    /* [nstubs] the best design so far ... */
+  double bestr;                      /* ... its max miss over the reachable points [m] */
+  int it;                            /* simulations of designs so far (iteration 0: the band-edge rule) */
 } dsg;
 
 /* The local periodic cell of graded size g. */
@@ -6549,16 +6613,317 @@ static double dsg_residual(const double *xs, const double *xt, int n, const int 
   return r;
 }
 
+/* One design simulated: the candidate st by the exact simulation
+** (stop_sampled: shw_graded_stop's grid and crossing), its x_stop into
+** xs[nf] and |u(x_target)| into D->u_at; *x_end: the last sampled point.
+** A design better than the best so far (a smaller max miss over the
+** reachable points) becomes the best: D->best, R->x_stop, iterations,
+** residual, f_worst; *better says if it did.  The progress callback hears
+** of every design. */
+static int dsg_try(dsg *D, shw_stub *st, double *xs, double *x_end, int *better, char *err)
+{
+  const shw_design_opts *o = D->o;
+  shw_design *R = D->R;
+  double xa, step, r;
+  int nx, at, rc;
+  D->p.stubs = st;
+  if ((rc = shw_plate_check(&D->p, err)) != SHW_OK) return rc;
+  stop_grid(&D->p, &xa, &step, &nx);
+  *x_end = xa + step * (nx - 1);
+  if ((rc = stop_sampled(&D->p, 0.0, o->M0, R->nf, R->f, o->delta_c, xs, R->x_target, D->u_at, err)) != SHW_OK) return rc;
+  r = dsg_residual(xs, R->x_target, R->nf, D->use, *x_end, &at);  /* the points the design can reach decide */
+  if (o->progress) o->progress(o->ctx, D->it, r, R->f[at]);
+  if (D->it == 0) R->residual_rule = dsg_residual(xs, R->x_target, R->nf, NULL, *x_end, &at);
+  *better = r < D->bestr;
+  if (*better) {
+    D->bestr = r;
+    memcpy(D->best, st, sizeof(shw_stub) * o->nstubs);
+    memcpy(R->x_stop, xs, sizeof(double) * R->nf);
+    R->iterations = D->it;
+    R->residual = dsg_residual(xs, R->x_target, R->nf, NULL, *x_end, &at);
+    R->f_worst = R->f[at];
+  }
+  D->it++;
+  return SHW_OK;
+}
+
+/* Step 3: the anchor corrections.  g[k], a[k] (k < nuse, ascending f): the
+** sizes of the band-edge rule and their anchors (a is changed).  Up to
+** maxit corrections after the rule itself, each moving the anchors by the
+** smoothed misses of the best design so far; the best design is in D. */
+static int dsg_anchors(dsg *D, const double *g, double *a, shw_stub *st, char *err)
+{
+  const shw_design_opts *o = D->o;
+  const shw_design *R = D->R;
+  int n = D->nuse, nf = R->nf, i, k, q, pass, stall = 0, better, rc = SHW_OK;
+  double om = 1.0, x_end, sw = DSG_SMOOTH * o->l;
+  double *A = malloc(sizeof(double) * (n + 1)), *G = malloc(sizeof(double) * (n + 1)), *work = malloc(sizeof(double) * (n + 1));
+  double *miss = malloc(sizeof(double) * (n + 1)), *xt = malloc(sizeof(double) * (n + 1)), *abest = malloc(sizeof(double) * (n + 1));
+  double *xs = malloc(sizeof(double) * nf);
+  int *iw = malloc(sizeof(int) * (n + 1));
+  if (!A || !G || !work || !miss || !xt || !abest || !xs || !iw) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  for (pass = 0; pass <= o->maxit; pass++) {
+    if (n > 0) {
+      for (k = 0; k < n; k++) work[k] = -a[k];  /* a_i non-increasing in f: -a non-decreasing */
+      dsg_isotonic(work, n, A, iw);
+      for (k = 0; k < n; k++) a[k] = fmin(2.0 * o->nstubs * o->l, fmax(-(double)o->nstubs * o->l, -work[k]));
+      for (k = 0; k < n; k++) { A[k] = a[n - 1 - k]; G[k] = g[n - 1 - k]; }
+      dsg_stubs(D, A, G, n, st);
+    } else {  /* nothing to anchor: the widest rainbow the bounds allow */
+      A[0] = 0.0; A[1] = o->nstubs * o->l; G[0] = 0.0; G[1] = R->gmax;
+      dsg_stubs(D, A, G, 2, st);
+    }
+    if ((rc = dsg_try(D, st, xs, &x_end, &better, err)) != SHW_OK) goto done;
+    if (better) {  /* a better design: its misses give the next step */
+      stall = 0;
+      om = 1.0;
+      for (i = 0, k = 0; i < nf; i++)
+        if (D->use[i]) { miss[k] = xs[i] < 0 ? fmax(x_end - R->x_target[i], o->l) : xs[i] - R->x_target[i]; xt[k] = R->x_target[i]; k++; }
+      memcpy(abest, a, sizeof(double) * n);
+    } else {  /* worse: back to the best, half the step */
+      stall++;
+      om *= 0.5;
+    }
+    if (D->bestr <= DSG_FINE * D->tol || stall >= DSG_STALL || n == 0) break;
+    for (k = 0; k < n; k++) {  /* the miss, smoothed over +-DSG_SMOOTH l of x_target */
+      double s = 0.0, ws = 0.0;
+      for (q = 0; q < n; q++) {
+        double wq = 1.0 - fabs(xt[q] - xt[k]) / sw;
+        if (wq > 0) { s += wq * miss[q]; ws += wq; }
+      }
+      a[k] = abest[k] - om * s / ws;
+    }
+  }
+done:
+  free(A); free(G); free(work); free(miss); free(xt); free(abest); free(xs); free(iw);
+  return rc;
+}
+
+/* Solves A x = b in place (b becomes x) for the n x n symmetric positive
+** definite A (row-major; overwritten by its Cholesky factor).  Returns 0
+** when A is not positive definite. */
+static int dsg_cholesky(double *A, double *b, int n)
+{
+  int i, j, k;
+  for (j = 0; j < n; j++) {
+    double s = A[j * n + j];
+    for (k = 0; k < j; k++) s -= A[j * n + k] * A[j * n + k];
+    if (!(s > 0)) return 0;
+    A[j * n + j] = sqrt(s);
+    for (i = j + 1; i < n; i++) {
+      double t = A[i * n + j];
+      for (k = 0; k < j; k++) t -= A[i * n + k] * A[j * n + k];
+      A[i * n + j] = t / A[j * n + j];
+    }
+  }
+  for (i = 0; i < n; i++) {  /* L y = b, then L^T x = y */
+    for (k = 0; k < i; k++) b[i] -= A[i * n + k] * b[k];
+    b[i] /= A[i * n + i];
+  }
+  for (i = n - 1; i >= 0; i--) {
+    for (k = i + 1; k < n; k++) b[i] -= A[k * n + i] * b[k];
+    b[i] /= A[i * n + i];
+  }
+  return 1;
+}
+
+/* The knot values c[0..K-1] made admissible: non-decreasing along x2 (the
+** least-squares monotone fit) and inside [0, gmax]. */
+static void dsg_knots_clean(const dsg *D, double *c, int K)
+{
+  double w[DSG_KNOTS];
+  int iw[DSG_KNOTS], k;
+  dsg_isotonic(c, K, w, iw);
+  for (k = 0; k < K; k++) c[k] = fmin(D->gmax, fmax(0.0, c[k]));
+}
+
+/* The residuals of the last simulation: r[k] = ln(|u(x_target)| / delta_c)
+** at the k-th reachable point (zero exactly where x_stop = x_target, the
+** last crossing); returns sum r^2. */
+static double dsg_lnres(const dsg *D, double *r)
+{
+  double S = 0.0;
+  int i, k;
+  for (i = 0, k = 0; i < D->R->nf; i++)
+    if (D->use[i]) { r[k] = log(fmax(D->u_at[i], DBL_MIN) / D->o->delta_c); S += r[k] * r[k]; k++; }
+  return S;
+}
+
+/* The best design's graded sizes fitted, in least squares, by the
+** piecewise-linear profile through the K knots X[] (hat functions). */
+static void dsg_knots_fit(const dsg *D, const double *X, int K, double *c)
+{
+  const shw_design_opts *o = D->o;
+  double A[DSG_KNOTS * DSG_KNOTS], hk = X[1] - X[0];
+  int j, k;
+  memset(A, 0, sizeof A);
+  for (k = 0; k < K; k++) c[k] = 0.0;
+  for (j = 0; j < o->nstubs; j++) {
+    double s = (D->best[j].x - X[0]) / hk, t, g = o->grade == 'd' ? D->best[j].d_up : D->best[j].w_up;
+    int i = (int)fmin(K - 2.0, fmax(0.0, floor(s)));
+    if (s < 0.0 || s > K - 1.0) continue;  /* outside the knots the profile is their continuation */
+    t = s - i;
+    A[i * K + i] += (1 - t) * (1 - t); A[i * K + i + 1] += (1 - t) * t;
+    A[(i + 1) * K + i] += (1 - t) * t; A[(i + 1) * K + i + 1] += t * t;
+    c[i] += (1 - t) * g; c[i + 1] += t * g;
+  }
+  if (!dsg_cholesky(A, c, K))  /* a knot with no stub near (cannot happen for K <= nstubs): the nearest stub's size */
+    for (k = 0; k < K; k++) {
+      j = (int)fmin(o->nstubs - 1.0, fmax(0.0, floor(X[k] / o->l)));
+      c[k] = o->grade == 'd' ? D->best[j].d_up : D->best[j].w_up;
+    }
+  dsg_knots_clean(D, c, K);
+}
+
+/* Step 4: the Gauss-Newton polish (Levenberg-Marquardt), when the
+** corrections leave the target missed by more than DSG_FINE tol.  The
+** profile becomes the piecewise-linear g(x2) through K = DSG_KNOTS knots
+** spread evenly over the stub centres, started from the best design, and
+** the unknowns c_k (its values at the knots) are fitted to the smooth
+** residuals r_i = ln(|u(x_target_i)| / delta_c) of dsg_lnres: zero at the
+** target, differentiable in c (the Jacobian by forward differences of
+** DSG_FD gmax, one simulation per knot), unlike x_stop, which the stubs
+** quantise.  Each step solves (J^T J + lambda diag(J^T J)) dc = -J^T r,
+** makes c admissible (monotone, inside the bounds) and is kept when sum r^2
+** falls; otherwise lambda grows tenfold (DSG_LM_TRIES times at most).  At
+** most maxit steps; the best design (by x_stop) is kept in D. */
+static int dsg_polish(dsg *D, shw_stub *st, char *err)
+{
+  const shw_design_opts *o = D->o;
+  const shw_design *R = D->R;
+  int K = o->nstubs < DSG_KNOTS ? o->nstubs : DSG_KNOTS, n = D->nuse, nf = R->nf, i, k, q, pass, tries, better, stall = 0, rc = SHW_OK;
+  double X[DSG_KNOTS] = {0}, c[DSG_KNOTS], cn[DSG_KNOTS], A[DSG_KNOTS * DSG_KNOTS], b[DSG_KNOTS], S, Sn, lam = DSG_LM_LAMBDA, x_end;
+  double *J = malloc(sizeof(double) * (size_t)n * K), *r = malloc(sizeof(double) * n), *rn = malloc(sizeof(double) * n);
+  double *xs = malloc(sizeof(double) * nf);
+  if (!J || !r || !rn || !xs) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  {  /* the knots: over the reachable x_target, with room for the decay lengths before them */
+    double x0 = HUGE_VAL, x1 = -HUGE_VAL;
+    for (i = 0; i < nf; i++)
+      if (D->use[i]) { x0 = fmin(x0, R->x_target[i]); x1 = fmax(x1, R->x_target[i]); }
+    x0 = fmax(0.5 * o->l, x0 - 2.0 * DSG_SMOOTH * o->l);
+    x1 = fmin((o->nstubs - 0.5) * o->l, x1 + DSG_SMOOTH * o->l);
+    if (x1 - x0 < o->l) { x0 = fmax(0.5 * o->l, 0.5 * (x0 + x1 - o->l)); x1 = x0 + o->l; }
+    K = (int)fmin(K, floor((x1 - x0) / o->l) + 1.0);   /* knots at least a period apart */
+    for (k = 0; k < K; k++) X[k] = x0 + (x1 - x0) * k / (K - 1.0);
+  }
+  dsg_knots_fit(D, X, K, c);
+  dsg_stubs(D, X, c, K, st);
+  if ((rc = dsg_try(D, st, xs, &x_end, &better, err)) != SHW_OK) goto done;
+  S = dsg_lnres(D, r);
+  for (pass = 0; pass < o->maxit && D->bestr > DSG_FINE * D->tol; pass++) {
+    double S0 = S;
+    for (q = 0; q < K; q++) {  /* the Jacobian, a knot at a time */
+      double hq = c[q] + DSG_FD * D->gmax <= D->gmax ? DSG_FD * D->gmax : -DSG_FD * D->gmax;
+      memcpy(cn, c, sizeof c);
+      cn[q] += hq;
+      dsg_stubs(D, X, cn, K, st);
+      D->p.stubs = st;
+      if ((rc = stop_sampled(&D->p, 0.0, o->M0, nf, R->f, o->delta_c, NULL, R->x_target, D->u_at, err)) != SHW_OK) goto done;
+      dsg_lnres(D, rn);
+      for (i = 0; i < n; i++) J[(size_t)i * K + q] = (rn[i] - r[i]) / hq;
+    }
+    for (tries = 0; tries < DSG_LM_TRIES; tries++) {  /* the damped step */
+      double dmax = 0.0, bmax;
+      for (k = 0; k < K; k++) {
+        for (q = 0; q < K; q++) {
+          double s = 0.0;
+          for (i = 0; i < n; i++) s += J[(size_t)i * K + k] * J[(size_t)i * K + q];
+          A[k * K + q] = s;
+        }
+        for (i = 0, b[k] = 0.0; i < n; i++) b[k] -= J[(size_t)i * K + k] * r[i];
+        dmax = fmax(dmax, A[k * K + k]);
+      }
+      for (k = 0; k < K; k++) A[k * K + k] += lam * A[k * K + k] + DSG_LM_FLOOR * dmax;
+      if (!(dmax > 0) || !dsg_cholesky(A, b, K)) break;
+      for (k = 0, bmax = 0.0; k < K; k++) bmax = fmax(bmax, fabs(b[k]));
+      for (k = 0; k < K; k++) cn[k] = c[k] + b[k] * fmin(1.0, DSG_LM_MAXSTEP * D->gmax / bmax);  /* the trust region */
+      dsg_knots_clean(D, cn, K);
+      dsg_stubs(D, X, cn, K, st);
+      if ((rc = dsg_try(D, st, xs, &x_end, &better, err)) != SHW_OK) goto done;
+      Sn = dsg_lnres(D, rn);
+      if (Sn < S) { memcpy(c, cn, sizeof c); memcpy(r, rn, sizeof(double) * n); S = Sn; lam = fmax(0.1 * lam, DSG_LM_LAMBDA_MIN); break; }
+      lam *= 10.0;
+    }
+    stall = better ? 0 : stall + 1;
+    if (tries == DSG_LM_TRIES || S > (1.0 - DSG_LM_STALL) * S0 || stall >= DSG_POLISH_STALL) break;  /* no step left that helps */
+  }
+done:
+  free(J); free(r); free(rn); free(xs);
+  return rc;
+}
+
+/* The verdict: R->met, and R->why naming the first reason the target is
+** not met (see shw_design). */
+static void dsg_verdict(const dsg *D, int n_above, int n_below, int outside, int rise)
+{
+  shw_design *R = D->R;
+  const shw_design_opts *o = D->o;
+  char *why = R->why;
+  size_t nw = sizeof R->why;
+  int i;
+  why[0] = '\0';
+  if (n_above > 0) {
+    for (i = 0; i < R->nf && R->f[i] < D->ftab[0]; i++) ;
+    snprintf(why, nw, "%d target frequenc%s from %.6g kHz up lie%s above every local gap edge (the first symmetric gap starts at most at %.6g kHz, with no stubs)",
+             n_above, n_above == 1 ? "y" : "ies", R->f[i] / 1e3, n_above == 1 ? "s" : "", D->ftab[0] / 1e3);
+  } else if (n_below > 0) {
+    snprintf(why, nw, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
+             n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D->ftab[D->ntab - 1] / 1e3);
+  } else if (outside >= 0) {
+    snprintf(why, nw, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (nstubs) or another target",
+             R->x_target[outside], R->f[outside] / 1e3, o->nstubs * o->l);
+  } else if (rise >= 0) {
+    snprintf(why, nw, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
+             R->x_target[rise], R->f[rise] / 1e3, R->x_target[rise + 1], R->f[rise + 1] / 1e3);
+  } else if (R->residual > D->tol) {
+    snprintf(why, nw, "max |x_stop - x_target| = %.3g mm at %.6g kHz exceeds the tolerance %.3g mm",
+             1e3 * R->residual, R->f_worst / 1e3, 1e3 * D->tol);
+  }
+  R->met = why[0] == '\0';
+}
+
+/* A new design R for the nf target points, sorted by f, with its arrays
+** (stubs excepted); NULL when out of memory. */
+static shw_design *dsg_new(int nf, const double *f, const double *x_target)
+{
+  shw_design *R = calloc(1, sizeof *R);
+  int *ord = malloc(sizeof(int) * nf), i, k;
+  if (R) {
+    R->f = malloc(sizeof(double) * nf); R->x_target = malloc(sizeof(double) * nf);
+    R->x_stop = malloc(sizeof(double) * nf); R->x_stop_pred = malloc(sizeof(double) * nf);
+  }
+  if (!R || !ord || !R->f || !R->x_target || !R->x_stop || !R->x_stop_pred) { shw_design_free(R); free(ord); return NULL; }
+  for (i = 0; i < nf; i++) ord[i] = i;
+  for (i = 1; i < nf; i++)
+    for (k = i; k > 0 && f[ord[k - 1]] > f[ord[k]]; k--) { int t = ord[k]; ord[k] = ord[k - 1]; ord[k - 1] = t; }
+  R->nf = nf;
+  for (i = 0; i < nf; i++) { R->f[i] = f[ord[i]]; R->x_target[i] = x_target[ord[i]]; }
+  free(ord);
+  return R;
+}
+
+/* Step 1: the band-edge table f_lo(g) over [0, gmax], cut where f_lo stops falling. */
+static int dsg_table(dsg *D, char *err)
+{
+  int k, rc;
+  for (k = 0; k < DSG_NTAB; k++) {
+    D->gtab[k] = D->gmax * k / (DSG_NTAB - 1.0);
+    if ((rc = dsg_edge(D, D->gtab[k], &D->ftab[k], err)) != SHW_OK) return rc;
+    if (k > 0 && !(D->ftab[k] < D->ftab[k - 1])) break;
+  }
+  D->ntab = k;
+  if (D->ntab < 2) return fail(err, SHW_EINPUT, "the gap edge does not fall as the graded size grows from 0: nothing to grade");
+  return SHW_OK;
+}
+
 int shw_design_run(const shw_design_opts *o, int nf, const double *f, const double *x_target, shw_design **out,
                    char *err)
 {
   dsg D;
   shw_design *R = NULL;
-  shw_stub *st = NULL, *best = NULL;
-  shw_plate p;
-  double *g = NULL, *a = NULL, *A = NULL, *G = NULL, *work = NULL, *xs = NULL, *miss = NULL, *xt = NULL, *abest = NULL, om = 1.0, cs, xa, step, x_end, bestr = HUGE_VAL;
-  int *ord = NULL, *use = NULL, *iw = NULL, rc, i, k, nuse = 0, it, stall = 0, outside = -1, at, n_above = 0, n_below = 0, rise = -1;
-  char why[SHW_ERRLEN];
+  shw_stub *st = NULL;
+  double *g = NULL, *a = NULL, cs;
+  int *use = NULL, rc, i, nuse = 0, outside = -1, n_above = 0, n_below = 0, rise = -1;
   *out = NULL;
   if ((rc = dsg_check(o, nf, f, x_target, err)) != SHW_OK) return rc;
   memset(&D, 0, sizeof D);
@@ -6570,36 +6935,17 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   D.bo.fmax = DSG_BAND_FMAX * cs / (2.0 * o->l);
   D.gmax = o->gmax > 0 ? o->gmax : (o->grade == 'd' ? 0.8 * o->l : o->l);
   D.tol = o->tol > 0 ? o->tol : 0.5 * o->l;
-  R = calloc(1, sizeof *R);
+  D.bestr = HUGE_VAL;
+  D.R = R = dsg_new(nf, f, x_target);
   st = malloc(sizeof(shw_stub) * o->nstubs);
-  best = malloc(sizeof(shw_stub) * o->nstubs);
-  g = malloc(sizeof(double) * nf); a = malloc(sizeof(double) * nf); A = malloc(sizeof(double) * nf);
-  G = malloc(sizeof(double) * nf); work = malloc(sizeof(double) * nf); xs = malloc(sizeof(double) * nf);
-  miss = malloc(sizeof(double) * nf); xt = malloc(sizeof(double) * nf);
-  abest = malloc(sizeof(double) * nf);
-  ord = malloc(sizeof(int) * nf); use = malloc(sizeof(int) * nf); iw = malloc(sizeof(int) * nf);
-  if (R) {
-    R->f = malloc(sizeof(double) * nf); R->x_target = malloc(sizeof(double) * nf);
-    R->x_stop = malloc(sizeof(double) * nf); R->x_stop_pred = malloc(sizeof(double) * nf);
-  }
-  if (!R || !st || !best || !g || !a || !A || !G || !work || !xs || !miss || !xt || !abest || !ord || !use || !iw || !R->f || !R->x_target ||
-      !R->x_stop || !R->x_stop_pred) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  /* the target in ascending f */
-  for (i = 0; i < nf; i++) ord[i] = i;
-  for (i = 1; i < nf; i++)
-    for (k = i; k > 0 && f[ord[k - 1]] > f[ord[k]]; k--) { int t = ord[k]; ord[k] = ord[k - 1]; ord[k - 1] = t; }
-  R->nf = nf;
-  for (i = 0; i < nf; i++) { R->f[i] = f[ord[i]]; R->x_target[i] = x_target[ord[i]]; }
+  D.best = malloc(sizeof(shw_stub) * o->nstubs);
+  g = malloc(sizeof(double) * nf); a = malloc(sizeof(double) * nf); D.u_at = malloc(sizeof(double) * nf);
+  use = malloc(sizeof(int) * nf);
+  if (!R || !st || !D.best || !g || !a || !D.u_at || !use) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   for (i = 0; i + 1 < nf && rise < 0; i++)
     if (R->x_target[i + 1] > R->x_target[i]) rise = i;
-  /* 1. the band-edge table and the inverse edge map */
-  for (k = 0; k < DSG_NTAB; k++) {
-    D.gtab[k] = D.gmax * k / (DSG_NTAB - 1.0);
-    if ((rc = dsg_edge(&D, D.gtab[k], &D.ftab[k], err)) != SHW_OK) goto done;
-    if (k > 0 && !(D.ftab[k] < D.ftab[k - 1])) break;
-  }
-  D.ntab = k;
-  if (D.ntab < 2) { rc = fail(err, SHW_EINPUT, "the gap edge does not fall as the graded size grows from 0: nothing to grade"); goto done; }
+  /* 1. the band-edge table and the inverse edge map at the reachable points */
+  if ((rc = dsg_table(&D, err)) != SHW_OK) goto done;
   R->gmax = D.gtab[D.ntab - 1];
   R->f_edge_max = D.ftab[0];
   R->f_edge_min = D.ftab[D.ntab - 1];
@@ -6610,91 +6956,29 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     else if (!(R->x_target[i] >= 0.0 && R->x_target[i] <= o->nstubs * o->l)) { if (outside < 0) outside = i; }
     else {
       if ((rc = dsg_invert(&D, R->f[i], &g[nuse], err)) != SHW_OK) goto done;
-      a[nuse] = R->x_target[i];
+      a[nuse] = R->x_target[i];  /* 2. the band-edge rule: the anchor at x_target */
       use[i] = 1;
       nuse++;
     }
   }
-  /* 2.-3. the band-edge rule, then corrections by the exact simulation */
-  p.h = o->h; p.mu = o->mu; p.rho = o->rho; p.nstubs = o->nstubs; p.stubs = st;
-  for (it = 0; it <= o->maxit; it++) {
-    double r;
-    int nx;
-    if (nuse > 0) {
-      for (k = 0; k < nuse; k++) work[k] = -a[k];  /* a_i non-increasing in f: -a non-decreasing */
-      dsg_isotonic(work, nuse, A, iw);
-      for (k = 0; k < nuse; k++) a[k] = fmin(2.0 * o->nstubs * o->l, fmax(-(double)o->nstubs * o->l, -work[k]));
-      for (k = 0; k < nuse; k++) { A[k] = a[nuse - 1 - k]; G[k] = g[nuse - 1 - k]; }
-      dsg_stubs(&D, A, G, nuse, st);
-    } else {  /* nothing to anchor: the widest rainbow the bounds allow */
-      double A2[2], G2[2];
-      A2[0] = 0.0; A2[1] = o->nstubs * o->l; G2[0] = 0.0; G2[1] = R->gmax;
-      dsg_stubs(&D, A2, G2, 2, st);
-    }
-    stop_grid(&p, &xa, &step, &nx);
-    x_end = xa + step * (nx - 1);  /* the last point shw_graded_stop samples */
-    if ((rc = shw_graded_stop(&p, o->M0, nf, R->f, o->delta_c, xs, NULL, err)) != SHW_OK) goto done;
-    r = dsg_residual(xs, R->x_target, nf, use, x_end, &at);  /* the points the design can reach decide */
-    if (it == 0) R->residual_rule = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
-    if (o->progress) o->progress(o->ctx, it, r, R->f[at]);
-    if (r < bestr) {  /* a better design: its misses give the next step */
-      bestr = r;
-      memcpy(best, st, sizeof(shw_stub) * o->nstubs);
-      memcpy(R->x_stop, xs, sizeof(double) * nf);
-      R->iterations = it;
-      R->residual = dsg_residual(xs, R->x_target, nf, NULL, x_end, &at);
-      R->f_worst = R->f[at];
-      stall = 0;
-      om = 1.0;
-      for (i = 0, k = 0; i < nf; i++)
-        if (use[i]) { miss[k] = xs[i] < 0 ? fmax(x_end - R->x_target[i], o->l) : xs[i] - R->x_target[i]; xt[k] = R->x_target[i]; k++; }
-      memcpy(abest, a, sizeof(double) * nuse);
-    } else {  /* worse: back to the best, half the step */
-      stall++;
-      om *= 0.5;
-    }
-    if (bestr <= DSG_FINE * D.tol || stall >= DSG_STALL || nuse == 0) break;
-    for (k = 0; k < nuse; k++) {  /* the miss, smoothed over +-DSG_SMOOTH l of x_target */
-      double s = 0.0, ws = 0.0, sw = DSG_SMOOTH * o->l;
-      int q;
-      for (q = 0; q < nuse; q++) {
-        double wq = 1.0 - fabs(xt[q] - xt[k]) / sw;
-        if (wq > 0) { s += wq * miss[q]; ws += wq; }
-      }
-      a[k] = abest[k] - om * s / ws;
-    }
-  }
-  R->stubs = best;
-  best = NULL;
+  D.use = use;
+  D.nuse = nuse;
+  D.p.h = o->h; D.p.mu = o->mu; D.p.rho = o->rho; D.p.nstubs = o->nstubs;
+  /* 3. corrections by the exact simulation; 4. the Gauss-Newton polish where they fall short */
+  if ((rc = dsg_anchors(&D, g, a, st, err)) != SHW_OK) goto done;
+  if (nuse > 0 && o->maxit > 0 && D.bestr > D.tol && (rc = dsg_polish(&D, st, err)) != SHW_OK) goto done;
+  R->stubs = D.best;
+  D.best = NULL;
   R->nstubs = o->nstubs;
-  p.stubs = R->stubs;
-  if ((rc = stop_predict(&p, 0.0, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
+  D.p.stubs = R->stubs;
+  if ((rc = stop_predict(&D.p, 0.0, o->M0, nf, R->f, o->delta_c, R->x_stop_pred, err)) != SHW_OK) goto done;
   R->tol = D.tol;
-  why[0] = '\0';
-  if (n_above > 0) {
-    for (i = 0; i < nf && R->f[i] < D.ftab[0]; i++) ;
-    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz up lie%s above every local gap edge (the first symmetric gap starts at most at %.6g kHz, with no stubs)",
-             n_above, n_above == 1 ? "y" : "ies", R->f[i] / 1e3, n_above == 1 ? "s" : "", D.ftab[0] / 1e3);
-  } else if (n_below > 0) {
-    snprintf(why, sizeof why, "%d target frequenc%s from %.6g kHz down lie%s below the gap edge of the largest stub allowed (%s = %.4g m: %.6g kHz)",
-             n_below, n_below == 1 ? "y" : "ies", R->f[n_below - 1] / 1e3, n_below == 1 ? "s" : "", o->grade == 'd' ? "d" : "w", R->gmax, D.ftab[D.ntab - 1] / 1e3);
-  } else if (outside >= 0) {
-    snprintf(why, sizeof why, "x_target = %.4g m at %.6g kHz lies outside the stubs (0 to %.4g m): more stubs (nstubs) or another target",
-             R->x_target[outside], R->f[outside] / 1e3, o->nstubs * o->l);
-  } else if (rise >= 0) {
-    snprintf(why, sizeof why, "x_stop rises with f from %.4g m at %.6g kHz to %.4g m at %.6g kHz: that needs a non-monotone profile",
-             R->x_target[rise], R->f[rise] / 1e3, R->x_target[rise + 1], R->f[rise + 1] / 1e3);
-  } else if (R->residual > D.tol) {
-    snprintf(why, sizeof why, "max |x_stop - x_target| = %.3g mm at %.6g kHz exceeds the tolerance %.3g mm",
-             1e3 * R->residual, R->f_worst / 1e3, 1e3 * D.tol);
-  }
-  R->met = why[0] == '\0';
-  memcpy(R->why, why, sizeof why);
+  dsg_verdict(&D, n_above, n_below, outside, rise);
   *out = R;
   R = NULL;
 done:
   shw_design_free(R);
-  free(st); free(best); free(g); free(a); free(A); free(G); free(work); free(xs); free(miss); free(xt); free(abest); free(ord); free(use); free(iw);
+  free(st); free(D.best); free(g); free(a); free(D.u_at); free(use);
   return rc;
 }
 

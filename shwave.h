@@ -521,11 +521,14 @@ typedef struct shw_design_opts {
   double delta_c; /* the amplitude ratio that counts as stopped, in (0, 1) (0.01) */
   int M0;         /* truncation of the exact simulations, as in shw_graded_solve (0) */
   int N;          /* truncation of the band solver for the local cells (8) */
-  int maxit;      /* correction iterations after the band-edge rule, in [0, 100] (8) */
+  int maxit;      /* corrections after the band-edge rule, then Gauss-Newton steps, at most maxit of
+                     each, in [0, 100] (8); 0: the band-edge rule alone */
   double tol;     /* the target counts as met when max |x_stop - x_target| <= tol [m]; 0: l / 2 (0) */
   void (*progress)(void *ctx, int iteration, double residual, double f_worst); /* may be NULL: called after
-                     each simulation (iteration 0 is the band-edge rule) with its max miss [m] and where [Hz],
-                     over the points inside [f_edge_min, f_edge_max] and the stubs (they decide the best) */
+                     each simulated design (iteration 0 is the band-edge rule, then the corrections and
+                     the Gauss-Newton designs; not the Jacobian's simulations) with its max miss [m] and
+                     where [Hz], over the points inside [f_edge_min, f_edge_max] and the stubs (they decide
+                     the best) */
   void *ctx;      /* passed to progress */
 } shw_design_opts;
 
@@ -542,7 +545,8 @@ typedef struct shw_design {
                            to the end of the sampled plate) */
   double f_worst;       /* where the residual is [Hz] */
   double residual_rule; /* the same for the band-edge rule alone (iteration 0) [m] */
-  int iterations;       /* the correction iteration that gave the design (0: the band-edge rule) */
+  int iterations;       /* the simulated design that is the result, counted as progress counts them
+                           (0: the band-edge rule; above 1 + the corrections: a Gauss-Newton design) */
   double tol;           /* the tolerance used [m] */
   double gmax;          /* the largest graded size used: gmax, or less where f_lo stops falling [m] */
   double f_edge_max, f_edge_min; /* f_lo at size 0 and at gmax [Hz]: the frequencies a design can stop */
@@ -560,8 +564,11 @@ void shw_design_opts_default(shw_design_opts *o);
 ** points (f[i] [Hz], distinct, x_target[i] [m]) in any order.  Method: the
 ** band-edge rule (the local first symmetric gap's lower edge f_lo(g) of the
 ** band solver equals f at x_target), then up to maxit corrections, each
-** moving the profile's anchor for f by the simulated miss (see shwave.c,
-** Part 10b).  A target that cannot be met is not an error: the best design
+** moving the profile's anchor for f by the simulated miss, and, if the
+** target is still missed by more than tol, up to maxit Gauss-Newton steps
+** on a 12-knot profile that drive ln(|u(x_target)| / delta_c) to zero (see
+** shwave.c, Part 10b).  The cost: 1 + maxit simulations of the plate at the
+** nf frequencies, plus 13 per Gauss-Newton step.  A target that cannot be met is not an error: the best design
 ** is returned with met = 0 and the reason in why.  On success *out is a new
 ** design.  Returns SHW_OK, SHW_EINPUT (bad options or target), SHW_ENUMERIC,
 ** SHW_ENOMEM. */

@@ -10,6 +10,8 @@
 /* ---------------------------------------------------------------------- */
 
 #define TD_M0 (-8)  /* Richardson from 8 and 16 modes: ample for stop locations to 1 mm, and cheap */
+#define TD_M0_GN 8  /* the corner-exact steps with 8 modes: designs recovered from their own model's maps
+                       (only consistency matters there), at a third of TD_M0's cost */
 
 /* |u(x2, 0)| of p at f, by a solve of its own. */
 static double td_absu(const shw_plate *p, double f, double x2)
@@ -113,11 +115,54 @@ static void design_test_pieces(void)
   if (rc == SHW_OK) rc = dsg_edge(&D, g, &f2, err);
   check(rc == SHW_OK && fabs(f2 - 100e3) < 1e-6 && g > 0.003 && g < 0.0035, "design: f_lo^-1 inverts the gap edge",
         "g = %.9f m, f_lo(g) = %.6f Hz", g, f2);
+  {  /* the Gauss-Newton normal equations: the Cholesky solve of the 1-D Laplacian (tridiag -1 2 -1) with
+     ** b = (1, 0, 0, 0, 1), whose solution is all ones; and a matrix that is not positive definite is refused */
+    double A[25], b[5] = {1, 0, 0, 0, 1}, B[4] = {1, 2, 2, 1}, bb[2] = {1, 1}, e = 0.0;
+    int i, j, ok;
+    for (i = 0; i < 5; i++)
+      for (j = 0; j < 5; j++) A[i * 5 + j] = i == j ? 2.0 : (abs(i - j) == 1 ? -1.0 : 0.0);
+    ok = dsg_cholesky(A, b, 5);
+    for (i = 0; i < 5; i++) e = fmax(e, fabs(b[i] - 1.0));
+    check(ok && e < 1e-14 && !dsg_cholesky(B, bb, 2), "design: the Cholesky solve of the normal equations",
+          "max |x - 1| = %.1e", e);
+  }
+}
+
+/* The smooth residual of the Gauss-Newton polish, r = ln(|u(x_target)| / delta_c),
+** vanishes where the simulated stop is the target: fed Case 1's own stop
+** map, it is zero to rounding at every frequency (the quantity the polish
+** drives to zero is the one whose last crossing of delta_c is x_stop). */
+static void design_test_lnres(void)
+{
+  enum { NT = 16 };
+  shw_stub pre[SHW_PRESET_NSTUBS];
+  shw_plate p;
+  shw_design_opts o;
+  shw_design R;
+  dsg D;
+  double f[NT], x[NT], u[NT], r[NT], worst = 0.0;
+  int use[NT], i, rc;
+  char err[SHW_ERRLEN];
+  shw_plate_preset(1, &p, pre, err);
+  for (i = 0; i < NT; i++) { f[i] = 70e3 + 5e3 * i; use[i] = 1; }
+  rc = shw_graded_stop(&p, TD_M0_GN, NT, f, 0.01, x, NULL, err);
+  shw_design_opts_default(&o);
+  memset(&D, 0, sizeof D);
+  memset(&R, 0, sizeof R);
+  R.nf = NT; R.f = f; R.x_target = x;
+  D.o = &o; D.R = &R; D.use = use; D.nuse = NT; D.u_at = u;
+  if (rc == SHW_OK) rc = stop_sampled(&p, 0.0, TD_M0_GN, NT, f, 0.01, NULL, x, u, err);
+  if (rc == SHW_OK) dsg_lnres(&D, r);
+  for (i = 0; rc == SHW_OK && i < NT; i++) worst = fmax(worst, fabs(r[i]));
+  check(rc == SHW_OK && worst < 1e-9, "design: ln(|u(x_target)| / delta_c) = 0 at Case 1's own stop map",
+        "max |r| = %.1e", worst);
 }
 
 /* Case 1 back from its own stop map (the issue's check), on the reduced
-** target 70, 75, ..., 145 kHz and truncation TD_M0 (the full 1 kHz map and
-** the default truncation: see README; 16 points keep the test under 1 s). */
+** target 70, 75, ..., 145 kHz (16 points keep the test near 1 s; the full
+** 1 kHz map at the default truncation: see README) at the truncation
+** TD_M0_GN, with a tolerance of 0.2 mm: tighter than the corrections reach
+** (0.87 mm), so the Gauss-Newton polish must do the rest. */
 static void design_test_case1(void)
 {
   enum { NT = 16 };
@@ -125,30 +170,36 @@ static void design_test_case1(void)
   shw_plate p;
   shw_design_opts o;
   shw_design *d = NULL;
-  double f[NT], x[NT], xlo = 1e9, xhi = -1e9, worst = 0.0, wx = 0.0;
+  double f[NT], x[NT], xlo = 1e9, xhi = -1e9, worst = 0.0, wx = 0.0, wall = 0.0;
   char err[SHW_ERRLEN];
   int i, rc, ok = 1;
   shw_plate_preset(1, &p, pre, err);
   for (i = 0; i < NT; i++) f[i] = 70e3 + 5e3 * i;
-  rc = shw_graded_stop(&p, TD_M0, NT, f, 0.01, x, NULL, err);
+  rc = shw_graded_stop(&p, TD_M0_GN, NT, f, 0.01, x, NULL, err);
   for (i = 0; i < NT; i++) { ok = ok && x[i] > 0; xlo = fmin(xlo, x[i]); xhi = fmax(xhi, x[i]); }
   check(rc == SHW_OK && ok && xhi > 0.9 && xlo < 0.25, "design: the target is Case 1's simulated stop map, 70-145 kHz",
         "x_stop from %.4f to %.4f m", xhi, xlo);
   shw_design_opts_default(&o);
-  o.M0 = TD_M0;
+  o.M0 = TD_M0_GN;
+  o.tol = 0.2e-3;
   if (rc == SHW_OK) rc = shw_design_run(&o, NT, f, x, &d, err);
   ok = rc == SHW_OK && d->nstubs == SHW_PRESET_NSTUBS;
   for (i = 0; ok && i < d->nstubs; i++) {
     const shw_stub *s = &d->stubs[i];
     ok = s->x == pre[i].x && s->w_up == 0.005 && s->w_down == 0.005 && s->d_up == s->d_down;
     if (s->x >= xlo && s->x <= xhi && fabs(s->d_up - pre[i].d_up) > worst) { worst = fabs(s->d_up - pre[i].d_up); wx = s->x; }
+    wall = fmax(wall, fabs(s->d_up - pre[i].d_up));
   }
   check(ok && worst < 0.02 * 0.008, "design: Case 1's map gives back d_j = 0.8 l j / 100 to 2% of 0.8 l where the stops are",
-        "max |d - d_j| = %.4f mm (%.2f%% of 0.8 l) at x2 = %.3f m", 1e3 * worst, 100 * worst / 0.008, wx);
+        "max |d - d_j| = %.5f mm (%.4f%% of 0.8 l) at x2 = %.3f m", 1e3 * worst, 100 * worst / 0.008, wx);
   check(ok && d->met && d->residual < 0.005 && d->residual_rule > 0.05,
         "design: Case 1's map met to 5 mm after corrections (the band-edge rule alone misses by the decay length)",
-        "residual %.2f mm (band-edge rule %.1f mm), correction %d", ok ? 1e3 * d->residual : -1.0, ok ? 1e3 * d->residual_rule : -1.0,
+        "residual %.4f mm (band-edge rule %.1f mm), design %d", ok ? 1e3 * d->residual : -1.0, ok ? 1e3 * d->residual_rule : -1.0,
         ok ? d->iterations : -1);
+  check(ok && d->met && d->residual <= o.tol && d->iterations > o.maxit && wall < 1e-4 * 0.008,
+        "design: the Gauss-Newton polish meets 0.2 mm and brings all 100 heights back to 1e-4 of 0.8 l",
+        "residual %.4f mm from design %d (after the %d corrections), max |d - d_j| = %.2e m over the plate",
+        ok ? 1e3 * d->residual : -1.0, ok ? d->iterations : -1, o.maxit, wall);
   shw_design_free(d);
 }
 
@@ -271,6 +322,7 @@ static void run_design_tests(void)
 {
   design_test_stop();
   design_test_pieces();
+  design_test_lnres();
   design_test_case1();
   design_test_linear();
   design_test_impossible();
