@@ -6808,6 +6808,7 @@ static int dsg_polish(dsg *D, shw_stub *st, char *err)
   }
   dsg_knots_fit(D, X, K, c);
   dsg_stubs(D, X, c, K, st);
+  D->R->polish_start = D->it;
   if ((rc = dsg_try(D, st, xs, &x_end, &better, err)) != SHW_OK) goto done;
   S = dsg_lnres(D, r);
   for (pass = 0; pass < o->maxit && D->bestr > DSG_FINE * D->tol; pass++) {
@@ -9527,56 +9528,73 @@ static int design_svg(FILE *fp, const shw_design *d, char grade, char *err)
   return SHW_OK;
 }
 
-static int cmd_design(const cli *a, char *err)
+/* The design options from the flags (a new --l rescales the defaults);
+** SHW_OK or SHW_EINPUT naming the flag. */
+static int design_opts(const cli *a, shw_design_opts *o, char *err)
 {
-  shw_design_opts o;
-  shw_design *d = NULL;
-  double *f = NULL, *x = NULL, s;
-  int n = 0, rc, j;
-  outfile of;
-  shw_design_opts_default(&o);
-  if (a->set[F_TARGET] == a->set[F_LINEAR]) return fail(err, SHW_EINPUT, "give one of --target FILE or --linear F1:X1,F2:X2");
-  if (!a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out FILE is needed (CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m)");
+  double s;
+  shw_design_opts_default(o);
   if (a->set[F_GRADE]) {
-    if (strcmp(a->s[F_GRADE], "d") == 0) o.grade = 'd';
-    else if (strcmp(a->s[F_GRADE], "w") == 0) o.grade = 'w';
+    if (strcmp(a->s[F_GRADE], "d") == 0) o->grade = 'd';
+    else if (strcmp(a->s[F_GRADE], "w") == 0) o->grade = 'w';
     else return fail(err, SHW_EINPUT, "--grade: '%s' is not one of: d, w", a->s[F_GRADE]);
   }
-  s = a->set[F_L] ? a->v[F_L] / o.l : 1.0;  /* a new --l rescales the default geometry */
-  o.l *= s; o.h *= s; o.fixed *= s;
-  if (o.grade == 'd' && a->set[F_D]) return fail(err, SHW_EINPUT, "--d: --grade d designs the heights; give the fixed width with --w");
-  if (o.grade == 'w' && a->set[F_W]) return fail(err, SHW_EINPUT, "--w: --grade w designs the widths; give the fixed height with --d");
-  if (o.grade == 'd' && a->set[F_W]) o.fixed = a->v[F_W];
-  if (o.grade == 'w' && a->set[F_D]) o.fixed = a->v[F_D];
-  if (!(o.fixed > 0)) return fail(err, SHW_EINPUT, "--%s: the fixed %s must be > 0 m", o.grade == 'd' ? "w" : "d", o.grade == 'd' ? "width" : "height");
-  if (o.grade == 'd' && o.fixed > o.l) return fail(err, SHW_EINPUT, "--w: %g m exceeds the period --l = %g m (allowed: (0, l])", o.fixed, o.l);
-  if (a->set[F_DMAX]) o.gmax = a->v[F_DMAX];
-  if (o.grade == 'w' && o.gmax > o.l) return fail(err, SHW_EINPUT, "--dmax: with --grade w it bounds the width: %g m exceeds --l = %g m", o.gmax, o.l);
-  if (a->set[F_NSTUBS]) o.nstubs = (int)a->v[F_NSTUBS];
-  if (a->set[F_DELTAC]) o.delta_c = a->v[F_DELTAC];
-  if (!(o.delta_c < 1.0)) return fail(err, SHW_EINPUT, "--delta-c: 1 is not allowed for design (must be in (0, 1))");
-  if (!a->set[F_QUIET]) o.progress = design_progress;
-  rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
-  if (rc != SHW_OK) goto done;
-  {  /* issue 14: the cost of the 1 + maxit simulations, bounded by a plate of stubs of the largest graded size */
-    shw_plate pe;
-    shw_stub *se = malloc(sizeof(shw_stub) * (size_t)o.nstubs);
-    double secs, bytes, g = o.gmax > 0 ? o.gmax : (o.grade == 'd' ? 0.8 * o.l : o.l);
-    if (!se) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-    for (j = 0; j < o.nstubs; j++) {
-      se[j].x = (j + 0.5) * o.l;
-      se[j].d_up = se[j].d_down = o.grade == 'd' ? g : o.fixed;
-      se[j].w_up = se[j].w_down = o.grade == 'd' ? o.fixed : g;
-    }
-    pe.h = o.h; pe.mu = o.mu; pe.rho = o.rho; pe.nstubs = o.nstubs; pe.stubs = se;
-    cost_plate(&pe, o.M0, (double)n * (1 + o.maxit), &secs, &bytes);
-    free(se);
-    if ((rc = cost_gate(a, secs, bytes, "--n-stubs", "the design's simulations (at most)", err)) != SHW_OK) goto done;
+  s = a->set[F_L] ? a->v[F_L] / o->l : 1.0;  /* a new --l rescales the default geometry */
+  o->l *= s; o->h *= s; o->fixed *= s;
+  if (o->grade == 'd' && a->set[F_D]) return fail(err, SHW_EINPUT, "--d: --grade d designs the heights; give the fixed width with --w");
+  if (o->grade == 'w' && a->set[F_W]) return fail(err, SHW_EINPUT, "--w: --grade w designs the widths; give the fixed height with --d");
+  if (o->grade == 'd' && a->set[F_W]) o->fixed = a->v[F_W];
+  if (o->grade == 'w' && a->set[F_D]) o->fixed = a->v[F_D];
+  if (!(o->fixed > 0)) return fail(err, SHW_EINPUT, "--%s: the fixed %s must be > 0 m", o->grade == 'd' ? "w" : "d", o->grade == 'd' ? "width" : "height");
+  if (o->grade == 'd' && o->fixed > o->l) return fail(err, SHW_EINPUT, "--w: %g m exceeds the period --l = %g m (allowed: (0, l])", o->fixed, o->l);
+  if (a->set[F_DMAX]) o->gmax = a->v[F_DMAX];
+  if (o->grade == 'w' && o->gmax > o->l) return fail(err, SHW_EINPUT, "--dmax: with --grade w it bounds the width: %g m exceeds --l = %g m", o->gmax, o->l);
+  if (a->set[F_NSTUBS]) o->nstubs = (int)a->v[F_NSTUBS];
+  if (a->set[F_DELTAC]) o->delta_c = a->v[F_DELTAC];
+  if (!(o->delta_c < 1.0)) return fail(err, SHW_EINPUT, "--delta-c: 1 is not allowed for design (must be in (0, 1))");
+  if (!a->set[F_QUIET]) o->progress = design_progress;
+  return SHW_OK;
+}
+
+/* The simulations of a design at most, as the cost gates count them: the
+** band-edge rule and maxit corrections, then the knot fit and the
+** Gauss-Newton steps until DSG_POLISH_STALL bring nothing (each: a
+** Jacobian of DSG_KNOTS simulations and one trial). */
+static double dsg_simulations(int maxit)
+{
+  int steps = maxit < DSG_POLISH_STALL + 1 ? maxit : DSG_POLISH_STALL + 1;
+  return 1.0 + maxit + (maxit > 0 ? 1.0 + steps * (DSG_KNOTS + 1.0) : 0.0);
+}
+
+/* issue 14: the cost of the design's n-point simulations, on the typical
+** rainbow: sizes rising linearly from 0 to the largest graded size (the
+** cost model bounds the corner-exact steps: README, "The promise under hostile input");
+** SHW_OK or the gate's refusal. */
+static int design_cost(const cli *a, const shw_design_opts *o, int n, char *err)
+{
+  shw_plate pe;
+  shw_stub *se = malloc(sizeof(shw_stub) * (size_t)o->nstubs);
+  double secs, bytes, g = o->gmax > 0 ? o->gmax : (o->grade == 'd' ? 0.8 * o->l : o->l);
+  int j;
+  if (!se) return fail(err, SHW_ENOMEM, "out of memory");
+  for (j = 0; j < o->nstubs; j++) {
+    double gj = g * (j + 1.0) / o->nstubs;
+    se[j].x = (j + 0.5) * o->l;
+    se[j].d_up = se[j].d_down = o->grade == 'd' ? gj : o->fixed;
+    se[j].w_up = se[j].w_down = o->grade == 'd' ? o->fixed : gj;
   }
-  if (!a->set[F_QUIET])
-    fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
-  if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
-  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
+  pe.h = o->h; pe.mu = o->mu; pe.rho = o->rho; pe.nstubs = o->nstubs; pe.stubs = se;
+  cost_plate(&pe, o->M0, n * dsg_simulations(o->maxit), &secs, &bytes);
+  free(se);
+  return cost_gate(a, secs, bytes, "--n-stubs", "the design's simulations", err);
+}
+
+/* The design's files: --out (the stop maps), --stubs-out, --svg. */
+static int design_write(const cli *a, const shw_design *d, char grade, char *err)
+{
+  outfile of;
+  int j, rc;
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) return rc;
   fprintf(of.f, "f_Hz,x_target_m,x_stop_m,x_stop_pred_m\n");
   for (j = 0; j < d->nf; j++) {
     fprintf(of.f, "%.9g,%.6g,", d->f[j], d->x_target[j]);
@@ -9585,24 +9603,43 @@ static int cmd_design(const cli *a, char *err)
     if (d->x_stop_pred[j] >= 0) fprintf(of.f, "%.6g", d->x_stop_pred[j]);
     fprintf(of.f, "\n");
   }
-  if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
+  if ((rc = out_close(&of, "--out", err)) != SHW_OK) return rc;
   if (a->set[F_STUBSOUT]) {
-    if ((rc = out_open(&of, a->s[F_STUBSOUT], "--stubs-out", err)) != SHW_OK) goto done;
+    if ((rc = out_open(&of, a->s[F_STUBSOUT], "--stubs-out", err)) != SHW_OK) return rc;
     fprintf(of.f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
     for (j = 0; j < d->nstubs; j++)
       fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", d->stubs[j].x, d->stubs[j].d_up, d->stubs[j].w_up, d->stubs[j].d_down,
               d->stubs[j].w_down);
-    if ((rc = out_close(&of, "--stubs-out", err)) != SHW_OK) goto done;
+    if ((rc = out_close(&of, "--stubs-out", err)) != SHW_OK) return rc;
   }
   if (a->set[F_SVG]) {
-    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) goto done;
-    if ((rc = design_svg(of.f, d, o.grade, err)) != SHW_OK) goto done;
-    if ((rc = out_close(&of, "--svg", err)) != SHW_OK) goto done;
+    if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+    if ((rc = design_svg(of.f, d, grade, err)) != SHW_OK) return rc;
+    if ((rc = out_close(&of, "--svg", err)) != SHW_OK) return rc;
   }
+  return SHW_OK;
+}
+
+static int cmd_design(const cli *a, char *err)
+{
+  shw_design_opts o;
+  shw_design *d = NULL;
+  double *f = NULL, *x = NULL;
+  int n = 0, rc;
+  if (a->set[F_TARGET] == a->set[F_LINEAR]) return fail(err, SHW_EINPUT, "give one of --target FILE or --linear F1:X1,F2:X2");
+  if (!a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out FILE is needed (CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m)");
+  if ((rc = design_opts(a, &o, err)) != SHW_OK) return rc;
+  rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
+  if (rc != SHW_OK || (rc = design_cost(a, &o, n, err)) != SHW_OK) goto done;
+  if (!a->set[F_QUIET])
+    fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
+  if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
+  if ((rc = design_write(a, d, o.grade, err)) != SHW_OK) goto done;
   /* the result, also with --quiet */
   fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
-                  "(band-edge rule alone: %.2f mm; design of correction %d)\n",
-          1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations);
+                  "(band-edge rule alone: %.2f mm; design of correction %d%s)\n",
+          1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations,
+          d->polish_start > 0 && d->iterations >= d->polish_start ? ", from the Gauss-Newton polish" : "");
   if (!d->met) {
     cli_param_to_flag(d->why, "nstubs", "--n-stubs");  /* the library names its parameter */
     fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);

@@ -546,7 +546,7 @@ typedef struct shw_design {
   double f_worst;       /* where the residual is [Hz] */
   double residual_rule; /* the same for the band-edge rule alone (iteration 0) [m] */
   int iterations;       /* the simulated design that is the result, counted as progress counts them
-                           (0: the band-edge rule; above 1 + the corrections: a Gauss-Newton design) */
+                           (0: the band-edge rule, then the corrections, then the Gauss-Newton designs) */
   double tol;           /* the tolerance used [m] */
   double gmax;          /* the largest graded size used: gmax, or less where f_lo stops falling [m] */
   double f_edge_max, f_edge_min; /* f_lo at size 0 and at gmax [Hz]: the frequencies a design can stop */
@@ -554,6 +554,9 @@ typedef struct shw_design {
   char why[SHW_ERRLEN]; /* "" or one line: a frequency outside [f_edge_min, f_edge_max], an
                            x_target outside the stubs [0, nstubs l], a target that rises with f (it
                            needs a non-monotone profile), a residual > tol */
+  int polish_start;     /* the count of the first Gauss-Newton design (iterations >= polish_start:
+                           the result is one); 0: no Gauss-Newton step ran (the corrections met
+                           tol).  Last in the struct: added after 0.2.0, the older fields keep their place */
 } shw_design;
 
 /* Fills *o with the defaults shown in shw_design_opts. */

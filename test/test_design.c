@@ -158,14 +158,13 @@ static void design_test_lnres(void)
         "max |r| = %.1e", worst);
 }
 
-/* Case 1 back from its own stop map (the issue's check), on the reduced
-** target 70, 75, ..., 145 kHz (16 points keep the test near 1 s; the full
-** 1 kHz map at the default truncation: see README) at the truncation
-** TD_M0_GN, with a tolerance of 0.2 mm: tighter than the corrections reach
-** (0.87 mm), so the Gauss-Newton polish must do the rest. */
+/* Case 1 back from its own stop map (the issue's check): the full 1 kHz
+** map, 70-145 kHz, at the truncation TD_M0_GN (the default truncation: see
+** README), with a tolerance of 0.2 mm: tighter than the corrections reach
+** (0.99 mm), so the Gauss-Newton polish must do the rest (about 3.5 s). */
 static void design_test_case1(void)
 {
-  enum { NT = 16 };
+  enum { NT = 76 };
   shw_stub pre[SHW_PRESET_NSTUBS];
   shw_plate p;
   shw_design_opts o;
@@ -174,10 +173,10 @@ static void design_test_case1(void)
   char err[SHW_ERRLEN];
   int i, rc, ok = 1;
   shw_plate_preset(1, &p, pre, err);
-  for (i = 0; i < NT; i++) f[i] = 70e3 + 5e3 * i;
+  for (i = 0; i < NT; i++) f[i] = 70e3 + 1e3 * i;
   rc = shw_graded_stop(&p, TD_M0_GN, NT, f, 0.01, x, NULL, err);
   for (i = 0; i < NT; i++) { ok = ok && x[i] > 0; xlo = fmin(xlo, x[i]); xhi = fmax(xhi, x[i]); }
-  check(rc == SHW_OK && ok && xhi > 0.9 && xlo < 0.25, "design: the target is Case 1's simulated stop map, 70-145 kHz",
+  check(rc == SHW_OK && ok && xhi > 0.9 && xlo < 0.25, "design: the target is Case 1's simulated stop map, 70-145 kHz every kHz",
         "x_stop from %.4f to %.4f m", xhi, xlo);
   shw_design_opts_default(&o);
   o.M0 = TD_M0_GN;
