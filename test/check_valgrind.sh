@@ -33,7 +33,7 @@ flags="-std=c99 -pedantic -Wall -Wextra -g -O2"
 fast="test_linear_algebra test_overlap test_flat_plate test_tables_N0 test_convergence
   test_full_width test_poles test_det_real test_count_vs_scan test_swap_and_parity test_parity
   test_mode_continuity test_gaps test_close_roots test_bloch_cg test_cli_bad_input
-  test_sweep_shards test_mode_files test_numerical_faults test_determinism test_library_api run_book_tests"
+  test_sweep_shards test_mode_files test_numerical_faults test_determinism test_library_api run_book_tests run_book_rest_tests"
 # shellcheck disable=SC2086  # the list is split into words on purpose
 want=" $(printf '%s ' ${VALGRIND_TESTS:-$fast})"
 vg="valgrind -q --leak-check=full --error-exitcode=1"
