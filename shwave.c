@@ -4469,8 +4469,9 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 ** its ends as one interface of the cascade: with e = exp(-i beta L) its
 ** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
 ** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi, for every
-** mode (e falls below rounding after about 12 H / (pi L) modes); the two
-** apertures' coefficients are solved together.
+** mode (e falls below rounding beyond m pi L / H = EDG_LN_COUPLE, after
+** about 12.5 H / L modes); the two apertures' coefficients are solved
+** together.
 **
 ** The projections are those of the paper's Eqs. (12) and (14) (displacement
 ** on the aperture, traction on each side's whole wall), with the traction
