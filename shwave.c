@@ -7112,6 +7112,35 @@ static int out_same(int i, int j)
          strcmp(pending[i].base, pending[j].base) == 0;
 }
 
+/* out_stage for standard output, as pending[i] (set up by out_stage): a
+** temporary file, copied to stdout at the commit.  Returns i or a negative
+** status with err set. */
+static int out_stage_stdout(int i, const char *flag, char *err)
+{
+  if (stdout_closed) return -fail(err, SHW_EINPUT, "%s: standard output is closed", flag);
+  pending[i].f = tmpfile();
+  if (!pending[i].f) return -fail(err, SHW_EINPUT, "%s: cannot create a temporary file for standard output", flag);
+  npending++;
+  return i;
+}
+
+/* out_stage for an existing device, FIFO or socket at path (n characters),
+** as pending[i]: written in place (there is nothing to rename).  Returns i
+** or a negative status with err set. */
+static int out_stage_device(int i, const char *path, size_t n, const char *flag, char *err)
+{
+  pending[i].path = malloc(n + 1);
+  if (!pending[i].path) return -fail(err, SHW_ENOMEM, "out of memory");
+  memcpy(pending[i].path, path, n + 1);
+  pending[i].f = fopen(path, "wb");
+  if (!pending[i].f) {
+    free(pending[i].path);
+    return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
+  }
+  npending++;
+  return i;
+}
+
 /* Stages one output: path (NULL or "-": stdout) for `flag`, as described
 ** above.  reserved: created by outputs_reserve() ahead of the command.
 ** Returns the index in pending[] (>= 0) or a negative status with err set. */
@@ -7124,31 +7153,14 @@ static int out_stage(const char *path, const char *flag, int reserved, char *err
   memset(&pending[i], 0, sizeof pending[i]);
   pending[i].flag = flag;
   pending[i].reserved = reserved;
-  if (path == NULL || strcmp(path, "-") == 0) {
-    if (stdout_closed) return -fail(err, SHW_EINPUT, "%s: standard output is closed", flag);
-    pending[i].f = tmpfile();
-    if (!pending[i].f) return -fail(err, SHW_EINPUT, "%s: cannot create a temporary file for standard output", flag);
-    npending++;
-    return i;
-  }
+  if (path == NULL || strcmp(path, "-") == 0) return out_stage_stdout(i, flag, err);
   n = strlen(path);
   if (n == 0) return -fail(err, SHW_EINPUT, "%s: empty file name", flag);
   if (n > OUT_PATHMAX) return -fail(err, SHW_EINPUT, "%s: a file name longer than %d characters", flag, OUT_PATHMAX);
   if (path[n - 1] == '/') return -fail(err, SHW_EINPUT, "%s: '%.200s' names a directory, not a file", flag, path);
   if (stat(path, &st) == 0) {
     if (S_ISDIR(st.st_mode)) return -fail(err, SHW_EINPUT, "%s: '%.200s' is a directory", flag, path);
-    if (!S_ISREG(st.st_mode)) {  /* a device, FIFO or socket: written in place */
-      pending[i].path = malloc(n + 1);
-      if (!pending[i].path) return -fail(err, SHW_ENOMEM, "out of memory");
-      memcpy(pending[i].path, path, n + 1);
-      pending[i].f = fopen(path, "wb");
-      if (!pending[i].f) {
-        free(pending[i].path);
-        return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
-      }
-      npending++;
-      return i;
-    }
+    if (!S_ISREG(st.st_mode)) return out_stage_device(i, path, n, flag, err);  /* a device, FIFO or socket */
   } else if (errno != ENOENT) {
     return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
   }
