@@ -17,6 +17,7 @@
 **   Part 2   The fields in the plate and in the stubs       (Eqs. 2-7)
 **   Part 3   The overlap integrals                          (Eq. 13)
 **   Part 3b  Overlaps of the corner-exact mouth functions   (Bessel J_{n+1/6})
+**   Part 3c  The solver object: one cell at one Bloch k     (Eqs. 1-2)
 **   Part 4   The matched system and its determinant         (Eqs. 8-12, 14)
 **   Part 5   The reduced Hermitian system and its count     (Eqs. 16-17)
 **   Part 5b  The corner-exact formulation and its count     (issue 15)
@@ -483,7 +484,7 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 }
 
 /* ====================================================================== */
-/* The solver object: one cell at one Bloch wavenumber                    */
+/* Part 3c. The solver object: one cell at one Bloch wavenumber           */
 /* ====================================================================== */
 
 enum { BLOCK_FULL = 0, BLOCK_S = 1, BLOCK_A = 2 };
