@@ -4514,6 +4514,9 @@ typedef struct edg_side {
   double *P;              /* [nf * jn] P[q * jn + j] */
   double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
   double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
+  double zk;              /* the wavenumber of D and Zs below (valid when D is not NULL) */
+  cx *D, *Zs;             /* [jn], [nf * nf] at zk: the modes' 1 / (i beta N) and the side's impedance
+                             (edg_side_at; the types sharing the side share them, frequency by frequency) */
 } edg_side;
 
 /* One distinct interface of the cascade, its S-matrix: a step between
@@ -4542,7 +4545,7 @@ typedef struct edg_model {
   int *kept;              /* [nseg] per frequency: modes kept (as in grd_model) */
   size_t *xoff, *roff, capx, capr;
   cx *X, *Rint;
-  cx *wk1, *wk2, *wk3, *ev, *DL, *DR, *DM, *wj; /* work */
+  cx *wk1, *wk2, *wk3, *ev, *wj; /* work */
   int *piv;
 } edg_model;
 
@@ -4725,7 +4728,7 @@ static void edg_model_free(edg_model *m)
 {
   int i;
   if (m->side)
-    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); }
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
   if (m->type)
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
@@ -4733,7 +4736,7 @@ static void edg_model_free(edg_model *m)
     }
   free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->kept);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
-  free(m->wk1); free(m->wk2); free(m->wk3); free(m->ev); free(m->DL); free(m->DR); free(m->DM); free(m->wj); free(m->piv);
+  free(m->wk1); free(m->wk2); free(m->wk3); free(m->ev); free(m->wj); free(m->piv);
   memset(m, 0, sizeof *m);
 }
 
@@ -4750,7 +4753,7 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
     if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
       if (o->jn >= jneed) return i;
       sd = o;                                  /* too few overlaps stored: build again */
-      free(sd->P); free(sd->T0); free(sd->T2);
+      free(sd->P); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
       break;
     }
   }
@@ -4917,11 +4920,8 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     m->wk3 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
     m->ev = malloc(sizeof(cx) * (size_t)(4 * m->mmax + 4));
     m->wj = malloc(sizeof(cx) * (size_t)(2 * m->jmax + 2));
-    m->DL = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
-    m->DR = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
-    m->DM = malloc(sizeof(cx) * (size_t)(m->jmax + m->mmax + 1));
     m->piv = malloc(sizeof(int) * (size_t)(m->mmax + m->nfmax + 1));
-    if (!m->wk1 || !m->wk2 || !m->wk3 || !m->ev || !m->wj || !m->DL || !m->DR || !m->DM || !m->piv) goto oom;
+    if (!m->wk1 || !m->wk2 || !m->wk3 || !m->ev || !m->wj || !m->piv) goto oom;
   }
   free(thin);
   return SHW_OK;
@@ -4944,16 +4944,27 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
   }
 }
 
-/* Adds one side's impedance to Z (nf x nf, row stride ld) at wavenumber k;
-** D[j], j < jk(k), are its 1/(i beta N); times w.  The terms jz <= j < jk are in the
-** tails as their series in k^2; their exact value replaces it there. */
-static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld, double w)
+/* The side's D[j] = 1 / (i beta_j N_j) (j < jn) and impedance Zs at
+** wavenumber k, computed once per k (the types that share the side reuse
+** them): Zs_qr = sum over ALL modes of P_qj P_rj D_j, the modes j < jz
+** exactly, the rest as the tails' series in k^2, whose exact value replaces
+** it for jz <= j < jk(k).  Returns 0, or SHW_ENOMEM. */
+static int edg_side_at(const edg_model *m, edg_side *sd, double k)
 {
   int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
   cx dc[EDG_JCORR];
+  const cx *D;
+  if (sd->D && sd->zk == k) return 0;
+  if (!sd->D) {
+    sd->D = malloc(sizeof(cx) * (size_t)sd->jn);
+    sd->Zs = malloc(sizeof(cx) * (size_t)nf * nf);
+    if (!sd->D || !sd->Zs) { free(sd->D); free(sd->Zs); sd->D = sd->Zs = NULL; return SHW_ENOMEM; }
+  }
+  edg_D(k, m->stride, sd->H, sd->jn, sd->D);
+  D = sd->D;
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
   for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
-    double m = sd->stride * j, A = 2.0 / (m * PI), g = sd->H / (m * PI), t = A, sum = A;
+    double mm = sd->stride * j, A = 2.0 / (mm * PI), g = sd->H / (mm * PI), t = A, sum = A;
     int ik;
     for (ik = 1; ik < EDG_NK; ik++) {
       t *= k * k * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
@@ -4981,20 +4992,39 @@ static void edg_addZ(const edg_side *sd, double k, const cx *D, cx *Z, int ld, d
         re += pp * dc[j - sd->jz].re;  /* issue 14: dc - jz would point outside dc (UBSan) */
         im += pp * dc[j - sd->jz].im;
       }
+      sd->Zs[q * nf + r] = cx_make(re, im);
+    }
+  }
+  sd->zk = k;
+  return 0;
+}
+
+/* Adds w times the side's impedance at its zk (edg_side_at) to Z (nf x nf,
+** row stride ld). */
+static void edg_addZ(const edg_side *sd, cx *Z, int ld, double w)
+{
+  int nf = sd->ap.nf, q, r;
+  for (q = 0; q < nf; q++)
+    for (r = q; r < nf; r++) {
+      double re = sd->Zs[q * nf + r].re, im = sd->Zs[q * nf + r].im;
       re *= w;
       im *= w;
       Z[q * ld + r].re += re; Z[q * ld + r].im += im;
       if (r != q) { Z[r * ld + q].re += re; Z[r * ld + q].im += im; }
     }
-  }
 }
 
-/* Adds sum_{j < n} P1_qj P2_rj w_j to Z (nf1 x nf2, row stride ld). */
-static void edg_addX(const edg_side *s1, const edg_side *s2, int n, const cx *w, cx *Z, int ld)
+/* Adds X_qr = sum_{j < n} P1_qj P2_rj w_j to Z (nf1 x nf2, row stride ld)
+** and, when Zt is not NULL, its transpose X^T to Zt (nf2 x nf1, stride ld).
+** X is symmetric when s1 == s2: then each pair (q, r) is summed once.  The
+** products P1_qj P2_rj commute exactly, so the mirrored entries are the
+** bits a separate sum would give (the half and the transpose cost nothing
+** in the results: the outputs stay the same bytes). */
+static void edg_addX(const edg_side *s1, const edg_side *s2, int n, const cx *w, cx *Z, cx *Zt, int ld)
 {
-  int q, r, j;
+  int q, r, j, sym = s1 == s2 && !Zt;
   for (q = 0; q < s1->ap.nf; q++)
-    for (r = 0; r < s2->ap.nf; r++) {
+    for (r = sym ? q : 0; r < s2->ap.nf; r++) {
       const double *p1 = s1->P + (size_t)q * s1->jn, *p2 = s2->P + (size_t)r * s2->jn;
       double re = 0.0, im = 0.0;
       for (j = 0; j < n; j++) {
@@ -5004,6 +5034,8 @@ static void edg_addX(const edg_side *s1, const edg_side *s2, int n, const cx *w,
       }
       Z[q * ld + r].re += re;
       Z[q * ld + r].im += im;
+      if (sym && r != q) { Z[r * ld + q].re += re; Z[r * ld + q].im += im; }
+      if (Zt) { Zt[r * ld + q].re += re; Zt[r * ld + q].im += im; }
     }
 }
 
@@ -5055,7 +5087,8 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
   const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
   int Ml = L->M, Mr = R->M, kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, i, j, q, nf, nf1, sym;
   cx *Z = m->wk1, *Y = m->wk2, *u = m->ev;
-  const edg_side *sl, *sr;
+  edg_side *sl, *sr;
+  const cx *DM = NULL;
   if (t->ident) {
     for (i = 0; i < Ml; i++)
       for (j = 0; j < kept_l; j++) { t->R11[i * kept_l + j] = cx_make(0.0, 0.0); t->T21[i * kept_l + j] = cx_make(i == j, 0.0); }
@@ -5067,69 +5100,71 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
   sr = &m->side[t->sr];
   nf1 = sl->ap.nf;
   nf = t->comp ? nf1 + sr->ap.nf : nf1;
-  edg_D(k, m->stride, sl->H, sl->jn, m->DL);
-  edg_D(k, m->stride, sr->H, sr->jn, m->DR);
+  if (edg_side_at(m, sl, k) || edg_side_at(m, sr, k)) return fail(err, SHW_ENOMEM, "out of memory");
+  if (t->comp) {  /* the thin middle's modes: both its sides are of its cross-section, so either side's D
+                  ** is the middle's (the longer one reaches further) */
+    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    if (edg_side_at(m, s1, k) || edg_side_at(m, s2, k)) return fail(err, SHW_ENOMEM, "out of memory");
+    DM = s1->jn >= s2->jn ? s1->D : s2->D;
+  }
   memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
   sym = t->comp && t->sm1 == t->sm2;
   if (sym) {
     /* the same aperture at both ends of the middle: with c1 = p + q, c2 = p - q
     ** the middle's blocks become 2 D tanh(i beta L / 2) (p) and 2 D coth(i beta L / 2)
     ** (q), uncoupled: no cancellation between large terms when L is small */
-    const edg_side *s1 = &m->side[t->sm1];
+    edg_side *s1 = &m->side[t->sm1];
     cx *wp = m->wj, *wq = m->wj + t->jth, *Zpq = Z + nf1, *Zqp = Z + (size_t)nf1 * nf, *Zqq = Zqp + nf1;
-    edg_D(k, m->stride, s1->H, s1->jn, m->DM);
-    edg_addZ(sl, k, m->DL, Z, nf, 1.0);
-    edg_addZ(sr, k, m->DR, Z, nf, 1.0);
-    edg_addZ(s1, k, m->DM, Z, nf, 2.0);
-    edg_addZ(sl, k, m->DL, Zqq, nf, 1.0);
-    edg_addZ(sr, k, m->DR, Zqq, nf, 1.0);
-    edg_addZ(s1, k, m->DM, Zqq, nf, 2.0);
-    edg_addZ(sl, k, m->DL, Zpq, nf, 1.0);
-    edg_addZ(sr, k, m->DR, Zpq, nf, -1.0);
-    edg_addZ(sl, k, m->DL, Zqp, nf, 1.0);
-    edg_addZ(sr, k, m->DR, Zqp, nf, -1.0);
+    edg_addZ(sl, Z, nf, 1.0);
+    edg_addZ(sr, Z, nf, 1.0);
+    edg_addZ(s1, Z, nf, 2.0);
+    edg_addZ(sl, Zqq, nf, 1.0);
+    edg_addZ(sr, Zqq, nf, 1.0);
+    edg_addZ(s1, Zqq, nf, 2.0);
+    edg_addZ(sl, Zpq, nf, 1.0);
+    edg_addZ(sr, Zpq, nf, -1.0);
+    edg_addZ(sl, Zqp, nf, 1.0);
+    edg_addZ(sr, Zqp, nf, -1.0);
     for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(m->DM[j], e), 4.0);
+      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
       if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
-        wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * m->DM[j].re, -2.0 * m->DM[j].im);
-        wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * m->DM[j].re, -2.0 * m->DM[j].im);
+        wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
+        wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * DM[j].re, -2.0 * DM[j].im);
         continue;
       }
       wp[j] = cx_div(cx_make(-de.re, -de.im), cx_make(1.0 + e.re, e.im));
       wq[j] = cx_div(de, cx_make(1.0 - e.re, -e.im));
     }
-    edg_addX(s1, s1, t->jth, wp, Z, nf);
-    edg_addX(s1, s1, t->jth, wq, Zqq, nf);
+    edg_addX(s1, s1, t->jth, wp, Z, NULL, nf);
+    edg_addX(s1, s1, t->jth, wq, Zqq, NULL, nf);
   } else {
-  edg_addZ(sl, k, m->DL, Z, nf, 1.0);
-  edg_addZ(sr, k, m->DR, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf, 1.0);
+  edg_addZ(sl, Z, nf, 1.0);
+  edg_addZ(sr, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf, 1.0);
   }
   if (t->comp && !sym) {
     /* the middle segment of length L: with e = exp(-i beta L), its
     ** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
     ** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi */
-    const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
     cx *wc = m->wj, *wx = m->wj + t->jth;
-    edg_D(k, m->stride, s1->H, s1->jn > s2->jn ? s1->jn : s2->jn, m->DM);
-    edg_addZ(s1, k, m->DM, Z, nf, 1.0);
-    edg_addZ(s2, k, m->DM, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
+    edg_addZ(s1, Z, nf, 1.0);
+    edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
     for (j = 0; j < t->jth; j++) {
       cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
       cx den = cx_make(1.0 - e2.re, -e2.im);
       if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
-        wc[j] = cx_make(-1.0 / (tan(x) * bn) - m->DM[j].re, -m->DM[j].im);
+        wc[j] = cx_make(-1.0 / (tan(x) * bn) - DM[j].re, -DM[j].im);
         wx[j] = cx_make(1.0 / (sin(x) * bn), 0.0);
         continue;
       }
-      wc[j] = cx_div(cx_scale(cx_mul(m->DM[j], e2), 2.0), den);  /* coth - 1 */
-      wx[j] = cx_div(cx_scale(cx_mul(m->DM[j], e), -2.0), den);
+      wc[j] = cx_div(cx_scale(cx_mul(DM[j], e2), 2.0), den);  /* coth - 1 */
+      wx[j] = cx_div(cx_scale(cx_mul(DM[j], e), -2.0), den);
     }
-    edg_addX(s1, s1, t->jth, wc, Z, nf);
-    edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, nf);
-    edg_addX(s1, s2, t->jth, wx, Z + nf1, nf);
-    edg_addX(s2, s1, t->jth, wx, Z + (size_t)nf1 * nf, nf);
+    edg_addX(s1, s1, t->jth, wc, Z, NULL, nf);
+    edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, NULL, nf);
+    edg_addX(s1, s2, t->jth, wx, Z + nf1, Z + (size_t)nf1 * nf, nf);  /* and its transpose, the (s2, s1) block */
   }
   if (clu_factor(nf, Z, m->piv, NULL) != 0)
     return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
@@ -5156,21 +5191,21 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       }
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
-    for (j = 0; j < kept_l; j++) { cx v = cx_mul(m->DL[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
-    for (j = 0; j < kept_r; j++) t->T12[i * kept_r + j] = cx_mul(m->DL[i], u[kept_l + j]);
+    for (j = 0; j < kept_l; j++) { cx v = cx_mul(sl->D[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
+    for (j = 0; j < kept_r; j++) t->T12[i * kept_r + j] = cx_mul(sl->D[i], u[kept_l + j]);
   }
   for (i = 0; i < Mr; i++) {                   /* right side: b = a - D G */
     edg_project(sr, i, Y, nf - sr->ap.nf, nr, u);
-    for (j = 0; j < kept_l; j++) { cx v = cx_mul(m->DR[i], u[j]); t->T21[i * kept_l + j] = cx_make(-v.re, -v.im); }
-    for (j = 0; j < kept_r; j++) { cx v = cx_mul(m->DR[i], u[kept_l + j]); t->R22[i * kept_r + j] = cx_make((i == j) - v.re, -v.im); }
+    for (j = 0; j < kept_l; j++) { cx v = cx_mul(sr->D[i], u[j]); t->T21[i * kept_l + j] = cx_make(-v.re, -v.im); }
+    for (j = 0; j < kept_r; j++) { cx v = cx_mul(sr->D[i], u[kept_l + j]); t->R22[i * kept_r + j] = cx_make((i == j) - v.re, -v.im); }
   }
   if (t->comp) {                               /* the middle: F = D (e G2 - G1)/(1 - e^2), G = D (G2 - e G1)/(1 - e^2) */
-    const edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
     int Mm = m->seg[t->segm].M;
     cx *u2 = u + nr;
     for (i = 0; i < Mm; i++) {
       cx e = grd_expm(grd_beta(k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
-      cx f = cx_div(m->DM[i], cx_make(1.0 - e2.re, -e2.im));
+      cx f = cx_div(DM[i], cx_make(1.0 - e2.re, -e2.im));
       edg_project(s1, i, Y, 0, nr, u);
       edg_project(s2, i, Y, nf1, nr, u2);
       for (j = 0; j < nr; j++) {
@@ -6451,7 +6486,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 **      to zero: r_i = 0 is x_stop_i = x_target_i when x_target_i is the
 **      last crossing, and r is differentiable in the profile where x_stop
 **      jumps.  Fed Case 1's own 1 kHz map, one step brings the 100 heights
-**      back to 3 um (README, "Designing a rainbow").
+**      back to 0.4 um (README, "Rainbow design").
 ** The best design seen (least max |x_stop - x_target|) is the result.
 */
 
