@@ -5020,23 +5020,42 @@ static void edg_addZ(const edg_side *sd, cx *Z, int ld, double w)
 ** products P1_qj P2_rj commute exactly, so the mirrored entries are the
 ** bits a separate sum would give (the half and the transpose cost nothing
 ** in the results: the outputs stay the same bytes). */
+#define EDG_XCOLS 4  /* edg_addX sums 4 entries side by side: independent chains, the same order in each */
+
 static void edg_addX(const edg_side *s1, const edg_side *s2, int n, const cx *w, cx *Z, cx *Zt, int ld)
 {
-  int q, r, j, sym = s1 == s2 && !Zt;
-  for (q = 0; q < s1->ap.nf; q++)
-    for (r = sym ? q : 0; r < s2->ap.nf; r++) {
-      const double *p1 = s1->P + (size_t)q * s1->jn, *p2 = s2->P + (size_t)r * s2->jn;
-      double re = 0.0, im = 0.0;
-      for (j = 0; j < n; j++) {
-        double pp = p1[j] * p2[j];
-        re += pp * w[j].re;
-        im += pp * w[j].im;
+  int q, r, j, c, nc, sym = s1 == s2 && !Zt;
+  for (q = 0; q < s1->ap.nf; q++) {
+    const double *p1 = s1->P + (size_t)q * s1->jn;
+    for (r = sym ? q : 0; r < s2->ap.nf; r += nc) {
+      const double *p2[EDG_XCOLS];
+      double re[EDG_XCOLS] = {0}, im[EDG_XCOLS] = {0};
+      nc = s2->ap.nf - r < EDG_XCOLS ? s2->ap.nf - r : EDG_XCOLS;
+      for (c = 0; c < nc; c++) p2[c] = s2->P + (size_t)(r + c) * s2->jn;
+      if (nc == EDG_XCOLS)
+        for (j = 0; j < n; j++) {
+          double pp0 = p1[j] * p2[0][j], pp1 = p1[j] * p2[1][j], pp2 = p1[j] * p2[2][j], pp3 = p1[j] * p2[3][j];
+          re[0] += pp0 * w[j].re; im[0] += pp0 * w[j].im;
+          re[1] += pp1 * w[j].re; im[1] += pp1 * w[j].im;
+          re[2] += pp2 * w[j].re; im[2] += pp2 * w[j].im;
+          re[3] += pp3 * w[j].re; im[3] += pp3 * w[j].im;
+        }
+      else
+        for (c = 0; c < nc; c++)
+          for (j = 0; j < n; j++) {
+            double pp = p1[j] * p2[c][j];
+            re[c] += pp * w[j].re;
+            im[c] += pp * w[j].im;
+          }
+      for (c = 0; c < nc; c++) {
+        int rc = r + c;
+        Z[q * ld + rc].re += re[c];
+        Z[q * ld + rc].im += im[c];
+        if (sym && rc != q) { Z[rc * ld + q].re += re[c]; Z[rc * ld + q].im += im[c]; }
+        if (Zt) { Zt[rc * ld + q].re += re[c]; Zt[rc * ld + q].im += im[c]; }
       }
-      Z[q * ld + r].re += re;
-      Z[q * ld + r].im += im;
-      if (sym && r != q) { Z[r * ld + q].re += re; Z[r * ld + q].im += im; }
-      if (Zt) { Zt[r * ld + q].re += re; Zt[r * ld + q].im += im; }
     }
+  }
 }
 
 /* Makes the blocks of t hold at least n entries each, FB and GB nm. */
