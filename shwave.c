@@ -6869,6 +6869,26 @@ static void dsg_knots_fit(const dsg *D, const double *X, int K, double *c)
   dsg_knots_clean(D, c, K);
 }
 
+/* The Levenberg-Marquardt step b (K unknowns) for the residuals r[n] with
+** Jacobian J[i * K + k]: (J^T J + lam diag(J^T J) + DSG_LM_FLOOR max diag)
+** b = -J^T r.  Returns 0 when J vanishes or the system is not positive definite. */
+static int dsg_lm_step(const double *J, const double *r, int n, int K, double lam, double *b)
+{
+  double A[DSG_KNOTS * DSG_KNOTS], dmax = 0.0;
+  int i, k, q;
+  for (k = 0; k < K; k++) {
+    for (q = 0; q < K; q++) {
+      double s = 0.0;
+      for (i = 0; i < n; i++) s += J[(size_t)i * K + k] * J[(size_t)i * K + q];
+      A[k * K + q] = s;
+    }
+    for (i = 0, b[k] = 0.0; i < n; i++) b[k] -= J[(size_t)i * K + k] * r[i];
+    dmax = fmax(dmax, A[k * K + k]);
+  }
+  for (k = 0; k < K; k++) A[k * K + k] += lam * A[k * K + k] + DSG_LM_FLOOR * dmax;
+  return dmax > 0 && dsg_cholesky(A, b, K);
+}
+
 /* Step 4: the Gauss-Newton polish (Levenberg-Marquardt), when the
 ** corrections leave the target missed by more than DSG_FINE tol.  The
 ** profile becomes the piecewise-linear g(x2) through K = DSG_KNOTS knots
@@ -6886,7 +6906,7 @@ static int dsg_polish(dsg *D, shw_stub *st, char *err)
   const shw_design_opts *o = D->o;
   const shw_design *R = D->R;
   int K = o->nstubs < DSG_KNOTS ? o->nstubs : DSG_KNOTS, n = D->nuse, nf = R->nf, i, k, q, pass, tries, better, stall = 0, rc = SHW_OK;
-  double X[DSG_KNOTS] = {0}, c[DSG_KNOTS], cn[DSG_KNOTS], A[DSG_KNOTS * DSG_KNOTS], b[DSG_KNOTS], S, Sn, lam = DSG_LM_LAMBDA, x_end;
+  double X[DSG_KNOTS] = {0}, c[DSG_KNOTS], cn[DSG_KNOTS], b[DSG_KNOTS], S, Sn, lam = DSG_LM_LAMBDA, x_end;
   double *J = malloc(sizeof(double) * (size_t)n * K), *r = malloc(sizeof(double) * n), *rn = malloc(sizeof(double) * n);
   double *xs = malloc(sizeof(double) * nf);
   if (!J || !r || !rn || !xs) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
@@ -6918,18 +6938,8 @@ static int dsg_polish(dsg *D, shw_stub *st, char *err)
       for (i = 0; i < n; i++) J[(size_t)i * K + q] = (rn[i] - r[i]) / hq;
     }
     for (tries = 0; tries < DSG_LM_TRIES; tries++) {  /* the damped step */
-      double dmax = 0.0, bmax;
-      for (k = 0; k < K; k++) {
-        for (q = 0; q < K; q++) {
-          double s = 0.0;
-          for (i = 0; i < n; i++) s += J[(size_t)i * K + k] * J[(size_t)i * K + q];
-          A[k * K + q] = s;
-        }
-        for (i = 0, b[k] = 0.0; i < n; i++) b[k] -= J[(size_t)i * K + k] * r[i];
-        dmax = fmax(dmax, A[k * K + k]);
-      }
-      for (k = 0; k < K; k++) A[k * K + k] += lam * A[k * K + k] + DSG_LM_FLOOR * dmax;
-      if (!(dmax > 0) || !dsg_cholesky(A, b, K)) break;
+      double bmax;
+      if (!dsg_lm_step(J, r, n, K, lam, b)) break;
       for (k = 0, bmax = 0.0; k < K; k++) bmax = fmax(bmax, fabs(b[k]));
       for (k = 0; k < K; k++) cn[k] = c[k] + b[k] * fmin(1.0, DSG_LM_MAXSTEP * D->gmax / bmax);  /* the trust region */
       dsg_knots_clean(D, cn, K);
