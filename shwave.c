@@ -6751,10 +6751,11 @@ static int dsg_anchors(dsg *D, const double *g, double *a, shw_stub *st, char *e
   const shw_design *R = D->R;
   int n = D->nuse, nf = R->nf, i, k, q, pass, stall = 0, better, rc = SHW_OK;
   double om = 1.0, x_end, sw = DSG_SMOOTH * o->l;
-  double *A = malloc(sizeof(double) * (n + 1)), *G = malloc(sizeof(double) * (n + 1)), *work = malloc(sizeof(double) * (n + 1));
-  double *miss = malloc(sizeof(double) * (n + 1)), *xt = malloc(sizeof(double) * (n + 1)), *abest = malloc(sizeof(double) * (n + 1));
+  size_t na = (size_t)n + 2;  /* n anchors, or the two of the widest rainbow when there are none */
+  double *A = malloc(sizeof(double) * na), *G = malloc(sizeof(double) * na), *work = malloc(sizeof(double) * na);
+  double *miss = malloc(sizeof(double) * na), *xt = malloc(sizeof(double) * na), *abest = malloc(sizeof(double) * na);
   double *xs = malloc(sizeof(double) * nf);
-  int *iw = malloc(sizeof(int) * (n + 1));
+  int *iw = malloc(sizeof(int) * na);
   if (!A || !G || !work || !miss || !xt || !abest || !xs || !iw) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   for (pass = 0; pass <= o->maxit; pass++) {
     if (n > 0) {
