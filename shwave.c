@@ -3973,12 +3973,32 @@ static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double e
   *T = pt / pin;
 }
 
+/* The lossless power fractions of a solved level: lev->R, lev->T = the
+** flux Re(beta_m) N_m |amplitude|^2 of the propagating modes leaving the
+** first segment s0 (G) and the last s1 (F), over the incident SH0 flux pin
+** (= k 2h); mode m is stride j. */
+static void grd_RT(grd_lev *lev, const grd_seg *s0, const grd_seg *s1, int stride, double pin)
+{
+  double pr = 0.0, pt = 0.0;
+  int j;
+  for (j = 0; j < s0->M; j++) {
+    cx b = lev->beta[s0->off + j], G = lev->G[s0->off + j];
+    if (b.re > 0.0) pr += b.re * grd_norm(stride * j, s0->b - s0->a) * (G.re * G.re + G.im * G.im);
+  }
+  for (j = 0; j < s1->M; j++) {
+    cx b = lev->beta[s1->off + j], F = lev->F[s1->off + j];
+    if (b.re > 0.0) pt += b.re * grd_norm(stride * j, s1->b - s1->a) * (F.re * F.re + F.im * F.im);
+  }
+  lev->R = pr / pin;
+  lev->T = pt / pin;
+}
+
 /* grd_solve_freq: the amplitudes at frequency f into lev (allocated for m).
 ** Returns SHW_OK, SHW_EINPUT or SHW_ENUMERIC. */
 static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
 {
   int s, i, j, rc, nif = m->nseg - 1;
-  double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
+  double k, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
   cx *Rc = m->wk4;   /* R_{i+1}: kept_{i+1} x kept_{i+1}, row stride kept_{i+1} */
   cx kc;            /* k, complex with loss */
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
@@ -4072,21 +4092,7 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
     grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
     return SHW_OK;
   }
-  /* power fractions: flux of mode m ~ Re(beta_m) N_m |amplitude|^2 */
-  pin = k * 2.0 * m->h;
-  {
-    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[nif];
-    for (j = 0; j < s0->M; j++) {
-      cx b = lev->beta[s0->off + j], G = lev->G[s0->off + j];
-      if (b.re > 0.0) pr += b.re * grd_norm(m->stride * j, s0->b - s0->a) * (G.re * G.re + G.im * G.im);
-    }
-    for (j = 0; j < s1->M; j++) {
-      cx b = lev->beta[s1->off + j], F = lev->F[s1->off + j];
-      if (b.re > 0.0) pt += b.re * grd_norm(m->stride * j, s1->b - s1->a) * (F.re * F.re + F.im * F.im);
-    }
-  }
-  lev->R = pr / pin;
-  lev->T = pt / pin;
+  grd_RT(lev, &m->seg[0], &m->seg[nif], m->stride, k * 2.0 * m->h);  /* power fractions */
   return SHW_OK;
 }
 
@@ -5244,7 +5250,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
 static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
 {
   int s, i, j, rc, ci, ncs = m->ncs, last = m->nseg - 1;
-  double k, pin, pr = 0.0, pt = 0.0, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
+  double k, lneps = log(m->eps > 0.0 ? m->eps : GRD_EPS);
   cx *Rc = m->wk3;
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   k = 2.0 * PI * f / m->cs;
@@ -5343,20 +5349,7 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
-  pin = k * 2.0 * m->h;
-  {
-    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[last];
-    for (j = 0; j < s0->M; j++) {
-      cx b = lev->beta[s0->off + j], G = lev->G[s0->off + j];
-      if (b.re > 0.0) pr += b.re * grd_norm(m->stride * j, s0->b - s0->a) * (G.re * G.re + G.im * G.im);
-    }
-    for (j = 0; j < s1->M; j++) {
-      cx b = lev->beta[s1->off + j], F = lev->F[s1->off + j];
-      if (b.re > 0.0) pt += b.re * grd_norm(m->stride * j, s1->b - s1->a) * (F.re * F.re + F.im * F.im);
-    }
-  }
-  lev->R = pr / pin;
-  lev->T = pt / pin;
+  grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 9 */
   if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
     return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
