@@ -112,21 +112,15 @@ static void cb_test_stack_slope(void)
   shw_cell c;
   shw_graded *g;
   char err[SHW_ERRLEN];
-  double f = 146e3, imk = 0, imk1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, slope = 0;
-  int i, n = 0, rc;
+  double f = 146e3, imk = 0, imk1 = 0, slope = 0;
+  int rc;
   periodic(st, 40, 0.002, 0.005, 0.01);
   plate_init(&p, st, 40);
   rc = shw_stub_cell(&p, 20, &c, err);
   if (rc == SHW_OK) rc = shw_cell_imk(&c, 0, 0.0, 1, &f, &imk, err);
   if (rc == SHW_OK) rc = shw_cell_decay(&c, 0, 1, &f, &imk1, NULL, err);
   if (rc == SHW_OK && (rc = shw_graded_solve(&p, f, 0, &g, err)) == SHW_OK) {
-    for (i = 5; i <= 25; i++) {
-      double re, im, x = i * 0.01, y;
-      shw_graded_field(g, 0.0, x, &re, &im, NULL);
-      y = log(hypot(re, im));
-      sx += x; sy += y; sxx += x * x; sxy += x * y; n++;
-    }
-    slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    slope = ln_u_slope(g, 0.01, 5, 25);  /* test_pulse.c */
     shw_graded_free(g);
   }
   check(rc == SHW_OK && relerr(imk, -slope) < 1e-4, "cbands: Im k in a gap equals the slope of ln|u| along a 40-cell graded stack",

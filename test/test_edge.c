@@ -116,18 +116,11 @@ static void test_edge_flat(void)
 ** at tol 1e-9: within the FEM's error bar for every mode. */
 static void test_edge_fem(void)
 {
-  struct { const char *file; double K, dup, wup, ddn, wdn; } cases[] = {
-    {"test/fem/results/b_table1_K1.csv", 1.0, 0.2, 0.2, 0.2, 0.2},
-    {"test/fem/results/c_table2_K1.csv", 1.0, 0.8, 0.5, 0.8, 0.5},
-    {"test/fem/results/d_fig2a_K0.csv", 0.0, 0.2, 0.2, 0.2, 0.2},
-    {"test/fem/results/d_fig2a_K0.5.csv", 0.5, 0.2, 0.2, 0.2, 0.2},
-    {"test/fem/results/e_fig2c_K0.5.csv", 0.5, 0.6, 0.5, 0.6, 0.5},
-    {"test/fem/results/f_unequal_K0.5.csv", 0.5, 0.3, 0.4, 0.1, 0.7},
-  };
+  const fem_case *cases = fem_cases;  /* test_shwave.c */
   int i, j, all = 1, modes = 0;
   double worst = 0.0, esti = 0.0;
   char why[256] = "", err[SHW_ERRLEN];
-  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+  for (i = 0; i < FEM_NCASES; i++) {
     double f[16], e[16];
     int nf = read_fem(cases[i].file, f, e, 16), n;
     shw_cell c = te_cell(cases[i].dup, cases[i].wup, cases[i].ddn, cases[i].wdn);

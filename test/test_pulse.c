@@ -163,6 +163,21 @@ static void pulse_test_case1(void)
 /* The local cells: decay rate in a gap                                   */
 /* ---------------------------------------------------------------------- */
 
+/* The least-squares slope of ln |u| on the mid-plane of the solved plate g
+** at x2 = j dx, j = j0..j1: minus the decay rate of an evanescent wave. */
+static double ln_u_slope(const shw_graded *g, double dx, int j0, int j1)
+{
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int j, n = 0;
+  for (j = j0; j <= j1; j++) {
+    double re, im, x = j * dx, y;
+    shw_graded_field(g, 0.0, x, &re, &im, NULL);
+    y = log(hypot(re, im));
+    sx += x; sy += y; sxx += x * x; sxy += x * y; n++;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
 static void pulse_test_decay(void)
 {
   shw_stub st[40];
@@ -170,8 +185,8 @@ static void pulse_test_decay(void)
   shw_cell c;
   shw_graded *g;
   char err[SHW_ERRLEN];
-  double f[3] = {146e3, 100e3, 117e3}, imk[3], ckl[3], sx = 0, sy = 0, sxx = 0, sxy = 0, slope;
-  int i, rc, n = 0;
+  double f[3] = {146e3, 100e3, 117e3}, imk[3], ckl[3], slope;
+  int rc;
   /* a long stack of Fig. 2(b) cells (d = 0.2 l, w = 0.5 l; first gap 118.8-173.5 kHz) */
   periodic(st, 40, 0.002, 0.005, 0.01);
   plate_init(&p, st, 40);
@@ -184,13 +199,7 @@ static void pulse_test_decay(void)
         "Im k = %.4g, %.4g, %.4g 1/m; cos K l = %.4g, %.4g, %.4g", imk[0], imk[1], imk[2], ckl[0], ckl[1], ckl[2]);
   /* the slope of ln |u| along the stack, at the cell boundaries x = j l, j = 5..25 */
   if (shw_graded_solve(&p, 146e3, 0, &g, err) == SHW_OK) {
-    for (i = 5; i <= 25; i++) {
-      double re, im, x = i * 0.01, y;
-      shw_graded_field(g, 0.0, x, &re, &im, NULL);
-      y = log(hypot(re, im));
-      sx += x; sy += y; sxx += x * x; sxy += x * y; n++;
-    }
-    slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    slope = ln_u_slope(g, 0.01, 5, 25);
     check(relerr(-slope, imk[0]) < 5e-3, "local decay rate equals the slope of ln|u| along a 40-cell stack in the gap",
           "predicted %.6g, measured %.6g 1/m (rel. diff %.1e)", imk[0], -slope, relerr(-slope, imk[0]));
     shw_graded_free(g);

@@ -1291,20 +1291,26 @@ static int read_fem(const char *path, double *f, double *e, int max)
   return n;
 }
 
+/* The six cells of test/fem/results (kl/pi, then d_up, w_up, d_down, w_down
+** in units of l), shared by this test and test_edge_fem. */
+typedef struct { const char *file; double K, dup, wup, ddn, wdn; } fem_case;
+static const fem_case fem_cases[] = {
+  {"test/fem/results/b_table1_K1.csv", 1.0, 0.2, 0.2, 0.2, 0.2},
+  {"test/fem/results/c_table2_K1.csv", 1.0, 0.8, 0.5, 0.8, 0.5},
+  {"test/fem/results/d_fig2a_K0.csv", 0.0, 0.2, 0.2, 0.2, 0.2},
+  {"test/fem/results/d_fig2a_K0.5.csv", 0.5, 0.2, 0.2, 0.2, 0.2},
+  {"test/fem/results/e_fig2c_K0.5.csv", 0.5, 0.6, 0.5, 0.6, 0.5},
+  {"test/fem/results/f_unequal_K0.5.csv", 0.5, 0.3, 0.4, 0.1, 0.7},
+};
+#define FEM_NCASES ((int)(sizeof fem_cases / sizeof fem_cases[0]))
+
 static void test_fem_reference(void)
 {
-  struct { const char *file; double K, dup, wup, ddn, wdn; } cases[] = {
-    {"test/fem/results/b_table1_K1.csv", 1.0, 0.2, 0.2, 0.2, 0.2},
-    {"test/fem/results/c_table2_K1.csv", 1.0, 0.8, 0.5, 0.8, 0.5},
-    {"test/fem/results/d_fig2a_K0.csv", 0.0, 0.2, 0.2, 0.2, 0.2},
-    {"test/fem/results/d_fig2a_K0.5.csv", 0.5, 0.2, 0.2, 0.2, 0.2},
-    {"test/fem/results/e_fig2c_K0.5.csv", 0.5, 0.6, 0.5, 0.6, 0.5},
-    {"test/fem/results/f_unequal_K0.5.csv", 0.5, 0.3, 0.4, 0.1, 0.7},
-  };
+  const fem_case *cases = fem_cases;
   int i, j, all = 1, modes = 0;
   double worst = 0, worst_rel = 0;
   char why[256] = "", err[SHW_ERRLEN];
-  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+  for (i = 0; i < FEM_NCASES; i++) {
     double f[16], e[16];
     int nf = read_fem(cases[i].file, f, e, 16), n, rc;
     shw_cell c;
@@ -1346,7 +1352,7 @@ static void test_bloch_cg(void)
   struct { double f; char par; int m; } cases[] = {
     {80e3, 'S', 0}, {200e3, 'S', 0}, {330e3, 'A', 1}, {450e3, 'A', 1}, {560e3, 'A', 1}, {580e3, 'S', 0},
   };
-  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+  for (i = 0; i < FEM_NCASES; i++) {
     double fc = cases[i].m * cs / (4 * c.h), want = cs * sqrt(1 - pow(fc / cases[i].f, 2));
     if (shw_bloch_cg(&c, &o, cases[i].f, cases[i].par, &K, &cg, &band, err) != SHW_OK || K < 0) { ok = 0; continue; }
     worst = fmax(worst, relerr(cg, want));
