@@ -203,6 +203,56 @@ static int opts_check(const shw_opts *o, char *err)
   return SHW_OK;
 }
 
+/* shw_gcell_check (issue 19): the general cell's contract of shwave.h. */
+int shw_gcell_check(const shw_gcell *c, char *err)
+{
+  int i, j;
+  if (!finite_pos(c->l)) return fail(err, SHW_EINPUT, "l must be a finite number > 0 [m]");
+  if (!finite_pos(c->h)) return fail(err, SHW_EINPUT, "h must be a finite number > 0 [m]");
+  if (!finite_pos(c->mu)) return fail(err, SHW_EINPUT, "mu must be a finite number > 0 [Pa]");
+  if (!finite_pos(c->rho)) return fail(err, SHW_EINPUT, "rho must be a finite number > 0 [kg/m^3]");
+  if (c->nstubs < 0 || c->nstubs > SHW_GCELL_MAXSTUBS)
+    return fail(err, SHW_EINPUT, "nstubs must be in [0, %d]", SHW_GCELL_MAXSTUBS);
+  for (i = 0; i < c->nstubs; i++) {
+    const shw_cstub *s = &c->stubs[i];
+    if (s->face != SHW_FACE_UP && s->face != SHW_FACE_DOWN)
+      return fail(err, SHW_EINPUT, "stubs[%d].face must be %d (up) or %d (down)", i, SHW_FACE_UP, SHW_FACE_DOWN);
+    if (!finite_pos(s->w)) return fail(err, SHW_EINPUT, "stubs[%d].w must be a finite number > 0 [m]", i);
+    if (!finite_pos(s->d)) return fail(err, SHW_EINPUT, "stubs[%d].d must be a finite number > 0 [m]", i);
+    if (!finite_pos(s->mu)) return fail(err, SHW_EINPUT, "stubs[%d].mu must be a finite number > 0 [Pa]", i);
+    if (!finite_pos(s->rho)) return fail(err, SHW_EINPUT, "stubs[%d].rho must be a finite number > 0 [kg/m^3]", i);
+    if (!(s->x - 0.5 * s->w >= -0.5 * c->l && s->x + 0.5 * s->w <= 0.5 * c->l))
+      return fail(err, SHW_EINPUT, "stubs[%d] must lie inside [-l/2, l/2] = [%g, %g] m (x - w/2 = %g, x + w/2 = %g)", i,
+                  -0.5 * c->l, 0.5 * c->l, s->x - 0.5 * s->w, s->x + 0.5 * s->w);
+  }
+  for (i = 0; i < c->nstubs; i++)
+    for (j = 0; j < i; j++) {
+      const shw_cstub *a = &c->stubs[i], *b = &c->stubs[j];
+      if (a->face == b->face && fabs(a->x - b->x) <= 0.5 * (a->w + b->w))
+        return fail(err, SHW_EINPUT, "stubs[%d] and stubs[%d] overlap or touch on the %s face", j, i,
+                    a->face == SHW_FACE_UP ? "up" : "down");
+    }
+  return SHW_OK;
+}
+
+/* shw_gcell_from_cell (issue 19): the paper's cell as a general cell. */
+void shw_gcell_from_cell(const shw_cell *c, shw_gcell *g)
+{
+  memset(g, 0, sizeof *g);
+  g->l = c->l;
+  g->h = c->h;
+  g->mu = c->mu;
+  g->rho = c->rho;
+  if (c->d_up > 0.0 && c->w_up > 0.0) {
+    shw_cstub *s = &g->stubs[g->nstubs++];
+    s->face = SHW_FACE_UP, s->x = 0.0, s->w = c->w_up, s->d = c->d_up, s->mu = c->mu, s->rho = c->rho;
+  }
+  if (c->d_down > 0.0 && c->w_down > 0.0) {
+    shw_cstub *s = &g->stubs[g->nstubs++];
+    s->face = SHW_FACE_DOWN, s->x = 0.0, s->w = c->w_down, s->d = c->d_down, s->mu = c->mu, s->rho = c->rho;
+  }
+}
+
 /* A stub is present when it has both a height and a width. */
 static int stub_present(double d, double w) { return d > 0.0 && w > 0.0; }
 

@@ -172,6 +172,45 @@ void shw_opts_default(shw_opts *o);
 ** offending field and its allowed range. */
 int shw_cell_check(const shw_cell *c, char *err);
 
+/* ---- General cells (issue 19): any stubs on either face, each of its own
+** material.  The plate -h <= x1 <= h is of the cell's mu, rho; a stub of
+** face SHW_FACE_UP occupies h <= x1 <= h + d, |x2 - x| <= w/2; one of face
+** SHW_FACE_DOWN occupies -h - d <= x1 <= -h, |x2 - x| <= w/2.  x is measured
+** from the cell's centre and every stub lies inside [-l/2, l/2]; stubs on one
+** face neither overlap nor touch.  The paper's cell is the general cell of
+** (at most) one centred stub per face of the plate's material. */
+#define SHW_GCELL_MAXSTUBS 16 /* stubs per cell, both faces together */
+enum { SHW_FACE_DOWN = -1, SHW_FACE_UP = 1 };
+
+typedef struct shw_cstub {
+  int face;      /* SHW_FACE_UP (on x1 = +h) or SHW_FACE_DOWN (on x1 = -h) */
+  double x;      /* centre along x2, from the cell's centre [m] */
+  double w;      /* width [m], > 0 */
+  double d;      /* height [m], > 0 */
+  double mu;     /* the stub's shear modulus [Pa], > 0 */
+  double rho;    /* the stub's mass density [kg/m^3], > 0 */
+} shw_cstub;
+
+typedef struct shw_gcell {
+  double l;      /* period along x2 [m], > 0 */
+  double h;      /* half thickness of the plate [m], > 0 */
+  double mu;     /* the plate's shear modulus [Pa], > 0 */
+  double rho;    /* the plate's mass density [kg/m^3], > 0 */
+  int nstubs;    /* 0 <= nstubs <= SHW_GCELL_MAXSTUBS */
+  shw_cstub stubs[SHW_GCELL_MAXSTUBS];
+} shw_gcell;
+
+/* shw_gcell_check: SHW_OK, or SHW_EINPUT with a message naming the field
+** (stubs[i].x, ...) and its allowed range: a non-finite or non-positive size
+** or material, a face other than +-1, a stub reaching outside [-l/2, l/2],
+** two stubs of one face that overlap or touch. */
+int shw_gcell_check(const shw_gcell *c, char *err);
+
+/* shw_gcell_from_cell: the paper's cell *c as a general cell *g: its upper
+** stub (if present: d_up > 0 and w_up > 0) then its lower one, centred, of
+** the plate's material. */
+void shw_gcell_from_cell(const shw_cell *c, shw_gcell *g);
+
 /* shw_roots: every eigenfrequency below o->fmax of the cell at the Bloch
 ** wavenumber K = k l / pi (|K| <= 1), for truncation o->N.  On success
 ** *roots (out) is a malloc'ed array of *nroots entries in ascending order
