@@ -3066,6 +3066,836 @@ out:
 }
 
 /* ====================================================================== */
+/* Part 12b. Corner-exact general cells: several mouths, each stub of its */
+/*           own material (issue 19)                                      */
+/* ====================================================================== */
+/*
+** Part 10's mouth-traction formulation (the corner-exact basis, Part 9's
+** functions) for a general cell (shw_gcell): stubs a = 1..nm on either
+** face, at x_a, of width w_a, height d_a and material mu_a, rho_a, on the
+** plate of mu, rho.  Part 12 calls it through the four functions of
+** CELLS_API (gesolver_new, gesolver_free, gedge_count, gedge_det) and
+** gedge_mode.
+**
+** Unknowns.  On mouth a (face s_a = +1 up, -1 down) the plate's outward
+** normal derivative g_a (du/dx1 at x1 = h, -du/dx1 at x1 = -h), 
+**     g_a = sum_i c_ai i^(n_i) psi_i(2 (x2 - x_a) / w_a),
+** Part 9's functions with the mouth's own exponents nu (G4-G6 below).
+**
+** Plate.  Per order, G_face = (1/l) sum_{a on that face} int g_a e^{-i k_g x2}
+** = (1/l) sum_a e^{-i k_g x_a} sum_i c_ai f_ai(g), f_ai Part 10's real
+** overlap of the centred mouth; u(+h), u(-h) as in Part 10.  Tested on
+** mouth a with conj(i^n psi_ai):
+**     D_ab += (1/l) sum_g C_ab(g) e^{i k_g (x_a - x_b)} f_a(g) f_b(g)^T,     (G1)
+**     C_ab = (P+Q)/2 (a, b on one face), (P-Q)/2 (on opposite faces),
+** a complex Hermitian matrix, real on its diagonal blocks (and everywhere
+** when every x_a = 0: the paper's cell, where D is Part 10's).
+**
+** Stub.  Displacement and traction mu du/dx1 = mu_a du_a/dx1 are continuous
+** at the mouth: the stub sees the normal derivative (mu / mu_a) g_a, so
+**     D_aa += (mu / mu_a) sum_j (-T_j / N_j) s_j s_j^T,                    (G2)
+**     T_j = cot(q_j d_a) / q_j,   q_j^2 = omega^2 rho_a / mu_a - (j pi / w_a)^2.
+**
+** Count.  Per order, (G1) is P/2 v_S v_S^H + Q/2 v_A v_A^H, v_S the mouths'
+** phased overlaps and v_A the same times s_a; each term of (G2) is a
+** positive multiple of s s^T.  P, Q and -T_j increase with omega between
+** their poles (Part 10), so
+**     J(omega) = Jfree(omega) - s{D(omega)}                                (G3)
+** holds as in Part 10, s{D} by the Hermitian Bunch-Kaufman inertia
+** (chm_inertia), Jfree the poles of P, Q (orders |gamma| <= G1) and of each
+** stub's -T_j (j <= J1_a, its own q_j).  At omega -> 0+ the nm stubs'
+** uniform poles and (at k = 0) the plate's lie in the nm-dimensional span of
+** the mouths' n = 0 functions: (G3) counts the rigid translation, as Part 10.
+**
+** The bimaterial corner.  Near a corner of mouth a (polar r, theta about it;
+** theta = 0 on the free plate face, the plate 0 < theta < pi, the stub
+** pi < theta < 3 pi / 2, its free side wall at 3 pi / 2), u = r^lambda
+** Theta(theta) with Theta'' + lambda^2 Theta = 0 and Theta' = 0 on both free
+** faces: Theta = A cos(lambda theta) (plate), B cos(lambda (3 pi/2 - theta))
+** (stub).  Continuity of u and of mu (1/r) du/dtheta at theta = pi,
+**     A cos(lambda pi) = B cos(lambda pi / 2),
+**     -mu A sin(lambda pi) = mu_a B sin(lambda pi / 2),
+** has a solution where mu_a cos(lambda pi) sin(lambda pi/2) + mu sin(lambda pi)
+** cos(lambda pi/2) = 0 (bisected in test_gcell_edge.c), i.e.
+**     mu tan(lambda pi) + mu_a tan(lambda pi / 2) = 0.                     (G4)
+** With t = tan(lambda pi / 2), tan(lambda pi) = 2t / (1 - t^2): t = 0
+** (lambda = 0, 2, ...: smooth) or
+**     t^2 = 1 + 2 mu / mu_a,   lambda_1 = (2/pi) atan sqrt(1 + 2 mu / mu_a),
+**     lambda_2 = 2 - lambda_1,                                            (G5)
+** and (G4) has period 2 in lambda.  mu_a = mu: 2/3 and 4/3; a rigid stub
+** (mu_a -> inf): 1/2 and 3/2 (a crack tip); a vanishing one (mu_a -> 0): 1
+** and 1 (a straight free face).  The traction across the mouth goes as
+** r^(lambda - 1) = (1 - t^2)^(nu - 1/2) with nu = lambda - 1/2:
+**     nu_1 = lambda_1 - 1/2 in (0, 1/2),   nu_2 = 3/2 - lambda_1 = 1 - nu_1,  (G6)
+** Part 10's 1/6 and 5/6 for mu_a = mu.  The weights times polynomials hold
+** the terms r^(lambda_1 - 1 + m) and r^(lambda_2 - 1 + m), among them the
+** corner's next exponents lambda + 2 and the wave equation's k^2 r^(lambda+2).
+**
+** The far series with phases.  Beyond G1 the coupling (G1) of one face is
+** 1/kappa and that of opposite faces e^(-2 kappa h)-small (EDGE_DEEP), so
+** only same-face pairs (a, b) have a far part, with Delta = x_a - x_b:
+**     T_p^ab = (1/l) sum_{|gamma| > G1} e^{i k_g Delta} f_a f_b^T |k_g|^(-2p-1),
+** summed directly up to G2 and beyond by the product of two Hankel
+** expansions (Part 9) of the different arguments z_a = |k| w_a/2, z_b = |k| w_b/2:
+**     J_m(z_a) J_m'(z_b) = (1/(pi sqrt(z_a z_b))) Re(e^{i|k| s+} X + e^{i|k| s-} Y),    (G7)
+**     s+- = (w_a +- w_b)/2,  X = e^{-i(m+m'+1) pi/2} A_m(z_a) A_m'(z_b),
+**     Y = e^{-i(m-m') pi/2} A_m(z_a) conj A_m'(z_b),   A_m = sum_k i^k a_k(m) z^-k,
+** each a power series in 1/|k|.  With e^{i k Delta}, the orders gamma > G2
+** (|k| = k) and gamma < -G2 (|k| = -k, sgn(k)^(n + n')) give, for Z = X or Y,
+**     sum_{gamma > G2}  e^{i k Delta} Re(Z e^{i|k| s}) |k|^-s' = [Z L+(Delta + s) + conj Z L+(Delta - s)] / 2,
+**     sum_{gamma < -G2} ...                                     = [Z L-(Delta - s) + conj Z L-(Delta + s)] / 2,   (G8)
+**     L+-(theta) = (l/2pi)^s' e^{i k theta} E^(+-(G2 + 1)) sum_{m >= 0} E^(+-m) (m + G2 + 1 +- a)^-s',
+** E = e^{2 pi i theta / l}, a = k l / (2 pi): Lerch sums (edge_lerch) at the
+** four distances theta = Delta +- s+- between the two mouths' corners, Hurwitz
+** zeta sums where E = 1 (a mouth with itself; w = l).  Part 10's sums are
+** the case a = b.  The stub series are Part 10's with each mouth's nu.
+*/
+
+#define GEDGE_COUNT_MAX 1000000000L /* a count saturates here: above SHW_MAXROOTS, below INT_MAX */
+
+/* One mouth (stub) of a general cell. */
+typedef struct gedge_mouth {
+  int face;          /* SHW_FACE_UP or SHW_FACE_DOWN */
+  int partner;       /* its mirror image on the other face (a mirror-symmetric cell), or -1 */
+  double x, w, d;    /* centre, width and height [m] */
+  double rmu;        /* mu / mu_a: the stub's normal derivative per unit g, (G2) */
+  double slow2;      /* rho_a / mu_a [s^2/m^2]: omega^2 slow2 = the stub's (omega/c)^2 */
+  double lam;        /* the first corner exponent lambda_1, (G5) */
+  int nf;            /* functions: na of nu_1 (degrees 0..na-1), then nb of nu_2 */
+  double nu[EDGE_NF_MAX], cn[EDGE_NF_MAX];
+  int deg[EDGE_NF_MAX];
+  int J1;            /* stub modes j <= J1 summed exactly at each frequency */
+  int nr;            /* independent combinations kept (gedge_reduce) */
+  double *fp;        /* [(2 G1 + 1) nr] f_i(gamma) of the centred mouth, row gamma + G1 */
+  double *sp;        /* [(J1 + 1) nr] s_i(j), row j */
+  double *Ts;        /* [EDGE_P nr nr] the far stub sums */
+  double *B;         /* [nf nr] the kept combinations (columns) */
+  double *cph, *sph; /* [2 G1 + 1] cos(k_g x), sin(k_g x) */
+} gedge_mouth;
+
+typedef struct gesolver {
+  shw_gcell c;
+  double k, cs;      /* Bloch wavenumber [1/m], the plate's shear speed [m/s] */
+  int na, nb, nm;    /* functions per mouth of nu_1, nu_2; mouths */
+  int G1;            /* orders |gamma| <= G1 summed exactly at each frequency */
+  double *kg;        /* [2 G1 + 1] k_g */
+  gedge_mouth m[SHW_GCELL_MAXSTUBS];
+  cx *Tu[SHW_GCELL_MAXSTUBS * SHW_GCELL_MAXSTUBS]; /* [EDGE_P nr_a nr_b] far plate sums of the
+                                                       same-face pair a <= b at a nm + b, else NULL */
+  int sym;           /* mirror-symmetric about x1 = 0: every mouth has a partner */
+  cx *D;             /* work: [(nm nf)^2] */
+} gesolver;
+
+/* (G5): lambda_1 of a stub of modulus mu_ratio * mu on the plate (mu_ratio > 0). */
+static double gedge_lambda(double mu_ratio)
+{
+  return 2.0 / PI * atan(sqrt(1.0 + 2.0 / mu_ratio));  /* (G5) */
+}
+
+static void gesolver_free(gesolver *e)
+{
+  int a;
+  if (!e) return;
+  for (a = 0; a < SHW_GCELL_MAXSTUBS; a++) {
+    gedge_mouth *mo = &e->m[a];
+    free(mo->fp); free(mo->sp); free(mo->Ts); free(mo->B); free(mo->cph); free(mo->sph);
+  }
+  for (a = 0; a < SHW_GCELL_MAXSTUBS * SHW_GCELL_MAXSTUBS; a++) free(e->Tu[a]);
+  free(e->kg); free(e->D);
+  free(e);
+}
+
+/* The values c_n u_n(|z|) of a mouth's functions at z into val[nf]. */
+static void gedge_values(const gedge_mouth *mo, int na, double z, double *val)
+{
+  double ua[EDGE_NMAX + 1], ub[EDGE_NMAX + 1];
+  int i;
+  edge_u(mo->nu[0], na - 1, fabs(z), ua);
+  if (mo->nf > na) edge_u(mo->nu[na], mo->nf - na - 1, fabs(z), ub);
+  for (i = 0; i < mo->nf; i++) val[i] = mo->cn[i] * (i < na ? ua[i] : ub[i - na]);
+}
+
+/* f_i(gamma) of the centred mouth at k_g into f[nf] (Part 10's edge_plate_row with the mouth's nu). */
+static void gedge_plate_row(const gedge_mouth *mo, int na, double kg, double *f)
+{
+  cx Fa[EDGE_NMAX + 1], Fb[EDGE_NMAX + 1];
+  int i;
+  edge_F(mo->nu[0], na - 1, 0.5 * kg * mo->w, Fa);
+  if (mo->nf > na) edge_F(mo->nu[na], mo->nf - na - 1, 0.5 * kg * mo->w, Fb);
+  for (i = 0; i < mo->nf; i++) {
+    cx F = i < na ? Fa[i] : Fb[i - na];
+    int n = mo->deg[i];
+    double v = (n & 3) == 0 ? F.re : (n & 3) == 1 ? -F.im : (n & 3) == 2 ? -F.re : F.im;  /* Re(i^n F) */
+    f[i] = 0.5 * mo->w * v;
+  }
+}
+
+/* s_i(j) of the mouth into s[nf] (Part 10's edge_stub_row with the mouth's nu). */
+static void gedge_stub_row(const gedge_mouth *mo, int na, int j, double *s)
+{
+  int i;
+  gedge_values(mo, na, 0.5 * j * PI, s);
+  for (i = 0; i < mo->nf; i++) s[i] *= ((j - mo->deg[i]) & 1) ? 0.0 : 0.5 * mo->w;
+}
+
+/* out[r] = sum_i B[i][r] in[i]: a row of overlaps on the kept combinations. */
+static void gedge_project(const gedge_mouth *mo, const double *in, double *out)
+{
+  int i, r;
+  for (r = 0; r < mo->nr; r++) {
+    double acc = 0.0;
+    for (i = 0; i < mo->nf; i++) acc += mo->B[i * mo->nr + r] * in[i];
+    out[r] = acc;
+  }
+}
+
+/* The coefficients of (G7) in powers kh^-q, kh = |k| l / (2 pi), of orders
+** m1, m2 with r1 = l / (pi w_a), r2 = l / (pi w_b) (z_a = kh / r1): X[q], Y[q]. */
+static void gedge_hankel2(double m1, double m2, double r1, double r2, int nq, cx *X, cx *Y)
+{
+  double c1[EDGE_QMAX], c2[EDGE_QMAX], py = -0.5 * PI * (m1 - m2);
+  int q, k;
+  c1[0] = c2[0] = 1.0;
+  for (k = 1; k < nq; k++) {
+    c1[k] = c1[k - 1] * (4.0 * m1 * m1 - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k) * r1;
+    c2[k] = c2[k - 1] * (4.0 * m2 * m2 - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k) * r2;
+  }
+  for (q = 0; q < nq; q++) {
+    double sx = 0.0, yr = 0.0, yi = 0.0, th = -0.5 * PI * (m1 + m2 + 1.0) + 0.5 * PI * q;
+    for (k = 0; k <= q; k++) {
+      int e = ((2 * k - q) % 4 + 4) % 4;  /* i^(k - (q - k)) */
+      double t = c1[k] * c2[q - k];
+      sx += t;
+      if (e == 0) yr += t; else if (e == 1) yi += t; else if (e == 2) yr -= t; else yi -= t;
+    }
+    X[q] = cx_make(sx * cos(th), sx * sin(th));                          /* (G7): e^{-i(m+m'+1)pi/2} i^q */
+    Y[q] = cx_make(cos(py) * yr - sin(py) * yi, cos(py) * yi + sin(py) * yr); /* (G7): e^{-i(m-m')pi/2} */
+  }
+}
+
+/* The far plate sums of the same-face pair (a, b) beyond order G2, (G8),
+** added into Tu (nf_a x nf_b; only j >= i when a == b). */
+static void gedge_plate_far(gesolver *e, int a, int b, int G2, int nq)
+{
+  enum { NM = EDGE_QMAX + 2 * EDGE_P };
+  const gedge_mouth *ma = &e->m[a], *mb = &e->m[b];
+  const double l = e->c.l, ak = e->k * l / (2.0 * PI), Dl = ma->x - mb->x;
+  const double sig[2] = {0.5 * (ma->w + mb->w), 0.5 * (ma->w - mb->w)};
+  const double ra = l / (PI * ma->w), rb = l / (PI * mb->w);
+  int na = e->na, ch, pm, cls, m, i, j, p, q, nfa = ma->nf, nfb = mb->nf;
+  double nus[4], pl[EDGE_P];
+  cx Lp[2][2][4][NM], Lm[2][2][4][NM];  /* [channel][theta = Delta +- s][class][m] (37 kB) */
+  cx *T = e->Tu[a * e->nm + b];
+  for (cls = 0; cls < 4; cls++) nus[cls] = ma->nu[(cls >> 1) ? na : 0] + mb->nu[(cls & 1) ? na : 0];
+  for (p = 0; p < EDGE_P; p++) pl[p] = pow(l / (2.0 * PI), 2.0 * p + 1.0);
+  for (ch = 0; ch < 2; ch++)
+    for (pm = 0; pm < 2; pm++) {
+      double th = Dl + (pm ? -sig[ch] : sig[ch]), fr = th / l, arg = 2.0 * PI * (fr - floor(fr + 0.5));
+      double nE = fmod((G2 + 1.0) * fr, 1.0), dist = fabs(arg);
+      int periodic = dist < 1e-9;
+      cx E = cx_make(cos(arg), sin(arg)), EN = cx_make(cos(2.0 * PI * nE), sin(2.0 * PI * nE));
+      cx ekt = cx_make(cos(e->k * th), sin(e->k * th)), bl[EDGE_LERCH_R];
+      if (!periodic) edge_lerch_coef(E, bl);
+      for (cls = 0; cls < 4; cls++)
+        for (m = 0; m < nq + 2 * EDGE_P; m++) {
+          double s = 2.0 + nus[cls] + m;
+          if (periodic) {
+            Lp[ch][pm][cls][m] = cx_scale(ekt, edge_hurwitz(s, G2 + 1.0 + ak));
+            Lm[ch][pm][cls][m] = cx_scale(ekt, edge_hurwitz(s, G2 + 1.0 - ak));
+          } else {
+            Lp[ch][pm][cls][m] = cx_mul(ekt, cx_mul(EN, edge_lerch(bl, s, G2 + 1.0 + ak)));            /* (G8): L+ */
+            Lm[ch][pm][cls][m] = cx_mul(ekt, cx_conj(cx_mul(EN, edge_lerch(bl, s, G2 + 1.0 - ak))));  /* (G8): L- */
+          }
+        }
+    }
+  for (i = 0; i < nfa; i++)
+    for (j = (a == b ? i : 0); j < nfb; j++) {
+      double mu1 = ma->deg[i] + ma->nu[i], mu2 = mb->deg[j] + mb->nu[j];
+      double sg = ((ma->deg[i] + mb->deg[j]) & 1) ? -1.0 : 1.0;
+      double pre = 0.25 * ma->w * mb->w * ma->cn[i] * mb->cn[j] / (PI * l) * pow(PI * ma->w / l, -ma->nu[i] - 0.5) *
+                   pow(PI * mb->w / l, -mb->nu[j] - 0.5);
+      cx X[EDGE_QMAX], Y[EDGE_QMAX];
+      cls = 2 * (i >= na) + (j >= na);
+      gedge_hankel2(mu1, mu2, ra, rb, nq, X, Y);
+      for (p = 0; p < EDGE_P; p++) {
+        cx tot = cx_make(0.0, 0.0);
+        for (q = 0; q < nq; q++)
+          for (ch = 0; ch < 2; ch++) {  /* (G8): Z L+(D+s) + conj Z L+(D-s) + sg (Z L-(D-s) + conj Z L-(D+s)) */
+            cx Z = ch ? Y[q] : X[q], Zc = cx_conj(Z);
+            const int mm = q + 2 * p;
+            cx t = cx_add(cx_mul(Z, Lp[ch][0][cls][mm]), cx_mul(Zc, Lp[ch][1][cls][mm]));
+            cx u = cx_add(cx_mul(Z, Lm[ch][1][cls][mm]), cx_mul(Zc, Lm[ch][0][cls][mm]));
+            tot = cx_add(tot, cx_add(t, cx_scale(u, sg)));
+          }
+        tot = cx_scale(tot, 0.5 * pre * pl[p]);
+        T[((size_t)p * nfa + i) * nfb + j] = cx_add(T[((size_t)p * nfa + i) * nfb + j], tot);
+      }
+    }
+}
+
+/* The far stub sums of a mouth beyond mode J2 into its Ts (only j >= i):
+** Part 10's edge_stub_far with the mouth's own nu. */
+static void gedge_stub_far(gedge_mouth *mo, int na, int J2, int nq)
+{
+  enum { NM = EDGE_QMAX + 2 * EDGE_P };
+  const double w = mo->w;
+  int nf = mo->nf, i, j, p, q, cls, par, m;
+  double Z[2][4][NM], nus[4], pa[EDGE_P];
+  for (cls = 0; cls < 4; cls++) nus[cls] = mo->nu[(cls >> 1) ? na : 0] + mo->nu[(cls & 1) ? na : 0];
+  for (par = 0; par < 2; par++)
+    for (cls = 0; cls < 4; cls++)
+      for (m = 0; m < nq + 2 * EDGE_P; m++) {
+        double s = 2.0 + nus[cls] + m;
+        int r0 = (J2 + 1 - par + 1) / 2;  /* the first r with par + 2r > J2 */
+        Z[par][cls][m] = pow(2.0, -s) * edge_hurwitz(s, r0 + 0.5 * par);
+      }
+  for (p = 0; p < EDGE_P; p++) pa[p] = pow(PI / w, -2.0 * p - 1.0);
+  for (i = 0; i < nf; i++)
+    for (j = i; j < nf; j++) {
+      double mu1 = mo->deg[i] + mo->nu[i], mu2 = mo->deg[j] + mo->nu[j], non[EDGE_QMAX];
+      int j0 = mo->deg[i] & 1;
+      cx osc[EDGE_QMAX];
+      if (((mo->deg[i] - mo->deg[j]) & 1) != 0) continue;  /* no mode overlaps both */
+      cls = 2 * (i >= na) + (j >= na);
+      edge_hankel_product(mu1, mu2, nq, non, osc);
+      for (p = 0; p < EDGE_P; p++) {
+        double tot = 0.0;
+        for (q = 0; q < nq; q++) {
+          double v = non[q] + (j0 ? -osc[q].re : osc[q].re);
+          tot += v * pow(0.5 * PI, -(1.0 + q + nus[cls])) * Z[j0][cls][q + 2 * p];
+        }
+        mo->Ts[(p * nf + i) * nf + j] += 0.5 * w * mo->cn[i] * mo->cn[j] / PI * pa[p] * tot;
+      }
+    }
+}
+
+/* gedge_reduce: Part 10's edge_reduce for mouth a (the Gram matrix of its
+** own far plate sum and near orders); rewrites fp, sp, Ts with stride nr
+** and sets B.  The pair sums Tu are transformed afterwards (gedge_reduce_pairs). */
+static int gedge_reduce(gesolver *e, int a, char *err)
+{
+  gedge_mouth *mo = &e->m[a];
+  int nf = mo->nf, nr = 0, i, j, r, t, p, nrow;
+  double *M = malloc(sizeof(double) * nf * nf), *V = malloc(sizeof(double) * nf * nf);
+  double *B = malloc(sizeof(double) * nf * nf), lam[EDGE_NF_MAX], sc[EDGE_NF_MAX], lmax = 0.0;
+  double *fp = NULL, *sp = NULL, *Ts = NULL;
+  const cx *T0 = e->Tu[a * e->nm + a];
+  if (!M || !V || !B) goto oom;
+  for (i = 0; i < nf; i++)
+    for (j = 0; j < nf; j++) M[i * nf + j] = T0[i * nf + j].re;
+  for (t = 0; t <= 2 * e->G1; t++) {
+    const double *f = mo->fp + t * nf;
+    double wt = 1.0 / (e->c.l * hypot(e->kg[t], PI / e->c.l));
+    for (i = 0; i < nf; i++)
+      for (j = 0; j < nf; j++) M[i * nf + j] += wt * f[i] * f[j];
+  }
+  for (i = 0; i < nf; i++) sc[i] = 1.0 / sqrt(M[i * nf + i]);
+  for (i = 0; i < nf; i++)
+    for (j = 0; j < nf; j++) M[i * nf + j] *= sc[i] * sc[j];
+  edge_jacobi(nf, M, lam, V);
+  for (i = 0; i < nf; i++) lmax = fmax(lmax, lam[i]);
+  for (r = 0; r < nf; r++)
+    if (lam[r] > EDGE_DEP * lmax) {
+      for (i = 0; i < nf; i++) B[i * nf + nr] = sc[i] * V[i * nf + r] / sqrt(lam[r]);
+      nr++;
+    }
+  fp = calloc((size_t)(2 * e->G1 + 1) * nr, sizeof(double));
+  sp = calloc((size_t)(mo->J1 + 1) * nr, sizeof(double));
+  Ts = calloc((size_t)EDGE_P * nr * nr, sizeof(double));
+  if (!fp || !sp || !Ts) goto oom;
+  for (t = 0; t < 2; t++) {
+    const double *src = t ? mo->sp : mo->fp;
+    double *dst = t ? sp : fp;
+    nrow = t ? mo->J1 + 1 : 2 * e->G1 + 1;
+    for (j = 0; j < nrow; j++)
+      for (r = 0; r < nr; r++) {
+        double acc = 0.0;
+        for (i = 0; i < nf; i++) acc += B[i * nf + r] * src[j * nf + i];
+        dst[j * nr + r] = acc;
+      }
+  }
+  for (p = 0; p < EDGE_P; p++) {
+    const double *T = mo->Ts + (size_t)p * nf * nf;
+    double *dst = Ts + (size_t)p * nr * nr;
+    for (i = 0; i < nf; i++)
+      for (r = 0; r < nr; r++) {
+        double acc = 0.0;
+        for (j = 0; j < nf; j++) acc += T[i * nf + j] * B[j * nf + r];
+        M[i * nf + r] = acc;
+      }
+    for (r = 0; r < nr; r++)
+      for (j = 0; j < nr; j++) {
+        double acc = 0.0;
+        for (i = 0; i < nf; i++) acc += B[i * nf + r] * M[i * nf + j];
+        dst[r * nr + j] = acc;
+      }
+  }
+  free(mo->fp); free(mo->sp); free(mo->Ts);
+  mo->fp = fp; mo->sp = sp; mo->Ts = Ts; mo->nr = nr;
+  for (i = 0; i < nf; i++)
+    for (r = 0; r < nr; r++) B[i * nr + r] = B[i * nf + r];
+  mo->B = B;
+  free(M); free(V);
+  return SHW_OK;
+oom:
+  free(M); free(V); free(B); free(fp); free(sp); free(Ts);
+  return fail(err, SHW_ENOMEM, "out of memory");
+}
+
+/* T' = B_a^T T B_b for every pair sum (after gedge_reduce of every mouth). */
+static int gedge_reduce_pairs(gesolver *e, char *err)
+{
+  int a, b, p, i, j, r, s;
+  for (a = 0; a < e->nm; a++)
+    for (b = a; b < e->nm; b++) {
+      const gedge_mouth *ma = &e->m[a], *mb = &e->m[b];
+      cx *T = e->Tu[a * e->nm + b], *R, *M;
+      if (!T) continue;
+      R = calloc((size_t)EDGE_P * ma->nr * mb->nr, sizeof(cx));
+      M = malloc(sizeof(cx) * (size_t)ma->nf * mb->nr);
+      if (!R || !M) { free(R); free(M); return fail(err, SHW_ENOMEM, "out of memory"); }
+      for (p = 0; p < EDGE_P; p++) {
+        const cx *Tp = T + (size_t)p * ma->nf * mb->nf;
+        cx *Rp = R + (size_t)p * ma->nr * mb->nr;
+        for (i = 0; i < ma->nf; i++)      /* M = T B_b */
+          for (s = 0; s < mb->nr; s++) {
+            cx acc = cx_make(0.0, 0.0);
+            for (j = 0; j < mb->nf; j++) acc = cx_add(acc, cx_scale(Tp[i * mb->nf + j], mb->B[j * mb->nr + s]));
+            M[i * mb->nr + s] = acc;
+          }
+        for (r = 0; r < ma->nr; r++)      /* R = B_a^T M */
+          for (s = 0; s < mb->nr; s++) {
+            cx acc = cx_make(0.0, 0.0);
+            for (i = 0; i < ma->nf; i++) acc = cx_add(acc, cx_scale(M[i * mb->nr + s], ma->B[i * ma->nr + r]));
+            Rp[r * mb->nr + s] = acc;
+          }
+      }
+      free(M);
+      free(T);
+      e->Tu[a * e->nm + b] = R;
+    }
+  return SHW_OK;
+}
+
+/* The corner distances' part of G2 for the same-face pair (a, b): the
+** first order at which every Lerch sum of (G8) converges. */
+static int gedge_G2_pair(const gesolver *e, int a, int b)
+{
+  const gedge_mouth *ma = &e->m[a], *mb = &e->m[b];
+  double sig[2] = {0.5 * (ma->w + mb->w), 0.5 * (ma->w - mb->w)};
+  int ch, pm, G2 = 0;
+  for (ch = 0; ch < 2; ch++)
+    for (pm = 0; pm < 2; pm++) {
+      double th = ma->x - mb->x + (pm ? -sig[ch] : sig[ch]), fr = th / e->c.l;
+      double dist = fabs(2.0 * PI * (fr - floor(fr + 0.5)));
+      int g = dist >= 1e-9 ? edge_first(EDGE_LERCH_X / dist, 1.0) : 0;
+      if (g > G2) G2 = g;
+    }
+  return G2;
+}
+
+/* Mouth a's own data: exponents, functions, J1, near rows and phases, and
+** its stub sums (middle range directly to J2, beyond by gedge_stub_far). */
+static int gedge_mouth_init(gesolver *e, int a, double om_max, double lam_force, double zneed, int far_scale,
+                            char *err)
+{
+  const shw_cstub *st = &e->c.stubs[a];
+  gedge_mouth *mo = &e->m[a];
+  int na = e->na, nf = e->na + e->nb, i, j, g, p, q, J2;
+  double Ws, nu1, row[EDGE_NF_MAX];
+  mo->face = st->face; mo->x = st->x; mo->w = st->w; mo->d = st->d;
+  mo->rmu = e->c.mu / st->mu;
+  mo->slow2 = st->rho / st->mu;
+  mo->lam = lam_force > 0.0 ? lam_force : gedge_lambda(st->mu / e->c.mu);
+  nu1 = mo->lam - 0.5;  /* (G6) */
+  if (!(nu1 > 1e-9 && nu1 < 0.5))
+    return fail(err, SHW_EINPUT, "stubs[%d].mu / mu = %g: the corner exponent leaves (1/2, 1)", a, st->mu / e->c.mu);
+  mo->nf = nf;
+  for (i = 0; i < nf; i++) {
+    mo->nu[i] = i < na ? nu1 : 1.0 - nu1;  /* (G6): nu_1, nu_2 = 1 - nu_1 */
+    mo->deg[i] = i < na ? i : i - na;
+    mo->cn[i] = edge_c(mo->nu[i], mo->deg[i]);
+  }
+  Ws = om_max * sqrt(mo->slow2);
+  mo->J1 = 1 + edge_first(fmax(Ws / EDGE_RHO, sqrt(Ws * Ws + pow(EDGE_DEEP / mo->d, 2))), PI / mo->w);
+  mo->fp = malloc(sizeof(double) * (size_t)(2 * e->G1 + 1) * nf);
+  mo->sp = malloc(sizeof(double) * (size_t)(mo->J1 + 1) * nf);
+  mo->Ts = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
+  mo->cph = malloc(sizeof(double) * (2 * e->G1 + 1));
+  mo->sph = malloc(sizeof(double) * (2 * e->G1 + 1));
+  if (!mo->fp || !mo->sp || !mo->Ts || !mo->cph || !mo->sph) return fail(err, SHW_ENOMEM, "out of memory");
+  for (g = 0; g <= 2 * e->G1; g++) {
+    gedge_plate_row(mo, na, e->kg[g], mo->fp + (size_t)g * nf);
+    mo->cph[g] = cos(e->kg[g] * mo->x);
+    mo->sph[g] = sin(e->kg[g] * mo->x);
+  }
+  for (j = 0; j <= mo->J1; j++) gedge_stub_row(mo, na, j, mo->sp + (size_t)j * nf);
+  J2 = edge_first(zneed, 0.5 * PI);
+  if (J2 < mo->J1 + 20) J2 = mo->J1 + 20;
+  J2 *= far_scale;
+  for (j = mo->J1 + 1; j <= J2; j++) {
+    double al = j * PI / mo->w, ip = 1.0 / (stub_norm(j, mo->w) * al), ia2 = 1.0 / (al * al);
+    gedge_stub_row(mo, na, j, row);
+    for (p = 0; p < EDGE_P; p++, ip *= ia2)
+      for (i = 0; i < nf; i++)
+        for (q = i; q < nf; q++) mo->Ts[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+  }
+  gedge_stub_far(mo, na, J2, EDGE_QMAX);
+  for (p = 0; p < EDGE_P; p++)
+    for (i = 0; i < nf; i++)
+      for (q = 0; q < i; q++) mo->Ts[(p * nf + i) * nf + q] = mo->Ts[(p * nf + q) * nf + i];
+  return SHW_OK;
+}
+
+/* The middle range G1 < |gamma| <= G2 of every same-face pair, directly. */
+static int gedge_plate_middle(gesolver *e, int G2, char *err)
+{
+  int nm = e->nm, nf = e->na + e->nb, g, r, a, b, p, i, j;
+  double *rows = malloc(sizeof(double) * (size_t)(nm > 0 ? nm : 1) * nf);
+  if (!rows) return fail(err, SHW_ENOMEM, "out of memory");
+  for (g = e->G1 + 1; g <= G2; g++)
+    for (r = -1; r <= 1; r += 2) {
+      double kk = e->k + 2.0 * PI * r * g / e->c.l, ak = fabs(kk), ik2 = 1.0 / (ak * ak);
+      for (a = 0; a < nm; a++) gedge_plate_row(&e->m[a], e->na, kk, rows + (size_t)a * nf);
+      for (a = 0; a < nm; a++)
+        for (b = a; b < nm; b++) {
+          cx *T = e->Tu[a * nm + b];
+          const double *fa = rows + (size_t)a * nf, *fb = rows + (size_t)b * nf;
+          double ph = kk * (e->m[a].x - e->m[b].x), cp = cos(ph), spn = sin(ph), ip = 1.0 / (e->c.l * ak);
+          if (!T) continue;
+          for (p = 0; p < EDGE_P; p++, ip *= ik2) {
+            cx *Tp = T + (size_t)p * nf * nf;
+            for (i = 0; i < nf; i++) {
+              double fi = ip * fa[i];
+              if (a == b) {
+                for (j = i; j < nf; j++) Tp[i * nf + j].re += fi * fb[j];
+              } else {
+                double fc = fi * cp, fs = fi * spn;
+                for (j = 0; j < nf; j++) { Tp[i * nf + j].re += fc * fb[j]; Tp[i * nf + j].im += fs * fb[j]; }
+              }
+            }
+          }
+        }
+    }
+  free(rows);
+  return SHW_OK;
+}
+
+/* gesolver_build: gesolver_new with the directly summed far ranges
+** stretched by far_scale (> 1 only in the tests) and, when lam_force > 0,
+** that lambda_1 for every mouth in place of (G5) (the tests' wrong weights). */
+static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double om_max, int far_scale,
+                          double lam_force, gesolver **out, char *err)
+{
+  gesolver *e;
+  double W, zneed;
+  int a, b, g, nf = na + nb, G2, rc, i, j, p;
+  *out = NULL;
+  if ((rc = shw_gcell_check(c, err)) != SHW_OK) return rc;
+  if (na < 1 || nb < 0 || nf > EDGE_NF_MAX || na > EDGE_NMAX + 1 || nb > EDGE_NMAX + 1)
+    return fail(err, SHW_EINPUT, "mouth functions: need 1 <= na, 0 <= nb, na + nb <= %d", EDGE_NF_MAX);
+  if (!finite_pos(om_max)) return fail(err, SHW_EINPUT, "om_max must be a finite number > 0 [rad/s]");
+  e = calloc(1, sizeof *e);
+  if (!e) return fail(err, SHW_ENOMEM, "out of memory");
+  e->c = *c;
+  e->k = k;
+  e->cs = sqrt(c->mu / c->rho);
+  e->na = na; e->nb = nb; e->nm = c->nstubs;
+  W = om_max / e->cs;
+  e->G1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / c->h, 2))) + fabs(k), 2.0 * PI / c->l);
+  e->kg = malloc(sizeof(double) * (2 * e->G1 + 1));
+  e->D = malloc(sizeof(cx) * (size_t)(e->nm * nf > 0 ? e->nm * nf * e->nm * nf : 1));
+  if (!e->kg || !e->D) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
+  zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
+  for (a = 0; a < e->nm; a++)
+    if ((rc = gedge_mouth_init(e, a, om_max, lam_force, zneed, far_scale, err)) != SHW_OK) { gesolver_free(e); return rc; }
+  e->sym = 1;                        /* mirror pairs: same x, w, d, mu, rho on opposite faces */
+  for (a = 0; a < e->nm; a++) {
+    const shw_cstub *s = &c->stubs[a];
+    e->m[a].partner = -1;
+    for (b = 0; b < e->nm; b++) {
+      const shw_cstub *t = &c->stubs[b];
+      if (t->face == -s->face && t->x == s->x && t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho)
+        e->m[a].partner = b;
+    }
+    if (e->m[a].partner < 0) e->sym = 0;
+  }
+  G2 = e->G1 + 10;                   /* G2: Hankel for every mouth, every Lerch sum convergent */
+  for (a = 0; a < e->nm; a++) {
+    int g2 = edge_first(2.0 * zneed / e->m[a].w + fabs(k), 2.0 * PI / c->l);
+    if (g2 > G2) G2 = g2;
+    for (b = a; b < e->nm; b++)
+      if (e->m[a].face == e->m[b].face && gedge_G2_pair(e, a, b) > G2) G2 = gedge_G2_pair(e, a, b);
+  }
+  G2 *= far_scale;
+  for (a = 0; a < e->nm; a++)
+    for (b = a; b < e->nm; b++)
+      if (e->m[a].face == e->m[b].face) {
+        e->Tu[a * e->nm + b] = calloc((size_t)EDGE_P * nf * nf, sizeof(cx));
+        if (!e->Tu[a * e->nm + b]) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+      }
+  if ((rc = gedge_plate_middle(e, G2, err)) != SHW_OK) { gesolver_free(e); return rc; }
+  for (a = 0; a < e->nm; a++)
+    for (b = a; b < e->nm; b++)
+      if (e->Tu[a * e->nm + b]) {
+        cx *T = e->Tu[a * e->nm + b];
+        gedge_plate_far(e, a, b, G2, EDGE_QMAX);
+        if (a == b)                  /* real symmetric: the lower triangle, no imaginary part */
+          for (p = 0; p < EDGE_P; p++)
+            for (i = 0; i < nf; i++)
+              for (j = 0; j <= i; j++) {
+                cx *u = &T[((size_t)p * nf + j) * nf + i];
+                u->im = 0.0;
+                T[((size_t)p * nf + i) * nf + j] = *u;
+              }
+      }
+  for (a = 0; a < e->nm; a++)
+    if ((rc = gedge_reduce(e, a, err)) != SHW_OK) { gesolver_free(e); return rc; }
+  if ((rc = gedge_reduce_pairs(e, err)) != SHW_OK) { gesolver_free(e); return rc; }
+  *out = e;
+  return SHW_OK;
+}
+
+/* gesolver_new (CELLS_API): everything of the corner-exact formulation of
+** the general cell c at k [1/m] (|k| <= pi / l) that does not depend on the
+** frequency; na functions of nu_1 and nb of nu_2 per mouth (1 <= na, 0 <= nb,
+** na + nb <= EDGE_NF_MAX); valid for omega < om_max [rad/s].  *out (out) is
+** new (NULL on failure).  Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM. */
+static int gesolver_new(const shw_gcell *c, double k, int na, int nb, double om_max, gesolver **out, char *err)
+{
+  return gesolver_build(c, k, na, nb, om_max, 1, 0.0, out, err);
+}
+
+/* The mouths of `block` into list (every mouth for BLOCK_FULL, the upper
+** ones for BLOCK_S / BLOCK_A of a mirror-symmetric cell); returns their number. */
+static int gedge_block_mouths(const gesolver *e, int block, int *list)
+{
+  int a, n = 0;
+  for (a = 0; a < e->nm; a++)
+    if (block == BLOCK_FULL || e->m[a].face == SHW_FACE_UP) list[n++] = a;
+  return n;
+}
+
+/* Adds sum_p C_p W2^p scale T_p (nra x nrb, complex) to the block of D at
+** (r0, c0), leading dimension ld; powers stop when (W2 / K1^2)^p < 1e-17
+** (Part 10's edge_far_add).  Only j >= i when upper. */
+static void gedge_far_add(cx *D, int ld, int r0, int c0, int nra, int nrb, const cx *T, double W2, double K1,
+                          double scale, int upper)
+{
+  double f = scale, x = W2 / (K1 * K1), xp = 1.0;
+  int p, i, j;
+  for (p = 0; p < EDGE_P && (p == 0 || xp > 1e-17); p++, f *= W2, xp *= x) {
+    double cp = edge_Cp(p) * f;
+    const cx *Tp = T + (size_t)p * nra * nrb;
+    for (i = 0; i < nra; i++)
+      for (j = upper ? i : 0; j < nrb; j++) {
+        cx *d = &D[(r0 + i) * ld + c0 + j];
+        d->re += cp * Tp[i * nrb + j].re;
+        d->im += cp * Tp[i * nrb + j].im;
+      }
+  }
+}
+
+/* gedge_assemble: D(omega) of `block`, (G1) and (G2), into e->D (returns
+** its dimension) and the free count Jfree (out, a wide type: up to
+** (2 G1 + 1) + sum (J1 + 1) terms of at most SHW_COUNT_CAP each). */
+static int gedge_assemble(gesolver *e, double om, int block, long long *Jfree)
+{
+  int list[SHW_GCELL_MAXSTUBS], off[SHW_GCELL_MAXSTUBS], nmo, n = 0, g, a, b, i, j;
+  double W2 = (om / e->cs) * (om / e->cs), l = e->c.l;
+  cx *D = e->D;
+  *Jfree = 0;
+  nmo = gedge_block_mouths(e, block, list);
+  for (a = 0; a < nmo; a++) { off[a] = n; n += e->m[list[a]].nr; }
+  if (n > 0) memset(D, 0, sizeof(cx) * (size_t)n * n);
+  for (g = 0; g <= 2 * e->G1; g++) {           /* the orders summed exactly */
+    double P, Q, pp, pm;
+    int nP, nQ;
+    edge_strip(W2 - e->kg[g] * e->kg[g], e->c.h, &P, &Q, &pp, &pm, &nP, &nQ);
+    if (block == BLOCK_S) { *Jfree += nP; pp = pm = P; }
+    else if (block == BLOCK_A) { *Jfree += nQ; pp = pm = Q; }
+    else *Jfree += nP + nQ;
+    for (a = 0; a < nmo; a++)
+      for (b = a; b < nmo; b++) {
+        const gedge_mouth *ma = &e->m[list[a]], *mb = &e->m[list[b]];
+        const double *fa = ma->fp + (size_t)g * ma->nr, *fb = mb->fp + (size_t)g * mb->nr;
+        double coef = (ma->face == mb->face ? pp : pm) / l;  /* (G1): (P+Q)/2 or (P-Q)/2 */
+        if (a == b) {
+          for (i = 0; i < ma->nr; i++) {
+            double ci = coef * fa[i];
+            if (ci == 0.0) continue;
+            for (j = i; j < mb->nr; j++) D[(off[a] + i) * n + off[b] + j].re += ci * fb[j];
+          }
+        } else {  /* e^{i k_g (x_a - x_b)} */
+          double cp = ma->cph[g] * mb->cph[g] + ma->sph[g] * mb->sph[g], sn = ma->sph[g] * mb->cph[g] - ma->cph[g] * mb->sph[g];
+          for (i = 0; i < ma->nr; i++) {
+            double cr = coef * fa[i] * cp, ci = coef * fa[i] * sn;
+            cx *row = D + (off[a] + i) * n + off[b];
+            for (j = 0; j < mb->nr; j++) { row[j].re += cr * fb[j]; row[j].im += ci * fb[j]; }
+          }
+        }
+      }
+  }
+  for (a = 0; a < nmo; a++) {
+    const gedge_mouth *mo = &e->m[list[a]];
+    double W2s = om * om * mo->slow2;
+    for (b = a; b < nmo; b++) {                  /* the far orders of same-face pairs */
+      const cx *T = e->Tu[list[a] * e->nm + list[b]];
+      if (T) gedge_far_add(D, n, off[a], off[b], mo->nr, e->m[list[b]].nr, T, W2, 2.0 * PI * (e->G1 + 1) / l - fabs(e->k), 1.0, a == b);
+    }
+    for (j = 0; j <= mo->J1; j++) {              /* the stub modes summed exactly, (G2) */
+      double al = j * PI / mo->w, t, ct;
+      int nc;
+      const double *s = mo->sp + (size_t)j * mo->nr;
+      t = edge_stub_comp(W2s - al * al, mo->d, &nc);
+      *Jfree += nc;
+      ct = mo->rmu * t / stub_norm(j, mo->w);  /* (G2): (mu / mu_a) (-T_j / N_j) */
+      for (i = 0; i < mo->nr; i++) {
+        double ci = ct * s[i];
+        if (ci == 0.0) continue;
+        for (b = i; b < mo->nr; b++) D[(off[a] + i) * n + off[a] + b].re += ci * s[b];
+      }
+    }
+    {                                            /* the far modes, (G2) */
+      const double *Ts = mo->Ts;
+      double f = mo->rmu, x = W2s / pow((mo->J1 + 1) * PI / mo->w, 2), xp = 1.0;
+      int p;
+      for (p = 0; p < EDGE_P && (p == 0 || xp > 1e-17); p++, f *= W2s, xp *= x) {
+        double cp = edge_Cp(p) * f;
+        for (i = 0; i < mo->nr; i++)
+          for (b = i; b < mo->nr; b++) D[(off[a] + i) * n + off[a] + b].re += cp * Ts[((size_t)p * mo->nr + i) * mo->nr + b];
+      }
+    }
+  }
+  for (i = 0; i < n; i++) {                      /* Hermitian: the lower triangle from the upper */
+    D[i * n + i].im = 0.0;
+    for (j = 0; j < i; j++) D[i * n + j] = cx_conj(D[j * n + i]);
+  }
+  return n;
+}
+
+/* A wide count as an int, saturated at GEDGE_COUNT_MAX (then refused as too many roots). */
+static int gedge_clamp(long long v) { return v > GEDGE_COUNT_MAX ? (int)GEDGE_COUNT_MAX : (int)v; }
+
+/* gedge_count (CELLS_API): *count = the eigenvalues of `block` in (0, om)
+** plus those at zero frequency, (G3); *nzero (may be NULL) the exactly zero
+** pivots (eigenvalues at om). */
+static void gedge_count(gesolver *e, double om, int block, int *count, int *nzero)
+{
+  long long Jf;
+  int neg = 0, zer = 0, n;
+  if (om == 0.0) {
+    *count = (e->k == 0.0 && block != BLOCK_A) ? 1 : 0;
+    if (nzero) *nzero = *count;
+    return;
+  }
+  n = gedge_assemble(e, om, block, &Jf);
+  if (n > 0) (void)chm_inertia(n, e->D, &neg, &zer, NULL);
+  *count = gedge_clamp(Jf - neg - zer);  /* (G3) */
+  if (nzero) *nzero = zer;
+}
+
+/* gedge_det (CELLS_API): det D(om) of `block` (real; with its poles) and
+** the free count there. */
+static rsy_det gedge_det(gesolver *e, double om, int block, int *Jfree)
+{
+  long long Jf;
+  int neg, zer, n = gedge_assemble(e, om, block, &Jf);
+  rsy_det d;
+  d.mant = 1.0;
+  d.exp2 = 0;
+  if (n > 0) (void)chm_inertia(n, e->D, &neg, &zer, &d);
+  *Jfree = gedge_clamp(Jf);
+  return d;
+}
+
+/* gedge_mode (CELLS_API): the field of the root om of `block` in Part 2's
+** representation, as edge_mode does for Part 10: the null vector c of
+** D(om) (two steps of inverse iteration) gives the mouth tractions; the
+** plate's orders g - N, g = 0..2N, from their Neumann data on both faces,
+** G_face = (1/l) sum_a e^{-i k_g x_a} sum_r c_ar f_ar(g), a C'(h) = (G_up +
+** G_dn)/2, b S'(h) = (G_up - G_dn)/2 (plate_basis); stub i's modes j < ns from
+** the base slope, amp_j v_j'(d) N_j = -(mu / mu_i) int g phi_j (stub_profile
+** with the stub's q_j).  a, b: 2N+1 entries; amp: nstubs * ns, stub-major.
+** Returns SHW_OK, SHW_EINPUT (no stubs), SHW_ENUMERIC or SHW_ENOMEM. */
+static int gedge_mode(gesolver *e, double om, int block, int N, int ns, cx *a, cx *b, cx *amp, char *err)
+{
+  int list[SHW_GCELL_MAXSTUBS], off[SHW_GCELL_MAXSTUBS], nmo, n = 0, i, it, g, j, q;
+  double W2 = (om / e->cs) * (om / e->cs), row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  long long J0;
+  cx *A, *x;
+  int *piv;
+  nmo = gedge_block_mouths(e, block, list);
+  for (q = 0; q < nmo; q++) { off[q] = n; n += e->m[list[q]].nr; }
+  for (g = 0; g < 2 * N + 1; g++) a[g] = b[g] = cx_make(0.0, 0.0);
+  for (i = 0; i < e->nm * ns; i++) amp[i] = cx_make(0.0, 0.0);
+  if (n == 0) return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs need the paper basis (SHW_BASIS_PAPER)");
+  (void)gedge_assemble(e, om, block, &J0);
+  A = malloc(sizeof(cx) * (size_t)n * n);
+  x = malloc(sizeof(cx) * n);
+  piv = malloc(sizeof(int) * n);
+  if (!A || !x || !piv) { free(A); free(x); free(piv); return fail(err, SHW_ENOMEM, "out of memory"); }
+  memcpy(A, e->D, sizeof(cx) * (size_t)n * n);
+  clu_factor(n, A, piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {
+    double nrm = 0.0;
+    clu_solve(n, 1, A, piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
+      free(A); free(x); free(piv);
+      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
+    }
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  for (g = 0; g < 2 * N + 1; g++) {  /* the plate's orders from the Neumann data of both faces */
+    double kk = e->k + 2.0 * PI * (g - N) / e->c.l, C, S, dC, dS;
+    cx G[2] = {{0.0, 0.0}, {0.0, 0.0}}, Gs, Ga;
+    for (q = 0; q < nmo; q++) {
+      const gedge_mouth *mo = &e->m[list[q]];
+      cx acc = cx_make(0.0, 0.0);
+      gedge_plate_row(mo, e->na, kk, row);
+      gedge_project(mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc = cx_add(acc, cx_scale(x[off[q] + i], proj[i]));
+      acc = cx_mul(acc, cx_make(cos(kk * mo->x) / e->c.l, -sin(kk * mo->x) / e->c.l));  /* e^{-i k_g x_a} / l */
+      G[mo->face == SHW_FACE_UP ? 0 : 1] = cx_add(G[mo->face == SHW_FACE_UP ? 0 : 1], acc);
+    }
+    if (block == BLOCK_S) G[1] = G[0];
+    if (block == BLOCK_A) G[1] = cx_scale(G[0], -1.0);
+    Gs = cx_scale(cx_add(G[0], G[1]), 0.5);
+    Ga = cx_scale(cx_add(G[0], cx_scale(G[1], -1.0)), 0.5);
+    plate_basis(W2 - kk * kk, e->c.h, e->c.h, &C, &S, &dC, &dS);
+    a[g] = dC != 0.0 ? cx_scale(Gs, 1.0 / dC) : cx_make(0.0, 0.0);  /* a C'(h) = G_s */
+    b[g] = dS != 0.0 ? cx_scale(Ga, 1.0 / dS) : cx_make(0.0, 0.0);  /* b S'(h) = G_a */
+  }
+  for (q = 0; q < nmo; q++) {        /* each stub's modes from int g phi_j */
+    const gedge_mouth *mo = &e->m[list[q]];
+    double W2s = om * om * mo->slow2;
+    cx *am = amp + (size_t)list[q] * ns;
+    for (j = 0; j < ns; j++) {
+      double al = j * PI / mo->w, v, dv;
+      cx acc = cx_make(0.0, 0.0), gj;
+      gedge_stub_row(mo, e->na, j, row);
+      gedge_project(mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc = cx_add(acc, cx_scale(x[off[q] + i], proj[i]));
+      if (j & 1) gj = cx_mul(acc, cx_make(0.0, ((j - 1) / 2 & 1) ? 1.0 : -1.0));  /* -i (-1)^((j-1)/2) */
+      else gj = cx_scale(acc, (j / 2 & 1) ? -1.0 : 1.0);                          /* (-1)^(j/2) */
+      stub_profile(W2s - al * al, mo->d, mo->d, &v, &dv);
+      am[j] = dv != 0.0 ? cx_scale(gj, -mo->rmu / (stub_norm(j, mo->w) * dv)) : cx_make(0.0, 0.0);
+    }
+    if (block != BLOCK_FULL && mo->partner >= 0)  /* the mirror image: +-, by the block's parity */
+      for (j = 0; j < ns; j++) amp[(size_t)mo->partner * ns + j] = cx_scale(am[j], block == BLOCK_S ? 1.0 : -1.0);
+  }
+  free(A); free(x); free(piv);
+  return SHW_OK;
+}
+
+/* ====================================================================== */
 /* Part 9. The finite graded plate: scattering by the waveguide modal    */
 /*          method (Section 4.1, Figs. 5-8)                               */
 /* ====================================================================== */

@@ -1,0 +1,316 @@
+/*
+** test_gcell_edge.c -- Part 12b (the corner-exact basis of general cells),
+** #included by test_shwave.c: the bimaterial corner exponent against a
+** bisection of the corner's determinant, the paper's cells against Part 10,
+** dimers against the paper's cell of half the period (folded bands), glide
+** cells' degenerate pairs at kl = pi, translation invariance, and the
+** convergence of soft and hard stubs in nedge.
+*/
+
+/* The determinant of the matched angular solutions of the bimaterial corner
+** (Part 12b, (G4) times cos(lambda pi) cos(lambda pi / 2)): plate A
+** cos(lambda theta) on 0 < theta < pi, stub B cos(lambda (3pi/2 - theta)) on
+** pi < theta < 3pi/2; rows: u and mu (1/r) du/dtheta continuous at theta = pi. */
+static double gtest_corner_det(double lambda, double mu, double mu_s)
+{
+  double a11 = cos(lambda * PI), a12 = -cos(0.5 * lambda * PI);                  /* u: A a11 + B a12 = 0 */
+  double a21 = -mu * lambda * sin(lambda * PI), a22 = -mu_s * lambda * sin(0.5 * lambda * PI); /* traction */
+  return (a11 * a22 - a12 * a21) / -lambda;
+}
+
+/* The roots of the corner determinant in (0, 2) by a scan of 4000 steps and
+** bisection; returns their number (at most 4 kept in r). */
+static int gtest_corner_roots(double mu, double mu_s, double *r)
+{
+  int i, n = 0;
+  double a = 1e-9, fa = gtest_corner_det(a, mu, mu_s);
+  for (i = 1; i <= 4000; i++) {
+    double b = 2.0 * i / 4000.0 - (i == 4000 ? 1e-9 : 0.0), fb = gtest_corner_det(b, mu, mu_s);
+    if ((fa < 0) != (fb < 0)) {
+      double lo = a, hi = b, flo = fa;
+      int it;
+      for (it = 0; it < 200 && hi - lo > 1e-16; it++) {
+        double mid = 0.5 * (lo + hi), fm = gtest_corner_det(mid, mu, mu_s);
+        if ((fm < 0) == (flo < 0)) lo = mid, flo = fm; else hi = mid;
+      }
+      if (n < 4) r[n] = 0.5 * (lo + hi);
+      n++;
+    }
+    a = b;
+    fa = fb;
+  }
+  return n;
+}
+
+static void test_gcell_corner_exponent(void)
+{
+  static const double ratio[] = {1.0, 1.5e9 / 26.32e9, 80e9 / 26.32e9, 1e-3, 1e3, 0.3, 7.0};
+  double worst = 0.0, r[4];
+  int i, nbad = 0;
+  for (i = 0; i < (int)(sizeof ratio / sizeof ratio[0]); i++) {
+    double lam = gedge_lambda(ratio[i]);
+    int n = gtest_corner_roots(26.32e9, ratio[i] * 26.32e9, r);
+    if (n != 2) { nbad++; continue; }
+    worst = fmax(worst, fmax(fabs(r[0] - lam), fabs(r[1] - (2.0 - lam))));
+  }
+  check(nbad == 0 && worst < 1e-13, "gcell edge: corner exponents lambda_1, 2 - lambda_1 of (G5) = the two roots of the matched corner's determinant in (0, 2)",
+        "max |difference| %.1e, %d ratios without exactly two roots", worst, nbad);
+  check(fabs(gedge_lambda(1.0) - 2.0 / 3.0) < 1e-15 && fabs(gedge_lambda(1e12) - 0.5) < 1e-6 && fabs(gedge_lambda(1e-12) - 1.0) < 1e-6,
+        "gcell edge: lambda_1 = 2/3 for mu_s = mu, -> 1/2 for a rigid stub, -> 1 for a vanishing one", "%.17g %.9g %.9g",
+        gedge_lambda(1.0), gedge_lambda(1e12), gedge_lambda(1e-12));
+}
+
+/* Every root of `block` below om_max by bisection on gedge_count alone, to
+** a bracket of 4 eps om; returns their number (at most nmax kept). */
+static int gtest_roots(gesolver *e, int block, double om_max, double *out, int nmax)
+{
+  struct { double a, b; int na, nb; } st[256];
+  int sp = 0, n = 0, c0, ctop, i;
+  gedge_count(e, 0.0, block, &c0, NULL);
+  for (i = 0; i < c0 && n < nmax; i++) out[n++] = 0.0;
+  gedge_count(e, om_max, block, &ctop, NULL);
+  st[sp].a = 0.0; st[sp].b = om_max; st[sp].na = c0; st[sp].nb = ctop; sp++;
+  while (sp > 0) {
+    double a = st[sp - 1].a, b = st[sp - 1].b, mid;
+    int na = st[sp - 1].na, nb = st[sp - 1].nb, nm;
+    sp--;
+    if (nb <= na) continue;
+    if (b - a <= 4.0 * DBL_EPSILON * b) {
+      for (i = 0; i < nb - na; i++) if (n < nmax) out[n++] = 0.5 * (a + b);
+      continue;
+    }
+    mid = 0.5 * (a + b);
+    gedge_count(e, mid, block, &nm, NULL);
+    if (nm < na || nm > nb || sp + 2 > 256) return -1;
+    st[sp].a = mid; st[sp].b = b; st[sp].na = nm; st[sp].nb = nb; sp++;
+    st[sp].a = a; st[sp].b = mid; st[sp].na = na; st[sp].nb = nm; sp++;
+  }
+  return n;
+}
+
+static int gtest_cmp(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The roots [Hz] of the general cell g at K = k l / pi below fmax, nedge
+** functions (nedge/2 of the second family), FULL block; sorted.  -1 on failure. */
+static int gtest_groots(const shw_gcell *g, double K, int nedge, double fmax, double *f, int nmax)
+{
+  gesolver *e = NULL;
+  char err[SHW_ERRLEN];
+  int n, i;
+  if (gesolver_new(g, K * PI / g->l, nedge, nedge / 2, 2.0 * PI * fmax, &e, err) != SHW_OK) {
+    printf("  gesolver_new: %s\n", err);
+    return -1;
+  }
+  n = gtest_roots(e, BLOCK_FULL, 2.0 * PI * fmax, f, nmax);
+  gesolver_free(e);
+  if (n > nmax) n = nmax;
+  for (i = 0; i < n; i++) f[i] /= 2.0 * PI;
+  qsort(f, n > 0 ? n : 0, sizeof(double), gtest_cmp);
+  return n;
+}
+
+/* Part 10's roots [Hz] of the paper's cell c (basis edge, nedge). */
+static int gtest_proots(const shw_cell *c, double K, int nedge, double fmax, double *f, int nmax)
+{
+  shw_opts o;
+  shw_root *r = NULL;
+  char err[SHW_ERRLEN];
+  int n, i;
+  shw_opts_default(&o);
+  o.basis = SHW_BASIS_EDGE;
+  o.nedge = nedge;
+  o.fmax = fmax;
+  if (shw_roots(c, K, &o, &r, &n, NULL, err) != SHW_OK) { printf("  shw_roots: %s\n", err); return -1; }
+  for (i = 0; i < n && i < nmax; i++) f[i] = r[i].f;
+  free(r);
+  return n < nmax ? n : nmax;
+}
+
+/* max relative difference of two sorted root lists (1 if their lengths differ) */
+static double gtest_maxrel(const double *a, int na, const double *b, int nb)
+{
+  double m = 0.0;
+  int i;
+  if (na != nb || na < 0) return 1.0;
+  for (i = 0; i < na; i++) m = fmax(m, fabs(a[i] - b[i]) / fmax(fabs(b[i]), 1.0));
+  return m;
+}
+
+static shw_cstub gtest_stub(int face, double x, double w, double d, double mu, double rho)
+{
+  shw_cstub s;
+  s.face = face; s.x = x; s.w = w; s.d = d; s.mu = mu; s.rho = rho;
+  return s;
+}
+
+/* The paper's cells (symmetric, unequal, one-sided) as general cells: the
+** count at many frequencies and every root equal to Part 10's. */
+static void test_gcell_edge_paper(void)
+{
+  shw_cell cells[3];
+  double worst = 0.0, fp[64], fg[64];
+  int i, ik, nbad = 0, ntot = 0, cbad = 0;
+  static const double Ks[3] = {0.0, 0.37, 1.0};
+  cells[0] = cell_sym(0.2, 0.2);
+  cells[1] = cell_unequal();
+  cells[2] = cell_sym(0.2, 0.5);
+  cells[2].d_down = 0.0;
+  for (i = 0; i < 3; i++)
+    for (ik = 0; ik < 3; ik++) {
+      shw_gcell g;
+      int np, ng, j;
+      shw_gcell_from_cell(&cells[i], &g);
+      np = gtest_proots(&cells[i], Ks[ik], 8, 500e3, fp, 64);
+      ng = gtest_groots(&g, Ks[ik], 8, 500e3, fg, 64);
+      if (np != ng || np < 3) nbad++;
+      else worst = fmax(worst, gtest_maxrel(fg, ng, fp, np));
+      ntot += ng;
+      {  /* the counts themselves, at 50 frequencies */
+        esolver *pe = NULL;
+        gesolver *ge = NULL;
+        char err[SHW_ERRLEN];
+        double kk = Ks[ik] * PI / cells[i].l;
+        if (esolver_new(&cells[i], kk, 8, 4, 2.0 * PI * 500e3, &pe, err) == SHW_OK &&
+            gesolver_new(&g, kk, 8, 4, 2.0 * PI * 500e3, &ge, err) == SHW_OK) {
+          for (j = 1; j <= 50; j++) {
+            int c1, c2;
+            double om = 2.0 * PI * 500e3 * j / 50.3;
+            edge_count(pe, om, BLOCK_FULL, &c1, NULL);
+            gedge_count(ge, om, BLOCK_FULL, &c2, NULL);
+            if (c1 != c2) cbad++;
+          }
+        } else cbad++;
+        esolver_free(pe);
+        gesolver_free(ge);
+      }
+    }
+  check(nbad == 0 && cbad == 0 && worst < 1e-12,
+        "gcell edge: the paper's cells (symmetric, unequal, one-sided; kl/pi = 0, 0.37, 1) as general cells: Part 10's count and roots",
+        "%d roots, max rel. difference %.1e, %d lists of another length, %d counts differ", ntot, worst, nbad, cbad);
+}
+
+/* A cell of two copies of a paper cell of period l/2 (a dimer of period l)
+** has the half cell's roots at K/2 and K/2 - 1 (folded): the coupling of
+** mouths half a period apart, on one face and on opposite faces, and the
+** Lerch tails with their phases; shifted by x0 as a whole. */
+static void test_gcell_edge_folded(void)
+{
+  shw_cell half = cell_unequal();
+  shw_gcell g;
+  double fh[128], fg[128], worst = 0.0, pair = 0.0;
+  int ik, nbad = 0, ntot = 0, j;
+  static const double Ks[3] = {0.0, 0.6, 1.0};
+  double l;
+  half.l = 0.005; half.h = 0.0025;
+  half.d_up = 0.3 * half.l; half.w_up = 0.4 * half.l; half.d_down = 0.1 * half.l; half.w_down = 0.7 * half.l;
+  l = 2.0 * half.l;
+  memset(&g, 0, sizeof g);
+  g.l = l; g.h = half.h; g.mu = half.mu; g.rho = half.rho; g.nstubs = 4;
+  g.stubs[0] = gtest_stub(SHW_FACE_UP, 0.05 * l - 0.25 * l, half.w_up, half.d_up, half.mu, half.rho);
+  g.stubs[1] = gtest_stub(SHW_FACE_UP, 0.05 * l + 0.25 * l, half.w_up, half.d_up, half.mu, half.rho);
+  g.stubs[2] = gtest_stub(SHW_FACE_DOWN, 0.05 * l - 0.25 * l, half.w_down, half.d_down, half.mu, half.rho);
+  g.stubs[3] = gtest_stub(SHW_FACE_DOWN, 0.05 * l + 0.25 * l, half.w_down, half.d_down, half.mu, half.rho);
+  for (ik = 0; ik < 3; ik++) {
+    int n1 = gtest_proots(&half, 0.5 * Ks[ik], 8, 400e3, fh, 64), n2, ng;
+    n2 = n1 >= 0 ? gtest_proots(&half, 0.5 * Ks[ik] - 1.0, 8, 400e3, fh + n1, 64) : -1;
+    ng = gtest_groots(&g, Ks[ik], 8, 400e3, fg, 128);
+    if (n1 < 0 || n2 < 0) { nbad++; continue; }
+    qsort(fh, n1 + n2, sizeof(double), gtest_cmp);
+    if (ng != n1 + n2 || ng < 4) { nbad++; printf("  K %g: %d roots, folded %d + %d\n", Ks[ik], ng, n1, n2); continue; }
+    worst = fmax(worst, gtest_maxrel(fg, ng, fh, n1 + n2));
+    ntot += ng;
+    if (Ks[ik] == 1.0)  /* K/2 = +-1/2: every root twice */
+      for (j = 0; j + 1 < ng; j += 2) pair = fmax(pair, fabs(fg[j + 1] - fg[j]) / fg[j]);
+  }
+  check(nbad == 0 && worst < 1e-11 && pair < 1e-12,
+        "gcell edge: a dimer (4 mouths, shifted by 0.05 l) = the half-period cell folded (K/2, K/2 - 1), pairs at kl = pi",
+        "%d roots, max rel. difference %.1e, pairs split by %.1e, %d failures", ntot, worst, pair, nbad);
+}
+
+/* Glide cells (the lower stubs shifted by l/2): pairs of equal roots at
+** kl = pi, none at kl/pi = 0.5.  An irregular cell has the same roots at k
+** and -k (time reversal; the orders and the Lerch sums' offsets G2 + 1 +- a
+** trade places). */
+static void test_gcell_edge_glide(void)
+{
+  shw_gcell g;
+  double f[128], f2[128], pair = 0.0, gap = 1.0, mirror;
+  int n, n2, j, nodeg = 1;
+  memset(&g, 0, sizeof g);
+  g.l = 0.01; g.h = 0.0025; g.mu = SHW_AL_MU; g.rho = SHW_AL_RHO; g.nstubs = 2;
+  g.stubs[0] = gtest_stub(SHW_FACE_UP, -0.25 * g.l, 0.3 * g.l, 0.25 * g.l, g.mu, g.rho);
+  g.stubs[1] = gtest_stub(SHW_FACE_DOWN, 0.25 * g.l, 0.3 * g.l, 0.25 * g.l, g.mu, g.rho);
+  n = gtest_groots(&g, 1.0, 8, 500e3, f, 128);
+  for (j = 0; j + 1 < n; j += 2) {
+    pair = fmax(pair, fabs(f[j + 1] - f[j]) / f[j]);
+    if (j + 2 < n) gap = fmin(gap, (f[j + 2] - f[j + 1]) / f[j + 1]);
+  }
+  check(n >= 6 && n % 2 == 0 && pair < 1e-10 && gap > 1e-4, "gcell edge: glide cell at kl = pi: roots in degenerate pairs (to 1e-10 relative)",
+        "%d roots, pairs split by %.1e, pairs apart by %.1e", n, pair, gap);
+  n = gtest_groots(&g, 0.5, 8, 500e3, f, 128);
+  for (j = 0; j + 1 < n; j++)
+    if ((f[j + 1] - f[j]) / f[j] < 1e-6) nodeg = 0;
+  check(n >= 6 && nodeg, "gcell edge: glide cell at kl/pi = 0.5: no degenerate pair", "%d roots", n);
+  g.nstubs = 4;                       /* irregular: three up stubs, one down, two materials */
+  g.stubs[0] = gtest_stub(SHW_FACE_UP, -0.3 * g.l, 0.15 * g.l, 0.25 * g.l, g.mu, g.rho);
+  g.stubs[1] = gtest_stub(SHW_FACE_UP, -0.02 * g.l, 0.22 * g.l, 0.1 * g.l, 5e9, 1500.0);
+  g.stubs[2] = gtest_stub(SHW_FACE_UP, 0.33 * g.l, 0.3 * g.l, 0.3 * g.l, g.mu, g.rho);
+  g.stubs[3] = gtest_stub(SHW_FACE_DOWN, 0.12 * g.l, 0.5 * g.l, 0.2 * g.l, 5e9, 1500.0);
+  n = gtest_groots(&g, 0.5, 8, 400e3, f, 128);
+  n2 = gtest_groots(&g, -0.5, 8, 400e3, f2, 128);
+  mirror = gtest_maxrel(f2, n2, f, n);
+  check(n >= 6 && mirror < 1e-12, "gcell edge: an irregular cell (3 + 1 stubs, two materials) at kl/pi = 0.5 and -0.5: the same roots",
+        "%d roots, max rel. difference %.1e", n, mirror);
+}
+
+/* Soft (epoxy) and hard (steel) stubs on aluminium: the roots converge in
+** nedge with the bimaterial exponents, faster than with the weights of
+** lambda = 2/3 (the wrong corner). */
+static void test_gcell_edge_materials(void)
+{
+  static const double mat[2][2] = {{1.5e9, 1200.0}, {80e9, 7850.0}};
+  static const char *name[2] = {"soft (epoxy)", "hard (steel)"};
+  int im;
+  for (im = 0; im < 2; im++) {
+    shw_gcell g;
+    gesolver *e = NULL;
+    char err[SHW_ERRLEN];
+    double ref[64], f[64], e8 = 0.0, e8w = 0.0, e12 = 0.0, fmax = 300e3;
+    int nref, n, lev, ok = 1;
+    static const int levels[3] = {8, 12, 16};
+    memset(&g, 0, sizeof g);
+    g.l = 0.01; g.h = 0.0025; g.mu = SHW_AL_MU; g.rho = SHW_AL_RHO; g.nstubs = 3;
+    g.stubs[0] = gtest_stub(SHW_FACE_UP, -0.2 * g.l, 0.2 * g.l, 0.3 * g.l, mat[im][0], mat[im][1]);
+    g.stubs[1] = gtest_stub(SHW_FACE_UP, 0.25 * g.l, 0.3 * g.l, 0.15 * g.l, mat[im][0], mat[im][1]);
+    g.stubs[2] = gtest_stub(SHW_FACE_DOWN, 0.1 * g.l, 0.4 * g.l, 0.2 * g.l, mat[im][0], mat[im][1]);
+    nref = gtest_groots(&g, 0.4, 24, fmax, ref, 64);
+    for (lev = 0; lev < 3; lev++) {
+      n = gtest_groots(&g, 0.4, levels[lev], fmax, f, 64);
+      if (n != nref) { ok = 0; continue; }
+      if (lev == 0) e8 = gtest_maxrel(f, n, ref, nref);
+      if (lev == 1) e12 = gtest_maxrel(f, n, ref, nref);
+    }
+    if (gesolver_build(&g, 0.4 * PI / g.l, 8, 4, 2.0 * PI * fmax, 1, 2.0 / 3.0, &e, err) == SHW_OK) {
+      n = gtest_roots(e, BLOCK_FULL, 2.0 * PI * fmax, f, 64);
+      for (lev = 0; lev < n && lev < 64; lev++) f[lev] /= 2.0 * PI;
+      if (n == nref) e8w = gtest_maxrel(f, n, ref, nref); else ok = 0;
+    } else ok = 0;
+    gesolver_free(e);
+    check(ok && nref >= 4 && e12 < 1e-9 && e8 < e8w, name[im],
+          "%d roots below %g kHz; max rel. change to nedge 24: nedge 8 %.1e, 12 %.1e; nedge 8 with lambda = 2/3: %.1e", nref,
+          fmax / 1e3, e8, e12, e8w);
+  }
+}
+
+static void run_gcell_edge_tests(void)
+{
+  test_gcell_corner_exponent();
+  test_gcell_edge_paper();
+  test_gcell_edge_folded();
+  test_gcell_edge_glide();
+  test_gcell_edge_materials();
+}
