@@ -3157,6 +3157,8 @@ out:
 typedef struct gedge_mouth {
   int face;          /* SHW_FACE_UP or SHW_FACE_DOWN */
   int partner;       /* its mirror image on the other face (a mirror-symmetric cell), or -1 */
+  int twin;          /* the first mouth of the same w, d, mu_a, rho_a (itself if none): the same
+                        matrices, computed once */
   double x, w, d;    /* centre, width and height [m] */
   double rmu;        /* mu / mu_a: the stub's normal derivative per unit g, (G2) */
   double slow2;      /* rho_a / mu_a [s^2/m^2]: omega^2 slow2 = the stub's (omega/c)^2 */
@@ -3182,6 +3184,7 @@ typedef struct gesolver {
   gedge_mouth m[SHW_GCELL_MAXSTUBS];
   cx *Tu[SHW_GCELL_MAXSTUBS * SHW_GCELL_MAXSTUBS]; /* [EDGE_P nr_a nr_b] far plate sums of the
                                                        same-face pair a <= b at a nm + b, else NULL */
+  int psrc[SHW_GCELL_MAXSTUBS * SHW_GCELL_MAXSTUBS]; /* the first pair of the same twins and x_a - x_b */
   int sym;           /* mirror-symmetric about x1 = 0: every mouth has a partner */
   cx *D;             /* work: [(nm nf)^2] */
 } gesolver;
@@ -3308,10 +3311,19 @@ static void gedge_plate_far(gesolver *e, int a, int b, int G2, int nq)
           }
         }
     }
+  for (ch = 0; ch < 2; ch++)  /* in place: Lp[ch][0] + sg Lm[ch][1] and Lp[ch][1] + sg Lm[ch][0], sg = +-1 */
+    for (cls = 0; cls < 4; cls++)
+      for (m = 0; m < nq + 2 * EDGE_P; m++) {
+        cx p0 = Lp[ch][0][cls][m], p1 = Lp[ch][1][cls][m], m0 = Lm[ch][0][cls][m], m1 = Lm[ch][1][cls][m];
+        Lp[ch][0][cls][m] = cx_add(p0, m1);                /* Z,      sg = +1 */
+        Lp[ch][1][cls][m] = cx_add(p1, m0);                /* conj Z, sg = +1 */
+        Lm[ch][0][cls][m] = cx_add(p0, cx_scale(m1, -1.0)); /* Z,      sg = -1 */
+        Lm[ch][1][cls][m] = cx_add(p1, cx_scale(m0, -1.0)); /* conj Z, sg = -1 */
+      }
   for (i = 0; i < nfa; i++)
     for (j = (a == b ? i : 0); j < nfb; j++) {
       double mu1 = ma->deg[i] + ma->nu[i], mu2 = mb->deg[j] + mb->nu[j];
-      double sg = ((ma->deg[i] + mb->deg[j]) & 1) ? -1.0 : 1.0;
+      cx(*S)[2][4][NM] = ((ma->deg[i] + mb->deg[j]) & 1) ? Lm : Lp;  /* by sgn(k)^(n + n') */
       double pre = 0.25 * ma->w * mb->w * ma->cn[i] * mb->cn[j] / (PI * l) * pow(PI * ma->w / l, -ma->nu[i] - 0.5) *
                    pow(PI * mb->w / l, -mb->nu[j] - 0.5);
       cx X[EDGE_QMAX], Y[EDGE_QMAX];
@@ -3322,10 +3334,7 @@ static void gedge_plate_far(gesolver *e, int a, int b, int G2, int nq)
         for (q = 0; q < nq; q++)
           for (ch = 0; ch < 2; ch++) {  /* (G8): Z L+(D+s) + conj Z L+(D-s) + sg (Z L-(D-s) + conj Z L-(D+s)) */
             cx Z = ch ? Y[q] : X[q], Zc = cx_conj(Z);
-            const int mm = q + 2 * p;
-            cx t = cx_add(cx_mul(Z, Lp[ch][0][cls][mm]), cx_mul(Zc, Lp[ch][1][cls][mm]));
-            cx u = cx_add(cx_mul(Z, Lm[ch][1][cls][mm]), cx_mul(Zc, Lm[ch][0][cls][mm]));
-            tot = cx_add(tot, cx_add(t, cx_scale(u, sg)));
+            tot = cx_add(tot, cx_add(cx_mul(Z, S[ch][0][cls][q + 2 * p]), cx_mul(Zc, S[ch][1][cls][q + 2 * p])));
           }
         tot = cx_scale(tot, 0.5 * pre * pl[p]);
         T[((size_t)p * nfa + i) * nfb + j] = cx_add(T[((size_t)p * nfa + i) * nfb + j], tot);
@@ -3450,7 +3459,7 @@ static int gedge_reduce_pairs(gesolver *e, char *err)
     for (b = a; b < e->nm; b++) {
       const gedge_mouth *ma = &e->m[a], *mb = &e->m[b];
       cx *T = e->Tu[a * e->nm + b], *R, *M;
-      if (!T) continue;
+      if (!T || e->psrc[a * e->nm + b] != a * e->nm + b) continue;
       R = calloc((size_t)EDGE_P * ma->nr * mb->nr, sizeof(cx));
       M = malloc(sizeof(cx) * (size_t)ma->nf * mb->nr);
       if (!R || !M) { free(R); free(M); return fail(err, SHW_ENOMEM, "out of memory"); }
@@ -3474,6 +3483,38 @@ static int gedge_reduce_pairs(gesolver *e, char *err)
       free(T);
       e->Tu[a * e->nm + b] = R;
     }
+  for (a = 0; a < e->nm; a++)          /* the copies */
+    for (b = a; b < e->nm; b++) {
+      int src = e->psrc[a * e->nm + b];
+      if (e->Tu[a * e->nm + b] && src != a * e->nm + b)
+        memcpy(e->Tu[a * e->nm + b], e->Tu[src], sizeof(cx) * (size_t)EDGE_P * e->m[a].nr * e->m[b].nr);
+    }
+  return SHW_OK;
+}
+
+/* A twin's reduced rows, stub sums and combinations: copies of its first
+** mouth's (after gedge_reduce of the first ones). */
+static int gedge_copy_twins(gesolver *e, char *err)
+{
+  int a;
+  for (a = 0; a < e->nm; a++) {
+    gedge_mouth *mo = &e->m[a];
+    const gedge_mouth *src = &e->m[mo->twin];
+    size_t nfp = (size_t)(2 * e->G1 + 1) * src->nr, nsp = (size_t)(src->J1 + 1) * src->nr;
+    size_t nts = (size_t)EDGE_P * src->nr * src->nr, nb = (size_t)src->nf * src->nr;
+    if (mo->twin == a) continue;
+    free(mo->fp); free(mo->sp); free(mo->Ts);
+    mo->fp = malloc(sizeof(double) * nfp);
+    mo->sp = malloc(sizeof(double) * nsp);
+    mo->Ts = malloc(sizeof(double) * nts);
+    mo->B = malloc(sizeof(double) * nb);
+    if (!mo->fp || !mo->sp || !mo->Ts || !mo->B) return fail(err, SHW_ENOMEM, "out of memory");
+    memcpy(mo->fp, src->fp, sizeof(double) * nfp);
+    memcpy(mo->sp, src->sp, sizeof(double) * nsp);
+    memcpy(mo->Ts, src->Ts, sizeof(double) * nts);
+    memcpy(mo->B, src->B, sizeof(double) * nb);
+    mo->nr = src->nr;
+  }
   return SHW_OK;
 }
 
@@ -3525,10 +3566,11 @@ static int gedge_mouth_init(gesolver *e, int a, double om_max, double lam_force,
   mo->sph = malloc(sizeof(double) * (2 * e->G1 + 1));
   if (!mo->fp || !mo->sp || !mo->Ts || !mo->cph || !mo->sph) return fail(err, SHW_ENOMEM, "out of memory");
   for (g = 0; g <= 2 * e->G1; g++) {
-    gedge_plate_row(mo, na, e->kg[g], mo->fp + (size_t)g * nf);
     mo->cph[g] = cos(e->kg[g] * mo->x);
     mo->sph[g] = sin(e->kg[g] * mo->x);
   }
+  if (mo->twin != a) return SHW_OK;  /* its rows and sums are its twin's (gedge_copy_twins) */
+  for (g = 0; g <= 2 * e->G1; g++) gedge_plate_row(mo, na, e->kg[g], mo->fp + (size_t)g * nf);
   for (j = 0; j <= mo->J1; j++) gedge_stub_row(mo, na, j, mo->sp + (size_t)j * nf);
   J2 = edge_first(zneed, 0.5 * PI);
   if (J2 < mo->J1 + 20) J2 = mo->J1 + 20;
@@ -3556,13 +3598,15 @@ static int gedge_plate_middle(gesolver *e, int G2, char *err)
   for (g = e->G1 + 1; g <= G2; g++)
     for (r = -1; r <= 1; r += 2) {
       double kk = e->k + 2.0 * PI * r * g / e->c.l, ak = fabs(kk), ik2 = 1.0 / (ak * ak);
-      for (a = 0; a < nm; a++) gedge_plate_row(&e->m[a], e->na, kk, rows + (size_t)a * nf);
+      for (a = 0; a < nm; a++)
+        if (e->m[a].twin == a) gedge_plate_row(&e->m[a], e->na, kk, rows + (size_t)a * nf);
+        else memcpy(rows + (size_t)a * nf, rows + (size_t)e->m[a].twin * nf, sizeof(double) * nf);
       for (a = 0; a < nm; a++)
         for (b = a; b < nm; b++) {
           cx *T = e->Tu[a * nm + b];
           const double *fa = rows + (size_t)a * nf, *fb = rows + (size_t)b * nf;
           double ph = kk * (e->m[a].x - e->m[b].x), cp = cos(ph), spn = sin(ph), ip = 1.0 / (e->c.l * ak);
-          if (!T) continue;
+          if (!T || e->psrc[a * nm + b] != a * nm + b) continue;
           for (p = 0; p < EDGE_P; p++, ip *= ik2) {
             cx *Tp = T + (size_t)p * nf * nf;
             for (i = 0; i < nf; i++) {
@@ -3608,6 +3652,14 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
   if (!e->kg || !e->D) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
   zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
+  for (a = 0; a < e->nm; a++) {
+    const shw_cstub *s = &c->stubs[a];
+    for (b = 0; b <= a; b++) {
+      const shw_cstub *t = &c->stubs[b];
+      if (t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho) break;
+    }
+    e->m[a].twin = b;
+  }
   for (a = 0; a < e->nm; a++)
     if ((rc = gedge_mouth_init(e, a, om_max, lam_force, zneed, far_scale, err)) != SHW_OK) { gesolver_free(e); return rc; }
   e->sym = 1;                        /* mirror pairs: same x, w, d, mu, rho on opposite faces */
@@ -3632,13 +3684,22 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
   for (a = 0; a < e->nm; a++)
     for (b = a; b < e->nm; b++)
       if (e->m[a].face == e->m[b].face) {
+        int a2, b2, src = a * e->nm + b;
+        for (a2 = 0; a2 < e->nm && src == a * e->nm + b; a2++)  /* the first pair of the same twins and Delta */
+          for (b2 = a2; b2 < e->nm; b2++)
+            if (a2 * e->nm + b2 < a * e->nm + b && e->Tu[a2 * e->nm + b2] && e->m[a2].twin == e->m[a].twin &&
+                e->m[b2].twin == e->m[b].twin && e->m[a2].x - e->m[b2].x == e->m[a].x - e->m[b].x) {
+              src = a2 * e->nm + b2;
+              break;
+            }
+        e->psrc[a * e->nm + b] = src;
         e->Tu[a * e->nm + b] = calloc((size_t)EDGE_P * nf * nf, sizeof(cx));
         if (!e->Tu[a * e->nm + b]) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
       }
   if ((rc = gedge_plate_middle(e, G2, err)) != SHW_OK) { gesolver_free(e); return rc; }
   for (a = 0; a < e->nm; a++)
     for (b = a; b < e->nm; b++)
-      if (e->Tu[a * e->nm + b]) {
+      if (e->Tu[a * e->nm + b] && e->psrc[a * e->nm + b] == a * e->nm + b) {
         cx *T = e->Tu[a * e->nm + b];
         gedge_plate_far(e, a, b, G2, EDGE_QMAX);
         if (a == b)                  /* real symmetric: the lower triangle, no imaginary part */
@@ -3651,8 +3712,11 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
               }
       }
   for (a = 0; a < e->nm; a++)
-    if ((rc = gedge_reduce(e, a, err)) != SHW_OK) { gesolver_free(e); return rc; }
-  if ((rc = gedge_reduce_pairs(e, err)) != SHW_OK) { gesolver_free(e); return rc; }
+    if (e->m[a].twin == a && (rc = gedge_reduce(e, a, err)) != SHW_OK) { gesolver_free(e); return rc; }
+  if ((rc = gedge_copy_twins(e, err)) != SHW_OK || (rc = gedge_reduce_pairs(e, err)) != SHW_OK) {
+    gesolver_free(e);
+    return rc;
+  }
   *out = e;
   return SHW_OK;
 }
