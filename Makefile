@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # shwave -- build, test, reproduce.  Needs only a C99 compiler and make.
 #
 #   make          build ./shwave

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** complex_lu.c -- dense complex linear algebra for shwave, with no dependencies.
 **

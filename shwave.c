@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** shwave.c -- shear-horizontal waves in a plate with periodic stubs.
 **

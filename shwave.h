@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** shwave.h -- public interface of shwave, shear-horizontal (SH) waves in a
 ** plate with periodic rectangular stubs, solved by the high-order waveguide

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # make bench: medians of repeated wall-clock timings, one line per job, and
 # the ratio where two methods do the same job.  Timings on shared machines
 # are noisy: compare ratios measured in the same run, not absolute times.

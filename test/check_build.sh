@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # check_build.sh NAME CC 'CFLAGS' [WRAPPER ...]
 #
 # Builds the program and the test runner with one compiler and one set of

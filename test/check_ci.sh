@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # make check-ci: the checks cheap enough for CI, about 4 min on 2 cores:
 #   check-sanitize and check-valgrind side by side (about 2.5 min each; check-sanitize
 #   also runs the hostile set of issue 14 under ASan + UBSan, 2-6 min by load),

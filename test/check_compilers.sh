@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # make check-compilers: the whole suite built by gcc -O0, gcc -O2, clang -O0
 # and clang -O2 (-std=c99 -pedantic -Wall -Wextra; a warning is a failure),
 # each into build/<cc>-<opt>/ with its own ./shwave, run in parallel

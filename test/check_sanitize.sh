@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # make check-sanitize: the whole suite with AddressSanitizer (leak detection
 # on) and UndefinedBehaviorSanitizer, built by clang if it has the sanitizer
 # runtimes, else by gcc (SAN_CC=... to choose).  Both ./shwave and the test

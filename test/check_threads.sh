@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # check_threads.sh -- make check-threads: test/threads.c (the library from
 # several threads at once, against the same jobs run one after the other),
 # built with shwave.c and -pthread, and with -fsanitize=thread when the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # make check-valgrind: memcheck with --leak-check=full --error-exitcode=1 on
 #
 #  1. the test runner's fast test groups: test/test_shwave.c is compiled with

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** example.c -- a program that uses shwave as an installed library: only
 ** <shwave.h> and libshwave (and libm), nothing from the source tree.

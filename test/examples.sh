@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # examples.sh -- builds and runs every code example of shwave.h and README.md
 # (make examples; make test runs it), and checks what they print against the
 # command line and the golden files.

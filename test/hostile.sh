@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # hostile.sh SHWAVE [CASES]      (run by the test runner: make test, make check-sanitize)
 #
 # The hostile-input set of issue 14: every line of CASES (default

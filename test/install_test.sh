@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # install_test.sh -- checks `make install` (make install-test).
 #
 #  1. make install PREFIX=$tmp: the five files are there (bin/shwave,

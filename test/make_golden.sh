@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # make_golden.sh -- the golden files of data/: regenerates them (make golden)
 # or checks that they are reproduced byte for byte (--check; make test).
 #

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # provenance.sh WHAT -- how a set of recorded figures was made, as "# key: value"
 # lines: what, the code (version, results generation, git commit and whether
 # the tree had local changes), the compiler and flags of the build ($CC,

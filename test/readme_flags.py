@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Rewrites the flag table of README.md from `./shwave --help` (a docs
 maintenance helper, not part of the build; the test suite checks that every
 flag of --help appears in the README)."""

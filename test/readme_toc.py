@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Rewrites the Contents list of README.md from its '## ' headings (a
 maintenance helper for the docs; not part of the build or the tests)."""
 import re, sys

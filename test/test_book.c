@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_book.c -- issue 13: shwave.c read beside the paper.
 **

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* test_book_rest.c -- issue 13 (the rest): the book's map and documents
 ** stay true to the code, for Parts 9-12 as for Parts 1-8.
 **

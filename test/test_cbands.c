@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_cbands.c -- issue 10: the complex band structure of one cell
 ** (shw_cell_cbands, shw_cell_imk) and material loss (mu -> mu (1 + i eta))

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_design.c -- tests of the stop locations (shw_graded_stop, the
 ** paper's Fig. 8) and of the rainbow design (shw_design_*, issue 11).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_edge.c -- tests of the corner-exact formulation (Parts 3b, 5b),
 ** #included by test_shwave.c.

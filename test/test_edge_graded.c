@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_edge_graded.c -- tests of Part 9b of shwave.c: the corner-exact
 ** (edge) basis at the steps of the graded plate (issue 15, part 2).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_graded.c -- tests of Part 9 of shwave.c (the finite graded plate).
 ** #included by test_shwave.c, which provides check(); run by make test.

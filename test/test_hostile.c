@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_hostile.c -- issue 14: the hostile-input set (test/hostile.sh with
 ** test/hostile_cases.txt) run against the program under test.  #included

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_library.c -- tests of the library's housekeeping and adoption (issue
 ** 12): version macros, status texts, numbers in every locale, the time-of-

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_pulse.c -- tests of Part 10 of shwave.c (pulses by Fourier synthesis,
 ** local Bloch waves of a graded plate) and of the pulse and cg commands and

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_shwave.c -- the test suite of shwave.
 **

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** threads.c -- the library called from several threads at once (make
 ** check-threads, test/check_threads.sh; POSIX threads, so not part of the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Part of make bench: shwave --converge --tol 1e-5 against one FreeFEM P2
 # solve of about 17,000 unknowns (n = 40, graded mesh: test/fem/cell.edp),
 # both for the Fig. 2(a) cell at kl/pi = 1, timed side by side (medians of 3).

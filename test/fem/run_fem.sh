@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # run_fem.sh -- mesh-convergence study + Richardson extrapolation of the
 # FreeFEM unit-cell eigenfrequencies (cell.edp).
 #

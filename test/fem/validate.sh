@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # make validate: the paper's Fig. 2 check, done with an independent FEM.
 #
 # For the three Fig. 2 cells and kl/pi = 0, 0.25, 0.5, 0.75, 1, FreeFEM (P2,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** fuzz_cli.c -- libFuzzer target for shwave's command-line parser.
 **

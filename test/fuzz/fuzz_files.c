@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** fuzz_files.c -- libFuzzer target for shwave's two file readers (issue 14):
 ** the stub file of graded/pulse/cg (shw_stubs_read, Part 11) and the

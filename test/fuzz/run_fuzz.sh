@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # run_fuzz.sh SECONDS [TARGET ...]    (make fuzz, make fuzz-smoke)
 #
 # Builds each libFuzzer target test/fuzz/fuzz_TARGET.c (default: all of them)
