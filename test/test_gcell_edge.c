@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_gcell_edge.c -- Part 12b (the corner-exact basis of general cells),
 ** #included by test_shwave.c: the bimaterial corner exponent against a
@@ -306,6 +307,165 @@ static void test_gcell_edge_materials(void)
   }
 }
 
+
+/* Integrals over the plate's thickness of Part 2's scaled basis of one
+** order (z = k1^2): IC = int C^2, IS = int S^2, IdC = int C'^2, IdS = int S'^2
+** over -h <= x1 <= h (the cross terms C S, C' S' are odd and vanish). */
+static void gtest_plate_int(double z, double h, double *IC, double *IS, double *IdC, double *IdS)
+{
+  if (z > 0.0) {
+    double k = sqrt(z), s = sin(2.0 * k * h) / (2.0 * k);
+    *IC = h + s; *IS = (h - s) / z; *IdC = z * (h - s); *IdS = h + s;
+  } else if (z == 0.0) {
+    *IC = 2.0 * h; *IS = 2.0 * h * h * h / 3.0; *IdC = 0.0; *IdS = 2.0 * h;
+  } else {  /* cosh, sinh / kappa times e^{-kappa h} */
+    double k = sqrt(-z), e2 = exp(-2.0 * k * h), q = (1.0 - e2 * e2) / (4.0 * k);
+    *IC = h * e2 + q; *IS = (q - h * e2) / (k * k); *IdC = k * k * (q - h * e2); *IdS = h * e2 + q;
+  }
+}
+
+/* int_0^d v^2 ds and int_0^d v'^2 ds of Part 2's scaled stub profile (q2 = q^2). */
+static void gtest_stub_int(double q2, double d, double *Iv, double *Idv)
+{
+  if (q2 > 0.0) {
+    double q = sqrt(q2), s = sin(2.0 * q * d) / (4.0 * q);
+    *Iv = 0.5 * d + s; *Idv = q2 * (0.5 * d - s);
+  } else if (q2 == 0.0) {
+    *Iv = d; *Idv = 0.0;
+  } else {  /* cosh(kappa s) / cosh(kappa d) */
+    double k = sqrt(-q2), e2 = exp(-2.0 * k * d), sech2 = 4.0 * e2 / ((1.0 + e2) * (1.0 + e2)), t = tanh(k * d);
+    *Iv = 0.5 * d * sech2 + t / (2.0 * k); *Idv = k * k * (t / (2.0 * k) - 0.5 * d * sech2);
+  }
+}
+
+/* The Rayleigh quotient int mu |grad u|^2 / int rho |u|^2 of gedge_mode's
+** field at om over one cell (the plate and every stub, each of its own mu,
+** rho), from the orthogonality of e^{i k_g x2} over the period and of the
+** stub modes over their widths. */
+static double gtest_rayleigh(const gesolver *e, double om, int N, int ns, const cx *a, const cx *b, const cx *amp)
+{
+  const shw_gcell *c = &e->c;
+  double W2 = om * om * c->rho / c->mu, num = 0.0, den = 0.0;
+  int g, i, j;
+  for (g = 0; g < 2 * N + 1; g++) {
+    double kg = e->k + 2.0 * PI * (g - N) / c->l, IC, IS, IdC, IdS;
+    double A2 = a[g].re * a[g].re + a[g].im * a[g].im, B2 = b[g].re * b[g].re + b[g].im * b[g].im;
+    gtest_plate_int(W2 - kg * kg, c->h, &IC, &IS, &IdC, &IdS);
+    num += c->mu * c->l * (A2 * (IdC + kg * kg * IC) + B2 * (IdS + kg * kg * IS));
+    den += c->rho * c->l * (A2 * IC + B2 * IS);
+  }
+  for (i = 0; i < c->nstubs; i++) {
+    const shw_cstub *s = &c->stubs[i];
+    for (j = 0; j < ns; j++) {
+      double al = j * PI / s->w, Iv, Idv, A2 = amp[i * ns + j].re * amp[i * ns + j].re + amp[i * ns + j].im * amp[i * ns + j].im;
+      gtest_stub_int(om * om * s->rho / s->mu - al * al, s->d, &Iv, &Idv);
+      num += s->mu * A2 * (stub_norm(j, s->w) * Idv + (j ? 0.5 * s->w : 0.0) * al * al * Iv);
+      den += s->rho * A2 * stub_norm(j, s->w) * Iv;
+    }
+  }
+  return num / den;
+}
+
+/* u at (x1, x2) from gedge_mode's coefficients: the plate's series for
+** |x1| <= h, stub i's otherwise. */
+static cx gtest_u(const gesolver *e, double om, int N, int ns, const cx *a, const cx *b, const cx *amp, int stub, double x1, double x2)
+{
+  const shw_gcell *c = &e->c;
+  cx u = cx_make(0.0, 0.0);
+  int g, j;
+  if (stub < 0) {
+    double W2 = om * om * c->rho / c->mu;
+    for (g = 0; g < 2 * N + 1; g++) {
+      double kg = e->k + 2.0 * PI * (g - N) / c->l, C, S, dC, dS;
+      plate_basis(W2 - kg * kg, c->h, x1, &C, &S, &dC, &dS);
+      u = cx_add(u, cx_mul(cx_add(cx_scale(a[g], C), cx_scale(b[g], S)), cx_make(cos(kg * x2), sin(kg * x2))));
+    }
+  } else {
+    const shw_cstub *s = &c->stubs[stub];
+    double sd = s->face == SHW_FACE_UP ? c->h + s->d - x1 : c->h + s->d + x1;
+    for (j = 0; j < ns; j++) {
+      double al = j * PI / s->w, v, dv;
+      stub_profile(om * om * s->rho / s->mu - al * al, s->d, sd, &v, &dv);
+      u = cx_add(u, cx_scale(amp[stub * ns + j], v * cos(al * (x2 - s->x + 0.5 * s->w))));
+    }
+  }
+  return u;
+}
+
+/* gedge_mode: on the paper's cell the same field as Part 10's edge_mode; on
+** an irregular cell of soft and hard stubs (complex D) a field continuous
+** across every mouth whose Rayleigh quotient, with each region's own mu and
+** rho, is the root it was computed at. */
+static void test_gcell_edge_mode(void)
+{
+  enum { NM = 2000, NS = 1000 };
+  static cx a[2 * NM + 1], b[2 * NM + 1], amp[4 * NS];
+  char err[SHW_ERRLEN];
+  double f[16], worst = 0.0, jump = 0.0;
+  int n, r, i, g, ok = 1;
+  {  /* the paper's cell: Part 10's coefficients */
+    shw_cell cc = cell_unequal();
+    shw_gcell gc;
+    esolver *pe = NULL;
+    gesolver *ge = NULL;
+    shw_mode m;
+    double k = 0.5 * PI / cc.l, dev = 0.0, scale = 0.0;
+    shw_gcell_from_cell(&cc, &gc);
+    memset(&m, 0, sizeof m);
+    n = gtest_groots(&gc, 0.5, 8, 300e3, f, 16);
+    if (n >= 2 && esolver_new(&cc, k, 8, 4, 2.0 * PI * 300e3, &pe, err) == SHW_OK &&
+        gesolver_new(&gc, k, 8, 4, 2.0 * PI * 300e3, &ge, err) == SHW_OK) {
+      m.block = BLOCK_FULL;
+      if (edge_mode(pe, &m, 2.0 * PI * f[1], err) == SHW_OK &&
+          gedge_mode(ge, 2.0 * PI * f[1], BLOCK_FULL, m.N, m.ns, a, b, amp, err) == SHW_OK) {
+        for (g = 0; g < m.ng; g++) {
+          dev = fmax(dev, fmax(cx_abs1(cx_sub(a[g], m.a[g])), cx_abs1(cx_sub(b[g], m.b[g]))));
+          scale = fmax(scale, fmax(cx_abs1(m.a[g]), cx_abs1(m.b[g])));
+        }
+        for (i = 0; i < m.ns; i++) {
+          dev = fmax(dev, fmax(cx_abs1(cx_sub(amp[i], m.C[i])), cx_abs1(cx_sub(amp[m.ns + i], m.D[i]))));
+          scale = fmax(scale, fmax(cx_abs1(m.C[i]), cx_abs1(m.D[i])));
+        }
+      } else ok = 0;
+    } else ok = 0;
+    free(m.k2); free(m.a); free(m.b); free(m.C); free(m.D);
+    esolver_free(pe);
+    gesolver_free(ge);
+    check(ok && scale > 0 && dev < 1e-9 * scale, "gcell edge: gedge_mode on the paper's unequal cell = Part 10's edge_mode (root 2, kl/pi = 0.5)",
+          "max |difference| %.1e of max |coefficient| %.1e", dev, scale);
+  }
+  {  /* an irregular cell: soft and hard stubs, off centre */
+    shw_gcell gc;
+    gesolver *ge = NULL;
+    memset(&gc, 0, sizeof gc);
+    gc.l = 0.01; gc.h = 0.0025; gc.mu = SHW_AL_MU; gc.rho = SHW_AL_RHO; gc.nstubs = 3;
+    gc.stubs[0] = gtest_stub(SHW_FACE_UP, 0.1 * gc.l, 0.4 * gc.l, 0.4 * gc.l, 1.5e9, 1200.0);
+    gc.stubs[1] = gtest_stub(SHW_FACE_DOWN, -0.2 * gc.l, 0.3 * gc.l, 0.2 * gc.l, 80e9, 7850.0);
+    gc.stubs[2] = gtest_stub(SHW_FACE_DOWN, 0.25 * gc.l, 0.2 * gc.l, 0.1 * gc.l, gc.mu, gc.rho);
+    n = gtest_groots(&gc, 0.3, 12, 200e3, f, 16);
+    ok = n >= 3 && gesolver_new(&gc, 0.3 * PI / gc.l, 12, 6, 2.0 * PI * 200e3, &ge, err) == SHW_OK;
+    for (r = 0; ok && r < 3; r++) {
+      double om = 2.0 * PI * f[r], umax = 0.0;
+      if (gedge_mode(ge, om, BLOCK_FULL, NM, NS, a, b, amp, err) != SHW_OK) { ok = 0; break; }
+      worst = fmax(worst, fabs(sqrt(gtest_rayleigh(ge, om, NM, NS, a, b, amp)) / om - 1.0));
+      for (i = 0; i < 3; i++) {  /* u on the mouths: plate side against stub side, |t| <= 0.6 */
+        const shw_cstub *s = &gc.stubs[i];
+        double x1 = s->face * gc.h, t;
+        for (t = -0.6; t < 0.61; t += 0.3) {
+          cx up = gtest_u(ge, om, NM, NS, a, b, amp, -1, x1, s->x + 0.5 * t * s->w);
+          cx us = gtest_u(ge, om, NM, NS, a, b, amp, i, x1, s->x + 0.5 * t * s->w);
+          umax = fmax(umax, cx_abs1(up));
+          jump = fmax(jump, cx_abs1(cx_sub(up, us)) / umax);
+        }
+      }
+    }
+    gesolver_free(ge);
+    check(ok && worst < 1e-4 && jump < 1e-3,
+          "gcell edge: gedge_mode of an irregular cell (epoxy, steel, aluminium stubs): Rayleigh quotient = root, u continuous on the mouths",
+          "roots 1-3 at kl/pi = 0.3: max |omega_R / omega - 1| %.1e, max jump of u on a mouth %.1e of |u|", worst, jump);
+  }
+}
+
 static void run_gcell_edge_tests(void)
 {
   test_gcell_corner_exponent();
@@ -313,4 +473,5 @@ static void run_gcell_edge_tests(void)
   test_gcell_edge_folded();
   test_gcell_edge_glide();
   test_gcell_edge_materials();
+  test_gcell_edge_mode();
 }
