@@ -64,6 +64,21 @@ one-sided 0.2 --d-up 0.003 --w-up 0.004 --d-down 0 --w-down 0
 unequal(0.25,0.8) 0.2 --d-up 0.005 --w-up 0.0025 --d-down 0.0015 --w-down 0.008
 tall(d=1.2l,w=0.9l) 0.5 --d 0.012 --w 0.009
 CELLS
+# Issue 19: the corner-exact basis of general cells (Part 12b), every root below 500 kHz to 1e-9 at
+# one k point, for the cells of data/cells (targets: the dimer and the soft-stub cell under 0.1 s per k).
+if $exe roots --help 2>&1 | grep -q -- '--cell' && [ -d data/cells ]; then
+  echo "general cells, converged roots below 500 kHz, one k point (issue 19 target: under 0.1 s per k)"
+  for cell in dimer soft glide irregular; do
+    [ -f data/cells/$cell.csv ] || continue
+    for K in 0.5 1; do
+      t=$(median $exe roots --cell data/cells/$cell.csv --k $K --converge --tol 1e-9 --quiet)
+      n=$($exe roots --cell data/cells/$cell.csv --k $K --converge --tol 1e-9 --quiet | tail -n +2 | wc -l)
+      line "  $cell, kl/pi = $K, --tol 1e-9 ($n roots)" "$t"
+    done
+  done
+else
+  echo "general cells (issue 19): skipped, this build has no roots --cell"
+fi
 if $exe graded --help > /dev/null 2>&1; then
   t=$(median $exe graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --quiet --out $tmp/g.csv)
   line "Case 1 graded plate, 20-200 kHz, 181 frequencies" "$t"

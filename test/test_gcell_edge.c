@@ -466,12 +466,52 @@ static void test_gcell_edge_mode(void)
   }
 }
 
+/* A mirror-symmetric general cell (mirror pairs of soft and of hard stubs,
+** two per face): the roots of BLOCK_FULL = those of BLOCK_S and BLOCK_A
+** together, the rigid translation at k = 0 in S only. */
+static void test_gcell_edge_blocks(void)
+{
+  shw_gcell g;
+  gesolver *e = NULL;
+  char err[SHW_ERRLEN];
+  double fs[128], fa[128], ff[128], worst = 0.0;
+  int ik, nbad = 0, ntot = 0, zs = 0, za = 0;
+  static const double Ks[2] = {0.0, 0.7};
+  memset(&g, 0, sizeof g);
+  g.l = 0.01; g.h = 0.0025; g.mu = SHW_AL_MU; g.rho = SHW_AL_RHO; g.nstubs = 4;
+  g.stubs[0] = gtest_stub(SHW_FACE_UP, -0.2 * g.l, 0.3 * g.l, 0.3 * g.l, 1.5e9, 1200.0);
+  g.stubs[1] = gtest_stub(SHW_FACE_DOWN, -0.2 * g.l, 0.3 * g.l, 0.3 * g.l, 1.5e9, 1200.0);
+  g.stubs[2] = gtest_stub(SHW_FACE_UP, 0.25 * g.l, 0.2 * g.l, 0.1 * g.l, 80e9, 7850.0);
+  g.stubs[3] = gtest_stub(SHW_FACE_DOWN, 0.25 * g.l, 0.2 * g.l, 0.1 * g.l, 80e9, 7850.0);
+  for (ik = 0; ik < 2; ik++) {
+    int ns, na, nf, i;
+    if (gesolver_new(&g, Ks[ik] * PI / g.l, 8, 4, 2.0 * PI * 400e3, &e, err) != SHW_OK || !e->sym) { nbad++; gesolver_free(e); continue; }
+    ns = gtest_roots(e, BLOCK_S, 2.0 * PI * 400e3, fs, 64);
+    na = gtest_roots(e, BLOCK_A, 2.0 * PI * 400e3, fa, 64);
+    nf = gtest_roots(e, BLOCK_FULL, 2.0 * PI * 400e3, ff, 128);
+    gesolver_free(e);
+    e = NULL;
+    if (ns < 1 || na < 1 || nf != ns + na || nf > 128) { nbad++; continue; }
+    for (i = 0; i < ns; i++) zs += fs[i] == 0.0;
+    for (i = 0; i < na; i++) za += fa[i] == 0.0;
+    memcpy(fs + ns, fa, sizeof(double) * na);
+    qsort(fs, nf, sizeof(double), gtest_cmp);
+    qsort(ff, nf, sizeof(double), gtest_cmp);
+    worst = fmax(worst, gtest_maxrel(ff, nf, fs, nf));
+    ntot += nf;
+  }
+  check(nbad == 0 && worst < 1e-12 && zs == 1 && za == 0,
+        "gcell edge: a mirror-symmetric cell (soft and hard mirror pairs): BLOCK_FULL = BLOCK_S + BLOCK_A, the rigid translation in S",
+        "%d roots at kl/pi = 0, 0.7, max rel. difference %.1e, zero roots S %d A %d, %d failures", ntot, worst, zs, za, nbad);
+}
+
 static void run_gcell_edge_tests(void)
 {
   test_gcell_corner_exponent();
   test_gcell_edge_paper();
   test_gcell_edge_folded();
   test_gcell_edge_glide();
+  test_gcell_edge_blocks();
   test_gcell_edge_materials();
   test_gcell_edge_mode();
 }
