@@ -3733,7 +3733,9 @@ static int gesolver_new(const shw_gcell *c, double k, int na, int nb, double om_
 }
 
 /* The mouths of `block` into list (every mouth for BLOCK_FULL, the upper
-** ones for BLOCK_S / BLOCK_A of a mirror-symmetric cell); returns their number. */
+** ones for BLOCK_S / BLOCK_A, which are defined only for a mirror-symmetric
+** cell, e->sym: the lower mouth of each pair is then its partner's image
+** with g = +g (S) or -g (A)); returns their number. */
 static int gedge_block_mouths(const gesolver *e, int block, int *list)
 {
   int a, n = 0;
@@ -3742,13 +3744,13 @@ static int gedge_block_mouths(const gesolver *e, int block, int *list)
   return n;
 }
 
-/* Adds sum_p C_p W2^p scale T_p (nra x nrb, complex) to the block of D at
+/* Adds sum_p C_p W2^p T_p (nra x nrb, complex) to the block of D at
 ** (r0, c0), leading dimension ld; powers stop when (W2 / K1^2)^p < 1e-17
 ** (Part 10's edge_far_add).  Only j >= i when upper. */
 static void gedge_far_add(cx *D, int ld, int r0, int c0, int nra, int nrb, const cx *T, double W2, double K1,
-                          double scale, int upper)
+                          int upper)
 {
-  double f = scale, x = W2 / (K1 * K1), xp = 1.0;
+  double f = 1.0, x = W2 / (K1 * K1), xp = 1.0;
   int p, i, j;
   for (p = 0; p < EDGE_P && (p == 0 || xp > 1e-17); p++, f *= W2, xp *= x) {
     double cp = edge_Cp(p) * f;
@@ -3807,7 +3809,9 @@ static int gedge_assemble(gesolver *e, double om, int block, long long *Jfree)
     double W2s = om * om * mo->slow2;
     for (b = a; b < nmo; b++) {                  /* the far orders of same-face pairs */
       const cx *T = e->Tu[list[a] * e->nm + list[b]];
-      if (T) gedge_far_add(D, n, off[a], off[b], mo->nr, e->m[list[b]].nr, T, W2, 2.0 * PI * (e->G1 + 1) / l - fabs(e->k), 1.0, a == b);
+      if (T)
+        gedge_far_add(D, n, off[a], off[b], mo->nr, e->m[list[b]].nr, T, W2, 2.0 * PI * (e->G1 + 1) / l - fabs(e->k),
+                      a == b);
     }
     for (j = 0; j <= mo->J1; j++) {              /* the stub modes summed exactly, (G2) */
       double al = j * PI / mo->w, t, ct;
