@@ -124,7 +124,7 @@ clean:
 .PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
-#   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Parts 1-8c)
+#   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
 #   make install            PREFIX=/usr/local, DESTDIR: bin/shwave, include/shwave.h,
 #                           lib/libshwave.a, lib/libshwave.so.X.Y.Z with its links .so.X
 #                           and .so, share/man/man1/shwave.1, lib/pkgconfig/shwave.pc

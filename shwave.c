@@ -9,31 +9,42 @@
 ** Build:   cc -std=c99 -O2 -o shwave shwave.c -lm       (or: make)
 ** Library: cc -std=c99 -O2 -DSHW_NO_MAIN -c shwave.c    (API in shwave.h)
 **
-** The file reads top to bottom like the paper.  Each part is headed by a
-** banner naming the equations it implements:
+** The file is three books, each opened and closed by a banner of '#':
+** Book I is the paper's method alone, in the paper's order; Book II goes
+** beyond the paper, each Part naming the step of Book I it extends; Book
+** III is the program, a client of shwave.h.  Each Part is headed by a
+** banner naming the equations it implements.  A teacher's path: read Book
+** I, Parts 1-7, beside Sections 2-3 of the paper (Parts 8-8b are its
+** entry points); skip Books II and III.  The reading map (lines per Part):
 **
-**   The library (compiled alone with -DSHW_NO_MAIN; the API is shwave.h):
-**   Part 1   The cell, the material and the options         (Section 3)
-**   Part 2   The fields in the plate and in the stubs       (Eqs. 2-7)
-**   Part 3   The overlap integrals                          (Eq. 13)
-**   Part 3b  Overlaps of the corner-exact mouth functions   (Bessel J_{n+1/6})
-**   Part 3c  The solver object: one cell at one Bloch k     (Eqs. 1-2)
-**   Part 4   The matched system and its determinant         (Eqs. 8-12, 14)
-**   Part 5   The reduced Hermitian system and its count     (Eqs. 16-17)
-**   Part 5b  The corner-exact formulation and its count     (issue 15)
-**   Part 6   Root finding: count-and-bisect, scan-and-bisect
-**   Part 7   The flat plate                                 (Eq. 18)
-**   Part 8   The public entry points
-**   Part 8b  Band structure: bands, gaps, mode shapes       (Figs. 2-4)
-**   Part 8c  Converged values
-**   Part 9   The finite graded plate: multimodal scattering (Figs. 5-8)
-**   Part 9b  Corner-exact steps of the graded plate (the default; issue 15)
-**            (Parts 9 and 9b are derived step by step in doc/graded.md)
-**   Part 10  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
-**   Part 10b Rainbow design: a stub file from a wanted stop map (issue 11)
-**   The program (omitted with -DSHW_NO_MAIN):
-**   Part 11  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 12  The command line: flags, commands, main
+**   Book I, the paper (Parts 1-8b)
+**   Part 1    182  The cell, the material, the options     (Section 3)
+**   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
+**   Part 3     44  The overlap integrals M_ng              (Eq. 13)
+**   Part 3b   114  The solver object: one cell at one Bloch k, and the
+**                  formulation whose roots Part 6 finds    (Eqs. 1-2)
+**   Part 4    126  The matched system, its determinant     (Eqs. 8-12, 14)
+**   Part 5    242  The reduced real symmetric system, its count (Eqs. 16-17)
+**   Part 6    269  Root finding: count-and-bisect, scan-and-bisect
+**   Part 7     44  The flat plate, every result's limit    (Eq. 18)
+**   Part 8    165  The public entry points: roots, counts, determinants
+**   Part 8b   534  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Book II, beyond the paper (Parts 9-16; the library ends with it)
+**   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
+**                  overlaps (Gegenbauer's integral)
+**   Part 10   859  The corner-exact formulation: compliances, their count,
+**                  mode shapes; installed in Part 3b's solver
+**   Part 11   272  Converged values: extrapolation in N, error estimates
+**   Part 13  1398  The finite graded plate: modes, steps, S-matrix cascade
+**                  (Figs. 5-8; derived in doc/graded.md)
+**   Part 13b 1037  Its corner-exact steps (the default)
+**   Part 14  1009  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 15   622  Rainbow design: a stub file from a wanted stop map
+**   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
+**   Part 17   532  Output files: all-or-nothing commits, CSV, SVG, VTK
+**   Part 18  2672  The command line: flags, commands, main
+** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
+** basis, topology.)
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -42,7 +53,7 @@
 ** wrong, the code follows the derivation and the README's errata say why.
 */
 #if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
-#define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 11 (the library itself is C99 only) */
+#define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 17 (the library itself is C99 only) */
 #endif
 #include <float.h>
 #include <math.h>
@@ -59,7 +70,7 @@
 ** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
 #define SHW_NMAX 1000
 
-/* The default of Part 5b: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
+/* The default of Part 10: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
 ** (the unequal-stub cell of the tests to ~1e-9, the paper's to ~1e-10). */
 #define EDGE_NA_DEFAULT 8
 
@@ -81,6 +92,11 @@ static int fail(char *err, int code, const char *fmt, ...)
   }
   return code;
 }
+
+/* ###################################################################### */
+/* Book I. The paper: the waveguide modal method of Sections 2-3,         */
+/*         Parts 1-8b in the paper's order                                */
+/* ###################################################################### */
 
 /* ====================================================================== */
 /* Part 1. The cell, the material and the options (the paper's Section 3) */
@@ -378,166 +394,33 @@ static cx overlap_M(double k2, double w, int n)
 static double stub_norm(int n, double w) { return n == 0 ? w : 0.5 * w; }
 
 /* ====================================================================== */
-/* Part 3b. Overlaps of the corner-exact mouth functions (Gegenbauer's    */
-/*          integral; fractional-order Bessel functions)                  */
-/* ====================================================================== */
-/*
-** The corner-exact formulation (Part 5b) expands the traction on a stub's
-** mouth, t = 2 x2 / w in [-1, 1], in
-**     psi_n(t) = (1 - t^2)^(nu - 1/2) C_n^nu(t),   nu = 1/6 or 5/6,
-** (C_n^nu the Gegenbauer polynomials).  nu = 1/6 gives the weight
-** (1 - t^2)^(-1/3): the traction r^(-1/3) at a 270-degree corner of
-** anti-plane shear (u ~ r^(2/3) sin(2 theta / 3)); nu = 5/6 gives
-** (1 - t^2)^(+1/3), the next term r^(1/3) of the corner expansion.  Their
-** overlaps with every plane wave follow from Gegenbauer's integral
-** (DLMF 18.17.17; Watson, Bessel functions, 3.32):
-**
-**   F_n(z) = int_{-1}^{1} psi_n(t) e^{-i z t} dt
-**          = c_n (-i)^n u_n(z),   u_n(z) = J_{n+nu}(z) / z^nu,
-**   c_n    = pi 2^(1-nu) Gamma(n + 2 nu) / (n! Gamma(nu)),
-**
-** for z >= 0, and F_n(-z) = conj F_n(z) (psi_n is real).  u_n is entire in
-** z (u_n(0) = 2^-nu / Gamma(1 + nu) for n = 0, 0 otherwise) and decays as
-** z^(-1/2 - nu): the overlaps fall algebraically, which is what Part 5b's
-** tail sums exploit.
-**
-** J_mu(z), mu = n + nu, is computed three ways, each where it is accurate
-** to a few units of the last place:
-**   z <= 2: the power series (terms fall at once, no cancellation);
-**   z >= zA(mu) = max(25, mu^2/2 + 10): Hankel's asymptotic expansion,
-**     J_mu = sqrt(2/(pi z)) Re(e^{i chi} sum_k i^k a_k(mu) z^-k),
-**     chi = z - (mu/2 + 1/4) pi, a_k = prod_{j<=k} (4 mu^2 - (2j-1)^2) / (k! 8^k)
-**     (DLMF 10.17.3), summed until a term is below 1e-17;
-**   otherwise: Miller's backward recurrence J_{mu-1} = (2 mu / z) J_mu -
-**     J_{mu+1} from an order far above z, normalised by
-**     (z/2)^nu = sum_k (nu + 2k) Gamma(nu + k) / k! J_{nu+2k}(z) (DLMF 10.23.15).
-*/
-
-#define EDGE_HANKEL_TERMS 60   /* most terms of Hankel's expansion (it stops far earlier) */
-#define EDGE_NMAX 64           /* highest degree n of a mouth function */
-/* Miller's starting order stays below this: z < hankel_from(EDGE_NMAX + 1) = 2122 there. */
-#define EDGE_MILLER_MAX 4096
-
-/* zA(mu): where Hankel's expansion reaches double precision for order mu. */
-static double hankel_from(double mu) { return fmax(25.0, 0.5 * mu * mu + 10.0); }
-
-/* a_k(mu) of Hankel's expansion for k = 0..kmax-1 into a[]; returns the
-** number of terms needed at z (the first below 1e-17 ends the series). */
-static int hankel_coef(double mu, double z, double *a, int kmax)
-{
-  double m4 = 4.0 * mu * mu, zk = 1.0;
-  int k;
-  a[0] = 1.0;
-  for (k = 1; k < kmax; k++) {
-    a[k] = a[k - 1] * (m4 - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
-    zk /= z;
-    if (fabs(a[k]) * zk < 1e-17) return k + 1;
-  }
-  return kmax;
-}
-
-/* J_mu(z) for z >= hankel_from(mu), by Hankel's expansion. */
-static double bessel_hankel(double mu, double z)
-{
-  double a[EDGE_HANKEL_TERMS], P = 0.0, Q = 0.0, zk = 1.0, chi;
-  int k, n = hankel_coef(mu, z, a, EDGE_HANKEL_TERMS);
-  for (k = 0; k < n; k++, zk /= z) {  /* P + i Q = sum i^k a_k z^-k */
-    double t = a[k] * zk;
-    switch (k & 3) {
-    case 0: P += t; break;
-    case 1: Q += t; break;
-    case 2: P -= t; break;
-    default: Q -= t; break;
-    }
-  }
-  chi = z - (0.5 * mu + 0.25) * PI;
-  return sqrt(2.0 / (PI * z)) * (P * cos(chi) - Q * sin(chi));
-}
-
-/* edge_u: u[n] = J_{n+nu}(z) / z^nu for n = 0..nmax (<= EDGE_NMAX), 0 < nu < 1, z >= 0. */
-static void edge_u(double nu, int nmax, double z, double *u)
-{
-  int n;
-  if (z <= 2.0) {  /* power series: u_n = (z/2)^n 2^-nu sum_k (-z^2/4)^k / (k! Gamma(n+nu+k+1)) */
-    double q = -0.25 * z * z, zn = pow(2.0, -nu);
-    for (n = 0; n <= nmax; n++, zn *= 0.5 * z) {
-      double t = 1.0 / tgamma(n + nu + 1.0), s = t;
-      int k;
-      for (k = 1; k < 60 && fabs(t) > 1e-18 * fabs(s); k++) {
-        t *= q / (k * (n + nu + k));
-        s += t;
-      }
-      u[n] = zn * s;
-    }
-    return;
-  }
-  {
-    double zpow = pow(z, -nu);
-    int nmiller = -1;
-    for (n = nmax; n >= 0; n--)  /* orders high enough for Hankel, the rest by recurrence */
-      if (z >= hankel_from(n + nu)) u[n] = bessel_hankel(n + nu, z) * zpow;
-      else { nmiller = n; break; }
-    if (nmiller >= 0) {
-      int M = (int)ceil(fmax((double)nmiller, z) + 11.0 * cbrt(z) + 20.0), m;
-      double jp1 = 0.0, j = 1e-300, sum = 0.0, r;
-      /* r_k = Gamma(nu + k) / k! for the normalisation, k = M/2 down to 0: go up once */
-      double rk[EDGE_MILLER_MAX / 2 + 2], keep[EDGE_NMAX + 1];
-      rk[0] = tgamma(nu);
-      for (m = 1; m <= M / 2 + 1; m++) rk[m] = rk[m - 1] * (nu + m - 1.0) / m;
-      for (m = M; m >= 0; m--) {  /* j = J_{nu+m} (unnormalised) */
-        if (m <= nmiller) keep[m] = j;
-        if ((m & 1) == 0) sum += (nu + m) * rk[m / 2] * j;
-        if (m > 0) {
-          double jm1 = 2.0 * (nu + m) / z * j - jp1;
-          jp1 = j;
-          j = jm1;
-          if (fabs(j) > 1e250) {  /* rescale everything kept so far */
-            int i;
-            j *= 1e-250; jp1 *= 1e-250; sum *= 1e-250;
-            for (i = m; i <= nmiller; i++) keep[i] *= 1e-250;
-          }
-        }
-      }
-      r = pow(0.5 * z, nu) / sum * zpow;
-      for (n = 0; n <= nmiller; n++) u[n] = keep[n] * r;
-    }
-  }
-}
-
-/* The constant c_n of Gegenbauer's integral.  tgamma, not lgamma: lgamma
-** writes the global signgam, a data race when threads call the library
-** (found by make check-threads); n <= EDGE_NMAX keeps tgamma far from
-** overflow (Gamma(66 + 2) ~ 1e94). */
-static double edge_c(double nu, int n)
-{
-  return PI * pow(2.0, 1.0 - nu) * tgamma(n + 2.0 * nu) / (tgamma(n + 1.0) * tgamma(nu));
-}
-
-/* edge_F: F[n] = int_{-1}^{1} (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt for
-** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX). */
-static void edge_F(double nu, int nmax, double z, cx *F)
-{
-  double u[EDGE_NMAX + 1], cn = edge_c(nu, 0);
-  int n;
-  edge_u(nu, nmax, fabs(z), u);
-  for (n = 0; n <= nmax; n++, cn *= (n - 1 + 2.0 * nu) / n) {  /* c_{n+1} = c_n (n + 2 nu) / (n + 1) */
-    double v = cn * u[n];
-    cx p;
-    switch (n & 3) {  /* (-i)^n */
-    case 0: p = cx_make(v, 0.0); break;
-    case 1: p = cx_make(0.0, -v); break;
-    case 2: p = cx_make(-v, 0.0); break;
-    default: p = cx_make(0.0, v); break;
-    }
-    F[n] = z < 0.0 ? cx_conj(p) : p;
-  }
-}
-
-/* ====================================================================== */
-/* Part 3c. The solver object: one cell at one Bloch wavenumber           */
+/* Part 3b. The solver object: one cell at one Bloch wavenumber           */
 /* ====================================================================== */
 
 enum { BLOCK_FULL = 0, BLOCK_S = 1, BLOCK_A = 2 };
+
+/* A formulation: the functions of omega whose roots are the eigenfrequencies
+** (Part 6 finds them), and the mode shape at a root.  solver_init installs
+** the paper's (Parts 4-5, ctx = the solver itself); a formulation of Book II
+** may replace it (formulation_install).  Each takes its own ctx first:
+**   count(ctx, om, block, &count, &nzero)  *count = the eigenfrequencies of
+**       `block` in (0, om) plus those at zero frequency, *nzero (if not
+**       NULL) those at om itself: the Wittrick-Williams count of Part 5;
+**   det(ctx, om, block, &J)  a determinant that changes sign at each simple
+**       root between its poles, and *J, the count its poles contribute;
+**   det_free(ctx, om, block)  a determinant without poles (Part 4's), or
+**       NULL: Part 6 then bisects on the count where det has a pole;
+**   mode(ctx, m, om, err)  fills the mode m (its k2, a, b, C, D and sizes,
+**       Part 8b's representation) at the root om; SHW_OK or an error code;
+**   free(ctx)  releases ctx (NULL: nothing to release). */
+typedef struct formulation {
+  void *ctx;
+  void (*count)(void *ctx, double om, int block, int *count, int *nzero);
+  rsy_det (*det)(void *ctx, double om, int block, int *J);
+  clu_det (*det_free)(void *ctx, double om, int block);
+  int (*mode)(void *ctx, shw_mode *m, double om, char *err);
+  void (*free)(void *ctx);
+} formulation;
 
 typedef struct solver {
   shw_cell c;
@@ -553,22 +436,19 @@ typedef struct solver {
   cx *A;             /* work matrix for the largest system */
   int *piv;
   long nevals;       /* determinant and count evaluations */
-  struct esolver *edge; /* the corner-exact formulation (Part 5b) instead, or NULL */
+  formulation f;     /* what Part 6 finds the roots of: the paper's (Parts 4-5) or another */
 } solver;
 
-/* The solver of Part 5b, used in place of Parts 4-5 when the options ask for it. */
-struct esolver;
-static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, struct esolver **out,
-                       char *err);
-static void esolver_free(struct esolver *e);
-static void edge_count(struct esolver *e, double om, int block, int *count, int *nzero);
-static rsy_det edge_det(struct esolver *e, double om, int block, int *Jfree);
+/* The paper's formulation (Parts 4-5 and 8b). */
+static formulation paper_formulation(solver *s);
+/* Book II (Part 10): installs the formulation that the options ask for in place of the paper's. */
+static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, char *err);
 
 static void solver_free(solver *s)
 {
   free(s->k2); free(s->Mu); free(s->Md); free(s->mu_r); free(s->md_r); free(s->X); free(s->H);
   free(s->A); free(s->piv);
-  esolver_free(s->edge);
+  if (s->f.free) s->f.free(s->f.ctx);
   memset(s, 0, sizeof *s);
 }
 
@@ -611,12 +491,10 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
     solver_free(s);
     return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
   }
-  if (o->basis == SHW_BASIS_EDGE) {  /* the mouth functions of Part 5b replace Parts 3-5 */
-    int na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT, nb = na / 2;
-    if ((rc = esolver_new(c, s->k, na, nb, 2.0 * PI * o->fmax, &s->edge, err)) != SHW_OK) {
-      solver_free(s);
-      return rc;
-    }
+  s->f = paper_formulation(s);
+  if ((rc = formulation_install(s, c, o, err)) != SHW_OK) {  /* Book II: Part 10 */
+    solver_free(s);
+    return rc;
   }
   for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi g / l, erratum 3 */
   for (n = 0; n < s->ns; n++)
@@ -751,7 +629,6 @@ static clu_det unreduced_det(solver *s, double om, int block)
 {
   clu_det d;
   int n = unreduced_assemble(s, om, block);
-  s->nevals++;
   (void)clu_factor(n, s->A, s->piv, &d);
   return d;
 }
@@ -952,39 +829,1231 @@ static int hermitian_assemble(solver *s, double om, int block, int *J0)
   return n;
 }
 
-/* One Wittrick-Williams evaluation: *count (out) = number of
-** eigenfrequencies of `block` in (0, om), plus those at zero frequency;
-** *nzero (out, may be NULL) = the exactly zero pivots (eigenfrequencies at
-** om itself). */
-static void ww_count(solver *s, double om, int block, int *count, int *nzero)
+/* The paper's count (a formulation's count, ctx the solver): one
+** Wittrick-Williams evaluation, *count (out) = number of eigenfrequencies of
+** `block` in (0, om), plus those at zero frequency; *nzero (out, may be NULL)
+** = the exactly zero pivots (eigenfrequencies at om itself). */
+static void paper_count(void *ctx, double om, int block, int *count, int *nzero)
 {
+  solver *s = ctx;
   int J0, neg = 0, zer = 0, n;
-  if (s->edge) {
-    edge_count(s->edge, om, block, count, nzero);
-    s->nevals++;
-    return;
-  }
   n = hermitian_assemble(s, om, block, &J0);
-  s->nevals++;
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
   *count = J0 + neg;
   if (nzero) *nzero = zer;
 }
 
-/* det(H) at om (with its poles) and the clamped count J0 there. */
-static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
+/* The paper's det (ctx the solver): det(H) at om, with its poles, and the
+** clamped count J0 there. */
+static rsy_det paper_det(void *ctx, double om, int block, int *J0)
 {
+  solver *s = ctx;
   int neg, zer, n;
   rsy_det d;
-  s->nevals++;
-  if (s->edge) return edge_det(s->edge, om, block, J0);
   n = hermitian_assemble(s, om, block, J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, &d);
   return d;
 }
 
+/* The paper's pole-free determinant (ctx the solver): Part 4's. */
+static clu_det paper_det_free(void *ctx, double om, int block) { return unreduced_det(ctx, om, block); }
+
+/* The null vector of Part 4's system as the mode shape (Part 8b). */
+static int paper_mode(void *ctx, shw_mode *m, double om, char *err);
+
+/* The paper's formulation of the solver s: this Part's count and det,
+** Part 4's pole-free determinant, Part 8b's mode shapes. */
+static formulation paper_formulation(solver *s)
+{
+  formulation f;
+  f.ctx = s;
+  f.count = paper_count;
+  f.det = paper_det;
+  f.det_free = paper_det_free;
+  f.mode = paper_mode;
+  f.free = NULL;
+  return f;
+}
+
 /* ====================================================================== */
-/* Part 5b. The corner-exact formulation: mouth tractions, compliances    */
+/* Part 6. Root finding                                                   */
+/* ====================================================================== */
+/*
+** Two methods, both per block (the symmetric and antisymmetric half-problems
+** of a mirror-symmetric cell are solved separately, which also separates
+** crossing bands of different parity):
+**
+** count (default): J(omega) of Part 5 counts the roots below omega exactly,
+**   so none can be missed or counted twice.  The interval [0, omega_max) is
+**   bisected on the count until each piece holds one root; the root is then
+**   polished by Brent's method (polish_root) on det(H) of Part 5 when the
+**   clamped count J0 shows no pole in the piece, else on the pole-free
+**   determinant of Part 4; either changes sign exactly once there.  Roots that stay together down to the last bit
+**   are degenerate and reported once for each unit of multiplicity.
+**
+** scan (the paper's): the unreduced determinant of Part 4 is sampled on a
+**   grid of step df; each sign change is bisected to full precision.  Two
+**   roots within one step, or a double root, are lost: kept for comparison
+**   and teaching.
+**
+** Roots at exactly zero frequency (the rigid translation at k = 0) are
+** detected by an exactly singular matrix at omega = 0.
+*/
+
+/* The three evaluations of the solver's formulation s->f (Part 3b) that
+** the root finders make, each counted in s->nevals: the count J(om), the
+** determinant with poles, and the pole-free one (only if s->f has one). */
+static void ww_count(solver *s, double om, int block, int *count, int *nzero)
+{
+  s->f.count(s->f.ctx, om, block, count, nzero);
+  s->nevals++;
+}
+
+static rsy_det form_det(solver *s, double om, int block, int *J)
+{
+  s->nevals++;
+  return s->f.det(s->f.ctx, om, block, J);
+}
+
+static clu_det form_det_free(solver *s, double om, int block)
+{
+  s->nevals++;
+  return s->f.det_free(s->f.ctx, om, block);
+}
+
+typedef struct rootlist { int n, cap; shw_root *r; } rootlist;
+
+/* The most roots one call may return: a guard against an fmax so high that
+** the run would not end. */
+#define SHW_MAXROOTS 100000
+
+static int rootlist_push(rootlist *L, double f, char parity)
+{
+  if (L->n == L->cap) {
+    int cap = L->cap ? 2 * L->cap : 16;
+    shw_root *r = realloc(L->r, sizeof(shw_root) * cap);
+    if (!r) return SHW_ENOMEM;
+    L->r = r;
+    L->cap = cap;
+  }
+  L->r[L->n].f = f;
+  L->r[L->n].err = 0.0;
+  L->r[L->n].parity = parity;
+  L->n++;
+  return SHW_OK;
+}
+
+/* The determinant as a double, scaled by 2^-e0 and clamped to +-DBL_MAX. */
+static double det_value(double mant, int exp2, int e0)
+{
+  int e = exp2 - e0;
+  if (mant == 0.0) return 0.0;
+  if (e > 1000) return mant > 0 ? DBL_MAX : -DBL_MAX;
+  if (e < -1000) return mant > 0 ? DBL_MIN : -DBL_MIN;
+  return ldexp(mant, e);
+}
+
+/* Brent's zero finder over [a, b] on the determinant of `block` -- det(H)
+** of Part 5 when useH (only where no pole lies in [a, b]), else the
+** pole-free determinant of Part 4 -- whose values fa, fb (scaled by 2^-e0)
+** have opposite signs.  Stops when the bracket is below 4 eps |x| + tol_abs. */
+static double brent_det(solver *s, int block, int useH, double a, double b, double fa, double fb,
+                        int e0, double tol_abs)
+{
+  double c = a, fc = fa, d = b - a, e = d;
+  int it;
+  for (it = 0; it < 200; it++) {
+    double tol, m, p, q, r, ss;
+    clu_det dt;
+    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) { c = a; fc = fa; d = e = b - a; }
+    if (fabs(fc) < fabs(fb)) { a = b; b = c; c = a; fa = fb; fb = fc; fc = fa; }
+    tol = 2.0 * DBL_EPSILON * fabs(b) + 0.5 * tol_abs;
+    m = 0.5 * (c - b);
+    if (fabs(m) <= tol || fb == 0.0) return b;
+    if (fabs(e) >= tol && fabs(fa) > fabs(fb)) {
+      ss = fb / fa;
+      if (a == c) { p = 2.0 * m * ss; q = 1.0 - ss; }
+      else {
+        q = fa / fc; r = fb / fc;
+        p = ss * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0));
+        q = (q - 1.0) * (r - 1.0) * (ss - 1.0);
+      }
+      if (p > 0) q = -q; else p = -p;
+      if (2.0 * p < 3.0 * m * q - fabs(tol * q) && p < fabs(0.5 * e * q)) { e = d; d = p / q; }
+      else { d = m; e = m; }
+    } else { d = m; e = m; }
+    a = b; fa = fb;
+    b += (fabs(d) > tol) ? d : (m > 0 ? tol : -tol);
+    if (useH) {
+      int J0;
+      rsy_det h = form_det(s, b, block, &J0);
+      fb = det_value(h.mant, h.exp2, e0);
+    } else {
+      dt = form_det_free(s, b, block);
+      fb = det_value(dt.mant.re, dt.exp2, e0);
+    }
+  }
+  return b;
+}
+
+/* polish_root: the single root of `block` in [a, b] (the eigenvalue count
+** rises by exactly one across it) to full precision in *root.  det(H) is
+** used when the clamped count J0 is the same at both ends (no pole in
+** between: det(H) then changes sign only at the root), the pole-free
+** determinant of Part 4 otherwise -- but only when use_unreduced, since
+** det(H) is cheaper and a few more bisections on the count usually push
+** the poles out of the bracket.  Returns 1 with *root set, 0 if no
+** determinant changes sign (the caller then bisects on the count), -1 if a
+** pole is inside and !use_unreduced. */
+static int polish_root(solver *s, int block, double a, double b, double tol_abs, int use_unreduced, double *root)
+{
+  int Ja, Jb;
+  rsy_det ha = form_det(s, a, block, &Ja), hb = form_det(s, b, block, &Jb);
+  clu_det da, db;
+  double fa, fb;
+  if (Ja == Jb && ha.mant != 0.0 && hb.mant != 0.0 && (ha.mant < 0) != (hb.mant < 0)) {
+    fa = det_value(ha.mant, ha.exp2, hb.exp2);
+    fb = det_value(hb.mant, hb.exp2, hb.exp2);
+    *root = brent_det(s, block, 1, a, b, fa, fb, hb.exp2, tol_abs);
+    return 1;
+  }
+  if (Ja != Jb && !use_unreduced) return -1;
+  if (!s->f.det_free) return 0;  /* no pole-free determinant (Part 10's formulation): bisect on the count */
+  da = form_det_free(s, a, block);
+  db = form_det_free(s, b, block);
+  fa = det_value(da.mant.re, da.exp2, db.exp2);
+  fb = det_value(db.mant.re, db.exp2, db.exp2);
+  if ((fa < 0 && fb > 0) || (fa > 0 && fb < 0)) {
+    *root = brent_det(s, block, 0, a, b, fa, fb, db.exp2, tol_abs);
+    return 1;
+  }
+  if (fa == 0.0 && a > 0.0) { *root = a; return 1; }
+  if (fb == 0.0) { *root = b; return 1; }
+  return 0;
+}
+
+/* The stopping width for an interval near om. */
+static double width_tol(double om, double tol_abs) { return 4.0 * DBL_EPSILON * om + tol_abs; }
+
+typedef struct { double a, b; int na, nb, extra; } ivl;
+
+/* Bisections past isolation allowed to move poles out of a root's bracket. */
+#define SHW_POLE_SPLITS 10
+
+/* Count method for one block: appends the roots in [0, om_max) to L (as
+** angular frequencies).  Returns SHW_OK, SHW_ENUMERIC or SHW_ENOMEM. */
+static int roots_count_block(solver *s, int block, double om_max, char parity, rootlist *L,
+                             char *err)
+{
+  double tol_abs = 1e-15 * om_max;
+  int ntop, z0, i, rc, sp = 0, cap = 64;
+  ivl *stack;
+  ww_count(s, 0.0, block, &i, &z0);
+  for (i = 0; i < z0; i++)
+    if ((rc = rootlist_push(L, 0.0, parity)) != SHW_OK) return fail(err, rc, "out of memory");
+  ww_count(s, om_max, block, &ntop, NULL);
+  if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
+  if (ntop > SHW_MAXROOTS)
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower fmax)",
+                om_max / (2 * PI), ntop, SHW_MAXROOTS);
+  stack = malloc(sizeof(ivl) * cap);
+  if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
+  stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; stack[sp].extra = 0; sp++;
+  while (sp > 0) {
+    ivl v = stack[--sp];
+    int m = v.nb - v.na;
+    if (m <= 0) continue;
+    if (v.b - v.a <= width_tol(v.b, tol_abs)) {      /* degenerate: m equal roots */
+      for (i = 0; i < m; i++)
+        if ((rc = rootlist_push(L, 0.5 * (v.a + v.b), parity)) != SHW_OK) goto oom;
+      continue;
+    }
+    if (m == 1) {
+      double r;
+      if (polish_root(s, block, v.a, v.b, tol_abs, v.extra >= SHW_POLE_SPLITS, &r) == 1) {
+        if ((rc = rootlist_push(L, r, parity)) != SHW_OK) goto oom;
+        continue;
+      }
+      v.extra++; /* a pole inside, or no sign change seen: bisect on the count */
+    }
+    {
+      double mid = 0.5 * (v.a + v.b);
+      int nm;
+      ww_count(s, mid, block, &nm, NULL);
+      if (nm < v.na || nm > v.nb) {
+        free(stack);
+        return fail(err, SHW_ENUMERIC,
+                    "eigenvalue count not monotone near f = %.6g Hz (N too large for double precision?)",
+                    mid / (2 * PI));
+      }
+      if (sp + 2 > cap) {
+        ivl *ns = realloc(stack, sizeof(ivl) * cap * 2);
+        if (!ns) goto oom;
+        stack = ns;
+        cap *= 2;
+      }
+      /* push the right half first so that the left one is done first */
+      stack[sp].a = mid; stack[sp].b = v.b; stack[sp].na = nm; stack[sp].nb = v.nb; stack[sp].extra = v.extra; sp++;
+      stack[sp].a = v.a; stack[sp].b = mid; stack[sp].na = v.na; stack[sp].nb = nm; stack[sp].extra = v.extra; sp++;
+    }
+  }
+  free(stack);
+  return SHW_OK;
+oom:
+  free(stack);
+  return fail(err, SHW_ENOMEM, "out of memory");
+}
+
+/* The sign of the real part of the unreduced determinant (0 when zero). */
+static int det_sign(solver *s, double om, int block)
+{
+  clu_det d = form_det_free(s, om, block);
+  return (d.mant.re > 0) - (d.mant.re < 0);
+}
+
+/* Scan method for one block: the paper's scan-and-bisect on the unreduced
+** determinant with step dom. */
+static int roots_scan_block(solver *s, int block, double om_max, double dom, char parity,
+                            rootlist *L, char *err)
+{
+  double tol_abs = 1e-15 * om_max, a = 0.0;
+  int sa = det_sign(s, 0.0, block), rc;
+  long i, nstep = (long)ceil(om_max / dom);
+  if (sa == 0 && (rc = rootlist_push(L, 0.0, parity)) != SHW_OK)
+    return fail(err, rc, "out of memory");
+  for (i = 1; i <= nstep; i++) {
+    double b = (i == nstep) ? om_max : i * dom;
+    int sb = det_sign(s, b, block);
+    if (sb == 0 && b < om_max) {
+      if ((rc = rootlist_push(L, b, parity)) != SHW_OK) return fail(err, rc, "out of memory");
+    } else if (sa != 0 && sb != 0 && sa != sb) {
+      double lo = a, hi = b;
+      int slo = sa;
+      while (hi - lo > width_tol(hi, tol_abs)) {
+        double mid = 0.5 * (lo + hi);
+        int sm = det_sign(s, mid, block);
+        if (sm == 0) { lo = hi = mid; break; }
+        if (sm == slo) lo = mid; else hi = mid;
+      }
+      if ((rc = rootlist_push(L, 0.5 * (lo + hi), parity)) != SHW_OK)
+        return fail(err, rc, "out of memory");
+    }
+    a = b;
+    sa = sb;
+  }
+  return SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 7. The flat plate (Eq. 18)                                        */
+/* ====================================================================== */
+/*
+** Without stubs X = 0 and each order decouples: k1 sin(2 k1 h) = 0, so
+** k1 = m pi / (2h), m = 0, 1, 2, ..., i.e. (omega/c)^2 = k2^2 + (m pi/2h)^2,
+** the paper's Eq. (18) written for the frequency.
+*/
+
+static int cmp_root(const void *pa, const void *pb)
+{
+  const shw_root *a = pa, *b = pb;
+  if (a->f < b->f) return -1;
+  if (a->f > b->f) return 1;
+  return (a->parity > b->parity) - (a->parity < b->parity);
+}
+
+int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots,
+                   int *nroots, char *err)
+{
+  rootlist L = {0, 0, NULL};
+  int g, m, rc;
+  double cs, k;
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  cs = sqrt(c->mu / c->rho);
+  k = K * PI / c->l;
+  for (g = -o->N; g <= o->N; g++) {
+    double k2 = k + 2.0 * PI * g / c->l;
+    for (m = 0;; m++) {
+      double km = m * PI / (2.0 * c->h), f = cs * sqrt(k2 * k2 + km * km) / (2.0 * PI); /* Eq. (18) */
+      if (f >= o->fmax) break;
+      if (rootlist_push(&L, f, (m & 1) ? 'A' : 'S') != SHW_OK) {
+        free(L.r);
+        return fail(err, SHW_ENOMEM, "out of memory");
+      }
+    }
+  }
+  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+  *roots = L.r;
+  *nroots = L.n;
+  return SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 8. The public entry points                                        */
+/* ====================================================================== */
+
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err);
+
+/* The count method for one block, through the guesses of its parity first. */
+static int roots_block_guided(solver *s, int block, double om_max, char parity, const shw_root *guess, int nguess,
+                              double rel, rootlist *L, char *err)
+{
+  if (guess && nguess > 0) {
+    double *g = malloc(sizeof(double) * nguess);
+    int i, n = 0, r;
+    if (!g) return fail(err, SHW_ENOMEM, "out of memory");
+    for (i = 0; i < nguess; i++)
+      if (guess[i].parity == parity && 2.0 * PI * guess[i].f < om_max) g[n++] = 2.0 * PI * guess[i].f;
+    r = roots_warm(s, block, om_max, parity, g, n, rel, L, err);
+    free(g);
+    if (r != 0) return r > 0 ? SHW_OK : SHW_ENOMEM;
+  }
+  return roots_count_block(s, block, om_max, parity, L, err);
+}
+
+/* roots_warm: the roots of `block` in [0, om_max) when they lie one each in
+** brackets [g (1 - rel), g (1 + rel)] around the guesses g[0..ng-1]
+** (ascending, angular frequencies; e.g. the roots of a coarser truncation):
+** accepted only if the count is exactly i at the bottom and i + 1 at the top
+** of bracket i and ng at om_max -- then no root is missed or doubled, as
+** between brackets the count does not change.  Returns 1 with the roots
+** appended to L, 0 when the guesses do not fit (L unchanged: the caller
+** falls back on roots_count_block), or -1 with err set. */
+static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
+                      rootlist *L, char *err)
+{
+  int i, c0, z0, ctop, n0 = L->n;
+  ww_count(s, 0.0, block, &c0, &z0);
+  ww_count(s, om_max, block, &ctop, NULL);
+  if (ctop != ng) return 0;
+  for (i = 0; i < ng; i++) {
+    double a = g[i] * (1.0 - rel), b = g[i] * (1.0 + rel), r;
+    int ca, cb, ok;
+    if (g[i] == 0.0) {  /* a root at zero frequency: the count's own */
+      if (i >= z0) { L->n = n0; return 0; }
+      if (rootlist_push(L, 0.0, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+      continue;
+    }
+    if (b >= om_max || (i + 1 < ng && b >= g[i + 1] * (1.0 - rel))) { L->n = n0; return 0; }
+    ww_count(s, a, block, &ca, NULL);
+    ww_count(s, b, block, &cb, NULL);
+    ok = ca == i && cb == i + 1 && polish_root(s, block, a, b, 1e-15 * om_max, 1, &r) == 1;
+    if (!ok) { L->n = n0; return 0; }
+    if (rootlist_push(L, r, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
+  }
+  return 1;
+}
+
+/* roots_guided: shw_roots, with guesses (previous roots in Hz with their
+** parities, may be NULL) tried first for each block through roots_warm. */
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
+
+int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
+              shw_info *info, char *err)
+{
+  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, err);
+}
+
+static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
+{
+  solver s;
+  rootlist L = {0, 0, NULL};
+  int rc, i;
+  double om_max, dom = 0.0;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  om_max = 2.0 * PI * o->fmax;
+  if (o->method == SHW_METHOD_SCAN) {
+    double df = o->df > 0.0 ? o->df : o->fmax / 2000.0;
+    dom = 2.0 * PI * df;
+    if (o->fmax / df > 1e8) {
+      solver_free(&s);
+      return fail(err, SHW_EINPUT, "df must be at least fmax/1e8 = %g Hz", o->fmax / 1e8);
+    }
+  }
+  if (s.sym) {
+    int blocks[2] = {BLOCK_S, BLOCK_A};
+    char par[2] = {'S', 'A'};
+    for (i = 0; i < 2 && rc == SHW_OK; i++)
+      rc = (o->method == SHW_METHOD_SCAN)
+               ? roots_scan_block(&s, blocks[i], om_max, dom, par[i], &L, err)
+               : roots_block_guided(&s, blocks[i], om_max, par[i], guess, nguess, rel, &L, err);
+  } else {
+    rc = (o->method == SHW_METHOD_SCAN)
+             ? roots_scan_block(&s, BLOCK_FULL, om_max, dom, '-', &L, err)
+             : roots_block_guided(&s, BLOCK_FULL, om_max, '-', guess, nguess, rel, &L, err);
+  }
+  if (rc != SHW_OK) {
+    free(L.r);
+    solver_free(&s);
+    return rc;
+  }
+  for (i = 0; i < L.n; i++) {
+    L.r[i].f /= 2.0 * PI;
+    if (!(L.r[i].f >= 0.0 && L.r[i].f < o->fmax)) {  /* never print a NaN */
+      double bad = L.r[i].f;
+      free(L.r);
+      solver_free(&s);
+      return fail(err, SHW_ENUMERIC, "root finder produced f = %g Hz outside [0, fmax)", bad);
+    }
+  }
+  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
+  if (info) {
+    info->nevals = (int)s.nevals;
+    info->df = dom / (2.0 * PI);
+    info->N = o->N;
+  }
+  solver_free(&s);
+  *roots = L.r;
+  *nroots = L.n;
+  return SHW_OK;
+}
+
+int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *count, char *err)
+{
+  solver s;
+  int rc, n, z;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if (!(f >= 0.0 && f <= DBL_MAX)) {
+    solver_free(&s);
+    return fail(err, SHW_EINPUT, "f must be a finite number >= 0 [Hz]");
+  }
+  if (f == 0.0) {
+    *count = 0;
+  } else if (s.sym) {
+    ww_count(&s, 2 * PI * f, BLOCK_S, &n, NULL);
+    ww_count(&s, 2 * PI * f, BLOCK_A, &z, NULL);
+    *count = n + z;
+  } else {
+    ww_count(&s, 2 * PI * f, BLOCK_FULL, &n, NULL);
+    *count = n;
+  }
+  solver_free(&s);
+  return SHW_OK;
+}
+
+int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
+            double *mant, double *mant_im, int *exp2, char *err)
+{
+  solver s;
+  clu_det d;
+  int rc;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if (block < 0 || block > 2 || (block != BLOCK_FULL && !s.sym)) {
+    solver_free(&s);
+    return fail(err, SHW_EINPUT, "block must be 0, or 1 or 2 for a mirror-symmetric cell");
+  }
+  d = unreduced_det(&s, 2.0 * PI * f, block);
+  *mant = d.mant.re;
+  if (mant_im) *mant_im = d.mant.im;
+  *exp2 = d.exp2;
+  solver_free(&s);
+  return SHW_OK;
+}
+
+/* ====================================================================== */
+/* Part 8b. Band structure: one band at a time, band gaps, mode shapes    */
+/*          (the paper's Figs. 2-4)                                       */
+/* ====================================================================== */
+
+/* The blocks of a cell: S and A for a mirror-symmetric cell, else FULL.  */
+static int cell_blocks(const solver *s, int *blocks, char *par)
+{
+  if (s->sym) {
+    blocks[0] = BLOCK_S; par[0] = 'S';
+    blocks[1] = BLOCK_A; par[1] = 'A';
+    return 2;
+  }
+  blocks[0] = BLOCK_FULL; par[0] = '-';
+  return 1;
+}
+
+/* Counts over all blocks at om; cnt[b] (out) per block, returns the sum. */
+static int total_count(solver *s, double om, const int *blocks, int nb, int *cnt, int *zer)
+{
+  int b, t = 0;
+  for (b = 0; b < nb; b++) {
+    ww_count(s, om, blocks[b], &cnt[b], zer ? &zer[b] : NULL);
+    t += cnt[b];
+  }
+  return t;
+}
+
+/* solver_nth_root: the band-th eigenfrequency (1-based, ascending over all
+** blocks, or over block number `only` of cell_blocks() alone when
+** only >= 0) below om_hi, as an angular frequency in *om, with its parity.
+** Isolated by bisection on the eigenvalue count, polished by Brent
+** (polish_root: on det(H) when no pole is in the bracket, else on the
+** matched determinant of its block).  Returns SHW_OK, SHW_EINPUT when fewer
+** than `band` roots lie below om_hi, or SHW_ENUMERIC. */
+static int solver_nth_root(solver *s, int band, double om_hi, int only, double *om, char *parity, char *err)
+{
+  int blocks[2], cl[2], ch[2], cm[2], z0[2], nb, b, tl, th;
+  char par[2];
+  double lo = 0.0, hi = om_hi, tol_abs = 1e-15 * om_hi;
+  nb = cell_blocks(s, blocks, par);
+  if (only >= 0 && only < nb) {  /* one block alone */
+    blocks[0] = blocks[only];
+    par[0] = par[only];
+    nb = 1;
+  }
+  (void)total_count(s, 0.0, blocks, nb, cl, z0);
+  tl = 0;
+  for (b = 0; b < nb; b++) { cl[b] = z0[b]; tl += z0[b]; } /* roots at f = 0 */
+  if (band <= tl) {           /* a root at exactly zero frequency */
+    for (b = 0; b < nb && band > z0[b]; b++) band -= z0[b];
+    *om = 0.0;
+    *parity = par[b < nb ? b : 0];
+    return SHW_OK;
+  }
+  th = total_count(s, hi, blocks, nb, ch, NULL);
+  if (th > SHW_MAXROOTS)  /* issue 14: counts saturate (SHW_COUNT_CAP) far above this */
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: more than %d roots below it (lower --fmax)", om_hi / (2 * PI), SHW_MAXROOTS);
+  if (th < band)
+    return fail(err, SHW_EINPUT, "band %d: only %d roots below fmax = %g Hz", band, th, om_hi / (2 * PI));
+  while (th - tl > 1 && hi - lo > width_tol(hi, tol_abs)) {
+    double mid = 0.5 * (lo + hi);
+    int tm = total_count(s, mid, blocks, nb, cm, NULL);
+    if (tm < tl || tm > th)
+      return fail(err, SHW_ENUMERIC, "eigenvalue count not monotone near f = %.6g Hz", mid / (2 * PI));
+    if (tm >= band) { hi = mid; th = tm; memcpy(ch, cm, sizeof cm); }
+    else { lo = mid; tl = tm; memcpy(cl, cm, sizeof cm); }
+  }
+  if (th - tl > 1) {          /* degenerate: assign parities in block order */
+    int j = band - tl;
+    for (b = 0; b < nb && j > ch[b] - cl[b]; b++) j -= ch[b] - cl[b];
+    *om = 0.5 * (lo + hi);
+    *parity = par[b < nb ? b : nb - 1];
+    return SHW_OK;
+  }
+  for (b = 0; b < nb && ch[b] == cl[b]; b++) ;
+  if (b == nb) return fail(err, SHW_ENUMERIC, "lost the bracket of band %d", band);
+  *parity = par[b];
+  {  /* polish; bisect on the count to move poles out of the bracket, or when no sign change is seen */
+    int c0 = cl[b], extra = 0, r;
+    while ((r = polish_root(s, blocks[b], lo, hi, tol_abs, extra >= SHW_POLE_SPLITS, om)) != 1 &&
+           hi - lo > width_tol(hi, tol_abs)) {
+      double mid = 0.5 * (lo + hi);
+      int cmid;
+      ww_count(s, mid, blocks[b], &cmid, NULL);
+      if (cmid > c0) hi = mid; else lo = mid;
+      extra++;
+    }
+    if (r != 1) *om = 0.5 * (lo + hi);
+  }
+  return SHW_OK;
+}
+
+int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
+                  char *err)
+{
+  solver s;
+  int rc;
+  double om;
+  char p;
+  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err);
+  solver_free(&s);
+  if (rc != SHW_OK) return rc;
+  *f = om / (2.0 * PI);
+  if (parity) *parity = p;
+  return SHW_OK;
+}
+
+/* Band i's frequency at K, or a status code. */
+static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
+{
+  return shw_band_freq(c, K, o, band, f, NULL, err);
+}
+
+/* Golden-section search for the extremum of band i over K in [ka, kb]
+** (sgn = +1 maximum, -1 minimum), starting from the grid's best value
+** fbest at kbest; returns the refined extreme frequency in *fext. */
+static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
+                         double fbest, double *fext, char *err)
+{
+  const double gr = 0.6180339887498949;
+  double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
+  int it, rc;
+  if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+  if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+  for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
+    if (sgn * f1 > sgn * f2) {
+      kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
+      if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+    } else {
+      ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
+      if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+    }
+    if (sgn * f1 > sgn * best) best = f1;
+    if (sgn * f2 > sgn * best) best = f2;
+  }
+  *fext = best;
+  return SHW_OK;
+}
+
+/* The relative width below which two band edges are taken to touch. */
+#define SHW_GAP_MIN 1e-7
+
+/* shw_gaps looks for roots up to this multiple of fmax: a band that dips
+** below fmax may rise above it elsewhere in the zone, and the gap above it
+** is only known once the whole band is.  The margin is a choice, not a
+** bound: a band wider than 0.5 fmax would be cut. */
+#define GAPS_FMAX_MARGIN 1.5
+
+int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
+             int *ngaps, char *err)
+{
+  shw_opts oe = *o;
+  shw_root **r = NULL;
+  int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
+  shw_gap *G = NULL;
+  if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
+  if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
+  oe.fmax = GAPS_FMAX_MARGIN * o->fmax;  /* so that the band above the last gap is whole */
+  r = calloc(kpts, sizeof *r);
+  n = calloc(kpts, sizeof *n);
+  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {
+    rc = shw_roots(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, &r[j], &n[j], NULL, err);
+    if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
+  }
+  for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
+    double fmaxi = -1.0, fmini = DBL_MAX;
+    int jmax = 0, jmin = 0;
+    for (j = 0; j < kpts; j++) {
+      if (r[j][i - 1].f > fmaxi) { fmaxi = r[j][i - 1].f; jmax = j; }
+      if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
+    }
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    {  /* refine both edges between the neighbouring grid points */
+      double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
+      rc = band_extremum(c, &oe, i, fmax(kmin, kmin + (jmax - 1) * dk), fmin(kmax, kmin + (jmax + 1) * dk), +1,
+                         fmaxi, &lo, err);
+      if (rc == SHW_OK)
+        rc = band_extremum(c, &oe, i + 1, fmax(kmin, kmin + (jmin - 1) * dk), fmin(kmax, kmin + (jmin + 1) * dk),
+                           -1, fmini, &hi, err);
+      if (rc != SHW_OK) break;
+      if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+      if (ng == cap) {
+        shw_gap *t = realloc(G, sizeof(shw_gap) * (cap ? 2 * cap : 8));
+        if (!t) { rc = fail(err, SHW_ENOMEM, "out of memory"); break; }
+        G = t;
+        cap = cap ? 2 * cap : 8;
+      }
+      G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i;
+      ng++;
+    }
+  }
+  for (j = 0; j < kpts; j++) free(r[j]);
+  free(r); free(n);
+  if (rc != SHW_OK) { free(G); return rc; }
+  *gaps = G;
+  *ngaps = ng;
+  return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Mode shapes: the null vector of the matched system                     */
+/* ---------------------------------------------------------------------- */
+
+struct shw_mode {
+  shw_cell c;
+  double k, om, cs;
+  int N, ng, ns, up, dn, block;
+  char parity;
+  double f;
+  double *k2;
+  cx *a, *b, *C, *D;  /* a_g, b_g (scaled basis of Part 2), C_n, D_m */
+  cx phase;           /* normalisation factor applied to every value */
+};
+
+void shw_mode_free(shw_mode *m)
+{
+  if (!m) return;
+  free(m->k2); free(m->a); free(m->b); free(m->C); free(m->D);
+  free(m);
+}
+
+/* Plate basis functions of one order at x1, with the scaling of Part 2:
+** C(x1), S(x1) and their x1-derivatives. */
+static void plate_basis(double z, double h, double x1, double *C, double *S, double *dC, double *dS)
+{
+  if (z > 0.0) {
+    double k1 = sqrt(z);
+    *C = cos(k1 * x1); *S = sin(k1 * x1) / k1;      /* Eq. (2) */
+    *dC = -k1 * sin(k1 * x1); *dS = cos(k1 * x1);   /* Eq. (3) over mu */
+  } else if (z == 0.0) {
+    *C = 1.0; *S = x1; *dC = 0.0; *dS = 1.0;
+  } else {  /* cosh, sinh/kappa times exp(-kappa h), without overflow */
+    double kap = sqrt(-z), ep = exp(kap * (x1 - h)), em = exp(-kap * (x1 + h));
+    *C = 0.5 * (ep + em); *S = 0.5 * (ep - em) / kap;
+    *dC = 0.5 * kap * (ep - em); *dS = 0.5 * (ep + em);
+  }
+}
+
+/* Stub mode profile along x1 at distance s = (top - x1) from the free top,
+** scaled as in Part 2 (divided by cosh(kappa d) when evanescent), and its
+** derivative with respect to s. */
+static void stub_profile(double q2, double d, double s, double *v, double *dv)
+{
+  if (q2 > 0.0) {
+    double q = sqrt(q2);
+    *v = cos(q * s); *dv = -q * sin(q * s);  /* Eq. (4), Eq. (5); Eq. (6), Eq. (7) over mu */
+  } else if (q2 == 0.0) {
+    *v = 1.0; *dv = 0.0;
+  } else {
+    double kap = sqrt(-q2), e = exp(-kap * (d - s)), den = 1.0 + exp(-2.0 * kap * d);
+    double e2 = exp(-2.0 * kap * s);
+    *v = e * (1.0 + e2) / den; *dv = kap * e * (1.0 - e2) / den;
+  }
+}
+
+/* The plate field and its x1-derivative at (x1, x2), unnormalised. */
+static void mode_plate(const shw_mode *m, double x1, double x2, cx *u, cx *du1)
+{
+  int g;
+  double k0sq = (m->om / m->cs) * (m->om / m->cs);
+  *u = cx_make(0, 0);
+  *du1 = cx_make(0, 0);
+  for (g = 0; g < m->ng; g++) {
+    double C, S, dC, dS;
+    cx e = cx_make(cos(m->k2[g] * x2), sin(m->k2[g] * x2)), v, dv;
+    plate_basis(k0sq - m->k2[g] * m->k2[g], m->c.h, x1, &C, &S, &dC, &dS);
+    v = cx_add(cx_scale(m->a[g], C), cx_scale(m->b[g], S));
+    dv = cx_add(cx_scale(m->a[g], dC), cx_scale(m->b[g], dS));
+    *u = cx_add(*u, cx_mul(v, e));
+    *du1 = cx_add(*du1, cx_mul(dv, e));
+  }
+}
+
+/* The stub field (upper if up, else lower) and its x1-derivative at
+** (x1, x2), unnormalised; zero when that stub is absent. */
+static void mode_stub(const shw_mode *m, int up, double x1, double x2, cx *u, cx *du1)
+{
+  int n;
+  double w = up ? m->c.w_up : m->c.w_down, d = up ? m->c.d_up : m->c.d_down;
+  double k0sq = (m->om / m->cs) * (m->om / m->cs), s = up ? m->c.h + d - x1 : m->c.h + d + x1;
+  const cx *A = up ? m->C : m->D;
+  *u = cx_make(0, 0);
+  *du1 = cx_make(0, 0);
+  if (!(up ? m->up : m->dn)) return;
+  for (n = 0; n < m->ns; n++) {
+    double al = n * PI / w, v, dv, cw = cos(al * (x2 + 0.5 * w));
+    stub_profile(k0sq - al * al, d, s, &v, &dv);
+    *u = cx_add(*u, cx_scale(A[n], v * cw));
+    *du1 = cx_add(*du1, cx_scale(A[n], (up ? -dv : dv) * cw));  /* ds/dx1 = -1 (up, Eq. (6)), +1 (down, Eq. (7)) */
+  }
+}
+
+/* Which region holds (x1, x2): 0 plate, 1 upper stub, 2 lower stub, -1 none
+** (x2 is taken in the cell, -l/2 <= x2 <= l/2). */
+static int mode_region(const shw_mode *m, double x1, double x2)
+{
+  const shw_cell *c = &m->c;
+  if (fabs(x1) <= c->h) return 0;
+  if (m->up && x1 > c->h && x1 <= c->h + c->d_up && fabs(x2) <= 0.5 * c->w_up) return 1;
+  if (m->dn && x1 < -c->h && x1 >= -c->h - c->d_down && fabs(x2) <= 0.5 * c->w_down) return 2;
+  return -1;
+}
+
+/* The mode's displacement u(x1, x2) (the phase-normalised field) by the
+** expansion of region reg (0 the plate, 1 the upper stub, 2 the lower one,
+** as mode_region numbers them), wherever (x1, x2) lies: inside that region
+** the field, outside it the expansion's analytic continuation. */
+static void mode_eval_region(const shw_mode *m, int reg, double x1, double x2, double *re, double *im)
+{
+  cx u, du;
+  if (reg == 0) mode_plate(m, x1, x2, &u, &du);
+  else mode_stub(m, reg == 1, x1, x2, &u, &du);
+  u = cx_mul(u, m->phase);
+  *re = u.re;
+  *im = u.im;
+}
+
+int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
+{
+  int reg = mode_region(m, x1, x2);
+  if (reg < 0) { *re = *im = 0.0; return 0; }
+  mode_eval_region(m, reg, x1, x2, re, im);
+  return 1;
+}
+
+double shw_mode_freq(const shw_mode *m) { return m->f; }
+char shw_mode_parity(const shw_mode *m) { return m->parity; }
+
+/* paper_mode: the mode's fields at its root om (the paper's formulation's
+** mode, ctx the solver): the null vector of Part 4's matched system of
+** block m->block by inverse iteration, unpacked into m->k2, a, b, C, D
+** (sizes m->ng, m->ns).  SHW_OK, SHW_ENOMEM or SHW_ENUMERIC; what it
+** allocated belongs to m either way. */
+static int paper_mode(void *ctx, shw_mode *m, double om, char *err)
+{
+  solver *s = ctx;
+  int n, i, it, g;
+  cx *x;
+  m->k2 = malloc(sizeof(double) * s->ng);
+  m->a = calloc(s->ng, sizeof(cx)); m->b = calloc(s->ng, sizeof(cx));
+  m->C = calloc(s->ns, sizeof(cx)); m->D = calloc(s->ns, sizeof(cx));
+  n = unreduced_dim(s, m->block);
+  x = malloc(sizeof(cx) * n);
+  if (!m->k2 || !m->a || !m->b || !m->C || !m->D || !x) {
+    free(x);
+    return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  memcpy(m->k2, s->k2, sizeof(double) * s->ng);
+  /* inverse iteration on the (singular) matched system: two solves */
+  n = unreduced_assemble(s, om, m->block);
+  clu_factor(n, s->A, s->piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &s->A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {
+    double nrm = 0.0;
+    clu_solve(n, 1, s->A, s->piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
+      free(x);
+      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
+    }
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  /* unpack: columns [a | b | C | D] as in unreduced_assemble */
+  {
+    int ng = s->ng, col = 0;
+    if (m->block != BLOCK_A) for (g = 0; g < ng; g++) m->a[g] = x[col++];
+    if (m->block != BLOCK_S) for (g = 0; g < ng; g++) m->b[g] = x[col++];
+    if (s->up) for (i = 0; i < s->ns; i++) m->C[i] = x[col++];
+    if (m->block == BLOCK_FULL && s->dn) for (i = 0; i < s->ns; i++) m->D[i] = x[col++];
+    if (m->block == BLOCK_S && s->dn) for (i = 0; i < s->ns; i++) m->D[i] = m->C[i];
+    if (m->block == BLOCK_A && s->dn) for (i = 0; i < s->ns; i++) m->D[i] = cx_scale(m->C[i], -1.0);
+  }
+  free(x);
+  return SHW_OK;
+}
+
+/* mode_new: shw_mode_new with the block of the null vector forced to
+** `force` (BLOCK_FULL for a symmetric cell, to check parity in the tests),
+** or chosen by the root's parity when force < 0. */
+static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, int force, shw_mode **out, char *err)
+{
+  solver s;
+  shw_mode *m;
+  int rc, i, blocks[2], nb;
+  char par[2], p;
+  double om, best = 0.0;
+  cx ubest = cx_make(1, 0);
+  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err)) != SHW_OK) {
+    solver_free(&s);
+    return rc;
+  }
+  nb = cell_blocks(&s, blocks, par);
+  m = calloc(1, sizeof *m);
+  if (!m) { solver_free(&s); return fail(err, SHW_ENOMEM, "out of memory"); }
+  m->c = *c; m->k = s.k; m->om = om; m->cs = s.cs; m->N = s.N; m->ng = s.ng; m->ns = s.ns;
+  m->up = s.up; m->dn = s.dn; m->parity = p; m->f = om / (2 * PI);
+  m->block = blocks[0];
+  for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
+  if (force >= 0) m->block = force;
+  rc = s.f.mode(s.f.ctx, m, om, err);
+  solver_free(&s);
+  if (rc != SHW_OK) { shw_mode_free(m); return rc; }
+  /* normalise: max |u| = 1 on a fixed sampling grid, real and positive there */
+  m->phase = cx_make(1, 0);
+  {
+    int i1, i2, n1 = 81, n2 = 81;
+    double top = c->h + (m->up ? c->d_up : 0), bot = -c->h - (m->dn ? c->d_down : 0);
+    for (i1 = 0; i1 < n1; i1++)
+      for (i2 = 0; i2 < n2; i2++) {
+        double x1 = bot + (top - bot) * i1 / (n1 - 1.0), x2 = -0.5 * c->l + c->l * i2 / (n2 - 1.0), re, im;
+        if (shw_mode_eval(m, x1, x2, &re, &im) && hypot(re, im) > best) {
+          best = hypot(re, im);
+          ubest = cx_make(re, im);
+        }
+      }
+  }
+  if (!(best > 0.0)) { shw_mode_free(m); return fail(err, SHW_ENUMERIC, "mode shape vanishes"); }
+  m->phase = cx_scale(cx_conj(ubest), 1.0 / (best * best));
+  *out = m;
+  return SHW_OK;
+}
+
+int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band, shw_mode **out, char *err)
+{
+  return mode_new(c, K, o, band, -1, out, err);
+}
+
+/* ---------------------------------------------------------------------- */
+/* The local Bloch wave at one frequency: k and the group velocity        */
+/* ---------------------------------------------------------------------- */
+
+/* The j-th band of block `only` (-1: all bands) at K, in Hz; DBL_MAX when
+** band j lies above o->fmax there. */
+static int sband_at(const shw_cell *c, const shw_opts *o, int only, int j, double K, double *f, char *err)
+{
+  solver s;
+  int rc;
+  double om;
+  char p;
+  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  rc = solver_nth_root(&s, j, 2.0 * PI * o->fmax, only, &om, &p, err);
+  solver_free(&s);
+  *f = om / (2.0 * PI);
+  if (rc == SHW_EINPUT) { *f = DBL_MAX; rc = SHW_OK; }
+  return rc;
+}
+
+/* shw_bloch_cg samples each band at CG_NK points in K = 0..1 (16 steps of
+** 1/16: the first sign change of f_j(K) - f on this grid brackets the
+** crossing; two crossings within one step would be seen as none), and
+** differentiates with steps CG_DK and CG_DK / 2 in K, extrapolated: a
+** truncation error O(CG_DK^4) against a rounding error ~ (root precision)
+** / CG_DK, together below the 1e-8 that test_bloch_cg asks of c_g. */
+#define CG_NK 17
+#define CG_DK 1e-4
+
+int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
+                 char *err)
+{
+  enum { NK = CG_NK };
+  double fk[NK], h = CG_DK;
+  int j, i, rc, only, sym = cell_symmetric(c);
+  shw_opts oe = *o;
+  if (parity == 'S' || parity == 'A') {
+    if (!sym) return fail(err, SHW_EINPUT, "parity S or A needs a mirror-symmetric cell");
+    only = parity == 'S' ? 0 : 1;
+  } else if (parity == 0 || parity == '-') {
+    only = sym ? 0 : -1;
+  } else {
+    return fail(err, SHW_EINPUT, "parity must be 'S', 'A', '-' or 0");
+  }
+  *K = -1.0;
+  *cg = 0.0;
+  if (band) *band = 0;
+  if (!(f > 0 && f < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  oe.fmax = 1.25 * o->fmax;  /* bands that reach f may leave [0, fmax) elsewhere in the zone */
+  o = &oe;
+  for (j = 1; j <= 1000; j++) {
+    double lo = DBL_MAX, a, b, fa, fb, fmid = 0;
+    int it;
+    for (i = 0; i < NK; i++) {
+      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) return rc;
+      if (fk[i] < lo) lo = fk[i];
+    }
+    if (lo > f) return SHW_OK;  /* this band and all above start above f: a gap */
+    for (i = 0; i + 1 < NK; i++)
+      if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
+    if (i + 1 == NK) continue;  /* band j lies below f everywhere on the grid */
+    /* bisection in K on f_j(K) - f: the band is smooth between grid points */
+    a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
+    for (it = 0; it < 200 && b - a > 1e-13; it++) {
+      double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
+      if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
+      if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
+      fmid -= f;
+      if (fmid == 0) { a = b = m; break; }
+      if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+    }
+    *K = 0.5 * (a + b);
+    {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
+      double d1, d2, fp, fm, fp2, fm2;
+      if (*K + h <= 1.0 && *K - h >= 0.0) {
+        if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
+            (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
+          return rc;
+        d1 = (fp - fm) / (2 * h);
+        d2 = (fp2 - fm2) / h;
+      } else {  /* at a zone end: one-sided second-order differences */
+        double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
+        if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
+            (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
+          return rc;
+        d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
+        d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
+      }
+      /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
+      *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
+    }
+    if (band) *band = j;
+    return SHW_OK;
+  }
+  return SHW_OK;
+}
+
+/* ###################################################################### */
+/* End of Book I (the paper)                                              */
+/* ###################################################################### */
+
+/* ###################################################################### */
+/* Book II. Beyond the paper: the corner-exact basis, converged values,   */
+/*          the graded plate, pulses, complex bands, design (Parts 9-16)  */
+/* ###################################################################### */
+
+/* ====================================================================== */
+/* Part 9. Overlaps of the corner-exact mouth functions (Gegenbauer's     */
+/*          integral; fractional-order Bessel functions)                  */
+/* ====================================================================== */
+/*
+** The corner-exact formulation (Part 10) expands the traction on a stub's
+** mouth, t = 2 x2 / w in [-1, 1], in
+**     psi_n(t) = (1 - t^2)^(nu - 1/2) C_n^nu(t),   nu = 1/6 or 5/6,
+** (C_n^nu the Gegenbauer polynomials).  nu = 1/6 gives the weight
+** (1 - t^2)^(-1/3): the traction r^(-1/3) at a 270-degree corner of
+** anti-plane shear (u ~ r^(2/3) sin(2 theta / 3)); nu = 5/6 gives
+** (1 - t^2)^(+1/3), the next term r^(1/3) of the corner expansion.  Their
+** overlaps with every plane wave follow from Gegenbauer's integral
+** (DLMF 18.17.17; Watson, Bessel functions, 3.32):
+**
+**   F_n(z) = int_{-1}^{1} psi_n(t) e^{-i z t} dt
+**          = c_n (-i)^n u_n(z),   u_n(z) = J_{n+nu}(z) / z^nu,
+**   c_n    = pi 2^(1-nu) Gamma(n + 2 nu) / (n! Gamma(nu)),
+**
+** for z >= 0, and F_n(-z) = conj F_n(z) (psi_n is real).  u_n is entire in
+** z (u_n(0) = 2^-nu / Gamma(1 + nu) for n = 0, 0 otherwise) and decays as
+** z^(-1/2 - nu): the overlaps fall algebraically, which is what Part 10's
+** tail sums exploit.
+**
+** J_mu(z), mu = n + nu, is computed three ways, each where it is accurate
+** to a few units of the last place:
+**   z <= 2: the power series (terms fall at once, no cancellation);
+**   z >= zA(mu) = max(25, mu^2/2 + 10): Hankel's asymptotic expansion,
+**     J_mu = sqrt(2/(pi z)) Re(e^{i chi} sum_k i^k a_k(mu) z^-k),
+**     chi = z - (mu/2 + 1/4) pi, a_k = prod_{j<=k} (4 mu^2 - (2j-1)^2) / (k! 8^k)
+**     (DLMF 10.17.3), summed until a term is below 1e-17;
+**   otherwise: Miller's backward recurrence J_{mu-1} = (2 mu / z) J_mu -
+**     J_{mu+1} from an order far above z, normalised by
+**     (z/2)^nu = sum_k (nu + 2k) Gamma(nu + k) / k! J_{nu+2k}(z) (DLMF 10.23.15).
+*/
+
+#define EDGE_HANKEL_TERMS 60   /* most terms of Hankel's expansion (it stops far earlier) */
+#define EDGE_NMAX 64           /* highest degree n of a mouth function */
+/* Miller's starting order stays below this: z < hankel_from(EDGE_NMAX + 1) = 2122 there. */
+#define EDGE_MILLER_MAX 4096
+
+/* zA(mu): where Hankel's expansion reaches double precision for order mu. */
+static double hankel_from(double mu) { return fmax(25.0, 0.5 * mu * mu + 10.0); }
+
+/* a_k(mu) of Hankel's expansion for k = 0..kmax-1 into a[]; returns the
+** number of terms needed at z (the first below 1e-17 ends the series). */
+static int hankel_coef(double mu, double z, double *a, int kmax)
+{
+  double m4 = 4.0 * mu * mu, zk = 1.0;
+  int k;
+  a[0] = 1.0;
+  for (k = 1; k < kmax; k++) {
+    a[k] = a[k - 1] * (m4 - (2.0 * k - 1.0) * (2.0 * k - 1.0)) / (8.0 * k);
+    zk /= z;
+    if (fabs(a[k]) * zk < 1e-17) return k + 1;
+  }
+  return kmax;
+}
+
+/* J_mu(z) for z >= hankel_from(mu), by Hankel's expansion. */
+static double bessel_hankel(double mu, double z)
+{
+  double a[EDGE_HANKEL_TERMS], P = 0.0, Q = 0.0, zk = 1.0, chi;
+  int k, n = hankel_coef(mu, z, a, EDGE_HANKEL_TERMS);
+  for (k = 0; k < n; k++, zk /= z) {  /* P + i Q = sum i^k a_k z^-k */
+    double t = a[k] * zk;
+    switch (k & 3) {
+    case 0: P += t; break;
+    case 1: Q += t; break;
+    case 2: P -= t; break;
+    default: Q -= t; break;
+    }
+  }
+  chi = z - (0.5 * mu + 0.25) * PI;
+  return sqrt(2.0 / (PI * z)) * (P * cos(chi) - Q * sin(chi));
+}
+
+/* edge_u: u[n] = J_{n+nu}(z) / z^nu for n = 0..nmax (<= EDGE_NMAX), 0 < nu < 1, z >= 0. */
+static void edge_u(double nu, int nmax, double z, double *u)
+{
+  int n;
+  if (z <= 2.0) {  /* power series: u_n = (z/2)^n 2^-nu sum_k (-z^2/4)^k / (k! Gamma(n+nu+k+1)) */
+    double q = -0.25 * z * z, zn = pow(2.0, -nu);
+    for (n = 0; n <= nmax; n++, zn *= 0.5 * z) {
+      double t = 1.0 / tgamma(n + nu + 1.0), s = t;
+      int k;
+      for (k = 1; k < 60 && fabs(t) > 1e-18 * fabs(s); k++) {
+        t *= q / (k * (n + nu + k));
+        s += t;
+      }
+      u[n] = zn * s;
+    }
+    return;
+  }
+  {
+    double zpow = pow(z, -nu);
+    int nmiller = -1;
+    for (n = nmax; n >= 0; n--)  /* orders high enough for Hankel, the rest by recurrence */
+      if (z >= hankel_from(n + nu)) u[n] = bessel_hankel(n + nu, z) * zpow;
+      else { nmiller = n; break; }
+    if (nmiller >= 0) {
+      int M = (int)ceil(fmax((double)nmiller, z) + 11.0 * cbrt(z) + 20.0), m;
+      double jp1 = 0.0, j = 1e-300, sum = 0.0, r;
+      /* r_k = Gamma(nu + k) / k! for the normalisation, k = M/2 down to 0: go up once */
+      double rk[EDGE_MILLER_MAX / 2 + 2], keep[EDGE_NMAX + 1];
+      rk[0] = tgamma(nu);
+      for (m = 1; m <= M / 2 + 1; m++) rk[m] = rk[m - 1] * (nu + m - 1.0) / m;
+      for (m = M; m >= 0; m--) {  /* j = J_{nu+m} (unnormalised) */
+        if (m <= nmiller) keep[m] = j;
+        if ((m & 1) == 0) sum += (nu + m) * rk[m / 2] * j;
+        if (m > 0) {
+          double jm1 = 2.0 * (nu + m) / z * j - jp1;
+          jp1 = j;
+          j = jm1;
+          if (fabs(j) > 1e250) {  /* rescale everything kept so far */
+            int i;
+            j *= 1e-250; jp1 *= 1e-250; sum *= 1e-250;
+            for (i = m; i <= nmiller; i++) keep[i] *= 1e-250;
+          }
+        }
+      }
+      r = pow(0.5 * z, nu) / sum * zpow;
+      for (n = 0; n <= nmiller; n++) u[n] = keep[n] * r;
+    }
+  }
+}
+
+/* The constant c_n of Gegenbauer's integral.  tgamma, not lgamma: lgamma
+** writes the global signgam, a data race when threads call the library
+** (found by make check-threads); n <= EDGE_NMAX keeps tgamma far from
+** overflow (Gamma(66 + 2) ~ 1e94). */
+static double edge_c(double nu, int n)
+{
+  return PI * pow(2.0, 1.0 - nu) * tgamma(n + 2.0 * nu) / (tgamma(n + 1.0) * tgamma(nu));
+}
+
+/* edge_F: F[n] = int_{-1}^{1} (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt for
+** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX). */
+static void edge_F(double nu, int nmax, double z, cx *F)
+{
+  double u[EDGE_NMAX + 1], cn = edge_c(nu, 0);
+  int n;
+  edge_u(nu, nmax, fabs(z), u);
+  for (n = 0; n <= nmax; n++, cn *= (n - 1 + 2.0 * nu) / n) {  /* c_{n+1} = c_n (n + 2 nu) / (n + 1) */
+    double v = cn * u[n];
+    cx p;
+    switch (n & 3) {  /* (-i)^n */
+    case 0: p = cx_make(v, 0.0); break;
+    case 1: p = cx_make(0.0, -v); break;
+    case 2: p = cx_make(-v, 0.0); break;
+    default: p = cx_make(0.0, v); break;
+    }
+    F[n] = z < 0.0 ? cx_conj(p) : p;
+  }
+}
+
+/* ====================================================================== */
+/* Part 10. The corner-exact formulation: mouth tractions, compliances    */
 /*          and their eigenvalue count                                    */
 /* ====================================================================== */
 /*
@@ -992,14 +2061,14 @@ static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 ** plate, cosine modes in the stubs) are smooth, but the field is not: at
 ** each of the stubs' re-entrant corners (270 degrees) u ~ r^(2/3), and
 ** the traction across the mouth ~ r^(-1/3).  Truncated smooth series then
-** converge only as N^(-4/3) (Part 8c).  Here the unknown is that traction
-** itself, expanded in functions that carry the corner behaviour (Part 3b);
+** converge only as N^(-4/3) (Part 11).  Here the unknown is that traction
+** itself, expanded in functions that carry the corner behaviour (Part 9);
 ** a handful of them gives the roots to 1e-9.
 **
 ** Unknowns.  On the upper mouth (x1 = h, |x2| < w_up/2) g_up = du/dx1, on
 ** the lower mouth g_dn = -du/dx1 at x1 = -h (the plate's outward normal
 ** derivatives; zero on the rest of the faces), each
-**     g = sum_i c_i i^(n_i) psi_i(2 x2 / w),   i = 1..nf (Part 3b),
+**     g = sum_i c_i i^(n_i) psi_i(2 x2 / w),   i = 1..nf (Part 9),
 ** family nu = 1/6 (n = 0..na-1) then nu = 5/6 (n = 0..nb-1).  The factor
 ** i^n makes every matrix below real (as M = i^n m does in Part 3).
 **
@@ -1023,7 +2092,7 @@ static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 **     D = (1/l) sum_g f_g f_g^T [P, Q blocks] + sum_j (-T_j / N_j) s_j s_j^T,
 **     f_i(g) = int psi_i e^{-i k_g x2} i^(n_i) = (w/2) c_n sgn(k_g)^n u_n(|k_g| w/2),
 **     s_i(j) = int psi_i phi_j i^(n_i) = (w/2) c_n u_n(j pi/2) [j = n mod 2]
-** (Part 3b's Gegenbauer integral; the i^n and the cosine's phase combine
+** (Part 9's Gegenbauer integral; the i^n and the cosine's phase combine
 ** to +1).  D is the sum of the compliances of the plate and of the stubs
 ** seen from the mouths: a dynamic flexibility.  Its size is nf per mouth.
 ** Blocks: a mirror-symmetric cell splits into g_dn = +g_up (P alone) and
@@ -1055,7 +2124,7 @@ static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
 ** so the far part is sum_p C_p (omega/c)^(2p) T_p with frequency-free
 ** matrices T_p, computed once per k: directly up to G2 (J2), where
 ** Hankel's expansion holds for every function, and beyond by the product of
-** two Hankel expansions (Part 3b),
+** two Hankel expansions (Part 9),
 **     J_a J_b (z) = (1/(pi z)) [ Re(e^{i(b-a)pi/2} A_a conj A_b)
 **                               + Re(e^{i(2z - (a+b+1)pi/2)} A_a A_b) ],
 ** expanded in powers z^-q: the non-oscillating part sums to Hurwitz zeta
@@ -1117,8 +2186,8 @@ static void edge_values(const esolver *e, double z, double *val)
   for (i = 0; i < e->nf; i++) val[i] = e->cn[i] * (i < e->na ? ua[i] : ub[i - e->na]);
 }
 
-/* f_i(gamma) of Part 5b at k_g for a mouth of width w into f[nf]: the
-** Gegenbauer integral F_n(k_g w / 2) of Part 3b times i^n (real) and w/2
+/* f_i(gamma) of Part 10 at k_g for a mouth of width w into f[nf]: the
+** Gegenbauer integral F_n(k_g w / 2) of Part 9 times i^n (real) and w/2
 ** (Eq. (13) with psi_i in place of the stub's cosine). */
 static void edge_plate_row(const esolver *e, double kg, double w, double *f)
 {
@@ -1134,7 +2203,7 @@ static void edge_plate_row(const esolver *e, double kg, double w, double *f)
   }
 }
 
-/* s_i(j) of Part 5b for a mouth of width w into s[nf]. */
+/* s_i(j) of Part 10 for a mouth of width w into s[nf]. */
 static void edge_stub_row(const esolver *e, int j, double w, double *s)
 {
   int i;
@@ -1709,803 +2778,11 @@ static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
   return d;
 }
 
-/* ====================================================================== */
-/* Part 6. Root finding                                                   */
-/* ====================================================================== */
-/*
-** Two methods, both per block (the symmetric and antisymmetric half-problems
-** of a mirror-symmetric cell are solved separately, which also separates
-** crossing bands of different parity):
-**
-** count (default): J(omega) of Part 5 counts the roots below omega exactly,
-**   so none can be missed or counted twice.  The interval [0, omega_max) is
-**   bisected on the count until each piece holds one root; the root is then
-**   polished by Brent's method (polish_root) on det(H) of Part 5 when the
-**   clamped count J0 shows no pole in the piece, else on the pole-free
-**   determinant of Part 4; either changes sign exactly once there.  Roots that stay together down to the last bit
-**   are degenerate and reported once for each unit of multiplicity.
-**
-** scan (the paper's): the unreduced determinant of Part 4 is sampled on a
-**   grid of step df; each sign change is bisected to full precision.  Two
-**   roots within one step, or a double root, are lost: kept for comparison
-**   and teaching.
-**
-** Roots at exactly zero frequency (the rigid translation at k = 0) are
-** detected by an exactly singular matrix at omega = 0.
-*/
-
-typedef struct rootlist { int n, cap; shw_root *r; } rootlist;
-
-/* The most roots one call may return: a guard against an fmax so high that
-** the run would not end. */
-#define SHW_MAXROOTS 100000
-
-static int rootlist_push(rootlist *L, double f, char parity)
-{
-  if (L->n == L->cap) {
-    int cap = L->cap ? 2 * L->cap : 16;
-    shw_root *r = realloc(L->r, sizeof(shw_root) * cap);
-    if (!r) return SHW_ENOMEM;
-    L->r = r;
-    L->cap = cap;
-  }
-  L->r[L->n].f = f;
-  L->r[L->n].err = 0.0;
-  L->r[L->n].parity = parity;
-  L->n++;
-  return SHW_OK;
-}
-
-/* The determinant as a double, scaled by 2^-e0 and clamped to +-DBL_MAX. */
-static double det_value(double mant, int exp2, int e0)
-{
-  int e = exp2 - e0;
-  if (mant == 0.0) return 0.0;
-  if (e > 1000) return mant > 0 ? DBL_MAX : -DBL_MAX;
-  if (e < -1000) return mant > 0 ? DBL_MIN : -DBL_MIN;
-  return ldexp(mant, e);
-}
-
-/* Brent's zero finder over [a, b] on the determinant of `block` -- det(H)
-** of Part 5 when useH (only where no pole lies in [a, b]), else the
-** pole-free determinant of Part 4 -- whose values fa, fb (scaled by 2^-e0)
-** have opposite signs.  Stops when the bracket is below 4 eps |x| + tol_abs. */
-static double brent_det(solver *s, int block, int useH, double a, double b, double fa, double fb,
-                        int e0, double tol_abs)
-{
-  double c = a, fc = fa, d = b - a, e = d;
-  int it;
-  for (it = 0; it < 200; it++) {
-    double tol, m, p, q, r, ss;
-    clu_det dt;
-    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) { c = a; fc = fa; d = e = b - a; }
-    if (fabs(fc) < fabs(fb)) { a = b; b = c; c = a; fa = fb; fb = fc; fc = fa; }
-    tol = 2.0 * DBL_EPSILON * fabs(b) + 0.5 * tol_abs;
-    m = 0.5 * (c - b);
-    if (fabs(m) <= tol || fb == 0.0) return b;
-    if (fabs(e) >= tol && fabs(fa) > fabs(fb)) {
-      ss = fb / fa;
-      if (a == c) { p = 2.0 * m * ss; q = 1.0 - ss; }
-      else {
-        q = fa / fc; r = fb / fc;
-        p = ss * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0));
-        q = (q - 1.0) * (r - 1.0) * (ss - 1.0);
-      }
-      if (p > 0) q = -q; else p = -p;
-      if (2.0 * p < 3.0 * m * q - fabs(tol * q) && p < fabs(0.5 * e * q)) { e = d; d = p / q; }
-      else { d = m; e = m; }
-    } else { d = m; e = m; }
-    a = b; fa = fb;
-    b += (fabs(d) > tol) ? d : (m > 0 ? tol : -tol);
-    if (useH) {
-      int J0;
-      rsy_det h = hermitian_det(s, b, block, &J0);
-      fb = det_value(h.mant, h.exp2, e0);
-    } else {
-      dt = unreduced_det(s, b, block);
-      fb = det_value(dt.mant.re, dt.exp2, e0);
-    }
-  }
-  return b;
-}
-
-/* polish_root: the single root of `block` in [a, b] (the eigenvalue count
-** rises by exactly one across it) to full precision in *root.  det(H) is
-** used when the clamped count J0 is the same at both ends (no pole in
-** between: det(H) then changes sign only at the root), the pole-free
-** determinant of Part 4 otherwise -- but only when use_unreduced, since
-** det(H) is cheaper and a few more bisections on the count usually push
-** the poles out of the bracket.  Returns 1 with *root set, 0 if no
-** determinant changes sign (the caller then bisects on the count), -1 if a
-** pole is inside and !use_unreduced. */
-static int polish_root(solver *s, int block, double a, double b, double tol_abs, int use_unreduced, double *root)
-{
-  int Ja, Jb;
-  rsy_det ha = hermitian_det(s, a, block, &Ja), hb = hermitian_det(s, b, block, &Jb);
-  clu_det da, db;
-  double fa, fb;
-  if (Ja == Jb && ha.mant != 0.0 && hb.mant != 0.0 && (ha.mant < 0) != (hb.mant < 0)) {
-    fa = det_value(ha.mant, ha.exp2, hb.exp2);
-    fb = det_value(hb.mant, hb.exp2, hb.exp2);
-    *root = brent_det(s, block, 1, a, b, fa, fb, hb.exp2, tol_abs);
-    return 1;
-  }
-  if (Ja != Jb && !use_unreduced) return -1;
-  if (s->edge) return 0;  /* no pole-free determinant in Part 5b: bisect on the count */
-  da = unreduced_det(s, a, block);
-  db = unreduced_det(s, b, block);
-  fa = det_value(da.mant.re, da.exp2, db.exp2);
-  fb = det_value(db.mant.re, db.exp2, db.exp2);
-  if ((fa < 0 && fb > 0) || (fa > 0 && fb < 0)) {
-    *root = brent_det(s, block, 0, a, b, fa, fb, db.exp2, tol_abs);
-    return 1;
-  }
-  if (fa == 0.0 && a > 0.0) { *root = a; return 1; }
-  if (fb == 0.0) { *root = b; return 1; }
-  return 0;
-}
-
-/* The stopping width for an interval near om. */
-static double width_tol(double om, double tol_abs) { return 4.0 * DBL_EPSILON * om + tol_abs; }
-
-typedef struct { double a, b; int na, nb, extra; } ivl;
-
-/* Bisections past isolation allowed to move poles out of a root's bracket. */
-#define SHW_POLE_SPLITS 10
-
-/* Count method for one block: appends the roots in [0, om_max) to L (as
-** angular frequencies).  Returns SHW_OK, SHW_ENUMERIC or SHW_ENOMEM. */
-static int roots_count_block(solver *s, int block, double om_max, char parity, rootlist *L,
-                             char *err)
-{
-  double tol_abs = 1e-15 * om_max;
-  int ntop, z0, i, rc, sp = 0, cap = 64;
-  ivl *stack;
-  ww_count(s, 0.0, block, &i, &z0);
-  for (i = 0; i < z0; i++)
-    if ((rc = rootlist_push(L, 0.0, parity)) != SHW_OK) return fail(err, rc, "out of memory");
-  ww_count(s, om_max, block, &ntop, NULL);
-  if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
-  if (ntop > SHW_MAXROOTS)
-    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower fmax)",
-                om_max / (2 * PI), ntop, SHW_MAXROOTS);
-  stack = malloc(sizeof(ivl) * cap);
-  if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
-  stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; stack[sp].extra = 0; sp++;
-  while (sp > 0) {
-    ivl v = stack[--sp];
-    int m = v.nb - v.na;
-    if (m <= 0) continue;
-    if (v.b - v.a <= width_tol(v.b, tol_abs)) {      /* degenerate: m equal roots */
-      for (i = 0; i < m; i++)
-        if ((rc = rootlist_push(L, 0.5 * (v.a + v.b), parity)) != SHW_OK) goto oom;
-      continue;
-    }
-    if (m == 1) {
-      double r;
-      if (polish_root(s, block, v.a, v.b, tol_abs, v.extra >= SHW_POLE_SPLITS, &r) == 1) {
-        if ((rc = rootlist_push(L, r, parity)) != SHW_OK) goto oom;
-        continue;
-      }
-      v.extra++; /* a pole inside, or no sign change seen: bisect on the count */
-    }
-    {
-      double mid = 0.5 * (v.a + v.b);
-      int nm;
-      ww_count(s, mid, block, &nm, NULL);
-      if (nm < v.na || nm > v.nb) {
-        free(stack);
-        return fail(err, SHW_ENUMERIC,
-                    "eigenvalue count not monotone near f = %.6g Hz (N too large for double precision?)",
-                    mid / (2 * PI));
-      }
-      if (sp + 2 > cap) {
-        ivl *ns = realloc(stack, sizeof(ivl) * cap * 2);
-        if (!ns) goto oom;
-        stack = ns;
-        cap *= 2;
-      }
-      /* push the right half first so that the left one is done first */
-      stack[sp].a = mid; stack[sp].b = v.b; stack[sp].na = nm; stack[sp].nb = v.nb; stack[sp].extra = v.extra; sp++;
-      stack[sp].a = v.a; stack[sp].b = mid; stack[sp].na = v.na; stack[sp].nb = nm; stack[sp].extra = v.extra; sp++;
-    }
-  }
-  free(stack);
-  return SHW_OK;
-oom:
-  free(stack);
-  return fail(err, SHW_ENOMEM, "out of memory");
-}
-
-/* The sign of the real part of the unreduced determinant (0 when zero). */
-static int det_sign(solver *s, double om, int block)
-{
-  clu_det d = unreduced_det(s, om, block);
-  return (d.mant.re > 0) - (d.mant.re < 0);
-}
-
-/* Scan method for one block: the paper's scan-and-bisect on the unreduced
-** determinant with step dom. */
-static int roots_scan_block(solver *s, int block, double om_max, double dom, char parity,
-                            rootlist *L, char *err)
-{
-  double tol_abs = 1e-15 * om_max, a = 0.0;
-  int sa = det_sign(s, 0.0, block), rc;
-  long i, nstep = (long)ceil(om_max / dom);
-  if (sa == 0 && (rc = rootlist_push(L, 0.0, parity)) != SHW_OK)
-    return fail(err, rc, "out of memory");
-  for (i = 1; i <= nstep; i++) {
-    double b = (i == nstep) ? om_max : i * dom;
-    int sb = det_sign(s, b, block);
-    if (sb == 0 && b < om_max) {
-      if ((rc = rootlist_push(L, b, parity)) != SHW_OK) return fail(err, rc, "out of memory");
-    } else if (sa != 0 && sb != 0 && sa != sb) {
-      double lo = a, hi = b;
-      int slo = sa;
-      while (hi - lo > width_tol(hi, tol_abs)) {
-        double mid = 0.5 * (lo + hi);
-        int sm = det_sign(s, mid, block);
-        if (sm == 0) { lo = hi = mid; break; }
-        if (sm == slo) lo = mid; else hi = mid;
-      }
-      if ((rc = rootlist_push(L, 0.5 * (lo + hi), parity)) != SHW_OK)
-        return fail(err, rc, "out of memory");
-    }
-    a = b;
-    sa = sb;
-  }
-  return SHW_OK;
-}
-
-/* ====================================================================== */
-/* Part 7. The flat plate (Eq. 18)                                        */
-/* ====================================================================== */
-/*
-** Without stubs X = 0 and each order decouples: k1 sin(2 k1 h) = 0, so
-** k1 = m pi / (2h), m = 0, 1, 2, ..., i.e. (omega/c)^2 = k2^2 + (m pi/2h)^2,
-** the paper's Eq. (18) written for the frequency.
-*/
-
-static int cmp_root(const void *pa, const void *pb)
-{
-  const shw_root *a = pa, *b = pb;
-  if (a->f < b->f) return -1;
-  if (a->f > b->f) return 1;
-  return (a->parity > b->parity) - (a->parity < b->parity);
-}
-
-int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots,
-                   int *nroots, char *err)
-{
-  rootlist L = {0, 0, NULL};
-  int g, m, rc;
-  double cs, k;
-  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
-  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
-  cs = sqrt(c->mu / c->rho);
-  k = K * PI / c->l;
-  for (g = -o->N; g <= o->N; g++) {
-    double k2 = k + 2.0 * PI * g / c->l;
-    for (m = 0;; m++) {
-      double km = m * PI / (2.0 * c->h), f = cs * sqrt(k2 * k2 + km * km) / (2.0 * PI); /* Eq. (18) */
-      if (f >= o->fmax) break;
-      if (rootlist_push(&L, f, (m & 1) ? 'A' : 'S') != SHW_OK) {
-        free(L.r);
-        return fail(err, SHW_ENOMEM, "out of memory");
-      }
-    }
-  }
-  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
-  *roots = L.r;
-  *nroots = L.n;
-  return SHW_OK;
-}
-
-/* ====================================================================== */
-/* Part 8. The public entry points                                        */
-/* ====================================================================== */
-
-static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
-                      rootlist *L, char *err);
-
-/* The count method for one block, through the guesses of its parity first. */
-static int roots_block_guided(solver *s, int block, double om_max, char parity, const shw_root *guess, int nguess,
-                              double rel, rootlist *L, char *err)
-{
-  if (guess && nguess > 0) {
-    double *g = malloc(sizeof(double) * nguess);
-    int i, n = 0, r;
-    if (!g) return fail(err, SHW_ENOMEM, "out of memory");
-    for (i = 0; i < nguess; i++)
-      if (guess[i].parity == parity && 2.0 * PI * guess[i].f < om_max) g[n++] = 2.0 * PI * guess[i].f;
-    r = roots_warm(s, block, om_max, parity, g, n, rel, L, err);
-    free(g);
-    if (r != 0) return r > 0 ? SHW_OK : SHW_ENOMEM;
-  }
-  return roots_count_block(s, block, om_max, parity, L, err);
-}
-
-/* roots_warm: the roots of `block` in [0, om_max) when they lie one each in
-** brackets [g (1 - rel), g (1 + rel)] around the guesses g[0..ng-1]
-** (ascending, angular frequencies; e.g. the roots of a coarser truncation):
-** accepted only if the count is exactly i at the bottom and i + 1 at the top
-** of bracket i and ng at om_max -- then no root is missed or doubled, as
-** between brackets the count does not change.  Returns 1 with the roots
-** appended to L, 0 when the guesses do not fit (L unchanged: the caller
-** falls back on roots_count_block), or -1 with err set. */
-static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
-                      rootlist *L, char *err)
-{
-  int i, c0, z0, ctop, n0 = L->n;
-  ww_count(s, 0.0, block, &c0, &z0);
-  ww_count(s, om_max, block, &ctop, NULL);
-  if (ctop != ng) return 0;
-  for (i = 0; i < ng; i++) {
-    double a = g[i] * (1.0 - rel), b = g[i] * (1.0 + rel), r;
-    int ca, cb, ok;
-    if (g[i] == 0.0) {  /* a root at zero frequency: the count's own */
-      if (i >= z0) { L->n = n0; return 0; }
-      if (rootlist_push(L, 0.0, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
-      continue;
-    }
-    if (b >= om_max || (i + 1 < ng && b >= g[i + 1] * (1.0 - rel))) { L->n = n0; return 0; }
-    ww_count(s, a, block, &ca, NULL);
-    ww_count(s, b, block, &cb, NULL);
-    ok = ca == i && cb == i + 1 && polish_root(s, block, a, b, 1e-15 * om_max, 1, &r) == 1;
-    if (!ok) { L->n = n0; return 0; }
-    if (rootlist_push(L, r, parity) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory"), -1;
-  }
-  return 1;
-}
-
-/* roots_guided: shw_roots, with guesses (previous roots in Hz with their
-** parities, may be NULL) tried first for each block through roots_warm. */
-static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
-                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
-
-int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
-              shw_info *info, char *err)
-{
-  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, err);
-}
-
-static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
-                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
-{
-  solver s;
-  rootlist L = {0, 0, NULL};
-  int rc, i;
-  double om_max, dom = 0.0;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  om_max = 2.0 * PI * o->fmax;
-  if (o->method == SHW_METHOD_SCAN) {
-    double df = o->df > 0.0 ? o->df : o->fmax / 2000.0;
-    dom = 2.0 * PI * df;
-    if (o->fmax / df > 1e8) {
-      solver_free(&s);
-      return fail(err, SHW_EINPUT, "df must be at least fmax/1e8 = %g Hz", o->fmax / 1e8);
-    }
-  }
-  if (s.sym) {
-    int blocks[2] = {BLOCK_S, BLOCK_A};
-    char par[2] = {'S', 'A'};
-    for (i = 0; i < 2 && rc == SHW_OK; i++)
-      rc = (o->method == SHW_METHOD_SCAN)
-               ? roots_scan_block(&s, blocks[i], om_max, dom, par[i], &L, err)
-               : roots_block_guided(&s, blocks[i], om_max, par[i], guess, nguess, rel, &L, err);
-  } else {
-    rc = (o->method == SHW_METHOD_SCAN)
-             ? roots_scan_block(&s, BLOCK_FULL, om_max, dom, '-', &L, err)
-             : roots_block_guided(&s, BLOCK_FULL, om_max, '-', guess, nguess, rel, &L, err);
-  }
-  if (rc != SHW_OK) {
-    free(L.r);
-    solver_free(&s);
-    return rc;
-  }
-  for (i = 0; i < L.n; i++) {
-    L.r[i].f /= 2.0 * PI;
-    if (!(L.r[i].f >= 0.0 && L.r[i].f < o->fmax)) {  /* never print a NaN */
-      double bad = L.r[i].f;
-      free(L.r);
-      solver_free(&s);
-      return fail(err, SHW_ENUMERIC, "root finder produced f = %g Hz outside [0, fmax)", bad);
-    }
-  }
-  if (L.n > 1) qsort(L.r, L.n, sizeof(shw_root), cmp_root);
-  if (info) {
-    info->nevals = (int)s.nevals;
-    info->df = dom / (2.0 * PI);
-    info->N = o->N;
-  }
-  solver_free(&s);
-  *roots = L.r;
-  *nroots = L.n;
-  return SHW_OK;
-}
-
-int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *count, char *err)
-{
-  solver s;
-  int rc, n, z;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  if (!(f >= 0.0 && f <= DBL_MAX)) {
-    solver_free(&s);
-    return fail(err, SHW_EINPUT, "f must be a finite number >= 0 [Hz]");
-  }
-  if (f == 0.0) {
-    *count = 0;
-  } else if (s.sym) {
-    ww_count(&s, 2 * PI * f, BLOCK_S, &n, NULL);
-    ww_count(&s, 2 * PI * f, BLOCK_A, &z, NULL);
-    *count = n + z;
-  } else {
-    ww_count(&s, 2 * PI * f, BLOCK_FULL, &n, NULL);
-    *count = n;
-  }
-  solver_free(&s);
-  return SHW_OK;
-}
-
-int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
-            double *mant, double *mant_im, int *exp2, char *err)
-{
-  solver s;
-  clu_det d;
-  int rc;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  if (block < 0 || block > 2 || (block != BLOCK_FULL && !s.sym)) {
-    solver_free(&s);
-    return fail(err, SHW_EINPUT, "block must be 0, or 1 or 2 for a mirror-symmetric cell");
-  }
-  d = unreduced_det(&s, 2.0 * PI * f, block);
-  *mant = d.mant.re;
-  if (mant_im) *mant_im = d.mant.im;
-  *exp2 = d.exp2;
-  solver_free(&s);
-  return SHW_OK;
-}
-
-/* ====================================================================== */
-/* Part 8b. Band structure: one band at a time, band gaps, mode shapes    */
-/*          (the paper's Figs. 2-4)                                       */
-/* ====================================================================== */
-
-/* The blocks of a cell: S and A for a mirror-symmetric cell, else FULL. */
-static int cell_blocks(const solver *s, int *blocks, char *par)
-{
-  if (s->sym) {
-    blocks[0] = BLOCK_S; par[0] = 'S';
-    blocks[1] = BLOCK_A; par[1] = 'A';
-    return 2;
-  }
-  blocks[0] = BLOCK_FULL; par[0] = '-';
-  return 1;
-}
-
-/* Counts over all blocks at om; cnt[b] (out) per block, returns the sum. */
-static int total_count(solver *s, double om, const int *blocks, int nb, int *cnt, int *zer)
-{
-  int b, t = 0;
-  for (b = 0; b < nb; b++) {
-    ww_count(s, om, blocks[b], &cnt[b], zer ? &zer[b] : NULL);
-    t += cnt[b];
-  }
-  return t;
-}
-
-/* solver_nth_root: the band-th eigenfrequency (1-based, ascending over all
-** blocks, or over block number `only` of cell_blocks() alone when
-** only >= 0) below om_hi, as an angular frequency in *om, with its parity.
-** Isolated by bisection on the eigenvalue count, polished by Brent
-** (polish_root: on det(H) when no pole is in the bracket, else on the
-** matched determinant of its block).  Returns SHW_OK, SHW_EINPUT when fewer
-** than `band` roots lie below om_hi, or SHW_ENUMERIC. */
-static int solver_nth_root(solver *s, int band, double om_hi, int only, double *om, char *parity, char *err)
-{
-  int blocks[2], cl[2], ch[2], cm[2], z0[2], nb, b, tl, th;
-  char par[2];
-  double lo = 0.0, hi = om_hi, tol_abs = 1e-15 * om_hi;
-  nb = cell_blocks(s, blocks, par);
-  if (only >= 0 && only < nb) {  /* one block alone */
-    blocks[0] = blocks[only];
-    par[0] = par[only];
-    nb = 1;
-  }
-  (void)total_count(s, 0.0, blocks, nb, cl, z0);
-  tl = 0;
-  for (b = 0; b < nb; b++) { cl[b] = z0[b]; tl += z0[b]; } /* roots at f = 0 */
-  if (band <= tl) {           /* a root at exactly zero frequency */
-    for (b = 0; b < nb && band > z0[b]; b++) band -= z0[b];
-    *om = 0.0;
-    *parity = par[b < nb ? b : 0];
-    return SHW_OK;
-  }
-  th = total_count(s, hi, blocks, nb, ch, NULL);
-  if (th > SHW_MAXROOTS)  /* issue 14: counts saturate (SHW_COUNT_CAP) far above this */
-    return fail(err, SHW_EINPUT, "fmax = %g Hz: more than %d roots below it (lower --fmax)", om_hi / (2 * PI), SHW_MAXROOTS);
-  if (th < band)
-    return fail(err, SHW_EINPUT, "band %d: only %d roots below fmax = %g Hz", band, th, om_hi / (2 * PI));
-  while (th - tl > 1 && hi - lo > width_tol(hi, tol_abs)) {
-    double mid = 0.5 * (lo + hi);
-    int tm = total_count(s, mid, blocks, nb, cm, NULL);
-    if (tm < tl || tm > th)
-      return fail(err, SHW_ENUMERIC, "eigenvalue count not monotone near f = %.6g Hz", mid / (2 * PI));
-    if (tm >= band) { hi = mid; th = tm; memcpy(ch, cm, sizeof cm); }
-    else { lo = mid; tl = tm; memcpy(cl, cm, sizeof cm); }
-  }
-  if (th - tl > 1) {          /* degenerate: assign parities in block order */
-    int j = band - tl;
-    for (b = 0; b < nb && j > ch[b] - cl[b]; b++) j -= ch[b] - cl[b];
-    *om = 0.5 * (lo + hi);
-    *parity = par[b < nb ? b : nb - 1];
-    return SHW_OK;
-  }
-  for (b = 0; b < nb && ch[b] == cl[b]; b++) ;
-  if (b == nb) return fail(err, SHW_ENUMERIC, "lost the bracket of band %d", band);
-  *parity = par[b];
-  {  /* polish; bisect on the count to move poles out of the bracket, or when no sign change is seen */
-    int c0 = cl[b], extra = 0, r;
-    while ((r = polish_root(s, blocks[b], lo, hi, tol_abs, extra >= SHW_POLE_SPLITS, om)) != 1 &&
-           hi - lo > width_tol(hi, tol_abs)) {
-      double mid = 0.5 * (lo + hi);
-      int cmid;
-      ww_count(s, mid, blocks[b], &cmid, NULL);
-      if (cmid > c0) hi = mid; else lo = mid;
-      extra++;
-    }
-    if (r != 1) *om = 0.5 * (lo + hi);
-  }
-  return SHW_OK;
-}
-
-int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
-                  char *err)
-{
-  solver s;
-  int rc;
-  double om;
-  char p;
-  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err);
-  solver_free(&s);
-  if (rc != SHW_OK) return rc;
-  *f = om / (2.0 * PI);
-  if (parity) *parity = p;
-  return SHW_OK;
-}
-
-/* Band i's frequency at K, or a status code. */
-static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
-{
-  return shw_band_freq(c, K, o, band, f, NULL, err);
-}
-
-/* Golden-section search for the extremum of band i over K in [ka, kb]
-** (sgn = +1 maximum, -1 minimum), starting from the grid's best value
-** fbest at kbest; returns the refined extreme frequency in *fext. */
-static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
-                         double fbest, double *fext, char *err)
-{
-  const double gr = 0.6180339887498949;
-  double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
-  int it, rc;
-  if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
-  if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
-  for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
-    if (sgn * f1 > sgn * f2) {
-      kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
-      if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
-    } else {
-      ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
-      if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
-    }
-    if (sgn * f1 > sgn * best) best = f1;
-    if (sgn * f2 > sgn * best) best = f2;
-  }
-  *fext = best;
-  return SHW_OK;
-}
-
-/* The relative width below which two band edges are taken to touch. */
-#define SHW_GAP_MIN 1e-7
-
-/* shw_gaps looks for roots up to this multiple of fmax: a band that dips
-** below fmax may rise above it elsewhere in the zone, and the gap above it
-** is only known once the whole band is.  The margin is a choice, not a
-** bound: a band wider than 0.5 fmax would be cut. */
-#define GAPS_FMAX_MARGIN 1.5
-
-int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
-             int *ngaps, char *err)
-{
-  shw_opts oe = *o;
-  shw_root **r = NULL;
-  int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
-  shw_gap *G = NULL;
-  if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
-  if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
-  oe.fmax = GAPS_FMAX_MARGIN * o->fmax;  /* so that the band above the last gap is whole */
-  r = calloc(kpts, sizeof *r);
-  n = calloc(kpts, sizeof *n);
-  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
-  for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = shw_roots(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, &r[j], &n[j], NULL, err);
-    if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
-  }
-  for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
-    double fmaxi = -1.0, fmini = DBL_MAX;
-    int jmax = 0, jmin = 0;
-    for (j = 0; j < kpts; j++) {
-      if (r[j][i - 1].f > fmaxi) { fmaxi = r[j][i - 1].f; jmax = j; }
-      if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
-    }
-    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    {  /* refine both edges between the neighbouring grid points */
-      double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
-      rc = band_extremum(c, &oe, i, fmax(kmin, kmin + (jmax - 1) * dk), fmin(kmax, kmin + (jmax + 1) * dk), +1,
-                         fmaxi, &lo, err);
-      if (rc == SHW_OK)
-        rc = band_extremum(c, &oe, i + 1, fmax(kmin, kmin + (jmin - 1) * dk), fmin(kmax, kmin + (jmin + 1) * dk),
-                           -1, fmini, &hi, err);
-      if (rc != SHW_OK) break;
-      if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
-      if (ng == cap) {
-        shw_gap *t = realloc(G, sizeof(shw_gap) * (cap ? 2 * cap : 8));
-        if (!t) { rc = fail(err, SHW_ENOMEM, "out of memory"); break; }
-        G = t;
-        cap = cap ? 2 * cap : 8;
-      }
-      G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i;
-      ng++;
-    }
-  }
-  for (j = 0; j < kpts; j++) free(r[j]);
-  free(r); free(n);
-  if (rc != SHW_OK) { free(G); return rc; }
-  *gaps = G;
-  *ngaps = ng;
-  return SHW_OK;
-}
-
-/* ---------------------------------------------------------------------- */
-/* Mode shapes: the null vector of the matched system                     */
-/* ---------------------------------------------------------------------- */
-
-struct shw_mode {
-  shw_cell c;
-  double k, om, cs;
-  int N, ng, ns, up, dn, block;
-  char parity;
-  double f;
-  double *k2;
-  cx *a, *b, *C, *D;  /* a_g, b_g (scaled basis of Part 2), C_n, D_m */
-  cx phase;           /* normalisation factor applied to every value */
-};
-
-void shw_mode_free(shw_mode *m)
-{
-  if (!m) return;
-  free(m->k2); free(m->a); free(m->b); free(m->C); free(m->D);
-  free(m);
-}
-
-/* Plate basis functions of one order at x1, with the scaling of Part 2:
-** C(x1), S(x1) and their x1-derivatives. */
-static void plate_basis(double z, double h, double x1, double *C, double *S, double *dC, double *dS)
-{
-  if (z > 0.0) {
-    double k1 = sqrt(z);
-    *C = cos(k1 * x1); *S = sin(k1 * x1) / k1;      /* Eq. (2) */
-    *dC = -k1 * sin(k1 * x1); *dS = cos(k1 * x1);   /* Eq. (3) over mu */
-  } else if (z == 0.0) {
-    *C = 1.0; *S = x1; *dC = 0.0; *dS = 1.0;
-  } else {  /* cosh, sinh/kappa times exp(-kappa h), without overflow */
-    double kap = sqrt(-z), ep = exp(kap * (x1 - h)), em = exp(-kap * (x1 + h));
-    *C = 0.5 * (ep + em); *S = 0.5 * (ep - em) / kap;
-    *dC = 0.5 * kap * (ep - em); *dS = 0.5 * (ep + em);
-  }
-}
-
-/* Stub mode profile along x1 at distance s = (top - x1) from the free top,
-** scaled as in Part 2 (divided by cosh(kappa d) when evanescent), and its
-** derivative with respect to s. */
-static void stub_profile(double q2, double d, double s, double *v, double *dv)
-{
-  if (q2 > 0.0) {
-    double q = sqrt(q2);
-    *v = cos(q * s); *dv = -q * sin(q * s);  /* Eq. (4), Eq. (5); Eq. (6), Eq. (7) over mu */
-  } else if (q2 == 0.0) {
-    *v = 1.0; *dv = 0.0;
-  } else {
-    double kap = sqrt(-q2), e = exp(-kap * (d - s)), den = 1.0 + exp(-2.0 * kap * d);
-    double e2 = exp(-2.0 * kap * s);
-    *v = e * (1.0 + e2) / den; *dv = kap * e * (1.0 - e2) / den;
-  }
-}
-
-/* The plate field and its x1-derivative at (x1, x2), unnormalised. */
-static void mode_plate(const shw_mode *m, double x1, double x2, cx *u, cx *du1)
-{
-  int g;
-  double k0sq = (m->om / m->cs) * (m->om / m->cs);
-  *u = cx_make(0, 0);
-  *du1 = cx_make(0, 0);
-  for (g = 0; g < m->ng; g++) {
-    double C, S, dC, dS;
-    cx e = cx_make(cos(m->k2[g] * x2), sin(m->k2[g] * x2)), v, dv;
-    plate_basis(k0sq - m->k2[g] * m->k2[g], m->c.h, x1, &C, &S, &dC, &dS);
-    v = cx_add(cx_scale(m->a[g], C), cx_scale(m->b[g], S));
-    dv = cx_add(cx_scale(m->a[g], dC), cx_scale(m->b[g], dS));
-    *u = cx_add(*u, cx_mul(v, e));
-    *du1 = cx_add(*du1, cx_mul(dv, e));
-  }
-}
-
-/* The stub field (upper if up, else lower) and its x1-derivative at
-** (x1, x2), unnormalised; zero when that stub is absent. */
-static void mode_stub(const shw_mode *m, int up, double x1, double x2, cx *u, cx *du1)
-{
-  int n;
-  double w = up ? m->c.w_up : m->c.w_down, d = up ? m->c.d_up : m->c.d_down;
-  double k0sq = (m->om / m->cs) * (m->om / m->cs), s = up ? m->c.h + d - x1 : m->c.h + d + x1;
-  const cx *A = up ? m->C : m->D;
-  *u = cx_make(0, 0);
-  *du1 = cx_make(0, 0);
-  if (!(up ? m->up : m->dn)) return;
-  for (n = 0; n < m->ns; n++) {
-    double al = n * PI / w, v, dv, cw = cos(al * (x2 + 0.5 * w));
-    stub_profile(k0sq - al * al, d, s, &v, &dv);
-    *u = cx_add(*u, cx_scale(A[n], v * cw));
-    *du1 = cx_add(*du1, cx_scale(A[n], (up ? -dv : dv) * cw));  /* ds/dx1 = -1 (up, Eq. (6)), +1 (down, Eq. (7)) */
-  }
-}
-
-/* Which region holds (x1, x2): 0 plate, 1 upper stub, 2 lower stub, -1 none
-** (x2 is taken in the cell, -l/2 <= x2 <= l/2). */
-static int mode_region(const shw_mode *m, double x1, double x2)
-{
-  const shw_cell *c = &m->c;
-  if (fabs(x1) <= c->h) return 0;
-  if (m->up && x1 > c->h && x1 <= c->h + c->d_up && fabs(x2) <= 0.5 * c->w_up) return 1;
-  if (m->dn && x1 < -c->h && x1 >= -c->h - c->d_down && fabs(x2) <= 0.5 * c->w_down) return 2;
-  return -1;
-}
-
-/* The mode's displacement u(x1, x2) (the phase-normalised field) by the
-** expansion of region reg (0 the plate, 1 the upper stub, 2 the lower one,
-** as mode_region numbers them), wherever (x1, x2) lies: inside that region
-** the field, outside it the expansion's analytic continuation. */
-static void mode_eval_region(const shw_mode *m, int reg, double x1, double x2, double *re, double *im)
-{
-  cx u, du;
-  if (reg == 0) mode_plate(m, x1, x2, &u, &du);
-  else mode_stub(m, reg == 1, x1, x2, &u, &du);
-  u = cx_mul(u, m->phase);
-  *re = u.re;
-  *im = u.im;
-}
-
-int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
-{
-  int reg = mode_region(m, x1, x2);
-  if (reg < 0) { *re = *im = 0.0; return 0; }
-  mode_eval_region(m, reg, x1, x2, re, im);
-  return 1;
-}
-
-double shw_mode_freq(const shw_mode *m) { return m->f; }
-char shw_mode_parity(const shw_mode *m) { return m->parity; }
-
-/* mode_new: shw_mode_new with the block of the null vector forced to
-** `force` (BLOCK_FULL for a symmetric cell, to check parity in the tests),
-** or chosen by the root's parity when force < 0. */
 /* The orders and stub modes a corner-exact mode shape carries. */
 #define EDGE_MODE_ORDERS 200
 #define EDGE_MODE_STUB 120
 
-/* edge_mode: the field of Part 5b's eigenvector at its root om, written in
+/* edge_mode: the field of Part 10's eigenvector at its root om, written in
 ** Part 2's representation so that mode_plate and mode_stub evaluate it:
 ** the null vector c of D(om) (two steps of inverse iteration) gives the
 ** mouth tractions; their Bloch coefficients G_g = (1/l) sum_r c_r f_r(g)
@@ -2513,7 +2790,7 @@ char shw_mode_parity(const shw_mode *m) { return m->parity; }
 ** b = G_a / S'(h), G_s, G_a the half sum and difference of the two faces),
 ** and their stub projections int g phi_j fix each stub mode (its base
 ** slope).  |gamma| <= EDGE_MODE_ORDERS and j < EDGE_MODE_STUB are kept: the
-** frequency is Part 5b's, the field near the corners a truncated series. */
+** frequency is Part 10's, the field near the corners a truncated series. */
 static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
 {
   const shw_cell *c = &e->c;
@@ -2578,7 +2855,7 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
     m->a[g] = cx_make(dC != 0.0 ? Gs / dC : 0.0, 0.0);  /* a C'(h) = G_s */
     m->b[g] = cx_make(dS != 0.0 ? Ga / dS : 0.0, 0.0);  /* b S'(h) = G_a */
   }
-  {  /* stub modes from int g phi_j = phase_j sum_r c_r s_r(j) (Part 5b) */
+  {  /* stub modes from int g phi_j = phase_j sum_r c_r s_r(j) (Part 10) */
     int off = 0;
     for (mi = 0; mi < nmo; mi++) {
       const edge_mouth *mo = &e->m[mouths[mi]];
@@ -2603,198 +2880,39 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
   return SHW_OK;
 }
 
-static int mode_new(const shw_cell *c, double K, const shw_opts *o, int band, int force, shw_mode **out, char *err)
+/* The corner-exact formulation as Part 3b's formulation (ctx an esolver):
+** Part 6 finds its roots on edge_count and edge_det; it has no pole-free
+** determinant, so Part 6 bisects on the count where edge_det has a pole. */
+static void edge_form_count(void *ctx, double om, int block, int *count, int *nzero)
 {
-  solver s;
-  shw_mode *m;
-  int rc, n, i, it, g, blocks[2], nb;
-  char par[2], p;
-  double om, best = 0.0;
-  cx *x = NULL, ubest = cx_make(1, 0);
-  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  if ((rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err)) != SHW_OK) {
-    solver_free(&s);
-    return rc;
-  }
-  nb = cell_blocks(&s, blocks, par);
-  m = calloc(1, sizeof *m);
-  if (!m) { solver_free(&s); return fail(err, SHW_ENOMEM, "out of memory"); }
-  m->c = *c; m->k = s.k; m->om = om; m->cs = s.cs; m->N = s.N; m->ng = s.ng; m->ns = s.ns;
-  m->up = s.up; m->dn = s.dn; m->parity = p; m->f = om / (2 * PI);
-  m->block = blocks[0];
-  for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
-  if (force >= 0) m->block = force;
-  if (s.edge) {  /* the mouth tractions of Part 5b, then the paper's fields from them */
-    rc = edge_mode(s.edge, m, om, err);
-    solver_free(&s);
-    if (rc != SHW_OK) { shw_mode_free(m); return rc; }
-    goto normalise;
-  }
-  m->k2 = malloc(sizeof(double) * s.ng);
-  m->a = calloc(s.ng, sizeof(cx)); m->b = calloc(s.ng, sizeof(cx));
-  m->C = calloc(s.ns, sizeof(cx)); m->D = calloc(s.ns, sizeof(cx));
-  n = unreduced_dim(&s, m->block);
-  x = malloc(sizeof(cx) * n);
-  if (!m->k2 || !m->a || !m->b || !m->C || !m->D || !x) {
-    free(x); shw_mode_free(m); solver_free(&s);
-    return fail(err, SHW_ENOMEM, "out of memory");
-  }
-  memcpy(m->k2, s.k2, sizeof(double) * s.ng);
-  /* inverse iteration on the (singular) matched system: two solves */
-  n = unreduced_assemble(&s, om, m->block);
-  clu_factor(n, s.A, s.piv, NULL);
-  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
-    cx *d = &s.A[i * n + i];
-    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
-  }
-  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
-  for (it = 0; it < 2; it++) {
-    double nrm = 0.0;
-    clu_solve(n, 1, s.A, s.piv, x);
-    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
-    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
-      free(x); shw_mode_free(m); solver_free(&s);
-      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
-    }
-    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
-  }
-  /* unpack: columns [a | b | C | D] as in unreduced_assemble */
-  {
-    int ng = s.ng, col = 0;
-    if (m->block != BLOCK_A) for (g = 0; g < ng; g++) m->a[g] = x[col++];
-    if (m->block != BLOCK_S) for (g = 0; g < ng; g++) m->b[g] = x[col++];
-    if (s.up) for (i = 0; i < s.ns; i++) m->C[i] = x[col++];
-    if (m->block == BLOCK_FULL && s.dn) for (i = 0; i < s.ns; i++) m->D[i] = x[col++];
-    if (m->block == BLOCK_S && s.dn) for (i = 0; i < s.ns; i++) m->D[i] = m->C[i];
-    if (m->block == BLOCK_A && s.dn) for (i = 0; i < s.ns; i++) m->D[i] = cx_scale(m->C[i], -1.0);
-  }
-  free(x);
-  solver_free(&s);
-normalise:  /* max |u| = 1 on a fixed sampling grid, real and positive there */
-  m->phase = cx_make(1, 0);
-  {
-    int i1, i2, n1 = 81, n2 = 81;
-    double top = c->h + (m->up ? c->d_up : 0), bot = -c->h - (m->dn ? c->d_down : 0);
-    for (i1 = 0; i1 < n1; i1++)
-      for (i2 = 0; i2 < n2; i2++) {
-        double x1 = bot + (top - bot) * i1 / (n1 - 1.0), x2 = -0.5 * c->l + c->l * i2 / (n2 - 1.0), re, im;
-        if (shw_mode_eval(m, x1, x2, &re, &im) && hypot(re, im) > best) {
-          best = hypot(re, im);
-          ubest = cx_make(re, im);
-        }
-      }
-  }
-  if (!(best > 0.0)) { shw_mode_free(m); return fail(err, SHW_ENUMERIC, "mode shape vanishes"); }
-  m->phase = cx_scale(cx_conj(ubest), 1.0 / (best * best));
-  *out = m;
-  return SHW_OK;
+  edge_count(ctx, om, block, count, nzero);
 }
+static rsy_det edge_form_det(void *ctx, double om, int block, int *J) { return edge_det(ctx, om, block, J); }
+static int edge_form_mode(void *ctx, shw_mode *m, double om, char *err) { return edge_mode(ctx, m, om, err); }
+static void edge_form_free(void *ctx) { esolver_free(ctx); }
 
-int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band, shw_mode **out, char *err)
+/* formulation_install (the hook of solver_init, Part 3b): with o->basis =
+** SHW_BASIS_EDGE, replaces the paper's formulation of s (cell c, Bloch k
+** s->k) by the corner-exact one with o->nedge mouth functions of each
+** family nu = 1/6 (half as many of nu = 5/6) up to o->fmax; otherwise
+** leaves it.  SHW_OK, or esolver_new's error (s->f then unchanged). */
+static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, char *err)
 {
-  return mode_new(c, K, o, band, -1, out, err);
-}
-
-/* ---------------------------------------------------------------------- */
-/* The local Bloch wave at one frequency: k and the group velocity        */
-/* ---------------------------------------------------------------------- */
-
-/* The j-th band of block `only` (-1: all bands) at K, in Hz; DBL_MAX when
-** band j lies above o->fmax there. */
-static int sband_at(const shw_cell *c, const shw_opts *o, int only, int j, double K, double *f, char *err)
-{
-  solver s;
-  int rc;
-  double om;
-  char p;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
-  rc = solver_nth_root(&s, j, 2.0 * PI * o->fmax, only, &om, &p, err);
-  solver_free(&s);
-  *f = om / (2.0 * PI);
-  if (rc == SHW_EINPUT) { *f = DBL_MAX; rc = SHW_OK; }
-  return rc;
-}
-
-/* shw_bloch_cg samples each band at CG_NK points in K = 0..1 (16 steps of
-** 1/16: the first sign change of f_j(K) - f on this grid brackets the
-** crossing; two crossings within one step would be seen as none), and
-** differentiates with steps CG_DK and CG_DK / 2 in K, extrapolated: a
-** truncation error O(CG_DK^4) against a rounding error ~ (root precision)
-** / CG_DK, together below the 1e-8 that test_bloch_cg asks of c_g. */
-#define CG_NK 17
-#define CG_DK 1e-4
-
-int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
-                 char *err)
-{
-  enum { NK = CG_NK };
-  double fk[NK], h = CG_DK;
-  int j, i, rc, only, sym = cell_symmetric(c);
-  shw_opts oe = *o;
-  if (parity == 'S' || parity == 'A') {
-    if (!sym) return fail(err, SHW_EINPUT, "parity S or A needs a mirror-symmetric cell");
-    only = parity == 'S' ? 0 : 1;
-  } else if (parity == 0 || parity == '-') {
-    only = sym ? 0 : -1;
-  } else {
-    return fail(err, SHW_EINPUT, "parity must be 'S', 'A', '-' or 0");
-  }
-  *K = -1.0;
-  *cg = 0.0;
-  if (band) *band = 0;
-  if (!(f > 0 && f < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
-  oe.fmax = 1.25 * o->fmax;  /* bands that reach f may leave [0, fmax) elsewhere in the zone */
-  o = &oe;
-  for (j = 1; j <= 1000; j++) {
-    double lo = DBL_MAX, a, b, fa, fb, fmid = 0;
-    int it;
-    for (i = 0; i < NK; i++) {
-      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) return rc;
-      if (fk[i] < lo) lo = fk[i];
-    }
-    if (lo > f) return SHW_OK;  /* this band and all above start above f: a gap */
-    for (i = 0; i + 1 < NK; i++)
-      if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
-    if (i + 1 == NK) continue;  /* band j lies below f everywhere on the grid */
-    /* bisection in K on f_j(K) - f: the band is smooth between grid points */
-    a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
-    for (it = 0; it < 200 && b - a > 1e-13; it++) {
-      double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
-      if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
-      if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
-      fmid -= f;
-      if (fmid == 0) { a = b = m; break; }
-      if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
-    }
-    *K = 0.5 * (a + b);
-    {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
-      double d1, d2, fp, fm, fp2, fm2;
-      if (*K + h <= 1.0 && *K - h >= 0.0) {
-        if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
-            (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
-          return rc;
-        d1 = (fp - fm) / (2 * h);
-        d2 = (fp2 - fm2) / h;
-      } else {  /* at a zone end: one-sided second-order differences */
-        double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
-        if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
-            (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
-          return rc;
-        d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
-        d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
-      }
-      /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
-      *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
-    }
-    if (band) *band = j;
-    return SHW_OK;
-  }
+  esolver *e = NULL;
+  int rc, na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT, nb = na / 2;
+  if (o->basis != SHW_BASIS_EDGE) return SHW_OK;
+  if ((rc = esolver_new(c, s->k, na, nb, 2.0 * PI * o->fmax, &e, err)) != SHW_OK) return rc;
+  s->f.ctx = e;
+  s->f.count = edge_form_count;
+  s->f.det = edge_form_det;
+  s->f.det_free = NULL;
+  s->f.mode = edge_form_mode;
+  s->f.free = edge_form_free;
   return SHW_OK;
 }
 
 /* ====================================================================== */
-/* Part 8c. Converged values: extrapolation in N                          */
+/* Part 11. Converged values: extrapolation in N                          */
 /* ====================================================================== */
 /*
 ** The truncated roots converge algebraically, limited by the field's
@@ -2913,7 +3031,7 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
   return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f);
 }
 
-/* The levels of Part 5b's mouth functions (nu = 1/6; half as many of 5/6). */
+/* The levels of Part 10's mouth functions (nu = 1/6; half as many of 5/6). */
 static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
 #define EDGE_WARM 1e-6  /* relative half-width of the warm brackets (levels differ by less from 6 on) */
 #define EDGE_NLEV ((int)(sizeof edge_levels / sizeof edge_levels[0]))
@@ -2959,7 +3077,7 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
         if (e > tol * cur[i].f) done = 0;
         if (cur[i].f > 0 && e / cur[i].f > worst) worst = e / cur[i].f;
         if (rootlist_push(&L, cur[i].f, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
-        L.r[L.n - 1].err = e > CONV_ERR_FLOOR * cur[i].f ? e : CONV_ERR_FLOOR * cur[i].f;  /* a defined bound, as in Part 8c */
+        L.r[L.n - 1].err = e > CONV_ERR_FLOOR * cur[i].f ? e : CONV_ERR_FLOOR * cur[i].f;  /* a defined bound, as in Part 11 */
       }
     }
     free(prev);
@@ -3066,7 +3184,7 @@ out:
 }
 
 /* ====================================================================== */
-/* Part 9. The finite graded plate: scattering by the waveguide modal    */
+/* Part 13. The finite graded plate: scattering by the waveguide modal    */
 /*          method (Section 4.1, Figs. 5-8)                               */
 /* ====================================================================== */
 /*
@@ -3082,8 +3200,8 @@ out:
 ** heights of the lower and upper stub parts over it (0 where there is
 ** none).  Segments 0 and nseg-1 are the semi-infinite flat ends.
 **
-** Modes (time factor exp(+i omega t), k = omega / c: in Parts 9 and 9b k is
-** the plate's SH0 wavenumber, not Parts 1-8's Bloch k; Part 10, which has
+** Modes (time factor exp(+i omega t), k = omega / c: in Parts 13 and 13b k is
+** the plate's SH0 wavenumber, not Book I's Bloch k; Part 14, which has
 ** both, calls this one k0).  In segment s
 **   u = sum_m [F_m e^{-i beta_m (x2 - xl)} + G_m e^{+i beta_m (x2 - xr)}] phi_m(x1),
 **   phi_m = cos(m pi (x1 - a) / H),  m = 0..M_s-1,
@@ -3998,7 +4116,7 @@ static int grd_step_freq(grd_model *m, grd_step *st, const cx *beta, char *err)
 **   R = [sum_m Re(z_m) N_m |G_m|^2 + 2 N_0 Im(z_0) Im(conj(G_0) F_0)] / P_inc
 ** (segment 0, at X_0): R is the part of the incident power that does not
 ** pass X_0, and 1 - R - T is exactly the power absorbed between X_0 and
-** X_last (the step matching conserves the flux exactly, Part 9).  Every
+** X_last (the step matching conserves the flux exactly, Part 13).  Every
 ** mode counts: with loss an evanescent wave carries power too. */
 static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double eta, double *R, double *T)
 {
@@ -4269,7 +4387,7 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
   return SHW_OK;
 }
 
-/* The edge basis (Part 9b) behind the same entry points. */
+/* The edge basis (Part 13b) behind the same entry points. */
 static int edg_wanted(int M0, int *n);
 static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
 
@@ -4464,12 +4582,12 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 }
 
 /* ====================================================================== */
-/* Part 9b. Corner-exact steps: the aperture-traction (edge) basis       */
+/* Part 13b. Corner-exact steps: the aperture-traction (edge) basis       */
 /*           (issue 15, part 2)                                           */
 /* ====================================================================== */
 /*
 ** Why.  At a step the displacement is r^(2/3) near each re-entrant corner,
-** so the cosine modes of Part 9 converge as M0^-2.  Here the unknown of
+** so the cosine modes of Part 13 converge as M0^-2.  Here the unknown of
 ** each interface is the traction g(x1) = u,2 on its aperture S (the
 ** cross-section common to both sides; u,2 = 0 on the rest of either side's
 ** wall), expanded in functions that carry the corner behaviour.
@@ -4503,9 +4621,9 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 **   T12 = D^L P^L^T Y_R,      R22 = I - D^R P^R^T Y_R,
 **   Y = Z^-1 [-2 P^L(:, kept_L)  2 P^R(:, kept_R)],
 ** with every outgoing mode m < M formed (for the field) although only the
-** kept modes that reach the next interface enter the cascade of Part 9.
+** kept modes that reach the next interface enter the cascade of Part 13.
 **
-** The overlaps (Gegenbauer's integral, edge_F of Part 3b): with
+** The overlaps (Gegenbauer's integral, edge_F of Part 9): with
 ** kappa = m pi / H and z = kappa hw,
 **   P_qm = fac hw Re[ e^{i kappa (c - a)} (-1)^n F_n^nu(z) ],
 **   F_n^nu(z) = int (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt,
@@ -4532,7 +4650,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 **
 ** The projections are those of the paper's Eqs. (12) and (14) (displacement
 ** on the aperture, traction on each side's whole wall), with the traction
-** as the unknown.  M0 sets the field's modes (as in Part 9), the numbers of
+** as the unknown.  M0 sets the field's modes (as in Part 13), the numbers of
 ** aperture functions (edg_counts) and the weakest coupling kept, 10^-M0.
 */
 
@@ -4989,7 +5107,7 @@ oom:
 }
 
 /* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
-** height H at wavenumber k (beta as in Part 9). */
+** height H at wavenumber k (beta as in Part 13). */
 static void edg_D(double k, int stride, double H, int n, cx *D)
 {
   int j;
@@ -5294,7 +5412,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
 }
 
 /* edg_solve_freq: the amplitudes at frequency f into lev (allocated for
-** m's segments): the interfaces of this basis in Part 9's cascade over the
+** m's segments): the interfaces of this basis in Part 13's cascade over the
 ** segments m->cseg, then the thin segments' amplitudes.  Returns SHW_OK,
 ** SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
 static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
@@ -5399,14 +5517,14 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
-  grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 9 */
+  grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
   if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
     return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
 }
 
 /* ---------------------------------------------------------------------- */
-/* The edge basis behind the public entry points of Part 9               */
+/* The edge basis behind the public entry points of Part 13               */
 /* ---------------------------------------------------------------------- */
 
 /* The basis asked for by M0 (see shw_graded_solve): 1 and the truncation
@@ -5501,7 +5619,7 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
 }
 
 /* ====================================================================== */
-/* Part 10. Pulses in time, and the local Bloch waves of a graded plate   */
+/* Part 14. Pulses in time, and the local Bloch waves of a graded plate   */
 /*          (Sections 4.2-4.3, Figs. 8-11)                                */
 /* ====================================================================== */
 /*
@@ -5517,10 +5635,10 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
 ** keeps f0 - a >= 0.16 f0 > 0.
 **
 ** Synthesis.  The incident SH0 wave is s(t - (x2 - x_s) / c).  At each omega
-** it is S(omega) exp(+i k x_s) times Part 9's unit wave exp(-i k x2) (time
+** it is S(omega) exp(+i k x_s) times Part 13's unit wave exp(-i k x2) (time
 ** factor exp(+i omega t)), so the total field is
 **   u(x, t) = (1/pi) Re int_0^inf S exp(i k x_s) U(x, omega) exp(i omega t) d omega,
-** U the solution of Part 9.  On the grid f_j = j / T (j = j0..j1 covering the
+** U the solution of Part 13.  On the grid f_j = j / T (j = j0..j1 covering the
 ** band) the sum
 **   u_T(t) = (2/T) Re sum_j A_j exp(i omega_j t),   A_j = S exp(i k x_s) U,
 ** is the T-periodic repetition of u: u_T(t) = sum_m u(t + m T).  On
@@ -5544,7 +5662,7 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
 #define PLS_NTMAX (1 << 24)         /* samples in one period */
 #define PLS_NT0 16                  /* ... at least (a power of 2, doubled as needed: the FFT's length) */
 #define PLS_SAMPLES 8.0             /* samples per period of the band's highest frequency, at least (4x Nyquist) */
-#define PLS_EPS 1e-10               /* evanescent coupling kept (Part 9's GRD_EPS is 1e-15): a
+#define PLS_EPS 1e-10               /* evanescent coupling kept (Part 13's GRD_EPS is 1e-15): a
                                        relative error ~1e-10, far below the 1e-6 tails, 2.5x faster */
 
 double shw_burst(double f0, double cycles, double t)
@@ -5744,7 +5862,7 @@ int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts
 ** plate: its sizes, period l = the distance to the nearest other stub.
 ** Inside a gap of that plate the Bloch wave is evanescent, u(x2 + l) =
 ** lambda u(x2) with |lambda| = exp(-Im k l), k the Bloch wavenumber (as in
-** Parts 1-8).  Im k comes from the stub's scattering of SH0 alone (Part 9,
+** Book I).  Im k comes from the stub's scattering of SH0 alone (Part 13,
 ** one stub centred at x2 = 0 in the infinite plate; k0 = omega / c is SH0's
 ** wavenumber): u = e^{-i k0 x} + r e^{i k0 x} upstream, t e^{-i k0 x}
 ** downstream (r is the same from both sides: a stub is mirror-symmetric in
@@ -5879,10 +5997,10 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 /* ---------------------------------------------------------------------- */
 /*
 ** Every Bloch wave of the periodic cell at a real frequency, evanescent ones
-** included, from Part 9's multimodal scattering of one cell.
+** included, from Part 13's multimodal scattering of one cell.
 **
 ** The cell's S-matrix.  The cell [-l/2, l/2] (its stubs centred at 0) is
-** Part 9's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
+** Part 13's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
 ** In the plate's M modes, with a (b) the amplitudes of the waves towards
 ** +x2 (-x2) at the left boundary x2 = -l/2 and a', b' at the right one,
 **   b = S11 a + S12 b',   a' = S21 a + S22 b'.
@@ -5920,7 +6038,7 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 ** 1 / lambda.  A wave is forward (towards +x2) when
 **   p + d > 0,   d = -ln |lambda|  (its decay towards +x2 over one cell),
 **   p = sum_m N_m Re(z_m conj(a_m + b_m)(a_m - b_m)) / sum_m N_m |z_m| (|a_m|^2 + |b_m|^2),
-** z_m = (1 + i eta) beta_m: p in [-1, 1] is its power along +x2 (Part 9's
+** z_m = (1 + i eta) beta_m: p in [-1, 1] is its power along +x2 (Part 13's
 ** flux, per unit of its modal power scale).  In a lossless plate a wave
 ** with |lambda| != 1 carries no power (P(x + l) = |lambda|^2 P(x) = P(x)),
 ** so exactly one of p and d is nonzero and the other is rounding; with
@@ -6510,7 +6628,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 }
 
 /* ====================================================================== */
-/* Part 10b. Rainbow design: from a wanted stop map to a stub file        */
+/* Part 15. Rainbow design: from a wanted stop map to a stub file         */
 /*           (issue 11; the paper's Section 4.1, last paragraph)          */
 /* ====================================================================== */
 /*
@@ -7131,10 +7249,19 @@ done:
   return rc;
 }
 
-#ifndef SHW_NO_MAIN /* Parts 11 and 12 make the program; the library ends here */
+/* ###################################################################### */
+/* End of Book II (beyond the paper); the library ends here               */
+/* ###################################################################### */
+
+#ifndef SHW_NO_MAIN /* Book III makes the program; -DSHW_NO_MAIN leaves it out */
+
+/* ###################################################################### */
+/* Book III. The program: output files and the command line (Parts 17-18) */
+/*           as a client of shwave.h                                      */
+/* ###################################################################### */
 
 /* ====================================================================== */
-/* Part 11. Output files                                                   */
+/* Part 17. Output files                                                  */
 /* ====================================================================== */
 /*
 ** The commit mechanism (issue 14).  Every output of a command is staged and
@@ -7666,7 +7793,7 @@ static void cell_text(const shw_cell *c, const shw_opts *o, const char *swept, c
 }
 
 /* ====================================================================== */
-/* Part 12. The command line                                              */
+/* Part 18. The command line                                              */
 /* ====================================================================== */
 
 /* Every flag, with its unit, default and allowed range: the single source
@@ -8820,7 +8947,7 @@ done:
 
 /* The plate of --case or --stubs, with --h, --mu, --rho.  *owned (out) is
 ** the stub array to free (NULL for a preset). */
-/* The M0 argument of Parts 9-10 for --basis and --M0: the edge basis
+/* The M0 argument of Parts 13-14 for --basis and --M0: the edge basis
 ** (default) at truncation M0, or the paper's extrapolated from M0, 2 M0. */
 static int cli_M0(const cli *a, int *M0, char *err)
 {
@@ -10336,4 +10463,8 @@ int main(int argc, char **argv)
   }
   return 0;
 }
+
+/* ###################################################################### */
+/* End of Book III (the program)                                          */
+/* ###################################################################### */
 #endif /* SHW_NO_MAIN */

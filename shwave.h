@@ -49,8 +49,9 @@
 ** (which C99 leaves unsafe anyway).  Numbers inside messages (err) are
 ** formatted by snprintf and so follow LC_NUMERIC.  No function casts away
 ** the const of an argument or keeps a cache in it.  The one part that is
-** not reentrant is the command-line program's own code (shwave.c, Parts
-** 9-10, outside the library): its table of pending output files is static.
+** not reentrant is the command-line program's own code (shwave.c, Book
+** III, Parts 17-18, outside the library): its table of pending output
+** files is static.
 */
 #ifndef SHWAVE_H
 #define SHWAVE_H
@@ -492,7 +493,7 @@ typedef struct shw_pulse {
 int shw_pulse_grid(shw_pulse *P, double f0, double cycles, double x_source, double tmax, char *err);
 
 /* shw_pulse_run: the total displacement of the plate p (truncation M0 as in
-** shw_graded_solve) under the burst P, by Fourier synthesis of Part 9's
+** shw_graded_solve) under the burst P, by Fourier synthesis of Part 13's
 ** exact solution, at the nrx points (x1[r], x2[r]): u [nrx * nt] (sample n
 ** of point r at r * nt + n), its time derivative ut and its envelope env
 ** (|analytic signal|), each over [0, T) and each may be NULL.  *late (may
@@ -515,7 +516,7 @@ int shw_stub_cell(const shw_plate *p, int i, shw_cell *c, char *err);
 /* shw_cell_decay: the decay rate Im k [1/m] of the least attenuated
 ** evanescent Bloch wave of the periodic cell c (its stubs centred) at the
 ** nf frequencies f[], 0 in a pass band, from the SH0 scattering of one
-** stub (Part 9, truncation M0) and the one-mode transfer matrix of the
+** stub (Part 13, truncation M0) and the one-mode transfer matrix of the
 ** cell: cos(K l) into coskl[i] (may be NULL), |cos K l| > 1 in a gap.
 ** Returns a status code. */
 int shw_cell_decay(const shw_cell *c, int M0, int nf, const double *f, double *imk, double *coskl, char *err);
@@ -609,7 +610,7 @@ void shw_design_opts_default(shw_design_opts *o);
 ** moving the profile's anchor for f by the simulated miss, and, if the
 ** target is still missed by more than tol, up to maxit Gauss-Newton steps
 ** on a 12-knot profile that drive ln(|u(x_target)| / delta_c) to zero (see
-** shwave.c, Part 10b).  The cost: 1 + maxit simulations of the plate at the
+** shwave.c, Part 15).  The cost: 1 + maxit simulations of the plate at the
 ** nf frequencies, plus 13 per Gauss-Newton step.  A target that cannot be met is not an error: the best design
 ** is returned with met = 0 and the reason in why.  On success *out is a new
 ** design.  Returns SHW_OK, SHW_EINPUT (bad options or target), SHW_ENUMERIC,
@@ -637,7 +638,7 @@ typedef struct shw_bloch {
 ** f[] > 0, into w[i * nw + j] sorted by im_k, then re_kl_over_pi: the
 ** eigenvalues of the cell's multimodal transfer in M0 plate cosine modes
 ** (0: 32; the stubs get as many per unit height), from the generalized
-** eigenproblem on the blocks of the cell's S-matrix (Part 9's step
+** eigenproblem on the blocks of the cell's S-matrix (Part 13's step
 ** matching, no ill-conditioned inverse).  eta: shear loss factor, mu ->
 ** mu (1 + i eta), in [0, 1].  1 <= nw <= M0.  Returns a status code. */
 int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err);

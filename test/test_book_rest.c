@@ -1,14 +1,20 @@
-/* test_book_rest.c -- issue 13 (the rest): the book's map and documents
-** stay true to the code, for Parts 9-12 as for Parts 1-8.
+/* test_book_rest.c -- issues 13 and 21: the book's map and documents
+** stay true to the code, for Books II-III as for Book I.
 **
-**   test_book_rest_tags  every "Eq. (..)" tag of Parts 9-12 (from the Part 9
-**                        banner to the end of shwave.c) has a row in the
+**   test_book_rest_order the three books' banners open and close in order
+**                        I, II, III; the Part banners appear in the order
+**                        of the reading map at the top of shwave.c, each
+**                        Part there once, its line count near the real one;
+**                        Book I's code calls no function that Book II
+**                        defines (but the one hook, formulation_install);
+**   test_book_rest_tags  every "Eq. (..)" tag of Books II-III (from the
+**                        Book II banner to the end of shwave.c) has a row in the
 **                        README's map "From the paper to the code"; the
 **                        tags found there are counted, so the scan is seen
 **                        to reach them.
 **   test_book_rest_names every `name` of the map's code column exists in
 **                        shwave.c or complex_lu.c (or test/test_book.c),
-**                        and one followed by "(9b)" or "(Part 9b)" is
+**                        and one followed by "(13b)" or "(Part 13b)" is
 **                        defined in that Part of shwave.c (its last
 **                        definition line's banner).
 **   test_book_rest_doc   every grep pattern `grep -n 'PATTERN' shwave.c` of
@@ -33,7 +39,7 @@ static int tbr_section(const char *readme, const char *head, const char **b, con
   return 1;
 }
 
-/* The Part label ("9b", "12") of the banner "/" "* Part 9b. " that last
+/* The Part label ("13b", "18") of the banner "/" "* Part 13b. " that last
 ** precedes offset `at` in code, into part (TBR_PARTLEN); "" before Part 1. */
 static void tbr_part_at(const char *code, size_t at, char *part)
 {
@@ -84,7 +90,7 @@ static long tbr_def(const char *text, const char *name, int prefix)
   return last;
 }
 
-/* A part label at p (after "(" ): "Part 9b" or "9b" followed by ')' or ','.
+/* A part label at p (after "(" ): "Part 13b" or "13b" followed by ')' or ','.
 ** Returns its length in part (0 if none). */
 static size_t tbr_label(const char *p, char *part)
 {
@@ -98,6 +104,115 @@ static size_t tbr_label(const char *p, char *part)
   return k;
 }
 
+/* Offset of the first `mark` in code at or after `from`, or -1. */
+static long tbr_find(const char *code, long from, const char *mark)
+{
+  const char *p = from < 0 ? NULL : strstr(code + from, mark);
+  return p ? (long)(p - code) : -1;
+}
+
+/* The line number (1-based) of offset at in code. */
+static long tbr_line(const char *code, long at)
+{
+  long n = 1, i;
+  for (i = 0; i < at; i++) n += code[i] == '\n';
+  return n;
+}
+
+/* The Part's number as an integer ("13b" -> 13). */
+static int tbr_num(const char *part) { return atoi(part); }
+
+/* Whether the identifier `name` followed by '(' occurs in the code (not a
+** comment, not a string) of text[b, e). */
+static int tbr_calls(const char *text, long b, long e, const char *name)
+{
+  size_t n = strlen(name);
+  long i;
+  for (i = b; i < e; i++) {
+    if (text[i] == '/' && text[i + 1] == '*') {
+      const char *q = strstr(text + i + 2, "*/");
+      i = q ? (long)(q - text) + 1 : e;
+      continue;
+    }
+    if (text[i] == '"') {
+      for (i++; i < e && text[i] != '"'; i++) if (text[i] == '\\') i++;
+      continue;
+    }
+    if (strncmp(text + i, name, n) == 0 && text[i + n] == '(' &&
+        (i == 0 || !(isalnum((unsigned char)text[i - 1]) || text[i - 1] == '_')))
+      return 1;
+  }
+  return 0;
+}
+
+static void test_book_rest_order(void)
+{
+  static const char *const book1[] = {"1", "2", "3", "3b", "4", "5", "6", "7", "8", "8b"};
+  static const char *const marks[] = {"\n/* Book I. ", "\n/* End of Book I ", "\n/* Book II. ", "\n/* End of Book II ",
+                                      "\n/* Book III. ", "\n/* End of Book III "};
+  char *code = tb_slurp("shwave.c");
+  char ban[40][TBR_PARTLEN], toc[40][TBR_PARTLEN], why[300] = "", one[96];
+  long at[6], bline[41], tcount[40];
+  int nb = 0, nt = 0, i, bad = 0, ncall = 0;
+  const char *head_end, *p;
+  if (!code || !(head_end = strstr(code, "*/"))) {
+    check(0, "book: the books and Parts in the order of the reading map", "cannot read shwave.c");
+    free(code);
+    return;
+  }
+  for (i = 0; i < 6; i++) {  /* the seams, in order */
+    at[i] = tbr_find(code, i ? at[i - 1] + 1 : 0, marks[i]);
+    if (at[i] < 0) { bad++; snprintf(one, sizeof one, " no \"%.20s\" in order;", marks[i] + 4); strcat(why, one); break; }
+  }
+  for (p = code; (p = strstr(p, "\n/* Part ")) != NULL && nb < 40; p += 9) {  /* the Part banners */
+    size_t k = 0;
+    while (k + 1 < TBR_PARTLEN && (isdigit((unsigned char)p[9 + k]) || islower((unsigned char)p[9 + k]))) { ban[nb][k] = p[9 + k]; k++; }
+    ban[nb][k] = 0;
+    if (p[9 + k] != '.') continue;
+    bline[nb++] = tbr_line(code, (long)(p - code) + 1);
+  }
+  for (p = code; p < head_end && (p = strstr(p, "\n**   Part ")) != NULL && p < head_end && nt < 40; p += 11) {  /* the map */
+    size_t k = 0;
+    while (k + 1 < TBR_PARTLEN && (isdigit((unsigned char)p[11 + k]) || islower((unsigned char)p[11 + k]))) { toc[nt][k] = p[11 + k]; k++; }
+    toc[nt][k] = 0;
+    tcount[nt++] = strtol(p + 11 + k, NULL, 10);
+  }
+  if (i == 6) {
+    long ends[3];
+    ends[0] = tbr_line(code, at[1] + 1); ends[1] = tbr_line(code, at[3] + 1); ends[2] = tbr_line(code, at[5] + 1);
+    for (i = 0; i < nb; i++) {  /* each banner in its book; a Part's length runs to the next banner or its book's end */
+      long l0 = bline[i], book = l0 < ends[0] ? 0 : l0 < ends[1] ? 1 : 2, next = (i + 1 < nb && bline[i + 1] < ends[book]) ? bline[i + 1] : ends[book];
+      int nmb = tbr_num(ban[i]), inbook = book == 0 ? (i < 10 && strcmp(ban[i], book1[i]) == 0) : book == 1 ? (nmb >= 9 && nmb <= 16) : (nmb >= 17 && nmb <= 18);
+      if (l0 < tbr_line(code, at[book * 2]) || !inbook) { bad++; snprintf(one, sizeof one, " Part %.7s out of place;", ban[i]); if (strlen(why) + strlen(one) < 280) strcat(why, one); }
+      if (i > 0 && (tbr_num(ban[i]) < tbr_num(ban[i - 1]) || strcmp(ban[i], ban[i - 1]) == 0)) { bad++; snprintf(one, sizeof one, " Part %.7s after %.7s;", ban[i], ban[i - 1]); if (strlen(why) + strlen(one) < 280) strcat(why, one); }
+      if (i >= nt || strcmp(toc[i], ban[i]) != 0) { bad++; snprintf(one, sizeof one, " map row %d is not Part %.7s;", i + 1, ban[i]); if (strlen(why) + strlen(one) < 280) strcat(why, one); }
+      else if (labs(tcount[i] - (next - l0)) > (next - l0 > 200 ? (next - l0) / 5 : 40)) {
+        bad++; snprintf(one, sizeof one, " Part %.7s: %ld lines, the map says %ld;", ban[i], next - l0, tcount[i]); if (strlen(why) + strlen(one) < 280) strcat(why, one);
+      }
+    }
+    if (nt != nb) { bad++; snprintf(one, sizeof one, " %d map rows for %d banners;", nt, nb); strcat(why, one); }
+    /* Book I calls no function that Book II defines (the one hook excepted) */
+    for (p = code + at[2]; p < code + at[3]; p = strchr(p, '\n') ? strchr(p, '\n') + 1 : code + at[3]) {
+      const char *eol = strchr(p, '\n'), *par = strchr(p, '('), *nm;
+      char name[64];
+      size_t k;
+      if (!eol || !par || par > eol || !isalpha((unsigned char)p[0]) || eol[-1] == ';' || strncmp(p, "typedef", 7) == 0) continue;
+      for (nm = par; nm > p && (isalnum((unsigned char)nm[-1]) || nm[-1] == '_'); nm--) {}
+      k = (size_t)(par - nm);
+      if (k == 0 || k >= sizeof name) continue;
+      memcpy(name, nm, k);
+      name[k] = 0;
+      ncall++;
+      if (strcmp(name, "formulation_install") != 0 && tbr_calls(code, at[0], at[1], name)) {
+        bad++; snprintf(one, sizeof one, " Book I calls %.60s;", name); if (strlen(why) + strlen(one) < 280) strcat(why, one);
+      }
+    }
+  }
+  check(bad == 0 && nb >= 19 && ncall >= 100, "book: Books I, II, III in order, the Parts in the order and near the sizes of the reading map, Book I calls nothing of Book II but its hook",
+        "%d banners, %d map rows, %d Book II functions;%s", nb, nt, ncall, why[0] ? why : " -");
+  free(code);
+}
+
 static void test_book_rest_tags(void)
 {
   char *code = tb_slurp("shwave.c"), *readme = tb_slurp("README.md"), ct[64][TB_TAGLEN], mt[64][TB_TAGLEN];
@@ -105,8 +220,8 @@ static void test_book_rest_tags(void)
   const char *m0, *m1, *p9;
   int nc, nm, i, j, bad = 0;
   if (!code || !readme || !tbr_section(readme, "\n## From the paper to the code", &m0, &m1) ||
-      !(p9 = strstr(code, "\n/* Part 9. "))) {
-    check(0, "book (Parts 9-12): Eq. tags against the README map", "cannot read shwave.c / README.md, the map or the Part 9 banner");
+      !(p9 = strstr(code, "\n/* Book II. "))) {
+    check(0, "book (Books II-III): Eq. tags against the README map", "cannot read shwave.c / README.md, the map or the Book II banner");
     free(code); free(readme);
     return;
   }
@@ -116,7 +231,7 @@ static void test_book_rest_tags(void)
     for (j = 0; j < nm && strcmp(ct[i], mt[j]) != 0; j++) {}
     if (j == nm) { bad++; if (strlen(miss) < 200) { strcat(miss, " "); strcat(miss, ct[i]); } }
   }
-  check(bad == 0 && nc >= 2, "book (Parts 9-12): every Eq. tag from the Part 9 banner to the end of shwave.c has a row in the README map",
+  check(bad == 0 && nc >= 2, "book (Books II-III): every Eq. tag from the Book II banner to the end of shwave.c has a row in the README map",
         "%d distinct tags there (%s%s%s), %d in the map; missing:%s", nc, nc > 0 ? ct[0] : "-", nc > 1 ? ", " : "",
         nc > 1 ? ct[1] : "", nm, miss[0] ? miss : " -");
   free(code); free(readme);
@@ -256,6 +371,7 @@ static void test_book_rest_doc(void)
 
 static void run_book_rest_tests(void)
 {
+  test_book_rest_order();
   test_book_rest_tags();
   test_book_rest_names();
   test_book_rest_doc();

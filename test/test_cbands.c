@@ -215,7 +215,7 @@ static void cb_test_graded_loss(void)
 ** = 1 - R - T of the graded solver: from the spectra of the synthesized
 ** signals at a receiver before the stack (incident + reflected; the
 ** incident S e^{ik x_s} e^{-ik x} is known exactly) and one past it, R, T
-** and A are formed as Part 9 defines them (at X_0, X_last) and compared. */
+** and A are formed as Part 13 defines them (at X_0, X_last) and compared. */
 static void cb_test_pulse_loss(void)
 {
   shw_stub st[10];

@@ -1,5 +1,5 @@
 /*
-** test_edge.c -- tests of the corner-exact formulation (Parts 3b, 5b),
+** test_edge.c -- tests of the corner-exact formulation (Parts 9, 10),
 ** #included by test_shwave.c.
 */
 
@@ -17,7 +17,7 @@ static double te_gegenbauer(int n, double nu, double t)
   return c1;
 }
 
-/* Part 3b: J_{n+nu} against 30-digit values (mpmath 1.3, besselj), in each of
+/* Part 9: J_{n+nu} against 30-digit values (mpmath 1.3, besselj), in each of
 ** the three regimes (series, Miller, Hankel), and Gegenbauer's integral against
 ** direct quadrature for nu = 5/6, whose weight sin^(5/3) (t = cos theta) the
 ** midpoint rule integrates to ~1e-11. */
@@ -40,7 +40,7 @@ static void test_edge_overlaps(void)
     J = u[ref[i].n] * pow(ref[i].z, ref[i].nu);
     worst = fmax(worst, fabs(J - ref[i].J) / fabs(ref[i].J));
   }
-  check(worst < 1e-13, "Part 3b: J_{n+1/6}, J_{n+5/6} in the series, Miller and Hankel regimes", "max rel error %.1e", worst);
+  check(worst < 1e-13, "Part 9: J_{n+1/6}, J_{n+5/6} in the series, Miller and Hankel regimes", "max rel error %.1e", worst);
   for (iz = 0; iz < 5; iz++) {
     static const double zs[5] = {0.0, 1.3, 7.5, 31.0, -12.0};
     cx F[9];
@@ -58,7 +58,7 @@ static void test_edge_overlaps(void)
       wq = fmax(wq, (fabs(re - F[n].re) + fabs(im - F[n].im)) / fabs(F[0].re + 1e-3));
     }
   }
-  check(wq < 1e-9, "Part 3b: Gegenbauer's integral in Bessel functions = quadrature (nu = 5/6, n <= 8, z of both signs)",
+  check(wq < 1e-9, "Part 9: Gegenbauer's integral in Bessel functions = quadrature (nu = 5/6, n <= 8, z of both signs)",
         "max error %.1e", wq);
 }
 
@@ -82,7 +82,7 @@ static shw_cell te_cell(double du, double wu, double dd, double wd)
   return c;
 }
 
-/* Part 5b without stubs: D is empty and the count alone gives the flat
+/* Part 10 without stubs: D is empty and the count alone gives the flat
 ** plate's Eq. (18) with every Bloch order below fmax, multiplicities
 ** (gamma and -gamma at k = 0) included. */
 static void test_edge_flat(void)
@@ -107,7 +107,7 @@ static void test_edge_flat(void)
     total += n;
     free(r); free(rf);
   }
-  check(ok && worst < 1e-13 && total > 30, "Part 5b: no stubs: the count alone gives Eq. (18), all orders, double roots at k = 0",
+  check(ok && worst < 1e-13 && total > 30, "Part 10: no stubs: the count alone gives Eq. (18), all orders, double roots at k = 0",
         "%d roots at kl/pi = 0, 0.3, 1, max rel error %.1e", total, worst);
 }
 
@@ -143,12 +143,12 @@ static void test_edge_fem(void)
     }
     free(r);
   }
-  check(all && modes > 30, "Part 5b: --converge (corner-exact, tol 1e-9) agrees with FreeFEM within the FEM error bar",
+  check(all && modes > 30, "Part 10: --converge (corner-exact, tol 1e-9) agrees with FreeFEM within the FEM error bar",
         "%d modes in 6 cells, max |difference| = %.2f FEM error bars, max err estimate %.1e relative %s", modes, worst,
         esti, why);
 }
 
-/* Internal consistency of Part 5b on a symmetric and an unequal cell:
+/* Internal consistency of Part 10 on a symmetric and an unequal cell:
 ** (a) the FULL block of a mirror-symmetric cell (both mouths, (P+Q)/2 and
 ** (P-Q)/2) has the roots of its S and A blocks together; (b) swapping the
 ** stubs changes nothing; (c) the far sums summed directly four times
@@ -194,7 +194,7 @@ static void test_edge_consistency(void)
       s4 = s1;
       if (esolver_build(&cu, s1.k, 8, 4, 2 * PI * o.fmax, 4, &e4, err) != SHW_OK) ok = 0;
       else {
-        s4.edge = e4;
+        s4.f.ctx = e4;  /* s1's corner-exact formulation (Part 10) on the far sums of e4 */
         for (i = 0; i < n1; i++) {  /* the root of s4 in a 1e-9 bracket around each root of s1 */
           double a = 2 * PI * r[i].f * (1 - 1e-9), b = 2 * PI * r[i].f * (1 + 1e-9), rt;
           int ca, cb;
@@ -211,7 +211,7 @@ static void test_edge_consistency(void)
   }
   if (shw_count(&cu, 0.2, &o, 1.0, &cnt0, err) != SHW_OK || shw_count(&cs, 0.0, &o, 1.0, &cnt1, err) != SHW_OK) ok = 0;
   check(ok && worst_a < 1e-12 && worst_b < 1e-12 && worst_c < 1e-12 && cnt0 == 0 && cnt1 == 1,
-        "Part 5b: FULL = S + A, stubs swapped, far sums 4x further, count at 1 Hz (k = 0: the rigid mode)",
+        "Part 10: FULL = S + A, stubs swapped, far sums 4x further, count at 1 Hz (k = 0: the rigid mode)",
         "%.1e, %.1e, %.1e; counts %d, %d", worst_a, worst_b, worst_c, cnt0, cnt1);
 }
 
@@ -235,7 +235,7 @@ static void test_edge_convergence(void)
       d12 = fmax(d12, fabs(r[1][j].f - r[2][j].f) / r[2][j].f);
     }
   else ok = 0;
-  check(ok && d8 < 1e-9 && d12 < 1e-11, "Part 5b: convergence in the mouth functions (unequal stubs, kl/pi = 0.2)",
+  check(ok && d8 < 1e-9 && d12 < 1e-11, "Part 10: convergence in the mouth functions (unequal stubs, kl/pi = 0.2)",
         "|f(8,4) - f(16,8)| <= %.1e f, |f(12,6) - f(16,8)| <= %.1e f", d8, d12);
   for (i = 0; i < 3; i++) free(r[i]);
 }
@@ -275,7 +275,7 @@ static void test_edge_vs_paper_goldens(void)
       if (fe[j] > 0) worst_rel = fmax(worst_rel, d / fe[j]);
     }
   }
-  check(ok && rows > 90, "Part 5b: the corner-exact goldens (err <= 1e-9 f) agree with the paper-basis extrapolation to its tol 1e-7",
+  check(ok && rows > 90, "Part 10: the corner-exact goldens (err <= 1e-9 f) agree with the paper-basis extrapolation to its tol 1e-7",
         "%d roots in 10 files, max |difference| %.1e relative; %d of them outside the two stated error bars "
         "(at most %.0f times: the paper basis' estimates are optimistic) %s", rows, worst_rel, over, worst, why);
 }
@@ -312,7 +312,7 @@ static void test_edge_mode(void)
       }
     shw_mode_free(me); shw_mode_free(mp);
   }
-  check(ok && worst < 5e-3, "Part 5b: mode shapes from the corner-exact eigenvector = the paper basis at N = 80",
+  check(ok && worst < 5e-3, "Part 10: mode shapes from the corner-exact eigenvector = the paper basis at N = 80",
         "max |u_edge - u_paper| = %.1e of max |u| = 1 on a 41 x 41 grid, two cells", worst);
 }
 
@@ -374,7 +374,7 @@ static void test_edge_gaps(void)
   ok = read_converged("data/converged_fig2a_k1.csv", fg, eg, pg, 64) >= 2;
   ok = ok && shw_gaps(&c, &o, 0.0, 1.0, 11, &g, &ng, err) == SHW_OK && ng >= 1;
   check(ok && fabs(g[0].lo - fg[0]) < 2e-4 && fabs(g[0].hi - fg[1]) < 2e-4 && g[0].band == 1,
-        "Part 5b: gaps --basis edge: Fig. 2(a)'s first gap edges = the converged roots at kl = pi",
+        "Part 10: gaps --basis edge: Fig. 2(a)'s first gap edges = the converged roots at kl = pi",
         "%.6f - %.6f Hz", ok ? g[0].lo : 0.0, ok ? g[0].hi : 0.0);
   free(g);
 }

@@ -1,5 +1,5 @@
 /*
-** test_edge_graded.c -- tests of Part 9b of shwave.c: the corner-exact
+** test_edge_graded.c -- tests of Part 13b of shwave.c: the corner-exact
 ** (edge) basis at the steps of the graded plate (issue 15, part 2).
 ** #included by test_shwave.c after test_graded.c (it uses its helpers
 ** plate_init, periodic, asymmetric, solve_RT, field); run by make test.

@@ -1,7 +1,7 @@
 /*
-** test_graded.c -- tests of Part 9 of shwave.c (the finite graded plate).
+** test_graded.c -- tests of Part 13 of shwave.c (the finite graded plate).
 ** #included by test_shwave.c, which provides check(); run by make test.
-** The band solver of Parts 1-8 serves as an independent reference.
+** The band solver of Book I (Parts 1-8b) serves as an independent reference.
 */
 
 static double c_abs(cx a) { return hypot(a.re, a.im); }
@@ -183,7 +183,7 @@ static void test_energy(void)
     }
     check(worst < 1e-10, c == 1 ? "energy: R + T = 1 for case 1 (M0 = 16 and 32)" : "energy: R + T = 1 for case 2 (M0 = 16 and 32)",
           "max |R + T - 1| = %.1e at 7 frequencies in 20-200 kHz", worst);
-    /* the default is the edge basis (Part 9b): exact conservation, to rounding times the
+    /* the default is the edge basis (Part 13b): exact conservation, to rounding times the
     ** condition of its aperture systems (about 1e-11 at the thin stubs of case 2) */
     check(wdef < 1e-10 && bounds, c == 1 ? "case 1, default (edge basis): 0 <= R, T and R + T = 1" : "case 2, default (edge basis): 0 <= R, T and R + T = 1",
           "max |R + T - 1| = %.1e", wdef);

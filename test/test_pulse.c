@@ -1,5 +1,5 @@
 /*
-** test_pulse.c -- tests of Part 10 of shwave.c (pulses by Fourier synthesis,
+** test_pulse.c -- tests of Part 14 of shwave.c (pulses by Fourier synthesis,
 ** local Bloch waves of a graded plate) and of the pulse and cg commands and
 ** graded --stop's predicted column.  #included by test_shwave.c after
 ** test_graded.c (it uses check(), run(), plate_init(), periodic(), ...);

@@ -38,7 +38,7 @@ static void *work(void *arg)
   int i;
   shw_opts_default(&o);
   o.N = 4 + j->id;
-  if (j->id % 2) o.basis = SHW_BASIS_EDGE;  /* both formulations, Part 5 and Part 5b */
+  if (j->id % 2) o.basis = SHW_BASIS_EDGE;  /* both formulations, Part 5 and Part 10 */
   if ((j->rc = shw_roots(&g_cell, 0.25 * j->id, &o, &r, &j->n, NULL, j->err)) != SHW_OK) return NULL;
   for (i = 0; i < j->n && i < MAXR; i++) j->f[i] = r[i].f;
   shw_free(r);

@@ -5,8 +5,8 @@
 **   clang -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined \
 **         -o build/fuzz/fuzz_cli test/fuzz/fuzz_cli.c -lm
 **
-** shwave.c is included whole (Parts 1-10), with its main() renamed so that
-** libFuzzer's main is used, and the static functions of Part 10 are called
+** shwave.c is included whole (Books I-III), with its main() renamed so that
+** libFuzzer's main is used, and the static functions of Part 18 are called
 ** directly: parse_args() and cli_cell(), then cli_kgrid() and the checks
 ** the commands run first (shw_cell_check, opts_check).  No command is run:
 ** nothing is computed and no file is written, so every input takes

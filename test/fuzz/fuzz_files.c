@@ -1,7 +1,7 @@
 /*
 ** fuzz_files.c -- libFuzzer target for shwave's two file readers (issue 14):
-** the stub file of graded/pulse/cg (shw_stubs_read, Part 11) and the
-** --overlay points of bands --svg (read_overlay, Part 10).
+** the stub file of graded/pulse/cg (shw_stubs_read, Part 13) and the
+** --overlay points of bands --svg (read_overlay, Part 18).
 **
 ** Build and run (from the top of the tree):  make fuzz   (or make fuzz-smoke)
 **
