@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* test_book_rest.c -- issues 13 and 21: the book's map and documents
 ** stay true to the code, for Books II-III as for Book I.
 **
@@ -155,7 +156,7 @@ static void test_book_rest_order(void)
   long at[6], bline[41], tcount[40];
   int nb = 0, nt = 0, i, bad = 0, ncall = 0;
   const char *head_end, *p;
-  if (!code || !(head_end = strstr(code, "*/"))) {
+  if (!code || !(head_end = strstr(code, "\n*/"))) {  /* the end of the opening comment */
     check(0, "book: the books and Parts in the order of the reading map", "cannot read shwave.c");
     free(code);
     return;

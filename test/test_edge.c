@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
 ** test_edge.c -- tests of the corner-exact formulation (Parts 9, 10),
 ** #included by test_shwave.c.
