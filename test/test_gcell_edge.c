@@ -505,6 +505,37 @@ static void test_gcell_edge_blocks(void)
         "%d roots at kl/pi = 0, 0.7, max rel. difference %.1e, zero roots S %d A %d, %d failures", ntot, worst, zs, za, nbad);
 }
 
+/* Soft stubs (epoxy, d = w = 0.4 l, on aluminium): a flat band of the
+** stubs' quarter-wave resonance c_s / (4 d), with gaps below and above it
+** below the plate's Bragg frequency c / (2 l) (local-resonance gaps); every
+** edge (at kl = 0 or pi) converged in nedge. */
+static void test_gcell_edge_local_resonance(void)
+{
+  shw_gcell g;
+  double f[3][2][8], cs = sqrt(1.59e9 / 1180.0), fq, chg = 0.0, width, lo1, hi1, lo2, hi2;
+  int ik, lev, ok = 1, j;
+  static const double Ks[3] = {0.0, 0.5, 1.0};
+  memset(&g, 0, sizeof g);
+  g.l = 0.01; g.h = 0.0025; g.mu = SHW_AL_MU; g.rho = SHW_AL_RHO; g.nstubs = 2;
+  g.stubs[0] = gtest_stub(SHW_FACE_UP, 0.0, 0.4 * g.l, 0.4 * g.l, 1.59e9, 1180.0);
+  g.stubs[1] = gtest_stub(SHW_FACE_DOWN, 0.0, 0.4 * g.l, 0.4 * g.l, 1.59e9, 1180.0);
+  fq = cs / (4.0 * g.stubs[0].d);
+  for (ik = 0; ik < 3; ik++)
+    for (lev = 0; lev < 2; lev++)
+      if (gtest_groots(&g, Ks[ik], lev ? 12 : 8, 200e3, f[ik][lev], 8) < 3) ok = 0;
+  for (ik = 0; ok && ik < 3; ik++)
+    for (j = 0; j < 3; j++) chg = fmax(chg, fabs(f[ik][1][j] - f[ik][0][j]) / fmax(f[ik][1][j], 1.0));
+  width = fabs(f[2][1][1] - f[0][1][1]) / f[0][1][1];               /* band 2 from kl = 0 to pi */
+  lo1 = f[2][1][0]; hi1 = fmin(f[0][1][1], f[2][1][1]);             /* band 1's top, band 2's bottom */
+  lo2 = fmax(f[0][1][1], f[2][1][1]); hi2 = fmin(f[0][1][2], f[2][1][2]);
+  ok = ok && f[1][1][0] < lo1 && f[1][1][1] > hi1 && f[1][1][1] < lo2 && f[1][1][2] > hi2;  /* extremes at the ends */
+  check(ok && width < 1e-3 && fabs(f[0][1][1] / fq - 1.0) < 0.05 && hi1 - lo1 > 1e3 && hi2 - lo2 > 1e3 && chg < 1e-10 &&
+            hi2 < 0.5 * sqrt(g.mu / g.rho) / g.l,
+        "gcell edge: epoxy stubs on aluminium: a flat band near the stubs' quarter-wave c_s / (4 d), gaps below and above it below c / (2 l), converged",
+        "flat band %.2f-%.2f kHz (width %.1e, c_s/(4d) = %.2f kHz), gaps %.2f-%.2f and %.2f-%.2f kHz, nedge 8 -> 12 moves them by %.1e",
+        fmin(f[0][1][1], f[2][1][1]) / 1e3, lo2 / 1e3, width, fq / 1e3, lo1 / 1e3, hi1 / 1e3, lo2 / 1e3, hi2 / 1e3, chg);
+}
+
 static void run_gcell_edge_tests(void)
 {
   test_gcell_corner_exponent();
@@ -513,5 +544,6 @@ static void run_gcell_edge_tests(void)
   test_gcell_edge_glide();
   test_gcell_edge_blocks();
   test_gcell_edge_materials();
+  test_gcell_edge_local_resonance();
   test_gcell_edge_mode();
 }
