@@ -536,6 +536,38 @@ static void test_gcell_edge_local_resonance(void)
         fmin(f[0][1][1], f[2][1][1]) / 1e3, lo2 / 1e3, width, fq / 1e3, lo1 / 1e3, hi1 / 1e3, lo2 / 1e3, hi2 / 1e3, chg);
 }
 
+/* Against FreeFEM (test/fem/gcell.edp, P2 on four graded meshes,
+** extrapolated; results/gcell_centred_*_K0.4.csv): centred epoxy and steel
+** stubs d = w = 0.2 l on aluminium at kl/pi = 0.4, every root below 400 kHz
+** within the FEM's error bar (nedge 16). */
+static void test_gcell_edge_fem(void)
+{
+  static const char *file[2] = {"test/fem/results/gcell_centred_epoxy_K0.4.csv", "test/fem/results/gcell_centred_steel_K0.4.csv"};
+  static const double mat[2][2] = {{1.5e9, 1200.0}, {80e9, 7850.0}};
+  double worst = 0.0, worst_rel = 0.0;
+  int im, j, modes = 0, ok = 1;
+  for (im = 0; im < 2; im++) {
+    shw_gcell g;
+    double f[16], e[16], r[32];
+    int nf = read_fem(file[im], f, e, 16), n;
+    memset(&g, 0, sizeof g);
+    g.l = 0.01; g.h = 0.0025; g.mu = SHW_AL_MU; g.rho = SHW_AL_RHO; g.nstubs = 2;
+    g.stubs[0] = gtest_stub(SHW_FACE_UP, 0.0, 0.2 * g.l, 0.2 * g.l, mat[im][0], mat[im][1]);
+    g.stubs[1] = gtest_stub(SHW_FACE_DOWN, 0.0, 0.2 * g.l, 0.2 * g.l, mat[im][0], mat[im][1]);
+    n = gtest_groots(&g, 0.4, 16, 400e3, r, 32);
+    if (nf < 5 || n != nf) { ok = 0; printf("  %s: %d FEM rows, %d roots\n", file[im], nf, n); continue; }
+    for (j = 0; j < nf; j++) {
+      double d = fabs(r[j] - f[j]);
+      modes++;
+      if (d > e[j]) ok = 0;
+      worst = fmax(worst, d / e[j]);
+      worst_rel = fmax(worst_rel, d / f[j]);
+    }
+  }
+  check(ok && modes >= 12, "gcell edge: centred epoxy and steel stubs against FreeFEM (mesh-extrapolated P2): every root within the FEM's error bar",
+        "%d modes, at most %.2f error bars, %.1e relative", modes, worst, worst_rel);
+}
+
 static void run_gcell_edge_tests(void)
 {
   test_gcell_corner_exponent();
@@ -545,5 +577,6 @@ static void run_gcell_edge_tests(void)
   test_gcell_edge_blocks();
   test_gcell_edge_materials();
   test_gcell_edge_local_resonance();
+  test_gcell_edge_fem();
   test_gcell_edge_mode();
 }
