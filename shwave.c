@@ -3639,8 +3639,11 @@ static int gedge_copy_twins(gesolver *e, char *err)
 }
 
 /* The corner distances' part of G2 for the same-face pair (a, b): the
-** first order at which every Lerch sum of (G8) converges. */
-static int gedge_G2_pair(const gesolver *e, int a, int b)
+** first order at which every Lerch sum of (G8) converges (x |arg E| >=
+** EDGE_LERCH_X), or -1 (with *near the corners' distance modulo l [m])
+** when that order is beyond EDGE_GMAX: two corners closer than
+** EDGE_LERCH_X / EDGE_GMAX / (2 pi) l (1.2e-4 l) without coinciding. */
+static int gedge_G2_pair(const gesolver *e, int a, int b, double *near)
 {
   const gedge_mouth *ma = &e->m[a], *mb = &e->m[b];
   double sig[2] = {0.5 * (ma->w + mb->w), 0.5 * (ma->w - mb->w)};
@@ -3648,9 +3651,9 @@ static int gedge_G2_pair(const gesolver *e, int a, int b)
   for (ch = 0; ch < 2; ch++)
     for (pm = 0; pm < 2; pm++) {
       double th = ma->x - mb->x + (pm ? -sig[ch] : sig[ch]), fr = th / e->c.l;
-      double dist = fabs(2.0 * PI * (fr - floor(fr + 0.5)));
-      int g = dist >= 1e-9 ? edge_first(EDGE_LERCH_X / dist, 1.0) : 0;
-      if (g > G2) G2 = g;
+      double dist = fabs(2.0 * PI * (fr - floor(fr + 0.5))), need = dist >= 1e-9 ? EDGE_LERCH_X / dist : 0.0;
+      if (need > EDGE_GMAX) { *near = dist * e->c.l / (2.0 * PI); return -1; }
+      if (edge_first(need, 1.0) > G2) G2 = edge_first(need, 1.0);
     }
   return G2;
 }
@@ -3795,10 +3798,26 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
   }
   G2 = e->G1 + 10;                   /* G2: Hankel for every mouth, every Lerch sum convergent */
   for (a = 0; a < e->nm; a++) {
-    int g2 = edge_first(2.0 * zneed / e->m[a].w + fabs(k), 2.0 * PI / c->l);
-    if (g2 > G2) G2 = g2;
-    for (b = a; b < e->nm; b++)
-      if (e->m[a].face == e->m[b].face && gedge_G2_pair(e, a, b) > G2) G2 = gedge_G2_pair(e, a, b);
+    double need = (2.0 * zneed / e->m[a].w + fabs(k)) / (2.0 * PI / c->l), near = 0.0;
+    if (need > EDGE_GMAX) {
+      gesolver_free(e);
+      return fail(err, SHW_ENUMERIC, "stubs[%d].w = %g m: too narrow for the corner-exact basis (the far series need w >= %.3g m; "
+                  "use the paper basis)", a, c->stubs[a].w, 2.0 * zneed / (EDGE_GMAX * 2.0 * PI / c->l - fabs(k)));
+    }
+    if (edge_first(need, 1.0) > G2) G2 = edge_first(need, 1.0);
+    for (b = a; b < e->nm; b++) {
+      int g2 = e->m[a].face == e->m[b].face ? gedge_G2_pair(e, a, b, &near) : 0;
+      if (g2 < 0) {
+        double lim = EDGE_LERCH_X / EDGE_GMAX / (2.0 * PI) * c->l;
+        gesolver_free(e);
+        if (a == b)
+          return fail(err, SHW_ENUMERIC, "stubs[%d]: its width is %.3g m from a multiple of the period l; the corner-exact "
+                      "basis needs 0 or at least %.3g m (use the paper basis)", a, near, lim);
+        return fail(err, SHW_ENUMERIC, "stubs[%d] and stubs[%d]: corners %.3g m apart across the cell (modulo l); the corner-exact "
+                    "basis needs 0 or at least %.3g m (use the paper basis)", a, b, near, lim);
+      }
+      if (g2 > G2) G2 = g2;
+    }
   }
   G2 *= far_scale;
   for (a = 0; a < e->nm; a++)

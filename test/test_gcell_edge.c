@@ -568,6 +568,36 @@ static void test_gcell_edge_fem(void)
         "%d modes, at most %.2f error bars, %.1e relative", modes, worst, worst_rel);
 }
 
+/* Corners the far series cannot separate: two stubs of one face almost
+** touching across the cell boundary (valid cells: shw_gcell_check does not
+** look across it), or a stub too narrow for Hankel's expansion, are
+** refused with SHW_ENUMERIC and a message naming them; a gap of 1e-3 l works. */
+static void test_gcell_edge_refused(void)
+{
+  shw_gcell g;
+  gesolver *e = NULL;
+  char err[SHW_ERRLEN] = "", err2[SHW_ERRLEN] = "";
+  double f[64];
+  int rc1, rc2, n;
+  memset(&g, 0, sizeof g);
+  g.l = 0.01; g.h = 0.0025; g.mu = SHW_AL_MU; g.rho = SHW_AL_RHO; g.nstubs = 2;
+  g.stubs[0] = gtest_stub(SHW_FACE_UP, -0.5 * g.l + 0.1 * g.l + 1e-8 * g.l, 0.2 * g.l, 0.2 * g.l, g.mu, g.rho);
+  g.stubs[1] = gtest_stub(SHW_FACE_UP, 0.5 * g.l - 0.15 * g.l - 1e-8 * g.l, 0.3 * g.l, 0.1 * g.l, g.mu, g.rho);
+  rc1 = shw_gcell_check(&g, NULL) == SHW_OK ? gesolver_new(&g, 0.3 * PI / g.l, 8, 4, 2.0 * PI * 300e3, &e, err) : -1;
+  gesolver_free(e);
+  e = NULL;
+  g.stubs[0].x += 5e-4 * g.l;
+  g.stubs[1].x -= 5e-4 * g.l;
+  n = gtest_groots(&g, 0.3, 8, 300e3, f, 64);
+  g.nstubs = 1;
+  g.stubs[0].w = 1e-7 * g.l;
+  rc2 = gesolver_new(&g, 0.3 * PI / g.l, 8, 4, 2.0 * PI * 300e3, &e, err2);
+  gesolver_free(e);
+  check(rc1 == SHW_ENUMERIC && strstr(err, "stubs[0] and stubs[1]") && rc2 == SHW_ENUMERIC && strstr(err2, "stubs[0].w") && n >= 3,
+        "gcell edge: corners 2e-10 m apart across the cell boundary, or a stub 1e-9 m wide: refused (SHW_ENUMERIC, named); a gap of 1e-5 m works",
+        "rc %d \"%s\"; rc %d \"%s\"; %d roots with the gap", rc1, err, rc2, err2, n);
+}
+
 static void run_gcell_edge_tests(void)
 {
   test_gcell_corner_exponent();
@@ -578,5 +608,6 @@ static void run_gcell_edge_tests(void)
   test_gcell_edge_materials();
   test_gcell_edge_local_resonance();
   test_gcell_edge_fem();
+  test_gcell_edge_refused();
   test_gcell_edge_mode();
 }
