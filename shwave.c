@@ -36,7 +36,7 @@
 **   Part 10   859  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
 **   Part 11   272  Converged values: extrapolation in N, error estimates
-**   Part 12b  898  Corner-exact general cells: many mouths and their phases,
+**   Part 12b  917  Corner-exact general cells: many mouths and their phases,
 **                  bimaterial corner exponents (issue 19)
 **   Part 13  1398  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
