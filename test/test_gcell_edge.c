@@ -274,7 +274,8 @@ static void test_gcell_edge_glide(void)
 static void test_gcell_edge_materials(void)
 {
   static const double mat[2][2] = {{1.5e9, 1200.0}, {80e9, 7850.0}};
-  static const char *name[2] = {"soft (epoxy)", "hard (steel)"};
+  static const char *name[2] = {"gcell edge: soft (epoxy) stubs converge in nedge, faster with the bimaterial exponents than with 2/3",
+                                 "gcell edge: hard (steel) stubs converge in nedge, faster with the bimaterial exponents than with 2/3"};
   int im;
   for (im = 0; im < 2; im++) {
     shw_gcell g;
