@@ -3193,12 +3193,12 @@ out:
 ** Part 10's mouth-traction formulation (the corner-exact basis, Part 9's
 ** functions) for a general cell (shw_gcell): stubs a = 1..nm on either
 ** face, at x_a, of width w_a, height d_a and material mu_a, rho_a, on the
-** plate of mu, rho.  Part 12 calls it through the four functions of
-** CELLS_API (gesolver_new, gesolver_free, gedge_count, gedge_det) and
-** gedge_mode.
+** plate of mu, rho.  Part 12 calls it through gesolver_new,
+** gesolver_free, gedge_count, gedge_det and gedge_mode (the interface
+** agreed between the two Parts).
 **
 ** Unknowns.  On mouth a (face s_a = +1 up, -1 down) the plate's outward
-** normal derivative g_a (du/dx1 at x1 = h, -du/dx1 at x1 = -h), 
+** normal derivative g_a (du/dx1 at x1 = h, -du/dx1 at x1 = -h),
 **     g_a = sum_i c_ai i^(n_i) psi_i(2 (x2 - x_a) / w_a),
 ** Part 9's functions with the mouth's own exponents nu (G4-G6 below).
 **
@@ -3860,7 +3860,7 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
   return SHW_OK;
 }
 
-/* gesolver_new (CELLS_API): everything of the corner-exact formulation of
+/* gesolver_new (called by Part 12): everything of the corner-exact formulation of
 ** the general cell c at k [1/m] (|k| <= pi / l) that does not depend on the
 ** frequency; na functions of nu_1 and nb of nu_2 per mouth (1 <= na, 0 <= nb,
 ** na + nb <= EDGE_NF_MAX); valid for omega < om_max [rad/s].  *out (out) is
@@ -3985,7 +3985,7 @@ static int gedge_assemble(gesolver *e, double om, int block, long long *Jfree)
 /* A wide count as an int, saturated at GEDGE_COUNT_MAX (then refused as too many roots). */
 static int gedge_clamp(long long v) { return v > GEDGE_COUNT_MAX ? (int)GEDGE_COUNT_MAX : (int)v; }
 
-/* gedge_count (CELLS_API): *count = the eigenvalues of `block` in (0, om)
+/* gedge_count (called by Part 12): *count = the eigenvalues of `block` in (0, om)
 ** plus those at zero frequency, (G3); *nzero (may be NULL) the exactly zero
 ** pivots (eigenvalues at om). */
 static void gedge_count(gesolver *e, double om, int block, int *count, int *nzero)
@@ -4003,7 +4003,7 @@ static void gedge_count(gesolver *e, double om, int block, int *count, int *nzer
   if (nzero) *nzero = zer;
 }
 
-/* gedge_det (CELLS_API): det D(om) of `block` (real; with its poles) and
+/* gedge_det (called by Part 12): det D(om) of `block` (real; with its poles) and
 ** the free count there. */
 static rsy_det gedge_det(gesolver *e, double om, int block, int *Jfree)
 {
@@ -4017,7 +4017,7 @@ static rsy_det gedge_det(gesolver *e, double om, int block, int *Jfree)
   return d;
 }
 
-/* gedge_mode (CELLS_API): the field of the root om of `block` in Part 2's
+/* gedge_mode (called by Part 12): the field of the root om of `block` in Part 2's
 ** representation, as edge_mode does for Part 10: the null vector c of
 ** D(om) (two steps of inverse iteration) gives the mouth tractions; the
 ** plate's orders g - N, g = 0..2N, from their Neumann data on both faces,
