@@ -122,7 +122,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -138,7 +138,8 @@ clean:
 #   make fuzz               libFuzzer targets test/fuzz/fuzz_*.c, FUZZ_SECONDS (60) each
 #   make fuzz-smoke         the same for 10 s each (CI)
 #   make check-ci           check-sanitize, check-valgrind, check-compilers (-O2 only),
-#                           fuzz-smoke, install-test: the CI set (about 4 min on 2 cores)
+#                           fuzz-smoke, install-test, check-program: the CI set (about 4 min on 2 cores)
+#   make check-program      Book III of shwave.c built alone (-DSHW_PROGRAM_ONLY) against the library
 #   make distclean          clean, and the build/ directory and libshwave.a
 # The checks build into build/ (their own ./shwave and runner, never the tree's) and
 # run the suite in a private directory there, so they don't collide with `make test`.
@@ -208,6 +209,10 @@ fuzz-smoke:
 
 check-ci:
 	./test/check_ci.sh
+
+# Book III (the program) against shwave.h alone (issue 21): test/check_program.sh.
+check-program:
+	CC='$(CC)' CFLAGS='$(CFLAGS)' ./test/check_program.sh
 
 distclean: clean
 	rm -rf build libshwave.a libshwave.so libshwave.so.*

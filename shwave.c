@@ -19,31 +19,31 @@
 ** entry points); skip Books II and III.  The reading map (lines per Part):
 **
 **   Book I, the paper (Parts 1-8b)
-**   Part 1    182  The cell, the material, the options     (Section 3)
+**   Part 1    186  The cell, the material, the options     (Section 3)
 **   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
 **   Part 3b   114  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
 **   Part 4    126  The matched system, its determinant     (Eqs. 8-12, 14)
 **   Part 5    242  The reduced real symmetric system, its count (Eqs. 16-17)
-**   Part 6    269  Root finding: count-and-bisect, scan-and-bisect
+**   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    165  The public entry points: roots, counts, determinants
-**   Part 8b   534  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Part 8b   544  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral)
 **   Part 10   859  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
 **   Part 11   272  Converged values: extrapolation in N, error estimates
-**   Part 13  1398  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 13  1397  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
 **   Part 13b 1037  Its corner-exact steps (the default)
-**   Part 14  1009  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
-**   Part 15   622  Rainbow design: a stub file from a wanted stop map
+**   Part 14  1013  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17   532  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  2672  The command line: flags, commands, main
+**   Part 18  2699  The command line: flags, commands, main
 ** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
 ** basis, topology.)
 **
@@ -63,13 +63,35 @@
 #include <string.h>
 
 #include "shwave.h"
-#include "complex_lu.c"
 
 #define PI 3.14159265358979323846
+
+/* The prelude: what both the library (Books I-II) and the program (Book
+** III) use.  With -DSHW_PROGRAM_ONLY the file is the program alone, a
+** client of shwave.h that sees nothing of the library but this prelude
+** (make check-program links it against the library).  The limits and
+** defaults below are the library's; the program quotes them in its checks
+** and messages. */
 
 /* The largest truncation accepted: the whole problem is then a dense
 ** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
 #define SHW_NMAX 1000
+
+/* The most roots one call may return (Part 6): a guard against an fmax so
+** high that the run would not end. */
+#define SHW_MAXROOTS 100000
+
+/* Part 13: the frequencies a graded plate accepts, as 2 pi f h / c_s. */
+#define GRD_KHMIN 1e-6        /* 2 pi f h / c_s below this: the long-wave limit, lost to rounding */
+#define GRD_KHMAX 1e4         /* and above this: 10^4 plate modes propagate; no finite result is kept */
+
+/* Part 14: the default truncation of the complex band structure. */
+#define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
+
+/* Part 15: the design's Gauss-Newton polish (its cost is one simulation per knot and step). */
+#define DSG_KNOTS 12         /* knots of the Gauss-Newton profile: one per 9 l of the 100 stubs (a grading
+                                smooth over a few decay lengths; Case 1's line is one of them) */
+#define DSG_POLISH_STALL 2   /* ... as do 2 steps in a row that bring no better design (x_stop quantised) */
 
 /* The default of Part 10: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
 ** (the unequal-stub cell of the tests to ~1e-9, the paper's to ~1e-10). */
@@ -94,10 +116,14 @@ static int fail(char *err, int code, const char *fmt, ...)
   return code;
 }
 
+#ifndef SHW_PROGRAM_ONLY /* Books I-II, the library */
+
 /* ###################################################################### */
 /* Book I. The paper: the waveguide modal method of Sections 2-3,         */
 /*         Parts 1-8b in the paper's order                                */
 /* ###################################################################### */
+
+#include "complex_lu.c" /* the complex LU and real symmetric inertia of Parts 4-5 */
 
 /* ====================================================================== */
 /* Part 1. The cell, the material and the options (the paper's Section 3) */
@@ -162,6 +188,8 @@ static double strtod_c(const char *s, char **end)
   if (end) *end = (char *)(s + used);
   return x;
 }
+
+double shw_strtod(const char *s, char **end) { return strtod_c(s, end); }
 
 void shw_cell_default(shw_cell *c)
 {
@@ -280,6 +308,8 @@ static int cell_symmetric(const shw_cell *c)
   if (!up && !dn) return 1;
   return up && dn && c->d_up == c->d_down && c->w_up == c->w_down;
 }
+
+int shw_cell_symmetric(const shw_cell *c) { return cell_symmetric(c); }
 
 /* ====================================================================== */
 /* Part 2. The fields in the plate and the stubs (Eqs. 2-7)               */
@@ -923,10 +953,6 @@ static clu_det form_det_free(solver *s, double om, int block)
 }
 
 typedef struct rootlist { int n, cap; shw_root *r; } rootlist;
-
-/* The most roots one call may return: a guard against an fmax so high that
-** the run would not end. */
-#define SHW_MAXROOTS 100000
 
 static int rootlist_push(rootlist *L, double f, char parity)
 {
@@ -1673,6 +1699,16 @@ static void mode_eval_region(const shw_mode *m, int reg, double x1, double x2, d
   u = cx_mul(u, m->phase);
   *re = u.re;
   *im = u.im;
+}
+
+int shw_mode_eval_region(const shw_mode *m, int region, double x1, double x2, double *re, double *im)
+{
+  if (region < 0 || region > 2 || (region == 1 && !m->up) || (region == 2 && !m->dn)) {
+    *re = *im = 0.0;
+    return 0;
+  }
+  mode_eval_region(m, region, x1, x2, re, im);
+  return 1;
 }
 
 int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
@@ -3268,8 +3304,7 @@ out:
 #define GRD_LMAX 1e3          /* issue 14: |x|, d, w and h at most 1 km: edges then carry absolute errors
                                  below 1e-12 m and coincide within GRD_TOL (4e-9 m) */
 #define GRD_WMIN 1e-6         /* a stub width that is not 0 is at least 1 um, far above that tolerance */
-#define GRD_KHMIN 1e-6        /* 2 pi f h / c_s below this: the long-wave limit, lost to rounding */
-#define GRD_KHMAX 1e4         /* and above this: 10^4 plate modes propagate; no finite result is kept */
+/* GRD_KHMIN, GRD_KHMAX: the frequencies accepted (the prelude) */
 
 /* One stub part on one face, [lo, hi] along x2, height d, stub index. */
 typedef struct grd_part { double lo, hi, d; int idx; } grd_part;
@@ -6057,7 +6092,7 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 #define CB_EXC_SHIFT 0.75     /* ... 0.75 |subdiagonal| past the corner (LAPACK's zlahqr's): breaks a cycle */
 #define CB_VBIG 1e100         /* an eigenvector's back-substitution is rescaled before it overflows, */
 #define CB_VSMALL 1e-100      /* ... by this factor */
-#define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
+/* CB_M0: the default truncation (the prelude) */
 #define CB_DEFL 1e-6          /* a subdiagonal below eps CB_DEFL ||C|| is dropped: the strongly evanescent
                                  waves cluster at nu ~ 0, where a purely relative test never deflates */
 
@@ -6560,6 +6595,10 @@ static void stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
   }
 }
 
+void shw_plate_span(const shw_plate *p, double *x0, double *x1) { stub_span(p, x0, x1); }
+void shw_plate_order(const shw_plate *p, int *idx) { stub_order(p, idx); }
+void shw_graded_stop_grid(const shw_plate *p, double *xa, double *step, int *nx) { stop_grid(p, xa, step, nx); }
+
 /* The stop of one frequency from its samples dj[i] = |u(xs[i])| / |u_inc|,
 ** i = 0..nx-1 (nx >= 2, xs ascending): the last place where |u| falls
 ** through dc, linear between the samples; -1 when the last sample is still
@@ -6679,8 +6718,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 #define DSG_STALL 3          /* ... or after 3 iterations without a better design */
 #define DSG_SMOOTH 5.0       /* misses are averaged over +-5 l of x_target (triangular weights): about a
                                 decay length, over which x_stop feels the profile; stubs quantise x_stop */
-#define DSG_KNOTS 12         /* knots of the Gauss-Newton profile: one per 9 l of the 100 stubs (a grading
-                                smooth over a few decay lengths; Case 1's line is one of them) */
+/* DSG_KNOTS: knots of the Gauss-Newton profile (the prelude) */
 #define DSG_FD 1e-5          /* Jacobian step: 1e-5 gmax (0.08 um for d), far above the simulation's rounding
                                 (1e-12) and below the 1e-3 gmax that moves a quantised stop */
 #define DSG_LM_LAMBDA 1e-3   /* initial Levenberg-Marquardt damping, relative to diag(J^T J) */
@@ -6688,7 +6726,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 #define DSG_LM_TRIES 4       /* tenfold damping increases before a step is given up */
 #define DSG_LM_FLOOR 1e-12   /* + 1e-12 max diag(J^T J): a knot that no target feels stays put */
 #define DSG_LM_MAXSTEP 0.05 /* a step moves no knot by more than 5% of gmax (the trust region) */
-#define DSG_POLISH_STALL 2   /* ... as do 2 steps in a row that bring no better design (x_stop quantised) */
+/* DSG_POLISH_STALL: the polish's stall count (the prelude) */
 #define DSG_LM_STALL 1e-3    /* a step that lowers sum r^2 by less than 0.1% ends the polish */
 
 void shw_design_opts_default(shw_design_opts *o)
@@ -7253,6 +7291,7 @@ done:
 /* ###################################################################### */
 /* End of Book II (beyond the paper); the library ends here               */
 /* ###################################################################### */
+#endif /* SHW_PROGRAM_ONLY */
 
 #ifndef SHW_NO_MAIN /* Book III makes the program; -DSHW_NO_MAIN leaves it out */
 
@@ -7941,7 +7980,7 @@ static int parse_value(cli *a, int id, const char *txt, char *err)
   a->s[id] = txt;
   if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
   range_text(fd, rng, sizeof rng);
-  x = strtod_c(txt, &end);
+  x = shw_strtod(txt, &end);
   if (!only_chars(txt, DECIMAL_CHARS) || end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
   if (fd->kind == 'i' && x != floor(x))
@@ -8420,6 +8459,32 @@ static int cli_kgrid(const cli *a, int *kpts, double *kmin, double *kmax, char *
 
 static const char *parity_color(char p) { return p == 'S' ? "#1f5fbf" : p == 'A' ? "#c0392b" : "#222222"; }
 
+/* The program's own line reading (the library's stub file reader has its
+** like in Part 13).  cli_chomp removes trailing CR, LF, blanks. */
+static void cli_chomp(char *s)
+{
+  size_t n = strlen(s);
+  while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r' || s[n - 1] == ' ' || s[n - 1] == '\t'))
+    s[--n] = '\0';
+}
+
+/* cli_getline: one line, with its '\n', into buf (size bytes, NUL-terminated);
+** *nul (out) = 1 if the line holds a NUL byte.  Returns the number of
+** bytes read (size - 1 without a '\n': the line is longer), 0 at the end. */
+static size_t cli_getline(FILE *fp, char *buf, size_t size, int *nul)
+{
+  size_t n = 0;
+  int c;
+  *nul = 0;
+  while (n + 1 < size && (c = getc(fp)) != EOF) {
+    if (c == '\0') *nul = 1;
+    buf[n++] = (char)c;
+    if (c == '\n') break;
+  }
+  buf[n] = '\0';
+  return n;
+}
+
 /* Reads the points of --overlay: a header line, then k,f_Hz (more columns
 ** are ignored).  *pk, *pf (out) are malloc'ed.  Returns a status code with
 ** a message naming the flag and the line. */
@@ -8431,7 +8496,7 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
   size_t len;
   double *k = NULL, *fr = NULL;
   if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
-  while ((len = grd_getline(f, line, sizeof line, &nul)) > 0) {
+  while ((len = cli_getline(f, line, sizeof line, &nul)) > 0) {
     char *e1, *e2;
     double x, y;
     ln++;
@@ -8445,13 +8510,13 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
       header = 0;
       continue;
     }
-    x = strtod_c(line, &e1);
+    x = shw_strtod(line, &e1);
     if (bands_csv && *e1 == ',') {  /* skip the band column */
       (void)strtol(e1 + 1, &e2, 10);
       e1 = e2;
     }
     if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
-    y = strtod_c(e1 + 1, &e2);
+    y = shw_strtod(e1 + 1, &e2);
     if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
       fclose(f); free(k); free(fr);
       return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln);
@@ -8512,7 +8577,7 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   outfile of;
   svg g;
   shw_gap *G = NULL;
-  int ng = 0, rc, i, np = cell_symmetric(c) ? 2 : 1;
+  int ng = 0, rc, i, np = shw_cell_symmetric(c) ? 2 : 1;
   char sub[256], buf[96];
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
@@ -8850,8 +8915,9 @@ static int mode_vtk(const cli *a, const shw_mode *m, const shw_cell *c, const mo
     for (i2 = 0; i2 < n2; i2++) {
       double re, im, x1 = vtk_z(&vg, i1), x2 = vtk_x(&vg, i2);
       size_t q = (size_t)i1 * n2 + i2;
-      if (!shw_mode_eval(m, x1, x2, &re, &im))
-        mode_eval_region(m, x1 > c->h && m->up ? 1 : x1 < -c->h && m->dn ? 2 : 0, x1, x2, &re, &im);
+      if (!shw_mode_eval(m, x1, x2, &re, &im) &&  /* outside: the nearest region's expansion continued */
+          !shw_mode_eval_region(m, x1 > c->h ? 1 : x1 < -c->h ? 2 : 0, x1, x2, &re, &im))
+        (void)shw_mode_eval_region(m, 0, x1, x2, &re, &im);
       vals[q] = re;
       vals[(size_t)n1 * n2 + q] = im;
       vals[2 * (size_t)n1 * n2 + q] = hypot(re, im);
@@ -8911,8 +8977,8 @@ static int cmd_mode(const cli *a, char *err)
   if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
   band = (int)a->v[F_BAND];
   gr.n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
-  gr.top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
-  gr.bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
+  gr.top = c.h + (c.d_up > 0.0 && c.w_up > 0.0 ? c.d_up : 0);  /* a stub with a height and a width */
+  gr.bot = -c.h - (c.d_down > 0.0 && c.w_down > 0.0 ? c.d_down : 0);
   if ((rc = grid_size(gr.top - gr.bot, c.l / (gr.n2 - 1), 0.5, gr.n2, "--res",
                       "the mode's grid (the cell's height at the step l / (res - 1))", &gr.n1, err)) != SHW_OK)
     return rc;
@@ -9007,7 +9073,7 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     *n = 0;
     for (;;) {
       char *end;
-      double v = strtod_c(p, &end);
+      double v = shw_strtod(p, &end);
       if (!only_chars(a->s[F_RECEIVERS], DECIMAL_CHARS ",") || end == p || !(v == v) || fabs(v) > 1e3 ||
           (*end != ',' && *end != '\0'))
         return fail(err, SHW_EINPUT, "--receivers: '%.200s' is not a comma-separated list of positions x2 in [-1000, 1000] [m]",
@@ -9189,7 +9255,7 @@ static int graded_field(const cli *a, const shw_plate *p, double eta, int M0, co
   int rc;
   if (a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out is not used with --field: give --vtk, --csv or --svg");
   if ((rc = plate_freq_ok(p, a->v[F_FIELD], "--field", err)) != SHW_OK) return rc;
-  stub_span(p, &lo, &hi);
+  shw_plate_span(p, &lo, &hi);
   w.xa = lo - 0.1 * (hi - lo + 0.1);
   w.xb = hi + 0.1 * (hi - lo + 0.1);
   plate_extent(p, &w.top, &w.bot);
@@ -9234,7 +9300,7 @@ static int graded_stop_svg(const cli *a, const shw_plate *p, int nf, const doubl
   char sub[128];
   double lo, hi, *fk;
   int j, rc, *ok;
-  stub_span(p, &lo, &hi);
+  shw_plate_span(p, &lo, &hi);
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
   fk = malloc(sizeof(double) * nf);
   ok = malloc(sizeof(int) * nf);
@@ -9262,7 +9328,7 @@ static int graded_stop(const cli *a, const shw_plate *p, double eta, int M0, con
   outfile of;
   double *xstop, *xpred, dc = a->set[F_DELTAC] ? a->v[F_DELTAC] : 0.01, xa, step;
   int j, rc, nx;
-  stop_grid(p, &xa, &step, &nx);  /* issue 14: the sampling of shw_graded_stop, times the frequencies, checked before the work */
+  shw_graded_stop_grid(p, &xa, &step, &nx);  /* issue 14: the sampling of shw_graded_stop, times the frequencies, checked before the work */
   if ((double)nx * nf > CLI_GRIDMAX)
     return fail(err, SHW_EINPUT, "--stop: the scan along the plate (%d points) times %d frequencies is more than %.0f values", nx, nf,
                 CLI_GRIDMAX);
@@ -9431,7 +9497,7 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   *n = 0;
   for (;;) {
     char *end;
-    double v = strtod_c(p, &end);
+    double v = shw_strtod(p, &end);
     if (!only_chars(a->s[id], DECIMAL_CHARS ",") || end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
       return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
                   a->s[id], lo, hi, FLAGS[id].unit);
@@ -9521,7 +9587,7 @@ static int pulse_vtk_series(const cli *a, const pulse_run *r, int nts, const dou
   vtk_grid vg;
   double lo, hi, top, bot, *ze = NULL, *xe = NULL, *ue = NULL, *vals = NULL;
   int i, j, rc, np = 0, nq, iz, *src = NULL;
-  stub_span(p, &lo, &hi);
+  shw_plate_span(p, &lo, &hi);
   plate_extent(p, &top, &bot);
   vg.dx = 2 * p->h / 4;  /* 4 cells across the plate: the field at nf frequencies is costly */
   vg.xa = lo - 0.1 * (hi - lo + 0.1);
@@ -9568,7 +9634,7 @@ static int pulse_snapshots(const cli *a, const pulse_run *r, int nts, const doub
   outfile of;
   double lo, hi, xa, xb, dx = 2 * r->p->h / 5, *xs = NULL, *zs = NULL, *u = NULL;
   int i, j, n, rc;
-  stub_span(r->p, &lo, &hi);
+  shw_plate_span(r->p, &lo, &hi);
   xa = fmin(r->xsrc, lo) - 0.05;
   xb = hi + 0.1;
   if ((rc = grid_size(xb - xa, dx, 0.0, nts, "--snapshots", "the mid-plane line (5 points per plate thickness) times the times", &n,
@@ -9855,7 +9921,7 @@ static int cmd_cg(const cli *a, char *err)
   cgt = malloc(sizeof(double) * (size_t)ns * nfq);
   xr = malloc(sizeof(double) * ns);
   if (!idx || !cgl || !cgt || !xr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  stub_order(&p, idx);
+  shw_plate_order(&p, idx);
   for (i = 0; i < ns; i++) xr[i] = p.stubs[idx[i]].x;
   if ((rc = cg_local(a, &r, &o, idx, cgl, err)) != SHW_OK || (rc = cg_tof(a, &r, xr, cgt, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
@@ -9946,7 +10012,7 @@ static int cbands_plate(const cli *a, int M0, double eta, char *err)
   xs = malloc(sizeof(double) * ns);
   imk = malloc(sizeof(double) * (size_t)ns * nf);
   if (!idx || !xs || !imk) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  stub_order(&p, idx);
+  shw_plate_order(&p, idx);
   for (i = 0; i < ns; i++) {
     shw_cell c;
     xs[i] = p.stubs[idx[i]].x;
@@ -10068,7 +10134,7 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
     double a, b;
     lineno++;
     if (!strchr(line, '\n') && !feof(fp)) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d is too long", lineno); }
-    grd_chomp(line);
+    cli_chomp(line);
     if (lineno == 1) {
       if (strcmp(line, "f_Hz,x_stop_m") != 0) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line 1 must be the header f_Hz,x_stop_m"); }
       continue;

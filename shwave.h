@@ -174,6 +174,17 @@ void shw_opts_default(shw_opts *o);
 ** offending field and its allowed range. */
 int shw_cell_check(const shw_cell *c, char *err);
 
+/* shw_cell_symmetric: 1 if the cell is mirror-symmetric about x1 = 0 (no
+** stub, or equal stubs on both faces; a stub with zero height or width is
+** absent), so that its roots carry the parity 'S' or 'A'; else 0. */
+int shw_cell_symmetric(const shw_cell *c);
+
+/* shw_strtod: strtod as in the "C" locale, whatever the current one: the
+** decimal separator is '.' (the reader of stub files, and of the program's
+** numbers).  Same contract as strtod otherwise: leading white space, *end
+** (may be NULL) after the last character used, errno = ERANGE on overflow. */
+double shw_strtod(const char *s, char **end);
+
 /* ---- General cells (issue 19): any stubs on either face, each of its own
 ** material.  The plate -h <= x1 <= h is of the cell's mu, rho; a stub of
 ** face SHW_FACE_UP occupies h <= x1 <= h + d, |x2 - x| <= w/2; one of face
@@ -302,6 +313,12 @@ int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band,
 ** outside (and sets u = 0). */
 int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im);
 
+/* shw_mode_eval_region: u(x1, x2) by the expansion of one region, 0 the
+** plate, 1 the upper stub, 2 the lower one, wherever (x1, x2) lies (outside
+** the region, the expansion's analytic continuation: for plots that fill a
+** rectangle).  Returns 1, or 0 (and u = 0) if the cell has no such region. */
+int shw_mode_eval_region(const shw_mode *m, int region, double x1, double x2, double *re, double *im);
+
 /* shw_bloch_cg: the Bloch wave of the (infinite periodic) cell at the
 ** frequency f on the lowest band that reaches f among those of `parity`:
 ** 'S' or 'A' (a mirror-symmetric cell), or 0: the symmetric ones for a
@@ -381,6 +398,14 @@ int shw_plate_check(const shw_plate *p, char *err);
 ** SHW_ENOMEM if out of memory. */
 int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err);
 
+/* shw_plate_span: [*x0, *x1], the span of p's stubs along x2 from the first
+** stub's left edge to the last one's right edge (0, 0 without stubs). */
+void shw_plate_span(const shw_plate *p, double *x0, double *x1);
+
+/* shw_plate_order: idx[0..p->nstubs) (out) the stubs' indices in order of
+** their centres x along x2 (a stable sort: equal x keep file order). */
+void shw_plate_order(const shw_plate *p, int *idx);
+
 /* shw_graded_solve: the scattered field of the incident SH0 wave at
 ** frequency f [Hz] > 0, exact up to the truncation of the modal series.
 ** M0 is the number of modes in the bare plate; a segment of height H
@@ -447,6 +472,11 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 ** or SHW_ENOMEM, as shw_graded_sweep. */
 int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c,
                     double *x_stop, double *x_stop_pred, char *err);
+
+/* shw_graded_stop_grid: the mid-plane samples of shw_graded_stop, x2 = *xa
+** + i *step for i = 0..*nx-1 (*nx capped at 2e9: a caller refuses a grid
+** that large before any work). */
+void shw_graded_stop_grid(const shw_plate *p, double *xa, double *step, int *nx);
 
 /* ---- Loss (issue 10) ------------------------------------------------------ */
 /* shw_graded_solve_eta, shw_graded_sweep_eta: the same as shw_graded_solve
