@@ -24,11 +24,11 @@
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
 **   Part 3b   114  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
-**   Part 4    126  The matched system, its determinant     (Eqs. 8-12, 14)
-**   Part 5    242  The reduced real symmetric system, its count (Eqs. 16-17)
+**   Part 4    129  The matched system, its determinant     (Eqs. 8-12, 14)
+**   Part 5    247  The reduced real symmetric system, its count (Eqs. 16-17)
 **   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
-**   Part 8    165  The public entry points: roots, counts, determinants
+**   Part 8    173  The public entry points: roots, counts, determinants
 **   Part 8b   544  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
@@ -527,11 +527,11 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
     solver_free(s);
     return rc;
   }
-  for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi g / l, erratum 3 */
+  for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi gamma / l, gamma = g - N; l, not L: erratum 3 */
   for (n = 0; n < s->ns; n++)
     for (g = 0; g < s->ng; g++) {
       s->Mu[n * s->ng + g] = s->up ? overlap_M(s->k2[g], c->w_up, n) : cx_make(0, 0);   /* Eq. (13) */
-      s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0); /* Eq. (15) */
+      s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0); /* Eq. (15); the cos that Eq. (11b) lacks: erratum 4 */
       s->mu_r[n * s->ng + g] = (n & 1) ? s->Mu[n * s->ng + g].im : s->Mu[n * s->ng + g].re;
       s->md_r[n * s->ng + g] = (n & 1) ? s->Md[n * s->ng + g].im : s->Md[n * s->ng + g].re;
     }
@@ -584,7 +584,10 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
 **   rows m  (14a):    -M_mg C_g       +M_mg S_g     0                      N_m val_m d_mm'
 **
 ** (12b): l u'_g(h) = sum_n conj(M_ng) q_n sin(q_n d) C_n, the traction
-** continuity Eq. (8a) projected, i.e. Eq. (10a) on exp(-i k2 x2); (12a):
+** continuity Eq. (8a) projected (our copy's (8a) reads T31^(l) = T31^(l):
+** the superscripts I, II are damaged into l; the plate's traction equals
+** the stub's on the mouth, zero beside it), i.e. Eq. (10a) on
+** exp(-i k2 x2); (12a):
 ** the displacement continuity Eq. (8b) projected, i.e. Eq. (10b) on the
 ** stub modes; (14b), (14a) the same at x1 = -h from Eqs. (9a), (9b),
 ** Eq. (11a), Eq. (11b).  BLOCK_S keeps columns a, C and rows (12b), (12a);
@@ -607,7 +610,7 @@ static int unreduced_assemble(solver *s, double om, int block)
     int cb = (block == BLOCK_FULL) ? ng + g : (block == BLOCK_A ? g : -1); /* of b_g */
     plate_face(z, c->h, &C, &S, &zS);
     /* traction rows: l u'(h) (upper), l u'(-h) (lower) */
-    if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* Eq. (12b) */
+    if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* Eq. (12b): l, one period -l/2..l/2 (not -l..l): erratum 2 */
     if (cb >= 0) A[g * n + cb] = cx_make(c->l * C * rs, 0.0);    /* Eq. (12b) */
     if (block == BLOCK_FULL) {
       A[(rowDn + g) * n + ca] = cx_make(c->l * zS * rs, 0.0);    /* Eq. (14b), garbled in our copy: erratum 5 */
@@ -665,7 +668,7 @@ static clu_det unreduced_det(solver *s, double om, int block)
 }
 
 /* ====================================================================== */
-/* Part 5. The reduced Hermitian system and its eigenvalue count          */
+/* Part 5. The reduced system, real symmetric, and its eigenvalue count  */
 /*         (Eqs. 16-17)                                                   */
 /* ====================================================================== */
 /*
@@ -717,6 +720,11 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** without a root: a root is polished on det(H) only where the clamped
 ** count J0 is the same at both ends of its bracket (no pole inside; see
 ** polish_root), otherwise on the pole-free determinant of Part 4.
+**
+** Eq. (16) as printed, in A_g, B_g with cos / sin and complex k1, is not
+** assembled here: test_book_eq16 (test/test_book.c) builds it literally and
+** finds its determinant vanishing at this Part's roots (and, with the
+** printed X_down, not vanishing: erratum 1).
 */
 
 /* A count of one piece saturates here (issue 14): above SHW_MAXROOTS, so a
@@ -816,7 +824,7 @@ static void add_X(const solver *s, double *H, int n, int r0, int c0, double coef
 
 /* Assembles H of `block` at om into s->H; returns its dimension.  *J0 (out)
 ** is the clamped count. */
-static int hermitian_assemble(solver *s, double om, int block, int *J0)
+static int real_symmetric_assemble(solver *s, double om, int block, int *J0)
 {
   const shw_cell *c = &s->c;
   int ng = s->ng, n = (block == BLOCK_FULL) ? 2 * ng : ng, g;
@@ -868,7 +876,7 @@ static void paper_count(void *ctx, double om, int block, int *count, int *nzero)
 {
   solver *s = ctx;
   int J0, neg = 0, zer = 0, n;
-  n = hermitian_assemble(s, om, block, &J0);
+  n = real_symmetric_assemble(s, om, block, &J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
   *count = J0 + neg;
   if (nzero) *nzero = zer;
@@ -881,7 +889,7 @@ static rsy_det paper_det(void *ctx, double om, int block, int *J0)
   solver *s = ctx;
   int neg, zer, n;
   rsy_det d;
-  n = hermitian_assemble(s, om, block, J0);
+  n = real_symmetric_assemble(s, om, block, J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, &d);
   return d;
 }
@@ -1218,6 +1226,14 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **ro
 /* ====================================================================== */
 /* Part 8. The public entry points                                        */
 /* ====================================================================== */
+/*
+** What a user of shwave.h calls for one cell at one k: shw_roots (every
+** root below fmax, by Part 6's count or scan method, block by block with
+** the parity of a mirror-symmetric cell; roots_guided does the same warm,
+** from guesses bracketed first, for Part 11's levels), shw_count (the count
+** J alone) and shw_det (Part 4's pole-free determinant, for tests).  Each
+** builds the solver of Part 3b, asks and frees it.
+*/
 
 static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
                       rootlist *L, char *err);
@@ -1522,7 +1538,7 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
   return SHW_OK;
 }
 
-/* The relative width below which two band edges are taken to touch. */
+/* The relative width below which two band extrema (a gap's limits) are taken to touch. */
 #define SHW_GAP_MIN 1e-7
 
 /* shw_gaps looks for roots up to this multiple of fmax: a band that dips
@@ -1556,7 +1572,7 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
       if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    {  /* refine both edges between the neighbouring grid points */
+    {  /* refine both limits between the neighbouring grid points */
       double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
       rc = band_extremum(c, &oe, i, fmax(kmin, kmin + (jmax - 1) * dk), fmin(kmax, kmin + (jmax + 1) * dk), +1,
                          fmaxi, &lo, err);
@@ -6673,8 +6689,8 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 /* ====================================================================== */
 /*
 ** A frequency f entering a slowly graded plate travels in the first
-** symmetric pass band until the local cell's lower gap edge f_lo(g) -- the
-** top of symmetric band 1, at the zone edge k = pi / l -- falls to f; the
+** symmetric pass band until the local cell's band top f_lo(g) -- the top
+** of symmetric band 1, at the zone boundary k = pi / l -- falls to f; the
 ** Bloch wave then turns evanescent and |u| decays to delta_c a decay length
 ** L(f) further on (that is x_stop, shw_graded_stop).  f_lo falls
 ** monotonically with the graded size g (the stub height d; the width w only
@@ -6683,8 +6699,8 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 **   1. g_i = f_lo^-1(f_i) for each target point (f_i, x_i): bisection on
 **      the band solver's f_lo (N = 8 by default), in a table of f_lo over
 **      [0, gmax] cut where it stops falling;
-**   2. anchors a_i = x_i (the band-edge rule: the stop is where the edge
-**      meets f); the profile is the piecewise-linear g(x2) through the
+**   2. anchors a_i = x_i (the band-top rule, the messages' "band-edge
+**      rule": the stop is where the band top meets f); the profile is the piecewise-linear g(x2) through the
 **      anchors (a_i, g_i), continued past the end anchors with the mean
 **      slope, clamped into [0, gmax], taken at the stub centres (j - 1/2) l;
 **   3. the exact simulation gives x_stop_i; each anchor moves by the miss,
@@ -6696,7 +6712,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 **      repeats.  A worse design sends the next step back from the best one
 **      with half the length; three in a row end the search.
 **   4. if the target is still missed by more than tol (the stubs quantise
-**      x_stop: a target point on a jump of the map is a knife edge that
+**      x_stop: a target point on a jump of the map is a ridge that
 **      step 3, which moves anchors by misses, cannot settle), the profile
 **      becomes the piecewise-linear g(x2) through 12 knots over the
 **      reachable targets, fitted to the best design, and Gauss-Newton
@@ -6710,7 +6726,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 ** The best design seen (least max |x_stop - x_target|) is the result.
 */
 
-#define DSG_NTAB 41          /* band-edge table over [0, gmax]: 41 sizes (0.2 mm steps for gmax = 0.8 l) */
+#define DSG_NTAB 41          /* band-top table over [0, gmax]: 41 sizes (0.2 mm steps for gmax = 0.8 l) */
 #define DSG_BISECT 40        /* bisection steps of f_lo^-1: the size to 1e-12 of a table step */
 #define DSG_BAND_FMAX 4.0    /* band solver's fmax in units of c / (2 l): symmetric band 1 lies below c / (2 l) */
 #define DSG_NOSTUB 1e-4      /* a graded size below 1e-4 l is no stub (a size the plate cannot resolve) */
@@ -6762,7 +6778,7 @@ typedef struct dsg {
   double *u_at;                      /* [nf] |u(x_target)| / |u_inc| of the last simulation */
   shw_stub *best;                    /* [nstubs] the best design so far ... */
   double bestr;                      /* ... its max miss over the reachable points [m] */
-  int it;                            /* simulations of designs so far (iteration 0: the band-edge rule) */
+  int it;                            /* simulations of designs so far (iteration 0: the band-top rule) */
 } dsg;
 
 /* The local periodic cell of graded size g. */
@@ -6777,10 +6793,10 @@ static void dsg_cell(const dsg *D, double g, shw_cell *c)
   c->w_up = c->w_down = w;
 }
 
-/* f_lo(g): the lower edge of the first symmetric gap of the cell of size g,
+/* f_lo(g): the lower limit of the first symmetric gap of the cell of size g,
 ** the top of symmetric band 1, taken at k = pi / l (its maximum sits 1e-7
 ** inside the zone at N = 3, see NOTES: far below the design's tolerance). */
-static int dsg_edge(const dsg *D, double g, double *f, char *err)
+static int dsg_band_top(const dsg *D, double g, double *f, char *err)
 {
   shw_cell c;
   int rc;
@@ -6799,7 +6815,7 @@ static int dsg_invert(const dsg *D, double f, double *g, char *err)
   a = D->gtab[k]; b = D->gtab[k + 1];
   for (it = 0; it < DSG_BISECT; it++) {
     double m = 0.5 * (a + b);
-    if ((rc = dsg_edge(D, m, &fm, err)) != SHW_OK) return rc;
+    if ((rc = dsg_band_top(D, m, &fm, err)) != SHW_OK) return rc;
     if (fm > f) a = m; else b = m;
   }
   *g = 0.5 * (a + b);
@@ -6942,7 +6958,7 @@ static int dsg_try(dsg *D, shw_stub *st, double *xs, double *x_end, int *better,
 }
 
 /* Step 3: the anchor corrections.  g[k], a[k] (k < nuse, ascending f): the
-** sizes of the band-edge rule and their anchors (a is changed).  Up to
+** sizes of the band-top rule and their anchors (a is changed).  Up to
 ** maxit corrections after the rule itself, each moving the anchors by the
 ** smoothed misses of the best design so far; the best design is in D. */
 static int dsg_anchors(dsg *D, const double *g, double *a, shw_stub *st, char *err)
@@ -7208,13 +7224,13 @@ static shw_design *dsg_new(int nf, const double *f, const double *x_target)
   return R;
 }
 
-/* Step 1: the band-edge table f_lo(g) over [0, gmax], cut where f_lo stops falling. */
+/* Step 1: the band-top table f_lo(g) over [0, gmax], cut where f_lo stops falling. */
 static int dsg_table(dsg *D, char *err)
 {
   int k, rc;
   for (k = 0; k < DSG_NTAB; k++) {
     D->gtab[k] = D->gmax * k / (DSG_NTAB - 1.0);
-    if ((rc = dsg_edge(D, D->gtab[k], &D->ftab[k], err)) != SHW_OK) return rc;
+    if ((rc = dsg_band_top(D, D->gtab[k], &D->ftab[k], err)) != SHW_OK) return rc;
     if (k > 0 && !(D->ftab[k] < D->ftab[k - 1])) break;
   }
   D->ntab = k;
@@ -7250,7 +7266,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   if (!R || !st || !D.best || !g || !a || !D.u_at || !use) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   for (i = 0; i + 1 < nf && rise < 0; i++)
     if (R->x_target[i + 1] > R->x_target[i]) rise = i;
-  /* 1. the band-edge table and the inverse edge map at the reachable points */
+  /* 1. the band-top table and its inverse at the reachable points */
   if ((rc = dsg_table(&D, err)) != SHW_OK) goto done;
   R->gmax = D.gtab[D.ntab - 1];
   R->f_edge_max = D.ftab[0];
@@ -7262,7 +7278,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     else if (!(R->x_target[i] >= 0.0 && R->x_target[i] <= o->nstubs * o->l)) { if (outside < 0) outside = i; }
     else {
       if ((rc = dsg_invert(&D, R->f[i], &g[nuse], err)) != SHW_OK) goto done;
-      a[nuse] = R->x_target[i];  /* 2. the band-edge rule: the anchor at x_target */
+      a[nuse] = R->x_target[i];  /* 2. the band-top rule: the anchor at x_target */
       use[i] = 1;
       nuse++;
     }

@@ -100,7 +100,7 @@ static void design_test_pieces(void)
   D.o = &o;
   shw_opts_default(&D.bo);
   D.bo.N = o.N; D.bo.Ns = -1; D.bo.fmax = 400e3;
-  rc = dsg_edge(&D, 0.004, &fe, err);
+  rc = dsg_band_top(&D, 0.004, &fe, err);
   dsg_cell(&D, 0.004, &cell);
   if (rc == SHW_OK) rc = shw_gaps(&cell, &D.bo, 0.0, 1.0, 11, &gp, &ng, err);
   check(rc == SHW_OK && ng >= 1 && gp[0].band == 1 && relerr(fe, gp[0].lo) < 1e-7,
@@ -110,10 +110,10 @@ static void design_test_pieces(void)
   /* the inverse edge map: f_lo(f_lo^-1(100 kHz)) = 100 kHz */
   for (D.ntab = 0; D.ntab < DSG_NTAB; D.ntab++) {
     D.gtab[D.ntab] = 0.008 * D.ntab / (DSG_NTAB - 1.0);
-    dsg_edge(&D, D.gtab[D.ntab], &D.ftab[D.ntab], err);
+    dsg_band_top(&D, D.gtab[D.ntab], &D.ftab[D.ntab], err);
   }
   rc = dsg_invert(&D, 100e3, &g, err);
-  if (rc == SHW_OK) rc = dsg_edge(&D, g, &f2, err);
+  if (rc == SHW_OK) rc = dsg_band_top(&D, g, &f2, err);
   check(rc == SHW_OK && fabs(f2 - 100e3) < 1e-6 && g > 0.003 && g < 0.0035, "design: f_lo^-1 inverts the gap edge",
         "g = %.9f m, f_lo(g) = %.6f Hz", g, f2);
   {  /* the Gauss-Newton normal equations: the Cholesky solve of the 1-D Laplacian (tridiag -1 2 -1) with

@@ -376,7 +376,7 @@ static void test_poles(void)
     rsy_det d;
     clu_det u;
     /* raw det(H), with the poles */
-    int dim = hermitian_assemble(&s, 2 * PI * fs[i], BLOCK_S, &J0);
+    int dim = real_symmetric_assemble(&s, 2 * PI * fs[i], BLOCK_S, &J0);
     rsy_inertia(dim, s.H, &neg, &zer, &d);
     sign_raw[i] = d.mant > 0 ? 1 : -1;
     u = unreduced_det(&s, 2 * PI * fs[i], BLOCK_S);
