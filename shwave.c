@@ -164,7 +164,7 @@ void shw_opts_default(shw_opts *o)
   o->fmax = 500e3;
   o->method = SHW_METHOD_COUNT;
   o->df = 0.0;
-  o->basis = SHW_BASIS_PAPER;
+  o->basis = SHW_BASIS_AUTO;  /* paper at a given N; corner-exact in shw_roots_converged */
   o->nedge = 0;
 }
 
@@ -196,8 +196,8 @@ static int opts_check(const shw_opts *o, char *err)
   if (o->method != SHW_METHOD_COUNT && o->method != SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "method must be count or scan");
   if (!(o->df <= DBL_MAX)) return fail(err, SHW_EINPUT, "df must be a finite number [Hz]");
-  if (o->basis != SHW_BASIS_PAPER && o->basis != SHW_BASIS_EDGE)
-    return fail(err, SHW_EINPUT, "basis must be paper or edge");
+  if (o->basis != SHW_BASIS_PAPER && o->basis != SHW_BASIS_EDGE && o->basis != SHW_BASIS_AUTO)
+    return fail(err, SHW_EINPUT, "basis must be paper, edge or auto");
   if (o->nedge > 32) return fail(err, SHW_EINPUT, "nedge must be an integer in [1, 32] (or <= 0: the default 8)");
   if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "method scan goes with the paper's basis only");
@@ -2936,6 +2936,7 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
   rootlist L = {0, 0, NULL};
   oe.fmax = 1.05 * o->fmax;  /* roots move with the level: keep those near fmax */
   oe.method = SHW_METHOD_COUNT;
+  oe.basis = SHW_BASIS_EDGE;  /* also for SHW_BASIS_AUTO */
   for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
     shw_info in;
     oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
@@ -3003,7 +3004,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
   if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
-  if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
+  if (o->basis != SHW_BASIS_PAPER) return converged_edge(c, K, o, tol, roots, nroots, info, err);  /* edge, auto */
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -7884,7 +7885,7 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
   if (a->set[F_DF]) o->df = a->v[F_DF];
   if (a->set[F_CONVERGE] && (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE]))
     return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
-  if (a->set[F_BASIS] || a->set[F_CONVERGE]) {  /* --converge: the corner-exact basis unless told */
+  if (a->set[F_BASIS] || a->set[F_CONVERGE]) {  /* --converge: the corner-exact basis unless told, as SHW_BASIS_AUTO */
     const char *b = a->set[F_BASIS] ? a->s[F_BASIS] : "edge";
     if (strcmp(b, "paper") == 0) o->basis = SHW_BASIS_PAPER;
     else if (strcmp(b, "edge") == 0) o->basis = SHW_BASIS_EDGE;
@@ -8125,8 +8126,8 @@ static int cmd_roots(const cli *a, char *err)
       cost_cell(&c, (int)a->v[F_NLIMIT], -1, o.fmax, -1, 1, &secs, &bytes);
       if ((rc = cost_gate(a, secs, bytes, "--nlimit", "the last level of --converge (at most)", err)) != SHW_OK) return rc;
     }
-    rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
-                             a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
+    rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL,
+                             a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : SHW_CONVERGE_NMAX, &r, &n, &info, err);
     if (rc != SHW_OK) { cli_param_to_flag(err, "nmax", "--nlimit"); cli_param_to_flag(err, "tol", "--tol"); }
   } else {
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
@@ -8464,7 +8465,8 @@ static int cmd_bands(const cli *a, char *err)
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
     double K = kmin + (kmax - kmin) * j / (kpts - 1.0);
     if (a->set[F_CONVERGE])  /* every root to tol, with its error estimate */
-      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, 400, &r[j], &n[j], NULL, err);
+      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX, &r[j],
+                               &n[j], NULL, err);
     else rc = shw_roots(&c, K, &o, &r[j], &n[j], NULL, err);
     progress(a, "bands", j + 1, kpts);
   }

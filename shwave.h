@@ -89,10 +89,19 @@ enum {
 enum {
   SHW_BASIS_PAPER = 0, /* the paper's: Bloch orders -N..N in the plate, cosine
                           modes 0..Ns in the stubs; converges as N^(-4/3) */
-  SHW_BASIS_EDGE = 1   /* corner-exact: the mouth tractions in weighted
+  SHW_BASIS_EDGE = 1,  /* corner-exact: the mouth tractions in weighted
                           Gegenbauer functions with the r^(-1/3) corner
                           behaviour, every series summed to convergence */
+  SHW_BASIS_AUTO = 2   /* the default (shw_opts_default), the command line's
+                          choice: the paper basis at a given truncation N,
+                          the corner-exact one where the truncation is
+                          chosen for you (shw_roots_converged, --converge) */
 };
+
+/* shw_roots_converged's tolerance and N limit of the command line's
+** --converge (--tol, --nlimit). */
+#define SHW_CONVERGE_TOL 1e-7
+#define SHW_CONVERGE_NMAX 400
 
 /* Root-finding methods. */
 enum {
@@ -124,7 +133,8 @@ typedef struct shw_opts {
   double fmax;   /* roots are sought in [0, fmax) [Hz], > 0 */
   int method;    /* SHW_METHOD_COUNT or SHW_METHOD_SCAN */
   double df;     /* scan step [Hz] for SHW_METHOD_SCAN; <= 0: fmax/2000 */
-  int basis;     /* SHW_BASIS_PAPER (N, Ns above) or SHW_BASIS_EDGE (nedge below) */
+  int basis;     /* SHW_BASIS_PAPER (N, Ns above), SHW_BASIS_EDGE (nedge below) or
+                    SHW_BASIS_AUTO (the default: paper, but edge when converged) */
   int nedge;     /* SHW_BASIS_EDGE: mouth functions (1 - t^2)^(-1/3) C_n^(1/6)(t)
                     per stub mouth, n < nedge, plus nedge/2 of (1 - t^2)^(1/3)
                     C_n^(5/6)(t); <= 0: the default 8 (1 <= nedge <= 32) */
@@ -166,7 +176,10 @@ const char *shw_strerror(int status);
 ** kg/m^3), l = 0.01 m, 2h = 0.5 l, d = w = 0.2 l on both faces. */
 void shw_cell_default(shw_cell *c);
 
-/* Fills *o with the defaults: N = 3, Ns = N, fmax = 500 kHz, count method. */
+/* Fills *o with the defaults, the command line's: N = 3, Ns = N, fmax =
+** 500 kHz, count method, basis SHW_BASIS_AUTO (so shw_roots solves the
+** paper's truncation N = 3 as `shwave roots`, and shw_roots_converged uses
+** the corner-exact basis as `shwave roots --converge`). */
 void shw_opts_default(shw_opts *o);
 
 /* Checks a cell: returns SHW_OK, or SHW_EINPUT with a message naming the
@@ -256,7 +269,9 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
 ** every truncation, reports err = 1e-12 f).  It stops when every change is
 ** <= tol * f.  With o->basis = SHW_BASIS_EDGE the levels are numbers of
 ** mouth functions instead and .err is the change from the level before,
-** with the same 1e-12 f floor.  o->N and o->Ns are ignored.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
+** with the same 1e-12 f floor; SHW_BASIS_AUTO (the default) is the
+** corner-exact basis here, as --converge's.  o->N and o->Ns are ignored.
+** The command line's tol and nmax: SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
 ** tol is not reached by nmax (20 <= nmax <= 1000). */
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o,
                         double tol, int nmax, shw_root **roots, int *nroots,

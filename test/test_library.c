@@ -153,10 +153,48 @@ static void test_lib_cg_tof(void)
   }
 }
 
+/* Issue 20 item 3, one set of defaults: shw_opts_default converges as the
+** command line's --converge does (the corner-exact basis): its roots of
+** the paper's cell at kl/pi = 1, tol 1e-9, are those of the golden file
+** that `shwave roots --k 1 --converge --tol 1e-9` made (to their 12
+** printed digits), and not the paper basis' extrapolation (which differs
+** by ~1e-8 in the second root); shw_roots with the same options solves
+** the paper's N = 3 (the --N default). */
+static void test_lib_defaults(void)
+{
+  shw_cell c;
+  shw_opts o, op;
+  shw_root *r = NULL, *q = NULL;
+  double fg[64], eg[64], worst = 1, worst_p = 0;
+  char pg[64], err[SHW_ERRLEN] = "";
+  int ng = read_converged("data/converged_fig2a_k1.csv", fg, eg, pg, 64), n = 0, np = 0, i, rc, rcp;
+  shw_info info;
+  shw_cell_default(&c);
+  shw_opts_default(&o);
+  op = o;
+  op.basis = SHW_BASIS_PAPER;
+  rc = shw_roots_converged(&c, 1.0, &o, 1e-9, SHW_CONVERGE_NMAX, &r, &n, &info, err);
+  rcp = shw_roots_converged(&c, 1.0, &op, SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX, &q, &np, NULL, err);
+  if (rc == SHW_OK && ng == n) {
+    worst = 0;
+    for (i = 0; i < n; i++) {
+      if (r[i].parity != pg[i]) worst = 1;
+      worst = fmax(worst, fabs(r[i].f - fg[i]) / fg[i]);
+    }
+  }
+  for (i = 0; rcp == SHW_OK && rc == SHW_OK && i < n && i < np; i++) worst_p = fmax(worst_p, fabs(r[i].f - q[i].f) / r[i].f);
+  check(rc == SHW_OK && ng >= 8 && worst < 1e-11 && worst_p > 1e-9 && o.N == 3 && o.fmax == 500e3,
+        "library defaults = command line's: shw_opts_default converges with the corner-exact basis, as --converge "
+        "(data/converged_fig2a_k1.csv), not the paper basis' extrapolation",
+        "%d roots (golden %d), max rel. difference %.2g (paper basis': %.2g away)", n, ng, worst, worst_p);
+  shw_free(r); shw_free(q);
+}
+
 /* The in-process tests (fast; also run under valgrind by check-valgrind). */
 static void test_library_api(void)
 {
   test_lib_version();
+  test_lib_defaults();
   test_lib_locale();
   test_lib_cg_tof();
 }

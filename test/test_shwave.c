@@ -1031,6 +1031,7 @@ static void test_converged(void)
     shw_cell c = cell_sym(0.0, 0.2);
     shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT), of = opts(200, 500e3, SHW_METHOD_COUNT);
     double e;
+    o.basis = SHW_BASIS_PAPER;  /* the extrapolation in N of Part 8c (the default is the corner-exact basis) */
     rc = shw_roots_converged(&c, 0.3, &o, 1e-9, 400, &r, &n, &info, err);
     shw_flat_roots(&c, 0.3, &of, &q, &nq, err);
     e = rc == SHW_OK ? list_diff(r, n, q, nq) : -1;
@@ -1046,6 +1047,7 @@ static void test_converged(void)
     shw_root *L[3];
     int nl[3], Ns[3] = {40, 80, 160}, j;
     double worst = 0, worst_err = 0;
+    o.basis = SHW_BASIS_PAPER;
     rc = shw_roots_converged(&c, 1.0, &o, 1e-7, 400, &r, &n, &info, err);
     for (j = 0; j < 3; j++) {
       shw_opts oj = opts(Ns[j], 460e3, SHW_METHOD_COUNT);
@@ -1319,6 +1321,7 @@ static void test_fem_reference(void)
     shw_root *r;
     shw_cell_default(&c);
     c.d_up = cases[i].dup * c.l; c.w_up = cases[i].wup * c.l; c.d_down = cases[i].ddn * c.l; c.w_down = cases[i].wdn * c.l;
+    o.basis = SHW_BASIS_PAPER;  /* the extrapolation in N; test_edge_fem checks the corner-exact basis */
     rc = shw_roots_converged(&c, cases[i].K, &o, 1e-7, 400, &r, &n, NULL, err);
     if (nf < 5 || rc != SHW_OK) {
       all = 0;
@@ -1335,7 +1338,7 @@ static void test_fem_reference(void)
     }
     free(r);
   }
-  check(all && modes > 30, "--converge agrees with the FreeFEM P2 reference (mesh-extrapolated) within both error bars",
+  check(all && modes > 30, "--converge --basis paper agrees with the FreeFEM P2 reference (mesh-extrapolated) within both error bars",
         "%d modes in 6 cells (incl. unequal stubs), max |difference| = %.2g relative, %.2g of the combined error bar %s",
         modes, worst_rel, worst, why);
 }
