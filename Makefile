@@ -122,7 +122,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci docs distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Parts 1-8c)
@@ -208,6 +208,11 @@ fuzz-smoke:
 
 check-ci:
 	./test/check_ci.sh
+
+# The README's flag table and shwave.1's OPTIONS from the program's flag table
+# (./shwave --help=markdown, --help=man); make test fails while they differ.
+docs: shwave
+	./test/make_docs.sh
 
 distclean: clean
 	rm -rf build libshwave.a libshwave.so libshwave.so.*

@@ -45,6 +45,7 @@
 #if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 11 (the library itself is C99 only) */
 #endif
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -3608,8 +3609,10 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
   const char *face;
   size_t len;
   int nul;
-  FILE *fp = fopen(path, "r");
-  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s", path);
+  FILE *fp;
+  errno = 0;
+  fp = fopen(path, "r");
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s: %s", path, errno ? strerror(errno) : "fopen failed");
   while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
     lineno++;
     if (nul) {  /* strtod would stop at it and hide the rest of the line */
@@ -3648,7 +3651,10 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
     if ((rc = grd_parse_line(line, lineno, &st[n], err)) != SHW_OK) goto done;
     lines[n++] = lineno;
   }
-  if (ferror(fp)) { rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno); goto done; }
+  if (ferror(fp)) {  /* e.g. a directory: fopen succeeds, reading fails */
+    rc = fail(err, SHW_EINPUT, "cannot read the stub file %s after line %d: %s", path, lineno, errno ? strerror(errno) : "read error");
+    goto done;
+  }
   if (lineno == 0) { rc = fail(err, SHW_EINPUT, "line 1: empty file, expected the header %s", header); goto done; }
   rc = grd_find_overlap(st, n, &i, &j, &face);
   if (rc < 0) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
@@ -7703,67 +7709,67 @@ typedef struct flagdef {
 static const flagdef FLAGS[NFLAGS] = {
   {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO " design" " " CBANDS},
   {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE " " CBANDS},
-  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down); design --grade w: the fixed height (0.005)", GEO " design" " " CBANDS},
-  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down); design --grade d: the fixed width (0.005)", GEO " design" " " CBANDS},
+  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO " design" " " CBANDS},
+  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO " design" " " CBANDS},
   {"d-up", 'd', 0, 1e3, 0, "m", "0.002", "height of the upper stub (0: none)", GEO " " CBANDS},
   {"w-up", 'd', 0, 1e3, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO " " CBANDS},
   {"d-down", 'd', 0, 1e3, 0, "m", "0.002", "height of the lower stub (0: none)", GEO " " CBANDS},
   {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO " " CBANDS},
   {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS},
   {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS},
-  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg"},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode cg"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
-  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded, cbands: last frequency (200e3)", GEO " " GRADED " " CBANDS},
+  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO " " GRADED " " CBANDS},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
-  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded, cbands: frequency step (1e3)", "roots table bands " GRADED " " CBANDS},
-  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge; graded, pulse, cg: edge (corner-exact steps; paper: cosine modes extrapolated from M0, 2 M0)", GEO " " PLATE},
+  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", "roots table bands " GRADED " " CBANDS},
+  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions)", GEO " " PLATE},
   {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
-  {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
-  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N (--basis edge: nedge)", "table"},
+  {"nmax", 'i', 0, 60, 0, "-", "6", "columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
+  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "one more column at this high N (--basis edge: nedge)", "table"},
   {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
   {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
-  {"human", 'b', 0, 0, 0, "-", "off", "gaps: lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
-  {"param", 's', 0, 0, 0, "-", "-", "sweep: d, w, d-up, w-up, d-down, w-down or h", "sweep"},
-  {"from", 'd', 0, 1e3, 0, "m", "-", "sweep: first value of --param", "sweep"},
-  {"to", 'd', 0, 1e3, 0, "m", "-", "sweep: last value of --param", "sweep"},
-  {"steps", 'i', 1, 100000, 0, "-", "-", "sweep: number of values from --from to --to", "sweep"},
-  {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
-  {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest (convergence: 1)", "mode convergence"},
-  {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
+  {"human", 'b', 0, 0, 0, "-", "off", "lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
+  {"param", 's', 0, 0, 0, "-", "-", "the swept dimension: d, w, d-up, w-up, d-down, w-down or h", "sweep"},
+  {"from", 'd', 0, 1e3, 0, "m", "-", "first value of --param", "sweep"},
+  {"to", 'd', 0, 1e3, 0, "m", "-", "last value of --param", "sweep"},
+  {"steps", 'i', 1, 100000, 0, "-", "-", "number of values from --from to --to", "sweep"},
+  {"shard", 's', 0, 0, 0, "-", "1/1", "i/n runs the i-th of n slices of the values", "sweep"},
+  {"band", 'i', 1, 100000, 0, "-", "-", "band number, 1 = lowest", "mode convergence"},
+  {"res", 'i', 8, 2000, 0, "-", "101", "grid points along the period", "mode"},
   {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz", "roots bands"},
   {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
-  {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
-  {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width); cbands: its stubs' cells", PLATE " " CBANDS},
-  {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m; cbands: its stubs' cells", PLATE " " CBANDS},
-  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded, cbands: first frequency", GRADED " " CBANDS},
-  {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
-  {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
-  {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
-  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded, design: the amplitude ratio that counts as stopped", GRADED " design"},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: truncation, modes in the bare plate (larger is more accurate); cbands: 2 M0 modes (32)", PLATE " " CBANDS},
-  {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
-  {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
-  {"x-source", 'd', -1e3, 1e3, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
-  {"tmax", 'd', 0, 1, 1, "s", "-", "pulse: signal length; cg: of the time-of-flight runs (1.5e-3)", "pulse cg"},
-  {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
-  {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
-  {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
-  {"target", 's', 0, 0, 0, "-", "-", "design: the wanted stop map, CSV f_Hz,x_stop_m", "design"},
-  {"linear", 's', 0, 0, 0, "Hz:m", "-", "design: F1:X1,F2:X2, the straight map from (F1, X1) to (F2, X2), a point per 2 l", "design"},
-  {"grade", 's', 0, 0, 0, "-", "d", "design: the graded size, d (height; width --w fixed) or w (width; height --d fixed)", "design"},
-  {"stubs-out", 's', 0, 0, 0, "-", "none", "design: the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
-  {"n-stubs", 'i', 2, 100000, 0, "-", "100", "design: stub pairs, centred at (j - 1/2) l", "design"},
-  {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "design: largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
+  {"overlay", 's', 0, 0, 0, "-", "none", "with --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
+  {"case", 'i', 1, 2, 0, "-", "-", "the paper's plate 1 (graded height) or 2 (graded width)", PLATE " " CBANDS},
+  {"stubs", 's', 0, 0, 0, "-", "-", "stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE " " CBANDS},
+  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "first frequency", GRADED " " CBANDS},
+  {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
+  {"field", 'd', 0, 1e15, 1, "Hz", "-", "write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
+  {"stop", 's', 0, 0, 0, "-", "-", "CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
+  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "the amplitude ratio that counts as stopped", GRADED " design"},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "truncation, modes in the bare plate (larger is more accurate)", PLATE " " CBANDS},
+  {"f0", 'd', 0, 1e15, 1, "Hz", "-", "centre frequency of the Gaussian tone burst", "pulse"},
+  {"cycles", 'd', 4, 100, 0, "-", "5", "burst length: sigma = cycles / (4 f0)", "pulse cg"},
+  {"x-source", 'd', -1e3, 1e3, 0, "m", "-1.0", "where the burst enters, its peak passing at t0 = 5.26 sigma", "pulse cg"},
+  {"tmax", 'd', 0, 1, 1, "s", "-", "signal length", "pulse cg"},
+  {"snapshots", 's', 0, 0, 0, "s", "none", "times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
+  {"vtk-series", 's', 0, 0, 0, "-", "none", "PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
+  {"freqs", 's', 0, 0, 0, "Hz", "-", "frequencies f1,f2,... (comma separated)", "cg"},
+  {"target", 's', 0, 0, 0, "-", "-", "the wanted stop map, CSV f_Hz,x_stop_m", "design"},
+  {"linear", 's', 0, 0, 0, "Hz:m", "-", "F1:X1,F2:X2, the straight map from (F1, X1) to (F2, X2), a point per 2 l", "design"},
+  {"grade", 's', 0, 0, 0, "-", "d", "the graded size, d (height; width --w fixed) or w (width; height --d fixed)", "design"},
+  {"stubs-out", 's', 0, 0, 0, "-", "none", "the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
+  {"n-stubs", 'i', 2, 100000, 0, "-", "100", "stub pairs, centred at (j - 1/2) l", "design"},
+  {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
   {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design" " " CBANDS},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS},
-  {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
-  {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
+  {"vtk", 's', 0, 0, 0, "-", "none", "VTK legacy file of the field (ParaView)", "mode " GRADED},
+  {"csv", 's', 0, 0, 0, "-", "none", "CSV grid of the field x1_m,x2_m,re_u,im_u,abs_u", "mode " GRADED},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS},
-  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E); graded adds column A = 1 - R - T (absorbed)", PLATE " " CBANDS},
-  {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "cbands: the M least evanescent forward Bloch waves per frequency", CBANDS},
+  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E)", PLATE " " CBANDS},
+  {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "the M least evanescent forward Bloch waves per frequency", CBANDS},
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
 };
@@ -7904,11 +7910,11 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
   }
   if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "--method scan is the paper's determinant scan: it goes with --basis paper");
-  if (c->w_up > c->l)
-    return fail(err, SHW_EINPUT, "--w-up: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_up, c->l);
-  if (c->w_down > c->l)
-    return fail(err, SHW_EINPUT, "--w-down: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_down,
-                c->l);
+  if (c->w_up > c->l || c->w_down > c->l) {  /* name the flag the user typed: --w-up, --w-down, else --w */
+    int up = c->w_up > c->l, id = a->set[up ? F_WUP : F_WDN] ? (up ? F_WUP : F_WDN) : F_W;
+    return fail(err, SHW_EINPUT, "--%s: %g m exceeds the period --l = %g m (allowed: [0, l])", FLAGS[id].name,
+                up ? c->w_up : c->w_down, c->l);
+  }
   return SHW_OK;
 }
 
@@ -8033,51 +8039,296 @@ static void cost_plate(const shw_plate *p, int M0, double nf, double *secs, doub
 
 static double cli_K(const cli *a) { return a->set[F_K] ? a->v[F_K] : 1.0; }
 
-static void print_help(const char *cmd)
+/* ---- Help per command (issue 20): FLAGS[] and the two tables below are
+** the single source of `shwave --help`, `shwave CMD --help`, the README's
+** flag table (`shwave --help=markdown`) and the man page's OPTIONS
+** (`shwave --help=man`); make test compares the last two with README.md
+** and shwave.1. ---------------------------------------------------------- */
+
+/* A flag's default and meaning for some of its commands, where they are not
+** FLAGS[]'s.  help NULL: those commands take the flag only to refuse it
+** with a reason, and their help does not list it. */
+typedef struct flagvar {
+  int id;
+  const char *cmds, *dflt, *help;
+} flagvar;
+static const flagvar FLAGVARS[] = {
+  {F_D, "design", "0.005", "the fixed stub height of --grade w"},
+  {F_W, "design", "0.005", "the fixed stub width of --grade d, <= l"},
+  {F_N, "cg", "8", "truncation of the local cells' band solver: Bloch orders -N..N"},
+  {F_NS, "convergence", NULL, NULL},
+  {F_FMAX, "graded cbands", "200e3", "last frequency"},
+  {F_FMAX, "convergence", "2e6", "the band is sought in [0, fmax)"},
+  {F_DF, "graded cbands", "1e3", "frequency step"},
+  {F_BASIS, "roots bands", "paper", "paper (the paper's Bloch orders and stub modes) or edge (corner-exact mouth "
+                                    "functions); with --converge: edge"},
+  {F_BASIS, PLATE, "edge", "edge (corner-exact steps) or paper (cosine modes, extrapolated from M0 and 2 M0)"},
+  {F_BASIS, "convergence", NULL, NULL},
+  {F_NEDGE, "convergence table", NULL, NULL},  /* table --basis edge: the columns are nedge = 1..nmax */
+  {F_BAND, "convergence", "1", "band number, 1 = lowest"},
+  {F_CASE, CBANDS, "-", "the paper's plate 1 or 2: Im k of each of its stubs' own cells"},
+  {F_STUBS, CBANDS, "-", "a stub file (graded's): Im k of each stub's own cell"},
+  {F_M0, CBANDS, "16", "truncation: 2 M0 plate modes (32 by default)"},
+  {F_CYCLES, "cg", "10", "burst length of the time-of-flight runs: sigma = cycles / (4 f0)"},
+  {F_XSRC, "cg", "-0.2", "where the time-of-flight bursts enter"},
+  {F_TMAX, "cg", "1.5e-3", "signal length of the time-of-flight runs"},
+  {F_OUT, "design", "-", "output CSV file, needed (written whole or not at all)"},
+  {F_VTK, GRADED, "none", "with --field: VTK legacy file of the field (ParaView)"},
+  {F_CSV, GRADED, "none", "with --field: the mid-plane field, CSV x_m,abs_u,re_u,im_u"},
+  {F_ETA, GRADED, "0", "shear loss factor E: mu -> mu (1 + i E); adds the column A = 1 - R - T (absorbed)"},
+};
+#define NFLAGVARS ((int)(sizeof FLAGVARS / sizeof FLAGVARS[0]))
+
+/* Every command: its synopsis, a one-line summary (shwave --help), what it
+** writes (shwave CMD --help) and two or three examples (check-readme runs
+** them). */
+typedef struct cmdhelp {
+  const char *name, *usage, *summary, *text, *examples[3];
+} cmdhelp;
+static const cmdhelp CMDHELP[] = {
+  {"roots", "[geometry] [--k K] [--N N | --converge]", "eigenfrequencies at one Bloch wavenumber",
+   "Every eigenfrequency in [0, fmax) at k l / pi = --k, ascending: CSV band,f_Hz,parity. With --converge every "
+   "root is converged (corner-exact basis; --basis paper: extrapolated to N -> infinity) with an error estimate: "
+   "CSV band,f_Hz,parity,err_Hz.",
+   {"shwave roots --k 1", "shwave roots --k 0.5 --d-up 0.003 --w-up 0.004 --d-down 0 --N 20 --out one_stub.csv",
+    "shwave roots --k 1 --converge --tol 1e-9"}},
+  {"table", "[geometry] [--k K] [--nmax 6] [--nhigh M]", "the paper's Tables 1 and 2 layout, in kHz",
+   "The roots at --k for the truncations N = 0..nmax (and one more column at --nhigh), aligned by mode: CSV "
+   "mode,N0,N1,... in kHz; an empty field where a truncation has no matching root. --basis edge: columns "
+   "nedge = 1..nmax.",
+   {"shwave table --k 1 --d 0.008 --w 0.005 --nmax 6", "shwave table --k 1 --nmax 6 --nhigh 40 --out table1.csv",
+    "shwave table --k 1 --basis edge --nmax 12"}},
+  {"bands", "[geometry] [--kpts 51] [--kmin 0] [--kmax 1] [--converge] [--svg FILE]", "band structure over k (Fig. 2)",
+   "The roots at --kpts equally spaced k l / pi in [kmin, kmax]: CSV k,band,f_Hz,parity, bands ascending at each k; "
+   "--svg draws the band diagram (circles S, triangles A, gaps shaded).",
+   {"shwave bands --kpts 51 --out fig2a.csv --svg fig2a.svg", "shwave bands --kpts 51 --d 0.006 --w 0.005 --out fig2c.csv",
+    "shwave bands --converge --kpts 11 --out converged.csv --svg converged.svg"}},
+  {"gaps", "[geometry] [--kpts 51] [--human]", "absolute band gaps",
+   "Each band's extremes over the k grid, refined between grid points; the absolute gaps between them: CSV "
+   "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio, or with --human lines 'gap 1: 132.6-160.2 kHz (18.9%), between "
+   "bands 1 and 2'.",
+   {"shwave gaps --human", "shwave gaps --kpts 51 --d 0.006 --w 0.005 --out gaps.csv"}},
+  {"sweep", "--param P --from A --to B --steps S [geometry] [--kpts 51] [--shard i/n] [--svg FILE]",
+   "gap edges against one dimension (Figs. 3, 4)",
+   "The absolute gaps at --steps values of --param from --from to --to: CSV param_m,gap,lower_Hz,upper_Hz (gap = i "
+   "lies between bands i and i+1); --svg draws them. --shard i/n computes the i-th of n contiguous slices; the "
+   "shards concatenated in order, header once, are byte-identical to one run.",
+   {"shwave sweep --param w --from 0 --to 0.01 --steps 21 --d 0.005 --out fig4.csv --svg fig4.svg",
+    "shwave sweep --param d --from 0 --to 0.008 --steps 81 --w 0.005 --shard 3/8 --out part3.csv"}},
+  {"mode", "--band n [geometry] [--k K] [--res 101] [--vtk FILE] [--csv FILE] [--svg FILE]",
+   "mode shape of one band at one k",
+   "The mode shape of band --band at --k, normalised to max |u| = 1: standard output CSV band,k,f_Hz,parity; --vtk "
+   "(ParaView), --csv x1_m,x2_m,re_u,im_u,abs_u and --svg (a map with a colour bar) write the field.",
+   {"shwave mode --k 1 --band 1 --vtk mode.vtk --svg mode.svg", "shwave mode --k 0.5 --band 3 --res 51 --csv mode.csv"}},
+  {"convergence", "[geometry] [--k K] [--band 1] [--svg FILE]", "one band's error against the number of unknowns",
+   "The error of band --band at --k for the paper's basis (N = 1..128) and the corner-exact basis (nedge = 1..16), "
+   "against the corner-exact value at nedge = 24: CSV basis,truncation,unknowns,f_Hz,rel_error; --svg draws it on "
+   "log-log axes.",
+   {"shwave convergence --k 1 --band 1 --out convergence.csv --svg convergence.svg",
+    "shwave convergence --k 0.5 --band 2 --d 0.006 --w 0.005"}},
+  {"graded", "(--case 1|2 | --stubs FILE) [--fmin F] [--fmax F] [--df F] [--field F] [--stop FILE] [--svg FILE]",
+   "the finite graded plate (Figs. 6-8)",
+   "The response from --fmin to --fmax in steps of --df: CSV f_Hz,A,B,C,D,E,R,T, |u|/|u_inc| on the mid-plane at "
+   "the receivers (--receivers: u_at_<x>m columns) and the reflected and transmitted power fractions. --field F: "
+   "the field at the one frequency F (--vtk, --csv, --svg). --stop FILE: CSV f_Hz,x_stop_m,x_stop_pred_m, where "
+   "each frequency stops (simulated, predicted).",
+   {"shwave graded --case 1 --fmin 50e3 --fmax 150e3 --df 5e3 --out response.csv --svg response.svg",
+    "shwave graded --case 2 --field 120e3 --svg field.svg --csv field.csv",
+    "shwave graded --case 1 --fmin 100e3 --fmax 200e3 --df 10e3 --stop stop.csv --out response.csv"}},
+  {"pulse", "(--case 1|2 | --stubs FILE) --f0 F --tmax T [--cycles 5] [--x-source -1] [--snapshots t1,...]",
+   "a Gaussian tone burst through the graded plate (Figs. 9-10)",
+   "The burst s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)), sigma = cycles / (4 f0), t0 = 5.2565 "
+   "sigma, entering as SH0 at x2 = --x-source, by Fourier synthesis over [f0 - 3.35 f0 / cycles, f0 + 3.35 f0 / "
+   "cycles] with period 4 tmax: CSV t_s,incident,u_at_<x>m,... (u on the mid-plane at the receivers). "
+   "--snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P the 2-D field.",
+   {"shwave pulse --case 1 --f0 150e3 --tmax 1e-3 --out pulse.csv --svg pulse.svg",
+    "shwave pulse --case 2 --f0 100e3 --tmax 1e-3 --snapshots 2e-4,4e-4 --out snapshots.csv"}},
+  {"cg", "(--case 1|2 | --stubs FILE) --freqs f1,f2,... [--N 8]", "group velocity along the graded plate (Fig. 11)",
+   "One row per stub and --freqs value: CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, the local cell's Bloch group "
+   "velocity and dx/dt of the envelope peak of a burst between neighbouring stubs (empty: in a gap, or stopped).",
+   {"shwave cg --case 1 --freqs 100e3,150e3 --out cg.csv --svg cg.svg", "shwave cg --case 2 --freqs 120e3 --out cg2.csv"}},
+  {"design", "(--target FILE | --linear F1:X1,F2:X2) [--grade d|w] [--n-stubs 100] [--stubs-out FILE]",
+   "a rainbow: the stub profile from a wanted stop map",
+   "The stub profile whose frequencies stop where --target or --linear wants (the local gap-edge rule, then "
+   "corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m, --stubs-out FILE (a graded "
+   "--stubs file), --svg; the residual on stderr.",
+   {"shwave design --linear 80e3:0.70,120e3:0.30 --out design.csv --stubs-out stubs.csv --svg design.svg",
+    "shwave design --grade w --d 0.005 --dmax 0.006 --linear 90e3:0.7,110e3:0.3 --out design_w.csv"}},
+  {"cbands", "[geometry] [--fmin F] [--fmax F] [--df F] [--modes 4] [--eta E] | (--case 1|2 | --stubs FILE)",
+   "complex band structure of a cell at real frequencies",
+   "The --modes least evanescent forward Bloch waves of one cell at each frequency from --fmin to --fmax: CSV "
+   "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux (evanescent ones too; --eta: with loss), --svg Re k and Im k. "
+   "With --case or --stubs: CSV x_m,f_Hz,im_k_per_m of every stub's own cell, --svg the heat map Im k(f, x2).",
+   {"shwave cbands --fmin 100e3 --fmax 200e3 --df 2e3 --out cbands.csv --svg cbands.svg",
+    "shwave cbands --case 1 --df 5e3 --out imk.csv --svg imk.svg",
+    "shwave cbands --eta 0.01 --fmin 120e3 --fmax 180e3 --df 5e3 --modes 2"}},
+};
+#define NCMDHELP ((int)(sizeof CMDHELP / sizeof CMDHELP[0]))
+#define HELP_WIDTH 100
+
+/* The variant of flag id for command cmd, or NULL (FLAGS[]'s own). */
+static const flagvar *flag_var(int id, const char *cmd)
 {
   int i;
-  char rng[96];
-  printf("shwave %s -- SH waves in a plate with periodic stubs\n\n", SHW_VERSION);
-  printf("usage: shwave COMMAND [--flag value ...]\n\n"
-         "commands:\n"
-         "  roots   eigenfrequencies at one Bloch wavenumber: CSV band,f_Hz,parity\n"
-         "  table   the paper's Tables 1 and 2 layout: CSV mode,N0,N1,... in kHz\n"
-         "  bands   band structure over k (Fig. 2): CSV k,band,f_Hz,parity [--svg]\n"
-         "  gaps    absolute band gaps: CSV lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio [--human]\n"
-         "  sweep   gap edges against one dimension (Figs. 3, 4): CSV param_m,gap,lower_Hz,upper_Hz\n"
-         "          (gap = i lies between bands i and i+1) [--svg] [--shard i/n]\n"
-         "  mode    mode shape of one band at one k: --vtk, --csv x1_m,x2_m,re_u,im_u,abs_u, --svg\n"
-         "  convergence  one band's error against the number of unknowns, both bases (--band, --k):\n"
-         "          CSV basis,truncation,unknowns,f_Hz,rel_error (reference: --basis edge, nedge = 24) [--svg]\n"
-         "  graded  the finite graded plate (Figs. 6-8), --case 1|2 or --stubs FILE:\n"
-         "          response CSV f_Hz,A,B,C,D,E,R,T (|u|/|u_inc| on the mid-plane at the receivers, power\n"
-         "          fractions); --field F: the field at F (--vtk, --csv x_m,abs_u,re_u,im_u, --svg);\n"
-         "          --stop FILE: CSV f_Hz,x_stop_m,x_stop_pred_m\n"
-         "  pulse   a Gaussian tone burst through the graded plate (Figs. 9-10), --case 1|2 or --stubs FILE:\n"
-         "          s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)), sigma = cycles / (4 f0),\n"
-         "          t0 = 5.2565 sigma, entering as SH0 at x2 = --x-source; CSV t_s,incident,u_at_<x>m,...\n"
-         "          (u on the mid-plane) by Fourier synthesis over [f0 - 3.35 f0/cycles, f0 + 3.35 f0/cycles]\n"
-         "          with period 4 tmax; --snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P\n"
-         "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
-         "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
-         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n"
-         "  cbands  complex band structure of one cell at real frequencies (--fmin, --fmax, --df): CSV\n"
-         "          f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux of the --modes least evanescent forward\n"
-         "          Bloch waves (evanescent ones too; --eta: with loss) [--svg]; --case 1|2 or --stubs FILE:\n"
-         "          CSV x_m,f_Hz,im_k_per_m of every stub's own cell, --svg the heat map Im k(f, x2)\n"
-         "  design  a rainbow: the stub profile whose frequencies stop where --target or --linear wants (the\n"
-         "          local gap-edge rule, then corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,\n"
-         "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n\n");
-  printf("flags (SI units; a new --l rescales the default geometry):\n");
-  for (i = 0; i < NFLAGS; i++) {
-    const flagdef *fd = &FLAGS[i];
-    if (cmd && !cmd_takes(fd, cmd)) continue;
-    if (fd->kind == 'd' || fd->kind == 'i') range_text(fd, rng, sizeof rng);
-    else if (fd->kind == 'b') snprintf(rng, sizeof rng, "switch");
-    else snprintf(rng, sizeof rng, "text");
-    printf("  --%-8s %-7s default %-9s %s; %s\n", fd->name, fd->unit, fd->dflt, fd->help, rng);
+  for (i = 0; cmd && i < NFLAGVARS; i++) {
+    flagdef probe;
+    probe.cmds = FLAGVARS[i].cmds;
+    if (FLAGVARS[i].id == id && cmd_takes(&probe, cmd)) return &FLAGVARS[i];
+  }
+  return NULL;
+}
+
+/* 1 if command cmd lists flag id in its help (takes it, not only to refuse it). */
+static int flag_listed(int id, const char *cmd)
+{
+  const flagvar *v = flag_var(id, cmd);
+  return cmd_takes(&FLAGS[id], cmd) && !(v && !v->help);
+}
+
+/* The allowed values of a flag, as --help shows them. */
+static void allowed_text(const flagdef *fd, char *buf, size_t len)
+{
+  if (fd->kind == 'd' || fd->kind == 'i') range_text(fd, buf, len);
+  else snprintf(buf, len, fd->kind == 'b' ? "switch" : "text");
+}
+
+/* Writes text from column col on, words wrapped at HELP_WIDTH, continued
+** lines indented by indent; ends the line.  A '\001' is a space that does
+** not break. */
+static void help_wrap(FILE *fp, const char *text, int col, int indent)
+{
+  const char *p = text;
+  int first = 1;
+  while (*p == ' ') p++;
+  while (*p) {
+    size_t w = strcspn(p, " ");
+    if (!first && col + 1 + (int)w > HELP_WIDTH) { fprintf(fp, "\n%*s", indent, ""); col = indent; }
+    else if (!first) { fputc(' ', fp); col++; }
+    for (; w > 0; w--, p++, col++) fputc(*p == '\001' ? ' ' : *p, fp);  /* \001: a space that does not break */
+    first = 0;
+    while (*p == ' ') p++;
+  }
+  fputc('\n', fp);
+}
+
+/* A space-separated command list as "a, b, c". */
+static void cmds_text(const char *cmds, char *buf, size_t len)
+{
+  size_t o = 0;
+  for (; *cmds && o + 3 < len; cmds++) {
+    if (*cmds == ' ') { buf[o++] = ','; buf[o++] = ' '; }
+    else buf[o++] = *cmds;
+  }
+  buf[o] = '\0';
+}
+
+/* The commands that take flag id with FLAGS[]'s own default and meaning. */
+static void flag_plain_cmds(int id, char *buf, size_t len)
+{
+  int i;
+  buf[0] = '\0';
+  for (i = 0; i < NCMDHELP; i++)
+    if (cmd_takes(&FLAGS[id], CMDHELP[i].name) && !flag_var(id, CMDHELP[i].name) && strlen(buf) + 16 < len)
+      snprintf(buf + strlen(buf), len - strlen(buf), "%s%s", buf[0] ? ", " : "", CMDHELP[i].name);
+}
+
+/* `shwave --help`: the commands; `shwave CMD --help`: CMD's own flags with
+** its own defaults, and its examples. */
+static void print_help(const char *cmd)
+{
+  int i, ic = -1;
+  char rng[96], line[512];
+  for (i = 0; cmd && i < NCMDHELP; i++)
+    if (strcmp(CMDHELP[i].name, cmd) == 0) ic = i;
+  if (ic < 0) {
+    printf("shwave %s -- SH waves in a plate with periodic stubs\n\n", SHW_VERSION);
+    printf("usage: shwave COMMAND [--flag value ...]    (--flag=value also works)\n"
+           "       shwave COMMAND --help                (its flags, defaults and examples)\n"
+           "       shwave --help | --version\n\ncommands:\n");
+    for (i = 0; i < NCMDHELP; i++) {
+      printf("  %-13s", CMDHELP[i].name);
+      help_wrap(stdout, CMDHELP[i].summary, 15, 15);
+    }
+    printf("\nThe default cell is the paper's: aluminium, l = 0.01 m, 2h = 0.5 l, stubs d = w = 0.2 l on both\n"
+           "faces. SI units throughout; a new --l rescales the default geometry. Every flag of every command:\n"
+           "shwave --help=markdown (the README's table) or --help=man (the manual's OPTIONS).\n");
+  } else {
+    const cmdhelp *h = &CMDHELP[ic];
+    printf("shwave %s %s -- %s\n\n", SHW_VERSION, h->name, h->summary);
+    snprintf(line, sizeof line, "usage: shwave %s %s", h->name, h->usage);
+    help_wrap(stdout, line, 0, 6);
+    printf("\n");
+    help_wrap(stdout, h->text, 0, 0);
+    printf("\nflags (SI units; a new --l rescales the default geometry):\n");
+    for (i = 0; i < NFLAGS; i++) {
+      const flagdef *fd = &FLAGS[i];
+      const flagvar *v = flag_var(i, h->name);
+      int col;
+      if (!flag_listed(i, h->name)) continue;
+      allowed_text(fd, rng, sizeof rng);
+      for (col = 0; rng[col]; col++) if (rng[col] == ' ') rng[col] = '\001';  /* the range is not broken */
+      col = printf("  --%-10s %-6s default %-10s ", fd->name, fd->unit, v ? v->dflt : fd->dflt);
+      snprintf(line, sizeof line, "%s%s%s", v ? v->help : fd->help, fd->kind == 's' ? "" : "; ", fd->kind == 's' ? "" : rng);
+      help_wrap(stdout, line, col, 41);
+    }
+    printf("\nexamples:\n");
+    for (i = 0; i < 3 && h->examples[i]; i++) {
+      printf("  ");
+      help_wrap(stdout, h->examples[i], 2, 6);
+    }
   }
   printf("\nexit status: 0 success, 2 bad input, 3 numerical failure, 4 out of memory\n");
+}
+
+/* Writes s for troff: '-' as \-, '\' as \e, a leading '.' or '\'' guarded. */
+static void man_text(FILE *fp, const char *s)
+{
+  if (*s == '.' || *s == '\'') fputs("\\&", fp);
+  for (; *s; s++) {
+    if (*s == '-') fputs("\\-", fp);
+    else if (*s == '\\') fputs("\\e", fp);
+    else fputc(*s, fp);
+  }
+}
+
+/* `shwave --help=man`: the OPTIONS entries of shwave.1, one per flag;
+** `--help=markdown`: the README's flag table. */
+static void print_help_doc(int man)
+{
+  int i, j;
+  char rng[96], plain[512], vc[128];
+  if (!man) printf("| flag | unit | default | allowed | commands | meaning |\n|---|---|---|---|---|---|\n");
+  for (i = 0; i < NFLAGS; i++) {
+    const flagdef *fd = &FLAGS[i];
+    allowed_text(fd, rng, sizeof rng);
+    flag_plain_cmds(i, plain, sizeof plain);
+    if (man) {
+      const char *meta = fd->unit[0] != '-' ? fd->unit : fd->kind == 'i' ? "n" : fd->kind == 'd' ? "x" : "text";
+      printf(".TP\n");
+      if (fd->kind == 'b') { printf(".B \\-\\-"); man_text(stdout, fd->name); printf("\n"); }
+      else { printf(".BI \\-\\-"); man_text(stdout, fd->name); printf(" \" "); man_text(stdout, meta); printf("\"\n"); }
+      if (plain[0]) {
+        printf("\\fB"); man_text(stdout, plain); printf("\\fP: ");
+        man_text(stdout, fd->help); printf("; default "); man_text(stdout, fd->dflt); printf(".\n");
+      }
+      for (j = 0; j < NFLAGVARS; j++)
+        if (FLAGVARS[j].id == i && FLAGVARS[j].help) {
+          cmds_text(FLAGVARS[j].cmds, vc, sizeof vc);
+          printf("\\fB"); man_text(stdout, vc); printf("\\fP: ");
+          man_text(stdout, FLAGVARS[j].help); printf("; default "); man_text(stdout, FLAGVARS[j].dflt); printf(".\n");
+        }
+      if (fd->kind != 's') { printf("Allowed: "); man_text(stdout, rng); printf(".\n"); }
+    } else {
+      printf("| `--%s` | %s | %s | %s | %s | ", fd->name, fd->unit, fd->dflt, rng, plain[0] ? plain : "-");
+      printf("%s", fd->help);
+      for (j = 0; j < NFLAGVARS; j++)
+        if (FLAGVARS[j].id == i && FLAGVARS[j].help) {
+          cmds_text(FLAGVARS[j].cmds, vc, sizeof vc);
+          printf("<br>%s: %s (default %s)", vc, FLAGVARS[j].help, FLAGVARS[j].dflt);
+        }
+      printf(" |\n");
+    }
+  }
 }
 
 
@@ -8299,12 +8550,12 @@ static const char *parity_color(char p) { return p == 'S' ? "#1f5fbf" : p == 'A'
 ** a message naming the flag and the line. */
 static int read_overlay(const char *path, double **pk, double **pf, int *np, char *err)
 {
-  FILE *f = fopen(path, "rb");
+  FILE *f = (errno = 0, fopen(path, "rb"));
   char line[1024];
   int n = 0, cap = 0, ln = 0, nul, bands_csv = 0, header = 1;
   size_t len;
   double *k = NULL, *fr = NULL;
-  if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
+  if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s': %s", path, errno ? strerror(errno) : "fopen failed");
   while ((len = grd_getline(f, line, sizeof line, &nul)) > 0) {
     char *e1, *e2;
     double x, y;
@@ -9929,12 +10180,12 @@ done:
 /* --target FILE: CSV f_Hz,x_stop_m into malloc'ed f[], x[] (n points). */
 static int read_target(const char *path, double **f, double **x, int *n, char *err)
 {
-  FILE *fp = fopen(path, "rb");
+  FILE *fp = (errno = 0, fopen(path, "rb"));
   char line[512];
   int lineno = 0;
   *f = *x = NULL;
   *n = 0;
-  if (!fp) return fail(err, SHW_EINPUT, "--target: cannot read '%s'", path);
+  if (!fp) return fail(err, SHW_EINPUT, "--target: cannot read '%s': %s", path, errno ? strerror(errno) : "fopen failed");
   *f = malloc(sizeof(double) * DESIGN_MAXPTS);
   *x = malloc(sizeof(double) * DESIGN_MAXPTS);
   if (!*f || !*x) { fclose(fp); free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
@@ -9960,6 +10211,11 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
     }
     if (*n == DESIGN_MAXPTS) { fclose(fp); return fail(err, SHW_EINPUT, "--target: more than %d points", DESIGN_MAXPTS); }
     (*f)[*n] = a; (*x)[*n] = b; (*n)++;
+  }
+  if (ferror(fp)) {  /* e.g. a directory: fopen succeeds, reading fails */
+    int e = errno;
+    fclose(fp);
+    return fail(err, SHW_EINPUT, "--target: cannot read '%s': %s", path, e ? strerror(e) : "read error");
   }
   fclose(fp);
   if (*n == 0) return fail(err, SHW_EINPUT, "--target: '%s' has no target points", path);
@@ -10309,7 +10565,11 @@ int main(int argc, char **argv)
   }
   a.cmd = argv[1];
   if (strcmp(a.cmd, "--help") == 0 || strcmp(a.cmd, "-h") == 0 || strcmp(a.cmd, "help") == 0) {
-    print_help(NULL);
+    print_help(argc >= 3 ? argv[2] : NULL);  /* shwave help CMD: as shwave CMD --help */
+    return stdout_finish();
+  }
+  if (strcmp(a.cmd, "--help=man") == 0 || strcmp(a.cmd, "--help=markdown") == 0) {
+    print_help_doc(strcmp(a.cmd, "--help=man") == 0);
     return stdout_finish();
   }
   if (strcmp(a.cmd, "--version") == 0) {

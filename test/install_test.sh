@@ -99,7 +99,7 @@ fi
 [ -s "$tmp/man.log" ] && fail "the man page renders with warnings ($render)" "$tmp/man.log"
 grep -q "^\.TH SHWAVE 1 .*\"shwave $version\"" "$man1" || fail "the .TH line of shwave.1 does not say \"shwave $version\" (the header's version)"
 missing=""
-for flag in $("$p/bin/shwave" --help | sed -n 's/^  --\([A-Za-z0-9-]*\) .*/\1/p'); do
+for flag in $("$p/bin/shwave" --help=markdown | sed -n 's/^| `--\([A-Za-z0-9-]*\)` |.*/\1/p'); do
   grep -qF -- "\\-\\-${flag//-/\\-}" "$man1" || missing="$missing --$flag"
 done
 for cmd in $("$p/bin/shwave" --help | sed -n '/^commands:/,/^$/s/^  \([a-z][a-z-]*\) .*/\1/p'); do

@@ -578,6 +578,67 @@ static int file_contains(const char *path, const char *s)
   return strstr(buf, s) != NULL;
 }
 
+/* A whole file, NUL-terminated, in a new buffer (NULL if unreadable). */
+static char *slurp(const char *path)
+{
+  FILE *f = fopen(path, "rb");
+  long n;
+  char *b;
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  n = ftell(f);
+  rewind(f);
+  b = n >= 0 ? malloc((size_t)n + 1) : NULL;
+  if (b) b[fread(b, 1, (size_t)n, f)] = '\0';
+  fclose(f);
+  return b;
+}
+
+/* Issue 20 item 7: help per command.  `shwave --help` lists every command
+** (test/check_help.sh checks each `shwave CMD --help`: its flags, defaults,
+** widths and examples); the README's flag table and shwave.1's OPTIONS are
+** the outputs of --help=markdown and --help=man, byte for byte (make docs
+** regenerates them). */
+static void test_cli_help(void)
+{
+  static const char *cmds[] = {"roots", "table", "bands", "gaps", "sweep", "mode", "convergence", "graded", "pulse", "cg",
+                               "design", "cbands"};
+  int ic, rc;
+  const int ncmds = (int)(sizeof cmds / sizeof cmds[0]);
+  rc = run("--help", "test_stdout.txt", "test_stderr.txt");
+  {
+    char *h = slurp("test_stdout.txt"), want[32];
+    int miss = 0, w = 0;
+    const char *p;
+    for (ic = 0; h && ic < ncmds; ic++) {
+      snprintf(want, sizeof want, "\n  %s ", cmds[ic]);
+      if (!strstr(h, want)) miss++;
+    }
+    for (p = h; p && *p;) { size_t n = strcspn(p, "\n"); if (n > 100) w++; p += n + (p[n] != '\0'); }
+    check(rc == 0 && h && miss == 0 && w == 0, "shwave --help: every command with its summary, lines <= 100 columns",
+          "exit %d, %d commands missing, %d lines too wide", rc, miss, w);
+    free(h);
+  }
+  {
+    static const char *docs[2][3] = {{"--help=markdown", "README.md", "the README's flag table"},
+                                     {"--help=man", "shwave.1", "shwave.1's OPTIONS"}};
+    int d;
+    for (d = 0; d < 2; d++) {
+      char *gen, *doc;
+      rc = run(docs[d][0], "test_stdout.txt", "test_stderr.txt");
+      gen = slurp("test_stdout.txt");
+      doc = slurp(docs[d][1]);
+      check(rc == 0 && gen && doc && strlen(gen) > 5000 && strstr(doc, gen) != NULL,
+            d == 0 ? "README.md's flag table is shwave --help=markdown, byte for byte (make docs)"
+                   : "shwave.1's OPTIONS are shwave --help=man, byte for byte (make docs)",
+            "%s: %ld bytes, %s %s", docs[d][0], gen ? (long)strlen(gen) : -1L, docs[d][2],
+            doc && gen && strstr(doc, gen) ? "identical" : "differs: run make docs");
+      free(gen); free(doc);
+    }
+  }
+  remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
 static void test_cli_bad_input(void)
 {
   static const struct { const char *args, *needle; } bad[] = {
@@ -588,7 +649,7 @@ static void test_cli_bad_input(void)
     {"roots --d -0.001", "--d"},
     {"roots --h 0", "--h"},
     {"roots --l -1", "--l"},
-    {"roots --w 0.02", "--w-up"},
+    {"roots --w 0.02", "--w:"},  /* the flag typed, not --w-up (issue 20) */
     {"roots --w-down 0.011", "--w-down"},
     {"roots --N -1", "--N"},
     {"roots --N 2.5", "--N"},
@@ -673,29 +734,8 @@ static void test_cli_bad_input(void)
     int rc = run("roots --k 1 --out test_out.csv", "test_stdout.txt", "test_stderr.txt");
     check(rc == 0 && file_lines("test_out.csv") == 9 && file_contains("test_out.csv", "band,f_Hz,parity\n1,132742.00"),
           "roots --out writes the CSV (header band,f_Hz,parity)", "exit %d, %d lines", rc, file_lines("test_out.csv"));
-    rc = run("--help", "test_stdout.txt", "test_stderr.txt");
-    check(rc == 0 && file_contains("test_stdout.txt", "--d-down") && file_contains("test_stdout.txt", "--fmax"),
-          "--help lists the flags", "exit %d", rc);
-    {  /* the README's flag table has every flag of --help */
-      FILE *h = fopen("test_stdout.txt", "rb"), *r = fopen("README.md", "rb");
-      static char readme[1 << 20];
-      char line[512], missing[128] = "";
-      size_t nr = r ? fread(readme, 1, sizeof readme - 1, r) : 0;
-      int nflags = 0, nmiss = 0;
-      readme[nr] = '\0';
-      while (h && fgets(line, sizeof line, h)) {
-        char name[64], want[80];
-        if (sscanf(line, "  --%63s", name) != 1) continue;
-        nflags++;
-        snprintf(want, sizeof want, "| `--%s` |", name);
-        if (!strstr(readme, want)) { nmiss++; snprintf(missing, sizeof missing, "--%s", name); }
-      }
-      if (h) fclose(h);
-      if (r) fclose(r);
-      check(nr > 0 && nflags > 40 && nmiss == 0, "README's flag table lists every flag of --help", "%d flags, %d missing %s",
-            nflags, nmiss, missing);
-    }
   }
+  test_cli_help();
   remove("test_out.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
 }
 
