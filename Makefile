@@ -122,7 +122,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program docs distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -213,6 +213,10 @@ check-ci:
 # Book III (the program) against shwave.h alone (issue 21): test/check_program.sh.
 check-program:
 	CC='$(CC)' CFLAGS='$(CFLAGS)' ./test/check_program.sh
+# The README's flag table and shwave.1's OPTIONS from the program's flag table
+# (./shwave --help=markdown, --help=man); make test fails while they differ.
+docs: shwave
+	./test/make_docs.sh
 
 distclean: clean
 	rm -rf build libshwave.a libshwave.so libshwave.so.*
