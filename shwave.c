@@ -2725,13 +2725,63 @@ static int sband_at(const shw_cell *c, const shw_opts *o, int only, int j, doubl
 #define CG_NK 17
 #define CG_DK 1e-4
 
-int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
-                 char *err)
+/* The crossing of band j (grid fk over K = i / (CG_NK - 1)) with f, refined
+** by bisection in K, and the group velocity there into *K, *cg (see
+** shw_bloch_cg); *K = -1 when band j does not cross f on the grid. */
+static int bloch_cg_band(const shw_cell *c, const shw_opts *o, int only, int j, const double *fk, double f, double *K,
+                         double *cg, char *err)
 {
   enum { NK = CG_NK };
-  double fk[NK], h = CG_DK;
-  int j, i, rc, only, sym = cell_symmetric(c);
-  shw_opts oe = *o;
+  double a, b, fa, fb, fmid = 0, h = CG_DK;
+  int i, it, rc;
+  *K = -1.0;
+  for (i = 0; i + 1 < NK; i++)
+    if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
+  if (i + 1 == NK) return SHW_OK;  /* band j lies below f everywhere on the grid */
+  /* bisection in K on f_j(K) - f: the band is smooth between grid points */
+  a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
+  for (it = 0; it < 200 && b - a > 1e-13; it++) {
+    double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
+    if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
+    if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
+    fmid -= f;
+    if (fmid == 0) { a = b = m; break; }
+    if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+  }
+  *K = 0.5 * (a + b);
+  {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
+    double d1, d2, fp, fm, fp2, fm2;
+    if (*K + h <= 1.0 && *K - h >= 0.0) {
+      if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
+          (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
+        return rc;
+      d1 = (fp - fm) / (2 * h);
+      d2 = (fp2 - fm2) / h;
+    } else {  /* at a zone end: one-sided second-order differences */
+      double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
+      if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
+          (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
+        return rc;
+      d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
+      d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
+    }
+    /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
+    *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
+  }
+  return SHW_OK;
+}
+
+int shw_bloch_cg_freqs(const shw_cell *c, const shw_opts *o, int nf, const double *f, char parity, double *K,
+                       double *cg, int *band, char *err)
+{
+  enum { NK = CG_NK };
+  double fk[NK];
+  int j, i, q, rc, only, sym, left;
+  char *done;
+  shw_opts oe;
+  if (!c || !o || nf < 0 || (nf > 0 && (!f || !K || !cg))) return fail(err, SHW_EINPUT, "no cell, options, frequencies or outputs");
+  sym = cell_symmetric(c);
+  oe = *o;
   if (parity == 'S' || parity == 'A') {
     if (!sym) return fail(err, SHW_EINPUT, "parity S or A needs a mirror-symmetric cell");
     only = parity == 'S' ? 0 : 1;
@@ -2740,57 +2790,42 @@ int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, do
   } else {
     return fail(err, SHW_EINPUT, "parity must be 'S', 'A', '-' or 0");
   }
-  *K = -1.0;
-  *cg = 0.0;
-  if (band) *band = 0;
-  if (!(f > 0 && f < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  for (q = 0; q < nf; q++) {
+    K[q] = -1.0;
+    cg[q] = 0.0;
+    if (band) band[q] = 0;
+  }
+  for (q = 0; q < nf; q++)
+    if (!(f[q] > 0 && f[q] < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  if (nf == 0) return SHW_OK;
+  if (!(done = calloc((size_t)nf, 1))) return fail(err, SHW_ENOMEM, "out of memory");
   oe.fmax = 1.25 * o->fmax;  /* bands that reach f may leave [0, fmax) elsewhere in the zone */
   o = &oe;
-  for (j = 1; j <= 1000; j++) {
-    double lo = DBL_MAX, a, b, fa, fb, fmid = 0;
-    int it;
-    for (i = 0; i < NK; i++) {
-      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) return rc;
+  rc = SHW_OK;
+  for (j = 1, left = nf; j <= 1000 && left > 0 && rc == SHW_OK; j++) {
+    double lo = DBL_MAX;
+    for (i = 0; i < NK; i++) {  /* band j on the grid, once for every frequency */
+      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) break;
       if (fk[i] < lo) lo = fk[i];
     }
-    if (lo > f) return SHW_OK;  /* this band and all above start above f: a gap */
-    for (i = 0; i + 1 < NK; i++)
-      if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
-    if (i + 1 == NK) continue;  /* band j lies below f everywhere on the grid */
-    /* bisection in K on f_j(K) - f: the band is smooth between grid points */
-    a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
-    for (it = 0; it < 200 && b - a > 1e-13; it++) {
-      double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
-      if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
-      if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
-      fmid -= f;
-      if (fmid == 0) { a = b = m; break; }
-      if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+    for (q = 0; q < nf && rc == SHW_OK; q++) {
+      if (done[q]) continue;
+      if (lo > f[q]) { done[q] = 1; left--; continue; }  /* this band and all above start above f: a gap */
+      if ((rc = bloch_cg_band(c, o, only, j, fk, f[q], &K[q], &cg[q], err)) != SHW_OK) break;
+      if (K[q] < 0) { cg[q] = 0.0; continue; }          /* band j lies below f everywhere on the grid */
+      if (band) band[q] = j;
+      done[q] = 1;
+      left--;
     }
-    *K = 0.5 * (a + b);
-    {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
-      double d1, d2, fp, fm, fp2, fm2;
-      if (*K + h <= 1.0 && *K - h >= 0.0) {
-        if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
-            (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
-          return rc;
-        d1 = (fp - fm) / (2 * h);
-        d2 = (fp2 - fm2) / h;
-      } else {  /* at a zone end: one-sided second-order differences */
-        double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
-        if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
-            (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
-          return rc;
-        d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
-        d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
-      }
-      /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
-      *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
-    }
-    if (band) *band = j;
-    return SHW_OK;
   }
-  return SHW_OK;
+  free(done);
+  return rc;
+}
+
+int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
+                 char *err)
+{
+  return shw_bloch_cg_freqs(c, o, 1, &f, parity, K, cg, band, err);
 }
 
 /* ====================================================================== */
@@ -5612,14 +5647,19 @@ static void pls_fft(int n, cx *a, int sign)
   }
 }
 
-/* The spectra A_j = S exp(i k x_s) U(x_r) of a sweep, or the snapshots
-** accumulated from them. */
+/* The spectra A_j = S exp(i k x_s) U(x_r) of one sweep for np bursts that
+** share the period T (so that their grids f = j / T share every frequency
+** they have in common: each is solved once), or the snapshots accumulated
+** from them (np = 1). */
 typedef struct pls_ctx {
-  const shw_pulse *P;
+  const shw_pulse *P; /* [np] */
+  int np;
+  const int *jf;      /* [nf of the sweep] the grid index j of each frequency solved */
   double cs;
   int nrx;
   const double *x1, *x2;
-  cx *A;              /* [nrx * nf] A[r * nf + i], or NULL */
+  cx **A;             /* [np][nrx * P[b].nf] A[b][r * nf_b + i], or NULL */
+  cx *U;              /* [nrx] work: the field at the receivers */
   int ntimes;         /* snapshots: u[k * nrx + r] += (2/T) Re(A exp(i omega t_k)) */
   const double *t;
   double *u;
@@ -5629,56 +5669,88 @@ typedef struct pls_ctx {
 static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
 {
   pls_ctx *c = vctx;
-  const shw_pulse *P = c->P;
-  double f = (P->j0 + i) / P->T, k = 2.0 * PI * f / c->cs;
-  cx fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
-  if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
-    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
-  int r, q;
+  int r, q, b, j = c->jf[i];
   (void)err;
   for (r = 0; r < c->nrx; r++) {
     double re, im;
-    cx A;
     (void)shw_graded_field(g, c->x1[r], c->x2[r], &re, &im, NULL);
-    A = cx_mul(fac, cx_make(re, im));
-    if (c->A) c->A[(size_t)r * P->nf + i] = A;
-    for (q = 0; q < c->ntimes; q++) {
-      double ph = 2.0 * PI * f * c->t[q];
-      c->u[(size_t)q * c->nrx + r] += 2.0 / P->T * (A.re * cos(ph) - A.im * sin(ph));
+    c->U[r] = cx_make(re, im);
+  }
+  for (b = 0; b < c->np; b++) {
+    const shw_pulse *P = &c->P[b];
+    double f = (double)j / P->T, k = 2.0 * PI * f / c->cs;
+    cx fac;
+    if (j < P->j0 || j >= P->j0 + P->nf) continue;  /* outside this burst's band */
+    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
+    if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
+      fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
+    for (r = 0; r < c->nrx; r++) {
+      cx A = cx_mul(fac, c->U[r]);
+      if (c->A) c->A[b][(size_t)r * P->nf + (j - P->j0)] = A;
+      for (q = 0; q < c->ntimes; q++) {
+        double ph = 2.0 * PI * f * c->t[q];
+        c->u[(size_t)q * c->nrx + r] += 2.0 / P->T * (A.re * cos(ph) - A.im * sin(ph));
+      }
     }
   }
   return SHW_OK;
 }
 
-int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
-                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
+/* pls_sweep: one frequency sweep of p for the np bursts P[] (which share
+** P[0].T), every grid index j = j0 .. j0 + nf - 1 of any of them solved
+** once, in ascending order; c (in/out) holds everything else of the
+** visitor.  A burst's spectra are those of a sweep of its own grid alone:
+** a frequency's solution does not depend on the other frequencies of the
+** sweep.  Returns the status of grd_sweep_eta. */
+static int pls_sweep(const shw_plate *p, double eta, int M0, pls_ctx *c, char *err)
 {
-  pls_ctx c;
+  int b, j, n = 0, jlo = 1, jhi = 0, have = 0, rc;
   double *f;
-  cx *buf;
-  int i, r, rc, nt = P->nt;
-  if (nrx < 0 || (nrx > 0 && (!x1 || !x2))) return fail(err, SHW_EINPUT, "bad receiver list");
-  memset(&c, 0, sizeof c);
-  c.P = P; c.nrx = nrx; c.x1 = x1; c.x2 = x2;
-  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
-  f = malloc(sizeof(double) * (size_t)P->nf);
-  c.A = malloc(sizeof(cx) * (size_t)P->nf * (nrx > 0 ? nrx : 1));
-  buf = malloc(sizeof(cx) * (size_t)nt);
-  if (!f || !c.A || !buf) { free(f); free(c.A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
-  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
-  c.eta = eta;
-  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
+  int *jf;
+  for (b = 0; b < c->np; b++) {
+    if (c->P[b].T != c->P[0].T) return fail(err, SHW_EINPUT, "the bursts of one sweep need the same period T");
+    if (c->P[b].nf < 1) continue;               /* no frequencies: nothing of it is solved */
+    if (!have || c->P[b].j0 < jlo) jlo = c->P[b].j0;
+    if (!have || c->P[b].j0 + c->P[b].nf - 1 > jhi) jhi = c->P[b].j0 + c->P[b].nf - 1;
+    have = 1;
+  }
+  f = malloc(sizeof(double) * (size_t)(jhi - jlo + 2));
+  jf = malloc(sizeof(int) * (size_t)(jhi - jlo + 2));
+  c->U = malloc(sizeof(cx) * (size_t)(c->nrx > 0 ? c->nrx : 1));
+  if (!f || !jf || !c->U) { free(f); free(jf); free(c->U); c->U = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = jlo; j <= jhi; j++)
+    for (b = 0; b < c->np; b++)
+      if (j >= c->P[b].j0 && j < c->P[b].j0 + c->P[b].nf) {
+        f[n] = (double)j / c->P[b].T;
+        jf[n++] = j;
+        break;
+      }
+  c->jf = jf;
+  c->eta = eta;
+  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, n, f, c->nrx, c->x1, c->x2, pls_visit, c, err);
+  free(f); free(jf); free(c->U);
+  c->U = NULL;
+  c->jf = NULL;
+  return rc;
+}
+
+/* pls_synth: u (and its envelope, u_t) at the receivers from the spectra
+** A (nrx * P->nf) by one inverse FFT each into buf[P->nt], and the
+** wrap-around measure `late` (see above); any output may be NULL. */
+static void pls_synth(const shw_pulse *P, int nrx, const cx *Asp, cx *buf, double *u, double *ut, double *env, double *late)
+{
+  int i, r, nt = P->nt;
   if (late) *late = 0.0;
-  for (r = 0; rc == SHW_OK && r < nrx; r++) {
+  for (r = 0; r < nrx; r++) {
     int pass;
     for (pass = 0; pass < 2; pass++) {          /* 0: u and its envelope, 1: u_t */
       double s = 2.0 / P->T, peak = 0.0, tail = 0.0;
       if (pass == 1 && !ut) break;
       memset(buf, 0, sizeof(cx) * (size_t)nt);
       for (i = 0; i < P->nf; i++) {
-        cx A = c.A[(size_t)r * P->nf + i];
+        cx A = Asp[(size_t)r * P->nf + i];
         int b = (P->j0 + i) % nt;
-        if (pass == 1) A = cx_scale(cx_make(-A.im, A.re), 2.0 * PI * f[i]);  /* i omega A */
+        if (pass == 1) A = cx_scale(cx_make(-A.im, A.re), 2.0 * PI * ((P->j0 + i) / P->T));  /* i omega A */
         buf[b] = cx_add(buf[b], A);
       }
       pls_fft(nt, buf, +1);
@@ -5699,7 +5771,26 @@ int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P
       }
     }
   }
-  free(f); free(c.A); free(buf);
+}
+
+int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
+                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
+{
+  pls_ctx c;
+  cx *buf, *A;
+  int rc;
+  if (nrx < 0 || (nrx > 0 && (!x1 || !x2))) return fail(err, SHW_EINPUT, "bad receiver list");
+  memset(&c, 0, sizeof c);
+  c.P = P; c.np = 1; c.nrx = nrx; c.x1 = x1; c.x2 = x2;
+  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
+  A = malloc(sizeof(cx) * (size_t)P->nf * (nrx > 0 ? nrx : 1));
+  buf = malloc(sizeof(cx) * (size_t)P->nt);
+  if (!A || !buf) { free(A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
+  c.A = &A;
+  rc = pls_sweep(p, eta, M0, &c, err);
+  if (late) *late = 0.0;
+  if (rc == SHW_OK) pls_synth(P, nrx, A, buf, u, ut, env, late);
+  free(A); free(buf);
   return rc;
 }
 
@@ -5713,21 +5804,14 @@ int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pu
                             const double *x2, int ntimes, const double *t, double *u, char *err)
 {
   pls_ctx c;
-  double *f;
-  int i, rc;
+  int i;
   if (npts < 0 || ntimes < 0 || (npts > 0 && (!x1 || !x2)) || (ntimes > 0 && (!t || !u)))
     return fail(err, SHW_EINPUT, "bad point or time list");
   memset(&c, 0, sizeof c);
-  c.P = P; c.nrx = npts; c.x1 = x1; c.x2 = x2; c.ntimes = ntimes; c.t = t; c.u = u;
+  c.P = P; c.np = 1; c.nrx = npts; c.x1 = x1; c.x2 = x2; c.ntimes = ntimes; c.t = t; c.u = u;
   c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
-  f = malloc(sizeof(double) * (size_t)(P->nf > 0 ? P->nf : 1));
-  if (!f) return fail(err, SHW_ENOMEM, "out of memory");
-  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
   for (i = 0; i < npts * ntimes; i++) u[i] = 0.0;
-  c.eta = eta;
-  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
-  free(f);
-  return rc;
+  return pls_sweep(p, eta, M0, &c, err);
 }
 
 int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
@@ -5838,34 +5922,63 @@ static double env_peak(const double *e, int n, double dt, double floor_)
 
 #define TOF_FLOOR 0.5 /* envelope a point must reach: half the incident's unit amplitude */
 
-int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
-                   double *tpeak, char *err)
+int shw_cg_tof_many(const shw_plate *p, double eta, int M0, int np, const shw_pulse *P, int nx, const double *x2,
+                    double *cg, double *tpeak, char *err)
 {
+  pls_ctx c;
   double *env = NULL, *tp = NULL, *zr = NULL;
-  int i, nkeep, rc;
-  if (!p || !P || !x2 || !cg) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
+  cx **A = NULL, *buf = NULL;
+  int i, b, nkeep, rc = SHW_OK, ntmax = 0, one;
+  if (!p || !P || !x2 || !cg || np < 1) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
   if (nx < 2) return fail(err, SHW_EINPUT, "nx = %d: the time of flight needs at least two points", nx);
   for (i = 0; i < nx; i++)
     if (!(x2[i] >= -DBL_MAX && x2[i] <= DBL_MAX) || (i > 0 && !(x2[i] > x2[i - 1])))
       return fail(err, SHW_EINPUT, "x2[%d] = %g: the points must be finite and strictly increasing", i, x2[i]);
-  if (!(P->nt > 0 && P->dt > 0 && P->tmax > 0)) return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
-  env = malloc(sizeof(double) * (size_t)nx * P->nt);
+  for (b = 0; b < np; b++) {
+    if (!(P[b].nt > 0 && P[b].dt > 0 && P[b].tmax > 0 && P[b].nf >= 1))
+      return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
+    if (P[b].nt > ntmax) ntmax = P[b].nt;
+  }
+  one = 1;                                       /* one sweep for all when they share T */
+  for (b = 1; b < np; b++) one = one && P[b].T == P[0].T;
+  env = malloc(sizeof(double) * (size_t)nx * ntmax);
   tp = malloc(sizeof(double) * nx);
   zr = calloc(nx, sizeof(double));
-  if (!env || !tp || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run_eta(p, eta, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
-  nkeep = (int)floor(P->tmax / P->dt) + 1;
-  if (nkeep > P->nt) nkeep = P->nt;
-  for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P->nt, nkeep, P->dt, TOF_FLOOR);
-  for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
-    int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
-    double dt = tp[r] - tp[l];
-    cg[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+  A = calloc((size_t)np, sizeof *A);
+  buf = malloc(sizeof(cx) * (size_t)ntmax);
+  if (!env || !tp || !zr || !A || !buf) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  for (b = 0; b < np; b++)
+    if (!(A[b] = malloc(sizeof(cx) * (size_t)P[b].nf * nx))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  memset(&c, 0, sizeof c);
+  c.nrx = nx; c.x1 = zr; c.x2 = x2;
+  c.cs = sqrt(p->mu / p->rho);
+  for (b = 0; b < np && rc == SHW_OK; b += c.np) {  /* the spectra: one sweep, or one per burst */
+    c.P = P + b; c.np = one ? np : 1; c.A = A + b;
+    rc = pls_sweep(p, eta, M0, &c, err);
   }
-  if (tpeak) memcpy(tpeak, tp, sizeof(double) * nx);
+  for (b = 0; b < np && rc == SHW_OK; b++) {
+    double *cgb = cg + (size_t)b * nx;
+    pls_synth(&P[b], nx, A[b], buf, NULL, NULL, env, NULL);
+    nkeep = (int)floor(P[b].tmax / P[b].dt) + 1;
+    if (nkeep > P[b].nt) nkeep = P[b].nt;
+    for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P[b].nt, nkeep, P[b].dt, TOF_FLOOR);
+    for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
+      int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
+      double dt = tp[r] - tp[l];
+      cgb[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+    }
+    if (tpeak) memcpy(tpeak + (size_t)b * nx, tp, sizeof(double) * nx);
+  }
 done:
-  free(env); free(tp); free(zr);
+  for (b = 0; A && b < np; b++) free(A[b]);
+  free(A); free(buf); free(env); free(tp); free(zr);
   return rc;
+}
+
+int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+                   double *tpeak, char *err)
+{
+  return shw_cg_tof_many(p, eta, M0, 1, P, nx, x2, cg, tpeak, err);
 }
 
 int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
@@ -9625,40 +9738,49 @@ static int cg_check(const cli *a, const cg_run *r, const shw_opts *o, char *err)
   return cost_gate(a, secs, bytes, "--freqs", "the group velocities", err);
 }
 
+/* Two cells with every size and material the same. */
+static int cell_same(const shw_cell *a, const shw_cell *b)
+{
+  return a->l == b->l && a->h == b->h && a->d_up == b->d_up && a->w_up == b->w_up && a->d_down == b->d_down &&
+         a->w_down == b->w_down && a->mu == b->mu && a->rho == b->rho;
+}
+
 /* cg (a): the Bloch group velocity of each stub's own cell (stubs in the
 ** order idx) at each frequency, by the library's shw_stub_cell and
-** shw_bloch_cg (options o): cgl[j ns + i], -1 where no wave propagates.
-** Returns a status. */
+** shw_bloch_cg_freqs (options o; the band grid once for all frequencies,
+** and a cell equal to the previous stub's not solved again): cgl[j ns + i],
+** -1 where no wave propagates.  Returns a status. */
 static int cg_local(const cli *a, const cg_run *r, const shw_opts *o, const int *idx, double *cgl, char *err)
 {
   int i, j, rc, ns = r->ns;
+  double K[MAXFREQS], cg[MAXFREQS];
+  shw_cell prev = {0, 0, 0, 0, 0, 0, 0, 0};
   for (i = 0; i < ns; i++) {
     shw_cell c;
     if ((rc = shw_stub_cell(r->p, idx[i], &c, err)) != SHW_OK) return rc;
-    for (j = 0; j < r->nfq; j++) {
-      double K, cg;
-      if ((rc = shw_bloch_cg(&c, o, r->fq[j], 0, &K, &cg, NULL, err)) != SHW_OK) return rc;
-      cgl[(size_t)j * ns + i] = K < 0 ? -1.0 : cg;
-    }
+    if (i == 0 || !cell_same(&c, &prev))
+      if ((rc = shw_bloch_cg_freqs(&c, o, r->nfq, r->fq, 0, K, cg, NULL, err)) != SHW_OK) return rc;
+    prev = c;
+    for (j = 0; j < r->nfq; j++) cgl[(size_t)j * ns + i] = K[j] < 0 ? -1.0 : cg[j];
     if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
   }
   return SHW_OK;
 }
 
 /* cg (b): the time of flight of the envelope peak of a narrow-band burst at
-** each frequency between the stubs at xr (the library's shw_cg_tof_eta):
-** cgt[j ns + i], -1 where stopped.  Returns a status. */
+** each frequency between the stubs at xr (the library's shw_cg_tof_many:
+** the bursts share tmax, so one sweep serves them all): cgt[j ns + i], -1
+** where stopped.  Returns a status. */
 static int cg_tof(const cli *a, const cg_run *r, const double *xr, double *cgt, char *err)
 {
-  shw_pulse P;
+  shw_pulse P[MAXFREQS];
   int j, rc;
   for (j = 0; j < r->nfq; j++) {
-    if ((rc = shw_pulse_grid(&P, r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P.nf);
-    /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
-    if ((rc = shw_cg_tof_eta(r->p, r->eta, r->M0, &P, r->ns, xr, cgt + (size_t)j * r->ns, NULL, err)) != SHW_OK) return rc;
+    if ((rc = shw_pulse_grid(&P[j], r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P[j].nf);
   }
-  return SHW_OK;
+  /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
+  return shw_cg_tof_many(r->p, r->eta, r->M0, r->nfq, P, r->ns, xr, cgt, NULL, err);
 }
 
 /* cg --svg: per frequency, the local group velocities cgl (line) and the

@@ -314,6 +314,12 @@ int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *i
 int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity,
                  double *K, double *cg, int *band, char *err);
 
+/* shw_bloch_cg_freqs: shw_bloch_cg at the nf frequencies f[] (K[i], cg[i],
+** band[i] (may be NULL) for f[i]), the same numbers as nf calls; each
+** band is sampled on the K grid once for all of them (issue 22). */
+int shw_bloch_cg_freqs(const shw_cell *c, const shw_opts *o, int nf, const double *f, char parity,
+                       double *K, double *cg, int *band, char *err);
+
 double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
 char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
 void shw_mode_free(shw_mode *m);
@@ -545,6 +551,14 @@ int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pu
                             const double *x2, int ntimes, const double *t, double *u, char *err);
 int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
                    double *tpeak, char *err);
+
+/* shw_cg_tof_many: shw_cg_tof_eta for the np bursts P[0..np-1] at once:
+** cg[b nx + i] and tpeak[b nx + i] (may be NULL) for burst b, each the
+** same numbers as its own call.  Bursts that share the period T (the same
+** tmax) are swept together, every frequency of their grids f = j / T
+** solved once for all of them (issue 22). */
+int shw_cg_tof_many(const shw_plate *p, double eta, int M0, int np, const shw_pulse *P, int nx, const double *x2,
+                    double *cg, double *tpeak, char *err);
 
 /* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
 /* The designed plate: nstubs equal-on-both-faces stub pairs centred at
