@@ -2276,33 +2276,71 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, doub
   return SHW_OK;
 }
 
-/* Band i's frequency at K, or a status code. */
+/* Band i's frequency at K, or a status code.  K beyond the zone's ends
+** +-1 is folded back (f(1 + x) = f(1 - x): bands are even about the zone
+** ends, by time reversal and periodicity). */
 static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
 {
+  if (K > 1.0) K = 2.0 - K;
+  else if (K < -1.0) K = -2.0 - K;
   return shw_band_freq(c, K, o, band, f, NULL, err);
 }
 
-/* Golden-section search for the extremum of band i over K in [ka, kb]
-** (sgn = +1 maximum, -1 minimum), starting from the grid's best value
-** fbest at kbest; returns the refined extreme frequency in *fext. */
+/* Brent's search (golden sections and parabolas through the last three
+** points) for the extremum of band i over K in [ka, kb] (sgn = +1
+** maximum, -1 minimum) to BAND_EXT_KTOL in K, starting from the grid's best
+** value fbest; returns the best frequency seen in *fext.  (Until issue 22
+** this was 40 golden sections, 42 band solves an edge; Brent's takes about
+** a quarter of them for the same edge: at a smooth extremum the frequency
+** moves as (dK)^2, so a K within 1e-8 gives the edge within 1e-16 f''
+** -- test_perf_band_extremum measures the difference, below 1e-11 f.) */
+#define BAND_EXT_KTOL 1e-8
+#define BAND_EXT_MAXIT 60
 static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
                          double fbest, double *fext, char *err)
 {
-  const double gr = 0.6180339887498949;
-  double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
+  const double cg = 0.3819660112501051;  /* 2 - the golden ratio */
+  double x, w, v, fx, fw, fv, d = 0.0, e = 0.0, best = fbest;
   int it, rc;
-  if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
-  if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
-  for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
-    if (sgn * f1 > sgn * f2) {
-      kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
-      if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+  x = w = v = ka + cg * (kb - ka);
+  if ((rc = band_at(c, x, o, band, &fx, err)) != SHW_OK) return rc;
+  if (sgn * fx > sgn * best) best = fx;
+  fx = -sgn * fx;                        /* minimised */
+  fw = fv = fx;
+  for (it = 0; it < BAND_EXT_MAXIT; it++) {
+    double xm = 0.5 * (ka + kb), tol1 = BAND_EXT_KTOL, tol2 = 2.0 * tol1, u, fu;
+    if (fabs(x - xm) <= tol2 - 0.5 * (kb - ka)) break;
+    if (fabs(e) > tol1) {                /* a parabola through x, w, v */
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r, et;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = fabs(q);
+      et = e;
+      e = d;
+      if (fabs(p) >= fabs(0.5 * q * et) || p <= q * (ka - x) || p >= q * (kb - x)) {
+        e = x >= xm ? ka - x : kb - x;   /* not acceptable: a golden section */
+        d = cg * e;
+      } else {
+        d = p / q;
+        u = x + d;
+        if (u - ka < tol2 || kb - u < tol2) d = xm >= x ? tol1 : -tol1;
+      }
     } else {
-      ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
-      if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+      e = x >= xm ? ka - x : kb - x;
+      d = cg * e;
     }
-    if (sgn * f1 > sgn * best) best = f1;
-    if (sgn * f2 > sgn * best) best = f2;
+    u = fabs(d) >= tol1 ? x + d : x + (d >= 0 ? tol1 : -tol1);
+    if ((rc = band_at(c, u, o, band, &fu, err)) != SHW_OK) return rc;
+    if (sgn * fu > sgn * best) best = fu;
+    fu = -sgn * fu;
+    if (fu <= fx) {
+      if (u >= x) ka = x; else kb = x;
+      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
+    } else {
+      if (u < x) ka = u; else kb = u;
+      if (fu <= fw || w == x) { v = w; fv = fw; w = u; fw = fu; }
+      else if (fu <= fv || v == x || v == w) { v = u; fv = fu; }
+    }
   }
   *fext = best;
   return SHW_OK;
@@ -2316,6 +2354,18 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
 ** is only known once the whole band is.  The margin is a choice, not a
 ** bound: a band wider than 0.5 fmax would be cut. */
 #define GAPS_FMAX_MARGIN 1.5
+
+/* An end of an extremum's bracket: K, clipped to the grid's end `end`
+** (side -1: lower, +1: upper) unless that end is a zone end (K l / pi = 0
+** or +-1), about which every band is even: there the bracket reaches
+** across it (band_at folds it back), so that an extremum at the zone end
+** lies inside its bracket, where Brent's parabolas find it at once. */
+static double gaps_kend(double end, double K, int side)
+{
+  int zone = end == 0.0 || fabs(end) == 1.0;
+  if (side < 0) return K < end && !zone ? end : K;
+  return K > end && !zone ? end : K;
+}
 
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
              int *ngaps, char *err)
@@ -2342,12 +2392,12 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
       if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    {  /* refine both edges between the neighbouring grid points */
+    {  /* refine both edges between the neighbouring grid points (across a zone end: mirrored) */
       double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
-      rc = band_extremum(c, &oe, i, fmax(kmin, kmin + (jmax - 1) * dk), fmin(kmax, kmin + (jmax + 1) * dk), +1,
+      rc = band_extremum(c, &oe, i, gaps_kend(kmin, kmin + (jmax - 1) * dk, -1), gaps_kend(kmax, kmin + (jmax + 1) * dk, +1), +1,
                          fmaxi, &lo, err);
       if (rc == SHW_OK)
-        rc = band_extremum(c, &oe, i + 1, fmax(kmin, kmin + (jmin - 1) * dk), fmin(kmax, kmin + (jmin + 1) * dk),
+        rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kmin + (jmin - 1) * dk, -1), gaps_kend(kmax, kmin + (jmin + 1) * dk, +1),
                            -1, fmini, &hi, err);
       if (rc != SHW_OK) break;
       if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
