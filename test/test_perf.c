@@ -67,8 +67,90 @@ static void test_perf_bloch_cg_freqs(void)
         "%s, %d in a gap, %d above band 1 %s", same ? "identical" : "DIFFERENT", ngap, nb2, rc == SHW_OK ? "" : err);
 }
 
+/* The golden-section search that band_extremum replaced (40 sections,
+** 42 band solves an edge), kept here as the reference. */
+static int golden_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn, double fbest,
+                           double *fext, int *nev, char *err)
+{
+  const double gr = 0.6180339887498949;
+  double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
+  int it, rc;
+  if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+  if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+  *nev = 2;
+  for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
+    if (sgn * f1 > sgn * f2) {
+      kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
+      if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+    } else {
+      ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
+      if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+    }
+    (*nev)++;
+    if (sgn * f1 > sgn * best) best = f1;
+    if (sgn * f2 > sgn * best) best = f2;
+  }
+  *fext = best;
+  return SHW_OK;
+}
+
+/* band_extremum (Brent's search, issue 22) against the golden sections it
+** replaced, as shw_gaps uses them: the extreme grid point K_j of the
+** bottoms and tops of bands 1-4 on a 21-point grid, refined over
+** [K_j - dk, K_j + dk] (across a zone end: mirrored), for a symmetric and
+** two unequal cells.  Smooth edges agree to 1e-12 of f (they move as
+** (dK)^2); a kink, where a band's top touches the next band's bottom (an S
+** and an A band crossing: a gap of zero width, which shw_gaps drops), to
+** 1e-10 (there f moves as |dK| within Brent's 1e-8 in K). */
+static void test_perf_band_extremum(void)
+{
+  static const double cells[3][4] = {{0.002, 0.002, 0.002, 0.002}, {0.003, 0.004, 0.001, 0.007}, {0.005, 0.0025, 0.0015, 0.008}};
+  enum { NK = 21, NB = 4 };
+  shw_opts o;
+  double smooth = 0.0, kink = 0.0, dk = 1.0 / (NK - 1), fb[2][NB + 1], fg[2][NB + 1];
+  int ci, band, sgn, rc = SHW_OK, ng = 0, ne = 0, nin = 0, nk = 0;
+  char err[SHW_ERRLEN];
+  shw_opts_default(&o);
+  o.N = 3;
+  for (ci = 0; rc == SHW_OK && ci < 3; ci++) {
+    for (band = 1; rc == SHW_OK && band <= NB; band++)
+      for (sgn = -1; rc == SHW_OK && sgn <= 1; sgn += 2) {
+        shw_cell c;
+        double fk, fbest = 0;
+        int j, jb = 0, nev, s = sgn > 0;
+        shw_cell_default(&c);
+        c.d_up = cells[ci][0]; c.w_up = cells[ci][1]; c.d_down = cells[ci][2]; c.w_down = cells[ci][3];
+        for (j = 0; rc == SHW_OK && j < NK; j++) {
+          rc = band_at(&c, j * dk, &o, band, &fk, err);
+          if (j == 0 || sgn * fk > sgn * fbest) { fbest = fk; jb = j; }
+        }
+        if (rc != SHW_OK) break;
+        nin += jb > 0 && jb < NK - 1;
+        rc = band_extremum(&c, &o, band, gaps_kend(0.0, (jb - 1) * dk, -1), gaps_kend(1.0, (jb + 1) * dk, +1), sgn, fbest,
+                           &fb[s][band], err);
+        if (rc == SHW_OK)
+          rc = golden_extremum(&c, &o, band, fmax(0.0, (jb - 1) * dk), fmin(1.0, (jb + 1) * dk), sgn, fbest, &fg[s][band], &nev, err);
+        ng += nev;
+        ne++;
+      }
+    for (band = 1; rc == SHW_OK && band <= NB; band++)
+      for (sgn = 0; sgn < 2; sgn++) {
+        int other = sgn ? band + 1 : band - 1;  /* the touching partner: the next band's bottom, the last one's top */
+        double d = fg[sgn][band] > 0 ? fabs(fb[sgn][band] - fg[sgn][band]) / fg[sgn][band] : fabs(fb[sgn][band]);
+        int touch = other >= 1 && other <= NB && fabs(fg[sgn][band] - fg[!sgn][other]) < 1e-8 * fg[sgn][band];
+        if (touch) { kink = fmax(kink, d); nk++; }
+        else smooth = fmax(smooth, d);
+      }
+  }
+  check(rc == SHW_OK && smooth < 1e-12 && kink < 1e-10 && nin > 0,
+        "band_extremum: Brent's search gives the golden sections' band edges (1e-12 smooth, 1e-10 at a crossing)",
+        "max rel. difference %.1e smooth, %.1e at %d crossing edges, over %d edges (%d inside the zone; golden: %d solves) %s",
+        smooth, kink, nk, ne, nin, ng, rc == SHW_OK ? "" : err);
+}
+
 static void run_perf_tests(void)
 {
+  test_perf_band_extremum();
   test_perf_cg_tof_many();
   test_perf_bloch_cg_freqs();
 }
