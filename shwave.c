@@ -2298,14 +2298,15 @@ static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, dou
 #define BAND_EXT_KTOL 1e-8
 #define BAND_EXT_MAXIT 60
 static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
-                         double fbest, double *fext, char *err)
+                         double fbest, double *fext, double *kext, char *err)
 {
   const double cg = 0.3819660112501051;  /* 2 - the golden ratio */
   double x, w, v, fx, fw, fv, d = 0.0, e = 0.0, best = fbest;
   int it, rc;
+  if (kext) *kext = -2.0;                /* the start's (not known here) unless bettered */
   x = w = v = ka + cg * (kb - ka);
   if ((rc = band_at(c, x, o, band, &fx, err)) != SHW_OK) return rc;
-  if (sgn * fx > sgn * best) best = fx;
+  if (sgn * fx > sgn * best) { best = fx; if (kext) *kext = x; }
   fx = -sgn * fx;                        /* minimised */
   fw = fv = fx;
   for (it = 0; it < BAND_EXT_MAXIT; it++) {
@@ -2332,7 +2333,7 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
     }
     u = fabs(d) >= tol1 ? x + d : x + (d >= 0 ? tol1 : -tol1);
     if ((rc = band_at(c, u, o, band, &fu, err)) != SHW_OK) return rc;
-    if (sgn * fu > sgn * best) best = fu;
+    if (sgn * fu > sgn * best) { best = fu; if (kext) *kext = u; }
     fu = -sgn * fu;
     if (fu <= fx) {
       if (u >= x) ka = x; else kb = x;
@@ -2396,10 +2397,10 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
     {  /* refine both edges between the neighbouring grid points (across a zone end: mirrored) */
       double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
       rc = band_extremum(c, &oe, i, gaps_kend(kmin, kmin + (jmax - 1) * dk, -1), gaps_kend(kmax, kmin + (jmax + 1) * dk, +1), +1,
-                         fmaxi, &lo, err);
+                         fmaxi, &lo, NULL, err);
       if (rc == SHW_OK)
         rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kmin + (jmin - 1) * dk, -1), gaps_kend(kmax, kmin + (jmin + 1) * dk, +1),
-                           -1, fmini, &hi, err);
+                           -1, fmini, &hi, NULL, err);
       if (rc != SHW_OK) break;
       if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
       if (ng == cap) {
@@ -2409,6 +2410,7 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
         cap = cap ? 2 * cap : 8;
       }
       G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i;
+      G[ng].lo_err = G[ng].hi_err = 0.0;
       ng++;
     }
   }
@@ -3149,6 +3151,109 @@ out:
   free(L.r);
   for (j = 0; j < lev; j++) free(R[j]);
   return rc;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Converged band gaps (issue 22)                                          */
+/* ---------------------------------------------------------------------- */
+/*
+** A gap edge is an extreme over k of one band.  The converged roots of
+** every grid point give each band's extreme point K_j; Brent's search of
+** Part 8b at the truncation of the options (cheap, and its K is all that
+** is used) refines K, and the band is converged there.  At a smooth
+** extremum the frequency moves as (dK)^2, so the K of a truncated model
+** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
+** the edge's error estimate is that of the converged root.  An extreme at
+** a grid point (a zone end: the bands are even there) keeps the grid's
+** converged value.
+*/
+
+/* The band-th root (1-based) of the converged roots at K (folded into
+** [-1, 1] as in band_at), *f, with its error estimate *e. */
+static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double tol, int band, double *f, double *e,
+                        char *err)
+{
+  shw_root *r = NULL;
+  int n, rc;
+  if (K > 1.0) K = 2.0 - K;
+  else if (K < -1.0) K = -2.0 - K;
+  if ((rc = shw_roots_converged(c, K, o, tol, 400, &r, &n, NULL, err)) != SHW_OK) return rc;
+  if (band > n) { free(r); return fail(err, SHW_ENUMERIC, "band %d not found at K = %g when converged", band, K); }
+  *f = r[band - 1].f;
+  *e = r[band - 1].err;
+  free(r);
+  return SHW_OK;
+}
+
+/* One converged edge: the extreme (sgn = +1: maximum) of `band` over the
+** grid's converged roots R[j] (n[j] each, kpts points from kmin to kmax),
+** refined as described above, into *f and its error estimate *e.  o: the
+** options of the search (fmax with the margin of shw_gaps). */
+static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
+                     int band, int sgn, double *f, double *e, char *err)
+{
+  double dk = (kmax - kmin) / (kpts - 1.0), fs, ks, kj, fk = 0.0, ek = 0.0;
+  int j, jb = 0, rc;
+  for (j = 1; j < kpts; j++)
+    if (sgn * R[j][band - 1].f > sgn * R[jb][band - 1].f) jb = j;
+  *f = R[jb][band - 1].f;
+  *e = R[jb][band - 1].err;
+  kj = kmin + jb * dk;
+  rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
+                     sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, err);
+  if (rc != SHW_OK) return rc;
+  if (fabs(ks - kj) <= 10.0 * BAND_EXT_KTOL || (fabs(kj) == 1.0 && fabs(fabs(ks) - 1.0) <= 10.0 * BAND_EXT_KTOL))
+    return SHW_OK;                       /* the grid point itself (or its mirror): its converged value */
+  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, err)) != SHW_OK) return rc;
+  if (sgn * fk > sgn * *f) { *f = fk; *e = ek; }
+  return SHW_OK;
+}
+
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                       shw_gap **gaps, int *ngaps, char *err)
+{
+  shw_opts oe;
+  shw_root **r = NULL;
+  int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
+  shw_gap *G = NULL;
+  if (!c || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+  if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
+  if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
+  oe = *o;
+  oe.fmax = GAPS_FMAX_MARGIN * o->fmax;  /* so that the band above the last gap is whole */
+  r = calloc(kpts, sizeof *r);
+  n = calloc(kpts, sizeof *n);
+  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {
+    rc = shw_roots_converged(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, 400, &r[j], &n[j], NULL, err);
+    if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
+  }
+  for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
+    double fmaxi = -1.0, fmini = DBL_MAX, lo, hi, elo, ehi;
+    for (j = 0; j < kpts; j++) {
+      if (r[j][i - 1].f > fmaxi) fmaxi = r[j][i - 1].f;
+      if (r[j][i].f < fmini) fmini = r[j][i].f;
+    }
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, err)) != SHW_OK ||
+        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, err)) != SHW_OK)
+      break;
+    if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+    if (ng == cap) {
+      shw_gap *t = realloc(G, sizeof(shw_gap) * (cap ? 2 * cap : 8));
+      if (!t) { rc = fail(err, SHW_ENOMEM, "out of memory"); break; }
+      G = t;
+      cap = cap ? 2 * cap : 8;
+    }
+    G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i; G[ng].lo_err = elo; G[ng].hi_err = ehi;
+    ng++;
+  }
+  for (j = 0; j < kpts; j++) free(r[j]);
+  free(r); free(n);
+  if (rc != SHW_OK) { free(G); return rc; }
+  *gaps = G;
+  *ngaps = ng;
+  return SHW_OK;
 }
 
 /* ====================================================================== */
@@ -7894,8 +7999,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
   {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest (convergence: 1)", "mode convergence"},
   {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
-  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz", "roots bands"},
-  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
+  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz; gaps, sweep: the gap edges, with lower_err_Hz,upper_err_Hz", "roots bands gaps sweep"},
+  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands gaps sweep"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
   {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
   {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width); cbands: its stubs' cells", PLATE " " CBANDS},
@@ -8663,16 +8768,26 @@ static int cmd_gaps(const cli *a, char *err)
     cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts, &secs, &bytes);
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
-  if ((rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err)) != SHW_OK) return rc;
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
+  if (a->set[F_CONVERGE]) rc = shw_gaps_converged(&c, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G, &ng, err);
+  else rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err);
+  if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
-  if (!a->set[F_HUMAN]) fprintf(of.f, "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
+  if (!a->set[F_HUMAN])
+    fprintf(of.f, a->set[F_CONVERGE] ? "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio,lower_err_Hz,upper_err_Hz\n"
+                                     : "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
   for (i = 0; i < ng; i++) {
     double w = G[i].hi - G[i].lo, mid = 0.5 * (G[i].hi + G[i].lo);
-    if (a->set[F_HUMAN])
-      fprintf(of.f, "gap %d: %.1f-%.1f kHz (%.1f%%), between bands %d and %d\n", i + 1, G[i].lo / 1e3, G[i].hi / 1e3,
+    if (a->set[F_HUMAN]) {
+      fprintf(of.f, "gap %d: %.1f-%.1f kHz (%.1f%%), between bands %d and %d", i + 1, G[i].lo / 1e3, G[i].hi / 1e3,
               100 * w / mid, G[i].band, G[i].band + 1);
-    else
-      fprintf(of.f, "%.12g,%.12g,%.12g,%.12g\n", G[i].lo, G[i].hi, w, w / mid);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ", edges within %.2g and %.2g Hz", G[i].lo_err, G[i].hi_err);
+      fputc('\n', of.f);
+    } else {
+      fprintf(of.f, "%.12g,%.12g,%.12g,%.12g", G[i].lo, G[i].hi, w, w / mid);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g,%.3g", G[i].lo_err, G[i].hi_err);
+      fputc('\n', of.f);
+    }
   }
   if (a->set[F_HUMAN] && ng == 0) fprintf(of.f, "no band gap below %g kHz\n", o.fmax / 1e3);
   free(G);
@@ -8820,6 +8935,7 @@ static int cmd_sweep(const cli *a, char *err)
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if ((rc = sweep_parse(a, &c, &s, err)) != SHW_OK) return rc;
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
   if ((rc = sweep_cost_ok(a, &c, &o, &s, kpts, err)) != SHW_OK) return rc;
   G = calloc(s.npi, sizeof *G);
   ng = calloc(s.npi, sizeof *ng);
@@ -8829,14 +8945,20 @@ static int cmd_sweep(const cli *a, char *err)
     ct = c;
     pv[j - s.j0] = s.S > 1 ? s.A + (s.B - s.A) * j / (s.S - 1.0) : s.A;
     set_param(&ct, s.p, pv[j - s.j0]);
-    rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
+    if (a->set[F_CONVERGE])
+      rc = shw_gaps_converged(&ct, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G[j - s.j0], &ng[j - s.j0], err);
+    else rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
     progress(a, "sweep", j - s.j0 + 1, s.npi);
   }
   if (rc != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
-  fprintf(of.f, "param_m,gap,lower_Hz,upper_Hz\n");
+  fprintf(of.f, a->set[F_CONVERGE] ? "param_m,gap,lower_Hz,upper_Hz,lower_err_Hz,upper_err_Hz\n" : "param_m,gap,lower_Hz,upper_Hz\n");
   for (j = 0; j < s.npi; j++)
-    for (i = 0; i < ng[j]; i++) fprintf(of.f, "%.12g,%d,%.12g,%.12g\n", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
+    for (i = 0; i < ng[j]; i++) {
+      fprintf(of.f, "%.12g,%d,%.12g,%.12g", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g,%.3g", G[j][i].lo_err, G[j][i].hi_err);
+      fputc('\n', of.f);
+    }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
   if (a->set[F_SVG]) rc = sweep_svg(a, &c, &o, &s, pv, G, ng, err);
 done:

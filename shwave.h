@@ -275,16 +275,28 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band,
 typedef struct shw_gap {
   double lo, hi; /* edges [Hz]: max over k of band `band`, min of band+1 */
   int band;      /* the gap lies between bands `band` and `band` + 1 */
+  double lo_err, hi_err; /* shw_gaps_converged: the edges' error estimates [Hz] (shw_gaps: 0) */
 } shw_gap;
 
 /* shw_gaps: the absolute gaps whose lower edge is below o->fmax, from each
 ** band's maximum and minimum over kpts (>= 2) equally spaced K in
 ** [kmin, kmax]; each extremum is refined between its neighbouring grid
-** points by golden-section search, so extrema inside the zone are found.
+** points by Brent's search (golden sections and parabolas; across K = 0 or
+** +-1 the bracket is mirrored, the bands being even there), so extrema
+** inside the zone are found.
 ** Edges closer than 1e-7 relative are taken to touch.  *gaps (out) is
 ** malloc'ed (shw_free()), ascending.  Returns a status code. */
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
              int kpts, shw_gap **gaps, int *ngaps, char *err);
+
+/* shw_gaps_converged: shw_gaps with converged edges (issue 22): every root
+** of the kpts grid by shw_roots_converged (o->basis, to tol), the gaps
+** from the bands' extremes over it, each extreme refined by shw_gaps'
+** search at the truncation of o (its K only) and converged there; lo_err,
+** hi_err are the converged roots' error estimates.  Returns a status code
+** (those of shw_roots_converged, nmax 400). */
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
+                       int kpts, double tol, shw_gap **gaps, int *ngaps, char *err);
 
 /* A mode shape: the field of one eigenmode over the cell (opaque). */
 typedef struct shw_mode shw_mode;

@@ -127,7 +127,7 @@ static void test_perf_band_extremum(void)
         if (rc != SHW_OK) break;
         nin += jb > 0 && jb < NK - 1;
         rc = band_extremum(&c, &o, band, gaps_kend(0.0, (jb - 1) * dk, -1), gaps_kend(1.0, (jb + 1) * dk, +1), sgn, fbest,
-                           &fb[s][band], err);
+                           &fb[s][band], NULL, err);
         if (rc == SHW_OK)
           rc = golden_extremum(&c, &o, band, fmax(0.0, (jb - 1) * dk), fmin(1.0, (jb + 1) * dk), sgn, fbest, &fg[s][band], &nev, err);
         ng += nev;
