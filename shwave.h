@@ -302,16 +302,28 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band,
 typedef struct shw_gap {
   double lo, hi; /* edges [Hz]: max over k of band `band`, min of band+1 */
   int band;      /* the gap lies between bands `band` and `band` + 1 */
+  double lo_err, hi_err; /* shw_gaps_converged: the edges' error estimates [Hz] (shw_gaps: 0) */
 } shw_gap;
 
 /* shw_gaps: the absolute gaps whose lower edge is below o->fmax, from each
 ** band's maximum and minimum over kpts (>= 2) equally spaced K in
 ** [kmin, kmax]; each extremum is refined between its neighbouring grid
-** points by golden-section search, so extrema inside the zone are found.
+** points by Brent's search (golden sections and parabolas; across K = 0 or
+** +-1 the bracket is mirrored, the bands being even there), so extrema
+** inside the zone are found.
 ** Edges closer than 1e-7 relative are taken to touch.  *gaps (out) is
 ** malloc'ed (shw_free()), ascending.  Returns a status code. */
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
              int kpts, shw_gap **gaps, int *ngaps, char *err);
+
+/* shw_gaps_converged: shw_gaps with converged edges (issue 22): every root
+** of the kpts grid by shw_roots_converged (o->basis, to tol), the gaps
+** from the bands' extremes over it, each extreme refined by shw_gaps'
+** search at the truncation of o (its K only) and converged there; lo_err,
+** hi_err are the converged roots' error estimates.  Returns a status code
+** (those of shw_roots_converged, nmax 400). */
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
+                       int kpts, double tol, shw_gap **gaps, int *ngaps, char *err);
 
 /* A mode shape: the field of one eigenmode over the cell (opaque). */
 typedef struct shw_mode shw_mode;
@@ -347,6 +359,12 @@ int shw_mode_eval_region(const shw_mode *m, int region, double x1, double x2, do
 ** Needs 0 < f < o->fmax. */
 int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity,
                  double *K, double *cg, int *band, char *err);
+
+/* shw_bloch_cg_freqs: shw_bloch_cg at the nf frequencies f[] (K[i], cg[i],
+** band[i] (may be NULL) for f[i]), the same numbers as nf calls; each
+** band is sampled on the K grid once for all of them (issue 22). */
+int shw_bloch_cg_freqs(const shw_cell *c, const shw_opts *o, int nf, const double *f, char parity,
+                       double *K, double *cg, int *band, char *err);
 
 double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
 char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
@@ -592,6 +610,14 @@ int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pu
                             const double *x2, int ntimes, const double *t, double *u, char *err);
 int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
                    double *tpeak, char *err);
+
+/* shw_cg_tof_many: shw_cg_tof_eta for the np bursts P[0..np-1] at once:
+** cg[b nx + i] and tpeak[b nx + i] (may be NULL) for burst b, each the
+** same numbers as its own call.  Bursts that share the period T (the same
+** tmax) are swept together, every frequency of their grids f = j / T
+** solved once for all of them (issue 22). */
+int shw_cg_tof_many(const shw_plate *p, double eta, int M0, int np, const shw_pulse *P, int nx, const double *x2,
+                    double *cg, double *tpeak, char *err);
 
 /* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
 /* The designed plate: nstubs equal-on-both-faces stub pairs centred at
