@@ -117,7 +117,7 @@ static void test_perf_band_extremum(void)
       for (sgn = -1; rc == SHW_OK && sgn <= 1; sgn += 2) {
         shw_cell c;
         double fk, fbest = 0;
-        int j, jb = 0, nev, s = sgn > 0;
+        int j, jb = 0, nev = 0, s = sgn > 0;
         shw_cell_default(&c);
         c.d_up = cells[ci][0]; c.w_up = cells[ci][1]; c.d_down = cells[ci][2]; c.w_down = cells[ci][3];
         for (j = 0; rc == SHW_OK && j < NK; j++) {
