@@ -29,21 +29,21 @@
 **   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    173  The public entry points: roots, counts, determinants
-**   Part 8b   544  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Part 8b   631  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral)
 **   Part 10   859  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
-**   Part 11   272  Converged values: extrapolation in N, error estimates
-**   Part 13  1397  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 11   376  Converged values: extrapolation in N, error estimates
+**   Part 13  1402  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
 **   Part 13b 1037  Its corner-exact steps (the default)
-**   Part 14  1013  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17   532  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  2699  The command line: flags, commands, main
+**   Part 18  2980  The command line: flags, commands, main
 ** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
 ** basis, topology.)
 **
