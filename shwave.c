@@ -2808,10 +2808,22 @@ int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, do
 ** w = 0.2 l, 4 for w = 0.5 l).
 **
 ** At each new level the last n = min(6, levels - 1) levels are fitted by
-** least squares with the first n - 2 powers above; the error estimate of a
-** root is the larger of the changes of its extrapolated value when each of
-** the two newest levels was added (the same fit on the n levels before).  Levels are added (about
-** 25% apart) until every estimate is below tol times its frequency.
+** least squares with the first n - 2 powers above.  The error estimate of
+** a root is the largest of (a) the changes of its extrapolated value when
+** each of the two newest levels was added (the same fit on the n levels
+** before) and (b) the error of the newest level N itself, estimated from
+** its change since the level N' before with the slowest order the corners
+** allow,
+**     |f(N) - f(N')| / ((N / N')^(4/3) - 1)
+** (the tail of a sequence converging as N^(-4/3)).  (a) alone was
+** optimistic (issue 23): on 36 random cells (test/test_bars.c) 25% of the
+** fitted roots lay outside it, up to 112 times, because the oscillating
+** part of the error (widths without a common step) and modes whose N^(-4/3)
+** term vanishes (order 2 observed) fool the fit; with (b) the fit is
+** trusted only as far as the last level, and 97% of the roots at every
+** level from the fifth on lie inside, the worst 2.4 times outside.
+** Levels are added (about 25% apart) until every estimate is below tol
+** times its frequency.
 */
 
 /* Householder least squares: minimise |A x - b| for the m x n (m >= n)
@@ -2859,6 +2871,7 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 ** reordering of the arithmetic.  1e-12 f is a defined bound instead. */
 #define CONV_ERR_FLOOR 1e-12
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
+#define CONV_PMIN (4.0 / 3.0)             /* the slowest order of the truncated roots (the corners') */
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
 ** the first nfit - 2 powers of conv_exps (least squares, one spare). */
@@ -3038,6 +3051,11 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
       if (!(now < o->fmax)) continue;
       e = fabs(now - before);
       if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
+      {                              /* the newest level's own error (issue 23; see the banner) */
+        double fN = level_root(R[lev - 1], nr[lev - 1], p, rank), fP = level_root(R[lev - 2], nr[lev - 2], p, rank);
+        double t = fabs(fN - fP) / (pow((double)Nl[lev - 1] / Nl[lev - 2], CONV_PMIN) - 1.0);
+        if (fP >= 0 && t > e) e = t;
+      }
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
