@@ -4289,14 +4289,14 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
 
 /* The edge basis (Part 9b) behind the same entry points. */
 static int edg_wanted(int M0, int *n);
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err);
 
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc, l;
-  if (edg_wanted(M0, &l)) return edg_solve(p, f, l, out, err);
+  if (edg_wanted(M0, &l)) return edg_solve(p, 0.0, f, l, out, err);
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   rc = grd_solve_all(mod, g, f, err);
@@ -4370,8 +4370,8 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
 ** returning a status code (anything but SHW_OK stops the sweep). */
 typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
 
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err);
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err);
 
 /* grd_sweep: solves p at the nf frequencies f[] with the geometry prepared
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
@@ -4386,12 +4386,10 @@ static int grd_sweep_eta(const shw_plate *p, double eta, int M0, double eps, int
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
-  if (eta > 0.0 && edg_wanted(M0, &l)) M0 = -l;  /* issue 10: the corner-exact steps are lossless only; with
-                                                    loss the cosine-mode steps, extrapolated from l and 2 l */
-  else if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if (edg_wanted(M0, &l)) return edg_sweep(p, eta, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);  /* with loss too */
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
-  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   if (eps > 0.0)
@@ -4471,7 +4469,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if (eta == 0.0) return shw_graded_solve(p, f, M0, out, err);
-  if (edg_wanted(M0, &l)) M0 = -l;             /* as in grd_sweep_eta: the cosine-mode steps with loss */
+  if (edg_wanted(M0, &l)) return edg_solve(p, eta, f, l, out, err);  /* the corner-exact steps with loss */
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   rc = grd_solve_all(mod, g, f, err);
@@ -4610,6 +4608,8 @@ typedef struct edg_type {
 
 typedef struct edg_model {
   double h, cs, eps;
+  double eta;             /* shear loss factor (issue 23): mu (1 + i eta); 0 lossless */
+  cx kc;                  /* per frequency: the wavenumber, complex with loss (grd_kloss) */
   int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax, ncs;
   grd_seg *seg;           /* [nseg], no segment of zero length */
   int *cseg;              /* [ncs] the segments of the cascade (all but the thin ones) */
@@ -5006,11 +5006,25 @@ oom:
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
 
+/* beta_m of a cross-section of height H for m's wavenumber: Part 9's
+** grd_beta at real k, grd_beta_loss at the complex m->kc with loss. */
+static cx edg_beta(const edg_model *m, double k, int mm, double H)
+{
+  return m->eta > 0.0 ? grd_beta_loss(m->kc, mm, H) : grd_beta(k, mm, H);
+}
+
 /* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
-** height H at wavenumber k (beta as in Part 9). */
-static void edg_D(double k, int stride, double H, int n, cx *D)
+** height H at wavenumber k (beta as in Part 9; with loss, edg_beta). */
+static void edg_D(const edg_model *m, double k, int stride, double H, int n, cx *D)
 {
   int j;
+  if (m->eta > 0.0) {
+    for (j = 0; j < n; j++) {                   /* 1 / (i beta N) = -i / (beta N) */
+      cx bn = cx_scale(edg_beta(m, k, stride * j, H), grd_norm(stride * j, H));
+      D[j] = cx_div(cx_make(0.0, -1.0), bn);
+    }
+    return;
+  }
   for (j = 0; j < n; j++) {
     cx b = grd_beta(k, stride * j, H);          /* 1 / (i beta) = (-Im beta - i Re beta) / |beta|^2 */
     double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
@@ -5026,7 +5040,7 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
 static int edg_side_at(const edg_model *m, edg_side *sd, double k)
 {
   int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
-  cx dc[EDG_JCORR];
+  cx dc[EDG_JCORR], k2c = cx_make(0.0, 0.0);
   const cx *D;
   if (sd->D && sd->zk == k) return 0;
   if (!sd->D) {
@@ -5034,12 +5048,22 @@ static int edg_side_at(const edg_model *m, edg_side *sd, double k)
     sd->Zs = malloc(sizeof(cx) * (size_t)nf * nf);
     if (!sd->D || !sd->Zs) { free(sd->D); free(sd->Zs); sd->D = sd->Zs = NULL; return SHW_ENOMEM; }
   }
-  edg_D(k, m->stride, sd->H, sd->jn, sd->D);
+  edg_D(m, k, m->stride, sd->H, sd->jn, sd->D);
   D = sd->D;
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
+  if (m->eta > 0.0) k2c = cx_mul(m->kc, m->kc);
   for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
     double mm = sd->stride * j, A = 2.0 / (mm * PI), g = sd->H / (mm * PI), t = A, sum = A;
     int ik;
+    if (m->eta > 0.0) {                        /* the same series in the complex k^2 */
+      cx tc = cx_make(A, 0.0), sc = tc;
+      for (ik = 1; ik < EDG_NK; ik++) {
+        tc = cx_mul(tc, cx_scale(k2c, g * g * (2.0 * ik - 1.0) / (2.0 * ik)));
+        sc = cx_add(sc, tc);
+      }
+      dc[j - sd->jz] = cx_make(D[j].re - sc.re, D[j].im - sc.im);
+      continue;
+    }
     for (ik = 1; ik < EDG_NK; ik++) {
       t *= k * k * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
       sum += t;
@@ -5052,6 +5076,15 @@ static int edg_side_at(const edg_model *m, edg_side *sd, double k)
       const double *pr = sd->P + (size_t)r * sd->jn;
       double re = sd->T0[q * nf + r], im = 0.0, k2i = 1.0;
       int ik;
+      if (m->eta > 0.0) {                      /* the tails' powers of the complex k^2 */
+        cx kp = cx_make(1.0, 0.0);
+        for (ik = 1; ik < EDG_NK; ik++) {
+          double tv = sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
+          kp = cx_mul(kp, k2c);
+          re += kp.re * tv;
+          im += kp.im * tv;
+        }
+      } else
       for (ik = 1; ik < EDG_NK; ik++) {
         k2i *= k * k;
         re += k2i * sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
@@ -5219,7 +5252,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     edg_addZ(sl, Zqp, nf, 1.0);
     edg_addZ(sr, Zqp, nf, -1.0);
     for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
+      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
       if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
         wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
@@ -5244,7 +5277,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     edg_addZ(s1, Z, nf, 1.0);
     edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
     for (j = 0; j < t->jth; j++) {
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
+      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
       cx den = cx_make(1.0 - e2.re, -e2.im);
       if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
@@ -5297,7 +5330,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     int Mm = m->seg[t->segm].M;
     cx *u2 = u + nr;
     for (i = 0; i < Mm; i++) {
-      cx e = grd_expm(grd_beta(k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
+      cx e = grd_expm(edg_beta(m, k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
       cx f = cx_div(DM[i], cx_make(1.0 - e2.re, -e2.im));
       edg_project(s1, i, Y, 0, nr, u);
       edg_project(s2, i, Y, nf1, nr, u2);
@@ -5324,10 +5357,11 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   k = 2.0 * PI * f / m->cs;
   if (!(k * m->h >= GRD_KHMIN && k * m->h <= GRD_KHMAX))  /* issue 14, as in grd_solve_freq */
     return fail(err, SHW_EINPUT, "f = %g Hz: 2 pi f h / c_s = %g is outside [%g, %g]", f, k * m->h, GRD_KHMIN, GRD_KHMAX);
+  m->kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
   for (s = 0; s < m->nseg; s++) {
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
-    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = edg_beta(m, k, m->stride * j, sg->b - sg->a);
     if (s == 0) m->kept[s] = 1;
     else if (s == last) m->kept[s] = 0;
     else {
@@ -5392,7 +5426,7 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   /* forward sweep */
   memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
   memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
+  lev->F[0] = grd_expm(m->kc, m->seg[0].xr);
   for (ci = 0; ci + 1 < ncs; ci++) {
     const grd_seg *sg = &m->seg[m->cseg[ci]];
     int kept_l = m->kept[m->cseg[ci]], p;
@@ -5417,7 +5451,8 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
-  grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 9 */
+  if (m->eta > 0.0) grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);  /* with loss, as in Part 9 */
+  else grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);       /* power fractions, as in Part 9 */
   if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
     return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
@@ -5459,9 +5494,9 @@ static int edg_graded_new(const edg_model *m, shw_graded **out)
   return SHW_OK;
 }
 
-/* edg_sweep: grd_sweep with the edge basis at truncation n. */
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err)
+/* edg_sweep: grd_sweep_eta with the edge basis at truncation n. */
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5476,6 +5511,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if (f[i] > fmax) fmax = f[i];
   }
   if ((rc = edg_model_build(&m, p, n, fmax, eps, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (r = 0; r < nrx; r++)
     if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
@@ -5496,8 +5532,8 @@ out:
   return rc;
 }
 
-/* edg_solve: shw_graded_solve with the edge basis at truncation n. */
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err)
+/* edg_solve: shw_graded_solve_eta with the edge basis at truncation n. */
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5506,6 +5542,7 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
   if (n < 1 || n > SHW_GRADED_M0MAX)
     return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
   if ((rc = edg_model_build(&m, p, n, f, 0.0, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   rc = edg_solve_freq(&m, f, &g->lev[0], err);
   g->k = 2.0 * PI * f / m.cs;
