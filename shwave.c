@@ -3344,11 +3344,13 @@ typedef struct grd_lev {
   grd_seg *seg;   /* [nseg] */
   cx *beta, *F, *G; /* [mtot] */
   double R, T;
+  double xtail;   /* Part 13b with loss: int |grad u|^2 of the modes beyond each segment's M (edg_tail) */
 } grd_lev;
 
 struct shw_graded {
   double f, k, h;
   double R, T;    /* the power fractions (of the extrapolated amplitudes if nlev = 2) */
+  double eta;     /* the loss factor it was solved with (0: lossless) */
   int nseg;
   int nlev;       /* 1: one truncation; 2: extrapolated from M0 and 2 M0 */
   grd_lev lev[2];
@@ -4160,6 +4162,50 @@ static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double e
   *T = pt / pin;
 }
 
+/* The absorbed fraction from the field (issue 23): the power dissipated
+** between X_0 and X_last, over the incident power,
+**   A = eta int |grad u|^2 dx1 dx2 / P_inc,   P_inc = Re(z_0) N_0 |F_0|^2
+** (the dissipation density of mu = mu0 (1 + i eta) is (omega mu0 / 2) eta
+** |grad u|^2, and the flux of grd_RT_loss carries the same omega mu0 / 2).
+** In a segment u = sum_m u_m(x2) phi_m(x1) with u_m = F e^{-i beta s}
+** + G e^{i beta (s - L)}, s = x2 - xl in [0, L]; the modes do not mix
+** (int phi_m phi_n = N_m delta_mn, int phi_m' phi_n' = kappa_m^2 N_m delta_mn), so
+**   int |grad u|^2 = sum_m N_m int_0^L (|u_m'|^2 + kappa_m^2 |u_m|^2) ds
+**     = sum_m N_m [ (|beta|^2 + kappa^2)(|F|^2 + |G|^2) I1
+**                   + 2 (kappa^2 - |beta|^2) Re(conj(F) G) I2 ],
+**   I1 = int e^{2 Im(beta) s} ds = expm1(2 Im(beta) L) / (2 Im beta),
+**   I2 = e^{-i beta L} int e^{2 i Re(beta) s} ds = L e^{Im(beta) L} sinc(Re(beta) L),
+** (grd_mode_diss: one mode of a segment of length L), summed over every
+** segment between the end segments (plate and stubs
+** alike: a segment's cross-section holds both), plus, for the corner-exact
+** steps, the modes beyond each segment's M that their aperture tractions
+** excite (lev->xtail, edg_tail).  Nothing of the fluxes enters: with the
+** steps' exact flux balance this is 1 - R - T. */
+static double grd_mode_diss(cx b, cx F, cx G, double kap, double N, double L)
+{
+  double b2 = b.re * b.re + b.im * b.im;
+  double I1 = b.im != 0.0 ? expm1(2.0 * b.im * L) / (2.0 * b.im) : L, I2 = L * exp(b.im * L) * grd_sinc(b.re * L);
+  double ff = F.re * F.re + F.im * F.im + G.re * G.re + G.im * G.im, fg = F.re * G.re + F.im * G.im;  /* Re(conj(F) G) */
+  return N * ((b2 + kap * kap) * ff * I1 + 2.0 * (kap * kap - b2) * fg * I2);
+}
+
+static double grd_absorbed_lev(const grd_lev *lev, int nseg, double eta)
+{
+  const grd_seg *s0 = &lev->seg[0];
+  cx z0 = cx_mul(cx_make(1.0, eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+  double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), sum = 0.0;
+  int s, j;
+  for (s = 1; s + 1 < nseg; s++) {
+    const grd_seg *sg = &lev->seg[s];
+    double H = sg->b - sg->a, L = sg->xr - sg->xl;
+    if (!(L > 0.0)) continue;
+    for (j = 0; j < sg->M; j++)
+      sum += grd_mode_diss(lev->beta[sg->off + j], lev->F[sg->off + j], lev->G[sg->off + j], lev->stride * j * PI / H,
+                           grd_norm(lev->stride * j, H), L);
+  }
+  return eta * (sum + lev->xtail) / pin;
+}
+
 /* The lossless power fractions of a solved level: lev->R, lev->T = the
 ** flux Re(beta_m) N_m |amplitude|^2 of the propagating modes leaving the
 ** first segment s0 (G) and the last s1 (F), over the incident SH0 flux pin
@@ -4374,6 +4420,7 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
     if ((rc = grd_solve_freq(&mod[l], f, &g->lev[l], err)) != SHW_OK) return rc;
   g->f = f;
   g->k = 2.0 * PI * f / mod[0].cs;
+  g->eta = mod[0].eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   if (g->nlev == 2 && mod[0].eta > 0.0) {  /* with loss (issue 10) */
@@ -4485,6 +4532,18 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
   *T = g->T;
 }
 
+double shw_graded_absorbed(const shw_graded *g)
+{
+  double a0;
+  if (!(g->eta > 0.0)) return 0.0;
+  a0 = grd_absorbed_lev(&g->lev[0], g->nseg, g->eta);
+  if (g->nlev == 2) {                  /* extrapolated as grd_solve_all extrapolates 1 - R - T */
+    double A = (4.0 * grd_absorbed_lev(&g->lev[1], g->nseg, g->eta) - a0) / 3.0;
+    return A > 0.0 ? A : 0.0;
+  }
+  return a0;
+}
+
 /* What a sweep does with the solution at frequency i (0..nf-1): a visitor
 ** returning a status code (anything but SHW_OK stops the sweep). */
 typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
@@ -4544,7 +4603,7 @@ static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const doubl
 typedef struct grd_sweep_out {
   int nrx;
   const double *x1, *x2;
-  double *absu, *R, *T;
+  double *absu, *R, *T, *A;
 } grd_sweep_out;
 
 static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
@@ -4554,6 +4613,7 @@ static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
   (void)err;
   if (o->R) o->R[i] = g->R;
   if (o->T) o->T[i] = g->T;
+  if (o->A) o->A[i] = shw_graded_absorbed(g);
   if (o->absu)
     for (r = 0; r < o->nrx; r++) {
       double re, im;
@@ -4568,7 +4628,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
   return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4576,7 +4636,15 @@ int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const d
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
+  return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_sweep_loss(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                          const double *x1, const double *x2, double *absu, double *R, double *T, double *A, char *err)
+{
+  grd_sweep_out o;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = A;
   return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4685,6 +4753,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 #define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
 #define EDG_NBMAX 3          /* most of the second: with 5, R + T - 1 reaches 6e-9 (case 1, 176 kHz) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
+#define EDG_JTAIL 64        /* with loss: modes beyond the stored overlaps summed exactly in the absorbed power */
 #define EDG_LN_COUPLE 39.2   /* ln(1e17), rounded up: a mode with exp(-m pi L / H) below 1e-17 no longer couples the
                                 two ends of a thin segment (below rounding) */
 
@@ -4703,6 +4772,8 @@ typedef struct edg_side {
   edg_ap ap;
   int stride, jn, jz;     /* modes m = stride j; P stored for j < jn; Z exact for j < jz */
   double *P;              /* [nf * jn] P[q * jn + j] */
+  int jt;                 /* ... and Pt[q * (jt - jn) + j - jn] for jn <= j < jt (the absorbed power's sums) */
+  double *Pt;
   double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
   double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
   double zk;              /* the wavenumber of D and Zs below (valid when D is not NULL) */
@@ -4723,6 +4794,8 @@ typedef struct edg_type {
   size_t cap, capm;       /* entries allocated in each block, in FB and GB */
   cx *R11, *T21, *T12, *R22; /* [Ml*kept_l], [Mr*kept_l], [Ml*kept_r], [Mr*kept_r] */
   cx *FB, *GB;            /* comp: [Mm*(kept_l+kept_r)] the middle's amplitudes F, G from [a_l; a_r] */
+  cx *Yc;                 /* with loss: [nf*(kept_l+kept_r)] the aperture coefficients c from [a_l; a_r] */
+  size_t capy;
 } edg_type;
 
 typedef struct edg_model {
@@ -4857,9 +4930,11 @@ static int edg_side_build(edg_side *sd)
   jt = sd->jz + (EDG_NW + 1) * J1;
   if (jt < sd->jn) jt = sd->jn;
   sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
+  sd->jt = jt < sd->jn + EDG_JTAIL ? jt : sd->jn + EDG_JTAIL;
+  sd->Pt = malloc(sizeof(double) * ((size_t)nf * (sd->jt - sd->jn) + 1));
   sd->T0 = calloc(n2, sizeof(double));
   sd->T2 = calloc((EDG_NK - 1) * n2, sizeof(double));
-  if (!o || !S || !F || !sd->P || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
+  if (!o || !S || !F || !sd->P || !sd->Pt || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
   memset(S, 0, sizeof(double) * (EDG_NW + 1) * n2);  /* the running sum, then the window averages */
   memset(X, 0, sizeof X);
   memset(W, 0, sizeof W);
@@ -4868,6 +4943,8 @@ static int edg_side_build(edg_side *sd)
     edg_overlaps(&sd->ap, sd->a, sd->H, m, o, F);
     if (j < sd->jn)
       for (q = 0; q < nf; q++) sd->P[(size_t)q * sd->jn + j] = o[q];
+    else if (j < sd->jt)
+      for (q = 0; q < nf; q++) sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn] = o[q];
     if (t < 1) continue;
     {
       /* D = (2 / (m pi)) (1 - q^2)^-1/2, q = k H / (m pi): A = 2 / (m pi), then the
@@ -4921,11 +4998,11 @@ static void edg_model_free(edg_model *m)
 {
   int i;
   if (m->side)
-    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].Pt); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
   if (m->type)
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
-      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB);
+      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB); free(t->Yc);
     }
   free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->kept);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
@@ -4946,7 +5023,7 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
     if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
       if (o->jn >= jneed) return i;
       sd = o;                                  /* too few overlaps stored: build again */
-      free(sd->P); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
+      free(sd->P); free(sd->Pt); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
       break;
     }
   }
@@ -5163,11 +5240,11 @@ static int edg_side_at(const edg_model *m, edg_side *sd, double k)
   const cx *D;
   if (sd->D && sd->zk == k) return 0;
   if (!sd->D) {
-    sd->D = malloc(sizeof(cx) * (size_t)sd->jn);
+    sd->D = malloc(sizeof(cx) * (size_t)(sd->jt > sd->jn ? sd->jt : sd->jn));
     sd->Zs = malloc(sizeof(cx) * (size_t)nf * nf);
     if (!sd->D || !sd->Zs) { free(sd->D); free(sd->Zs); sd->D = sd->Zs = NULL; return SHW_ENOMEM; }
   }
-  edg_D(m, k, m->stride, sd->H, sd->jn, sd->D);
+  edg_D(m, k, m->stride, sd->H, m->eta > 0.0 ? sd->jt : sd->jn, sd->D);  /* with loss to jt (edg_tail) */
   D = sd->D;
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
   if (m->eta > 0.0) k2c = cx_mul(m->kc, m->kc);
@@ -5434,6 +5511,16 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
         Y[q * nr + j] = cx_add(pp, qq);
         Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
       }
+  if (m->eta > 0.0) {                          /* kept for the absorbed power (edg_tail) */
+    size_t ny = (size_t)nf * nr + 1;
+    if (ny > t->capy) {
+      cx *y = realloc(t->Yc, sizeof(cx) * ny);
+      if (!y) return fail(err, SHW_ENOMEM, "out of memory");
+      t->Yc = y;
+      t->capy = ny;
+    }
+    memcpy(t->Yc, Y, sizeof(cx) * (size_t)nf * nr);
+  }
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
     for (j = 0; j < kept_l; j++) { cx v = cx_mul(sl->D[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
@@ -5460,6 +5547,170 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       }
     }
   }
+  return SHW_OK;
+}
+
+/* P_qj of side sd for j < sd->jt (P, then Pt). */
+static double edg_P(const edg_side *sd, int q, int j)
+{
+  return j < sd->jn ? sd->P[(size_t)q * sd->jn + j] : sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn];
+}
+
+/* G[j - j0] = sum_q P_qj c_q for the modes j0 <= j < j1 <= jt of side sd. */
+static void edg_Gm(const edg_side *sd, const cx *c, int j0, int j1, cx *G)
+{
+  int q, j;
+  for (j = j0; j < j1; j++) G[j - j0] = cx_make(0.0, 0.0);
+  for (q = 0; q < sd->ap.nf; q++)
+    for (j = j0; j < j1; j++) {
+      double pq = edg_P(sd, q, j);
+      G[j - j0].re += pq * c[q].re;
+      G[j - j0].im += pq * c[q].im;
+    }
+}
+
+/* D_j = 1 / (i beta_j N_j) of side sd at m's wavenumber, j < jt (with
+** loss edg_side_at forms them to jt). */
+static cx edg_Dj(const edg_model *m, const edg_side *sd, double k, int j)
+{
+  (void)m; (void)k;
+  return sd->D[j];
+}
+
+/* c^H Re(Zs - sum_{j < j0} P P D) c of side sd: the leading term of
+** int |grad u|^2 of the modes j >= j0 that the traction c excites (each
+** decaying from the aperture into the side: N |D|^2 (|beta|^2 + kappa^2) /
+** (2 |Im beta|) -> Re D as kappa grows), the far tail by the side's own
+** Kummer sums. */
+static double edg_far(const edg_model *m, const edg_side *sd, double k, const cx *c, int j0)
+{
+  int nf = sd->ap.nf, q, r, j;
+  double sum = 0.0;
+  for (q = 0; q < nf; q++)                     /* c^H Re(Zs) c */
+    for (r = q; r < nf; r++)
+      sum += (r == q ? 1.0 : 2.0) * sd->Zs[q * nf + r].re * (c[q].re * c[r].re + c[q].im * c[r].im);
+  for (j = 0; j < j0; j++) {                   /* less sum_j Re(D_j) |G_j|^2, G_j = sum_q P_qj c_q */
+    double gr = 0.0, gi = 0.0;
+    for (q = 0; q < nf; q++) { double pq = edg_P(sd, q, j); gr += pq * c[q].re; gi += pq * c[q].im; }
+    sum -= edg_Dj(m, sd, k, j).re * (gr * gr + gi * gi);
+  }
+  return sum;
+}
+
+/* int |grad u|^2 of the modes that the solved cascade leaves out of lev
+** (issue 23, the absorbed power with loss): in each segment the modes
+** j >= M that the tractions c = Y [a_l; a_r] of the apertures at its ends
+** excite, F_j = -D_j G_j(left aperture), G_j = D_j G_j(right aperture)
+** (the responses b = a -+ D G of Part 13b with nothing arriving), exactly
+** (grd_mode_diss) up to the modes whose overlaps are stored, then by
+** edg_far; in a thin segment the modes j >= M of its amplitudes A, B
+** likewise up to jth (where its two ends decouple).  The same modes in
+** the end segments carry power through X_0 and X_last (with loss an
+** evanescent wave does): Re(z_j) N_j |amplitude|^2 (grd_RT_loss), the far
+** tail eta edg_far, is added to R and T.  Returns SHW_OK or SHW_ENOMEM;
+** the sum goes to lev->xtail. */
+static int edg_tail(edg_model *m, double k, grd_lev *lev)
+{
+  int ci, p, q, ncs = m->ncs, nfm = m->nfmax + 1, jm = 1;
+  cx *c, *G1, *G2;
+  double sum = 0.0;
+  for (p = 0; p < m->nside; p++) if (m->side[p].jt + 1 > jm) jm = m->side[p].jt + 1;
+  c = malloc(sizeof(cx) * (size_t)ncs * nfm);
+  G1 = malloc(sizeof(cx) * 2 * (size_t)jm);
+  if (!c || !G1) { free(c); free(G1); return SHW_ENOMEM; }
+  G2 = G1 + jm;
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* each aperture's c from the waves arriving at it */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]];
+    int nr = t->kept_l + t->kept_r, nf;
+    cx *v = m->ev, *cc = c + (size_t)ci * nfm;
+    if (t->ident) continue;
+    nf = m->side[t->sl].ap.nf + (t->comp ? m->side[t->sr].ap.nf : 0);
+    for (p = 0; p < nr; p++) v[p] = cx_make(0.0, 0.0);
+    for (p = 0; p < m->kept[m->cseg[ci]]; p++)
+      v[p] = cx_mul(grd_expm(lev->beta[sl->off + p], ci == 0 ? 0.0 : sl->hi - sl->lo), lev->F[sl->off + p]);
+    for (p = 0; p < m->kept[m->cseg[ci + 1]]; p++)
+      v[t->kept_l + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
+    for (q = 0; q < nf; q++) {
+      cx a = cx_make(0.0, 0.0);
+      for (p = 0; p < nr; p++) a = cx_add(a, cx_mul(t->Yc[(size_t)q * nr + p], v[p]));
+      cc[q] = a;
+    }
+  }
+  for (ci = 1; ci + 1 < ncs; ci++) {           /* the cascade's interior segments */
+    const edg_type *tl = &m->type[m->ctype[ci - 1]], *tr = &m->type[m->ctype[ci]];
+    const grd_seg *sg = &m->seg[m->cseg[ci]];
+    const edg_side *a = tl->ident ? NULL : &m->side[tl->sr], *b = tr->ident ? NULL : &m->side[tr->sl];
+    const cx *ca = c + (size_t)(ci - 1) * nfm, *cb = c + (size_t)ci * nfm;
+    double H = sg->b - sg->a, L = sg->hi - sg->lo;
+    int j, j1;
+    if (!a && !b) continue;
+    if (a && tl->comp) ca += m->side[tl->sl].ap.nf;  /* the right end's functions follow the left end's */
+    j1 = a && b ? (a->jt < b->jt ? a->jt : b->jt) : a ? a->jt : b->jt;
+    if (a) edg_Gm(a, ca, sg->M, j1, G1);
+    if (b) edg_Gm(b, cb, sg->M, j1, G2);
+    for (j = sg->M; j < j1; j++) {
+      cx D = edg_Dj(m, a ? a : b, k, j);
+      cx F = a ? cx_mul(D, G1[j - sg->M]) : cx_make(0.0, 0.0), Gb = b ? cx_mul(D, G2[j - sg->M]) : cx_make(0.0, 0.0);
+      sum += grd_mode_diss(edg_beta(m, k, m->stride * j, H), cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H,
+                           grd_norm(m->stride * j, H), L);
+    }
+    if (a) sum += edg_far(m, a, k, ca, j1);
+    if (b) sum += edg_far(m, b, k, cb, j1);
+  }
+  {                                            /* the end segments' modes j >= M: power through X_0, X_last */
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[m->nseg - 1];
+    cx z0 = cx_mul(cx_make(1.0, m->eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+    double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), fl[2] = {0.0, 0.0};
+    int e;
+    for (e = 0; e < 2; e++) {
+      const edg_type *t = &m->type[m->ctype[e ? ncs - 2 : 0]];
+      const edg_side *sd;
+      const grd_seg *sg = e ? s1 : s0;
+      const cx *ce = c + (size_t)(e ? ncs - 2 : 0) * nfm;
+      double H = sg->b - sg->a;
+      int j;
+      if (t->ident) continue;
+      sd = &m->side[e ? t->sr : t->sl];
+      if (e && t->comp) ce += m->side[t->sl].ap.nf;
+      edg_Gm(sd, ce, sg->M, sd->jt, G1);
+      for (j = sg->M; j < sd->jt; j++) {
+        cx z = cx_mul(cx_make(1.0, m->eta), edg_beta(m, k, m->stride * j, H)), a = cx_mul(edg_Dj(m, sd, k, j), G1[j - sg->M]);
+        fl[e] += z.re * grd_norm(m->stride * j, H) * (a.re * a.re + a.im * a.im);
+      }
+      fl[e] += m->eta * edg_far(m, sd, k, ce, sd->jt);
+    }
+    lev->R += fl[0] / pin;
+    lev->T += fl[1] / pin;
+  }
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* thin segments */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const edg_side *s1, *s2;
+    const grd_seg *sg;
+    const cx *c1 = c + (size_t)ci * nfm, *c2;
+    double H, L;
+    int j;
+    if (!t->comp) continue;
+    s1 = &m->side[t->sm1];
+    s2 = &m->side[t->sm2];
+    c2 = c1 + m->side[t->sl].ap.nf;
+    sg = &m->seg[t->segm];
+    H = sg->b - sg->a;
+    L = sg->hi - sg->lo;
+    edg_Gm(s1, c1, sg->M, t->jth, G1);
+    edg_Gm(s2, c2, sg->M, t->jth, G2);
+    for (j = sg->M; j < t->jth; j++) {         /* A = D (e G2 - G1)/(1 - e^2), B = D (G2 - e G1)/(1 - e^2) */
+      cx bj = edg_beta(m, k, m->stride * j, H), e = grd_expm(bj, L), e2 = cx_mul(e, e);
+      cx f = cx_div(edg_Dj(m, s1, k, j), cx_make(1.0 - e2.re, -e2.im)), g1 = G1[j - sg->M], g2 = G2[j - sg->M];
+      cx eg2 = cx_mul(e, g2), eg1 = cx_mul(e, g1);
+      cx A = cx_mul(f, cx_make(eg2.re - g1.re, eg2.im - g1.im)), B = cx_mul(f, cx_make(g2.re - eg1.re, g2.im - eg1.im));
+      sum += grd_mode_diss(bj, A, B, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
+    }
+    sum += edg_far(m, s1, k, c1, t->jth) + edg_far(m, s2, k, c2, t->jth);
+  }
+  free(c);
+  free(G1);
+  lev->xtail = sum;
   return SHW_OK;
 }
 
@@ -5570,8 +5821,10 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
-  if (m->eta > 0.0) grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);  /* with loss, as in Part 13 */
-  else grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);       /* power fractions, as in Part 13 */
+  if (m->eta > 0.0) {                /* with loss, as in Part 13, and the modes beyond M (edg_tail) */
+    grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
+    if (edg_tail(m, k, lev) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+  } else grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
   if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
     return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
@@ -5641,6 +5894,7 @@ static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, 
     if ((rc = edg_solve_freq(&m, f[i], &g->lev[0], err)) != SHW_OK) goto out;
     g->f = f[i];
     g->k = 2.0 * PI * f[i] / m.cs;
+    g->eta = eta;
     g->R = g->lev[0].R;
     g->T = g->lev[0].T;
     if (visit && (rc = visit(ctx, i, g, err)) != SHW_OK) goto out;
@@ -5668,6 +5922,7 @@ static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded
   edg_model_free(&m);
   if (rc != SHW_OK) { shw_graded_free(g); return rc; }
   g->f = f;
+  g->eta = eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   *out = g;
@@ -7943,7 +8198,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS},
-  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E); graded adds column A = 1 - R - T (absorbed)", PLATE " " CBANDS},
+  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E); graded adds column absorbed (dissipated, = 1 - R - T)", PLATE " " CBANDS},
   {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "cbands: the M least evanescent forward Bloch waves per frequency", CBANDS},
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
@@ -9399,12 +9654,12 @@ static int graded_response_svg(const cli *a, const graded_resp *r, const char *t
 
 /* graded --out: the response at the receivers (Fig. 6) over the nf
 ** frequencies f, by the library's shw_graded_sweep_eta; CSV f_Hz,<one
-** column per receiver>,R,T[,A] and (without --stop) the --svg panels.
+** column per receiver>,R,T[,absorbed] and (without --stop) the --svg panels.
 ** Returns a status. */
 static int graded_response(const cli *a, const shw_plate *p, double eta, int M0, const double *f, int nf, const char *title,
                            char *err)
 {
-  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T;
+  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T, *A;
   char names[MAXRX][32];
   outfile of;
   int rc, i, j, nrx = 0;
@@ -9413,9 +9668,10 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   absu = malloc(sizeof(double) * (size_t)nf * nrx);
   R = malloc(sizeof(double) * nf);
   T = malloc(sizeof(double) * nf);
-  if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  A = malloc(sizeof(double) * nf);
+  if (!absu || !R || !T || !A) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
-  if ((rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+  if ((rc = shw_graded_sweep_loss(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, A, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -9426,11 +9682,11 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz");
   for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
-  fprintf(of.f, eta > 0.0 ? ",R,T,A\n" : ",R,T\n");
+  fprintf(of.f, eta > 0.0 ? ",R,T,absorbed\n" : ",R,T\n");  /* issue 20 item 4: unique names */
   for (j = 0; j < nf; j++) {
     fprintf(of.f, "%.9g", f[j]);
     for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", absu[(size_t)j * nrx + i]);
-    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], 1.0 - R[j] - T[j]);  /* A: absorbed */
+    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], A[j]);  /* dissipated, from the field */
     else fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
@@ -9441,7 +9697,7 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
     rc = graded_response_svg(a, &r, title, err);
   }
 done:
-  free(absu); free(R); free(T);
+  free(absu); free(R); free(T); free(A);
   return rc;
 }
 

@@ -458,13 +458,22 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 ** over the incident power at X_0, R the part of the incident power that
 ** does not cross X_0 (the reflected power less its interference with the
 ** incident wave, nonzero only with loss), so that A = 1 - R - T >= 0 is
-** exactly the fraction absorbed between X_0 and X_last.  With eta > 0 an
-** M0 asking for the corner-exact basis (0, SHW_GRADED_EDGE + n) takes the
-** cosine-mode steps extrapolated from n and 2 n: the corner-exact steps are
-** lossless only. */
+** exactly the fraction absorbed between X_0 and X_last.  Both bases take
+** loss (the corner-exact one, M0 = 0 or SHW_GRADED_EDGE + n, since issue 23). */
 int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err);
 int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err);
+/* shw_graded_absorbed: the absorbed fraction of a solution, computed from
+** the field, not from R and T: the power dissipated in the plate and the
+** stubs between X_0 and X_last, (omega mu0 eta / 2) int |grad u|^2, over the
+** incident power (0 for a lossless solution).  It equals 1 - R - T to
+** rounding (the steps conserve the flux exactly); a test checks that.
+** shw_graded_sweep_loss: shw_graded_sweep_eta with this fraction in A[nf]
+** (may be NULL) as well. */
+double shw_graded_absorbed(const shw_graded *g);
+int shw_graded_sweep_loss(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                          const double *x1, const double *x2, double *absu, double *R, double *T, double *A,
+                          char *err);
 /* shw_graded_stop_eta: shw_graded_stop of the lossy plate: x_stop from the
 ** lossy field, x_stop_pred from the lossy cells' Im k (shw_cell_imk, eta). */
 int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, double delta_c,

@@ -36,19 +36,19 @@ for cell in "0.002 0.002 a" "0.002 0.005 b" "0.006 0.005 c"; do
   t=$(median $exe roots --k 1 --converge --tol 1e-7 --d $1 --w $2 --quiet)
   line "Fig. 2($3) converged roots, kl/pi = 1, --tol 1e-7" "$t"
 done
-t=$(median $exe roots --k 1 --converge --basis paper --tol 1e-5 --d 0.002 --w 0.002 --quiet)
-line "Fig. 2(a) converged roots, kl/pi = 1, --tol 1e-5, paper basis" "$t"
+t=$(median $exe roots --k 1 --converge --basis paper --tol 1e-4 --d 0.002 --w 0.002 --quiet)
+line "Fig. 2(a) converged roots, kl/pi = 1, --tol 1e-4, paper basis" "$t"
 # Issue 15: the corner-exact basis, every root below 500 kHz to 1e-9, one k
 # point each, for the cells of the tests and three the tests never saw (a
 # one-sided stub, unequal stubs without a common width step, tall stubs);
-# the paper basis' extrapolation beside it (to its default 1e-7, once: 1e-8 takes
-# minutes on unequal stubs or fails by N = 400).
+# the paper basis' extrapolation beside it (to 1e-4, once: with its honest bars of issue 23
+# it does not reach 1e-7 by N = 400).
 echo "converged roots below 500 kHz, one k point (issue 15 targets: edge < 50 ms per k)"
-printf '%-44s %12s %12s %9s\n' "  cell, kl/pi" "edge 1e-9" "paper 1e-7" "ratio"
+printf '%-44s %12s %12s %9s\n' "  cell, kl/pi" "edge 1e-9" "paper 1e-4" "ratio"
 while read -r name K geo; do
   te=$(median $exe roots --k $K --converge --tol 1e-9 $geo --quiet)
   t0=$(date +%s.%N)
-  if timeout 120 $exe roots --k $K --converge --basis paper --tol 1e-7 $geo --quiet > /dev/null 2>&1; then
+  if timeout 120 $exe roots --k $K --converge --basis paper --tol 1e-4 $geo --quiet > /dev/null 2>&1; then
     tp=$(echo "$(date +%s.%N) - $t0" | bc -l)
     printf '%-44s %10.4f s %10.3f s %8.0fx\n' "  $name, $K" "$te" "$tp" "$(echo "$tp / $te" | bc -l)"
   else

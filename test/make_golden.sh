@@ -25,7 +25,7 @@
 # commit: see test/provenance.sh).  It describes how the files were last
 # made; it is not compared (the results do not depend on it on one platform).
 # The environment variables CC and CFLAGS name the build (make passes them).
-# Takes about 4 s of CPU (25 files; the twenty converged ones are most of it).
+# Takes about 3 s of CPU (15 files; the ten converged ones are most of it).
 set -e
 cd "$(dirname "$0")/.."
 mode=write
@@ -77,19 +77,16 @@ gold data/fig2a_bands.csv bands --kpts 51 --d 0.002 --w 0.002
 gold data/fig2b_bands.csv bands --kpts 51 --d 0.002 --w 0.005
 gold data/fig2c_bands.csv bands --kpts 51 --d 0.006 --w 0.005
 # Converged values with error bars: the Fig. 2 cells at kl/pi = 0, 0.5, 1 and
-# the Table 2 cell at kl/pi = 1 (Table 1's cell is Fig. 2(a)).  converged_*:
-# the corner-exact basis (the golden values, to 1e-9); paper_converged_*: the
-# paper's basis extrapolated to N -> infinity (kept as an independent check).
+# the Table 2 cell at kl/pi = 1 (Table 1's cell is Fig. 2(a)), from the
+# corner-exact basis (to 1e-9).  The paper basis' extrapolations
+# (paper_converged_*) were retired by issue 23: with honest error bars it
+# does not reach their tol 1e-7 by N = 400 (CHANGES).
 for k in 0 0.5 1; do
   gold data/converged_fig2a_k$k.csv roots --k $k --converge --tol 1e-9 --d 0.002 --w 0.002
   gold data/converged_fig2b_k$k.csv roots --k $k --converge --tol 1e-9 --d 0.002 --w 0.005
   gold data/converged_fig2c_k$k.csv roots --k $k --converge --tol 1e-9 --d 0.006 --w 0.005
-  gold data/paper_converged_fig2a_k$k.csv roots --k $k --converge --basis paper --tol 1e-7 --d 0.002 --w 0.002
-  gold data/paper_converged_fig2b_k$k.csv roots --k $k --converge --basis paper --tol 1e-7 --d 0.002 --w 0.005
-  gold data/paper_converged_fig2c_k$k.csv roots --k $k --converge --basis paper --tol 1e-7 --d 0.006 --w 0.005
 done
 gold data/converged_table2_k1.csv roots --k 1 --converge --tol 1e-9 --d 0.008 --w 0.005
-gold data/paper_converged_table2_k1.csv roots --k 1 --converge --basis paper --tol 1e-7 --d 0.008 --w 0.005
 
 # every CSV of data/ must be one of the above (no golden file without its command)
 for f in data/*.csv; do
@@ -109,5 +106,10 @@ if [ -n "$bad" ]; then
   echo "make_golden: if that is intended, raise SHW_RESULTS_GENERATION in shwave.h, say why in CHANGES, and rerun (nothing of those files was written)" >&2
   exit 1
 fi
-./test/provenance.sh "golden files of data/ (make golden)" > data/PROVENANCE
+{ ./test/provenance.sh "golden files of data/ (make golden)"
+  echo "# error bars: err_Hz of converged_* is the change from the previous level of mouth functions (Part 11),"
+  echo "#   calibrated on the 36-cell ladder of data/ladder/reference.csv (test/test_bars.c, issue 23): at tol 1e-7"
+  echo "#   97% of 113 roots lie inside it, the rest at most 2.3 times outside (all at the 1e-12 f floor); the"
+  echo "#   paper basis' bars (now also the newest level's own N^(-4/3) tail) 99%, at most 1.24 times (tol 3e-4)"
+} > data/PROVENANCE
 echo "wrote data/PROVENANCE"

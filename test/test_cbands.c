@@ -296,7 +296,7 @@ static void cb_test_cli(void)
   rc = run("cbands --modes 40 --out test_cb.csv", "test_stdout.txt", "test_stderr.txt");
   check(rc == 2 && file_contains("test_stderr.txt", "--modes") && file_size("test_cb.csv") < 0, "cbands --modes beyond the truncation: exit 2", "exit %d", rc);
   rc = run("graded --case 1 --fmin 100e3 --fmax 100e3 --receivers 0.3 --eta 1e-3 --quiet --out test_cb.csv", "test_stdout.txt", "test_stderr.txt");
-  check(rc == 0 && file_contains("test_cb.csv", "f_Hz,u_at_0.3m,R,T,A\n100000,"), "graded --eta: adds the column A", "exit %d", rc);
+  check(rc == 0 && file_contains("test_cb.csv", "f_Hz,u_at_0.3m,R,T,absorbed\n100000,"), "graded --eta: adds the column absorbed", "exit %d", rc);
   rc = run("graded --case 1 --fmin 90e3 --fmax 100e3 --df 10e3 --quiet --out test_cb1.csv", "test_stdout.txt", "test_stderr.txt");
   rc += run("graded --case 1 --fmin 90e3 --fmax 100e3 --df 10e3 --eta 0 --quiet --out test_cb.csv", "test_stdout.txt", "test_stderr.txt");
   check(rc == 0 && files_equal("test_cb.csv", "test_cb1.csv"), "graded --eta 0: today's output byte for byte", "exit %d", rc);

@@ -241,46 +241,6 @@ static void test_edge_convergence(void)
   for (i = 0; i < 3; i++) free(r[i]);
 }
 
-/* The corner-exact goldens (data/converged_*.csv, made by roots --converge
-** --tol 1e-9) against the paper-basis extrapolation (data/paper_converged_*,
-** roots --converge --basis paper --tol 1e-7): the same roots and parities,
-** every difference within the paper run's tolerance 1e-7 f.  The paper
-** basis' own error bars (from an N^(-4/3) fit) turn out optimistic: the
-** largest difference is reported in units of the two bars together (the
-** FreeFEM check above decides which side is right). */
-static void test_edge_vs_paper_goldens(void)
-{
-  static const char *names[10] = {"fig2a_k0", "fig2a_k0.5", "fig2a_k1", "fig2b_k0", "fig2b_k0.5", "fig2b_k1",
-                                  "fig2c_k0", "fig2c_k0.5", "fig2c_k1", "table2_k1"};
-  int i, j, ok = 1, rows = 0, over = 0;
-  double worst = 0.0, worst_rel = 0.0;
-  char why[200] = "";
-  for (i = 0; i < 10; i++) {
-    char pe[96], pp[96], ce[64], cp[64];
-    double fe[64], ee[64], fp[64], ep[64];
-    int ne, np;
-    snprintf(pe, sizeof pe, "data/converged_%s.csv", names[i]);
-    snprintf(pp, sizeof pp, "data/paper_converged_%s.csv", names[i]);
-    ne = read_converged(pe, fe, ee, ce, 64);
-    np = read_converged(pp, fp, ep, cp, 64);
-    if (ne < 5 || ne != np) { ok = 0; snprintf(why, sizeof why, "%s: %d vs %d rows", names[i], ne, np); continue; }
-    for (j = 0; j < ne; j++) {
-      double bar = ee[j] + ep[j] + 1e-6, d = fabs(fe[j] - fp[j]);  /* 1e-6 Hz: the printed digits */
-      rows++;
-      if (ce[j] != cp[j] || d > 1e-7 * fe[j] || ee[j] > 1e-9 * fe[j]) {
-        ok = 0;
-        snprintf(why, sizeof why, "%s row %d: %.12g vs %.12g", names[i], j + 1, fe[j], fp[j]);
-      }
-      if (d > bar) over++;
-      worst = fmax(worst, d / bar);
-      if (fe[j] > 0) worst_rel = fmax(worst_rel, d / fe[j]);
-    }
-  }
-  check(ok && rows > 90, "Part 10: the corner-exact goldens (err <= 1e-9 f) agree with the paper-basis extrapolation to its tol 1e-7",
-        "%d roots in 10 files, max |difference| %.1e relative; %d of them outside the two stated error bars "
-        "(at most %.0f times: the paper basis' estimates are optimistic) %s", rows, worst_rel, over, worst, why);
-}
-
 /* Mode shapes from the corner-exact eigenvector against the paper basis'
 ** at N = 80 (both normalised alike): the same field to the paper series'
 ** own accuracy near the corners, and the same frequency to 1e-9 relative
@@ -387,7 +347,6 @@ static void run_edge_tests(void)
   test_edge_consistency();
   test_edge_convergence();
   test_edge_fem();
-  test_edge_vs_paper_goldens();
   test_edge_mode();
   test_edge_cli();
   test_edge_gaps();

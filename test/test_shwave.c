@@ -1046,7 +1046,7 @@ static void test_converged(void)
     shw_root *L[3];
     int nl[3], Ns[3] = {40, 80, 160}, j;
     double worst = 0, worst_err = 0;
-    rc = shw_roots_converged(&c, 1.0, &o, 1e-7, 400, &r, &n, &info, err);
+    rc = shw_roots_converged(&c, 1.0, &o, 1e-4, 400, &r, &n, &info, err);  /* issue 23: honest bars, N <= 400 */
     for (j = 0; j < 3; j++) {
       shw_opts oj = opts(Ns[j], 460e3, SHW_METHOD_COUNT);
       L[j] = roots_or_die(&c, 1.0, &oj, &nl[j]);
@@ -1063,8 +1063,8 @@ static void test_converged(void)
       worst = fmax(worst, relerr(r[i].f, x[0]));
       worst_err = fmax(worst_err, r[i].err / r[i].f);
     }
-    check(ok && worst < 1e-6 && worst_err < 1e-7,
-          "--converge (tol 1e-7), Table 1 cell: agrees with a separate extrapolation from N = 40, 80, 160",
+    check(ok && worst < 1e-5 && worst_err < 1e-4,
+          "--converge (tol 1e-4), Table 1 cell: agrees with a separate extrapolation from N = 40, 80, 160",
           "%d roots up to N = %d, max rel. difference %.2g, max estimated rel. error %.2g", n, info.N, worst, worst_err);
     for (j = 0; j < 3; j++) free(L[j]);
     free(r);
@@ -1319,7 +1319,7 @@ static void test_fem_reference(void)
     shw_root *r;
     shw_cell_default(&c);
     c.d_up = cases[i].dup * c.l; c.w_up = cases[i].wup * c.l; c.d_down = cases[i].ddn * c.l; c.w_down = cases[i].wdn * c.l;
-    rc = shw_roots_converged(&c, cases[i].K, &o, 1e-7, 400, &r, &n, NULL, err);
+    rc = shw_roots_converged(&c, cases[i].K, &o, 1e-4, 400, &r, &n, NULL, err);  /* the paper basis: honest bars (issue 23) */
     if (nf < 5 || rc != SHW_OK) {
       all = 0;
       snprintf(why, sizeof why, "%s: %d FEM rows, rc %d", cases[i].file, nf, rc);
@@ -1335,7 +1335,7 @@ static void test_fem_reference(void)
     }
     free(r);
   }
-  check(all && modes > 30, "--converge agrees with the FreeFEM P2 reference (mesh-extrapolated) within both error bars",
+  check(all && modes > 30, "--converge --basis paper (tol 1e-4) agrees with the FreeFEM P2 reference (mesh-extrapolated) within both error bars",
         "%d modes in 6 cells (incl. unequal stubs), max |difference| = %.2g relative, %.2g of the combined error bar %s",
         modes, worst_rel, worst, why);
 }
