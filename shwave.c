@@ -35,15 +35,15 @@
 **                  overlaps (Gegenbauer's integral)
 **   Part 10   859  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
-**   Part 11   376  Converged values: extrapolation in N, error estimates
-**   Part 13  1402  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 11   394  Converged values: extrapolation in N, error estimates
+**   Part 13  1468  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
-**   Part 13b 1037  Its corner-exact steps (the default)
+**   Part 13b 1263  Its corner-exact steps (the default)
 **   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17   532  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  2980  The command line: flags, commands, main
+**   Part 18  2981  The command line: flags, commands, main
 ** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
 ** basis, topology.)
 **
@@ -3067,10 +3067,22 @@ static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, 
 ** w = 0.2 l, 4 for w = 0.5 l).
 **
 ** At each new level the last n = min(6, levels - 1) levels are fitted by
-** least squares with the first n - 2 powers above; the error estimate of a
-** root is the larger of the changes of its extrapolated value when each of
-** the two newest levels was added (the same fit on the n levels before).  Levels are added (about
-** 25% apart) until every estimate is below tol times its frequency.
+** least squares with the first n - 2 powers above.  The error estimate of
+** a root is the largest of (a) the changes of its extrapolated value when
+** each of the two newest levels was added (the same fit on the n levels
+** before) and (b) the error of the newest level N itself, estimated from
+** its change since the level N' before with the slowest order the corners
+** allow,
+**     |f(N) - f(N')| / ((N / N')^(4/3) - 1)
+** (the tail of a sequence converging as N^(-4/3)).  (a) alone was
+** optimistic (issue 23): on 36 random cells (test/test_bars.c) 25% of the
+** fitted roots lay outside it, up to 112 times, because the oscillating
+** part of the error (widths without a common step) and modes whose N^(-4/3)
+** term vanishes (order 2 observed) fool the fit; with (b) the fit is
+** trusted only as far as the last level, and 97% of the roots at every
+** level from the fifth on lie inside, the worst 2.4 times outside.
+** Levels are added (about 25% apart) until every estimate is below tol
+** times its frequency.
 */
 
 /* Householder least squares: minimise |A x - b| for the m x n (m >= n)
@@ -3118,6 +3130,7 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 ** reordering of the arithmetic.  1e-12 f is a defined bound instead. */
 #define CONV_ERR_FLOOR 1e-12
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
+#define CONV_PMIN (4.0 / 3.0)             /* the slowest order of the truncated roots (the corners') */
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
 ** the first nfit - 2 powers of conv_exps (least squares, one spare). */
@@ -3298,6 +3311,11 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
       if (!(now < o->fmax)) continue;
       e = fabs(now - before);
       if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
+      {                              /* the newest level's own error (issue 23; see the banner) */
+        double fN = level_root(R[lev - 1], nr[lev - 1], p, rank), fP = level_root(R[lev - 2], nr[lev - 2], p, rank);
+        double t = fabs(fN - fP) / (pow((double)Nl[lev - 1] / Nl[lev - 2], CONV_PMIN) - 1.0);
+        if (fP >= 0 && t > e) e = t;
+      }
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
@@ -3569,11 +3587,13 @@ typedef struct grd_lev {
   grd_seg *seg;   /* [nseg] */
   cx *beta, *F, *G; /* [mtot] */
   double R, T;
+  double xtail;   /* Part 13b with loss: int |grad u|^2 of the modes beyond each segment's M (edg_tail) */
 } grd_lev;
 
 struct shw_graded {
   double f, k, h;
   double R, T;    /* the power fractions (of the extrapolated amplitudes if nlev = 2) */
+  double eta;     /* the loss factor it was solved with (0: lossless) */
   int nseg;
   int nlev;       /* 1: one truncation; 2: extrapolated from M0 and 2 M0 */
   grd_lev lev[2];
@@ -4390,6 +4410,50 @@ static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double e
   *T = pt / pin;
 }
 
+/* The absorbed fraction from the field (issue 23): the power dissipated
+** between X_0 and X_last, over the incident power,
+**   A = eta int |grad u|^2 dx1 dx2 / P_inc,   P_inc = Re(z_0) N_0 |F_0|^2
+** (the dissipation density of mu = mu0 (1 + i eta) is (omega mu0 / 2) eta
+** |grad u|^2, and the flux of grd_RT_loss carries the same omega mu0 / 2).
+** In a segment u = sum_m u_m(x2) phi_m(x1) with u_m = F e^{-i beta s}
+** + G e^{i beta (s - L)}, s = x2 - xl in [0, L]; the modes do not mix
+** (int phi_m phi_n = N_m delta_mn, int phi_m' phi_n' = kappa_m^2 N_m delta_mn), so
+**   int |grad u|^2 = sum_m N_m int_0^L (|u_m'|^2 + kappa_m^2 |u_m|^2) ds
+**     = sum_m N_m [ (|beta|^2 + kappa^2)(|F|^2 + |G|^2) I1
+**                   + 2 (kappa^2 - |beta|^2) Re(conj(F) G) I2 ],
+**   I1 = int e^{2 Im(beta) s} ds = expm1(2 Im(beta) L) / (2 Im beta),
+**   I2 = e^{-i beta L} int e^{2 i Re(beta) s} ds = L e^{Im(beta) L} sinc(Re(beta) L),
+** (grd_mode_diss: one mode of a segment of length L), summed over every
+** segment between the end segments (plate and stubs
+** alike: a segment's cross-section holds both), plus, for the corner-exact
+** steps, the modes beyond each segment's M that their aperture tractions
+** excite (lev->xtail, edg_tail).  Nothing of the fluxes enters: with the
+** steps' exact flux balance this is 1 - R - T. */
+static double grd_mode_diss(cx b, cx F, cx G, double kap, double N, double L)
+{
+  double b2 = b.re * b.re + b.im * b.im;
+  double I1 = b.im != 0.0 ? expm1(2.0 * b.im * L) / (2.0 * b.im) : L, I2 = L * exp(b.im * L) * grd_sinc(b.re * L);
+  double ff = F.re * F.re + F.im * F.im + G.re * G.re + G.im * G.im, fg = F.re * G.re + F.im * G.im;  /* Re(conj(F) G) */
+  return N * ((b2 + kap * kap) * ff * I1 + 2.0 * (kap * kap - b2) * fg * I2);
+}
+
+static double grd_absorbed_lev(const grd_lev *lev, int nseg, double eta)
+{
+  const grd_seg *s0 = &lev->seg[0];
+  cx z0 = cx_mul(cx_make(1.0, eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+  double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), sum = 0.0;
+  int s, j;
+  for (s = 1; s + 1 < nseg; s++) {
+    const grd_seg *sg = &lev->seg[s];
+    double H = sg->b - sg->a, L = sg->xr - sg->xl;
+    if (!(L > 0.0)) continue;
+    for (j = 0; j < sg->M; j++)
+      sum += grd_mode_diss(lev->beta[sg->off + j], lev->F[sg->off + j], lev->G[sg->off + j], lev->stride * j * PI / H,
+                           grd_norm(lev->stride * j, H), L);
+  }
+  return eta * (sum + lev->xtail) / pin;
+}
+
 /* The lossless power fractions of a solved level: lev->R, lev->T = the
 ** flux Re(beta_m) N_m |amplitude|^2 of the propagating modes leaving the
 ** first segment s0 (G) and the last s1 (F), over the incident SH0 flux pin
@@ -4604,6 +4668,7 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
     if ((rc = grd_solve_freq(&mod[l], f, &g->lev[l], err)) != SHW_OK) return rc;
   g->f = f;
   g->k = 2.0 * PI * f / mod[0].cs;
+  g->eta = mod[0].eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   if (g->nlev == 2 && mod[0].eta > 0.0) {  /* with loss (issue 10) */
@@ -4638,14 +4703,14 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
 
 /* The edge basis (Part 13b) behind the same entry points. */
 static int edg_wanted(int M0, int *n);
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err);
 
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc, l;
-  if (edg_wanted(M0, &l)) return edg_solve(p, f, l, out, err);
+  if (edg_wanted(M0, &l)) return edg_solve(p, 0.0, f, l, out, err);
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   rc = grd_solve_all(mod, g, f, err);
@@ -4715,12 +4780,24 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
   *T = g->T;
 }
 
+double shw_graded_absorbed(const shw_graded *g)
+{
+  double a0;
+  if (!(g->eta > 0.0)) return 0.0;
+  a0 = grd_absorbed_lev(&g->lev[0], g->nseg, g->eta);
+  if (g->nlev == 2) {                  /* extrapolated as grd_solve_all extrapolates 1 - R - T */
+    double A = (4.0 * grd_absorbed_lev(&g->lev[1], g->nseg, g->eta) - a0) / 3.0;
+    return A > 0.0 ? A : 0.0;
+  }
+  return a0;
+}
+
 /* What a sweep does with the solution at frequency i (0..nf-1): a visitor
 ** returning a status code (anything but SHW_OK stops the sweep). */
 typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
 
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err);
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err);
 
 /* grd_sweep: solves p at the nf frequencies f[] with the geometry prepared
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
@@ -4735,12 +4812,10 @@ static int grd_sweep_eta(const shw_plate *p, double eta, int M0, double eps, int
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
-  if (eta > 0.0 && edg_wanted(M0, &l)) M0 = -l;  /* issue 10: the corner-exact steps are lossless only; with
-                                                    loss the cosine-mode steps, extrapolated from l and 2 l */
-  else if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if (edg_wanted(M0, &l)) return edg_sweep(p, eta, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);  /* with loss too */
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
-  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   if (eps > 0.0)
@@ -4776,7 +4851,7 @@ static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const doubl
 typedef struct grd_sweep_out {
   int nrx;
   const double *x1, *x2;
-  double *absu, *R, *T;
+  double *absu, *R, *T, *A;
 } grd_sweep_out;
 
 static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
@@ -4786,6 +4861,7 @@ static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
   (void)err;
   if (o->R) o->R[i] = g->R;
   if (o->T) o->T[i] = g->T;
+  if (o->A) o->A[i] = shw_graded_absorbed(g);
   if (o->absu)
     for (r = 0; r < o->nrx; r++) {
       double re, im;
@@ -4800,7 +4876,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
   return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4808,7 +4884,15 @@ int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const d
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
+  return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_sweep_loss(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                          const double *x1, const double *x2, double *absu, double *R, double *T, double *A, char *err)
+{
+  grd_sweep_out o;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = A;
   return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4820,7 +4904,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if (eta == 0.0) return shw_graded_solve(p, f, M0, out, err);
-  if (edg_wanted(M0, &l)) M0 = -l;             /* as in grd_sweep_eta: the cosine-mode steps with loss */
+  if (edg_wanted(M0, &l)) return edg_solve(p, eta, f, l, out, err);  /* the corner-exact steps with loss */
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   rc = grd_solve_all(mod, g, f, err);
@@ -4917,6 +5001,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 #define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
 #define EDG_NBMAX 3          /* most of the second: with 5, R + T - 1 reaches 6e-9 (case 1, 176 kHz) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
+#define EDG_JTAIL 64        /* with loss: modes beyond the stored overlaps summed exactly in the absorbed power */
 #define EDG_LN_COUPLE 39.2   /* ln(1e17), rounded up: a mode with exp(-m pi L / H) below 1e-17 no longer couples the
                                 two ends of a thin segment (below rounding) */
 
@@ -4935,6 +5020,8 @@ typedef struct edg_side {
   edg_ap ap;
   int stride, jn, jz;     /* modes m = stride j; P stored for j < jn; Z exact for j < jz */
   double *P;              /* [nf * jn] P[q * jn + j] */
+  int jt;                 /* ... and Pt[q * (jt - jn) + j - jn] for jn <= j < jt (the absorbed power's sums) */
+  double *Pt;
   double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
   double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
   double zk;              /* the wavenumber of D and Zs below (valid when D is not NULL) */
@@ -4955,10 +5042,14 @@ typedef struct edg_type {
   size_t cap, capm;       /* entries allocated in each block, in FB and GB */
   cx *R11, *T21, *T12, *R22; /* [Ml*kept_l], [Mr*kept_l], [Ml*kept_r], [Mr*kept_r] */
   cx *FB, *GB;            /* comp: [Mm*(kept_l+kept_r)] the middle's amplitudes F, G from [a_l; a_r] */
+  cx *Yc;                 /* with loss: [nf*(kept_l+kept_r)] the aperture coefficients c from [a_l; a_r] */
+  size_t capy;
 } edg_type;
 
 typedef struct edg_model {
   double h, cs, eps;
+  double eta;             /* shear loss factor (issue 23): mu (1 + i eta); 0 lossless */
+  cx kc;                  /* per frequency: the wavenumber, complex with loss (grd_kloss) */
   int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax, ncs;
   grd_seg *seg;           /* [nseg], no segment of zero length */
   int *cseg;              /* [ncs] the segments of the cascade (all but the thin ones) */
@@ -5087,9 +5178,11 @@ static int edg_side_build(edg_side *sd)
   jt = sd->jz + (EDG_NW + 1) * J1;
   if (jt < sd->jn) jt = sd->jn;
   sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
+  sd->jt = jt < sd->jn + EDG_JTAIL ? jt : sd->jn + EDG_JTAIL;
+  sd->Pt = malloc(sizeof(double) * ((size_t)nf * (sd->jt - sd->jn) + 1));
   sd->T0 = calloc(n2, sizeof(double));
   sd->T2 = calloc((EDG_NK - 1) * n2, sizeof(double));
-  if (!o || !S || !F || !sd->P || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
+  if (!o || !S || !F || !sd->P || !sd->Pt || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
   memset(S, 0, sizeof(double) * (EDG_NW + 1) * n2);  /* the running sum, then the window averages */
   memset(X, 0, sizeof X);
   memset(W, 0, sizeof W);
@@ -5098,6 +5191,8 @@ static int edg_side_build(edg_side *sd)
     edg_overlaps(&sd->ap, sd->a, sd->H, m, o, F);
     if (j < sd->jn)
       for (q = 0; q < nf; q++) sd->P[(size_t)q * sd->jn + j] = o[q];
+    else if (j < sd->jt)
+      for (q = 0; q < nf; q++) sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn] = o[q];
     if (t < 1) continue;
     {
       /* D = (2 / (m pi)) (1 - q^2)^-1/2, q = k H / (m pi): A = 2 / (m pi), then the
@@ -5151,11 +5246,11 @@ static void edg_model_free(edg_model *m)
 {
   int i;
   if (m->side)
-    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].Pt); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
   if (m->type)
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
-      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB);
+      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB); free(t->Yc);
     }
   free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->kept);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
@@ -5176,7 +5271,7 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
     if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
       if (o->jn >= jneed) return i;
       sd = o;                                  /* too few overlaps stored: build again */
-      free(sd->P); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
+      free(sd->P); free(sd->Pt); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
       break;
     }
   }
@@ -5355,11 +5450,25 @@ oom:
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
 
+/* beta_m of a cross-section of height H for m's wavenumber: Part 13's
+** grd_beta at real k, grd_beta_loss at the complex m->kc with loss. */
+static cx edg_beta(const edg_model *m, double k, int mm, double H)
+{
+  return m->eta > 0.0 ? grd_beta_loss(m->kc, mm, H) : grd_beta(k, mm, H);
+}
+
 /* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
-** height H at wavenumber k (beta as in Part 13). */
-static void edg_D(double k, int stride, double H, int n, cx *D)
+** height H at wavenumber k (beta as in Part 13; with loss, edg_beta). */
+static void edg_D(const edg_model *m, double k, int stride, double H, int n, cx *D)
 {
   int j;
+  if (m->eta > 0.0) {
+    for (j = 0; j < n; j++) {                   /* 1 / (i beta N) = -i / (beta N) */
+      cx bn = cx_scale(edg_beta(m, k, stride * j, H), grd_norm(stride * j, H));
+      D[j] = cx_div(cx_make(0.0, -1.0), bn);
+    }
+    return;
+  }
   for (j = 0; j < n; j++) {
     cx b = grd_beta(k, stride * j, H);          /* 1 / (i beta) = (-Im beta - i Re beta) / |beta|^2 */
     double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
@@ -5375,20 +5484,30 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
 static int edg_side_at(const edg_model *m, edg_side *sd, double k)
 {
   int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
-  cx dc[EDG_JCORR];
+  cx dc[EDG_JCORR], k2c = cx_make(0.0, 0.0);
   const cx *D;
   if (sd->D && sd->zk == k) return 0;
   if (!sd->D) {
-    sd->D = malloc(sizeof(cx) * (size_t)sd->jn);
+    sd->D = malloc(sizeof(cx) * (size_t)(sd->jt > sd->jn ? sd->jt : sd->jn));
     sd->Zs = malloc(sizeof(cx) * (size_t)nf * nf);
     if (!sd->D || !sd->Zs) { free(sd->D); free(sd->Zs); sd->D = sd->Zs = NULL; return SHW_ENOMEM; }
   }
-  edg_D(k, m->stride, sd->H, sd->jn, sd->D);
+  edg_D(m, k, m->stride, sd->H, m->eta > 0.0 ? sd->jt : sd->jn, sd->D);  /* with loss to jt (edg_tail) */
   D = sd->D;
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
+  if (m->eta > 0.0) k2c = cx_mul(m->kc, m->kc);
   for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
     double mm = sd->stride * j, A = 2.0 / (mm * PI), g = sd->H / (mm * PI), t = A, sum = A;
     int ik;
+    if (m->eta > 0.0) {                        /* the same series in the complex k^2 */
+      cx tc = cx_make(A, 0.0), sc = tc;
+      for (ik = 1; ik < EDG_NK; ik++) {
+        tc = cx_mul(tc, cx_scale(k2c, g * g * (2.0 * ik - 1.0) / (2.0 * ik)));
+        sc = cx_add(sc, tc);
+      }
+      dc[j - sd->jz] = cx_make(D[j].re - sc.re, D[j].im - sc.im);
+      continue;
+    }
     for (ik = 1; ik < EDG_NK; ik++) {
       t *= k * k * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
       sum += t;
@@ -5401,6 +5520,15 @@ static int edg_side_at(const edg_model *m, edg_side *sd, double k)
       const double *pr = sd->P + (size_t)r * sd->jn;
       double re = sd->T0[q * nf + r], im = 0.0, k2i = 1.0;
       int ik;
+      if (m->eta > 0.0) {                      /* the tails' powers of the complex k^2 */
+        cx kp = cx_make(1.0, 0.0);
+        for (ik = 1; ik < EDG_NK; ik++) {
+          double tv = sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
+          kp = cx_mul(kp, k2c);
+          re += kp.re * tv;
+          im += kp.im * tv;
+        }
+      } else
       for (ik = 1; ik < EDG_NK; ik++) {
         k2i *= k * k;
         re += k2i * sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
@@ -5568,7 +5696,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     edg_addZ(sl, Zqp, nf, 1.0);
     edg_addZ(sr, Zqp, nf, -1.0);
     for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
+      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
       if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
         wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
@@ -5593,7 +5721,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     edg_addZ(s1, Z, nf, 1.0);
     edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
     for (j = 0; j < t->jth; j++) {
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
+      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
       cx den = cx_make(1.0 - e2.re, -e2.im);
       if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
@@ -5631,6 +5759,16 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
         Y[q * nr + j] = cx_add(pp, qq);
         Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
       }
+  if (m->eta > 0.0) {                          /* kept for the absorbed power (edg_tail) */
+    size_t ny = (size_t)nf * nr + 1;
+    if (ny > t->capy) {
+      cx *y = realloc(t->Yc, sizeof(cx) * ny);
+      if (!y) return fail(err, SHW_ENOMEM, "out of memory");
+      t->Yc = y;
+      t->capy = ny;
+    }
+    memcpy(t->Yc, Y, sizeof(cx) * (size_t)nf * nr);
+  }
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
     for (j = 0; j < kept_l; j++) { cx v = cx_mul(sl->D[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
@@ -5646,7 +5784,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     int Mm = m->seg[t->segm].M;
     cx *u2 = u + nr;
     for (i = 0; i < Mm; i++) {
-      cx e = grd_expm(grd_beta(k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
+      cx e = grd_expm(edg_beta(m, k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
       cx f = cx_div(DM[i], cx_make(1.0 - e2.re, -e2.im));
       edg_project(s1, i, Y, 0, nr, u);
       edg_project(s2, i, Y, nf1, nr, u2);
@@ -5657,6 +5795,170 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       }
     }
   }
+  return SHW_OK;
+}
+
+/* P_qj of side sd for j < sd->jt (P, then Pt). */
+static double edg_P(const edg_side *sd, int q, int j)
+{
+  return j < sd->jn ? sd->P[(size_t)q * sd->jn + j] : sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn];
+}
+
+/* G[j - j0] = sum_q P_qj c_q for the modes j0 <= j < j1 <= jt of side sd. */
+static void edg_Gm(const edg_side *sd, const cx *c, int j0, int j1, cx *G)
+{
+  int q, j;
+  for (j = j0; j < j1; j++) G[j - j0] = cx_make(0.0, 0.0);
+  for (q = 0; q < sd->ap.nf; q++)
+    for (j = j0; j < j1; j++) {
+      double pq = edg_P(sd, q, j);
+      G[j - j0].re += pq * c[q].re;
+      G[j - j0].im += pq * c[q].im;
+    }
+}
+
+/* D_j = 1 / (i beta_j N_j) of side sd at m's wavenumber, j < jt (with
+** loss edg_side_at forms them to jt). */
+static cx edg_Dj(const edg_model *m, const edg_side *sd, double k, int j)
+{
+  (void)m; (void)k;
+  return sd->D[j];
+}
+
+/* c^H Re(Zs - sum_{j < j0} P P D) c of side sd: the leading term of
+** int |grad u|^2 of the modes j >= j0 that the traction c excites (each
+** decaying from the aperture into the side: N |D|^2 (|beta|^2 + kappa^2) /
+** (2 |Im beta|) -> Re D as kappa grows), the far tail by the side's own
+** Kummer sums. */
+static double edg_far(const edg_model *m, const edg_side *sd, double k, const cx *c, int j0)
+{
+  int nf = sd->ap.nf, q, r, j;
+  double sum = 0.0;
+  for (q = 0; q < nf; q++)                     /* c^H Re(Zs) c */
+    for (r = q; r < nf; r++)
+      sum += (r == q ? 1.0 : 2.0) * sd->Zs[q * nf + r].re * (c[q].re * c[r].re + c[q].im * c[r].im);
+  for (j = 0; j < j0; j++) {                   /* less sum_j Re(D_j) |G_j|^2, G_j = sum_q P_qj c_q */
+    double gr = 0.0, gi = 0.0;
+    for (q = 0; q < nf; q++) { double pq = edg_P(sd, q, j); gr += pq * c[q].re; gi += pq * c[q].im; }
+    sum -= edg_Dj(m, sd, k, j).re * (gr * gr + gi * gi);
+  }
+  return sum;
+}
+
+/* int |grad u|^2 of the modes that the solved cascade leaves out of lev
+** (issue 23, the absorbed power with loss): in each segment the modes
+** j >= M that the tractions c = Y [a_l; a_r] of the apertures at its ends
+** excite, F_j = -D_j G_j(left aperture), G_j = D_j G_j(right aperture)
+** (the responses b = a -+ D G of Part 13b with nothing arriving), exactly
+** (grd_mode_diss) up to the modes whose overlaps are stored, then by
+** edg_far; in a thin segment the modes j >= M of its amplitudes A, B
+** likewise up to jth (where its two ends decouple).  The same modes in
+** the end segments carry power through X_0 and X_last (with loss an
+** evanescent wave does): Re(z_j) N_j |amplitude|^2 (grd_RT_loss), the far
+** tail eta edg_far, is added to R and T.  Returns SHW_OK or SHW_ENOMEM;
+** the sum goes to lev->xtail. */
+static int edg_tail(edg_model *m, double k, grd_lev *lev)
+{
+  int ci, p, q, ncs = m->ncs, nfm = m->nfmax + 1, jm = 1;
+  cx *c, *G1, *G2;
+  double sum = 0.0;
+  for (p = 0; p < m->nside; p++) if (m->side[p].jt + 1 > jm) jm = m->side[p].jt + 1;
+  c = malloc(sizeof(cx) * (size_t)ncs * nfm);
+  G1 = malloc(sizeof(cx) * 2 * (size_t)jm);
+  if (!c || !G1) { free(c); free(G1); return SHW_ENOMEM; }
+  G2 = G1 + jm;
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* each aperture's c from the waves arriving at it */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]];
+    int nr = t->kept_l + t->kept_r, nf;
+    cx *v = m->ev, *cc = c + (size_t)ci * nfm;
+    if (t->ident) continue;
+    nf = m->side[t->sl].ap.nf + (t->comp ? m->side[t->sr].ap.nf : 0);
+    for (p = 0; p < nr; p++) v[p] = cx_make(0.0, 0.0);
+    for (p = 0; p < m->kept[m->cseg[ci]]; p++)
+      v[p] = cx_mul(grd_expm(lev->beta[sl->off + p], ci == 0 ? 0.0 : sl->hi - sl->lo), lev->F[sl->off + p]);
+    for (p = 0; p < m->kept[m->cseg[ci + 1]]; p++)
+      v[t->kept_l + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
+    for (q = 0; q < nf; q++) {
+      cx a = cx_make(0.0, 0.0);
+      for (p = 0; p < nr; p++) a = cx_add(a, cx_mul(t->Yc[(size_t)q * nr + p], v[p]));
+      cc[q] = a;
+    }
+  }
+  for (ci = 1; ci + 1 < ncs; ci++) {           /* the cascade's interior segments */
+    const edg_type *tl = &m->type[m->ctype[ci - 1]], *tr = &m->type[m->ctype[ci]];
+    const grd_seg *sg = &m->seg[m->cseg[ci]];
+    const edg_side *a = tl->ident ? NULL : &m->side[tl->sr], *b = tr->ident ? NULL : &m->side[tr->sl];
+    const cx *ca = c + (size_t)(ci - 1) * nfm, *cb = c + (size_t)ci * nfm;
+    double H = sg->b - sg->a, L = sg->hi - sg->lo;
+    int j, j1;
+    if (!a && !b) continue;
+    if (a && tl->comp) ca += m->side[tl->sl].ap.nf;  /* the right end's functions follow the left end's */
+    j1 = a && b ? (a->jt < b->jt ? a->jt : b->jt) : a ? a->jt : b->jt;
+    if (a) edg_Gm(a, ca, sg->M, j1, G1);
+    if (b) edg_Gm(b, cb, sg->M, j1, G2);
+    for (j = sg->M; j < j1; j++) {
+      cx D = edg_Dj(m, a ? a : b, k, j);
+      cx F = a ? cx_mul(D, G1[j - sg->M]) : cx_make(0.0, 0.0), Gb = b ? cx_mul(D, G2[j - sg->M]) : cx_make(0.0, 0.0);
+      sum += grd_mode_diss(edg_beta(m, k, m->stride * j, H), cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H,
+                           grd_norm(m->stride * j, H), L);
+    }
+    if (a) sum += edg_far(m, a, k, ca, j1);
+    if (b) sum += edg_far(m, b, k, cb, j1);
+  }
+  {                                            /* the end segments' modes j >= M: power through X_0, X_last */
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[m->nseg - 1];
+    cx z0 = cx_mul(cx_make(1.0, m->eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+    double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), fl[2] = {0.0, 0.0};
+    int e;
+    for (e = 0; e < 2; e++) {
+      const edg_type *t = &m->type[m->ctype[e ? ncs - 2 : 0]];
+      const edg_side *sd;
+      const grd_seg *sg = e ? s1 : s0;
+      const cx *ce = c + (size_t)(e ? ncs - 2 : 0) * nfm;
+      double H = sg->b - sg->a;
+      int j;
+      if (t->ident) continue;
+      sd = &m->side[e ? t->sr : t->sl];
+      if (e && t->comp) ce += m->side[t->sl].ap.nf;
+      edg_Gm(sd, ce, sg->M, sd->jt, G1);
+      for (j = sg->M; j < sd->jt; j++) {
+        cx z = cx_mul(cx_make(1.0, m->eta), edg_beta(m, k, m->stride * j, H)), a = cx_mul(edg_Dj(m, sd, k, j), G1[j - sg->M]);
+        fl[e] += z.re * grd_norm(m->stride * j, H) * (a.re * a.re + a.im * a.im);
+      }
+      fl[e] += m->eta * edg_far(m, sd, k, ce, sd->jt);
+    }
+    lev->R += fl[0] / pin;
+    lev->T += fl[1] / pin;
+  }
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* thin segments */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const edg_side *s1, *s2;
+    const grd_seg *sg;
+    const cx *c1 = c + (size_t)ci * nfm, *c2;
+    double H, L;
+    int j;
+    if (!t->comp) continue;
+    s1 = &m->side[t->sm1];
+    s2 = &m->side[t->sm2];
+    c2 = c1 + m->side[t->sl].ap.nf;
+    sg = &m->seg[t->segm];
+    H = sg->b - sg->a;
+    L = sg->hi - sg->lo;
+    edg_Gm(s1, c1, sg->M, t->jth, G1);
+    edg_Gm(s2, c2, sg->M, t->jth, G2);
+    for (j = sg->M; j < t->jth; j++) {         /* A = D (e G2 - G1)/(1 - e^2), B = D (G2 - e G1)/(1 - e^2) */
+      cx bj = edg_beta(m, k, m->stride * j, H), e = grd_expm(bj, L), e2 = cx_mul(e, e);
+      cx f = cx_div(edg_Dj(m, s1, k, j), cx_make(1.0 - e2.re, -e2.im)), g1 = G1[j - sg->M], g2 = G2[j - sg->M];
+      cx eg2 = cx_mul(e, g2), eg1 = cx_mul(e, g1);
+      cx A = cx_mul(f, cx_make(eg2.re - g1.re, eg2.im - g1.im)), B = cx_mul(f, cx_make(g2.re - eg1.re, g2.im - eg1.im));
+      sum += grd_mode_diss(bj, A, B, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
+    }
+    sum += edg_far(m, s1, k, c1, t->jth) + edg_far(m, s2, k, c2, t->jth);
+  }
+  free(c);
+  free(G1);
+  lev->xtail = sum;
   return SHW_OK;
 }
 
@@ -5673,10 +5975,11 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   k = 2.0 * PI * f / m->cs;
   if (!(k * m->h >= GRD_KHMIN && k * m->h <= GRD_KHMAX))  /* issue 14, as in grd_solve_freq */
     return fail(err, SHW_EINPUT, "f = %g Hz: 2 pi f h / c_s = %g is outside [%g, %g]", f, k * m->h, GRD_KHMIN, GRD_KHMAX);
+  m->kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
   for (s = 0; s < m->nseg; s++) {
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
-    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = edg_beta(m, k, m->stride * j, sg->b - sg->a);
     if (s == 0) m->kept[s] = 1;
     else if (s == last) m->kept[s] = 0;
     else {
@@ -5741,7 +6044,7 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   /* forward sweep */
   memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
   memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
+  lev->F[0] = grd_expm(m->kc, m->seg[0].xr);
   for (ci = 0; ci + 1 < ncs; ci++) {
     const grd_seg *sg = &m->seg[m->cseg[ci]];
     int kept_l = m->kept[m->cseg[ci]], p;
@@ -5766,7 +6069,10 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
-  grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
+  if (m->eta > 0.0) {                /* with loss, as in Part 13, and the modes beyond M (edg_tail) */
+    grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
+    if (edg_tail(m, k, lev) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+  } else grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
   if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
     return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
@@ -5808,9 +6114,9 @@ static int edg_graded_new(const edg_model *m, shw_graded **out)
   return SHW_OK;
 }
 
-/* edg_sweep: grd_sweep with the edge basis at truncation n. */
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err)
+/* edg_sweep: grd_sweep_eta with the edge basis at truncation n. */
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5825,6 +6131,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if (f[i] > fmax) fmax = f[i];
   }
   if ((rc = edg_model_build(&m, p, n, fmax, eps, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (r = 0; r < nrx; r++)
     if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
@@ -5835,6 +6142,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if ((rc = edg_solve_freq(&m, f[i], &g->lev[0], err)) != SHW_OK) goto out;
     g->f = f[i];
     g->k = 2.0 * PI * f[i] / m.cs;
+    g->eta = eta;
     g->R = g->lev[0].R;
     g->T = g->lev[0].T;
     if (visit && (rc = visit(ctx, i, g, err)) != SHW_OK) goto out;
@@ -5845,8 +6153,8 @@ out:
   return rc;
 }
 
-/* edg_solve: shw_graded_solve with the edge basis at truncation n. */
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err)
+/* edg_solve: shw_graded_solve_eta with the edge basis at truncation n. */
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5855,12 +6163,14 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
   if (n < 1 || n > SHW_GRADED_M0MAX)
     return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
   if ((rc = edg_model_build(&m, p, n, f, 0.0, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   rc = edg_solve_freq(&m, f, &g->lev[0], err);
   g->k = 2.0 * PI * f / m.cs;
   edg_model_free(&m);
   if (rc != SHW_OK) { shw_graded_free(g); return rc; }
   g->f = f;
+  g->eta = eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   *out = g;
@@ -8525,7 +8835,7 @@ static const flagvar FLAGVARS[] = {
   {F_OUT, "design", "-", "output CSV file, needed (written whole or not at all)"},
   {F_VTK, GRADED, "none", "with --field: VTK legacy file of the field (ParaView)"},
   {F_CSV, GRADED, "none", "with --field: the mid-plane field, CSV x_m,abs_u,re_u,im_u"},
-  {F_ETA, GRADED, "0", "shear loss factor E: mu -> mu (1 + i E); adds the column A = 1 - R - T (absorbed)"},
+  {F_ETA, GRADED, "0", "shear loss factor E: mu -> mu (1 + i E); adds the column absorbed, the power dissipated (= 1 - R - T)"},
 };
 #define NFLAGVARS ((int)(sizeof FLAGVARS / sizeof FLAGVARS[0]))
 
@@ -9964,12 +10274,12 @@ static int graded_response_svg(const cli *a, const graded_resp *r, const char *t
 
 /* graded --out: the response at the receivers (Fig. 6) over the nf
 ** frequencies f, by the library's shw_graded_sweep_eta; CSV f_Hz,<one
-** column per receiver>,R,T[,A] and (without --stop) the --svg panels.
+** column per receiver>,R,T[,absorbed] and (without --stop) the --svg panels.
 ** Returns a status. */
 static int graded_response(const cli *a, const shw_plate *p, double eta, int M0, const double *f, int nf, const char *title,
                            char *err)
 {
-  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T;
+  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T, *A;
   char names[MAXRX][32];
   outfile of;
   int rc, i, j, nrx = 0;
@@ -9978,9 +10288,10 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   absu = malloc(sizeof(double) * (size_t)nf * nrx);
   R = malloc(sizeof(double) * nf);
   T = malloc(sizeof(double) * nf);
-  if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  A = malloc(sizeof(double) * nf);
+  if (!absu || !R || !T || !A) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
-  if ((rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+  if ((rc = shw_graded_sweep_loss(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, A, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -9991,11 +10302,11 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz");
   for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
-  fprintf(of.f, eta > 0.0 ? ",R,T,A\n" : ",R,T\n");
+  fprintf(of.f, eta > 0.0 ? ",R,T,absorbed\n" : ",R,T\n");  /* issue 20 item 4: unique names */
   for (j = 0; j < nf; j++) {
     fprintf(of.f, "%.9g", f[j]);
     for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", absu[(size_t)j * nrx + i]);
-    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], 1.0 - R[j] - T[j]);  /* A: absorbed */
+    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], A[j]);  /* dissipated, from the field */
     else fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
@@ -10006,7 +10317,7 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
     rc = graded_response_svg(a, &r, title, err);
   }
 done:
-  free(absu); free(R); free(T);
+  free(absu); free(R); free(T); free(A);
   return rc;
 }
 
