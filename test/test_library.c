@@ -174,7 +174,7 @@ static void test_lib_defaults(void)
   op = o;
   op.basis = SHW_BASIS_PAPER;
   rc = shw_roots_converged(&c, 1.0, &o, 1e-9, SHW_CONVERGE_NMAX, &r, &n, &info, err);
-  rcp = shw_roots_converged(&c, 1.0, &op, SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX, &q, &np, NULL, err);
+  rcp = shw_roots_converged(&c, 1.0, &op, 1e-4, SHW_CONVERGE_NMAX, &q, &np, NULL, err);  /* honest paper-basis bars reach ~1e-4 (issue 23) */
   if (rc == SHW_OK && ng == n) {
     worst = 0;
     for (i = 0; i < n; i++) {
@@ -183,7 +183,7 @@ static void test_lib_defaults(void)
     }
   }
   for (i = 0; rcp == SHW_OK && rc == SHW_OK && i < n && i < np; i++) worst_p = fmax(worst_p, fabs(r[i].f - q[i].f) / r[i].f);
-  check(rc == SHW_OK && ng >= 8 && worst < 1e-11 && worst_p > 1e-9 && o.N == 3 && o.fmax == 500e3,
+  check(rc == SHW_OK && rcp == SHW_OK && ng >= 8 && worst < 1e-11 && worst_p > 1e-9 && o.N == 3 && o.fmax == 500e3,
         "library defaults = command line's: shw_opts_default converges with the corner-exact basis, as --converge "
         "(data/converged_fig2a_k1.csv), not the paper basis' extrapolation",
         "%d roots (golden %d), max rel. difference %.2g (paper basis': %.2g away)", n, ng, worst, worst_p);
