@@ -4777,6 +4777,7 @@ typedef struct edg_side {
   double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
   double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
   double zk;              /* the wavenumber of D and Zs below (valid when D is not NULL) */
+  cx *Bt;                 /* with loss: [jt] the modes' beta at zk (edg_tail) */
   cx *D, *Zs;             /* [jn], [nf * nf] at zk: the modes' 1 / (i beta N) and the side's impedance
                              (edg_side_at; the types sharing the side share them, frequency by frequency) */
 } edg_side;
@@ -4998,7 +4999,7 @@ static void edg_model_free(edg_model *m)
 {
   int i;
   if (m->side)
-    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].Pt); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].Pt); free(m->side[i].Bt); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
   if (m->type)
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
@@ -5023,7 +5024,7 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
     if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
       if (o->jn >= jneed) return i;
       sd = o;                                  /* too few overlaps stored: build again */
-      free(sd->P); free(sd->Pt); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
+      free(sd->P); free(sd->Pt); free(sd->Bt); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
       break;
     }
   }
@@ -5211,13 +5212,15 @@ static cx edg_beta(const edg_model *m, double k, int mm, double H)
 
 /* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
 ** height H at wavenumber k (beta as in Part 13; with loss, edg_beta). */
-static void edg_D(const edg_model *m, double k, int stride, double H, int n, cx *D)
+static void edg_D(const edg_model *m, double k, int stride, double H, int n, cx *D, cx *B)
 {
   int j;
   if (m->eta > 0.0) {
-    for (j = 0; j < n; j++) {                   /* 1 / (i beta N) = -i / (beta N) */
-      cx bn = cx_scale(edg_beta(m, k, stride * j, H), grd_norm(stride * j, H));
-      D[j] = cx_div(cx_make(0.0, -1.0), bn);
+    for (j = 0; j < n; j++) {                   /* 1 / (i beta N) = (-Im beta - i Re beta) / (|beta|^2 N) */
+      cx b = edg_beta(m, k, stride * j, H);
+      double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
+      B[j] = b;
+      D[j] = cx_make(-b.im * s, -b.re * s);
     }
     return;
   }
@@ -5242,9 +5245,14 @@ static int edg_side_at(const edg_model *m, edg_side *sd, double k)
   if (!sd->D) {
     sd->D = malloc(sizeof(cx) * (size_t)(sd->jt > sd->jn ? sd->jt : sd->jn));
     sd->Zs = malloc(sizeof(cx) * (size_t)nf * nf);
-    if (!sd->D || !sd->Zs) { free(sd->D); free(sd->Zs); sd->D = sd->Zs = NULL; return SHW_ENOMEM; }
+    sd->Bt = m->eta > 0.0 ? malloc(sizeof(cx) * (size_t)sd->jt) : NULL;
+    if (!sd->D || !sd->Zs || (m->eta > 0.0 && !sd->Bt)) {
+      free(sd->D); free(sd->Zs); free(sd->Bt);
+      sd->D = sd->Zs = sd->Bt = NULL;
+      return SHW_ENOMEM;
+    }
   }
-  edg_D(m, k, m->stride, sd->H, m->eta > 0.0 ? sd->jt : sd->jn, sd->D);  /* with loss to jt (edg_tail) */
+  edg_D(m, k, m->stride, sd->H, m->eta > 0.0 ? sd->jt : sd->jn, sd->D, sd->Bt);  /* with loss to jt (edg_tail) */
   D = sd->D;
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
   if (m->eta > 0.0) k2c = cx_mul(m->kc, m->kc);
@@ -5652,8 +5660,7 @@ static int edg_tail(edg_model *m, double k, grd_lev *lev)
     for (j = sg->M; j < j1; j++) {
       cx D = edg_Dj(m, a ? a : b, k, j);
       cx F = a ? cx_mul(D, G1[j - sg->M]) : cx_make(0.0, 0.0), Gb = b ? cx_mul(D, G2[j - sg->M]) : cx_make(0.0, 0.0);
-      sum += grd_mode_diss(edg_beta(m, k, m->stride * j, H), cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H,
-                           grd_norm(m->stride * j, H), L);
+      sum += grd_mode_diss((a ? a : b)->Bt[j], cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
     }
     if (a) sum += edg_far(m, a, k, ca, j1);
     if (b) sum += edg_far(m, b, k, cb, j1);
@@ -5675,7 +5682,7 @@ static int edg_tail(edg_model *m, double k, grd_lev *lev)
       if (e && t->comp) ce += m->side[t->sl].ap.nf;
       edg_Gm(sd, ce, sg->M, sd->jt, G1);
       for (j = sg->M; j < sd->jt; j++) {
-        cx z = cx_mul(cx_make(1.0, m->eta), edg_beta(m, k, m->stride * j, H)), a = cx_mul(edg_Dj(m, sd, k, j), G1[j - sg->M]);
+        cx z = cx_mul(cx_make(1.0, m->eta), sd->Bt[j]), a = cx_mul(edg_Dj(m, sd, k, j), G1[j - sg->M]);
         fl[e] += z.re * grd_norm(m->stride * j, H) * (a.re * a.re + a.im * a.im);
       }
       fl[e] += m->eta * edg_far(m, sd, k, ce, sd->jt);
@@ -5700,7 +5707,7 @@ static int edg_tail(edg_model *m, double k, grd_lev *lev)
     edg_Gm(s1, c1, sg->M, t->jth, G1);
     edg_Gm(s2, c2, sg->M, t->jth, G2);
     for (j = sg->M; j < t->jth; j++) {         /* A = D (e G2 - G1)/(1 - e^2), B = D (G2 - e G1)/(1 - e^2) */
-      cx bj = edg_beta(m, k, m->stride * j, H), e = grd_expm(bj, L), e2 = cx_mul(e, e);
+      cx bj = s1->Bt[j], e = grd_expm(bj, L), e2 = cx_mul(e, e);
       cx f = cx_div(edg_Dj(m, s1, k, j), cx_make(1.0 - e2.re, -e2.im)), g1 = G1[j - sg->M], g2 = G2[j - sg->M];
       cx eg2 = cx_mul(e, g2), eg1 = cx_mul(e, g1);
       cx A = cx_mul(f, cx_make(eg2.re - g1.re, eg2.im - g1.im)), B = cx_mul(f, cx_make(g2.re - eg1.re, g2.im - eg1.im));
