@@ -4733,6 +4733,18 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 ** about 12.5 H / L modes); the two apertures' coefficients are solved
 ** together.
 **
+** Loss (issue 23).  With mu -> mu (1 + i eta) the wavenumber k = k0 /
+** sqrt(1 + i eta) is complex (m->kc): beta_m takes Part 13's principal
+** branch (edg_beta), D = 1 / (i beta N) is complex, the tails' series in k^2
+** take the complex k^2, and the thin segments use their general formulas.
+** Z stays complex symmetric and the Galerkin interface still conserves the
+** flux (int conj(g) (u_L - u_R) = 0), but now an evanescent mode carries
+** power: the modes j >= M that the apertures excite, left out of the
+** cascade's amplitudes, add their power through X_0 and X_last to R, T and
+** their dissipation to the absorbed power (edg_tail), summed exactly to
+** EDG_JTAIL modes past the stored overlaps, beyond by the sides' own
+** Kummer sums.
+**
 ** The projections are those of the paper's Eqs. (12) and (14) (displacement
 ** on the aperture, traction on each side's whole wall), with the traction
 ** as the unknown.  M0 sets the field's modes (as in Part 13), the numbers of
