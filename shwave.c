@@ -38,7 +38,7 @@
 **   Part 11   394  Converged values: extrapolation in N, error estimates
 **   Part 13  1468  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
-**   Part 13b 1263  Its corner-exact steps (the default)
+**   Part 13b 1282  Its corner-exact steps (the default)
 **   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
