@@ -90,10 +90,19 @@ enum {
 enum {
   SHW_BASIS_PAPER = 0, /* the paper's: Bloch orders -N..N in the plate, cosine
                           modes 0..Ns in the stubs; converges as N^(-4/3) */
-  SHW_BASIS_EDGE = 1   /* corner-exact: the mouth tractions in weighted
+  SHW_BASIS_EDGE = 1,  /* corner-exact: the mouth tractions in weighted
                           Gegenbauer functions with the r^(-1/3) corner
                           behaviour, every series summed to convergence */
+  SHW_BASIS_AUTO = 2   /* the default (shw_opts_default), the command line's
+                          choice: the paper basis at a given truncation N,
+                          the corner-exact one where the truncation is
+                          chosen for you (shw_roots_converged, --converge) */
 };
+
+/* shw_roots_converged's tolerance and N limit of the command line's
+** --converge (--tol, --nlimit). */
+#define SHW_CONVERGE_TOL 1e-7
+#define SHW_CONVERGE_NMAX 400
 
 /* Root-finding methods. */
 enum {
@@ -125,7 +134,8 @@ typedef struct shw_opts {
   double fmax;   /* roots are sought in [0, fmax) [Hz], > 0 */
   int method;    /* SHW_METHOD_COUNT or SHW_METHOD_SCAN */
   double df;     /* scan step [Hz] for SHW_METHOD_SCAN; <= 0: fmax/2000 */
-  int basis;     /* SHW_BASIS_PAPER (N, Ns above) or SHW_BASIS_EDGE (nedge below) */
+  int basis;     /* SHW_BASIS_PAPER (N, Ns above), SHW_BASIS_EDGE (nedge below) or
+                    SHW_BASIS_AUTO (the default: paper, but edge when converged) */
   int nedge;     /* SHW_BASIS_EDGE: mouth functions (1 - t^2)^(-1/3) C_n^(1/6)(t)
                     per stub mouth, n < nedge, plus nedge/2 of (1 - t^2)^(1/3)
                     C_n^(5/6)(t); <= 0: the default 8 (1 <= nedge <= 32) */
@@ -167,12 +177,26 @@ const char *shw_strerror(int status);
 ** kg/m^3), l = 0.01 m, 2h = 0.5 l, d = w = 0.2 l on both faces. */
 void shw_cell_default(shw_cell *c);
 
-/* Fills *o with the defaults: N = 3, Ns = N, fmax = 500 kHz, count method. */
+/* Fills *o with the defaults, the command line's: N = 3, Ns = N, fmax =
+** 500 kHz, count method, basis SHW_BASIS_AUTO (so shw_roots solves the
+** paper's truncation N = 3 as `shwave roots`, and shw_roots_converged uses
+** the corner-exact basis as `shwave roots --converge`). */
 void shw_opts_default(shw_opts *o);
 
 /* Checks a cell: returns SHW_OK, or SHW_EINPUT with a message naming the
 ** offending field and its allowed range. */
 int shw_cell_check(const shw_cell *c, char *err);
+
+/* shw_cell_symmetric: 1 if the cell is mirror-symmetric about x1 = 0 (no
+** stub, or equal stubs on both faces; a stub with zero height or width is
+** absent), so that its roots carry the parity 'S' or 'A'; else 0. */
+int shw_cell_symmetric(const shw_cell *c);
+
+/* shw_strtod: strtod as in the "C" locale, whatever the current one: the
+** decimal separator is '.' (the reader of stub files, and of the program's
+** numbers).  Same contract as strtod otherwise: leading white space, *end
+** (may be NULL) after the last character used, errno = ERANGE on overflow. */
+double shw_strtod(const char *s, char **end);
 
 /* ---- General cells (issue 19): any stubs on either face, each of its own
 ** material.  The plate -h <= x1 <= h is of the cell's mu, rho; a stub of
@@ -257,7 +281,9 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
 ** every truncation, reports err = 1e-12 f).  It stops when every change is
 ** <= tol * f.  With o->basis = SHW_BASIS_EDGE the levels are numbers of
 ** mouth functions instead and .err is the change from the level before,
-** with the same 1e-12 f floor.  o->N and o->Ns are ignored.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
+** with the same 1e-12 f floor; SHW_BASIS_AUTO (the default) is the
+** corner-exact basis here, as --converge's.  o->N and o->Ns are ignored.
+** The command line's tol and nmax: SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
 ** tol is not reached by nmax (20 <= nmax <= 1000). */
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o,
                         double tol, int nmax, shw_root **roots, int *nroots,
@@ -276,16 +302,28 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band,
 typedef struct shw_gap {
   double lo, hi; /* edges [Hz]: max over k of band `band`, min of band+1 */
   int band;      /* the gap lies between bands `band` and `band` + 1 */
+  double lo_err, hi_err; /* shw_gaps_converged: the edges' error estimates [Hz] (shw_gaps: 0) */
 } shw_gap;
 
 /* shw_gaps: the absolute gaps whose lower edge is below o->fmax, from each
 ** band's maximum and minimum over kpts (>= 2) equally spaced K in
 ** [kmin, kmax]; each extremum is refined between its neighbouring grid
-** points by golden-section search, so extrema inside the zone are found.
+** points by Brent's search (golden sections and parabolas; across K = 0 or
+** +-1 the bracket is mirrored, the bands being even there), so extrema
+** inside the zone are found.
 ** Edges closer than 1e-7 relative are taken to touch.  *gaps (out) is
 ** malloc'ed (shw_free()), ascending.  Returns a status code. */
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
              int kpts, shw_gap **gaps, int *ngaps, char *err);
+
+/* shw_gaps_converged: shw_gaps with converged edges (issue 22): every root
+** of the kpts grid by shw_roots_converged (o->basis, to tol), the gaps
+** from the bands' extremes over it, each extreme refined by shw_gaps'
+** search at the truncation of o (its K only) and converged there; lo_err,
+** hi_err are the converged roots' error estimates.  Returns a status code
+** (those of shw_roots_converged, nmax 400). */
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
+                       int kpts, double tol, shw_gap **gaps, int *ngaps, char *err);
 
 /* A mode shape: the field of one eigenmode over the cell (opaque). */
 typedef struct shw_mode shw_mode;
@@ -302,6 +340,12 @@ int shw_mode_new(const shw_cell *c, double K, const shw_opts *o, int band,
 ** outside (and sets u = 0). */
 int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im);
 
+/* shw_mode_eval_region: u(x1, x2) by the expansion of one region, 0 the
+** plate, 1 the upper stub, 2 the lower one, wherever (x1, x2) lies (outside
+** the region, the expansion's analytic continuation: for plots that fill a
+** rectangle).  Returns 1, or 0 (and u = 0) if the cell has no such region. */
+int shw_mode_eval_region(const shw_mode *m, int region, double x1, double x2, double *re, double *im);
+
 /* shw_bloch_cg: the Bloch wave of the (infinite periodic) cell at the
 ** frequency f on the lowest band that reaches f among those of `parity`:
 ** 'S' or 'A' (a mirror-symmetric cell), or 0: the symmetric ones for a
@@ -315,6 +359,12 @@ int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *i
 ** Needs 0 < f < o->fmax. */
 int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity,
                  double *K, double *cg, int *band, char *err);
+
+/* shw_bloch_cg_freqs: shw_bloch_cg at the nf frequencies f[] (K[i], cg[i],
+** band[i] (may be NULL) for f[i]), the same numbers as nf calls; each
+** band is sampled on the K grid once for all of them (issue 22). */
+int shw_bloch_cg_freqs(const shw_cell *c, const shw_opts *o, int nf, const double *f, char parity,
+                       double *K, double *cg, int *band, char *err);
 
 double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
 char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
@@ -380,6 +430,14 @@ int shw_plate_check(const shw_plate *p, char *err);
 ** overlapping stubs give SHW_EINPUT with a message naming the line number;
 ** SHW_ENOMEM if out of memory. */
 int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err);
+
+/* shw_plate_span: [*x0, *x1], the span of p's stubs along x2 from the first
+** stub's left edge to the last one's right edge (0, 0 without stubs). */
+void shw_plate_span(const shw_plate *p, double *x0, double *x1);
+
+/* shw_plate_order: idx[0..p->nstubs) (out) the stubs' indices in order of
+** their centres x along x2 (a stable sort: equal x keep file order). */
+void shw_plate_order(const shw_plate *p, int *idx);
 
 /* shw_graded_solve: the scattered field of the incident SH0 wave at
 ** frequency f [Hz] > 0, exact up to the truncation of the modal series.
@@ -448,6 +506,11 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
 int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double delta_c,
                     double *x_stop, double *x_stop_pred, char *err);
 
+/* shw_graded_stop_grid: the mid-plane samples of shw_graded_stop, x2 = *xa
+** + i *step for i = 0..*nx-1 (*nx capped at 2e9: a caller refuses a grid
+** that large before any work). */
+void shw_graded_stop_grid(const shw_plate *p, double *xa, double *step, int *nx);
+
 /* ---- Loss (issue 10) ------------------------------------------------------ */
 /* shw_graded_solve_eta, shw_graded_sweep_eta: the same as shw_graded_solve
 ** and shw_graded_sweep for a plate whose shear modulus is mu (1 + i eta)
@@ -458,13 +521,22 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 ** over the incident power at X_0, R the part of the incident power that
 ** does not cross X_0 (the reflected power less its interference with the
 ** incident wave, nonzero only with loss), so that A = 1 - R - T >= 0 is
-** exactly the fraction absorbed between X_0 and X_last.  With eta > 0 an
-** M0 asking for the corner-exact basis (0, SHW_GRADED_EDGE + n) takes the
-** cosine-mode steps extrapolated from n and 2 n: the corner-exact steps are
-** lossless only. */
+** exactly the fraction absorbed between X_0 and X_last.  Both bases take
+** loss (the corner-exact one, M0 = 0 or SHW_GRADED_EDGE + n, since issue 23). */
 int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err);
 int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err);
+/* shw_graded_absorbed: the absorbed fraction of a solution, computed from
+** the field, not from R and T: the power dissipated in the plate and the
+** stubs between X_0 and X_last, (omega mu0 eta / 2) int |grad u|^2, over the
+** incident power (0 for a lossless solution).  It equals 1 - R - T to
+** rounding (the steps conserve the flux exactly); a test checks that.
+** shw_graded_sweep_loss: shw_graded_sweep_eta with this fraction in A[nf]
+** (may be NULL) as well. */
+double shw_graded_absorbed(const shw_graded *g);
+int shw_graded_sweep_loss(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                          const double *x1, const double *x2, double *absu, double *R, double *T, double *A,
+                          char *err);
 /* shw_graded_stop_eta: shw_graded_stop of the lossy plate: x_stop from the
 ** lossy field, x_stop_pred from the lossy cells' Im k (shw_cell_imk, eta). */
 int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, double delta_c,
@@ -547,6 +619,14 @@ int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pu
                             const double *x2, int ntimes, const double *t, double *u, char *err);
 int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
                    double *tpeak, char *err);
+
+/* shw_cg_tof_many: shw_cg_tof_eta for the np bursts P[0..np-1] at once:
+** cg[b nx + i] and tpeak[b nx + i] (may be NULL) for burst b, each the
+** same numbers as its own call.  Bursts that share the period T (the same
+** tmax) are swept together, every frequency of their grids f = j / T
+** solved once for all of them (issue 22). */
+int shw_cg_tof_many(const shw_plate *p, double eta, int M0, int np, const shw_pulse *P, int nx, const double *x2,
+                    double *cg, double *tpeak, char *err);
 
 /* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
 /* The designed plate: nstubs equal-on-both-faces stub pairs centred at
