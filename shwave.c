@@ -443,7 +443,7 @@ typedef struct solver {
 /* The paper's formulation (Parts 4-5 and 8b). */
 static formulation paper_formulation(solver *s);
 /* Book II (Part 10): installs the formulation that the options ask for in place of the paper's. */
-static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, char *err);
+static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, shw_keep *keep, char *err);
 
 static void solver_free(solver *s)
 {
@@ -461,8 +461,10 @@ static int unreduced_dim(const solver *s, int block)
 }
 
 /* solver_init: precompute everything that depends on the cell and k but not
-** on the frequency.  Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM. */
-static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o, char *err)
+** on the frequency.  Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM.
+** solver_init_keep: the same, taking from keep (may be NULL) what an
+** earlier solver built that this one needs too (Part 10; issue 22). */
+static int solver_init_keep(solver *s, const shw_cell *c, double K, const shw_opts *o, shw_keep *keep, char *err)
 {
   int g, n, rc, nmax;
   memset(s, 0, sizeof *s);
@@ -493,7 +495,7 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
     return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
   }
   s->f = paper_formulation(s);
-  if ((rc = formulation_install(s, c, o, err)) != SHW_OK) {  /* Book II: Part 10 */
+  if ((rc = formulation_install(s, c, o, keep, err)) != SHW_OK) {  /* Book II: Part 10 */
     solver_free(s);
     return rc;
   }
@@ -506,6 +508,11 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
       s->md_r[n * s->ng + g] = (n & 1) ? s->Md[n * s->ng + g].im : s->Md[n * s->ng + g].re;
     }
   return SHW_OK;
+}
+
+static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o, char *err)
+{
+  return solver_init_keep(s, c, K, o, NULL, err);
 }
 
 /* ====================================================================== */
@@ -1249,22 +1256,22 @@ static int roots_warm(solver *s, int block, double om_max, char parity, const do
 /* roots_guided: shw_roots, with guesses (previous roots in Hz with their
 ** parities, may be NULL) tried first for each block through roots_warm. */
 static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
-                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
+                        double rel, shw_root **roots, int *nroots, shw_info *info, shw_keep *keep, char *err);
 
 int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
               shw_info *info, char *err)
 {
-  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, err);
+  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, NULL, err);
 }
 
 static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
-                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
+                        double rel, shw_root **roots, int *nroots, shw_info *info, shw_keep *keep, char *err)
 {
   solver s;
   rootlist L = {0, 0, NULL};
   int rc, i;
   double om_max, dom = 0.0;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_init_keep(&s, c, K, o, keep, err)) != SHW_OK) return rc;
   om_max = 2.0 * PI * o->fmax;
   if (o->method == SHW_METHOD_SCAN) {
     double df = o->df > 0.0 ? o->df : o->fmax / 2000.0;
@@ -1447,15 +1454,16 @@ static int solver_nth_root(solver *s, int band, double om_hi, int only, double *
   return SHW_OK;
 }
 
-int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
-                  char *err)
+/* shw_band_freq with the pieces of keep (may be NULL). */
+static int band_freq_keep(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
+                          shw_keep *keep, char *err)
 {
   solver s;
   int rc;
   double om;
   char p;
   if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_init_keep(&s, c, K, o, keep, err)) != SHW_OK) return rc;
   rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err);
   solver_free(&s);
   if (rc != SHW_OK) return rc;
@@ -1464,14 +1472,20 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, doub
   return SHW_OK;
 }
 
+int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
+                  char *err)
+{
+  return band_freq_keep(c, K, o, band, f, parity, NULL, err);
+}
+
 /* Band i's frequency at K, or a status code.  K beyond the zone's ends
 ** +-1 is folded back (f(1 + x) = f(1 - x): bands are even about the zone
 ** ends, by time reversal and periodicity). */
-static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
+static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, shw_keep *keep, double *f, char *err)
 {
   if (K > 1.0) K = 2.0 - K;
   else if (K < -1.0) K = -2.0 - K;
-  return shw_band_freq(c, K, o, band, f, NULL, err);
+  return band_freq_keep(c, K, o, band, f, NULL, keep, err);
 }
 
 /* Brent's search (golden sections and parabolas through the last three
@@ -1485,14 +1499,14 @@ static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, dou
 #define BAND_EXT_KTOL 1e-8
 #define BAND_EXT_MAXIT 60
 static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
-                         double fbest, double *fext, double *kext, char *err)
+                         double fbest, double *fext, double *kext, shw_keep *keep, char *err)
 {
   const double cg = 0.3819660112501051;  /* 2 - the golden ratio */
   double x, w, v, fx, fw, fv, d = 0.0, e = 0.0, best = fbest;
   int it, rc;
   if (kext) *kext = -2.0;                /* the start's (not known here) unless bettered */
   x = w = v = ka + cg * (kb - ka);
-  if ((rc = band_at(c, x, o, band, &fx, err)) != SHW_OK) return rc;
+  if ((rc = band_at(c, x, o, band, keep, &fx, err)) != SHW_OK) return rc;
   if (sgn * fx > sgn * best) { best = fx; if (kext) *kext = x; }
   fx = -sgn * fx;                        /* minimised */
   fw = fv = fx;
@@ -1519,7 +1533,7 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
       d = cg * e;
     }
     u = fabs(d) >= tol1 ? x + d : x + (d >= 0 ? tol1 : -tol1);
-    if ((rc = band_at(c, u, o, band, &fu, err)) != SHW_OK) return rc;
+    if ((rc = band_at(c, u, o, band, keep, &fu, err)) != SHW_OK) return rc;
     if (sgn * fu > sgn * best) { best = fu; if (kext) *kext = u; }
     fu = -sgn * fu;
     if (fu <= fx) {
@@ -1556,8 +1570,9 @@ static double gaps_kend(double end, double K, int side)
   return K > end && !zone ? end : K;
 }
 
-int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
-             int *ngaps, char *err)
+/* shw_gaps with the pieces of keep (may be NULL). */
+static int gaps_keep(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
+                     int *ngaps, shw_keep *keep, char *err)
 {
   shw_opts oe = *o;
   shw_root **r = NULL;
@@ -1570,7 +1585,7 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = shw_roots(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, &r[j], &n[j], NULL, err);
+    rc = roots_guided(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, NULL, 0, 0.0, &r[j], &n[j], NULL, keep, err);
     if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
   }
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
@@ -1584,10 +1599,10 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
     {  /* refine both edges between the neighbouring grid points (across a zone end: mirrored) */
       double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
       rc = band_extremum(c, &oe, i, gaps_kend(kmin, kmin + (jmax - 1) * dk, -1), gaps_kend(kmax, kmin + (jmax + 1) * dk, +1), +1,
-                         fmaxi, &lo, NULL, err);
+                         fmaxi, &lo, NULL, keep, err);
       if (rc == SHW_OK)
         rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kmin + (jmin - 1) * dk, -1), gaps_kend(kmax, kmin + (jmin + 1) * dk, +1),
-                           -1, fmini, &hi, NULL, err);
+                           -1, fmini, &hi, NULL, keep, err);
       if (rc != SHW_OK) break;
       if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
       if (ng == cap) {
@@ -1607,6 +1622,15 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
   *gaps = G;
   *ngaps = ng;
   return SHW_OK;
+}
+
+int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
+             int *ngaps, char *err)
+{
+  shw_keep *keep = shw_keep_new();  /* what the k points share (the stub parts); none: the same, slower */
+  int rc = gaps_keep(c, o, kmin, kmax, kpts, gaps, ngaps, keep, err);
+  shw_keep_free(keep);
+  return rc;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -2253,6 +2277,9 @@ typedef struct esolver {
   double *kg;        /* [2 G1 + 1] k_g */
   edge_mouth m[2];   /* 0: upper stub, 1: lower stub */
   double *D;         /* work: [(2 nf)^2] */
+  const double *hnon; /* [nf nf EDGE_QMAX] the Hankel products of each pair i <= j (edge_hankel_table) */
+  const cx *hosc;    /* [nf nf EDGE_QMAX] */
+  double *hown;      /* the table's storage when this solver owns it (no shw_keep), else NULL */
 } esolver;
 
 static void esolver_free(esolver *e)
@@ -2260,7 +2287,7 @@ static void esolver_free(esolver *e)
   int i;
   if (!e) return;
   for (i = 0; i < 2; i++) { free(e->m[i].fp); free(e->m[i].sp); free(e->m[i].Tu); free(e->m[i].Ts); free(e->m[i].B); }
-  free(e->kg); free(e->D);
+  free(e->kg); free(e->D); free(e->hown);
   free(e);
 }
 
@@ -2450,12 +2477,11 @@ static void edge_plate_far(esolver *e, edge_mouth *mo, int G2, int nq)
     }
   for (i = 0; i < nf; i++)
     for (j = i; j < nf; j++) {
-      double mu1 = e->deg[i] + e->nu[i], mu2 = e->deg[j] + e->nu[j], non[EDGE_QMAX];
       double sg = ((e->deg[i] + e->deg[j]) & 1) ? -1.0 : 1.0;
       double pre = 0.25 * w * w * e->cn[i] * e->cn[j] / (PI * l);
-      cx osc[EDGE_QMAX];
+      const double *non = e->hnon + (size_t)(i * nf + j) * EDGE_QMAX;
+      const cx *osc = e->hosc + (size_t)(i * nf + j) * EDGE_QMAX;
       cls = edge_pair_class(e, i, j);
-      edge_hankel_product(mu1, mu2, nq, non, osc);
       for (p = 0; p < EDGE_P; p++) {
         double tot = 0.0;
         for (q = 0; q < nq; q++) {  /* z^-t |k|^(-2p-1) with t = 1 + q + nu_i + nu_j, s = t + 2p + 1 */
@@ -2491,12 +2517,11 @@ static void edge_stub_far(esolver *e, edge_mouth *mo, int J2, int nq)
   for (p = 0; p < EDGE_P; p++) pa[p] = pow(PI / w, -2.0 * p - 1.0);
   for (i = 0; i < nf; i++)
     for (j = i; j < nf; j++) {
-      double mu1 = e->deg[i] + e->nu[i], mu2 = e->deg[j] + e->nu[j], non[EDGE_QMAX];
       int j0 = e->deg[i] & 1;
-      cx osc[EDGE_QMAX];
+      const double *non = e->hnon + (size_t)(i * nf + j) * EDGE_QMAX;
+      const cx *osc = e->hosc + (size_t)(i * nf + j) * EDGE_QMAX;
       if (((e->deg[i] - e->deg[j]) & 1) != 0) continue;   /* no mode overlaps both */
       cls = edge_pair_class(e, i, j);
-      edge_hankel_product(mu1, mu2, nq, non, osc);
       for (p = 0; p < EDGE_P; p++) {
         double tot = 0.0;
         for (q = 0; q < nq; q++) {  /* j'^-(t + 2p + 1), t = 1 + q + nu_i + nu_j */
@@ -2627,6 +2652,45 @@ oom:
   return fail(err, SHW_ENOMEM, "out of memory");
 }
 
+/* The stub half of edge_reduce for a mouth whose plate half is done
+** (mo->B [nf nr], mo->nr, and the reduced fp, Tu, as edge_reduce left them
+** for the same plate part): sp and Ts (stride nf) rewritten with stride nr
+** by the same sums as edge_reduce's.  Returns SHW_OK or SHW_ENOMEM. */
+static int edge_reduce_stub(esolver *e, edge_mouth *mo, char *err)
+{
+  int nf = e->nf, nr = mo->nr, i, j, r, p;
+  const double *B = mo->B;
+  double *M = malloc(sizeof(double) * nf * nf), *sp = calloc((size_t)(mo->J1 + 1) * nr, sizeof(double));
+  double *Ts = calloc((size_t)EDGE_P * nr * nr, sizeof(double));
+  if (!M || !sp || !Ts) { free(M); free(sp); free(Ts); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = 0; j <= mo->J1; j++)      /* rows: s' = B^T s */
+    for (r = 0; r < nr; r++) {
+      double acc = 0.0;
+      for (i = 0; i < nf; i++) acc += B[i * nr + r] * mo->sp[j * nf + i];
+      sp[j * nr + r] = acc;
+    }
+  for (p = 0; p < EDGE_P; p++) {     /* T' = B^T T B */
+    const double *T = mo->Ts + (size_t)p * nf * nf;
+    double *dst = Ts + (size_t)p * nr * nr;
+    for (i = 0; i < nf; i++)
+      for (r = 0; r < nr; r++) {
+        double acc = 0.0;
+        for (j = 0; j < nf; j++) acc += T[i * nf + j] * B[j * nr + r];
+        M[i * nf + r] = acc;
+      }
+    for (r = 0; r < nr; r++)
+      for (j = 0; j < nr; j++) {
+        double acc = 0.0;
+        for (i = 0; i < nf; i++) acc += B[i * nr + r] * M[i * nf + j];
+        dst[r * nr + j] = acc;
+      }
+  }
+  free(mo->sp); free(mo->Ts);
+  mo->sp = sp; mo->Ts = Ts;
+  free(M);
+  return SHW_OK;
+}
+
 /* The first integer n >= 0 with n * step >= need (a size of a series). */
 static int edge_first(double need, double step)
 {
@@ -2634,18 +2698,263 @@ static int edge_first(double need, double step)
   return n < 0 ? 0 : (n > EDGE_GMAX ? EDGE_GMAX : (int)n);
 }
 
+/* ---- What the builds keep (issue 22) ---------------------------------
+** esolver_build's pieces depend on fewer things than the whole:
+**   the Hankel products of each pair of functions: on the level (na, nb) only;
+**   a mouth's plate part (f_i(gamma) of the near orders, T_p of the plate):
+**     on l, h, k, the mouth's width w, omega_max and the level -- not on
+**     the stub heights, so a sweep in d (Fig. 3) builds it once per k;
+**   a mouth's stub part (s_i(j) of the near modes, T_p of the stub): on w,
+**     its height d, omega_max and the level -- not on k, l or h, so it is
+**     built once per cell for all k, and once for both mouths of equal stubs;
+** only edge_reduce (the congruence that makes the functions independent)
+** joins the plate and stub parts.  A shw_keep holds these pieces (before
+** edge_reduce) under their exact keys: a build that finds one copies it,
+** so the numbers are those of a build from scratch, bit for bit.  A sweep
+** over h or l keeps the stub parts, one over w only the Hankel products.
+** It keeps the first KEEP_MAX pieces it is given (a sweep's grid k points
+** come first; the refinements' K, never asked for again, find it full). */
+#define KEEP_MAX 4096
+enum { KEEP_HANKEL = 0, KEEP_PLATE = 1, KEEP_STUB = 2, KEEP_REDUCED = 3 };
+#define KEEP_NKEY 8
+
+typedef struct keep_part {
+  int kind, n, nr;             /* n: rows (the plate's 2 G1 + 1, the stub's J1 + 1); nr: KEEP_REDUCED's */
+  double key[KEEP_NKEY];
+  double *rows, *T, *B;        /* fp or sp [n nf], Tu or Ts [EDGE_P nf nf]; Hankel: non, osc; KEEP_REDUCED:
+                                  edge_reduce's fp [n nr], Tu [EDGE_P nr nr] and B [nf nr] */
+} keep_part;
+
+struct shw_keep {
+  int n, cap;
+  keep_part *p;
+};
+
+shw_keep *shw_keep_new(void) { return calloc(1, sizeof(shw_keep)); }
+
+void shw_keep_free(shw_keep *k)
+{
+  int i;
+  if (!k) return;
+  for (i = 0; i < k->n; i++) { free(k->p[i].rows); free(k->p[i].T); free(k->p[i].B); }
+  free(k->p);
+  free(k);
+}
+
+/* The piece of `kind` with exactly this key, or NULL. */
+static const keep_part *keep_find(const shw_keep *k, int kind, const double *key)
+{
+  int i, j;
+  if (!k) return NULL;
+  for (i = 0; i < k->n; i++) {
+    if (k->p[i].kind != kind) continue;
+    for (j = 0; j < KEEP_NKEY && k->p[i].key[j] == key[j]; j++) ;
+    if (j == KEEP_NKEY) return &k->p[i];
+  }
+  return NULL;
+}
+
+/* Keeps copies of rows[nr] and T[nt] under (kind, key) while there is
+** room; quietly keeps nothing when full or out of memory (the next build
+** recomputes: only time is lost). */
+static void keep_add(shw_keep *k, int kind, const double *key, int n, const double *rows, size_t nr, const double *T,
+                     size_t nt)
+{
+  keep_part *p;
+  if (!k || k->n >= KEEP_MAX) return;
+  if (k->n == k->cap) {
+    int cap = k->cap ? 2 * k->cap : 64;
+    keep_part *t = realloc(k->p, sizeof *t * (size_t)cap);
+    if (!t) return;
+    k->p = t;
+    k->cap = cap;
+  }
+  p = &k->p[k->n];
+  p->B = NULL;
+  p->nr = 0;
+  p->rows = malloc(sizeof(double) * (nr ? nr : 1));
+  p->T = malloc(sizeof(double) * (nt ? nt : 1));
+  if (!p->rows || !p->T) { free(p->rows); free(p->T); return; }
+  memcpy(p->rows, rows, sizeof(double) * nr);
+  memcpy(p->T, T, sizeof(double) * nt);
+  memcpy(p->key, key, sizeof p->key);
+  p->kind = kind;
+  p->n = n;
+  k->n++;
+}
+
+/* The Hankel products of every pair i <= j of e's functions (Part 9's
+** expansions, EDGE_QMAX terms) into e->hnon, e->hosc: from keep, or
+** computed (and kept).  Returns SHW_OK or SHW_ENOMEM. */
+static int edge_hankel_table(esolver *e, shw_keep *keep)
+{
+  double key[KEEP_NKEY] = {0};
+  const keep_part *kp;
+  size_t nn = (size_t)e->nf * e->nf * EDGE_QMAX;
+  int i, j;
+  key[0] = e->na; key[1] = e->nb;
+  if ((kp = keep_find(keep, KEEP_HANKEL, key)) != NULL) {
+    e->hnon = kp->rows;
+    e->hosc = (const cx *)(const void *)kp->T;
+    return SHW_OK;
+  }
+  if (!(e->hown = malloc(sizeof(double) * 3 * nn))) return SHW_ENOMEM;
+  for (i = 0; i < e->nf; i++)
+    for (j = i; j < e->nf; j++)
+      edge_hankel_product(e->deg[i] + e->nu[i], e->deg[j] + e->nu[j], EDGE_QMAX, e->hown + (size_t)(i * e->nf + j) * EDGE_QMAX,
+                          (cx *)(void *)(e->hown + nn) + (size_t)(i * e->nf + j) * EDGE_QMAX);
+  e->hnon = e->hown;
+  e->hosc = (const cx *)(const void *)(e->hown + nn);
+  if (keep) {
+    keep_add(keep, KEEP_HANKEL, key, 0, e->hown, nn, e->hown + nn, 2 * nn);
+    if ((kp = keep_find(keep, KEEP_HANKEL, key)) != NULL) {  /* point into the kept copy, free ours */
+      e->hnon = kp->rows;
+      e->hosc = (const cx *)(const void *)kp->T;
+      free(e->hown);
+      e->hown = NULL;
+    }
+  }
+  return SHW_OK;
+}
+
+/* The plate part of mouth mo (width mo->w) of e: fp for the near orders and
+** Tu (middle orders G1 < |gamma| <= G2 directly, beyond by edge_plate_far,
+** symmetric), before edge_reduce.  Returns SHW_OK or SHW_ENOMEM. */
+static int edge_plate_part(esolver *e, edge_mouth *mo, double zneed, int far_scale)
+{
+  const shw_cell *c = &e->c;
+  const double k = e->k, w = mo->w, th = 2.0 * PI * w / c->l, dist = fabs(th - 2.0 * PI * floor(th / (2.0 * PI) + 0.5));
+  double row[EDGE_NF_MAX];
+  int nf = e->nf, G2, g, r, p, i, q;
+  G2 = edge_first(2.0 * zneed / w + fabs(k), 2.0 * PI / c->l);
+  if (dist >= 1e-9) G2 = G2 > edge_first(EDGE_LERCH_X / dist, 1.0) ? G2 : edge_first(EDGE_LERCH_X / dist, 1.0);
+  if (G2 < e->G1 + 10) G2 = e->G1 + 10;
+  G2 *= far_scale;                 /* > 1 only in the tests: the far sums must not move */
+  mo->fp = malloc(sizeof(double) * (2 * e->G1 + 1) * nf);
+  mo->Tu = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
+  if (!mo->fp || !mo->Tu) return SHW_ENOMEM;
+  for (g = -e->G1; g <= e->G1; g++) edge_plate_row(e, e->kg[g + e->G1], w, mo->fp + (g + e->G1) * nf);
+  for (g = e->G1 + 1; g <= G2; g++)  /* the middle range, directly */
+    for (r = -1; r <= 1; r += 2) {
+      double kk = k + 2.0 * PI * r * g / c->l, ak = fabs(kk), ip = 1.0 / (c->l * ak), ik2 = 1.0 / (ak * ak);
+      edge_plate_row(e, kk, w, row);
+      for (p = 0; p < EDGE_P; p++, ip *= ik2)
+        for (i = 0; i < nf; i++)
+          for (q = i; q < nf; q++) mo->Tu[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+    }
+  edge_plate_far(e, mo, G2, EDGE_QMAX);
+  for (p = 0; p < EDGE_P; p++)  /* symmetric: fill the lower triangle */
+    for (i = 0; i < nf; i++)
+      for (q = 0; q < i; q++) mo->Tu[(p * nf + i) * nf + q] = mo->Tu[(p * nf + q) * nf + i];
+  return SHW_OK;
+}
+
+/* The stub part of mouth mo (width mo->w, height mo->d, J1 set): sp for
+** the near modes and Ts (middle modes J1 < j <= J2 directly, beyond by
+** edge_stub_far, symmetric), before edge_reduce.  SHW_OK or SHW_ENOMEM. */
+static int edge_stub_part(esolver *e, edge_mouth *mo, double zneed, int far_scale)
+{
+  const double w = mo->w;
+  double row[EDGE_NF_MAX];
+  int nf = e->nf, J2, j, p, i, q;
+  J2 = edge_first(zneed, 0.5 * PI);
+  if (J2 < mo->J1 + 20) J2 = mo->J1 + 20;
+  J2 *= far_scale;
+  mo->sp = malloc(sizeof(double) * (mo->J1 + 1) * nf);
+  mo->Ts = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
+  if (!mo->sp || !mo->Ts) return SHW_ENOMEM;
+  for (j = 0; j <= mo->J1; j++) edge_stub_row(e, j, w, mo->sp + j * nf);
+  for (j = mo->J1 + 1; j <= J2; j++) {  /* the middle range, directly */
+    double al = j * PI / w, ip = 1.0 / (stub_norm(j, w) * al), ia2 = 1.0 / (al * al);
+    edge_stub_row(e, j, w, row);
+    for (p = 0; p < EDGE_P; p++, ip *= ia2)
+      for (i = 0; i < nf; i++)
+        for (q = i; q < nf; q++) mo->Ts[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+  }
+  edge_stub_far(e, mo, J2, EDGE_QMAX);
+  for (p = 0; p < EDGE_P; p++)
+    for (i = 0; i < nf; i++)
+      for (q = 0; q < i; q++) mo->Ts[(p * nf + i) * nf + q] = mo->Ts[(p * nf + q) * nf + i];
+  return SHW_OK;
+}
+
+/* One part of a mouth from keep (copied into *rows, *T) or built by `make`
+** (and kept).  Returns SHW_OK or SHW_ENOMEM. */
+static int edge_part(esolver *e, edge_mouth *mo, shw_keep *keep, int kind, const double *key, int nrow, double zneed,
+                     int far_scale)
+{
+  const keep_part *kp = keep_find(keep, kind, key);
+  size_t nt = (size_t)EDGE_P * e->nf * e->nf, nr = (size_t)nrow * e->nf;
+  double **rows = kind == KEEP_PLATE ? &mo->fp : &mo->sp, **T = kind == KEEP_PLATE ? &mo->Tu : &mo->Ts;
+  int rc;
+  if (kp) {
+    *rows = malloc(sizeof(double) * nr);
+    *T = malloc(sizeof(double) * nt);
+    if (!*rows || !*T) return SHW_ENOMEM;
+    memcpy(*rows, kp->rows, sizeof(double) * nr);
+    memcpy(*T, kp->T, sizeof(double) * nt);
+    return SHW_OK;
+  }
+  rc = kind == KEEP_PLATE ? edge_plate_part(e, mo, zneed, far_scale) : edge_stub_part(e, mo, zneed, far_scale);
+  if (rc == SHW_OK) keep_add(keep, kind, key, nrow, *rows, nr, *T, nt);
+  return rc;
+}
+
+/* A mouth's reduced parts: the plate half of edge_reduce (B and the
+** reduced fp, Tu: plate-only, the Gram matrix being the plate's) from keep
+** when it has them for this plate part, then the stub half; otherwise the
+** raw parts (edge_part) and the whole edge_reduce, its plate half kept.
+** Returns SHW_OK or SHW_ENOMEM. */
+static int edge_mouth_parts(esolver *e, edge_mouth *mo, shw_keep *keep, const double *kplate, const double *kstub,
+                            double zneed, int far_scale, char *err)
+{
+  const keep_part *kr = keep_find(keep, KEEP_REDUCED, kplate);
+  int nf = e->nf, nrow = 2 * e->G1 + 1;
+  if (kr) {
+    int nr = kr->nr;
+    mo->nr = nr;
+    mo->fp = malloc(sizeof(double) * (size_t)nrow * nr);
+    mo->Tu = malloc(sizeof(double) * (size_t)EDGE_P * nr * nr);
+    mo->B = malloc(sizeof(double) * (size_t)nf * nr);
+    if (!mo->fp || !mo->Tu || !mo->B) return SHW_ENOMEM;
+    memcpy(mo->fp, kr->rows, sizeof(double) * (size_t)nrow * nr);
+    memcpy(mo->Tu, kr->T, sizeof(double) * (size_t)EDGE_P * nr * nr);
+    memcpy(mo->B, kr->B, sizeof(double) * (size_t)nf * nr);
+    if (edge_part(e, mo, keep, KEEP_STUB, kstub, mo->J1 + 1, zneed, far_scale) != SHW_OK) return SHW_ENOMEM;
+    return edge_reduce_stub(e, mo, err);
+  }
+  if (edge_part(e, mo, keep, KEEP_PLATE, kplate, nrow, zneed, far_scale) != SHW_OK ||
+      edge_part(e, mo, keep, KEEP_STUB, kstub, mo->J1 + 1, zneed, far_scale) != SHW_OK || edge_reduce(e, mo, err) != SHW_OK)
+    return SHW_ENOMEM;
+  if (keep && keep->n < KEEP_MAX) {
+    keep_add(keep, KEEP_REDUCED, kplate, nrow, mo->fp, (size_t)nrow * mo->nr, mo->Tu, (size_t)EDGE_P * mo->nr * mo->nr);
+    if (keep->n > 0 && keep->p[keep->n - 1].kind == KEEP_REDUCED && !keep->p[keep->n - 1].B) {
+      keep_part *p = &keep->p[keep->n - 1];
+      if ((p->B = malloc(sizeof(double) * (size_t)nf * mo->nr)) != NULL) {
+        memcpy(p->B, mo->B, sizeof(double) * (size_t)nf * mo->nr);
+        p->nr = mo->nr;
+      } else {
+        p->kind = -1;                /* incomplete: never found */
+      }
+    }
+  }
+  return SHW_OK;
+}
+
 /* esolver_new: everything of the corner-exact formulation that does not
 ** depend on the frequency, for the cell c at k [1/m], na functions nu = 1/6
 ** and nb functions nu = 5/6 per mouth (1 <= na, 0 <= nb, na + nb <=
 ** EDGE_NF_MAX), and frequencies up to om_max [rad/s].  *out (out) is new.
 ** Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM.  esolver_build is the same with
-** the directly summed far ranges (G2, J2) stretched by far_scale. */
-static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_max, int far_scale, esolver **out,
-                         char *err)
+** the directly summed far ranges (G2, J2) stretched by far_scale, and the
+** pieces that keep (may be NULL) holds taken from it (and what it lacks
+** added to it). */
+static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_max, int far_scale, shw_keep *keep,
+                         esolver **out, char *err)
 {
   esolver *e;
   double W = om_max / sqrt(c->mu / c->rho), zneed;
-  int i, g, mi, nf = na + nb, nq = EDGE_QMAX;
+  int i, g, mi, nf = na + nb;
   if (na < 1 || nb < 0 || nf > EDGE_NF_MAX || na > EDGE_NMAX + 1 || nb > EDGE_NMAX + 1)
     return fail(err, SHW_EINPUT, "mouth functions: need 1 <= na, 0 <= nb, na + nb <= %d", EDGE_NF_MAX);
   e = calloc(1, sizeof *e);
@@ -2664,65 +2973,31 @@ static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_
   e->G1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / c->h, 2))) + fabs(k), 2.0 * PI / c->l);
   e->kg = malloc(sizeof(double) * (2 * e->G1 + 1));
   e->D = malloc(sizeof(double) * 4 * nf * nf);
-  if (!e->kg || !e->D) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+  if (!e->kg || !e->D || edge_hankel_table(e, keep) != SHW_OK) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
   for (mi = 0; mi < 2; mi++) {
     edge_mouth *mo = &e->m[mi];
-    double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up, th, dist, row[EDGE_NF_MAX];
-    int G2, J2, j, p, q, r;
+    double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up;
+    double kplate[KEEP_NKEY] = {0}, kstub[KEEP_NKEY] = {0};
     mo->on = stub_present(d, w);
     if (!mo->on) continue;
     mo->w = w; mo->d = d;
     mo->J1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / d, 2))), PI / w);
-    th = 2.0 * PI * w / c->l;
-    dist = fabs(th - 2.0 * PI * floor(th / (2.0 * PI) + 0.5));
-    G2 = edge_first(2.0 * zneed / w + fabs(k), 2.0 * PI / c->l);
-    if (dist >= 1e-9) G2 = G2 > edge_first(EDGE_LERCH_X / dist, 1.0) ? G2 : edge_first(EDGE_LERCH_X / dist, 1.0);
-    if (G2 < e->G1 + 10) G2 = e->G1 + 10;
-    J2 = edge_first(zneed, 0.5 * PI);
-    if (J2 < mo->J1 + 20) J2 = mo->J1 + 20;
-    G2 *= far_scale;                 /* > 1 only in the tests: the far sums must not move */
-    J2 *= far_scale;
-    mo->fp = malloc(sizeof(double) * (2 * e->G1 + 1) * nf);
-    mo->sp = malloc(sizeof(double) * (mo->J1 + 1) * nf);
-    mo->Tu = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
-    mo->Ts = calloc((size_t)EDGE_P * nf * nf, sizeof(double));
-    if (!mo->fp || !mo->sp || !mo->Tu || !mo->Ts) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
-    for (g = -e->G1; g <= e->G1; g++) edge_plate_row(e, e->kg[g + e->G1], w, mo->fp + (g + e->G1) * nf);
-    for (j = 0; j <= mo->J1; j++) edge_stub_row(e, j, w, mo->sp + j * nf);
-    /* the middle ranges, directly: G1 < |gamma| <= G2 and J1 < j <= J2 */
-    for (g = e->G1 + 1; g <= G2; g++)
-      for (r = -1; r <= 1; r += 2) {
-        double kk = k + 2.0 * PI * r * g / c->l, ak = fabs(kk), ip = 1.0 / (c->l * ak), ik2 = 1.0 / (ak * ak);
-        edge_plate_row(e, kk, w, row);
-        for (p = 0; p < EDGE_P; p++, ip *= ik2)
-          for (i = 0; i < nf; i++)
-            for (q = i; q < nf; q++) mo->Tu[(p * nf + i) * nf + q] += ip * row[i] * row[q];
-      }
-    for (j = mo->J1 + 1; j <= J2; j++) {
-      double al = j * PI / w, ip = 1.0 / (stub_norm(j, w) * al), ia2 = 1.0 / (al * al);
-      edge_stub_row(e, j, w, row);
-      for (p = 0; p < EDGE_P; p++, ip *= ia2)
-        for (i = 0; i < nf; i++)
-          for (q = i; q < nf; q++) mo->Ts[(p * nf + i) * nf + q] += ip * row[i] * row[q];
+    kplate[0] = c->l; kplate[1] = c->h; kplate[2] = k; kplate[3] = w; kplate[4] = W; kplate[5] = na; kplate[6] = nb;
+    kplate[7] = far_scale;
+    kstub[0] = w; kstub[1] = d; kstub[2] = W; kstub[3] = na; kstub[4] = nb; kstub[5] = far_scale;
+    if (edge_mouth_parts(e, mo, keep, kplate, kstub, zneed, far_scale, err) != SHW_OK) {
+      esolver_free(e);
+      return fail(err, SHW_ENOMEM, "out of memory");
     }
-    edge_plate_far(e, mo, G2, nq);
-    edge_stub_far(e, mo, J2, nq);
-    for (p = 0; p < EDGE_P; p++)  /* symmetric: fill the lower triangles */
-      for (i = 0; i < nf; i++)
-        for (q = 0; q < i; q++) {
-          mo->Tu[(p * nf + i) * nf + q] = mo->Tu[(p * nf + q) * nf + i];
-          mo->Ts[(p * nf + i) * nf + q] = mo->Ts[(p * nf + q) * nf + i];
-        }
-    if (edge_reduce(e, mo, err) != SHW_OK) { esolver_free(e); return SHW_ENOMEM; }
   }
   *out = e;
   return SHW_OK;
 }
 
-static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, esolver **out, char *err)
+static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, shw_keep *keep, esolver **out, char *err)
 {
-  return esolver_build(c, k, na, nb, om_max, 1, out, err);
+  return esolver_build(c, k, na, nb, om_max, 1, keep, out, err);
 }
 
 /* The plate strip's compliances of one order at z = k1^2: (P+Q)/2 into *pp,
@@ -2984,12 +3259,12 @@ static void edge_form_free(void *ctx) { esolver_free(ctx); }
 ** s->k) by the corner-exact one with o->nedge mouth functions of each
 ** family nu = 1/6 (half as many of nu = 5/6) up to o->fmax; otherwise
 ** leaves it.  SHW_OK, or esolver_new's error (s->f then unchanged). */
-static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, char *err)
+static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, shw_keep *keep, char *err)
 {
   esolver *e = NULL;
   int rc, na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT, nb = na / 2;
   if (o->basis != SHW_BASIS_EDGE) return SHW_OK;
-  if ((rc = esolver_new(c, s->k, na, nb, 2.0 * PI * o->fmax, &e, err)) != SHW_OK) return rc;
+  if ((rc = esolver_new(c, s->k, na, nb, 2.0 * PI * o->fmax, keep, &e, err)) != SHW_OK) return rc;
   s->f.ctx = e;
   s->f.count = edge_form_count;
   s->f.det = edge_form_det;
@@ -3132,7 +3407,7 @@ static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
 ** level before, an upper bound of the error of the newer level while the
 ** convergence is this fast.  Stops when every estimate is <= tol f. */
 static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double tol, shw_root **roots,
-                          int *nroots, shw_info *info, char *err)
+                          int *nroots, shw_info *info, shw_keep *keep, char *err)
 {
   shw_root *prev = NULL, *cur = NULL;
   int nprev = 0, ncur = 0, lev, i, rc = SHW_OK, evals = 0, done = 0;
@@ -3144,7 +3419,7 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
   for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
     shw_info in;
     oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
-    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, err)) != SHW_OK) goto out;
+    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, keep, err)) != SHW_OK) goto out;
     evals += in.nevals;
     if (lev > 0) {
       L.n = 0;
@@ -3195,8 +3470,9 @@ out:
 #define CONV_N_START 20.0
 #define CONV_N_GROWTH 1.25
 
-int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
-                        int *nroots, shw_info *info, char *err)
+/* shw_roots_converged with the pieces of keep (may be NULL). */
+static int roots_conv_keep(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
+                           int *nroots, shw_info *info, shw_keep *keep, char *err)
 {
   enum { MAXLEV = 64 };
   int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0, nfit = 0;
@@ -3208,7 +3484,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
   if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
-  if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
+  if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, keep, err);
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3271,6 +3547,19 @@ out:
   return rc;
 }
 
+int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
+                        int *nroots, shw_info *info, char *err)
+{
+  return roots_conv_keep(c, K, o, tol, nmax, roots, nroots, info, NULL, err);
+}
+
+int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, shw_keep *keep, shw_root **roots,
+                   int *nroots, char *err)
+{
+  if (tol > 0.0) return roots_conv_keep(c, K, o, tol, 400, roots, nroots, NULL, keep, err);
+  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, NULL, keep, err);
+}
+
 /* ---------------------------------------------------------------------- */
 /* Converged band gaps (issue 22)                                          */
 /* ---------------------------------------------------------------------- */
@@ -3282,20 +3571,23 @@ out:
 ** extremum the frequency moves as (dK)^2, so the K of a truncated model
 ** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
 ** the edge's error estimate is that of the converged root.  An extreme at
-** a grid point (a zone end: the bands are even there) keeps the grid's
-** converged value.
+** a zone end (K = 0 or +-1, grid points) is taken there: the bands are
+** even about it, so it is a stationary point, and it keeps the grid's
+** converged value (shw_gaps searches there too, and finds it there to
+** rounding, except for a band that turns back within one grid step of
+** the zone end -- which the grid would not resolve anyway).
 */
 
 /* The band-th root (1-based) of the converged roots at K (folded into
 ** [-1, 1] as in band_at), *f, with its error estimate *e. */
 static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double tol, int band, double *f, double *e,
-                        char *err)
+                        shw_keep *keep, char *err)
 {
   shw_root *r = NULL;
   int n, rc;
   if (K > 1.0) K = 2.0 - K;
   else if (K < -1.0) K = -2.0 - K;
-  if ((rc = shw_roots_converged(c, K, o, tol, 400, &r, &n, NULL, err)) != SHW_OK) return rc;
+  if ((rc = roots_conv_keep(c, K, o, tol, 400, &r, &n, NULL, keep, err)) != SHW_OK) return rc;
   if (band > n) { free(r); return fail(err, SHW_ENUMERIC, "band %d not found at K = %g when converged", band, K); }
   *f = r[band - 1].f;
   *e = r[band - 1].err;
@@ -3308,7 +3600,7 @@ static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double t
 ** refined as described above, into *f and its error estimate *e.  o: the
 ** options of the search (fmax with the margin of shw_gaps). */
 static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
-                     int band, int sgn, double *f, double *e, char *err)
+                     int band, int sgn, double *f, double *e, shw_keep *keep, char *err)
 {
   double dk = (kmax - kmin) / (kpts - 1.0), fs, ks, kj, fk = 0.0, ek = 0.0;
   int j, jb = 0, rc;
@@ -3317,18 +3609,20 @@ static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root 
   *f = R[jb][band - 1].f;
   *e = R[jb][band - 1].err;
   kj = kmin + jb * dk;
+  if (kj == 0.0 || fabs(kj) == 1.0) return SHW_OK;  /* a zone end: stationary (the bands are even there) */
   rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
-                     sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, err);
+                     sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, keep, err);
   if (rc != SHW_OK) return rc;
   if (fabs(ks - kj) <= 10.0 * BAND_EXT_KTOL || (fabs(kj) == 1.0 && fabs(fabs(ks) - 1.0) <= 10.0 * BAND_EXT_KTOL))
     return SHW_OK;                       /* the grid point itself (or its mirror): its converged value */
-  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, err)) != SHW_OK) return rc;
+  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, keep, err)) != SHW_OK) return rc;
   if (sgn * fk > sgn * *f) { *f = fk; *e = ek; }
   return SHW_OK;
 }
 
-int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
-                       shw_gap **gaps, int *ngaps, char *err)
+/* shw_gaps_converged with the pieces of keep (may be NULL). */
+static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                          shw_gap **gaps, int *ngaps, shw_keep *keep, char *err)
 {
   shw_opts oe;
   shw_root **r = NULL;
@@ -3343,7 +3637,7 @@ int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = shw_roots_converged(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, 400, &r[j], &n[j], NULL, err);
+    rc = roots_conv_keep(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, 400, &r[j], &n[j], NULL, keep, err);
     if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
   }
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
@@ -3353,8 +3647,8 @@ int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double
       if (r[j][i].f < fmini) fmini = r[j][i].f;
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, err)) != SHW_OK ||
-        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, err)) != SHW_OK)
+    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, keep, err)) != SHW_OK ||
+        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, keep, err)) != SHW_OK)
       break;
     if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
     if (ng == cap) {
@@ -3372,6 +3666,22 @@ int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double
   *gaps = G;
   *ngaps = ng;
   return SHW_OK;
+}
+
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                       shw_gap **gaps, int *ngaps, char *err)
+{
+  shw_keep *keep = shw_keep_new();
+  int rc = gaps_conv_keep(c, o, kmin, kmax, kpts, tol, gaps, ngaps, keep, err);
+  shw_keep_free(keep);
+  return rc;
+}
+
+int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol, shw_keep *keep,
+                  shw_gap **gaps, int *ngaps, char *err)
+{
+  if (tol > 0.0) return gaps_conv_keep(c, o, kmin, kmax, kpts, tol, gaps, ngaps, keep, err);
+  return gaps_keep(c, o, kmin, kmax, kpts, gaps, ngaps, keep, err);
 }
 
 /* ====================================================================== */
@@ -8349,7 +8659,8 @@ static int grid_size(double span, double step, double bias, double per, const ch
 ** measurements: roots --N 1000 (480 s) and one 1 m tall stub per frequency
 ** (45 s); the estimates are meant to be right within a factor of ~3. */
 #define COST_CELL_RATE 1.7e10    /* units n^3 / 3 of Bunch-Kaufman per second, n the order of H */
-#define COST_GRADED_RATE 1.2e10  /* units (M_a + M_b)^3 per step and frequency per second */
+#define COST_GRADED_RATE 6e10    /* units (M_a + M_b)^3 per step and frequency per second (recalibrated for
+                                    issue 20 on make bench's graded, pulse and cg runs: 5x the first value) */
 #define COST_EVALS_PER_ROOT 64.0 /* eigenvalue counts per root: bisection, then the polish */
 #define COST_PULSE_FACTOR 0.25   /* a pulse's frequencies cost less (PLS_EPS keeps fewer couplings): pulse --tmax 1, 43 min */
 
@@ -8369,6 +8680,8 @@ static int cost_gate(const cli *a, double secs, double bytes, const char *driver
                 driver, secs, what, tmax);
   if (!a->set[F_QUIET] && secs > COST_ANNOUNCE)
     fprintf(stderr, "shwave %s: %s: estimated %.0f s and %.0f MB\n", a->cmd, what, secs, bytes / 1e6);
+  if (getenv("SHWAVE_COST_REPORT"))  /* make bench and make test compare the estimate with the run */
+    fprintf(stderr, "shwave %s: cost: estimated %.4g s, %.4g MB (%s)\n", a->cmd, secs, bytes / 1e6, what);
   return SHW_OK;
 }
 
@@ -8402,6 +8715,88 @@ static double cost_scan(const shw_cell *c, const shw_opts *o, double nsolve)
   if (o->method != SHW_METHOD_SCAN) return 0.0;
   if (roots > SHW_MAXROOTS) roots = SHW_MAXROOTS;
   return nsolve * (o->fmax / df + 60 * roots) * 8.0 / 3.0 * m * m * m / COST_CELL_RATE;
+}
+
+/* ---- The cell commands' cost (issue 20 item 5): builds and counts -------
+** A root search at one k is a build (the corner-exact basis: its series,
+** cost_edge_build; the paper's: the overlaps, negligible) and eigenvalue
+** counts of a matrix of order n, each cost_eval(n): the factorisation
+** n^3/3 and the assembly (20 n^2 + 2000 units: what dominates at N = 3).
+** A full search spends COST_EVALS_PER_ROOT counts per root; --converge
+** raises the truncation level by level (cost_converged). */
+#define COST_EDGE_RATE 8e8       /* units of cost_edge_build per second */
+#define COST_GUIDED_EVALS 8.0    /* counts per root of a level warm-started from the last (converged_edge) */
+#define COST_REFINE 8.0          /* band solves of Brent's search for one gap edge (band_extremum), on average */
+
+static double cost_eval(double n) { return (n * n * n / 3 + 20 * n * n + 2000) / COST_CELL_RATE; }
+
+/* Seconds of one build of the corner-exact solver of cell c with na
+** functions nu = 1/6 (and na/2 of 5/6) up to fm [Hz]: the rows of its direct
+** sums (esolver_build's G1, G2, J1, J2), each a row of Bessel functions
+** and its rank-one terms, and the reduction. */
+static double cost_edge_build(const shw_cell *c, double fm, int na)
+{
+  double nf = na + na / 2, W = 2 * PI * fm / sqrt(c->mu / c->rho), zneed = fmax(25.0, 0.5 * (na + 1.0) * (na + 1.0) + 10);
+  double G1 = 1 + fmax(W / 0.2, sqrt(W * W + (18.5 / c->h) * (18.5 / c->h))) / (2 * PI / c->l), rows = 0;
+  int i;
+  for (i = 0; i < 2; i++) {
+    double d = i ? c->d_down : c->d_up, w = i ? c->w_down : c->w_up, th, dist, G2, J1, J2;
+    if (!(d > 0 && w > 0)) continue;
+    th = 2 * PI * w / c->l;
+    dist = fabs(th - 2 * PI * floor(th / (2 * PI) + 0.5));
+    G2 = fmax(fmax(2 * zneed / w / (2 * PI / c->l), dist > 1e-9 ? 300.0 / dist : 0.0), G1 + 10);
+    J1 = 1 + fmax(W / 0.2, sqrt(W * W + (18.5 / d) * (18.5 / d))) / (PI / w);
+    J2 = fmax(zneed / (0.5 * PI), J1 + 20);
+    rows += 2 * (fmin(G2, 4e5) - G1) + 2 * G1 + 1 + fmin(J2, 4e5) + 1;
+  }
+  return (rows * (40 * nf + 6 * nf * nf) + 300 * nf * nf * nf + 2e5) / COST_EDGE_RATE;
+}
+
+/* Seconds and bytes of one k point of cell c with options o: a root search
+** below fm [Hz] (all roots: nroot < 0; one band: nroot = its number), or with
+** tol > 0 the converged roots (cost_converged's levels). */
+static void cost_kpoint(const shw_cell *c, const shw_opts *o, double fm, double nroot, double tol, double *secs,
+                        double *bytes)
+{
+  double R = (nroot < 0 ? cost_cell_roots(c, fm) : nroot) + 1, s = 0;
+  if (R > SHW_MAXROOTS) R = 1;  /* refused after one count */
+  *bytes = 1e6;
+  if (o->basis == SHW_BASIS_EDGE) {
+    static const int lev[] = {6, 8, 12, 16, 24, 32};
+    int nl = tol <= 0 ? 1 : tol >= 1e-8 ? 2 : tol >= 1e-10 ? 3 : 6, j;
+    for (j = 0; j < nl; j++) {
+      int na = tol <= 0 ? (o->nedge > 0 ? o->nedge : 8) : lev[j];
+      double n = (cell_symmetric(c) ? 1.0 : 2.0) * (na + na / 2);
+      s += cost_edge_build(c, fm, na) + (j == 0 ? COST_EVALS_PER_ROOT : COST_GUIDED_EVALS) * R * cost_eval(n);
+    }
+  } else if (tol <= 0) {
+    double n = 2.0 * (2 * o->N + 1), m = n + 2.0 * ((o->Ns < 0 ? o->N : o->Ns) + 1);
+    s = COST_EVALS_PER_ROOT * R * cost_eval(n);
+    *bytes = 16.0 * m * m + 8.0 * n * n + 1e6;
+  } else {  /* the paper basis' levels N = 20 * 1.25^j up to about 100 (tol / 1e-7)^-0.13 (measured on Fig. 2(a)) */
+    double Nf = fmin(100.0 * pow(tol / 1e-7, -0.13), SHW_NMAX), N;
+    for (N = 20; N <= Nf; N *= 1.25) {
+      double n = 2.0 * (2 * N + 1), m = 2 * n;
+      s += 0.7 * COST_EVALS_PER_ROOT * R * cost_eval(n);
+      *bytes = fmax(*bytes, 16.0 * m * m + 8.0 * n * n + 1e6);
+    }
+  }
+  *secs = s;
+}
+
+/* Seconds and bytes of shw_gaps (tol <= 0) or shw_gaps_converged over kpts
+** points: the grid's k points, and Brent's search for each gap edge (about
+** one gap above every second band below fmax). */
+static void cost_gaps(const shw_cell *c, const shw_opts *o, double kpts, double tol, double *secs, double *bytes)
+{
+  double fs = GAPS_FMAX_MARGIN * o->fmax, s1, b1, s2, b2, edges = cost_cell_roots(c, o->fmax);
+  shw_opts ob = *o;
+  if (edges > SHW_MAXROOTS) edges = 0;
+  cost_kpoint(c, o, fs, -1, tol, &s1, &b1);
+  if (tol > 0 && ob.basis == SHW_BASIS_EDGE) ob.nedge = 8;
+  cost_kpoint(c, &ob, fs, 0.5 * cost_cell_roots(c, fs), 0, &s2, &b2);  /* one band's search: half the roots */
+  *secs = kpts * s1 + edges * (COST_REFINE * s2 + (tol > 0 ? s1 : 0));
+  *bytes = fmax(b1, b2) + kpts * cost_cell_roots(c, fs) * sizeof(shw_root);
 }
 
 /* Seconds and bytes of nf frequencies of plate p with --M0 (0: 16; the
@@ -8515,10 +8910,16 @@ static int cmd_roots(const cli *a, char *err)
       return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
     if (a->set[F_NLIMIT] && o.basis == SHW_BASIS_EDGE)
       return fail(err, SHW_EINPUT, "--nlimit is the paper basis' N limit: it goes with --basis paper");
-    if (a->set[F_NLIMIT]) {  /* the default (400) is cheap; a larger one is bounded by its last level */
-      double secs, bytes;
-      cost_cell(&c, (int)a->v[F_NLIMIT], -1, o.fmax, -1, 1, &secs, &bytes);
-      if ((rc = cost_gate(a, secs, bytes, "--nlimit", "the last level of --converge (at most)", err)) != SHW_OK) return rc;
+    {  /* the levels that tol needs (estimated), at most up to --nlimit's */
+      double secs, bytes, tol = a->set[F_TOL] ? a->v[F_TOL] : 1e-7;
+      cost_kpoint(&c, &o, 1.05 * o.fmax, -1, tol, &secs, &bytes);
+      if (a->set[F_NLIMIT]) {
+        double s1, b1;
+        cost_cell(&c, (int)a->v[F_NLIMIT], -1, o.fmax, -1, 1, &s1, &b1);
+        secs = fmin(secs, 3 * s1);
+        bytes = fmin(bytes, b1);
+      }
+      if ((rc = cost_gate(a, secs, bytes, a->set[F_TOL] ? "--tol" : "--converge", "the levels of --converge", err)) != SHW_OK) return rc;
     }
     rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
                              a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
@@ -8527,9 +8928,10 @@ static int cmd_roots(const cli *a, char *err)
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
     {
       double secs, bytes;
-      cost_cell(&c, o.N, o.Ns, o.fmax, -1, 1, &secs, &bytes);
+      cost_kpoint(&c, &o, o.fmax, -1, 0, &secs, &bytes);
       secs += cost_scan(&c, &o, 1);
-      if ((rc = cost_gate(a, secs, bytes, o.method == SHW_METHOD_SCAN ? "--df" : "--N", "the root search", err)) != SHW_OK)
+      if ((rc = cost_gate(a, secs, bytes, o.method == SHW_METHOD_SCAN ? "--df" : o.basis == SHW_BASIS_EDGE ? "--fmax" : "--N",
+                          "the root search", err)) != SHW_OK)
         return rc;
     }
     rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
@@ -8775,7 +9177,7 @@ static void bands_svg_lines(svg *g, int np, int kpts, double kmin, double kmax, 
 ** each parity across k, S circles and A triangles, gaps shaded; the
 ** --overlay points (e.g. a finite-element solution) as black crosses. */
 static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpts, double kmin, double kmax,
-                     shw_root **r, const int *n, char *err)
+                     shw_root **r, const int *n, shw_keep *keep, char *err)
 {
   outfile of;
   svg g;
@@ -8791,7 +9193,7 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
     free(x); free(y); free(ok);
     return rc;
   }
-  rc = shw_gaps(c, o, kmin, kmax, kpts, &G, &ng, err);
+  rc = shw_gaps_kept(c, o, kmin, kmax, kpts, 0.0, keep, &G, &ng, err);
   if (rc == SHW_OK) rc = out_open(&of, a->s[F_SVG], "--svg", err);
   if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f); return rc; }
   {
@@ -8829,6 +9231,7 @@ static int cmd_bands(const cli *a, char *err)
 {
   shw_cell c;
   shw_opts o;
+  shw_keep *keep;
   shw_root **r;
   int *n, kpts, j, i, rc;
   double kmin, kmax;
@@ -8838,7 +9241,16 @@ static int cmd_bands(const cli *a, char *err)
   if (a->set[F_OVERLAY] && !a->set[F_SVG]) return fail(err, SHW_EINPUT, "--overlay needs --svg (it adds points to the picture)");
   {
     double secs, bytes;
-    cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts * (a->set[F_SVG] ? 2.0 : 1.0), &secs, &bytes);
+    double tol = a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0, s1, b1;
+    cost_kpoint(&c, &o, a->set[F_CONVERGE] ? 1.05 * o.fmax : o.fmax, -1, tol, &secs, &bytes);
+    secs *= kpts;
+    bytes += kpts * (cost_cell_roots(&c, o.fmax) + 1) * 64.0;  /* the roots, and the CSV's lines */
+    if (a->set[F_SVG]) {
+      shw_opts og = o;
+      if (a->set[F_CONVERGE] && og.basis == SHW_BASIS_EDGE) og.nedge = 8;
+      cost_gaps(&c, &og, kpts, 0, &s1, &b1);
+      secs += s1;
+    }
     secs += cost_scan(&c, &o, kpts);
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band structure", err)) != SHW_OK) return rc;
   }
@@ -8856,11 +9268,11 @@ static int cmd_bands(const cli *a, char *err)
     return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
   }
   if (a->set[F_TOL] && !a->set[F_CONVERGE]) { free(r); free(n); return fail(err, SHW_EINPUT, "--tol needs --converge"); }
+  keep = shw_keep_new();  /* what the k points (and the picture's gaps) share; NULL: the same numbers, slower */
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
     double K = kmin + (kmax - kmin) * j / (kpts - 1.0);
-    if (a->set[F_CONVERGE])  /* every root to tol, with its error estimate */
-      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, 400, &r[j], &n[j], NULL, err);
-    else rc = shw_roots(&c, K, &o, &r[j], &n[j], NULL, err);
+    /* --converge: every root to tol, with its error estimate */
+    rc = shw_roots_kept(&c, K, &o, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0, keep, &r[j], &n[j], err);
     progress(a, "bands", j + 1, kpts);
   }
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
@@ -8873,9 +9285,10 @@ static int cmd_bands(const cli *a, char *err)
       }
     rc = out_close(&of, "--out", err);
   }
-  if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &c, &o, kpts, kmin, kmax, r, n, err);
+  if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &c, &o, kpts, kmin, kmax, r, n, keep, err);
   for (j = 0; j < kpts; j++) free(r[j]);
   free(r); free(n);
+  shw_keep_free(keep);
   return rc;
 }
 
@@ -8892,12 +9305,12 @@ static int cmd_gaps(const cli *a, char *err)
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   {
     double secs, bytes;
-    cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts, &secs, &bytes);
+    cost_gaps(&c, &o, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0, &secs, &bytes);
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
   if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
   if (a->set[F_CONVERGE]) rc = shw_gaps_converged(&c, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G, &ng, err);
-  else rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err);
+  else rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err);  /* each keeps what its k points share */
   if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
   if (!a->set[F_HUMAN])
@@ -9008,8 +9421,10 @@ static int sweep_cost_ok(const cli *a, const shw_cell *c, const shw_opts *o, con
   for (i = 0; i < 2; i++) {  /* the larger cell of the two ends */
     ct = *c;
     set_param(&ct, s->p, i ? s->B : s->A);
-    cost_cell(&ct, o->N, o->Ns, o->fmax, -1, (double)s->npi * kpts, &s1, &b1);
-    secs = fmax(secs, s1);
+    cost_gaps(&ct, o, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0, &s1, &b1);
+    s1 *= s->npi;
+    b1 += s->npi * 8.0 * 64;  /* the gaps kept for the CSV and SVG */
+    secs += 0.5 * s1;          /* the mean of the two ends (the roots grow with the cell's area) */
     bytes = fmax(bytes, b1);
   }
   return cost_gate(a, secs, bytes, "--steps", "the sweep", err);
@@ -9052,6 +9467,7 @@ static int cmd_sweep(const cli *a, char *err)
 {
   shw_cell c, ct;
   shw_opts o;
+  shw_keep *keep = NULL;
   sweep_plan s;
   int kpts, j, rc, i;
   double kmin, kmax, *pv = NULL;
@@ -9067,14 +9483,15 @@ static int cmd_sweep(const cli *a, char *err)
   G = calloc(s.npi, sizeof *G);
   ng = calloc(s.npi, sizeof *ng);
   pv = calloc(s.npi, sizeof *pv);
+  keep = shw_keep_new();
   if (!G || !ng || !pv) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   for (j = s.j0; j < s.j1 && rc == SHW_OK; j++) {
     ct = c;
     pv[j - s.j0] = s.S > 1 ? s.A + (s.B - s.A) * j / (s.S - 1.0) : s.A;
     set_param(&ct, s.p, pv[j - s.j0]);
-    if (a->set[F_CONVERGE])
-      rc = shw_gaps_converged(&ct, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G[j - s.j0], &ng[j - s.j0], err);
-    else rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
+    /* one keep for every value: what does not depend on the swept dimension is built once */
+    rc = shw_gaps_kept(&ct, &o, kmin, kmax, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0, keep,
+                       &G[j - s.j0], &ng[j - s.j0], err);
     progress(a, "sweep", j - s.j0 + 1, s.npi);
   }
   if (rc != SHW_OK) goto done;
@@ -9091,6 +9508,7 @@ static int cmd_sweep(const cli *a, char *err)
 done:
   for (j = 0; G && j < s.npi; j++) free(G[j]);
   free(G); free(ng); free(pv);
+  shw_keep_free(keep);
   return rc;
 }
 
@@ -9201,8 +9619,15 @@ static int cmd_mode(const cli *a, char *err)
   if ((rc = grid_size(gr.top - gr.bot, c.l / (gr.n2 - 1), 0.5, gr.n2, "--res",
                       "the mode's grid (the cell's height at the step l / (res - 1))", &gr.n1, err)) != SHW_OK)
     return rc;
-  cost_cell(&c, o.N, o.Ns, o.fmax, band, 1, &secs, &bytes);
-  if ((rc = cost_gate(a, secs, bytes, "--band", "the search for the band", err)) != SHW_OK) return rc;
+  cost_kpoint(&c, &o, o.fmax, band, 0, &secs, &bytes);
+  {  /* the field on the grid: each point sums the plate's and the stubs' terms; the files hold every point */
+    double pts = (double)gr.n1 * gr.n2, terms = o.basis == SHW_BASIS_EDGE ? 2.0 * EDGE_MODE_ORDERS + EDGE_MODE_STUB
+                                                                      : 2.0 * (2 * o.N + 1) + (o.N + 1);
+    double per = (a->set[F_CSV] ? 1 : 0) + (a->set[F_VTK] ? 1 : 0) + (a->set[F_SVG] ? 1 : 0);
+    secs += pts * per * terms * 60.0 / COST_CELL_RATE * 10.0;
+    bytes += pts * (a->set[F_VTK] ? 48.0 : 0) + pts * 16.0;  /* the VTK's points, cells and values kept; one row */
+  }
+  if ((rc = cost_gate(a, secs, bytes, a->set[F_RES] ? "--res" : "--band", "the mode and its grid", err)) != SHW_OK) return rc;
   if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
     if (rc == SHW_EINPUT) {  /* name the flag */
       char tmp[SHW_ERRLEN];
@@ -10225,6 +10650,19 @@ static int cbands_plate_svg(const cli *a, double eta, int ns, const double *xs, 
 
 /* cbands --case / --stubs: Im k(f, x2) of the least evanescent symmetric
 ** wave of every stub's own cell (CSV x_m,f_Hz,im_k_per_m; SVG heat map). */
+/* Seconds and bytes of the complex bands of cell c (truncation M0 modes of
+** the bare plate, 0: CB_M0) at nf frequencies: per frequency the
+** eigenproblem of order 2 M0 (~40 (2 M0)^3 units: the Schur form) and the
+** cell's steps, (M0 + M)^3, M the modes of its tallest cross-section;
+** calibrated (0.3 (M0 + M)^3, x9) on make bench's cbands runs. */
+static void cost_cbands(const shw_cell *c, int M0, double nf, double *secs, double *bytes)
+{
+  double m0 = M0 ? M0 : CB_M0, H = 2 * c->h + (c->w_up > 0 ? c->d_up : 0) + (c->w_down > 0 ? c->d_down : 0);
+  double M = m0 * H / (2 * c->h), n = 2 * m0;
+  *secs = nf * (40.0 * n * n * n + 0.3 * (m0 + M) * (m0 + M) * (m0 + M)) / COST_GRADED_RATE * 9.0;
+  *bytes = 16.0 * (12 * n * n + 4 * (m0 + M) * (m0 + M)) + 1e6;
+}
+
 static int cbands_plate(const cli *a, int M0, double eta, char *err)
 {
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
@@ -10241,6 +10679,18 @@ static int cbands_plate(const cli *a, int M0, double eta, char *err)
   imk = malloc(sizeof(double) * (size_t)ns * nf);
   if (!idx || !xs || !imk) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   stub_order(&p, idx);
+  {  /* every local cell's bands, under the gate */
+    double secs = 0, bytes = 0, s1, b1;
+    for (i = 0; i < ns; i++) {
+      shw_cell c;
+      if (shw_stub_cell(&p, idx[i], &c, NULL) != SHW_OK) continue;
+      cost_cbands(&c, M0, nf, &s1, &b1);
+      secs += s1;
+      bytes = fmax(bytes, b1);
+    }
+    if ((rc = cost_gate(a, secs, bytes + (double)ns * nf * 40, a->set[F_M0] ? "--M0" : "--df", "the local cells' complex bands", err)) != SHW_OK)
+      goto done;
+  }
   for (i = 0; i < ns; i++) {
     shw_cell c;
     xs[i] = p.stubs[idx[i]].x;
@@ -10318,6 +10768,15 @@ static int cmd_cbands(const cli *a, char *err)
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if (nw > (M0 ? M0 : CB_M0)) return fail(err, SHW_EINPUT, "--modes: %d is more than the %d plate modes of the truncation (--M0 %d)", nw, M0 ? M0 : CB_M0, (M0 ? M0 : CB_M0) / 2);
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) return rc;
+  {
+    double secs, bytes;
+    cost_cbands(&c, M0, nf, &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes + (double)nf * nw * sizeof(shw_bloch), a->set[F_M0] ? "--M0" : "--df",
+                        "the complex bands", err)) != SHW_OK) {
+      free(f);
+      return rc;
+    }
+  }
   w = malloc(sizeof(shw_bloch) * (size_t)nf * nw);
   if (!w) { free(f); return fail(err, SHW_ENOMEM, "out of memory"); }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave cbands: %d frequencies, %d waves each\n", nf, nw);
@@ -10515,7 +10974,7 @@ static int design_cost(const cli *a, const shw_design_opts *o, int n, char *err)
     se[j].w_up = se[j].w_down = o->grade == 'd' ? o->fixed : gj;
   }
   pe.h = o->h; pe.mu = o->mu; pe.rho = o->rho; pe.nstubs = o->nstubs; pe.stubs = se;
-  cost_plate(&pe, o->M0, n * dsg_simulations(o->maxit), &secs, &bytes);
+  cost_plate(&pe, o->M0, 0.4 * n * dsg_simulations(o->maxit), &secs, &bytes);  /* the polish stops early: ~0.4 of the bound */
   free(se);
   return cost_gate(a, secs, bytes, "--n-stubs", "the design's simulations", err);
 }
@@ -10601,6 +11060,18 @@ static int cmd_convergence(const cli *a, char *err)
   if (!a->set[F_FMAX]) o.fmax = 2e6;
   o.basis = SHW_BASIS_EDGE;
   o.nedge = 24;
+  {  /* the band's search at every truncation of both bases, and the reference */
+    double secs = 0, bytes = 0, s1, b1;
+    for (i = 0; i <= NT; i++) {
+      shw_opts oi = o;
+      if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; }
+      else if (i < NT) oi.nedge = i - NP + 1;
+      cost_kpoint(&c, &oi, o.fmax, band, 0, &s1, &b1);
+      secs += s1;
+      bytes = fmax(bytes, b1);
+    }
+    if ((rc = cost_gate(a, secs, bytes, a->set[F_BAND] ? "--band" : "--fmax", "the convergence study", err)) != SHW_OK) return rc;
+  }
   if ((rc = shw_band_freq(&c, K, &o, band, &fref, NULL, err)) != SHW_OK) return rc;
   for (i = 0; i < NT && rc == SHW_OK; i++) {
     shw_opts oi = o;

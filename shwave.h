@@ -290,6 +290,27 @@ typedef struct shw_gap {
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
              int kpts, shw_gap **gaps, int *ngaps, char *err);
 
+/* A store of what the corner-exact solvers of one cell or of a family of
+** cells share (issue 22): the functions' Hankel products (per level), each
+** mouth's plate part (per l, h, k, width: not the stub height) and stub
+** part (per width and height: not k).  Passed to the _kept calls below,
+** it makes repeated calls cheaper and changes no number; it keeps at most
+** 4096 pieces (the first ones) and grows to about 16 kB a piece.  One
+** store per thread.  shw_keep_new returns NULL when out of memory (the
+** calls then work without it). */
+typedef struct shw_keep shw_keep;
+shw_keep *shw_keep_new(void);
+void shw_keep_free(shw_keep *keep);
+
+/* shw_roots_kept: shw_roots (tol <= 0) or shw_roots_converged (tol > 0,
+** nmax 400) with keep; shw_gaps_kept: shw_gaps (tol <= 0) or
+** shw_gaps_converged (tol > 0) with keep.  A sweep over a cell dimension
+** passes the same keep for every value. */
+int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, shw_keep *keep,
+                   shw_root **roots, int *nroots, char *err);
+int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                  shw_keep *keep, shw_gap **gaps, int *ngaps, char *err);
+
 /* shw_gaps_converged: shw_gaps with converged edges (issue 22): every root
 ** of the kpts grid by shw_roots_converged (o->basis, to tol), the gaps
 ** from the bands' extremes over it, each extreme refined by shw_gaps'

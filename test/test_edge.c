@@ -193,7 +193,7 @@ static void test_edge_consistency(void)
     if (shw_roots(&cu, 0.2, &o, &r, &n1, NULL, err) == SHW_OK && solver_init(&s1, &cu, 0.2, &o, err) == SHW_OK) {
       esolver *e4;
       s4 = s1;
-      if (esolver_build(&cu, s1.k, 8, 4, 2 * PI * o.fmax, 4, &e4, err) != SHW_OK) ok = 0;
+      if (esolver_build(&cu, s1.k, 8, 4, 2 * PI * o.fmax, 4, NULL, &e4, err) != SHW_OK) ok = 0;
       else {
         s4.f.ctx = e4;  /* s1's corner-exact formulation (Part 10) on the far sums of e4 */
         for (i = 0; i < n1; i++) {  /* the root of s4 in a 1e-9 bracket around each root of s1 */
