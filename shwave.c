@@ -67,6 +67,22 @@
 
 #define PI 3.14159265358979323846
 
+/* The program's count of the work done (issue 20 item 5): the cost model's
+** units of every build and eigenvalue count the run made, in nominal
+** seconds, compared with the up-front estimate by make test (through
+** SHWAVE_COST_REPORT).  The program is single-threaded; the library (built
+** with SHW_NO_MAIN) counts nothing. */
+#define WORK_CELL_RATE 1.7e10   /* = COST_CELL_RATE of Part 18 */
+#define WORK_EDGE_RATE 8e8      /* = COST_EDGE_RATE of Part 18 */
+#ifndef SHW_NO_MAIN
+static double work_done;
+#define WORK_ADD(x) (work_done += (x))
+#else
+#define WORK_ADD(x) ((void)0)
+#endif
+/* Nominal seconds of one eigenvalue count of order n (factorisation and assembly). */
+static double work_eval(double n) { return (n * n * n / 3 + 20 * n * n + 8000) / WORK_CELL_RATE; }
+
 /* The largest truncation accepted: the whole problem is then a dense
 ** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
 #define SHW_NMAX 1000
@@ -438,6 +454,8 @@ typedef struct solver {
   int *piv;
   long nevals;       /* determinant and count evaluations */
   formulation f;     /* what Part 6 finds the roots of: the paper's (Parts 4-5) or another */
+  double worder;     /* the order of its counts' matrices, for the work count (0: the paper's 2 ng) */
+  double wextra;     /* and each count's assembly beyond work_eval [s] */
 } solver;
 
 /* The paper's formulation (Parts 4-5 and 8b). */
@@ -447,6 +465,7 @@ static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, 
 
 static void solver_free(solver *s)
 {
+  WORK_ADD(s->nevals * (work_eval(s->worder > 0 ? s->worder : 2.0 * s->ng) + s->wextra));
   free(s->k2); free(s->Mu); free(s->Md); free(s->mu_r); free(s->md_r); free(s->X); free(s->H);
   free(s->A); free(s->piv);
   if (s->f.free) s->f.free(s->f.ctx);
@@ -2843,6 +2862,7 @@ static int edge_plate_part(esolver *e, edge_mouth *mo, double zneed, int far_sca
           for (q = i; q < nf; q++) mo->Tu[(p * nf + i) * nf + q] += ip * row[i] * row[q];
     }
   edge_plate_far(e, mo, G2, EDGE_QMAX);
+  WORK_ADD((2.0 * G2 + 1) * (40.0 * nf + 6.0 * nf * nf) / WORK_EDGE_RATE);
   for (p = 0; p < EDGE_P; p++)  /* symmetric: fill the lower triangle */
     for (i = 0; i < nf; i++)
       for (q = 0; q < i; q++) mo->Tu[(p * nf + i) * nf + q] = mo->Tu[(p * nf + q) * nf + i];
@@ -2872,6 +2892,7 @@ static int edge_stub_part(esolver *e, edge_mouth *mo, double zneed, int far_scal
         for (q = i; q < nf; q++) mo->Ts[(p * nf + i) * nf + q] += ip * row[i] * row[q];
   }
   edge_stub_far(e, mo, J2, EDGE_QMAX);
+  WORK_ADD((J2 + 1.0) * (40.0 * nf + 6.0 * nf * nf) / WORK_EDGE_RATE);
   for (p = 0; p < EDGE_P; p++)
     for (i = 0; i < nf; i++)
       for (q = 0; q < i; q++) mo->Ts[(p * nf + i) * nf + q] = mo->Ts[(p * nf + q) * nf + i];
@@ -2975,6 +2996,7 @@ static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_
   e->D = malloc(sizeof(double) * 4 * nf * nf);
   if (!e->kg || !e->D || edge_hankel_table(e, keep) != SHW_OK) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
+  WORK_ADD((300.0 * nf * nf * nf + 2e5) / WORK_EDGE_RATE);
   for (mi = 0; mi < 2; mi++) {
     edge_mouth *mo = &e->m[mi];
     double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up;
@@ -3271,6 +3293,14 @@ static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, 
   s->f.det_free = NULL;
   s->f.mode = edge_form_mode;
   s->f.free = edge_form_free;
+  {  /* the work count: the order of D and, per count, the assembly of its near rows */
+    int i, nf = na + nb;
+    double near = 0;
+    for (i = 0; i < 2; i++)
+      if (e->m[i].on) near += 2 * e->G1 + 1 + e->m[i].J1;
+    s->worder = (s->sym ? 1.0 : 2.0) * nf;
+    s->wextra = 2.0 * near * nf * nf / WORK_CELL_RATE;
+  }
   return SHW_OK;
 }
 
@@ -8658,10 +8688,10 @@ static int grid_size(double span, double step, double bias, double per, const ch
 /* Nominal rates of one core (2026 x86-64, -O2), calibrated on the issue's
 ** measurements: roots --N 1000 (480 s) and one 1 m tall stub per frequency
 ** (45 s); the estimates are meant to be right within a factor of ~3. */
-#define COST_CELL_RATE 1.7e10    /* units n^3 / 3 of Bunch-Kaufman per second, n the order of H */
+#define COST_CELL_RATE WORK_CELL_RATE /* units n^3 / 3 of Bunch-Kaufman per second, n the order of H (Part 1) */
 #define COST_GRADED_RATE 6e10    /* units (M_a + M_b)^3 per step and frequency per second (recalibrated for
                                     issue 20 on make bench's graded, pulse and cg runs: 5x the first value) */
-#define COST_EVALS_PER_ROOT 64.0 /* eigenvalue counts per root: bisection, then the polish */
+#define COST_EVALS_PER_ROOT 24.0 /* eigenvalue counts per root: bisection, then the polish (measured: 15-20) */
 #define COST_PULSE_FACTOR 0.25   /* a pulse's frequencies cost less (PLS_EPS keeps fewer couplings): pulse --tmax 1, 43 min */
 
 /* Refuses (SHW_EINPUT, naming `driver`, the estimate and the limit flag)
@@ -8724,17 +8754,18 @@ static double cost_scan(const shw_cell *c, const shw_opts *o, double nsolve)
 ** n^3/3 and the assembly (20 n^2 + 2000 units: what dominates at N = 3).
 ** A full search spends COST_EVALS_PER_ROOT counts per root; --converge
 ** raises the truncation level by level (cost_converged). */
-#define COST_EDGE_RATE 8e8       /* units of cost_edge_build per second */
+#define COST_EDGE_RATE WORK_EDGE_RATE /* units of cost_edge_build per second (Part 1's work count) */
 #define COST_GUIDED_EVALS 8.0    /* counts per root of a level warm-started from the last (converged_edge) */
 #define COST_REFINE 8.0          /* band solves of Brent's search for one gap edge (band_extremum), on average */
 
-static double cost_eval(double n) { return (n * n * n / 3 + 20 * n * n + 2000) / COST_CELL_RATE; }
+static double cost_eval(double n) { return work_eval(n); }
 
 /* Seconds of one build of the corner-exact solver of cell c with na
 ** functions nu = 1/6 (and na/2 of 5/6) up to fm [Hz]: the rows of its direct
 ** sums (esolver_build's G1, G2, J1, J2), each a row of Bessel functions
-** and its rank-one terms, and the reduction. */
-static double cost_edge_build(const shw_cell *c, double fm, int na)
+** and its rank-one terms, and the reduction.  *near (in/out) gains the
+** rows that every count assembles (the near orders and modes). */
+static double cost_edge_build(const shw_cell *c, double fm, int na, double *near)
 {
   double nf = na + na / 2, W = 2 * PI * fm / sqrt(c->mu / c->rho), zneed = fmax(25.0, 0.5 * (na + 1.0) * (na + 1.0) + 10);
   double G1 = 1 + fmax(W / 0.2, sqrt(W * W + (18.5 / c->h) * (18.5 / c->h))) / (2 * PI / c->l), rows = 0;
@@ -8748,6 +8779,7 @@ static double cost_edge_build(const shw_cell *c, double fm, int na)
     J1 = 1 + fmax(W / 0.2, sqrt(W * W + (18.5 / d) * (18.5 / d))) / (PI / w);
     J2 = fmax(zneed / (0.5 * PI), J1 + 20);
     rows += 2 * (fmin(G2, 4e5) - G1) + 2 * G1 + 1 + fmin(J2, 4e5) + 1;
+    *near += 2 * G1 + 1 + fmin(J1, 4e5);
   }
   return (rows * (40 * nf + 6 * nf * nf) + 300 * nf * nf * nf + 2e5) / COST_EDGE_RATE;
 }
@@ -8759,15 +8791,16 @@ static void cost_kpoint(const shw_cell *c, const shw_opts *o, double fm, double 
                         double *bytes)
 {
   double R = (nroot < 0 ? cost_cell_roots(c, fm) : nroot) + 1, s = 0;
-  if (R > SHW_MAXROOTS) R = 1;  /* refused after one count */
+  if (R > SHW_MAXROOTS) R = SHW_MAXROOTS;  /* Weyl's estimate may be high: at most what is searched before a refusal */
   *bytes = 1e6;
   if (o->basis == SHW_BASIS_EDGE) {
     static const int lev[] = {6, 8, 12, 16, 24, 32};
     int nl = tol <= 0 ? 1 : tol >= 1e-8 ? 2 : tol >= 1e-10 ? 3 : 6, j;
     for (j = 0; j < nl; j++) {
       int na = tol <= 0 ? (o->nedge > 0 ? o->nedge : 8) : lev[j];
-      double n = (cell_symmetric(c) ? 1.0 : 2.0) * (na + na / 2);
-      s += cost_edge_build(c, fm, na) + (j == 0 ? COST_EVALS_PER_ROOT : COST_GUIDED_EVALS) * R * cost_eval(n);
+      double n = (cell_symmetric(c) ? 1.0 : 2.0) * (na + na / 2), near = 0, b = cost_edge_build(c, fm, na, &near);
+      double ev = cost_eval(n) + 2.0 * near * (na + na / 2) * (na + na / 2) / COST_CELL_RATE;  /* + the assembly */
+      s += b + (j == 0 ? COST_EVALS_PER_ROOT : COST_GUIDED_EVALS) * R * ev;
     }
   } else if (tol <= 0) {
     double n = 2.0 * (2 * o->N + 1), m = n + 2.0 * ((o->Ns < 0 ? o->N : o->Ns) + 1);
@@ -8777,7 +8810,7 @@ static void cost_kpoint(const shw_cell *c, const shw_opts *o, double fm, double 
     double Nf = fmin(100.0 * pow(tol / 1e-7, -0.13), SHW_NMAX), N;
     for (N = 20; N <= Nf; N *= 1.25) {
       double n = 2.0 * (2 * N + 1), m = 2 * n;
-      s += 0.7 * COST_EVALS_PER_ROOT * R * cost_eval(n);
+      s += 1.4 * COST_EVALS_PER_ROOT * R * cost_eval(n);  /* the levels search wider brackets (measured) */
       *bytes = fmax(*bytes, 16.0 * m * m + 8.0 * n * n + 1e6);
     }
   }
@@ -8998,8 +9031,9 @@ static int table_cost_ok(const cli *a, const shw_cell *c, const shw_opts *o, con
   int j;
   for (j = 0; j < ncol; j++) {
     shw_opts oj = *o;
-    oj.N = Ncol[j];
-    cost_cell(c, Ncol[j], a->set[F_NS] ? o->Ns : -1, o->fmax, -1, 1, &s1, &b1);
+    if (o->basis == SHW_BASIS_EDGE) oj.nedge = Ncol[j];
+    else { oj.N = Ncol[j]; oj.Ns = a->set[F_NS] ? o->Ns : -1; }
+    cost_kpoint(c, &oj, o->fmax, -1, 0, &s1, &b1);
     secs += s1 + cost_scan(c, &oj, 1);
     bytes = fmax(bytes, b1);
   }
@@ -11219,6 +11253,8 @@ int main(int argc, char **argv)
   rc = parse_args(&a, argc, argv, err);
   if (rc == SHW_OK) rc = outputs_reserve(&a, err);
   if (rc == SHW_OK) rc = CMDS[ic].run(&a, err);
+  if (rc == SHW_OK && getenv("SHWAVE_COST_REPORT"))  /* the work the run did, beside cost_gate's estimate */
+    fprintf(stderr, "shwave %s: cost: counted %.4g s\n", a.cmd, work_done);
   if (rc == SHW_OK) rc = outputs_commit(1, err);
   else (void)outputs_commit(0, NULL);
   if (rc != SHW_OK) {

@@ -148,8 +148,98 @@ static void test_perf_band_extremum(void)
         smooth, kink, nk, ne, nin, ng, rc == SHW_OK ? "" : err);
 }
 
+/* The cost model (issue 20 item 5): the program's up-front estimate
+** against the work it then counts (the same units: nominal seconds of its
+** builds and eigenvalue counts, a deterministic count, not a clock) within
+** 3x both ways, on cell commands of every kind: full searches in both
+** bases, converged roots in both, band gaps, converged gaps, a sweep, the
+** table and the convergence study.  (The clock is compared in make bench.) */
+static void test_perf_cost_model(void)
+{
+  static const char *cmds[] = {
+    "bands --kpts 51 --N 3 --d 0.002 --w 0.002 --quiet",
+    "roots --k 0.5 --N 40 --quiet",
+    "roots --k 1 --converge --tol 1e-9 --d 0.012 --w 0.009 --quiet",
+    "roots --k 1 --converge --basis paper --tol 1e-5 --quiet",
+    "gaps --kpts 51 --basis edge --quiet",
+    "gaps --kpts 51 --quiet",
+    "gaps --kpts 11 --converge --d-up 0.003 --w-up 0.004 --d-down 0.001 --w-down 0.007 --quiet",
+    "bands --converge --kpts 21 --quiet",
+    "sweep --param d --from 0.001 --to 0.008 --steps 8 --kpts 21 --w 0.005 --quiet",
+    "table --k 1 --nmax 6 --nhigh 40 --quiet",
+    "convergence --k 1 --band 1 --quiet",
+  };
+  double lo = 1e300, hi = 0;
+  int i, ok = 1, n = (int)(sizeof cmds / sizeof cmds[0]);
+  char worst[160] = "";
+  for (i = 0; i < n; i++) {
+    char args[512], line[512];
+    double est = -1, cnt = -1;
+    FILE *f;
+    int rc;
+#ifdef _WIN32
+    snprintf(args, sizeof args, "set SHWAVE_COST_REPORT=1&& %s %s >test_cost_out.txt 2>test_cost_err.txt", g_exe, cmds[i]);
+#else
+    snprintf(args, sizeof args, "SHWAVE_COST_REPORT=1 %s %s >test_cost_out.txt 2>test_cost_err.txt", g_exe, cmds[i]);
+#endif
+    rc = system(args);
+    if ((f = fopen("test_cost_err.txt", "r")) != NULL) {
+      while (fgets(line, sizeof line, f)) {
+        const char *p = strstr(line, "cost: estimated ");
+        const char *q = strstr(line, "cost: counted ");
+        if (p && est < 0) est = atof(p + 16);
+        if (q) cnt = atof(q + 14);
+      }
+      fclose(f);
+    }
+    if (rc != 0 || !(est > 0) || !(cnt > 0)) { ok = 0; snprintf(worst, sizeof worst, "no estimate or count: %s", cmds[i]); continue; }
+    if (est / cnt < lo) lo = est / cnt;
+    if (est / cnt > hi) hi = est / cnt;
+    if (est / cnt > 3 || est / cnt < 1.0 / 3) { ok = 0; snprintf(worst, sizeof worst, "%.3g / %.3g s: %s", est, cnt, cmds[i]); }
+  }
+  remove("test_cost_out.txt");
+  remove("test_cost_err.txt");
+  check(ok, "cost model: the up-front estimate within 3x of the work counted, both ways, on 11 cell commands",
+        "estimate / count in [%.2f, %.2f] %s", lo, hi, worst);
+}
+
+/* shw_keep (issue 22): a sweep in d with one keep for every value (the
+** plate parts and their reductions built once per k, the stub parts once
+** per value) and converged gaps with a keep give the numbers of builds from
+** scratch (keep NULL), bit for bit; and the keep is used. */
+static void test_perf_keep(void)
+{
+  shw_keep *keep = shw_keep_new();
+  shw_opts o;
+  int j, i, rc = SHW_OK, same = 1, ng1 = 0, ng2 = 0, nkept = 0;
+  char err[SHW_ERRLEN];
+  shw_opts_default(&o);
+  o.basis = SHW_BASIS_EDGE;
+  for (j = 0; rc == SHW_OK && j < 3; j++) {
+    shw_cell c;
+    shw_gap *G1 = NULL, *G2 = NULL;
+    shw_cell_default(&c);
+    c.w_up = c.w_down = 0.005;
+    c.d_up = c.d_down = 0.002 + 0.001 * j;
+    rc = shw_gaps_kept(&c, &o, 0, 1, 11, j == 2 ? 1e-7 : 0.0, keep, &G1, &ng1, err);
+    if (rc == SHW_OK) rc = j == 2 ? gaps_conv_keep(&c, &o, 0, 1, 11, 1e-7, &G2, &ng2, NULL, err) : gaps_keep(&c, &o, 0, 1, 11, &G2, &ng2, NULL, err);
+    same = same && rc == SHW_OK && ng1 == ng2 && ng1 > 0;
+    for (i = 0; same && i < ng1; i++)
+      same = memcmp(&G1[i].lo, &G2[i].lo, sizeof(double)) == 0 && memcmp(&G1[i].hi, &G2[i].hi, sizeof(double)) == 0 &&
+             memcmp(&G1[i].lo_err, &G2[i].lo_err, sizeof(double)) == 0 && memcmp(&G1[i].hi_err, &G2[i].hi_err, sizeof(double)) == 0;
+    free(G1); free(G2);
+  }
+  for (i = 0; keep && i < keep->n; i++) nkept += keep->p[i].kind == KEEP_REDUCED;
+  check(rc == SHW_OK && same && keep && nkept >= 11, "shw_keep: a sweep in d and converged gaps with one keep give the numbers of fresh builds, bit for bit",
+        "%s, %d gaps at the last value, %d reduced plate parts kept %s", same ? "identical" : "DIFFERENT", ng1, nkept,
+        rc == SHW_OK ? "" : err);
+  shw_keep_free(keep);
+}
+
 static void run_perf_tests(void)
 {
+  test_perf_keep();
+  test_perf_cost_model();
   test_perf_band_extremum();
   test_perf_cg_tof_many();
   test_perf_bloch_cg_freqs();
