@@ -1582,6 +1582,15 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
 ** or +-1), about which every band is even: there the bracket reaches
 ** across it (band_at folds it back), so that an extremum at the zone end
 ** lies inside its bracket, where Brent's parabolas find it at once. */
+/* K is a zone end, K l / pi = 0 or +-1: there every band of the
+** corner-exact formulation (which sums every Bloch order) is even in K, so
+** an extreme of the grid at K is a stationary point and is taken as the
+** edge (Brent's search across it finds the same value to rounding).  Not
+** so the paper's truncation (orders -N..N about gamma = 0 break the
+** periodicity in k): its N = 3 band 1 of Fig. 2(a) peaks 0.017 Hz inside
+** the zone end, so its edges are always refined. */
+static int gaps_zone_end(double K) { return K == 0.0 || fabs(K) == 1.0; }
+
 static double gaps_kend(double end, double K, int side)
 {
   int zone = end == 0.0 || fabs(end) == 1.0;
@@ -1615,13 +1624,15 @@ static int gaps_keep(const shw_cell *c, const shw_opts *o, double kmin, double k
       if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    {  /* refine both edges between the neighbouring grid points (across a zone end: mirrored) */
-      double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
-      rc = band_extremum(c, &oe, i, gaps_kend(kmin, kmin + (jmax - 1) * dk, -1), gaps_kend(kmax, kmin + (jmax + 1) * dk, +1), +1,
-                         fmaxi, &lo, NULL, keep, err);
-      if (rc == SHW_OK)
-        rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kmin + (jmin - 1) * dk, -1), gaps_kend(kmax, kmin + (jmin + 1) * dk, +1),
-                           -1, fmini, &hi, NULL, keep, err);
+    {  /* refine both edges between the neighbouring grid points; an extreme at a zone end is taken there */
+      double dk = (kmax - kmin) / (kpts - 1.0), lo = fmaxi, hi = fmini;
+      double ka = kmin + (kmax - kmin) * jmax / (kpts - 1.0), kb = kmin + (kmax - kmin) * jmin / (kpts - 1.0);  /* the grid's K */
+      int even = o->basis == SHW_BASIS_EDGE;  /* its bands are even about the zone ends; the paper's truncated ones are not */
+      if (!(even && gaps_zone_end(ka)))
+        rc = band_extremum(c, &oe, i, gaps_kend(kmin, ka - dk, -1), gaps_kend(kmax, ka + dk, +1), +1, fmaxi, &lo, NULL, keep, err);
+      if (rc == SHW_OK && !(even && gaps_zone_end(kb)))
+        rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kb - dk, -1), gaps_kend(kmax, kb + dk, +1), -1, fmini, &hi, NULL, keep,
+                           err);
       if (rc != SHW_OK) break;
       if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
       if (ng == cap) {
@@ -3600,12 +3611,10 @@ int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, s
 ** is used) refines K, and the band is converged there.  At a smooth
 ** extremum the frequency moves as (dK)^2, so the K of a truncated model
 ** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
-** the edge's error estimate is that of the converged root.  An extreme at
-** a zone end (K = 0 or +-1, grid points) is taken there: the bands are
-** even about it, so it is a stationary point, and it keeps the grid's
-** converged value (shw_gaps searches there too, and finds it there to
-** rounding, except for a band that turns back within one grid step of
-** the zone end -- which the grid would not resolve anyway).
+** the edge's error estimate is that of the converged root.  With the
+** corner-exact basis an extreme at a zone end (K = 0 or +-1, grid points)
+** is taken there, with the grid's converged value: its bands are even
+** about it (gaps_zone_end).
 */
 
 /* The band-th root (1-based) of the converged roots at K (folded into
@@ -3638,8 +3647,8 @@ static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root 
     if (sgn * R[j][band - 1].f > sgn * R[jb][band - 1].f) jb = j;
   *f = R[jb][band - 1].f;
   *e = R[jb][band - 1].err;
-  kj = kmin + jb * dk;
-  if (kj == 0.0 || fabs(kj) == 1.0) return SHW_OK;  /* a zone end: stationary (the bands are even there) */
+  kj = kmin + (kmax - kmin) * jb / (kpts - 1.0);  /* the grid's K */
+  if (o->basis == SHW_BASIS_EDGE && gaps_zone_end(kj)) return SHW_OK;  /* a zone end: stationary (even bands) */
   rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
                      sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, keep, err);
   if (rc != SHW_OK) return rc;

@@ -81,6 +81,44 @@ if $exe pulse --help > /dev/null 2>&1; then
   t=$(median $exe pulse --case 1 --f0 80e3 --receivers 0.4,0.8 --tmax 2e-3 --quiet --out $tmp/p.csv)
   line "Case 1 pulse, f0 = 80 kHz, 2 ms, two receivers" "$t"
 fi
+# Issue 22: reuse (shw_keep) and converged gaps; ratios measured here, in this run.
+fig2a="--d 0.002 --w 0.002 --quiet"
+t3=$(median $exe gaps --kpts 51 $fig2a)
+te=$(median $exe gaps --kpts 51 --basis edge $fig2a)
+line "gaps, Fig. 2(a), 51 k, N = 3" "$t3"
+line "gaps, Fig. 2(a), 51 k, --basis edge (target: <= 5x N = 3)" "$te"
+printf '%-58s %10.1fx\n' "  ratio edge / N = 3" "$(echo "$te / $t3" | bc -l)"
+line "bands --converge, Fig. 2(a), 51 k, --tol 1e-9 (target 0.1 s)" "$(median $exe bands --converge --kpts 51 --tol 1e-9 $fig2a)"
+line "gaps --converge, Fig. 2(a), 51 k, --tol 1e-7" "$(median $exe gaps --converge --kpts 51 $fig2a)"
+t0=$(date +%s.%N)
+if $exe sweep --converge --param d --from 0.0004 --to 0.008 --steps 77 --kpts 41 --w 0.005 --tol 1e-7 --quiet > /dev/null 2>&1; then
+  line "sweep --converge, Fig. 3 from d = 0.04 l (77 x 41), once (target 5 s)" "$(echo "$(date +%s.%N) - $t0" | bc -l)"
+else
+  echo "sweep --converge, Fig. 3 from d = 0.04 l: failed (see README)"
+fi
+# Issue 20 item 5: the cost model's estimate (SHWAVE_COST_REPORT) against the median wall time.
+echo "cost model: estimate / median wall time (target: within 3x both ways)"
+while read -r cmd; do
+  est=$(SHWAVE_COST_REPORT=1 $exe $cmd 2>&1 >/dev/null | sed -n 's/.*cost: estimated \([^ ]*\) s.*/\1/p' | head -1)
+  t=$(median $exe $cmd)
+  printf '  %-70s %9.4f s %9.4f s %6.2f\n' "$cmd" "$est" "$t" "$(echo "$est / $t" | bc -l)"
+done <<'COST'
+bands --kpts 51 --N 3 --d 0.002 --w 0.002 --quiet
+roots --k 1 --converge --tol 1e-9 --d 0.012 --w 0.009 --quiet
+roots --k 1 --converge --basis paper --tol 1e-7 --d 0.002 --w 0.002 --quiet
+gaps --kpts 51 --d 0.002 --w 0.002 --basis edge --quiet
+gaps --kpts 2000 --d 0.002 --w 0.002 --quiet
+bands --converge --kpts 51 --d 0.002 --w 0.002 --quiet
+sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet
+table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40 --quiet
+convergence --k 1 --band 1 --d 0.002 --w 0.002 --quiet
+graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --quiet
+graded --case 1 --fmin 20e3 --fmax 200e3 --df 1e3 --basis paper --quiet
+pulse --case 1 --f0 80e3 --receivers 0.4,0.8 --tmax 2e-3 --quiet
+cg --case 2 --freqs 60e3,80e3,100e3 --quiet
+design --linear 80e3:0.70,120e3:0.30 --grade d --w 0.005 --quiet
+cbands --case 1 --M0 8 --fmin 20e3 --fmax 200e3 --df 2e3 --quiet
+COST
 R=3
 t=$(median make -s run)
 line "the whole make run (median of 3)" "$t"
