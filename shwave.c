@@ -78,7 +78,7 @@
 static double work_done;
 #define WORK_ADD(x) (work_done += (x))
 #else
-#define WORK_ADD(x) ((void)0)
+#define WORK_ADD(x) ((void)(x))  /* evaluated and dropped (pure arithmetic) */
 #endif
 /* Nominal seconds of one eigenvalue count of order n (factorisation and assembly). */
 static double work_eval(double n) { return (n * n * n / 3 + 20 * n * n + 8000) / WORK_CELL_RATE; }
