@@ -33,9 +33,9 @@
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral)
-**   Part 10   859  The corner-exact formulation: compliances, their count,
+**   Part 10  1121  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
-**   Part 11   272  Converged values: extrapolation in N, error estimates
+**   Part 11   408  Converged values: extrapolation in N, error estimates
 **   Part 13  1398  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
 **   Part 13b 1037  Its corner-exact steps (the default)
@@ -1657,10 +1657,7 @@ static int gaps_keep(const shw_cell *c, const shw_opts *o, double kmin, double k
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
              int *ngaps, char *err)
 {
-  shw_keep *keep = shw_keep_new();  /* what the k points share (the stub parts); none: the same, slower */
-  int rc = gaps_keep(c, o, kmin, kmax, kpts, gaps, ngaps, keep, err);
-  shw_keep_free(keep);
-  return rc;
+  return gaps_keep(c, o, kmin, kmax, kpts, gaps, ngaps, NULL, err);  /* shw_gaps_kept (Book II) keeps */
 }
 
 /* ---------------------------------------------------------------------- */
@@ -8799,7 +8796,7 @@ static double cost_edge_build(const shw_cell *c, double fm, int na, double *near
 static void cost_kpoint(const shw_cell *c, const shw_opts *o, double fm, double nroot, double tol, double *secs,
                         double *bytes)
 {
-  double R = (nroot < 0 ? cost_cell_roots(c, fm) : nroot) + 1, s = 0;
+  double R = (nroot < 0 ? cost_cell_roots(c, fm) : fmin(nroot, cost_cell_roots(c, fm))) + 1, s = 0;  /* a band above them: refused */
   if (R > SHW_MAXROOTS) R = SHW_MAXROOTS;  /* Weyl's estimate may be high: at most what is searched before a refusal */
   *bytes = 1e6;
   if (o->basis == SHW_BASIS_EDGE) {
@@ -9352,8 +9349,11 @@ static int cmd_gaps(const cli *a, char *err)
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
   if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
-  if (a->set[F_CONVERGE]) rc = shw_gaps_converged(&c, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G, &ng, err);
-  else rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err);  /* each keeps what its k points share */
+  {  /* one keep: what the k points share is built once */
+    shw_keep *keep = shw_keep_new();
+    rc = shw_gaps_kept(&c, &o, kmin, kmax, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0, keep, &G, &ng, err);
+    shw_keep_free(keep);
+  }
   if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
   if (!a->set[F_HUMAN])
