@@ -9191,8 +9191,9 @@ static void cost_kpoint(const shw_cell *c, const shw_opts *o, double fm, double 
     double n = 2.0 * (2 * o->N + 1), m = n + 2.0 * ((o->Ns < 0 ? o->N : o->Ns) + 1);
     s = COST_EVALS_PER_ROOT * R * cost_eval(n);
     *bytes = 16.0 * m * m + 8.0 * n * n + 1e6;
-  } else {  /* the paper basis' levels N = 20 * 1.25^j up to about 100 (tol / 1e-7)^-0.13 (measured on Fig. 2(a)) */
-    double Nf = fmin(100.0 * pow(tol / 1e-7, -0.13), SHW_NMAX), N;
+  } else {  /* the paper basis' levels N = 20 * 1.25^j up to about 120 (tol / 1e-4)^-0.38 (measured on Fig. 2(a):
+               N = 50 at tol 1e-3, 120 at 1e-4, past 370 at 1e-5), at most SHW_CONVERGE_NMAX */
+    double Nf = fmin(120.0 * pow(tol / 1e-4, -0.38), SHW_CONVERGE_NMAX), N;
     for (N = 20; N <= Nf; N *= 1.25) {
       double n = 2.0 * (2 * N + 1), m = 2 * n;
       s += 1.4 * COST_EVALS_PER_ROOT * R * cost_eval(n);  /* the levels search wider brackets (measured) */

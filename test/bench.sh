@@ -105,7 +105,7 @@ while read -r cmd; do
 done <<'COST'
 bands --kpts 51 --N 3 --d 0.002 --w 0.002 --quiet
 roots --k 1 --converge --tol 1e-9 --d 0.012 --w 0.009 --quiet
-roots --k 1 --converge --basis paper --tol 1e-7 --d 0.002 --w 0.002 --quiet
+roots --k 1 --converge --basis paper --tol 1e-4 --d 0.002 --w 0.002 --quiet
 gaps --kpts 51 --d 0.002 --w 0.002 --basis edge --quiet
 gaps --kpts 2000 --d 0.002 --w 0.002 --quiet
 bands --converge --kpts 51 --d 0.002 --w 0.002 --quiet

@@ -160,7 +160,7 @@ static void test_perf_cost_model(void)
     "bands --kpts 51 --N 3 --d 0.002 --w 0.002 --quiet",
     "roots --k 0.5 --N 40 --quiet",
     "roots --k 1 --converge --tol 1e-9 --d 0.012 --w 0.009 --quiet",
-    "roots --k 1 --converge --basis paper --tol 1e-5 --quiet",
+    "roots --k 1 --converge --basis paper --tol 1e-4 --quiet",
     "gaps --kpts 51 --basis edge --quiet",
     "gaps --kpts 51 --quiet",
     "gaps --kpts 11 --converge --d-up 0.003 --w-up 0.004 --d-down 0.001 --w-down 0.007 --quiet",
