@@ -175,7 +175,7 @@ static void test_gcell_edge_paper(void)
         gesolver *ge = NULL;
         char err[SHW_ERRLEN];
         double kk = Ks[ik] * PI / cells[i].l;
-        if (esolver_new(&cells[i], kk, 8, 4, 2.0 * PI * 500e3, &pe, err) == SHW_OK &&
+        if (esolver_new(&cells[i], kk, 8, 4, 2.0 * PI * 500e3, NULL, &pe, err) == SHW_OK &&
             gesolver_new(&g, kk, 8, 4, 2.0 * PI * 500e3, &ge, err) == SHW_OK) {
           for (j = 1; j <= 50; j++) {
             int c1, c2;
@@ -414,7 +414,7 @@ static void test_gcell_edge_mode(void)
     shw_gcell_from_cell(&cc, &gc);
     memset(&m, 0, sizeof m);
     n = gtest_groots(&gc, 0.5, 8, 300e3, f, 16);
-    if (n >= 2 && esolver_new(&cc, k, 8, 4, 2.0 * PI * 300e3, &pe, err) == SHW_OK &&
+    if (n >= 2 && esolver_new(&cc, k, 8, 4, 2.0 * PI * 300e3, NULL, &pe, err) == SHW_OK &&
         gesolver_new(&gc, k, 8, 4, 2.0 * PI * 300e3, &ge, err) == SHW_OK) {
       m.block = BLOCK_FULL;
       if (edge_mode(pe, &m, 2.0 * PI * f[1], err) == SHW_OK &&
