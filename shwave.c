@@ -36,9 +36,9 @@
 **   Part 10   859  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
 **   Part 11   272  Converged values: extrapolation in N, error estimates
-**   Part 13  1397  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 13  1449  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
-**   Part 13b 1037  Its corner-exact steps (the default)
+**   Part 13b 1013  Its corner-exact steps (the default)
 **   Part 14  1013  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
@@ -4213,6 +4213,93 @@ static void grd_RT(grd_lev *lev, const grd_seg *s0, const grd_seg *s1, int strid
   lev->T = pt / pin;
 }
 
+/* One interface of the cascade, its S-matrix blocks as the cascade reads
+** them from left to right: R11 (reflection on the left, Ml rows, leading
+** dimension l11), T21 (left to right, Mr rows, l11), R22 (reflection on the
+** right, Mr rows, l22), T12 (right to left, Ml rows, l22). */
+typedef struct grd_iface { const cx *R11, *T21, *R22, *T12; int l11, l22; } grd_iface;
+
+/* The chain of interfaces that grd_cascade solves, the same for both step
+** models (Parts 13 and 13b): n interfaces between the segments cseg[0..n]
+** of seg[] (NULL: the segments 0..n), modes kept[s] of segment s reaching
+** the next interface, blocks(ctx, i, &f) the blocks of interface i; X, Rint
+** (at xoff[i], roff[i]) the per-interface matrices, Rc, A, RY, ev, piv work
+** of the model, mtot the modes of all segments. */
+typedef struct grd_chain {
+  int n, mtot;
+  const grd_seg *seg;
+  const int *cseg, *kept;
+  void (*blocks)(const void *ctx, int i, grd_iface *f);
+  const void *ctx;
+  cx *X, *Rint, *Rc, *A, *RY, *ev;
+  const size_t *xoff, *roff;
+  int *piv;
+} grd_chain;
+
+/* grd_cascade: the amplitudes lev->F, lev->G of the incident wave
+** exp(-i kc x2) (unit amplitude at x2 = 0) through the chain c, by the
+** S-matrix cascade of this Part's banner: a backward sweep from the right
+** end builds, at each interface, the reflection R of everything to its
+** right and the transfer X of the waves arriving from the left (Rint the
+** interface's reflection with R behind it); a forward sweep then carries
+** the amplitudes through.  lev->beta must hold every segment's
+** wavenumbers.  Returns SHW_OK or SHW_ENUMERIC (a singular I - R22 R). */
+static int grd_cascade(const grd_chain *c, cx kc, grd_lev *lev, char *err)
+{
+  int ci, j;
+  for (ci = c->n - 1; ci >= 0; ci--) {  /* backward sweep */
+    grd_iface f;
+    int il = c->cseg ? c->cseg[ci] : ci, ir = c->cseg ? c->cseg[ci + 1] : ci + 1;
+    int Ml = c->seg[il].M, Mr = c->seg[ir].M, kept_l = c->kept[il], kept_r = c->kept[ir];
+    cx *X = c->X + c->xoff[ci], *Ri = c->Rint + c->roff[ci];
+    c->blocks(c->ctx, ci, &f);
+    grd_copy(Mr, kept_l, 1.0, f.T21, f.l11, X, kept_l);
+    grd_copy(Ml, kept_l, 1.0, f.R11, f.l11, Ri, kept_l);
+    if (kept_r > 0) {
+      cx *A = c->A, *RY = c->RY;
+      grd_gemm(kept_r, kept_r, kept_r, -1.0, f.R22, f.l22, c->Rc, kept_r, A, kept_r, 0);       /* A = I - R22(top) R */
+      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
+      if (clu_factor(kept_r, A, c->piv, NULL) != 0)
+        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", c->seg[il].hi);
+      clu_solve(kept_r, kept_l, A, c->piv, X);                           /* X(top) = A^-1 T21(top) */
+      grd_gemm(kept_r, kept_r, kept_l, 1.0, c->Rc, kept_r, X, kept_l, RY, kept_l, 0);          /* RY = R X(top) */
+      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, f.R22 + (size_t)kept_r * f.l22, f.l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
+      grd_gemm(Ml, kept_r, kept_l, 1.0, f.T12, f.l22, RY, kept_l, Ri, kept_l, 1);       /* Rint = R11 + T12 R X */
+    }
+    if (ci >= 1) {                      /* R_i = E Rint E at the left end of segment il */
+      const grd_seg *sg = &c->seg[il];
+      double L = sg->hi - sg->lo;
+      int p, q;
+      for (p = 0; p < kept_l; p++) c->ev[p] = grd_expm(lev->beta[sg->off + p], L);
+      for (p = 0; p < kept_l; p++)
+        for (q = 0; q < kept_l; q++) c->Rc[p * kept_l + q] = cx_mul(cx_mul(c->ev[p], Ri[p * kept_l + q]), c->ev[q]);
+    }
+  }
+  memset(lev->F, 0, sizeof(cx) * (size_t)c->mtot);  /* forward sweep */
+  memset(lev->G, 0, sizeof(cx) * (size_t)c->mtot);
+  lev->F[0] = grd_expm(kc, c->seg[0].xr);   /* exp(-i k X_0) */
+  for (ci = 0; ci < c->n; ci++) {
+    int il = c->cseg ? c->cseg[ci] : ci, ir = c->cseg ? c->cseg[ci + 1] : ci + 1;
+    const grd_seg *sg = &c->seg[il];
+    int kept_l = c->kept[il], p;
+    double L = (ci == 0) ? 0.0 : sg->hi - sg->lo;
+    for (p = 0; p < kept_l; p++) c->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
+    grd_gemv(sg->M, kept_l, c->Rint + c->roff[ci], kept_l, c->ev, lev->G + sg->off);
+    grd_gemv(c->seg[ir].M, kept_l, c->X + c->xoff[ci], kept_l, c->ev, lev->F + c->seg[ir].off);
+  }
+  return SHW_OK;
+}
+
+/* The blocks of interface i of Part 13's model: its step's, small side
+** first or second as the interface faces. */
+static void grd_blocks(const void *ctx, int i, grd_iface *f)
+{
+  const grd_model *m = ctx;
+  const grd_step *st = &m->step[m->istep[i]];
+  if (m->lsmall[i]) { f->R11 = st->rSS; f->T21 = st->tBS; f->l11 = st->kept_s; f->R22 = st->rBB; f->T12 = st->tSB; f->l22 = st->kept_b; }
+  else { f->R11 = st->rBB; f->T21 = st->tSB; f->l11 = st->kept_b; f->R22 = st->rSS; f->T12 = st->tBS; f->l22 = st->kept_s; }
+}
+
 /* grd_solve_freq: the amplitudes at frequency f into lev (allocated for m).
 ** Returns SHW_OK, SHW_EINPUT or SHW_ENUMERIC. */
 static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
@@ -4265,48 +4352,13 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   }
   for (i = 0; i < m->nstep; i++)
     if ((rc = grd_step_freq(m, &m->step[i], lev->beta, err)) != SHW_OK) return rc;
-  /* backward sweep */
-  for (i = nif - 1; i >= 0; i--) {
-    const grd_step *st = &m->step[m->istep[i]];
-    int Ml = m->seg[i].M, Mr = m->seg[i + 1].M, kept_l = m->kept[i], kept_r = m->kept[i + 1];
-    const cx *R11, *T21, *R22, *T12;
-    int l11, l22;
-    cx *X = m->X + m->xoff[i], *Ri = m->Rint + m->roff[i];
-    if (m->lsmall[i]) { R11 = st->rSS; T21 = st->tBS; l11 = st->kept_s; R22 = st->rBB; T12 = st->tSB; l22 = st->kept_b; }
-    else { R11 = st->rBB; T21 = st->tSB; l11 = st->kept_b; R22 = st->rSS; T12 = st->tBS; l22 = st->kept_s; }
-    grd_copy(Mr, kept_l, 1.0, T21, l11, X, kept_l);
-    grd_copy(Ml, kept_l, 1.0, R11, l11, Ri, kept_l);
-    if (kept_r > 0) {
-      cx *A = m->wk2, *RY = m->wk3;
-      grd_gemm(kept_r, kept_r, kept_r, -1.0, R22, l22, Rc, kept_r, A, kept_r, 0);       /* A = I - R22(top) R */
-      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
-      if (clu_factor(kept_r, A, m->piv, NULL) != 0)
-        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[i].hi);
-      clu_solve(kept_r, kept_l, A, m->piv, X);                           /* X(top) = A^-1 T21(top) */
-      grd_gemm(kept_r, kept_r, kept_l, 1.0, Rc, kept_r, X, kept_l, RY, kept_l, 0);          /* RY = R X(top) */
-      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, R22 + (size_t)kept_r * l22, l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
-      grd_gemm(Ml, kept_r, kept_l, 1.0, T12, l22, RY, kept_l, Ri, kept_l, 1);       /* Rint = R11 + T12 R X */
-    }
-    if (i >= 1) {                      /* R_i = E Rint E at the left end of segment i */
-      const grd_seg *sg = &m->seg[i];
-      double L = sg->hi - sg->lo;
-      int p, q;
-      for (p = 0; p < kept_l; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
-      for (p = 0; p < kept_l; p++)
-        for (q = 0; q < kept_l; q++) Rc[p * kept_l + q] = cx_mul(cx_mul(m->ev[p], Ri[p * kept_l + q]), m->ev[q]);
-    }
-  }
-  /* forward sweep */
-  memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
-  memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(kc, m->seg[0].xr);   /* exp(-i k X_0) */
-  for (i = 0; i < nif; i++) {
-    const grd_seg *sg = &m->seg[i];
-    int kept_l = m->kept[i], p;
-    double L = (i == 0) ? 0.0 : sg->hi - sg->lo;
-    for (p = 0; p < kept_l; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
-    grd_gemv(sg->M, kept_l, m->Rint + m->roff[i], kept_l, m->ev, lev->G + sg->off);
-    grd_gemv(m->seg[i + 1].M, kept_l, m->X + m->xoff[i], kept_l, m->ev, lev->F + m->seg[i + 1].off);
+  {
+    grd_chain c;
+    c.n = nif; c.mtot = m->mtot; c.seg = m->seg; c.cseg = NULL; c.kept = m->kept;
+    c.blocks = grd_blocks; c.ctx = m;
+    c.X = m->X; c.Rint = m->Rint; c.xoff = m->xoff; c.roff = m->roff;
+    c.Rc = Rc; c.A = m->wk2; c.RY = m->wk3; c.ev = m->ev; c.piv = m->piv;
+    if ((rc = grd_cascade(&c, kc, lev, err)) != SHW_OK) return rc;
   }
   if (m->eta > 0.0) {                /* with loss: R, T referred to X_0 and X_last */
     grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
@@ -5463,6 +5515,14 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
   return SHW_OK;
 }
 
+/* The blocks of interface i of the cascade of this Part: its type's. */
+static void edg_blocks(const void *ctx, int i, grd_iface *f)
+{
+  const edg_model *m = ctx;
+  const edg_type *t = &m->type[m->ctype[i]];
+  f->R11 = t->R11; f->T21 = t->T21; f->l11 = t->kept_l; f->R22 = t->R22; f->T12 = t->T12; f->l22 = t->kept_r;
+}
+
 /* edg_solve_freq: the amplitudes at frequency f into lev (allocated for
 ** m's segments): the interfaces of this basis in Part 13's cascade over the
 ** segments m->cseg, then the thin segments' amplitudes.  Returns SHW_OK,
@@ -5513,45 +5573,13 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   }
   for (i = 0; i < m->ntype; i++)
     if ((rc = edg_type_freq(m, &m->type[i], k, err)) != SHW_OK) return rc;
-  /* backward sweep: as in grd_solve_freq, over the cascade's segments */
-  for (ci = ncs - 2; ci >= 0; ci--) {
-    const edg_type *t = &m->type[m->ctype[ci]];
-    int il = m->cseg[ci], ir = m->cseg[ci + 1];
-    int Ml = m->seg[il].M, Mr = m->seg[ir].M, kept_l = m->kept[il], kept_r = m->kept[ir], l11 = t->kept_l, l22 = t->kept_r;
-    cx *X = m->X + m->xoff[ci], *Ri = m->Rint + m->roff[ci];
-    grd_copy(Mr, kept_l, 1.0, t->T21, l11, X, kept_l);
-    grd_copy(Ml, kept_l, 1.0, t->R11, l11, Ri, kept_l);
-    if (kept_r > 0) {
-      cx *A = m->wk1, *RY = m->wk2;
-      grd_gemm(kept_r, kept_r, kept_r, -1.0, t->R22, l22, Rc, kept_r, A, kept_r, 0);
-      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
-      if (clu_factor(kept_r, A, m->piv, NULL) != 0)
-        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[il].hi);
-      clu_solve(kept_r, kept_l, A, m->piv, X);
-      grd_gemm(kept_r, kept_r, kept_l, 1.0, Rc, kept_r, X, kept_l, RY, kept_l, 0);
-      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, t->R22 + (size_t)kept_r * l22, l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
-      grd_gemm(Ml, kept_r, kept_l, 1.0, t->T12, l22, RY, kept_l, Ri, kept_l, 1);
-    }
-    if (ci >= 1) {
-      const grd_seg *sg = &m->seg[il];
-      double L = sg->hi - sg->lo;
-      int p, q;
-      for (p = 0; p < kept_l; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
-      for (p = 0; p < kept_l; p++)
-        for (q = 0; q < kept_l; q++) Rc[p * kept_l + q] = cx_mul(cx_mul(m->ev[p], Ri[p * kept_l + q]), m->ev[q]);
-    }
-  }
-  /* forward sweep */
-  memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
-  memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
-  for (ci = 0; ci + 1 < ncs; ci++) {
-    const grd_seg *sg = &m->seg[m->cseg[ci]];
-    int kept_l = m->kept[m->cseg[ci]], p;
-    double L = (ci == 0) ? 0.0 : sg->hi - sg->lo;
-    for (p = 0; p < kept_l; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
-    grd_gemv(sg->M, kept_l, m->Rint + m->roff[ci], kept_l, m->ev, lev->G + sg->off);
-    grd_gemv(m->seg[m->cseg[ci + 1]].M, kept_l, m->X + m->xoff[ci], kept_l, m->ev, lev->F + m->seg[m->cseg[ci + 1]].off);
+  {  /* Part 13's cascade over the segments m->cseg */
+    grd_chain c;
+    c.n = ncs - 1; c.mtot = m->mtot; c.seg = m->seg; c.cseg = m->cseg; c.kept = m->kept;
+    c.blocks = edg_blocks; c.ctx = m;
+    c.X = m->X; c.Rint = m->Rint; c.xoff = m->xoff; c.roff = m->roff;
+    c.Rc = Rc; c.A = m->wk1; c.RY = m->wk2; c.ev = m->ev; c.piv = m->piv;
+    if ((rc = grd_cascade(&c, cx_make(k, 0.0), lev, err)) != SHW_OK) return rc;
   }
   /* the thin segments, from the waves arriving at their two ends */
   for (ci = 0; ci + 1 < ncs; ci++) {
