@@ -56,6 +56,7 @@
 #if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 17 (the library itself is C99 only) */
 #endif
+#include <assert.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -5064,29 +5065,13 @@ static int edg_key_cmp(const void *pa, const void *pb)
   return (a->i > b->i) - (a->i < b->i);
 }
 
-/* edg_model_build: the segments (zero-length ones removed), the thin ones
-** (segments whose modes beyond the truncation still couple their two ends,
-** exp(-kappa_M L) >= eps: they are solved with the steps at both of their
-** ends as one interface), the distinct interfaces with their apertures and
-** sides, for truncation M0 and frequencies up to fmax.  Same returns as
-** grd_model_build. */
-static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, char *err)
+/* edg_model_build's first step: the segments of p (zero-length ones and
+** slivers dropped) with their modes for truncation M0 and offsets; kmax the
+** largest wavenumber.  SHW_OK, or grd_segments' error, or SHW_EINPUT for a
+** stub too tall. */
+static int edg_model_segments(edg_model *m, const shw_plate *p, int M0, double kmax, char *err)
 {
-  int rc, i, s, ns, ci, *thin = NULL;
-  edg_key *keys = NULL;
-  double kmax, lneps;
-  memset(m, 0, sizeof *m);
-  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
-  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
-  m->h = p->h;
-  m->cs = sqrt(p->mu / p->rho);
-  m->M0 = M0;
-  /* the weakest evanescent coupling kept in the cascade: 10^-M0, at least GRD_EPS (and eps) */
-  m->eps = pow(10.0, -M0);
-  if (m->eps < GRD_EPS) m->eps = GRD_EPS;
-  if (m->eps < eps) m->eps = eps;
-  lneps = log(m->eps);
-  kmax = 2.0 * PI * fmax / m->cs;
+  int rc, s, ns;
   if ((rc = grd_segments(p, &m->seg, &ns, err)) != SHW_OK) return rc;
   m->nseg = 0;
   m->stride = 2;
@@ -5100,10 +5085,8 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
   for (s = 0; s < m->nseg; s++) {
     grd_seg *g = &m->seg[s];
     double H = g->b - g->a, q = M0 * H / (2.0 * p->h);
-    if (!(q <= 1e5) || !(kmax * H <= 1e5)) {
-      edg_model_free(m);
+    if (!(q <= 1e5) || !(kmax * H <= 1e5))
       return fail(err, SHW_EINPUT, "a stub is too tall: %g m is more than 1e5 / M0 plate thicknesses (or wavelengths)", H);
-    }
     g->M = (int)ceil(q - 1e-9);
     if (g->M < 1) g->M = 1;
     if (m->stride == 2) g->M = (g->M + 1) / 2;
@@ -5113,9 +5096,18 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     g->xl = (s == 0) ? g->hi : g->lo;
     g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
   }
-  thin = calloc((size_t)m->nseg, sizeof(int));
+  return SHW_OK;
+}
+
+/* edg_model_build's second step: the segments of the cascade, m->cseg[0..
+** ncs), all but the isolated thin ones (mode M still reaches the other end,
+** exp(-kappa_M L) >= e^lneps), and the per-interface arrays.  SHW_OK or
+** SHW_ENOMEM. */
+static int edg_model_chain(edg_model *m, double lneps)
+{
+  int s, *thin = calloc((size_t)m->nseg, sizeof(int));
   m->cseg = malloc(sizeof(int) * (size_t)m->nseg);
-  if (!thin || !m->cseg) goto oom;
+  if (!thin || !m->cseg) { free(thin); return SHW_ENOMEM; }
   for (s = 1; s + 1 < m->nseg; s++) {          /* thin: mode M still reaches the other end */
     const grd_seg *g = &m->seg[s];
     double H = g->b - g->a, kc = m->stride * g->M * PI / H;
@@ -5126,12 +5118,22 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
   for (s = 1; s + 1 < m->nseg; s++) thin[s] = thin[s] == 1;
   for (s = 0; s < m->nseg; s++)
     if (!thin[s]) m->cseg[m->ncs++] = s;
+  free(thin);
   m->ctype = malloc(sizeof(int) * (size_t)(m->ncs - 1));
   m->xoff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
   m->roff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
   m->kept = malloc(sizeof(int) * (size_t)m->nseg);
-  keys = malloc(sizeof(edg_key) * (size_t)(m->ncs - 1));
-  if (!m->ctype || !m->xoff || !m->roff || !m->kept || !keys) goto oom;
+  return m->ctype && m->xoff && m->roff && m->kept ? SHW_OK : SHW_ENOMEM;
+}
+
+/* edg_model_build's third step: the interfaces of the chain sorted by their
+** key (the cross-sections on both sides and the thin one between), equal
+** keys sharing one type: m->ctype, m->ntype.  SHW_OK or SHW_ENOMEM. */
+static int edg_model_types(edg_model *m)
+{
+  int ci, s;
+  edg_key *keys = malloc(sizeof(edg_key) * (size_t)(m->ncs - 1));
+  if (!keys) return SHW_ENOMEM;
   for (ci = 0; ci + 1 < m->ncs; ci++) {
     const grd_seg *L = &m->seg[m->cseg[ci]], *R = &m->seg[m->cseg[ci + 1]];
     int comp = m->cseg[ci + 1] == m->cseg[ci] + 2;
@@ -5150,10 +5152,18 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     m->ctype[keys[ci].i] = m->ntype - 1;
   }
   free(keys);
-  keys = NULL;
+  return SHW_OK;
+}
+
+/* edg_model_build's fourth step: each type's apertures and sides (shared
+** between types through edg_side_get), for truncation M0 up to kmax.
+** SHW_OK or SHW_ENOMEM. */
+static int edg_model_sides(edg_model *m, int M0, double kmax)
+{
+  int i, ci;
   m->type = calloc((size_t)m->ntype, sizeof(edg_type));
   m->side = calloc(4 * (size_t)m->ntype, sizeof(edg_side));
-  if (!m->type || !m->side) goto oom;
+  if (!m->type || !m->side) return SHW_ENOMEM;
   for (i = 0; i < m->ntype; i++) m->type[i].segl = -1;
   for (ci = 0; ci + 1 < m->ncs; ci++) {
     edg_type *t = &m->type[m->ctype[ci]];
@@ -5177,20 +5187,51 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
       edg_ap_setup(&m->seg[il], B, M0, m->stride == 2, M0 / 2, &ap);
       edg_ap_setup(B, &m->seg[ir], M0, m->stride == 2, M0 / 2, &ap2);
       if (ap.nf + ap2.nf > m->nfmax) m->nfmax = ap.nf + ap2.nf;
-      if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
-      if ((t->sm1 = edg_side_get(m, B, &ap, kmax, t->jth)) < 0) goto oom;
-      if ((t->sm2 = edg_side_get(m, B, &ap2, kmax, t->jth)) < 0) goto oom;
-      if ((t->sr = edg_side_get(m, &m->seg[ir], &ap2, kmax, 0)) < 0) goto oom;
+      if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) return SHW_ENOMEM;
+      if ((t->sm1 = edg_side_get(m, B, &ap, kmax, t->jth)) < 0) return SHW_ENOMEM;
+      if ((t->sm2 = edg_side_get(m, B, &ap2, kmax, t->jth)) < 0) return SHW_ENOMEM;
+      if ((t->sr = edg_side_get(m, &m->seg[ir], &ap2, kmax, 0)) < 0) return SHW_ENOMEM;
       continue;
     }
     t->ident = !edg_ap_setup(&m->seg[il], &m->seg[ir], M0, m->stride == 2, 0, &ap);
     if (t->ident) continue;
     if (ap.nf > m->nfmax) m->nfmax = ap.nf;
-    if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
-    if ((t->sr = edg_side_get(m, &m->seg[ir], &ap, kmax, 0)) < 0) goto oom;
+    if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) return SHW_ENOMEM;
+    if ((t->sr = edg_side_get(m, &m->seg[ir], &ap, kmax, 0)) < 0) return SHW_ENOMEM;
   }
   for (i = 0; i < m->nside; i++)
     if (m->side[i].jn > m->jmax) m->jmax = m->side[i].jn;
+  return SHW_OK;
+}
+
+/* edg_model_build: the segments (zero-length ones removed), the thin ones
+** (segments whose modes beyond the truncation still couple their two ends,
+** exp(-kappa_M L) >= eps: they are solved with the steps at both of their
+** ends as one interface), the distinct interfaces with their apertures and
+** sides, for truncation M0 and frequencies up to fmax.  Same returns as
+** grd_model_build. */
+static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, char *err)
+{
+  int rc;
+  double kmax;
+  memset(m, 0, sizeof *m);
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
+  m->h = p->h;
+  m->cs = sqrt(p->mu / p->rho);
+  m->M0 = M0;
+  /* the weakest evanescent coupling kept in the cascade: 10^-M0, at least GRD_EPS (and eps) */
+  m->eps = pow(10.0, -M0);
+  if (m->eps < GRD_EPS) m->eps = GRD_EPS;
+  if (m->eps < eps) m->eps = eps;
+  kmax = 2.0 * PI * fmax / m->cs;
+  if ((rc = edg_model_segments(m, p, M0, kmax, err)) != SHW_OK) {
+    edg_model_free(m);
+    return rc;
+  }
+  if (edg_model_chain(m, log(m->eps)) != SHW_OK || edg_model_types(m) != SHW_OK || edg_model_sides(m, M0, kmax) != SHW_OK)
+    goto oom;
+  assert(m->ncs >= 1 && m->ncs <= m->nseg && m->ntype <= m->ncs - 1);  /* the chain keeps both ends; a type per interface at most */
   {
     size_t nw = (size_t)(m->nfmax + 1) * (2 * m->mmax + 2 + m->nfmax), nk = (size_t)m->mmax * m->mmax + 1;
     m->wk1 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
@@ -5201,11 +5242,8 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     m->piv = malloc(sizeof(int) * (size_t)(m->mmax + m->nfmax + 1));
     if (!m->wk1 || !m->wk2 || !m->wk3 || !m->ev || !m->wj || !m->piv) goto oom;
   }
-  free(thin);
   return SHW_OK;
 oom:
-  free(keys);
-  free(thin);
   edg_model_free(m);
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
@@ -5375,96 +5413,83 @@ static void edg_project(const edg_side *sd, int i, const cx *Y, int q0, int nr, 
   }
 }
 
-/* The S-matrix of interface type t at wavenumber k, columns t->kept_l (waves
-** arriving from the left) and t->kept_r (from the right), every outgoing mode
-** m < M of both sides (see the block comment); for a thin middle segment
-** also its amplitudes FB, GB. */
-static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
+/* The aperture impedance Z (nf x nf, zeroed) of a type t with a thin middle
+** whose two ends have the same aperture (t->sm1 == t->sm2): with c1 = p + q,
+** c2 = p - q the middle's blocks become 2 D tanh(i beta L / 2) (p) and
+** 2 D coth(i beta L / 2) (q), uncoupled: no cancellation between large terms
+** when L is small.  DM the middle's D, nf1 the left aperture's functions. */
+static void edg_Z_thin_sym(edg_model *m, const edg_type *t, double k, const cx *DM, cx *Z, int nf, int nf1)
 {
-  const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
-  int Ml = L->M, Mr = R->M, kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, i, j, q, nf, nf1, sym;
-  cx *Z = m->wk1, *Y = m->wk2, *u = m->ev;
-  edg_side *sl, *sr;
-  const cx *DM = NULL;
-  if (t->ident) {
-    for (i = 0; i < Ml; i++)
-      for (j = 0; j < kept_l; j++) { t->R11[i * kept_l + j] = cx_make(0.0, 0.0); t->T21[i * kept_l + j] = cx_make(i == j, 0.0); }
-    for (i = 0; i < Ml; i++)
-      for (j = 0; j < kept_r; j++) { t->R22[i * kept_r + j] = cx_make(0.0, 0.0); t->T12[i * kept_r + j] = cx_make(i == j, 0.0); }
-    return SHW_OK;
-  }
-  sl = &m->side[t->sl];
-  sr = &m->side[t->sr];
-  nf1 = sl->ap.nf;
-  nf = t->comp ? nf1 + sr->ap.nf : nf1;
-  if (edg_side_at(m, sl, k) || edg_side_at(m, sr, k)) return fail(err, SHW_ENOMEM, "out of memory");
-  if (t->comp) {  /* the thin middle's modes: both its sides are of its cross-section, so either side's D
-                  ** is the middle's (the longer one reaches further) */
-    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
-    if (edg_side_at(m, s1, k) || edg_side_at(m, s2, k)) return fail(err, SHW_ENOMEM, "out of memory");
-    DM = s1->jn >= s2->jn ? s1->D : s2->D;
-  }
-  memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
-  sym = t->comp && t->sm1 == t->sm2;
-  if (sym) {
-    /* the same aperture at both ends of the middle: with c1 = p + q, c2 = p - q
-    ** the middle's blocks become 2 D tanh(i beta L / 2) (p) and 2 D coth(i beta L / 2)
-    ** (q), uncoupled: no cancellation between large terms when L is small */
-    edg_side *s1 = &m->side[t->sm1];
-    cx *wp = m->wj, *wq = m->wj + t->jth, *Zpq = Z + nf1, *Zqp = Z + (size_t)nf1 * nf, *Zqq = Zqp + nf1;
-    edg_addZ(sl, Z, nf, 1.0);
-    edg_addZ(sr, Z, nf, 1.0);
-    edg_addZ(s1, Z, nf, 2.0);
-    edg_addZ(sl, Zqq, nf, 1.0);
-    edg_addZ(sr, Zqq, nf, 1.0);
-    edg_addZ(s1, Zqq, nf, 2.0);
-    edg_addZ(sl, Zpq, nf, 1.0);
-    edg_addZ(sr, Zpq, nf, -1.0);
-    edg_addZ(sl, Zqp, nf, 1.0);
-    edg_addZ(sr, Zqp, nf, -1.0);
-    for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
-      if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
-        double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
-        wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
-        wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * DM[j].re, -2.0 * DM[j].im);
-        continue;
-      }
-      wp[j] = cx_div(cx_make(-de.re, -de.im), cx_make(1.0 + e.re, e.im));
-      wq[j] = cx_div(de, cx_make(1.0 - e.re, -e.im));
+  edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr], *s1 = &m->side[t->sm1];
+  cx *wp = m->wj, *wq = m->wj + t->jth, *Zpq = Z + nf1, *Zqp = Z + (size_t)nf1 * nf, *Zqq = Zqp + nf1;
+  int j;
+  edg_addZ(sl, Z, nf, 1.0);
+  edg_addZ(sr, Z, nf, 1.0);
+  edg_addZ(s1, Z, nf, 2.0);
+  edg_addZ(sl, Zqq, nf, 1.0);
+  edg_addZ(sr, Zqq, nf, 1.0);
+  edg_addZ(s1, Zqq, nf, 2.0);
+  edg_addZ(sl, Zpq, nf, 1.0);
+  edg_addZ(sr, Zpq, nf, -1.0);
+  edg_addZ(sl, Zqp, nf, 1.0);
+  edg_addZ(sr, Zqp, nf, -1.0);
+  for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
+    cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
+    if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
+      double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
+      wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
+      wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * DM[j].re, -2.0 * DM[j].im);
+      continue;
     }
-    edg_addX(s1, s1, t->jth, wp, Z, NULL, nf);
-    edg_addX(s1, s1, t->jth, wq, Zqq, NULL, nf);
-  } else {
+    wp[j] = cx_div(cx_make(-de.re, -de.im), cx_make(1.0 + e.re, e.im));
+    wq[j] = cx_div(de, cx_make(1.0 - e.re, -e.im));
+  }
+  edg_addX(s1, s1, t->jth, wp, Z, NULL, nf);
+  edg_addX(s1, s1, t->jth, wq, Zqq, NULL, nf);
+}
+
+/* The aperture impedance Z (zeroed) of a type t without a thin middle, or
+** with one whose ends differ: the middle segment of length L, with e =
+** exp(-i beta L), has at its left end the displacement
+** sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi, at its right end
+** sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi. */
+static void edg_Z_general(edg_model *m, const edg_type *t, double k, const cx *DM, cx *Z, int nf, int nf1)
+{
+  edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr], *s1, *s2;
+  cx *wc = m->wj, *wx = m->wj + t->jth;
+  int j;
   edg_addZ(sl, Z, nf, 1.0);
   edg_addZ(sr, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf, 1.0);
-  }
-  if (t->comp && !sym) {
-    /* the middle segment of length L: with e = exp(-i beta L), its
-    ** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
-    ** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi */
-    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
-    cx *wc = m->wj, *wx = m->wj + t->jth;
-    edg_addZ(s1, Z, nf, 1.0);
-    edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
-    for (j = 0; j < t->jth; j++) {
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
-      cx den = cx_make(1.0 - e2.re, -e2.im);
-      if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
-        double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
-        wc[j] = cx_make(-1.0 / (tan(x) * bn) - DM[j].re, -DM[j].im);
-        wx[j] = cx_make(1.0 / (sin(x) * bn), 0.0);
-        continue;
-      }
-      wc[j] = cx_div(cx_scale(cx_mul(DM[j], e2), 2.0), den);  /* coth - 1 */
-      wx[j] = cx_div(cx_scale(cx_mul(DM[j], e), -2.0), den);
+  if (!t->comp) return;
+  s1 = &m->side[t->sm1];
+  s2 = &m->side[t->sm2];
+  edg_addZ(s1, Z, nf, 1.0);
+  edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
+  for (j = 0; j < t->jth; j++) {
+    cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
+    cx den = cx_make(1.0 - e2.re, -e2.im);
+    if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
+      double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
+      wc[j] = cx_make(-1.0 / (tan(x) * bn) - DM[j].re, -DM[j].im);
+      wx[j] = cx_make(1.0 / (sin(x) * bn), 0.0);
+      continue;
     }
-    edg_addX(s1, s1, t->jth, wc, Z, NULL, nf);
-    edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, NULL, nf);
-    edg_addX(s1, s2, t->jth, wx, Z + nf1, Z + (size_t)nf1 * nf, nf);  /* and its transpose, the (s2, s1) block */
+    wc[j] = cx_div(cx_scale(cx_mul(DM[j], e2), 2.0), den);  /* coth - 1 */
+    wx[j] = cx_div(cx_scale(cx_mul(DM[j], e), -2.0), den);
   }
-  if (clu_factor(nf, Z, m->piv, NULL) != 0)
-    return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
+  edg_addX(s1, s1, t->jth, wc, Z, NULL, nf);
+  edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, NULL, nf);
+  edg_addX(s1, s2, t->jth, wx, Z + nf1, Z + (size_t)nf1 * nf, nf);  /* and its transpose, the (s2, s1) block */
+}
+
+/* The aperture tractions Y (nf x nr) of type t for every arriving wave:
+** Z c = 2 (P^R a^R - P^L a^L) with Z factored in place (m->piv); with
+** sym, in the p, q combinations of edg_Z_thin_sym.  nf1 the left
+** aperture's functions. */
+static void edg_tractions(edg_model *m, const edg_type *t, const cx *Z, cx *Y, int nf, int nf1, int sym)
+{
+  const edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr];
+  int kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, q, j;
   for (q = 0; q < nf; q++) {
     for (j = 0; j < nr; j++) Y[q * nr + j] = cx_make(0.0, 0.0);
     if (q < nf1) for (j = 0; j < kept_l; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
@@ -5486,6 +5511,17 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
         Y[q * nr + j] = cx_add(pp, qq);
         Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
       }
+}
+
+/* The blocks R11, T12 (left side: b = a + D G, traction, cf. Eq. (14)),
+** T21, R22 (right side: b = a - D G) of type t from its tractions Y, and
+** for a thin middle its amplitudes FB, GB (F = D (e G2 - G1)/(1 - e^2),
+** G = D (G2 - e G1)/(1 - e^2)); DM the middle's D. */
+static void edg_type_blocks(edg_model *m, edg_type *t, double k, const cx *DM, const cx *Y, int nf, int nf1)
+{
+  const edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr];
+  int Ml = m->seg[t->segl].M, Mr = m->seg[t->segr].M, kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, i, j;
+  cx *u = m->ev;
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
     for (j = 0; j < kept_l; j++) { cx v = cx_mul(sl->D[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
@@ -5512,6 +5548,46 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       }
     }
   }
+}
+
+/* The S-matrix of interface type t at wavenumber k, columns t->kept_l (waves
+** arriving from the left) and t->kept_r (from the right), every outgoing mode
+** m < M of both sides (see the block comment); for a thin middle segment
+** also its amplitudes FB, GB. */
+static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
+{
+  const grd_seg *L = &m->seg[t->segl];
+  int Ml = L->M, kept_l = t->kept_l, kept_r = t->kept_r, i, j, nf, nf1, sym;
+  cx *Z = m->wk1, *Y = m->wk2;
+  edg_side *sl, *sr;
+  const cx *DM = NULL;
+  if (t->ident) {
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < kept_l; j++) { t->R11[i * kept_l + j] = cx_make(0.0, 0.0); t->T21[i * kept_l + j] = cx_make(i == j, 0.0); }
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < kept_r; j++) { t->R22[i * kept_r + j] = cx_make(0.0, 0.0); t->T12[i * kept_r + j] = cx_make(i == j, 0.0); }
+    return SHW_OK;
+  }
+  sl = &m->side[t->sl];
+  sr = &m->side[t->sr];
+  nf1 = sl->ap.nf;
+  nf = t->comp ? nf1 + sr->ap.nf : nf1;
+  assert(nf <= m->nfmax && kept_l + kept_r <= 2 * m->mmax);  /* the work arrays' sizes (edg_model_build) */
+  if (edg_side_at(m, sl, k) || edg_side_at(m, sr, k)) return fail(err, SHW_ENOMEM, "out of memory");
+  if (t->comp) {  /* the thin middle's modes: both its sides are of its cross-section, so either side's D
+                  ** is the middle's (the longer one reaches further) */
+    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    if (edg_side_at(m, s1, k) || edg_side_at(m, s2, k)) return fail(err, SHW_ENOMEM, "out of memory");
+    DM = s1->jn >= s2->jn ? s1->D : s2->D;
+  }
+  memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
+  sym = t->comp && t->sm1 == t->sm2;
+  if (sym) edg_Z_thin_sym(m, t, k, DM, Z, nf, nf1);
+  else edg_Z_general(m, t, k, DM, Z, nf, nf1);
+  if (clu_factor(nf, Z, m->piv, NULL) != 0)
+    return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
+  edg_tractions(m, t, Z, Y, nf, nf1, sym);
+  edg_type_blocks(m, t, k, DM, Y, nf, nf1);
   return SHW_OK;
 }
 
