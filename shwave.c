@@ -29,16 +29,16 @@
 **   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    173  The public entry points: roots, counts, determinants
-**   Part 8b   544  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Part 8b   555  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral)
-**   Part 10   859  The corner-exact formulation: compliances, their count,
+**   Part 10   862  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
 **   Part 11   272  Converged values: extrapolation in N, error estimates
-**   Part 13  1449  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 13  1458  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
-**   Part 13b 1013  Its corner-exact steps (the default)
+**   Part 13b 1088  Its corner-exact steps (the default)
 **   Part 14  1013  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
@@ -1739,6 +1739,30 @@ int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *i
 double shw_mode_freq(const shw_mode *m) { return m->f; }
 char shw_mode_parity(const shw_mode *m) { return m->parity; }
 
+/* null_vector: the null vector x[n] of the (singular) n x n matrix A by
+** inverse iteration: A factored in place (piv), an exactly zero pivot made
+** tiny, two solves from x = 1, each scaled to max |x_i| = 1.  SHW_OK, or
+** SHW_ENUMERIC if a solve gives no finite vector. */
+static int null_vector(int n, cx *A, int *piv, cx *x, char *err)
+{
+  int i, it;
+  clu_factor(n, A, piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {
+    double nrm = 0.0;
+    clu_solve(n, 1, A, piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX))
+      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  return SHW_OK;
+}
+
 /* paper_mode: the mode's fields at its root om (the paper's formulation's
 ** mode, ctx the solver): the null vector of Part 4's matched system of
 ** block m->block by inverse iteration, unpacked into m->k2, a, b, C, D
@@ -1747,7 +1771,7 @@ char shw_mode_parity(const shw_mode *m) { return m->parity; }
 static int paper_mode(void *ctx, shw_mode *m, double om, char *err)
 {
   solver *s = ctx;
-  int n, i, it, g;
+  int n, i, g, rc;
   cx *x;
   m->k2 = malloc(sizeof(double) * s->ng);
   m->a = calloc(s->ng, sizeof(cx)); m->b = calloc(s->ng, sizeof(cx));
@@ -1759,23 +1783,10 @@ static int paper_mode(void *ctx, shw_mode *m, double om, char *err)
     return fail(err, SHW_ENOMEM, "out of memory");
   }
   memcpy(m->k2, s->k2, sizeof(double) * s->ng);
-  /* inverse iteration on the (singular) matched system: two solves */
-  n = unreduced_assemble(s, om, m->block);
-  clu_factor(n, s->A, s->piv, NULL);
-  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
-    cx *d = &s->A[i * n + i];
-    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
-  }
-  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
-  for (it = 0; it < 2; it++) {
-    double nrm = 0.0;
-    clu_solve(n, 1, s->A, s->piv, x);
-    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
-    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
-      free(x);
-      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
-    }
-    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  n = unreduced_assemble(s, om, m->block);  /* the (singular) matched system at the root */
+  if ((rc = null_vector(n, s->A, s->piv, x, err)) != SHW_OK) {
+    free(x);
+    return rc;
   }
   /* unpack: columns [a | b | C | D] as in unreduced_assemble */
   {
@@ -2836,6 +2847,62 @@ static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
 #define EDGE_MODE_ORDERS 200
 #define EDGE_MODE_STUB 120
 
+/* edge_mode's plate orders: a_g, b_g of m from the Neumann data of both
+** faces, G_g = (1/l) sum_r c_r f_r(g) on each mouth (x the null vector, the
+** mouths mouths[0..nmo)), W2 = (om/c)^2. */
+static void edge_mode_plate(const esolver *e, shw_mode *m, double W2, const int *mouths, int nmo, const cx *x)
+{
+  const shw_cell *c = &e->c;
+  double row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  int g, i, mi;
+  for (g = 0; g < m->ng; g++) {  /* plate orders from the Neumann data of both faces */
+    double G[2] = {0.0, 0.0}, C, S, dC, dS, Gs, Ga;
+    int off = 0;
+    for (mi = 0; mi < nmo; mi++) {
+      const edge_mouth *mo = &e->m[mouths[mi]];
+      double acc = 0.0;
+      edge_plate_row(e, m->k2[g], mo->w, row);
+      edge_project(e, mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+      G[mouths[mi]] = acc / c->l;
+      off += mo->nr;
+    }
+    if (m->block == BLOCK_S) G[1] = G[0];
+    if (m->block == BLOCK_A) G[1] = -G[0];
+    Gs = 0.5 * (G[0] + G[1]);
+    Ga = 0.5 * (G[0] - G[1]);
+    plate_basis(W2 - m->k2[g] * m->k2[g], c->h, c->h, &C, &S, &dC, &dS);
+    m->a[g] = cx_make(dC != 0.0 ? Gs / dC : 0.0, 0.0);  /* a C'(h) = G_s */
+    m->b[g] = cx_make(dS != 0.0 ? Ga / dS : 0.0, 0.0);  /* b S'(h) = G_a */
+  }
+}
+
+/* edge_mode's stub modes: C_j, D_j of m from int g phi_j = phase_j sum_r
+** c_r s_r(j) (Part 10), each fixing its mode's base slope. */
+static void edge_mode_stubs(const esolver *e, shw_mode *m, double W2, const int *mouths, int nmo, const cx *x)
+{
+  double row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  int off = 0, ns = m->ns, i, j, mi;
+  for (mi = 0; mi < nmo; mi++) {
+    const edge_mouth *mo = &e->m[mouths[mi]];
+    cx *amp = mouths[mi] == 0 ? m->C : m->D;
+    for (j = 0; j < ns; j++) {
+      double acc = 0.0, al = j * PI / mo->w, v, dv;
+      cx gj;
+      edge_stub_row(e, j, mo->w, row);
+      edge_project(e, mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+      if (j & 1) gj = cx_make(0.0, ((j - 1) / 2 & 1) ? acc : -acc);  /* -i (-1)^((j-1)/2) */
+      else gj = cx_make((j / 2 & 1) ? -acc : acc, 0.0);                 /* (-1)^(j/2) */
+      stub_profile(W2 - al * al, mo->d, mo->d, &v, &dv);
+      amp[j] = dv != 0.0 ? cx_scale(gj, -1.0 / (stub_norm(j, mo->w) * dv)) : cx_make(0.0, 0.0);
+    }
+    off += mo->nr;
+  }
+  if (m->block == BLOCK_S && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = m->C[j];
+  if (m->block == BLOCK_A && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = cx_scale(m->C[j], -1.0);
+}
+
 /* edge_mode: the field of Part 10's eigenvector at its root om, written in
 ** Part 2's representation so that mode_plate and mode_stub evaluate it:
 ** the null vector c of D(om) (two steps of inverse iteration) gives the
@@ -2848,9 +2915,9 @@ static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
 static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
 {
   const shw_cell *c = &e->c;
-  int mouths[2], nmo = 0, n, i, it, g, j, mi, J0;
+  int mouths[2], nmo = 0, n, i, g, mi, J0, rc;
   int N = EDGE_MODE_ORDERS, ng = 2 * N + 1, ns = EDGE_MODE_STUB;
-  double W2 = (om / e->cs) * (om / e->cs), row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  double W2 = (om / e->cs) * (om / e->cs);
   cx *A = NULL, *x = NULL;
   int *piv = NULL;
   if (m->block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
@@ -2873,65 +2940,12 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
     return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs need the paper basis (SHW_BASIS_PAPER)");
   }
   for (i = 0; i < n * n; i++) A[i] = cx_make(e->D[i], 0.0);
-  clu_factor(n, A, piv, NULL);
-  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
-    cx *d = &A[i * n + i];
-    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
-  }
-  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
-  for (it = 0; it < 2; it++) {
-    double nrm = 0.0;
-    clu_solve(n, 1, A, piv, x);
-    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
-    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
-      free(A); free(x); free(piv);
-      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
-    }
-    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
-  }
-  for (g = 0; g < ng; g++) {  /* plate orders from the Neumann data of both faces */
-    double G[2] = {0.0, 0.0}, C, S, dC, dS, Gs, Ga;
-    int off = 0;
-    for (mi = 0; mi < nmo; mi++) {
-      const edge_mouth *mo = &e->m[mouths[mi]];
-      double acc = 0.0;
-      edge_plate_row(e, m->k2[g], mo->w, row);
-      edge_project(e, mo, row, proj);
-      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
-      G[mouths[mi]] = acc / c->l;
-      off += mo->nr;
-    }
-    if (m->block == BLOCK_S) G[1] = G[0];
-    if (m->block == BLOCK_A) G[1] = -G[0];
-    Gs = 0.5 * (G[0] + G[1]);
-    Ga = 0.5 * (G[0] - G[1]);
-    plate_basis(W2 - m->k2[g] * m->k2[g], c->h, c->h, &C, &S, &dC, &dS);
-    m->a[g] = cx_make(dC != 0.0 ? Gs / dC : 0.0, 0.0);  /* a C'(h) = G_s */
-    m->b[g] = cx_make(dS != 0.0 ? Ga / dS : 0.0, 0.0);  /* b S'(h) = G_a */
-  }
-  {  /* stub modes from int g phi_j = phase_j sum_r c_r s_r(j) (Part 10) */
-    int off = 0;
-    for (mi = 0; mi < nmo; mi++) {
-      const edge_mouth *mo = &e->m[mouths[mi]];
-      cx *amp = mouths[mi] == 0 ? m->C : m->D;
-      for (j = 0; j < ns; j++) {
-        double acc = 0.0, al = j * PI / mo->w, v, dv;
-        cx gj;
-        edge_stub_row(e, j, mo->w, row);
-        edge_project(e, mo, row, proj);
-        for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
-        if (j & 1) gj = cx_make(0.0, ((j - 1) / 2 & 1) ? acc : -acc);  /* -i (-1)^((j-1)/2) */
-        else gj = cx_make((j / 2 & 1) ? -acc : acc, 0.0);                 /* (-1)^(j/2) */
-        stub_profile(W2 - al * al, mo->d, mo->d, &v, &dv);
-        amp[j] = dv != 0.0 ? cx_scale(gj, -1.0 / (stub_norm(j, mo->w) * dv)) : cx_make(0.0, 0.0);
-      }
-      off += mo->nr;
-    }
-    if (m->block == BLOCK_S && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = m->C[j];
-    if (m->block == BLOCK_A && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = cx_scale(m->C[j], -1.0);
+  if ((rc = null_vector(n, A, piv, x, err)) == SHW_OK) {  /* Part 8b's inverse iteration, on D(om) */
+    edge_mode_plate(e, m, W2, mouths, nmo, x);
+    edge_mode_stubs(e, m, W2, mouths, nmo, x);
   }
   free(A); free(x); free(piv);
-  return SHW_OK;
+  return rc;
 }
 
 /* The corner-exact formulation as Part 3b's formulation (ctx an esolver):
@@ -3990,6 +4004,66 @@ out:
   return rc == SHW_OK ? SHW_OK : fail(err, rc, "out of memory for %d stubs", n);
 }
 
+/* grd_model_build's second step: the interfaces' steps, one per distinct
+** pair of cross-sections (small S inside big B, whichever side is which),
+** with their overlap matrices Q = C / N_S and Ct = C^T / N_B.  SHW_OK or
+** SHW_ENOMEM. */
+static int grd_model_steps(grd_model *m)
+{
+  int i, nif = m->nseg - 1;
+  grd_key *keys;
+  m->istep = malloc(sizeof(int) * (size_t)nif);
+  m->lsmall = malloc(sizeof(int) * (size_t)nif);
+  m->xoff = malloc(sizeof(size_t) * (size_t)nif);
+  m->roff = malloc(sizeof(size_t) * (size_t)nif);
+  m->kept = malloc(sizeof(int) * (size_t)m->nseg);
+  keys = malloc(sizeof(grd_key) * (size_t)nif);
+  if (!m->istep || !m->lsmall || !m->xoff || !m->roff || !m->kept || !keys) { free(keys); return SHW_ENOMEM; }
+  for (i = 0; i < nif; i++) {
+    const grd_seg *L = &m->seg[i], *Rs = &m->seg[i + 1], *S, *B;
+    m->lsmall[i] = grd_inside(L, Rs);
+    S = m->lsmall[i] ? L : Rs;
+    B = m->lsmall[i] ? Rs : L;
+    keys[i].k[0] = S->a; keys[i].k[1] = S->b; keys[i].k[2] = B->a; keys[i].k[3] = B->b;
+    keys[i].i = i;
+  }
+  qsort(keys, nif, sizeof(grd_key), grd_key_cmp);
+  for (i = 0; i < nif; i++) {
+    if (i == 0 || !grd_key_eq(&keys[i], &keys[i - 1])) m->nstep++;
+    m->istep[keys[i].i] = m->nstep - 1;
+  }
+  free(keys);
+  m->step = calloc((size_t)m->nstep, sizeof(grd_step));
+  if (!m->step) return SHW_ENOMEM;
+  for (i = 0; i < nif; i++) {
+    grd_step *st = &m->step[m->istep[i]];
+    const grd_seg *S, *B;
+    double Hs, Hb;
+    int n, k;
+    if (st->Q) continue;
+    st->ss = m->lsmall[i] ? i : i + 1;
+    st->sb = m->lsmall[i] ? i + 1 : i;
+    st->ms = m->seg[st->ss].M;
+    st->mb = m->seg[st->sb].M;
+    st->Q = malloc(sizeof(double) * (size_t)st->ms * st->mb);
+    st->Ct = malloc(sizeof(double) * (size_t)st->ms * st->mb);
+    if (!st->Q || !st->Ct) return SHW_ENOMEM;
+    S = &m->seg[st->ss];
+    B = &m->seg[st->sb];
+    Hs = S->b - S->a;
+    Hb = B->b - B->a;
+    for (n = 0; n < st->ms; n++)
+      for (k = 0; k < st->mb; k++) {
+        int mn = m->stride * n, mk = m->stride * k;
+        double c = grd_overlap(S->a, Hs, mn, B->a, Hb, mk);
+        st->Q[n * st->mb + k] = c / grd_norm(mn, Hs);
+        st->Ct[k * st->ms + n] = c / grd_norm(mk, Hb);
+      }
+  }
+  assert(m->nstep <= nif && (nif == 0 || m->nstep >= 1));  /* a step per interface at most */
+  return SHW_OK;
+}
+
 /* grd_model_build: prepares the segments, their modes, the distinct steps
 ** with their overlap integrals, and the workspace, for M0 modes in the
 ** bare plate.  allow_even: keep only the even modes m = 0, 2, 4, ... when
@@ -3998,8 +4072,7 @@ out:
 ** SHW_ENOMEM (with m freed). */
 static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_even, char *err)
 {
-  int rc, i, s, nif;
-  grd_key *keys = NULL;
+  int rc, s;
   memset(m, 0, sizeof *m);
   if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
   if (M0 < 1 || M0 > SHW_GRADED_M0MAX)
@@ -4028,56 +4101,7 @@ static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_e
     g->xl = (s == 0) ? g->hi : g->lo;
     g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
   }
-  nif = m->nseg - 1;
-  m->istep = malloc(sizeof(int) * (size_t)nif);
-  m->lsmall = malloc(sizeof(int) * (size_t)nif);
-  m->xoff = malloc(sizeof(size_t) * (size_t)nif);
-  m->roff = malloc(sizeof(size_t) * (size_t)nif);
-  m->kept = malloc(sizeof(int) * (size_t)m->nseg);
-  keys = malloc(sizeof(grd_key) * (size_t)nif);
-  if (!m->istep || !m->lsmall || !m->xoff || !m->roff || !m->kept || !keys) goto oom;
-  for (i = 0; i < nif; i++) {
-    const grd_seg *L = &m->seg[i], *Rs = &m->seg[i + 1], *S, *B;
-    m->lsmall[i] = grd_inside(L, Rs);
-    S = m->lsmall[i] ? L : Rs;
-    B = m->lsmall[i] ? Rs : L;
-    keys[i].k[0] = S->a; keys[i].k[1] = S->b; keys[i].k[2] = B->a; keys[i].k[3] = B->b;
-    keys[i].i = i;
-  }
-  qsort(keys, nif, sizeof(grd_key), grd_key_cmp);
-  for (i = 0; i < nif; i++) {
-    if (i == 0 || !grd_key_eq(&keys[i], &keys[i - 1])) m->nstep++;
-    m->istep[keys[i].i] = m->nstep - 1;
-  }
-  free(keys);
-  keys = NULL;
-  m->step = calloc((size_t)m->nstep, sizeof(grd_step));
-  if (!m->step) goto oom;
-  for (i = 0; i < nif; i++) {
-    grd_step *st = &m->step[m->istep[i]];
-    const grd_seg *S, *B;
-    double Hs, Hb;
-    int n, k;
-    if (st->Q) continue;
-    st->ss = m->lsmall[i] ? i : i + 1;
-    st->sb = m->lsmall[i] ? i + 1 : i;
-    st->ms = m->seg[st->ss].M;
-    st->mb = m->seg[st->sb].M;
-    st->Q = malloc(sizeof(double) * (size_t)st->ms * st->mb);
-    st->Ct = malloc(sizeof(double) * (size_t)st->ms * st->mb);
-    if (!st->Q || !st->Ct) goto oom;
-    S = &m->seg[st->ss];
-    B = &m->seg[st->sb];
-    Hs = S->b - S->a;
-    Hb = B->b - B->a;
-    for (n = 0; n < st->ms; n++)
-      for (k = 0; k < st->mb; k++) {
-        int mn = m->stride * n, mk = m->stride * k;
-        double c = grd_overlap(S->a, Hs, mn, B->a, Hb, mk);
-        st->Q[n * st->mb + k] = c / grd_norm(mn, Hs);
-        st->Ct[k * st->ms + n] = c / grd_norm(mk, Hb);
-      }
-  }
+  if (grd_model_steps(m) != SHW_OK) goto oom;
   {
     size_t mm = 2 * (size_t)m->mmax * m->mmax;
     m->wk1 = malloc(sizeof(cx) * mm);
@@ -4090,7 +4114,6 @@ static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_e
   }
   return SHW_OK;
 oom:
-  free(keys);
   grd_model_free(m);
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }

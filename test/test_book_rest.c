@@ -8,6 +8,7 @@
 **                        Part there once, its line count near the real one;
 **                        Book I's code calls no function that Book II
 **                        defines (but the one hook, formulation_install);
+**   test_book_rest_length no function of Books I-II over 80 lines;
 **   test_book_rest_tags  every "Eq. (..)" tag of Books II-III (from the
 **                        Book II banner to the end of shwave.c) has a row in the
 **                        README's map "From the paper to the code"; the
@@ -214,6 +215,45 @@ static void test_book_rest_order(void)
   free(code);
 }
 
+/* Issue 21: no function of the library (Books I-II) longer than
+** TBR_FNMAX lines, from its first line to its closing brace (a definition:
+** a line in column 0 with '(' followed by a "{" line). */
+#define TBR_FNMAX 80
+static void test_book_rest_length(void)
+{
+  char *code = tb_slurp("shwave.c"), why[300] = "", one[96];
+  const char *b1, *e2, *p, *head = NULL;
+  long line = 0, hline = 0, longest = 0;
+  int nfn = 0, bad = 0;
+  if (!code || !(b1 = strstr(code, "\n/* Book I. ")) || !(e2 = strstr(code, "\n/* End of Book II "))) {
+    check(0, "book: no library function over 80 lines", "cannot read shwave.c or its Book banners");
+    free(code);
+    return;
+  }
+  for (p = b1 + 1; p < e2; p = strchr(p, '\n') + 1) {
+    line++;
+    if (islower((unsigned char)p[0]) && memchr(p, '(', (size_t)(strchr(p, '\n') - p))) { head = p; hline = line; }
+    else if (p[0] == '{' && p[1] == '\n' && head) nfn++;
+    else if (p[0] == '}' && head && p[1] == '\n') {
+      long n = line - hline + 1;
+      if (n > longest) longest = n;
+      if (n > TBR_FNMAX) {
+        size_t k = 0;
+        const char *q = strchr(head, '(');
+        while (q > head && (isalnum((unsigned char)q[-1]) || q[-1] == '_')) { q--; k++; }
+        bad++;
+        snprintf(one, sizeof one, " %.*s (%ld lines);", (int)(k < 40 ? k : 40), q, n);
+        if (strlen(why) + strlen(one) < 280) strcat(why, one);
+      }
+      head = NULL;
+    }
+    if (!strchr(p, '\n')) break;
+  }
+  check(bad == 0 && nfn >= 200, "book: no function of the library (Books I-II) is longer than 80 lines",
+        "%d functions, the longest %ld lines;%s", nfn, longest, why[0] ? why : " -");
+  free(code);
+}
+
 static void test_book_rest_tags(void)
 {
   char *code = tb_slurp("shwave.c"), *readme = tb_slurp("README.md"), ct[64][TB_TAGLEN], mt[64][TB_TAGLEN];
@@ -373,6 +413,7 @@ static void test_book_rest_doc(void)
 static void run_book_rest_tests(void)
 {
   test_book_rest_order();
+  test_book_rest_length();
   test_book_rest_tags();
   test_book_rest_names();
   test_book_rest_doc();
