@@ -25,16 +25,16 @@
 **   Part 3b   114  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
 **   Part 4    129  The matched system, its determinant     (Eqs. 8-12, 14)
-**   Part 5    247  The reduced real symmetric system, its count (Eqs. 16-17)
-**   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
+**   Part 5    248  The reduced real symmetric system, its count (Eqs. 16-17)
+**   Part 6    266  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    173  The public entry points: roots, counts, determinants
 **   Part 8b   555  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
-**                  overlaps (Gegenbauer's integral)
-**   Part 10   862  The corner-exact formulation: compliances, their count,
-**                  mode shapes; installed in Part 3b's solver
+**                  overlaps (Gegenbauer's integral; doc/corner.md)
+**   Part 10   865  The corner-exact formulation: compliances, their count,
+**                  mode shapes; installed in Part 3b's solver (doc/corner.md)
 **   Part 11   272  Converged values: extrapolation in N, error estimates
 **   Part 13  1458  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
@@ -709,7 +709,8 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** poles.  For a symmetric cell Xu = Xd and H splits into H_S = l pS - X and
 ** H_A = l pA - X.
 **
-** Wittrick-Williams: the number of eigenfrequencies below omega is
+** Wittrick-Williams (derived in doc/count.md, section 2): the number of
+** eigenfrequencies below omega is
 **     J(omega) = J0(omega) + s{H(omega)},
 ** s{H} the number of negative eigenvalues of H (Sylvester inertia of its
 ** L D L^T factors) and J0 the number of eigenfrequencies below omega of the
@@ -923,9 +924,10 @@ static formulation paper_formulation(solver *s)
 ** of a mirror-symmetric cell are solved separately, which also separates
 ** crossing bands of different parity):
 **
-** count (default): J(omega) of Part 5 counts the roots below omega exactly,
-**   so none can be missed or counted twice.  The interval [0, omega_max) is
-**   bisected on the count until each piece holds one root; the root is then
+** count (default; doc/count.md, section 5): J(omega) of Part 5 counts the
+**   roots below omega exactly, so none can be missed or counted twice.
+**   The interval [0, omega_max) is bisected on the count until each piece
+**   holds one root; the root is then
 **   polished by Brent's method (polish_root) on det(H) of Part 5 when the
 **   clamped count J0 shows no pole in the piece, else on the pole-free
 **   determinant of Part 4; either changes sign exactly once there.  Roots that stay together down to the last bit
@@ -1966,8 +1968,8 @@ int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, do
 /*          integral; fractional-order Bessel functions)                  */
 /* ====================================================================== */
 /*
-** The corner-exact formulation (Part 10) expands the traction on a stub's
-** mouth, t = 2 x2 / w in [-1, 1], in
+** The corner-exact formulation (Part 10; derived in doc/corner.md) expands
+** the traction on a stub's mouth, t = 2 x2 / w in [-1, 1], in
 **     psi_n(t) = (1 - t^2)^(nu - 1/2) C_n^nu(t),   nu = 1/6 or 5/6,
 ** (C_n^nu the Gegenbauer polynomials).  nu = 1/6 gives the weight
 ** (1 - t^2)^(-1/3): the traction r^(-1/3) at a 270-degree corner of
@@ -2122,6 +2124,8 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 /*          and their eigenvalue count                                    */
 /* ====================================================================== */
 /*
+** Derived step by step in doc/corner.md (sections 1-9).
+**
 ** Why another formulation.  The paper's unknowns (Bloch orders in the
 ** plate, cosine modes in the stubs) are smooth, but the field is not: at
 ** each of the stubs' re-entrant corners (270 degrees) u ~ r^(2/3), and
@@ -2164,7 +2168,8 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 ** g_dn = -g_up (Q alone), each of size nf; otherwise both mouths with
 ** (P+Q)/2 on the diagonal blocks and (P-Q)/2 between them.
 **
-** Count (the dual of Part 5's Wittrick-Williams).  Each term of D is a
+** Count (the dual of Part 5's Wittrick-Williams; doc/count.md, section 3).
+** Each term of D is a
 ** positive multiple of a fixed rank-one matrix times a function (P, Q,
 ** -T_j) that increases with omega between its poles, so every eigenvalue of
 ** D increases between poles: it crosses zero upwards at an eigenfrequency,

@@ -20,8 +20,9 @@
 **                        defined in that Part of shwave.c (its last
 **                        definition line's banner).
 **   test_book_rest_doc   every grep pattern `grep -n 'PATTERN' shwave.c` of
-**                        doc/graded.md finds a line of shwave.c, and every
-**                        `name()` it cites is defined there.
+**                        doc/graded.md, doc/corner.md and doc/count.md
+**                        finds a line of shwave.c, every `name()` it cites
+**                        is defined there, and shwave.c points to each note.
 ** Run from the directory that holds shwave.c and README.md (as make test).
 ** Reads files only; computes nothing; well under 0.1 s.
 */
@@ -364,13 +365,16 @@ static void test_book_rest_names(void)
   free(code); free(lu); free(tbook); free(readme);
 }
 
-static void test_book_rest_doc(void)
+/* One note of doc/ (path): its grep patterns, its functions, and a pointer
+** to it from shwave.c; at least minpat patterns and minfn functions. */
+static void test_book_rest_doc_one(const char *path, int minpat, int minfn)
 {
-  char *code = tb_slurp("shwave.c"), *doc = tb_slurp("doc/graded.md"), bad_pat[300] = "", bad_fn[300] = "";
+  char *code = tb_slurp("shwave.c"), *doc = tb_slurp(path), bad_pat[300] = "", bad_fn[300] = "", name[200];
   const char *p;
   int npat = 0, nfn = 0, bad = 0;
   if (!code || !doc) {
-    check(0, "book: doc/graded.md's grep patterns find shwave.c's lines", "cannot read shwave.c or doc/graded.md");
+    snprintf(name, sizeof name, "book: %s's grep patterns find shwave.c's lines", path);
+    check(0, name, "cannot read shwave.c or %s", path);
     free(code); free(doc);
     return;
   }
@@ -405,9 +409,18 @@ static void test_book_rest_doc(void)
     }
     p = e + 1;
   }
-  check(bad == 0 && npat >= 10 && nfn >= 10, "book: every grep pattern of doc/graded.md finds shwave.c, every function it names is defined",
-        "%d patterns, %d functions; not found:%s; not defined:%s", npat, nfn, bad_pat[0] ? bad_pat : " -", bad_fn[0] ? bad_fn : " -");
+  snprintf(name, sizeof name, "book: every grep pattern of %s finds shwave.c, every function it names is defined, shwave.c points to it", path);
+  check(bad == 0 && npat >= minpat && nfn >= minfn && strstr(code, path) != NULL, name,
+        "%d patterns, %d functions, %s; not found:%s; not defined:%s", npat, nfn, strstr(code, path) ? "pointed to" : "NOT pointed to from shwave.c",
+        bad_pat[0] ? bad_pat : " -", bad_fn[0] ? bad_fn : " -");
   free(code); free(doc);
+}
+
+static void test_book_rest_doc(void)
+{
+  test_book_rest_doc_one("doc/graded.md", 10, 10);
+  test_book_rest_doc_one("doc/corner.md", 8, 15);
+  test_book_rest_doc_one("doc/count.md", 5, 10);
 }
 
 static void run_book_rest_tests(void)
