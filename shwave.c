@@ -29,21 +29,21 @@
 **   Part 6    266  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    173  The public entry points: roots, counts, determinants
-**   Part 8b   555  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Part 8b   642  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral; doc/corner.md)
 **   Part 10   865  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver (doc/corner.md)
-**   Part 11   272  Converged values: extrapolation in N, error estimates
-**   Part 13  1458  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 11   394  Converged values: extrapolation in N, error estimates
+**   Part 13  1529  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
-**   Part 13b 1088  Its corner-exact steps (the default)
-**   Part 14  1013  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 13b 1346  Its corner-exact steps (the default)
+**   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17   532  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  2699  The command line: flags, commands, main
+**   Part 18  2981  The command line: flags, commands, main
 ** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
 ** basis, topology.)
 **
@@ -57,6 +57,7 @@
 #define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 17 (the library itself is C99 only) */
 #endif
 #include <assert.h>
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -209,7 +210,7 @@ void shw_opts_default(shw_opts *o)
   o->fmax = 500e3;
   o->method = SHW_METHOD_COUNT;
   o->df = 0.0;
-  o->basis = SHW_BASIS_PAPER;
+  o->basis = SHW_BASIS_AUTO;  /* paper at a given N; corner-exact in shw_roots_converged */
   o->nedge = 0;
 }
 
@@ -241,8 +242,8 @@ static int opts_check(const shw_opts *o, char *err)
   if (o->method != SHW_METHOD_COUNT && o->method != SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "method must be count or scan");
   if (!(o->df <= DBL_MAX)) return fail(err, SHW_EINPUT, "df must be a finite number [Hz]");
-  if (o->basis != SHW_BASIS_PAPER && o->basis != SHW_BASIS_EDGE)
-    return fail(err, SHW_EINPUT, "basis must be paper or edge");
+  if (o->basis != SHW_BASIS_PAPER && o->basis != SHW_BASIS_EDGE && o->basis != SHW_BASIS_AUTO)
+    return fail(err, SHW_EINPUT, "basis must be paper, edge or auto");
   if (o->nedge > 32) return fail(err, SHW_EINPUT, "nedge must be an integer in [1, 32] (or <= 0: the default 8)");
   if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "method scan goes with the paper's basis only");
@@ -1509,33 +1510,72 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, doub
   return SHW_OK;
 }
 
-/* Band i's frequency at K, or a status code. */
+/* Band i's frequency at K, or a status code.  K beyond the zone's ends
+** +-1 is folded back (f(1 + x) = f(1 - x): bands are even about the zone
+** ends, by time reversal and periodicity). */
 static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
 {
+  if (K > 1.0) K = 2.0 - K;
+  else if (K < -1.0) K = -2.0 - K;
   return shw_band_freq(c, K, o, band, f, NULL, err);
 }
 
-/* Golden-section search for the extremum of band i over K in [ka, kb]
-** (sgn = +1 maximum, -1 minimum), starting from the grid's best value
-** fbest at kbest; returns the refined extreme frequency in *fext. */
+/* Brent's search (golden sections and parabolas through the last three
+** points) for the extremum of band i over K in [ka, kb] (sgn = +1
+** maximum, -1 minimum) to BAND_EXT_KTOL in K, starting from the grid's best
+** value fbest; returns the best frequency seen in *fext.  (Until issue 22
+** this was 40 golden sections, 42 band solves an edge; Brent's takes about
+** a quarter of them for the same edge: at a smooth extremum the frequency
+** moves as (dK)^2, so a K within 1e-8 gives the edge within 1e-16 f''
+** -- test_perf_band_extremum measures the difference, below 1e-11 f.) */
+#define BAND_EXT_KTOL 1e-8
+#define BAND_EXT_MAXIT 60
 static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
-                         double fbest, double *fext, char *err)
+                         double fbest, double *fext, double *kext, char *err)
 {
-  const double gr = 0.6180339887498949;
-  double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
+  const double cg = 0.3819660112501051;  /* 2 - the golden ratio */
+  double x, w, v, fx, fw, fv, d = 0.0, e = 0.0, best = fbest;
   int it, rc;
-  if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
-  if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
-  for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
-    if (sgn * f1 > sgn * f2) {
-      kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
-      if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+  if (kext) *kext = -2.0;                /* the start's (not known here) unless bettered */
+  x = w = v = ka + cg * (kb - ka);
+  if ((rc = band_at(c, x, o, band, &fx, err)) != SHW_OK) return rc;
+  if (sgn * fx > sgn * best) { best = fx; if (kext) *kext = x; }
+  fx = -sgn * fx;                        /* minimised */
+  fw = fv = fx;
+  for (it = 0; it < BAND_EXT_MAXIT; it++) {
+    double xm = 0.5 * (ka + kb), tol1 = BAND_EXT_KTOL, tol2 = 2.0 * tol1, u, fu;
+    if (fabs(x - xm) <= tol2 - 0.5 * (kb - ka)) break;
+    if (fabs(e) > tol1) {                /* a parabola through x, w, v */
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r, et;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = fabs(q);
+      et = e;
+      e = d;
+      if (fabs(p) >= fabs(0.5 * q * et) || p <= q * (ka - x) || p >= q * (kb - x)) {
+        e = x >= xm ? ka - x : kb - x;   /* not acceptable: a golden section */
+        d = cg * e;
+      } else {
+        d = p / q;
+        u = x + d;
+        if (u - ka < tol2 || kb - u < tol2) d = xm >= x ? tol1 : -tol1;
+      }
     } else {
-      ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
-      if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+      e = x >= xm ? ka - x : kb - x;
+      d = cg * e;
     }
-    if (sgn * f1 > sgn * best) best = f1;
-    if (sgn * f2 > sgn * best) best = f2;
+    u = fabs(d) >= tol1 ? x + d : x + (d >= 0 ? tol1 : -tol1);
+    if ((rc = band_at(c, u, o, band, &fu, err)) != SHW_OK) return rc;
+    if (sgn * fu > sgn * best) { best = fu; if (kext) *kext = u; }
+    fu = -sgn * fu;
+    if (fu <= fx) {
+      if (u >= x) ka = x; else kb = x;
+      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
+    } else {
+      if (u < x) ka = u; else kb = u;
+      if (fu <= fw || w == x) { v = w; fv = fw; w = u; fw = fu; }
+      else if (fu <= fv || v == x || v == w) { v = u; fv = fu; }
+    }
   }
   *fext = best;
   return SHW_OK;
@@ -1549,6 +1589,18 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
 ** is only known once the whole band is.  The margin is a choice, not a
 ** bound: a band wider than 0.5 fmax would be cut. */
 #define GAPS_FMAX_MARGIN 1.5
+
+/* An end of an extremum's bracket: K, clipped to the grid's end `end`
+** (side -1: lower, +1: upper) unless that end is a zone end (K l / pi = 0
+** or +-1), about which every band is even: there the bracket reaches
+** across it (band_at folds it back), so that an extremum at the zone end
+** lies inside its bracket, where Brent's parabolas find it at once. */
+static double gaps_kend(double end, double K, int side)
+{
+  int zone = end == 0.0 || fabs(end) == 1.0;
+  if (side < 0) return K < end && !zone ? end : K;
+  return K > end && !zone ? end : K;
+}
 
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
              int *ngaps, char *err)
@@ -1575,13 +1627,13 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
       if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    {  /* refine both limits between the neighbouring grid points */
+    {  /* refine both edges between the neighbouring grid points (across a zone end: mirrored) */
       double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
-      rc = band_extremum(c, &oe, i, fmax(kmin, kmin + (jmax - 1) * dk), fmin(kmax, kmin + (jmax + 1) * dk), +1,
-                         fmaxi, &lo, err);
+      rc = band_extremum(c, &oe, i, gaps_kend(kmin, kmin + (jmax - 1) * dk, -1), gaps_kend(kmax, kmin + (jmax + 1) * dk, +1), +1,
+                         fmaxi, &lo, NULL, err);
       if (rc == SHW_OK)
-        rc = band_extremum(c, &oe, i + 1, fmax(kmin, kmin + (jmin - 1) * dk), fmin(kmax, kmin + (jmin + 1) * dk),
-                           -1, fmini, &hi, err);
+        rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kmin + (jmin - 1) * dk, -1), gaps_kend(kmax, kmin + (jmin + 1) * dk, +1),
+                           -1, fmini, &hi, NULL, err);
       if (rc != SHW_OK) break;
       if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
       if (ng == cap) {
@@ -1591,6 +1643,7 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
         cap = cap ? 2 * cap : 8;
       }
       G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i;
+      G[ng].lo_err = G[ng].hi_err = 0.0;
       ng++;
     }
   }
@@ -1886,13 +1939,63 @@ static int sband_at(const shw_cell *c, const shw_opts *o, int only, int j, doubl
 #define CG_NK 17
 #define CG_DK 1e-4
 
-int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
-                 char *err)
+/* The crossing of band j (grid fk over K = i / (CG_NK - 1)) with f, refined
+** by bisection in K, and the group velocity there into *K, *cg (see
+** shw_bloch_cg); *K = -1 when band j does not cross f on the grid. */
+static int bloch_cg_band(const shw_cell *c, const shw_opts *o, int only, int j, const double *fk, double f, double *K,
+                         double *cg, char *err)
 {
   enum { NK = CG_NK };
-  double fk[NK], h = CG_DK;
-  int j, i, rc, only, sym = cell_symmetric(c);
-  shw_opts oe = *o;
+  double a, b, fa, fb, fmid = 0, h = CG_DK;
+  int i, it, rc;
+  *K = -1.0;
+  for (i = 0; i + 1 < NK; i++)
+    if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
+  if (i + 1 == NK) return SHW_OK;  /* band j lies below f everywhere on the grid */
+  /* bisection in K on f_j(K) - f: the band is smooth between grid points */
+  a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
+  for (it = 0; it < 200 && b - a > 1e-13; it++) {
+    double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
+    if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
+    if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
+    fmid -= f;
+    if (fmid == 0) { a = b = m; break; }
+    if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+  }
+  *K = 0.5 * (a + b);
+  {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
+    double d1, d2, fp, fm, fp2, fm2;
+    if (*K + h <= 1.0 && *K - h >= 0.0) {
+      if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
+          (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
+        return rc;
+      d1 = (fp - fm) / (2 * h);
+      d2 = (fp2 - fm2) / h;
+    } else {  /* at a zone end: one-sided second-order differences */
+      double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
+      if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
+          (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
+        return rc;
+      d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
+      d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
+    }
+    /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
+    *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
+  }
+  return SHW_OK;
+}
+
+int shw_bloch_cg_freqs(const shw_cell *c, const shw_opts *o, int nf, const double *f, char parity, double *K,
+                       double *cg, int *band, char *err)
+{
+  enum { NK = CG_NK };
+  double fk[NK];
+  int j, i, q, rc, only, sym, left;
+  char *done;
+  shw_opts oe;
+  if (!c || !o || nf < 0 || (nf > 0 && (!f || !K || !cg))) return fail(err, SHW_EINPUT, "no cell, options, frequencies or outputs");
+  sym = cell_symmetric(c);
+  oe = *o;
   if (parity == 'S' || parity == 'A') {
     if (!sym) return fail(err, SHW_EINPUT, "parity S or A needs a mirror-symmetric cell");
     only = parity == 'S' ? 0 : 1;
@@ -1901,57 +2004,42 @@ int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, do
   } else {
     return fail(err, SHW_EINPUT, "parity must be 'S', 'A', '-' or 0");
   }
-  *K = -1.0;
-  *cg = 0.0;
-  if (band) *band = 0;
-  if (!(f > 0 && f < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  for (q = 0; q < nf; q++) {
+    K[q] = -1.0;
+    cg[q] = 0.0;
+    if (band) band[q] = 0;
+  }
+  for (q = 0; q < nf; q++)
+    if (!(f[q] > 0 && f[q] < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  if (nf == 0) return SHW_OK;
+  if (!(done = calloc((size_t)nf, 1))) return fail(err, SHW_ENOMEM, "out of memory");
   oe.fmax = 1.25 * o->fmax;  /* bands that reach f may leave [0, fmax) elsewhere in the zone */
   o = &oe;
-  for (j = 1; j <= 1000; j++) {
-    double lo = DBL_MAX, a, b, fa, fb, fmid = 0;
-    int it;
-    for (i = 0; i < NK; i++) {
-      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) return rc;
+  rc = SHW_OK;
+  for (j = 1, left = nf; j <= 1000 && left > 0 && rc == SHW_OK; j++) {
+    double lo = DBL_MAX;
+    for (i = 0; i < NK; i++) {  /* band j on the grid, once for every frequency */
+      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) break;
       if (fk[i] < lo) lo = fk[i];
     }
-    if (lo > f) return SHW_OK;  /* this band and all above start above f: a gap */
-    for (i = 0; i + 1 < NK; i++)
-      if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
-    if (i + 1 == NK) continue;  /* band j lies below f everywhere on the grid */
-    /* bisection in K on f_j(K) - f: the band is smooth between grid points */
-    a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
-    for (it = 0; it < 200 && b - a > 1e-13; it++) {
-      double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
-      if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
-      if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
-      fmid -= f;
-      if (fmid == 0) { a = b = m; break; }
-      if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+    for (q = 0; q < nf && rc == SHW_OK; q++) {
+      if (done[q]) continue;
+      if (lo > f[q]) { done[q] = 1; left--; continue; }  /* this band and all above start above f: a gap */
+      if ((rc = bloch_cg_band(c, o, only, j, fk, f[q], &K[q], &cg[q], err)) != SHW_OK) break;
+      if (K[q] < 0) { cg[q] = 0.0; continue; }          /* band j lies below f everywhere on the grid */
+      if (band) band[q] = j;
+      done[q] = 1;
+      left--;
     }
-    *K = 0.5 * (a + b);
-    {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
-      double d1, d2, fp, fm, fp2, fm2;
-      if (*K + h <= 1.0 && *K - h >= 0.0) {
-        if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
-            (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
-          return rc;
-        d1 = (fp - fm) / (2 * h);
-        d2 = (fp2 - fm2) / h;
-      } else {  /* at a zone end: one-sided second-order differences */
-        double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
-        if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
-            (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
-          return rc;
-        d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
-        d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
-      }
-      /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
-      *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
-    }
-    if (band) *band = j;
-    return SHW_OK;
   }
-  return SHW_OK;
+  free(done);
+  return rc;
+}
+
+int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
+                 char *err)
+{
+  return shw_bloch_cg_freqs(c, o, 1, &f, parity, K, cg, band, err);
 }
 
 /* ###################################################################### */
@@ -2999,10 +3087,22 @@ static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, 
 ** w = 0.2 l, 4 for w = 0.5 l).
 **
 ** At each new level the last n = min(6, levels - 1) levels are fitted by
-** least squares with the first n - 2 powers above; the error estimate of a
-** root is the larger of the changes of its extrapolated value when each of
-** the two newest levels was added (the same fit on the n levels before).  Levels are added (about
-** 25% apart) until every estimate is below tol times its frequency.
+** least squares with the first n - 2 powers above.  The error estimate of
+** a root is the largest of (a) the changes of its extrapolated value when
+** each of the two newest levels was added (the same fit on the n levels
+** before) and (b) the error of the newest level N itself, estimated from
+** its change since the level N' before with the slowest order the corners
+** allow,
+**     |f(N) - f(N')| / ((N / N')^(4/3) - 1)
+** (the tail of a sequence converging as N^(-4/3)).  (a) alone was
+** optimistic (issue 23): on 36 random cells (test/test_bars.c) 25% of the
+** fitted roots lay outside it, up to 112 times, because the oscillating
+** part of the error (widths without a common step) and modes whose N^(-4/3)
+** term vanishes (order 2 observed) fool the fit; with (b) the fit is
+** trusted only as far as the last level, and 97% of the roots at every
+** level from the fifth on lie inside, the worst 2.4 times outside.
+** Levels are added (about 25% apart) until every estimate is below tol
+** times its frequency.
 */
 
 /* Householder least squares: minimise |A x - b| for the m x n (m >= n)
@@ -3050,6 +3150,7 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 ** reordering of the arithmetic.  1e-12 f is a defined bound instead. */
 #define CONV_ERR_FLOOR 1e-12
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
+#define CONV_PMIN (4.0 / 3.0)             /* the slowest order of the truncated roots (the corners') */
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
 ** the first nfit - 2 powers of conv_exps (least squares, one spare). */
@@ -3126,6 +3227,7 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
   rootlist L = {0, 0, NULL};
   oe.fmax = 1.05 * o->fmax;  /* roots move with the level: keep those near fmax */
   oe.method = SHW_METHOD_COUNT;
+  oe.basis = SHW_BASIS_EDGE;  /* also for SHW_BASIS_AUTO */
   for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
     shw_info in;
     oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
@@ -3193,7 +3295,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
   if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
-  if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
+  if (o->basis != SHW_BASIS_PAPER) return converged_edge(c, K, o, tol, roots, nroots, info, err);  /* edge, auto */
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3229,6 +3331,11 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
       if (!(now < o->fmax)) continue;
       e = fabs(now - before);
       if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
+      {                              /* the newest level's own error (issue 23; see the banner) */
+        double fN = level_root(R[lev - 1], nr[lev - 1], p, rank), fP = level_root(R[lev - 2], nr[lev - 2], p, rank);
+        double t = fabs(fN - fP) / (pow((double)Nl[lev - 1] / Nl[lev - 2], CONV_PMIN) - 1.0);
+        if (fP >= 0 && t > e) e = t;
+      }
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
@@ -3254,6 +3361,109 @@ out:
   free(L.r);
   for (j = 0; j < lev; j++) free(R[j]);
   return rc;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Converged band gaps (issue 22)                                          */
+/* ---------------------------------------------------------------------- */
+/*
+** A gap edge is an extreme over k of one band.  The converged roots of
+** every grid point give each band's extreme point K_j; Brent's search of
+** Part 8b at the truncation of the options (cheap, and its K is all that
+** is used) refines K, and the band is converged there.  At a smooth
+** extremum the frequency moves as (dK)^2, so the K of a truncated model
+** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
+** the edge's error estimate is that of the converged root.  An extreme at
+** a grid point (a zone end: the bands are even there) keeps the grid's
+** converged value.
+*/
+
+/* The band-th root (1-based) of the converged roots at K (folded into
+** [-1, 1] as in band_at), *f, with its error estimate *e. */
+static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double tol, int band, double *f, double *e,
+                        char *err)
+{
+  shw_root *r = NULL;
+  int n, rc;
+  if (K > 1.0) K = 2.0 - K;
+  else if (K < -1.0) K = -2.0 - K;
+  if ((rc = shw_roots_converged(c, K, o, tol, 400, &r, &n, NULL, err)) != SHW_OK) return rc;
+  if (band > n) { free(r); return fail(err, SHW_ENUMERIC, "band %d not found at K = %g when converged", band, K); }
+  *f = r[band - 1].f;
+  *e = r[band - 1].err;
+  free(r);
+  return SHW_OK;
+}
+
+/* One converged edge: the extreme (sgn = +1: maximum) of `band` over the
+** grid's converged roots R[j] (n[j] each, kpts points from kmin to kmax),
+** refined as described above, into *f and its error estimate *e.  o: the
+** options of the search (fmax with the margin of shw_gaps). */
+static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
+                     int band, int sgn, double *f, double *e, char *err)
+{
+  double dk = (kmax - kmin) / (kpts - 1.0), fs, ks, kj, fk = 0.0, ek = 0.0;
+  int j, jb = 0, rc;
+  for (j = 1; j < kpts; j++)
+    if (sgn * R[j][band - 1].f > sgn * R[jb][band - 1].f) jb = j;
+  *f = R[jb][band - 1].f;
+  *e = R[jb][band - 1].err;
+  kj = kmin + jb * dk;
+  rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
+                     sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, err);
+  if (rc != SHW_OK) return rc;
+  if (fabs(ks - kj) <= 10.0 * BAND_EXT_KTOL || (fabs(kj) == 1.0 && fabs(fabs(ks) - 1.0) <= 10.0 * BAND_EXT_KTOL))
+    return SHW_OK;                       /* the grid point itself (or its mirror): its converged value */
+  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, err)) != SHW_OK) return rc;
+  if (sgn * fk > sgn * *f) { *f = fk; *e = ek; }
+  return SHW_OK;
+}
+
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                       shw_gap **gaps, int *ngaps, char *err)
+{
+  shw_opts oe;
+  shw_root **r = NULL;
+  int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
+  shw_gap *G = NULL;
+  if (!c || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+  if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
+  if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
+  oe = *o;
+  oe.fmax = GAPS_FMAX_MARGIN * o->fmax;  /* so that the band above the last gap is whole */
+  r = calloc(kpts, sizeof *r);
+  n = calloc(kpts, sizeof *n);
+  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {
+    rc = shw_roots_converged(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, 400, &r[j], &n[j], NULL, err);
+    if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
+  }
+  for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
+    double fmaxi = -1.0, fmini = DBL_MAX, lo, hi, elo, ehi;
+    for (j = 0; j < kpts; j++) {
+      if (r[j][i - 1].f > fmaxi) fmaxi = r[j][i - 1].f;
+      if (r[j][i].f < fmini) fmini = r[j][i].f;
+    }
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, err)) != SHW_OK ||
+        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, err)) != SHW_OK)
+      break;
+    if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+    if (ng == cap) {
+      shw_gap *t = realloc(G, sizeof(shw_gap) * (cap ? 2 * cap : 8));
+      if (!t) { rc = fail(err, SHW_ENOMEM, "out of memory"); break; }
+      G = t;
+      cap = cap ? 2 * cap : 8;
+    }
+    G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i; G[ng].lo_err = elo; G[ng].hi_err = ehi;
+    ng++;
+  }
+  for (j = 0; j < kpts; j++) free(r[j]);
+  free(r); free(n);
+  if (rc != SHW_OK) { free(G); return rc; }
+  *gaps = G;
+  *ngaps = ng;
+  return SHW_OK;
 }
 
 /* ====================================================================== */
@@ -3397,11 +3607,13 @@ typedef struct grd_lev {
   grd_seg *seg;   /* [nseg] */
   cx *beta, *F, *G; /* [mtot] */
   double R, T;
+  double xtail;   /* Part 13b with loss: int |grad u|^2 of the modes beyond each segment's M (edg_tail) */
 } grd_lev;
 
 struct shw_graded {
   double f, k, h;
   double R, T;    /* the power fractions (of the extrapolated amplitudes if nlev = 2) */
+  double eta;     /* the loss factor it was solved with (0: lossless) */
   int nseg;
   int nlev;       /* 1: one truncation; 2: extrapolated from M0 and 2 M0 */
   grd_lev lev[2];
@@ -3796,8 +4008,10 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
   const char *face;
   size_t len;
   int nul;
-  FILE *fp = fopen(path, "r");
-  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s", path);
+  FILE *fp;
+  errno = 0;
+  fp = fopen(path, "r");
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s: %s", path, errno ? strerror(errno) : "fopen failed");
   while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
     lineno++;
     if (nul) {  /* strtod would stop at it and hide the rest of the line */
@@ -3836,7 +4050,10 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
     if ((rc = grd_parse_line(line, lineno, &st[n], err)) != SHW_OK) goto done;
     lines[n++] = lineno;
   }
-  if (ferror(fp)) { rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno); goto done; }
+  if (ferror(fp)) {  /* e.g. a directory: fopen succeeds, reading fails */
+    rc = fail(err, SHW_EINPUT, "cannot read the stub file %s after line %d: %s", path, lineno, errno ? strerror(errno) : "read error");
+    goto done;
+  }
   if (lineno == 0) { rc = fail(err, SHW_EINPUT, "line 1: empty file, expected the header %s", header); goto done; }
   rc = grd_find_overlap(st, n, &i, &j, &face);
   if (rc < 0) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
@@ -4222,6 +4439,50 @@ static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double e
   *T = pt / pin;
 }
 
+/* The absorbed fraction from the field (issue 23): the power dissipated
+** between X_0 and X_last, over the incident power,
+**   A = eta int |grad u|^2 dx1 dx2 / P_inc,   P_inc = Re(z_0) N_0 |F_0|^2
+** (the dissipation density of mu = mu0 (1 + i eta) is (omega mu0 / 2) eta
+** |grad u|^2, and the flux of grd_RT_loss carries the same omega mu0 / 2).
+** In a segment u = sum_m u_m(x2) phi_m(x1) with u_m = F e^{-i beta s}
+** + G e^{i beta (s - L)}, s = x2 - xl in [0, L]; the modes do not mix
+** (int phi_m phi_n = N_m delta_mn, int phi_m' phi_n' = kappa_m^2 N_m delta_mn), so
+**   int |grad u|^2 = sum_m N_m int_0^L (|u_m'|^2 + kappa_m^2 |u_m|^2) ds
+**     = sum_m N_m [ (|beta|^2 + kappa^2)(|F|^2 + |G|^2) I1
+**                   + 2 (kappa^2 - |beta|^2) Re(conj(F) G) I2 ],
+**   I1 = int e^{2 Im(beta) s} ds = expm1(2 Im(beta) L) / (2 Im beta),
+**   I2 = e^{-i beta L} int e^{2 i Re(beta) s} ds = L e^{Im(beta) L} sinc(Re(beta) L),
+** (grd_mode_diss: one mode of a segment of length L), summed over every
+** segment between the end segments (plate and stubs
+** alike: a segment's cross-section holds both), plus, for the corner-exact
+** steps, the modes beyond each segment's M that their aperture tractions
+** excite (lev->xtail, edg_tail).  Nothing of the fluxes enters: with the
+** steps' exact flux balance this is 1 - R - T. */
+static double grd_mode_diss(cx b, cx F, cx G, double kap, double N, double L)
+{
+  double b2 = b.re * b.re + b.im * b.im;
+  double I1 = b.im != 0.0 ? expm1(2.0 * b.im * L) / (2.0 * b.im) : L, I2 = L * exp(b.im * L) * grd_sinc(b.re * L);
+  double ff = F.re * F.re + F.im * F.im + G.re * G.re + G.im * G.im, fg = F.re * G.re + F.im * G.im;  /* Re(conj(F) G) */
+  return N * ((b2 + kap * kap) * ff * I1 + 2.0 * (kap * kap - b2) * fg * I2);
+}
+
+static double grd_absorbed_lev(const grd_lev *lev, int nseg, double eta)
+{
+  const grd_seg *s0 = &lev->seg[0];
+  cx z0 = cx_mul(cx_make(1.0, eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+  double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), sum = 0.0;
+  int s, j;
+  for (s = 1; s + 1 < nseg; s++) {
+    const grd_seg *sg = &lev->seg[s];
+    double H = sg->b - sg->a, L = sg->xr - sg->xl;
+    if (!(L > 0.0)) continue;
+    for (j = 0; j < sg->M; j++)
+      sum += grd_mode_diss(lev->beta[sg->off + j], lev->F[sg->off + j], lev->G[sg->off + j], lev->stride * j * PI / H,
+                           grd_norm(lev->stride * j, H), L);
+  }
+  return eta * (sum + lev->xtail) / pin;
+}
+
 /* The lossless power fractions of a solved level: lev->R, lev->T = the
 ** flux Re(beta_m) N_m |amplitude|^2 of the propagating modes leaving the
 ** first segment s0 (G) and the last s1 (F), over the incident SH0 flux pin
@@ -4488,6 +4749,7 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
     if ((rc = grd_solve_freq(&mod[l], f, &g->lev[l], err)) != SHW_OK) return rc;
   g->f = f;
   g->k = 2.0 * PI * f / mod[0].cs;
+  g->eta = mod[0].eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   if (g->nlev == 2 && mod[0].eta > 0.0) {  /* with loss (issue 10) */
@@ -4522,14 +4784,14 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
 
 /* The edge basis (Part 13b) behind the same entry points. */
 static int edg_wanted(int M0, int *n);
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err);
 
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc, l;
-  if (edg_wanted(M0, &l)) return edg_solve(p, f, l, out, err);
+  if (edg_wanted(M0, &l)) return edg_solve(p, 0.0, f, l, out, err);
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   rc = grd_solve_all(mod, g, f, err);
@@ -4599,12 +4861,24 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
   *T = g->T;
 }
 
+double shw_graded_absorbed(const shw_graded *g)
+{
+  double a0;
+  if (!(g->eta > 0.0)) return 0.0;
+  a0 = grd_absorbed_lev(&g->lev[0], g->nseg, g->eta);
+  if (g->nlev == 2) {                  /* extrapolated as grd_solve_all extrapolates 1 - R - T */
+    double A = (4.0 * grd_absorbed_lev(&g->lev[1], g->nseg, g->eta) - a0) / 3.0;
+    return A > 0.0 ? A : 0.0;
+  }
+  return a0;
+}
+
 /* What a sweep does with the solution at frequency i (0..nf-1): a visitor
 ** returning a status code (anything but SHW_OK stops the sweep). */
 typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
 
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err);
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err);
 
 /* grd_sweep: solves p at the nf frequencies f[] with the geometry prepared
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
@@ -4619,12 +4893,10 @@ static int grd_sweep_eta(const shw_plate *p, double eta, int M0, double eps, int
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
-  if (eta > 0.0 && edg_wanted(M0, &l)) M0 = -l;  /* issue 10: the corner-exact steps are lossless only; with
-                                                    loss the cosine-mode steps, extrapolated from l and 2 l */
-  else if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if (edg_wanted(M0, &l)) return edg_sweep(p, eta, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);  /* with loss too */
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
-  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   if (eps > 0.0)
@@ -4660,7 +4932,7 @@ static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const doubl
 typedef struct grd_sweep_out {
   int nrx;
   const double *x1, *x2;
-  double *absu, *R, *T;
+  double *absu, *R, *T, *A;
 } grd_sweep_out;
 
 static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
@@ -4670,6 +4942,7 @@ static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
   (void)err;
   if (o->R) o->R[i] = g->R;
   if (o->T) o->T[i] = g->T;
+  if (o->A) o->A[i] = shw_graded_absorbed(g);
   if (o->absu)
     for (r = 0; r < o->nrx; r++) {
       double re, im;
@@ -4684,7 +4957,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
   return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4692,7 +4965,15 @@ int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const d
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
+  return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_sweep_loss(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                          const double *x1, const double *x2, double *absu, double *R, double *T, double *A, char *err)
+{
+  grd_sweep_out o;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = A;
   return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4704,7 +4985,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if (eta == 0.0) return shw_graded_solve(p, f, M0, out, err);
-  if (edg_wanted(M0, &l)) M0 = -l;             /* as in grd_sweep_eta: the cosine-mode steps with loss */
+  if (edg_wanted(M0, &l)) return edg_solve(p, eta, f, l, out, err);  /* the corner-exact steps with loss */
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   rc = grd_solve_all(mod, g, f, err);
@@ -4801,6 +5082,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 #define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
 #define EDG_NBMAX 3          /* most of the second: with 5, R + T - 1 reaches 6e-9 (case 1, 176 kHz) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
+#define EDG_JTAIL 64        /* with loss: modes beyond the stored overlaps summed exactly in the absorbed power */
 #define EDG_LN_COUPLE 39.2   /* ln(1e17), rounded up: a mode with exp(-m pi L / H) below 1e-17 no longer couples the
                                 two ends of a thin segment (below rounding) */
 
@@ -4819,6 +5101,8 @@ typedef struct edg_side {
   edg_ap ap;
   int stride, jn, jz;     /* modes m = stride j; P stored for j < jn; Z exact for j < jz */
   double *P;              /* [nf * jn] P[q * jn + j] */
+  int jt;                 /* ... and Pt[q * (jt - jn) + j - jn] for jn <= j < jt (the absorbed power's sums) */
+  double *Pt;
   double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
   double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
   double zk;              /* the wavenumber of D and Zs below (valid when D is not NULL) */
@@ -4839,10 +5123,14 @@ typedef struct edg_type {
   size_t cap, capm;       /* entries allocated in each block, in FB and GB */
   cx *R11, *T21, *T12, *R22; /* [Ml*kept_l], [Mr*kept_l], [Ml*kept_r], [Mr*kept_r] */
   cx *FB, *GB;            /* comp: [Mm*(kept_l+kept_r)] the middle's amplitudes F, G from [a_l; a_r] */
+  cx *Yc;                 /* with loss: [nf*(kept_l+kept_r)] the aperture coefficients c from [a_l; a_r] */
+  size_t capy;
 } edg_type;
 
 typedef struct edg_model {
   double h, cs, eps;
+  double eta;             /* shear loss factor (issue 23): mu (1 + i eta); 0 lossless */
+  cx kc;                  /* per frequency: the wavenumber, complex with loss (grd_kloss) */
   int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax, ncs;
   grd_seg *seg;           /* [nseg], no segment of zero length */
   int *cseg;              /* [ncs] the segments of the cascade (all but the thin ones) */
@@ -4971,9 +5259,11 @@ static int edg_side_build(edg_side *sd)
   jt = sd->jz + (EDG_NW + 1) * J1;
   if (jt < sd->jn) jt = sd->jn;
   sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
+  sd->jt = jt < sd->jn + EDG_JTAIL ? jt : sd->jn + EDG_JTAIL;
+  sd->Pt = malloc(sizeof(double) * ((size_t)nf * (sd->jt - sd->jn) + 1));
   sd->T0 = calloc(n2, sizeof(double));
   sd->T2 = calloc((EDG_NK - 1) * n2, sizeof(double));
-  if (!o || !S || !F || !sd->P || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
+  if (!o || !S || !F || !sd->P || !sd->Pt || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
   memset(S, 0, sizeof(double) * (EDG_NW + 1) * n2);  /* the running sum, then the window averages */
   memset(X, 0, sizeof X);
   memset(W, 0, sizeof W);
@@ -4982,6 +5272,8 @@ static int edg_side_build(edg_side *sd)
     edg_overlaps(&sd->ap, sd->a, sd->H, m, o, F);
     if (j < sd->jn)
       for (q = 0; q < nf; q++) sd->P[(size_t)q * sd->jn + j] = o[q];
+    else if (j < sd->jt)
+      for (q = 0; q < nf; q++) sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn] = o[q];
     if (t < 1) continue;
     {
       /* D = (2 / (m pi)) (1 - q^2)^-1/2, q = k H / (m pi): A = 2 / (m pi), then the
@@ -5035,11 +5327,11 @@ static void edg_model_free(edg_model *m)
 {
   int i;
   if (m->side)
-    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].Pt); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
   if (m->type)
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
-      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB);
+      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB); free(t->Yc);
     }
   free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->kept);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
@@ -5060,7 +5352,7 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
     if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
       if (o->jn >= jneed) return i;
       sd = o;                                  /* too few overlaps stored: build again */
-      free(sd->P); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
+      free(sd->P); free(sd->Pt); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
       break;
     }
   }
@@ -5276,11 +5568,25 @@ oom:
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
 
+/* beta_m of a cross-section of height H for m's wavenumber: Part 13's
+** grd_beta at real k, grd_beta_loss at the complex m->kc with loss. */
+static cx edg_beta(const edg_model *m, double k, int mm, double H)
+{
+  return m->eta > 0.0 ? grd_beta_loss(m->kc, mm, H) : grd_beta(k, mm, H);
+}
+
 /* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
-** height H at wavenumber k (beta as in Part 13). */
-static void edg_D(double k, int stride, double H, int n, cx *D)
+** height H at wavenumber k (beta as in Part 13; with loss, edg_beta). */
+static void edg_D(const edg_model *m, double k, int stride, double H, int n, cx *D)
 {
   int j;
+  if (m->eta > 0.0) {
+    for (j = 0; j < n; j++) {                   /* 1 / (i beta N) = -i / (beta N) */
+      cx bn = cx_scale(edg_beta(m, k, stride * j, H), grd_norm(stride * j, H));
+      D[j] = cx_div(cx_make(0.0, -1.0), bn);
+    }
+    return;
+  }
   for (j = 0; j < n; j++) {
     cx b = grd_beta(k, stride * j, H);          /* 1 / (i beta) = (-Im beta - i Re beta) / |beta|^2 */
     double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
@@ -5296,20 +5602,30 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
 static int edg_side_at(const edg_model *m, edg_side *sd, double k)
 {
   int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
-  cx dc[EDG_JCORR];
+  cx dc[EDG_JCORR], k2c = cx_make(0.0, 0.0);
   const cx *D;
   if (sd->D && sd->zk == k) return 0;
   if (!sd->D) {
-    sd->D = malloc(sizeof(cx) * (size_t)sd->jn);
+    sd->D = malloc(sizeof(cx) * (size_t)(sd->jt > sd->jn ? sd->jt : sd->jn));
     sd->Zs = malloc(sizeof(cx) * (size_t)nf * nf);
     if (!sd->D || !sd->Zs) { free(sd->D); free(sd->Zs); sd->D = sd->Zs = NULL; return SHW_ENOMEM; }
   }
-  edg_D(k, m->stride, sd->H, sd->jn, sd->D);
+  edg_D(m, k, m->stride, sd->H, m->eta > 0.0 ? sd->jt : sd->jn, sd->D);  /* with loss to jt (edg_tail) */
   D = sd->D;
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
+  if (m->eta > 0.0) k2c = cx_mul(m->kc, m->kc);
   for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
     double mm = sd->stride * j, A = 2.0 / (mm * PI), g = sd->H / (mm * PI), t = A, sum = A;
     int ik;
+    if (m->eta > 0.0) {                        /* the same series in the complex k^2 */
+      cx tc = cx_make(A, 0.0), sc = tc;
+      for (ik = 1; ik < EDG_NK; ik++) {
+        tc = cx_mul(tc, cx_scale(k2c, g * g * (2.0 * ik - 1.0) / (2.0 * ik)));
+        sc = cx_add(sc, tc);
+      }
+      dc[j - sd->jz] = cx_make(D[j].re - sc.re, D[j].im - sc.im);
+      continue;
+    }
     for (ik = 1; ik < EDG_NK; ik++) {
       t *= k * k * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
       sum += t;
@@ -5322,6 +5638,15 @@ static int edg_side_at(const edg_model *m, edg_side *sd, double k)
       const double *pr = sd->P + (size_t)r * sd->jn;
       double re = sd->T0[q * nf + r], im = 0.0, k2i = 1.0;
       int ik;
+      if (m->eta > 0.0) {                      /* the tails' powers of the complex k^2 */
+        cx kp = cx_make(1.0, 0.0);
+        for (ik = 1; ik < EDG_NK; ik++) {
+          double tv = sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
+          kp = cx_mul(kp, k2c);
+          re += kp.re * tv;
+          im += kp.im * tv;
+        }
+      } else
       for (ik = 1; ik < EDG_NK; ik++) {
         k2i *= k * k;
         re += k2i * sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
@@ -5462,7 +5787,7 @@ static void edg_Z_thin_sym(edg_model *m, const edg_type *t, double k, const cx *
   edg_addZ(sl, Zqp, nf, 1.0);
   edg_addZ(sr, Zqp, nf, -1.0);
   for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
-    cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
+    cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
     if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
       double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
       wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
@@ -5494,7 +5819,7 @@ static void edg_Z_general(edg_model *m, const edg_type *t, double k, const cx *D
   edg_addZ(s1, Z, nf, 1.0);
   edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
   for (j = 0; j < t->jth; j++) {
-    cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
+    cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
     cx den = cx_make(1.0 - e2.re, -e2.im);
     if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
       double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
@@ -5565,7 +5890,7 @@ static void edg_type_blocks(edg_model *m, edg_type *t, double k, const cx *DM, c
     int Mm = m->seg[t->segm].M;
     cx *u2 = u + nr;
     for (i = 0; i < Mm; i++) {
-      cx e = grd_expm(grd_beta(k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
+      cx e = grd_expm(edg_beta(m, k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
       cx f = cx_div(DM[i], cx_make(1.0 - e2.re, -e2.im));
       edg_project(s1, i, Y, 0, nr, u);
       edg_project(s2, i, Y, nf1, nr, u2);
@@ -5615,6 +5940,16 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
   if (clu_factor(nf, Z, m->piv, NULL) != 0)
     return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
   edg_tractions(m, t, Z, Y, nf, nf1, sym);
+  if (m->eta > 0.0) {                          /* kept for the absorbed power (edg_tail) */
+    size_t ny = (size_t)nf * (kept_l + kept_r) + 1;
+    if (ny > t->capy) {
+      cx *y = realloc(t->Yc, sizeof(cx) * ny);
+      if (!y) return fail(err, SHW_ENOMEM, "out of memory");
+      t->Yc = y;
+      t->capy = ny;
+    }
+    memcpy(t->Yc, Y, sizeof(cx) * (size_t)nf * (kept_l + kept_r));
+  }
   edg_type_blocks(m, t, k, DM, Y, nf, nf1);
   return SHW_OK;
 }
@@ -5625,6 +5960,202 @@ static void edg_blocks(const void *ctx, int i, grd_iface *f)
   const edg_model *m = ctx;
   const edg_type *t = &m->type[m->ctype[i]];
   f->R11 = t->R11; f->T21 = t->T21; f->l11 = t->kept_l; f->R22 = t->R22; f->T12 = t->T12; f->l22 = t->kept_r;
+}
+
+/* P_qj of side sd for j < sd->jt (P, then Pt). */
+static double edg_P(const edg_side *sd, int q, int j)
+{
+  return j < sd->jn ? sd->P[(size_t)q * sd->jn + j] : sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn];
+}
+
+/* G[j - j0] = sum_q P_qj c_q for the modes j0 <= j < j1 <= jt of side sd. */
+static void edg_Gm(const edg_side *sd, const cx *c, int j0, int j1, cx *G)
+{
+  int q, j;
+  for (j = j0; j < j1; j++) G[j - j0] = cx_make(0.0, 0.0);
+  for (q = 0; q < sd->ap.nf; q++)
+    for (j = j0; j < j1; j++) {
+      double pq = edg_P(sd, q, j);
+      G[j - j0].re += pq * c[q].re;
+      G[j - j0].im += pq * c[q].im;
+    }
+}
+
+/* D_j = 1 / (i beta_j N_j) of side sd at m's wavenumber, j < jt (with
+** loss edg_side_at forms them to jt). */
+static cx edg_Dj(const edg_model *m, const edg_side *sd, double k, int j)
+{
+  (void)m; (void)k;
+  return sd->D[j];
+}
+
+/* c^H Re(Zs - sum_{j < j0} P P D) c of side sd: the leading term of
+** int |grad u|^2 of the modes j >= j0 that the traction c excites (each
+** decaying from the aperture into the side: N |D|^2 (|beta|^2 + kappa^2) /
+** (2 |Im beta|) -> Re D as kappa grows), the far tail by the side's own
+** Kummer sums. */
+static double edg_far(const edg_model *m, const edg_side *sd, double k, const cx *c, int j0)
+{
+  int nf = sd->ap.nf, q, r, j;
+  double sum = 0.0;
+  for (q = 0; q < nf; q++)                     /* c^H Re(Zs) c */
+    for (r = q; r < nf; r++)
+      sum += (r == q ? 1.0 : 2.0) * sd->Zs[q * nf + r].re * (c[q].re * c[r].re + c[q].im * c[r].im);
+  for (j = 0; j < j0; j++) {                   /* less sum_j Re(D_j) |G_j|^2, G_j = sum_q P_qj c_q */
+    double gr = 0.0, gi = 0.0;
+    for (q = 0; q < nf; q++) { double pq = edg_P(sd, q, j); gr += pq * c[q].re; gi += pq * c[q].im; }
+    sum -= edg_Dj(m, sd, k, j).re * (gr * gr + gi * gi);
+  }
+  return sum;
+}
+
+/* edg_tail's first step: each aperture's traction coefficients c (nfm per
+** interface) from the waves arriving at it (t->Yc times them). */
+static void edg_tail_c(edg_model *m, const grd_lev *lev, cx *c, int nfm)
+{
+  int ci, p, q, ncs = m->ncs;
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* each aperture's c from the waves arriving at it */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]];
+    int nr = t->kept_l + t->kept_r, nf;
+    cx *v = m->ev, *cc = c + (size_t)ci * nfm;
+    if (t->ident) continue;
+    nf = m->side[t->sl].ap.nf + (t->comp ? m->side[t->sr].ap.nf : 0);
+    for (p = 0; p < nr; p++) v[p] = cx_make(0.0, 0.0);
+    for (p = 0; p < m->kept[m->cseg[ci]]; p++)
+      v[p] = cx_mul(grd_expm(lev->beta[sl->off + p], ci == 0 ? 0.0 : sl->hi - sl->lo), lev->F[sl->off + p]);
+    for (p = 0; p < m->kept[m->cseg[ci + 1]]; p++)
+      v[t->kept_l + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
+    for (q = 0; q < nf; q++) {
+      cx a = cx_make(0.0, 0.0);
+      for (p = 0; p < nr; p++) a = cx_add(a, cx_mul(t->Yc[(size_t)q * nr + p], v[p]));
+      cc[q] = a;
+    }
+  }
+}
+
+/* edg_tail's dissipation in the cascade's interior segments, modes j >= M,
+** added to *sum. */
+static void edg_tail_interior(edg_model *m, double k, const cx *c, int nfm, cx *G1, cx *G2, double *sum)
+{
+  int ci, ncs = m->ncs;
+  for (ci = 1; ci + 1 < ncs; ci++) {           /* the cascade's interior segments */
+    const edg_type *tl = &m->type[m->ctype[ci - 1]], *tr = &m->type[m->ctype[ci]];
+    const grd_seg *sg = &m->seg[m->cseg[ci]];
+    const edg_side *a = tl->ident ? NULL : &m->side[tl->sr], *b = tr->ident ? NULL : &m->side[tr->sl];
+    const cx *ca = c + (size_t)(ci - 1) * nfm, *cb = c + (size_t)ci * nfm;
+    double H = sg->b - sg->a, L = sg->hi - sg->lo;
+    int j, j1;
+    if (!a && !b) continue;
+    if (a && tl->comp) ca += m->side[tl->sl].ap.nf;  /* the right end's functions follow the left end's */
+    j1 = a && b ? (a->jt < b->jt ? a->jt : b->jt) : a ? a->jt : b->jt;
+    if (a) edg_Gm(a, ca, sg->M, j1, G1);
+    if (b) edg_Gm(b, cb, sg->M, j1, G2);
+    for (j = sg->M; j < j1; j++) {
+      cx D = edg_Dj(m, a ? a : b, k, j);
+      cx F = a ? cx_mul(D, G1[j - sg->M]) : cx_make(0.0, 0.0), Gb = b ? cx_mul(D, G2[j - sg->M]) : cx_make(0.0, 0.0);
+      *sum += grd_mode_diss(edg_beta(m, k, m->stride * j, H), cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H,
+                           grd_norm(m->stride * j, H), L);
+    }
+    if (a) *sum += edg_far(m, a, k, ca, j1);
+    if (b) *sum += edg_far(m, b, k, cb, j1);
+  }
+}
+
+/* edg_tail's power of the end segments' modes j >= M through X_0 and
+** X_last, added to lev->R and lev->T. */
+static void edg_tail_ends(edg_model *m, double k, grd_lev *lev, const cx *c, int nfm, cx *G1)
+{
+  int ncs = m->ncs;
+  {                                            /* the end segments' modes j >= M: power through X_0, X_last */
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[m->nseg - 1];
+    cx z0 = cx_mul(cx_make(1.0, m->eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+    double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), fl[2] = {0.0, 0.0};
+    int e;
+    for (e = 0; e < 2; e++) {
+      const edg_type *t = &m->type[m->ctype[e ? ncs - 2 : 0]];
+      const edg_side *sd;
+      const grd_seg *sg = e ? s1 : s0;
+      const cx *ce = c + (size_t)(e ? ncs - 2 : 0) * nfm;
+      double H = sg->b - sg->a;
+      int j;
+      if (t->ident) continue;
+      sd = &m->side[e ? t->sr : t->sl];
+      if (e && t->comp) ce += m->side[t->sl].ap.nf;
+      edg_Gm(sd, ce, sg->M, sd->jt, G1);
+      for (j = sg->M; j < sd->jt; j++) {
+        cx z = cx_mul(cx_make(1.0, m->eta), edg_beta(m, k, m->stride * j, H)), a = cx_mul(edg_Dj(m, sd, k, j), G1[j - sg->M]);
+        fl[e] += z.re * grd_norm(m->stride * j, H) * (a.re * a.re + a.im * a.im);
+      }
+      fl[e] += m->eta * edg_far(m, sd, k, ce, sd->jt);
+    }
+    lev->R += fl[0] / pin;
+    lev->T += fl[1] / pin;
+  }
+}
+
+/* edg_tail's dissipation in the thin segments, modes j >= M up to jth,
+** added to *sum. */
+static void edg_tail_thin(edg_model *m, double k, const cx *c, int nfm, cx *G1, cx *G2, double *sum)
+{
+  int ci, ncs = m->ncs;
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* thin segments */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const edg_side *s1, *s2;
+    const grd_seg *sg;
+    const cx *c1 = c + (size_t)ci * nfm, *c2;
+    double H, L;
+    int j;
+    if (!t->comp) continue;
+    s1 = &m->side[t->sm1];
+    s2 = &m->side[t->sm2];
+    c2 = c1 + m->side[t->sl].ap.nf;
+    sg = &m->seg[t->segm];
+    H = sg->b - sg->a;
+    L = sg->hi - sg->lo;
+    edg_Gm(s1, c1, sg->M, t->jth, G1);
+    edg_Gm(s2, c2, sg->M, t->jth, G2);
+    for (j = sg->M; j < t->jth; j++) {         /* A = D (e G2 - G1)/(1 - e^2), B = D (G2 - e G1)/(1 - e^2) */
+      cx bj = edg_beta(m, k, m->stride * j, H), e = grd_expm(bj, L), e2 = cx_mul(e, e);
+      cx f = cx_div(edg_Dj(m, s1, k, j), cx_make(1.0 - e2.re, -e2.im)), g1 = G1[j - sg->M], g2 = G2[j - sg->M];
+      cx eg2 = cx_mul(e, g2), eg1 = cx_mul(e, g1);
+      cx A = cx_mul(f, cx_make(eg2.re - g1.re, eg2.im - g1.im)), B = cx_mul(f, cx_make(g2.re - eg1.re, g2.im - eg1.im));
+      *sum += grd_mode_diss(bj, A, B, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
+    }
+    *sum += edg_far(m, s1, k, c1, t->jth) + edg_far(m, s2, k, c2, t->jth);
+  }
+}
+
+/* int |grad u|^2 of the modes that the solved cascade leaves out of lev
+** (issue 23, the absorbed power with loss): in each segment the modes
+** j >= M that the tractions c = Y [a_l; a_r] of the apertures at its ends
+** excite, F_j = -D_j G_j(left aperture), G_j = D_j G_j(right aperture)
+** (the responses b = a -+ D G of Part 13b with nothing arriving), exactly
+** (grd_mode_diss) up to the modes whose overlaps are stored, then by
+** edg_far; in a thin segment the modes j >= M of its amplitudes A, B
+** likewise up to jth (where its two ends decouple).  The same modes in
+** the end segments carry power through X_0 and X_last (with loss an
+** evanescent wave does): Re(z_j) N_j |amplitude|^2 (grd_RT_loss), the far
+** tail eta edg_far, is added to R and T.  Returns SHW_OK or SHW_ENOMEM;
+** the sum goes to lev->xtail. */
+static int edg_tail(edg_model *m, double k, grd_lev *lev)
+{
+  int p, ncs = m->ncs, nfm = m->nfmax + 1, jm = 1;
+  cx *c, *G1, *G2;
+  double sum = 0.0;
+  for (p = 0; p < m->nside; p++) if (m->side[p].jt + 1 > jm) jm = m->side[p].jt + 1;
+  c = malloc(sizeof(cx) * (size_t)ncs * nfm);
+  G1 = malloc(sizeof(cx) * 2 * (size_t)jm);
+  if (!c || !G1) { free(c); free(G1); return SHW_ENOMEM; }
+  G2 = G1 + jm;
+  edg_tail_c(m, lev, c, nfm);
+  edg_tail_interior(m, k, c, nfm, G1, G2, &sum);
+  edg_tail_ends(m, k, lev, c, nfm, G1);
+  edg_tail_thin(m, k, c, nfm, G1, G2, &sum);
+  free(c);
+  free(G1);
+  lev->xtail = sum;
+  return SHW_OK;
 }
 
 /* edg_solve_freq: the amplitudes at frequency f into lev (allocated for
@@ -5640,10 +6171,11 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   k = 2.0 * PI * f / m->cs;
   if (!(k * m->h >= GRD_KHMIN && k * m->h <= GRD_KHMAX))  /* issue 14, as in grd_solve_freq */
     return fail(err, SHW_EINPUT, "f = %g Hz: 2 pi f h / c_s = %g is outside [%g, %g]", f, k * m->h, GRD_KHMIN, GRD_KHMAX);
+  m->kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
   for (s = 0; s < m->nseg; s++) {
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
-    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = edg_beta(m, k, m->stride * j, sg->b - sg->a);
     if (s == 0) m->kept[s] = 1;
     else if (s == last) m->kept[s] = 0;
     else {
@@ -5683,7 +6215,7 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     c.blocks = edg_blocks; c.ctx = m;
     c.X = m->X; c.Rint = m->Rint; c.xoff = m->xoff; c.roff = m->roff;
     c.Rc = Rc; c.A = m->wk1; c.RY = m->wk2; c.ev = m->ev; c.piv = m->piv;
-    if ((rc = grd_cascade(&c, cx_make(k, 0.0), lev, err)) != SHW_OK) return rc;
+    if ((rc = grd_cascade(&c, m->kc, lev, err)) != SHW_OK) return rc;
   }
   /* the thin segments, from the waves arriving at their two ends */
   for (ci = 0; ci + 1 < ncs; ci++) {
@@ -5701,7 +6233,10 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
-  grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
+  if (m->eta > 0.0) {                /* with loss, as in Part 13, and the modes beyond M (edg_tail) */
+    grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
+    if (edg_tail(m, k, lev) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+  } else grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
   if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
     return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
@@ -5743,9 +6278,9 @@ static int edg_graded_new(const edg_model *m, shw_graded **out)
   return SHW_OK;
 }
 
-/* edg_sweep: grd_sweep with the edge basis at truncation n. */
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err)
+/* edg_sweep: grd_sweep_eta with the edge basis at truncation n. */
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5760,6 +6295,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if (f[i] > fmax) fmax = f[i];
   }
   if ((rc = edg_model_build(&m, p, n, fmax, eps, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (r = 0; r < nrx; r++)
     if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
@@ -5770,6 +6306,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if ((rc = edg_solve_freq(&m, f[i], &g->lev[0], err)) != SHW_OK) goto out;
     g->f = f[i];
     g->k = 2.0 * PI * f[i] / m.cs;
+    g->eta = eta;
     g->R = g->lev[0].R;
     g->T = g->lev[0].T;
     if (visit && (rc = visit(ctx, i, g, err)) != SHW_OK) goto out;
@@ -5780,8 +6317,8 @@ out:
   return rc;
 }
 
-/* edg_solve: shw_graded_solve with the edge basis at truncation n. */
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err)
+/* edg_solve: shw_graded_solve_eta with the edge basis at truncation n. */
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5790,12 +6327,14 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
   if (n < 1 || n > SHW_GRADED_M0MAX)
     return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
   if ((rc = edg_model_build(&m, p, n, f, 0.0, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   rc = edg_solve_freq(&m, f, &g->lev[0], err);
   g->k = 2.0 * PI * f / m.cs;
   edg_model_free(&m);
   if (rc != SHW_OK) { shw_graded_free(g); return rc; }
   g->f = f;
+  g->eta = eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   *out = g;
@@ -5914,14 +6453,19 @@ static void pls_fft(int n, cx *a, int sign)
   }
 }
 
-/* The spectra A_j = S exp(i k x_s) U(x_r) of a sweep, or the snapshots
-** accumulated from them. */
+/* The spectra A_j = S exp(i k x_s) U(x_r) of one sweep for np bursts that
+** share the period T (so that their grids f = j / T share every frequency
+** they have in common: each is solved once), or the snapshots accumulated
+** from them (np = 1). */
 typedef struct pls_ctx {
-  const shw_pulse *P;
+  const shw_pulse *P; /* [np] */
+  int np;
+  const int *jf;      /* [nf of the sweep] the grid index j of each frequency solved */
   double cs;
   int nrx;
   const double *x1, *x2;
-  cx *A;              /* [nrx * nf] A[r * nf + i], or NULL */
+  cx **A;             /* [np][nrx * P[b].nf] A[b][r * nf_b + i], or NULL */
+  cx *U;              /* [nrx] work: the field at the receivers */
   int ntimes;         /* snapshots: u[k * nrx + r] += (2/T) Re(A exp(i omega t_k)) */
   const double *t;
   double *u;
@@ -5931,56 +6475,88 @@ typedef struct pls_ctx {
 static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
 {
   pls_ctx *c = vctx;
-  const shw_pulse *P = c->P;
-  double f = (P->j0 + i) / P->T, k = 2.0 * PI * f / c->cs;
-  cx fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
-  if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
-    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
-  int r, q;
+  int r, q, b, j = c->jf[i];
   (void)err;
   for (r = 0; r < c->nrx; r++) {
     double re, im;
-    cx A;
     (void)shw_graded_field(g, c->x1[r], c->x2[r], &re, &im, NULL);
-    A = cx_mul(fac, cx_make(re, im));
-    if (c->A) c->A[(size_t)r * P->nf + i] = A;
-    for (q = 0; q < c->ntimes; q++) {
-      double ph = 2.0 * PI * f * c->t[q];
-      c->u[(size_t)q * c->nrx + r] += 2.0 / P->T * (A.re * cos(ph) - A.im * sin(ph));
+    c->U[r] = cx_make(re, im);
+  }
+  for (b = 0; b < c->np; b++) {
+    const shw_pulse *P = &c->P[b];
+    double f = (double)j / P->T, k = 2.0 * PI * f / c->cs;
+    cx fac;
+    if (j < P->j0 || j >= P->j0 + P->nf) continue;  /* outside this burst's band */
+    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
+    if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
+      fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
+    for (r = 0; r < c->nrx; r++) {
+      cx A = cx_mul(fac, c->U[r]);
+      if (c->A) c->A[b][(size_t)r * P->nf + (j - P->j0)] = A;
+      for (q = 0; q < c->ntimes; q++) {
+        double ph = 2.0 * PI * f * c->t[q];
+        c->u[(size_t)q * c->nrx + r] += 2.0 / P->T * (A.re * cos(ph) - A.im * sin(ph));
+      }
     }
   }
   return SHW_OK;
 }
 
-int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
-                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
+/* pls_sweep: one frequency sweep of p for the np bursts P[] (which share
+** P[0].T), every grid index j = j0 .. j0 + nf - 1 of any of them solved
+** once, in ascending order; c (in/out) holds everything else of the
+** visitor.  A burst's spectra are those of a sweep of its own grid alone:
+** a frequency's solution does not depend on the other frequencies of the
+** sweep.  Returns the status of grd_sweep_eta. */
+static int pls_sweep(const shw_plate *p, double eta, int M0, pls_ctx *c, char *err)
 {
-  pls_ctx c;
+  int b, j, n = 0, jlo = 1, jhi = 0, have = 0, rc;
   double *f;
-  cx *buf;
-  int i, r, rc, nt = P->nt;
-  if (nrx < 0 || (nrx > 0 && (!x1 || !x2))) return fail(err, SHW_EINPUT, "bad receiver list");
-  memset(&c, 0, sizeof c);
-  c.P = P; c.nrx = nrx; c.x1 = x1; c.x2 = x2;
-  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
-  f = malloc(sizeof(double) * (size_t)P->nf);
-  c.A = malloc(sizeof(cx) * (size_t)P->nf * (nrx > 0 ? nrx : 1));
-  buf = malloc(sizeof(cx) * (size_t)nt);
-  if (!f || !c.A || !buf) { free(f); free(c.A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
-  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
-  c.eta = eta;
-  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
+  int *jf;
+  for (b = 0; b < c->np; b++) {
+    if (c->P[b].T != c->P[0].T) return fail(err, SHW_EINPUT, "the bursts of one sweep need the same period T");
+    if (c->P[b].nf < 1) continue;               /* no frequencies: nothing of it is solved */
+    if (!have || c->P[b].j0 < jlo) jlo = c->P[b].j0;
+    if (!have || c->P[b].j0 + c->P[b].nf - 1 > jhi) jhi = c->P[b].j0 + c->P[b].nf - 1;
+    have = 1;
+  }
+  f = malloc(sizeof(double) * (size_t)(jhi - jlo + 2));
+  jf = malloc(sizeof(int) * (size_t)(jhi - jlo + 2));
+  c->U = malloc(sizeof(cx) * (size_t)(c->nrx > 0 ? c->nrx : 1));
+  if (!f || !jf || !c->U) { free(f); free(jf); free(c->U); c->U = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = jlo; j <= jhi; j++)
+    for (b = 0; b < c->np; b++)
+      if (j >= c->P[b].j0 && j < c->P[b].j0 + c->P[b].nf) {
+        f[n] = (double)j / c->P[b].T;
+        jf[n++] = j;
+        break;
+      }
+  c->jf = jf;
+  c->eta = eta;
+  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, n, f, c->nrx, c->x1, c->x2, pls_visit, c, err);
+  free(f); free(jf); free(c->U);
+  c->U = NULL;
+  c->jf = NULL;
+  return rc;
+}
+
+/* pls_synth: u (and its envelope, u_t) at the receivers from the spectra
+** A (nrx * P->nf) by one inverse FFT each into buf[P->nt], and the
+** wrap-around measure `late` (see above); any output may be NULL. */
+static void pls_synth(const shw_pulse *P, int nrx, const cx *Asp, cx *buf, double *u, double *ut, double *env, double *late)
+{
+  int i, r, nt = P->nt;
   if (late) *late = 0.0;
-  for (r = 0; rc == SHW_OK && r < nrx; r++) {
+  for (r = 0; r < nrx; r++) {
     int pass;
     for (pass = 0; pass < 2; pass++) {          /* 0: u and its envelope, 1: u_t */
       double s = 2.0 / P->T, peak = 0.0, tail = 0.0;
       if (pass == 1 && !ut) break;
       memset(buf, 0, sizeof(cx) * (size_t)nt);
       for (i = 0; i < P->nf; i++) {
-        cx A = c.A[(size_t)r * P->nf + i];
+        cx A = Asp[(size_t)r * P->nf + i];
         int b = (P->j0 + i) % nt;
-        if (pass == 1) A = cx_scale(cx_make(-A.im, A.re), 2.0 * PI * f[i]);  /* i omega A */
+        if (pass == 1) A = cx_scale(cx_make(-A.im, A.re), 2.0 * PI * ((P->j0 + i) / P->T));  /* i omega A */
         buf[b] = cx_add(buf[b], A);
       }
       pls_fft(nt, buf, +1);
@@ -6001,7 +6577,26 @@ int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P
       }
     }
   }
-  free(f); free(c.A); free(buf);
+}
+
+int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
+                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
+{
+  pls_ctx c;
+  cx *buf, *A;
+  int rc;
+  if (nrx < 0 || (nrx > 0 && (!x1 || !x2))) return fail(err, SHW_EINPUT, "bad receiver list");
+  memset(&c, 0, sizeof c);
+  c.P = P; c.np = 1; c.nrx = nrx; c.x1 = x1; c.x2 = x2;
+  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
+  A = malloc(sizeof(cx) * (size_t)P->nf * (nrx > 0 ? nrx : 1));
+  buf = malloc(sizeof(cx) * (size_t)P->nt);
+  if (!A || !buf) { free(A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
+  c.A = &A;
+  rc = pls_sweep(p, eta, M0, &c, err);
+  if (late) *late = 0.0;
+  if (rc == SHW_OK) pls_synth(P, nrx, A, buf, u, ut, env, late);
+  free(A); free(buf);
   return rc;
 }
 
@@ -6015,21 +6610,14 @@ int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pu
                             const double *x2, int ntimes, const double *t, double *u, char *err)
 {
   pls_ctx c;
-  double *f;
-  int i, rc;
+  int i;
   if (npts < 0 || ntimes < 0 || (npts > 0 && (!x1 || !x2)) || (ntimes > 0 && (!t || !u)))
     return fail(err, SHW_EINPUT, "bad point or time list");
   memset(&c, 0, sizeof c);
-  c.P = P; c.nrx = npts; c.x1 = x1; c.x2 = x2; c.ntimes = ntimes; c.t = t; c.u = u;
+  c.P = P; c.np = 1; c.nrx = npts; c.x1 = x1; c.x2 = x2; c.ntimes = ntimes; c.t = t; c.u = u;
   c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
-  f = malloc(sizeof(double) * (size_t)(P->nf > 0 ? P->nf : 1));
-  if (!f) return fail(err, SHW_ENOMEM, "out of memory");
-  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
   for (i = 0; i < npts * ntimes; i++) u[i] = 0.0;
-  c.eta = eta;
-  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
-  free(f);
-  return rc;
+  return pls_sweep(p, eta, M0, &c, err);
 }
 
 int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
@@ -6140,34 +6728,63 @@ static double env_peak(const double *e, int n, double dt, double floor_)
 
 #define TOF_FLOOR 0.5 /* envelope a point must reach: half the incident's unit amplitude */
 
-int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
-                   double *tpeak, char *err)
+int shw_cg_tof_many(const shw_plate *p, double eta, int M0, int np, const shw_pulse *P, int nx, const double *x2,
+                    double *cg, double *tpeak, char *err)
 {
+  pls_ctx c;
   double *env = NULL, *tp = NULL, *zr = NULL;
-  int i, nkeep, rc;
-  if (!p || !P || !x2 || !cg) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
+  cx **A = NULL, *buf = NULL;
+  int i, b, nkeep, rc = SHW_OK, ntmax = 0, one;
+  if (!p || !P || !x2 || !cg || np < 1) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
   if (nx < 2) return fail(err, SHW_EINPUT, "nx = %d: the time of flight needs at least two points", nx);
   for (i = 0; i < nx; i++)
     if (!(x2[i] >= -DBL_MAX && x2[i] <= DBL_MAX) || (i > 0 && !(x2[i] > x2[i - 1])))
       return fail(err, SHW_EINPUT, "x2[%d] = %g: the points must be finite and strictly increasing", i, x2[i]);
-  if (!(P->nt > 0 && P->dt > 0 && P->tmax > 0)) return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
-  env = malloc(sizeof(double) * (size_t)nx * P->nt);
+  for (b = 0; b < np; b++) {
+    if (!(P[b].nt > 0 && P[b].dt > 0 && P[b].tmax > 0 && P[b].nf >= 1))
+      return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
+    if (P[b].nt > ntmax) ntmax = P[b].nt;
+  }
+  one = 1;                                       /* one sweep for all when they share T */
+  for (b = 1; b < np; b++) one = one && P[b].T == P[0].T;
+  env = malloc(sizeof(double) * (size_t)nx * ntmax);
   tp = malloc(sizeof(double) * nx);
   zr = calloc(nx, sizeof(double));
-  if (!env || !tp || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run_eta(p, eta, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
-  nkeep = (int)floor(P->tmax / P->dt) + 1;
-  if (nkeep > P->nt) nkeep = P->nt;
-  for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P->nt, nkeep, P->dt, TOF_FLOOR);
-  for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
-    int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
-    double dt = tp[r] - tp[l];
-    cg[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+  A = calloc((size_t)np, sizeof *A);
+  buf = malloc(sizeof(cx) * (size_t)ntmax);
+  if (!env || !tp || !zr || !A || !buf) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  for (b = 0; b < np; b++)
+    if (!(A[b] = malloc(sizeof(cx) * (size_t)P[b].nf * nx))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  memset(&c, 0, sizeof c);
+  c.nrx = nx; c.x1 = zr; c.x2 = x2;
+  c.cs = sqrt(p->mu / p->rho);
+  for (b = 0; b < np && rc == SHW_OK; b += c.np) {  /* the spectra: one sweep, or one per burst */
+    c.P = P + b; c.np = one ? np : 1; c.A = A + b;
+    rc = pls_sweep(p, eta, M0, &c, err);
   }
-  if (tpeak) memcpy(tpeak, tp, sizeof(double) * nx);
+  for (b = 0; b < np && rc == SHW_OK; b++) {
+    double *cgb = cg + (size_t)b * nx;
+    pls_synth(&P[b], nx, A[b], buf, NULL, NULL, env, NULL);
+    nkeep = (int)floor(P[b].tmax / P[b].dt) + 1;
+    if (nkeep > P[b].nt) nkeep = P[b].nt;
+    for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P[b].nt, nkeep, P[b].dt, TOF_FLOOR);
+    for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
+      int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
+      double dt = tp[r] - tp[l];
+      cgb[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+    }
+    if (tpeak) memcpy(tpeak + (size_t)b * nx, tp, sizeof(double) * nx);
+  }
 done:
-  free(env); free(tp); free(zr);
+  for (b = 0; A && b < np; b++) free(A[b]);
+  free(A); free(buf); free(env); free(tp); free(zr);
   return rc;
+}
+
+int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+                   double *tpeak, char *err)
+{
+  return shw_cg_tof_many(p, eta, M0, 1, P, nx, x2, cg, tpeak, err);
 }
 
 int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
@@ -8016,67 +8633,67 @@ typedef struct flagdef {
 static const flagdef FLAGS[NFLAGS] = {
   {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO " design" " " CBANDS},
   {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE " " CBANDS},
-  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down); design --grade w: the fixed height (0.005)", GEO " design" " " CBANDS},
-  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down); design --grade d: the fixed width (0.005)", GEO " design" " " CBANDS},
+  {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO " design" " " CBANDS},
+  {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO " design" " " CBANDS},
   {"d-up", 'd', 0, 1e3, 0, "m", "0.002", "height of the upper stub (0: none)", GEO " " CBANDS},
   {"w-up", 'd', 0, 1e3, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO " " CBANDS},
   {"d-down", 'd', 0, 1e3, 0, "m", "0.002", "height of the lower stub (0: none)", GEO " " CBANDS},
   {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO " " CBANDS},
   {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS},
   {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS},
-  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg"},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode cg"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
-  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded, cbands: last frequency (200e3)", GEO " " GRADED " " CBANDS},
+  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO " " GRADED " " CBANDS},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
-  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan; graded, cbands: frequency step (1e3)", "roots table bands " GRADED " " CBANDS},
-  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions); --converge: edge; graded, pulse, cg: edge (corner-exact steps; paper: cosine modes extrapolated from M0, 2 M0)", GEO " " PLATE},
+  {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", "roots table bands " GRADED " " CBANDS},
+  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions)", GEO " " PLATE},
   {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
-  {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
-  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N (--basis edge: nedge)", "table"},
+  {"nmax", 'i', 0, 60, 0, "-", "6", "columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
+  {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "one more column at this high N (--basis edge: nedge)", "table"},
   {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
   {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
-  {"human", 'b', 0, 0, 0, "-", "off", "gaps: lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
-  {"param", 's', 0, 0, 0, "-", "-", "sweep: d, w, d-up, w-up, d-down, w-down or h", "sweep"},
-  {"from", 'd', 0, 1e3, 0, "m", "-", "sweep: first value of --param", "sweep"},
-  {"to", 'd', 0, 1e3, 0, "m", "-", "sweep: last value of --param", "sweep"},
-  {"steps", 'i', 1, 100000, 0, "-", "-", "sweep: number of values from --from to --to", "sweep"},
-  {"shard", 's', 0, 0, 0, "-", "1/1", "sweep: i/n runs the i-th of n slices of the values", "sweep"},
-  {"band", 'i', 1, 100000, 0, "-", "-", "mode: band number, 1 = lowest (convergence: 1)", "mode convergence"},
-  {"res", 'i', 8, 2000, 0, "-", "101", "mode: grid points along the period", "mode"},
-  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz", "roots bands"},
-  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
+  {"human", 'b', 0, 0, 0, "-", "off", "lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
+  {"param", 's', 0, 0, 0, "-", "-", "the swept dimension: d, w, d-up, w-up, d-down, w-down or h", "sweep"},
+  {"from", 'd', 0, 1e3, 0, "m", "-", "first value of --param", "sweep"},
+  {"to", 'd', 0, 1e3, 0, "m", "-", "last value of --param", "sweep"},
+  {"steps", 'i', 1, 100000, 0, "-", "-", "number of values from --from to --to", "sweep"},
+  {"shard", 's', 0, 0, 0, "-", "1/1", "i/n runs the i-th of n slices of the values", "sweep"},
+  {"band", 'i', 1, 100000, 0, "-", "-", "band number, 1 = lowest", "mode convergence"},
+  {"res", 'i', 8, 2000, 0, "-", "101", "grid points along the period", "mode"},
+  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz; gaps, sweep: the gap edges, with lower_err_Hz,upper_err_Hz", "roots bands gaps sweep"},
+  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands gaps sweep"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
-  {"overlay", 's', 0, 0, 0, "-", "none", "bands --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
-  {"case", 'i', 1, 2, 0, "-", "-", "graded, pulse, cg: the paper's plate 1 (graded height) or 2 (graded width); cbands: its stubs' cells", PLATE " " CBANDS},
-  {"stubs", 's', 0, 0, 0, "-", "-", "graded, pulse, cg: stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m; cbands: its stubs' cells", PLATE " " CBANDS},
-  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "graded, cbands: first frequency", GRADED " " CBANDS},
-  {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "graded, pulse: receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
-  {"field", 'd', 0, 1e15, 1, "Hz", "-", "graded: write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
-  {"stop", 's', 0, 0, 0, "-", "-", "graded: CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
-  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "graded, design: the amplitude ratio that counts as stopped", GRADED " design"},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "graded, pulse, cg: truncation, modes in the bare plate (larger is more accurate); cbands: 2 M0 modes (32)", PLATE " " CBANDS},
-  {"f0", 'd', 0, 1e15, 1, "Hz", "-", "pulse: centre frequency of the Gaussian tone burst", "pulse"},
-  {"cycles", 'd', 4, 100, 0, "-", "5", "pulse, cg: burst length: sigma = cycles / (4 f0) (cg: 10)", "pulse cg"},
-  {"x-source", 'd', -1e3, 1e3, 0, "m", "-1.0", "pulse, cg: where the burst enters, its peak passing at t0 = 5.26 sigma (cg: -0.2)", "pulse cg"},
-  {"tmax", 'd', 0, 1, 1, "s", "-", "pulse: signal length; cg: of the time-of-flight runs (1.5e-3)", "pulse cg"},
-  {"snapshots", 's', 0, 0, 0, "s", "none", "pulse: times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
-  {"vtk-series", 's', 0, 0, 0, "-", "none", "pulse: PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
-  {"freqs", 's', 0, 0, 0, "Hz", "-", "cg: frequencies f1,f2,... (comma separated)", "cg"},
-  {"target", 's', 0, 0, 0, "-", "-", "design: the wanted stop map, CSV f_Hz,x_stop_m", "design"},
-  {"linear", 's', 0, 0, 0, "Hz:m", "-", "design: F1:X1,F2:X2, the straight map from (F1, X1) to (F2, X2), a point per 2 l", "design"},
-  {"grade", 's', 0, 0, 0, "-", "d", "design: the graded size, d (height; width --w fixed) or w (width; height --d fixed)", "design"},
-  {"stubs-out", 's', 0, 0, 0, "-", "none", "design: the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
-  {"n-stubs", 'i', 2, 100000, 0, "-", "100", "design: stub pairs, centred at (j - 1/2) l", "design"},
-  {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "design: largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
+  {"overlay", 's', 0, 0, 0, "-", "none", "with --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
+  {"case", 'i', 1, 2, 0, "-", "-", "the paper's plate 1 (graded height) or 2 (graded width)", PLATE " " CBANDS},
+  {"stubs", 's', 0, 0, 0, "-", "-", "stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE " " CBANDS},
+  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "first frequency", GRADED " " CBANDS},
+  {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
+  {"field", 'd', 0, 1e15, 1, "Hz", "-", "write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
+  {"stop", 's', 0, 0, 0, "-", "-", "CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
+  {"delta-c", 'd', 0, 1, 1, "-", "0.01", "the amplitude ratio that counts as stopped", GRADED " design"},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "truncation, modes in the bare plate (larger is more accurate)", PLATE " " CBANDS},
+  {"f0", 'd', 0, 1e15, 1, "Hz", "-", "centre frequency of the Gaussian tone burst", "pulse"},
+  {"cycles", 'd', 4, 100, 0, "-", "5", "burst length: sigma = cycles / (4 f0)", "pulse cg"},
+  {"x-source", 'd', -1e3, 1e3, 0, "m", "-1.0", "where the burst enters, its peak passing at t0 = 5.26 sigma", "pulse cg"},
+  {"tmax", 'd', 0, 1, 1, "s", "-", "signal length", "pulse cg"},
+  {"snapshots", 's', 0, 0, 0, "s", "none", "times t1,t2,...: --out gets x_m,u_at_<t>s,... instead", "pulse"},
+  {"vtk-series", 's', 0, 0, 0, "-", "none", "PREFIX: the 2-D field at the --snapshots times, PREFIX_000.vtk ...", "pulse"},
+  {"freqs", 's', 0, 0, 0, "Hz", "-", "frequencies f1,f2,... (comma separated)", "cg"},
+  {"target", 's', 0, 0, 0, "-", "-", "the wanted stop map, CSV f_Hz,x_stop_m", "design"},
+  {"linear", 's', 0, 0, 0, "Hz:m", "-", "F1:X1,F2:X2, the straight map from (F1, X1) to (F2, X2), a point per 2 l", "design"},
+  {"grade", 's', 0, 0, 0, "-", "d", "the graded size, d (height; width --w fixed) or w (width; height --d fixed)", "design"},
+  {"stubs-out", 's', 0, 0, 0, "-", "none", "the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
+  {"n-stubs", 'i', 2, 100000, 0, "-", "100", "stub pairs, centred at (j - 1/2) l", "design"},
+  {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
   {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design" " " CBANDS},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS},
-  {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
-  {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
+  {"vtk", 's', 0, 0, 0, "-", "none", "VTK legacy file of the field (ParaView)", "mode " GRADED},
+  {"csv", 's', 0, 0, 0, "-", "none", "CSV grid of the field x1_m,x2_m,re_u,im_u,abs_u", "mode " GRADED},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS},
-  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E); graded adds column A = 1 - R - T (absorbed)", PLATE " " CBANDS},
-  {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "cbands: the M least evanescent forward Bloch waves per frequency", CBANDS},
+  {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E)", PLATE " " CBANDS},
+  {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "the M least evanescent forward Bloch waves per frequency", CBANDS},
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
 };
@@ -8198,7 +8815,7 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
   if (a->set[F_DF]) o->df = a->v[F_DF];
   if (a->set[F_CONVERGE] && (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE]))
     return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
-  if (a->set[F_BASIS] || a->set[F_CONVERGE]) {  /* --converge: the corner-exact basis unless told */
+  if (a->set[F_BASIS] || a->set[F_CONVERGE]) {  /* --converge: the corner-exact basis unless told, as SHW_BASIS_AUTO */
     const char *b = a->set[F_BASIS] ? a->s[F_BASIS] : "edge";
     if (strcmp(b, "paper") == 0) o->basis = SHW_BASIS_PAPER;
     else if (strcmp(b, "edge") == 0) o->basis = SHW_BASIS_EDGE;
@@ -8217,11 +8834,11 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
   }
   if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "--method scan is the paper's determinant scan: it goes with --basis paper");
-  if (c->w_up > c->l)
-    return fail(err, SHW_EINPUT, "--w-up: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_up, c->l);
-  if (c->w_down > c->l)
-    return fail(err, SHW_EINPUT, "--w-down: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_down,
-                c->l);
+  if (c->w_up > c->l || c->w_down > c->l) {  /* name the flag the user typed: --w-up, --w-down, else --w */
+    int up = c->w_up > c->l, id = a->set[up ? F_WUP : F_WDN] ? (up ? F_WUP : F_WDN) : F_W;
+    return fail(err, SHW_EINPUT, "--%s: %g m exceeds the period --l = %g m (allowed: [0, l])", FLAGS[id].name,
+                up ? c->w_up : c->w_down, c->l);
+  }
   return SHW_OK;
 }
 
@@ -8346,51 +8963,296 @@ static void cost_plate(const shw_plate *p, int M0, double nf, double *secs, doub
 
 static double cli_K(const cli *a) { return a->set[F_K] ? a->v[F_K] : 1.0; }
 
-static void print_help(const char *cmd)
+/* ---- Help per command (issue 20): FLAGS[] and the two tables below are
+** the single source of `shwave --help`, `shwave CMD --help`, the README's
+** flag table (`shwave --help=markdown`) and the man page's OPTIONS
+** (`shwave --help=man`); make test compares the last two with README.md
+** and shwave.1. ---------------------------------------------------------- */
+
+/* A flag's default and meaning for some of its commands, where they are not
+** FLAGS[]'s.  help NULL: those commands take the flag only to refuse it
+** with a reason, and their help does not list it. */
+typedef struct flagvar {
+  int id;
+  const char *cmds, *dflt, *help;
+} flagvar;
+static const flagvar FLAGVARS[] = {
+  {F_D, "design", "0.005", "the fixed stub height of --grade w"},
+  {F_W, "design", "0.005", "the fixed stub width of --grade d, <= l"},
+  {F_N, "cg", "8", "truncation of the local cells' band solver: Bloch orders -N..N"},
+  {F_NS, "convergence", NULL, NULL},
+  {F_FMAX, "graded cbands", "200e3", "last frequency"},
+  {F_FMAX, "convergence", "2e6", "the band is sought in [0, fmax)"},
+  {F_DF, "graded cbands", "1e3", "frequency step"},
+  {F_BASIS, "roots bands", "paper", "paper (the paper's Bloch orders and stub modes) or edge (corner-exact mouth "
+                                    "functions); with --converge: edge"},
+  {F_BASIS, PLATE, "edge", "edge (corner-exact steps) or paper (cosine modes, extrapolated from M0 and 2 M0)"},
+  {F_BASIS, "convergence", NULL, NULL},
+  {F_NEDGE, "convergence table", NULL, NULL},  /* table --basis edge: the columns are nedge = 1..nmax */
+  {F_BAND, "convergence", "1", "band number, 1 = lowest"},
+  {F_CASE, CBANDS, "-", "the paper's plate 1 or 2: Im k of each of its stubs' own cells"},
+  {F_STUBS, CBANDS, "-", "a stub file (graded's): Im k of each stub's own cell"},
+  {F_M0, CBANDS, "16", "truncation: 2 M0 plate modes (32 by default)"},
+  {F_CYCLES, "cg", "10", "burst length of the time-of-flight runs: sigma = cycles / (4 f0)"},
+  {F_XSRC, "cg", "-0.2", "where the time-of-flight bursts enter"},
+  {F_TMAX, "cg", "1.5e-3", "signal length of the time-of-flight runs"},
+  {F_OUT, "design", "-", "output CSV file, needed (written whole or not at all)"},
+  {F_VTK, GRADED, "none", "with --field: VTK legacy file of the field (ParaView)"},
+  {F_CSV, GRADED, "none", "with --field: the mid-plane field, CSV x_m,abs_u,re_u,im_u"},
+  {F_ETA, GRADED, "0", "shear loss factor E: mu -> mu (1 + i E); adds the column absorbed, the power dissipated (= 1 - R - T)"},
+};
+#define NFLAGVARS ((int)(sizeof FLAGVARS / sizeof FLAGVARS[0]))
+
+/* Every command: its synopsis, a one-line summary (shwave --help), what it
+** writes (shwave CMD --help) and two or three examples (check-readme runs
+** them). */
+typedef struct cmdhelp {
+  const char *name, *usage, *summary, *text, *examples[3];
+} cmdhelp;
+static const cmdhelp CMDHELP[] = {
+  {"roots", "[geometry] [--k K] [--N N | --converge]", "eigenfrequencies at one Bloch wavenumber",
+   "Every eigenfrequency in [0, fmax) at k l / pi = --k, ascending: CSV band,f_Hz,parity. With --converge every "
+   "root is converged (corner-exact basis; --basis paper: extrapolated to N -> infinity) with an error estimate: "
+   "CSV band,f_Hz,parity,err_Hz.",
+   {"shwave roots --k 1", "shwave roots --k 0.5 --d-up 0.003 --w-up 0.004 --d-down 0 --N 20 --out one_stub.csv",
+    "shwave roots --k 1 --converge --tol 1e-9"}},
+  {"table", "[geometry] [--k K] [--nmax 6] [--nhigh M]", "the paper's Tables 1 and 2 layout, in kHz",
+   "The roots at --k for the truncations N = 0..nmax (and one more column at --nhigh), aligned by mode: CSV "
+   "mode,N0,N1,... in kHz; an empty field where a truncation has no matching root. --basis edge: columns "
+   "nedge = 1..nmax.",
+   {"shwave table --k 1 --d 0.008 --w 0.005 --nmax 6", "shwave table --k 1 --nmax 6 --nhigh 40 --out table1.csv",
+    "shwave table --k 1 --basis edge --nmax 12"}},
+  {"bands", "[geometry] [--kpts 51] [--kmin 0] [--kmax 1] [--converge] [--svg FILE]", "band structure over k (Fig. 2)",
+   "The roots at --kpts equally spaced k l / pi in [kmin, kmax]: CSV k,band,f_Hz,parity, bands ascending at each k; "
+   "--svg draws the band diagram (circles S, triangles A, gaps shaded).",
+   {"shwave bands --kpts 51 --out fig2a.csv --svg fig2a.svg", "shwave bands --kpts 51 --d 0.006 --w 0.005 --out fig2c.csv",
+    "shwave bands --converge --kpts 11 --out converged.csv --svg converged.svg"}},
+  {"gaps", "[geometry] [--kpts 51] [--human]", "absolute band gaps",
+   "Each band's extremes over the k grid, refined between grid points; the absolute gaps between them: CSV "
+   "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio, or with --human lines 'gap 1: 132.6-160.2 kHz (18.9%), between "
+   "bands 1 and 2'.",
+   {"shwave gaps --human", "shwave gaps --kpts 51 --d 0.006 --w 0.005 --out gaps.csv"}},
+  {"sweep", "--param P --from A --to B --steps S [geometry] [--kpts 51] [--shard i/n] [--svg FILE]",
+   "gap edges against one dimension (Figs. 3, 4)",
+   "The absolute gaps at --steps values of --param from --from to --to: CSV param_m,gap,lower_Hz,upper_Hz (gap = i "
+   "lies between bands i and i+1); --svg draws them. --shard i/n computes the i-th of n contiguous slices; the "
+   "shards concatenated in order, header once, are byte-identical to one run.",
+   {"shwave sweep --param w --from 0 --to 0.01 --steps 21 --d 0.005 --out fig4.csv --svg fig4.svg",
+    "shwave sweep --param d --from 0 --to 0.008 --steps 81 --w 0.005 --shard 3/8 --out part3.csv"}},
+  {"mode", "--band n [geometry] [--k K] [--res 101] [--vtk FILE] [--csv FILE] [--svg FILE]",
+   "mode shape of one band at one k",
+   "The mode shape of band --band at --k, normalised to max |u| = 1: standard output CSV band,k,f_Hz,parity; --vtk "
+   "(ParaView), --csv x1_m,x2_m,re_u,im_u,abs_u and --svg (a map with a colour bar) write the field.",
+   {"shwave mode --k 1 --band 1 --vtk mode.vtk --svg mode.svg", "shwave mode --k 0.5 --band 3 --res 51 --csv mode.csv"}},
+  {"convergence", "[geometry] [--k K] [--band 1] [--svg FILE]", "one band's error against the number of unknowns",
+   "The error of band --band at --k for the paper's basis (N = 1..128) and the corner-exact basis (nedge = 1..16), "
+   "against the corner-exact value at nedge = 24: CSV basis,truncation,unknowns,f_Hz,rel_error; --svg draws it on "
+   "log-log axes.",
+   {"shwave convergence --k 1 --band 1 --out convergence.csv --svg convergence.svg",
+    "shwave convergence --k 0.5 --band 2 --d 0.006 --w 0.005"}},
+  {"graded", "(--case 1|2 | --stubs FILE) [--fmin F] [--fmax F] [--df F] [--field F] [--stop FILE] [--svg FILE]",
+   "the finite graded plate (Figs. 6-8)",
+   "The response from --fmin to --fmax in steps of --df: CSV f_Hz,A,B,C,D,E,R,T, |u|/|u_inc| on the mid-plane at "
+   "the receivers (--receivers: u_at_<x>m columns) and the reflected and transmitted power fractions. --field F: "
+   "the field at the one frequency F (--vtk, --csv, --svg). --stop FILE: CSV f_Hz,x_stop_m,x_stop_pred_m, where "
+   "each frequency stops (simulated, predicted).",
+   {"shwave graded --case 1 --fmin 50e3 --fmax 150e3 --df 5e3 --out response.csv --svg response.svg",
+    "shwave graded --case 2 --field 120e3 --svg field.svg --csv field.csv",
+    "shwave graded --case 1 --fmin 100e3 --fmax 200e3 --df 10e3 --stop stop.csv --out response.csv"}},
+  {"pulse", "(--case 1|2 | --stubs FILE) --f0 F --tmax T [--cycles 5] [--x-source -1] [--snapshots t1,...]",
+   "a Gaussian tone burst through the graded plate (Figs. 9-10)",
+   "The burst s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)), sigma = cycles / (4 f0), t0 = 5.2565 "
+   "sigma, entering as SH0 at x2 = --x-source, by Fourier synthesis over [f0 - 3.35 f0 / cycles, f0 + 3.35 f0 / "
+   "cycles] with period 4 tmax: CSV t_s,incident,u_at_<x>m,... (u on the mid-plane at the receivers). "
+   "--snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P the 2-D field.",
+   {"shwave pulse --case 1 --f0 150e3 --tmax 1e-3 --out pulse.csv --svg pulse.svg",
+    "shwave pulse --case 2 --f0 100e3 --tmax 1e-3 --snapshots 2e-4,4e-4 --out snapshots.csv"}},
+  {"cg", "(--case 1|2 | --stubs FILE) --freqs f1,f2,... [--N 8]", "group velocity along the graded plate (Fig. 11)",
+   "One row per stub and --freqs value: CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, the local cell's Bloch group "
+   "velocity and dx/dt of the envelope peak of a burst between neighbouring stubs (empty: in a gap, or stopped).",
+   {"shwave cg --case 1 --freqs 100e3,150e3 --out cg.csv --svg cg.svg", "shwave cg --case 2 --freqs 120e3 --out cg2.csv"}},
+  {"design", "(--target FILE | --linear F1:X1,F2:X2) [--grade d|w] [--n-stubs 100] [--stubs-out FILE]",
+   "a rainbow: the stub profile from a wanted stop map",
+   "The stub profile whose frequencies stop where --target or --linear wants (the local gap-edge rule, then "
+   "corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,x_stop_pred_m, --stubs-out FILE (a graded "
+   "--stubs file), --svg; the residual on stderr.",
+   {"shwave design --linear 80e3:0.70,120e3:0.30 --out design.csv --stubs-out stubs.csv --svg design.svg",
+    "shwave design --grade w --d 0.005 --dmax 0.006 --linear 90e3:0.7,110e3:0.3 --out design_w.csv"}},
+  {"cbands", "[geometry] [--fmin F] [--fmax F] [--df F] [--modes 4] [--eta E] | (--case 1|2 | --stubs FILE)",
+   "complex band structure of a cell at real frequencies",
+   "The --modes least evanescent forward Bloch waves of one cell at each frequency from --fmin to --fmax: CSV "
+   "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux (evanescent ones too; --eta: with loss), --svg Re k and Im k. "
+   "With --case or --stubs: CSV x_m,f_Hz,im_k_per_m of every stub's own cell, --svg the heat map Im k(f, x2).",
+   {"shwave cbands --fmin 100e3 --fmax 200e3 --df 2e3 --out cbands.csv --svg cbands.svg",
+    "shwave cbands --case 1 --df 5e3 --out imk.csv --svg imk.svg",
+    "shwave cbands --eta 0.01 --fmin 120e3 --fmax 180e3 --df 5e3 --modes 2"}},
+};
+#define NCMDHELP ((int)(sizeof CMDHELP / sizeof CMDHELP[0]))
+#define HELP_WIDTH 100
+
+/* The variant of flag id for command cmd, or NULL (FLAGS[]'s own). */
+static const flagvar *flag_var(int id, const char *cmd)
 {
   int i;
-  char rng[96];
-  printf("shwave %s -- SH waves in a plate with periodic stubs\n\n", SHW_VERSION);
-  printf("usage: shwave COMMAND [--flag value ...]\n\n"
-         "commands:\n"
-         "  roots   eigenfrequencies at one Bloch wavenumber: CSV band,f_Hz,parity\n"
-         "  table   the paper's Tables 1 and 2 layout: CSV mode,N0,N1,... in kHz\n"
-         "  bands   band structure over k (Fig. 2): CSV k,band,f_Hz,parity [--svg]\n"
-         "  gaps    absolute band gaps: CSV lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio [--human]\n"
-         "  sweep   gap edges against one dimension (Figs. 3, 4): CSV param_m,gap,lower_Hz,upper_Hz\n"
-         "          (gap = i lies between bands i and i+1) [--svg] [--shard i/n]\n"
-         "  mode    mode shape of one band at one k: --vtk, --csv x1_m,x2_m,re_u,im_u,abs_u, --svg\n"
-         "  convergence  one band's error against the number of unknowns, both bases (--band, --k):\n"
-         "          CSV basis,truncation,unknowns,f_Hz,rel_error (reference: --basis edge, nedge = 24) [--svg]\n"
-         "  graded  the finite graded plate (Figs. 6-8), --case 1|2 or --stubs FILE:\n"
-         "          response CSV f_Hz,A,B,C,D,E,R,T (|u|/|u_inc| on the mid-plane at the receivers, power\n"
-         "          fractions); --field F: the field at F (--vtk, --csv x_m,abs_u,re_u,im_u, --svg);\n"
-         "          --stop FILE: CSV f_Hz,x_stop_m,x_stop_pred_m\n"
-         "  pulse   a Gaussian tone burst through the graded plate (Figs. 9-10), --case 1|2 or --stubs FILE:\n"
-         "          s(t) = exp(-(t - t0)^2 / (2 sigma^2)) sin(2 pi f0 (t - t0)), sigma = cycles / (4 f0),\n"
-         "          t0 = 5.2565 sigma, entering as SH0 at x2 = --x-source; CSV t_s,incident,u_at_<x>m,...\n"
-         "          (u on the mid-plane) by Fourier synthesis over [f0 - 3.35 f0/cycles, f0 + 3.35 f0/cycles]\n"
-         "          with period 4 tmax; --snapshots t1,...: --out gets x_m,u_at_<t>s,... instead; --vtk-series P\n"
-         "  cg      group velocity along the plate (Fig. 11): CSV x_m,f_Hz,cg_local_mps,cg_tof_mps, one row per\n"
-         "          stub and --freqs value: the local cell's Bloch group velocity, and dx/dt of the envelope\n"
-         "          peak of a 10-cycle burst between neighbouring stubs (empty: in a gap / stopped)\n"
-         "  cbands  complex band structure of one cell at real frequencies (--fmin, --fmax, --df): CSV\n"
-         "          f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux of the --modes least evanescent forward\n"
-         "          Bloch waves (evanescent ones too; --eta: with loss) [--svg]; --case 1|2 or --stubs FILE:\n"
-         "          CSV x_m,f_Hz,im_k_per_m of every stub's own cell, --svg the heat map Im k(f, x2)\n"
-         "  design  a rainbow: the stub profile whose frequencies stop where --target or --linear wants (the\n"
-         "          local gap-edge rule, then corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,\n"
-         "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n\n");
-  printf("flags (SI units; a new --l rescales the default geometry):\n");
-  for (i = 0; i < NFLAGS; i++) {
-    const flagdef *fd = &FLAGS[i];
-    if (cmd && !cmd_takes(fd, cmd)) continue;
-    if (fd->kind == 'd' || fd->kind == 'i') range_text(fd, rng, sizeof rng);
-    else if (fd->kind == 'b') snprintf(rng, sizeof rng, "switch");
-    else snprintf(rng, sizeof rng, "text");
-    printf("  --%-8s %-7s default %-9s %s; %s\n", fd->name, fd->unit, fd->dflt, fd->help, rng);
+  for (i = 0; cmd && i < NFLAGVARS; i++) {
+    flagdef probe;
+    probe.cmds = FLAGVARS[i].cmds;
+    if (FLAGVARS[i].id == id && cmd_takes(&probe, cmd)) return &FLAGVARS[i];
+  }
+  return NULL;
+}
+
+/* 1 if command cmd lists flag id in its help (takes it, not only to refuse it). */
+static int flag_listed(int id, const char *cmd)
+{
+  const flagvar *v = flag_var(id, cmd);
+  return cmd_takes(&FLAGS[id], cmd) && !(v && !v->help);
+}
+
+/* The allowed values of a flag, as --help shows them. */
+static void allowed_text(const flagdef *fd, char *buf, size_t len)
+{
+  if (fd->kind == 'd' || fd->kind == 'i') range_text(fd, buf, len);
+  else snprintf(buf, len, fd->kind == 'b' ? "switch" : "text");
+}
+
+/* Writes text from column col on, words wrapped at HELP_WIDTH, continued
+** lines indented by indent; ends the line.  A '\001' is a space that does
+** not break. */
+static void help_wrap(FILE *fp, const char *text, int col, int indent)
+{
+  const char *p = text;
+  int first = 1;
+  while (*p == ' ') p++;
+  while (*p) {
+    size_t w = strcspn(p, " ");
+    if (!first && col + 1 + (int)w > HELP_WIDTH) { fprintf(fp, "\n%*s", indent, ""); col = indent; }
+    else if (!first) { fputc(' ', fp); col++; }
+    for (; w > 0; w--, p++, col++) fputc(*p == '\001' ? ' ' : *p, fp);  /* \001: a space that does not break */
+    first = 0;
+    while (*p == ' ') p++;
+  }
+  fputc('\n', fp);
+}
+
+/* A space-separated command list as "a, b, c". */
+static void cmds_text(const char *cmds, char *buf, size_t len)
+{
+  size_t o = 0;
+  for (; *cmds && o + 3 < len; cmds++) {
+    if (*cmds == ' ') { buf[o++] = ','; buf[o++] = ' '; }
+    else buf[o++] = *cmds;
+  }
+  buf[o] = '\0';
+}
+
+/* The commands that take flag id with FLAGS[]'s own default and meaning. */
+static void flag_plain_cmds(int id, char *buf, size_t len)
+{
+  int i;
+  buf[0] = '\0';
+  for (i = 0; i < NCMDHELP; i++)
+    if (cmd_takes(&FLAGS[id], CMDHELP[i].name) && !flag_var(id, CMDHELP[i].name) && strlen(buf) + 16 < len)
+      snprintf(buf + strlen(buf), len - strlen(buf), "%s%s", buf[0] ? ", " : "", CMDHELP[i].name);
+}
+
+/* `shwave --help`: the commands; `shwave CMD --help`: CMD's own flags with
+** its own defaults, and its examples. */
+static void print_help(const char *cmd)
+{
+  int i, ic = -1;
+  char rng[96], line[512];
+  for (i = 0; cmd && i < NCMDHELP; i++)
+    if (strcmp(CMDHELP[i].name, cmd) == 0) ic = i;
+  if (ic < 0) {
+    printf("shwave %s -- SH waves in a plate with periodic stubs\n\n", SHW_VERSION);
+    printf("usage: shwave COMMAND [--flag value ...]    (--flag=value also works)\n"
+           "       shwave COMMAND --help                (its flags, defaults and examples)\n"
+           "       shwave --help | --version\n\ncommands:\n");
+    for (i = 0; i < NCMDHELP; i++) {
+      printf("  %-13s", CMDHELP[i].name);
+      help_wrap(stdout, CMDHELP[i].summary, 15, 15);
+    }
+    printf("\nThe default cell is the paper's: aluminium, l = 0.01 m, 2h = 0.5 l, stubs d = w = 0.2 l on both\n"
+           "faces. SI units throughout; a new --l rescales the default geometry. Every flag of every command:\n"
+           "shwave --help=markdown (the README's table) or --help=man (the manual's OPTIONS).\n");
+  } else {
+    const cmdhelp *h = &CMDHELP[ic];
+    printf("shwave %s %s -- %s\n\n", SHW_VERSION, h->name, h->summary);
+    snprintf(line, sizeof line, "usage: shwave %s %s", h->name, h->usage);
+    help_wrap(stdout, line, 0, 6);
+    printf("\n");
+    help_wrap(stdout, h->text, 0, 0);
+    printf("\nflags (SI units; a new --l rescales the default geometry):\n");
+    for (i = 0; i < NFLAGS; i++) {
+      const flagdef *fd = &FLAGS[i];
+      const flagvar *v = flag_var(i, h->name);
+      int col;
+      if (!flag_listed(i, h->name)) continue;
+      allowed_text(fd, rng, sizeof rng);
+      for (col = 0; rng[col]; col++) if (rng[col] == ' ') rng[col] = '\001';  /* the range is not broken */
+      col = printf("  --%-10s %-6s default %-10s ", fd->name, fd->unit, v ? v->dflt : fd->dflt);
+      snprintf(line, sizeof line, "%s%s%s", v ? v->help : fd->help, fd->kind == 's' ? "" : "; ", fd->kind == 's' ? "" : rng);
+      help_wrap(stdout, line, col, 41);
+    }
+    printf("\nexamples:\n");
+    for (i = 0; i < 3 && h->examples[i]; i++) {
+      printf("  ");
+      help_wrap(stdout, h->examples[i], 2, 6);
+    }
   }
   printf("\nexit status: 0 success, 2 bad input, 3 numerical failure, 4 out of memory\n");
+}
+
+/* Writes s for troff: '-' as \-, '\' as \e, a leading '.' or '\'' guarded. */
+static void man_text(FILE *fp, const char *s)
+{
+  if (*s == '.' || *s == '\'') fputs("\\&", fp);
+  for (; *s; s++) {
+    if (*s == '-') fputs("\\-", fp);
+    else if (*s == '\\') fputs("\\e", fp);
+    else fputc(*s, fp);
+  }
+}
+
+/* `shwave --help=man`: the OPTIONS entries of shwave.1, one per flag;
+** `--help=markdown`: the README's flag table. */
+static void print_help_doc(int man)
+{
+  int i, j;
+  char rng[96], plain[512], vc[128];
+  if (!man) printf("| flag | unit | default | allowed | commands | meaning |\n|---|---|---|---|---|---|\n");
+  for (i = 0; i < NFLAGS; i++) {
+    const flagdef *fd = &FLAGS[i];
+    allowed_text(fd, rng, sizeof rng);
+    flag_plain_cmds(i, plain, sizeof plain);
+    if (man) {
+      const char *meta = fd->unit[0] != '-' ? fd->unit : fd->kind == 'i' ? "n" : fd->kind == 'd' ? "x" : "text";
+      printf(".TP\n");
+      if (fd->kind == 'b') { printf(".B \\-\\-"); man_text(stdout, fd->name); printf("\n"); }
+      else { printf(".BI \\-\\-"); man_text(stdout, fd->name); printf(" \" "); man_text(stdout, meta); printf("\"\n"); }
+      if (plain[0]) {
+        printf("\\fB"); man_text(stdout, plain); printf("\\fP: ");
+        man_text(stdout, fd->help); printf("; default "); man_text(stdout, fd->dflt); printf(".\n");
+      }
+      for (j = 0; j < NFLAGVARS; j++)
+        if (FLAGVARS[j].id == i && FLAGVARS[j].help) {
+          cmds_text(FLAGVARS[j].cmds, vc, sizeof vc);
+          printf("\\fB"); man_text(stdout, vc); printf("\\fP: ");
+          man_text(stdout, FLAGVARS[j].help); printf("; default "); man_text(stdout, FLAGVARS[j].dflt); printf(".\n");
+        }
+      if (fd->kind != 's') { printf("Allowed: "); man_text(stdout, rng); printf(".\n"); }
+    } else {
+      printf("| `--%s` | %s | %s | %s | %s | ", fd->name, fd->unit, fd->dflt, rng, plain[0] ? plain : "-");
+      printf("%s", fd->help);
+      for (j = 0; j < NFLAGVARS; j++)
+        if (FLAGVARS[j].id == i && FLAGVARS[j].help) {
+          cmds_text(FLAGVARS[j].cmds, vc, sizeof vc);
+          printf("<br>%s: %s (default %s)", vc, FLAGVARS[j].help, FLAGVARS[j].dflt);
+        }
+      printf(" |\n");
+    }
+  }
 }
 
 
@@ -8439,8 +9301,8 @@ static int cmd_roots(const cli *a, char *err)
       cost_cell(&c, (int)a->v[F_NLIMIT], -1, o.fmax, -1, 1, &secs, &bytes);
       if ((rc = cost_gate(a, secs, bytes, "--nlimit", "the last level of --converge (at most)", err)) != SHW_OK) return rc;
     }
-    rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
-                             a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
+    rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL,
+                             a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : SHW_CONVERGE_NMAX, &r, &n, &info, err);
     if (rc != SHW_OK) { cli_param_to_flag(err, "nmax", "--nlimit"); cli_param_to_flag(err, "tol", "--tol"); }
   } else {
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
@@ -8638,12 +9500,12 @@ static size_t cli_getline(FILE *fp, char *buf, size_t size, int *nul)
 ** a message naming the flag and the line. */
 static int read_overlay(const char *path, double **pk, double **pf, int *np, char *err)
 {
-  FILE *f = fopen(path, "rb");
+  FILE *f = (errno = 0, fopen(path, "rb"));
   char line[1024];
   int n = 0, cap = 0, ln = 0, nul, bands_csv = 0, header = 1;
   size_t len;
   double *k = NULL, *fr = NULL;
-  if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
+  if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s': %s", path, errno ? strerror(errno) : "fopen failed");
   while ((len = cli_getline(f, line, sizeof line, &nul)) > 0) {
     char *e1, *e2;
     double x, y;
@@ -8804,7 +9666,8 @@ static int cmd_bands(const cli *a, char *err)
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
     double K = kmin + (kmax - kmin) * j / (kpts - 1.0);
     if (a->set[F_CONVERGE])  /* every root to tol, with its error estimate */
-      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, 400, &r[j], &n[j], NULL, err);
+      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX, &r[j],
+                               &n[j], NULL, err);
     else rc = shw_roots(&c, K, &o, &r[j], &n[j], NULL, err);
     progress(a, "bands", j + 1, kpts);
   }
@@ -8840,16 +9703,26 @@ static int cmd_gaps(const cli *a, char *err)
     cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts, &secs, &bytes);
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
-  if ((rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err)) != SHW_OK) return rc;
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
+  if (a->set[F_CONVERGE]) rc = shw_gaps_converged(&c, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G, &ng, err);
+  else rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err);
+  if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
-  if (!a->set[F_HUMAN]) fprintf(of.f, "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
+  if (!a->set[F_HUMAN])
+    fprintf(of.f, a->set[F_CONVERGE] ? "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio,lower_err_Hz,upper_err_Hz\n"
+                                     : "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
   for (i = 0; i < ng; i++) {
     double w = G[i].hi - G[i].lo, mid = 0.5 * (G[i].hi + G[i].lo);
-    if (a->set[F_HUMAN])
-      fprintf(of.f, "gap %d: %.1f-%.1f kHz (%.1f%%), between bands %d and %d\n", i + 1, G[i].lo / 1e3, G[i].hi / 1e3,
+    if (a->set[F_HUMAN]) {
+      fprintf(of.f, "gap %d: %.1f-%.1f kHz (%.1f%%), between bands %d and %d", i + 1, G[i].lo / 1e3, G[i].hi / 1e3,
               100 * w / mid, G[i].band, G[i].band + 1);
-    else
-      fprintf(of.f, "%.12g,%.12g,%.12g,%.12g\n", G[i].lo, G[i].hi, w, w / mid);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ", edges within %.2g and %.2g Hz", G[i].lo_err, G[i].hi_err);
+      fputc('\n', of.f);
+    } else {
+      fprintf(of.f, "%.12g,%.12g,%.12g,%.12g", G[i].lo, G[i].hi, w, w / mid);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g,%.3g", G[i].lo_err, G[i].hi_err);
+      fputc('\n', of.f);
+    }
   }
   if (a->set[F_HUMAN] && ng == 0) fprintf(of.f, "no band gap below %g kHz\n", o.fmax / 1e3);
   free(G);
@@ -8997,6 +9870,7 @@ static int cmd_sweep(const cli *a, char *err)
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if ((rc = sweep_parse(a, &c, &s, err)) != SHW_OK) return rc;
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
   if ((rc = sweep_cost_ok(a, &c, &o, &s, kpts, err)) != SHW_OK) return rc;
   G = calloc(s.npi, sizeof *G);
   ng = calloc(s.npi, sizeof *ng);
@@ -9006,14 +9880,20 @@ static int cmd_sweep(const cli *a, char *err)
     ct = c;
     pv[j - s.j0] = s.S > 1 ? s.A + (s.B - s.A) * j / (s.S - 1.0) : s.A;
     set_param(&ct, s.p, pv[j - s.j0]);
-    rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
+    if (a->set[F_CONVERGE])
+      rc = shw_gaps_converged(&ct, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G[j - s.j0], &ng[j - s.j0], err);
+    else rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
     progress(a, "sweep", j - s.j0 + 1, s.npi);
   }
   if (rc != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
-  fprintf(of.f, "param_m,gap,lower_Hz,upper_Hz\n");
+  fprintf(of.f, a->set[F_CONVERGE] ? "param_m,gap,lower_Hz,upper_Hz,lower_err_Hz,upper_err_Hz\n" : "param_m,gap,lower_Hz,upper_Hz\n");
   for (j = 0; j < s.npi; j++)
-    for (i = 0; i < ng[j]; i++) fprintf(of.f, "%.12g,%d,%.12g,%.12g\n", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
+    for (i = 0; i < ng[j]; i++) {
+      fprintf(of.f, "%.12g,%d,%.12g,%.12g", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g,%.3g", G[j][i].lo_err, G[j][i].hi_err);
+      fputc('\n', of.f);
+    }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
   if (a->set[F_SVG]) rc = sweep_svg(a, &c, &o, &s, pv, G, ng, err);
 done:
@@ -9558,12 +10438,12 @@ static int graded_response_svg(const cli *a, const graded_resp *r, const char *t
 
 /* graded --out: the response at the receivers (Fig. 6) over the nf
 ** frequencies f, by the library's shw_graded_sweep_eta; CSV f_Hz,<one
-** column per receiver>,R,T[,A] and (without --stop) the --svg panels.
+** column per receiver>,R,T[,absorbed] and (without --stop) the --svg panels.
 ** Returns a status. */
 static int graded_response(const cli *a, const shw_plate *p, double eta, int M0, const double *f, int nf, const char *title,
                            char *err)
 {
-  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T;
+  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T, *A;
   char names[MAXRX][32];
   outfile of;
   int rc, i, j, nrx = 0;
@@ -9572,9 +10452,10 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   absu = malloc(sizeof(double) * (size_t)nf * nrx);
   R = malloc(sizeof(double) * nf);
   T = malloc(sizeof(double) * nf);
-  if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  A = malloc(sizeof(double) * nf);
+  if (!absu || !R || !T || !A) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
-  if ((rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+  if ((rc = shw_graded_sweep_loss(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, A, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -9585,11 +10466,11 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz");
   for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
-  fprintf(of.f, eta > 0.0 ? ",R,T,A\n" : ",R,T\n");
+  fprintf(of.f, eta > 0.0 ? ",R,T,absorbed\n" : ",R,T\n");  /* issue 20 item 4: unique names */
   for (j = 0; j < nf; j++) {
     fprintf(of.f, "%.9g", f[j]);
     for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", absu[(size_t)j * nrx + i]);
-    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], 1.0 - R[j] - T[j]);  /* A: absorbed */
+    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], A[j]);  /* dissipated, from the field */
     else fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
@@ -9600,7 +10481,7 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
     rc = graded_response_svg(a, &r, title, err);
   }
 done:
-  free(absu); free(R); free(T);
+  free(absu); free(R); free(T); free(A);
   return rc;
 }
 
@@ -9967,40 +10848,49 @@ static int cg_check(const cli *a, const cg_run *r, const shw_opts *o, char *err)
   return cost_gate(a, secs, bytes, "--freqs", "the group velocities", err);
 }
 
+/* Two cells with every size and material the same. */
+static int cell_same(const shw_cell *a, const shw_cell *b)
+{
+  return a->l == b->l && a->h == b->h && a->d_up == b->d_up && a->w_up == b->w_up && a->d_down == b->d_down &&
+         a->w_down == b->w_down && a->mu == b->mu && a->rho == b->rho;
+}
+
 /* cg (a): the Bloch group velocity of each stub's own cell (stubs in the
 ** order idx) at each frequency, by the library's shw_stub_cell and
-** shw_bloch_cg (options o): cgl[j ns + i], -1 where no wave propagates.
-** Returns a status. */
+** shw_bloch_cg_freqs (options o; the band grid once for all frequencies,
+** and a cell equal to the previous stub's not solved again): cgl[j ns + i],
+** -1 where no wave propagates.  Returns a status. */
 static int cg_local(const cli *a, const cg_run *r, const shw_opts *o, const int *idx, double *cgl, char *err)
 {
   int i, j, rc, ns = r->ns;
+  double K[MAXFREQS], cg[MAXFREQS];
+  shw_cell prev = {0, 0, 0, 0, 0, 0, 0, 0};
   for (i = 0; i < ns; i++) {
     shw_cell c;
     if ((rc = shw_stub_cell(r->p, idx[i], &c, err)) != SHW_OK) return rc;
-    for (j = 0; j < r->nfq; j++) {
-      double K, cg;
-      if ((rc = shw_bloch_cg(&c, o, r->fq[j], 0, &K, &cg, NULL, err)) != SHW_OK) return rc;
-      cgl[(size_t)j * ns + i] = K < 0 ? -1.0 : cg;
-    }
+    if (i == 0 || !cell_same(&c, &prev))
+      if ((rc = shw_bloch_cg_freqs(&c, o, r->nfq, r->fq, 0, K, cg, NULL, err)) != SHW_OK) return rc;
+    prev = c;
+    for (j = 0; j < r->nfq; j++) cgl[(size_t)j * ns + i] = K[j] < 0 ? -1.0 : cg[j];
     if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
   }
   return SHW_OK;
 }
 
 /* cg (b): the time of flight of the envelope peak of a narrow-band burst at
-** each frequency between the stubs at xr (the library's shw_cg_tof_eta):
-** cgt[j ns + i], -1 where stopped.  Returns a status. */
+** each frequency between the stubs at xr (the library's shw_cg_tof_many:
+** the bursts share tmax, so one sweep serves them all): cgt[j ns + i], -1
+** where stopped.  Returns a status. */
 static int cg_tof(const cli *a, const cg_run *r, const double *xr, double *cgt, char *err)
 {
-  shw_pulse P;
+  shw_pulse P[MAXFREQS];
   int j, rc;
   for (j = 0; j < r->nfq; j++) {
-    if ((rc = shw_pulse_grid(&P, r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P.nf);
-    /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
-    if ((rc = shw_cg_tof_eta(r->p, r->eta, r->M0, &P, r->ns, xr, cgt + (size_t)j * r->ns, NULL, err)) != SHW_OK) return rc;
+    if ((rc = shw_pulse_grid(&P[j], r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P[j].nf);
   }
-  return SHW_OK;
+  /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
+  return shw_cg_tof_many(r->p, r->eta, r->M0, r->nfq, P, r->ns, xr, cgt, NULL, err);
 }
 
 /* cg --svg: per frequency, the local group velocities cgl (line) and the
@@ -10268,12 +11158,12 @@ done:
 /* --target FILE: CSV f_Hz,x_stop_m into malloc'ed f[], x[] (n points). */
 static int read_target(const char *path, double **f, double **x, int *n, char *err)
 {
-  FILE *fp = fopen(path, "rb");
+  FILE *fp = (errno = 0, fopen(path, "rb"));
   char line[512];
   int lineno = 0;
   *f = *x = NULL;
   *n = 0;
-  if (!fp) return fail(err, SHW_EINPUT, "--target: cannot read '%s'", path);
+  if (!fp) return fail(err, SHW_EINPUT, "--target: cannot read '%s': %s", path, errno ? strerror(errno) : "fopen failed");
   *f = malloc(sizeof(double) * DESIGN_MAXPTS);
   *x = malloc(sizeof(double) * DESIGN_MAXPTS);
   if (!*f || !*x) { fclose(fp); free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
@@ -10299,6 +11189,11 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
     }
     if (*n == DESIGN_MAXPTS) { fclose(fp); return fail(err, SHW_EINPUT, "--target: more than %d points", DESIGN_MAXPTS); }
     (*f)[*n] = a; (*x)[*n] = b; (*n)++;
+  }
+  if (ferror(fp)) {  /* e.g. a directory: fopen succeeds, reading fails */
+    int e = errno;
+    fclose(fp);
+    return fail(err, SHW_EINPUT, "--target: cannot read '%s': %s", path, e ? strerror(e) : "read error");
   }
   fclose(fp);
   if (*n == 0) return fail(err, SHW_EINPUT, "--target: '%s' has no target points", path);
@@ -10648,7 +11543,11 @@ int main(int argc, char **argv)
   }
   a.cmd = argv[1];
   if (strcmp(a.cmd, "--help") == 0 || strcmp(a.cmd, "-h") == 0 || strcmp(a.cmd, "help") == 0) {
-    print_help(NULL);
+    print_help(argc >= 3 ? argv[2] : NULL);  /* shwave help CMD: as shwave CMD --help */
+    return stdout_finish();
+  }
+  if (strcmp(a.cmd, "--help=man") == 0 || strcmp(a.cmd, "--help=markdown") == 0) {
+    print_help_doc(strcmp(a.cmd, "--help=man") == 0);
     return stdout_finish();
   }
   if (strcmp(a.cmd, "--version") == 0) {

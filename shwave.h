@@ -90,10 +90,19 @@ enum {
 enum {
   SHW_BASIS_PAPER = 0, /* the paper's: Bloch orders -N..N in the plate, cosine
                           modes 0..Ns in the stubs; converges as N^(-4/3) */
-  SHW_BASIS_EDGE = 1   /* corner-exact: the mouth tractions in weighted
+  SHW_BASIS_EDGE = 1,  /* corner-exact: the mouth tractions in weighted
                           Gegenbauer functions with the r^(-1/3) corner
                           behaviour, every series summed to convergence */
+  SHW_BASIS_AUTO = 2   /* the default (shw_opts_default), the command line's
+                          choice: the paper basis at a given truncation N,
+                          the corner-exact one where the truncation is
+                          chosen for you (shw_roots_converged, --converge) */
 };
+
+/* shw_roots_converged's tolerance and N limit of the command line's
+** --converge (--tol, --nlimit). */
+#define SHW_CONVERGE_TOL 1e-7
+#define SHW_CONVERGE_NMAX 400
 
 /* Root-finding methods. */
 enum {
@@ -125,7 +134,8 @@ typedef struct shw_opts {
   double fmax;   /* roots are sought in [0, fmax) [Hz], > 0 */
   int method;    /* SHW_METHOD_COUNT or SHW_METHOD_SCAN */
   double df;     /* scan step [Hz] for SHW_METHOD_SCAN; <= 0: fmax/2000 */
-  int basis;     /* SHW_BASIS_PAPER (N, Ns above) or SHW_BASIS_EDGE (nedge below) */
+  int basis;     /* SHW_BASIS_PAPER (N, Ns above), SHW_BASIS_EDGE (nedge below) or
+                    SHW_BASIS_AUTO (the default: paper, but edge when converged) */
   int nedge;     /* SHW_BASIS_EDGE: mouth functions (1 - t^2)^(-1/3) C_n^(1/6)(t)
                     per stub mouth, n < nedge, plus nedge/2 of (1 - t^2)^(1/3)
                     C_n^(5/6)(t); <= 0: the default 8 (1 <= nedge <= 32) */
@@ -167,7 +177,10 @@ const char *shw_strerror(int status);
 ** kg/m^3), l = 0.01 m, 2h = 0.5 l, d = w = 0.2 l on both faces. */
 void shw_cell_default(shw_cell *c);
 
-/* Fills *o with the defaults: N = 3, Ns = N, fmax = 500 kHz, count method. */
+/* Fills *o with the defaults, the command line's: N = 3, Ns = N, fmax =
+** 500 kHz, count method, basis SHW_BASIS_AUTO (so shw_roots solves the
+** paper's truncation N = 3 as `shwave roots`, and shw_roots_converged uses
+** the corner-exact basis as `shwave roots --converge`). */
 void shw_opts_default(shw_opts *o);
 
 /* Checks a cell: returns SHW_OK, or SHW_EINPUT with a message naming the
@@ -268,7 +281,9 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o,
 ** every truncation, reports err = 1e-12 f).  It stops when every change is
 ** <= tol * f.  With o->basis = SHW_BASIS_EDGE the levels are numbers of
 ** mouth functions instead and .err is the change from the level before,
-** with the same 1e-12 f floor.  o->N and o->Ns are ignored.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
+** with the same 1e-12 f floor; SHW_BASIS_AUTO (the default) is the
+** corner-exact basis here, as --converge's.  o->N and o->Ns are ignored.
+** The command line's tol and nmax: SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or SHW_ENUMERIC when
 ** tol is not reached by nmax (20 <= nmax <= 1000). */
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o,
                         double tol, int nmax, shw_root **roots, int *nroots,
@@ -287,16 +302,28 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band,
 typedef struct shw_gap {
   double lo, hi; /* edges [Hz]: max over k of band `band`, min of band+1 */
   int band;      /* the gap lies between bands `band` and `band` + 1 */
+  double lo_err, hi_err; /* shw_gaps_converged: the edges' error estimates [Hz] (shw_gaps: 0) */
 } shw_gap;
 
 /* shw_gaps: the absolute gaps whose lower edge is below o->fmax, from each
 ** band's maximum and minimum over kpts (>= 2) equally spaced K in
 ** [kmin, kmax]; each extremum is refined between its neighbouring grid
-** points by golden-section search, so extrema inside the zone are found.
+** points by Brent's search (golden sections and parabolas; across K = 0 or
+** +-1 the bracket is mirrored, the bands being even there), so extrema
+** inside the zone are found.
 ** Edges closer than 1e-7 relative are taken to touch.  *gaps (out) is
 ** malloc'ed (shw_free()), ascending.  Returns a status code. */
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
              int kpts, shw_gap **gaps, int *ngaps, char *err);
+
+/* shw_gaps_converged: shw_gaps with converged edges (issue 22): every root
+** of the kpts grid by shw_roots_converged (o->basis, to tol), the gaps
+** from the bands' extremes over it, each extreme refined by shw_gaps'
+** search at the truncation of o (its K only) and converged there; lo_err,
+** hi_err are the converged roots' error estimates.  Returns a status code
+** (those of shw_roots_converged, nmax 400). */
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax,
+                       int kpts, double tol, shw_gap **gaps, int *ngaps, char *err);
 
 /* A mode shape: the field of one eigenmode over the cell (opaque). */
 typedef struct shw_mode shw_mode;
@@ -332,6 +359,12 @@ int shw_mode_eval_region(const shw_mode *m, int region, double x1, double x2, do
 ** Needs 0 < f < o->fmax. */
 int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity,
                  double *K, double *cg, int *band, char *err);
+
+/* shw_bloch_cg_freqs: shw_bloch_cg at the nf frequencies f[] (K[i], cg[i],
+** band[i] (may be NULL) for f[i]), the same numbers as nf calls; each
+** band is sampled on the K grid once for all of them (issue 22). */
+int shw_bloch_cg_freqs(const shw_cell *c, const shw_opts *o, int nf, const double *f, char parity,
+                       double *K, double *cg, int *band, char *err);
 
 double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
 char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
@@ -488,13 +521,22 @@ void shw_graded_stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
 ** over the incident power at X_0, R the part of the incident power that
 ** does not cross X_0 (the reflected power less its interference with the
 ** incident wave, nonzero only with loss), so that A = 1 - R - T >= 0 is
-** exactly the fraction absorbed between X_0 and X_last.  With eta > 0 an
-** M0 asking for the corner-exact basis (0, SHW_GRADED_EDGE + n) takes the
-** cosine-mode steps extrapolated from n and 2 n: the corner-exact steps are
-** lossless only. */
+** exactly the fraction absorbed between X_0 and X_last.  Both bases take
+** loss (the corner-exact one, M0 = 0 or SHW_GRADED_EDGE + n, since issue 23). */
 int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_graded **out, char *err);
 int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err);
+/* shw_graded_absorbed: the absorbed fraction of a solution, computed from
+** the field, not from R and T: the power dissipated in the plate and the
+** stubs between X_0 and X_last, (omega mu0 eta / 2) int |grad u|^2, over the
+** incident power (0 for a lossless solution).  It equals 1 - R - T to
+** rounding (the steps conserve the flux exactly); a test checks that.
+** shw_graded_sweep_loss: shw_graded_sweep_eta with this fraction in A[nf]
+** (may be NULL) as well. */
+double shw_graded_absorbed(const shw_graded *g);
+int shw_graded_sweep_loss(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                          const double *x1, const double *x2, double *absu, double *R, double *T, double *A,
+                          char *err);
 /* shw_graded_stop_eta: shw_graded_stop of the lossy plate: x_stop from the
 ** lossy field, x_stop_pred from the lossy cells' Im k (shw_cell_imk, eta). */
 int shw_graded_stop_eta(const shw_plate *p, double eta, int M0, int nf, const double *f, double delta_c,
@@ -577,6 +619,14 @@ int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pu
                             const double *x2, int ntimes, const double *t, double *u, char *err);
 int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
                    double *tpeak, char *err);
+
+/* shw_cg_tof_many: shw_cg_tof_eta for the np bursts P[0..np-1] at once:
+** cg[b nx + i] and tpeak[b nx + i] (may be NULL) for burst b, each the
+** same numbers as its own call.  Bursts that share the period T (the same
+** tmax) are swept together, every frequency of their grids f = j / T
+** solved once for all of them (issue 22). */
+int shw_cg_tof_many(const shw_plate *p, double eta, int M0, int np, const shw_pulse *P, int nx, const double *x2,
+                    double *cg, double *tpeak, char *err);
 
 /* ---- Rainbow design: a stub file from a wanted stop map (issue 11) ----- */
 /* The designed plate: nstubs equal-on-both-faces stub pairs centred at
