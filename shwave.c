@@ -22,10 +22,10 @@
 **   Part 1    186  The cell, the material, the options     (Section 3)
 **   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
-**   Part 3b   114  The solver object: one cell at one Bloch k, and the
+**   Part 3b   115  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
 **   Part 4    129  The matched system, its determinant     (Eqs. 8-12, 14)
-**   Part 5    248  The reduced real symmetric system, its count (Eqs. 16-17)
+**   Part 5    249  The reduced real symmetric system, its count (Eqs. 16-17)
 **   Part 6    266  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    173  The public entry points: roots, counts, determinants
@@ -529,6 +529,7 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
     solver_free(s);
     return rc;
   }
+  assert(s->f.count && s->f.det && s->f.mode);  /* a formulation's contract (det_free and free may be NULL) */
   for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi gamma / l, gamma = g - N; l, not L: erratum 3 */
   for (n = 0; n < s->ns; n++)
     for (g = 0; g < s->ng; g++) {
@@ -881,6 +882,7 @@ static void paper_count(void *ctx, double om, int block, int *count, int *nzero)
   int J0, neg = 0, zer = 0, n;
   n = real_symmetric_assemble(s, om, block, &J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
+  assert(n <= 2 * s->ng && J0 >= 0 && neg >= 0 && zer >= 0 && neg + zer <= n);  /* the inertia of an n x n H */
   *count = J0 + neg;
   if (nzero) *nzero = zer;
 }

@@ -1071,7 +1071,7 @@ static void test_converged(void)
     shw_cell c = cell_sym(0.0, 0.2);
     shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT), of = opts(200, 500e3, SHW_METHOD_COUNT);
     double e;
-    o.basis = SHW_BASIS_PAPER;  /* the extrapolation in N of Part 8c (the default is the corner-exact basis) */
+    o.basis = SHW_BASIS_PAPER;  /* the extrapolation in N of Part 11 (the default is the corner-exact basis) */
     rc = shw_roots_converged(&c, 0.3, &o, 1e-9, 400, &r, &n, &info, err);
     shw_flat_roots(&c, 0.3, &of, &q, &nq, err);
     e = rc == SHW_OK ? list_diff(r, n, q, nq) : -1;
