@@ -22,25 +22,25 @@
 **   Part 1    186  The cell, the material, the options     (Section 3)
 **   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
-**   Part 3b   124  The solver object: one cell at one Bloch k, and the
+**   Part 3b   125  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
 **   Part 4    129  The matched system, its determinant     (Eqs. 8-12, 14)
-**   Part 5    247  The reduced real symmetric system, its count (Eqs. 16-17)
-**   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
+**   Part 5    249  The reduced real symmetric system, its count (Eqs. 16-17)
+**   Part 6    266  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    173  The public entry points: roots, counts, determinants
-**   Part 8b   652  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Part 8b   663  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
-**                  overlaps (Gegenbauer's integral)
-**   Part 10  1119  The corner-exact formulation: compliances, their count,
-**                  mode shapes; installed in Part 3b's solver
+**                  overlaps (Gegenbauer's integral; doc/corner.md)
+**   Part 10  1125  The corner-exact formulation: compliances, their count,
+**                  mode shapes; installed in Part 3b's solver (doc/corner.md)
 **   Part 11   428  Converged values: extrapolation in N, error estimates
 **   Part 12b  917  Corner-exact general cells: many mouths and their phases,
 **                  bimaterial corner exponents (issue 19)
-**   Part 13  1468  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 13  1529  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
-**   Part 13b 1282  Its corner-exact steps (the default)
+**   Part 13b 1365  Its corner-exact steps (the default)
 **   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
@@ -57,6 +57,7 @@
 #if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 17 (the library itself is C99 only) */
 #endif
+#include <assert.h>
 #include <errno.h>
 #include <float.h>
 #include <math.h>
@@ -562,6 +563,7 @@ static int solver_init_keep(solver *s, const shw_cell *c, double K, const shw_op
     solver_free(s);
     return rc;
   }
+  assert(s->f.count && s->f.det && s->f.mode);  /* a formulation's contract (det_free and free may be NULL) */
   for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi gamma / l, gamma = g - N; l, not L: erratum 3 */
   for (n = 0; n < s->ns; n++)
     for (g = 0; g < s->ng; g++) {
@@ -748,7 +750,8 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** poles.  For a symmetric cell Xu = Xd and H splits into H_S = l pS - X and
 ** H_A = l pA - X.
 **
-** Wittrick-Williams: the number of eigenfrequencies below omega is
+** Wittrick-Williams (derived in doc/count.md, section 2): the number of
+** eigenfrequencies below omega is
 **     J(omega) = J0(omega) + s{H(omega)},
 ** s{H} the number of negative eigenvalues of H (Sylvester inertia of its
 ** L D L^T factors) and J0 the number of eigenfrequencies below omega of the
@@ -918,6 +921,7 @@ static void paper_count(void *ctx, double om, int block, int *count, int *nzero)
   int J0, neg = 0, zer = 0, n;
   n = real_symmetric_assemble(s, om, block, &J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
+  assert(n <= 2 * s->ng && J0 >= 0 && neg >= 0 && zer >= 0 && neg + zer <= n);  /* the inertia of an n x n H */
   *count = J0 + neg;
   if (nzero) *nzero = zer;
 }
@@ -962,9 +966,10 @@ static formulation paper_formulation(solver *s)
 ** of a mirror-symmetric cell are solved separately, which also separates
 ** crossing bands of different parity):
 **
-** count (default): J(omega) of Part 5 counts the roots below omega exactly,
-**   so none can be missed or counted twice.  The interval [0, omega_max) is
-**   bisected on the count until each piece holds one root; the root is then
+** count (default; doc/count.md, section 5): J(omega) of Part 5 counts the
+**   roots below omega exactly, so none can be missed or counted twice.
+**   The interval [0, omega_max) is bisected on the count until each piece
+**   holds one root; the root is then
 **   polished by Brent's method (polish_root) on det(H) of Part 5 when the
 **   clamped count J0 shows no pole in the piece, else on the pole-free
 **   determinant of Part 4; either changes sign exactly once there.  Roots that stay together down to the last bit
@@ -1851,6 +1856,30 @@ int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *i
 double shw_mode_freq(const shw_mode *m) { return m->f; }
 char shw_mode_parity(const shw_mode *m) { return m->parity; }
 
+/* null_vector: the null vector x[n] of the (singular) n x n matrix A by
+** inverse iteration: A factored in place (piv), an exactly zero pivot made
+** tiny, two solves from x = 1, each scaled to max |x_i| = 1.  SHW_OK, or
+** SHW_ENUMERIC if a solve gives no finite vector. */
+static int null_vector(int n, cx *A, int *piv, cx *x, char *err)
+{
+  int i, it;
+  clu_factor(n, A, piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {
+    double nrm = 0.0;
+    clu_solve(n, 1, A, piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX))
+      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  return SHW_OK;
+}
+
 /* paper_mode: the mode's fields at its root om (the paper's formulation's
 ** mode, ctx the solver): the null vector of Part 4's matched system of
 ** block m->block by inverse iteration, unpacked into m->k2, a, b, C, D
@@ -1859,7 +1888,7 @@ char shw_mode_parity(const shw_mode *m) { return m->parity; }
 static int paper_mode(void *ctx, shw_mode *m, double om, char *err)
 {
   solver *s = ctx;
-  int n, i, it, g;
+  int n, i, g, rc;
   cx *x;
   m->k2 = malloc(sizeof(double) * s->ng);
   m->a = calloc(s->ng, sizeof(cx)); m->b = calloc(s->ng, sizeof(cx));
@@ -1871,23 +1900,10 @@ static int paper_mode(void *ctx, shw_mode *m, double om, char *err)
     return fail(err, SHW_ENOMEM, "out of memory");
   }
   memcpy(m->k2, s->k2, sizeof(double) * s->ng);
-  /* inverse iteration on the (singular) matched system: two solves */
-  n = unreduced_assemble(s, om, m->block);
-  clu_factor(n, s->A, s->piv, NULL);
-  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
-    cx *d = &s->A[i * n + i];
-    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
-  }
-  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
-  for (it = 0; it < 2; it++) {
-    double nrm = 0.0;
-    clu_solve(n, 1, s->A, s->piv, x);
-    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
-    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
-      free(x);
-      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
-    }
-    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  n = unreduced_assemble(s, om, m->block);  /* the (singular) matched system at the root */
+  if ((rc = null_vector(n, s->A, s->piv, x, err)) != SHW_OK) {
+    free(x);
+    return rc;
   }
   /* unpack: columns [a | b | C | D] as in unreduced_assemble */
   {
@@ -2102,8 +2118,8 @@ int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, do
 /*          integral; fractional-order Bessel functions)                  */
 /* ====================================================================== */
 /*
-** The corner-exact formulation (Part 10) expands the traction on a stub's
-** mouth, t = 2 x2 / w in [-1, 1], in
+** The corner-exact formulation (Part 10; derived in doc/corner.md) expands
+** the traction on a stub's mouth, t = 2 x2 / w in [-1, 1], in
 **     psi_n(t) = (1 - t^2)^(nu - 1/2) C_n^nu(t),   nu = 1/6 or 5/6,
 ** (C_n^nu the Gegenbauer polynomials).  nu = 1/6 gives the weight
 ** (1 - t^2)^(-1/3): the traction r^(-1/3) at a 270-degree corner of
@@ -2258,6 +2274,8 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 /*          and their eigenvalue count                                    */
 /* ====================================================================== */
 /*
+** Derived step by step in doc/corner.md (sections 1-9).
+**
 ** Why another formulation.  The paper's unknowns (Bloch orders in the
 ** plate, cosine modes in the stubs) are smooth, but the field is not: at
 ** each of the stubs' re-entrant corners (270 degrees) u ~ r^(2/3), and
@@ -2300,7 +2318,8 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 ** g_dn = -g_up (Q alone), each of size nf; otherwise both mouths with
 ** (P+Q)/2 on the diagonal blocks and (P-Q)/2 between them.
 **
-** Count (the dual of Part 5's Wittrick-Williams).  Each term of D is a
+** Count (the dual of Part 5's Wittrick-Williams; doc/count.md, section 3).
+** Each term of D is a
 ** positive multiple of a fixed rank-one matrix times a function (P, Q,
 ** -T_j) that increases with omega between its poles, so every eigenvalue of
 ** D increases between poles: it crosses zero upwards at an eigenfrequency,
@@ -3235,6 +3254,62 @@ static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
 
 /* EDGE_MODE_ORDERS, EDGE_MODE_STUB (the prelude): what a corner-exact mode shape carries. */
 
+/* edge_mode's plate orders: a_g, b_g of m from the Neumann data of both
+** faces, G_g = (1/l) sum_r c_r f_r(g) on each mouth (x the null vector, the
+** mouths mouths[0..nmo)), W2 = (om/c)^2. */
+static void edge_mode_plate(const esolver *e, shw_mode *m, double W2, const int *mouths, int nmo, const cx *x)
+{
+  const shw_cell *c = &e->c;
+  double row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  int g, i, mi;
+  for (g = 0; g < m->ng; g++) {  /* plate orders from the Neumann data of both faces */
+    double G[2] = {0.0, 0.0}, C, S, dC, dS, Gs, Ga;
+    int off = 0;
+    for (mi = 0; mi < nmo; mi++) {
+      const edge_mouth *mo = &e->m[mouths[mi]];
+      double acc = 0.0;
+      edge_plate_row(e, m->k2[g], mo->w, row);
+      edge_project(e, mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+      G[mouths[mi]] = acc / c->l;
+      off += mo->nr;
+    }
+    if (m->block == BLOCK_S) G[1] = G[0];
+    if (m->block == BLOCK_A) G[1] = -G[0];
+    Gs = 0.5 * (G[0] + G[1]);
+    Ga = 0.5 * (G[0] - G[1]);
+    plate_basis(W2 - m->k2[g] * m->k2[g], c->h, c->h, &C, &S, &dC, &dS);
+    m->a[g] = cx_make(dC != 0.0 ? Gs / dC : 0.0, 0.0);  /* a C'(h) = G_s */
+    m->b[g] = cx_make(dS != 0.0 ? Ga / dS : 0.0, 0.0);  /* b S'(h) = G_a */
+  }
+}
+
+/* edge_mode's stub modes: C_j, D_j of m from int g phi_j = phase_j sum_r
+** c_r s_r(j) (Part 10), each fixing its mode's base slope. */
+static void edge_mode_stubs(const esolver *e, shw_mode *m, double W2, const int *mouths, int nmo, const cx *x)
+{
+  double row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  int off = 0, ns = m->ns, i, j, mi;
+  for (mi = 0; mi < nmo; mi++) {
+    const edge_mouth *mo = &e->m[mouths[mi]];
+    cx *amp = mouths[mi] == 0 ? m->C : m->D;
+    for (j = 0; j < ns; j++) {
+      double acc = 0.0, al = j * PI / mo->w, v, dv;
+      cx gj;
+      edge_stub_row(e, j, mo->w, row);
+      edge_project(e, mo, row, proj);
+      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
+      if (j & 1) gj = cx_make(0.0, ((j - 1) / 2 & 1) ? acc : -acc);  /* -i (-1)^((j-1)/2) */
+      else gj = cx_make((j / 2 & 1) ? -acc : acc, 0.0);                 /* (-1)^(j/2) */
+      stub_profile(W2 - al * al, mo->d, mo->d, &v, &dv);
+      amp[j] = dv != 0.0 ? cx_scale(gj, -1.0 / (stub_norm(j, mo->w) * dv)) : cx_make(0.0, 0.0);
+    }
+    off += mo->nr;
+  }
+  if (m->block == BLOCK_S && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = m->C[j];
+  if (m->block == BLOCK_A && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = cx_scale(m->C[j], -1.0);
+}
+
 /* edge_mode: the field of Part 10's eigenvector at its root om, written in
 ** Part 2's representation so that mode_plate and mode_stub evaluate it:
 ** the null vector c of D(om) (two steps of inverse iteration) gives the
@@ -3247,9 +3322,9 @@ static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
 static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
 {
   const shw_cell *c = &e->c;
-  int mouths[2], nmo = 0, n, i, it, g, j, mi, J0;
+  int mouths[2], nmo = 0, n, i, g, mi, J0, rc;
   int N = EDGE_MODE_ORDERS, ng = 2 * N + 1, ns = EDGE_MODE_STUB;
-  double W2 = (om / e->cs) * (om / e->cs), row[EDGE_NF_MAX], proj[EDGE_NF_MAX];
+  double W2 = (om / e->cs) * (om / e->cs);
   cx *A = NULL, *x = NULL;
   int *piv = NULL;
   if (m->block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
@@ -3272,65 +3347,12 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
     return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs need the paper basis (SHW_BASIS_PAPER)");
   }
   for (i = 0; i < n * n; i++) A[i] = cx_make(e->D[i], 0.0);
-  clu_factor(n, A, piv, NULL);
-  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
-    cx *d = &A[i * n + i];
-    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
-  }
-  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
-  for (it = 0; it < 2; it++) {
-    double nrm = 0.0;
-    clu_solve(n, 1, A, piv, x);
-    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
-    if (!(nrm > 0.0 && nrm <= DBL_MAX)) {
-      free(A); free(x); free(piv);
-      return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed");
-    }
-    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
-  }
-  for (g = 0; g < ng; g++) {  /* plate orders from the Neumann data of both faces */
-    double G[2] = {0.0, 0.0}, C, S, dC, dS, Gs, Ga;
-    int off = 0;
-    for (mi = 0; mi < nmo; mi++) {
-      const edge_mouth *mo = &e->m[mouths[mi]];
-      double acc = 0.0;
-      edge_plate_row(e, m->k2[g], mo->w, row);
-      edge_project(e, mo, row, proj);
-      for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
-      G[mouths[mi]] = acc / c->l;
-      off += mo->nr;
-    }
-    if (m->block == BLOCK_S) G[1] = G[0];
-    if (m->block == BLOCK_A) G[1] = -G[0];
-    Gs = 0.5 * (G[0] + G[1]);
-    Ga = 0.5 * (G[0] - G[1]);
-    plate_basis(W2 - m->k2[g] * m->k2[g], c->h, c->h, &C, &S, &dC, &dS);
-    m->a[g] = cx_make(dC != 0.0 ? Gs / dC : 0.0, 0.0);  /* a C'(h) = G_s */
-    m->b[g] = cx_make(dS != 0.0 ? Ga / dS : 0.0, 0.0);  /* b S'(h) = G_a */
-  }
-  {  /* stub modes from int g phi_j = phase_j sum_r c_r s_r(j) (Part 10) */
-    int off = 0;
-    for (mi = 0; mi < nmo; mi++) {
-      const edge_mouth *mo = &e->m[mouths[mi]];
-      cx *amp = mouths[mi] == 0 ? m->C : m->D;
-      for (j = 0; j < ns; j++) {
-        double acc = 0.0, al = j * PI / mo->w, v, dv;
-        cx gj;
-        edge_stub_row(e, j, mo->w, row);
-        edge_project(e, mo, row, proj);
-        for (i = 0; i < mo->nr; i++) acc += x[off + i].re * proj[i];
-        if (j & 1) gj = cx_make(0.0, ((j - 1) / 2 & 1) ? acc : -acc);  /* -i (-1)^((j-1)/2) */
-        else gj = cx_make((j / 2 & 1) ? -acc : acc, 0.0);                 /* (-1)^(j/2) */
-        stub_profile(W2 - al * al, mo->d, mo->d, &v, &dv);
-        amp[j] = dv != 0.0 ? cx_scale(gj, -1.0 / (stub_norm(j, mo->w) * dv)) : cx_make(0.0, 0.0);
-      }
-      off += mo->nr;
-    }
-    if (m->block == BLOCK_S && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = m->C[j];
-    if (m->block == BLOCK_A && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = cx_scale(m->C[j], -1.0);
+  if ((rc = null_vector(n, A, piv, x, err)) == SHW_OK) {  /* Part 8b's inverse iteration, on D(om) */
+    edge_mode_plate(e, m, W2, mouths, nmo, x);
+    edge_mode_stubs(e, m, W2, mouths, nmo, x);
   }
   free(A); free(x); free(piv);
-  return SHW_OK;
+  return rc;
 }
 
 /* The corner-exact formulation as Part 3b's formulation (ctx an esolver):
@@ -5477,6 +5499,66 @@ out:
   return rc == SHW_OK ? SHW_OK : fail(err, rc, "out of memory for %d stubs", n);
 }
 
+/* grd_model_build's second step: the interfaces' steps, one per distinct
+** pair of cross-sections (small S inside big B, whichever side is which),
+** with their overlap matrices Q = C / N_S and Ct = C^T / N_B.  SHW_OK or
+** SHW_ENOMEM. */
+static int grd_model_steps(grd_model *m)
+{
+  int i, nif = m->nseg - 1;
+  grd_key *keys;
+  m->istep = malloc(sizeof(int) * (size_t)nif);
+  m->lsmall = malloc(sizeof(int) * (size_t)nif);
+  m->xoff = malloc(sizeof(size_t) * (size_t)nif);
+  m->roff = malloc(sizeof(size_t) * (size_t)nif);
+  m->kept = malloc(sizeof(int) * (size_t)m->nseg);
+  keys = malloc(sizeof(grd_key) * (size_t)nif);
+  if (!m->istep || !m->lsmall || !m->xoff || !m->roff || !m->kept || !keys) { free(keys); return SHW_ENOMEM; }
+  for (i = 0; i < nif; i++) {
+    const grd_seg *L = &m->seg[i], *Rs = &m->seg[i + 1], *S, *B;
+    m->lsmall[i] = grd_inside(L, Rs);
+    S = m->lsmall[i] ? L : Rs;
+    B = m->lsmall[i] ? Rs : L;
+    keys[i].k[0] = S->a; keys[i].k[1] = S->b; keys[i].k[2] = B->a; keys[i].k[3] = B->b;
+    keys[i].i = i;
+  }
+  qsort(keys, nif, sizeof(grd_key), grd_key_cmp);
+  for (i = 0; i < nif; i++) {
+    if (i == 0 || !grd_key_eq(&keys[i], &keys[i - 1])) m->nstep++;
+    m->istep[keys[i].i] = m->nstep - 1;
+  }
+  free(keys);
+  m->step = calloc((size_t)m->nstep, sizeof(grd_step));
+  if (!m->step) return SHW_ENOMEM;
+  for (i = 0; i < nif; i++) {
+    grd_step *st = &m->step[m->istep[i]];
+    const grd_seg *S, *B;
+    double Hs, Hb;
+    int n, k;
+    if (st->Q) continue;
+    st->ss = m->lsmall[i] ? i : i + 1;
+    st->sb = m->lsmall[i] ? i + 1 : i;
+    st->ms = m->seg[st->ss].M;
+    st->mb = m->seg[st->sb].M;
+    st->Q = malloc(sizeof(double) * (size_t)st->ms * st->mb);
+    st->Ct = malloc(sizeof(double) * (size_t)st->ms * st->mb);
+    if (!st->Q || !st->Ct) return SHW_ENOMEM;
+    S = &m->seg[st->ss];
+    B = &m->seg[st->sb];
+    Hs = S->b - S->a;
+    Hb = B->b - B->a;
+    for (n = 0; n < st->ms; n++)
+      for (k = 0; k < st->mb; k++) {
+        int mn = m->stride * n, mk = m->stride * k;
+        double c = grd_overlap(S->a, Hs, mn, B->a, Hb, mk);
+        st->Q[n * st->mb + k] = c / grd_norm(mn, Hs);
+        st->Ct[k * st->ms + n] = c / grd_norm(mk, Hb);
+      }
+  }
+  assert(m->nstep <= nif && (nif == 0 || m->nstep >= 1));  /* a step per interface at most */
+  return SHW_OK;
+}
+
 /* grd_model_build: prepares the segments, their modes, the distinct steps
 ** with their overlap integrals, and the workspace, for M0 modes in the
 ** bare plate.  allow_even: keep only the even modes m = 0, 2, 4, ... when
@@ -5485,8 +5567,7 @@ out:
 ** SHW_ENOMEM (with m freed). */
 static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_even, char *err)
 {
-  int rc, i, s, nif;
-  grd_key *keys = NULL;
+  int rc, s;
   memset(m, 0, sizeof *m);
   if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
   if (M0 < 1 || M0 > SHW_GRADED_M0MAX)
@@ -5515,56 +5596,7 @@ static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_e
     g->xl = (s == 0) ? g->hi : g->lo;
     g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
   }
-  nif = m->nseg - 1;
-  m->istep = malloc(sizeof(int) * (size_t)nif);
-  m->lsmall = malloc(sizeof(int) * (size_t)nif);
-  m->xoff = malloc(sizeof(size_t) * (size_t)nif);
-  m->roff = malloc(sizeof(size_t) * (size_t)nif);
-  m->kept = malloc(sizeof(int) * (size_t)m->nseg);
-  keys = malloc(sizeof(grd_key) * (size_t)nif);
-  if (!m->istep || !m->lsmall || !m->xoff || !m->roff || !m->kept || !keys) goto oom;
-  for (i = 0; i < nif; i++) {
-    const grd_seg *L = &m->seg[i], *Rs = &m->seg[i + 1], *S, *B;
-    m->lsmall[i] = grd_inside(L, Rs);
-    S = m->lsmall[i] ? L : Rs;
-    B = m->lsmall[i] ? Rs : L;
-    keys[i].k[0] = S->a; keys[i].k[1] = S->b; keys[i].k[2] = B->a; keys[i].k[3] = B->b;
-    keys[i].i = i;
-  }
-  qsort(keys, nif, sizeof(grd_key), grd_key_cmp);
-  for (i = 0; i < nif; i++) {
-    if (i == 0 || !grd_key_eq(&keys[i], &keys[i - 1])) m->nstep++;
-    m->istep[keys[i].i] = m->nstep - 1;
-  }
-  free(keys);
-  keys = NULL;
-  m->step = calloc((size_t)m->nstep, sizeof(grd_step));
-  if (!m->step) goto oom;
-  for (i = 0; i < nif; i++) {
-    grd_step *st = &m->step[m->istep[i]];
-    const grd_seg *S, *B;
-    double Hs, Hb;
-    int n, k;
-    if (st->Q) continue;
-    st->ss = m->lsmall[i] ? i : i + 1;
-    st->sb = m->lsmall[i] ? i + 1 : i;
-    st->ms = m->seg[st->ss].M;
-    st->mb = m->seg[st->sb].M;
-    st->Q = malloc(sizeof(double) * (size_t)st->ms * st->mb);
-    st->Ct = malloc(sizeof(double) * (size_t)st->ms * st->mb);
-    if (!st->Q || !st->Ct) goto oom;
-    S = &m->seg[st->ss];
-    B = &m->seg[st->sb];
-    Hs = S->b - S->a;
-    Hb = B->b - B->a;
-    for (n = 0; n < st->ms; n++)
-      for (k = 0; k < st->mb; k++) {
-        int mn = m->stride * n, mk = m->stride * k;
-        double c = grd_overlap(S->a, Hs, mn, B->a, Hb, mk);
-        st->Q[n * st->mb + k] = c / grd_norm(mn, Hs);
-        st->Ct[k * st->ms + n] = c / grd_norm(mk, Hb);
-      }
-  }
+  if (grd_model_steps(m) != SHW_OK) goto oom;
   {
     size_t mm = 2 * (size_t)m->mmax * m->mmax;
     m->wk1 = malloc(sizeof(cx) * mm);
@@ -5577,7 +5609,6 @@ static int grd_model_build(grd_model *m, const shw_plate *p, int M0, int allow_e
   }
   return SHW_OK;
 oom:
-  free(keys);
   grd_model_free(m);
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
@@ -5745,6 +5776,93 @@ static void grd_RT(grd_lev *lev, const grd_seg *s0, const grd_seg *s1, int strid
   lev->T = pt / pin;
 }
 
+/* One interface of the cascade, its S-matrix blocks as the cascade reads
+** them from left to right: R11 (reflection on the left, Ml rows, leading
+** dimension l11), T21 (left to right, Mr rows, l11), R22 (reflection on the
+** right, Mr rows, l22), T12 (right to left, Ml rows, l22). */
+typedef struct grd_iface { const cx *R11, *T21, *R22, *T12; int l11, l22; } grd_iface;
+
+/* The chain of interfaces that grd_cascade solves, the same for both step
+** models (Parts 13 and 13b): n interfaces between the segments cseg[0..n]
+** of seg[] (NULL: the segments 0..n), modes kept[s] of segment s reaching
+** the next interface, blocks(ctx, i, &f) the blocks of interface i; X, Rint
+** (at xoff[i], roff[i]) the per-interface matrices, Rc, A, RY, ev, piv work
+** of the model, mtot the modes of all segments. */
+typedef struct grd_chain {
+  int n, mtot;
+  const grd_seg *seg;
+  const int *cseg, *kept;
+  void (*blocks)(const void *ctx, int i, grd_iface *f);
+  const void *ctx;
+  cx *X, *Rint, *Rc, *A, *RY, *ev;
+  const size_t *xoff, *roff;
+  int *piv;
+} grd_chain;
+
+/* grd_cascade: the amplitudes lev->F, lev->G of the incident wave
+** exp(-i kc x2) (unit amplitude at x2 = 0) through the chain c, by the
+** S-matrix cascade of this Part's banner: a backward sweep from the right
+** end builds, at each interface, the reflection R of everything to its
+** right and the transfer X of the waves arriving from the left (Rint the
+** interface's reflection with R behind it); a forward sweep then carries
+** the amplitudes through.  lev->beta must hold every segment's
+** wavenumbers.  Returns SHW_OK or SHW_ENUMERIC (a singular I - R22 R). */
+static int grd_cascade(const grd_chain *c, cx kc, grd_lev *lev, char *err)
+{
+  int ci, j;
+  for (ci = c->n - 1; ci >= 0; ci--) {  /* backward sweep */
+    grd_iface f;
+    int il = c->cseg ? c->cseg[ci] : ci, ir = c->cseg ? c->cseg[ci + 1] : ci + 1;
+    int Ml = c->seg[il].M, Mr = c->seg[ir].M, kept_l = c->kept[il], kept_r = c->kept[ir];
+    cx *X = c->X + c->xoff[ci], *Ri = c->Rint + c->roff[ci];
+    c->blocks(c->ctx, ci, &f);
+    grd_copy(Mr, kept_l, 1.0, f.T21, f.l11, X, kept_l);
+    grd_copy(Ml, kept_l, 1.0, f.R11, f.l11, Ri, kept_l);
+    if (kept_r > 0) {
+      cx *A = c->A, *RY = c->RY;
+      grd_gemm(kept_r, kept_r, kept_r, -1.0, f.R22, f.l22, c->Rc, kept_r, A, kept_r, 0);       /* A = I - R22(top) R */
+      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
+      if (clu_factor(kept_r, A, c->piv, NULL) != 0)
+        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", c->seg[il].hi);
+      clu_solve(kept_r, kept_l, A, c->piv, X);                           /* X(top) = A^-1 T21(top) */
+      grd_gemm(kept_r, kept_r, kept_l, 1.0, c->Rc, kept_r, X, kept_l, RY, kept_l, 0);          /* RY = R X(top) */
+      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, f.R22 + (size_t)kept_r * f.l22, f.l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
+      grd_gemm(Ml, kept_r, kept_l, 1.0, f.T12, f.l22, RY, kept_l, Ri, kept_l, 1);       /* Rint = R11 + T12 R X */
+    }
+    if (ci >= 1) {                      /* R_i = E Rint E at the left end of segment il */
+      const grd_seg *sg = &c->seg[il];
+      double L = sg->hi - sg->lo;
+      int p, q;
+      for (p = 0; p < kept_l; p++) c->ev[p] = grd_expm(lev->beta[sg->off + p], L);
+      for (p = 0; p < kept_l; p++)
+        for (q = 0; q < kept_l; q++) c->Rc[p * kept_l + q] = cx_mul(cx_mul(c->ev[p], Ri[p * kept_l + q]), c->ev[q]);
+    }
+  }
+  memset(lev->F, 0, sizeof(cx) * (size_t)c->mtot);  /* forward sweep */
+  memset(lev->G, 0, sizeof(cx) * (size_t)c->mtot);
+  lev->F[0] = grd_expm(kc, c->seg[0].xr);   /* exp(-i k X_0) */
+  for (ci = 0; ci < c->n; ci++) {
+    int il = c->cseg ? c->cseg[ci] : ci, ir = c->cseg ? c->cseg[ci + 1] : ci + 1;
+    const grd_seg *sg = &c->seg[il];
+    int kept_l = c->kept[il], p;
+    double L = (ci == 0) ? 0.0 : sg->hi - sg->lo;
+    for (p = 0; p < kept_l; p++) c->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
+    grd_gemv(sg->M, kept_l, c->Rint + c->roff[ci], kept_l, c->ev, lev->G + sg->off);
+    grd_gemv(c->seg[ir].M, kept_l, c->X + c->xoff[ci], kept_l, c->ev, lev->F + c->seg[ir].off);
+  }
+  return SHW_OK;
+}
+
+/* The blocks of interface i of Part 13's model: its step's, small side
+** first or second as the interface faces. */
+static void grd_blocks(const void *ctx, int i, grd_iface *f)
+{
+  const grd_model *m = ctx;
+  const grd_step *st = &m->step[m->istep[i]];
+  if (m->lsmall[i]) { f->R11 = st->rSS; f->T21 = st->tBS; f->l11 = st->kept_s; f->R22 = st->rBB; f->T12 = st->tSB; f->l22 = st->kept_b; }
+  else { f->R11 = st->rBB; f->T21 = st->tSB; f->l11 = st->kept_b; f->R22 = st->rSS; f->T12 = st->tBS; f->l22 = st->kept_s; }
+}
+
 /* grd_solve_freq: the amplitudes at frequency f into lev (allocated for m).
 ** Returns SHW_OK, SHW_EINPUT or SHW_ENUMERIC. */
 static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
@@ -5797,48 +5915,13 @@ static int grd_solve_freq(grd_model *m, double f, grd_lev *lev, char *err)
   }
   for (i = 0; i < m->nstep; i++)
     if ((rc = grd_step_freq(m, &m->step[i], lev->beta, err)) != SHW_OK) return rc;
-  /* backward sweep */
-  for (i = nif - 1; i >= 0; i--) {
-    const grd_step *st = &m->step[m->istep[i]];
-    int Ml = m->seg[i].M, Mr = m->seg[i + 1].M, kept_l = m->kept[i], kept_r = m->kept[i + 1];
-    const cx *R11, *T21, *R22, *T12;
-    int l11, l22;
-    cx *X = m->X + m->xoff[i], *Ri = m->Rint + m->roff[i];
-    if (m->lsmall[i]) { R11 = st->rSS; T21 = st->tBS; l11 = st->kept_s; R22 = st->rBB; T12 = st->tSB; l22 = st->kept_b; }
-    else { R11 = st->rBB; T21 = st->tSB; l11 = st->kept_b; R22 = st->rSS; T12 = st->tBS; l22 = st->kept_s; }
-    grd_copy(Mr, kept_l, 1.0, T21, l11, X, kept_l);
-    grd_copy(Ml, kept_l, 1.0, R11, l11, Ri, kept_l);
-    if (kept_r > 0) {
-      cx *A = m->wk2, *RY = m->wk3;
-      grd_gemm(kept_r, kept_r, kept_r, -1.0, R22, l22, Rc, kept_r, A, kept_r, 0);       /* A = I - R22(top) R */
-      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
-      if (clu_factor(kept_r, A, m->piv, NULL) != 0)
-        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[i].hi);
-      clu_solve(kept_r, kept_l, A, m->piv, X);                           /* X(top) = A^-1 T21(top) */
-      grd_gemm(kept_r, kept_r, kept_l, 1.0, Rc, kept_r, X, kept_l, RY, kept_l, 0);          /* RY = R X(top) */
-      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, R22 + (size_t)kept_r * l22, l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
-      grd_gemm(Ml, kept_r, kept_l, 1.0, T12, l22, RY, kept_l, Ri, kept_l, 1);       /* Rint = R11 + T12 R X */
-    }
-    if (i >= 1) {                      /* R_i = E Rint E at the left end of segment i */
-      const grd_seg *sg = &m->seg[i];
-      double L = sg->hi - sg->lo;
-      int p, q;
-      for (p = 0; p < kept_l; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
-      for (p = 0; p < kept_l; p++)
-        for (q = 0; q < kept_l; q++) Rc[p * kept_l + q] = cx_mul(cx_mul(m->ev[p], Ri[p * kept_l + q]), m->ev[q]);
-    }
-  }
-  /* forward sweep */
-  memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
-  memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(kc, m->seg[0].xr);   /* exp(-i k X_0) */
-  for (i = 0; i < nif; i++) {
-    const grd_seg *sg = &m->seg[i];
-    int kept_l = m->kept[i], p;
-    double L = (i == 0) ? 0.0 : sg->hi - sg->lo;
-    for (p = 0; p < kept_l; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
-    grd_gemv(sg->M, kept_l, m->Rint + m->roff[i], kept_l, m->ev, lev->G + sg->off);
-    grd_gemv(m->seg[i + 1].M, kept_l, m->X + m->xoff[i], kept_l, m->ev, lev->F + m->seg[i + 1].off);
+  {
+    grd_chain c;
+    c.n = nif; c.mtot = m->mtot; c.seg = m->seg; c.cseg = NULL; c.kept = m->kept;
+    c.blocks = grd_blocks; c.ctx = m;
+    c.X = m->X; c.Rint = m->Rint; c.xoff = m->xoff; c.roff = m->roff;
+    c.Rc = Rc; c.A = m->wk2; c.RY = m->wk3; c.ev = m->ev; c.piv = m->piv;
+    if ((rc = grd_cascade(&c, kc, lev, err)) != SHW_OK) return rc;
   }
   if (m->eta > 0.0) {                /* with loss: R, T referred to X_0 and X_last */
     grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
@@ -6588,29 +6671,13 @@ static int edg_key_cmp(const void *pa, const void *pb)
   return (a->i > b->i) - (a->i < b->i);
 }
 
-/* edg_model_build: the segments (zero-length ones removed), the thin ones
-** (segments whose modes beyond the truncation still couple their two ends,
-** exp(-kappa_M L) >= eps: they are solved with the steps at both of their
-** ends as one interface), the distinct interfaces with their apertures and
-** sides, for truncation M0 and frequencies up to fmax.  Same returns as
-** grd_model_build. */
-static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, char *err)
+/* edg_model_build's first step: the segments of p (zero-length ones and
+** slivers dropped) with their modes for truncation M0 and offsets; kmax the
+** largest wavenumber.  SHW_OK, or grd_segments' error, or SHW_EINPUT for a
+** stub too tall. */
+static int edg_model_segments(edg_model *m, const shw_plate *p, int M0, double kmax, char *err)
 {
-  int rc, i, s, ns, ci, *thin = NULL;
-  edg_key *keys = NULL;
-  double kmax, lneps;
-  memset(m, 0, sizeof *m);
-  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
-  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
-  m->h = p->h;
-  m->cs = sqrt(p->mu / p->rho);
-  m->M0 = M0;
-  /* the weakest evanescent coupling kept in the cascade: 10^-M0, at least GRD_EPS (and eps) */
-  m->eps = pow(10.0, -M0);
-  if (m->eps < GRD_EPS) m->eps = GRD_EPS;
-  if (m->eps < eps) m->eps = eps;
-  lneps = log(m->eps);
-  kmax = 2.0 * PI * fmax / m->cs;
+  int rc, s, ns;
   if ((rc = grd_segments(p, &m->seg, &ns, err)) != SHW_OK) return rc;
   m->nseg = 0;
   m->stride = 2;
@@ -6624,10 +6691,8 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
   for (s = 0; s < m->nseg; s++) {
     grd_seg *g = &m->seg[s];
     double H = g->b - g->a, q = M0 * H / (2.0 * p->h);
-    if (!(q <= 1e5) || !(kmax * H <= 1e5)) {
-      edg_model_free(m);
+    if (!(q <= 1e5) || !(kmax * H <= 1e5))
       return fail(err, SHW_EINPUT, "a stub is too tall: %g m is more than 1e5 / M0 plate thicknesses (or wavelengths)", H);
-    }
     g->M = (int)ceil(q - 1e-9);
     if (g->M < 1) g->M = 1;
     if (m->stride == 2) g->M = (g->M + 1) / 2;
@@ -6637,9 +6702,18 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     g->xl = (s == 0) ? g->hi : g->lo;
     g->xr = (s == m->nseg - 1) ? g->lo : g->hi;
   }
-  thin = calloc((size_t)m->nseg, sizeof(int));
+  return SHW_OK;
+}
+
+/* edg_model_build's second step: the segments of the cascade, m->cseg[0..
+** ncs), all but the isolated thin ones (mode M still reaches the other end,
+** exp(-kappa_M L) >= e^lneps), and the per-interface arrays.  SHW_OK or
+** SHW_ENOMEM. */
+static int edg_model_chain(edg_model *m, double lneps)
+{
+  int s, *thin = calloc((size_t)m->nseg, sizeof(int));
   m->cseg = malloc(sizeof(int) * (size_t)m->nseg);
-  if (!thin || !m->cseg) goto oom;
+  if (!thin || !m->cseg) { free(thin); return SHW_ENOMEM; }
   for (s = 1; s + 1 < m->nseg; s++) {          /* thin: mode M still reaches the other end */
     const grd_seg *g = &m->seg[s];
     double H = g->b - g->a, kc = m->stride * g->M * PI / H;
@@ -6650,12 +6724,22 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
   for (s = 1; s + 1 < m->nseg; s++) thin[s] = thin[s] == 1;
   for (s = 0; s < m->nseg; s++)
     if (!thin[s]) m->cseg[m->ncs++] = s;
+  free(thin);
   m->ctype = malloc(sizeof(int) * (size_t)(m->ncs - 1));
   m->xoff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
   m->roff = malloc(sizeof(size_t) * (size_t)(m->ncs - 1));
   m->kept = malloc(sizeof(int) * (size_t)m->nseg);
-  keys = malloc(sizeof(edg_key) * (size_t)(m->ncs - 1));
-  if (!m->ctype || !m->xoff || !m->roff || !m->kept || !keys) goto oom;
+  return m->ctype && m->xoff && m->roff && m->kept ? SHW_OK : SHW_ENOMEM;
+}
+
+/* edg_model_build's third step: the interfaces of the chain sorted by their
+** key (the cross-sections on both sides and the thin one between), equal
+** keys sharing one type: m->ctype, m->ntype.  SHW_OK or SHW_ENOMEM. */
+static int edg_model_types(edg_model *m)
+{
+  int ci, s;
+  edg_key *keys = malloc(sizeof(edg_key) * (size_t)(m->ncs - 1));
+  if (!keys) return SHW_ENOMEM;
   for (ci = 0; ci + 1 < m->ncs; ci++) {
     const grd_seg *L = &m->seg[m->cseg[ci]], *R = &m->seg[m->cseg[ci + 1]];
     int comp = m->cseg[ci + 1] == m->cseg[ci] + 2;
@@ -6674,10 +6758,18 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     m->ctype[keys[ci].i] = m->ntype - 1;
   }
   free(keys);
-  keys = NULL;
+  return SHW_OK;
+}
+
+/* edg_model_build's fourth step: each type's apertures and sides (shared
+** between types through edg_side_get), for truncation M0 up to kmax.
+** SHW_OK or SHW_ENOMEM. */
+static int edg_model_sides(edg_model *m, int M0, double kmax)
+{
+  int i, ci;
   m->type = calloc((size_t)m->ntype, sizeof(edg_type));
   m->side = calloc(4 * (size_t)m->ntype, sizeof(edg_side));
-  if (!m->type || !m->side) goto oom;
+  if (!m->type || !m->side) return SHW_ENOMEM;
   for (i = 0; i < m->ntype; i++) m->type[i].segl = -1;
   for (ci = 0; ci + 1 < m->ncs; ci++) {
     edg_type *t = &m->type[m->ctype[ci]];
@@ -6701,20 +6793,51 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
       edg_ap_setup(&m->seg[il], B, M0, m->stride == 2, M0 / 2, &ap);
       edg_ap_setup(B, &m->seg[ir], M0, m->stride == 2, M0 / 2, &ap2);
       if (ap.nf + ap2.nf > m->nfmax) m->nfmax = ap.nf + ap2.nf;
-      if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
-      if ((t->sm1 = edg_side_get(m, B, &ap, kmax, t->jth)) < 0) goto oom;
-      if ((t->sm2 = edg_side_get(m, B, &ap2, kmax, t->jth)) < 0) goto oom;
-      if ((t->sr = edg_side_get(m, &m->seg[ir], &ap2, kmax, 0)) < 0) goto oom;
+      if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) return SHW_ENOMEM;
+      if ((t->sm1 = edg_side_get(m, B, &ap, kmax, t->jth)) < 0) return SHW_ENOMEM;
+      if ((t->sm2 = edg_side_get(m, B, &ap2, kmax, t->jth)) < 0) return SHW_ENOMEM;
+      if ((t->sr = edg_side_get(m, &m->seg[ir], &ap2, kmax, 0)) < 0) return SHW_ENOMEM;
       continue;
     }
     t->ident = !edg_ap_setup(&m->seg[il], &m->seg[ir], M0, m->stride == 2, 0, &ap);
     if (t->ident) continue;
     if (ap.nf > m->nfmax) m->nfmax = ap.nf;
-    if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) goto oom;
-    if ((t->sr = edg_side_get(m, &m->seg[ir], &ap, kmax, 0)) < 0) goto oom;
+    if ((t->sl = edg_side_get(m, &m->seg[il], &ap, kmax, 0)) < 0) return SHW_ENOMEM;
+    if ((t->sr = edg_side_get(m, &m->seg[ir], &ap, kmax, 0)) < 0) return SHW_ENOMEM;
   }
   for (i = 0; i < m->nside; i++)
     if (m->side[i].jn > m->jmax) m->jmax = m->side[i].jn;
+  return SHW_OK;
+}
+
+/* edg_model_build: the segments (zero-length ones removed), the thin ones
+** (segments whose modes beyond the truncation still couple their two ends,
+** exp(-kappa_M L) >= eps: they are solved with the steps at both of their
+** ends as one interface), the distinct interfaces with their apertures and
+** sides, for truncation M0 and frequencies up to fmax.  Same returns as
+** grd_model_build. */
+static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, char *err)
+{
+  int rc;
+  double kmax;
+  memset(m, 0, sizeof *m);
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
+  m->h = p->h;
+  m->cs = sqrt(p->mu / p->rho);
+  m->M0 = M0;
+  /* the weakest evanescent coupling kept in the cascade: 10^-M0, at least GRD_EPS (and eps) */
+  m->eps = pow(10.0, -M0);
+  if (m->eps < GRD_EPS) m->eps = GRD_EPS;
+  if (m->eps < eps) m->eps = eps;
+  kmax = 2.0 * PI * fmax / m->cs;
+  if ((rc = edg_model_segments(m, p, M0, kmax, err)) != SHW_OK) {
+    edg_model_free(m);
+    return rc;
+  }
+  if (edg_model_chain(m, log(m->eps)) != SHW_OK || edg_model_types(m) != SHW_OK || edg_model_sides(m, M0, kmax) != SHW_OK)
+    goto oom;
+  assert(m->ncs >= 1 && m->ncs <= m->nseg && m->ntype <= m->ncs - 1);  /* the chain keeps both ends; a type per interface at most */
   {
     size_t nw = (size_t)(m->nfmax + 1) * (2 * m->mmax + 2 + m->nfmax), nk = (size_t)m->mmax * m->mmax + 1;
     m->wk1 = malloc(sizeof(cx) * (nw > nk ? nw : nk));
@@ -6725,11 +6848,8 @@ static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax
     m->piv = malloc(sizeof(int) * (size_t)(m->mmax + m->nfmax + 1));
     if (!m->wk1 || !m->wk2 || !m->wk3 || !m->ev || !m->wj || !m->piv) goto oom;
   }
-  free(thin);
   return SHW_OK;
 oom:
-  free(keys);
-  free(thin);
   edg_model_free(m);
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
@@ -6939,96 +7059,83 @@ static void edg_project(const edg_side *sd, int i, const cx *Y, int q0, int nr, 
   }
 }
 
-/* The S-matrix of interface type t at wavenumber k, columns t->kept_l (waves
-** arriving from the left) and t->kept_r (from the right), every outgoing mode
-** m < M of both sides (see the block comment); for a thin middle segment
-** also its amplitudes FB, GB. */
-static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
+/* The aperture impedance Z (nf x nf, zeroed) of a type t with a thin middle
+** whose two ends have the same aperture (t->sm1 == t->sm2): with c1 = p + q,
+** c2 = p - q the middle's blocks become 2 D tanh(i beta L / 2) (p) and
+** 2 D coth(i beta L / 2) (q), uncoupled: no cancellation between large terms
+** when L is small.  DM the middle's D, nf1 the left aperture's functions. */
+static void edg_Z_thin_sym(edg_model *m, const edg_type *t, double k, const cx *DM, cx *Z, int nf, int nf1)
 {
-  const grd_seg *L = &m->seg[t->segl], *R = &m->seg[t->segr];
-  int Ml = L->M, Mr = R->M, kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, i, j, q, nf, nf1, sym;
-  cx *Z = m->wk1, *Y = m->wk2, *u = m->ev;
-  edg_side *sl, *sr;
-  const cx *DM = NULL;
-  if (t->ident) {
-    for (i = 0; i < Ml; i++)
-      for (j = 0; j < kept_l; j++) { t->R11[i * kept_l + j] = cx_make(0.0, 0.0); t->T21[i * kept_l + j] = cx_make(i == j, 0.0); }
-    for (i = 0; i < Ml; i++)
-      for (j = 0; j < kept_r; j++) { t->R22[i * kept_r + j] = cx_make(0.0, 0.0); t->T12[i * kept_r + j] = cx_make(i == j, 0.0); }
-    return SHW_OK;
-  }
-  sl = &m->side[t->sl];
-  sr = &m->side[t->sr];
-  nf1 = sl->ap.nf;
-  nf = t->comp ? nf1 + sr->ap.nf : nf1;
-  if (edg_side_at(m, sl, k) || edg_side_at(m, sr, k)) return fail(err, SHW_ENOMEM, "out of memory");
-  if (t->comp) {  /* the thin middle's modes: both its sides are of its cross-section, so either side's D
-                  ** is the middle's (the longer one reaches further) */
-    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
-    if (edg_side_at(m, s1, k) || edg_side_at(m, s2, k)) return fail(err, SHW_ENOMEM, "out of memory");
-    DM = s1->jn >= s2->jn ? s1->D : s2->D;
-  }
-  memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
-  sym = t->comp && t->sm1 == t->sm2;
-  if (sym) {
-    /* the same aperture at both ends of the middle: with c1 = p + q, c2 = p - q
-    ** the middle's blocks become 2 D tanh(i beta L / 2) (p) and 2 D coth(i beta L / 2)
-    ** (q), uncoupled: no cancellation between large terms when L is small */
-    edg_side *s1 = &m->side[t->sm1];
-    cx *wp = m->wj, *wq = m->wj + t->jth, *Zpq = Z + nf1, *Zqp = Z + (size_t)nf1 * nf, *Zqq = Zqp + nf1;
-    edg_addZ(sl, Z, nf, 1.0);
-    edg_addZ(sr, Z, nf, 1.0);
-    edg_addZ(s1, Z, nf, 2.0);
-    edg_addZ(sl, Zqq, nf, 1.0);
-    edg_addZ(sr, Zqq, nf, 1.0);
-    edg_addZ(s1, Zqq, nf, 2.0);
-    edg_addZ(sl, Zpq, nf, 1.0);
-    edg_addZ(sr, Zpq, nf, -1.0);
-    edg_addZ(sl, Zqp, nf, 1.0);
-    edg_addZ(sr, Zqp, nf, -1.0);
-    for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
-      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
-      if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
-        double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
-        wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
-        wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * DM[j].re, -2.0 * DM[j].im);
-        continue;
-      }
-      wp[j] = cx_div(cx_make(-de.re, -de.im), cx_make(1.0 + e.re, e.im));
-      wq[j] = cx_div(de, cx_make(1.0 - e.re, -e.im));
+  edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr], *s1 = &m->side[t->sm1];
+  cx *wp = m->wj, *wq = m->wj + t->jth, *Zpq = Z + nf1, *Zqp = Z + (size_t)nf1 * nf, *Zqq = Zqp + nf1;
+  int j;
+  edg_addZ(sl, Z, nf, 1.0);
+  edg_addZ(sr, Z, nf, 1.0);
+  edg_addZ(s1, Z, nf, 2.0);
+  edg_addZ(sl, Zqq, nf, 1.0);
+  edg_addZ(sr, Zqq, nf, 1.0);
+  edg_addZ(s1, Zqq, nf, 2.0);
+  edg_addZ(sl, Zpq, nf, 1.0);
+  edg_addZ(sr, Zpq, nf, -1.0);
+  edg_addZ(sl, Zqp, nf, 1.0);
+  edg_addZ(sr, Zqp, nf, -1.0);
+  for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
+    cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
+    if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
+      double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
+      wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
+      wq[j] = cx_make(-2.0 / (tan(x) * bn) - 2.0 * DM[j].re, -2.0 * DM[j].im);
+      continue;
     }
-    edg_addX(s1, s1, t->jth, wp, Z, NULL, nf);
-    edg_addX(s1, s1, t->jth, wq, Zqq, NULL, nf);
-  } else {
+    wp[j] = cx_div(cx_make(-de.re, -de.im), cx_make(1.0 + e.re, e.im));
+    wq[j] = cx_div(de, cx_make(1.0 - e.re, -e.im));
+  }
+  edg_addX(s1, s1, t->jth, wp, Z, NULL, nf);
+  edg_addX(s1, s1, t->jth, wq, Zqq, NULL, nf);
+}
+
+/* The aperture impedance Z (zeroed) of a type t without a thin middle, or
+** with one whose ends differ: the middle segment of length L, with e =
+** exp(-i beta L), has at its left end the displacement
+** sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi, at its right end
+** sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi. */
+static void edg_Z_general(edg_model *m, const edg_type *t, double k, const cx *DM, cx *Z, int nf, int nf1)
+{
+  edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr], *s1, *s2;
+  cx *wc = m->wj, *wx = m->wj + t->jth;
+  int j;
   edg_addZ(sl, Z, nf, 1.0);
   edg_addZ(sr, Z + (t->comp ? (size_t)nf1 * nf + nf1 : 0), nf, 1.0);
-  }
-  if (t->comp && !sym) {
-    /* the middle segment of length L: with e = exp(-i beta L), its
-    ** displacement at the left end is sum D [-(1 + e^2) G1 + 2 e G2] / (1 - e^2) phi,
-    ** at the right end sum D [-2 e G1 + (1 + e^2) G2] / (1 - e^2) phi */
-    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
-    cx *wc = m->wj, *wx = m->wj + t->jth;
-    edg_addZ(s1, Z, nf, 1.0);
-    edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
-    for (j = 0; j < t->jth; j++) {
-      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
-      cx den = cx_make(1.0 - e2.re, -e2.im);
-      if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
-        double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
-        wc[j] = cx_make(-1.0 / (tan(x) * bn) - DM[j].re, -DM[j].im);
-        wx[j] = cx_make(1.0 / (sin(x) * bn), 0.0);
-        continue;
-      }
-      wc[j] = cx_div(cx_scale(cx_mul(DM[j], e2), 2.0), den);  /* coth - 1 */
-      wx[j] = cx_div(cx_scale(cx_mul(DM[j], e), -2.0), den);
+  if (!t->comp) return;
+  s1 = &m->side[t->sm1];
+  s2 = &m->side[t->sm2];
+  edg_addZ(s1, Z, nf, 1.0);
+  edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
+  for (j = 0; j < t->jth; j++) {
+    cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
+    cx den = cx_make(1.0 - e2.re, -e2.im);
+    if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
+      double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
+      wc[j] = cx_make(-1.0 / (tan(x) * bn) - DM[j].re, -DM[j].im);
+      wx[j] = cx_make(1.0 / (sin(x) * bn), 0.0);
+      continue;
     }
-    edg_addX(s1, s1, t->jth, wc, Z, NULL, nf);
-    edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, NULL, nf);
-    edg_addX(s1, s2, t->jth, wx, Z + nf1, Z + (size_t)nf1 * nf, nf);  /* and its transpose, the (s2, s1) block */
+    wc[j] = cx_div(cx_scale(cx_mul(DM[j], e2), 2.0), den);  /* coth - 1 */
+    wx[j] = cx_div(cx_scale(cx_mul(DM[j], e), -2.0), den);
   }
-  if (clu_factor(nf, Z, m->piv, NULL) != 0)
-    return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
+  edg_addX(s1, s1, t->jth, wc, Z, NULL, nf);
+  edg_addX(s2, s2, t->jth, wc, Z + (size_t)nf1 * nf + nf1, NULL, nf);
+  edg_addX(s1, s2, t->jth, wx, Z + nf1, Z + (size_t)nf1 * nf, nf);  /* and its transpose, the (s2, s1) block */
+}
+
+/* The aperture tractions Y (nf x nr) of type t for every arriving wave:
+** Z c = 2 (P^R a^R - P^L a^L) with Z factored in place (m->piv); with
+** sym, in the p, q combinations of edg_Z_thin_sym.  nf1 the left
+** aperture's functions. */
+static void edg_tractions(edg_model *m, const edg_type *t, const cx *Z, cx *Y, int nf, int nf1, int sym)
+{
+  const edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr];
+  int kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, q, j;
   for (q = 0; q < nf; q++) {
     for (j = 0; j < nr; j++) Y[q * nr + j] = cx_make(0.0, 0.0);
     if (q < nf1) for (j = 0; j < kept_l; j++) Y[q * nr + j] = cx_make(-2.0 * sl->P[(size_t)q * sl->jn + j], 0.0);
@@ -7050,16 +7157,17 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
         Y[q * nr + j] = cx_add(pp, qq);
         Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
       }
-  if (m->eta > 0.0) {                          /* kept for the absorbed power (edg_tail) */
-    size_t ny = (size_t)nf * nr + 1;
-    if (ny > t->capy) {
-      cx *y = realloc(t->Yc, sizeof(cx) * ny);
-      if (!y) return fail(err, SHW_ENOMEM, "out of memory");
-      t->Yc = y;
-      t->capy = ny;
-    }
-    memcpy(t->Yc, Y, sizeof(cx) * (size_t)nf * nr);
-  }
+}
+
+/* The blocks R11, T12 (left side: b = a + D G, traction, cf. Eq. (14)),
+** T21, R22 (right side: b = a - D G) of type t from its tractions Y, and
+** for a thin middle its amplitudes FB, GB (F = D (e G2 - G1)/(1 - e^2),
+** G = D (G2 - e G1)/(1 - e^2)); DM the middle's D. */
+static void edg_type_blocks(edg_model *m, edg_type *t, double k, const cx *DM, const cx *Y, int nf, int nf1)
+{
+  const edg_side *sl = &m->side[t->sl], *sr = &m->side[t->sr];
+  int Ml = m->seg[t->segl].M, Mr = m->seg[t->segr].M, kept_l = t->kept_l, kept_r = t->kept_r, nr = kept_l + kept_r, i, j;
+  cx *u = m->ev;
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
     for (j = 0; j < kept_l; j++) { cx v = cx_mul(sl->D[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
@@ -7086,7 +7194,65 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       }
     }
   }
+}
+
+/* The S-matrix of interface type t at wavenumber k, columns t->kept_l (waves
+** arriving from the left) and t->kept_r (from the right), every outgoing mode
+** m < M of both sides (see the block comment); for a thin middle segment
+** also its amplitudes FB, GB. */
+static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
+{
+  const grd_seg *L = &m->seg[t->segl];
+  int Ml = L->M, kept_l = t->kept_l, kept_r = t->kept_r, i, j, nf, nf1, sym;
+  cx *Z = m->wk1, *Y = m->wk2;
+  edg_side *sl, *sr;
+  const cx *DM = NULL;
+  if (t->ident) {
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < kept_l; j++) { t->R11[i * kept_l + j] = cx_make(0.0, 0.0); t->T21[i * kept_l + j] = cx_make(i == j, 0.0); }
+    for (i = 0; i < Ml; i++)
+      for (j = 0; j < kept_r; j++) { t->R22[i * kept_r + j] = cx_make(0.0, 0.0); t->T12[i * kept_r + j] = cx_make(i == j, 0.0); }
+    return SHW_OK;
+  }
+  sl = &m->side[t->sl];
+  sr = &m->side[t->sr];
+  nf1 = sl->ap.nf;
+  nf = t->comp ? nf1 + sr->ap.nf : nf1;
+  assert(nf <= m->nfmax && kept_l + kept_r <= 2 * m->mmax);  /* the work arrays' sizes (edg_model_build) */
+  if (edg_side_at(m, sl, k) || edg_side_at(m, sr, k)) return fail(err, SHW_ENOMEM, "out of memory");
+  if (t->comp) {  /* the thin middle's modes: both its sides are of its cross-section, so either side's D
+                  ** is the middle's (the longer one reaches further) */
+    edg_side *s1 = &m->side[t->sm1], *s2 = &m->side[t->sm2];
+    if (edg_side_at(m, s1, k) || edg_side_at(m, s2, k)) return fail(err, SHW_ENOMEM, "out of memory");
+    DM = s1->jn >= s2->jn ? s1->D : s2->D;
+  }
+  memset(Z, 0, sizeof(cx) * (size_t)nf * nf);
+  sym = t->comp && t->sm1 == t->sm2;
+  if (sym) edg_Z_thin_sym(m, t, k, DM, Z, nf, nf1);
+  else edg_Z_general(m, t, k, DM, Z, nf, nf1);
+  if (clu_factor(nf, Z, m->piv, NULL) != 0)
+    return fail(err, SHW_ENUMERIC, "singular aperture impedance at x2 = %g m", L->hi);
+  edg_tractions(m, t, Z, Y, nf, nf1, sym);
+  if (m->eta > 0.0) {                          /* kept for the absorbed power (edg_tail) */
+    size_t ny = (size_t)nf * (kept_l + kept_r) + 1;
+    if (ny > t->capy) {
+      cx *y = realloc(t->Yc, sizeof(cx) * ny);
+      if (!y) return fail(err, SHW_ENOMEM, "out of memory");
+      t->Yc = y;
+      t->capy = ny;
+    }
+    memcpy(t->Yc, Y, sizeof(cx) * (size_t)nf * (kept_l + kept_r));
+  }
+  edg_type_blocks(m, t, k, DM, Y, nf, nf1);
   return SHW_OK;
+}
+
+/* The blocks of interface i of the cascade of this Part: its type's. */
+static void edg_blocks(const void *ctx, int i, grd_iface *f)
+{
+  const edg_model *m = ctx;
+  const edg_type *t = &m->type[m->ctype[i]];
+  f->R11 = t->R11; f->T21 = t->T21; f->l11 = t->kept_l; f->R22 = t->R22; f->T12 = t->T12; f->l22 = t->kept_r;
 }
 
 /* P_qj of side sd for j < sd->jt (P, then Pt). */
@@ -7136,28 +7302,11 @@ static double edg_far(const edg_model *m, const edg_side *sd, double k, const cx
   return sum;
 }
 
-/* int |grad u|^2 of the modes that the solved cascade leaves out of lev
-** (issue 23, the absorbed power with loss): in each segment the modes
-** j >= M that the tractions c = Y [a_l; a_r] of the apertures at its ends
-** excite, F_j = -D_j G_j(left aperture), G_j = D_j G_j(right aperture)
-** (the responses b = a -+ D G of Part 13b with nothing arriving), exactly
-** (grd_mode_diss) up to the modes whose overlaps are stored, then by
-** edg_far; in a thin segment the modes j >= M of its amplitudes A, B
-** likewise up to jth (where its two ends decouple).  The same modes in
-** the end segments carry power through X_0 and X_last (with loss an
-** evanescent wave does): Re(z_j) N_j |amplitude|^2 (grd_RT_loss), the far
-** tail eta edg_far, is added to R and T.  Returns SHW_OK or SHW_ENOMEM;
-** the sum goes to lev->xtail. */
-static int edg_tail(edg_model *m, double k, grd_lev *lev)
+/* edg_tail's first step: each aperture's traction coefficients c (nfm per
+** interface) from the waves arriving at it (t->Yc times them). */
+static void edg_tail_c(edg_model *m, const grd_lev *lev, cx *c, int nfm)
 {
-  int ci, p, q, ncs = m->ncs, nfm = m->nfmax + 1, jm = 1;
-  cx *c, *G1, *G2;
-  double sum = 0.0;
-  for (p = 0; p < m->nside; p++) if (m->side[p].jt + 1 > jm) jm = m->side[p].jt + 1;
-  c = malloc(sizeof(cx) * (size_t)ncs * nfm);
-  G1 = malloc(sizeof(cx) * 2 * (size_t)jm);
-  if (!c || !G1) { free(c); free(G1); return SHW_ENOMEM; }
-  G2 = G1 + jm;
+  int ci, p, q, ncs = m->ncs;
   for (ci = 0; ci + 1 < ncs; ci++) {           /* each aperture's c from the waves arriving at it */
     const edg_type *t = &m->type[m->ctype[ci]];
     const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]];
@@ -7176,6 +7325,13 @@ static int edg_tail(edg_model *m, double k, grd_lev *lev)
       cc[q] = a;
     }
   }
+}
+
+/* edg_tail's dissipation in the cascade's interior segments, modes j >= M,
+** added to *sum. */
+static void edg_tail_interior(edg_model *m, double k, const cx *c, int nfm, cx *G1, cx *G2, double *sum)
+{
+  int ci, ncs = m->ncs;
   for (ci = 1; ci + 1 < ncs; ci++) {           /* the cascade's interior segments */
     const edg_type *tl = &m->type[m->ctype[ci - 1]], *tr = &m->type[m->ctype[ci]];
     const grd_seg *sg = &m->seg[m->cseg[ci]];
@@ -7191,11 +7347,18 @@ static int edg_tail(edg_model *m, double k, grd_lev *lev)
     for (j = sg->M; j < j1; j++) {
       cx D = edg_Dj(m, a ? a : b, k, j);
       cx F = a ? cx_mul(D, G1[j - sg->M]) : cx_make(0.0, 0.0), Gb = b ? cx_mul(D, G2[j - sg->M]) : cx_make(0.0, 0.0);
-      sum += grd_mode_diss((a ? a : b)->Bt[j], cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
+      *sum += grd_mode_diss((a ? a : b)->Bt[j], cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
     }
-    if (a) sum += edg_far(m, a, k, ca, j1);
-    if (b) sum += edg_far(m, b, k, cb, j1);
+    if (a) *sum += edg_far(m, a, k, ca, j1);
+    if (b) *sum += edg_far(m, b, k, cb, j1);
   }
+}
+
+/* edg_tail's power of the end segments' modes j >= M through X_0 and
+** X_last, added to lev->R and lev->T. */
+static void edg_tail_ends(edg_model *m, double k, grd_lev *lev, const cx *c, int nfm, cx *G1)
+{
+  int ncs = m->ncs;
   {                                            /* the end segments' modes j >= M: power through X_0, X_last */
     const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[m->nseg - 1];
     cx z0 = cx_mul(cx_make(1.0, m->eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
@@ -7221,6 +7384,13 @@ static int edg_tail(edg_model *m, double k, grd_lev *lev)
     lev->R += fl[0] / pin;
     lev->T += fl[1] / pin;
   }
+}
+
+/* edg_tail's dissipation in the thin segments, modes j >= M up to jth,
+** added to *sum. */
+static void edg_tail_thin(edg_model *m, double k, const cx *c, int nfm, cx *G1, cx *G2, double *sum)
+{
+  int ci, ncs = m->ncs;
   for (ci = 0; ci + 1 < ncs; ci++) {           /* thin segments */
     const edg_type *t = &m->type[m->ctype[ci]];
     const edg_side *s1, *s2;
@@ -7242,10 +7412,38 @@ static int edg_tail(edg_model *m, double k, grd_lev *lev)
       cx f = cx_div(edg_Dj(m, s1, k, j), cx_make(1.0 - e2.re, -e2.im)), g1 = G1[j - sg->M], g2 = G2[j - sg->M];
       cx eg2 = cx_mul(e, g2), eg1 = cx_mul(e, g1);
       cx A = cx_mul(f, cx_make(eg2.re - g1.re, eg2.im - g1.im)), B = cx_mul(f, cx_make(g2.re - eg1.re, g2.im - eg1.im));
-      sum += grd_mode_diss(bj, A, B, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
+      *sum += grd_mode_diss(bj, A, B, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
     }
-    sum += edg_far(m, s1, k, c1, t->jth) + edg_far(m, s2, k, c2, t->jth);
+    *sum += edg_far(m, s1, k, c1, t->jth) + edg_far(m, s2, k, c2, t->jth);
   }
+}
+
+/* int |grad u|^2 of the modes that the solved cascade leaves out of lev
+** (issue 23, the absorbed power with loss): in each segment the modes
+** j >= M that the tractions c = Y [a_l; a_r] of the apertures at its ends
+** excite, F_j = -D_j G_j(left aperture), G_j = D_j G_j(right aperture)
+** (the responses b = a -+ D G of Part 13b with nothing arriving), exactly
+** (grd_mode_diss) up to the modes whose overlaps are stored, then by
+** edg_far; in a thin segment the modes j >= M of its amplitudes A, B
+** likewise up to jth (where its two ends decouple).  The same modes in
+** the end segments carry power through X_0 and X_last (with loss an
+** evanescent wave does): Re(z_j) N_j |amplitude|^2 (grd_RT_loss), the far
+** tail eta edg_far, is added to R and T.  Returns SHW_OK or SHW_ENOMEM;
+** the sum goes to lev->xtail. */
+static int edg_tail(edg_model *m, double k, grd_lev *lev)
+{
+  int p, ncs = m->ncs, nfm = m->nfmax + 1, jm = 1;
+  cx *c, *G1, *G2;
+  double sum = 0.0;
+  for (p = 0; p < m->nside; p++) if (m->side[p].jt + 1 > jm) jm = m->side[p].jt + 1;
+  c = malloc(sizeof(cx) * (size_t)ncs * nfm);
+  G1 = malloc(sizeof(cx) * 2 * (size_t)jm);
+  if (!c || !G1) { free(c); free(G1); return SHW_ENOMEM; }
+  G2 = G1 + jm;
+  edg_tail_c(m, lev, c, nfm);
+  edg_tail_interior(m, k, c, nfm, G1, G2, &sum);
+  edg_tail_ends(m, k, lev, c, nfm, G1);
+  edg_tail_thin(m, k, c, nfm, G1, G2, &sum);
   free(c);
   free(G1);
   lev->xtail = sum;
@@ -7303,45 +7501,13 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   }
   for (i = 0; i < m->ntype; i++)
     if ((rc = edg_type_freq(m, &m->type[i], k, err)) != SHW_OK) return rc;
-  /* backward sweep: as in grd_solve_freq, over the cascade's segments */
-  for (ci = ncs - 2; ci >= 0; ci--) {
-    const edg_type *t = &m->type[m->ctype[ci]];
-    int il = m->cseg[ci], ir = m->cseg[ci + 1];
-    int Ml = m->seg[il].M, Mr = m->seg[ir].M, kept_l = m->kept[il], kept_r = m->kept[ir], l11 = t->kept_l, l22 = t->kept_r;
-    cx *X = m->X + m->xoff[ci], *Ri = m->Rint + m->roff[ci];
-    grd_copy(Mr, kept_l, 1.0, t->T21, l11, X, kept_l);
-    grd_copy(Ml, kept_l, 1.0, t->R11, l11, Ri, kept_l);
-    if (kept_r > 0) {
-      cx *A = m->wk1, *RY = m->wk2;
-      grd_gemm(kept_r, kept_r, kept_r, -1.0, t->R22, l22, Rc, kept_r, A, kept_r, 0);
-      for (j = 0; j < kept_r; j++) A[j * kept_r + j].re += 1.0;
-      if (clu_factor(kept_r, A, m->piv, NULL) != 0)
-        return fail(err, SHW_ENUMERIC, "singular cascade matrix at x2 = %g m", m->seg[il].hi);
-      clu_solve(kept_r, kept_l, A, m->piv, X);
-      grd_gemm(kept_r, kept_r, kept_l, 1.0, Rc, kept_r, X, kept_l, RY, kept_l, 0);
-      grd_gemm(Mr - kept_r, kept_r, kept_l, 1.0, t->R22 + (size_t)kept_r * l22, l22, RY, kept_l, X + (size_t)kept_r * kept_l, kept_l, 1);
-      grd_gemm(Ml, kept_r, kept_l, 1.0, t->T12, l22, RY, kept_l, Ri, kept_l, 1);
-    }
-    if (ci >= 1) {
-      const grd_seg *sg = &m->seg[il];
-      double L = sg->hi - sg->lo;
-      int p, q;
-      for (p = 0; p < kept_l; p++) m->ev[p] = grd_expm(lev->beta[sg->off + p], L);
-      for (p = 0; p < kept_l; p++)
-        for (q = 0; q < kept_l; q++) Rc[p * kept_l + q] = cx_mul(cx_mul(m->ev[p], Ri[p * kept_l + q]), m->ev[q]);
-    }
-  }
-  /* forward sweep */
-  memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
-  memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(m->kc, m->seg[0].xr);
-  for (ci = 0; ci + 1 < ncs; ci++) {
-    const grd_seg *sg = &m->seg[m->cseg[ci]];
-    int kept_l = m->kept[m->cseg[ci]], p;
-    double L = (ci == 0) ? 0.0 : sg->hi - sg->lo;
-    for (p = 0; p < kept_l; p++) m->ev[p] = cx_mul(grd_expm(lev->beta[sg->off + p], L), lev->F[sg->off + p]);
-    grd_gemv(sg->M, kept_l, m->Rint + m->roff[ci], kept_l, m->ev, lev->G + sg->off);
-    grd_gemv(m->seg[m->cseg[ci + 1]].M, kept_l, m->X + m->xoff[ci], kept_l, m->ev, lev->F + m->seg[m->cseg[ci + 1]].off);
+  {  /* Part 13's cascade over the segments m->cseg */
+    grd_chain c;
+    c.n = ncs - 1; c.mtot = m->mtot; c.seg = m->seg; c.cseg = m->cseg; c.kept = m->kept;
+    c.blocks = edg_blocks; c.ctx = m;
+    c.X = m->X; c.Rint = m->Rint; c.xoff = m->xoff; c.roff = m->roff;
+    c.Rc = Rc; c.A = m->wk1; c.RY = m->wk2; c.ev = m->ev; c.piv = m->piv;
+    if ((rc = grd_cascade(&c, m->kc, lev, err)) != SHW_OK) return rc;
   }
   /* the thin segments, from the waves arriving at their two ends */
   for (ci = 0; ci + 1 < ncs; ci++) {

@@ -8,6 +8,7 @@
 **                        Part there once, its line count near the real one;
 **                        Book I's code calls no function that Book II
 **                        defines (but the one hook, formulation_install);
+**   test_book_rest_length no function of Books I-II over 80 lines;
 **   test_book_rest_tags  every "Eq. (..)" tag of Books II-III (from the
 **                        Book II banner to the end of shwave.c) has a row in the
 **                        README's map "From the paper to the code"; the
@@ -19,8 +20,9 @@
 **                        defined in that Part of shwave.c (its last
 **                        definition line's banner).
 **   test_book_rest_doc   every grep pattern `grep -n 'PATTERN' shwave.c` of
-**                        doc/graded.md finds a line of shwave.c, and every
-**                        `name()` it cites is defined there.
+**                        doc/graded.md, doc/corner.md and doc/count.md
+**                        finds a line of shwave.c, every `name()` it cites
+**                        is defined there, and shwave.c points to each note.
 ** Run from the directory that holds shwave.c and README.md (as make test).
 ** Reads files only; computes nothing; well under 0.1 s.
 */
@@ -214,6 +216,45 @@ static void test_book_rest_order(void)
   free(code);
 }
 
+/* Issue 21: no function of the library (Books I-II) longer than
+** TBR_FNMAX lines, from its first line to its closing brace (a definition:
+** a line in column 0 with '(' followed by a "{" line). */
+#define TBR_FNMAX 80
+static void test_book_rest_length(void)
+{
+  char *code = tb_slurp("shwave.c"), why[300] = "", one[96];
+  const char *b1, *e2, *p, *head = NULL;
+  long line = 0, hline = 0, longest = 0;
+  int nfn = 0, bad = 0;
+  if (!code || !(b1 = strstr(code, "\n/* Book I. ")) || !(e2 = strstr(code, "\n/* End of Book II "))) {
+    check(0, "book: no library function over 80 lines", "cannot read shwave.c or its Book banners");
+    free(code);
+    return;
+  }
+  for (p = b1 + 1; p < e2; p = strchr(p, '\n') + 1) {
+    line++;
+    if (islower((unsigned char)p[0]) && memchr(p, '(', (size_t)(strchr(p, '\n') - p))) { head = p; hline = line; }
+    else if (p[0] == '{' && p[1] == '\n' && head) nfn++;
+    else if (p[0] == '}' && head && p[1] == '\n') {
+      long n = line - hline + 1;
+      if (n > longest) longest = n;
+      if (n > TBR_FNMAX) {
+        size_t k = 0;
+        const char *q = strchr(head, '(');
+        while (q > head && (isalnum((unsigned char)q[-1]) || q[-1] == '_')) { q--; k++; }
+        bad++;
+        snprintf(one, sizeof one, " %.*s (%ld lines);", (int)(k < 40 ? k : 40), q, n);
+        if (strlen(why) + strlen(one) < 280) strcat(why, one);
+      }
+      head = NULL;
+    }
+    if (!strchr(p, '\n')) break;
+  }
+  check(bad == 0 && nfn >= 200, "book: no function of the library (Books I-II) is longer than 80 lines",
+        "%d functions, the longest %ld lines;%s", nfn, longest, why[0] ? why : " -");
+  free(code);
+}
+
 static void test_book_rest_tags(void)
 {
   char *code = tb_slurp("shwave.c"), *readme = tb_slurp("README.md"), ct[64][TB_TAGLEN], mt[64][TB_TAGLEN];
@@ -324,13 +365,16 @@ static void test_book_rest_names(void)
   free(code); free(lu); free(tbook); free(readme);
 }
 
-static void test_book_rest_doc(void)
+/* One note of doc/ (path): its grep patterns, its functions, and a pointer
+** to it from shwave.c; at least minpat patterns and minfn functions. */
+static void test_book_rest_doc_one(const char *path, int minpat, int minfn)
 {
-  char *code = tb_slurp("shwave.c"), *doc = tb_slurp("doc/graded.md"), bad_pat[300] = "", bad_fn[300] = "";
+  char *code = tb_slurp("shwave.c"), *doc = tb_slurp(path), bad_pat[300] = "", bad_fn[300] = "", name[200];
   const char *p;
   int npat = 0, nfn = 0, bad = 0;
   if (!code || !doc) {
-    check(0, "book: doc/graded.md's grep patterns find shwave.c's lines", "cannot read shwave.c or doc/graded.md");
+    snprintf(name, sizeof name, "book: %s's grep patterns find shwave.c's lines", path);
+    check(0, name, "cannot read shwave.c or %s", path);
     free(code); free(doc);
     return;
   }
@@ -365,14 +409,24 @@ static void test_book_rest_doc(void)
     }
     p = e + 1;
   }
-  check(bad == 0 && npat >= 10 && nfn >= 10, "book: every grep pattern of doc/graded.md finds shwave.c, every function it names is defined",
-        "%d patterns, %d functions; not found:%s; not defined:%s", npat, nfn, bad_pat[0] ? bad_pat : " -", bad_fn[0] ? bad_fn : " -");
+  snprintf(name, sizeof name, "book: every grep pattern of %s finds shwave.c, every function it names is defined, shwave.c points to it", path);
+  check(bad == 0 && npat >= minpat && nfn >= minfn && strstr(code, path) != NULL, name,
+        "%d patterns, %d functions, %s; not found:%s; not defined:%s", npat, nfn, strstr(code, path) ? "pointed to" : "NOT pointed to from shwave.c",
+        bad_pat[0] ? bad_pat : " -", bad_fn[0] ? bad_fn : " -");
   free(code); free(doc);
+}
+
+static void test_book_rest_doc(void)
+{
+  test_book_rest_doc_one("doc/graded.md", 10, 10);
+  test_book_rest_doc_one("doc/corner.md", 8, 15);
+  test_book_rest_doc_one("doc/count.md", 5, 10);
 }
 
 static void run_book_rest_tests(void)
 {
   test_book_rest_order();
+  test_book_rest_length();
   test_book_rest_tags();
   test_book_rest_names();
   test_book_rest_doc();
