@@ -42,8 +42,8 @@
 **   Part 14  1009  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   622  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
-**   Part 17   532  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  2672  The command line: flags, commands, main
+**   Part 17   733  Output files: all-or-nothing commits, CSV, SVG, VTK
+**   Part 18  2938  The command line: flags, commands, main
 ** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
 ** basis, topology.)
 **
@@ -7536,12 +7536,39 @@ static int outputs_commit(int ok, char *err)
 /* SVG pictures: a small plotter with axes, lines, markers and shading    */
 /* ---------------------------------------------------------------------- */
 
+/* The key of a plot (issue 20 item 8): its entries, drawn by svg_end where
+** no data is -- in the right margin when the picture reserves one (keyw),
+** else at the place of the plot area with the fewest occupied cells of a
+** coarse grid that the drawing functions mark. */
+#define SVG_OCC_NX 64
+#define SVG_OCC_NY 48
+#define SVG_KEYMAX 16
+typedef struct svgkey {
+  char shape;         /* 'S' line with a circle, 'A' with a triangle, 'o' a circle alone, '-' a line,
+                         'G' a filled swatch, '+' a cross, ' ' text alone */
+  char color[16];
+  double opacity;     /* of a 'G' swatch: that of the data it labels */
+  double width;       /* of a line: that of the data it labels [px] */
+  char label[72];
+} svgkey;
+typedef struct svgstate {
+  unsigned char occ[SVG_OCC_NY][SVG_OCC_NX];  /* 1: data drawn in that cell of the plot area */
+  int nkey;
+  svgkey key[SVG_KEYMAX];
+  void (*bar)(double, char *, size_t);        /* a colour bar's colours for t in [0, 1], or NULL */
+  double bar_v0, bar_v1;                      /* its values at t = 0 and 1 */
+  int bar_ticks;
+  char bar_caption[64];
+} svgstate;
+
 typedef struct svg {
   FILE *f;
   double W, H;           /* canvas [px] */
   double L, R, T, B;     /* plot area [px] */
   double x0, x1, y0, y1; /* data ranges */
   int panel;             /* 0: a whole picture; i > 0: panel i nested in one */
+  double keyw;           /* right margin reserved for the key or a colour bar [px]; 0: none */
+  svgstate *st;          /* occupancy and key (NULL if out of memory: the key goes top right) */
 } svg;
 
 static double svg_px(const svg *g, double x) { return g->L + (x - g->x0) / (g->x1 - g->x0) * (g->R - g->L); }
@@ -7576,14 +7603,15 @@ static double nice_step(double range, int n)
 ** title; data drawn afterwards is clipped.  panel = 0: a whole W x H
 ** picture; panel = i > 0: the i-th W x H panel, nested at height yoff in a
 ** picture opened by svg_doc_begin (smaller margins, a title of one line). */
-static void svg_begin_panel(svg *g, FILE *f, int panel, double yoff, double W, double H, double x0, double x1,
-                            double y0, double y1, const char *title, const char *sub, const char *xlabel,
-                            const char *ylabel)
+static void svg_begin_panel_key(svg *g, FILE *f, int panel, double yoff, double W, double H, double x0, double x1,
+                                double y0, double y1, const char *title, const char *sub, const char *xlabel,
+                                const char *ylabel, double keyw)
 {
   double t, st;
   char buf[64];
-  g->f = f; g->W = W; g->H = H; g->panel = panel;
-  g->L = 72; g->R = W - 24; g->T = panel ? 26 : 58; g->B = H - (panel ? 38 : 56);
+  g->f = f; g->W = W; g->H = H; g->panel = panel; g->keyw = keyw;
+  g->st = calloc(1, sizeof *g->st);
+  g->L = 72; g->R = W - 24 - keyw; g->T = panel ? 26 : 58; g->B = H - (panel ? 38 : 56);
   g->x0 = x0; g->x1 = x1; g->y0 = y0; g->y1 = y1;
   if (panel)
     fprintf(f, "<svg x=\"0\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\">\n", yoff, W, H, W, H);
@@ -7618,10 +7646,46 @@ static void svg_begin_panel(svg *g, FILE *f, int panel, double yoff, double W, d
   fprintf(f, "</text>\n<g clip-path=\"url(#plot%d)\">\n", panel);
 }
 
+static void svg_begin_panel(svg *g, FILE *f, int panel, double yoff, double W, double H, double x0, double x1,
+                            double y0, double y1, const char *title, const char *sub, const char *xlabel,
+                            const char *ylabel)
+{
+  svg_begin_panel_key(g, f, panel, yoff, W, H, x0, x1, y0, y1, title, sub, xlabel, ylabel, 0.0);
+}
+
 static void svg_begin(svg *g, FILE *f, double W, double H, double x0, double x1, double y0, double y1,
                       const char *title, const char *sub, const char *xlabel, const char *ylabel)
 {
   svg_begin_panel(g, f, 0, 0, W, H, x0, x1, y0, y1, title, sub, xlabel, ylabel);
+}
+
+/* svg_begin with keyw px on the right reserved for the key or a colour bar
+** (the plot area is that much narrower). */
+static void svg_begin_key(svg *g, FILE *f, double W, double H, double x0, double x1, double y0, double y1,
+                          const char *title, const char *sub, const char *xlabel, const char *ylabel, double keyw)
+{
+  svg_begin_panel_key(g, f, 0, 0, W, H, x0, x1, y0, y1, title, sub, xlabel, ylabel, keyw);
+}
+
+/* Marks the occupancy cells of the plot area within r px of (px, py). */
+static void svg_mark(const svg *g, double px, double py, double r)
+{
+  double cw = (g->R - g->L) / SVG_OCC_NX, ch = (g->B - g->T) / SVG_OCC_NY;
+  int i0, i1, j0, j1, i, j;
+  if (!g->st || !(px + r >= g->L && px - r <= g->R && py + r >= g->T && py - r <= g->B)) return;
+  i0 = (int)floor((px - r - g->L) / cw); i1 = (int)floor((px + r - g->L) / cw);
+  j0 = (int)floor((py - r - g->T) / ch); j1 = (int)floor((py + r - g->T) / ch);
+  for (j = j0 < 0 ? 0 : j0; j <= j1 && j < SVG_OCC_NY; j++)
+    for (i = i0 < 0 ? 0 : i0; i <= i1 && i < SVG_OCC_NX; i++) g->st->occ[j][i] = 1;
+}
+
+/* Marks a segment between two pixel points, sampled finer than a cell. */
+static void svg_mark_segment(const svg *g, double pa, double qa, double pb, double qb, double r)
+{
+  double cw = (g->R - g->L) / SVG_OCC_NX, ch = (g->B - g->T) / SVG_OCC_NY;
+  double len = fmax(fabs(pb - pa) / cw, fabs(qb - qa) / ch);
+  int n = len < 1e4 ? (int)ceil(2.0 * len) + 1 : 20000, k;
+  for (k = 0; k <= n; k++) svg_mark(g, pa + (pb - pa) * k / n, qa + (qb - qa) * k / n, r);
 }
 
 /* Opens a W x H picture made of panels, with a title and a subtitle. */
@@ -7638,11 +7702,83 @@ static void svg_doc_begin(FILE *f, double W, double H, const char *title, const 
   fputs("</text>\n", f);
 }
 
-/* Closes the clipped data group, draws the frame and ends the picture. */
+/* One key entry at (px, py): its swatch drawn as the data are, then its label. */
+static void svg_key_entry(const svg *g, const svgkey *k, double px, double py)
+{
+  if (k->shape == ' ') {  /* a line of text: the key's heading */
+    svg_text(g, px - 6, py, "start", 12, k->label);
+    return;
+  }
+  if (k->shape == '+') {
+    fprintf(g->f, "<path d=\"M%.1f %.1fh9M%.1f %.1fv9\" stroke=\"%s\" stroke-width=\"1.3\"/>\n", px - 2.5, py - 4,
+            px + 2, py - 8.5, k->color);
+  } else if (k->shape == 'G') {
+    fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"10\" fill=\"%s\" fill-opacity=\"%.2f\"/>\n", px - 5,
+            py - 9, k->color, k->opacity);
+  } else {
+    if (k->shape != 'o')
+      fprintf(g->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"%.1f\"/>\n", px - 6,
+              py - 4, px + 10, py - 4, k->color, k->width);
+    if (k->shape == 'S' || k->shape == 'o')
+      fprintf(g->f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"white\" stroke=\"%s\"/>\n", px + 2, py - 4, k->color);
+    if (k->shape == 'A')
+      fprintf(g->f, "<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"white\" stroke=\"%s\"/>\n", px + 2,
+              py - 7.5, px - 1.2, py - 1.5, px + 5.2, py - 1.5, k->color);
+  }
+  svg_text(g, px + 16, py, "start", 12, k->label);
+}
+
+/* The number of occupied cells under the box [px, px + w] x [py, py + h]
+** of the plot area, with a margin of one cell. */
+static int svg_occupied(const svg *g, double px, double py, double w, double h)
+{
+  double cw = (g->R - g->L) / SVG_OCC_NX, ch = (g->B - g->T) / SVG_OCC_NY;
+  int i0 = (int)floor((px - g->L) / cw) - 1, i1 = (int)floor((px + w - g->L) / cw) + 1;
+  int j0 = (int)floor((py - g->T) / ch) - 1, j1 = (int)floor((py + h - g->T) / ch) + 1, i, j, n = 0;
+  for (j = j0 < 0 ? 0 : j0; j <= j1 && j < SVG_OCC_NY; j++)
+    for (i = i0 < 0 ? 0 : i0; i <= i1 && i < SVG_OCC_NX; i++) n += g->st->occ[j][i];
+  return n;
+}
+
+/* Draws the key: in the reserved right margin, else where no data is (the
+** place with the fewest occupied cells, scanned from the top right; a white
+** box under it in case some data is there). */
+static void svg_draw_key(const svg *g)
+{
+  const svgstate *s = g->st;
+  double w = 0, h, px, py, bx = 0, by = 0;
+  int i, best = -1;
+  if (!s || s->nkey == 0) return;
+  for (i = 0; i < s->nkey; i++) w = fmax(w, 6.6 * (double)strlen(s->key[i].label));
+  w += 34; h = 17.0 * s->nkey + 8;
+  if (g->keyw > 0) { bx = g->R + 10; by = g->T; }
+  else {
+    double cw = (g->R - g->L) / SVG_OCC_NX, ch = (g->B - g->T) / SVG_OCC_NY;
+    for (py = g->T + 4; py + h <= g->B - 4 + 1e-9; py += ch)
+      for (px = g->R - 4 - w; px >= g->L + 4 - 1e-9; px -= cw) {
+        int n = svg_occupied(g, px, py, w, h);
+        if (best < 0 || n < best) { best = n; bx = px; by = py; }
+        if (best == 0) break;
+      }
+    if (best < 0) { bx = g->R - 4 - w; by = g->T + 4; }
+    fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"white\" fill-opacity=\"0.9\" "
+                  "stroke=\"#bbb\"/>\n", bx, by, w, h);
+  }
+  for (i = 0; i < s->nkey; i++) svg_key_entry(g, &s->key[i], bx + 12, by + 17.0 * (i + 1));
+}
+
+static void svg_draw_colorbar(const svg *g);
+
+/* Closes the clipped data group, draws the frame, the key and the colour
+** bar, ends the picture. */
 static void svg_end(svg *g)
 {
   fprintf(g->f, "</g>\n<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"black\"/>\n",
           g->L, g->T, g->R - g->L, g->B - g->T);
+  svg_draw_key(g);
+  svg_draw_colorbar(g);
+  free(g->st);
+  g->st = NULL;
   fputs("</svg>\n", g->f);  /* closes the picture, or the panel's nested svg */
 }
 
@@ -7650,6 +7786,11 @@ static void svg_end(svg *g)
 static void svg_rect(const svg *g, double xa, double xb, double ya, double yb, const char *fill, double opacity)
 {
   double pa = svg_px(g, xa), pb = svg_px(g, xb), qa = svg_py(g, ya), qb = svg_py(g, yb);
+  if (opacity > 0.02 && strcmp(fill, "white") != 0 && strcmp(fill, "#ffffff") != 0) {  /* occupancy: the rectangle's cells */
+    double cw = (g->R - g->L) / SVG_OCC_NX, ch = (g->B - g->T) / SVG_OCC_NY, p, q;
+    for (q = fmin(qa, qb); q <= fmax(qa, qb) + 0.5 * ch; q += 0.5 * ch)
+      for (p = fmin(pa, pb); p <= fmax(pa, pb) + 0.5 * cw; p += 0.5 * cw) svg_mark(g, fmin(p, fmax(pa, pb)), fmin(q, fmax(qa, qb)), 0.0);
+  }
   fprintf(g->f, "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"%s\" fill-opacity=\"%.2f\"/>\n",
           fmin(pa, pb), fmin(qa, qb), fabs(pb - pa), fabs(qb - qa), fill, opacity);
 }
@@ -7667,6 +7808,8 @@ static void svg_line(const svg *g, int n, const double *x, const double *y, cons
       continue;
     }
     fprintf(g->f, open ? " %.2f,%.2f" : "<polyline points=\"%.2f,%.2f", svg_px(g, x[i]), svg_py(g, y[i]));
+    if (open) svg_mark_segment(g, svg_px(g, x[i - 1]), svg_py(g, y[i - 1]), svg_px(g, x[i]), svg_py(g, y[i]), 1.0);
+    else svg_mark(g, svg_px(g, x[i]), svg_py(g, y[i]), 1.0);
     open = 1;
   }
   if (open) fprintf(g->f, "\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\"/>\n", color, width);
@@ -7676,6 +7819,7 @@ static void svg_line(const svg *g, int n, const double *x, const double *y, cons
 static void svg_marker(const svg *g, double x, double y, char shape, const char *color)
 {
   double px = svg_px(g, x), py = svg_py(g, y);
+  svg_mark(g, px, py, 3.5);
   if (shape == 'S')
     fprintf(g->f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"3\" fill=\"none\" stroke=\"%s\"/>\n", px, py, color);
   else if (shape == 'A')
@@ -7685,28 +7829,82 @@ static void svg_marker(const svg *g, double x, double y, char shape, const char 
     fprintf(g->f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"1.8\" fill=\"%s\"/>\n", px, py, color);
 }
 
-/* A legend entry at row `row` in the top-right corner of the plot. */
+/* Key entry `row` (rows 0, 1, ... in order; svg_end draws them): a marker
+** 'S' or 'A', a line '-', a cross '+', a filled swatch 'G' (opacity 0.6;
+** svg_key_fill gives another) or ' ' a line of text. */
+static void svg_key_add(const svg *g, int row, char shape, const char *color, double opacity, double width, const char *label)
+{
+  svgkey *k;
+  if (!g->st || row < 0 || row >= SVG_KEYMAX) return;
+  k = &g->st->key[row];
+  k->shape = shape;
+  k->opacity = opacity;
+  k->width = width;
+  snprintf(k->color, sizeof k->color, "%s", color);
+  snprintf(k->label, sizeof k->label, "%s", label);
+  if (row >= g->st->nkey) g->st->nkey = row + 1;
+}
+
+static void svg_key_fill(const svg *g, int row, char shape, const char *color, double opacity, const char *label)
+{
+  svg_key_add(g, row, shape, color, opacity, 1.5, label);
+}
+
+/* A line of the key as wide as the data's (width px). */
+static void svg_key_line(const svg *g, int row, char shape, const char *color, double width, const char *label)
+{
+  svg_key_add(g, row, shape, color, 0.6, width, label);
+}
+
 static void svg_legend(const svg *g, int row, char shape, const char *color, const char *label)
 {
-  double px = g->R - 150, py = g->T + 16 + 17 * row;
-  fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"144\" height=\"17\" fill=\"white\" fill-opacity=\"0.85\"/>\n",
-          px - 8, py - 11);
-  if (shape == '+') {
-    fprintf(g->f, "<path d=\"M%.1f %.1fh9M%.1f %.1fv9\" stroke=\"%s\" stroke-width=\"1.3\"/>\n", px - 2.5, py - 4,
-            px + 2, py - 8.5, color);
-  } else if (shape == 'G') {
-    fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"9\" fill=\"%s\" fill-opacity=\"0.6\"/>\n", px - 4,
-            py - 8, color);
-  } else {
-    fprintf(g->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"1.5\"/>\n", px - 6,
-            py - 4, px + 10, py - 4, color);
-    if (shape == 'S')
-      fprintf(g->f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"white\" stroke=\"%s\"/>\n", px + 2, py - 4, color);
-    if (shape == 'A')
-      fprintf(g->f, "<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"white\" stroke=\"%s\"/>\n", px + 2,
-              py - 7.5, px - 1.2, py - 1.5, px + 5.2, py - 1.5, color);
+  svg_key_add(g, row, shape, color, 0.6, 1.5, label);
+}
+
+/* A vertical colour bar in the reserved right margin (keyw >= 80), drawn
+** by svg_end: colour(t) for t from 0 (bottom) to 1 (top), the values v0 and
+** v1 at the ends and nticks - 2 ticks between, and a caption. */
+static void svg_colorbar(const svg *g, void (*colour)(double, char *, size_t), double v0, double v1, int nticks,
+                         const char *caption)
+{
+  if (!g->st) return;
+  g->st->bar = colour;
+  g->st->bar_v0 = v0; g->st->bar_v1 = v1; g->st->bar_ticks = nticks;
+  snprintf(g->st->bar_caption, sizeof g->st->bar_caption, "%s", caption);
+}
+
+static void svg_draw_colorbar(const svg *g)
+{
+  const svgstate *s = g->st;
+  double x = g->R + 14, top = g->T + 8, bot = g->B - 8, hh = (bot - top) / 64.0, v0, v1;
+  char col[16], buf[32];
+  int i, nticks;
+  void (*colour)(double, char *, size_t);  /* the bar's colours */
+  const char *caption;
+  if (!s || !s->bar) return;
+  colour = s->bar; v0 = s->bar_v0; v1 = s->bar_v1; nticks = s->bar_ticks; caption = s->bar_caption;
+  fputs("<g shape-rendering=\"crispEdges\">\n", g->f);
+  for (i = 0; i < 64; i++) {
+    colour((i + 0.5) / 64.0, col, sizeof col);
+    fprintf(g->f, "<rect x=\"%.1f\" y=\"%.2f\" width=\"14\" height=\"%.2f\" fill=\"%s\"/>\n", x, bot - (i + 1) * hh, hh + 0.05,
+            col);
   }
-  svg_text(g, px + 16, py, "start", 12, label);
+  fputs("</g>\n", g->f);
+  fprintf(g->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"%.1f\" fill=\"none\" stroke=\"black\"/>\n", x, top,
+          bot - top);
+  {  /* ticks at round values, about nticks of them */
+    double step = nice_step(v1 - v0, nticks > 1 ? nticks - 1 : 1), v;
+    for (v = ceil(v0 / step - 1e-9) * step; v <= v1 + 1e-9 * step; v += step) {
+      double y = bot - (v - v0) / (v1 - v0) * (bot - top);
+      fprintf(g->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\"/>\n", x + 14, y, x + 18, y);
+      snprintf(buf, sizeof buf, "%g", fabs(v) < 1e-9 * step ? 0.0 : v);
+      svg_text(g, x + 21, y + 4, "start", 11, buf);
+    }
+  }
+  fprintf(g->f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" font-size=\"12\" transform=\"rotate(-90 %.1f %.1f)\">",
+          g->W - 10, 0.5 * (top + bot), g->W - 10, 0.5 * (top + bot));
+  svg_puts(g->f, caption);
+  fputs("</text>\n", g->f);
 }
 
 /* A diverging colour for v in [-1, 1]: blue (-1), white (0), red (+1). */
@@ -7717,6 +7915,9 @@ static void diverging(double v, char *buf, size_t n)
   if (t < 0) snprintf(buf, n, "#%02x%02x%02x", fade, fade, 255);
   else snprintf(buf, n, "#%02x%02x%02x", 255, fade, fade);
 }
+
+/* diverging for t in [0, 1] (v = 2 t - 1), the mode map's colour bar. */
+static void diverging01(double t, char *buf, size_t n) { diverging(2.0 * t - 1.0, buf, n); }
 
 /* ---------------------------------------------------------------------- */
 /* VTK legacy files (ParaView): the material cells of a rectangular grid  */
@@ -8783,8 +8984,8 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
     if (a->set[F_CONVERGE]) ot.nedge = -1;
     cell_text(c, &ot, NULL, sub, sizeof sub);
   }
-  svg_begin(&g, of.f, 640, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
-            sub, "k l / pi", "frequency f [kHz]");
+  svg_begin_key(&g, of.f, 790, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
+                sub, "k l / pi", "frequency f [kHz]", 150);  /* the key beside the plot: bands fill it */
   for (i = 0; i < ng; i++) svg_rect(&g, kmin, kmax, G[i].lo / 1e3, fmin(G[i].hi, o->fmax) / 1e3, "#ffd966", 0.6);
   bands_svg_lines(&g, np, kpts, kmin, kmax, r, n, x, y, ok);
   for (i = 0; i < nov; i++) {
@@ -8793,14 +8994,14 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
             px, py - 4.5);
   }
   if (np == 2) {
-    svg_legend(&g, 0, 'S', parity_color('S'), "symmetric (S)");
-    svg_legend(&g, 1, 'A', parity_color('A'), "antisymmetric (A)");
+    svg_key_line(&g, 0, 'S', parity_color('S'), 1.4, "symmetric (S)");  /* as bands_svg_lines draws them */
+    svg_key_line(&g, 1, 'A', parity_color('A'), 1.4, "antisymmetric (A)");
   } else {
-    svg_legend(&g, 0, '-', parity_color('-'), "bands");
+    svg_key_line(&g, 0, '-', parity_color('-'), 1.4, "bands");
   }
   if (ng > 0) {
     snprintf(buf, sizeof buf, "band gap (%d)", ng);
-    svg_legend(&g, np, 'G', "#ffd966", buf);
+    svg_key_fill(&g, np, 'G', "#ffd966", 0.6, buf);  /* as the gaps are drawn */
   }
   if (nov > 0) svg_legend(&g, np + (ng > 0), '+', "black", "overlay points");
   svg_end(&g);
@@ -8999,7 +9200,7 @@ static int sweep_svg(const cli *a, const shw_cell *c, const shw_opts *o, const s
   outfile of;
   svg g;
   char title[128], xl[64], sub[256];
-  int i, j, rc, npi = s->npi;
+  int i, j, rc, npi = s->npi, maxband = 0;
   double dx = (npi > 1 ? (pv[npi - 1] - pv[0]) / (npi - 1) : (s->B - s->A) / fmax(1.0, s->S - 1.0)) / c->l, x0, x1;
   if (dx == 0) dx = 0.01;
   x0 = pv[0] / c->l - 0.5 * dx;
@@ -9008,13 +9209,23 @@ static int sweep_svg(const cli *a, const shw_cell *c, const shw_opts *o, const s
   snprintf(title, sizeof title, "Absolute band gaps against %s", s->p);
   snprintf(xl, sizeof xl, "%s / l", s->p);
   cell_text(c, o, s->p, sub, sizeof sub);
-  svg_begin(&g, of.f, 640, 520, x0, x1, 0.0, o->fmax / 1e3, title, sub, xl, "frequency f [kHz]");
+  svg_begin_key(&g, of.f, 790, 520, x0, x1, 0.0, o->fmax / 1e3, title, sub, xl, "frequency f [kHz]", 150);
   fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
   for (j = 0; j < npi; j++)
-    for (i = 0; i < ng[j]; i++)
+    for (i = 0; i < ng[j]; i++) {
       svg_rect(&g, pv[j] / c->l - 0.5 * dx, pv[j] / c->l + 0.5 * dx, G[j][i].lo / 1e3, fmin(G[j][i].hi, o->fmax) / 1e3,
                pal[(G[j][i].band - 1) % 8], 0.85);
+      if (G[j][i].band > maxband) maxband = G[j][i].band;
+    }
   fputs("</g>\n", g.f);
+  svg_key_fill(&g, 0, ' ', "black", 0, "gap n: between");  /* the key: a colour per gap number, mod 8 */
+  svg_key_fill(&g, 1, ' ', "black", 0, "bands n and n + 1");
+  for (i = 0; i < 8 && i < maxband; i++) {
+    char lab[72];
+    int len = snprintf(lab, sizeof lab, "%s %d", i + 8 < maxband ? "gaps" : "gap", i + 1), b;
+    for (b = i + 9; b <= maxband && len < 48; b += 8) len += snprintf(lab + len, sizeof lab - len, ", %d", b);
+    svg_key_fill(&g, i + 2, 'G', pal[i], 0.85, lab);
+  }
   svg_end(&g);
   return out_close(&of, "--svg", err);
 }
@@ -9127,15 +9338,15 @@ static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const sh
   outfile of;
   svg g;
   char title[160], sub[256], col[16];
-  double W = 640, sc, l = c->l, dx = gr->dx, dy = gr->dy;
+  double W = 720, KW = 80, sc, l = c->l, dx = gr->dx, dy = gr->dy;
   int i1, i2, rc;
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
   snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K, shw_mode_freq(m) / 1e3,
            shw_mode_parity(m));
   cell_text(c, o, NULL, sub, sizeof sub);
-  sc = (W - 96) / l;
-  svg_begin(&g, of.f, W, (gr->top - gr->bot) * sc + 114, -0.5 * l / l, 0.5 * l / l, gr->bot / l, gr->top / l, title, sub, "x2 / l",
-            "x1 / l");
+  sc = (W - 96 - KW) / l;
+  svg_begin_key(&g, of.f, W, (gr->top - gr->bot) * sc + 114, -0.5 * l / l, 0.5 * l / l, gr->bot / l, gr->top / l, title, sub,
+                "x2 / l", "x1 / l", KW);
   fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
   for (i1 = 0; i1 + 1 < gr->n1; i1++)
     for (i2 = 0; i2 + 1 < gr->n2; i2++) {
@@ -9145,6 +9356,7 @@ static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const sh
       svg_rect(&g, (x2 - 0.5 * dx) / l, (x2 + 0.5 * dx) / l, (x1 - 0.5 * dy) / l, (x1 + 0.5 * dy) / l, col, 1.0);
     }
   fputs("</g>\n", g.f);
+  svg_colorbar(&g, diverging01, -1.0, 1.0, 5, "Re u / max |u|");
   svg_end(&g);
   return out_close(&of, "--svg", err);
 }
@@ -9499,7 +9711,7 @@ static int graded_stop_svg(const cli *a, const shw_plate *p, int nf, const doubl
     if (xstop[j] >= 0) svg_marker(&gsv, f[j] / 1e3, xstop[j], 'S', "#1f5fbf");
   for (j = 0; j < nf; j++) { fk[j] = f[j] / 1e3; ok[j] = xpred[j] >= 0; }
   svg_line(&gsv, nf, fk, xpred, ok, "#c0392b", 1.5);
-  svg_legend(&gsv, 0, 'S', "#1f5fbf", "simulated");
+  svg_legend(&gsv, 0, 'o', "#1f5fbf", "simulated");
   svg_legend(&gsv, 1, '-', "#c0392b", "predicted (local Im k)");
   svg_end(&gsv);
   free(fk); free(ok);
@@ -9562,20 +9774,22 @@ static int graded_response_svg(const cli *a, const graded_resp *r, const char *t
   outfile of;
   double *ys, *xs, PH = 150;
   int i, j, q, rc, nf = r->nf, nrx = r->nrx, np = r->nrx < 12 ? r->nrx : 12, lossy = r->eta > 0.0;
+  double KW = lossy ? 130 : 0;  /* the power fractions' key beside their panel; every panel as wide */
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
   ys = malloc(sizeof(double) * nf);
   xs = malloc(sizeof(double) * nf);
   if (!ys || !xs) { free(ys); free(xs); return fail(err, SHW_ENOMEM, "out of memory"); }
-  svg_doc_begin(of.f, 700, 56 + PH * (np + lossy), title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
+  svg_doc_begin(of.f, 700 + KW, 56 + PH * (np + lossy), title, "|u| / |u_inc| on the mid-plane x1 = 0 against frequency, one panel per receiver");
   if (lossy) {  /* issue 10: R, T and the absorbed A = 1 - R - T on top */
     svg gsv;
     char lab[160];
     snprintf(lab, sizeof lab, "power fractions with loss E = %g", r->eta);
-    svg_begin_panel(&gsv, of.f, np + 1, 50, 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, 1.05, lab, NULL, "", "fraction");
+    svg_begin_panel_key(&gsv, of.f, np + 1, 50, 700 + KW, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0, 1.05, lab, NULL, "",
+                        "fraction", KW);
     for (q = 0; q < 3; q++) {
       for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = q == 0 ? r->R[j] : q == 1 ? r->T[j] : 1.0 - r->R[j] - r->T[j]; }
       svg_line(&gsv, nf, xs, ys, NULL, rtc[q], 1.3);
-      svg_legend(&gsv, q, '-', rtc[q], rta[q]);
+      svg_key_line(&gsv, q, '-', rtc[q], 1.3, rta[q]);
     }
     svg_end(&gsv);
   }
@@ -9585,8 +9799,8 @@ static int graded_response_svg(const cli *a, const graded_resp *r, const char *t
     double umax = 0;
     for (j = 0; j < nf; j++) { xs[j] = f[j] / 1e3; ys[j] = r->absu[(size_t)j * nrx + i]; umax = fmax(umax, ys[j]); }
     snprintf(lab, sizeof lab, "%s: x2 = %g m (max %.3g)", r->names[i], r->xr[i], umax);
-    svg_begin_panel(&gsv, of.f, i + 1, 50 + PH * (i + lossy), 700, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
-                    umax > 0 ? 1.05 * umax : 1, lab, NULL, i + 1 == np ? "frequency f [kHz]" : "", "|u|");
+    svg_begin_panel_key(&gsv, of.f, i + 1, 50 + PH * (i + lossy), 700 + KW, PH, f[0] / 1e3, f[nf - 1] / 1e3 + (nf == 1), 0,
+                        umax > 0 ? 1.05 * umax : 1, lab, NULL, i + 1 == np ? "frequency f [kHz]" : "", "|u|", KW);
     svg_line(&gsv, nf, xs, ys, NULL, pal[i % 8], 1.3);
     svg_end(&gsv);
   }
@@ -10153,7 +10367,7 @@ static int cbands_plate_svg(const cli *a, double eta, int ns, const double *xs, 
 {
   outfile of;
   svg g;
-  char title[160], sub[200], col[16], lab[64];
+  char title[160], sub[200], col[16];
   double df = nf > 1 ? f[1] - f[0] : 1e3, top = kmax > 0 ? kmax : 1.0;
   int i, j, rc;
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
@@ -10161,8 +10375,8 @@ static int cbands_plate_svg(const cli *a, double eta, int ns, const double *xs, 
            a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate");
   snprintf(sub, sizeof sub, "colour: Im k [1/m] of the least evanescent symmetric Bloch wave of each stub's cell (white: pass band%s)",
            eta > 0 ? ", loss included" : "");
-  svg_begin(&g, of.f, 760, 520, xs[0] - 0.5 * (xs[1] - xs[0]), xs[ns - 1] + 0.5 * (xs[ns - 1] - xs[ns - 2]),
-            (f[0] - 0.5 * df) / 1e3, (f[nf - 1] + 0.5 * df) / 1e3, title, sub, "x2 [m] (stub centre)", "frequency f [kHz]");
+  svg_begin_key(&g, of.f, 850, 520, xs[0] - 0.5 * (xs[1] - xs[0]), xs[ns - 1] + 0.5 * (xs[ns - 1] - xs[ns - 2]),
+                (f[0] - 0.5 * df) / 1e3, (f[nf - 1] + 0.5 * df) / 1e3, title, sub, "x2 [m] (stub centre)", "frequency f [kHz]", 90);
   for (i = 0; i < ns; i++) {
     double xa = i == 0 ? xs[0] - 0.5 * (xs[1] - xs[0]) : 0.5 * (xs[i - 1] + xs[i]);
     double xb = i + 1 == ns ? xs[i] + 0.5 * (xs[i] - xs[i - 1]) : 0.5 * (xs[i] + xs[i + 1]);
@@ -10173,11 +10387,7 @@ static int cbands_plate_svg(const cli *a, double eta, int ns, const double *xs, 
       svg_rect(&g, xa, xb, (f[j] - 0.5 * df) / 1e3, (f[j] + 0.5 * df) / 1e3, col, 1.0);
     }
   }
-  for (j = 0; j <= 4; j++) {                 /* colour key */
-    heat_colour(j / 4.0, col, sizeof col);
-    snprintf(lab, sizeof lab, "Im k = %.3g 1/m", top * j / 4.0);
-    svg_legend(&g, j, 'G', col, lab);
-  }
+  svg_colorbar(&g, heat_colour, 0.0, top, 5, "Im k [1/m]");
   svg_end(&g);
   return out_close(&of, "--svg", err);
 }
@@ -10408,9 +10618,9 @@ static int design_svg(FILE *fp, const shw_design *d, char grade, char *err)
   svg_line(&g, d->nf, fk, d->x_stop_pred, ok, "#c0392b", 1.3);
   for (j = 0; j < d->nf; j++)
     if (d->x_stop[j] >= 0) svg_marker(&g, fk[j], d->x_stop[j], 'S', "#1f5fbf");
-  svg_legend(&g, 0, '-', "#999999", "target");
-  svg_legend(&g, 1, 'S', "#1f5fbf", "achieved (simulated)");
-  svg_legend(&g, 2, '-', "#c0392b", "predicted (local Im k)");
+  svg_key_line(&g, 0, '-', "#999999", 3.0, "target");
+  svg_legend(&g, 1, 'o', "#1f5fbf", "achieved (simulated)");
+  svg_key_line(&g, 2, '-', "#c0392b", 1.3, "predicted (local Im k)");
   svg_end(&g);
   svg_begin_panel(&g, fp, 2, 50 + 420, 700, 250, 0.0, span, 0.0, 1.1 * fmax(gmax, 1e-3),
                   grade == 'd' ? "the profile: stub height d (width fixed)" : "the profile: stub width w (height fixed)", NULL,
