@@ -122,7 +122,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci docs distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-readme docs distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -208,6 +208,13 @@ fuzz-smoke:
 
 check-ci:
 	./test/check_ci.sh
+
+# README.md executed: every shell example runs, every output it shows is
+# compared (test/check_readme.sh); every command's --help default is the one
+# it uses (test/check_help.sh --defaults).  Part of check-ci; several minutes.
+check-readme: shwave
+	./test/check_readme.sh
+	./test/check_help.sh --defaults
 
 # The README's flag table and shwave.1's OPTIONS from the program's flag table
 # (./shwave --help=markdown, --help=man); make test fails while they differ.

@@ -19,7 +19,7 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/shwave_help.XXXXXX") || exit 1
 trap 'rm -rf "$tmp"' EXIT INT TERM
 cmds=$("$exe" --help | sed -n '/^commands:/,/^$/s/^  \([a-z][a-z-]*\) .*/\1/p')
 "$exe" --help=markdown > "$tmp/table.md"
-[ -n "$cmds" ] && [ -s "$tmp/table.md" ] || { echo "FAIL - help: no commands in shwave --help, or no --help=markdown"; exit 0; }
+[ -n "$cmds" ] && [ -s "$tmp/table.md" ] || { echo "FAIL - help: no commands in shwave --help, or no --help=markdown"; exit 1; }
 nbad=0; nflags=0; nex=0; why=""
 
 # compare.awk TABLE HELP (-v c=CMD): for each flag of the flag table, the default it gives CMD (its
@@ -74,13 +74,15 @@ for c in $cmds; do
   "$exe" "$c" $(sed -n 's/^args//p' "$tmp/cmp.txt") --no-such-flag > /dev/null 2> "$tmp/e.txt"
   grep -q "unknown flag '--no-such-flag'" "$tmp/e.txt" || { nbad=$((nbad + 1)); why="$c does not take all the flags its --help lists: $(head -c 160 "$tmp/e.txt")"; }
 done
+status=0
 if [ $nbad -eq 0 ] && [ $nflags -gt 150 ]; then
   echo "ok - help: shwave CMD --help for $(echo $cmds | wc -w) commands: $nflags flags, each taken by CMD with the flag table's default for CMD, none missing; $nex examples; no line over 100 columns"
 else
   echo "FAIL - help: $nbad problems, e.g. $why ($nflags flags listed)"
+  status=1
 fi
 
-[ $defaults -eq 1 ] || exit 0
+[ $defaults -eq 1 ] || exit $status
 # CMD | cheap base arguments | flags to try ("*": every listed flag with a default; FLAG=BASE: that
 # flag with its own base, where the default needs another context)
 cat > "$tmp/base.txt" <<'B'
@@ -124,4 +126,6 @@ if [ $nbad -eq 0 ] && [ $nrun -gt 60 ]; then
   echo "ok - help: the default each CMD --help shows is the one it uses: $nrun flags given explicitly at their default change no byte"
 else
   echo "FAIL - help defaults: $nbad of $nrun differ$why"
+  status=1
 fi
+exit $status

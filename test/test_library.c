@@ -204,5 +204,6 @@ static void test_library_scripts(void)
 {
   lib_script_checks("./test/examples.sh", "test/examples.sh (the code examples of shwave.h and README.md)");
   lib_script_checks("./test/check_help.sh", "test/check_help.sh (shwave CMD --help against the flag table)");
+  lib_script_checks("./test/check_spdx.sh", "test/check_spdx.sh (the licence line of every source file)");
   lib_script_checks("./test/make_golden.sh --check", "test/make_golden.sh --check (every file of data/, byte for byte)");
 }
