@@ -19,31 +19,31 @@
 ** entry points); skip Books II and III.  The reading map (lines per Part):
 **
 **   Book I, the paper (Parts 1-8b)
-**   Part 1    182  The cell, the material, the options     (Section 3)
+**   Part 1    186  The cell, the material, the options     (Section 3)
 **   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
 **   Part 3b   114  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
-**   Part 4    126  The matched system, its determinant     (Eqs. 8-12, 14)
-**   Part 5    242  The reduced real symmetric system, its count (Eqs. 16-17)
-**   Part 6    269  Root finding: count-and-bisect, scan-and-bisect
+**   Part 4    129  The matched system, its determinant     (Eqs. 8-12, 14)
+**   Part 5    247  The reduced real symmetric system, its count (Eqs. 16-17)
+**   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
-**   Part 8    165  The public entry points: roots, counts, determinants
-**   Part 8b   534  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Part 8    173  The public entry points: roots, counts, determinants
+**   Part 8b   631  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral)
 **   Part 10   859  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver
-**   Part 11   272  Converged values: extrapolation in N, error estimates
-**   Part 13  1398  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 11   394  Converged values: extrapolation in N, error estimates
+**   Part 13  1468  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
-**   Part 13b 1037  Its corner-exact steps (the default)
-**   Part 14  1009  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
-**   Part 15   622  Rainbow design: a stub file from a wanted stop map
+**   Part 13b 1282  Its corner-exact steps (the default)
+**   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17   733  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  2938  The command line: flags, commands, main
+**   Part 18  2992  The command line: flags, commands, main
 ** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
 ** basis, topology.)
 **
@@ -64,13 +64,35 @@
 #include <string.h>
 
 #include "shwave.h"
-#include "complex_lu.c"
 
 #define PI 3.14159265358979323846
+
+/* The prelude: what both the library (Books I-II) and the program (Book
+** III) use.  With -DSHW_PROGRAM_ONLY the file is the program alone, a
+** client of shwave.h that sees nothing of the library but this prelude
+** (make check-program links it against the library).  The limits and
+** defaults below are the library's; the program quotes them in its checks
+** and messages. */
 
 /* The largest truncation accepted: the whole problem is then a dense
 ** 2(2N+1) + 2(N+1) = 6006 square complex matrix (577 MB). */
 #define SHW_NMAX 1000
+
+/* The most roots one call may return (Part 6): a guard against an fmax so
+** high that the run would not end. */
+#define SHW_MAXROOTS 100000
+
+/* Part 13: the frequencies a graded plate accepts, as 2 pi f h / c_s. */
+#define GRD_KHMIN 1e-6        /* 2 pi f h / c_s below this: the long-wave limit, lost to rounding */
+#define GRD_KHMAX 1e4         /* and above this: 10^4 plate modes propagate; no finite result is kept */
+
+/* Part 14: the default truncation of the complex band structure. */
+#define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
+
+/* Part 15: the design's Gauss-Newton polish (its cost is one simulation per knot and step). */
+#define DSG_KNOTS 12         /* knots of the Gauss-Newton profile: one per 9 l of the 100 stubs (a grading
+                                smooth over a few decay lengths; Case 1's line is one of them) */
+#define DSG_POLISH_STALL 2   /* ... as do 2 steps in a row that bring no better design (x_stop quantised) */
 
 /* The default of Part 10: 8 mouth functions nu = 1/6 and 4 of nu = 5/6 per mouth
 ** (the unequal-stub cell of the tests to ~1e-9, the paper's to ~1e-10). */
@@ -95,10 +117,14 @@ static int fail(char *err, int code, const char *fmt, ...)
   return code;
 }
 
+#ifndef SHW_PROGRAM_ONLY /* Books I-II, the library */
+
 /* ###################################################################### */
 /* Book I. The paper: the waveguide modal method of Sections 2-3,         */
 /*         Parts 1-8b in the paper's order                                */
 /* ###################################################################### */
+
+#include "complex_lu.c" /* the complex LU and real symmetric inertia of Parts 4-5 */
 
 /* ====================================================================== */
 /* Part 1. The cell, the material and the options (the paper's Section 3) */
@@ -163,6 +189,8 @@ static double strtod_c(const char *s, char **end)
   if (end) *end = (char *)(s + used);
   return x;
 }
+
+double shw_strtod(const char *s, char **end) { return strtod_c(s, end); }
 
 void shw_cell_default(shw_cell *c)
 {
@@ -281,6 +309,8 @@ static int cell_symmetric(const shw_cell *c)
   if (!up && !dn) return 1;
   return up && dn && c->d_up == c->d_down && c->w_up == c->w_down;
 }
+
+int shw_cell_symmetric(const shw_cell *c) { return cell_symmetric(c); }
 
 /* ====================================================================== */
 /* Part 2. The fields in the plate and the stubs (Eqs. 2-7)               */
@@ -498,11 +528,11 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
     solver_free(s);
     return rc;
   }
-  for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi g / l, erratum 3 */
+  for (g = 0; g < s->ng; g++) s->k2[g] = s->k + 2.0 * PI * (g - s->N) / c->l; /* Eq. (2): k2 = k + 2 pi gamma / l, gamma = g - N; l, not L: erratum 3 */
   for (n = 0; n < s->ns; n++)
     for (g = 0; g < s->ng; g++) {
       s->Mu[n * s->ng + g] = s->up ? overlap_M(s->k2[g], c->w_up, n) : cx_make(0, 0);   /* Eq. (13) */
-      s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0); /* Eq. (15) */
+      s->Md[n * s->ng + g] = s->dn ? overlap_M(s->k2[g], c->w_down, n) : cx_make(0, 0); /* Eq. (15); the cos that Eq. (11b) lacks: erratum 4 */
       s->mu_r[n * s->ng + g] = (n & 1) ? s->Mu[n * s->ng + g].im : s->Mu[n * s->ng + g].re;
       s->md_r[n * s->ng + g] = (n & 1) ? s->Md[n * s->ng + g].im : s->Md[n * s->ng + g].re;
     }
@@ -555,7 +585,10 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
 **   rows m  (14a):    -M_mg C_g       +M_mg S_g     0                      N_m val_m d_mm'
 **
 ** (12b): l u'_g(h) = sum_n conj(M_ng) q_n sin(q_n d) C_n, the traction
-** continuity Eq. (8a) projected, i.e. Eq. (10a) on exp(-i k2 x2); (12a):
+** continuity Eq. (8a) projected (our copy's (8a) reads T31^(l) = T31^(l):
+** the superscripts I, II are damaged into l; the plate's traction equals
+** the stub's on the mouth, zero beside it), i.e. Eq. (10a) on
+** exp(-i k2 x2); (12a):
 ** the displacement continuity Eq. (8b) projected, i.e. Eq. (10b) on the
 ** stub modes; (14b), (14a) the same at x1 = -h from Eqs. (9a), (9b),
 ** Eq. (11a), Eq. (11b).  BLOCK_S keeps columns a, C and rows (12b), (12a);
@@ -578,7 +611,7 @@ static int unreduced_assemble(solver *s, double om, int block)
     int cb = (block == BLOCK_FULL) ? ng + g : (block == BLOCK_A ? g : -1); /* of b_g */
     plate_face(z, c->h, &C, &S, &zS);
     /* traction rows: l u'(h) (upper), l u'(-h) (lower) */
-    if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* Eq. (12b) */
+    if (ca >= 0) A[g * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* Eq. (12b): l, one period -l/2..l/2 (not -l..l): erratum 2 */
     if (cb >= 0) A[g * n + cb] = cx_make(c->l * C * rs, 0.0);    /* Eq. (12b) */
     if (block == BLOCK_FULL) {
       A[(rowDn + g) * n + ca] = cx_make(c->l * zS * rs, 0.0);    /* Eq. (14b), garbled in our copy: erratum 5 */
@@ -636,7 +669,7 @@ static clu_det unreduced_det(solver *s, double om, int block)
 }
 
 /* ====================================================================== */
-/* Part 5. The reduced Hermitian system and its eigenvalue count          */
+/* Part 5. The reduced system, real symmetric, and its eigenvalue count  */
 /*         (Eqs. 16-17)                                                   */
 /* ====================================================================== */
 /*
@@ -688,6 +721,11 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** without a root: a root is polished on det(H) only where the clamped
 ** count J0 is the same at both ends of its bracket (no pole inside; see
 ** polish_root), otherwise on the pole-free determinant of Part 4.
+**
+** Eq. (16) as printed, in A_g, B_g with cos / sin and complex k1, is not
+** assembled here: test_book_eq16 (test/test_book.c) builds it literally and
+** finds its determinant vanishing at this Part's roots (and, with the
+** printed X_down, not vanishing: erratum 1).
 */
 
 /* A count of one piece saturates here (issue 14): above SHW_MAXROOTS, so a
@@ -787,7 +825,7 @@ static void add_X(const solver *s, double *H, int n, int r0, int c0, double coef
 
 /* Assembles H of `block` at om into s->H; returns its dimension.  *J0 (out)
 ** is the clamped count. */
-static int hermitian_assemble(solver *s, double om, int block, int *J0)
+static int real_symmetric_assemble(solver *s, double om, int block, int *J0)
 {
   const shw_cell *c = &s->c;
   int ng = s->ng, n = (block == BLOCK_FULL) ? 2 * ng : ng, g;
@@ -839,7 +877,7 @@ static void paper_count(void *ctx, double om, int block, int *count, int *nzero)
 {
   solver *s = ctx;
   int J0, neg = 0, zer = 0, n;
-  n = hermitian_assemble(s, om, block, &J0);
+  n = real_symmetric_assemble(s, om, block, &J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
   *count = J0 + neg;
   if (nzero) *nzero = zer;
@@ -852,7 +890,7 @@ static rsy_det paper_det(void *ctx, double om, int block, int *J0)
   solver *s = ctx;
   int neg, zer, n;
   rsy_det d;
-  n = hermitian_assemble(s, om, block, J0);
+  n = real_symmetric_assemble(s, om, block, J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, &d);
   return d;
 }
@@ -924,10 +962,6 @@ static clu_det form_det_free(solver *s, double om, int block)
 }
 
 typedef struct rootlist { int n, cap; shw_root *r; } rootlist;
-
-/* The most roots one call may return: a guard against an fmax so high that
-** the run would not end. */
-#define SHW_MAXROOTS 100000
 
 static int rootlist_push(rootlist *L, double f, char parity)
 {
@@ -1193,6 +1227,14 @@ int shw_flat_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **ro
 /* ====================================================================== */
 /* Part 8. The public entry points                                        */
 /* ====================================================================== */
+/*
+** What a user of shwave.h calls for one cell at one k: shw_roots (every
+** root below fmax, by Part 6's count or scan method, block by block with
+** the parity of a mirror-symmetric cell; roots_guided does the same warm,
+** from guesses bracketed first, for Part 11's levels), shw_count (the count
+** J alone) and shw_det (Part 4's pole-free determinant, for tests).  Each
+** builds the solver of Part 3b, asks and frees it.
+*/
 
 static int roots_warm(solver *s, int block, double om_max, char parity, const double *g, int ng, double rel,
                       rootlist *L, char *err);
@@ -1465,39 +1507,78 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, doub
   return SHW_OK;
 }
 
-/* Band i's frequency at K, or a status code. */
+/* Band i's frequency at K, or a status code.  K beyond the zone's ends
+** +-1 is folded back (f(1 + x) = f(1 - x): bands are even about the zone
+** ends, by time reversal and periodicity). */
 static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
 {
+  if (K > 1.0) K = 2.0 - K;
+  else if (K < -1.0) K = -2.0 - K;
   return shw_band_freq(c, K, o, band, f, NULL, err);
 }
 
-/* Golden-section search for the extremum of band i over K in [ka, kb]
-** (sgn = +1 maximum, -1 minimum), starting from the grid's best value
-** fbest at kbest; returns the refined extreme frequency in *fext. */
+/* Brent's search (golden sections and parabolas through the last three
+** points) for the extremum of band i over K in [ka, kb] (sgn = +1
+** maximum, -1 minimum) to BAND_EXT_KTOL in K, starting from the grid's best
+** value fbest; returns the best frequency seen in *fext.  (Until issue 22
+** this was 40 golden sections, 42 band solves an edge; Brent's takes about
+** a quarter of them for the same edge: at a smooth extremum the frequency
+** moves as (dK)^2, so a K within 1e-8 gives the edge within 1e-16 f''
+** -- test_perf_band_extremum measures the difference, below 1e-11 f.) */
+#define BAND_EXT_KTOL 1e-8
+#define BAND_EXT_MAXIT 60
 static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
-                         double fbest, double *fext, char *err)
+                         double fbest, double *fext, double *kext, char *err)
 {
-  const double gr = 0.6180339887498949;
-  double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
+  const double cg = 0.3819660112501051;  /* 2 - the golden ratio */
+  double x, w, v, fx, fw, fv, d = 0.0, e = 0.0, best = fbest;
   int it, rc;
-  if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
-  if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
-  for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
-    if (sgn * f1 > sgn * f2) {
-      kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
-      if ((rc = band_at(c, x1, o, band, &f1, err)) != SHW_OK) return rc;
+  if (kext) *kext = -2.0;                /* the start's (not known here) unless bettered */
+  x = w = v = ka + cg * (kb - ka);
+  if ((rc = band_at(c, x, o, band, &fx, err)) != SHW_OK) return rc;
+  if (sgn * fx > sgn * best) { best = fx; if (kext) *kext = x; }
+  fx = -sgn * fx;                        /* minimised */
+  fw = fv = fx;
+  for (it = 0; it < BAND_EXT_MAXIT; it++) {
+    double xm = 0.5 * (ka + kb), tol1 = BAND_EXT_KTOL, tol2 = 2.0 * tol1, u, fu;
+    if (fabs(x - xm) <= tol2 - 0.5 * (kb - ka)) break;
+    if (fabs(e) > tol1) {                /* a parabola through x, w, v */
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r, et;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = fabs(q);
+      et = e;
+      e = d;
+      if (fabs(p) >= fabs(0.5 * q * et) || p <= q * (ka - x) || p >= q * (kb - x)) {
+        e = x >= xm ? ka - x : kb - x;   /* not acceptable: a golden section */
+        d = cg * e;
+      } else {
+        d = p / q;
+        u = x + d;
+        if (u - ka < tol2 || kb - u < tol2) d = xm >= x ? tol1 : -tol1;
+      }
     } else {
-      ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
-      if ((rc = band_at(c, x2, o, band, &f2, err)) != SHW_OK) return rc;
+      e = x >= xm ? ka - x : kb - x;
+      d = cg * e;
     }
-    if (sgn * f1 > sgn * best) best = f1;
-    if (sgn * f2 > sgn * best) best = f2;
+    u = fabs(d) >= tol1 ? x + d : x + (d >= 0 ? tol1 : -tol1);
+    if ((rc = band_at(c, u, o, band, &fu, err)) != SHW_OK) return rc;
+    if (sgn * fu > sgn * best) { best = fu; if (kext) *kext = u; }
+    fu = -sgn * fu;
+    if (fu <= fx) {
+      if (u >= x) ka = x; else kb = x;
+      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
+    } else {
+      if (u < x) ka = u; else kb = u;
+      if (fu <= fw || w == x) { v = w; fv = fw; w = u; fw = fu; }
+      else if (fu <= fv || v == x || v == w) { v = u; fv = fu; }
+    }
   }
   *fext = best;
   return SHW_OK;
 }
 
-/* The relative width below which two band edges are taken to touch. */
+/* The relative width below which two band extrema (a gap's limits) are taken to touch. */
 #define SHW_GAP_MIN 1e-7
 
 /* shw_gaps looks for roots up to this multiple of fmax: a band that dips
@@ -1505,6 +1586,18 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
 ** is only known once the whole band is.  The margin is a choice, not a
 ** bound: a band wider than 0.5 fmax would be cut. */
 #define GAPS_FMAX_MARGIN 1.5
+
+/* An end of an extremum's bracket: K, clipped to the grid's end `end`
+** (side -1: lower, +1: upper) unless that end is a zone end (K l / pi = 0
+** or +-1), about which every band is even: there the bracket reaches
+** across it (band_at folds it back), so that an extremum at the zone end
+** lies inside its bracket, where Brent's parabolas find it at once. */
+static double gaps_kend(double end, double K, int side)
+{
+  int zone = end == 0.0 || fabs(end) == 1.0;
+  if (side < 0) return K < end && !zone ? end : K;
+  return K > end && !zone ? end : K;
+}
 
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
              int *ngaps, char *err)
@@ -1531,13 +1624,13 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
       if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    {  /* refine both edges between the neighbouring grid points */
+    {  /* refine both edges between the neighbouring grid points (across a zone end: mirrored) */
       double dk = (kmax - kmin) / (kpts - 1.0), lo, hi;
-      rc = band_extremum(c, &oe, i, fmax(kmin, kmin + (jmax - 1) * dk), fmin(kmax, kmin + (jmax + 1) * dk), +1,
-                         fmaxi, &lo, err);
+      rc = band_extremum(c, &oe, i, gaps_kend(kmin, kmin + (jmax - 1) * dk, -1), gaps_kend(kmax, kmin + (jmax + 1) * dk, +1), +1,
+                         fmaxi, &lo, NULL, err);
       if (rc == SHW_OK)
-        rc = band_extremum(c, &oe, i + 1, fmax(kmin, kmin + (jmin - 1) * dk), fmin(kmax, kmin + (jmin + 1) * dk),
-                           -1, fmini, &hi, err);
+        rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kmin + (jmin - 1) * dk, -1), gaps_kend(kmax, kmin + (jmin + 1) * dk, +1),
+                           -1, fmini, &hi, NULL, err);
       if (rc != SHW_OK) break;
       if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
       if (ng == cap) {
@@ -1547,6 +1640,7 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
         cap = cap ? 2 * cap : 8;
       }
       G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i;
+      G[ng].lo_err = G[ng].hi_err = 0.0;
       ng++;
     }
   }
@@ -1674,6 +1768,16 @@ static void mode_eval_region(const shw_mode *m, int reg, double x1, double x2, d
   u = cx_mul(u, m->phase);
   *re = u.re;
   *im = u.im;
+}
+
+int shw_mode_eval_region(const shw_mode *m, int region, double x1, double x2, double *re, double *im)
+{
+  if (region < 0 || region > 2 || (region == 1 && !m->up) || (region == 2 && !m->dn)) {
+    *re = *im = 0.0;
+    return 0;
+  }
+  mode_eval_region(m, region, x1, x2, re, im);
+  return 1;
 }
 
 int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
@@ -1821,13 +1925,63 @@ static int sband_at(const shw_cell *c, const shw_opts *o, int only, int j, doubl
 #define CG_NK 17
 #define CG_DK 1e-4
 
-int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
-                 char *err)
+/* The crossing of band j (grid fk over K = i / (CG_NK - 1)) with f, refined
+** by bisection in K, and the group velocity there into *K, *cg (see
+** shw_bloch_cg); *K = -1 when band j does not cross f on the grid. */
+static int bloch_cg_band(const shw_cell *c, const shw_opts *o, int only, int j, const double *fk, double f, double *K,
+                         double *cg, char *err)
 {
   enum { NK = CG_NK };
-  double fk[NK], h = CG_DK;
-  int j, i, rc, only, sym = cell_symmetric(c);
-  shw_opts oe = *o;
+  double a, b, fa, fb, fmid = 0, h = CG_DK;
+  int i, it, rc;
+  *K = -1.0;
+  for (i = 0; i + 1 < NK; i++)
+    if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
+  if (i + 1 == NK) return SHW_OK;  /* band j lies below f everywhere on the grid */
+  /* bisection in K on f_j(K) - f: the band is smooth between grid points */
+  a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
+  for (it = 0; it < 200 && b - a > 1e-13; it++) {
+    double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
+    if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
+    if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
+    fmid -= f;
+    if (fmid == 0) { a = b = m; break; }
+    if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+  }
+  *K = 0.5 * (a + b);
+  {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
+    double d1, d2, fp, fm, fp2, fm2;
+    if (*K + h <= 1.0 && *K - h >= 0.0) {
+      if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
+          (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
+        return rc;
+      d1 = (fp - fm) / (2 * h);
+      d2 = (fp2 - fm2) / h;
+    } else {  /* at a zone end: one-sided second-order differences */
+      double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
+      if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
+          (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
+        return rc;
+      d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
+      d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
+    }
+    /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
+    *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
+  }
+  return SHW_OK;
+}
+
+int shw_bloch_cg_freqs(const shw_cell *c, const shw_opts *o, int nf, const double *f, char parity, double *K,
+                       double *cg, int *band, char *err)
+{
+  enum { NK = CG_NK };
+  double fk[NK];
+  int j, i, q, rc, only, sym, left;
+  char *done;
+  shw_opts oe;
+  if (!c || !o || nf < 0 || (nf > 0 && (!f || !K || !cg))) return fail(err, SHW_EINPUT, "no cell, options, frequencies or outputs");
+  sym = cell_symmetric(c);
+  oe = *o;
   if (parity == 'S' || parity == 'A') {
     if (!sym) return fail(err, SHW_EINPUT, "parity S or A needs a mirror-symmetric cell");
     only = parity == 'S' ? 0 : 1;
@@ -1836,57 +1990,42 @@ int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, do
   } else {
     return fail(err, SHW_EINPUT, "parity must be 'S', 'A', '-' or 0");
   }
-  *K = -1.0;
-  *cg = 0.0;
-  if (band) *band = 0;
-  if (!(f > 0 && f < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  for (q = 0; q < nf; q++) {
+    K[q] = -1.0;
+    cg[q] = 0.0;
+    if (band) band[q] = 0;
+  }
+  for (q = 0; q < nf; q++)
+    if (!(f[q] > 0 && f[q] < o->fmax)) return fail(err, SHW_EINPUT, "f must be in (0, fmax)");
+  if (nf == 0) return SHW_OK;
+  if (!(done = calloc((size_t)nf, 1))) return fail(err, SHW_ENOMEM, "out of memory");
   oe.fmax = 1.25 * o->fmax;  /* bands that reach f may leave [0, fmax) elsewhere in the zone */
   o = &oe;
-  for (j = 1; j <= 1000; j++) {
-    double lo = DBL_MAX, a, b, fa, fb, fmid = 0;
-    int it;
-    for (i = 0; i < NK; i++) {
-      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) return rc;
+  rc = SHW_OK;
+  for (j = 1, left = nf; j <= 1000 && left > 0 && rc == SHW_OK; j++) {
+    double lo = DBL_MAX;
+    for (i = 0; i < NK; i++) {  /* band j on the grid, once for every frequency */
+      if ((rc = sband_at(c, o, only, j, i / (NK - 1.0), &fk[i], err)) != SHW_OK) break;
       if (fk[i] < lo) lo = fk[i];
     }
-    if (lo > f) return SHW_OK;  /* this band and all above start above f: a gap */
-    for (i = 0; i + 1 < NK; i++)
-      if ((fk[i] - f) * (fk[i + 1] - f) <= 0) break;
-    if (i + 1 == NK) continue;  /* band j lies below f everywhere on the grid */
-    /* bisection in K on f_j(K) - f: the band is smooth between grid points */
-    a = i / (NK - 1.0); b = (i + 1) / (NK - 1.0); fa = fk[i] - f; fb = fk[i + 1] - f;
-    for (it = 0; it < 200 && b - a > 1e-13; it++) {
-      double m = (fa == fb) ? 0.5 * (a + b) : a - fa * (b - a) / (fb - fa);  /* regula falsi, safeguarded */
-      if (!(m > a + 0.01 * (b - a) && m < b - 0.01 * (b - a))) m = 0.5 * (a + b);
-      if ((rc = sband_at(c, o, only, j, m, &fmid, err)) != SHW_OK) return rc;
-      fmid -= f;
-      if (fmid == 0) { a = b = m; break; }
-      if ((fmid < 0) == (fa < 0)) { a = m; fa = fmid; } else { b = m; fb = fmid; }
+    for (q = 0; q < nf && rc == SHW_OK; q++) {
+      if (done[q]) continue;
+      if (lo > f[q]) { done[q] = 1; left--; continue; }  /* this band and all above start above f: a gap */
+      if ((rc = bloch_cg_band(c, o, only, j, fk, f[q], &K[q], &cg[q], err)) != SHW_OK) break;
+      if (K[q] < 0) { cg[q] = 0.0; continue; }          /* band j lies below f everywhere on the grid */
+      if (band) band[q] = j;
+      done[q] = 1;
+      left--;
     }
-    *K = 0.5 * (a + b);
-    {  /* d f / dK by differences of step h and h/2, extrapolated (error O(h^4)) */
-      double d1, d2, fp, fm, fp2, fm2;
-      if (*K + h <= 1.0 && *K - h >= 0.0) {
-        if ((rc = sband_at(c, o, only, j, *K + h, &fp, err)) || (rc = sband_at(c, o, only, j, *K - h, &fm, err)) ||
-            (rc = sband_at(c, o, only, j, *K + h / 2, &fp2, err)) || (rc = sband_at(c, o, only, j, *K - h / 2, &fm2, err)))
-          return rc;
-        d1 = (fp - fm) / (2 * h);
-        d2 = (fp2 - fm2) / h;
-      } else {  /* at a zone end: one-sided second-order differences */
-        double s = (*K + h > 1.0) ? -1.0 : 1.0, f0 = f, f1, f2, g1, g2;
-        if ((rc = sband_at(c, o, only, j, *K + s * h, &f1, err)) || (rc = sband_at(c, o, only, j, *K + 2 * s * h, &f2, err)) ||
-            (rc = sband_at(c, o, only, j, *K + s * h / 2, &g1, err)) || (rc = sband_at(c, o, only, j, *K + s * h, &g2, err)))
-          return rc;
-        d1 = s * (-3 * f0 + 4 * f1 - f2) / (2 * h);
-        d2 = s * (-3 * f0 + 4 * g1 - g2) / h;
-      }
-      /* cg = |d omega / dk| = 2 pi |df/dK| (dK/dk) = 2 l |df/dK| */
-      *cg = 2.0 * c->l * fabs(4.0 * d2 - d1) / 3.0;
-    }
-    if (band) *band = j;
-    return SHW_OK;
   }
-  return SHW_OK;
+  free(done);
+  return rc;
+}
+
+int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, double *K, double *cg, int *band,
+                 char *err)
+{
+  return shw_bloch_cg_freqs(c, o, 1, &f, parity, K, cg, band, err);
 }
 
 /* ###################################################################### */
@@ -2928,10 +3067,22 @@ static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, 
 ** w = 0.2 l, 4 for w = 0.5 l).
 **
 ** At each new level the last n = min(6, levels - 1) levels are fitted by
-** least squares with the first n - 2 powers above; the error estimate of a
-** root is the larger of the changes of its extrapolated value when each of
-** the two newest levels was added (the same fit on the n levels before).  Levels are added (about
-** 25% apart) until every estimate is below tol times its frequency.
+** least squares with the first n - 2 powers above.  The error estimate of
+** a root is the largest of (a) the changes of its extrapolated value when
+** each of the two newest levels was added (the same fit on the n levels
+** before) and (b) the error of the newest level N itself, estimated from
+** its change since the level N' before with the slowest order the corners
+** allow,
+**     |f(N) - f(N')| / ((N / N')^(4/3) - 1)
+** (the tail of a sequence converging as N^(-4/3)).  (a) alone was
+** optimistic (issue 23): on 36 random cells (test/test_bars.c) 25% of the
+** fitted roots lay outside it, up to 112 times, because the oscillating
+** part of the error (widths without a common step) and modes whose N^(-4/3)
+** term vanishes (order 2 observed) fool the fit; with (b) the fit is
+** trusted only as far as the last level, and 97% of the roots at every
+** level from the fifth on lie inside, the worst 2.4 times outside.
+** Levels are added (about 25% apart) until every estimate is below tol
+** times its frequency.
 */
 
 /* Householder least squares: minimise |A x - b| for the m x n (m >= n)
@@ -2979,6 +3130,7 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 ** reordering of the arithmetic.  1e-12 f is a defined bound instead. */
 #define CONV_ERR_FLOOR 1e-12
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
+#define CONV_PMIN (4.0 / 3.0)             /* the slowest order of the truncated roots (the corners') */
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
 ** the first nfit - 2 powers of conv_exps (least squares, one spare). */
@@ -3159,6 +3311,11 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
       if (!(now < o->fmax)) continue;
       e = fabs(now - before);
       if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
+      {                              /* the newest level's own error (issue 23; see the banner) */
+        double fN = level_root(R[lev - 1], nr[lev - 1], p, rank), fP = level_root(R[lev - 2], nr[lev - 2], p, rank);
+        double t = fabs(fN - fP) / (pow((double)Nl[lev - 1] / Nl[lev - 2], CONV_PMIN) - 1.0);
+        if (fP >= 0 && t > e) e = t;
+      }
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
@@ -3184,6 +3341,109 @@ out:
   free(L.r);
   for (j = 0; j < lev; j++) free(R[j]);
   return rc;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Converged band gaps (issue 22)                                          */
+/* ---------------------------------------------------------------------- */
+/*
+** A gap edge is an extreme over k of one band.  The converged roots of
+** every grid point give each band's extreme point K_j; Brent's search of
+** Part 8b at the truncation of the options (cheap, and its K is all that
+** is used) refines K, and the band is converged there.  At a smooth
+** extremum the frequency moves as (dK)^2, so the K of a truncated model
+** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
+** the edge's error estimate is that of the converged root.  An extreme at
+** a grid point (a zone end: the bands are even there) keeps the grid's
+** converged value.
+*/
+
+/* The band-th root (1-based) of the converged roots at K (folded into
+** [-1, 1] as in band_at), *f, with its error estimate *e. */
+static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double tol, int band, double *f, double *e,
+                        char *err)
+{
+  shw_root *r = NULL;
+  int n, rc;
+  if (K > 1.0) K = 2.0 - K;
+  else if (K < -1.0) K = -2.0 - K;
+  if ((rc = shw_roots_converged(c, K, o, tol, 400, &r, &n, NULL, err)) != SHW_OK) return rc;
+  if (band > n) { free(r); return fail(err, SHW_ENUMERIC, "band %d not found at K = %g when converged", band, K); }
+  *f = r[band - 1].f;
+  *e = r[band - 1].err;
+  free(r);
+  return SHW_OK;
+}
+
+/* One converged edge: the extreme (sgn = +1: maximum) of `band` over the
+** grid's converged roots R[j] (n[j] each, kpts points from kmin to kmax),
+** refined as described above, into *f and its error estimate *e.  o: the
+** options of the search (fmax with the margin of shw_gaps). */
+static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
+                     int band, int sgn, double *f, double *e, char *err)
+{
+  double dk = (kmax - kmin) / (kpts - 1.0), fs, ks, kj, fk = 0.0, ek = 0.0;
+  int j, jb = 0, rc;
+  for (j = 1; j < kpts; j++)
+    if (sgn * R[j][band - 1].f > sgn * R[jb][band - 1].f) jb = j;
+  *f = R[jb][band - 1].f;
+  *e = R[jb][band - 1].err;
+  kj = kmin + jb * dk;
+  rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
+                     sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, err);
+  if (rc != SHW_OK) return rc;
+  if (fabs(ks - kj) <= 10.0 * BAND_EXT_KTOL || (fabs(kj) == 1.0 && fabs(fabs(ks) - 1.0) <= 10.0 * BAND_EXT_KTOL))
+    return SHW_OK;                       /* the grid point itself (or its mirror): its converged value */
+  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, err)) != SHW_OK) return rc;
+  if (sgn * fk > sgn * *f) { *f = fk; *e = ek; }
+  return SHW_OK;
+}
+
+int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                       shw_gap **gaps, int *ngaps, char *err)
+{
+  shw_opts oe;
+  shw_root **r = NULL;
+  int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
+  shw_gap *G = NULL;
+  if (!c || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+  if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
+  if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
+  oe = *o;
+  oe.fmax = GAPS_FMAX_MARGIN * o->fmax;  /* so that the band above the last gap is whole */
+  r = calloc(kpts, sizeof *r);
+  n = calloc(kpts, sizeof *n);
+  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {
+    rc = shw_roots_converged(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, 400, &r[j], &n[j], NULL, err);
+    if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
+  }
+  for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
+    double fmaxi = -1.0, fmini = DBL_MAX, lo, hi, elo, ehi;
+    for (j = 0; j < kpts; j++) {
+      if (r[j][i - 1].f > fmaxi) fmaxi = r[j][i - 1].f;
+      if (r[j][i].f < fmini) fmini = r[j][i].f;
+    }
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, err)) != SHW_OK ||
+        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, err)) != SHW_OK)
+      break;
+    if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+    if (ng == cap) {
+      shw_gap *t = realloc(G, sizeof(shw_gap) * (cap ? 2 * cap : 8));
+      if (!t) { rc = fail(err, SHW_ENOMEM, "out of memory"); break; }
+      G = t;
+      cap = cap ? 2 * cap : 8;
+    }
+    G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i; G[ng].lo_err = elo; G[ng].hi_err = ehi;
+    ng++;
+  }
+  for (j = 0; j < kpts; j++) free(r[j]);
+  free(r); free(n);
+  if (rc != SHW_OK) { free(G); return rc; }
+  *gaps = G;
+  *ngaps = ng;
+  return SHW_OK;
 }
 
 /* ====================================================================== */
@@ -3270,8 +3530,7 @@ out:
 #define GRD_LMAX 1e3          /* issue 14: |x|, d, w and h at most 1 km: edges then carry absolute errors
                                  below 1e-12 m and coincide within GRD_TOL (4e-9 m) */
 #define GRD_WMIN 1e-6         /* a stub width that is not 0 is at least 1 um, far above that tolerance */
-#define GRD_KHMIN 1e-6        /* 2 pi f h / c_s below this: the long-wave limit, lost to rounding */
-#define GRD_KHMAX 1e4         /* and above this: 10^4 plate modes propagate; no finite result is kept */
+/* GRD_KHMIN, GRD_KHMAX: the frequencies accepted (the prelude) */
 
 /* One stub part on one face, [lo, hi] along x2, height d, stub index. */
 typedef struct grd_part { double lo, hi, d; int idx; } grd_part;
@@ -3328,11 +3587,13 @@ typedef struct grd_lev {
   grd_seg *seg;   /* [nseg] */
   cx *beta, *F, *G; /* [mtot] */
   double R, T;
+  double xtail;   /* Part 13b with loss: int |grad u|^2 of the modes beyond each segment's M (edg_tail) */
 } grd_lev;
 
 struct shw_graded {
   double f, k, h;
   double R, T;    /* the power fractions (of the extrapolated amplitudes if nlev = 2) */
+  double eta;     /* the loss factor it was solved with (0: lossless) */
   int nseg;
   int nlev;       /* 1: one truncation; 2: extrapolated from M0 and 2 M0 */
   grd_lev lev[2];
@@ -4149,6 +4410,50 @@ static void grd_RT_loss(const grd_lev *lev, const grd_lev *b, int nseg, double e
   *T = pt / pin;
 }
 
+/* The absorbed fraction from the field (issue 23): the power dissipated
+** between X_0 and X_last, over the incident power,
+**   A = eta int |grad u|^2 dx1 dx2 / P_inc,   P_inc = Re(z_0) N_0 |F_0|^2
+** (the dissipation density of mu = mu0 (1 + i eta) is (omega mu0 / 2) eta
+** |grad u|^2, and the flux of grd_RT_loss carries the same omega mu0 / 2).
+** In a segment u = sum_m u_m(x2) phi_m(x1) with u_m = F e^{-i beta s}
+** + G e^{i beta (s - L)}, s = x2 - xl in [0, L]; the modes do not mix
+** (int phi_m phi_n = N_m delta_mn, int phi_m' phi_n' = kappa_m^2 N_m delta_mn), so
+**   int |grad u|^2 = sum_m N_m int_0^L (|u_m'|^2 + kappa_m^2 |u_m|^2) ds
+**     = sum_m N_m [ (|beta|^2 + kappa^2)(|F|^2 + |G|^2) I1
+**                   + 2 (kappa^2 - |beta|^2) Re(conj(F) G) I2 ],
+**   I1 = int e^{2 Im(beta) s} ds = expm1(2 Im(beta) L) / (2 Im beta),
+**   I2 = e^{-i beta L} int e^{2 i Re(beta) s} ds = L e^{Im(beta) L} sinc(Re(beta) L),
+** (grd_mode_diss: one mode of a segment of length L), summed over every
+** segment between the end segments (plate and stubs
+** alike: a segment's cross-section holds both), plus, for the corner-exact
+** steps, the modes beyond each segment's M that their aperture tractions
+** excite (lev->xtail, edg_tail).  Nothing of the fluxes enters: with the
+** steps' exact flux balance this is 1 - R - T. */
+static double grd_mode_diss(cx b, cx F, cx G, double kap, double N, double L)
+{
+  double b2 = b.re * b.re + b.im * b.im;
+  double I1 = b.im != 0.0 ? expm1(2.0 * b.im * L) / (2.0 * b.im) : L, I2 = L * exp(b.im * L) * grd_sinc(b.re * L);
+  double ff = F.re * F.re + F.im * F.im + G.re * G.re + G.im * G.im, fg = F.re * G.re + F.im * G.im;  /* Re(conj(F) G) */
+  return N * ((b2 + kap * kap) * ff * I1 + 2.0 * (kap * kap - b2) * fg * I2);
+}
+
+static double grd_absorbed_lev(const grd_lev *lev, int nseg, double eta)
+{
+  const grd_seg *s0 = &lev->seg[0];
+  cx z0 = cx_mul(cx_make(1.0, eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+  double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), sum = 0.0;
+  int s, j;
+  for (s = 1; s + 1 < nseg; s++) {
+    const grd_seg *sg = &lev->seg[s];
+    double H = sg->b - sg->a, L = sg->xr - sg->xl;
+    if (!(L > 0.0)) continue;
+    for (j = 0; j < sg->M; j++)
+      sum += grd_mode_diss(lev->beta[sg->off + j], lev->F[sg->off + j], lev->G[sg->off + j], lev->stride * j * PI / H,
+                           grd_norm(lev->stride * j, H), L);
+  }
+  return eta * (sum + lev->xtail) / pin;
+}
+
 /* The lossless power fractions of a solved level: lev->R, lev->T = the
 ** flux Re(beta_m) N_m |amplitude|^2 of the propagating modes leaving the
 ** first segment s0 (G) and the last s1 (F), over the incident SH0 flux pin
@@ -4363,6 +4668,7 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
     if ((rc = grd_solve_freq(&mod[l], f, &g->lev[l], err)) != SHW_OK) return rc;
   g->f = f;
   g->k = 2.0 * PI * f / mod[0].cs;
+  g->eta = mod[0].eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   if (g->nlev == 2 && mod[0].eta > 0.0) {  /* with loss (issue 10) */
@@ -4397,14 +4703,14 @@ static int grd_solve_all(grd_model *mod, shw_graded *g, double f, char *err)
 
 /* The edge basis (Part 13b) behind the same entry points. */
 static int edg_wanted(int M0, int *n);
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err);
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err);
 
 int shw_graded_solve(const shw_plate *p, double f, int M0, shw_graded **out, char *err)
 {
   grd_model mod[2];
   shw_graded *g;
   int rc, l;
-  if (edg_wanted(M0, &l)) return edg_solve(p, f, l, out, err);
+  if (edg_wanted(M0, &l)) return edg_solve(p, 0.0, f, l, out, err);
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   rc = grd_solve_all(mod, g, f, err);
@@ -4474,12 +4780,24 @@ void shw_graded_RT(const shw_graded *g, double *R, double *T)
   *T = g->T;
 }
 
+double shw_graded_absorbed(const shw_graded *g)
+{
+  double a0;
+  if (!(g->eta > 0.0)) return 0.0;
+  a0 = grd_absorbed_lev(&g->lev[0], g->nseg, g->eta);
+  if (g->nlev == 2) {                  /* extrapolated as grd_solve_all extrapolates 1 - R - T */
+    double A = (4.0 * grd_absorbed_lev(&g->lev[1], g->nseg, g->eta) - a0) / 3.0;
+    return A > 0.0 ? A : 0.0;
+  }
+  return a0;
+}
+
 /* What a sweep does with the solution at frequency i (0..nf-1): a visitor
 ** returning a status code (anything but SHW_OK stops the sweep). */
 typedef int (*grd_visit)(void *ctx, int i, const shw_graded *g, char *err);
 
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err);
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err);
 
 /* grd_sweep: solves p at the nf frequencies f[] with the geometry prepared
 ** once, checks that the nrx points (x1[r], x2[r]) lie in the solid, and
@@ -4494,12 +4812,10 @@ static int grd_sweep_eta(const shw_plate *p, double eta, int M0, double eps, int
   grd_model mod[2];
   shw_graded *g;
   int rc = SHW_OK, i, r, l;
-  if (eta > 0.0 && edg_wanted(M0, &l)) M0 = -l;  /* issue 10: the corner-exact steps are lossless only; with
-                                                    loss the cosine-mode steps, extrapolated from l and 2 l */
-  else if (edg_wanted(M0, &l)) return edg_sweep(p, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if (edg_wanted(M0, &l)) return edg_sweep(p, eta, l, eps, nf, f, nrx, x1, x2, visit, ctx, err);  /* with loss too */
   if (nf < 0 || nrx < 0 || (nf > 0 && !f) || (nrx > 0 && (!x1 || !x2)))
     return fail(err, SHW_EINPUT, "bad frequency or receiver list");
-  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   if (eps > 0.0)
@@ -4535,7 +4851,7 @@ static int grd_sweep(const shw_plate *p, int M0, double eps, int nf, const doubl
 typedef struct grd_sweep_out {
   int nrx;
   const double *x1, *x2;
-  double *absu, *R, *T;
+  double *absu, *R, *T, *A;
 } grd_sweep_out;
 
 static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
@@ -4545,6 +4861,7 @@ static int grd_visit_abs(void *ctx, int i, const shw_graded *g, char *err)
   (void)err;
   if (o->R) o->R[i] = g->R;
   if (o->T) o->T[i] = g->T;
+  if (o->A) o->A[i] = shw_graded_absorbed(g);
   if (o->absu)
     for (r = 0; r < o->nrx; r++) {
       double re, im;
@@ -4559,7 +4876,7 @@ int shw_graded_sweep(const shw_plate *p, int M0, int nf, const double *f, int nr
                      char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
   return grd_sweep(p, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4567,7 +4884,15 @@ int shw_graded_sweep_eta(const shw_plate *p, double eta, int M0, int nf, const d
                          const double *x1, const double *x2, double *absu, double *R, double *T, char *err)
 {
   grd_sweep_out o;
-  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = NULL;
+  return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
+}
+
+int shw_graded_sweep_loss(const shw_plate *p, double eta, int M0, int nf, const double *f, int nrx,
+                          const double *x1, const double *x2, double *absu, double *R, double *T, double *A, char *err)
+{
+  grd_sweep_out o;
+  o.nrx = nrx; o.x1 = x1; o.x2 = x2; o.absu = absu; o.R = R; o.T = T; o.A = A;
   return grd_sweep_eta(p, eta, M0, 0.0, nf, f, nrx, x1, x2, grd_visit_abs, &o, err);
 }
 
@@ -4579,7 +4904,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
   if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite number > 0 [Hz]");
   if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
   if (eta == 0.0) return shw_graded_solve(p, f, M0, out, err);
-  if (edg_wanted(M0, &l)) M0 = -l;             /* as in grd_sweep_eta: the cosine-mode steps with loss */
+  if (edg_wanted(M0, &l)) return edg_solve(p, eta, f, l, out, err);  /* the corner-exact steps with loss */
   if ((rc = grd_prepare(p, M0, mod, &g, err)) != SHW_OK) return rc;
   for (l = 0; l < g->nlev; l++) mod[l].eta = eta;
   rc = grd_solve_all(mod, g, f, err);
@@ -4656,6 +4981,18 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 ** about 12.5 H / L modes); the two apertures' coefficients are solved
 ** together.
 **
+** Loss (issue 23).  With mu -> mu (1 + i eta) the wavenumber k = k0 /
+** sqrt(1 + i eta) is complex (m->kc): beta_m takes Part 13's principal
+** branch (edg_beta), D = 1 / (i beta N) is complex, the tails' series in k^2
+** take the complex k^2, and the thin segments use their general formulas.
+** Z stays complex symmetric and the Galerkin interface still conserves the
+** flux (int conj(g) (u_L - u_R) = 0), but now an evanescent mode carries
+** power: the modes j >= M that the apertures excite, left out of the
+** cascade's amplitudes, add their power through X_0 and X_last to R, T and
+** their dissipation to the absorbed power (edg_tail), summed exactly to
+** EDG_JTAIL modes past the stored overlaps, beyond by the sides' own
+** Kummer sums.
+**
 ** The projections are those of the paper's Eqs. (12) and (14) (displacement
 ** on the aperture, traction on each side's whole wall), with the traction
 ** as the unknown.  M0 sets the field's modes (as in Part 13), the numbers of
@@ -4676,6 +5013,7 @@ int shw_graded_solve_eta(const shw_plate *p, double eta, double f, int M0, shw_g
 #define EDG_NAMAX 24         /* most functions of the first family (more are ill-conditioned) */
 #define EDG_NBMAX 3          /* most of the second: with 5, R + T - 1 reaches 6e-9 (case 1, 176 kHz) */
 #define EDG_NK 4             /* powers k^0, k^2, k^4, k^6 of the tail: the rest is q^8 < 1e-7 of it */
+#define EDG_JTAIL 64        /* with loss: modes beyond the stored overlaps summed exactly in the absorbed power */
 #define EDG_LN_COUPLE 39.2   /* ln(1e17), rounded up: a mode with exp(-m pi L / H) below 1e-17 no longer couples the
                                 two ends of a thin segment (below rounding) */
 
@@ -4694,9 +5032,12 @@ typedef struct edg_side {
   edg_ap ap;
   int stride, jn, jz;     /* modes m = stride j; P stored for j < jn; Z exact for j < jz */
   double *P;              /* [nf * jn] P[q * jn + j] */
+  int jt;                 /* ... and Pt[q * (jt - jn) + j - jn] for jn <= j < jt (the absorbed power's sums) */
+  double *Pt;
   double *T0;             /* [nf * nf] the tail j >= jz of sum P P A */
   double *T2;             /* [(EDG_NK - 1) nf * nf] the tails of the powers k^2, k^4, ... of D (Kummer) */
   double zk;              /* the wavenumber of D and Zs below (valid when D is not NULL) */
+  cx *Bt;                 /* with loss: [jt] the modes' beta at zk (edg_tail) */
   cx *D, *Zs;             /* [jn], [nf * nf] at zk: the modes' 1 / (i beta N) and the side's impedance
                              (edg_side_at; the types sharing the side share them, frequency by frequency) */
 } edg_side;
@@ -4714,10 +5055,14 @@ typedef struct edg_type {
   size_t cap, capm;       /* entries allocated in each block, in FB and GB */
   cx *R11, *T21, *T12, *R22; /* [Ml*kept_l], [Mr*kept_l], [Ml*kept_r], [Mr*kept_r] */
   cx *FB, *GB;            /* comp: [Mm*(kept_l+kept_r)] the middle's amplitudes F, G from [a_l; a_r] */
+  cx *Yc;                 /* with loss: [nf*(kept_l+kept_r)] the aperture coefficients c from [a_l; a_r] */
+  size_t capy;
 } edg_type;
 
 typedef struct edg_model {
   double h, cs, eps;
+  double eta;             /* shear loss factor (issue 23): mu (1 + i eta); 0 lossless */
+  cx kc;                  /* per frequency: the wavenumber, complex with loss (grd_kloss) */
   int M0, nseg, stride, mtot, mmax, nside, ntype, jmax, nfmax, ncs;
   grd_seg *seg;           /* [nseg], no segment of zero length */
   int *cseg;              /* [ncs] the segments of the cascade (all but the thin ones) */
@@ -4846,9 +5191,11 @@ static int edg_side_build(edg_side *sd)
   jt = sd->jz + (EDG_NW + 1) * J1;
   if (jt < sd->jn) jt = sd->jn;
   sd->P = malloc(sizeof(double) * (size_t)nf * sd->jn);
+  sd->jt = jt < sd->jn + EDG_JTAIL ? jt : sd->jn + EDG_JTAIL;
+  sd->Pt = malloc(sizeof(double) * ((size_t)nf * (sd->jt - sd->jn) + 1));
   sd->T0 = calloc(n2, sizeof(double));
   sd->T2 = calloc((EDG_NK - 1) * n2, sizeof(double));
-  if (!o || !S || !F || !sd->P || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
+  if (!o || !S || !F || !sd->P || !sd->Pt || !sd->T0 || !sd->T2) { free(o); free(S); free(F); return SHW_ENOMEM; }
   memset(S, 0, sizeof(double) * (EDG_NW + 1) * n2);  /* the running sum, then the window averages */
   memset(X, 0, sizeof X);
   memset(W, 0, sizeof W);
@@ -4857,6 +5204,8 @@ static int edg_side_build(edg_side *sd)
     edg_overlaps(&sd->ap, sd->a, sd->H, m, o, F);
     if (j < sd->jn)
       for (q = 0; q < nf; q++) sd->P[(size_t)q * sd->jn + j] = o[q];
+    else if (j < sd->jt)
+      for (q = 0; q < nf; q++) sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn] = o[q];
     if (t < 1) continue;
     {
       /* D = (2 / (m pi)) (1 - q^2)^-1/2, q = k H / (m pi): A = 2 / (m pi), then the
@@ -4910,11 +5259,11 @@ static void edg_model_free(edg_model *m)
 {
   int i;
   if (m->side)
-    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
+    for (i = 0; i < m->nside; i++) { free(m->side[i].P); free(m->side[i].Pt); free(m->side[i].Bt); free(m->side[i].T0); free(m->side[i].T2); free(m->side[i].D); free(m->side[i].Zs); }
   if (m->type)
     for (i = 0; i < m->ntype; i++) {
       edg_type *t = &m->type[i];
-      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB);
+      free(t->R11); free(t->T21); free(t->T12); free(t->R22); free(t->FB); free(t->GB); free(t->Yc);
     }
   free(m->seg); free(m->cseg); free(m->ctype); free(m->side); free(m->type); free(m->kept);
   free(m->xoff); free(m->roff); free(m->X); free(m->Rint);
@@ -4935,7 +5284,7 @@ static int edg_side_get(edg_model *m, const grd_seg *sg, const edg_ap *ap, doubl
     if (o->a == sg->a && o->H == H && o->ap.c == ap->c && o->ap.hw == ap->hw && o->ap.fac == ap->fac && o->ap.nf == ap->nf) {
       if (o->jn >= jneed) return i;
       sd = o;                                  /* too few overlaps stored: build again */
-      free(sd->P); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
+      free(sd->P); free(sd->Pt); free(sd->Bt); free(sd->T0); free(sd->T2); free(sd->D); free(sd->Zs);
       break;
     }
   }
@@ -5114,11 +5463,27 @@ oom:
   return fail(err, SHW_ENOMEM, "out of memory for M0 = %d", M0);
 }
 
+/* beta_m of a cross-section of height H for m's wavenumber: Part 13's
+** grd_beta at real k, grd_beta_loss at the complex m->kc with loss. */
+static cx edg_beta(const edg_model *m, double k, int mm, double H)
+{
+  return m->eta > 0.0 ? grd_beta_loss(m->kc, mm, H) : grd_beta(k, mm, H);
+}
+
 /* D[j] = 1 / (i beta_j N_j) for the modes j < n of a cross-section of
-** height H at wavenumber k (beta as in Part 13). */
-static void edg_D(double k, int stride, double H, int n, cx *D)
+** height H at wavenumber k (beta as in Part 13; with loss, edg_beta). */
+static void edg_D(const edg_model *m, double k, int stride, double H, int n, cx *D, cx *B)
 {
   int j;
+  if (m->eta > 0.0) {
+    for (j = 0; j < n; j++) {                   /* 1 / (i beta N) = (-Im beta - i Re beta) / (|beta|^2 N) */
+      cx b = edg_beta(m, k, stride * j, H);
+      double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
+      B[j] = b;
+      D[j] = cx_make(-b.im * s, -b.re * s);
+    }
+    return;
+  }
   for (j = 0; j < n; j++) {
     cx b = grd_beta(k, stride * j, H);          /* 1 / (i beta) = (-Im beta - i Re beta) / |beta|^2 */
     double s = 1.0 / ((b.re * b.re + b.im * b.im) * grd_norm(stride * j, H));
@@ -5134,20 +5499,35 @@ static void edg_D(double k, int stride, double H, int n, cx *D)
 static int edg_side_at(const edg_model *m, edg_side *sd, double k)
 {
   int nf = sd->ap.nf, q, r, j, jk = edg_jk(sd, k);
-  cx dc[EDG_JCORR];
+  cx dc[EDG_JCORR], k2c = cx_make(0.0, 0.0);
   const cx *D;
   if (sd->D && sd->zk == k) return 0;
   if (!sd->D) {
-    sd->D = malloc(sizeof(cx) * (size_t)sd->jn);
+    sd->D = malloc(sizeof(cx) * (size_t)(sd->jt > sd->jn ? sd->jt : sd->jn));
     sd->Zs = malloc(sizeof(cx) * (size_t)nf * nf);
-    if (!sd->D || !sd->Zs) { free(sd->D); free(sd->Zs); sd->D = sd->Zs = NULL; return SHW_ENOMEM; }
+    sd->Bt = m->eta > 0.0 ? malloc(sizeof(cx) * (size_t)sd->jt) : NULL;
+    if (!sd->D || !sd->Zs || (m->eta > 0.0 && !sd->Bt)) {
+      free(sd->D); free(sd->Zs); free(sd->Bt);
+      sd->D = sd->Zs = sd->Bt = NULL;
+      return SHW_ENOMEM;
+    }
   }
-  edg_D(k, m->stride, sd->H, sd->jn, sd->D);
+  edg_D(m, k, m->stride, sd->H, m->eta > 0.0 ? sd->jt : sd->jn, sd->D, sd->Bt);  /* with loss to jt (edg_tail) */
   D = sd->D;
   if (jk > sd->jz + EDG_JCORR) jk = sd->jz + EDG_JCORR;
+  if (m->eta > 0.0) k2c = cx_mul(m->kc, m->kc);
   for (j = sd->jz; j < jk; j++) {              /* D_j minus its series A + k^2 B + ... */
     double mm = sd->stride * j, A = 2.0 / (mm * PI), g = sd->H / (mm * PI), t = A, sum = A;
     int ik;
+    if (m->eta > 0.0) {                        /* the same series in the complex k^2 */
+      cx tc = cx_make(A, 0.0), sc = tc;
+      for (ik = 1; ik < EDG_NK; ik++) {
+        tc = cx_mul(tc, cx_scale(k2c, g * g * (2.0 * ik - 1.0) / (2.0 * ik)));
+        sc = cx_add(sc, tc);
+      }
+      dc[j - sd->jz] = cx_make(D[j].re - sc.re, D[j].im - sc.im);
+      continue;
+    }
     for (ik = 1; ik < EDG_NK; ik++) {
       t *= k * k * g * g * (2.0 * ik - 1.0) / (2.0 * ik);
       sum += t;
@@ -5160,6 +5540,15 @@ static int edg_side_at(const edg_model *m, edg_side *sd, double k)
       const double *pr = sd->P + (size_t)r * sd->jn;
       double re = sd->T0[q * nf + r], im = 0.0, k2i = 1.0;
       int ik;
+      if (m->eta > 0.0) {                      /* the tails' powers of the complex k^2 */
+        cx kp = cx_make(1.0, 0.0);
+        for (ik = 1; ik < EDG_NK; ik++) {
+          double tv = sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
+          kp = cx_mul(kp, k2c);
+          re += kp.re * tv;
+          im += kp.im * tv;
+        }
+      } else
       for (ik = 1; ik < EDG_NK; ik++) {
         k2i *= k * k;
         re += k2i * sd->T2[(size_t)(ik - 1) * nf * nf + q * nf + r];
@@ -5327,7 +5716,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     edg_addZ(sl, Zqp, nf, 1.0);
     edg_addZ(sr, Zqp, nf, -1.0);
     for (j = 0; j < t->jth; j++) {             /* 2 D (tanh - 1) = -4 D e / (1 + e), 2 D (coth - 1) = 4 D e / (1 - e) */
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
+      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), de = cx_scale(cx_mul(DM[j], e), 4.0);
       if (b.im == 0.0) {                       /* propagating: 2 D tanh = 2 tan(beta L/2) / (beta N), real */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = 0.5 * b.re * t->L;
         wp[j] = cx_make(2.0 * tan(x) / bn - 2.0 * DM[j].re, -2.0 * DM[j].im);
@@ -5352,7 +5741,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     edg_addZ(s1, Z, nf, 1.0);
     edg_addZ(s2, Z + (size_t)nf1 * nf + nf1, nf, 1.0);
     for (j = 0; j < t->jth; j++) {
-      cx b = grd_beta(k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
+      cx b = edg_beta(m, k, m->stride * j, s1->H), e = grd_expm(b, t->L), e2 = cx_mul(e, e);
       cx den = cx_make(1.0 - e2.re, -e2.im);
       if (b.im == 0.0) {                       /* propagating: D coth = -cot(beta L)/(beta N), -D csch = 1/(beta N sin(beta L)) */
         double bn = b.re * grd_norm(m->stride * j, s1->H), x = b.re * t->L;
@@ -5390,6 +5779,16 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
         Y[q * nr + j] = cx_add(pp, qq);
         Y[(q + nf1) * nr + j] = cx_make(pp.re - qq.re, pp.im - qq.im);
       }
+  if (m->eta > 0.0) {                          /* kept for the absorbed power (edg_tail) */
+    size_t ny = (size_t)nf * nr + 1;
+    if (ny > t->capy) {
+      cx *y = realloc(t->Yc, sizeof(cx) * ny);
+      if (!y) return fail(err, SHW_ENOMEM, "out of memory");
+      t->Yc = y;
+      t->capy = ny;
+    }
+    memcpy(t->Yc, Y, sizeof(cx) * (size_t)nf * nr);
+  }
   for (i = 0; i < Ml; i++) {                   /* left side: b = a + D G (traction, cf. Eq. (14)) */
     edg_project(sl, i, Y, 0, nr, u);
     for (j = 0; j < kept_l; j++) { cx v = cx_mul(sl->D[i], u[j]); t->R11[i * kept_l + j] = cx_make((i == j) + v.re, v.im); }
@@ -5405,7 +5804,7 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
     int Mm = m->seg[t->segm].M;
     cx *u2 = u + nr;
     for (i = 0; i < Mm; i++) {
-      cx e = grd_expm(grd_beta(k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
+      cx e = grd_expm(edg_beta(m, k, m->stride * i, s1->H), t->L), e2 = cx_mul(e, e);
       cx f = cx_div(DM[i], cx_make(1.0 - e2.re, -e2.im));
       edg_project(s1, i, Y, 0, nr, u);
       edg_project(s2, i, Y, nf1, nr, u2);
@@ -5416,6 +5815,169 @@ static int edg_type_freq(edg_model *m, edg_type *t, double k, char *err)
       }
     }
   }
+  return SHW_OK;
+}
+
+/* P_qj of side sd for j < sd->jt (P, then Pt). */
+static double edg_P(const edg_side *sd, int q, int j)
+{
+  return j < sd->jn ? sd->P[(size_t)q * sd->jn + j] : sd->Pt[(size_t)q * (sd->jt - sd->jn) + j - sd->jn];
+}
+
+/* G[j - j0] = sum_q P_qj c_q for the modes j0 <= j < j1 <= jt of side sd. */
+static void edg_Gm(const edg_side *sd, const cx *c, int j0, int j1, cx *G)
+{
+  int q, j;
+  for (j = j0; j < j1; j++) G[j - j0] = cx_make(0.0, 0.0);
+  for (q = 0; q < sd->ap.nf; q++)
+    for (j = j0; j < j1; j++) {
+      double pq = edg_P(sd, q, j);
+      G[j - j0].re += pq * c[q].re;
+      G[j - j0].im += pq * c[q].im;
+    }
+}
+
+/* D_j = 1 / (i beta_j N_j) of side sd at m's wavenumber, j < jt (with
+** loss edg_side_at forms them to jt). */
+static cx edg_Dj(const edg_model *m, const edg_side *sd, double k, int j)
+{
+  (void)m; (void)k;
+  return sd->D[j];
+}
+
+/* c^H Re(Zs - sum_{j < j0} P P D) c of side sd: the leading term of
+** int |grad u|^2 of the modes j >= j0 that the traction c excites (each
+** decaying from the aperture into the side: N |D|^2 (|beta|^2 + kappa^2) /
+** (2 |Im beta|) -> Re D as kappa grows), the far tail by the side's own
+** Kummer sums. */
+static double edg_far(const edg_model *m, const edg_side *sd, double k, const cx *c, int j0)
+{
+  int nf = sd->ap.nf, q, r, j;
+  double sum = 0.0;
+  for (q = 0; q < nf; q++)                     /* c^H Re(Zs) c */
+    for (r = q; r < nf; r++)
+      sum += (r == q ? 1.0 : 2.0) * sd->Zs[q * nf + r].re * (c[q].re * c[r].re + c[q].im * c[r].im);
+  for (j = 0; j < j0; j++) {                   /* less sum_j Re(D_j) |G_j|^2, G_j = sum_q P_qj c_q */
+    double gr = 0.0, gi = 0.0;
+    for (q = 0; q < nf; q++) { double pq = edg_P(sd, q, j); gr += pq * c[q].re; gi += pq * c[q].im; }
+    sum -= edg_Dj(m, sd, k, j).re * (gr * gr + gi * gi);
+  }
+  return sum;
+}
+
+/* int |grad u|^2 of the modes that the solved cascade leaves out of lev
+** (issue 23, the absorbed power with loss): in each segment the modes
+** j >= M that the tractions c = Y [a_l; a_r] of the apertures at its ends
+** excite, F_j = -D_j G_j(left aperture), G_j = D_j G_j(right aperture)
+** (the responses b = a -+ D G of Part 13b with nothing arriving), exactly
+** (grd_mode_diss) up to the modes whose overlaps are stored, then by
+** edg_far; in a thin segment the modes j >= M of its amplitudes A, B
+** likewise up to jth (where its two ends decouple).  The same modes in
+** the end segments carry power through X_0 and X_last (with loss an
+** evanescent wave does): Re(z_j) N_j |amplitude|^2 (grd_RT_loss), the far
+** tail eta edg_far, is added to R and T.  Returns SHW_OK or SHW_ENOMEM;
+** the sum goes to lev->xtail. */
+static int edg_tail(edg_model *m, double k, grd_lev *lev)
+{
+  int ci, p, q, ncs = m->ncs, nfm = m->nfmax + 1, jm = 1;
+  cx *c, *G1, *G2;
+  double sum = 0.0;
+  for (p = 0; p < m->nside; p++) if (m->side[p].jt + 1 > jm) jm = m->side[p].jt + 1;
+  c = malloc(sizeof(cx) * (size_t)ncs * nfm);
+  G1 = malloc(sizeof(cx) * 2 * (size_t)jm);
+  if (!c || !G1) { free(c); free(G1); return SHW_ENOMEM; }
+  G2 = G1 + jm;
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* each aperture's c from the waves arriving at it */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const grd_seg *sl = &m->seg[m->cseg[ci]], *sr = &m->seg[m->cseg[ci + 1]];
+    int nr = t->kept_l + t->kept_r, nf;
+    cx *v = m->ev, *cc = c + (size_t)ci * nfm;
+    if (t->ident) continue;
+    nf = m->side[t->sl].ap.nf + (t->comp ? m->side[t->sr].ap.nf : 0);
+    for (p = 0; p < nr; p++) v[p] = cx_make(0.0, 0.0);
+    for (p = 0; p < m->kept[m->cseg[ci]]; p++)
+      v[p] = cx_mul(grd_expm(lev->beta[sl->off + p], ci == 0 ? 0.0 : sl->hi - sl->lo), lev->F[sl->off + p]);
+    for (p = 0; p < m->kept[m->cseg[ci + 1]]; p++)
+      v[t->kept_l + p] = cx_mul(grd_expm(lev->beta[sr->off + p], sr->hi - sr->lo), lev->G[sr->off + p]);
+    for (q = 0; q < nf; q++) {
+      cx a = cx_make(0.0, 0.0);
+      for (p = 0; p < nr; p++) a = cx_add(a, cx_mul(t->Yc[(size_t)q * nr + p], v[p]));
+      cc[q] = a;
+    }
+  }
+  for (ci = 1; ci + 1 < ncs; ci++) {           /* the cascade's interior segments */
+    const edg_type *tl = &m->type[m->ctype[ci - 1]], *tr = &m->type[m->ctype[ci]];
+    const grd_seg *sg = &m->seg[m->cseg[ci]];
+    const edg_side *a = tl->ident ? NULL : &m->side[tl->sr], *b = tr->ident ? NULL : &m->side[tr->sl];
+    const cx *ca = c + (size_t)(ci - 1) * nfm, *cb = c + (size_t)ci * nfm;
+    double H = sg->b - sg->a, L = sg->hi - sg->lo;
+    int j, j1;
+    if (!a && !b) continue;
+    if (a && tl->comp) ca += m->side[tl->sl].ap.nf;  /* the right end's functions follow the left end's */
+    j1 = a && b ? (a->jt < b->jt ? a->jt : b->jt) : a ? a->jt : b->jt;
+    if (a) edg_Gm(a, ca, sg->M, j1, G1);
+    if (b) edg_Gm(b, cb, sg->M, j1, G2);
+    for (j = sg->M; j < j1; j++) {
+      cx D = edg_Dj(m, a ? a : b, k, j);
+      cx F = a ? cx_mul(D, G1[j - sg->M]) : cx_make(0.0, 0.0), Gb = b ? cx_mul(D, G2[j - sg->M]) : cx_make(0.0, 0.0);
+      sum += grd_mode_diss((a ? a : b)->Bt[j], cx_make(-F.re, -F.im), Gb, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
+    }
+    if (a) sum += edg_far(m, a, k, ca, j1);
+    if (b) sum += edg_far(m, b, k, cb, j1);
+  }
+  {                                            /* the end segments' modes j >= M: power through X_0, X_last */
+    const grd_seg *s0 = &m->seg[0], *s1 = &m->seg[m->nseg - 1];
+    cx z0 = cx_mul(cx_make(1.0, m->eta), lev->beta[s0->off]), F0 = lev->F[s0->off];
+    double pin = z0.re * grd_norm(0, s0->b - s0->a) * (F0.re * F0.re + F0.im * F0.im), fl[2] = {0.0, 0.0};
+    int e;
+    for (e = 0; e < 2; e++) {
+      const edg_type *t = &m->type[m->ctype[e ? ncs - 2 : 0]];
+      const edg_side *sd;
+      const grd_seg *sg = e ? s1 : s0;
+      const cx *ce = c + (size_t)(e ? ncs - 2 : 0) * nfm;
+      double H = sg->b - sg->a;
+      int j;
+      if (t->ident) continue;
+      sd = &m->side[e ? t->sr : t->sl];
+      if (e && t->comp) ce += m->side[t->sl].ap.nf;
+      edg_Gm(sd, ce, sg->M, sd->jt, G1);
+      for (j = sg->M; j < sd->jt; j++) {
+        cx z = cx_mul(cx_make(1.0, m->eta), sd->Bt[j]), a = cx_mul(edg_Dj(m, sd, k, j), G1[j - sg->M]);
+        fl[e] += z.re * grd_norm(m->stride * j, H) * (a.re * a.re + a.im * a.im);
+      }
+      fl[e] += m->eta * edg_far(m, sd, k, ce, sd->jt);
+    }
+    lev->R += fl[0] / pin;
+    lev->T += fl[1] / pin;
+  }
+  for (ci = 0; ci + 1 < ncs; ci++) {           /* thin segments */
+    const edg_type *t = &m->type[m->ctype[ci]];
+    const edg_side *s1, *s2;
+    const grd_seg *sg;
+    const cx *c1 = c + (size_t)ci * nfm, *c2;
+    double H, L;
+    int j;
+    if (!t->comp) continue;
+    s1 = &m->side[t->sm1];
+    s2 = &m->side[t->sm2];
+    c2 = c1 + m->side[t->sl].ap.nf;
+    sg = &m->seg[t->segm];
+    H = sg->b - sg->a;
+    L = sg->hi - sg->lo;
+    edg_Gm(s1, c1, sg->M, t->jth, G1);
+    edg_Gm(s2, c2, sg->M, t->jth, G2);
+    for (j = sg->M; j < t->jth; j++) {         /* A = D (e G2 - G1)/(1 - e^2), B = D (G2 - e G1)/(1 - e^2) */
+      cx bj = s1->Bt[j], e = grd_expm(bj, L), e2 = cx_mul(e, e);
+      cx f = cx_div(edg_Dj(m, s1, k, j), cx_make(1.0 - e2.re, -e2.im)), g1 = G1[j - sg->M], g2 = G2[j - sg->M];
+      cx eg2 = cx_mul(e, g2), eg1 = cx_mul(e, g1);
+      cx A = cx_mul(f, cx_make(eg2.re - g1.re, eg2.im - g1.im)), B = cx_mul(f, cx_make(g2.re - eg1.re, g2.im - eg1.im));
+      sum += grd_mode_diss(bj, A, B, m->stride * j * PI / H, grd_norm(m->stride * j, H), L);
+    }
+    sum += edg_far(m, s1, k, c1, t->jth) + edg_far(m, s2, k, c2, t->jth);
+  }
+  free(c);
+  free(G1);
+  lev->xtail = sum;
   return SHW_OK;
 }
 
@@ -5432,10 +5994,11 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   k = 2.0 * PI * f / m->cs;
   if (!(k * m->h >= GRD_KHMIN && k * m->h <= GRD_KHMAX))  /* issue 14, as in grd_solve_freq */
     return fail(err, SHW_EINPUT, "f = %g Hz: 2 pi f h / c_s = %g is outside [%g, %g]", f, k * m->h, GRD_KHMIN, GRD_KHMAX);
+  m->kc = m->eta > 0.0 ? grd_kloss(k, m->eta) : cx_make(k, 0.0);
   for (s = 0; s < m->nseg; s++) {
     const grd_seg *sg = &m->seg[s];
     double L = sg->hi - sg->lo;
-    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = grd_beta(k, m->stride * j, sg->b - sg->a);
+    for (j = 0; j < sg->M; j++) lev->beta[sg->off + j] = edg_beta(m, k, m->stride * j, sg->b - sg->a);
     if (s == 0) m->kept[s] = 1;
     else if (s == last) m->kept[s] = 0;
     else {
@@ -5500,7 +6063,7 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
   /* forward sweep */
   memset(lev->F, 0, sizeof(cx) * (size_t)m->mtot);
   memset(lev->G, 0, sizeof(cx) * (size_t)m->mtot);
-  lev->F[0] = grd_expm(cx_make(k, 0.0), m->seg[0].xr);
+  lev->F[0] = grd_expm(m->kc, m->seg[0].xr);
   for (ci = 0; ci + 1 < ncs; ci++) {
     const grd_seg *sg = &m->seg[m->cseg[ci]];
     int kept_l = m->kept[m->cseg[ci]], p;
@@ -5525,7 +6088,10 @@ static int edg_solve_freq(edg_model *m, double f, grd_lev *lev, char *err)
     grd_gemv(sm->M, nr, t->FB, nr, v, lev->F + sm->off);
     grd_gemv(sm->M, nr, t->GB, nr, v, lev->G + sm->off);
   }
-  grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
+  if (m->eta > 0.0) {                /* with loss, as in Part 13, and the modes beyond M (edg_tail) */
+    grd_RT_loss(lev, NULL, m->nseg, m->eta, &lev->R, &lev->T);
+    if (edg_tail(m, k, lev) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+  } else grd_RT(lev, &m->seg[0], &m->seg[last], m->stride, k * 2.0 * m->h);  /* power fractions, as in Part 13 */
   if (!(fabs(lev->R) <= DBL_MAX && fabs(lev->T) <= DBL_MAX))
     return fail(err, SHW_ENUMERIC, "the edge basis gave no finite R, T at f = %g Hz", f);
   return SHW_OK;
@@ -5567,9 +6133,9 @@ static int edg_graded_new(const edg_model *m, shw_graded **out)
   return SHW_OK;
 }
 
-/* edg_sweep: grd_sweep with the edge basis at truncation n. */
-static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double *f, int nrx, const double *x1,
-                     const double *x2, grd_visit visit, void *ctx, char *err)
+/* edg_sweep: grd_sweep_eta with the edge basis at truncation n. */
+static int edg_sweep(const shw_plate *p, double eta, int n, double eps, int nf, const double *f, int nrx,
+                     const double *x1, const double *x2, grd_visit visit, void *ctx, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5584,6 +6150,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if (f[i] > fmax) fmax = f[i];
   }
   if ((rc = edg_model_build(&m, p, n, fmax, eps, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (r = 0; r < nrx; r++)
     if (grd_find(&g->lev[0], g->nseg, x1[r], x2[r]) < 0) {
@@ -5594,6 +6161,7 @@ static int edg_sweep(const shw_plate *p, int n, double eps, int nf, const double
     if ((rc = edg_solve_freq(&m, f[i], &g->lev[0], err)) != SHW_OK) goto out;
     g->f = f[i];
     g->k = 2.0 * PI * f[i] / m.cs;
+    g->eta = eta;
     g->R = g->lev[0].R;
     g->T = g->lev[0].T;
     if (visit && (rc = visit(ctx, i, g, err)) != SHW_OK) goto out;
@@ -5604,8 +6172,8 @@ out:
   return rc;
 }
 
-/* edg_solve: shw_graded_solve with the edge basis at truncation n. */
-static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char *err)
+/* edg_solve: shw_graded_solve_eta with the edge basis at truncation n. */
+static int edg_solve(const shw_plate *p, double eta, double f, int n, shw_graded **out, char *err)
 {
   edg_model m;
   shw_graded *g = NULL;
@@ -5614,12 +6182,14 @@ static int edg_solve(const shw_plate *p, double f, int n, shw_graded **out, char
   if (n < 1 || n > SHW_GRADED_M0MAX)
     return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (edge basis: SHW_GRADED_EDGE + M0)", SHW_GRADED_M0MAX);
   if ((rc = edg_model_build(&m, p, n, f, 0.0, err)) != SHW_OK) return rc;
+  m.eta = eta;
   if (edg_graded_new(&m, &g) != SHW_OK) { edg_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
   rc = edg_solve_freq(&m, f, &g->lev[0], err);
   g->k = 2.0 * PI * f / m.cs;
   edg_model_free(&m);
   if (rc != SHW_OK) { shw_graded_free(g); return rc; }
   g->f = f;
+  g->eta = eta;
   g->R = g->lev[0].R;
   g->T = g->lev[0].T;
   *out = g;
@@ -5738,14 +6308,19 @@ static void pls_fft(int n, cx *a, int sign)
   }
 }
 
-/* The spectra A_j = S exp(i k x_s) U(x_r) of a sweep, or the snapshots
-** accumulated from them. */
+/* The spectra A_j = S exp(i k x_s) U(x_r) of one sweep for np bursts that
+** share the period T (so that their grids f = j / T share every frequency
+** they have in common: each is solved once), or the snapshots accumulated
+** from them (np = 1). */
 typedef struct pls_ctx {
-  const shw_pulse *P;
+  const shw_pulse *P; /* [np] */
+  int np;
+  const int *jf;      /* [nf of the sweep] the grid index j of each frequency solved */
   double cs;
   int nrx;
   const double *x1, *x2;
-  cx *A;              /* [nrx * nf] A[r * nf + i], or NULL */
+  cx **A;             /* [np][nrx * P[b].nf] A[b][r * nf_b + i], or NULL */
+  cx *U;              /* [nrx] work: the field at the receivers */
   int ntimes;         /* snapshots: u[k * nrx + r] += (2/T) Re(A exp(i omega t_k)) */
   const double *t;
   double *u;
@@ -5755,56 +6330,88 @@ typedef struct pls_ctx {
 static int pls_visit(void *vctx, int i, const shw_graded *g, char *err)
 {
   pls_ctx *c = vctx;
-  const shw_pulse *P = c->P;
-  double f = (P->j0 + i) / P->T, k = 2.0 * PI * f / c->cs;
-  cx fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
-  if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
-    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
-  int r, q;
+  int r, q, b, j = c->jf[i];
   (void)err;
   for (r = 0; r < c->nrx; r++) {
     double re, im;
-    cx A;
     (void)shw_graded_field(g, c->x1[r], c->x2[r], &re, &im, NULL);
-    A = cx_mul(fac, cx_make(re, im));
-    if (c->A) c->A[(size_t)r * P->nf + i] = A;
-    for (q = 0; q < c->ntimes; q++) {
-      double ph = 2.0 * PI * f * c->t[q];
-      c->u[(size_t)q * c->nrx + r] += 2.0 / P->T * (A.re * cos(ph) - A.im * sin(ph));
+    c->U[r] = cx_make(re, im);
+  }
+  for (b = 0; b < c->np; b++) {
+    const shw_pulse *P = &c->P[b];
+    double f = (double)j / P->T, k = 2.0 * PI * f / c->cs;
+    cx fac;
+    if (j < P->j0 || j >= P->j0 + P->nf) continue;  /* outside this burst's band */
+    fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), cx_make(cos(k * P->x_source), sin(k * P->x_source)));
+    if (c->eta > 0.0)                  /* exp(i k x_s) with the complex k of a lossy plate (issue 10) */
+      fac = cx_mul(pls_spectrum(P->f0, P->cycles, f), grd_expm(grd_kloss(k, c->eta), -P->x_source));
+    for (r = 0; r < c->nrx; r++) {
+      cx A = cx_mul(fac, c->U[r]);
+      if (c->A) c->A[b][(size_t)r * P->nf + (j - P->j0)] = A;
+      for (q = 0; q < c->ntimes; q++) {
+        double ph = 2.0 * PI * f * c->t[q];
+        c->u[(size_t)q * c->nrx + r] += 2.0 / P->T * (A.re * cos(ph) - A.im * sin(ph));
+      }
     }
   }
   return SHW_OK;
 }
 
-int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
-                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
+/* pls_sweep: one frequency sweep of p for the np bursts P[] (which share
+** P[0].T), every grid index j = j0 .. j0 + nf - 1 of any of them solved
+** once, in ascending order; c (in/out) holds everything else of the
+** visitor.  A burst's spectra are those of a sweep of its own grid alone:
+** a frequency's solution does not depend on the other frequencies of the
+** sweep.  Returns the status of grd_sweep_eta. */
+static int pls_sweep(const shw_plate *p, double eta, int M0, pls_ctx *c, char *err)
 {
-  pls_ctx c;
+  int b, j, n = 0, jlo = 1, jhi = 0, have = 0, rc;
   double *f;
-  cx *buf;
-  int i, r, rc, nt = P->nt;
-  if (nrx < 0 || (nrx > 0 && (!x1 || !x2))) return fail(err, SHW_EINPUT, "bad receiver list");
-  memset(&c, 0, sizeof c);
-  c.P = P; c.nrx = nrx; c.x1 = x1; c.x2 = x2;
-  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
-  f = malloc(sizeof(double) * (size_t)P->nf);
-  c.A = malloc(sizeof(cx) * (size_t)P->nf * (nrx > 0 ? nrx : 1));
-  buf = malloc(sizeof(cx) * (size_t)nt);
-  if (!f || !c.A || !buf) { free(f); free(c.A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
-  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
-  c.eta = eta;
-  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, nrx, x1, x2, pls_visit, &c, err);
+  int *jf;
+  for (b = 0; b < c->np; b++) {
+    if (c->P[b].T != c->P[0].T) return fail(err, SHW_EINPUT, "the bursts of one sweep need the same period T");
+    if (c->P[b].nf < 1) continue;               /* no frequencies: nothing of it is solved */
+    if (!have || c->P[b].j0 < jlo) jlo = c->P[b].j0;
+    if (!have || c->P[b].j0 + c->P[b].nf - 1 > jhi) jhi = c->P[b].j0 + c->P[b].nf - 1;
+    have = 1;
+  }
+  f = malloc(sizeof(double) * (size_t)(jhi - jlo + 2));
+  jf = malloc(sizeof(int) * (size_t)(jhi - jlo + 2));
+  c->U = malloc(sizeof(cx) * (size_t)(c->nrx > 0 ? c->nrx : 1));
+  if (!f || !jf || !c->U) { free(f); free(jf); free(c->U); c->U = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (j = jlo; j <= jhi; j++)
+    for (b = 0; b < c->np; b++)
+      if (j >= c->P[b].j0 && j < c->P[b].j0 + c->P[b].nf) {
+        f[n] = (double)j / c->P[b].T;
+        jf[n++] = j;
+        break;
+      }
+  c->jf = jf;
+  c->eta = eta;
+  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, n, f, c->nrx, c->x1, c->x2, pls_visit, c, err);
+  free(f); free(jf); free(c->U);
+  c->U = NULL;
+  c->jf = NULL;
+  return rc;
+}
+
+/* pls_synth: u (and its envelope, u_t) at the receivers from the spectra
+** A (nrx * P->nf) by one inverse FFT each into buf[P->nt], and the
+** wrap-around measure `late` (see above); any output may be NULL. */
+static void pls_synth(const shw_pulse *P, int nrx, const cx *Asp, cx *buf, double *u, double *ut, double *env, double *late)
+{
+  int i, r, nt = P->nt;
   if (late) *late = 0.0;
-  for (r = 0; rc == SHW_OK && r < nrx; r++) {
+  for (r = 0; r < nrx; r++) {
     int pass;
     for (pass = 0; pass < 2; pass++) {          /* 0: u and its envelope, 1: u_t */
       double s = 2.0 / P->T, peak = 0.0, tail = 0.0;
       if (pass == 1 && !ut) break;
       memset(buf, 0, sizeof(cx) * (size_t)nt);
       for (i = 0; i < P->nf; i++) {
-        cx A = c.A[(size_t)r * P->nf + i];
+        cx A = Asp[(size_t)r * P->nf + i];
         int b = (P->j0 + i) % nt;
-        if (pass == 1) A = cx_scale(cx_make(-A.im, A.re), 2.0 * PI * f[i]);  /* i omega A */
+        if (pass == 1) A = cx_scale(cx_make(-A.im, A.re), 2.0 * PI * ((P->j0 + i) / P->T));  /* i omega A */
         buf[b] = cx_add(buf[b], A);
       }
       pls_fft(nt, buf, +1);
@@ -5825,7 +6432,26 @@ int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P
       }
     }
   }
-  free(f); free(c.A); free(buf);
+}
+
+int shw_pulse_run_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nrx, const double *x1,
+                      const double *x2, double *u, double *ut, double *env, double *late, char *err)
+{
+  pls_ctx c;
+  cx *buf, *A;
+  int rc;
+  if (nrx < 0 || (nrx > 0 && (!x1 || !x2))) return fail(err, SHW_EINPUT, "bad receiver list");
+  memset(&c, 0, sizeof c);
+  c.P = P; c.np = 1; c.nrx = nrx; c.x1 = x1; c.x2 = x2;
+  c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
+  A = malloc(sizeof(cx) * (size_t)P->nf * (nrx > 0 ? nrx : 1));
+  buf = malloc(sizeof(cx) * (size_t)P->nt);
+  if (!A || !buf) { free(A); free(buf); return fail(err, SHW_ENOMEM, "out of memory"); }
+  c.A = &A;
+  rc = pls_sweep(p, eta, M0, &c, err);
+  if (late) *late = 0.0;
+  if (rc == SHW_OK) pls_synth(P, nrx, A, buf, u, ut, env, late);
+  free(A); free(buf);
   return rc;
 }
 
@@ -5839,21 +6465,14 @@ int shw_pulse_snapshots_eta(const shw_plate *p, double eta, int M0, const shw_pu
                             const double *x2, int ntimes, const double *t, double *u, char *err)
 {
   pls_ctx c;
-  double *f;
-  int i, rc;
+  int i;
   if (npts < 0 || ntimes < 0 || (npts > 0 && (!x1 || !x2)) || (ntimes > 0 && (!t || !u)))
     return fail(err, SHW_EINPUT, "bad point or time list");
   memset(&c, 0, sizeof c);
-  c.P = P; c.nrx = npts; c.x1 = x1; c.x2 = x2; c.ntimes = ntimes; c.t = t; c.u = u;
+  c.P = P; c.np = 1; c.nrx = npts; c.x1 = x1; c.x2 = x2; c.ntimes = ntimes; c.t = t; c.u = u;
   c.cs = p ? sqrt(p->mu / p->rho) : 1.0;
-  f = malloc(sizeof(double) * (size_t)(P->nf > 0 ? P->nf : 1));
-  if (!f) return fail(err, SHW_ENOMEM, "out of memory");
-  for (i = 0; i < P->nf; i++) f[i] = (P->j0 + i) / P->T;
   for (i = 0; i < npts * ntimes; i++) u[i] = 0.0;
-  c.eta = eta;
-  rc = grd_sweep_eta(p, eta, M0, PLS_EPS, P->nf, f, npts, x1, x2, pls_visit, &c, err);
-  free(f);
-  return rc;
+  return pls_sweep(p, eta, M0, &c, err);
 }
 
 int shw_pulse_snapshots(const shw_plate *p, int M0, const shw_pulse *P, int npts, const double *x1,
@@ -5964,34 +6583,63 @@ static double env_peak(const double *e, int n, double dt, double floor_)
 
 #define TOF_FLOOR 0.5 /* envelope a point must reach: half the incident's unit amplitude */
 
-int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
-                   double *tpeak, char *err)
+int shw_cg_tof_many(const shw_plate *p, double eta, int M0, int np, const shw_pulse *P, int nx, const double *x2,
+                    double *cg, double *tpeak, char *err)
 {
+  pls_ctx c;
   double *env = NULL, *tp = NULL, *zr = NULL;
-  int i, nkeep, rc;
-  if (!p || !P || !x2 || !cg) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
+  cx **A = NULL, *buf = NULL;
+  int i, b, nkeep, rc = SHW_OK, ntmax = 0, one;
+  if (!p || !P || !x2 || !cg || np < 1) return fail(err, SHW_EINPUT, "no plate, pulse, points or output");
   if (nx < 2) return fail(err, SHW_EINPUT, "nx = %d: the time of flight needs at least two points", nx);
   for (i = 0; i < nx; i++)
     if (!(x2[i] >= -DBL_MAX && x2[i] <= DBL_MAX) || (i > 0 && !(x2[i] > x2[i - 1])))
       return fail(err, SHW_EINPUT, "x2[%d] = %g: the points must be finite and strictly increasing", i, x2[i]);
-  if (!(P->nt > 0 && P->dt > 0 && P->tmax > 0)) return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
-  env = malloc(sizeof(double) * (size_t)nx * P->nt);
+  for (b = 0; b < np; b++) {
+    if (!(P[b].nt > 0 && P[b].dt > 0 && P[b].tmax > 0 && P[b].nf >= 1))
+      return fail(err, SHW_EINPUT, "the pulse grid is not set (shw_pulse_grid)");
+    if (P[b].nt > ntmax) ntmax = P[b].nt;
+  }
+  one = 1;                                       /* one sweep for all when they share T */
+  for (b = 1; b < np; b++) one = one && P[b].T == P[0].T;
+  env = malloc(sizeof(double) * (size_t)nx * ntmax);
   tp = malloc(sizeof(double) * nx);
   zr = calloc(nx, sizeof(double));
-  if (!env || !tp || !zr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if ((rc = shw_pulse_run_eta(p, eta, M0, P, nx, zr, x2, NULL, NULL, env, NULL, err)) != SHW_OK) goto done;
-  nkeep = (int)floor(P->tmax / P->dt) + 1;
-  if (nkeep > P->nt) nkeep = P->nt;
-  for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P->nt, nkeep, P->dt, TOF_FLOOR);
-  for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
-    int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
-    double dt = tp[r] - tp[l];
-    cg[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+  A = calloc((size_t)np, sizeof *A);
+  buf = malloc(sizeof(cx) * (size_t)ntmax);
+  if (!env || !tp || !zr || !A || !buf) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  for (b = 0; b < np; b++)
+    if (!(A[b] = malloc(sizeof(cx) * (size_t)P[b].nf * nx))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  memset(&c, 0, sizeof c);
+  c.nrx = nx; c.x1 = zr; c.x2 = x2;
+  c.cs = sqrt(p->mu / p->rho);
+  for (b = 0; b < np && rc == SHW_OK; b += c.np) {  /* the spectra: one sweep, or one per burst */
+    c.P = P + b; c.np = one ? np : 1; c.A = A + b;
+    rc = pls_sweep(p, eta, M0, &c, err);
   }
-  if (tpeak) memcpy(tpeak, tp, sizeof(double) * nx);
+  for (b = 0; b < np && rc == SHW_OK; b++) {
+    double *cgb = cg + (size_t)b * nx;
+    pls_synth(&P[b], nx, A[b], buf, NULL, NULL, env, NULL);
+    nkeep = (int)floor(P[b].tmax / P[b].dt) + 1;
+    if (nkeep > P[b].nt) nkeep = P[b].nt;
+    for (i = 0; i < nx; i++) tp[i] = env_peak(env + (size_t)i * P[b].nt, nkeep, P[b].dt, TOF_FLOOR);
+    for (i = 0; i < nx; i++) {  /* centred differences, one-sided at the ends */
+      int l = i > 0 ? i - 1 : i, r = i + 1 < nx ? i + 1 : i;
+      double dt = tp[r] - tp[l];
+      cgb[i] = (tp[l] >= 0 && tp[r] >= 0 && tp[i] >= 0 && dt > 0) ? (x2[r] - x2[l]) / dt : -1.0;
+    }
+    if (tpeak) memcpy(tpeak + (size_t)b * nx, tp, sizeof(double) * nx);
+  }
 done:
-  free(env); free(tp); free(zr);
+  for (b = 0; A && b < np; b++) free(A[b]);
+  free(A); free(buf); free(env); free(tp); free(zr);
   return rc;
+}
+
+int shw_cg_tof_eta(const shw_plate *p, double eta, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
+                   double *tpeak, char *err)
+{
+  return shw_cg_tof_many(p, eta, M0, 1, P, nx, x2, cg, tpeak, err);
 }
 
 int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const double *x2, double *cg,
@@ -6064,7 +6712,7 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 #define CB_EXC_SHIFT 0.75     /* ... 0.75 |subdiagonal| past the corner (LAPACK's zlahqr's): breaks a cycle */
 #define CB_VBIG 1e100         /* an eigenvector's back-substitution is rescaled before it overflows, */
 #define CB_VSMALL 1e-100      /* ... by this factor */
-#define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
+/* CB_M0: the default truncation (the prelude) */
 #define CB_DEFL 1e-6          /* a subdiagonal below eps CB_DEFL ||C|| is dropped: the strongly evanescent
                                  waves cluster at nu ~ 0, where a purely relative test never deflates */
 
@@ -6567,6 +7215,10 @@ static void stop_grid(const shw_plate *p, double *xa, double *step, int *nx)
   }
 }
 
+void shw_plate_span(const shw_plate *p, double *x0, double *x1) { stub_span(p, x0, x1); }
+void shw_plate_order(const shw_plate *p, int *idx) { stub_order(p, idx); }
+void shw_graded_stop_grid(const shw_plate *p, double *xa, double *step, int *nx) { stop_grid(p, xa, step, nx); }
+
 /* The stop of one frequency from its samples dj[i] = |u(xs[i])| / |u_inc|,
 ** i = 0..nx-1 (nx >= 2, xs ascending): the last place where |u| falls
 ** through dc, linear between the samples; -1 when the last sample is still
@@ -6641,8 +7293,8 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 /* ====================================================================== */
 /*
 ** A frequency f entering a slowly graded plate travels in the first
-** symmetric pass band until the local cell's lower gap edge f_lo(g) -- the
-** top of symmetric band 1, at the zone edge k = pi / l -- falls to f; the
+** symmetric pass band until the local cell's band top f_lo(g) -- the top
+** of symmetric band 1, at the zone boundary k = pi / l -- falls to f; the
 ** Bloch wave then turns evanescent and |u| decays to delta_c a decay length
 ** L(f) further on (that is x_stop, shw_graded_stop).  f_lo falls
 ** monotonically with the graded size g (the stub height d; the width w only
@@ -6651,8 +7303,8 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 **   1. g_i = f_lo^-1(f_i) for each target point (f_i, x_i): bisection on
 **      the band solver's f_lo (N = 8 by default), in a table of f_lo over
 **      [0, gmax] cut where it stops falling;
-**   2. anchors a_i = x_i (the band-edge rule: the stop is where the edge
-**      meets f); the profile is the piecewise-linear g(x2) through the
+**   2. anchors a_i = x_i (the band-top rule, the messages' "band-edge
+**      rule": the stop is where the band top meets f); the profile is the piecewise-linear g(x2) through the
 **      anchors (a_i, g_i), continued past the end anchors with the mean
 **      slope, clamped into [0, gmax], taken at the stub centres (j - 1/2) l;
 **   3. the exact simulation gives x_stop_i; each anchor moves by the miss,
@@ -6664,7 +7316,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 **      repeats.  A worse design sends the next step back from the best one
 **      with half the length; three in a row end the search.
 **   4. if the target is still missed by more than tol (the stubs quantise
-**      x_stop: a target point on a jump of the map is a knife edge that
+**      x_stop: a target point on a jump of the map is a ridge that
 **      step 3, which moves anchors by misses, cannot settle), the profile
 **      becomes the piecewise-linear g(x2) through 12 knots over the
 **      reachable targets, fitted to the best design, and Gauss-Newton
@@ -6678,7 +7330,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 ** The best design seen (least max |x_stop - x_target|) is the result.
 */
 
-#define DSG_NTAB 41          /* band-edge table over [0, gmax]: 41 sizes (0.2 mm steps for gmax = 0.8 l) */
+#define DSG_NTAB 41          /* band-top table over [0, gmax]: 41 sizes (0.2 mm steps for gmax = 0.8 l) */
 #define DSG_BISECT 40        /* bisection steps of f_lo^-1: the size to 1e-12 of a table step */
 #define DSG_BAND_FMAX 4.0    /* band solver's fmax in units of c / (2 l): symmetric band 1 lies below c / (2 l) */
 #define DSG_NOSTUB 1e-4      /* a graded size below 1e-4 l is no stub (a size the plate cannot resolve) */
@@ -6686,8 +7338,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 #define DSG_STALL 3          /* ... or after 3 iterations without a better design */
 #define DSG_SMOOTH 5.0       /* misses are averaged over +-5 l of x_target (triangular weights): about a
                                 decay length, over which x_stop feels the profile; stubs quantise x_stop */
-#define DSG_KNOTS 12         /* knots of the Gauss-Newton profile: one per 9 l of the 100 stubs (a grading
-                                smooth over a few decay lengths; Case 1's line is one of them) */
+/* DSG_KNOTS: knots of the Gauss-Newton profile (the prelude) */
 #define DSG_FD 1e-5          /* Jacobian step: 1e-5 gmax (0.08 um for d), far above the simulation's rounding
                                 (1e-12) and below the 1e-3 gmax that moves a quantised stop */
 #define DSG_LM_LAMBDA 1e-3   /* initial Levenberg-Marquardt damping, relative to diag(J^T J) */
@@ -6695,7 +7346,7 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 #define DSG_LM_TRIES 4       /* tenfold damping increases before a step is given up */
 #define DSG_LM_FLOOR 1e-12   /* + 1e-12 max diag(J^T J): a knot that no target feels stays put */
 #define DSG_LM_MAXSTEP 0.05 /* a step moves no knot by more than 5% of gmax (the trust region) */
-#define DSG_POLISH_STALL 2   /* ... as do 2 steps in a row that bring no better design (x_stop quantised) */
+/* DSG_POLISH_STALL: the polish's stall count (the prelude) */
 #define DSG_LM_STALL 1e-3    /* a step that lowers sum r^2 by less than 0.1% ends the polish */
 
 void shw_design_opts_default(shw_design_opts *o)
@@ -6731,7 +7382,7 @@ typedef struct dsg {
   double *u_at;                      /* [nf] |u(x_target)| / |u_inc| of the last simulation */
   shw_stub *best;                    /* [nstubs] the best design so far ... */
   double bestr;                      /* ... its max miss over the reachable points [m] */
-  int it;                            /* simulations of designs so far (iteration 0: the band-edge rule) */
+  int it;                            /* simulations of designs so far (iteration 0: the band-top rule) */
 } dsg;
 
 /* The local periodic cell of graded size g. */
@@ -6746,10 +7397,10 @@ static void dsg_cell(const dsg *D, double g, shw_cell *c)
   c->w_up = c->w_down = w;
 }
 
-/* f_lo(g): the lower edge of the first symmetric gap of the cell of size g,
+/* f_lo(g): the lower limit of the first symmetric gap of the cell of size g,
 ** the top of symmetric band 1, taken at k = pi / l (its maximum sits 1e-7
 ** inside the zone at N = 3, see NOTES: far below the design's tolerance). */
-static int dsg_edge(const dsg *D, double g, double *f, char *err)
+static int dsg_band_top(const dsg *D, double g, double *f, char *err)
 {
   shw_cell c;
   int rc;
@@ -6768,7 +7419,7 @@ static int dsg_invert(const dsg *D, double f, double *g, char *err)
   a = D->gtab[k]; b = D->gtab[k + 1];
   for (it = 0; it < DSG_BISECT; it++) {
     double m = 0.5 * (a + b);
-    if ((rc = dsg_edge(D, m, &fm, err)) != SHW_OK) return rc;
+    if ((rc = dsg_band_top(D, m, &fm, err)) != SHW_OK) return rc;
     if (fm > f) a = m; else b = m;
   }
   *g = 0.5 * (a + b);
@@ -6911,7 +7562,7 @@ static int dsg_try(dsg *D, shw_stub *st, double *xs, double *x_end, int *better,
 }
 
 /* Step 3: the anchor corrections.  g[k], a[k] (k < nuse, ascending f): the
-** sizes of the band-edge rule and their anchors (a is changed).  Up to
+** sizes of the band-top rule and their anchors (a is changed).  Up to
 ** maxit corrections after the rule itself, each moving the anchors by the
 ** smoothed misses of the best design so far; the best design is in D. */
 static int dsg_anchors(dsg *D, const double *g, double *a, shw_stub *st, char *err)
@@ -7177,13 +7828,13 @@ static shw_design *dsg_new(int nf, const double *f, const double *x_target)
   return R;
 }
 
-/* Step 1: the band-edge table f_lo(g) over [0, gmax], cut where f_lo stops falling. */
+/* Step 1: the band-top table f_lo(g) over [0, gmax], cut where f_lo stops falling. */
 static int dsg_table(dsg *D, char *err)
 {
   int k, rc;
   for (k = 0; k < DSG_NTAB; k++) {
     D->gtab[k] = D->gmax * k / (DSG_NTAB - 1.0);
-    if ((rc = dsg_edge(D, D->gtab[k], &D->ftab[k], err)) != SHW_OK) return rc;
+    if ((rc = dsg_band_top(D, D->gtab[k], &D->ftab[k], err)) != SHW_OK) return rc;
     if (k > 0 && !(D->ftab[k] < D->ftab[k - 1])) break;
   }
   D->ntab = k;
@@ -7219,7 +7870,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
   if (!R || !st || !D.best || !g || !a || !D.u_at || !use) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   for (i = 0; i + 1 < nf && rise < 0; i++)
     if (R->x_target[i + 1] > R->x_target[i]) rise = i;
-  /* 1. the band-edge table and the inverse edge map at the reachable points */
+  /* 1. the band-top table and its inverse at the reachable points */
   if ((rc = dsg_table(&D, err)) != SHW_OK) goto done;
   R->gmax = D.gtab[D.ntab - 1];
   R->f_edge_max = D.ftab[0];
@@ -7231,7 +7882,7 @@ int shw_design_run(const shw_design_opts *o, int nf, const double *f, const doub
     else if (!(R->x_target[i] >= 0.0 && R->x_target[i] <= o->nstubs * o->l)) { if (outside < 0) outside = i; }
     else {
       if ((rc = dsg_invert(&D, R->f[i], &g[nuse], err)) != SHW_OK) goto done;
-      a[nuse] = R->x_target[i];  /* 2. the band-edge rule: the anchor at x_target */
+      a[nuse] = R->x_target[i];  /* 2. the band-top rule: the anchor at x_target */
       use[i] = 1;
       nuse++;
     }
@@ -7260,6 +7911,7 @@ done:
 /* ###################################################################### */
 /* End of Book II (beyond the paper); the library ends here               */
 /* ###################################################################### */
+#endif /* SHW_PROGRAM_ONLY */
 
 #ifndef SHW_NO_MAIN /* Book III makes the program; -DSHW_NO_MAIN leaves it out */
 
@@ -8066,8 +8718,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"shard", 's', 0, 0, 0, "-", "1/1", "i/n runs the i-th of n slices of the values", "sweep"},
   {"band", 'i', 1, 100000, 0, "-", "-", "band number, 1 = lowest", "mode convergence"},
   {"res", 'i', 8, 2000, 0, "-", "101", "grid points along the period", "mode"},
-  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz", "roots bands"},
-  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands"},
+  {"converge", 'b', 0, 0, 0, "-", "off", "roots converged (edge basis; --basis paper: extrapolated to N -> infinity), with err_Hz; gaps, sweep: the gap edges, with lower_err_Hz,upper_err_Hz", "roots bands gaps sweep"},
+  {"tol", 'd', 0, 0.1, 1, "-", "1e-7", "--converge: relative error target", "roots bands gaps sweep"},
   {"nlimit", 'i', 20, SHW_NMAX, 0, "-", "400", "--converge: largest N tried", "roots"},
   {"overlay", 's', 0, 0, 0, "-", "none", "with --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
   {"case", 'i', 1, 2, 0, "-", "-", "the paper's plate 1 (graded height) or 2 (graded width)", PLATE " " CBANDS},
@@ -8149,7 +8801,7 @@ static int parse_value(cli *a, int id, const char *txt, char *err)
   a->s[id] = txt;
   if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
   range_text(fd, rng, sizeof rng);
-  x = strtod_c(txt, &end);
+  x = shw_strtod(txt, &end);
   if (!only_chars(txt, DECIMAL_CHARS) || end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
   if (fd->kind == 'i' && x != floor(x))
@@ -8403,7 +9055,7 @@ static const flagvar FLAGVARS[] = {
   {F_OUT, "design", "-", "output CSV file, needed (written whole or not at all)"},
   {F_VTK, GRADED, "none", "with --field: VTK legacy file of the field (ParaView)"},
   {F_CSV, GRADED, "none", "with --field: the mid-plane field, CSV x_m,abs_u,re_u,im_u"},
-  {F_ETA, GRADED, "0", "shear loss factor E: mu -> mu (1 + i E); adds the column A = 1 - R - T (absorbed)"},
+  {F_ETA, GRADED, "0", "shear loss factor E: mu -> mu (1 + i E); adds the column absorbed, the power dissipated (= 1 - R - T)"},
 };
 #define NFLAGVARS ((int)(sizeof FLAGVARS / sizeof FLAGVARS[0]))
 
@@ -8873,6 +9525,32 @@ static int cli_kgrid(const cli *a, int *kpts, double *kmin, double *kmax, char *
 
 static const char *parity_color(char p) { return p == 'S' ? "#1f5fbf" : p == 'A' ? "#c0392b" : "#222222"; }
 
+/* The program's own line reading (the library's stub file reader has its
+** like in Part 13).  cli_chomp removes trailing CR, LF, blanks. */
+static void cli_chomp(char *s)
+{
+  size_t n = strlen(s);
+  while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r' || s[n - 1] == ' ' || s[n - 1] == '\t'))
+    s[--n] = '\0';
+}
+
+/* cli_getline: one line, with its '\n', into buf (size bytes, NUL-terminated);
+** *nul (out) = 1 if the line holds a NUL byte.  Returns the number of
+** bytes read (size - 1 without a '\n': the line is longer), 0 at the end. */
+static size_t cli_getline(FILE *fp, char *buf, size_t size, int *nul)
+{
+  size_t n = 0;
+  int c;
+  *nul = 0;
+  while (n + 1 < size && (c = getc(fp)) != EOF) {
+    if (c == '\0') *nul = 1;
+    buf[n++] = (char)c;
+    if (c == '\n') break;
+  }
+  buf[n] = '\0';
+  return n;
+}
+
 /* Reads the points of --overlay: a header line, then k,f_Hz (more columns
 ** are ignored).  *pk, *pf (out) are malloc'ed.  Returns a status code with
 ** a message naming the flag and the line. */
@@ -8884,7 +9562,7 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
   size_t len;
   double *k = NULL, *fr = NULL;
   if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s': %s", path, errno ? strerror(errno) : "fopen failed");
-  while ((len = grd_getline(f, line, sizeof line, &nul)) > 0) {
+  while ((len = cli_getline(f, line, sizeof line, &nul)) > 0) {
     char *e1, *e2;
     double x, y;
     ln++;
@@ -8898,13 +9576,13 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
       header = 0;
       continue;
     }
-    x = strtod_c(line, &e1);
+    x = shw_strtod(line, &e1);
     if (bands_csv && *e1 == ',') {  /* skip the band column */
       (void)strtol(e1 + 1, &e2, 10);
       e1 = e2;
     }
     if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
-    y = strtod_c(e1 + 1, &e2);
+    y = shw_strtod(e1 + 1, &e2);
     if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
       fclose(f); free(k); free(fr);
       return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln);
@@ -8965,7 +9643,7 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
   outfile of;
   svg g;
   shw_gap *G = NULL;
-  int ng = 0, rc, i, np = cell_symmetric(c) ? 2 : 1;
+  int ng = 0, rc, i, np = shw_cell_symmetric(c) ? 2 : 1;
   char sub[256], buf[96];
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
@@ -9081,16 +9759,26 @@ static int cmd_gaps(const cli *a, char *err)
     cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts, &secs, &bytes);
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
-  if ((rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err)) != SHW_OK) return rc;
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
+  if (a->set[F_CONVERGE]) rc = shw_gaps_converged(&c, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G, &ng, err);
+  else rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err);
+  if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
-  if (!a->set[F_HUMAN]) fprintf(of.f, "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
+  if (!a->set[F_HUMAN])
+    fprintf(of.f, a->set[F_CONVERGE] ? "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio,lower_err_Hz,upper_err_Hz\n"
+                                     : "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
   for (i = 0; i < ng; i++) {
     double w = G[i].hi - G[i].lo, mid = 0.5 * (G[i].hi + G[i].lo);
-    if (a->set[F_HUMAN])
-      fprintf(of.f, "gap %d: %.1f-%.1f kHz (%.1f%%), between bands %d and %d\n", i + 1, G[i].lo / 1e3, G[i].hi / 1e3,
+    if (a->set[F_HUMAN]) {
+      fprintf(of.f, "gap %d: %.1f-%.1f kHz (%.1f%%), between bands %d and %d", i + 1, G[i].lo / 1e3, G[i].hi / 1e3,
               100 * w / mid, G[i].band, G[i].band + 1);
-    else
-      fprintf(of.f, "%.12g,%.12g,%.12g,%.12g\n", G[i].lo, G[i].hi, w, w / mid);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ", edges within %.2g and %.2g Hz", G[i].lo_err, G[i].hi_err);
+      fputc('\n', of.f);
+    } else {
+      fprintf(of.f, "%.12g,%.12g,%.12g,%.12g", G[i].lo, G[i].hi, w, w / mid);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g,%.3g", G[i].lo_err, G[i].hi_err);
+      fputc('\n', of.f);
+    }
   }
   if (a->set[F_HUMAN] && ng == 0) fprintf(of.f, "no band gap below %g kHz\n", o.fmax / 1e3);
   free(G);
@@ -9248,6 +9936,7 @@ static int cmd_sweep(const cli *a, char *err)
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if ((rc = sweep_parse(a, &c, &s, err)) != SHW_OK) return rc;
+  if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
   if ((rc = sweep_cost_ok(a, &c, &o, &s, kpts, err)) != SHW_OK) return rc;
   G = calloc(s.npi, sizeof *G);
   ng = calloc(s.npi, sizeof *ng);
@@ -9257,14 +9946,20 @@ static int cmd_sweep(const cli *a, char *err)
     ct = c;
     pv[j - s.j0] = s.S > 1 ? s.A + (s.B - s.A) * j / (s.S - 1.0) : s.A;
     set_param(&ct, s.p, pv[j - s.j0]);
-    rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
+    if (a->set[F_CONVERGE])
+      rc = shw_gaps_converged(&ct, &o, kmin, kmax, kpts, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, &G[j - s.j0], &ng[j - s.j0], err);
+    else rc = shw_gaps(&ct, &o, kmin, kmax, kpts, &G[j - s.j0], &ng[j - s.j0], err);
     progress(a, "sweep", j - s.j0 + 1, s.npi);
   }
   if (rc != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
-  fprintf(of.f, "param_m,gap,lower_Hz,upper_Hz\n");
+  fprintf(of.f, a->set[F_CONVERGE] ? "param_m,gap,lower_Hz,upper_Hz,lower_err_Hz,upper_err_Hz\n" : "param_m,gap,lower_Hz,upper_Hz\n");
   for (j = 0; j < s.npi; j++)
-    for (i = 0; i < ng[j]; i++) fprintf(of.f, "%.12g,%d,%.12g,%.12g\n", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
+    for (i = 0; i < ng[j]; i++) {
+      fprintf(of.f, "%.12g,%d,%.12g,%.12g", pv[j], G[j][i].band, G[j][i].lo, G[j][i].hi);
+      if (a->set[F_CONVERGE]) fprintf(of.f, ",%.3g,%.3g", G[j][i].lo_err, G[j][i].hi_err);
+      fputc('\n', of.f);
+    }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
   if (a->set[F_SVG]) rc = sweep_svg(a, &c, &o, &s, pv, G, ng, err);
 done:
@@ -9314,8 +10009,9 @@ static int mode_vtk(const cli *a, const shw_mode *m, const shw_cell *c, const mo
     for (i2 = 0; i2 < n2; i2++) {
       double re, im, x1 = vtk_z(&vg, i1), x2 = vtk_x(&vg, i2);
       size_t q = (size_t)i1 * n2 + i2;
-      if (!shw_mode_eval(m, x1, x2, &re, &im))
-        mode_eval_region(m, x1 > c->h && m->up ? 1 : x1 < -c->h && m->dn ? 2 : 0, x1, x2, &re, &im);
+      if (!shw_mode_eval(m, x1, x2, &re, &im) &&  /* outside: the nearest region's expansion continued */
+          !shw_mode_eval_region(m, x1 > c->h ? 1 : x1 < -c->h ? 2 : 0, x1, x2, &re, &im))
+        (void)shw_mode_eval_region(m, 0, x1, x2, &re, &im);
       vals[q] = re;
       vals[(size_t)n1 * n2 + q] = im;
       vals[2 * (size_t)n1 * n2 + q] = hypot(re, im);
@@ -9376,8 +10072,8 @@ static int cmd_mode(const cli *a, char *err)
   if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
   band = (int)a->v[F_BAND];
   gr.n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
-  gr.top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
-  gr.bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
+  gr.top = c.h + (c.d_up > 0.0 && c.w_up > 0.0 ? c.d_up : 0);  /* a stub with a height and a width */
+  gr.bot = -c.h - (c.d_down > 0.0 && c.w_down > 0.0 ? c.d_down : 0);
   if ((rc = grid_size(gr.top - gr.bot, c.l / (gr.n2 - 1), 0.5, gr.n2, "--res",
                       "the mode's grid (the cell's height at the step l / (res - 1))", &gr.n1, err)) != SHW_OK)
     return rc;
@@ -9472,7 +10168,7 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     *n = 0;
     for (;;) {
       char *end;
-      double v = strtod_c(p, &end);
+      double v = shw_strtod(p, &end);
       if (!only_chars(a->s[F_RECEIVERS], DECIMAL_CHARS ",") || end == p || !(v == v) || fabs(v) > 1e3 ||
           (*end != ',' && *end != '\0'))
         return fail(err, SHW_EINPUT, "--receivers: '%.200s' is not a comma-separated list of positions x2 in [-1000, 1000] [m]",
@@ -9654,7 +10350,7 @@ static int graded_field(const cli *a, const shw_plate *p, double eta, int M0, co
   int rc;
   if (a->set[F_OUT]) return fail(err, SHW_EINPUT, "--out is not used with --field: give --vtk, --csv or --svg");
   if ((rc = plate_freq_ok(p, a->v[F_FIELD], "--field", err)) != SHW_OK) return rc;
-  stub_span(p, &lo, &hi);
+  shw_plate_span(p, &lo, &hi);
   w.xa = lo - 0.1 * (hi - lo + 0.1);
   w.xb = hi + 0.1 * (hi - lo + 0.1);
   plate_extent(p, &w.top, &w.bot);
@@ -9699,7 +10395,7 @@ static int graded_stop_svg(const cli *a, const shw_plate *p, int nf, const doubl
   char sub[128];
   double lo, hi, *fk;
   int j, rc, *ok;
-  stub_span(p, &lo, &hi);
+  shw_plate_span(p, &lo, &hi);
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
   fk = malloc(sizeof(double) * nf);
   ok = malloc(sizeof(int) * nf);
@@ -9727,7 +10423,7 @@ static int graded_stop(const cli *a, const shw_plate *p, double eta, int M0, con
   outfile of;
   double *xstop, *xpred, dc = a->set[F_DELTAC] ? a->v[F_DELTAC] : 0.01, xa, step;
   int j, rc, nx;
-  stop_grid(p, &xa, &step, &nx);  /* issue 14: the sampling of shw_graded_stop, times the frequencies, checked before the work */
+  shw_graded_stop_grid(p, &xa, &step, &nx);  /* issue 14: the sampling of shw_graded_stop, times the frequencies, checked before the work */
   if ((double)nx * nf > CLI_GRIDMAX)
     return fail(err, SHW_EINPUT, "--stop: the scan along the plate (%d points) times %d frequencies is more than %.0f values", nx, nf,
                 CLI_GRIDMAX);
@@ -9811,12 +10507,12 @@ static int graded_response_svg(const cli *a, const graded_resp *r, const char *t
 
 /* graded --out: the response at the receivers (Fig. 6) over the nf
 ** frequencies f, by the library's shw_graded_sweep_eta; CSV f_Hz,<one
-** column per receiver>,R,T[,A] and (without --stop) the --svg panels.
+** column per receiver>,R,T[,absorbed] and (without --stop) the --svg panels.
 ** Returns a status. */
 static int graded_response(const cli *a, const shw_plate *p, double eta, int M0, const double *f, int nf, const char *title,
                            char *err)
 {
-  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T;
+  double xr[MAXRX], x1r[MAXRX], *absu, *R, *T, *A;
   char names[MAXRX][32];
   outfile of;
   int rc, i, j, nrx = 0;
@@ -9825,9 +10521,10 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   absu = malloc(sizeof(double) * (size_t)nf * nrx);
   R = malloc(sizeof(double) * nf);
   T = malloc(sizeof(double) * nf);
-  if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  A = malloc(sizeof(double) * nf);
+  if (!absu || !R || !T || !A) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
-  if ((rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
+  if ((rc = shw_graded_sweep_loss(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, A, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -9838,11 +10535,11 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz");
   for (i = 0; i < nrx; i++) fprintf(of.f, ",%s", names[i]);
-  fprintf(of.f, eta > 0.0 ? ",R,T,A\n" : ",R,T\n");
+  fprintf(of.f, eta > 0.0 ? ",R,T,absorbed\n" : ",R,T\n");  /* issue 20 item 4: unique names */
   for (j = 0; j < nf; j++) {
     fprintf(of.f, "%.9g", f[j]);
     for (i = 0; i < nrx; i++) fprintf(of.f, ",%.9g", absu[(size_t)j * nrx + i]);
-    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], 1.0 - R[j] - T[j]);  /* A: absorbed */
+    if (eta > 0.0) fprintf(of.f, ",%.9g,%.9g,%.9g\n", R[j], T[j], A[j]);  /* dissipated, from the field */
     else fprintf(of.f, ",%.9g,%.9g\n", R[j], T[j]);
   }
   if ((rc = out_close(&of, "--out", err)) != SHW_OK) goto done;
@@ -9853,7 +10550,7 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
     rc = graded_response_svg(a, &r, title, err);
   }
 done:
-  free(absu); free(R); free(T);
+  free(absu); free(R); free(T); free(A);
   return rc;
 }
 
@@ -9898,7 +10595,7 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   *n = 0;
   for (;;) {
     char *end;
-    double v = strtod_c(p, &end);
+    double v = shw_strtod(p, &end);
     if (!only_chars(a->s[id], DECIMAL_CHARS ",") || end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
       return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
                   a->s[id], lo, hi, FLAGS[id].unit);
@@ -9988,7 +10685,7 @@ static int pulse_vtk_series(const cli *a, const pulse_run *r, int nts, const dou
   vtk_grid vg;
   double lo, hi, top, bot, *ze = NULL, *xe = NULL, *ue = NULL, *vals = NULL;
   int i, j, rc, np = 0, nq, iz, *src = NULL;
-  stub_span(p, &lo, &hi);
+  shw_plate_span(p, &lo, &hi);
   plate_extent(p, &top, &bot);
   vg.dx = 2 * p->h / 4;  /* 4 cells across the plate: the field at nf frequencies is costly */
   vg.xa = lo - 0.1 * (hi - lo + 0.1);
@@ -10035,7 +10732,7 @@ static int pulse_snapshots(const cli *a, const pulse_run *r, int nts, const doub
   outfile of;
   double lo, hi, xa, xb, dx = 2 * r->p->h / 5, *xs = NULL, *zs = NULL, *u = NULL;
   int i, j, n, rc;
-  stub_span(r->p, &lo, &hi);
+  shw_plate_span(r->p, &lo, &hi);
   xa = fmin(r->xsrc, lo) - 0.05;
   xb = hi + 0.1;
   if ((rc = grid_size(xb - xa, dx, 0.0, nts, "--snapshots", "the mid-plane line (5 points per plate thickness) times the times", &n,
@@ -10220,40 +10917,49 @@ static int cg_check(const cli *a, const cg_run *r, const shw_opts *o, char *err)
   return cost_gate(a, secs, bytes, "--freqs", "the group velocities", err);
 }
 
+/* Two cells with every size and material the same. */
+static int cell_same(const shw_cell *a, const shw_cell *b)
+{
+  return a->l == b->l && a->h == b->h && a->d_up == b->d_up && a->w_up == b->w_up && a->d_down == b->d_down &&
+         a->w_down == b->w_down && a->mu == b->mu && a->rho == b->rho;
+}
+
 /* cg (a): the Bloch group velocity of each stub's own cell (stubs in the
 ** order idx) at each frequency, by the library's shw_stub_cell and
-** shw_bloch_cg (options o): cgl[j ns + i], -1 where no wave propagates.
-** Returns a status. */
+** shw_bloch_cg_freqs (options o; the band grid once for all frequencies,
+** and a cell equal to the previous stub's not solved again): cgl[j ns + i],
+** -1 where no wave propagates.  Returns a status. */
 static int cg_local(const cli *a, const cg_run *r, const shw_opts *o, const int *idx, double *cgl, char *err)
 {
   int i, j, rc, ns = r->ns;
+  double K[MAXFREQS], cg[MAXFREQS];
+  shw_cell prev = {0, 0, 0, 0, 0, 0, 0, 0};
   for (i = 0; i < ns; i++) {
     shw_cell c;
     if ((rc = shw_stub_cell(r->p, idx[i], &c, err)) != SHW_OK) return rc;
-    for (j = 0; j < r->nfq; j++) {
-      double K, cg;
-      if ((rc = shw_bloch_cg(&c, o, r->fq[j], 0, &K, &cg, NULL, err)) != SHW_OK) return rc;
-      cgl[(size_t)j * ns + i] = K < 0 ? -1.0 : cg;
-    }
+    if (i == 0 || !cell_same(&c, &prev))
+      if ((rc = shw_bloch_cg_freqs(&c, o, r->nfq, r->fq, 0, K, cg, NULL, err)) != SHW_OK) return rc;
+    prev = c;
+    for (j = 0; j < r->nfq; j++) cgl[(size_t)j * ns + i] = K[j] < 0 ? -1.0 : cg[j];
     if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
   }
   return SHW_OK;
 }
 
 /* cg (b): the time of flight of the envelope peak of a narrow-band burst at
-** each frequency between the stubs at xr (the library's shw_cg_tof_eta):
-** cgt[j ns + i], -1 where stopped.  Returns a status. */
+** each frequency between the stubs at xr (the library's shw_cg_tof_many:
+** the bursts share tmax, so one sweep serves them all): cgt[j ns + i], -1
+** where stopped.  Returns a status. */
 static int cg_tof(const cli *a, const cg_run *r, const double *xr, double *cgt, char *err)
 {
-  shw_pulse P;
+  shw_pulse P[MAXFREQS];
   int j, rc;
   for (j = 0; j < r->nfq; j++) {
-    if ((rc = shw_pulse_grid(&P, r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P.nf);
-    /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
-    if ((rc = shw_cg_tof_eta(r->p, r->eta, r->M0, &P, r->ns, xr, cgt + (size_t)j * r->ns, NULL, err)) != SHW_OK) return rc;
+    if ((rc = shw_pulse_grid(&P[j], r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
+    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P[j].nf);
   }
-  return SHW_OK;
+  /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
+  return shw_cg_tof_many(r->p, r->eta, r->M0, r->nfq, P, r->ns, xr, cgt, NULL, err);
 }
 
 /* cg --svg: per frequency, the local group velocities cgl (line) and the
@@ -10322,7 +11028,7 @@ static int cmd_cg(const cli *a, char *err)
   cgt = malloc(sizeof(double) * (size_t)ns * nfq);
   xr = malloc(sizeof(double) * ns);
   if (!idx || !cgl || !cgt || !xr) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  stub_order(&p, idx);
+  shw_plate_order(&p, idx);
   for (i = 0; i < ns; i++) xr[i] = p.stubs[idx[i]].x;
   if ((rc = cg_local(a, &r, &o, idx, cgl, err)) != SHW_OK || (rc = cg_tof(a, &r, xr, cgt, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
@@ -10409,7 +11115,7 @@ static int cbands_plate(const cli *a, int M0, double eta, char *err)
   xs = malloc(sizeof(double) * ns);
   imk = malloc(sizeof(double) * (size_t)ns * nf);
   if (!idx || !xs || !imk) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  stub_order(&p, idx);
+  shw_plate_order(&p, idx);
   for (i = 0; i < ns; i++) {
     shw_cell c;
     xs[i] = p.stubs[idx[i]].x;
@@ -10531,7 +11237,7 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
     double a, b;
     lineno++;
     if (!strchr(line, '\n') && !feof(fp)) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d is too long", lineno); }
-    grd_chomp(line);
+    cli_chomp(line);
     if (lineno == 1) {
       if (strcmp(line, "f_Hz,x_stop_m") != 0) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line 1 must be the header f_Hz,x_stop_m"); }
       continue;
