@@ -1,8 +1,8 @@
 #!/bin/sh
 # SPDX-License-Identifier: MIT
 # provenance.sh WHAT -- how a set of recorded figures was made, as "# key: value"
-# lines: what, the code (version, results generation, git commit and whether
-# the tree had local changes), the compiler and flags of the build ($CC,
+# lines: what, the code (version, results generation, git commit and, when
+# the sources differ from it, their git blob ids), the compiler and flags of the build ($CC,
 # $CFLAGS, as make passes them; defaults cc and the Makefile's), the machine
 # (architecture, CPU model, cores, OS) and the date (UTC).  Used by
 # test/make_golden.sh (data/PROVENANCE) and test/bench.sh (its first lines).
@@ -12,8 +12,12 @@ cflags=${CFLAGS:-$(sed -n 's/^CFLAGS *?= *//p' Makefile)}
 version=$(sed -n 's/^#define SHW_VERSION "\(.*\)"/\1/p' shwave.h)
 generation=$(sed -n 's/^#define SHW_RESULTS_GENERATION \([0-9]*\).*/\1/p' shwave.h)
 commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+sources=""
 if [ "$commit" != unknown ] && ! git diff --quiet HEAD -- shwave.c shwave.h complex_lu.c 2>/dev/null; then
-  commit="$commit + local changes to the sources"
+  # not committed yet: name the sources by their git blob ids, which identify them exactly (once
+  # committed, `git log --all --find-object=ID` finds the commit), instead of "local changes"
+  for f in shwave.c shwave.h complex_lu.c; do sources="$sources${sources:+, }$f $(git hash-object "$f" | cut -c1-12)"; done
+  commit="$commit, with these sources (git blob ids; git log --all --find-object=ID): $sources"
 fi
 ccv=$($cc --version 2>/dev/null | head -n 1)
 cpu=$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo 2>/dev/null | head -n 1)
