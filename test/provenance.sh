@@ -15,9 +15,9 @@ commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
 sources=""
 if [ "$commit" != unknown ] && ! git diff --quiet HEAD -- shwave.c shwave.h complex_lu.c 2>/dev/null; then
   # not committed yet: name the sources by their git blob ids, which identify them exactly (once
-  # committed, `git log --all --find-object=ID` finds the commit), instead of "local changes"
+  # committed, `git log --all -m --find-object=ID` finds the commit), instead of "local changes"
   for f in shwave.c shwave.h complex_lu.c; do sources="$sources${sources:+, }$f $(git hash-object "$f" | cut -c1-12)"; done
-  commit="$commit, with these sources (git blob ids; git log --all --find-object=ID): $sources"
+  commit="$commit, with these sources (git blob ids; git log --all -m --find-object=ID): $sources"
 fi
 ccv=$($cc --version 2>/dev/null | head -n 1)
 cpu=$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo 2>/dev/null | head -n 1)
