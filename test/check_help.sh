@@ -86,11 +86,11 @@ fi
 # CMD | cheap base arguments | flags to try ("*": every listed flag with a default; FLAG=BASE: that
 # flag with its own base, where the default needs another context)
 cat > "$tmp/base.txt" <<'B'
-roots|--k 0.5|* tol=--k 0.5 --converge nlimit=--k 0.5 --converge --basis paper --tol 1e-5 nedge=--k 0.5 --basis edge
+roots|--k 0.5|* tol=--k 0.5 --converge nlimit=--k 0.5 --converge --basis paper --tol 1e-3 nedge=--k 0.5 --basis edge
 table|--k 1 --nmax 2|* nmax=--k 1
 bands|--kpts 3|* kpts= tol=--kpts 3 --converge nedge=--kpts 3 --basis edge
-gaps|--kpts 5|* kpts= nedge=--kpts 5 --basis edge
-sweep|--param w --from 0.001 --to 0.003 --steps 3 --kpts 5|* kpts=--param w --from 0.001 --to 0.002 --steps 2 nedge=--param w --from 0.001 --to 0.003 --steps 3 --kpts 5 --basis edge
+gaps|--kpts 5|* kpts= nedge=--kpts 5 --basis edge tol=--kpts 5 --converge
+sweep|--param w --from 0.001 --to 0.003 --steps 3 --kpts 5|* kpts=--param w --from 0.001 --to 0.002 --steps 2 nedge=--param w --from 0.001 --to 0.003 --steps 3 --kpts 5 --basis edge tol=--param w --from 0.001 --to 0.002 --steps 2 --kpts 5 --converge
 mode|--band 1 --res 16|* res=--band 1 nedge=--band 1 --res 16 --basis edge
 convergence|--band 1 --fmax 300e3|k l band=--fmax 300e3 fmax=
 graded|--case 1 --fmin 150e3 --fmax 160e3 --df 10e3 --stop stop.csv|* fmin=--case 1 --fmax 30e3 --df 10e3 fmax=--case 1 --fmin 190e3 --df 10e3 df=--case 1 --fmin 150e3 --fmax 152e3
