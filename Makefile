@@ -122,7 +122,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program docs distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program check-readme docs distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -210,9 +210,17 @@ fuzz-smoke:
 check-ci:
 	./test/check_ci.sh
 
+# README.md executed: every shell example runs, every output it shows is
+# compared (test/check_readme.sh); every command's --help default is the one
+# it uses (test/check_help.sh --defaults).  Part of check-ci; several minutes.
+check-readme: shwave
+	./test/check_readme.sh
+	./test/check_help.sh --defaults
+
 # Book III (the program) against shwave.h alone (issue 21): test/check_program.sh.
 check-program:
 	CC='$(CC)' CFLAGS='$(CFLAGS)' ./test/check_program.sh
+
 # The README's flag table and shwave.1's OPTIONS from the program's flag table
 # (./shwave --help=markdown, --help=man); make test fails while they differ.
 docs: shwave

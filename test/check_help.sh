@@ -19,7 +19,7 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/shwave_help.XXXXXX") || exit 1
 trap 'rm -rf "$tmp"' EXIT INT TERM
 cmds=$("$exe" --help | sed -n '/^commands:/,/^$/s/^  \([a-z][a-z-]*\) .*/\1/p')
 "$exe" --help=markdown > "$tmp/table.md"
-[ -n "$cmds" ] && [ -s "$tmp/table.md" ] || { echo "FAIL - help: no commands in shwave --help, or no --help=markdown"; exit 0; }
+[ -n "$cmds" ] && [ -s "$tmp/table.md" ] || { echo "FAIL - help: no commands in shwave --help, or no --help=markdown"; exit 1; }
 nbad=0; nflags=0; nex=0; why=""
 
 # compare.awk TABLE HELP (-v c=CMD): for each flag of the flag table, the default it gives CMD (its
@@ -74,21 +74,23 @@ for c in $cmds; do
   "$exe" "$c" $(sed -n 's/^args//p' "$tmp/cmp.txt") --no-such-flag > /dev/null 2> "$tmp/e.txt"
   grep -q "unknown flag '--no-such-flag'" "$tmp/e.txt" || { nbad=$((nbad + 1)); why="$c does not take all the flags its --help lists: $(head -c 160 "$tmp/e.txt")"; }
 done
+status=0
 if [ $nbad -eq 0 ] && [ $nflags -gt 150 ]; then
   echo "ok - help: shwave CMD --help for $(echo $cmds | wc -w) commands: $nflags flags, each taken by CMD with the flag table's default for CMD, none missing; $nex examples; no line over 100 columns"
 else
   echo "FAIL - help: $nbad problems, e.g. $why ($nflags flags listed)"
+  status=1
 fi
 
-[ $defaults -eq 1 ] || exit 0
+[ $defaults -eq 1 ] || exit $status
 # CMD | cheap base arguments | flags to try ("*": every listed flag with a default; FLAG=BASE: that
 # flag with its own base, where the default needs another context)
 cat > "$tmp/base.txt" <<'B'
-roots|--k 0.5|* tol=--k 0.5 --converge nlimit=--k 0.5 --converge --basis paper --tol 1e-5 nedge=--k 0.5 --basis edge
+roots|--k 0.5|* tol=--k 0.5 --converge nlimit=--k 0.5 --converge --basis paper --tol 1e-3 nedge=--k 0.5 --basis edge
 table|--k 1 --nmax 2|* nmax=--k 1
 bands|--kpts 3|* kpts= tol=--kpts 3 --converge nedge=--kpts 3 --basis edge
-gaps|--kpts 5|* kpts= nedge=--kpts 5 --basis edge
-sweep|--param w --from 0.001 --to 0.003 --steps 3 --kpts 5|* kpts=--param w --from 0.001 --to 0.002 --steps 2 nedge=--param w --from 0.001 --to 0.003 --steps 3 --kpts 5 --basis edge
+gaps|--kpts 5|* kpts= nedge=--kpts 5 --basis edge tol=--kpts 5 --converge
+sweep|--param w --from 0.001 --to 0.003 --steps 3 --kpts 5|* kpts=--param w --from 0.001 --to 0.002 --steps 2 nedge=--param w --from 0.001 --to 0.003 --steps 3 --kpts 5 --basis edge tol=--param w --from 0.001 --to 0.002 --steps 2 --kpts 5 --converge
 mode|--band 1 --res 16|* res=--band 1 nedge=--band 1 --res 16 --basis edge
 convergence|--band 1 --fmax 300e3|k l band=--fmax 300e3 fmax=
 graded|--case 1 --fmin 150e3 --fmax 160e3 --df 10e3 --stop stop.csv|* fmin=--case 1 --fmax 30e3 --df 10e3 fmax=--case 1 --fmin 190e3 --df 10e3 df=--case 1 --fmin 150e3 --fmax 152e3
@@ -124,4 +126,6 @@ if [ $nbad -eq 0 ] && [ $nrun -gt 60 ]; then
   echo "ok - help: the default each CMD --help shows is the one it uses: $nrun flags given explicitly at their default change no byte"
 else
   echo "FAIL - help defaults: $nbad of $nrun differ$why"
+  status=1
 fi
+exit $status
