@@ -4385,6 +4385,121 @@ static int gedge_plate_middle(gesolver *e, int G2, char *err)
   return SHW_OK;
 }
 
+/* gedge_twins: each stub's twin, the first stub of the same w, d, mu and
+** rho, whose rows, stub sums and reduction it shares. */
+static void gedge_twins(gesolver *e)
+{
+  const shw_gcell *c = &e->c;
+  int a, b;
+  for (a = 0; a < e->nm; a++) {
+    const shw_cstub *s = &c->stubs[a];
+    for (b = 0; b <= a; b++) {
+      const shw_cstub *t = &c->stubs[b];
+      if (t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho) break;
+    }
+    e->m[a].twin = b;
+  }
+}
+
+/* gedge_partners: each stub's mirror partner across x1 = 0 (the same x, w,
+** d, mu, rho on the other face, or -1); e->sym = 1 when every stub has one. */
+static void gedge_partners(gesolver *e)
+{
+  const shw_gcell *c = &e->c;
+  int a, b;
+  e->sym = 1;                        /* mirror pairs: same x, w, d, mu, rho on opposite faces */
+  for (a = 0; a < e->nm; a++) {
+    const shw_cstub *s = &c->stubs[a];
+    e->m[a].partner = -1;
+    for (b = 0; b < e->nm; b++) {
+      const shw_cstub *t = &c->stubs[b];
+      if (t->face == -s->face && t->x == s->x && t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho)
+        e->m[a].partner = b;
+    }
+    if (e->m[a].partner < 0) e->sym = 0;
+  }
+}
+
+/* gedge_G2: the last Bloch order *G2 summed directly before the far series:
+** Hankel's expansion holds for every mouth and every Lerch sum converges
+** (zneed: Hankel's threshold for the functions kept).  SHW_ENUMERIC, with a
+** message naming the stubs, where the far series cannot hold (a stub too
+** narrow, or corners too close modulo l without meeting); e is not freed. */
+static int gedge_G2(gesolver *e, double zneed, int *G2out, char *err)
+{
+  const shw_gcell *c = &e->c;
+  double k = e->k;
+  int a, b, G2;
+  G2 = e->G1 + 10;                   /* G2: Hankel for every mouth, every Lerch sum convergent */
+  for (a = 0; a < e->nm; a++) {
+    double need = (2.0 * zneed / e->m[a].w + fabs(k)) / (2.0 * PI / c->l), near = 0.0;
+    if (need > EDGE_GMAX) {
+      return fail(err, SHW_ENUMERIC, "stubs[%d].w = %g m: too narrow for the corner-exact basis (the far series need w >= %.3g m; "
+                  "use the paper basis)", a, c->stubs[a].w, 2.0 * zneed / (EDGE_GMAX * 2.0 * PI / c->l - fabs(k)));
+    }
+    if (edge_first(need, 1.0) > G2) G2 = edge_first(need, 1.0);
+    for (b = a; b < e->nm; b++) {
+      int g2 = e->m[a].face == e->m[b].face ? gedge_G2_pair(e, a, b, &near) : 0;
+      if (g2 < 0) {
+        double lim = EDGE_LERCH_X / EDGE_GMAX / (2.0 * PI) * c->l;
+        if (a == b)
+          return fail(err, SHW_ENUMERIC, "stubs[%d]: its width is %.3g m from a multiple of the period l; the corner-exact "
+                      "basis needs 0 or at least %.3g m (use the paper basis)", a, near, lim);
+        return fail(err, SHW_ENUMERIC, "stubs[%d] and stubs[%d]: corners %.3g m apart across the cell (modulo l); the corner-exact "
+                    "basis needs 0 or at least %.3g m (use the paper basis)", a, b, near, lim);
+      }
+      if (g2 > G2) G2 = g2;
+    }
+  }
+  *G2out = G2;
+  return SHW_OK;
+}
+
+/* gedge_far_alloc: the far plate sums T_p of every pair of stubs on one face,
+** each pair pointing (psrc) to the first pair of the same twins and the same
+** separation, whose sums it shares.  SHW_ENOMEM; e is not freed. */
+static int gedge_far_alloc(gesolver *e, char *err)
+{
+  int a, b, nf = e->na + e->nb;
+  for (a = 0; a < e->nm; a++)
+    for (b = a; b < e->nm; b++)
+      if (e->m[a].face == e->m[b].face) {
+        int a2, b2, src = a * e->nm + b;
+        for (a2 = 0; a2 < e->nm && src == a * e->nm + b; a2++)  /* the first pair of the same twins and Delta */
+          for (b2 = a2; b2 < e->nm; b2++)
+            if (a2 * e->nm + b2 < a * e->nm + b && e->Tu[a2 * e->nm + b2] && e->m[a2].twin == e->m[a].twin &&
+                e->m[b2].twin == e->m[b].twin && e->m[a2].x - e->m[b2].x == e->m[a].x - e->m[b].x) {
+              src = a2 * e->nm + b2;
+              break;
+            }
+        e->psrc[a * e->nm + b] = src;
+        e->Tu[a * e->nm + b] = calloc((size_t)EDGE_P * nf * nf, sizeof(cx));
+        if (!e->Tu[a * e->nm + b]) return fail(err, SHW_ENOMEM, "out of memory");
+      }
+  return SHW_OK;
+}
+
+/* gedge_far_all: the far plate sums of every pair that owns its own
+** (psrc), from G2 + 1 on; a mouth's own sums are real symmetric. */
+static void gedge_far_all(gesolver *e, int G2)
+{
+  int a, b, i, j, p, nf = e->na + e->nb;
+  for (a = 0; a < e->nm; a++)
+    for (b = a; b < e->nm; b++)
+      if (e->Tu[a * e->nm + b] && e->psrc[a * e->nm + b] == a * e->nm + b) {
+        cx *T = e->Tu[a * e->nm + b];
+        gedge_plate_far(e, a, b, G2, EDGE_QMAX);
+        if (a == b)                  /* real symmetric: the lower triangle, no imaginary part */
+          for (p = 0; p < EDGE_P; p++)
+            for (i = 0; i < nf; i++)
+              for (j = 0; j <= i; j++) {
+                cx *u = &T[((size_t)p * nf + j) * nf + i];
+                u->im = 0.0;
+                T[((size_t)p * nf + i) * nf + j] = *u;
+              }
+      }
+}
+
 /* gesolver_build: gesolver_new with the directly summed far ranges
 ** stretched by far_scale (> 1 only in the tests) and, when lam_force > 0,
 ** that lambda_1 for every mouth in place of (G5) (the tests' wrong weights). */
@@ -4393,7 +4508,7 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
 {
   gesolver *e;
   double W, zneed;
-  int a, b, g, nf = na + nb, G2, rc, i, j, p;
+  int a, g, nf = na + nb, G2 = 0, rc;
   *out = NULL;
   if ((rc = shw_gcell_check(c, err)) != SHW_OK) return rc;
   if (na < 1 || nb < 0 || nf > EDGE_NF_MAX || na > EDGE_NMAX + 1 || nb > EDGE_NMAX + 1)
@@ -4412,81 +4527,15 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
   if (!e->kg || !e->D) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
   zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
-  for (a = 0; a < e->nm; a++) {
-    const shw_cstub *s = &c->stubs[a];
-    for (b = 0; b <= a; b++) {
-      const shw_cstub *t = &c->stubs[b];
-      if (t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho) break;
-    }
-    e->m[a].twin = b;
-  }
+  gedge_twins(e);
   for (a = 0; a < e->nm; a++)
     if ((rc = gedge_mouth_init(e, a, om_max, lam_force, zneed, far_scale, err)) != SHW_OK) { gesolver_free(e); return rc; }
-  e->sym = 1;                        /* mirror pairs: same x, w, d, mu, rho on opposite faces */
-  for (a = 0; a < e->nm; a++) {
-    const shw_cstub *s = &c->stubs[a];
-    e->m[a].partner = -1;
-    for (b = 0; b < e->nm; b++) {
-      const shw_cstub *t = &c->stubs[b];
-      if (t->face == -s->face && t->x == s->x && t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho)
-        e->m[a].partner = b;
-    }
-    if (e->m[a].partner < 0) e->sym = 0;
-  }
-  G2 = e->G1 + 10;                   /* G2: Hankel for every mouth, every Lerch sum convergent */
-  for (a = 0; a < e->nm; a++) {
-    double need = (2.0 * zneed / e->m[a].w + fabs(k)) / (2.0 * PI / c->l), near = 0.0;
-    if (need > EDGE_GMAX) {
-      gesolver_free(e);
-      return fail(err, SHW_ENUMERIC, "stubs[%d].w = %g m: too narrow for the corner-exact basis (the far series need w >= %.3g m; "
-                  "use the paper basis)", a, c->stubs[a].w, 2.0 * zneed / (EDGE_GMAX * 2.0 * PI / c->l - fabs(k)));
-    }
-    if (edge_first(need, 1.0) > G2) G2 = edge_first(need, 1.0);
-    for (b = a; b < e->nm; b++) {
-      int g2 = e->m[a].face == e->m[b].face ? gedge_G2_pair(e, a, b, &near) : 0;
-      if (g2 < 0) {
-        double lim = EDGE_LERCH_X / EDGE_GMAX / (2.0 * PI) * c->l;
-        gesolver_free(e);
-        if (a == b)
-          return fail(err, SHW_ENUMERIC, "stubs[%d]: its width is %.3g m from a multiple of the period l; the corner-exact "
-                      "basis needs 0 or at least %.3g m (use the paper basis)", a, near, lim);
-        return fail(err, SHW_ENUMERIC, "stubs[%d] and stubs[%d]: corners %.3g m apart across the cell (modulo l); the corner-exact "
-                    "basis needs 0 or at least %.3g m (use the paper basis)", a, b, near, lim);
-      }
-      if (g2 > G2) G2 = g2;
-    }
-  }
+  gedge_partners(e);
+  if ((rc = gedge_G2(e, zneed, &G2, err)) != SHW_OK) { gesolver_free(e); return rc; }
   G2 *= far_scale;
-  for (a = 0; a < e->nm; a++)
-    for (b = a; b < e->nm; b++)
-      if (e->m[a].face == e->m[b].face) {
-        int a2, b2, src = a * e->nm + b;
-        for (a2 = 0; a2 < e->nm && src == a * e->nm + b; a2++)  /* the first pair of the same twins and Delta */
-          for (b2 = a2; b2 < e->nm; b2++)
-            if (a2 * e->nm + b2 < a * e->nm + b && e->Tu[a2 * e->nm + b2] && e->m[a2].twin == e->m[a].twin &&
-                e->m[b2].twin == e->m[b].twin && e->m[a2].x - e->m[b2].x == e->m[a].x - e->m[b].x) {
-              src = a2 * e->nm + b2;
-              break;
-            }
-        e->psrc[a * e->nm + b] = src;
-        e->Tu[a * e->nm + b] = calloc((size_t)EDGE_P * nf * nf, sizeof(cx));
-        if (!e->Tu[a * e->nm + b]) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
-      }
+  if ((rc = gedge_far_alloc(e, err)) != SHW_OK) { gesolver_free(e); return rc; }
   if ((rc = gedge_plate_middle(e, G2, err)) != SHW_OK) { gesolver_free(e); return rc; }
-  for (a = 0; a < e->nm; a++)
-    for (b = a; b < e->nm; b++)
-      if (e->Tu[a * e->nm + b] && e->psrc[a * e->nm + b] == a * e->nm + b) {
-        cx *T = e->Tu[a * e->nm + b];
-        gedge_plate_far(e, a, b, G2, EDGE_QMAX);
-        if (a == b)                  /* real symmetric: the lower triangle, no imaginary part */
-          for (p = 0; p < EDGE_P; p++)
-            for (i = 0; i < nf; i++)
-              for (j = 0; j <= i; j++) {
-                cx *u = &T[((size_t)p * nf + j) * nf + i];
-                u->im = 0.0;
-                T[((size_t)p * nf + i) * nf + j] = *u;
-              }
-      }
+  gedge_far_all(e, G2);
   for (a = 0; a < e->nm; a++)
     if (e->m[a].twin == a && (rc = gedge_reduce(e, a, err)) != SHW_OK) { gesolver_free(e); return rc; }
   if ((rc = gedge_copy_twins(e, err)) != SHW_OK || (rc = gedge_reduce_pairs(e, err)) != SHW_OK) {
