@@ -41,8 +41,19 @@
 ** q_n^2 = (omega/c)^2 - alpha_n^2.  Where the paper's printed equations are
 ** wrong, the code follows the derivation and the README's errata say why.
 */
-#if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
-#define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 11 (the library itself is C99 only) */
+/* The program's one feature test (issue 20): SHW_POSIX is 1 on a POSIX system
+** and 0 elsewhere (Windows); -DSHW_POSIX=0 forces the C99 fallback.  Only
+** Part 11's plat_ functions look at it (what POSIX adds there, and the
+** fallback, is listed in their banner); the library is C99 only. */
+#ifndef SHW_POSIX
+#if !defined(SHW_NO_MAIN) && (defined(__unix__) || defined(__unix) || (defined(__APPLE__) && defined(__MACH__)))
+#define SHW_POSIX 1
+#else
+#define SHW_POSIX 0
+#endif
+#endif
+#if SHW_POSIX && !defined(_XOPEN_SOURCE)
+#define _XOPEN_SOURCE 700 /* POSIX.1-2008 with realpath, for Part 11 */
 #endif
 #include <float.h>
 #include <math.h>
@@ -7137,35 +7148,255 @@ done:
 /* Part 11. Output files                                                   */
 /* ====================================================================== */
 /*
-** The commit mechanism (issue 14).  Every output of a command is staged and
-** committed together, only when the whole command has succeeded:
-**   - a regular file (existing or not) is written under a temporary name in
-**     its own directory (path.<pid>-<i>.tmp~, created exclusively, one per
-**     output) and renamed over path at the commit;
-**   - "-" (or no --out) is standard output: it goes to an anonymous
-**     tmpfile() and is copied to stdout at the commit, so a failing command
-**     prints nothing;
-**   - an existing path that (symbolic links followed) is not a regular file
-**     nor a directory -- a character or block device such as /dev/null or
-**     /dev/full, a terminal, a FIFO, a socket -- is written in place (never
-**     replaced: renaming over /dev/null as root would replace the device);
-**     whatever its name: /dev/../home/x.csv is a regular file and staged;
-**   - a directory, an empty name, or a name whose directory is missing or
-**     unwritable is refused before any work (the temporary file of every
-**     named output is created by outputs_reserve() before the command runs);
-**     two flags naming the same file (same directory and name, or the same
-**     existing file), or an output naming an input file, are refused too;
+** The output path policy (issues 14, 24).  Every output of a command is
+** staged before the work and committed together, only when the whole command
+** has succeeded.  What a named path gets depends on what it is (plat_kind,
+** symbolic links followed):
+**   - nothing there, or a regular file that the process may write: staged --
+**     written under a temporary name in the file's own directory
+**     (PATH.<stamp>-<i>.tmp~, created exclusively) and renamed over the file
+**     at the commit.  A symbolic link to a regular file is staged at the file
+**     it leads to: the rename replaces that file, never the link;
+**   - "-" (or no --out) is standard output, held in an anonymous tmpfile()
+**     and copied to stdout at the commit, so that a failing command prints
+**     nothing.  A path that is the same file as standard output (/dev/stdout,
+**     or the file stdout was redirected to) counts as standard output; at
+**     most one output of a command goes there;
+**   - a character or block device (/dev/null, /dev/full, a terminal) is
+**     written in place, never replaced (renaming over /dev/null as root would
+**     replace the device); a FIFO or socket likewise, but only once;
+**   - refused before any work: an empty name, a directory, a missing
+**     directory, a read-only file, a symbolic link to nothing, standard
+**     error (the messages go there), two outputs that are the same file
+**     (same device and inode, or the same directory and name) and an output
+**     that is an input (--stubs, --overlay, --target);
 **   - every write, flush and close is checked (stdout's at the commit); a
-**     failure makes the command fail with the flag named, and no staged
-**     file is renamed.  A failure of rename() itself after an earlier one
-**     succeeded (a file system full between two renames) cannot be undone:
-**     the message names the flag whose file was not replaced.
-** No directory is ever removed.
+**     failure makes the command fail naming the flag, and no staged file is
+**     renamed.  A failure of rename() itself after an earlier one succeeded
+**     (a file system full between two renames) cannot be undone: the message
+**     names the flag whose file was not replaced.
+** No directory is ever removed.  A catchable signal (SIGINT, SIGTERM, SIGHUP,
+** SIGPIPE) removes the temporary files and ends the program by that signal,
+** after the renames if it arrives during them; SIGXFSZ (a file size limit)
+** is ignored, so that the write fails and is reported like a full disk.
 */
 #include <errno.h>
+#include <signal.h>
+#include <time.h>
+#if SHW_POSIX
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#endif
+
+/* ---------------------------------------------------------------------- */
+/* The platform: everything POSIX adds, behind SHW_POSIX (issue 20)       */
+/* ---------------------------------------------------------------------- */
+/*
+** The only non-C99 calls of the program are in the plat_ functions below.
+** With SHW_POSIX = 1 (the top of this file) they use:
+**   plat_kind      lstat, stat, fstat, access, realpath: what a path is (nothing,
+**                  a regular file, a directory, a device, a FIFO or socket, a
+**                  link to nothing), whether it is stdout or stderr, whether it
+**                  may be written, and the file a symbolic link leads to;
+**   plat_same      stat: the same device and inode (for new files: the same
+**                  directory and name);
+**   plat_create    open(O_CREAT | O_EXCL): a temporary file nobody else has;
+**   plat_stamp     getpid(), for the temporary names;
+**   plat_unlink    unlink(), which a signal handler may call;
+**   plat_hold_std  fcntl, open, dup2: a closed descriptor 0-2 is held on
+**                  /dev/null, so that no output file becomes "stdout".
+** The C99 fallback (SHW_POSIX = 0: Windows, or -DSHW_POSIX=0) keeps the
+** promise as far as C99 allows: outputs are still staged and renamed whole
+** (rename() and remove() are C99); a path is a regular file if fopen opens it
+** (writable if "r+b" opens it), the null device's name (NUL on Windows,
+** /dev/null elsewhere) is a device, anything else a new file; the same file
+** means the same name after lexical normalisation (./, //, x/..; on Windows
+** \ as / and case folded), so a file named once relatively and once
+** absolutely is not caught; creation checks first that nothing is there
+** (not atomic); the stamp comes from time() and clock(); closed descriptors
+** are not detected (a closed stdout shows as a write error at the commit
+** where the C library reports one); symbolic links and FIFOs are not told
+** apart from files.
+*/
+
+#define PK_NONE 0     /* nothing there: a new file */
+#define PK_FILE 1     /* a regular file */
+#define PK_DIR 2      /* a directory */
+#define PK_DEVICE 3   /* a character or block device: written in place, any number of times */
+#define PK_STREAM 4   /* a FIFO or a socket: written in place, once */
+#define PK_DANGLING 5 /* a symbolic link to nothing */
+
+typedef struct pathinfo {
+  int kind;     /* PK_ */
+  int stdio;    /* 1: the same file as standard output, 2: as standard error, else 0 (never for a device) */
+  int writable; /* an existing file this process may write */
+  char *real;   /* malloc'ed, or NULL: the regular file a symbolic link leads to */
+} pathinfo;
+
+static int stdout_closed = 0; /* standard output was closed when shwave started (SHW_POSIX only) */
+
+#if SHW_POSIX
+/* What path is (*pi; pi->real to free).  Returns 0 or an errno value. */
+static int plat_kind(const char *path, pathinfo *pi)
+{
+  struct stat ls, st, sd;
+  memset(pi, 0, sizeof *pi);
+  if (lstat(path, &ls) != 0) return errno == ENOENT ? 0 : errno;
+  if (stat(path, &st) != 0) {
+    if (errno == ENOENT && S_ISLNK(ls.st_mode)) pi->kind = PK_DANGLING;
+    return pi->kind == PK_DANGLING ? 0 : errno;
+  }
+  pi->kind = S_ISREG(st.st_mode) ? PK_FILE : S_ISDIR(st.st_mode) ? PK_DIR
+             : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? PK_DEVICE : PK_STREAM;
+  if (pi->kind != PK_DEVICE) {
+    if (fstat(1, &sd) == 0 && sd.st_dev == st.st_dev && sd.st_ino == st.st_ino) pi->stdio = 1;
+    else if (fstat(2, &sd) == 0 && sd.st_dev == st.st_dev && sd.st_ino == st.st_ino) pi->stdio = 2;
+  }
+  pi->writable = access(path, W_OK) == 0;
+  if (S_ISLNK(ls.st_mode) && pi->kind == PK_FILE && !(pi->real = realpath(path, NULL))) return errno ? errno : ENOMEM;
+  return 0;
+}
+
+/* 1 if the directory of path and that of q are one directory. */
+static int plat_same_dir(const char *path, const char *q)
+{
+  char *d[2];
+  const char *p[2];
+  struct stat st[2];
+  int k, ok = 1;
+  p[0] = path; p[1] = q;
+  for (k = 0; k < 2; k++) {
+    const char *slash = strrchr(p[k], '/');
+    size_t n = slash == NULL ? 1 : slash == p[k] ? 1 : (size_t)(slash - p[k]);
+    d[k] = malloc(n + 1);
+    if (d[k]) { if (slash) memcpy(d[k], p[k], n); else d[k][0] = '.'; d[k][n] = '\0'; }
+  }
+  for (k = 0; k < 2; k++) ok = ok && d[k] && stat(d[k], &st[k]) == 0;
+  free(d[0]); free(d[1]);
+  return ok && st[0].st_dev == st[1].st_dev && st[0].st_ino == st[1].st_ino;
+}
+
+/* 1 if paths a and b are one file (existing: the same device and inode;
+** both new: the same directory and the same name). */
+static int plat_same(const char *a, const char *b)
+{
+  struct stat sa, sb;
+  int ea = stat(a, &sa) == 0, eb = stat(b, &sb) == 0;
+  const char *ba = strrchr(a, '/'), *bb = strrchr(b, '/');
+  if (ea || eb) return ea && eb && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  return strcmp(ba ? ba + 1 : a, bb ? bb + 1 : b) == 0 && plat_same_dir(a, b);
+}
+
+/* Creates the file tmp, which must not exist, for writing: *f.  Returns 0
+** or an errno value (EEXIST: it exists). */
+static int plat_create(const char *tmp, FILE **f)
+{
+  int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666), e;
+  if (fd < 0) return errno;
+  if ((*f = fdopen(fd, "wb")) != NULL) return 0;
+  e = errno;
+  close(fd);
+  unlink(tmp);
+  return e ? e : EIO;
+}
+
+static long plat_stamp(void) { return (long)getpid(); }
+static void plat_unlink(const char *path) { (void)unlink(path); }
+
+/* Holds each closed standard descriptor (0, 1, 2) open on /dev/null: the
+** next file opened would take its number -- a temporary file would become
+** "stdout", or messages would land in an output.  stdout_closed records
+** that stdout was closed, so that writing to it fails with a message. */
+static void plat_hold_std(void)
+{
+  int fd;
+  for (fd = 0; fd < 3; fd++)
+    if (fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
+      int nfd = open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+      if (fd == 1) stdout_closed = 1;
+      if (nfd >= 0 && nfd != fd) { dup2(nfd, fd); close(nfd); }
+    }
+}
+#else /* the C99 fallback */
+#ifdef _WIN32
+#define PLAT_NULLDEV "nul"
+#define PLAT_FOLD 1 /* file names ignore case, and \ separates like / */
+#else
+#define PLAT_NULLDEV "/dev/null"
+#define PLAT_FOLD 0
+#endif
+
+/* path lexically normalised into out (n bytes): separators '/', "." and
+** empty components dropped, "x/.." folded; case folded where names ignore it. */
+static void plat_norm(const char *path, char *out, size_t n)
+{
+  size_t o = 0, k;
+  int abs = path[0] == '/' || (PLAT_FOLD && path[0] == '\\');
+  if (abs && n > 1) out[o++] = '/';
+  while (*path) {
+    const char *c = path;
+    size_t len;
+    while (*c && *c != '/' && !(PLAT_FOLD && *c == '\\')) c++;
+    len = (size_t)(c - path);
+    if (len == 2 && path[0] == '.' && path[1] == '.' && o > (size_t)abs &&
+        !(o - abs >= 2 && out[o - 1] == '.' && out[o - 2] == '.' && (o - abs == 2 || out[o - 3] == '/'))) {
+      while (o > (size_t)abs && out[o - 1] != '/') o--;  /* x/.. : back over x */
+      if (o > (size_t)abs) o--;
+    } else if (len > 0 && !(len == 1 && path[0] == '.')) {
+      if (o > (size_t)abs && o + 1 < n) out[o++] = '/';
+      for (k = 0; k < len && o + 1 < n; k++) {
+        char ch = path[k];
+        out[o++] = PLAT_FOLD && ch >= 'A' && ch <= 'Z' ? (char)(ch - 'A' + 'a') : ch;
+      }
+    }
+    path = *c ? c + 1 : c;
+  }
+  out[o < n ? o : n - 1] = '\0';
+}
+
+static int plat_kind(const char *path, pathinfo *pi)
+{
+  char nd[32];
+  FILE *f;
+  memset(pi, 0, sizeof *pi);
+  plat_norm(path, nd, sizeof nd);
+  if (strcmp(nd, PLAT_NULLDEV) == 0) { pi->kind = PK_DEVICE; return 0; }
+  if (!(f = fopen(path, "rb"))) return 0;
+  fclose(f);
+  pi->kind = PK_FILE;
+  if ((f = fopen(path, "r+b")) != NULL) { pi->writable = 1; fclose(f); }
+  return 0;
+}
+
+static int plat_same(const char *a, const char *b)
+{
+  char *na = malloc(strlen(a) + 2), *nb = malloc(strlen(b) + 2);
+  int same = na && nb;
+  if (same) {
+    plat_norm(a, na, strlen(a) + 2);
+    plat_norm(b, nb, strlen(b) + 2);
+    same = strcmp(na, nb) == 0;
+  }
+  free(na); free(nb);
+  return same;
+}
+
+static int plat_create(const char *tmp, FILE **f)
+{
+  if ((*f = fopen(tmp, "rb")) != NULL) { fclose(*f); *f = NULL; return EEXIST; }
+  if ((*f = fopen(tmp, "wb")) != NULL) return 0;
+  return errno ? errno : EINVAL;
+}
+
+static long plat_stamp(void) { return (long)(((unsigned long)time(NULL) ^ ((unsigned long)clock() << 12)) % 1000000UL); }
+static void plat_unlink(const char *path) { (void)remove(path); }
+static void plat_hold_std(void) {}
+#endif /* SHW_POSIX */
+
+/* ---------------------------------------------------------------------- */
+/* Staging and committing the outputs                                     */
+/* ---------------------------------------------------------------------- */
 
 typedef struct outfile { FILE *f; } outfile;
 
@@ -7173,91 +7404,58 @@ typedef struct outfile { FILE *f; } outfile;
 #define OUT_PATHMAX 4000 /* longest output path accepted (PATH_MAX is 4096 on Linux) */
 static struct {
   FILE *f;
-  char *path, *tmp;     /* path NULL: stdout; tmp NULL: written in place */
+  char *path;       /* the name as given (NULL: standard output) */
+  char *target;     /* the file written (staged or in place): path, or the file its link leads to */
+  char *tmp;        /* the temporary file (NULL: stdout, or written in place) */
   const char *flag;
+  int kind;         /* PK_ of target when staged */
   int done, reserved, handed;
-  int have_dir, have_file; /* identity: the directory's and the existing file's (device, inode) */
-  dev_t ddev, fdev;
-  ino_t dino, fino;
-  const char *base;     /* the last component of path (inside path) */
 } pending[MAXPENDING];
 static int npending = 0;
-static int stdout_closed = 0; /* standard output was closed when shwave started */
+static char *volatile tmp_live[MAXPENDING]; /* the temporary files a signal handler removes */
+static volatile sig_atomic_t in_commit = 0, sig_deferred = 0;
 
-/* The identity of path: its directory's (device, inode) and, if it exists,
-** its own.  *base (out) points into path.  Returns 0, or -1 if the
-** directory cannot be examined. */
-static int out_identity(const char *path, int i, char *err)
+/* Frees what out_stage allocated for pending[i] (not yet counted). */
+static void out_unstage(int i)
 {
-  const char *slash = strrchr(path, '/');
-  char *dir;
-  size_t n;
-  struct stat st;
-  n = slash ? (size_t)(slash - path) : 1;
-  if (slash == path) n = 1;
-  dir = malloc(n + 1);
-  if (!dir) return fail(err, SHW_ENOMEM, "out of memory");
-  if (slash) memcpy(dir, path, n); else dir[0] = '.';
-  dir[n] = '\0';
-  pending[i].base = slash ? slash + 1 : path;
-  pending[i].have_dir = stat(dir, &st) == 0 && S_ISDIR(st.st_mode);
-  free(dir);
-  if (!pending[i].have_dir)
-    return fail(err, SHW_EINPUT, "%s: cannot write '%s': its directory does not exist", pending[i].flag, path);
-  pending[i].ddev = st.st_dev;
-  pending[i].dino = st.st_ino;
-  pending[i].have_file = stat(path, &st) == 0;
-  if (pending[i].have_file) { pending[i].fdev = st.st_dev; pending[i].fino = st.st_ino; }
-  return SHW_OK;
-}
-
-/* 1 if pending i and j (both files) are the same file. */
-static int out_same(int i, int j)
-{
-  if (pending[i].have_file && pending[j].have_file && pending[i].fdev == pending[j].fdev &&
-      pending[i].fino == pending[j].fino)
-    return 1;
-  return pending[i].ddev == pending[j].ddev && pending[i].dino == pending[j].dino &&
-         strcmp(pending[i].base, pending[j].base) == 0;
+  free(pending[i].path);
+  if (pending[i].target != pending[i].path) free(pending[i].target);
+  free(pending[i].tmp);
+  pending[i].path = pending[i].target = pending[i].tmp = NULL;
 }
 
 /* out_stage for standard output, as pending[i] (set up by out_stage): a
-** temporary file, copied to stdout at the commit.  Returns i or a negative
-** status with err set. */
+** temporary file, copied to stdout at the commit.  Refused if another
+** output goes to standard output.  Returns i or a negative status. */
 static int out_stage_stdout(int i, const char *flag, char *err)
 {
+  int j;
+  out_unstage(i);
   if (stdout_closed) return -fail(err, SHW_EINPUT, "%s: standard output is closed", flag);
+  for (j = 0; j < npending; j++)
+    if (pending[j].path == NULL) {
+      if (strcmp(pending[j].flag, "stdout") == 0)
+        return -fail(err, SHW_EINPUT, "%s: standard output receives this command's own summary line: give %s a file", flag, flag);
+      if (strcmp(pending[j].flag, flag) == 0) return -fail(err, SHW_EINPUT, "%s: standard output is written twice", flag);
+      if (pending[j].reserved == 2)
+        return -fail(err, SHW_EINPUT, "%s: standard output already receives the CSV (no --out given): give %s a file", flag, flag);
+      return -fail(err, SHW_EINPUT, "%s and %s both write to standard output: give one of them a file", pending[j].flag, flag);
+    }
   pending[i].f = tmpfile();
   if (!pending[i].f) return -fail(err, SHW_EINPUT, "%s: cannot create a temporary file for standard output", flag);
   npending++;
   return i;
 }
 
-/* out_stage for an existing device, FIFO or socket at path (n characters),
-** as pending[i]: written in place (there is nothing to rename).  Returns i
-** or a negative status with err set. */
-static int out_stage_device(int i, const char *path, size_t n, const char *flag, char *err)
-{
-  pending[i].path = malloc(n + 1);
-  if (!pending[i].path) return -fail(err, SHW_ENOMEM, "out of memory");
-  memcpy(pending[i].path, path, n + 1);
-  pending[i].f = fopen(path, "wb");
-  if (!pending[i].f) {
-    free(pending[i].path);
-    return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
-  }
-  npending++;
-  return i;
-}
-
-/* Stages one output: path (NULL or "-": stdout) for `flag`, as described
-** above.  reserved: created by outputs_reserve() ahead of the command.
-** Returns the index in pending[] (>= 0) or a negative status with err set. */
+/* Stages one output: path (NULL or "-": stdout) for `flag`, by the policy
+** above.  reserved: 1 staged by outputs_reserve() ahead of the command, 2
+** the implicit stdout of a command without --out.  Returns the index in
+** pending[] (>= 0) or a negative status with err set. */
 static int out_stage(const char *path, const char *flag, int reserved, char *err)
 {
-  int i = npending, j, fd;
+  int i = npending, j, e, t;
   size_t n;
-  struct stat st;
+  pathinfo pi;
   if (npending == MAXPENDING) return -fail(err, SHW_EINPUT, "%s: too many output files", flag);
   memset(&pending[i], 0, sizeof pending[i]);
   pending[i].flag = flag;
@@ -7267,49 +7465,56 @@ static int out_stage(const char *path, const char *flag, int reserved, char *err
   if (n == 0) return -fail(err, SHW_EINPUT, "%s: empty file name", flag);
   if (n > OUT_PATHMAX) return -fail(err, SHW_EINPUT, "%s: a file name longer than %d characters", flag, OUT_PATHMAX);
   if (path[n - 1] == '/') return -fail(err, SHW_EINPUT, "%s: '%.200s' names a directory, not a file", flag, path);
-  if (stat(path, &st) == 0) {
-    if (S_ISDIR(st.st_mode)) return -fail(err, SHW_EINPUT, "%s: '%.200s' is a directory", flag, path);
-    if (!S_ISREG(st.st_mode)) return out_stage_device(i, path, n, flag, err);  /* a device, FIFO or socket */
-  } else if (errno != ENOENT) {
-    return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
+  if ((e = plat_kind(path, &pi)) != 0) return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(e));
+  if (pi.stdio == 1) { free(pi.real); return out_stage_stdout(i, flag, err); }
+  if (pi.stdio == 2 || pi.kind == PK_DIR || pi.kind == PK_DANGLING || (pi.kind == PK_FILE && !pi.writable)) {
+    free(pi.real);
+    return -fail(err, SHW_EINPUT, "%s: '%.200s' %s", flag, path,
+                 pi.stdio == 2 ? "is standard error, where the messages go" : pi.kind == PK_DIR ? "is a directory"
+                 : pi.kind == PK_DANGLING ? "is a symbolic link to a missing file (it is not replaced)"
+                 : "is read-only (it is not replaced)");
   }
+  pending[i].kind = pi.kind;
   pending[i].path = malloc(n + 1);
-  pending[i].tmp = malloc(n + 48);
-  if (!pending[i].path || !pending[i].tmp) {
-    free(pending[i].path); free(pending[i].tmp);
-    return -fail(err, SHW_ENOMEM, "out of memory");
-  }
-  memcpy(pending[i].path, path, n + 1);
-  if ((j = out_identity(pending[i].path, i, err)) != SHW_OK) {
-    free(pending[i].path); free(pending[i].tmp);
-    return -j;
-  }
-  for (j = 0; j < npending; j++)
-    if (pending[j].tmp && out_same(i, j)) {
-      int same = strcmp(pending[j].flag, flag) == 0;
-      free(pending[i].path); free(pending[i].tmp);
-      if (same) return -fail(err, SHW_EINPUT, "%s: '%.200s' is written twice", flag, path);
-      return -fail(err, SHW_EINPUT, "%s and %s name the same file '%.200s' (give each output its own file)",
-                   pending[j].flag, flag, path);
+  if (pending[i].path) memcpy(pending[i].path, path, n + 1);
+  pending[i].target = pi.real ? pi.real : pending[i].path;
+  if (pending[i].target && pi.kind != PK_DEVICE)
+    for (j = 0; j < npending; j++)
+      if (pending[j].target && pending[j].kind != PK_DEVICE && plat_same(pending[j].target, pending[i].target)) {
+        int same = strcmp(pending[j].flag, flag) == 0;
+        out_unstage(i);
+        if (same) return -fail(err, SHW_EINPUT, "%s: '%.200s' is written twice", flag, path);
+        return -fail(err, SHW_EINPUT, "%s and %s name the same file '%.200s' (give each output its own file)", pending[j].flag, flag,
+                     path);
+      }
+  if (pending[i].target && (pi.kind == PK_DEVICE || pi.kind == PK_STREAM)) {  /* in place: nothing to rename */
+    if (!(pending[i].f = fopen(path, "wb"))) {
+      e = errno;
+      out_unstage(i);
+      return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(e));
     }
-  sprintf(pending[i].tmp, "%s.%ld-%d.tmp~", path, (long)getpid(), i);
-  fd = open(pending[i].tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
-  if (fd < 0 || !(pending[i].f = fdopen(fd, "wb"))) {
-    int e = errno;
-    if (fd >= 0) { close(fd); remove(pending[i].tmp); }
-    free(pending[i].path); free(pending[i].tmp);
+    npending++;
+    return i;
+  }
+  pending[i].tmp = pending[i].target ? malloc(strlen(pending[i].target) + 48) : NULL;
+  if (!pending[i].tmp) { out_unstage(i); return -fail(err, SHW_ENOMEM, "out of memory"); }
+  for (t = 0, e = EEXIST; t < 100 && e == EEXIST; t++) {  /* a free name: another shwave may stage the same file */
+    sprintf(pending[i].tmp, "%s.%ld-%d.tmp~", pending[i].target, plat_stamp(), i + MAXPENDING * t);
+    e = plat_create(pending[i].tmp, &pending[i].f);
+  }
+  if (e != 0) {
+    out_unstage(i);
     return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(e));
   }
+  tmp_live[i] = pending[i].tmp;
   npending++;
   return i;
 }
 
-/* 1 if the existing file at path (an input) is the staged output i. */
+/* 1 if the existing file at path (an input) is output i's file. */
 static int out_is_input(int i, const char *path)
 {
-  struct stat st;
-  return pending[i].tmp && pending[i].have_file && stat(path, &st) == 0 && st.st_dev == pending[i].fdev &&
-         st.st_ino == pending[i].fino;
+  return pending[i].target && pending[i].kind != PK_DEVICE && plat_same(pending[i].target, path);
 }
 
 /* Opens path (NULL or "-": stdout) for writing as the output of `flag`: the
@@ -7320,8 +7525,8 @@ static int out_open(outfile *o, const char *path, const char *flag, char *err)
   int i;
   o->f = NULL;
   for (i = 0; i < npending; i++)
-    if (pending[i].reserved && !pending[i].handed && strcmp(pending[i].flag, flag) == 0 && pending[i].path &&
-        path && strcmp(pending[i].path, path) == 0) {
+    if (pending[i].reserved && !pending[i].handed && strcmp(pending[i].flag, flag) == 0 &&
+        (pending[i].path == NULL || (path && strcmp(pending[i].path, path) == 0))) {
       pending[i].handed = 1;
       o->f = pending[i].f;
       return SHW_OK;
@@ -7381,20 +7586,60 @@ static int outputs_commit(int ok, char *err)
       ok = 0;
     }
   }
+  in_commit = 1;  /* a signal now waits for the renames (all or nothing) */
   for (i = 0; i < npending; i++) {
     if (pending[i].f) { fclose(pending[i].f); pending[i].f = NULL; }
     if (pending[i].tmp) {
-      if (ok && rename(pending[i].tmp, pending[i].path) != 0) {
+      if (ok && rename(pending[i].tmp, pending[i].target) != 0) {
         rc = fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", pending[i].flag, pending[i].path, strerror(errno));
         ok = 0;
       }
       if (!ok) remove(pending[i].tmp);  /* the temporary file only: never path, never a directory */
+      tmp_live[i] = NULL;
     }
-    free(pending[i].path);
-    free(pending[i].tmp);
+    out_unstage(i);
   }
   npending = 0;
+  in_commit = 0;
+  if (sig_deferred) { signal(sig_deferred, SIG_DFL); raise(sig_deferred); }
   return rc;
+}
+
+/* The handler of the catchable signals: removes the temporary files, then
+** ends the program by the same signal (during the commit's renames: after
+** them).  unlink is async-signal-safe in POSIX; the C99 fallback's remove()
+** is the best C99 offers. */
+static void on_signal(int sig)
+{
+  int i;
+  if (in_commit) { sig_deferred = sig; signal(sig, on_signal); return; }
+  for (i = 0; i < MAXPENDING; i++)
+    if (tmp_live[i]) plat_unlink(tmp_live[i]);
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+/* Installs on_signal for SIGINT, SIGTERM, SIGHUP and SIGPIPE where defined
+** (a signal the caller ignores, as under nohup, stays ignored; SIGPIPE keeps
+** its silent exit), and ignores SIGXFSZ: past a file size limit the write
+** fails (EFBIG) and is reported like any write error. */
+static void signals_catch(void)
+{
+  static const int sigs[] = {
+    SIGINT, SIGTERM,
+#ifdef SIGHUP
+    SIGHUP,
+#endif
+#ifdef SIGPIPE
+    SIGPIPE,
+#endif
+  };
+  size_t k;
+  for (k = 0; k < sizeof sigs / sizeof sigs[0]; k++)
+    if (signal(sigs[k], SIG_IGN) != SIG_IGN) signal(sigs[k], on_signal);
+#ifdef SIGXFSZ
+  signal(SIGXFSZ, SIG_IGN);
+#endif
 }
 
 /* ---------------------------------------------------------------------- */
@@ -10223,31 +10468,67 @@ static int cmd_convergence(const cli *a, char *err)
 
 #define VTKSERIES_PREFIXMAX 1000 /* --vtk-series: longest PREFIX (PREFIX_000.vtk must fit OUT_PATHMAX) */
 
-/* Stages the file of every output flag that is set (out_stage: an
-** unwritable, duplicate or directory output is refused here, before any
-** work), and refuses an output that names an input file (--stubs,
-** --overlay, --target).  Returns SHW_OK or a status with a message naming the flag. */
+/* 1 if command a writes its --out CSV to standard output (no --out given):
+** every command that takes --out, except graded --field (no CSV) and graded
+** --stop without --out (the stop map is its output). */
+static int implicit_stdout(const cli *a)
+{
+  if (a->set[F_OUT] || !cmd_takes(&FLAGS[F_OUT], a->cmd)) return 0;
+  return !(strcmp(a->cmd, "graded") == 0 && (a->set[F_FIELD] || a->set[F_STOP]));
+}
+
+/* An input file (--stubs, --overlay, --target) must be a regular file: a
+** FIFO with no writer would block, a device would be read for ever.
+** Returns SHW_OK (also for a missing file: the reader names it) or a
+** refusal naming flag. */
+static int input_regular(const char *path, const char *flag, char *err)
+{
+  pathinfo pi;
+  int e = plat_kind(path, &pi);
+  free(pi.real);
+  if (e != 0) return fail(err, SHW_EINPUT, "%s: cannot read '%.200s': %s", flag, path, strerror(e));
+  if (pi.kind == PK_DEVICE || pi.kind == PK_STREAM)
+    return fail(err, SHW_EINPUT, "%s: '%.200s' is not a regular file (a device, FIFO or socket)", flag, path);
+  if (pi.kind == PK_DIR) return fail(err, SHW_EINPUT, "%s: '%.200s' is a directory", flag, path);
+  return SHW_OK;
+}
+
+/* Stages the file of every output flag that is set, and the standard
+** output of a command without --out (out_stage: an unwritable, duplicate or
+** directory output, or a second one on stdout, is refused here, before any
+** work); --vtk-series stages one file per --snapshots time.  Refuses an
+** input that is not a regular file, and an output that is an input file
+** (--stubs, --overlay, --target).  Returns SHW_OK or a status with a
+** message naming the flag. */
 static int outputs_reserve(const cli *a, char *err)
 {
   static const struct { int id; const char *flag; } outs[] = {
     {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"}, {F_STUBSOUT, "--stubs-out"},
   };
   static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET};
-  int k, i;
-  for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++) {
-    const char *p = a->s[outs[k].id];
-    if (!a->set[outs[k].id] || strcmp(p, "-") == 0) continue;
-    if ((i = out_stage(p, outs[k].flag, 1, err)) < 0) return -i;
-  }
+  int k, i, rc;
+  for (k = 0; k < (int)(sizeof ins / sizeof ins[0]); k++)
+    if (a->set[ins[k]] && (rc = input_regular(a->s[ins[k]], ins[k] == F_STUBS ? "--stubs" : ins[k] == F_OVERLAY ? "--overlay" : "--target",
+                                              err)) != SHW_OK)
+      return rc;
+  if (implicit_stdout(a) && (i = out_stage(NULL, "--out", 2, err)) < 0) return -i;
+  if (strcmp(a->cmd, "mode") == 0 && (i = out_stage(NULL, "stdout", 2, err)) < 0) return -i;  /* mode's summary line */
+  for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++)
+    if (a->set[outs[k].id] && (i = out_stage(a->s[outs[k].id], outs[k].flag, 1, err)) < 0) return -i;
   if (a->set[F_VTKSERIES]) {
     char path[VTKSERIES_PREFIXMAX + 16];
+    const char *p;
     size_t n = strlen(a->s[F_VTKSERIES]);
+    int nt = 1;
     if (n == 0) return fail(err, SHW_EINPUT, "--vtk-series: empty PREFIX (the files are PREFIX_000.vtk, ...)");
     if (n > VTKSERIES_PREFIXMAX)
       return fail(err, SHW_EINPUT, "--vtk-series: PREFIX is longer than %d characters", VTKSERIES_PREFIXMAX);
     if (strcmp(a->s[F_VTKSERIES], "-") == 0) return fail(err, SHW_EINPUT, "--vtk-series: PREFIX '-' is not a file name");
-    sprintf(path, "%s_%03d.vtk", a->s[F_VTKSERIES], 0);
-    if ((i = out_stage(path, "--vtk-series", 1, err)) < 0) return -i;
+    for (p = a->set[F_SNAPSHOTS] ? a->s[F_SNAPSHOTS] : ""; *p; p++) nt += *p == ',';
+    for (k = 0; k < nt && k < MAXSNAP; k++) {  /* more times are refused by the command */
+      sprintf(path, "%s_%03d.vtk", a->s[F_VTKSERIES], k);
+      if ((i = out_stage(path, "--vtk-series", 1, err)) < 0) return -i;
+    }
   }
   for (k = 0; k < (int)(sizeof ins / sizeof ins[0]); k++)
     for (i = 0; a->set[ins[k]] && i < npending; i++)
@@ -10255,21 +10536,6 @@ static int outputs_reserve(const cli *a, char *err)
         return fail(err, SHW_EINPUT, "%s and --%s name the same file '%.200s' (an output would replace its input)",
                     pending[i].flag, FLAGS[ins[k]].name, a->s[ins[k]]);
   return SHW_OK;
-}
-
-/* A closed standard descriptor (0, 1, 2) would be reused by the next file
-** opened -- a temporary file would become "stdout", or error messages would
-** land in an output.  Each is held open on /dev/null; stdout_closed records
-** that stdout was closed, so that writing to it fails with a message. */
-static void hold_std_descriptors(void)
-{
-  int fd;
-  for (fd = 0; fd < 3; fd++)
-    if (fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
-      int nfd = open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
-      if (fd == 1) stdout_closed = 1;
-      if (nfd >= 0 && nfd != fd) { dup2(nfd, fd); close(nfd); }
-    }
 }
 
 /* After --help or --version: a write error on stdout (a full disk, a closed
@@ -10299,7 +10565,8 @@ int main(int argc, char **argv)
   int rc, ic;
   memset(&a, 0, sizeof a);
   err[0] = '\0';
-  hold_std_descriptors();
+  plat_hold_std();
+  signals_catch();
   if (argc < 2) {
     fprintf(stderr, "shwave: missing command (try: shwave --help)\n");
     return SHW_EINPUT;
