@@ -121,7 +121,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-ports distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Parts 1-8c)
@@ -136,8 +136,11 @@ clean:
 #   make check-valgrind     memcheck on the runner's fast tests and on short command lines
 #   make fuzz               libFuzzer targets test/fuzz/fuzz_*.c, FUZZ_SECONDS (60) each
 #   make fuzz-smoke         the same for 10 s each (CI)
+#   make check-ports        test/check_ports.sh: tcc, musl-gcc, the C99 fallback
+#                           (-DSHW_POSIX=0) and mingw-w64 (under wine): warning-free
+#                           builds, golden files, the hostile set (skips a missing tool)
 #   make check-ci           check-sanitize, check-valgrind, check-compilers (-O2 only),
-#                           fuzz-smoke, install-test: the CI set (about 4 min on 2 cores)
+#                           fuzz-smoke, install-test, check-threads, check-ports: the CI set
 #   make distclean          clean, and the build/ directory and libshwave.a
 # The checks build into build/ (their own ./shwave and runner, never the tree's) and
 # run the suite in a private directory there, so they don't collide with `make test`.
@@ -207,6 +210,9 @@ fuzz-smoke:
 
 check-ci:
 	./test/check_ci.sh
+
+check-ports:
+	./test/check_ports.sh
 
 distclean: clean
 	rm -rf build libshwave.a libshwave.so libshwave.so.*

@@ -4,7 +4,8 @@
 #   also runs the hostile set of issue 14 under ASan + UBSan, 2-6 min by load),
 #   then check-compilers with gcc -O2 and clang -O2 (the -O0 builds take
 #   1-2 min more each: run them with make check-compilers), fuzz-smoke
-#   (10 s per target), install-test and check-threads (about 5 s).
+#   (10 s per target), install-test, check-threads (about 5 s) and check-ports
+#   (tcc, musl-gcc, the C99 fallback -DSHW_POSIX=0, mingw-w64 under wine: about 4 min).
 # Every step runs and reports even if an earlier one failed; one result line
 # per step (details of failures below it); exit 1 if any failed.
 set -u
@@ -26,6 +27,7 @@ cat build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 ./test/fuzz/run_fuzz.sh 10 || status=1
 ./test/install_test.sh || status=1
 ./test/check_threads.sh || status=1
+./test/check_ports.sh || status=1  # tcc, musl, the C99 fallback, mingw-w64 under wine (issue 20; about 4 min)
 rm -f build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 echo "check-ci: $([ $status = 0 ] && echo ok || echo FAILED) in $(($(date +%s) - t0)) s"
 exit $status

@@ -1172,7 +1172,7 @@ static void test_golden_converged(void)
 /* Robustness: numerical edge cases and determinism (issue 7)             */
 /* ---------------------------------------------------------------------- */
 
-static int finite(double x) { return x == x && x <= DBL_MAX && x >= -DBL_MAX; }
+static int finite_num(double x) { return x == x && x <= DBL_MAX && x >= -DBL_MAX; }
 
 static void test_numerical_faults(void)
 {
@@ -1197,7 +1197,7 @@ static void test_numerical_faults(void)
         rc = shw_roots(&c, Ks[ki], &o, &r, &n, NULL, err);
         cases++;
         if (rc != SHW_OK) { bad++; snprintf(where, sizeof where, "roots: %.150s", err); continue; }
-        for (i = 0; i < n; i++) if (!finite(r[i].f)) { bad++; snprintf(where, sizeof where, "root %d not finite", i); }
+        for (i = 0; i < n; i++) if (!finite_num(r[i].f)) { bad++; snprintf(where, sizeof where, "root %d not finite", i); }
         free(r);
         /* frequencies exactly at the cut-offs k1 = 0, q = 0 and at cos(q d) = 0 */
         for (g = -Nn[ni]; g <= Nn[ni] && nf < 60; g++) fs[nf++] = cs * fabs(k + 2 * PI * g / c.l) / (2 * PI);
@@ -1212,7 +1212,7 @@ static void test_numerical_faults(void)
           if (!(fs[i] > 0 && fs[i] < 1e7)) continue;
           for (b = 0; b < (cell_symmetric(&c) ? 3 : 1); b++) {
             dets++;
-            if (shw_det(&c, Ks[ki], &o, fs[i], b, &mr, &mi, &e, err) != SHW_OK || !finite(mr) || !finite(mi)) {
+            if (shw_det(&c, Ks[ki], &o, fs[i], b, &mr, &mi, &e, err) != SHW_OK || !finite_num(mr) || !finite_num(mi)) {
               bad++;
               snprintf(where, sizeof where, "det at %.6g Hz", fs[i]);
             }
