@@ -157,6 +157,57 @@ static double strtod_c(const char *s, char **end)
   return x;
 }
 
+/* ---- One number reader for flags and files (issue 24) --------------- */
+#define NUM_OK 0
+#define NUM_SYNTAX 1    /* not a number */
+#define NUM_OVERFLOW 2  /* beyond +-DBL_MAX */
+#define NUM_UNDERFLOW 3 /* not 0, yet below DBL_MIN in magnitude: it would read as 0 or lose its digits */
+
+/* num_read: the number at s, [+-] digits [. [digits]] or [+-] . digits, then
+** optionally an exponent e|E [+-] digits, read as in the "C" locale into *x,
+** *end after it (the caller checks what follows: a separator or the end).
+** Nothing else is a number: no leading blank, no hexadecimal, no inf or nan,
+** no exponent without digits ("1e").  Every number of the command line
+** (flags, lists) and of the input files (stubs, overlay, target) is read
+** here.  Returns NUM_OK, NUM_SYNTAX (*end = s), NUM_OVERFLOW or NUM_UNDERFLOW. */
+static int num_read(const char *s, double *x, const char **end)
+{
+  const char *p = s;
+  char buf[STRTOD_C_MAX + 1];
+  int digits = 0, nonzero = 0;
+  size_t n;
+  double v;
+  *end = s;
+  if (*p == '+' || *p == '-') p++;
+  for (; *p >= '0' && *p <= '9'; p++, digits++) nonzero |= *p != '0';
+  if (*p == '.')
+    for (p++; *p >= '0' && *p <= '9'; p++, digits++) nonzero |= *p != '0';
+  if (digits == 0) return NUM_SYNTAX;
+  if (*p == 'e' || *p == 'E') {
+    const char *q = p + 1;
+    if (*q == '+' || *q == '-') q++;
+    if (!(*q >= '0' && *q <= '9')) return NUM_SYNTAX;
+    while (*q >= '0' && *q <= '9') q++;
+    p = q;
+  }
+  n = (size_t)(p - s);
+  if (n > STRTOD_C_MAX) return NUM_SYNTAX;
+  memcpy(buf, s, n);
+  buf[n] = '\0';
+  v = strtod_c(buf, NULL);
+  *end = p;
+  if (v > DBL_MAX || v < -DBL_MAX) return NUM_OVERFLOW;
+  if (nonzero && fabs(v) < DBL_MIN) return NUM_UNDERFLOW;
+  *x = v;
+  return NUM_OK;
+}
+
+/* Why num_read refused a number, for a message. */
+static const char *num_why(int rc)
+{
+  return rc == NUM_OVERFLOW ? "too large" : rc == NUM_UNDERFLOW ? "too small to represent (it would read as 0)" : "not a number";
+}
+
 void shw_cell_default(shw_cell *c)
 {
   c->l = 0.01;
@@ -828,6 +879,14 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** 2(SHW_NMAX + 1) stub modes, 6006 terms) stays far below INT_MAX. */
 #define SHW_COUNT_CAP 200000
 
+/* a + b of two counts (>= 0), saturated at SHW_COUNT_SUMCAP: a sum of
+** saturated pieces, however many (the corner-exact count of Part 5b sums
+** 2 G1 + 1 strips and J1 + 1 stub modes per mouth, unbounded at a high
+** fmax), stays an int far below INT_MAX and far above SHW_MAXROOTS, so it
+** is refused as too many roots, never wrapped (issue 24). */
+#define SHW_COUNT_SUMCAP 500000000
+static int count_add(int a, int b) { return a > SHW_COUNT_SUMCAP - b ? SHW_COUNT_SUMCAP : a + b; }
+
 /* #{j >= 0 : (j + 1/2) pi < x}: clamped frequencies of a quarter-wave piece
 ** (SHW_COUNT_CAP at most). */
 static int count_quarter(double x)
@@ -896,7 +955,7 @@ static void stub_X(solver *s, const double *m, double w, double d, double k0sq, 
     int nc;
     const double *mn = m + (size_t)n * ng;
     stub_terms(k0sq - al * al, d, &t, &nc);
-    *J0 += nc;
+    *J0 = count_add(*J0, nc);
     t /= stub_norm(n, w);
     if (t == 0.0) continue;
     for (g = 0; g < ng; g++) {
@@ -934,13 +993,13 @@ static int hermitian_assemble(solver *s, double om, int block, int *J0)
     if (block == BLOCK_FULL) {
       H[g * n + g] = c->l * pS;                /* Eq. (16): (16b) - (16a), halved */
       H[(ng + g) * n + ng + g] = c->l * pA;    /* Eq. (16): -(16a) - (16b), halved */
-      *J0 += nS + nA;
+      *J0 = count_add(*J0, count_add(nS, nA));
     } else if (block == BLOCK_S) {
       H[g * n + g] = c->l * pS;
-      *J0 += nS;
+      *J0 = count_add(*J0, nS);
     } else {
       H[g * n + g] = c->l * pA;
-      *J0 += nA;
+      *J0 = count_add(*J0, nA);
     }
   }
   if (block == BLOCK_FULL) {
@@ -1665,9 +1724,9 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
     double P, Q, pp, pm;
     int nP, nQ, a, b;
     edge_strip(W2 - e->kg[g] * e->kg[g], c->h, &P, &Q, &pp, &pm, &nP, &nQ);
-    if (block == BLOCK_S) { *Jfree += nP; pp = P; }
-    else if (block == BLOCK_A) { *Jfree += nQ; pp = Q; }
-    else *Jfree += nP + nQ;
+    if (block == BLOCK_S) { *Jfree = count_add(*Jfree, nP); pp = P; }
+    else if (block == BLOCK_A) { *Jfree = count_add(*Jfree, nQ); pp = Q; }
+    else *Jfree = count_add(*Jfree, count_add(nP, nQ));
     for (a = 0; a < nmo; a++)
       for (b = a; b < nmo; b++) {  /* the upper triangle; mirrored below */
         const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
@@ -1681,7 +1740,7 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
       double al = j * PI / mo->w, t;
       int nc;
       t = edge_stub_comp(W2 - al * al, mo->d, &nc);
-      *Jfree += nc;
+      *Jfree = count_add(*Jfree, nc);
       edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
                  mo->sp + j * nr[mi], 1);  /* Eq. (8b), Eq. (9b): stub side */
     }
@@ -1878,8 +1937,7 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
   ww_count(s, om_max, block, &ntop, NULL);
   if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
   if (ntop > SHW_MAXROOTS)
-    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower fmax)",
-                om_max / (2 * PI), ntop, SHW_MAXROOTS);
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: more than %d roots below it (lower fmax)", om_max / (2 * PI), SHW_MAXROOTS);
   stack = malloc(sizeof(ivl) * cap);
   if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
   stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; stack[sp].extra = 0; sp++;
@@ -2200,7 +2258,7 @@ static int total_count(solver *s, double om, const int *blocks, int nb, int *cnt
   int b, t = 0;
   for (b = 0; b < nb; b++) {
     ww_count(s, om, blocks[b], &cnt[b], zer ? &zer[b] : NULL);
-    t += cnt[b];
+    t = count_add(t, cnt[b]);
   }
   return t;
 }
@@ -3552,18 +3610,18 @@ static int grd_parse_line(char *line, int lineno, shw_stub *s, char *err)
 {
   static const char *name[5] = {"x_center_m", "d_up_m", "w_up_m", "d_down_m", "w_down_m"};
   double v[5];
-  char *p = line, *end, who[32];
-  int k;
+  char *p = line, who[32];
+  const char *end;
+  int k, rc;
   for (k = 0; k < 5; k++) {
     while (*p == ' ' || *p == '\t') p++;
     if (*p == '\0') {
       if (k == 0) return fail(err, SHW_EINPUT, "line %d: empty", lineno);
       return fail(err, SHW_EINPUT, "line %d: truncated: %d of 5 fields (missing %s)", lineno, k, name[k]);
     }
-    v[k] = strtod_c(p, &end);
-    if (end == p)
-      return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
-    p = end;
+    if ((rc = num_read(p, &v[k], &end)) != NUM_OK)
+      return fail(err, SHW_EINPUT, "line %d: field %d (%s) is %s", lineno, k + 1, name[k], num_why(rc));
+    p = (char *)end;
     while (*p == ' ' || *p == '\t') p++;
     if (k < 4) {
       if (*p == '\0')
@@ -7202,6 +7260,7 @@ done:
 **   plat_same      stat: the same device and inode (for new files: the same
 **                  directory and name);
 **   plat_create    open(O_CREAT | O_EXCL): a temporary file nobody else has;
+**   plat_rename    rename(), which replaces an existing file atomically;
 **   plat_stamp     getpid(), for the temporary names;
 **   plat_unlink    unlink(), which a signal handler may call;
 **   plat_hold_std  fcntl, open, dup2: a closed descriptor 0-2 is held on
@@ -7209,12 +7268,15 @@ done:
 ** The C99 fallback (SHW_POSIX = 0: Windows, or -DSHW_POSIX=0) keeps the
 ** promise as far as C99 allows: outputs are still staged and renamed whole
 ** (rename() and remove() are C99); a path is a regular file if fopen opens it
-** (writable if "r+b" opens it), the null device's name (NUL on Windows,
-** /dev/null elsewhere) is a device, anything else a new file; the same file
+** (refused unless "r+b" opens it too: a directory, a read-only file), one that
+** fopen refuses other than with ENOENT is refused (a directory on Windows),
+** the null device's name (NUL on Windows, /dev/null elsewhere) is a device,
+** anything else a new file; the same file
 ** means the same name after lexical normalisation (./, //, x/..; on Windows
 ** \ as / and case folded), so a file named once relatively and once
 ** absolutely is not caught; creation checks first that nothing is there
-** (not atomic); the stamp comes from time() and clock(); closed descriptors
+** (not atomic); where rename() does not replace a file (Windows), the old one
+** is removed first; the stamp comes from time() and clock(); closed descriptors
 ** are not detected (a closed stdout shows as a write error at the commit
 ** where the C library reports one); symbolic links and FIFOs are not told
 ** apart from files.
@@ -7301,6 +7363,9 @@ static int plat_create(const char *tmp, FILE **f)
   return e ? e : EIO;
 }
 
+/* Moves the finished temporary file tmp over target.  Returns 0 or -1. */
+static int plat_rename(const char *tmp, const char *target) { return rename(tmp, target); }
+
 static long plat_stamp(void) { return (long)getpid(); }
 static void plat_unlink(const char *path) { (void)unlink(path); }
 
@@ -7362,10 +7427,14 @@ static int plat_kind(const char *path, pathinfo *pi)
   memset(pi, 0, sizeof *pi);
   plat_norm(path, nd, sizeof nd);
   if (strcmp(nd, PLAT_NULLDEV) == 0) { pi->kind = PK_DEVICE; return 0; }
-  if (!(f = fopen(path, "rb"))) return 0;
+  errno = 0;
+  if (!(f = fopen(path, "rb"))) return errno == ENOENT || errno == 0 ? 0 : errno;  /* Windows: EACCES for a directory */
   fclose(f);
   pi->kind = PK_FILE;
-  if ((f = fopen(path, "r+b")) != NULL) { pi->writable = 1; fclose(f); }
+  errno = 0;
+  if (!(f = fopen(path, "r+b"))) return errno ? errno : EACCES;  /* a directory elsewhere: EISDIR */
+  pi->writable = 1;
+  fclose(f);
   return 0;
 }
 
@@ -7387,6 +7456,18 @@ static int plat_create(const char *tmp, FILE **f)
   if ((*f = fopen(tmp, "rb")) != NULL) { fclose(*f); *f = NULL; return EEXIST; }
   if ((*f = fopen(tmp, "wb")) != NULL) return 0;
   return errno ? errno : EINVAL;
+}
+
+/* C99 leaves rename() over an existing file to the platform, and Windows
+** refuses it: the old file is then removed first (not atomic: a failure in
+** between leaves the new data in tmp, which the message names). */
+static int plat_rename(const char *tmp, const char *target)
+{
+  FILE *f;
+  if (rename(tmp, target) == 0) return 0;
+  if (!(f = fopen(target, "rb"))) return -1;
+  fclose(f);
+  return remove(target) == 0 ? rename(tmp, target) : -1;
 }
 
 static long plat_stamp(void) { return (long)(((unsigned long)time(NULL) ^ ((unsigned long)clock() << 12)) % 1000000UL); }
@@ -7590,7 +7671,7 @@ static int outputs_commit(int ok, char *err)
   for (i = 0; i < npending; i++) {
     if (pending[i].f) { fclose(pending[i].f); pending[i].f = NULL; }
     if (pending[i].tmp) {
-      if (ok && rename(pending[i].tmp, pending[i].target) != 0) {
+      if (ok && plat_rename(pending[i].tmp, pending[i].target) != 0) {
         rc = fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", pending[i].flag, pending[i].path, strerror(errno));
         ok = 0;
       }
@@ -7640,6 +7721,65 @@ static void signals_catch(void)
 #ifdef SIGXFSZ
   signal(SIGXFSZ, SIG_IGN);
 #endif
+}
+
+/* ---------------------------------------------------------------------- */
+/* Messages on standard error: one writer (issue 24)                      */
+/* ---------------------------------------------------------------------- */
+
+#define MSG_MAX (2 * SHW_ERRLEN) /* characters of one message before escaping */
+#define MSG_LATER 4              /* result lines held for the end of a command */
+static char msg_held[MSG_LATER][MSG_MAX];
+static int msg_nheld = 0;
+
+/* The formatted line into out (4 MSG_MAX + 2 bytes) with every control
+** character written as \xHH -- a newline or an escape sequence echoed from
+** a value can neither split a message nor drive the terminal -- and one
+** newline at the end. */
+static void msg_format(char *out, const char *fmt, va_list ap)
+{
+  char buf[MSG_MAX];
+  const unsigned char *p;
+  size_t o = 0;
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  for (p = (const unsigned char *)buf; *p; p++) {
+    if (*p < 0x20 || *p == 0x7f) o += (size_t)sprintf(out + o, "\\x%02x", *p);
+    else out[o++] = (char)*p;
+  }
+  out[o++] = '\n';
+  out[o] = '\0';
+}
+
+/* The one writer of the program's messages: one line on stderr, at once
+** (progress, estimates, refusals). */
+static void msg(const char *fmt, ...)
+{
+  char line[4 * MSG_MAX + 2];
+  va_list ap;
+  va_start(ap, fmt);
+  msg_format(line, fmt, ap);
+  va_end(ap);
+  fputs(line, stderr);
+}
+
+/* A line of the result (a residual, a warning about the result): held, and
+** written by msg_flush_held() only when the command succeeded and its
+** outputs are committed, so that a refused or failed command prints its
+** one line alone. */
+static void msg_later(const char *fmt, ...)
+{
+  va_list ap;
+  if (msg_nheld == MSG_LATER) return;
+  va_start(ap, fmt);
+  vsnprintf(msg_held[msg_nheld++], MSG_MAX, fmt, ap);
+  va_end(ap);
+}
+
+static void msg_flush_held(void)
+{
+  int i;
+  for (i = 0; i < msg_nheld; i++) msg("%s", msg_held[i]);
+  msg_nheld = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -8037,29 +8177,22 @@ static void range_text(const flagdef *fd, char *buf, size_t len)
   else snprintf(buf, len, "a number in [%g, %g]", fd->lo, fd->hi);
 }
 
-/* 1 if every character of s is one of `allowed` (issue 14: strtod alone
-** also takes blanks, hexadecimal, "inf" and "nan"; a flag value is a plain
-** decimal number, a list a comma-separated sequence of them). */
-static int only_chars(const char *s, const char *allowed)
-{
-  for (; *s; s++)
-    if (!strchr(allowed, *s)) return 0;
-  return 1;
-}
-#define DECIMAL_CHARS "0123456789+-.eE"
 
 /* Converts and range-checks one flag value. */
 static int parse_value(cli *a, int id, const char *txt, char *err)
 {
   const flagdef *fd = &FLAGS[id];
-  char *end, rng[96];
-  double x;
+  const char *end;
+  char rng[96];
+  double x = 0;
+  int nr;
   a->set[id] = 1;
   a->s[id] = txt;
   if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
   range_text(fd, rng, sizeof rng);
-  x = strtod_c(txt, &end);
-  if (!only_chars(txt, DECIMAL_CHARS) || end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
+  if ((nr = num_read(txt, &x, &end)) == NUM_UNDERFLOW)
+    return fail(err, SHW_EINPUT, "--%s: '%s' is %s: must be %s [%s]", fd->name, txt, num_why(nr), rng, fd->unit);
+  if (nr != NUM_OK || *end != '\0')
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
   if (fd->kind == 'i' && x != floor(x))
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s", fd->name, txt, rng);
@@ -8092,6 +8225,7 @@ static int parse_args(cli *a, int argc, char **argv, char *err)
                   arg, a->cmd, a->cmd);
     if (FLAGS[id].kind == 'b') {
       if (eq) return fail(err, SHW_EINPUT, "--%s takes no value", FLAGS[id].name);
+      if (a->set[id]) return fail(err, SHW_EINPUT, "--%s given twice", FLAGS[id].name);
       a->set[id] = 1;
       continue;
     }
@@ -8145,6 +8279,8 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
     else if (strcmp(a->s[F_METHOD], "scan") == 0) o->method = SHW_METHOD_SCAN;
     else return fail(err, SHW_EINPUT, "--method: '%s' is not one of: count, scan", a->s[F_METHOD]);
   }
+  if (a->set[F_DF] && o->method != SHW_METHOD_SCAN && cmd_takes(&FLAGS[F_METHOD], a->cmd))  /* issue 24: else ignored */
+    return fail(err, SHW_EINPUT, "--df is the step of --method scan: the count method needs none");
   if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "--method scan is the paper's determinant scan: it goes with --basis paper");
   if (c->w_up > c->l)
@@ -8217,7 +8353,7 @@ static int cost_gate(const cli *a, double secs, double bytes, const char *driver
     return fail(err, SHW_EINPUT, "%s: estimated %.3g s (one core) for %s, more than --max-time %g s (raise it to run anyway)",
                 driver, secs, what, tmax);
   if (!a->set[F_QUIET] && secs > COST_ANNOUNCE)
-    fprintf(stderr, "shwave %s: %s: estimated %.0f s and %.0f MB\n", a->cmd, what, secs, bytes / 1e6);
+    msg("shwave %s: %s: estimated %.0f s and %.0f MB", a->cmd, what, secs, bytes / 1e6);
   return SHW_OK;
 }
 
@@ -8390,15 +8526,15 @@ static int cmd_roots(const cli *a, char *err)
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c,%.3g\n", i + 1, r[i].f, r[i].parity, r[i].err);
     if (a->set[F_QUIET]) ;
     else if (o.basis == SHW_BASIS_EDGE)
-      fprintf(stderr, "shwave roots: converged with %d + %d mouth functions per stub\n", info.N, info.N / 2);
-    else fprintf(stderr, "shwave roots: extrapolated from N = 20 .. %d\n", info.N);
+      msg_later("shwave roots: converged with %d + %d mouth functions per stub", info.N, info.N / 2);
+    else msg_later("shwave roots: extrapolated from N = 20 .. %d", info.N);
   } else {
     fprintf(of.f, "band,f_Hz,parity\n");
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c\n", i + 1, r[i].f, r[i].parity);
   }
   free(r);
   if (!a->set[F_QUIET] && o.method == SHW_METHOD_SCAN)
-    fprintf(stderr, "shwave: scan step df = %.6g Hz, %d determinant evaluations\n", info.df, info.nevals);
+    msg_later("shwave: scan step df = %.6g Hz, %d determinant evaluations", info.df, info.nevals);
   return out_close(&of, "--out", err);
 }
 
@@ -8502,7 +8638,7 @@ static int cmd_table(const cli *a, char *err)
     if (edge) oj.nedge = Ncol[j];
     else oj.N = Ncol[j];
     if (a->set[F_NS]) oj.Ns = o.Ns;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: %s = %d\n", edge ? "nedge" : "N", Ncol[j]);
+    if (!a->set[F_QUIET]) msg("shwave table: %s = %d", edge ? "nedge" : "N", Ncol[j]);
     rc = shw_roots(&c, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
   }
   for (j = 0; j < ncol && rc == SHW_OK; j++)
@@ -8523,7 +8659,7 @@ static void progress(const cli *a, const char *what, int done, int total)
 {
   if (a->set[F_QUIET] || total < 10) return;
   if (done == total || (done * 10) / total != ((done - 1) * 10) / total)
-    fprintf(stderr, "shwave %s: %d/%d\n", what, done, total);
+    msg("shwave %s: %d/%d", what, done, total);
 }
 
 static int cli_kgrid(const cli *a, int *kpts, double *kmin, double *kmax, char *err)
@@ -8549,8 +8685,9 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
   double *k = NULL, *fr = NULL;
   if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s'", path);
   while ((len = grd_getline(f, line, sizeof line, &nul)) > 0) {
-    char *e1, *e2;
-    double x, y;
+    const char *e1, *e2, *q;
+    double x = 0, y = 0, band;
+    int bad;
     ln++;
     if (nul || (len == sizeof line - 1 && line[len - 1] != '\n')) {
       fclose(f); free(k); free(fr);
@@ -8562,14 +8699,15 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
       header = 0;
       continue;
     }
-    x = strtod_c(line, &e1);
-    if (bands_csv && *e1 == ',') {  /* skip the band column */
-      (void)strtol(e1 + 1, &e2, 10);
+    for (q = line; *q == ' ' || *q == '\t'; q++) ;
+    bad = num_read(q, &x, &e1) != NUM_OK;
+    if (!bad && bands_csv && *e1 == ',') {  /* skip the band column */
+      bad = num_read(e1 + 1, &band, &e2) != NUM_OK;
       e1 = e2;
     }
-    if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
-    y = strtod_c(e1 + 1, &e2);
-    if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
+    if (bad || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
+    for (q = e1 + 1; *q == ' ' || *q == '\t'; q++) ;
+    if (num_read(q, &y, &e2) != NUM_OK || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
       fclose(f); free(k); free(fr);
       return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln);
     }
@@ -8811,6 +8949,15 @@ static int sweep_parse(const cli *a, const shw_cell *c, sweep_plan *s, char *err
   s->p = a->s[F_PARAM];
   for (i = 0; i < 7 && strcmp(s->p, params[i]) != 0; i++) ;
   if (i == 7) return fail(err, SHW_EINPUT, "--param: '%s' is not one of: d, w, d-up, w-up, d-down, w-down, h", s->p);
+  {  /* issue 24: a flag the sweep overrides would be ignored */
+    static const int over[7][3] = {{F_D, F_DUP, F_DDN}, {F_W, F_WUP, F_WDN}, {F_DUP, F_DUP, F_DUP}, {F_WUP, F_WUP, F_WUP},
+                                   {F_DDN, F_DDN, F_DDN}, {F_WDN, F_WDN, F_WDN}, {F_H, F_H, F_H}};
+    int k;
+    for (k = 0; k < 3; k++)
+      if (a->set[over[i][k]])
+        return fail(err, SHW_EINPUT, "--%s: sweep --param %s sets it (from --from to --to): drop --%s", FLAGS[over[i][k]].name, s->p,
+                    FLAGS[over[i][k]].name);
+  }
   s->A = a->v[F_FROM]; s->B = a->v[F_TO]; s->S = (int)a->v[F_STEPS];
   if (a->set[F_SHARD]) {
     const char *q = a->s[F_SHARD];
@@ -9123,10 +9270,9 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     const char *p = a->s[F_RECEIVERS];
     *n = 0;
     for (;;) {
-      char *end;
-      double v = strtod_c(p, &end);
-      if (!only_chars(a->s[F_RECEIVERS], DECIMAL_CHARS ",") || end == p || !(v == v) || fabs(v) > 1e3 ||
-          (*end != ',' && *end != '\0'))
+      const char *end;
+      double v = 0;
+      if (num_read(p, &v, &end) != NUM_OK || fabs(v) > 1e3 || (*end != ',' && *end != '\0'))
         return fail(err, SHW_EINPUT, "--receivers: '%.200s' is not a comma-separated list of positions x2 in [-1000, 1000] [m]",
                     a->s[F_RECEIVERS]);
       if (*n == MAXRX) return fail(err, SHW_EINPUT, "--receivers: at most %d positions", MAXRX);
@@ -9211,6 +9357,8 @@ static int graded_flags_ok(const cli *a, char *err)
 {
   if (a->set[F_FIELD] && a->set[F_STOP]) return fail(err, SHW_EINPUT, "--field and --stop do not go together");
   if (a->set[F_DELTAC] && !a->set[F_STOP]) return fail(err, SHW_EINPUT, "--delta-c needs --stop");
+  if (a->set[F_STOP] && !a->set[F_OUT] && a->set[F_RECEIVERS])  /* issue 24: it would be ignored */
+    return fail(err, SHW_EINPUT, "--receivers: graded --stop writes no receiver columns (they go with the response, --out)");
   if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_VTK]))
     return fail(err, SHW_EINPUT, "--%s needs --field (the field at one frequency)", a->set[F_CSV] ? "csv" : "vtk");
   if (a->set[F_FIELD] && (a->set[F_FMIN] || a->set[F_FMAX] || a->set[F_DF] || a->set[F_RECEIVERS]))
@@ -9386,7 +9534,7 @@ static int graded_stop(const cli *a, const shw_plate *p, double eta, int M0, con
   xstop = malloc(sizeof(double) * nf);
   xpred = malloc(sizeof(double) * nf);
   if (!xstop || !xpred) { free(xstop); free(xpred); return fail(err, SHW_ENOMEM, "out of memory"); }
-  if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
+  if (!a->set[F_QUIET]) msg("shwave graded: %d frequencies, %d points along the plate", nf, nx);
   rc = shw_graded_stop_eta(p, eta, M0, nf, f, dc, xstop, xpred, err);
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
     fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
@@ -9476,7 +9624,7 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   R = malloc(sizeof(double) * nf);
   T = malloc(sizeof(double) * nf);
   if (!absu || !R || !T) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
+  if (!a->set[F_QUIET]) msg("shwave graded: %d frequencies, %d receivers", nf, nrx);
   if ((rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
@@ -9547,9 +9695,9 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   const char *p = a->s[id];
   *n = 0;
   for (;;) {
-    char *end;
-    double v = strtod_c(p, &end);
-    if (!only_chars(a->s[id], DECIMAL_CHARS ",") || end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
+    const char *end;
+    double v = 0;
+    if (num_read(p, &v, &end) != NUM_OK || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
       return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
                   a->s[id], lo, hi, FLAGS[id].unit);
     if (*n == max) return fail(err, SHW_EINPUT, "--%s: at most %d values", FLAGS[id].name, max);
@@ -9660,7 +9808,7 @@ static int pulse_vtk_series(const cli *a, const pulse_run *r, int nts, const dou
       if (vtk_source(g, p, vtk_z(&vg, iz), vtk_x(&vg, i), &z)) { ze[np] = z; xe[np] = vtk_x(&vg, i); src[iz * vg.nx + i] = np++; }
     }
   if (rc == SHW_OK && !(ue = malloc(sizeof(double) * (size_t)(np > 0 ? np : 1) * nts))) rc = fail(err, SHW_ENOMEM, "out of memory");
-  if (rc == SHW_OK && !a->set[F_QUIET]) fprintf(stderr, "shwave pulse: --vtk-series: %d points, %d times\n", np, nts);
+  if (rc == SHW_OK && !a->set[F_QUIET]) msg("shwave pulse: --vtk-series: %d points, %d times", np, nts);
   if (rc == SHW_OK) rc = shw_pulse_snapshots_eta(p, r->eta, r->M0, r->P, np, ze, xe, nts, ts, ue, err);
   for (j = 0; rc == SHW_OK && j < nts; j++) {
     char path[1100], head[160];
@@ -9773,11 +9921,11 @@ static int pulse_receivers(const cli *a, const pulse_run *r, char *err)
     goto done;
   }
   if (!a->set[F_QUIET] && late <= PULSE_LATE_WARN)
-    fprintf(stderr, "shwave pulse: rms over the last quarter of the period %.1e of the peak (bounds the wrap-around)\n", late);
+    msg_later("shwave pulse: rms over the last quarter of the period %.1e of the peak (bounds the wrap-around)", late);
   if (late > PULSE_LATE_WARN)
-    fprintf(stderr, "shwave pulse: warning: the response has not decayed within the synthesis period %g s "
+    msg_later("shwave pulse: warning: the response has not decayed within the synthesis period %g s "
                     "(rms over its last quarter %.2g of the peak): the signal may carry wrap-around of that size; "
-                    "a longer --tmax helps\n", P->T, late);
+                    "a longer --tmax helps", P->T, late);
   n = (int)floor(P->tmax / P->dt * (1 + 1e-12)) + 1;  /* the samples in [0, tmax], tmax itself included despite rounding */
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "t_s,incident");
@@ -9819,7 +9967,7 @@ static int cmd_pulse(const cli *a, char *err)
            a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
   if (a->set[F_SNAPSHOTS] && (rc = cli_list(a, F_SNAPSHOTS, ts, MAXSNAP, 0.0, P.tmax, &nts, err)) != SHW_OK) goto done;
   if (!a->set[F_QUIET])
-    fprintf(stderr, "shwave pulse: %d frequencies %.6g-%.6g kHz (df = %g Hz, period %g s), %d samples\n", P.nf,
+    msg("shwave pulse: %d frequencies %.6g-%.6g kHz (df = %g Hz, period %g s), %d samples", P.nf,
             P.j0 / P.T / 1e3, (P.j0 + P.nf - 1) / P.T / 1e3, 1.0 / P.T, P.T, P.nt);
   r.p = &p; r.P = &P; r.eta = eta; r.cyc = cyc; r.xsrc = xsrc; r.M0 = M0; r.title = title;
   rc = a->set[F_SNAPSHOTS] ? pulse_snapshots(a, &r, nts, ts, err) : pulse_receivers(a, &r, err);
@@ -9885,7 +10033,7 @@ static int cg_local(const cli *a, const cg_run *r, const shw_opts *o, const int 
       if ((rc = shw_bloch_cg(&c, o, r->fq[j], 0, &K, &cg, NULL, err)) != SHW_OK) return rc;
       cgl[(size_t)j * ns + i] = K < 0 ? -1.0 : cg;
     }
-    if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
+    if (!a->set[F_QUIET] && (i + 1) % 20 == 0) msg("shwave cg: local cells %d/%d", i + 1, ns);
   }
   return SHW_OK;
 }
@@ -9899,7 +10047,7 @@ static int cg_tof(const cli *a, const cg_run *r, const double *xr, double *cgt, 
   int j, rc;
   for (j = 0; j < r->nfq; j++) {
     if ((rc = shw_pulse_grid(&P, r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P.nf);
+    if (!a->set[F_QUIET]) msg("shwave cg: %g Hz: a %g-cycle burst, %d frequencies", r->fq[j], r->cyc, P.nf);
     /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
     if ((rc = shw_cg_tof_eta(r->p, r->eta, r->M0, &P, r->ns, xr, cgt + (size_t)j * r->ns, NULL, err)) != SHW_OK) return rc;
   }
@@ -10069,7 +10217,7 @@ static int cbands_plate(const cli *a, int M0, double eta, char *err)
     xs[i] = p.stubs[idx[i]].x;
     if ((rc = shw_stub_cell(&p, idx[i], &c, err)) != SHW_OK) goto done;
     if ((rc = shw_cell_imk(&c, M0, eta, nf, f, imk + (size_t)i * nf, err)) != SHW_OK) goto done;
-    if (!a->set[F_QUIET] && (i + 1) % 25 == 0) fprintf(stderr, "shwave cbands: local cells %d/%d\n", i + 1, ns);
+    if (!a->set[F_QUIET] && (i + 1) % 25 == 0) msg("shwave cbands: local cells %d/%d", i + 1, ns);
   }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "x_m,f_Hz,im_k_per_m\n");
@@ -10143,7 +10291,7 @@ static int cmd_cbands(const cli *a, char *err)
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) return rc;
   w = malloc(sizeof(shw_bloch) * (size_t)nf * nw);
   if (!w) { free(f); return fail(err, SHW_ENOMEM, "out of memory"); }
-  if (!a->set[F_QUIET]) fprintf(stderr, "shwave cbands: %d frequencies, %d waves each\n", nf, nw);
+  if (!a->set[F_QUIET]) msg("shwave cbands: %d frequencies, %d waves each", nf, nw);
   if ((rc = shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux\n");
@@ -10181,8 +10329,8 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
   *x = malloc(sizeof(double) * DESIGN_MAXPTS);
   if (!*f || !*x) { fclose(fp); free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
   while (fgets(line, sizeof line, fp)) {
-    char *p = line, *e;
-    double a, b;
+    const char *p = line, *e;
+    double a = 0, b = 0;
     lineno++;
     if (!strchr(line, '\n') && !feof(fp)) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d is too long", lineno); }
     grd_chomp(line);
@@ -10191,11 +10339,10 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
       continue;
     }
     if (line[0] == '\0') continue;
-    a = strtod(p, &e);
-    if (e == p || *e != ',') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
-    p = e + 1;
-    b = strtod(p, &e);
-    if (e == p || *e != '\0') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    while (*p == ' ' || *p == '\t') p++;
+    if (num_read(p, &a, &e) != NUM_OK || *e != ',') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    for (p = e + 1; *p == ' ' || *p == '\t'; p++) ;
+    if (num_read(p, &b, &e) != NUM_OK || *e != '\0') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
     if (!(a > 0 && a < 1e15) || !(b > -1e6 && b < 1e6)) {
       fclose(fp);
       return fail(err, SHW_EINPUT, "--target: line %d: f must be in (0, 1e15) Hz and x_stop in (-1e6, 1e6) m", lineno);
@@ -10211,11 +10358,14 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
 /* --linear F1:X1,F2:X2: points every DESIGN_LINEAR_DX l of x_stop (at least 2). */
 static int linear_target(const char *s, double l, double **f, double **x, int *n, char *err)
 {
-  double f1, x1, f2, x2, m;
-  char tail;
-  int i;
+  double v[4] = {0, 0, 0, 0}, f1, x1, f2, x2, m;
+  static const char sep[4] = {':', ',', ':', '\0'};
+  const char *p = s;
+  int i, ok = 1;
   *f = *x = NULL;
-  if (sscanf(s, "%lf:%lf,%lf:%lf%c", &f1, &x1, &f2, &x2, &tail) != 4 || !(f1 > 0 && f1 < 1e15) || !(f2 > 0 && f2 < 1e15) ||
+  for (i = 0; i < 4 && ok; i++, p++) ok = num_read(p, &v[i], &p) == NUM_OK && *p == sep[i];
+  f1 = v[0]; x1 = v[1]; f2 = v[2]; x2 = v[3];
+  if (!ok || !(f1 > 0 && f1 < 1e15) || !(f2 > 0 && f2 < 1e15) ||
       !(fabs(x1) < 1e6 && fabs(x2) < 1e6) || f1 == f2)
     return fail(err, SHW_EINPUT, "--linear: '%s' is not F1:X1,F2:X2 (two distinct frequencies in (0, 1e15) Hz, positions in m)", s);
   m = ceil(fabs(x2 - x1) / (DESIGN_LINEAR_DX * l) - 1e-9) + 1;
@@ -10234,8 +10384,8 @@ static int linear_target(const char *s, double l, double **f, double **x, int *n
 static void design_progress(void *ctx, int it, double r, double fw)
 {
   (void)ctx;
-  if (it == 0) fprintf(stderr, "shwave design: band-edge rule: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", 1e3 * r, fw / 1e3);
-  else fprintf(stderr, "shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", it, 1e3 * r, fw / 1e3);
+  if (it == 0) msg("shwave design: band-edge rule: max |x_stop - x_target| = %.2f mm (at %.6g kHz)", 1e3 * r, fw / 1e3);
+  else msg("shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)", it, 1e3 * r, fw / 1e3);
 }
 
 /* The stop maps (target, achieved, predicted) over the profile; SHW_OK or SHW_ENOMEM. */
@@ -10386,17 +10536,17 @@ static int cmd_design(const cli *a, char *err)
   rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
   if (rc != SHW_OK || (rc = design_cost(a, &o, n, err)) != SHW_OK) goto done;
   if (!a->set[F_QUIET])
-    fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
+    msg("shwave design: %d target frequencies, %d stubs, grading %s", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
   if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
   if ((rc = design_write(a, d, o.grade, err)) != SHW_OK) goto done;
   /* the result, also with --quiet */
-  fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
-                  "(band-edge rule alone: %.2f mm; design of correction %d%s)\n",
+  msg_later("shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
+                  "(band-edge rule alone: %.2f mm; design of correction %d%s)",
           1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations,
           d->polish_start > 0 && d->iterations >= d->polish_start ? ", from the Gauss-Newton polish" : "");
   if (!d->met) {
     cli_param_to_flag(d->why, "nstubs", "--n-stubs");  /* the library names its parameter */
-    fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+    msg_later("shwave design: the target cannot be met: %s", d->why);
   }
 done:
   shw_design_free(d);
@@ -10421,10 +10571,14 @@ static int cmd_convergence(const cli *a, char *err)
   if (a->set[F_N] || a->set[F_NS] || a->set[F_BASIS] || a->set[F_NEDGE] || a->set[F_METHOD])
     return fail(err, SHW_EINPUT, "convergence runs both bases itself: drop --N, --Ns, --basis, --nedge and --method");
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (K == 0 && band == 1)  /* issue 24: 0 / 0 would be printed as -nan */
+    return fail(err, SHW_EINPUT, "%s: band 1 at k = 0 is the rigid translation at 0 Hz, whose relative error is undefined "
+                "(use --band 2 or more, or --k != 0)", a->set[F_BAND] ? "--band" : "--k");
   if (!a->set[F_FMAX]) o.fmax = 2e6;
   o.basis = SHW_BASIS_EDGE;
   o.nedge = 24;
   if ((rc = shw_band_freq(&c, K, &o, band, &fref, NULL, err)) != SHW_OK) return rc;
+  if (!(fref > 0)) return fail(err, SHW_ENUMERIC, "band %d: the reference frequency is %g Hz (no relative error)", band, fref);
   for (i = 0; i < NT && rc == SHW_OK; i++) {
     shw_opts oi = o;
     if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; tr[i] = Np[i]; unk[i] = 2 * (2 * Np[i] + 1); }
@@ -10469,11 +10623,13 @@ static int cmd_convergence(const cli *a, char *err)
 #define VTKSERIES_PREFIXMAX 1000 /* --vtk-series: longest PREFIX (PREFIX_000.vtk must fit OUT_PATHMAX) */
 
 /* 1 if command a writes its --out CSV to standard output (no --out given):
-** every command that takes --out, except graded --field (no CSV) and graded
-** --stop without --out (the stop map is its output). */
+** every command that takes --out, except design (--out is required), graded
+** --field (no CSV) and graded --stop without --out (the stop map is its
+** output). */
 static int implicit_stdout(const cli *a)
 {
   if (a->set[F_OUT] || !cmd_takes(&FLAGS[F_OUT], a->cmd)) return 0;
+  if (strcmp(a->cmd, "design") == 0) return 0;  /* it needs --out */
   return !(strcmp(a->cmd, "graded") == 0 && (a->set[F_FIELD] || a->set[F_STOP]));
 }
 
@@ -10543,7 +10699,7 @@ static int outputs_reserve(const cli *a, char *err)
 static int stdout_finish(void)
 {
   if (stdout_closed || fflush(stdout) != 0 || ferror(stdout)) {
-    fprintf(stderr, "shwave: write error on standard output%s\n", stdout_closed ? " (it is closed)" : "");
+    msg("shwave: write error on standard output%s", stdout_closed ? " (it is closed)" : "");
     return SHW_EINPUT;
   }
   return 0;
@@ -10568,7 +10724,7 @@ int main(int argc, char **argv)
   plat_hold_std();
   signals_catch();
   if (argc < 2) {
-    fprintf(stderr, "shwave: missing command (try: shwave --help)\n");
+    msg("shwave: missing command (try: shwave --help)");
     return SHW_EINPUT;
   }
   a.cmd = argv[1];
@@ -10582,7 +10738,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands; try shwave --help)\n",
+    msg("shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands; try shwave --help)",
             a.cmd);
     return SHW_EINPUT;
   }
@@ -10595,10 +10751,11 @@ int main(int argc, char **argv)
   if (rc == SHW_OK) rc = CMDS[ic].run(&a, err);
   if (rc == SHW_OK) rc = outputs_commit(1, err);
   else (void)outputs_commit(0, NULL);
+  if (rc == SHW_OK) msg_flush_held();
   if (rc != SHW_OK) {
     if (cmd_takes(&FLAGS[F_FMAX], a.cmd)) cli_param_to_flag(err, "fmax", "--fmax");  /* the library's fmax is the flag's value (or its default: issue 14, name the flag) */
     if (a.set[F_BASIS]) cli_param_to_flag(err, "SHW_BASIS_PAPER", "--basis paper");
-    fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
+    msg("shwave %s: %s", a.cmd, err[0] ? err : "failed");
     return rc;
   }
   return 0;

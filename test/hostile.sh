@@ -20,7 +20,8 @@
 #   - always: no sanitizer report on stderr, and done within HOSTILE_TIMEOUT s.
 # Prints one line per broken case ("BROKEN: line N: ...: why") and the summary
 # "hostile: N cases, M broken"; exit status 1 if any broke.
-# HOSTILE_FILTER=REGEX runs only the cases whose ARGS match it; HOSTILE_EVERY=K
+# HOSTILE_FILTER=REGEX runs only the cases whose ARGS match it, HOSTILE_SKIP=REGEX
+# all but those (test/check_ports.sh: the POSIX-only cases under wine); HOSTILE_EVERY=K
 # (make test: a fast subset) runs every K-th case, and every case of the
 # sections whose header line ("# ---- ...") says "(always)".
 set -u
@@ -77,6 +78,15 @@ make_fixtures() {  # the files every case sees, in directory $1
   printf 'k,f_Hz\n0.5,15\0000\n' > "$d/overlay_nul.csv"
   { printf 'k,f_Hz\n0.5,'; head -c 1500 /dev/zero | tr '\0' '1'; printf '\n'; } > "$d/overlay_long.csv"
   printf 'k,f_Hz\n1e300,1\n' > "$d/overlay_far.csv"
+  # issue 24: hexadecimal and underflowing numbers in files, a FIFO, a dangling link, an input named like a VTK output
+  printf '%s\n0x1p-7,0.002,0.005,0.002,0.005\n' "$hdr" > "$d/hex.csv"
+  printf '%s\n0.01,1e-400,0.005,0.002,0.005\n' "$hdr" > "$d/under.csv"
+  printf 'k,f_Hz\n0x1p-1,150000\n' > "$d/overlay_hex.csv"
+  printf 'f_Hz,x_stop_m\n80e3,0.7\n0x1d4c0,0.3\n' > "$d/target_hex.csv"
+  printf 'f_Hz,x_stop_m\n80e3,0.7\n120e3,1e-400\n' > "$d/target_under.csv"
+  command -v mkfifo > /dev/null 2>&1 && mkfifo "$d/fifo.csv"
+  ln -s missing.csv "$d/dangling.csv"
+  cp "$d/good.csv" "$d/p_001.vtk"
 }
 snapshot() {  # one line per entry under $1: name, type, size and modification time (not of directories)
   find "$1" -mindepth 1 \( -type d -printf '%P d\n' \) -o \( -type l -printf '%P l %l\n' \) -o -printf '%P %y %s %T@\n'
@@ -107,6 +117,7 @@ while IFS= read -r line || [ -n "$line" ]; do
   needle=${spec#* }
   [ "$needle" = "$spec" ] && needle=-
   if [ -n "${HOSTILE_FILTER:-}" ] && ! [[ $args =~ $HOSTILE_FILTER ]]; then continue; fi
+  if [ -n "${HOSTILE_SKIP:-}" ] && [[ $args =~ $HOSTILE_SKIP ]]; then continue; fi
   n=$((n + 1))
   cd "$w" || exit 2
   eval "$tmo \"\$S\" $args" > "$base/out" 2> "$base/err" < /dev/null

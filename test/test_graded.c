@@ -614,7 +614,7 @@ static void test_input(void)
     {"x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0,0.001,0.002,0.001,0.002,7\n", "line 2", "more than 5"},
     {"x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0,0.001,0.002,0.001,0.002\n0.0015,0.001,0.002,0,0\n", "line 3", "line 2"},
     {"x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0,0.001,0.002,0.001,0.002\n0.01,0.001,0.002x,0.001,0.002\n", "line 3", "malformed"},
-    {"x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0,nan,0.002,0.001,0.002\n", "line 2", "finite"},
+    {"x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n0,nan,0.002,0.001,0.002\n", "line 2", "not a number"},
     {"", "line 1", "empty"}};
   int i, ok = 1;
   /* presets */

@@ -81,11 +81,74 @@ static void test_hostile_library(void)
   remove("test_h_stubs.csv");
 }
 
+/* Issue 24, the program on a POSIX system: a catchable signal (SIGTERM,
+** SIGHUP, SIGINT) during a run leaves no temporary file and no output, and
+** ends the program by that signal; past a file size limit (ulimit -f:
+** SIGXFSZ) the write fails with one line naming the flag and nothing is
+** left; an output through a symbolic link replaces the file it leads to and
+** keeps the link; /dev/stdout redirected to a file counts as standard output. */
+static void test_hostile_posix(void)
+{
+  static const char *sigs[][2] = {{"TERM", "143"}, {"HUP", "129"}, {"INT", "130"}};
+  char cmd[1024], got[64];
+  int i, rc;
+  FILE *f;
+  for (i = 0; i < 3; i++) {
+    /* a background job of sh ignores SIGINT: env --default-signal restores it (coreutils >= 8.31) */
+    const char *reset = i == 2 ? "env --default-signal=INT " : "";
+    if (i == 2 && system("env --default-signal=INT true > /dev/null 2>&1") != 0) {
+      check(1, "signals: SIGINT (skipped: no env --default-signal)", "");
+      continue;
+    }
+    remove("test_h_sig.csv");
+    snprintf(cmd, sizeof cmd,
+             "%s%s roots --N 300 --quiet --out test_h_sig.csv & p=$!; sleep 1; kill -%s $p; wait $p; echo $? > test_h_sig.txt; "
+             "ls test_h_sig.csv* 2> /dev/null | wc -l >> test_h_sig.txt",
+             reset, g_exe, sigs[i][0]);
+    rc = system(cmd);
+    got[0] = '\0';
+    if ((f = fopen("test_h_sig.txt", "r")) != NULL) {
+      size_t n = fread(got, 1, sizeof got - 1, f);
+      got[n] = '\0';
+      fclose(f);
+    }
+    for (rc = 0; got[rc]; rc++)
+      if (got[rc] == '\n' || got[rc] == ' ') got[rc] = ' ';
+    snprintf(cmd, sizeof cmd, "%s  0 ", sigs[i][1]);
+    check(strncmp(got, cmd, strlen(sigs[i][1]) + 1) == 0 && strstr(got, " 0 ") != NULL,
+          i == 0 ? "signals: SIGTERM during a run ends it by SIGTERM, leaving no temporary file and no output"
+          : i == 1 ? "signals: SIGHUP during a run ends it by SIGHUP, leaving no temporary file and no output"
+                   : "signals: SIGINT during a run ends it by SIGINT, leaving no temporary file and no output",
+          "exit status, then files left: %s", got);
+  }
+  remove("test_h_sig.txt");
+  remove("test_h_big.csv");
+  snprintf(cmd, sizeof cmd, "(ulimit -f 4; exec %s bands --kpts 51 --quiet --out test_h_big.csv) > test_h_out.txt 2> test_h_err.txt",
+           g_exe);
+  rc = system(cmd);
+  if (rc > 255) rc >>= 8;
+  check(rc == 2 && file_lines("test_h_err.txt") == 1 && file_contains("test_h_err.txt", "--out") &&
+            file_contains("test_h_err.txt", "File too large") && file_size("test_h_out.txt") == 0 &&
+            system("ls test_h_big.csv* > /dev/null 2>&1") != 0,
+        "ulimit -f (SIGXFSZ): exit 2, one line naming --out and the reason, no output and no temporary file", "exit %d", rc);
+  write_file("test_h_real.csv", "precious\n");
+  remove("test_h_link.csv");
+  rc = system("ln -s test_h_real.csv test_h_link.csv");
+  rc = run("roots --quiet --out test_h_link.csv", "test_h_out.txt", "test_h_err.txt");
+  check(rc == 0 && system("test -L test_h_link.csv") == 0 && file_contains("test_h_real.csv", "band,f_Hz,parity\n"),
+        "an output through a symbolic link replaces the file it leads to and keeps the link", "exit %d", rc);
+  rc = run("roots --quiet --out /dev/stdout", "test_h_out.txt", "test_h_err.txt");
+  check(rc == 0 && system("test -L /dev/stdout || test -c /dev/stdout") == 0 && file_contains("test_h_out.txt", "band,f_Hz,parity\n"),
+        "--out /dev/stdout with stdout a file: written as standard output (the link /dev/stdout untouched)", "exit %d", rc);
+  remove("test_h_link.csv"); remove("test_h_real.csv"); remove("test_h_out.txt"); remove("test_h_err.txt"); remove("test_h_big.csv");
+}
+
 static void test_hostile(void)
 {
   const char *all = getenv("SHW_HOSTILE_ALL");
   char cmd[1024], line[1024], first[1024] = "";
   test_hostile_library();
+  test_hostile_posix();
   int rc, ncase = -1, nbroken = -1, total = hostile_count_cases("test/hostile_cases.txt");
   FILE *f;
   check(total >= HOSTILE_MIN_CASES, "hostile set: at least 300 command lines in test/hostile_cases.txt", "%d cases", total);
