@@ -9659,6 +9659,8 @@ done:
 ** --stubs), then one of: --field (graded_field), or a sweep over frequency
 ** with --stop (graded_stop) and/or --out (graded_response).  Returns a
 ** status; the output files are committed by main. */
+static int lists_ok(const cli *a, char *err); /* with pulse's lists, below */
+
 static int cmd_graded(const cli *a, char *err)
 {
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
@@ -9669,7 +9671,7 @@ static int cmd_graded(const cli *a, char *err)
   int rc, nf = 0, M0 = 0;
   if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
-  if ((rc = graded_flags_ok(a, err)) != SHW_OK) goto done;
+  if ((rc = graded_flags_ok(a, err)) != SHW_OK || (rc = lists_ok(a, err)) != SHW_OK) goto done;
   snprintf(title, sizeof title, "%s", a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1: graded stub height" : "Case 2: graded stub width")
                                                      : "graded plate");
   if (a->set[F_FIELD]) { rc = graded_field(a, &p, eta, M0, title, err); goto done; }
@@ -9706,6 +9708,19 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
     p = end + 1;
   }
   return SHW_OK;
+}
+
+/* The lists --receivers and --snapshots (pulse: times up to --tmax) checked
+** before any estimate or progress line (issue 24: a refusal is the only
+** line); the commands read them again where they use them. */
+static int lists_ok(const cli *a, char *err)
+{
+  double x[MAXRX > MAXSNAP ? MAXRX : MAXSNAP];
+  char names[MAXRX][32];
+  int n, rc = SHW_OK;
+  if (a->set[F_RECEIVERS]) rc = cli_receivers(a, x, names, &n, err);
+  if (rc == SHW_OK && a->set[F_SNAPSHOTS] && a->set[F_TMAX]) rc = cli_list(a, F_SNAPSHOTS, x, MAXSNAP, 0.0, a->v[F_TMAX], &n, err);
+  return rc;
 }
 
 /* pulse: the flags that must or must not come together.  Returns SHW_OK or
@@ -9959,7 +9974,7 @@ static int cmd_pulse(const cli *a, char *err)
   double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   char title[200];
   int rc, nts = 0, M0 = 0;
-  if ((rc = pulse_flags_ok(a, err)) != SHW_OK) return rc;
+  if ((rc = pulse_flags_ok(a, err)) != SHW_OK || (rc = lists_ok(a, err)) != SHW_OK) return rc;
   if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if ((rc = pulse_grid_ok(a, &p, M0, cyc, xsrc, &P, err)) != SHW_OK) goto done;
