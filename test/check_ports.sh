@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # make check-ports: the program on other C99 platforms (issue 20), one line per
 # part, each skipped with a note when its tool is missing; exit 1 if any failed.
 #   tcc, musl-gcc   shwave and the test runner built warning-free with

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # wine_shwave.sh ARGS...: runs the Windows build (SHWAVE_EXE, default
 # build/mingw-w64/shwave.exe) under wine with ARGS, as if it were ./shwave:
 # the exit status is the program's, stdout and stderr lose the CR of
