@@ -19,7 +19,7 @@
 ** entry points); skip Books II and III.  The reading map (lines per Part):
 **
 **   Book I, the paper (Parts 1-8b)
-**   Part 1    182  The cell, the material, the options     (Section 3)
+**   Part 1    233  The cell, the material, the options     (Section 3)
 **   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
 **   Part 3b   114  The solver object: one cell at one Bloch k, and the
@@ -42,7 +42,7 @@
 **   Part 14  1009  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   622  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
-**   Part 17   532  Output files: all-or-nothing commits, CSV, SVG, VTK
+**   Part 17   848  Output files: path policy, platform layer, SVG, VTK
 **   Part 18  2672  The command line: flags, commands, main
 ** (Parts 12, 12b and 16 are reserved: general cells, their corner-exact
 ** basis, topology.)
