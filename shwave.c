@@ -8411,11 +8411,11 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
     return fail(err, SHW_EINPUT, "--df is the step of --method scan: the count method needs none");
   if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "--method scan is the paper's determinant scan: it goes with --basis paper");
-  if (c->w_up > c->l)
-    return fail(err, SHW_EINPUT, "--w-up: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_up, c->l);
-  if (c->w_down > c->l)
-    return fail(err, SHW_EINPUT, "--w-down: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_down,
-                c->l);
+  if (c->w_up > c->l || c->w_down > c->l) {  /* issue 24: name the flag typed (--w sets both) */
+    int up = c->w_up > c->l;
+    const char *flag = a->set[up ? F_WUP : F_WDN] ? (up ? "--w-up" : "--w-down") : a->set[F_W] ? "--w" : "--l";
+    return fail(err, SHW_EINPUT, "%s: %g m exceeds the period --l = %g m (allowed: [0, l])", flag, up ? c->w_up : c->w_down, c->l);
+  }
   return SHW_OK;
 }
 
@@ -9311,7 +9311,7 @@ static int cmd_mode(const cli *a, char *err)
   cost_cell(&c, o.N, o.Ns, o.fmax, band, 1, &secs, &bytes);
   if ((rc = cost_gate(a, secs, bytes, "--band", "the search for the band", err)) != SHW_OK) return rc;
   if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
-    if (rc == SHW_EINPUT) {  /* name the flag */
+    if (rc == SHW_EINPUT && strncmp(err, "fmax", 4) != 0) {  /* name the flag (a refused fmax names --fmax itself) */
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
       fail(err, rc, "--band: %.200s", tmp);

@@ -588,7 +588,7 @@ static void test_cli_bad_input(void)
     {"roots --d -0.001", "--d"},
     {"roots --h 0", "--h"},
     {"roots --l -1", "--l"},
-    {"roots --w 0.02", "--w-up"},
+    {"roots --w 0.02", "--w:"},
     {"roots --w-down 0.011", "--w-down"},
     {"roots --N -1", "--N"},
     {"roots --N 2.5", "--N"},
