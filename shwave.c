@@ -11735,7 +11735,7 @@ static int input_regular(const char *path, const char *flag, char *err)
   if (e != 0) return fail(err, SHW_EINPUT, "%s: cannot read '%.200s': %s", flag, path, strerror(e));
   if (pi.kind == PK_DEVICE || pi.kind == PK_STREAM)
     return fail(err, SHW_EINPUT, "%s: '%.200s' is not a regular file (a device, FIFO or socket)", flag, path);
-  if (pi.kind == PK_DIR) return fail(err, SHW_EINPUT, "%s: '%.200s' is a directory", flag, path);
+  if (pi.kind == PK_DIR) return fail(err, SHW_EINPUT, "%s: cannot read '%.200s': Is a directory", flag, path);
   return SHW_OK;
 }
 
