@@ -10,7 +10,7 @@
 ** so make check-ci runs it under ASan + UBSan) it runs every case.
 */
 
-#define HOSTILE_EVERY_FAST 10 /* make test: about 140 of the cases, ~5 s */
+#define HOSTILE_EVERY_FAST 10 /* make test: about 250 of the cases (the "(always)" sections whole) */
 #define HOSTILE_MIN_CASES 300 /* issue 14: at least 300 command lines in the whole set */
 
 /* The number of case lines (not comments, not blank) in the case file. */
