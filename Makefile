@@ -122,7 +122,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program check-readme docs distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program check-readme check-ports docs distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -137,8 +137,11 @@ clean:
 #   make check-valgrind     memcheck on the runner's fast tests and on short command lines
 #   make fuzz               libFuzzer targets test/fuzz/fuzz_*.c, FUZZ_SECONDS (60) each
 #   make fuzz-smoke         the same for 10 s each (CI)
+#   make check-ports        test/check_ports.sh: tcc, musl-gcc, the C99 fallback
+#                           (-DSHW_POSIX=0) and mingw-w64 (under wine): warning-free
+#                           builds, golden files, the hostile set (skips a missing tool)
 #   make check-ci           check-sanitize, check-valgrind, check-compilers (-O2 only),
-#                           fuzz-smoke, install-test, check-program: the CI set (about 4 min on 2 cores)
+#                           fuzz-smoke, install-test, check-threads, check-program, check-ports: the CI set
 #   make check-program      Book III of shwave.c built alone (-DSHW_PROGRAM_ONLY) against the library
 #   make distclean          clean, and the build/ directory and libshwave.a
 # The checks build into build/ (their own ./shwave and runner, never the tree's) and
@@ -216,6 +219,8 @@ check-ci:
 check-readme: shwave
 	./test/check_readme.sh
 	./test/check_help.sh --defaults
+check-ports:
+	./test/check_ports.sh
 
 # Book III (the program) against shwave.h alone (issue 21): test/check_program.sh.
 check-program:

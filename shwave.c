@@ -25,8 +25,8 @@
 **   Part 3b   125  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
 **   Part 4    129  The matched system, its determinant     (Eqs. 8-12, 14)
-**   Part 5    249  The reduced real symmetric system, its count (Eqs. 16-17)
-**   Part 6    266  Root finding: count-and-bisect, scan-and-bisect
+**   Part 5    257  The reduced real symmetric system, its count (Eqs. 16-17)
+**   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
 **   Part 8    173  The public entry points: roots, counts, determinants
 **   Part 8b   663  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
@@ -36,7 +36,7 @@
 **   Part 10  1125  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver (doc/corner.md)
 **   Part 11   428  Converged values: extrapolation in N, error estimates
-**   Part 12b  917  Corner-exact general cells: many mouths and their phases,
+**   Part 12b  966  Corner-exact general cells: many mouths and their phases,
 **                  bimaterial corner exponents (issue 19)
 **   Part 13  1529  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
@@ -44,8 +44,8 @@
 **   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
-**   Part 17   733  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3160  The command line: flags, commands, main
+**   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
+**   Part 18  3214  The command line: flags, commands, main
 ** (Parts 12 and 16 are reserved: general cells, topology.)
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
@@ -54,8 +54,19 @@
 ** q_n^2 = (omega/c)^2 - alpha_n^2.  Where the paper's printed equations are
 ** wrong, the code follows the derivation and the README's errata say why.
 */
-#if !defined(SHW_NO_MAIN) && !defined(_POSIX_C_SOURCE)
-#define _POSIX_C_SOURCE 200809L /* stat, open, fdopen, getpid for Part 17 (the library itself is C99 only) */
+/* The program's one feature test (issue 20): SHW_POSIX is 1 on a POSIX system
+** and 0 elsewhere (Windows); -DSHW_POSIX=0 forces the C99 fallback.  Only
+** Part 17's plat_ functions look at it (what POSIX adds there, and the
+** fallback, is listed in their banner); the library is C99 only. */
+#ifndef SHW_POSIX
+#if !defined(SHW_NO_MAIN) && (defined(__unix__) || defined(__unix) || (defined(__APPLE__) && defined(__MACH__)))
+#define SHW_POSIX 1
+#else
+#define SHW_POSIX 0
+#endif
+#endif
+#if SHW_POSIX && !defined(_XOPEN_SOURCE)
+#define _XOPEN_SOURCE 700 /* POSIX.1-2008 with realpath, for Part 17 */
 #endif
 #include <assert.h>
 #include <errno.h>
@@ -145,6 +156,59 @@ static int fail(char *err, int code, const char *fmt, ...)
     va_end(ap);
   }
   return code;
+}
+
+/* One number reader for flags and files (issue 24), in the prelude: the
+** library's stub reader and the program both use it. */
+#define NUM_MAXLEN 500 /* characters of one number */
+#define NUM_OK 0
+#define NUM_SYNTAX 1    /* not a number */
+#define NUM_OVERFLOW 2  /* beyond +-DBL_MAX */
+#define NUM_UNDERFLOW 3 /* not 0, yet below DBL_MIN in magnitude: it would read as 0 or lose its digits */
+
+/* num_read: the number at s, [+-] digits [. [digits]] or [+-] . digits, then
+** optionally an exponent e|E [+-] digits, read as in the "C" locale into *x,
+** *end after it (the caller checks what follows: a separator or the end).
+** Nothing else is a number: no leading blank, no hexadecimal, no inf or nan,
+** no exponent without digits ("1e").  Every number of the command line
+** (flags, lists; Book III) and of the input files (stubs: Part 13;
+** overlay, target: Book III) is read here.  Returns NUM_OK, NUM_SYNTAX (*end = s), NUM_OVERFLOW or NUM_UNDERFLOW. */
+static int num_read(const char *s, double *x, const char **end)
+{
+  const char *p = s;
+  char buf[NUM_MAXLEN + 1];
+  int digits = 0, nonzero = 0;
+  size_t n;
+  double v;
+  *end = s;
+  if (*p == '+' || *p == '-') p++;
+  for (; *p >= '0' && *p <= '9'; p++, digits++) nonzero |= *p != '0';
+  if (*p == '.')
+    for (p++; *p >= '0' && *p <= '9'; p++, digits++) nonzero |= *p != '0';
+  if (digits == 0) return NUM_SYNTAX;
+  if (*p == 'e' || *p == 'E') {
+    const char *q = p + 1;
+    if (*q == '+' || *q == '-') q++;
+    if (!(*q >= '0' && *q <= '9')) return NUM_SYNTAX;
+    while (*q >= '0' && *q <= '9') q++;
+    p = q;
+  }
+  n = (size_t)(p - s);
+  if (n > NUM_MAXLEN) return NUM_SYNTAX;
+  memcpy(buf, s, n);
+  buf[n] = '\0';
+  v = shw_strtod(buf, NULL);
+  *end = p;
+  if (v > DBL_MAX || v < -DBL_MAX) return NUM_OVERFLOW;
+  if (nonzero && fabs(v) < DBL_MIN) return NUM_UNDERFLOW;
+  *x = v;
+  return NUM_OK;
+}
+
+/* Why num_read refused a number, for a message. */
+static const char *num_why(int rc)
+{
+  return rc == NUM_OVERFLOW ? "too large" : rc == NUM_UNDERFLOW ? "too small to represent (it would read as 0)" : "not a number";
 }
 
 #ifndef SHW_PROGRAM_ONLY /* Books I-II, the library */
@@ -776,6 +840,14 @@ static clu_det unreduced_det(solver *s, double om, int block)
 ** 2(SHW_NMAX + 1) stub modes, 6006 terms) stays far below INT_MAX. */
 #define SHW_COUNT_CAP 200000
 
+/* a + b of two counts (>= 0), saturated at SHW_COUNT_SUMCAP: a sum of
+** saturated pieces, however many (the corner-exact count of Part 10 sums
+** 2 G1 + 1 strips and J1 + 1 stub modes per mouth, unbounded at a high
+** fmax), stays an int far below INT_MAX and far above SHW_MAXROOTS, so it
+** is refused as too many roots, never wrapped (issue 24). */
+#define SHW_COUNT_SUMCAP 500000000
+static int count_add(int a, int b) { return a > SHW_COUNT_SUMCAP - b ? SHW_COUNT_SUMCAP : a + b; }
+
 /* #{j >= 0 : (j + 1/2) pi < x}: clamped frequencies of a quarter-wave piece
 ** (SHW_COUNT_CAP at most). */
 static int count_quarter(double x)
@@ -844,7 +916,7 @@ static void stub_X(solver *s, const double *m, double w, double d, double k0sq, 
     int nc;
     const double *mn = m + (size_t)n * ng;
     stub_terms(k0sq - al * al, d, &t, &nc);
-    *J0 += nc;
+    *J0 = count_add(*J0, nc);
     t /= stub_norm(n, w);
     if (t == 0.0) continue;
     for (g = 0; g < ng; g++) {
@@ -882,13 +954,13 @@ static int real_symmetric_assemble(solver *s, double om, int block, int *J0)
     if (block == BLOCK_FULL) {
       H[g * n + g] = c->l * pS;                /* Eq. (16): (16b) - (16a), halved */
       H[(ng + g) * n + ng + g] = c->l * pA;    /* Eq. (16): -(16a) - (16b), halved */
-      *J0 += nS + nA;
+      *J0 = count_add(*J0, count_add(nS, nA));
     } else if (block == BLOCK_S) {
       H[g * n + g] = c->l * pS;
-      *J0 += nS;
+      *J0 = count_add(*J0, nS);
     } else {
       H[g * n + g] = c->l * pA;
-      *J0 += nA;
+      *J0 = count_add(*J0, nA);
     }
   }
   if (block == BLOCK_FULL) {
@@ -1134,8 +1206,7 @@ static int roots_count_block(solver *s, int block, double om_max, char parity, r
   ww_count(s, om_max, block, &ntop, NULL);
   if (ntop < z0) return fail(err, SHW_ENUMERIC, "inconsistent eigenvalue count at f = 0");
   if (ntop > SHW_MAXROOTS)
-    return fail(err, SHW_EINPUT, "fmax = %g Hz: %d roots below it, more than the limit %d (lower fmax)",
-                om_max / (2 * PI), ntop, SHW_MAXROOTS);
+    return fail(err, SHW_EINPUT, "fmax = %g Hz: more than %d roots below it (lower fmax)", om_max / (2 * PI), SHW_MAXROOTS);
   stack = malloc(sizeof(ivl) * cap);
   if (!stack) return fail(err, SHW_ENOMEM, "out of memory");
   stack[sp].a = 0.0; stack[sp].b = om_max; stack[sp].na = z0; stack[sp].nb = ntop; stack[sp].extra = 0; sp++;
@@ -1464,7 +1535,7 @@ static int total_count(solver *s, double om, const int *blocks, int nb, int *cnt
   int b, t = 0;
   for (b = 0; b < nb; b++) {
     ww_count(s, om, blocks[b], &cnt[b], zer ? &zer[b] : NULL);
-    t += cnt[b];
+    t = count_add(t, cnt[b]);
   }
   return t;
 }
@@ -3197,9 +3268,9 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
     double P, Q, pp, pm;
     int nP, nQ, a, b;
     edge_strip(W2 - e->kg[g] * e->kg[g], c->h, &P, &Q, &pp, &pm, &nP, &nQ);
-    if (block == BLOCK_S) { *Jfree += nP; pp = P; }
-    else if (block == BLOCK_A) { *Jfree += nQ; pp = Q; }
-    else *Jfree += nP + nQ;
+    if (block == BLOCK_S) { *Jfree = count_add(*Jfree, nP); pp = P; }
+    else if (block == BLOCK_A) { *Jfree = count_add(*Jfree, nQ); pp = Q; }
+    else *Jfree = count_add(*Jfree, count_add(nP, nQ));
     for (a = 0; a < nmo; a++)
       for (b = a; b < nmo; b++) {  /* the upper triangle; mirrored below */
         const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
@@ -3213,7 +3284,7 @@ static int edge_assemble(esolver *e, double om, int block, int *Jfree)
       double al = j * PI / mo->w, t;
       int nc;
       t = edge_stub_comp(W2 - al * al, mo->d, &nc);
-      *Jfree += nc;
+      *Jfree = count_add(*Jfree, nc);
       edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
                  mo->sp + j * nr[mi], 1);  /* Eq. (8b), Eq. (9b): stub side */
     }
@@ -5265,18 +5336,18 @@ static int grd_parse_line(char *line, int lineno, shw_stub *s, char *err)
 {
   static const char *name[5] = {"x_center_m", "d_up_m", "w_up_m", "d_down_m", "w_down_m"};
   double v[5];
-  char *p = line, *end, who[32];
-  int k;
+  char *p = line, who[32];
+  const char *end;
+  int k, rc;
   for (k = 0; k < 5; k++) {
     while (*p == ' ' || *p == '\t') p++;
     if (*p == '\0') {
       if (k == 0) return fail(err, SHW_EINPUT, "line %d: empty", lineno);
       return fail(err, SHW_EINPUT, "line %d: truncated: %d of 5 fields (missing %s)", lineno, k, name[k]);
     }
-    v[k] = strtod_c(p, &end);
-    if (end == p)
-      return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
-    p = end;
+    if ((rc = num_read(p, &v[k], &end)) != NUM_OK)
+      return fail(err, SHW_EINPUT, "line %d: field %d (%s) is %s", lineno, k + 1, name[k], num_why(rc));
+    p = (char *)end;
     while (*p == ' ' || *p == '\t') p++;
     if (k < 4) {
       if (*p == '\0')
@@ -9410,35 +9481,278 @@ done:
 /* Part 17. Output files                                                  */
 /* ====================================================================== */
 /*
-** The commit mechanism (issue 14).  Every output of a command is staged and
-** committed together, only when the whole command has succeeded:
-**   - a regular file (existing or not) is written under a temporary name in
-**     its own directory (path.<pid>-<i>.tmp~, created exclusively, one per
-**     output) and renamed over path at the commit;
-**   - "-" (or no --out) is standard output: it goes to an anonymous
-**     tmpfile() and is copied to stdout at the commit, so a failing command
-**     prints nothing;
-**   - an existing path that (symbolic links followed) is not a regular file
-**     nor a directory -- a character or block device such as /dev/null or
-**     /dev/full, a terminal, a FIFO, a socket -- is written in place (never
-**     replaced: renaming over /dev/null as root would replace the device);
-**     whatever its name: /dev/../home/x.csv is a regular file and staged;
-**   - a directory, an empty name, or a name whose directory is missing or
-**     unwritable is refused before any work (the temporary file of every
-**     named output is created by outputs_reserve() before the command runs);
-**     two flags naming the same file (same directory and name, or the same
-**     existing file), or an output naming an input file, are refused too;
+** The output path policy (issues 14, 24).  Every output of a command is
+** staged before the work and committed together, only when the whole command
+** has succeeded.  What a named path gets depends on what it is (plat_kind,
+** symbolic links followed):
+**   - nothing there, or a regular file that the process may write: staged --
+**     written under a temporary name in the file's own directory
+**     (PATH.<stamp>-<i>.tmp~, created exclusively) and renamed over the file
+**     at the commit.  A symbolic link to a regular file is staged at the file
+**     it leads to: the rename replaces that file, never the link;
+**   - "-" (or no --out) is standard output, held in an anonymous tmpfile()
+**     and copied to stdout at the commit, so that a failing command prints
+**     nothing.  A path that is the same file as standard output (/dev/stdout,
+**     or the file stdout was redirected to) counts as standard output; at
+**     most one output of a command goes there;
+**   - a character or block device (/dev/null, /dev/full, a terminal) is
+**     written in place, never replaced (renaming over /dev/null as root would
+**     replace the device); a FIFO or socket likewise, but only once;
+**   - refused before any work: an empty name, a directory, a missing
+**     directory, a read-only file, a symbolic link to nothing, standard
+**     error (the messages go there), two outputs that are the same file
+**     (same device and inode, or the same directory and name) and an output
+**     that is an input (--stubs, --overlay, --target);
 **   - every write, flush and close is checked (stdout's at the commit); a
-**     failure makes the command fail with the flag named, and no staged
-**     file is renamed.  A failure of rename() itself after an earlier one
-**     succeeded (a file system full between two renames) cannot be undone:
-**     the message names the flag whose file was not replaced.
-** No directory is ever removed.
+**     failure makes the command fail naming the flag, and no staged file is
+**     renamed.  A failure of rename() itself after an earlier one succeeded
+**     (a file system full between two renames) cannot be undone: the message
+**     names the flag whose file was not replaced.
+** No directory is ever removed.  A catchable signal (SIGINT, SIGTERM, SIGHUP,
+** SIGPIPE) removes the temporary files and ends the program by that signal,
+** after the renames if it arrives during them; SIGXFSZ (a file size limit)
+** is ignored, so that the write fails and is reported like a full disk.
 */
 #include <errno.h>
+#include <signal.h>
+#include <time.h>
+#if SHW_POSIX
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#endif
+
+/* ---------------------------------------------------------------------- */
+/* The platform: everything POSIX adds, behind SHW_POSIX (issue 20)       */
+/* ---------------------------------------------------------------------- */
+/*
+** The only non-C99 calls of the program are in the plat_ functions below.
+** With SHW_POSIX = 1 (the top of this file) they use:
+**   plat_kind      lstat, stat, fstat, access, realpath: what a path is (nothing,
+**                  a regular file, a directory, a device, a FIFO or socket, a
+**                  link to nothing), whether it is stdout or stderr, whether it
+**                  may be written, and the file a symbolic link leads to;
+**   plat_same      stat: the same device and inode (for new files: the same
+**                  directory and name);
+**   plat_create    open(O_CREAT | O_EXCL): a temporary file nobody else has;
+**   plat_rename    rename(), which replaces an existing file atomically;
+**   plat_stamp     getpid(), for the temporary names;
+**   plat_unlink    unlink(), which a signal handler may call;
+**   plat_hold_std  fcntl, open, dup2: a closed descriptor 0-2 is held on
+**                  /dev/null, so that no output file becomes "stdout".
+** The C99 fallback (SHW_POSIX = 0: Windows, or -DSHW_POSIX=0) keeps the
+** promise as far as C99 allows: outputs are still staged and renamed whole
+** (rename() and remove() are C99); a path is a regular file if fopen opens it
+** (refused unless "r+b" opens it too: a directory, a read-only file), one that
+** fopen refuses other than with ENOENT is refused (a directory on Windows),
+** the null device's name (NUL on Windows, /dev/null elsewhere) is a device,
+** anything else a new file; the same file
+** means the same name after lexical normalisation (./, //, x/..; on Windows
+** \ as / and case folded), so a file named once relatively and once
+** absolutely is not caught; creation checks first that nothing is there
+** (not atomic); where rename() does not replace a file (Windows), the old one
+** is removed first; the stamp comes from time() and clock(); closed descriptors
+** are not detected (a closed stdout shows as a write error at the commit
+** where the C library reports one); symbolic links and FIFOs are not told
+** apart from files.
+*/
+
+#define PK_NONE 0     /* nothing there: a new file */
+#define PK_FILE 1     /* a regular file */
+#define PK_DIR 2      /* a directory */
+#define PK_DEVICE 3   /* a character or block device: written in place, any number of times */
+#define PK_STREAM 4   /* a FIFO or a socket: written in place, once */
+#define PK_DANGLING 5 /* a symbolic link to nothing */
+
+typedef struct pathinfo {
+  int kind;     /* PK_ */
+  int stdio;    /* 1: the same file as standard output, 2: as standard error, else 0 (never for a device) */
+  int writable; /* an existing file this process may write */
+  char *real;   /* malloc'ed, or NULL: the regular file a symbolic link leads to */
+} pathinfo;
+
+static int stdout_closed = 0; /* standard output was closed when shwave started (SHW_POSIX only) */
+
+#if SHW_POSIX
+/* What path is (*pi; pi->real to free).  Returns 0 or an errno value. */
+static int plat_kind(const char *path, pathinfo *pi)
+{
+  struct stat ls, st, sd;
+  memset(pi, 0, sizeof *pi);
+  if (lstat(path, &ls) != 0) return errno == ENOENT ? 0 : errno;
+  if (stat(path, &st) != 0) {
+    if (errno == ENOENT && S_ISLNK(ls.st_mode)) pi->kind = PK_DANGLING;
+    return pi->kind == PK_DANGLING ? 0 : errno;
+  }
+  pi->kind = S_ISREG(st.st_mode) ? PK_FILE : S_ISDIR(st.st_mode) ? PK_DIR
+             : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? PK_DEVICE : PK_STREAM;
+  if (pi->kind != PK_DEVICE) {
+    if (fstat(1, &sd) == 0 && sd.st_dev == st.st_dev && sd.st_ino == st.st_ino) pi->stdio = 1;
+    else if (fstat(2, &sd) == 0 && sd.st_dev == st.st_dev && sd.st_ino == st.st_ino) pi->stdio = 2;
+  }
+  pi->writable = access(path, W_OK) == 0;
+  if (S_ISLNK(ls.st_mode) && pi->kind == PK_FILE && !(pi->real = realpath(path, NULL))) return errno ? errno : ENOMEM;
+  return 0;
+}
+
+/* 1 if the directory of path and that of q are one directory. */
+static int plat_same_dir(const char *path, const char *q)
+{
+  char *d[2];
+  const char *p[2];
+  struct stat st[2];
+  int k, ok = 1;
+  p[0] = path; p[1] = q;
+  for (k = 0; k < 2; k++) {
+    const char *slash = strrchr(p[k], '/');
+    size_t n = slash == NULL ? 1 : slash == p[k] ? 1 : (size_t)(slash - p[k]);
+    d[k] = malloc(n + 1);
+    if (d[k]) { if (slash) memcpy(d[k], p[k], n); else d[k][0] = '.'; d[k][n] = '\0'; }
+  }
+  for (k = 0; k < 2; k++) ok = ok && d[k] && stat(d[k], &st[k]) == 0;
+  free(d[0]); free(d[1]);
+  return ok && st[0].st_dev == st[1].st_dev && st[0].st_ino == st[1].st_ino;
+}
+
+/* 1 if paths a and b are one file (existing: the same device and inode;
+** both new: the same directory and the same name). */
+static int plat_same(const char *a, const char *b)
+{
+  struct stat sa, sb;
+  int ea = stat(a, &sa) == 0, eb = stat(b, &sb) == 0;
+  const char *ba = strrchr(a, '/'), *bb = strrchr(b, '/');
+  if (ea || eb) return ea && eb && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  return strcmp(ba ? ba + 1 : a, bb ? bb + 1 : b) == 0 && plat_same_dir(a, b);
+}
+
+/* Creates the file tmp, which must not exist, for writing: *f.  Returns 0
+** or an errno value (EEXIST: it exists). */
+static int plat_create(const char *tmp, FILE **f)
+{
+  int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666), e;
+  if (fd < 0) return errno;
+  if ((*f = fdopen(fd, "wb")) != NULL) return 0;
+  e = errno;
+  close(fd);
+  unlink(tmp);
+  return e ? e : EIO;
+}
+
+/* Moves the finished temporary file tmp over target.  Returns 0 or -1. */
+static int plat_rename(const char *tmp, const char *target) { return rename(tmp, target); }
+
+static long plat_stamp(void) { return (long)getpid(); }
+static void plat_unlink(const char *path) { (void)unlink(path); }
+
+/* Holds each closed standard descriptor (0, 1, 2) open on /dev/null: the
+** next file opened would take its number -- a temporary file would become
+** "stdout", or messages would land in an output.  stdout_closed records
+** that stdout was closed, so that writing to it fails with a message. */
+static void plat_hold_std(void)
+{
+  int fd;
+  for (fd = 0; fd < 3; fd++)
+    if (fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
+      int nfd = open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+      if (fd == 1) stdout_closed = 1;
+      if (nfd >= 0 && nfd != fd) { dup2(nfd, fd); close(nfd); }
+    }
+}
+#else /* the C99 fallback */
+#ifdef _WIN32
+#define PLAT_NULLDEV "nul"
+#define PLAT_FOLD 1 /* file names ignore case, and \ separates like / */
+#else
+#define PLAT_NULLDEV "/dev/null"
+#define PLAT_FOLD 0
+#endif
+
+/* path lexically normalised into out (n bytes): separators '/', "." and
+** empty components dropped, "x/.." folded; case folded where names ignore it. */
+static void plat_norm(const char *path, char *out, size_t n)
+{
+  size_t o = 0, k;
+  int abs = path[0] == '/' || (PLAT_FOLD && path[0] == '\\');
+  if (abs && n > 1) out[o++] = '/';
+  while (*path) {
+    const char *c = path;
+    size_t len;
+    while (*c && *c != '/' && !(PLAT_FOLD && *c == '\\')) c++;
+    len = (size_t)(c - path);
+    if (len == 2 && path[0] == '.' && path[1] == '.' && o > (size_t)abs &&
+        !(o - abs >= 2 && out[o - 1] == '.' && out[o - 2] == '.' && (o - abs == 2 || out[o - 3] == '/'))) {
+      while (o > (size_t)abs && out[o - 1] != '/') o--;  /* x/.. : back over x */
+      if (o > (size_t)abs) o--;
+    } else if (len > 0 && !(len == 1 && path[0] == '.')) {
+      if (o > (size_t)abs && o + 1 < n) out[o++] = '/';
+      for (k = 0; k < len && o + 1 < n; k++) {
+        char ch = path[k];
+        out[o++] = PLAT_FOLD && ch >= 'A' && ch <= 'Z' ? (char)(ch - 'A' + 'a') : ch;
+      }
+    }
+    path = *c ? c + 1 : c;
+  }
+  out[o < n ? o : n - 1] = '\0';
+}
+
+static int plat_kind(const char *path, pathinfo *pi)
+{
+  char nd[32];
+  FILE *f;
+  memset(pi, 0, sizeof *pi);
+  plat_norm(path, nd, sizeof nd);
+  if (strcmp(nd, PLAT_NULLDEV) == 0) { pi->kind = PK_DEVICE; return 0; }
+  errno = 0;
+  if (!(f = fopen(path, "rb"))) return errno == ENOENT || errno == 0 ? 0 : errno;  /* Windows: EACCES for a directory */
+  fclose(f);
+  pi->kind = PK_FILE;
+  errno = 0;
+  if (!(f = fopen(path, "r+b"))) return errno ? errno : EACCES;  /* a directory elsewhere: EISDIR */
+  pi->writable = 1;
+  fclose(f);
+  return 0;
+}
+
+static int plat_same(const char *a, const char *b)
+{
+  char *na = malloc(strlen(a) + 2), *nb = malloc(strlen(b) + 2);
+  int same = na && nb;
+  if (same) {
+    plat_norm(a, na, strlen(a) + 2);
+    plat_norm(b, nb, strlen(b) + 2);
+    same = strcmp(na, nb) == 0;
+  }
+  free(na); free(nb);
+  return same;
+}
+
+static int plat_create(const char *tmp, FILE **f)
+{
+  if ((*f = fopen(tmp, "rb")) != NULL) { fclose(*f); *f = NULL; return EEXIST; }
+  if ((*f = fopen(tmp, "wb")) != NULL) return 0;
+  return errno ? errno : EINVAL;
+}
+
+/* C99 leaves rename() over an existing file to the platform, and Windows
+** refuses it: the old file is then removed first (not atomic: a failure in
+** between leaves the new data in tmp, which the message names). */
+static int plat_rename(const char *tmp, const char *target)
+{
+  FILE *f;
+  if (rename(tmp, target) == 0) return 0;
+  if (!(f = fopen(target, "rb"))) return -1;
+  fclose(f);
+  return remove(target) == 0 ? rename(tmp, target) : -1;
+}
+
+static long plat_stamp(void) { return (long)(((unsigned long)time(NULL) ^ ((unsigned long)clock() << 12)) % 1000000UL); }
+static void plat_unlink(const char *path) { (void)remove(path); }
+static void plat_hold_std(void) {}
+#endif /* SHW_POSIX */
+
+/* ---------------------------------------------------------------------- */
+/* Staging and committing the outputs                                     */
+/* ---------------------------------------------------------------------- */
 
 typedef struct outfile { FILE *f; } outfile;
 
@@ -9446,91 +9760,58 @@ typedef struct outfile { FILE *f; } outfile;
 #define OUT_PATHMAX 4000 /* longest output path accepted (PATH_MAX is 4096 on Linux) */
 static struct {
   FILE *f;
-  char *path, *tmp;     /* path NULL: stdout; tmp NULL: written in place */
+  char *path;       /* the name as given (NULL: standard output) */
+  char *target;     /* the file written (staged or in place): path, or the file its link leads to */
+  char *tmp;        /* the temporary file (NULL: stdout, or written in place) */
   const char *flag;
+  int kind;         /* PK_ of target when staged */
   int done, reserved, handed;
-  int have_dir, have_file; /* identity: the directory's and the existing file's (device, inode) */
-  dev_t ddev, fdev;
-  ino_t dino, fino;
-  const char *base;     /* the last component of path (inside path) */
 } pending[MAXPENDING];
 static int npending = 0;
-static int stdout_closed = 0; /* standard output was closed when shwave started */
+static char *volatile tmp_live[MAXPENDING]; /* the temporary files a signal handler removes */
+static volatile sig_atomic_t in_commit = 0, sig_deferred = 0;
 
-/* The identity of path: its directory's (device, inode) and, if it exists,
-** its own.  *base (out) points into path.  Returns 0, or -1 if the
-** directory cannot be examined. */
-static int out_identity(const char *path, int i, char *err)
+/* Frees what out_stage allocated for pending[i] (not yet counted). */
+static void out_unstage(int i)
 {
-  const char *slash = strrchr(path, '/');
-  char *dir;
-  size_t n;
-  struct stat st;
-  n = slash ? (size_t)(slash - path) : 1;
-  if (slash == path) n = 1;
-  dir = malloc(n + 1);
-  if (!dir) return fail(err, SHW_ENOMEM, "out of memory");
-  if (slash) memcpy(dir, path, n); else dir[0] = '.';
-  dir[n] = '\0';
-  pending[i].base = slash ? slash + 1 : path;
-  pending[i].have_dir = stat(dir, &st) == 0 && S_ISDIR(st.st_mode);
-  free(dir);
-  if (!pending[i].have_dir)
-    return fail(err, SHW_EINPUT, "%s: cannot write '%s': its directory does not exist", pending[i].flag, path);
-  pending[i].ddev = st.st_dev;
-  pending[i].dino = st.st_ino;
-  pending[i].have_file = stat(path, &st) == 0;
-  if (pending[i].have_file) { pending[i].fdev = st.st_dev; pending[i].fino = st.st_ino; }
-  return SHW_OK;
-}
-
-/* 1 if pending i and j (both files) are the same file. */
-static int out_same(int i, int j)
-{
-  if (pending[i].have_file && pending[j].have_file && pending[i].fdev == pending[j].fdev &&
-      pending[i].fino == pending[j].fino)
-    return 1;
-  return pending[i].ddev == pending[j].ddev && pending[i].dino == pending[j].dino &&
-         strcmp(pending[i].base, pending[j].base) == 0;
+  free(pending[i].path);
+  if (pending[i].target != pending[i].path) free(pending[i].target);
+  free(pending[i].tmp);
+  pending[i].path = pending[i].target = pending[i].tmp = NULL;
 }
 
 /* out_stage for standard output, as pending[i] (set up by out_stage): a
-** temporary file, copied to stdout at the commit.  Returns i or a negative
-** status with err set. */
+** temporary file, copied to stdout at the commit.  Refused if another
+** output goes to standard output.  Returns i or a negative status. */
 static int out_stage_stdout(int i, const char *flag, char *err)
 {
+  int j;
+  out_unstage(i);
   if (stdout_closed) return -fail(err, SHW_EINPUT, "%s: standard output is closed", flag);
+  for (j = 0; j < npending; j++)
+    if (pending[j].path == NULL) {
+      if (strcmp(pending[j].flag, "stdout") == 0)
+        return -fail(err, SHW_EINPUT, "%s: standard output receives this command's own summary line: give %s a file", flag, flag);
+      if (strcmp(pending[j].flag, flag) == 0) return -fail(err, SHW_EINPUT, "%s: standard output is written twice", flag);
+      if (pending[j].reserved == 2)
+        return -fail(err, SHW_EINPUT, "%s: standard output already receives the CSV (no --out given): give %s a file", flag, flag);
+      return -fail(err, SHW_EINPUT, "%s and %s both write to standard output: give one of them a file", pending[j].flag, flag);
+    }
   pending[i].f = tmpfile();
   if (!pending[i].f) return -fail(err, SHW_EINPUT, "%s: cannot create a temporary file for standard output", flag);
   npending++;
   return i;
 }
 
-/* out_stage for an existing device, FIFO or socket at path (n characters),
-** as pending[i]: written in place (there is nothing to rename).  Returns i
-** or a negative status with err set. */
-static int out_stage_device(int i, const char *path, size_t n, const char *flag, char *err)
-{
-  pending[i].path = malloc(n + 1);
-  if (!pending[i].path) return -fail(err, SHW_ENOMEM, "out of memory");
-  memcpy(pending[i].path, path, n + 1);
-  pending[i].f = fopen(path, "wb");
-  if (!pending[i].f) {
-    free(pending[i].path);
-    return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
-  }
-  npending++;
-  return i;
-}
-
-/* Stages one output: path (NULL or "-": stdout) for `flag`, as described
-** above.  reserved: created by outputs_reserve() ahead of the command.
-** Returns the index in pending[] (>= 0) or a negative status with err set. */
+/* Stages one output: path (NULL or "-": stdout) for `flag`, by the policy
+** above.  reserved: 1 staged by outputs_reserve() ahead of the command, 2
+** the implicit stdout of a command without --out.  Returns the index in
+** pending[] (>= 0) or a negative status with err set. */
 static int out_stage(const char *path, const char *flag, int reserved, char *err)
 {
-  int i = npending, j, fd;
+  int i = npending, j, e, t;
   size_t n;
-  struct stat st;
+  pathinfo pi;
   if (npending == MAXPENDING) return -fail(err, SHW_EINPUT, "%s: too many output files", flag);
   memset(&pending[i], 0, sizeof pending[i]);
   pending[i].flag = flag;
@@ -9540,49 +9821,56 @@ static int out_stage(const char *path, const char *flag, int reserved, char *err
   if (n == 0) return -fail(err, SHW_EINPUT, "%s: empty file name", flag);
   if (n > OUT_PATHMAX) return -fail(err, SHW_EINPUT, "%s: a file name longer than %d characters", flag, OUT_PATHMAX);
   if (path[n - 1] == '/') return -fail(err, SHW_EINPUT, "%s: '%.200s' names a directory, not a file", flag, path);
-  if (stat(path, &st) == 0) {
-    if (S_ISDIR(st.st_mode)) return -fail(err, SHW_EINPUT, "%s: '%.200s' is a directory", flag, path);
-    if (!S_ISREG(st.st_mode)) return out_stage_device(i, path, n, flag, err);  /* a device, FIFO or socket */
-  } else if (errno != ENOENT) {
-    return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(errno));
+  if ((e = plat_kind(path, &pi)) != 0) return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(e));
+  if (pi.stdio == 1) { free(pi.real); return out_stage_stdout(i, flag, err); }
+  if (pi.stdio == 2 || pi.kind == PK_DIR || pi.kind == PK_DANGLING || (pi.kind == PK_FILE && !pi.writable)) {
+    free(pi.real);
+    return -fail(err, SHW_EINPUT, "%s: '%.200s' %s", flag, path,
+                 pi.stdio == 2 ? "is standard error, where the messages go" : pi.kind == PK_DIR ? "is a directory"
+                 : pi.kind == PK_DANGLING ? "is a symbolic link to a missing file (it is not replaced)"
+                 : "is read-only (it is not replaced)");
   }
+  pending[i].kind = pi.kind;
   pending[i].path = malloc(n + 1);
-  pending[i].tmp = malloc(n + 48);
-  if (!pending[i].path || !pending[i].tmp) {
-    free(pending[i].path); free(pending[i].tmp);
-    return -fail(err, SHW_ENOMEM, "out of memory");
-  }
-  memcpy(pending[i].path, path, n + 1);
-  if ((j = out_identity(pending[i].path, i, err)) != SHW_OK) {
-    free(pending[i].path); free(pending[i].tmp);
-    return -j;
-  }
-  for (j = 0; j < npending; j++)
-    if (pending[j].tmp && out_same(i, j)) {
-      int same = strcmp(pending[j].flag, flag) == 0;
-      free(pending[i].path); free(pending[i].tmp);
-      if (same) return -fail(err, SHW_EINPUT, "%s: '%.200s' is written twice", flag, path);
-      return -fail(err, SHW_EINPUT, "%s and %s name the same file '%.200s' (give each output its own file)",
-                   pending[j].flag, flag, path);
+  if (pending[i].path) memcpy(pending[i].path, path, n + 1);
+  pending[i].target = pi.real ? pi.real : pending[i].path;
+  if (pending[i].target && pi.kind != PK_DEVICE)
+    for (j = 0; j < npending; j++)
+      if (pending[j].target && pending[j].kind != PK_DEVICE && plat_same(pending[j].target, pending[i].target)) {
+        int same = strcmp(pending[j].flag, flag) == 0;
+        out_unstage(i);
+        if (same) return -fail(err, SHW_EINPUT, "%s: '%.200s' is written twice", flag, path);
+        return -fail(err, SHW_EINPUT, "%s and %s name the same file '%.200s' (give each output its own file)", pending[j].flag, flag,
+                     path);
+      }
+  if (pending[i].target && (pi.kind == PK_DEVICE || pi.kind == PK_STREAM)) {  /* in place: nothing to rename */
+    if (!(pending[i].f = fopen(path, "wb"))) {
+      e = errno;
+      out_unstage(i);
+      return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(e));
     }
-  sprintf(pending[i].tmp, "%s.%ld-%d.tmp~", path, (long)getpid(), i);
-  fd = open(pending[i].tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
-  if (fd < 0 || !(pending[i].f = fdopen(fd, "wb"))) {
-    int e = errno;
-    if (fd >= 0) { close(fd); remove(pending[i].tmp); }
-    free(pending[i].path); free(pending[i].tmp);
+    npending++;
+    return i;
+  }
+  pending[i].tmp = pending[i].target ? malloc(strlen(pending[i].target) + 48) : NULL;
+  if (!pending[i].tmp) { out_unstage(i); return -fail(err, SHW_ENOMEM, "out of memory"); }
+  for (t = 0, e = EEXIST; t < 100 && e == EEXIST; t++) {  /* a free name: another shwave may stage the same file */
+    sprintf(pending[i].tmp, "%s.%ld-%d.tmp~", pending[i].target, plat_stamp(), i + MAXPENDING * t);
+    e = plat_create(pending[i].tmp, &pending[i].f);
+  }
+  if (e != 0) {
+    out_unstage(i);
     return -fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", flag, path, strerror(e));
   }
+  tmp_live[i] = pending[i].tmp;
   npending++;
   return i;
 }
 
-/* 1 if the existing file at path (an input) is the staged output i. */
+/* 1 if the existing file at path (an input) is output i's file. */
 static int out_is_input(int i, const char *path)
 {
-  struct stat st;
-  return pending[i].tmp && pending[i].have_file && stat(path, &st) == 0 && st.st_dev == pending[i].fdev &&
-         st.st_ino == pending[i].fino;
+  return pending[i].target && pending[i].kind != PK_DEVICE && plat_same(pending[i].target, path);
 }
 
 /* Opens path (NULL or "-": stdout) for writing as the output of `flag`: the
@@ -9593,8 +9881,8 @@ static int out_open(outfile *o, const char *path, const char *flag, char *err)
   int i;
   o->f = NULL;
   for (i = 0; i < npending; i++)
-    if (pending[i].reserved && !pending[i].handed && strcmp(pending[i].flag, flag) == 0 && pending[i].path &&
-        path && strcmp(pending[i].path, path) == 0) {
+    if (pending[i].reserved && !pending[i].handed && strcmp(pending[i].flag, flag) == 0 &&
+        (pending[i].path == NULL || (path && strcmp(pending[i].path, path) == 0))) {
       pending[i].handed = 1;
       o->f = pending[i].f;
       return SHW_OK;
@@ -9654,20 +9942,119 @@ static int outputs_commit(int ok, char *err)
       ok = 0;
     }
   }
+  in_commit = 1;  /* a signal now waits for the renames (all or nothing) */
   for (i = 0; i < npending; i++) {
     if (pending[i].f) { fclose(pending[i].f); pending[i].f = NULL; }
     if (pending[i].tmp) {
-      if (ok && rename(pending[i].tmp, pending[i].path) != 0) {
+      if (ok && plat_rename(pending[i].tmp, pending[i].target) != 0) {
         rc = fail(err, SHW_EINPUT, "%s: cannot write '%.200s': %s", pending[i].flag, pending[i].path, strerror(errno));
         ok = 0;
       }
       if (!ok) remove(pending[i].tmp);  /* the temporary file only: never path, never a directory */
+      tmp_live[i] = NULL;
     }
-    free(pending[i].path);
-    free(pending[i].tmp);
+    out_unstage(i);
   }
   npending = 0;
+  in_commit = 0;
+  if (sig_deferred) { signal(sig_deferred, SIG_DFL); raise(sig_deferred); }
   return rc;
+}
+
+/* The handler of the catchable signals: removes the temporary files, then
+** ends the program by the same signal (during the commit's renames: after
+** them).  unlink is async-signal-safe in POSIX; the C99 fallback's remove()
+** is the best C99 offers. */
+static void on_signal(int sig)
+{
+  int i;
+  if (in_commit) { sig_deferred = sig; signal(sig, on_signal); return; }
+  for (i = 0; i < MAXPENDING; i++)
+    if (tmp_live[i]) plat_unlink(tmp_live[i]);
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+/* Installs on_signal for SIGINT, SIGTERM, SIGHUP and SIGPIPE where defined
+** (a signal the caller ignores, as under nohup, stays ignored; SIGPIPE keeps
+** its silent exit), and ignores SIGXFSZ: past a file size limit the write
+** fails (EFBIG) and is reported like any write error. */
+static void signals_catch(void)
+{
+  static const int sigs[] = {
+    SIGINT, SIGTERM,
+#ifdef SIGHUP
+    SIGHUP,
+#endif
+#ifdef SIGPIPE
+    SIGPIPE,
+#endif
+  };
+  size_t k;
+  for (k = 0; k < sizeof sigs / sizeof sigs[0]; k++)
+    if (signal(sigs[k], SIG_IGN) != SIG_IGN) signal(sigs[k], on_signal);
+#ifdef SIGXFSZ
+  signal(SIGXFSZ, SIG_IGN);
+#endif
+}
+
+/* ---------------------------------------------------------------------- */
+/* Messages on standard error: one writer (issue 24)                      */
+/* ---------------------------------------------------------------------- */
+
+#define MSG_MAX (2 * SHW_ERRLEN) /* characters of one message before escaping */
+#define MSG_LATER 4              /* result lines held for the end of a command */
+static char msg_held[MSG_LATER][MSG_MAX];
+static int msg_nheld = 0;
+
+/* The formatted line into out (4 MSG_MAX + 2 bytes) with every control
+** character written as \xHH -- a newline or an escape sequence echoed from
+** a value can neither split a message nor drive the terminal -- and one
+** newline at the end. */
+static void msg_format(char *out, const char *fmt, va_list ap)
+{
+  char buf[MSG_MAX];
+  const unsigned char *p;
+  size_t o = 0;
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  for (p = (const unsigned char *)buf; *p; p++) {
+    if (*p < 0x20 || *p == 0x7f) o += (size_t)sprintf(out + o, "\\x%02x", *p);
+    else out[o++] = (char)*p;
+  }
+  out[o++] = '\n';
+  out[o] = '\0';
+}
+
+/* The one writer of the program's messages: one line on stderr, at once
+** (progress, estimates, refusals). */
+static void msg(const char *fmt, ...)
+{
+  char line[4 * MSG_MAX + 2];
+  va_list ap;
+  va_start(ap, fmt);
+  msg_format(line, fmt, ap);
+  va_end(ap);
+  fputs(line, stderr);
+}
+
+/* A line of the result (a residual, a warning about the result): held, and
+** written by msg_flush_held() only when the command succeeded and its
+** outputs are committed, so that a refused or failed command prints its
+** one line alone. */
+static void msg_later(const char *fmt, ...)
+{
+  va_list ap;
+  if (msg_nheld == MSG_LATER) return;
+  va_start(ap, fmt);
+  vsnprintf(msg_held[msg_nheld++], MSG_MAX, fmt, ap);
+  va_end(ap);
+}
+
+static void msg_flush_held(void)
+{
+  int i;
+  for (i = 0; i < msg_nheld; i++) msg("%s", msg_held[i]);
+  msg_nheld = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -10266,29 +10653,22 @@ static void range_text(const flagdef *fd, char *buf, size_t len)
   else snprintf(buf, len, "a number in [%g, %g]", fd->lo, fd->hi);
 }
 
-/* 1 if every character of s is one of `allowed` (issue 14: strtod alone
-** also takes blanks, hexadecimal, "inf" and "nan"; a flag value is a plain
-** decimal number, a list a comma-separated sequence of them). */
-static int only_chars(const char *s, const char *allowed)
-{
-  for (; *s; s++)
-    if (!strchr(allowed, *s)) return 0;
-  return 1;
-}
-#define DECIMAL_CHARS "0123456789+-.eE"
 
 /* Converts and range-checks one flag value. */
 static int parse_value(cli *a, int id, const char *txt, char *err)
 {
   const flagdef *fd = &FLAGS[id];
-  char *end, rng[96];
-  double x;
+  const char *end;
+  char rng[96];
+  double x = 0;
+  int nr;
   a->set[id] = 1;
   a->s[id] = txt;
   if (fd->kind == 's' || fd->kind == 'b') return SHW_OK;
   range_text(fd, rng, sizeof rng);
-  x = shw_strtod(txt, &end);
-  if (!only_chars(txt, DECIMAL_CHARS) || end == txt || *end != '\0' || !(x == x) || x > DBL_MAX || x < -DBL_MAX)
+  if ((nr = num_read(txt, &x, &end)) == NUM_UNDERFLOW)
+    return fail(err, SHW_EINPUT, "--%s: '%s' is %s: must be %s [%s]", fd->name, txt, num_why(nr), rng, fd->unit);
+  if (nr != NUM_OK || *end != '\0')
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s [%s]", fd->name, txt, rng, fd->unit);
   if (fd->kind == 'i' && x != floor(x))
     return fail(err, SHW_EINPUT, "--%s: '%s' is not %s", fd->name, txt, rng);
@@ -10321,6 +10701,7 @@ static int parse_args(cli *a, int argc, char **argv, char *err)
                   arg, a->cmd, a->cmd);
     if (FLAGS[id].kind == 'b') {
       if (eq) return fail(err, SHW_EINPUT, "--%s takes no value", FLAGS[id].name);
+      if (a->set[id]) return fail(err, SHW_EINPUT, "--%s given twice", FLAGS[id].name);
       a->set[id] = 1;
       continue;
     }
@@ -10374,6 +10755,8 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
     else if (strcmp(a->s[F_METHOD], "scan") == 0) o->method = SHW_METHOD_SCAN;
     else return fail(err, SHW_EINPUT, "--method: '%s' is not one of: count, scan", a->s[F_METHOD]);
   }
+  if (a->set[F_DF] && o->method != SHW_METHOD_SCAN && cmd_takes(&FLAGS[F_METHOD], a->cmd))  /* issue 24: else ignored */
+    return fail(err, SHW_EINPUT, "--df is the step of --method scan: the count method needs none");
   if (o->basis == SHW_BASIS_EDGE && o->method == SHW_METHOD_SCAN)
     return fail(err, SHW_EINPUT, "--method scan is the paper's determinant scan: it goes with --basis paper");
   if (c->w_up > c->l || c->w_down > c->l) {  /* name the flag the user typed: --w-up, --w-down, else --w */
@@ -10447,9 +10830,9 @@ static int cost_gate(const cli *a, double secs, double bytes, const char *driver
     return fail(err, SHW_EINPUT, "%s: estimated %.3g s (one core) for %s, more than --max-time %g s (raise it to run anyway)",
                 driver, secs, what, tmax);
   if (!a->set[F_QUIET] && secs > COST_ANNOUNCE)
-    fprintf(stderr, "shwave %s: %s: estimated %.0f s and %.0f MB\n", a->cmd, what, secs, bytes / 1e6);
+    msg("shwave %s: %s: estimated %.0f s and %.0f MB", a->cmd, what, secs, bytes / 1e6);
   if (getenv("SHWAVE_COST_REPORT"))  /* make bench and make test compare the estimate with the run */
-    fprintf(stderr, "shwave %s: cost: estimated %.4g s, %.4g MB (%s)\n", a->cmd, secs, bytes / 1e6, what);
+    msg("shwave %s: cost: estimated %.4g s, %.4g MB (%s)", a->cmd, secs, bytes / 1e6, what);
   return SHW_OK;
 }
 
@@ -10960,15 +11343,15 @@ static int cmd_roots(const cli *a, char *err)
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c,%.3g\n", i + 1, r[i].f, r[i].parity, r[i].err);
     if (a->set[F_QUIET]) ;
     else if (o.basis == SHW_BASIS_EDGE)
-      fprintf(stderr, "shwave roots: converged with %d + %d mouth functions per stub\n", info.N, info.N / 2);
-    else fprintf(stderr, "shwave roots: extrapolated from N = 20 .. %d\n", info.N);
+      msg_later("shwave roots: converged with %d + %d mouth functions per stub", info.N, info.N / 2);
+    else msg_later("shwave roots: extrapolated from N = 20 .. %d", info.N);
   } else {
     fprintf(of.f, "band,f_Hz,parity\n");
     for (i = 0; i < n; i++) fprintf(of.f, "%d,%.12g,%c\n", i + 1, r[i].f, r[i].parity);
   }
   free(r);
   if (!a->set[F_QUIET] && o.method == SHW_METHOD_SCAN)
-    fprintf(stderr, "shwave: scan step df = %.6g Hz, %d determinant evaluations\n", info.df, info.nevals);
+    msg_later("shwave: scan step df = %.6g Hz, %d determinant evaluations", info.df, info.nevals);
   return out_close(&of, "--out", err);
 }
 
@@ -11073,7 +11456,7 @@ static int cmd_table(const cli *a, char *err)
     if (edge) oj.nedge = Ncol[j];
     else oj.N = Ncol[j];
     if (a->set[F_NS]) oj.Ns = o.Ns;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: %s = %d\n", edge ? "nedge" : "N", Ncol[j]);
+    if (!a->set[F_QUIET]) msg("shwave table: %s = %d", edge ? "nedge" : "N", Ncol[j]);
     rc = shw_roots(&c, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
   }
   for (j = 0; j < ncol && rc == SHW_OK; j++)
@@ -11094,7 +11477,7 @@ static void progress(const cli *a, const char *what, int done, int total)
 {
   if (a->set[F_QUIET] || total < 10) return;
   if (done == total || (done * 10) / total != ((done - 1) * 10) / total)
-    fprintf(stderr, "shwave %s: %d/%d\n", what, done, total);
+    msg("shwave %s: %d/%d", what, done, total);
 }
 
 static int cli_kgrid(const cli *a, int *kpts, double *kmin, double *kmax, char *err)
@@ -11146,8 +11529,9 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
   double *k = NULL, *fr = NULL;
   if (!f) return fail(err, SHW_EINPUT, "--overlay: cannot read '%s': %s", path, errno ? strerror(errno) : "fopen failed");
   while ((len = cli_getline(f, line, sizeof line, &nul)) > 0) {
-    char *e1, *e2;
-    double x, y;
+    const char *e1, *e2, *q;
+    double x = 0, y = 0, band;
+    int bad;
     ln++;
     if (nul || (len == sizeof line - 1 && line[len - 1] != '\n')) {
       fclose(f); free(k); free(fr);
@@ -11159,14 +11543,15 @@ static int read_overlay(const char *path, double **pk, double **pf, int *np, cha
       header = 0;
       continue;
     }
-    x = shw_strtod(line, &e1);
-    if (bands_csv && *e1 == ',') {  /* skip the band column */
-      (void)strtol(e1 + 1, &e2, 10);
+    for (q = line; *q == ' ' || *q == '\t'; q++) ;
+    bad = num_read(q, &x, &e1) != NUM_OK;
+    if (!bad && bands_csv && *e1 == ',') {  /* skip the band column */
+      bad = num_read(e1 + 1, &band, &e2) != NUM_OK;
       e1 = e2;
     }
-    if (e1 == line || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
-    y = shw_strtod(e1 + 1, &e2);
-    if (e2 == e1 + 1 || !(x == x && y == y) || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
+    if (bad || *e1 != ',') { fclose(f); free(k); free(fr); return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln); }
+    for (q = e1 + 1; *q == ' ' || *q == '\t'; q++) ;
+    if (num_read(q, &y, &e2) != NUM_OK || fabs(x) > 1e6 || fabs(y) > 1e15 || (*e2 != ',' && *e2 != '\r' && *e2 != '\n' && *e2 != '\0')) {
       fclose(f); free(k); free(fr);
       return fail(err, SHW_EINPUT, "--overlay: %s line %d: expected k,f_Hz", path, ln);
     }
@@ -11432,6 +11817,15 @@ static int sweep_parse(const cli *a, const shw_cell *c, sweep_plan *s, char *err
   s->p = a->s[F_PARAM];
   for (i = 0; i < 7 && strcmp(s->p, params[i]) != 0; i++) ;
   if (i == 7) return fail(err, SHW_EINPUT, "--param: '%s' is not one of: d, w, d-up, w-up, d-down, w-down, h", s->p);
+  {  /* issue 24: a flag the sweep overrides would be ignored */
+    static const int over[7][3] = {{F_D, F_DUP, F_DDN}, {F_W, F_WUP, F_WDN}, {F_DUP, F_DUP, F_DUP}, {F_WUP, F_WUP, F_WUP},
+                                   {F_DDN, F_DDN, F_DDN}, {F_WDN, F_WDN, F_WDN}, {F_H, F_H, F_H}};
+    int k;
+    for (k = 0; k < 3; k++)
+      if (a->set[over[i][k]])
+        return fail(err, SHW_EINPUT, "--%s: sweep --param %s sets it (from --from to --to): drop --%s", FLAGS[over[i][k]].name, s->p,
+                    FLAGS[over[i][k]].name);
+  }
   s->A = a->v[F_FROM]; s->B = a->v[F_TO]; s->S = (int)a->v[F_STEPS];
   if (a->set[F_SHARD]) {
     const char *q = a->s[F_SHARD];
@@ -11688,7 +12082,7 @@ static int cmd_mode(const cli *a, char *err)
   }
   if ((rc = cost_gate(a, secs, bytes, a->set[F_RES] ? "--res" : "--band", "the mode and its grid", err)) != SHW_OK) return rc;
   if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
-    if (rc == SHW_EINPUT) {  /* name the flag */
+    if (rc == SHW_EINPUT && strncmp(err, "fmax", 4) != 0) {  /* name the flag (a refused fmax names --fmax itself) */
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
       fail(err, rc, "--band: %.200s", tmp);
@@ -11775,10 +12169,9 @@ static int cli_receivers(const cli *a, double *x, char names[][32], int *n, char
     const char *p = a->s[F_RECEIVERS];
     *n = 0;
     for (;;) {
-      char *end;
-      double v = shw_strtod(p, &end);
-      if (!only_chars(a->s[F_RECEIVERS], DECIMAL_CHARS ",") || end == p || !(v == v) || fabs(v) > 1e3 ||
-          (*end != ',' && *end != '\0'))
+      const char *end;
+      double v = 0;
+      if (num_read(p, &v, &end) != NUM_OK || fabs(v) > 1e3 || (*end != ',' && *end != '\0'))
         return fail(err, SHW_EINPUT, "--receivers: '%.200s' is not a comma-separated list of positions x2 in [-1000, 1000] [m]",
                     a->s[F_RECEIVERS]);
       if (*n == MAXRX) return fail(err, SHW_EINPUT, "--receivers: at most %d positions", MAXRX);
@@ -11863,6 +12256,8 @@ static int graded_flags_ok(const cli *a, char *err)
 {
   if (a->set[F_FIELD] && a->set[F_STOP]) return fail(err, SHW_EINPUT, "--field and --stop do not go together");
   if (a->set[F_DELTAC] && !a->set[F_STOP]) return fail(err, SHW_EINPUT, "--delta-c needs --stop");
+  if (a->set[F_STOP] && !a->set[F_OUT] && a->set[F_RECEIVERS])  /* issue 24: it would be ignored */
+    return fail(err, SHW_EINPUT, "--receivers: graded --stop writes no receiver columns (they go with the response, --out)");
   if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_VTK]))
     return fail(err, SHW_EINPUT, "--%s needs --field (the field at one frequency)", a->set[F_CSV] ? "csv" : "vtk");
   if (a->set[F_FIELD] && (a->set[F_FMIN] || a->set[F_FMAX] || a->set[F_DF] || a->set[F_RECEIVERS]))
@@ -12038,7 +12433,7 @@ static int graded_stop(const cli *a, const shw_plate *p, double eta, int M0, con
   xstop = malloc(sizeof(double) * nf);
   xpred = malloc(sizeof(double) * nf);
   if (!xstop || !xpred) { free(xstop); free(xpred); return fail(err, SHW_ENOMEM, "out of memory"); }
-  if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d points along the plate\n", nf, nx);
+  if (!a->set[F_QUIET]) msg("shwave graded: %d frequencies, %d points along the plate", nf, nx);
   rc = shw_graded_stop_eta(p, eta, M0, nf, f, dc, xstop, xpred, err);
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_STOP], "--stop", err)) == SHW_OK) {
     fprintf(of.f, "f_Hz,x_stop_m,x_stop_pred_m\n");
@@ -12131,7 +12526,7 @@ static int graded_response(const cli *a, const shw_plate *p, double eta, int M0,
   T = malloc(sizeof(double) * nf);
   A = malloc(sizeof(double) * nf);
   if (!absu || !R || !T || !A) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  if (!a->set[F_QUIET]) fprintf(stderr, "shwave graded: %d frequencies, %d receivers\n", nf, nrx);
+  if (!a->set[F_QUIET]) msg("shwave graded: %d frequencies, %d receivers", nf, nrx);
   if ((rc = shw_graded_sweep_loss(p, eta, M0, nf, f, nrx, x1r, xr, absu, R, T, A, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strstr(err, "receiver")) {
       char tmp[SHW_ERRLEN];
@@ -12166,6 +12561,8 @@ done:
 ** --stubs), then one of: --field (graded_field), or a sweep over frequency
 ** with --stop (graded_stop) and/or --out (graded_response).  Returns a
 ** status; the output files are committed by main. */
+static int lists_ok(const cli *a, char *err); /* with pulse's lists, below */
+
 static int cmd_graded(const cli *a, char *err)
 {
   shw_stub preset[SHW_PRESET_NSTUBS], *owned = NULL;
@@ -12176,7 +12573,7 @@ static int cmd_graded(const cli *a, char *err)
   int rc, nf = 0, M0 = 0;
   if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
-  if ((rc = graded_flags_ok(a, err)) != SHW_OK) goto done;
+  if ((rc = graded_flags_ok(a, err)) != SHW_OK || (rc = lists_ok(a, err)) != SHW_OK) goto done;
   snprintf(title, sizeof title, "%s", a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1: graded stub height" : "Case 2: graded stub width")
                                                      : "graded plate");
   if (a->set[F_FIELD]) { rc = graded_field(a, &p, eta, M0, title, err); goto done; }
@@ -12202,9 +12599,9 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
   const char *p = a->s[id];
   *n = 0;
   for (;;) {
-    char *end;
-    double v = shw_strtod(p, &end);
-    if (!only_chars(a->s[id], DECIMAL_CHARS ",") || end == p || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
+    const char *end;
+    double v = 0;
+    if (num_read(p, &v, &end) != NUM_OK || !(v >= lo && v <= hi) || (*end != ',' && *end != '\0'))
       return fail(err, SHW_EINPUT, "--%s: '%s' is not a comma-separated list of numbers in [%g, %g] [%s]", FLAGS[id].name,
                   a->s[id], lo, hi, FLAGS[id].unit);
     if (*n == max) return fail(err, SHW_EINPUT, "--%s: at most %d values", FLAGS[id].name, max);
@@ -12213,6 +12610,19 @@ static int cli_list(const cli *a, int id, double *x, int max, double lo, double 
     p = end + 1;
   }
   return SHW_OK;
+}
+
+/* The lists --receivers and --snapshots (pulse: times up to --tmax) checked
+** before any estimate or progress line (issue 24: a refusal is the only
+** line); the commands read them again where they use them. */
+static int lists_ok(const cli *a, char *err)
+{
+  double x[MAXRX > MAXSNAP ? MAXRX : MAXSNAP];
+  char names[MAXRX][32];
+  int n, rc = SHW_OK;
+  if (a->set[F_RECEIVERS]) rc = cli_receivers(a, x, names, &n, err);
+  if (rc == SHW_OK && a->set[F_SNAPSHOTS] && a->set[F_TMAX]) rc = cli_list(a, F_SNAPSHOTS, x, MAXSNAP, 0.0, a->v[F_TMAX], &n, err);
+  return rc;
 }
 
 /* pulse: the flags that must or must not come together.  Returns SHW_OK or
@@ -12315,7 +12725,7 @@ static int pulse_vtk_series(const cli *a, const pulse_run *r, int nts, const dou
       if (vtk_source(g, p, vtk_z(&vg, iz), vtk_x(&vg, i), &z)) { ze[np] = z; xe[np] = vtk_x(&vg, i); src[iz * vg.nx + i] = np++; }
     }
   if (rc == SHW_OK && !(ue = malloc(sizeof(double) * (size_t)(np > 0 ? np : 1) * nts))) rc = fail(err, SHW_ENOMEM, "out of memory");
-  if (rc == SHW_OK && !a->set[F_QUIET]) fprintf(stderr, "shwave pulse: --vtk-series: %d points, %d times\n", np, nts);
+  if (rc == SHW_OK && !a->set[F_QUIET]) msg("shwave pulse: --vtk-series: %d points, %d times", np, nts);
   if (rc == SHW_OK) rc = shw_pulse_snapshots_eta(p, r->eta, r->M0, r->P, np, ze, xe, nts, ts, ue, err);
   for (j = 0; rc == SHW_OK && j < nts; j++) {
     char path[1100], head[160];
@@ -12428,11 +12838,11 @@ static int pulse_receivers(const cli *a, const pulse_run *r, char *err)
     goto done;
   }
   if (!a->set[F_QUIET] && late <= PULSE_LATE_WARN)
-    fprintf(stderr, "shwave pulse: rms over the last quarter of the period %.1e of the peak (bounds the wrap-around)\n", late);
+    msg_later("shwave pulse: rms over the last quarter of the period %.1e of the peak (bounds the wrap-around)", late);
   if (late > PULSE_LATE_WARN)
-    fprintf(stderr, "shwave pulse: warning: the response has not decayed within the synthesis period %g s "
+    msg_later("shwave pulse: warning: the response has not decayed within the synthesis period %g s "
                     "(rms over its last quarter %.2g of the peak): the signal may carry wrap-around of that size; "
-                    "a longer --tmax helps\n", P->T, late);
+                    "a longer --tmax helps", P->T, late);
   n = (int)floor(P->tmax / P->dt * (1 + 1e-12)) + 1;  /* the samples in [0, tmax], tmax itself included despite rounding */
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "t_s,incident");
@@ -12466,7 +12876,7 @@ static int cmd_pulse(const cli *a, char *err)
   double eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0;  /* issue 10: loss */
   char title[200];
   int rc, nts = 0, M0 = 0;
-  if ((rc = pulse_flags_ok(a, err)) != SHW_OK) return rc;
+  if ((rc = pulse_flags_ok(a, err)) != SHW_OK || (rc = lists_ok(a, err)) != SHW_OK) return rc;
   if ((rc = cli_M0(a, &M0, err)) != SHW_OK) return rc;
   if ((rc = cli_plate(a, &p, preset, &owned, err)) != SHW_OK) return rc;
   if ((rc = pulse_grid_ok(a, &p, M0, cyc, xsrc, &P, err)) != SHW_OK) goto done;
@@ -12474,7 +12884,7 @@ static int cmd_pulse(const cli *a, char *err)
            a->set[F_CASE] ? (a->v[F_CASE] == 1 ? "Case 1" : "Case 2") : "graded plate", cyc, P.f0 / 1e3, xsrc);
   if (a->set[F_SNAPSHOTS] && (rc = cli_list(a, F_SNAPSHOTS, ts, MAXSNAP, 0.0, P.tmax, &nts, err)) != SHW_OK) goto done;
   if (!a->set[F_QUIET])
-    fprintf(stderr, "shwave pulse: %d frequencies %.6g-%.6g kHz (df = %g Hz, period %g s), %d samples\n", P.nf,
+    msg("shwave pulse: %d frequencies %.6g-%.6g kHz (df = %g Hz, period %g s), %d samples", P.nf,
             P.j0 / P.T / 1e3, (P.j0 + P.nf - 1) / P.T / 1e3, 1.0 / P.T, P.T, P.nt);
   r.p = &p; r.P = &P; r.eta = eta; r.cyc = cyc; r.xsrc = xsrc; r.M0 = M0; r.title = title;
   rc = a->set[F_SNAPSHOTS] ? pulse_snapshots(a, &r, nts, ts, err) : pulse_receivers(a, &r, err);
@@ -12549,7 +12959,7 @@ static int cg_local(const cli *a, const cg_run *r, const shw_opts *o, const int 
       if ((rc = shw_bloch_cg_freqs(&c, o, r->nfq, r->fq, 0, K, cg, NULL, err)) != SHW_OK) return rc;
     prev = c;
     for (j = 0; j < r->nfq; j++) cgl[(size_t)j * ns + i] = K[j] < 0 ? -1.0 : cg[j];
-    if (!a->set[F_QUIET] && (i + 1) % 20 == 0) fprintf(stderr, "shwave cg: local cells %d/%d\n", i + 1, ns);
+    if (!a->set[F_QUIET] && (i + 1) % 20 == 0) msg("shwave cg: local cells %d/%d", i + 1, ns);
   }
   return SHW_OK;
 }
@@ -12564,7 +12974,7 @@ static int cg_tof(const cli *a, const cg_run *r, const double *xr, double *cgt, 
   int j, rc;
   for (j = 0; j < r->nfq; j++) {
     if ((rc = shw_pulse_grid(&P[j], r->fq[j], r->cyc, r->xsrc, r->tmax, err)) != SHW_OK) return rc;
-    if (!a->set[F_QUIET]) fprintf(stderr, "shwave cg: %g Hz: a %g-cycle burst, %d frequencies\n", r->fq[j], r->cyc, P[j].nf);
+    if (!a->set[F_QUIET]) msg("shwave cg: %g Hz: a %g-cycle burst, %d frequencies", r->fq[j], r->cyc, P[j].nf);
   }
   /* issue 10: the bursts feel the loss; cg_local is the lossless band's */
   return shw_cg_tof_many(r->p, r->eta, r->M0, r->nfq, P, r->ns, xr, cgt, NULL, err);
@@ -12754,7 +13164,7 @@ static int cbands_plate(const cli *a, int M0, double eta, char *err)
     xs[i] = p.stubs[idx[i]].x;
     if ((rc = shw_stub_cell(&p, idx[i], &c, err)) != SHW_OK) goto done;
     if ((rc = shw_cell_imk(&c, M0, eta, nf, f, imk + (size_t)i * nf, err)) != SHW_OK) goto done;
-    if (!a->set[F_QUIET] && (i + 1) % 25 == 0) fprintf(stderr, "shwave cbands: local cells %d/%d\n", i + 1, ns);
+    if (!a->set[F_QUIET] && (i + 1) % 25 == 0) msg("shwave cbands: local cells %d/%d", i + 1, ns);
   }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "x_m,f_Hz,im_k_per_m\n");
@@ -12837,7 +13247,7 @@ static int cmd_cbands(const cli *a, char *err)
   }
   w = malloc(sizeof(shw_bloch) * (size_t)nf * nw);
   if (!w) { free(f); return fail(err, SHW_ENOMEM, "out of memory"); }
-  if (!a->set[F_QUIET]) fprintf(stderr, "shwave cbands: %d frequencies, %d waves each\n", nf, nw);
+  if (!a->set[F_QUIET]) msg("shwave cbands: %d frequencies, %d waves each", nf, nw);
   if ((rc = shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux\n");
@@ -12875,8 +13285,8 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
   *x = malloc(sizeof(double) * DESIGN_MAXPTS);
   if (!*f || !*x) { fclose(fp); free(*f); free(*x); *f = *x = NULL; return fail(err, SHW_ENOMEM, "out of memory"); }
   while (fgets(line, sizeof line, fp)) {
-    char *p = line, *e;
-    double a, b;
+    const char *p = line, *e;
+    double a = 0, b = 0;
     lineno++;
     if (!strchr(line, '\n') && !feof(fp)) { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d is too long", lineno); }
     cli_chomp(line);
@@ -12885,11 +13295,10 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
       continue;
     }
     if (line[0] == '\0') continue;
-    a = strtod(p, &e);
-    if (e == p || *e != ',') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
-    p = e + 1;
-    b = strtod(p, &e);
-    if (e == p || *e != '\0') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    while (*p == ' ' || *p == '\t') p++;
+    if (num_read(p, &a, &e) != NUM_OK || *e != ',') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
+    for (p = e + 1; *p == ' ' || *p == '\t'; p++) ;
+    if (num_read(p, &b, &e) != NUM_OK || *e != '\0') { fclose(fp); return fail(err, SHW_EINPUT, "--target: line %d: expected f_Hz,x_stop_m", lineno); }
     if (!(a > 0 && a < 1e15) || !(b > -1e6 && b < 1e6)) {
       fclose(fp);
       return fail(err, SHW_EINPUT, "--target: line %d: f must be in (0, 1e15) Hz and x_stop in (-1e6, 1e6) m", lineno);
@@ -12910,11 +13319,14 @@ static int read_target(const char *path, double **f, double **x, int *n, char *e
 /* --linear F1:X1,F2:X2: points every DESIGN_LINEAR_DX l of x_stop (at least 2). */
 static int linear_target(const char *s, double l, double **f, double **x, int *n, char *err)
 {
-  double f1, x1, f2, x2, m;
-  char tail;
-  int i;
+  double v[4] = {0, 0, 0, 0}, f1, x1, f2, x2, m;
+  static const char sep[4] = {':', ',', ':', '\0'};
+  const char *p = s;
+  int i, ok = 1;
   *f = *x = NULL;
-  if (sscanf(s, "%lf:%lf,%lf:%lf%c", &f1, &x1, &f2, &x2, &tail) != 4 || !(f1 > 0 && f1 < 1e15) || !(f2 > 0 && f2 < 1e15) ||
+  for (i = 0; i < 4 && ok; i++, p++) ok = num_read(p, &v[i], &p) == NUM_OK && *p == sep[i];
+  f1 = v[0]; x1 = v[1]; f2 = v[2]; x2 = v[3];
+  if (!ok || !(f1 > 0 && f1 < 1e15) || !(f2 > 0 && f2 < 1e15) ||
       !(fabs(x1) < 1e6 && fabs(x2) < 1e6) || f1 == f2)
     return fail(err, SHW_EINPUT, "--linear: '%s' is not F1:X1,F2:X2 (two distinct frequencies in (0, 1e15) Hz, positions in m)", s);
   m = ceil(fabs(x2 - x1) / (DESIGN_LINEAR_DX * l) - 1e-9) + 1;
@@ -12933,8 +13345,8 @@ static int linear_target(const char *s, double l, double **f, double **x, int *n
 static void design_progress(void *ctx, int it, double r, double fw)
 {
   (void)ctx;
-  if (it == 0) fprintf(stderr, "shwave design: band-edge rule: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", 1e3 * r, fw / 1e3);
-  else fprintf(stderr, "shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)\n", it, 1e3 * r, fw / 1e3);
+  if (it == 0) msg("shwave design: band-edge rule: max |x_stop - x_target| = %.2f mm (at %.6g kHz)", 1e3 * r, fw / 1e3);
+  else msg("shwave design: correction %d: max |x_stop - x_target| = %.2f mm (at %.6g kHz)", it, 1e3 * r, fw / 1e3);
 }
 
 /* The stop maps (target, achieved, predicted) over the profile; SHW_OK or SHW_ENOMEM. */
@@ -13085,17 +13497,17 @@ static int cmd_design(const cli *a, char *err)
   rc = a->set[F_TARGET] ? read_target(a->s[F_TARGET], &f, &x, &n, err) : linear_target(a->s[F_LINEAR], o.l, &f, &x, &n, err);
   if (rc != SHW_OK || (rc = design_cost(a, &o, n, err)) != SHW_OK) goto done;
   if (!a->set[F_QUIET])
-    fprintf(stderr, "shwave design: %d target frequencies, %d stubs, grading %s\n", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
+    msg("shwave design: %d target frequencies, %d stubs, grading %s", n, o.nstubs, o.grade == 'd' ? "the height d" : "the width w");
   if ((rc = shw_design_run(&o, n, f, x, &d, err)) != SHW_OK) goto done;
   if ((rc = design_write(a, d, o.grade, err)) != SHW_OK) goto done;
   /* the result, also with --quiet */
-  fprintf(stderr, "shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
-                  "(band-edge rule alone: %.2f mm; design of correction %d%s)\n",
+  msg_later("shwave design: residual max |x_stop - x_target| = %.2f mm at %.6g kHz over %d target frequenc%s "
+                  "(band-edge rule alone: %.2f mm; design of correction %d%s)",
           1e3 * d->residual, d->f_worst / 1e3, d->nf, d->nf == 1 ? "y" : "ies", 1e3 * d->residual_rule, d->iterations,
           d->polish_start > 0 && d->iterations >= d->polish_start ? ", from the Gauss-Newton polish" : "");
   if (!d->met) {
     cli_param_to_flag(d->why, "nstubs", "--n-stubs");  /* the library names its parameter */
-    fprintf(stderr, "shwave design: the target cannot be met: %s\n", d->why);
+    msg_later("shwave design: the target cannot be met: %s", d->why);
   }
 done:
   shw_design_free(d);
@@ -13120,6 +13532,9 @@ static int cmd_convergence(const cli *a, char *err)
   if (a->set[F_N] || a->set[F_NS] || a->set[F_BASIS] || a->set[F_NEDGE] || a->set[F_METHOD])
     return fail(err, SHW_EINPUT, "convergence runs both bases itself: drop --N, --Ns, --basis, --nedge and --method");
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (K == 0 && band == 1)  /* issue 24: 0 / 0 would be printed as -nan */
+    return fail(err, SHW_EINPUT, "%s: band 1 at k = 0 is the rigid translation at 0 Hz, whose relative error is undefined "
+                "(use --band 2 or more, or --k != 0)", a->set[F_BAND] ? "--band" : "--k");
   if (!a->set[F_FMAX]) o.fmax = 2e6;
   o.basis = SHW_BASIS_EDGE;
   o.nedge = 24;
@@ -13136,6 +13551,7 @@ static int cmd_convergence(const cli *a, char *err)
     if ((rc = cost_gate(a, secs, bytes, a->set[F_BAND] ? "--band" : "--fmax", "the convergence study", err)) != SHW_OK) return rc;
   }
   if ((rc = shw_band_freq(&c, K, &o, band, &fref, NULL, err)) != SHW_OK) return rc;
+  if (!(fref > 0)) return fail(err, SHW_ENUMERIC, "band %d: the reference frequency is %g Hz (no relative error)", band, fref);
   for (i = 0; i < NT && rc == SHW_OK; i++) {
     shw_opts oi = o;
     if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; tr[i] = Np[i]; unk[i] = 2 * (2 * Np[i] + 1); }
@@ -13179,31 +13595,69 @@ static int cmd_convergence(const cli *a, char *err)
 
 #define VTKSERIES_PREFIXMAX 1000 /* --vtk-series: longest PREFIX (PREFIX_000.vtk must fit OUT_PATHMAX) */
 
-/* Stages the file of every output flag that is set (out_stage: an
-** unwritable, duplicate or directory output is refused here, before any
-** work), and refuses an output that names an input file (--stubs,
-** --overlay, --target).  Returns SHW_OK or a status with a message naming the flag. */
+/* 1 if command a writes its --out CSV to standard output (no --out given):
+** every command that takes --out, except design (--out is required), graded
+** --field (no CSV) and graded --stop without --out (the stop map is its
+** output). */
+static int implicit_stdout(const cli *a)
+{
+  if (a->set[F_OUT] || !cmd_takes(&FLAGS[F_OUT], a->cmd)) return 0;
+  if (strcmp(a->cmd, "design") == 0) return 0;  /* it needs --out */
+  return !(strcmp(a->cmd, "graded") == 0 && (a->set[F_FIELD] || a->set[F_STOP]));
+}
+
+/* An input file (--stubs, --overlay, --target) must be a regular file: a
+** FIFO with no writer would block, a device would be read for ever.
+** Returns SHW_OK (also for a missing file: the reader names it) or a
+** refusal naming flag. */
+static int input_regular(const char *path, const char *flag, char *err)
+{
+  pathinfo pi;
+  int e = plat_kind(path, &pi);
+  free(pi.real);
+  if (e != 0) return fail(err, SHW_EINPUT, "%s: cannot read '%.200s': %s", flag, path, strerror(e));
+  if (pi.kind == PK_DEVICE || pi.kind == PK_STREAM)
+    return fail(err, SHW_EINPUT, "%s: '%.200s' is not a regular file (a device, FIFO or socket)", flag, path);
+  if (pi.kind == PK_DIR) return fail(err, SHW_EINPUT, "%s: cannot read '%.200s': Is a directory", flag, path);
+  return SHW_OK;
+}
+
+/* Stages the file of every output flag that is set, and the standard
+** output of a command without --out (out_stage: an unwritable, duplicate or
+** directory output, or a second one on stdout, is refused here, before any
+** work); --vtk-series stages one file per --snapshots time.  Refuses an
+** input that is not a regular file, and an output that is an input file
+** (--stubs, --overlay, --target).  Returns SHW_OK or a status with a
+** message naming the flag. */
 static int outputs_reserve(const cli *a, char *err)
 {
   static const struct { int id; const char *flag; } outs[] = {
     {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"}, {F_STUBSOUT, "--stubs-out"},
   };
   static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET};
-  int k, i;
-  for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++) {
-    const char *p = a->s[outs[k].id];
-    if (!a->set[outs[k].id] || strcmp(p, "-") == 0) continue;
-    if ((i = out_stage(p, outs[k].flag, 1, err)) < 0) return -i;
-  }
+  int k, i, rc;
+  for (k = 0; k < (int)(sizeof ins / sizeof ins[0]); k++)
+    if (a->set[ins[k]] && (rc = input_regular(a->s[ins[k]], ins[k] == F_STUBS ? "--stubs" : ins[k] == F_OVERLAY ? "--overlay" : "--target",
+                                              err)) != SHW_OK)
+      return rc;
+  if (implicit_stdout(a) && (i = out_stage(NULL, "--out", 2, err)) < 0) return -i;
+  if (strcmp(a->cmd, "mode") == 0 && (i = out_stage(NULL, "stdout", 2, err)) < 0) return -i;  /* mode's summary line */
+  for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++)
+    if (a->set[outs[k].id] && (i = out_stage(a->s[outs[k].id], outs[k].flag, 1, err)) < 0) return -i;
   if (a->set[F_VTKSERIES]) {
     char path[VTKSERIES_PREFIXMAX + 16];
+    const char *p;
     size_t n = strlen(a->s[F_VTKSERIES]);
+    int nt = 1;
     if (n == 0) return fail(err, SHW_EINPUT, "--vtk-series: empty PREFIX (the files are PREFIX_000.vtk, ...)");
     if (n > VTKSERIES_PREFIXMAX)
       return fail(err, SHW_EINPUT, "--vtk-series: PREFIX is longer than %d characters", VTKSERIES_PREFIXMAX);
     if (strcmp(a->s[F_VTKSERIES], "-") == 0) return fail(err, SHW_EINPUT, "--vtk-series: PREFIX '-' is not a file name");
-    sprintf(path, "%s_%03d.vtk", a->s[F_VTKSERIES], 0);
-    if ((i = out_stage(path, "--vtk-series", 1, err)) < 0) return -i;
+    for (p = a->set[F_SNAPSHOTS] ? a->s[F_SNAPSHOTS] : ""; *p; p++) nt += *p == ',';
+    for (k = 0; k < nt && k < MAXSNAP; k++) {  /* more times are refused by the command */
+      sprintf(path, "%s_%03d.vtk", a->s[F_VTKSERIES], k);
+      if ((i = out_stage(path, "--vtk-series", 1, err)) < 0) return -i;
+    }
   }
   for (k = 0; k < (int)(sizeof ins / sizeof ins[0]); k++)
     for (i = 0; a->set[ins[k]] && i < npending; i++)
@@ -13213,27 +13667,12 @@ static int outputs_reserve(const cli *a, char *err)
   return SHW_OK;
 }
 
-/* A closed standard descriptor (0, 1, 2) would be reused by the next file
-** opened -- a temporary file would become "stdout", or error messages would
-** land in an output.  Each is held open on /dev/null; stdout_closed records
-** that stdout was closed, so that writing to it fails with a message. */
-static void hold_std_descriptors(void)
-{
-  int fd;
-  for (fd = 0; fd < 3; fd++)
-    if (fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
-      int nfd = open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
-      if (fd == 1) stdout_closed = 1;
-      if (nfd >= 0 && nfd != fd) { dup2(nfd, fd); close(nfd); }
-    }
-}
-
 /* After --help or --version: a write error on stdout (a full disk, a closed
 ** descriptor) is exit status 2 with a message. */
 static int stdout_finish(void)
 {
   if (stdout_closed || fflush(stdout) != 0 || ferror(stdout)) {
-    fprintf(stderr, "shwave: write error on standard output%s\n", stdout_closed ? " (it is closed)" : "");
+    msg("shwave: write error on standard output%s", stdout_closed ? " (it is closed)" : "");
     return SHW_EINPUT;
   }
   return 0;
@@ -13255,9 +13694,10 @@ int main(int argc, char **argv)
   int rc, ic;
   memset(&a, 0, sizeof a);
   err[0] = '\0';
-  hold_std_descriptors();
+  plat_hold_std();
+  signals_catch();
   if (argc < 2) {
-    fprintf(stderr, "shwave: missing command (try: shwave --help)\n");
+    msg("shwave: missing command (try: shwave --help)");
     return SHW_EINPUT;
   }
   a.cmd = argv[1];
@@ -13275,7 +13715,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands; try shwave --help)\n",
+    msg("shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands; try shwave --help)",
             a.cmd);
     return SHW_EINPUT;
   }
@@ -13290,10 +13730,11 @@ int main(int argc, char **argv)
     fprintf(stderr, "shwave %s: cost: counted %.4g s\n", a.cmd, work_done);
   if (rc == SHW_OK) rc = outputs_commit(1, err);
   else (void)outputs_commit(0, NULL);
+  if (rc == SHW_OK) msg_flush_held();
   if (rc != SHW_OK) {
     if (cmd_takes(&FLAGS[F_FMAX], a.cmd)) cli_param_to_flag(err, "fmax", "--fmax");  /* the library's fmax is the flag's value (or its default: issue 14, name the flag) */
     if (a.set[F_BASIS]) cli_param_to_flag(err, "SHW_BASIS_PAPER", "--basis paper");
-    fprintf(stderr, "shwave %s: %s\n", a.cmd, err[0] ? err : "failed");
+    msg("shwave %s: %s", a.cmd, err[0] ? err : "failed");
     return rc;
   }
   return 0;
