@@ -36,7 +36,7 @@
 **   Part 10  1125  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver (doc/corner.md)
 **   Part 11   428  Converged values: extrapolation in N, error estimates
-**   Part 12b  966  Corner-exact general cells: many mouths and their phases,
+**   Part 12b  975  Corner-exact general cells: many mouths and their phases,
 **                  bimaterial corner exponents (issue 19)
 **   Part 13  1529  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
@@ -3979,6 +3979,13 @@ int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax
 ** the case a = b.  The stub series are Part 10's with each mouth's nu.
 */
 
+/* Part 12b is not yet called by any entry point: the general cell's public
+** calls and --cell (Part 12, branch cells-paper, issue 19) are still to be
+** merged.  Until then it is compiled where it is used, in the test runner
+** (test/test_gcell_edge.c; test_shwave.c defines SHW_WITH_PART12B), so that
+** the library and the program carry no unused code. */
+#ifdef SHW_WITH_PART12B
+
 #define GEDGE_COUNT_MAX 1000000000L /* a count saturates here: above SHW_MAXROOTS, below INT_MAX */
 
 /* One mouth (stub) of a general cell. */
@@ -4858,6 +4865,8 @@ static int gedge_mode(gesolver *e, double om, int block, int N, int ns, cx *a, c
   free(A); free(x); free(piv);
   return SHW_OK;
 }
+
+#endif /* SHW_WITH_PART12B */
 
 /* ====================================================================== */
 /* Part 13. The finite graded plate: scattering by the waveguide modal    */

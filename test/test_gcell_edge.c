@@ -154,7 +154,7 @@ static void test_gcell_edge_paper(void)
 {
   shw_cell cells[3];
   double worst = 0.0, fp[64], fg[64];
-  int i, ik, nbad = 0, ntot = 0, cbad = 0;
+  int i, ik, nbad = 0, ntot = 0, cbad = 0, dbad = 0;
   static const double Ks[3] = {0.0, 0.37, 1.0};
   cells[0] = cell_sym(0.2, 0.2);
   cells[1] = cell_unequal();
@@ -180,18 +180,25 @@ static void test_gcell_edge_paper(void)
           for (j = 1; j <= 50; j++) {
             int c1, c2;
             double om = 2.0 * PI * 500e3 * j / 50.3;
+            int J1 = 0, J2 = 0;
+            rsy_det d1, d2;
             edge_count(pe, om, BLOCK_FULL, &c1, NULL);
             gedge_count(ge, om, BLOCK_FULL, &c2, NULL);
             if (c1 != c2) cbad++;
+            /* the same compliance matrix on the same mouth space: the same determinant and pole count */
+            d1 = edge_det(pe, om, BLOCK_FULL, &J1);
+            d2 = gedge_det(ge, om, BLOCK_FULL, &J2);
+            if (J1 != J2 || !(fabs(d1.mant * ldexp(1.0, d1.exp2 - d2.exp2) - d2.mant) <= 1e-6 * fabs(d2.mant))) dbad++;
           }
         } else cbad++;
         esolver_free(pe);
         gesolver_free(ge);
       }
     }
-  check(nbad == 0 && cbad == 0 && worst < 1e-12,
-        "gcell edge: the paper's cells (symmetric, unequal, one-sided; kl/pi = 0, 0.37, 1) as general cells: Part 10's count and roots",
-        "%d roots, max rel. difference %.1e, %d lists of another length, %d counts differ", ntot, worst, nbad, cbad);
+  check(nbad == 0 && cbad == 0 && dbad == 0 && worst < 1e-12,
+        "gcell edge: the paper's cells (symmetric, unequal, one-sided; kl/pi = 0, 0.37, 1) as general cells: Part 10's count, determinant and roots",
+        "%d roots, max rel. difference %.1e, %d lists of another length, %d counts and %d determinants differ", ntot, worst, nbad,
+        cbad, dbad);
 }
 
 /* A cell of two copies of a paper cell of period l/2 (a dimer of period l)

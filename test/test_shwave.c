@@ -10,6 +10,7 @@
 ** Run from the top of the tree:  make test
 */
 #define SHW_NO_MAIN
+#define SHW_WITH_PART12B /* Part 12b, used only by test_gcell_edge.c until Part 12 is merged */
 #include "../shwave.c"
 
 #include <time.h>
