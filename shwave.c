@@ -10832,12 +10832,15 @@ static int cost_gate(const cli *a, double secs, double bytes, const char *driver
 {
   double mmax = a->set[F_MAXMEM] ? a->v[F_MAXMEM] : COST_MEM_DEFAULT;
   double tmax = a->set[F_MAXTIME] ? a->v[F_MAXTIME] : COST_TIME_DEFAULT;
+  char upto[64] = "";
+  if (a->set[F_FMAX] && strcmp(driver, "--fmax") != 0)  /* the number of roots, and so the cost, grows with --fmax */
+    snprintf(upto, sizeof upto, " up to --fmax %g Hz", a->v[F_FMAX]);
   if (!(bytes <= mmax * 1e6))
-    return fail(err, SHW_EINPUT, "%s: estimated %.3g MB of memory for %s, more than --max-memory %g MB (raise it to run anyway)",
-                driver, bytes / 1e6, what, mmax);
+    return fail(err, SHW_EINPUT, "%s: estimated %.3g MB of memory for %s%s, more than --max-memory %g MB (raise it to run anyway)",
+                driver, bytes / 1e6, what, upto, mmax);
   if (!(secs <= tmax))
-    return fail(err, SHW_EINPUT, "%s: estimated %.3g s (one core) for %s, more than --max-time %g s (raise it to run anyway)",
-                driver, secs, what, tmax);
+    return fail(err, SHW_EINPUT, "%s: estimated %.3g s (one core) for %s%s, more than --max-time %g s (raise it to run anyway)",
+                driver, secs, what, upto, tmax);
   if (!a->set[F_QUIET] && secs > COST_ANNOUNCE)
     msg("shwave %s: %s: estimated %.0f s and %.0f MB", a->cmd, what, secs, bytes / 1e6);
   if (getenv("SHWAVE_COST_REPORT"))  /* make bench and make test compare the estimate with the run */

@@ -3,7 +3,10 @@
 # check_spdx.sh (make test): every source file carries "SPDX-License-Identifier: MIT" in its first
 # line, or its second after a #! line (issue 20 item 1; LICENSE is the MIT licence).
 cd "$(dirname "$0")/.." || exit 2
-if git rev-parse --git-dir > /dev/null 2>&1; then files=$(git ls-files); else files=$(find . -type f | sed 's|^\./||'); fi
+# git's list where this is the top of a checkout; elsewhere (the private copies that make check-ci
+# runs the suite in, under build/) every file of the copy
+if [ "$(git rev-parse --show-toplevel 2> /dev/null)" = "$(pwd -P)" ]; then files=$(git ls-files)
+else files=$(find -L . -type f ! -path './build/*' ! -path './out/*' | sed 's|^\./||'); fi
 n=0; bad=""
 for f in $files; do
   case $f in
