@@ -19,6 +19,9 @@
 **     Sylvester's law of inertia the number of negative eigenvalues of A, and
 **     det(A) as mantissa and exponent.  (The band problem's Hermitian matrix
 **     is real symmetric: shwave.c, Part 5.)
+**   - chm_inertia(): the same for a complex Hermitian matrix, P A P^T =
+**     L D L^H with D of real 1x1 and Hermitian 2x2 blocks: the count of a
+**     general cell, whose Hermitian matrix is complex (shwave.c, Part 12).
 **
 ** Storage: row-major, element (i,j) of an n x n matrix at a[i*n + j].
 */
@@ -268,6 +271,106 @@ static int rsy_inertia(int n, double *a, int *nneg, int *nzero, rsy_det *det)
         double ci1 = a[i * n + k], ci2 = a[i * n + k + 1];
         double r1 = (ci1 * e22 - ci2 * e12) / dete, r2 = (ci2 * e11 - ci1 * e12) / dete;
         for (j = k + 2; j < n; j++) a[i * n + j] -= r1 * a[k * n + j] + r2 * a[(k + 1) * n + j];
+      }
+    }
+    k += kstep;
+  }
+  *nneg = neg;
+  if (nzero) *nzero = zer;
+  if (det) *det = dd;
+  return 0;
+}
+
+/* Swaps row and column p with row and column q of the full n x n complex matrix a. */
+static void chm_swap(int n, cx *a, int p, int q)
+{
+  int j;
+  if (p == q) return;
+  for (j = 0; j < n; j++) { cx t = a[p * n + j]; a[p * n + j] = a[q * n + j]; a[q * n + j] = t; }
+  for (j = 0; j < n; j++) { cx t = a[j * n + p]; a[j * n + p] = a[j * n + q]; a[j * n + q] = t; }
+}
+
+/*
+** chm_inertia: rsy_inertia for the n x n complex Hermitian matrix a (full
+** storage, both triangles, overwritten; the imaginary parts of the diagonal
+** are taken as zero): Bunch-Kaufman pivoting P A P^T = L D L^H, D of real
+** 1x1 pivots d and Hermitian 2x2 blocks E = [e11 e12; conj(e12) e22] (e11,
+** e22 real, det E = e11 e22 - |e12|^2 real).  *nneg (out) is the number of
+** negative eigenvalues of A (Sylvester's law holds for congruence by any
+** invertible complex L), *nzero (out, may be NULL) the exactly zero pivots,
+** *det (out, may be NULL) det(A), which is real.  The pivot tests use |.|_1
+** of the entries.  Returns 0, or -1 if n < 1 or a pointer is NULL.
+*/
+static int chm_inertia(int n, cx *a, int *nneg, int *nzero, rsy_det *det)
+{
+  const double alpha = 0.6403882032022076; /* (1 + sqrt(17)) / 8 */
+  int i, j, k = 0, neg = 0, zer = 0;
+  rsy_det dd;
+  dd.mant = 1.0;
+  dd.exp2 = 0;
+  if (n < 1 || a == NULL || nneg == NULL) return -1;
+  while (k < n) {
+    double absakk = fabs(a[k * n + k].re), colmax = 0.0, rowmax;
+    int imax = k, kstep = 1, kp = k;
+    for (i = k + 1; i < n; i++) {
+      double v = cx_abs1(a[i * n + k]);
+      if (v > colmax) { colmax = v; imax = i; }
+    }
+    if (absakk == 0.0 && colmax == 0.0) {  /* zero column: a zero eigenvalue */
+      zer++;
+      rsy_det_mul(&dd, 0.0);
+      k++;
+      continue;
+    }
+    if (absakk < alpha * colmax) {
+      rowmax = 0.0;
+      for (j = k; j < n; j++)
+        if (j != imax && cx_abs1(a[imax * n + j]) > rowmax) rowmax = cx_abs1(a[imax * n + j]);
+      if (absakk * rowmax >= alpha * colmax * colmax) {
+        kp = k;
+      } else if (fabs(a[imax * n + imax].re) >= alpha * rowmax) {
+        kp = imax;
+      } else {
+        kp = imax;
+        kstep = 2;
+      }
+    }
+    if (kstep == 1) {
+      double d;
+      chm_swap(n, a, k, kp);
+      d = a[k * n + k].re;
+      if (d < 0.0) neg++;
+      rsy_det_mul(&dd, d);
+      for (i = k + 1; i < n; i++) {  /* A22 -= a_ik conj(a_jk) / d = a_ik a_kj / d */
+        cx lik = cx_scale(a[i * n + k], 1.0 / d);
+        if (lik.re == 0.0 && lik.im == 0.0) continue;
+        for (j = k + 1; j < n; j++) {
+          cx t = cx_mul(lik, a[k * n + j]);
+          a[i * n + j].re -= t.re;
+          a[i * n + j].im -= t.im;
+        }
+      }
+    } else {
+      /* 2x2 pivot block E on rows/cols k, k+1; E^{-1} = [e22 -e12; -conj(e12) e11] / dete */
+      double e11, e22, dete;
+      cx e12;
+      chm_swap(n, a, k + 1, kp);
+      e11 = a[k * n + k].re;
+      e22 = a[(k + 1) * n + k + 1].re;
+      e12 = a[k * n + k + 1];
+      dete = e11 * e22 - (e12.re * e12.re + e12.im * e12.im);
+      if (dete < 0.0) neg++;
+      else if (e11 + e22 < 0.0) neg += 2;
+      rsy_det_mul(&dd, dete);
+      for (i = k + 2; i < n; i++) {  /* A22 -= [c_i1 c_i2] E^{-1} [a_kj; a_k+1,j] */
+        cx ci1 = a[i * n + k], ci2 = a[i * n + k + 1];
+        cx r1 = cx_scale(cx_add(cx_scale(ci1, e22), cx_scale(cx_mul(ci2, cx_conj(e12)), -1.0)), 1.0 / dete);
+        cx r2 = cx_scale(cx_add(cx_scale(ci2, e11), cx_scale(cx_mul(ci1, e12), -1.0)), 1.0 / dete);
+        for (j = k + 2; j < n; j++) {
+          cx t = cx_add(cx_mul(r1, a[k * n + j]), cx_mul(r2, a[(k + 1) * n + j]));
+          a[i * n + j].re -= t.re;
+          a[i * n + j].im -= t.im;
+        }
       }
     }
     k += kstep;

@@ -554,7 +554,17 @@ typedef struct solver {
   int *piv;
   long nevals;       /* determinant and count evaluations */
   struct esolver *edge; /* the corner-exact formulation (Part 5b) instead, or NULL */
+  struct gsolver *gen;  /* a general cell (Part 12) instead of Parts 4-5, or NULL */
 } solver;
+
+/* The general cell of Part 12 behind the same solver: its matched system,
+** Hermitian count and determinants replace Parts 4-5 when s->gen is set. */
+struct gsolver;
+static void gsolver_free(struct gsolver *g);
+static void gcell_count(struct gsolver *g, double om, int block, int *count, int *nzero);
+static rsy_det gcell_hdet(struct gsolver *g, double om, int block, int *J0);
+static clu_det gcell_udet(struct gsolver *g, double om, int block);
+static int gcell_has_udet(const struct gsolver *g);
 
 /* The solver of Part 5b, used in place of Parts 4-5 when the options ask for it. */
 struct esolver;
@@ -569,6 +579,7 @@ static void solver_free(solver *s)
   free(s->k2); free(s->Mu); free(s->Md); free(s->mu_r); free(s->md_r); free(s->X); free(s->H);
   free(s->A); free(s->piv);
   esolver_free(s->edge);
+  gsolver_free(s->gen);
   memset(s, 0, sizeof *s);
 }
 
@@ -627,6 +638,20 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
       s->md_r[n * s->ng + g] = (n & 1) ? s->Md[n * s->ng + g].im : s->Md[n * s->ng + g].re;
     }
   return SHW_OK;
+}
+
+/* A cell of either kind for the machinery shared by Parts 6-8c: the
+** paper's (c) or a general one of Part 12 (g); exactly one is not NULL. */
+typedef struct cellref { const shw_cell *c; const shw_gcell *g; } cellref;
+static cellref cellref_paper(const shw_cell *c) { cellref r; r.c = c; r.g = NULL; return r; }
+
+static int gsolver_init(solver *s, const shw_gcell *g, double K, const shw_opts *o, char *err);
+
+/* solver_open: solver_init for the paper's cell, gsolver_init (Part 12)
+** for a general one. */
+static int solver_open(solver *s, cellref cr, double K, const shw_opts *o, char *err)
+{
+  return cr.g ? gsolver_init(s, cr.g, K, o, err) : solver_init(s, cr.c, K, o, err);
 }
 
 /* ====================================================================== */
@@ -750,7 +775,9 @@ static int unreduced_assemble(solver *s, double om, int block)
 static clu_det unreduced_det(solver *s, double om, int block)
 {
   clu_det d;
-  int n = unreduced_assemble(s, om, block);
+  int n;
+  if (s->gen) return s->nevals++, gcell_udet(s->gen, om, block);
+  n = unreduced_assemble(s, om, block);
   s->nevals++;
   (void)clu_factor(n, s->A, s->piv, &d);
   return d;
@@ -964,6 +991,11 @@ static void ww_count(solver *s, double om, int block, int *count, int *nzero)
     s->nevals++;
     return;
   }
+  if (s->gen) {
+    gcell_count(s->gen, om, block, count, nzero);
+    s->nevals++;
+    return;
+  }
   n = hermitian_assemble(s, om, block, &J0);
   s->nevals++;
   (void)rsy_inertia(n, s->H, &neg, &zer, NULL);
@@ -978,6 +1010,7 @@ static rsy_det hermitian_det(solver *s, double om, int block, int *J0)
   rsy_det d;
   s->nevals++;
   if (s->edge) return edge_det(s->edge, om, block, J0);
+  if (s->gen) return gcell_hdet(s->gen, om, block, J0);
   n = hermitian_assemble(s, om, block, J0);
   (void)rsy_inertia(n, s->H, &neg, &zer, &d);
   return d;
@@ -1831,7 +1864,7 @@ static int polish_root(solver *s, int block, double a, double b, double tol_abs,
     return 1;
   }
   if (Ja != Jb && !use_unreduced) return -1;
-  if (s->edge) return 0;  /* no pole-free determinant in Part 5b: bisect on the count */
+  if (s->edge || (s->gen && !gcell_has_udet(s->gen))) return 0;  /* no pole-free determinant in Part 5b: bisect on the count */
   da = unreduced_det(s, a, block);
   db = unreduced_det(s, b, block);
   fa = det_value(da.mant.re, da.exp2, db.exp2);
@@ -2060,23 +2093,23 @@ static int roots_warm(solver *s, int block, double om_max, char parity, const do
 
 /* roots_guided: shw_roots, with guesses (previous roots in Hz with their
 ** parities, may be NULL) tried first for each block through roots_warm. */
-static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+static int roots_guided(cellref cr, double K, const shw_opts *o, const shw_root *guess, int nguess,
                         double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
 
 int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
               shw_info *info, char *err)
 {
-  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, err);
+  return roots_guided(cellref_paper(c), K, o, NULL, 0, 0.0, roots, nroots, info, err);
 }
 
-static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
+static int roots_guided(cellref cr, double K, const shw_opts *o, const shw_root *guess, int nguess,
                         double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
 {
   solver s;
   rootlist L = {0, 0, NULL};
   int rc, i;
   double om_max, dom = 0.0;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   om_max = 2.0 * PI * o->fmax;
   if (o->method == SHW_METHOD_SCAN) {
     double df = o->df > 0.0 ? o->df : o->fmax / 2000.0;
@@ -2124,11 +2157,12 @@ static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const sh
   return SHW_OK;
 }
 
-int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *count, char *err)
+/* count_of: shw_count for a cell of either kind. */
+static int count_of(cellref cr, double K, const shw_opts *o, double f, int *count, char *err)
 {
   solver s;
   int rc, n, z;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   if (!(f >= 0.0 && f <= DBL_MAX)) {
     solver_free(&s);
     return fail(err, SHW_EINPUT, "f must be a finite number >= 0 [Hz]");
@@ -2147,16 +2181,26 @@ int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *cou
   return SHW_OK;
 }
 
-int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
-            double *mant, double *mant_im, int *exp2, char *err)
+int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *count, char *err)
+{
+  return count_of(cellref_paper(c), K, o, f, count, err);
+}
+
+/* det_of: shw_det for a cell of either kind. */
+static int det_of(cellref cr, double K, const shw_opts *o, double f, int block, double *mant, double *mant_im,
+                  int *exp2, char *err)
 {
   solver s;
   clu_det d;
   int rc;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   if (block < 0 || block > 2 || (block != BLOCK_FULL && !s.sym)) {
     solver_free(&s);
     return fail(err, SHW_EINPUT, "block must be 0, or 1 or 2 for a mirror-symmetric cell");
+  }
+  if (s.gen && !gcell_has_udet(s.gen)) {
+    solver_free(&s);
+    return fail(err, SHW_EINPUT, "the matched determinant needs the paper basis (SHW_BASIS_PAPER)");
   }
   d = unreduced_det(&s, 2.0 * PI * f, block);
   *mant = d.mant.re;
@@ -2164,6 +2208,12 @@ int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
   *exp2 = d.exp2;
   solver_free(&s);
   return SHW_OK;
+}
+
+int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
+            double *mant, double *mant_im, int *exp2, char *err)
+{
+  return det_of(cellref_paper(c), K, o, f, block, mant, mant_im, exp2, err);
 }
 
 /* ====================================================================== */
@@ -2259,15 +2309,15 @@ static int solver_nth_root(solver *s, int band, double om_hi, int only, double *
   return SHW_OK;
 }
 
-int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
-                  char *err)
+/* band_freq_of: shw_band_freq for a cell of either kind. */
+static int band_freq_of(cellref cr, double K, const shw_opts *o, int band, double *f, char *parity, char *err)
 {
   solver s;
   int rc;
   double om;
   char p;
   if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err);
   solver_free(&s);
   if (rc != SHW_OK) return rc;
@@ -2276,16 +2326,22 @@ int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, doub
   return SHW_OK;
 }
 
-/* Band i's frequency at K, or a status code. */
-static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *err)
+int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
+                  char *err)
 {
-  return shw_band_freq(c, K, o, band, f, NULL, err);
+  return band_freq_of(cellref_paper(c), K, o, band, f, parity, err);
+}
+
+/* Band i's frequency at K, or a status code. */
+static int band_at(cellref c, double K, const shw_opts *o, int band, double *f, char *err)
+{
+  return band_freq_of(c, K, o, band, f, NULL, err);
 }
 
 /* Golden-section search for the extremum of band i over K in [ka, kb]
 ** (sgn = +1 maximum, -1 minimum), starting from the grid's best value
 ** fbest at kbest; returns the refined extreme frequency in *fext. */
-static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
+static int band_extremum(cellref c, const shw_opts *o, int band, double ka, double kb, int sgn,
                          double fbest, double *fext, char *err)
 {
   const double gr = 0.6180339887498949;
@@ -2317,8 +2373,9 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
 ** bound: a band wider than 0.5 fmax would be cut. */
 #define GAPS_FMAX_MARGIN 1.5
 
-int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
-             int *ngaps, char *err)
+/* gaps_of: shw_gaps for a cell of either kind. */
+static int gaps_of(cellref c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps, int *ngaps,
+                   char *err)
 {
   shw_opts oe = *o;
   shw_root **r = NULL;
@@ -2331,7 +2388,7 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = shw_roots(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, &r[j], &n[j], NULL, err);
+    rc = roots_guided(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, NULL, 0, 0.0, &r[j], &n[j], NULL, err);
     if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
   }
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
@@ -2369,6 +2426,12 @@ int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int
   return SHW_OK;
 }
 
+int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
+             int *ngaps, char *err)
+{
+  return gaps_of(cellref_paper(c), o, kmin, kmax, kpts, gaps, ngaps, err);
+}
+
 /* ---------------------------------------------------------------------- */
 /* Mode shapes: the null vector of the matched system                     */
 /* ---------------------------------------------------------------------- */
@@ -2382,12 +2445,15 @@ struct shw_mode {
   double *k2;
   cx *a, *b, *C, *D;  /* a_g, b_g (scaled basis of Part 2), C_n, D_m */
   cx phase;           /* normalisation factor applied to every value */
+  shw_gcell *g;       /* a general cell's mode (Part 12): its cell, or NULL */
+  cx *Cg;             /* its stub amplitudes C_jn [nstubs][ns] */
 };
 
 void shw_mode_free(shw_mode *m)
 {
   if (!m) return;
   free(m->k2); free(m->a); free(m->b); free(m->C); free(m->D);
+  free(m->g); free(m->Cg);
   free(m);
 }
 
@@ -2487,9 +2553,13 @@ static void mode_eval_region(const shw_mode *m, int reg, double x1, double x2, d
   *im = u.im;
 }
 
+static int gmode_eval(const shw_mode *m, double x1, double x2, double *re, double *im);
+
 int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
 {
-  int reg = mode_region(m, x1, x2);
+  int reg;
+  if (m->g) return gmode_eval(m, x1, x2, re, im);  /* a general cell (Part 12) */
+  reg = mode_region(m, x1, x2);
   if (reg < 0) { *re = *im = 0.0; return 0; }
   mode_eval_region(m, reg, x1, x2, re, im);
   return 1;
@@ -2861,14 +2931,15 @@ static void small_lstsq(int m, int n, double *A, double *b, double *x)
 static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.0};
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
-** the first nfit - 2 powers of conv_exps (least squares, one spare). */
-static double conv_extrapolate(int nfit, const int *N, const double *f)
+** the first nfit - 2 powers of exps (conv_exps for the paper's cells;
+** least squares, one spare). */
+static double conv_extrapolate(int nfit, const int *N, const double *f, const double *exps)
 {
   double A[CONV_NFIT * (CONV_NEXP + 1)], b[CONV_NFIT], x[CONV_NEXP + 1], Nl = N[nfit - 1];
   int i, j, ne = nfit - 2;
   for (i = 0; i < nfit; i++) {
     A[i * (ne + 1)] = 1.0;
-    for (j = 0; j < ne; j++) A[i * (ne + 1) + j + 1] = pow(N[i] / Nl, -conv_exps[j]);
+    for (j = 0; j < ne; j++) A[i * (ne + 1) + j + 1] = pow(N[i] / Nl, -exps[j]);
     b[i] = f[i];
   }
   small_lstsq(nfit, ne + 1, A, b, x);
@@ -2876,19 +2947,33 @@ static double conv_extrapolate(int nfit, const int *N, const double *f)
 }
 
 /* The step s of the levels: the smallest s <= 40 with s w / (2 l) an
-** integer for every present stub, else 8. */
-static int conv_step(const shw_cell *c)
+** integer for every present stub (the nw widths w[], period l), else 8. */
+static int conv_step_w(const double *w, int nw, double l)
 {
   int s, i;
   for (s = 1; s <= 40; s++) {
     int ok = 1;
-    for (i = 0; i < 2; i++) {
-      double d = i ? c->d_down : c->d_up, w = i ? c->w_down : c->w_up, x = s * w / (2.0 * c->l);
-      if (stub_present(d, w) && fabs(x - floor(x + 0.5)) > 1e-9 * s) ok = 0;
+    for (i = 0; i < nw; i++) {
+      double x = s * w[i] / (2.0 * l);
+      if (fabs(x - floor(x + 0.5)) > 1e-9 * s) ok = 0;
     }
     if (ok) return s;
   }
   return 8;
+}
+
+/* conv_step_w of the present stubs of either kind of cell. */
+static int conv_step(cellref cr)
+{
+  double w[SHW_GCELL_MAXSTUBS];
+  int nw = 0, i;
+  if (cr.g) {
+    for (i = 0; i < cr.g->nstubs; i++) w[nw++] = cr.g->stubs[i].w;
+    return conv_step_w(w, nw, cr.g->l);
+  }
+  if (stub_present(cr.c->d_up, cr.c->w_up)) w[nw++] = cr.c->w_up;
+  if (stub_present(cr.c->d_down, cr.c->w_down)) w[nw++] = cr.c->w_down;
+  return conv_step_w(w, nw, cr.c->l);
 }
 
 /* The f of the rank-th root of the given parity at one level, or -1. */
@@ -2902,7 +2987,8 @@ static double level_root(const shw_root *r, int n, char parity, int rank)
 
 /* Extrapolates the rank-th root of `parity` from the nfit levels that end
 ** at level `last`; -1 when a level lacks it. */
-static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, int last, char parity, int rank)
+static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, int last, char parity, int rank,
+                        const double *exps)
 {
   double f[CONV_NFIT];
   int j;
@@ -2910,7 +2996,7 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
     f[j] = level_root(R[last - nfit + 1 + j], nr[last - nfit + 1 + j], parity, rank);
     if (f[j] < 0) return -1.0;
   }
-  return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f);
+  return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f, exps);
 }
 
 /* The levels of Part 5b's mouth functions (nu = 1/6; half as many of 5/6). */
@@ -2925,7 +3011,7 @@ static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
 ** (edge_levels) and each root's error estimate is its change from the
 ** level before, an upper bound of the error of the newer level while the
 ** convergence is this fast.  Stops when every estimate is <= tol f. */
-static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double tol, shw_root **roots,
+static int converged_edge(cellref c, double K, const shw_opts *o, double tol, shw_root **roots,
                           int *nroots, shw_info *info, char *err)
 {
   shw_root *prev = NULL, *cur = NULL;
@@ -2989,20 +3075,26 @@ out:
 #define CONV_N_START 20.0
 #define CONV_N_GROWTH 1.25
 
-int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
-                        int *nroots, shw_info *info, char *err)
+static void gcell_conv_exps(const shw_gcell *g, double *exps);
+
+/* converged_of: shw_roots_converged for a cell of either kind (a general
+** cell's powers from its corner exponents: gcell_conv_exps, Part 12). */
+static int converged_of(cellref c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots, int *nroots,
+                        shw_info *info, char *err)
 {
   enum { MAXLEV = 64 };
   int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0, nfit = 0;
   shw_root *R[MAXLEV];
-  double target = CONV_N_START, worst = 0;
+  double target = CONV_N_START, worst = 0, gexps[CONV_NEXP];
+  const double *exps = conv_exps;
   shw_opts oe = *o;
   rootlist L = {0, 0, NULL};
   if (!(tol > 0 && tol < 1)) return fail(err, SHW_EINPUT, "tol must be in (0, 1)");
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
-  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = c.g ? shw_gcell_check(c.g, err) : shw_cell_check(c.c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
   if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
+  if (c.g) { gcell_conv_exps(c.g, gexps); exps = gexps; }
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3014,7 +3106,7 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
     if (lev > 0 && N <= Nl[lev - 1]) continue;
     if (N > nmax || lev == MAXLEV) break;
     oe.N = N;
-    if ((rc = shw_roots(c, K, &oe, &R[lev], &nr[lev], &in, err)) != SHW_OK) goto out;
+    if ((rc = roots_guided(c, K, &oe, NULL, 0, 0.0, &R[lev], &nr[lev], &in, err)) != SHW_OK) goto out;
     evals += in.nevals;
     Nl[lev++] = N;
     if (lev < 4) continue;
@@ -3028,9 +3120,9 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
       int k, rank = 0;
       double now, before, before2 = -1.0, e;
       for (k = 0; k < i; k++) if (R[lev - 1][k].parity == p) rank++;
-      now = conv_root(R, nr, Nl, nfit, lev - 1, p, rank);
-      before = conv_root(R, nr, Nl, nfit, lev - 2, p, rank);
-      if (lev - 2 >= nfit) before2 = conv_root(R, nr, Nl, nfit, lev - 3, p, rank);
+      now = conv_root(R, nr, Nl, nfit, lev - 1, p, rank, exps);
+      before = conv_root(R, nr, Nl, nfit, lev - 2, p, rank, exps);
+      if (lev - 2 >= nfit) before2 = conv_root(R, nr, Nl, nfit, lev - 3, p, rank, exps);
       if (now < 0 || before < 0) {  /* a root entering below 1.05 fmax */
         if (R[lev - 1][i].f < o->fmax) done = 0;
         continue;
@@ -3063,6 +3155,768 @@ out:
   free(L.r);
   for (j = 0; j < lev; j++) free(R[j]);
   return rc;
+}
+
+int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
+                        int *nroots, shw_info *info, char *err)
+{
+  return converged_of(cellref_paper(c), K, o, tol, nmax, roots, nroots, info, err);
+}
+
+/* ====================================================================== */
+/* Part 12. General cells: any stubs on either face, each of its own      */
+/*          material, in the paper's basis (issue 19)                     */
+/* ====================================================================== */
+/*
+** The cell.  The plate -h <= x1 <= h (mu, rho), and stubs j = 1..J: a stub
+** of face up occupies h <= x1 <= h + d_j, |x2 - x_j| <= w_j / 2, one of face
+** down -h - d_j <= x1 <= -h; each has its own mu_j, rho_j.  The paper's cell
+** is J <= 2 with x_j = 0 and mu_j = mu, rho_j = rho.
+**
+** Fields.  The plate as in Part 2 (Bloch orders g, k2_g = k + 2 pi g / l,
+** the entire pair C, S).  In stub j the cosine modes of its own width and
+** speed c_j = sqrt(mu_j / rho_j):
+**   u_j = sum_n C_jn cos(q_jn s) cos(alpha_jn (x2 - x_j + w_j / 2)),       (G1)
+**   alpha_jn = n pi / w_j,   q_jn^2 = omega^2 rho_j / mu_j - alpha_jn^2,
+** s the distance from the stub's free end (s = h + d_j - x1 up, h + d_j + x1
+** down): traction-free on the end and on the side walls.
+**
+** Overlaps.  Shifting x2 by x_j moves Part 3's centred integral:
+**   M_jng = int_{x_j - w_j/2}^{x_j + w_j/2} e^{i k2_g x2} cos(alpha_jn (x2 - x_j + w_j/2)) dx2
+**         = e^{i k2_g x_j} M_n(k2_g, w_j) = e^{i k2_g x_j} i^n m_n(k2_g, w_j),     (G2)
+** m real (Part 3).  The phases are what couples mouths at different x_j.
+**
+** Matching on the mouth of stub j (on face x1 = +-h): the displacement is
+** continuous, and so is the traction, mu du/dx1 in the plate = mu_j du/dx1
+** in the stub; elsewhere on the face the plate is traction-free.
+** Projecting the traction on e^{-i k2_g x2} over the period and the
+** displacement on each stub mode (as Part 4, Eqs. 12a-b, 14a-b):
+**   l u'_g(+h)  = sum_{j up}   r_j sum_n conj(M_jng) q_jn sin(q_jn d_j) C_jn      (G3a)
+**   l u'_g(-h)  = -sum_{j dn}  r_j sum_n conj(M_jng) q_jn sin(q_jn d_j) C_jn     (G3b)
+**   N_jn cos(q_jn d_j) C_jn = sum_g M_jng u_g(+-h)                              (G3c)
+** with r_j = mu_j / mu and N_jn = (1 + delta_0n) w_j / 2.  Kept as unknowns
+** (a_g, b_g, C_jn) this is the matched system; its determinant is entire in
+** omega (no tan), and it is real for real k, omega: eliminating C (a real
+** diagonal block) leaves a Schur complement (l K - X) R, R real, X the
+** Hermitian matrix below -- so det = real factors times det(l K - X).
+** Rows and columns are scaled as in Part 4 (traction rows by
+** 1 / (l (1/h + kappa_g)), displacement rows by 1 / N_jn).
+**
+** Reduced system.  Eliminating C_jn from (G3c) into (G3a-b) gives, for each
+** face, l u'(+h) = X_up U+ and -l u'(-h) = X_dn U- with
+**   X_face,gg' = sum_{j on face} r_j sum_n [q_jn tan(q_jn d_j) / N_jn]
+**                m_n(k2_g, w_j) m_n(k2_g', w_j) e^{i (k2_g' - k2_g) x_j},          (G4)
+** (the i^n cancel in conj(M_jng) M_jng'), complex Hermitian; with one stub
+** per face at x = 0 it is the paper's real Eq. (17).  The strip's face
+** stiffness is Part 5's, so the cell's dynamic stiffness is Part 5's H
+**   H = [ l pS - (Xu + Xd)/2     -(Xu - Xd)/2     ]
+**       [ -(Xu - Xd)/2           l pA - (Xu + Xd)/2 ],                          (G5)
+** now complex Hermitian: U^H H U is the Lagrangian per period over mu (each
+** stub's energy carries its r_j), and H decreases with omega between poles
+** (each term r_j q tan(q d) increases), so Wittrick-Williams holds as in
+** Part 5:
+**   J(omega) = J0(omega) + s{H(omega)},                                       (G6)
+** J0 the clamped counts of the strips (Part 5) and of every stub's modes
+** with a clamped base (q_jn d_j = (i + 1/2) pi, with the stub's own speed),
+** s{H} the negative eigenvalues of H, by Sylvester's law from a Hermitian
+** L D L^H (chm_inertia of complex_lu.c; the embedding [Re -Im; Im Re],
+** whose inertia is twice H's, would do too, at eight times the work, but
+** its determinant |det H|^2 has lost the sign the polish needs).  Equal
+** roots (a glide cell's pairs at k l = pi) are two eigenvalues of H
+** crossing zero together: the count rises by two, and Part 6 reports the
+** root twice.
+**
+** Blocks.  When the cell is mirror-symmetric about x1 = 0 (every up stub
+** has a down stub of the same x, w, d, mu, rho and vice versa), Xu = Xd and
+** H splits into H_S = l pS - X_up, H_A = l pA - X_up: the up face's stubs
+** alone, as Part 5 does.  Otherwise the full H.
+**
+** Convergence.  The series converge as N^(-2 lambda), lambda the corner
+** exponent of the bimaterial 270-degree corner at the mouth's ends: u ~
+** r^lambda cos(lambda theta) in the stub (quarter plane, free wall at
+** theta = 0) and r^lambda cos(lambda (3 pi/2 - theta)) in the plate (half
+** plane, free face at theta = 3 pi / 2), displacement and traction
+** continuous across the mouth theta = pi / 2:
+**   mu_j tan(lambda pi / 2) + mu tan(lambda pi) = 0,                          (G7)
+** lambda = 2/3 for mu_j = mu, -> 1 for a soft stub, -> 1/2 for a rigid one.
+** The extrapolation of Part 11 fits N^-p with p = 2 lambda, 2, 4 lambda,
+** 2 + 2 lambda (4/3, 2, 8/3, 10/3 for the paper's cells) for the smallest
+** lambda of the cell (gcell_conv_exps).
+**
+** The orders at the zone edge.  Orders -N..N are the paper's; at k l = pi
+** they map under time reversal (k2 -> -k2: g -> -g - 1) onto -N-1..N-1, not
+** onto themselves.  A glide cell's bands stick together in pairs at
+** k l = pi because of glide and time reversal together, so with -N..N its
+** pairs split by the truncation error (1e-6 relative at N = 40).  At
+** K = k l / pi = +1 (-1) a cell that is not mirror-symmetric about x2 = 0
+** therefore takes the 2N + 2 orders -N-1..N (-N..N+1), a set time reversal
+** keeps: the pairs are then equal to rounding at every N.  A cell with that
+** mirror (the paper's) keeps -N..N, so that its roots equal Part 5's.
+*/
+
+struct gesolver;  /* Part 12b: the corner-exact formulation of a general cell */
+static int gesolver_new(const shw_gcell *c, double k, int na, int nb, double om_max, struct gesolver **out, char *err);
+static void gesolver_free(struct gesolver *e);
+static void gedge_count(struct gesolver *e, double om, int block, int *count, int *nzero);
+static rsy_det gedge_det(struct gesolver *e, double om, int block, int *Jfree);
+
+struct gsolver {
+  shw_gcell c;
+  int N, ng, ns;       /* Bloch orders -N..N (ng = 2N + 1), stub modes 0..ns-1 per stub */
+  int nst, sym;        /* stubs; mirror-symmetric about x1 = 0 */
+  int g0;              /* the first order: k2_q = k + 2 pi (q + g0) / l */
+  int half[SHW_GCELL_MAXSTUBS]; /* sym: the up stubs (blocks S, A); else every stub */
+  int nhalf;
+  int partner[SHW_GCELL_MAXSTUBS]; /* sym: each stub's mirror image */
+  double k, cs;        /* Bloch wavenumber [1/m], the plate's shear speed [m/s] */
+  double *k2;          /* [ng] */
+  double *m;           /* [nst][ns][ng] the real centred overlaps m_n(k2_g, w_j) of (G2) */
+  cx *M;               /* [nst][ns][ng] M_jng of (G2) */
+  double *Y;           /* [ng*ng] work: one stub's real sum of (G4) */
+  double *pf;          /* [3 ng] work: C(h), S(h) of each order and its traction row's scale */
+  cx *X, *H, *A;       /* work: X of (G4), H of (G5), the matched system */
+  int *piv;
+  struct gesolver *edge; /* o->basis == SHW_BASIS_EDGE: Part 12b instead */
+};
+
+static void gsolver_free(struct gsolver *g)
+{
+  if (!g) return;
+  free(g->k2); free(g->pf); free(g->m); free(g->M); free(g->Y); free(g->X); free(g->H); free(g->A); free(g->piv);
+  gesolver_free(g->edge);
+  free(g);
+}
+
+/* The stubs a and b are mirror images of each other through x1 = 0. */
+static int gcell_mirror(const shw_cstub *a, const shw_cstub *b)
+{
+  return a->face == -b->face && a->x == b->x && a->w == b->w && a->d == b->d && a->mu == b->mu && a->rho == b->rho;
+}
+
+/* 1 if the cell is mirror-symmetric about x1 = 0; partner[j] (out) the
+** mirror image of stub j then. */
+static int gcell_symmetric(const shw_gcell *c, int *partner)
+{
+  int i, j;
+  for (i = 0; i < c->nstubs; i++) {
+    for (j = 0; j < c->nstubs && !gcell_mirror(&c->stubs[i], &c->stubs[j]); j++) ;
+    if (j == c->nstubs) return 0;
+    if (partner) partner[i] = j;
+  }
+  return 1;
+}
+
+/* 1 if the cell is mirror-symmetric about x2 = 0: each stub has one of
+** the same face, w, d, mu, rho at -x. */
+static int gcell_x2_symmetric(const shw_gcell *c)
+{
+  int i, j;
+  for (i = 0; i < c->nstubs; i++) {
+    const shw_cstub *a = &c->stubs[i];
+    for (j = 0; j < c->nstubs; j++) {
+      const shw_cstub *b = &c->stubs[j];
+      if (a->face == b->face && a->x == -b->x && a->w == b->w && a->d == b->d && a->mu == b->mu && a->rho == b->rho) break;
+    }
+    if (j == c->nstubs) return 0;
+  }
+  return 1;
+}
+
+/* Order of the matched system of `block`: plate columns and the stubs'. */
+static int gcell_udim(const struct gsolver *g, int block)
+{
+  int nst = block == BLOCK_FULL ? g->nst : g->nhalf;
+  return (block == BLOCK_FULL ? 2 : 1) * g->ng + nst * g->ns;
+}
+
+/* gsolver_init: the solver s for the general cell c at K = k l / pi, with
+** every frequency-independent quantity ((G2)) precomputed; s->gen set and
+** s->sym the cell's mirror symmetry.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM. */
+static int gsolver_init(solver *s, const shw_gcell *c, double K, const shw_opts *o, char *err)
+{
+  struct gsolver *g;
+  int rc, j, n, q, nmax;
+  memset(s, 0, sizeof *s);
+  if ((rc = shw_gcell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  if (!(fabs(K) <= 1.0)) return fail(err, SHW_EINPUT, "K = k l / pi must be in [-1, 1]");
+  g = calloc(1, sizeof *g);
+  if (!g) return fail(err, SHW_ENOMEM, "out of memory");
+  s->gen = g;
+  g->c = *c;
+  g->N = o->N;
+  g->ng = 2 * o->N + 1;
+  g->g0 = -o->N;
+  if (fabs(K) == 1.0 && !gcell_x2_symmetric(c)) {  /* the zone edge: orders time reversal keeps (banner) */
+    g->ng = 2 * o->N + 2;
+    g->g0 = K > 0 ? -o->N - 1 : -o->N;
+  }
+  g->ns = (o->Ns < 0 ? o->N : o->Ns) + 1;
+  g->nst = c->nstubs;
+  g->k = K * PI / c->l;
+  g->cs = sqrt(c->mu / c->rho);
+  g->sym = gcell_symmetric(c, g->partner);
+  for (j = 0; j < g->nst; j++)
+    if (!g->sym || c->stubs[j].face == SHW_FACE_UP) g->half[g->nhalf++] = j;
+  s->sym = g->sym;
+  s->k = g->k;
+  s->cs = g->cs;
+  s->N = g->N; s->ng = g->ng; s->ns = g->ns;
+  nmax = gcell_udim(g, BLOCK_FULL);
+  g->k2 = malloc(sizeof(double) * g->ng);
+  g->pf = malloc(sizeof(double) * 3 * g->ng);
+  g->m = malloc(sizeof(double) * (size_t)(g->nst ? g->nst : 1) * g->ns * g->ng);
+  g->M = malloc(sizeof(cx) * (size_t)(g->nst ? g->nst : 1) * g->ns * g->ng);
+  g->Y = malloc(sizeof(double) * (size_t)g->ng * g->ng);
+  g->X = malloc(sizeof(cx) * (size_t)g->ng * g->ng);
+  g->H = malloc(sizeof(cx) * (size_t)4 * g->ng * g->ng);
+  g->A = malloc(sizeof(cx) * (size_t)nmax * nmax);
+  g->piv = malloc(sizeof(int) * nmax);
+  if (!g->k2 || !g->pf || !g->m || !g->M || !g->Y || !g->X || !g->H || !g->A || !g->piv) {
+    solver_free(s);
+    return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
+  }
+  if (o->basis == SHW_BASIS_EDGE) {  /* Part 12b replaces (G3)-(G5) */
+    int na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT;
+    if ((rc = gesolver_new(c, g->k, na, na / 2, 2.0 * PI * o->fmax, &g->edge, err)) != SHW_OK) {
+      solver_free(s);
+      return rc;
+    }
+  }
+  for (q = 0; q < g->ng; q++) g->k2[q] = g->k + 2.0 * PI * (q + g->g0) / c->l;  /* Eq. (2) */
+  for (j = 0; j < g->nst; j++) {
+    const shw_cstub *st = &c->stubs[j];
+    for (q = 0; q < g->ng; q++) {
+      double ph = g->k2[q] * st->x;
+      cx e = cx_make(cos(ph), sin(ph));  /* e^{i k2 x_j} of (G2) */
+      for (n = 0; n < g->ns; n++) {
+        size_t at = ((size_t)j * g->ns + n) * g->ng + q;
+        cx M0 = overlap_M(g->k2[q], st->w, n);  /* Eq. (13), centred */
+        g->m[at] = (n & 1) ? M0.im : M0.re;
+        g->M[at] = cx_mul(e, M0);               /* (G2) */
+      }
+    }
+  }
+  return SHW_OK;
+}
+
+/* The Part 12b formulation is in use (no matched determinant). */
+static int gcell_has_udet(const struct gsolver *g) { return g->edge == NULL; }
+
+/* X of (G4) for the stubs list[0..nl-1] (those of one face) into g->X at
+** k0sq = (omega / c)^2 of the plate; adds their clamped-base counts to *J0. */
+static void gcell_X(struct gsolver *g, const int *list, int nl, double om, int *J0)
+{
+  int i, n, a, b, ng = g->ng;
+  for (a = 0; a < ng * ng; a++) g->X[a] = cx_make(0.0, 0.0);
+  for (i = 0; i < nl; i++) {
+    const shw_cstub *st = &g->c.stubs[list[i]];
+    double ks = om * om * st->rho / st->mu, r = st->mu / g->c.mu;  /* (omega / c_j)^2, r_j */
+    double *Y = g->Y;
+    memset(Y, 0, sizeof(double) * (size_t)ng * ng);
+    for (n = 0; n < g->ns; n++) {
+      double al = n * PI / st->w, t;
+      int nc;
+      const double *mn = g->m + ((size_t)list[i] * g->ns + n) * ng;
+      stub_terms(ks - al * al, st->d, &t, &nc);  /* q_jn tan(q_jn d_j) of (G4) */
+      *J0 += nc;                                  /* (G6): the stub's clamped base */
+      t /= stub_norm(n, st->w);
+      if (t == 0.0) continue;
+      for (a = 0; a < ng; a++) {
+        double v = t * mn[a];
+        if (v == 0.0) continue;
+        for (b = a; b < ng; b++) Y[a * ng + b] += v * mn[b];  /* (G4): the sum over n */
+      }
+    }
+    for (a = 0; a < ng; a++)
+      for (b = a; b < ng; b++) {
+        double ph = (g->k2[b] - g->k2[a]) * st->x, y = r * Y[a * ng + b];
+        cx e = st->x == 0.0 ? cx_make(1.0, 0.0) : cx_make(cos(ph), sin(ph));  /* e^{i (k2_g' - k2_g) x_j} of (G4) */
+        g->X[a * ng + b] = cx_add(g->X[a * ng + b], cx_scale(e, y));
+      }
+  }
+  for (a = 0; a < ng; a++)
+    for (b = 0; b < a; b++) g->X[a * ng + b] = cx_conj(g->X[b * ng + a]);
+}
+
+/* Adds coef * g->X to the ng x ng block of g->H (order n) at (r0, c0). */
+static void gcell_addX(struct gsolver *g, int n, int r0, int c0, double coef)
+{
+  int a, b, ng = g->ng;
+  for (a = 0; a < ng; a++)
+    for (b = 0; b < ng; b++) {
+      cx *h = &g->H[(r0 + a) * n + c0 + b];
+      h->re += coef * g->X[a * ng + b].re;
+      h->im += coef * g->X[a * ng + b].im;
+    }
+}
+
+/* H of (G5) for `block` at om into g->H; returns its order, *J0 (out) the
+** clamped count of (G6). */
+static int gcell_hassemble(struct gsolver *g, double om, int block, int *J0)
+{
+  const shw_gcell *c = &g->c;
+  int ng = g->ng, n = block == BLOCK_FULL ? 2 * ng : ng, q, j, r, t;
+  int up[SHW_GCELL_MAXSTUBS], dn[SHW_GCELL_MAXSTUBS], nup = 0, ndn = 0;
+  double k0sq = (om / g->cs) * (om / g->cs);
+  for (q = 0; q < n * n; q++) g->H[q] = cx_make(0.0, 0.0);
+  *J0 = 0;
+  for (q = 0; q < ng; q++) {
+    double pS, pA;
+    int nS, nA;
+    strip_terms(k0sq - g->k2[q] * g->k2[q], c->h, &pS, &pA, &nS, &nA);  /* Part 5 */
+    if (block == BLOCK_FULL) {
+      g->H[q * n + q].re = c->l * pS;              /* (G5) */
+      g->H[(ng + q) * n + ng + q].re = c->l * pA;  /* (G5) */
+      *J0 += nS + nA;
+    } else {
+      g->H[q * n + q].re = c->l * (block == BLOCK_S ? pS : pA);
+      *J0 += block == BLOCK_S ? nS : nA;
+    }
+  }
+  if (block != BLOCK_FULL) {  /* mirror-symmetric: H_S, H_A = l p - X_up */
+    if (g->nhalf > 0) {
+      gcell_X(g, g->half, g->nhalf, om, J0);
+      gcell_addX(g, n, 0, 0, -1.0);
+    }
+    return n;
+  }
+  for (j = 0; j < g->nst; j++) {
+    if (c->stubs[j].face == SHW_FACE_UP) up[nup++] = j;
+    else dn[ndn++] = j;
+  }
+  if (nup > 0) {
+    gcell_X(g, up, nup, om, J0);
+    for (r = 0; r < 2; r++)
+      for (t = 0; t < 2; t++) gcell_addX(g, n, r * ng, t * ng, -0.5);  /* (G5): -(Xu + Xd)/2, -(Xu - Xd)/2 */
+  }
+  if (ndn > 0) {
+    gcell_X(g, dn, ndn, om, J0);
+    for (r = 0; r < 2; r++)
+      for (t = 0; t < 2; t++) gcell_addX(g, n, r * ng, t * ng, r == t ? -0.5 : 0.5);  /* (G5) */
+  }
+  return n;
+}
+
+/* (G6): *count the eigenfrequencies of `block` in (0, om) (and at 0), *nzero
+** (may be NULL) the exactly zero pivots at om. */
+static void gcell_count(struct gsolver *g, double om, int block, int *count, int *nzero)
+{
+  int J0, neg = 0, zer = 0, n;
+  if (g->edge) { gedge_count(g->edge, om, block, count, nzero); return; }
+  n = gcell_hassemble(g, om, block, &J0);
+  (void)chm_inertia(n, g->H, &neg, &zer, NULL);
+  *count = J0 + neg;  /* (G6) */
+  if (nzero) *nzero = zer;
+}
+
+/* det H of (G5) at om (real, with the poles of X) and the clamped count J0. */
+static rsy_det gcell_hdet(struct gsolver *g, double om, int block, int *J0)
+{
+  int neg, zer, n;
+  rsy_det d;
+  if (g->edge) return gedge_det(g->edge, om, block, J0);
+  n = gcell_hassemble(g, om, block, J0);
+  (void)chm_inertia(n, g->H, &neg, &zer, &d);
+  return d;
+}
+
+/* The matched system (G3) of `block` at om into g->A (row-major); returns
+** its order.  Columns a_g (not in block A), b_g (not in block S), then
+** C_jn of each stub of the block; rows the traction (G3a) at +h, (G3b) at
+** -h (block FULL only), then (G3c) of each stub of the block. */
+static int gcell_uassemble(struct gsolver *g, double om, int block)
+{
+  const shw_gcell *c = &g->c;
+  int ng = g->ng, ns = g->ns, n = gcell_udim(g, block), nplate = block == BLOCK_FULL ? 2 * ng : ng;
+  int nst = block == BLOCK_FULL ? g->nst : g->nhalf, q, i, p;
+  double k0sq = (om / g->cs) * (om / g->cs);
+  cx *A = g->A;
+  for (q = 0; q < n * n; q++) A[q] = cx_make(0.0, 0.0);
+  for (q = 0; q < ng; q++) {  /* the plate columns of the traction rows */
+    double z = k0sq - g->k2[q] * g->k2[q], C, S, zS, kap = z < 0 ? sqrt(-z) : 0.0;
+    double rs = 1.0 / (c->l * (1.0 / c->h + kap));  /* the row scale of Part 4 */
+    int ca = block == BLOCK_A ? -1 : q, cb = block == BLOCK_FULL ? ng + q : (block == BLOCK_A ? q : -1);
+    plate_face(z, c->h, &C, &S, &zS);
+    g->pf[3 * q] = C; g->pf[3 * q + 1] = S; g->pf[3 * q + 2] = rs;
+    if (ca >= 0) A[q * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* (G3a): l u'(h) */
+    if (cb >= 0) A[q * n + cb] = cx_make(c->l * C * rs, 0.0);
+    if (block == BLOCK_FULL) {
+      A[(ng + q) * n + ca] = cx_make(c->l * zS * rs, 0.0);       /* (G3b): l u'(-h) */
+      A[(ng + q) * n + cb] = cx_make(c->l * C * rs, 0.0);
+    }
+  }
+  for (i = 0; i < nst; i++) {
+    int j = block == BLOCK_FULL ? i : g->half[i];
+    const shw_cstub *st = &c->stubs[j];
+    int up = st->face == SHW_FACE_UP, r0 = (up || block != BLOCK_FULL) ? 0 : ng, col = nplate + i * ns;
+    double ks = om * om * st->rho / st->mu, r = st->mu / c->mu;
+    for (p = 0; p < ns; p++) {
+      double al = p * PI / st->w, val, slope, sn = (up ? -1.0 : 1.0) * r, nn = -1.0 / stub_norm(p, st->w);
+      const cx *Mp = g->M + ((size_t)j * ns + p) * ng;
+      int rd = nplate + i * ns + p;
+      stub_base(ks - al * al, st->d, &val, &slope);
+      A[rd * n + col + p] = cx_make(val, 0.0);  /* (G3c): N cos(q d) C / N */
+      for (q = 0; q < ng; q++) {
+        double C = g->pf[3 * q], S = g->pf[3 * q + 1];
+        int ca = block == BLOCK_A ? -1 : q, cb = block == BLOCK_FULL ? ng + q : (block == BLOCK_A ? q : -1);
+        cx M = cx_scale(Mp[q], nn);
+        A[(r0 + q) * n + col + p] = cx_scale(cx_conj(Mp[q]), sn * slope * g->pf[3 * q + 2]);  /* (G3a), (G3b) */
+        if (ca >= 0) A[rd * n + ca] = cx_scale(M, C);                /* (G3c): u(+-h) = a C +- b S */
+        if (cb >= 0) A[rd * n + cb] = cx_scale(M, up ? S : -S);
+      }
+    }
+  }
+  return n;
+}
+
+/* The determinant of the matched system (G3) at om, by complex LU. */
+static clu_det gcell_udet(struct gsolver *g, double om, int block)
+{
+  clu_det d;
+  int n = gcell_uassemble(g, om, block);
+  (void)clu_factor(n, g->A, g->piv, &d);
+  return d;
+}
+
+/* lambda of (G7) for the modulus ratio r = mu_j / mu: the root in (0, 1)
+** of r tan(lambda pi / 2) + tan(lambda pi) = 0, by bisection on
+** r sin(x) cos(2x) + cos(x) sin(2x) (x = lambda pi / 2, both cosines
+** multiplied through), which is positive at x -> 0+ and changes sign once
+** in (pi/4, pi/2) for every r > 0. */
+static double gcell_corner_lambda(double r)
+{
+  double a = 0.25 * PI, b = 0.5 * PI;
+  int it;
+  for (it = 0; it < 200 && b - a > 1e-15; it++) {
+    double x = 0.5 * (a + b), f = r * sin(x) * cos(2 * x) + cos(x) * sin(2 * x);
+    if (f > 0) a = x; else b = x;
+  }
+  return (a + b) / PI;
+}
+
+/* The extrapolation powers of Part 11 for cell g: 2 lambda, 2, 4 lambda,
+** 2 + 2 lambda (ascending) for the smallest lambda of its stubs (G7); the
+** paper's 4/3, 2, 8/3, 10/3 when every stub is of the plate's material. */
+static void gcell_conv_exps(const shw_gcell *g, double *exps)
+{
+  double lam = 2.0 / 3.0, e[4], t;
+  int i, j, same = 1;
+  for (i = 0; i < g->nstubs; i++)
+    if (g->stubs[i].mu != g->mu) same = 0;
+  if (same) { for (i = 0; i < CONV_NEXP; i++) exps[i] = conv_exps[i]; return; }
+  lam = 1.0;
+  for (i = 0; i < g->nstubs; i++) {
+    double li = gcell_corner_lambda(g->stubs[i].mu / g->mu);
+    if (li < lam) lam = li;
+  }
+  e[0] = 2 * lam; e[1] = 2.0; e[2] = 4 * lam; e[3] = 2 + 2 * lam;
+  for (i = 0; i < 4; i++)
+    for (j = i + 1; j < 4; j++)
+      if (e[j] < e[i]) { t = e[i]; e[i] = e[j]; e[j] = t; }
+  for (i = 1; i < 4; i++)  /* equal powers make the fit singular: part them */
+    if (e[i] - e[i - 1] < 0.05) e[i] = e[i - 1] + 0.05;
+  for (i = 0; i < CONV_NEXP; i++) exps[i] = e[i];
+}
+
+/* TEMPORARY: Part 12b (cells-edge replaces these four at merge; CELLS_API.md). */
+struct gesolver { int unused; };
+static int gesolver_new(const shw_gcell *c, double k, int na, int nb, double om_max, struct gesolver **out, char *err)
+{
+  (void)c; (void)k; (void)na; (void)nb; (void)om_max;
+  *out = NULL;
+  return fail(err, SHW_EINPUT, "the corner-exact basis for general cells is not yet available: use the paper basis");
+}
+static void gesolver_free(struct gesolver *e) { free(e); }
+static void gedge_count(struct gesolver *e, double om, int block, int *count, int *nzero)
+{
+  (void)e; (void)om; (void)block; *count = 0; if (nzero) *nzero = 0;
+}
+static rsy_det gedge_det(struct gesolver *e, double om, int block, int *Jfree)
+{
+  rsy_det d;
+  (void)e; (void)om; (void)block; *Jfree = 0; d.mant = 0.0; d.exp2 = 0;
+  return d;
+}
+/* end TEMPORARY: Part 12b */
+
+/* ---- The public entry points of a general cell (shwave.h) ------------- */
+
+static cellref cellref_general(const shw_gcell *g) { cellref r; r.c = NULL; r.g = g; return r; }
+
+int shw_gcell_roots(const shw_gcell *c, double K, const shw_opts *o, shw_root **roots, int *nroots, shw_info *info,
+                    char *err)
+{
+  return roots_guided(cellref_general(c), K, o, NULL, 0, 0.0, roots, nroots, info, err);
+}
+
+int shw_gcell_count(const shw_gcell *c, double K, const shw_opts *o, double f, int *count, char *err)
+{
+  return count_of(cellref_general(c), K, o, f, count, err);
+}
+
+int shw_gcell_det(const shw_gcell *c, double K, const shw_opts *o, double f, int block, double *mant, double *mant_im,
+                  int *exp2, char *err)
+{
+  return det_of(cellref_general(c), K, o, f, block, mant, mant_im, exp2, err);
+}
+
+int shw_gcell_roots_converged(const shw_gcell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
+                              int *nroots, shw_info *info, char *err)
+{
+  return converged_of(cellref_general(c), K, o, tol, nmax, roots, nroots, info, err);
+}
+
+int shw_gcell_band_freq(const shw_gcell *c, double K, const shw_opts *o, int band, double *f, char *parity, char *err)
+{
+  return band_freq_of(cellref_general(c), K, o, band, f, parity, err);
+}
+
+int shw_gcell_gaps(const shw_gcell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
+                   int *ngaps, char *err)
+{
+  return gaps_of(cellref_general(c), o, kmin, kmax, kpts, gaps, ngaps, err);
+}
+
+int shw_gcell_symmetric(const shw_gcell *c) { return gcell_symmetric(c, NULL); }
+
+/* ---- Mode shapes of a general cell ------------------------------------ */
+
+/* The region of (x1, x2) in the general cell of m: 0 the plate, 1 + j stub
+** j, -1 outside the material (x2 taken in the cell). */
+static int gmode_region(const shw_mode *m, double x1, double x2)
+{
+  const shw_gcell *c = m->g;
+  int j;
+  if (fabs(x1) <= c->h) return 0;
+  for (j = 0; j < c->nstubs; j++) {
+    const shw_cstub *st = &c->stubs[j];
+    double y = st->face == SHW_FACE_UP ? x1 - c->h : -x1 - c->h;
+    if (y > 0 && y <= st->d && fabs(x2 - st->x) <= 0.5 * st->w) return 1 + j;
+  }
+  return -1;
+}
+
+/* u at (x1, x2) of a general cell's mode m (phase-normalised); 1 inside the
+** material, 0 outside (u = 0). */
+static int gmode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
+{
+  int reg = gmode_region(m, x1, x2), n;
+  cx u = cx_make(0, 0), du;
+  if (reg < 0) { *re = *im = 0.0; return 0; }
+  if (reg == 0) mode_plate(m, x1, x2, &u, &du);
+  else {
+    const shw_cstub *st = &m->g->stubs[reg - 1];
+    double ks = m->om * m->om * st->rho / st->mu, s = m->g->h + st->d - st->face * x1;  /* (G1): s from the free end */
+    for (n = 0; n < m->ns; n++) {
+      double al = n * PI / st->w, v, dv, cw = cos(al * (x2 - st->x + 0.5 * st->w));
+      stub_profile(ks - al * al, st->d, s, &v, &dv);
+      u = cx_add(u, cx_scale(m->Cg[(reg - 1) * m->ns + n], v * cw));  /* (G1) */
+    }
+  }
+  u = cx_mul(u, m->phase);
+  *re = u.re;
+  *im = u.im;
+  return 1;
+}
+
+/* gmode_fill: the field of the block's null vector of (G3) at om into m. */
+static int gmode_fill(solver *s, shw_mode *m, double om, char *err)
+{
+  struct gsolver *g = s->gen;
+  int n = gcell_uassemble(g, om, m->block), i, it, q, col = 0, ns = g->ns;
+  cx *x = malloc(sizeof(cx) * n);
+  if (!x) return fail(err, SHW_ENOMEM, "out of memory");
+  clu_factor(n, g->A, g->piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &g->A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {  /* inverse iteration: two solves */
+    double nrm = 0.0;
+    clu_solve(n, 1, g->A, g->piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX)) { free(x); return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed"); }
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  if (m->block != BLOCK_A) for (q = 0; q < g->ng; q++) m->a[q] = x[col++];
+  if (m->block != BLOCK_S) for (q = 0; q < g->ng; q++) m->b[q] = x[col++];
+  if (m->block == BLOCK_FULL) {
+    for (i = 0; i < g->nst * ns; i++) m->Cg[i] = x[col++];
+  } else {
+    for (i = 0; i < g->nhalf; i++)
+      for (q = 0; q < ns; q++) m->Cg[g->half[i] * ns + q] = x[col + i * ns + q];
+    for (i = 0; i < g->nst; i++)  /* the down stubs: their mirror images', times -1 in block A */
+      if (g->c.stubs[i].face == SHW_FACE_DOWN)
+        for (q = 0; q < ns; q++)
+          m->Cg[i * ns + q] = cx_scale(m->Cg[g->partner[i] * ns + q], m->block == BLOCK_A ? -1.0 : 1.0);
+  }
+  free(x);
+  return SHW_OK;
+}
+
+int shw_gcell_mode_new(const shw_gcell *c, double K, const shw_opts *o, int band, shw_mode **out, char *err)
+{
+  solver s;
+  shw_mode *m;
+  int rc, i, blocks[2], nb, i1, i2;
+  char par[2], p;
+  double om, best = 0.0, top = c->h, bot = -c->h;
+  cx ubest = cx_make(1, 0);
+  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
+  if ((rc = gsolver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if (s.gen->edge) {
+    solver_free(&s);
+    return fail(err, SHW_EINPUT, "mode shapes of a general cell need the paper basis (SHW_BASIS_PAPER)");
+  }
+  if ((rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err)) != SHW_OK) { solver_free(&s); return rc; }
+  nb = cell_blocks(&s, blocks, par);
+  m = calloc(1, sizeof *m);
+  if (!m) { solver_free(&s); return fail(err, SHW_ENOMEM, "out of memory"); }
+  m->g = malloc(sizeof *m->g);
+  m->k2 = malloc(sizeof(double) * s.ng);
+  m->a = calloc(s.ng, sizeof(cx)); m->b = calloc(s.ng, sizeof(cx));
+  m->Cg = calloc((size_t)(c->nstubs ? c->nstubs : 1) * s.ns, sizeof(cx));
+  if (!m->g || !m->k2 || !m->a || !m->b || !m->Cg) { shw_mode_free(m); solver_free(&s); return fail(err, SHW_ENOMEM, "out of memory"); }
+  *m->g = *c;
+  m->c.l = c->l; m->c.h = c->h; m->c.mu = c->mu; m->c.rho = c->rho;
+  m->k = s.k; m->om = om; m->cs = s.cs; m->N = s.N; m->ng = s.ng; m->ns = s.ns;
+  m->parity = p; m->f = om / (2 * PI);
+  m->block = blocks[0];
+  for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
+  memcpy(m->k2, s.gen->k2, sizeof(double) * s.ng);
+  rc = gmode_fill(&s, m, om, err);
+  solver_free(&s);
+  if (rc != SHW_OK) { shw_mode_free(m); return rc; }
+  for (i = 0; i < c->nstubs; i++) {
+    if (c->stubs[i].face == SHW_FACE_UP) top = fmax(top, c->h + c->stubs[i].d);
+    else bot = fmin(bot, -c->h - c->stubs[i].d);
+  }
+  m->phase = cx_make(1, 0);  /* max |u| = 1 on an 81 x 81 grid, real and positive there (as shw_mode_new) */
+  for (i1 = 0; i1 < 81; i1++)
+    for (i2 = 0; i2 < 81; i2++) {
+      double x1 = bot + (top - bot) * i1 / 80.0, x2 = -0.5 * c->l + c->l * i2 / 80.0, re, im;
+      if (gmode_eval(m, x1, x2, &re, &im) && hypot(re, im) > best) { best = hypot(re, im); ubest = cx_make(re, im); }
+    }
+  if (!(best > 0.0)) { shw_mode_free(m); return fail(err, SHW_ENUMERIC, "mode shape vanishes"); }
+  m->phase = cx_scale(cx_conj(ubest), 1.0 / (best * best));
+  *out = m;
+  return SHW_OK;
+}
+
+/* ---- The cell file ----------------------------------------------------- */
+/*
+** CSV, header face,x_center_m,width_m,height_m optionally followed by
+** mu_Pa,rho_kg_m3; '#' lines and blank lines are skipped; face is up or
+** down; an absent or empty material field is the plate's.
+*/
+#define GCELL_LINEMAX 1024
+
+/* gcell_parse_row: one data line into *st (material mu, rho where empty);
+** ncol 4 or 6 the header's columns.  SHW_OK or SHW_EINPUT naming the line
+** and field. */
+static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double rho, shw_cstub *st, char *err)
+{
+  static const char *name[6] = {"face", "x_center_m", "width_m", "height_m", "mu_Pa", "rho_kg_m3"};
+  char *p = line, *end;
+  double v[6];
+  int k;
+  for (k = 0; k < 6; k++) {
+    while (*p == ' ' || *p == '\t') p++;
+    if (k >= ncol || (k >= 4 && (*p == '\0' || *p == ','))) {  /* absent or empty material: the plate's */
+      v[k] = k == 4 ? mu : rho;
+    } else if (k == 0) {
+      size_t n = strcspn(p, ", \t");
+      if (n == 2 && strncmp(p, "up", 2) == 0) st->face = SHW_FACE_UP;
+      else if (n == 4 && strncmp(p, "down", 4) == 0) st->face = SHW_FACE_DOWN;
+      else return fail(err, SHW_EINPUT, "line %d: face must be up or down", lineno);
+      p += n;
+    } else {
+      v[k] = strtod_c(p, &end);
+      if (end == p || !(v[k] == v[k]) || fabs(v[k]) > DBL_MAX)
+        return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
+      p = end;
+    }
+    while (*p == ' ' || *p == '\t') p++;
+    if (k + 1 < ncol) {
+      if (*p == ',') p++;
+      else if (k + 1 >= 4 && *p == '\0') ;  /* the material fields may be left off the row */
+      else return fail(err, SHW_EINPUT, "line %d: %s", lineno, *p ? "malformed field" : "truncated: fewer fields than the header");
+    } else if (k + 1 == ncol && *p != '\0') {
+      return fail(err, SHW_EINPUT, "line %d: more fields than the header", lineno);
+    }
+  }
+  st->x = v[1]; st->w = v[2]; st->d = v[3]; st->mu = v[4]; st->rho = v[5];
+  if (!(st->w > 0 && st->w <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: width_m must be a finite number > 0 [m]", lineno);
+  if (!(st->d > 0 && st->d <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: height_m must be a finite number > 0 [m]", lineno);
+  if (!(st->mu > 0 && st->mu <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: mu_Pa must be a finite number > 0 [Pa]", lineno);
+  if (!(st->rho > 0 && st->rho <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: rho_kg_m3 must be a finite number > 0 [kg/m^3]", lineno);
+  return SHW_OK;
+}
+
+static size_t grd_getline(FILE *fp, char *buf, size_t size, int *nul);  /* Part 13 */
+static void grd_chomp(char *s);
+
+/* gcell_read_rows: the stubs of a per-face file (any number up to cap)
+** into st[] (*n of them; lines[] their line numbers), material mu, rho
+** where empty.  Returns SHW_OK or SHW_EINPUT naming the line. */
+static int gcell_read_rows(const char *path, double mu, double rho, shw_cstub *st, int *lines, int cap, int *n, char *err)
+{
+  char line[GCELL_LINEMAX + 2];
+  int lineno = 0, ncol = 0, nul, rc = SHW_OK;
+  size_t len;
+  FILE *fp = fopen(path, "r");
+  *n = 0;
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the cell file %s", path);
+  while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
+    char *t = line;
+    lineno++;
+    if (nul) { rc = fail(err, SHW_EINPUT, "line %d: a NUL byte (not a text file?)", lineno); break; }
+    if (len == GCELL_LINEMAX + 1 && line[len - 1] != '\n') {
+      rc = fail(err, SHW_EINPUT, "line %d: longer than %d characters", lineno, GCELL_LINEMAX);
+      break;
+    }
+    grd_chomp(line);
+    if (lineno == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t");
+    if (*t == '#' || *t == '\0') continue;
+    if (ncol == 0) {
+      if (strcmp(t, "face,x_center_m,width_m,height_m") == 0) ncol = 4;
+      else if (strcmp(t, "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3") == 0) ncol = 6;
+      else { rc = fail(err, SHW_EINPUT, "line %d: the header must be face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno); break; }
+      continue;
+    }
+    if (*n == cap) { rc = fail(err, SHW_EINPUT, "line %d: more than %d stubs", lineno, cap); break; }
+    if ((rc = gcell_parse_row(t, lineno, ncol, mu, rho, &st[*n], err)) != SHW_OK) break;
+    if (lines) lines[*n] = lineno;
+    (*n)++;
+  }
+  if (rc == SHW_OK && ferror(fp)) rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno);
+  if (rc == SHW_OK && ncol == 0)
+    rc = fail(err, SHW_EINPUT, "line %d: no header face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno + 1);
+  fclose(fp);
+  return rc;
+}
+
+int shw_gcell_read(const char *path, double l, double h, double mu, double rho, shw_gcell *c, char *err)
+{
+  int lines[SHW_GCELL_MAXSTUBS], n, rc, i, j;
+  memset(c, 0, sizeof *c);
+  c->l = l; c->h = h; c->mu = mu; c->rho = rho;
+  if ((rc = gcell_read_rows(path, mu, rho, c->stubs, lines, SHW_GCELL_MAXSTUBS, &n, err)) != SHW_OK) return rc;
+  c->nstubs = n;
+  for (i = 0; i < n; i++) {  /* the file's own words for shw_gcell_check's refusals */
+    const shw_cstub *s = &c->stubs[i];
+    if (!(s->x - 0.5 * s->w >= -0.5 * l && s->x + 0.5 * s->w <= 0.5 * l))
+      return fail(err, SHW_EINPUT, "line %d: the stub [%g, %g] m crosses the cell boundary: it must lie inside [-l/2, l/2] = [%g, %g] m",
+                  lines[i], s->x - 0.5 * s->w, s->x + 0.5 * s->w, -0.5 * l, 0.5 * l);
+    for (j = 0; j < i; j++)
+      if (s->face == c->stubs[j].face && fabs(s->x - c->stubs[j].x) <= 0.5 * (s->w + c->stubs[j].w))
+        return fail(err, SHW_EINPUT, "line %d: the stub overlaps or touches the stub of line %d on the %s face", lines[i],
+                    lines[j], s->face == SHW_FACE_UP ? "up" : "down");
+  }
+  return shw_gcell_check(c, err);
 }
 
 /* ====================================================================== */
