@@ -8535,7 +8535,7 @@ enum {
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
-  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME,
+  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME, F_CELL,
   NFLAGS
 };
 
@@ -8618,6 +8618,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "cbands: the M least evanescent forward Bloch waves per frequency", CBANDS},
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
+  {"cell", 's', 0, 0, 0, "-", "none", "a general cell instead of --d, --w, ...: CSV face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], one stub per row (README)", GEO " " CBANDS},
 };
 
 typedef struct cli {
@@ -8762,6 +8763,84 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
     return fail(err, SHW_EINPUT, "--w-down: %g m exceeds the period --l = %g m (allowed: [0, l])", c->w_down,
                 c->l);
   return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* --cell (issue 19): a general cell for the cell commands                */
+/* ---------------------------------------------------------------------- */
+
+/* The cell of a cell command: the paper's c, or (gen) the general g of --cell. */
+typedef struct anycell { shw_cell c; shw_gcell g; int gen; } anycell;
+
+/* cli_cell, then --cell FILE (with the plate of --l, --h, --mu, --rho) into
+** ac->g; --cell and the paper cell's stub flags are refused together. */
+static int cli_anycell(const cli *a, anycell *ac, shw_opts *o, char *err)
+{
+  static const int paper[] = {F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN};
+  int rc, i;
+  char tmp[SHW_ERRLEN];
+  ac->gen = a->set[F_CELL];
+  if (ac->gen)
+    for (i = 0; i < (int)(sizeof paper / sizeof paper[0]); i++)
+      if (a->set[paper[i]])
+        return fail(err, SHW_EINPUT, "--cell: the file gives the stubs: drop --%s (--cell does not go with --d, --w, --d-up, --w-up, --d-down, --w-down)",
+                    FLAGS[paper[i]].name);
+  if ((rc = cli_cell(a, &ac->c, o, err)) != SHW_OK) return rc;
+  if (!ac->gen) return SHW_OK;
+  if ((rc = shw_gcell_read(a->s[F_CELL], ac->c.l, ac->c.h, ac->c.mu, ac->c.rho, &ac->g, err)) != SHW_OK) {
+    memcpy(tmp, err, SHW_ERRLEN);
+    return fail(err, rc, "--cell: %s: %.200s", a->s[F_CELL], tmp);
+  }
+  return SHW_OK;
+}
+
+static int any_roots(const anycell *ac, double K, const shw_opts *o, shw_root **r, int *n, shw_info *info, char *err)
+{
+  return ac->gen ? shw_gcell_roots(&ac->g, K, o, r, n, info, err) : shw_roots(&ac->c, K, o, r, n, info, err);
+}
+static int any_converged(const anycell *ac, double K, const shw_opts *o, double tol, int nmax, shw_root **r, int *n, shw_info *info,
+                         char *err)
+{
+  return ac->gen ? shw_gcell_roots_converged(&ac->g, K, o, tol, nmax, r, n, info, err)
+                 : shw_roots_converged(&ac->c, K, o, tol, nmax, r, n, info, err);
+}
+static int any_gaps(const anycell *ac, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **G, int *ng, char *err)
+{
+  return ac->gen ? shw_gcell_gaps(&ac->g, o, kmin, kmax, kpts, G, ng, err) : shw_gaps(&ac->c, o, kmin, kmax, kpts, G, ng, err);
+}
+static int any_band_freq(const anycell *ac, double K, const shw_opts *o, int band, double *f, char *err)
+{
+  return ac->gen ? shw_gcell_band_freq(&ac->g, K, o, band, f, NULL, err) : shw_band_freq(&ac->c, K, o, band, f, NULL, err);
+}
+static int any_symmetric(const anycell *ac) { return ac->gen ? shw_gcell_symmetric(&ac->g) : cell_symmetric(&ac->c); }
+
+/* A picture's subtitle: cell_text, or for --cell the file, its stubs and the truncation. */
+static void any_text(const cli *a, const anycell *ac, const shw_opts *o, char *buf, size_t n)
+{
+  char tr[48];
+  int i, nup = 0;
+  const char *f = a->s[F_CELL], *b;
+  if (!ac->gen) { cell_text(&ac->c, o, NULL, buf, n); return; }
+  for (b = f; *b; b++) if (*b == '/') f = b + 1;  /* the file's base name */
+  for (i = 0; i < ac->g.nstubs; i++) nup += ac->g.stubs[i].face == SHW_FACE_UP;
+  if (o->basis != SHW_BASIS_EDGE) snprintf(tr, sizeof tr, "N = %d", o->N);
+  else if (o->nedge < 0) snprintf(tr, sizeof tr, "converged (corner-exact basis)");
+  else snprintf(tr, sizeof tr, "corner-exact basis, nedge = %d", o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT);
+  snprintf(buf, n, "cell %.60s: %d stubs up, %d down, 2h = %.3g l, l = %g m, %s", f, nup, ac->g.nstubs - nup, 2 * ac->g.h / ac->g.l,
+           ac->g.l, tr);
+}
+
+/* The cost model's cell for ac: the paper's cell itself, or one of the same
+** plate whose upper stub has the general cell's stub area (cost_cell_roots
+** uses the area only). */
+static shw_cell any_cost_cell(const anycell *ac)
+{
+  shw_cell c = ac->c;
+  int i;
+  if (!ac->gen) return c;
+  c.w_up = 1.0; c.d_up = 0.0; c.w_down = c.d_down = 0.0;
+  for (i = 0; i < ac->g.nstubs; i++) c.d_up += ac->g.stubs[i].w * ac->g.stubs[i].d;
+  return c;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -8961,13 +9040,15 @@ static void cli_param_to_flag(char *err, const char *param, const char *flag)
 /* roots: CSV band,f_Hz,parity at one k. */
 static int cmd_roots(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_root *r;
   shw_info info;
   outfile of;
   int n, i, rc;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   if (a->set[F_CONVERGE]) {
     if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE])
       return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
@@ -8978,8 +9059,8 @@ static int cmd_roots(const cli *a, char *err)
       cost_cell(&c, (int)a->v[F_NLIMIT], -1, o.fmax, -1, 1, &secs, &bytes);
       if ((rc = cost_gate(a, secs, bytes, "--nlimit", "the last level of --converge (at most)", err)) != SHW_OK) return rc;
     }
-    rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
-                             a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
+    rc = any_converged(&ac, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7,
+                       a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : 400, &r, &n, &info, err);
     if (rc != SHW_OK) { cli_param_to_flag(err, "nmax", "--nlimit"); cli_param_to_flag(err, "tol", "--tol"); }
   } else {
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
@@ -8990,7 +9071,7 @@ static int cmd_roots(const cli *a, char *err)
       if ((rc = cost_gate(a, secs, bytes, o.method == SHW_METHOD_SCAN ? "--df" : "--N", "the root search", err)) != SHW_OK)
         return rc;
     }
-    rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
+    rc = any_roots(&ac, cli_K(a), &o, &r, &n, &info, err);
   }
   if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(r); return rc; }
@@ -9090,13 +9171,15 @@ static int table_write(const cli *a, int edge, int ncol, const int *Ncol, shw_ro
 ** rows aligned on the column with the most roots. */
 static int cmd_table(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   int nmax = a->set[F_NMAX] ? (int)a->v[F_NMAX] : 6, ncol, j, rc = SHW_OK, ref = 0, nrow;
   int Ncol[64], nr[64] = {0}, *rows[64];
   shw_root *r[64];
   int edge;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   edge = o.basis == SHW_BASIS_EDGE;  /* columns: nedge = 1..nmax (and --nhigh) instead of N */
   if (edge && a->set[F_NEDGE]) return fail(err, SHW_EINPUT, "table --basis edge: the columns are nedge = 1..--nmax; drop --nedge");
   if (edge && (nmax > 32 || (a->set[F_NHIGH] && (a->v[F_NHIGH] < 1 || a->v[F_NHIGH] > 32))))
@@ -9112,7 +9195,7 @@ static int cmd_table(const cli *a, char *err)
     else oj.N = Ncol[j];
     if (a->set[F_NS]) oj.Ns = o.Ns;
     if (!a->set[F_QUIET]) fprintf(stderr, "shwave table: %s = %d\n", edge ? "nedge" : "N", Ncol[j]);
-    rc = shw_roots(&c, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
+    rc = any_roots(&ac, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
   }
   for (j = 0; j < ncol && rc == SHW_OK; j++)
     if (nr[j] > nr[ref] || (nr[j] == nr[ref] && Ncol[j] > Ncol[ref])) ref = j;
@@ -9232,13 +9315,13 @@ static void bands_svg_lines(svg *g, int np, int kpts, double kmin, double kmax, 
 /* The band diagram (the paper's Fig. 2): lines joining the j-th root of
 ** each parity across k, S circles and A triangles, gaps shaded; the
 ** --overlay points (e.g. a finite-element solution) as black crosses. */
-static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpts, double kmin, double kmax,
+static int bands_svg(const cli *a, const anycell *c, const shw_opts *o, int kpts, double kmin, double kmax,
                      shw_root **r, const int *n, char *err)
 {
   outfile of;
   svg g;
   shw_gap *G = NULL;
-  int ng = 0, rc, i, np = cell_symmetric(c) ? 2 : 1;
+  int ng = 0, rc, i, np = any_symmetric(c) ? 2 : 1;
   char sub[256], buf[96];
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
@@ -9249,13 +9332,13 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
     free(x); free(y); free(ok);
     return rc;
   }
-  rc = shw_gaps(c, o, kmin, kmax, kpts, &G, &ng, err);
+  rc = any_gaps(c, o, kmin, kmax, kpts, &G, &ng, err);
   if (rc == SHW_OK) rc = out_open(&of, a->s[F_SVG], "--svg", err);
   if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f); return rc; }
   {
     shw_opts ot = *o;
     if (a->set[F_CONVERGE]) ot.nedge = -1;
-    cell_text(c, &ot, NULL, sub, sizeof sub);
+    any_text(a, c, &ot, sub, sizeof sub);
   }
   svg_begin(&g, of.f, 640, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
             sub, "k l / pi", "frequency f [kHz]");
@@ -9285,13 +9368,15 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
 /* bands: CSV k,band,f_Hz,parity over kpts values of k l / pi. */
 static int cmd_bands(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_root **r;
   int *n, kpts, j, i, rc;
   double kmin, kmax;
   outfile of;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if (a->set[F_OVERLAY] && !a->set[F_SVG]) return fail(err, SHW_EINPUT, "--overlay needs --svg (it adds points to the picture)");
   {
@@ -9317,8 +9402,8 @@ static int cmd_bands(const cli *a, char *err)
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
     double K = kmin + (kmax - kmin) * j / (kpts - 1.0);
     if (a->set[F_CONVERGE])  /* every root to tol, with its error estimate */
-      rc = shw_roots_converged(&c, K, &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, 400, &r[j], &n[j], NULL, err);
-    else rc = shw_roots(&c, K, &o, &r[j], &n[j], NULL, err);
+      rc = any_converged(&ac, K, &o, a->set[F_TOL] ? a->v[F_TOL] : 1e-7, 400, &r[j], &n[j], NULL, err);
+    else rc = any_roots(&ac, K, &o, &r[j], &n[j], NULL, err);
     progress(a, "bands", j + 1, kpts);
   }
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
@@ -9331,7 +9416,7 @@ static int cmd_bands(const cli *a, char *err)
       }
     rc = out_close(&of, "--out", err);
   }
-  if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &c, &o, kpts, kmin, kmax, r, n, err);
+  if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &ac, &o, kpts, kmin, kmax, r, n, err);
   for (j = 0; j < kpts; j++) free(r[j]);
   free(r); free(n);
   return rc;
@@ -9340,20 +9425,22 @@ static int cmd_bands(const cli *a, char *err)
 /* gaps: CSV lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio, or --human lines. */
 static int cmd_gaps(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_gap *G;
   int ng, kpts, i, rc;
   double kmin, kmax;
   outfile of;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   {
     double secs, bytes;
     cost_cell(&c, o.N, o.Ns, o.fmax, -1, kpts, &secs, &bytes);
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
-  if ((rc = shw_gaps(&c, &o, kmin, kmax, kpts, &G, &ng, err)) != SHW_OK) return rc;
+  if ((rc = any_gaps(&ac, &o, kmin, kmax, kpts, &G, &ng, err)) != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
   if (!a->set[F_HUMAN]) fprintf(of.f, "lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio\n");
   for (i = 0; i < ng; i++) {
@@ -9507,6 +9594,9 @@ static int cmd_sweep(const cli *a, char *err)
   int *ng = NULL;
   outfile of;
   memset(&s, 0, sizeof s);  /* set by sweep_parse (gcc cannot see it) */
+  if (a->set[F_CELL])
+    return fail(err, SHW_EINPUT, "--cell: sweep varies one dimension of the paper's cell (--param); a general cell has none: "
+                                 "run gaps --cell once per cell file instead");
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if ((rc = sweep_parse(a, &c, &s, err)) != SHW_OK) return rc;
@@ -9594,9 +9684,10 @@ static int mode_vtk(const cli *a, const shw_mode *m, const shw_cell *c, const mo
 
 /* mode --svg: Re u of the mode m as a colour map over the cell (options o
 ** in the subtitle).  Returns a status. */
-static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const shw_opts *o, const mode_grid *gr, int band, double K,
+static int mode_svg(const cli *a, const shw_mode *m, const anycell *ac, const shw_opts *o, const mode_grid *gr, int band, double K,
                     char *err)
 {
+  const shw_cell *c = &ac->c;
   outfile of;
   svg g;
   char title[160], sub[256], col[16];
@@ -9605,7 +9696,7 @@ static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const sh
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
   snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K, shw_mode_freq(m) / 1e3,
            shw_mode_parity(m));
-  cell_text(c, o, NULL, sub, sizeof sub);
+  any_text(a, ac, o, sub, sizeof sub);
   sc = (W - 96) / l;
   svg_begin(&g, of.f, W, (gr->top - gr->bot) * sc + 114, -0.5 * l / l, 0.5 * l / l, gr->bot / l, gr->top / l, title, sub, "x2 / l",
             "x1 / l");
@@ -9626,25 +9717,35 @@ static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const sh
 ** band,k,f_Hz,parity on stdout.  Returns a status; main commits the files. */
 static int cmd_mode(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_mode *m;
   mode_grid gr;
-  int rc, band;
+  int rc, band, i;
   double K = cli_K(a), secs, bytes;
   outfile of;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = ac.c;
   if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
   band = (int)a->v[F_BAND];
   gr.n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
   gr.top = c.h + (stub_present(c.d_up, c.w_up) ? c.d_up : 0);
   gr.bot = -c.h - (stub_present(c.d_down, c.w_down) ? c.d_down : 0);
+  if (ac.gen) {  /* the tallest stub of each face */
+    gr.top = c.h; gr.bot = -c.h;
+    for (i = 0; i < ac.g.nstubs; i++) {
+      if (ac.g.stubs[i].face == SHW_FACE_UP) gr.top = fmax(gr.top, c.h + ac.g.stubs[i].d);
+      else gr.bot = fmin(gr.bot, -c.h - ac.g.stubs[i].d);
+    }
+    c = any_cost_cell(&ac);
+  }
   if ((rc = grid_size(gr.top - gr.bot, c.l / (gr.n2 - 1), 0.5, gr.n2, "--res",
                       "the mode's grid (the cell's height at the step l / (res - 1))", &gr.n1, err)) != SHW_OK)
     return rc;
   cost_cell(&c, o.N, o.Ns, o.fmax, band, 1, &secs, &bytes);
   if ((rc = cost_gate(a, secs, bytes, "--band", "the search for the band", err)) != SHW_OK) return rc;
-  if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
+  if ((rc = ac.gen ? shw_gcell_mode_new(&ac.g, K, &o, band, &m, err) : shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
     if (rc == SHW_EINPUT) {  /* name the flag */
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -9657,7 +9758,7 @@ static int cmd_mode(const cli *a, char *err)
   gr.dy = (gr.top - gr.bot) / (gr.n1 - 1);
   if (a->set[F_CSV] && (rc = mode_csv(a, m, &c, &gr, err)) != SHW_OK) goto done;
   if (a->set[F_VTK] && (rc = mode_vtk(a, m, &c, &gr, band, K, err)) != SHW_OK) goto done;
-  if (a->set[F_SVG] && (rc = mode_svg(a, m, &c, &o, &gr, band, K, err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = mode_svg(a, m, &ac, &o, &gr, band, K, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, NULL, "stdout", err)) != SHW_OK) goto done;
   fprintf(of.f, "band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
   rc = out_close(&of, "stdout", err);
@@ -10740,6 +10841,9 @@ static int cmd_cbands(const cli *a, char *err)
   double *f = NULL, eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0, kimax = 0.0;
   int rc, nf = 0, nw = a->set[F_MODES] ? (int)a->v[F_MODES] : 4, i, j, M0 = a->set[F_M0] ? 2 * (int)a->v[F_M0] : 0;
   outfile of;
+  if (a->set[F_CELL])
+    return fail(err, SHW_EINPUT, "--cell: cbands does not take a general cell yet (its complex bands are built on the segment "
+                                 "model of one centred stub per face): use bands --cell for the real band structure");
   if (a->set[F_CASE] || a->set[F_STUBS]) {
     static const int geo[] = {F_L, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MODES};
     for (i = 0; i < (int)(sizeof geo / sizeof geo[0]); i++)
@@ -11022,6 +11126,7 @@ static int cmd_convergence(const cli *a, char *err)
 {
   static const int Np[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
   enum { NP = sizeof Np / sizeof Np[0], NE = 16, NT = NP + NE };
+  anycell ac;
   shw_cell c;
   shw_opts o;
   double f[NT], x[NT], y[NT], fref, K = cli_K(a);
@@ -11029,16 +11134,17 @@ static int cmd_convergence(const cli *a, char *err)
   outfile of;
   if (a->set[F_N] || a->set[F_NS] || a->set[F_BASIS] || a->set[F_NEDGE] || a->set[F_METHOD])
     return fail(err, SHW_EINPUT, "convergence runs both bases itself: drop --N, --Ns, --basis, --nedge and --method");
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = ac.c;
   if (!a->set[F_FMAX]) o.fmax = 2e6;
   o.basis = SHW_BASIS_EDGE;
   o.nedge = 24;
-  if ((rc = shw_band_freq(&c, K, &o, band, &fref, NULL, err)) != SHW_OK) return rc;
+  if ((rc = any_band_freq(&ac, K, &o, band, &fref, err)) != SHW_OK) return rc;
   for (i = 0; i < NT && rc == SHW_OK; i++) {
     shw_opts oi = o;
     if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; tr[i] = Np[i]; unk[i] = 2 * (2 * Np[i] + 1); }
     else { oi.nedge = i - NP + 1; tr[i] = oi.nedge; unk[i] = 2 * (oi.nedge + oi.nedge / 2); }
-    rc = shw_band_freq(&c, K, &oi, band, &f[i], NULL, err);
+    rc = any_band_freq(&ac, K, &oi, band, &f[i], err);
     progress(a, "convergence", i + 1, NT);
   }
   if (rc != SHW_OK) return rc;
@@ -11055,8 +11161,13 @@ static int cmd_convergence(const cli *a, char *err)
       x[i] = log10((double)unk[i]);
       y[i] = log10(fmax(fabs(f[i] - fref) / fref, 1e-16));  /* 1e-16: the rounding floor */
     }
-    snprintf(sub, sizeof sub, "band %d at kl/pi = %g, d = %g l, w = %g l (upper), d = %g l, w = %g l (lower); ref. %.10g Hz",
-             band, K, c.d_up / c.l, c.w_up / c.l, c.d_down / c.l, c.w_down / c.l, fref);
+    if (ac.gen) {
+      char t[160];
+      any_text(a, &ac, &o, t, sizeof t);
+      snprintf(sub, sizeof sub, "band %d at kl/pi = %g, %.120s; ref. %.10g Hz", band, K, t, fref);
+    } else
+      snprintf(sub, sizeof sub, "band %d at kl/pi = %g, d = %g l, w = %g l (upper), d = %g l, w = %g l (lower); ref. %.10g Hz",
+               band, K, c.d_up / c.l, c.w_up / c.l, c.d_down / c.l, c.w_down / c.l, fref);
     svg_begin(&g, of.f, 760, 480, 0.0, 2.8, -16.5, 0.0, "Convergence: the paper's basis and the corner-exact basis", sub,
               "log10(unknowns)", "log10(relative error of the frequency)");
     svg_line(&g, NP, x, y, NULL, "#c0392b", 1.5);
@@ -11086,7 +11197,7 @@ static int outputs_reserve(const cli *a, char *err)
   static const struct { int id; const char *flag; } outs[] = {
     {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"}, {F_STUBSOUT, "--stubs-out"},
   };
-  static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET};
+  static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET, F_CELL};
   int k, i;
   for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++) {
     const char *p = a->s[outs[k].id];
