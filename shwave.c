@@ -2962,13 +2962,19 @@ static int conv_step_w(const double *w, int nw, double l)
   return 8;
 }
 
-/* conv_step_w of the present stubs of either kind of cell. */
+/* conv_step_w of the present stubs of either kind of cell.  A general
+** cell's stub edges lie at x +- w/2, so the phases that must be whole
+** turns are N (x +- w/2) / l: conv_step_w of the widths 2 (x +- w/2)
+** (for a centred stub the paper's s w / (2 l)). */
 static int conv_step(cellref cr)
 {
-  double w[SHW_GCELL_MAXSTUBS];
+  double w[2 * SHW_GCELL_MAXSTUBS];
   int nw = 0, i;
   if (cr.g) {
-    for (i = 0; i < cr.g->nstubs; i++) w[nw++] = cr.g->stubs[i].w;
+    for (i = 0; i < cr.g->nstubs; i++) {
+      w[nw++] = 2.0 * (cr.g->stubs[i].x - 0.5 * cr.g->stubs[i].w);
+      w[nw++] = 2.0 * (cr.g->stubs[i].x + 0.5 * cr.g->stubs[i].w);
+    }
     return conv_step_w(w, nw, cr.g->l);
   }
   if (stub_present(cr.c->d_up, cr.c->w_up)) w[nw++] = cr.c->w_up;
@@ -8826,7 +8832,7 @@ static void any_text(const cli *a, const anycell *ac, const shw_opts *o, char *b
   if (o->basis != SHW_BASIS_EDGE) snprintf(tr, sizeof tr, "N = %d", o->N);
   else if (o->nedge < 0) snprintf(tr, sizeof tr, "converged (corner-exact basis)");
   else snprintf(tr, sizeof tr, "corner-exact basis, nedge = %d", o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT);
-  snprintf(buf, n, "cell %.60s: %d stubs up, %d down, 2h = %.3g l, l = %g m, %s", f, nup, ac->g.nstubs - nup, 2 * ac->g.h / ac->g.l,
+  snprintf(buf, n, "cell %.60s: stubs %d up, %d down, 2h = %.3g l, l = %g m, %s", f, nup, ac->g.nstubs - nup, 2 * ac->g.h / ac->g.l,
            ac->g.l, tr);
 }
 
@@ -9312,6 +9318,11 @@ static void bands_svg_lines(svg *g, int np, int kpts, double kmin, double kmax, 
   }
 }
 
+/* Two roots of a general cell this close (relative) are drawn as an equal
+** pair in its band diagram (a glide cell's are equal to ~1e-13). */
+#define SHW_PAIR_REL 1e-9
+#define PAIR_COLOR "#e67e22"
+
 /* The band diagram (the paper's Fig. 2): lines joining the j-th root of
 ** each parity across k, S circles and A triangles, gaps shaded; the
 ** --overlay points (e.g. a finite-element solution) as black crosses. */
@@ -9326,7 +9337,7 @@ static int bands_svg(const cli *a, const anycell *c, const shw_opts *o, int kpts
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
   double *ok_k = NULL, *ok_f = NULL;
-  int nov = 0;
+  int nov = 0, npair = 0;
   if (!x || !y || !ok) { free(x); free(y); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
   if (a->set[F_OVERLAY] && (rc = read_overlay(a->s[F_OVERLAY], &ok_k, &ok_f, &nov, err)) != SHW_OK) {
     free(x); free(y); free(ok);
@@ -9344,6 +9355,18 @@ static int bands_svg(const cli *a, const anycell *c, const shw_opts *o, int kpts
             sub, "k l / pi", "frequency f [kHz]");
   for (i = 0; i < ng; i++) svg_rect(&g, kmin, kmax, G[i].lo / 1e3, fmin(G[i].hi, o->fmax) / 1e3, "#ffd966", 0.6);
   bands_svg_lines(&g, np, kpts, kmin, kmax, r, n, x, y, ok);
+  if (c->gen) {  /* a general cell: mark the roots that come in equal pairs (a glide cell's at kl = pi) */
+    int j, q;
+    for (j = 0; j < kpts; j++)
+      for (q = 0; q + 1 < n[j]; q++)
+        if (r[j][q].f > 0 && r[j][q + 1].f - r[j][q].f <= SHW_PAIR_REL * r[j][q + 1].f) {
+          double kx = kmin + (kmax - kmin) * j / (kpts - 1.0);
+          fprintf(g.f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"5\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.6\"/>\n",
+                  svg_px(&g, kx), svg_py(&g, r[j][q].f / 1e3), PAIR_COLOR);
+          npair++;
+          q++;
+        }
+  }
   for (i = 0; i < nov; i++) {
     double px = svg_px(&g, ok_k[i]), py = svg_py(&g, ok_f[i] / 1e3);
     fprintf(g.f, "<path d=\"M%.2f %.2fh9M%.2f %.2fv9\" stroke=\"black\" stroke-width=\"1.3\"/>\n", px - 4.5, py,
@@ -9359,7 +9382,11 @@ static int bands_svg(const cli *a, const anycell *c, const shw_opts *o, int kpts
     snprintf(buf, sizeof buf, "band gap (%d)", ng);
     svg_legend(&g, np, 'G', "#ffd966", buf);
   }
-  if (nov > 0) svg_legend(&g, np + (ng > 0), '+', "black", "overlay points");
+  if (npair > 0) {
+    snprintf(buf, sizeof buf, "equal pair (%d)", npair);
+    svg_legend(&g, np + (ng > 0), 'S', PAIR_COLOR, buf);
+  }
+  if (nov > 0) svg_legend(&g, np + (ng > 0) + (npair > 0), '+', "black", "overlay points");
   svg_end(&g);
   free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f);
   return out_close(&of, "--svg", err);
