@@ -3081,7 +3081,7 @@ out:
 #define CONV_N_START 20.0
 #define CONV_N_GROWTH 1.25
 
-static void gcell_conv_exps(const shw_gcell *g, double *exps);
+static int gcell_conv_exps(const shw_gcell *g, double *exps);
 
 /* converged_of: shw_roots_converged for a cell of either kind (a general
 ** cell's powers from its corner exponents: gcell_conv_exps, Part 12). */
@@ -3092,6 +3092,7 @@ static int converged_of(cellref c, double K, const shw_opts *o, double tol, int 
   int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0, nfit = 0;
   shw_root *R[MAXLEV];
   double target = CONV_N_START, worst = 0, gexps[CONV_NEXP];
+  int wide = 0;  /* a general cell of two materials: estimates widened (gcell_conv_exps) */
   const double *exps = conv_exps;
   shw_opts oe = *o;
   rootlist L = {0, 0, NULL};
@@ -3100,7 +3101,7 @@ static int converged_of(cellref c, double K, const shw_opts *o, double tol, int 
   if ((rc = c.g ? shw_gcell_check(c.g, err) : shw_cell_check(c.c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
   if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
-  if (c.g) { gcell_conv_exps(c.g, gexps); exps = gexps; }
+  if (c.g) { wide = gcell_conv_exps(c.g, gexps); exps = gexps; }
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3136,6 +3137,7 @@ static int converged_of(cellref c, double K, const shw_opts *o, double tol, int 
       if (!(now < o->fmax)) continue;
       e = fabs(now - before);
       if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
+      if (wide && 0.5 * fabs(now - R[lev - 1][i].f) > e) e = 0.5 * fabs(now - R[lev - 1][i].f);
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
@@ -3602,16 +3604,22 @@ static double gcell_corner_lambda(double r)
 }
 
 /* The extrapolation powers of Part 11 for cell g: 2 lambda, 2, 4 lambda,
-** 2 + 2 lambda (ascending) for the smallest lambda of its stubs (G7); the
-** paper's 4/3, 2, 8/3, 10/3 when every stub is of the plate's material. */
-static void gcell_conv_exps(const shw_gcell *g, double *exps)
+** 2 + 2 lambda (ascending, parted by at least 0.05 so that the fit stays
+** regular) for the smallest lambda of its stubs (G7); the paper's 4/3, 2,
+** 8/3, 10/3 when every stub is of the plate's material.  Returns 1 when a
+** stub is of another material: the coefficient of N^(-2 lambda) is then
+** small against that of N^-2 (lambda = 0.89, 2 lambda = 1.78, for an epoxy
+** stub), the two powers are hard to tell apart on the levels, and the
+** extrapolation missed FreeFEM by 5 of its own error estimates -- so
+** converged_of widens each estimate to half the distance of f_inf from the
+** last level (gcell_conv_exps' caller). */
+static int gcell_conv_exps(const shw_gcell *g, double *exps)
 {
-  double lam = 2.0 / 3.0, e[4], t;
+  double lam = 1.0, e[4], t;
   int i, j, same = 1;
   for (i = 0; i < g->nstubs; i++)
     if (g->stubs[i].mu != g->mu) same = 0;
-  if (same) { for (i = 0; i < CONV_NEXP; i++) exps[i] = conv_exps[i]; return; }
-  lam = 1.0;
+  if (same) { for (i = 0; i < CONV_NEXP; i++) exps[i] = conv_exps[i]; return 0; }
   for (i = 0; i < g->nstubs; i++) {
     double li = gcell_corner_lambda(g->stubs[i].mu / g->mu);
     if (li < lam) lam = li;
@@ -3623,6 +3631,7 @@ static void gcell_conv_exps(const shw_gcell *g, double *exps)
   for (i = 1; i < 4; i++)  /* equal powers make the fit singular: part them */
     if (e[i] - e[i - 1] < 0.05) e[i] = e[i - 1] + 0.05;
   for (i = 0; i < CONV_NEXP; i++) exps[i] = e[i];
+  return 1;
 }
 
 /* TEMPORARY: Part 12b (cells-edge replaces these four at merge; CELLS_API.md). */
