@@ -4535,6 +4535,110 @@ done:
   return SHW_OK;
 }
 
+/* shw_stubs_read_faces (issue 19): the per-face format of a cell file
+** (Part 12: face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], '#'
+** comments), each row one stub anywhere on one face, as the stubs of a
+** graded plate: an up stub is {x, d, w, 0, 0}, a down one {x, 0, 0, d, w},
+** so that the segments' breakpoints come from both faces (Part 13 builds
+** its piecewise-constant heights face by face).  A stub of another
+** material than the plate's needs layered cross-section modes in the
+** steps, which Part 13 does not have: a row with a material is refused. */
+int shw_stubs_read_faces(const char *path, shw_stub **stubs, int *nstubs, char *err)
+{
+  char line[GCELL_LINEMAX + 2];
+  shw_stub *st = NULL;
+  int *lines = NULL, n = 0, cap = 0, lineno = 0, ncol = 0, nul, rc = SHW_OK, i, j;
+  const char *face;
+  size_t len;
+  FILE *fp = fopen(path, "r");
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s", path);
+  while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
+    char *t = line;
+    shw_cstub cs;
+    lineno++;
+    if (nul) { rc = fail(err, SHW_EINPUT, "line %d: a NUL byte (not a text file?)", lineno); goto done; }
+    if (len == GCELL_LINEMAX + 1 && line[len - 1] != '\n') {
+      rc = fail(err, SHW_EINPUT, "line %d: longer than %d characters", lineno, GCELL_LINEMAX);
+      goto done;
+    }
+    grd_chomp(line);
+    if (lineno == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t");
+    if (*t == '#' || *t == '\0') continue;
+    if (ncol == 0) {
+      if (strcmp(t, "face,x_center_m,width_m,height_m") == 0) ncol = 4;
+      else if (strcmp(t, "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3") == 0) ncol = 6;
+      else { rc = fail(err, SHW_EINPUT, "line %d: the header must be face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno); goto done; }
+      continue;
+    }
+    if ((rc = gcell_parse_row(t, lineno, ncol, DBL_MAX, DBL_MAX, &cs, err)) != SHW_OK) goto done;
+    if (cs.mu != DBL_MAX || cs.rho != DBL_MAX) {  /* DBL_MAX: the field was empty, the plate's material */
+      rc = fail(err, SHW_EINPUT, "line %d: a stub of its own material (mu_Pa, rho_kg_m3) is not supported in the graded plate "
+                "(its steps would need layered cross-section modes): leave both fields empty for the plate's material", lineno);
+      goto done;
+    }
+    if (n == cap) {
+      int nc = cap ? 2 * cap : 128;
+      shw_stub *ns;
+      int *nl;
+      if (nc > GRD_NSTUBMAX) { rc = fail(err, SHW_EINPUT, "more than %d stubs", GRD_NSTUBMAX); goto done; }
+      if (!(ns = realloc(st, sizeof(shw_stub) * (size_t)nc))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      st = ns;
+      if (!(nl = realloc(lines, sizeof(int) * (size_t)nc))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      lines = nl;
+      cap = nc;
+    }
+    st[n].x = cs.x;
+    st[n].d_up = cs.face == SHW_FACE_UP ? cs.d : 0.0;
+    st[n].w_up = cs.face == SHW_FACE_UP ? cs.w : 0.0;
+    st[n].d_down = cs.face == SHW_FACE_DOWN ? cs.d : 0.0;
+    st[n].w_down = cs.face == SHW_FACE_DOWN ? cs.w : 0.0;
+    {
+      char who[32];
+      sprintf(who, "line %d", lineno);
+      if ((rc = grd_stub_check(&st[n], who, err)) != SHW_OK) goto done;
+    }
+    lines[n++] = lineno;
+  }
+  if (ferror(fp)) { rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno); goto done; }
+  if (ncol == 0) { rc = fail(err, SHW_EINPUT, "line %d: no header face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno + 1); goto done; }
+  rc = grd_find_overlap(st, n, &i, &j, &face);
+  if (rc < 0) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if (rc > 0) {
+    int la = lines[i] > lines[j] ? lines[i] : lines[j], lb = lines[i] > lines[j] ? lines[j] : lines[i];
+    rc = fail(err, SHW_EINPUT, "line %d: the stub overlaps the stub of line %d on the %s face", la, lb, face);
+    goto done;
+  }
+done:
+  fclose(fp);
+  free(lines);
+  if (rc != SHW_OK) { free(st); return rc; }
+  if (n == 0) { free(st); st = NULL; }
+  *stubs = st;
+  *nstubs = n;
+  return SHW_OK;
+}
+
+/* 1 if the first line of the stub file at path that is neither blank nor a
+** '#' comment starts with "face," (the per-face format), else 0. */
+static int grd_is_faces(const char *path)
+{
+  char line[GCELL_LINEMAX + 2];
+  int nul, r = 0;
+  FILE *fp = fopen(path, "r");
+  if (!fp) return 0;
+  while (grd_getline(fp, line, sizeof line, &nul) > 0) {
+    char *t = line;
+    if ((unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t\r\n");
+    if (*t == '#' || *t == '\0') continue;
+    r = strncmp(t, "face,", 5) == 0;
+    break;
+  }
+  fclose(fp);
+  return r;
+}
+
 /* ---------------------------------------------------------------------- */
 /* The segments and the steps (frequency independent)                     */
 /* ---------------------------------------------------------------------- */
@@ -9833,8 +9937,11 @@ static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **ow
     if ((rc = shw_plate_preset((int)a->v[F_CASE], p, preset, err)) != SHW_OK) return rc;
   } else {
     shw_stub *st;
-    int n;
-    if ((rc = shw_stubs_read(a->s[F_STUBS], &st, &n, err)) != SHW_OK) {
+    int n, faces = grd_is_faces(a->s[F_STUBS]);
+    if (faces && strcmp(a->cmd, "graded") != 0 && strcmp(a->cmd, "pulse") != 0)
+      return fail(err, SHW_EINPUT, "--stubs: %s does not take the per-face format (face,x_center_m,...): it needs each stub's "
+                  "own cell (one stub per face at one x); use the 5-column format x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", a->cmd);
+    if ((rc = faces ? shw_stubs_read_faces(a->s[F_STUBS], &st, &n, err) : shw_stubs_read(a->s[F_STUBS], &st, &n, err)) != SHW_OK) {
       memcpy(tmp, err, SHW_ERRLEN);
       return fail(err, rc, "--stubs: %.200s", tmp);
     }

@@ -427,6 +427,16 @@ int shw_plate_check(const shw_plate *p, char *err);
 ** SHW_ENOMEM if out of memory. */
 int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err);
 
+/* shw_stubs_read_faces (issue 19): the stubs of a graded plate from a file
+** in the per-face format of a cell file (shw_gcell_read: header
+** face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], '#' comments), each
+** row one stub anywhere on one face: an up stub becomes {x, d, w, 0, 0}, a
+** down one {x, 0, 0, d, w}.  Stubs of one face may touch, not overlap (as in
+** shw_stubs_read).  A row that gives a material is refused (SHW_EINPUT):
+** the graded plate's stubs are of the plate's material.  Same ownership as
+** shw_stubs_read. */
+int shw_stubs_read_faces(const char *path, shw_stub **stubs, int *nstubs, char *err);
+
 /* shw_graded_solve: the scattered field of the incident SH0 wave at
 ** frequency f [Hz] > 0, exact up to the truncation of the modal series.
 ** M0 is the number of modes in the bare plate; a segment of height H

@@ -431,6 +431,63 @@ static void gc_test_fem(void)
         modes, worst_rel, worst, why);
 }
 
+/* The graded plate's per-face --stubs format: a chain of identical cells
+** in it gives the 5-column file's bytes; a glide chain conserves energy;
+** cg, cbands and stubs of another material refuse it. */
+static void gc_test_graded_faces(void)
+{
+  FILE *f5 = fopen("test_gc_five.csv", "wb"), *ff = fopen("test_gc_faces.csv", "wb"), *fg = fopen("test_gc_glide.csv", "wb");
+  int j, rc1, rc2, rc3, same = 0, n = 0, ok = 1;
+  double worst_rt = 0, worst_te = 0;
+  if (!f5 || !ff || !fg) { if (f5) fclose(f5); if (ff) fclose(ff); if (fg) fclose(fg); check(0, "graded per-face stubs", "cannot write"); return; }
+  fprintf(f5, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
+  fprintf(ff, "# the same chain, one row per stub\nface,x_center_m,width_m,height_m\n");
+  fprintf(fg, "face,x_center_m,width_m,height_m\n");
+  for (j = 1; j <= 20; j++) {
+    fprintf(f5, "%.6f,0.002,0.002,0.002,0.002\n", (j - 0.5) * 0.01);
+    fprintf(ff, "up,%.6f,0.002,0.002\ndown,%.6f,0.002,0.002\n", (j - 0.5) * 0.01, (j - 0.5) * 0.01);
+    fprintf(fg, "up,%.6f,0.002,0.002\ndown,%.6f,0.002,0.002\n", (j - 0.5) * 0.01, j * 0.01);
+  }
+  fclose(f5); fclose(ff); fclose(fg);
+  rc1 = run("graded --stubs test_gc_five.csv --fmin 50e3 --fmax 200e3 --df 10e3 --quiet --out test_gc_a.csv", "test_gc_stdout.txt", "test_gc_stderr.txt");
+  rc2 = run("graded --stubs test_gc_faces.csv --fmin 50e3 --fmax 200e3 --df 10e3 --quiet --out test_gc_b.csv", "test_gc_stdout.txt", "test_gc_stderr.txt");
+  rc3 = run("graded --stubs test_gc_glide.csv --fmin 50e3 --fmax 200e3 --df 10e3 --quiet --out test_gc_c.csv", "test_gc_stdout.txt", "test_gc_stderr.txt");
+  {
+    FILE *a = fopen("test_gc_a.csv", "rb"), *b = fopen("test_gc_b.csv", "rb");
+    int ca = 0, cb = 0;
+    if (a && b) { while ((ca = getc(a)) == (cb = getc(b)) && ca != EOF) ; same = ca == cb; }
+    if (a) fclose(a);
+    if (b) fclose(b);
+  }
+  {
+    FILE *c = fopen("test_gc_c.csv", "rb");
+    char line[512];
+    if (c) {
+      while (fgets(line, sizeof line, c)) {
+        double fr, A, B, C, D, E, R, T;
+        if (sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &fr, &A, &B, &C, &D, &E, &R, &T) != 8) continue;
+        worst_rt = fmax(worst_rt, fabs(R + T - 1));
+        worst_te = fmax(worst_te, fabs(T - E * E));
+        n++;
+      }
+      fclose(c);
+    }
+  }
+  check(rc1 == 0 && rc2 == 0 && same, "graded --stubs per-face: a chain of 20 paper cells gives the bytes of the 5-column file", "exit %d, %d", rc1, rc2);
+  check(rc3 == 0 && n == 16 && worst_rt < 1e-8 && worst_te < 1e-8, "graded --stubs per-face: a glide chain (lower stubs half a period on) conserves energy, T = |u_E|^2",
+        "%d frequencies: max |R + T - 1| = %.2g, max |T - |u_E|^2| = %.2g", n, worst_rt, worst_te);
+  gc_write("test_gc_mat.csv", "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3\nup,0.005,0.002,0.002,1e9,1000\n");
+  remove("test_gc_out.csv");
+  if (run("cg --stubs test_gc_faces.csv --freqs 80e3 --out test_gc_out.csv", "test_gc_stdout.txt", "test_gc_stderr.txt") != 2) ok = 0;
+  if (run("cbands --stubs test_gc_faces.csv --out test_gc_out.csv", "test_gc_stdout.txt", "test_gc_stderr.txt") != 2) ok = 0;
+  if (run("graded --stubs test_gc_mat.csv --out test_gc_out.csv", "test_gc_stdout.txt", "test_gc_stderr.txt") != 2) ok = 0;
+  if (run("pulse --stubs test_gc_mat.csv --f0 80e3 --receivers 0.1 --tmax 2e-4 --out test_gc_out.csv", "test_gc_stdout.txt", "test_gc_stderr.txt") != 2) ok = 0;
+  check(ok && file_size("test_gc_out.csv") < 0, "graded --stubs per-face: cg and cbands refuse it, graded and pulse refuse stubs of another material (exit 2, nothing written)", NULL);
+  remove("test_gc_five.csv"); remove("test_gc_faces.csv"); remove("test_gc_glide.csv"); remove("test_gc_mat.csv");
+  remove("test_gc_a.csv"); remove("test_gc_b.csv"); remove("test_gc_c.csv"); remove("test_gc_out.csv");
+  remove("test_gc_stdout.txt"); remove("test_gc_stderr.txt");
+}
+
 static void run_gcell_tests(void)
 {
   gc_test_paper();
@@ -441,5 +498,6 @@ static void run_gcell_tests(void)
   gc_test_corner();
   gc_test_modes();
   gc_test_cli();
+  gc_test_graded_faces();
   gc_test_fem();
 }
