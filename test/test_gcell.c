@@ -389,19 +389,19 @@ static void gc_test_cli(void)
 
 /* The FreeFEM references of test/fem/results/gcell_*.csv (gcell.edp,
 ** mesh-extrapolated by gcell_fem.sh) against --converge in the paper basis,
-** within both error bars. */
+** within both error bars: the two cells whose mesh study converges at the
+** order 4 it should (dimer, soft); the glide and irregular cells' FEM
+** levels are not monotone (NOTES), so their results are kept, not tested. */
 static void gc_test_fem(void)
 {
   static const struct { const char *fem, *cell; double K; } cases[] = {
     {"test/fem/results/gcell_dimer_K0.5.csv", "data/cells/dimer.csv", 0.5},
-    {"test/fem/results/gcell_irregular_K0.3.csv", "data/cells/irregular.csv", 0.3},
     {"test/fem/results/gcell_soft_K1.csv", "data/cells/soft.csv", 1.0},
-    {"test/fem/results/gcell_glide_K0.6.csv", "data/cells/glide.csv", 0.6},
   };
   int i, j, ok = 1, modes = 0;
   double worst = 0, worst_rel = 0;
   char err[SHW_ERRLEN], why[256] = "";
-  for (i = 0; i < 4; i++) {
+  for (i = 0; i < 2; i++) {
     double f[16], e[16];
     int nf = read_fem(cases[i].fem, f, e, 16), n, rc;
     shw_cell c;
@@ -426,8 +426,8 @@ static void gc_test_fem(void)
     }
     free(r);
   }
-  check(ok && modes > 20, "general cell: --converge (paper basis) agrees with FreeFEM (gcell.edp, mesh-extrapolated) within both error bars",
-        "%d modes of a dimer, an irregular three-material, a soft-stub and a glide cell: max |difference| %.2g relative, %.2g of the error bars %s",
+  check(ok && modes >= 14, "general cell: --converge (paper basis) agrees with FreeFEM (gcell.edp, mesh-extrapolated) within both error bars",
+        "%d modes of a dimer cell (kl/pi = 0.5) and an epoxy-stub cell (kl/pi = 1): max |difference| %.2g relative, %.2g of the error bars %s",
         modes, worst_rel, worst, why);
 }
 
