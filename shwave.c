@@ -11154,15 +11154,15 @@ static int cbands_cell_svg(const cli *a, const shw_cell *c, double eta, int nf, 
 ** side by side.  With --case or --stubs: the plate's local cells. */
 static int cmd_cbands(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_bloch *w = NULL;
   double *f = NULL, eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0, kimax = 0.0;
   int rc, nf = 0, nw = a->set[F_MODES] ? (int)a->v[F_MODES] : 4, i, j, M0 = a->set[F_M0] ? 2 * (int)a->v[F_M0] : 0;
   outfile of;
-  if (a->set[F_CELL])
-    return fail(err, SHW_EINPUT, "--cell: cbands does not take a general cell yet (its complex bands are built on the segment "
-                                 "model of one centred stub per face): use bands --cell for the real band structure");
+  if (a->set[F_CELL] && (a->set[F_CASE] || a->set[F_STUBS]))
+    return fail(err, SHW_EINPUT, "--cell does not go with --case/--stubs (one cell, or the plate's cells)");
   if (a->set[F_CASE] || a->set[F_STUBS]) {
     static const int geo[] = {F_L, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MODES};
     for (i = 0; i < (int)(sizeof geo / sizeof geo[0]); i++)
@@ -11170,13 +11170,26 @@ static int cmd_cbands(const cli *a, char *err)
         return fail(err, SHW_EINPUT, "--%s does not go with --case/--stubs (the plate's stubs give the cells)", FLAGS[geo[i]].name);
     return cbands_plate(a, M0, eta, err);
   }
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = ac.c;
+  for (i = 0; ac.gen && i < ac.g.nstubs; i++)
+    if (ac.g.stubs[i].mu != ac.g.mu || ac.g.stubs[i].rho != ac.g.rho)
+      return fail(err, SHW_EINPUT, "--cell: the stub of row %d is of its own material: cbands' segment model has stubs of the plate's "
+                  "material only (layered cross-sections are not implemented); bands --cell takes it", i + 1);
   if (nw > (M0 ? M0 : CB_M0)) return fail(err, SHW_EINPUT, "--modes: %d is more than the %d plate modes of the truncation (--M0 %d)", nw, M0 ? M0 : CB_M0, (M0 ? M0 : CB_M0) / 2);
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) return rc;
   w = malloc(sizeof(shw_bloch) * (size_t)nf * nw);
   if (!w) { free(f); return fail(err, SHW_ENOMEM, "out of memory"); }
   if (!a->set[F_QUIET]) fprintf(stderr, "shwave cbands: %d frequencies, %d waves each\n", nf, nw);
-  if ((rc = shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err)) != SHW_OK) goto done;
+  rc = ac.gen ? shw_gcell_cbands(&ac.g, M0, eta, nf, f, nw, w, err) : shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err);
+  if (rc != SHW_OK) {
+    if (ac.gen && rc == SHW_EINPUT) {  /* name the flag */
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      fail(err, rc, "--cell: %.200s", tmp);
+    }
+    goto done;
+  }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux\n");
   for (i = 0; i < nf; i++)

@@ -357,9 +357,9 @@ static void gc_test_cli(void)
   }
   rc = run("sweep --cell data/cells/paper.csv --param d --from 0 --to 0.004 --steps 3", "test_gc_stdout.txt", "test_gc_stderr.txt");
   if (rc != 2 || file_size("test_gc_stdout.txt") != 0) ok = 0;
-  rc = run("cbands --cell data/cells/paper.csv", "test_gc_stdout.txt", "test_gc_stderr.txt");
-  if (rc != 2 || file_size("test_gc_stdout.txt") != 0) ok = 0;
-  check(ok, "--cell: bad cell files and flag clashes refused (exit 2, one line naming --cell, nothing written); sweep and cbands refuse --cell", NULL);
+  rc = run("cbands --cell data/cells/soft.csv --fmin 1e5 --fmax 1e5", "test_gc_stdout.txt", "test_gc_stderr.txt");
+  if (rc != 2 || file_size("test_gc_stdout.txt") != 0 || file_lines("test_gc_stderr.txt") != 1) ok = 0;
+  check(ok, "--cell: bad cell files and flag clashes refused (exit 2, one line naming --cell, nothing written); sweep refuses --cell, cbands a stub of another material", NULL);
   {  /* the paper's cell as a file: the same bytes as --d/--w */
     static const char *same[][2] = {
       {"roots --cell data/cells/paper.csv --N 9 --k 0.3", "roots --N 9 --k 0.3"},
@@ -488,6 +488,38 @@ static void gc_test_graded_faces(void)
   remove("test_gc_stdout.txt"); remove("test_gc_stderr.txt");
 }
 
+/* An independent formulation: the segment model of the graded plate
+** (shw_gcell_cbands, mode matching along x2) at the glide cell's converged
+** roots at kl/pi = 0.6 finds a travelling Bloch wave whose k l / pi tends
+** to 0.6 as its truncation M0 doubles. */
+static void gc_test_cbands(void)
+{
+  shw_cstub st[2] = {{SHW_FACE_UP, -0.0025, 0.002, 0.002, 0, 0}, {SHW_FACE_DOWN, 0.0025, 0.002, 0.002, 0, 0}};
+  shw_gcell g = gc_make(2, st);
+  shw_opts o = opts(3, 280e3, SHW_METHOD_COUNT);
+  shw_root *r;
+  int n, i, q, lev, ok = 1;
+  double dK[3][4], f[4];
+  char err[SHW_ERRLEN];
+  if (shw_gcell_roots_converged(&g, 0.6, &o, 1e-8, 400, &r, &n, NULL, err) != SHW_OK || n < 4) { check(0, "general cell: segment model", "%s", err); return; }
+  for (i = 0; i < 4; i++) f[i] = r[i].f;
+  free(r);
+  for (lev = 0; lev < 3; lev++) {
+    shw_bloch w[4 * 4];
+    if (shw_gcell_cbands(&g, 16 << lev, 0.0, 4, f, 4, w, err) != SHW_OK) { ok = 0; break; }
+    for (i = 0; i < 4; i++) {
+      dK[lev][i] = 1.0;
+      for (q = 0; q < 4; q++)
+        if (w[i * 4 + q].im_k < 1e-6 && fabs(w[i * 4 + q].re_kl_over_pi - 0.6) < fabs(dK[lev][i])) dK[lev][i] = w[i * 4 + q].re_kl_over_pi - 0.6;
+    }
+  }
+  for (i = 0; ok && i < 4; i++)
+    if (!(fabs(dK[2][i]) < fabs(dK[1][i]) && fabs(dK[1][i]) < fabs(dK[0][i]) && fabs(dK[2][i]) < 2e-3)) ok = 0;
+  check(ok, "general cell: the segment model (shw_gcell_cbands) at a glide cell's converged roots finds k l / pi -> 0.6 as M0 doubles",
+        "4 roots at kl/pi = 0.6: |k l / pi - 0.6| at M0 = 16, 32, 64: %.2g, %.2g, %.2g (root 1), %.2g, %.2g, %.2g (root 4)",
+        fabs(dK[0][0]), fabs(dK[1][0]), fabs(dK[2][0]), fabs(dK[0][3]), fabs(dK[1][3]), fabs(dK[2][3]));
+}
+
 static void run_gcell_tests(void)
 {
   gc_test_paper();
@@ -499,5 +531,6 @@ static void run_gcell_tests(void)
   gc_test_modes();
   gc_test_cli();
   gc_test_graded_faces();
+  gc_test_cbands();
   gc_test_fem();
 }
