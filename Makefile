@@ -17,7 +17,7 @@ all: shwave
 shwave: shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ shwave.c $(LDLIBS)
 
-test/test_shwave: test/test_shwave.c test/test_graded.c test/test_edge_graded.c test/test_pulse.c test/test_edge.c test/test_design.c test/test_library.c test/test_book.c test/test_book_rest.c test/test_cbands.c test/test_gcell.c test/test_hostile.c shwave.c shwave.h complex_lu.c
+test/test_shwave: $(wildcard test/test_*.c) shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ test/test_shwave.c $(LDLIBS)
 
 test: shwave test/test_shwave shared
@@ -134,7 +134,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program docs distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -150,7 +150,8 @@ clean:
 #   make fuzz               libFuzzer targets test/fuzz/fuzz_*.c, FUZZ_SECONDS (60) each
 #   make fuzz-smoke         the same for 10 s each (CI)
 #   make check-ci           check-sanitize, check-valgrind, check-compilers (-O2 only),
-#                           fuzz-smoke, install-test: the CI set (about 4 min on 2 cores)
+#                           fuzz-smoke, install-test, check-program: the CI set (about 4 min on 2 cores)
+#   make check-program      Book III of shwave.c built alone (-DSHW_PROGRAM_ONLY) against the library
 #   make distclean          clean, and the build/ directory and libshwave.a
 # The checks build into build/ (their own ./shwave and runner, never the tree's) and
 # run the suite in a private directory there, so they don't collide with `make test`.
@@ -220,6 +221,14 @@ fuzz-smoke:
 
 check-ci:
 	./test/check_ci.sh
+
+# Book III (the program) against shwave.h alone (issue 21): test/check_program.sh.
+check-program:
+	CC='$(CC)' CFLAGS='$(CFLAGS)' ./test/check_program.sh
+# The README's flag table and shwave.1's OPTIONS from the program's flag table
+# (./shwave --help=markdown, --help=man); make test fails while they differ.
+docs: shwave
+	./test/make_docs.sh
 
 distclean: clean
 	rm -rf build libshwave.a libshwave.so libshwave.so.*
