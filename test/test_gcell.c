@@ -68,7 +68,7 @@ static void gc_test_paper(void)
         double d;
         shw_gcell_from_cell(&cells[ic], &g);
         if (shw_roots(&cells[ic], Ks[ik], &o, &a, &na, NULL, err) != SHW_OK ||
-            shw_gcell_roots(&g, Ks[ik], &o, &b, &nb, NULL, err) != SHW_OK) { ok = 0; snprintf(why, sizeof why, "%s", err); continue; }
+            shw_gcell_roots(&g, Ks[ik], &o, &b, &nb, NULL, err) != SHW_OK) { ok = 0; snprintf(why, sizeof why, "%.150s", err); continue; }
         d = gc_roots_diff(a, na, b, nb, 1);
         if (d < 0 || d > 1e-12) { ok = 0; snprintf(why, sizeof why, "cell %d K %g N %d: %d vs %d roots, diff %.3g", ic, Ks[ik], Ns[in], na, nb, d); }
         else worst = fmax(worst, d);
@@ -81,8 +81,8 @@ static void gc_test_paper(void)
   {  /* the matched determinant: the same sign and value (its own scaling) */
     shw_gcell g;
     shw_opts o = opts(6, 500e3, SHW_METHOD_COUNT);
-    double m1, m2, i1, i2, wr = 0, wi = 0;
-    int e1, e2, j, okd = 1;
+    double m1 = 0, m2 = 0, i1 = 0, i2 = 0, wr = 0, wi = 0;
+    int e1 = 0, e2 = 0, j, okd = 1;
     shw_gcell_from_cell(&cells[1], &g);
     for (j = 1; j < 40; j++) {
       double f = 12.5e3 * j;
@@ -143,7 +143,7 @@ static void gc_test_glide(void)
     shw_opts o = opts(Ns[in], 500e3, SHW_METHOD_COUNT);
     shw_root *r;
     int n;
-    if (shw_gcell_roots(&g, 1.0, &o, &r, &n, NULL, err) != SHW_OK) { ok = 0; snprintf(why, sizeof why, "%s", err); continue; }
+    if (shw_gcell_roots(&g, 1.0, &o, &r, &n, NULL, err) != SHW_OK) { ok = 0; snprintf(why, sizeof why, "%.150s", err); continue; }
     if (n % 2 != 0 || n < 6) { ok = 0; snprintf(why, sizeof why, "N = %d: %d roots, not pairs", Ns[in], n); }
     for (i = 0; i + 1 < n; i += 2) {
       double d = (r[i + 1].f - r[i].f) / r[i + 1].f;
@@ -413,7 +413,7 @@ static void gc_test_fem(void)
       rc = shw_gcell_roots_converged(&g, cases[i].K, &o, 1e-7, 400, &r, &n, NULL, err);
     if (nf < 5 || rc != SHW_OK) {
       ok = 0;
-      snprintf(why, sizeof why, "%s: %d FEM rows, rc %d %s", cases[i].fem, nf, rc, rc ? err : "");
+      snprintf(why, sizeof why, "%s: %d FEM rows, rc %d %.120s", cases[i].fem, nf, rc, rc ? err : "");
       if (rc == SHW_OK) free(r);
       continue;
     }
