@@ -10,7 +10,6 @@
 ** Run from the top of the tree:  make test
 */
 #define SHW_NO_MAIN
-#define SHW_WITH_PART12B /* Part 12b, used only by test_gcell_edge.c until Part 12 is merged */
 #include "../shwave.c"
 
 #include <time.h>
@@ -1442,6 +1441,7 @@ static void test_bloch_cg(void)
 #include "test_cbands.c"
 #include "test_perf.c"
 #include "test_bars.c"
+#include "test_gcell.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1514,6 +1514,7 @@ int main(int argc, char **argv)
   run_cbands_tests();
   run_perf_tests();
   run_bars_tests();
+  run_gcell_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
