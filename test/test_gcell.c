@@ -411,9 +411,10 @@ static void gc_test_fem(void)
     shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
     shw_root *r;
     shw_cell_default(&c);
-    if ((rc = shw_gcell_read(cases[i].cell, c.l, c.h, c.mu, c.rho, &g, err)) == SHW_OK)
+    if ((rc = shw_gcell_read(cases[i].cell, c.l, c.h, c.mu, c.rho, &g, err)) == SHW_OK) {
       o.basis = SHW_BASIS_PAPER;
       rc = shw_gcell_roots_converged(&g, cases[i].K, &o, 1e-4, 400, &r, &n, NULL, err);
+    }
     if (nf < 5 || rc != SHW_OK) {
       ok = 0;
       snprintf(why, sizeof why, "%s: %d FEM rows, rc %d %.120s", cases[i].fem, nf, rc, rc ? err : "");

@@ -419,7 +419,7 @@ static void test_det_real(void)
   int i, b;
   char err[SHW_ERRLEN];
   for (i = 1; i < 200; i++) {
-    double f = i * 2500.0 + 17.0, mr, mi;
+    double f = i * 2500.0 + 17.0, mr = 0.0, mi = 0.0;
     int e;
     for (b = 0; b < 3; b++) {
       shw_det(b == 0 ? &cu : &cs, 0.37, &o, f, b, &mr, &mi, &e, err);
