@@ -13241,11 +13241,11 @@ static int cli_M0(const cli *a, int *M0, char *err)
 ** '#' comment starts with "face," (the per-face format), else 0. */
 static int grd_is_faces(const char *path)
 {
-  char line[GCELL_LINEMAX + 2];
+  char line[1026];  /* a stub file's longest line (1024 characters), its '\n' and NUL */
   int nul, r = 0;
   FILE *fp = fopen(path, "r");
   if (!fp) return 0;
-  while (grd_getline(fp, line, sizeof line, &nul) > 0) {
+  while (cli_getline(fp, line, sizeof line, &nul) > 0) {
     char *t = line;
     if ((unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
     t += strspn(t, " \t\r\n");
