@@ -7131,6 +7131,659 @@ done:
   return rc;
 }
 
+/* ====================================================================== */
+/* Part 16. Topology: Zak phases of the bands (issue 25)                  */
+/* ====================================================================== */
+/*
+** The Zak phase of an isolated band is the Berry phase of its Bloch mode
+** across the zone,
+**     gamma = i int_{-pi/l}^{pi/l} <u_k | d u_k / dk> dk,
+**     u_k(x1, x2) = exp(-i k x2) psi_k(x1, x2),                       (Z1)
+** psi_k the Bloch mode (psi_k(x2 + l) = exp(i k l) psi_k(x2)) and u_k its
+** cell-periodic part, x2 measured from the cell's centre.  <.|.> is the
+** product in which the modes of one k are orthogonal: SH waves solve
+** -div(mu grad u) = omega^2 rho u, so <u|v> = int rho conj(u) v dA over the
+** whole cell, plate and stubs.  gamma depends on the origin (it is 2 pi / l
+** times the band's Wannier centre) and is defined mod 2 pi.
+**
+** The discrete Wilson loop.  On k points k_0 < ... < k_J around the zone
+** the product of overlaps W = prod_j <u_j | u_{j+1}> (closed below) is
+** unchanged by any phase (or, for a group of bands, any invertible mixing)
+** of each u_j, since each u_j appears once as a bra and once as a ket, and
+**     gamma = -arg W  (mod 2 pi),                                    (Z2)
+** the Berry phase of the geodesic polygon through the u_j: it converges as
+** O(dk^2) and is exact at any J where the bands are symmetric (below).  The
+** phase of the determinant of the matrices <u^a_j | u^b_{j+1}> of bands
+** a, b = 1..i is the Berry phase of the i bands together (a gap's Zak sum),
+** defined even where bands below the gap cross.                     (Z3)
+**
+** Closing the loop.  psi_{k + 2 pi / l} is psi_k itself, so the cell-periodic
+** parts differ: u_{k + G} = exp(-i G x2) u_k, G = 2 pi / l.  The last link
+** is <u_J | exp(-i G x2) u_0> with k_J = k_0 + G.  In general the overlap of
+** the cell-periodic parts of Bloch modes a, b with one factor exp(-i s G x2),
+**     <u_a | e^{-i s G x2} u_b> = int rho e^{i q x2} conj(psi_a) psi_b dA,
+**     q = k_a - k_b - s G,                                           (Z4)
+** with the integer s nearest (k_a - k_b) / G: s = 0 between neighbours
+** (q = -dk), s = 1 for the closing link (q = 0).
+**
+** Time reversal halves the work.  The cell is real and lossless, so
+** psi_{-k} = conj(psi_k), u_{-k} = conj(u_k); the truncated problem keeps
+** this exactly (the orders at -k are those at k negated, and Eq. (13)'s
+** M_n(-k2) = conj(M_n(k2))).  With modes u_0 .. u_M on k_j = j pi / (M l)
+** (k in [0, pi/l]) and their conjugates on [-pi/l, 0], the loop
+** conj(u_M) -> .. -> conj(u_0) -> u_0 -> .. -> u_M -> conj(u_M) + G is
+**     W = P^2 B_0 B_M,   P = prod_{j<M} <u_j | u_{j+1}>,
+**     B_0 = <conj(u_0) | u_0> = int rho u_0^2 dA,
+**     B_M = <u_M | e^{-iGx2} conj(u_M)> = int rho conj(psi_M)^2 dA,   (Z5)
+** since <conj(u_{j+1}) | conj(u_j)> = <u_j | u_{j+1}>, the two ends being
+** gauge links between a mode and its conjugate (matrices, determinants,
+** for a group of bands: the transposed link matrices have the same
+** determinant).
+**
+** Mirror cells.  If the cell is mirror-symmetric about x2 = 0 (each stub
+** has a partner at -x, the same in size and material), the antiunitary
+** Theta = (mirror x2 -> -x2) o (conjugation) maps the truncated space of each
+** k onto itself (orders n -> -n, then -k2 -> k2).  In a gauge with
+** Theta psi = psi every link of (Z5) is real, P^2 > 0, and B_0, B_M are
+** real: W is real, gamma is exactly 0 or pi at any truncation and any
+** J.  The parity of the mode at k = 0 and k = pi/l under x2 -> -x2,
+**     p = <psi | psi(x1, -x2)> / <psi | psi>   (+-1),               (Z6)
+** then gives the parity rule e^{i gamma} = p(0) p(pi/l) of an isolated band
+** (B_0 has the sign of p(0), B_M of p(pi/l) in the continuum; the tests
+** check it on the truncated modes).
+**
+** The overlaps in closed form along x2.  The mode of Part 8b is, in the
+** plate, psi = sum_n [a_n C_n(x1) + b_n S_n(x1)] e^{i k2_n x2}, k2_n =
+** k + n G (Part 2's C even and S odd in x1), and in a stub of width w
+** centred at x_s, psi = sum_n A_n P_n(x1) cos(alpha_n (x2 - x_s + w/2)),
+** alpha_n = n pi / w.  In (Z4) the plate's exponentials are orthogonal
+** over the period: order n of a meets order n + s of b, and over
+** [-h, h] the cross terms C S are odd, so
+**     plate = 2 l rho sum_n int_0^h [conj(a_n C_n) a'_{n+s} C'_{n+s}
+**                                    + conj(b_n S_n) b'_{n+s} S'_{n+s}] dx1.   (Z7)
+** In a stub, cos cos = (cos alpha_{|n-m|} + cos alpha_{n+m}) / 2 and
+** int e^{i q x2} cos(alpha_p (x2 - x_s + w/2)) dx2 = e^{i q x_s} M_p(q),
+** Eq. (13)'s overlap at k2 = q (Part 3: no removable singularity), so
+**     stub = rho_s sum_{n,m} int_0^d conj(A_n P_n) A'_m P'_m ds
+**            * e^{i q x_s} (M_{|n-m|}(q) + M_{n+m}(q)) / 2,                  (Z8)
+** which is (1 + delta_n0) w/2 delta_nm at q = 0 (the stub modes' norm).
+** The x1 integrals (Z7), (Z8) are of products of cos / cosh profiles of two
+** different frequencies and wavenumbers; they are done by Gauss-Legendre
+** quadrature on [0, h] and on [0, d] with 12 + 1.5 r L nodes, r the
+** largest rate of the profiles (the evanescent orders' kappa <= (2N+1) pi/l,
+** the stub modes' (Ns pi / w), omega_max / c): n nodes integrate
+** exp(2 r x) on a length L to (e r L / 2n)^(2n) / n^(3/2), below 1e-15 at
+** that count (a test doubles it).
+**
+** Where the loop is not defined.  A band that touches its neighbour at some
+** k (relative separation below SHW_GAP_MIN), or crosses it (in a cell
+** symmetric in x1 a band's S/A parity then changes between neighbouring k:
+** bands of opposite thickness symmetry cross freely), has no Zak phase of
+** its own; a link whose normalised overlap stays below ZK_LINK_MIN on the
+** finest grid marks a band whose character changes faster than the grid
+** resolves.  The grid starts at kpts points on [0, pi/l] and is refined
+** (2 kpts - 1, ...) until every Zak phase and Zak sum changes by less than
+** ZK_TOL between two grids, up to ZK_KPTS_MAX points.
+*/
+
+#define ZK_KPTS 17         /* default k points on [0, pi/l] */
+#define ZK_KPTS_MAX 1025   /* the finest grid tried */
+#define ZK_TOL 1e-8        /* zak / pi: converged when two successive grids agree this well */
+#define ZK_LINK_MIN 0.5    /* normalised link |<u_j|u_j+1>| / (|u_j| |u_j+1|) below which a band is unresolved */
+#define ZK_NQ0 12          /* Gauss-Legendre nodes: ZK_NQ0 + ZK_NQ1 r L (banner) */
+#define ZK_NQ1 1.5
+#define ZK_NQMAX 4000      /* at most this many per interval */
+#define ZK_BANDS_MAX 200   /* bands of one call */
+
+/* One region of the cell beyond the plate: a stub, with its quadrature. */
+typedef struct zk_stub {
+  int up;              /* on x1 = +h (1) or -h (0) */
+  double x, w, d, rho; /* centre [m], width, height, density */
+  int partner;         /* the stub at -x of the same size and material (x2 mirror), or -1 */
+  int nq, off;         /* nodes on [0, d], and their offset in the tab's stub samples (ns per node) */
+  const double *xq, *wq;
+} zk_stub;
+
+/* The cell's geometry and quadrature, shared by every mode of one loop. */
+typedef struct zk_geo {
+  double l, h, rho;    /* period, half thickness, plate density */
+  int N, ns;           /* plate orders -N..N, stub modes 0..ns-1 */
+  int nq;              /* plate nodes on [0, h] */
+  const double *xq, *wq;
+  int nst, nsamp;      /* stubs; stub samples of a tab (sum of ns * nq) */
+  zk_stub st[SHW_GCELL_MAXSTUBS];
+  int mirror;          /* every stub has its partner: the cell is mirror-symmetric about x2 = 0 */
+  double *buf;
+} zk_geo;
+
+/* One mode sampled for the overlaps: a_n C_n, b_n S_n at the plate nodes
+** (orders n0 .. n0 + ng - 1, k2 = k + 2 pi n / l), A_n P_n at each stub's
+** nodes. */
+typedef struct zk_tab {
+  double k, f;         /* Bloch wavenumber [1/m], frequency [Hz] */
+  char par;            /* its S / A parity in x1 ('-' in a cell without that mirror) */
+  int n0, ng;
+  cx *pc, *ps;         /* [ng * nq] */
+  cx *st;              /* [nsamp]: stub r, mode n, node i at st[off_r + n * nq_r + i] */
+} zk_tab;
+
+/* Gauss-Legendre nodes x[n] and weights w[n] on [0, L] (Newton's method on
+** the Legendre recurrence; the nodes are symmetric, so half are computed). */
+static void zk_gauss(int n, double L, double *x, double *w)
+{
+  int i, j, it;
+  for (i = 0; i < (n + 1) / 2; i++) {
+    double t = cos(PI * (i + 0.75) / (n + 0.5)), p0 = 1, p1 = 0, dp = 1;
+    for (it = 0; it < 100; it++) {
+      double dt;
+      p0 = 1.0; p1 = 0.0;
+      for (j = 1; j <= n; j++) {  /* P_j(t) = ((2j-1) t P_{j-1} - (j-1) P_{j-2}) / j */
+        double p2 = p1;
+        p1 = p0;
+        p0 = ((2.0 * j - 1.0) * t * p1 - (j - 1.0) * p2) / j;
+      }
+      dp = n * (t * p0 - p1) / (t * t - 1.0);
+      dt = p0 / dp;
+      t -= dt;
+      if (fabs(dt) < 1e-16) break;
+    }
+    x[i] = 0.5 * L * (1.0 - t);
+    x[n - 1 - i] = 0.5 * L * (1.0 + t);
+    w[i] = w[n - 1 - i] = L / ((1.0 - t * t) * dp * dp);
+  }
+}
+
+/* Nodes for a length L and largest rate r [1/m] (banner). */
+static int zk_nodes(double r, double L)
+{
+  double n = ZK_NQ0 + ceil(ZK_NQ1 * r * L);
+  return n > ZK_NQMAX ? ZK_NQMAX : (int)n;
+}
+
+static void zk_geo_free(zk_geo *G) { free(G->buf); G->buf = NULL; }
+
+/* zk_geo_init: the geometry of general cell *c for modes of truncation N
+** (plate orders -N..N) and ns stub modes below f_hi [Hz]; the quadrature
+** is scaled by qscale (1; the tests double it).  SHW_OK or SHW_ENOMEM. */
+static int zk_geo_init(zk_geo *G, const shw_gcell *c, int N, int ns, double f_hi, double qscale, char *err)
+{
+  int r, p, tot;
+  double cs = sqrt(c->mu / c->rho), rp = fmax(PI * (2 * N + 1) / c->l, 2 * PI * f_hi / cs), *q;
+  memset(G, 0, sizeof *G);
+  G->l = c->l; G->h = c->h; G->rho = c->rho; G->N = N; G->ns = ns; G->nst = c->nstubs;
+  G->nq = (int)(qscale * zk_nodes(rp, c->h));
+  tot = G->nq;
+  G->mirror = 1;
+  for (r = 0; r < c->nstubs; r++) {
+    const shw_cstub *s = &c->stubs[r];
+    zk_stub *z = &G->st[r];
+    double rs = fmax(PI * (ns - 1) / s->w, 2 * PI * f_hi / sqrt(s->mu / s->rho));
+    z->up = s->face == SHW_FACE_UP; z->x = s->x; z->w = s->w; z->d = s->d; z->rho = s->rho;
+    z->nq = (int)(qscale * zk_nodes(rs, s->d));
+    z->off = G->nsamp;
+    G->nsamp += ns * z->nq;
+    tot += z->nq;
+    z->partner = -1;
+    for (p = 0; p < c->nstubs; p++) {
+      const shw_cstub *t = &c->stubs[p];
+      if (t->face == s->face && t->x == -s->x && t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho)
+        z->partner = p;
+    }
+    if (z->partner < 0) G->mirror = 0;
+  }
+  G->buf = malloc(sizeof(double) * 2 * (size_t)tot);
+  if (!G->buf) return fail(err, SHW_ENOMEM, "out of memory");
+  q = G->buf;
+  zk_gauss(G->nq, c->h, q, q + G->nq);
+  G->xq = q; G->wq = q + G->nq;
+  q += 2 * G->nq;
+  for (r = 0; r < c->nstubs; r++) {
+    zk_stub *z = &G->st[r];
+    zk_gauss(z->nq, z->d, q, q + z->nq);
+    z->xq = q; z->wq = q + z->nq;
+    q += 2 * z->nq;
+  }
+  return SHW_OK;
+}
+
+static void zk_tab_free(zk_tab *t)
+{
+  if (t) free(t->pc);
+  if (t) memset(t, 0, sizeof *t);
+}
+
+/* Room for a tab of ng orders. */
+static int zk_tab_alloc(const zk_geo *G, int ng, zk_tab *t, char *err)
+{
+  size_t np = (size_t)ng * G->nq;
+  memset(t, 0, sizeof *t);
+  t->pc = malloc(sizeof(cx) * (2 * np + (size_t)G->nsamp + 1));
+  if (!t->pc) return fail(err, SHW_ENOMEM, "out of memory");
+  t->ps = t->pc + np;
+  t->st = t->ps + np;
+  t->ng = ng;
+  return SHW_OK;
+}
+
+/* zk_tab_from_mode: the samples of the paper's-cell mode m (Part 8b; its
+** upper stub is geometry stub 0 when present, the lower one next, as
+** shw_gcell_from_cell orders them). */
+static int zk_tab_from_mode(const zk_geo *G, const shw_mode *m, zk_tab *t, char *err)
+{
+  int g, i, n, r, rc;
+  double k0sq = (m->om / m->cs) * (m->om / m->cs);
+  if ((rc = zk_tab_alloc(G, m->ng, t, err)) != SHW_OK) return rc;
+  t->k = m->k; t->f = m->f; t->par = m->parity; t->n0 = -m->N;
+  for (g = 0; g < m->ng; g++)
+    for (i = 0; i < G->nq; i++) {
+      double C, S, dC, dS;
+      plate_basis(k0sq - m->k2[g] * m->k2[g], G->h, G->xq[i], &C, &S, &dC, &dS);  /* Eq. (2) */
+      t->pc[g * G->nq + i] = cx_scale(m->a[g], C);
+      t->ps[g * G->nq + i] = cx_scale(m->b[g], S);
+    }
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    const cx *A = z->up ? m->C : m->D;
+    for (n = 0; n < G->ns; n++) {
+      double al = n * PI / z->w;
+      for (i = 0; i < z->nq; i++) {
+        double v, dv;
+        stub_profile(k0sq - al * al, z->d, z->xq[i], &v, &dv);  /* Eq. (4), Eq. (5) */
+        t->st[z->off + n * z->nq + i] = n < m->ns ? cx_scale(A[n], v) : cx_make(0.0, 0.0);
+      }
+    }
+  }
+  return SHW_OK;
+}
+
+/* zk_tab_turn: into *t the time-reversed mode conj(psi) (conj = 1) at -k,
+** or the mirrored mode psi(x1, -x2) (conj = 0, a mirror cell), also at -k:
+** order n becomes -n; a mirrored stub takes its partner's samples with the
+** sign (-1)^n of cos(alpha_n (-x2 + w/2)). */
+static int zk_tab_turn(const zk_geo *G, const zk_tab *s, int conj, zk_tab *t, char *err)
+{
+  int g, i, n, r, rc;
+  if ((rc = zk_tab_alloc(G, s->ng, t, err)) != SHW_OK) return rc;
+  t->k = -s->k; t->f = s->f; t->par = s->par; t->n0 = -(s->n0 + s->ng - 1);
+  for (g = 0; g < s->ng; g++)
+    for (i = 0; i < G->nq; i++) {
+      cx c = s->pc[(s->ng - 1 - g) * G->nq + i], d = s->ps[(s->ng - 1 - g) * G->nq + i];
+      t->pc[g * G->nq + i] = conj ? cx_conj(c) : c;
+      t->ps[g * G->nq + i] = conj ? cx_conj(d) : d;
+    }
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    const zk_stub *zs = conj ? z : &G->st[z->partner];
+    for (n = 0; n < G->ns; n++)
+      for (i = 0; i < z->nq; i++) {
+        cx v = s->st[zs->off + n * z->nq + i];
+        t->st[z->off + n * z->nq + i] = conj ? cx_conj(v) : (n & 1) ? cx_scale(v, -1.0) : v;
+      }
+  }
+  return SHW_OK;
+}
+
+/* The x2 factors of (Z8) at q for every stub: X[r ns^2 + n ns + m]. */
+static void zk_xfactors(const zk_geo *G, double q, cx *X)
+{
+  int r, n, m, ns = G->ns;
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    cx e = cx_make(cos(q * z->x), sin(q * z->x));
+    for (n = 0; n < ns; n++)
+      for (m = 0; m < ns; m++) {
+        cx a = overlap_M(q, z->w, n > m ? n - m : m - n), b = overlap_M(q, z->w, n + m);  /* Eq. (13) at k2 = q */
+        X[(size_t)r * ns * ns + n * ns + m] = cx_mul(e, cx_scale(cx_add(a, b), 0.5));       /* Eq. (Z8) */
+      }
+  }
+}
+
+/* The shift s and the q of (Z4) for the pair a, b. */
+static int zk_shift(const zk_geo *G, const zk_tab *a, const zk_tab *b, double *q)
+{
+  double Gw = 2.0 * PI / G->l;
+  int s = (int)floor((a->k - b->k) / Gw + 0.5);
+  *q = a->k - b->k - s * Gw;
+  return s;
+}
+
+/* zk_dot: <u_a | e^{-i s G x2} u_b> of (Z4), by (Z7) and (Z8); X: the
+** factors zk_xfactors(q) of this pair's q. */
+static cx zk_dot(const zk_geo *G, const zk_tab *a, const zk_tab *b, const cx *X)
+{
+  double q, pr = 0.0, pi = 0.0;
+  int s = zk_shift(G, a, b, &q), ga, i, r, n, m, ns = G->ns;
+  cx sum;
+  for (ga = 0; ga < a->ng; ga++) {
+    int gb = a->n0 + ga + s - b->n0;
+    const cx *ac = a->pc + (size_t)ga * G->nq, *as = a->ps + (size_t)ga * G->nq, *bc, *bs;
+    if (gb < 0 || gb >= b->ng) continue;
+    bc = b->pc + (size_t)gb * G->nq; bs = b->ps + (size_t)gb * G->nq;
+    for (i = 0; i < G->nq; i++) {  /* conj(x) y, summed */
+      pr += G->wq[i] * (ac[i].re * bc[i].re + ac[i].im * bc[i].im + as[i].re * bs[i].re + as[i].im * bs[i].im);
+      pi += G->wq[i] * (ac[i].re * bc[i].im - ac[i].im * bc[i].re + as[i].re * bs[i].im - as[i].im * bs[i].re);
+    }
+  }
+  sum = cx_make(2.0 * G->l * G->rho * pr, 2.0 * G->l * G->rho * pi);  /* Eq. (Z7) */
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    for (n = 0; n < ns; n++) {
+      const cx *x = a->st + z->off + n * z->nq;
+      for (m = 0; m < ns; m++) {
+        const cx *y = b->st + z->off + m * z->nq;
+        double sr = 0.0, si = 0.0;
+        for (i = 0; i < z->nq; i++) {
+          sr += z->wq[i] * (x[i].re * y[i].re + x[i].im * y[i].im);
+          si += z->wq[i] * (x[i].re * y[i].im - x[i].im * y[i].re);
+        }
+        sum = cx_add(sum, cx_scale(cx_mul(cx_make(sr, si), X[(size_t)r * ns * ns + n * ns + m]), z->rho));  /* Eq. (Z8) */
+      }
+    }
+  }
+  return sum;
+}
+
+/* The matrix L[i * nb + j] = <u_a[i] | e^{-isGx2} u_b[j]> of two groups of
+** nb modes, all pairs with one q (X: work [nst ns^2]). */
+static void zk_link(const zk_geo *G, const zk_tab *a, const zk_tab *b, int nb, cx *X, cx *L)
+{
+  int i, j;
+  double q;
+  (void)zk_shift(G, a, b, &q);
+  zk_xfactors(G, q, X);
+  for (i = 0; i < nb; i++)
+    for (j = 0; j < nb; j++) L[i * nb + j] = zk_dot(G, &a[i], &b[j], X);
+}
+
+/* The phase of the determinant of the leading i x i block of the nb x nb
+** matrix L (work: W [i^2], piv [i]); 0 with *zero = 1 when it vanishes. */
+static double zk_detarg(const cx *L, int nb, int i, cx *W, int *piv, int *zero)
+{
+  int r, c;
+  clu_det d;
+  for (r = 0; r < i; r++)
+    for (c = 0; c < i; c++) W[r * i + c] = L[r * nb + c];
+  (void)clu_factor(i, W, piv, &d);
+  if (d.mant.re == 0.0 && d.mant.im == 0.0) { *zero = 1; return 0.0; }
+  return atan2(d.mant.im, d.mant.re);
+}
+
+/* The Zak phase / pi in [0, 2) from -arg W (Z2). */
+static double zk_over_pi(double argW)
+{
+  double z = fmod(-argW / PI, 2.0);
+  if (z < 0) z += 2.0;
+  return z >= 2.0 ? 0.0 : z;
+}
+
+/* The distance of two phases / pi mod 2. */
+static double zk_dist(double a, double b)
+{
+  double d = fmod(fabs(a - b), 2.0);
+  return d > 1.0 ? 2.0 - d : d;
+}
+
+/* One evaluation of the loop (Z5) on the grid T[j * nb + b], j = 0..J-1
+** (k_j = j pi / ((J-1) l)): zak[b] / pi of each band, zsum[i-1] / pi of
+** bands 1..i (i = 1..nb), linkmin[b] the smallest normalised link of band
+** b, and p0[b], p1[b] the parities (Z6) at the two ends ('+', '-'; 0 when
+** no mirror or |p| < 1/2). */
+static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak, double *zsum, double *linkmin,
+                   char *p0, char *p1, char *err)
+{
+  int j, b, i, rc = SHW_OK, zero = 0, *piv = malloc(sizeof(int) * (size_t)nb);
+  double *ph = calloc((size_t)2 * nb, sizeof(double)), *phs = ph + nb, *nrm = malloc(sizeof(double) * (size_t)2 * nb);
+  cx *L = malloc(sizeof(cx) * (size_t)nb * nb), *W = malloc(sizeof(cx) * (size_t)nb * nb);
+  cx *X = malloc(sizeof(cx) * ((size_t)G->nst * G->ns * G->ns + 1));
+  zk_tab *V = calloc((size_t)2 * nb, sizeof(zk_tab));  /* turned tabs of one end */
+  if (!piv || !ph || !nrm || !L || !W || !X || !V) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  for (b = 0; b < nb; b++) linkmin[b] = 1.0;
+  for (b = 0; b < nb; b++) {  /* norms of row 0 */
+    zk_link(G, &T[b], &T[b], 1, X, L);
+    nrm[b] = sqrt(fabs(L[0].re));
+  }
+  for (j = 0; j + 1 < J; j++) {  /* P of (Z5), twice */
+    const zk_tab *A = T + (size_t)j * nb, *B = T + (size_t)(j + 1) * nb;
+    zk_link(G, A, B, nb, X, L);
+    for (b = 0; b < nb; b++) {
+      cx s;
+      zk_link(G, &B[b], &B[b], 1, X, &s);
+      nrm[nb + b] = sqrt(fabs(s.re));
+      ph[b] += 2.0 * atan2(L[b * nb + b].im, L[b * nb + b].re);
+      linkmin[b] = fmin(linkmin[b], hypot(L[b * nb + b].re, L[b * nb + b].im) / (nrm[b] * nrm[nb + b]));
+    }
+    for (i = 1; i <= nb; i++) phs[i - 1] += 2.0 * zk_detarg(L, nb, i, W, piv, &zero);
+    memcpy(nrm, nrm + nb, sizeof(double) * nb);
+  }
+  for (j = 0; j < 2 && rc == SHW_OK; j++) {  /* B_0 (j = 0) and B_M (j = 1) of (Z5), the parities (Z6) */
+    const zk_tab *A = T + (size_t)(j == 0 ? 0 : J - 1) * nb;
+    char *par = j == 0 ? p0 : p1;
+    for (b = 0; b < nb && rc == SHW_OK; b++) rc = zk_tab_turn(G, &A[b], 1, &V[b], err);
+    if (rc != SHW_OK) break;
+    if (j == 0) zk_link(G, V, A, nb, X, L);  /* <conj(u_0) | u_0> */
+    else zk_link(G, A, V, nb, X, L);         /* <u_M | e^{-iGx2} conj(u_M)> */
+    for (b = 0; b < nb; b++) ph[b] += atan2(L[b * nb + b].im, L[b * nb + b].re);
+    for (i = 1; i <= nb; i++) phs[i - 1] += zk_detarg(L, nb, i, W, piv, &zero);
+    for (b = 0; b < nb; b++) zk_tab_free(&V[b]);
+    for (b = 0; b < nb; b++) {
+      par[b] = 0;
+      if (G->mirror) {
+        cx nn, pp;
+        if ((rc = zk_tab_turn(G, &A[b], 0, &V[0], err)) != SHW_OK) break;
+        zk_link(G, &A[b], &A[b], 1, X, &nn);
+        zk_link(G, &A[b], &V[0], 1, X, &pp);  /* Eq. (Z6) */
+        zk_tab_free(&V[0]);
+        if (fabs(pp.re) > 0.5 * nn.re) par[b] = pp.re > 0 ? '+' : '-';
+      }
+    }
+  }
+  for (b = 0; b < nb; b++) zak[b] = zk_over_pi(ph[b]);
+  for (i = 0; i < nb; i++) zsum[i] = zk_over_pi(phs[i]);
+  if (zero && rc == SHW_OK) rc = fail(err, SHW_ENUMERIC, "a Wilson-loop determinant vanished (bands mixed up between k points)");
+out:
+  if (V) for (b = 0; b < 2 * nb; b++) zk_tab_free(&V[b]);
+  free(V); free(piv); free(ph); free(nrm); free(L); free(W); free(X);
+  return rc;
+}
+
+/* The modes of bands 1..nb at K into T[0..nb-1] with their frequencies and
+** parities in fx[0..nb-1], px[0..nb-1], and band nb + 1's frequency and
+** parity in fx[nb], px[nb] (for the touching test of band nb). */
+static int zk_point(const shw_cell *c, const shw_opts *o, const zk_geo *G, double K, int nb, zk_tab *T, double *fx,
+                    char *px, char *err)
+{
+  int b, rc = SHW_OK;
+  for (b = 0; b < nb && rc == SHW_OK; b++) {
+    shw_mode *m = NULL;
+    if ((rc = mode_new(c, K, o, b + 1, -1, &m, err)) != SHW_OK) break;
+    rc = zk_tab_from_mode(G, m, &T[b], err);
+    fx[b] = m->f;
+    px[b] = m->parity;
+    shw_mode_free(m);
+  }
+  if (rc == SHW_OK) rc = shw_band_freq(c, K, o, nb + 1, &fx[nb], &px[nb], err);
+  return rc;
+}
+
+/* Whether bands b and b + 1 (0-based; b + 1 <= nb) of the grid (J points,
+** nb + 1 frequencies and parities per point) touch (2: relative separation
+** <= SHW_GAP_MIN at a point) or cross (1: their S/A parities swap between
+** neighbouring points); 0 otherwise. */
+static int zk_joined(int J, int nb, const double *fx, const char *px, int b)
+{
+  int j, n1 = nb + 1;
+  for (j = 0; j < J; j++) {
+    const double *f = fx + (size_t)j * n1;
+    if (f[b + 1] - f[b] <= SHW_GAP_MIN * (f[b + 1] + f[b])) return 2;
+  }
+  for (j = 0; j + 1 < J; j++) {
+    const char *p = px + (size_t)j * n1, *q = px + (size_t)(j + 1) * n1;
+    if (p[b] != q[b] && p[b] == q[b + 1] && p[b + 1] == q[b]) return 1;
+  }
+  return 0;
+}
+
+/* The status of each band from the grid and the loop's smallest links. */
+static void zk_status(int J, int nb, const double *fx, const char *px, const double *linkmin, shw_zak_band *B)
+{
+  int b;
+  for (b = 0; b < nb; b++) { B[b].status = SHW_ZAK_ISOLATED; B[b].other = 0; }
+  for (b = 0; b < nb; b++) {
+    int t = zk_joined(J, nb, fx, px, b);
+    if (!t) continue;
+    if (B[b].status != SHW_ZAK_TOUCH) { B[b].status = t == 2 ? SHW_ZAK_TOUCH : SHW_ZAK_CROSS; B[b].other = b + 2; }
+    if (b + 1 < nb) { B[b + 1].status = t == 2 ? SHW_ZAK_TOUCH : SHW_ZAK_CROSS; B[b + 1].other = b + 1; }
+  }
+  for (b = 0; b < nb; b++)
+    if (B[b].status == SHW_ZAK_ISOLATED && linkmin[b] < ZK_LINK_MIN) B[b].status = SHW_ZAK_UNRESOLVED;
+}
+
+void shw_zak_free(shw_zak *z)
+{
+  if (!z) return;
+  free(z->band);
+  free(z->gap);
+  free(z);
+}
+
+/* The grid of one loop: J points of nb modes (and nb + 1 frequencies). */
+typedef struct zk_grid { int J, nb; zk_tab *T; double *fx; char *px; } zk_grid;
+
+static void zk_grid_free(zk_grid *g)
+{
+  int i;
+  if (g->T) for (i = 0; i < g->J * g->nb; i++) zk_tab_free(&g->T[i]);
+  free(g->T); free(g->fx); free(g->px);
+  memset(g, 0, sizeof *g);
+}
+
+/* zk_grid_fill: the grid of J points, reusing the points of *old (every
+** other point of the new grid, J = 2 old->J - 1) when old is not NULL. */
+static int zk_grid_fill(const shw_cell *c, const shw_opts *o, const zk_geo *G, int J, int nb, zk_grid *old, zk_grid *g,
+                        char *err)
+{
+  int j, rc = SHW_OK, n1 = nb + 1;
+  g->J = J; g->nb = nb;
+  g->T = calloc((size_t)J * nb, sizeof(zk_tab));
+  g->fx = malloc(sizeof(double) * (size_t)J * n1);
+  g->px = malloc((size_t)J * n1);
+  if (!g->T || !g->fx || !g->px) return fail(err, SHW_ENOMEM, "out of memory");
+  for (j = 0; j < J && rc == SHW_OK; j++) {
+    if (old && j % 2 == 0) {  /* take over the old point j / 2 */
+      memcpy(g->T + (size_t)j * nb, old->T + (size_t)(j / 2) * nb, sizeof(zk_tab) * nb);
+      memset(old->T + (size_t)(j / 2) * nb, 0, sizeof(zk_tab) * nb);
+      memcpy(g->fx + (size_t)j * n1, old->fx + (size_t)(j / 2) * n1, sizeof(double) * n1);
+      memcpy(g->px + (size_t)j * n1, old->px + (size_t)(j / 2) * n1, n1);
+      continue;
+    }
+    rc = zk_point(c, o, G, (double)j / (J - 1), nb, g->T + (size_t)j * nb, g->fx + (size_t)j * n1, g->px + (size_t)j * n1, err);
+  }
+  return rc;
+}
+
+/* The band's extremes over K in [0, 1]: the grid's, refined by the golden
+** section of Part 8b (band_extremum) between the neighbours of the grid's
+** best point. */
+static int zk_extremes(const shw_cell *c, const shw_opts *o, const zk_grid *g, int b, double *fmin_, double *fmax_, char *err)
+{
+  int j, jlo = 0, jhi = 0, J = g->J, n1 = g->nb + 1, rc;
+  double lo = DBL_MAX, hi = -1.0, dk = 1.0 / (J - 1);
+  for (j = 0; j < J; j++) {
+    double f = g->fx[(size_t)j * n1 + b];
+    if (f < lo) { lo = f; jlo = j; }
+    if (f > hi) { hi = f; jhi = j; }
+  }
+  if ((rc = band_extremum(c, o, b + 1, fmax(0.0, (jlo - 1) * dk), fmin(1.0, (jlo + 1) * dk), -1, lo, fmin_, err)) != SHW_OK)
+    return rc;
+  return band_extremum(c, o, b + 1, fmax(0.0, (jhi - 1) * dk), fmin(1.0, (jhi + 1) * dk), +1, hi, fmax_, err);
+}
+
+int shw_cell_zak(const shw_cell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err)
+{
+  shw_gcell gc;
+  zk_geo G;
+  zk_grid g0, g1;
+  shw_zak *Z = NULL;
+  int rc, b, i, nb = nbands, J = kpts > 0 ? kpts : ZK_KPTS, conv = 0;
+  double *w = NULL, *zak0, *zak1, *zs0, *zs1, *dzs, *lmin;
+  char *p0 = NULL, *p1;
+  memset(&G, 0, sizeof G); memset(&g0, 0, sizeof g0); memset(&g1, 0, sizeof g1);
+  *out = NULL;
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  if (o->basis != SHW_BASIS_PAPER)
+    return fail(err, SHW_EINPUT, "the Zak phases use the paper's basis (SHW_BASIS_PAPER): its modes are short series");
+  if (nb < 1 || nb > ZK_BANDS_MAX) return fail(err, SHW_EINPUT, "nbands must be in [1, %d]", ZK_BANDS_MAX);
+  if (J < 3 || 2 * J - 1 > ZK_KPTS_MAX) return fail(err, SHW_EINPUT, "kpts must be in [3, %d] (0: %d)", (ZK_KPTS_MAX + 1) / 2, ZK_KPTS);
+  shw_gcell_from_cell(c, &gc);
+  if ((rc = zk_geo_init(&G, &gc, o->N, (o->Ns < 0 ? o->N : o->Ns) + 1, o->fmax, 1.0, err)) != SHW_OK) return rc;
+  w = malloc(sizeof(double) * (size_t)6 * nb);
+  p0 = malloc((size_t)2 * nb);
+  Z = calloc(1, sizeof *Z);
+  if (Z) { Z->band = calloc((size_t)nb, sizeof(shw_zak_band)); Z->gap = calloc((size_t)nb, sizeof(shw_zak_gap)); }
+  if (!w || !p0 || !Z || !Z->band || !Z->gap) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  zak0 = w; zak1 = w + nb; zs0 = w + 2 * nb; zs1 = w + 3 * nb; dzs = w + 4 * nb; lmin = w + 5 * nb; p1 = p0 + nb;
+  if ((rc = zk_grid_fill(c, o, &G, J, nb, NULL, &g0, err)) != SHW_OK) goto done;
+  if ((rc = zk_loop(&G, g0.T, J, nb, zak0, zs0, lmin, p0, p1, err)) != SHW_OK) goto done;
+  while (!conv && 2 * J - 1 <= ZK_KPTS_MAX) {  /* refine until two grids agree */
+    double dmax = 0.0;
+    if ((rc = zk_grid_fill(c, o, &G, 2 * J - 1, nb, &g0, &g1, err)) != SHW_OK) goto done;
+    zk_grid_free(&g0);
+    g0 = g1;
+    memset(&g1, 0, sizeof g1);
+    J = 2 * J - 1;
+    if ((rc = zk_loop(&G, g0.T, J, nb, zak1, zs1, lmin, p0, p1, err)) != SHW_OK) goto done;
+    zk_status(J, nb, g0.fx, g0.px, lmin, Z->band);
+    conv = 1;
+    for (b = 0; b < nb; b++) {
+      shw_zak_band *B = &Z->band[b];
+      B->err = zk_dist(zak1[b], zak0[b]);
+      if (B->status == SHW_ZAK_ISOLATED) dmax = fmax(dmax, B->err);
+      if (B->status == SHW_ZAK_UNRESOLVED) conv = 0;
+      dzs[b] = zk_dist(zs1[b], zs0[b]);
+    }
+    for (i = 0; i + 1 < nb; i++) {  /* the gaps the grid shows: their sums must agree too */
+      double top = -1.0, bot = DBL_MAX;
+      int j;
+      for (j = 0; j < J; j++) {
+        top = fmax(top, g0.fx[(size_t)j * (nb + 1) + i]);
+        bot = fmin(bot, g0.fx[(size_t)j * (nb + 1) + i + 1]);
+      }
+      if (bot > top && !zk_joined(J, nb, g0.fx, g0.px, i)) dmax = fmax(dmax, dzs[i]);
+    }
+    if (dmax >= ZK_TOL) conv = 0;
+    memcpy(zak0, zak1, sizeof(double) * nb);
+    memcpy(zs0, zs1, sizeof(double) * nb);
+  }
+  Z->nbands = nb;
+  Z->kpts = J;
+  Z->mirror = G.mirror;
+  Z->converged = conv;
+  for (b = 0; b < nb && rc == SHW_OK; b++) {
+    shw_zak_band *B = &Z->band[b];
+    B->zak_over_pi = zak0[b];
+    B->parity0 = p0[b];
+    B->parity1 = p1[b];
+    rc = zk_extremes(c, o, &g0, b, &B->f_min, &B->f_max, err);
+  }
+  for (i = 0; i + 1 < nb && rc == SHW_OK; i++) {
+    double lo = Z->band[i].f_max, hi = Z->band[i + 1].f_min;
+    if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+    Z->gap[Z->ngaps].gap = i + 1;
+    Z->gap[Z->ngaps].lo = lo;
+    Z->gap[Z->ngaps].hi = hi;
+    Z->gap[Z->ngaps].zak_sum_over_pi = zs0[i];
+    Z->gap[Z->ngaps].err = dzs[i];
+    Z->ngaps++;
+  }
+done:
+  zk_grid_free(&g0); zk_grid_free(&g1); zk_geo_free(&G);
+  free(w); free(p0);
+  if (rc != SHW_OK) { shw_zak_free(Z); return rc; }
+  *out = Z;
+  return SHW_OK;
+}
+
 #ifndef SHW_NO_MAIN /* Parts 11 and 12 make the program; the library ends here */
 
 /* ====================================================================== */
