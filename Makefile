@@ -16,7 +16,7 @@ all: shwave
 shwave: shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ shwave.c $(LDLIBS)
 
-test/test_shwave: test/test_shwave.c test/test_graded.c test/test_edge_graded.c test/test_pulse.c test/test_edge.c test/test_design.c test/test_library.c test/test_book.c test/test_book_rest.c test/test_cbands.c test/test_hostile.c shwave.c shwave.h complex_lu.c
+test/test_shwave: test/test_shwave.c test/test_graded.c test/test_edge_graded.c test/test_pulse.c test/test_edge.c test/test_design.c test/test_library.c test/test_book.c test/test_book_rest.c test/test_cbands.c test/test_topo.c test/test_hostile.c shwave.c shwave.h complex_lu.c
 	$(CC) $(CFLAGS) -o $@ test/test_shwave.c $(LDLIBS)
 
 test: shwave test/test_shwave shared

@@ -7496,7 +7496,8 @@ static void zk_link(const zk_geo *G, const zk_tab *a, const zk_tab *b, int nb, c
 }
 
 /* The phase of the determinant of the leading i x i block of the nb x nb
-** matrix L (work: W [i^2], piv [i]); 0 with *zero = 1 when it vanishes. */
+** matrix L (work: W [i^2], piv [i]); 0 with *zero = 1 when it vanishes
+** (bands i and i + 1 mix: no gap between them). */
 static double zk_detarg(const cx *L, int nb, int i, cx *W, int *piv, int *zero)
 {
   int r, c;
@@ -7525,18 +7526,18 @@ static double zk_dist(double a, double b)
 
 /* One evaluation of the loop (Z5) on the grid T[j * nb + b], j = 0..J-1
 ** (k_j = j pi / ((J-1) l)): zak[b] / pi of each band, zsum[i-1] / pi of
-** bands 1..i (i = 1..nb), linkmin[b] the smallest normalised link of band
-** b, and p0[b], p1[b] the parities (Z6) at the two ends ('+', '-'; 0 when
-** no mirror or |p| < 1/2). */
+** bands 1..i (i = 1..nb; -1 where a determinant vanished), linkmin[b] the
+** smallest normalised link of band b, and p0[b], p1[b] the parities (Z6)
+** at the two ends ('+', '-'; 0 when no mirror or |p| < 1/2). */
 static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak, double *zsum, double *linkmin,
                    char *p0, char *p1, char *err)
 {
-  int j, b, i, rc = SHW_OK, zero = 0, *piv = malloc(sizeof(int) * (size_t)nb);
+  int j, b, i, rc = SHW_OK, *zero = calloc((size_t)nb, sizeof(int)), *piv = malloc(sizeof(int) * (size_t)nb);
   double *ph = calloc((size_t)2 * nb, sizeof(double)), *phs = ph + nb, *nrm = malloc(sizeof(double) * (size_t)2 * nb);
   cx *L = malloc(sizeof(cx) * (size_t)nb * nb), *W = malloc(sizeof(cx) * (size_t)nb * nb);
   cx *X = malloc(sizeof(cx) * ((size_t)G->nst * G->ns * G->ns + 1));
   zk_tab *V = calloc((size_t)2 * nb, sizeof(zk_tab));  /* turned tabs of one end */
-  if (!piv || !ph || !nrm || !L || !W || !X || !V) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  if (!zero || !piv || !ph || !nrm || !L || !W || !X || !V) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
   for (b = 0; b < nb; b++) linkmin[b] = 1.0;
   for (b = 0; b < nb; b++) {  /* norms of row 0 */
     zk_link(G, &T[b], &T[b], 1, X, L);
@@ -7552,7 +7553,7 @@ static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak,
       ph[b] += 2.0 * atan2(L[b * nb + b].im, L[b * nb + b].re);
       linkmin[b] = fmin(linkmin[b], hypot(L[b * nb + b].re, L[b * nb + b].im) / (nrm[b] * nrm[nb + b]));
     }
-    for (i = 1; i <= nb; i++) phs[i - 1] += 2.0 * zk_detarg(L, nb, i, W, piv, &zero);
+    for (i = 1; i <= nb; i++) phs[i - 1] += 2.0 * zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
     memcpy(nrm, nrm + nb, sizeof(double) * nb);
   }
   for (j = 0; j < 2 && rc == SHW_OK; j++) {  /* B_0 (j = 0) and B_M (j = 1) of (Z5), the parities (Z6) */
@@ -7563,7 +7564,7 @@ static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak,
     if (j == 0) zk_link(G, V, A, nb, X, L);  /* <conj(u_0) | u_0> */
     else zk_link(G, A, V, nb, X, L);         /* <u_M | e^{-iGx2} conj(u_M)> */
     for (b = 0; b < nb; b++) ph[b] += atan2(L[b * nb + b].im, L[b * nb + b].re);
-    for (i = 1; i <= nb; i++) phs[i - 1] += zk_detarg(L, nb, i, W, piv, &zero);
+    for (i = 1; i <= nb; i++) phs[i - 1] += zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
     for (b = 0; b < nb; b++) zk_tab_free(&V[b]);
     for (b = 0; b < nb; b++) {
       par[b] = 0;
@@ -7578,11 +7579,10 @@ static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak,
     }
   }
   for (b = 0; b < nb; b++) zak[b] = zk_over_pi(ph[b]);
-  for (i = 0; i < nb; i++) zsum[i] = zk_over_pi(phs[i]);
-  if (zero && rc == SHW_OK) rc = fail(err, SHW_ENUMERIC, "a Wilson-loop determinant vanished (bands mixed up between k points)");
+  for (i = 0; i < nb; i++) zsum[i] = zero[i] ? -1.0 : zk_over_pi(phs[i]);
 out:
   if (V) for (b = 0; b < 2 * nb; b++) zk_tab_free(&V[b]);
-  free(V); free(piv); free(ph); free(nrm); free(L); free(W); free(X);
+  free(V); free(zero); free(piv); free(ph); free(nrm); free(L); free(W); free(X);
   return rc;
 }
 
@@ -7769,6 +7769,7 @@ int shw_cell_zak(const shw_cell *c, const shw_opts *o, int nbands, int kpts, shw
   for (i = 0; i + 1 < nb && rc == SHW_OK; i++) {
     double lo = Z->band[i].f_max, hi = Z->band[i + 1].f_min;
     if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+    if (zs0[i] < 0.0) { rc = fail(err, SHW_ENUMERIC, "the Wilson-loop determinant of gap %d vanished", i + 1); break; }
     Z->gap[Z->ngaps].gap = i + 1;
     Z->gap[Z->ngaps].lo = lo;
     Z->gap[Z->ngaps].hi = hi;
@@ -8334,7 +8335,7 @@ enum {
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
-  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME,
+  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME, F_BANDS,
   NFLAGS
 };
 
@@ -8347,7 +8348,7 @@ typedef struct flagdef {
   const char *cmds;  /* the commands that take it, space separated */
 } flagdef;
 
-#define GEO "roots table bands gaps sweep mode convergence"
+#define GEO "roots table bands gaps sweep mode convergence zak"
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 #define CBANDS "cbands"
@@ -8362,7 +8363,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO " " CBANDS},
   {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS},
   {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS},
-  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg"},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N; cg: of the local cells (8)", "roots bands gaps sweep mode cg zak"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax); graded, cbands: last frequency (200e3)", GEO " " GRADED " " CBANDS},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
@@ -8372,7 +8373,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "table: columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "table: one more column at this high N (--basis edge: nedge)", "table"},
-  {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
+  {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]; zak: in [0, 1], 3..513 (17), refined until converged", "bands gaps sweep zak"},
   {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
   {"human", 'b', 0, 0, 0, "-", "off", "gaps: lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
@@ -8408,7 +8409,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"stubs-out", 's', 0, 0, 0, "-", "none", "design: the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
   {"n-stubs", 'i', 2, 100000, 0, "-", "100", "design: stub pairs, centred at (j - 1/2) l", "design"},
   {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "design: largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design" " " CBANDS},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence zak " PLATE " design" " " CBANDS},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS},
   {"vtk", 's', 0, 0, 0, "-", "none", "mode, graded --field: VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "mode: CSV grid x1_m,x2_m,re_u,im_u,abs_u; graded --field: mid-plane x_m,abs_u,re_u,im_u", "mode " GRADED},
@@ -8417,6 +8418,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "cbands: the M least evanescent forward Bloch waves per frequency", CBANDS},
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
+  {"bands", 'i', 1, 200, 0, "-", "6", "zak: the lowest n bands", "zak"},
 };
 
 typedef struct cli {
@@ -8718,7 +8720,10 @@ static void print_help(const char *cmd)
          "          CSV x_m,f_Hz,im_k_per_m of every stub's own cell, --svg the heat map Im k(f, x2)\n"
          "  design  a rainbow: the stub profile whose frequencies stop where --target or --linear wants (the\n"
          "          local gap-edge rule, then corrections by the exact simulation): CSV f_Hz,x_target_m,x_stop_m,\n"
-         "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n\n");
+         "          x_stop_pred_m, --stubs-out FILE (a graded --stubs file), --svg; the residual on stderr\n"
+         "  zak     Zak phases (Berry phases across the zone, origin at the cell's centre) of the lowest --bands:\n"
+         "          CSV band,zak_over_pi,f_min_Hz,f_max_Hz,parity_k0,parity_k1, then gap,lower_Hz,upper_Hz,\n"
+         "          zak_sum_over_pi_mod2 of every gap below the last band (empty: a band that touches or crosses)\n\n");
   printf("flags (SI units; a new --l rescales the default geometry):\n");
   for (i = 0; i < NFLAGS; i++) {
     const flagdef *fd = &FLAGS[i];
@@ -10870,6 +10875,79 @@ static int cmd_convergence(const cli *a, char *err)
   return rc;
 }
 
+/* A Zak phase / pi for the CSV: exactly 0 or 1 for a mirror cell (within
+** ZAK_QUANT, else *bad = 1), otherwise to 9 decimals. */
+#define ZAK_QUANT 1e-6
+static void zak_text(double z, int mirror, char *buf, size_t len, int *bad)
+{
+  double r = floor(z + 0.5);
+  if (mirror) {
+    if (fabs(z - r) > ZAK_QUANT) *bad = 1;
+    snprintf(buf, len, "%d", (int)fmod(r, 2.0));
+  } else
+    snprintf(buf, len, "%.9f", fabs(z - 2.0) < 5e-10 ? 0.0 : z);
+}
+
+/* zak: CSV band,zak_over_pi,f_min_Hz,f_max_Hz,parity_k0,parity_k1, a blank
+** line, then gap,lower_Hz,upper_Hz,zak_sum_over_pi_mod2 (Part 16); a note
+** on stderr for each band without a Zak phase of its own. */
+static int cmd_zak(const cli *a, char *err)
+{
+  static const char *why[] = {"", "touches", "crosses", "changes faster in k than 1025 points resolve, near"};
+  shw_cell c;
+  shw_opts o;
+  shw_zak *Z = NULL;
+  int rc, b, nb = a->set[F_BANDS] ? (int)a->v[F_BANDS] : 6, kpts = a->set[F_KPTS] ? (int)a->v[F_KPTS] : 0, bad = 0;
+  char t[64];
+  outfile of;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (o.basis != SHW_BASIS_PAPER) return fail(err, SHW_EINPUT, "--basis edge: zak uses the paper's basis (its modes are short series)");
+  if (kpts > (ZK_KPTS_MAX + 1) / 2) return fail(err, SHW_EINPUT, "--kpts: %d is out of range: zak takes 3..%d", kpts, (ZK_KPTS_MAX + 1) / 2);
+  if (a->set[F_KPTS] && kpts < 3) return fail(err, SHW_EINPUT, "--kpts: %d is out of range: zak takes 3..%d", kpts, (ZK_KPTS_MAX + 1) / 2);
+  {
+    double secs, bytes;
+    cost_cell(&c, o.N, o.Ns, o.fmax, -1, 2.0 * (nb + 1) * (2 * (kpts ? kpts : ZK_KPTS) - 1), &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes, "--bands", "the Zak phases", err)) != SHW_OK) return rc;
+  }
+  if ((rc = shw_cell_zak(&c, &o, nb, kpts, &Z, err)) != SHW_OK) return rc;
+  for (b = 0; b < nb; b++) {
+    const shw_zak_band *B = &Z->band[b];
+    if (B->status != SHW_ZAK_ISOLATED)
+      fprintf(stderr, "shwave zak: band %d %s band %d: no Zak phase of its own (the gap sums above both are defined)\n", b + 1,
+              why[B->status], B->other);
+    else if (Z->mirror) zak_text(B->zak_over_pi, 1, t, sizeof t, &bad);
+  }
+  for (b = 0; b < Z->ngaps; b++) if (Z->mirror) zak_text(Z->gap[b].zak_sum_over_pi, 1, t, sizeof t, &bad);
+  if (bad) { shw_zak_free(Z); return fail(err, SHW_ENUMERIC, "a mirror cell's Zak phase came out more than %g from 0 or 1 (pi)", ZAK_QUANT); }
+  if (!Z->converged) {
+    double emax = 0.0;
+    for (b = 0; b < nb; b++) if (Z->band[b].status == SHW_ZAK_ISOLATED) emax = fmax(emax, Z->band[b].err);
+    for (b = 0; b < Z->ngaps; b++) emax = fmax(emax, Z->gap[b].err);
+    if (emax > ZAK_QUANT) { shw_zak_free(Z); return fail(err, SHW_ENUMERIC, "the Zak phases did not converge in k: change %.2g (pi) at %d points", emax, ZK_KPTS_MAX); }
+  }
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
+    fprintf(of.f, "band,zak_over_pi,f_min_Hz,f_max_Hz,parity_k0,parity_k1\n");
+    for (b = 0; b < nb; b++) {
+      const shw_zak_band *B = &Z->band[b];
+      t[0] = 0;
+      if (B->status == SHW_ZAK_ISOLATED) zak_text(B->zak_over_pi, Z->mirror, t, sizeof t, &bad);
+      fprintf(of.f, "%d,%s,%.12g,%.12g,", b + 1, t, B->f_min, B->f_max);
+      if (B->parity0) fputc(B->parity0, of.f);
+      fputc(',', of.f);
+      if (B->parity1) fputc(B->parity1, of.f);
+      fputc('\n', of.f);
+    }
+    fprintf(of.f, "\ngap,lower_Hz,upper_Hz,zak_sum_over_pi_mod2\n");
+    for (b = 0; b < Z->ngaps; b++) {
+      zak_text(Z->gap[b].zak_sum_over_pi, Z->mirror, t, sizeof t, &bad);
+      fprintf(of.f, "%d,%.12g,%.12g,%s\n", Z->gap[b].gap, Z->gap[b].lo, Z->gap[b].hi, t);
+    }
+    rc = out_close(&of, "--out", err);
+  }
+  shw_zak_free(Z);
+  return rc;
+}
+
 /* ---------------------------------------------------------------------- */
 /* Issue 14: every named output staged before the command runs            */
 /* ---------------------------------------------------------------------- */
@@ -10942,6 +11020,7 @@ static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
   {"design", cmd_design},
   {"cbands", cmd_cbands},
+  {"zak", cmd_zak},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -10968,7 +11047,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands; try shwave --help)\n",
+    fprintf(stderr, "shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands, zak; try shwave --help)\n",
             a.cmd);
     return SHW_EINPUT;
   }

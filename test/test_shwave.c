@@ -1394,6 +1394,7 @@ static void test_bloch_cg(void)
 #include "test_book.c"
 #include "test_book_rest.c"
 #include "test_cbands.c"
+#include "test_topo.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1463,6 +1464,7 @@ int main(int argc, char **argv)
   run_book_tests();
   run_book_rest_tests();
   run_cbands_tests();
+  run_topo_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
