@@ -216,7 +216,7 @@ static void test_zak_shift(void)
   memset(&g, 0, sizeof g);
   shw_gcell_from_cell(&c, &gc);
   rc = zk_geo_init(&G, &gc, o.N, o.N + 1, o.fmax, 1.0, err);
-  if (rc == SHW_OK) rc = zk_grid_fill(&c, &o, &G, 9, 6, NULL, &g, err);
+  if (rc == SHW_OK) rc = zk_grid_fill(cellref_paper(&c), &o, &G, 9, 6, NULL, &g, err);
   if (rc == SHW_OK) rc = zk_loop(&G, g.T, 9, 6, z0, s0, lm, p0, p1, err);
   if (rc == SHW_OK) { zkt_gauge(&G, g.T, 9 * 6); rc = zk_loop(&G, g.T, 9, 6, z2, s2, lm, p0, p1, err); }
   if (rc == SHW_OK) { zkt_shift(&G, g.T, 9 * 6, delta); rc = zk_loop(&G, g.T, 9, 6, z1, s1, lm, p0, p1, err); }
