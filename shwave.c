@@ -8082,13 +8082,15 @@ done:
 ** its own; a link whose normalised overlap stays below ZK_LINK_MIN on the
 ** finest grid marks a band whose character changes faster than the grid
 ** resolves.  The grid starts at kpts points on [0, pi/l] and is refined
-** (2 kpts - 1, ...) until every Zak phase and Zak sum changes by less than
-** ZK_TOL between two grids, up to ZK_KPTS_MAX points.
+** (2 kpts - 1, ...); as (Z2) errs by O(dk^2), each refinement gives the
+** Richardson value v(dk/2) + (v(dk/2) - v(dk)) / 3, and the grids stop when
+** every Zak phase and Zak sum changes by less than ZK_TOL (raw or
+** Richardson values), up to ZK_KPTS_MAX points.
 */
 
 #define ZK_KPTS 17         /* default k points on [0, pi/l] */
 #define ZK_KPTS_MAX 1025   /* the finest grid tried */
-#define ZK_TOL 1e-8        /* zak / pi: converged when two successive grids agree this well */
+#define ZK_TOL 1e-8        /* zak / pi: converged when two successive grids (Richardson values) agree this well */
 #define ZK_LINK_MIN 0.5    /* normalised link |<u_j|u_j+1>| / (|u_j| |u_j+1|) below which a band is unresolved */
 #define ZK_NQ0 12          /* Gauss-Legendre nodes: ZK_NQ0 + ZK_NQ1 r L (banner) */
 #define ZK_NQ1 1.5
@@ -8387,6 +8389,21 @@ static double zk_dist(double a, double b)
   return d > 1.0 ? 2.0 - d : d;
 }
 
+/* a - b mod 2 in (-1, 1], and x mod 2 in [0, 2) (phases / pi). */
+static double zk_sdist(double a, double b)
+{
+  double d = fmod(a - b, 2.0);
+  if (d > 1.0) d -= 2.0;
+  if (d <= -1.0) d += 2.0;
+  return d;
+}
+static double zk_wrap(double x)
+{
+  double z = fmod(x, 2.0);
+  if (z < 0) z += 2.0;
+  return z >= 2.0 ? 0.0 : z;
+}
+
 /* One evaluation of the loop (Z5) on the grid T[j * nb + b], j = 0..J-1
 ** (k_j = j pi / ((J-1) l)): zak[b] / pi of each band, zsum[i-1] / pi of
 ** bands 1..i (i = 1..nb; -1 where a determinant vanished), linkmin[b] the
@@ -8451,19 +8468,29 @@ out:
 
 /* The modes of bands 1..nb at K into T[0..nb-1] with their frequencies and
 ** parities in fx[0..nb-1], px[0..nb-1], and band nb + 1's frequency and
-** parity in fx[nb], px[nb] (for the touching test of band nb). */
+** parity in fx[nb], px[nb] (for the touching test of band nb).  At the zone
+** edge K = 1 a general cell without the x2 mirror takes 2N + 2 orders
+** (Part 12's banner: so that glide pairs stay equal), not the -N..N of
+** every K < 1: its modes there would end the loop with a jump in the
+** truncation, and (Z2) would converge as O(dk) only.  The loop's last
+** modes are therefore taken at K = 1 - ZK_EDGE (the closing link (Z4) of
+** length 2 ZK_EDGE pi / l then crosses the zone edge), its frequencies and
+** parities at K = 1 itself. */
+#define ZK_EDGE 0x1p-40
 static int zk_point(cellref c, const shw_opts *o, const zk_geo *G, double K, int nb, zk_tab *T, double *fx, char *px,
                     char *err)
 {
-  int b, rc = SHW_OK;
+  int b, rc = SHW_OK, edge = K == 1.0 && c.g && !G->mirror;
+  double Km = edge ? 1.0 - ZK_EDGE : K;
   for (b = 0; b < nb && rc == SHW_OK; b++) {
     shw_mode *m = NULL;
-    rc = c.g ? shw_gcell_mode_new(c.g, K, o, b + 1, &m, err) : shw_mode_new(c.c, K, o, b + 1, &m, err);
+    rc = c.g ? shw_gcell_mode_new(c.g, Km, o, b + 1, &m, err) : shw_mode_new(c.c, Km, o, b + 1, &m, err);
     if (rc != SHW_OK) break;
     rc = zk_tab_from_mode(G, m, &T[b], err);
     fx[b] = m->f;
     px[b] = m->parity;
     shw_mode_free(m);
+    if (rc == SHW_OK && edge) rc = band_freq_of(c, K, o, b + 1, &fx[b], &px[b], err);
   }
   if (rc == SHW_OK) rc = band_freq_of(c, K, o, nb + 1, &fx[nb], &px[nb], err);
   return rc;
@@ -8568,8 +8595,8 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
   zk_geo G;
   zk_grid g0, g1;
   shw_zak *Z = NULL;
-  int rc, b, i, nb = nbands, J = kpts > 0 ? kpts : ZK_KPTS, conv = 0;
-  double *w = NULL, *zak0, *zak1, *zs0, *zs1, *dzs, *lmin;
+  int rc, b, q, i, nb = nbands, J = kpts > 0 ? kpts : ZK_KPTS, conv = 0, level = 0;
+  double *w = NULL, *v0, *v1, *r0, *r1, *ch, *lmin;
   char *p0 = NULL, *p1;
   memset(&G, 0, sizeof G); memset(&g0, 0, sizeof g0); memset(&g1, 0, sizeof g1);
   *out = NULL;
@@ -8579,30 +8606,34 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
   if (nb < 1 || nb > ZK_BANDS_MAX) return fail(err, SHW_EINPUT, "nbands must be in [1, %d]", ZK_BANDS_MAX);
   if (J < 3 || 2 * J - 1 > ZK_KPTS_MAX) return fail(err, SHW_EINPUT, "kpts must be in [3, %d] (0: %d)", (ZK_KPTS_MAX + 1) / 2, ZK_KPTS);
   if ((rc = zk_geo_init(&G, gc, o->N, (o->Ns < 0 ? o->N : o->Ns) + 1, o->fmax, 1.0, err)) != SHW_OK) return rc;
-  w = malloc(sizeof(double) * (size_t)6 * nb);
+  w = malloc(sizeof(double) * (size_t)11 * nb);  /* per band, then per group 1..i: v (zak or sum / pi) per grid, Richardson r, change */
   p0 = malloc((size_t)2 * nb);
   Z = calloc(1, sizeof *Z);
   if (Z) { Z->band = calloc((size_t)nb, sizeof(shw_zak_band)); Z->gap = calloc((size_t)nb, sizeof(shw_zak_gap)); }
   if (!w || !p0 || !Z || !Z->band || !Z->gap) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  zak0 = w; zak1 = w + nb; zs0 = w + 2 * nb; zs1 = w + 3 * nb; dzs = w + 4 * nb; lmin = w + 5 * nb; p1 = p0 + nb;
+  v0 = w; v1 = w + 2 * nb; r0 = w + 4 * nb; r1 = w + 6 * nb; ch = w + 8 * nb; lmin = w + 10 * nb; p1 = p0 + nb;
   if ((rc = zk_grid_fill(c, o, &G, J, nb, NULL, &g0, err)) != SHW_OK) goto done;
-  if ((rc = zk_loop(&G, g0.T, J, nb, zak0, zs0, lmin, p0, p1, err)) != SHW_OK) goto done;
-  while (!conv && 2 * J - 1 <= ZK_KPTS_MAX) {  /* refine until two grids agree */
+  if ((rc = zk_loop(&G, g0.T, J, nb, v0, v0 + nb, lmin, p0, p1, err)) != SHW_OK) goto done;
+  while (!conv && 2 * J - 1 <= ZK_KPTS_MAX) {  /* refine until two grids agree (ZK_TOL) */
     double dmax = 0.0;
     if ((rc = zk_grid_fill(c, o, &G, 2 * J - 1, nb, &g0, &g1, err)) != SHW_OK) goto done;
     zk_grid_free(&g0);
     g0 = g1;
     memset(&g1, 0, sizeof g1);
     J = 2 * J - 1;
-    if ((rc = zk_loop(&G, g0.T, J, nb, zak1, zs1, lmin, p0, p1, err)) != SHW_OK) goto done;
+    level++;
+    if ((rc = zk_loop(&G, g0.T, J, nb, v1, v1 + nb, lmin, p0, p1, err)) != SHW_OK) goto done;
     zk_status(J, nb, g0.fx, g0.px, lmin, Z->band);
+    for (q = 0; q < 2 * nb; q++) {  /* (Z2) errs by O(dk^2): Richardson, r = v(dk/2) + (v(dk/2) - v(dk)) / 3 */
+      double d = zk_sdist(v1[q], v0[q]);
+      if (v0[q] < 0.0 || v1[q] < 0.0) { r1[q] = -1.0; ch[q] = 1.0; continue; }  /* a vanished determinant */
+      r1[q] = zk_wrap(v1[q] + d / 3.0);
+      ch[q] = level > 1 && r0[q] >= 0.0 ? fmin(fabs(d), zk_dist(r1[q], r0[q])) : fabs(d);
+    }
     conv = 1;
     for (b = 0; b < nb; b++) {
-      shw_zak_band *B = &Z->band[b];
-      B->err = zk_dist(zak1[b], zak0[b]);
-      if (B->status == SHW_ZAK_ISOLATED) dmax = fmax(dmax, B->err);
-      if (B->status == SHW_ZAK_UNRESOLVED) conv = 0;
-      dzs[b] = zk_dist(zs1[b], zs0[b]);
+      if (Z->band[b].status == SHW_ZAK_ISOLATED) dmax = fmax(dmax, ch[b]);
+      if (Z->band[b].status == SHW_ZAK_UNRESOLVED) conv = 0;
     }
     for (i = 0; i + 1 < nb; i++) {  /* the gaps the grid shows: their sums must agree too */
       double top = -1.0, bot = DBL_MAX;
@@ -8611,11 +8642,11 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
         top = fmax(top, g0.fx[(size_t)j * (nb + 1) + i]);
         bot = fmin(bot, g0.fx[(size_t)j * (nb + 1) + i + 1]);
       }
-      if (bot > top && !zk_joined(J, nb, g0.fx, g0.px, i)) dmax = fmax(dmax, dzs[i]);
+      if (bot > top && !zk_joined(J, nb, g0.fx, g0.px, i)) dmax = fmax(dmax, ch[nb + i]);
     }
     if (dmax >= ZK_TOL) conv = 0;
-    memcpy(zak0, zak1, sizeof(double) * nb);
-    memcpy(zs0, zs1, sizeof(double) * nb);
+    memcpy(v0, v1, sizeof(double) * 2 * nb);
+    memcpy(r0, r1, sizeof(double) * 2 * nb);
   }
   Z->nbands = nb;
   Z->kpts = J;
@@ -8623,7 +8654,8 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
   Z->converged = conv;
   for (b = 0; b < nb && rc == SHW_OK; b++) {
     shw_zak_band *B = &Z->band[b];
-    B->zak_over_pi = zak0[b];
+    B->zak_over_pi = r1[b];
+    B->err = ch[b];
     B->parity0 = p0[b];
     B->parity1 = p1[b];
     rc = zk_extremes(c, o, &g0, b, &B->f_min, &B->f_max, err);
@@ -8631,12 +8663,12 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
   for (i = 0; i + 1 < nb && rc == SHW_OK; i++) {
     double lo = Z->band[i].f_max, hi = Z->band[i + 1].f_min;
     if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
-    if (zs0[i] < 0.0) { rc = fail(err, SHW_ENUMERIC, "the Wilson-loop determinant of gap %d vanished", i + 1); break; }
+    if (r1[nb + i] < 0.0) { rc = fail(err, SHW_ENUMERIC, "the Wilson-loop determinant of gap %d vanished", i + 1); break; }
     Z->gap[Z->ngaps].gap = i + 1;
     Z->gap[Z->ngaps].lo = lo;
     Z->gap[Z->ngaps].hi = hi;
-    Z->gap[Z->ngaps].zak_sum_over_pi = zs0[i];
-    Z->gap[Z->ngaps].err = dzs[i];
+    Z->gap[Z->ngaps].zak_sum_over_pi = r1[nb + i];
+    Z->gap[Z->ngaps].err = ch[nb + i];
     Z->ngaps++;
   }
 done:
