@@ -18,6 +18,17 @@
 **                        no phase depends on the modes' gauge
 **   test_zak_touch       the flat plate: its folded SH0 bands touch at the
 **                        zone's edges, so none has a Zak phase
+**   test_zak_ssh         general cells: one dimer chain cut in two places
+**                        (stubs at +-a, at +-(l/2 - a)): the same bands, every
+**                        isolated band's Zak phase differs by 1 and a gap's
+**                        sum by its index mod 2 (the SSH pair); the paper's
+**                        cell as a general cell gives shw_cell_zak's phases
+**   test_zak_general     a cell without any mirror (three stubs, steel and
+**                        epoxy): converged in k (Richardson) to 1e-8, and
+**                        the same chain with every stub moved by delta (an
+**                        independent computation) gives phases moved by
+**                        2 delta / l; a glide cell's stuck pairs touch, and
+**                        its C2 symmetry keeps the gap sums 0 or 1
 **   test_zak_cli         zak --out: the two tables, the notes, bad input
 */
 
@@ -279,11 +290,126 @@ static void test_zak_cli(void)
   remove("test_zak.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
 }
 
+/* A dimer cell: two stubs per face at +-x (w, d), plate of shw_cell_default. */
+static shw_gcell zkt_dimer(double x, double w, double d)
+{
+  shw_cell c;
+  shw_gcell g;
+  int i;
+  shw_cell_default(&c);
+  memset(&g, 0, sizeof g);
+  g.l = c.l; g.h = c.h; g.mu = c.mu; g.rho = c.rho; g.nstubs = 4;
+  for (i = 0; i < 4; i++) {
+    g.stubs[i].face = i < 2 ? SHW_FACE_UP : SHW_FACE_DOWN;
+    g.stubs[i].x = (i & 1) ? x : -x;
+    g.stubs[i].w = w; g.stubs[i].d = d; g.stubs[i].mu = c.mu; g.stubs[i].rho = c.rho;
+  }
+  return g;
+}
+
+static void test_zak_ssh(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025), P;
+  shw_cell c = cell_sym(0.2, 0.5);
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+  shw_zak *za = NULL, *zb = NULL, *zc = NULL, *zp = NULL;
+  char err[SHW_ERRLEN];
+  int rc, b, nb = 0, ng = 0, bad = 0, ndiff = 0, same = 1;
+  double fe = 0.0;
+  rc = shw_gcell_zak(&A, &o, 6, 0, &za, err);
+  if (rc == SHW_OK) rc = shw_gcell_zak(&B, &o, 6, 0, &zb, err);
+  if (rc == SHW_OK) rc = shw_cell_zak(&c, &o, 6, 0, &zc, err);
+  shw_gcell_from_cell(&c, &P);
+  if (rc == SHW_OK) rc = shw_gcell_zak(&P, &o, 6, 0, &zp, err);
+  if (rc != SHW_OK) { check(0, "zak: the two cuts of a dimer chain", "%s", err); goto out; }
+  for (b = 0; b < 6; b++) {
+    const shw_zak_band *x = &za->band[b], *y = &zb->band[b];
+    fe = fmax(fe, fabs(x->f_max - y->f_max) / y->f_max);
+    if (x->status != y->status) bad++;
+    if (x->status != SHW_ZAK_ISOLATED) continue;
+    nb++;
+    if (zk_dist(x->zak_over_pi, y->zak_over_pi + 1.0) > 1e-10) bad++;
+  }
+  if (za->ngaps != zb->ngaps) bad++;
+  for (b = 0; b < za->ngaps && b < zb->ngaps; b++) {
+    const shw_zak_gap *x = &za->gap[b], *y = &zb->gap[b];
+    int dz = (int)floor(zk_dist(x->zak_sum_over_pi, y->zak_sum_over_pi) + 0.5);
+    ng++;
+    fe = fmax(fe, fabs(x->lo - y->lo) / y->lo);
+    if (x->gap != y->gap || dz != x->gap % 2) bad++;
+    ndiff += dz;
+  }
+  check(bad == 0 && nb >= 3 && ndiff >= 2 && fe < 1e-9 && za->mirror && zb->mirror,
+        "zak: a dimer chain cut at its close pair and at its far pair: same bands, Zak phases differ by 1, gap sums by the gap's index mod 2",
+        "%d bands, %d gaps (%d of them topologically distinct), band edges equal to %.1e", nb, ng, ndiff, fe);
+  for (b = 0; b < 6; b++)
+    if (zc->band[b].status != zp->band[b].status ||
+        (zc->band[b].status == SHW_ZAK_ISOLATED && zk_dist(zc->band[b].zak_over_pi, zp->band[b].zak_over_pi) > 1e-9) ||
+        zc->band[b].parity1 != zp->band[b].parity1 || fabs(zc->band[b].f_max - zp->band[b].f_max) > 1e-9 * zc->band[b].f_max)
+      same = 0;
+  check(same && zc->ngaps == zp->ngaps, "zak: the paper's cell as a general cell (Part 12) gives the phases, parities and band edges of Part 8b",
+        "%d gaps each", zc->ngaps);
+out:
+  shw_zak_free(za); shw_zak_free(zb); shw_zak_free(zc); shw_zak_free(zp);
+}
+
+static void test_zak_general(void)
+{
+  static const double st[3][6] = {{1, -0.0025, 0.002, 0.003, 80e9, 7850}, {1, 0.002, 0.001, 0.002, 0, 0},
+                                  {-1, 0.001, 0.003, 0.0015, 1.59e9, 1180}};
+  shw_cell c0 = cell_sym(0.0, 0.0);
+  shw_gcell g, gs, gl;
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+  shw_zak *z = NULL, *zs = NULL, *zg = NULL;
+  char err[SHW_ERRLEN];
+  double delta = 0.0004, worst = 0.0, emax = 0.0, dq = 0.0;
+  int i, rc, nz = 0, touch = 0;
+  memset(&g, 0, sizeof g);
+  g.l = c0.l; g.h = c0.h; g.mu = c0.mu; g.rho = c0.rho; g.nstubs = 3;
+  for (i = 0; i < 3; i++) {
+    g.stubs[i].face = (int)st[i][0]; g.stubs[i].x = st[i][1]; g.stubs[i].w = st[i][2]; g.stubs[i].d = st[i][3];
+    g.stubs[i].mu = st[i][4] > 0 ? st[i][4] : c0.mu; g.stubs[i].rho = st[i][5] > 0 ? st[i][5] : c0.rho;
+  }
+  gs = g;
+  for (i = 0; i < 3; i++) gs.stubs[i].x += delta;
+  rc = shw_gcell_zak(&g, &o, 3, 0, &z, err);
+  if (rc == SHW_OK) rc = shw_gcell_zak(&gs, &o, 3, 0, &zs, err);
+  if (rc != SHW_OK) { check(0, "zak: a cell without a mirror", "%s", err); goto out; }
+  for (i = 0; i < 3; i++) {
+    if (z->band[i].status != SHW_ZAK_ISOLATED) continue;
+    nz++;
+    worst = fmax(worst, zk_dist(zs->band[i].zak_over_pi, z->band[i].zak_over_pi + 2 * delta / g.l));
+    emax = fmax(emax, fmax(z->band[i].err, zs->band[i].err));
+  }
+  for (i = 0; i < z->ngaps; i++) {
+    nz++;
+    worst = fmax(worst, zk_dist(zs->gap[i].zak_sum_over_pi, z->gap[i].zak_sum_over_pi + 2 * z->gap[i].gap * delta / g.l));
+    emax = fmax(emax, fmax(z->gap[i].err, zs->gap[i].err));
+  }
+  check(z->converged && zs->converged && !z->mirror && emax < 1e-8 && nz >= 4 && worst < 1e-7,
+        "zak: three stubs of three materials, no mirror: converged in k to 1e-8, and the chain cut delta further on gives phases + 2 delta / l",
+        "%d phases (band 1: %.9f, %d k points), largest miss %.1e (pi), change between the last grids %.1e", nz, z->band[0].zak_over_pi,
+        z->kpts, worst, emax);
+  gl = zkt_dimer(0.0025, 0.002, 0.002);  /* the glide cell of data/cells/glide.csv: up at -l/4, down at +l/4 */
+  gl.nstubs = 2;
+  gl.stubs[0].x = -0.0025; gl.stubs[1] = gl.stubs[0]; gl.stubs[1].face = SHW_FACE_DOWN; gl.stubs[1].x = 0.0025;
+  if ((rc = shw_gcell_zak(&gl, &o, 4, 0, &zg, err)) != SHW_OK) { check(0, "zak: the glide cell", "%s", err); goto out; }
+  for (i = 0; i < 4; i++) touch += zg->band[i].status == SHW_ZAK_TOUCH && zg->band[i].other == (i % 2 ? i : i + 2);
+  for (i = 0; i < zg->ngaps; i++) dq = fmax(dq, zk_dist(zg->gap[i].zak_sum_over_pi, floor(zg->gap[i].zak_sum_over_pi + 0.5)));
+  check(touch == 4 && zg->ngaps >= 1 && zg->gap[0].gap == 2 && dq < 1e-8 && !zg->mirror,
+        "zak: a glide cell's bands touch in pairs at k = pi/l (no Zak phase each); its C2 symmetry keeps the pairs' sums 0 or 1",
+        "%d of 4 bands touching their partner, %d gaps, sums within %.1e of an integer", touch, zg->ngaps, dq);
+out:
+  shw_zak_free(z); shw_zak_free(zs); shw_zak_free(zg);
+}
+
 static void run_topo_tests(void)
 {
   test_zak_overlap();
   test_zak_mirror();
   test_zak_shift();
   test_zak_touch();
+  test_zak_ssh();
+  test_zak_general();
   test_zak_cli();
 }
