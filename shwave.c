@@ -8088,8 +8088,8 @@ done:
 ** Richardson values), up to ZK_KPTS_MAX points.
 */
 
-#define ZK_KPTS 17         /* default k points on [0, pi/l] */
-#define ZK_KPTS_MAX 1025   /* the finest grid tried */
+#define ZK_KPTS SHW_ZAK_KPTS                /* default k points on [0, pi/l] (17) */
+#define ZK_KPTS_MAX (2 * SHW_ZAK_KPTS_MAX - 1) /* the finest grid tried (1025) */
 #define ZK_TOL 1e-8        /* zak / pi: converged when two successive grids (Richardson values) agree this well */
 #define ZK_LINK_MIN 0.5    /* normalised link |<u_j|u_j+1>| / (|u_j| |u_j+1|) below which a band is unresolved */
 #define ZK_NQ0 12          /* Gauss-Legendre nodes: ZK_NQ0 + ZK_NQ1 r L (banner) */
@@ -11948,11 +11948,11 @@ static int cmd_zak(const cli *a, char *err)
   if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
   c = any_cost_cell(&ac);
   if (o.basis != SHW_BASIS_PAPER) return fail(err, SHW_EINPUT, "--basis edge: zak uses the paper's basis (its modes are short series)");
-  if (kpts > (ZK_KPTS_MAX + 1) / 2) return fail(err, SHW_EINPUT, "--kpts: %d is out of range: zak takes 3..%d", kpts, (ZK_KPTS_MAX + 1) / 2);
-  if (a->set[F_KPTS] && kpts < 3) return fail(err, SHW_EINPUT, "--kpts: %d is out of range: zak takes 3..%d", kpts, (ZK_KPTS_MAX + 1) / 2);
+  if (a->set[F_KPTS] && (kpts < 3 || kpts > SHW_ZAK_KPTS_MAX))
+    return fail(err, SHW_EINPUT, "--kpts: %d is out of range: zak takes 3..%d", kpts, SHW_ZAK_KPTS_MAX);
   {
     double secs, bytes;
-    cost_cell(&c, o.N, o.Ns, o.fmax, -1, 2.0 * (nb + 1) * (2 * (kpts ? kpts : ZK_KPTS) - 1), &secs, &bytes);
+    cost_cell(&c, o.N, o.Ns, o.fmax, -1, 2.0 * (nb + 1) * (2 * (kpts ? kpts : SHW_ZAK_KPTS) - 1), &secs, &bytes);
     if ((rc = cost_gate(a, secs, bytes, "--bands", "the Zak phases", err)) != SHW_OK) return rc;
   }
   rc = ac.gen ? shw_gcell_zak(&ac.g, &o, nb, kpts, &Z, err) : shw_cell_zak(&ac.c, &o, nb, kpts, &Z, err);
@@ -11970,7 +11970,11 @@ static int cmd_zak(const cli *a, char *err)
     double emax = 0.0;
     for (b = 0; b < nb; b++) if (Z->band[b].status == SHW_ZAK_ISOLATED) emax = fmax(emax, Z->band[b].err);
     for (b = 0; b < Z->ngaps; b++) emax = fmax(emax, Z->gap[b].err);
-    if (emax > ZAK_QUANT) { shw_zak_free(Z); return fail(err, SHW_ENUMERIC, "the Zak phases did not converge in k: change %.2g (pi) at %d points", emax, ZK_KPTS_MAX); }
+    if (emax > ZAK_QUANT) {
+      rc = fail(err, SHW_ENUMERIC, "the Zak phases did not converge in k: change %.2g (pi) at %d points", emax, Z->kpts);
+      shw_zak_free(Z);
+      return rc;
+    }
   }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
     fprintf(of.f, "band,zak_over_pi,f_min_Hz,f_max_Hz,parity_k0,parity_k1\n");

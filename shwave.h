@@ -737,13 +737,15 @@ typedef struct shw_zak {
 ** Zak sums of the absolute gaps between them: the Berry phase across the
 ** zone of the cell-periodic part of each band's Bloch mode (rho-weighted
 ** over plate and stubs, origin at x2 = 0) as a gauge-invariant discrete
-** Wilson loop, on kpts (3..513; 0: 17) points of k in [0, pi/l] and their
+** Wilson loop, on kpts (3..SHW_ZAK_KPTS_MAX; 0: SHW_ZAK_KPTS) points of k in [0, pi/l] and their
 ** time-reversed images, the grid refined (2 kpts - 1, ...) until two grids
 ** agree to 1e-8 or 1025 points; a gap's sum is the phase of the loop's
 ** determinant over bands 1..gap.  The modes are those of shw_mode_new (the
 ** paper's basis, truncation o->N, o->Ns; the bands must stay below
 ** o->fmax).  On success *out is new: free it with shw_zak_free.  Returns a
 ** status code. */
+#define SHW_ZAK_KPTS 17       /* shw_cell_zak's first grid when kpts = 0 */
+#define SHW_ZAK_KPTS_MAX 513  /* the largest first grid (refined up to 2 * 513 - 1 points) */
 int shw_cell_zak(const shw_cell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err);
 /* The same for a general cell (issue 19): mirror-symmetric about x2 = 0 when
 ** every stub has a partner at -x of the same face, size and material. */
