@@ -80,6 +80,14 @@ if $exe pulse --help > /dev/null 2>&1; then
   t=$(median $exe pulse --case 1 --f0 80e3 --receivers 0.4,0.8 --tmax 2e-3 --quiet --out $tmp/p.csv)
   line "Case 1 pulse, f0 = 80 kHz, 2 ms, two receivers" "$t"
 fi
+if $exe zak --help > /dev/null 2>&1; then  # issue 25: zak on a dimer cell, 6 bands (target: under 0.5 s)
+  t=$(median $exe zak --quiet --out $tmp/z.csv)
+  line "zak, Fig. 2(a) cell, 6 bands" "$t"
+  if [ -f data/cells/dimer.csv ]; then
+    t=$(median $exe zak --cell data/cells/dimer.csv --quiet --out $tmp/zd.csv)
+    line "zak, dimer cell (data/cells/dimer.csv), 6 bands" "$t"
+  fi
+fi
 R=3
 t=$(median make -s run)
 line "the whole make run (median of 3)" "$t"
