@@ -8485,6 +8485,12 @@ static int zk_point(cellref c, const shw_opts *o, const zk_geo *G, double K, int
   for (b = 0; b < nb && rc == SHW_OK; b++) {
     shw_mode *m = NULL;
     rc = c.g ? shw_gcell_mode_new(c.g, Km, o, b + 1, &m, err) : shw_mode_new(c.c, Km, o, b + 1, &m, err);
+    if (rc == SHW_EINPUT && b > 0) {  /* fewer bands than asked below fmax at this k */
+      char why[SHW_ERRLEN];
+      memcpy(why, err, SHW_ERRLEN);
+      return fail(err, rc, "%d bands need band %d below fmax at k l / pi = %g (raise fmax or ask for fewer bands): %.150s", nb, b + 1,
+                  Km, why);
+    }
     if (rc != SHW_OK) break;
     rc = zk_tab_from_mode(G, m, &T[b], err);
     fx[b] = m->f;
@@ -8492,7 +8498,11 @@ static int zk_point(cellref c, const shw_opts *o, const zk_geo *G, double K, int
     shw_mode_free(m);
     if (rc == SHW_OK && edge) rc = band_freq_of(c, K, o, b + 1, &fx[b], &px[b], err);
   }
-  if (rc == SHW_OK) rc = band_freq_of(c, K, o, nb + 1, &fx[nb], &px[nb], err);
+  if (rc == SHW_OK && (rc = band_freq_of(c, K, o, nb + 1, &fx[nb], &px[nb], err)) == SHW_EINPUT) {
+    fx[nb] = DBL_MAX;  /* band nb + 1 lies above fmax here: it touches band nb nowhere near */
+    px[nb] = 0;
+    rc = SHW_OK;
+  }
   return rc;
 }
 
