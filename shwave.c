@@ -8374,12 +8374,34 @@ static double zk_detarg(const cx *L, int nb, int i, cx *W, int *piv, int *zero)
   return atan2(d.mant.im, d.mant.re);
 }
 
+/* zk_detarg for the bands of thickness parity `par` ('S' or 'A') among the
+** first i of the link matrix L between the groups a (rows) and b (columns):
+** in a cell symmetric in x1 the S and A modes are orthogonal, so L is block
+** diagonal and each sector has its own Berry phase.  *zero = 1 when the
+** sector has a different number of bands on the two sides (no gap there) or
+** its determinant vanishes. */
+static double zk_detarg_sector(const cx *L, int nb, int i, const zk_tab *a, const zk_tab *b, char par, cx *W, int *piv,
+                               int *zero)
+{
+  int r, c, nr = 0, nc = 0, rr[ZK_BANDS_MAX], cc[ZK_BANDS_MAX];
+  clu_det d;
+  for (r = 0; r < i; r++) if (a[r].par == par) rr[nr++] = r;
+  for (c = 0; c < i; c++) if (b[c].par == par) cc[nc++] = c;
+  if (nr != nc) { *zero = 1; return 0.0; }
+  if (nr == 0) return 0.0;
+  for (r = 0; r < nr; r++)
+    for (c = 0; c < nc; c++) W[r * nr + c] = L[rr[r] * nb + cc[c]];
+  (void)clu_factor(nr, W, piv, &d);
+  if (d.mant.re == 0.0 && d.mant.im == 0.0) { *zero = 1; return 0.0; }
+  return atan2(d.mant.im, d.mant.re);
+}
+
 /* The Zak phase / pi in [0, 2) from -arg W (Z2). */
 static double zk_over_pi(double argW)
 {
   double z = fmod(-argW / PI, 2.0);
   if (z < 0) z += 2.0;
-  return z >= 2.0 ? 0.0 : z;
+  return z >= 2.0 || z == 0.0 ? 0.0 : z;  /* never -0 */
 }
 
 /* The distance of two phases / pi mod 2. */
@@ -8406,14 +8428,17 @@ static double zk_wrap(double x)
 
 /* One evaluation of the loop (Z5) on the grid T[j * nb + b], j = 0..J-1
 ** (k_j = j pi / ((J-1) l)): zak[b] / pi of each band, zsum[i-1] / pi of
-** bands 1..i (i = 1..nb; -1 where a determinant vanished), linkmin[b] the
-** smallest normalised link of band b, and p0[b], p1[b] the parities (Z6)
-** at the two ends ('+', '-'; 0 when no mirror or |p| < 1/2). */
-static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak, double *zsum, double *linkmin,
+** bands 1..i (i = 1..nb; -1 where a determinant vanished), zsec[i - 1] and
+** zsec[nb + i - 1] (zsec may be NULL) those of the S and of the A bands
+** among them (-1: not a cell symmetric in x1, or no gap in that sector),
+** linkmin[b] the smallest normalised link of band b, and p0[b], p1[b] the
+** parities (Z6) at the two ends ('+', '-'; 0 when no mirror or |p| < 1/2). */
+static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak, double *zsum, double *zsec, double *linkmin,
                    char *p0, char *p1, char *err)
 {
-  int j, b, i, rc = SHW_OK, *zero = calloc((size_t)nb, sizeof(int)), *piv = malloc(sizeof(int) * (size_t)nb);
-  double *ph = calloc((size_t)2 * nb, sizeof(double)), *phs = ph + nb, *nrm = malloc(sizeof(double) * (size_t)2 * nb);
+  int j, b, i, rc = SHW_OK, *zero = calloc((size_t)3 * nb, sizeof(int)), *piv = malloc(sizeof(int) * (size_t)nb);
+  double *ph = calloc((size_t)4 * nb, sizeof(double)), *phs = ph + nb, *phsec = ph + 2 * nb;
+  double *nrm = malloc(sizeof(double) * (size_t)2 * nb);
   cx *L = malloc(sizeof(cx) * (size_t)nb * nb), *W = malloc(sizeof(cx) * (size_t)nb * nb);
   cx *X = malloc(sizeof(cx) * ((size_t)G->nst * G->ns * G->ns + 1));
   zk_tab *V = calloc((size_t)2 * nb, sizeof(zk_tab));  /* turned tabs of one end */
@@ -8433,7 +8458,11 @@ static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak,
       ph[b] += 2.0 * atan2(L[b * nb + b].im, L[b * nb + b].re);
       linkmin[b] = fmin(linkmin[b], hypot(L[b * nb + b].re, L[b * nb + b].im) / (nrm[b] * nrm[nb + b]));
     }
-    for (i = 1; i <= nb; i++) phs[i - 1] += 2.0 * zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
+    for (i = 1; i <= nb; i++) {
+      phs[i - 1] += 2.0 * zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
+      phsec[i - 1] += 2.0 * zk_detarg_sector(L, nb, i, A, B, 'S', W, piv, &zero[nb + i - 1]);
+      phsec[nb + i - 1] += 2.0 * zk_detarg_sector(L, nb, i, A, B, 'A', W, piv, &zero[2 * nb + i - 1]);
+    }
     memcpy(nrm, nrm + nb, sizeof(double) * nb);
   }
   for (j = 0; j < 2 && rc == SHW_OK; j++) {  /* B_0 (j = 0) and B_M (j = 1) of (Z5), the parities (Z6) */
@@ -8444,7 +8473,12 @@ static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak,
     if (j == 0) zk_link(G, V, A, nb, X, L);  /* <conj(u_0) | u_0> */
     else zk_link(G, A, V, nb, X, L);         /* <u_M | e^{-iGx2} conj(u_M)> */
     for (b = 0; b < nb; b++) ph[b] += atan2(L[b * nb + b].im, L[b * nb + b].re);
-    for (i = 1; i <= nb; i++) phs[i - 1] += zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
+    for (i = 1; i <= nb; i++) {
+      const zk_tab *ra = j == 0 ? V : A, *cb = j == 0 ? A : V;
+      phs[i - 1] += zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
+      phsec[i - 1] += zk_detarg_sector(L, nb, i, ra, cb, 'S', W, piv, &zero[nb + i - 1]);
+      phsec[nb + i - 1] += zk_detarg_sector(L, nb, i, ra, cb, 'A', W, piv, &zero[2 * nb + i - 1]);
+    }
     for (b = 0; b < nb; b++) zk_tab_free(&V[b]);
     for (b = 0; b < nb; b++) {
       par[b] = 0;
@@ -8460,6 +8494,8 @@ static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak,
   }
   for (b = 0; b < nb; b++) zak[b] = zk_over_pi(ph[b]);
   for (i = 0; i < nb; i++) zsum[i] = zero[i] ? -1.0 : zk_over_pi(phs[i]);
+  for (i = 0; zsec && i < 2 * nb; i++)  /* per sector: only in a cell symmetric in x1 */
+    zsec[i] = zero[nb + i] || T[0].par == '-' ? -1.0 : zk_over_pi(phsec[i]);
 out:
   if (V) for (b = 0; b < 2 * nb; b++) zk_tab_free(&V[b]);
   free(V); free(zero); free(piv); free(ph); free(nrm); free(L); free(W); free(X);
@@ -8606,7 +8642,7 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
   zk_grid g0, g1;
   shw_zak *Z = NULL;
   int rc, b, q, i, nb = nbands, J = kpts > 0 ? kpts : ZK_KPTS, conv = 0, level = 0;
-  double *w = NULL, *v0, *v1, *r0, *r1, *ch, *lmin;
+  double *w = NULL, *v0, *v1, *r0, *r1, *ch, *lmin, *sec;
   char *p0 = NULL, *p1;
   memset(&G, 0, sizeof G); memset(&g0, 0, sizeof g0); memset(&g1, 0, sizeof g1);
   *out = NULL;
@@ -8616,14 +8652,14 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
   if (nb < 1 || nb > ZK_BANDS_MAX) return fail(err, SHW_EINPUT, "nbands must be in [1, %d]", ZK_BANDS_MAX);
   if (J < 3 || 2 * J - 1 > ZK_KPTS_MAX) return fail(err, SHW_EINPUT, "kpts must be in [3, %d] (0: %d)", (ZK_KPTS_MAX + 1) / 2, ZK_KPTS);
   if ((rc = zk_geo_init(&G, gc, o->N, (o->Ns < 0 ? o->N : o->Ns) + 1, o->fmax, 1.0, err)) != SHW_OK) return rc;
-  w = malloc(sizeof(double) * (size_t)11 * nb);  /* per band, then per group 1..i: v (zak or sum / pi) per grid, Richardson r, change */
+  w = malloc(sizeof(double) * (size_t)13 * nb);  /* per band, then per group 1..i: v (zak or sum / pi) per grid, Richardson r, change */
   p0 = malloc((size_t)2 * nb);
   Z = calloc(1, sizeof *Z);
   if (Z) { Z->band = calloc((size_t)nb, sizeof(shw_zak_band)); Z->gap = calloc((size_t)nb, sizeof(shw_zak_gap)); }
   if (!w || !p0 || !Z || !Z->band || !Z->gap) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
-  v0 = w; v1 = w + 2 * nb; r0 = w + 4 * nb; r1 = w + 6 * nb; ch = w + 8 * nb; lmin = w + 10 * nb; p1 = p0 + nb;
+  v0 = w; v1 = w + 2 * nb; r0 = w + 4 * nb; r1 = w + 6 * nb; ch = w + 8 * nb; lmin = w + 10 * nb; sec = w + 11 * nb; p1 = p0 + nb;
   if ((rc = zk_grid_fill(c, o, &G, J, nb, NULL, &g0, err)) != SHW_OK) goto done;
-  if ((rc = zk_loop(&G, g0.T, J, nb, v0, v0 + nb, lmin, p0, p1, err)) != SHW_OK) goto done;
+  if ((rc = zk_loop(&G, g0.T, J, nb, v0, v0 + nb, sec, lmin, p0, p1, err)) != SHW_OK) goto done;
   while (!conv && 2 * J - 1 <= ZK_KPTS_MAX) {  /* refine until two grids agree (ZK_TOL) */
     double dmax = 0.0;
     if ((rc = zk_grid_fill(c, o, &G, 2 * J - 1, nb, &g0, &g1, err)) != SHW_OK) goto done;
@@ -8632,7 +8668,7 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
     memset(&g1, 0, sizeof g1);
     J = 2 * J - 1;
     level++;
-    if ((rc = zk_loop(&G, g0.T, J, nb, v1, v1 + nb, lmin, p0, p1, err)) != SHW_OK) goto done;
+    if ((rc = zk_loop(&G, g0.T, J, nb, v1, v1 + nb, sec, lmin, p0, p1, err)) != SHW_OK) goto done;
     zk_status(J, nb, g0.fx, g0.px, lmin, Z->band);
     for (q = 0; q < 2 * nb; q++) {  /* (Z2) errs by O(dk^2): Richardson, r = v(dk/2) + (v(dk/2) - v(dk)) / 3 */
       double d = zk_sdist(v1[q], v0[q]);
@@ -8679,6 +8715,8 @@ static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands,
     Z->gap[Z->ngaps].hi = hi;
     Z->gap[Z->ngaps].zak_sum_over_pi = r1[nb + i];
     Z->gap[Z->ngaps].err = ch[nb + i];
+    Z->gap[Z->ngaps].sum_S_over_pi = sec[i];  /* quantised or not, the finest grid's: a sector's sum is for cells symmetric in x1 */
+    Z->gap[Z->ngaps].sum_A_over_pi = sec[nb + i];
     Z->ngaps++;
   }
 done:

@@ -721,6 +721,9 @@ typedef struct shw_zak_gap {
   double lo, hi;          /* its edges [Hz]: the highest of band gap, the lowest of band gap + 1 */
   double zak_sum_over_pi; /* the Berry phase of bands 1..gap together / pi, in [0, 2) */
   double err;             /* its change between the last two k grids (/ pi) */
+  double sum_S_over_pi, sum_A_over_pi; /* in a cell symmetric in x1 (equal stubs on both faces) the S and A
+                           bands are two separate chains: the sums of the S and of the A bands below the
+                           gap (they add up to zak_sum_over_pi mod 2); -1 for other cells */
 } shw_zak_gap;
 
 typedef struct shw_zak {

@@ -29,6 +29,13 @@
 **                        independent computation) gives phases moved by
 **                        2 delta / l; a glide cell's stuck pairs touch, and
 **                        its C2 symmetry keeps the gap sums 0 or 1
+**   test_zak_plate       bulk-boundary correspondence on a finite plate: the
+**                        two dimer cuts differ in gap 1's S-sector sum, and
+**                        n cells of one then n of the other (graded
+**                        --stubs) tunnel through gap 1 at one frequency with
+**                        |u| at the joint rising with n (a state localised
+**                        there) and a frequency converging with n; the
+**                        uniform chain has no such peak
 **   test_zak_cli         zak --out: the two tables, the notes, bad input
 */
 
@@ -228,9 +235,9 @@ static void test_zak_shift(void)
   shw_gcell_from_cell(&c, &gc);
   rc = zk_geo_init(&G, &gc, o.N, o.N + 1, o.fmax, 1.0, err);
   if (rc == SHW_OK) rc = zk_grid_fill(cellref_paper(&c), &o, &G, 9, 6, NULL, &g, err);
-  if (rc == SHW_OK) rc = zk_loop(&G, g.T, 9, 6, z0, s0, lm, p0, p1, err);
-  if (rc == SHW_OK) { zkt_gauge(&G, g.T, 9 * 6); rc = zk_loop(&G, g.T, 9, 6, z2, s2, lm, p0, p1, err); }
-  if (rc == SHW_OK) { zkt_shift(&G, g.T, 9 * 6, delta); rc = zk_loop(&G, g.T, 9, 6, z1, s1, lm, p0, p1, err); }
+  if (rc == SHW_OK) rc = zk_loop(&G, g.T, 9, 6, z0, s0, NULL, lm, p0, p1, err);
+  if (rc == SHW_OK) { zkt_gauge(&G, g.T, 9 * 6); rc = zk_loop(&G, g.T, 9, 6, z2, s2, NULL, lm, p0, p1, err); }
+  if (rc == SHW_OK) { zkt_shift(&G, g.T, 9 * 6, delta); rc = zk_loop(&G, g.T, 9, 6, z1, s1, NULL, lm, p0, p1, err); }
   if (rc != SHW_OK) { check(0, "zak: origin shift", "%s", err); zk_grid_free(&g); zk_geo_free(&G); return; }
   zk_status(9, 6, g.fx, g.px, lm, B);
   for (b = 0; b < 6; b++) {  /* the isolated bands, and the groups below a gap */
@@ -403,6 +410,79 @@ out:
   shw_zak_free(z); shw_zak_free(zs); shw_zak_free(zg);
 }
 
+/* Writes the 5-column stub file of n cells of the dimer chain cut at its
+** close pair (stubs at +-a about each centre) followed by n cells cut at its
+** far pair (at +-(l/2 - a); same = 1: n more close-pair cells). */
+static void zkt_chain(const char *path, int n, int same)
+{
+  const double l = 0.01, a = 0.0015, w = 0.001, d = 0.0025;
+  FILE *f = fopen(path, "w");
+  int j;
+  if (!f) return;
+  fprintf(f, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
+  for (j = 0; j < 2 * n; j++) {
+    double c = (j + 0.5) * l, e = j < n || same ? a : 0.5 * l - a;
+    fprintf(f, "%.6f,%g,%g,%g,%g\n%.6f,%g,%g,%g,%g\n", c - e, d, w, d, w, c + e, d, w, d, w);
+  }
+  fclose(f);
+}
+
+/* The largest |u| at the joint (column 2) of a graded CSV, its f and T. */
+static double zkt_peak(const char *path, double *f, double *T)
+{
+  FILE *fp = fopen(path, "r");
+  char line[512];
+  double best = -1.0, x, u, R, t;
+  if (!fp) return -1.0;
+  if (!fgets(line, sizeof line, fp)) { fclose(fp); return -1.0; }
+  while (fgets(line, sizeof line, fp))
+    if (sscanf(line, "%lf,%lf,%lf,%lf", &x, &u, &R, &t) == 4 && u > best) { best = u; *f = x; *T = t; }
+  fclose(fp);
+  return best;
+}
+
+static void test_zak_plate(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025);
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+  shw_zak *za = NULL, *zb = NULL;
+  char err[SHW_ERRLEN], cmd[256];
+  double f8 = 0, f10 = 0, T8 = 0, T10 = 0, u8 = 0, u10 = 0, uu, fu = 0, Tu = 0, lo = 0, hi = 0;
+  int rc = shw_gcell_zak(&A, &o, 2, 0, &za, err), n, ok = 1;
+  if (rc == SHW_OK) rc = shw_gcell_zak(&B, &o, 2, 0, &zb, err);
+  if (rc != SHW_OK || za->ngaps < 1 || zb->ngaps < 1) { check(0, "zak: a finite plate of the two dimer cuts", "%s", err); goto out; }
+  lo = za->gap[0].lo; hi = za->gap[0].hi;
+  check(za->gap[0].gap == 1 && zk_dist(za->gap[0].sum_S_over_pi, 0.0) < 1e-10 && zk_dist(zb->gap[0].sum_S_over_pi, 1.0) < 1e-10 &&
+            za->gap[0].sum_A_over_pi == 0.0 && zb->gap[0].sum_A_over_pi == 0.0,
+        "zak: the two dimer cuts' S-sector sums in gap 1 are 0 and 1 (the A sector has no band below it)",
+        "gap 1 %.6g-%.6g Hz: S %g, %g; A %g, %g", lo, hi, za->gap[0].sum_S_over_pi, zb->gap[0].sum_S_over_pi, za->gap[0].sum_A_over_pi,
+        zb->gap[0].sum_A_over_pi);
+  for (n = 8; n <= 10; n += 2) {  /* coarse over the gap's inside, then 5 Hz around the peak */
+    double f = 0, T = 0, *pf = n == 8 ? &f8 : &f10, *pT = n == 8 ? &T8 : &T10;
+    zkt_chain("test_zak_chain.csv", n, 0);
+    snprintf(cmd, sizeof cmd, "graded --stubs test_zak_chain.csv --fmin %.0f --fmax %.0f --df 250 --receivers %g --quiet --out test_zak_g.csv",
+             lo + 1000, hi - 1000, n * 0.01);
+    ok &= run(cmd, "test_stdout.txt", "test_stderr.txt") == 0 && zkt_peak("test_zak_g.csv", &f, &T) > 0;
+    snprintf(cmd, sizeof cmd, "graded --stubs test_zak_chain.csv --fmin %.0f --fmax %.0f --df 5 --receivers %g --quiet --out test_zak_g.csv",
+             f - 250, f + 250, n * 0.01);
+    ok &= run(cmd, "test_stdout.txt", "test_stderr.txt") == 0;
+    if (n == 8) u8 = zkt_peak("test_zak_g.csv", pf, pT); else u10 = zkt_peak("test_zak_g.csv", pf, pT);
+  }
+  zkt_chain("test_zak_chain.csv", 8, 1);
+  snprintf(cmd, sizeof cmd, "graded --stubs test_zak_chain.csv --fmin %.0f --fmax %.0f --df 250 --receivers 0.08 --quiet --out test_zak_g.csv",
+           lo + 2000, hi - 2000);
+  ok &= run(cmd, "test_stdout.txt", "test_stderr.txt") == 0;
+  uu = zkt_peak("test_zak_g.csv", &fu, &Tu);
+  check(ok && u8 > 2.0 && u10 > 1.3 * u8 && T8 > 0.9 && f8 > lo + 0.1 * (hi - lo) && f8 < hi - 0.1 * (hi - lo) &&
+            fabs(f10 - f8) < 1e-3 * (hi - lo) && uu < 1.0,
+        "zak: 8 + 8 cells of the two cuts (graded --stubs) tunnel through gap 1 at an interface state; 16 cells of one cut do not",
+        "peak |u| at the joint %.2f at %.0f Hz (T %.4f), 10 + 10 cells %.2f at %.0f Hz; uniform chain: largest |u| %.2f in the gap's inside",
+        u8, f8, T8, u10, f10, uu);
+  remove("test_zak_chain.csv"); remove("test_zak_g.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
+out:
+  shw_zak_free(za); shw_zak_free(zb);
+}
+
 static void run_topo_tests(void)
 {
   test_zak_overlap();
@@ -411,5 +491,6 @@ static void run_topo_tests(void)
   test_zak_touch();
   test_zak_ssh();
   test_zak_general();
+  test_zak_plate();
   test_zak_cli();
 }
