@@ -8016,6 +8016,11 @@ done:
 ** phase of the determinant of the matrices <u^a_j | u^b_{j+1}> of bands
 ** a, b = 1..i is the Berry phase of the i bands together (a gap's Zak sum),
 ** defined even where bands below the gap cross.                     (Z3)
+** In a cell symmetric in x1 the S and A modes are orthogonal, the matrices
+** are block diagonal, and the S bands and the A bands are two separate
+** chains with sums of their own (they add up to the gap's sum): an
+** interface between two such lattices holds a state of the sector whose
+** sums differ.
 **
 ** Closing the loop.  psi_{k + 2 pi / l} is psi_k itself, so the cell-periodic
 ** parts differ: u_{k + G} = exp(-i G x2) u_k, G = 2 pi / l.  The last link
