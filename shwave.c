@@ -3081,7 +3081,7 @@ out:
 #define CONV_N_START 20.0
 #define CONV_N_GROWTH 1.25
 
-static void gcell_conv_exps(const shw_gcell *g, double *exps);
+static int gcell_conv_exps(const shw_gcell *g, double *exps);
 
 /* converged_of: shw_roots_converged for a cell of either kind (a general
 ** cell's powers from its corner exponents: gcell_conv_exps, Part 12). */
@@ -3092,6 +3092,7 @@ static int converged_of(cellref c, double K, const shw_opts *o, double tol, int 
   int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0, nfit = 0;
   shw_root *R[MAXLEV];
   double target = CONV_N_START, worst = 0, gexps[CONV_NEXP];
+  int wide = 0;  /* a general cell of two materials: estimates widened (gcell_conv_exps) */
   const double *exps = conv_exps;
   shw_opts oe = *o;
   rootlist L = {0, 0, NULL};
@@ -3100,7 +3101,7 @@ static int converged_of(cellref c, double K, const shw_opts *o, double tol, int 
   if ((rc = c.g ? shw_gcell_check(c.g, err) : shw_cell_check(c.c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
   if (o->basis == SHW_BASIS_EDGE) return converged_edge(c, K, o, tol, roots, nroots, info, err);
-  if (c.g) { gcell_conv_exps(c.g, gexps); exps = gexps; }
+  if (c.g) { wide = gcell_conv_exps(c.g, gexps); exps = gexps; }
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3136,6 +3137,7 @@ static int converged_of(cellref c, double K, const shw_opts *o, double tol, int 
       if (!(now < o->fmax)) continue;
       e = fabs(now - before);
       if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
+      if (wide && 0.5 * fabs(now - R[lev - 1][i].f) > e) e = 0.5 * fabs(now - R[lev - 1][i].f);
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
@@ -3602,16 +3604,22 @@ static double gcell_corner_lambda(double r)
 }
 
 /* The extrapolation powers of Part 11 for cell g: 2 lambda, 2, 4 lambda,
-** 2 + 2 lambda (ascending) for the smallest lambda of its stubs (G7); the
-** paper's 4/3, 2, 8/3, 10/3 when every stub is of the plate's material. */
-static void gcell_conv_exps(const shw_gcell *g, double *exps)
+** 2 + 2 lambda (ascending, parted by at least 0.05 so that the fit stays
+** regular) for the smallest lambda of its stubs (G7); the paper's 4/3, 2,
+** 8/3, 10/3 when every stub is of the plate's material.  Returns 1 when a
+** stub is of another material: the coefficient of N^(-2 lambda) is then
+** small against that of N^-2 (lambda = 0.89, 2 lambda = 1.78, for an epoxy
+** stub), the two powers are hard to tell apart on the levels, and the
+** extrapolation missed FreeFEM by 5 of its own error estimates -- so
+** converged_of widens each estimate to half the distance of f_inf from the
+** last level (gcell_conv_exps' caller). */
+static int gcell_conv_exps(const shw_gcell *g, double *exps)
 {
-  double lam = 2.0 / 3.0, e[4], t;
+  double lam = 1.0, e[4], t;
   int i, j, same = 1;
   for (i = 0; i < g->nstubs; i++)
     if (g->stubs[i].mu != g->mu) same = 0;
-  if (same) { for (i = 0; i < CONV_NEXP; i++) exps[i] = conv_exps[i]; return; }
-  lam = 1.0;
+  if (same) { for (i = 0; i < CONV_NEXP; i++) exps[i] = conv_exps[i]; return 0; }
   for (i = 0; i < g->nstubs; i++) {
     double li = gcell_corner_lambda(g->stubs[i].mu / g->mu);
     if (li < lam) lam = li;
@@ -3623,6 +3631,7 @@ static void gcell_conv_exps(const shw_gcell *g, double *exps)
   for (i = 1; i < 4; i++)  /* equal powers make the fit singular: part them */
     if (e[i] - e[i - 1] < 0.05) e[i] = e[i - 1] + 0.05;
   for (i = 0; i < CONV_NEXP; i++) exps[i] = e[i];
+  return 1;
 }
 
 /* TEMPORARY: Part 12b (cells-edge replaces these four at merge; CELLS_API.md). */
@@ -4524,6 +4533,110 @@ done:
   *stubs = st;
   *nstubs = n;
   return SHW_OK;
+}
+
+/* shw_stubs_read_faces (issue 19): the per-face format of a cell file
+** (Part 12: face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], '#'
+** comments), each row one stub anywhere on one face, as the stubs of a
+** graded plate: an up stub is {x, d, w, 0, 0}, a down one {x, 0, 0, d, w},
+** so that the segments' breakpoints come from both faces (Part 13 builds
+** its piecewise-constant heights face by face).  A stub of another
+** material than the plate's needs layered cross-section modes in the
+** steps, which Part 13 does not have: a row with a material is refused. */
+int shw_stubs_read_faces(const char *path, shw_stub **stubs, int *nstubs, char *err)
+{
+  char line[GCELL_LINEMAX + 2];
+  shw_stub *st = NULL;
+  int *lines = NULL, n = 0, cap = 0, lineno = 0, ncol = 0, nul, rc = SHW_OK, i, j;
+  const char *face;
+  size_t len;
+  FILE *fp = fopen(path, "r");
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s", path);
+  while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
+    char *t = line;
+    shw_cstub cs;
+    lineno++;
+    if (nul) { rc = fail(err, SHW_EINPUT, "line %d: a NUL byte (not a text file?)", lineno); goto done; }
+    if (len == GCELL_LINEMAX + 1 && line[len - 1] != '\n') {
+      rc = fail(err, SHW_EINPUT, "line %d: longer than %d characters", lineno, GCELL_LINEMAX);
+      goto done;
+    }
+    grd_chomp(line);
+    if (lineno == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t");
+    if (*t == '#' || *t == '\0') continue;
+    if (ncol == 0) {
+      if (strcmp(t, "face,x_center_m,width_m,height_m") == 0) ncol = 4;
+      else if (strcmp(t, "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3") == 0) ncol = 6;
+      else { rc = fail(err, SHW_EINPUT, "line %d: the header must be face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno); goto done; }
+      continue;
+    }
+    if ((rc = gcell_parse_row(t, lineno, ncol, DBL_MAX, DBL_MAX, &cs, err)) != SHW_OK) goto done;
+    if (cs.mu != DBL_MAX || cs.rho != DBL_MAX) {  /* DBL_MAX: the field was empty, the plate's material */
+      rc = fail(err, SHW_EINPUT, "line %d: a stub of its own material (mu_Pa, rho_kg_m3) is not supported in the graded plate "
+                "(its steps would need layered cross-section modes): leave both fields empty for the plate's material", lineno);
+      goto done;
+    }
+    if (n == cap) {
+      int nc = cap ? 2 * cap : 128;
+      shw_stub *ns;
+      int *nl;
+      if (nc > GRD_NSTUBMAX) { rc = fail(err, SHW_EINPUT, "more than %d stubs", GRD_NSTUBMAX); goto done; }
+      if (!(ns = realloc(st, sizeof(shw_stub) * (size_t)nc))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      st = ns;
+      if (!(nl = realloc(lines, sizeof(int) * (size_t)nc))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      lines = nl;
+      cap = nc;
+    }
+    st[n].x = cs.x;
+    st[n].d_up = cs.face == SHW_FACE_UP ? cs.d : 0.0;
+    st[n].w_up = cs.face == SHW_FACE_UP ? cs.w : 0.0;
+    st[n].d_down = cs.face == SHW_FACE_DOWN ? cs.d : 0.0;
+    st[n].w_down = cs.face == SHW_FACE_DOWN ? cs.w : 0.0;
+    {
+      char who[32];
+      sprintf(who, "line %d", lineno);
+      if ((rc = grd_stub_check(&st[n], who, err)) != SHW_OK) goto done;
+    }
+    lines[n++] = lineno;
+  }
+  if (ferror(fp)) { rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno); goto done; }
+  if (ncol == 0) { rc = fail(err, SHW_EINPUT, "line %d: no header face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno + 1); goto done; }
+  rc = grd_find_overlap(st, n, &i, &j, &face);
+  if (rc < 0) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if (rc > 0) {
+    int la = lines[i] > lines[j] ? lines[i] : lines[j], lb = lines[i] > lines[j] ? lines[j] : lines[i];
+    rc = fail(err, SHW_EINPUT, "line %d: the stub overlaps the stub of line %d on the %s face", la, lb, face);
+    goto done;
+  }
+done:
+  fclose(fp);
+  free(lines);
+  if (rc != SHW_OK) { free(st); return rc; }
+  if (n == 0) { free(st); st = NULL; }
+  *stubs = st;
+  *nstubs = n;
+  return SHW_OK;
+}
+
+/* 1 if the first line of the stub file at path that is neither blank nor a
+** '#' comment starts with "face," (the per-face format), else 0. */
+static int grd_is_faces(const char *path)
+{
+  char line[GCELL_LINEMAX + 2];
+  int nul, r = 0;
+  FILE *fp = fopen(path, "r");
+  if (!fp) return 0;
+  while (grd_getline(fp, line, sizeof line, &nul) > 0) {
+    char *t = line;
+    if ((unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t\r\n");
+    if (*t == '#' || *t == '\0') continue;
+    r = strncmp(t, "face,", 5) == 0;
+    break;
+  }
+  fclose(fp);
+  return r;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -10587,8 +10700,11 @@ static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **ow
     if ((rc = shw_plate_preset((int)a->v[F_CASE], p, preset, err)) != SHW_OK) return rc;
   } else {
     shw_stub *st;
-    int n;
-    if ((rc = shw_stubs_read(a->s[F_STUBS], &st, &n, err)) != SHW_OK) {
+    int n, faces = grd_is_faces(a->s[F_STUBS]);
+    if (faces && strcmp(a->cmd, "graded") != 0 && strcmp(a->cmd, "pulse") != 0)
+      return fail(err, SHW_EINPUT, "--stubs: %s does not take the per-face format (face,x_center_m,...): it needs each stub's "
+                  "own cell (one stub per face at one x); use the 5-column format x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", a->cmd);
+    if ((rc = faces ? shw_stubs_read_faces(a->s[F_STUBS], &st, &n, err) : shw_stubs_read(a->s[F_STUBS], &st, &n, err)) != SHW_OK) {
       memcpy(tmp, err, SHW_ERRLEN);
       return fail(err, rc, "--stubs: %.200s", tmp);
     }

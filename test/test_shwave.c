@@ -1395,6 +1395,7 @@ static void test_bloch_cg(void)
 #include "test_book_rest.c"
 #include "test_cbands.c"
 #include "test_topo.c"
+#include "test_gcell.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1465,6 +1466,7 @@ int main(int argc, char **argv)
   run_book_rest_tests();
   run_cbands_tests();
   run_topo_tests();
+  run_gcell_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();
