@@ -111,26 +111,26 @@ static double work_eval(double n) { return (n * n * n / 3 + 20 * n * n + 8000) /
 ** high that the run would not end. */
 #define SHW_MAXROOTS 100000
 
-/* Part 13: the frequencies a graded plate accepts, as 2 pi f h / c_s. */
+/* (Part 13) the frequencies a graded plate accepts, as 2 pi f h / c_s. */
 #define GRD_KHMIN 1e-6        /* 2 pi f h / c_s below this: the long-wave limit, lost to rounding */
 #define GRD_KHMAX 1e4         /* and above this: 10^4 plate modes propagate; no finite result is kept */
 
-/* Part 8b: shw_gaps looks for roots up to this multiple of fmax: a band
+/* (Part 8b) shw_gaps looks for roots up to this multiple of fmax: a band
 ** that dips below fmax may rise above it elsewhere in the zone, and the gap
 ** above it is only known once the whole band is.  The margin is a choice,
 ** not a bound: a band wider than 0.5 fmax would be cut.  (The program's
 ** cost estimates quote it.) */
 #define GAPS_FMAX_MARGIN 1.5
 
-/* Part 10: the orders and stub modes a corner-exact mode shape carries (the
+/* (Part 10) the orders and stub modes a corner-exact mode shape carries (the
 ** cost of mode's grid). */
 #define EDGE_MODE_ORDERS 200
 #define EDGE_MODE_STUB 120
 
-/* Part 14: the default truncation of the complex band structure. */
+/* (Part 14) the default truncation of the complex band structure. */
 #define CB_M0 32              /* default truncation of cbands: modes in the bare plate */
 
-/* Part 15: the design's Gauss-Newton polish (its cost is one simulation per knot and step). */
+/* (Part 15) the design's Gauss-Newton polish (its cost is one simulation per knot and step). */
 #define DSG_KNOTS 12         /* knots of the Gauss-Newton profile: one per 9 l of the 100 stubs (a grading
                                 smooth over a few decay lengths; Case 1's line is one of them) */
 #define DSG_POLISH_STALL 2   /* ... as do 2 steps in a row that bring no better design (x_stop quantised) */
@@ -3979,7 +3979,7 @@ int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax
 ** the case a = b.  The stub series are Part 10's with each mouth's nu.
 */
 
-/* Part 12b is not yet called by any entry point: the general cell's public
+/* Not yet called by any entry point, Part 12b waits for the general cell's public
 ** calls and --cell (Part 12, branch cells-paper, issue 19) are still to be
 ** merged.  Until then it is compiled where it is used, in the test runner
 ** (test/test_gcell_edge.c; test_shwave.c defines SHW_WITH_PART12B), so that
