@@ -113,6 +113,8 @@ while IFS='|' read -r c base tries; do
     own=$(printf '%s\n' "$tries" | sed -n "s/.*\(^\| \)$f=\([^=]*\)\( [a-zA-Z-]*=.*\|\)$/\2/p")
     if printf '%s\n' "$tries" | grep -q "\(^\| \)$f="; then b=$own; fi
     case " $b " in *" --$f "*) continue ;; esac
+    # the swept parameter of sweep --param P: P and its per-face flags are refused beside it (exit 2)
+    case " $b " in *" --param ${f%-up} "*|*" --param ${f%-down} "*) continue ;; esac
     rm -rf "$tmp/a" "$tmp/b"; mkdir "$tmp/a" "$tmp/b"
     (cd "$tmp/a" && eval "\"$exe\" $c $b --quiet" > stdout.txt 2> /dev/null); ra=$?
     (cd "$tmp/b" && eval "\"$exe\" $c $b --$f $d --quiet" > stdout.txt 2> /dev/null); rb=$?
