@@ -26,7 +26,7 @@ test: shwave test/test_shwave shared
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge run-cbands-case2 run-cbands-case1
+RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge run-cbands-case2 run-cbands-case1 run-cells
 
 run: shwave
 	@mkdir -p out
@@ -51,6 +51,18 @@ run-tables-fig2: shwave
 run-fig2-edge: shwave
 	./shwave bands --converge --kpts 51 --d 0.002 --w 0.002 --quiet --out out/fig2a_bands_converged.csv --svg out/fig2a_bands_converged.svg --overlay data/fig2a_bands.csv
 	./shwave convergence --k 1 --band 1 --d 0.002 --w 0.002 --quiet --out out/convergence_fig2a.csv --svg out/convergence_fig2a.svg
+
+# Issue 19: general cells (data/cells/): a glide-symmetric cell (its bands
+# stick together in equal pairs at kl = pi, circled), soft epoxy stubs (a
+# local-resonance gap near the stubs' quarter-wave frequency, below the first
+# Bragg gap) and a dimer cell (two stubs per face); their gaps as text.
+run-cells: shwave
+	./shwave bands --cell data/cells/glide.csv --N 12 --kpts 41 --quiet --out out/cells_glide_bands.csv --svg out/cells_glide_bands.svg
+	./shwave bands --cell data/cells/soft.csv --N 12 --kpts 41 --fmax 200e3 --quiet --out out/cells_soft_bands.csv --svg out/cells_soft_bands.svg
+	./shwave bands --cell data/cells/dimer.csv --N 12 --kpts 41 --quiet --out out/cells_dimer_bands.csv --svg out/cells_dimer_bands.svg
+	./shwave gaps --cell data/cells/glide.csv --N 12 --kpts 41 --human --out out/cells_glide_gaps.txt
+	./shwave gaps --cell data/cells/soft.csv --N 12 --kpts 41 --fmax 200e3 --human --out out/cells_soft_gaps.txt
+	./shwave gaps --cell data/cells/dimer.csv --N 12 --kpts 41 --human --out out/cells_dimer_gaps.txt
 
 run-fig3: shwave
 	./shwave sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet --out out/fig3_gaps_vs_d.csv --svg out/fig3_gaps_vs_d.svg

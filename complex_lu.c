@@ -282,7 +282,6 @@ static int rsy_inertia(int n, double *a, int *nneg, int *nzero, rsy_det *det)
   return 0;
 }
 
-#ifdef SHW_WITH_PART12B /* the Hermitian inertia: used by Part 12b only, which the test runner compiles until Part 12 is merged */
 /* Swaps row and column p with row and column q of the full n x n complex matrix a. */
 static void chm_swap(int n, cx *a, int p, int q)
 {
@@ -382,4 +381,3 @@ static int chm_inertia(int n, cx *a, int *nneg, int *nzero, rsy_det *det)
   if (det) *det = dd;
   return 0;
 }
-#endif

@@ -22,31 +22,33 @@
 **   Part 1    186  The cell, the material, the options     (Section 3)
 **   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
-**   Part 3b   125  The solver object: one cell at one Bloch k, and the
+**   Part 3b   150  The solver object: one cell at one Bloch k, and the
 **                  formulation whose roots Part 6 finds    (Eqs. 1-2)
 **   Part 4    129  The matched system, its determinant     (Eqs. 8-12, 14)
 **   Part 5    257  The reduced real symmetric system, its count (Eqs. 16-17)
 **   Part 6    265  Root finding: count-and-bisect, scan-and-bisect
 **   Part 7     44  The flat plate, every result's limit    (Eq. 18)
-**   Part 8    173  The public entry points: roots, counts, determinants
-**   Part 8b   663  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
+**   Part 8    191  The public entry points: roots, counts, determinants
+**   Part 8b   667  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
 **   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral; doc/corner.md)
 **   Part 10  1125  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver (doc/corner.md)
-**   Part 11   428  Converged values: extrapolation in N, error estimates
-**   Part 12b  975  Corner-exact general cells: many mouths and their phases,
+**   Part 11   468  Converged values: extrapolation in N, error estimates
+**   Part 12   765  General cells: any stubs on either face, each of its own
+**                  material; the cell file                  (issue 19)
+**   Part 12b  966  Corner-exact general cells: many mouths and their phases,
 **                  bimaterial corner exponents (issue 19)
-**   Part 13  1529  The finite graded plate: modes, steps, S-matrix cascade
+**   Part 13  1613  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
 **   Part 13b 1365  Its corner-exact steps (the default)
-**   Part 14  1091  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 14  1140  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3214  The command line: flags, commands, main
-** (Parts 12 and 16 are reserved: general cells, topology.)
+**   Part 18  3391  The command line: flags, commands, main
+** (Part 16 is reserved: topology.)
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -642,6 +644,31 @@ static int solver_init_keep(solver *s, const shw_cell *c, double K, const shw_op
 static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o, char *err)
 {
   return solver_init_keep(s, c, K, o, NULL, err);
+}
+
+/* A cell of either kind for the machinery shared by Parts 6-11: the
+** paper's (c, with keep: what its solver may reuse, may be NULL), or a
+** general one (g, Part 12) with the function that opens its solver (open:
+** Part 12's gsolver_init, which installs its formulation in s->f);
+** exactly one of c, g is not NULL. */
+typedef struct cellref {
+  const shw_cell *c;
+  const shw_gcell *g;
+  int (*open)(solver *s, const shw_gcell *g, double K, const shw_opts *o, char *err);
+  shw_keep *keep;
+} cellref;
+static cellref cellref_kept(const shw_cell *c, shw_keep *keep)
+{
+  cellref r;
+  r.c = c; r.g = NULL; r.open = NULL; r.keep = keep;
+  return r;
+}
+static cellref cellref_paper(const shw_cell *c) { return cellref_kept(c, NULL); }
+
+/* solver_open: solver_init_keep for the paper's cell, cr.open for a general one. */
+static int solver_open(solver *s, cellref cr, double K, const shw_opts *o, char *err)
+{
+  return cr.g ? cr.open(s, cr.g, K, o, err) : solver_init_keep(s, cr.c, K, o, cr.keep, err);
 }
 
 /* ====================================================================== */
@@ -1406,23 +1433,23 @@ static int roots_warm(solver *s, int block, double om_max, char parity, const do
 
 /* roots_guided: shw_roots, with guesses (previous roots in Hz with their
 ** parities, may be NULL) tried first for each block through roots_warm. */
-static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
-                        double rel, shw_root **roots, int *nroots, shw_info *info, shw_keep *keep, char *err);
+static int roots_guided(cellref cr, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err);
 
 int shw_roots(const shw_cell *c, double K, const shw_opts *o, shw_root **roots, int *nroots,
               shw_info *info, char *err)
 {
-  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, info, NULL, err);
+  return roots_guided(cellref_paper(c), K, o, NULL, 0, 0.0, roots, nroots, info, err);
 }
 
-static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const shw_root *guess, int nguess,
-                        double rel, shw_root **roots, int *nroots, shw_info *info, shw_keep *keep, char *err)
+static int roots_guided(cellref cr, double K, const shw_opts *o, const shw_root *guess, int nguess,
+                        double rel, shw_root **roots, int *nroots, shw_info *info, char *err)
 {
   solver s;
   rootlist L = {0, 0, NULL};
   int rc, i;
   double om_max, dom = 0.0;
-  if ((rc = solver_init_keep(&s, c, K, o, keep, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   om_max = 2.0 * PI * o->fmax;
   if (o->method == SHW_METHOD_SCAN) {
     double df = o->df > 0.0 ? o->df : o->fmax / 2000.0;
@@ -1470,11 +1497,12 @@ static int roots_guided(const shw_cell *c, double K, const shw_opts *o, const sh
   return SHW_OK;
 }
 
-int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *count, char *err)
+/* count_of: shw_count for a cell of either kind. */
+static int count_of(cellref cr, double K, const shw_opts *o, double f, int *count, char *err)
 {
   solver s;
   int rc, n, z;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   if (!(f >= 0.0 && f <= DBL_MAX)) {
     solver_free(&s);
     return fail(err, SHW_EINPUT, "f must be a finite number >= 0 [Hz]");
@@ -1493,23 +1521,40 @@ int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *cou
   return SHW_OK;
 }
 
-int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
-            double *mant, double *mant_im, int *exp2, char *err)
+int shw_count(const shw_cell *c, double K, const shw_opts *o, double f, int *count, char *err)
+{
+  return count_of(cellref_paper(c), K, o, f, count, err);
+}
+
+/* det_of: shw_det for a cell of either kind (a general cell's through its
+** formulation's pole-free determinant, Part 12). */
+static int det_of(cellref cr, double K, const shw_opts *o, double f, int block, double *mant, double *mant_im,
+                  int *exp2, char *err)
 {
   solver s;
   clu_det d;
   int rc;
-  if ((rc = solver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   if (block < 0 || block > 2 || (block != BLOCK_FULL && !s.sym)) {
     solver_free(&s);
     return fail(err, SHW_EINPUT, "block must be 0, or 1 or 2 for a mirror-symmetric cell");
   }
-  d = unreduced_det(&s, 2.0 * PI * f, block);
+  if (cr.g && !s.f.det_free) {
+    solver_free(&s);
+    return fail(err, SHW_EINPUT, "the matched determinant needs the paper basis (SHW_BASIS_PAPER)");
+  }
+  d = cr.g ? form_det_free(&s, 2.0 * PI * f, block) : unreduced_det(&s, 2.0 * PI * f, block);
   *mant = d.mant.re;
   if (mant_im) *mant_im = d.mant.im;
   *exp2 = d.exp2;
   solver_free(&s);
   return SHW_OK;
+}
+
+int shw_det(const shw_cell *c, double K, const shw_opts *o, double f, int block,
+            double *mant, double *mant_im, int *exp2, char *err)
+{
+  return det_of(cellref_paper(c), K, o, f, block, mant, mant_im, exp2, err);
 }
 
 /* ====================================================================== */
@@ -1605,16 +1650,15 @@ static int solver_nth_root(solver *s, int band, double om_hi, int only, double *
   return SHW_OK;
 }
 
-/* shw_band_freq with the pieces of keep (may be NULL). */
-static int band_freq_keep(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
-                          shw_keep *keep, char *err)
+/* band_freq_of: shw_band_freq for a cell of either kind. */
+static int band_freq_of(cellref cr, double K, const shw_opts *o, int band, double *f, char *parity, char *err)
 {
   solver s;
   int rc;
   double om;
   char p;
   if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
-  if ((rc = solver_init_keep(&s, c, K, o, keep, err)) != SHW_OK) return rc;
+  if ((rc = solver_open(&s, cr, K, o, err)) != SHW_OK) return rc;
   rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err);
   solver_free(&s);
   if (rc != SHW_OK) return rc;
@@ -1626,17 +1670,17 @@ static int band_freq_keep(const shw_cell *c, double K, const shw_opts *o, int ba
 int shw_band_freq(const shw_cell *c, double K, const shw_opts *o, int band, double *f, char *parity,
                   char *err)
 {
-  return band_freq_keep(c, K, o, band, f, parity, NULL, err);
+  return band_freq_of(cellref_paper(c), K, o, band, f, parity, err);
 }
 
 /* Band i's frequency at K, or a status code.  K beyond the zone's ends
 ** +-1 is folded back (f(1 + x) = f(1 - x): bands are even about the zone
 ** ends, by time reversal and periodicity). */
-static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, shw_keep *keep, double *f, char *err)
+static int band_at(cellref c, double K, const shw_opts *o, int band, double *f, char *err)
 {
   if (K > 1.0) K = 2.0 - K;
   else if (K < -1.0) K = -2.0 - K;
-  return band_freq_keep(c, K, o, band, f, NULL, keep, err);
+  return band_freq_of(c, K, o, band, f, NULL, err);
 }
 
 /* Brent's search (golden sections and parabolas through the last three
@@ -1649,15 +1693,15 @@ static int band_at(const shw_cell *c, double K, const shw_opts *o, int band, shw
 ** -- test_perf_band_extremum measures the difference, below 1e-11 f.) */
 #define BAND_EXT_KTOL 1e-8
 #define BAND_EXT_MAXIT 60
-static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double ka, double kb, int sgn,
-                         double fbest, double *fext, double *kext, shw_keep *keep, char *err)
+static int band_extremum(cellref c, const shw_opts *o, int band, double ka, double kb, int sgn,
+                         double fbest, double *fext, double *kext, char *err)
 {
   const double cg = 0.3819660112501051;  /* 2 - the golden ratio */
   double x, w, v, fx, fw, fv, d = 0.0, e = 0.0, best = fbest;
   int it, rc;
   if (kext) *kext = -2.0;                /* the start's (not known here) unless bettered */
   x = w = v = ka + cg * (kb - ka);
-  if ((rc = band_at(c, x, o, band, keep, &fx, err)) != SHW_OK) return rc;
+  if ((rc = band_at(c, x, o, band, &fx, err)) != SHW_OK) return rc;
   if (sgn * fx > sgn * best) { best = fx; if (kext) *kext = x; }
   fx = -sgn * fx;                        /* minimised */
   fw = fv = fx;
@@ -1684,7 +1728,7 @@ static int band_extremum(const shw_cell *c, const shw_opts *o, int band, double 
       d = cg * e;
     }
     u = fabs(d) >= tol1 ? x + d : x + (d >= 0 ? tol1 : -tol1);
-    if ((rc = band_at(c, u, o, band, keep, &fu, err)) != SHW_OK) return rc;
+    if ((rc = band_at(c, u, o, band, &fu, err)) != SHW_OK) return rc;
     if (sgn * fu > sgn * best) { best = fu; if (kext) *kext = u; }
     fu = -sgn * fu;
     if (fu <= fx) {
@@ -1726,9 +1770,9 @@ static double gaps_kend(double end, double K, int side)
   return K > end && !zone ? end : K;
 }
 
-/* shw_gaps with the pieces of keep (may be NULL). */
-static int gaps_keep(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
-                     int *ngaps, shw_keep *keep, char *err)
+/* gaps_of: shw_gaps for a cell of either kind. */
+static int gaps_of(cellref c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps, int *ngaps,
+                   char *err)
 {
   shw_opts oe = *o;
   shw_root **r = NULL;
@@ -1741,7 +1785,7 @@ static int gaps_keep(const shw_cell *c, const shw_opts *o, double kmin, double k
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = roots_guided(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, NULL, 0, 0.0, &r[j], &n[j], NULL, keep, err);
+    rc = roots_guided(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, NULL, 0, 0.0, &r[j], &n[j], NULL, err);
     if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
   }
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
@@ -1757,10 +1801,9 @@ static int gaps_keep(const shw_cell *c, const shw_opts *o, double kmin, double k
       double ka = kmin + (kmax - kmin) * jmax / (kpts - 1.0), kb = kmin + (kmax - kmin) * jmin / (kpts - 1.0);  /* the grid's K */
       int even = o->basis == SHW_BASIS_EDGE;  /* its bands are even about the zone ends; the paper's truncated ones are not */
       if (!(even && gaps_zone_end(ka)))
-        rc = band_extremum(c, &oe, i, gaps_kend(kmin, ka - dk, -1), gaps_kend(kmax, ka + dk, +1), +1, fmaxi, &lo, NULL, keep, err);
+        rc = band_extremum(c, &oe, i, gaps_kend(kmin, ka - dk, -1), gaps_kend(kmax, ka + dk, +1), +1, fmaxi, &lo, NULL, err);
       if (rc == SHW_OK && !(even && gaps_zone_end(kb)))
-        rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kb - dk, -1), gaps_kend(kmax, kb + dk, +1), -1, fmini, &hi, NULL, keep,
-                           err);
+        rc = band_extremum(c, &oe, i + 1, gaps_kend(kmin, kb - dk, -1), gaps_kend(kmax, kb + dk, +1), -1, fmini, &hi, NULL, err);
       if (rc != SHW_OK) break;
       if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
       if (ng == cap) {
@@ -1785,7 +1828,7 @@ static int gaps_keep(const shw_cell *c, const shw_opts *o, double kmin, double k
 int shw_gaps(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
              int *ngaps, char *err)
 {
-  return gaps_keep(c, o, kmin, kmax, kpts, gaps, ngaps, NULL, err);  /* shw_gaps_kept (Book II) keeps */
+  return gaps_of(cellref_paper(c), o, kmin, kmax, kpts, gaps, ngaps, err);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1801,12 +1844,16 @@ struct shw_mode {
   double *k2;
   cx *a, *b, *C, *D;  /* a_g, b_g (scaled basis of Part 2), C_n, D_m */
   cx phase;           /* normalisation factor applied to every value */
+  shw_gcell *g;       /* a general cell's mode (Part 12): its cell, or NULL */
+  cx *Cg;             /* its stub amplitudes C_jn [nstubs][ns] */
+  int (*eval)(const shw_mode *m, double x1, double x2, double *re, double *im); /* its shw_mode_eval, or NULL */
 };
 
 void shw_mode_free(shw_mode *m)
 {
   if (!m) return;
   free(m->k2); free(m->a); free(m->b); free(m->C); free(m->D);
+  free(m->g); free(m->Cg);
   free(m);
 }
 
@@ -1918,7 +1965,9 @@ int shw_mode_eval_region(const shw_mode *m, int region, double x1, double x2, do
 
 int shw_mode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
 {
-  int reg = mode_region(m, x1, x2);
+  int reg;
+  if (m->eval) return m->eval(m, x1, x2, re, im);  /* a general cell's (Part 12) */
+  reg = mode_region(m, x1, x2);
   if (reg < 0) { *re = *im = 0.0; return 0; }
   mode_eval_region(m, reg, x1, x2, re, im);
   return 1;
@@ -3546,14 +3595,15 @@ static const double conv_exps[CONV_NEXP] = {4.0 / 3.0, 2.0, 8.0 / 3.0, 10.0 / 3.
 #define CONV_PMIN (4.0 / 3.0)             /* the slowest order of the truncated roots (the corners') */
 
 /* f_inf from the values f[0..nfit-1] at truncations N[...], fitted with
-** the first nfit - 2 powers of conv_exps (least squares, one spare). */
-static double conv_extrapolate(int nfit, const int *N, const double *f)
+** the first nfit - 2 powers of exps (conv_exps for the paper's cells;
+** least squares, one spare). */
+static double conv_extrapolate(int nfit, const int *N, const double *f, const double *exps)
 {
   double A[CONV_NFIT * (CONV_NEXP + 1)], b[CONV_NFIT], x[CONV_NEXP + 1], Nl = N[nfit - 1];
   int i, j, ne = nfit - 2;
   for (i = 0; i < nfit; i++) {
     A[i * (ne + 1)] = 1.0;
-    for (j = 0; j < ne; j++) A[i * (ne + 1) + j + 1] = pow(N[i] / Nl, -conv_exps[j]);
+    for (j = 0; j < ne; j++) A[i * (ne + 1) + j + 1] = pow(N[i] / Nl, -exps[j]);
     b[i] = f[i];
   }
   small_lstsq(nfit, ne + 1, A, b, x);
@@ -3561,19 +3611,39 @@ static double conv_extrapolate(int nfit, const int *N, const double *f)
 }
 
 /* The step s of the levels: the smallest s <= 40 with s w / (2 l) an
-** integer for every present stub, else 8. */
-static int conv_step(const shw_cell *c)
+** integer for every present stub (the nw widths w[], period l), else 8. */
+static int conv_step_w(const double *w, int nw, double l)
 {
   int s, i;
   for (s = 1; s <= 40; s++) {
     int ok = 1;
-    for (i = 0; i < 2; i++) {
-      double d = i ? c->d_down : c->d_up, w = i ? c->w_down : c->w_up, x = s * w / (2.0 * c->l);
-      if (stub_present(d, w) && fabs(x - floor(x + 0.5)) > 1e-9 * s) ok = 0;
+    for (i = 0; i < nw; i++) {
+      double x = s * w[i] / (2.0 * l);
+      if (fabs(x - floor(x + 0.5)) > 1e-9 * s) ok = 0;
     }
     if (ok) return s;
   }
   return 8;
+}
+
+/* conv_step_w of the present stubs of either kind of cell.  A general
+** cell's stub edges lie at x +- w/2, so the phases that must be whole
+** turns are N (x +- w/2) / l: conv_step_w of the widths 2 (x +- w/2)
+** (for a centred stub the paper's s w / (2 l)). */
+static int conv_step(cellref cr)
+{
+  double w[2 * SHW_GCELL_MAXSTUBS];
+  int nw = 0, i;
+  if (cr.g) {
+    for (i = 0; i < cr.g->nstubs; i++) {
+      w[nw++] = 2.0 * (cr.g->stubs[i].x - 0.5 * cr.g->stubs[i].w);
+      w[nw++] = 2.0 * (cr.g->stubs[i].x + 0.5 * cr.g->stubs[i].w);
+    }
+    return conv_step_w(w, nw, cr.g->l);
+  }
+  if (stub_present(cr.c->d_up, cr.c->w_up)) w[nw++] = cr.c->w_up;
+  if (stub_present(cr.c->d_down, cr.c->w_down)) w[nw++] = cr.c->w_down;
+  return conv_step_w(w, nw, cr.c->l);
 }
 
 /* The f of the rank-th root of the given parity at one level, or -1. */
@@ -3587,7 +3657,8 @@ static double level_root(const shw_root *r, int n, char parity, int rank)
 
 /* Extrapolates the rank-th root of `parity` from the nfit levels that end
 ** at level `last`; -1 when a level lacks it. */
-static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, int last, char parity, int rank)
+static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, int last, char parity, int rank,
+                        const double *exps)
 {
   double f[CONV_NFIT];
   int j;
@@ -3595,7 +3666,7 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
     f[j] = level_root(R[last - nfit + 1 + j], nr[last - nfit + 1 + j], parity, rank);
     if (f[j] < 0) return -1.0;
   }
-  return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f);
+  return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f, exps);
 }
 
 /* The levels of Part 10's mouth functions (nu = 1/6; half as many of 5/6). */
@@ -3610,8 +3681,8 @@ static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
 ** (edge_levels) and each root's error estimate is its change from the
 ** level before, an upper bound of the error of the newer level while the
 ** convergence is this fast.  Stops when every estimate is <= tol f. */
-static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double tol, shw_root **roots,
-                          int *nroots, shw_info *info, shw_keep *keep, char *err)
+static int converged_edge(cellref c, double K, const shw_opts *o, double tol, shw_root **roots,
+                          int *nroots, shw_info *info, char *err)
 {
   shw_root *prev = NULL, *cur = NULL;
   int nprev = 0, ncur = 0, lev, i, rc = SHW_OK, evals = 0, done = 0;
@@ -3624,7 +3695,7 @@ static int converged_edge(const shw_cell *c, double K, const shw_opts *o, double
   for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
     shw_info in;
     oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
-    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, keep, err)) != SHW_OK) goto out;
+    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, err)) != SHW_OK) goto out;
     evals += in.nevals;
     if (lev > 0) {
       L.n = 0;
@@ -3675,21 +3746,45 @@ out:
 #define CONV_N_START 20.0
 #define CONV_N_GROWTH 1.25
 
-/* shw_roots_converged with the pieces of keep (may be NULL). */
-static int roots_conv_keep(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
-                           int *nroots, shw_info *info, shw_keep *keep, char *err)
+static int gcell_conv_exps(const shw_gcell *g, double *exps);
+
+/* The error estimate of converged_of's extrapolated root `now` (the
+** rank-th of parity p; lev levels R, nr, Nl): its change from the fit
+** without the newest level (before) and from the one before that (before2,
+** < 0: none), the newest level's own error (issue 23; see the banner), and
+** for a general cell of two materials (fw >= 0: the newest level's root)
+** half the extrapolation's step (gcell_conv_exps). */
+static double conv_root_err(shw_root *const *R, const int *nr, const int *Nl, int lev, char p, int rank, double now,
+                            double before, double before2, double fw)
+{
+  double e = fabs(now - before);
+  double fN = level_root(R[lev - 1], nr[lev - 1], p, rank), fP = level_root(R[lev - 2], nr[lev - 2], p, rank);
+  double t = fabs(fN - fP) / (pow((double)Nl[lev - 1] / Nl[lev - 2], CONV_PMIN) - 1.0);
+  if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
+  if (fP >= 0 && t > e) e = t;
+  if (fw >= 0 && 0.5 * fabs(now - fw) > e) e = 0.5 * fabs(now - fw);
+  return e;
+}
+
+/* converged_of: shw_roots_converged for a cell of either kind (a general
+** cell's powers from its corner exponents: gcell_conv_exps, Part 12). */
+static int converged_of(cellref c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots, int *nroots,
+                        shw_info *info, char *err)
 {
   enum { MAXLEV = 64 };
   int lev = 0, Nl[MAXLEV], nr[MAXLEV], i, j, rc, s, done = 0, evals = 0, nfit = 0;
   shw_root *R[MAXLEV];
-  double target = CONV_N_START, worst = 0;
+  double target = CONV_N_START, worst = 0, gexps[CONV_NEXP];
+  int wide = 0;  /* a general cell of two materials: estimates widened (gcell_conv_exps) */
+  const double *exps = conv_exps;
   shw_opts oe = *o;
   rootlist L = {0, 0, NULL};
   if (!(tol > 0 && tol < 1)) return fail(err, SHW_EINPUT, "tol must be in (0, 1)");
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
-  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = c.g ? shw_gcell_check(c.g, err) : shw_cell_check(c.c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
-  if (o->basis != SHW_BASIS_PAPER) return converged_edge(c, K, o, tol, roots, nroots, info, keep, err);  /* edge, auto */
+  if (o->basis != SHW_BASIS_PAPER) return converged_edge(c, K, o, tol, roots, nroots, info, err);  /* edge, auto */
+  if (c.g) { wide = gcell_conv_exps(c.g, gexps); exps = gexps; }
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
   oe.Ns = -1;
@@ -3701,7 +3796,7 @@ static int roots_conv_keep(const shw_cell *c, double K, const shw_opts *o, doubl
     if (lev > 0 && N <= Nl[lev - 1]) continue;
     if (N > nmax || lev == MAXLEV) break;
     oe.N = N;
-    if ((rc = shw_roots(c, K, &oe, &R[lev], &nr[lev], &in, err)) != SHW_OK) goto out;
+    if ((rc = roots_guided(c, K, &oe, NULL, 0, 0.0, &R[lev], &nr[lev], &in, err)) != SHW_OK) goto out;
     evals += in.nevals;
     Nl[lev++] = N;
     if (lev < 4) continue;
@@ -3715,21 +3810,15 @@ static int roots_conv_keep(const shw_cell *c, double K, const shw_opts *o, doubl
       int k, rank = 0;
       double now, before, before2 = -1.0, e;
       for (k = 0; k < i; k++) if (R[lev - 1][k].parity == p) rank++;
-      now = conv_root(R, nr, Nl, nfit, lev - 1, p, rank);
-      before = conv_root(R, nr, Nl, nfit, lev - 2, p, rank);
-      if (lev - 2 >= nfit) before2 = conv_root(R, nr, Nl, nfit, lev - 3, p, rank);
+      now = conv_root(R, nr, Nl, nfit, lev - 1, p, rank, exps);
+      before = conv_root(R, nr, Nl, nfit, lev - 2, p, rank, exps);
+      if (lev - 2 >= nfit) before2 = conv_root(R, nr, Nl, nfit, lev - 3, p, rank, exps);
       if (now < 0 || before < 0) {  /* a root entering below 1.05 fmax */
         if (R[lev - 1][i].f < o->fmax) done = 0;
         continue;
       }
       if (!(now < o->fmax)) continue;
-      e = fabs(now - before);
-      if (before2 >= 0 && fabs(before - before2) > e) e = fabs(before - before2);
-      {                              /* the newest level's own error (issue 23; see the banner) */
-        double fN = level_root(R[lev - 1], nr[lev - 1], p, rank), fP = level_root(R[lev - 2], nr[lev - 2], p, rank);
-        double t = fabs(fN - fP) / (pow((double)Nl[lev - 1] / Nl[lev - 2], CONV_PMIN) - 1.0);
-        if (fP >= 0 && t > e) e = t;
-      }
+      e = conv_root_err(R, nr, Nl, lev, p, rank, now, before, before2, wide ? R[lev - 1][i].f : -1.0);
       if (e > tol * now) done = 0;
       if (now > 0 && e / now > worst) worst = e / now;
       if (rootlist_push(&L, now, p) != SHW_OK) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
@@ -3760,14 +3849,14 @@ out:
 int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
                         int *nroots, shw_info *info, char *err)
 {
-  return roots_conv_keep(c, K, o, tol, nmax, roots, nroots, info, NULL, err);
+  return converged_of(cellref_paper(c), K, o, tol, nmax, roots, nroots, info, err);
 }
 
 int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, shw_keep *keep, shw_root **roots,
                    int *nroots, char *err)
 {
-  if (tol > 0.0) return roots_conv_keep(c, K, o, tol, SHW_CONVERGE_NMAX, roots, nroots, NULL, keep, err);
-  return roots_guided(c, K, o, NULL, 0, 0.0, roots, nroots, NULL, keep, err);
+  if (tol > 0.0) return converged_of(cellref_kept(c, keep), K, o, tol, SHW_CONVERGE_NMAX, roots, nroots, NULL, err);
+  return roots_guided(cellref_kept(c, keep), K, o, NULL, 0, 0.0, roots, nroots, NULL, err);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -3795,7 +3884,7 @@ static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double t
   int n, rc;
   if (K > 1.0) K = 2.0 - K;
   else if (K < -1.0) K = -2.0 - K;
-  if ((rc = roots_conv_keep(c, K, o, tol, SHW_CONVERGE_NMAX, &r, &n, NULL, keep, err)) != SHW_OK) return rc;
+  if ((rc = converged_of(cellref_kept(c, keep), K, o, tol, SHW_CONVERGE_NMAX, &r, &n, NULL, err)) != SHW_OK) return rc;
   if (band > n) { free(r); return fail(err, SHW_ENUMERIC, "band %d not found at K = %g when converged", band, K); }
   *f = r[band - 1].f;
   *e = r[band - 1].err;
@@ -3818,8 +3907,8 @@ static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root 
   *e = R[jb][band - 1].err;
   kj = kmin + (kmax - kmin) * jb / (kpts - 1.0);  /* the grid's K */
   if (o->basis == SHW_BASIS_EDGE && gaps_zone_end(kj)) return SHW_OK;  /* a zone end: stationary (even bands) */
-  rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
-                     sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, keep, err);
+  rc = band_extremum(cellref_kept(c, keep), o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
+                     sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, err);
   if (rc != SHW_OK) return rc;
   if (fabs(ks - kj) <= 10.0 * BAND_EXT_KTOL || (fabs(kj) == 1.0 && fabs(fabs(ks) - 1.0) <= 10.0 * BAND_EXT_KTOL))
     return SHW_OK;                       /* the grid point itself (or its mirror): its converged value */
@@ -3846,7 +3935,7 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = roots_conv_keep(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, keep, err);
+    rc = converged_of(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, err);
     if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
   }
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
@@ -3890,7 +3979,772 @@ int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax
                   shw_gap **gaps, int *ngaps, char *err)
 {
   if (tol > 0.0) return gaps_conv_keep(c, o, kmin, kmax, kpts, tol, gaps, ngaps, keep, err);
-  return gaps_keep(c, o, kmin, kmax, kpts, gaps, ngaps, keep, err);
+  return gaps_of(cellref_kept(c, keep), o, kmin, kmax, kpts, gaps, ngaps, err);
+}
+
+/* ====================================================================== */
+/* Part 12. General cells: any stubs on either face, each of its own      */
+/*          material, in the paper's basis (issue 19)                     */
+/* ====================================================================== */
+/*
+** The cell.  The plate -h <= x1 <= h (mu, rho), and stubs j = 1..J: a stub
+** of face up occupies h <= x1 <= h + d_j, |x2 - x_j| <= w_j / 2, one of face
+** down -h - d_j <= x1 <= -h; each has its own mu_j, rho_j.  The paper's cell
+** is J <= 2 with x_j = 0 and mu_j = mu, rho_j = rho.
+**
+** Fields.  The plate as in Part 2 (Bloch orders g, k2_g = k + 2 pi g / l,
+** the entire pair C, S).  In stub j the cosine modes of its own width and
+** speed c_j = sqrt(mu_j / rho_j):
+**   u_j = sum_n C_jn cos(q_jn s) cos(alpha_jn (x2 - x_j + w_j / 2)),       (G1)
+**   alpha_jn = n pi / w_j,   q_jn^2 = omega^2 rho_j / mu_j - alpha_jn^2,
+** s the distance from the stub's free end (s = h + d_j - x1 up, h + d_j + x1
+** down): traction-free on the end and on the side walls.
+**
+** Overlaps.  Shifting x2 by x_j moves Part 3's centred integral:
+**   M_jng = int_{x_j - w_j/2}^{x_j + w_j/2} e^{i k2_g x2} cos(alpha_jn (x2 - x_j + w_j/2)) dx2
+**         = e^{i k2_g x_j} M_n(k2_g, w_j) = e^{i k2_g x_j} i^n m_n(k2_g, w_j),     (G2)
+** m real (Part 3).  The phases are what couples mouths at different x_j.
+**
+** Matching on the mouth of stub j (on face x1 = +-h): the displacement is
+** continuous, and so is the traction, mu du/dx1 in the plate = mu_j du/dx1
+** in the stub; elsewhere on the face the plate is traction-free.
+** Projecting the traction on e^{-i k2_g x2} over the period and the
+** displacement on each stub mode (as Part 4, Eqs. 12a-b, 14a-b):
+**   l u'_g(+h)  = sum_{j up}   r_j sum_n conj(M_jng) q_jn sin(q_jn d_j) C_jn      (G3a)
+**   l u'_g(-h)  = -sum_{j dn}  r_j sum_n conj(M_jng) q_jn sin(q_jn d_j) C_jn     (G3b)
+**   N_jn cos(q_jn d_j) C_jn = sum_g M_jng u_g(+-h)                              (G3c)
+** with r_j = mu_j / mu and N_jn = (1 + delta_0n) w_j / 2.  Kept as unknowns
+** (a_g, b_g, C_jn) this is the matched system; its determinant is entire in
+** omega (no tan), and it is real for real k, omega: eliminating C (a real
+** diagonal block) leaves a Schur complement (l K - X) R, R real, X the
+** Hermitian matrix below -- so det = real factors times det(l K - X).
+** Rows and columns are scaled as in Part 4 (traction rows by
+** 1 / (l (1/h + kappa_g)), displacement rows by 1 / N_jn).
+**
+** Reduced system.  Eliminating C_jn from (G3c) into (G3a-b) gives, for each
+** face, l u'(+h) = X_up U+ and -l u'(-h) = X_dn U- with
+**   X_face,gg' = sum_{j on face} r_j sum_n [q_jn tan(q_jn d_j) / N_jn]
+**                m_n(k2_g, w_j) m_n(k2_g', w_j) e^{i (k2_g' - k2_g) x_j},          (G4)
+** (the i^n cancel in conj(M_jng) M_jng'), complex Hermitian; with one stub
+** per face at x = 0 it is the paper's real Eq. (17).  The strip's face
+** stiffness is Part 5's, so the cell's dynamic stiffness is Part 5's H
+**   H = [ l pS - (Xu + Xd)/2     -(Xu - Xd)/2     ]
+**       [ -(Xu - Xd)/2           l pA - (Xu + Xd)/2 ],                          (G5)
+** now complex Hermitian: U^H H U is the Lagrangian per period over mu (each
+** stub's energy carries its r_j), and H decreases with omega between poles
+** (each term r_j q tan(q d) increases), so Wittrick-Williams holds as in
+** Part 5:
+**   J(omega) = J0(omega) + s{H(omega)},                                       (G6)
+** J0 the clamped counts of the strips (Part 5) and of every stub's modes
+** with a clamped base (q_jn d_j = (i + 1/2) pi, with the stub's own speed),
+** s{H} the negative eigenvalues of H, by Sylvester's law from a Hermitian
+** L D L^H (chm_inertia of complex_lu.c; the embedding [Re -Im; Im Re],
+** whose inertia is twice H's, would do too, at eight times the work, but
+** its determinant |det H|^2 has lost the sign the polish needs).  Equal
+** roots (a glide cell's pairs at k l = pi) are two eigenvalues of H
+** crossing zero together: the count rises by two, and Part 6 reports the
+** root twice.
+**
+** Blocks.  When the cell is mirror-symmetric about x1 = 0 (every up stub
+** has a down stub of the same x, w, d, mu, rho and vice versa), Xu = Xd and
+** H splits into H_S = l pS - X_up, H_A = l pA - X_up: the up face's stubs
+** alone, as Part 5 does.  Otherwise the full H.
+**
+** Convergence.  The series converge as N^(-2 lambda), lambda the corner
+** exponent of the bimaterial 270-degree corner at the mouth's ends: u ~
+** r^lambda cos(lambda theta) in the stub (quarter plane, free wall at
+** theta = 0) and r^lambda cos(lambda (3 pi/2 - theta)) in the plate (half
+** plane, free face at theta = 3 pi / 2), displacement and traction
+** continuous across the mouth theta = pi / 2:
+**   mu_j tan(lambda pi / 2) + mu tan(lambda pi) = 0,                          (G7)
+** lambda = 2/3 for mu_j = mu, -> 1 for a soft stub, -> 1/2 for a rigid one.
+** The extrapolation of Part 11 fits N^-p with p = 2 lambda, 2, 4 lambda,
+** 2 + 2 lambda (4/3, 2, 8/3, 10/3 for the paper's cells) for the smallest
+** lambda of the cell (gcell_conv_exps).
+**
+** The orders at the zone edge.  Orders -N..N are the paper's; at k l = pi
+** they map under time reversal (k2 -> -k2: g -> -g - 1) onto -N-1..N-1, not
+** onto themselves.  A glide cell's bands stick together in pairs at
+** k l = pi because of glide and time reversal together, so with -N..N its
+** pairs split by the truncation error (1e-6 relative at N = 40).  At
+** K = k l / pi = +1 (-1) a cell that is not mirror-symmetric about x2 = 0
+** therefore takes the 2N + 2 orders -N-1..N (-N..N+1), a set time reversal
+** keeps: the pairs are then equal to rounding at every N.  A cell with that
+** mirror (the paper's) keeps -N..N, so that its roots equal Part 5's.
+*/
+
+struct gesolver;  /* Part 12b: the corner-exact formulation of a general cell */
+static int gesolver_new(const shw_gcell *c, double k, int na, int nb, double om_max, struct gesolver **out, char *err);
+static void gesolver_free(struct gesolver *e);
+static void gedge_count(struct gesolver *e, double om, int block, int *count, int *nzero);
+static rsy_det gedge_det(struct gesolver *e, double om, int block, int *Jfree);
+static int gedge_mode(struct gesolver *e, double om, int block, int N, int ns, cx *a, cx *b, cx *amp, char *err);
+
+struct gsolver {
+  shw_gcell c;
+  int N, ng, ns;       /* Bloch orders -N..N (ng = 2N + 1), stub modes 0..ns-1 per stub */
+  int nst, sym;        /* stubs; mirror-symmetric about x1 = 0 */
+  int g0;              /* the first order: k2_q = k + 2 pi (q + g0) / l */
+  int half[SHW_GCELL_MAXSTUBS]; /* sym: the up stubs (blocks S, A); else every stub */
+  int nhalf;
+  int partner[SHW_GCELL_MAXSTUBS]; /* sym: each stub's mirror image */
+  double k, cs;        /* Bloch wavenumber [1/m], the plate's shear speed [m/s] */
+  double *k2;          /* [ng] */
+  double *m;           /* [nst][ns][ng] the real centred overlaps m_n(k2_g, w_j) of (G2) */
+  cx *M;               /* [nst][ns][ng] M_jng of (G2) */
+  double *Y;           /* [ng*ng] work: one stub's real sum of (G4) */
+  double *pf;          /* [3 ng] work: C(h), S(h) of each order and its traction row's scale */
+  cx *X, *H, *A;       /* work: X of (G4), H of (G5), the matched system */
+  int *piv;
+  struct gesolver *edge; /* o->basis == SHW_BASIS_EDGE: Part 12b instead */
+};
+
+static void gsolver_free(struct gsolver *g)
+{
+  if (!g) return;
+  free(g->k2); free(g->pf); free(g->m); free(g->M); free(g->Y); free(g->X); free(g->H); free(g->A); free(g->piv);
+  gesolver_free(g->edge);
+  free(g);
+}
+
+/* The stubs a and b are mirror images of each other through x1 = 0. */
+static int gcell_mirror(const shw_cstub *a, const shw_cstub *b)
+{
+  return a->face == -b->face && a->x == b->x && a->w == b->w && a->d == b->d && a->mu == b->mu && a->rho == b->rho;
+}
+
+/* 1 if the cell is mirror-symmetric about x1 = 0; partner[j] (out) the
+** mirror image of stub j then. */
+static int gcell_symmetric(const shw_gcell *c, int *partner)
+{
+  int i, j;
+  for (i = 0; i < c->nstubs; i++) {
+    for (j = 0; j < c->nstubs && !gcell_mirror(&c->stubs[i], &c->stubs[j]); j++) ;
+    if (j == c->nstubs) return 0;
+    if (partner) partner[i] = j;
+  }
+  return 1;
+}
+
+/* 1 if the cell is mirror-symmetric about x2 = 0: each stub has one of
+** the same face, w, d, mu, rho at -x. */
+static int gcell_x2_symmetric(const shw_gcell *c)
+{
+  int i, j;
+  for (i = 0; i < c->nstubs; i++) {
+    const shw_cstub *a = &c->stubs[i];
+    for (j = 0; j < c->nstubs; j++) {
+      const shw_cstub *b = &c->stubs[j];
+      if (a->face == b->face && a->x == -b->x && a->w == b->w && a->d == b->d && a->mu == b->mu && a->rho == b->rho) break;
+    }
+    if (j == c->nstubs) return 0;
+  }
+  return 1;
+}
+
+/* Order of the matched system of `block`: plate columns and the stubs'. */
+static int gcell_udim(const struct gsolver *g, int block)
+{
+  int nst = block == BLOCK_FULL ? g->nst : g->nhalf;
+  return (block == BLOCK_FULL ? 2 : 1) * g->ng + nst * g->ns;
+}
+
+/* gsolver_init: the solver s for the general cell c at K = k l / pi, with
+** every frequency-independent quantity ((G2)) precomputed; s->f the general cell's formulation and
+** s->sym the cell's mirror symmetry.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM. */
+static void gcell_count(void *ctx, double om, int block, int *count, int *nzero);
+static rsy_det gcell_hdet(void *ctx, double om, int block, int *J0);
+static clu_det gcell_udet(void *ctx, double om, int block);
+static void gsolver_release(void *ctx) { gsolver_free(ctx); }
+
+static int gsolver_init(solver *s, const shw_gcell *c, double K, const shw_opts *o, char *err)
+{
+  struct gsolver *g;
+  int rc, j, n, q, nmax;
+  memset(s, 0, sizeof *s);
+  if ((rc = shw_gcell_check(c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  if (!(fabs(K) <= 1.0)) return fail(err, SHW_EINPUT, "K = k l / pi must be in [-1, 1]");
+  g = calloc(1, sizeof *g);
+  if (!g) return fail(err, SHW_ENOMEM, "out of memory");
+  s->f.ctx = g;  /* the general cell's formulation (Book I's hook, Part 3b) */
+  s->f.count = gcell_count;
+  s->f.det = gcell_hdet;
+  s->f.det_free = gcell_udet;
+  s->f.mode = NULL;  /* shw_gcell_mode_new fills its own (gmode_fill) */
+  s->f.free = gsolver_release;
+  g->c = *c;
+  g->N = o->N;
+  g->ng = 2 * o->N + 1;
+  g->g0 = -o->N;
+  if (fabs(K) == 1.0 && !gcell_x2_symmetric(c)) {  /* the zone edge: orders time reversal keeps (banner) */
+    g->ng = 2 * o->N + 2;
+    g->g0 = K > 0 ? -o->N - 1 : -o->N;
+  }
+  g->ns = (o->Ns < 0 ? o->N : o->Ns) + 1;
+  g->nst = c->nstubs;
+  g->k = K * PI / c->l;
+  g->cs = sqrt(c->mu / c->rho);
+  g->sym = gcell_symmetric(c, g->partner);
+  for (j = 0; j < g->nst; j++)
+    if (!g->sym || c->stubs[j].face == SHW_FACE_UP) g->half[g->nhalf++] = j;
+  s->sym = g->sym;
+  s->k = g->k;
+  s->cs = g->cs;
+  s->N = g->N; s->ng = g->ng; s->ns = g->ns;
+  nmax = gcell_udim(g, BLOCK_FULL);
+  g->k2 = malloc(sizeof(double) * g->ng);
+  g->pf = malloc(sizeof(double) * 3 * g->ng);
+  g->m = malloc(sizeof(double) * (size_t)(g->nst ? g->nst : 1) * g->ns * g->ng);
+  g->M = malloc(sizeof(cx) * (size_t)(g->nst ? g->nst : 1) * g->ns * g->ng);
+  g->Y = malloc(sizeof(double) * (size_t)g->ng * g->ng);
+  g->X = malloc(sizeof(cx) * (size_t)g->ng * g->ng);
+  g->H = malloc(sizeof(cx) * (size_t)4 * g->ng * g->ng);
+  g->A = malloc(sizeof(cx) * (size_t)nmax * nmax);
+  g->piv = malloc(sizeof(int) * nmax);
+  if (!g->k2 || !g->pf || !g->m || !g->M || !g->Y || !g->X || !g->H || !g->A || !g->piv) {
+    solver_free(s);
+    return fail(err, SHW_ENOMEM, "out of memory for N = %d", o->N);
+  }
+  if (o->basis == SHW_BASIS_EDGE) {  /* Part 12b replaces (G3)-(G5) */
+    int na = o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT;
+    if ((rc = gesolver_new(c, g->k, na, na / 2, 2.0 * PI * o->fmax, &g->edge, err)) != SHW_OK) {
+      solver_free(s);
+      return rc;
+    }
+    s->f.det_free = NULL;  /* Part 12b has no pole-free determinant: Part 6 bisects on the count */
+  }
+  for (q = 0; q < g->ng; q++) g->k2[q] = g->k + 2.0 * PI * (q + g->g0) / c->l;  /* Eq. (2) */
+  for (j = 0; j < g->nst; j++) {
+    const shw_cstub *st = &c->stubs[j];
+    for (q = 0; q < g->ng; q++) {
+      double ph = g->k2[q] * st->x;
+      cx e = cx_make(cos(ph), sin(ph));  /* e^{i k2 x_j} of (G2) */
+      for (n = 0; n < g->ns; n++) {
+        size_t at = ((size_t)j * g->ns + n) * g->ng + q;
+        cx M0 = overlap_M(g->k2[q], st->w, n);  /* Eq. (13), centred */
+        g->m[at] = (n & 1) ? M0.im : M0.re;
+        g->M[at] = cx_mul(e, M0);               /* (G2) */
+      }
+    }
+  }
+  return SHW_OK;
+}
+
+
+/* X of (G4) for the stubs list[0..nl-1] (those of one face) into g->X at
+** k0sq = (omega / c)^2 of the plate; adds their clamped-base counts to *J0. */
+static void gcell_X(struct gsolver *g, const int *list, int nl, double om, int *J0)
+{
+  int i, n, a, b, ng = g->ng;
+  for (a = 0; a < ng * ng; a++) g->X[a] = cx_make(0.0, 0.0);
+  for (i = 0; i < nl; i++) {
+    const shw_cstub *st = &g->c.stubs[list[i]];
+    double ks = om * om * st->rho / st->mu, r = st->mu / g->c.mu;  /* (omega / c_j)^2, r_j */
+    double *Y = g->Y;
+    memset(Y, 0, sizeof(double) * (size_t)ng * ng);
+    for (n = 0; n < g->ns; n++) {
+      double al = n * PI / st->w, t;
+      int nc;
+      const double *mn = g->m + ((size_t)list[i] * g->ns + n) * ng;
+      stub_terms(ks - al * al, st->d, &t, &nc);  /* q_jn tan(q_jn d_j) of (G4) */
+      *J0 += nc;                                  /* (G6): the stub's clamped base */
+      t /= stub_norm(n, st->w);
+      if (t == 0.0) continue;
+      for (a = 0; a < ng; a++) {
+        double v = t * mn[a];
+        if (v == 0.0) continue;
+        for (b = a; b < ng; b++) Y[a * ng + b] += v * mn[b];  /* (G4): the sum over n */
+      }
+    }
+    for (a = 0; a < ng; a++)
+      for (b = a; b < ng; b++) {
+        double ph = (g->k2[b] - g->k2[a]) * st->x, y = r * Y[a * ng + b];
+        cx e = st->x == 0.0 ? cx_make(1.0, 0.0) : cx_make(cos(ph), sin(ph));  /* e^{i (k2_g' - k2_g) x_j} of (G4) */
+        g->X[a * ng + b] = cx_add(g->X[a * ng + b], cx_scale(e, y));
+      }
+  }
+  for (a = 0; a < ng; a++)
+    for (b = 0; b < a; b++) g->X[a * ng + b] = cx_conj(g->X[b * ng + a]);
+}
+
+/* Adds coef * g->X to the ng x ng block of g->H (order n) at (r0, c0). */
+static void gcell_addX(struct gsolver *g, int n, int r0, int c0, double coef)
+{
+  int a, b, ng = g->ng;
+  for (a = 0; a < ng; a++)
+    for (b = 0; b < ng; b++) {
+      cx *h = &g->H[(r0 + a) * n + c0 + b];
+      h->re += coef * g->X[a * ng + b].re;
+      h->im += coef * g->X[a * ng + b].im;
+    }
+}
+
+/* H of (G5) for `block` at om into g->H; returns its order, *J0 (out) the
+** clamped count of (G6). */
+static int gcell_hassemble(struct gsolver *g, double om, int block, int *J0)
+{
+  const shw_gcell *c = &g->c;
+  int ng = g->ng, n = block == BLOCK_FULL ? 2 * ng : ng, q, j, r, t;
+  int up[SHW_GCELL_MAXSTUBS], dn[SHW_GCELL_MAXSTUBS], nup = 0, ndn = 0;
+  double k0sq = (om / g->cs) * (om / g->cs);
+  for (q = 0; q < n * n; q++) g->H[q] = cx_make(0.0, 0.0);
+  *J0 = 0;
+  for (q = 0; q < ng; q++) {
+    double pS, pA;
+    int nS, nA;
+    strip_terms(k0sq - g->k2[q] * g->k2[q], c->h, &pS, &pA, &nS, &nA);  /* Part 5 */
+    if (block == BLOCK_FULL) {
+      g->H[q * n + q].re = c->l * pS;              /* (G5) */
+      g->H[(ng + q) * n + ng + q].re = c->l * pA;  /* (G5) */
+      *J0 += nS + nA;
+    } else {
+      g->H[q * n + q].re = c->l * (block == BLOCK_S ? pS : pA);
+      *J0 += block == BLOCK_S ? nS : nA;
+    }
+  }
+  if (block != BLOCK_FULL) {  /* mirror-symmetric: H_S, H_A = l p - X_up */
+    if (g->nhalf > 0) {
+      gcell_X(g, g->half, g->nhalf, om, J0);
+      gcell_addX(g, n, 0, 0, -1.0);
+    }
+    return n;
+  }
+  for (j = 0; j < g->nst; j++) {
+    if (c->stubs[j].face == SHW_FACE_UP) up[nup++] = j;
+    else dn[ndn++] = j;
+  }
+  if (nup > 0) {
+    gcell_X(g, up, nup, om, J0);
+    for (r = 0; r < 2; r++)
+      for (t = 0; t < 2; t++) gcell_addX(g, n, r * ng, t * ng, -0.5);  /* (G5): -(Xu + Xd)/2, -(Xu - Xd)/2 */
+  }
+  if (ndn > 0) {
+    gcell_X(g, dn, ndn, om, J0);
+    for (r = 0; r < 2; r++)
+      for (t = 0; t < 2; t++) gcell_addX(g, n, r * ng, t * ng, r == t ? -0.5 : 0.5);  /* (G5) */
+  }
+  return n;
+}
+
+/* (G6): *count the eigenfrequencies of `block` in (0, om) (and at 0), *nzero
+** (may be NULL) the exactly zero pivots at om. */
+static void gcell_count(void *ctx, double om, int block, int *count, int *nzero)
+{
+  struct gsolver *g = ctx;
+  int J0, neg = 0, zer = 0, n;
+  if (g->edge) { gedge_count(g->edge, om, block, count, nzero); return; }
+  n = gcell_hassemble(g, om, block, &J0);
+  (void)chm_inertia(n, g->H, &neg, &zer, NULL);
+  *count = J0 + neg;  /* (G6) */
+  if (nzero) *nzero = zer;
+}
+
+/* det H of (G5) at om (real, with the poles of X) and the clamped count J0. */
+static rsy_det gcell_hdet(void *ctx, double om, int block, int *J0)
+{
+  struct gsolver *g = ctx;
+  int neg, zer, n;
+  rsy_det d;
+  if (g->edge) return gedge_det(g->edge, om, block, J0);
+  n = gcell_hassemble(g, om, block, J0);
+  (void)chm_inertia(n, g->H, &neg, &zer, &d);
+  return d;
+}
+
+/* The matched system (G3) of `block` at om into g->A (row-major); returns
+** its order.  Columns a_g (not in block A), b_g (not in block S), then
+** C_jn of each stub of the block; rows the traction (G3a) at +h, (G3b) at
+** -h (block FULL only), then (G3c) of each stub of the block. */
+static int gcell_uassemble(struct gsolver *g, double om, int block)
+{
+  const shw_gcell *c = &g->c;
+  int ng = g->ng, ns = g->ns, n = gcell_udim(g, block), nplate = block == BLOCK_FULL ? 2 * ng : ng;
+  int nst = block == BLOCK_FULL ? g->nst : g->nhalf, q, i, p;
+  double k0sq = (om / g->cs) * (om / g->cs);
+  cx *A = g->A;
+  for (q = 0; q < n * n; q++) A[q] = cx_make(0.0, 0.0);
+  for (q = 0; q < ng; q++) {  /* the plate columns of the traction rows */
+    double z = k0sq - g->k2[q] * g->k2[q], C, S, zS, kap = z < 0 ? sqrt(-z) : 0.0;
+    double rs = 1.0 / (c->l * (1.0 / c->h + kap));  /* the row scale of Part 4 */
+    int ca = block == BLOCK_A ? -1 : q, cb = block == BLOCK_FULL ? ng + q : (block == BLOCK_A ? q : -1);
+    plate_face(z, c->h, &C, &S, &zS);
+    g->pf[3 * q] = C; g->pf[3 * q + 1] = S; g->pf[3 * q + 2] = rs;
+    if (ca >= 0) A[q * n + ca] = cx_make(-c->l * zS * rs, 0.0);  /* (G3a): l u'(h) */
+    if (cb >= 0) A[q * n + cb] = cx_make(c->l * C * rs, 0.0);
+    if (block == BLOCK_FULL) {
+      A[(ng + q) * n + ca] = cx_make(c->l * zS * rs, 0.0);       /* (G3b): l u'(-h) */
+      A[(ng + q) * n + cb] = cx_make(c->l * C * rs, 0.0);
+    }
+  }
+  for (i = 0; i < nst; i++) {
+    int j = block == BLOCK_FULL ? i : g->half[i];
+    const shw_cstub *st = &c->stubs[j];
+    int up = st->face == SHW_FACE_UP, r0 = (up || block != BLOCK_FULL) ? 0 : ng, col = nplate + i * ns;
+    double ks = om * om * st->rho / st->mu, r = st->mu / c->mu;
+    for (p = 0; p < ns; p++) {
+      double al = p * PI / st->w, val, slope, sn = (up ? -1.0 : 1.0) * r, nn = -1.0 / stub_norm(p, st->w);
+      const cx *Mp = g->M + ((size_t)j * ns + p) * ng;
+      int rd = nplate + i * ns + p;
+      stub_base(ks - al * al, st->d, &val, &slope);
+      A[rd * n + col + p] = cx_make(val, 0.0);  /* (G3c): N cos(q d) C / N */
+      for (q = 0; q < ng; q++) {
+        double C = g->pf[3 * q], S = g->pf[3 * q + 1];
+        int ca = block == BLOCK_A ? -1 : q, cb = block == BLOCK_FULL ? ng + q : (block == BLOCK_A ? q : -1);
+        cx M = cx_scale(Mp[q], nn);
+        A[(r0 + q) * n + col + p] = cx_scale(cx_conj(Mp[q]), sn * slope * g->pf[3 * q + 2]);  /* (G3a), (G3b) */
+        if (ca >= 0) A[rd * n + ca] = cx_scale(M, C);                /* (G3c): u(+-h) = a C +- b S */
+        if (cb >= 0) A[rd * n + cb] = cx_scale(M, up ? S : -S);
+      }
+    }
+  }
+  return n;
+}
+
+/* The determinant of the matched system (G3) at om, by complex LU. */
+static clu_det gcell_udet(void *ctx, double om, int block)
+{
+  struct gsolver *g = ctx;
+  clu_det d;
+  int n = gcell_uassemble(g, om, block);
+  (void)clu_factor(n, g->A, g->piv, &d);
+  return d;
+}
+
+/* lambda of (G7) for the modulus ratio r = mu_j / mu: the root in (0, 1)
+** of r tan(lambda pi / 2) + tan(lambda pi) = 0, by bisection on
+** r sin(x) cos(2x) + cos(x) sin(2x) (x = lambda pi / 2, both cosines
+** multiplied through), which is positive at x -> 0+ and changes sign once
+** in (pi/4, pi/2) for every r > 0. */
+static double gcell_corner_lambda(double r)
+{
+  double a = 0.25 * PI, b = 0.5 * PI;
+  int it;
+  for (it = 0; it < 200 && b - a > 1e-15; it++) {
+    double x = 0.5 * (a + b), f = r * sin(x) * cos(2 * x) + cos(x) * sin(2 * x);
+    if (f > 0) a = x; else b = x;
+  }
+  return (a + b) / PI;
+}
+
+/* The extrapolation powers of Part 11 for cell g: 2 lambda, 2, 4 lambda,
+** 2 + 2 lambda (ascending, parted by at least 0.05 so that the fit stays
+** regular) for the smallest lambda of its stubs (G7); the paper's 4/3, 2,
+** 8/3, 10/3 when every stub is of the plate's material.  Returns 1 when a
+** stub is of another material: the coefficient of N^(-2 lambda) is then
+** small against that of N^-2 (lambda = 0.89, 2 lambda = 1.78, for an epoxy
+** stub), the two powers are hard to tell apart on the levels, and the
+** extrapolation missed FreeFEM by 5 of its own error estimates -- so
+** converged_of widens each estimate to half the distance of f_inf from the
+** last level (gcell_conv_exps' caller). */
+static int gcell_conv_exps(const shw_gcell *g, double *exps)
+{
+  double lam = 1.0, e[4], t;
+  int i, j, same = 1;
+  for (i = 0; i < g->nstubs; i++)
+    if (g->stubs[i].mu != g->mu) same = 0;
+  if (same) { for (i = 0; i < CONV_NEXP; i++) exps[i] = conv_exps[i]; return 0; }
+  for (i = 0; i < g->nstubs; i++) {
+    double li = gcell_corner_lambda(g->stubs[i].mu / g->mu);
+    if (li < lam) lam = li;
+  }
+  e[0] = 2 * lam; e[1] = 2.0; e[2] = 4 * lam; e[3] = 2 + 2 * lam;
+  for (i = 0; i < 4; i++)
+    for (j = i + 1; j < 4; j++)
+      if (e[j] < e[i]) { t = e[i]; e[i] = e[j]; e[j] = t; }
+  for (i = 1; i < 4; i++)  /* equal powers make the fit singular: part them */
+    if (e[i] - e[i - 1] < 0.05) e[i] = e[i - 1] + 0.05;
+  for (i = 0; i < CONV_NEXP; i++) exps[i] = e[i];
+  return 1;
+}
+
+/* ---- The public entry points of a general cell (shwave.h) ------------- */
+
+static cellref cellref_general(const shw_gcell *g) { cellref r; r.c = NULL; r.g = g; r.open = gsolver_init; return r; }
+
+int shw_gcell_roots(const shw_gcell *c, double K, const shw_opts *o, shw_root **roots, int *nroots, shw_info *info,
+                    char *err)
+{
+  return roots_guided(cellref_general(c), K, o, NULL, 0, 0.0, roots, nroots, info, err);
+}
+
+int shw_gcell_count(const shw_gcell *c, double K, const shw_opts *o, double f, int *count, char *err)
+{
+  return count_of(cellref_general(c), K, o, f, count, err);
+}
+
+int shw_gcell_det(const shw_gcell *c, double K, const shw_opts *o, double f, int block, double *mant, double *mant_im,
+                  int *exp2, char *err)
+{
+  return det_of(cellref_general(c), K, o, f, block, mant, mant_im, exp2, err);
+}
+
+int shw_gcell_roots_converged(const shw_gcell *c, double K, const shw_opts *o, double tol, int nmax, shw_root **roots,
+                              int *nroots, shw_info *info, char *err)
+{
+  return converged_of(cellref_general(c), K, o, tol, nmax, roots, nroots, info, err);
+}
+
+int shw_gcell_band_freq(const shw_gcell *c, double K, const shw_opts *o, int band, double *f, char *parity, char *err)
+{
+  return band_freq_of(cellref_general(c), K, o, band, f, parity, err);
+}
+
+int shw_gcell_gaps(const shw_gcell *c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps,
+                   int *ngaps, char *err)
+{
+  return gaps_of(cellref_general(c), o, kmin, kmax, kpts, gaps, ngaps, err);
+}
+
+int shw_gcell_symmetric(const shw_gcell *c) { return gcell_symmetric(c, NULL); }
+
+/* ---- Mode shapes of a general cell ------------------------------------ */
+
+/* The region of (x1, x2) in the general cell of m: 0 the plate, 1 + j stub
+** j, -1 outside the material (x2 taken in the cell). */
+static int gmode_region(const shw_mode *m, double x1, double x2)
+{
+  const shw_gcell *c = m->g;
+  int j;
+  if (fabs(x1) <= c->h) return 0;
+  for (j = 0; j < c->nstubs; j++) {
+    const shw_cstub *st = &c->stubs[j];
+    double y = st->face == SHW_FACE_UP ? x1 - c->h : -x1 - c->h;
+    if (y > 0 && y <= st->d && fabs(x2 - st->x) <= 0.5 * st->w) return 1 + j;
+  }
+  return -1;
+}
+
+/* u at (x1, x2) of a general cell's mode m (phase-normalised); 1 inside the
+** material, 0 outside (u = 0). */
+static int gmode_eval(const shw_mode *m, double x1, double x2, double *re, double *im)
+{
+  int reg = gmode_region(m, x1, x2), n;
+  cx u = cx_make(0, 0), du;
+  if (reg < 0) { *re = *im = 0.0; return 0; }
+  if (reg == 0) mode_plate(m, x1, x2, &u, &du);
+  else {
+    const shw_cstub *st = &m->g->stubs[reg - 1];
+    double ks = m->om * m->om * st->rho / st->mu, s = m->g->h + st->d - st->face * x1;  /* (G1): s from the free end */
+    for (n = 0; n < m->ns; n++) {
+      double al = n * PI / st->w, v, dv, cw = cos(al * (x2 - st->x + 0.5 * st->w));
+      stub_profile(ks - al * al, st->d, s, &v, &dv);
+      u = cx_add(u, cx_scale(m->Cg[(reg - 1) * m->ns + n], v * cw));  /* (G1) */
+    }
+  }
+  u = cx_mul(u, m->phase);
+  *re = u.re;
+  *im = u.im;
+  return 1;
+}
+
+/* gmode_fill: the field of the block's null vector of (G3) at om into m. */
+static int gmode_fill(solver *s, shw_mode *m, double om, char *err)
+{
+  struct gsolver *g = s->f.ctx;
+  int n = gcell_uassemble(g, om, m->block), i, it, q, col = 0, ns = g->ns;
+  cx *x = malloc(sizeof(cx) * n);
+  if (!x) return fail(err, SHW_ENOMEM, "out of memory");
+  clu_factor(n, g->A, g->piv, NULL);
+  for (i = 0; i < n; i++) {  /* an exactly singular pivot becomes tiny */
+    cx *d = &g->A[i * n + i];
+    if (d->re == 0.0 && d->im == 0.0) d->re = DBL_EPSILON;
+  }
+  for (i = 0; i < n; i++) x[i] = cx_make(1.0, 0.0);
+  for (it = 0; it < 2; it++) {  /* inverse iteration: two solves */
+    double nrm = 0.0;
+    clu_solve(n, 1, g->A, g->piv, x);
+    for (i = 0; i < n; i++) nrm = fmax(nrm, cx_abs1(x[i]));
+    if (!(nrm > 0.0 && nrm <= DBL_MAX)) { free(x); return fail(err, SHW_ENUMERIC, "mode shape: the null vector could not be computed"); }
+    for (i = 0; i < n; i++) x[i] = cx_scale(x[i], 1.0 / nrm);
+  }
+  if (m->block != BLOCK_A) for (q = 0; q < g->ng; q++) m->a[q] = x[col++];
+  if (m->block != BLOCK_S) for (q = 0; q < g->ng; q++) m->b[q] = x[col++];
+  if (m->block == BLOCK_FULL) {
+    for (i = 0; i < g->nst * ns; i++) m->Cg[i] = x[col++];
+  } else {
+    for (i = 0; i < g->nhalf; i++)
+      for (q = 0; q < ns; q++) m->Cg[g->half[i] * ns + q] = x[col + i * ns + q];
+    for (i = 0; i < g->nst; i++)  /* the down stubs: their mirror images', times -1 in block A */
+      if (g->c.stubs[i].face == SHW_FACE_DOWN)
+        for (q = 0; q < ns; q++)
+          m->Cg[i * ns + q] = cx_scale(m->Cg[g->partner[i] * ns + q], m->block == BLOCK_A ? -1.0 : 1.0);
+  }
+  free(x);
+  return SHW_OK;
+}
+
+/* The sizes of a general cell's corner-exact mode (those of Part 10's edge_mode). */
+#define GMODE_EDGE_N 200
+#define GMODE_EDGE_NS 120
+
+int shw_gcell_mode_new(const shw_gcell *c, double K, const shw_opts *o, int band, shw_mode **out, char *err)
+{
+  solver s;
+  shw_mode *m;
+  int rc, i, blocks[2], nb, i1, i2, edge, N, ng, ns;
+  char par[2], p;
+  double om, best = 0.0, top = c->h, bot = -c->h;
+  cx ubest = cx_make(1, 0);
+  if (band < 1) return fail(err, SHW_EINPUT, "band must be >= 1");
+  if ((rc = gsolver_init(&s, c, K, o, err)) != SHW_OK) return rc;
+  edge = !s.f.det_free;  /* the corner-exact basis: Part 12b's gedge_mode, in Part 10's edge_mode's sizes */
+  N = edge ? GMODE_EDGE_N : s.N;
+  ng = 2 * N + 1;
+  ns = edge ? GMODE_EDGE_NS : s.ns;
+  if ((rc = solver_nth_root(&s, band, 2.0 * PI * o->fmax, -1, &om, &p, err)) != SHW_OK) { solver_free(&s); return rc; }
+  nb = cell_blocks(&s, blocks, par);
+  m = calloc(1, sizeof *m);
+  if (!m) { solver_free(&s); return fail(err, SHW_ENOMEM, "out of memory"); }
+  m->g = malloc(sizeof *m->g);
+  m->k2 = malloc(sizeof(double) * ng);
+  m->a = calloc(ng, sizeof(cx)); m->b = calloc(ng, sizeof(cx));
+  m->Cg = calloc((size_t)(c->nstubs ? c->nstubs : 1) * ns, sizeof(cx));
+  if (!m->g || !m->k2 || !m->a || !m->b || !m->Cg) { shw_mode_free(m); solver_free(&s); return fail(err, SHW_ENOMEM, "out of memory"); }
+  *m->g = *c;
+  m->eval = gmode_eval;
+  m->c.l = c->l; m->c.h = c->h; m->c.mu = c->mu; m->c.rho = c->rho;
+  m->k = s.k; m->om = om; m->cs = s.cs; m->N = N; m->ng = ng; m->ns = ns;
+  m->parity = p; m->f = om / (2 * PI);
+  m->block = blocks[0];
+  for (i = 0; i < nb; i++) if (par[i] == p) m->block = blocks[i];
+  if (edge) {
+    for (i = 0; i < ng; i++) m->k2[i] = s.k + 2.0 * PI * (i - N) / c->l;  /* Eq. (2), orders -N..N */
+    rc = gedge_mode(((struct gsolver *)s.f.ctx)->edge, om, m->block, N, ns, m->a, m->b, m->Cg, err);
+  } else {
+    memcpy(m->k2, ((struct gsolver *)s.f.ctx)->k2, sizeof(double) * ng);
+    rc = gmode_fill(&s, m, om, err);
+  }
+  solver_free(&s);
+  if (rc != SHW_OK) { shw_mode_free(m); return rc; }
+  for (i = 0; i < c->nstubs; i++) {
+    if (c->stubs[i].face == SHW_FACE_UP) top = fmax(top, c->h + c->stubs[i].d);
+    else bot = fmin(bot, -c->h - c->stubs[i].d);
+  }
+  m->phase = cx_make(1, 0);  /* max |u| = 1 on an 81 x 81 grid, real and positive there (as shw_mode_new) */
+  for (i1 = 0; i1 < 81; i1++)
+    for (i2 = 0; i2 < 81; i2++) {
+      double x1 = bot + (top - bot) * i1 / 80.0, x2 = -0.5 * c->l + c->l * i2 / 80.0, re, im;
+      if (gmode_eval(m, x1, x2, &re, &im) && hypot(re, im) > best) { best = hypot(re, im); ubest = cx_make(re, im); }
+    }
+  if (!(best > 0.0)) { shw_mode_free(m); return fail(err, SHW_ENUMERIC, "mode shape vanishes"); }
+  m->phase = cx_scale(cx_conj(ubest), 1.0 / (best * best));
+  *out = m;
+  return SHW_OK;
+}
+
+/* ---- The cell file ----------------------------------------------------- */
+/*
+** CSV, header face,x_center_m,width_m,height_m optionally followed by
+** mu_Pa,rho_kg_m3; '#' lines and blank lines are skipped; face is up or
+** down; an absent or empty material field is the plate's.
+*/
+#define GCELL_LINEMAX 1024
+
+/* gcell_parse_row: one data line into *st (material mu, rho where empty);
+** ncol 4 or 6 the header's columns.  SHW_OK or SHW_EINPUT naming the line
+** and field. */
+static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double rho, shw_cstub *st, char *err)
+{
+  static const char *name[6] = {"face", "x_center_m", "width_m", "height_m", "mu_Pa", "rho_kg_m3"};
+  char *p = line, *end;
+  double v[6];
+  int k;
+  for (k = 0; k < 6; k++) {
+    while (*p == ' ' || *p == '\t') p++;
+    if (k >= ncol || (k >= 4 && (*p == '\0' || *p == ','))) {  /* absent or empty material: the plate's */
+      v[k] = k == 4 ? mu : rho;
+    } else if (k == 0) {
+      size_t n = strcspn(p, ", \t");
+      if (n == 2 && strncmp(p, "up", 2) == 0) st->face = SHW_FACE_UP;
+      else if (n == 4 && strncmp(p, "down", 4) == 0) st->face = SHW_FACE_DOWN;
+      else return fail(err, SHW_EINPUT, "line %d: face must be up or down", lineno);
+      p += n;
+    } else {
+      v[k] = strtod_c(p, &end);
+      if (end == p || !(v[k] == v[k]) || fabs(v[k]) > DBL_MAX)
+        return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
+      p = end;
+    }
+    while (*p == ' ' || *p == '\t') p++;
+    if (k + 1 < ncol) {
+      if (*p == ',') p++;
+      else if (k + 1 >= 4 && *p == '\0') ;  /* the material fields may be left off the row */
+      else return fail(err, SHW_EINPUT, "line %d: %s", lineno, *p ? "malformed field" : "truncated: fewer fields than the header");
+    } else if (k + 1 == ncol && *p != '\0') {
+      return fail(err, SHW_EINPUT, "line %d: more fields than the header", lineno);
+    }
+  }
+  st->x = v[1]; st->w = v[2]; st->d = v[3]; st->mu = v[4]; st->rho = v[5];
+  if (!(st->w > 0 && st->w <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: width_m must be a finite number > 0 [m]", lineno);
+  if (!(st->d > 0 && st->d <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: height_m must be a finite number > 0 [m]", lineno);
+  if (!(st->mu > 0 && st->mu <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: mu_Pa must be a finite number > 0 [Pa]", lineno);
+  if (!(st->rho > 0 && st->rho <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: rho_kg_m3 must be a finite number > 0 [kg/m^3]", lineno);
+  return SHW_OK;
+}
+
+static size_t grd_getline(FILE *fp, char *buf, size_t size, int *nul);  /* Part 13 */
+static void grd_chomp(char *s);
+
+/* gcell_read_rows: the stubs of a per-face file (any number up to cap)
+** into st[] (*n of them; lines[] their line numbers), material mu, rho
+** where empty.  Returns SHW_OK or SHW_EINPUT naming the line. */
+static int gcell_read_rows(const char *path, double mu, double rho, shw_cstub *st, int *lines, int cap, int *n, char *err)
+{
+  char line[GCELL_LINEMAX + 2];
+  int lineno = 0, ncol = 0, nul, rc = SHW_OK;
+  size_t len;
+  FILE *fp = fopen(path, "r");
+  *n = 0;
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the cell file %s", path);
+  while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
+    char *t = line;
+    lineno++;
+    if (nul) { rc = fail(err, SHW_EINPUT, "line %d: a NUL byte (not a text file?)", lineno); break; }
+    if (len == GCELL_LINEMAX + 1 && line[len - 1] != '\n') {
+      rc = fail(err, SHW_EINPUT, "line %d: longer than %d characters", lineno, GCELL_LINEMAX);
+      break;
+    }
+    grd_chomp(line);
+    if (lineno == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t");
+    if (*t == '#' || *t == '\0') continue;
+    if (ncol == 0) {
+      if (strcmp(t, "face,x_center_m,width_m,height_m") == 0) ncol = 4;
+      else if (strcmp(t, "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3") == 0) ncol = 6;
+      else { rc = fail(err, SHW_EINPUT, "line %d: the header must be face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno); break; }
+      continue;
+    }
+    if (*n == cap) { rc = fail(err, SHW_EINPUT, "line %d: more than %d stubs", lineno, cap); break; }
+    if ((rc = gcell_parse_row(t, lineno, ncol, mu, rho, &st[*n], err)) != SHW_OK) break;
+    if (lines) lines[*n] = lineno;
+    (*n)++;
+  }
+  if (rc == SHW_OK && ferror(fp)) rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno);
+  if (rc == SHW_OK && ncol == 0)
+    rc = fail(err, SHW_EINPUT, "line %d: no header face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno + 1);
+  fclose(fp);
+  return rc;
+}
+
+int shw_gcell_read(const char *path, double l, double h, double mu, double rho, shw_gcell *c, char *err)
+{
+  int lines[SHW_GCELL_MAXSTUBS], n, rc, i, j;
+  memset(c, 0, sizeof *c);
+  c->l = l; c->h = h; c->mu = mu; c->rho = rho;
+  if ((rc = gcell_read_rows(path, mu, rho, c->stubs, lines, SHW_GCELL_MAXSTUBS, &n, err)) != SHW_OK) return rc;
+  c->nstubs = n;
+  for (i = 0; i < n; i++) {  /* the file's own words for shw_gcell_check's refusals */
+    const shw_cstub *s = &c->stubs[i];
+    if (!(s->x - 0.5 * s->w >= -0.5 * l && s->x + 0.5 * s->w <= 0.5 * l))
+      return fail(err, SHW_EINPUT, "line %d: the stub [%g, %g] m crosses the cell boundary: it must lie inside [-l/2, l/2] = [%g, %g] m",
+                  lines[i], s->x - 0.5 * s->w, s->x + 0.5 * s->w, -0.5 * l, 0.5 * l);
+    for (j = 0; j < i; j++)
+      if (s->face == c->stubs[j].face && fabs(s->x - c->stubs[j].x) <= 0.5 * (s->w + c->stubs[j].w))
+        return fail(err, SHW_EINPUT, "line %d: the stub overlaps or touches the stub of line %d on the %s face", lines[i],
+                    lines[j], s->face == SHW_FACE_UP ? "up" : "down");
+  }
+  return shw_gcell_check(c, err);
 }
 
 /* ====================================================================== */
@@ -3978,13 +4832,6 @@ int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax
 ** zeta sums where E = 1 (a mouth with itself; w = l).  Part 10's sums are
 ** the case a = b.  The stub series are Part 10's with each mouth's nu.
 */
-
-/* Not yet called by any entry point, Part 12b waits for the general cell's public
-** calls and --cell (Part 12, branch cells-paper, issue 19) are still to be
-** merged.  Until then it is compiled where it is used, in the test runner
-** (test/test_gcell_edge.c; test_shwave.c defines SHW_WITH_PART12B), so that
-** the library and the program carry no unused code. */
-#ifdef SHW_WITH_PART12B
 
 #define GEDGE_COUNT_MAX 1000000000L /* a count saturates here: above SHW_MAXROOTS, below INT_MAX */
 
@@ -4866,8 +5713,6 @@ static int gedge_mode(gesolver *e, double om, int block, int N, int ns, cx *a, c
   return SHW_OK;
 }
 
-#endif /* SHW_WITH_PART12B */
-
 /* ====================================================================== */
 /* Part 13. The finite graded plate: scattering by the waveguide modal    */
 /*          method (Section 4.1, Figs. 5-8)                               */
@@ -5463,6 +6308,90 @@ int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err)
     int la = lines[i] > lines[j] ? lines[i] : lines[j], lb = lines[i] > lines[j] ? lines[j] : lines[i];
     rc = fail(err, SHW_EINPUT, "line %d: the stub overlaps the stub of line %d on the %s face", la, lb,
               face);
+    goto done;
+  }
+done:
+  fclose(fp);
+  free(lines);
+  if (rc != SHW_OK) { free(st); return rc; }
+  if (n == 0) { free(st); st = NULL; }
+  *stubs = st;
+  *nstubs = n;
+  return SHW_OK;
+}
+
+/* shw_stubs_read_faces (issue 19): the per-face format of a cell file
+** (Part 12: face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], '#'
+** comments), each row one stub anywhere on one face, as the stubs of a
+** graded plate: an up stub is {x, d, w, 0, 0}, a down one {x, 0, 0, d, w},
+** so that the segments' breakpoints come from both faces (Part 13 builds
+** its piecewise-constant heights face by face).  A stub of another
+** material than the plate's needs layered cross-section modes in the
+** steps, which Part 13 does not have: a row with a material is refused. */
+int shw_stubs_read_faces(const char *path, shw_stub **stubs, int *nstubs, char *err)
+{
+  char line[GCELL_LINEMAX + 2];
+  shw_stub *st = NULL;
+  int *lines = NULL, n = 0, cap = 0, lineno = 0, ncol = 0, nul, rc = SHW_OK, i, j;
+  const char *face;
+  size_t len;
+  FILE *fp = fopen(path, "r");
+  if (!fp) return fail(err, SHW_EINPUT, "cannot open the stub file %s", path);
+  while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
+    char *t = line;
+    shw_cstub cs;
+    lineno++;
+    if (nul) { rc = fail(err, SHW_EINPUT, "line %d: a NUL byte (not a text file?)", lineno); goto done; }
+    if (len == GCELL_LINEMAX + 1 && line[len - 1] != '\n') {
+      rc = fail(err, SHW_EINPUT, "line %d: longer than %d characters", lineno, GCELL_LINEMAX);
+      goto done;
+    }
+    grd_chomp(line);
+    if (lineno == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t");
+    if (*t == '#' || *t == '\0') continue;
+    if (ncol == 0) {
+      if (strcmp(t, "face,x_center_m,width_m,height_m") == 0) ncol = 4;
+      else if (strcmp(t, "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3") == 0) ncol = 6;
+      else { rc = fail(err, SHW_EINPUT, "line %d: the header must be face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno); goto done; }
+      continue;
+    }
+    if ((rc = gcell_parse_row(t, lineno, ncol, DBL_MAX, DBL_MAX, &cs, err)) != SHW_OK) goto done;
+    if (cs.mu != DBL_MAX || cs.rho != DBL_MAX) {  /* DBL_MAX: the field was empty, the plate's material */
+      rc = fail(err, SHW_EINPUT, "line %d: a stub of its own material (mu_Pa, rho_kg_m3) is not supported in the graded plate "
+                "(its steps would need layered cross-section modes): leave both fields empty for the plate's material", lineno);
+      goto done;
+    }
+    if (n == cap) {
+      int nc = cap ? 2 * cap : 128;
+      shw_stub *ns;
+      int *nl;
+      if (nc > GRD_NSTUBMAX) { rc = fail(err, SHW_EINPUT, "more than %d stubs", GRD_NSTUBMAX); goto done; }
+      if (!(ns = realloc(st, sizeof(shw_stub) * (size_t)nc))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      st = ns;
+      if (!(nl = realloc(lines, sizeof(int) * (size_t)nc))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+      lines = nl;
+      cap = nc;
+    }
+    st[n].x = cs.x;
+    st[n].d_up = cs.face == SHW_FACE_UP ? cs.d : 0.0;
+    st[n].w_up = cs.face == SHW_FACE_UP ? cs.w : 0.0;
+    st[n].d_down = cs.face == SHW_FACE_DOWN ? cs.d : 0.0;
+    st[n].w_down = cs.face == SHW_FACE_DOWN ? cs.w : 0.0;
+    {
+      char who[32];
+      sprintf(who, "line %d", lineno);
+      if ((rc = grd_stub_check(&st[n], who, err)) != SHW_OK) goto done;
+    }
+    lines[n++] = lineno;
+  }
+  if (ferror(fp)) { rc = fail(err, SHW_EINPUT, "read error in %s after line %d", path, lineno); goto done; }
+  if (ncol == 0) { rc = fail(err, SHW_EINPUT, "line %d: no header face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3]", lineno + 1); goto done; }
+  rc = grd_find_overlap(st, n, &i, &j, &face);
+  if (rc < 0) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  if (rc > 0) {
+    int la = lines[i] > lines[j] ? lines[i] : lines[j], lb = lines[i] > lines[j] ? lines[j] : lines[i];
+    rc = fail(err, SHW_EINPUT, "line %d: the stub overlaps the stub of line %d on the %s face", la, lb, face);
     goto done;
   }
 done:
@@ -8647,22 +9576,71 @@ static int cb_symmetric(const shw_cell *c)
   return up == dn && (!up || (c->d_up == c->d_down && c->w_up == c->w_down));
 }
 
+/* The segment model of a general cell (Part 12) of stubs of the plate's
+** material: each stub as a graded-plate stub of one face (as
+** shw_stubs_read_faces), the breakpoints from both faces.  A stub of
+** another material is refused (the steps have no layered cross-sections). */
+static int gcb_model(const shw_gcell *g, int M0, double eta, grd_model *m, char *err)
+{
+  shw_stub st[SHW_GCELL_MAXSTUBS];
+  shw_plate p;
+  int rc, i;
+  if ((rc = shw_gcell_check(g, err)) != SHW_OK) return rc;
+  if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if (g->nstubs == 0) return fail(err, SHW_EINPUT, "the complex bands of a general cell need at least one stub");
+  for (i = 0; i < g->nstubs; i++) {
+    const shw_cstub *c = &g->stubs[i];
+    if (c->mu != g->mu || c->rho != g->rho)
+      return fail(err, SHW_EINPUT, "stubs[%d] is of its own material: the complex bands' segment model has stubs of the plate's "
+                  "material only (layered cross-sections are not implemented)", i);
+    st[i].x = c->x;
+    st[i].d_up = c->face == SHW_FACE_UP ? c->d : 0.0; st[i].w_up = c->face == SHW_FACE_UP ? c->w : 0.0;
+    st[i].d_down = c->face == SHW_FACE_DOWN ? c->d : 0.0; st[i].w_down = c->face == SHW_FACE_DOWN ? c->w : 0.0;
+  }
+  p.h = g->h; p.mu = g->mu; p.rho = g->rho; p.nstubs = g->nstubs; p.stubs = st;
+  if ((rc = grd_model_build(m, &p, M0, 0, err)) != SHW_OK) return rc;
+  m->eta = eta;
+  return SHW_OK;
+}
+
+static int cb_run(grd_model *m, double l, int sym, int nf, const double *f, int nw, shw_bloch *w, char *err);
+
+int shw_gcell_cbands(const shw_gcell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err)
+{
+  grd_model m;
+  int rc;
+  if (M0 == 0) M0 = CB_M0;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX, CB_M0);
+  if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
+  if (nw < 1 || nw > M0) return fail(err, SHW_EINPUT, "the number of waves must be in [1, M0 = %d]", M0);
+  if ((rc = gcb_model(c, M0, eta, &m, err)) != SHW_OK) return rc;
+  return cb_run(&m, c->l, gcell_symmetric(c, NULL), nf, f, nw, w, err);
+}
+
 int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err)
 {
   grd_model m;
-  cb_wave *buf;
-  int i, j, n, rc = SHW_OK, sym;
+  int rc;
   if (M0 == 0) M0 = CB_M0;
   if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX, CB_M0);
   if (nf < 0 || (nf > 0 && !f)) return fail(err, SHW_EINPUT, "bad frequency list");
   if (nw < 1 || nw > M0) return fail(err, SHW_EINPUT, "the number of waves must be in [1, M0 = %d]", M0);
   if ((rc = cb_model(c, M0, eta, 0, &m, err)) != SHW_OK) return rc;
-  sym = cb_symmetric(c);
-  buf = malloc(sizeof(cb_wave) * (size_t)m.seg[0].M);
-  if (!buf) { grd_model_free(&m); return fail(err, SHW_ENOMEM, "out of memory"); }
+  return cb_run(&m, c->l, cb_symmetric(c), nf, f, nw, w, err);
+}
+
+/* cb_run: the nw least evanescent forward Bloch waves of the cell model m
+** (period l; sym: mirror-symmetric about x1 = 0, parities S/A) at each of
+** the nf frequencies f into w[nf * nw]; frees m.  Returns a status. */
+static int cb_run(grd_model *m, double l, int sym, int nf, const double *f, int nw, shw_bloch *w, char *err)
+{
+  cb_wave *buf;
+  int i, j, n, rc = SHW_OK;
+  buf = malloc(sizeof(cb_wave) * (size_t)m->seg[0].M);
+  if (!buf) { grd_model_free(m); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (i = 0; i < nf && rc == SHW_OK; i++) {
     if (!(f[i] > 0.0 && f[i] <= DBL_MAX)) { rc = fail(err, SHW_EINPUT, "f[%d] = %g must be a finite number > 0 [Hz]", i, f[i]); break; }
-    if ((rc = cb_waves(&m, c->l, sym, f[i], nw, buf, &n, err)) != SHW_OK) break;
+    if ((rc = cb_waves(m, l, sym, f[i], nw, buf, &n, err)) != SHW_OK) break;
     if (n < nw) { rc = fail(err, SHW_ENUMERIC, "only %d forward Bloch waves found at f = %g Hz (asked for %d)", n, f[i], nw); break; }
     for (j = 0; j < nw; j++) {
       shw_bloch *b = &w[(size_t)i * nw + j];
@@ -8670,7 +9648,7 @@ int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double 
     }
   }
   free(buf);
-  grd_model_free(&m);
+  grd_model_free(m);
   return rc;
 }
 
@@ -10551,7 +11529,7 @@ enum {
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
-  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME,
+  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME, F_CELL,
   NFLAGS
 };
 
@@ -10634,6 +11612,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "the M least evanescent forward Bloch waves per frequency", CBANDS},
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
+  {"cell", 's', 0, 0, 0, "-", "none", "a general cell instead of --d, --w, ...: CSV face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], one stub per row (README)", GEO " " CBANDS},
 };
 
 typedef struct cli {
@@ -10774,6 +11753,84 @@ static int cli_cell(const cli *a, shw_cell *c, shw_opts *o, char *err)
                 up ? c->w_up : c->w_down, c->l);
   }
   return SHW_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* --cell (issue 19): a general cell for the cell commands                */
+/* ---------------------------------------------------------------------- */
+
+/* The cell of a cell command: the paper's c, or (gen) the general g of --cell. */
+typedef struct anycell { shw_cell c; shw_gcell g; int gen; } anycell;
+
+/* cli_cell, then --cell FILE (with the plate of --l, --h, --mu, --rho) into
+** ac->g; --cell and the paper cell's stub flags are refused together. */
+static int cli_anycell(const cli *a, anycell *ac, shw_opts *o, char *err)
+{
+  static const int paper[] = {F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN};
+  int rc, i;
+  char tmp[SHW_ERRLEN];
+  ac->gen = a->set[F_CELL];
+  if (ac->gen)
+    for (i = 0; i < (int)(sizeof paper / sizeof paper[0]); i++)
+      if (a->set[paper[i]])
+        return fail(err, SHW_EINPUT, "--cell: the file gives the stubs: drop --%s (--cell does not go with --d, --w, --d-up, --w-up, --d-down, --w-down)",
+                    FLAGS[paper[i]].name);
+  if ((rc = cli_cell(a, &ac->c, o, err)) != SHW_OK) return rc;
+  if (!ac->gen) return SHW_OK;
+  if ((rc = shw_gcell_read(a->s[F_CELL], ac->c.l, ac->c.h, ac->c.mu, ac->c.rho, &ac->g, err)) != SHW_OK) {
+    memcpy(tmp, err, SHW_ERRLEN);
+    return fail(err, rc, "--cell: %s: %.200s", a->s[F_CELL], tmp);
+  }
+  return SHW_OK;
+}
+
+static int any_roots(const anycell *ac, double K, const shw_opts *o, shw_root **r, int *n, shw_info *info, char *err)
+{
+  return ac->gen ? shw_gcell_roots(&ac->g, K, o, r, n, info, err) : shw_roots(&ac->c, K, o, r, n, info, err);
+}
+static int any_converged(const anycell *ac, double K, const shw_opts *o, double tol, int nmax, shw_root **r, int *n, shw_info *info,
+                         char *err)
+{
+  return ac->gen ? shw_gcell_roots_converged(&ac->g, K, o, tol, nmax, r, n, info, err)
+                 : shw_roots_converged(&ac->c, K, o, tol, nmax, r, n, info, err);
+}
+static int any_gaps(const anycell *ac, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **G, int *ng, char *err)
+{
+  return ac->gen ? shw_gcell_gaps(&ac->g, o, kmin, kmax, kpts, G, ng, err) : shw_gaps(&ac->c, o, kmin, kmax, kpts, G, ng, err);
+}
+static int any_band_freq(const anycell *ac, double K, const shw_opts *o, int band, double *f, char *err)
+{
+  return ac->gen ? shw_gcell_band_freq(&ac->g, K, o, band, f, NULL, err) : shw_band_freq(&ac->c, K, o, band, f, NULL, err);
+}
+static int any_symmetric(const anycell *ac) { return ac->gen ? shw_gcell_symmetric(&ac->g) : shw_cell_symmetric(&ac->c); }
+
+/* A picture's subtitle: cell_text, or for --cell the file, its stubs and the truncation. */
+static void any_text(const cli *a, const anycell *ac, const shw_opts *o, char *buf, size_t n)
+{
+  char tr[48];
+  int i, nup = 0;
+  const char *f = a->s[F_CELL], *b;
+  if (!ac->gen) { cell_text(&ac->c, o, NULL, buf, n); return; }
+  for (b = f; *b; b++) if (*b == '/') f = b + 1;  /* the file's base name */
+  for (i = 0; i < ac->g.nstubs; i++) nup += ac->g.stubs[i].face == SHW_FACE_UP;
+  if (o->basis != SHW_BASIS_EDGE) snprintf(tr, sizeof tr, "N = %d", o->N);
+  else if (o->nedge < 0) snprintf(tr, sizeof tr, "converged (corner-exact basis)");
+  else snprintf(tr, sizeof tr, "corner-exact basis, nedge = %d", o->nedge > 0 ? o->nedge : EDGE_NA_DEFAULT);
+  snprintf(buf, n, "cell %.60s: stubs %d up, %d down, 2h = %.3g l, l = %g m, %s", f, nup, ac->g.nstubs - nup, 2 * ac->g.h / ac->g.l,
+           ac->g.l, tr);
+}
+
+/* The cost model's cell for ac: the paper's cell itself, or one of the same
+** plate whose upper stub has the general cell's stub area (cost_cell_roots
+** uses the area only). */
+static shw_cell any_cost_cell(const anycell *ac)
+{
+  shw_cell c = ac->c;
+  int i;
+  if (!ac->gen) return c;
+  c.w_up = 1.0; c.d_up = 0.0; c.w_down = c.d_down = 0.0;
+  for (i = 0; i < ac->g.nstubs; i++) c.d_up += ac->g.stubs[i].w * ac->g.stubs[i].d;
+  return c;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -11310,13 +12367,15 @@ static void cli_param_to_flag(char *err, const char *param, const char *flag)
 /* roots: CSV band,f_Hz,parity at one k. */
 static int cmd_roots(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_root *r;
   shw_info info;
   outfile of;
   int n, i, rc;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   if (a->set[F_CONVERGE]) {
     if (a->set[F_N] || a->set[F_NS] || a->set[F_METHOD] || a->set[F_NEDGE])
       return fail(err, SHW_EINPUT, "--converge chooses the truncation itself: drop --N, --Ns, --nedge and --method");
@@ -11333,8 +12392,8 @@ static int cmd_roots(const cli *a, char *err)
       }
       if ((rc = cost_gate(a, secs, bytes, a->set[F_TOL] ? "--tol" : "--converge", "the levels of --converge", err)) != SHW_OK) return rc;
     }
-    rc = shw_roots_converged(&c, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL,
-                             a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : SHW_CONVERGE_NMAX, &r, &n, &info, err);
+    rc = any_converged(&ac, cli_K(a), &o, a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL,
+                       a->set[F_NLIMIT] ? (int)a->v[F_NLIMIT] : SHW_CONVERGE_NMAX, &r, &n, &info, err);
     if (rc != SHW_OK) { cli_param_to_flag(err, "nmax", "--nlimit"); cli_param_to_flag(err, "tol", "--tol"); }
   } else {
     if (a->set[F_TOL] || a->set[F_NLIMIT]) return fail(err, SHW_EINPUT, "--tol and --nlimit need --converge");
@@ -11346,7 +12405,7 @@ static int cmd_roots(const cli *a, char *err)
                           "the root search", err)) != SHW_OK)
         return rc;
     }
-    rc = shw_roots(&c, cli_K(a), &o, &r, &n, &info, err);
+    rc = any_roots(&ac, cli_K(a), &o, &r, &n, &info, err);
   }
   if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(r); return rc; }
@@ -11447,13 +12506,15 @@ static int table_write(const cli *a, int edge, int ncol, const int *Ncol, shw_ro
 ** rows aligned on the column with the most roots. */
 static int cmd_table(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   int nmax = a->set[F_NMAX] ? (int)a->v[F_NMAX] : 6, ncol, j, rc = SHW_OK, ref = 0, nrow;
   int Ncol[64], nr[64] = {0}, *rows[64];
   shw_root *r[64];
   int edge;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   edge = o.basis == SHW_BASIS_EDGE;  /* columns: nedge = 1..nmax (and --nhigh) instead of N */
   if (edge && a->set[F_NEDGE]) return fail(err, SHW_EINPUT, "table --basis edge: the columns are nedge = 1..--nmax; drop --nedge");
   if (edge && (nmax > 32 || (a->set[F_NHIGH] && (a->v[F_NHIGH] < 1 || a->v[F_NHIGH] > 32))))
@@ -11469,7 +12530,7 @@ static int cmd_table(const cli *a, char *err)
     else oj.N = Ncol[j];
     if (a->set[F_NS]) oj.Ns = o.Ns;
     if (!a->set[F_QUIET]) msg("shwave table: %s = %d", edge ? "nedge" : "N", Ncol[j]);
-    rc = shw_roots(&c, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
+    rc = any_roots(&ac, cli_K(a), &oj, &r[j], &nr[j], NULL, err);
   }
   for (j = 0; j < ncol && rc == SHW_OK; j++)
     if (nr[j] > nr[ref] || (nr[j] == nr[ref] && Ncol[j] > Ncol[ref])) ref = j;
@@ -11614,38 +12675,55 @@ static void bands_svg_lines(svg *g, int np, int kpts, double kmin, double kmax, 
   }
 }
 
+/* Two roots of a general cell this close (relative) are drawn as an equal
+** pair in its band diagram (a glide cell's are equal to ~1e-13). */
+#define SHW_PAIR_REL 1e-9
+#define PAIR_COLOR "#e67e22"
+
 /* The band diagram (the paper's Fig. 2): lines joining the j-th root of
 ** each parity across k, S circles and A triangles, gaps shaded; the
 ** --overlay points (e.g. a finite-element solution) as black crosses. */
-static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpts, double kmin, double kmax,
+static int bands_svg(const cli *a, const anycell *c, const shw_opts *o, int kpts, double kmin, double kmax,
                      shw_root **r, const int *n, shw_keep *keep, char *err)
 {
   outfile of;
   svg g;
   shw_gap *G = NULL;
-  int ng = 0, rc, i, np = shw_cell_symmetric(c) ? 2 : 1;
+  int ng = 0, rc, i, np = any_symmetric(c) ? 2 : 1;
   char sub[256], buf[96];
   double *x = malloc(sizeof(double) * kpts), *y = malloc(sizeof(double) * kpts);
   int *ok = malloc(sizeof(int) * kpts);
   double *ok_k = NULL, *ok_f = NULL;
-  int nov = 0;
+  int nov = 0, npair = 0;
   if (!x || !y || !ok) { free(x); free(y); free(ok); return fail(err, SHW_ENOMEM, "out of memory"); }
   if (a->set[F_OVERLAY] && (rc = read_overlay(a->s[F_OVERLAY], &ok_k, &ok_f, &nov, err)) != SHW_OK) {
     free(x); free(y); free(ok);
     return rc;
   }
-  rc = shw_gaps_kept(c, o, kmin, kmax, kpts, 0.0, keep, &G, &ng, err);
+  rc = c->gen ? any_gaps(c, o, kmin, kmax, kpts, &G, &ng, err) : shw_gaps_kept(&c->c, o, kmin, kmax, kpts, 0.0, keep, &G, &ng, err);
   if (rc == SHW_OK) rc = out_open(&of, a->s[F_SVG], "--svg", err);
   if (rc != SHW_OK) { free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f); return rc; }
   {
     shw_opts ot = *o;
     if (a->set[F_CONVERGE]) ot.nedge = -1;
-    cell_text(c, &ot, NULL, sub, sizeof sub);
+    any_text(a, c, &ot, sub, sizeof sub);
   }
   svg_begin_key(&g, of.f, 790, 520, kmin, kmax, 0.0, o->fmax / 1e3, "SH waves in a periodic stubbed plate: band structure",
                 sub, "k l / pi", "frequency f [kHz]", 150);  /* the key beside the plot: bands fill it */
   for (i = 0; i < ng; i++) svg_rect(&g, kmin, kmax, G[i].lo / 1e3, fmin(G[i].hi, o->fmax) / 1e3, "#ffd966", 0.6);
   bands_svg_lines(&g, np, kpts, kmin, kmax, r, n, x, y, ok);
+  if (c->gen) {  /* a general cell: mark the roots that come in equal pairs (a glide cell's at kl = pi) */
+    int j, q;
+    for (j = 0; j < kpts; j++)
+      for (q = 0; q + 1 < n[j]; q++)
+        if (r[j][q].f > 0 && r[j][q + 1].f - r[j][q].f <= SHW_PAIR_REL * r[j][q + 1].f) {
+          double kx = kmin + (kmax - kmin) * j / (kpts - 1.0);
+          fprintf(g.f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"5\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.6\"/>\n",
+                  svg_px(&g, kx), svg_py(&g, r[j][q].f / 1e3), PAIR_COLOR);
+          npair++;
+          q++;
+        }
+  }
   for (i = 0; i < nov; i++) {
     double px = svg_px(&g, ok_k[i]), py = svg_py(&g, ok_f[i] / 1e3);
     fprintf(g.f, "<path d=\"M%.2f %.2fh9M%.2f %.2fv9\" stroke=\"black\" stroke-width=\"1.3\"/>\n", px - 4.5, py,
@@ -11661,7 +12739,11 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
     snprintf(buf, sizeof buf, "band gap (%d)", ng);
     svg_key_fill(&g, np, 'G', "#ffd966", 0.6, buf);  /* as the gaps are drawn */
   }
-  if (nov > 0) svg_legend(&g, np + (ng > 0), '+', "black", "overlay points");
+  if (npair > 0) {
+    snprintf(buf, sizeof buf, "equal pair (%d)", npair);
+    svg_legend(&g, np + (ng > 0), 'S', PAIR_COLOR, buf);
+  }
+  if (nov > 0) svg_legend(&g, np + (ng > 0) + (npair > 0), '+', "black", "overlay points");
   svg_end(&g);
   free(x); free(y); free(ok); free(G); free(ok_k); free(ok_f);
   return out_close(&of, "--svg", err);
@@ -11670,6 +12752,7 @@ static int bands_svg(const cli *a, const shw_cell *c, const shw_opts *o, int kpt
 /* bands: CSV k,band,f_Hz,parity over kpts values of k l / pi. */
 static int cmd_bands(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_keep *keep;
@@ -11677,7 +12760,8 @@ static int cmd_bands(const cli *a, char *err)
   int *n, kpts, j, i, rc;
   double kmin, kmax;
   outfile of;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if (a->set[F_OVERLAY] && !a->set[F_SVG]) return fail(err, SHW_EINPUT, "--overlay needs --svg (it adds points to the picture)");
   {
@@ -11712,8 +12796,12 @@ static int cmd_bands(const cli *a, char *err)
   keep = shw_keep_new();  /* what the k points (and the picture's gaps) share; NULL: the same numbers, slower */
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
     double K = kmin + (kmax - kmin) * j / (kpts - 1.0);
-    /* --converge: every root to tol, with its error estimate */
-    rc = shw_roots_kept(&c, K, &o, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL) : 0.0, keep, &r[j], &n[j], err);
+    if (ac.gen && a->set[F_CONVERGE])  /* every root to tol, with its error estimate */
+      rc = any_converged(&ac, K, &o, a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, err);
+    else if (ac.gen) rc = any_roots(&ac, K, &o, &r[j], &n[j], NULL, err);
+    else  /* --converge: every root to tol, with its error estimate */
+      rc = shw_roots_kept(&ac.c, K, &o, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : SHW_CONVERGE_TOL) : 0.0, keep, &r[j], &n[j],
+                          err);
     progress(a, "bands", j + 1, kpts);
   }
   if (rc == SHW_OK && (rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
@@ -11726,7 +12814,7 @@ static int cmd_bands(const cli *a, char *err)
       }
     rc = out_close(&of, "--out", err);
   }
-  if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &c, &o, kpts, kmin, kmax, r, n, keep, err);
+  if (rc == SHW_OK && a->set[F_SVG]) rc = bands_svg(a, &ac, &o, kpts, kmin, kmax, r, n, keep, err);
   for (j = 0; j < kpts; j++) free(r[j]);
   free(r); free(n);
   shw_keep_free(keep);
@@ -11736,13 +12824,15 @@ static int cmd_bands(const cli *a, char *err)
 /* gaps: CSV lower_Hz,upper_Hz,width_Hz,gap_midgap_ratio, or --human lines. */
 static int cmd_gaps(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_gap *G;
   int ng, kpts, i, rc;
   double kmin, kmax;
   outfile of;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   {
     double secs, bytes;
@@ -11750,9 +12840,11 @@ static int cmd_gaps(const cli *a, char *err)
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
   if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
-  {  /* one keep: what the k points share is built once */
+  if (a->set[F_CONVERGE] && ac.gen) return fail(err, SHW_EINPUT, "--converge: gaps --cell has no converged gap edges yet (bands --cell --converge gives converged bands)");
+  if (ac.gen) rc = any_gaps(&ac, &o, kmin, kmax, kpts, &G, &ng, err);
+  else {  /* one keep: what the k points share is built once */
     shw_keep *keep = shw_keep_new();
-    rc = shw_gaps_kept(&c, &o, kmin, kmax, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0, keep, &G, &ng, err);
+    rc = shw_gaps_kept(&ac.c, &o, kmin, kmax, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0, keep, &G, &ng, err);
     shw_keep_free(keep);
   }
   if (rc != SHW_OK) return rc;
@@ -11938,6 +13030,9 @@ static int cmd_sweep(const cli *a, char *err)
   int *ng = NULL;
   outfile of;
   memset(&s, 0, sizeof s);  /* set by sweep_parse (gcc cannot see it) */
+  if (a->set[F_CELL])
+    return fail(err, SHW_EINPUT, "--cell: sweep varies one dimension of the paper's cell (--param); a general cell has none: "
+                                 "run gaps --cell once per cell file instead");
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
   if ((rc = cli_kgrid(a, &kpts, &kmin, &kmax, err)) != SHW_OK) return rc;
   if ((rc = sweep_parse(a, &c, &s, err)) != SHW_OK) return rc;
@@ -12035,9 +13130,10 @@ static int mode_vtk(const cli *a, const shw_mode *m, const shw_cell *c, const mo
 
 /* mode --svg: Re u of the mode m as a colour map over the cell (options o
 ** in the subtitle).  Returns a status. */
-static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const shw_opts *o, const mode_grid *gr, int band, double K,
+static int mode_svg(const cli *a, const shw_mode *m, const anycell *ac, const shw_opts *o, const mode_grid *gr, int band, double K,
                     char *err)
 {
+  const shw_cell *c = &ac->c;
   outfile of;
   svg g;
   char title[160], sub[256], col[16];
@@ -12046,7 +13142,7 @@ static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const sh
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
   snprintf(title, sizeof title, "Mode shape Re u: band %d, kl/pi = %.4g, f = %.2f kHz (%c)", band, K, shw_mode_freq(m) / 1e3,
            shw_mode_parity(m));
-  cell_text(c, o, NULL, sub, sizeof sub);
+  any_text(a, ac, o, sub, sizeof sub);
   sc = (W - 96 - KW) / l;
   svg_begin_key(&g, of.f, W, (gr->top - gr->bot) * sc + 114, -0.5 * l / l, 0.5 * l / l, gr->bot / l, gr->top / l, title, sub,
                 "x2 / l", "x1 / l", KW);
@@ -12068,19 +13164,29 @@ static int mode_svg(const cli *a, const shw_mode *m, const shw_cell *c, const sh
 ** band,k,f_Hz,parity on stdout.  Returns a status; main commits the files. */
 static int cmd_mode(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_mode *m;
   mode_grid gr;
-  int rc, band;
+  int rc, band, i;
   double K = cli_K(a), secs, bytes;
   outfile of;
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = ac.c;
   if (!a->set[F_BAND]) return fail(err, SHW_EINPUT, "--band is required (an integer >= 1)");
   band = (int)a->v[F_BAND];
   gr.n2 = a->set[F_RES] ? (int)a->v[F_RES] : 101;
   gr.top = c.h + (c.d_up > 0.0 && c.w_up > 0.0 ? c.d_up : 0);  /* a stub with a height and a width */
   gr.bot = -c.h - (c.d_down > 0.0 && c.w_down > 0.0 ? c.d_down : 0);
+  if (ac.gen) {  /* the tallest stub of each face */
+    gr.top = c.h; gr.bot = -c.h;
+    for (i = 0; i < ac.g.nstubs; i++) {
+      if (ac.g.stubs[i].face == SHW_FACE_UP) gr.top = fmax(gr.top, c.h + ac.g.stubs[i].d);
+      else gr.bot = fmin(gr.bot, -c.h - ac.g.stubs[i].d);
+    }
+    c = any_cost_cell(&ac);
+  }
   if ((rc = grid_size(gr.top - gr.bot, c.l / (gr.n2 - 1), 0.5, gr.n2, "--res",
                       "the mode's grid (the cell's height at the step l / (res - 1))", &gr.n1, err)) != SHW_OK)
     return rc;
@@ -12093,7 +13199,7 @@ static int cmd_mode(const cli *a, char *err)
     bytes += pts * (a->set[F_VTK] ? 48.0 : 0) + pts * 16.0;  /* the VTK's points, cells and values kept; one row */
   }
   if ((rc = cost_gate(a, secs, bytes, a->set[F_RES] ? "--res" : "--band", "the mode and its grid", err)) != SHW_OK) return rc;
-  if ((rc = shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
+  if ((rc = ac.gen ? shw_gcell_mode_new(&ac.g, K, &o, band, &m, err) : shw_mode_new(&c, K, &o, band, &m, err)) != SHW_OK) {
     if (rc == SHW_EINPUT && strncmp(err, "fmax", 4) != 0) {  /* name the flag (a refused fmax names --fmax itself) */
       char tmp[SHW_ERRLEN];
       memcpy(tmp, err, SHW_ERRLEN);
@@ -12106,7 +13212,7 @@ static int cmd_mode(const cli *a, char *err)
   gr.dy = (gr.top - gr.bot) / (gr.n1 - 1);
   if (a->set[F_CSV] && (rc = mode_csv(a, m, &c, &gr, err)) != SHW_OK) goto done;
   if (a->set[F_VTK] && (rc = mode_vtk(a, m, &c, &gr, band, K, err)) != SHW_OK) goto done;
-  if (a->set[F_SVG] && (rc = mode_svg(a, m, &c, &o, &gr, band, K, err)) != SHW_OK) goto done;
+  if (a->set[F_SVG] && (rc = mode_svg(a, m, &ac, &o, &gr, band, K, err)) != SHW_OK) goto done;
   if ((rc = out_open(&of, NULL, "stdout", err)) != SHW_OK) goto done;
   fprintf(of.f, "band,k,f_Hz,parity\n%d,%.12g,%.12g,%c\n", band, K, shw_mode_freq(m), shw_mode_parity(m));
   rc = out_close(&of, "stdout", err);
@@ -12134,6 +13240,26 @@ static int cli_M0(const cli *a, int *M0, char *err)
   return SHW_OK;
 }
 
+/* 1 if the first line of the stub file at path that is neither blank nor a
+** '#' comment starts with "face," (the per-face format), else 0. */
+static int grd_is_faces(const char *path)
+{
+  char line[1026];  /* a stub file's longest line (1024 characters), its '\n' and NUL */
+  int nul, r = 0;
+  FILE *fp = fopen(path, "r");
+  if (!fp) return 0;
+  while (cli_getline(fp, line, sizeof line, &nul) > 0) {
+    char *t = line;
+    if ((unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF) t += 3;
+    t += strspn(t, " \t\r\n");
+    if (*t == '#' || *t == '\0') continue;
+    r = strncmp(t, "face,", 5) == 0;
+    break;
+  }
+  fclose(fp);
+  return r;
+}
+
 static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **owned, char *err)
 {
   int rc;
@@ -12145,8 +13271,11 @@ static int cli_plate(const cli *a, shw_plate *p, shw_stub *preset, shw_stub **ow
     if ((rc = shw_plate_preset((int)a->v[F_CASE], p, preset, err)) != SHW_OK) return rc;
   } else {
     shw_stub *st;
-    int n;
-    if ((rc = shw_stubs_read(a->s[F_STUBS], &st, &n, err)) != SHW_OK) {
+    int n, faces = grd_is_faces(a->s[F_STUBS]);
+    if (faces && strcmp(a->cmd, "graded") != 0 && strcmp(a->cmd, "pulse") != 0)
+      return fail(err, SHW_EINPUT, "--stubs: %s does not take the per-face format (face,x_center_m,...): it needs each stub's "
+                  "own cell (one stub per face at one x); use the 5-column format x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", a->cmd);
+    if ((rc = faces ? shw_stubs_read_faces(a->s[F_STUBS], &st, &n, err) : shw_stubs_read(a->s[F_STUBS], &st, &n, err)) != SHW_OK) {
       memcpy(tmp, err, SHW_ERRLEN);
       return fail(err, rc, "--stubs: %.200s", tmp);
     }
@@ -13232,12 +14361,15 @@ static int cbands_cell_svg(const cli *a, const shw_cell *c, double eta, int nf, 
 ** side by side.  With --case or --stubs: the plate's local cells. */
 static int cmd_cbands(const cli *a, char *err)
 {
+  anycell ac;
   shw_cell c;
   shw_opts o;
   shw_bloch *w = NULL;
   double *f = NULL, eta = a->set[F_ETA] ? a->v[F_ETA] : 0.0, kimax = 0.0;
   int rc, nf = 0, nw = a->set[F_MODES] ? (int)a->v[F_MODES] : 4, i, j, M0 = a->set[F_M0] ? 2 * (int)a->v[F_M0] : 0;
   outfile of;
+  if (a->set[F_CELL] && (a->set[F_CASE] || a->set[F_STUBS]))
+    return fail(err, SHW_EINPUT, "--cell does not go with --case/--stubs (one cell, or the plate's cells)");
   if (a->set[F_CASE] || a->set[F_STUBS]) {
     static const int geo[] = {F_L, F_D, F_W, F_DUP, F_WUP, F_DDN, F_WDN, F_MODES};
     for (i = 0; i < (int)(sizeof geo / sizeof geo[0]); i++)
@@ -13245,7 +14377,12 @@ static int cmd_cbands(const cli *a, char *err)
         return fail(err, SHW_EINPUT, "--%s does not go with --case/--stubs (the plate's stubs give the cells)", FLAGS[geo[i]].name);
     return cbands_plate(a, M0, eta, err);
   }
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = ac.c;
+  for (i = 0; ac.gen && i < ac.g.nstubs; i++)
+    if (ac.g.stubs[i].mu != ac.g.mu || ac.g.stubs[i].rho != ac.g.rho)
+      return fail(err, SHW_EINPUT, "--cell: the stub of row %d is of its own material: cbands' segment model has stubs of the plate's "
+                  "material only (layered cross-sections are not implemented); bands --cell takes it", i + 1);
   if (nw > (M0 ? M0 : CB_M0)) return fail(err, SHW_EINPUT, "--modes: %d is more than the %d plate modes of the truncation (--M0 %d)", nw, M0 ? M0 : CB_M0, (M0 ? M0 : CB_M0) / 2);
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK) return rc;
   {
@@ -13260,7 +14397,15 @@ static int cmd_cbands(const cli *a, char *err)
   w = malloc(sizeof(shw_bloch) * (size_t)nf * nw);
   if (!w) { free(f); return fail(err, SHW_ENOMEM, "out of memory"); }
   if (!a->set[F_QUIET]) msg("shwave cbands: %d frequencies, %d waves each", nf, nw);
-  if ((rc = shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err)) != SHW_OK) goto done;
+  rc = ac.gen ? shw_gcell_cbands(&ac.g, M0, eta, nf, f, nw, w, err) : shw_cell_cbands(&c, M0, eta, nf, f, nw, w, err);
+  if (rc != SHW_OK) {
+    if (ac.gen && rc == SHW_EINPUT) {  /* name the flag */
+      char tmp[SHW_ERRLEN];
+      memcpy(tmp, err, SHW_ERRLEN);
+      fail(err, rc, "--cell: %.200s", tmp);
+    }
+    goto done;
+  }
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) goto done;
   fprintf(of.f, "f_Hz,mode,re_kl_over_pi,im_k_per_m,parity,flux\n");
   for (i = 0; i < nf; i++)
@@ -13536,6 +14681,7 @@ static int cmd_convergence(const cli *a, char *err)
 {
   static const int Np[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
   enum { NP = sizeof Np / sizeof Np[0], NE = 16, NT = NP + NE };
+  anycell ac;
   shw_cell c;
   shw_opts o;
   double f[NT], x[NT], y[NT], fref, K = cli_K(a);
@@ -13543,7 +14689,8 @@ static int cmd_convergence(const cli *a, char *err)
   outfile of;
   if (a->set[F_N] || a->set[F_NS] || a->set[F_BASIS] || a->set[F_NEDGE] || a->set[F_METHOD])
     return fail(err, SHW_EINPUT, "convergence runs both bases itself: drop --N, --Ns, --basis, --nedge and --method");
-  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = ac.c;
   if (K == 0 && band == 1)  /* issue 24: 0 / 0 would be printed as -nan */
     return fail(err, SHW_EINPUT, "%s: band 1 at k = 0 is the rigid translation at 0 Hz, whose relative error is undefined "
                 "(use --band 2 or more, or --k != 0)", a->set[F_BAND] ? "--band" : "--k");
@@ -13552,23 +14699,24 @@ static int cmd_convergence(const cli *a, char *err)
   o.nedge = 24;
   {  /* the band's search at every truncation of both bases, and the reference */
     double secs = 0, bytes = 0, s1, b1;
+    shw_cell cc = any_cost_cell(&ac);
     for (i = 0; i <= NT; i++) {
       shw_opts oi = o;
       if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; }
       else if (i < NT) oi.nedge = i - NP + 1;
-      cost_kpoint(&c, &oi, o.fmax, band, 0, &s1, &b1);
+      cost_kpoint(&cc, &oi, o.fmax, band, 0, &s1, &b1);
       secs += s1;
       bytes = fmax(bytes, b1);
     }
     if ((rc = cost_gate(a, secs, bytes, a->set[F_BAND] ? "--band" : "--fmax", "the convergence study", err)) != SHW_OK) return rc;
   }
-  if ((rc = shw_band_freq(&c, K, &o, band, &fref, NULL, err)) != SHW_OK) return rc;
+  if ((rc = any_band_freq(&ac, K, &o, band, &fref, err)) != SHW_OK) return rc;
   if (!(fref > 0)) return fail(err, SHW_ENUMERIC, "band %d: the reference frequency is %g Hz (no relative error)", band, fref);
   for (i = 0; i < NT && rc == SHW_OK; i++) {
     shw_opts oi = o;
     if (i < NP) { oi.basis = SHW_BASIS_PAPER; oi.N = Np[i]; oi.Ns = -1; tr[i] = Np[i]; unk[i] = 2 * (2 * Np[i] + 1); }
     else { oi.nedge = i - NP + 1; tr[i] = oi.nedge; unk[i] = 2 * (oi.nedge + oi.nedge / 2); }
-    rc = shw_band_freq(&c, K, &oi, band, &f[i], NULL, err);
+    rc = any_band_freq(&ac, K, &oi, band, &f[i], err);
     progress(a, "convergence", i + 1, NT);
   }
   if (rc != SHW_OK) return rc;
@@ -13585,8 +14733,13 @@ static int cmd_convergence(const cli *a, char *err)
       x[i] = log10((double)unk[i]);
       y[i] = log10(fmax(fabs(f[i] - fref) / fref, 1e-16));  /* 1e-16: the rounding floor */
     }
-    snprintf(sub, sizeof sub, "band %d at kl/pi = %g, d = %g l, w = %g l (upper), d = %g l, w = %g l (lower); ref. %.10g Hz",
-             band, K, c.d_up / c.l, c.w_up / c.l, c.d_down / c.l, c.w_down / c.l, fref);
+    if (ac.gen) {
+      char t[160];
+      any_text(a, &ac, &o, t, sizeof t);
+      snprintf(sub, sizeof sub, "band %d at kl/pi = %g, %.120s; ref. %.10g Hz", band, K, t, fref);
+    } else
+      snprintf(sub, sizeof sub, "band %d at kl/pi = %g, d = %g l, w = %g l (upper), d = %g l, w = %g l (lower); ref. %.10g Hz",
+               band, K, c.d_up / c.l, c.w_up / c.l, c.d_down / c.l, c.w_down / c.l, fref);
     svg_begin(&g, of.f, 760, 480, 0.0, 2.8, -16.5, 0.0, "Convergence: the paper's basis and the corner-exact basis", sub,
               "log10(unknowns)", "log10(relative error of the frequency)");
     svg_line(&g, NP, x, y, NULL, "#c0392b", 1.5);
@@ -13646,12 +14799,11 @@ static int outputs_reserve(const cli *a, char *err)
   static const struct { int id; const char *flag; } outs[] = {
     {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"}, {F_STUBSOUT, "--stubs-out"},
   };
-  static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET};
+  static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET, F_CELL};
+  static const char *const inname[] = {"--stubs", "--overlay", "--target", "--cell"};
   int k, i, rc;
   for (k = 0; k < (int)(sizeof ins / sizeof ins[0]); k++)
-    if (a->set[ins[k]] && (rc = input_regular(a->s[ins[k]], ins[k] == F_STUBS ? "--stubs" : ins[k] == F_OVERLAY ? "--overlay" : "--target",
-                                              err)) != SHW_OK)
-      return rc;
+    if (a->set[ins[k]] && (rc = input_regular(a->s[ins[k]], inname[k], err)) != SHW_OK) return rc;
   if (implicit_stdout(a) && (i = out_stage(NULL, "--out", 2, err)) < 0) return -i;
   if (strcmp(a->cmd, "mode") == 0 && (i = out_stage(NULL, "stdout", 2, err)) < 0) return -i;  /* mode's summary line */
   for (k = 0; k < (int)(sizeof outs / sizeof outs[0]); k++)

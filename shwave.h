@@ -391,6 +391,54 @@ double shw_mode_freq(const shw_mode *m);   /* its frequency [Hz] */
 char shw_mode_parity(const shw_mode *m);   /* 'S', 'A' or '-' */
 void shw_mode_free(shw_mode *m);
 
+/* ---- General cells: the counterparts of the entry points above --------
+** (issue 19; shwave.c Part 12).  Each takes a shw_gcell (checked with
+** shw_gcell_check) where its counterpart takes a shw_cell and behaves the
+** same: the same options, ownership rules and status codes.  A general
+** cell is mirror-symmetric about x1 = 0 when every up stub has a down stub
+** of the same x, w, d, mu, rho and vice versa (shw_gcell_symmetric); its
+** roots then carry parities 'S' / 'A' and block 1 / 2 of shw_gcell_det
+** exist, otherwise parity '-' and block 0 only.  o->basis =
+** SHW_BASIS_EDGE uses the corner-exact basis of general cells (Part 12b);
+** shw_gcell_det and shw_gcell_mode_new need SHW_BASIS_PAPER.  With one
+** centred stub per face of the plate's material the results equal those
+** of the shw_cell functions to rounding (~1e-13 relative). */
+int shw_gcell_roots(const shw_gcell *c, double K, const shw_opts *o,
+                    shw_root **roots, int *nroots, shw_info *info, char *err);
+int shw_gcell_count(const shw_gcell *c, double K, const shw_opts *o, double f,
+                    int *count, char *err);
+int shw_gcell_det(const shw_gcell *c, double K, const shw_opts *o, double f,
+                  int block, double *mant, double *mant_im, int *exp2, char *err);
+/* As shw_roots_converged; in the paper basis the fitted powers are
+** N^-p, p = 2 lambda, 2, 4 lambda, 2 + 2 lambda, lambda the smallest corner
+** exponent of the cell's mouths (mu_s tan(lambda pi/2) + mu tan(lambda pi)
+** = 0; 2/3 for a stub of the plate's material). */
+int shw_gcell_roots_converged(const shw_gcell *c, double K, const shw_opts *o,
+                              double tol, int nmax, shw_root **roots, int *nroots,
+                              shw_info *info, char *err);
+int shw_gcell_band_freq(const shw_gcell *c, double K, const shw_opts *o, int band,
+                        double *f, char *parity, char *err);
+int shw_gcell_gaps(const shw_gcell *c, const shw_opts *o, double kmin, double kmax,
+                   int kpts, shw_gap **gaps, int *ngaps, char *err);
+/* The mode of band `band` at K; evaluate it with shw_mode_eval (1 in the
+** plate or any stub), free it with shw_mode_free. */
+int shw_gcell_mode_new(const shw_gcell *c, double K, const shw_opts *o, int band,
+                       shw_mode **m, char *err);
+/* 1 if the cell is mirror-symmetric about x1 = 0 (see above), else 0. */
+int shw_gcell_symmetric(const shw_gcell *c);
+
+/* shw_gcell_read: the cell file at path into *c, with the plate l, h, mu,
+** rho.  The file is CSV: a header face,x_center_m,width_m,height_m,
+** optionally followed by ,mu_Pa,rho_kg_m3; then one stub per row, face up
+** (on x1 = +h) or down (on x1 = -h), its centre from the cell's centre,
+** width and height [m], and its material (absent or empty: the plate's mu,
+** rho).  Lines starting with '#' and blank lines are skipped.  At most
+** SHW_GCELL_MAXSTUBS stubs.  Returns SHW_OK, or SHW_EINPUT with a message
+** naming the line: a bad header or field, a stub crossing the cell boundary
+** [-l/2, l/2], two stubs of one face that overlap or touch. */
+int shw_gcell_read(const char *path, double l, double h, double mu, double rho,
+                   shw_gcell *c, char *err);
+
 /* ---- The finite graded plate (the paper's Section 4.1, Figs. 5-8) ------- */
 /* Conventions: SI units; time factor exp(+i omega t); the incident wave is
 ** the SH0 mode u = exp(-i k x2), k = omega / c, of unit amplitude, coming
@@ -452,6 +500,15 @@ int shw_plate_check(const shw_plate *p, char *err);
 ** SHW_ENOMEM if out of memory. */
 int shw_stubs_read(const char *path, shw_stub **stubs, int *nstubs, char *err);
 
+/* shw_stubs_read_faces (issue 19): the stubs of a graded plate from a file
+** in the per-face format of a cell file (shw_gcell_read: header
+** face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], '#' comments), each
+** row one stub anywhere on one face: an up stub becomes {x, d, w, 0, 0}, a
+** down one {x, 0, 0, d, w}.  Stubs of one face may touch, not overlap (as in
+** shw_stubs_read).  A row that gives a material is refused (SHW_EINPUT):
+** the graded plate's stubs are of the plate's material.  Same ownership as
+** shw_stubs_read. */
+int shw_stubs_read_faces(const char *path, shw_stub **stubs, int *nstubs, char *err);
 /* shw_plate_span: [*x0, *x1], the span of p's stubs along x2 from the first
 ** stub's left edge to the last one's right edge (0, 0 without stubs). */
 void shw_plate_span(const shw_plate *p, double *x0, double *x1);
@@ -744,6 +801,13 @@ typedef struct shw_bloch {
 ** matching, no ill-conditioned inverse).  eta: shear loss factor, mu ->
 ** mu (1 + i eta), in [0, 1].  1 <= nw <= M0.  Returns a status code. */
 int shw_cell_cbands(const shw_cell *c, int M0, double eta, int nf, const double *f, int nw, shw_bloch *w, char *err);
+
+/* As shw_cell_cbands (complex bands at real frequencies, by the graded
+** plate's segment model of one period): for a cell whose stubs are all of
+** the plate's material (others: SHW_EINPUT), each stub a step of one face;
+** parities S/A for a mirror-symmetric cell, '-' otherwise. */
+int shw_gcell_cbands(const shw_gcell *c, int M0, double eta, int nf, const double *f,
+                     int nw, shw_bloch *w, char *err);
 
 /* shw_cell_imk: the decay rate im_k [1/m] of the least evanescent forward
 ** Bloch wave that an incident SH0 wave excites (the symmetric ones when

@@ -75,16 +75,16 @@ static int golden_extremum(const shw_cell *c, const shw_opts *o, int band, doubl
   const double gr = 0.6180339887498949;
   double x1 = kb - gr * (kb - ka), x2 = ka + gr * (kb - ka), f1, f2, best = fbest;
   int it, rc;
-  if ((rc = band_at(c, x1, o, band, NULL, &f1, err)) != SHW_OK) return rc;
-  if ((rc = band_at(c, x2, o, band, NULL, &f2, err)) != SHW_OK) return rc;
+  if ((rc = band_at(cellref_paper(c), x1, o, band, &f1, err)) != SHW_OK) return rc;
+  if ((rc = band_at(cellref_paper(c), x2, o, band, &f2, err)) != SHW_OK) return rc;
   *nev = 2;
   for (it = 0; it < 40 && kb - ka > 1e-9; it++) {
     if (sgn * f1 > sgn * f2) {
       kb = x2; x2 = x1; f2 = f1; x1 = kb - gr * (kb - ka);
-      if ((rc = band_at(c, x1, o, band, NULL, &f1, err)) != SHW_OK) return rc;
+      if ((rc = band_at(cellref_paper(c), x1, o, band, &f1, err)) != SHW_OK) return rc;
     } else {
       ka = x1; x1 = x2; f1 = f2; x2 = ka + gr * (kb - ka);
-      if ((rc = band_at(c, x2, o, band, NULL, &f2, err)) != SHW_OK) return rc;
+      if ((rc = band_at(cellref_paper(c), x2, o, band, &f2, err)) != SHW_OK) return rc;
     }
     (*nev)++;
     if (sgn * f1 > sgn * best) best = f1;
@@ -121,13 +121,13 @@ static void test_perf_band_extremum(void)
         shw_cell_default(&c);
         c.d_up = cells[ci][0]; c.w_up = cells[ci][1]; c.d_down = cells[ci][2]; c.w_down = cells[ci][3];
         for (j = 0; rc == SHW_OK && j < NK; j++) {
-          rc = band_at(&c, j * dk, &o, band, NULL, &fk, err);
+          rc = band_at(cellref_paper(&c), j * dk, &o, band, &fk, err);
           if (j == 0 || sgn * fk > sgn * fbest) { fbest = fk; jb = j; }
         }
         if (rc != SHW_OK) break;
         nin += jb > 0 && jb < NK - 1;
-        rc = band_extremum(&c, &o, band, gaps_kend(0.0, (jb - 1) * dk, -1), gaps_kend(1.0, (jb + 1) * dk, +1), sgn, fbest,
-                           &fb[s][band], NULL, NULL, err);
+        rc = band_extremum(cellref_paper(&c), &o, band, gaps_kend(0.0, (jb - 1) * dk, -1), gaps_kend(1.0, (jb + 1) * dk, +1), sgn, fbest,
+                           &fb[s][band], NULL, err);
         if (rc == SHW_OK)
           rc = golden_extremum(&c, &o, band, fmax(0.0, (jb - 1) * dk), fmin(1.0, (jb + 1) * dk), sgn, fbest, &fg[s][band], &nev, err);
         ng += nev;
@@ -222,7 +222,7 @@ static void test_perf_keep(void)
     c.w_up = c.w_down = 0.005;
     c.d_up = c.d_down = 0.002 + 0.001 * j;
     rc = shw_gaps_kept(&c, &o, 0, 1, 11, j == 2 ? 1e-7 : 0.0, keep, &G1, &ng1, err);
-    if (rc == SHW_OK) rc = j == 2 ? gaps_conv_keep(&c, &o, 0, 1, 11, 1e-7, &G2, &ng2, NULL, err) : gaps_keep(&c, &o, 0, 1, 11, &G2, &ng2, NULL, err);
+    if (rc == SHW_OK) rc = j == 2 ? gaps_conv_keep(&c, &o, 0, 1, 11, 1e-7, &G2, &ng2, NULL, err) : gaps_of(cellref_paper(&c), &o, 0, 1, 11, &G2, &ng2, err);
     same = same && rc == SHW_OK && ng1 == ng2 && ng1 > 0;
     for (i = 0; same && i < ng1; i++)
       same = memcmp(&G1[i].lo, &G2[i].lo, sizeof(double)) == 0 && memcmp(&G1[i].hi, &G2[i].hi, sizeof(double)) == 0 &&

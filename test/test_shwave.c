@@ -10,7 +10,6 @@
 ** Run from the top of the tree:  make test
 */
 #define SHW_NO_MAIN
-#define SHW_WITH_PART12B /* Part 12b, used only by test_gcell_edge.c until Part 12 is merged */
 #include "../shwave.c"
 
 #include <time.h>
@@ -420,7 +419,7 @@ static void test_det_real(void)
   int i, b;
   char err[SHW_ERRLEN];
   for (i = 1; i < 200; i++) {
-    double f = i * 2500.0 + 17.0, mr, mi;
+    double f = i * 2500.0 + 17.0, mr = 0.0, mi = 0.0;
     int e;
     for (b = 0; b < 3; b++) {
       shw_det(b == 0 ? &cu : &cs, 0.37, &o, f, b, &mr, &mi, &e, err);
@@ -1442,6 +1441,7 @@ static void test_bloch_cg(void)
 #include "test_cbands.c"
 #include "test_perf.c"
 #include "test_bars.c"
+#include "test_gcell.c"
 
 /* The graded command line: outputs, columns, errors (issue 4). */
 static void test_graded_cli(void)
@@ -1514,6 +1514,7 @@ int main(int argc, char **argv)
   run_cbands_tests();
   run_perf_tests();
   run_bars_tests();
+  run_gcell_tests();
   test_numerical_faults();
   test_determinism();
   test_golden();

@@ -22,6 +22,8 @@
 # the observed order p_obs per mode and the meshes; FILE.log the run log.
 #
 # Exits 0 with "freefem++ not installed" if FreeFEM is not available.
+# EDP=FILE in the environment solves with that script instead of cell.edp
+# (gcell_fem.sh: gcell.edp, a general cell).
 
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -90,7 +92,7 @@ echo "# run_fem.sh $(date -u +%FT%TZ) args: ${CELLARGS[*]}" > "$LOG"
 for ((j = 0; j < LEVELS; j++)); do
   n=$(awk -v n0="$N0" -v r="$RATIO" -v j="$j" 'BEGIN{printf "%.6f", n0 * r^j}')
   t0=$SECONDS
-  "$FF" "${FFNW[@]}" -v 0 "$HERE/cell.edp" -n "$n" -nev "$NEV" "${CELLARGS[@]}" \
+  "$FF" "${FFNW[@]}" -v 0 "${EDP:-$HERE/cell.edp}" -n "$n" -nev "$NEV" "${CELLARGS[@]}" \
       > "$TMP/lev$j.txt" 2> "$TMP/lev$j.err" || {
     echo "cell.edp failed at n=$n" >&2; cat "$TMP/lev$j.err" "$TMP/lev$j.txt" >&2; exit 1; }
   mesh=$(grep '^MESH,' "$TMP/lev$j.txt" | tail -1)
