@@ -45,10 +45,11 @@
 **   Part 13b 1365  Its corner-exact steps (the default)
 **   Part 14  1140  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
+**   Part 16   782  Topology: Zak phases as Wilson loops, gap sums, mirror
+**                  parities                                 (issue 25)
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3391  The command line: flags, commands, main
-** (Part 16 is reserved: topology.)
+**   Part 18  3480  The command line: flags, commands, main
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -10452,6 +10453,788 @@ done:
   return rc;
 }
 
+/* ====================================================================== */
+/* Part 16. Topology: Zak phases of the bands (issue 25)                  */
+/* ====================================================================== */
+/*
+** The Zak phase of an isolated band is the Berry phase of its Bloch mode
+** across the zone,
+**     gamma = i int_{-pi/l}^{pi/l} <u_k | d u_k / dk> dk,
+**     u_k(x1, x2) = exp(-i k x2) psi_k(x1, x2),                       (Z1)
+** psi_k the Bloch mode (psi_k(x2 + l) = exp(i k l) psi_k(x2)) and u_k its
+** cell-periodic part, x2 measured from the cell's centre.  <.|.> is the
+** product in which the modes of one k are orthogonal: SH waves solve
+** -div(mu grad u) = omega^2 rho u, so <u|v> = int rho conj(u) v dA over the
+** whole cell, plate and stubs.  gamma depends on the origin (it is 2 pi / l
+** times the band's Wannier centre) and is defined mod 2 pi.
+**
+** The discrete Wilson loop.  On k points k_0 < ... < k_J around the zone
+** the product of overlaps W = prod_j <u_j | u_{j+1}> (closed below) is
+** unchanged by any phase (or, for a group of bands, any invertible mixing)
+** of each u_j, since each u_j appears once as a bra and once as a ket, and
+**     gamma = -arg W  (mod 2 pi),                                    (Z2)
+** the Berry phase of the geodesic polygon through the u_j: it converges as
+** O(dk^2) and is exact at any J where the bands are symmetric (below).  The
+** phase of the determinant of the matrices <u^a_j | u^b_{j+1}> of bands
+** a, b = 1..i is the Berry phase of the i bands together (a gap's Zak sum),
+** defined even where bands below the gap cross.                     (Z3)
+** In a cell symmetric in x1 the S and A modes are orthogonal, the matrices
+** are block diagonal, and the S bands and the A bands are two separate
+** chains with sums of their own (they add up to the gap's sum): an
+** interface between two such lattices holds a state of the sector whose
+** sums differ.
+**
+** Closing the loop.  psi_{k + 2 pi / l} is psi_k itself, so the cell-periodic
+** parts differ: u_{k + G} = exp(-i G x2) u_k, G = 2 pi / l.  The last link
+** is <u_J | exp(-i G x2) u_0> with k_J = k_0 + G.  In general the overlap of
+** the cell-periodic parts of Bloch modes a, b with one factor exp(-i s G x2),
+**     <u_a | e^{-i s G x2} u_b> = int rho e^{i q x2} conj(psi_a) psi_b dA,
+**     q = k_a - k_b - s G,                                           (Z4)
+** with the integer s nearest (k_a - k_b) / G: s = 0 between neighbours
+** (q = -dk), s = 1 for the closing link (q = 0).
+**
+** Time reversal halves the work.  The cell is real and lossless, so
+** psi_{-k} = conj(psi_k), u_{-k} = conj(u_k); the truncated problem keeps
+** this exactly (the orders at -k are those at k negated, and Eq. (13)'s
+** M_n(-k2) = conj(M_n(k2))).  With modes u_0 .. u_M on k_j = j pi / (M l)
+** (k in [0, pi/l]) and their conjugates on [-pi/l, 0], the loop
+** conj(u_M) -> .. -> conj(u_0) -> u_0 -> .. -> u_M -> conj(u_M) + G is
+**     W = P^2 B_0 B_M,   P = prod_{j<M} <u_j | u_{j+1}>,
+**     B_0 = <conj(u_0) | u_0> = int rho u_0^2 dA,
+**     B_M = <u_M | e^{-iGx2} conj(u_M)> = int rho conj(psi_M)^2 dA,   (Z5)
+** since <conj(u_{j+1}) | conj(u_j)> = <u_j | u_{j+1}>, the two ends being
+** gauge links between a mode and its conjugate (matrices, determinants,
+** for a group of bands: the transposed link matrices have the same
+** determinant).
+**
+** Mirror cells.  If the cell is mirror-symmetric about x2 = 0 (each stub
+** has a partner at -x, the same in size and material), the antiunitary
+** Theta = (mirror x2 -> -x2) o (conjugation) maps the truncated space of each
+** k onto itself (orders n -> -n, then -k2 -> k2).  In a gauge with
+** Theta psi = psi every link of (Z5) is real, P^2 > 0, and B_0, B_M are
+** real: W is real, gamma is exactly 0 or pi at any truncation and any
+** J.  The parity of the mode at k = 0 and k = pi/l under x2 -> -x2,
+**     p = <psi | psi(x1, -x2)> / <psi | psi>   (+-1),               (Z6)
+** then gives the parity rule e^{i gamma} = p(0) p(pi/l) of an isolated band
+** (B_0 has the sign of p(0), B_M of p(pi/l) in the continuum; the tests
+** check it on the truncated modes).
+**
+** The overlaps in closed form along x2.  The mode of Part 8b is, in the
+** plate, psi = sum_n [a_n C_n(x1) + b_n S_n(x1)] e^{i k2_n x2}, k2_n =
+** k + n G (Part 2's C even and S odd in x1), and in a stub of width w
+** centred at x_s, psi = sum_n A_n P_n(x1) cos(alpha_n (x2 - x_s + w/2)),
+** alpha_n = n pi / w.  In (Z4) the plate's exponentials are orthogonal
+** over the period: order n of a meets order n + s of b, and over
+** [-h, h] the cross terms C S are odd, so
+**     plate = 2 l rho sum_n int_0^h [conj(a_n C_n) a'_{n+s} C'_{n+s}
+**                                    + conj(b_n S_n) b'_{n+s} S'_{n+s}] dx1.   (Z7)
+** In a stub, cos cos = (cos alpha_{|n-m|} + cos alpha_{n+m}) / 2 and
+** int e^{i q x2} cos(alpha_p (x2 - x_s + w/2)) dx2 = e^{i q x_s} M_p(q),
+** Eq. (13)'s overlap at k2 = q (Part 3: no removable singularity), so
+**     stub = rho_s sum_{n,m} int_0^d conj(A_n P_n) A'_m P'_m ds
+**            * e^{i q x_s} (M_{|n-m|}(q) + M_{n+m}(q)) / 2,                  (Z8)
+** which is (1 + delta_n0) w/2 delta_nm at q = 0 (the stub modes' norm).
+** The x1 integrals (Z7), (Z8) are of products of cos / cosh profiles of two
+** different frequencies and wavenumbers; they are done by Gauss-Legendre
+** quadrature on [0, h] and on [0, d] with 12 + 1.5 r L nodes, r the
+** largest rate of the profiles (the evanescent orders' kappa <= (2N+1) pi/l,
+** the stub modes' (Ns pi / w), omega_max / c): n nodes integrate
+** exp(2 r x) on a length L to (e r L / 2n)^(2n) / n^(3/2), below 1e-15 at
+** that count (a test doubles it).
+**
+** Where the loop is not defined.  A band that touches its neighbour at some
+** k (relative separation below SHW_GAP_MIN), or crosses it (in a cell
+** symmetric in x1 a band's S/A parity then changes between neighbouring k:
+** bands of opposite thickness symmetry cross freely), has no Zak phase of
+** its own; a link whose normalised overlap stays below ZK_LINK_MIN on the
+** finest grid marks a band whose character changes faster than the grid
+** resolves.  The grid starts at kpts points on [0, pi/l] and is refined
+** (2 kpts - 1, ...); as (Z2) errs by O(dk^2), each refinement gives the
+** Richardson value v(dk/2) + (v(dk/2) - v(dk)) / 3, and the grids stop when
+** every Zak phase and Zak sum changes by less than ZK_TOL (raw or
+** Richardson values), up to ZK_KPTS_MAX points.
+*/
+
+#define ZK_KPTS SHW_ZAK_KPTS                /* default k points on [0, pi/l] (17) */
+#define ZK_KPTS_MAX (2 * SHW_ZAK_KPTS_MAX - 1) /* the finest grid tried (1025) */
+#define ZK_TOL 1e-8        /* zak / pi: converged when two successive grids (Richardson values) agree this well */
+#define ZK_LINK_MIN 0.5    /* normalised link |<u_j|u_j+1>| / (|u_j| |u_j+1|) below which a band is unresolved */
+#define ZK_NQ0 12          /* Gauss-Legendre nodes: ZK_NQ0 + ZK_NQ1 r L (banner) */
+#define ZK_NQ1 1.5
+#define ZK_NQMAX 4000      /* at most this many per interval */
+#define ZK_BANDS_MAX 200   /* bands of one call */
+
+/* One region of the cell beyond the plate: a stub, with its quadrature. */
+typedef struct zk_stub {
+  int up;              /* on x1 = +h (1) or -h (0) */
+  double x, w, d, rho; /* centre [m], width, height, density */
+  int partner;         /* the stub at -x of the same size and material (x2 mirror), or -1 */
+  int nq, off;         /* nodes on [0, d], and their offset in the tab's stub samples (ns per node) */
+  const double *xq, *wq;
+} zk_stub;
+
+/* The cell's geometry and quadrature, shared by every mode of one loop. */
+typedef struct zk_geo {
+  double l, h, rho;    /* period, half thickness, plate density */
+  int N, ns;           /* plate orders -N..N, stub modes 0..ns-1 */
+  int nq;              /* plate nodes on [0, h] */
+  const double *xq, *wq;
+  int nst, nsamp;      /* stubs; stub samples of a tab (sum of ns * nq) */
+  zk_stub st[SHW_GCELL_MAXSTUBS];
+  int mirror;          /* every stub has its partner: the cell is mirror-symmetric about x2 = 0 */
+  double *buf;
+} zk_geo;
+
+/* One mode sampled for the overlaps: a_n C_n, b_n S_n at the plate nodes
+** (orders n0 .. n0 + ng - 1, k2 = k + 2 pi n / l), A_n P_n at each stub's
+** nodes. */
+typedef struct zk_tab {
+  double k, f;         /* Bloch wavenumber [1/m], frequency [Hz] */
+  char par;            /* its S / A parity in x1 ('-' in a cell without that mirror) */
+  int n0, ng;
+  cx *pc, *ps;         /* [ng * nq] */
+  cx *st;              /* [nsamp]: stub r, mode n, node i at st[off_r + n * nq_r + i] */
+} zk_tab;
+
+/* Gauss-Legendre nodes x[n] and weights w[n] on [0, L] (Newton's method on
+** the Legendre recurrence; the nodes are symmetric, so half are computed). */
+static void zk_gauss(int n, double L, double *x, double *w)
+{
+  int i, j, it;
+  for (i = 0; i < (n + 1) / 2; i++) {
+    double t = cos(PI * (i + 0.75) / (n + 0.5)), p0 = 1, p1 = 0, dp = 1;
+    for (it = 0; it < 100; it++) {
+      double dt;
+      p0 = 1.0; p1 = 0.0;
+      for (j = 1; j <= n; j++) {  /* P_j(t) = ((2j-1) t P_{j-1} - (j-1) P_{j-2}) / j */
+        double p2 = p1;
+        p1 = p0;
+        p0 = ((2.0 * j - 1.0) * t * p1 - (j - 1.0) * p2) / j;
+      }
+      dp = n * (t * p0 - p1) / (t * t - 1.0);
+      dt = p0 / dp;
+      t -= dt;
+      if (fabs(dt) < 1e-16) break;
+    }
+    x[i] = 0.5 * L * (1.0 - t);
+    x[n - 1 - i] = 0.5 * L * (1.0 + t);
+    w[i] = w[n - 1 - i] = L / ((1.0 - t * t) * dp * dp);
+  }
+}
+
+/* Nodes for a length L and largest rate r [1/m] (banner). */
+static int zk_nodes(double r, double L)
+{
+  double n = ZK_NQ0 + ceil(ZK_NQ1 * r * L);
+  return n > ZK_NQMAX ? ZK_NQMAX : (int)n;
+}
+
+static void zk_geo_free(zk_geo *G) { free(G->buf); G->buf = NULL; }
+
+/* zk_geo_init: the geometry of general cell *c for modes of truncation N
+** (plate orders -N..N) and ns stub modes below f_hi [Hz]; the quadrature
+** is scaled by qscale (1; the tests double it).  SHW_OK or SHW_ENOMEM. */
+static int zk_geo_init(zk_geo *G, const shw_gcell *c, int N, int ns, double f_hi, double qscale, char *err)
+{
+  int r, p, tot;
+  double cs = sqrt(c->mu / c->rho), rp = fmax(PI * (2 * N + 1) / c->l, 2 * PI * f_hi / cs), *q;
+  memset(G, 0, sizeof *G);
+  G->l = c->l; G->h = c->h; G->rho = c->rho; G->N = N; G->ns = ns; G->nst = c->nstubs;
+  G->nq = (int)(qscale * zk_nodes(rp, c->h));
+  tot = G->nq;
+  G->mirror = 1;
+  for (r = 0; r < c->nstubs; r++) {
+    const shw_cstub *s = &c->stubs[r];
+    zk_stub *z = &G->st[r];
+    double rs = fmax(PI * (ns - 1) / s->w, 2 * PI * f_hi / sqrt(s->mu / s->rho));
+    z->up = s->face == SHW_FACE_UP; z->x = s->x; z->w = s->w; z->d = s->d; z->rho = s->rho;
+    z->nq = (int)(qscale * zk_nodes(rs, s->d));
+    z->off = G->nsamp;
+    G->nsamp += ns * z->nq;
+    tot += z->nq;
+    z->partner = -1;
+    for (p = 0; p < c->nstubs; p++) {
+      const shw_cstub *t = &c->stubs[p];
+      if (t->face == s->face && t->x == -s->x && t->w == s->w && t->d == s->d && t->mu == s->mu && t->rho == s->rho)
+        z->partner = p;
+    }
+    if (z->partner < 0) G->mirror = 0;
+  }
+  G->buf = malloc(sizeof(double) * 2 * (size_t)tot);
+  if (!G->buf) return fail(err, SHW_ENOMEM, "out of memory");
+  q = G->buf;
+  zk_gauss(G->nq, c->h, q, q + G->nq);
+  G->xq = q; G->wq = q + G->nq;
+  q += 2 * G->nq;
+  for (r = 0; r < c->nstubs; r++) {
+    zk_stub *z = &G->st[r];
+    zk_gauss(z->nq, z->d, q, q + z->nq);
+    z->xq = q; z->wq = q + z->nq;
+    q += 2 * z->nq;
+  }
+  return SHW_OK;
+}
+
+static void zk_tab_free(zk_tab *t)
+{
+  if (t) free(t->pc);
+  if (t) memset(t, 0, sizeof *t);
+}
+
+/* Room for a tab of ng orders. */
+static int zk_tab_alloc(const zk_geo *G, int ng, zk_tab *t, char *err)
+{
+  size_t np = (size_t)ng * G->nq;
+  memset(t, 0, sizeof *t);
+  t->pc = malloc(sizeof(cx) * (2 * np + (size_t)G->nsamp + 1));
+  if (!t->pc) return fail(err, SHW_ENOMEM, "out of memory");
+  t->ps = t->pc + np;
+  t->st = t->ps + np;
+  t->ng = ng;
+  return SHW_OK;
+}
+
+/* zk_tab_from_mode: the samples of mode m of Part 8b (the paper's cell:
+** its upper stub is geometry stub 0 when present, the lower one next, as
+** shw_gcell_from_cell orders them) or of Part 12 (a general cell, m->g:
+** its stubs in the cell's order, amplitudes m->Cg). */
+static int zk_tab_from_mode(const zk_geo *G, const shw_mode *m, zk_tab *t, char *err)
+{
+  int g, i, n, r, rc;
+  double k0sq = (m->om / m->cs) * (m->om / m->cs);
+  if ((rc = zk_tab_alloc(G, m->ng, t, err)) != SHW_OK) return rc;
+  t->k = m->k; t->f = m->f; t->par = m->parity;
+  t->n0 = (int)floor((m->k2[0] - m->k) * G->l / (2.0 * PI) + 0.5);  /* -N, or -N-1 at a zone edge (Part 12) */
+  for (g = 0; g < m->ng; g++)
+    for (i = 0; i < G->nq; i++) {
+      double C, S, dC, dS;
+      plate_basis(k0sq - m->k2[g] * m->k2[g], G->h, G->xq[i], &C, &S, &dC, &dS);  /* Eq. (2) */
+      t->pc[g * G->nq + i] = cx_scale(m->a[g], C);
+      t->ps[g * G->nq + i] = cx_scale(m->b[g], S);
+    }
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    const cx *A = m->g ? m->Cg + (size_t)r * m->ns : z->up ? m->C : m->D;
+    double ks = m->g ? m->om * m->om * m->g->stubs[r].rho / m->g->stubs[r].mu : k0sq;  /* the stub's (omega / c_s)^2 */
+    for (n = 0; n < G->ns; n++) {
+      double al = n * PI / z->w;
+      for (i = 0; i < z->nq; i++) {
+        double v, dv;
+        stub_profile(ks - al * al, z->d, z->xq[i], &v, &dv);  /* Eq. (4), Eq. (5) */
+        t->st[z->off + n * z->nq + i] = n < m->ns ? cx_scale(A[n], v) : cx_make(0.0, 0.0);
+      }
+    }
+  }
+  return SHW_OK;
+}
+
+/* zk_tab_turn: into *t the time-reversed mode conj(psi) (conj = 1) at -k,
+** or the mirrored mode psi(x1, -x2) (conj = 0, a mirror cell), also at -k:
+** order n becomes -n; a mirrored stub takes its partner's samples with the
+** sign (-1)^n of cos(alpha_n (-x2 + w/2)). */
+static int zk_tab_turn(const zk_geo *G, const zk_tab *s, int conj, zk_tab *t, char *err)
+{
+  int g, i, n, r, rc;
+  if ((rc = zk_tab_alloc(G, s->ng, t, err)) != SHW_OK) return rc;
+  t->k = -s->k; t->f = s->f; t->par = s->par; t->n0 = -(s->n0 + s->ng - 1);
+  for (g = 0; g < s->ng; g++)
+    for (i = 0; i < G->nq; i++) {
+      cx c = s->pc[(s->ng - 1 - g) * G->nq + i], d = s->ps[(s->ng - 1 - g) * G->nq + i];
+      t->pc[g * G->nq + i] = conj ? cx_conj(c) : c;
+      t->ps[g * G->nq + i] = conj ? cx_conj(d) : d;
+    }
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    const zk_stub *zs = conj ? z : &G->st[z->partner];
+    for (n = 0; n < G->ns; n++)
+      for (i = 0; i < z->nq; i++) {
+        cx v = s->st[zs->off + n * z->nq + i];
+        t->st[z->off + n * z->nq + i] = conj ? cx_conj(v) : (n & 1) ? cx_scale(v, -1.0) : v;
+      }
+  }
+  return SHW_OK;
+}
+
+/* The x2 factors of (Z8) at q for every stub: X[r ns^2 + n ns + m]. */
+static void zk_xfactors(const zk_geo *G, double q, cx *X)
+{
+  int r, n, m, ns = G->ns;
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    cx e = cx_make(cos(q * z->x), sin(q * z->x));
+    for (n = 0; n < ns; n++)
+      for (m = 0; m < ns; m++) {
+        cx a = overlap_M(q, z->w, n > m ? n - m : m - n), b = overlap_M(q, z->w, n + m);  /* Eq. (13) at k2 = q */
+        X[(size_t)r * ns * ns + n * ns + m] = cx_mul(e, cx_scale(cx_add(a, b), 0.5));       /* Eq. (Z8) */
+      }
+  }
+}
+
+/* The shift s and the q of (Z4) for the pair a, b. */
+static int zk_shift(const zk_geo *G, const zk_tab *a, const zk_tab *b, double *q)
+{
+  double Gw = 2.0 * PI / G->l;
+  int s = (int)floor((a->k - b->k) / Gw + 0.5);
+  *q = a->k - b->k - s * Gw;
+  return s;
+}
+
+/* zk_dot: <u_a | e^{-i s G x2} u_b> of (Z4), by (Z7) and (Z8); X: the
+** factors zk_xfactors(q) of this pair's q. */
+static cx zk_dot(const zk_geo *G, const zk_tab *a, const zk_tab *b, const cx *X)
+{
+  double q, pr = 0.0, pi = 0.0;
+  int s = zk_shift(G, a, b, &q), ga, i, r, n, m, ns = G->ns;
+  cx sum;
+  for (ga = 0; ga < a->ng; ga++) {
+    int gb = a->n0 + ga + s - b->n0;
+    const cx *ac = a->pc + (size_t)ga * G->nq, *as = a->ps + (size_t)ga * G->nq, *bc, *bs;
+    if (gb < 0 || gb >= b->ng) continue;
+    bc = b->pc + (size_t)gb * G->nq; bs = b->ps + (size_t)gb * G->nq;
+    for (i = 0; i < G->nq; i++) {  /* conj(x) y, summed */
+      pr += G->wq[i] * (ac[i].re * bc[i].re + ac[i].im * bc[i].im + as[i].re * bs[i].re + as[i].im * bs[i].im);
+      pi += G->wq[i] * (ac[i].re * bc[i].im - ac[i].im * bc[i].re + as[i].re * bs[i].im - as[i].im * bs[i].re);
+    }
+  }
+  sum = cx_make(2.0 * G->l * G->rho * pr, 2.0 * G->l * G->rho * pi);  /* Eq. (Z7) */
+  for (r = 0; r < G->nst; r++) {
+    const zk_stub *z = &G->st[r];
+    for (n = 0; n < ns; n++) {
+      const cx *x = a->st + z->off + n * z->nq;
+      for (m = 0; m < ns; m++) {
+        const cx *y = b->st + z->off + m * z->nq;
+        double sr = 0.0, si = 0.0;
+        for (i = 0; i < z->nq; i++) {
+          sr += z->wq[i] * (x[i].re * y[i].re + x[i].im * y[i].im);
+          si += z->wq[i] * (x[i].re * y[i].im - x[i].im * y[i].re);
+        }
+        sum = cx_add(sum, cx_scale(cx_mul(cx_make(sr, si), X[(size_t)r * ns * ns + n * ns + m]), z->rho));  /* Eq. (Z8) */
+      }
+    }
+  }
+  return sum;
+}
+
+/* The matrix L[i * nb + j] = <u_a[i] | e^{-isGx2} u_b[j]> of two groups of
+** nb modes, all pairs with one q (X: work [nst ns^2]). */
+static void zk_link(const zk_geo *G, const zk_tab *a, const zk_tab *b, int nb, cx *X, cx *L)
+{
+  int i, j;
+  double q;
+  (void)zk_shift(G, a, b, &q);
+  zk_xfactors(G, q, X);
+  for (i = 0; i < nb; i++)
+    for (j = 0; j < nb; j++) L[i * nb + j] = zk_dot(G, &a[i], &b[j], X);
+}
+
+/* The phase of the determinant of the leading i x i block of the nb x nb
+** matrix L (work: W [i^2], piv [i]); 0 with *zero = 1 when it vanishes
+** (bands i and i + 1 mix: no gap between them). */
+static double zk_detarg(const cx *L, int nb, int i, cx *W, int *piv, int *zero)
+{
+  int r, c;
+  clu_det d;
+  for (r = 0; r < i; r++)
+    for (c = 0; c < i; c++) W[r * i + c] = L[r * nb + c];
+  (void)clu_factor(i, W, piv, &d);
+  if (d.mant.re == 0.0 && d.mant.im == 0.0) { *zero = 1; return 0.0; }
+  return atan2(d.mant.im, d.mant.re);
+}
+
+/* zk_detarg for the bands of thickness parity `par` ('S' or 'A') among the
+** first i of the link matrix L between the groups a (rows) and b (columns):
+** in a cell symmetric in x1 the S and A modes are orthogonal, so L is block
+** diagonal and each sector has its own Berry phase.  *zero = 1 when the
+** sector has a different number of bands on the two sides (no gap there) or
+** its determinant vanishes. */
+static double zk_detarg_sector(const cx *L, int nb, int i, const zk_tab *a, const zk_tab *b, char par, cx *W, int *piv,
+                               int *zero)
+{
+  int r, c, nr = 0, nc = 0, rr[ZK_BANDS_MAX], cc[ZK_BANDS_MAX];
+  clu_det d;
+  for (r = 0; r < i; r++) if (a[r].par == par) rr[nr++] = r;
+  for (c = 0; c < i; c++) if (b[c].par == par) cc[nc++] = c;
+  if (nr != nc) { *zero = 1; return 0.0; }
+  if (nr == 0) return 0.0;
+  for (r = 0; r < nr; r++)
+    for (c = 0; c < nc; c++) W[r * nr + c] = L[rr[r] * nb + cc[c]];
+  (void)clu_factor(nr, W, piv, &d);
+  if (d.mant.re == 0.0 && d.mant.im == 0.0) { *zero = 1; return 0.0; }
+  return atan2(d.mant.im, d.mant.re);
+}
+
+/* The Zak phase / pi in [0, 2) from -arg W (Z2). */
+static double zk_over_pi(double argW)
+{
+  double z = fmod(-argW / PI, 2.0);
+  if (z < 0) z += 2.0;
+  return z >= 2.0 || z == 0.0 ? 0.0 : z;  /* never -0 */
+}
+
+/* The distance of two phases / pi mod 2. */
+static double zk_dist(double a, double b)
+{
+  double d = fmod(fabs(a - b), 2.0);
+  return d > 1.0 ? 2.0 - d : d;
+}
+
+/* a - b mod 2 in (-1, 1], and x mod 2 in [0, 2) (phases / pi). */
+static double zk_sdist(double a, double b)
+{
+  double d = fmod(a - b, 2.0);
+  if (d > 1.0) d -= 2.0;
+  if (d <= -1.0) d += 2.0;
+  return d;
+}
+static double zk_wrap(double x)
+{
+  double z = fmod(x, 2.0);
+  if (z < 0) z += 2.0;
+  return z >= 2.0 ? 0.0 : z;
+}
+
+/* One evaluation of the loop (Z5) on the grid T[j * nb + b], j = 0..J-1
+** (k_j = j pi / ((J-1) l)): zak[b] / pi of each band, zsum[i-1] / pi of
+** bands 1..i (i = 1..nb; -1 where a determinant vanished), zsec[i - 1] and
+** zsec[nb + i - 1] (zsec may be NULL) those of the S and of the A bands
+** among them (-1: not a cell symmetric in x1, or no gap in that sector),
+** linkmin[b] the smallest normalised link of band b, and p0[b], p1[b] the
+** parities (Z6) at the two ends ('+', '-'; 0 when no mirror or |p| < 1/2). */
+static int zk_loop(const zk_geo *G, const zk_tab *T, int J, int nb, double *zak, double *zsum, double *zsec, double *linkmin,
+                   char *p0, char *p1, char *err)
+{
+  int j, b, i, rc = SHW_OK, *zero = calloc((size_t)3 * nb, sizeof(int)), *piv = malloc(sizeof(int) * (size_t)nb);
+  double *ph = calloc((size_t)4 * nb, sizeof(double)), *phs = ph + nb, *phsec = ph + 2 * nb;
+  double *nrm = malloc(sizeof(double) * (size_t)2 * nb);
+  cx *L = malloc(sizeof(cx) * (size_t)nb * nb), *W = malloc(sizeof(cx) * (size_t)nb * nb);
+  cx *X = malloc(sizeof(cx) * ((size_t)G->nst * G->ns * G->ns + 1));
+  zk_tab *V = calloc((size_t)2 * nb, sizeof(zk_tab));  /* turned tabs of one end */
+  if (!zero || !piv || !ph || !nrm || !L || !W || !X || !V) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+  for (b = 0; b < nb; b++) linkmin[b] = 1.0;
+  for (b = 0; b < nb; b++) {  /* norms of row 0 */
+    zk_link(G, &T[b], &T[b], 1, X, L);
+    nrm[b] = sqrt(fabs(L[0].re));
+  }
+  for (j = 0; j + 1 < J; j++) {  /* P of (Z5), twice */
+    const zk_tab *A = T + (size_t)j * nb, *B = T + (size_t)(j + 1) * nb;
+    zk_link(G, A, B, nb, X, L);
+    for (b = 0; b < nb; b++) {
+      cx s;
+      zk_link(G, &B[b], &B[b], 1, X, &s);
+      nrm[nb + b] = sqrt(fabs(s.re));
+      ph[b] += 2.0 * atan2(L[b * nb + b].im, L[b * nb + b].re);
+      linkmin[b] = fmin(linkmin[b], hypot(L[b * nb + b].re, L[b * nb + b].im) / (nrm[b] * nrm[nb + b]));
+    }
+    for (i = 1; i <= nb; i++) {
+      phs[i - 1] += 2.0 * zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
+      phsec[i - 1] += 2.0 * zk_detarg_sector(L, nb, i, A, B, 'S', W, piv, &zero[nb + i - 1]);
+      phsec[nb + i - 1] += 2.0 * zk_detarg_sector(L, nb, i, A, B, 'A', W, piv, &zero[2 * nb + i - 1]);
+    }
+    memcpy(nrm, nrm + nb, sizeof(double) * nb);
+  }
+  for (j = 0; j < 2 && rc == SHW_OK; j++) {  /* B_0 (j = 0) and B_M (j = 1) of (Z5), the parities (Z6) */
+    const zk_tab *A = T + (size_t)(j == 0 ? 0 : J - 1) * nb;
+    char *par = j == 0 ? p0 : p1;
+    for (b = 0; b < nb && rc == SHW_OK; b++) rc = zk_tab_turn(G, &A[b], 1, &V[b], err);
+    if (rc != SHW_OK) break;
+    if (j == 0) zk_link(G, V, A, nb, X, L);  /* <conj(u_0) | u_0> */
+    else zk_link(G, A, V, nb, X, L);         /* <u_M | e^{-iGx2} conj(u_M)> */
+    for (b = 0; b < nb; b++) ph[b] += atan2(L[b * nb + b].im, L[b * nb + b].re);
+    for (i = 1; i <= nb; i++) {
+      const zk_tab *ra = j == 0 ? V : A, *cb = j == 0 ? A : V;
+      phs[i - 1] += zk_detarg(L, nb, i, W, piv, &zero[i - 1]);
+      phsec[i - 1] += zk_detarg_sector(L, nb, i, ra, cb, 'S', W, piv, &zero[nb + i - 1]);
+      phsec[nb + i - 1] += zk_detarg_sector(L, nb, i, ra, cb, 'A', W, piv, &zero[2 * nb + i - 1]);
+    }
+    for (b = 0; b < nb; b++) zk_tab_free(&V[b]);
+    for (b = 0; b < nb; b++) {
+      par[b] = 0;
+      if (G->mirror) {
+        cx nn, pp;
+        if ((rc = zk_tab_turn(G, &A[b], 0, &V[0], err)) != SHW_OK) break;
+        zk_link(G, &A[b], &A[b], 1, X, &nn);
+        zk_link(G, &A[b], &V[0], 1, X, &pp);  /* Eq. (Z6) */
+        zk_tab_free(&V[0]);
+        if (fabs(pp.re) > 0.5 * nn.re) par[b] = pp.re > 0 ? '+' : '-';
+      }
+    }
+  }
+  for (b = 0; b < nb; b++) zak[b] = zk_over_pi(ph[b]);
+  for (i = 0; i < nb; i++) zsum[i] = zero[i] ? -1.0 : zk_over_pi(phs[i]);
+  for (i = 0; zsec && i < 2 * nb; i++)  /* per sector: only in a cell symmetric in x1 */
+    zsec[i] = zero[nb + i] || T[0].par == '-' ? -1.0 : zk_over_pi(phsec[i]);
+out:
+  if (V) for (b = 0; b < 2 * nb; b++) zk_tab_free(&V[b]);
+  free(V); free(zero); free(piv); free(ph); free(nrm); free(L); free(W); free(X);
+  return rc;
+}
+
+/* The modes of bands 1..nb at K into T[0..nb-1] with their frequencies and
+** parities in fx[0..nb-1], px[0..nb-1], and band nb + 1's frequency and
+** parity in fx[nb], px[nb] (for the touching test of band nb).  At the zone
+** edge K = 1 a general cell without the x2 mirror takes 2N + 2 orders
+** (Part 12's banner: so that glide pairs stay equal), not the -N..N of
+** every K < 1: its modes there would end the loop with a jump in the
+** truncation, and (Z2) would converge as O(dk) only.  The loop's last
+** modes are therefore taken at K = 1 - ZK_EDGE (the closing link (Z4) of
+** length 2 ZK_EDGE pi / l then crosses the zone edge), its frequencies and
+** parities at K = 1 itself. */
+#define ZK_EDGE 0x1p-40
+static int zk_point(cellref c, const shw_opts *o, const zk_geo *G, double K, int nb, zk_tab *T, double *fx, char *px,
+                    char *err)
+{
+  int b, rc = SHW_OK, edge = K == 1.0 && c.g && !G->mirror;
+  double Km = edge ? 1.0 - ZK_EDGE : K;
+  for (b = 0; b < nb && rc == SHW_OK; b++) {
+    shw_mode *m = NULL;
+    rc = c.g ? shw_gcell_mode_new(c.g, Km, o, b + 1, &m, err) : shw_mode_new(c.c, Km, o, b + 1, &m, err);
+    if (rc == SHW_EINPUT && b > 0) {  /* fewer bands than asked below fmax at this k */
+      char why[SHW_ERRLEN];
+      memcpy(why, err, SHW_ERRLEN);
+      return fail(err, rc, "%d bands need band %d below fmax at k l / pi = %g (raise fmax or ask for fewer bands): %.150s", nb, b + 1,
+                  Km, why);
+    }
+    if (rc != SHW_OK) break;
+    rc = zk_tab_from_mode(G, m, &T[b], err);
+    fx[b] = m->f;
+    px[b] = m->parity;
+    shw_mode_free(m);
+    if (rc == SHW_OK && edge) rc = band_freq_of(c, K, o, b + 1, &fx[b], &px[b], err);
+  }
+  if (rc == SHW_OK && (rc = band_freq_of(c, K, o, nb + 1, &fx[nb], &px[nb], err)) == SHW_EINPUT) {
+    fx[nb] = DBL_MAX;  /* band nb + 1 lies above fmax here: it touches band nb nowhere near */
+    px[nb] = 0;
+    rc = SHW_OK;
+  }
+  return rc;
+}
+
+/* Whether bands b and b + 1 (0-based; b + 1 <= nb) of the grid (J points,
+** nb + 1 frequencies and parities per point) touch (2: relative separation
+** <= SHW_GAP_MIN at a point) or cross (1: their S/A parities swap between
+** neighbouring points); 0 otherwise. */
+static int zk_joined(int J, int nb, const double *fx, const char *px, int b)
+{
+  int j, n1 = nb + 1;
+  for (j = 0; j < J; j++) {
+    const double *f = fx + (size_t)j * n1;
+    if (f[b + 1] - f[b] <= SHW_GAP_MIN * (f[b + 1] + f[b])) return 2;
+  }
+  for (j = 0; j + 1 < J; j++) {
+    const char *p = px + (size_t)j * n1, *q = px + (size_t)(j + 1) * n1;
+    if (p[b] != q[b] && p[b] == q[b + 1] && p[b + 1] == q[b]) return 1;
+  }
+  return 0;
+}
+
+/* The status of each band from the grid and the loop's smallest links. */
+static void zk_status(int J, int nb, const double *fx, const char *px, const double *linkmin, shw_zak_band *B)
+{
+  int b;
+  for (b = 0; b < nb; b++) { B[b].status = SHW_ZAK_ISOLATED; B[b].other = 0; }
+  for (b = 0; b < nb; b++) {
+    int t = zk_joined(J, nb, fx, px, b);
+    if (!t) continue;
+    if (B[b].status != SHW_ZAK_TOUCH) { B[b].status = t == 2 ? SHW_ZAK_TOUCH : SHW_ZAK_CROSS; B[b].other = b + 2; }
+    if (b + 1 < nb) { B[b + 1].status = t == 2 ? SHW_ZAK_TOUCH : SHW_ZAK_CROSS; B[b + 1].other = b + 1; }
+  }
+  for (b = 0; b < nb; b++)
+    if (B[b].status == SHW_ZAK_ISOLATED && linkmin[b] < ZK_LINK_MIN) B[b].status = SHW_ZAK_UNRESOLVED;
+}
+
+void shw_zak_free(shw_zak *z)
+{
+  if (!z) return;
+  free(z->band);
+  free(z->gap);
+  free(z);
+}
+
+/* The grid of one loop: J points of nb modes (and nb + 1 frequencies). */
+typedef struct zk_grid { int J, nb; zk_tab *T; double *fx; char *px; } zk_grid;
+
+static void zk_grid_free(zk_grid *g)
+{
+  int i;
+  if (g->T) for (i = 0; i < g->J * g->nb; i++) zk_tab_free(&g->T[i]);
+  free(g->T); free(g->fx); free(g->px);
+  memset(g, 0, sizeof *g);
+}
+
+/* zk_grid_fill: the grid of J points, reusing the points of *old (every
+** other point of the new grid, J = 2 old->J - 1) when old is not NULL. */
+static int zk_grid_fill(cellref c, const shw_opts *o, const zk_geo *G, int J, int nb, zk_grid *old, zk_grid *g, char *err)
+{
+  int j, rc = SHW_OK, n1 = nb + 1;
+  g->J = J; g->nb = nb;
+  g->T = calloc((size_t)J * nb, sizeof(zk_tab));
+  g->fx = malloc(sizeof(double) * (size_t)J * n1);
+  g->px = malloc((size_t)J * n1);
+  if (!g->T || !g->fx || !g->px) return fail(err, SHW_ENOMEM, "out of memory");
+  for (j = 0; j < J && rc == SHW_OK; j++) {
+    if (old && j % 2 == 0) {  /* take over the old point j / 2 */
+      memcpy(g->T + (size_t)j * nb, old->T + (size_t)(j / 2) * nb, sizeof(zk_tab) * nb);
+      memset(old->T + (size_t)(j / 2) * nb, 0, sizeof(zk_tab) * nb);
+      memcpy(g->fx + (size_t)j * n1, old->fx + (size_t)(j / 2) * n1, sizeof(double) * n1);
+      memcpy(g->px + (size_t)j * n1, old->px + (size_t)(j / 2) * n1, n1);
+      continue;
+    }
+    rc = zk_point(c, o, G, (double)j / (J - 1), nb, g->T + (size_t)j * nb, g->fx + (size_t)j * n1, g->px + (size_t)j * n1, err);
+  }
+  return rc;
+}
+
+/* The band's extremes over K in [0, 1]: the grid's, refined by the golden
+** section of Part 8b (band_extremum) between the neighbours of the grid's
+** best point. */
+static int zk_extremes(cellref c, const shw_opts *o, const zk_grid *g, int b, double *fmin_, double *fmax_, char *err)
+{
+  int j, jlo = 0, jhi = 0, J = g->J, n1 = g->nb + 1, rc;
+  double lo = DBL_MAX, hi = -1.0, dk = 1.0 / (J - 1);
+  for (j = 0; j < J; j++) {
+    double f = g->fx[(size_t)j * n1 + b];
+    if (f < lo) { lo = f; jlo = j; }
+    if (f > hi) { hi = f; jhi = j; }
+  }
+  double kx;
+  if ((rc = band_extremum(c, o, b + 1, fmax(0.0, (jlo - 1) * dk), fmin(1.0, (jlo + 1) * dk), -1, lo, fmin_, &kx, err)) != SHW_OK)
+    return rc;
+  return band_extremum(c, o, b + 1, fmax(0.0, (jhi - 1) * dk), fmin(1.0, (jhi + 1) * dk), +1, hi, fmax_, &kx, err);
+}
+
+/* The largest change between the last two grids of the Zak sum of a gap
+** that grid g (J points, nb bands) shows open, ch[nb + i] the change of
+** gap i + 1's sum: those sums must agree too. */
+static double zk_gap_change(const zk_grid *g, int J, int nb, const double *ch)
+{
+  double dmax = 0.0;
+  int i, j;
+  for (i = 0; i + 1 < nb; i++) {
+    double top = -1.0, bot = DBL_MAX;
+    for (j = 0; j < J; j++) {
+      top = fmax(top, g->fx[(size_t)j * (nb + 1) + i]);
+      bot = fmin(bot, g->fx[(size_t)j * (nb + 1) + i + 1]);
+    }
+    if (bot > top && !zk_joined(J, nb, g->fx, g->px, i)) dmax = fmax(dmax, ch[nb + i]);
+  }
+  return dmax;
+}
+
+/* Z's gap table from its bands' extremes: every absolute gap between bands
+** i + 1 and i + 2 (i < nb - 1) with its Zak sum r[i] / pi, change ch[i] and
+** the S and A sectors' sums sec[i], sec[nb + i].  SHW_ENUMERIC where the
+** Wilson-loop determinant of an open gap vanished (r[i] < 0). */
+static int zk_gaps_fill(shw_zak *Z, int nb, const double *r, const double *ch, const double *sec, char *err)
+{
+  int i;
+  for (i = 0; i + 1 < nb; i++) {
+    shw_zak_gap *G = &Z->gap[Z->ngaps];
+    double lo = Z->band[i].f_max, hi = Z->band[i + 1].f_min;
+    if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
+    if (r[i] < 0.0) return fail(err, SHW_ENUMERIC, "the Wilson-loop determinant of gap %d vanished", i + 1);
+    G->gap = i + 1;
+    G->lo = lo;
+    G->hi = hi;
+    G->zak_sum_over_pi = r[i];
+    G->err = ch[i];
+    G->sum_S_over_pi = sec[i];  /* quantised or not, the finest grid's: a sector's sum is for cells symmetric in x1 */
+    G->sum_A_over_pi = sec[nb + i];
+    Z->ngaps++;
+  }
+  return SHW_OK;
+}
+
+/* zk_run: shw_cell_zak and shw_gcell_zak for the cell c (gc: the same
+** cell as a general cell, for the geometry), checked by the caller. */
+static int zk_run(cellref c, const shw_gcell *gc, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err)
+{
+  zk_geo G;
+  zk_grid g0, g1;
+  shw_zak *Z = NULL;
+  int rc, b, q, nb = nbands, J = kpts > 0 ? kpts : ZK_KPTS, conv = 0, level = 0;
+  double *w = NULL, *v0, *v1, *r0, *r1, *ch, *lmin, *sec;
+  char *p0 = NULL, *p1;
+  memset(&G, 0, sizeof G); memset(&g0, 0, sizeof g0); memset(&g1, 0, sizeof g1);
+  *out = NULL;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  if (o->basis == SHW_BASIS_EDGE)  /* SHW_BASIS_AUTO is the paper's at a given truncation */
+    return fail(err, SHW_EINPUT, "the Zak phases use the paper's basis (SHW_BASIS_PAPER): its modes are short series");
+  if (nb < 1 || nb > ZK_BANDS_MAX) return fail(err, SHW_EINPUT, "nbands must be in [1, %d]", ZK_BANDS_MAX);
+  if (J < 3 || 2 * J - 1 > ZK_KPTS_MAX) return fail(err, SHW_EINPUT, "kpts must be in [3, %d] (0: %d)", (ZK_KPTS_MAX + 1) / 2, ZK_KPTS);
+  if ((rc = zk_geo_init(&G, gc, o->N, (o->Ns < 0 ? o->N : o->Ns) + 1, o->fmax, 1.0, err)) != SHW_OK) return rc;
+  w = malloc(sizeof(double) * (size_t)13 * nb);  /* per band, then per group 1..i: v (zak or sum / pi) per grid, Richardson r, change */
+  p0 = malloc((size_t)2 * nb);
+  Z = calloc(1, sizeof *Z);
+  if (Z) { Z->band = calloc((size_t)nb, sizeof(shw_zak_band)); Z->gap = calloc((size_t)nb, sizeof(shw_zak_gap)); }
+  if (!w || !p0 || !Z || !Z->band || !Z->gap) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto done; }
+  v0 = w; v1 = w + 2 * nb; r0 = w + 4 * nb; r1 = w + 6 * nb; ch = w + 8 * nb; lmin = w + 10 * nb; sec = w + 11 * nb; p1 = p0 + nb;
+  if ((rc = zk_grid_fill(c, o, &G, J, nb, NULL, &g0, err)) != SHW_OK) goto done;
+  if ((rc = zk_loop(&G, g0.T, J, nb, v0, v0 + nb, sec, lmin, p0, p1, err)) != SHW_OK) goto done;
+  while (!conv && 2 * J - 1 <= ZK_KPTS_MAX) {  /* refine until two grids agree (ZK_TOL) */
+    double dmax = 0.0;
+    if ((rc = zk_grid_fill(c, o, &G, 2 * J - 1, nb, &g0, &g1, err)) != SHW_OK) goto done;
+    zk_grid_free(&g0);
+    g0 = g1;
+    memset(&g1, 0, sizeof g1);
+    J = 2 * J - 1;
+    level++;
+    if ((rc = zk_loop(&G, g0.T, J, nb, v1, v1 + nb, sec, lmin, p0, p1, err)) != SHW_OK) goto done;
+    zk_status(J, nb, g0.fx, g0.px, lmin, Z->band);
+    for (q = 0; q < 2 * nb; q++) {  /* (Z2) errs by O(dk^2): Richardson, r = v(dk/2) + (v(dk/2) - v(dk)) / 3 */
+      double d = zk_sdist(v1[q], v0[q]);
+      if (v0[q] < 0.0 || v1[q] < 0.0) { r1[q] = -1.0; ch[q] = 1.0; continue; }  /* a vanished determinant */
+      r1[q] = zk_wrap(v1[q] + d / 3.0);
+      ch[q] = level > 1 && r0[q] >= 0.0 ? fmin(fabs(d), zk_dist(r1[q], r0[q])) : fabs(d);
+    }
+    conv = 1;
+    for (b = 0; b < nb; b++) {
+      if (Z->band[b].status == SHW_ZAK_ISOLATED) dmax = fmax(dmax, ch[b]);
+      if (Z->band[b].status == SHW_ZAK_UNRESOLVED) conv = 0;
+    }
+    dmax = fmax(dmax, zk_gap_change(&g0, J, nb, ch));
+    if (dmax >= ZK_TOL) conv = 0;
+    memcpy(v0, v1, sizeof(double) * 2 * nb);
+    memcpy(r0, r1, sizeof(double) * 2 * nb);
+  }
+  Z->nbands = nb;
+  Z->kpts = J;
+  Z->mirror = G.mirror;
+  Z->converged = conv;
+  for (b = 0; b < nb && rc == SHW_OK; b++) {
+    shw_zak_band *B = &Z->band[b];
+    B->zak_over_pi = r1[b];
+    B->err = ch[b];
+    B->parity0 = p0[b];
+    B->parity1 = p1[b];
+    rc = zk_extremes(c, o, &g0, b, &B->f_min, &B->f_max, err);
+  }
+  if (rc == SHW_OK) rc = zk_gaps_fill(Z, nb, r1 + nb, ch + nb, sec, err);
+done:
+  zk_grid_free(&g0); zk_grid_free(&g1); zk_geo_free(&G);
+  free(w); free(p0);
+  if (rc != SHW_OK) { shw_zak_free(Z); return rc; }
+  *out = Z;
+  return SHW_OK;
+}
+
+int shw_cell_zak(const shw_cell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err)
+{
+  shw_gcell gc;
+  int rc;
+  *out = NULL;
+  if ((rc = shw_cell_check(c, err)) != SHW_OK) return rc;
+  shw_gcell_from_cell(c, &gc);
+  return zk_run(cellref_paper(c), &gc, o, nbands, kpts, out, err);
+}
+
+int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err)
+{
+  int rc;
+  *out = NULL;
+  if ((rc = shw_gcell_check(c, err)) != SHW_OK) return rc;
+  return zk_run(cellref_general(c), c, o, nbands, kpts, out, err);
+}
+
 /* ###################################################################### */
 /* End of Book II (beyond the paper); the library ends here               */
 /* ###################################################################### */
@@ -10990,7 +11773,7 @@ static void signals_catch(void)
 /* ---------------------------------------------------------------------- */
 
 #define MSG_MAX (2 * SHW_ERRLEN) /* characters of one message before escaping */
-#define MSG_LATER 4              /* result lines held for the end of a command */
+#define MSG_LATER 16             /* result lines held for the end of a command (zak: a note per band) */
 static char msg_held[MSG_LATER][MSG_MAX];
 static int msg_nheld = 0;
 
@@ -11529,7 +12312,7 @@ enum {
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
-  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME, F_CELL,
+  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME, F_CELL, F_BANDS,
   NFLAGS
 };
 
@@ -11542,7 +12325,7 @@ typedef struct flagdef {
   const char *cmds;  /* the commands that take it, space separated */
 } flagdef;
 
-#define GEO "roots table bands gaps sweep mode convergence"
+#define GEO "roots table bands gaps sweep mode convergence zak"
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 #define CBANDS "cbands"
@@ -11557,7 +12340,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO " " CBANDS},
   {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS},
   {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS},
-  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode cg"},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode cg zak"},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO " " GRADED " " CBANDS},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
@@ -11567,7 +12350,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "one more column at this high N (--basis edge: nedge)", "table"},
-  {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep"},
+  {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]; zak: in [0, 1], 3..513 (17), refined until converged", "bands gaps sweep zak"},
   {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
   {"human", 'b', 0, 0, 0, "-", "off", "lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
@@ -11603,7 +12386,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"stubs-out", 's', 0, 0, 0, "-", "none", "the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
   {"n-stubs", 'i', 2, 100000, 0, "-", "100", "stub pairs, centred at (j - 1/2) l", "design"},
   {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence " PLATE " design" " " CBANDS},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence zak " PLATE " design" " " CBANDS},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS},
   {"vtk", 's', 0, 0, 0, "-", "none", "VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "CSV grid of the field x1_m,x2_m,re_u,im_u,abs_u", "mode " GRADED},
@@ -11613,6 +12396,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
   {"cell", 's', 0, 0, 0, "-", "none", "a general cell instead of --d, --w, ...: CSV face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], one stub per row (README)", GEO " " CBANDS},
+  {"bands", 'i', 1, 200, 0, "-", "6", "zak: the lowest n bands", "zak"},
 };
 
 typedef struct cli {
@@ -12169,6 +12953,13 @@ static const cmdhelp CMDHELP[] = {
    {"shwave cbands --fmin 100e3 --fmax 200e3 --df 2e3 --out cbands.csv --svg cbands.svg",
     "shwave cbands --case 1 --df 5e3 --out imk.csv --svg imk.svg",
     "shwave cbands --eta 0.01 --fmin 120e3 --fmax 180e3 --df 5e3 --modes 2"}},
+  {"zak", "[geometry] [--bands 6] [--kpts 17]", "Zak phases of the bands and the Zak sums of the gaps",
+   "The Zak phase (the Berry phase across the zone, origin at the cell's centre) of each of the lowest --bands "
+   "bands: CSV band,zak_over_pi,f_min_Hz,f_max_Hz,parity_k0,parity_k1, then gap,lower_Hz,upper_Hz,"
+   "zak_sum_over_pi_mod2 of every gap below the last band. A cell mirror-symmetric about x2 = 0 gets exactly 0 or 1 "
+   "and the parities of its modes at k = 0 and pi/l; a band that touches or crosses its neighbour gets an empty "
+   "phase and a note on stderr.",
+   {"shwave zak --out zak.csv", "shwave zak --cell data/cells/dimer.csv --bands 6 --out dimer.csv"}},
 };
 #define NCMDHELP ((int)(sizeof CMDHELP / sizeof CMDHELP[0]))
 #define HELP_WIDTH 100
@@ -14754,6 +15545,86 @@ static int cmd_convergence(const cli *a, char *err)
   return rc;
 }
 
+/* A Zak phase / pi for the CSV: exactly 0 or 1 for a mirror cell (within
+** ZAK_QUANT, else *bad = 1), otherwise to 9 decimals. */
+#define ZAK_QUANT 1e-6
+static void zak_text(double z, int mirror, char *buf, size_t len, int *bad)
+{
+  double r = floor(z + 0.5);
+  if (mirror) {
+    if (fabs(z - r) > ZAK_QUANT) *bad = 1;
+    snprintf(buf, len, "%d", (int)fmod(r, 2.0));
+  } else
+    snprintf(buf, len, "%.9f", fabs(z - 2.0) < 5e-10 ? 0.0 : z);
+}
+
+/* zak: CSV band,zak_over_pi,f_min_Hz,f_max_Hz,parity_k0,parity_k1, a blank
+** line, then gap,lower_Hz,upper_Hz,zak_sum_over_pi_mod2 (Part 16); a note
+** on stderr for each band without a Zak phase of its own. */
+static int cmd_zak(const cli *a, char *err)
+{
+  static const char *why[] = {"", "touches", "crosses", "changes faster in k than 1025 points resolve, near"};
+  anycell ac;
+  shw_cell c;
+  shw_opts o;
+  shw_zak *Z = NULL;
+  int rc, b, nb = a->set[F_BANDS] ? (int)a->v[F_BANDS] : 6, kpts = a->set[F_KPTS] ? (int)a->v[F_KPTS] : 0, bad = 0;
+  char t[64];
+  outfile of;
+  if ((rc = cli_anycell(a, &ac, &o, err)) != SHW_OK) return rc;
+  c = any_cost_cell(&ac);
+  if (o.basis == SHW_BASIS_EDGE) return fail(err, SHW_EINPUT, "--basis edge: zak uses the paper's basis (its modes are short series)");
+  if (a->set[F_KPTS] && (kpts < 3 || kpts > SHW_ZAK_KPTS_MAX))
+    return fail(err, SHW_EINPUT, "--kpts: %d is out of range: zak takes 3..%d", kpts, SHW_ZAK_KPTS_MAX);
+  {
+    double secs, bytes;
+    cost_cell(&c, o.N, o.Ns, o.fmax, -1, 2.0 * (nb + 1) * (2 * (kpts ? kpts : SHW_ZAK_KPTS) - 1), &secs, &bytes);
+    if ((rc = cost_gate(a, secs, bytes, "--bands", "the Zak phases", err)) != SHW_OK) return rc;
+  }
+  rc = ac.gen ? shw_gcell_zak(&ac.g, &o, nb, kpts, &Z, err) : shw_cell_zak(&ac.c, &o, nb, kpts, &Z, err);
+  if (rc != SHW_OK) return rc;
+  for (b = 0; b < nb; b++) {
+    const shw_zak_band *B = &Z->band[b];
+    if (B->status != SHW_ZAK_ISOLATED)
+      msg_later("shwave zak: band %d %s band %d: no Zak phase of its own (the gap sums above both are defined)", b + 1,
+              why[B->status], B->other);
+    else if (Z->mirror) zak_text(B->zak_over_pi, 1, t, sizeof t, &bad);
+  }
+  for (b = 0; b < Z->ngaps; b++) if (Z->mirror) zak_text(Z->gap[b].zak_sum_over_pi, 1, t, sizeof t, &bad);
+  if (bad) { shw_zak_free(Z); return fail(err, SHW_ENUMERIC, "a mirror cell's Zak phase came out more than %g from 0 or 1 (pi)", ZAK_QUANT); }
+  if (!Z->converged) {
+    double emax = 0.0;
+    for (b = 0; b < nb; b++) if (Z->band[b].status == SHW_ZAK_ISOLATED) emax = fmax(emax, Z->band[b].err);
+    for (b = 0; b < Z->ngaps; b++) emax = fmax(emax, Z->gap[b].err);
+    if (emax > ZAK_QUANT) {
+      rc = fail(err, SHW_ENUMERIC, "the Zak phases did not converge in k: change %.2g (pi) at %d points", emax, Z->kpts);
+      shw_zak_free(Z);
+      return rc;
+    }
+  }
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
+    fprintf(of.f, "band,zak_over_pi,f_min_Hz,f_max_Hz,parity_k0,parity_k1\n");
+    for (b = 0; b < nb; b++) {
+      const shw_zak_band *B = &Z->band[b];
+      t[0] = 0;
+      if (B->status == SHW_ZAK_ISOLATED) zak_text(B->zak_over_pi, Z->mirror, t, sizeof t, &bad);
+      fprintf(of.f, "%d,%s,%.12g,%.12g,", b + 1, t, B->f_min, B->f_max);
+      if (B->parity0) fputc(B->parity0, of.f);
+      fputc(',', of.f);
+      if (B->parity1) fputc(B->parity1, of.f);
+      fputc('\n', of.f);
+    }
+    fprintf(of.f, "\ngap,lower_Hz,upper_Hz,zak_sum_over_pi_mod2\n");
+    for (b = 0; b < Z->ngaps; b++) {
+      zak_text(Z->gap[b].zak_sum_over_pi, Z->mirror, t, sizeof t, &bad);
+      fprintf(of.f, "%d,%.12g,%.12g,%s\n", Z->gap[b].gap, Z->gap[b].lo, Z->gap[b].hi, t);
+    }
+    rc = out_close(&of, "--out", err);
+  }
+  shw_zak_free(Z);
+  return rc;
+}
+
 /* ---------------------------------------------------------------------- */
 /* Issue 14: every named output staged before the command runs            */
 /* ---------------------------------------------------------------------- */
@@ -14848,6 +15719,7 @@ static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[
   {"graded", cmd_graded}, {"pulse", cmd_pulse}, {"cg", cmd_cg},
   {"design", cmd_design},
   {"cbands", cmd_cbands},
+  {"zak", cmd_zak},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -14879,7 +15751,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    msg("shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands; try shwave --help)",
+    msg("shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands, zak; try shwave --help)",
             a.cmd);
     return SHW_EINPUT;
   }

@@ -816,6 +816,64 @@ int shw_gcell_cbands(const shw_gcell *c, int M0, double eta, int nf, const doubl
 ** shw_cell_decay's one-mode model for x_stop_pred. */
 int shw_cell_imk(const shw_cell *c, int M0, double eta, int nf, const double *f, double *imk, char *err);
 
+/* ---- Topology: Zak phases (issue 25) --------------------------------- */
+/* Why a band has no Zak phase of its own (shw_zak_band.status). */
+enum {
+  SHW_ZAK_ISOLATED = 0,   /* it touches and crosses no other band: zak_over_pi is its Zak phase */
+  SHW_ZAK_TOUCH = 1,      /* it touches band `other` at some k (relative separation <= 1e-7) */
+  SHW_ZAK_CROSS = 2,      /* it crosses band `other` (of the other S/A parity in x1) */
+  SHW_ZAK_UNRESOLVED = 3  /* its mode changes faster in k than the finest grid resolves */
+};
+
+typedef struct shw_zak_band {
+  double zak_over_pi;   /* the Zak phase / pi in [0, 2), origin at the cell's centre (meaningful when status
+                           is SHW_ZAK_ISOLATED; a mirror-symmetric cell gives 0 or 1 up to rounding) */
+  double err;           /* its change between the last two k grids (/ pi) */
+  int status, other;    /* SHW_ZAK_*, and the band (1-based) it touches or crosses */
+  double f_min, f_max;  /* the band's lowest and highest frequency over the zone [Hz] */
+  char parity0, parity1; /* '+' or '-': the mode's parity under x2 -> -x2 at k = 0 and at k = pi/l;
+                           0 for a cell without that mirror (or a mode that has none: degenerate) */
+} shw_zak_band;
+
+typedef struct shw_zak_gap {
+  int gap;                /* the gap lies between bands gap and gap + 1 (as shw_gaps' band) */
+  double lo, hi;          /* its edges [Hz]: the highest of band gap, the lowest of band gap + 1 */
+  double zak_sum_over_pi; /* the Berry phase of bands 1..gap together / pi, in [0, 2) */
+  double err;             /* its change between the last two k grids (/ pi) */
+  double sum_S_over_pi, sum_A_over_pi; /* in a cell symmetric in x1 (equal stubs on both faces) the S and A
+                           bands are two separate chains: the sums of the S and of the A bands below the
+                           gap (they add up to zak_sum_over_pi mod 2); -1 for other cells */
+} shw_zak_gap;
+
+typedef struct shw_zak {
+  int nbands;
+  shw_zak_band *band;     /* [nbands] bands 1..nbands */
+  int ngaps;
+  shw_zak_gap *gap;       /* [ngaps] every absolute gap below band nbands */
+  int mirror;             /* 1: the cell is mirror-symmetric about x2 = 0 (the paper's cell always is) */
+  int kpts;               /* k points on [0, pi/l] of the finest grid */
+  int converged;          /* 1: every Zak phase and sum changed by < 1e-8 between the last two grids */
+} shw_zak;
+
+/* shw_cell_zak: the Zak phases of bands 1..nbands (1..200) of cell c and the
+** Zak sums of the absolute gaps between them: the Berry phase across the
+** zone of the cell-periodic part of each band's Bloch mode (rho-weighted
+** over plate and stubs, origin at x2 = 0) as a gauge-invariant discrete
+** Wilson loop, on kpts (3..SHW_ZAK_KPTS_MAX; 0: SHW_ZAK_KPTS) points of k in [0, pi/l] and their
+** time-reversed images, the grid refined (2 kpts - 1, ...) until two grids
+** agree to 1e-8 or 1025 points; a gap's sum is the phase of the loop's
+** determinant over bands 1..gap.  The modes are those of shw_mode_new (the
+** paper's basis, truncation o->N, o->Ns; the bands must stay below
+** o->fmax).  On success *out is new: free it with shw_zak_free.  Returns a
+** status code. */
+#define SHW_ZAK_KPTS 17       /* shw_cell_zak's first grid when kpts = 0 */
+#define SHW_ZAK_KPTS_MAX 513  /* the largest first grid (refined up to 2 * 513 - 1 points) */
+int shw_cell_zak(const shw_cell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err);
+/* The same for a general cell (issue 19): mirror-symmetric about x2 = 0 when
+** every stub has a partner at -x of the same face, size and material. */
+int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err);
+void shw_zak_free(shw_zak *z);
+
 #ifdef __cplusplus
 }
 #endif

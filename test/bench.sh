@@ -134,6 +134,14 @@ cg --case 2 --freqs 60e3,80e3,100e3 --quiet
 design --linear 80e3:0.70,120e3:0.30 --grade d --w 0.005 --quiet
 cbands --case 1 --M0 8 --fmin 20e3 --fmax 200e3 --df 2e3 --quiet
 COST
+if $exe zak --help > /dev/null 2>&1; then  # issue 25: zak on a dimer cell, 6 bands (target: under 0.5 s)
+  t=$(median $exe zak --quiet --out $tmp/z.csv)
+  line "zak, Fig. 2(a) cell, 6 bands" "$t"
+  if [ -f data/cells/dimer.csv ]; then
+    t=$(median $exe zak --cell data/cells/dimer.csv --quiet --out $tmp/zd.csv)
+    line "zak, dimer cell (data/cells/dimer.csv), 6 bands" "$t"
+  fi
+fi
 R=3
 t=$(median make -s run)
 line "the whole make run (median of 3)" "$t"
