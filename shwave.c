@@ -2457,6 +2457,10 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 ** formula counts the rigid translation for every omega > 0, as Part 5 does
 ** (tested against Part 5 on many cells).  Jfree counts only the poles of
 ** the orders and modes summed exactly (below); the far ones have none.
+** A term near its pole borders D instead of entering it (edge_assemble:
+** s{D} from the inertia of a finite matrix, Haynsworth), so that a root
+** at a pole -- w = l/2 at k = 0 has one at f = c/l for every d -- is an
+** ordinary zero crossing, not a contest of rounding errors.
 **
 ** The series.  Orders |gamma| <= G1 and modes j <= J1 are summed exactly at
 ** each frequency; G1, J1 are the first with kappa h, kappa d >= EDGE_DEEP
@@ -2482,7 +2486,9 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 #define EDGE_DEEP 18.5     /* and kappa h >= EDGE_DEEP: e^(-2 kappa h) < 1e-16 */
 #define EDGE_QMAX 48       /* terms of a product of two Hankel series */
 #define EDGE_GMAX 400000   /* most Bloch orders (and stub modes) summed directly */
-#define EDGE_HUGE 1e250    /* a compliance at its pole (never evaluated in practice) */
+#define EDGE_HUGE 1e250    /* a compliance at its pole (from below; the count borders it) */
+#define EDGE_NEAR 1e6      /* a compliance beyond EDGE_NEAR times its piece's size (h, d) is near its pole */
+#define EDGE_NBORDER 16    /* the most terms near their poles that one count borders */
 
 /* One mouth (stub) of the cell. */
 typedef struct edge_mouth {
@@ -2505,7 +2511,10 @@ typedef struct esolver {
   int G1;            /* orders |gamma| <= G1 summed exactly at each frequency */
   double *kg;        /* [2 G1 + 1] k_g */
   edge_mouth m[2];   /* 0: upper stub, 1: lower stub */
-  double *D;         /* work: [(2 nf)^2] */
+  double *D;         /* work: [(2 nf + EDGE_NBORDER)^2], D or its bordered M (edge_assemble) */
+  int nbord;         /* the terms moved into the border by the last assembly */
+  double bv[EDGE_NBORDER][2 * EDGE_NF_MAX];  /* their scaled vectors sqrt(c0) v */
+  double bd[EDGE_NBORDER];                   /* and diagonal entries -c0 / c */
   const double *hnon; /* [nf nf EDGE_QMAX] the Hankel products of each pair i <= j (edge_hankel_table) */
   const cx *hosc;    /* [nf nf EDGE_QMAX] */
   double *hown;      /* the table's storage when this solver owns it (no shw_keep), else NULL */
@@ -3203,7 +3212,7 @@ static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_
   /* orders summed exactly: kappa h >= EDGE_DEEP and omega/c <= EDGE_RHO |k_g| */
   e->G1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / c->h, 2))) + fabs(k), 2.0 * PI / c->l);
   e->kg = malloc(sizeof(double) * (2 * e->G1 + 1));
-  e->D = malloc(sizeof(double) * 4 * nf * nf);
+  e->D = malloc(sizeof(double) * (2 * nf + EDGE_NBORDER) * (2 * nf + EDGE_NBORDER));
   if (!e->kg || !e->D || edge_hankel_table(e, keep) != SHW_OK) { esolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
   WORK_ADD((300.0 * nf * nf * nf + 2e5) / WORK_EDGE_RATE);
@@ -3301,48 +3310,125 @@ static void edge_far_add(double *D, int ld, int r0, int nf, const double *T, dou
   }
 }
 
+/* Moves the term c v v^T of D (v: n entries) into the border of the
+** count's matrix (edge_assemble): row sqrt(c0) v and diagonal -c0 / c, c0 >
+** 0 the term's coefficient at its piece's natural size (a congruence
+** scaling: it balances the row and changes no inertia); *J counts the term
+** when c > 0 (Haynsworth, see edge_assemble).  Returns 0 (nothing done)
+** when the border is full. */
+static int edge_border_push(esolver *e, int n, double c, double c0, const double *v, int *J)
+{
+  double sq = sqrt(c0);
+  int i;
+  if (e->nbord == EDGE_NBORDER) return 0;
+  for (i = 0; i < n; i++) e->bv[e->nbord][i] = sq * v[i];
+  e->bd[e->nbord++] = -c0 / c;   /* -0 at the pole itself: c = EDGE_HUGE, from below */
+  if (c > 0.0) *J = count_add(*J, 1);
+  return 1;
+}
+
+/* The plate term of one order (compliances P, Q; pp as edge_assemble
+** chose it) into the border when near its pole, for the count: one mouth
+** (nmo = 1), c = pp / l on f_a; two (FULL), P (fa; fb)(fa; fb)^T / 2l or
+** Q (fa; -fb)(fa; -fb)^T / 2l, whichever is near, the other added to D.
+** Returns 1 when bordered, else 0 (the caller adds the term to D). */
+static int edge_plate_border(esolver *e, int n, int nmo, const int *off, const int *nr, const double *const *f,
+                             double P, double Q, double pp, int *J)
+{
+  const double l = e->c.l, h = e->c.h;
+  double v[2 * EDGE_NF_MAX] = {0}, far;
+  int i, useP;
+  if (nmo == 1) {
+    if (!(fabs(pp) > EDGE_NEAR * h)) return 0;
+    for (i = 0; i < nr[0]; i++) v[off[0] + i] = f[0][i];
+    return edge_border_push(e, n, pp / l, h / l, v, J);
+  }
+  if (!(fabs(P) > EDGE_NEAR * h) && !(fabs(Q) > EDGE_NEAR * h)) return 0;
+  useP = fabs(P) > EDGE_NEAR * h;
+  for (i = 0; i < nr[0]; i++) v[off[0] + i] = f[0][i];
+  for (i = 0; i < nr[1]; i++) v[off[1] + i] = useP ? f[1][i] : -f[1][i];
+  if (!edge_border_push(e, n, (useP ? P : Q) / (2.0 * l), h / (2.0 * l), v, J)) return 0;
+  far = (useP ? Q : P) / (2.0 * l);  /* the other, (fa; -+fb)(fa; -+fb)^T, into D */
+  edge_rank1(e->D, n, off[0], off[0], nr[0], nr[0], far, f[0], f[0], 1);
+  edge_rank1(e->D, n, off[1], off[1], nr[1], nr[1], far, f[1], f[1], 1);
+  edge_rank1(e->D, n, off[0], off[1], nr[0], nr[1], useP ? -far : far, f[0], f[1], 0);
+  return 1;
+}
+
+/* The bordered matrix M = [D, B; B^T, diag(bd)] of order n + nbord in
+** e->D, from D (order n, full storage) and the border; returns n + nbord. */
+static int edge_border_matrix(esolver *e, int n)
+{
+  int nt = n + e->nbord, i, b, q;
+  double *D = e->D;
+  for (i = n - 1; i >= 0; i--) memmove(D + (size_t)i * nt, D + (size_t)i * n, sizeof(double) * n);  /* ld n -> nt */
+  for (b = 0; b < e->nbord; b++) {
+    for (i = 0; i < n; i++) D[(size_t)i * nt + n + b] = D[(size_t)(n + b) * nt + i] = e->bv[b][i];
+    for (q = 0; q < e->nbord; q++) D[(size_t)(n + b) * nt + n + q] = q == b ? e->bd[b] : 0.0;
+  }
+  return nt;
+}
+
 /* edge_assemble: D(omega) of `block` into e->D (returns its dimension) and
 ** the free count Jfree (out).  block: BLOCK_S / BLOCK_A use the upper mouth
-** (mirror-symmetric cell), BLOCK_FULL every present mouth. */
-static int edge_assemble(esolver *e, double om, int block, int *Jfree)
+** (mirror-symmetric cell), BLOCK_FULL every present mouth.  With border
+** (the count), every term c v v^T of the orders and modes summed exactly
+** whose compliance is near its pole (beyond EDGE_NEAR times h or d) borders
+** D instead: M = [D', B; B^T, -diag(1/c)] (scaled rows, edge_border_push),
+** D' the rest.  D is M's Schur complement, so by Haynsworth's inertia
+** additivity s{D} = s{M} - #{bordered c > 0}: the returned Jfree includes
+** #{c > 0} and Jfree - s{M} is the count, with M finite and smooth through
+** the pole (-1/c passes 0) where D has entries of 1/(omega - omega_pole).
+** Without it a root at a pole -- a free mode of the plate and of a stub at
+** once, with no traction on the mouths (w = l/2 at k = 0, f = c/l) --
+** leaves the count to rounding: the bisection on it closes in on the root
+** and the pole together.  M's eigenvalues rise with omega as D's (-1/c
+** rises).  The determinant and the mode shape (border = 0) keep D. */
+static int edge_assemble(esolver *e, double om, int block, int border, int *Jfree)
 {
   const shw_cell *c = &e->c;
   int mouths[2], nmo = 0, mi, n = 0, g, j, off[2], nr[2];
   double W2 = (om / e->cs) * (om / e->cs), *D = e->D;
   *Jfree = 0;
+  e->nbord = 0;
   if (block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
   else if (e->m[0].on) mouths[nmo++] = 0;
   for (mi = 0; mi < nmo; mi++) { off[mi] = n; nr[mi] = e->m[mouths[mi]].nr; n += nr[mi]; }
   memset(D, 0, sizeof(double) * (size_t)n * n);
   for (g = 0; g <= 2 * e->G1; g++) {           /* the orders summed exactly */
     double P, Q, pp, pm;
+    const double *fr[2];
     int nP, nQ, a, b;
     edge_strip(W2 - e->kg[g] * e->kg[g], c->h, &P, &Q, &pp, &pm, &nP, &nQ);
     if (block == BLOCK_S) { *Jfree = count_add(*Jfree, nP); pp = P; }
     else if (block == BLOCK_A) { *Jfree = count_add(*Jfree, nQ); pp = Q; }
     else *Jfree = count_add(*Jfree, count_add(nP, nQ));
+    for (a = 0; a < nmo; a++) fr[a] = e->m[mouths[a]].fp + g * nr[a];
+    if (border && nmo > 0 && edge_plate_border(e, n, nmo, off, nr, fr, P, Q, pp, Jfree)) continue;
     for (a = 0; a < nmo; a++)
-      for (b = a; b < nmo; b++) {  /* the upper triangle; mirrored below */
-        const double *fa = e->m[mouths[a]].fp + g * nr[a], *fb = e->m[mouths[b]].fp + g * nr[b];
-        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fa, fb, a == b); /* Eq. (8b), Eq. (9b): plate side */
-      }
+      for (b = a; b < nmo; b++)  /* the upper triangle; mirrored below */
+        edge_rank1(D, n, off[a], off[b], nr[a], nr[b], (a == b ? pp : pm) / c->l, fr[a], fr[b], a == b); /* Eq. (8b), Eq. (9b): plate side */
   }
   for (mi = 0; mi < nmo; mi++) {
     const edge_mouth *mo = &e->m[mouths[mi]];
     edge_far_add(D, n, off[mi], nr[mi], mo->Tu, W2, 2.0 * PI * (e->G1 + 1) / c->l - fabs(e->k));  /* 1/kappa */
     for (j = 0; j <= mo->J1; j++) {                /* the stub modes summed exactly */
-      double al = j * PI / mo->w, t;
-      int nc;
+      double al = j * PI / mo->w, t, v[2 * EDGE_NF_MAX] = {0};
+      const double *sj = mo->sp + j * nr[mi];
+      int nc, i;
       t = edge_stub_comp(W2 - al * al, mo->d, &nc);
       *Jfree = count_add(*Jfree, nc);
-      edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), mo->sp + j * nr[mi],
-                 mo->sp + j * nr[mi], 1);  /* Eq. (8b), Eq. (9b): stub side */
+      if (border && fabs(t) > EDGE_NEAR * mo->d) {
+        for (i = 0; i < nr[mi]; i++) v[off[mi] + i] = sj[i];
+        if (edge_border_push(e, n, t / stub_norm(j, mo->w), mo->d / stub_norm(j, mo->w), v, Jfree)) continue;
+      }
+      edge_rank1(D, n, off[mi], off[mi], nr[mi], nr[mi], t / stub_norm(j, mo->w), sj, sj, 1);  /* Eq. (8b), Eq. (9b): stub side */
     }
     edge_far_add(D, n, off[mi], nr[mi], mo->Ts, W2, (mo->J1 + 1) * PI / mo->w);   /* far modes */
   }
   for (g = 0; g < n; g++)  /* D is symmetric: the lower triangle from the upper */
     for (j = 0; j < g; j++) D[g * n + j] = D[j * n + g];
-  return n;
+  return e->nbord > 0 ? edge_border_matrix(e, n) : n;
 }
 
 /* The count J(omega) = Jfree - s{D} of `block` (roots in (0, omega)) and
@@ -3356,7 +3442,7 @@ static void edge_count(esolver *e, double om, int block, int *count, int *nzero)
     if (nzero) *nzero = *count;
     return;
   }
-  n = edge_assemble(e, om, block, &Jf);
+  n = edge_assemble(e, om, block, 1, &Jf);
   if (n > 0) (void)rsy_inertia(n, e->D, &neg, &zer, NULL);
   *count = Jf - neg - zer;
   if (nzero) *nzero = zer;
@@ -3365,7 +3451,7 @@ static void edge_count(esolver *e, double om, int block, int *count, int *nzero)
 /* det D(omega) of `block` (with its poles) and the free count there. */
 static rsy_det edge_det(esolver *e, double om, int block, int *Jfree)
 {
-  int neg, zer, n = edge_assemble(e, om, block, Jfree);
+  int neg, zer, n = edge_assemble(e, om, block, 0, Jfree);
   rsy_det d;
   d.mant = 1.0;
   d.exp2 = 0;
@@ -3450,7 +3536,7 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
   int *piv = NULL;
   if (m->block == BLOCK_FULL) { for (mi = 0; mi < 2; mi++) if (e->m[mi].on) mouths[nmo++] = mi; }
   else if (e->m[0].on) mouths[nmo++] = 0;
-  n = edge_assemble(e, om, m->block, &J0);
+  n = edge_assemble(e, om, m->block, 0, &J0);
   m->N = N; m->ng = ng; m->ns = ns;
   m->k2 = malloc(sizeof(double) * ng);
   m->a = calloc(ng, sizeof(cx)); m->b = calloc(ng, sizeof(cx));

@@ -340,11 +340,86 @@ static void test_edge_gaps(void)
   free(g);
 }
 
+/* A root at a pole of the count (issue 22): with w = l/2 at k = 0 the field
+** u = sin(2 pi x2 / l) (x2 from the stub's centre), uniform across the plate
+** and up the stub, is an exact mode at f = c/l for every d: the plate
+** order gamma = +-1 at its cut-off (k1 = 0) and the stub's mode j = 1 at its
+** own (q_1 = 0), traction-free on the faces, on the mouths and on the stub's
+** side walls x2 = +-l/4 (a node of its slope); so is cos(4 pi x2 / l) at
+** 2c/l.  The three compliances of Part 10 have their poles at that very
+** root, which the count (bordered, edge_assemble) must see through: on
+** ulps and decades around both cut-offs, for short stubs d = 0.001 l ..
+** 0.02 l (where the bisection used to stop with "not monotone"), the
+** corner-exact count of each block rises monotonically and agrees with
+** the paper basis' count (N = 24: the mode is exact in it too) wherever
+** |f/fc - 1| >= 1e-13; the roots contain c/l and 2c/l to 1e-13, and
+** --converge's levels reach 1e-7 up to 750 kHz. */
+static void test_edge_cutoff_pole(void)
+{
+  static const double ds[5] = {0.001, 0.002, 0.005, 0.01, 0.02};
+  const double cs = sqrt(26.32e9 / 2700.0), l = 0.01;
+  int id, m, b, i, ok = 1, nbad_mono = 0, nbad_paper = 0, npts = 0;
+  double worst_root = 1.0, fbad = 0.0;
+  char err[SHW_ERRLEN];
+  for (id = 0; id < 5; id++) {
+    shw_cell c = te_cell(ds[id], 0.5, ds[id], 0.5);
+    shw_opts oe = te_opts(16, 750e3), op;
+    solver se, sp;
+    shw_root *r = NULL;
+    int n;
+    shw_opts_default(&op);
+    op.N = 24;
+    op.fmax = 750e3;
+    if (solver_init(&se, &c, 0.0, &oe, err) != SHW_OK) { ok = 0; continue; }
+    if (solver_init(&sp, &c, 0.0, &op, err) != SHW_OK) { solver_free(&se); ok = 0; continue; }
+    for (m = 1; m <= 2; m++)
+      for (b = BLOCK_S; b <= BLOCK_A; b++) {
+        double om0 = 2 * PI * m * cs / l, x[2 * 37 + 17];
+        int prev = -1, ce, cp, nx = 0;
+        for (i = 0; i < 37; i++) x[nx++] = om0 * (1.0 - pow(10.0, -6.0 - 0.25 * i));  /* 1e-6 .. 1e-15 below */
+        x[nx] = om0;
+        for (i = 0; i < 8; i++) x[nx] = nextafter(x[nx], 0.0);                         /* 8 ulps below .. */
+        for (nx++; nx < 37 + 17; nx++) x[nx] = nextafter(x[nx - 1], 2.0 * om0);      /* .. 8 ulps above */
+        for (i = 36; i >= 0; i--) x[nx++] = om0 * (1.0 + pow(10.0, -6.0 - 0.25 * i)); /* 1e-15 .. 1e-6 above */
+        for (i = 0; i < nx; i++, npts++) {
+          ww_count(&se, x[i], b, &ce, NULL);
+          if (prev >= 0 && ce < prev) { nbad_mono++; fbad = x[i] / (2 * PI); }
+          prev = ce;
+          if (fabs(x[i] / om0 - 1.0) >= 1e-13) {
+            ww_count(&sp, x[i], b, &cp, NULL);
+            if (cp != ce) { nbad_paper++; fbad = x[i] / (2 * PI); }
+          }
+        }
+      }
+    solver_free(&se);
+    solver_free(&sp);
+    oe.nedge = 8;
+    if (shw_roots(&c, 0.0, &oe, &r, &n, NULL, err) != SHW_OK) ok = 0;
+    else {
+      double e1 = 1.0, e2 = 1.0;
+      for (i = 0; i < n; i++) {
+        e1 = fmin(e1, fabs(r[i].f / (cs / l) - 1.0));
+        e2 = fmin(e2, fabs(r[i].f / (2 * cs / l) - 1.0));
+      }
+      worst_root = id == 0 ? fmax(e1, e2) : fmax(worst_root, fmax(e1, e2));
+      free(r);
+    }
+    oe.fmax = 400e3;  /* through the first cut-off: the bisection of every level closes in on the pole */
+    if (shw_roots_converged(&c, 0.0, &oe, 1e-7, SHW_CONVERGE_NMAX, &r, &n, NULL, err) != SHW_OK) ok = 0;
+    else free(r);
+  }
+  check(ok && nbad_mono == 0 && nbad_paper == 0 && worst_root < 1e-13,
+        "Part 10: a root at the poles (w = l/2, k = 0, f = c/l and 2c/l, d = 0.001 l .. 0.02 l): count monotone, = paper basis'",
+        "%d points; %d not monotone, %d differ from N = 24 (last at %.9g Hz); roots at c/l, 2c/l within %.1e; %s", npts,
+        nbad_mono, nbad_paper, fbad, worst_root, ok ? "converged" : err);
+}
+
 static void run_edge_tests(void)
 {
   test_edge_overlaps();
   test_edge_flat();
   test_edge_consistency();
+  test_edge_cutoff_pole();
   test_edge_convergence();
   test_edge_fem();
   test_edge_mode();
