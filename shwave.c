@@ -1771,6 +1771,29 @@ static double gaps_kend(double end, double K, int side)
   return K > end && !zone ? end : K;
 }
 
+/* The gap above band i is closed when the number of symmetric ('S') roots
+** among bands 1..i differs between two of the grid's K (r[j]: kpts root
+** lists, bands ascending): a gap would separate bands i and i + 1 by a
+** curve in (K, f) that no root meets, and the number of S roots below it
+** could not change with K (each block's roots move continuously with K).
+** So band i touches band i + 1 somewhere, an S band crossing an A band,
+** and no search is needed (it would find a kink, Brent's slowest case).
+** 0 when not known: a cell without parities ('-'), or the same numbers. */
+static int gaps_parity_closed(shw_root *const *r, int kpts, int i)
+{
+  int j, b, n0 = -1;
+  for (j = 0; j < kpts; j++) {
+    int nS = 0;
+    for (b = 0; b < i; b++) {
+      if (r[j][b].parity == '-') return 0;
+      nS += r[j][b].parity == 'S';
+    }
+    if (n0 < 0) n0 = nS;
+    else if (nS != n0) return 1;
+  }
+  return 0;
+}
+
 /* gaps_of: shw_gaps for a cell of either kind. */
 static int gaps_of(cellref c, const shw_opts *o, double kmin, double kmax, int kpts, shw_gap **gaps, int *ngaps,
                    char *err)
@@ -1796,7 +1819,7 @@ static int gaps_of(cellref c, const shw_opts *o, double kmin, double kmax, int k
       if (r[j][i - 1].f > fmaxi) { fmaxi = r[j][i - 1].f; jmax = j; }
       if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
     }
-    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi) || gaps_parity_closed(r, kpts, i)) continue;
     {  /* refine both edges between the neighbouring grid points; an extreme at a zone end is taken there */
       double dk = (kmax - kmin) / (kpts - 1.0), lo = fmaxi, hi = fmini;
       double ka = kmin + (kmax - kmin) * jmax / (kpts - 1.0), kb = kmin + (kmax - kmin) * jmin / (kpts - 1.0);  /* the grid's K */
@@ -4031,7 +4054,7 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
       if (r[j][i - 1].f > fmaxi) fmaxi = r[j][i - 1].f;
       if (r[j][i].f < fmini) fmini = r[j][i].f;
     }
-    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi) || gaps_parity_closed(r, kpts, i)) continue;
     if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, keep, err)) != SHW_OK ||
         (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, keep, err)) != SHW_OK)
       break;

@@ -236,8 +236,61 @@ static void test_perf_keep(void)
   shw_keep_free(keep);
 }
 
+/* The parity rule of the gap searches (gaps_parity_closed, issue 22): a
+** gap above band i whose number of S roots among bands 1..i changes
+** along the grid is closed without a search.  On the Fig. 3 cell (w = l/2)
+** at five heights, N = 3, and at two with the corner-exact basis, every
+** gap the rule closes has edges (by the searches it skips) that touch
+** within SHW_GAP_MIN; and it closes some. */
+static void test_perf_parity_closed(void)
+{
+  static const double ds[7] = {0.001, 0.002, 0.003, 0.005, 0.008, 0.003, 0.006};
+  enum { NK = 21 };
+  int ci, i, j, rc = SHW_OK, nclosed = 0, nopen = 0;
+  double worst = 0.0;
+  char err[SHW_ERRLEN];
+  for (ci = 0; rc == SHW_OK && ci < 7; ci++) {
+    shw_cell c;
+    shw_opts o;
+    shw_root *r[NK];
+    int n[NK], nbmin = 1 << 30;
+    shw_cell_default(&c);
+    shw_opts_default(&o);
+    c.w_up = c.w_down = 0.005;
+    c.d_up = c.d_down = ds[ci];
+    if (ci >= 5) o.basis = SHW_BASIS_EDGE;
+    o.fmax = 500e3;
+    for (j = 0; j < NK; j++) r[j] = NULL;
+    for (j = 0; rc == SHW_OK && j < NK; j++) {
+      rc = roots_guided(cellref_paper(&c), j / (NK - 1.0), &o, NULL, 0, 0.0, &r[j], &n[j], NULL, err);
+      if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
+    }
+    for (i = 1; rc == SHW_OK && i < nbmin; i++) {
+      double lo, hi, fmaxi = -1.0, fmini = DBL_MAX;
+      int jmax = 0, jmin = 0;
+      if (!gaps_parity_closed(r, NK, i)) { nopen++; continue; }
+      for (j = 0; j < NK; j++) {
+        if (r[j][i - 1].f > fmaxi) { fmaxi = r[j][i - 1].f; jmax = j; }
+        if (r[j][i].f < fmini) { fmini = r[j][i].f; jmin = j; }
+      }
+      rc = band_extremum(cellref_paper(&c), &o, i, gaps_kend(0.0, (jmax - 1.0) / (NK - 1), -1), gaps_kend(1.0, (jmax + 1.0) / (NK - 1), +1),
+                         +1, fmaxi, &lo, NULL, err);
+      if (rc == SHW_OK)
+        rc = band_extremum(cellref_paper(&c), &o, i + 1, gaps_kend(0.0, (jmin - 1.0) / (NK - 1), -1),
+                           gaps_kend(1.0, (jmin + 1.0) / (NK - 1), +1), -1, fmini, &hi, NULL, err);
+      if (rc == SHW_OK) worst = fmax(worst, (hi - lo) / (SHW_GAP_MIN * (hi + lo)));
+      nclosed++;
+    }
+    for (j = 0; j < NK; j++) free(r[j]);
+  }
+  check(rc == SHW_OK && nclosed > 0 && worst <= 1.0,
+        "gaps: the parity rule closes only gaps whose searched edges touch (Fig. 3 cell, N = 3 and corner-exact)",
+        "%d closed (searched: hi - lo <= %.2g of the allowed), %d others %s", nclosed, worst, nopen, rc == SHW_OK ? "" : err);
+}
+
 static void run_perf_tests(void)
 {
+  test_perf_parity_closed();
   test_perf_keep();
   test_perf_cost_model();
   test_perf_band_extremum();
