@@ -2795,17 +2795,21 @@ static void edge_stub_far(esolver *e, edge_mouth *mo, int J2, int nq)
 }
 
 /* Cyclic Jacobi: the eigenvalues lam[n] and eigenvectors (columns of V,
-** n x n row-major) of the real symmetric n x n matrix A (overwritten). */
+** n x n row-major) of the real symmetric n x n matrix A (overwritten).
+** Sweeps until the off-diagonal part is below 1e-32 of the whole, at most
+** 60; a sweep that leaves A and V unchanged to the bit ends it too (every
+** later sweep would repeat it: the same bits as the 60). */
 static void edge_jacobi(int n, double *A, double *lam, double *V)
 {
-  int i, j, p, q, sweep;
+  int i, j, p, q, sweep, moved = 1;
   for (i = 0; i < n; i++)
     for (j = 0; j < n; j++) V[i * n + j] = i == j;
-  for (sweep = 0; sweep < 60; sweep++) {
+  for (sweep = 0; sweep < 60 && moved; sweep++) {
     double off = 0.0, tot = 0.0;
     for (p = 0; p < n; p++)
       for (q = 0; q < n; q++) { tot += A[p * n + q] * A[p * n + q]; if (p != q) off += A[p * n + q] * A[p * n + q]; }
     if (off <= 1e-32 * tot) break;
+    moved = 0;
     for (p = 0; p < n - 1; p++)
       for (q = p + 1; q < n; q++) {
         double apq = A[p * n + q], th, t, cs, sn;
@@ -2818,16 +2822,19 @@ static void edge_jacobi(int n, double *A, double *lam, double *V)
           double aip = A[i * n + p], aiq = A[i * n + q];
           A[i * n + p] = cs * aip - sn * aiq;
           A[i * n + q] = sn * aip + cs * aiq;
+          moved |= A[i * n + p] != aip || A[i * n + q] != aiq;
         }
         for (i = 0; i < n; i++) {   /* A <- J^T A (rows p, q) */
           double api = A[p * n + i], aqi = A[q * n + i];
           A[p * n + i] = cs * api - sn * aqi;
           A[q * n + i] = sn * api + cs * aqi;
+          moved |= A[p * n + i] != api || A[q * n + i] != aqi;
         }
         for (i = 0; i < n; i++) {   /* V <- V J */
           double vip = V[i * n + p], viq = V[i * n + q];
           V[i * n + p] = cs * vip - sn * viq;
           V[i * n + q] = sn * vip + cs * viq;
+          moved |= V[i * n + p] != vip || V[i * n + q] != viq;
         }
       }
   }
@@ -3265,27 +3272,34 @@ static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_ma
 }
 
 /* The plate strip's compliances of one order at z = k1^2: (P+Q)/2 into *pp,
-** (P-Q)/2 into *pm, P and Q, and the free counts nP, nQ below omega. */
+** (P-Q)/2 into *pm (both only when pp is not NULL: the FULL block's), P
+** and Q, and the free counts nP, nQ below omega. */
 static void edge_strip(double z, double h, double *P, double *Q, double *pp, double *pm, int *nP, int *nQ)
 {
   *nP = *nQ = 0;
   if (z > 0.0) {
-    double k1 = sqrt(z), x = k1 * h, s2 = sin(2.0 * x);
+    double k1 = sqrt(z), x = k1 * h, s2;
     *P = -cos(x) / (k1 * sin(x));      /* Eq. (2), Eq. (3): u / u' at x1 = h of cos(k1 x1) */
     *Q = sin(x) / (k1 * cos(x));       /* Eq. (2), Eq. (3): u / u' at x1 = h of sin(k1 x1) */
-    *pp = -cos(2.0 * x) / (k1 * s2);   /* (tan x - cot x) / 2 = -cot 2x */
-    *pm = -1.0 / (k1 * s2);            /* -(tan x + cot x) / 2 = -1 / sin 2x */
+    if (pp) {
+      s2 = sin(2.0 * x);
+      *pp = -cos(2.0 * x) / (k1 * s2); /* (tan x - cot x) / 2 = -cot 2x */
+      *pm = -1.0 / (k1 * s2);          /* -(tan x + cot x) / 2 = -1 / sin 2x */
+    }
     *nP = count_half(x) + 1;           /* k1 h = j pi, j >= 0 (j = 0: the cut-off) */
     *nQ = count_quarter(x);            /* k1 h = (j + 1/2) pi */
   } else if (z == 0.0) {               /* at the cut-off itself: P's pole, from below */
-    *P = *pp = *pm = EDGE_HUGE;
+    *P = EDGE_HUGE;
+    if (pp) *pp = *pm = EDGE_HUGE;
     *Q = h;
   } else {
     double kap = sqrt(-z), x = kap * h, t = tanh(x);
     *P = 1.0 / (kap * t);
     *Q = t / kap;
-    *pp = 1.0 / (kap * tanh(2.0 * x)); /* (coth x + tanh x) / 2 = coth 2x */
-    *pm = 1.0 / (kap * sinh(2.0 * x)); /* (coth x - tanh x) / 2 = 1 / sinh 2x */
+    if (pp) {
+      *pp = 1.0 / (kap * tanh(2.0 * x)); /* (coth x + tanh x) / 2 = coth 2x */
+      *pm = 1.0 / (kap * sinh(2.0 * x)); /* (coth x - tanh x) / 2 = 1 / sinh 2x */
+    }
   }
 }
 
@@ -3422,7 +3436,7 @@ static int edge_assemble(esolver *e, double om, int block, int border, int *Jfre
     double P, Q, pp, pm;
     const double *fr[2];
     int nP, nQ, a, b;
-    edge_strip(W2 - e->kg[g] * e->kg[g], c->h, &P, &Q, &pp, &pm, &nP, &nQ);
+    edge_strip(W2 - e->kg[g] * e->kg[g], c->h, &P, &Q, block == BLOCK_FULL ? &pp : NULL, &pm, &nP, &nQ);
     if (block == BLOCK_S) { *Jfree = count_add(*Jfree, nP); pp = P; }
     else if (block == BLOCK_A) { *Jfree = count_add(*Jfree, nQ); pp = Q; }
     else *Jfree = count_add(*Jfree, count_add(nP, nQ));
@@ -4027,6 +4041,73 @@ static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root 
   return SHW_OK;
 }
 
+/* The frequency up to which the converged gaps need the roots (o: the
+** options of the search, at the truncation of the options, fmax with the
+** margin of shw_gaps).  A gap below fgap lies above one of the B bands
+** whose minimum on the grid is below fgap, B = the most roots below
+** fgap (1 + 1e-3) at a grid point, so bands 1..B+1 are needed: they lie
+** below the first F = fgap 1.05^m with B+1 roots below it at every grid
+** point (eigenvalue counts only, at the truncation of the options; with the
+** corner-exact basis its roots are within ~1e-6 of the converged ones).
+** *fneed (out) = 1.02 F, usually far below the margin's 1.5 fgap: the
+** highest roots are those that converge slowest.  o->fmax when no F
+** below it will do, or with the paper basis (its truncated bands are far
+** from its converged ones).  *nneed (out): B+1 (0 with o->fmax). */
+#define GAPS_NEED_STEPS 12
+static int gaps_conv_need(const shw_cell *c, const shw_opts *o, double fgap, double kmin, double kmax, int kpts,
+                          shw_keep *keep, double *fneed, int *nneed, char *err)
+{
+  int j, m, rc = SHW_OK, B = 0, mall = 0, blocks[2], cnt[2];
+  *fneed = o->fmax;
+  *nneed = 0;
+  if (o->basis != SHW_BASIS_EDGE) return SHW_OK;
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {  /* B */
+    solver s;
+    char par[2];
+    if ((rc = solver_open(&s, cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), o, err)) != SHW_OK) break;
+    m = total_count(&s, 2.0 * PI * fgap * (1.0 + 1e-3), blocks, cell_blocks(&s, blocks, par), cnt, NULL);
+    if (m > B) B = m;
+    solver_free(&s);
+  }
+  for (j = 0; j < kpts && rc == SHW_OK; j++) {  /* the first m with B + 1 roots below F at every K */
+    solver s;
+    char par[2];
+    int nb;
+    if ((rc = solver_open(&s, cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), o, err)) != SHW_OK) break;
+    nb = cell_blocks(&s, blocks, par);
+    while (mall < GAPS_NEED_STEPS && total_count(&s, 2.0 * PI * fgap * pow(1.05, mall), blocks, nb, cnt, NULL) < B + 1) mall++;
+    solver_free(&s);
+  }
+  if (rc == SHW_OK && mall < GAPS_NEED_STEPS && 1.02 * fgap * pow(1.05, mall) < o->fmax) {
+    *fneed = 1.02 * fgap * pow(1.05, mall);
+    *nneed = B + 1;
+  }
+  return rc;
+}
+
+/* The converged roots r[j] (n[j] each) of the kpts grid points for
+** gaps_conv_keep, up to the frequency gaps_conv_need finds when need (else,
+** and when a point lacks a needed band there, oe->fmax: the margin's). */
+static int gaps_conv_grid(const shw_cell *c, const shw_opts *oe, double fmax, double tol, double kmin, double kmax,
+                          int kpts, shw_keep *keep, int need, shw_root **r, int *n, char *err)
+{
+  shw_opts og = *oe;
+  int j, rc = SHW_OK, nneed = 0, pass;
+  if (need && (rc = gaps_conv_need(c, oe, fmax, kmin, kmax, kpts, keep, &og.fmax, &nneed, err)) != SHW_OK) return rc;
+  for (pass = 0; pass < 2; pass++) {
+    int short_ = 0;
+    for (j = 0; j < kpts && rc == SHW_OK; j++) {
+      rc = converged_of(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &og, tol, SHW_CONVERGE_NMAX, &r[j], &n[j],
+                        NULL, err);
+      if (rc == SHW_OK && n[j] < nneed) short_ = 1;
+    }
+    if (rc != SHW_OK || !short_ || og.fmax == oe->fmax) return rc;
+    for (j = 0; j < kpts; j++) { free(r[j]); r[j] = NULL; }
+    og.fmax = oe->fmax;          /* a needed band left the frequency: the margin's, as before */
+  }
+  return rc;
+}
+
 /* shw_gaps_converged with the pieces of keep (may be NULL). */
 static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
                           shw_gap **gaps, int *ngaps, shw_keep *keep, char *err)
@@ -4044,10 +4125,8 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
   r = calloc(kpts, sizeof *r);
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
-  for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = converged_of(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, err);
-    if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
-  }
+  rc = gaps_conv_grid(c, &oe, o->fmax, tol, kmin, kmax, kpts, keep, 1, r, n, err);
+  for (j = 0; j < kpts && rc == SHW_OK; j++) if (n[j] < nbmin) nbmin = n[j];
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
     double fmaxi = -1.0, fmini = DBL_MAX, lo, hi, elo, ehi;
     for (j = 0; j < kpts; j++) {

@@ -288,8 +288,57 @@ static void test_perf_parity_closed(void)
         "%d closed (searched: hi - lo <= %.2g of the allowed), %d others %s", nclosed, worst, nopen, rc == SHW_OK ? "" : err);
 }
 
+/* The converged gaps' grid (issue 22): the roots converged only up to
+** the frequency the gaps need (gaps_conv_need: bands 1..B+1, B = the bands
+** reaching below fmax) against those converged up to the margin's
+** 1.5 fmax, as before: on the Fig. 3 cell at two heights, the same bands
+** below fmax at every K, each within the sum of the two error estimates
+** and 4e-12 f, the rounding between levels (the levels differ: the highest roots, which converge slowest, no longer
+** hold the rest back), and the needed frequency below the margin's. */
+static void test_perf_gaps_need(void)
+{
+  static const double ds[2] = {0.001, 0.005};
+  enum { NK = 11 };
+  int ci, j, i, rc = SHW_OK, same = 1, nneed = 0, rows = 0;
+  double worst = 0.0, fneed = 0.0, dmax = 0.0;
+  char err[SHW_ERRLEN];
+  for (ci = 0; rc == SHW_OK && ci < 2; ci++) {
+    shw_cell c;
+    shw_opts o;
+    shw_root *ra[NK], *rb[NK];
+    int na[NK], nb[NK];
+    shw_cell_default(&c);
+    shw_opts_default(&o);
+    c.w_up = c.w_down = 0.005;
+    c.d_up = c.d_down = ds[ci];
+    o.basis = SHW_BASIS_EDGE;
+    o.fmax = GAPS_FMAX_MARGIN * 500e3;
+    for (j = 0; j < NK; j++) ra[j] = rb[j] = NULL;
+    rc = gaps_conv_need(&c, &o, 500e3, 0, 1, NK, NULL, &fneed, &nneed, err);
+    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 1, ra, na, err);
+    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 0, rb, nb, err);
+    same = same && rc == SHW_OK && nneed > 0 && fneed < o.fmax;
+    for (j = 0; rc == SHW_OK && j < NK; j++) {
+      same = same && na[j] >= nneed && nb[j] >= na[j];
+      for (i = 0; same && i < na[j] && i < nneed; i++) {
+        double d = fabs(ra[j][i].f - rb[j][i].f), bar = ra[j][i].err + rb[j][i].err + 4e-12 * rb[j][i].f;  /* + the rounding between levels (NOTES: ~2e-12) */
+        dmax = fmax(dmax, d / rb[j][i].f);
+        same = ra[j][i].parity == rb[j][i].parity;
+        if (bar > 0) worst = fmax(worst, d / bar);
+        rows++;
+      }
+    }
+    for (j = 0; j < NK; j++) { free(ra[j]); free(rb[j]); }
+  }
+  check(rc == SHW_OK && same && rows > 0 && worst <= 1.0,
+        "converged gaps: roots converged up to the needed frequency = those up to the margin's, within their estimates",
+        "%d roots, max |difference| %.1e f, / (sum of estimates + 4e-12 f) %.2f; needed %.0f Hz of %.0f %s", rows, dmax, worst, fneed,
+        GAPS_FMAX_MARGIN * 500e3, rc == SHW_OK ? "" : err);
+}
+
 static void run_perf_tests(void)
 {
+  test_perf_gaps_need();
   test_perf_parity_closed();
   test_perf_keep();
   test_perf_cost_model();
