@@ -26,12 +26,12 @@ test: shwave test/test_shwave shared
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge run-cbands-case2 run-cbands-case1 run-cells
+RUN_PARTS = run-fig3-converged run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge run-cbands-case2 run-cbands-case1 run-cells
 
 run: shwave
 	@mkdir -p out
 	@$(MAKE) --no-print-directory -j2 $(RUN_PARTS)
-	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11, and one rainbow design, into out/ (see README)"
+	@echo "wrote the paper's Tables 1-2 and Figs. 2-4, 6-11 (Figs. 2(a) and 3 also converged), and one rainbow design, into out/ (see README)"
 
 run-tables-fig2: shwave
 	./shwave table --k 1 --d 0.002 --w 0.002 --nmax 6 --nhigh 40 --quiet --out out/table1.csv
@@ -66,6 +66,12 @@ run-cells: shwave
 
 run-fig3: shwave
 	./shwave sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet --out out/fig3_gaps_vs_d.csv --svg out/fig3_gaps_vs_d.svg
+
+# Issue 22: Fig. 3 converged (corner-exact basis, every gap edge to 1e-7 with
+# its error estimate), beside the paper's N = 3 of run-fig3.  (Fig. 4's
+# narrow stubs, w <= 0.05 l, do not converge by 32 mouth functions: README.)
+run-fig3-converged: shwave
+	./shwave sweep --converge --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet --out out/fig3_gaps_vs_d_converged.csv --svg out/fig3_gaps_vs_d_converged.svg
 
 run-fig4: shwave
 	./shwave sweep --param w --from 0 --to 0.01 --steps 101 --kpts 41 --d 0.005 --quiet --out out/fig4_gaps_vs_w.csv --svg out/fig4_gaps_vs_w.svg

@@ -13971,7 +13971,11 @@ static int sweep_svg(const cli *a, const shw_cell *c, const shw_opts *o, const s
   if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
   snprintf(title, sizeof title, "Absolute band gaps against %s", s->p);
   snprintf(xl, sizeof xl, "%s / l", s->p);
-  cell_text(c, o, s->p, sub, sizeof sub);
+  {
+    shw_opts ot = *o;
+    if (a->set[F_CONVERGE]) ot.nedge = -1;  /* "converged", as bands' */
+    cell_text(c, &ot, s->p, sub, sizeof sub);
+  }
   svg_begin_key(&g, of.f, 790, 520, x0, x1, 0.0, o->fmax / 1e3, title, sub, xl, "frequency f [kHz]", 150);
   fputs("<g shape-rendering=\"crispEdges\">\n", g.f);
   for (j = 0; j < npi; j++)

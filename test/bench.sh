@@ -106,11 +106,13 @@ printf '%-58s %10.1fx\n' "  ratio edge / N = 3" "$(echo "$te / $t3" | bc -l)"
 line "bands --converge, Fig. 2(a), 51 k, --tol 1e-9 (target 0.1 s)" "$(median $exe bands --converge --kpts 51 --tol 1e-9 $fig2a)"
 line "gaps --converge, Fig. 2(a), 51 k, --tol 1e-7" "$(median $exe gaps --converge --kpts 51 $fig2a)"
 t0=$(date +%s.%N)
-if $exe sweep --converge --param d --from 0.0004 --to 0.008 --steps 77 --kpts 41 --w 0.005 --tol 1e-7 --quiet > /dev/null 2>&1; then
-  line "sweep --converge, Fig. 3 from d = 0.04 l (77 x 41), once (target 5 s)" "$(echo "$(date +%s.%N) - $t0" | bc -l)"
+if $exe sweep --converge --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --tol 1e-7 --quiet > /dev/null 2>&1; then
+  line "sweep --converge, Fig. 3 (81 x 41, tol 1e-7), once (target 5 s)" "$(echo "$(date +%s.%N) - $t0" | bc -l)"
 else
-  echo "sweep --converge, Fig. 3 from d = 0.04 l: failed (see README)"
+  echo "sweep --converge, Fig. 3: failed (see README)"
 fi
+t3=$(median $exe sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet)
+line "sweep, Fig. 3 (81 x 41), N = 3 (make run's)" "$t3"
 # Issue 20 item 5: the cost model's estimate (SHWAVE_COST_REPORT) against the median wall time.
 echo "cost model: estimate / median wall time (target: within 3x both ways)"
 while read -r cmd; do
