@@ -4977,6 +4977,8 @@ int shw_gcell_read(const char *path, double l, double h, double mu, double rho, 
 ** stub's -T_j (j <= J1_a, its own q_j).  At omega -> 0+ the nm stubs'
 ** uniform poles and (at k = 0) the plate's lie in the nm-dimensional span of
 ** the mouths' n = 0 functions: (G3) counts the rigid translation, as Part 10.
+** A term near its pole borders D, as in Part 10 (gedge_plate_border,
+** gedge_stub_border: a root on a pole stays an ordinary zero).
 **
 ** The bimaterial corner.  Near a corner of mouth a (polar r, theta about it;
 ** theta = 0 on the free plate face, the plate 0 < theta < pi, the stub
@@ -5057,7 +5059,10 @@ typedef struct gesolver {
                                                        same-face pair a <= b at a nm + b, else NULL */
   int psrc[SHW_GCELL_MAXSTUBS * SHW_GCELL_MAXSTUBS]; /* the first pair of the same twins and x_a - x_b */
   int sym;           /* mirror-symmetric about x1 = 0: every mouth has a partner */
-  cx *D;             /* work: [(nm nf)^2] */
+  cx *D;             /* work: [(nm nf + EDGE_NBORDER)^2], D or its bordered M (gedge_assemble) */
+  int nbord;         /* the terms the last assembly moved into the border (Part 10's edge_assemble) */
+  cx *bv;            /* [EDGE_NBORDER nm nf] their scaled vectors sqrt(c0) v */
+  double bd[EDGE_NBORDER];  /* and diagonal entries -c0 / c */
 } gesolver;
 
 /* (G5): lambda_1 of a stub of modulus mu_ratio * mu on the plate (mu_ratio > 0). */
@@ -5075,7 +5080,7 @@ static void gesolver_free(gesolver *e)
     free(mo->fp); free(mo->sp); free(mo->Ts); free(mo->B); free(mo->cph); free(mo->sph);
   }
   for (a = 0; a < SHW_GCELL_MAXSTUBS * SHW_GCELL_MAXSTUBS; a++) free(e->Tu[a]);
-  free(e->kg); free(e->D);
+  free(e->kg); free(e->D); free(e->bv);
   free(e);
 }
 
@@ -5637,8 +5642,9 @@ static int gesolver_build(const shw_gcell *c, double k, int na, int nb, double o
   W = om_max / e->cs;
   e->G1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / c->h, 2))) + fabs(k), 2.0 * PI / c->l);
   e->kg = malloc(sizeof(double) * (2 * e->G1 + 1));
-  e->D = malloc(sizeof(cx) * (size_t)(e->nm * nf > 0 ? e->nm * nf * e->nm * nf : 1));
-  if (!e->kg || !e->D) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
+  e->D = malloc(sizeof(cx) * (size_t)(e->nm * nf + EDGE_NBORDER) * (e->nm * nf + EDGE_NBORDER));
+  e->bv = malloc(sizeof(cx) * (size_t)EDGE_NBORDER * (e->nm * nf > 0 ? e->nm * nf : 1));
+  if (!e->kg || !e->D || !e->bv) { gesolver_free(e); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (g = -e->G1; g <= e->G1; g++) e->kg[g + e->G1] = k + 2.0 * PI * g / c->l;
   zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
   gedge_twins(e);
@@ -5702,15 +5708,101 @@ static void gedge_far_add(cx *D, int ld, int r0, int c0, int nra, int nrb, const
   }
 }
 
+/* Part 10's edge_border_push for a general cell: c v v^H (v: n entries)
+** into the border, *J counting it when c > 0; 0 when the border is full. */
+static int gedge_border_push(gesolver *e, int n, double c, double c0, const cx *v, long long *J)
+{
+  double sq = sqrt(c0);
+  int i;
+  if (e->nbord == EDGE_NBORDER) return 0;
+  for (i = 0; i < n; i++) e->bv[(size_t)e->nbord * n + i] = cx_scale(v[i], sq);
+  e->bd[e->nbord++] = -c0 / c;
+  if (c > 0.0) *J += 1;
+  return 1;
+}
+
+/* Part 10's edge_plate_border for the mouths list[0..nmo) of a general
+** cell (offsets off): order g's term, P/2l (U + V)(U + V)^H + Q/2l (U - V)(U - V)^H
+** with U, V the sums of e^{i k_g x_a} f_a over the upper and the lower
+** mouths (BLOCK_S, BLOCK_A and one face alone: pp/l U U^H), into the
+** border when near its pole, the other half into D (upper triangle).
+** Returns 1 when bordered, else 0. */
+static int gedge_plate_border(gesolver *e, int n, int nmo, const int *list, const int *off, int g, double P, double Q,
+                              double pp, long long *J)
+{
+  const double h = e->c.h, l = e->c.l;
+  cx *v = e->D + (size_t)n * n, *w = v + n;   /* scratch beyond D's n x n (room for the border) */
+  int a, i, j, nup = 0, ndn = 0, useP;
+  double c, c0, far;
+  for (i = 0; i < n; i++) v[i] = w[i] = cx_make(0.0, 0.0);
+  for (a = 0; a < nmo; a++) {
+    const gedge_mouth *mo = &e->m[list[a]];
+    const double *f = mo->fp + (size_t)g * mo->nr;
+    double sg = mo->face == SHW_FACE_UP ? 1.0 : -1.0;
+    if (sg > 0) nup++; else ndn++;
+    for (i = 0; i < mo->nr; i++) {
+      v[off[a] + i] = cx_make(mo->cph[g] * f[i], mo->sph[g] * f[i]);  /* U + V */
+      w[off[a] + i] = cx_scale(v[off[a] + i], sg);                     /* U - V */
+    }
+  }
+  if (nup == 0 || ndn == 0) {
+    if (!(fabs(pp) > EDGE_NEAR * h)) return 0;
+    return gedge_border_push(e, n, pp / l, h / l, v, J);
+  }
+  if (!(fabs(P) > EDGE_NEAR * h) && !(fabs(Q) > EDGE_NEAR * h)) return 0;
+  useP = fabs(P) > EDGE_NEAR * h;
+  c = (useP ? P : Q) / (2.0 * l);
+  c0 = h / (2.0 * l);
+  far = (useP ? Q : P) / (2.0 * l);
+  if (!useP) { cx *t = v; v = w; w = t; }
+  for (i = 0; i < n; i++)                      /* the other half, far w w^H, into D */
+    for (j = i; j < n; j++) {
+      cx t = cx_mul(w[i], cx_conj(w[j]));
+      e->D[(size_t)i * n + j].re += far * t.re;
+      e->D[(size_t)i * n + j].im += far * t.im;
+    }
+  return gedge_border_push(e, n, c, c0, v, J);
+}
+
+/* Stub mode j of mouth mo (its rows at off) into the border: ct s s^T. */
+static int gedge_stub_border(gesolver *e, int n, int off, const gedge_mouth *mo, int j, double ct, long long *J)
+{
+  cx *v = e->D + (size_t)n * n;               /* scratch beyond D's n x n (room for the border) */
+  const double *s = mo->sp + (size_t)j * mo->nr;
+  int i;
+  for (i = 0; i < n; i++) v[i] = cx_make(0.0, 0.0);
+  for (i = 0; i < mo->nr; i++) v[off + i] = cx_make(s[i], 0.0);
+  return gedge_border_push(e, n, ct, mo->rmu * mo->d / stub_norm(j, mo->w), v, J);
+}
+
+/* The bordered M = [D, B; B^H, diag(bd)] of order n + nbord in e->D; returns it. */
+static int gedge_border_matrix(gesolver *e, int n)
+{
+  int nt = n + e->nbord, i, b, q;
+  cx *D = e->D;
+  for (i = n - 1; i >= 0; i--) memmove(D + (size_t)i * nt, D + (size_t)i * n, sizeof(cx) * n);
+  for (b = 0; b < e->nbord; b++) {
+    for (i = 0; i < n; i++) {
+      D[(size_t)i * nt + n + b] = e->bv[(size_t)b * n + i];
+      D[(size_t)(n + b) * nt + i] = cx_conj(e->bv[(size_t)b * n + i]);
+    }
+    for (q = 0; q < e->nbord; q++) D[(size_t)(n + b) * nt + n + q] = cx_make(q == b ? e->bd[b] : 0.0, 0.0);
+  }
+  return nt;
+}
+
 /* gedge_assemble: D(omega) of `block`, (G1) and (G2), into e->D (returns
 ** its dimension) and the free count Jfree (out, a wide type: up to
-** (2 G1 + 1) + sum (J1 + 1) terms of at most SHW_COUNT_CAP each). */
-static int gedge_assemble(gesolver *e, double om, int block, long long *Jfree)
+** (2 G1 + 1) + sum (J1 + 1) terms of at most SHW_COUNT_CAP each).  With
+** border (the count), the terms near their poles border D as in Part 10's
+** edge_assemble (Jfree then includes the bordered c > 0). */
+static int gedge_assemble(gesolver *e, double om, int block, int border, long long *Jfree)
 {
   int list[SHW_GCELL_MAXSTUBS], off[SHW_GCELL_MAXSTUBS], nmo, n = 0, g, a, b, i, j;
   double W2 = (om / e->cs) * (om / e->cs), l = e->c.l;
   cx *D = e->D;
   *Jfree = 0;
+  e->nbord = 0;
   nmo = gedge_block_mouths(e, block, list);
   for (a = 0; a < nmo; a++) { off[a] = n; n += e->m[list[a]].nr; }
   if (n > 0) memset(D, 0, sizeof(cx) * (size_t)n * n);
@@ -5721,6 +5813,7 @@ static int gedge_assemble(gesolver *e, double om, int block, long long *Jfree)
     if (block == BLOCK_S) { *Jfree += nP; pp = pm = P; }
     else if (block == BLOCK_A) { *Jfree += nQ; pp = pm = Q; }
     else *Jfree += nP + nQ;
+    if (border && nmo > 0 && gedge_plate_border(e, n, nmo, list, off, g, P, Q, pp, Jfree)) continue;
     for (a = 0; a < nmo; a++)
       for (b = a; b < nmo; b++) {
         const gedge_mouth *ma = &e->m[list[a]], *mb = &e->m[list[b]];
@@ -5758,6 +5851,7 @@ static int gedge_assemble(gesolver *e, double om, int block, long long *Jfree)
       t = edge_stub_comp(W2s - al * al, mo->d, &nc);
       *Jfree += nc;
       ct = mo->rmu * t / stub_norm(j, mo->w);  /* (G2): (mu / mu_a) (-T_j / N_j) */
+      if (border && fabs(t) > EDGE_NEAR * mo->d && gedge_stub_border(e, n, off[a], mo, j, ct, Jfree)) continue;
       for (i = 0; i < mo->nr; i++) {
         double ci = ct * s[i];
         if (ci == 0.0) continue;
@@ -5779,7 +5873,7 @@ static int gedge_assemble(gesolver *e, double om, int block, long long *Jfree)
     D[i * n + i].im = 0.0;
     for (j = 0; j < i; j++) D[i * n + j] = cx_conj(D[j * n + i]);
   }
-  return n;
+  return e->nbord > 0 ? gedge_border_matrix(e, n) : n;
 }
 
 /* A wide count as an int, saturated at GEDGE_COUNT_MAX (then refused as too many roots). */
@@ -5797,7 +5891,7 @@ static void gedge_count(gesolver *e, double om, int block, int *count, int *nzer
     if (nzero) *nzero = *count;
     return;
   }
-  n = gedge_assemble(e, om, block, &Jf);
+  n = gedge_assemble(e, om, block, 1, &Jf);
   if (n > 0) (void)chm_inertia(n, e->D, &neg, &zer, NULL);
   *count = gedge_clamp(Jf - neg - zer);  /* (G3) */
   if (nzero) *nzero = zer;
@@ -5808,7 +5902,7 @@ static void gedge_count(gesolver *e, double om, int block, int *count, int *nzer
 static rsy_det gedge_det(gesolver *e, double om, int block, int *Jfree)
 {
   long long Jf;
-  int neg, zer, n = gedge_assemble(e, om, block, &Jf);
+  int neg, zer, n = gedge_assemble(e, om, block, 0, &Jf);
   rsy_det d;
   d.mant = 1.0;
   d.exp2 = 0;
@@ -5838,7 +5932,7 @@ static int gedge_mode(gesolver *e, double om, int block, int N, int ns, cx *a, c
   for (g = 0; g < 2 * N + 1; g++) a[g] = b[g] = cx_make(0.0, 0.0);
   for (i = 0; i < e->nm * ns; i++) amp[i] = cx_make(0.0, 0.0);
   if (n == 0) return fail(err, SHW_EINPUT, "mode shapes of the plate without stubs need the paper basis (SHW_BASIS_PAPER)");
-  (void)gedge_assemble(e, om, block, &J0);
+  (void)gedge_assemble(e, om, block, 0, &J0);
   A = malloc(sizeof(cx) * (size_t)n * n);
   x = malloc(sizeof(cx) * n);
   piv = malloc(sizeof(int) * n);

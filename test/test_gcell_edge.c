@@ -606,8 +606,68 @@ static void test_gcell_edge_refused(void)
         "rc %d \"%s\"; rc %d \"%s\"; %d roots with the gap", rc1, err, rc2, err2, n);
 }
 
+/* Part 12b's count at a root on its poles (Part 10's test_edge_cutoff_pole
+** for general cells): centred w = l/2 stubs at k = 0 have the exact mode
+** sin(2 pi x2 / l) at c/l and cos(4 pi x2 / l) at 2c/l whatever the
+** heights: both faces equal (S, A and FULL blocks), one face alone (FULL,
+** (P+Q)/2 on one vector) and unequal faces (FULL, P and Q on U +- V).  On
+** ulps and decades around both cut-offs the count of every block rises
+** monotonically, FULL = S + A for the symmetric cell, and bisection on
+** the count finds c/l and 2c/l to 1e-13. */
+static void test_gcell_edge_cutoff_pole(void)
+{
+  static const double dup[3] = {0.001, 0.002, 0.001}, ddn[3] = {0.001, 0.0, 0.003};
+  const double cs = sqrt(SHW_AL_MU / SHW_AL_RHO);
+  int ci, m, b, i, nbad = 0, nsum = 0, npts = 0, ok = 1;
+  double worst = 1.0;
+  char err[SHW_ERRLEN];
+  for (ci = 0; ci < 3; ci++) {
+    shw_gcell g;
+    gesolver *e = NULL;
+    double f[64];
+    int n, j;
+    memset(&g, 0, sizeof g);
+    g.l = 0.01; g.h = 0.0025; g.mu = SHW_AL_MU; g.rho = SHW_AL_RHO;
+    g.stubs[g.nstubs++] = gtest_stub(SHW_FACE_UP, 0.0, 0.5 * g.l, dup[ci] * g.l, SHW_AL_MU, SHW_AL_RHO);
+    if (ddn[ci] > 0) g.stubs[g.nstubs++] = gtest_stub(SHW_FACE_DOWN, 0.0, 0.5 * g.l, ddn[ci] * g.l, SHW_AL_MU, SHW_AL_RHO);
+    if (gesolver_new(&g, 0.0, 16, 8, 2.0 * PI * 700e3, &e, err) != SHW_OK) { ok = 0; continue; }
+    for (m = 1; m <= 2; m++)
+      for (b = BLOCK_FULL; b <= (e->sym ? BLOCK_A : BLOCK_FULL); b++) {
+        double om0 = 2 * PI * m * cs / g.l, x[2 * 37 + 17];
+        int prev = -1, cnt, nx = 0, cs_, ca;
+        for (i = 0; i < 37; i++) x[nx++] = om0 * (1.0 - pow(10.0, -6.0 - 0.25 * i));
+        x[nx] = om0;
+        for (i = 0; i < 8; i++) x[nx] = nextafter(x[nx], 0.0);
+        for (nx++; nx < 37 + 17; nx++) x[nx] = nextafter(x[nx - 1], 2.0 * om0);
+        for (i = 36; i >= 0; i--) x[nx++] = om0 * (1.0 + pow(10.0, -6.0 - 0.25 * i));
+        for (i = 0; i < nx; i++, npts++) {
+          gedge_count(e, x[i], b, &cnt, NULL);
+          if (prev >= 0 && cnt < prev) nbad++;
+          prev = cnt;
+          if (b == BLOCK_FULL && e->sym && fabs(x[i] / om0 - 1.0) >= 1e-13) {
+            gedge_count(e, x[i], BLOCK_S, &cs_, NULL);
+            gedge_count(e, x[i], BLOCK_A, &ca, NULL);
+            if (cs_ + ca != cnt) nsum++;
+          }
+        }
+      }
+    n = gtest_roots(e, BLOCK_FULL, 2.0 * PI * 700e3, f, 64);
+    gesolver_free(e);
+    if (n < 0) { ok = 0; continue; }
+    for (m = 1; m <= 2; m++) {
+      double best = 1.0;
+      for (j = 0; j < n; j++) best = fmin(best, fabs(f[j] / (2 * PI * m * cs / g.l) - 1.0));
+      worst = ci == 0 && m == 1 ? best : fmax(worst, best);
+    }
+  }
+  check(ok && nbad == 0 && nsum == 0 && worst < 1e-13,
+        "gcell edge: a root at the poles (centred w = l/2 stubs, k = 0; equal, one-sided, unequal): count monotone, roots c/l, 2c/l",
+        "%d points, %d not monotone, %d FULL != S + A; roots within %.1e %s", npts, nbad, nsum, worst, ok ? "" : err);
+}
+
 static void run_gcell_edge_tests(void)
 {
+  test_gcell_edge_cutoff_pole();
   test_gcell_corner_exponent();
   test_gcell_edge_paper();
   test_gcell_edge_folded();
