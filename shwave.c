@@ -35,7 +35,7 @@
 **                  overlaps (Gegenbauer's integral; doc/corner.md)
 **   Part 10  1125  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver (doc/corner.md)
-**   Part 11   468  Converged values: extrapolation in N, error estimates
+**   Part 11   624  Converged values: extrapolation in N, error estimates
 **   Part 12   765  General cells: any stubs on either face, each of its own
 **                  material; the cell file                  (issue 19)
 **   Part 12b  966  Corner-exact general cells: many mouths and their phases,
@@ -1778,12 +1778,16 @@ static double gaps_kend(double end, double K, int side)
 ** could not change with K (each block's roots move continuously with K).
 ** So band i touches band i + 1 somewhere, an S band crossing an A band,
 ** and no search is needed (it would find a kink, Brent's slowest case).
-** 0 when not known: a cell without parities ('-'), or the same numbers. */
-static int gaps_parity_closed(shw_root *const *r, int kpts, int i)
+** 0 when not known: a cell without parities ('-'), or the same numbers.
+** gaps_parity_sep: the same over the K where bands i and i + 1 are more
+** than sep f apart (sep > 0: roots known to sep/2, whose order there is
+** then that of the exact ones); gaps_parity_closed: over every K. */
+static int gaps_parity_sep(shw_root *const *r, int kpts, int i, double sep)
 {
   int j, b, n0 = -1;
   for (j = 0; j < kpts; j++) {
     int nS = 0;
+    if (sep > 0.0 && !(r[j][i].f - r[j][i - 1].f > sep * r[j][i].f)) continue;  /* parities not settled here */
     for (b = 0; b < i; b++) {
       if (r[j][b].parity == '-') return 0;
       nS += r[j][b].parity == 'S';
@@ -1792,6 +1796,11 @@ static int gaps_parity_closed(shw_root *const *r, int kpts, int i)
     else if (nS != n0) return 1;
   }
   return 0;
+}
+
+static int gaps_parity_closed(shw_root *const *r, int kpts, int i)
+{
+  return gaps_parity_sep(r, kpts, i, 0.0);
 }
 
 /* gaps_of: shw_gaps for a cell of either kind. */
@@ -3805,8 +3814,8 @@ static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
 ** (edge_levels) and each root's error estimate is its change from the
 ** level before, an upper bound of the error of the newer level while the
 ** convergence is this fast.  Stops when every estimate is <= tol f. */
-static int converged_edge(cellref c, double K, const shw_opts *o, double tol, shw_root **roots,
-                          int *nroots, shw_info *info, char *err)
+static int converged_edge(cellref c, double K, const shw_opts *o, double tol, const shw_root *lev0, int nlev0,
+                          shw_root **roots, int *nroots, shw_info *info, char *err)
 {
   shw_root *prev = NULL, *cur = NULL;
   int nprev = 0, ncur = 0, lev, i, rc = SHW_OK, evals = 0, done = 0;
@@ -3819,7 +3828,12 @@ static int converged_edge(cellref c, double K, const shw_opts *o, double tol, sh
   for (lev = 0; lev < EDGE_NLEV && !done; lev++) {
     shw_info in;
     oe.nedge = edge_levels[lev];  /* the previous level's roots bracket the new ones: 2-3 counts each */
-    if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, err)) != SHW_OK) goto out;
+    if (lev == 0 && lev0) {       /* given: this call's own first level (converged_from) */
+      if (!(cur = malloc(sizeof(shw_root) * (nlev0 > 0 ? nlev0 : 1)))) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
+      memcpy(cur, lev0, sizeof(shw_root) * nlev0);
+      ncur = nlev0;
+      in.nevals = 0;
+    } else if ((rc = roots_guided(c, K, &oe, prev, nprev, EDGE_WARM, &cur, &ncur, &in, err)) != SHW_OK) goto out;
     evals += in.nevals;
     if (lev > 0) {
       L.n = 0;
@@ -3907,7 +3921,7 @@ static int converged_of(cellref c, double K, const shw_opts *o, double tol, int 
   if (nmax < 20 || nmax > SHW_NMAX) return fail(err, SHW_EINPUT, "nmax must be in [20, %d]", SHW_NMAX);
   if ((rc = c.g ? shw_gcell_check(c.g, err) : shw_cell_check(c.c, err)) != SHW_OK) return rc;
   if ((rc = opts_check(o, err)) != SHW_OK) return rc;
-  if (o->basis != SHW_BASIS_PAPER) return converged_edge(c, K, o, tol, roots, nroots, info, err);  /* edge, auto */
+  if (o->basis != SHW_BASIS_PAPER) return converged_edge(c, K, o, tol, NULL, 0, roots, nroots, info, err);  /* edge, auto */
   if (c.g) { wide = gcell_conv_exps(c.g, gexps); exps = gexps; }
   s = conv_step(c);
   oe.fmax = 1.05 * o->fmax;  /* roots fall with N: keep those that will end below fmax */
@@ -3976,6 +3990,31 @@ int shw_roots_converged(const shw_cell *c, double K, const shw_opts *o, double t
   return converged_of(cellref_paper(c), K, o, tol, nmax, roots, nroots, info, err);
 }
 
+/* converged_of with the corner-exact basis given its first level's roots
+** lev0 (nlev0): those roots_guided returns for o at nedge = edge_levels[0],
+** fmax 1.05 o->fmax, the count method and no guesses (converged_lev0):
+** the same numbers as converged_of, one level fewer to solve. */
+static int converged_from(cellref c, double K, const shw_opts *o, double tol, const shw_root *lev0, int nlev0,
+                          shw_root **roots, int *nroots, char *err)
+{
+  int rc;
+  if (!(tol > 0 && tol < 1)) return fail(err, SHW_EINPUT, "tol must be in (0, 1)");
+  if ((rc = c.g ? shw_gcell_check(c.g, err) : shw_cell_check(c.c, err)) != SHW_OK) return rc;
+  if ((rc = opts_check(o, err)) != SHW_OK) return rc;
+  return converged_edge(c, K, o, tol, lev0, nlev0, roots, nroots, NULL, err);
+}
+
+/* The first level of converged_edge for o at K (as converged_from takes it). */
+static int converged_lev0(cellref c, double K, const shw_opts *o, shw_root **roots, int *nroots, char *err)
+{
+  shw_opts oe = *o;
+  oe.fmax = 1.05 * o->fmax;
+  oe.method = SHW_METHOD_COUNT;
+  oe.basis = SHW_BASIS_EDGE;
+  oe.nedge = edge_levels[0];
+  return roots_guided(c, K, &oe, NULL, 0, 0.0, roots, nroots, NULL, err);
+}
+
 int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, shw_keep *keep, shw_root **roots,
                    int *nroots, char *err)
 {
@@ -4017,7 +4056,8 @@ static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double t
 }
 
 /* One converged edge: the extreme (sgn = +1: maximum) of `band` over the
-** grid's converged roots R[j] (n[j] each, kpts points from kmin to kmax),
+** grid's converged roots R[j] (n[j] each, kpts points from kmin to kmax;
+** NULL where not converged),
 ** refined as described above, into *f and its error estimate *e.  o: the
 ** options of the search (fmax with the margin of shw_gaps). */
 static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
@@ -4025,8 +4065,9 @@ static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root 
 {
   double dk = (kmax - kmin) / (kpts - 1.0), fs, ks, kj, fk = 0.0, ek = 0.0;
   int j, jb = 0, rc;
-  for (j = 1; j < kpts; j++)
-    if (sgn * R[j][band - 1].f > sgn * R[jb][band - 1].f) jb = j;
+  while (!R[jb]) jb++;                   /* the converged points (gaps_conv_grid) */
+  for (j = jb + 1; j < kpts; j++)
+    if (R[j] && sgn * R[j][band - 1].f > sgn * R[jb][band - 1].f) jb = j;
   *f = R[jb][band - 1].f;
   *e = R[jb][band - 1].err;
   kj = kmin + (kmax - kmin) * jb / (kpts - 1.0);  /* the grid's K */
@@ -4085,26 +4126,81 @@ static int gaps_conv_need(const shw_cell *c, const shw_opts *o, double fgap, dou
   return rc;
 }
 
-/* The converged roots r[j] (n[j] each) of the kpts grid points for
-** gaps_conv_keep, up to the frequency gaps_conv_need finds when need (else,
-** and when a point lacks a needed band there, oe->fmax: the margin's). */
+/* Whether truncated roots T (known to GAPS_CAND / 4 of the converged ones,
+** every K) leave room for a gap above band i below fgap: band i's grid
+** maximum below fgap (1 + GAPS_CAND), band i + 1's minimum not below it by
+** more than GAPS_CAND, and no S/A crossing (gaps_parity_sep). */
+#define GAPS_CAND 1e-4
+static int gaps_potential(shw_root *const *T, int kpts, int i, double fgap)
+{
+  double mx = 0.0, mn = DBL_MAX;
+  int j;
+  for (j = 0; j < kpts; j++) { mx = fmax(mx, T[j][i - 1].f); mn = fmin(mn, T[j][i].f); }
+  return mx < fgap * (1.0 + GAPS_CAND) && mn - mx > -GAPS_CAND * (mn + mx) && !gaps_parity_sep(T, kpts, i, GAPS_CAND);
+}
+
+/* The candidates for the converged gaps' edges (gaps_conv_grid): cand[j] = 1
+** where, for a gap above band i < nb that T allows (gaps_potential), band
+** i's truncated value T[j] is within GAPS_CAND of its grid maximum or band
+** i + 1's of its minimum. */
+static void gaps_candidates(shw_root *const *T, int kpts, int nb, double fgap, char *cand)
+{
+  int j, i;
+  for (i = 1; i < nb; i++) {
+    double mx = 0.0, mn = DBL_MAX;
+    if (!gaps_potential(T, kpts, i, fgap)) continue;
+    for (j = 0; j < kpts; j++) { mx = fmax(mx, T[j][i - 1].f); mn = fmin(mn, T[j][i].f); }
+    for (j = 0; j < kpts; j++)
+      if (T[j][i - 1].f >= mx * (1.0 - GAPS_CAND) || T[j][i].f <= mn * (1.0 + GAPS_CAND)) cand[j] = 1;
+  }
+}
+
+/* The roots of the kpts grid points for gaps_conv_keep.  With need: T[j]
+** (nt[j] each), every K's roots at the truncation of the options up to the
+** frequency gaps_conv_need finds, and the converged r[j] (n[j] each) only
+** at the candidates for the extremes of the needed bands (gaps_candidates,
+** NULL elsewhere): with the corner-exact basis the truncated roots lie
+** within ~1e-6 of the converged ones, so a band's converged grid extreme
+** is among them (checked: a candidate's needed root that moved by more
+** than GAPS_CAND / 4 has every K converged).  Without need, with the paper
+** basis or no bound: T[j] NULL and every K converged up to oe->fmax, as
+** when a converged point lacks a needed band.  need = 2 (the tests): as
+** need = 1, but every K converged.  SHW_OK or an error. */
 static int gaps_conv_grid(const shw_cell *c, const shw_opts *oe, double fmax, double tol, double kmin, double kmax,
-                          int kpts, shw_keep *keep, int need, shw_root **r, int *n, char *err)
+                          int kpts, shw_keep *keep, int need, shw_root **T, int *nt, shw_root **r, int *n, char *err)
 {
   shw_opts og = *oe;
-  int j, rc = SHW_OK, nneed = 0, pass;
-  if (need && (rc = gaps_conv_need(c, oe, fmax, kmin, kmax, kpts, keep, &og.fmax, &nneed, err)) != SHW_OK) return rc;
-  for (pass = 0; pass < 2; pass++) {
-    int short_ = 0;
-    for (j = 0; j < kpts && rc == SHW_OK; j++) {
-      rc = converged_of(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &og, tol, SHW_CONVERGE_NMAX, &r[j], &n[j],
-                        NULL, err);
-      if (rc == SHW_OK && n[j] < nneed) short_ = 1;
-    }
-    if (rc != SHW_OK || !short_ || og.fmax == oe->fmax) return rc;
-    for (j = 0; j < kpts; j++) { free(r[j]); r[j] = NULL; }
-    og.fmax = oe->fmax;          /* a needed band left the frequency: the margin's, as before */
+  char *cand = calloc(kpts, 1);
+  int j, b, rc = SHW_OK, nneed = 0, all = 1, pass;
+  if (!cand) return fail(err, SHW_ENOMEM, "out of memory");
+  for (j = 0; j < kpts; j++) { T[j] = r[j] = NULL; nt[j] = n[j] = 0; }
+  if (need) rc = gaps_conv_need(c, oe, fmax, kmin, kmax, kpts, keep, &og.fmax, &nneed, err);
+  for (j = 0; j < kpts && rc == SHW_OK && nneed > 0; j++) {
+    rc = converged_lev0(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &og, &T[j], &nt[j], err);
+    if (rc == SHW_OK && nt[j] < nneed) nneed = 0;      /* a needed band beyond: every K */
   }
+  if (rc == SHW_OK && nneed > 0) { all = need == 2; gaps_candidates(T, kpts, nneed, fmax, cand); }
+  else for (j = 0; j < kpts; j++) { free(T[j]); T[j] = NULL; }
+  for (pass = 0; rc == SHW_OK && pass < 3; pass++) {
+    int redo = 0;
+    for (j = 0; j < kpts && rc == SHW_OK; j++) {
+      if (r[j] || (!all && !cand[j])) continue;
+      rc = T[j] ? converged_from(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &og, tol, T[j], nt[j], &r[j], &n[j], err)
+                : converged_of(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &og, tol, SHW_CONVERGE_NMAX, &r[j], &n[j],
+                               NULL, err);
+      if (rc == SHW_OK && n[j] < nneed) redo = 2;        /* a needed band left the frequency */
+      for (b = 0; rc == SHW_OK && redo == 0 && !all && b < nneed; b++)
+        if (fabs(r[j][b].f - T[j][b].f) > 0.25 * GAPS_CAND * T[j][b].f) redo = 1;
+    }
+    if (rc != SHW_OK || !redo) break;
+    all = 1;                     /* every K; with the margin's frequency when a band left */
+    if (redo == 2 && og.fmax != oe->fmax) {
+      og.fmax = oe->fmax;
+      nneed = 0;
+      for (j = 0; j < kpts; j++) { free(r[j]); r[j] = NULL; free(T[j]); T[j] = NULL; }
+    }
+  }
+  free(cand);
   return rc;
 }
 
@@ -4113,8 +4209,8 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
                           shw_gap **gaps, int *ngaps, shw_keep *keep, char *err)
 {
   shw_opts oe;
-  shw_root **r = NULL;
-  int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
+  shw_root **r = NULL, **T = NULL;
+  int *n = NULL, *nt = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
   shw_gap *G = NULL;
   if (!c || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
   if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
@@ -4124,16 +4220,20 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
   if (oe.basis == SHW_BASIS_AUTO) oe.basis = SHW_BASIS_EDGE;  /* converged by it: its K searches too */
   r = calloc(kpts, sizeof *r);
   n = calloc(kpts, sizeof *n);
-  if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
-  rc = gaps_conv_grid(c, &oe, o->fmax, tol, kmin, kmax, kpts, keep, 1, r, n, err);
-  for (j = 0; j < kpts && rc == SHW_OK; j++) if (n[j] < nbmin) nbmin = n[j];
+  T = calloc(kpts, sizeof *T);
+  nt = calloc(kpts, sizeof *nt);
+  if (!r || !n || !T || !nt) { free(r); free(n); free(T); free(nt); return fail(err, SHW_ENOMEM, "out of memory"); }
+  rc = gaps_conv_grid(c, &oe, o->fmax, tol, kmin, kmax, kpts, keep, 1, T, nt, r, n, err);
+  for (j = 0; j < kpts && rc == SHW_OK; j++) if (r[j] && n[j] < nbmin) nbmin = n[j];
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
     double fmaxi = -1.0, fmini = DBL_MAX, lo, hi, elo, ehi;
     for (j = 0; j < kpts; j++) {
+      if (!r[j]) continue;
       if (r[j][i - 1].f > fmaxi) fmaxi = r[j][i - 1].f;
       if (r[j][i].f < fmini) fmini = r[j][i].f;
     }
-    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi) || gaps_parity_closed(r, kpts, i)) continue;
+    if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
+    if (T[0] ? !gaps_potential(T, kpts, i, o->fmax) : gaps_parity_closed(r, kpts, i)) continue;
     if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, keep, err)) != SHW_OK ||
         (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, keep, err)) != SHW_OK)
       break;
@@ -4147,8 +4247,8 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
     G[ng].lo = lo; G[ng].hi = hi; G[ng].band = i; G[ng].lo_err = elo; G[ng].hi_err = ehi;
     ng++;
   }
-  for (j = 0; j < kpts; j++) free(r[j]);
-  free(r); free(n);
+  for (j = 0; j < kpts; j++) { free(r[j]); free(T[j]); }
+  free(r); free(n); free(T); free(nt);
   if (rc != SHW_OK) { free(G); return rc; }
   *gaps = G;
   *ngaps = ng;

@@ -288,52 +288,86 @@ static void test_perf_parity_closed(void)
         "%d closed (searched: hi - lo <= %.2g of the allowed), %d others %s", nclosed, worst, nopen, rc == SHW_OK ? "" : err);
 }
 
-/* The converged gaps' grid (issue 22): the roots converged only up to
-** the frequency the gaps need (gaps_conv_need: bands 1..B+1, B = the bands
-** reaching below fmax) against those converged up to the margin's
-** 1.5 fmax, as before: on the Fig. 3 cell at two heights, the same bands
-** below fmax at every K, each within the sum of the two error estimates
-** and 4e-12 f, the rounding between levels (the levels differ: the highest roots, which converge slowest, no longer
-** hold the rest back), and the needed frequency below the margin's. */
+/* The converged gaps' grid (issue 22).  (a) The roots converged only up
+** to the frequency the gaps need (gaps_conv_need: bands 1..B+1, B = the
+** bands reaching below fmax) against those converged up to the margin's
+** 1.5 fmax, as before: the same bands, each within the sum of the two
+** error estimates and 4e-12 f, the rounding between levels (the levels
+** differ: the highest roots, which converge slowest, no longer hold the
+** rest back).  (b) Only the candidates for the gaps' edges are converged
+** (gaps_candidates, from the first level's roots, which converged_from
+** reuses: the bits of converged_of): against every K converged, the
+** candidates' roots are the same bits, and each band's converged grid extreme of every gap the truncated
+** roots allow lies at a candidate.  On the Fig. 3 cell at two heights. */
 static void test_perf_gaps_need(void)
 {
   static const double ds[2] = {0.001, 0.005};
   enum { NK = 11 };
-  int ci, j, i, rc = SHW_OK, same = 1, nneed = 0, rows = 0;
+  int ci, j, i, rc = SHW_OK, same = 1, bits = 1, ext = 1, nneed = 0, rows = 0, ncand = 0, nedges = 0;
   double worst = 0.0, fneed = 0.0, dmax = 0.0;
   char err[SHW_ERRLEN];
   for (ci = 0; rc == SHW_OK && ci < 2; ci++) {
     shw_cell c;
     shw_opts o;
-    shw_root *ra[NK], *rb[NK];
-    int na[NK], nb[NK];
+    shw_root *ra[NK], *rb[NK], *rc2[NK], *ta[NK], *tb[NK], *tc[NK];
+    int na[NK], nb[NK], nc[NK], nta[NK], ntb[NK], ntc[NK];
     shw_cell_default(&c);
     shw_opts_default(&o);
     c.w_up = c.w_down = 0.005;
     c.d_up = c.d_down = ds[ci];
     o.basis = SHW_BASIS_EDGE;
     o.fmax = GAPS_FMAX_MARGIN * 500e3;
-    for (j = 0; j < NK; j++) ra[j] = rb[j] = NULL;
+    for (j = 0; j < NK; j++) ra[j] = rb[j] = rc2[j] = ta[j] = tb[j] = tc[j] = NULL;
     rc = gaps_conv_need(&c, &o, 500e3, 0, 1, NK, NULL, &fneed, &nneed, err);
-    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 1, ra, na, err);
-    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 0, rb, nb, err);
-    same = same && rc == SHW_OK && nneed > 0 && fneed < o.fmax;
-    for (j = 0; rc == SHW_OK && j < NK; j++) {
-      same = same && na[j] >= nneed && nb[j] >= na[j];
-      for (i = 0; same && i < na[j] && i < nneed; i++) {
-        double d = fabs(ra[j][i].f - rb[j][i].f), bar = ra[j][i].err + rb[j][i].err + 4e-12 * rb[j][i].f;  /* + the rounding between levels (NOTES: ~2e-12) */
+    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 1, ta, nta, ra, na, err);
+    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 0, tb, ntb, rb, nb, err);
+    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 2, tc, ntc, rc2, nc, err);
+    same = same && rc == SHW_OK && nneed > 0 && fneed < o.fmax && ta[0] && !tb[0] && tc[0];
+    for (j = 0; same && j < NK; j++) {  /* (a) on every K */
+      same = nc[j] >= nneed && nb[j] >= nneed;
+      for (i = 0; same && i < nneed; i++) {
+        double d = fabs(rc2[j][i].f - rb[j][i].f), bar = rc2[j][i].err + rb[j][i].err + 4e-12 * rb[j][i].f;  /* + the rounding between levels (NOTES: ~2e-12) */
         dmax = fmax(dmax, d / rb[j][i].f);
-        same = ra[j][i].parity == rb[j][i].parity;
+        same = rc2[j][i].parity == rb[j][i].parity;
         if (bar > 0) worst = fmax(worst, d / bar);
         rows++;
       }
+      if (!ra[j]) { ncand++; continue; }  /* (b) */
+      bits = bits && na[j] == nc[j];
+      for (i = 0; bits && i < na[j]; i++)  /* field by field: the struct has padding */
+        bits = memcmp(&ra[j][i].f, &rc2[j][i].f, sizeof(double)) == 0 && memcmp(&ra[j][i].err, &rc2[j][i].err, sizeof(double)) == 0 &&
+               ra[j][i].parity == rc2[j][i].parity;
     }
-    for (j = 0; j < NK; j++) { free(ra[j]); free(rb[j]); }
+    for (i = 1; same && i < nneed; i++) {
+      double mx = -1.0, mn = DBL_MAX, mxa = -1.0, mna = DBL_MAX;
+      if (!gaps_potential(ta, NK, i, 500e3)) continue;
+      for (j = 0; j < NK; j++) {
+        mx = fmax(mx, rc2[j][i - 1].f); mn = fmin(mn, rc2[j][i].f);
+        if (ra[j]) { mxa = fmax(mxa, ra[j][i - 1].f); mna = fmin(mna, ra[j][i].f); }
+      }
+      ext = ext && mx == mxa && mn == mna;
+      nedges += 2;
+    }
+    if (same) {  /* converged_from on converged_lev0's roots = converged_of, bit for bit (K = 0.3) */
+      shw_opts og = o;
+      shw_root *r0 = NULL, *r1 = NULL, *r2 = NULL;
+      int n0, n1, n2;
+      og.fmax = fneed;
+      if (converged_lev0(cellref_paper(&c), 0.3, &og, &r0, &n0, err) != SHW_OK ||
+          converged_from(cellref_paper(&c), 0.3, &og, 1e-7, r0, n0, &r1, &n1, err) != SHW_OK ||
+          converged_of(cellref_paper(&c), 0.3, &og, 1e-7, SHW_CONVERGE_NMAX, &r2, &n2, NULL, err) != SHW_OK || n1 != n2)
+        bits = 0;
+      for (i = 0; bits && i < n1; i++)
+        bits = memcmp(&r1[i].f, &r2[i].f, sizeof(double)) == 0 && memcmp(&r1[i].err, &r2[i].err, sizeof(double)) == 0;
+      free(r0); free(r1); free(r2);
+    }
+    for (j = 0; j < NK; j++) { free(ra[j]); free(rb[j]); free(rc2[j]); free(ta[j]); free(tb[j]); free(tc[j]); }
   }
-  check(rc == SHW_OK && same && rows > 0 && worst <= 1.0,
-        "converged gaps: roots converged up to the needed frequency = those up to the margin's, within their estimates",
-        "%d roots, max |difference| %.1e f, / (sum of estimates + 4e-12 f) %.2f; needed %.0f Hz of %.0f %s", rows, dmax, worst, fneed,
-        GAPS_FMAX_MARGIN * 500e3, rc == SHW_OK ? "" : err);
+  check(rc == SHW_OK && same && bits && ext && rows > 0 && nedges > 0 && ncand > 0 && worst <= 1.0,
+        "converged gaps: roots up to the needed frequency = up to the margin's (within their estimates); edge candidates exact",
+        "%d roots, max |difference| %.1e f, / (sum of estimates + 4e-12 f) %.2f; needed %.0f of %.0f Hz; %d of %d K not "
+        "candidates, their roots %s, %d edges %s %s", rows, dmax, worst, fneed, GAPS_FMAX_MARGIN * 500e3, ncand, 2 * NK,
+        bits ? "the same bits" : "DIFFERENT", nedges, ext ? "at candidates" : "MISSED", rc == SHW_OK ? "" : err);
 }
 
 static void run_perf_tests(void)
