@@ -2311,7 +2311,8 @@ static double bessel_hankel(double mu, double z)
   return sqrt(2.0 / (PI * z)) * (P * cos(chi) - Q * sin(chi));
 }
 
-/* edge_u: u[n] = J_{n+nu}(z) / z^nu for n = 0..nmax (<= EDGE_NMAX), 0 < nu < 1, z >= 0. */
+/* edge_u: u[n] = J_{n+nu}(z) / z^nu for n = 0..nmax (<= EDGE_NMAX), 0 <= nu < 1, z >= 0
+** (nu = 0: the integer orders J_n of the slit family, Part 10). */
 static void edge_u(double nu, int nmax, double z, double *u)
 {
   int n;
@@ -2339,11 +2340,12 @@ static void edge_u(double nu, int nmax, double z, double *u)
       double jp1 = 0.0, j = 1e-300, sum = 0.0, r;
       /* r_k = Gamma(nu + k) / k! for the normalisation, k = M/2 down to 0: go up once */
       double rk[EDGE_MILLER_MAX / 2 + 2], keep[EDGE_NMAX + 1];
-      rk[0] = tgamma(nu);
-      for (m = 1; m <= M / 2 + 1; m++) rk[m] = rk[m - 1] * (nu + m - 1.0) / m;
+      rk[0] = nu == 0.0 ? 1.0 : tgamma(nu);  /* nu = 0: 1 = J_0 + 2 sum_k J_2k, rk[0] unused */
+      for (m = 1; m <= M / 2 + 1; m++) rk[m] = m == 1 && nu == 0.0 ? 1.0 : rk[m - 1] * (nu + m - 1.0) / m;
       for (m = M; m >= 0; m--) {  /* j = J_{nu+m} (unnormalised) */
         if (m <= nmiller) keep[m] = j;
-        if ((m & 1) == 0) sum += (nu + m) * rk[m / 2] * j;
+        if (m == 0 && nu == 0.0) sum += j;  /* the limit nu Gamma(nu) = 1 */
+        else if ((m & 1) == 0) sum += (nu + m) * rk[m / 2] * j;
         if (m > 0) {
           double jm1 = 2.0 * (nu + m) / z * j - jp1;
           jp1 = j;
@@ -2364,20 +2366,24 @@ static void edge_u(double nu, int nmax, double z, double *u)
 /* The constant c_n of Gegenbauer's integral.  tgamma, not lgamma: lgamma
 ** writes the global signgam, a data race when threads call the library
 ** (found by make check-threads); n <= EDGE_NMAX keeps tgamma far from
-** overflow (Gamma(66 + 2) ~ 1e94). */
+** overflow (Gamma(66 + 2) ~ 1e94).  nu = 0 is the Chebyshev limit: there
+** psi_n = (1 - t^2)^(-1/2) T_n(t) (C_n^nu / nu -> (2/n) T_n) and
+** int psi_n e^{-izt} dt = pi (-i)^n J_n(z), so c_n = pi. */
 static double edge_c(double nu, int n)
 {
+  if (nu == 0.0) return PI;
   return PI * pow(2.0, 1.0 - nu) * tgamma(n + 2.0 * nu) / (tgamma(n + 1.0) * tgamma(nu));
 }
 
 /* edge_F: F[n] = int_{-1}^{1} (1 - t^2)^(nu - 1/2) C_n^nu(t) e^{-i z t} dt for
-** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX). */
+** n = 0..nmax, any real z, 0 < nu < 1 (nmax <= EDGE_NMAX); for nu = 0 the
+** same with T_n in place of C_n^nu (edge_c). */
 static void edge_F(double nu, int nmax, double z, cx *F)
 {
   double u[EDGE_NMAX + 1], cn = edge_c(nu, 0);
   int n;
   edge_u(nu, nmax, fabs(z), u);
-  for (n = 0; n <= nmax; n++, cn *= (n - 1 + 2.0 * nu) / n) {  /* c_{n+1} = c_n (n + 2 nu) / (n + 1) */
+  for (n = 0; n <= nmax; n++, cn = nu == 0.0 ? PI : cn * ((n - 1 + 2.0 * nu) / n)) {  /* c_{n+1} = c_n (n + 2 nu) / (n + 1) */
     double v = cn * u[n];
     cx p;
     switch (n & 3) {  /* (-i)^n */
@@ -2477,6 +2483,8 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 */
 
 #define EDGE_NF_MAX 48     /* functions per mouth */
+#define EDGE_NFAM 4        /* weight families at most (edge_families) */
+#define EDGE_NCLS (EDGE_NFAM * EDGE_NFAM) /* pair classes fam_i * EDGE_NFAM + fam_j (edge_pair_class) */
 #define EDGE_P 12          /* powers of (omega/c)^2 kept: EDGE_RHO^(2 EDGE_P) < 1e-16 */
 #define EDGE_RHO 0.2       /* far orders have omega/c <= EDGE_RHO |k_g| */
 #define EDGE_DEEP 18.5     /* and kappa h >= EDGE_DEEP: e^(-2 kappa h) < 1e-16 */
@@ -2499,7 +2507,12 @@ typedef struct edge_mouth {
 typedef struct esolver {
   shw_cell c;
   double k, cs;      /* Bloch wavenumber [1/m], shear speed [m/s] */
-  int na, nb, nf;    /* functions per mouth: nu = 1/6, nu = 5/6, in all */
+  int na, nb, nf;    /* functions per mouth: na of each primary family, nb of each secondary, in all */
+  int set;           /* the families (edge_families): EDGE_CORNER, EDGE_SLIT or EDGE_BLEND */
+  int nfam;          /* families, each fcnt[f] functions of nu = fnu[f], degrees 0.., in this order */
+  double fnu[EDGE_NFAM];
+  int fcnt[EDGE_NFAM];
+  int fam[EDGE_NF_MAX];                     /* each function's family */
   double nu[EDGE_NF_MAX], cn[EDGE_NF_MAX];  /* each function's nu and c_n */
   int deg[EDGE_NF_MAX];                     /* and its degree n */
   int G1;            /* orders |gamma| <= G1 summed exactly at each frequency */
@@ -2520,14 +2533,16 @@ static void esolver_free(esolver *e)
   free(e);
 }
 
-/* The functions' values u at |z| for one mouth: ua (family 1/6), ub (5/6). */
+/* The functions' values c_n u_n at |z| for one mouth, family by family. */
 static void edge_values(const esolver *e, double z, double *val)
 {
-  double ua[EDGE_NMAX + 1], ub[EDGE_NMAX + 1];
-  int i;
-  edge_u(1.0 / 6.0, e->na - 1, fabs(z), ua);
-  if (e->nb > 0) edge_u(5.0 / 6.0, e->nb - 1, fabs(z), ub);
-  for (i = 0; i < e->nf; i++) val[i] = e->cn[i] * (i < e->na ? ua[i] : ub[i - e->na]);
+  double u[EDGE_NMAX + 1];
+  int f, i, off = 0;
+  for (f = 0; f < e->nfam; off += e->fcnt[f++]) {
+    if (e->fcnt[f] == 0) continue;
+    edge_u(e->fnu[f], e->fcnt[f] - 1, fabs(z), u);
+    for (i = 0; i < e->fcnt[f]; i++) val[off + i] = e->cn[off + i] * u[i];
+  }
 }
 
 /* f_i(gamma) of Part 10 at k_g for a mouth of width w into f[nf]: the
@@ -2535,12 +2550,12 @@ static void edge_values(const esolver *e, double z, double *val)
 ** (Eq. (13) with psi_i in place of the stub's cosine). */
 static void edge_plate_row(const esolver *e, double kg, double w, double *f)
 {
-  cx Fa[EDGE_NMAX + 1], Fb[EDGE_NMAX + 1];
-  int i;
-  edge_F(1.0 / 6.0, e->na - 1, 0.5 * kg * w, Fa);
-  if (e->nb > 0) edge_F(5.0 / 6.0, e->nb - 1, 0.5 * kg * w, Fb);
+  cx Fa[EDGE_NF_MAX];
+  int i, fm, off = 0;
+  for (fm = 0; fm < e->nfam; off += e->fcnt[fm++])
+    if (e->fcnt[fm] > 0) edge_F(e->fnu[fm], e->fcnt[fm] - 1, 0.5 * kg * w, Fa + off);
   for (i = 0; i < e->nf; i++) {
-    cx F = i < e->na ? Fa[i] : Fb[i - e->na];
+    cx F = Fa[i];
     int n = e->deg[i];
     double v = (n & 3) == 0 ? F.re : (n & 3) == 1 ? -F.im : (n & 3) == 2 ? -F.re : F.im;  /* Re(i^n F) */
     f[i] = 0.5 * w * v;
@@ -2663,10 +2678,25 @@ static void edge_hankel_product(double a, double b, int nq, double *non, cx *osc
   }
 }
 
-/* The class of a pair of functions: nu_i + nu_j = 1/3, 1 or 5/3 -> 0, 1, 2. */
+/* The class of a pair i <= j of functions by their families, fam_i *
+** EDGE_NFAM + fam_j (fam_i <= fam_j); nu_i + nu_j is edge_nusum's. */
 static int edge_pair_class(const esolver *e, int i, int j)
 {
-  return (e->nu[i] > 0.5) + (e->nu[j] > 0.5);
+  return e->fam[i] * EDGE_NFAM + e->fam[j];
+}
+
+/* nu_i + nu_j of each class (nusum[EDGE_NCLS]) and whether a pair of e's
+** functions has it (used[]): for the corner families 1/3, 1, 5/3, for the
+** slit's 0, 1/2, 1 (exact in binary: 2 fl(1/6) = fl(1/3), fl(1/6) + fl(5/6) = 1). */
+static void edge_nusum(const esolver *e, double *nusum, int *used)
+{
+  int f, g;
+  for (f = 0; f < EDGE_NCLS; f++) { nusum[f] = 0.0; used[f] = 0; }
+  for (f = 0; f < e->nfam; f++)
+    for (g = f; g < e->nfam; g++) {
+      nusum[f * EDGE_NFAM + g] = f == g ? 2.0 * e->fnu[f] : e->fnu[f] + e->fnu[g];
+      used[f * EDGE_NFAM + g] = e->fcnt[f] > 0 && e->fcnt[g] > 0;
+    }
 }
 
 /* The far plate sums of one mouth beyond order G2, added into Tu:
@@ -2684,14 +2714,15 @@ static void edge_plate_far(esolver *e, edge_mouth *mo, int G2, int nq)
   int nf = e->nf, i, j, p, q, cls, m;
   cx E = cx_make(cos(th), sin(th)), Ekw = cx_make(cos(e->k * w), sin(e->k * w));
   cx En0 = cx_make(cos(2.0 * PI * nE), sin(2.0 * PI * nE)), b[EDGE_LERCH_R];
-  static const double nusum[3] = {1.0 / 3.0, 1.0, 5.0 / 3.0};
-  double Zp[3][NM], Zm[3][NM], ps[3][NM], pt[3][EDGE_QMAX];
-  cx Lp[3][NM], Lm[3][NM];
+  double nusum[EDGE_NCLS], Zp[EDGE_NCLS][NM], Zm[EDGE_NCLS][NM], ps[EDGE_NCLS][NM], pt[EDGE_NCLS][EDGE_QMAX];
+  cx Lp[EDGE_NCLS][NM], Lm[EDGE_NCLS][NM];
+  int used[EDGE_NCLS];
+  edge_nusum(e, nusum, used);
   if (!periodic) edge_lerch_coef(E, b);
-  for (cls = 0; cls < 3; cls++)
-    for (q = 0; q < nq; q++) pt[cls][q] = pow(0.5 * w, -(1.0 + q + nusum[cls]));  /* (w/2)^-t */
-  for (cls = 0; cls < 3; cls++)
-    for (m = 0; m < nq + 2 * EDGE_P; m++) {  /* s = 2 + nu_i + nu_j + q + 2p, m = q + 2p */
+  for (cls = 0; cls < EDGE_NCLS; cls++)
+    for (q = 0; q < nq && used[cls]; q++) pt[cls][q] = pow(0.5 * w, -(1.0 + q + nusum[cls]));  /* (w/2)^-t */
+  for (cls = 0; cls < EDGE_NCLS; cls++)
+    for (m = 0; m < nq + 2 * EDGE_P && used[cls]; m++) {  /* s = 2 + nu_i + nu_j + q + 2p, m = q + 2p */
       double s = 2.0 + nusum[cls] + m;
       ps[cls][m] = pow(l / (2.0 * PI), s);
       Zp[cls][m] = edge_hurwitz(s, G2 + 1.0 + a);
@@ -2730,19 +2761,20 @@ static void edge_plate_far(esolver *e, edge_mouth *mo, int G2, int nq)
 static void edge_stub_far(esolver *e, edge_mouth *mo, int J2, int nq)
 {
   enum { NM = EDGE_QMAX + 2 * EDGE_P };
-  static const double nusum[3] = {1.0 / 3.0, 1.0, 5.0 / 3.0};
   const double w = mo->w;
   int nf = e->nf, i, j, p, q, cls, par, m;
-  double Z[2][3][NM], pt[3][EDGE_QMAX], pa[EDGE_P];  /* zeta * 2^-s; (pi/2)^-t; (pi/w)^(-2p-1) */
+  double nusum[EDGE_NCLS], Z[2][EDGE_NCLS][NM], pt[EDGE_NCLS][EDGE_QMAX], pa[EDGE_P];  /* zeta * 2^-s; (pi/2)^-t; (pi/w)^(-2p-1) */
+  int used[EDGE_NCLS];
+  edge_nusum(e, nusum, used);
   for (par = 0; par < 2; par++)
-    for (cls = 0; cls < 3; cls++)
-      for (m = 0; m < nq + 2 * EDGE_P; m++) {
+    for (cls = 0; cls < EDGE_NCLS; cls++)
+      for (m = 0; m < nq + 2 * EDGE_P && used[cls]; m++) {
         double s = 2.0 + nusum[cls] + m;
         int r0 = (J2 + 1 - par + 1) / 2;                  /* first r with par + 2r > J2 */
         Z[par][cls][m] = pow(2.0, -s) * edge_hurwitz(s, r0 + 0.5 * par);
       }
-  for (cls = 0; cls < 3; cls++)
-    for (q = 0; q < nq; q++) pt[cls][q] = pow(0.5 * PI, -(1.0 + q + nusum[cls]));
+  for (cls = 0; cls < EDGE_NCLS; cls++)
+    for (q = 0; q < nq && used[cls]; q++) pt[cls][q] = pow(0.5 * PI, -(1.0 + q + nusum[cls]));
   for (p = 0; p < EDGE_P; p++) pa[p] = pow(PI / w, -2.0 * p - 1.0);
   for (i = 0; i < nf; i++)
     for (j = i; j < nf; j++) {
@@ -2945,7 +2977,7 @@ static int edge_first(double need, double step)
 ** come first; the refinements' K, never asked for again, find it full). */
 #define KEEP_MAX 4096
 enum { KEEP_HANKEL = 0, KEEP_PLATE = 1, KEEP_STUB = 2, KEEP_REDUCED = 3 };
-#define KEEP_NKEY 8
+#define KEEP_NKEY 9
 
 typedef struct keep_part {
   int kind, n, nr;             /* n: rows (the plate's 2 G1 + 1, the stub's J1 + 1); nr: KEEP_REDUCED's */
@@ -3021,7 +3053,7 @@ static int edge_hankel_table(esolver *e, shw_keep *keep)
   const keep_part *kp;
   size_t nn = (size_t)e->nf * e->nf * EDGE_QMAX;
   int i, j;
-  key[0] = e->na; key[1] = e->nb;
+  key[0] = e->na; key[1] = e->nb; key[2] = e->set;
   if ((kp = keep_find(keep, KEEP_HANKEL, key)) != NULL) {
     e->hnon = kp->rows;
     e->hosc = (const cx *)(const void *)kp->T;
@@ -3172,6 +3204,114 @@ static int edge_mouth_parts(esolver *e, edge_mouth *mo, shw_keep *keep, const do
   return SHW_OK;
 }
 
+/* ---- The slit limit (issue 23; doc/corner.md, section 11) -------------
+** At w = l the stubs of neighbouring cells touch: their side walls meet in
+** a traction-free slit from the mouth's end (x1 = h, x2 = l/2) to the stub
+** tops, and the mouth's corner is a crack tip, not a 270-degree corner.
+** About the tip (r, theta; theta = 0 and 2 pi the two faces of the slit)
+** u = r^lambda cos(lambda theta) with u_theta = 0 on both faces:
+**     sin(2 pi lambda) = 0,   lambda = 1/2, 1, 3/2, 2, ...             (S1)
+** The mouth crosses the tip at theta = pi/2 and 3 pi/2, where the
+** traction (1/r) du/dtheta = -lambda r^(lambda-1) sin(lambda theta) is
+** nonzero for every lambda except 4, 8, ...: with s = 1 - |t| the mouth
+** traction goes as
+**     g ~ s^(-1/2), s^0, s^(1/2), s^1, s^(3/2), ...                     (S2)
+** half-integer and integer powers, where the corner (lambda = 2n/3) has
+** -1/3, 1/3, 2/3, 4/3, ... (lambda = 2 has zero mouth traction).  (S2) is
+** the span of two of Part 9's families,
+**     nu = 0:   (1 - t^2)^(-1/2) T_n(t),  F_n = pi (-i)^n J_n(z)  (s^(-1/2 + m)),
+**     nu = 1/2: P_n(t),  F_n = sqrt(2 pi) (-i)^n J_{n+1/2}(z) / z^(1/2)  (s^m),   (S3)
+** the first Gegenbauer's integral's limit nu -> 0 (C_n^nu / nu -> (2/n) T_n,
+** c_n -> pi; edge_c, edge_u), the second nu = 1/2 itself (C_n^(1/2) = P_n).
+** Everything else of Part 10 is unchanged: the overlaps are Part 9's with
+** these nu, and the far sums' exponents s = 2 + nu_i + nu_j + m (edge_nusum)
+** are 2, 5/2, 3 (+ m) instead of 7/3, 3, 11/3 (+ m); at w = l the plate's
+** Lerch sums are Hurwitz sums (E = 1, edge_plate_far's periodic case).
+** Either family set gives a Galerkin method on the same D(omega), and by
+** Cauchy's interlacing a subspace can only lose negative eigenvalues of D,
+** so each truncated count is >= the true one: every truncated root lies
+** below its true value and rises with the space (nested families).
+**
+** Near the slit (w < l) the corner is 270 degrees again, at distance
+** eps = l - w from its neighbour's across the ligament: the traction is the
+** crack's (S2) for eps << s and the corner's for s << eps, a layer neither
+** set resolves with polynomials of bounded degree.  Measured (test_slit.c,
+** README): the corner set converges geometrically at w = 0.95 l and 0.99 l,
+** only algebraically at 0.999 l; EDGE_BLEND (both sets, 2 (na + nb)
+** functions) is better per function there but still algebraic, and worse at
+** 0.99 l, so the switch is at w = l: slit weights exactly there, the corner's
+** below.  Within 1.2e-4 l of l the far series cannot hold and the basis
+** refuses (edge_width_check). */
+enum { EDGE_CORNER = 0, EDGE_SLIT = 1, EDGE_BLEND = 2 };  /* the family sets of edge_families */
+
+/* The families of e's functions for `set` (e->na, e->nb set): EDGE_CORNER
+** na of nu = 1/6 and nb of 5/6 (the 270-degree corner), EDGE_SLIT na of
+** nu = 0 and nb of 1/2 (the crack tip), EDGE_BLEND both, 2 (na + nb) in all;
+** fills set, nfam, fnu, fcnt and each function's nu, deg, fam. */
+static void edge_families(esolver *e, int set)
+{
+  static const double nus[4] = {1.0 / 6.0, 5.0 / 6.0, 0.0, 0.5};
+  int f, n, i = 0, first = set == EDGE_SLIT ? 2 : 0;
+  e->set = set;
+  e->nfam = set == EDGE_BLEND ? 4 : 2;
+  for (f = 0; f < e->nfam; f++) {
+    e->fnu[f] = nus[first + f];
+    e->fcnt[f] = (f & 1) ? e->nb : e->na;
+    for (n = 0; n < e->fcnt[f]; n++, i++) {
+      e->nu[i] = e->fnu[f];
+      e->deg[i] = n;
+      e->fam[i] = f;
+    }
+  }
+}
+
+/* The distance of 2 pi w / l from the nearest multiple of 2 pi: |arg E| of
+** edge_plate_far, below 1e-9 a mouth as wide as the period (E = 1). */
+static double edge_arg_dist(double w, double l)
+{
+  double th = 2.0 * PI * w / l;
+  return fabs(th - 2.0 * PI * floor(th / (2.0 * PI) + 0.5));
+}
+
+/* 1 when every present mouth of c is a slit (w = l, to edge_plate_far's
+** 1e-9 in 2 pi w / l): then both families are the crack tip's, nu = 0 and
+** 1/2; else (0) the 270-degree corner's, nu = 1/6 and 5/6. */
+static int edge_slit(const shw_cell *c)
+{
+  int mi, any = 0;
+  for (mi = 0; mi < 2; mi++) {
+    double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up;
+    if (!stub_present(d, w)) continue;
+    if (w < 0.5 * c->l || edge_arg_dist(w, c->l) >= 1e-9) return 0;
+    any = 1;
+  }
+  return any;
+}
+
+/* Where Part 10's far series cannot hold, SHW_ENUMERIC with a message naming
+** the stub (Part 12b's gedge_G2 refuses the same): a mouth so narrow that
+** Hankel's expansion (zneed) needs orders beyond EDGE_GMAX, or a width within
+** EDGE_LERCH_X / EDGE_GMAX / (2 pi) l (1.2e-4 l) of a multiple of l without
+** being one to 1e-9 / (2 pi) (edge_plate_far's Lerch sums would not converge).
+** SHW_OK otherwise. */
+static int edge_width_check(const shw_cell *c, double k, double zneed, char *err)
+{
+  int mi;
+  for (mi = 0; mi < 2; mi++) {
+    double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up;
+    double dist = edge_arg_dist(w, c->l), lim = EDGE_LERCH_X / EDGE_GMAX / (2.0 * PI) * c->l;
+    const char *face = mi ? "w_down" : "w_up";
+    if (!stub_present(d, w)) continue;
+    if ((2.0 * zneed / w + fabs(k)) / (2.0 * PI / c->l) > EDGE_GMAX)
+      return fail(err, SHW_ENUMERIC, "%s = %g m: too narrow for the corner-exact basis (the far series need w >= %.3g m; use "
+                  "the paper basis)", face, w, 2.0 * zneed / (EDGE_GMAX * 2.0 * PI / c->l - fabs(k)));
+    if (dist >= 1e-9 && EDGE_LERCH_X / dist > EDGE_GMAX)
+      return fail(err, SHW_ENUMERIC, "%s = %.17g m: %.3g m from the period l; the corner-exact basis needs w = l or l - w >= "
+                  "%.3g m (use the paper basis)", face, w, dist * c->l / (2.0 * PI), lim);
+  }
+  return SHW_OK;
+}
+
 /* esolver_new: everything of the corner-exact formulation that does not
 ** depend on the frequency, for the cell c at k [1/m], na functions nu = 1/6
 ** and nb functions nu = 5/6 per mouth (1 <= na, 0 <= nb, na + nb <=
@@ -3180,26 +3320,25 @@ static int edge_mouth_parts(esolver *e, edge_mouth *mo, shw_keep *keep, const do
 ** the directly summed far ranges (G2, J2) stretched by far_scale, and the
 ** pieces that keep (may be NULL) holds taken from it (and what it lacks
 ** added to it). */
-static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_max, int far_scale, shw_keep *keep,
-                         esolver **out, char *err)
+static int esolver_build_fam(const shw_cell *c, double k, int na, int nb, int set, double om_max, int far_scale,
+                             shw_keep *keep, esolver **out, char *err)
 {
   esolver *e;
   double W = om_max / sqrt(c->mu / c->rho), zneed;
-  int i, g, mi, nf = na + nb;
+  int i, g, mi, nf = (set == EDGE_BLEND ? 2 : 1) * (na + nb), rc;
   if (na < 1 || nb < 0 || nf > EDGE_NF_MAX || na > EDGE_NMAX + 1 || nb > EDGE_NMAX + 1)
-    return fail(err, SHW_EINPUT, "mouth functions: need 1 <= na, 0 <= nb, na + nb <= %d", EDGE_NF_MAX);
+    return fail(err, SHW_EINPUT, "mouth functions: need 1 <= na, 0 <= nb, %s <= %d", set == EDGE_BLEND ? "2 (na + nb)" : "na + nb",
+                EDGE_NF_MAX);
+  zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
+  if ((rc = edge_width_check(c, k, zneed, err)) != SHW_OK) return rc;
   e = calloc(1, sizeof *e);
   if (!e) return fail(err, SHW_ENOMEM, "out of memory");
   e->c = *c;
   e->k = k;
   e->cs = sqrt(c->mu / c->rho);
   e->na = na; e->nb = nb; e->nf = nf;
-  for (i = 0; i < nf; i++) {
-    e->nu[i] = i < na ? 1.0 / 6.0 : 5.0 / 6.0;
-    e->deg[i] = i < na ? i : i - na;
-    e->cn[i] = edge_c(e->nu[i], e->deg[i]);
-  }
-  zneed = hankel_from((na > nb ? na : nb) + 1.0);  /* Hankel holds for every function beyond */
+  edge_families(e, set);
+  for (i = 0; i < nf; i++) e->cn[i] = edge_c(e->nu[i], e->deg[i]);
   /* orders summed exactly: kappa h >= EDGE_DEEP and omega/c <= EDGE_RHO |k_g| */
   e->G1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / c->h, 2))) + fabs(k), 2.0 * PI / c->l);
   e->kg = malloc(sizeof(double) * (2 * e->G1 + 1));
@@ -3216,8 +3355,8 @@ static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_
     mo->w = w; mo->d = d;
     mo->J1 = 1 + edge_first(fmax(W / EDGE_RHO, sqrt(W * W + pow(EDGE_DEEP / d, 2))), PI / w);
     kplate[0] = c->l; kplate[1] = c->h; kplate[2] = k; kplate[3] = w; kplate[4] = W; kplate[5] = na; kplate[6] = nb;
-    kplate[7] = far_scale;
-    kstub[0] = w; kstub[1] = d; kstub[2] = W; kstub[3] = na; kstub[4] = nb; kstub[5] = far_scale;
+    kplate[7] = far_scale; kplate[8] = e->set;
+    kstub[0] = w; kstub[1] = d; kstub[2] = W; kstub[3] = na; kstub[4] = nb; kstub[5] = far_scale; kstub[6] = e->set;
     if (edge_mouth_parts(e, mo, keep, kplate, kstub, zneed, far_scale, err) != SHW_OK) {
       esolver_free(e);
       return fail(err, SHW_ENOMEM, "out of memory");
@@ -3225,6 +3364,12 @@ static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_
   }
   *out = e;
   return SHW_OK;
+}
+
+static int esolver_build(const shw_cell *c, double k, int na, int nb, double om_max, int far_scale, shw_keep *keep,
+                         esolver **out, char *err)
+{
+  return esolver_build_fam(c, k, na, nb, edge_slit(c) ? EDGE_SLIT : EDGE_CORNER, om_max, far_scale, keep, out, err);
 }
 
 static int esolver_new(const shw_cell *c, double k, int na, int nb, double om_max, shw_keep *keep, esolver **out, char *err)
