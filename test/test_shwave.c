@@ -1433,6 +1433,7 @@ static void test_bloch_cg(void)
 #include "test_pulse.c"
 #include "test_hostile.c"
 #include "test_edge.c"
+#include "test_slit.c"
 #include "test_gcell_edge.c"
 #include "test_design.c"
 #include "test_library.c"
@@ -1485,6 +1486,7 @@ int main(int argc, char **argv)
   test_linear_algebra();
   test_overlap();
   run_edge_tests();
+  run_slit_tests();
   run_gcell_edge_tests();
   test_flat_plate();
   test_tables_N0();
