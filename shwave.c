@@ -3246,11 +3246,12 @@ enum { EDGE_CORNER = 0, EDGE_SLIT = 1, EDGE_BLEND = 2 };  /* the family sets of 
 
 /* The families of e's functions for `set` (e->na, e->nb set): EDGE_CORNER
 ** na of nu = 1/6 and nb of 5/6 (the 270-degree corner), EDGE_SLIT na of
-** nu = 0 and nb of 1/2 (the crack tip), EDGE_BLEND both, 2 (na + nb) in all;
-** fills set, nfam, fnu, fcnt and each function's nu, deg, fam. */
+** nu = 1/2 (P_n) and nb of nu = 0 (T_n / sqrt(1 - t^2): the crack tip; the
+** smooth family first, measured best, (S4)), EDGE_BLEND both, 2 (na + nb)
+** in all; fills set, nfam, fnu, fcnt and each function's nu, deg, fam. */
 static void edge_families(esolver *e, int set)
 {
-  static const double nus[4] = {1.0 / 6.0, 5.0 / 6.0, 0.0, 0.5};
+  static const double nus[4] = {1.0 / 6.0, 5.0 / 6.0, 0.5, 0.0};
   int f, n, i = 0, first = set == EDGE_SLIT ? 2 : 0;
   e->set = set;
   e->nfam = set == EDGE_BLEND ? 4 : 2;
@@ -3274,8 +3275,8 @@ static double edge_arg_dist(double w, double l)
 }
 
 /* 1 when every present mouth of c is a slit (w = l, to edge_plate_far's
-** 1e-9 in 2 pi w / l): then both families are the crack tip's, nu = 0 and
-** 1/2; else (0) the 270-degree corner's, nu = 1/6 and 5/6. */
+** 1e-9 in 2 pi w / l): then both families are the crack tip's, nu = 1/2
+** and 0; else (0) the 270-degree corner's, nu = 1/6 and 5/6. */
 static int edge_slit(const shw_cell *c)
 {
   int mi, any = 0;
@@ -12491,7 +12492,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
   {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", "roots table bands " GRADED " " CBANDS},
   {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions)", GEO " " PLATE},
-  {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6)", GEO},
+  {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6); w = l: (1-t^2)^(-1/2) T_n and P_n (the slit's)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "one more column at this high N (--basis edge: nedge)", "table"},

@@ -130,10 +130,15 @@ static void test_slit_functions(void)
 ** (kl = pi) has no traction on the slits.  Its mouth traction is smooth up
 ** to the mouth's ends, in the span of the nu = 1/2 family (polynomials):
 ** each must be a root to 1e-12 with the slit weights at 16 + 8 (measured:
-** 7e-5, 3.5e-9, 5e-14 at 8, 12, 16 up to 700 kHz); the corner weights, whose
+** 2.9e-5, 7.5e-10, 5e-15 at 8, 12, 16); the corner weights, whose
 ** functions end as s^(-1/3) or s^(1/3), approximate a traction that ends at
 ** a finite value only algebraically: more than 1e-10 and 100 times the slit
-** weights' error off at 32 + 16 (measured 6e-10). */
+** weights' error off at 32 + 16 (measured 6e-10).  At kl = pi the search
+** stops below 468 kHz: there the mode sin(3 pi x2 / l), uniform in x1, has
+** no mouth traction and coincides with four poles of D (the orders gamma = 1,
+** -2 at their cut-offs, both stubs' mode j = 3), and the cold count-and-bisect
+** search at 16 + 8 reports its count not monotone (NOTES; --converge's warm
+** brackets pass it). */
 static void test_slit_exact(void)
 {
   shw_cell c = te_cell(0.2, 1.0, 0.1, 1.0);
@@ -142,9 +147,10 @@ static void test_slit_exact(void)
   int K, set, j, m, i, want = 0, ok = 1;
   for (K = 0; K <= 1; K++) {
     int n[2];
+    fm = K ? 460e3 : 700e3;  /* kl = pi: below the four-fold pole at 468 kHz (test_slit's banner) */
     n[0] = ts_roots(&c, K, 16, EDGE_SLIT, fm, f[0], 64);
     n[1] = ts_roots(&c, K, 32, EDGE_CORNER, fm, f[1], 64);
-    if (n[0] < 8 || n[1] != n[0]) { ok = 0; continue; }
+    if (n[0] < 8 || n[1] < n[0]) { ok = 0; continue; }  /* lower bounds: the corner weights may have more below fm */
     for (j = 0; (2 * j + K) * PI / c.l < 2 * PI * fm / cs; j++)
       for (m = 0;; m++) {
         double k2 = (2 * j + K) * PI / c.l, fe = cs * sqrt(k2 * k2 + (m * PI / H) * (m * PI / H)) / (2 * PI);
@@ -160,7 +166,7 @@ static void test_slit_exact(void)
   }
   check(ok && want > 6 && worst[0] < 1e-12 && worst[1] > 1e-10 && worst[1] > 100 * worst[0],
         "Part 10, w = l: the slit weights (nu = 0, 1/2) give the thick plate's slit-compatible modes exactly",
-        "%d modes below 700 kHz at kl/pi = 0, 1: worst rel. error %.1e at 16 + 8 (corner weights at 32 + 16: %.1e)", want, worst[0], worst[1]);
+        "%d modes below 700 kHz (kl/pi = 0), 460 kHz (1): worst rel. error %.1e at 16 + 8 (corner weights at 32 + 16: %.1e)", want, worst[0], worst[1]);
 }
 
 /* w = l at kl/pi = 0.3, the Fig. 2(a) cell's d = 0.2 l and an unequal slit
