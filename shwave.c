@@ -2371,7 +2371,7 @@ static void edge_u(double nu, int nmax, double z, double *u)
 ** int psi_n e^{-izt} dt = pi (-i)^n J_n(z), so c_n = pi. */
 static double edge_c(double nu, int n)
 {
-  if (nu == 0.0) return PI;
+  if (nu == 0.0) return PI;  /* (S3): the slit's Chebyshev family */
   return PI * pow(2.0, 1.0 - nu) * tgamma(n + 2.0 * nu) / (tgamma(n + 1.0) * tgamma(nu));
 }
 
@@ -3213,9 +3213,9 @@ static int edge_mouth_parts(esolver *e, edge_mouth *mo, shw_keep *keep, const do
 **     sin(2 pi lambda) = 0,   lambda = 1/2, 1, 3/2, 2, ...             (S1)
 ** The mouth crosses the tip at theta = pi/2 and 3 pi/2, where the
 ** traction (1/r) du/dtheta = -lambda r^(lambda-1) sin(lambda theta) is
-** nonzero for every lambda except 4, 8, ...: with s = 1 - |t| the mouth
+** nonzero for every lambda except 2, 4, ...: with s = 1 - |t| the mouth
 ** traction goes as
-**     g ~ s^(-1/2), s^0, s^(1/2), s^1, s^(3/2), ...                     (S2)
+**     g ~ s^(-1/2), s^0, s^(1/2), s^(3/2), s^2, s^(5/2), ...             (S2)
 ** half-integer and integer powers, where the corner (lambda = 2n/3) has
 ** -1/3, 1/3, 2/3, 4/3, ... (lambda = 2 has zero mouth traction).  (S2) is
 ** the span of two of Part 9's families,
@@ -3223,6 +3223,9 @@ static int edge_mouth_parts(esolver *e, edge_mouth *mo, shw_keep *keep, const do
 **     nu = 1/2: P_n(t),  F_n = sqrt(2 pi) (-i)^n J_{n+1/2}(z) / z^(1/2)  (s^m),   (S3)
 ** the first Gegenbauer's integral's limit nu -> 0 (C_n^nu / nu -> (2/n) T_n,
 ** c_n -> pi; edge_c, edge_u), the second nu = 1/2 itself (C_n^(1/2) = P_n).
+** The counts: na = nedge of P_n first, nb = nedge/2 of T_n: the slit
+** plate's traction is mostly its smooth part (at 12 functions (T, P) =
+** (8, 4) gives 5.1e-8, (6, 6) 1.6e-7, (4, 8) 8.6e-9 at w = l).          (S4)
 ** Everything else of Part 10 is unchanged: the overlaps are Part 9's with
 ** these nu, and the far sums' exponents s = 2 + nu_i + nu_j + m (edge_nusum)
 ** are 2, 5/2, 3 (+ m) instead of 7/3, 3, 11/3 (+ m); at w = l the plate's
@@ -3238,8 +3241,8 @@ static int edge_mouth_parts(esolver *e, edge_mouth *mo, shw_keep *keep, const do
 ** set resolves with polynomials of bounded degree.  Measured (test_slit.c,
 ** README): the corner set converges geometrically at w = 0.95 l and 0.99 l,
 ** only algebraically at 0.999 l; EDGE_BLEND (both sets, 2 (na + nb)
-** functions) is better per function there but still algebraic, and worse at
-** 0.99 l, so the switch is at w = l: slit weights exactly there, the corner's
+** functions) is 13 times better per function there but still algebraic, and
+** 10 times worse at 0.99 l, so the switch is at w = l: slit weights there, the corner's
 ** below.  Within 1.2e-4 l of l the far series cannot hold and the basis
 ** refuses (edge_width_check). */
 enum { EDGE_CORNER = 0, EDGE_SLIT = 1, EDGE_BLEND = 2 };  /* the family sets of edge_families */
@@ -3251,7 +3254,7 @@ enum { EDGE_CORNER = 0, EDGE_SLIT = 1, EDGE_BLEND = 2 };  /* the family sets of 
 ** in all; fills set, nfam, fnu, fcnt and each function's nu, deg, fam. */
 static void edge_families(esolver *e, int set)
 {
-  static const double nus[4] = {1.0 / 6.0, 5.0 / 6.0, 0.5, 0.0};
+  static const double nus[4] = {1.0 / 6.0, 5.0 / 6.0, 0.5, 0.0};  /* (G6) at mu_a = mu; (S3) in (S4)'s order */
   int f, n, i = 0, first = set == EDGE_SLIT ? 2 : 0;
   e->set = set;
   e->nfam = set == EDGE_BLEND ? 4 : 2;
@@ -3283,7 +3286,7 @@ static int edge_slit(const shw_cell *c)
   for (mi = 0; mi < 2; mi++) {
     double w = mi ? c->w_down : c->w_up, d = mi ? c->d_down : c->d_up;
     if (!stub_present(d, w)) continue;
-    if (w < 0.5 * c->l || edge_arg_dist(w, c->l) >= 1e-9) return 0;
+    if (w < 0.5 * c->l || edge_arg_dist(w, c->l) >= 1e-9) return 0;  /* (S2) holds only at w = l */
     any = 1;
   }
   return any;
