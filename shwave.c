@@ -2245,9 +2245,10 @@ int shw_bloch_cg(const shw_cell *c, const shw_opts *o, double f, char parity, do
 ** (C_n^nu the Gegenbauer polynomials).  nu = 1/6 gives the weight
 ** (1 - t^2)^(-1/3): the traction r^(-1/3) at a 270-degree corner of
 ** anti-plane shear (u ~ r^(2/3) sin(2 theta / 3)); nu = 5/6 gives
-** (1 - t^2)^(+1/3), the next term r^(1/3) of the corner expansion.  Their
-** overlaps with every plane wave follow from Gegenbauer's integral
-** (DLMF 18.17.17; Watson, Bessel functions, 3.32):
+** (1 - t^2)^(+1/3), the next term r^(1/3) of the corner expansion (at
+** w = l, a slit, Part 10 uses nu = 1/2 and the limit nu = 0: Legendre and
+** Chebyshev, the crack tip's).  Their overlaps with every plane wave follow
+** from Gegenbauer's integral (DLMF 18.17.17; Watson, Bessel functions, 3.32):
 **
 **   F_n(z) = int_{-1}^{1} psi_n(t) e^{-i z t} dt
 **          = c_n (-i)^n u_n(z),   u_n(z) = J_{n+nu}(z) / z^nu,
@@ -2415,7 +2416,8 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 ** the lower mouth g_dn = -du/dx1 at x1 = -h (the plate's outward normal
 ** derivatives; zero on the rest of the faces), each
 **     g = sum_i c_i i^(n_i) psi_i(2 x2 / w),   i = 1..nf (Part 9),
-** family nu = 1/6 (n = 0..na-1) then nu = 5/6 (n = 0..nb-1).  The factor
+** family nu = 1/6 (n = 0..na-1) then nu = 5/6 (n = 0..nb-1); at w = l
+** nu = 1/2 then 0 (the slit, (S1)-(S4) below).  The factor
 ** i^n makes every matrix below real (as M = i^n m does in Part 3).
 **
 ** Plate (Eq. (2), Eq. (3) with Neumann data; order gamma, k_g = k + 2 pi gamma / l,
@@ -3318,9 +3320,12 @@ static int edge_width_check(const shw_cell *c, double k, double zneed, char *err
 
 /* esolver_new: everything of the corner-exact formulation that does not
 ** depend on the frequency, for the cell c at k [1/m], na functions nu = 1/6
-** and nb functions nu = 5/6 per mouth (1 <= na, 0 <= nb, na + nb <=
-** EDGE_NF_MAX), and frequencies up to om_max [rad/s].  *out (out) is new.
-** Returns SHW_OK, SHW_EINPUT or SHW_ENOMEM.  esolver_build is the same with
+** and nb functions nu = 5/6 per mouth (at w = l, edge_slit: nu = 1/2 and 0;
+** 1 <= na, 0 <= nb, na + nb <= EDGE_NF_MAX), and frequencies up to om_max
+** [rad/s].  *out (out) is new.  Returns SHW_OK, SHW_EINPUT, SHW_ENOMEM, or
+** SHW_ENUMERIC where the far series cannot hold (edge_width_check).
+** esolver_build_fam takes the family set (edge_families) as given;
+** esolver_build is the same with
 ** the directly summed far ranges (G2, J2) stretched by far_scale, and the
 ** pieces that keep (may be NULL) holds taken from it (and what it lacks
 ** added to it). */
@@ -3639,7 +3644,7 @@ static void edge_form_free(void *ctx) { esolver_free(ctx); }
 /* formulation_install (the hook of solver_init, Part 3b): with o->basis =
 ** SHW_BASIS_EDGE, replaces the paper's formulation of s (cell c, Bloch k
 ** s->k) by the corner-exact one with o->nedge mouth functions of each
-** family nu = 1/6 (half as many of nu = 5/6) up to o->fmax; otherwise
+** family nu = 1/6 (half as many of nu = 5/6; at w = l 1/2 and 0) up to o->fmax; otherwise
 ** leaves it.  SHW_OK, or esolver_new's error (s->f then unchanged). */
 static int formulation_install(solver *s, const shw_cell *c, const shw_opts *o, shw_keep *keep, char *err)
 {
@@ -3819,7 +3824,7 @@ static double conv_root(shw_root **R, const int *nr, const int *Nl, int nfit, in
   return f[nfit - 1] == 0.0 ? 0.0 : conv_extrapolate(nfit, &Nl[last - nfit + 1], f, exps);
 }
 
-/* The levels of Part 10's mouth functions (nu = 1/6; half as many of 5/6). */
+/* The levels of Part 10's mouth functions (nu = 1/6, or 1/2 at w = l; half as many of 5/6, or 0). */
 static const int edge_levels[] = {6, 8, 12, 16, 24, 32};
 #define EDGE_WARM 1e-6  /* relative half-width of the warm brackets (levels differ by less from 6 on) */
 #define EDGE_NLEV ((int)(sizeof edge_levels / sizeof edge_levels[0]))
