@@ -459,7 +459,10 @@ static void gc_test_graded_faces(void)
   {
     FILE *a = fopen("test_gc_a.csv", "rb"), *b = fopen("test_gc_b.csv", "rb");
     int ca = 0, cb = 0;
-    if (a && b) { while ((ca = getc(a)) == (cb = getc(b)) && ca != EOF) ; same = ca == cb; }
+    if (a && b) {
+      while ((ca = getc(a)) == (cb = getc(b)) && ca != EOF) continue;
+      same = ca == cb;
+    }
     if (a) fclose(a);
     if (b) fclose(b);
   }
