@@ -134,7 +134,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program check-readme check-ports docs distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program check-readme check-ports docs reading-map distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -242,6 +242,10 @@ check-program:
 # (./shwave --help=markdown, --help=man); make test fails while they differ.
 docs: shwave
 	./test/make_docs.sh
+
+# The reading map's line counts at the top of shwave.c, from the Part banners.
+reading-map:
+	./test/reading_map.sh shwave.c
 
 distclean: clean
 	rm -rf build libshwave.a libshwave.so libshwave.so.*
