@@ -49,7 +49,7 @@
 **                  parities                                 (issue 25)
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3480  The command line: flags, commands, main
+**   Part 18  3482  The command line: flags, commands, main
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -12350,7 +12350,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
   {"nhigh", 'i', 0, SHW_NMAX, 0, "-", "none", "one more column at this high N (--basis edge: nedge)", "table"},
-  {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]; zak: in [0, 1], 3..513 (17), refined until converged", "bands gaps sweep zak"},
+  {"kpts", 'i', 2, 100000, 0, "-", "51", "number of k points in [kmin, kmax]", "bands gaps sweep zak"},
   {"kmin", 'd', -1, 1, 0, "-", "0", "first k point, as k l / pi", "bands gaps sweep"},
   {"kmax", 'd', -1, 1, 0, "-", "1", "last k point, as k l / pi", "bands gaps sweep"},
   {"human", 'b', 0, 0, 0, "-", "off", "lines 'gap 1: 132.6-160.2 kHz (18.9%)' instead of CSV", "gaps"},
@@ -12856,6 +12856,8 @@ static const flagvar FLAGVARS[] = {
   {F_BASIS, PLATE, "edge", "edge (corner-exact steps) or paper (cosine modes, extrapolated from M0 and 2 M0)"},
   {F_BASIS, "convergence", NULL, NULL},
   {F_NEDGE, "convergence table", NULL, NULL},  /* table --basis edge: the columns are nedge = 1..nmax */
+  {F_NEDGE, "zak", NULL, NULL},                /* zak uses the paper's basis only */
+  {F_KPTS, "zak", "17", "k points of the first grid in [0, 1], 3..513, refined (2 K - 1) until the phases agree"},
   {F_BAND, "convergence", "1", "band number, 1 = lowest"},
   {F_CASE, CBANDS, "-", "the paper's plate 1 or 2: Im k of each of its stubs' own cells"},
   {F_STUBS, CBANDS, "-", "a stub file (graded's): Im k of each stub's own cell"},

@@ -98,6 +98,7 @@ pulse|--case 1 --f0 150e3 --tmax 2e-4|*
 cg|--case 1 --freqs 150e3|N cycles x-source tmax
 design|--linear 80e3:0.70,120e3:0.30 --n-stubs 40 --out d.csv|grade delta-c w n-stubs=--linear 80e3:0.70,120e3:0.30 --out d.csv
 cbands|--fmin 100e3 --fmax 110e3 --df 5e3|* fmin=--fmax 30e3 --df 5e3 fmax=--fmin 190e3 --df 5e3 df=--fmin 100e3 --fmax 102e3
+zak|--bands 2|* bands=
 B
 nrun=0; nbad=0; why=""
 while IFS='|' read -r c base tries; do
