@@ -7,7 +7,7 @@
 #   1-2 min more each: run them with make check-compilers), fuzz-smoke
 #   (10 s per target), install-test, check-threads (about 5 s), check-program
 #   (Book III built against shwave.h alone, about 15 s), check-readme (README.md
-#   executed, and every --help default checked against the command's behaviour) and
+#   executed, and every --help default checked against the command's behaviour) beside
 #   check-ports (tcc, musl-gcc, the C99 fallback -DSHW_POSIX=0, mingw-w64 under wine:
 #   about 4 min).
 # Every step runs and reports even if an earlier one failed; one result line
@@ -32,9 +32,13 @@ cat build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 ./test/install_test.sh || status=1
 ./test/check_threads.sh || status=1
 ./test/check_program.sh || status=1
-make --no-print-directory check-readme > build/ci-readme.txt 2>&1 || status=1  # issue 20: README executed
-grep -v '^\./test/' build/ci-readme.txt; rm -f build/ci-readme.txt
-./test/check_ports.sh || status=1  # tcc, musl, the C99 fallback, mingw-w64 under wine (issue 20; about 4 min)
+# check-readme (README executed, issue 20) beside check-ports (tcc, musl, the C99
+# fallback, mingw-w64 under wine; about 2-4 min each): one core each
+make --no-print-directory check-readme > build/ci-readme.txt 2>&1 &
+p3=$!
+./test/check_ports.sh > build/ci-ports.txt 2>&1 || status=1
+wait $p3 || status=1
+grep -v '^\./test/' build/ci-readme.txt; cat build/ci-ports.txt; rm -f build/ci-readme.txt build/ci-ports.txt
 rm -f build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 echo "check-ci: $([ $status = 0 ] && echo ok || echo FAILED) in $(($(date +%s) - t0)) s"
 exit $status
