@@ -2486,7 +2486,7 @@ static void edge_F(double nu, int nmax, double z, cx *F)
 
 #define EDGE_NF_MAX 48     /* functions per mouth */
 #define EDGE_NFAM 4        /* weight families at most (edge_families) */
-#define EDGE_NCLS (EDGE_NFAM * EDGE_NFAM) /* pair classes fam_i * EDGE_NFAM + fam_j (edge_pair_class) */
+#define EDGE_NCLS (EDGE_NFAM * (EDGE_NFAM + 1) / 2) /* pair classes fam_i <= fam_j (edge_pair_class) */
 #define EDGE_P 12          /* powers of (omega/c)^2 kept: EDGE_RHO^(2 EDGE_P) < 1e-16 */
 #define EDGE_RHO 0.2       /* far orders have omega/c <= EDGE_RHO |k_g| */
 #define EDGE_DEEP 18.5     /* and kappa h >= EDGE_DEEP: e^(-2 kappa h) < 1e-16 */
@@ -2680,11 +2680,18 @@ static void edge_hankel_product(double a, double b, int nq, double *non, cx *osc
   }
 }
 
-/* The class of a pair i <= j of functions by their families, fam_i *
-** EDGE_NFAM + fam_j (fam_i <= fam_j); nu_i + nu_j is edge_nusum's. */
+/* The class of the family pair f <= g: 0 .. EDGE_NCLS-1 in the order
+** (0,0), (0,1), .., (0,EDGE_NFAM-1), (1,1), .. */
+static int edge_fam_class(int f, int g)
+{
+  return f * EDGE_NFAM - f * (f - 1) / 2 + (g - f);
+}
+
+/* The class of a pair i <= j of functions by their families (fam_i <=
+** fam_j); nu_i + nu_j is edge_nusum's. */
 static int edge_pair_class(const esolver *e, int i, int j)
 {
-  return e->fam[i] * EDGE_NFAM + e->fam[j];
+  return edge_fam_class(e->fam[i], e->fam[j]);
 }
 
 /* nu_i + nu_j of each class (nusum[EDGE_NCLS]) and whether a pair of e's
@@ -2696,8 +2703,8 @@ static void edge_nusum(const esolver *e, double *nusum, int *used)
   for (f = 0; f < EDGE_NCLS; f++) { nusum[f] = 0.0; used[f] = 0; }
   for (f = 0; f < e->nfam; f++)
     for (g = f; g < e->nfam; g++) {
-      nusum[f * EDGE_NFAM + g] = f == g ? 2.0 * e->fnu[f] : e->fnu[f] + e->fnu[g];
-      used[f * EDGE_NFAM + g] = e->fcnt[f] > 0 && e->fcnt[g] > 0;
+      nusum[edge_fam_class(f, g)] = f == g ? 2.0 * e->fnu[f] : e->fnu[f] + e->fnu[g];
+      used[edge_fam_class(f, g)] = e->fcnt[f] > 0 && e->fcnt[g] > 0;
     }
 }
 
