@@ -133,9 +133,97 @@ static void bars_loss(void)
         within, total, total ? 100.0 * within / total : 0.0, conv);
 }
 
+/* The general-cell rungs (issue 19's cells; test/ladder_gref.c): 24 cells
+** of 2-4 stubs at random positions on either face, of the plate's
+** material, epoxy or steel, in data/ladder/gcells_stubs.csv, and every root
+** below 250 kHz of Part 12b at nedge = 32 in gcells_reference.csv.  The same
+** rule as above for the roots of each cell that converged; the paper basis
+** (Part 12's extrapolation, powers from each mouth's corner exponent) may
+** refuse a cell honestly (it converges as slowly as N^-1.1 for steel), but
+** at most a quarter of them. */
+#define BARS_GSTUBS "data/ladder/gcells_stubs.csv"
+#define BARS_GREF "data/ladder/gcells_reference.csv"
+#define BARS_GCELLS 32
+
+static int bars_gread(shw_gcell *g, int max)
+{
+  FILE *fp = fopen(BARS_GSTUBS, "rb");
+  char line[512], face[16];
+  int n = 0, i;
+  if (!fp) return -1;
+  for (i = 0; i < max; i++) {
+    memset(&g[i], 0, sizeof g[i]);
+    g[i].l = 0.01; g[i].h = 0.0025; g[i].mu = SHW_AL_MU; g[i].rho = SHW_AL_RHO;
+  }
+  while (fgets(line, sizeof line, fp)) {
+    shw_cstub st;
+    int cell;
+    if (sscanf(line, "%d,%15[a-z],%lf,%lf,%lf,%lf,%lf", &cell, face, &st.x, &st.w, &st.d, &st.mu, &st.rho) != 7) continue;
+    if (cell < 0 || cell >= max || g[cell].nstubs >= SHW_GCELL_MAXSTUBS) { n = -1; break; }
+    st.face = strcmp(face, "up") == 0 ? SHW_FACE_UP : SHW_FACE_DOWN;
+    g[cell].stubs[g[cell].nstubs++] = st;
+    if (cell + 1 > n) n = cell + 1;
+  }
+  fclose(fp);
+  return n;
+}
+
+static void bars_gladder(int basis, double tol, int nmax, const char *name)
+{
+  static shw_gcell g[BARS_GCELLS];
+  static double K[BARS_GCELLS], f[BARS_MAXROW], unc[BARS_MAXROW], med[BARS_MAXROW];
+  static int cellof[BARS_MAXROW];
+  int nc = bars_gread(g, BARS_GCELLS), nr = 0, i, q, roots = 0, inside = 0, cells = 0, refused = 0, bad = 0, unmatched = 0;
+  double worst = 0.0;
+  char line[512], why[240] = "", err[SHW_ERRLEN];
+  FILE *fp = fopen(BARS_GREF, "rb");
+  while (fp && nr < BARS_MAXROW && fgets(line, sizeof line, fp)) {
+    int c, band;
+    double k;
+    char par;
+    if (sscanf(line, "%d,%lf,%d,%c,%lf,%lf", &c, &k, &band, &par, &f[nr], &unc[nr]) != 6 || c < 0 || c >= nc) continue;
+    K[c] = k;
+    cellof[nr++] = c;
+  }
+  if (fp) fclose(fp);
+  for (i = 0; i < nc; i++) {
+    shw_opts o;
+    shw_root *r = NULL;
+    int n = 0, j;
+    if (shw_gcell_check(&g[i], err) != SHW_OK) { bad++; snprintf(why, sizeof why, "cell %d: %.160s", i, err); continue; }
+    shw_opts_default(&o);
+    o.basis = basis;
+    o.fmax = BARS_FMAX;
+    cells++;
+    if (shw_gcell_roots_converged(&g[i], K[i], &o, tol, nmax, &r, &n, NULL, err) != SHW_OK) { refused++; continue; }
+    for (j = 0; j < nr; j++) {  /* each reference root of this cell against the nearest root found */
+      double best = HUGE_VAL, e = 0.0, act;
+      if (cellof[j] != i) continue;
+      for (q = 0; q < n; q++)
+        if (fabs(r[q].f - f[j]) < best) { best = fabs(r[q].f - f[j]); e = r[q].err; }
+      if (!(best <= 1e-3 * f[j] + 1.0)) { unmatched++; continue; }  /* a root moved across fmax */
+      act = best > unc[j] ? best - unc[j] : 0.0;
+      med[roots++] = e > 0.0 ? act / e : 0.0;
+      if (act <= e) inside++;
+      else if (act / e > worst) {
+        worst = act / e;
+        snprintf(why, sizeof why, "worst: cell %d, error %.2g, err_Hz %.2g, reference %.10g", i, act, e, f[j]);
+      }
+    }
+    free(r);
+  }
+  qsort(med, (size_t)roots, sizeof(double), grd_dbl_cmp);
+  check(nc >= 20 && nr >= 80 && bad == 0 && 4 * refused <= cells && unmatched <= 2 && inside >= 0.95 * roots && worst <= 3.0, name,
+        "%d cells (%d refused: not converged by N = %d), %d roots: %d inside their err_Hz (%.1f%%), worst %.2f times outside, "
+        "median |error| / err_Hz %.2g %s", cells, refused, nmax, roots, inside, roots ? 100.0 * inside / roots : 0.0, worst,
+        roots ? med[roots / 2] : 0.0, why);
+}
+
 static void run_bars_tests(void)
 {
   bars_ladder(SHW_BASIS_EDGE, 1e-7, 400, "issue 23: the corner-exact err_Hz (tol 1e-7) covers the actual error on the 36-cell ladder");
   bars_loss();
   bars_ladder(SHW_BASIS_PAPER, 3e-4, 200, "issue 23: the paper basis' err_Hz (tol 3e-4) covers the actual error on the 36-cell ladder");
+  bars_gladder(SHW_BASIS_EDGE, 1e-7, 400, "issue 23: the corner-exact err_Hz (tol 1e-7) covers the actual error on 24 general cells (2-4 stubs, 3 materials)");
+  bars_gladder(SHW_BASIS_PAPER, 1e-3, 100, "issue 23: the paper basis' err_Hz (tol 1e-3) covers the actual error on 24 general cells (2-4 stubs, 3 materials)");
 }
