@@ -31,9 +31,9 @@
 **   Part 8    191  The public entry points: roots, counts, determinants
 **   Part 8b   667  Bands, gaps, mode shapes, group velocity (Figs. 2-4)
 **   Book II, beyond the paper (Parts 9-16; the library ends with it)
-**   Part 9    156  Corner-exact mouth functions: Bessel J_{n+nu}, their
+**   Part 9    163  Corner-exact mouth functions: Bessel J_{n+nu}, their
 **                  overlaps (Gegenbauer's integral; doc/corner.md)
-**   Part 10  1125  The corner-exact formulation: compliances, their count,
+**   Part 10  1279  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver (doc/corner.md)
 **   Part 11   468  Converged values: extrapolation in N, error estimates
 **   Part 12   765  General cells: any stubs on either face, each of its own
