@@ -3867,7 +3867,8 @@ int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, s
 ** A gap edge is an extreme over k of one band.  The converged roots of
 ** every grid point give each band's extreme point K_j; Brent's search of
 ** Part 8b at the truncation of the options (cheap, and its K is all that
-** is used) refines K, and the band is converged there.  At a smooth
+** is used) refines K, and the band is converged there (a general cell of
+** Part 12 alike: gaps_conv_of takes a cell of either kind).  At a smooth
 ** extremum the frequency moves as (dK)^2, so the K of a truncated model
 ** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
 ** the edge's error estimate is that of the converged root.  With the
@@ -3878,14 +3879,13 @@ int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, s
 
 /* The band-th root (1-based) of the converged roots at K (folded into
 ** [-1, 1] as in band_at), *f, with its error estimate *e. */
-static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double tol, int band, double *f, double *e,
-                        shw_keep *keep, char *err)
+static int conv_band_at(cellref c, double K, const shw_opts *o, double tol, int band, double *f, double *e, char *err)
 {
   shw_root *r = NULL;
   int n, rc;
   if (K > 1.0) K = 2.0 - K;
   else if (K < -1.0) K = -2.0 - K;
-  if ((rc = converged_of(cellref_kept(c, keep), K, o, tol, SHW_CONVERGE_NMAX, &r, &n, NULL, err)) != SHW_OK) return rc;
+  if ((rc = converged_of(c, K, o, tol, SHW_CONVERGE_NMAX, &r, &n, NULL, err)) != SHW_OK) return rc;
   if (band > n) { free(r); return fail(err, SHW_ENUMERIC, "band %d not found at K = %g when converged", band, K); }
   *f = r[band - 1].f;
   *e = r[band - 1].err;
@@ -3897,8 +3897,8 @@ static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double t
 ** grid's converged roots R[j] (n[j] each, kpts points from kmin to kmax),
 ** refined as described above, into *f and its error estimate *e.  o: the
 ** options of the search (fmax with the margin of shw_gaps). */
-static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
-                     int band, int sgn, double *f, double *e, shw_keep *keep, char *err)
+static int conv_edge(cellref c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
+                     int band, int sgn, double *f, double *e, char *err)
 {
   double dk = (kmax - kmin) / (kpts - 1.0), fs, ks, kj, fk = 0.0, ek = 0.0;
   int j, jb = 0, rc;
@@ -3908,25 +3908,26 @@ static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root 
   *e = R[jb][band - 1].err;
   kj = kmin + (kmax - kmin) * jb / (kpts - 1.0);  /* the grid's K */
   if (o->basis == SHW_BASIS_EDGE && gaps_zone_end(kj)) return SHW_OK;  /* a zone end: stationary (even bands) */
-  rc = band_extremum(cellref_kept(c, keep), o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
+  rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
                      sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, err);
   if (rc != SHW_OK) return rc;
   if (fabs(ks - kj) <= 10.0 * BAND_EXT_KTOL || (fabs(kj) == 1.0 && fabs(fabs(ks) - 1.0) <= 10.0 * BAND_EXT_KTOL))
     return SHW_OK;                       /* the grid point itself (or its mirror): its converged value */
-  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, keep, err)) != SHW_OK) return rc;
+  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, err)) != SHW_OK) return rc;
   if (sgn * fk > sgn * *f) { *f = fk; *e = ek; }
   return SHW_OK;
 }
 
-/* shw_gaps_converged with the pieces of keep (may be NULL). */
-static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
-                          shw_gap **gaps, int *ngaps, shw_keep *keep, char *err)
+/* shw_gaps_converged for a cell of either kind (the paper's with the
+** pieces of its keep, may be NULL; a general one: shw_gcell_gaps_converged). */
+static int gaps_conv_of(cellref c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                        shw_gap **gaps, int *ngaps, char *err)
 {
   shw_opts oe;
   shw_root **r = NULL;
   int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
   shw_gap *G = NULL;
-  if (!c || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+  if (!(c.c || c.g) || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
   if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
   if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
   oe = *o;
@@ -3936,7 +3937,7 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = converged_of(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, err);
+    rc = converged_of(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, err);
     if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
   }
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
@@ -3946,8 +3947,8 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
       if (r[j][i].f < fmini) fmini = r[j][i].f;
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, keep, err)) != SHW_OK ||
-        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, keep, err)) != SHW_OK)
+    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, err)) != SHW_OK ||
+        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, err)) != SHW_OK)
       break;
     if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
     if (ng == cap) {
@@ -3971,7 +3972,8 @@ int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double
                        shw_gap **gaps, int *ngaps, char *err)
 {
   shw_keep *keep = shw_keep_new();
-  int rc = gaps_conv_keep(c, o, kmin, kmax, kpts, tol, gaps, ngaps, keep, err);
+  int rc = c ? gaps_conv_of(cellref_kept(c, keep), o, kmin, kmax, kpts, tol, gaps, ngaps, err)
+             : fail(err, SHW_EINPUT, "no cell, options or outputs");
   shw_keep_free(keep);
   return rc;
 }
@@ -3979,7 +3981,10 @@ int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double
 int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol, shw_keep *keep,
                   shw_gap **gaps, int *ngaps, char *err)
 {
-  if (tol > 0.0) return gaps_conv_keep(c, o, kmin, kmax, kpts, tol, gaps, ngaps, keep, err);
+  if (tol > 0.0) {
+    if (!c) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+    return gaps_conv_of(cellref_kept(c, keep), o, kmin, kmax, kpts, tol, gaps, ngaps, err);
+  }
   return gaps_of(cellref_kept(c, keep), o, kmin, kmax, kpts, gaps, ngaps, err);
 }
 
@@ -4461,7 +4466,12 @@ static int gcell_conv_exps(const shw_gcell *g, double *exps)
 
 /* ---- The public entry points of a general cell (shwave.h) ------------- */
 
-static cellref cellref_general(const shw_gcell *g) { cellref r; r.c = NULL; r.g = g; r.open = gsolver_init; return r; }
+static cellref cellref_general(const shw_gcell *g)
+{
+  cellref r;
+  r.c = NULL; r.g = g; r.open = gsolver_init; r.keep = NULL;
+  return r;
+}
 
 int shw_gcell_roots(const shw_gcell *c, double K, const shw_opts *o, shw_root **roots, int *nroots, shw_info *info,
                     char *err)
@@ -4495,6 +4505,13 @@ int shw_gcell_gaps(const shw_gcell *c, const shw_opts *o, double kmin, double km
                    int *ngaps, char *err)
 {
   return gaps_of(cellref_general(c), o, kmin, kmax, kpts, gaps, ngaps, err);
+}
+
+int shw_gcell_gaps_converged(const shw_gcell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                             shw_gap **gaps, int *ngaps, char *err)
+{
+  if (!c) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+  return gaps_conv_of(cellref_general(c), o, kmin, kmax, kpts, tol, gaps, ngaps, err);
 }
 
 int shw_gcell_symmetric(const shw_gcell *c) { return gcell_symmetric(c, NULL); }
@@ -12605,15 +12622,21 @@ static void any_text(const cli *a, const anycell *ac, const shw_opts *o, char *b
 }
 
 /* The cost model's cell for ac: the paper's cell itself, or one of the same
-** plate whose upper stub has the general cell's stub area (cost_cell_roots
-** uses the area only). */
+** plate whose upper stub, as wide as the general cell's widest, has its
+** stub area (cost_cell_roots uses the area only; the corner-exact build,
+** cost_edge_build, a width and height inside the cell). */
 static shw_cell any_cost_cell(const anycell *ac)
 {
   shw_cell c = ac->c;
+  double area = 0.0;
   int i;
   if (!ac->gen) return c;
-  c.w_up = 1.0; c.d_up = 0.0; c.w_down = c.d_down = 0.0;
-  for (i = 0; i < ac->g.nstubs; i++) c.d_up += ac->g.stubs[i].w * ac->g.stubs[i].d;
+  c.w_up = 0.0; c.w_down = c.d_down = 0.0;
+  for (i = 0; i < ac->g.nstubs; i++) {
+    area += ac->g.stubs[i].w * ac->g.stubs[i].d;
+    c.w_up = fmax(c.w_up, ac->g.stubs[i].w);
+  }
+  c.d_up = c.w_up > 0.0 ? area / c.w_up : 0.0;
   return c;
 }
 
@@ -13631,12 +13654,15 @@ static int cmd_gaps(const cli *a, char *err)
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
   if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
-  if (a->set[F_CONVERGE] && ac.gen) return fail(err, SHW_EINPUT, "--converge: gaps --cell has no converged gap edges yet (bands --cell --converge gives converged bands)");
-  if (ac.gen) rc = any_gaps(&ac, &o, kmin, kmax, kpts, &G, &ng, err);
-  else {  /* one keep: what the k points share is built once */
-    shw_keep *keep = shw_keep_new();
-    rc = shw_gaps_kept(&ac.c, &o, kmin, kmax, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0, keep, &G, &ng, err);
-    shw_keep_free(keep);
+  {
+    double tol = a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0;
+    if (ac.gen) rc = tol > 0.0 ? shw_gcell_gaps_converged(&ac.g, &o, kmin, kmax, kpts, tol, &G, &ng, err)
+                               : any_gaps(&ac, &o, kmin, kmax, kpts, &G, &ng, err);
+    else {  /* one keep: what the k points share is built once */
+      shw_keep *keep = shw_keep_new();
+      rc = shw_gaps_kept(&ac.c, &o, kmin, kmax, kpts, tol, keep, &G, &ng, err);
+      shw_keep_free(keep);
+    }
   }
   if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }

@@ -420,6 +420,11 @@ int shw_gcell_band_freq(const shw_gcell *c, double K, const shw_opts *o, int ban
                         double *f, char *parity, char *err);
 int shw_gcell_gaps(const shw_gcell *c, const shw_opts *o, double kmin, double kmax,
                    int kpts, shw_gap **gaps, int *ngaps, char *err);
+/* As shw_gaps_converged: the grid's roots by shw_gcell_roots_converged
+** (o->basis; SHW_BASIS_AUTO is the corner-exact basis of Part 12b, whose
+** bands are even about the zone ends), each extreme refined and converged. */
+int shw_gcell_gaps_converged(const shw_gcell *c, const shw_opts *o, double kmin, double kmax,
+                             int kpts, double tol, shw_gap **gaps, int *ngaps, char *err);
 /* The mode of band `band` at K; evaluate it with shw_mode_eval (1 in the
 ** plate or any stub), free it with shw_mode_free. */
 int shw_gcell_mode_new(const shw_gcell *c, double K, const shw_opts *o, int band,

@@ -252,6 +252,132 @@ static void gc_test_soft(void)
   }
 }
 
+/* Converged gap edges of general cells (shw_gcell_gaps_converged, the
+** corner-exact basis by default): the soft cell's local-resonance gaps
+** against the paper basis' extrapolated roots at the zone ends (an
+** independent basis) within both error bars; a glide cell's gap whose upper
+** edge is a band minimum inside the zone, against a parabola through
+** converged roots about it; the dimer's gaps empty (the count at mid-gap is
+** the band number on a fine k grid); tol 1e-7 against 1e-9 within the bars. */
+static int gc_gaps_conv(const shw_gcell *g, double fmax, double tol, int basis, shw_gap **G, int *ng, char *err)
+{
+  shw_opts o = opts(3, fmax, SHW_METHOD_COUNT);
+  o.basis = basis;
+  return shw_gcell_gaps_converged(g, &o, 0.0, 1.0, 11, tol, G, ng, err);
+}
+
+static void gc_test_gaps_converged(void)
+{
+  shw_cstub soft[2] = {{SHW_FACE_UP, 0.0, 0.004, 0.004, 1.59e9, 1180}, {SHW_FACE_DOWN, 0.0, 0.004, 0.004, 1.59e9, 1180}};
+  shw_cstub glide[2] = {{SHW_FACE_UP, -0.0025, 0.002, 0.002, 0, 0}, {SHW_FACE_DOWN, 0.0025, 0.002, 0.002, 0, 0}};
+  shw_cstub dimer[4] = {{SHW_FACE_UP, -0.0015, 0.001, 0.0025, 0, 0}, {SHW_FACE_UP, 0.0015, 0.001, 0.0025, 0, 0},
+                        {SHW_FACE_DOWN, -0.0015, 0.001, 0.0025, 0, 0}, {SHW_FACE_DOWN, 0.0015, 0.001, 0.0025, 0, 0}};
+  shw_gcell gs = gc_make(2, soft), gg = gc_make(2, glide), gd = gc_make(4, dimer);
+  shw_gap *G = NULL, *G7 = NULL;
+  int ng = 0, ng7 = 0, rc, i, j;
+  char err[SHW_ERRLEN];
+  {  /* soft: edges at the zone ends, against the paper basis */
+    shw_opts op = opts(3, 100e3, SHW_METHOD_COUNT);
+    shw_root *r0 = NULL, *r1 = NULL;
+    int n0 = 0, n1 = 0, ok;
+    double worst = 0, bars = 0, relerr = 0;
+    op.basis = SHW_BASIS_PAPER;
+    rc = gc_gaps_conv(&gs, 200e3, 1e-9, SHW_BASIS_AUTO, &G, &ng, err);
+    if (rc == SHW_OK) rc = shw_gcell_roots_converged(&gs, 0.0, &op, 1e-6, 400, &r0, &n0, NULL, err);
+    if (rc == SHW_OK) rc = shw_gcell_roots_converged(&gs, 1.0, &op, 1e-6, 400, &r1, &n1, NULL, err);
+    ok = rc == SHW_OK && ng >= 3 && G[1].hi < 100e3 && G[2].lo > 120e3 && n0 >= 3 && n1 >= 2;
+    if (ok) {  /* gap 1: band 1's maximum at kl = pi to band 2's minimum at 0; gap 2: band 2's maximum at pi to band 3's minimum at 0 */
+      const double e[4] = {G[0].lo, G[0].hi, G[1].lo, G[1].hi}, ee[4] = {G[0].lo_err, G[0].hi_err, G[1].lo_err, G[1].hi_err};
+      const shw_root *p[4] = {&r1[0], &r0[1], &r1[1], &r0[2]};
+      for (i = 0; i < 4; i++) {
+        double d = fabs(e[i] - p[i]->f);
+        worst = fmax(worst, d);
+        bars = fmax(bars, d / (ee[i] + p[i]->err));
+        relerr = fmax(relerr, ee[i] / e[i]);
+        if (!(d <= ee[i] + p[i]->err) || !(ee[i] > 0) || ee[i] > 1e-9 * e[i]) ok = 0;
+      }
+      ok = ok && G[0].lo < sqrt(1.59e9 / 1180) / (4 * 0.004) && G[1].hi > sqrt(1.59e9 / 1180) / (4 * 0.004);
+    }
+    check(ok, "general cell: the soft cell's converged gap edges (corner-exact) equal the paper basis' extrapolated roots at the zone ends",
+          "%d gaps below 200 kHz, the local-resonance ones %.10g-%.10g, %.10g-%.10g Hz (est. rel. errors <= %.2g); max |difference| %.3g Hz = %.2f of both bars %s",
+          ng, ng > 0 ? G[0].lo : 0, ng > 0 ? G[0].hi : 0, ng > 1 ? G[1].lo : 0, ng > 1 ? G[1].hi : 0, relerr, worst, bars,
+          rc == SHW_OK ? "" : err);
+    free(r0); free(r1);
+    if (rc == SHW_OK && gc_gaps_conv(&gs, 200e3, 1e-7, SHW_BASIS_AUTO, &G7, &ng7, err) == SHW_OK) {
+      int okt = ng7 == ng;
+      double w = 0;
+      for (i = 0; okt && i < ng; i++) {
+        w = fmax(w, fmax(fabs(G7[i].lo - G[i].lo) / G7[i].lo_err, fabs(G7[i].hi - G[i].hi) / G7[i].hi_err));
+        if (G7[i].band != G[i].band) okt = 0;
+      }
+      check(okt && w <= 1.0, "general cell: the soft cell's gap edges at --tol 1e-7 lie within their bars of those at 1e-9",
+            "%d gaps, max |difference| / bar %.3g", ng7, w);
+      free(G7);
+    } else check(0, "general cell: the soft cell's gap edges at --tol 1e-7", "%s", err);
+    free(G);
+    G = NULL;
+  }
+  {  /* glide: gap 1's upper edge is band 3's minimum inside the zone (near kl/pi = 0.86) */
+    shw_opts oe = opts(3, 330e3, SHW_METHOD_COUNT);
+    double fK[21], kb = 0, fb = 1e300, a2 = 0, kmin_, fmin_ = 0, d = 1e300, h = 0.02, k0 = 0.6;
+    int ok = 0, jb = 0, pass;
+    rc = gc_gaps_conv(&gg, 330e3, 1e-9, SHW_BASIS_AUTO, &G, &ng, err);
+    if (rc == SHW_OK && ng >= 1 && G[0].band == 2) {
+      ok = 1;
+      for (pass = 0; pass < 2 && ok; pass++) {  /* band 3 on 0.6 <= kl/pi <= 1 by 0.02, then about its least sample by 0.002 */
+        for (j = 0; j <= 20 && ok; j++) {
+          shw_root *r = NULL;
+          int n = 0;
+          double K = fmin(k0 + h * j, 1.0);
+          if (shw_gcell_roots_converged(&gg, K, &oe, 1e-10, 400, &r, &n, NULL, err) != SHW_OK || n < 3) { ok = 0; break; }
+          fK[j] = r[2].f;
+          if (fK[j] < fb) { fb = fK[j]; jb = j; kb = K; }
+          free(r);
+        }
+        ok = ok && jb > 0 && jb < 20;
+        if (pass == 0) { k0 = kb - 0.02; h = 0.002; fb = 1e300; }
+      }
+      if (ok) {  /* the parabola through the least sample and its neighbours */
+        a2 = 0.5 * (fK[jb + 1] - 2 * fK[jb] + fK[jb - 1]) / (h * h);
+        kmin_ = kb - 0.25 * (fK[jb + 1] - fK[jb - 1]) / h / a2;
+        fmin_ = fK[jb] - a2 * (kmin_ - kb) * (kmin_ - kb);
+        d = fabs(G[0].hi - fmin_);
+        ok = a2 > 0 && G[0].hi <= fb + G[0].hi_err && d < 1e-8 * fmin_ && G[0].hi_err <= 1e-9 * G[0].hi;
+      }
+    }
+    check(ok, "general cell: a glide cell's converged gap edge at a band minimum inside the zone (Brent's K, converged there)",
+          "gap 1 %.10g-%.10g Hz (+- %.2g, %.2g); band 3's minimum by a parabola through converged roots at kl/pi = %.3f +- 0.002: "
+          "%.10g Hz, |difference| %.2g Hz %s", ng > 0 ? G[0].lo : 0, ng > 0 ? G[0].hi : 0, ng > 0 ? G[0].lo_err : 0,
+          ng > 0 ? G[0].hi_err : 0, kb, fmin_, d, rc == SHW_OK ? "" : err);
+    free(G);
+    G = NULL;
+  }
+  {  /* dimer: every converged gap is empty on a fine k grid, and its edges are touched */
+    shw_opts oe = opts(3, 500e3, SHW_METHOD_COUNT);
+    int ok, cnt, lo_hit, hi_hit, empty = 1, touched = 1;
+    oe.basis = SHW_BASIS_EDGE;
+    rc = gc_gaps_conv(&gd, 500e3, 1e-9, SHW_BASIS_AUTO, &G, &ng, err);
+    ok = rc == SHW_OK && ng >= 5;
+    for (i = 0; ok && i < ng; i++) {
+      lo_hit = hi_hit = 0;
+      for (j = 0; j <= 50; j++) {
+        double K = j / 50.0;
+        shw_gcell_count(&gd, K, &oe, 0.5 * (G[i].lo + G[i].hi), &cnt, err);
+        if (cnt != G[i].band) empty = 0;
+        shw_gcell_count(&gd, K, &oe, G[i].lo * (1 - 1e-6), &cnt, err);
+        if (cnt < G[i].band) lo_hit = 1;  /* band `band` reaches the lower edge somewhere */
+        shw_gcell_count(&gd, K, &oe, G[i].hi * (1 + 1e-6), &cnt, err);
+        if (cnt > G[i].band) hi_hit = 1;
+      }
+      if (!lo_hit || !hi_hit) touched = 0;
+    }
+    check(ok && empty && touched, "general cell: the dimer's converged gaps are empty at 51 k and their bands come within 1e-6 of both edges",
+          "%d gaps below 500 kHz, the first %.10g-%.10g Hz (+- %.2g, %.2g) %s", ng, ng > 0 ? G[0].lo : 0, ng > 0 ? G[0].hi : 0,
+          ng > 0 ? G[0].lo_err : 0, ng > 0 ? G[0].hi_err : 0, rc == SHW_OK ? "" : err);
+    free(G);
+  }
+}
+
 /* The bimaterial corner exponent: mu_s tan(lambda pi/2) + mu tan(lambda pi) = 0. */
 static void gc_test_corner(void)
 {
@@ -532,6 +658,7 @@ static void run_gcell_tests(void)
   gc_test_glide();
   gc_test_count_scan();
   gc_test_soft();
+  gc_test_gaps_converged();
   gc_test_corner();
   gc_test_modes();
   gc_test_cli();

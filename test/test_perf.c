@@ -222,7 +222,7 @@ static void test_perf_keep(void)
     c.w_up = c.w_down = 0.005;
     c.d_up = c.d_down = 0.002 + 0.001 * j;
     rc = shw_gaps_kept(&c, &o, 0, 1, 11, j == 2 ? 1e-7 : 0.0, keep, &G1, &ng1, err);
-    if (rc == SHW_OK) rc = j == 2 ? gaps_conv_keep(&c, &o, 0, 1, 11, 1e-7, &G2, &ng2, NULL, err) : gaps_of(cellref_paper(&c), &o, 0, 1, 11, &G2, &ng2, err);
+    if (rc == SHW_OK) rc = j == 2 ? gaps_conv_of(cellref_paper(&c), &o, 0, 1, 11, 1e-7, &G2, &ng2, err) : gaps_of(cellref_paper(&c), &o, 0, 1, 11, &G2, &ng2, err);
     same = same && rc == SHW_OK && ng1 == ng2 && ng1 > 0;
     for (i = 0; same && i < ng1; i++)
       same = memcmp(&G1[i].lo, &G2[i].lo, sizeof(double)) == 0 && memcmp(&G1[i].hi, &G2[i].hi, sizeof(double)) == 0 &&
