@@ -346,6 +346,24 @@ static int opts_check(const shw_opts *o, char *err)
   return SHW_OK;
 }
 
+/* Two stubs a, b of one face of cell c (each inside [-l/2, l/2]): 1 if
+** they overlap or touch inside the cell, 2 if they touch across its
+** boundary (a stub ending at +l/2 and one starting at -l/2 are, in the
+** periodic plate, one stub), 0 if a slit wider than GCELL_TOUCH l parts
+** them both ways round the period.  (A single stub of width l touches its
+** own images and is kept, as the paper's cell allows w = l: its walls are
+** traction-free, so it is the raised face cut by cracks of zero width at
+** x2 = +-l/2, not a thicker plate; two stubs touching are the same crack.) */
+#define GCELL_TOUCH 1e-12
+static int gcell_touch(const shw_gcell *c, const shw_cstub *a, const shw_cstub *b)
+{
+  double dx = fabs(a->x - b->x), half = 0.5 * (a->w + b->w), eps = GCELL_TOUCH * c->l;
+  if (a->face != b->face) return 0;
+  if (dx - half <= eps) return 1;
+  if (c->l - dx - half <= eps) return 2;
+  return 0;
+}
+
 /* shw_gcell_check (issue 19): the general cell's contract of shwave.h. */
 int shw_gcell_check(const shw_gcell *c, char *err)
 {
@@ -371,8 +389,13 @@ int shw_gcell_check(const shw_gcell *c, char *err)
   for (i = 0; i < c->nstubs; i++)
     for (j = 0; j < i; j++) {
       const shw_cstub *a = &c->stubs[i], *b = &c->stubs[j];
-      if (a->face == b->face && fabs(a->x - b->x) <= 0.5 * (a->w + b->w))
+      int t = gcell_touch(c, a, b);
+      if (t == 1)
         return fail(err, SHW_EINPUT, "stubs[%d] and stubs[%d] overlap or touch on the %s face", j, i,
+                    a->face == SHW_FACE_UP ? "up" : "down");
+      if (t == 2)
+        return fail(err, SHW_EINPUT, "stubs[%d] and stubs[%d] touch across the cell boundary x = +-l/2 on the %s face "
+                    "(one stub in the periodic plate: shift every x so that no stub reaches +-l/2)", j, i,
                     a->face == SHW_FACE_UP ? "up" : "down");
     }
   return SHW_OK;
@@ -4757,10 +4780,16 @@ int shw_gcell_read(const char *path, double l, double h, double mu, double rho, 
     if (!(s->x - 0.5 * s->w >= -0.5 * l && s->x + 0.5 * s->w <= 0.5 * l))
       return fail(err, SHW_EINPUT, "line %d: the stub [%g, %g] m crosses the cell boundary: it must lie inside [-l/2, l/2] = [%g, %g] m",
                   lines[i], s->x - 0.5 * s->w, s->x + 0.5 * s->w, -0.5 * l, 0.5 * l);
-    for (j = 0; j < i; j++)
-      if (s->face == c->stubs[j].face && fabs(s->x - c->stubs[j].x) <= 0.5 * (s->w + c->stubs[j].w))
+    for (j = 0; j < i; j++) {
+      int t = gcell_touch(c, s, &c->stubs[j]);
+      if (t == 1)
         return fail(err, SHW_EINPUT, "line %d: the stub overlaps or touches the stub of line %d on the %s face", lines[i],
                     lines[j], s->face == SHW_FACE_UP ? "up" : "down");
+      if (t == 2)
+        return fail(err, SHW_EINPUT, "line %d: the stub touches the stub of line %d across the cell boundary x = +-l/2 on the "
+                    "%s face (one stub in the periodic plate: shift every x_center_m so that no stub reaches +-l/2)",
+                    lines[i], lines[j], s->face == SHW_FACE_UP ? "up" : "down");
+    }
   }
   return shw_gcell_check(c, err);
 }

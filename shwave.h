@@ -203,8 +203,9 @@ double shw_strtod(const char *s, char **end);
 ** face SHW_FACE_UP occupies h <= x1 <= h + d, |x2 - x| <= w/2; one of face
 ** SHW_FACE_DOWN occupies -h - d <= x1 <= -h, |x2 - x| <= w/2.  x is measured
 ** from the cell's centre and every stub lies inside [-l/2, l/2]; stubs on one
-** face neither overlap nor touch.  The paper's cell is the general cell of
-** (at most) one centred stub per face of the plate's material. */
+** face neither overlap nor touch, inside the cell or across its boundary.
+** The paper's cell is the general cell of (at most) one centred stub per
+** face of the plate's material. */
 #define SHW_GCELL_MAXSTUBS 16 /* stubs per cell, both faces together */
 enum { SHW_FACE_DOWN = -1, SHW_FACE_UP = 1 };
 
@@ -229,7 +230,11 @@ typedef struct shw_gcell {
 /* shw_gcell_check: SHW_OK, or SHW_EINPUT with a message naming the field
 ** (stubs[i].x, ...) and its allowed range: a non-finite or non-positive size
 ** or material, a face other than +-1, a stub reaching outside [-l/2, l/2],
-** two stubs of one face that overlap or touch. */
+** two stubs of one face that overlap or touch (closer than 1e-12 l), inside
+** the cell or across its boundary (one ending at +l/2, one starting at
+** -l/2: one stub of the periodic plate).  A single stub of width l is a
+** cell, as the paper's w = l: its walls x2 = +-l/2 are traction-free, so it
+** is the raised face cut by cracks of zero width (tips going as r^(1/2)). */
 int shw_gcell_check(const shw_gcell *c, char *err);
 
 /* shw_gcell_from_cell: the paper's cell *c as a general cell *g: its upper
@@ -440,7 +445,8 @@ int shw_gcell_symmetric(const shw_gcell *c);
 ** rho).  Lines starting with '#' and blank lines are skipped.  At most
 ** SHW_GCELL_MAXSTUBS stubs.  Returns SHW_OK, or SHW_EINPUT with a message
 ** naming the line: a bad header or field, a stub crossing the cell boundary
-** [-l/2, l/2], two stubs of one face that overlap or touch. */
+** [-l/2, l/2], two stubs of one face that overlap or touch (also across
+** the cell boundary, as shw_gcell_check). */
 int shw_gcell_read(const char *path, double l, double h, double mu, double rho,
                    shw_gcell *c, char *err);
 

@@ -378,6 +378,60 @@ static void gc_test_gaps_converged(void)
   }
 }
 
+/* Stubs of one face touching across the cell boundary (one ending at +l/2,
+** the next starting at -l/2) are one stub of the periodic plate, refused
+** as stubs touching inside the cell are (shw_gcell_check); a slit between
+** them, stubs of the two faces at the boundary, and a single stub of
+** width l (the paper's w = l) are cells. */
+static void gc_test_boundary(void)
+{
+  static const struct { int n; shw_cstub st[3]; int ok; const char *want; } cases[] = {
+    {2, {{SHW_FACE_UP, -0.0045, 0.001, 0.002, 0, 0}, {SHW_FACE_UP, 0.0045, 0.001, 0.002, 0, 0}}, 0, "across the cell boundary"},
+    {2, {{SHW_FACE_DOWN, 0.004, 0.002, 0.002, 0, 0}, {SHW_FACE_DOWN, -0.0045, 0.001, 0.001, 1.59e9, 1180}}, 0, "across the cell boundary"},
+    {3, {{SHW_FACE_UP, 0.0035, 0.003, 0.002, 0, 0}, {SHW_FACE_DOWN, 0, 0.002, 0.002, 0, 0}, {SHW_FACE_UP, -0.0049, 0.0002, 0.003, 0, 0}},
+     0, "stubs[0] and stubs[2] touch across"},
+    {2, {{SHW_FACE_UP, 0, 0.01, 0.002, 0, 0}, {SHW_FACE_UP, 0.003, 0.001, 0.002, 0, 0}}, 0, "overlap or touch"},
+    {2, {{SHW_FACE_UP, -0.0045, 0.001, 0.002, 0, 0}, {SHW_FACE_UP, 0.0045, 0.00099999, 0.002, 0, 0}}, 1, ""},  /* a slit of 1e-6 l */
+    {2, {{SHW_FACE_UP, -0.0045, 0.001, 0.002, 0, 0}, {SHW_FACE_DOWN, 0.0045, 0.001, 0.002, 0, 0}}, 1, ""},    /* two faces */
+    {1, {{SHW_FACE_UP, 0, 0.01, 0.002, 0, 0}}, 1, ""},                                                        /* w = l */
+  };
+  int i, ok = 1;
+  char err[SHW_ERRLEN], why[300] = "";
+  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+    shw_gcell g = gc_make(cases[i].n, cases[i].st);
+    int rc;
+    err[0] = '\0';
+    rc = shw_gcell_check(&g, err);
+    if ((rc == SHW_OK) != cases[i].ok || (!cases[i].ok && (rc != SHW_EINPUT || !strstr(err, cases[i].want)))) {
+      ok = 0;
+      snprintf(why, sizeof why, "case %d: status %d '%.200s'", i, rc, err);
+    }
+  }
+  check(ok, "general cell: stubs of one face touching across the cell boundary are refused (one stub of the periodic plate), a slit, two faces and w = l are not",
+        "%d cells %s", (int)(sizeof cases / sizeof cases[0]), why);
+  {  /* the single stub of width l is the paper's cell of w_up = l (traction-free walls: cracks at +-l/2), in both bases */
+    shw_cell c;
+    shw_gcell g;
+    shw_opts o = opts(10, 300e3, SHW_METHOD_COUNT);
+    shw_root *a = NULL, *b = NULL;
+    int na = 0, nb = 0, ib, okb = 1;
+    double d = 0, worst = 0;
+    shw_cell_default(&c);
+    c.d_up = 0.002; c.w_up = c.l; c.d_down = c.w_down = 0.0;
+    shw_gcell_from_cell(&c, &g);
+    for (ib = 0; ib < 2; ib++) {
+      o.basis = ib ? SHW_BASIS_EDGE : SHW_BASIS_PAPER;
+      if (shw_roots(&c, 0.5, &o, &a, &na, NULL, err) != SHW_OK || shw_gcell_roots(&g, 0.5, &o, &b, &nb, NULL, err) != SHW_OK) okb = 0;
+      else if ((d = gc_roots_diff(a, na, b, nb, 0)) < 0 || d > 1e-12 || na < 3) okb = 0;
+      worst = fmax(worst, d);
+      free(a); free(b);
+      a = b = NULL;
+    }
+    check(okb, "general cell: a single stub of width l gives the paper cell's roots (w_up = l) in both bases",
+          "%d roots at kl/pi = 0.5 below 300 kHz, max rel. difference %.2g", na, worst);
+  }
+}
+
 /* The bimaterial corner exponent: mu_s tan(lambda pi/2) + mu tan(lambda pi) = 0. */
 static void gc_test_corner(void)
 {
@@ -457,6 +511,9 @@ static void gc_test_cli(void)
     {"face,x_center_m,width_m,height_m\nup,0,0.004,0.002\nup,0.003,0.002,0.002\n", "", "overlaps or touches"},
     {"face,x_center_m,width_m,height_m\nup,-0.002,0.002,0.002\nup,0.0,0.002,0.002\n", "", "overlaps or touches"},
     {"face,x_center_m,width_m,height_m\nup,0.0045,0.002,0.002\n", "", "crosses the cell boundary"},
+    {"face,x_center_m,width_m,height_m\nup,-0.0045,0.001,0.002\nup,0.0045,0.001,0.002\n", "", "across the cell boundary"},
+    {"face,x_center_m,width_m,height_m\ndown,0.004,0.002,0.002\nup,0,0.002,0.002\ndown,-0.0035,0.003,0.001\n", "",
+     "across the cell boundary"},
     {"face,x_center_m,width_m,height_m\nside,0,0.002,0.002\n", "", "face must be up or down"},
     {"x,w,d\nup,0,0.002,0.002\n", "", "the header must be"},
     {"face,x_center_m,width_m,height_m\nup,0,0.002\n", "", "truncated"},
@@ -659,6 +716,7 @@ static void run_gcell_tests(void)
   gc_test_count_scan();
   gc_test_soft();
   gc_test_gaps_converged();
+  gc_test_boundary();
   gc_test_corner();
   gc_test_modes();
   gc_test_cli();
