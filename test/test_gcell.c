@@ -172,6 +172,23 @@ static void gc_test_glide(void)
     }
     check(m > 1e-3, "general cell: a glide cell's bands are distinct at kl/pi = 0.8", "smallest rel. spacing %.3g", m);
   }
+  {  /* converged (the corner-exact basis to 1e-10): still equal pairs */
+    shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+    shw_root *r = NULL;
+    int n = 0, okc;
+    double sp = 0, bar = 0, sep = 1.0;
+    okc = shw_gcell_roots_converged(&g, 1.0, &o, 1e-10, 400, &r, &n, NULL, err) == SHW_OK && n >= 8 && n % 2 == 0;
+    for (i = 0; okc && i + 1 < n; i += 2) {
+      sp = fmax(sp, fabs(r[i + 1].f - r[i].f) / r[i].f);
+      bar = fmax(bar, r[i].err / r[i].f);
+      if (i + 2 < n) sep = fmin(sep, (r[i + 2].f - r[i + 1].f) / r[i + 2].f);
+    }
+    check(okc && sp < 1e-10 && bar <= 1e-10 && sep > 1e-3,
+          "general cell: a glide cell's converged roots at kl = pi (corner-exact, --tol 1e-10) are equal pairs to 1e-10",
+          "%d roots below 500 kHz (%d pairs): max rel. splitting %.2g, rel. error bars <= %.2g, pairs >= %.2g apart %s", n, n / 2,
+          sp, bar, sep, okc ? "" : err);
+    free(r);
+  }
 }
 
 /* The count is complete: on a fine scan of the matched determinant (an
@@ -552,9 +569,12 @@ static void gc_test_cli(void)
       {"gaps --cell data/cells/paper.csv --kpts 11", "gaps --kpts 11"},
       {"table --cell data/cells/paper.csv --nmax 4", "table --nmax 4"},
       {"roots --cell data/cells/paper.csv --basis paper --converge --tol 1e-4 --fmax 300e3", "roots --basis paper --converge --tol 1e-4 --fmax 300e3"},
+      {"roots --cell data/cells/paper.csv --basis edge --k 0.3", "roots --basis edge --k 0.3"},
+      {"roots --cell data/cells/paper.csv --converge --tol 1e-9 --k 1", "roots --converge --tol 1e-9 --k 1"},
+      {"gaps --cell data/cells/paper.csv --converge --kpts 11", "gaps --converge --kpts 11"},
     };
     int okb = 1;
-    for (i = 0; i < 5; i++) {
+    for (i = 0; i < (int)(sizeof same / sizeof same[0]); i++) {
       int r1 = run(same[i][0], "test_gc_a.txt", "test_gc_stderr.txt"), r2 = run(same[i][1], "test_gc_b.txt", "test_gc_stderr.txt");
       FILE *fa = fopen("test_gc_a.txt", "rb"), *fb = fopen("test_gc_b.txt", "rb");
       int ca = 0, cb = 0, eq = fa && fb && r1 == 0 && r2 == 0;
@@ -563,7 +583,7 @@ static void gc_test_cli(void)
       if (fa) fclose(fa);
       if (fb) fclose(fb);
     }
-    check(okb, "--cell: the paper's cell as a cell file gives the bytes of --d/--w (roots, bands, gaps, table, roots --converge)", NULL);
+    check(okb, "--cell: the paper's cell as a cell file gives the bytes of --d/--w in both bases (roots, bands, gaps, table; roots and gaps --converge)", NULL);
   }
   rc = run("mode --cell data/cells/irregular.csv --N 8 --band 2 --k 0.3 --csv test_gc_mode.csv", "test_gc_stdout.txt", "test_gc_stderr.txt");
   check(rc == 0 && file_lines("test_gc_mode.csv") > 1000, "mode --cell: the mode shape of an irregular cell as CSV", "exit %d, %d lines", rc,
@@ -663,6 +683,24 @@ static void gc_test_graded_faces(void)
   check(rc1 == 0 && rc2 == 0 && same, "graded --stubs per-face: a chain of 20 paper cells gives the bytes of the 5-column file", "exit %d, %d", rc1, rc2);
   check(rc3 == 0 && n == 16 && worst_rt < 1e-8 && worst_te < 1e-8, "graded --stubs per-face: a glide chain (lower stubs half a period on) conserves energy, T = |u_E|^2",
         "%d frequencies: max |R + T - 1| = %.2g, max |T - |u_E|^2| = %.2g", n, worst_rt, worst_te);
+  {  /* the glide chain in the 5-column format (a row per stub, the other face empty): the same plate, the same bytes */
+    FILE *g5 = fopen("test_gc_five.csv", "wb"), *a, *b;
+    int ca = 0, cb = 0, rc4 = -1, same2 = 0;
+    if (g5) {
+      fprintf(g5, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
+      for (j = 1; j <= 20; j++) fprintf(g5, "%.6f,0.002,0.002,0,0\n%.6f,0,0,0.002,0.002\n", (j - 0.5) * 0.01, j * 0.01);
+      fclose(g5);
+      rc4 = run("graded --stubs test_gc_five.csv --fmin 50e3 --fmax 200e3 --df 10e3 --quiet --out test_gc_a.csv", "test_gc_stdout.txt",
+                "test_gc_stderr.txt");
+    }
+    a = fopen("test_gc_a.csv", "rb");
+    b = fopen("test_gc_c.csv", "rb");
+    if (a && b && rc4 == 0) { while ((ca = getc(a)) == (cb = getc(b)) && ca != EOF) ; same2 = ca == cb; }
+    if (a) fclose(a);
+    if (b) fclose(b);
+    check(rc3 == 0 && rc4 == 0 && same2, "graded --stubs per-face: the glide chain gives the bytes of its 5-column file (one face per row)",
+          "exit %d, %d", rc3, rc4);
+  }
   gc_write("test_gc_mat.csv", "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3\nup,0.005,0.002,0.002,1e9,1000\n");
   remove("test_gc_out.csv");
   if (run("cg --stubs test_gc_faces.csv --freqs 80e3 --out test_gc_out.csv", "test_gc_stdout.txt", "test_gc_stderr.txt") != 2) ok = 0;
