@@ -76,6 +76,14 @@ if $exe roots --help 2>&1 | grep -q -- '--cell' && [ -d data/cells ]; then
       line "  $cell, kl/pi = $K, --tol 1e-9 ($n roots)" "$t"
     done
   done
+  t=$(median $exe roots --k 0.5 --converge --tol 1e-9 --quiet)
+  line "  the paper's cell (Fig. 2(a)), kl/pi = 0.5, for scale" "$t"
+  # converged gap edges of general cells (gaps --cell --converge, corner-exact), 51 k points
+  for cell in soft dimer; do
+    [ -f data/cells/$cell.csv ] || continue
+    fm=500e3; [ $cell = soft ] && fm=200e3
+    line "  gaps --converge --tol 1e-9, $cell, 51 k, fmax $fm" "$(median $exe gaps --cell data/cells/$cell.csv --fmax $fm --converge --tol 1e-9 --quiet)"
+  done
 else
   echo "general cells (issue 19): skipped, this build has no roots --cell"
 fi
