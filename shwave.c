@@ -4681,16 +4681,23 @@ int shw_gcell_mode_new(const shw_gcell *c, double K, const shw_opts *o, int band
 ** down; an absent or empty material field is the plate's.
 */
 #define GCELL_LINEMAX 1024
+/* The ranges of a stub in the file: those of the flags --d, --mu, --rho (Part 18). */
+#define GCELL_DMAX 1e3      /* height_m <= 1 km */
+#define GCELL_MU_MIN 1.0    /* mu_Pa in [1, 1e13] Pa */
+#define GCELL_MU_MAX 1e13
+#define GCELL_RHO_MIN 1e-3  /* rho_kg_m3 in [1e-3, 1e6] kg/m^3 */
+#define GCELL_RHO_MAX 1e6
 
-/* gcell_parse_row: one data line into *st (material mu, rho where empty);
-** ncol 4 or 6 the header's columns.  SHW_OK or SHW_EINPUT naming the line
-** and field. */
+/* gcell_parse_row: one data line into *st (material mu, rho, unchecked,
+** where both fields are empty or absent); ncol 4 or 6 the header's columns; every
+** number read by num_read (no hexadecimal, inf, nan, underflow).  SHW_OK or
+** SHW_EINPUT naming the line and field. */
 static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double rho, shw_cstub *st, char *err)
 {
   static const char *name[6] = {"face", "x_center_m", "width_m", "height_m", "mu_Pa", "rho_kg_m3"};
-  char *p = line, *end;
+  const char *p = line, *end;
   double v[6];
-  int k;
+  int k, nmat = 0, nr;
   for (k = 0; k < 6; k++) {
     while (*p == ' ' || *p == '\t') p++;
     if (k >= ncol || (k >= 4 && (*p == '\0' || *p == ','))) {  /* absent or empty material: the plate's */
@@ -4702,10 +4709,10 @@ static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double r
       else return fail(err, SHW_EINPUT, "line %d: face must be up or down", lineno);
       p += n;
     } else {
-      v[k] = strtod_c(p, &end);
-      if (end == p || !(v[k] == v[k]) || fabs(v[k]) > DBL_MAX)
-        return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
+      if ((nr = num_read(p, &v[k], &end)) != NUM_OK)
+        return fail(err, SHW_EINPUT, "line %d: field %d (%s) is %s", lineno, k + 1, name[k], num_why(nr));
       p = end;
+      nmat += k >= 4;
     }
     while (*p == ' ' || *p == '\t') p++;
     if (k + 1 < ncol) {
@@ -4717,10 +4724,16 @@ static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double r
     }
   }
   st->x = v[1]; st->w = v[2]; st->d = v[3]; st->mu = v[4]; st->rho = v[5];
+  if (nmat == 1)
+    return fail(err, SHW_EINPUT, "line %d: give both mu_Pa and rho_kg_m3, or leave both empty (the plate's material)", lineno);
   if (!(st->w > 0 && st->w <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: width_m must be a finite number > 0 [m]", lineno);
-  if (!(st->d > 0 && st->d <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: height_m must be a finite number > 0 [m]", lineno);
-  if (!(st->mu > 0 && st->mu <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: mu_Pa must be a finite number > 0 [Pa]", lineno);
-  if (!(st->rho > 0 && st->rho <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: rho_kg_m3 must be a finite number > 0 [kg/m^3]", lineno);
+  if (!(st->d > 0 && st->d <= GCELL_DMAX))
+    return fail(err, SHW_EINPUT, "line %d: height_m must be a number in (0, %g] [m]", lineno, GCELL_DMAX);
+  if (nmat == 0) return SHW_OK;  /* the caller's material (the plate's; Part 13: a mark) */
+  if (!(st->mu >= GCELL_MU_MIN && st->mu <= GCELL_MU_MAX))
+    return fail(err, SHW_EINPUT, "line %d: mu_Pa must be a number in [%g, %g] [Pa]", lineno, GCELL_MU_MIN, GCELL_MU_MAX);
+  if (!(st->rho >= GCELL_RHO_MIN && st->rho <= GCELL_RHO_MAX))
+    return fail(err, SHW_EINPUT, "line %d: rho_kg_m3 must be a number in [%g, %g] [kg/m^3]", lineno, GCELL_RHO_MIN, GCELL_RHO_MAX);
   return SHW_OK;
 }
 
