@@ -57,9 +57,9 @@ run-fig2-edge: shwave
 # local-resonance gap near the stubs' quarter-wave frequency, below the first
 # Bragg gap) and a dimer cell (two stubs per face); their gaps as text.
 run-cells: shwave
-	./shwave bands --cell data/cells/glide.csv --N 12 --kpts 41 --quiet --out out/cells_glide_bands.csv --svg out/cells_glide_bands.svg
-	./shwave bands --cell data/cells/soft.csv --N 12 --kpts 41 --fmax 200e3 --quiet --out out/cells_soft_bands.csv --svg out/cells_soft_bands.svg
-	./shwave bands --cell data/cells/dimer.csv --N 12 --kpts 41 --quiet --out out/cells_dimer_bands.csv --svg out/cells_dimer_bands.svg
+	./shwave bands --cell data/cells/glide.csv --converge --tol 1e-7 --kpts 41 --quiet --out out/cells_glide_bands.csv --svg out/cells_glide_bands.svg
+	./shwave bands --cell data/cells/soft.csv --converge --tol 1e-7 --kpts 41 --fmax 200e3 --quiet --out out/cells_soft_bands.csv --svg out/cells_soft_bands.svg
+	./shwave bands --cell data/cells/dimer.csv --converge --tol 1e-7 --kpts 41 --quiet --out out/cells_dimer_bands.csv --svg out/cells_dimer_bands.svg
 	./shwave gaps --cell data/cells/glide.csv --N 12 --kpts 41 --human --out out/cells_glide_gaps.txt
 	./shwave gaps --cell data/cells/soft.csv --N 12 --kpts 41 --fmax 200e3 --human --out out/cells_soft_gaps.txt
 	./shwave gaps --cell data/cells/dimer.csv --N 12 --kpts 41 --human --out out/cells_dimer_gaps.txt
@@ -134,7 +134,7 @@ clean:
 	rm -f shwave test/test_shwave
 	rm -rf out
 
-.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program check-readme check-ports docs distclean FORCE
+.PHONY: all test run $(RUN_PARTS) golden bench validate clean lib install uninstall install-test check-sanitize check-compilers check-valgrind fuzz fuzz-smoke check-ci check-program check-readme check-ports docs reading-map distclean FORCE
 
 # ---- packaging, sanitizers, fuzzing (begin) ----
 #   make lib                libshwave.a: shwave.c with -DSHW_NO_MAIN (Books I-II, Parts 1-15)
@@ -242,6 +242,10 @@ check-program:
 # (./shwave --help=markdown, --help=man); make test fails while they differ.
 docs: shwave
 	./test/make_docs.sh
+
+# The reading map's line counts at the top of shwave.c, from the Part banners.
+reading-map:
+	./test/reading_map.sh shwave.c
 
 distclean: clean
 	rm -rf build libshwave.a libshwave.so libshwave.so.*
