@@ -599,43 +599,49 @@ static void gc_test_cli(void)
 ** levels are not monotone (NOTES), so their results are kept, not tested. */
 static void gc_test_fem(void)
 {
-  static const struct { const char *fem, *cell; double K; } cases[] = {
-    {"test/fem/results/gcell_dimer_K0.5.csv", "data/cells/dimer.csv", 0.5},
-    {"test/fem/results/gcell_soft_K1.csv", "data/cells/soft.csv", 1.0},
+  static const struct { const char *fem, *cell; double K; int paper; } cases[] = {
+    {"test/fem/results/gcell_dimer_K0.5.csv", "data/cells/dimer.csv", 0.5, 1},
+    {"test/fem/results/gcell_soft_K1.csv", "data/cells/soft.csv", 1.0, 1},
+    {"test/fem/results/gcell_glide_K0.6.csv", "data/cells/glide.csv", 0.6, 0},
+    {"test/fem/results/gcell_irregular_K0.3.csv", "data/cells/irregular.csv", 0.3, 0},
   };
-  int i, j, ok = 1, modes = 0;
-  double worst = 0, worst_rel = 0;
+  int i, j, ib, ok = 1, modes[2] = {0, 0};
+  double worst[2] = {0, 0}, worst_rel[2] = {0, 0};
   char err[SHW_ERRLEN], why[256] = "";
-  for (i = 0; i < 2; i++) {
-    double f[16], e[16];
-    int nf = read_fem(cases[i].fem, f, e, 16), n, rc;
-    shw_cell c;
-    shw_gcell g;
-    shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
-    shw_root *r;
-    shw_cell_default(&c);
-    if ((rc = shw_gcell_read(cases[i].cell, c.l, c.h, c.mu, c.rho, &g, err)) == SHW_OK) {
-      o.basis = SHW_BASIS_PAPER;
-      rc = shw_gcell_roots_converged(&g, cases[i].K, &o, 1e-4, 400, &r, &n, NULL, err);
+  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++)
+    for (ib = 0; ib < 2; ib++) {  /* ib 0: the paper basis extrapolated to 1e-4; 1: the corner-exact basis to 1e-9 */
+      double f[16], e[16];
+      int nf = read_fem(cases[i].fem, f, e, 16), n, rc;
+      shw_cell c;
+      shw_gcell g;
+      shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+      shw_root *r;
+      if (ib == 0 && !cases[i].paper) continue;  /* the paper basis off the mirror: tens of seconds */
+      shw_cell_default(&c);
+      if ((rc = shw_gcell_read(cases[i].cell, c.l, c.h, c.mu, c.rho, &g, err)) == SHW_OK) {
+        o.basis = ib ? SHW_BASIS_EDGE : SHW_BASIS_PAPER;
+        rc = shw_gcell_roots_converged(&g, cases[i].K, &o, ib ? 1e-9 : 1e-4, 400, &r, &n, NULL, err);
+      }
+      if (nf < 5 || rc != SHW_OK) {
+        ok = 0;
+        snprintf(why, sizeof why, "%s: %d FEM rows, rc %d %.120s", cases[i].fem, nf, rc, rc ? err : "");
+        if (rc == SHW_OK) free(r);
+        continue;
+      }
+      for (j = 0; j < nf && j < n; j++) {
+        double d = fabs(r[j].f - f[j]), bar = e[j] + r[j].err + 1e-12 * f[j];
+        modes[ib]++;
+        if (d > bar) { ok = 0; snprintf(why, sizeof why, "%s mode %d: %.9g vs FEM %.9g +- %.2g", cases[i].fem, j + 1, r[j].f, f[j], e[j]); }
+        if (bar > 0 && d / bar > worst[ib]) worst[ib] = d / bar;
+        if (f[j] > 0 && d / f[j] > worst_rel[ib]) worst_rel[ib] = d / f[j];
+      }
+      free(r);
     }
-    if (nf < 5 || rc != SHW_OK) {
-      ok = 0;
-      snprintf(why, sizeof why, "%s: %d FEM rows, rc %d %.120s", cases[i].fem, nf, rc, rc ? err : "");
-      if (rc == SHW_OK) free(r);
-      continue;
-    }
-    for (j = 0; j < nf && j < n; j++) {
-      double d = fabs(r[j].f - f[j]), bar = e[j] + r[j].err + 1e-12 * f[j];
-      modes++;
-      if (d > bar) { ok = 0; snprintf(why, sizeof why, "%s mode %d: %.9g vs FEM %.9g +- %.2g", cases[i].fem, j + 1, r[j].f, f[j], e[j]); }
-      if (bar > 0 && d / bar > worst) worst = d / bar;
-      if (f[j] > 0 && d / f[j] > worst_rel) worst_rel = d / f[j];
-    }
-    free(r);
-  }
-  check(ok && modes >= 14, "general cell: --converge (paper basis) agrees with FreeFEM (gcell.edp, mesh-extrapolated) within both error bars",
-        "%d modes of a dimer cell (kl/pi = 0.5) and an epoxy-stub cell (kl/pi = 1): max |difference| %.2g relative, %.2g of the error bars %s",
-        modes, worst_rel, worst, why);
+  check(ok && modes[0] >= 14 && modes[1] >= 28,
+        "general cell: --converge (both bases) agrees with FreeFEM (gcell.edp, mesh-extrapolated) within both error bars",
+        "paper basis: %d modes of a dimer (kl/pi = 0.5) and an epoxy-stub cell (kl/pi = 1), max |difference| %.2g relative, "
+        "%.2g of the bars; corner-exact: %d modes of those, a glide (0.6) and an irregular three-material cell (0.3), %.2g "
+        "relative, %.2g of the bars %s", modes[0], worst_rel[0], worst[0], modes[1], worst_rel[1], worst[1], why);
 }
 
 /* The graded plate's per-face --stubs format: a chain of identical cells
@@ -698,7 +704,7 @@ static void gc_test_graded_faces(void)
     }
     a = fopen("test_gc_a.csv", "rb");
     b = fopen("test_gc_c.csv", "rb");
-    if (a && b && rc4 == 0) { while ((ca = getc(a)) == (cb = getc(b)) && ca != EOF) ; same2 = ca == cb; }
+    if (a && b && rc4 == 0) { while ((ca = getc(a)) == (cb = getc(b)) && ca != EOF) continue; same2 = ca == cb; }
     if (a) fclose(a);
     if (b) fclose(b);
     check(rc3 == 0 && rc4 == 0 && same2, "graded --stubs per-face: the glide chain gives the bytes of its 5-column file (one face per row)",
