@@ -4748,9 +4748,11 @@ static int gcell_read_rows(const char *path, double mu, double rho, shw_cstub *s
   char line[GCELL_LINEMAX + 2];
   int lineno = 0, ncol = 0, nul, rc = SHW_OK;
   size_t len;
-  FILE *fp = fopen(path, "r");
+  FILE *fp;
   *n = 0;
-  if (!fp) return fail(err, SHW_EINPUT, "cannot open the cell file %s", path);
+  errno = 0;
+  if (!(fp = fopen(path, "r")))
+    return fail(err, SHW_EINPUT, "cannot open the cell file: %s", errno ? strerror(errno) : "fopen failed");
   while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
     char *t = line;
     lineno++;
@@ -12613,6 +12615,7 @@ static int cli_anycell(const cli *a, anycell *ac, shw_opts *o, char *err)
   int rc, i;
   char tmp[SHW_ERRLEN];
   ac->gen = a->set[F_CELL];
+  if (ac->gen && a->s[F_CELL][0] == '\0') return fail(err, SHW_EINPUT, "--cell needs a file name (it is empty)");
   if (ac->gen)
     for (i = 0; i < (int)(sizeof paper / sizeof paper[0]); i++)
       if (a->set[paper[i]])
