@@ -449,6 +449,33 @@ static void gc_test_boundary(void)
   }
 }
 
+/* The corner-exact basis' error estimates are honest: the irregular
+** three-material cell's roots converged to 1e-6 lie within their err of the
+** same roots converged to 1e-11 (another level of mouth functions). */
+static void gc_test_edge_bars(void)
+{
+  shw_cstub st[3] = {
+    {SHW_FACE_UP, -0.0025, 0.002, 0.003, 80e9, 7850}, {SHW_FACE_UP, 0.002, 0.001, 0.002, 0, 0},
+    {SHW_FACE_DOWN, 0.001, 0.003, 0.0015, 1.59e9, 1180}};
+  shw_gcell g = gc_make(3, st);
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+  shw_root *a = NULL, *b = NULL;
+  int na = 0, nb = 0, i, ok;
+  double worst = 0, moved = 0;
+  char err[SHW_ERRLEN];
+  ok = shw_gcell_roots_converged(&g, 0.3, &o, 1e-6, 400, &a, &na, NULL, err) == SHW_OK &&
+       shw_gcell_roots_converged(&g, 0.3, &o, 1e-11, 400, &b, &nb, NULL, err) == SHW_OK && na == nb && na >= 8;
+  for (i = 0; ok && i < na; i++) {
+    double d = fabs(a[i].f - b[i].f);
+    if (!(d <= a[i].err) || !(b[i].err <= 1e-11 * b[i].f)) ok = 0;
+    worst = fmax(worst, d / a[i].err);
+    moved = fmax(moved, d / b[i].f);
+  }
+  check(ok && moved > 0, "general cell: the corner-exact error bars are honest: an irregular cell's roots to 1e-6 lie within their err of those to 1e-11",
+        "%d roots at kl/pi = 0.3: max |f(1e-6) - f(1e-11)| = %.2g relative, %.2g of the 1e-6 bars", na, moved, worst);
+  free(a); free(b);
+}
+
 /* The bimaterial corner exponent: mu_s tan(lambda pi/2) + mu tan(lambda pi) = 0. */
 static void gc_test_corner(void)
 {
@@ -764,6 +791,7 @@ static void run_gcell_tests(void)
   gc_test_soft();
   gc_test_gaps_converged();
   gc_test_boundary();
+  gc_test_edge_bars();
   gc_test_corner();
   gc_test_modes();
   gc_test_cli();
