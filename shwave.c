@@ -19,7 +19,7 @@
 ** entry points); skip Books II and III.  The reading map (lines per Part):
 **
 **   Book I, the paper (Parts 1-8b)
-**   Part 1    186  The cell, the material, the options     (Section 3)
+**   Part 1    209  The cell, the material, the options     (Section 3)
 **   Part 2     69  The fields in the plate and the stubs   (Eqs. 2-7)
 **   Part 3     44  The overlap integrals M_ng              (Eq. 13)
 **   Part 3b   150  The solver object: one cell at one Bloch k, and the
@@ -35,8 +35,8 @@
 **                  overlaps (Gegenbauer's integral; doc/corner.md)
 **   Part 10  1279  The corner-exact formulation: compliances, their count,
 **                  mode shapes; installed in Part 3b's solver (doc/corner.md)
-**   Part 11   468  Converged values: extrapolation in N, error estimates
-**   Part 12   765  General cells: any stubs on either face, each of its own
+**   Part 11   473  Converged values: extrapolation in N, error estimates
+**   Part 12   798  General cells: any stubs on either face, each of its own
 **                  material; the cell file                  (issue 19)
 **   Part 12b  966  Corner-exact general cells: many mouths and their phases,
 **                  bimaterial corner exponents (issue 19)
@@ -49,7 +49,7 @@
 **                  parities                                 (issue 25)
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3482  The command line: flags, commands, main
+**   Part 18  3492  The command line: flags, commands, main
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -346,6 +346,24 @@ static int opts_check(const shw_opts *o, char *err)
   return SHW_OK;
 }
 
+/* Two stubs a, b of one face of cell c (each inside [-l/2, l/2]): 1 if
+** they overlap or touch inside the cell, 2 if they touch across its
+** boundary (a stub ending at +l/2 and one starting at -l/2 are, in the
+** periodic plate, one stub), 0 if a slit wider than GCELL_TOUCH l parts
+** them both ways round the period.  (A single stub of width l touches its
+** own images and is kept, as the paper's cell allows w = l: its walls are
+** traction-free, so it is the raised face cut by cracks of zero width at
+** x2 = +-l/2, not a thicker plate; two stubs touching are the same crack.) */
+#define GCELL_TOUCH 1e-12
+static int gcell_touch(const shw_gcell *c, const shw_cstub *a, const shw_cstub *b)
+{
+  double dx = fabs(a->x - b->x), half = 0.5 * (a->w + b->w), eps = GCELL_TOUCH * c->l;
+  if (a->face != b->face) return 0;
+  if (dx - half <= eps) return 1;
+  if (c->l - dx - half <= eps) return 2;
+  return 0;
+}
+
 /* shw_gcell_check (issue 19): the general cell's contract of shwave.h. */
 int shw_gcell_check(const shw_gcell *c, char *err)
 {
@@ -371,8 +389,13 @@ int shw_gcell_check(const shw_gcell *c, char *err)
   for (i = 0; i < c->nstubs; i++)
     for (j = 0; j < i; j++) {
       const shw_cstub *a = &c->stubs[i], *b = &c->stubs[j];
-      if (a->face == b->face && fabs(a->x - b->x) <= 0.5 * (a->w + b->w))
+      int t = gcell_touch(c, a, b);
+      if (t == 1)
         return fail(err, SHW_EINPUT, "stubs[%d] and stubs[%d] overlap or touch on the %s face", j, i,
+                    a->face == SHW_FACE_UP ? "up" : "down");
+      if (t == 2)
+        return fail(err, SHW_EINPUT, "stubs[%d] and stubs[%d] touch across the cell boundary x = +-l/2 on the %s face "
+                    "(one stub in the periodic plate: shift every x so that no stub reaches +-l/2)", j, i,
                     a->face == SHW_FACE_UP ? "up" : "down");
     }
   return SHW_OK;
@@ -4028,7 +4051,8 @@ int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, s
 ** A gap edge is an extreme over k of one band.  The converged roots of
 ** every grid point give each band's extreme point K_j; Brent's search of
 ** Part 8b at the truncation of the options (cheap, and its K is all that
-** is used) refines K, and the band is converged there.  At a smooth
+** is used) refines K, and the band is converged there (a general cell of
+** Part 12 alike: gaps_conv_of takes a cell of either kind).  At a smooth
 ** extremum the frequency moves as (dK)^2, so the K of a truncated model
 ** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
 ** the edge's error estimate is that of the converged root.  With the
@@ -4039,14 +4063,13 @@ int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, s
 
 /* The band-th root (1-based) of the converged roots at K (folded into
 ** [-1, 1] as in band_at), *f, with its error estimate *e. */
-static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double tol, int band, double *f, double *e,
-                        shw_keep *keep, char *err)
+static int conv_band_at(cellref c, double K, const shw_opts *o, double tol, int band, double *f, double *e, char *err)
 {
   shw_root *r = NULL;
   int n, rc;
   if (K > 1.0) K = 2.0 - K;
   else if (K < -1.0) K = -2.0 - K;
-  if ((rc = converged_of(cellref_kept(c, keep), K, o, tol, SHW_CONVERGE_NMAX, &r, &n, NULL, err)) != SHW_OK) return rc;
+  if ((rc = converged_of(c, K, o, tol, SHW_CONVERGE_NMAX, &r, &n, NULL, err)) != SHW_OK) return rc;
   if (band > n) { free(r); return fail(err, SHW_ENUMERIC, "band %d not found at K = %g when converged", band, K); }
   *f = r[band - 1].f;
   *e = r[band - 1].err;
@@ -4058,8 +4081,8 @@ static int conv_band_at(const shw_cell *c, double K, const shw_opts *o, double t
 ** grid's converged roots R[j] (n[j] each, kpts points from kmin to kmax),
 ** refined as described above, into *f and its error estimate *e.  o: the
 ** options of the search (fmax with the margin of shw_gaps). */
-static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
-                     int band, int sgn, double *f, double *e, shw_keep *keep, char *err)
+static int conv_edge(cellref c, const shw_opts *o, double tol, shw_root **R, int kpts, double kmin, double kmax,
+                     int band, int sgn, double *f, double *e, char *err)
 {
   double dk = (kmax - kmin) / (kpts - 1.0), fs, ks, kj, fk = 0.0, ek = 0.0;
   int j, jb = 0, rc;
@@ -4069,25 +4092,26 @@ static int conv_edge(const shw_cell *c, const shw_opts *o, double tol, shw_root 
   *e = R[jb][band - 1].err;
   kj = kmin + (kmax - kmin) * jb / (kpts - 1.0);  /* the grid's K */
   if (o->basis == SHW_BASIS_EDGE && gaps_zone_end(kj)) return SHW_OK;  /* a zone end: stationary (even bands) */
-  rc = band_extremum(cellref_kept(c, keep), o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
+  rc = band_extremum(c, o, band, gaps_kend(kmin, kj - dk, -1), gaps_kend(kmax, kj + dk, +1), sgn,
                      sgn > 0 ? -DBL_MAX : DBL_MAX, &fs, &ks, err);
   if (rc != SHW_OK) return rc;
   if (fabs(ks - kj) <= 10.0 * BAND_EXT_KTOL || (fabs(kj) == 1.0 && fabs(fabs(ks) - 1.0) <= 10.0 * BAND_EXT_KTOL))
     return SHW_OK;                       /* the grid point itself (or its mirror): its converged value */
-  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, keep, err)) != SHW_OK) return rc;
+  if ((rc = conv_band_at(c, ks, o, tol, band, &fk, &ek, err)) != SHW_OK) return rc;
   if (sgn * fk > sgn * *f) { *f = fk; *e = ek; }
   return SHW_OK;
 }
 
-/* shw_gaps_converged with the pieces of keep (may be NULL). */
-static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
-                          shw_gap **gaps, int *ngaps, shw_keep *keep, char *err)
+/* shw_gaps_converged for a cell of either kind (the paper's with the
+** pieces of its keep, may be NULL; a general one: shw_gcell_gaps_converged). */
+static int gaps_conv_of(cellref c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                        shw_gap **gaps, int *ngaps, char *err)
 {
   shw_opts oe;
   shw_root **r = NULL;
   int *n = NULL, j, i, nbmin = 1 << 30, rc = SHW_OK, ng = 0, cap = 0;
   shw_gap *G = NULL;
-  if (!c || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+  if (!(c.c || c.g) || !o || !gaps || !ngaps) return fail(err, SHW_EINPUT, "no cell, options or outputs");
   if (kpts < 2 || kpts > 100000) return fail(err, SHW_EINPUT, "kpts must be in [2, 100000]");
   if (!(kmin >= -1.0 && kmax <= 1.0 && kmin < kmax)) return fail(err, SHW_EINPUT, "need -1 <= kmin < kmax <= 1");
   oe = *o;
@@ -4097,7 +4121,7 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
   n = calloc(kpts, sizeof *n);
   if (!r || !n) { free(r); free(n); return fail(err, SHW_ENOMEM, "out of memory"); }
   for (j = 0; j < kpts && rc == SHW_OK; j++) {
-    rc = converged_of(cellref_kept(c, keep), kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, err);
+    rc = converged_of(c, kmin + (kmax - kmin) * j / (kpts - 1.0), &oe, tol, SHW_CONVERGE_NMAX, &r[j], &n[j], NULL, err);
     if (rc == SHW_OK && n[j] < nbmin) nbmin = n[j];
   }
   for (i = 1; rc == SHW_OK && i < nbmin; i++) {  /* gap above band i? */
@@ -4107,8 +4131,8 @@ static int gaps_conv_keep(const shw_cell *c, const shw_opts *o, double kmin, dou
       if (r[j][i].f < fmini) fmini = r[j][i].f;
     }
     if (fmaxi >= o->fmax || fmini - fmaxi <= SHW_GAP_MIN * (fmini + fmaxi)) continue;
-    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, keep, err)) != SHW_OK ||
-        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, keep, err)) != SHW_OK)
+    if ((rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i, +1, &lo, &elo, err)) != SHW_OK ||
+        (rc = conv_edge(c, &oe, tol, r, kpts, kmin, kmax, i + 1, -1, &hi, &ehi, err)) != SHW_OK)
       break;
     if (hi - lo <= SHW_GAP_MIN * (hi + lo)) continue;
     if (ng == cap) {
@@ -4132,7 +4156,8 @@ int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double
                        shw_gap **gaps, int *ngaps, char *err)
 {
   shw_keep *keep = shw_keep_new();
-  int rc = gaps_conv_keep(c, o, kmin, kmax, kpts, tol, gaps, ngaps, keep, err);
+  int rc = c ? gaps_conv_of(cellref_kept(c, keep), o, kmin, kmax, kpts, tol, gaps, ngaps, err)
+             : fail(err, SHW_EINPUT, "no cell, options or outputs");
   shw_keep_free(keep);
   return rc;
 }
@@ -4140,7 +4165,10 @@ int shw_gaps_converged(const shw_cell *c, const shw_opts *o, double kmin, double
 int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol, shw_keep *keep,
                   shw_gap **gaps, int *ngaps, char *err)
 {
-  if (tol > 0.0) return gaps_conv_keep(c, o, kmin, kmax, kpts, tol, gaps, ngaps, keep, err);
+  if (tol > 0.0) {
+    if (!c) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+    return gaps_conv_of(cellref_kept(c, keep), o, kmin, kmax, kpts, tol, gaps, ngaps, err);
+  }
   return gaps_of(cellref_kept(c, keep), o, kmin, kmax, kpts, gaps, ngaps, err);
 }
 
@@ -4622,7 +4650,12 @@ static int gcell_conv_exps(const shw_gcell *g, double *exps)
 
 /* ---- The public entry points of a general cell (shwave.h) ------------- */
 
-static cellref cellref_general(const shw_gcell *g) { cellref r; r.c = NULL; r.g = g; r.open = gsolver_init; return r; }
+static cellref cellref_general(const shw_gcell *g)
+{
+  cellref r;
+  r.c = NULL; r.g = g; r.open = gsolver_init; r.keep = NULL;
+  return r;
+}
 
 int shw_gcell_roots(const shw_gcell *c, double K, const shw_opts *o, shw_root **roots, int *nroots, shw_info *info,
                     char *err)
@@ -4656,6 +4689,13 @@ int shw_gcell_gaps(const shw_gcell *c, const shw_opts *o, double kmin, double km
                    int *ngaps, char *err)
 {
   return gaps_of(cellref_general(c), o, kmin, kmax, kpts, gaps, ngaps, err);
+}
+
+int shw_gcell_gaps_converged(const shw_gcell *c, const shw_opts *o, double kmin, double kmax, int kpts, double tol,
+                             shw_gap **gaps, int *ngaps, char *err)
+{
+  if (!c) return fail(err, SHW_EINPUT, "no cell, options or outputs");
+  return gaps_conv_of(cellref_general(c), o, kmin, kmax, kpts, tol, gaps, ngaps, err);
 }
 
 int shw_gcell_symmetric(const shw_gcell *c) { return gcell_symmetric(c, NULL); }
@@ -4802,16 +4842,23 @@ int shw_gcell_mode_new(const shw_gcell *c, double K, const shw_opts *o, int band
 ** down; an absent or empty material field is the plate's.
 */
 #define GCELL_LINEMAX 1024
+/* The ranges of a stub in the file: those of the flags --d, --mu, --rho (Part 18). */
+#define GCELL_DMAX 1e3      /* height_m <= 1 km */
+#define GCELL_MU_MIN 1.0    /* mu_Pa in [1, 1e13] Pa */
+#define GCELL_MU_MAX 1e13
+#define GCELL_RHO_MIN 1e-3  /* rho_kg_m3 in [1e-3, 1e6] kg/m^3 */
+#define GCELL_RHO_MAX 1e6
 
-/* gcell_parse_row: one data line into *st (material mu, rho where empty);
-** ncol 4 or 6 the header's columns.  SHW_OK or SHW_EINPUT naming the line
-** and field. */
+/* gcell_parse_row: one data line into *st (material mu, rho, unchecked,
+** where both fields are empty or absent); ncol 4 or 6 the header's columns; every
+** number read by num_read (no hexadecimal, inf, nan, underflow).  SHW_OK or
+** SHW_EINPUT naming the line and field. */
 static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double rho, shw_cstub *st, char *err)
 {
   static const char *name[6] = {"face", "x_center_m", "width_m", "height_m", "mu_Pa", "rho_kg_m3"};
-  char *p = line, *end;
+  const char *p = line, *end;
   double v[6];
-  int k;
+  int k, nmat = 0, nr;
   for (k = 0; k < 6; k++) {
     while (*p == ' ' || *p == '\t') p++;
     if (k >= ncol || (k >= 4 && (*p == '\0' || *p == ','))) {  /* absent or empty material: the plate's */
@@ -4823,10 +4870,10 @@ static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double r
       else return fail(err, SHW_EINPUT, "line %d: face must be up or down", lineno);
       p += n;
     } else {
-      v[k] = strtod_c(p, &end);
-      if (end == p || !(v[k] == v[k]) || fabs(v[k]) > DBL_MAX)
-        return fail(err, SHW_EINPUT, "line %d: field %d (%s) is not a number", lineno, k + 1, name[k]);
+      if ((nr = num_read(p, &v[k], &end)) != NUM_OK)
+        return fail(err, SHW_EINPUT, "line %d: field %d (%s) is %s", lineno, k + 1, name[k], num_why(nr));
       p = end;
+      nmat += k >= 4;
     }
     while (*p == ' ' || *p == '\t') p++;
     if (k + 1 < ncol) {
@@ -4838,10 +4885,16 @@ static int gcell_parse_row(char *line, int lineno, int ncol, double mu, double r
     }
   }
   st->x = v[1]; st->w = v[2]; st->d = v[3]; st->mu = v[4]; st->rho = v[5];
+  if (nmat == 1)
+    return fail(err, SHW_EINPUT, "line %d: give both mu_Pa and rho_kg_m3, or leave both empty (the plate's material)", lineno);
   if (!(st->w > 0 && st->w <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: width_m must be a finite number > 0 [m]", lineno);
-  if (!(st->d > 0 && st->d <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: height_m must be a finite number > 0 [m]", lineno);
-  if (!(st->mu > 0 && st->mu <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: mu_Pa must be a finite number > 0 [Pa]", lineno);
-  if (!(st->rho > 0 && st->rho <= DBL_MAX)) return fail(err, SHW_EINPUT, "line %d: rho_kg_m3 must be a finite number > 0 [kg/m^3]", lineno);
+  if (!(st->d > 0 && st->d <= GCELL_DMAX))
+    return fail(err, SHW_EINPUT, "line %d: height_m must be a number in (0, %g] [m]", lineno, GCELL_DMAX);
+  if (nmat == 0) return SHW_OK;  /* the caller's material (the plate's; Part 13: a mark) */
+  if (!(st->mu >= GCELL_MU_MIN && st->mu <= GCELL_MU_MAX))
+    return fail(err, SHW_EINPUT, "line %d: mu_Pa must be a number in [%g, %g] [Pa]", lineno, GCELL_MU_MIN, GCELL_MU_MAX);
+  if (!(st->rho >= GCELL_RHO_MIN && st->rho <= GCELL_RHO_MAX))
+    return fail(err, SHW_EINPUT, "line %d: rho_kg_m3 must be a number in [%g, %g] [kg/m^3]", lineno, GCELL_RHO_MIN, GCELL_RHO_MAX);
   return SHW_OK;
 }
 
@@ -4856,9 +4909,11 @@ static int gcell_read_rows(const char *path, double mu, double rho, shw_cstub *s
   char line[GCELL_LINEMAX + 2];
   int lineno = 0, ncol = 0, nul, rc = SHW_OK;
   size_t len;
-  FILE *fp = fopen(path, "r");
+  FILE *fp;
   *n = 0;
-  if (!fp) return fail(err, SHW_EINPUT, "cannot open the cell file %s", path);
+  errno = 0;
+  if (!(fp = fopen(path, "r")))
+    return fail(err, SHW_EINPUT, "cannot open the cell file: %s", errno ? strerror(errno) : "fopen failed");
   while ((len = grd_getline(fp, line, sizeof line, &nul)) > 0) {
     char *t = line;
     lineno++;
@@ -4901,10 +4956,16 @@ int shw_gcell_read(const char *path, double l, double h, double mu, double rho, 
     if (!(s->x - 0.5 * s->w >= -0.5 * l && s->x + 0.5 * s->w <= 0.5 * l))
       return fail(err, SHW_EINPUT, "line %d: the stub [%g, %g] m crosses the cell boundary: it must lie inside [-l/2, l/2] = [%g, %g] m",
                   lines[i], s->x - 0.5 * s->w, s->x + 0.5 * s->w, -0.5 * l, 0.5 * l);
-    for (j = 0; j < i; j++)
-      if (s->face == c->stubs[j].face && fabs(s->x - c->stubs[j].x) <= 0.5 * (s->w + c->stubs[j].w))
+    for (j = 0; j < i; j++) {
+      int t = gcell_touch(c, s, &c->stubs[j]);
+      if (t == 1)
         return fail(err, SHW_EINPUT, "line %d: the stub overlaps or touches the stub of line %d on the %s face", lines[i],
                     lines[j], s->face == SHW_FACE_UP ? "up" : "down");
+      if (t == 2)
+        return fail(err, SHW_EINPUT, "line %d: the stub touches the stub of line %d across the cell boundary x = +-l/2 on the "
+                    "%s face (one stub in the periodic plate: shift every x_center_m so that no stub reaches +-l/2)",
+                    lines[i], lines[j], s->face == SHW_FACE_UP ? "up" : "down");
+    }
   }
   return shw_gcell_check(c, err);
 }
@@ -12715,6 +12776,7 @@ static int cli_anycell(const cli *a, anycell *ac, shw_opts *o, char *err)
   int rc, i;
   char tmp[SHW_ERRLEN];
   ac->gen = a->set[F_CELL];
+  if (ac->gen && a->s[F_CELL][0] == '\0') return fail(err, SHW_EINPUT, "--cell needs a file name (it is empty)");
   if (ac->gen)
     for (i = 0; i < (int)(sizeof paper / sizeof paper[0]); i++)
       if (a->set[paper[i]])
@@ -12766,15 +12828,21 @@ static void any_text(const cli *a, const anycell *ac, const shw_opts *o, char *b
 }
 
 /* The cost model's cell for ac: the paper's cell itself, or one of the same
-** plate whose upper stub has the general cell's stub area (cost_cell_roots
-** uses the area only). */
+** plate whose upper stub, as wide as the general cell's widest, has its
+** stub area (cost_cell_roots uses the area only; the corner-exact build,
+** cost_edge_build, a width and height inside the cell). */
 static shw_cell any_cost_cell(const anycell *ac)
 {
   shw_cell c = ac->c;
+  double area = 0.0;
   int i;
   if (!ac->gen) return c;
-  c.w_up = 1.0; c.d_up = 0.0; c.w_down = c.d_down = 0.0;
-  for (i = 0; i < ac->g.nstubs; i++) c.d_up += ac->g.stubs[i].w * ac->g.stubs[i].d;
+  c.w_up = 0.0; c.w_down = c.d_down = 0.0;
+  for (i = 0; i < ac->g.nstubs; i++) {
+    area += ac->g.stubs[i].w * ac->g.stubs[i].d;
+    c.w_up = fmax(c.w_up, ac->g.stubs[i].w);
+  }
+  c.d_up = c.w_up > 0.0 ? area / c.w_up : 0.0;
   return c;
 }
 
@@ -13794,12 +13862,15 @@ static int cmd_gaps(const cli *a, char *err)
     if ((rc = cost_gate(a, secs, bytes, "--kpts", "the band gaps", err)) != SHW_OK) return rc;
   }
   if (a->set[F_TOL] && !a->set[F_CONVERGE]) return fail(err, SHW_EINPUT, "--tol needs --converge");
-  if (a->set[F_CONVERGE] && ac.gen) return fail(err, SHW_EINPUT, "--converge: gaps --cell has no converged gap edges yet (bands --cell --converge gives converged bands)");
-  if (ac.gen) rc = any_gaps(&ac, &o, kmin, kmax, kpts, &G, &ng, err);
-  else {  /* one keep: what the k points share is built once */
-    shw_keep *keep = shw_keep_new();
-    rc = shw_gaps_kept(&ac.c, &o, kmin, kmax, kpts, a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0, keep, &G, &ng, err);
-    shw_keep_free(keep);
+  {
+    double tol = a->set[F_CONVERGE] ? (a->set[F_TOL] ? a->v[F_TOL] : 1e-7) : 0.0;
+    if (ac.gen) rc = tol > 0.0 ? shw_gcell_gaps_converged(&ac.g, &o, kmin, kmax, kpts, tol, &G, &ng, err)
+                               : any_gaps(&ac, &o, kmin, kmax, kpts, &G, &ng, err);
+    else {  /* one keep: what the k points share is built once */
+      shw_keep *keep = shw_keep_new();
+      rc = shw_gaps_kept(&ac.c, &o, kmin, kmax, kpts, tol, keep, &G, &ng, err);
+      shw_keep_free(keep);
+    }
   }
   if (rc != SHW_OK) return rc;
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) != SHW_OK) { free(G); return rc; }
