@@ -60,9 +60,9 @@ run-cells: shwave
 	./shwave bands --cell data/cells/glide.csv --converge --tol 1e-7 --kpts 41 --quiet --out out/cells_glide_bands.csv --svg out/cells_glide_bands.svg
 	./shwave bands --cell data/cells/soft.csv --converge --tol 1e-7 --kpts 41 --fmax 200e3 --quiet --out out/cells_soft_bands.csv --svg out/cells_soft_bands.svg
 	./shwave bands --cell data/cells/dimer.csv --converge --tol 1e-7 --kpts 41 --quiet --out out/cells_dimer_bands.csv --svg out/cells_dimer_bands.svg
-	./shwave gaps --cell data/cells/glide.csv --N 12 --kpts 41 --human --out out/cells_glide_gaps.txt
-	./shwave gaps --cell data/cells/soft.csv --N 12 --kpts 41 --fmax 200e3 --human --out out/cells_soft_gaps.txt
-	./shwave gaps --cell data/cells/dimer.csv --N 12 --kpts 41 --human --out out/cells_dimer_gaps.txt
+	./shwave gaps --cell data/cells/glide.csv --converge --tol 1e-7 --kpts 41 --human --out out/cells_glide_gaps.txt
+	./shwave gaps --cell data/cells/soft.csv --converge --tol 1e-7 --kpts 41 --fmax 200e3 --human --out out/cells_soft_gaps.txt
+	./shwave gaps --cell data/cells/dimer.csv --converge --tol 1e-7 --kpts 41 --human --out out/cells_dimer_gaps.txt
 
 run-fig3: shwave
 	./shwave sweep --param d --from 0 --to 0.008 --steps 81 --kpts 41 --w 0.005 --quiet --out out/fig3_gaps_vs_d.csv --svg out/fig3_gaps_vs_d.svg
