@@ -9471,6 +9471,45 @@ static int cb_cand_cmp(const void *pa, const void *pb)
   return (a->j > b->j) - (a->j < b->j);
 }
 
+/* cb_pencil: C [n x n] = (A - sigma B)^-1 B (n = 2 n0), the shift-and-invert
+** transform of the Bloch pencil (G) on the blocks of the cell S-matrix S
+** (n0 modes at each port), with *sigma the first of three shifts whose
+** pivot ratio is at least CB_RCOND; A, B [n x n] and piv [n] are work.
+** Returns SHW_OK or SHW_ENUMERIC (every shift next to an eigenvalue). */
+static int cb_pencil(const cb_smat *S, int n0, double f, cx *A, cx *B, cx *C, int *piv, cx *sigma, char *err)
+{
+  static const double sig_r[3] = {0.7, 0.6, 1.4}, sig_a[3] = {2.0, -1.1, 0.5};  /* |sigma|, arg sigma */
+  int n = 2 * n0, i, j, t;
+  for (i = 0; i < n * n; i++) B[i] = cx_make(0.0, 0.0);      /* B = [I -S22; 0 -S12] */
+  for (i = 0; i < n0; i++) {
+    B[i * n + i] = cx_make(1.0, 0.0);
+    for (j = 0; j < n0; j++) {
+      B[i * n + n0 + j] = cx_scale(S->R22[i * n0 + j], -1.0);
+      B[(n0 + i) * n + n0 + j] = cx_scale(S->T12[i * n0 + j], -1.0);
+    }
+  }
+  for (t = 0; t < 3; t++) {                    /* C = (A - sigma B)^-1 B, A = [S21 0; S11 -I] */
+    double pmin = HUGE_VAL, pmax = 0.0;
+    *sigma = cx_make(sig_r[t] * cos(sig_a[t]), sig_r[t] * sin(sig_a[t]));
+    for (i = 0; i < n0; i++)
+      for (j = 0; j < n0; j++) {
+        A[i * n + j] = S->T21[i * n0 + j];
+        A[i * n + n0 + j] = cx_make(0.0, 0.0);
+        A[(n0 + i) * n + j] = S->R11[i * n0 + j];
+        A[(n0 + i) * n + n0 + j] = cx_make(i == j ? -1.0 : 0.0, 0.0);
+      }
+    for (i = 0; i < n * n; i++)
+      A[i] = cx_make(A[i].re - (sigma->re * B[i].re - sigma->im * B[i].im), A[i].im - (sigma->re * B[i].im + sigma->im * B[i].re));
+    if (clu_factor(n, A, piv, NULL) != 0) continue;
+    for (i = 0; i < n; i++) { double a = hypot(A[i * n + i].re, A[i * n + i].im); pmin = fmin(pmin, a); pmax = fmax(pmax, a); }
+    if (pmin >= CB_RCOND * pmax) break;
+  }
+  if (t == 3) return fail(err, SHW_ENUMERIC, "singular Bloch pencil at f = %g Hz", f);
+  memcpy(C, B, sizeof(cx) * (size_t)n * n);
+  clu_solve(n, n, A, piv, C);
+  return SHW_OK;
+}
+
 /* The want least evanescent forward Bloch waves of the cell (model m,
 ** period l) at f, sorted by decay (then Re k): *nw (out, <= want) of them
 ** into w [want].  The eigenvalues are visited by increasing |ln |lambda||
@@ -9478,8 +9517,7 @@ static int cb_cand_cmp(const void *pa, const void *pb)
 ** sym: the cell has equal stubs on both faces (parity defined). */
 static int cb_waves(grd_model *m, double l, int sym, double f, int want, cb_wave *w, int *nw, char *err)
 {
-  static const double sig_r[3] = {0.7, 0.6, 1.4}, sig_a[3] = {2.0, -1.1, 0.5};  /* |sigma|, arg sigma */
-  int n0 = m->seg[0].M, n = 2 * n0, i, j, t, rc, *piv = NULL;
+  int n0 = m->seg[0].M, n = 2 * n0, i, j, rc, *piv = NULL;
   cb_smat S;
   cx *beta = malloc(sizeof(cx) * (size_t)m->mtot), *A = malloc(sizeof(cx) * (size_t)n * n), *B = malloc(sizeof(cx) * (size_t)n * n);
   cx *C = malloc(sizeof(cx) * (size_t)n * n), *V = malloc(sizeof(cx) * (size_t)n), *Z = malloc(sizeof(cx) * (size_t)n * n);
@@ -9491,32 +9529,7 @@ static int cb_waves(grd_model *m, double l, int sym, double f, int want, cb_wave
   *nw = 0;
   if (!beta || !A || !B || !C || !V || !Z || !ev || !v || !piv || !cand) { rc = fail(err, SHW_ENOMEM, "out of memory"); goto out; }
   if ((rc = cb_cell_smat(m, l, f, &S, beta, err)) != SHW_OK) goto out;
-  for (i = 0; i < n * n; i++) B[i] = cx_make(0.0, 0.0);      /* B = [I -S22; 0 -S12] */
-  for (i = 0; i < n0; i++) {
-    B[i * n + i] = cx_make(1.0, 0.0);
-    for (j = 0; j < n0; j++) {
-      B[i * n + n0 + j] = cx_scale(S.R22[i * n0 + j], -1.0);
-      B[(n0 + i) * n + n0 + j] = cx_scale(S.T12[i * n0 + j], -1.0);
-    }
-  }
-  for (t = 0; t < 3; t++) {                    /* C = (A - sigma B)^-1 B, A = [S21 0; S11 -I] */
-    double pmin = HUGE_VAL, pmax = 0.0;
-    sigma = cx_make(sig_r[t] * cos(sig_a[t]), sig_r[t] * sin(sig_a[t]));
-    for (i = 0; i < n0; i++)
-      for (j = 0; j < n0; j++) {
-        A[i * n + j] = S.T21[i * n0 + j];
-        A[i * n + n0 + j] = cx_make(0.0, 0.0);
-        A[(n0 + i) * n + j] = S.R11[i * n0 + j];
-        A[(n0 + i) * n + n0 + j] = cx_make(i == j ? -1.0 : 0.0, 0.0);
-      }
-    for (i = 0; i < n * n; i++) A[i] = cx_make(A[i].re - (sigma.re * B[i].re - sigma.im * B[i].im), A[i].im - (sigma.re * B[i].im + sigma.im * B[i].re));
-    if (clu_factor(n, A, piv, NULL) != 0) continue;
-    for (i = 0; i < n; i++) { double a = hypot(A[i * n + i].re, A[i * n + i].im); pmin = fmin(pmin, a); pmax = fmax(pmax, a); }
-    if (pmin >= CB_RCOND * pmax) break;
-  }
-  if (t == 3) { rc = fail(err, SHW_ENUMERIC, "singular Bloch pencil at f = %g Hz", f); goto out; }
-  memcpy(C, B, sizeof(cx) * (size_t)n * n);
-  clu_solve(n, n, A, piv, C);
+  if ((rc = cb_pencil(&S, n0, f, A, B, C, piv, &sigma, err)) != SHW_OK) goto out;
   if ((rc = cb_eig(n, C, ev, Z, err)) != SHW_OK) goto out;
   for (j = 0; j < n; j++) {
     cx lam;
