@@ -11248,6 +11248,568 @@ int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, s
   return zk_run(cellref_general(c), c, o, nbands, kpts, out, err);
 }
 
+/* ====================================================================== */
+/* Part 16b. Interface states between two lattices (issue 25)             */
+/* ====================================================================== */
+/*
+** A plate of cells A for x2 < 0 joined at a cell boundary to a plate of
+** cells B for x2 > 0 (the same plate and period).  In a frequency range where
+** neither lattice carries a wave (a common gap), a state bound to the joint
+** is a field that is a sum of A's Bloch waves decaying towards -x2 on the
+** left and of B's decaying towards +x2 on the right, with the displacement
+** and the traction continuous at the joint.
+**
+** The waves at the joint.  Part 14's cell S-matrix (M plate modes at the
+** ports x2 = -+l/2) and its Bloch pencil (G) give, in a gap, 2M Bloch waves
+** x = (a; b) (amplitudes towards +x2 and -x2 at a port) with lambda = e^{-ikl}
+** off the unit circle: M of them with |lambda| < 1 decay towards +x2, M with
+** |lambda| > 1 towards -x2 (a lossless gap: no wave has |ln|lambda|| below
+** IFC_TAU, and the split is M, M, or the frequency is refused).  B's
+** decaying waves span V_B (|lambda| < 1), A's span V_A (|lambda| > 1); each
+** is the invariant subspace of the pencil's Schur form reordered so that
+** its eigenvalues come first (ifc_swap), an orthonormal basis even where
+** eigenvectors cluster (the strongly evanescent waves, lambda ~ 0 or ~ oo).
+** At the port, mode m carries u_m = a_m + b_m and u,2_m = -i beta_m (a_m - b_m).
+**
+** The flux form and the Cayley transform.  For two fields at one real
+** frequency J(x, y) = sum_m N_m (conj(u_m) u,2_m - conj(u,2_m) u_m) / (2i)
+** (N_m = int phi_m^2) is the same at every cross-section (the step matching
+** conserves it exactly at any truncation, Part 13), and it vanishes for two
+** waves that both decay towards the same side: V_A and V_B are Lagrangian
+** (J = 0 on them, dimension M).  With any fixed scales s_m > 0,
+**   p_m = sqrt(N_m s_m) (u_m + i u,2_m / s_m),  q_m = sqrt(N_m s_m) (u_m - i u,2_m / s_m),  (I1)
+** |p|^2 - |q|^2 = -4 J(x, x), so on a Lagrangian subspace ||p|| = ||q||: it is
+** the graph q = U p of a unitary M x M matrix, U = Q P^-1 from any basis
+** (P, Q its p and q rows; P is invertible since p = 0 forces q = 0 and x = 0).
+** s_m = sqrt(k_r^2 + (m pi / 2h)^2), k_r = 2 pi fmax / c: O(1) entries for
+** the propagating and the strongly evanescent modes alike (a decaying
+** evanescent mode of B has u,2 ~ -kappa u, of A +kappa u: U ~ i and -i).
+**
+** The interface condition.  A state is a field in V_A and in V_B at once:
+**   U_A p = U_B p for some p != 0   <=>   W(f) = U_A^H U_B has the eigenvalue 1.   (I2)
+** (The matched system [V_A | -V_B] c = 0, 2M x 2M, is the same statement;
+** W is unitary, so its eigenphases are the natural way to count.)
+**
+** Completeness.  With the displacement-to-traction maps u,2 = Lambda u on
+** V_B and V_A, Green's identity over the half plates gives
+** d(Lambda_B)/d(omega^2) = +int rho |u|^2 / mu > 0 and d(Lambda_A)/d(omega^2) < 0
+** (the Weyl m-functions of the two half-lines); (I1) is the Cayley map
+** U = (I - i Lambda~)(I + i Lambda~)^-1 (Lambda~ = Lambda / s scaled), whose
+** eigenphases -2 atan(Lambda~) fall as Lambda~ rises.  So every eigenphase
+** of W falls strictly as f rises, and the states in [f1, f2] are exactly the
+** passes of an eigenphase downwards through 0.  Write psi_j in [0, 2 pi) for
+** the eigenphases of W^H (rising) and Psi = sum psi_j.  Over a step in which
+** arg det W^H rises by D in [0, pi/2) (D the principal value of Psi(f2) -
+** Psi(f1) mod 2 pi; a step with D < 0 or D >= pi/2 is halved), each psi_j
+** rises by less than pi/2 and
+**   n(f1, f2) = (Psi(f1) + D - Psi(f2)) / (2 pi)                                  (I3)
+** is the number of eigenphases that wrapped through 2 pi = 0: the number of
+** states, an integer by construction (the computed value is checked to be
+** one within IFC_INT).  A gap's scan starts from IFC_GRID steps; a step with
+** one state is bisected on (I3) until D < IFC_DSEC and then polished by
+** Illinois' regula falsi on the signed eigenphase nearest 0 to IFC_RTOL.
+** Nothing is missed (every pass is counted), nothing is spurious (a count
+** is a pass), and a monotonicity failure (D < -IFC_INT) is reported as
+** numerical trouble, not skipped.
+**
+** The gaps and the error bar.  The common gaps come from the band solver
+** (shw_gcell_gaps of both cells, options o); their edges in the segment
+** model at truncation M0 are found by bisection on "every Bloch wave of both
+** lattices off the unit circle", and the scan runs between them.  Each state
+** is found at M0 and at 2 M0 (from the first, in a bracket widened until it
+** holds one pass); f is the 2 M0 value and err = |f(2 M0) - f(M0)| + IFC_RTOL f
+** (Part 13's steps converge as M0^-2: err bounds the 2 M0 error with a
+** factor of about 3 to spare).  decay_left, decay_right are the least Im k
+** of A's and of B's decaying waves at f: the state dies at least that fast.
+*/
+
+#define IFC_TAU 1e-9          /* a Bloch wave with |ln |lambda|| below this is on the unit circle: not a gap */
+#define IFC_UNITARY 1e-6      /* U^H U = I to this, or the decaying waves are not Lagrangian: numerical trouble */
+#define IFC_GRID 8            /* steps of a gap's first scan (halved where (I3) needs it) */
+#define IFC_DMAX (0.5 * PI)   /* a scan step moves arg det W by less than this (I3) */
+#define IFC_INT 1e-6          /* (I3) is an integer to this; D >= -IFC_INT (monotone) */
+#define IFC_DSEC 1e-2         /* a one-state bracket is bisected on (I3) until D < this, then regula falsi */
+#define IFC_RTOL 1e-10        /* relative tolerance of a state's frequency */
+#define IFC_ETOL 1e-7         /* relative tolerance of a gap edge in the segment model */
+#define IFC_EDGE_STEP 1e-3     /* a gap's model edge is sought in steps of 1e-3 f beyond the band solver's, */
+#define IFC_EDGE_STEPS 50      /* ... at most 50 of them (5%) */
+#define IFC_PREDICT 4          /* brackets tried around a state's predicted place at 2 M0 */
+#define IFC_MAXDEPTH 60       /* halvings of one scan step */
+#define IFC_BAND 100          /* internal: a Bloch wave on the unit circle (f outside a common gap) */
+
+/* One lattice at one truncation, with the work of its decaying subspace. */
+typedef struct ifc_lat {
+  grd_model m;
+  double l;
+  int n0;                     /* plate modes at a port */
+  cx *beta, *A, *B, *C, *Z, *ev;
+  int *piv, *sel;
+} ifc_lat;
+
+/* Both lattices at one truncation and the work of W. */
+typedef struct ifc_ctx {
+  ifc_lat a, b;               /* A (left), B (right) */
+  int n0;
+  double *s;                  /* [n0] the scales of (I1) */
+  cx *UA, *UB, *W, *Zw, *ew, *P, *Q;
+  int *piv;
+  int nevals;
+} ifc_ctx;
+
+static void ifc_lat_free(ifc_lat *L)
+{
+  if (L->m.seg) grd_model_free(&L->m);
+  free(L->beta); free(L->A); free(L->B); free(L->C); free(L->Z); free(L->ev); free(L->piv); free(L->sel);
+  memset(L, 0, sizeof *L);
+}
+
+/* ifc_lat_new: the segment model of cell c at truncation M0 and its work. */
+static int ifc_lat_new(const shw_gcell *c, int M0, ifc_lat *L, char *err)
+{
+  int rc, n;
+  size_t nn;
+  memset(L, 0, sizeof *L);
+  if ((rc = gcb_model(c, M0, 0.0, &L->m, err)) != SHW_OK) { memset(&L->m, 0, sizeof L->m); return rc; }
+  L->l = c->l;
+  L->n0 = L->m.seg[0].M;
+  n = 2 * L->n0;
+  nn = (size_t)n * n;
+  L->beta = malloc(sizeof(cx) * (size_t)L->m.mtot);
+  L->A = malloc(sizeof(cx) * nn); L->B = malloc(sizeof(cx) * nn); L->C = malloc(sizeof(cx) * nn); L->Z = malloc(sizeof(cx) * nn);
+  L->ev = malloc(sizeof(cx) * (size_t)n);
+  L->piv = malloc(sizeof(int) * (size_t)n); L->sel = malloc(sizeof(int) * (size_t)n);
+  if (!L->beta || !L->A || !L->B || !L->C || !L->Z || !L->ev || !L->piv || !L->sel) {
+    ifc_lat_free(L);
+    return fail(err, SHW_ENOMEM, "out of memory");
+  }
+  return SHW_OK;
+}
+
+/* ifc_swap: exchanges the diagonal entries k, k+1 of the upper triangular
+** Schur form T [n x n] by one rotation (LAPACK's ztrexc), updating Z so that
+** T = Z^H C Z still holds. */
+static void ifc_swap(int n, cx *T, cx *Z, int k)
+{
+  double c;
+  cx s, t11 = T[k * n + k], t22 = T[(k + 1) * n + k + 1];
+  cb_givens(T[k * n + k + 1], cx_make(t22.re - t11.re, t22.im - t11.im), &c, &s);
+  if (k + 2 < n) cb_rot_rows(n, T, k, k + 2, c, s);
+  if (k > 0) cb_rot_cols(n, T, k, k - 1, c, s);
+  T[k * n + k] = t22;
+  T[(k + 1) * n + k + 1] = t11;
+  cb_rot_cols(n, Z, k, n - 1, c, s);
+}
+
+/* ifc_cayley: U [n0 x n0] = Q P^-1 of (I1) from the basis Z(:, 0..n0-1) of
+** lattice L's decaying subspace (row i of Z: a_i, row n0 + i: b_i).  P, Q,
+** piv are work.  SHW_OK, or SHW_ENUMERIC (P singular, U not unitary). */
+static int ifc_cayley(const ifc_lat *L, const double *s, cx *U, cx *P, cx *Q, int *piv, double f, char *err)
+{
+  int n0 = L->n0, n = 2 * n0, i, j, k;
+  double H = L->m.seg[0].b - L->m.seg[0].a, dev = 0.0;
+  for (i = 0; i < n0; i++) {
+    cx beta = L->beta[L->m.seg[0].off + i];
+    double wgt = sqrt(grd_norm(L->m.stride * i, H) * s[i]);
+    for (j = 0; j < n0; j++) {
+      cx a = L->Z[i * n + j], b = L->Z[(n0 + i) * n + j];
+      cx u = cx_add(a, b), t = cx_scale(cx_mul(beta, cx_make(a.re - b.re, a.im - b.im)), 1.0 / s[i]);  /* i u,2 / s = beta (a - b) / s */
+      P[j * n0 + i] = cx_scale(cx_add(u, t), wgt);                                     /* (I1), transposed */
+      Q[j * n0 + i] = cx_scale(cx_make(u.re - t.re, u.im - t.im), wgt);
+    }
+  }
+  if (clu_factor(n0, P, piv, NULL) != 0) return fail(err, SHW_ENUMERIC, "singular Cayley transform at f = %.10g Hz", f);
+  clu_solve(n0, n0, P, piv, Q);                 /* P^T U^T = Q^T */
+  for (i = 0; i < n0; i++)
+    for (j = 0; j < n0; j++) U[i * n0 + j] = Q[j * n0 + i];
+  for (i = 0; i < n0; i++)                      /* U^H U = I */
+    for (j = 0; j < n0; j++) {
+      cx g = cx_make(i == j ? -1.0 : 0.0, 0.0);
+      for (k = 0; k < n0; k++) g = cx_add(g, cx_mul(cx_conj(U[k * n0 + i]), U[k * n0 + j]));
+      dev = fmax(dev, cx_abs1(g));
+    }
+  if (!(dev <= IFC_UNITARY))
+    return fail(err, SHW_ENUMERIC, "the decaying Bloch waves at f = %.10g Hz are not isotropic for the flux (|U^H U - I| = %.2g)", f, dev);
+  return SHW_OK;
+}
+
+/* ifc_side: U [n0 x n0] (I1) of lattice L's Bloch waves at f that decay
+** towards +x2 (dir > 0: |lambda| < 1) or -x2 (dir < 0), and *decay the least
+** Im k of them [1/m].  Returns SHW_OK, IFC_BAND (a wave within IFC_TAU of
+** the unit circle), or SHW_ENUMERIC (not n0 waves each way, U not unitary). */
+static int ifc_side(ifc_ctx *x, ifc_lat *L, double f, int dir, cx *U, double *decay, char *err)
+{
+  int n0 = L->n0, n = 2 * n0, j, k, p = 0, cnt = 0, rc;
+  double dmin = HUGE_VAL;
+  cx sigma;
+  cb_smat S;
+  memset(&S, 0, sizeof S);
+  rc = cb_cell_smat(&L->m, L->l, f, &S, L->beta, err);
+  if (rc == SHW_OK) rc = cb_pencil(&S, n0, f, L->A, L->B, L->C, L->piv, &sigma, err);
+  cb_smat_free(&S);
+  if (rc == SHW_OK) rc = cb_eig(n, L->C, L->ev, L->Z, err);    /* C <- its Schur form T */
+  if (rc != SHW_OK) return rc;
+  x->nevals++;
+  for (j = 0; j < n; j++) {
+    cx nu = L->C[j * n + j];
+    double d = HUGE_VAL;                        /* -ln |lambda|, lambda = sigma + 1 / nu (nu = 0: lambda = oo) */
+    if (nu.re != 0.0 || nu.im != 0.0) {
+      cx lam = cx_add(sigma, cx_div(cx_make(1.0, 0.0), nu));
+      d = -log(hypot(lam.re, lam.im));
+    } else d = -HUGE_VAL;
+    if (!(fabs(d) >= IFC_TAU)) return IFC_BAND;
+    L->sel[j] = dir > 0 ? d > 0.0 : d < 0.0;
+    if (L->sel[j]) { cnt++; dmin = fmin(dmin, fabs(d)); }
+  }
+  if (cnt != n0) return fail(err, SHW_ENUMERIC, "%d of the %d Bloch waves at f = %.10g Hz decay each way (expected %d)", cnt, n, f, n0);
+  for (j = 0; j < n; j++)                       /* the selected eigenvalues first */
+    if (L->sel[j]) {
+      for (k = j; k > p; k--) { ifc_swap(n, L->C, L->Z, k - 1); L->sel[k - 1] = 1; L->sel[k] = 0; }
+      p++;
+    }
+  *decay = dmin / L->l;
+  return ifc_cayley(L, x->s, U, x->P, x->Q, x->piv, f, err);
+}
+
+/* ifc_eval: at f, Psi = sum of the eigenphases psi_j in [0, 2 pi) of W^H
+** (I3), *near the signed eigenphase of W^H nearest 0 (in (-pi, pi]), and
+** the decay rates of A (to the left) and B (to the right).  Returns SHW_OK,
+** IFC_BAND or an error. */
+static int ifc_eval(ifc_ctx *x, double f, double *Psi, double *near, double *dA, double *dB, char *err)
+{
+  int n0 = x->n0, i, j, k, rc;
+  double sum = 0.0, best = HUGE_VAL, da, db;
+  if ((rc = ifc_side(x, &x->a, f, -1, x->UA, &da, err)) != SHW_OK) return rc;
+  if ((rc = ifc_side(x, &x->b, f, +1, x->UB, &db, err)) != SHW_OK) return rc;
+  for (i = 0; i < n0; i++)                      /* W = U_A^H U_B (I2) */
+    for (j = 0; j < n0; j++) {
+      cx g = cx_make(0.0, 0.0);
+      for (k = 0; k < n0; k++) g = cx_add(g, cx_mul(cx_conj(x->UA[k * n0 + i]), x->UB[k * n0 + j]));
+      x->W[i * n0 + j] = g;
+    }
+  if ((rc = cb_eig(n0, x->W, x->ew, x->Zw, err)) != SHW_OK) return rc;
+  for (j = 0; j < n0; j++) {
+    double th = -atan2(x->ew[j].im, x->ew[j].re);   /* an eigenphase of W^H, in [-pi, pi] */
+    if (fabs(th) < fabs(best)) best = th;
+    sum += th < 0.0 ? th + 2.0 * PI : th;
+  }
+  *Psi = sum;
+  if (near) *near = best;
+  if (dA) *dA = da;
+  if (dB) *dB = db;
+  return SHW_OK;
+}
+
+/* (I3) over a step from Psi1 to Psi2: *D its rise (principal value) and the
+** number of states; -1 when the step must be halved (D outside [-IFC_INT,
+** IFC_DMAX)), -2 when (I3) is not an integer. */
+static int ifc_count(double Psi1, double Psi2, double *D)
+{
+  double d = Psi2 - Psi1, c;
+  d -= 2.0 * PI * floor(d / (2.0 * PI) + 0.5);
+  *D = d;
+  if (!(d >= -IFC_INT && d < IFC_DMAX)) return -1;
+  c = (Psi1 + d - Psi2) / (2.0 * PI);
+  if (fabs(c - floor(c + 0.5)) > IFC_INT) return -2;
+  return (int)floor(c + 0.5);
+}
+
+static void ifc_ctx_free(ifc_ctx *x)
+{
+  ifc_lat_free(&x->a); ifc_lat_free(&x->b);
+  free(x->s); free(x->UA); free(x->UB); free(x->W); free(x->Zw); free(x->ew); free(x->P); free(x->Q); free(x->piv);
+  memset(x, 0, sizeof *x);
+}
+
+/* ifc_ctx_new: both lattices at truncation M0, the scales s_m of (I1) with
+** k_r = 2 pi fref / c. */
+static int ifc_ctx_new(const shw_gcell *A, const shw_gcell *B, int M0, double fref, ifc_ctx *x, char *err)
+{
+  int rc, i, n0;
+  size_t nn;
+  double kr, H;
+  memset(x, 0, sizeof *x);
+  if ((rc = ifc_lat_new(A, M0, &x->a, err)) != SHW_OK) return rc;
+  if ((rc = ifc_lat_new(B, M0, &x->b, err)) != SHW_OK) { ifc_ctx_free(x); return rc; }
+  if (x->a.n0 != x->b.n0 || x->a.m.stride != x->b.m.stride) { ifc_ctx_free(x); return fail(err, SHW_EINPUT, "the two cells' plates differ"); }
+  n0 = x->n0 = x->a.n0;
+  nn = (size_t)n0 * n0;
+  x->s = malloc(sizeof(double) * (size_t)n0);
+  x->UA = malloc(sizeof(cx) * nn); x->UB = malloc(sizeof(cx) * nn); x->W = malloc(sizeof(cx) * nn); x->Zw = malloc(sizeof(cx) * nn);
+  x->P = malloc(sizeof(cx) * nn); x->Q = malloc(sizeof(cx) * nn); x->ew = malloc(sizeof(cx) * (size_t)n0);
+  x->piv = malloc(sizeof(int) * (size_t)n0);
+  if (!x->s || !x->UA || !x->UB || !x->W || !x->Zw || !x->P || !x->Q || !x->ew || !x->piv) { ifc_ctx_free(x); return fail(err, SHW_ENOMEM, "out of memory"); }
+  kr = 2.0 * PI * fref / x->a.m.cs;
+  H = x->a.m.seg[0].b - x->a.m.seg[0].a;
+  for (i = 0; i < n0; i++) { double al = x->a.m.stride * i * PI / H; x->s[i] = sqrt(kr * kr + al * al); }
+  return SHW_OK;
+}
+
+/* The states found so far. */
+typedef struct ifc_roots { double *f; int n, cap; } ifc_roots;
+
+static int ifc_push(ifc_roots *r, double f, char *err)
+{
+  if (r->n == r->cap) {
+    int cap = r->cap ? 2 * r->cap : 16;
+    double *p = realloc(r->f, sizeof(double) * (size_t)cap);
+    if (!p) return fail(err, SHW_ENOMEM, "out of memory");
+    r->f = p; r->cap = cap;
+  }
+  r->f[r->n++] = f;
+  return SHW_OK;
+}
+
+/* One end of a step: f, Psi of (I3), the signed eigenphase nearest 0. */
+typedef struct ifc_pt { double f, Psi, g; } ifc_pt;
+
+static int ifc_at(ifc_ctx *x, double f, ifc_pt *p, char *err)
+{
+  p->f = f;
+  return ifc_eval(x, f, &p->Psi, &p->g, NULL, NULL, err);
+}
+
+/* ifc_polish: the one state of a step (p, q) with D < IFC_DSEC, by Illinois'
+** regula falsi on the rising eigenphase g (g(p) < 0 < g(q)) to IFC_RTOL. */
+static int ifc_polish(ifc_ctx *x, ifc_pt p, ifc_pt q, double *root, char *err)
+{
+  int side = 0, it, rc;
+  double a = p.f, ga = p.g, b = q.f, gb = q.g, c = 0.5 * (a + b);
+  for (it = 0; it < 200 && b - a > IFC_RTOL * b; it++) {
+    ifc_pt m;
+    c = (a * gb - b * ga) / (gb - ga);
+    if (!(c > a && c < b)) c = 0.5 * (a + b);
+    if ((rc = ifc_at(x, c, &m, err)) != SHW_OK) return rc == IFC_BAND ? fail(err, SHW_ENUMERIC, "a band inside a common gap at f = %.10g Hz", c) : rc;
+    if (m.g == 0.0) { a = b = c; break; }
+    if (m.g < 0.0) { a = c; ga = m.g; if (side < 0) gb *= 0.5; side = -1; }
+    else { b = c; gb = m.g; if (side > 0) ga *= 0.5; side = 1; }
+  }
+  *root = a == b ? a : (a * gb - b * ga) / (gb - ga);
+  if (!(*root >= a && *root <= b)) *root = 0.5 * (a + b);
+  return SHW_OK;
+}
+
+/* ifc_scan: every state in the step (p, q] into r: (I3) counts them; a step
+** with D out of range or more than one state is halved (depth <= IFC_MAXDEPTH),
+** one with one state is bisected on (I3) down to D < IFC_DSEC and polished. */
+static int ifc_scan(ifc_ctx *x, ifc_pt p, ifc_pt q, int depth, ifc_roots *r, char *err)
+{
+  double D;
+  int n = ifc_count(p.Psi, q.Psi, &D), rc, i;
+  ifc_pt m;
+  if (n == 0) return SHW_OK;
+  if (n == -2) return fail(err, SHW_ENUMERIC, "the eigenphase count (I3) is not an integer in [%.10g, %.10g] Hz", p.f, q.f);
+  if (n == 1 && D < IFC_DSEC && p.g < 0.0 && q.g > 0.0) {
+    double f = 0.5 * (p.f + q.f);
+    if ((rc = ifc_polish(x, p, q, &f, err)) != SHW_OK) return rc;
+    return ifc_push(r, f, err);
+  }
+  if (depth >= IFC_MAXDEPTH) {
+    if (n < 0) return fail(err, SHW_ENUMERIC, "the eigenphases of W do not fall monotonically near f = %.10g Hz", p.f);
+    for (i = 0; i < n; i++)                     /* n states at one frequency (to rounding) */
+      if ((rc = ifc_push(r, 0.5 * (p.f + q.f), err)) != SHW_OK) return rc;
+    return SHW_OK;
+  }
+  if ((rc = ifc_at(x, 0.5 * (p.f + q.f), &m, err)) != SHW_OK)
+    return rc == IFC_BAND ? fail(err, SHW_ENUMERIC, "a band inside a common gap at f = %.10g Hz", m.f) : rc;
+  if ((rc = ifc_scan(x, p, m, depth + 1, r, err)) != SHW_OK) return rc;
+  return ifc_scan(x, m, q, depth + 1, r, err);
+}
+
+/* ifc_edge: the edge of the models' common gap between fin (inside) and
+** fout (outside), by bisection to IFC_ETOL; *edge the last inside point. */
+static int ifc_edge(ifc_ctx *x, double fin, double fout, double *edge, char *err)
+{
+  while (fabs(fout - fin) > IFC_ETOL * fin) {
+    ifc_pt m;
+    int rc = ifc_at(x, 0.5 * (fin + fout), &m, err);
+    if (rc == SHW_OK) fin = m.f;
+    else if (rc == IFC_BAND) fout = m.f;
+    else return rc;
+  }
+  *edge = fin;
+  return SHW_OK;
+}
+
+/* ifc_one_edge: the models' gap edge on side (-1 lower, +1 upper) of the
+** inside point fin, found by bisection between the last inside point and the
+** first outside one of fo, fo (1 + side IFC_EDGE_STEP), ... (at most
+** IFC_EDGE_STEPS steps: the band solver's edges are that close). */
+static int ifc_one_edge(ifc_ctx *x, double fin, double fo, int side, double *edge, char *err)
+{
+  int i, rc = SHW_OK;
+  ifc_pt o;
+  for (i = 0; i < IFC_EDGE_STEPS && (rc = ifc_at(x, fo, &o, err)) == SHW_OK; i++) {
+    fin = fo;
+    fo *= 1.0 + side * IFC_EDGE_STEP;
+  }
+  if (rc != IFC_BAND) return rc == SHW_OK ? fail(err, SHW_ENUMERIC, "no gap edge found within 5%% of %.10g Hz", fo) : rc;
+  return ifc_edge(x, fin, fo, edge, err);
+}
+
+/* ifc_gap_edges: the common gap [*e1, *e2] of the models around the band
+** solver's common gap [g1, g2] (ifc_one_edge from g1 and g2); *ok = 0 when
+** none of three points inside [g1, g2] is in the models' gap. */
+static int ifc_gap_edges(ifc_ctx *x, double g1, double g2, int *ok, double *e1, double *e2, char *err)
+{
+  static const double at[3] = {0.5, 0.25, 0.75};
+  int i, rc = IFC_BAND;
+  ifc_pt m;
+  *ok = 0;
+  for (i = 0; i < 3 && rc == IFC_BAND; i++) rc = ifc_at(x, g1 + at[i] * (g2 - g1), &m, err);
+  if (rc == IFC_BAND) return SHW_OK;
+  if (rc != SHW_OK || (rc = ifc_one_edge(x, m.f, g1, -1, e1, err)) != SHW_OK || (rc = ifc_one_edge(x, m.f, g2, 1, e2, err)) != SHW_OK)
+    return rc;
+  *ok = 1;
+  return SHW_OK;
+}
+
+/* ifc_bracket: the state nearest fc of context x, in a bracket around fc
+** (clipped to [lo, hi]) widened by 4 until (I3) counts a state in it: *f,
+** and SHW_OK; IFC_BAND if the bracket reaches a band first. */
+static int ifc_bracket(ifc_ctx *x, double fc, double lo, double hi, double *f, char *err)
+{
+  double dl = 1e-5 * fc, best = HUGE_VAL;
+  int it, rc = SHW_OK, i;
+  ifc_roots r = {NULL, 0, 0};
+  for (it = 0; it < 12; it++, dl *= 4.0) {
+    ifc_pt p, q;
+    if ((rc = ifc_at(x, fmax(fc - dl, lo), &p, err)) != SHW_OK || (rc = ifc_at(x, fmin(fc + dl, hi), &q, err)) != SHW_OK) break;
+    if ((rc = ifc_scan(x, p, q, 0, &r, err)) != SHW_OK || r.n > 0) break;
+  }
+  if (rc == SHW_OK && r.n == 0) rc = fail(err, SHW_ENUMERIC, "the state at %.10g Hz is not found at the doubled truncation", fc);
+  for (i = 0; i < r.n; i++)
+    if (fabs(r.f[i] - fc) < fabs(best - fc)) best = r.f[i];
+  free(r.f);
+  *f = best;
+  return rc;
+}
+
+/* ifc_predict: the state near fc of context x from the eigenphase nearest 0
+** at fc and its slope (a secant over 1e-6 fc): a bracket of a quarter of
+** the predicted move either side, widened by 4 (at most IFC_PREDICT times), each tried on
+** (I3) and polished.  *f = 0 when no bracket holds exactly one state or
+** one reaches a band. */
+static int ifc_predict(ifc_ctx *x, double fc, double *f, char *err)
+{
+  ifc_pt c, d, p, q;
+  double mv, dl;
+  int it, rc;
+  *f = 0.0;
+  if ((rc = ifc_at(x, fc, &c, err)) != SHW_OK || (rc = ifc_at(x, fc * (1.0 + 1e-6), &d, err)) != SHW_OK)
+    return rc == IFC_BAND ? SHW_OK : rc;
+  if (!(d.g > c.g)) return SHW_OK;
+  mv = -c.g * (d.f - c.f) / (d.g - c.g);
+  dl = fmax(0.25 * fabs(mv), 1e-7 * fc);
+  for (it = 0; it < IFC_PREDICT; it++, dl *= 4.0) {
+    double D;
+    if ((rc = ifc_at(x, fc + mv - dl, &p, err)) != SHW_OK || (rc = ifc_at(x, fc + mv + dl, &q, err)) != SHW_OK)
+      return rc == IFC_BAND ? SHW_OK : rc;
+    if (ifc_count(p.Psi, q.Psi, &D) == 1 && D < IFC_DSEC && p.g < 0.0 && q.g > 0.0) return ifc_polish(x, p, q, f, err);
+  }
+  return SHW_OK;
+}
+
+/* ifc_refine: the state f1 of the gap [e1, e2] (truncation M0) at the
+** truncation of x (2 M0): predicted from the eigenphase's secant; failing
+** that (a state next to an edge that moved with the truncation), the nearer
+** edge at 2 M0, f1 moved with it, predicted again, and else the nearest
+** state in a bracket around it inside the gap. */
+static int ifc_refine(ifc_ctx *x, double f1, double e1, double e2, double *f2, char *err)
+{
+  double e, fc;
+  int rc = ifc_predict(x, f1, f2, err), lower = f1 - e1 < e2 - f1;
+  if (rc != SHW_OK || *f2 > 0.0) return rc;
+  if ((rc = ifc_one_edge(x, 0.5 * (e1 + e2), lower ? e1 : e2, lower ? -1 : 1, &e, err)) != SHW_OK) return rc;
+  fc = lower ? fmax(f1 + (e - e1), e) : fmin(f1 + (e - e2), e);
+  if ((rc = ifc_predict(x, fc, f2, err)) != SHW_OK || *f2 > 0.0) return rc;
+  return lower ? ifc_bracket(x, fc, e, HUGE_VAL, f2, err) : ifc_bracket(x, fc, 0.0, e, f2, err);
+}
+
+/* ifc_gap: the states of the common gap [g1, g2] (band solver) between
+** f_lo and f_hi, at truncations M0 (x1) and 2 M0 (x2), appended to *st. */
+static int ifc_gap(ifc_ctx *x1, ifc_ctx *x2, double g1, double g2, int gap, double f_lo, double f_hi, shw_istate **st, int *ns,
+                   int *cap, char *err)
+{
+  int ok, rc, i;
+  double e1, e2, lo, hi;
+  ifc_pt p, q;
+  ifc_roots r = {NULL, 0, 0};
+  if ((rc = ifc_gap_edges(x1, g1, g2, &ok, &e1, &e2, err)) != SHW_OK || !ok) return rc;
+  lo = fmax(e1, f_lo); hi = fmin(e2, f_hi);
+  if (!(hi > lo)) return SHW_OK;
+  if ((rc = ifc_at(x1, lo, &p, err)) != SHW_OK) goto band;
+  for (i = 1; i <= IFC_GRID && rc == SHW_OK; i++, p = q) {
+    if ((rc = ifc_at(x1, i == IFC_GRID ? hi : lo + (hi - lo) * i / IFC_GRID, &q, err)) != SHW_OK) goto band;
+    rc = ifc_scan(x1, p, q, 0, &r, err);
+  }
+  for (i = 0; i < r.n && rc == SHW_OK; i++) {
+    shw_istate *s;
+    double f2 = r.f[i], P, dA = 0.0, dB = 0.0;
+    if (*ns == *cap) {
+      shw_istate *t = realloc(*st, sizeof(shw_istate) * (size_t)(*cap ? 2 * *cap : 8));
+      if (!t) { rc = fail(err, SHW_ENOMEM, "out of memory"); break; }
+      *st = t; *cap = *cap ? 2 * *cap : 8;
+    }
+    s = &(*st)[(*ns)++];
+    rc = ifc_refine(x2, r.f[i], e1, e2, &f2, err);
+    if (rc == SHW_OK) rc = ifc_eval(x2, f2, &P, NULL, &dA, &dB, err);
+    s->err = fabs(f2 - r.f[i]) + IFC_RTOL * f2;   /* M0 against 2 M0 */
+    s->f = f2; s->gap = gap; s->gap_lo = e1; s->gap_hi = e2;
+    s->decay_left = dA; s->decay_right = dB;
+  }
+  free(r.f);
+  return rc == IFC_BAND ? fail(err, SHW_ENUMERIC, "a band inside the common gap %.10g-%.10g Hz", e1, e2) : rc;
+band:
+  free(r.f);
+  return rc == IFC_BAND ? fail(err, SHW_ENUMERIC, "a band inside the common gap %.10g-%.10g Hz", e1, e2) : rc;
+}
+
+/* The common absolute gaps of two gap lists, in ascending order. */
+static int ifc_common(const shw_gap *ga, int na, const shw_gap *gb, int nb, shw_gap **out, int *n, char *err)
+{
+  int i, j;
+  *n = 0;
+  *out = malloc(sizeof(shw_gap) * (size_t)(na * nb + 1));
+  if (!*out) return fail(err, SHW_ENOMEM, "out of memory");
+  for (i = 0; i < na; i++)
+    for (j = 0; j < nb; j++) {
+      double lo = fmax(ga[i].lo, gb[j].lo), hi = fmin(ga[i].hi, gb[j].hi);
+      if (hi > lo) { (*out)[*n] = ga[i]; (*out)[*n].lo = lo; (*out)[*n].hi = hi; ++*n; }
+    }
+  return SHW_OK;
+}
+
+int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *o, int M0, double fmin, double fmax,
+                        shw_istate **states, int *nstates, char *err)
+{
+  shw_opts oo;
+  shw_gap *ga = NULL, *gb = NULL, *gc = NULL;
+  int na = 0, nb = 0, nc = 0, i, rc, cap = 0;
+  ifc_ctx x1, x2;
+  if (!states || !nstates || !A || !B || !o) return fail(err, SHW_EINPUT, "NULL argument");
+  *states = NULL; *nstates = 0;
+  memset(&x1, 0, sizeof x1); memset(&x2, 0, sizeof x2);
+  if ((rc = shw_gcell_check(A, err)) != SHW_OK || (rc = shw_gcell_check(B, err)) != SHW_OK) return rc;
+  if (A->l != B->l || A->h != B->h || A->mu != B->mu || A->rho != B->rho)
+    return fail(err, SHW_EINPUT, "the two cells must have the same plate and period (l, h, mu, rho)");
+  if (M0 == 0) M0 = SHW_IFACE_M0;
+  if (M0 < 1 || 2 * M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX / 2, SHW_IFACE_M0);
+  if (!(fmin >= 0.0 && fmax > fmin && fmax <= DBL_MAX)) return fail(err, SHW_EINPUT, "need 0 <= fmin < fmax, finite [Hz]");
+  oo = *o;
+  oo.fmax = fmax;
+  rc = shw_gcell_gaps(A, &oo, 0.0, 1.0, SHW_IFACE_KPTS, &ga, &na, err);
+  if (rc == SHW_OK) rc = shw_gcell_gaps(B, &oo, 0.0, 1.0, SHW_IFACE_KPTS, &gb, &nb, err);
+  if (rc == SHW_OK) rc = ifc_common(ga, na, gb, nb, &gc, &nc, err);
+  if (rc == SHW_OK && nc > 0) rc = ifc_ctx_new(A, B, M0, fmax, &x1, err);
+  if (rc == SHW_OK && nc > 0) rc = ifc_ctx_new(A, B, 2 * M0, fmax, &x2, err);
+  for (i = 0; i < nc && rc == SHW_OK; i++)
+    if (gc[i].lo < fmax && gc[i].hi > fmin) rc = ifc_gap(&x1, &x2, gc[i].lo, gc[i].hi, gc[i].band, fmin, fmax, states, nstates, &cap, err);
+  ifc_ctx_free(&x1); ifc_ctx_free(&x2);
+  free(ga); free(gb); free(gc);
+  if (rc != SHW_OK) { free(*states); *states = NULL; *nstates = 0; }
+  return rc;
+}
+
 /* ###################################################################### */
 /* End of Book II (beyond the paper); the library ends here               */
 /* ###################################################################### */
@@ -12325,7 +12887,7 @@ enum {
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
-  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME, F_CELL, F_BANDS,
+  F_ETA, F_MODES, F_MAXMEM, F_MAXTIME, F_CELL, F_BANDS, F_LEFT, F_RIGHT,
   NFLAGS
 };
 
@@ -12342,20 +12904,21 @@ typedef struct flagdef {
 #define GRADED "graded"
 #define PLATE "graded pulse cg"
 #define CBANDS "cbands"
+#define IFACE "interface"
 static const flagdef FLAGS[NFLAGS] = {
-  {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO " design" " " CBANDS},
-  {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE " " CBANDS},
+  {"l", 'd', 1e-9, 1e3, 0, "m", "0.01", "period of the stubs", GEO " design" " " CBANDS " " IFACE},
+  {"h", 'd', 1e-9, 1e3, 0, "m", "0.0025", "half thickness of the plate (2h = 0.5 l)", GEO " " PLATE " " CBANDS " " IFACE},
   {"d", 'd', 0, 1e3, 0, "m", "0.002", "stub height, both faces (sets --d-up and --d-down)", GEO " design" " " CBANDS},
   {"w", 'd', 0, 1e3, 0, "m", "0.002", "stub width, both faces, <= l (sets --w-up and --w-down)", GEO " design" " " CBANDS},
   {"d-up", 'd', 0, 1e3, 0, "m", "0.002", "height of the upper stub (0: none)", GEO " " CBANDS},
   {"w-up", 'd', 0, 1e3, 0, "m", "0.002", "width of the upper stub, <= l (0: none)", GEO " " CBANDS},
   {"d-down", 'd', 0, 1e3, 0, "m", "0.002", "height of the lower stub (0: none)", GEO " " CBANDS},
   {"w-down", 'd', 0, 1e3, 0, "m", "0.002", "width of the lower stub, <= l (0: none)", GEO " " CBANDS},
-  {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS},
-  {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS},
-  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode cg zak"},
+  {"mu", 'd', 1, 1e13, 0, "Pa", "26.32e9", "shear modulus", GEO " " PLATE " " CBANDS " " IFACE},
+  {"rho", 'd', 1e-3, 1e6, 0, "kg/m^3", "2700", "mass density", GEO " " PLATE " " CBANDS " " IFACE},
+  {"N", 'i', 0, SHW_NMAX, 0, "-", "3", "truncation: Bloch orders -N..N, stub modes 0..N", "roots bands gaps sweep mode cg zak " IFACE},
   {"Ns", 'i', 0, SHW_NMAX, 0, "-", "N", "stub modes 0..Ns (default: the same as N)", GEO},
-  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO " " GRADED " " CBANDS},
+  {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO " " GRADED " " CBANDS " " IFACE},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
   {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", "roots table bands " GRADED " " CBANDS},
   {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions)", GEO " " PLATE},
@@ -12380,12 +12943,12 @@ static const flagdef FLAGS[NFLAGS] = {
   {"overlay", 's', 0, 0, 0, "-", "none", "with --svg: also plot the points of this CSV (header, then k,f_Hz per line, or a bands CSV)", "bands"},
   {"case", 'i', 1, 2, 0, "-", "-", "the paper's plate 1 (graded height) or 2 (graded width)", PLATE " " CBANDS},
   {"stubs", 's', 0, 0, 0, "-", "-", "stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE " " CBANDS},
-  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "first frequency", GRADED " " CBANDS},
+  {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "first frequency", GRADED " " CBANDS " " IFACE},
   {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
   {"stop", 's', 0, 0, 0, "-", "-", "CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "the amplitude ratio that counts as stopped", GRADED " design"},
-  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "truncation, modes in the bare plate (larger is more accurate)", PLATE " " CBANDS},
+  {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "truncation, modes in the bare plate (larger is more accurate)", PLATE " " CBANDS " " IFACE},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "burst length: sigma = cycles / (4 f0)", "pulse cg"},
   {"x-source", 'd', -1e3, 1e3, 0, "m", "-1.0", "where the burst enters, its peak passing at t0 = 5.26 sigma", "pulse cg"},
@@ -12399,17 +12962,19 @@ static const flagdef FLAGS[NFLAGS] = {
   {"stubs-out", 's', 0, 0, 0, "-", "none", "the designed stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", "design"},
   {"n-stubs", 'i', 2, 100000, 0, "-", "100", "stub pairs, centred at (j - 1/2) l", "design"},
   {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
-  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence zak " PLATE " design" " " CBANDS},
+  {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence zak " PLATE " design" " " CBANDS " " IFACE},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS},
   {"vtk", 's', 0, 0, 0, "-", "none", "VTK legacy file of the field (ParaView)", "mode " GRADED},
   {"csv", 's', 0, 0, 0, "-", "none", "CSV grid of the field x1_m,x2_m,re_u,im_u,abs_u", "mode " GRADED},
-  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS},
+  {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS " " IFACE},
   {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E)", PLATE " " CBANDS},
   {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "the M least evanescent forward Bloch waves per frequency", CBANDS},
   {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
   {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
   {"cell", 's', 0, 0, 0, "-", "none", "a general cell instead of --d, --w, ...: CSV face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], one stub per row (README)", GEO " " CBANDS},
   {"bands", 'i', 1, 200, 0, "-", "6", "zak: the lowest n bands", "zak"},
+  {"left", 's', 0, 0, 0, "-", "-", "the cells of the plate x2 < 0: a cell file (--cell's format; stubs of the plate's material)", IFACE},
+  {"right", 's', 0, 0, 0, "-", "-", "the cells of the plate x2 > 0: a cell file (the same plate and period)", IFACE},
 };
 
 typedef struct cli {
@@ -12860,6 +13425,10 @@ static const flagvar FLAGVARS[] = {
   {F_D, "design", "0.005", "the fixed stub height of --grade w"},
   {F_W, "design", "0.005", "the fixed stub width of --grade d, <= l"},
   {F_N, "cg", "8", "truncation of the local cells' band solver: Bloch orders -N..N"},
+  {F_N, IFACE, "12", "truncation of the band solver that finds the common gaps: Bloch orders -N..N"},
+  {F_FMIN, IFACE, "0", "lowest frequency of a state"},
+  {F_FMAX, IFACE, "500e3", "states are sought in the common gaps below fmax"},
+  {F_M0, IFACE, "16", "truncation: M0 plate modes at the joint, and 2 M0 for the error bar"},
   {F_NS, "convergence", NULL, NULL},
   {F_FMAX, "graded cbands", "200e3", "last frequency"},
   {F_FMAX, "convergence", "2e6", "the band is sought in [0, fmax)"},
@@ -12973,6 +13542,16 @@ static const cmdhelp CMDHELP[] = {
    "and the parities of its modes at k = 0 and pi/l; a band that touches or crosses its neighbour gets an empty "
    "phase and a note on stderr.",
    {"shwave zak --out zak.csv", "shwave zak --cell data/cells/dimer.csv --bands 6 --out dimer.csv"}},
+  {"interface", "--left FILE --right FILE [--fmin F1] [--fmax F2] [--M0 16]", "interface states between two lattices",
+   "Every state bound to the joint of a plate of --left cells (x2 < 0) and a plate of --right cells (x2 > 0), "
+   "joined at a cell boundary, in every common gap of the two below --fmax: CSV f_Hz,err_Hz,gap_lower_Hz,"
+   "gap_upper_Hz,decay_left_per_m,decay_right_per_m (err_Hz: the state at M0 against 2 M0 plate modes; the decay "
+   "rates Im k of each side's least evanescent Bloch wave). Complete: the eigenphases of the unitary W(f) = U_A^H U_B "
+   "of the two sides' decaying waves fall monotonically, and every pass through 0 is a state. The cell files share "
+   "the plate (--l, --h, --mu, --rho); stubs of another material are refused.",
+   {"shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmax 350e3 --out states.csv",
+    "shwave interface --left data/cells/dimer.csv --right data/cells/dimer.csv --fmax 350e3",
+    "shwave interface --left data/cells/dimer_far.csv --right data/cells/dimer.csv --fmin 130e3 --fmax 150e3 --M0 24"}},
 };
 #define NCMDHELP ((int)(sizeof CMDHELP / sizeof CMDHELP[0]))
 #define HELP_WIDTH 100
@@ -15638,6 +16217,55 @@ static int cmd_zak(const cli *a, char *err)
   return rc;
 }
 
+/* One cell file of interface (--left or --right, flag id) with the plate
+** of c: read, and refused unless its stubs are of the plate's material. */
+static int iface_cell(const cli *a, int id, const shw_cell *c, shw_gcell *g, char *err)
+{
+  char tmp[SHW_ERRLEN];
+  int rc, i;
+  if (!a->set[id]) return fail(err, SHW_EINPUT, "interface needs --left FILE and --right FILE (cell files, --cell's format)");
+  if ((rc = shw_gcell_read(a->s[id], c->l, c->h, c->mu, c->rho, g, err)) != SHW_OK) {
+    memcpy(tmp, err, SHW_ERRLEN);
+    return fail(err, rc, "--%s: %s: %.200s", FLAGS[id].name, a->s[id], tmp);
+  }
+  if (g->nstubs == 0) return fail(err, SHW_EINPUT, "--%s: %.200s has no stub (a flat plate has no gap)", FLAGS[id].name, a->s[id]);
+  for (i = 0; i < g->nstubs; i++)
+    if (g->stubs[i].mu != g->mu || g->stubs[i].rho != g->rho)
+      return fail(err, SHW_EINPUT, "--%s: stub %d of %.200s is of its own material: interface takes stubs of the plate's material only "
+                  "(the complex bands' segment model has no layered cross-sections)", FLAGS[id].name, i + 1, a->s[id]);
+  return SHW_OK;
+}
+
+/* interface: CSV f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,
+** decay_right_per_m of every state at the joint of --left and --right
+** (Part 16b), one line per state, ascending. */
+static int cmd_interface(const cli *a, char *err)
+{
+  shw_cell c;
+  shw_opts o;
+  shw_gcell A, B;
+  shw_istate *st = NULL;
+  int rc, n = 0, i, M0 = a->set[F_M0] ? (int)a->v[F_M0] : SHW_IFACE_M0;
+  double fmin = a->set[F_FMIN] ? a->v[F_FMIN] : 0.0;
+  outfile of;
+  if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (!a->set[F_N]) o.N = 12;
+  if (!a->set[F_FMAX]) o.fmax = 500e3;
+  if (fmin >= o.fmax) return fail(err, SHW_EINPUT, "--fmin: %g Hz must be below --fmax = %g Hz", fmin, o.fmax);
+  if ((rc = iface_cell(a, F_LEFT, &c, &A, err)) != SHW_OK || (rc = iface_cell(a, F_RIGHT, &c, &B, err)) != SHW_OK) return rc;
+  if ((rc = shw_gcell_interface(&A, &B, &o, M0, fmin, o.fmax, &st, &n, err)) != SHW_OK) return rc;
+  if (!a->set[F_QUIET]) msg("shwave interface: %d state%s in [%g, %g] Hz", n, n == 1 ? "" : "s", fmin, o.fmax);
+  if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
+    fprintf(of.f, "f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,decay_right_per_m\n");
+    for (i = 0; i < n; i++)
+      fprintf(of.f, "%.12g,%.3g,%.10g,%.10g,%.8g,%.8g\n", st[i].f, st[i].err, st[i].gap_lo, st[i].gap_hi, st[i].decay_left,
+              st[i].decay_right);
+    rc = out_close(&of, "--out", err);
+  }
+  free(st);
+  return rc;
+}
+
 /* ---------------------------------------------------------------------- */
 /* Issue 14: every named output staged before the command runs            */
 /* ---------------------------------------------------------------------- */
@@ -15683,8 +16311,8 @@ static int outputs_reserve(const cli *a, char *err)
   static const struct { int id; const char *flag; } outs[] = {
     {F_OUT, "--out"}, {F_SVG, "--svg"}, {F_VTK, "--vtk"}, {F_CSV, "--csv"}, {F_STOP, "--stop"}, {F_STUBSOUT, "--stubs-out"},
   };
-  static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET, F_CELL};
-  static const char *const inname[] = {"--stubs", "--overlay", "--target", "--cell"};
+  static const int ins[] = {F_STUBS, F_OVERLAY, F_TARGET, F_CELL, F_LEFT, F_RIGHT};
+  static const char *const inname[] = {"--stubs", "--overlay", "--target", "--cell", "--left", "--right"};
   int k, i, rc;
   for (k = 0; k < (int)(sizeof ins / sizeof ins[0]); k++)
     if (a->set[ins[k]] && (rc = input_regular(a->s[ins[k]], inname[k], err)) != SHW_OK) return rc;
@@ -15733,6 +16361,7 @@ static const struct { const char *name; int (*run)(const cli *, char *); } CMDS[
   {"design", cmd_design},
   {"cbands", cmd_cbands},
   {"zak", cmd_zak},
+  {"interface", cmd_interface},
 };
 #define NCMDS ((int)(sizeof CMDS / sizeof CMDS[0]))
 
@@ -15764,7 +16393,7 @@ int main(int argc, char **argv)
   }
   for (ic = 0; ic < NCMDS && strcmp(a.cmd, CMDS[ic].name) != 0; ic++) ;
   if (ic == NCMDS) {
-    msg("shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands, zak; try shwave --help)",
+    msg("shwave: unknown command '%s' (allowed: roots, table, bands, gaps, sweep, mode, convergence, graded, pulse, cg, design, cbands, zak, interface; try shwave --help)",
             a.cmd);
     return SHW_EINPUT;
   }

@@ -874,6 +874,35 @@ int shw_cell_zak(const shw_cell *c, const shw_opts *o, int nbands, int kpts, shw
 int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err);
 void shw_zak_free(shw_zak *z);
 
+/* ---- Interface states (issue 25) ------------------------------------- */
+/* One state bound to the joint of a plate of cells A (x2 < 0) and a plate of
+** cells B (x2 > 0), joined at a cell boundary. */
+typedef struct shw_istate {
+  double f;             /* its frequency [Hz] (at truncation 2 M0) */
+  double err;           /* its error estimate [Hz]: |f(2 M0) - f(M0)| plus the root's tolerance 1e-11 f */
+  double gap_lo, gap_hi; /* the common gap of A and B that holds it [Hz] (edges in the segment model at M0) */
+  int gap;              /* the gap lies between bands gap and gap + 1 of A (as shw_gap.band) */
+  double decay_left;    /* Im k [1/m] of A's least evanescent wave at f: |u| ~ exp(decay_left x2) for x2 < 0 */
+  double decay_right;   /* the same of B: |u| ~ exp(-decay_right x2) for x2 > 0 */
+} shw_istate;
+
+#define SHW_IFACE_M0 16       /* shw_gcell_interface's truncation when M0 = 0 */
+#define SHW_IFACE_KPTS 17     /* k points of the gaps' band search */
+
+/* shw_gcell_interface: every interface state of A joined to B (the same
+** plate and period; stubs of the plate's material only: the complex bands'
+** segment model, as shw_gcell_cbands) in every common absolute gap of A and
+** B (shw_gcell_gaps with the options o, up to fmax) with fmin <= f <= fmax:
+** the frequencies where A's Bloch waves decaying towards -x2 and B's
+** decaying towards +x2 match at the joint (Part 16b), found complete by
+** counting the eigenphases of the unitary W(f) = U_A^H U_B through 0 (they
+** fall monotonically), each to 1e-11 relative at M0 (0: SHW_IFACE_M0; 2 M0
+** <= SHW_GRADED_M0MAX) plate modes and again at 2 M0 for the error bar.
+** *states (out) is malloc'ed (shw_free(); NULL if none), ascending within
+** each gap.  Returns SHW_OK, SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
+int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *o, int M0, double fmin, double fmax,
+                        shw_istate **states, int *nstates, char *err);
+
 #ifdef __cplusplus
 }
 #endif
