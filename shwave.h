@@ -205,7 +205,7 @@ double shw_strtod(const char *s, char **end);
 ** from the cell's centre and every stub lies inside [-l/2, l/2]; stubs on one
 ** face neither overlap nor touch.  The paper's cell is the general cell of
 ** (at most) one centred stub per face of the plate's material. */
-#define SHW_GCELL_MAXSTUBS 16 /* stubs per cell, both faces together */
+#define SHW_GCELL_MAXSTUBS 64 /* stubs per cell, both faces together (16 before issue 25: a supercell of 8 dimer cells) */
 enum { SHW_FACE_DOWN = -1, SHW_FACE_UP = 1 };
 
 typedef struct shw_cstub {

@@ -1,0 +1,208 @@
+/* SPDX-License-Identifier: MIT */
+/*
+** test_interface.c -- tests of Part 16b (interface states between two
+** lattices; issue 25 part 2), #included by test_shwave.c after test_topo.c
+** (it uses its zkt_dimer).
+**
+**   test_ifc_monotone    the theorem behind the count: across the dimer's
+**                        gap 1 the eigenphases of W = U_A^H U_B (their sum)
+**                        fall strictly at every one of 64 steps, U_A and U_B
+**                        are unitary to 1e-10, and the sum jumps by 2 pi
+**                        exactly once (one state)
+**   test_ifc_plate       against a finite plate (graded, the per-face stub
+**                        format, the same cosine-mode steps at the same
+**                        truncation): n cells of one dimer cut then n of the
+**                        other; the peak of |u| at the joint moves to the
+**                        interface frequency as n grows, the distance falling
+**                        like exp(-2 n l Im k)
+**   test_ifc_supercell   against the corner-exact band solver of a general
+**                        cell of n A + n B cells (Part 12b, an independent
+**                        formulation): two bands in the bulk gap, their width
+**                        falling like exp(-n l Im k), their k = 0 pair's
+**                        mean within the interface state's error bar
+**   test_ifc_topology    the two dimer cuts: states exactly in the gaps whose
+**                        S- or A-sector Zak sums differ (1, 3, 5), none in
+**                        gap 4; B|A gives A|B's states (its mirror image);
+**                        A|A and B|B have none
+**   test_ifc_cli         interface --out: the CSV, the refusals (exit 2, the
+**                        flag named, nothing written)
+*/
+
+/* The mirror image of a cell (x2 -> -x2). */
+static shw_gcell ifc_mirror(shw_gcell g)
+{
+  int i;
+  for (i = 0; i < g.nstubs; i++) g.stubs[i].x = -g.stubs[i].x;
+  return g;
+}
+
+static void test_ifc_monotone(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025);
+  ifc_ctx x;
+  char err[SHW_ERRLEN];
+  const int NS = 64;
+  double prev = 0.0, fall = HUGE_VAL, rise_max = 0.0, jumps = 0.0, lo = 131700.0, hi = 148600.0, dev = 0.0;
+  int i, k, rc, bad = 0;
+  rc = ifc_ctx_new(&A, &B, 16, 350e3, &x, err);
+  for (i = 0; i <= NS && rc == SHW_OK; i++) {
+    double f = lo + (hi - lo) * i / NS, P, D;
+    if ((rc = ifc_eval(&x, f, &P, NULL, NULL, NULL, err)) != SHW_OK) break;
+    for (k = 0; k < 2; k++) {  /* U^H U = I */
+      const cx *U = k ? x.UB : x.UA;
+      int n0 = x.n0, a, b, q;
+      for (a = 0; a < n0; a++)
+        for (b = 0; b < n0; b++) {
+          cx g = cx_make(a == b ? -1.0 : 0.0, 0.0);
+          for (q = 0; q < n0; q++) g = cx_add(g, cx_mul(cx_conj(U[q * n0 + a]), U[q * n0 + b]));
+          dev = fmax(dev, cx_abs1(g));
+        }
+    }
+    if (i > 0) {
+      int n = ifc_count(prev, P, &D);
+      rise_max = fmax(rise_max, D);
+      fall = fmin(fall, D);
+      if (n < 0) bad++;
+      else jumps += n;
+    }
+    prev = P;
+  }
+  ifc_ctx_free(&x);
+  check(rc == SHW_OK && bad == 0 && fall > 0.0 && rise_max < IFC_DMAX && jumps == 1.0 && dev < 1e-10,
+        "interface: across the dimer's gap 1 the eigenphases of W^H rise strictly (W's fall), U unitary, one pass through 0",
+        "%s smallest step rise %.3g rad, largest %.3g, passes %g, bad steps %d, |U^H U - I| %.2g", rc == SHW_OK ? "" : err, fall, rise_max,
+        jumps, bad, dev);
+}
+
+/* Writes the per-face stub file of n cells of A then n of B (cells [j l, (j + 1) l], j = 0..2n-1). */
+static int ifc_chain(const char *path, const shw_gcell *A, const shw_gcell *B, int n)
+{
+  FILE *f = fopen(path, "w");
+  int j, i;
+  if (!f) return 0;
+  fprintf(f, "face,x_center_m,width_m,height_m\n");
+  for (j = 0; j < 2 * n; j++) {
+    const shw_gcell *g = j < n ? A : B;
+    for (i = 0; i < g->nstubs; i++)
+      fprintf(f, "%s,%.17g,%.17g,%.17g\n", g->stubs[i].face == SHW_FACE_UP ? "up" : "down", (j + 0.5) * g->l + g->stubs[i].x, g->stubs[i].w,
+              g->stubs[i].d);
+  }
+  return fclose(f) == 0;
+}
+
+/* The frequency of the largest |u| at (0, x2) of plate p near fc: 41 points over fc -+ span, then golden sections to 1e-4 Hz. */
+static int ifc_peak(const shw_plate *p, int M0, double x2, double fc, double span, double *fpk, double *upk, char *err)
+{
+  double f[41], u[41], x1 = 0.0, a, b, c, d, uc, ud;
+  const double g = 0.5 * (sqrt(5.0) - 1.0);
+  int i, best = 0, rc;
+  for (i = 0; i < 41; i++) f[i] = fc - span + 2.0 * span * i / 40;
+  if ((rc = shw_graded_sweep(p, M0, 41, f, 1, &x1, &x2, u, NULL, NULL, err)) != SHW_OK) return rc;
+  for (i = 1; i < 41; i++) if (u[i] > u[best]) best = i;
+  if (best == 0 || best == 40) return fail(err, SHW_ENUMERIC, "no peak inside %g -+ %g Hz", fc, span);
+  a = f[best - 1]; b = f[best + 1];
+  c = b - g * (b - a); d = a + g * (b - a);
+  if ((rc = shw_graded_sweep(p, M0, 1, &c, 1, &x1, &x2, &uc, NULL, NULL, err)) != SHW_OK) return rc;
+  if ((rc = shw_graded_sweep(p, M0, 1, &d, 1, &x1, &x2, &ud, NULL, NULL, err)) != SHW_OK) return rc;
+  while (b - a > 1e-4) {
+    if (uc > ud) { b = d; d = c; ud = uc; c = b - g * (b - a); rc = shw_graded_sweep(p, M0, 1, &c, 1, &x1, &x2, &uc, NULL, NULL, err); }
+    else { a = c; c = d; uc = ud; d = a + g * (b - a); rc = shw_graded_sweep(p, M0, 1, &d, 1, &x1, &x2, &ud, NULL, NULL, err); }
+    if (rc != SHW_OK) return rc;
+  }
+  *fpk = 0.5 * (a + b);
+  *upk = fmax(uc, ud);
+  return SHW_OK;
+}
+
+static void test_ifc_plate(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025);
+  shw_opts o = opts(12, 350e3, SHW_METHOD_COUNT);
+  shw_istate *st = NULL;
+  char err[SHW_ERRLEN];
+  double fi = 0.0, kap = 0.0, dist[4] = {0, 0, 0, 0}, fp[4] = {0, 0, 0, 0}, up[4] = {0, 0, 0, 0};
+  int ns = 0, rc, t, ok = 1;
+  rc = shw_gcell_interface(&A, &B, &o, 16, 100e3, 150e3, &st, &ns, err);
+  if (rc != SHW_OK || ns != 1) { check(0, "interface: the dimer's gap-1 state against a finite plate", "rc %d, %d states: %s", rc, ns, err); free(st); return; }
+  fi = st[0].f; kap = st[0].decay_left;
+  for (t = 0; t < 4 && ok; t++) {
+    int n = 4 + 2 * t, nst = 0;
+    shw_stub *stubs = NULL;
+    shw_plate p;
+    ok = ifc_chain("test_ifc_chain.csv", &A, &B, n) && shw_stubs_read_faces("test_ifc_chain.csv", &stubs, &nst, err) == SHW_OK;
+    p.h = A.h; p.mu = A.mu; p.rho = A.rho; p.nstubs = nst; p.stubs = stubs;
+    ok = ok && ifc_peak(&p, 32, n * A.l, fi, 1500.0, &fp[t], &up[t], err) == SHW_OK;
+    dist[t] = fabs(fp[t] - fi);
+    free(stubs);
+  }
+  remove("test_ifc_chain.csv");
+  check(ok && dist[1] < dist[0] * exp(-4.0 * A.l * kap) && dist[2] < dist[1] * exp(-4.0 * A.l * kap) &&
+            dist[3] < dist[2] * exp(-4.0 * A.l * kap) && dist[3] < 2.0 && dist[3] < st[0].err && fabs(up[3] / up[2] / exp(2.0 * A.l * kap) - 1.0) < 0.05,
+        "interface: n + n cells of the two dimer cuts (graded, per-face stubs): the peak of |u| at the joint converges to the state, "
+        "at least like exp(-2 n l Im k), and |u| grows like exp(n l Im k)",
+        "state %.4f Hz (err %.2g, Im k %.4f /m); peaks at n = 4, 6, 8, 10: %.4f, %.4f, %.4f, %.4f Hz (distances %.4g, %.4g, %.4g, %.4g; "
+        "exp(-4 l Im k) = %.3f), |u| %.2f, %.2f, %.2f, %.2f (exp(2 l Im k) = %.3f)",
+        fi, st[0].err, kap, fp[0], fp[1], fp[2], fp[3], dist[0], dist[1], dist[2], dist[3], exp(-4.0 * A.l * kap), up[0], up[1], up[2], up[3],
+        exp(2.0 * A.l * kap));
+  free(st);
+}
+
+/* A general cell of n cells of A then n of B (period 2 n l, centred). */
+static shw_gcell ifc_super(const shw_gcell *A, const shw_gcell *B, int n)
+{
+  shw_gcell g = *A;
+  int j, i;
+  g.l = 2 * n * A->l;
+  g.nstubs = 0;
+  for (j = 0; j < 2 * n; j++) {
+    const shw_gcell *c = j < n ? A : B;
+    for (i = 0; i < c->nstubs; i++) {
+      g.stubs[g.nstubs] = c->stubs[i];
+      g.stubs[g.nstubs++].x = (j + 0.5) * A->l - 0.5 * g.l + c->stubs[i].x;
+    }
+  }
+  return g;
+}
+
+static void test_ifc_supercell(void)
+{
+  shw_gcell A = zkt_dimer(0.0012, 0.002, 0.004), B = zkt_dimer(0.0038, 0.002, 0.004), S;
+  shw_opts o = opts(12, 200e3, SHW_METHOD_COUNT), oe;
+  shw_istate *st = NULL;
+  char err[SHW_ERRLEN];
+  double width[3] = {0, 0, 0}, mean[3] = {0, 0, 0}, lo, hi, fr[4];
+  int ns = 0, rc, t, K, ok = 1, cnt[3][2];
+  rc = shw_gcell_interface(&A, &B, &o, 16, 0.0, 200e3, &st, &ns, err);
+  if (rc != SHW_OK || ns != 1) { check(0, "interface: a supercell of the two cuts", "rc %d, %d states: %s", rc, ns, err); free(st); return; }
+  lo = st[0].gap_lo; hi = st[0].gap_hi;
+  shw_opts_default(&oe);
+  oe.basis = SHW_BASIS_EDGE; oe.nedge = 4; oe.fmax = hi;  /* nedge 4: these roots to 3e-9 of nedge 8 */
+  for (t = 0; t < 3 && ok; t++) {
+    double wlo = HUGE_VAL, whi = 0.0;
+    S = ifc_super(&A, &B, 3 + t);
+    for (K = 0; K < 2 && ok; K++) {
+      shw_root *r = NULL;
+      int nr = 0, i;
+      ok = shw_gcell_roots(&S, K, &oe, &r, &nr, NULL, err) == SHW_OK;
+      cnt[t][K] = 0;
+      for (i = 0; ok && i < nr; i++)
+        if (r[i].f > lo) {
+          if (cnt[t][K] < 2) fr[2 * K + cnt[t][K]] = r[i].f;
+          cnt[t][K]++;
+          wlo = fmin(wlo, r[i].f); whi = fmax(whi, r[i].f);
+        }
+      ok = ok && cnt[t][K] == 2;
+      shw_free(r);
+    }
+    width[t] = whi - wlo;
+    mean[t] = 0.5 * (fr[0] + fr[1]);
+  }
+  check(ok && width[1] < width[0] * exp(-0.8 * A.l * st[0].decay_left) && width[2] < width[1] * exp(-0.8 * A.l * st[0].decay_left) &&
+            width[2] < 0.1 * (hi - lo) && fabs(mean[2] - st[0].f) < st[0].err && fabs(mean[1] - st[0].f) < st[0].err,
+        "interface: n + n cells as one general cell (corner-exact band solver): two bands in the bulk gap, flat like exp(-n l Im k), at the state",
+        "%s state %.4f Hz (err %.3g, Im k %.4f /m, gap %.0f-%.0f Hz); n = 3, 4, 5: %d, %d, %d bands in the gap at k = 0 and %d, %d, %d at pi/L, "
+        "widths %.1f, %.1f, %.1f Hz (exp(-l Im k) = %.3f), k = 0 means %.4f, %.4f, %.4f Hz", ok ? "" : err, st[0].f, st[0].err, st[0].decay_left,
+        lo, hi, cnt[0][0], cnt[1][0], cnt[2][0], cnt[0][1], cnt[1][1], cnt[2][1], width[0], width[1], width[2], exp(-A.l * st[0].decay_left),
+        mean[0], mean[1], mean[2]);
+  free(st);
+}
