@@ -47,6 +47,8 @@
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Part 16   782  Topology: Zak phases as Wilson loops, gap sums, mirror
 **                  parities                                 (issue 25)
+**   Part 16b  582  Interface states of two lattices: the decaying waves'
+**                  Cayley unitaries, W's falling eigenphases (issue 25)
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
 **   Part 18  3480  The command line: flags, commands, main
@@ -11306,20 +11308,23 @@ int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, s
 ** is the number of eigenphases that wrapped through 2 pi = 0: the number of
 ** states, an integer by construction (the computed value is checked to be
 ** one within IFC_INT).  A gap's scan starts from IFC_GRID steps; a step with
-** one state is bisected on (I3) until D < IFC_DSEC and then polished by
-** Illinois' regula falsi on the signed eigenphase nearest 0 to IFC_RTOL.
-** Nothing is missed (every pass is counted), nothing is spurious (a count
-** is a pass), and a monotonicity failure (D < -IFC_INT) is reported as
-** numerical trouble, not skipped.
+** one state is bisected on (I3) until the eigenphase g nearest 0 is the
+** passing one at both ends (g < 0, then > 0, rising by at most D), and then
+** polished to IFC_RTOL by Illinois' regula falsi on g, each new point kept
+** on the side (I3) puts it.  Nothing is missed (every pass is counted),
+** nothing is spurious (a count is a pass), and a monotonicity failure (D <
+** -IFC_INT) is reported as numerical trouble, not skipped.
 **
 ** The gaps and the error bar.  The common gaps come from the band solver
 ** (shw_gcell_gaps of both cells, options o); their edges in the segment
 ** model at truncation M0 are found by bisection on "every Bloch wave of both
 ** lattices off the unit circle", and the scan runs between them.  Each state
-** is found at M0 and at 2 M0 (from the first, in a bracket widened until it
-** holds one pass); f is the 2 M0 value and err = |f(2 M0) - f(M0)| + IFC_RTOL f
-** (Part 13's steps converge as M0^-2: err bounds the 2 M0 error with a
-** factor of about 3 to spare).  decay_left, decay_right are the least Im k
+** is found at M0 and at 2 M0 (predicted from the M0 value by the secant of g,
+** bracketed, polished; a state next to a gap edge that moves with the
+** truncation is followed at its distance from that edge); f is the 2 M0 value
+** and err = |f(2 M0) - f(M0)| + IFC_RTOL f (Part 13's steps converge as
+** M0^-2: the dimer's states move by 4.3, 1.0 Hz from M0 = 16 to 32 to 64, so
+** err bounds the 2 M0 error about 3 times over).  decay_left, decay_right are the least Im k
 ** of A's and of B's decaying waves at f: the state dies at least that fast.
 */
 
@@ -11328,9 +11333,8 @@ int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, s
 #define IFC_GRID 8            /* steps of a gap's first scan (halved where (I3) needs it) */
 #define IFC_DMAX (0.5 * PI)   /* a scan step moves arg det W by less than this (I3) */
 #define IFC_INT 1e-6          /* (I3) is an integer to this; D >= -IFC_INT (monotone) */
-#define IFC_DSEC 1e-2         /* a one-state bracket is bisected on (I3) until D < this, then regula falsi */
 #define IFC_RTOL 1e-10        /* relative tolerance of a state's frequency */
-#define IFC_ETOL 1e-7         /* relative tolerance of a gap edge in the segment model */
+#define IFC_ETOL 1e-6         /* relative tolerance of a gap edge in the segment model */
 #define IFC_EDGE_STEP 1e-3     /* a gap's model edge is sought in steps of 1e-3 f beyond the band solver's, */
 #define IFC_EDGE_STEPS 50      /* ... at most 50 of them (5%) */
 #define IFC_PREDICT 4          /* brackets tried around a state's predicted place at 2 M0 */
@@ -11568,29 +11572,33 @@ static int ifc_at(ifc_ctx *x, double f, ifc_pt *p, char *err)
   return ifc_eval(x, f, &p->Psi, &p->g, NULL, NULL, err);
 }
 
-/* ifc_polish: the one state of a step (p, q) with D < IFC_DSEC, by Illinois'
-** regula falsi on the rising eigenphase g (g(p) < 0 < g(q)) to IFC_RTOL. */
+/* ifc_polish: the one state of a step (p, q) (one pass by (I3), g(p) < 0 <
+** g(q)) to IFC_RTOL: Illinois' regula falsi on the rising eigenphase g
+** nearest 0, each new point placed by (I3) (one pass in [a, m] or none), not
+** by the sign of g; a g whose sign disagrees with the count (another
+** eigenphase nearer 0) makes that step a bisection. */
 static int ifc_polish(ifc_ctx *x, ifc_pt p, ifc_pt q, double *root, char *err)
 {
-  int side = 0, it, rc;
-  double a = p.f, ga = p.g, b = q.f, gb = q.g, c = 0.5 * (a + b);
-  for (it = 0; it < 200 && b - a > IFC_RTOL * b; it++) {
+  int side = 0, it, rc, n;
+  double ga = p.g, gb = q.g, c, D;
+  for (it = 0; it < 200 && q.f - p.f > IFC_RTOL * q.f; it++) {
     ifc_pt m;
-    c = (a * gb - b * ga) / (gb - ga);
-    if (!(c > a && c < b)) c = 0.5 * (a + b);
+    c = ga < 0.0 && gb > 0.0 ? (p.f * gb - q.f * ga) / (gb - ga) : 0.5 * (p.f + q.f);
+    if (!(c > p.f && c < q.f)) c = 0.5 * (p.f + q.f);
     if ((rc = ifc_at(x, c, &m, err)) != SHW_OK) return rc == IFC_BAND ? fail(err, SHW_ENUMERIC, "a band inside a common gap at f = %.10g Hz", c) : rc;
-    if (m.g == 0.0) { a = b = c; break; }
-    if (m.g < 0.0) { a = c; ga = m.g; if (side < 0) gb *= 0.5; side = -1; }
-    else { b = c; gb = m.g; if (side > 0) ga *= 0.5; side = 1; }
+    if ((n = ifc_count(p.Psi, m.Psi, &D)) < 0 || n > 1) return fail(err, SHW_ENUMERIC, "the eigenphase count (I3) is inconsistent near %.10g Hz", c);
+    if (n == 1) { q = m; gb = m.g > 0.0 ? m.g : 0.0; if (side > 0) ga *= 0.5; side = 1; }
+    else { p = m; ga = m.g < 0.0 ? m.g : 0.0; if (side < 0) gb *= 0.5; side = -1; }
   }
-  *root = a == b ? a : (a * gb - b * ga) / (gb - ga);
-  if (!(*root >= a && *root <= b)) *root = 0.5 * (a + b);
+  *root = ga < 0.0 && gb > 0.0 ? (p.f * gb - q.f * ga) / (gb - ga) : 0.5 * (p.f + q.f);
+  if (!(*root >= p.f && *root <= q.f)) *root = 0.5 * (p.f + q.f);
   return SHW_OK;
 }
 
 /* ifc_scan: every state in the step (p, q] into r: (I3) counts them; a step
 ** with D out of range or more than one state is halved (depth <= IFC_MAXDEPTH),
-** one with one state is bisected on (I3) down to D < IFC_DSEC and polished. */
+** and so is one with one state until g, the eigenphase nearest 0, is the
+** passing one at both ends (g(p) < 0 < g(q), g(q) - g(p) <= D); then polished. */
 static int ifc_scan(ifc_ctx *x, ifc_pt p, ifc_pt q, int depth, ifc_roots *r, char *err)
 {
   double D;
@@ -11598,7 +11606,7 @@ static int ifc_scan(ifc_ctx *x, ifc_pt p, ifc_pt q, int depth, ifc_roots *r, cha
   ifc_pt m;
   if (n == 0) return SHW_OK;
   if (n == -2) return fail(err, SHW_ENUMERIC, "the eigenphase count (I3) is not an integer in [%.10g, %.10g] Hz", p.f, q.f);
-  if (n == 1 && D < IFC_DSEC && p.g < 0.0 && q.g > 0.0) {
+  if (n == 1 && p.g < 0.0 && q.g > 0.0 && q.g - p.g <= D + IFC_INT) {  /* g is the passing eigenphase at both ends */
     double f = 0.5 * (p.f + q.f);
     if ((rc = ifc_polish(x, p, q, &f, err)) != SHW_OK) return rc;
     return ifc_push(r, f, err);
@@ -11631,16 +11639,30 @@ static int ifc_edge(ifc_ctx *x, double fin, double fout, double *edge, char *err
 }
 
 /* ifc_one_edge: the models' gap edge on side (-1 lower, +1 upper) of the
-** inside point fin, found by bisection between the last inside point and the
-** first outside one of fo, fo (1 + side IFC_EDGE_STEP), ... (at most
-** IFC_EDGE_STEPS steps: the band solver's edges are that close). */
+** inside point fin, near the band solver's edge fo: from fo in steps of
+** IFC_EDGE_STEP f outwards while inside (at most IFC_EDGE_STEPS: the band
+** solver's edges are that close), or inwards to the first inside point (not
+** past fin), then by bisection between the last inside and the first outside
+** point. */
 static int ifc_one_edge(ifc_ctx *x, double fin, double fo, int side, double *edge, char *err)
 {
-  int i, rc = SHW_OK;
+  int i, rc;
   ifc_pt o;
-  for (i = 0; i < IFC_EDGE_STEPS && (rc = ifc_at(x, fo, &o, err)) == SHW_OK; i++) {
+  if ((rc = ifc_at(x, fo, &o, err)) == IFC_BAND) {
+    double fi = fin;
+    for (i = 0; i < IFC_EDGE_STEPS; i++) {
+      double ft = fo * (1.0 - side * IFC_EDGE_STEP);
+      if ((ft - fin) * side <= 0.0) break;     /* past fin: bisect from fin */
+      if ((rc = ifc_at(x, ft, &o, err)) == SHW_OK) { fi = ft; break; }
+      if (rc != IFC_BAND) return rc;
+      fo = ft;
+    }
+    return ifc_edge(x, fi, fo, edge, err);
+  }
+  for (i = 0; i < IFC_EDGE_STEPS && rc == SHW_OK; i++) {
     fin = fo;
     fo *= 1.0 + side * IFC_EDGE_STEP;
+    rc = ifc_at(x, fo, &o, err);
   }
   if (rc != IFC_BAND) return rc == SHW_OK ? fail(err, SHW_ENUMERIC, "no gap edge found within 5%% of %.10g Hz", fo) : rc;
   return ifc_edge(x, fin, fo, edge, err);
@@ -11704,7 +11726,7 @@ static int ifc_predict(ifc_ctx *x, double fc, double *f, char *err)
     double D;
     if ((rc = ifc_at(x, fc + mv - dl, &p, err)) != SHW_OK || (rc = ifc_at(x, fc + mv + dl, &q, err)) != SHW_OK)
       return rc == IFC_BAND ? SHW_OK : rc;
-    if (ifc_count(p.Psi, q.Psi, &D) == 1 && D < IFC_DSEC && p.g < 0.0 && q.g > 0.0) return ifc_polish(x, p, q, f, err);
+    if (ifc_count(p.Psi, q.Psi, &D) == 1 && p.g < 0.0 && q.g > 0.0 && q.g - p.g <= D + IFC_INT) return ifc_polish(x, p, q, f, err);
   }
   return SHW_OK;
 }
@@ -13425,8 +13447,8 @@ static const flagvar FLAGVARS[] = {
   {F_D, "design", "0.005", "the fixed stub height of --grade w"},
   {F_W, "design", "0.005", "the fixed stub width of --grade d, <= l"},
   {F_N, "cg", "8", "truncation of the local cells' band solver: Bloch orders -N..N"},
-  {F_N, IFACE, "12", "truncation of the band solver that finds the common gaps: Bloch orders -N..N"},
-  {F_FMIN, IFACE, "0", "lowest frequency of a state"},
+  {F_N, IFACE, "8", "truncation of the band solver that finds the common gaps: Bloch orders -N..N"},
+  {F_FMIN, IFACE, "-", "lowest frequency of a state (none: from 0)"},
   {F_FMAX, IFACE, "500e3", "states are sought in the common gaps below fmax"},
   {F_M0, IFACE, "16", "truncation: M0 plate modes at the joint, and 2 M0 for the error bar"},
   {F_NS, "convergence", NULL, NULL},
@@ -16249,7 +16271,7 @@ static int cmd_interface(const cli *a, char *err)
   double fmin = a->set[F_FMIN] ? a->v[F_FMIN] : 0.0;
   outfile of;
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
-  if (!a->set[F_N]) o.N = 12;
+  if (!a->set[F_N]) o.N = 8;
   if (!a->set[F_FMAX]) o.fmax = 500e3;
   if (fmin >= o.fmax) return fail(err, SHW_EINPUT, "--fmin: %g Hz must be below --fmax = %g Hz", fmin, o.fmax);
   if ((rc = iface_cell(a, F_LEFT, &c, &A, err)) != SHW_OK || (rc = iface_cell(a, F_RIGHT, &c, &B, err)) != SHW_OK) return rc;
@@ -16258,7 +16280,7 @@ static int cmd_interface(const cli *a, char *err)
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
     fprintf(of.f, "f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,decay_right_per_m\n");
     for (i = 0; i < n; i++)
-      fprintf(of.f, "%.12g,%.3g,%.10g,%.10g,%.8g,%.8g\n", st[i].f, st[i].err, st[i].gap_lo, st[i].gap_hi, st[i].decay_left,
+      fprintf(of.f, "%.12g,%.3g,%.7g,%.7g,%.8g,%.8g\n", st[i].f, st[i].err, st[i].gap_lo, st[i].gap_hi, st[i].decay_left,
               st[i].decay_right);
     rc = out_close(&of, "--out", err);
   }

@@ -142,6 +142,10 @@ if $exe zak --help > /dev/null 2>&1; then  # issue 25: zak on a dimer cell, 6 ba
     line "zak, dimer cell (data/cells/dimer.csv), 6 bands" "$t"
   fi
 fi
+if $exe interface --help > /dev/null 2>&1 && [ -f data/cells/dimer_far.csv ]; then  # issue 25: every state below 350 kHz (target: under 1 s)
+  t=$(median $exe interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmax 350e3 --quiet --out $tmp/if.csv)
+  line "interface, the two dimer cuts, every state below 350 kHz" "$t"
+fi
 R=3
 t=$(median make -s run)
 line "the whole make run (median of 3)" "$t"

@@ -98,8 +98,10 @@ pulse|--case 1 --f0 150e3 --tmax 2e-4|*
 cg|--case 1 --freqs 150e3|N cycles x-source tmax
 design|--linear 80e3:0.70,120e3:0.30 --n-stubs 40 --out d.csv|grade delta-c w n-stubs=--linear 80e3:0.70,120e3:0.30 --out d.csv
 cbands|--fmin 100e3 --fmax 110e3 --df 5e3|* fmin=--fmax 30e3 --df 5e3 fmax=--fmin 190e3 --df 5e3 df=--fmin 100e3 --fmax 102e3
+interface|--left "$top/data/cells/dimer.csv" --right "$top/data/cells/dimer_far.csv" --fmin 130e3 --fmax 150e3|N M0 l h mu rho
 B
 nrun=0; nbad=0; why=""
+top=$(pwd)  # the tree's top (make runs this from there): interface's base reads its cell files
 while IFS='|' read -r c base tries; do
   "$exe" "$c" --help | sed -n 's/^  --\([A-Za-z0-9-]*\)  *[^ ]*  *default \([^ ]*\) .*/\1 \2/p' > "$tmp/listed.txt"
   list=""

@@ -206,3 +206,92 @@ static void test_ifc_supercell(void)
         mean[0], mean[1], mean[2]);
   free(st);
 }
+
+/* The gaps (between bands g and g + 1) of the states in st. */
+static int ifc_has_gap(const shw_istate *st, int n, int g)
+{
+  int i, c = 0;
+  for (i = 0; i < n; i++) c += st[i].gap == g;
+  return c;
+}
+
+static void test_ifc_topology(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025), Am = ifc_mirror(A), Bm = ifc_mirror(B);
+  shw_opts o = opts(12, 350e3, SHW_METHOD_COUNT), oz = opts(6, 500e3, SHW_METHOD_COUNT);
+  shw_istate *ab = NULL, *ba = NULL, *aa = NULL, *bb = NULL;
+  shw_zak *za = NULL, *zb = NULL;
+  char err[SHW_ERRLEN];
+  int nab = 0, nba = 0, naa = -1, nbb = -1, rc, i, g, agree = 1, ngap = 0;
+  double dmax = 0.0;
+  rc = shw_gcell_interface(&A, &B, &o, 16, 0.0, 340e3, &ab, &nab, err);
+  if (rc == SHW_OK) rc = shw_gcell_interface(&Bm, &Am, &o, 16, 0.0, 340e3, &ba, &nba, err);  /* the mirror image of A|B */
+  if (rc == SHW_OK) rc = shw_gcell_interface(&A, &A, &o, 16, 0.0, 340e3, &aa, &naa, err);
+  if (rc == SHW_OK) rc = shw_gcell_interface(&B, &B, &o, 16, 0.0, 340e3, &bb, &nbb, err);
+  if (rc == SHW_OK) rc = shw_gcell_zak(&A, &oz, 6, 0, &za, err);
+  if (rc == SHW_OK) rc = shw_gcell_zak(&B, &oz, 6, 0, &zb, err);
+  if (rc != SHW_OK) { check(0, "interface: topology of the two dimer cuts", "%s", err); goto out; }
+  for (g = 0; g < za->ngaps && g < zb->ngaps; g++) {  /* a state exactly where a sector's sums differ (mod 2) */
+    const shw_zak_gap *a = &za->gap[g], *b = &zb->gap[g];
+    int differ = zk_dist(a->sum_S_over_pi, b->sum_S_over_pi) > 0.5 || zk_dist(a->sum_A_over_pi, b->sum_A_over_pi) > 0.5;
+    if (a->hi > 340e3) continue;
+    ngap++;
+    if (ifc_has_gap(ab, nab, a->gap) != differ) agree = 0;
+    printf("# gap %d (%.0f-%.0f Hz): S sums %g, %g; A sums %g, %g; states %d\n", a->gap, a->lo, a->hi, a->sum_S_over_pi, b->sum_S_over_pi,
+           a->sum_A_over_pi, b->sum_A_over_pi, ifc_has_gap(ab, nab, a->gap));
+  }
+  for (i = 0; i < nab && i < nba; i++) dmax = fmax(dmax, fabs(ab[i].f - ba[i].f) / ab[i].f);
+  check(agree && ngap == 4 && nab == 3 && ifc_has_gap(ab, nab, 1) == 1 && ifc_has_gap(ab, nab, 3) == 1 && ifc_has_gap(ab, nab, 5) == 1 &&
+            nba == nab && dmax < 1e-9 && naa == 0 && nbb == 0,
+        "interface: the two dimer cuts hold one state in each gap whose S- or A-sector Zak sums differ (1, 3, 5), none in gap 4; "
+        "the mirror image B|A the same; A|A and B|B none",
+        "%d states in %d gaps (%.4f, %.4f, %.4f kHz); mirror image %d states, largest difference %.2g; A|A %d, B|B %d", nab, ngap,
+        nab > 0 ? ab[0].f / 1e3 : 0.0, nab > 1 ? ab[1].f / 1e3 : 0.0, nab > 2 ? ab[2].f / 1e3 : 0.0, nba, dmax, naa, nbb);
+out:
+  free(ab); free(ba); free(aa); free(bb);
+  shw_zak_free(za); shw_zak_free(zb);
+}
+
+static void test_ifc_cli(void)
+{
+  int rc, bad = 0;
+  double f = 0.0, e = 0.0, lo = 0.0, hi = 0.0, dl = 0.0, dr = 0.0;
+  FILE *fp;
+  char line[512];
+  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmin 130e3 --fmax 150e3 --quiet --out test_ifc.csv",
+           "test_stdout.txt", "test_stderr.txt");
+  if ((fp = fopen("test_ifc.csv", "r")) != NULL) {
+    if (!fgets(line, sizeof line, fp) || strcmp(line, "f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,decay_right_per_m\n") != 0) bad = 1;
+    if (!fgets(line, sizeof line, fp) || sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf", &f, &e, &lo, &hi, &dl, &dr) != 6) bad = 1;
+    if (fgets(line, sizeof line, fp)) bad = 1;
+    fclose(fp);
+  } else bad = 1;
+  check(rc == 0 && !bad && file_size("test_stdout.txt") == 0 && fabs(f - 138916.44) < 0.01 && e > 0.0 && e < 10.0 && lo < f && f < hi &&
+            fabs(dl - 20.51) < 0.01 && dr == dl,
+        "interface --out: CSV f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,decay_right_per_m, the dimer's gap-1 state",
+        "exit %d, %.4f Hz (err %g) in %.0f-%.0f Hz, decay %g, %g /m", rc, f, e, lo, hi, dl, dr);
+  remove("test_ifc.csv");
+  rc = run("interface --left data/cells/dimer.csv --out test_ifc.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_size("test_ifc.csv") < 0 && file_contains("test_stderr.txt", "--right") && file_size("test_stdout.txt") == 0,
+        "interface without --right: exit 2 naming it, nothing written", "exit %d", rc);
+  rc = run("interface --left data/cells/irregular.csv --right data/cells/dimer.csv --out test_ifc.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_size("test_ifc.csv") < 0 && file_contains("test_stderr.txt", "--left: stub 1") && file_contains("test_stderr.txt", "own material"),
+        "interface --left with a stub of its own material: exit 2 naming --left, nothing written", "exit %d", rc);
+  rc = run("interface --left data/cells/dimer.csv --right test_no_such_cell.csv --out test_ifc.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_size("test_ifc.csv") < 0 && file_contains("test_stderr.txt", "--right"),
+        "interface --right with a missing file: exit 2 naming --right, nothing written", "exit %d", rc);
+  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmin 200e3 --fmax 150e3 --out test_ifc.csv", "test_stdout.txt",
+           "test_stderr.txt");
+  check(rc == 2 && file_size("test_ifc.csv") < 0 && file_contains("test_stderr.txt", "--fmin"),
+        "interface --fmin above --fmax: exit 2 naming --fmin, nothing written", "exit %d", rc);
+  remove("test_ifc.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
+static void run_interface_tests(void)
+{
+  test_ifc_monotone();
+  test_ifc_plate();
+  test_ifc_supercell();
+  test_ifc_topology();
+  test_ifc_cli();
+}
