@@ -11357,6 +11357,7 @@ typedef struct ifc_ctx {
   double *s;                  /* [n0] the scales of (I1) */
   cx *UA, *UB, *W, *Zw, *ew, *P, *Q;
   int *piv;
+  int M0;                     /* the truncation (for messages) */
   int nevals;
 } ifc_ctx;
 
@@ -11536,6 +11537,7 @@ static int ifc_ctx_new(const shw_gcell *A, const shw_gcell *B, int M0, double fr
   if ((rc = ifc_lat_new(B, M0, &x->b, err)) != SHW_OK) { ifc_ctx_free(x); return rc; }
   if (x->a.n0 != x->b.n0 || x->a.m.stride != x->b.m.stride) { ifc_ctx_free(x); return fail(err, SHW_EINPUT, "the two cells' plates differ"); }
   n0 = x->n0 = x->a.n0;
+  x->M0 = M0;
   nn = (size_t)n0 * n0;
   x->s = malloc(sizeof(double) * (size_t)n0);
   x->UA = malloc(sizeof(cx) * nn); x->UB = malloc(sizeof(cx) * nn); x->W = malloc(sizeof(cx) * nn); x->Zw = malloc(sizeof(cx) * nn);
@@ -11664,7 +11666,9 @@ static int ifc_one_edge(ifc_ctx *x, double fin, double fo, int side, double *edg
     fo *= 1.0 + side * IFC_EDGE_STEP;
     rc = ifc_at(x, fo, &o, err);
   }
-  if (rc != IFC_BAND) return rc == SHW_OK ? fail(err, SHW_ENUMERIC, "no gap edge found within 5%% of %.10g Hz", fo) : rc;
+  if (rc != IFC_BAND)
+    return rc == SHW_OK ? fail(err, SHW_ENUMERIC, "the segment model (M0 = %d) has no gap edge within 5%% of the band solver's, %.10g Hz "
+                                "(they disagree: raise M0 or N)", x->M0, fo / pow(1.0 + side * IFC_EDGE_STEP, IFC_EDGE_STEPS)) : rc;
   return ifc_edge(x, fin, fo, edge, err);
 }
 
