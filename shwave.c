@@ -12995,8 +12995,8 @@ static const flagdef FLAGS[NFLAGS] = {
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS " " IFACE},
   {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E)", PLATE " " CBANDS},
   {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "the M least evanescent forward Bloch waves per frequency", CBANDS},
-  {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS},
-  {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS},
+  {"max-memory", 'd', 1, 1e7, 0, "MB", "2048", "refuse up front a run estimated to need more memory", GEO " " PLATE " design" " " CBANDS " " IFACE},
+  {"max-time", 'd', 1, 1e7, 0, "s", "600", "refuse up front a run estimated to take longer (one core, see README)", GEO " " PLATE " design" " " CBANDS " " IFACE},
   {"cell", 's', 0, 0, 0, "-", "none", "a general cell instead of --d, --w, ...: CSV face,x_center_m,width_m,height_m[,mu_Pa,rho_kg_m3], one stub per row (README)", GEO " " CBANDS},
   {"bands", 'i', 1, 200, 0, "-", "6", "zak: the lowest n bands", "zak"},
   {"left", 's', 0, 0, 0, "-", "-", "the cells of the plate x2 < 0: a cell file (--cell's format; stubs of the plate's material)", IFACE},
@@ -16264,6 +16264,29 @@ static int iface_cell(const cli *a, int id, const shw_cell *c, shw_gcell *g, cha
   return SHW_OK;
 }
 
+/* The cost of interface, up front: both cells' gaps (cost_gaps), and per
+** gap of the segment model ~60 evaluations at M0 and ~20 at 2 M0, an
+** evaluation of both lattices 1.4 ms at M0 = 16 with 8 stubs (the dimer
+** pair, measured), as M0^3 and the stubs. */
+static int iface_cost(const cli *a, const shw_cell *c, const shw_opts *o, const shw_gcell *A, const shw_gcell *B, int M0, char *err)
+{
+  anycell ac;
+  double secs = 0.0, bytes = 0.0, s1, b1, t1, ngap;
+  int k;
+  for (k = 0; k < 2; k++) {
+    shw_cell cc;
+    ac.c = *c; ac.g = k ? *B : *A; ac.gen = 1;
+    cc = any_cost_cell(&ac);
+    cost_gaps(&cc, o, SHW_IFACE_KPTS, 0, &s1, &b1);
+    secs += s1; bytes = fmax(bytes, b1);
+    if (k == 0) ngap = cost_cell_roots(&cc, o->fmax);
+  }
+  t1 = 1.4e-3 * pow(M0 / 16.0, 3.0) * (A->nstubs + B->nstubs) / 8.0;
+  secs += ngap * (60.0 * t1 + 20.0 * 8.0 * t1);
+  bytes += 40.0 * pow(4.0 * M0, 2.0) * 16.0 * (A->nstubs + B->nstubs);  /* the pencils and the cascade's blocks */
+  return cost_gate(a, secs, bytes, "--fmax", "the interface states", err);
+}
+
 /* interface: CSV f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,
 ** decay_right_per_m of every state at the joint of --left and --right
 ** (Part 16b), one line per state, ascending. */
@@ -16281,6 +16304,7 @@ static int cmd_interface(const cli *a, char *err)
   if (!a->set[F_FMAX]) o.fmax = 500e3;
   if (fmin >= o.fmax) return fail(err, SHW_EINPUT, "--fmin: %g Hz must be below --fmax = %g Hz", fmin, o.fmax);
   if ((rc = iface_cell(a, F_LEFT, &c, &A, err)) != SHW_OK || (rc = iface_cell(a, F_RIGHT, &c, &B, err)) != SHW_OK) return rc;
+  if ((rc = iface_cost(a, &c, &o, &A, &B, M0, err)) != SHW_OK) return rc;
   if ((rc = shw_gcell_interface(&A, &B, &o, M0, fmin, o.fmax, &st, &n, err)) != SHW_OK) return rc;
   if (!a->set[F_QUIET]) msg("shwave interface: %d state%s in [%g, %g] Hz", n, n == 1 ? "" : "s", fmin, o.fmax);
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {
