@@ -24,6 +24,9 @@
 **                        S- or A-sector Zak sums differ (1, 3, 5), none in
 **                        gap 4; B|A gives A|B's states (its mirror image);
 **                        A|A and B|B have none
+**   test_ifc_random      robustness (issue 25 part 3): 8 + 8 cells with
+**                        every stub height off by a random 1%: the joint's
+**                        resonance moves by far less than the gap's width / 10
 **   test_ifc_cli         interface --out: the CSV, the refusals (exit 2, the
 **                        flag named, nothing written)
 */
@@ -287,11 +290,57 @@ static void test_ifc_cli(void)
   remove("test_ifc.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
 }
 
+/* Robustness (issue 25 part 3): 8 + 8 dimer cells with every stub height
+** off by a random 1% (uniform in -+1%, the same for the up and down stub at
+** one x, so the plate stays symmetric in x1; three draws of a fixed generator):
+** the joint's resonance moves by much less than the gap's width / 10. */
+static void test_ifc_random(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025);
+  char err[SHW_ERRLEN];
+  double f0 = 0.0, u0 = 0.0, worst = 0.0, umin = HUGE_VAL, width = 0.0, fac[2] = {1.0, 1.0};
+  unsigned long seed = 12345;
+  int draw, ok = 1, i;
+  shw_opts o = opts(12, 150e3, SHW_METHOD_COUNT);
+  shw_istate *st = NULL;
+  int ns = 0;
+  ok = shw_gcell_interface(&A, &B, &o, 16, 100e3, 150e3, &st, &ns, err) == SHW_OK && ns == 1;
+  if (ok) width = st[0].gap_hi - st[0].gap_lo;
+  for (draw = 0; draw <= 3 && ok; draw++) {  /* draw 0: the exact heights */
+    int nst = 0;
+    shw_stub *stubs = NULL;
+    shw_plate p;
+    double f = 0.0, u = 0.0;
+    ok = ifc_chain("test_ifc_chain.csv", &A, &B, 8) && shw_stubs_read_faces("test_ifc_chain.csv", &stubs, &nst, err) == SHW_OK;
+    for (i = 0; ok && draw > 0 && i < nst; i++) {  /* rows of a cell: up -x, up +x, down -x, down +x; the up and down stub at one x share r */
+      double r;
+      if (i % 4 < 2) {
+        seed = seed * 1103515245UL + 12345UL;
+        fac[i % 2] = 1.0 + 0.02 * ((double)((seed >> 16) & 0x7fff) / 32767.0 - 0.5);
+      }
+      r = fac[i % 2];
+      stubs[i].d_up *= r; stubs[i].d_down *= r;
+    }
+    p.h = A.h; p.mu = A.mu; p.rho = A.rho; p.nstubs = nst; p.stubs = stubs;
+    ok = ok && ifc_peak(&p, 32, 8 * A.l, ns ? st[0].f : 0.0, 1500.0, &f, &u, err) == SHW_OK;
+    if (draw == 0) { f0 = f; u0 = u; }
+    else { worst = fmax(worst, fabs(f - f0)); umin = fmin(umin, u); }
+    free(stubs);
+  }
+  remove("test_ifc_chain.csv");
+  check(ok && worst < 0.1 * width && worst < 0.01 * width && umin > 0.5 * u0,
+        "interface: 8 + 8 dimer cells with 1% random stub heights keep the joint's resonance within 1% of the gap's width",
+        "%s exact %.2f Hz (|u| %.2f); three random draws: largest shift %.1f Hz, gap width %.0f Hz (/10: %.0f Hz), smallest peak |u| %.2f",
+        ok ? "" : err, f0, u0, worst, width, 0.1 * width, umin);
+  free(st);
+}
+
 static void run_interface_tests(void)
 {
   test_ifc_monotone();
   test_ifc_plate();
   test_ifc_supercell();
   test_ifc_topology();
+  test_ifc_random();
   test_ifc_cli();
 }
