@@ -47,11 +47,11 @@
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Part 16   782  Topology: Zak phases as Wilson loops, gap sums, mirror
 **                  parities                                 (issue 25)
-**   Part 16b  582  Interface states of two lattices: the decaying waves'
+**   Part 16b  704  Interface states of two lattices: the decaying waves'
 **                  Cayley unitaries, W's falling eigenphases (issue 25)
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3549  The command line: flags, commands, main
+**   Part 18  3633  The command line: flags, commands, main
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -11347,6 +11347,7 @@ typedef struct ifc_lat {
   double l;
   int n0;                     /* plate modes at a port */
   cx *beta, *A, *B, *C, *Z, *ev;
+  cx sigma;                   /* the pencil's shift (cb_pencil): lambda = sigma + 1 / nu */
   int *piv, *sel;
 } ifc_lat;
 
@@ -11445,11 +11446,12 @@ static int ifc_side(ifc_ctx *x, ifc_lat *L, double f, int dir, cx *U, double *de
 {
   int n0 = L->n0, n = 2 * n0, j, k, p = 0, cnt = 0, rc;
   double dmin = HUGE_VAL;
-  cx sigma;
+  cx sigma = cx_make(0.0, 0.0);
   cb_smat S;
   memset(&S, 0, sizeof S);
   rc = cb_cell_smat(&L->m, L->l, f, &S, L->beta, err);
   if (rc == SHW_OK) rc = cb_pencil(&S, n0, f, L->A, L->B, L->C, L->piv, &sigma, err);
+  L->sigma = sigma;
   cb_smat_free(&S);
   if (rc == SHW_OK) rc = cb_eig(n, L->C, L->ev, L->Z, err);    /* C <- its Schur form T */
   if (rc != SHW_OK) return rc;
@@ -11833,6 +11835,122 @@ int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *
   ifc_ctx_free(&x1); ifc_ctx_free(&x2);
   free(ga); free(gb); free(gc);
   if (rc != SHW_OK) { free(*states); *states = NULL; *nstates = 0; }
+  return rc;
+}
+
+/* ---- The state's field (interface --field) ---------------------------- */
+/* At a state, p is W's eigenvector of the eigenvalue nearest 1 (the
+** distance |1 - w| says how near f is to a state); on each side the wave is
+** x = Z1 y with P y = p (P of (I1), columns from Z1), and one cell moves y by
+** the subspace's transfer K = sigma + T11^-1 (T11 its block of the reordered
+** Schur form: lambda = sigma + 1 / nu): y_{j+1} = K_B y_j into B,
+** y_{j-1} = K_A^-1 y_j = (sigma T11 + I)^-1 T11 y_j into A, each a
+** triangular solve (no eigenvector is formed; the waves that decay fastest
+** lose only rounding).  At the cell boundaries, in the flat plate,
+** u(x1) = sum_m (a_m + b_m) cos(m pi (x1 + h) / 2h). */
+
+/* ifc_wave: y [n0] (out) with P y = p for lattice L's decaying subspace (its
+** Schur basis from the last ifc_side); P, piv work. */
+static int ifc_wave(const ifc_lat *L, const double *s, const cx *pv, cx *y, cx *P, int *piv, char *err)
+{
+  int n0 = L->n0, n = 2 * n0, i, j;
+  double H = L->m.seg[0].b - L->m.seg[0].a;
+  for (i = 0; i < n0; i++) {
+    cx beta = L->beta[L->m.seg[0].off + i];
+    double wgt = sqrt(grd_norm(L->m.stride * i, H) * s[i]);
+    for (j = 0; j < n0; j++) {
+      cx a = L->Z[i * n + j], b = L->Z[(n0 + i) * n + j];
+      cx u = cx_add(a, b), t = cx_scale(cx_mul(beta, cx_make(a.re - b.re, a.im - b.im)), 1.0 / s[i]);
+      P[i * n0 + j] = cx_scale(cx_add(u, t), wgt);
+    }
+    y[i] = pv[i];
+  }
+  if (clu_factor(n0, P, piv, NULL) != 0) return fail(err, SHW_ENUMERIC, "singular Cayley transform");
+  clu_solve(n0, 1, P, piv, y);
+  return SHW_OK;
+}
+
+/* One cell along lattice L's decaying subspace: y <- K y (dir > 0) or
+** K^-1 y (dir < 0), K = sigma + T11^-1; t [n0] work. */
+static void ifc_cell_step(const ifc_lat *L, int dir, cx *y, cx *t)
+{
+  int n0 = L->n0, n = 2 * n0, i, j;
+  const cx *T = L->C;
+  if (dir < 0)                                  /* t = T11 y, then (sigma T11 + I) y = t */
+    for (i = 0; i < n0; i++) {
+      cx sum = cx_make(0.0, 0.0);
+      for (j = i; j < n0; j++) sum = cx_add(sum, cx_mul(T[i * n + j], y[j]));
+      t[i] = sum;
+    }
+  for (i = n0 - 1; i >= 0; i--) {               /* back substitution */
+    cx sum = dir < 0 ? t[i] : y[i], d;
+    for (j = i + 1; j < n0; j++) {
+      cx a = dir < 0 ? cx_mul(L->sigma, T[i * n + j]) : T[i * n + j];
+      sum = cx_add(sum, cx_scale(cx_mul(a, t[j]), -1.0));
+    }
+    d = dir < 0 ? cx_add(cx_mul(L->sigma, T[i * n + i]), cx_make(1.0, 0.0)) : T[i * n + i];
+    t[i] = cx_div(sum, d);
+  }
+  for (i = 0; i < n0; i++) y[i] = dir < 0 ? t[i] : cx_add(cx_mul(L->sigma, y[i]), t[i]);
+}
+
+/* u (re, im) at nx1 points across the plate from the amplitudes of L's
+** subspace basis times y. */
+static void ifc_profile(const ifc_lat *L, const cx *y, int nx1, double h, double *re, double *im)
+{
+  int n0 = L->n0, n = 2 * n0, i, m, j;
+  for (i = 0; i < nx1; i++) { re[i] = 0.0; im[i] = 0.0; }
+  for (m = 0; m < n0; m++) {
+    cx am = cx_make(0.0, 0.0);
+    for (j = 0; j < n0; j++) am = cx_add(am, cx_mul(cx_add(L->Z[m * n + j], L->Z[(n0 + m) * n + j]), y[j]));
+    for (i = 0; i < nx1; i++) {
+      double x1 = nx1 > 1 ? -h + 2.0 * h * i / (nx1 - 1) : 0.0, c = cos(L->m.stride * m * PI * (x1 + h) / (2.0 * h));
+      re[i] += am.re * c; im[i] += am.im * c;
+    }
+  }
+}
+
+int shw_gcell_interface_field(const shw_gcell *A, const shw_gcell *B, int M0, double f, int ncell, int nx1, double *re, double *im,
+                              double *resid, char *err)
+{
+  ifc_ctx x;
+  int rc, j, k, n0, best = 0, side;
+  double P, dev = HUGE_VAL, nrm = 0.0;
+  cx *v = NULL, *pv = NULL, *y = NULL, *t = NULL;
+  if (!re || !im || !resid || ncell < 0 || ncell > SHW_IFACE_CELLMAX || nx1 < 1 || nx1 > SHW_IFACE_NX1MAX)
+    return fail(err, SHW_EINPUT, "need 0 <= ncell <= %d, 1 <= nx1 <= %d and the output arrays", SHW_IFACE_CELLMAX, SHW_IFACE_NX1MAX);
+  if (!(f > 0.0 && f <= DBL_MAX)) return fail(err, SHW_EINPUT, "f must be a finite frequency > 0 [Hz]");
+  if ((rc = shw_gcell_check(A, err)) != SHW_OK || (rc = shw_gcell_check(B, err)) != SHW_OK) return rc;
+  if (A->l != B->l || A->h != B->h || A->mu != B->mu || A->rho != B->rho)
+    return fail(err, SHW_EINPUT, "the two cells must have the same plate and period (l, h, mu, rho)");
+  if (M0 == 0) M0 = 2 * SHW_IFACE_M0;
+  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
+  if ((rc = ifc_ctx_new(A, B, M0, f, &x, err)) != SHW_OK) return rc;
+  n0 = x.n0;
+  rc = ifc_eval(&x, f, &P, NULL, NULL, NULL, err);
+  if (rc == IFC_BAND) rc = fail(err, SHW_EINPUT, "f = %.10g Hz is not in a common gap of the two cells", f);
+  v = malloc(sizeof(cx) * (size_t)n0); pv = malloc(sizeof(cx) * (size_t)n0);
+  y = malloc(sizeof(cx) * (size_t)n0); t = malloc(sizeof(cx) * (size_t)n0);
+  if (rc == SHW_OK && (!v || !pv || !y || !t)) rc = fail(err, SHW_ENOMEM, "out of memory");
+  for (k = 0; rc == SHW_OK && k < n0; k++) {    /* W's eigenvalue nearest 1, and its eigenvector p */
+    double d = hypot(x.ew[k].re - 1.0, x.ew[k].im);
+    if (d < dev) { dev = d; best = k; }
+  }
+  if (rc == SHW_OK) { cb_eigvec(n0, x.W, x.Zw, best, v, pv); *resid = dev; }
+  for (side = -1; side <= 1 && rc == SHW_OK; side += 2) {  /* A: cells -1, -2, ...; B: 0 (the joint), 1, 2, ... */
+    ifc_lat *L = side < 0 ? &x.a : &x.b;
+    if ((rc = ifc_wave(L, x.s, pv, y, x.P, x.piv, err)) != SHW_OK) break;
+    for (j = 0; j <= ncell; j++) {
+      int row = ncell + side * j;
+      if (side < 0 && j == 0) { ifc_cell_step(L, -1, y, t); continue; }  /* the joint is B's */
+      ifc_profile(L, y, nx1, A->h, re + (size_t)row * nx1, im + (size_t)row * nx1);
+      ifc_cell_step(L, side, y, t);
+    }
+  }
+  for (k = 0; rc == SHW_OK && k < nx1; k++) nrm = fmax(nrm, hypot(re[(size_t)ncell * nx1 + k], im[(size_t)ncell * nx1 + k]));
+  for (k = 0; rc == SHW_OK && k < (2 * ncell + 1) * nx1; k++) { re[k] /= nrm; im[k] /= nrm; }
+  free(v); free(pv); free(y); free(t);
+  ifc_ctx_free(&x);
   return rc;
 }
 
@@ -12971,7 +13089,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"stubs", 's', 0, 0, 0, "-", "-", "stub file, CSV x_center_m,d_up_m,w_up_m,d_down_m,w_down_m", PLATE " " CBANDS},
   {"fmin", 'd', 0, 1e15, 1, "Hz", "20e3", "first frequency", GRADED " " CBANDS " " IFACE},
   {"receivers", 's', 0, 0, 0, "m", "0.2,...,1.1", "receiver positions x2 on the mid-plane, comma separated", "graded pulse"},
-  {"field", 'd', 0, 1e15, 1, "Hz", "-", "write the field at this one frequency (--vtk, --csv, --svg)", GRADED},
+  {"field", 'd', 0, 1e15, 1, "Hz", "-", "write the field at this one frequency (--vtk, --csv, --svg)", GRADED " " IFACE},
   {"stop", 's', 0, 0, 0, "-", "-", "CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "the amplitude ratio that counts as stopped", GRADED " design"},
   {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "truncation, modes in the bare plate (larger is more accurate)", PLATE " " CBANDS " " IFACE},
@@ -12989,9 +13107,9 @@ static const flagdef FLAGS[NFLAGS] = {
   {"n-stubs", 'i', 2, 100000, 0, "-", "100", "stub pairs, centred at (j - 1/2) l", "design"},
   {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
   {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence zak " PLATE " design" " " CBANDS " " IFACE},
-  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS},
+  {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS " " IFACE},
   {"vtk", 's', 0, 0, 0, "-", "none", "VTK legacy file of the field (ParaView)", "mode " GRADED},
-  {"csv", 's', 0, 0, 0, "-", "none", "CSV grid of the field x1_m,x2_m,re_u,im_u,abs_u", "mode " GRADED},
+  {"csv", 's', 0, 0, 0, "-", "none", "CSV grid of the field x1_m,x2_m,re_u,im_u,abs_u", "mode " GRADED " " IFACE},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS " " IFACE},
   {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E)", PLATE " " CBANDS},
   {"modes", 'i', 1, SHW_GRADED_M0MAX, 0, "-", "4", "the M least evanescent forward Bloch waves per frequency", CBANDS},
@@ -13454,6 +13572,9 @@ static const flagvar FLAGVARS[] = {
   {F_N, IFACE, "8", "truncation of the band solver that finds the common gaps: Bloch orders -N..N"},
   {F_FMIN, IFACE, "-", "lowest frequency of a state (none: from 0)"},
   {F_FMAX, IFACE, "500e3", "states are sought in the common gaps below fmax"},
+  {F_FIELD, IFACE, "-", "the field of the state at this frequency (an f_Hz of the list) at the cell boundaries (--csv, --svg)"},
+  {F_CSV, IFACE, "none", "with --field: CSV x1_m,x2_m,re_u,im_u,abs_u at the cell boundaries x2 = j l, |j| <= 20"},
+  {F_SVG, IFACE, "none", "with --field: the largest |u| across the plate at each cell boundary, on a log scale"},
   {F_M0, IFACE, "16", "truncation: M0 plate modes at the joint, and 2 M0 for the error bar"},
   {F_NS, "convergence", NULL, NULL},
   {F_FMAX, "graded cbands", "200e3", "last frequency"},
@@ -13570,16 +13691,18 @@ static const cmdhelp CMDHELP[] = {
    "and the parities of its modes at k = 0 and pi/l; a band that touches or crosses its neighbour gets an empty "
    "phase and a note on stderr.",
    {"shwave zak --out zak.csv", "shwave zak --cell data/cells/dimer.csv --bands 6 --out dimer.csv"}},
-  {"interface", "--left FILE --right FILE [--fmin F1] [--fmax F2] [--M0 16]", "interface states between two lattices",
+  {"interface", "--left FILE --right FILE [--fmin F1] [--fmax F2] [--M0 16] [--field F --csv FILE --svg FILE]",
+   "interface states between two lattices",
    "Every state bound to the joint of a plate of --left cells (x2 < 0) and a plate of --right cells (x2 > 0), "
    "joined at a cell boundary, in every common gap of the two below --fmax: CSV f_Hz,err_Hz,gap_lower_Hz,"
    "gap_upper_Hz,decay_left_per_m,decay_right_per_m (err_Hz: the state at M0 against 2 M0 plate modes; the decay "
    "rates Im k of each side's least evanescent Bloch wave). Complete: the eigenphases of the unitary W(f) = U_A^H U_B "
    "of the two sides' decaying waves fall monotonically, and every pass through 0 is a state. The cell files share "
-   "the plate (--l, --h, --mu, --rho); stubs of another material are refused.",
+   "the plate (--l, --h, --mu, --rho); stubs of another material are refused. --field F: the field of the state at F "
+   "(at 2 M0) at the cell boundaries within 20 cells of the joint (--csv, --svg).",
    {"shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmax 350e3 --out states.csv",
     "shwave interface --left data/cells/dimer.csv --right data/cells/dimer.csv --fmax 350e3",
-    "shwave interface --left data/cells/dimer_far.csv --right data/cells/dimer.csv --fmin 130e3 --fmax 150e3 --M0 24"}},
+    "shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138916.440452 --svg state.svg"}},
 };
 #define NCMDHELP ((int)(sizeof CMDHELP / sizeof CMDHELP[0]))
 #define HELP_WIDTH 100
@@ -16287,6 +16410,57 @@ static int iface_cost(const cli *a, const shw_cell *c, const shw_opts *o, const 
   return cost_gate(a, secs, bytes, "--fmax", "the interface states", err);
 }
 
+#define IFACE_FCELLS 20   /* interface --field: cell boundaries each side of the joint */
+#define IFACE_FNX1 21     /* ... and points across the plate */
+
+/* interface --field F: the state's field at the cell boundaries into --csv
+** (x1_m,x2_m,re_u,im_u,abs_u) and --svg (log10 of the largest |u| across the
+** plate against x2); a note when F is not a state (|1 - w| > 1e-6). */
+static int iface_field(const cli *a, const shw_gcell *A, const shw_gcell *B, int M0, char *err)
+{
+  enum { NR = 2 * IFACE_FCELLS + 1 };
+  double re[NR * IFACE_FNX1], im[NR * IFACE_FNX1], x2[NR], lu[NR], res;
+  int rc, j, i;
+  outfile of;
+  if (!a->set[F_CSV] && !a->set[F_SVG]) return fail(err, SHW_EINPUT, "--field: name its output, --csv FILE or --svg FILE");
+  if ((rc = shw_gcell_interface_field(A, B, 2 * M0, a->v[F_FIELD], IFACE_FCELLS, IFACE_FNX1, re, im, &res, err)) != SHW_OK) {
+    char tmp[SHW_ERRLEN];
+    memcpy(tmp, err, SHW_ERRLEN);
+    return rc == SHW_EINPUT ? fail(err, rc, "--field: %.200s", tmp) : rc;
+  }
+  if (res > 1e-6)
+    msg_later("shwave interface: --field %.10g Hz is not a state (W's eigenvalue nearest 1 is %.2g away): the field is that eigenvector's", a->v[F_FIELD], res);
+  for (j = 0; j < NR; j++) {
+    double mx = 0.0;
+    for (i = 0; i < IFACE_FNX1; i++) mx = fmax(mx, hypot(re[j * IFACE_FNX1 + i], im[j * IFACE_FNX1 + i]));
+    x2[j] = (j - IFACE_FCELLS) * A->l;
+    lu[j] = log10(fmax(mx, 1e-300));
+  }
+  if (a->set[F_CSV] && (rc = out_open(&of, a->s[F_CSV], "--csv", err)) == SHW_OK) {
+    fprintf(of.f, "x1_m,x2_m,re_u,im_u,abs_u\n");
+    for (j = 0; j < NR; j++)
+      for (i = 0; i < IFACE_FNX1; i++) {
+        double r = re[j * IFACE_FNX1 + i], m = im[j * IFACE_FNX1 + i];
+        fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", -A->h + 2.0 * A->h * i / (IFACE_FNX1 - 1), x2[j], r, m, hypot(r, m));
+      }
+    rc = out_close(&of, "--csv", err);
+  }
+  if (rc == SHW_OK && a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
+    svg g;
+    char sub[200];
+    double lo = lu[0];
+    for (j = 1; j < NR; j++) lo = fmin(lo, lu[j]);
+    snprintf(sub, sizeof sub, "--left %.60s | --right %.60s, joint at x2 = 0, %d plate modes", a->s[F_LEFT], a->s[F_RIGHT], 2 * M0);
+    svg_begin(&g, of.f, 760, 420, x2[0], x2[NR - 1], floor(lo) - 0.5, 0.5, "Interface state: its field at the cell boundaries", sub,
+              "x2 [m]", "log10 of the largest |u| across the plate (1 at the joint)");
+    svg_line(&g, NR, x2, lu, NULL, "#1f5fbf", 1.5);
+    for (j = 0; j < NR; j++) svg_marker(&g, x2[j], lu[j], 'o', "#1f5fbf");
+    svg_end(&g);
+    rc = out_close(&of, "--svg", err);
+  }
+  return rc;
+}
+
 /* interface: CSV f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,
 ** decay_right_per_m of every state at the joint of --left and --right
 ** (Part 16b), one line per state, ascending. */
@@ -16304,6 +16478,8 @@ static int cmd_interface(const cli *a, char *err)
   if (!a->set[F_FMAX]) o.fmax = 500e3;
   if (fmin >= o.fmax) return fail(err, SHW_EINPUT, "--fmin: %g Hz must be below --fmax = %g Hz", fmin, o.fmax);
   if ((rc = iface_cell(a, F_LEFT, &c, &A, err)) != SHW_OK || (rc = iface_cell(a, F_RIGHT, &c, &B, err)) != SHW_OK) return rc;
+  if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_SVG])) return fail(err, SHW_EINPUT, "--csv and --svg go with --field F (the state's field)");
+  if (a->set[F_FIELD] && !a->set[F_OUT]) return iface_field(a, &A, &B, M0, err);
   if ((rc = iface_cost(a, &c, &o, &A, &B, M0, err)) != SHW_OK) return rc;
   if ((rc = shw_gcell_interface(&A, &B, &o, M0, fmin, o.fmax, &st, &n, err)) != SHW_OK) return rc;
   if (!a->set[F_QUIET]) msg("shwave interface: %d state%s in [%g, %g] Hz", n, n == 1 ? "" : "s", fmin, o.fmax);
@@ -16315,6 +16491,7 @@ static int cmd_interface(const cli *a, char *err)
     rc = out_close(&of, "--out", err);
   }
   free(st);
+  if (rc == SHW_OK && a->set[F_FIELD]) rc = iface_field(a, &A, &B, M0, err);
   return rc;
 }
 
@@ -16332,6 +16509,7 @@ static int implicit_stdout(const cli *a)
 {
   if (a->set[F_OUT] || !cmd_takes(&FLAGS[F_OUT], a->cmd)) return 0;
   if (strcmp(a->cmd, "design") == 0) return 0;  /* it needs --out */
+  if (strcmp(a->cmd, "interface") == 0 && a->set[F_FIELD]) return 0;  /* the field's files are its output */
   return !(strcmp(a->cmd, "graded") == 0 && (a->set[F_FIELD] || a->set[F_STOP]));
 }
 

@@ -903,6 +903,20 @@ typedef struct shw_istate {
 int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *o, int M0, double fmin, double fmax,
                         shw_istate **states, int *nstates, char *err);
 
+/* shw_gcell_interface_field: the field of the state at f (a frequency of
+** shw_gcell_interface's list) at the cell boundaries x2 = j l,
+** j = -ncell..ncell (0: the joint; 0 <= ncell <= SHW_IFACE_CELLMAX), at nx1
+** (1..SHW_IFACE_NX1MAX) points equally spaced across the plate -h <= x1 <= h:
+** u = re + i im at [(j + ncell) * nx1 + i], normalised to max |u| = 1 at the
+** joint, with M0 plate modes (0: 2 SHW_IFACE_M0, the truncation of the
+** listed f).  It is W's eigenvector of the eigenvalue nearest 1 carried
+** into both lattices; *resid = |1 - that eigenvalue| (near 0 at a state).
+** Returns SHW_OK, SHW_EINPUT (f not in a common gap), SHW_ENUMERIC. */
+#define SHW_IFACE_CELLMAX 100000
+#define SHW_IFACE_NX1MAX 10000
+int shw_gcell_interface_field(const shw_gcell *A, const shw_gcell *B, int M0, double f, int ncell, int nx1, double *re,
+                              double *im, double *resid, char *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -27,6 +27,10 @@
 **   test_ifc_random      robustness (issue 25 part 3): 8 + 8 cells with
 **                        every stub height off by a random 1%: the joint's
 **                        resonance moves by far less than the gap's width / 10
+**   test_ifc_field       the state's field: W's eigenvalue 1 at the state,
+**                        both sides' mode amplitudes equal at the joint, |u|
+**                        falling by exp(-l Im k) per cell, even in x1; the
+**                        --field files and refusals
 **   test_ifc_cli         interface --out: the CSV, the refusals (exit 2, the
 **                        flag named, nothing written)
 */
@@ -335,6 +339,75 @@ static void test_ifc_random(void)
   free(st);
 }
 
+/* The state's field (interface --field): W's eigenvector at the listed
+** state is 1 to 1e-9; carried into each side it gives the same amplitudes
+** (a; b) of every mode at the joint (displacement and traction continuous);
+** far from the joint |u| falls by exp(-l Im k) per cell on both sides; the
+** gap-1 state is even in x1. */
+static void test_ifc_field(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025);
+  shw_opts o = opts(12, 150e3, SHW_METHOD_COUNT);
+  shw_istate *st = NULL;
+  char err[SHW_ERRLEN];
+  enum { NC = 20, NX = 21 };
+  double re[(2 * NC + 1) * NX], im[(2 * NC + 1) * NX], res = 1.0, P, ratio[2] = {0, 0}, sym = 0.0, jump = HUGE_VAL, big = 0.0;
+  int ns = 0, rc, i, k, n0;
+  ifc_ctx x;
+  cx *v = NULL, *pv = NULL, *yA = NULL, *yB = NULL;
+  rc = shw_gcell_interface(&A, &B, &o, 16, 100e3, 150e3, &st, &ns, err);
+  if (rc == SHW_OK && ns == 1) rc = shw_gcell_interface_field(&A, &B, 32, st[0].f, NC, NX, re, im, &res, err);
+  for (k = 0; rc == SHW_OK && k < 2; k++) {  /* the largest |u| at boundaries 15 and 16 cells from the joint */
+    double m15 = 0.0, m16 = 0.0;
+    int r15 = k ? NC + 15 : NC - 15, r16 = k ? NC + 16 : NC - 16;
+    for (i = 0; i < NX; i++) { m15 = fmax(m15, hypot(re[r15 * NX + i], im[r15 * NX + i])); m16 = fmax(m16, hypot(re[r16 * NX + i], im[r16 * NX + i])); }
+    ratio[k] = m16 / m15;
+  }
+  for (i = 0; rc == SHW_OK && i < (2 * NC + 1) * NX; i++) {  /* even in x1 */
+    int row = i / NX, col = i % NX, mir = row * NX + (NX - 1 - col);
+    sym = fmax(sym, hypot(re[i] - re[mir], im[i] - im[mir]));
+  }
+  if (rc == SHW_OK && (rc = ifc_ctx_new(&A, &B, 32, st[0].f, &x, err)) == SHW_OK) {  /* the two sides' amplitudes at the joint */
+    n0 = x.n0;
+    v = malloc(sizeof(cx) * n0); pv = malloc(sizeof(cx) * n0); yA = malloc(sizeof(cx) * n0); yB = malloc(sizeof(cx) * n0);
+    rc = ifc_eval(&x, st[0].f, &P, NULL, NULL, NULL, err);
+    if (rc == SHW_OK) {
+      int best = 0;
+      for (k = 1; k < n0; k++) if (hypot(x.ew[k].re - 1, x.ew[k].im) < hypot(x.ew[best].re - 1, x.ew[best].im)) best = k;
+      cb_eigvec(n0, x.W, x.Zw, best, v, pv);
+      rc = ifc_wave(&x.a, x.s, pv, yA, x.P, x.piv, err);
+      if (rc == SHW_OK) rc = ifc_wave(&x.b, x.s, pv, yB, x.P, x.piv, err);
+    }
+    for (i = 0, jump = 0.0; rc == SHW_OK && i < 2 * n0; i++) {
+      cx xa = cx_make(0, 0), xb = cx_make(0, 0);
+      for (k = 0; k < n0; k++) { xa = cx_add(xa, cx_mul(x.a.Z[i * 2 * n0 + k], yA[k])); xb = cx_add(xb, cx_mul(x.b.Z[i * 2 * n0 + k], yB[k])); }
+      jump = fmax(jump, hypot(xa.re - xb.re, xa.im - xb.im));
+      big = fmax(big, hypot(xb.re, xb.im));
+    }
+    free(v); free(pv); free(yA); free(yB);
+    ifc_ctx_free(&x);
+  }
+  check(rc == SHW_OK && ns == 1 && res < 1e-9 && jump < 1e-8 * big && fabs(ratio[0] / exp(-A.l * st[0].decay_left) - 1) < 1e-6 &&
+            fabs(ratio[1] / exp(-A.l * st[0].decay_right) - 1) < 1e-6 && sym < 1e-9,
+        "interface --field: W's eigenvalue 1 at the state, the same mode amplitudes from both sides at the joint, |u| falling by exp(-l Im k) per cell, even in x1",
+        "%s |1 - w| %.2g, |x_A - x_B| / |x_B| %.2g; per cell 15 -> 16: left %.9f, right %.9f, exp(-l Im k) %.9f; |u(x1) - u(-x1)| %.2g", rc == SHW_OK ? "" : err,
+        res, big > 0 ? jump / big : -1.0, ratio[0], ratio[1], ns ? exp(-A.l * st[0].decay_left) : 0.0, sym);
+  free(st);
+  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138916.440452 --csv test_ifc_f.csv --svg test_ifc_f.svg",
+           "test_stdout.txt", "test_stderr.txt");
+  check(rc == 0 && file_lines("test_ifc_f.csv") == 1 + 41 * 21 && file_contains("test_ifc_f.csv", "x1_m,x2_m,re_u,im_u,abs_u\n") &&
+            file_contains("test_ifc_f.svg", "<svg") && file_size("test_stdout.txt") == 0,
+        "interface --field --csv --svg: the state's field at 41 cell boundaries, 21 points across", "exit %d, %d lines", rc, file_lines("test_ifc_f.csv"));
+  remove("test_ifc_f.csv"); remove("test_ifc_f.svg");
+  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 100e3 --csv test_ifc_f.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_size("test_ifc_f.csv") < 0 && file_contains("test_stderr.txt", "--field"),
+        "interface --field outside every common gap: exit 2 naming --field, nothing written", "exit %d", rc);
+  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --csv test_ifc_f.csv", "test_stdout.txt", "test_stderr.txt");
+  check(rc == 2 && file_size("test_ifc_f.csv") < 0 && file_contains("test_stderr.txt", "--field"),
+        "interface --csv without --field: exit 2 naming --field, nothing written", "exit %d", rc);
+  remove("test_ifc_f.csv"); remove("test_stdout.txt"); remove("test_stderr.txt");
+}
+
 static void run_interface_tests(void)
 {
   test_ifc_monotone();
@@ -342,5 +415,6 @@ static void run_interface_tests(void)
   test_ifc_supercell();
   test_ifc_topology();
   test_ifc_random();
+  test_ifc_field();
   test_ifc_cli();
 }
