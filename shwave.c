@@ -51,7 +51,7 @@
 **                  Cayley unitaries, W's falling eigenphases (issue 25)
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3633  The command line: flags, commands, main
+**   Part 18  3652  The command line: flags, commands, main
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
@@ -13269,7 +13269,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"dmax", 'd', 0, 1e3, 1, "m", "0.008", "largest graded size: 0.8 l for --grade d; for --grade w at most l (default l)", "design"},
   {"out", 's', 0, 0, 0, "-", "stdout", "output CSV file (written whole or not at all)", "roots table bands gaps sweep convergence zak " PLATE " design" " " CBANDS " " IFACE},
   {"svg", 's', 0, 0, 0, "-", "none", "also draw an SVG picture into this file", "bands sweep mode convergence " PLATE " design" " " CBANDS " " IFACE},
-  {"vtk", 's', 0, 0, 0, "-", "none", "VTK legacy file of the field (ParaView)", "mode " GRADED},
+  {"vtk", 's', 0, 0, 0, "-", "none", "VTK legacy file of the field (ParaView)", "mode " GRADED " " IFACE},
   {"csv", 's', 0, 0, 0, "-", "none", "CSV grid of the field x1_m,x2_m,re_u,im_u,abs_u", "mode " GRADED " " IFACE},
   {"quiet", 'b', 0, 0, 0, "-", "off", "no progress messages on stderr", GEO " " PLATE " design" " " CBANDS " " IFACE},
   {"eta", 'd', 0, 1, 0, "-", "0", "shear loss factor E: mu -> mu (1 + i E)", PLATE " " CBANDS},
@@ -13736,6 +13736,7 @@ static const flagvar FLAGVARS[] = {
   {F_FIELD, IFACE, "-", "the field of the state at this frequency (an f_Hz of the list) at the cell boundaries (--csv, --svg)"},
   {F_CSV, IFACE, "none", "with --field: CSV x1_m,x2_m,re_u,im_u,abs_u at the cell boundaries x2 = j l, |j| <= 20"},
   {F_SVG, IFACE, "none", "with --field: the largest |u| across the plate at each cell boundary, on a log scale"},
+  {F_VTK, IFACE, "none", "with --field: VTK legacy file of the same points (the plate between them drawn as quadrilaterals)"},
   {F_M0, IFACE, "16", "truncation: M0 plate modes at the joint, and 2 M0 for the error bar"},
   {F_NS, "convergence", NULL, NULL},
   {F_FMAX, "graded cbands", "200e3", "last frequency"},
@@ -13852,7 +13853,7 @@ static const cmdhelp CMDHELP[] = {
    "and the parities of its modes at k = 0 and pi/l; a band that touches or crosses its neighbour gets an empty "
    "phase and a note on stderr.",
    {"shwave zak --out zak.csv", "shwave zak --cell data/cells/dimer.csv --bands 6 --out dimer.csv"}},
-  {"interface", "--left FILE --right FILE [--fmin F1] [--fmax F2] [--M0 16] [--field F --csv FILE --svg FILE]",
+  {"interface", "--left FILE --right FILE [--fmin F1] [--fmax F2] [--M0 16] [--field F --csv|--vtk|--svg FILE]",
    "interface states between two lattices",
    "Every state bound to the joint of a plate of --left cells (x2 < 0) and a plate of --right cells (x2 > 0), "
    "joined at a cell boundary, in every common gap of the two below --fmax: CSV f_Hz,err_Hz,gap_lower_Hz,"
@@ -13860,7 +13861,7 @@ static const cmdhelp CMDHELP[] = {
    "rates Im k of each side's least evanescent Bloch wave). Complete: the eigenphases of the unitary W(f) = U_A^H U_B "
    "of the two sides' decaying waves fall monotonically, and every pass through 0 is a state. The cell files share "
    "the plate (--l, --h, --mu, --rho); stubs of another material are refused. --field F: the field of the state at F "
-   "(at 2 M0) at the cell boundaries within 20 cells of the joint (--csv, --svg).",
+   "(at 2 M0) at the cell boundaries within 20 cells of the joint (--csv, --vtk, --svg).",
    {"shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmax 350e3 --out states.csv",
     "shwave interface --left data/cells/dimer.csv --right data/cells/dimer.csv --fmax 350e3",
     "shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138916.440452 --svg state.svg"}},
@@ -16574,16 +16575,20 @@ static int iface_cost(const cli *a, const shw_cell *c, const shw_opts *o, const 
 #define IFACE_FCELLS 20   /* interface --field: cell boundaries each side of the joint */
 #define IFACE_FNX1 21     /* ... and points across the plate */
 
+/* inside() for vtk_write: the plate, everywhere between the cell boundaries. */
+static int iface_inside(const void *ctx, double x1, double x2) { (void)ctx; (void)x1; (void)x2; return 1; }
+
 /* interface --field F: the state's field at the cell boundaries into --csv
-** (x1_m,x2_m,re_u,im_u,abs_u) and --svg (log10 of the largest |u| across the
-** plate against x2); a note when F is not a state (|1 - w| > 1e-6). */
+** (x1_m,x2_m,re_u,im_u,abs_u), --vtk (the same points) and --svg (log10 of
+** the largest |u| across the plate against x2); a note when F is not a
+** state (|1 - w| > 1e-6). */
 static int iface_field(const cli *a, const shw_gcell *A, const shw_gcell *B, int M0, char *err)
 {
   enum { NR = 2 * IFACE_FCELLS + 1 };
   double re[NR * IFACE_FNX1], im[NR * IFACE_FNX1], x2[NR], lu[NR], res;
   int rc, j, i;
   outfile of;
-  if (!a->set[F_CSV] && !a->set[F_SVG]) return fail(err, SHW_EINPUT, "--field: name its output, --csv FILE or --svg FILE");
+  if (!a->set[F_CSV] && !a->set[F_SVG] && !a->set[F_VTK]) return fail(err, SHW_EINPUT, "--field: name its output, --csv, --vtk or --svg FILE");
   if ((rc = shw_gcell_interface_field(A, B, 2 * M0, a->v[F_FIELD], IFACE_FCELLS, IFACE_FNX1, re, im, &res, err)) != SHW_OK) {
     char tmp[SHW_ERRLEN];
     memcpy(tmp, err, SHW_ERRLEN);
@@ -16605,6 +16610,19 @@ static int iface_field(const cli *a, const shw_gcell *A, const shw_gcell *B, int
         fprintf(of.f, "%.9g,%.9g,%.9g,%.9g,%.9g\n", -A->h + 2.0 * A->h * i / (IFACE_FNX1 - 1), x2[j], r, m, hypot(r, m));
       }
     rc = out_close(&of, "--csv", err);
+  }
+  if (rc == SHW_OK && a->set[F_VTK] && (rc = out_open(&of, a->s[F_VTK], "--vtk", err)) == SHW_OK) {
+    static const char *const names[3] = {"abs_u", "re_u", "im_u"};
+    static double vals[3 * NR * IFACE_FNX1];
+    vtk_grid v;
+    v.xa = x2[0]; v.dx = A->l; v.bot = -A->h; v.top = A->h; v.nx = NR; v.nz = IFACE_FNX1;
+    for (j = 0; j < NR; j++)
+      for (i = 0; i < IFACE_FNX1; i++) {
+        double r = re[j * IFACE_FNX1 + i], m = im[j * IFACE_FNX1 + i];
+        vals[i * NR + j] = hypot(r, m); vals[NR * IFACE_FNX1 + i * NR + j] = r; vals[2 * NR * IFACE_FNX1 + i * NR + j] = m;
+      }
+    vtk_write(of.f, "shwave interface state field at the cell boundaries", &v, iface_inside, NULL, 3, names, vals);
+    rc = out_close(&of, "--vtk", err);
   }
   if (rc == SHW_OK && a->set[F_SVG] && (rc = out_open(&of, a->s[F_SVG], "--svg", err)) == SHW_OK) {
     svg g;
@@ -16639,7 +16657,8 @@ static int cmd_interface(const cli *a, char *err)
   if (!a->set[F_FMAX]) o.fmax = 500e3;
   if (fmin >= o.fmax) return fail(err, SHW_EINPUT, "--fmin: %g Hz must be below --fmax = %g Hz", fmin, o.fmax);
   if ((rc = iface_cell(a, F_LEFT, &c, &A, err)) != SHW_OK || (rc = iface_cell(a, F_RIGHT, &c, &B, err)) != SHW_OK) return rc;
-  if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_SVG])) return fail(err, SHW_EINPUT, "--csv and --svg go with --field F (the state's field)");
+  if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_SVG] || a->set[F_VTK]))
+    return fail(err, SHW_EINPUT, "--csv, --vtk and --svg go with --field F (the state's field)");
   if (a->set[F_FIELD] && !a->set[F_OUT]) return iface_field(a, &A, &B, M0, err);
   if ((rc = iface_cost(a, &c, &o, &A, &B, M0, err)) != SHW_OK) return rc;
   if ((rc = shw_gcell_interface(&A, &B, &o, M0, fmin, o.fmax, &st, &n, err)) != SHW_OK) return rc;

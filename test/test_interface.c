@@ -393,12 +393,14 @@ static void test_ifc_field(void)
         "%s |1 - w| %.2g, |x_A - x_B| / |x_B| %.2g; per cell 15 -> 16: left %.9f, right %.9f, exp(-l Im k) %.9f; |u(x1) - u(-x1)| %.2g", rc == SHW_OK ? "" : err,
         res, big > 0 ? jump / big : -1.0, ratio[0], ratio[1], ns ? exp(-A.l * st[0].decay_left) : 0.0, sym);
   free(st);
-  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138916.440452 --csv test_ifc_f.csv --svg test_ifc_f.svg",
-           "test_stdout.txt", "test_stderr.txt");
+  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138916.440452 --csv test_ifc_f.csv --svg test_ifc_f.svg "
+           "--vtk test_ifc_f.vtk", "test_stdout.txt", "test_stderr.txt");
   check(rc == 0 && file_lines("test_ifc_f.csv") == 1 + 41 * 21 && file_contains("test_ifc_f.csv", "x1_m,x2_m,re_u,im_u,abs_u\n") &&
-            file_contains("test_ifc_f.svg", "<svg") && file_size("test_stdout.txt") == 0,
-        "interface --field --csv --svg: the state's field at 41 cell boundaries, 21 points across", "exit %d, %d lines", rc, file_lines("test_ifc_f.csv"));
-  remove("test_ifc_f.csv"); remove("test_ifc_f.svg");
+            file_contains("test_ifc_f.svg", "<svg") && file_contains("test_ifc_f.vtk", "UNSTRUCTURED_GRID\nPOINTS 861 double") &&
+            file_size("test_stdout.txt") == 0,
+        "interface --field --csv --svg --vtk: the state's field at 41 cell boundaries, 21 points across", "exit %d, %d lines", rc,
+        file_lines("test_ifc_f.csv"));
+  remove("test_ifc_f.csv"); remove("test_ifc_f.svg"); remove("test_ifc_f.vtk");
   rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 100e3 --csv test_ifc_f.csv", "test_stdout.txt", "test_stderr.txt");
   check(rc == 2 && file_size("test_ifc_f.csv") < 0 && file_contains("test_stderr.txt", "--field"),
         "interface --field outside every common gap: exit 2 naming --field, nothing written", "exit %d", rc);
