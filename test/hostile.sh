@@ -112,7 +112,7 @@ make_fixtures() {  # the files every case sees, in directory $1
   printf '%s\nup,0,0.002,0.002,nan,1000\n' "$cm" > "$d/cell_munan.csv"
   printf '%s\nup,0,0.002,0.002,1e9,-5\n' "$cm" > "$d/cell_rhoneg.csv"
   printf '%s\nup,0,0.002,0.002,1e9,\n' "$cm" > "$d/cell_halfmat.csv"
-  awk -v h="$ch" 'BEGIN { print h; for (i = 0; i < 17; i++) printf "up,%.6f,0.0001,0.001\n", -0.0045 + i * 0.0005 }' > "$d/cell_17.csv"
+  awk -v h="$ch" 'BEGIN { print h; for (i = 0; i < 65; i++) printf "up,%.6f,0.00005,0.001\n", -0.0048 + i * 0.00015 }' > "$d/cell_65.csv"  # one more than SHW_GCELL_MAXSTUBS
   awk -v h="$ch" 'BEGIN { print h; for (i = 0; i < 100000; i++) printf "up,0,0.0001,0.001\n" }' > "$d/cell_100k.csv"
   { printf '%s\nup,0,0.002,' "$ch"; head -c 2000 /dev/zero | tr '\0' '1'; printf '\n'; } > "$d/cell_longline.csv"
 }
