@@ -203,9 +203,10 @@ double shw_strtod(const char *s, char **end);
 ** face SHW_FACE_UP occupies h <= x1 <= h + d, |x2 - x| <= w/2; one of face
 ** SHW_FACE_DOWN occupies -h - d <= x1 <= -h, |x2 - x| <= w/2.  x is measured
 ** from the cell's centre and every stub lies inside [-l/2, l/2]; stubs on one
-** face neither overlap nor touch.  The paper's cell is the general cell of
-** (at most) one centred stub per face of the plate's material. */
-#define SHW_GCELL_MAXSTUBS 16 /* stubs per cell, both faces together */
+** face neither overlap nor touch, inside the cell or across its boundary.
+** The paper's cell is the general cell of (at most) one centred stub per
+** face of the plate's material. */
+#define SHW_GCELL_MAXSTUBS 64 /* stubs per cell, both faces together (16 before issue 25: a supercell of 8 dimer cells) */
 enum { SHW_FACE_DOWN = -1, SHW_FACE_UP = 1 };
 
 typedef struct shw_cstub {
@@ -229,7 +230,11 @@ typedef struct shw_gcell {
 /* shw_gcell_check: SHW_OK, or SHW_EINPUT with a message naming the field
 ** (stubs[i].x, ...) and its allowed range: a non-finite or non-positive size
 ** or material, a face other than +-1, a stub reaching outside [-l/2, l/2],
-** two stubs of one face that overlap or touch. */
+** two stubs of one face that overlap or touch (closer than 1e-12 l), inside
+** the cell or across its boundary (one ending at +l/2, one starting at
+** -l/2: one stub of the periodic plate).  A single stub of width l is a
+** cell, as the paper's w = l: its walls x2 = +-l/2 are traction-free, so it
+** is the raised face cut by cracks of zero width (tips going as r^(1/2)). */
 int shw_gcell_check(const shw_gcell *c, char *err);
 
 /* shw_gcell_from_cell: the paper's cell *c as a general cell *g: its upper
@@ -420,6 +425,11 @@ int shw_gcell_band_freq(const shw_gcell *c, double K, const shw_opts *o, int ban
                         double *f, char *parity, char *err);
 int shw_gcell_gaps(const shw_gcell *c, const shw_opts *o, double kmin, double kmax,
                    int kpts, shw_gap **gaps, int *ngaps, char *err);
+/* As shw_gaps_converged: the grid's roots by shw_gcell_roots_converged
+** (o->basis; SHW_BASIS_AUTO is the corner-exact basis of Part 12b, whose
+** bands are even about the zone ends), each extreme refined and converged. */
+int shw_gcell_gaps_converged(const shw_gcell *c, const shw_opts *o, double kmin, double kmax,
+                             int kpts, double tol, shw_gap **gaps, int *ngaps, char *err);
 /* The mode of band `band` at K; evaluate it with shw_mode_eval (1 in the
 ** plate or any stub), free it with shw_mode_free. */
 int shw_gcell_mode_new(const shw_gcell *c, double K, const shw_opts *o, int band,
@@ -435,7 +445,8 @@ int shw_gcell_symmetric(const shw_gcell *c);
 ** rho).  Lines starting with '#' and blank lines are skipped.  At most
 ** SHW_GCELL_MAXSTUBS stubs.  Returns SHW_OK, or SHW_EINPUT with a message
 ** naming the line: a bad header or field, a stub crossing the cell boundary
-** [-l/2, l/2], two stubs of one face that overlap or touch. */
+** [-l/2, l/2], two stubs of one face that overlap or touch (also across
+** the cell boundary, as shw_gcell_check). */
 int shw_gcell_read(const char *path, double l, double h, double mu, double rho,
                    shw_gcell *c, char *err);
 
@@ -873,6 +884,49 @@ int shw_cell_zak(const shw_cell *c, const shw_opts *o, int nbands, int kpts, shw
 ** every stub has a partner at -x of the same face, size and material. */
 int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, shw_zak **out, char *err);
 void shw_zak_free(shw_zak *z);
+
+/* ---- Interface states (issue 25) ------------------------------------- */
+/* One state bound to the joint of a plate of cells A (x2 < 0) and a plate of
+** cells B (x2 > 0), joined at a cell boundary. */
+typedef struct shw_istate {
+  double f;             /* its frequency [Hz] (at truncation 2 M0) */
+  double err;           /* its error estimate [Hz]: |f(2 M0) - f(M0)| plus the root's tolerance 1e-11 f */
+  double gap_lo, gap_hi; /* the common gap of A and B that holds it [Hz] (edges in the segment model at M0) */
+  int gap;              /* the gap lies between bands gap and gap + 1 of A (as shw_gap.band) */
+  double decay_left;    /* Im k [1/m] of A's least evanescent wave at f: |u| ~ exp(decay_left x2) for x2 < 0 */
+  double decay_right;   /* the same of B: |u| ~ exp(-decay_right x2) for x2 > 0 */
+} shw_istate;
+
+#define SHW_IFACE_M0 16       /* shw_gcell_interface's truncation when M0 = 0 */
+#define SHW_IFACE_KPTS 17     /* k points of the gaps' band search */
+
+/* shw_gcell_interface: every interface state of A joined to B (the same
+** plate and period; stubs of the plate's material only: the complex bands'
+** segment model, as shw_gcell_cbands) in every common absolute gap of A and
+** B (shw_gcell_gaps with the options o, up to fmax) with fmin <= f <= fmax:
+** the frequencies where A's Bloch waves decaying towards -x2 and B's
+** decaying towards +x2 match at the joint (Part 16b), found complete by
+** counting the eigenphases of the unitary W(f) = U_A^H U_B through 0 (they
+** fall monotonically), each to 1e-11 relative at M0 (0: SHW_IFACE_M0; 2 M0
+** <= SHW_GRADED_M0MAX) plate modes and again at 2 M0 for the error bar.
+** *states (out) is malloc'ed (shw_free(); NULL if none), ascending within
+** each gap.  Returns SHW_OK, SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
+int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *o, int M0, double fmin, double fmax,
+                        shw_istate **states, int *nstates, char *err);
+
+/* shw_gcell_interface_field: the field of the state at f (a frequency of
+** shw_gcell_interface's list) at the cell boundaries x2 = j l,
+** j = -ncell..ncell (0: the joint; 0 <= ncell <= SHW_IFACE_CELLMAX), at nx1
+** (1..SHW_IFACE_NX1MAX) points equally spaced across the plate -h <= x1 <= h:
+** u = re + i im at [(j + ncell) * nx1 + i], normalised to max |u| = 1 at the
+** joint, with M0 plate modes (0: 2 SHW_IFACE_M0, the truncation of the
+** listed f).  It is W's eigenvector of the eigenvalue nearest 1 carried
+** into both lattices; *resid = |1 - that eigenvalue| (near 0 at a state).
+** Returns SHW_OK, SHW_EINPUT (f not in a common gap), SHW_ENUMERIC. */
+#define SHW_IFACE_CELLMAX 100000
+#define SHW_IFACE_NX1MAX 10000
+int shw_gcell_interface_field(const shw_gcell *A, const shw_gcell *B, int M0, double f, int ncell, int nx1, double *re,
+                              double *im, double *resid, char *err);
 
 #ifdef __cplusplus
 }

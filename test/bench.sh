@@ -76,6 +76,14 @@ if $exe roots --help 2>&1 | grep -q -- '--cell' && [ -d data/cells ]; then
       line "  $cell, kl/pi = $K, --tol 1e-9 ($n roots)" "$t"
     done
   done
+  t=$(median $exe roots --k 0.5 --converge --tol 1e-9 --quiet)
+  line "  the paper's cell (Fig. 2(a)), kl/pi = 0.5, for scale" "$t"
+  # converged gap edges of general cells (gaps --cell --converge, corner-exact), 51 k points
+  for cell in soft dimer; do
+    [ -f data/cells/$cell.csv ] || continue
+    fm=500e3; [ $cell = soft ] && fm=200e3
+    line "  gaps --converge --tol 1e-9, $cell, 51 k, fmax $fm" "$(median $exe gaps --cell data/cells/$cell.csv --fmax $fm --converge --tol 1e-9 --quiet)"
+  done
 else
   echo "general cells (issue 19): skipped, this build has no roots --cell"
 fi
@@ -143,6 +151,10 @@ if $exe zak --help > /dev/null 2>&1; then  # issue 25: zak on a dimer cell, 6 ba
     t=$(median $exe zak --cell data/cells/dimer.csv --quiet --out $tmp/zd.csv)
     line "zak, dimer cell (data/cells/dimer.csv), 6 bands" "$t"
   fi
+fi
+if $exe interface --help > /dev/null 2>&1 && [ -f data/cells/dimer_far.csv ]; then  # issue 25: every state below 350 kHz (target: under 1 s)
+  t=$(median $exe interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmax 350e3 --quiet --out $tmp/if.csv)
+  line "interface, the two dimer cuts, every state below 350 kHz" "$t"
 fi
 R=3
 t=$(median make -s run)

@@ -88,6 +88,33 @@ make_fixtures() {  # the files every case sees, in directory $1
   command -v mkfifo > /dev/null 2>&1 && mkfifo "$d/fifo.csv"
   ln -s missing.csv "$d/dangling.csv"
   cp "$d/good.csv" "$d/p_001.vtk"
+  # issue 19: cell files (--cell), good and bad
+  local ch="face,x_center_m,width_m,height_m" cm="face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3"
+  printf '%s\nup,-0.0025,0.002,0.002\ndown,0.0025,0.002,0.002\n' "$ch" > "$d/cell.csv"
+  printf '%s\nup,0,0.004,0.004,1.59e9,1180\ndown,0,0.004,0.004,,\n' "$cm" > "$d/cell_soft.csv"
+  printf 'face,x,w,d\nup,0,0.002,0.002\n' > "$d/cell_badheader.csv"
+  printf '%s\nup,0,nan,0.002\n' "$ch" > "$d/cell_nan.csv"
+  printf '%s\nup,0,0.002,inf\n' "$ch" > "$d/cell_inf.csv"
+  printf '%s\nup,0,-0.002,0.002\n' "$ch" > "$d/cell_negative.csv"
+  printf '%s\nup,-0.001,0.002,0.002\nup,0.001,0.002,0.002\n' "$ch" > "$d/cell_touch.csv"
+  printf '%s\nup,0,0.004,0.002\nup,0.003,0.002,0.002\n' "$ch" > "$d/cell_overlap.csv"
+  printf '%s\nup,-0.0045,0.001,0.002\nup,0.0045,0.001,0.002\n' "$ch" > "$d/cell_across.csv"
+  printf '%s\nup,0.0045,0.002,0.002\n' "$ch" > "$d/cell_cross.csv"
+  printf '%s\nup,1e300,0.002,0.002\n' "$ch" > "$d/cell_far.csv"
+  printf '%s\nup,0,0.002,1e308\n' "$ch" > "$d/cell_tall.csv"
+  printf '%s\nup,0x1p-9,0.002,0.002\n' "$ch" > "$d/cell_hex.csv"
+  printf '%s\nup,0,1e-400,0.002\n' "$ch" > "$d/cell_under.csv"
+  printf '%s\nside,0,0.002,0.002\n' "$ch" > "$d/cell_face.csv"
+  printf '%s\nup,0,0.002\n' "$ch" > "$d/cell_short.csv"
+  printf '%s\nup,0,0.002,0.002,7\n' "$ch" > "$d/cell_long.csv"
+  printf '%s\nup,0,0.002\0,0.002\n' "$ch" > "$d/cell_nul.csv"
+  printf '%s\nup,0,0.002,0.002,1e308,1000\n' "$cm" > "$d/cell_muhuge.csv"
+  printf '%s\nup,0,0.002,0.002,nan,1000\n' "$cm" > "$d/cell_munan.csv"
+  printf '%s\nup,0,0.002,0.002,1e9,-5\n' "$cm" > "$d/cell_rhoneg.csv"
+  printf '%s\nup,0,0.002,0.002,1e9,\n' "$cm" > "$d/cell_halfmat.csv"
+  awk -v h="$ch" 'BEGIN { print h; for (i = 0; i < 65; i++) printf "up,%.6f,0.00005,0.001\n", -0.0048 + i * 0.00015 }' > "$d/cell_65.csv"  # one more than SHW_GCELL_MAXSTUBS
+  awk -v h="$ch" 'BEGIN { print h; for (i = 0; i < 100000; i++) printf "up,0,0.0001,0.001\n" }' > "$d/cell_100k.csv"
+  { printf '%s\nup,0,0.002,' "$ch"; head -c 2000 /dev/zero | tr '\0' '1'; printf '\n'; } > "$d/cell_longline.csv"
 }
 snapshot() {  # one line per entry under $1: name, type, size and modification time (not of directories)
   find "$1" -mindepth 1 \( -type d -printf '%P d\n' \) -o \( -type l -printf '%P l %l\n' \) -o -printf '%P %y %s %T@\n'

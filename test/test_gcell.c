@@ -172,6 +172,23 @@ static void gc_test_glide(void)
     }
     check(m > 1e-3, "general cell: a glide cell's bands are distinct at kl/pi = 0.8", "smallest rel. spacing %.3g", m);
   }
+  {  /* converged (the corner-exact basis to 1e-10): still equal pairs */
+    shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+    shw_root *r = NULL;
+    int n = 0, okc;
+    double sp = 0, bar = 0, sep = 1.0;
+    okc = shw_gcell_roots_converged(&g, 1.0, &o, 1e-10, 400, &r, &n, NULL, err) == SHW_OK && n >= 8 && n % 2 == 0;
+    for (i = 0; okc && i + 1 < n; i += 2) {
+      sp = fmax(sp, fabs(r[i + 1].f - r[i].f) / r[i].f);
+      bar = fmax(bar, r[i].err / r[i].f);
+      if (i + 2 < n) sep = fmin(sep, (r[i + 2].f - r[i + 1].f) / r[i + 2].f);
+    }
+    check(okc && sp < 1e-10 && bar <= 1e-10 && sep > 1e-3,
+          "general cell: a glide cell's converged roots at kl = pi (corner-exact, --tol 1e-10) are equal pairs to 1e-10",
+          "%d roots below 500 kHz (%d pairs): max rel. splitting %.2g, rel. error bars <= %.2g, pairs >= %.2g apart %s", n, n / 2,
+          sp, bar, sep, okc ? "" : err);
+    free(r);
+  }
 }
 
 /* The count is complete: on a fine scan of the matched determinant (an
@@ -250,6 +267,218 @@ static void gc_test_soft(void)
           "%.9g Hz +- %.2g (N = 40: %.9g)", rc == SHW_OK ? r[0].f : 0, rc == SHW_OK ? r[0].err : 0, lo[2]);
     if (rc == SHW_OK) free(r);
   }
+}
+
+/* Converged gap edges of general cells (shw_gcell_gaps_converged, the
+** corner-exact basis by default): the soft cell's local-resonance gaps
+** against the paper basis' extrapolated roots at the zone ends (an
+** independent basis) within both error bars; a glide cell's gap whose upper
+** edge is a band minimum inside the zone, against a parabola through
+** converged roots about it; the dimer's gaps empty (the count at mid-gap is
+** the band number on a fine k grid); tol 1e-7 against 1e-9 within the bars. */
+static int gc_gaps_conv(const shw_gcell *g, double fmax, double tol, int basis, shw_gap **G, int *ng, char *err)
+{
+  shw_opts o = opts(3, fmax, SHW_METHOD_COUNT);
+  o.basis = basis;
+  return shw_gcell_gaps_converged(g, &o, 0.0, 1.0, 11, tol, G, ng, err);
+}
+
+static void gc_test_gaps_converged(void)
+{
+  shw_cstub soft[2] = {{SHW_FACE_UP, 0.0, 0.004, 0.004, 1.59e9, 1180}, {SHW_FACE_DOWN, 0.0, 0.004, 0.004, 1.59e9, 1180}};
+  shw_cstub glide[2] = {{SHW_FACE_UP, -0.0025, 0.002, 0.002, 0, 0}, {SHW_FACE_DOWN, 0.0025, 0.002, 0.002, 0, 0}};
+  shw_cstub dimer[4] = {{SHW_FACE_UP, -0.0015, 0.001, 0.0025, 0, 0}, {SHW_FACE_UP, 0.0015, 0.001, 0.0025, 0, 0},
+                        {SHW_FACE_DOWN, -0.0015, 0.001, 0.0025, 0, 0}, {SHW_FACE_DOWN, 0.0015, 0.001, 0.0025, 0, 0}};
+  shw_gcell gs = gc_make(2, soft), gg = gc_make(2, glide), gd = gc_make(4, dimer);
+  shw_gap *G = NULL, *G7 = NULL;
+  int ng = 0, ng7 = 0, rc, i, j;
+  char err[SHW_ERRLEN];
+  {  /* soft: edges at the zone ends, against the paper basis */
+    shw_opts op = opts(3, 100e3, SHW_METHOD_COUNT);
+    shw_root *r0 = NULL, *r1 = NULL;
+    int n0 = 0, n1 = 0, ok;
+    double worst = 0, bars = 0, relerr = 0;
+    op.basis = SHW_BASIS_PAPER;
+    rc = gc_gaps_conv(&gs, 200e3, 1e-9, SHW_BASIS_AUTO, &G, &ng, err);
+    if (rc == SHW_OK) rc = shw_gcell_roots_converged(&gs, 0.0, &op, 1e-6, 400, &r0, &n0, NULL, err);
+    if (rc == SHW_OK) rc = shw_gcell_roots_converged(&gs, 1.0, &op, 1e-6, 400, &r1, &n1, NULL, err);
+    ok = rc == SHW_OK && ng >= 3 && G[1].hi < 100e3 && G[2].lo > 120e3 && n0 >= 3 && n1 >= 2;
+    if (ok) {  /* gap 1: band 1's maximum at kl = pi to band 2's minimum at 0; gap 2: band 2's maximum at pi to band 3's minimum at 0 */
+      const double e[4] = {G[0].lo, G[0].hi, G[1].lo, G[1].hi}, ee[4] = {G[0].lo_err, G[0].hi_err, G[1].lo_err, G[1].hi_err};
+      const shw_root *p[4] = {&r1[0], &r0[1], &r1[1], &r0[2]};
+      for (i = 0; i < 4; i++) {
+        double d = fabs(e[i] - p[i]->f);
+        worst = fmax(worst, d);
+        bars = fmax(bars, d / (ee[i] + p[i]->err));
+        relerr = fmax(relerr, ee[i] / e[i]);
+        if (!(d <= ee[i] + p[i]->err) || !(ee[i] > 0) || ee[i] > 1e-9 * e[i]) ok = 0;
+      }
+      ok = ok && G[0].lo < sqrt(1.59e9 / 1180) / (4 * 0.004) && G[1].hi > sqrt(1.59e9 / 1180) / (4 * 0.004);
+    }
+    check(ok, "general cell: the soft cell's converged gap edges (corner-exact) equal the paper basis' extrapolated roots at the zone ends",
+          "%d gaps below 200 kHz, the local-resonance ones %.10g-%.10g, %.10g-%.10g Hz (est. rel. errors <= %.2g); max |difference| %.3g Hz = %.2f of both bars %s",
+          ng, ng > 0 ? G[0].lo : 0, ng > 0 ? G[0].hi : 0, ng > 1 ? G[1].lo : 0, ng > 1 ? G[1].hi : 0, relerr, worst, bars,
+          rc == SHW_OK ? "" : err);
+    free(r0); free(r1);
+    if (rc == SHW_OK && gc_gaps_conv(&gs, 200e3, 1e-7, SHW_BASIS_AUTO, &G7, &ng7, err) == SHW_OK) {
+      int okt = ng7 == ng;
+      double w = 0;
+      for (i = 0; okt && i < ng; i++) {
+        w = fmax(w, fmax(fabs(G7[i].lo - G[i].lo) / G7[i].lo_err, fabs(G7[i].hi - G[i].hi) / G7[i].hi_err));
+        if (G7[i].band != G[i].band) okt = 0;
+      }
+      check(okt && w <= 1.0, "general cell: the soft cell's gap edges at --tol 1e-7 lie within their bars of those at 1e-9",
+            "%d gaps, max |difference| / bar %.3g", ng7, w);
+      free(G7);
+    } else check(0, "general cell: the soft cell's gap edges at --tol 1e-7", "%s", err);
+    free(G);
+    G = NULL;
+  }
+  {  /* glide: gap 1's upper edge is band 3's minimum inside the zone (near kl/pi = 0.86) */
+    shw_opts oe = opts(3, 330e3, SHW_METHOD_COUNT);
+    double fK[21], kb = 0, fb = 1e300, a2 = 0, kmin_, fmin_ = 0, d = 1e300, h = 0.02, k0 = 0.6;
+    int ok = 0, jb = 0, pass;
+    rc = gc_gaps_conv(&gg, 330e3, 1e-9, SHW_BASIS_AUTO, &G, &ng, err);
+    if (rc == SHW_OK && ng >= 1 && G[0].band == 2) {
+      ok = 1;
+      for (pass = 0; pass < 2 && ok; pass++) {  /* band 3 on 0.6 <= kl/pi <= 1 by 0.02, then about its least sample by 0.002 */
+        for (j = 0; j <= 20 && ok; j++) {
+          shw_root *r = NULL;
+          int n = 0;
+          double K = fmin(k0 + h * j, 1.0);
+          if (shw_gcell_roots_converged(&gg, K, &oe, 1e-10, 400, &r, &n, NULL, err) != SHW_OK || n < 3) { ok = 0; break; }
+          fK[j] = r[2].f;
+          if (fK[j] < fb) { fb = fK[j]; jb = j; kb = K; }
+          free(r);
+        }
+        ok = ok && jb > 0 && jb < 20;
+        if (pass == 0) { k0 = kb - 0.02; h = 0.002; fb = 1e300; }
+      }
+      if (ok) {  /* the parabola through the least sample and its neighbours */
+        a2 = 0.5 * (fK[jb + 1] - 2 * fK[jb] + fK[jb - 1]) / (h * h);
+        kmin_ = kb - 0.25 * (fK[jb + 1] - fK[jb - 1]) / h / a2;
+        fmin_ = fK[jb] - a2 * (kmin_ - kb) * (kmin_ - kb);
+        d = fabs(G[0].hi - fmin_);
+        ok = a2 > 0 && G[0].hi <= fb + G[0].hi_err && d < 1e-8 * fmin_ && G[0].hi_err <= 1e-9 * G[0].hi;
+      }
+    }
+    check(ok, "general cell: a glide cell's converged gap edge at a band minimum inside the zone (Brent's K, converged there)",
+          "gap 1 %.10g-%.10g Hz (+- %.2g, %.2g); band 3's minimum by a parabola through converged roots at kl/pi = %.3f +- 0.002: "
+          "%.10g Hz, |difference| %.2g Hz %s", ng > 0 ? G[0].lo : 0, ng > 0 ? G[0].hi : 0, ng > 0 ? G[0].lo_err : 0,
+          ng > 0 ? G[0].hi_err : 0, kb, fmin_, d, rc == SHW_OK ? "" : err);
+    free(G);
+    G = NULL;
+  }
+  {  /* dimer: every converged gap is empty on a fine k grid, and its edges are touched */
+    shw_opts oe = opts(3, 500e3, SHW_METHOD_COUNT);
+    int ok, cnt, lo_hit, hi_hit, empty = 1, touched = 1;
+    oe.basis = SHW_BASIS_EDGE;
+    rc = gc_gaps_conv(&gd, 500e3, 1e-9, SHW_BASIS_AUTO, &G, &ng, err);
+    ok = rc == SHW_OK && ng >= 5;
+    for (i = 0; ok && i < ng; i++) {
+      lo_hit = hi_hit = 0;
+      for (j = 0; j <= 50; j++) {
+        double K = j / 50.0;
+        shw_gcell_count(&gd, K, &oe, 0.5 * (G[i].lo + G[i].hi), &cnt, err);
+        if (cnt != G[i].band) empty = 0;
+        shw_gcell_count(&gd, K, &oe, G[i].lo * (1 - 1e-6), &cnt, err);
+        if (cnt < G[i].band) lo_hit = 1;  /* band `band` reaches the lower edge somewhere */
+        shw_gcell_count(&gd, K, &oe, G[i].hi * (1 + 1e-6), &cnt, err);
+        if (cnt > G[i].band) hi_hit = 1;
+      }
+      if (!lo_hit || !hi_hit) touched = 0;
+    }
+    check(ok && empty && touched, "general cell: the dimer's converged gaps are empty at 51 k and their bands come within 1e-6 of both edges",
+          "%d gaps below 500 kHz, the first %.10g-%.10g Hz (+- %.2g, %.2g) %s", ng, ng > 0 ? G[0].lo : 0, ng > 0 ? G[0].hi : 0,
+          ng > 0 ? G[0].lo_err : 0, ng > 0 ? G[0].hi_err : 0, rc == SHW_OK ? "" : err);
+    free(G);
+  }
+}
+
+/* Stubs of one face touching across the cell boundary (one ending at +l/2,
+** the next starting at -l/2) are one stub of the periodic plate, refused
+** as stubs touching inside the cell are (shw_gcell_check); a slit between
+** them, stubs of the two faces at the boundary, and a single stub of
+** width l (the paper's w = l) are cells. */
+static void gc_test_boundary(void)
+{
+  static const struct { int n; shw_cstub st[3]; int ok; const char *want; } cases[] = {
+    {2, {{SHW_FACE_UP, -0.0045, 0.001, 0.002, 0, 0}, {SHW_FACE_UP, 0.0045, 0.001, 0.002, 0, 0}}, 0, "across the cell boundary"},
+    {2, {{SHW_FACE_DOWN, 0.004, 0.002, 0.002, 0, 0}, {SHW_FACE_DOWN, -0.0045, 0.001, 0.001, 1.59e9, 1180}}, 0, "across the cell boundary"},
+    {3, {{SHW_FACE_UP, 0.0035, 0.003, 0.002, 0, 0}, {SHW_FACE_DOWN, 0, 0.002, 0.002, 0, 0}, {SHW_FACE_UP, -0.0049, 0.0002, 0.003, 0, 0}},
+     0, "stubs[0] and stubs[2] touch across"},
+    {2, {{SHW_FACE_UP, 0, 0.01, 0.002, 0, 0}, {SHW_FACE_UP, 0.003, 0.001, 0.002, 0, 0}}, 0, "overlap or touch"},
+    {2, {{SHW_FACE_UP, -0.0045, 0.001, 0.002, 0, 0}, {SHW_FACE_UP, 0.0045, 0.00099999, 0.002, 0, 0}}, 1, ""},  /* a slit of 1e-6 l */
+    {2, {{SHW_FACE_UP, -0.0045, 0.001, 0.002, 0, 0}, {SHW_FACE_DOWN, 0.0045, 0.001, 0.002, 0, 0}}, 1, ""},    /* two faces */
+    {1, {{SHW_FACE_UP, 0, 0.01, 0.002, 0, 0}}, 1, ""},                                                        /* w = l */
+  };
+  int i, ok = 1;
+  char err[SHW_ERRLEN], why[300] = "";
+  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++) {
+    shw_gcell g = gc_make(cases[i].n, cases[i].st);
+    int rc;
+    err[0] = '\0';
+    rc = shw_gcell_check(&g, err);
+    if ((rc == SHW_OK) != cases[i].ok || (!cases[i].ok && (rc != SHW_EINPUT || !strstr(err, cases[i].want)))) {
+      ok = 0;
+      snprintf(why, sizeof why, "case %d: status %d '%.200s'", i, rc, err);
+    }
+  }
+  check(ok, "general cell: stubs of one face touching across the cell boundary are refused (one stub of the periodic plate), a slit, two faces and w = l are not",
+        "%d cells %s", (int)(sizeof cases / sizeof cases[0]), why);
+  {  /* the single stub of width l is the paper's cell of w_up = l (traction-free walls: cracks at +-l/2), in both bases */
+    shw_cell c;
+    shw_gcell g;
+    shw_opts o = opts(10, 300e3, SHW_METHOD_COUNT);
+    shw_root *a = NULL, *b = NULL;
+    int na = 0, nb = 0, ib, okb = 1;
+    double d = 0, worst = 0;
+    shw_cell_default(&c);
+    c.d_up = 0.002; c.w_up = c.l; c.d_down = c.w_down = 0.0;
+    shw_gcell_from_cell(&c, &g);
+    double dedge = 0;
+    for (ib = 0; ib < 2; ib++) {  /* the corner-exact basis: the paper cell has the slit's functions (Part 10, exact at
+                                     nedge 8), Part 12b the corner's, algebraic at w = l: 1.3e-6 at nedge 32 */
+      shw_opts og = o;
+      o.basis = og.basis = ib ? SHW_BASIS_EDGE : SHW_BASIS_PAPER;
+      if (ib) og.nedge = 32;
+      if (shw_roots(&c, 0.5, &o, &a, &na, NULL, err) != SHW_OK || shw_gcell_roots(&g, 0.5, &og, &b, &nb, NULL, err) != SHW_OK) okb = 0;
+      else if ((d = gc_roots_diff(a, na, b, nb, 0)) < 0 || d > (ib ? 5e-6 : 1e-12) || na < 3) okb = 0;
+      if (ib) dedge = d; else worst = d;
+      free(a); free(b);
+      a = b = NULL;
+    }
+    check(okb, "general cell: a single stub of width l gives the paper cell's roots (w_up = l): paper basis to 1e-12, corner-exact within Part 12b's corner functions at nedge 32",
+          "%d roots at kl/pi = 0.5 below 300 kHz, max rel. difference %.2g (paper basis), %.2g (corner-exact: the slit's functions "
+          "against Part 12b's corner functions)", na, worst, dedge);
+  }
+}
+
+/* The corner-exact basis' error estimates are honest: the irregular
+** three-material cell's roots converged to 1e-6 lie within their err of the
+** same roots converged to 1e-11 (another level of mouth functions). */
+static void gc_test_edge_bars(void)
+{
+  shw_cstub st[3] = {
+    {SHW_FACE_UP, -0.0025, 0.002, 0.003, 80e9, 7850}, {SHW_FACE_UP, 0.002, 0.001, 0.002, 0, 0},
+    {SHW_FACE_DOWN, 0.001, 0.003, 0.0015, 1.59e9, 1180}};
+  shw_gcell g = gc_make(3, st);
+  shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+  shw_root *a = NULL, *b = NULL;
+  int na = 0, nb = 0, i, ok;
+  double worst = 0, moved = 0;
+  char err[SHW_ERRLEN];
+  ok = shw_gcell_roots_converged(&g, 0.3, &o, 1e-6, 400, &a, &na, NULL, err) == SHW_OK &&
+       shw_gcell_roots_converged(&g, 0.3, &o, 1e-11, 400, &b, &nb, NULL, err) == SHW_OK && na == nb && na >= 8;
+  for (i = 0; ok && i < na; i++) {
+    double d = fabs(a[i].f - b[i].f);
+    if (!(d <= a[i].err) || !(b[i].err <= 1e-11 * b[i].f)) ok = 0;
+    worst = fmax(worst, d / a[i].err);
+    moved = fmax(moved, d / b[i].f);
+  }
+  check(ok && moved > 0, "general cell: the corner-exact error bars are honest: an irregular cell's roots to 1e-6 lie within their err of those to 1e-11",
+        "%d roots at kl/pi = 0.3: max |f(1e-6) - f(1e-11)| = %.2g relative, %.2g of the 1e-6 bars", na, moved, worst);
+  free(a); free(b);
 }
 
 /* The bimaterial corner exponent: mu_s tan(lambda pi/2) + mu tan(lambda pi) = 0. */
@@ -331,6 +560,9 @@ static void gc_test_cli(void)
     {"face,x_center_m,width_m,height_m\nup,0,0.004,0.002\nup,0.003,0.002,0.002\n", "", "overlaps or touches"},
     {"face,x_center_m,width_m,height_m\nup,-0.002,0.002,0.002\nup,0.0,0.002,0.002\n", "", "overlaps or touches"},
     {"face,x_center_m,width_m,height_m\nup,0.0045,0.002,0.002\n", "", "crosses the cell boundary"},
+    {"face,x_center_m,width_m,height_m\nup,-0.0045,0.001,0.002\nup,0.0045,0.001,0.002\n", "", "across the cell boundary"},
+    {"face,x_center_m,width_m,height_m\ndown,0.004,0.002,0.002\nup,0,0.002,0.002\ndown,-0.0035,0.003,0.001\n", "",
+     "across the cell boundary"},
     {"face,x_center_m,width_m,height_m\nside,0,0.002,0.002\n", "", "face must be up or down"},
     {"x,w,d\nup,0,0.002,0.002\n", "", "the header must be"},
     {"face,x_center_m,width_m,height_m\nup,0,0.002\n", "", "truncated"},
@@ -369,9 +601,12 @@ static void gc_test_cli(void)
       {"gaps --cell data/cells/paper.csv --kpts 11", "gaps --kpts 11"},
       {"table --cell data/cells/paper.csv --nmax 4", "table --nmax 4"},
       {"roots --cell data/cells/paper.csv --basis paper --converge --tol 1e-4 --fmax 300e3", "roots --basis paper --converge --tol 1e-4 --fmax 300e3"},
+      {"roots --cell data/cells/paper.csv --basis edge --k 0.3", "roots --basis edge --k 0.3"},
+      {"roots --cell data/cells/paper.csv --converge --tol 1e-9 --k 1", "roots --converge --tol 1e-9 --k 1"},
+      {"gaps --cell data/cells/paper.csv --converge --kpts 11", "gaps --converge --kpts 11"},
     };
     int okb = 1;
-    for (i = 0; i < 5; i++) {
+    for (i = 0; i < (int)(sizeof same / sizeof same[0]); i++) {
       int r1 = run(same[i][0], "test_gc_a.txt", "test_gc_stderr.txt"), r2 = run(same[i][1], "test_gc_b.txt", "test_gc_stderr.txt");
       FILE *fa = fopen("test_gc_a.txt", "rb"), *fb = fopen("test_gc_b.txt", "rb");
       int ca = 0, cb = 0, eq = fa && fb && r1 == 0 && r2 == 0;
@@ -380,7 +615,7 @@ static void gc_test_cli(void)
       if (fa) fclose(fa);
       if (fb) fclose(fb);
     }
-    check(okb, "--cell: the paper's cell as a cell file gives the bytes of --d/--w (roots, bands, gaps, table, roots --converge)", NULL);
+    check(okb, "--cell: the paper's cell as a cell file gives the bytes of --d/--w in both bases (roots, bands, gaps, table; roots and gaps --converge)", NULL);
   }
   rc = run("mode --cell data/cells/irregular.csv --N 8 --band 2 --k 0.3 --csv test_gc_mode.csv", "test_gc_stdout.txt", "test_gc_stderr.txt");
   check(rc == 0 && file_lines("test_gc_mode.csv") > 1000, "mode --cell: the mode shape of an irregular cell as CSV", "exit %d, %d lines", rc,
@@ -396,43 +631,49 @@ static void gc_test_cli(void)
 ** levels are not monotone (NOTES), so their results are kept, not tested. */
 static void gc_test_fem(void)
 {
-  static const struct { const char *fem, *cell; double K; } cases[] = {
-    {"test/fem/results/gcell_dimer_K0.5.csv", "data/cells/dimer.csv", 0.5},
-    {"test/fem/results/gcell_soft_K1.csv", "data/cells/soft.csv", 1.0},
+  static const struct { const char *fem, *cell; double K; int paper; } cases[] = {
+    {"test/fem/results/gcell_dimer_K0.5.csv", "data/cells/dimer.csv", 0.5, 1},
+    {"test/fem/results/gcell_soft_K1.csv", "data/cells/soft.csv", 1.0, 1},
+    {"test/fem/results/gcell_glide_K0.6.csv", "data/cells/glide.csv", 0.6, 0},
+    {"test/fem/results/gcell_irregular_K0.3.csv", "data/cells/irregular.csv", 0.3, 0},
   };
-  int i, j, ok = 1, modes = 0;
-  double worst = 0, worst_rel = 0;
+  int i, j, ib, ok = 1, modes[2] = {0, 0};
+  double worst[2] = {0, 0}, worst_rel[2] = {0, 0};
   char err[SHW_ERRLEN], why[256] = "";
-  for (i = 0; i < 2; i++) {
-    double f[16], e[16];
-    int nf = read_fem(cases[i].fem, f, e, 16), n, rc;
-    shw_cell c;
-    shw_gcell g;
-    shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
-    shw_root *r;
-    shw_cell_default(&c);
-    if ((rc = shw_gcell_read(cases[i].cell, c.l, c.h, c.mu, c.rho, &g, err)) == SHW_OK) {
-      o.basis = SHW_BASIS_PAPER;
-      rc = shw_gcell_roots_converged(&g, cases[i].K, &o, 1e-4, 400, &r, &n, NULL, err);
+  for (i = 0; i < (int)(sizeof cases / sizeof cases[0]); i++)
+    for (ib = 0; ib < 2; ib++) {  /* ib 0: the paper basis extrapolated to 1e-4; 1: the corner-exact basis to 1e-9 */
+      double f[16], e[16];
+      int nf = read_fem(cases[i].fem, f, e, 16), n, rc;
+      shw_cell c;
+      shw_gcell g;
+      shw_opts o = opts(3, 500e3, SHW_METHOD_COUNT);
+      shw_root *r;
+      if (ib == 0 && !cases[i].paper) continue;  /* the paper basis off the mirror: tens of seconds */
+      shw_cell_default(&c);
+      if ((rc = shw_gcell_read(cases[i].cell, c.l, c.h, c.mu, c.rho, &g, err)) == SHW_OK) {
+        o.basis = ib ? SHW_BASIS_EDGE : SHW_BASIS_PAPER;
+        rc = shw_gcell_roots_converged(&g, cases[i].K, &o, ib ? 1e-9 : 1e-4, 400, &r, &n, NULL, err);
+      }
+      if (nf < 5 || rc != SHW_OK) {
+        ok = 0;
+        snprintf(why, sizeof why, "%s: %d FEM rows, rc %d %.120s", cases[i].fem, nf, rc, rc ? err : "");
+        if (rc == SHW_OK) free(r);
+        continue;
+      }
+      for (j = 0; j < nf && j < n; j++) {
+        double d = fabs(r[j].f - f[j]), bar = e[j] + r[j].err + 1e-12 * f[j];
+        modes[ib]++;
+        if (d > bar) { ok = 0; snprintf(why, sizeof why, "%s mode %d: %.9g vs FEM %.9g +- %.2g", cases[i].fem, j + 1, r[j].f, f[j], e[j]); }
+        if (bar > 0 && d / bar > worst[ib]) worst[ib] = d / bar;
+        if (f[j] > 0 && d / f[j] > worst_rel[ib]) worst_rel[ib] = d / f[j];
+      }
+      free(r);
     }
-    if (nf < 5 || rc != SHW_OK) {
-      ok = 0;
-      snprintf(why, sizeof why, "%s: %d FEM rows, rc %d %.120s", cases[i].fem, nf, rc, rc ? err : "");
-      if (rc == SHW_OK) free(r);
-      continue;
-    }
-    for (j = 0; j < nf && j < n; j++) {
-      double d = fabs(r[j].f - f[j]), bar = e[j] + r[j].err + 1e-12 * f[j];
-      modes++;
-      if (d > bar) { ok = 0; snprintf(why, sizeof why, "%s mode %d: %.9g vs FEM %.9g +- %.2g", cases[i].fem, j + 1, r[j].f, f[j], e[j]); }
-      if (bar > 0 && d / bar > worst) worst = d / bar;
-      if (f[j] > 0 && d / f[j] > worst_rel) worst_rel = d / f[j];
-    }
-    free(r);
-  }
-  check(ok && modes >= 14, "general cell: --converge (paper basis) agrees with FreeFEM (gcell.edp, mesh-extrapolated) within both error bars",
-        "%d modes of a dimer cell (kl/pi = 0.5) and an epoxy-stub cell (kl/pi = 1): max |difference| %.2g relative, %.2g of the error bars %s",
-        modes, worst_rel, worst, why);
+  check(ok && modes[0] >= 14 && modes[1] >= 28,
+        "general cell: --converge (both bases) agrees with FreeFEM (gcell.edp, mesh-extrapolated) within both error bars",
+        "paper basis: %d modes of a dimer (kl/pi = 0.5) and an epoxy-stub cell (kl/pi = 1), max |difference| %.2g relative, "
+        "%.2g of the bars; corner-exact: %d modes of those, a glide (0.6) and an irregular three-material cell (0.3), %.2g "
+        "relative, %.2g of the bars %s", modes[0], worst_rel[0], worst[0], modes[1], worst_rel[1], worst[1], why);
 }
 
 /* The graded plate's per-face --stubs format: a chain of identical cells
@@ -483,6 +724,24 @@ static void gc_test_graded_faces(void)
   check(rc1 == 0 && rc2 == 0 && same, "graded --stubs per-face: a chain of 20 paper cells gives the bytes of the 5-column file", "exit %d, %d", rc1, rc2);
   check(rc3 == 0 && n == 16 && worst_rt < 1e-8 && worst_te < 1e-8, "graded --stubs per-face: a glide chain (lower stubs half a period on) conserves energy, T = |u_E|^2",
         "%d frequencies: max |R + T - 1| = %.2g, max |T - |u_E|^2| = %.2g", n, worst_rt, worst_te);
+  {  /* the glide chain in the 5-column format (a row per stub, the other face empty): the same plate, the same bytes */
+    FILE *g5 = fopen("test_gc_five.csv", "wb"), *a, *b;
+    int ca = 0, cb = 0, rc4 = -1, same2 = 0;
+    if (g5) {
+      fprintf(g5, "x_center_m,d_up_m,w_up_m,d_down_m,w_down_m\n");
+      for (j = 1; j <= 20; j++) fprintf(g5, "%.6f,0.002,0.002,0,0\n%.6f,0,0,0.002,0.002\n", (j - 0.5) * 0.01, j * 0.01);
+      fclose(g5);
+      rc4 = run("graded --stubs test_gc_five.csv --fmin 50e3 --fmax 200e3 --df 10e3 --quiet --out test_gc_a.csv", "test_gc_stdout.txt",
+                "test_gc_stderr.txt");
+    }
+    a = fopen("test_gc_a.csv", "rb");
+    b = fopen("test_gc_c.csv", "rb");
+    if (a && b && rc4 == 0) { while ((ca = getc(a)) == (cb = getc(b)) && ca != EOF) continue; same2 = ca == cb; }
+    if (a) fclose(a);
+    if (b) fclose(b);
+    check(rc3 == 0 && rc4 == 0 && same2, "graded --stubs per-face: the glide chain gives the bytes of its 5-column file (one face per row)",
+          "exit %d, %d", rc3, rc4);
+  }
   gc_write("test_gc_mat.csv", "face,x_center_m,width_m,height_m,mu_Pa,rho_kg_m3\nup,0.005,0.002,0.002,1e9,1000\n");
   remove("test_gc_out.csv");
   if (run("cg --stubs test_gc_faces.csv --freqs 80e3 --out test_gc_out.csv", "test_gc_stdout.txt", "test_gc_stderr.txt") != 2) ok = 0;
@@ -535,6 +794,9 @@ static void run_gcell_tests(void)
   gc_test_glide();
   gc_test_count_scan();
   gc_test_soft();
+  gc_test_gaps_converged();
+  gc_test_boundary();
+  gc_test_edge_bars();
   gc_test_corner();
   gc_test_modes();
   gc_test_cli();

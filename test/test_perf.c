@@ -222,7 +222,7 @@ static void test_perf_keep(void)
     c.w_up = c.w_down = 0.005;
     c.d_up = c.d_down = 0.002 + 0.001 * j;
     rc = shw_gaps_kept(&c, &o, 0, 1, 11, j == 2 ? 1e-7 : 0.0, keep, &G1, &ng1, err);
-    if (rc == SHW_OK) rc = j == 2 ? gaps_conv_keep(&c, &o, 0, 1, 11, 1e-7, &G2, &ng2, NULL, err) : gaps_of(cellref_paper(&c), &o, 0, 1, 11, &G2, &ng2, err);
+    if (rc == SHW_OK) rc = j == 2 ? gaps_conv_of(cellref_paper(&c), &o, 0, 1, 11, 1e-7, &G2, &ng2, err) : gaps_of(cellref_paper(&c), &o, 0, 1, 11, &G2, &ng2, err);
     same = same && rc == SHW_OK && ng1 == ng2 && ng1 > 0;
     for (i = 0; same && i < ng1; i++)
       same = memcmp(&G1[i].lo, &G2[i].lo, sizeof(double)) == 0 && memcmp(&G1[i].hi, &G2[i].hi, sizeof(double)) == 0 &&
@@ -318,10 +318,10 @@ static void test_perf_gaps_need(void)
     o.basis = SHW_BASIS_EDGE;
     o.fmax = GAPS_FMAX_MARGIN * 500e3;
     for (j = 0; j < NK; j++) ra[j] = rb[j] = rc2[j] = ta[j] = tb[j] = tc[j] = NULL;
-    rc = gaps_conv_need(&c, &o, 500e3, 0, 1, NK, NULL, &fneed, &nneed, err);
-    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 1, ta, nta, ra, na, err);
-    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 0, tb, ntb, rb, nb, err);
-    if (rc == SHW_OK) rc = gaps_conv_grid(&c, &o, 500e3, 1e-7, 0, 1, NK, NULL, 2, tc, ntc, rc2, nc, err);
+    rc = gaps_conv_need(cellref_paper(&c), &o, 500e3, 0, 1, NK, &fneed, &nneed, err);
+    if (rc == SHW_OK) rc = gaps_conv_grid(cellref_paper(&c), &o, 500e3, 1e-7, 0, 1, NK, 1, ta, nta, ra, na, err);
+    if (rc == SHW_OK) rc = gaps_conv_grid(cellref_paper(&c), &o, 500e3, 1e-7, 0, 1, NK, 0, tb, ntb, rb, nb, err);
+    if (rc == SHW_OK) rc = gaps_conv_grid(cellref_paper(&c), &o, 500e3, 1e-7, 0, 1, NK, 2, tc, ntc, rc2, nc, err);
     same = same && rc == SHW_OK && nneed > 0 && fneed < o.fmax && ta[0] && !tb[0] && tc[0];
     for (j = 0; same && j < NK; j++) {  /* (a) on every K */
       same = nc[j] >= nneed && nb[j] >= nneed;
