@@ -370,8 +370,46 @@ static void test_perf_gaps_need(void)
         bits ? "the same bits" : "DIFFERENT", nedges, ext ? "at candidates" : "MISSED", rc == SHW_OK ? "" : err);
 }
 
+/* test_perf_gaps_need's (a) for a general cell (the soft-stub cell of
+** data/cells, below 200 kHz): its roots converged only up to the needed
+** frequency (every K: need = 2) against those up to the margin's, within
+** the sum of their estimates and 4e-12 f. */
+static void test_perf_gaps_need_gcell(void)
+{
+  enum { NK = 11 };
+  shw_gcell g;
+  shw_opts o;
+  shw_root *ra[NK], *rb[NK], *ta[NK], *tb[NK];
+  int na[NK], nb[NK], nta[NK], ntb[NK], j, i, rc, same = 1, rows = 0, nneed = 0;
+  double worst = 0.0, fneed = 0.0;
+  char err[SHW_ERRLEN];
+  shw_opts_default(&o);
+  o.basis = SHW_BASIS_EDGE;
+  o.fmax = GAPS_FMAX_MARGIN * 200e3;
+  for (j = 0; j < NK; j++) ra[j] = rb[j] = ta[j] = tb[j] = NULL;
+  rc = shw_gcell_read("data/cells/soft.csv", 0.01, 0.0025, SHW_AL_MU, SHW_AL_RHO, &g, err);
+  if (rc == SHW_OK) rc = gaps_conv_need(cellref_general(&g), &o, 200e3, 0, 1, NK, &fneed, &nneed, err);
+  if (rc == SHW_OK) rc = gaps_conv_grid(cellref_general(&g), &o, 200e3, 1e-7, 0, 1, NK, 2, ta, nta, ra, na, err);
+  if (rc == SHW_OK) rc = gaps_conv_grid(cellref_general(&g), &o, 200e3, 1e-7, 0, 1, NK, 0, tb, ntb, rb, nb, err);
+  same = rc == SHW_OK && nneed > 0 && fneed < o.fmax;
+  for (j = 0; same && j < NK; j++) {
+    same = ra[j] && rb[j] && na[j] >= nneed && nb[j] >= nneed;
+    for (i = 0; same && i < nneed; i++) {
+      double d = fabs(ra[j][i].f - rb[j][i].f), bar = ra[j][i].err + rb[j][i].err + 4e-12 * rb[j][i].f;
+      same = ra[j][i].parity == rb[j][i].parity;
+      if (bar > 0) worst = fmax(worst, d / bar);
+      rows++;
+    }
+  }
+  for (j = 0; j < NK; j++) { free(ra[j]); free(rb[j]); free(ta[j]); free(tb[j]); }
+  check(same && worst <= 1.0, "converged gaps of a general cell (soft stubs): roots up to the needed frequency = up to the margin's",
+        "%d roots, max |difference| / (sum of estimates + 4e-12 f) %.2f; needed %.0f of %.0f Hz %s", rows, worst, fneed, o.fmax,
+        rc == SHW_OK ? "" : err);
+}
+
 static void run_perf_tests(void)
 {
+  test_perf_gaps_need_gcell();
   test_perf_gaps_need();
   test_perf_parity_closed();
   test_perf_keep();
