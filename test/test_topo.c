@@ -143,6 +143,7 @@ static int zkt_rule(const shw_cell *c, int N, int *nchk, double *dq, int *ints, 
   int b, i, bad = 0, prod = 1;
   *nchk = 0;
   *dq = 0.0;
+  if (ints) for (i = 0; i < 13; i++) ints[i] = -2;  /* bands and gaps the cell does not have: compared as -2 */
   if (shw_cell_zak(c, &o, 6, 0, &Z, err) != SHW_OK) return -1;
   for (b = 0; b < Z->nbands; b++) {
     const shw_zak_band *B = &Z->band[b];
