@@ -10451,6 +10451,28 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
   return shw_graded_stop_eta(p, 0.0, M0, nf, f, delta_c, x_stop, x_stop_pred, err);
 }
 
+/* shw_graded_map (issue 25 item 3): the map |u(0, x2)| / |u_inc| of the
+** mid-plane over x2 and f, on shw_graded_stop's grid: absu[j nx + i] at
+** x2 = xa + i step (shw_graded_stop_grid) and frequency f[j]: the picture
+** in which a rainbow's stops and an interface's localised states show. */
+int shw_graded_map(const shw_plate *p, double eta, int M0, int nf, const double *f, double *absu, char *err)
+{
+  double xa, step, *xs, *z;
+  int nx, i, rc;
+  if (!p) return fail(err, SHW_EINPUT, "no plate");
+  if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
+  if (nf < 0 || (nf > 0 && (!f || !absu))) return fail(err, SHW_EINPUT, "bad frequency list");
+  stop_grid(p, &xa, &step, &nx);
+  if (nx > STOP_MAXPTS) return fail(err, SHW_EINPUT, "the stubs span too long a plate for the map (%d points)", nx);
+  xs = malloc(sizeof(double) * nx);
+  z = calloc(nx, sizeof(double));  /* x1 = 0: the mid-plane */
+  if (!xs || !z) { free(xs); free(z); return fail(err, SHW_ENOMEM, "out of memory"); }
+  for (i = 0; i < nx; i++) xs[i] = xa + step * i;
+  rc = shw_graded_sweep_eta(p, eta, M0, nf, f, nx, z, xs, absu, NULL, NULL, err);  /* |u_inc| = 1 (Part 13) */
+  free(xs); free(z);
+  return rc;
+}
+
 /* ====================================================================== */
 /* Part 15. Rainbow design: from a wanted stop map to a stub file         */
 /*           (issue 11; the paper's Section 4.1, last paragraph)          */
@@ -13631,7 +13653,7 @@ enum {
   F_K, F_NMAX, F_NHIGH, F_KPTS, F_KMIN, F_KMAX, F_HUMAN,
   F_PARAM, F_FROM, F_TO, F_STEPS, F_SHARD, F_BAND, F_RES,
   F_CONVERGE, F_TOL, F_NLIMIT, F_OVERLAY,
-  F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_M0,
+  F_CASE, F_STUBS, F_FMIN, F_RECEIVERS, F_FIELD, F_STOP, F_DELTAC, F_MAP, F_M0,
   F_F0, F_CYCLES, F_XSRC, F_TMAX, F_SNAPSHOTS, F_VTKSERIES, F_FREQS,
   F_TARGET, F_LINEAR, F_GRADE, F_STUBSOUT, F_NSTUBS, F_DMAX,
   F_OUT, F_SVG, F_VTK, F_CSV, F_QUIET,
@@ -13696,6 +13718,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"field", 'd', 0, 1e15, 1, "Hz", "-", "write the field at this one frequency (--vtk, --csv, --svg)", GRADED " " IFACE},
   {"stop", 's', 0, 0, 0, "-", "-", "CSV f_Hz,x_stop_m,x_stop_pred_m of where each frequency stops (simulated, predicted)", GRADED},
   {"delta-c", 'd', 0, 1, 1, "-", "0.01", "the amplitude ratio that counts as stopped", GRADED " design"},
+  {"map", 's', 0, 0, 0, "-", "-", "CSV f_Hz,x_m,abs_u of |u(0, x2)|/|u_inc| along the mid-plane at every frequency (--svg: the heat map)", GRADED},
   {"M0", 'i', 1, SHW_GRADED_M0MAX / 2, 0, "-", "16", "truncation, modes in the bare plate (larger is more accurate)", PLATE " " CBANDS " " IFACE},
   {"f0", 'd', 0, 1e15, 1, "Hz", "-", "centre frequency of the Gaussian tone burst", "pulse"},
   {"cycles", 'd', 4, 100, 0, "-", "5", "burst length: sigma = cycles / (4 f0)", "pulse cg"},
@@ -14260,12 +14283,13 @@ static const cmdhelp CMDHELP[] = {
    "log-log axes.",
    {"shwave convergence --k 1 --band 1 --out convergence.csv --svg convergence.svg",
     "shwave convergence --k 0.5 --band 2 --d 0.006 --w 0.005"}},
-  {"graded", "(--case 1|2 | --stubs FILE) [--fmin F] [--fmax F] [--df F] [--field F] [--stop FILE] [--svg FILE]",
+  {"graded", "(--case 1|2 | --stubs FILE) [--fmin F] [--fmax F] [--df F] [--field F] [--stop FILE] [--map FILE] [--svg FILE]",
    "the finite graded plate (Figs. 6-8)",
    "The response from --fmin to --fmax in steps of --df: CSV f_Hz,A,B,C,D,E,R,T, |u|/|u_inc| on the mid-plane at "
    "the receivers (--receivers: u_at_<x>m columns) and the reflected and transmitted power fractions. --field F: "
    "the field at the one frequency F (--vtk, --csv, --svg). --stop FILE: CSV f_Hz,x_stop_m,x_stop_pred_m, where "
-   "each frequency stops (simulated, predicted).",
+   "each frequency stops (simulated, predicted). --map FILE: CSV f_Hz,x_m,abs_u, |u|/|u_inc| along the mid-plane at every "
+   "frequency (--svg: the heat map; a rainbow's stops, an interface's localised states).",
    {"shwave graded --case 1 --fmin 50e3 --fmax 150e3 --df 5e3 --out response.csv --svg response.svg",
     "shwave graded --case 2 --field 120e3 --svg field.svg --csv field.csv",
     "shwave graded --case 1 --fmin 100e3 --fmax 200e3 --df 10e3 --stop stop.csv --out response.csv"}},
@@ -15549,6 +15573,9 @@ typedef struct {
 static int graded_flags_ok(const cli *a, char *err)
 {
   if (a->set[F_FIELD] && a->set[F_STOP]) return fail(err, SHW_EINPUT, "--field and --stop do not go together");
+  if (a->set[F_MAP] && (a->set[F_FIELD] || a->set[F_STOP] || a->set[F_OUT] || a->set[F_RECEIVERS]))  /* one --svg, one picture */
+    return fail(err, SHW_EINPUT, "--map goes alone: not with --%s", a->set[F_FIELD] ? "field" : a->set[F_STOP] ? "stop"
+                : a->set[F_OUT] ? "out" : "receivers");
   if (a->set[F_DELTAC] && !a->set[F_STOP]) return fail(err, SHW_EINPUT, "--delta-c needs --stop");
   if (a->set[F_STOP] && !a->set[F_OUT] && a->set[F_RECEIVERS])  /* issue 24: it would be ignored */
     return fail(err, SHW_EINPUT, "--receivers: graded --stop writes no receiver columns (they go with the response, --out)");
@@ -15745,6 +15772,68 @@ static int graded_stop(const cli *a, const shw_plate *p, double eta, int M0, con
   return rc;
 }
 
+#define MAP_SVG_COLS 400  /* graded --map --svg: columns of the heat map at most (each the largest |u| it covers) */
+
+static void heat_colour(double t, char *buf, size_t n);  /* with cbands, below */
+
+/* graded --map --svg: the heat map of absu[j nx + i] = |u(0, xa + i step)| /
+** |u_inc| at f[j], x2 across, f up, in at most MAP_SVG_COLS columns, with a
+** colour bar.  Returns a status. */
+static int graded_map_svg(const cli *a, int nf, const double *f, double xa, double step, int nx, const double *absu,
+                          const char *title, char *err)
+{
+  outfile of;
+  svg g;
+  char t[240], col[16];
+  double df = nf > 1 ? f[1] - f[0] : 1e3, top = 0.0, xb = xa + step * (nx - 1);
+  int i, j, rc, nc = nx < MAP_SVG_COLS ? nx : MAP_SVG_COLS;
+  for (i = 0; i < nf * nx; i++) top = fmax(top, absu[i]);
+  if (!(top > 0)) top = 1.0;
+  if ((rc = out_open(&of, a->s[F_SVG], "--svg", err)) != SHW_OK) return rc;
+  snprintf(t, sizeof t, "%s: |u| along the mid-plane at every frequency", title);
+  svg_begin_key(&g, of.f, 850, 520, xa, xb, (f[0] - 0.5 * df) / 1e3, (f[nf - 1] + 0.5 * df) / 1e3, t,
+                "colour: |u(x1 = 0, x2)| / |u_inc| (the incident SH0 wave enters at the left)", "x2 [m]", "frequency f [kHz]", 90);
+  for (j = 0; j < nf; j++)
+    for (i = 0; i < nc; i++) {
+      int k0 = (int)((double)nx * i / nc), k1 = (int)((double)nx * (i + 1) / nc), k;
+      double v = 0.0;
+      for (k = k0; k < k1; k++) v = fmax(v, absu[(size_t)j * nx + k]);
+      heat_colour(v / top, col, sizeof col);
+      svg_rect(&g, xa + (xb - xa) * i / nc, xa + (xb - xa) * (i + 1) / nc, (f[j] - 0.5 * df) / 1e3, (f[j] + 0.5 * df) / 1e3,
+               col, 1.0);
+    }
+  svg_colorbar(&g, heat_colour, 0.0, top, 5, "|u| / |u_inc| [-]");
+  svg_end(&g);
+  return out_close(&of, "--svg", err);
+}
+
+/* graded --map: |u(0, x2)| / |u_inc| on shw_graded_stop's grid at each of
+** the nf frequencies f, by the library's shw_graded_map; CSV f_Hz,x_m,abs_u
+** and the --svg heat map.  Returns a status. */
+static int graded_map(const cli *a, const shw_plate *p, double eta, int M0, const double *f, int nf, const char *title,
+                      char *err)
+{
+  outfile of;
+  double *absu, xa, step;
+  int i, j, rc, nx;
+  shw_graded_stop_grid(p, &xa, &step, &nx);  /* the grid, times the frequencies, checked before the work */
+  if ((double)nx * nf > CLI_GRIDMAX)
+    return fail(err, SHW_EINPUT, "--map: the scan along the plate (%d points) times %d frequencies is more than %.0f values", nx, nf,
+                CLI_GRIDMAX);
+  if (!(absu = malloc(sizeof(double) * (size_t)nx * nf))) return fail(err, SHW_ENOMEM, "out of memory");
+  if (!a->set[F_QUIET]) msg("shwave graded: %d frequencies, %d points along the plate", nf, nx);
+  rc = shw_graded_map(p, eta, M0, nf, f, absu, err);
+  if (rc == SHW_OK && (rc = out_open(&of, a->s[F_MAP], "--map", err)) == SHW_OK) {
+    fprintf(of.f, "f_Hz,x_m,abs_u\n");
+    for (j = 0; j < nf; j++)
+      for (i = 0; i < nx; i++) fprintf(of.f, "%.9g,%.9g,%.6g\n", f[j], xa + step * i, absu[(size_t)j * nx + i]);
+    rc = out_close(&of, "--map", err);
+  }
+  if (rc == SHW_OK && a->set[F_SVG]) rc = graded_map_svg(a, nf, f, xa, step, nx, absu, title, err);
+  free(absu);
+  return rc;
+}
+
 /* The response of a graded sweep at nrx receivers: |u| at receiver i and
 ** frequency j in absu[j nrx + i], the power fractions R[j], T[j]; eta > 0
 ** adds the absorbed A = 1 - R - T. */
@@ -15872,6 +15961,7 @@ static int cmd_graded(const cli *a, char *err)
                                                      : "graded plate");
   if (a->set[F_FIELD]) { rc = graded_field(a, &p, eta, M0, title, err); goto done; }
   if ((rc = cli_freqs(a, &f, &nf, err)) != SHW_OK || (rc = graded_sweep_ok(a, &p, M0, f, nf, err)) != SHW_OK) goto done;
+  if (a->set[F_MAP]) { rc = graded_map(a, &p, eta, M0, f, nf, title, err); goto done; }
   if (a->set[F_STOP] && ((rc = graded_stop(a, &p, eta, M0, f, nf, title, err)) != SHW_OK || !a->set[F_OUT])) goto done;
   rc = graded_response(a, &p, eta, M0, f, nf, title, err);
 done:

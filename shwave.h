@@ -600,6 +600,14 @@ int shw_graded_stop(const shw_plate *p, int M0, int nf, const double *f, double 
 ** that large before any work). */
 void shw_graded_stop_grid(const shw_plate *p, double *xa, double *step, int *nx);
 
+/* shw_graded_map (issue 25 item 3): the mid-plane map absu[j nx + i] =
+** |u(0, x2_i)| / |u_inc| at frequency f[j] (j < nf) and x2_i = xa + i step,
+** i < nx, the grid of shw_graded_stop_grid (absu holds nf nx values), for
+** the plate of loss eta (0: none; see shw_graded_solve_eta) at truncation
+** M0.  Returns SHW_OK, SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM, as
+** shw_graded_sweep. */
+int shw_graded_map(const shw_plate *p, double eta, int M0, int nf, const double *f, double *absu, char *err);
+
 /* ---- Loss (issue 10) ------------------------------------------------------ */
 /* shw_graded_solve_eta, shw_graded_sweep_eta: the same as shw_graded_solve
 ** and shw_graded_sweep for a plate whose shear modulus is mu (1 + i eta)
