@@ -26,7 +26,7 @@ test: shwave test/test_shwave shared
 # The paper's results into out/.  The parts are independent and run two at a
 # time, longest first (every output is written whole or not at all, and is the
 # same bytes whatever the order).
-RUN_PARTS = run-fig3-converged run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge run-cbands-case2 run-cbands-case1 run-cells
+RUN_PARTS = run-fig3-converged run-fig10-case2 run-fig9-case2 run-fig11-case2 run-fig10-case1 run-fig9-case1 run-fig11-case1 run-fig678-case2 run-fig678-case1 run-design run-fig4 run-fig3 run-tables-fig2 run-fig2-edge run-cbands-case2 run-cbands-case1 run-topo-rainbow run-cells
 
 run: shwave
 	@mkdir -p out
@@ -118,6 +118,12 @@ run-cbands-case1: shwave
 	./shwave graded --case 1 --M0 8 --eta 1e-3 --fmin 20e3 --fmax 200e3 --df 2e3 --receivers 0.2,0.4 --quiet --out out/loss_case1_eta1e-3.csv --svg out/loss_case1_eta1e-3.svg
 	./shwave graded --case 1 --M0 8 --eta 1e-2 --fmin 20e3 --fmax 200e3 --df 2e3 --receivers 0.2,0.4 --quiet --out out/loss_case1_eta1e-2.csv --svg out/loss_case1_eta1e-2.svg
 	./shwave cbands --M0 8 --fmin 10e3 --fmax 300e3 --df 2e3 --modes 4 --quiet --out out/cbands_fig2a.csv --svg out/cbands_fig2a.svg
+
+# Issue 25 item 3: the topological rainbow, |u|(x2, f) of data/topo_rainbow.csv (three
+# graded dimer modules: each interface state at its own place), beside Case 1's plain one.
+run-topo-rainbow: shwave
+	./shwave graded --stubs data/topo_rainbow.csv --fmin 125e3 --fmax 158e3 --df 0.5e3 --quiet --map out/topo_rainbow_map.csv --svg out/topo_rainbow_map.svg
+	./shwave graded --case 1 --fmin 40e3 --fmax 160e3 --df 2e3 --quiet --map out/case1_rainbow_map.csv --svg out/case1_rainbow_map.svg
 
 run-cbands-case2: shwave
 	./shwave cbands --case 2 --M0 8 --fmin 20e3 --fmax 200e3 --df 2e3 --quiet --out out/cbands_case2_map.csv --svg out/cbands_case2_map.svg

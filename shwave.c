@@ -15772,7 +15772,7 @@ static int graded_stop(const cli *a, const shw_plate *p, double eta, int M0, con
   return rc;
 }
 
-#define MAP_SVG_COLS 400  /* graded --map --svg: columns of the heat map at most (each the largest |u| it covers) */
+#define MAP_SVG_COLS 240  /* graded --map --svg: columns of the heat map at most (each the largest |u| it covers) */
 
 static void heat_colour(double t, char *buf, size_t n);  /* with cbands, below */
 
