@@ -1442,6 +1442,7 @@ static void test_bloch_cg(void)
 #include "test_cbands.c"
 #include "test_topo.c"
 #include "test_interface.c"
+#include "test_rainbow.c"
 #include "test_perf.c"
 #include "test_bars.c"
 #include "test_gcell.c"
@@ -1518,6 +1519,7 @@ int main(int argc, char **argv)
   run_cbands_tests();
   run_topo_tests();
   run_interface_tests();
+  run_rainbow_tests();
   run_perf_tests();
   run_bars_tests();
   run_gcell_tests();
