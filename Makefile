@@ -119,10 +119,10 @@ run-cbands-case1: shwave
 	./shwave graded --case 1 --M0 8 --eta 1e-2 --fmin 20e3 --fmax 200e3 --df 2e3 --receivers 0.2,0.4 --quiet --out out/loss_case1_eta1e-2.csv --svg out/loss_case1_eta1e-2.svg
 	./shwave cbands --M0 8 --fmin 10e3 --fmax 300e3 --df 2e3 --modes 4 --quiet --out out/cbands_fig2a.csv --svg out/cbands_fig2a.svg
 
-# Issue 25 item 3: the topological rainbow, |u|(x2, f) of data/topo_rainbow.csv (three
+# Issue 25 item 3: the topological rainbow, |u|(x2, f) of data/plates/topo_rainbow.csv (three
 # graded dimer modules: each interface state at its own place), beside Case 1's plain one.
 run-topo-rainbow: shwave
-	./shwave graded --stubs data/topo_rainbow.csv --fmin 125e3 --fmax 158e3 --df 0.5e3 --quiet --map out/topo_rainbow_map.csv --svg out/topo_rainbow_map.svg
+	./shwave graded --stubs data/plates/topo_rainbow.csv --fmin 125e3 --fmax 158e3 --df 0.5e3 --quiet --map out/topo_rainbow_map.csv --svg out/topo_rainbow_map.svg
 	./shwave graded --case 1 --fmin 40e3 --fmax 160e3 --df 2e3 --quiet --map out/case1_rainbow_map.csv --svg out/case1_rainbow_map.svg
 
 run-cbands-case2: shwave

@@ -7,7 +7,7 @@
 **   test_rb_map_field    shw_graded_map against shw_graded_solve and
 **                        shw_graded_field, point by point on its grid (the
 **                        same solution, two ways to reach it)
-**   test_rb_localise     data/topo_rainbow.csv (three dimer modules, stub
+**   test_rb_localise     data/plates/topo_rainbow.csv (three dimer modules, stub
 **                        heights 1, 2, 3 mm): for the 2 and 3 mm modules the
 **                        Part 16b interface state of the infinite A|B pair
 **                        (shw_gcell_interface, independent of the plate) is
@@ -24,7 +24,7 @@
 */
 
 #define RB_L 0.01   /* the dimer's period [m] */
-#define RB_M 8      /* cells of each cut per module in data/topo_rainbow.csv */
+#define RB_M 8      /* cells of each cut per module in data/plates/topo_rainbow.csv */
 
 /* 1 when the whole file at path holds s (file_contains reads its first 4 kB). */
 static int rb_has(const char *path, const char *s)
@@ -35,11 +35,11 @@ static int rb_has(const char *path, const char *s)
   return r;
 }
 
-/* The plate of data/topo_rainbow.csv (stubs malloc'ed into *stubs). */
+/* The plate of data/plates/topo_rainbow.csv (stubs malloc'ed into *stubs). */
 static int rb_plate(shw_plate *p, shw_stub **stubs, char *err)
 {
   shw_cell c;
-  int ns = 0, rc = shw_stubs_read_faces("data/topo_rainbow.csv", stubs, &ns, err);
+  int ns = 0, rc = shw_stubs_read_faces("data/plates/topo_rainbow.csv", stubs, &ns, err);
   shw_cell_default(&c);
   p->h = c.h; p->mu = c.mu; p->rho = c.rho; p->nstubs = ns; p->stubs = *stubs;
   return rc;
@@ -123,7 +123,7 @@ static void test_rb_cli(void)
   double f = 143.25e3, *absu = NULL, xa, step, worst = 1.0;
   int rc, nx, nl, nread = 0;
   FILE *fp;
-  rc = run("graded --stubs data/topo_rainbow.csv --fmin 143e3 --fmax 143.5e3 --df 0.25e3 --quiet --map test_rb.csv --svg test_rb.svg",
+  rc = run("graded --stubs data/plates/topo_rainbow.csv --fmin 143e3 --fmax 143.5e3 --df 0.25e3 --quiet --map test_rb.csv --svg test_rb.svg",
            "test_stdout.txt", "test_stderr.txt");
   (void)rb_plate(&p, &stubs, err);
   shw_graded_stop_grid(&p, &xa, &step, &nx);
@@ -148,7 +148,7 @@ static void test_rb_cli(void)
         "graded --map: CSV f_Hz,x_m,abs_u on the stop grid (the library's values), --svg the heat map with its colour bar and units",
         "exit %d, %d lines (want %d), %d rows of 143.25 kHz, worst %.3g", rc, nl, 1 + 3 * nx, nread, worst);
   remove("test_rb.csv"); remove("test_rb.svg");
-  rc = run("graded --stubs data/topo_rainbow.csv --fmin 143e3 --fmax 143.5e3 --df 0.25e3 --map test_rb.csv --out test_rb_o.csv",
+  rc = run("graded --stubs data/plates/topo_rainbow.csv --fmin 143e3 --fmax 143.5e3 --df 0.25e3 --map test_rb.csv --out test_rb_o.csv",
            "test_stdout.txt", "test_stderr.txt");
   check(rc == 2 && file_size("test_rb.csv") < 0 && file_size("test_rb_o.csv") < 0 && file_size("test_stdout.txt") == 0 &&
             file_contains("test_stderr.txt", "--map"),
