@@ -3,7 +3,7 @@
 # make check-ci: the checks cheap enough for CI, about 4 min on 2 cores:
 #   check-sanitize and check-valgrind side by side (about 2.5 min each; check-sanitize
 #   also runs the hostile set of issue 14 under ASan + UBSan, 2-6 min by load),
-#   then check-compilers with gcc -O2 and clang -O2 (the -O0 builds take
+#   then check-compilers with clang -O2 and a -Werror build with gcc -O2 (make test is gcc -O2's run; the -O0 builds take
 #   1-2 min more each: run them with make check-compilers), fuzz-smoke
 #   (10 s per target), install-test, check-threads (about 5 s), check-program
 #   (Book III built against shwave.h alone, about 15 s), check-readme (README.md
@@ -25,7 +25,14 @@ p2=$!
 # valgrind ends first (about 3 min against 5 for the sanitizers with the hostile
 # set): the compiler builds start then, beside the sanitizer run
 wait $p2 || status=1
-CHECK_CONFIGS="gcc:-O2 clang:-O2" ./test/check_compilers.sh > build/ci-compilers.txt 2>&1 || status=1
+# gcc -O2 with these flags is make test's own build (.ci/run runs it first): here only its
+# warnings are checked (-Werror, the library, the program and the runner); clang -O2 runs the suite
+{ gflags="-std=c99 -pedantic -Wall -Wextra -O2 -Werror"
+  if ! command -v gcc > /dev/null 2>&1; then echo "skip - gcc-O2: gcc not found"
+  elif gcc $gflags -c -o build/ci-gcc-shwave.o shwave.c && gcc $gflags -fsyntax-only test/test_shwave.c; then
+    echo "ok - gcc-O2: warning-free with -Werror (shwave.c, test/test_shwave.c); the suite's gcc -O2 run is make test's"
+  else echo "FAIL - gcc-O2: warnings (above)"; false; fi; rm -f build/ci-gcc-shwave.o; } > build/ci-compilers.txt 2>&1 || status=1
+CHECK_CONFIGS="clang:-O2" ./test/check_compilers.sh >> build/ci-compilers.txt 2>&1 || status=1
 wait $p1 || status=1
 cat build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 ./test/fuzz/run_fuzz.sh 10 || status=1
