@@ -8345,7 +8345,7 @@ static int edg_model_segments(edg_model *m, const shw_plate *p, int M0, double k
   int rc, s, ns;
   if ((rc = grd_segments(p, &m->seg, &ns, err)) != SHW_OK) return rc;
   m->nseg = 0;
-  m->stride = 2;
+  m->stride = m->stride == 1 ? 1 : 2;          /* preset 1 (edg_model_build_all): every mode, even or odd */
   for (s = 0; s < ns; s++)
     if (m->seg[s].a != -m->seg[s].b) m->stride = 1;
   for (s = 0; s < ns; s++) {                   /* drop the zero-length intersections, and slivers */
@@ -8481,11 +8481,20 @@ static int edg_model_sides(edg_model *m, int M0, double kmax)
 ** ends as one interface), the distinct interfaces with their apertures and
 ** sides, for truncation M0 and frequencies up to fmax.  Same returns as
 ** grd_model_build. */
+static int edg_model_build_all(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, int all, char *err);
 static int edg_model_build(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, char *err)
+{
+  return edg_model_build_all(m, p, M0, fmax, eps, 0, err);
+}
+
+/* edg_model_build_all: edg_model_build; all = 1 keeps the odd modes of a
+** plate symmetric in x1 too (stride 1: Part 16b's cell S-matrices). */
+static int edg_model_build_all(edg_model *m, const shw_plate *p, int M0, double fmax, double eps, int all, char *err)
 {
   int rc;
   double kmax;
   memset(m, 0, sizeof *m);
+  m->stride = all ? 1 : 2;
   if ((rc = shw_plate_check(p, err)) != SHW_OK) return rc;
   if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
   m->h = p->h;
@@ -10000,6 +10009,8 @@ static cx cb_beta(const grd_model *m, int s, int j, double k0, cx kc)
   return m->eta > 0.0 ? grd_beta_loss(kc, m->stride * j, H) : grd_beta(k0, m->stride * j, H);
 }
 
+static void cb_ends(cb_smat *S, const cx *b0, double La, const cx *b1, double Lb);
+
 /* The S-matrix of the cell of period l (m: its one-stub plate) at f, with
 ** the ports at x2 = -l/2 and l/2; beta [m->mtot] (out). */
 static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, char *err)
@@ -10037,10 +10048,16 @@ static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, 
     else rc = cb_star(S, st->ms, st->rBB, st->kept_b, st->tBS, st->kept_s, st->tSB, st->kept_b, st->rSS, st->kept_s, err);
     if (rc != SHW_OK) return rc;
   }
-  {                                            /* the flat parts out to +-l/2 */
-    double La = m->seg[0].hi + 0.5 * l, Lb = 0.5 * l - m->seg[nif].lo;
-    const cx *b0 = beta + m->seg[0].off, *b1 = beta + m->seg[nif].off;
-    int p, q, n1 = S->nr;
+  cb_ends(S, beta + m->seg[0].off, m->seg[0].hi + 0.5 * l, beta + m->seg[nif].off, 0.5 * l - m->seg[nif].lo);
+  return SHW_OK;
+}
+
+/* The ports of S moved out by La (left, modes beta b0) and Lb (right, b1)
+** along the flat plate. */
+static void cb_ends(cb_smat *S, const cx *b0, double La, const cx *b1, double Lb)
+{
+  {
+    int p, q, n0 = S->nl, n1 = S->nr;
     for (p = 0; p < n0; p++)
       for (q = 0; q < n0; q++) S->R11[p * n0 + q] = cx_mul(S->R11[p * n0 + q], cx_mul(grd_expm(b0[p], La), grd_expm(b0[q], La)));
     for (p = 0; p < n1; p++)
@@ -10051,7 +10068,6 @@ static int cb_cell_smat(grd_model *m, double l, double f, cb_smat *S, cx *beta, 
         S->T12[q * n1 + p] = cx_mul(S->T12[q * n1 + p], cx_mul(grd_expm(b0[q], La), grd_expm(b1[p], Lb)));
       }
   }
-  return SHW_OK;
 }
 
 static void cb_smat_free(cb_smat *S) { free(S->R11); free(S->T12); free(S->T21); free(S->R22); memset(S, 0, sizeof *S); }
@@ -10200,13 +10216,25 @@ static int cb_symmetric(const shw_cell *c)
 ** material: each stub as a graded-plate stub of one face (as
 ** shw_stubs_read_faces), the breakpoints from both faces.  A stub of
 ** another material is refused (the steps have no layered cross-sections). */
+static int gcb_plate(const shw_gcell *g, shw_stub *st, shw_plate *p, char *err);
 static int gcb_model(const shw_gcell *g, int M0, double eta, grd_model *m, char *err)
 {
   shw_stub st[SHW_GCELL_MAXSTUBS];
   shw_plate p;
-  int rc, i;
+  int rc;
   if ((rc = shw_gcell_check(g, err)) != SHW_OK) return rc;
   if (!(eta >= 0.0 && eta <= 1.0)) return fail(err, SHW_EINPUT, "eta must be a number in [0, 1]");
+  if ((rc = gcb_plate(g, st, &p, err)) != SHW_OK) return rc;
+  if ((rc = grd_model_build(m, &p, M0, 0, err)) != SHW_OK) return rc;
+  m->eta = eta;
+  return SHW_OK;
+}
+
+/* gcb_plate: the graded plate p of general cell g's stubs (st
+** [SHW_GCELL_MAXSTUBS], out; p points at it), as gcb_model. */
+static int gcb_plate(const shw_gcell *g, shw_stub *st, shw_plate *p, char *err)
+{
+  int i;
   if (g->nstubs == 0) return fail(err, SHW_EINPUT, "the complex bands of a general cell need at least one stub");
   for (i = 0; i < g->nstubs; i++) {
     const shw_cstub *c = &g->stubs[i];
@@ -10217,9 +10245,7 @@ static int gcb_model(const shw_gcell *g, int M0, double eta, grd_model *m, char 
     st[i].d_up = c->face == SHW_FACE_UP ? c->d : 0.0; st[i].w_up = c->face == SHW_FACE_UP ? c->w : 0.0;
     st[i].d_down = c->face == SHW_FACE_DOWN ? c->d : 0.0; st[i].w_down = c->face == SHW_FACE_DOWN ? c->w : 0.0;
   }
-  p.h = g->h; p.mu = g->mu; p.rho = g->rho; p.nstubs = g->nstubs; p.stubs = st;
-  if ((rc = grd_model_build(m, &p, M0, 0, err)) != SHW_OK) return rc;
-  m->eta = eta;
+  p->h = g->h; p->mu = g->mu; p->rho = g->rho; p->nstubs = g->nstubs; p->stubs = st;
   return SHW_OK;
 }
 
@@ -11947,7 +11973,12 @@ int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, s
 
 /* One lattice at one truncation, with the work of its decaying subspace. */
 typedef struct ifc_lat {
-  grd_model m;
+  grd_model m;                /* the cosine-mode steps (Part 13), or */
+  edg_model e;                /* ... with edge: the corner-exact ones (Part 13b) */
+  int edge;
+  const grd_seg *port;        /* the flat plate at the ports (m's or e's segment 0) */
+  int stride;                 /* plate modes m = stride j (1) */
+  double cs;                  /* the plate's shear speed [m/s] */
   double l;
   int n0;                     /* plate modes at a port */
   cx *beta, *A, *B, *C, *Z, *ev;
@@ -11969,22 +12000,36 @@ typedef struct ifc_ctx {
 static void ifc_lat_free(ifc_lat *L)
 {
   if (L->m.seg) grd_model_free(&L->m);
+  if (L->e.seg) edg_model_free(&L->e);
   free(L->beta); free(L->A); free(L->B); free(L->C); free(L->Z); free(L->ev); free(L->piv); free(L->sel);
   memset(L, 0, sizeof *L);
 }
 
-/* ifc_lat_new: the segment model of cell c at truncation M0 and its work. */
-static int ifc_lat_new(const shw_gcell *c, int M0, ifc_lat *L, char *err)
+/* ifc_lat_new: the segment model of cell c at truncation M0 (M0 >
+** SHW_GRADED_EDGE / 2: Part 13b's at M0 - SHW_GRADED_EDGE, for frequencies
+** up to fmax) and its work. */
+static int ifc_lat_new(const shw_gcell *c, int M0, double fmax, ifc_lat *L, char *err)
 {
-  int rc, n;
+  int rc, n, mtot;
   size_t nn;
   memset(L, 0, sizeof *L);
-  if ((rc = gcb_model(c, M0, 0.0, &L->m, err)) != SHW_OK) { memset(&L->m, 0, sizeof L->m); return rc; }
+  L->edge = M0 > SHW_GRADED_EDGE / 2;
+  if (L->edge) {
+    shw_stub st[SHW_GCELL_MAXSTUBS];
+    shw_plate p;
+    if ((rc = shw_gcell_check(c, err)) != SHW_OK || (rc = gcb_plate(c, st, &p, err)) != SHW_OK) return rc;
+    if ((rc = edg_model_build_all(&L->e, &p, M0 - SHW_GRADED_EDGE, fmax, 0.0, 1, err)) != SHW_OK) { memset(&L->e, 0, sizeof L->e); return rc; }
+    if (L->e.ncs < 2) { ifc_lat_free(L); return fail(err, SHW_EINPUT, "the cell has no step"); }
+    L->port = &L->e.seg[0]; L->stride = L->e.stride; L->cs = L->e.cs; mtot = L->e.mtot;
+  } else {
+    if ((rc = gcb_model(c, M0, 0.0, &L->m, err)) != SHW_OK) { memset(&L->m, 0, sizeof L->m); return rc; }
+    L->port = &L->m.seg[0]; L->stride = L->m.stride; L->cs = L->m.cs; mtot = L->m.mtot;
+  }
   L->l = c->l;
-  L->n0 = L->m.seg[0].M;
+  L->n0 = L->port->M;
   n = 2 * L->n0;
   nn = (size_t)n * n;
-  L->beta = malloc(sizeof(cx) * (size_t)L->m.mtot);
+  L->beta = malloc(sizeof(cx) * (size_t)mtot);
   L->A = malloc(sizeof(cx) * nn); L->B = malloc(sizeof(cx) * nn); L->C = malloc(sizeof(cx) * nn); L->Z = malloc(sizeof(cx) * nn);
   L->ev = malloc(sizeof(cx) * (size_t)n);
   L->piv = malloc(sizeof(int) * (size_t)n); L->sel = malloc(sizeof(int) * (size_t)n);
@@ -11992,6 +12037,52 @@ static int ifc_lat_new(const shw_gcell *c, int M0, ifc_lat *L, char *err)
     ifc_lat_free(L);
     return fail(err, SHW_ENOMEM, "out of memory");
   }
+  return SHW_OK;
+}
+
+/* ifc_edge_smat: cb_cell_smat with Part 13b's interfaces: the S-matrix of
+** the cell (m: its plate, every mode even and odd) at f, ports x2 = -+l/2,
+** from every column of each interface type's blocks (kept = M), the
+** segments of the chain m->cseg between them (a thin one is inside its
+** interface) and the flat ends; beta [m->mtot] (out).  Lossless. */
+static int ifc_edge_smat(edg_model *m, double l, double f, cb_smat *S, cx *beta, char *err)
+{
+  int s, j, i, ci, rc, ncs = m->ncs, last = m->nseg - 1, n0 = m->seg[0].M, n1;
+  double k = 2.0 * PI * f / m->cs;
+  const edg_type *t;
+  m->kc = cx_make(k, 0.0);
+  for (s = 0; s < m->nseg; s++)
+    for (j = 0; j < m->seg[s].M; j++) beta[m->seg[s].off + j] = edg_beta(m, k, m->stride * j, m->seg[s].b - m->seg[s].a);
+  for (ci = 0; ci + 1 < ncs; ci++) {
+    edg_type *ty = &m->type[m->ctype[ci]];
+    ty->kept_l = m->seg[ty->segl].M;
+    ty->kept_r = m->seg[ty->segr].M;
+  }
+  for (i = 0; i < m->ntype; i++) {
+    edg_type *ty = &m->type[i];
+    int Mx = ty->kept_l > ty->kept_r ? ty->kept_l : ty->kept_r;
+    size_t nm = ty->comp ? (size_t)m->seg[ty->segm].M * (ty->kept_l + ty->kept_r) + 1 : 0;
+    if (edg_type_reserve(ty, (size_t)Mx * Mx + 1, nm) != SHW_OK) return fail(err, SHW_ENOMEM, "out of memory");
+    if ((rc = edg_type_freq(m, ty, k, err)) != SHW_OK) return rc;
+  }
+  t = &m->type[m->ctype[0]];                   /* start: the first interface itself */
+  n1 = t->kept_r;
+  S->nl = n0;
+  S->nr = n1;
+  S->R11 = malloc(sizeof(cx) * (size_t)n0 * n0); S->R22 = malloc(sizeof(cx) * (size_t)n1 * n1);
+  S->T12 = malloc(sizeof(cx) * (size_t)n0 * n1); S->T21 = malloc(sizeof(cx) * (size_t)n1 * n0);
+  if (!S->R11 || !S->R22 || !S->T12 || !S->T21) return fail(err, SHW_ENOMEM, "out of memory");
+  grd_copy(n0, n0, 1.0, t->R11, n0, S->R11, n0);
+  grd_copy(n0, n1, 1.0, t->T12, n1, S->T12, n1);
+  grd_copy(n1, n0, 1.0, t->T21, n0, S->T21, n0);
+  grd_copy(n1, n1, 1.0, t->R22, n1, S->R22, n1);
+  for (ci = 1; ci + 1 < ncs; ci++) {
+    const grd_seg *sg = &m->seg[m->cseg[ci]];
+    t = &m->type[m->ctype[ci]];
+    cb_propagate(S, beta + sg->off, sg->hi - sg->lo);
+    if ((rc = cb_star(S, t->kept_r, t->R11, t->kept_l, t->T12, t->kept_r, t->T21, t->kept_l, t->R22, t->kept_r, err)) != SHW_OK) return rc;
+  }
+  cb_ends(S, beta + m->seg[0].off, m->seg[0].hi + 0.5 * l, beta + m->seg[last].off, 0.5 * l - m->seg[last].lo);
   return SHW_OK;
 }
 
@@ -12016,10 +12107,10 @@ static void ifc_swap(int n, cx *T, cx *Z, int k)
 static int ifc_cayley(const ifc_lat *L, const double *s, cx *U, cx *P, cx *Q, int *piv, double f, char *err)
 {
   int n0 = L->n0, n = 2 * n0, i, j, k;
-  double H = L->m.seg[0].b - L->m.seg[0].a, dev = 0.0;
+  double H = L->port->b - L->port->a, dev = 0.0;
   for (i = 0; i < n0; i++) {
-    cx beta = L->beta[L->m.seg[0].off + i];
-    double wgt = sqrt(grd_norm(L->m.stride * i, H) * s[i]);
+    cx beta = L->beta[L->port->off + i];
+    double wgt = sqrt(grd_norm(L->stride * i, H) * s[i]);
     for (j = 0; j < n0; j++) {
       cx a = L->Z[i * n + j], b = L->Z[(n0 + i) * n + j];
       cx u = cx_add(a, b), t = cx_scale(cx_mul(beta, cx_make(a.re - b.re, a.im - b.im)), 1.0 / s[i]);  /* i u,2 / s = beta (a - b) / s */
@@ -12053,7 +12144,7 @@ static int ifc_side(ifc_ctx *x, ifc_lat *L, double f, int dir, cx *U, double *de
   cx sigma = cx_make(0.0, 0.0);
   cb_smat S;
   memset(&S, 0, sizeof S);
-  rc = cb_cell_smat(&L->m, L->l, f, &S, L->beta, err);
+  rc = L->edge ? ifc_edge_smat(&L->e, L->l, f, &S, L->beta, err) : cb_cell_smat(&L->m, L->l, f, &S, L->beta, err);
   if (rc == SHW_OK) rc = cb_pencil(&S, n0, f, L->A, L->B, L->C, L->piv, &sigma, err);
   L->sigma = sigma;
   cb_smat_free(&S);
@@ -12139,20 +12230,20 @@ static int ifc_ctx_new(const shw_gcell *A, const shw_gcell *B, int M0, double fr
   size_t nn;
   double kr, H;
   memset(x, 0, sizeof *x);
-  if ((rc = ifc_lat_new(A, M0, &x->a, err)) != SHW_OK) return rc;
-  if ((rc = ifc_lat_new(B, M0, &x->b, err)) != SHW_OK) { ifc_ctx_free(x); return rc; }
-  if (x->a.n0 != x->b.n0 || x->a.m.stride != x->b.m.stride) { ifc_ctx_free(x); return fail(err, SHW_EINPUT, "the two cells' plates differ"); }
+  if ((rc = ifc_lat_new(A, M0, fref, &x->a, err)) != SHW_OK) return rc;
+  if ((rc = ifc_lat_new(B, M0, fref, &x->b, err)) != SHW_OK) { ifc_ctx_free(x); return rc; }
+  if (x->a.n0 != x->b.n0 || x->a.stride != x->b.stride) { ifc_ctx_free(x); return fail(err, SHW_EINPUT, "the two cells' plates differ"); }
   n0 = x->n0 = x->a.n0;
-  x->M0 = M0;
+  x->M0 = x->a.edge ? M0 - SHW_GRADED_EDGE : M0;
   nn = (size_t)n0 * n0;
   x->s = malloc(sizeof(double) * (size_t)n0);
   x->UA = malloc(sizeof(cx) * nn); x->UB = malloc(sizeof(cx) * nn); x->W = malloc(sizeof(cx) * nn); x->Zw = malloc(sizeof(cx) * nn);
   x->P = malloc(sizeof(cx) * nn); x->Q = malloc(sizeof(cx) * nn); x->ew = malloc(sizeof(cx) * (size_t)n0);
   x->piv = malloc(sizeof(int) * (size_t)n0);
   if (!x->s || !x->UA || !x->UB || !x->W || !x->Zw || !x->P || !x->Q || !x->ew || !x->piv) { ifc_ctx_free(x); return fail(err, SHW_ENOMEM, "out of memory"); }
-  kr = 2.0 * PI * fref / x->a.m.cs;
-  H = x->a.m.seg[0].b - x->a.m.seg[0].a;
-  for (i = 0; i < n0; i++) { double al = x->a.m.stride * i * PI / H; x->s[i] = sqrt(kr * kr + al * al); }
+  kr = 2.0 * PI * fref / x->a.cs;
+  H = x->a.port->b - x->a.port->a;
+  for (i = 0; i < n0; i++) { double al = x->a.stride * i * PI / H; x->s[i] = sqrt(kr * kr + al * al); }
   return SHW_OK;
 }
 
@@ -12416,7 +12507,7 @@ int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *
 {
   shw_opts oo;
   shw_gap *ga = NULL, *gb = NULL, *gc = NULL;
-  int na = 0, nb = 0, nc = 0, i, rc, cap = 0;
+  int na = 0, nb = 0, nc = 0, i, rc, cap = 0, e0;
   ifc_ctx x1, x2;
   if (!states || !nstates || !A || !B || !o) return fail(err, SHW_EINPUT, "NULL argument");
   *states = NULL; *nstates = 0;
@@ -12425,7 +12516,9 @@ int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *
   if (A->l != B->l || A->h != B->h || A->mu != B->mu || A->rho != B->rho)
     return fail(err, SHW_EINPUT, "the two cells must have the same plate and period (l, h, mu, rho)");
   if (M0 == 0) M0 = SHW_IFACE_M0;
-  if (M0 < 1 || 2 * M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d)", SHW_GRADED_M0MAX / 2, SHW_IFACE_M0);
+  e0 = M0 > SHW_GRADED_EDGE / 2 ? SHW_GRADED_EDGE : 0;   /* the corner-exact steps at truncation M0 - e0 */
+  if (M0 - e0 < 1 || 2 * (M0 - e0) > SHW_GRADED_M0MAX)
+    return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (0: %d; SHW_GRADED_EDGE + n: corner-exact)", SHW_GRADED_M0MAX / 2, SHW_IFACE_M0);
   if (!(fmin >= 0.0 && fmax > fmin && fmax <= DBL_MAX)) return fail(err, SHW_EINPUT, "need 0 <= fmin < fmax, finite [Hz]");
   oo = *o;
   oo.fmax = fmax;
@@ -12433,7 +12526,7 @@ int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *
   if (rc == SHW_OK) rc = shw_gcell_gaps(B, &oo, 0.0, 1.0, SHW_IFACE_KPTS, &gb, &nb, err);
   if (rc == SHW_OK) rc = ifc_common(ga, na, gb, nb, &gc, &nc, err);
   if (rc == SHW_OK && nc > 0) rc = ifc_ctx_new(A, B, M0, fmax, &x1, err);
-  if (rc == SHW_OK && nc > 0) rc = ifc_ctx_new(A, B, 2 * M0, fmax, &x2, err);
+  if (rc == SHW_OK && nc > 0) rc = ifc_ctx_new(A, B, 2 * M0 - e0, fmax, &x2, err);
   for (i = 0; i < nc && rc == SHW_OK; i++)
     if (gc[i].lo < fmax && gc[i].hi > fmin) rc = ifc_gap(&x1, &x2, gc[i].lo, gc[i].hi, gc[i].band, fmin, fmax, states, nstates, &cap, err);
   ifc_ctx_free(&x1); ifc_ctx_free(&x2);
@@ -12458,10 +12551,10 @@ int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *
 static int ifc_wave(const ifc_lat *L, const double *s, const cx *pv, cx *y, cx *P, int *piv, char *err)
 {
   int n0 = L->n0, n = 2 * n0, i, j;
-  double H = L->m.seg[0].b - L->m.seg[0].a;
+  double H = L->port->b - L->port->a;
   for (i = 0; i < n0; i++) {
-    cx beta = L->beta[L->m.seg[0].off + i];
-    double wgt = sqrt(grd_norm(L->m.stride * i, H) * s[i]);
+    cx beta = L->beta[L->port->off + i];
+    double wgt = sqrt(grd_norm(L->stride * i, H) * s[i]);
     for (j = 0; j < n0; j++) {
       cx a = L->Z[i * n + j], b = L->Z[(n0 + i) * n + j];
       cx u = cx_add(a, b), t = cx_scale(cx_mul(beta, cx_make(a.re - b.re, a.im - b.im)), 1.0 / s[i]);
@@ -12508,7 +12601,7 @@ static void ifc_profile(const ifc_lat *L, const cx *y, int nx1, double h, double
     cx am = cx_make(0.0, 0.0);
     for (j = 0; j < n0; j++) am = cx_add(am, cx_mul(cx_add(L->Z[m * n + j], L->Z[(n0 + m) * n + j]), y[j]));
     for (i = 0; i < nx1; i++) {
-      double x1 = nx1 > 1 ? -h + 2.0 * h * i / (nx1 - 1) : 0.0, c = cos(L->m.stride * m * PI * (x1 + h) / (2.0 * h));
+      double x1 = nx1 > 1 ? -h + 2.0 * h * i / (nx1 - 1) : 0.0, c = cos(L->stride * m * PI * (x1 + h) / (2.0 * h));
       re[i] += am.re * c; im[i] += am.im * c;
     }
   }
@@ -12528,7 +12621,8 @@ int shw_gcell_interface_field(const shw_gcell *A, const shw_gcell *B, int M0, do
   if (A->l != B->l || A->h != B->h || A->mu != B->mu || A->rho != B->rho)
     return fail(err, SHW_EINPUT, "the two cells must have the same plate and period (l, h, mu, rho)");
   if (M0 == 0) M0 = 2 * SHW_IFACE_M0;
-  if (M0 < 1 || M0 > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d]", SHW_GRADED_M0MAX);
+  j = M0 > SHW_GRADED_EDGE / 2 ? M0 - SHW_GRADED_EDGE : M0;   /* SHW_GRADED_EDGE + n: the corner-exact steps */
+  if (j < 1 || j > SHW_GRADED_M0MAX) return fail(err, SHW_EINPUT, "M0 must be in [1, %d] (SHW_GRADED_EDGE + n: corner-exact)", SHW_GRADED_M0MAX);
   if ((rc = ifc_ctx_new(A, B, M0, f, &x, err)) != SHW_OK) return rc;
   n0 = x.n0;
   rc = ifc_eval(&x, f, &P, NULL, NULL, NULL, err);
@@ -13669,7 +13763,7 @@ static const flagdef FLAGS[NFLAGS] = {
   {"fmax", 'd', 0, 1e15, 1, "Hz", "500e3", "roots are sought in [0, fmax)", GEO " " GRADED " " CBANDS " " IFACE},
   {"method", 's', 0, 0, 0, "-", "count", "root finder: count (Wittrick-Williams) or scan (the paper's)", "roots table bands"},
   {"df", 'd', 0, 1e15, 1, "Hz", "fmax/2000", "scan step of --method scan", "roots table bands " GRADED " " CBANDS},
-  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions)", GEO " " PLATE},
+  {"basis", 's', 0, 0, 0, "-", "paper", "paper (Bloch orders, stub modes: the paper's) or edge (corner-exact mouth functions)", GEO " " PLATE " " IFACE},
   {"nedge", 'i', 1, 32, 0, "-", "8", "--basis edge: mouth functions (1-t^2)^(-1/3) C_n^(1/6), n < nedge, and nedge/2 of (1-t^2)^(1/3) C_n^(5/6); w = l: (1-t^2)^(-1/2) T_n and P_n (the slit's)", GEO},
   {"k", 'd', -1, 1, 0, "-", "1", "Bloch wavenumber as k l / pi", "roots table mode convergence"},
   {"nmax", 'i', 0, 60, 0, "-", "6", "columns N = 0..nmax (--basis edge: nedge = 1..nmax)", "table"},
@@ -14195,6 +14289,7 @@ static const flagvar FLAGVARS[] = {
   {F_BASIS, "roots bands", "paper", "paper (the paper's Bloch orders and stub modes) or edge (corner-exact mouth "
                                     "functions); with --converge: edge"},
   {F_BASIS, PLATE, "edge", "edge (corner-exact steps) or paper (cosine modes, extrapolated from M0 and 2 M0)"},
+  {F_BASIS, IFACE, "edge", "the cell S-matrix's steps: edge (corner-exact, Part 13b) or paper (cosine modes, Part 13)"},
   {F_BASIS, "convergence", NULL, NULL},
   {F_NEDGE, "convergence table", NULL, NULL},  /* table --basis edge: the columns are nedge = 1..nmax */
   {F_NEDGE, "zak", NULL, NULL},                /* zak uses the paper's basis only */
@@ -17046,7 +17141,7 @@ static int iface_field(const cli *a, const shw_gcell *A, const shw_gcell *B, int
   int rc, j, i;
   outfile of;
   if (!a->set[F_CSV] && !a->set[F_SVG] && !a->set[F_VTK]) return fail(err, SHW_EINPUT, "--field: name its output, --csv, --vtk or --svg FILE");
-  if ((rc = shw_gcell_interface_field(A, B, 2 * M0, a->v[F_FIELD], IFACE_FCELLS, IFACE_FNX1, re, im, &res, err)) != SHW_OK) {
+  if ((rc = shw_gcell_interface_field(A, B, M0 > SHW_GRADED_EDGE / 2 ? 2 * M0 - SHW_GRADED_EDGE : 2 * M0, a->v[F_FIELD], IFACE_FCELLS, IFACE_FNX1, re, im, &res, err)) != SHW_OK) {
     char tmp[SHW_ERRLEN];
     memcpy(tmp, err, SHW_ERRLEN);
     return rc == SHW_EINPUT ? fail(err, rc, "--field: %.200s", tmp) : rc;
@@ -17106,18 +17201,24 @@ static int cmd_interface(const cli *a, char *err)
   shw_opts o;
   shw_gcell A, B;
   shw_istate *st = NULL;
-  int rc, n = 0, i, M0 = a->set[F_M0] ? (int)a->v[F_M0] : SHW_IFACE_M0;
+  int rc, n = 0, i, M0 = a->set[F_M0] ? (int)a->v[F_M0] : SHW_IFACE_M0, edge = !a->set[F_BASIS] || strcmp(a->s[F_BASIS], "edge") == 0;
   double fmin = a->set[F_FMIN] ? a->v[F_FMIN] : 0.0;
   outfile of;
+  if (a->set[F_BASIS] && !edge && strcmp(a->s[F_BASIS], "paper") != 0)
+    return fail(err, SHW_EINPUT, "--basis: '%s' is not one of: edge, paper", a->s[F_BASIS]);
+  if (a->set[F_BASIS] && (a->set[F_N] || a->set[F_NS] || a->set[F_NEDGE]))
+    return fail(err, SHW_EINPUT, "--basis: interface's is the steps' of its cell S-matrix; the band solver's --N goes without it");
   if ((rc = cli_cell(a, &c, &o, err)) != SHW_OK) return rc;
+  if (a->set[F_BASIS]) { shw_opts d; shw_opts_default(&d); o.basis = d.basis; }  /* --basis is the steps' (below), not the gaps' band solver's */
   if (!a->set[F_N]) o.N = 8;
   if (!a->set[F_FMAX]) o.fmax = 500e3;
   if (fmin >= o.fmax) return fail(err, SHW_EINPUT, "--fmin: %g Hz must be below --fmax = %g Hz", fmin, o.fmax);
   if ((rc = iface_cell(a, F_LEFT, &c, &A, err)) != SHW_OK || (rc = iface_cell(a, F_RIGHT, &c, &B, err)) != SHW_OK) return rc;
   if (!a->set[F_FIELD] && (a->set[F_CSV] || a->set[F_SVG] || a->set[F_VTK]))
     return fail(err, SHW_EINPUT, "--csv, --vtk and --svg go with --field F (the state's field)");
+  if (edge) M0 += SHW_GRADED_EDGE;     /* the corner-exact steps (Part 13b), as graded's SHW_GRADED_EDGE + n */
   if (a->set[F_FIELD] && !a->set[F_OUT]) return iface_field(a, &A, &B, M0, err);
-  if ((rc = iface_cost(a, &c, &o, &A, &B, M0, err)) != SHW_OK) return rc;
+  if ((rc = iface_cost(a, &c, &o, &A, &B, edge ? M0 - SHW_GRADED_EDGE : M0, err)) != SHW_OK) return rc;
   if ((rc = shw_gcell_interface(&A, &B, &o, M0, fmin, o.fmax, &st, &n, err)) != SHW_OK) return rc;
   if (!a->set[F_QUIET]) msg("shwave interface: %d state%s in [%g, %g] Hz", n, n == 1 ? "" : "s", fmin, o.fmax);
   if ((rc = out_open(&of, a->s[F_OUT], "--out", err)) == SHW_OK) {

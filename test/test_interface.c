@@ -20,6 +20,9 @@
 **                        formulation): two bands in the bulk gap, their width
 **                        falling like exp(-n l Im k), their k = 0 pair's
 **                        mean within the interface state's error bar
+**   test_ifc_edge        the corner-exact steps (Part 13b): the gap-1 state
+**                        to 1e-9 between truncations 32 and 64, at the
+**                        cosine-mode steps' M0 extrapolation
 **   test_ifc_topology    the two dimer cuts: states exactly in the gaps whose
 **                        S- or A-sector Zak sums differ (1, 3, 5), none in
 **                        gap 4; B|A gives A|B's states (its mirror image);
@@ -154,6 +157,39 @@ static void test_ifc_plate(void)
   free(st);
 }
 
+/* The corner-exact steps (Part 13b, M0 = SHW_GRADED_EDGE + n) against the
+** cosine-mode ones (Part 13, M0^-2): the gap-1 state of the two dimer cuts
+** at n = 32 (levels 32, 64) within 1e-9 between its truncations, at n = 16
+** within its own error bar of that, and both within the cosine modes'
+** Richardson extrapolation (4 f(64) - f(32)) / 3, which is good to about
+** a third of its last step. */
+static void test_ifc_edge(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025);
+  shw_opts o = opts(12, 350e3, SHW_METHOD_COUNT);
+  shw_istate *s[4] = {NULL, NULL, NULL, NULL};
+  int M0[4] = {16, 32, SHW_GRADED_EDGE + 16, SHW_GRADED_EDGE + 32}, ns[4] = {0, 0, 0, 0}, t, ok = 1;
+  double f[4] = {0, 0, 0, 0}, e[4] = {0, 0, 0, 0}, fx = 0.0, step = 0.0, d64 = 0.0;
+  char err[SHW_ERRLEN] = "";
+  for (t = 0; t < 4 && ok; t++) {
+    ok = shw_gcell_interface(&A, &B, &o, M0[t], 130e3, 150e3, &s[t], &ns[t], err) == SHW_OK && ns[t] == 1;
+    if (ok) { f[t] = s[t][0].f; e[t] = s[t][0].err; }
+  }
+  if (ok) {
+    step = f[1] - f[0];                        /* f(64) - f(32) of the cosine modes (each run's f is its 2 M0 value) */
+    fx = f[1] + step / 3.0;                    /* (4 f(64) - f(32)) / 3 */
+    d64 = e[3] - 1e-10 * f[3];                 /* |f(64) - f(32)| of the corner-exact steps (err less IFC_RTOL f) */
+  }
+  check(ok && d64 < 1e-9 * f[3] && fabs(f[2] - f[3]) < e[2] && fabs(f[3] - fx) < fabs(step) / 3.0 && fabs(f[3] - fx) < e[1] &&
+            e[3] < 1e-3 * e[1],
+        "interface, corner-exact steps: the dimer's gap-1 state to 1e-9 between truncations 32 and 64, inside the 16 -> 32 error bar, "
+        "and at the cosine-mode steps' M0 extrapolation",
+        "%s corner-exact %.6f (err %.3g), %.6f (err %.3g; |f(64) - f(32)| / f = %.2g); cosine modes %.4f, %.4f (err %.3g, %.3g), "
+        "extrapolated %.4f (step / 3 = %.3g)", ok ? "" : err, f[2], e[2], f[3], e[3], f[3] > 0 ? d64 / f[3] : -1.0, f[0], f[1], e[0], e[1], fx,
+        fabs(step) / 3.0);
+  for (t = 0; t < 4; t++) free(s[t]);
+}
+
 /* A general cell of n cells of A then n of B (period 2 n l, centred). */
 static shw_gcell ifc_super(const shw_gcell *A, const shw_gcell *B, int n)
 {
@@ -273,7 +309,7 @@ static void test_ifc_cli(void)
     if (fgets(line, sizeof line, fp)) bad = 1;
     fclose(fp);
   } else bad = 1;
-  check(rc == 0 && !bad && file_size("test_stdout.txt") == 0 && fabs(f - 138916.44) < 0.01 && e > 0.0 && e < 10.0 && lo < f && f < hi &&
+  check(rc == 0 && !bad && file_size("test_stdout.txt") == 0 && fabs(f - 138917.81) < 0.01 && e > 0.0 && e < 1.0 && lo < f && f < hi &&
             fabs(dl - 20.51) < 0.01 && dr == dl,
         "interface --out: CSV f_Hz,err_Hz,gap_lower_Hz,gap_upper_Hz,decay_left_per_m,decay_right_per_m, the dimer's gap-1 state",
         "exit %d, %.4f Hz (err %g) in %.0f-%.0f Hz, decay %g, %g /m", rc, f, e, lo, hi, dl, dr);
@@ -393,7 +429,7 @@ static void test_ifc_field(void)
         "%s |1 - w| %.2g, |x_A - x_B| / |x_B| %.2g; per cell 15 -> 16: left %.9f, right %.9f, exp(-l Im k) %.9f; |u(x1) - u(-x1)| %.2g", rc == SHW_OK ? "" : err,
         res, big > 0 ? jump / big : -1.0, ratio[0], ratio[1], ns ? exp(-A.l * st[0].decay_left) : 0.0, sym);
   free(st);
-  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138916.440452 --csv test_ifc_f.csv --svg test_ifc_f.svg "
+  rc = run("interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138917.811073 --csv test_ifc_f.csv --svg test_ifc_f.svg "
            "--vtk test_ifc_f.vtk", "test_stdout.txt", "test_stderr.txt");
   check(rc == 0 && file_lines("test_ifc_f.csv") == 1 + 41 * 21 && file_contains("test_ifc_f.csv", "x1_m,x2_m,re_u,im_u,abs_u\n") &&
             file_contains("test_ifc_f.svg", "<svg") && file_contains("test_ifc_f.vtk", "UNSTRUCTURED_GRID\nPOINTS 861 double") &&
@@ -414,6 +450,7 @@ static void run_interface_tests(void)
 {
   test_ifc_monotone();
   test_ifc_plate();
+  test_ifc_edge();
   test_ifc_supercell();
   test_ifc_topology();
   test_ifc_random();
