@@ -11891,8 +11891,12 @@ int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, s
 ** left and of B's decaying towards +x2 on the right, with the displacement
 ** and the traction continuous at the joint.
 **
-** The waves at the joint.  Part 14's cell S-matrix (M plate modes at the
-** ports x2 = -+l/2) and its Bloch pencil (G) give, in a gap, 2M Bloch waves
+** The waves at the joint.  A cell S-matrix (M plate modes at the ports
+** x2 = -+l/2: Part 14's cb_cell_smat from Part 13's cosine-mode steps, or
+** ifc_edge_smat from Part 13b's corner-exact ones, which carry the
+** r^(-1/3) corner traction: the same cascade modes, amplitudes referred to
+** each step, every mode of both sides formed, even and odd in x1) and its
+** Bloch pencil (G) give, in a gap, 2M Bloch waves
 ** x = (a; b) (amplitudes towards +x2 and -x2 at a port) with lambda = e^{-ikl}
 ** off the unit circle: M of them with |lambda| < 1 decay towards +x2, M with
 ** |lambda| > 1 towards -x2 (a lossless gap: no wave has |ln|lambda|| below
@@ -11954,7 +11958,9 @@ int shw_gcell_zak(const shw_gcell *c, const shw_opts *o, int nbands, int kpts, s
 ** truncation is followed at its distance from that edge); f is the 2 M0 value
 ** and err = |f(2 M0) - f(M0)| + IFC_RTOL f (Part 13's steps converge as
 ** M0^-2: the dimer's states move by 4.3, 1.0 Hz from M0 = 16 to 32 to 64, so
-** err bounds the 2 M0 error about 3 times over).  decay_left, decay_right are the least Im k
+** err bounds the 2 M0 error about 3 times over; with Part 13b's steps,
+** M0 = SHW_GRADED_EDGE + n, the gap-1 state moves 0.28 Hz from 16 to 32 and
+** 1.1e-4 Hz (7.7e-10 relative) from 32 to 64).  decay_left, decay_right are the least Im k
 ** of A's and of B's decaying waves at f: the state dies at least that fast.
 */
 

@@ -909,6 +909,9 @@ typedef struct shw_istate {
 ** counting the eigenphases of the unitary W(f) = U_A^H U_B through 0 (they
 ** fall monotonically), each to 1e-11 relative at M0 (0: SHW_IFACE_M0; 2 M0
 ** <= SHW_GRADED_M0MAX) plate modes and again at 2 M0 for the error bar.
+** The cell S-matrix comes from Part 13's cosine-mode steps (as
+** shw_gcell_cbands), or with M0 = SHW_GRADED_EDGE + n from Part 13b's
+** corner-exact ones at truncations n and 2 n (as shw_graded_solve's).
 ** *states (out) is malloc'ed (shw_free(); NULL if none), ascending within
 ** each gap.  Returns SHW_OK, SHW_EINPUT, SHW_ENUMERIC or SHW_ENOMEM. */
 int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *o, int M0, double fmin, double fmax,
@@ -920,7 +923,7 @@ int shw_gcell_interface(const shw_gcell *A, const shw_gcell *B, const shw_opts *
 ** (1..SHW_IFACE_NX1MAX) points equally spaced across the plate -h <= x1 <= h:
 ** u = re + i im at [(j + ncell) * nx1 + i], normalised to max |u| = 1 at the
 ** joint, with M0 plate modes (0: 2 SHW_IFACE_M0, the truncation of the
-** listed f).  It is W's eigenvector of the eigenvalue nearest 1 carried
+** listed f; SHW_GRADED_EDGE + n: the corner-exact steps at n).  It is W's eigenvector of the eigenvalue nearest 1 carried
 ** into both lattices; *resid = |1 - that eigenvalue| (near 0 at a state).
 ** Returns SHW_OK, SHW_EINPUT (f not in a common gap), SHW_ENUMERIC. */
 #define SHW_IFACE_CELLMAX 100000
