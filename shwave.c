@@ -14404,18 +14404,19 @@ static const cmdhelp CMDHELP[] = {
    "and the parities of its modes at k = 0 and pi/l; a band that touches or crosses its neighbour gets an empty "
    "phase and a note on stderr.",
    {"shwave zak --out zak.csv", "shwave zak --cell data/cells/dimer.csv --bands 6 --out dimer.csv"}},
-  {"interface", "--left FILE --right FILE [--fmin F1] [--fmax F2] [--M0 16] [--field F --csv|--vtk|--svg FILE]",
+  {"interface", "--left FILE --right FILE [--fmin F1] [--fmax F2] [--M0 16] [--basis edge|paper] [--field F --csv|--vtk|--svg FILE]",
    "interface states between two lattices",
    "Every state bound to the joint of a plate of --left cells (x2 < 0) and a plate of --right cells (x2 > 0), "
    "joined at a cell boundary, in every common gap of the two below --fmax: CSV f_Hz,err_Hz,gap_lower_Hz,"
    "gap_upper_Hz,decay_left_per_m,decay_right_per_m (err_Hz: the state at M0 against 2 M0 plate modes; the decay "
-   "rates Im k of each side's least evanescent Bloch wave). Complete: the eigenphases of the unitary W(f) = U_A^H U_B "
+   "rates Im k of each side's least evanescent Bloch wave). The cell S-matrix is cascaded from corner-exact steps "
+   "(--basis edge, graded's; --M0 32 for about 1e-9) or from cosine-mode ones (paper, cbands'). Complete: the eigenphases of the unitary W(f) = U_A^H U_B "
    "of the two sides' decaying waves fall monotonically, and every pass through 0 is a state. The cell files share "
    "the plate (--l, --h, --mu, --rho); stubs of another material are refused. --field F: the field of the state at F "
    "(at 2 M0) at the cell boundaries within 20 cells of the joint (--csv, --vtk, --svg).",
    {"shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --fmax 350e3 --out states.csv",
     "shwave interface --left data/cells/dimer.csv --right data/cells/dimer.csv --fmax 350e3",
-    "shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138916.440452 --svg state.svg"}},
+    "shwave interface --left data/cells/dimer.csv --right data/cells/dimer_far.csv --field 138917.811073 --svg state.svg"}},
 };
 #define NCMDHELP ((int)(sizeof CMDHELP / sizeof CMDHELP[0]))
 #define HELP_WIDTH 100
