@@ -23,6 +23,9 @@
 **   test_ifc_edge        the corner-exact steps (Part 13b): the gap-1 state
 **                        to 1e-9 between truncations 32 and 64, at the
 **                        cosine-mode steps' M0 extrapolation
+**   test_ifc_edge_plate  ... and a finite plate of 10 + 10 cells with
+**                        corner-exact steps: the resonance below the state by
+**                        the cosine-mode pair's tunnelling shift (0.98 Hz)
 **   test_ifc_topology    the two dimer cuts: states exactly in the gaps whose
 **                        S- or A-sector Zak sums differ (1, 3, 5), none in
 **                        gap 4; B|A gives A|B's states (its mirror image);
@@ -188,6 +191,38 @@ static void test_ifc_edge(void)
         "extrapolated %.4f (step / 3 = %.3g)", ok ? "" : err, f[2], e[2], f[3], e[3], f[3] > 0 ? d64 / f[3] : -1.0, f[0], f[1], e[0], e[1], fx,
         fabs(step) / 3.0);
   for (t = 0; t < 4; t++) free(s[t]);
+}
+
+/* The finite plate of 10 + 10 cells with corner-exact steps (graded's
+** default, SHW_GRADED_EDGE + 32) against the corner-exact state: the
+** resonance sits below the state by the same tunnelling shift as the
+** cosine-mode plate's below the cosine-mode state (physics, not truncation). */
+static void test_ifc_edge_plate(void)
+{
+  shw_gcell A = zkt_dimer(0.0015, 0.001, 0.0025), B = zkt_dimer(0.0035, 0.001, 0.0025);
+  shw_opts o = opts(12, 350e3, SHW_METHOD_COUNT);
+  shw_istate *se = NULL, *sp = NULL;
+  shw_stub *stubs = NULL;
+  shw_plate p;
+  char err[SHW_ERRLEN] = "";
+  double fe = 0.0, fp = 0.0, pe = 0.0, pp = 0.0, ue = 0.0, up = 0.0;
+  int ne = 0, np = 0, nst = 0, ok;
+  ok = shw_gcell_interface(&A, &B, &o, SHW_GRADED_EDGE + 16, 130e3, 150e3, &se, &ne, err) == SHW_OK && ne == 1 &&
+       shw_gcell_interface(&A, &B, &o, 16, 130e3, 150e3, &sp, &np, err) == SHW_OK && np == 1;
+  ok = ok && ifc_chain("test_ifc_chain.csv", &A, &B, 10) && shw_stubs_read_faces("test_ifc_chain.csv", &stubs, &nst, err) == SHW_OK;
+  remove("test_ifc_chain.csv");
+  if (ok) {
+    fe = se[0].f; fp = sp[0].f;
+    p.h = A.h; p.mu = A.mu; p.rho = A.rho; p.nstubs = nst; p.stubs = stubs;
+    ok = ifc_peak(&p, SHW_GRADED_EDGE + 32, 10 * A.l, fe, 1500.0, &pe, &ue, err) == SHW_OK &&
+         ifc_peak(&p, 32, 10 * A.l, fp, 1500.0, &pp, &up, err) == SHW_OK;
+  }
+  check(ok && fabs(pe - fe) < 2.0 && fabs((pe - fe) - (pp - fp)) < 0.05 && fabs(pe - fe) < se[0].err + 1.0,
+        "interface, corner-exact steps against a finite plate of 10 + 10 cells with corner-exact steps: the same tunnelling shift as the "
+        "cosine-mode pair",
+        "%s state %.4f Hz, peak %.4f (shift %.4f); cosine modes: state %.4f, peak %.4f (shift %.4f)", ok ? "" : err, fe, pe, pe - fe, fp, pp,
+        pp - fp);
+  free(stubs); free(se); free(sp);
 }
 
 /* A general cell of n cells of A then n of B (period 2 n l, centred). */
@@ -451,6 +486,7 @@ static void run_interface_tests(void)
   test_ifc_monotone();
   test_ifc_plate();
   test_ifc_edge();
+  test_ifc_edge_plate();
   test_ifc_supercell();
   test_ifc_topology();
   test_ifc_random();
