@@ -43,7 +43,7 @@
 **   Part 13  1613  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
 **   Part 13b 1374  Its corner-exact steps (the default)
-**   Part 14  1170  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
+**   Part 14  1192  Pulses, local Bloch waves, complex bands, loss (Figs. 8-11)
 **   Part 15   621  Rainbow design: a stub file from a wanted stop map
 **   Part 16   782  Topology: Zak phases as Wilson loops, gap sums, mirror
 **                  parities                                 (issue 25)
@@ -51,7 +51,7 @@
 **                  Cayley unitaries, W's falling eigenphases (issue 25)
 **   Book III, the program (Parts 17-18; omitted with -DSHW_NO_MAIN)
 **   Part 17  1049  Output files: all-or-nothing commits, CSV, SVG, VTK
-**   Part 18  3674  The command line: flags, commands, main
+**   Part 18  3742  The command line: flags, commands, main
 **
 ** Notation follows the paper: x1 across the plate (-h <= x1 <= h), x2 along
 ** it, period l; Bloch orders gamma = -N..N with k2 = k + 2 pi gamma / l and
