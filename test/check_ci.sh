@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# make check-ci: the checks cheap enough for CI, about 4 min on 2 cores:
-#   check-sanitize and check-valgrind side by side (about 2.5 min each; check-sanitize
-#   also runs the hostile set of issue 14 under ASan + UBSan, 2-6 min by load),
-#   then check-compilers with clang -O2 and a -Werror build with gcc -O2 (make test is gcc -O2's run; the -O0 builds take
-#   1-2 min more each: run them with make check-compilers), fuzz-smoke
-#   (10 s per target), install-test, check-threads (about 5 s), check-program
-#   (Book III built against shwave.h alone, about 15 s), check-readme (README.md
-#   executed, and every --help default checked against the command's behaviour) beside
-#   check-ports (tcc, musl-gcc, the C99 fallback -DSHW_POSIX=0, mingw-w64 under wine:
-#   about 4 min).
+# make check-ci: the checks cheap enough for CI, about 10-13 min on 2 cores:
+#   check-sanitize (ASan + UBSan: the suite, and every 3rd case of the hostile set with
+#   every "(always)" section; make check-sanitize alone runs the whole set) beside
+#   check-valgrind (about 3.5 min), then, beside the sanitizers, a -Werror build with
+#   gcc -O2 (make test is gcc -O2's run) and the suite with clang -O2 (the -O0 builds:
+#   make check-compilers), then check-ports (tcc, musl-gcc, the C99 fallback
+#   -DSHW_POSIX=0, mingw-w64 under wine: about 4 min) on the core they leave; after the
+#   sanitizers, fuzz-smoke (10 s per target), install-test, check-threads (about 5 s),
+#   check-program (Book III built against shwave.h alone, about 15 s) and check-readme
+#   (README.md executed, and every --help default checked against the command's behaviour).
 # Every step runs and reports even if an earlier one failed; one result line
 # per step (details of failures below it); exit 1 if any failed.
 set -u
@@ -18,7 +18,9 @@ mkdir -p build
 [ -f build/.gitignore ] || echo '*' > build/.gitignore
 t0=$(date +%s)
 status=0
-./test/check_sanitize.sh > build/ci-sanitize.txt 2>&1 &
+# the sanitizer run takes every 3rd case of the hostile set (and every "(always)" section):
+# make check-sanitize alone runs all of it
+SHW_HOSTILE_EVERY=${SHW_HOSTILE_EVERY:-3} ./test/check_sanitize.sh > build/ci-sanitize.txt 2>&1 &
 p1=$!
 ./test/check_valgrind.sh > build/ci-valgrind.txt 2>&1 &
 p2=$!
@@ -33,19 +35,20 @@ wait $p2 || status=1
     echo "ok - gcc-O2: warning-free with -Werror (shwave.c, test/test_shwave.c); the suite's gcc -O2 run is make test's"
   else echo "FAIL - gcc-O2: warnings (above)"; false; fi; rm -f build/ci-gcc-shwave.o; } > build/ci-compilers.txt 2>&1 || status=1
 CHECK_CONFIGS="clang:-O2" ./test/check_compilers.sh >> build/ci-compilers.txt 2>&1 || status=1
+# check-ports (tcc, musl, the C99 fallback, mingw-w64 under wine; about 4 min) on the core
+# the compilers leave, beside the end of the sanitizer run and the steps after it
+./test/check_ports.sh > build/ci-ports.txt 2>&1 &
+p3=$!
 wait $p1 || status=1
 cat build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 ./test/fuzz/run_fuzz.sh 10 || status=1
 ./test/install_test.sh || status=1
 ./test/check_threads.sh || status=1
 ./test/check_program.sh || status=1
-# check-readme (README executed, issue 20) beside check-ports (tcc, musl, the C99
-# fallback, mingw-w64 under wine; about 2-4 min each): one core each
-make --no-print-directory check-readme > build/ci-readme.txt 2>&1 &
-p3=$!
-./test/check_ports.sh > build/ci-ports.txt 2>&1 || status=1
+make --no-print-directory check-readme > build/ci-readme.txt 2>&1 || status=1  # README executed (issue 20)
+grep -v '^\./test/' build/ci-readme.txt
 wait $p3 || status=1
-grep -v '^\./test/' build/ci-readme.txt; cat build/ci-ports.txt; rm -f build/ci-readme.txt build/ci-ports.txt
+cat build/ci-ports.txt; rm -f build/ci-readme.txt build/ci-ports.txt
 rm -f build/ci-sanitize.txt build/ci-valgrind.txt build/ci-compilers.txt
 echo "check-ci: $([ $status = 0 ] && echo ok || echo FAILED) in $(($(date +%s) - t0)) s"
 exit $status

@@ -146,7 +146,8 @@ static void test_hostile_posix(void)
 
 static void test_hostile(void)
 {
-  const char *all = getenv("SHW_HOSTILE_ALL");
+  const char *all = getenv("SHW_HOSTILE_ALL"), *ev = getenv("SHW_HOSTILE_EVERY");
+  int every = ev && atoi(ev) > 1 ? atoi(ev) : 1;  /* with SHW_HOSTILE_ALL: every n-th case (check-ci's ASan run) */
   char cmd[1024], line[1024], first[1024] = "";
   test_hostile_library();
   test_hostile_posix();
@@ -154,7 +155,7 @@ static void test_hostile(void)
   FILE *f;
   check(total >= HOSTILE_MIN_CASES, "hostile set: at least 300 command lines in test/hostile_cases.txt", "%d cases", total);
   snprintf(cmd, sizeof cmd, "HOSTILE_EVERY=%d test/hostile.sh '%s' test/hostile_cases.txt > test_hostile.txt 2>&1",
-           all ? 1 : HOSTILE_EVERY_FAST, g_exe);
+           all ? every : HOSTILE_EVERY_FAST, g_exe);
   rc = system(cmd);
   f = fopen("test_hostile.txt", "r");
   while (f && fgets(line, sizeof line, f)) {
@@ -163,8 +164,10 @@ static void test_hostile(void)
   }
   if (f) fclose(f);
   first[strcspn(first, "\n")] = '\0';
-  check(rc == 0 && ncase > 0 && nbroken == 0 && (!all || ncase == total),
-        all ? "hostile set (all of it): every command line keeps the promise (exit code, one line naming the flag, "
+  check(rc == 0 && ncase > 0 && nbroken == 0 && (!all || every > 1 || ncase == total),
+        all && every > 1 ? "hostile set (every n-th case, SHW_HOSTILE_EVERY, and every \"(always)\" section): every command line keeps "
+                           "the promise (exit code, one line naming the flag, empty stdout, no file created or changed, no NaN/Inf)"
+        : all ? "hostile set (all of it): every command line keeps the promise (exit code, one line naming the flag, "
               "empty stdout, no file created or changed, no NaN/Inf)"
             : "hostile set (fast subset; SHW_HOSTILE_ALL=1 for all): every command line keeps the promise (exit code, "
               "one line naming the flag, empty stdout, no file created or changed, no NaN/Inf)",
