@@ -38,7 +38,7 @@
 **   Part 11   629  Converged values: extrapolation in N, error estimates
 **   Part 12   798  General cells: any stubs on either face, each of its own
 **                  material; the cell file                  (issue 19)
-**   Part 12b 1060  Corner-exact general cells: many mouths and their phases,
+**   Part 12b 1059  Corner-exact general cells: many mouths and their phases,
 **                  bimaterial corner exponents (issue 19)
 **   Part 13  1613  The finite graded plate: modes, steps, S-matrix cascade
 **                  (Figs. 5-8; derived in doc/graded.md)
@@ -60,8 +60,8 @@
 ** wrong, the code follows the derivation and the README's errata say why.
 */
 /* The program's one feature test (issue 20): SHW_POSIX is 1 on a POSIX system
-** and 0 elsewhere (Windows); -DSHW_POSIX=0 forces the C99 fallback.  Only
-** Part 17's plat_ functions look at it (what POSIX adds there, and the
+** and 0 elsewhere (Windows); -DSHW_POSIX=0 forces the C99 fallback.
+** Only Part 17's plat_ functions look at it (what POSIX adds there, and the
 ** fallback, is listed in their banner); the library is C99 only. */
 #ifndef SHW_POSIX
 #if !defined(SHW_NO_MAIN) && (defined(__unix__) || defined(__unix) || (defined(__APPLE__) && defined(__MACH__)))
@@ -564,8 +564,8 @@ enum { BLOCK_FULL = 0, BLOCK_S = 1, BLOCK_A = 2 };
 **       root between its poles, and *J, the count its poles contribute;
 **   det_free(ctx, om, block)  a determinant without poles (Part 4's), or
 **       NULL: Part 6 then bisects on the count where det has a pole;
-**   mode(ctx, m, om, err)  fills the mode m (its k2, a, b, C, D and sizes,
-**       Part 8b's representation) at the root om; SHW_OK or an error code;
+**   mode(ctx, m, om, err)  fills the mode m (its k2, a, b, C, D and
+**       sizes, Part 8b's representation) at the root om; SHW_OK or an error code;
 **   free(ctx)  releases ctx (NULL: nothing to release). */
 typedef struct formulation {
   void *ctx;
@@ -674,8 +674,8 @@ static int solver_init(solver *s, const shw_cell *c, double K, const shw_opts *o
 
 /* A cell of either kind for the machinery shared by Parts 6-11: the
 ** paper's (c, with keep: what its solver may reuse, may be NULL), or a
-** general one (g, Part 12) with the function that opens its solver (open:
-** Part 12's gsolver_init, which installs its formulation in s->f);
+** general one (g, Part 12) with the function that opens its solver
+** (open: Part 12's gsolver_init, which installs its formulation in s->f);
 ** exactly one of c, g is not NULL. */
 typedef struct cellref {
   const shw_cell *c;
@@ -1069,8 +1069,8 @@ static clu_det paper_det_free(void *ctx, double om, int block) { return unreduce
 /* The null vector of Part 4's system as the mode shape (Part 8b). */
 static int paper_mode(void *ctx, shw_mode *m, double om, char *err);
 
-/* The paper's formulation of the solver s: this Part's count and det,
-** Part 4's pole-free determinant, Part 8b's mode shapes. */
+/* The paper's formulation of the solver s: this Part's count and
+** det, Part 4's pole-free determinant, Part 8b's mode shapes. */
 static formulation paper_formulation(solver *s)
 {
   formulation f;
@@ -3749,8 +3749,8 @@ static void edge_mode_stubs(const esolver *e, shw_mode *m, double W2, const int 
   if (m->block == BLOCK_A && e->m[1].on) for (j = 0; j < ns; j++) m->D[j] = cx_scale(m->C[j], -1.0);
 }
 
-/* edge_mode: the field of Part 10's eigenvector at its root om, written in
-** Part 2's representation so that mode_plate and mode_stub evaluate it:
+/* edge_mode: the field of Part 10's eigenvector at its root om, written
+** in Part 2's representation so that mode_plate and mode_stub evaluate it:
 ** the null vector c of D(om) (two steps of inverse iteration) gives the
 ** mouth tractions; their Bloch coefficients G_g = (1/l) sum_r c_r f_r(g)
 ** fix each plate order by its Neumann data (a = G_s / C'(h),
@@ -3794,8 +3794,8 @@ static int edge_mode(esolver *e, shw_mode *m, double om, char *err)
   return rc;
 }
 
-/* The corner-exact formulation as Part 3b's formulation (ctx an esolver):
-** Part 6 finds its roots on edge_count and edge_det; it has no pole-free
+/* The corner-exact formulation as Part 3b's formulation (ctx an
+** esolver): Part 6 finds its roots on edge_count and edge_det; it has no pole-free
 ** determinant, so Part 6 bisects on the count where edge_det has a pole. */
 static void edge_form_count(void *ctx, double om, int block, int *count, int *nzero)
 {
@@ -4213,10 +4213,10 @@ int shw_roots_kept(const shw_cell *c, double K, const shw_opts *o, double tol, s
 /* ---------------------------------------------------------------------- */
 /*
 ** A gap edge is an extreme over k of one band.  The converged roots of
-** every grid point give each band's extreme point K_j; Brent's search of
-** Part 8b at the truncation of the options (cheap, and its K is all that
-** is used) refines K, and the band is converged there (a general cell of
-** Part 12 alike: gaps_conv_of takes a cell of either kind).  At a smooth
+** every grid point give each band's extreme point K_j; Brent's search
+** of Part 8b at the truncation of the options (cheap, and its K is all that
+** is used) refines K, and the band is converged there (a general cell
+** of Part 12 alike: gaps_conv_of takes a cell of either kind).  At a smooth
 ** extremum the frequency moves as (dK)^2, so the K of a truncated model
 ** gives the converged edge to within (dK)^2 f'' -- far below tol -- and
 ** the edge's error estimate is that of the converged root.  With the
@@ -4512,8 +4512,8 @@ int shw_gaps_kept(const shw_cell *c, const shw_opts *o, double kmin, double kmax
 **       [ -(Xu - Xd)/2           l pA - (Xu + Xd)/2 ],                          (G5)
 ** now complex Hermitian: U^H H U is the Lagrangian per period over mu (each
 ** stub's energy carries its r_j), and H decreases with omega between poles
-** (each term r_j q tan(q d) increases), so Wittrick-Williams holds as in
-** Part 5:
+** (each term r_j q tan(q d) increases), so Wittrick-Williams holds as
+** in Part 5:
 **   J(omega) = J0(omega) + s{H(omega)},                                       (G6)
 ** J0 the clamped counts of the strips (Part 5) and of every stub's modes
 ** with a clamped base (q_jn d_j = (i + 1/2) pi, with the stub's own speed),
@@ -5264,8 +5264,7 @@ int shw_gcell_read(const char *path, double l, double h, double mu, double rho, 
 /* Part 12b. Corner-exact general cells: several mouths, each stub of its */
 /*           own material (issue 19)                                      */
 /* ====================================================================== */
-/*
-** Part 10's mouth-traction formulation (the corner-exact basis, Part 9's
+/* This Part carries Part 10's mouth-traction formulation (the corner-exact basis, Part 9's
 ** functions) for a general cell (shw_gcell): stubs a = 1..nm on either
 ** face, at x_a, of width w_a, height d_a and material mu_a, rho_a, on the
 ** plate of mu, rho.  Part 12 calls it through gesolver_new,
@@ -5274,8 +5273,8 @@ int shw_gcell_read(const char *path, double l, double h, double mu, double rho, 
 **
 ** Unknowns.  On mouth a (face s_a = +1 up, -1 down) the plate's outward
 ** normal derivative g_a (du/dx1 at x1 = h, -du/dx1 at x1 = -h),
-**     g_a = sum_i c_ai i^(n_i) psi_i(2 (x2 - x_a) / w_a),
-** Part 9's functions with the mouth's own exponents nu (G4-G6 below).
+**     g_a = sum_i c_ai i^(n_i) psi_i(2 (x2 - x_a) /
+** w_a), Part 9's functions with the mouth's own exponents nu (G4-G6 below).
 **
 ** Plate.  Per order, G_face = (1/l) sum_{a on that face} int g_a e^{-i k_g x2}
 ** = (1/l) sum_a e^{-i k_g x_a} sum_i c_ai f_ai(g), f_ai Part 10's real
@@ -5323,8 +5322,8 @@ int shw_gcell_read(const char *path, double l, double h, double mu, double rho, 
 ** (mu_a -> inf): 1/2 and 3/2 (a crack tip); a vanishing one (mu_a -> 0): 1
 ** and 1 (a straight free face).  The traction across the mouth goes as
 ** r^(lambda - 1) = (1 - t^2)^(nu - 1/2) with nu = lambda - 1/2:
-**     nu_1 = lambda_1 - 1/2 in (0, 1/2),   nu_2 = 3/2 - lambda_1 = 1 - nu_1,  (G6)
-** Part 10's 1/6 and 5/6 for mu_a = mu.  The weights times polynomials hold
+**     nu_1 = lambda_1 - 1/2 in (0, 1/2),   nu_2 = 3/2 - lambda_1 = 1 - nu_1, 
+** (G6) Part 10's 1/6 and 5/6 for mu_a = mu.  The weights times polynomials hold
 ** the terms r^(lambda_1 - 1 + m) and r^(lambda_2 - 1 + m), among them the
 ** corner's next exponents lambda + 2 and the wave equation's k^2 r^(lambda+2).
 **
@@ -5542,8 +5541,8 @@ static void gedge_plate_far(gesolver *e, int a, int b, int G2, int nq)
     }
 }
 
-/* The far stub sums of a mouth beyond mode J2 into its Ts (only j >= i):
-** Part 10's edge_stub_far with the mouth's own nu. */
+/* The far stub sums of a mouth beyond mode J2 into its Ts (only j >=
+** i): Part 10's edge_stub_far with the mouth's own nu. */
 static void gedge_stub_far(gedge_mouth *mo, int na, int J2, int nq)
 {
   enum { NM = EDGE_QMAX + 2 * EDGE_P };
@@ -6032,7 +6031,7 @@ static void gedge_far_add(cx *D, int ld, int r0, int c0, int nra, int nrb, const
   }
 }
 
-/* Part 10's edge_border_push for a general cell: c v v^H (v: n entries)
+/* As Part 10's edge_border_push for a general cell: c v v^H (v: n entries)
 ** into the border, *J counting it when c > 0; 0 when the border is full. */
 static int gedge_border_push(gesolver *e, int n, double c, double c0, const cx *v, long long *J)
 {
@@ -6045,7 +6044,7 @@ static int gedge_border_push(gesolver *e, int n, double c, double c0, const cx *
   return 1;
 }
 
-/* Part 10's edge_plate_border for the mouths list[0..nmo) of a general
+/* As Part 10's edge_plate_border for the mouths list[0..nmo) of a general
 ** cell (offsets off): order g's term, P/2l (U + V)(U + V)^H + Q/2l (U - V)(U - V)^H
 ** with U, V the sums of e^{i k_g x_a} f_a over the upper and the lower
 ** mouths (BLOCK_S, BLOCK_A and one face alone: pp/l U U^H), into the
@@ -9766,8 +9765,8 @@ int shw_cg_tof(const shw_plate *p, int M0, const shw_pulse *P, int nx, const dou
 ** Every Bloch wave of the periodic cell at a real frequency, evanescent ones
 ** included, from Part 13's multimodal scattering of one cell.
 **
-** The cell's S-matrix.  The cell [-l/2, l/2] (its stubs centred at 0) is
-** Part 13's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
+** The cell's S-matrix.  The cell [-l/2, l/2] (its stubs centred at 0)
+** is Part 13's plate with that one stub, cut at x2 = +-l/2 in the flat plate.
 ** In the plate's M modes, with a (b) the amplitudes of the waves towards
 ** +x2 (-x2) at the left boundary x2 = -l/2 and a', b' at the right one,
 **   b = S11 a + S12 b',   a' = S21 a + S22 b'.
